@@ -1,0 +1,93 @@
+"""Real-time factor (simulated s / wall s) of the DrillString FMU, default case, 500 cells.
+
+    python benchmarks/bench_fmu.py [--duration 20] [--repeat 5]
+
+Prints, for 20 s of the paper's case with a sine top force:
+  * one doStep of 20 s (the C core alone),
+  * fmpy's FMU2Slave with a 1 ms communication step (setReal, doStep, getReal each step),
+  * fmpy's simulate_fmu with a 1 ms output interval and an input table.
+Best of --repeat runs (the machine is shared; the best is the least disturbed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+
+from fmu_models.build import build_fmu
+
+STEP = 1e-3
+
+
+def top_force(t: float) -> float:
+    return -855e3 + 10e3 * math.sin(2 * math.pi * t)
+
+
+def new_slave(unzipped: str) -> tuple[FMU2Slave, dict[str, int]]:
+    md = read_model_description(unzipped)
+    slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="DrillString", instanceName="bench")
+    slave.instantiate()
+    slave.setupExperiment(startTime=0.0)
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    return slave, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def one_step(unzipped: str, duration: float) -> float:
+    slave, _ = new_slave(unzipped)
+    start = time.perf_counter()
+    slave.doStep(0.0, duration)
+    elapsed = time.perf_counter() - start
+    slave.terminate()
+    slave.freeInstance()
+    return elapsed
+
+
+def fmpy_loop(unzipped: str, duration: float) -> float:
+    slave, vr = new_slave(unzipped)
+    vr_in = [vr["top_force"]]
+    vr_out = [vr[n] for n in ("top_velocity", "top_force_applied", "bit_force", "bit_velocity")]
+    n = int(round(duration / STEP))
+    forces = [top_force(i * STEP) for i in range(n)]
+    start = time.perf_counter()
+    for i in range(n):
+        slave.setReal(vr_in, [forces[i]])
+        slave.doStep(i * STEP, STEP)
+        slave.getReal(vr_out)
+    elapsed = time.perf_counter() - start
+    slave.terminate()
+    slave.freeInstance()
+    return elapsed
+
+
+def fmpy_simulate(unzipped: str, duration: float) -> float:
+    t = np.arange(0.0, duration + STEP / 2, STEP)
+    signal = np.zeros(len(t), dtype=[("time", float), ("top_force", float)])
+    signal["time"], signal["top_force"] = t, [top_force(x) for x in t]
+    start = time.perf_counter()
+    simulate_fmu(unzipped, stop_time=duration, output_interval=STEP, input=signal,
+                 output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"])
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds (default 20)")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per figure, best taken (default 5)")
+    args = parser.parse_args()
+    unzipped = extract(str(build_fmu()))
+    print(f"DrillString FMU, paper's case, 500 cells, {args.duration:g} s simulated, best of {args.repeat}")
+    for label, bench in (("one doStep (C core)", one_step),
+                         ("fmpy FMU2Slave loop, 1 ms step", fmpy_loop),
+                         ("fmpy simulate_fmu, 1 ms output", fmpy_simulate)):
+        best = min(bench(unzipped, args.duration) for _ in range(args.repeat))
+        print(f"  {label:34s} {best * 1e3:9.2f} ms wall   real-time factor {args.duration / best:10.0f}")
+
+
+if __name__ == "__main__":
+    main()

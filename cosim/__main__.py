@@ -1,0 +1,7 @@
+"""``python -m cosim`` = ``drillcosim``."""
+
+import sys
+
+from cosim.cli import main
+
+sys.exit(main())

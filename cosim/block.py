@@ -1,0 +1,73 @@
+"""The block interface of the co-simulation master.
+
+A block has named inputs and outputs, each with an SI unit, and three calls:
+``initialize(t0)`` (outputs now hold their values at t0), ``step(t, h)`` (advance
+from t to t + h; outputs now hold their values at t + h) and ``finalize()``.
+
+Values live in two flat, fixed-length sequences the master reads and writes in
+place: ``block.u`` (inputs, in the order of ``block.inputs``) and ``block.y``
+(outputs). Plain lists by default; a block may use any mutable float sequence
+(the FMU block uses ctypes arrays handed straight to the FMI calls).
+
+Timing of inputs. By default a block has direct feedthrough: its outputs at t + h
+are computed from its inputs at t + h, so it steps after the blocks that feed it
+(Gauss-Seidel). A block that declares ``delay = True`` (an FMI co-simulation slave:
+its outputs at t + h follow from inputs held over [t, t + h]) reads its inputs at
+t, before anyone steps; connections into it therefore impose no order and break
+cycles through it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import MutableSequence, Sequence
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Port:
+    """A named input or output carrying one real value in the given SI unit ("" = dimensionless)."""
+
+    name: str
+    unit: str = ""
+
+
+class Block:
+    """Base class: stores name and ports, allocates ``u`` and ``y``; subclasses implement ``step``."""
+
+    #: True when the outputs at t + h depend only on the inputs up to t (see the module docstring).
+    delay: bool = False
+
+    def __init__(self, name: str, inputs: Sequence[Port] = (), outputs: Sequence[Port] = ()) -> None:
+        self.name = name
+        self.inputs: tuple[Port, ...] = tuple(inputs)
+        self.outputs: tuple[Port, ...] = tuple(outputs)
+        for kind, ports in (("input", self.inputs), ("output", self.outputs)):
+            names = [p.name for p in ports]
+            if len(set(names)) != len(names):
+                raise ValueError(f"block '{name}': duplicate {kind} names in {names}")
+        self.u: MutableSequence[float] = [0.0] * len(self.inputs)
+        self.y: MutableSequence[float] = [0.0] * len(self.outputs)
+
+    def input_index(self, port: str) -> int:
+        return _index(self, self.inputs, port, "input")
+
+    def output_index(self, port: str) -> int:
+        return _index(self, self.outputs, port, "output")
+
+    def initialize(self, t0: float) -> None:
+        """Prepare a run starting at t0 (s); afterwards ``y`` holds the outputs at t0."""
+
+    def step(self, t: float, h: float) -> None:
+        """Advance from t to t + h (s); afterwards ``y`` holds the outputs at t + h."""
+        raise NotImplementedError
+
+    def finalize(self) -> None:
+        """End the run (the block may be initialized again for another run)."""
+
+
+def _index(block: Block, ports: tuple[Port, ...], name: str, kind: str) -> int:
+    for i, p in enumerate(ports):
+        if p.name == name:
+            return i
+    allowed = ", ".join(p.name for p in ports) or "none"
+    raise ValueError(f"block '{block.name}' has no {kind} '{name}': its {kind}s are {allowed}")

@@ -1,0 +1,73 @@
+"""The ``drillcosim`` command line: a registry of subcommands, filled by command modules.
+
+A command module registers its subcommands with :func:`command` when imported;
+:data:`COMMAND_MODULES` lists the modules ``main`` imports (later issues add theirs:
+reconstruct, estimate, study, train-ml). Any error becomes one line on stderr and
+exit code 1 (``--traceback`` shows the traceback instead); argparse's usage errors
+exit with 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+PROG = "drillcosim"
+#: Modules whose import registers subcommands.
+COMMAND_MODULES = ["cosim.commands"]
+
+Handler = Callable[[argparse.Namespace], int]
+
+
+@dataclass(frozen=True)
+class Command:
+    name: str
+    help: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    handler: Handler
+
+
+_REGISTRY: dict[str, Command] = {}
+
+
+def command(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None]) -> Callable[[Handler], Handler]:
+    """Register ``handler(args) -> exit code`` as subcommand ``name``; ``configure`` adds its arguments."""
+
+    def register(handler: Handler) -> Handler:
+        if name in _REGISTRY:
+            raise ValueError(f"subcommand '{name}' registered twice")
+        _REGISTRY[name] = Command(name, help, configure, handler)
+        return handler
+
+    return register
+
+
+def parser() -> argparse.ArgumentParser:
+    for module in COMMAND_MODULES:
+        importlib.import_module(module)
+    p = argparse.ArgumentParser(prog=PROG, description="Drill-string co-simulation (DESIGN.md).")
+    p.add_argument("--traceback", action="store_true", help="show the traceback of an error")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for c in _REGISTRY.values():
+        sp = sub.add_parser(c.name, help=c.help, description=c.help)
+        c.configure(sp)
+        sp.set_defaults(handler=c.handler)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as e:  # every failure reaches the user as one line
+        if args.traceback:
+            raise
+        reason = " ".join(str(e).split()) or type(e).__name__
+        print(f"{PROG}: error: {reason}", file=sys.stderr)
+        return 1

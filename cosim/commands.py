@@ -1,0 +1,98 @@
+"""Subcommands run, simulate, sweep and fmu of ``drillcosim``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from cosim.cli import command
+from cosim.recorder import write_csv
+from cosim.scenario import load_scenario
+
+
+def _run_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", nargs="?", default=None, help="scenario file (TOML); default: the embedded paper case")
+    p.add_argument("-o", "--output", default="out", help="output directory (default: out)")
+
+
+@command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
+def run(args: argparse.Namespace) -> int:
+    from cosim.report import write_run
+    from cosim.simulation import simulate
+
+    scenario = load_scenario(args.scenario)
+    result = simulate(scenario)
+    paths = write_run(result, args.output)
+    figures = result.summary()
+    print(f"{scenario.source}: {scenario.duration:g} s in {result.wall_time:.2f} s, "
+          f"rate of penetration {figures['rate_of_penetration'][0]:.5f} m/s, "
+          f"bit velocity min {figures['bit_velocity_min'][0]:.5f} m/s")
+    for path in paths:
+        print(path)
+    return 0
+
+
+def _simulate_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file (TOML), or 'default'")
+    p.add_argument("-o", "--output", required=True, help="measurement file to write (CSV)")
+
+
+@command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
+         _simulate_args)
+def simulate_command(args: argparse.Namespace) -> int:
+    from cosim.simulation import simulate
+
+    result = simulate(load_scenario(args.scenario))
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(out, result.measurements())
+    print(out)
+    return 0
+
+
+def _sweep_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("sweep", help="sweep file (TOML)")
+    p.add_argument("-o", "--output", default="out/sweep", help="output directory (default: out/sweep)")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
+    p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address, e.g. tcp://host:8786")
+    p.add_argument("--resume", action="store_true", help="skip the runs already finished in the output directory")
+
+
+@command("sweep", "run a parameter sweep (grid, random, Latin hypercube) in parallel", _sweep_args)
+def sweep(args: argparse.Namespace) -> int:
+    import pyarrow.parquet as pq
+
+    from cosim.sweep import run_sweep
+
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers = {args.workers}: allowed >= 1")
+    path = run_sweep(args.sweep, args.output, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                     progress=sys.stderr.isatty())
+    status = pq.read_table(path, columns=["status"]).column("status").to_pylist()
+    print(f"{path}: {len(status)} runs, {status.count('error')} failed")
+    return 0
+
+
+def _fmu_args(p: argparse.ArgumentParser) -> None:
+    sub = p.add_subparsers(dest="fmu_command", required=True, metavar="ACTION")
+    b = sub.add_parser("build", help="build the DrillString FMU")
+    b.add_argument("-o", "--output", default=None, help="also copy the FMU to this file or directory")
+    v = sub.add_parser("validate", help="check an FMU (default: the built one); non-zero exit on any problem")
+    v.add_argument("path", nargs="?", default=None)
+
+
+@command("fmu", "build or validate the DrillString FMU", _fmu_args)
+def fmu(args: argparse.Namespace) -> int:
+    from fmu_models.build import build_fmu, validate_fmu_file
+
+    if args.fmu_command == "build":
+        print(build_fmu(args.output))
+        return 0
+    path = args.path if args.path is not None else build_fmu()
+    problems = validate_fmu_file(path)
+    for problem in problems:
+        print(f"{path}: {problem}", file=sys.stderr)
+    if not problems:
+        print(f"{path}: ok")
+    return 1 if problems else 0

@@ -1,0 +1,53 @@
+"""Files of one run: results (Parquet, CSV), the scenario as run, a summary, plots.
+
+Plots use matplotlib's Agg backend (no display needed).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402 -- the backend must be chosen first
+
+from cosim.recorder import write_csv, write_parquet  # noqa: E402
+from cosim.scenario import scenario_toml  # noqa: E402
+from cosim.simulation import SimulationResult  # noqa: E402
+
+#: Files written by :func:`write_run`.
+RUN_FILES = ("results.parquet", "results.csv", "scenario.toml", "summary.json", "top.png", "bit.png")
+
+
+def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
+    """Write :data:`RUN_FILES` into ``out_dir`` (created if needed); returns their paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    columns, units = result.columns(), result.column_units()
+    write_parquet(out / "results.parquet", columns, units)
+    write_csv(out / "results.csv", columns)
+    (out / "scenario.toml").write_text(scenario_toml(result.scenario))
+    summary = {k: {"value": v, "unit": u} for k, (v, u) in result.summary().items()}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    _plot(result, ("top_force", "top_velocity"), "Top of the string (measured and true)", out / "top.png")
+    _plot(result, ("bit_force", "bit_velocity", "weight_on_bit"), "Bit (true)", out / "bit.png")
+    return [out / f for f in RUN_FILES]
+
+
+def _plot(result: SimulationResult, names: tuple[str, ...], title: str, path: Path) -> None:
+    t = result.signals["t"]
+    fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(9, 2.6 * len(names)), squeeze=False)
+    for ax, name in zip(axes[:, 0], names, strict=True):
+        if name in result.scenario.sensors:
+            ax.plot(t, result.measured[name], lw=0.4, color="0.6", label="measured")
+        ax.plot(t, result.signals[name], lw=0.9, label="true")
+        ax.set_ylabel(f"{name} ({result.units[name]})")
+        ax.grid(alpha=0.3)
+    axes[0, 0].set_title(title)
+    axes[0, 0].legend(loc="upper right", fontsize="small")
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

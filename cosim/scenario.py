@@ -1,0 +1,300 @@
+"""Scenario files (TOML, DESIGN.md section 3): schema, validation and the objects built from them.
+
+Sections: ``[string]`` with ``[[string.sections]]``, ``[survey]``, ``[bha]``,
+``[bit]``, ``[rock]`` (optional ``[[rock.changes]]``: the rock's intrinsic energy
+from a given time on), ``[input]`` (the top force; kinds constant, sine, sines,
+chirp, steps, csv), ``[simulation]``, optional ``[sensors]`` (no section, or no
+snr for a signal: noise-free). SI units; force positive in compression.
+
+The loader builds the one well description, :class:`estimators.well.Well`; the
+FMU's start values come from it (:mod:`cosim.fmu_parameters`). ``Scenario.data``
+is the validated document with defaults filled in (and the CSV path made
+absolute): written back with :func:`scenario_toml`, it reloads to the same scenario.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from itertools import pairwise
+from pathlib import Path
+
+import numpy as np
+
+from cosim import sources
+from cosim.schema import Key, SchemaError, number, validate
+from cosim.sensor import Sensor
+from cosim.toml_writer import dumps
+from estimators.well import MAX_SECTIONS, MAX_SURVEY_POINTS, Bha, Bit, Section, Survey, Well
+
+#: Name of the embedded default scenario.
+DEFAULT = "default"
+
+_ENERGY = number("Pa", high=1e10, positive=True)
+_FORCE = number("N", -1e9, 1e9)
+_FREQUENCY = number("Hz", high=1e3, positive=True)
+
+SECTION = {
+    "name": Key("string"),
+    "length": number("m", high=1e5, positive=True),
+    "youngs_modulus": number("Pa", high=1e13, positive=True),
+    "density": number("kg/m^3", high=1e5, positive=True),
+    "area": number("m^2", high=10.0, positive=True),
+    "damping": number("1/s", 0.0, 1e3),
+}
+CHANGE = {"time": number("s"), "intrinsic_energy": _ENERGY}
+
+SCHEMA: dict[str, dict[str, Key]] = {
+    "string": {
+        "mud_density": number("kg/m^3", 0.0, 1e4),
+        "gravity": number("m/s^2", 0.0, 100.0, required=False, default=9.81),
+        "sections": Key("tables", length=(1, MAX_SECTIONS), table=SECTION),
+    },
+    "survey": {
+        "md": Key("numbers", "m", 0.0, 1e5, length=(1, MAX_SURVEY_POINTS)),
+        "inclination_deg": Key("numbers", "deg", 0.0, 180.0, length=(1, MAX_SURVEY_POINTS)),
+    },
+    "bha": {"mass": number("kg", high=1e7, positive=True)},
+    "bit": {
+        "radius": number("m", high=10.0, positive=True),
+        "zeta": number("", high=100.0, positive=True),
+        "friction_weight": number("N", 0.0, 1e9),
+        "omega": number("rad/s", high=1e3, positive=True),
+    },
+    "rock": {
+        "name": Key("string", required=False),
+        "intrinsic_energy": _ENERGY,
+        "vp": number("m/s", high=1e5, positive=True, required=False),
+        "vs": number("m/s", high=1e5, positive=True, required=False),
+        "density": number("kg/m^3", high=1e5, positive=True, required=False),
+        "changes": Key("tables", required=False, table=CHANGE),
+    },
+    "input": {"kind": Key("string", choices=("constant", "sine", "sines", "chirp", "steps", "csv"))},
+    "simulation": {
+        "duration": number("s", high=1e6, positive=True),
+        "cells": Key("integer", low=10, high=100_000),
+        "step": number("s", high=1.0, positive=True),
+        "start_time": number("s", required=False, default=0.0),
+        "start_at_rest": Key("bool", required=False, default=False),
+    },
+    "sensors": {
+        "snr_top_force": number("", high=1e12, positive=True, required=False),
+        "snr_top_velocity": number("", high=1e12, positive=True, required=False),
+        "seed": Key("integer", low=0, required=False, default=0),
+        "offset_top_force": number("N", required=False, default=0.0),
+        "offset_top_velocity": number("m/s", required=False, default=0.0),
+        "quantization_top_force": number("N", 0.0, required=False, default=0.0),
+        "quantization_top_velocity": number("m/s", 0.0, required=False, default=0.0),
+    },
+}
+OPTIONAL_SECTIONS = ("sensors",)
+
+_AMPLITUDE = number("N", 0.0, 1e9)
+INPUT_KINDS: dict[str, dict[str, Key]] = {
+    "constant": {"value": _FORCE},
+    "sine": {"mean": _FORCE, "amplitude": _AMPLITUDE, "frequency": _FREQUENCY,
+             "phase": number("rad", required=False, default=0.0)},
+    "sines": {"mean": _FORCE, "amplitudes": Key("numbers", "N", 0.0, 1e9, length=(1, 100)),
+              "frequencies": Key("numbers", "Hz", 0.0, 1e3, open_low=True, length=(1, 100)),
+              "phases": Key("numbers", "rad", required=False, length=(1, 100))},
+    "chirp": {"mean": _FORCE, "amplitude": _AMPLITUDE, "f0": _FREQUENCY, "f1": _FREQUENCY,
+              "sweep_time": number("s", high=1e6, positive=True)},
+    "steps": {"initial": _FORCE, "times": Key("numbers", "s"), "values": Key("numbers", "N", -1e9, 1e9)},
+    "csv": {"path": Key("string"), "column": Key("string", required=False, default="top_force")},
+}
+
+#: The measured top signals and their units.
+TOP_SIGNALS = {"top_force": "N", "top_velocity": "m/s"}
+
+
+@dataclass(frozen=True)
+class RockChange:
+    """From ``time`` (s) on, the rock's intrinsic energy is ``intrinsic_energy`` (Pa)."""
+
+    time: float
+    intrinsic_energy: float
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario. ``sensors`` maps top signal names to their sensors (absent = noise-free)."""
+
+    well: Well
+    intrinsic_energy: float
+    rock_changes: tuple[RockChange, ...]
+    duration: float
+    cells: int
+    step: float
+    start_time: float
+    start_at_rest: bool
+    sensors: dict[str, Sensor]
+    data: dict
+    source: str
+    _playback: tuple[np.ndarray, np.ndarray] | None = None
+
+    def top_force_source(self, name: str = "top_force") -> sources.Source:
+        """A fresh source block for the top force input (N), output ``value``."""
+        p = self.data["input"]
+        make = {
+            "constant": lambda: sources.Constant(name, p["value"], "N"),
+            "sine": lambda: sources.Sine(name, p["mean"], p["amplitude"], p["frequency"], p["phase"], "N"),
+            "sines": lambda: sources.SumOfSines(name, p["mean"], p["amplitudes"], p["frequencies"],
+                                                p.get("phases"), "N"),
+            "chirp": lambda: sources.Chirp(name, p["mean"], p["amplitude"], p["f0"], p["f1"], p["sweep_time"], "N"),
+            "steps": lambda: sources.Steps(name, p["initial"], p["times"], p["values"], "N"),
+            "csv": lambda: sources.Playback(name, *self._playback, "N"),
+        }
+        return make[p["kind"]]()
+
+    def rock_source(self, name: str = "rock") -> sources.Steps:
+        """The rock's intrinsic energy (Pa) over time, output ``value``."""
+        return sources.Steps(name, self.intrinsic_energy, [c.time for c in self.rock_changes],
+                             [c.intrinsic_energy for c in self.rock_changes], "Pa")
+
+    def with_overrides(self, overrides: Mapping[str, object]) -> Scenario:
+        """A new scenario with values replaced at dotted paths (``rock.intrinsic_energy``,
+        ``string.sections.1.damping``: list elements by 0-based index)."""
+        return parse_scenario(apply_overrides(self.data, overrides), self.source)
+
+
+def apply_overrides(data: Mapping, overrides: Mapping[str, object]) -> dict:
+    result = copy.deepcopy(dict(data))
+    for path, value in overrides.items():
+        *parents, last = path.split(".")
+        node = result
+        for part in parents:
+            try:
+                node = node[int(part)] if isinstance(node, list) else node[part]
+            except (KeyError, IndexError, ValueError):
+                raise SchemaError(f"parameter '{path}': no '{part}' in the scenario") from None
+        if isinstance(node, list):
+            try:
+                node[int(last)] = value
+            except (IndexError, ValueError):
+                raise SchemaError(f"parameter '{path}': no element '{last}'") from None
+        elif isinstance(node, dict):
+            node[last] = value
+        else:
+            raise SchemaError(f"parameter '{path}': '{'.'.join(parents)}' is a value, not a table")
+    return result
+
+
+def default_scenario_text() -> str:
+    return resources.files("cosim").joinpath("scenarios", "default.toml").read_text()
+
+
+def load_scenario(path: str | Path | None = None) -> Scenario:
+    """Load and validate a scenario file; None or ``"default"`` gives the embedded default."""
+    if path is None or str(path) == DEFAULT:
+        text, source, base = default_scenario_text(), "default scenario", Path.cwd()
+    else:
+        p = Path(path)
+        try:
+            text = p.read_text()
+        except OSError as e:
+            raise SchemaError(f"{p}: cannot read scenario ({e.strerror})") from None
+        source, base = str(p), p.resolve().parent
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise SchemaError(f"{source}: not valid TOML ({e})") from None
+    return parse_scenario(data, source, base)
+
+
+def parse_scenario(data: Mapping, source: str = "scenario", base_dir: Path | None = None) -> Scenario:
+    """Validate a scenario document; relative CSV paths are taken from ``base_dir`` (default: cwd)."""
+    unknown = [k for k in data if k not in SCHEMA]
+    if unknown:
+        raise SchemaError(f"{source}: unknown section [{unknown[0]}]: allowed sections are {', '.join(SCHEMA)}")
+    doc: dict[str, dict] = {}
+    for name, schema in SCHEMA.items():
+        if name not in data:
+            if name in OPTIONAL_SECTIONS:
+                continue
+            raise SchemaError(f"{source}: missing section [{name}]")
+        if name == "input":
+            doc[name] = _validate_input(data[name], source, base_dir or Path.cwd())
+        else:
+            doc[name] = validate(data[name], schema, f"{source}: [{name}]")
+    return _build(doc, source)
+
+
+def _validate_input(table: object, source: str, base_dir: Path) -> dict:
+    where = f"{source}: [input]"
+    if not isinstance(table, Mapping):
+        raise SchemaError(f"{where} must be a table")
+    kind = validate({"kind": table["kind"]} if "kind" in table else {}, SCHEMA["input"], where)["kind"]
+    rest = {k: v for k, v in table.items() if k != "kind"}
+    result = {"kind": kind, **validate(rest, INPUT_KINDS[kind], f"{where} (kind \"{kind}\")")}
+    if kind == "csv":
+        result["path"] = str((base_dir / result["path"]).resolve())
+    return result
+
+
+def _build(doc: dict[str, dict], source: str) -> Scenario:
+    where = f"{source}: "
+    try:
+        well = Well(
+            sections=tuple(Section(**s) for s in doc["string"]["sections"]),
+            survey=Survey.from_degrees(doc["survey"]["md"], doc["survey"]["inclination_deg"]),
+            bha=Bha(**doc["bha"]),
+            bit=Bit(**doc["bit"]),
+            mud_density=doc["string"]["mud_density"],
+            gravity=doc["string"]["gravity"],
+        )
+    except ValueError as e:
+        raise SchemaError(where + str(e)) from None
+    sim, rock, inp = doc["simulation"], doc["rock"], doc["input"]
+    n = round(sim["duration"] / sim["step"])
+    if n < 1 or not math.isclose(n * sim["step"], sim["duration"], rel_tol=1e-9):
+        raise SchemaError(f"{where}[simulation] duration = {sim['duration']!r} is out of range: "
+                          f"allowed a whole number of steps of {sim['step']!r} s")
+    changes = tuple(RockChange(**c) for c in rock.get("changes", []))
+    for a, b in pairwise(changes):
+        if b.time <= a.time:
+            raise SchemaError(f"{where}[[rock.changes]] time = {b.time!r} is out of range: "
+                              f"allowed > {a.time!r} s (times strictly increasing)")
+    playback = None
+    if inp["kind"] == "csv":
+        try:
+            playback = sources.read_csv_column(inp["path"], inp["column"])
+        except ValueError as e:
+            raise SchemaError(f"{where}[input] path: {e}") from None
+    else:
+        _check_input_lengths(inp, where)
+    return Scenario(
+        well=well, intrinsic_energy=rock["intrinsic_energy"], rock_changes=changes,
+        duration=sim["duration"], cells=sim["cells"], step=sim["step"], start_time=sim["start_time"],
+        start_at_rest=sim["start_at_rest"], sensors=_sensors(doc.get("sensors"), sim["step"]),
+        data=doc, source=source, _playback=playback,
+    )
+
+
+def _check_input_lengths(inp: dict, where: str) -> None:
+    pairs = {"sines": ("amplitudes", "frequencies", "phases"), "steps": ("times", "values")}.get(inp["kind"], ())
+    lengths = {k: len(inp[k]) for k in pairs if k in inp}
+    if len(set(lengths.values())) > 1:
+        raise SchemaError(f"{where}[input] {', '.join(lengths)} have lengths {list(lengths.values())}: "
+                          "allowed equal lengths")
+    if inp["kind"] == "steps" and any(b <= a for a, b in pairwise(inp["times"])):
+        raise SchemaError(f"{where}[input] times = {inp['times']} is out of range: allowed strictly increasing")
+
+
+def _sensors(table: dict | None, step: float) -> dict[str, Sensor]:
+    """Sensors of the top signals, sampling at the communication step, seeds [seed, index of the signal]."""
+    if table is None:
+        return {}
+    return {
+        name: Sensor(snr=table[f"snr_{name}"], rate=1.0 / step, seed=(table["seed"], k),
+                     offset=table[f"offset_{name}"], quantization=table[f"quantization_{name}"])
+        for k, name in enumerate(TOP_SIGNALS) if f"snr_{name}" in table
+    }
+
+
+def scenario_toml(scenario: Scenario) -> str:
+    """The scenario as run, as TOML (reloads to the same scenario)."""
+    return dumps(scenario.data)

@@ -1,0 +1,132 @@
+"""One run of a scenario: sources -> DrillString FMU -> recorder, then the sensors.
+
+The master records the FMU's outputs noise-free at every communication point;
+the scenario's sensors then measure the top signals offline (exact SNR
+convention, see :mod:`cosim.sensor`). The top force recorded is the force the FMU
+applied (``top_force_applied``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from cosim.block import Port
+from cosim.fmu_block import FMUBlock, FmuImage, fmu_image
+from cosim.fmu_parameters import fmu_start_values
+from cosim.master import Master, connect
+from cosim.recorder import Recorder
+from cosim.scenario import TOP_SIGNALS, Scenario
+
+#: Recorded signal -> FMU output.
+FMU_OUTPUTS = {
+    "top_force": "top_force_applied",
+    "top_velocity": "top_velocity",
+    "bit_force": "bit_force",
+    "bit_velocity": "bit_velocity",
+    "weight_on_bit": "weight_on_bit",
+    "depth_of_cut": "depth_of_cut",
+    "kinetic_energy": "string_kinetic_energy",
+    "strain_energy": "string_strain_energy",
+}
+
+
+def default_fmu() -> Path:
+    """The DrillString FMU, built (and cached) by fmu_models."""
+    from fmu_models.build import build_fmu
+
+    return build_fmu()
+
+
+@dataclass
+class SimulationResult:
+    """Signals at the communication points: ``signals`` true (t in s, then FMU outputs and the
+    rock's intrinsic energy), ``measured`` the top signals as the sensors give them."""
+
+    scenario: Scenario
+    signals: dict[str, np.ndarray]
+    units: dict[str, str]
+    measured: dict[str, np.ndarray]
+    wall_time: float
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Everything: true signals and ``<name>_measured`` columns."""
+        return {**self.signals, **{f"{k}_measured": v for k, v in self.measured.items()}}
+
+    def column_units(self) -> dict[str, str]:
+        return {**self.units, **{f"{k}_measured": self.units[k] for k in self.measured}}
+
+    def measurements(self) -> dict[str, np.ndarray]:
+        """The measurement file's columns: t, top signals as measured, bit signals true."""
+        s = self.signals
+        return {"t": s["t"], **self.measured, "bit_force": s["bit_force"], "bit_velocity": s["bit_velocity"]}
+
+    def summary(self) -> dict[str, tuple[float | int | bool | str, str]]:
+        """Figures of the run: name -> (value, unit)."""
+        s, sc = self.signals, self.scenario
+        v_bit = s["bit_velocity"]
+        level = sc.top_force_source().steady_level
+        figures: dict[str, tuple[float | int | bool | str, str]] = {
+            "scenario": (sc.source, ""),
+            "duration": (sc.duration, "s"),
+            "steps": (len(s["t"]) - 1, ""),
+            "cells": (sc.cells, ""),
+            "wall_time": (self.wall_time, "s"),
+            "travel_time": (sc.well.travel_time, "s"),
+            "steady_velocity": (sc.well.steady_velocity(level, sc.intrinsic_energy), "m/s"),
+            "rate_of_penetration": (float(np.mean(v_bit)), "m/s"),
+            "bit_velocity_min": (float(np.min(v_bit)), "m/s"),
+            "bit_velocity_max": (float(np.max(v_bit)), "m/s"),
+            "bit_drilling": (bool(np.min(v_bit) > 0.0), ""),
+            "weight_on_bit_mean": (float(np.mean(s["weight_on_bit"])), "N"),
+            "bit_force_mean": (float(np.mean(s["bit_force"])), "N"),
+        }
+        for name, unit in TOP_SIGNALS.items():
+            figures[f"{name}_mean"] = (float(np.mean(s[name])), unit)
+            figures[f"{name}_std"] = (float(np.std(s[name])), unit)
+            noise = self.measured[name] - s[name]
+            if name in sc.sensors and np.var(noise) > 0.0:
+                figures[f"{name}_snr"] = (float(np.var(s[name]) / np.var(noise)), "")
+        return figures
+
+
+def build_master(scenario: Scenario, fmu: str | Path | FmuImage) -> tuple[Master, Recorder]:
+    """The blocks and connections of one scenario run."""
+    top = scenario.top_force_source("top_force")
+    blocks = [top]
+    links = [("top_force.value", "drillstring.top_force")]
+    inputs = ["top_force"]
+    if scenario.rock_changes:
+        blocks.append(scenario.rock_source("rock"))
+        links.append(("rock.value", "drillstring.rock_intrinsic_energy"))
+        inputs.append("rock_intrinsic_energy")
+    start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=top.steady_level,
+                             intrinsic_energy=scenario.intrinsic_energy, start_at_rest=scenario.start_at_rest)
+    plant = FMUBlock("drillstring", fmu, inputs=inputs, outputs=list(FMU_OUTPUTS.values()), start_values=start)
+    units = {p.name: p.unit for p in plant.outputs}
+    recorder = Recorder("recorder", [Port(name, units[out]) for name, out in FMU_OUTPUTS.items()])
+    links += [(f"drillstring.{out}", f"recorder.{name}") for name, out in FMU_OUTPUTS.items()]
+    master = Master([*blocks, plant, recorder], connect(*links), scenario.step, scenario.start_time)
+    return master, recorder
+
+
+def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
+             progress: bool | None = None) -> SimulationResult:
+    """Run ``scenario`` through the FMU (default: the built DrillString FMU) and measure it."""
+    image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu or default_fmu())
+    master, recorder = build_master(scenario, image)
+    began = time.perf_counter()
+    master.run(scenario.duration, progress=progress)
+    wall = time.perf_counter() - began
+    signals = recorder.data()
+    units = recorder.units()
+    signals["rock_intrinsic_energy"] = scenario.rock_source().values(signals["t"])
+    units["rock_intrinsic_energy"] = "Pa"
+    measured = {}
+    for name in TOP_SIGNALS:
+        sensor = scenario.sensors.get(name)
+        measured[name] = signals[name].copy() if sensor is None else sensor.measure(signals["t"], signals[name])[1]
+    return SimulationResult(scenario, signals, units, measured, wall)

@@ -1,0 +1,207 @@
+"""Signal sources: blocks with no inputs and one output, a known function of time.
+
+Every source has ``value(t)`` (t in s, value in the source's SI unit) and
+``steady_level``: the constant level whose steady state a simulation starts from
+(DESIGN.md section 1: "simulations start from the steady state of the input's
+mean"): the mean for periodic sources, the initial value for steps, the record's
+mean for CSV playback.
+"""
+
+from __future__ import annotations
+
+import bisect
+import csv
+import math
+from collections.abc import Sequence
+from itertools import pairwise
+from pathlib import Path
+
+import numpy as np
+
+from cosim.block import Block, Port
+
+TWO_PI = 2.0 * math.pi
+
+
+class Source(Block):
+    """Base class: output ``value`` (or the given name) = ``value(t)``."""
+
+    def __init__(self, name: str, unit: str = "", output: str = "value") -> None:
+        super().__init__(name, outputs=[Port(output, unit)])
+
+    @property
+    def steady_level(self) -> float:
+        raise NotImplementedError
+
+    def value(self, t: float) -> float:
+        raise NotImplementedError
+
+    def values(self, t: np.ndarray) -> np.ndarray:
+        """value(t) at each time of an array."""
+        return np.array([self.value(float(x)) for x in np.asarray(t)])
+
+    def initialize(self, t0: float) -> None:
+        self.y[0] = self.value(t0)
+
+    def step(self, t: float, h: float) -> None:
+        self.y[0] = self.value(t + h)
+
+
+class Constant(Source):
+    def __init__(self, name: str, value: float, unit: str = "", output: str = "value") -> None:
+        super().__init__(name, unit, output)
+        self.level = float(value)
+
+    @property
+    def steady_level(self) -> float:
+        return self.level
+
+    def value(self, t: float) -> float:
+        return self.level
+
+
+class SumOfSines(Source):
+    """mean + sum_k amplitude_k sin(2 pi frequency_k t + phase_k); frequencies in Hz, phases in rad."""
+
+    def __init__(self, name: str, mean: float, amplitudes: Sequence[float], frequencies: Sequence[float],
+                 phases: Sequence[float] | None = None, unit: str = "", output: str = "value") -> None:
+        super().__init__(name, unit, output)
+        phases = [0.0] * len(amplitudes) if phases is None else list(phases)
+        if not len(amplitudes) == len(frequencies) == len(phases):
+            raise ValueError(f"source '{name}': amplitudes, frequencies and phases need the same length")
+        self.mean = float(mean)
+        terms = zip(amplitudes, frequencies, phases, strict=True)
+        self._terms = [(float(a), TWO_PI * float(f), float(p)) for a, f, p in terms]
+
+    @property
+    def steady_level(self) -> float:
+        return self.mean
+
+    def value(self, t: float) -> float:
+        return self.mean + sum(a * math.sin(w * t + p) for a, w, p in self._terms)
+
+
+class Sine(SumOfSines):
+    """mean + amplitude sin(2 pi frequency t + phase)."""
+
+    def __init__(self, name: str, mean: float, amplitude: float, frequency: float, phase: float = 0.0,
+                 unit: str = "", output: str = "value") -> None:
+        super().__init__(name, mean, [amplitude], [frequency], [phase], unit, output)
+        self._a, self._w, self._p = self._terms[0]
+
+    def value(self, t: float) -> float:
+        return self.mean + self._a * math.sin(self._w * t + self._p)
+
+
+class Chirp(Source):
+    """mean + amplitude sin(phi(t)), frequency linear from f0 at t = 0 to f1 at t = duration (Hz), f1 after."""
+
+    def __init__(self, name: str, mean: float, amplitude: float, f0: float, f1: float, duration: float,
+                 unit: str = "", output: str = "value") -> None:
+        super().__init__(name, unit, output)
+        if not duration > 0.0:
+            raise ValueError(f"source '{name}': chirp duration = {duration!r} s: allowed > 0")
+        self.mean, self.amplitude, self.f0, self.f1, self.duration = mean, amplitude, f0, f1, duration
+        self._rate = (f1 - f0) / duration
+        self._phase_end = TWO_PI * (f0 * duration + 0.5 * self._rate * duration**2)
+
+    @property
+    def steady_level(self) -> float:
+        return self.mean
+
+    def value(self, t: float) -> float:
+        if t <= self.duration:
+            phase = TWO_PI * (self.f0 * t + 0.5 * self._rate * t * t)
+        else:
+            phase = self._phase_end + TWO_PI * self.f1 * (t - self.duration)
+        return self.mean + self.amplitude * math.sin(phase)
+
+
+class Steps(Source):
+    """Piecewise constant: ``initial`` before times[0], values[k] from times[k] on (s, strictly increasing)."""
+
+    def __init__(self, name: str, initial: float, times: Sequence[float], values: Sequence[float],
+                 unit: str = "", output: str = "value") -> None:
+        super().__init__(name, unit, output)
+        if len(times) != len(values):
+            raise ValueError(f"source '{name}': {len(times)} step times but {len(values)} values")
+        if any(b <= a for a, b in pairwise(times)):
+            raise ValueError(f"source '{name}': step times must be strictly increasing, got {list(times)}")
+        self.initial = float(initial)
+        self._times = [float(t) for t in times]
+        self._levels = [self.initial] + [float(v) for v in values]
+
+    @property
+    def steady_level(self) -> float:
+        return self.initial
+
+    def value(self, t: float) -> float:
+        return self._levels[bisect.bisect_right(self._times, t)]
+
+    def values(self, t: np.ndarray) -> np.ndarray:
+        return np.asarray(self._levels)[np.searchsorted(self._times, t, side="right")]
+
+
+class Playback(Source):
+    """Linear interpolation of a table (t strictly increasing, s); the end values are held outside it."""
+
+    def __init__(self, name: str, t: Sequence[float], values: Sequence[float], unit: str = "",
+                 output: str = "value") -> None:
+        super().__init__(name, unit, output)
+        self._t = [float(x) for x in t]
+        self._v = [float(x) for x in values]
+        if len(self._t) < 2 or len(self._t) != len(self._v):
+            raise ValueError(f"source '{name}': playback needs >= 2 samples and as many times as values")
+        if any(b <= a for a, b in pairwise(self._t)):
+            raise ValueError(f"source '{name}': playback times must be strictly increasing")
+
+    @classmethod
+    def from_csv(cls, name: str, path: str | Path, column: str, unit: str = "", output: str = "value") -> Playback:
+        t, values = read_csv_column(path, column)
+        return cls(name, t, values, unit, output)
+
+    @property
+    def steady_level(self) -> float:
+        return float(np.mean(self._v))
+
+    def value(self, t: float) -> float:
+        ts = self._t
+        k = bisect.bisect_right(ts, t)
+        if k == 0:
+            return self._v[0]
+        if k == len(ts):
+            return self._v[-1]
+        w = (t - ts[k - 1]) / (ts[k] - ts[k - 1])
+        return self._v[k - 1] + w * (self._v[k] - self._v[k - 1])
+
+
+def read_csv_column(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """Read columns ``t`` and ``column`` of a CSV file with a header; errors name the file, line and column."""
+    path = Path(path)
+    try:
+        with path.open(newline="") as f:
+            reader = csv.reader(f)
+            header = [h.strip() for h in next(reader, [])]
+            for needed in ("t", column):
+                if needed not in header:
+                    raise ValueError(f"{path}: header {','.join(header) or '(empty)'} lacks column '{needed}'")
+            it, iv = header.index("t"), header.index(column)
+            t, v = [], []
+            for line, row in enumerate(reader, start=2):
+                try:
+                    t.append(float(row[it]))
+                    v.append(float(row[iv]))
+                except (ValueError, IndexError):
+                    raise ValueError(f"{path}:{line}: expected numbers in columns t and {column}, got {row}") from None
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read ({e.strerror})") from None
+    t_arr, v_arr = np.array(t), np.array(v)
+    if len(t_arr) < 2:
+        raise ValueError(f"{path}: needs at least 2 data rows, has {len(t_arr)}")
+    if not (np.all(np.isfinite(t_arr)) and np.all(np.isfinite(v_arr))):
+        raise ValueError(f"{path}: columns t and {column} must be finite numbers")
+    bad = np.flatnonzero(np.diff(t_arr) <= 0.0)
+    if bad.size:
+        raise ValueError(f"{path}:{bad[0] + 3}: t = {t_arr[bad[0] + 1]} s is not after {t_arr[bad[0]]} s "
+                         "(time must be strictly increasing)")
+    return t_arr, v_arr

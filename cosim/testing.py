@@ -1,0 +1,37 @@
+"""Helpers for the tests of cosim (like numpy.testing): the FMU, small scenarios."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from cosim.scenario import Scenario, apply_overrides, load_scenario, parse_scenario
+from cosim.toml_writer import dumps
+
+
+def built_fmu() -> Path:
+    """The DrillString FMU; skips the calling test when it cannot be built here."""
+    import pytest
+
+    try:
+        from fmu_models.build import build_fmu
+
+        return build_fmu()
+    except Exception as e:  # no compiler, fmu_models not there yet, ...
+        pytest.skip(f"DrillString FMU not available: {e}")
+
+
+def small_data(duration: float = 2.0, cells: int = 100, overrides: Mapping[str, object] | None = None) -> dict:
+    """The default scenario's document, shortened (s) and coarsened (cells), with dotted-path overrides."""
+    changes = {"simulation.duration": duration, "simulation.cells": cells, **(overrides or {})}
+    return apply_overrides(load_scenario().data, changes)
+
+
+def small_scenario(duration: float = 2.0, cells: int = 100, overrides: Mapping[str, object] | None = None) -> Scenario:
+    return parse_scenario(small_data(duration, cells, overrides), "small scenario")
+
+
+def write_scenario(path: str | Path, data: Mapping) -> Path:
+    path = Path(path)
+    path.write_text(dumps(data))
+    return path

@@ -1,0 +1,133 @@
+"""Low-pass filtering of the top measurements (paper section 6.1) and the latency it adds.
+
+A 2nd-order Butterworth low-pass: zero phase (forward-backward, ``sosfiltfilt``)
+on a recorded window, causal (``sosfilt``) when streaming.
+
+Default cut-off, from the string's physics: the string with a heavy BHA rings near
+the quarter-wave frequencies (2n - 1) / (4 T) of the whole string, T the one-way
+travel time (paper's case: 0.63, 1.9, 3.2 Hz for T = 0.396 s, against simulated
+resonances near 0.75 and 2 Hz), and the paper's input sits between the first two.
+:func:`default_cutoff` keeps the first ``modes`` of them and puts the cut-off half a
+mode spacing above the last one: f_c = (2 modes) / (4 T) = modes / (2 T); the
+default two modes give f_c = 1 / T (2.5 Hz for the paper's case). It is a rule for
+inputs below the second string mode; inputs at higher frequencies need a higher
+cut-off (pass ``cutoff`` explicitly).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.ndimage import uniform_filter1d
+from scipy.signal import butter, sosfilt, sosfiltfilt
+
+from estimators.well import Well
+
+#: Butterworth order (the paper's choice).
+ORDER = 2
+#: Axial modes kept by the default cut-off.
+DEFAULT_MODES = 2
+#: White-noise level taken from the periodogram above this fraction of the Nyquist frequency.
+NOISE_BAND = 0.5
+#: Spectral Wiener smoother: periodogram averaging width (Hz) and over-subtraction factor.
+WIENER_SMOOTHING = 0.5
+WIENER_OVER_SUBTRACTION = 3.0
+
+
+def default_cutoff(well: Well, modes: int = DEFAULT_MODES) -> float:
+    """f_c = modes / (2 T), Hz, T = well.travel_time (s): passes the first ``modes`` quarter-wave modes."""
+    return modes / (2.0 * well.travel_time)
+
+
+def _sections(cutoff: float, dt: float) -> np.ndarray:
+    nyquist = 0.5 / dt
+    if not (math.isfinite(cutoff) and 0.0 < cutoff < nyquist):
+        raise ValueError(f"cutoff = {cutoff!r} Hz is out of range: allowed 0 < cutoff < {nyquist:g} Hz (Nyquist)")
+    return butter(ORDER, cutoff, btype="low", fs=1.0 / dt, output="sos")
+
+
+def lowpass(signal: np.ndarray, dt: float, cutoff: float, causal: bool = False) -> np.ndarray:
+    """Butterworth low-pass of ``signal`` sampled at dt (s), cut-off in Hz; zero phase unless ``causal``."""
+    sos = _sections(cutoff, dt)
+    signal = np.asarray(signal, dtype=float)
+    if causal:
+        # Start from rest at the first sample's value so that the static level passes without a transient.
+        return signal[0] + sosfilt(sos, signal - signal[0])
+    return sosfiltfilt(sos, signal)
+
+
+def filter_delay(cutoff: float) -> float:
+    """Low-frequency group delay of the causal 2nd-order Butterworth, s: sqrt(2) / (2 pi f_c)."""
+    return math.sqrt(2.0) / (2.0 * math.pi * cutoff)
+
+
+def latency(well: Well, cutoff: float | None) -> float:
+    """Delay of a streamed bit estimate behind real time, s.
+
+    The estimate at t needs the top signals up to t + T (the advanced terms of (26)-(27)),
+    plus the causal filter's group delay when filtering.
+    """
+    return well.travel_time + (0.0 if cutoff is None else filter_delay(cutoff))
+
+
+def string_transfer_matrix(well: Well, frequency: np.ndarray) -> np.ndarray:
+    """T[a, b, f]: exact (V, W~)(L) = T (V, W~)(0) for solutions e^(i 2 pi f t) of (3)-(4), f in Hz.
+
+    Per section X' = [[0, -i omega/(c Z)], [-(Z/c)(i omega + k), 0]] X, whose exponential
+    over the length Delta is [[cosh(g Delta), a sinh(g Delta)/g], [b sinh(g Delta)/g, cosh(g Delta)]]
+    with a, b the off-diagonal entries and g = sqrt(a b).
+    """
+    omega = 2.0 * math.pi * np.asarray(frequency, dtype=float)
+    total = np.broadcast_to(np.eye(2, dtype=complex)[:, :, None], (2, 2, omega.size)).copy()
+    for s in well.sections:
+        c, z = s.wave_speed, s.impedance
+        a = -1j * omega / (c * z)
+        b = -(z / c) * (1j * omega + s.damping)
+        g = np.sqrt(a * b)
+        gl = g * s.length
+        sinhc = np.where(np.abs(gl) > 1e-12, np.sinh(gl) / np.where(gl == 0, 1.0, g), s.length)
+        step = np.array([[np.cosh(gl), a * sinhc], [b * sinhc, np.cosh(gl)]])
+        total = np.einsum("abf,bcf->acf", step, total)
+    return total
+
+
+def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
+    """Variance of additive white noise in ``signal``, from its periodogram above ``band`` x Nyquist.
+
+    Assumes the noise-free signal has negligible power there (true of the string's
+    outputs, which decay fast above a few Hz, at 1 kHz sampling).
+    """
+    spectrum = np.abs(np.fft.rfft(signal - np.mean(signal))) ** 2 / signal.size
+    return float(np.mean(spectrum[int(band * spectrum.size) :]))
+
+
+def spectral_wiener(
+    signal: np.ndarray,
+    noise_power: np.ndarray,
+    dt: float,
+    smoothing: float = WIENER_SMOOTHING,
+    over_subtraction: float = WIENER_OVER_SUBTRACTION,
+    band: float = NOISE_BAND,
+) -> np.ndarray:
+    """Zero-phase spectral Wiener filter of a record (s = signal + coloured noise of known spectrum).
+
+    The record minus its mean is extended evenly to 2n samples (no jump at the ends);
+    on that grid (rfft bins k = 0..n, spacing 1/(2 n dt)) the gain is
+    H = max(0, 1 - beta N / P~): N = ``noise_power`` (the noise's expected periodogram
+    |X_k|^2 / 2n, length n + 1), P~ the record's periodogram averaged over ``smoothing``
+    Hz, beta = ``over_subtraction`` (> 1 removes the periodogram's chance excursions
+    above the noise). The mean passes unchanged; frequencies above ``band`` x Nyquist,
+    where the signal is assumed negligible, are removed.
+    """
+    n = signal.size
+    mean = float(np.mean(signal))
+    extended = np.concatenate([signal - mean, (signal - mean)[::-1]])
+    spectrum = np.fft.rfft(extended)
+    power = np.abs(spectrum) ** 2 / extended.size
+    width = max(1, round(smoothing * extended.size * dt))
+    smoothed = uniform_filter1d(power, width, mode="reflect")
+    gain = np.clip(1.0 - over_subtraction * noise_power / np.maximum(smoothed, np.finfo(float).tiny), 0.0, 1.0)
+    gain[int(band * gain.size) :] = 0.0  # the band assumed free of signal (see white_noise_variance)
+    gain[0] = 1.0
+    return np.fft.irfft(gain * spectrum, extended.size)[:n] + mean

@@ -1,0 +1,52 @@
+"""Noise model and reconstruction quality (paper eqs. 42-43, DESIGN.md section 2).
+
+* SNR (42) = a_rms^2 / sigma^2 with a_rms the standard deviation of the noise-free
+  signal over the record (its fluctuation about its mean: the project's reading,
+  so that the static hook load does not set the noise level).
+* Q (43) = 10 log10(||y0||^2 / ||y0 - y||^2), dB; Q_ac the same with the mean of y0
+  removed from the numerator only (no credit for the static part).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def noise_sigma(clean: np.ndarray, snr: float) -> float:
+    """sigma = a_rms / sqrt(SNR), in the signal's unit, for white noise at ``snr`` (42)."""
+    if not (np.isfinite(snr) and snr > 0.0):
+        raise ValueError(f"snr = {snr!r} is out of range: allowed a finite value > 0")
+    return float(np.std(clean)) / float(np.sqrt(snr))
+
+
+def add_noise(clean: np.ndarray, snr: float, random_state: int | np.random.Generator | None = None) -> np.ndarray:
+    """``clean`` plus independent white Gaussian noise per sample at signal-to-noise ratio ``snr`` (42)."""
+    rng = np.random.default_rng(random_state)
+    clean = np.asarray(clean, dtype=float)
+    return clean + rng.normal(0.0, noise_sigma(clean, snr), clean.shape)
+
+
+def snr(clean: np.ndarray, noisy: np.ndarray) -> float:
+    """Measured a_rms^2 / sigma^2 of ``noisy`` against ``clean`` (42), dimensionless."""
+    clean = np.asarray(clean, dtype=float)
+    return float(np.var(clean) / np.var(np.asarray(noisy, dtype=float) - clean))
+
+
+def _error_energy(truth: np.ndarray, estimate: np.ndarray) -> tuple[np.ndarray, float]:
+    truth = np.asarray(truth, dtype=float)
+    estimate = np.asarray(estimate, dtype=float)
+    if truth.shape != estimate.shape:
+        raise ValueError(f"estimate has shape {estimate.shape}: allowed the truth's shape {truth.shape}")
+    return truth, float(np.sum((truth - estimate) ** 2))
+
+
+def quality(truth: np.ndarray, estimate: np.ndarray) -> float:
+    """Q = 10 log10(||y0||^2 / ||y0 - y||^2), dB (43)."""
+    truth, error = _error_energy(truth, estimate)
+    return float(10.0 * np.log10(np.sum(truth**2) / error))
+
+
+def quality_ac(truth: np.ndarray, estimate: np.ndarray) -> float:
+    """Q_ac = 10 log10(||y0 - mean(y0)||^2 / ||y0 - y||^2), dB: (43) without credit for the mean."""
+    truth, error = _error_energy(truth, estimate)
+    return float(10.0 * np.log10(np.sum((truth - truth.mean()) ** 2) / error))

@@ -1,0 +1,221 @@
+"""Bit force and bit velocity from the top force and top velocity (paper section 4).
+
+Conventions (DESIGN.md section 1): x measured depth (0 at the top, L at the bit);
+w axial force, N, positive in compression; v axial velocity, m/s, positive
+downward. Inputs are the top force w(t, 0) and top velocity v(t, 0) on a uniform
+time grid; outputs are the string force at the bit end w(t, L) (not the weight on
+bit) and the bit velocity v(t, L). Independent of the bit-rock law.
+
+Gravity is handled exactly by the shift w~ = w - W_g(x), W_g = Well.gravity_load:
+w~ obeys the PDEs (3)-(4) without the source h, is continuous at the junctions and
+equals w at the top; the bit force is w~(t, L) + W_g(L) (the paper's G terms, 28).
+
+Two methods, which agree to the discretisation error:
+
+* ``"backstepping"`` (the paper's): Volterra transform per section, kernels by the
+  method of characteristics and successive approximations
+  (:mod:`estimators.kernels`), delayed/advanced integrals (26)-(27) chained over the
+  sections (:mod:`estimators.reconstruction_backstepping`), all folded at ``fit``
+  into one 2x2 FIR matrix, so that ``reconstruct`` is four convolutions.
+* ``"characteristics"``: space marching of the Riemann invariants from the top
+  down (:mod:`estimators.characteristics`).
+
+Window convention: the estimate needs the top signals from t - T to t + T,
+T = sum(length_i / c_i) the travel time, so it is returned on the valid interior
+only: the record trimmed by ``trim`` = sum(floor(tau_i/dt) + 2) samples at each
+end (T plus at most two samples per section for the fractional delays). The
+result is a :class:`BitEstimate` with its own time axis.
+
+Noise, two options (:mod:`estimators.filtering`):
+
+* ``cutoff`` (paper section 6.1): both top signals first go through a zero-phase
+  2nd-order Butterworth low-pass; ``cutoff="auto"`` uses
+  :func:`estimators.filtering.default_cutoff`.
+* ``smoother="wiener"``: the unfiltered estimates go through a spectral Wiener
+  filter whose noise spectrum is the top signals' white-noise levels (measured in
+  the upper half of the band) carried to the bit by the string's exact transfer
+  matrix. Assumptions: additive white noise, independent on the two top signals,
+  of unknown level; bit signals with negligible power above half the Nyquist
+  frequency; no use of the bit-rock law.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.base import BaseEstimator
+from sklearn.exceptions import NotFittedError
+
+from estimators.characteristics import march_well
+from estimators.filtering import (
+    default_cutoff,
+    latency,
+    lowpass,
+    spectral_wiener,
+    string_transfer_matrix,
+    white_noise_variance,
+)
+from estimators.reconstruction_backstepping import well_filter
+from estimators.reconstruction_fir import split_lag
+from estimators.well import Well
+
+METHODS = ("backstepping", "characteristics")
+SMOOTHERS = (None, "wiener")
+#: Relative tolerance on the time step for a record to count as uniformly sampled.
+UNIFORM_TOLERANCE = 1e-6
+
+
+@dataclass(frozen=True)
+class BitEstimate:
+    """Reconstructed bit states on the valid window: t (s), bit_force w(t, L) (N), bit_velocity v(t, L) (m/s)."""
+
+    t: np.ndarray
+    bit_force: np.ndarray
+    bit_velocity: np.ndarray
+
+
+def trim_samples(well: Well, dt: float) -> int:
+    """Samples lost at each end of the record: sum over sections of floor(tau_i/dt) + 2."""
+    return sum(split_lag(s.travel_time / dt)[0] + 2 for s in well.sections)
+
+
+def record_step(t: np.ndarray) -> float:
+    """The uniform time step of ``t`` (s); ValueError naming the fault otherwise."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t has shape {t.shape}: allowed a 1-D array of at least 2 samples")
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise ValueError(f"t[{bad[0]}] = {float(t[bad[0]])!r} is out of range: allowed finite times (s)")
+    steps = np.diff(t)
+    bad = np.flatnonzero(steps <= 0.0)
+    if bad.size:
+        i = bad[0] + 1
+        raise ValueError(
+            f"t[{i}] = {float(t[i])!r} s is out of range: allowed strictly increasing (> {float(t[i - 1])!r} s)"
+        )
+    typical = float(np.median(steps))
+    bad = np.flatnonzero(np.abs(steps - typical) > UNIFORM_TOLERANCE * typical)
+    if bad.size:
+        i = bad[0]
+        raise ValueError(
+            f"t is not uniformly sampled: t[{i + 1}] - t[{i}] = {float(steps[i])!r} s, "
+            f"allowed {typical!r} s within a relative {UNIFORM_TOLERANCE:g}"
+        )
+    return float((t[-1] - t[0]) / (t.size - 1))
+
+
+def _check_signal(name: str, unit: str, values: np.ndarray, size: int) -> np.ndarray:
+    values = np.asarray(values, dtype=float)
+    if values.shape != (size,):
+        raise ValueError(f"{name} has shape {values.shape}: allowed ({size},), one value per time sample")
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        i = bad[0]
+        raise ValueError(f"{name}[{i}] = {float(values[i])!r} is out of range: allowed finite values ({unit})")
+    return values
+
+
+class BitReconstructor(BaseEstimator):
+    """Fitted reconstruction of the bit states for one well and one sample interval.
+
+    Parameters: ``method`` in :data:`METHODS`; ``cells``, the backstepping kernel
+    grid over the whole string (intervals, split among sections pro rata to length;
+    the paper uses 500); ``cutoff``, the low-pass cut-off (Hz), ``"auto"`` or None
+    (no filtering); ``smoother``, None or ``"wiener"`` (then ``cutoff`` must be None).
+
+    Learned at :meth:`fit`: ``well_``, ``dt_`` (s), ``cutoff_`` (Hz or None),
+    ``trim_`` (samples), ``latency_`` (s, see :func:`estimators.filtering.latency`)
+    and, for backstepping, ``kernels_`` (one :class:`estimators.kernels.SectionKernels`
+    per section) and ``filter_`` (the well's FIR matrix, (v, w~)(L) <- (v, w)(0)).
+    """
+
+    def __init__(
+        self,
+        method: str = "backstepping",
+        cells: int = 500,
+        cutoff: float | str | None = None,
+        smoother: str | None = None,
+    ) -> None:
+        self.method = method
+        self.cells = cells
+        self.cutoff = cutoff
+        self.smoother = smoother
+
+    def fit(self, well: Well, dt: float) -> BitReconstructor:
+        """Compute everything that does not depend on measurements; dt is the sample interval (s)."""
+        if self.method not in METHODS:
+            raise ValueError(f"method = {self.method!r} is out of range: allowed one of {METHODS}")
+        if not (np.isfinite(dt) and dt > 0.0):
+            raise ValueError(f"dt = {dt!r} is out of range: allowed a finite value > 0 s")
+        if self.cutoff == "auto":
+            self.cutoff_ = default_cutoff(well)
+        elif self.cutoff is None or isinstance(self.cutoff, (int, float)):
+            self.cutoff_ = None if self.cutoff is None else float(self.cutoff)
+        else:
+            raise ValueError(f"cutoff = {self.cutoff!r} is out of range: allowed a frequency in Hz, 'auto' or None")
+        if self.smoother not in SMOOTHERS or (self.smoother is not None and self.cutoff_ is not None):
+            raise ValueError(
+                f"smoother = {self.smoother!r} is out of range: allowed one of {SMOOTHERS} (with cutoff = None)"
+            )
+        if self.method == "backstepping":
+            if not (isinstance(self.cells, (int, np.integer)) and self.cells >= 2):
+                raise ValueError(f"cells = {self.cells!r} is out of range: allowed an integer >= 2")
+            self.kernels_, self.filter_ = well_filter(well, dt, int(self.cells))
+        self.well_ = well
+        self.dt_ = float(dt)
+        self.trim_ = trim_samples(well, dt)
+        self.latency_ = latency(well, self.cutoff_)
+        return self
+
+    def reconstruct(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> BitEstimate:
+        """Bit force (N) and bit velocity (m/s) on the valid window, from the top force (N) and velocity (m/s)."""
+        if not hasattr(self, "dt_"):
+            raise NotFittedError("this BitReconstructor is not fitted yet: call fit(well, dt) before reconstruct")
+        t = np.asarray(t, dtype=float)
+        dt = record_step(t)
+        if abs(dt - self.dt_) > UNIFORM_TOLERANCE * self.dt_:
+            raise ValueError(f"t has step {dt!r} s: allowed the fitted dt = {self.dt_!r} s (fit again for another dt)")
+        force = _check_signal("top_force", "N", top_force, t.size)
+        velocity = _check_signal("top_velocity", "m/s", top_velocity, t.size)
+        needed = 2 * self.trim_ + 1
+        if t.size < needed:
+            raise ValueError(
+                f"the record has {t.size} samples ({t[-1] - t[0]:g} s): allowed at least {needed} samples "
+                f"({(needed - 1) * dt:g} s, twice the travel time {self.well_.travel_time:g} s plus the stencils)"
+            )
+        if self.cutoff_ is not None:
+            force = lowpass(force, dt, self.cutoff_)
+            velocity = lowpass(velocity, dt, self.cutoff_)
+        if self.method == "backstepping":
+            bit_velocity, shifted_force = self.filter_.apply(np.array([velocity, force]))
+        else:
+            bit_velocity, shifted_force = march_well(self.well_, dt, velocity, force)
+        if self.smoother == "wiener":
+            bit_velocity, shifted_force = self._wiener(velocity, force, bit_velocity, shifted_force)
+        bit_force = shifted_force + float(self.well_.gravity_load(self.well_.length)[0])
+        return BitEstimate(t[self.trim_ : t.size - self.trim_], bit_force, bit_velocity)
+
+    def _wiener(self, velocity: np.ndarray, force: np.ndarray, *estimates: np.ndarray) -> list[np.ndarray]:
+        """Spectral Wiener filter of the bit estimates (v, w~), noise carried from the top."""
+        frequency = np.fft.rfftfreq(2 * estimates[0].size, self.dt_)
+        gains = np.abs(string_transfer_matrix(self.well_, frequency)) ** 2
+        top_noise = np.array([white_noise_variance(velocity), white_noise_variance(force)])
+        noise = np.einsum("abf,b->af", gains, top_noise)
+        return [spectral_wiener(y, n, self.dt_) for y, n in zip(estimates, noise, strict=True)]
+
+
+def reconstruct_bit(
+    well: Well,
+    t: np.ndarray,
+    top_force: np.ndarray,
+    top_velocity: np.ndarray,
+    method: str = "backstepping",
+    cutoff: float | str | None = None,
+    cells: int = 500,
+    smoother: str | None = None,
+) -> BitEstimate:
+    """One-shot :class:`BitReconstructor` ``(method, cells, cutoff, smoother).fit(well, dt).reconstruct(...)``."""
+    reconstructor = BitReconstructor(method=method, cells=cells, cutoff=cutoff, smoother=smoother)
+    return reconstructor.fit(well, record_step(t)).reconstruct(t, top_force, top_velocity)

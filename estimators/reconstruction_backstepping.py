@@ -1,0 +1,79 @@
+"""Backstepping reconstruction as one FIR matrix per well (paper eqs. 20-28).
+
+Each section maps (v, w~) at its top to (v, w~) at its bottom, w~ = w - W_g(x):
+
+    u0 = v + w~/Z,  z0 = v - w~/Z                       (10) at the section top,
+    [u; z](t, Delta) = delays/advances by tau = Delta/c
+                       + int_{-tau}^{tau} f(s) [u0; z0](t - s) ds   (48), (50),
+    v = (e^(-k tau/2) u + e^(k tau/2) z) / 2,  w~ = Z (e^(-k tau/2) u - e^(k tau/2) z) / 2.
+
+The integrals are the trapezoid rule on the measurement grid (step dt) with the
+kernels f (:func:`estimators.kernels.delay_kernels`) interpolated linearly from the
+kernel grid; the last, partial interval up to tau and the point values at +-tau
+are cubic Lagrange fractional delays. The sections' filters are chained (junction
+continuity (5): v and w~ are continuous), so the whole well is one 2x2 FIR matrix
+of support about [-travel_time, +travel_time]: the paper's expressions (26)-(27)
+iterated over the sections (section 4.3), computed once per well and dt.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from estimators.kernels import SectionKernels, delay_kernels, section_kernels
+from estimators.reconstruction_fir import FirMatrix, add_fractional_lag, split_lag
+from estimators.well import Section, Well
+
+
+def section_cells(well: Well, cells: int) -> list[int]:
+    """Kernel grid intervals per section: ``cells`` over the whole string, pro rata to length (>= 2 each)."""
+    return [max(2, round(cells * s.length / well.length)) for s in well.sections]
+
+
+def _side_taps(kernel: np.ndarray, tau: float, dt: float, sign: int, taps: np.ndarray, lead: int) -> None:
+    """Add int_0^tau kernel(s) y(t - sign s) ds (trapezoid on the dt grid) to ``taps``, in place."""
+    whole, _ = split_lag(tau / dt)
+    lags = np.arange(whole + 1)
+    values = np.interp(lags * dt, np.linspace(0.0, tau, kernel.size), kernel)
+    weights = np.full(whole + 1, dt)
+    weights[[0, -1]] = 0.5 * dt
+    if whole == 0:
+        weights[0] = 0.0
+    remainder = tau - whole * dt
+    weights[-1] += 0.5 * remainder
+    taps[lead + sign * lags] += weights * values
+    add_fractional_lag(taps, lead, sign * tau / dt, 0.5 * remainder * kernel[-1])
+
+
+def section_filter(section: Section, kernels: SectionKernels, dt: float) -> FirMatrix:
+    """(v, w~) at the section bottom from (v, w~) at its top, on the time grid dt (s)."""
+    tau = section.travel_time
+    lead = split_lag(tau / dt)[0] + 2
+    delayed, advanced = delay_kernels(kernels)
+    taps = np.zeros((2, 2, 2 * lead + 1))
+    for r in range(2):
+        for c in range(2):
+            _side_taps(delayed[r, c], tau, dt, +1, taps[r, c], lead)
+            _side_taps(advanced[r, c], tau, dt, -1, taps[r, c], lead)
+    add_fractional_lag(taps[0, 0], lead, tau / dt, 1.0)  # u(t, Delta) <- u0(t - tau)
+    add_fractional_lag(taps[1, 1], lead, -tau / dt, 1.0)  # z(t, Delta) <- z0(t + tau)
+    z, half = section.impedance, 0.5 * section.damping * tau
+    to_riemann = np.array([[1.0, 1.0 / z], [1.0, -1.0 / z]])
+    a, b = math.exp(-half), math.exp(half)
+    from_riemann = 0.5 * np.array([[a, b], [z * a, -z * b]])
+    return FirMatrix(taps, lead, dt).scaled(from_riemann, to_riemann)
+
+
+def well_filter(well: Well, dt: float, cells: int) -> tuple[tuple[SectionKernels, ...], FirMatrix]:
+    """Kernels of every section and the FIR matrix (v, w~)(t, L) <- (v, w)(t, 0)."""
+    kernels = tuple(
+        section_kernels(s.length, s.wave_speed, s.damping, n)
+        for s, n in zip(well.sections, section_cells(well, cells), strict=True)
+    )
+    total = None
+    for section, k in zip(well.sections, kernels, strict=True):
+        step = section_filter(section, k, dt)
+        total = step if total is None else step @ total
+    return kernels, total

@@ -1,0 +1,333 @@
+"""The well description shared by the simulator, the scenarios and the estimators.
+
+Plain frozen dataclasses with SI fields (DESIGN.md section 3). Conventions, stated
+once for the whole project:
+
+* x is measured depth along the string: x = 0 at the top drive, x = L at the bit.
+* w is the axial force, positive in compression; v the axial velocity, positive
+  downward (into the hole).
+* Inclination theta is measured from the vertical, in radians.
+
+Physics of the paper (Auriol, Kazemi, Niculescu, MSSP 2021), section 3:
+
+* wave speed c = sqrt(E/rho), impedance Z = A sqrt(E rho);
+* gravity source h(x) = (rho_bar/rho) g cos(theta(x)) with rho_bar = rho - rho_mud
+  (the buoyed weight per unit mass, eq. 4);
+* BHA weight along the axis (rho_bar/rho) Mb g cos(theta(L)), with the density of
+  the last section (eq. 7, with the axial part of the weight);
+* bit law w_b = w_f + a zeta eps v_b / omega_bit (eq. 8).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+#: Standard gravity, m/s^2 (the project's default constant).
+STANDARD_GRAVITY = 9.81
+
+#: Limits of the FMU's fixed-size tables; the scenario loader checks them too.
+MAX_SECTIONS = 8
+MAX_SURVEY_POINTS = 64
+
+
+def _require(condition: bool, field_name: str, allowed: str, value: object) -> None:
+    if not condition:
+        raise ValueError(f"{field_name} = {value!r} is out of range: allowed {allowed}")
+
+
+def _finite_positive(value: float, field_name: str) -> None:
+    _require(math.isfinite(value) and value > 0.0, field_name, "a finite value > 0", value)
+
+
+def _finite_nonnegative(value: float, field_name: str) -> None:
+    _require(math.isfinite(value) and value >= 0.0, field_name, "a finite value >= 0", value)
+
+
+@dataclass(frozen=True)
+class Section:
+    """One uniform section of the string.
+
+    Fields (SI): length (m), youngs_modulus E (Pa), density rho (kg/m^3),
+    area A (m^2), damping k (1/s, the viscous term -k v of eq. 4).
+    """
+
+    name: str
+    length: float
+    youngs_modulus: float
+    density: float
+    area: float
+    damping: float
+
+    def __post_init__(self) -> None:
+        prefix = f"section '{self.name}'"
+        _finite_positive(self.length, f"{prefix}.length")
+        _finite_positive(self.youngs_modulus, f"{prefix}.youngs_modulus")
+        _finite_positive(self.density, f"{prefix}.density")
+        _finite_positive(self.area, f"{prefix}.area")
+        _finite_nonnegative(self.damping, f"{prefix}.damping")
+
+    @property
+    def wave_speed(self) -> float:
+        """c = sqrt(E/rho), m/s."""
+        return math.sqrt(self.youngs_modulus / self.density)
+
+    @property
+    def impedance(self) -> float:
+        """Z = A sqrt(E rho) = A E / c, N s/m."""
+        return self.area * math.sqrt(self.youngs_modulus * self.density)
+
+    @property
+    def travel_time(self) -> float:
+        """length / c, s."""
+        return self.length / self.wave_speed
+
+    @property
+    def mass_per_length(self) -> float:
+        """A rho, kg/m."""
+        return self.area * self.density
+
+
+@dataclass(frozen=True)
+class Survey:
+    """Well survey: inclination (rad, from vertical) against measured depth (m).
+
+    Inclination is linear in measured depth between points and constant before the
+    first and after the last point, so the integral of cos(theta) is piecewise
+    analytic (see :meth:`cos_integral`).
+    """
+
+    md: tuple[float, ...]
+    inclination: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        md = tuple(float(m) for m in self.md)
+        inc = tuple(float(i) for i in self.inclination)
+        object.__setattr__(self, "md", md)
+        object.__setattr__(self, "inclination", inc)
+        _require(len(md) == len(inc), "survey.inclination", f"{len(md)} values, one per md", len(inc))
+        _require(1 <= len(md) <= MAX_SURVEY_POINTS, "survey.md", f"1 to {MAX_SURVEY_POINTS} points", len(md))
+        for i, (m, t) in enumerate(zip(md, inc)):
+            _require(math.isfinite(m) and m >= 0.0, f"survey.md[{i}]", "a finite value >= 0 m", m)
+            _require(math.isfinite(t) and 0.0 <= t <= math.pi, f"survey.inclination[{i}]", "0 to pi rad", t)
+        for i in range(1, len(md)):
+            _require(md[i] > md[i - 1], f"survey.md[{i}]", f"strictly increasing (> {md[i - 1]} m)", md[i])
+
+    @classmethod
+    def from_degrees(cls, md: list[float] | tuple[float, ...],
+                     inclination_deg: list[float] | tuple[float, ...]) -> Survey:
+        return cls(tuple(md), tuple(math.radians(d) for d in inclination_deg))
+
+    def inclination_at(self, x: float | np.ndarray) -> np.ndarray:
+        """theta(x), rad (linear interpolation, constant outside the table)."""
+        return np.interp(x, self.md, self.inclination)
+
+    def cos_integral(self, x: float | np.ndarray) -> np.ndarray:
+        """I(x) = integral_0^x cos(theta(s)) ds, m: the true vertical depth at x.
+
+        Exact: on a segment with theta = t0 + b (s - s0), the integral of cos is
+        (sin(theta(s1)) - sin(theta(s0))) / b, and (s1 - s0) cos(t0) where b = 0.
+        """
+        x = np.asarray(x, dtype=float)
+        knots = np.array(self.md)
+        theta = np.array(self.inclination)
+        # Cumulative integral at each knot, starting from 0 with theta = theta[0] before md[0].
+        cum = np.empty(len(knots))
+        cum[0] = knots[0] * math.cos(theta[0])
+        for i in range(1, len(knots)):
+            cum[i] = cum[i - 1] + _segment_cos_integral(knots[i - 1], knots[i], theta[i - 1], theta[i], knots[i])
+        result = np.empty_like(x)
+        flat_x, flat_r = x.reshape(-1), result.reshape(-1)
+        for n, xn in enumerate(flat_x):
+            if xn <= knots[0]:
+                flat_r[n] = xn * math.cos(theta[0])
+            elif xn >= knots[-1]:
+                flat_r[n] = cum[-1] + (xn - knots[-1]) * math.cos(theta[-1])
+            else:
+                i = int(np.searchsorted(knots, xn, side="right"))  # knots[i-1] <= xn < knots[i]
+                flat_r[n] = cum[i - 1] + _segment_cos_integral(knots[i - 1], knots[i], theta[i - 1], theta[i], xn)
+        return result
+
+
+def _segment_cos_integral(s0: float, s1: float, t0: float, t1: float, s: float) -> float:
+    """integral_{s0}^{s} cos(t0 + (t1 - t0)(u - s0)/(s1 - s0)) du for s in [s0, s1]."""
+    b = (t1 - t0) / (s1 - s0)
+    if abs(b) * (s - s0) < 1e-9:
+        return (s - s0) * math.cos(t0 + 0.5 * b * (s - s0))
+    return (math.sin(t0 + b * (s - s0)) - math.sin(t0)) / b
+
+
+@dataclass(frozen=True)
+class Bha:
+    """Lumped bottom-hole assembly: mass Mb (kg)."""
+
+    mass: float
+
+    def __post_init__(self) -> None:
+        _finite_positive(self.mass, "bha.mass")
+
+
+@dataclass(frozen=True)
+class Bit:
+    """Bit law (8): w_b = w_f + a zeta eps v_b / omega.
+
+    radius a (m), zeta (-), friction_weight w_f (N), omega (rad/s, the bit's
+    angular velocity, constant in the axial model).
+    """
+
+    radius: float
+    zeta: float
+    friction_weight: float
+    omega: float
+
+    def __post_init__(self) -> None:
+        _finite_positive(self.radius, "bit.radius")
+        _finite_positive(self.zeta, "bit.zeta")
+        _finite_nonnegative(self.friction_weight, "bit.friction_weight")
+        _finite_positive(self.omega, "bit.omega")
+
+    def cutting_coefficient(self, intrinsic_energy: float) -> float:
+        """K/omega = a zeta eps / omega, N s/m: weight on bit per unit bit velocity."""
+        return self.radius * self.zeta * intrinsic_energy / self.omega
+
+
+@dataclass(frozen=True)
+class Well:
+    """Sections from top to bit, survey, BHA, bit, mud density (kg/m^3), g (m/s^2)."""
+
+    sections: tuple[Section, ...]
+    survey: Survey
+    bha: Bha
+    bit: Bit
+    mud_density: float
+    gravity: float = STANDARD_GRAVITY
+    _edges: tuple[float, ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "sections", tuple(self.sections))
+        _require(1 <= len(self.sections) <= MAX_SECTIONS, "string.sections", f"1 to {MAX_SECTIONS} sections",
+                 len(self.sections))
+        _finite_nonnegative(self.mud_density, "string.mud_density")
+        _finite_nonnegative(self.gravity, "string.gravity")
+        for s in self.sections:
+            _require(self.mud_density < s.density, "string.mud_density",
+                     f"below the density of section '{s.name}' ({s.density} kg/m^3)", self.mud_density)
+        edges = [0.0]
+        for s in self.sections:
+            edges.append(edges[-1] + s.length)
+        object.__setattr__(self, "_edges", tuple(edges))
+
+    @property
+    def edges(self) -> tuple[float, ...]:
+        """Junction depths x_1 = 0 < x_2 < ... < x_{N+1} = L, m."""
+        return self._edges
+
+    @property
+    def length(self) -> float:
+        """L, m."""
+        return self._edges[-1]
+
+    @property
+    def travel_time(self) -> float:
+        """sum(length_i / c_i), s: the one-way axial travel time from top to bit."""
+        return sum(s.travel_time for s in self.sections)
+
+    def section_index(self, x: float) -> int:
+        """Index of the section holding depth x (the upper one at a junction)."""
+        i = int(np.searchsorted(self._edges, x, side="left")) - 1
+        return min(max(i, 0), len(self.sections) - 1)
+
+    def buoyancy_factor(self, section: Section) -> float:
+        """rho_bar / rho = 1 - rho_mud / rho."""
+        return 1.0 - self.mud_density / section.density
+
+    def gravity_load(self, x: float | np.ndarray) -> np.ndarray:
+        """W_g(x) = integral_0^x A rho_bar g cos(theta) ds, N: buoyed string weight above x.
+
+        A steady string with no damping carries w(x) = w0 + W_g(x).
+        """
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        result = np.zeros_like(x)
+        tvd = self.survey.cos_integral
+        for s, x0, x1 in zip(self.sections, self._edges[:-1], self._edges[1:]):
+            weight = s.area * (s.density - self.mud_density) * self.gravity
+            upper = np.clip(x, x0, x1)
+            result += weight * (tvd(upper) - tvd(np.full_like(x, x0)))
+        return result
+
+    def bha_weight(self) -> float:
+        """(rho_bar/rho) Mb g cos(theta(L)), N: axial buoyed BHA weight (eq. 7)."""
+        last = self.sections[-1]
+        inclination = float(self.survey.inclination_at(self.length))
+        return self.buoyancy_factor(last) * self.bha.mass * self.gravity * math.cos(inclination)
+
+    def damping_load_per_velocity(self, x: float | np.ndarray) -> np.ndarray:
+        """D(x) = integral_0^x A rho k ds, N s/m: drag above x per unit string velocity."""
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        result = np.zeros_like(x)
+        for s, x0, x1 in zip(self.sections, self._edges[:-1], self._edges[1:]):
+            result += s.mass_per_length * s.damping * (np.clip(x, x0, x1) - x0)
+        return result
+
+    def _drilling_load(self) -> float:
+        """W_g(L) + W_bha - w_f, N: the static load on the bit balance (7) beside w0."""
+        return float(self.gravity_load(self.length)[0]) + self.bha_weight() - self.bit.friction_weight
+
+    def _drilling_stiffness(self, intrinsic_energy: float) -> float:
+        """a zeta eps/omega + D(L), N s/m: resistance of the bit and the string to steady motion."""
+        return self.bit.cutting_coefficient(intrinsic_energy) + float(self.damping_load_per_velocity(self.length)[0])
+
+    def steady_velocity(self, top_force: float, intrinsic_energy: float) -> float:
+        """Steady drilling velocity v_s (m/s) for a constant top force w0 (N) and rock eps (Pa).
+
+        With v = v_s everywhere, w(x) = w0 + W_g(x) - v_s D(x) and the bit balance (7)
+        0 = -w_f - (a zeta eps/omega) v_s + w(L) + W_bha give
+        v_s = (w0 + W_g(L) + W_bha - w_f) / (a zeta eps/omega + D(L)).
+        """
+        return (top_force + self._drilling_load()) / self._drilling_stiffness(intrinsic_energy)
+
+    def steady_top_force(self, velocity: float, intrinsic_energy: float) -> float:
+        """The constant top force w0 (N) at which the well drills steadily at `velocity` (m/s).
+
+        The inverse of :meth:`steady_velocity`.
+        """
+        return velocity * self._drilling_stiffness(intrinsic_energy) - self._drilling_load()
+
+    def steady_force(self, x: float | np.ndarray, top_force: float, intrinsic_energy: float) -> np.ndarray:
+        """Steady axial force w(x) = w0 + W_g(x) - v_s D(x), N."""
+        vs = self.steady_velocity(top_force, intrinsic_energy)
+        return top_force + self.gravity_load(x) - vs * self.damping_load_per_velocity(x)
+
+
+def paper_well() -> Well:
+    """The paper's case (Table 2, DESIGN.md section 1): two sections, 2000 m, build to 60 deg."""
+    return Well(
+        sections=(
+            Section("drill pipe", 1750.0, 2.0e11, 8000.0, 3.5e-3, 0.23),
+            Section("collars", 250.0, 2.5e11, 8500.0, 5.0e-2, 0.30),
+        ),
+        survey=Survey.from_degrees([0.0, 1000.0, 1600.0, 2000.0], [0.0, 0.0, 60.0, 60.0]),
+        bha=Bha(30000.0),
+        bit=Bit(radius=0.1, zeta=0.6, friction_weight=71280.0, omega=5.0),
+        mud_density=1200.0,
+        gravity=STANDARD_GRAVITY,
+    )
+
+
+#: Paper's rocks (section 6.2): intrinsic specific energy eps (Pa), Vp, Vs (m/s), density (kg/m^3).
+@dataclass(frozen=True)
+class Rock:
+    name: str
+    intrinsic_energy: float
+    vp: float
+    vs: float
+    density: float
+
+
+PAPER_ROCKS = {
+    "sand": Rock("sand", 11e6, 2000.0, 1150.0, 2000.0),
+    "sandstone": Rock("sandstone", 57e6, 2710.0, 1500.0, 2200.0),
+    "granite": Rock("granite", 175e6, 4610.0, 2700.0, 2700.0),
+}

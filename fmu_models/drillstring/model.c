@@ -1,0 +1,412 @@
+/* The axial drill-string model on a characteristic grid (see model.h for the state).
+ *
+ * Grid. Section i has travel time tau_i = L_i / c_i and n_i cells; the time step dt is
+ * common, so the Courant number CFL_i = c_i dt / dx_i = dt n_i / tau_i. Section
+ * lengths and wave speeds rarely allow CFL = 1 everywhere: the grid (choose_grid) has
+ * CFL = 1 in one section, the largest CFL <= 1 in the others, and about the requested
+ * number of cells (within 5 %), chosen to minimise the interpolation diffusion. Where
+ * CFL = 1 the transport is exact (the foot of every characteristic is a node); where
+ * CFL < 1 the foot value is interpolated linearly between the two nodes around it,
+ * which adds numerical diffusion of order c dx (1 - CFL) / 2 in that section only
+ * (first-order upwind, the paper's scheme). The cells and CFL of each section are
+ * reported as the calculated parameters section[i].cells and section[i].cfl.
+ *
+ * Along a characteristic, dP/dt = dM/dt = -k v (eqs. 3-4 without gravity, which the
+ * shift w~ = w - W_g removes exactly). The damping is integrated by the trapezoidal
+ * rule between the foot (old time) and the node (new time), which makes each node
+ * update a small linear solve; at the top (6), the junctions (5) and the bit (7)-(8)
+ * the boundary condition closes that solve exactly. Steady states are reproduced to
+ * round-off: with constant v the trapezoid is exact and w~ is linear in each section.
+ */
+#include "model.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define REAL(r, name, i) ((r)[DS_R_##name + (i)])
+
+/* ---- Survey: theta(x) linear between points, constant outside; I(x) = int_0^x cos(theta). */
+
+typedef struct {
+    int n;
+    const double *md;
+    const double *inclination;
+} Survey;
+
+static double segment_cos_integral(double s0, double s1, double t0, double t1, double s) {
+    double b = (t1 - t0) / (s1 - s0);
+    if (fabs(b) * (s - s0) < 1e-9) return (s - s0) * cos(t0 + 0.5 * b * (s - s0));
+    return (sin(t0 + b * (s - s0)) - sin(t0)) / b;
+}
+
+static double survey_cos_integral(const Survey *sv, double x) {
+    double total;
+    int j;
+    if (x <= sv->md[0]) return x * cos(sv->inclination[0]);
+    total = sv->md[0] * cos(sv->inclination[0]);
+    for (j = 1; j < sv->n; j++) {
+        double end = x < sv->md[j] ? x : sv->md[j];
+        total += segment_cos_integral(sv->md[j - 1], sv->md[j], sv->inclination[j - 1], sv->inclination[j], end);
+        if (x <= sv->md[j]) return total;
+    }
+    return total + (x - sv->md[sv->n - 1]) * cos(sv->inclination[sv->n - 1]);
+}
+
+static double survey_inclination(const Survey *sv, double x) {
+    int j;
+    if (x <= sv->md[0]) return sv->inclination[0];
+    for (j = 1; j < sv->n; j++) {
+        if (x <= sv->md[j]) {
+            double f = (x - sv->md[j - 1]) / (sv->md[j] - sv->md[j - 1]);
+            return sv->inclination[j - 1] + f * (sv->inclination[j] - sv->inclination[j - 1]);
+        }
+    }
+    return sv->inclination[sv->n - 1];
+}
+
+/* ---- Parameter checks: each names the variable and the allowed range. */
+
+static int fail(char *msg, size_t size, const char *fmt, const char *name, double value, const char *allowed) {
+    snprintf(msg, size, fmt, name, value, allowed);
+    return 1;
+}
+
+static int check_real(const char *name, double value, double lower, int strict, char *msg, size_t size) {
+    if (!isfinite(value)) return fail(msg, size, "%s = %g is not a finite number (allowed: %s)", name, value, "finite");
+    if (strict ? !(value > lower) : !(value >= lower)) {
+        char allowed[64];
+        snprintf(allowed, sizeof allowed, "%s %g", strict ? ">" : ">=", lower);
+        return fail(msg, size, "%s = %g is out of range (allowed: %s)", name, value, allowed);
+    }
+    return 0;
+}
+
+static int check_parameters(const double *r, const int *k, char *msg, size_t size) {
+    int n_sections = k[DS_I_N_SECTIONS], n_survey = k[DS_I_N_SURVEY], cells = k[DS_I_CELLS];
+    int i;
+    if (n_sections < 1 || n_sections > DS_MAX_SECTIONS) {
+        snprintf(msg, size, "n_sections = %d is out of range (allowed: 1 to %d)", n_sections, DS_MAX_SECTIONS);
+        return 1;
+    }
+    if (n_survey < 1 || n_survey > DS_MAX_SURVEY_POINTS) {
+        snprintf(msg, size, "n_survey = %d is out of range (allowed: 1 to %d)", n_survey, DS_MAX_SURVEY_POINTS);
+        return 1;
+    }
+    if (cells < n_sections || cells > DS_MAX_CELLS) {
+        snprintf(msg, size, "cells = %d is out of range (allowed: n_sections = %d to %d)", cells, n_sections,
+                 DS_MAX_CELLS);
+        return 1;
+    }
+    for (i = 0; i < n_sections; i++) {
+        if (check_real(DS_REAL_INFO[DS_R_SECTION_LENGTH + i].name, REAL(r, SECTION_LENGTH, i), 0, 1, msg, size) ||
+            check_real(DS_REAL_INFO[DS_R_SECTION_YOUNGS_MODULUS + i].name, REAL(r, SECTION_YOUNGS_MODULUS, i), 0, 1,
+                       msg, size) ||
+            check_real(DS_REAL_INFO[DS_R_SECTION_DENSITY + i].name, REAL(r, SECTION_DENSITY, i), 0, 1, msg, size) ||
+            check_real(DS_REAL_INFO[DS_R_SECTION_AREA + i].name, REAL(r, SECTION_AREA, i), 0, 1, msg, size) ||
+            check_real(DS_REAL_INFO[DS_R_SECTION_DAMPING + i].name, REAL(r, SECTION_DAMPING, i), 0, 0, msg, size))
+            return 1;
+    }
+    if (check_real("mud_density", r[DS_R_MUD_DENSITY], 0, 0, msg, size) ||
+        check_real("gravity", r[DS_R_GRAVITY], 0, 0, msg, size) ||
+        check_real("bha_mass", r[DS_R_BHA_MASS], 0, 1, msg, size) ||
+        check_real("bit_radius", r[DS_R_BIT_RADIUS], 0, 1, msg, size) ||
+        check_real("bit_zeta", r[DS_R_BIT_ZETA], 0, 1, msg, size) ||
+        check_real("bit_friction_weight", r[DS_R_BIT_FRICTION_WEIGHT], 0, 0, msg, size))
+        return 1;
+    for (i = 0; i < n_sections; i++) {
+        if (!(r[DS_R_MUD_DENSITY] < REAL(r, SECTION_DENSITY, i))) {
+            snprintf(msg, size, "mud_density = %g kg/m3 is out of range (allowed: below %s = %g kg/m3)",
+                     r[DS_R_MUD_DENSITY], DS_REAL_INFO[DS_R_SECTION_DENSITY + i].name, REAL(r, SECTION_DENSITY, i));
+            return 1;
+        }
+    }
+    for (i = 0; i < n_survey; i++) {
+        double md = REAL(r, SURVEY_MD, i), inc = REAL(r, SURVEY_INCLINATION, i);
+        if (check_real(DS_REAL_INFO[DS_R_SURVEY_MD + i].name, md, 0, 0, msg, size)) return 1;
+        if (!isfinite(inc) || inc < 0 || inc > M_PI) {
+            snprintf(msg, size, "%s = %g rad is out of range (allowed: 0 to pi)",
+                     DS_REAL_INFO[DS_R_SURVEY_INCLINATION + i].name, inc);
+            return 1;
+        }
+        if (i > 0 && !(md > REAL(r, SURVEY_MD, i - 1))) {
+            snprintf(msg, size, "%s = %g m is out of range (allowed: > %s = %g m, md strictly increasing)",
+                     DS_REAL_INFO[DS_R_SURVEY_MD + i].name, md, DS_REAL_INFO[DS_R_SURVEY_MD + i - 1].name,
+                     REAL(r, SURVEY_MD, i - 1));
+            return 1;
+        }
+    }
+    return 0;
+}
+
+int ds_inputs_check(const DsInputs *in, char *msg, size_t size) {
+    if (!isfinite(in->top_force)) return fail(msg, size, "%s = %g is not a finite number (allowed: %s)", "top_force",
+                                              in->top_force, "finite");
+    if (!isfinite(in->bit_omega) || !(in->bit_omega > 0))
+        return fail(msg, size, "%s = %g rad/s is out of range (allowed: %s)", "bit_omega", in->bit_omega,
+                    "finite, > 0");
+    if (!isfinite(in->intrinsic_energy) || in->intrinsic_energy < 0)
+        return fail(msg, size, "%s = %g Pa is out of range (allowed: %s)", "rock_intrinsic_energy",
+                    in->intrinsic_energy, "finite, >= 0");
+    return 0;
+}
+
+/* ---- Grid. */
+
+/* Choose cells per section and dt (see the file comment): among grids with about `cells`
+ * cells in all (within 5 %) on which some section b runs at CFL = 1 (dt = tau_b / n_b)
+ * and every other at the largest CFL <= 1 (n_i = floor(tau_i / dt)), take the one with
+ * the least interpolation diffusion, scored by sum (1 - CFL_i) tau_i. */
+static int choose_grid(const double *tau, int n, int cells, int *ncells, double *dt_out) {
+    double total = 0, best = HUGE_VAL;
+    int b, i, found = 0, slack = cells / 20 + 1;
+    for (i = 0; i < n; i++) total += tau[i];
+    for (b = 0; b < n; b++) {
+        int nb, nb0 = (int)floor(cells * tau[b] / total + 0.5);
+        for (nb = nb0 - slack; nb <= nb0 + slack; nb++) {
+            double dt = tau[b] / nb, score = 0;
+            int trial[DS_MAX_SECTIONS], sum = 0, ok = nb >= 1;
+            for (i = 0; ok && i < n; i++) {
+                trial[i] = (i == b) ? nb : (int)floor(tau[i] / dt * (1 + 1e-12));
+                if (trial[i] < 1) ok = 0;
+                else {
+                    double cfl = dt * trial[i] / tau[i];
+                    score += (1 - (cfl < 1 ? cfl : 1)) * tau[i];
+                    sum += trial[i];
+                }
+            }
+            if (!ok || abs(sum - cells) > slack) continue;
+            score += 1e-12 * total * abs(sum - cells); /* ties: closest to the requested count */
+            if (score < best) {
+                best = score;
+                found = 1;
+                *dt_out = dt;
+                memcpy(ncells, trial, (size_t)n * sizeof(int));
+            }
+        }
+    }
+    return !found;
+}
+
+int ds_grid_build(DsGrid *g, const double *r, const int *k, char *msg, size_t size) {
+    int n, i, j, cells, ncells[DS_MAX_SECTIONS];
+    double tau[DS_MAX_SECTIONS], total = 0, rho_mud, gravity, above = 0, x0 = 0, tvd0;
+    Survey sv;
+
+    memset(g, 0, sizeof *g);
+    if (check_parameters(r, k, msg, size)) return 1;
+    n = g->n_sections = k[DS_I_N_SECTIONS];
+    cells = k[DS_I_CELLS];
+    rho_mud = r[DS_R_MUD_DENSITY];
+    gravity = r[DS_R_GRAVITY];
+    sv.n = k[DS_I_N_SURVEY];
+    sv.md = &r[DS_R_SURVEY_MD];
+    sv.inclination = &r[DS_R_SURVEY_INCLINATION];
+
+    for (i = 0; i < n; i++) {
+        tau[i] = REAL(r, SECTION_LENGTH, i) / sqrt(REAL(r, SECTION_YOUNGS_MODULUS, i) / REAL(r, SECTION_DENSITY, i));
+        total += tau[i];
+    }
+    if (choose_grid(tau, n, cells, ncells, &g->dt)) {
+        snprintf(msg, size, "cells = %d is too few for %d sections with these travel times", cells, n);
+        return 1;
+    }
+    g->first[0] = 0;
+    for (i = 0; i < n; i++) g->first[i + 1] = g->first[i] + ncells[i] + 1;
+    g->n_nodes = g->first[n];
+    g->travel_time = total;
+
+    g->gravity_load = (double *)calloc((size_t)g->n_nodes, sizeof(double));
+    if (!g->gravity_load) {
+        snprintf(msg, size, "out of memory for %d grid nodes", g->n_nodes);
+        return 1;
+    }
+    tvd0 = 0;
+    for (i = 0; i < n; i++) {
+        double E = REAL(r, SECTION_YOUNGS_MODULUS, i), rho = REAL(r, SECTION_DENSITY, i);
+        double A = REAL(r, SECTION_AREA, i), length = REAL(r, SECTION_LENGTH, i);
+        int ni = g->first[i + 1] - g->first[i] - 1;
+        double weight = A * (rho - rho_mud) * gravity; /* buoyed weight per unit vertical depth, N/m */
+        g->impedance[i] = A * sqrt(E * rho);
+        g->dx[i] = length / ni;
+        g->cfl[i] = g->dt * ni / tau[i];
+        if (fabs(g->cfl[i] - 1) < 1e-12) g->cfl[i] = 1; /* the section that sets dt, exactly */
+        g->kappa[i] = 0.5 * REAL(r, SECTION_DAMPING, i) * g->dt;
+        g->mass_per_length[i] = A * rho;
+        g->axial_stiffness[i] = A * E;
+        g->damping_load += A * rho * REAL(r, SECTION_DAMPING, i) * length;
+        for (j = 0; j <= ni; j++) {
+            double x = x0 + (j == ni ? length : j * g->dx[i]);
+            g->gravity_load[g->first[i] + j] = above + weight * (survey_cos_integral(&sv, x) - tvd0);
+        }
+        x0 += length;
+        tvd0 = survey_cos_integral(&sv, x0);
+        above = g->gravity_load[g->first[i + 1] - 1];
+    }
+    {
+        double rho_last = REAL(r, SECTION_DENSITY, n - 1);
+        double bha_weight = (1 - rho_mud / rho_last) * r[DS_R_BHA_MASS] * gravity * cos(survey_inclination(&sv, x0));
+        g->gravity_at_bit = above + bha_weight;
+    }
+    g->bha_mass = r[DS_R_BHA_MASS];
+    g->friction_weight = r[DS_R_BIT_FRICTION_WEIGHT];
+    g->cutting_factor = r[DS_R_BIT_RADIUS] * r[DS_R_BIT_ZETA];
+    return 0;
+}
+
+void ds_grid_free(DsGrid *g) {
+    free(g->gravity_load);
+    g->gravity_load = NULL;
+}
+
+/* ---- State. */
+
+static double cutting_coefficient(const DsGrid *g, const DsInputs *in) {
+    return g->cutting_factor * in->intrinsic_energy / in->bit_omega; /* a zeta eps / omega, N s/m */
+}
+
+void ds_initial_state(const DsGrid *g, const DsInputs *in, int at_rest, double *P, double *M) {
+    /* Steady state: v = v_s, w~(x) = w0 - v_s D(x), with v_s from the bit balance (7):
+     * 0 = -w_f - (a zeta eps/omega) v_s + w0 - v_s D(L) + W_g(L) + W_bha. */
+    double vs = 0, damping_above = 0;
+    int i, j;
+    if (!at_rest)
+        vs = (in->top_force + g->gravity_at_bit - g->friction_weight) / (cutting_coefficient(g, in) + g->damping_load);
+    for (i = 0; i < g->n_sections; i++) {
+        int a = g->first[i], e = g->first[i + 1] - 1;
+        double drag = g->mass_per_length[i] * 2 * g->kappa[i] / g->dt; /* A rho k, N s/m^2 */
+        double Z = g->impedance[i];
+        for (j = a; j <= e; j++) {
+            double x_in = (j == e) ? (e - a) * g->dx[i] : (j - a) * g->dx[i];
+            double w = in->top_force - vs * (damping_above + drag * x_in);
+            P[j] = vs + w / Z;
+            M[j] = vs - w / Z;
+        }
+        damping_above += drag * (e - a) * g->dx[i];
+    }
+}
+
+/* Foot of the characteristic arriving at a node: the value a fraction cfl of a cell
+ * upstream, linear between node `near` (the arrival node) and node `far`. */
+static inline double foot(double cfl, double near, double far) { return cfl * far + (1 - cfl) * near; }
+
+/* Interior nodes a+1 .. e-1 of one section. */
+static void step_interior(double lam, double kap, int a, int e, const double *restrict P, const double *restrict M,
+                          double *restrict Pn, double *restrict Mn) {
+    const double inv = 1 / (2 * (1 + kap));
+    int j;
+    if (lam == 1) { /* exact transport: the feet are the neighbouring nodes */
+        for (j = a + 1; j < e; j++) {
+            double Pa = P[j - 1], va = 0.5 * (P[j - 1] + M[j - 1]);
+            double Mb = M[j + 1], vb = 0.5 * (P[j + 1] + M[j + 1]);
+            double v = (Pa + Mb - kap * (va + vb)) * inv;
+            Pn[j] = Pa - kap * (va + v);
+            Mn[j] = Mb - kap * (vb + v);
+        }
+        return;
+    }
+    for (j = a + 1; j < e; j++) {
+        /* Down-going P from the foot between j-1 and j; up-going M from between j and j+1. */
+        double Pa = foot(lam, P[j], P[j - 1]);
+        double va = 0.5 * (Pa + foot(lam, M[j], M[j - 1]));
+        double Mb = foot(lam, M[j], M[j + 1]);
+        double vb = 0.5 * (foot(lam, P[j], P[j + 1]) + Mb);
+        double v = (Pa + Mb - kap * (va + vb)) * inv;
+        Pn[j] = Pa - kap * (va + v);
+        Mn[j] = Mb - kap * (vb + v);
+    }
+}
+
+/* Top (6): w~(0) = w0, so P = M + 2 w0 / Z and v = M + w0 / Z. */
+static void step_top(const DsGrid *g, const DsInputs *in, const double *P, const double *M, double *Pn0,
+                     double *Mn0) {
+    const double lam = g->cfl[0], kap = g->kappa[0], Z = g->impedance[0];
+    double Mb = foot(lam, M[0], M[1]);
+    double vb = 0.5 * (foot(lam, P[0], P[1]) + Mb);
+    *Mn0 = (Mb - kap * vb - kap * in->top_force / Z) / (1 + kap);
+    *Pn0 = *Mn0 + 2 * in->top_force / Z;
+}
+
+/* Bit (7)-(8), trapezoidal in time:
+ * Mb dv/dt = -w_f - (a zeta eps/omega) v + w~(L) + W_g(L) + W_bha, w~(L) = Z (P - v). */
+static void step_bit(const DsGrid *g, const DsInputs *in, const double *P, const double *M, double *Pnb,
+                     double *Mnb) {
+    const int b = g->n_nodes - 1, s = g->n_sections - 1;
+    const double lam = g->cfl[s], kap = g->kappa[s], Z = g->impedance[s];
+    const double K = cutting_coefficient(g, in), mdt = g->bha_mass / g->dt;
+    const double load = g->gravity_at_bit - g->friction_weight;
+    double v_old = 0.5 * (P[b] + M[b]);
+    double force_old = -K * v_old + 0.5 * Z * (P[b] - M[b]) + load;
+    double Pa = foot(lam, P[b], P[b - 1]);
+    double va = 0.5 * (Pa + foot(lam, M[b], M[b - 1]));
+    double alpha = Pa - kap * va; /* P_new = alpha - kap v_new */
+    double v = (mdt * v_old + 0.5 * force_old + 0.5 * (load + Z * alpha)) / (mdt + 0.5 * (K + Z * (1 + kap)));
+    *Pnb = alpha - kap * v;
+    *Mnb = 2 * v - *Pnb;
+}
+
+void ds_step(const DsGrid *g, const DsInputs *in, const double *P, const double *M, double *Pn, double *Mn) {
+    const int n = g->n_sections, b = g->n_nodes - 1;
+    int i;
+    for (i = 0; i < n; i++) step_interior(g->cfl[i], g->kappa[i], g->first[i], g->first[i + 1] - 1, P, M, Pn, Mn);
+    step_top(g, in, P, M, &Pn[0], &Mn[0]);
+    for (i = 0; i + 1 < n; i++) { /* Junctions (5): v and w~ continuous. */
+        const int e = g->first[i + 1] - 1, f = e + 1;
+        const double Zs = g->impedance[i], Zt = g->impedance[i + 1];
+        const double lam_s = g->cfl[i], lam_t = g->cfl[i + 1], bs = g->kappa[i], bt = g->kappa[i + 1];
+        double Pa = foot(lam_s, P[e], P[e - 1]);
+        double va = 0.5 * (Pa + foot(lam_s, M[e], M[e - 1]));
+        double Mb = foot(lam_t, M[f], M[f + 1]);
+        double vb = 0.5 * (foot(lam_t, P[f], P[f + 1]) + Mb);
+        double alpha = Pa - bs * va, gamma = Mb - bt * vb; /* P_s = alpha - bs v, M_t = gamma - bt v */
+        double v = (gamma + alpha * Zs / Zt) / ((1 + bt) + (1 + bs) * Zs / Zt);
+        double w = Zs * (alpha - (1 + bs) * v);
+        Pn[e] = alpha - bs * v;
+        Mn[e] = v - w / Zs;
+        Pn[f] = v + w / Zt;
+        Mn[f] = gamma - bt * v;
+    }
+    step_bit(g, in, P, M, &Pn[b], &Mn[b]);
+}
+
+void ds_step_ends(const DsGrid *g, const DsInputs *in, const double *P, const double *M, DsEnds *next) {
+    step_top(g, in, P, M, &next->P_top, &next->M_top);
+    step_bit(g, in, P, M, &next->P_bit, &next->M_bit);
+}
+
+void ds_ends(const DsGrid *g, const double *P, const double *M, DsEnds *ends) {
+    const int b = g->n_nodes - 1;
+    ends->P_top = P[0];
+    ends->M_top = M[0];
+    ends->P_bit = P[b];
+    ends->M_bit = M[b];
+}
+
+void ds_outputs(const DsGrid *g, const DsInputs *in, const DsEnds *ends, DsOutputs *out) {
+    const int b = g->n_nodes - 1, last = g->n_sections - 1;
+    out->top_velocity = 0.5 * (ends->P_top + ends->M_top);
+    out->top_force_applied = in->top_force;
+    out->bit_velocity = 0.5 * (ends->P_bit + ends->M_bit);
+    out->bit_force = 0.5 * g->impedance[last] * (ends->P_bit - ends->M_bit) + g->gravity_load[b];
+    out->depth_of_cut = out->bit_velocity / in->bit_omega;
+    out->weight_on_bit = g->friction_weight + cutting_coefficient(g, in) * out->bit_velocity;
+}
+
+void ds_energies(const DsGrid *g, const double *P, const double *M, double *kinetic, double *strain) {
+    int i, j;
+    *kinetic = *strain = 0;
+    for (i = 0; i < g->n_sections; i++) { /* trapezoidal rule over each section's nodes */
+        const int a = g->first[i], e = g->first[i + 1] - 1;
+        const double Z = g->impedance[i];
+        double ke = 0, se = 0;
+        for (j = a; j <= e; j++) {
+            double v = 0.5 * (P[j] + M[j]), w = 0.5 * Z * (P[j] - M[j]) + g->gravity_load[j];
+            double weight = (j == a || j == e) ? 0.5 : 1.0;
+            ke += weight * v * v;
+            se += weight * w * w;
+        }
+        *kinetic += 0.5 * g->mass_per_length[i] * g->dx[i] * ke;
+        *strain += 0.5 / g->axial_stiffness[i] * g->dx[i] * se;
+    }
+}

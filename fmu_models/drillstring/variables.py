@@ -1,0 +1,194 @@
+"""The DrillString FMU's variables: the single source of truth.
+
+Both the C side (value references, names, causalities, start values, in the
+generated header ``model_variables.h``) and ``modelDescription.xml`` are generated
+from :data:`VARIABLES` by :mod:`fmu_models.generate`, so the two cannot drift apart.
+
+Start values are the paper's case (Auriol, Kazemi, Niculescu 2021, Table 2; survey
+and mud of ``../shared/DESIGN.md`` section 1), so the FMU runs with no settings.
+Units are SI; ``display_unit`` only changes how a tool shows a value.
+
+Value references: Reals are numbered from 0, Integers from 1000, Booleans from 2000,
+in the order below. Arrays (``section[i].length``, ``survey[j].md``) are contiguous.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+MODEL_IDENTIFIER = "DrillString"
+MAX_SECTIONS = 8
+MAX_SURVEY_POINTS = 64
+MAX_CELLS = 200_000
+
+TYPE_BASE = {"Real": 0, "Integer": 1000, "Boolean": 2000}
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One scalar FMI variable.
+
+    ``c_name`` is the stem of the C macro ``DS_VR_<c_name>``; for array elements it
+    names the array (the macro then gives the first element's value reference).
+    """
+
+    name: str
+    type: str
+    causality: str
+    variability: str
+    start: float | int | bool | None
+    description: str
+    c_name: str
+    unit: str | None = None
+    display_unit: str | None = None
+    minimum: float | int | None = None
+    maximum: float | int | None = None
+    initial: str | None = None
+    #: For an array element: the description of the whole array (index written i or j).
+    array_description: str | None = None
+
+
+# Paper's case (Table 2) and DESIGN.md section 1.
+_PAPER_SECTIONS = (
+    # length m, E Pa, rho kg/m3, A m2, k 1/s
+    (1750.0, 2.0e11, 8000.0, 3.5e-3, 0.23),
+    (250.0, 2.5e11, 8500.0, 5.0e-2, 0.30),
+)
+_PAPER_SURVEY = ((0.0, 0.0), (1000.0, 0.0), (1600.0, 60.0), (2000.0, 60.0))  # (md m, inclination deg)
+#: Start values of unused table slots: valid numbers that only matter if a user raises the count.
+_SPARE_SECTION = (100.0, 2.0e11, 8000.0, 3.5e-3, 0.0)
+
+_SECTION_FIELDS = (
+    ("length", "LENGTH", "m", "length of the section along the string"),
+    ("youngs_modulus", "YOUNGS_MODULUS", "Pa", "Young's modulus E"),
+    ("density", "DENSITY", "kg/m3", "density of the pipe steel rho"),
+    ("area", "AREA", "m2", "cross-section area A of the steel"),
+    ("damping", "DAMPING", "1/s", "viscous damping k (term -k v in eq. 4)"),
+)
+
+
+def _section_variables() -> list[Variable]:
+    out = []
+    for field_index, (field, c_stem, unit, text) in enumerate(_SECTION_FIELDS):
+        for i in range(MAX_SECTIONS):
+            values = _PAPER_SECTIONS[i] if i < len(_PAPER_SECTIONS) else _SPARE_SECTION
+            out.append(Variable(
+                f"section[{i + 1}].{field}", "Real", "parameter", "fixed", values[field_index],
+                f"Section {i + 1} (from the top): {text}", f"SECTION_{c_stem}", unit=unit,
+                minimum=0.0, array_description=f"Section i (from the top): {text}",
+            ))
+    return out
+
+
+def _survey_variables() -> list[Variable]:
+    md, inc = [], []
+    for j in range(MAX_SURVEY_POINTS):
+        if j < len(_PAPER_SURVEY):
+            m, d = _PAPER_SURVEY[j]
+        else:
+            m, d = _PAPER_SURVEY[-1][0] + 100.0 * (j - len(_PAPER_SURVEY) + 1), _PAPER_SURVEY[-1][1]
+        md.append(Variable(
+            f"survey[{j + 1}].md", "Real", "parameter", "fixed", m,
+            f"Survey point {j + 1}: measured depth (strictly increasing over the first n_survey points)",
+            "SURVEY_MD", unit="m", minimum=0.0,
+            array_description="Survey point j: measured depth (strictly increasing over the first n_survey points)"))
+        inc.append(Variable(
+            f"survey[{j + 1}].inclination", "Real", "parameter", "fixed", math.radians(d),
+            f"Survey point {j + 1}: inclination from vertical (linear in md between points)",
+            "SURVEY_INCLINATION", unit="rad", display_unit="deg", minimum=0.0, maximum=math.pi,
+            array_description="Survey point j: inclination from vertical (linear in md between points)"))
+    return md + inc
+
+
+VARIABLES: tuple[Variable, ...] = tuple([
+    # Inputs.
+    Variable("top_force", "Real", "input", "continuous", -855e3,
+             "Force w(t,0) imposed at the top drive, positive in compression (hook load in tension = -top_force)",
+             "TOP_FORCE", unit="N"),
+    Variable("bit_omega", "Real", "input", "continuous", 5.0,
+             "Bit angular velocity omega_bit (depth of cut d = v_b/omega_bit, eq. 8)", "BIT_OMEGA",
+             unit="rad/s", minimum=0.0),
+    Variable("rock_intrinsic_energy", "Real", "input", "continuous", 57e6,
+             "Intrinsic specific energy eps of the rock at the bit (sandstone: 57 MPa)", "ROCK_INTRINSIC_ENERGY",
+             unit="Pa", display_unit="MPa", minimum=0.0),
+    # Outputs.
+    Variable("top_velocity", "Real", "output", "continuous", None,
+             "Axial velocity v(t,0) at the top (hook speed), positive downward", "TOP_VELOCITY", unit="m/s"),
+    Variable("top_force_applied", "Real", "output", "continuous", None,
+             "Force w(t,0) acting at the top, positive in compression (the held input)", "TOP_FORCE_APPLIED",
+             unit="N"),
+    Variable("bit_force", "Real", "output", "continuous", None,
+             "String force at the bit end w(t,L), positive in compression (not the weight on bit)", "BIT_FORCE",
+             unit="N"),
+    Variable("bit_velocity", "Real", "output", "continuous", None,
+             "Bit (BHA) axial velocity v(t,L), positive downward: the rate of penetration", "BIT_VELOCITY",
+             unit="m/s"),
+    Variable("weight_on_bit", "Real", "output", "continuous", None,
+             "Weight on bit w_b = w_f + a zeta eps v_b/omega_bit (eq. 8)", "WEIGHT_ON_BIT", unit="N"),
+    Variable("depth_of_cut", "Real", "output", "continuous", None,
+             "Depth of cut per radian d = v_b/omega_bit (eq. 8)", "DEPTH_OF_CUT", unit="m/rad"),
+    Variable("string_kinetic_energy", "Real", "output", "continuous", None,
+             "Kinetic energy of the string, integral of A rho v^2/2 dx (BHA excluded)", "STRING_KINETIC_ENERGY",
+             unit="J"),
+    Variable("string_strain_energy", "Real", "output", "continuous", None,
+             "Strain energy of the string, integral of w^2/(2 A E) dx", "STRING_STRAIN_ENERGY", unit="J"),
+    # Scalar parameters.
+    Variable("mud_density", "Real", "parameter", "fixed", 1200.0,
+             "Drilling mud density rho_mud (buoyed density rho_bar = rho - rho_mud)", "MUD_DENSITY",
+             unit="kg/m3", minimum=0.0),
+    Variable("gravity", "Real", "parameter", "fixed", 9.81, "Acceleration of gravity g", "GRAVITY",
+             unit="m/s2", minimum=0.0),
+    Variable("bha_mass", "Real", "parameter", "fixed", 30000.0, "Mass Mb of the lumped bottom-hole assembly",
+             "BHA_MASS", unit="kg", minimum=0.0),
+    Variable("bit_radius", "Real", "parameter", "fixed", 0.1, "Bit radius a (eq. 8)", "BIT_RADIUS", unit="m",
+             minimum=0.0),
+    Variable("bit_zeta", "Real", "parameter", "fixed", 0.6, "Cutting-face characterization zeta (eq. 8)",
+             "BIT_ZETA", unit="1", minimum=0.0),
+    Variable("bit_friction_weight", "Real", "parameter", "fixed", 71280.0, "Friction weight w_f (eq. 8)",
+             "BIT_FRICTION_WEIGHT", unit="N", minimum=0.0),
+    *_section_variables(),
+    *_survey_variables(),
+    # Calculated parameters (known after initialization).
+    Variable("travel_time", "Real", "calculatedParameter", "fixed", None,
+             "One-way axial travel time sum(length_i/c_i) from top to bit", "TRAVEL_TIME", unit="s",
+             initial="calculated"),
+    Variable("time_step", "Real", "calculatedParameter", "fixed", None,
+             "Internal time step of the characteristic grid (CFL = 1 in one section, at most 1 in the others)",
+             "TIME_STEP", unit="s", initial="calculated"),
+    *[Variable(f"section[{i + 1}].cfl", "Real", "calculatedParameter", "fixed", None,
+               f"Courant number c dt/dx of section {i + 1} (1: exact transport; below 1: interpolated, "
+               "diffusive; 0 for an unused section)", "SECTION_CFL", unit="1", initial="calculated",
+               array_description="Courant number c dt/dx of section i (1: exact transport; below 1: "
+               "interpolated, diffusive; 0 for an unused section)")
+      for i in range(MAX_SECTIONS)],
+    # Integers.
+    Variable("n_sections", "Integer", "parameter", "fixed", len(_PAPER_SECTIONS),
+             f"Number of sections used, from the top (1 to {MAX_SECTIONS})", "N_SECTIONS",
+             minimum=1, maximum=MAX_SECTIONS),
+    Variable("n_survey", "Integer", "parameter", "fixed", len(_PAPER_SURVEY),
+             f"Number of survey points used (1 to {MAX_SURVEY_POINTS})", "N_SURVEY",
+             minimum=1, maximum=MAX_SURVEY_POINTS),
+    Variable("cells", "Integer", "parameter", "fixed", 500,
+             "Number of grid cells along the whole string (the grid has this many within 5 %: see "
+             "section[i].cells)", "CELLS",
+             minimum=1, maximum=MAX_CELLS),
+    *[Variable(f"section[{i + 1}].cells", "Integer", "calculatedParameter", "fixed", None,
+               f"Grid cells in section {i + 1} (0 for an unused section)", "SECTION_CELLS", initial="calculated",
+               array_description="Grid cells in section i (0 for an unused section)")
+      for i in range(MAX_SECTIONS)],
+    # Booleans.
+    Variable("start_at_rest", "Boolean", "parameter", "fixed", False,
+             "Start at rest (v = 0, w = top_force + buoyed weight above x) instead of in the steady state "
+             "for the top_force value at initialization", "START_AT_REST"),
+])
+
+
+def value_reference(variable: Variable) -> int:
+    """Value reference: position among the variables of the same type, plus the type's base."""
+    same_type = [v for v in VARIABLES if v.type == variable.type]
+    return TYPE_BASE[variable.type] + same_type.index(variable)
+
+
+def by_name() -> dict[str, Variable]:
+    return {v.name: v for v in VARIABLES}

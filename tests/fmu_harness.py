@@ -1,0 +1,164 @@
+"""Test helpers that drive the DrillString FMU through fmpy's FMU2Slave.
+
+Kept apart from the tests so each test file reads as the behaviour it checks.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from fmpy import read_model_description
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.logging import addLoggerProxy
+
+from fmu_models.build import build_fmu
+
+_libc = ctypes.CDLL(None)
+_calloc = _libc.calloc
+_calloc.restype = ctypes.c_void_p
+_calloc.argtypes = [ctypes.c_size_t, ctypes.c_size_t]
+_free = _libc.free
+_free.argtypes = [ctypes.c_void_p]
+
+
+def build_cached_fmu() -> Path:
+    return build_fmu()
+
+
+@dataclass
+class Slave:
+    """An instantiated DrillString slave plus the messages its logger received."""
+
+    fmu: FMU2Slave
+    vr: dict[str, int]
+    messages: list[tuple[int, str]] = field(default_factory=list)
+    types: dict[str, str] = field(default_factory=dict)
+    _callbacks: object = None  # kept alive as long as the instance
+
+    def set_values(self, values: dict[str, float | int | bool]) -> None:
+        for name, value in values.items():
+            kind = self.types[name]
+            if kind == "Real":
+                self.fmu.setReal([self.vr[name]], [float(value)])
+            elif kind == "Integer":
+                self.fmu.setInteger([self.vr[name]], [int(value)])
+            else:
+                self.fmu.setBoolean([self.vr[name]], [bool(value)])
+
+    def get(self, *names: str) -> list[float]:
+        return self.fmu.getReal([self.vr[n] for n in names])
+
+    def errors(self) -> str:
+        """Every message logged with status fmi2Error or worse."""
+        return "\n".join(text for status, text in self.messages if status >= 3)
+
+
+def open_slave(fmu_dir: Path, start_values: dict | None = None, initialize: bool = True,
+               start_time: float = 0.0, stop_time: float | None = None, logging_on: bool = False) -> Slave:
+    md = read_model_description(str(fmu_dir))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(fmu_dir),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="test")
+    messages: list[tuple[int, str]] = []
+
+    def logger(env, instance, status, category, message):
+        messages.append((status, message.decode()))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(_calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_free)
+    addLoggerProxy(ctypes.byref(callbacks))
+    fmu.instantiate(callbacks=callbacks, loggingOn=logging_on)
+    slave = Slave(fmu, {v.name: v.valueReference for v in md.modelVariables}, messages,
+                  {v.name: v.type for v in md.modelVariables}, callbacks)
+    if initialize:
+        fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
+        fmu.enterInitializationMode()
+        slave.set_values(start_values or {})
+        fmu.exitInitializationMode()
+    elif start_values:
+        slave.set_values(start_values)
+    return slave
+
+
+OUTPUTS = ("top_velocity", "top_force_applied", "bit_force", "bit_velocity", "weight_on_bit", "depth_of_cut",
+           "string_kinetic_energy", "string_strain_energy")
+
+
+def run(slave: Slave, top_force, duration: float, step: float, outputs=OUTPUTS, t0: float = 0.0) -> np.ndarray:
+    """Step the slave with top_force(t) held over each step; rows of (t, outputs...) from t0 + step on."""
+    n = int(round(duration / step))
+    vr_out = [slave.vr[o] for o in outputs]
+    vr_in = [slave.vr["top_force"]]
+    rows = np.empty((n, 1 + len(outputs)))
+    for i in range(n):
+        t = t0 + i * step
+        slave.fmu.setReal(vr_in, [float(top_force(t))])
+        slave.fmu.doStep(t, step)
+        rows[i, 0] = t0 + (i + 1) * step
+        rows[i, 1:] = slave.fmu.getReal(vr_out)
+    return rows
+
+
+
+def grid_nodes(slave: Slave, well) -> tuple[np.ndarray, np.ndarray]:
+    """Node depths (m) and section index of each node, from the FMU's section[i].cells:
+    uniform cells in each section, a junction node once per side."""
+    xs, owner = [], []
+    for i, (section, x0) in enumerate(zip(well.sections, well.edges[:-1])):
+        (n,) = slave.fmu.getInteger([slave.vr[f"section[{i + 1}].cells"]])
+        xs.append(x0 + section.length * np.arange(n + 1) / n)
+        owner.append(np.full(n + 1, i))
+    return np.concatenate(xs), np.concatenate(owner)
+
+
+def state_profiles(slave: Slave, well) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """x (m), v (m/s), w (N) along the string, decoded from the FMU's serialized state.
+
+    The serialized layout (fmi2_slave.c) ends with the invariants P and M of w~ = w - W_g,
+    n_nodes doubles each: v = (P + M)/2, w = Z (P - M)/2 + W_g(x).
+    """
+    x, owner = grid_nodes(slave, well)
+    state = slave.fmu.getFMUState()
+    data = bytes(slave.fmu.serializeFMUState(state))
+    slave.fmu.freeFMUState(state)
+    invariants = np.frombuffer(data[len(data) - 16 * len(x):], dtype=np.float64)
+    P, M = invariants[: len(x)], invariants[len(x):]
+    Z = np.array([s.impedance for s in well.sections])[owner]
+    return x, 0.5 * (P + M), 0.5 * Z * (P - M) + well.gravity_load(x)
+
+
+def well_start_values(well) -> dict:
+    """FMU start values describing a Well (tests only; the scenario layer has its own mapping)."""
+    values: dict = {"n_sections": len(well.sections), "n_survey": len(well.survey.md),
+                    "mud_density": well.mud_density, "gravity": well.gravity, "bha_mass": well.bha.mass,
+                    "bit_radius": well.bit.radius, "bit_zeta": well.bit.zeta,
+                    "bit_friction_weight": well.bit.friction_weight}
+    for i, s in enumerate(well.sections, start=1):
+        values.update({f"section[{i}].length": s.length, f"section[{i}].youngs_modulus": s.youngs_modulus,
+                       f"section[{i}].density": s.density, f"section[{i}].area": s.area,
+                       f"section[{i}].damping": s.damping})
+    for j, (md, inc) in enumerate(zip(well.survey.md, well.survey.inclination), start=1):
+        values.update({f"survey[{j}].md": md, f"survey[{j}].inclination": inc})
+    return values
+
+
+def three_section_well():
+    """A second well unlike the paper's: three sections, a different survey, BHA and bit."""
+    from estimators.well import Bha, Bit, Section, Survey, Well
+
+    return Well(
+        sections=(Section("pipe", 2200.0, 2.1e11, 7850.0, 3.2e-3, 0.2),
+                  Section("heavy weight", 300.0, 2.1e11, 7850.0, 9.0e-3, 0.25),
+                  Section("collars", 150.0, 2.1e11, 7850.0, 3.5e-2, 0.3)),
+        survey=Survey.from_degrees([0, 500, 1400, 1900, 2650], [0, 0, 35, 48, 52]),
+        bha=Bha(20000.0), bit=Bit(0.108, 0.7, 50e3, 6.0), mud_density=1300.0)

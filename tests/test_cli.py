@@ -1,0 +1,96 @@
+"""The drillcosim command line, end to end (subprocesses, as a user runs it)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from cosim.report import RUN_FILES
+from cosim.scenario import load_scenario
+from cosim.testing import built_fmu, small_data, write_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def drillcosim(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    """Run the console script if installed, else ``python -m cosim``."""
+    exe = shutil.which("drillcosim")
+    cmd = [exe] if exe else [sys.executable, "-m", "cosim"]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([*cmd, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fmu() -> Path:
+    return built_fmu()
+
+
+def test_run_without_arguments_writes_every_promised_file(tmp_path):
+    result = drillcosim("run", "-o", str(tmp_path / "run"))
+    assert result.returncode == 0, result.stderr
+    for name in RUN_FILES:
+        assert (tmp_path / "run" / name).stat().st_size > 0, name
+    table = pq.read_table(tmp_path / "run" / "results.parquet")
+    assert table.num_rows == 20001
+    assert table.schema.field("bit_velocity").metadata[b"unit"] == b"m/s"
+    assert {"top_force_measured", "top_velocity_measured", "weight_on_bit"} <= set(table.column_names)
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["bit_drilling"]["value"] is True
+    assert summary["rate_of_penetration"]["unit"] == "m/s"
+    assert load_scenario(tmp_path / "run" / "scenario.toml").data == load_scenario().data
+    header = (tmp_path / "run" / "results.csv").read_text().split("\n", 1)[0]
+    assert header.startswith("t,top_force,top_velocity,bit_force,bit_velocity")
+
+
+def test_simulate_writes_the_measurement_file(tmp_path):
+    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=100))
+    result = drillcosim("simulate", str(scenario), "-o", str(tmp_path / "m.csv"))
+    assert result.returncode == 0, result.stderr
+    lines = (tmp_path / "m.csv").read_text().splitlines()
+    assert lines[0] == "t,top_force,top_velocity,bit_force,bit_velocity"
+    assert len(lines) == 1 + 1001
+    assert [float(x) for x in lines[2].split(",")][0] == 0.001
+
+
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (("run", "missing.toml"), "missing.toml: cannot read scenario"),
+        (("simulate", "BAD", "-o", "x.csv"), "unknown key 'celss'"),
+        (("sweep", "missing-sweep.toml"), "cannot read sweep file"),
+        (("fmu", "validate", "not-an.fmu"), "not-an.fmu"),
+    ],
+)
+def test_bad_input_gives_one_line_and_a_nonzero_exit(tmp_path, args, fragment):
+    data = small_data()
+    data["simulation"]["celss"] = 1
+    write_scenario(tmp_path / "BAD", data)
+    result = drillcosim(*args, cwd=tmp_path)
+    assert result.returncode != 0
+    assert "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and fragment in result.stderr
+
+
+def test_fmu_build_and_validate(tmp_path):
+    built = drillcosim("fmu", "build", "-o", str(tmp_path / "D.fmu"))
+    assert built.returncode == 0, built.stderr
+    assert (tmp_path / "D.fmu").is_file()
+    validated = drillcosim("fmu", "validate", str(tmp_path / "D.fmu"))
+    assert validated.returncode == 0 and "ok" in validated.stdout
+
+
+def test_sweep_command(tmp_path):
+    write_scenario(tmp_path / "base.toml", small_data(duration=0.5, cells=50))
+    (tmp_path / "sweep.toml").write_text('base = "base.toml"\nmethod = "grid"\n'
+                                         '[[parameters]]\nname = "bit.zeta"\nvalues = [0.5, 0.6]\n')
+    result = drillcosim("sweep", "sweep.toml", "-o", "out", "--workers", "1", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert "2 runs, 0 failed" in result.stdout
+    assert pq.read_table(tmp_path / "out" / "results.parquet").num_rows == 2

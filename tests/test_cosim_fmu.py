@@ -1,0 +1,89 @@
+"""The DrillString FMU through the master: against fmpy's simulate_fmu, instance reuse, cleanup."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+from cosim.fmu_block import FMUBlock, FmuImage
+from cosim.fmu_parameters import fmu_start_values
+from cosim.simulation import FMU_OUTPUTS, build_master, simulate
+from cosim.testing import built_fmu, small_scenario
+
+
+@pytest.fixture(scope="module")
+def fmu() -> Path:
+    return built_fmu()
+
+
+def test_master_matches_simulate_fmu(fmu):
+    scenario = small_scenario(duration=1.5, cells=100)
+    ours = simulate(scenario, fmu)
+    t = ours.signals["t"]
+    source = scenario.top_force_source()
+    table = np.rec.fromarrays([t, source.values(t)], names=["time", "top_force"])
+    start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=source.steady_level,
+                             intrinsic_energy=scenario.intrinsic_energy)
+    theirs = simulate_fmu(str(fmu), fmi_type="CoSimulation", start_time=0.0, stop_time=scenario.duration,
+                          output_interval=scenario.step, start_values=start, input=table,
+                          output=list(FMU_OUTPUTS.values()))
+    assert len(theirs) == len(t)
+    np.testing.assert_allclose(theirs["time"], t, rtol=0, atol=1e-12)
+    for name, out in FMU_OUTPUTS.items():
+        scale = max(1.0, float(np.max(np.abs(theirs[out]))))
+        np.testing.assert_allclose(ours.signals[name], theirs[out], rtol=1e-9, atol=1e-9 * scale, err_msg=name)
+
+
+def test_reused_instance_gives_the_same_run(fmu):
+    image = FmuImage(fmu)
+    try:
+        scenario = small_scenario(duration=0.5, cells=50)
+        first = simulate(scenario, image)
+        second = simulate(scenario, image)
+        assert image._created == 1
+        for name in FMU_OUTPUTS:
+            np.testing.assert_array_equal(first.signals[name], second.signals[name])
+    finally:
+        image.close()
+
+
+def test_close_frees_and_removes_the_extracted_folder(fmu):
+    image = FmuImage(fmu)
+    simulate(small_scenario(duration=0.1, cells=50), image)
+    folder = Path(image.unzipdir)
+    assert folder.is_dir()
+    image.close()
+    assert not folder.exists()
+
+
+def test_unknown_start_value_is_named(fmu):
+    with pytest.raises(ValueError, match="no variable 'nope'"):
+        FMUBlock("plant", fmu, outputs=["bit_velocity"], start_values={"nope": 1.0})
+
+
+def test_outputs_are_not_inputs(fmu):
+    with pytest.raises(ValueError, match="causality output, allowed input"):
+        FMUBlock("plant", fmu, inputs=["bit_velocity"])
+
+
+def test_ports_carry_the_fmu_units(fmu):
+    block = FMUBlock("plant", fmu, inputs=["top_force"], outputs=["bit_velocity", "depth_of_cut"])
+    assert [p.unit for p in block.inputs + block.outputs] == ["N", "m/s", "m/rad"]
+
+
+def test_an_fmu_error_stops_the_run_and_discards_the_instance(fmu):
+    image = FmuImage(fmu)
+    try:
+        scenario = small_scenario(duration=0.2, cells=50, overrides={"rock.changes": [{"time": 0.1,
+                                                                                       "intrinsic_energy": 1e6}]})
+        master, _ = build_master(scenario, image)
+        master.blocks["rock"].value = lambda t: -1.0  # out of the range the FMU accepts
+        with pytest.raises(RuntimeError, match=r"'drillstring': status 3 in the step from t = 0.0 s: .*energy = -1"):
+            master.run(scenario.duration)
+        assert image._idle == []
+        assert simulate(scenario, image).signals["t"][-1] == pytest.approx(0.2)
+    finally:
+        image.close()

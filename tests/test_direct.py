@@ -1,0 +1,133 @@
+"""Algorithm 2 (direct): regressors, batch least squares and RLS on exact synthetic bit trajectories."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from estimators.direct import DirectEstimator, RecursiveDirectEstimator, bit_regressors, fit_bit_balance
+from estimators.well import PAPER_ROCKS, paper_well
+
+DT = 1e-3
+WELL = paper_well()
+TIME = DT * np.arange(20000)
+ROCKS = list(PAPER_ROCKS.values())
+# v_b = 0.02 m/s (72 m/h) plus two sines, amplitude (m/s), frequency (Hz), phase (rad).
+SINES = [(0.005, 0.8, 0.0), (0.003, 1.9, 1.0)]
+
+
+def bit_trajectory(eps: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(w(t, L) (N), v_b (m/s)): a smooth v_b and the bit force that makes the bit balance (7)-(8) exact."""
+    velocity = 0.02 + sum(a * np.sin(2 * math.pi * f * TIME + p) for a, f, p in SINES)
+    acceleration = sum(a * 2 * math.pi * f * np.cos(2 * math.pi * f * TIME + p) for a, f, p in SINES)
+    bit = WELL.bit
+    weight_on_bit = bit.friction_weight + bit.radius * bit.zeta * eps * velocity / bit.omega
+    return WELL.bha.mass * acceleration + weight_on_bit - WELL.bha_weight(), velocity
+
+
+def with_noise(signal: np.ndarray, snr: float, rng: np.random.Generator) -> np.ndarray:
+    """White Gaussian noise at SNR = var(signal)/sigma^2 (42, DESIGN.md's convention)."""
+    return signal + np.std(signal) / math.sqrt(snr) * rng.standard_normal(signal.size)
+
+
+def test_regressors_satisfy_the_bit_balance() -> None:
+    force, velocity = bit_trajectory(57e6)
+    phi, psi = bit_regressors(WELL, force, velocity, DT)
+    middle = slice(1000, -1000)
+    expected = -WELL.bit.radius * WELL.bit.zeta * 57e6 * phi + WELL.bha_weight() - WELL.bit.friction_weight
+    np.testing.assert_allclose(psi[middle], expected[middle], atol=1.0)
+    np.testing.assert_allclose(phi[middle], velocity[middle] / WELL.bit.omega, rtol=1e-3)
+
+
+def test_batch_fit_is_exact_on_the_model() -> None:
+    rng = np.random.default_rng(0)
+    phi = rng.uniform(0.002, 0.006, 50)
+    psi = -0.06 * 123e6 * phi + 4.5e4
+    eps, constant = fit_bit_balance(WELL, phi, psi)
+    assert eps == pytest.approx(123e6, rel=1e-12) and constant == pytest.approx(4.5e4, rel=1e-12)
+
+
+@pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
+def test_noise_free_recovery(rock) -> None:
+    est = DirectEstimator(WELL).fit(*bit_trajectory(rock.intrinsic_energy), DT)
+    assert est.intrinsic_energy_ == pytest.approx(rock.intrinsic_energy, rel=1e-4)
+    assert est.friction_weight_ == pytest.approx(WELL.bit.friction_weight, rel=1e-4)
+    assert est.constant_ == pytest.approx(WELL.bha_weight() - WELL.bit.friction_weight, rel=1e-4)
+    assert est.residual_rms_ < 1.0
+
+
+@pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
+def test_snr_5_on_the_bit_signals(rock) -> None:
+    """SNR 5 on w(t, L) and v_b themselves (no reconstruction), 10 seeds, 5 Hz filter."""
+    force, velocity = bit_trajectory(rock.intrinsic_energy)
+    eps = []
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        eps.append(DirectEstimator(WELL, cutoff=5.0).fit(with_noise(force, 5.0, rng), with_noise(velocity, 5.0, rng),
+                                                         DT).intrinsic_energy_)
+    assert abs(np.mean(eps) - rock.intrinsic_energy) < 0.02 * rock.intrinsic_energy
+    assert np.std(eps) < 0.02 * rock.intrinsic_energy
+
+
+@pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
+def test_rls_converges_noise_free(rock) -> None:
+    track = RecursiveDirectEstimator(WELL).track(*bit_trajectory(rock.intrinsic_energy), DT)
+    assert np.all(np.abs(track[2000:] - rock.intrinsic_energy) < 0.01 * rock.intrinsic_energy)
+
+
+def test_rls_follows_a_change_of_rock() -> None:
+    """Sandstone to granite at 10 s: within 5 % of the new eps 3 s later (lambda 0.999: ~1 s memory)."""
+    switch = 10.0
+    new = PAPER_ROCKS["granite"].intrinsic_energy
+    eps = np.where(TIME < switch, PAPER_ROCKS["sandstone"].intrinsic_energy, new)
+    track = RecursiveDirectEstimator(WELL).track(*bit_trajectory(eps), DT)
+    assert abs(track[round(switch / DT) - 1] - PAPER_ROCKS["sandstone"].intrinsic_energy) < 0.01 * 57e6
+    assert np.all(np.abs(track[TIME >= switch + 3.0] - new) < 0.05 * new)
+
+
+def test_rls_sample_by_sample_equals_track() -> None:
+    force, velocity = bit_trajectory(11e6)
+    phi, psi = bit_regressors(WELL, force, velocity, DT, causal=True)
+    online = RecursiveDirectEstimator(WELL)
+    last = [online.update(f, p) for f, p in zip(phi[:2999], psi[:2999], strict=True)][-1]
+    # Sample 2999 is the end of the short record, where the derivative is one-sided.
+    assert last == RecursiveDirectEstimator(WELL).track(force[:3000], velocity[:3000], DT)[-2]
+
+
+# ----------------------------------------------------------------------------- bad input
+
+
+def test_window_shorter_than_the_edges() -> None:
+    force, velocity = bit_trajectory(57e6)
+    with pytest.raises(ValueError, match=r"len\(bit_force\).*>= 1010 samples"):
+        DirectEstimator(WELL, edge=0.5).fit(force[:1005], velocity[:1005], DT)
+
+
+def test_records_of_different_length() -> None:
+    force, velocity = bit_trajectory(57e6)
+    with pytest.raises(ValueError, match=r"len\(bit_velocity\).*20000, as bit_force"):
+        DirectEstimator(WELL).fit(force, velocity[:-1], DT)
+
+
+def test_nan_sample() -> None:
+    force, velocity = bit_trajectory(57e6)
+    velocity[123] = np.nan
+    with pytest.raises(ValueError, match=r"bit_velocity\[123\] = nan.*finite"):
+        DirectEstimator(WELL).fit(force, velocity, DT)
+
+
+def test_cutoff_above_nyquist() -> None:
+    with pytest.raises(ValueError, match=r"cutoff.*Nyquist"):
+        DirectEstimator(WELL, cutoff=600.0).fit(*bit_trajectory(57e6), DT)
+
+
+def test_constant_velocity_cannot_identify_eps() -> None:
+    with pytest.raises(ValueError, match=r"bit_velocity.*varies"):
+        DirectEstimator(WELL).fit(np.full(5000, 1e5), np.full(5000, 0.02), DT)
+
+
+def test_bad_forgetting_factor() -> None:
+    with pytest.raises(ValueError, match=r"forgetting.*0 < lambda <= 1"):
+        RecursiveDirectEstimator(WELL, forgetting=1.5).reset()

@@ -1,0 +1,77 @@
+"""The FMU as a file: fmpy validates it, it simulates with no settings, and its model
+description, C header and sources all follow from the one variable table."""
+
+from __future__ import annotations
+
+import re
+import zipfile
+
+import numpy as np
+from fmpy import read_model_description, simulate_fmu
+
+from fmu_models.build import HEADER_NAME, validate_fmu_file
+from fmu_models.drillstring.variables import VARIABLES, value_reference
+from fmu_models.generate import SOURCE_FILES
+
+
+def test_fmpy_validation_reports_no_problems(fmu_path):
+    problems = validate_fmu_file(fmu_path)
+    assert problems == []
+
+
+def test_default_runs_20_s_with_no_settings(fmu_path):
+    result = simulate_fmu(str(fmu_path), stop_time=20.0, output_interval=1e-3)
+    assert len(result) == 20001
+    assert result["time"][-1] == 20.0
+    for name in result.dtype.names:
+        assert np.all(np.isfinite(result[name])), name
+
+
+def test_model_description_lists_the_table(fmu_path):
+    md = read_model_description(str(fmu_path))
+    assert [v.name for v in md.modelVariables] == [v.name for v in VARIABLES]
+    for described, table in zip(md.modelVariables, VARIABLES):
+        assert described.valueReference == value_reference(table)
+        assert described.causality == table.causality
+        assert described.type == table.type
+        if table.type == "Real":
+            assert described.unit == table.unit, table.name
+        if table.type == "Boolean":
+            assert described.start == ("true" if table.start else "false"), table.name
+        elif table.start is not None:
+            assert float(described.start) == float(table.start), table.name
+    assert md.coSimulation.canGetAndSetFMUstate
+    assert md.coSimulation.canSerializeFMUstate
+
+
+def test_every_parameter_input_and_output_has_unit_and_description(fmu_path):
+    md = read_model_description(str(fmu_path))
+    for v in md.modelVariables:
+        assert v.description, v.name
+        if v.type == "Real":
+            assert v.unit, v.name
+
+
+def test_fmu_holds_binary_and_compilable_sources(fmu_path):
+    with zipfile.ZipFile(fmu_path) as fmu:
+        names = set(fmu.namelist())
+        header = fmu.read(f"sources/{HEADER_NAME}").decode()
+    assert "binaries/linux64/DrillString.so" in names
+    for source in (*SOURCE_FILES, "model.h", HEADER_NAME):
+        assert f"sources/{source}" in names
+    md = read_model_description(str(fmu_path))
+    assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == list(SOURCE_FILES)
+    # The generated header carries the same GUID and counts as the model description.
+    assert f'#define DS_GUID "{md.guid}"' in header
+    n_real = sum(v.type == "Real" for v in VARIABLES)
+    assert re.search(rf"#define DS_N_REAL {n_real}\b", header)
+
+
+def test_readme_variables_table_is_current():
+    from pathlib import Path
+
+    from fmu_models.generate import README_BEGIN, README_END, markdown_table
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = readme.split(README_BEGIN, 1)[1].split(README_END, 1)[0]
+    assert block.strip() == markdown_table().strip(), "regenerate with: python -m fmu_models.generate README.md"

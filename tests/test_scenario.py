@@ -1,0 +1,172 @@
+"""Scenario files: the default, round trip, one test per kind of error, rock changes."""
+
+from __future__ import annotations
+
+import tomllib
+
+import numpy as np
+import pytest
+
+from cosim.scenario import load_scenario, parse_scenario, scenario_toml
+from cosim.schema import SchemaError
+from cosim.simulation import simulate
+from cosim.testing import built_fmu, small_data, write_scenario
+from estimators.well import PAPER_ROCKS, paper_well
+
+
+def test_default_is_the_papers_case():
+    s = load_scenario()
+    assert s.well == paper_well()
+    assert s.intrinsic_energy == PAPER_ROCKS["sandstone"].intrinsic_energy
+    assert s.data["input"] == {"kind": "sine", "mean": -855e3, "amplitude": 4e3, "frequency": 1.0, "phase": 0.0}
+    assert (s.duration, s.cells, s.step) == (20.0, 500, 1e-3)
+    assert {k: v.snr for k, v in s.sensors.items()} == {"top_force": 5.0, "top_velocity": 5.0}
+
+
+def test_written_scenario_reloads_identically(tmp_path):
+    s = load_scenario()
+    path = tmp_path / "s.toml"
+    path.write_text(scenario_toml(s))
+    again = load_scenario(path)
+    assert again.data == s.data and again.well == s.well
+
+
+def check_error(tmp_path, data, *fragments):
+    path = write_scenario(tmp_path / "bad.toml", data)
+    with pytest.raises(SchemaError) as info:
+        load_scenario(path)
+    message = str(info.value)
+    assert "bad.toml" in message and "\n" not in message
+    for fragment in fragments:
+        assert fragment in message
+
+
+def test_missing_key(tmp_path):
+    data = small_data()
+    del data["bit"]["zeta"]
+    check_error(tmp_path, data, "[bit]", "missing key 'zeta'")
+
+
+def test_missing_section(tmp_path):
+    data = small_data()
+    del data["bha"]
+    check_error(tmp_path, data, "missing section [bha]")
+
+
+def test_unknown_key(tmp_path):
+    data = small_data()
+    data["simulation"]["celss"] = 100
+    check_error(tmp_path, data, "[simulation]", "unknown key 'celss'", "allowed keys are duration, cells")
+
+
+def test_unknown_section(tmp_path):
+    data = small_data()
+    data["drill"] = {}
+    check_error(tmp_path, data, "unknown section [drill]")
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "fragments"),
+    [
+        (("simulation", "cells"), 5, ("[simulation] cells = 5 is out of range", "allowed an integer >= 10")),
+        (("bit", "radius"), -0.1, ("[bit] radius = -0.1 is out of range", "> 0 m")),
+        (("sensors", "snr_top_force"), 0.0, ("[sensors] snr_top_force = 0.0", "> 0")),
+        (("input", "frequency"), "1 Hz", ("frequency = '1 Hz' must be a number",)),
+        (("simulation", "duration"), 1.0005, ("duration = 1.0005", "whole number of steps")),
+    ],
+)
+def test_out_of_range(tmp_path, path, value, fragments):
+    data = small_data()
+    data[path[0]][path[1]] = value
+    check_error(tmp_path, data, *fragments)
+
+
+def test_section_table_error_names_the_section(tmp_path):
+    data = small_data()
+    data["string"]["sections"][1]["damping"] = -1.0
+    check_error(tmp_path, data, "[string] sections #2: damping = -1.0 is out of range", ">= 0 1/s")
+
+
+@pytest.mark.parametrize(
+    ("md", "inclination", "fragment"),
+    [
+        ([0.0, 1000.0, 900.0], [0.0, 0.0, 30.0], "survey.md[2] = 900.0 is out of range: allowed strictly increasing"),
+        ([0.0, 1000.0], [0.0], "survey.inclination = 1 is out of range: allowed 2 values"),
+        ([0.0, 1000.0], [0.0, 190.0], "[survey] inclination_deg[1] = 190.0 is out of range"),
+    ],
+)
+def test_bad_survey(tmp_path, md, inclination, fragment):
+    data = small_data()
+    data["survey"] = {"md": md, "inclination_deg": inclination}
+    check_error(tmp_path, data, fragment)
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("t,top_force\n0,1\n0.5,x\n", "in.csv:3: expected numbers"),
+        ("t,hook_load\n0,1\n1,2\n", "lacks column 'top_force'"),
+        ("t,top_force\n0,1\n1,2\n0.5,3\n", "time must be strictly increasing"),
+    ],
+)
+def test_bad_csv(tmp_path, text, fragment):
+    (tmp_path / "in.csv").write_text(text)
+    data = small_data()
+    data["input"] = {"kind": "csv", "path": "in.csv"}
+    check_error(tmp_path, data, "[input] path", fragment)
+
+
+def test_missing_csv_file(tmp_path):
+    data = small_data()
+    data["input"] = {"kind": "csv", "path": "none.csv"}
+    check_error(tmp_path, data, "none.csv: cannot read")
+
+
+def test_input_kind_keys_are_checked(tmp_path):
+    data = small_data()
+    data["input"] = {"kind": "chirp", "mean": -855e3, "amplitude": 1e3, "f0": 0.5, "frequency": 2.0}
+    check_error(tmp_path, data, '(kind "chirp") unknown key \'frequency\'')
+
+
+def test_csv_input_plays_the_file_back(tmp_path):
+    (tmp_path / "in.csv").write_text("t,top_force\n0,-855000\n1,-850000\n")
+    data = small_data()
+    data["input"] = {"kind": "csv", "path": "in.csv"}
+    s = load_scenario(write_scenario(tmp_path / "s.toml", data))
+    assert s.top_force_source().value(0.5) == -852500.0
+    assert s.top_force_source().steady_level == -852500.0
+
+
+def test_not_toml(tmp_path):
+    (tmp_path / "bad.toml").write_text("[bit\n")
+    with pytest.raises(SchemaError, match="bad.toml: not valid TOML"):
+        load_scenario(tmp_path / "bad.toml")
+
+
+def test_rock_change_shows_in_the_bit_law_at_the_switch_time():
+    switch, h = 1.0, 1e-3
+    change = {"time": switch, "intrinsic_energy": 175e6}
+    data = small_data(duration=2.0, cells=100, overrides={"rock.changes": [change]})
+    s = parse_scenario(data)
+    r = simulate(s, built_fmu())
+    t, sig, bit = r.signals["t"], r.signals, s.well.bit
+    # eps implied by the bit law (8): w_b = w_f + a zeta eps d
+    implied = (sig["weight_on_bit"] - bit.friction_weight) / (bit.radius * bit.zeta * sig["depth_of_cut"])
+    before, after = t <= switch + 1e-9, t >= switch + h - 1e-9
+    # the FMU holds its inputs over a step: the step starting at the switch time uses the new rock
+    np.testing.assert_allclose(implied[before], 57e6, rtol=1e-9)
+    np.testing.assert_allclose(implied[after], 175e6, rtol=1e-9)
+    assert sig["depth_of_cut"][after][0] < sig["depth_of_cut"][before][-1]  # the harder rock slows the bit
+    assert sig["bit_velocity"][-1] < 0.5 * sig["bit_velocity"][0]
+
+
+def test_rock_changes_must_be_increasing(tmp_path):
+    data = small_data(overrides={"rock.changes": [{"time": 1.0, "intrinsic_energy": 1e7},
+                                                  {"time": 0.5, "intrinsic_energy": 2e7}]})
+    check_error(tmp_path, data, "[[rock.changes]] time = 0.5", "strictly increasing")
+
+
+def test_toml_round_trip_of_the_document():
+    data = small_data(overrides={"rock.changes": [{"time": 1.0, "intrinsic_energy": 1e8}]})
+    s = parse_scenario(data)
+    assert tomllib.loads(scenario_toml(s)) == s.data

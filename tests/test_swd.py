@@ -1,0 +1,214 @@
+"""Algorithm 1 (SWD): geometry, forward model, record file, estimator on synthetic gathers."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.signal import butter, sosfiltfilt
+
+from estimators.rock_relations import formation_density, intrinsic_energy_from_vp
+from estimators.swd import (
+    BitPosition,
+    SwdEstimator,
+    SwdRecord,
+    bit_force_wavelet,
+    horizontal_departure,
+    paper_receivers,
+    simulate_record,
+)
+from estimators.well import PAPER_ROCKS, paper_well
+
+DT = 1e-3
+ROCKS = list(PAPER_ROCKS.values())
+
+
+def band_limited_noise(n: int, rng: np.random.Generator, cutoff: float = 30.0) -> np.ndarray:
+    """Unit-variance white noise low-passed at cutoff (Hz), 4th-order Butterworth."""
+    noise = sosfiltfilt(butter(4, cutoff, fs=1.0 / DT, output="sos"), rng.standard_normal(n))
+    return noise / np.std(noise)
+
+
+def synthetic_bit_force(seed: int = 0, duration: float = 20.0) -> np.ndarray:
+    """w(t, L), N: a static -1e5 N, four sines between 0.6 and 2.9 Hz and 5 kN of 30 Hz band noise."""
+    t = DT * np.arange(round(duration / DT))
+    sines = [(2e4, 0.6, 0.1), (1.5e4, 1.3, 1.0), (1e4, 2.1, 2.0), (8e3, 2.9, 0.5)]
+    force = -1e5 + sum(a * np.sin(2 * math.pi * f * t + p) for a, f, p in sines)
+    return force + 5e3 * band_limited_noise(t.size, np.random.default_rng(seed))
+
+
+@pytest.fixture(scope="module")
+def bit() -> BitPosition:
+    return BitPosition.of_well(paper_well())
+
+
+@pytest.fixture(scope="module")
+def bit_force() -> np.ndarray:
+    return synthetic_bit_force()
+
+
+def test_horizontal_departure_matches_quadrature() -> None:
+    survey = paper_well().survey
+    for md in (500.0, 1234.0, 1600.0, 2000.0):
+        expected, _ = quad(lambda s: math.sin(float(survey.inclination_at(s))), 0.0, md, points=[1000.0, 1600.0])
+        assert horizontal_departure(survey, md) == pytest.approx(expected, rel=1e-10, abs=1e-9)
+
+
+def test_bit_of_paper_well(bit: BitPosition) -> None:
+    # Vertical to 1000 m, build 600 m to 60 deg (radius 600/(pi/3) m), then 400 m tangent.
+    radius = 600.0 / (math.pi / 3)
+    assert bit.tvd == pytest.approx(1000.0 + radius * math.sin(math.pi / 3) + 400.0 * 0.5)
+    assert bit.x == pytest.approx(radius * 0.5 + 400.0 * math.sin(math.pi / 3))
+    assert bit.inclination == pytest.approx(math.pi / 3)
+
+
+def test_paper_receivers() -> None:
+    x = paper_receivers()
+    assert x.size == 100 and np.all(np.diff(x)[x[:-1] != -25.0] == 25.0)
+    assert np.sum(x < 0) == np.sum(x > 0) == 50 and x.min() == -1250.0
+
+
+def test_wavelet_ignores_static_force(bit_force: np.ndarray) -> None:
+    lags, ac = bit_force_wavelet(bit_force, DT)
+    _, ac_shifted = bit_force_wavelet(bit_force + 5e5, DT)
+    np.testing.assert_allclose(ac, ac_shifted, atol=1e-6 * ac.max())
+    assert lags[np.argmax(ac)] == 0.0 and ac.max() == pytest.approx(np.var(bit_force))
+
+
+def test_forward_model_delays_and_amplitudes(bit: BitPosition, bit_force: np.ndarray) -> None:
+    rock = PAPER_ROCKS["sandstone"]
+    record = simulate_record(bit_force, DT, bit, rock.vp, rock.vs, receiver_x=np.array([-500.0, 0.0, 800.0]), a1=2.0)
+    r, phi = bit.rays(record.receiver_x)
+    peak = np.var(bit_force)
+    for j in range(3):
+        radial, transverse = record.data[0, j], record.data[1, j]
+        assert record.time[np.argmax(radial)] == pytest.approx(r[j] / rock.vp, abs=DT)
+        assert record.time[np.argmax(transverse)] == pytest.approx(r[j] / rock.vs, abs=DT)
+        p_gain = 2.0 * math.cos(phi[j] + bit.inclination) / (formation_density(rock.vp) * rock.vp**2 * r[j])
+        s_gain = 2.0 * math.sin(phi[j] + bit.inclination) / (formation_density(rock.vp) * rock.vs**2 * r[j])
+        assert radial.max() == pytest.approx(p_gain * peak, rel=1e-3)
+        assert transverse.max() == pytest.approx(s_gain * peak, rel=1e-3)
+
+
+def test_noise_has_the_requested_snr_per_channel(bit: BitPosition, bit_force: np.ndarray) -> None:
+    rock = PAPER_ROCKS["sand"]
+    clean = simulate_record(bit_force, DT, bit, rock.vp, rock.vs)
+    noisy = simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=4.0, random_state=3)
+    ratio = np.std(noisy.data - clean.data, axis=2) / np.std(clean.data, axis=2)
+    np.testing.assert_allclose(ratio, 0.5, rtol=0.05)
+    again = simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=4.0, random_state=3)
+    np.testing.assert_array_equal(noisy.data, again.data)
+
+
+def test_record_round_trips_through_npz(tmp_path, bit: BitPosition, bit_force: np.ndarray) -> None:
+    record = simulate_record(bit_force, DT, bit, 2710.0, 1500.0, duration=0.5, t0=0.1)
+    path = tmp_path / "gather.npz"
+    record.save(path)
+    loaded = SwdRecord.load(path)
+    np.testing.assert_array_equal(loaded.data, record.data)
+    np.testing.assert_array_equal(loaded.receiver_x, record.receiver_x)
+    assert (loaded.t0, loaded.dt, loaded.bit) == (record.t0, record.dt, record.bit)
+
+
+@pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
+def test_noise_free_recovery(rock, bit: BitPosition, bit_force: np.ndarray) -> None:
+    record = simulate_record(bit_force, DT, bit, rock.vp, rock.vs, a1=3.0)
+    est = SwdEstimator().fit(record, bit_force, DT)
+    assert est.vp_ == pytest.approx(rock.vp, rel=1e-6)
+    assert est.vs_ == pytest.approx(rock.vs, rel=1e-6)
+    assert est.a1_ == pytest.approx(3.0, rel=1e-6)
+    # (31) at the true Vp, not the paper's quoted eps: (31) is itself a fit (10.4 vs 11 MPa for sand).
+    assert est.intrinsic_energy_ == pytest.approx(float(intrinsic_energy_from_vp(rock.vp)), rel=1e-5)
+    assert est.vp_vs_ratio_ == pytest.approx(rock.vp / rock.vs, rel=1e-6)
+    assert abs(est.vp_init_ - rock.vp) < 0.05 * rock.vp
+
+
+@pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
+def test_recovery_with_a_wrong_wavelet(rock, bit: BitPosition, bit_force: np.ndarray) -> None:
+    """The estimator's bit force as if reconstructed: 3 % gain error plus 5 % rms band-limited error."""
+    record = simulate_record(bit_force, DT, bit, rock.vp, rock.vs)
+    error = 0.05 * np.std(bit_force) * band_limited_noise(bit_force.size, np.random.default_rng(7))
+    est = SwdEstimator().fit(record, 1.03 * bit_force + error, DT)
+    assert est.vp_ == pytest.approx(rock.vp, rel=0.01)
+    assert est.vs_ == pytest.approx(rock.vs, rel=0.01)
+    assert est.intrinsic_energy_ == pytest.approx(float(intrinsic_energy_from_vp(rock.vp)), rel=0.02)
+
+
+@pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
+def test_narrow_band_wavelet(rock, bit: BitPosition) -> None:
+    """A single 1 Hz drive (the simulator's input) gives a cosine-like wavelet: per-receiver
+    cross-correlation picks skip cycles there; the stacked scan must not."""
+    force = -855e3 + 2e4 * np.sin(2 * math.pi * 1.0 * DT * np.arange(20000))
+    record = simulate_record(force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=0)
+    est = SwdEstimator().fit(record, force, DT)
+    assert est.vp_ == pytest.approx(rock.vp, rel=1e-3) and est.vs_ == pytest.approx(rock.vs, rel=1e-3)
+
+
+def test_snr_5_scatter_is_small(bit: BitPosition, bit_force: np.ndarray) -> None:
+    """SNR 5 per channel, 5 seeds on sandstone (the 20-seed figures are in the report)."""
+    rock = PAPER_ROCKS["sandstone"]
+    eps = [SwdEstimator().fit(simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=seed),
+                              bit_force, DT).intrinsic_energy_ for seed in range(5)]
+    truth = float(intrinsic_energy_from_vp(rock.vp))
+    assert abs(np.mean(eps) - truth) < 0.2e6 and np.std(eps) < 0.32e6  # paper, Table 3: std 0.32 MPa
+
+
+def test_given_initial_velocity(bit: BitPosition, bit_force: np.ndarray) -> None:
+    rock = PAPER_ROCKS["granite"]
+    record = simulate_record(bit_force, DT, bit, rock.vp, rock.vs)
+    est = SwdEstimator(vp_init=4500.0).fit(record, bit_force, DT)
+    assert est.vp_init_ == 4500.0 and est.vp_ == pytest.approx(rock.vp, rel=1e-6)
+
+
+# ----------------------------------------------------------------------------- bad input
+
+
+@pytest.fixture(scope="module")
+def small_record(bit: BitPosition, bit_force: np.ndarray) -> SwdRecord:
+    return simulate_record(bit_force, DT, bit, 2710.0, 1500.0, receiver_x=np.array([-100.0, 0.0, 100.0]), duration=1.0)
+
+
+def test_too_few_receivers(small_record: SwdRecord) -> None:
+    with pytest.raises(ValueError, match=r"record\.receiver_x.*>= 3 receivers"):
+        SwdRecord(small_record.data[:, :2], small_record.receiver_x[:2], 0.0, DT, small_record.bit)
+
+
+def test_receiver_record_of_wrong_length(small_record: SwdRecord) -> None:
+    traces = [[trace for trace in component] for component in small_record.data]
+    traces[1][2] = traces[1][2][:-5]
+    with pytest.raises(ValueError, match=r"record\.data\[1\]\[2\] length.*1000 samples"):
+        SwdRecord(traces, small_record.receiver_x, 0.0, DT, small_record.bit)
+
+
+def test_receivers_not_matching_the_data(small_record: SwdRecord) -> None:
+    with pytest.raises(ValueError, match=r"record\.data\.shape.*\(2, 4 receivers"):
+        SwdRecord(small_record.data, np.array([-1.0, 0.0, 1.0, 2.0]), 0.0, DT, small_record.bit)
+
+
+def test_nan_sample(small_record: SwdRecord, bit_force: np.ndarray) -> None:
+    data = small_record.data.copy()
+    data[0, 1, 17] = np.nan
+    with pytest.raises(ValueError, match=r"record\.data\[0, 1, 17\] = nan.*finite"):
+        SwdRecord(data, small_record.receiver_x, 0.0, DT, small_record.bit)
+    force = bit_force.copy()
+    force[5] = np.nan
+    with pytest.raises(ValueError, match=r"bit_force\[5\] = nan"):
+        SwdEstimator().fit(small_record, force, DT)
+
+
+def test_bit_force_shorter_than_the_record(small_record: SwdRecord, bit_force: np.ndarray) -> None:
+    with pytest.raises(ValueError, match=r"bit_force duration.*>= the record's 1 s"):
+        SwdEstimator().fit(small_record, bit_force[:900], DT)
+
+
+def test_record_shorter_than_the_arrivals(small_record: SwdRecord, bit_force: np.ndarray) -> None:
+    """1 s of record, S arrivals (1500 m/s over ~1.8 km) after 1.2 s."""
+    with pytest.raises(ValueError, match=r"record\.n_samples = 1000 is out of range: allowed >= 12\d\d from t0"):
+        SwdEstimator().fit(small_record, bit_force, DT)
+
+
+def test_initial_velocity_outside_the_bounds(small_record: SwdRecord, bit_force: np.ndarray) -> None:
+    with pytest.raises(ValueError, match=r"vp_init.*within vp_bounds"):
+        SwdEstimator(vp_init=9000.0).fit(small_record, bit_force, DT)
