@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import functools
 import logging
 import shutil
 from collections.abc import Mapping, Sequence
@@ -58,8 +59,9 @@ class FmuImage:
         self._created = 0
         #: Messages of status warning or worse per instance name, since the instance was last acquired.
         self.messages: dict[str, list[str]] = {}
-        self._callbacks = _callbacks(self._log)
-        self._finalizer = Finalize(self, _close, args=(self._idle, self.unzipdir), exitpriority=10)
+        self._callbacks = _callbacks(functools.partial(_log, self.messages))
+        # the callbacks go along so that they outlive the instances that may call them
+        self._finalizer = Finalize(self, _close, args=(self._idle, self.unzipdir, self._callbacks), exitpriority=10)
 
     def variable(self, name: str, causalities: Sequence[str] = ()):
         """The model variable ``name``; ``causalities`` restricts the allowed causality."""
@@ -85,16 +87,6 @@ class FmuImage:
         self.messages[slave.instanceName] = []
         return slave
 
-    def _log(self, component, instance: bytes, status: int, category: bytes, message: bytes) -> None:
-        """FMU logger: keeps warnings and errors; warnings also go to the ``cosim.fmu`` logger.
-
-        Errors are not logged: they reach the caller in the exception of the failed call.
-        """
-        name, text = instance.decode(), message.decode("utf-8", "replace")
-        if status >= fmi2Warning:
-            self.messages.setdefault(name, []).append(text)
-        _LOG.log(logging.WARNING if status == fmi2Warning else logging.DEBUG, "%s: %s", name, text)
-
     def failure(self, slave: FMU2Slave, what: str) -> RuntimeError:
         """An error for a failed call on ``slave``, with the FMU's last message."""
         messages = self.messages.get(slave.instanceName) or ["no message from the FMU"]
@@ -102,15 +94,16 @@ class FmuImage:
 
     def release(self, slave: FMU2Slave, healthy: bool = True) -> None:
         """Terminate and reset a healthy ``slave`` for reuse; free it if it failed or the FMU refuses."""
-        try:
-            if not healthy:
-                raise RuntimeError("failed instance")
-            slave.terminate()
-            slave.reset()
-        except Exception:
+        if healthy:
+            try:
+                slave.terminate()
+                slave.reset()
+            except FMICallException:
+                healthy = False
+        if healthy:
+            self._idle.append(slave)
+        else:
             _free(slave)
-            return
-        self._idle.append(slave)
 
     def close(self) -> None:
         self._finalizer()
@@ -122,7 +115,7 @@ def _free(slave: FMU2Slave) -> None:
         slave.freeInstance()
 
 
-def _close(idle: list[FMU2Slave], unzipdir: str) -> None:
+def _close(idle: list[FMU2Slave], unzipdir: str, callbacks: fmi2CallbackFunctions) -> None:
     while idle:
         _free(idle.pop())
     shutil.rmtree(unzipdir, ignore_errors=True)
@@ -224,6 +217,18 @@ class FMUBlock(Block):
         if self._slave is not None:
             self.image.release(self._slave, self._healthy)
             self._slave = None
+
+
+def _log(messages: dict[str, list[str]], component, instance: bytes, status: int, category: bytes,
+         message: bytes) -> None:
+    """FMU logger: keeps warnings and errors in ``messages``; warnings also go to the ``cosim.fmu`` logger.
+
+    Errors are not logged: they reach the caller in the exception of the failed call.
+    """
+    name, text = instance.decode(), message.decode("utf-8", "replace")
+    if status >= fmi2Warning:
+        messages.setdefault(name, []).append(text)
+    _LOG.log(logging.WARNING if status == fmi2Warning else logging.DEBUG, "%s: %s", name, text)
 
 
 def _callbacks(log) -> fmi2CallbackFunctions:

@@ -54,7 +54,7 @@ class Master:
                  start_time: float = 0.0) -> None:
         if not (math.isfinite(step) and step > 0.0):
             raise ValueError(f"communication step = {step!r} s: allowed a finite value > 0")
-        self.blocks = {}
+        self.blocks: dict[str, Block] = {}
         for b in blocks:
             if b.name in self.blocks:
                 raise ValueError(f"two blocks are named '{b.name}'")

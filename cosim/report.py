@@ -1,6 +1,7 @@
 """Files of one run: results (Parquet, CSV), the scenario as run, a summary, plots.
 
-Plots use matplotlib's Agg backend (no display needed).
+Plots are drawn on matplotlib ``Figure`` objects (Agg canvas), without pyplot: no
+display, no global figure state.
 """
 
 from __future__ import annotations
@@ -8,14 +9,11 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402 -- the backend must be chosen first
-
-from cosim.recorder import write_csv, write_parquet  # noqa: E402
-from cosim.scenario import scenario_toml  # noqa: E402
-from cosim.simulation import SimulationResult  # noqa: E402
+from cosim.recorder import write_csv, write_parquet
+from cosim.scenario import scenario_toml
+from cosim.simulation import SimulationResult
 
 #: Files written by :func:`write_run`.
 RUN_FILES = ("results.parquet", "results.csv", "scenario.toml", "summary.json", "top.png", "bit.png")
@@ -38,7 +36,8 @@ def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
 
 def _plot(result: SimulationResult, names: tuple[str, ...], title: str, path: Path) -> None:
     t = result.signals["t"]
-    fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(9, 2.6 * len(names)), squeeze=False)
+    fig = Figure(figsize=(9, 2.6 * len(names)))
+    axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)
     for ax, name in zip(axes[:, 0], names, strict=True):
         if name in result.scenario.sensors:
             ax.plot(t, result.measured[name], lw=0.4, color="0.6", label="measured")
@@ -50,4 +49,3 @@ def _plot(result: SimulationResult, names: tuple[str, ...], title: str, path: Pa
     axes[-1, 0].set_xlabel("t (s)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)

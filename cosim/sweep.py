@@ -175,6 +175,8 @@ def _write_part(out: Path, row: dict) -> None:
 def _prepare(out: Path, plan: list[dict], resume: bool) -> set[int]:
     """Create the output directory, check the plan against a previous one; returns finished run ids."""
     (out / "runs").mkdir(parents=True, exist_ok=True)
+    for partial in (out / "runs").glob("*.tmp"):  # left by an interrupted write
+        partial.unlink()
     plan_file = out / "plan.json"
     text = json.dumps([{"run_id": i, **o} for i, o in enumerate(plan)], indent=1)
     done = {int(p.stem.split("-")[1]) for p in (out / "runs").glob("run-*.parquet")}
@@ -223,12 +225,15 @@ def combine(out: str | Path) -> Path:
 
 
 def run_sweep(sweep_file: str | Path, out_dir: str | Path, workers: int | None = None, scheduler: str | None = None,
-              resume: bool = False, progress: bool | None = None, fmu: str | Path | None = None,
+              resume: bool = False, progress: bool = False, fmu: str | Path | None = None,
               on_row: Callable[[dict], None] | None = None) -> Path:
     """Run a sweep; returns the path of ``results.parquet``.
 
     workers: local processes (default: the CPU count; 1 runs in this process);
-    scheduler: a dask.distributed scheduler address (then ``workers`` is ignored).
+    scheduler: a dask.distributed scheduler address (then ``workers`` is ignored);
+    resume: skip the runs with a part file (failed runs too: delete a part file to
+    run it again); fmu: the FMU file (default: the built DrillString FMU);
+    on_row: called with each new row once it is written.
     """
     sweep = load_sweep(sweep_file)
     plan = sweep.plan()
@@ -241,8 +246,7 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, workers: int | None =
         rows = _dask(tasks, scheduler)
     else:
         rows = _local(tasks, workers or os.cpu_count() or 1)
-    with tqdm(total=len(plan), initial=len(plan) - len(tasks), unit="run",
-              disable=not (progress if progress is not None else False)) as bar:
+    with tqdm(total=len(plan), initial=len(plan) - len(tasks), unit="run", disable=not progress) as bar:
         for row in rows:
             _write_part(out, row)
             if on_row:

@@ -53,6 +53,7 @@ def bit_regressors(well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, 
             bit_velocity.size)
     nyquist = 0.5 / dt
     require(0.0 < cutoff < nyquist, "cutoff", f"0 < cutoff < {nyquist:g} Hz (Nyquist)", cutoff)
+    require(isinstance(order, int) and order >= 1, "order", "an integer >= 1", order)
     sos = butter(order, cutoff, fs=1.0 / dt, output="sos")
     if causal:
         zi = sosfilt_zi(sos)

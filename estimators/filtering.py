@@ -17,6 +17,7 @@ cut-off (pass ``cutoff`` explicitly).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 from scipy.ndimage import uniform_filter1d
@@ -102,9 +103,21 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     return float(np.mean(spectrum[int(band * spectrum.size) :]))
 
 
+def _odd_extension(signal: np.ndarray, anchor: int) -> np.ndarray:
+    """signal padded at each end by its point reflection about the end's value (a line fitted to
+    ``anchor`` samples, so that one noisy sample does not set the level): [pre, signal, post], 3n long."""
+    def end_value(part: np.ndarray) -> float:
+        x = np.arange(part.size)
+        slope, intercept = np.polyfit(x, part, 1)
+        return float(intercept)
+
+    first, last = end_value(signal[:anchor]), end_value(signal[::-1][:anchor])
+    return np.concatenate([2.0 * first - signal[:0:-1], signal, 2.0 * last - signal[-2::-1]])
+
+
 def spectral_wiener(
     signal: np.ndarray,
-    noise_power: np.ndarray,
+    noise_power: Callable[[np.ndarray], np.ndarray],
     dt: float,
     smoothing: float = WIENER_SMOOTHING,
     over_subtraction: float = WIENER_OVER_SUBTRACTION,
@@ -112,22 +125,24 @@ def spectral_wiener(
 ) -> np.ndarray:
     """Zero-phase spectral Wiener filter of a record (s = signal + coloured noise of known spectrum).
 
-    The record minus its mean is extended evenly to 2n samples (no jump at the ends);
-    on that grid (rfft bins k = 0..n, spacing 1/(2 n dt)) the gain is
-    H = max(0, 1 - beta N / P~): N = ``noise_power`` (the noise's expected periodogram
-    |X_k|^2 / 2n, length n + 1), P~ the record's periodogram averaged over ``smoothing``
-    Hz, beta = ``over_subtraction`` (> 1 removes the periodogram's chance excursions
-    above the noise). The mean passes unchanged; frequencies above ``band`` x Nyquist,
-    where the signal is assumed negligible, are removed.
+    The record is padded at both ends by point reflection (continuous in value and
+    slope, :func:`_odd_extension`, anchored on 1/``smoothing`` s of data); on the
+    padded record's rfft grid the gain is H = max(0, 1 - beta N / P~), with
+    N = ``noise_power(f)`` the noise's expected periodogram |X_k|^2 / m (m samples;
+    for white noise its variance), P~ the record's periodogram averaged over
+    ``smoothing`` Hz, beta = ``over_subtraction`` (> 1 removes the periodogram's chance
+    excursions above the noise). The mean passes unchanged; frequencies above
+    ``band`` x Nyquist, where the signal is assumed negligible, are removed.
     """
     n = signal.size
     mean = float(np.mean(signal))
-    extended = np.concatenate([signal - mean, (signal - mean)[::-1]])
+    extended = _odd_extension(signal - mean, min(n, 200))
     spectrum = np.fft.rfft(extended)
     power = np.abs(spectrum) ** 2 / extended.size
     width = max(1, round(smoothing * extended.size * dt))
     smoothed = uniform_filter1d(power, width, mode="reflect")
-    gain = np.clip(1.0 - over_subtraction * noise_power / np.maximum(smoothed, np.finfo(float).tiny), 0.0, 1.0)
+    noise = noise_power(np.fft.rfftfreq(extended.size, dt))
+    gain = np.clip(1.0 - over_subtraction * noise / np.maximum(smoothed, np.finfo(float).tiny), 0.0, 1.0)
     gain[int(band * gain.size) :] = 0.0  # the band assumed free of signal (see white_noise_variance)
     gain[0] = 1.0
-    return np.fft.irfft(gain * spectrum, extended.size)[:n] + mean
+    return np.fft.irfft(gain * spectrum, extended.size)[n - 1 : 2 * n - 1] + mean

@@ -41,6 +41,7 @@ Noise, two options (:mod:`estimators.filtering`):
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -199,11 +200,12 @@ class BitReconstructor(BaseEstimator):
 
     def _wiener(self, velocity: np.ndarray, force: np.ndarray, *estimates: np.ndarray) -> list[np.ndarray]:
         """Spectral Wiener filter of the bit estimates (v, w~), noise carried from the top."""
-        frequency = np.fft.rfftfreq(2 * estimates[0].size, self.dt_)
-        gains = np.abs(string_transfer_matrix(self.well_, frequency)) ** 2
         top_noise = np.array([white_noise_variance(velocity), white_noise_variance(force)])
-        noise = np.einsum("abf,b->af", gains, top_noise)
-        return [spectral_wiener(y, n, self.dt_) for y, n in zip(estimates, noise, strict=True)]
+
+        def noise_power(row: int) -> Callable[[np.ndarray], np.ndarray]:
+            return lambda f: top_noise @ np.abs(string_transfer_matrix(self.well_, f)[row]) ** 2
+
+        return [spectral_wiener(y, noise_power(row), self.dt_) for row, y in enumerate(estimates)]
 
 
 def reconstruct_bit(

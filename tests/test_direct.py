@@ -131,3 +131,21 @@ def test_constant_velocity_cannot_identify_eps() -> None:
 def test_bad_forgetting_factor() -> None:
     with pytest.raises(ValueError, match=r"forgetting.*0 < lambda <= 1"):
         RecursiveDirectEstimator(WELL, forgetting=1.5).reset()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
+def test_snr_5_study(rock) -> None:
+    """SNR 5 on w(t, L) and v_b, 20 seeds, batch (5 Hz filter) and RLS's final value (paper, Table 3:
+    direct 10.2 / 1.1, 53.5 / 2.19, 186 / 24 MPa, with the noise on the top signals before reconstruction)."""
+    force, velocity = bit_trajectory(rock.intrinsic_energy)
+    batch, online = [], []
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        noisy = with_noise(force, 5.0, rng), with_noise(velocity, 5.0, rng)
+        batch.append(DirectEstimator(WELL, cutoff=5.0).fit(*noisy, DT).intrinsic_energy_ / 1e6)
+        online.append(RecursiveDirectEstimator(WELL, cutoff=5.0).track(*noisy, DT)[-1] / 1e6)
+    batch, online = np.array(batch), np.array(online)
+    print(f"\n{rock.name} (true {rock.intrinsic_energy / 1e6:g} MPa): batch {batch.mean():.2f} / "
+          f"{batch.std(ddof=1):.2f} MPa, RLS {online.mean():.2f} / {online.std(ddof=1):.2f} MPa")
+    assert abs(batch.mean() - rock.intrinsic_energy / 1e6) < 0.02 * rock.intrinsic_energy / 1e6

@@ -23,6 +23,13 @@ def test_default_is_the_papers_case():
     assert {k: v.snr for k, v in s.sensors.items()} == {"top_force": 5.0, "top_velocity": 5.0}
 
 
+def test_default_amplitude_keeps_the_bit_drilling_in_every_rock():
+    scenario, fmu = load_scenario(), built_fmu()
+    for rock in PAPER_ROCKS.values():
+        result = simulate(scenario.with_overrides({"rock.intrinsic_energy": rock.intrinsic_energy}), fmu)
+        assert result.signals["bit_velocity"].min() > 0.2 * result.signals["bit_velocity"].mean() > 0, rock.name
+
+
 def test_written_scenario_reloads_identically(tmp_path):
     s = load_scenario()
     path = tmp_path / "s.toml"

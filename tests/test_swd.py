@@ -212,3 +212,17 @@ def test_record_shorter_than_the_arrivals(small_record: SwdRecord, bit_force: np
 def test_initial_velocity_outside_the_bounds(small_record: SwdRecord, bit_force: np.ndarray) -> None:
     with pytest.raises(ValueError, match=r"vp_init.*within vp_bounds"):
         SwdEstimator(vp_init=9000.0).fit(small_record, bit_force, DT)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
+def test_snr_5_study(rock, bit: BitPosition, bit_force: np.ndarray) -> None:
+    """SNR 5 per channel, 20 seeds (paper, Table 3: SWD std 0.4, 0.32, 0.5 MPa)."""
+    fits = [SwdEstimator().fit(simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=seed),
+                               bit_force, DT) for seed in range(20)]
+    eps = np.array([f.intrinsic_energy_ for f in fits]) / 1e6
+    vp, vs = np.array([f.vp_ for f in fits]), np.array([f.vs_ for f in fits])
+    truth = float(intrinsic_energy_from_vp(rock.vp)) / 1e6
+    print(f"\n{rock.name}: eps {eps.mean():.3f} / {eps.std(ddof=1):.3f} MPa (31 at true Vp: {truth:.3f}), "
+          f"Vp {vp.mean():.2f} / {vp.std(ddof=1):.2f}, Vs {vs.mean():.2f} / {vs.std(ddof=1):.2f} m/s")
+    assert abs(eps.mean() - truth) < 0.1 and eps.std(ddof=1) < 0.5

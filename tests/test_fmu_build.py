@@ -1,0 +1,33 @@
+"""The builder caches the .fmu by the hash of its inputs and rebuilds when a source changes."""
+
+from __future__ import annotations
+
+import shutil
+
+from fmu_models import build
+
+
+def test_build_is_cached_and_redone_when_a_source_changes(tmp_path, monkeypatch):
+    monkeypatch.setenv("DRILLCOSIM_CACHE", str(tmp_path / "cache"))
+    sources = {}
+    for name, path in build._SOURCE_PATHS.items():
+        sources[name] = tmp_path / name
+        shutil.copyfile(path, sources[name])
+    monkeypatch.setattr(build, "_SOURCE_PATHS", sources)
+
+    first = build.build_fmu()
+    stamp = first.stat().st_mtime_ns
+    assert build.build_fmu() == first
+    assert first.stat().st_mtime_ns == stamp  # not rebuilt
+
+    sources["model.c"].write_text(sources["model.c"].read_text() + "\n/* a change */\n")
+    second = build.build_fmu()
+    assert second != first
+    assert second.exists() and first.exists()
+
+
+def test_build_copies_to_the_output_path(tmp_path):
+    target = build.build_fmu(tmp_path / "out" / "My.fmu")
+    assert target == tmp_path / "out" / "My.fmu"
+    assert target.read_bytes() == build.build_fmu().read_bytes()
+    assert build.build_fmu(tmp_path) == tmp_path / "DrillString.fmu"

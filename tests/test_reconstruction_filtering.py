@@ -1,0 +1,84 @@
+"""Noise filtering for the reconstruction: Butterworth low-pass, spectral Wiener, latency."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from estimators.filtering import (
+    default_cutoff,
+    filter_delay,
+    latency,
+    lowpass,
+    spectral_wiener,
+    string_transfer_matrix,
+    white_noise_variance,
+)
+from estimators.well import paper_well
+
+DT = 1e-3
+
+
+def test_default_cutoff_is_one_over_the_travel_time() -> None:
+    well = paper_well()
+    assert default_cutoff(well) == pytest.approx(1.0 / well.travel_time)
+    assert default_cutoff(well) == pytest.approx(2.52, abs=0.01)
+
+
+def test_lowpass_keeps_the_static_level_and_removes_noise() -> None:
+    t = np.arange(20_000) * DT
+    clean = -855e3 + 15e3 * np.sin(2 * math.pi * 0.5 * t)
+    noisy = clean + np.random.default_rng(0).normal(0.0, 5e3, t.size)
+    for causal in (False, True):
+        filtered = lowpass(noisy, DT, 2.5, causal=causal)
+        assert abs(np.mean(filtered[5000:]) - np.mean(clean[5000:])) < 200.0
+        assert np.std(filtered - noisy) > 4e3  # most of the noise is gone
+    zero_phase = lowpass(noisy, DT, 2.5)
+    assert np.std(zero_phase[2000:-2000] - clean[2000:-2000]) < 0.05 * np.std(clean)
+
+
+def test_causal_filter_delay_matches_the_group_delay() -> None:
+    """A slow sine comes out of the causal filter late by sqrt(2)/(2 pi f_c)."""
+    cutoff, frequency = 5.0, 0.2
+    t = np.arange(40_000) * DT
+    out = lowpass(np.sin(2 * math.pi * frequency * t), DT, cutoff, causal=True)
+    phase = np.angle(np.sum(out[10_000:] * np.exp(-2j * math.pi * frequency * t[10_000:])))
+    delay = -(phase + math.pi / 2) / (2 * math.pi * frequency)  # sin = cos shifted by pi/2
+    assert delay == pytest.approx(filter_delay(cutoff), rel=0.01)
+    assert latency(paper_well(), cutoff) == pytest.approx(paper_well().travel_time + filter_delay(cutoff))
+    assert latency(paper_well(), None) == paper_well().travel_time
+
+
+def test_bad_cutoff_is_rejected() -> None:
+    with pytest.raises(ValueError, match=r"cutoff = 0.0 Hz is out of range: allowed 0 < cutoff < 500 Hz"):
+        lowpass(np.zeros(100), DT, 0.0)
+
+
+def test_transfer_matrix_matches_the_matrix_exponential() -> None:
+    well = paper_well()
+    frequency = np.array([0.0, 0.75, 2.0, 40.0])
+    closed_form = string_transfer_matrix(well, frequency)
+    for n, f in enumerate(frequency):
+        omega = 2 * math.pi * f
+        total = np.eye(2, dtype=complex)
+        for s in well.sections:
+            c, z, k = s.wave_speed, s.impedance, s.damping
+            total = expm(np.array([[0, -1j * omega / (c * z)], [-(z / c) * (1j * omega + k), 0]]) * s.length) @ total
+        np.testing.assert_allclose(closed_form[:, :, n], total, rtol=1e-12, atol=1e-12 * np.abs(total).max())
+
+
+def test_white_noise_level_and_wiener_smoother() -> None:
+    """Noise level from the upper band; the Wiener filter keeps a line and drops most white noise."""
+    rng = np.random.default_rng(1)
+    t = np.arange(20_000) * DT
+    clean = 10.0 + np.sin(2 * math.pi * 1.0 * t)
+    noisy = clean + rng.normal(0.0, 0.5, t.size)
+    assert white_noise_variance(noisy) == pytest.approx(0.25, rel=0.05)
+    level = white_noise_variance(noisy)
+    smoothed = spectral_wiener(noisy, lambda f: np.full(f.size, level), DT)
+    assert np.std(smoothed - clean) < 0.15 * np.std(noisy - clean)
+    assert np.std((smoothed - clean)[1000:-1000]) < 0.08 * np.std(noisy - clean)  # the ends are the weak part
+    assert np.mean(smoothed) == pytest.approx(np.mean(noisy))
