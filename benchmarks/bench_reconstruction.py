@@ -3,25 +3,33 @@
 * one-off cost of ``fit`` (kernels, inverse row, FIR matrix) at 500 cells;
 * real-time factor (window length / compute time) of ``reconstruct`` on a 20 s window
   at 1 kHz with the kernels precomputed, for both methods and the noise options;
-* latency of a streamed estimate (travel time, plus the causal filter's delay).
+* latency of a streamed estimate (travel time, plus the causal filter's delay);
+* with ``--noise``: Q_ac (43) of the bit force and bit velocity against the FMU for
+  SNR 10, 5, 2, 1 (42) on both top signals, mean +- std over 20 seeds, for the
+  unfiltered, Butterworth (auto cut-off) and Wiener settings.
 
-Run: python benchmarks/bench_reconstruction.py
+Run: python benchmarks/bench_reconstruction.py [--noise]
 """
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
 
 from estimators.filtering import default_cutoff, latency
+from estimators.metrics import add_noise, quality_ac
 from estimators.reconstruction import BitReconstructor
-from estimators.well import paper_well
+from estimators.well import PAPER_ROCKS, paper_well
 
 DT = 1e-3
 WINDOW = 20.0
 CELLS = 500
 REPEATS = 20
+SEEDS = 20
+SNRS = (10.0, 5.0, 2.0, 1.0)
+NOISE_SETTINGS = {"unfiltered": {}, "Butterworth (auto)": {"cutoff": "auto"}, "Wiener": {"smoother": "wiener"}}
 
 
 def best_time(function, repeats: int = REPEATS) -> float:
@@ -58,5 +66,44 @@ def main() -> None:
           f"{latency(well, cutoff):.3f} s")
 
 
+def fmu_record() -> dict[str, np.ndarray]:
+    """The paper's case simulated by the FMU: 20 s at 1 kHz, sandstone, -855 kN + 15 kN sin(2 pi t)."""
+    import fmpy
+
+    from cosim.fmu_parameters import well_parameters
+    from fmu_models.build import build_fmu
+
+    t = np.arange(round(WINDOW / DT) + 1) * DT
+    signal = np.zeros(t.size, dtype=[("time", float), ("top_force", float), ("rock_intrinsic_energy", float)])
+    signal["time"], signal["top_force"] = t, -855e3 + 15e3 * np.sin(2 * np.pi * t)
+    signal["rock_intrinsic_energy"] = PAPER_ROCKS["sandstone"].intrinsic_energy
+    result = fmpy.simulate_fmu(str(build_fmu()), stop_time=WINDOW, output_interval=DT, input=signal,
+                               start_values=well_parameters(paper_well()),
+                               output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"])
+    return {name: result[name] for name in result.dtype.names}
+
+
+def noise_study() -> None:
+    record = fmu_record()
+    t, well = record["time"], paper_well()
+    print(f"\nQ_ac against the FMU, paper's case, {SEEDS} seeds, mean ± std (dB)")
+    for label, settings in NOISE_SETTINGS.items():
+        reconstructor = BitReconstructor(**settings).fit(well, DT)
+        for snr in SNRS:
+            values = []
+            for seed in range(SEEDS):
+                rng = np.random.default_rng(seed)
+                estimate = reconstructor.reconstruct(t, add_noise(record["top_force_applied"], snr, rng),
+                                                     add_noise(record["top_velocity"], snr, rng))
+                window = np.searchsorted(t, estimate.t)
+                values.append([quality_ac(record["bit_force"][window], estimate.bit_force),
+                               quality_ac(record["bit_velocity"][window], estimate.bit_velocity)])
+            mean, std = np.mean(values, axis=0), np.std(values, axis=0)
+            print(f"{label:20s} SNR {snr:4g}: bit force {mean[0]:6.1f} ± {std[0]:.1f}, "
+                  f"bit velocity {mean[1]:6.1f} ± {std[1]:.1f}")
+
+
 if __name__ == "__main__":
     main()
+    if "--noise" in sys.argv[1:]:
+        noise_study()

@@ -13,8 +13,9 @@ Command line: :mod:`cosim.cli` (``drillcosim``, or ``python -m cosim``).
 Decisions:
 
 * Inputs of an FMU block are held over each communication step (the value at
-  the step's start, as fmpy's ``simulate_fmu`` does); blocks without a delay step
-  in Gauss-Seidel order after the blocks feeding them.
+  the step's start, as fmpy's ``simulate_fmu`` does; ``delay=False`` for classic
+  Gauss-Seidel); blocks without a delay step in Gauss-Seidel order after the
+  blocks feeding them; a cycle without a delay is an error naming its blocks.
 * The scenario's sensors work offline on the noise-free record, so a_rms of
   SNR = a_rms^2/sigma^2 is exactly the std of the record (DESIGN.md section 2);
   :class:`cosim.sensor.SensorBlock` measures while running, given a_rms.

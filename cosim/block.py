@@ -14,7 +14,8 @@ are computed from its inputs at t + h, so it steps after the blocks that feed it
 (Gauss-Seidel). A block that declares ``delay = True`` (an FMI co-simulation slave:
 its outputs at t + h follow from inputs held over [t, t + h]) reads its inputs at
 t, before anyone steps; connections into it therefore impose no order and break
-cycles through it.
+cycles through it. FMU blocks declare a delay by default (``FMUBlock(delay=False)``
+couples them in classic Gauss-Seidel fashion instead).
 """
 
 from __future__ import annotations

@@ -3,8 +3,8 @@
 A command module registers its subcommands with :func:`command` when imported;
 :data:`COMMAND_MODULES` lists the modules ``main`` imports (later issues add theirs:
 reconstruct, estimate, study, train-ml). Any error becomes one line on stderr and
-exit code 1 (``--traceback`` shows the traceback instead); argparse's usage errors
-exit with 2.
+exit code 1 (``--traceback`` shows the traceback instead); a usage error is one
+line too, with exit code 2.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import importlib
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import NoReturn
 
 PROG = "drillcosim"
 #: Modules whose import registers subcommands.
@@ -33,6 +34,13 @@ class Command:
 _REGISTRY: dict[str, Command] = {}
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line usage errors (``-h`` still shows the usage)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} -h)\n")
+
+
 def command(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None]) -> Callable[[Handler], Handler]:
     """Register ``handler(args) -> exit code`` as subcommand ``name``; ``configure`` adds its arguments."""
 
@@ -48,7 +56,7 @@ def command(name: str, help: str, configure: Callable[[argparse.ArgumentParser],
 def parser() -> argparse.ArgumentParser:
     for module in COMMAND_MODULES:
         importlib.import_module(module)
-    p = argparse.ArgumentParser(prog=PROG, description="Drill-string co-simulation (DESIGN.md).")
+    p = _Parser(prog=PROG, description="Drill-string co-simulation (DESIGN.md).")
     p.add_argument("--traceback", action="store_true", help="show the traceback of an error")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for c in _REGISTRY.values():

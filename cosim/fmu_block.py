@@ -138,12 +138,17 @@ class FMUBlock(Block):
 
     ``start_values`` maps parameter and input names to values (Real, Integer or
     Boolean variables), applied before every initialization.
+
+    ``delay`` (default True): the FMU's inputs over a step are the values at the
+    step's start, as in fmpy's ``simulate_fmu``, and connections into it break
+    cycles. False gives classic Gauss-Seidel coupling: the FMU steps after the
+    blocks feeding it and takes their values already advanced to t + h.
     """
 
-    delay = True
-
     def __init__(self, name: str, fmu: str | Path | FmuImage, inputs: Sequence[str] = (),
-                 outputs: Sequence[str] = (), start_values: Mapping[str, StartValue] | None = None) -> None:
+                 outputs: Sequence[str] = (), start_values: Mapping[str, StartValue] | None = None,
+                 delay: bool = True) -> None:
+        self.delay = delay
         self.image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu)
         in_vars = [self._real(n, ("input",)) for n in inputs]
         out_vars = [self._real(n, ()) for n in outputs]
@@ -206,12 +211,6 @@ class FMUBlock(Block):
         if status > fmi2Warning:
             self._healthy = False
             raise self.image.failure(self._slave, f"block '{self.name}': status {status} in the step from t = {t!r} s")
-
-    def get(self, names: Sequence[str]) -> list[float]:
-        """Current values of Real variables (e.g. calculated parameters), between initialize and finalize."""
-        if self._slave is None:
-            raise RuntimeError(f"block '{self.name}': get() needs an initialized FMU")
-        return self._slave.getReal([self._real(n, ()).valueReference for n in names])
 
     def finalize(self) -> None:
         if self._slave is not None:

@@ -41,6 +41,12 @@ class Recorder(Block):
     def units(self) -> dict[str, str]:
         return {"t": "s", **{p.name: p.unit for p in self.inputs}}
 
+    def write_csv(self, path: str | Path) -> None:
+        write_csv(path, self.data())
+
+    def write_parquet(self, path: str | Path) -> None:
+        write_parquet(path, self.data(), self.units())
+
 
 def to_table(columns: Mapping[str, np.ndarray], units: Mapping[str, str]) -> pa.Table:
     """A pyarrow table of float columns with each column's unit in its field metadata."""

@@ -162,14 +162,16 @@ class Scenario:
 
 
 def apply_overrides(data: Mapping, overrides: Mapping[str, object]) -> dict:
+    """A copy of a scenario document with values set at dotted paths; missing tables are created
+    (the result is validated when parsed)."""
     result = copy.deepcopy(dict(data))
     for path, value in overrides.items():
         *parents, last = path.split(".")
         node = result
         for part in parents:
             try:
-                node = node[int(part)] if isinstance(node, list) else node[part]
-            except (KeyError, IndexError, ValueError):
+                node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
+            except (IndexError, ValueError, AttributeError):
                 raise SchemaError(f"parameter '{path}': no '{part}' in the scenario") from None
         if isinstance(node, list):
             try:

@@ -1,4 +1,4 @@
-"""Helpers for the tests of cosim (like numpy.testing): the FMU, small scenarios."""
+"""Helpers for the tests of cosim (like numpy.testing): small scenarios, scenario files."""
 
 from __future__ import annotations
 
@@ -7,18 +7,6 @@ from pathlib import Path
 
 from cosim.scenario import Scenario, apply_overrides, load_scenario, parse_scenario
 from cosim.toml_writer import dumps
-
-
-def built_fmu() -> Path:
-    """The DrillString FMU; skips the calling test when it cannot be built here."""
-    import pytest
-
-    try:
-        from fmu_models.build import build_fmu
-
-        return build_fmu()
-    except Exception as e:  # no compiler, fmu_models not there yet, ...
-        pytest.skip(f"DrillString FMU not available: {e}")
 
 
 def small_data(duration: float = 2.0, cells: int = 100, overrides: Mapping[str, object] | None = None) -> dict:

@@ -1,7 +1,13 @@
-"""Low-pass filtering of the top measurements (paper section 6.1) and the latency it adds.
+"""Noise reduction for the bit-state reconstruction, and the latency it adds.
 
-A 2nd-order Butterworth low-pass: zero phase (forward-backward, ``sosfiltfilt``)
-on a recorded window, causal (``sosfilt``) when streaming.
+* The paper's 2nd-order Butterworth low-pass of the top measurements (section 6.1):
+  zero phase (forward-backward, ``sosfiltfilt``) on a recorded window, causal
+  (``sosfilt``) when streaming.
+* A spectral Wiener smoother of the reconstructed bit signals (records only): white
+  noise levels measured on the top signals (:func:`white_noise_variance`) are
+  carried to the bit by the string's exact transfer matrix
+  (:func:`string_transfer_matrix`); the gain follows from the record's own
+  periodogram (:func:`spectral_wiener`). Neither uses the bit-rock law.
 
 Default cut-off, from the string's physics: the string with a heavy BHA rings near
 the quarter-wave frequencies (2n - 1) / (4 T) of the whole string, T the one-way
@@ -107,9 +113,7 @@ def _odd_extension(signal: np.ndarray, anchor: int) -> np.ndarray:
     """signal padded at each end by its point reflection about the end's value (a line fitted to
     ``anchor`` samples, so that one noisy sample does not set the level): [pre, signal, post], 3n long."""
     def end_value(part: np.ndarray) -> float:
-        x = np.arange(part.size)
-        slope, intercept = np.polyfit(x, part, 1)
-        return float(intercept)
+        return float(np.polyfit(np.arange(part.size), part, 1)[1])
 
     first, last = end_value(signal[:anchor]), end_value(signal[::-1][:anchor])
     return np.concatenate([2.0 * first - signal[:0:-1], signal, 2.0 * last - signal[-2::-1]])
@@ -131,12 +135,12 @@ def spectral_wiener(
     N = ``noise_power(f)`` the noise's expected periodogram |X_k|^2 / m (m samples;
     for white noise its variance), P~ the record's periodogram averaged over
     ``smoothing`` Hz, beta = ``over_subtraction`` (> 1 removes the periodogram's chance
-    excursions above the noise). The mean passes unchanged; frequencies above
+    excursions above the noise). The zero frequency passes unchanged; frequencies above
     ``band`` x Nyquist, where the signal is assumed negligible, are removed.
     """
     n = signal.size
     mean = float(np.mean(signal))
-    extended = _odd_extension(signal - mean, min(n, 200))
+    extended = _odd_extension(signal - mean, min(n, max(2, round(1.0 / (smoothing * dt)))))
     spectrum = np.fft.rfft(extended)
     power = np.abs(spectrum) ** 2 / extended.size
     width = max(1, round(smoothing * extended.size * dt))

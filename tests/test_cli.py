@@ -14,7 +14,7 @@ import pytest
 
 from cosim.report import RUN_FILES
 from cosim.scenario import load_scenario
-from cosim.testing import built_fmu, small_data, write_scenario
+from cosim.testing import small_data, write_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -25,11 +25,6 @@ def drillcosim(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
     cmd = [exe] if exe else [sys.executable, "-m", "cosim"]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.run([*cmd, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
-
-
-@pytest.fixture(scope="module", autouse=True)
-def fmu() -> Path:
-    return built_fmu()
 
 
 def test_run_without_arguments_writes_every_promised_file(tmp_path):
@@ -66,6 +61,9 @@ def test_simulate_writes_the_measurement_file(tmp_path):
         (("simulate", "BAD", "-o", "x.csv"), "unknown key 'celss'"),
         (("sweep", "missing-sweep.toml"), "cannot read sweep file"),
         (("fmu", "validate", "not-an.fmu"), "not-an.fmu"),
+        (("sweep",), "the following arguments are required: sweep"),
+        (("sweep", "x.toml", "--workers", "0"), "--workers = 0: allowed >= 1"),
+        (("launch",), "invalid choice: 'launch'"),
     ],
 )
 def test_bad_input_gives_one_line_and_a_nonzero_exit(tmp_path, args, fragment):

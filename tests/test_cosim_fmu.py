@@ -8,26 +8,26 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from cosim.fmu_block import FMUBlock, FmuImage
+from cosim.block import Port
+from cosim.fmu_block import FMUBlock, FmuImage, fmu_image
 from cosim.fmu_parameters import fmu_start_values
+from cosim.master import Master, connect
+from cosim.recorder import Recorder
+from cosim.scenario import parse_scenario
 from cosim.simulation import FMU_OUTPUTS, build_master, simulate
-from cosim.testing import built_fmu, small_scenario
+from cosim.sources import Sine
+from cosim.testing import small_scenario
 
 
-@pytest.fixture(scope="module")
-def fmu() -> Path:
-    return built_fmu()
-
-
-def test_master_matches_simulate_fmu(fmu):
+def test_master_matches_simulate_fmu(fmu_path):
     scenario = small_scenario(duration=1.5, cells=100)
-    ours = simulate(scenario, fmu)
+    ours = simulate(scenario, fmu_path)
     t = ours.signals["t"]
     source = scenario.top_force_source()
     table = np.rec.fromarrays([t, source.values(t)], names=["time", "top_force"])
     start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=source.steady_level,
                              intrinsic_energy=scenario.intrinsic_energy)
-    theirs = simulate_fmu(str(fmu), fmi_type="CoSimulation", start_time=0.0, stop_time=scenario.duration,
+    theirs = simulate_fmu(str(fmu_path), fmi_type="CoSimulation", start_time=0.0, stop_time=scenario.duration,
                           output_interval=scenario.step, start_values=start, input=table,
                           output=list(FMU_OUTPUTS.values()))
     assert len(theirs) == len(t)
@@ -37,8 +37,8 @@ def test_master_matches_simulate_fmu(fmu):
         np.testing.assert_allclose(ours.signals[name], theirs[out], rtol=1e-9, atol=1e-9 * scale, err_msg=name)
 
 
-def test_reused_instance_gives_the_same_run(fmu):
-    image = FmuImage(fmu)
+def test_reused_instance_gives_the_same_run(fmu_path):
+    image = FmuImage(fmu_path)
     try:
         scenario = small_scenario(duration=0.5, cells=50)
         first = simulate(scenario, image)
@@ -50,8 +50,8 @@ def test_reused_instance_gives_the_same_run(fmu):
         image.close()
 
 
-def test_close_frees_and_removes_the_extracted_folder(fmu):
-    image = FmuImage(fmu)
+def test_close_frees_and_removes_the_extracted_folder(fmu_path):
+    image = FmuImage(fmu_path)
     simulate(small_scenario(duration=0.1, cells=50), image)
     folder = Path(image.unzipdir)
     assert folder.is_dir()
@@ -59,23 +59,23 @@ def test_close_frees_and_removes_the_extracted_folder(fmu):
     assert not folder.exists()
 
 
-def test_unknown_start_value_is_named(fmu):
+def test_unknown_start_value_is_named(fmu_path):
     with pytest.raises(ValueError, match="no variable 'nope'"):
-        FMUBlock("plant", fmu, outputs=["bit_velocity"], start_values={"nope": 1.0})
+        FMUBlock("plant", fmu_path, outputs=["bit_velocity"], start_values={"nope": 1.0})
 
 
-def test_outputs_are_not_inputs(fmu):
+def test_outputs_are_not_inputs(fmu_path):
     with pytest.raises(ValueError, match="causality output, allowed input"):
-        FMUBlock("plant", fmu, inputs=["bit_velocity"])
+        FMUBlock("plant", fmu_path, inputs=["bit_velocity"])
 
 
-def test_ports_carry_the_fmu_units(fmu):
-    block = FMUBlock("plant", fmu, inputs=["top_force"], outputs=["bit_velocity", "depth_of_cut"])
+def test_ports_carry_the_fmu_units(fmu_path):
+    block = FMUBlock("plant", fmu_path, inputs=["top_force"], outputs=["bit_velocity", "depth_of_cut"])
     assert [p.unit for p in block.inputs + block.outputs] == ["N", "m/s", "m/rad"]
 
 
-def test_an_fmu_error_stops_the_run_and_discards_the_instance(fmu):
-    image = FmuImage(fmu)
+def test_an_fmu_error_stops_the_run_and_discards_the_instance(fmu_path):
+    image = FmuImage(fmu_path)
     try:
         scenario = small_scenario(duration=0.2, cells=50, overrides={"rock.changes": [{"time": 0.1,
                                                                                        "intrinsic_energy": 1e6}]})
@@ -87,3 +87,32 @@ def test_an_fmu_error_stops_the_run_and_discards_the_instance(fmu):
         assert simulate(scenario, image).signals["t"][-1] == pytest.approx(0.2)
     finally:
         image.close()
+
+
+def test_one_image_per_fmu_file_and_process(fmu_path):
+    assert fmu_image(fmu_path) is fmu_image(str(fmu_path))
+
+
+def test_measurements_are_noise_free_without_sensors(fmu_path):
+    data = small_scenario(duration=1.0, cells=50).data
+    quiet = parse_scenario({k: v for k, v in data.items() if k != "sensors"})
+    clean = simulate(quiet, fmu_path).measurements()
+    noisy = simulate(parse_scenario(data), fmu_path).measurements()
+    assert list(clean) == ["t", "top_force", "top_velocity", "bit_force", "bit_velocity"]
+    for name in ("top_force", "top_velocity"):
+        noise = noisy[name] - clean[name]
+        assert np.var(clean[name]) / np.var(noise) == pytest.approx(5.0, rel=0.15)  # 1001 samples
+    np.testing.assert_array_equal(noisy["bit_velocity"], clean["bit_velocity"])
+
+
+@pytest.mark.parametrize(("delay", "lag"), [(True, 1), (False, 0)])
+def test_delay_chooses_between_held_and_gauss_seidel_inputs(fmu_path, delay, lag):
+    source = Sine("top", -855e3, 4e3, 1.0, unit="N")
+    plant = FMUBlock("plant", fmu_path, inputs=["top_force"], outputs=["top_force_applied"], delay=delay,
+                     start_values={"cells": 50})
+    rec = Recorder("rec", [Port("applied", "N")])
+    Master([source, plant, rec], connect(("top.value", "plant.top_force"), ("plant.top_force_applied", "rec.applied")),
+           step=1e-3).run(0.5)
+    d = rec.data()
+    # the force applied during the step that ends at t_n is the source's value at t_(n - lag)
+    np.testing.assert_allclose(d["applied"][1:], source.values(d["t"][1 - lag:len(d["t"]) - lag]), rtol=1e-12)

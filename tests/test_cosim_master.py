@@ -104,3 +104,17 @@ def test_finalize_runs_after_a_failing_step():
     with pytest.raises(RuntimeError, match="boom"):
         Master([Constant("c", 1.0, "N"), f], connect(("c.value", "f.u")), step=0.1).run(1.0)
     assert f.finalized
+
+
+def test_recorder_writes_csv_and_parquet(tmp_path):
+    import pyarrow.parquet as pq
+
+    rec = Recorder("rec", [Port("force", "N")])
+    Master([Sine("s", 1.0, 2.0, 3.0, unit="N"), rec], connect(("s.value", "rec.force")), step=0.01).run(1.0)
+    rec.write_csv(tmp_path / "r.csv")
+    rec.write_parquet(tmp_path / "r.parquet")
+    lines = (tmp_path / "r.csv").read_text().splitlines()
+    assert lines[0] == "t,force" and len(lines) == 102
+    table = pq.read_table(tmp_path / "r.parquet")
+    assert table.schema.field("force").metadata[b"unit"] == b"N"
+    assert [float(x) for x in lines[50].split(",")] == [table["t"][49].as_py(), table["force"][49].as_py()]

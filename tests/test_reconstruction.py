@@ -7,54 +7,39 @@ import math
 
 import numpy as np
 import pytest
-from scipy.linalg import expm
 from sklearn.exceptions import NotFittedError
 
+from estimators.filtering import string_transfer_matrix
 from estimators.reconstruction import BitReconstructor, reconstruct_bit, record_step, trim_samples
 from estimators.well import Section, Survey, Well, paper_well
+from fmu_harness import three_section_well
 
 METHODS = ("backstepping", "characteristics")
 DT = 1e-3
-
-
-def three_section_well() -> Well:
-    """Three sections with different impedances, an S-shaped survey."""
-    base = paper_well()
-    return dataclasses.replace(
-        base,
-        sections=(
-            Section("drill pipe", 2200.0, 2.07e11, 7850.0, 3.6e-3, 0.20),
-            Section("heavy weight", 300.0, 2.07e11, 7850.0, 9.0e-3, 0.25),
-            Section("collars", 180.0, 2.1e11, 7900.0, 4.2e-2, 0.35),
-        ),
-        survey=Survey.from_degrees([0.0, 500.0, 1300.0, 1900.0, 2680.0], [0.0, 0.0, 40.0, 20.0, 20.0]),
-    )
-
-
-def transfer_matrix(well: Well, frequency: float) -> np.ndarray:
-    """Exact (V, W~)(L) = T (V, W~)(0) for time-harmonic solutions e^(i 2 pi f t) of (3)-(4)."""
-    omega = 2.0 * math.pi * frequency
-    total = np.eye(2, dtype=complex)
-    for s in well.sections:
-        c, z, k = s.wave_speed, s.impedance, s.damping
-        generator = np.array([[0.0, -1j * omega / (c * z)], [-(z / c) * (1j * omega + k), 0.0]])
-        total = expm(generator * s.length) @ total
-    return total
 
 
 def harmonic_record(well: Well, frequency: float, duration: float = 3.0) -> tuple[np.ndarray, ...]:
     """t, top force, top velocity and the exact bit force and velocity of one time-harmonic solution."""
     t = np.arange(round(duration / DT) + 1) * DT
     top = np.array([0.02 - 0.01j, 3e3 + 1e3j])  # (V, W~) at x = 0
-    bottom = transfer_matrix(well, frequency) @ top
+    bottom = string_transfer_matrix(well, np.array([frequency]))[:, :, 0] @ top  # checked against expm elsewhere
     phase = np.exp(2j * math.pi * frequency * t)
     gravity = float(well.gravity_load(well.length)[0])
     return (t, np.real(top[1] * phase), np.real(top[0] * phase), np.real(bottom[1] * phase) + gravity,
             np.real(bottom[0] * phase))
 
 
+def short_sub_well() -> Well:
+    """The paper's well with a 3 m crossover sub (travel time 0.6 ms, under one sample) between its sections."""
+    base = paper_well()
+    sub = Section("sub", 3.0, 2.1e11, 7850.0, 1.5e-2, 0.5)
+    return dataclasses.replace(base, sections=(base.sections[0], sub, base.sections[1]))
+
+
 @pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("well", [paper_well(), three_section_well()], ids=["paper", "three sections"])
+@pytest.mark.parametrize(
+    "well", [paper_well(), three_section_well(), short_sub_well()], ids=["paper", "three sections", "short sub"]
+)
 @pytest.mark.parametrize("frequency", [0.0, 0.75, 2.0, 10.0])
 def test_exact_time_harmonic_solutions(method: str, well: Well, frequency: float) -> None:
     """Damped, multi-section, directional: errors below 1e-5 of the amplitude up to 10 Hz."""
@@ -64,6 +49,18 @@ def test_exact_time_harmonic_solutions(method: str, well: Well, frequency: float
     force_amplitude = np.max(np.abs(bit_force - float(well.gravity_load(well.length)[0])))
     assert np.max(np.abs(estimate.bit_force - bit_force[window])) <= 1e-5 * force_amplitude
     assert np.max(np.abs(estimate.bit_velocity - bit_velocity[window])) <= 1e-5 * np.max(np.abs(bit_velocity))
+
+
+@pytest.mark.parametrize("well", [paper_well(), three_section_well()], ids=["paper", "three sections"])
+def test_fir_matrix_response_is_the_string_transfer_matrix(well: Well) -> None:
+    """The fitted FIR matrix's frequency response: relative error < 2e-6 up to 10 Hz, 5e-4 up to 50 Hz."""
+    fir = BitReconstructor().fit(well, DT).filter_
+    assert fir.lead == fir.delay == trim_samples(well, DT)
+    for top, bound in ((10.0, 2e-6), (50.0, 5e-4)):
+        frequency = np.linspace(0.0, top, 101)
+        exact = string_transfer_matrix(well, frequency)
+        error = np.abs(fir.frequency_response(frequency) - exact).max(axis=(0, 1)) / np.abs(exact).max(axis=(0, 1))
+        assert error.max() < bound
 
 
 def vertical_undamped_well(samples: int) -> Well:
@@ -143,7 +140,7 @@ def test_fitted_object_caches_the_kernels_and_reports_latency() -> None:
     assert reconstructor.filter_.taps.shape[:2] == (2, 2)
     assert reconstructor.cutoff_ == pytest.approx(1.0 / well.travel_time)
     assert reconstructor.latency_ > well.travel_time
-    assert reconstructor.get_params() == {"cells": 100, "cutoff": "auto", "method": "backstepping"}
+    assert reconstructor.get_params() == {"cells": 100, "cutoff": "auto", "method": "backstepping", "smoother": None}
 
 
 # ---- bad input ------------------------------------------------------------------------------------------

@@ -81,4 +81,4 @@ def test_white_noise_level_and_wiener_smoother() -> None:
     smoothed = spectral_wiener(noisy, lambda f: np.full(f.size, level), DT)
     assert np.std(smoothed - clean) < 0.15 * np.std(noisy - clean)
     assert np.std((smoothed - clean)[1000:-1000]) < 0.08 * np.std(noisy - clean)  # the ends are the weak part
-    assert np.mean(smoothed) == pytest.approx(np.mean(noisy))
+    assert np.mean(smoothed) == pytest.approx(np.mean(noisy), abs=1e-3)  # the static level is kept

@@ -10,7 +10,7 @@ import pytest
 from cosim.scenario import load_scenario, parse_scenario, scenario_toml
 from cosim.schema import SchemaError
 from cosim.simulation import simulate
-from cosim.testing import built_fmu, small_data, write_scenario
+from cosim.testing import small_data, write_scenario
 from estimators.well import PAPER_ROCKS, paper_well
 
 
@@ -23,10 +23,10 @@ def test_default_is_the_papers_case():
     assert {k: v.snr for k, v in s.sensors.items()} == {"top_force": 5.0, "top_velocity": 5.0}
 
 
-def test_default_amplitude_keeps_the_bit_drilling_in_every_rock():
-    scenario, fmu = load_scenario(), built_fmu()
+def test_default_amplitude_keeps_the_bit_drilling_in_every_rock(fmu_path):
+    scenario = load_scenario()
     for rock in PAPER_ROCKS.values():
-        result = simulate(scenario.with_overrides({"rock.intrinsic_energy": rock.intrinsic_energy}), fmu)
+        result = simulate(scenario.with_overrides({"rock.intrinsic_energy": rock.intrinsic_energy}), fmu_path)
         assert result.signals["bit_velocity"].min() > 0.2 * result.signals["bit_velocity"].mean() > 0, rock.name
 
 
@@ -150,12 +150,12 @@ def test_not_toml(tmp_path):
         load_scenario(tmp_path / "bad.toml")
 
 
-def test_rock_change_shows_in_the_bit_law_at_the_switch_time():
+def test_rock_change_shows_in_the_bit_law_at_the_switch_time(fmu_path):
     switch, h = 1.0, 1e-3
     change = {"time": switch, "intrinsic_energy": 175e6}
     data = small_data(duration=2.0, cells=100, overrides={"rock.changes": [change]})
     s = parse_scenario(data)
-    r = simulate(s, built_fmu())
+    r = simulate(s, fmu_path)
     t, sig, bit = r.signals["t"], r.signals, s.well.bit
     # eps implied by the bit law (8): w_b = w_f + a zeta eps d
     implied = (sig["weight_on_bit"] - bit.friction_weight) / (bit.radius * bit.zeta * sig["depth_of_cut"])
@@ -177,3 +177,15 @@ def test_toml_round_trip_of_the_document():
     data = small_data(overrides={"rock.changes": [{"time": 1.0, "intrinsic_energy": 1e8}]})
     s = parse_scenario(data)
     assert tomllib.loads(scenario_toml(s)) == s.data
+
+
+def test_overrides_set_values_and_create_tables():
+    data = small_data()
+    del data["sensors"]
+    s = parse_scenario(data).with_overrides({"sensors.snr_top_velocity": 2.0, "string.sections.0.damping": 0.1})
+    assert s.sensors["top_velocity"].snr == 2.0 and "top_force" not in s.sensors
+    assert s.well.sections[0].damping == 0.1
+    with pytest.raises(SchemaError, match="parameter 'string.sections.7.damping': no '7'"):
+        s.with_overrides({"string.sections.7.damping": 0.1})
+    with pytest.raises(SchemaError, match=r"\[sensors\] unknown key 'snr'"):
+        s.with_overrides({"sensors.snr": 2.0})

@@ -14,7 +14,7 @@ import pytest
 
 from cosim.schema import SchemaError
 from cosim.sweep import load_sweep, run_sweep
-from cosim.testing import built_fmu, small_data, write_scenario
+from cosim.testing import small_data, write_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Columns that differ between identical runs.
@@ -44,14 +44,9 @@ def rows(path: Path) -> list[dict]:
 
 
 @pytest.fixture(scope="module")
-def fmu() -> Path:
-    return built_fmu()
-
-
-@pytest.fixture(scope="module")
-def serial(tmp_path_factory, fmu) -> list[dict]:
+def serial(tmp_path_factory, fmu_path) -> list[dict]:
     tmp = tmp_path_factory.mktemp("serial")
-    return rows(run_sweep(write_sweep(tmp, GRID), tmp / "out", workers=1, fmu=fmu))
+    return rows(run_sweep(write_sweep(tmp, GRID), tmp / "out", workers=1, fmu=fmu_path))
 
 
 def test_serial_grid_rows(serial):
@@ -63,26 +58,27 @@ def test_serial_grid_rows(serial):
     assert serial[0]["rate_of_penetration"] > serial[2]["rate_of_penetration"] > serial[4]["rate_of_penetration"]
 
 
-def test_two_workers_give_the_serial_rows(tmp_path, fmu, serial):
-    assert rows(run_sweep(write_sweep(tmp_path, GRID), tmp_path / "out", workers=2, fmu=fmu)) == serial
+def test_two_workers_give_the_serial_rows(tmp_path, fmu_path, serial):
+    assert rows(run_sweep(write_sweep(tmp_path, GRID), tmp_path / "out", workers=2, fmu=fmu_path)) == serial
 
 
-def test_dask_local_cluster_gives_the_serial_rows(tmp_path, fmu, serial):
+def test_dask_local_cluster_gives_the_serial_rows(tmp_path, fmu_path, serial):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
-        result = run_sweep(write_sweep(tmp_path, GRID), tmp_path / "out", scheduler=c.scheduler_address, fmu=fmu)
+        result = run_sweep(write_sweep(tmp_path, GRID), tmp_path / "out", scheduler=c.scheduler_address, fmu=fmu_path)
     assert rows(result) == serial
 
 
-def test_a_failing_run_is_recorded_and_the_others_finish(tmp_path, fmu):
+def test_a_failing_run_is_recorded_and_the_others_finish(tmp_path, fmu_path):
     body = 'method = "grid"\n[[parameters]]\nname = "simulation.cells"\nvalues = [50, 5, 60]\n'
-    result = pq.read_table(run_sweep(write_sweep(tmp_path, body), tmp_path / "out", workers=1, fmu=fmu)).to_pylist()
+    path = run_sweep(write_sweep(tmp_path, body), tmp_path / "out", workers=1, fmu=fmu_path)
+    result = pq.read_table(path).to_pylist()
     assert [r["status"] for r in result] == ["ok", "error", "ok"]
     assert "cells = 5 is out of range" in result[1]["error"]
     assert result[0]["rate_of_penetration"] > 0 and result[1]["rate_of_penetration"] is None
 
 
-def test_killed_sweep_resumes_to_the_full_duplicate_free_set(tmp_path, fmu):
+def test_killed_sweep_resumes_to_the_full_duplicate_free_set(tmp_path, fmu_path):
     n_runs = 12
     body = f'method = "lhs"\nsamples = {n_runs}\nseed = 3\n[[parameters]]\nname = "rock.intrinsic_energy"\n' \
            'low = 11e6\nhigh = 175e6\n'
@@ -104,18 +100,18 @@ def test_killed_sweep_resumes_to_the_full_duplicate_free_set(tmp_path, fmu):
     assert 3 <= finished < n_runs, "the sweep was not interrupted midway"
     assert not (out / "results.parquet").exists()
     seen = []
-    result = rows(run_sweep(sweep, out, workers=1, resume=True, fmu=fmu, on_row=seen.append))
+    result = rows(run_sweep(sweep, out, workers=1, resume=True, fmu=fmu_path, on_row=seen.append))
     assert len(seen) == n_runs - finished
     assert [r["run_id"] for r in result] == list(range(n_runs))
-    fresh = rows(run_sweep(sweep, tmp_path / "fresh", workers=1, fmu=fmu))
+    fresh = rows(run_sweep(sweep, tmp_path / "fresh", workers=1, fmu=fmu_path))
     assert result == fresh
 
 
-def test_rerun_without_resume_is_refused(tmp_path, fmu):
+def test_rerun_without_resume_is_refused(tmp_path, fmu_path):
     sweep = write_sweep(tmp_path, 'method = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\n')
-    run_sweep(sweep, tmp_path / "out", workers=1, fmu=fmu)
+    run_sweep(sweep, tmp_path / "out", workers=1, fmu=fmu_path)
     with pytest.raises(SchemaError, match="use --resume"):
-        run_sweep(sweep, tmp_path / "out", workers=1, fmu=fmu)
+        run_sweep(sweep, tmp_path / "out", workers=1, fmu=fmu_path)
 
 
 def test_random_and_lhs_plans_are_seeded_and_in_range(tmp_path):
