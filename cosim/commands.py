@@ -3,17 +3,41 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
+import tomllib
 from pathlib import Path
 
 from cosim.cli import command
 from cosim.recorder import write_csv
-from cosim.scenario import load_scenario
+from cosim.scenario import Scenario, load_scenario
+
+
+def _add_set(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                   help="override a scenario value, VALUE in TOML syntax, e.g. --set rock.intrinsic_energy=175e6 "
+                        "(repeatable)")
+
+
+def _override(item: str) -> tuple[str, object]:
+    """``PATH=VALUE`` -> (path, value parsed as TOML)."""
+    path, sep, text = item.partition("=")
+    with contextlib.suppress(tomllib.TOMLDecodeError):
+        if sep:
+            return path.strip(), tomllib.loads(f"value = {text}")["value"]
+    raise ValueError(f"--set {item}: expected PATH=VALUE with a TOML value (a number, true, \"text\", [...])")
+
+
+def _scenario(args: argparse.Namespace) -> Scenario:
+    """The scenario named on the command line, with the --set overrides applied."""
+    scenario = load_scenario(args.scenario)
+    return scenario.with_overrides(dict(map(_override, args.set))) if args.set else scenario
 
 
 def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", default=None, help="scenario file (TOML); default: the embedded paper case")
     p.add_argument("-o", "--output", default="out", help="output directory (default: out)")
+    _add_set(p)
 
 
 @command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
@@ -21,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     from cosim.report import write_run
     from cosim.simulation import simulate
 
-    scenario = load_scenario(args.scenario)
+    scenario = _scenario(args)
     result = simulate(scenario)
     paths = write_run(result, args.output)
     figures = result.summary()
@@ -36,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
 def _simulate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML), or 'default'")
     p.add_argument("-o", "--output", required=True, help="measurement file to write (CSV)")
+    _add_set(p)
 
 
 @command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
@@ -43,7 +68,7 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 def simulate_command(args: argparse.Namespace) -> int:
     from cosim.simulation import simulate
 
-    result = simulate(load_scenario(args.scenario))
+    result = simulate(_scenario(args))
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv(out, result.measurements())

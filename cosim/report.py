@@ -30,7 +30,8 @@ def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
     summary = {k: {"value": v, "unit": u} for k, (v, u) in result.summary().items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     _plot(result, ("top_force", "top_velocity"), "Top of the string (measured and true)", out / "top.png")
-    _plot(result, ("bit_force", "bit_velocity", "weight_on_bit"), "Bit (true)", out / "bit.png")
+    rock = ("rock_intrinsic_energy",) if result.scenario.rock_changes else ()
+    _plot(result, ("bit_force", "bit_velocity", "weight_on_bit", *rock), "Bit (true)", out / "bit.png")
     return [out / f for f in RUN_FILES]
 
 

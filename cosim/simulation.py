@@ -3,7 +3,9 @@
 The master records the FMU's outputs noise-free at every communication point;
 the scenario's sensors then measure the top signals offline (exact SNR
 convention, see :mod:`cosim.sensor`). The top force recorded is the force the FMU
-applied (``top_force_applied``).
+applied (``top_force_applied``: at t_n, the input held over the step that ends
+there); the rock's intrinsic energy column is the input at t_n (held over the
+step that starts there).
 """
 
 from __future__ import annotations

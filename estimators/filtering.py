@@ -47,7 +47,8 @@ def default_cutoff(well: Well, modes: int = DEFAULT_MODES) -> float:
     return modes / (2.0 * well.travel_time)
 
 
-def _sections(cutoff: float, dt: float) -> np.ndarray:
+def butterworth(cutoff: float, dt: float) -> np.ndarray:
+    """Second-order sections of the :data:`ORDER` Butterworth low-pass, cut-off in Hz, sample interval dt (s)."""
     nyquist = 0.5 / dt
     if not (math.isfinite(cutoff) and 0.0 < cutoff < nyquist):
         raise ValueError(f"cutoff = {cutoff!r} Hz is out of range: allowed 0 < cutoff < {nyquist:g} Hz (Nyquist)")
@@ -56,7 +57,7 @@ def _sections(cutoff: float, dt: float) -> np.ndarray:
 
 def lowpass(signal: np.ndarray, dt: float, cutoff: float, causal: bool = False) -> np.ndarray:
     """Butterworth low-pass of ``signal`` sampled at dt (s), cut-off in Hz; zero phase unless ``causal``."""
-    sos = _sections(cutoff, dt)
+    sos = butterworth(cutoff, dt)
     signal = np.asarray(signal, dtype=float)
     if causal:
         # Start from rest at the first sample's value so that the static level passes without a transient.

@@ -45,8 +45,8 @@ def test_run_without_arguments_writes_every_promised_file(tmp_path):
 
 
 def test_simulate_writes_the_measurement_file(tmp_path):
-    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=100))
-    result = drillcosim("simulate", str(scenario), "-o", str(tmp_path / "m.csv"))
+    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=2.0, cells=100))
+    result = drillcosim("simulate", str(scenario), "-o", str(tmp_path / "m.csv"), "--set", "simulation.duration=1.0")
     assert result.returncode == 0, result.stderr
     lines = (tmp_path / "m.csv").read_text().splitlines()
     assert lines[0] == "t,top_force,top_velocity,bit_force,bit_velocity"
@@ -64,6 +64,7 @@ def test_simulate_writes_the_measurement_file(tmp_path):
         (("sweep",), "the following arguments are required: sweep"),
         (("sweep", "x.toml", "--workers", "0"), "--workers = 0: allowed >= 1"),
         (("launch",), "invalid choice: 'launch'"),
+        (("run", "--set", "bit.zeta"), "--set bit.zeta: expected PATH=VALUE"),
     ],
 )
 def test_bad_input_gives_one_line_and_a_nonzero_exit(tmp_path, args, fragment):

@@ -23,12 +23,15 @@ def test_sum_of_sines():
 
 def test_chirp_frequency_sweeps_then_holds():
     c = Chirp("c", 0.0, 1.0, 1.0, 3.0, duration=2.0)
-    # instantaneous frequency = phase rate: f0 + (f1 - f0) t / T, then f1
+    # instantaneous frequency = phase rate / 2 pi: f0 + (f1 - f0) t / T, then f1; measured
+    # where the phase is near a multiple of 2 pi, so that asin recovers it
     dt = 1e-6
+
     def freq(t):
         return (math.asin(c.value(t + dt)) - math.asin(c.value(t))) / dt / (2 * math.pi)
+
     assert freq(0.01) == pytest.approx(1.01, rel=1e-3)
-    assert freq(3.01) == pytest.approx(3.0, rel=1e-3)  # 3 Hz at 3.01 s: sin near a zero crossing
+    assert freq(3.01) == pytest.approx(3.0, rel=1e-3)
 
 
 def test_steps_are_right_continuous():

@@ -84,7 +84,8 @@ def test_killed_sweep_resumes_to_the_full_duplicate_free_set(tmp_path, fmu_path)
            'low = 11e6\nhigh = 175e6\n'
     sweep = write_sweep(tmp_path, body, duration=5.0, cells=500)
     out = tmp_path / "out"
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    # TMPDIR: the killed process cannot remove its extracted FMU; let it leave it here
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(tmp_path)}
     proc = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(sweep), "-o", str(out), "--workers", "1"],
                             cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:

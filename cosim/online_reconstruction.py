@@ -1,0 +1,92 @@
+"""Bit-state reconstruction while the co-simulation runs (streaming; paper section 4 online).
+
+:class:`ReconstructionBlock` wraps :class:`estimators.streaming.StreamingReconstructor`
+as an :class:`cosim.adapters.OnlineBlock`: inputs ``top_force`` (N) and
+``top_velocity`` (m/s), one sample per communication step (the step is the
+reconstruction's sample interval); outputs ``bit_force_estimate`` (N) and
+``bit_velocity_estimate`` (m/s). At communication point t_n they hold the estimate
+of the bit state at t_n - latency: exactly ``delay_`` steps back (the FIR's advance,
+0.400 s for the paper's case at 1 ms), plus the causal low-pass's group delay
+sqrt(2)/(2 pi f_c) when filtering. They are NaN during the warm-up, the first
+2 ``delay_`` steps of a run (0.8 s for the paper's case), and every run starts afresh.
+
+:func:`online_master` wires one scenario for it: sources -> DrillString FMU ->
+streaming sensors (:class:`cosim.sensor.SensorBlock`, the scenario's sensors; they
+need a_rms in advance) -> reconstruction -> recorder.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+from cosim.adapters import OnlineBlock
+from cosim.block import Block, Port
+from cosim.fmu_block import FMUBlock, FmuImage
+from cosim.fmu_parameters import fmu_start_values
+from cosim.master import Master, connect
+from cosim.recorder import Recorder
+from cosim.scenario import TOP_SIGNALS, Scenario
+from cosim.sensor import Sensor, SensorBlock
+from estimators.streaming import StreamingReconstructor
+from estimators.well import Well
+
+#: Recorded signal -> (source "block.port" in the online master, unit).
+RECORDED = {
+    "top_force": ("drillstring.top_force_applied", "N"),
+    "top_velocity": ("drillstring.top_velocity", "m/s"),
+    "top_force_measured": ("top_force_sensor.measured", "N"),
+    "top_velocity_measured": ("top_velocity_sensor.measured", "m/s"),
+    "bit_force": ("drillstring.bit_force", "N"),
+    "bit_velocity": ("drillstring.bit_velocity", "m/s"),
+    "bit_force_estimate": ("reconstruction.bit_force_estimate", "N"),
+    "bit_velocity_estimate": ("reconstruction.bit_velocity_estimate", "m/s"),
+}
+#: Measured signal -> FMU output.
+_FMU_TOP = {"top_force": "top_force_applied", "top_velocity": "top_velocity"}
+
+
+class ReconstructionBlock(OnlineBlock):
+    """The streaming reconstruction of ``well`` at communication step ``step`` (s); ``cutoff`` in Hz,
+    ``"auto"`` or None, ``cells`` the kernel grid (see :class:`estimators.streaming.StreamingReconstructor`,
+    fitted here: ``reconstructor.delay_``, ``reconstructor.latency_``)."""
+
+    def __init__(self, name: str, well: Well, step: float, cutoff: float | str | None = None,
+                 cells: int = 500) -> None:
+        self.reconstructor = StreamingReconstructor(cells=cells, cutoff=cutoff).fit(well, step)
+        super().__init__(name, self.reconstructor.update, [Port("top_force", "N"), Port("top_velocity", "m/s")],
+                         [Port("bit_force_estimate", "N"), Port("bit_velocity_estimate", "m/s")],
+                         reset=self.reconstructor.reset)
+
+
+def online_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: Mapping[str, float],
+                  cutoff: float | str | None = None, cells: int = 500) -> tuple[Master, Recorder, ReconstructionBlock]:
+    """Master, recorder (signals :data:`RECORDED`) and reconstruction block of one online run.
+
+    ``a_rms`` gives, per top signal with a noisy sensor, the noise-free signal's standard
+    deviation (its unit) that sets sigma = a_rms/sqrt(SNR); signals without a sensor are
+    measured noise-free.
+    """
+    top = scenario.top_force_source("top_force")
+    blocks: list[Block] = [top]
+    links = [("top_force.value", "drillstring.top_force")]
+    inputs = ["top_force"]
+    if scenario.rock_changes:
+        blocks.append(scenario.rock_source("rock"))
+        links.append(("rock.value", "drillstring.rock_intrinsic_energy"))
+        inputs.append("rock_intrinsic_energy")
+    start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=top.steady_level,
+                             intrinsic_energy=scenario.intrinsic_energy, start_at_rest=scenario.start_at_rest)
+    outputs = ["top_force_applied", "top_velocity", "bit_force", "bit_velocity"]
+    blocks.append(FMUBlock("drillstring", fmu, inputs=inputs, outputs=outputs, start_values=start))
+    for name, unit in TOP_SIGNALS.items():
+        sensor = scenario.sensors.get(name, Sensor(rate=1.0 / scenario.step))
+        level = a_rms[name] if sensor.snr is not None else 0.0
+        blocks.append(SensorBlock(f"{name}_sensor", sensor, level, unit))
+        links += [(f"drillstring.{_FMU_TOP[name]}", f"{name}_sensor.signal"),
+                  (f"{name}_sensor.measured", f"reconstruction.{name}")]
+    reconstruction = ReconstructionBlock("reconstruction", scenario.well, scenario.step, cutoff, cells)
+    recorder = Recorder("recorder", [Port(name, unit) for name, (_, unit) in RECORDED.items()])
+    links += [(source, f"recorder.{name}") for name, (source, _) in RECORDED.items()]
+    master = Master([*blocks, reconstruction, recorder], connect(*links), scenario.step, scenario.start_time)
+    return master, recorder, reconstruction

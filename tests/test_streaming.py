@@ -1,0 +1,85 @@
+"""Streaming reconstruction: equal to the offline backstepping result delayed by its latency."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from sklearn.exceptions import NotFittedError
+
+from estimators.filtering import default_cutoff, filter_delay, lowpass, string_transfer_matrix
+from estimators.reconstruction import reconstruct_bit, trim_samples
+from estimators.streaming import StreamingReconstructor
+from estimators.well import paper_well
+
+DT = 1e-3
+CELLS = 100
+
+
+def broadband_record(n: int = 3000) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """t, top force and top velocity: static levels plus white noise (the hardest case for round-off)."""
+    rng = np.random.default_rng(2)
+    return np.arange(n) * DT, -8.55e5 + rng.normal(0.0, 5e3, n), 0.02 + rng.normal(0.0, 0.05, n)
+
+
+def stream(reconstructor: StreamingReconstructor, force: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """(bit force, bit velocity) x samples, one update per sample."""
+    return np.array([reconstructor.update(f, v) for f, v in zip(force, velocity, strict=True)]).T
+
+
+@pytest.mark.parametrize("cutoff", [None, 5.0], ids=["unfiltered", "causal low-pass"])
+def test_stream_is_the_offline_estimate_of_the_causally_filtered_record_delayed(cutoff) -> None:
+    well = paper_well()
+    t, force, velocity = broadband_record()
+    if cutoff is not None:
+        force, velocity = (lowpass(x, DT, cutoff, causal=True) for x in (force, velocity))
+    offline = reconstruct_bit(well, t, force, velocity, cells=CELLS)
+    online = StreamingReconstructor(cells=CELLS, cutoff=cutoff).fit(well, DT)
+    streamed = stream(online, *broadband_record()[1:])
+    warm_up = 2 * online.delay_
+    assert online.delay_ == trim_samples(well, DT) == 400
+    assert np.isnan(streamed[:, :warm_up]).all() and not np.isnan(streamed[:, warm_up:]).any()
+    # sample n carries the estimate of sample n - delay_: the offline window starts at sample delay_
+    np.testing.assert_allclose(streamed[0, warm_up:], offline.bit_force, rtol=0.0, atol=1e-9 * 8.55e5)
+    np.testing.assert_allclose(streamed[1, warm_up:], offline.bit_velocity, rtol=0.0, atol=1e-9)
+
+
+def test_latency_is_the_fir_advance_plus_the_filter_group_delay() -> None:
+    well = paper_well()
+    online = StreamingReconstructor(cells=CELLS, cutoff="auto").fit(well, DT)
+    assert online.cutoff_ == pytest.approx(default_cutoff(well))
+    assert online.latency_ == pytest.approx(0.400 + filter_delay(default_cutoff(well)))
+    assert online.latency_ == pytest.approx(0.489, abs=1e-3)
+    assert StreamingReconstructor(cells=CELLS).fit(well, DT).latency_ == pytest.approx(0.400)
+
+
+def test_streamed_estimate_lags_the_true_bit_state_by_the_latency() -> None:
+    """A slow exact solution (0.1 Hz): the estimate at t is the bit state at t - latency_, to 1% of its swing."""
+    well = paper_well()
+    frequency = 0.1
+    t = np.arange(30_000) * DT
+    top = np.array([0.02 - 0.01j, 3e3 + 1e3j])  # (V, W~) at x = 0
+    bottom = string_transfer_matrix(well, np.array([frequency]))[:, :, 0] @ top
+    phase = lambda s: np.exp(2j * math.pi * frequency * s)  # noqa: E731
+    online = StreamingReconstructor(cells=CELLS, cutoff="auto").fit(well, DT)
+    streamed = stream(online, np.real(top[1] * phase(t)), np.real(top[0] * phase(t)))
+    later = t > 10.0  # past the filter's start-up
+    truth = np.real(np.outer(bottom, phase(t[later] - online.latency_)))
+    gravity = float(well.gravity_load(well.length)[0])
+    assert np.max(np.abs(streamed[0, later] - gravity - truth[1])) < 0.01 * np.abs(bottom[1])
+    assert np.max(np.abs(streamed[1, later] - truth[0])) < 0.01 * np.abs(bottom[0])
+
+
+def test_reset_starts_a_new_stream() -> None:
+    online = StreamingReconstructor(cells=CELLS, cutoff=5.0).fit(paper_well(), DT)
+    _, force, velocity = broadband_record(1000)
+    first = stream(online, force, velocity)
+    np.testing.assert_array_equal(stream(online.reset(), force, velocity), first)
+
+
+def test_unfitted_use_is_an_error() -> None:
+    with pytest.raises(NotFittedError, match="call fit"):
+        StreamingReconstructor().update(0.0, 0.0)
+    with pytest.raises(NotFittedError, match="call fit"):
+        StreamingReconstructor().reset()
