@@ -60,6 +60,11 @@ def run(args: argparse.Namespace) -> int:
 def _simulate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML), or 'default'")
     p.add_argument("-o", "--output", required=True, help="measurement file to write (CSV)")
+    p.add_argument("--swd-out", default=None, metavar="FILE",
+                   help="also write the SWD record of the true bit force (.npz: data (2, receivers, samples) m, "
+                        "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.geophones)")
+    p.add_argument("--swd-snr", type=float, default=None, metavar="SNR",
+                   help="per-channel SNR of the SWD record (default: noise-free; seeded by [sensors] seed)")
     _add_set(p)
 
 
@@ -68,11 +73,16 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 def simulate_command(args: argparse.Namespace) -> int:
     from cosim.simulation import simulate
 
-    result = simulate(_scenario(args))
+    scenario = _scenario(args)
+    result = simulate(scenario)
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)
     write_csv(out, result.measurements())
     print(out)
+    if args.swd_out is not None:
+        from cosim.geophones import write_scenario_record
+
+        print(write_scenario_record(result, args.swd_out, args.swd_snr))
     return 0
 
 
@@ -105,6 +115,9 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
     b.add_argument("-o", "--output", default=None, help="also copy the FMU to this file or directory")
     v = sub.add_parser("validate", help="check an FMU (default: the built one); non-zero exit on any problem")
     v.add_argument("path", nargs="?", default=None)
+    for action in (b, v):
+        action.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                            help="FMI 2.0 (default) or FMI 3.0 Co-Simulation")
 
 
 @command("fmu", "build or validate the DrillString FMU", _fmu_args)
@@ -112,9 +125,9 @@ def fmu(args: argparse.Namespace) -> int:
     from fmu_models.build import build_fmu, validate_fmu_file
 
     if args.fmu_command == "build":
-        print(build_fmu(args.output))
+        print(build_fmu(args.output, fmi_version=args.fmi_version))
         return 0
-    path = args.path if args.path is not None else build_fmu()
+    path = args.path if args.path is not None else build_fmu(fmi_version=args.fmi_version)
     problems = validate_fmu_file(path)
     for problem in problems:
         print(f"{path}: {problem}", file=sys.stderr)

@@ -1,9 +1,13 @@
 """Build the DrillString FMU: generate, compile against fmpy's FMI headers, zip, cache.
 
-The ``.fmu`` holds ``modelDescription.xml``, the ``binaries/linux64`` shared library and
-``sources/`` (the C files and the generated header, listed in ``<SourceFiles>``), so it
-is also a source FMU that other platforms can compile. Nothing from the FMI standard is
-vendored: the headers come from the installed ``fmpy`` package (``fmpy/c-code``).
+Two FMUs from the same model and variable table: FMI 2.0 Co-Simulation
+(``DrillString.fmu``, the default) and FMI 3.0 Co-Simulation (``DrillString-fmi3.fmu``).
+Each ``.fmu`` holds ``modelDescription.xml``, the shared library for this platform
+(``binaries/linux64`` for FMI 2, ``binaries/x86_64-linux`` for FMI 3) and ``sources/``
+(the C files and the generated header, listed in ``<SourceFiles>`` for FMI 2 and in
+``sources/buildDescription.xml`` for FMI 3), so it is also a source FMU that other
+platforms can compile. Nothing from the FMI standard is vendored: the headers come
+from the installed ``fmpy`` package (``fmpy/c-code``).
 
 Builds are cached under ``$DRILLCOSIM_CACHE`` (default ``~/.cache/drillcosim``), keyed
 by a hash of every input (sources, variable table, compiler command), and written
@@ -14,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import platform
 import shutil
 import subprocess
 import sys
@@ -24,15 +29,27 @@ from pathlib import Path
 import fmpy
 
 from fmu_models.drillstring.variables import MODEL_IDENTIFIER
-from fmu_models.generate import SOURCE_FILES, c_header, model_description, model_guid
+from fmu_models.generate import (
+    SOURCE_FILES,
+    build_description_fmi3,
+    c_header,
+    model_description,
+    model_description_fmi3,
+    model_guid,
+)
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 _SOURCE_PATHS = {
     "model.c": PACKAGE_DIR / "drillstring" / "model.c",
     "model.h": PACKAGE_DIR / "drillstring" / "model.h",
-    "fmi2_slave.c": PACKAGE_DIR / "fmi2_slave.c",
+    "slave.c": PACKAGE_DIR / "slave.c",
+    "slave.h": PACKAGE_DIR / "slave.h",
+    "fmi2_functions.c": PACKAGE_DIR / "fmi2_functions.c",
+    "fmi3_functions.c": PACKAGE_DIR / "fmi3_functions.c",
 }
+HEADERS = ("model.h", "slave.h")
 HEADER_NAME = "model_variables.h"
+FMI_VERSIONS = (2, 3)
 CFLAGS = ["-std=c99", "-O3", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror",
           "-D_DEFAULT_SOURCE"]
 LIBS = ["-lm"]  # fmpy's own CMake build does not link libm; the model needs it.
@@ -47,18 +64,39 @@ def fmi_headers_dir() -> Path:
     return Path(fmpy.__file__).resolve().parent / "c-code"
 
 
-def platform_dir() -> str:
-    if not sys.platform.startswith("linux"):
-        raise BuildError(f"building the binary on {sys.platform} is not supported; use the sources/ of the FMU")
-    return "linux64"
+def platform_dir(fmi_version: int) -> str:
+    """The binaries/ folder name of this platform for an FMI version."""
+    machine = platform.machine()
+    if not sys.platform.startswith("linux") or machine not in ("x86_64", "aarch64"):
+        raise BuildError(f"building the binary on {sys.platform}/{machine} is not supported; use the FMU's sources/")
+    if fmi_version == 2:
+        if machine != "x86_64":
+            raise BuildError(f"FMI 2.0 defines no binaries folder for linux on {machine}; build the FMI 3.0 FMU")
+        return "linux64"
+    return f"{machine}-linux"
+
+
+def fmu_name(fmi_version: int) -> str:
+    return f"{MODEL_IDENTIFIER}.fmu" if fmi_version == 2 else f"{MODEL_IDENTIFIER}-fmi3.fmu"
 
 
 def generated_sources() -> dict[str, bytes]:
-    """The files that go into ``sources/``: the C files and the generated header."""
+    """Every C file and header of both FMI versions, and the generated variable header."""
     sources = {name: path.read_bytes() for name, path in _SOURCE_PATHS.items()}
-    guid = model_guid(sources)
-    sources[HEADER_NAME] = c_header(guid).encode()
+    sources[HEADER_NAME] = c_header(model_guid(sources)).encode()
     return sources
+
+
+def _fmu_files(fmi_version: int) -> tuple[dict[str, bytes], str, str]:
+    """(the sources/ of one FMI version, its modelDescription.xml, the GUID)."""
+    every = generated_sources()
+    guid = model_guid({k: v for k, v in every.items() if k != HEADER_NAME})
+    names = (*SOURCE_FILES[fmi_version], *HEADERS, HEADER_NAME)
+    sources = {name: every[name] for name in names}
+    if fmi_version == 3:
+        sources["buildDescription.xml"] = build_description_fmi3().encode()
+        return sources, model_description_fmi3(guid), guid
+    return sources, model_description(guid), guid
 
 
 def _cache_root() -> Path:
@@ -69,23 +107,23 @@ def _compiler() -> str:
     return os.environ.get("CC", "cc")
 
 
-def build_fmu(output: str | os.PathLike | None = None) -> Path:
-    """Return the path of the built ``DrillString.fmu``, building it if its inputs changed.
+def build_fmu(output: str | os.PathLike | None = None, fmi_version: int = 2) -> Path:
+    """Return the path of the built FMU (FMI 2.0 by default, or 3.0), building it if its inputs changed.
 
     With ``output``, the FMU is also copied there (a directory or a file path) and that
     path is returned.
     """
-    sources = generated_sources()
-    guid = model_guid({k: v for k, v in sources.items() if k != HEADER_NAME})
-    xml = model_description(guid)
+    if fmi_version not in FMI_VERSIONS:
+        raise ValueError(f"fmi_version = {fmi_version!r} is not supported: allowed {FMI_VERSIONS}")
+    sources, xml, _ = _fmu_files(fmi_version)
     key = hashlib.sha256()
     for name in sorted(sources):
         key.update(name.encode() + sources[name])
     key.update(xml.encode())
     key.update(" ".join([_compiler(), *CFLAGS, *LIBS, str(fmi_headers_dir())]).encode())
-    cached = _cache_root() / "fmu" / key.hexdigest()[:16] / f"{MODEL_IDENTIFIER}.fmu"
+    cached = _cache_root() / "fmu" / key.hexdigest()[:16] / fmu_name(fmi_version)
     if not cached.exists():
-        _build_into(cached, sources, xml)
+        _build_into(cached, sources, xml, fmi_version)
     if output is None:
         return cached
     target = Path(output)
@@ -96,7 +134,7 @@ def build_fmu(output: str | os.PathLike | None = None) -> Path:
     return target
 
 
-def _build_into(target: Path, sources: dict[str, bytes], xml: str) -> None:
+def _build_into(target: Path, sources: dict[str, bytes], xml: str, fmi_version: int) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="drillcosim-build-") as tmp:
         work = Path(tmp)
@@ -106,14 +144,14 @@ def _build_into(target: Path, sources: dict[str, bytes], xml: str) -> None:
             (src / name).write_bytes(data)
         binary = work / f"{MODEL_IDENTIFIER}.so"
         command = [_compiler(), *CFLAGS, f"-I{fmi_headers_dir()}", f"-I{src}",
-                   *[str(src / name) for name in SOURCE_FILES], "-o", str(binary), *LIBS]
+                   *[str(src / name) for name in SOURCE_FILES[fmi_version]], "-o", str(binary), *LIBS]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             raise BuildError(f"compiling the FMU failed ({' '.join(command)}):\n{result.stdout}{result.stderr}")
         staged = work / target.name
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as fmu:
             fmu.writestr("modelDescription.xml", xml)
-            fmu.write(binary, f"binaries/{platform_dir()}/{MODEL_IDENTIFIER}.so")
+            fmu.write(binary, f"binaries/{platform_dir(fmi_version)}/{MODEL_IDENTIFIER}.so")
             for name, data in sorted(sources.items()):
                 fmu.writestr(f"sources/{name}", data)
         # Atomic: a concurrent builder either sees no file or a complete one.
@@ -122,11 +160,11 @@ def _build_into(target: Path, sources: dict[str, bytes], xml: str) -> None:
         os.replace(partial, target)
 
 
-def validate_fmu_file(path: str | os.PathLike | None = None) -> list[str]:
-    """fmpy's validation of the FMU (built if no path is given): a list of problems, empty if none."""
+def validate_fmu_file(path: str | os.PathLike | None = None, fmi_version: int = 2) -> list[str]:
+    """fmpy's validation of the FMU (the built one of ``fmi_version`` if no path is given): problems, empty if none."""
     from fmpy.validation import validate_fmu
 
-    fmu = Path(path) if path is not None else build_fmu()
+    fmu = Path(path) if path is not None else build_fmu(fmi_version=fmi_version)
     if not fmu.exists():
         return [f"{fmu}: no such file"]
     return list(validate_fmu(str(fmu)))

@@ -13,7 +13,10 @@ from xml.sax.saxutils import quoteattr
 from fmu_models.drillstring import variables as table
 from fmu_models.drillstring.variables import VARIABLES, Variable, value_reference
 
-SOURCE_FILES = ("model.c", "fmi2_slave.c")
+#: The C files each FMI version compiles (the headers model.h, slave.h and the generated
+#: model_variables.h beside them).
+SOURCE_FILES = {2: ("model.c", "slave.c", "fmi2_functions.c"), 3: ("model.c", "slave.c", "fmi3_functions.c")}
+FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 
 #: Units used by the variables: name -> (base-unit exponents, optional display unit (name, factor)).
 UNITS: dict[str, tuple[dict[str, int], tuple[str, float] | None]] = {
@@ -84,6 +87,7 @@ def c_header(guid: str) -> str:
         f"#define DS_MAX_SECTIONS {table.MAX_SECTIONS}",
         f"#define DS_MAX_SURVEY_POINTS {table.MAX_SURVEY_POINTS}",
         f"#define DS_MAX_CELLS {table.MAX_CELLS}",
+        f"#define DS_VR_TIME {table.TIME_VALUE_REFERENCE}  /* FMI 3.0: the independent variable */",
         "",
         "typedef enum { DS_PARAMETER, DS_CALCULATED_PARAMETER, DS_INPUT, DS_OUTPUT } DsCausality;",
         "typedef struct { const char *name; DsCausality causality; double start; } DsVariableInfo;",
@@ -120,9 +124,91 @@ def _xml_number(value: float | int | bool) -> str:
     return repr(float(value))
 
 
+_LOG_CATEGORIES_AND_EXPERIMENT = (
+    "  <LogCategories>",
+    '    <Category name="logEvents" description="Initialization and grid information"/>',
+    '    <Category name="logStatusWarning" description="Warnings"/>',
+    '    <Category name="logStatusError" description="Errors"/>',
+    "  </LogCategories>",
+    '  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>',
+)
+_DESCRIPTION = ("Multi-section axial drill string in a directional well with a bit-rock law "
+                "(Auriol, Kazemi, Niculescu, MSSP 2021): Riemann invariants on a characteristic grid.")
+
+
+def _unit_definitions() -> list[str]:
+    out = ["  <UnitDefinitions>"]
+    for name in sorted({v.unit for v in VARIABLES if v.unit}):
+        exponents, display = UNITS[name]
+        out.append(f"    <Unit{_attributes(name=name)}>")
+        out.append(f"      <BaseUnit{''.join(f' {k}={quoteattr(str(e))}' for k, e in exponents.items())}/>")
+        if display:
+            out.append(f"      <DisplayUnit{_attributes(name=display[0], factor=repr(display[1]))}/>")
+        out.append("    </Unit>")
+    return out + ["  </UnitDefinitions>"]
+
+
+def _value_attributes(v: Variable) -> dict[str, object]:
+    """unit, displayUnit, min, max, start of a variable, as model-description attributes."""
+    attributes: dict[str, object] = {}
+    if v.type == "Real":
+        attributes.update(unit=v.unit, displayUnit=v.display_unit)
+    if v.minimum is not None:
+        attributes["min"] = _xml_number(v.minimum)
+    if v.maximum is not None:
+        attributes["max"] = _xml_number(v.maximum)
+    if v.start is not None:
+        attributes["start"] = _xml_number(v.start)
+    return attributes
+
+
+def model_description_fmi3(guid: str) -> str:
+    """The text of ``modelDescription.xml`` for FMI 3.0 Co-Simulation (same variables, same references)."""
+    out = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        "<fmiModelDescription"
+        + _attributes(fmiVersion="3.0", modelName=table.MODEL_IDENTIFIER, instantiationToken=guid,
+                      description=_DESCRIPTION, generationTool="drillcosim fmu_models",
+                      variableNamingConvention="structured")
+        + ">",
+        "  <CoSimulation"
+        + _attributes(modelIdentifier=table.MODEL_IDENTIFIER, canHandleVariableCommunicationStepSize="true",
+                      canGetAndSetFMUState="true", canSerializeFMUState="true",
+                      canBeInstantiatedOnlyOncePerProcess="false", hasEventMode="false",
+                      providesIntermediateUpdate="false", maxOutputDerivativeOrder="0")
+        + "/>",
+        *_unit_definitions(),
+        *_LOG_CATEGORIES_AND_EXPERIMENT,
+        "  <ModelVariables>",
+        f'    <Float64 name="time" valueReference="{table.TIME_VALUE_REFERENCE}" causality="independent" '
+        'variability="continuous" description="Simulation time" unit="s"/>',
+    ]
+    for v in VARIABLES:
+        out.append(f"    <{FMI3_TYPES[v.type]}"
+                   + _attributes(name=v.name, valueReference=value_reference(v), description=v.description,
+                                 causality=v.causality, variability=v.variability, initial=v.initial,
+                                 **_value_attributes(v))
+                   + "/>")
+    out += ["  </ModelVariables>", "  <ModelStructure>"]
+    out += [f'    <Output valueReference="{value_reference(v)}"/>' for v in VARIABLES if v.causality == "output"]
+    out += [f'    <InitialUnknown valueReference="{value_reference(v)}"/>' for v in VARIABLES
+            if v.causality in ("output", "calculatedParameter")]
+    out += ["  </ModelStructure>", "</fmiModelDescription>"]
+    return "\n".join(out) + "\n"
+
+
+def build_description_fmi3() -> str:
+    """``sources/buildDescription.xml`` of the FMI 3.0 source FMU (libm is needed)."""
+    files = "".join(f'\n      <SourceFile name="{name}"/>' for name in SOURCE_FILES[3])
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
+            f'  <BuildConfiguration modelIdentifier="{table.MODEL_IDENTIFIER}">\n'
+            f'    <SourceFileSet language="C99">{files}\n    </SourceFileSet>\n'
+            '    <Library name="m" external="true" description="the C math library: link with -lm"/>\n'
+            "  </BuildConfiguration>\n</fmiBuildDescription>\n")
+
+
 def model_description(guid: str) -> str:
     """The text of ``modelDescription.xml`` (FMI 2.0 Co-Simulation)."""
-    used_units = sorted({v.unit for v in VARIABLES if v.unit})
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         "<fmiModelDescription"
@@ -130,8 +216,7 @@ def model_description(guid: str) -> str:
             fmiVersion="2.0",
             modelName=table.MODEL_IDENTIFIER,
             guid=guid,
-            description="Multi-section axial drill string in a directional well with a bit-rock law "
-            "(Auriol, Kazemi, Niculescu, MSSP 2021): Riemann invariants on a characteristic grid.",
+            description=_DESCRIPTION,
             generationTool="drillcosim fmu_models",
             variableNamingConvention="structured",
             numberOfEventIndicators="0",
@@ -150,26 +235,11 @@ def model_description(guid: str) -> str:
         )
         + ">",
         "    <SourceFiles>",
-        *[f"      <File{_attributes(name=name)}/>" for name in SOURCE_FILES],
+        *[f"      <File{_attributes(name=name)}/>" for name in SOURCE_FILES[2]],
         "    </SourceFiles>",
         "  </CoSimulation>",
-        "  <UnitDefinitions>",
-    ]
-    for name in used_units:
-        exponents, display = UNITS[name]
-        out.append(f"    <Unit{_attributes(name=name)}>")
-        out.append(f"      <BaseUnit{''.join(f' {k}={quoteattr(str(e))}' for k, e in exponents.items())}/>")
-        if display:
-            out.append(f"      <DisplayUnit{_attributes(name=display[0], factor=repr(display[1]))}/>")
-        out.append("    </Unit>")
-    out += [
-        "  </UnitDefinitions>",
-        "  <LogCategories>",
-        '    <Category name="logEvents" description="Initialization and grid information"/>',
-        '    <Category name="logStatusWarning" description="Warnings"/>',
-        '    <Category name="logStatusError" description="Errors"/>',
-        "  </LogCategories>",
-        '  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>',
+        *_unit_definitions(),
+        *_LOG_CATEGORIES_AND_EXPERIMENT,
         "  <ModelVariables>",
     ]
     for v in VARIABLES:
@@ -179,16 +249,7 @@ def model_description(guid: str) -> str:
                           causality=v.causality, variability=v.variability, initial=v.initial)
             + ">"
         )
-        type_attributes: dict[str, object] = {}
-        if v.type == "Real":
-            type_attributes.update(unit=v.unit, displayUnit=v.display_unit)
-        if v.minimum is not None:
-            type_attributes["min"] = _xml_number(v.minimum)
-        if v.maximum is not None:
-            type_attributes["max"] = _xml_number(v.maximum)
-        if v.start is not None:
-            type_attributes["start"] = _xml_number(v.start)
-        out.append(f"      <{v.type}{_attributes(**type_attributes)}/>")
+        out.append(f"      <{v.type}{_attributes(**_value_attributes(v))}/>")
         out.append("    </ScalarVariable>")
     out.append("  </ModelVariables>")
     indices = {v.name: i + 1 for i, v in enumerate(VARIABLES)}

@@ -124,7 +124,7 @@ def grid_nodes(slave: Slave, well) -> tuple[np.ndarray, np.ndarray]:
 def state_profiles(slave: Slave, well) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """x (m), v (m/s), w (N) along the string, decoded from the FMU's serialized state.
 
-    The serialized layout (fmi2_slave.c) ends with the invariants P and M of w~ = w - W_g,
+    The serialized layout (fmu_models/slave.c) ends with the invariants P and M of w~ = w - W_g,
     n_nodes doubles each: v = (P + M)/2, w = Z (P - M)/2 + W_g(x).
     """
     x, owner = grid_nodes(slave, well)

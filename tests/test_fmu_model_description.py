@@ -57,10 +57,10 @@ def test_fmu_holds_binary_and_compilable_sources(fmu_path):
         names = set(fmu.namelist())
         header = fmu.read(f"sources/{HEADER_NAME}").decode()
     assert "binaries/linux64/DrillString.so" in names
-    for source in (*SOURCE_FILES, "model.h", HEADER_NAME):
+    for source in (*SOURCE_FILES[2], "model.h", "slave.h", HEADER_NAME):
         assert f"sources/{source}" in names
     md = read_model_description(str(fmu_path))
-    assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == list(SOURCE_FILES)
+    assert md.buildConfigurations[0].sourceFileSets[0].sourceFiles == list(SOURCE_FILES[2])
     # The generated header carries the same GUID and counts as the model description.
     assert f'#define DS_GUID "{md.guid}"' in header
     n_real = sum(v.type == "Real" for v in VARIABLES)

@@ -3,7 +3,8 @@
  * Physics: Auriol, Kazemi, Niculescu, MSSP 2021, section 3 (equations 3-9), with the
  * conventions of ../shared/DESIGN.md section 1: x is measured depth (0 at the top,
  * L at the bit), the axial force w is positive in compression, the velocity v is
- * positive downward. This file knows nothing of FMI; fmi2_slave.c wraps it.
+ * positive downward. This file knows nothing of FMI; slave.c and the fmi2/fmi3 entry
+ * points wrap it.
  *
  * State: the Riemann invariants P = v + w~/Z (travelling down at +c) and
  * M = v - w~/Z (travelling up) at the nodes of a characteristic grid, where

@@ -10,6 +10,7 @@ Units are SI; ``display_unit`` only changes how a tool shows a value.
 
 Value references: Reals are numbered from 0, Integers from 1000, Booleans from 2000,
 in the order below. Arrays (``section[i].length``, ``survey[j].md``) are contiguous.
+The FMI 3.0 FMU adds the independent variable ``time`` (3000).
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ MAX_SURVEY_POINTS = 64
 MAX_CELLS = 200_000
 
 TYPE_BASE = {"Real": 0, "Integer": 1000, "Boolean": 2000}
+#: FMI 3.0 only: the independent variable (time, s) has its own value reference.
+TIME_VALUE_REFERENCE = 3000
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,319 @@
+/* FMI 2.0 Co-Simulation entry points: argument translation onto slave.c. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "model_variables.h"
+#include "slave.h"
+
+typedef struct {
+    Slave *slave;
+    fmi2CallbackFunctions callbacks;
+} Component;
+
+#define SLAVE(component) ((component) ? ((Component *)(component))->slave : NULL)
+
+/* The FMI 2 logger takes a printf format: escape the '%' of the finished message. */
+static void fmi2_logger(void *environment, const char *instance, SlStatus status, const char *category,
+                        const char *message) {
+    const fmi2CallbackFunctions *cb = (const fmi2CallbackFunctions *)environment;
+    char escaped[2048];
+    size_t i, k = 0;
+    for (i = 0; message[i] && k + 2 < sizeof escaped; i++) {
+        if (message[i] == '%') escaped[k++] = '%';
+        escaped[k++] = message[i];
+    }
+    escaped[k] = 0;
+    cb->logger(cb->componentEnvironment, instance, (fmi2Status)status, category, escaped);
+}
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn) {
+    Component *c;
+    (void)fmuResourceLocation;
+    (void)visible;
+    if (!functions || !functions->logger) return NULL;
+    if (!instanceName || !instanceName[0]) {
+        functions->logger(functions->componentEnvironment, "?", fmi2Error, "logStatusError",
+                          "fmi2Instantiate: missing instance name");
+        return NULL;
+    }
+    if (fmuType != fmi2CoSimulation) {
+        functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                          "fmi2Instantiate: DrillString supports Co-Simulation only");
+        return NULL;
+    }
+    if (!fmuGUID || strcmp(fmuGUID, DS_GUID) != 0) {
+        functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                          "fmi2Instantiate: GUID does not match this binary (expected " DS_GUID ")");
+        return NULL;
+    }
+    c = (Component *)calloc(1, sizeof(Component));
+    if (!c) return NULL;
+    c->callbacks = *functions;
+    c->slave = sl_new(instanceName, fmi2_logger, &c->callbacks, loggingOn);
+    if (!c->slave) {
+        free(c);
+        return NULL;
+    }
+    return c;
+}
+
+void fmi2FreeInstance(fmi2Component component) {
+    if (!component) return;
+    sl_free(SLAVE(component));
+    free(component);
+}
+
+fmi2Status fmi2SetDebugLogging(fmi2Component component, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[]) {
+    Slave *s = SLAVE(component);
+    if (!sl_allowed(s, "fmi2SetDebugLogging", SL_ANY_STATE)) return fmi2Error;
+    if (sl_bad_pointer(s, "fmi2SetDebugLogging", "categories", categories, nCategories)) return fmi2Error;
+    sl_set_logging(s, loggingOn);
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component component, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    (void)toleranceDefined;
+    (void)tolerance;
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_setup(SLAVE(component), "fmi2SetupExperiment", startTime, stopTimeDefined, stopTime);
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component component) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_enter_initialization(SLAVE(component), "fmi2EnterInitializationMode");
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component component) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_exit_initialization(SLAVE(component), "fmi2ExitInitializationMode");
+}
+
+fmi2Status fmi2Terminate(fmi2Component component) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_terminate(SLAVE(component), "fmi2Terminate");
+}
+
+fmi2Status fmi2Reset(fmi2Component component) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_reset(SLAVE(component), "fmi2Reset");
+}
+
+/* ---- Variables. */
+
+fmi2Status fmi2GetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_get_real(SLAVE(component), "fmi2GetReal", vr, nvr, value);
+}
+
+fmi2Status fmi2GetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_get_integer(SLAVE(component), "fmi2GetInteger", vr, nvr, value);
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_get_boolean(SLAVE(component), "fmi2GetBoolean", vr, nvr, value);
+}
+
+fmi2Status fmi2GetString(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    (void)value;
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_no_variables(SLAVE(component), "fmi2GetString", vr, nvr, "string");
+}
+
+fmi2Status fmi2SetReal(fmi2Component component, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_set_real(SLAVE(component), "fmi2SetReal", vr, nvr, value);
+}
+
+fmi2Status fmi2SetInteger(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Integer value[]) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_set_integer(SLAVE(component), "fmi2SetInteger", vr, nvr, value);
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                          const fmi2Boolean value[]) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_set_boolean(SLAVE(component), "fmi2SetBoolean", vr, nvr, value);
+}
+
+fmi2Status fmi2SetString(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                         const fmi2String value[]) {
+    (void)value;
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_no_variables(SLAVE(component), "fmi2SetString", vr, nvr, "string");
+}
+
+/* ---- Stepping. */
+
+fmi2Status fmi2DoStep(fmi2Component component, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_do_step(SLAVE(component), "fmi2DoStep", currentCommunicationPoint, communicationStepSize);
+}
+
+/* ---- Not provided: each logs why and returns fmi2Error. */
+
+static fmi2Status refuse(fmi2Component component, const char *why) {
+    if (component) sl_log(SLAVE(component), SL_ERROR, "logStatusError", "%s", why);
+    return fmi2Error;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component component) {
+    return refuse(component, "fmi2CancelStep: doStep is synchronous; there is nothing to cancel");
+}
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return refuse(component, "fmi2SetRealInputDerivatives: canInterpolateInputs is false");
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component component, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr, (void)nvr, (void)order, (void)value;
+    return refuse(component, "fmi2GetRealOutputDerivatives: maxOutputDerivativeOrder is 0");
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component component, const fmi2ValueReference vUnknown_ref[],
+                                        size_t nUnknown, const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
+    (void)vUnknown_ref, (void)nUnknown, (void)vKnown_ref, (void)nKnown, (void)dvKnown, (void)dvUnknown;
+    return refuse(component, "fmi2GetDirectionalDerivative: not provided by this FMU");
+}
+
+fmi2Status fmi2GetStatus(fmi2Component component, const fmi2StatusKind kind, fmi2Status *value) {
+    Slave *s = SLAVE(component);
+    if (!sl_allowed(s, "fmi2GetStatus", ST_STEP | ST_TERMINATED | ST_ERROR)) return fmi2Error;
+    if (kind == fmi2DoStepStatus && value) {
+        *value = fmi2OK;
+        return fmi2OK;
+    }
+    return refuse(component, "fmi2GetStatus: this status kind is not provided");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component component, const fmi2StatusKind kind, fmi2Real *value) {
+    Slave *s = SLAVE(component);
+    if (!sl_allowed(s, "fmi2GetRealStatus", ST_STEP | ST_TERMINATED | ST_ERROR)) return fmi2Error;
+    if (kind == fmi2LastSuccessfulTime && value) {
+        *value = sl_time(s);
+        return fmi2OK;
+    }
+    return refuse(component, "fmi2GetRealStatus: this status kind is not provided");
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component component, const fmi2StatusKind kind, fmi2Integer *value) {
+    (void)kind, (void)value;
+    return refuse(component, "fmi2GetIntegerStatus: no integer status is provided");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component component, const fmi2StatusKind kind, fmi2Boolean *value) {
+    Slave *s = SLAVE(component);
+    if (!sl_allowed(s, "fmi2GetBooleanStatus", ST_STEP | ST_TERMINATED | ST_ERROR)) return fmi2Error;
+    if (kind == fmi2Terminated && value) {
+        *value = fmi2False; /* the model never asks to stop */
+        return fmi2OK;
+    }
+    return refuse(component, "fmi2GetBooleanStatus: this status kind is not provided");
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component component, const fmi2StatusKind kind, fmi2String *value) {
+    (void)kind, (void)value;
+    return refuse(component, "fmi2GetStringStatus: no string status is provided");
+}
+
+/* ---- FMU states. */
+
+fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_state_get(SLAVE(component), "fmi2GetFMUstate", (SlaveState **)FMUstate);
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate FMUstate) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_state_set(SLAVE(component), "fmi2SetFMUstate", (const SlaveState *)FMUstate);
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
+    if (!component) return fmi2Error;
+    if (!FMUstate) return fmi2OK;
+    sl_state_free((SlaveState *)*FMUstate);
+    *FMUstate = NULL;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate FMUstate, size_t *size) {
+    Slave *s = SLAVE(component);
+    if (!sl_allowed(s, "fmi2SerializedFMUstateSize", SL_ANY_STATE)) return fmi2Error;
+    if (sl_bad_pointer(s, "fmi2SerializedFMUstateSize", "FMUstate", FMUstate, 1) ||
+        sl_bad_pointer(s, "fmi2SerializedFMUstateSize", "size", size, 1))
+        return fmi2Error;
+    *size = sl_state_size((const SlaveState *)FMUstate);
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate, fmi2Byte serializedState[],
+                                 size_t size) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_state_serialize(SLAVE(component), "fmi2SerializeFMUstate", (const SlaveState *)FMUstate,
+                                          (unsigned char *)serializedState, size);
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte serializedState[], size_t size,
+                                   fmi2FMUstate *FMUstate) {
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_state_deserialize(SLAVE(component), "fmi2DeSerializeFMUstate",
+                                            (const unsigned char *)serializedState, size, (SlaveState **)FMUstate);
+}
+
+/* ---- Model Exchange entry points: not supported (Co-Simulation only), exported so that
+ * importers resolving every fmi2 symbol load the library. */
+
+#define NOT_ME(call) return refuse(component, call ": DrillString is a Co-Simulation FMU only")
+
+fmi2Status fmi2EnterEventMode(fmi2Component component) { NOT_ME("fmi2EnterEventMode"); }
+fmi2Status fmi2NewDiscreteStates(fmi2Component component, fmi2EventInfo *info) {
+    (void)info;
+    NOT_ME("fmi2NewDiscreteStates");
+}
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component component) { NOT_ME("fmi2EnterContinuousTimeMode"); }
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component component, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    (void)noSetFMUStatePriorToCurrentPoint, (void)enterEventMode, (void)terminateSimulation;
+    NOT_ME("fmi2CompletedIntegratorStep");
+}
+fmi2Status fmi2SetTime(fmi2Component component, fmi2Real time) {
+    (void)time;
+    NOT_ME("fmi2SetTime");
+}
+fmi2Status fmi2SetContinuousStates(fmi2Component component, const fmi2Real x[], size_t nx) {
+    (void)x, (void)nx;
+    NOT_ME("fmi2SetContinuousStates");
+}
+fmi2Status fmi2GetDerivatives(fmi2Component component, fmi2Real derivatives[], size_t nx) {
+    (void)derivatives, (void)nx;
+    NOT_ME("fmi2GetDerivatives");
+}
+fmi2Status fmi2GetEventIndicators(fmi2Component component, fmi2Real eventIndicators[], size_t ni) {
+    (void)eventIndicators, (void)ni;
+    NOT_ME("fmi2GetEventIndicators");
+}
+fmi2Status fmi2GetContinuousStates(fmi2Component component, fmi2Real x[], size_t nx) {
+    (void)x, (void)nx;
+    NOT_ME("fmi2GetContinuousStates");
+}
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component component, fmi2Real x_nominal[], size_t nx) {
+    (void)x_nominal, (void)nx;
+    NOT_ME("fmi2GetNominalsOfContinuousStates");
+}
