@@ -20,7 +20,7 @@ from typing import NoReturn
 
 PROG = "drillcosim"
 #: Modules whose import registers subcommands.
-COMMAND_MODULES = ["cosim.commands"]
+COMMAND_MODULES = ["cosim.commands", "cosim.analysis_commands", "cosim.estimate_commands", "cosim.ml_commands"]
 
 Handler = Callable[[argparse.Namespace], int]
 

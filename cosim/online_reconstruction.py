@@ -17,7 +17,7 @@ need a_rms in advance) -> reconstruction -> recorder.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from cosim.adapters import OnlineBlock
@@ -60,12 +60,14 @@ class ReconstructionBlock(OnlineBlock):
 
 
 def online_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: Mapping[str, float],
-                  cutoff: float | str | None = None, cells: int = 500) -> tuple[Master, Recorder, ReconstructionBlock]:
+                  cutoff: float | str | None = None, cells: int = 500, extra_blocks: Sequence[Block] = (),
+                  extra_links: Sequence[tuple[str, str]] = ()) -> tuple[Master, Recorder, ReconstructionBlock]:
     """Master, recorder (signals :data:`RECORDED`) and reconstruction block of one online run.
 
     ``a_rms`` gives, per top signal with a noisy sensor, the noise-free signal's standard
     deviation (its unit) that sets sigma = a_rms/sqrt(SNR); signals without a sensor are
-    measured noise-free.
+    measured noise-free. ``extra_blocks`` (e.g. an online estimator fed by the
+    reconstruction) join the master, wired by ``extra_links`` ("block.port" pairs).
     """
     top = scenario.top_force_source("top_force")
     blocks: list[Block] = [top]
@@ -88,5 +90,6 @@ def online_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: Mapping
     reconstruction = ReconstructionBlock("reconstruction", scenario.well, scenario.step, cutoff, cells)
     recorder = Recorder("recorder", [Port(name, unit) for name, (_, unit) in RECORDED.items()])
     links += [(source, f"recorder.{name}") for name, (source, _) in RECORDED.items()]
-    master = Master([*blocks, reconstruction, recorder], connect(*links), scenario.step, scenario.start_time)
+    master = Master([*blocks, reconstruction, *extra_blocks, recorder], connect(*links, *extra_links), scenario.step,
+                    scenario.start_time)
     return master, recorder, reconstruction

@@ -7,11 +7,17 @@ Sweep file (TOML)::
     samples = 20              # random and lhs: number of runs
     seed = 0                  # random and lhs
     store = ["top_force"]     # optional: signals kept per run (list columns)
+    row_function = "cosim.ml_training:feature_row"   # optional, see below
 
     [[parameters]]
     name = "rock.intrinsic_energy"   # dotted path into the scenario
     values = [11e6, 57e6, 175e6]     # grid
     # low = 10e6, high = 200e6, scale = "linear" | "log", integer = false   (random, lhs)
+
+``row_function`` ("module:function") is called in the worker with each run's
+:class:`~cosim.simulation.SimulationResult` and returns a dict of scalars added
+to the run's row: figures computed where the time series is (e.g. spectral
+features), so the series need not be stored.
 
 Execution: workers receive a :class:`RunTask` (file paths and parameters, never
 FMU objects); each worker process extracts the FMU once (:func:`cosim.fmu_block.fmu_image`).
@@ -27,6 +33,7 @@ failing run is a row with ``status = "error"`` and its message; the sweep goes o
 
 from __future__ import annotations
 
+import importlib
 import itertools
 import json
 import math
@@ -47,7 +54,7 @@ from tqdm import tqdm
 
 from cosim.scenario import DEFAULT, Scenario, load_scenario
 from cosim.schema import Key, SchemaError, number, validate
-from cosim.simulation import default_fmu, simulate
+from cosim.simulation import SimulationResult, default_fmu, simulate
 
 PARAMETER = {
     "name": Key("string"),
@@ -63,6 +70,7 @@ SWEEP = {
     "samples": Key("integer", low=1, high=10_000_000, required=False),
     "seed": Key("integer", low=0, required=False, default=0),
     "store": Key("strings", required=False, default=[]),
+    "row_function": Key("string", required=False, default=""),
     "parameters": Key("tables", length=(1, 100), table=PARAMETER),
 }
 #: Summary figures not copied into a sweep row (the scenario name; wall time is ``elapsed``).
@@ -71,13 +79,15 @@ _SKIPPED = ("scenario", "wall_time")
 
 @dataclass(frozen=True)
 class RunTask:
-    """One run: base scenario (path or "default"), parameter values, FMU path, signals to keep."""
+    """One run: base scenario (path or "default"), parameter values, FMU path, signals to keep,
+    row function ("module:function" or "": none)."""
 
     run_id: int
     base: str
     overrides: dict[str, float]
     fmu: str
     store: tuple[str, ...] = ()
+    row_function: str = ""
 
 
 @dataclass(frozen=True)
@@ -88,6 +98,7 @@ class Sweep:
     samples: int | None
     seed: int
     store: tuple[str, ...]
+    row_function: str = ""
 
     def plan(self) -> list[dict[str, float]]:
         """Parameter values of every run, in run-id order."""
@@ -135,7 +146,17 @@ def load_sweep(path: str | Path) -> Sweep:
                 raise SchemaError(f"{where} low = {par['low']!r}, high = {par['high']!r}: allowed low < high "
                                   "(and low > 0 for scale \"log\")")
     base = doc["base"] if doc["base"] == DEFAULT else str((p.resolve().parent / doc["base"]).resolve())
-    return Sweep(base, method, doc["parameters"], doc.get("samples"), doc["seed"], tuple(doc["store"]))
+    return Sweep(base, method, doc["parameters"], doc.get("samples"), doc["seed"], tuple(doc["store"]),
+                 doc["row_function"])
+
+
+@lru_cache(maxsize=8)
+def _row_function(name: str) -> Callable[[SimulationResult], dict]:
+    module, _, function = name.partition(":")
+    try:
+        return getattr(importlib.import_module(module), function)
+    except (ImportError, AttributeError):
+        raise ValueError(f"row_function = {name!r}: no such function (allowed \"module:function\")") from None
 
 
 @lru_cache(maxsize=8)
@@ -155,6 +176,8 @@ def run_task(task: RunTask) -> dict:
             if name not in columns:
                 raise ValueError(f"store: no signal '{name}': allowed {', '.join(columns)}")
             row[name] = columns[name].tolist()
+        if task.row_function:
+            row.update(_row_function(task.row_function)(result))
     except Exception as e:  # a failing run is recorded, the sweep goes on
         row.update(status="error", error=f"{type(e).__name__}: {e}")
     row["elapsed"] = time.perf_counter() - began
@@ -240,7 +263,8 @@ def run_sweep(sweep_file: str | Path, out_dir: str | Path, workers: int | None =
     out = Path(out_dir)
     done = _prepare(out, plan, resume)
     fmu_path = str(Path(fmu).resolve()) if fmu else str(default_fmu())
-    tasks = [RunTask(i, sweep.base, o, fmu_path, sweep.store) for i, o in enumerate(plan) if i not in done]
+    tasks = [RunTask(i, sweep.base, o, fmu_path, sweep.store, sweep.row_function)
+             for i, o in enumerate(plan) if i not in done]
     rows: Iterable[dict]
     if scheduler:
         rows = _dask(tasks, scheduler)

@@ -132,10 +132,13 @@ def spectral_wiener(
 
     The record is padded at both ends by point reflection (continuous in value and
     slope, :func:`_odd_extension`, anchored on 1/``smoothing`` s of data); on the
-    padded record's rfft grid the gain is H = max(0, 1 - beta N / P~), with
+    padded record's rfft grid the gain is H = max(0, 1 - beta N~ / P~), with
     N = ``noise_power(f)`` the noise's expected periodogram |X_k|^2 / m (m samples;
-    for white noise its variance), P~ the record's periodogram averaged over
-    ``smoothing`` Hz, beta = ``over_subtraction`` (> 1 removes the periodogram's chance
+    for white noise its variance), P~ the record's periodogram and N~ the noise's, both
+    averaged over ``smoothing`` Hz (averaging only P~ would open the gain in the narrow
+    notches of a coloured N, whose neighbouring peaks fill P~: there it passed a few per
+    cent of the noise, which dominated when one top signal was much noisier than the
+    other), beta = ``over_subtraction`` (> 1 removes the periodogram's chance
     excursions above the noise). The zero frequency passes unchanged; frequencies above
     ``band`` x Nyquist, where the signal is assumed negligible, are removed.
     """
@@ -146,7 +149,7 @@ def spectral_wiener(
     power = np.abs(spectrum) ** 2 / extended.size
     width = max(1, round(smoothing * extended.size * dt))
     smoothed = uniform_filter1d(power, width, mode="reflect")
-    noise = noise_power(np.fft.rfftfreq(extended.size, dt))
+    noise = uniform_filter1d(noise_power(np.fft.rfftfreq(extended.size, dt)), width, mode="reflect")
     gain = np.clip(1.0 - over_subtraction * noise / np.maximum(smoothed, np.finfo(float).tiny), 0.0, 1.0)
     gain[int(band * gain.size) :] = 0.0  # the band assumed free of signal (see white_noise_variance)
     gain[0] = 1.0

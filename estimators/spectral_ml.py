@@ -20,12 +20,21 @@ Targets: eps (Pa) and w_f (N), predicted together by an
 ``sklearn.neural_network.MLPRegressor`` (scaled inputs and targets) chosen by
 ``GridSearchCV``. A model is valid only for the well it was trained for:
 :class:`SpectralModel` stores a fingerprint of the :class:`~estimators.well.Well` and
-refuses any other.
+refuses any other. The fingerprint leaves out the bit's friction weight w_f, which
+is a target (unknown), not part of the well's identity.
+
+With the record the features came from (``record_duration``, ``sample_step``), the
+model also reads measurements directly: :meth:`SpectralModel.predict_measurements`
+takes t (s), w(t, 0) (N), v(t, 0) (m/s) and returns (eps (Pa), w_f (N)); it uses the
+last ``record_duration`` seconds and refuses a shorter or differently sampled record.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
+import math
+import time
 from pathlib import Path
 
 import joblib
@@ -33,12 +42,15 @@ import numpy as np
 from scipy.signal import find_peaks, get_window
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.compose import TransformedTargetRegressor
+from sklearn.metrics import make_scorer, r2_score
 from sklearn.model_selection import GridSearchCV, KFold
 from sklearn.neural_network import MLPRegressor
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import StandardScaler
+from threadpoolctl import threadpool_limits
 
 from estimators._input_checks import finite_array, positive, require, samples
+from estimators.reconstruction import record_step
 from estimators.well import Well
 
 PAPER_FEATURES = ("velocity_gain_1", "velocity_frequency_1", "velocity_gain_2", "velocity_frequency_2")
@@ -49,6 +61,8 @@ FEATURE_SETS = (PAPER_FEATURES, PAPER_FEATURES + ("mean_velocity",), FEATURE_NAM
 TARGETS = ("intrinsic_energy", "friction_weight")
 #: Shortest record the spectrum accepts (the peak search needs a few bins).
 MIN_SAMPLES = 64
+#: Relative tolerance on the sample step of measurements against the training record's.
+STEP_TOLERANCE = 1e-6
 
 
 def spectrum(signal: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -99,8 +113,17 @@ class FeatureSelector(TransformerMixin, BaseEstimator):
 
 
 def well_fingerprint(well: Well) -> str:
-    """SHA-256 of the well's full description (its repr: every field, exact floats)."""
-    return hashlib.sha256(repr(well).encode()).hexdigest()
+    """SHA-256 of the well's description (its repr: every field, exact floats) but w_f, a target."""
+    anonymous = dataclasses.replace(well, bit=dataclasses.replace(well.bit, friction_weight=0.0))
+    return hashlib.sha256(repr(anonymous).encode()).hexdigest()
+
+
+def _target_r2(y_true: np.ndarray, y_pred: np.ndarray, column: int) -> float:
+    return float(r2_score(np.asarray(y_true)[:, column], np.asarray(y_pred)[:, column]))
+
+
+#: Cross-validation scores: "r2" (mean over the targets, the one that chooses) and R^2 per target.
+SCORING = {"r2": "r2", **{target: make_scorer(_target_r2, column=i) for i, target in enumerate(TARGETS)}}
 
 
 def _default_grid() -> dict[str, list]:
@@ -115,18 +138,29 @@ class SpectralModel:
     Parameters: the well it is trained for, param_grid (GridSearchCV grid over the
     pipeline ``TransformedTargetRegressor(Pipeline(select, scale, mlp))``; None for
     the default: feature sets x hidden layers x L2 penalty), cv folds, random_state,
-    and max_iter of the L-BFGS solver (the paper's "BFGS").
-    Learned: search_ (the fitted GridSearchCV), best_params_, cv_score_ (best mean R^2),
-    feature_set_scores_ (best mean R^2 per feature set), well_fingerprint_.
+    max_iter of the L-BFGS solver (the paper's "BFGS"), the record the features are
+    computed on (record_duration, s, and sample_step, s: needed by
+    :meth:`predict_measurements` only) and provenance (a free-form dict saved with the
+    model: how the training set was made); n_jobs: parallel CV fits (GridSearchCV's).
+    Learned: search_ (the fitted GridSearchCV), best_params_, features_ (the feature
+    set chosen), cv_score_ (best mean R^2), cv_target_scores_ (its R^2 per target),
+    feature_set_scores_ (best mean R^2 per feature set), feature_set_target_scores_
+    (per feature set, the R^2 per target of that best candidate), fit_time_ (s, search
+    and refit), well_fingerprint_.
     """
 
     def __init__(self, well: Well, param_grid: dict | None = None, cv: int = 5, random_state: int = 0,
-                 max_iter: int = 2000) -> None:
+                 max_iter: int = 2000, record_duration: float | None = None, sample_step: float | None = None,
+                 provenance: dict | None = None, n_jobs: int | None = None) -> None:
         self.well = well
         self.param_grid = param_grid
         self.cv = cv
         self.random_state = random_state
         self.max_iter = max_iter
+        self.record_duration = record_duration
+        self.sample_step = sample_step
+        self.provenance = provenance
+        self.n_jobs = n_jobs
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> SpectralModel:
         """X: (n_runs, len(FEATURE_NAMES)) from :func:`spectral_features`; y: (n_runs, 2) eps (Pa), w_f (N)."""
@@ -138,26 +172,62 @@ class SpectralModel:
         model = TransformedTargetRegressor(regressor=pipeline, transformer=StandardScaler())
         folds = KFold(self.cv, shuffle=True, random_state=self.random_state)
         grid = _default_grid() if self.param_grid is None else self.param_grid
-        self.search_ = GridSearchCV(model, grid, cv=folds, scoring="r2").fit(X, y)
+        began = time.perf_counter()
+        # one BLAS thread: the matrices of a small MLP are too small to share (measured 10x faster on a busy machine)
+        with threadpool_limits(1):
+            self.search_ = GridSearchCV(model, grid, cv=folds, scoring=SCORING, refit="r2",
+                                        n_jobs=self.n_jobs).fit(X, y)
+        self.fit_time_ = time.perf_counter() - began
         self.best_params_ = self.search_.best_params_
+        self.features_ = tuple(self.search_.best_estimator_.regressor_.named_steps["select"].features)
         self.cv_score_ = float(self.search_.best_score_)
         results = self.search_.cv_results_
+        self.cv_target_scores_ = {t: float(results[f"mean_test_{t}"][self.search_.best_index_]) for t in TARGETS}
         features = results.get("param_regressor__select__features", [PAPER_FEATURES] * len(results["params"]))
-        self.feature_set_scores_ = {}
-        for feature_set, score in zip(features, results["mean_test_score"], strict=True):
-            key = tuple(feature_set)
-            self.feature_set_scores_[key] = max(score, self.feature_set_scores_.get(key, -np.inf))
+        self.feature_set_scores_, self.feature_set_target_scores_ = {}, {}
+        for i, feature_set in enumerate(features):
+            key, score = tuple(feature_set), float(results["mean_test_r2"][i])
+            if score > self.feature_set_scores_.get(key, -np.inf):
+                self.feature_set_scores_[key] = score
+                self.feature_set_target_scores_[key] = {t: float(results[f"mean_test_{t}"][i]) for t in TARGETS}
         self.well_fingerprint_ = well_fingerprint(self.well)
         return self
 
     def predict(self, X: np.ndarray, well: Well) -> np.ndarray:
         """(n_runs, 2): eps (Pa) and w_f (N) for features measured on `well`, which must be the training well."""
+        self._check_well(well)
+        return self.search_.predict(self._features(X))
+
+    def _check_well(self, well: Well) -> None:
         require(hasattr(self, "search_"), "SpectralModel", "a fitted model (call fit first)", "not fitted")
         fingerprint = well_fingerprint(well)
         if fingerprint != self.well_fingerprint_:
             raise ValueError(f"well (fingerprint {fingerprint[:12]}) is not the well this model was trained for "
                              f"(fingerprint {self.well_fingerprint_[:12]}): retrain on simulations of this well")
-        return self.search_.predict(self._features(X))
+
+    def predict_measurements(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray,
+                             well: Well) -> tuple[float, float]:
+        """eps (Pa) and w_f (N) from one record: t (s, uniform), w(t, 0) (N), v(t, 0) (m/s), measured on `well`.
+
+        Uses the last ``record_duration`` seconds; the record must be at least that long
+        and sampled every ``sample_step`` s (the training runs' record).
+        """
+        self._check_well(well)
+        require(self.record_duration is not None and self.sample_step is not None, "SpectralModel",
+                "a model given record_duration and sample_step (the training record)", "not given")
+        dt = record_step(t)
+        require(math.isclose(dt, self.sample_step, rel_tol=STEP_TOLERANCE), "sample step",
+                f"{self.sample_step!r} s (the training record's)", dt)
+        t = np.asarray(t, dtype=float)
+        for name, signal in (("top_force", top_force), ("top_velocity", top_velocity)):
+            require(np.shape(signal) == t.shape, f"{name}.shape", f"{t.shape}, one sample per time", np.shape(signal))
+        first = int(np.searchsorted(t, t[-1] - self.record_duration * (1.0 + STEP_TOLERANCE)))
+        require(t[-1] - t[first] >= self.record_duration * (1.0 - STEP_TOLERANCE), "record duration",
+                f">= {self.record_duration:g} s (the training runs' duration)", f"{t[-1] - t[0]:g} s")
+        features = spectral_features(samples(top_force, "top_force", MIN_SAMPLES)[first:],
+                                     samples(top_velocity, "top_velocity", MIN_SAMPLES)[first:], dt)
+        eps, friction_weight = self.predict(features[np.newaxis, :], well)[0]
+        return float(eps), float(friction_weight)
 
     def save(self, path: str | Path) -> None:
         """Write the fitted model (with its well) to a joblib file."""

@@ -1,0 +1,102 @@
+"""Algorithm 3 at full size: training throughput, held-out R^2, feature sets, noise, Table 3's ML column.
+
+On the default scenario (paper case, 20 s, 500 cells, 1 ms, SNR 5 sensors):
+a training sweep of --runs simulations (Latin hypercube, :mod:`cosim.ml_training`'s
+default ranges, a sensor seed per run), a held-out sweep of --held-out runs (another
+seed), and the three rocks of Table 3 (sand 11, sandstone 57, granite 175 MPa, w_f
+nominal, --rock-runs sensor seeds each). Prints runs/minute, the network's training
+time, the CV R^2 per feature set and target, held-out R^2, and mean / std of eps per
+rock for a network trained on noisy features and one trained on noise-free features
+(same hyper-parameters), both tested on SNR 5 data. Sweeps are kept (and resumed)
+under out/ml-bench/.
+
+    python benchmarks/bench_spectral_ml.py [--runs 5000] [--held-out 500] [--rock-runs 75] [--workers 2] [--partial]
+
+--partial trains on the runs of the training sweep finished so far (an interrupted
+sweep, e.g. one stopped at a time budget: a random subset of its plan).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.metrics import r2_score
+
+from cosim.ml_training import GRIDS, fit_model, read_training_set, training_set
+from cosim.scenario import load_scenario, scenario_toml
+from cosim.sweep import run_sweep
+from cosim.toml_writer import dumps
+from estimators.spectral_ml import FEATURE_NAMES, TARGETS
+
+OUT = Path(__file__).resolve().parents[1] / "out" / "ml-bench"
+ROCKS = {"sand": 11e6, "sandstone": 57e6, "granite": 175e6}
+
+
+def rock_features(scenario, runs: int, workers: int) -> dict[str, np.ndarray]:
+    """Features of the measured top signals per rock, sensor seeds 10**6 + i (none used in training)."""
+    out = OUT / f"rocks-{runs}"
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "base.toml").write_text(scenario_toml(scenario))
+    (out / "sweep.toml").write_text(dumps({
+        "base": "base.toml", "method": "grid", "row_function": "cosim.ml_training:feature_row",
+        "parameters": [{"name": "rock.intrinsic_energy", "values": list(ROCKS.values())},
+                       {"name": "sensors.seed", "values": [10**6 + i for i in range(runs)]}]}))
+    table = pq.read_table(run_sweep(out / "sweep.toml", out / "sweep", workers=workers, resume=True)).to_pydict()
+    eps = np.asarray(table["rock.intrinsic_energy"])
+    X = np.column_stack([table[name] for name in FEATURE_NAMES])
+    return {rock: X[eps == value] for rock, value in ROCKS.items()}
+
+
+def report(name: str, model, held_out, rocks: dict[str, np.ndarray], well) -> None:
+    r2 = r2_score(held_out.targets, model.predict(held_out.features, well), multioutput="raw_values")
+    print(f"\n{name}: fit {model.fit_time_:.1f} s, features {model.features_}, {model.best_params_}")
+    print(f"  CV R^2 {model.cv_score_:.4f} ({', '.join(f'{t} {s:.4f}' for t, s in model.cv_target_scores_.items())})")
+    print(f"  held-out ({held_out.targets.shape[0]} runs, SNR 5) R^2: eps {r2[0]:.4f}, w_f {r2[1]:.4f}")
+    for rock, X in rocks.items():
+        predicted = model.predict(X, well)
+        eps, wf = predicted[:, 0] / 1e6, predicted[:, 1] / 1e3
+        print(f"  {rock:9s} (eps {ROCKS[rock] / 1e6:g} MPa, {len(X)} runs): "
+              f"eps {eps.mean():.1f} / {eps.std():.1f} MPa, w_f {wf.mean():.2f} / {wf.std():.2f} kN")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=5000)
+    ap.add_argument("--held-out", type=int, default=500)
+    ap.add_argument("--rock-runs", type=int, default=75)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--cv", type=int, default=3)
+    ap.add_argument("--partial", action="store_true", help="use the finished runs of the training sweep only")
+    args = ap.parse_args()
+    scenario = load_scenario()
+    rocks = rock_features(scenario, args.rock_runs, args.workers)
+    held_out = training_set(scenario, args.held_out, OUT / f"held-out-{args.held_out}", seed=1, workers=args.workers)
+    began = time.perf_counter()
+    train_dir = OUT / f"train-{args.runs}"
+    if args.partial:
+        data = read_training_set(train_dir / "sweep")
+    else:
+        data = training_set(scenario, args.runs, train_dir, seed=0, workers=args.workers)
+    print(f"training sweep: {data.runs} of {args.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), "
+          f"{time.perf_counter() - began:.0f} s this call, {60 * data.runs / data.wall_time:.0f} runs/min "
+          f"with {args.workers} workers (if run in one go)")
+    with warnings.catch_warnings():  # judged by held-out R^2, not by L-BFGS's iteration budget
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        noisy = fit_model(scenario, data, param_grid=GRIDS["standard"], cv=args.cv, n_jobs=args.workers)
+        print("CV R^2 by feature set (noisy training):")
+        for features, scores in noisy.feature_set_target_scores_.items():
+            print(f"  {len(features)} features {features}: " + ", ".join(f"{t} {scores[t]:.4f}" for t in TARGETS))
+        report("trained on SNR 5 features", noisy, held_out, rocks, scenario.well)
+        best = {k: [v] for k, v in noisy.best_params_.items()}
+        clean = fit_model(scenario, data, noise_free=True, param_grid=best, cv=args.cv, n_jobs=args.workers)
+        report("trained on noise-free features", clean, held_out, rocks, scenario.well)
+
+
+if __name__ == "__main__":
+    main()

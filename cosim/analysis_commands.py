@@ -1,0 +1,49 @@
+"""Subcommands reconstruct and study of ``drillcosim``."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from cosim import studies
+from cosim.cli import command
+from cosim.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
+
+
+def _reconstruct_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file (TOML) giving the well, or 'default'")
+    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]")
+    p.add_argument("-o", "--output", required=True, help="bit estimates to write (CSV: t,bit_force,bit_velocity)")
+    add_reconstruction_arguments(p)
+
+
+@command("reconstruct", "bit force and velocity from measured top force and velocity (valid window only); "
+         "prints Q and Q_ac when the file has the true bit signals", _reconstruct_args)
+def reconstruct(args: argparse.Namespace) -> int:
+    from cosim.measurements import TRUTH, read_measurements
+    from cosim.recorder import write_csv
+    from cosim.scenario import load_scenario
+    from estimators.reconstruction import reconstruct_bit
+    from estimators.reconstruction_quality import reconstruction_quality
+
+    options = reconstruction_options(args)
+    well = load_scenario(args.scenario).well
+    record = read_measurements(args.measurements)
+    try:
+        estimate = reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], **options)
+    except ValueError as e:
+        raise ValueError(f"{args.measurements}: {e}") from None
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_csv(out, {"t": estimate.t, "bit_force": estimate.bit_force, "bit_velocity": estimate.bit_velocity})
+    print(f"{out}: {estimate.t.size} samples, t = {estimate.t[0]:g} to {estimate.t[-1]:g} s; {describe(options)}")
+    if all(name in record for name in TRUTH):
+        q = reconstruction_quality(estimate, record["t"], record["bit_force"], record["bit_velocity"])
+        for signal in ("force", "velocity"):
+            print(f"bit_{signal}: Q = {q[f'q_{signal}']:.1f} dB, Q_ac = {q[f'q_ac_{signal}']:.1f} dB")
+    return 0
+
+
+@command("study", "reproducible studies of the estimators (see drillcosim study -h)", studies.configure)
+def study(args: argparse.Namespace) -> int:
+    return args.study_handler(args)

@@ -1,0 +1,145 @@
+"""Subcommand ``drillcosim estimate ACTION ...``: the rock estimators on measurement files.
+
+Actions: ``direct SCENARIO MEASUREMENTS`` (Algorithm 2) and ``swd SCENARIO
+MEASUREMENTS SWD_RECORD`` (Algorithm 1, ``--vp-init-from xcorr|direct|ml``); the
+scenario gives the well the estimators assume. ``--json`` prints one JSON object on
+stdout: ``intrinsic_energy_mpa``, ``wall_time_s`` (the estimator, reconstruction
+excluded), ``reconstruction_time_s`` and what the action estimates (``friction_weight``
+N, ``vp``, ``vs``, ``vp_init`` m/s).
+
+Registry: an action is registered with :func:`action` (name, one-line help,
+``configure(parser)``) on a handler ``run(args) -> exit code``; modules listed in
+:data:`ESTIMATE_MODULES` are imported before the parser is built, so another module
+(e.g. the network's ``ml MODEL MEASUREMENTS``) adds an action by decorating its
+handler with :func:`action` and appending its module name to :data:`ESTIMATE_MODULES`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+from collections.abc import Callable
+
+from cosim.cli import Handler, command
+from cosim.reconstruction_options import add_reconstruction_arguments, reconstruction_options
+
+#: Modules whose import registers more estimate actions (this module's own are registered below).
+ESTIMATE_MODULES: list[str] = ["cosim.ml_commands"]
+
+_ACTIONS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {}
+
+
+def action(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None]) -> Callable[[Handler], Handler]:
+    """Register ``handler(args) -> exit code`` as ``drillcosim estimate <name>``."""
+
+    def register(handler: Handler) -> Handler:
+        if name in _ACTIONS:
+            raise ValueError(f"estimate action '{name}' registered twice")
+        _ACTIONS[name] = (help, configure, handler)
+        return handler
+
+    return register
+
+
+def _configure(p: argparse.ArgumentParser) -> None:
+    for module in ESTIMATE_MODULES:
+        importlib.import_module(module)
+    sub = p.add_subparsers(dest="estimate", required=True, metavar="ACTION")
+    for name, (text, configure, handler) in _ACTIONS.items():
+        sp = sub.add_parser(name, help=text, description=text)
+        configure(sp)
+        sp.set_defaults(estimate_handler=handler)
+
+
+@command("estimate", "estimate the rock's intrinsic energy from measurements (see drillcosim estimate -h)",
+         _configure)
+def estimate(args: argparse.Namespace) -> int:
+    return args.estimate_handler(args)
+
+
+def print_estimate(result: dict[str, float], as_json: bool) -> None:
+    """One JSON object, or one human line, on stdout."""
+    if as_json:
+        print(json.dumps(result))
+        return
+    units = {"intrinsic_energy_mpa": "MPa", "friction_weight": "N", "vp": "m/s", "vs": "m/s", "vp_init": "m/s",
+             "wall_time_s": "s", "reconstruction_time_s": "s"}
+    print(", ".join(f"{key.removesuffix('_mpa').removesuffix('_s')} = {value:.6g} {units.get(key, '')}".rstrip()
+                    for key, value in result.items()))
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file (TOML) giving the well the estimator assumes, or 'default'")
+    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]")
+
+
+def _options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_reconstruction_arguments(p)
+
+
+def _bit_estimate(args: argparse.Namespace):
+    """(well, bit estimate, reconstruction wall time) from the scenario and measurement files."""
+    from cosim.measurements import read_measurements
+    from cosim.rock_estimation import reconstruct
+    from cosim.scenario import load_scenario
+    from estimators.reconstruction import BitReconstructor, record_step
+
+    well = load_scenario(args.scenario).well
+    record = read_measurements(args.measurements)
+    try:
+        reconstructor = BitReconstructor(**reconstruction_options(args)).fit(well, record_step(record["t"]))
+        bit, elapsed = reconstruct(reconstructor, record["t"], record["top_force"], record["top_velocity"])
+    except ValueError as e:
+        raise ValueError(f"{args.measurements}: {e}") from None
+    return well, bit, elapsed
+
+
+def _direct_args(p: argparse.ArgumentParser) -> None:
+    _common(p)
+    _options(p)
+
+
+@action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states",
+        _direct_args)
+def direct(args: argparse.Namespace) -> int:
+    from cosim.rock_estimation import estimate_direct
+
+    well, bit, elapsed = _bit_estimate(args)
+    try:
+        result = estimate_direct(well, bit, elapsed)
+    except ValueError as e:
+        raise ValueError(f"{args.measurements}: {e}") from None
+    print_estimate(result.as_json(), args.json)
+    return 0
+
+
+def _swd_args(p: argparse.ArgumentParser) -> None:
+    _common(p)
+    p.add_argument("swd_record", help="SWD record (.npz written by drillcosim simulate --swd-out)")
+    p.add_argument("--vp-init-from", choices=("xcorr", "direct", "ml"), default="xcorr",
+                   help="starting Vp: cross-correlation (default), or (31)^-1 of the direct or network eps")
+    _options(p)
+
+
+@action("swd", "Algorithm 1: Vp, Vs and eps = (31)(Vp) from an SWD record and the reconstructed bit force",
+        _swd_args)
+def swd(args: argparse.Namespace) -> int:
+    from cosim.rock_estimation import estimate_swd
+    from estimators.swd import SwdRecord
+
+    if args.vp_init_from == "ml":
+        raise ValueError("--vp-init-from ml: the network's estimate is not available in this build "
+                         "(no trained-model API yet); use xcorr or direct")
+    try:
+        record = SwdRecord.load(args.swd_record)
+    except (OSError, KeyError, ValueError) as e:
+        raise ValueError(f"{args.swd_record}: not a valid SWD record ({e})") from None
+    well, bit, elapsed = _bit_estimate(args)
+    try:
+        result = estimate_swd(well, bit, record, args.vp_init_from, reconstruction_time=elapsed)
+    except ValueError as e:
+        raise ValueError(f"{args.measurements} with {args.swd_record}: {e}") from None
+    print_estimate(result.as_json(), args.json)
+    return 0

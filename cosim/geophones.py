@@ -1,0 +1,90 @@
+"""The geophone array: surface SWD records radiated by the simulator's true bit force (paper section 6.2.1).
+
+The block between the simulator and Algorithm 1: as in the paper ("using the
+simulated weight-on-bit and the (known) value of Vp, we compute the radiation
+patterns for each sensor to which we add noise"), the forward model (32)-(34) of
+:func:`estimators.swd.simulate_record` turns the TRUE bit force w(t, L) (N, the
+FMU's ``bit_force``) into a source-compensated gather at surface receivers, with the
+rock's own Vp and Vs (m/s) from the scenario's ``[rock] vp, vs``. Noise (42) per
+channel: white Gaussian, variance var(noise-free trace)/SNR, seeded.
+
+Record file (``drillcosim simulate --swd-out FILE``): the .npz of
+:meth:`estimators.swd.SwdRecord.save`, arrays
+
+* ``data`` (2, n_receivers, n_samples), m: [0] radial (P, eq. 33), [1] transverse (S, eq. 34);
+* ``receiver_x`` (n_receivers,), m: surface positions in the well's vertical plane,
+  origin at the well head, positive toward the well's departure;
+* ``t0``, ``dt`` (s): sample i at t0 + i dt, time zero = source time;
+* ``bit`` (3,): the bit's departure (m), true vertical depth (m), inclination (rad);
+* ``components``: ("radial", "transverse").
+
+Eq. (31) is a regression: it maps the rock's Vp to an eps that is not the simulated
+one (10.41 / 55.99 / 177.97 MPa for the paper's sand, sandstone, granite against the
+simulated 11 / 57 / 175 MPa). The geophones use the rock's true Vp (the physics), so
+Algorithm 1 recovers (31) of the true Vp, and its error against the simulated eps has
+that floor (docs/decisions.md, "SWD's truth").
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cosim.scenario import Scenario
+from cosim.simulation import SimulationResult
+from estimators.swd import DEFAULT_DT, BitPosition, SwdRecord, paper_receivers, simulate_record
+
+#: Seed stream of the SWD noise beside the top sensors' (SeedSequence entropy [seed, 2]; the sensors use 0 and 1).
+SWD_SEED_STREAM = 2
+#: Default record length, s: holds the S arrival at the farthest paper receiver (2534 m) for Vs >= 850 m/s.
+DEFAULT_DURATION = 3.0
+
+
+@dataclass(frozen=True)
+class GeophoneArray:
+    """Surface receivers at ``receiver_x`` (m; default the paper's 2 x 50 at 25 m), records of
+    ``duration`` s every ``dt`` s, noise at ``snr`` per channel (None: noise-free), seeded by ``seed``."""
+
+    receiver_x: np.ndarray = field(default_factory=paper_receivers)
+    duration: float = DEFAULT_DURATION
+    dt: float = DEFAULT_DT
+    snr: float | None = None
+    seed: int | np.random.Generator | None = 0
+
+    def record(self, bit: BitPosition, vp: float, vs: float, bit_force: np.ndarray, force_dt: float) -> SwdRecord:
+        """The gather of the bit force w(t, L) (N, sampled every force_dt s) radiated from ``bit``
+        through a rock of velocities vp, vs (m/s)."""
+        return simulate_record(bit_force, force_dt, bit, vp, vs, receiver_x=self.receiver_x, duration=self.duration,
+                               dt=self.dt, snr=self.snr, random_state=self.seed)
+
+
+def rock_velocities(scenario: Scenario) -> tuple[float, float]:
+    """The scenario's ``[rock] vp, vs`` (m/s); ValueError naming the missing key."""
+    rock = scenario.data["rock"]
+    missing = [key for key in ("vp", "vs") if key not in rock]
+    if missing:
+        raise ValueError(f"{scenario.source}: [rock] has no {' and '.join(missing)}: the geophones need the rock's "
+                         "P and S velocities (m/s)")
+    return float(rock["vp"]), float(rock["vs"])
+
+
+def scenario_record(scenario: Scenario, t: np.ndarray, bit_force: np.ndarray, array: GeophoneArray) -> SwdRecord:
+    """The SWD record of one simulated run: the true bit force (N) at times t (s), the scenario's well and rock."""
+    vp, vs = rock_velocities(scenario)
+    return array.record(BitPosition.of_well(scenario.well), vp, vs, bit_force, float(t[1] - t[0]))
+
+
+def write_scenario_record(result: SimulationResult, path: str | Path, snr: float | None) -> Path:
+    """Write the SWD record of a run to ``path`` (.npz, see the module docstring), noise seeded by the
+    scenario's ``[sensors] seed`` (0 without sensors); returns the path."""
+    scenario = result.scenario
+    seed = scenario.data.get("sensors", {}).get("seed", 0)
+    record = scenario_record(scenario, result.signals["t"], result.signals["bit_force"],
+                             GeophoneArray(snr=snr, seed=np.random.default_rng((seed, SWD_SEED_STREAM))))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("wb") as f:  # a file object, so numpy does not append .npz to another suffix
+        record.save(f)
+    return path

@@ -1,0 +1,37 @@
+"""Measurement files (CSV, DESIGN.md section 3): header ``t,top_force,top_velocity``, SI units.
+
+Optional truth columns ``bit_force,bit_velocity`` (both or neither; written by
+``drillcosim simulate``). Time strictly increasing (checked here) and uniformly
+sampled (checked by the reconstruction). Errors name the file, the line and the column.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from cosim.sources import read_csv_column
+
+REQUIRED = ("t", "top_force", "top_velocity")
+TRUTH = ("bit_force", "bit_velocity")
+
+
+def read_measurements(path: str | Path) -> dict[str, np.ndarray]:
+    """Columns by name: ``t`` (s), ``top_force`` (N), ``top_velocity`` (m/s) and, if present, the truth."""
+    path = Path(path)
+    try:
+        with path.open(newline="") as f:
+            header = [h.strip() for h in next(csv.reader(f), [])]
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read ({e.strerror})") from None
+    allowed = f"allowed {','.join(REQUIRED)}[,{','.join(TRUTH)}]"
+    extra = [h for h in header if h not in REQUIRED + TRUTH]
+    missing = [name for name in REQUIRED if name not in header]
+    if extra or missing or len(set(header)) < len(header) or sum(name in header for name in TRUTH) == 1:
+        raise ValueError(f"{path}: header {','.join(header) or '(empty)'}: {allowed}")
+    columns = [name for name in REQUIRED + TRUTH if name in header]
+    record = {"t": read_csv_column(path, columns[1])[0]}
+    record.update({name: read_csv_column(path, name)[1] for name in columns[1:]})
+    return record

@@ -1,0 +1,111 @@
+"""Algorithm 3 on the command line: ``drillcosim train-ml`` and ``drillcosim estimate ml``.
+
+``train-ml SCENARIO -n RUNS -o MODEL``: the training sweep of :mod:`cosim.ml_training`
+(kept beside the model in ``MODEL.training/``, resumed if interrupted), then the
+network; prints the feature set chosen, the CV R^2 (per feature set and target) and
+the timings, and writes the model (joblib, with its well's fingerprint, ranges and
+provenance).
+
+``estimate ml MODEL MEASUREMENTS``: eps and w_f from a measurement file.
+``--scenario`` names the well the measurements come from (the model refuses any
+other); without it the model's own well is assumed. ``--json`` prints
+``intrinsic_energy_mpa``, ``friction_weight`` (N), ``wall_time_s`` (features and
+network) and ``reconstruction_time_s`` (0: none needed).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from cosim.cli import command
+from cosim.commands import _add_set, _scenario
+from cosim.estimate_commands import action, print_estimate
+
+
+def _train_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file (TOML) of the well, input, record and sensors, or 'default'")
+    p.add_argument("-n", "--runs", type=int, required=True, help="simulations in the training sweep")
+    p.add_argument("-o", "--output", required=True, help="model file to write (joblib)")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
+    p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address, e.g. tcp://host:8786")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sampling plan and of the sensor seeds")
+    p.add_argument("--eps-range", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
+                   help="intrinsic energy range, MPa (default 5 250, log-uniform)")
+    p.add_argument("--friction-range", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
+                   help="friction weight range, N (default 0.5 to 1.03 times the scenario's)")
+    p.add_argument("--noise-free", action="store_true", help="train on noise-free top signals (default: measured)")
+    p.add_argument("--grid", default="standard",
+                   help="hyper-parameter grid, a name in cosim.ml_training.GRIDS (default standard)")
+    p.add_argument("--cv", type=int, default=5, help="cross-validation folds (default 5)")
+    _add_set(p)
+
+
+@command("train-ml", "Algorithm 3: train the spectral network on a sweep of simulations of one well", _train_args)
+def train_ml(args: argparse.Namespace) -> int:
+    import warnings
+
+    from sklearn.exceptions import ConvergenceWarning
+
+    from cosim.ml_training import TrainingRanges, default_ranges, train
+
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers = {args.workers}: allowed >= 1")
+    if args.cv < 2:
+        raise ValueError(f"--cv = {args.cv}: allowed >= 2")
+    scenario = _scenario(args)
+    default = default_ranges(scenario)
+    ranges = TrainingRanges(tuple(1e6 * e for e in args.eps_range) if args.eps_range else default.intrinsic_energy,
+                            tuple(args.friction_range) if args.friction_range else default.friction_weight)
+    out = Path(args.output)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    began = time.perf_counter()
+    with warnings.catch_warnings():  # L-BFGS's iteration budget: the CV scores printed below judge the fit
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        model = train(scenario, args.runs, out.with_name(out.name + ".training"), args.seed, ranges, args.workers,
+                      args.scheduler, args.noise_free, args.grid, args.cv, progress=sys.stderr.isatty())
+    model.save(out)
+    info = model.provenance
+    print(f"{out}: {info['runs_used']} of {info['runs']} runs used ({info['runs_failed']} failed, "
+          f"{info['runs_lifting_off']} lifting off), sweep {info['sweep_wall_time_s']:.1f} s "
+          f"({info['runs_per_minute']:.0f} runs/min), network {model.fit_time_:.1f} s, "
+          f"total {time.perf_counter() - began:.1f} s")
+    print(f"features {', '.join(model.features_)}; CV R^2 {model.cv_score_:.4f} ("
+          + ", ".join(f"{t} {s:.4f}" for t, s in model.cv_target_scores_.items()) + ")")
+    for features, scores in model.feature_set_target_scores_.items():
+        print(f"  {len(features)} features: " + ", ".join(f"{t} {s:.4f}" for t, s in scores.items()))
+    return 0
+
+
+def _ml_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("model", help="model file written by drillcosim train-ml")
+    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]")
+    p.add_argument("--scenario", default=None,
+                   help="scenario (TOML, or 'default') whose well the measurements come from (default: the model's)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+@action("ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml", _ml_args)
+def estimate_ml(args: argparse.Namespace) -> int:
+    from cosim.measurements import read_measurements
+    from cosim.rock_estimation import RockEstimate
+    from cosim.scenario import load_scenario
+    from estimators.spectral_ml import SpectralModel
+
+    try:
+        model = SpectralModel.load(args.model)
+    except Exception as e:  # whatever unpickling a foreign file raises
+        raise ValueError(f"{args.model}: not a model written by train-ml ({type(e).__name__}: {e})") from None
+    well = load_scenario(args.scenario).well if args.scenario else model.well
+    record = read_measurements(args.measurements)
+    began = time.perf_counter()
+    try:
+        eps, friction_weight = model.predict_measurements(record["t"], record["top_force"], record["top_velocity"],
+                                                          well)
+    except ValueError as e:
+        raise ValueError(f"{args.measurements}: {e}") from None
+    print_estimate(RockEstimate(eps, time.perf_counter() - began, 0.0, friction_weight=friction_weight).as_json(),
+                   args.json)
+    return 0

@@ -1,0 +1,236 @@
+"""Algorithm 3's training: a sweep of simulations of one well, varying eps and w_f, then the network.
+
+API (for the studies, e.g. ``study rock-table`` and ``study mismatch``)::
+
+    from cosim.ml_training import train_for_well
+    model = train_for_well(scenario, n_runs=2000, seed=0, workers=2)   # cached on disk
+    eps, w_f = model.predict_measurements(t, top_force, top_velocity, well=scenario.well)  # Pa, N
+
+``train_for_well`` trains on simulations of ``scenario`` (its well, input, record,
+cells and sensors) in which only eps, w_f and the sensors' seed change, and caches
+the model under ``$DRILLCOSIM_CACHE/spectral-ml/<key>/`` (default
+``~/.cache/drillcosim``), the key a hash of (well fingerprint, the scenario without
+the varied values, n_runs, seed, ranges, noise), so a second call returns the
+stored model. ``well`` in ``predict_measurements`` is the well the measurements
+are believed to come from; the model refuses any other (a mismatch study passes
+the nominal well, the one the estimator believes).
+
+Training set (:func:`training_set`): a Latin-hypercube sweep (:mod:`cosim.sweep`)
+over ``rock.intrinsic_energy`` (log-uniform), ``bit.friction_weight`` (uniform) and
+``sensors.seed`` (a different noise draw per run). Its row function
+:func:`feature_row` computes the spectral features in the worker, of the measured
+top signals and of the noise-free ones (``noise_free_`` columns), so one sweep
+trains either way and no time series is stored.
+
+Default ranges (:func:`default_ranges`): eps 5 to 250 MPa (sand's 11 to granite's
+175 with margin, log-uniform: equal density per decade) and w_f from 0.5 to 1.03
+times the scenario's. The upper bound keeps the bit drilling: w_f only shifts the
+steady state, v_s = (w0 + W_g + W_bha - w_f)/(a zeta eps/omega + D), while the
+fluctuation does not depend on it; in the paper's case at eps = 250 MPa, v_s is
+4.8 mm/s at w_f = 71.28 kN and the bit velocity swings +-3.6 mm/s about it, so w_f
+may grow by 3 % (v_s 4.1 mm/s, minimum bit velocity ~0.5 mm/s) and not 10 %
+(lift-off). :func:`check_ranges` refuses ranges whose corner (highest eps and
+w_f) has v_s <= 0 (:meth:`~estimators.well.Well.steady_velocity`); runs in which
+the bit still lifts off (``bit_drilling`` false) are dropped from training and
+counted.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+
+from cosim.scenario import Scenario, scenario_toml
+from cosim.simulation import SimulationResult
+from cosim.sweep import combine, run_sweep
+from cosim.toml_writer import dumps
+from estimators.reconstruction import record_step
+from estimators.spectral_ml import FEATURE_NAMES, FEATURE_SETS, SpectralModel, spectral_features, well_fingerprint
+from fmu_models.build import _cache_root
+
+#: Scenario paths the training sweep varies.
+EPS, FRICTION, SEED = "rock.intrinsic_energy", "bit.friction_weight", "sensors.seed"
+#: Columns of the noise-free features in a training sweep's rows.
+NOISE_FREE = tuple(f"noise_free_{name}" for name in FEATURE_NAMES)
+#: Sensor seeds are drawn from [0, MAX_SEED].
+MAX_SEED = 2**31 - 1
+_FEATURES, _HIDDEN, _ALPHA = ("regressor__select__features", "regressor__mlp__hidden_layer_sizes",
+                              "regressor__mlp__alpha")
+#: Named hyper-parameter grids (all search the feature sets): "quick" for tests and tiny sets,
+#: "standard" (the default), "wide" (SpectralModel's own default: 3x as many candidates).
+GRIDS: dict[str, dict | None] = {
+    "quick": {_FEATURES: list(FEATURE_SETS), _HIDDEN: [(20,)], _ALPHA: [1e-3]},
+    "standard": {_FEATURES: list(FEATURE_SETS), _HIDDEN: [(20,), (50,)], _ALPHA: [1e-3]},
+    "wide": None,
+}
+
+
+@dataclass(frozen=True)
+class TrainingRanges:
+    """Ranges of the varied parameters: intrinsic_energy (Pa, log-uniform), friction_weight (N, uniform)."""
+
+    intrinsic_energy: tuple[float, float]
+    friction_weight: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class TrainingSet:
+    """Features (n, len(FEATURE_NAMES)) of the measured and of the noise-free top signals, targets (n, 2)
+    eps (Pa) and w_f (N), and how they were made: runs finished, dropped (failed or lifting off), wall time (s)."""
+
+    features: np.ndarray
+    noise_free_features: np.ndarray
+    targets: np.ndarray
+    runs: int
+    failed: int
+    lifting_off: int
+    wall_time: float
+
+
+def default_ranges(scenario: Scenario) -> TrainingRanges:
+    """eps 5 to 250 MPa, w_f 0.5 to 1.03 times the scenario's (module docstring: why)."""
+    wf = scenario.well.bit.friction_weight
+    return TrainingRanges((5e6, 250e6), (0.5 * wf, 1.03 * wf))
+
+
+def check_ranges(scenario: Scenario, ranges: TrainingRanges) -> None:
+    """ValueError unless the ranges are ordered, positive, and the bit drills steadily at their worst corner."""
+    for name, (low, high) in asdict(ranges).items():
+        if not 0.0 < low < high:
+            raise ValueError(f"{name} range ({low:g}, {high:g}): allowed 0 < low < high")
+    level = scenario.top_force_source().steady_level
+    eps, wf = ranges.intrinsic_energy[1], ranges.friction_weight[1]
+    well = scenario.with_overrides({FRICTION: wf}).well
+    v_s = well.steady_velocity(level, eps)
+    if v_s <= 0.0:
+        raise ValueError(f"friction_weight range up to {wf:g} N with intrinsic_energy up to {eps:g} Pa: the bit "
+                         f"does not drill (steady velocity {v_s:.3g} m/s at top force {level:g} N); allowed ranges "
+                         "whose corner drills (v_s > 0): lower the highest w_f or eps")
+
+
+def feature_row(result: SimulationResult) -> dict[str, float]:
+    """Sweep row function: spectral features of the measured and of the noise-free top signals."""
+    dt = record_step(result.signals["t"])
+    measured = spectral_features(result.measured["top_force"], result.measured["top_velocity"], dt)
+    noise_free = spectral_features(result.signals["top_force"], result.signals["top_velocity"], dt)
+    return {**dict(zip(FEATURE_NAMES, map(float, measured), strict=True)),
+            **dict(zip(NOISE_FREE, map(float, noise_free), strict=True))}
+
+
+def _sweep_document(n_runs: int, seed: int, ranges: TrainingRanges) -> dict:
+    return {
+        "base": "base.toml", "method": "lhs", "samples": n_runs, "seed": seed,
+        "row_function": f"{__name__}:feature_row",
+        "parameters": [
+            {"name": EPS, "low": ranges.intrinsic_energy[0], "high": ranges.intrinsic_energy[1], "scale": "log"},
+            {"name": FRICTION, "low": ranges.friction_weight[0], "high": ranges.friction_weight[1]},
+            {"name": SEED, "low": 0.0, "high": float(MAX_SEED), "integer": True},
+        ],
+    }
+
+
+def training_set(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0,
+                 ranges: TrainingRanges | None = None, workers: int | None = None, scheduler: str | None = None,
+                 progress: bool = False) -> TrainingSet:
+    """Run (or resume) the training sweep of ``scenario`` in ``out_dir``: base.toml, sweep.toml, sweep/.
+
+    workers: local processes (default: the CPU count); scheduler: a dask.distributed
+    address (then workers is ignored; the workers must see ``out_dir``).
+    """
+    if n_runs < 1:
+        raise ValueError(f"n_runs = {n_runs}: allowed >= 1")
+    ranges = ranges or default_ranges(scenario)
+    check_ranges(scenario, ranges)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "base.toml").write_text(scenario_toml(scenario))
+    (out / "sweep.toml").write_text(dumps(_sweep_document(n_runs, seed, ranges)))
+    began = time.perf_counter()
+    run_sweep(out / "sweep.toml", out / "sweep", workers=workers, scheduler=scheduler, resume=True, progress=progress)
+    return read_training_set(out / "sweep", time.perf_counter() - began)
+
+
+def read_training_set(sweep_dir: str | Path, wall_time: float = float("nan")) -> TrainingSet:
+    """The training set in a training sweep's directory, from its part files: an interrupted sweep
+    gives the runs finished so far (a random subset of the plan). wall_time (s) is recorded as given."""
+    table = pq.read_table(combine(sweep_dir)).to_pydict()
+    ok = np.array(table["status"]) == "ok"
+    drilling = ok & np.array([bool(d) for d in table.get("bit_drilling", [False] * ok.size)])
+
+    def columns(names: tuple[str, ...]) -> np.ndarray:
+        return np.column_stack([np.asarray(table[n], dtype=float)[drilling] for n in names])
+
+    return TrainingSet(columns(FEATURE_NAMES), columns(NOISE_FREE), columns((EPS, FRICTION)), int(ok.size),
+                       int((~ok).sum()), int((ok & ~drilling).sum()), wall_time)
+
+
+def fit_model(scenario: Scenario, data: TrainingSet, noise_free: bool = False, param_grid: dict | None = None,
+              cv: int = 5, random_state: int = 0, provenance: dict | None = None,
+              n_jobs: int | None = None) -> SpectralModel:
+    """The network of ``scenario``'s well fitted on the noisy (default) or the noise-free features of ``data``."""
+    if data.targets.shape[0] < 2 * cv:
+        raise ValueError(f"training set: {data.targets.shape[0]} usable runs of {data.runs} ({data.failed} failed, "
+                         f"{data.lifting_off} lifting off): allowed >= {2 * cv} (2 per CV fold)")
+    model = SpectralModel(scenario.well, param_grid=param_grid, cv=cv, random_state=random_state,
+                          record_duration=scenario.duration, sample_step=scenario.step, provenance=provenance,
+                          n_jobs=n_jobs)
+    return model.fit(data.noise_free_features if noise_free else data.features, data.targets)
+
+
+def _grid(name: str) -> dict | None:
+    if name not in GRIDS:
+        raise ValueError(f"grid = {name!r}: allowed one of {', '.join(GRIDS)}")
+    return GRIDS[name]
+
+
+def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, ranges: TrainingRanges | None = None,
+          workers: int | None = None, scheduler: str | None = None, noise_free: bool = False, grid: str = "standard",
+          cv: int = 5, progress: bool = False) -> SpectralModel:
+    """Training sweep in ``out_dir`` then the network (``grid``: a :data:`GRIDS` name, ``cv`` folds);
+    the model's provenance says how it was made."""
+    ranges = ranges or default_ranges(scenario)
+    param_grid = _grid(grid)
+    data = training_set(scenario, n_runs, out_dir, seed, ranges, workers, scheduler, progress)
+    provenance = {
+        "scenario": scenario.source, "runs": data.runs, "runs_used": int(data.targets.shape[0]),
+        "runs_failed": data.failed, "runs_lifting_off": data.lifting_off, "seed": seed,
+        "ranges": asdict(ranges), "noise": "noise-free" if noise_free else "measured (scenario sensors)",
+        "sensors": {name: sensor.snr for name, sensor in scenario.sensors.items()},
+        "sweep_wall_time_s": data.wall_time, "runs_per_minute": 60.0 * data.runs / max(data.wall_time, 1e-9),
+        "workers": "dask " + scheduler if scheduler else workers, "grid": grid,
+    }
+    return fit_model(scenario, data, noise_free, param_grid, cv, provenance=provenance, n_jobs=workers)
+
+
+def cache_key(scenario: Scenario, n_runs: int, seed: int, ranges: TrainingRanges, noise_free: bool,
+              grid: str = "standard") -> str:
+    """Hash of what a trained model depends on: the well, the scenario but the varied values, the sweep, the grid."""
+    neutral = scenario.with_overrides({EPS: 1.0, FRICTION: 0.0, SEED: 0})
+    text = json.dumps([well_fingerprint(scenario.well), scenario_toml(neutral), n_runs, seed, asdict(ranges),
+                       noise_free, grid])
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def train_for_well(scenario: Scenario, n_runs: int, seed: int = 0, workers: int | None = None,
+                   scheduler: str | None = None, ranges: TrainingRanges | None = None, noise_free: bool = False,
+                   grid: str = "standard", cache_dir: str | Path | None = None) -> SpectralModel:
+    """The model of ``scenario``'s well from the cache, trained (and stored) first if missing.
+
+    cache_dir: default ``$DRILLCOSIM_CACHE/spectral-ml``; entry ``<key>/model.joblib``
+    beside its training sweep ``<key>/training/`` (an interrupted training resumes).
+    """
+    ranges = ranges or default_ranges(scenario)
+    key = cache_key(scenario, n_runs, seed, ranges, noise_free, grid)
+    entry = Path(cache_dir or _cache_root() / "spectral-ml") / key
+    path = entry / "model.joblib"
+    if path.exists():
+        return SpectralModel.load(path)
+    model = train(scenario, n_runs, entry / "training", seed, ranges, workers, scheduler, noise_free, grid)
+    model.save(path)
+    return model

@@ -1,0 +1,76 @@
+"""Command-line options of the bit-state reconstruction, shared by ``reconstruct`` and ``study``.
+
+``--method backstepping|characteristics`` (default backstepping, the paper's);
+``--cells N`` (backstepping kernel grid, default 500 as in the paper);
+``--cutoff HZ|auto``: the paper's 2nd-order Butterworth low-pass of the top signals
+(zero phase), ``auto`` = 1/T (2.52 Hz for the paper's case), 0 = off (the default);
+``--smoother none|wiener``: the spectral Wiener smoother of the bit estimates
+(:mod:`estimators.filtering`). Default: ``wiener``, or ``none`` when a cut-off is
+given (the two do not combine).
+
+Why the Wiener smoother by default: it measures the noise level of each top signal
+itself, so one default serves clean and noisy records. Measured on the paper's case
+in sand (20 s, 500 cells, 5 noise realizations), Q_ac of bit force / bit velocity, dB:
+
+=====================  ===========  ===========  ===========  ===========
+filter                 noise-free   SNR 10       SNR 5        SNR 1
+=====================  ===========  ===========  ===========  ===========
+none                   28.5 / 42.2  -19.2 / 1.0  -22.2 / -2.1 -29.2 / -9.0
+Butterworth 2.52 Hz    12.5 / 28.9  7.4 / 20.5   5.0 / 17.8   -1.6 / 11.1
+Wiener                 27.0 / 41.1  15.2 / 20.8  13.1 / 18.7  8.1 / 13.2
+=====================  ===========  ===========  ===========  ===========
+
+Its assumptions: additive white noise on the top signals and bit signals with
+negligible power above half the Nyquist frequency (true at 1 kHz; not for records
+sampled near the string's frequencies), records only (not for streaming).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from estimators.reconstruction import METHODS
+
+
+def _cutoff(text: str) -> float | str:
+    if text == "auto":
+        return text
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not value >= 0.0:  # also rejects nan
+        raise argparse.ArgumentTypeError(f"--cutoff {text}: allowed a frequency >= 0 Hz (0 = off) or 'auto'")
+    return value
+
+
+def add_reconstruction_arguments(p: argparse.ArgumentParser) -> None:
+    """Add --method, --cells, --cutoff and --smoother to a subcommand."""
+    p.add_argument("--method", choices=METHODS, default="backstepping", help="reconstruction (default: backstepping)")
+    p.add_argument("--cells", type=int, default=500, help="backstepping kernel grid cells (default: 500)")
+    p.add_argument("--cutoff", type=_cutoff, default=0.0, metavar="HZ",
+                   help="Butterworth low-pass of the top signals, Hz, or 'auto' (1/travel time); 0 = off (default)")
+    p.add_argument("--smoother", choices=("none", "wiener"), default=None,
+                   help="Wiener smoother of the bit estimates (default: wiener, none when --cutoff is given)")
+
+
+def reconstruction_options(args: argparse.Namespace) -> dict[str, object]:
+    """Keyword arguments of :class:`estimators.reconstruction.BitReconstructor` from the parsed options."""
+    cutoff = None if args.cutoff == 0.0 else args.cutoff
+    if cutoff is not None and args.smoother == "wiener":
+        raise ValueError(f"--cutoff {args.cutoff} with --smoother wiener: allowed one of them")
+    smoother = args.smoother or ("wiener" if cutoff is None else "none")
+    return {"method": args.method, "cells": args.cells, "cutoff": cutoff,
+            "smoother": None if smoother == "none" else smoother}
+
+
+def describe(options: dict[str, object]) -> str:
+    """One-line description of the reconstruction options, for reports."""
+    cutoff = options["cutoff"]
+    if options["smoother"]:
+        filtering = "Wiener smoother"
+    elif cutoff is None:
+        filtering = "no filter"
+    else:
+        filtering = f"Butterworth low-pass {cutoff}{'' if cutoff == 'auto' else ' Hz'}"
+    return f"{options['method']} ({options['cells']} cells), {filtering}"

@@ -1,0 +1,118 @@
+"""Rock estimation from measurements: reconstruction -> Algorithm 2 (direct) or Algorithm 1 (SWD).
+
+Shared by ``drillcosim estimate`` and the studies. Inputs: the well the estimators
+assume, the measured top force (N) and top velocity (m/s) on a uniform grid, and for
+SWD the record of :mod:`cosim.geophones`. eps in Pa at the API (MPa only on screen).
+
+Fusion (paper section 6.2.4): Algorithm 1 is an alternating minimization that needs
+a starting Vp. ``vp_init_from``:
+
+* ``"xcorr"``: the paper's start from the cross-correlation delays (our stacked
+  version, :meth:`estimators.swd._Arrivals.scan`);
+* ``"direct"``: Vp0 = (31)^-1 of Algorithm 2's eps on the same reconstruction;
+* ``"ml"``: Vp0 = (31)^-1 of the network's eps (a callable supplied by the caller,
+  since the trained model is a file of its own).
+
+Vp0 is clipped into the SWD search range: (31)^-1 of a poor eps can fall outside it.
+
+Held input. The simulator records at t_n the top force held over the step that ends
+at t_n (docs/decisions.md, "Inputs and output times"): a staircase whose point value
+at t_n is best estimated by the mean of the two steps meeting there.
+:func:`centre_held_input` does that; the studies and tests apply it to simulated
+records (without it, noise-free Algorithm 2 is off by +2.5 / -0.8 / -2.3 % in sand,
+sandstone, granite, measured: a dt/2 lag of the force against the velocity).
+Measured records from real sensors need no such step, so the CLI does not apply it.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from estimators.direct import DirectEstimator
+from estimators.reconstruction import BitEstimate, BitReconstructor
+from estimators.rock_relations import vp_from_intrinsic_energy
+from estimators.swd import SwdEstimator, SwdRecord
+from estimators.well import Well
+
+VP_INIT_SOURCES = ("xcorr", "direct", "ml")
+
+
+@dataclass(frozen=True)
+class RockEstimate:
+    """One estimate: eps (Pa), and where estimated w_f (N), Vp, Vs, the starting Vp (m/s); wall time (s)
+    of the estimator alone (reconstruction excluded: ``reconstruction_time_s``)."""
+
+    intrinsic_energy: float
+    wall_time: float
+    reconstruction_time: float
+    friction_weight: float | None = None
+    vp: float | None = None
+    vs: float | None = None
+    vp_init: float | None = None
+
+    def as_json(self) -> dict[str, float]:
+        """The ``--json`` object: ``intrinsic_energy_mpa``, ``wall_time_s`` and the fields estimated."""
+        out = {"intrinsic_energy_mpa": self.intrinsic_energy / 1e6, "wall_time_s": self.wall_time,
+               "reconstruction_time_s": self.reconstruction_time}
+        optional = {"friction_weight": self.friction_weight, "vp": self.vp, "vs": self.vs, "vp_init": self.vp_init}
+        out.update({key: value for key, value in optional.items() if value is not None})
+        return out
+
+
+def centre_held_input(top_force: np.ndarray) -> np.ndarray:
+    """Point values (N) of a top force recorded as held steps: mean of samples n and n + 1 (the last kept)."""
+    centred = np.array(top_force, dtype=float)
+    centred[:-1] = 0.5 * (centred[:-1] + centred[1:])
+    return centred
+
+
+def reconstruct(reconstructor: BitReconstructor, t: np.ndarray, top_force: np.ndarray,
+                top_velocity: np.ndarray) -> tuple[BitEstimate, float]:
+    """The bit estimate on the valid window and the reconstruction's wall time (s)."""
+    began = time.perf_counter()
+    estimate = reconstructor.reconstruct(t, top_force, top_velocity)
+    return estimate, time.perf_counter() - began
+
+
+def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
+    """Algorithm 2 (batch, (40)) on a bit estimate: eps and w_f = W_bha - C."""
+    began = time.perf_counter()
+    fit = DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit))
+    return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
+                        friction_weight=fit.friction_weight_)
+
+
+def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: str = "xcorr",
+                 ml_intrinsic_energy: Callable[[], float] | None = None,
+                 reconstruction_time: float = 0.0) -> RockEstimate:
+    """Algorithm 1 on a bit estimate and a record, started as ``vp_init_from`` says (module docstring).
+
+    The wall time includes the start's own estimate (Algorithm 2 or the network) when fused.
+    """
+    if vp_init_from not in VP_INIT_SOURCES:
+        raise ValueError(f"vp_init_from = {vp_init_from!r} is out of range: allowed one of {VP_INIT_SOURCES}")
+    began = time.perf_counter()
+    estimator = SwdEstimator()
+    if vp_init_from == "direct":
+        estimator.vp_init = _vp_start(estimate_direct(well, bit).intrinsic_energy, estimator)
+    elif vp_init_from == "ml":
+        if ml_intrinsic_energy is None:
+            raise ValueError("vp_init_from = 'ml' needs the network's estimate (a trained model)")
+        estimator.vp_init = _vp_start(ml_intrinsic_energy(), estimator)
+    estimator.fit(record, bit.bit_force, _step(bit))
+    return RockEstimate(estimator.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
+                        vp=estimator.vp_, vs=estimator.vs_, vp_init=estimator.vp_init_)
+
+
+def _vp_start(intrinsic_energy: float, estimator: SwdEstimator) -> float:
+    """(31)^-1 of eps (Pa), clipped into the estimator's Vp range (m/s)."""
+    low, high = estimator.vp_bounds
+    return float(np.clip(vp_from_intrinsic_energy(intrinsic_energy), low, high))
+
+
+def _step(bit: BitEstimate) -> float:
+    return float(bit.t[1] - bit.t[0])

@@ -1,0 +1,193 @@
+"""Noisy estimation runs shared by ``study rock-table`` (Table 3) and ``study mismatch`` (Table 4).
+
+To keep the studies cheap each rock is simulated ONCE, noise-free, through the FMU
+(:func:`clean_run`); every run then draws a fresh noise realization on the top force,
+the top velocity (the scenario sensors' model, :class:`cosim.sensor.Sensor`: noise
+added after the run, SNR (42) on the record's fluctuation) and the SWD traces
+(:mod:`cosim.geophones`, per channel), seeded by (seed, run). The noise-free
+simulation is the same in every run, so the spread measures the estimators under
+noise (and, for mismatch, under the wrong model), not the simulator.
+
+One run (:func:`run_trial`): reconstruct the bit states with the well the estimators
+assume (the true one, or a perturbed one), then Algorithm 2 (batch, (40)) and
+Algorithm 1 (started from the cross-correlations) on the same reconstruction.
+A run whose estimator fails is kept with NaN and its message (counted in the tables).
+
+Truth: the simulated eps for Algorithm 2; for Algorithm 1 both the simulated eps and
+(31) of the rock's true Vp, its own target (:mod:`cosim.geophones`).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Iterable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from functools import lru_cache
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from cosim.geophones import GeophoneArray
+from cosim.rock_estimation import centre_held_input, estimate_direct, estimate_swd, reconstruct
+from cosim.scenario import Scenario
+from cosim.sensor import Sensor
+from estimators.reconstruction import BitReconstructor
+from estimators.rock_relations import intrinsic_energy_from_vp
+from estimators.swd import BitPosition, SwdRecord
+from estimators.well import Rock, Well
+
+ALGORITHMS = ("swd", "direct", "ml")
+#: Why the network's column is empty when no model is given (``--ml-runs 0``).
+ML_UNAVAILABLE = "not available: no network trained for this study (--ml-runs 0)"
+
+
+@dataclass(frozen=True)
+class CleanRun:
+    """A noise-free simulation of one rock: t (s), top force (N, held input centred, see
+    :func:`cosim.rock_estimation.centre_held_input`), top velocity (m/s), true bit force (N)."""
+
+    rock: Rock
+    well: Well
+    t: np.ndarray
+    top_force: np.ndarray
+    top_velocity: np.ndarray
+    bit_force: np.ndarray
+
+
+def rock_scenario(base: Scenario, rock: Rock) -> Scenario:
+    """The base scenario drilling ``rock`` (eps, Vp, Vs, density)."""
+    return base.with_overrides({"rock.name": rock.name, "rock.intrinsic_energy": rock.intrinsic_energy,
+                                "rock.vp": rock.vp, "rock.vs": rock.vs, "rock.density": rock.density})
+
+
+def clean_run(base: Scenario, rock: Rock) -> CleanRun:
+    """Simulate ``rock`` once through the FMU; the true signals only."""
+    from cosim.simulation import simulate
+
+    s = simulate(rock_scenario(base, rock), progress=False).signals
+    return CleanRun(rock, base.well, s["t"], centre_held_input(s["top_force"]), s["top_velocity"], s["bit_force"])
+
+
+@dataclass(frozen=True)
+class Trial:
+    """One noisy run: the clean simulation, the well the estimators assume, SNR (all signals), seed, run,
+    reconstruction options (:class:`estimators.reconstruction.BitReconstructor` keywords), label, and the
+    trained network's file (:func:`cosim.ml_training.train_for_well`) or None."""
+
+    clean: CleanRun
+    assumed: Well
+    snr: float
+    seed: int
+    run: int
+    options: tuple[tuple[str, object], ...]
+    label: str
+    ml_model: str | None = None
+
+
+@lru_cache(maxsize=2)
+def _reconstructor(well: Well, dt: float, options: tuple[tuple[str, object], ...]) -> BitReconstructor:
+    """Fitted once per worker for the study's well (the kernels take about a second)."""
+    return BitReconstructor(**dict(options)).fit(well, dt)
+
+
+@lru_cache(maxsize=1)
+def _network(path: str):
+    """The trained network, loaded once per worker."""
+    from estimators.spectral_ml import SpectralModel
+
+    return SpectralModel.load(path)
+
+
+def _estimate_ml(trial: Trial, top: list[np.ndarray]) -> tuple[float, float]:
+    """Algorithm 3 on the noisy top signals: eps (Pa) and its wall time (s). The network knows only
+    the nominal well it was trained on (the true one here)."""
+    began = time.perf_counter()
+    eps, _ = _network(trial.ml_model).predict_measurements(trial.clean.t, *top, well=trial.clean.well)
+    return float(eps), time.perf_counter() - began
+
+
+def run_trial(trial: Trial) -> dict:
+    """The estimates of one run as a row: eps (MPa), Vp, Vs (m/s), wall times (s), errors."""
+    clean, rng_seed = trial.clean, (trial.seed, trial.run)
+    dt = float(clean.t[1] - clean.t[0])
+    top = [Sensor(snr=trial.snr, rate=1.0 / dt, seed=(*rng_seed, k)).measure(clean.t, signal)[1]
+           for k, signal in enumerate((clean.top_force, clean.top_velocity))]
+    array = GeophoneArray(snr=trial.snr, seed=np.random.default_rng((*rng_seed, 2)))
+    true_record = array.record(BitPosition.of_well(clean.well), clean.rock.vp, clean.rock.vs, clean.bit_force, dt)
+    # the geophone processing places the bit with the survey it believes
+    record = SwdRecord(true_record.data, true_record.receiver_x, true_record.t0, true_record.dt,
+                       BitPosition.of_well(trial.assumed))
+    row: dict = {"label": trial.label, "rock": clean.rock.name, "run": trial.run,
+                 "true_mpa": clean.rock.intrinsic_energy / 1e6,
+                 "eq31_true_vp_mpa": float(intrinsic_energy_from_vp(clean.rock.vp)) / 1e6, "error": ""}
+    reconstructor = _reconstructor(trial.assumed, dt, trial.options)
+    bit, row["reconstruction_s"] = reconstruct(reconstructor, clean.t, *top)
+    for name, estimate in (("direct", lambda: estimate_direct(trial.assumed, bit)),
+                           ("swd", lambda: estimate_swd(trial.assumed, bit, record))):
+        try:
+            result = estimate()
+        except ValueError as e:
+            row.update({f"{name}_mpa": math.nan, f"{name}_s": math.nan})
+            row["error"] += f"{name}: {e}; "
+            continue
+        row[f"{name}_mpa"] = result.intrinsic_energy / 1e6
+        row[f"{name}_s"] = result.wall_time
+        if name == "swd":
+            row.update(swd_vp=result.vp, swd_vs=result.vs)
+    if trial.ml_model is not None:
+        try:
+            eps, elapsed = _estimate_ml(trial, top)
+            row.update(ml_mpa=eps / 1e6, ml_s=elapsed)
+        except ValueError as e:
+            row.update(ml_mpa=math.nan, ml_s=math.nan)
+            row["error"] += f"ml: {e}; "
+    return row
+
+
+def run_trials(trials: Iterable[Trial], workers: int = 1) -> Iterator[dict]:
+    """Rows of the trials in order; ``workers`` > 1 runs them in spawned processes."""
+    trials = list(trials)
+    if workers == 1:
+        yield from map(run_trial, trials)
+        return
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        yield from pool.map(run_trial, trials, chunksize=max(1, len(trials) // (4 * workers)))
+
+
+def train_network(base: Scenario, runs: int, seed: int, workers: int, out: Path) -> str | None:
+    """Algorithm 3's network for the base scenario's well (helper "ml"'s :func:`cosim.ml_training.train_for_well`:
+    ``runs`` simulations varying eps and w_f, at the base scenario's sensors; cached on disk), saved as
+    ``out/network.joblib``; None when runs is 0 (the column is then "not available")."""
+    if runs == 0:
+        return None
+    import warnings
+
+    from sklearn.exceptions import ConvergenceWarning
+
+    from cosim.ml_training import train_for_well
+
+    with warnings.catch_warnings():  # L-BFGS's iteration budget; the model's CV scores judge the fit
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        model = train_for_well(base, runs, seed=seed, workers=workers)
+    out.mkdir(parents=True, exist_ok=True)
+    model.save(out / "network.joblib")
+    return str(out / "network.joblib")
+
+
+def default_workers(workers: int | None) -> int:
+    if workers is not None and workers < 1:
+        raise ValueError(f"--workers = {workers}: allowed >= 1")
+    return workers or os.cpu_count() or 1
+
+
+def summary(rows: list[dict], column: str) -> tuple[float, float, int]:
+    """Mean and std (MPa, population std as the paper's) of a column over the runs that succeeded, and failures."""
+    values = np.array([r[column] for r in rows], dtype=float)
+    ok = values[np.isfinite(values)]
+    if ok.size == 0:
+        return math.nan, math.nan, values.size
+    return float(np.mean(ok)), float(np.std(ok)), int(values.size - ok.size)

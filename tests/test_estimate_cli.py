@@ -1,0 +1,142 @@
+"""``drillcosim simulate --swd-out`` and ``drillcosim estimate direct|swd``, with bad inputs.
+
+In process (``cosim.cli.main``, as the console script calls it) to keep the file fast;
+the reconstruction runs on a 100-cell kernel grid (``--cells 100``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from cosim.cli import main
+from cosim.testing import small_data, write_scenario
+from estimators.swd import SwdRecord
+
+CELLS = ("--cells", "100")
+
+
+@dataclass(frozen=True)
+class Completed:
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def drillcosim(*args: str) -> Completed:
+    """``drillcosim ARGS`` run in this process: exit code, stdout, stderr."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(list(args))
+    return Completed(code, out.getvalue(), err.getvalue())
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    """A 6 s noise-free run of the default case (100 cells) with its SWD record at SNR 5."""
+    out = tmp_path_factory.mktemp("estimate")
+    data = small_data(duration=6.0, cells=100)
+    del data["sensors"]
+    scenario = write_scenario(out / "scenario.toml", data)
+    result = drillcosim("simulate", str(scenario), "-o", str(out / "m.csv"), "--swd-out", str(out / "swd.npz"),
+                        "--swd-snr", "5")
+    assert result.returncode == 0, result.stderr
+    return scenario, out / "m.csv", out / "swd.npz"
+
+
+def test_swd_record_file_holds_the_documented_arrays(files):
+    record = SwdRecord.load(files[2])
+    assert record.data.shape == (2, 100, 3000)  # 2 components x the paper's 100 receivers x 3 s at 1 kHz
+    assert record.bit.inclination == pytest.approx(np.radians(60.0))
+
+
+def test_estimate_direct_json(files):
+    scenario, measurements, _ = files
+    result = drillcosim("estimate", "direct", str(scenario), str(measurements), "--json", *CELLS)
+    assert result.returncode == 0, result.stderr
+    out = json.loads(result.stdout)
+    assert out["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.05)
+    assert {"wall_time_s", "friction_weight"} <= set(out)
+
+
+def test_estimate_swd_json_and_fused_start(files):
+    scenario, measurements, record = files
+    for start in ("xcorr", "direct"):
+        result = drillcosim("estimate", "swd", str(scenario), str(measurements), str(record), "--json",
+                            "--vp-init-from", start, *CELLS)
+        assert result.returncode == 0, result.stderr
+        out = json.loads(result.stdout)
+        assert out["vp"] == pytest.approx(2710.0, rel=0.01) and out["vs"] == pytest.approx(1500.0, rel=0.01)
+        assert {"intrinsic_energy_mpa", "wall_time_s", "vp_init"} <= set(out)
+
+
+def _fails(*args: str, match: str) -> None:
+    result = drillcosim(*args)
+    assert result.returncode == 1, result.stdout
+    assert result.stderr.count("\n") == 1 and match in result.stderr, result.stderr
+
+
+def test_too_few_receivers(files, tmp_path):
+    scenario, measurements, record = files
+    with np.load(record) as archive:
+        arrays = dict(archive)
+    arrays.update(data=arrays["data"][:, :2], receiver_x=arrays["receiver_x"][:2])
+    np.savez(tmp_path / "two.npz", **arrays)
+    _fails("estimate", "swd", str(scenario), str(measurements), str(tmp_path / "two.npz"), match=">= 3 receivers")
+
+
+def test_record_too_short_for_the_arrivals(files, tmp_path):
+    scenario, measurements, record = files
+    with np.load(record) as archive:
+        arrays = dict(archive)
+    arrays["data"] = arrays["data"][:, :, :500]
+    np.savez(tmp_path / "short.npz", **arrays)
+    _fails("estimate", "swd", str(scenario), str(measurements), str(tmp_path / "short.npz"), *CELLS,
+           match="record.n_samples = 500")
+
+
+def test_nan_samples_in_the_record(files, tmp_path):
+    scenario, measurements, record = files
+    with np.load(record) as archive:
+        arrays = dict(archive)
+    arrays["data"][0, 5, 17] = np.nan
+    np.savez(tmp_path / "nan.npz", **arrays)
+    _fails("estimate", "swd", str(scenario), str(measurements), str(tmp_path / "nan.npz"),
+           match="record.data[0, 5, 17] = nan")
+
+
+def test_nan_samples_in_the_measurements(files, tmp_path):
+    scenario, measurements, _ = files
+    lines = measurements.read_text().splitlines()
+    fields = lines[100].split(",")
+    fields[1] = "nan"
+    lines[100] = ",".join(fields)
+    (tmp_path / "nan.csv").write_text("\n".join(lines) + "\n")
+    _fails("estimate", "direct", str(scenario), str(tmp_path / "nan.csv"), match="nan.csv")
+
+
+def test_window_shorter_than_the_reconstruction_needs(files, tmp_path):
+    scenario, measurements, _ = files
+    lines = measurements.read_text().splitlines()
+    (tmp_path / "short.csv").write_text("\n".join(lines[:501]) + "\n")  # 0.5 s < twice the 0.4 s travel time
+    _fails("estimate", "direct", str(scenario), str(tmp_path / "short.csv"), *CELLS, match="allowed at least")
+
+
+def test_missing_record_file_and_ml_start(files):
+    scenario, measurements, _ = files
+    _fails("estimate", "swd", str(scenario), str(measurements), "missing.npz", match="missing.npz")
+    _fails("estimate", "swd", str(scenario), str(measurements), str(files[2]), "--vp-init-from", "ml",
+           match="--vp-init-from ml")
+
+
+def test_geophones_need_the_rocks_velocities(tmp_path):
+    data = small_data(duration=1.0, cells=50)
+    del data["rock"]["vp"]
+    scenario = write_scenario(tmp_path / "novp.toml", data)
+    _fails("simulate", str(scenario), "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "r.npz"),
+           match="[rock] has no vp")

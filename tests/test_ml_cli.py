@@ -1,0 +1,70 @@
+"""``drillcosim train-ml`` and ``drillcosim estimate ml``: round trip, JSON fields, one-line errors.
+
+A tiny training set (16 runs of 8 s at 200 cells, "quick" grid, 2 folds): this checks
+the plumbing, not the accuracy (tests/test_ml_training.py does that).
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import pytest
+from sklearn.exceptions import ConvergenceWarning
+
+from cosim.cli import main
+from cosim.testing import small_data, write_scenario
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory, fmu_path):
+    tmp = tmp_path_factory.mktemp("ml-cli")
+    scenario = write_scenario(tmp / "small.toml", small_data(8.0, 200))
+    other = write_scenario(tmp / "other.toml", small_data(8.0, 200, {"string.mud_density": 1300.0}))
+    model = tmp / "models" / "small.joblib"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        assert main(["train-ml", str(scenario), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
+                     "--cv", "2"]) == 0
+    measurements = tmp / "sandstone.csv"
+    assert main(["simulate", str(scenario), "-o", str(measurements), "--set", "sensors.seed=99"]) == 0
+    return {"scenario": scenario, "other": other, "model": model, "measurements": measurements}
+
+
+def test_train_ml_writes_the_model_and_its_training_sweep(files, capsys):
+    assert files["model"].exists()
+    assert (files["model"].parent / "small.joblib.training" / "sweep" / "results.parquet").exists()
+
+
+def test_estimate_ml_json(files, capsys):
+    capsys.readouterr()
+    assert main(["estimate", "ml", str(files["model"]), str(files["measurements"]), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert {"intrinsic_energy_mpa", "friction_weight", "wall_time_s"} <= set(result)
+    assert 5.0 <= result["intrinsic_energy_mpa"] <= 250.0 and result["wall_time_s"] < 1.0
+
+
+def test_estimate_ml_checks_the_well(files, capsys):
+    assert main(["estimate", "ml", str(files["model"]), str(files["measurements"]), "--scenario",
+                 str(files["scenario"])]) == 0
+    capsys.readouterr()
+    assert main(["estimate", "ml", str(files["model"]), str(files["measurements"]), "--scenario",
+                 str(files["other"])]) == 1
+    assert "not the well this model was trained for" in capsys.readouterr().err
+
+
+def test_estimate_ml_bad_files(files, capsys):
+    assert main(["estimate", "ml", str(files["measurements"]), str(files["measurements"])]) == 1
+    assert "not a model written by train-ml" in capsys.readouterr().err
+    short = files["measurements"].with_name("short.csv")
+    short.write_text("\n".join(files["measurements"].read_text().splitlines()[:2001]) + "\n")
+    assert main(["estimate", "ml", str(files["model"]), str(short)]) == 1
+    assert "record duration" in capsys.readouterr().err
+
+
+def test_train_ml_bad_arguments(files, tmp_path, capsys):
+    assert main(["train-ml", str(files["scenario"]), "-n", "10", "-o", str(tmp_path / "m"), "--grid", "huge"]) == 1
+    assert "grid = 'huge'" in capsys.readouterr().err
+    assert main(["train-ml", str(files["scenario"]), "-n", "10", "-o", str(tmp_path / "m"),
+                 "--friction-range", "40e3", "95e3"]) == 1
+    assert "the bit does not drill" in capsys.readouterr().err

@@ -1,0 +1,127 @@
+"""Algorithm 3 on simulator data: the training sweep, held-out accuracy, the cache, the well check, bad input.
+
+Short runs to stay fast: 8 s records at 200 cells (the default scenario's well,
+input and SNR 5 sensors), 150 training runs and 50 held-out runs (another plan
+seed, so other parameters and other sensor seeds), the "quick" grid, 3 folds.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.metrics import r2_score
+
+from cosim.ml_training import (
+    GRIDS,
+    TrainingRanges,
+    check_ranges,
+    default_ranges,
+    fit_model,
+    train_for_well,
+    training_set,
+)
+from cosim.simulation import simulate
+from cosim.testing import small_scenario
+from estimators.spectral_ml import PAPER_FEATURES, SpectralModel
+
+SCENARIO = small_scenario(duration=8.0, cells=200)
+
+
+@pytest.fixture(autouse=True)
+def _quiet_lbfgs():
+    with warnings.catch_warnings():  # judged by held-out R^2, not by L-BFGS's iteration budget
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        yield
+
+
+@pytest.fixture(scope="module")
+def sets(tmp_path_factory, fmu_path):
+    tmp = tmp_path_factory.mktemp("ml")
+    train = training_set(SCENARIO, 150, tmp / "train", seed=0, workers=2)
+    held_out = training_set(SCENARIO, 50, tmp / "held-out", seed=1, workers=2)
+    return train, held_out
+
+
+@pytest.fixture(scope="module")
+def model(sets) -> SpectralModel:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return fit_model(SCENARIO, sets[0], param_grid=GRIDS["quick"], cv=3)
+
+
+def test_training_sweep_keeps_the_bit_drilling(sets):
+    train, _ = sets
+    assert (train.runs, train.failed, train.lifting_off) == (150, 0, 0)
+    eps, wf = train.targets.T
+    low, high = default_ranges(SCENARIO).intrinsic_energy
+    assert low <= eps.min() < 6e6 and 200e6 < eps.max() <= high  # log-uniform: sand to granite covered
+    assert not np.array_equal(train.features, train.noise_free_features)  # a noise draw per run
+
+
+def test_network_generalizes_to_held_out_runs(sets, model):
+    _, held_out = sets
+    r2 = r2_score(held_out.targets, model.predict(held_out.features, SCENARIO.well), multioutput="raw_values")
+    print(f"\nheld-out R^2 (8 s, 200 cells, SNR 5): eps {r2[0]:.4f}, w_f {r2[1]:.4f}; "
+          f"features {model.features_}; CV {model.cv_target_scores_}")
+    assert r2[0] >= 0.95 and r2[1] >= 0.8
+
+
+def test_cross_validation_needs_the_rate_of_penetration_for_w_f(model):
+    """The fluctuation does not depend on w_f (a linear model; w_f only shifts the steady state)."""
+    assert model.feature_set_target_scores_[PAPER_FEATURES]["friction_weight"] < 0.2
+    assert "mean_velocity" in model.features_
+
+
+def test_predict_measurements_of_one_run(model):
+    scenario = SCENARIO.with_overrides({"rock.intrinsic_energy": 57e6, "sensors.seed": 123456})
+    m = simulate(scenario, progress=False).measurements()
+    eps, wf = model.predict_measurements(m["t"], m["top_force"], m["top_velocity"], SCENARIO.well)
+    assert eps == pytest.approx(57e6, rel=0.15) and wf == pytest.approx(71280.0, rel=0.1)
+
+
+def test_refuses_another_well_but_not_another_friction_weight(model):
+    t = SCENARIO.step * np.arange(8001)
+    two_peaks = np.sin(2 * np.pi * t) + 0.3 * np.sin(2 * np.pi * 2.0 * t)
+    signals = (-855e3 + 4e3 * two_peaks, 0.02 + 1e-3 * two_peaks)
+    other = SCENARIO.with_overrides({"string.mud_density": 1300.0}).well
+    with pytest.raises(ValueError, match=r"not the well this model was trained for"):
+        model.predict_measurements(t, *signals, other)
+    same = SCENARIO.with_overrides({"bit.friction_weight": 50e3}).well
+    assert np.isfinite(model.predict_measurements(t, *signals, same)).all()
+
+
+def test_bad_measurements(model):
+    t = SCENARIO.step * np.arange(8001)
+    force, velocity = -855e3 + 4e3 * np.sin(2 * np.pi * t), 0.02 + 1e-3 * np.sin(2 * np.pi * t)
+    bad = velocity.copy()
+    bad[4321] = np.nan
+    with pytest.raises(ValueError, match=r"top_velocity\[4321\] = nan"):
+        model.predict_measurements(t, force, bad, SCENARIO.well)
+    with pytest.raises(ValueError, match=r"record duration = '4 s'.*>= 8 s"):
+        model.predict_measurements(t[:4001], force[:4001], velocity[:4001], SCENARIO.well)
+    with pytest.raises(ValueError, match=r"sample step = 0\.002.*0\.001 s"):
+        model.predict_measurements(2 * t, force, velocity, SCENARIO.well)
+    with pytest.raises(ValueError, match=r"top_force\.shape"):
+        model.predict_measurements(t, force[:-1], velocity, SCENARIO.well)
+
+
+def test_ranges_where_the_bit_lifts_off_are_refused():
+    with pytest.raises(ValueError, match=r"the bit does not drill"):
+        check_ranges(SCENARIO, TrainingRanges((5e6, 250e6), (35e3, 90e3)))
+    with pytest.raises(ValueError, match=r"allowed 0 < low < high"):
+        check_ranges(SCENARIO, TrainingRanges((50e6, 5e6), (35e3, 70e3)))
+
+
+def test_train_for_well_is_cached(tmp_path):
+    model = train_for_well(SCENARIO, 12, seed=3, workers=1, grid="quick", cache_dir=tmp_path)
+    again = train_for_well(SCENARIO, 12, seed=3, workers=1, grid="quick", cache_dir=tmp_path)
+    assert again.fit_time_ == model.fit_time_ and again.provenance == model.provenance
+    assert len(list(tmp_path.glob("*/model.joblib"))) == 1
+    assert model.provenance["runs"] == 12 and model.provenance["grid"] == "quick"
+    other = dataclasses.replace(default_ranges(SCENARIO), friction_weight=(40e3, 70e3))
+    with pytest.raises(ValueError, match=r"grid = 'huge'"):
+        train_for_well(SCENARIO, 12, seed=3, workers=1, ranges=other, grid="huge", cache_dir=tmp_path)

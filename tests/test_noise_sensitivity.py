@@ -1,0 +1,87 @@
+"""``drillcosim study noise-sensitivity``: the reduced grid in CI, the paper's full grid marked slow."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_reconstruct_command import in_process
+
+from cosim.scenario import load_scenario
+from cosim.studies.noise_sensitivity import noise_free_record, noise_sensitivity, study_scenario
+from cosim.testing import small_data, small_scenario, write_scenario
+from estimators.reconstruction_quality import QUALITY_FIGURES
+
+WIENER = {"method": "backstepping", "cells": 100, "cutoff": None, "smoother": "wiener"}
+
+
+@pytest.fixture(scope="module")
+def record():
+    return noise_free_record(small_scenario(duration=3.0, cells=100))
+
+
+def test_default_case_is_the_paper_case_in_sand_without_sensors():
+    scenario = study_scenario()
+    assert scenario.intrinsic_energy == 11e6 and scenario.data["rock"]["name"] == "sand"
+    assert scenario.sensors == {} and scenario.well == load_scenario().well
+
+
+def test_noise_follows_the_sensor_convention(record):
+    force, velocity = record.measured(4.0, 9.0, (0, 1, 2, 3))
+    assert np.var(record.top_force) / np.var(force - record.top_force) == pytest.approx(4.0, rel=0.1)
+    assert np.var(record.top_velocity) / np.var(velocity - record.top_velocity) == pytest.approx(9.0, rel=0.1)
+    np.testing.assert_array_equal(record.measured(4.0, 9.0, (0, 1, 2, 3))[0], force)  # seeded
+    assert np.corrcoef(force - record.top_force, record.measured(4.0, 9.0, (0, 1, 2, 4))[0] - record.top_force)[
+        0, 1] < 0.1  # another run, other noise
+
+
+def test_reduced_grid(record):
+    """3 x 3 grid, 4 runs: the table's layout; quality rises with the SNRs."""
+    table = noise_sensitivity(record, WIENER, snr_values=[15.0, 1.0, 5.0], runs=4, workers=1)
+    np.testing.assert_array_equal(table["snr_top_force"], np.repeat([1.0, 5.0, 15.0], 3))
+    np.testing.assert_array_equal(table["snr_top_velocity"], np.tile([1.0, 5.0, 15.0], 3))
+    assert set(table) == {"snr_top_force", "snr_top_velocity", "runs"} | {
+        f"{f}_{s}" for f in QUALITY_FIGURES for s in ("mean", "std")}
+    for figure in QUALITY_FIGURES:
+        mean = table[f"{figure}_mean"].reshape(3, 3)  # row: top-force SNR
+        assert mean[2, 2] > mean[0, 0] + 3.0, figure
+        # a less noisy top signal does not lower the quality (beyond the scatter of 4 runs); before the Wiener
+        # smoother averaged its noise spectrum, q_force fell 2.5 dB from (1, 1) to (15, 1) here
+        assert mean[2, 0] > mean[0, 0] - 1.0 and mean[0, 2] > mean[0, 0] - 1.0, figure
+        assert np.all(table[f"{figure}_std"] > 0.0)
+    again = noise_sensitivity(record, WIENER, snr_values=[1.0, 5.0, 15.0], runs=4, workers=2)
+    for column, values in table.items():
+        np.testing.assert_array_equal(again[column], values, err_msg=column)  # seeded, worker count irrelevant
+
+
+def test_command_writes_the_table_and_the_figures(tmp_path, capsys):
+    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=3.0, cells=100))
+    code, out, err = in_process(capsys, "study", "noise-sensitivity", "--scenario", str(scenario), "--runs", "2",
+                                "--snr-values", "2", "10", "--workers", "1", "--cells", "100", "-o",
+                                str(tmp_path / "study"))
+    assert code == 0, err
+    header = (tmp_path / "study" / "noise_sensitivity.csv").read_text().splitlines()[0]
+    assert header.startswith("snr_top_force,snr_top_velocity,runs,q_force_mean,q_force_std")
+    for name in ("bit_force_quality", "bit_velocity_quality", "bit_force_time", "bit_velocity_time"):
+        assert (tmp_path / "study" / f"{name}.png").stat().st_size > 10_000, name
+    assert "bit velocity min" in out and "q_ac_force_mean (dB)" in out
+
+
+@pytest.mark.parametrize(("args", "fragment"), [(("--runs", "0"), "runs = 0: allowed >= 1"),
+                                                (("--snr-values", "0"), "sensor snr = 0.0"),
+                                                (("--workers", "0"), "workers = 0: allowed >= 1")])
+def test_bad_arguments(tmp_path, capsys, args, fragment):
+    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=50))
+    code, _, err = in_process(capsys, "study", "noise-sensitivity", "--scenario", str(scenario), "--cells", "20",
+                              "-o", str(tmp_path / "x"), *args)
+    assert code == 1 and len(err.strip().splitlines()) == 1 and fragment in err, err
+
+
+@pytest.mark.slow
+def test_full_study(tmp_path, capsys):
+    """The paper's grid (SNR 1 to 15, 75 runs) on the paper's case in sand."""
+    code, out, err = in_process(capsys, "study", "noise-sensitivity", "-o", str(tmp_path))
+    assert code == 0, err
+    table = np.genfromtxt(tmp_path / "noise_sensitivity.csv", delimiter=",", names=True)
+    above_two = (table["snr_top_force"] >= 2.0) & (table["snr_top_velocity"] >= 2.0)
+    assert np.all(table["q_force_mean"] >= 10.0) and np.all(table["q_velocity_mean"] >= 10.0)
+    assert np.all(table["q_ac_velocity_mean"][above_two] >= 10.0)

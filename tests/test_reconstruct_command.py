@@ -1,0 +1,107 @@
+"""``drillcosim reconstruct`` end to end on the output of ``drillcosim simulate``; the measurement file."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_cli import drillcosim
+
+from cosim.cli import main
+from cosim.measurements import read_measurements
+from cosim.recorder import write_csv
+from cosim.scenario import load_scenario
+from cosim.testing import small_data, write_scenario
+from estimators.reconstruction import reconstruct_bit, trim_samples
+from estimators.reconstruction_quality import reconstruction_quality
+
+
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory):
+    """A scenario file and its measurement file (2 s, SNR 5 on both top signals), written by the command line."""
+    folder = tmp_path_factory.mktemp("reconstruct")
+    scenario = write_scenario(folder / "s.toml", small_data(duration=2.0, cells=100))
+    result = drillcosim("simulate", str(scenario), "-o", str(folder / "m.csv"))
+    assert result.returncode == 0, result.stderr
+    return scenario, folder / "m.csv"
+
+
+@pytest.mark.parametrize(
+    ("options", "expected"),
+    [((), {"smoother": "wiener", "cutoff": None}),
+     (("--cutoff", "auto"), {"smoother": None, "cutoff": "auto"}),
+     (("--cutoff", "0", "--smoother", "none", "--method", "characteristics"),
+      {"smoother": None, "cutoff": None, "method": "characteristics"})],
+    ids=["default wiener", "butterworth", "unfiltered characteristics"],
+)
+def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, tmp_path, capsys, options, expected):
+    """The default through the console script, the other options in this process (faster)."""
+    scenario, measurements = simulated
+    out = tmp_path / "bit.csv"
+    args = ("reconstruct", str(scenario), str(measurements), "-o", str(out), "--cells", "100", *options)
+    if options:
+        code, stdout, stderr = in_process(capsys, *args)
+    else:
+        result = drillcosim(*args)
+        code, stdout, stderr = result.returncode, result.stdout, result.stderr
+    assert code == 0, stderr
+    assert out.read_text().split("\n", 1)[0] == "t,bit_force,bit_velocity"
+    written = np.loadtxt(out, delimiter=",", skiprows=1)
+    record = read_measurements(measurements)
+    well = load_scenario(scenario).well
+    trim = trim_samples(well, 1e-3)
+    np.testing.assert_array_equal(written[:, 0], record["t"][trim:-trim])
+    kwargs = {"method": "backstepping", **expected}
+    estimate = reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], cells=100, **kwargs)
+    np.testing.assert_allclose(written[:, 1], estimate.bit_force, rtol=1e-12)
+    np.testing.assert_allclose(written[:, 2], estimate.bit_velocity, rtol=1e-12)
+    q = reconstruction_quality(estimate, record["t"], record["bit_force"], record["bit_velocity"])
+    assert f"bit_force: Q = {q['q_force']:.1f} dB, Q_ac = {q['q_ac_force']:.1f} dB" in stdout
+    assert f"bit_velocity: Q = {q['q_velocity']:.1f} dB, Q_ac = {q['q_ac_velocity']:.1f} dB" in stdout
+
+
+def test_without_truth_columns_no_quality_is_printed(simulated, tmp_path, capsys):
+    scenario, measurements = simulated
+    record = read_measurements(measurements)
+    write_csv(tmp_path / "top.csv", {k: record[k] for k in ("t", "top_force", "top_velocity")})
+    code, stdout, stderr = in_process(capsys, "reconstruct", str(scenario), str(tmp_path / "top.csv"),
+                                      "-o", str(tmp_path / "b.csv"), "--cells", "100")
+    assert code == 0, stderr
+    assert "Q =" not in stdout and (tmp_path / "b.csv").is_file()
+
+
+def in_process(capsys, *args: str) -> tuple[int, str, str]:
+    """``drillcosim ARGS`` in this process: exit code, stdout, stderr."""
+    try:
+        code = main(list(args))
+    except SystemExit as e:  # usage errors
+        code = e.code
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def _edit_csv(path, lines):
+    path.write_text("\n".join(lines) + "\n")
+
+
+@pytest.mark.parametrize(
+    ("edit", "args", "fragment"),
+    [
+        (None, ("--cutoff", "3", "--smoother", "wiener"), "--cutoff 3.0 with --smoother wiener: allowed one of them"),
+        (None, ("--cutoff", "fast"), "--cutoff fast: allowed a frequency >= 0 Hz"),
+        (lambda ls: ["t,top_force,hook_speed", *ls[1:]], (), "header t,top_force,hook_speed: allowed t,top_force"),
+        (lambda ls: ["t,top_force,top_velocity,bit_force", *ls[1:]], (), "header t,top_force,top_velocity,bit_force"),
+        (lambda ls: [*ls[:5], "0.004,x,1,2,3", *ls[6:]], (), "m.csv:6: expected numbers"),
+        (lambda ls: [ls[0], *ls[1:500], *ls[501:]], (), "m.csv: t is not uniformly sampled"),
+        (lambda ls: ls[:100], (), "m.csv: the record has 99 samples"),
+    ],
+    ids=["cutoff and wiener", "bad cutoff", "unknown column", "half the truth", "not a number", "gap", "too short"],
+)
+def test_bad_input_gives_one_line_and_a_nonzero_exit(simulated, tmp_path, capsys, edit, args, fragment):
+    scenario, measurements = simulated
+    path = tmp_path / "m.csv"
+    lines = measurements.read_text().splitlines()
+    _edit_csv(path, edit(lines) if edit else lines)
+    code, _, err = in_process(capsys, "reconstruct", str(scenario), str(path), "-o", str(tmp_path / "b.csv"),
+                              "--cells", "20", *args)
+    assert code != 0
+    assert len(err.strip().splitlines()) == 1 and fragment in err, err

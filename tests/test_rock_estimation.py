@@ -1,0 +1,82 @@
+"""FMU -> reconstruction -> Algorithms 1 and 2 on noise-free simulator data, and the SWD start fusion.
+
+Truths: Algorithm 2 against the simulated eps; Algorithm 1 against (31) of the rock's
+true Vp (its own target, cosim.geophones), and its Vp, Vs against the rock's. Measured
+(20 s, 500 cells, Wiener smoother, held input centred), error of eps in %:
+direct -1.5 / -0.9 / -0.7, SWD +0.5 / +0.1 / +0.1 (sand, sandstone, granite);
+Vp, Vs within 0.05 %.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cosim.geophones import GeophoneArray, scenario_record
+from cosim.rock_estimation import centre_held_input, estimate_direct, estimate_swd, reconstruct
+from cosim.scenario import load_scenario
+from cosim.simulation import simulate
+from cosim.studies.rock_runs import rock_scenario
+from estimators.reconstruction import BitReconstructor
+from estimators.rock_relations import intrinsic_energy_from_vp, vp_from_intrinsic_energy
+from estimators.well import PAPER_ROCKS
+
+DT = 1e-3
+
+
+@pytest.fixture(scope="module")
+def reconstructor():
+    return BitReconstructor(smoother="wiener").fit(load_scenario().well, DT)
+
+
+@pytest.fixture(scope="module")
+def cases(fmu_path, reconstructor):
+    """rock name -> (scenario, rock, bit estimate, noise-free SWD record)."""
+    out = {}
+    for name, rock in PAPER_ROCKS.items():
+        scenario = rock_scenario(load_scenario(), rock)
+        s = simulate(scenario, fmu_path, progress=False).signals
+        bit, _ = reconstruct(reconstructor, s["t"], centre_held_input(s["top_force"]), s["top_velocity"])
+        out[name] = scenario, rock, bit, scenario_record(scenario, s["t"], s["bit_force"], GeophoneArray())
+    return out
+
+
+@pytest.mark.parametrize("name", list(PAPER_ROCKS))
+def test_direct_recovers_the_simulated_eps(cases, name):
+    scenario, rock, bit, _ = cases[name]
+    result = estimate_direct(scenario.well, bit)
+    error = result.intrinsic_energy / rock.intrinsic_energy - 1.0
+    print(f"{rock.name}: direct eps {result.intrinsic_energy / 1e6:.3f} MPa, error {100 * error:+.2f} %")
+    assert abs(error) < 0.02
+
+
+@pytest.mark.parametrize("name", list(PAPER_ROCKS))
+def test_swd_recovers_vp_vs_and_eq31_of_vp(cases, name):
+    scenario, rock, bit, record = cases[name]
+    result = estimate_swd(scenario.well, bit, record)
+    target = float(intrinsic_energy_from_vp(rock.vp))
+    print(f"{rock.name}: SWD eps {result.intrinsic_energy / 1e6:.3f} MPa ((31) of Vp {target / 1e6:.3f}, "
+          f"simulated {rock.intrinsic_energy / 1e6:g}), Vp {result.vp:.2f}, Vs {result.vs:.2f} m/s")
+    assert result.intrinsic_energy == pytest.approx(target, rel=0.02)
+    assert result.vp == pytest.approx(rock.vp, rel=0.01)
+    assert result.vs == pytest.approx(rock.vs, rel=0.01)
+
+
+def test_swd_started_from_the_direct_estimate(cases):
+    scenario, _, bit, record = cases["sandstone"]
+    direct = estimate_direct(scenario.well, bit)
+    fused = estimate_swd(scenario.well, bit, record, vp_init_from="direct")
+    assert fused.vp_init == pytest.approx(float(vp_from_intrinsic_energy(direct.intrinsic_energy)), rel=1e-12)
+    assert fused.vp == pytest.approx(estimate_swd(scenario.well, bit, record).vp, rel=1e-6)
+
+
+def test_ml_start_needs_an_estimate(cases):
+    scenario, _, bit, record = cases["sandstone"]
+    with pytest.raises(ValueError, match="needs the network's estimate"):
+        estimate_swd(scenario.well, bit, record, vp_init_from="ml")
+    fused = estimate_swd(scenario.well, bit, record, vp_init_from="ml", ml_intrinsic_energy=lambda: 1e12)
+    assert fused.vp_init == 8000.0  # (31)^-1 of an absurd eps is clipped into the search range
+
+
+def test_centre_held_input_averages_adjacent_steps():
+    np.testing.assert_array_equal(centre_held_input(np.array([0.0, 2.0, 4.0])), [1.0, 3.0, 4.0])

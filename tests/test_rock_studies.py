@@ -1,0 +1,84 @@
+"""``study rock-table`` (Table 3) and ``study mismatch`` (Table 4): reduced size here, full size marked slow."""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+
+from cosim.cli import main
+from cosim.scenario import load_scenario
+from cosim.studies.mismatch import perturbed_well
+from estimators.well import PAPER_ROCKS
+
+#: Reduced sizes: runs per group (CI; the full size is the paper's 75) and the kernel grid of the reconstruction.
+RUNS = 2
+FAST = ("--workers", "1", "--cells", "100")
+
+
+def _table(path) -> list[dict]:
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_rock_table_reduced(tmp_path):
+    assert main(["study", "rock-table", "-o", str(tmp_path), "--runs", str(RUNS), "--ml-runs", "0", *FAST]) == 0
+    table = _table(tmp_path / "table3.csv")
+    assert [row["rock"] for row in table] == list(PAPER_ROCKS)
+    for row in table:
+        assert int(row["runs"]) == RUNS and int(row["swd_failed"]) == 0 and int(row["direct_failed"]) == 0
+        # SWD's own target is (31) of the true Vp; even 2 noisy runs land within 2 %
+        assert float(row["swd_mean"]) == pytest.approx(float(row["eq31_true_vp_mpa"]), rel=0.02)
+        assert math.isnan(float(row["ml_mean"])) and "not available" in row["ml_note"]
+    assert len(_table(tmp_path / "runs.csv")) == 3 * RUNS
+    assert "paper 57.20 / 0.32" in (tmp_path / "table3.md").read_text()
+    assert (tmp_path / "table3.png").stat().st_size > 0
+
+
+def test_mismatch_reduced(tmp_path):
+    assert main(["study", "mismatch", "-o", str(tmp_path), "--runs", "1", *FAST]) == 0
+    table = _table(tmp_path / "table4.csv")
+    assert [row["disturbance"] for row in table] == ["10 %", "20 %", "30 %"]
+    assert (tmp_path / "table4.md").exists() and (tmp_path / "table4.png").stat().st_size > 0
+
+
+def test_perturbation_bounds_and_seeding():
+    well = load_scenario().well
+    a = perturbed_well(well, 0.1, np.random.default_rng(3))
+    assert a == perturbed_well(well, 0.1, np.random.default_rng(3))
+    pairs = [(a.bha.mass, well.bha.mass), (a.bit.zeta, well.bit.zeta), (a.mud_density, well.mud_density)]
+    pairs += [(x.youngs_modulus, y.youngs_modulus) for x, y in zip(a.sections, well.sections, strict=True)]
+    pairs += list(zip(a.survey.inclination, well.survey.inclination, strict=True))
+    for perturbed, true in pairs:
+        assert abs(perturbed - true) <= 0.1 * abs(true) + 1e-12
+    assert a.bit.friction_weight == well.bit.friction_weight  # estimated, not assumed
+
+
+def test_bad_sizes_are_one_line_errors(capsys):
+    assert main(["study", "rock-table", "--runs", "0"]) == 1
+    assert "--runs = 0: allowed >= 1" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_rock_table_full_size(tmp_path):
+    """Table 3 at the paper's size; prints it. Asserts the targets this build meets (README, docs/decisions.md)."""
+    assert main(["study", "rock-table", "-o", str(tmp_path)]) == 0
+    for row in _table(tmp_path / "table3.csv"):
+        assert float(row["swd_std"]) <= float(row["swd_paper_std"])
+        assert float(row["direct_std"]) <= float(row["direct_paper_std"])
+
+
+@pytest.mark.slow
+def test_mismatch_full_size(tmp_path):
+    assert main(["study", "mismatch", "-o", str(tmp_path)]) == 0
+    assert len(_table(tmp_path / "runs.csv")) == 3 * 75
+
+
+@pytest.mark.parametrize("argv", [["study", "-h"], ["study", "rock-table", "-h"], ["study", "mismatch", "-h"],
+                                  ["estimate", "-h"], ["estimate", "direct", "-h"], ["estimate", "swd", "-h"]])
+def test_help_texts(argv, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 0 and "usage" in capsys.readouterr().out
