@@ -161,6 +161,8 @@ def read_training_set(sweep_dir: str | Path, wall_time: float = float("nan")) ->
     gives the runs finished so far (a random subset of the plan). wall_time (s) is recorded as given."""
     table = pq.read_table(combine(sweep_dir)).to_pydict()
     ok = np.array(table["status"]) == "ok"
+    if not ok.any():
+        raise ValueError(f"{sweep_dir}: all {ok.size} training runs failed, the first with: {table['error'][0]}")
     drilling = ok & np.array([bool(d) for d in table.get("bit_drilling", [False] * ok.size)])
 
     def columns(names: tuple[str, ...]) -> np.ndarray:

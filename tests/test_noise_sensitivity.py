@@ -78,10 +78,15 @@ def test_bad_arguments(tmp_path, capsys, args, fragment):
 
 @pytest.mark.slow
 def test_full_study(tmp_path, capsys):
-    """The paper's grid (SNR 1 to 15, 75 runs) on the paper's case in sand."""
+    """The paper's grid (SNR 1 to 15, 75 runs) on the paper's case in sand, default Wiener smoother: the
+    paper's finding, Q_ac >= 10 dB for SNR >= 2 on both top signals (measured: 10.6 dB at least there; below
+    10 dB only with a top-velocity SNR of 1, or a top-force SNR of 1 with a top-velocity SNR of 2).
+    About 18 CPU minutes."""
     code, out, err = in_process(capsys, "study", "noise-sensitivity", "-o", str(tmp_path))
     assert code == 0, err
     table = np.genfromtxt(tmp_path / "noise_sensitivity.csv", delimiter=",", names=True)
+    assert table.size == 225 and np.all(table["runs"] == 75)
     above_two = (table["snr_top_force"] >= 2.0) & (table["snr_top_velocity"] >= 2.0)
     assert np.all(table["q_force_mean"] >= 10.0) and np.all(table["q_velocity_mean"] >= 10.0)
-    assert np.all(table["q_ac_velocity_mean"][above_two] >= 10.0)
+    assert np.all(table["q_ac_force_mean"][above_two] >= 10.0)
+    assert np.all(table["q_ac_velocity_mean"] >= 10.0)

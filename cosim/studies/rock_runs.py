@@ -10,7 +10,8 @@ noise (and, for mismatch, under the wrong model), not the simulator.
 
 One run (:func:`run_trial`): reconstruct the bit states with the well the estimators
 assume (the true one, or a perturbed one), then Algorithm 2 (batch, (40)) and
-Algorithm 1 (started from the cross-correlations) on the same reconstruction.
+Algorithm 1 (started from the cross-correlations) on the same reconstruction, and
+Algorithm 3 on the noisy top signals when a network is given (:func:`train_network`).
 A run whose estimator fails is kept with NaN and its message (counted in the tables).
 
 Truth: the simulated eps for Algorithm 2; for Algorithm 1 both the simulated eps and
