@@ -15,13 +15,11 @@ a starting Vp. ``vp_init_from``:
 
 Vp0 is clipped into the SWD search range: (31)^-1 of a poor eps can fall outside it.
 
-Held input. The simulator records at t_n the top force held over the step that ends
-at t_n (docs/decisions.md, "Inputs and output times"): a staircase whose point value
-at t_n is best estimated by the mean of the two steps meeting there.
-:func:`centre_held_input` does that; the studies and tests apply it to simulated
-records (without it, noise-free Algorithm 2 is off by +2.5 / -0.8 / -2.3 % in sand,
-sandstone, granite, measured: a dt/2 lag of the force against the velocity).
-Measured records from real sensors need no such step, so the CLI does not apply it.
+Held input. The simulator holds the top force over each communication step; the
+measurement files and the studies sample it at its point values
+(:func:`cosim.simulation.point_samples`). Taking the held value instead lags the force
+by half a step against the velocity: noise-free Algorithm 2 is then off by +2.5 / -0.8
+/ -2.3 % in sand, sandstone, granite (measured), against -1.5 / -0.9 / -0.7 %.
 """
 
 from __future__ import annotations
@@ -61,13 +59,6 @@ class RockEstimate:
         optional = {"friction_weight": self.friction_weight, "vp": self.vp, "vs": self.vs, "vp_init": self.vp_init}
         out.update({key: value for key, value in optional.items() if value is not None})
         return out
-
-
-def centre_held_input(top_force: np.ndarray) -> np.ndarray:
-    """Point values (N) of a top force recorded as held steps: mean of samples n and n + 1 (the last kept)."""
-    centred = np.array(top_force, dtype=float)
-    centred[:-1] = 0.5 * (centred[:-1] + centred[1:])
-    return centred
 
 
 def reconstruct(reconstructor: BitReconstructor, t: np.ndarray, top_force: np.ndarray,

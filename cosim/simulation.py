@@ -46,11 +46,13 @@ def default_fmu() -> Path:
 @dataclass
 class SimulationResult:
     """Signals at the communication points: ``signals`` true (t in s, then FMU outputs and the
-    rock's intrinsic energy), ``measured`` the top signals as the sensors give them."""
+    rock's intrinsic energy), ``sampled`` the top signals as a noise-free sensor samples them
+    (:func:`point_samples`), ``measured`` the top signals as the scenario's sensors give them."""
 
     scenario: Scenario
     signals: dict[str, np.ndarray]
     units: dict[str, str]
+    sampled: dict[str, np.ndarray]
     measured: dict[str, np.ndarray]
     wall_time: float
 
@@ -89,7 +91,7 @@ class SimulationResult:
         for name, unit in TOP_SIGNALS.items():
             figures[f"{name}_mean"] = (float(np.mean(s[name])), unit)
             figures[f"{name}_std"] = (float(np.std(s[name])), unit)
-            noise = self.measured[name] - s[name]
+            noise = self.measured[name] - self.sampled[name]
             if name in sc.sensors and np.var(noise) > 0.0:
                 figures[f"{name}_snr"] = (float(np.var(s[name]) / np.var(noise)), "")
         return figures
@@ -127,8 +129,24 @@ def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
     units = recorder.units()
     signals["rock_intrinsic_energy"] = scenario.rock_source().values(signals["t"])
     units["rock_intrinsic_energy"] = "Pa"
+    sampled = point_samples(signals)
     measured = {}
     for name in TOP_SIGNALS:
         sensor = scenario.sensors.get(name)
-        measured[name] = signals[name].copy() if sensor is None else sensor.measure(signals["t"], signals[name])[1]
-    return SimulationResult(scenario, signals, units, measured, wall)
+        measured[name] = sampled[name].copy() if sensor is None else sensor.measure(signals["t"], sampled[name])[1]
+    return SimulationResult(scenario, signals, units, sampled, measured, wall)
+
+
+def point_samples(signals: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The top signals at the communication points t_n as a noise-free sensor samples them.
+
+    The FMU holds its input over each communication step, so the top force jumps at t_n
+    from the value held over the step before (what ``top_force_applied`` reports at t_n)
+    to the value held over the step after; its point value there is the mean of the two
+    (the last sample keeps its held value). Without that, the recorded force lags the
+    velocity by half a step, which biases the estimators (docs/decisions.md, "Inputs and
+    output times"). The top velocity is continuous and sampled as it is.
+    """
+    force = np.array(signals["top_force"], dtype=float)
+    force[:-1] = 0.5 * (force[:-1] + force[1:])
+    return {"top_force": force, "top_velocity": np.array(signals["top_velocity"], dtype=float)}

@@ -116,3 +116,11 @@ def test_delay_chooses_between_held_and_gauss_seidel_inputs(fmu_path, delay, lag
     d = rec.data()
     # the force applied during the step that ends at t_n is the source's value at t_(n - lag)
     np.testing.assert_allclose(d["applied"][1:], source.values(d["t"][1 - lag:len(d["t"]) - lag]), rtol=1e-12)
+
+
+def test_top_force_is_sampled_at_its_point_values(fmu_path):
+    result = simulate(small_scenario(duration=0.2, cells=50), fmu_path)
+    held, sampled = result.signals["top_force"], result.sampled["top_force"]
+    np.testing.assert_allclose(sampled[:-1], 0.5 * (held[:-1] + held[1:]), rtol=1e-15)
+    assert sampled[-1] == held[-1]
+    np.testing.assert_array_equal(result.sampled["top_velocity"], result.signals["top_velocity"])

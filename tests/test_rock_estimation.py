@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cosim.geophones import GeophoneArray, scenario_record
-from cosim.rock_estimation import centre_held_input, estimate_direct, estimate_swd, reconstruct
+from cosim.rock_estimation import estimate_direct, estimate_swd, reconstruct
 from cosim.scenario import load_scenario
 from cosim.simulation import simulate
 from cosim.studies.rock_runs import rock_scenario
@@ -35,8 +35,9 @@ def cases(fmu_path, reconstructor):
     out = {}
     for name, rock in PAPER_ROCKS.items():
         scenario = rock_scenario(load_scenario(), rock)
-        s = simulate(scenario, fmu_path, progress=False).signals
-        bit, _ = reconstruct(reconstructor, s["t"], centre_held_input(s["top_force"]), s["top_velocity"])
+        result = simulate(scenario, fmu_path, progress=False)
+        s, sampled = result.signals, result.sampled
+        bit, _ = reconstruct(reconstructor, s["t"], sampled["top_force"], sampled["top_velocity"])
         out[name] = scenario, rock, bit, scenario_record(scenario, s["t"], s["bit_force"], GeophoneArray())
     return out
 
@@ -78,5 +79,3 @@ def test_ml_start_needs_an_estimate(cases):
     assert fused.vp_init == 8000.0  # (31)^-1 of an absurd eps is clipped into the search range
 
 
-def test_centre_held_input_averages_adjacent_steps():
-    np.testing.assert_array_equal(centre_held_input(np.array([0.0, 2.0, 4.0])), [1.0, 3.0, 4.0])

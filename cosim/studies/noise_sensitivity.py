@@ -103,8 +103,9 @@ def noise_free_record(scenario: Scenario) -> NoiseFreeRecord:
     """Simulate ``scenario`` once (its sensors, if any, ignored)."""
     from cosim.simulation import simulate
 
-    s = simulate(scenario).signals
-    return NoiseFreeRecord(scenario.well, s["t"], s["top_force"], s["top_velocity"], s["bit_force"],
+    result = simulate(scenario)
+    s, sampled = result.signals, result.sampled
+    return NoiseFreeRecord(scenario.well, s["t"], sampled["top_force"], sampled["top_velocity"], s["bit_force"],
                            s["bit_velocity"])
 
 

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.geophones import GeophoneArray
-from cosim.rock_estimation import centre_held_input, estimate_direct, estimate_swd, reconstruct
+from cosim.rock_estimation import estimate_direct, estimate_swd, reconstruct
 from cosim.scenario import Scenario
 from cosim.sensor import Sensor
 from estimators.reconstruction import BitReconstructor
@@ -48,8 +48,8 @@ ML_UNAVAILABLE = "not available: no network trained for this study (--ml-runs 0)
 
 @dataclass(frozen=True)
 class CleanRun:
-    """A noise-free simulation of one rock: t (s), top force (N, held input centred, see
-    :func:`cosim.rock_estimation.centre_held_input`), top velocity (m/s), true bit force (N)."""
+    """A noise-free simulation of one rock: t (s), top force (N) and top velocity (m/s) as a
+    noise-free sensor samples them (:func:`cosim.simulation.point_samples`), true bit force (N)."""
 
     rock: Rock
     well: Well
@@ -69,8 +69,9 @@ def clean_run(base: Scenario, rock: Rock) -> CleanRun:
     """Simulate ``rock`` once through the FMU; the true signals only."""
     from cosim.simulation import simulate
 
-    s = simulate(rock_scenario(base, rock), progress=False).signals
-    return CleanRun(rock, base.well, s["t"], centre_held_input(s["top_force"]), s["top_velocity"], s["bit_force"])
+    result = simulate(rock_scenario(base, rock), progress=False)
+    s, sampled = result.signals, result.sampled
+    return CleanRun(rock, base.well, s["t"], sampled["top_force"], sampled["top_velocity"], s["bit_force"])
 
 
 @dataclass(frozen=True)
