@@ -3,28 +3,14 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
+from cli_harness import drillcosim
 
 from cosim.report import RUN_FILES
 from cosim.scenario import load_scenario
 from cosim.testing import small_data, write_scenario
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def drillcosim(*args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
-    """Run the console script if installed, else ``python -m cosim``."""
-    exe = shutil.which("drillcosim")
-    cmd = [exe] if exe else [sys.executable, "-m", "cosim"]
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([*cmd, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
 
 
 def test_run_without_arguments_writes_every_promised_file(tmp_path):

@@ -6,34 +6,16 @@ the reconstruction runs on a 100-cell kernel grid (``--cells 100``).
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
+from cli_harness import in_process as drillcosim
 
-from cosim.cli import main
 from cosim.testing import small_data, write_scenario
 from estimators.swd import SwdRecord
 
 CELLS = ("--cells", "100")
-
-
-@dataclass(frozen=True)
-class Completed:
-    returncode: int
-    stdout: str
-    stderr: str
-
-
-def drillcosim(*args: str) -> Completed:
-    """``drillcosim ARGS`` run in this process: exit code, stdout, stderr."""
-    out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = main(list(args))
-    return Completed(code, out.getvalue(), err.getvalue())
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_reconstruct_command import in_process
+from cli_harness import in_process
 
 from cosim.scenario import load_scenario
 from cosim.studies.noise_sensitivity import noise_free_record, noise_sensitivity, study_scenario
@@ -53,9 +53,9 @@ def test_reduced_grid(record):
         np.testing.assert_array_equal(again[column], values, err_msg=column)  # seeded, worker count irrelevant
 
 
-def test_command_writes_the_table_and_the_figures(tmp_path, capsys):
+def test_command_writes_the_table_and_the_figures(tmp_path):
     scenario = write_scenario(tmp_path / "s.toml", small_data(duration=3.0, cells=100))
-    code, out, err = in_process(capsys, "study", "noise-sensitivity", "--scenario", str(scenario), "--runs", "2",
+    code, out, err = in_process("study", "noise-sensitivity", "--scenario", str(scenario), "--runs", "2",
                                 "--snr-values", "2", "10", "--workers", "1", "--cells", "100", "-o",
                                 str(tmp_path / "study"))
     assert code == 0, err
@@ -69,20 +69,20 @@ def test_command_writes_the_table_and_the_figures(tmp_path, capsys):
 @pytest.mark.parametrize(("args", "fragment"), [(("--runs", "0"), "runs = 0: allowed >= 1"),
                                                 (("--snr-values", "0"), "sensor snr = 0.0"),
                                                 (("--workers", "0"), "workers = 0: allowed >= 1")])
-def test_bad_arguments(tmp_path, capsys, args, fragment):
+def test_bad_arguments(tmp_path, args, fragment):
     scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=50))
-    code, _, err = in_process(capsys, "study", "noise-sensitivity", "--scenario", str(scenario), "--cells", "20",
+    code, _, err = in_process("study", "noise-sensitivity", "--scenario", str(scenario), "--cells", "20",
                               "-o", str(tmp_path / "x"), *args)
     assert code == 1 and len(err.strip().splitlines()) == 1 and fragment in err, err
 
 
 @pytest.mark.slow
-def test_full_study(tmp_path, capsys):
+def test_full_study(tmp_path):
     """The paper's grid (SNR 1 to 15, 75 runs) on the paper's case in sand, default Wiener smoother: the
     paper's finding, Q_ac >= 10 dB for SNR >= 2 on both top signals (measured: 10.6 dB at least there; below
     10 dB only with a top-velocity SNR of 1, or a top-force SNR of 1 with a top-velocity SNR of 2).
     About 18 CPU minutes."""
-    code, out, err = in_process(capsys, "study", "noise-sensitivity", "-o", str(tmp_path))
+    code, out, err = in_process("study", "noise-sensitivity", "-o", str(tmp_path))
     assert code == 0, err
     table = np.genfromtxt(tmp_path / "noise_sensitivity.csv", delimiter=",", names=True)
     assert table.size == 225 and np.all(table["runs"] == 75)

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from test_cli import drillcosim
+from cli_harness import drillcosim, in_process
 
-from cosim.cli import main
 from cosim.measurements import read_measurements
 from cosim.recorder import write_csv
 from cosim.scenario import load_scenario
@@ -33,13 +32,13 @@ def simulated(tmp_path_factory):
       {"smoother": None, "cutoff": None, "method": "characteristics"})],
     ids=["default wiener", "butterworth", "unfiltered characteristics"],
 )
-def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, tmp_path, capsys, options, expected):
+def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, tmp_path, options, expected):
     """The default through the console script, the other options in this process (faster)."""
     scenario, measurements = simulated
     out = tmp_path / "bit.csv"
     args = ("reconstruct", str(scenario), str(measurements), "-o", str(out), "--cells", "100", *options)
     if options:
-        code, stdout, stderr = in_process(capsys, *args)
+        code, stdout, stderr = in_process(*args)
     else:
         result = drillcosim(*args)
         code, stdout, stderr = result.returncode, result.stdout, result.stderr
@@ -59,24 +58,14 @@ def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, t
     assert f"bit_velocity: Q = {q['q_velocity']:.1f} dB, Q_ac = {q['q_ac_velocity']:.1f} dB" in stdout
 
 
-def test_without_truth_columns_no_quality_is_printed(simulated, tmp_path, capsys):
+def test_without_truth_columns_no_quality_is_printed(simulated, tmp_path):
     scenario, measurements = simulated
     record = read_measurements(measurements)
     write_csv(tmp_path / "top.csv", {k: record[k] for k in ("t", "top_force", "top_velocity")})
-    code, stdout, stderr = in_process(capsys, "reconstruct", str(scenario), str(tmp_path / "top.csv"),
+    code, stdout, stderr = in_process("reconstruct", str(scenario), str(tmp_path / "top.csv"),
                                       "-o", str(tmp_path / "b.csv"), "--cells", "100")
     assert code == 0, stderr
     assert "Q =" not in stdout and (tmp_path / "b.csv").is_file()
-
-
-def in_process(capsys, *args: str) -> tuple[int, str, str]:
-    """``drillcosim ARGS`` in this process: exit code, stdout, stderr."""
-    try:
-        code = main(list(args))
-    except SystemExit as e:  # usage errors
-        code = e.code
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def _edit_csv(path, lines):
@@ -96,12 +85,12 @@ def _edit_csv(path, lines):
     ],
     ids=["cutoff and wiener", "bad cutoff", "unknown column", "half the truth", "not a number", "gap", "too short"],
 )
-def test_bad_input_gives_one_line_and_a_nonzero_exit(simulated, tmp_path, capsys, edit, args, fragment):
+def test_bad_input_gives_one_line_and_a_nonzero_exit(simulated, tmp_path, edit, args, fragment):
     scenario, measurements = simulated
     path = tmp_path / "m.csv"
     lines = measurements.read_text().splitlines()
     _edit_csv(path, edit(lines) if edit else lines)
-    code, _, err = in_process(capsys, "reconstruct", str(scenario), str(path), "-o", str(tmp_path / "b.csv"),
+    code, _, err = in_process("reconstruct", str(scenario), str(path), "-o", str(tmp_path / "b.csv"),
                               "--cells", "20", *args)
     assert code != 0
     assert len(err.strip().splitlines()) == 1 and fragment in err, err

@@ -9,7 +9,6 @@ Vp, Vs within 0.05 %.
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 from cosim.geophones import GeophoneArray, scenario_record

@@ -38,7 +38,7 @@ def test_rock_table_reduced(tmp_path):
 
 
 def test_mismatch_reduced(tmp_path):
-    assert main(["study", "mismatch", "-o", str(tmp_path), "--runs", "1", *FAST]) == 0
+    assert main(["study", "mismatch", "-o", str(tmp_path), "--runs", "1", "--ml-runs", "0", *FAST]) == 0
     table = _table(tmp_path / "table4.csv")
     assert [row["disturbance"] for row in table] == ["10 %", "20 %", "30 %"]
     assert (tmp_path / "table4.md").exists() and (tmp_path / "table4.png").stat().st_size > 0

@@ -12,8 +12,13 @@ Algorithm 2's bit balance, and Algorithm 1's bit position (from the wrong survey
 and wavelet (from the wrong reconstruction); the geophone data themselves come from
 the true bit and rock.
 
-The network (Algorithm 3) is not in this table: in the paper it is "trained with the
-wrong model", i.e. one training sweep per perturbed well; :data:`ML_MISMATCH`.
+The network (Algorithm 3) is "trained with the wrong model" in the paper: one training
+sweep per perturbed well. We swap the roles, which gives the same mismatch between the
+model and the truth at the cost of one simulation per run: the network is trained once
+on the nominal well (:func:`cosim.studies.rock_runs.train_network`, shared with
+``rock-table``) and estimates eps from a simulation of the run's perturbed well taken
+as the truth (:func:`ml_mismatch_estimates`; the perturbation factors of run k are the
+ones the other two algorithms assume in run k). ``--ml-runs 0`` leaves the column out.
 
 SNR: the paper's caption of Table 4 says 5, its text says 10; we follow the text
 (``--snr``, default 10), since it states the choice explicitly.
@@ -24,16 +29,19 @@ Files: ``runs.csv``, ``table4.csv``, ``table4.md``, ``table4.png``.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from cosim.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
-from cosim.scenario import load_scenario
-from cosim.studies.rock_runs import Trial, clean_run, default_workers, run_trials
-from cosim.studies.rock_table import check_runs
+from cosim.scenario import Scenario, load_scenario
+from cosim.sensor import Sensor
+from cosim.studies.rock_runs import Trial, clean_run, default_workers, run_trials, train_network
+from cosim.studies.rock_table import add_ml_runs_argument, check_runs
 from cosim.studies.rock_tables import algorithm_cells, markdown, plot_groups, write_runs_csv, write_table_csv
 from estimators.well import PAPER_ROCKS, Survey, Well
 
@@ -43,8 +51,7 @@ RUNS = 75
 SNR = 10.0
 DISTURBANCES = (0.1, 0.2, 0.3)
 #: Why the network's column is empty here.
-ML_MISMATCH = ("not available: the network would have to be trained on each run's wrong well "
-               "(a training sweep per run); not done")
+ML_MISMATCH = "not available: no network trained for this study (--ml-runs 0)"
 #: What is perturbed, for the record (see :func:`perturbed_well`).
 PERTURBED = ("section length, youngs_modulus, density, area, damping", "bha mass", "bit radius, zeta, omega",
              "survey inclinations", "mud density")
@@ -73,16 +80,62 @@ def perturbed_well(well: Well, disturbance: float, rng: np.random.Generator) -> 
                    mud_density=well.mud_density * factor())
 
 
+def _perturbation(well: Well, disturbance: float, seed: int, run: int) -> Well:
+    """Run ``run``'s perturbed well at ``disturbance`` (the same for all three algorithms)."""
+    return perturbed_well(well, disturbance, np.random.default_rng((seed, round(100 * disturbance), run)))
+
+
+def scenario_with_well(base: Scenario, well: Well) -> Scenario:
+    """``base`` with its well's parameters replaced by those of ``well`` (same numbers of sections and points)."""
+    overrides: dict[str, object] = {
+        "string.mud_density": well.mud_density, "string.gravity": well.gravity, "bha.mass": well.bha.mass,
+        "survey.md": list(well.survey.md), "survey.inclination_deg": [math.degrees(x) for x in well.survey.inclination],
+        "bit.radius": well.bit.radius, "bit.zeta": well.bit.zeta, "bit.friction_weight": well.bit.friction_weight,
+        "bit.omega": well.bit.omega}
+    for i, section in enumerate(well.sections):
+        for name in ("length", "youngs_modulus", "density", "area", "damping"):
+            overrides[f"string.sections.{i}.{name}"] = getattr(section, name)
+    return base.with_overrides(overrides)
+
+
+def ml_mismatch_estimates(base: Scenario, model_path: str, disturbances: tuple[float, ...], runs: int, snr: float,
+                          seed: int) -> dict[tuple[str, int], tuple[float, float]]:
+    """(label, run) -> (eps MPa, wall time s) of the network trained on ``base``'s well, on a noisy
+    simulation (SNR ``snr`` on both top signals) of run's perturbed well drilling sandstone."""
+    from cosim.simulation import simulate
+    from estimators.spectral_ml import SpectralModel
+
+    model = SpectralModel.load(model_path)
+    rock = PAPER_ROCKS["sandstone"]
+    out = {}
+    for d in disturbances:
+        for k in range(runs):
+            truth = scenario_with_well(base, _perturbation(base.well, d, seed, k))
+            truth = truth.with_overrides({"rock.intrinsic_energy": rock.intrinsic_energy})
+            result = simulate(truth, progress=False)
+            t, sampled = result.signals["t"], result.sampled
+            top = [Sensor(snr=snr, rate=1.0 / truth.step, seed=(seed, k, j, 7)).measure(t, sampled[name])[1]
+                   for j, name in enumerate(("top_force", "top_velocity"))]
+            began = time.perf_counter()
+            eps, _ = model.predict_measurements(t, *top, well=base.well)
+            out[(f"{round(100 * d)} %", k)] = (eps / 1e6, time.perf_counter() - began)
+    return out
+
+
 def mismatch_table(runs: int, snr: float, options: dict[str, object], workers: int, seed: int = 0,
-                   disturbances: tuple[float, ...] = DISTURBANCES) -> tuple[list[dict], list[dict]]:
-    """(every run's row, one table row per disturbance)."""
+                   disturbances: tuple[float, ...] = DISTURBANCES,
+                   ml_model: str | None = None) -> tuple[list[dict], list[dict]]:
+    """(every run's row, one table row per disturbance); ml_model: the network's file, or None."""
     base = load_scenario()
     clean = clean_run(base, PAPER_ROCKS["sandstone"])
     frozen = tuple(sorted(options.items()))
-    trials = [Trial(clean, perturbed_well(base.well, d, np.random.default_rng((seed, round(100 * d), k))), snr,
-                    seed, k, frozen, f"{round(100 * d)} %")
+    trials = [Trial(clean, _perturbation(base.well, d, seed, k), snr, seed, k, frozen, f"{round(100 * d)} %")
               for d in disturbances for k in range(runs)]
     rows = list(run_trials(trials, workers))
+    if ml_model is not None:
+        estimates = ml_mismatch_estimates(base, ml_model, disturbances, runs, snr, seed)
+        for row in rows:
+            row["ml_mpa"], row["ml_s"] = estimates[(row["label"], row["run"])]
     truth = clean.rock.intrinsic_energy / 1e6
     table = []
     for d in disturbances:
@@ -102,14 +155,17 @@ def configure(p: argparse.ArgumentParser) -> None:
                                                            "the paper's text; its caption says 5)")
     p.add_argument("--seed", type=int, default=0, help="seed of the perturbations and the noise (default: 0)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: CPU count)")
+    add_ml_runs_argument(p)
     add_reconstruction_arguments(p)
 
 
 def run(args: argparse.Namespace) -> int:
-    check_runs(args.runs, args.snr)
+    check_runs(args.runs, args.snr, args.ml_runs)
     options = reconstruction_options(args)
-    rows, table = mismatch_table(args.runs, args.snr, options, default_workers(args.workers), args.seed)
+    workers = default_workers(args.workers)
     out = Path(args.output)
+    network = train_network(load_scenario(), args.ml_runs, args.seed, workers, out)
+    rows, table = mismatch_table(args.runs, args.snr, options, workers, args.seed, ml_model=network)
     out.mkdir(parents=True, exist_ok=True)
     write_runs_csv(out / "runs.csv", rows)
     write_table_csv(out / "table4.csv", table)
