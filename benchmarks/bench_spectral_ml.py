@@ -84,8 +84,9 @@ def main() -> None:
     else:
         data = training_set(scenario, args.runs, train_dir, seed=0, workers=args.workers)
     print(f"training sweep: {data.runs} of {args.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), "
-          f"{time.perf_counter() - began:.0f} s this call, {60 * data.runs / data.wall_time:.0f} runs/min "
-          f"with {args.workers} workers (if run in one go)")
+          f"{time.perf_counter() - began:.0f} s this call, "
+          f"{60 * (data.runs - data.resumed) / data.wall_time:.0f} runs/min with {args.workers} workers "
+          f"({data.resumed} runs resumed)")
     with warnings.catch_warnings():  # judged by held-out R^2, not by L-BFGS's iteration budget
         warnings.simplefilter("ignore", ConvergenceWarning)
         noisy = fit_model(scenario, data, param_grid=GRIDS["standard"], cv=args.cv, n_jobs=args.workers)

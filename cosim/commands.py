@@ -13,7 +13,7 @@ from cosim.recorder import write_csv
 from cosim.scenario import Scenario, load_scenario
 
 
-def _add_set(p: argparse.ArgumentParser) -> None:
+def add_set_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                    help="override a scenario value, VALUE in TOML syntax, e.g. --set rock.intrinsic_energy=175e6 "
                         "(repeatable)")
@@ -28,7 +28,7 @@ def _override(item: str) -> tuple[str, object]:
     raise ValueError(f"--set {item}: expected PATH=VALUE with a TOML value (a number, true, \"text\", [...])")
 
 
-def _scenario(args: argparse.Namespace) -> Scenario:
+def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """The scenario named on the command line, with the --set overrides applied."""
     scenario = load_scenario(args.scenario)
     return scenario.with_overrides(dict(map(_override, args.set))) if args.set else scenario
@@ -37,7 +37,7 @@ def _scenario(args: argparse.Namespace) -> Scenario:
 def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", default=None, help="scenario file (TOML); default: the embedded paper case")
     p.add_argument("-o", "--output", default="out", help="output directory (default: out)")
-    _add_set(p)
+    add_set_argument(p)
 
 
 @command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
@@ -45,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     from cosim.report import write_run
     from cosim.simulation import simulate
 
-    scenario = _scenario(args)
+    scenario = scenario_from_args(args)
     result = simulate(scenario)
     paths = write_run(result, args.output)
     figures = result.summary()
@@ -65,7 +65,7 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
                         "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.geophones)")
     p.add_argument("--swd-snr", type=float, default=None, metavar="SNR",
                    help="per-channel SNR of the SWD record (default: noise-free; seeded by [sensors] seed)")
-    _add_set(p)
+    add_set_argument(p)
 
 
 @command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
@@ -73,7 +73,7 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 def simulate_command(args: argparse.Namespace) -> int:
     from cosim.simulation import simulate
 
-    scenario = _scenario(args)
+    scenario = scenario_from_args(args)
     result = simulate(scenario)
     out = Path(args.output)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -80,7 +80,7 @@ def _options(p: argparse.ArgumentParser) -> None:
 
 
 def _bit_estimate(args: argparse.Namespace):
-    """(well, bit estimate, reconstruction wall time) from the scenario and measurement files."""
+    """(well, bit estimate, reconstruction wall time (s), measurement record) from the two files."""
     from cosim.measurements import read_measurements
     from cosim.rock_estimation import reconstruct
     from cosim.scenario import load_scenario
@@ -93,7 +93,7 @@ def _bit_estimate(args: argparse.Namespace):
         bit, elapsed = reconstruct(reconstructor, record["t"], record["top_force"], record["top_velocity"])
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
-    return well, bit, elapsed
+    return well, bit, elapsed, record
 
 
 def _direct_args(p: argparse.ArgumentParser) -> None:
@@ -106,7 +106,7 @@ def _direct_args(p: argparse.ArgumentParser) -> None:
 def direct(args: argparse.Namespace) -> int:
     from cosim.rock_estimation import estimate_direct
 
-    well, bit, elapsed = _bit_estimate(args)
+    well, bit, elapsed, _ = _bit_estimate(args)
     try:
         result = estimate_direct(well, bit, elapsed)
     except ValueError as e:
@@ -120,6 +120,8 @@ def _swd_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("swd_record", help="SWD record (.npz written by drillcosim simulate --swd-out)")
     p.add_argument("--vp-init-from", choices=("xcorr", "direct", "ml"), default="xcorr",
                    help="starting Vp: cross-correlation (default), or (31)^-1 of the direct or network eps")
+    p.add_argument("--ml-model", default=None, metavar="MODEL",
+                   help="the network (drillcosim train-ml) giving the start with --vp-init-from ml")
     _options(p)
 
 
@@ -129,16 +131,24 @@ def swd(args: argparse.Namespace) -> int:
     from cosim.rock_estimation import estimate_swd
     from estimators.swd import SwdRecord
 
-    if args.vp_init_from == "ml":
-        raise ValueError("--vp-init-from ml: the network's estimate is not available in this build "
-                         "(no trained-model API yet); use xcorr or direct")
+    if (args.vp_init_from == "ml") != (args.ml_model is not None):
+        raise ValueError("--vp-init-from ml and --ml-model MODEL go together")
     try:
         record = SwdRecord.load(args.swd_record)
     except (OSError, KeyError, ValueError) as e:
         raise ValueError(f"{args.swd_record}: not a valid SWD record ({e})") from None
-    well, bit, elapsed = _bit_estimate(args)
+    well, bit, elapsed, measured = _bit_estimate(args)
+    network = None
+    if args.ml_model is not None:
+        from cosim.ml_commands import load_model
+
+        model = load_model(args.ml_model)
+
+        def network() -> float:
+            return model.predict_measurements(measured["t"], measured["top_force"], measured["top_velocity"],
+                                              well=well)[0]
     try:
-        result = estimate_swd(well, bit, record, args.vp_init_from, reconstruction_time=elapsed)
+        result = estimate_swd(well, bit, record, args.vp_init_from, network, reconstruction_time=elapsed)
     except ValueError as e:
         raise ValueError(f"{args.measurements} with {args.swd_record}: {e}") from None
     print_estimate(result.as_json(), args.json)

@@ -21,7 +21,7 @@ import time
 from pathlib import Path
 
 from cosim.cli import command
-from cosim.commands import _add_set, _scenario
+from cosim.commands import add_set_argument, scenario_from_args
 from cosim.estimate_commands import action, print_estimate
 
 
@@ -40,7 +40,7 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--grid", default="standard",
                    help="hyper-parameter grid, a name in cosim.ml_training.GRIDS (default standard)")
     p.add_argument("--cv", type=int, default=5, help="cross-validation folds (default 5)")
-    _add_set(p)
+    add_set_argument(p)
 
 
 @command("train-ml", "Algorithm 3: train the spectral network on a sweep of simulations of one well", _train_args)
@@ -55,7 +55,7 @@ def train_ml(args: argparse.Namespace) -> int:
         raise ValueError(f"--workers = {args.workers}: allowed >= 1")
     if args.cv < 2:
         raise ValueError(f"--cv = {args.cv}: allowed >= 2")
-    scenario = _scenario(args)
+    scenario = scenario_from_args(args)
     default = default_ranges(scenario)
     ranges = TrainingRanges(tuple(1e6 * e for e in args.eps_range) if args.eps_range else default.intrinsic_energy,
                             tuple(args.friction_range) if args.friction_range else default.friction_weight)
@@ -87,17 +87,23 @@ def _ml_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
+def load_model(path: str):
+    """The network saved by ``train-ml`` (a :class:`estimators.spectral_ml.SpectralModel`), or a one-line error."""
+    from estimators.spectral_ml import SpectralModel
+
+    try:
+        return SpectralModel.load(path)
+    except Exception as e:  # whatever unpickling a foreign file raises
+        raise ValueError(f"{path}: not a model written by train-ml ({type(e).__name__}: {e})") from None
+
+
 @action("ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml", _ml_args)
 def estimate_ml(args: argparse.Namespace) -> int:
     from cosim.measurements import read_measurements
     from cosim.rock_estimation import RockEstimate
     from cosim.scenario import load_scenario
-    from estimators.spectral_ml import SpectralModel
 
-    try:
-        model = SpectralModel.load(args.model)
-    except Exception as e:  # whatever unpickling a foreign file raises
-        raise ValueError(f"{args.model}: not a model written by train-ml ({type(e).__name__}: {e})") from None
+    model = load_model(args.model)
     well = load_scenario(args.scenario).well if args.scenario else model.well
     record = read_measurements(args.measurements)
     began = time.perf_counter()

@@ -40,7 +40,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -52,7 +52,7 @@ from cosim.sweep import combine, run_sweep
 from cosim.toml_writer import dumps
 from estimators.reconstruction import record_step
 from estimators.spectral_ml import FEATURE_NAMES, FEATURE_SETS, SpectralModel, spectral_features, well_fingerprint
-from fmu_models.build import _cache_root
+from fmu_models.build import cache_root
 
 #: Scenario paths the training sweep varies.
 EPS, FRICTION, SEED = "rock.intrinsic_energy", "bit.friction_weight", "sensors.seed"
@@ -82,7 +82,8 @@ class TrainingRanges:
 @dataclass(frozen=True)
 class TrainingSet:
     """Features (n, len(FEATURE_NAMES)) of the measured and of the noise-free top signals, targets (n, 2)
-    eps (Pa) and w_f (N), and how they were made: runs finished, dropped (failed or lifting off), wall time (s)."""
+    eps (Pa) and w_f (N), and how they were made: runs finished, dropped (failed or lifting off), wall time (s)
+    of the call that ran them, and how many of them an earlier call had run (resumed)."""
 
     features: np.ndarray
     noise_free_features: np.ndarray
@@ -91,6 +92,7 @@ class TrainingSet:
     failed: int
     lifting_off: int
     wall_time: float
+    resumed: int = 0
 
 
 def default_ranges(scenario: Scenario) -> TrainingRanges:
@@ -115,10 +117,10 @@ def check_ranges(scenario: Scenario, ranges: TrainingRanges) -> None:
 
 
 def feature_row(result: SimulationResult) -> dict[str, float]:
-    """Sweep row function: spectral features of the measured and of the noise-free top signals."""
+    """Sweep row function: spectral features of the measured and of the noise-free sampled top signals."""
     dt = record_step(result.signals["t"])
     measured = spectral_features(result.measured["top_force"], result.measured["top_velocity"], dt)
-    noise_free = spectral_features(result.signals["top_force"], result.signals["top_velocity"], dt)
+    noise_free = spectral_features(result.sampled["top_force"], result.sampled["top_velocity"], dt)
     return {**dict(zip(FEATURE_NAMES, map(float, measured), strict=True)),
             **dict(zip(NOISE_FREE, map(float, noise_free), strict=True))}
 
@@ -151,9 +153,10 @@ def training_set(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int
     out.mkdir(parents=True, exist_ok=True)
     (out / "base.toml").write_text(scenario_toml(scenario))
     (out / "sweep.toml").write_text(dumps(_sweep_document(n_runs, seed, ranges)))
+    resumed = len(list((out / "sweep" / "runs").glob("run-*.parquet")))
     began = time.perf_counter()
     run_sweep(out / "sweep.toml", out / "sweep", workers=workers, scheduler=scheduler, resume=True, progress=progress)
-    return read_training_set(out / "sweep", time.perf_counter() - began)
+    return replace(read_training_set(out / "sweep", time.perf_counter() - began), resumed=resumed)
 
 
 def read_training_set(sweep_dir: str | Path, wall_time: float = float("nan")) -> TrainingSet:
@@ -204,7 +207,8 @@ def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, r
         "runs_failed": data.failed, "runs_lifting_off": data.lifting_off, "seed": seed,
         "ranges": asdict(ranges), "noise": "noise-free" if noise_free else "measured (scenario sensors)",
         "sensors": {name: sensor.snr for name, sensor in scenario.sensors.items()},
-        "sweep_wall_time_s": data.wall_time, "runs_per_minute": 60.0 * data.runs / max(data.wall_time, 1e-9),
+        "runs_resumed": data.resumed, "sweep_wall_time_s": data.wall_time,
+        "runs_per_minute": 60.0 * (data.runs - data.resumed) / max(data.wall_time, 1e-9),
         "workers": "dask " + scheduler if scheduler else workers, "grid": grid,
     }
     return fit_model(scenario, data, noise_free, param_grid, cv, provenance=provenance, n_jobs=workers)
@@ -229,7 +233,7 @@ def train_for_well(scenario: Scenario, n_runs: int, seed: int = 0, workers: int 
     """
     ranges = ranges or default_ranges(scenario)
     key = cache_key(scenario, n_runs, seed, ranges, noise_free, grid)
-    entry = Path(cache_dir or _cache_root() / "spectral-ml") / key
+    entry = Path(cache_dir or cache_root() / "spectral-ml") / key
     path = entry / "model.joblib"
     if path.exists():
         return SpectralModel.load(path)

@@ -99,7 +99,7 @@ def _fmu_files(fmi_version: int) -> tuple[dict[str, bytes], str, str]:
     return sources, model_description(guid), guid
 
 
-def _cache_root() -> Path:
+def cache_root() -> Path:
     return Path(os.environ.get("DRILLCOSIM_CACHE", Path.home() / ".cache" / "drillcosim"))
 
 
@@ -121,7 +121,7 @@ def build_fmu(output: str | os.PathLike | None = None, fmi_version: int = 2) -> 
         key.update(name.encode() + sources[name])
     key.update(xml.encode())
     key.update(" ".join([_compiler(), *CFLAGS, *LIBS, str(fmi_headers_dir())]).encode())
-    cached = _cache_root() / "fmu" / key.hexdigest()[:16] / fmu_name(fmi_version)
+    cached = cache_root() / "fmu" / key.hexdigest()[:16] / fmu_name(fmi_version)
     if not cached.exists():
         _build_into(cached, sources, xml, fmi_version)
     if output is None:

@@ -113,7 +113,7 @@ def test_missing_record_file_and_ml_start(files):
     scenario, measurements, _ = files
     _fails("estimate", "swd", str(scenario), str(measurements), "missing.npz", match="missing.npz")
     _fails("estimate", "swd", str(scenario), str(measurements), str(files[2]), "--vp-init-from", "ml",
-           match="--vp-init-from ml")
+           match="--vp-init-from ml and --ml-model MODEL go together")
 
 
 def test_geophones_need_the_rocks_velocities(tmp_path):

@@ -68,3 +68,24 @@ def test_train_ml_bad_arguments(files, tmp_path, capsys):
     assert main(["train-ml", str(files["scenario"]), "-n", "10", "-o", str(tmp_path / "m"),
                  "--friction-range", "40e3", "95e3"]) == 1
     assert "the bit does not drill" in capsys.readouterr().err
+
+
+def test_swd_starts_from_the_networks_estimate(files, tmp_path, capsys):
+    """Fusion (paper section 6.2.4): Algorithm 1's starting Vp is (31)^-1 of the network's eps."""
+    from estimators.rock_relations import vp_from_intrinsic_energy
+    from estimators.spectral_ml import SpectralModel
+    from estimators.swd import SwdEstimator
+
+    measurements, record = tmp_path / "m.csv", tmp_path / "swd.npz"
+    assert main(["simulate", str(files["scenario"]), "-o", str(measurements), "--swd-out", str(record)]) == 0
+    capsys.readouterr()
+    assert main(["estimate", "swd", str(files["scenario"]), str(measurements), str(record), "--vp-init-from", "ml",
+                 "--ml-model", str(files["model"]), "--json", "--cells", "200"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    from cosim.measurements import read_measurements
+
+    data = read_measurements(measurements)
+    model = SpectralModel.load(files["model"])
+    eps, _ = model.predict_measurements(data["t"], data["top_force"], data["top_velocity"], model.well)
+    low, high = SwdEstimator().vp_bounds
+    assert result["vp_init"] == pytest.approx(min(max(vp_from_intrinsic_energy(eps), low), high), rel=1e-12)
