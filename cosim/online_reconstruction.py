@@ -22,12 +22,12 @@ from pathlib import Path
 
 from cosim.adapters import OnlineBlock
 from cosim.block import Block, Port
-from cosim.fmu_block import FMUBlock, FmuImage
-from cosim.fmu_parameters import fmu_start_values
+from cosim.fmu_block import FmuImage
 from cosim.master import Master, connect
 from cosim.recorder import Recorder
 from cosim.scenario import TOP_SIGNALS, Scenario
 from cosim.sensor import Sensor, SensorBlock
+from cosim.simulation import plant_blocks
 from estimators.streaming import StreamingReconstructor
 from estimators.well import Well
 
@@ -69,18 +69,7 @@ def online_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: Mapping
     measured noise-free. ``extra_blocks`` (e.g. an online estimator fed by the
     reconstruction) join the master, wired by ``extra_links`` ("block.port" pairs).
     """
-    top = scenario.top_force_source("top_force")
-    blocks: list[Block] = [top]
-    links = [("top_force.value", "drillstring.top_force")]
-    inputs = ["top_force"]
-    if scenario.rock_changes:
-        blocks.append(scenario.rock_source("rock"))
-        links.append(("rock.value", "drillstring.rock_intrinsic_energy"))
-        inputs.append("rock_intrinsic_energy")
-    start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=top.steady_level,
-                             intrinsic_energy=scenario.intrinsic_energy, start_at_rest=scenario.start_at_rest)
-    outputs = ["top_force_applied", "top_velocity", "bit_force", "bit_velocity"]
-    blocks.append(FMUBlock("drillstring", fmu, inputs=inputs, outputs=outputs, start_values=start))
+    blocks, links, _ = plant_blocks(scenario, fmu, ["top_force_applied", "top_velocity", "bit_force", "bit_velocity"])
     for name, unit in TOP_SIGNALS.items():
         sensor = scenario.sensors.get(name, Sensor(rate=1.0 / scenario.step))
         level = a_rms[name] if sensor.snr is not None else 0.0

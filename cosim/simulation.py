@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.block import Port
+from cosim.block import Block, Port
 from cosim.fmu_block import FMUBlock, FmuImage, fmu_image
 from cosim.fmu_parameters import fmu_start_values
 from cosim.master import Master, connect
@@ -97,10 +97,12 @@ class SimulationResult:
         return figures
 
 
-def build_master(scenario: Scenario, fmu: str | Path | FmuImage) -> tuple[Master, Recorder]:
-    """The blocks and connections of one scenario run."""
+def plant_blocks(scenario: Scenario, fmu: str | Path | FmuImage,
+                 outputs: list[str]) -> tuple[list[Block], list[tuple[str, str]], FMUBlock]:
+    """The scenario's sources (top force, and the rock when it changes), the links that feed
+    them to the FMU, and the FMU block ``drillstring`` with the given outputs; all blocks."""
     top = scenario.top_force_source("top_force")
-    blocks = [top]
+    blocks: list[Block] = [top]
     links = [("top_force.value", "drillstring.top_force")]
     inputs = ["top_force"]
     if scenario.rock_changes:
@@ -109,11 +111,17 @@ def build_master(scenario: Scenario, fmu: str | Path | FmuImage) -> tuple[Master
         inputs.append("rock_intrinsic_energy")
     start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=top.steady_level,
                              intrinsic_energy=scenario.intrinsic_energy, start_at_rest=scenario.start_at_rest)
-    plant = FMUBlock("drillstring", fmu, inputs=inputs, outputs=list(FMU_OUTPUTS.values()), start_values=start)
+    plant = FMUBlock("drillstring", fmu, inputs=inputs, outputs=outputs, start_values=start)
+    return [*blocks, plant], links, plant
+
+
+def build_master(scenario: Scenario, fmu: str | Path | FmuImage) -> tuple[Master, Recorder]:
+    """The blocks and connections of one scenario run."""
+    blocks, links, plant = plant_blocks(scenario, fmu, list(FMU_OUTPUTS.values()))
     units = {p.name: p.unit for p in plant.outputs}
     recorder = Recorder("recorder", [Port(name, units[out]) for name, out in FMU_OUTPUTS.items()])
     links += [(f"drillstring.{out}", f"recorder.{name}") for name, out in FMU_OUTPUTS.items()]
-    master = Master([*blocks, plant, recorder], connect(*links), scenario.step, scenario.start_time)
+    master = Master([*blocks, recorder], connect(*links), scenario.step, scenario.start_time)
     return master, recorder
 
 

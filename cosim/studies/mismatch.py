@@ -33,15 +33,14 @@ import math
 import sys
 import time
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 
-from cosim.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
+from cosim.reconstruction_options import add_reconstruction_arguments, describe
 from cosim.scenario import Scenario, load_scenario
 from cosim.sensor import Sensor
-from cosim.studies.rock_runs import Trial, clean_run, default_workers, run_trials, train_network
-from cosim.studies.rock_table import add_ml_runs_argument, check_runs
+from cosim.studies.rock_runs import Trial, clean_run, run_trials
+from cosim.studies.rock_table import add_ml_runs_argument, prepare
 from cosim.studies.rock_tables import algorithm_cells, markdown, plot_groups, write_runs_csv, write_table_csv
 from estimators.well import PAPER_ROCKS, Survey, Well
 
@@ -160,11 +159,7 @@ def configure(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    check_runs(args.runs, args.snr, args.ml_runs)
-    options = reconstruction_options(args)
-    workers = default_workers(args.workers)
-    out = Path(args.output)
-    network = train_network(load_scenario(), args.ml_runs, args.seed, workers, out)
+    options, workers, out, network = prepare(args)
     rows, table = mismatch_table(args.runs, args.snr, options, workers, args.seed, ml_model=network)
     out.mkdir(parents=True, exist_ok=True)
     write_runs_csv(out / "runs.csv", rows)

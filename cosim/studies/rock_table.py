@@ -87,12 +87,18 @@ def check_runs(runs: int, snr: float, ml_runs: int = 0) -> None:
         raise ValueError(f"--snr = {snr}: allowed > 0")
 
 
-def run(args: argparse.Namespace) -> int:
+def prepare(args: argparse.Namespace) -> tuple[dict[str, object], int, Path, str | None]:
+    """What a rock study's command line sets up: the reconstruction options, the worker count,
+    the output folder and the trained network's file (None with --ml-runs 0); checks the sizes."""
     check_runs(args.runs, args.snr, args.ml_runs)
-    options = reconstruction_options(args)
     workers = default_workers(args.workers)
     out = Path(args.output)
-    network = train_network(load_scenario(), args.ml_runs, args.seed, workers, out)
+    return reconstruction_options(args), workers, out, train_network(load_scenario(), args.ml_runs, args.seed,
+                                                                     workers, out)
+
+
+def run(args: argparse.Namespace) -> int:
+    options, workers, out, network = prepare(args)
     rows, table = rock_table(args.runs, args.snr, options, workers, args.seed, network)
     write_runs_csv(out / "runs.csv", rows)
     write_table_csv(out / "table3.csv", table)
