@@ -254,13 +254,9 @@ fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *FMUstate) {
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate FMUstate, size_t *size) {
-    Slave *s = SLAVE(component);
-    if (!sl_allowed(s, "fmi2SerializedFMUstateSize", SL_ANY_STATE)) return fmi2Error;
-    if (sl_bad_pointer(s, "fmi2SerializedFMUstateSize", "FMUstate", FMUstate, 1) ||
-        sl_bad_pointer(s, "fmi2SerializedFMUstateSize", "size", size, 1))
-        return fmi2Error;
-    *size = sl_state_size((const SlaveState *)FMUstate);
-    return fmi2OK;
+    if (!component) return fmi2Error;
+    return (fmi2Status)sl_state_size(SLAVE(component), "fmi2SerializedFMUstateSize", (const SlaveState *)FMUstate,
+                                     size);
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate FMUstate, fmi2Byte serializedState[],

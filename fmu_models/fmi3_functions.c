@@ -307,13 +307,9 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUState, size_t *size) {
-    Slave *s = SLAVE(instance);
-    if (!sl_allowed(s, "fmi3SerializedFMUStateSize", SL_ANY_STATE)) return fmi3Error;
-    if (sl_bad_pointer(s, "fmi3SerializedFMUStateSize", "FMUState", FMUState, 1) ||
-        sl_bad_pointer(s, "fmi3SerializedFMUStateSize", "size", size, 1))
-        return fmi3Error;
-    *size = sl_state_size((const SlaveState *)FMUState);
-    return fmi3OK;
+    if (!instance) return fmi3Error;
+    return (fmi3Status)sl_state_size(SLAVE(instance), "fmi3SerializedFMUStateSize", (const SlaveState *)FMUState,
+                                     size);
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[],

@@ -561,7 +561,13 @@ static size_t serialized_size(int n_nodes) {
     return sizeof(StateHeader) + sizeof(Snapshot) + 2 * (size_t)n_nodes * sizeof(double);
 }
 
-size_t sl_state_size(const SlaveState *state) { return serialized_size(state->n_nodes); }
+SlStatus sl_state_size(Slave *s, const char *function, const SlaveState *state, size_t *size) {
+    if (!sl_allowed(s, function, SL_ANY_STATE)) return SL_ERROR;
+    if (sl_bad_pointer(s, function, "FMUstate", state, 1) || sl_bad_pointer(s, function, "size", size, 1))
+        return SL_ERROR;
+    *size = serialized_size(state->n_nodes);
+    return SL_OK;
+}
 
 SlStatus sl_state_serialize(Slave *s, const char *function, const SlaveState *copy, unsigned char *bytes,
                             size_t size) {

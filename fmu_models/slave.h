@@ -66,7 +66,7 @@ SlStatus sl_no_variables(Slave *s, const char *function, const unsigned int *vr,
 SlStatus sl_state_get(Slave *s, const char *function, SlaveState **state);
 SlStatus sl_state_set(Slave *s, const char *function, const SlaveState *state);
 void sl_state_free(SlaveState *state);
-size_t sl_state_size(const SlaveState *state);
+SlStatus sl_state_size(Slave *s, const char *function, const SlaveState *state, size_t *size);
 SlStatus sl_state_serialize(Slave *s, const char *function, const SlaveState *state, unsigned char *bytes,
                             size_t size);
 SlStatus sl_state_deserialize(Slave *s, const char *function, const unsigned char *bytes, size_t size,
