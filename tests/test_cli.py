@@ -96,3 +96,20 @@ def test_sweep_command(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "2 runs, 0 failed" in result.stdout
     assert pq.read_table(tmp_path / "out" / "results.parquet").num_rows == 2
+
+
+@pytest.mark.parametrize("words", [[], ["run"], ["reconstruct"], ["estimate"], ["train-ml"]])
+def test_help_imports_no_numerical_library(words):
+    """``--help`` builds the parser of the named subcommand only and imports none of the numerical
+    libraries (their import is most of a second: benchmarks/bench_cli.py measures the start-up)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, contextlib, io\n"
+            "from cosim.cli import parser\n"
+            f"with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    parser({words!r}).parse_args({[*words, '--help']!r})\n"
+            "print(sorted(m for m in ('numpy', 'scipy', 'sklearn', 'casadi', 'fmpy', 'pyarrow', 'matplotlib')"
+            " if m in sys.modules))\n")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip() == "[]", result.stdout

@@ -59,15 +59,20 @@ def command(name: str, help: str, configure: Callable[[argparse.ArgumentParser],
     return register
 
 
-def parser() -> argparse.ArgumentParser:
+def parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The command line's parser. Only the subcommand ``argv`` names (its first word that is one) gets its
+    arguments: configuring one may import what its defaults come from, and ``drillcosim --help`` needs none."""
     for module in COMMAND_MODULES:
         importlib.import_module(module)
+    words = sys.argv[1:] if argv is None else argv
+    chosen = next((w for w in words if w in _REGISTRY), None)
     p = _Parser(prog=PROG, description=DESCRIPTION)
     p.add_argument("--traceback", action="store_true", help="show the traceback of an error")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for c in _REGISTRY.values():
         sp = sub.add_parser(c.name, help=c.help, description=c.help)
-        c.configure(sp)
+        if c.name == chosen:
+            c.configure(sp)
         sp.set_defaults(handler=c.handler)
     return p
 
@@ -83,7 +88,7 @@ def _stop(signum: int, frame: object) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = parser().parse_args(argv)
+    args = parser(argv).parse_args(argv)
     previous = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         return _run(args)

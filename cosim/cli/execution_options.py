@@ -9,8 +9,10 @@ of an earlier one (:mod:`cosim.output_dir`).
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from cosim.executor import Executor
+if TYPE_CHECKING:
+    from cosim.executor import Executor
 
 
 def add_execution_arguments(p: argparse.ArgumentParser) -> None:
@@ -32,4 +34,6 @@ def executor_from_args(args: argparse.Namespace) -> Executor:
     if args.workers is not None and args.scheduler:
         raise ValueError(f"--workers {args.workers} with --scheduler {args.scheduler}: allowed one of them "
                          "(a Dask cluster has its own workers)")
+    from cosim.executor import Executor
+
     return Executor(args.workers, args.scheduler)

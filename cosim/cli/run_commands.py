@@ -6,12 +6,13 @@ import argparse
 import contextlib
 import sys
 import tomllib
+from typing import TYPE_CHECKING
 
 from cosim.cli import PROG, command
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
-from cosim.engine.recorder import write_csv
-from cosim.output_dir import output_file
-from cosim.scenarios.loader import Scenario, load_scenario
+
+if TYPE_CHECKING:
+    from cosim.scenarios.loader import Scenario
 
 
 def add_set_argument(p: argparse.ArgumentParser) -> None:
@@ -31,6 +32,8 @@ def _override(item: str) -> tuple[str, object]:
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """The scenario named on the command line, with the --set overrides applied."""
+    from cosim.scenarios.loader import load_scenario
+
     scenario = load_scenario(args.scenario)
     return scenario.with_overrides(dict(map(_override, args.set))) if args.set else scenario
 
@@ -76,7 +79,9 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 @command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
          _simulate_args)
 def simulate_command(args: argparse.Namespace) -> int:
+    from cosim.engine.recorder import write_csv
     from cosim.geophones import rock_velocities, write_scenario_record
+    from cosim.output_dir import output_file
     from cosim.report import lift_off_warning
     from cosim.simulation import simulate
 

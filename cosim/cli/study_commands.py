@@ -13,12 +13,14 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from cosim.cli import Handler, command
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
+
+if TYPE_CHECKING:
+    import numpy as np
 
 _ACTIONS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {}
 
@@ -71,6 +73,8 @@ def _noise_args(p: argparse.ArgumentParser) -> None:
 
 
 def _format_grid(table: dict[str, np.ndarray], column: str) -> str:
+    import numpy as np
+
     from cosim.studies.noise_sensitivity import grid
 
     snr = np.unique(table["snr_top_force"])
