@@ -164,7 +164,7 @@ def read_training_set(sweep_dir: str | Path, wall_time: float = float("nan")) ->
     """The training set in a training sweep's directory, from its part files: an interrupted sweep
     gives the runs finished so far (a random subset of the plan). wall_time (s) is recorded as given."""
     table = pq.read_table(combine(sweep_dir)).to_pydict()
-    ok = np.array(table["status"]) == "ok"
+    ok = np.array(table["status"]) != "error"  # a run lifting off ran: it is counted below as not drilling
     if not ok.any():
         raise ValueError(f"{sweep_dir}: all {ok.size} training runs failed, the first with: {table['error'][0]}")
     drilling = ok & np.array([bool(d) for d in table.get("bit_drilling", [False] * ok.size)])

@@ -36,18 +36,6 @@ def check_run_directory(out_dir: str | Path, overwrite: bool = False) -> Path:
     return output_dir(out_dir, (*RUN_FILES, *TRACKER_FILES, *ROTATION_FILES), overwrite)
 
 
-def lift_off_warning(result: SimulationResult) -> str | None:
-    """One line if the bit pulled on the rock during the run (the linear bit law (8) has no lift-off), else None."""
-    first = result.lift_off()
-    if first is None:
-        return None
-    s = result.signals
-    return (f"warning: the bit pulls on the rock from t = {s['t'][first]:g} s (bit velocity down to "
-            f"{1e3 * float(np.min(s['bit_velocity'])):.1f} mm/s, weight on bit down to "
-            f"{KN * float(np.min(s['weight_on_bit'])):.1f} kN): the linear bit law has no lift-off, so the run is not "
-            "physical from there on; lower the input's amplitude or raise the weight on bit")
-
-
 def describe_run(result: SimulationResult) -> list[str]:
     """A few lines for the terminal: the drilling, and each estimate against the truth."""
     f = {name: value for name, (value, _) in result.summary().items()}

@@ -177,6 +177,17 @@ class SimulationResult:
         pulling = (self.signals["bit_velocity"] < 0.0) | (self.signals["weight_on_bit"] < 0.0)
         return int(np.argmax(pulling)) if pulling.any() else None
 
+    def lift_off_warning(self) -> str | None:
+        """One line if the bit pulled on the rock during the run (see :meth:`lift_off`), else None."""
+        first = self.lift_off()
+        if first is None:
+            return None
+        s = self.signals
+        return (f"warning: the bit pulls on the rock from t = {s['t'][first]:g} s (bit velocity down to "
+                f"{1e3 * float(np.min(s['bit_velocity'])):.1f} mm/s, weight on bit down to "
+                f"{1e-3 * float(np.min(s['weight_on_bit'])):.1f} kN): the linear bit law has no lift-off, so the run "
+                "is not physical from there on; lower the input's amplitude or raise the weight on bit")
+
     def _lift_off_figures(self) -> Figures:
         first = self.lift_off()
         s = self.signals

@@ -41,7 +41,9 @@ atomically by the driver as results arrive, so an interrupted sweep loses only t
 runs in flight), ``results.parquet`` (all rows, by run id, written at the end). A
 directory holding a sweep is refused unless ``resume`` (the same sweep: skip the runs
 with a part file) or ``overwrite`` (start again). A failing run is a row with
-``status = "error"`` and its message; the sweep goes on.
+``status = "error"`` and its message; the sweep goes on. A run whose bit pulls on the rock
+(the axial model's linear bit law has no lift-off: :meth:`SimulationResult.lift_off`) keeps
+its figures, with ``status = "lift_off"`` and the warning in ``error``; else ``"ok"``.
 """
 
 from __future__ import annotations
@@ -277,6 +279,8 @@ def run_task(task: RunTask) -> dict:
         scenario = _base_scenario(task.base, task.source).with_overrides(task.overrides)
         result = simulate(scenario, task.fmu, progress=False)
         row.update({k: v for k, (v, _) in result.summary().items() if k not in _SKIPPED})
+        if result.lift_off() is not None:
+            row.update(status="lift_off", error=result.lift_off_warning())
         columns = result.columns()
         for name in task.store:
             if name not in columns:

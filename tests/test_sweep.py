@@ -251,3 +251,13 @@ def test_the_readmes_sweep_example_runs(tmp_path, monkeypatch, fmu_path):
     table = pq.read_table(namespace["results"]).to_pydict()
     assert table["status"] == ["ok"] * 20
     assert 11e6 <= min(table["rock.intrinsic_energy"]) < max(table["rock.intrinsic_energy"]) <= 175e6
+
+
+def test_a_run_whose_bit_pulls_on_the_rock_is_flagged(tmp_path, fmu_path):
+    """The axial model has no lift-off: a run driven to a negative bit velocity keeps its figures with
+    status "lift_off" and the warning; the gentle run beside it stays "ok"."""
+    sweep = Sweep(small_scenario(2.0, 100), [Parameter("input.amplitude", values=(1000.0, 60000.0))])
+    result = pq.read_table(run_sweep(sweep, tmp_path / "out", Executor(1), fmu=fmu_path)).to_pylist()
+    assert [r["status"] for r in result] == ["ok", "lift_off"]
+    assert result[0]["error"] == "" and "pulls on the rock" in result[1]["error"]
+    assert result[1]["bit_lift_off"] and result[1]["weight_on_bit_min"] < 0.0

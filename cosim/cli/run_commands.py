@@ -47,7 +47,7 @@ def _run_args(p: argparse.ArgumentParser) -> None:
 
 @command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
 def run(args: argparse.Namespace) -> int:
-    from cosim.report import check_run_directory, describe_run, lift_off_warning, write_run
+    from cosim.report import check_run_directory, describe_run, write_run
     from cosim.simulation import simulate
 
     scenario = scenario_from_args(args)
@@ -56,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     paths = write_run(result, args.output)
     for line in describe_run(result):
         print(line)
-    warning = lift_off_warning(result)
+    warning = result.lift_off_warning()
     if warning:
         print(f"{PROG}: {warning}", file=sys.stderr)
     for path in paths:
@@ -82,7 +82,6 @@ def simulate_command(args: argparse.Namespace) -> int:
     from cosim.engine.recorder import write_csv
     from cosim.geophones import rock_velocities, write_scenario_record
     from cosim.output_dir import output_file
-    from cosim.report import lift_off_warning
     from cosim.simulation import simulate
 
     scenario = scenario_from_args(args)
@@ -97,7 +96,7 @@ def simulate_command(args: argparse.Namespace) -> int:
     result = simulate(scenario, progress=sys.stderr.isatty())
     write_csv(out, result.measurements())
     print(out)
-    warning = lift_off_warning(result)
+    warning = result.lift_off_warning()
     if warning:
         print(f"{PROG}: {warning}", file=sys.stderr)
     if args.swd_out is not None:
@@ -124,7 +123,8 @@ def sweep(args: argparse.Namespace) -> int:
     path = run_sweep(load_sweep(args.sweep), args.output, executor, resume=args.resume, overwrite=args.overwrite,
                      progress=sys.stderr.isatty())
     status = pq.read_table(path, columns=["status"]).column("status").to_pylist()
-    print(f"{path}: {len(status)} runs, {status.count('error')} failed")
+    lifting = f", {status.count('lift_off')} not physical (the bit pulls on the rock)" if "lift_off" in status else ""
+    print(f"{path}: {len(status)} runs, {status.count('error')} failed{lifting}")
     return 0
 
 
