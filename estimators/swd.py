@@ -34,17 +34,20 @@ Conventions, stated once for this module:
 Estimator (:class:`SwdEstimator`), Algorithm 1 with three choices of ours:
 
 * The least squares (35)-(36) are evaluated through each trace's cross-correlation
-  with the wavelet (see :class:`_Arrivals`): exactly the same cost, n_receivers terms
-  instead of n_receivers x n_samples residuals, computed once by FFT.
+  with the wavelet (:mod:`estimators._swd_fit`): exactly the same cost, n_receivers
+  terms instead of n_receivers x n_samples residuals, computed once by FFT.
 * Start: the paper takes the mean of r_j / (cross-correlation delay of trace j). On a
   narrow-band wavelet (the simulator's ~1 Hz drive makes the autocorrelation nearly a
   cosine) those per-trace picks skip cycles; we stack the cross-correlations along the
   moveout r_j / V instead and take the global best V on a slowness grid fine enough
-  not to step over a minimum (:meth:`_Arrivals.scan`), or the given vp_init.
-* Solvers: A1 given V is linear least squares, solved in closed form; V given A1 is
-  a bounded, smooth 1-D problem solved by CasADi's Ipopt with exact derivatives
-  through the B-splines (nlpsol, a few ms a solve). Gauss-Newton would do as well on
-  this 1-D problem; Ipopt gives the bounds and a line search for free.
+  not to step over a minimum (:func:`estimators._swd_fit.scan`), or the given vp_init.
+* Solvers: A1 is linear given V, so (35) is solved with A1 projected out (variable
+  projection: the same stationary points as the paper's alternation between A1 and
+  V, in one 1-D solve instead of one per alternation), then A1 in closed form; (36)
+  is a 1-D problem in Vs. Both are solved by CasADi (its SQP method) with exact
+  derivatives through the B-splines, the solvers built once per number of receivers
+  with the data as parameters (building them each call, and a spline per receiver,
+  were most of an estimate's 0.6 s).
 """
 
 from __future__ import annotations
@@ -54,12 +57,13 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
-from scipy.interpolate import BSpline, CubicSpline, make_interp_spline
+from scipy.interpolate import CubicSpline
 from scipy.signal import correlate
 
+from estimators import _swd_fit as fit
 from estimators._input_checks import finite_array, positive, require, samples
+from estimators._threads import one_blas_thread
 from estimators.rock_relations import formation_density, intrinsic_energy_from_vp
 from estimators.well import Survey, Well
 
@@ -72,10 +76,6 @@ DEFAULT_DT = 1e-3
 
 #: A wavelet as a function of lag (s -> N^2).
 Wavelet = Callable[[np.ndarray], np.ndarray]
-#: rho_f Vp^2 or rho_f Vs^2 (Pa) as a function of the velocity (m/s): floats, arrays or CasADi symbols.
-Spreading = Callable[[object], object]
-
-_IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-12}
 
 
 # ----------------------------------------------------------------------------- geometry
@@ -140,7 +140,10 @@ def bit_force_wavelet(bit_force: np.ndarray, dt: float) -> tuple[np.ndarray, np.
 
 def _wavelet_function(bit_force: np.ndarray, dt: float) -> Wavelet:
     """The wavelet as a function of continuous lag (s): cubic spline, zero outside its support."""
-    lags, values = bit_force_wavelet(bit_force, dt)
+    return _wavelet_spline(*bit_force_wavelet(bit_force, dt))
+
+
+def _wavelet_spline(lags: np.ndarray, values: np.ndarray) -> Wavelet:
     spline = CubicSpline(lags, values)
 
     def wavelet(lag: np.ndarray) -> np.ndarray:
@@ -148,6 +151,19 @@ def _wavelet_function(bit_force: np.ndarray, dt: float) -> Wavelet:
         return np.where(inside, spline(np.clip(lag, lags[0], lags[-1])), 0.0)
 
     return wavelet
+
+
+def _wavelet_samples(lags: np.ndarray, values: np.ndarray, step: float, first: int, stop: int) -> np.ndarray:
+    """The wavelet (N^2, sampled at ``lags``, s) at lags k step (s), k = first .. stop - 1: its own samples when
+    step is a whole number of its sample interval (what its spline gives there, without building it), else
+    the spline's."""
+    force_dt = lags[1] - lags[0]
+    ratio = round(step / force_dt)
+    if ratio < 1 or not math.isclose(ratio * force_dt, step, rel_tol=1e-9):
+        return _wavelet_spline(lags, values)(step * np.arange(first, stop))
+    index = (values.size // 2) + ratio * np.arange(first, stop)
+    inside = (index >= 0) & (index < values.size)
+    return np.where(inside, values[np.clip(index, 0, values.size - 1)], 0.0)
 
 
 def _p_spreading(vp: float) -> float:
@@ -267,126 +283,21 @@ def simulate_record(bit_force: np.ndarray, force_dt: float, bit: BitPosition, vp
 # ----------------------------------------------------------------------------- estimator
 
 
-def _casadi_spline(spline: BSpline, x: ca.MX) -> ca.MX:
-    """A scipy cubic B-spline as a CasADi expression of x (same knots and coefficients)."""
-    return ca.bspline(x, ca.DM(spline.c), [spline.t.tolist()], [spline.k], 1, {})
-
-
-class _Arrivals:
-    """One component's data seen through its cross-correlations with the wavelet.
-
-    The cost ||U_j - g_j ac(t - tau_j)||^2 summed over receivers expands to
-    ||U||^2 - 2 sum_j g_j X_j(tau_j) + sum_j g_j^2 E(tau_j), where
-    X_j(tau) = sum_i U_j(t_i) ac(t_i - tau) is the cross-correlation of trace j with
-    the wavelet and E(tau) = sum_i ac(t_i - tau)^2 the wavelet's energy in the record
-    window. Both are computed once by FFT on the lag grid tau_m = t0 + m dt and
-    interpolated by cubic B-splines (scipy's coefficients, evaluated and
-    differentiated by CasADi), so the fit sees n_receivers terms
-    instead of n_receivers x n_samples residuals: the same least squares (35)-(36).
-    Traces are scaled by their rms and the wavelet by its peak (gain_scale undoes it).
-    """
-
-    def __init__(self, traces: np.ndarray, wavelet: Wavelet, t0: float, dt: float,
-                 delay_bounds: tuple[float, float]) -> None:
-        n_samples = traces.shape[1]
-        m_lo = math.floor((delay_bounds[0] - t0) / dt) - 2
-        m_hi = math.ceil((delay_bounds[1] - t0) / dt) + 2
-        lattice = wavelet(dt * np.arange(-m_hi, n_samples - m_lo))
-        trace_scale = float(np.sqrt(np.mean(traces**2)))
-        wavelet_scale = float(np.max(np.abs(lattice)))
-        require(trace_scale > 0.0, "record.data", "traces that are not all zero", 0.0)
-        u = traces / trace_scale
-        a = lattice / wavelet_scale
-        # correlate(a, u_j, 'valid')[k] = sum_i a[i + k] u_j[i] = X_j(tau_m) with k = m_hi - m.
-        self.correlations = np.array([correlate(a, trace, mode="valid", method="fft")[::-1] for trace in u])
-        cumulative = np.concatenate(([0.0], np.cumsum(a**2)))
-        self.energy = (cumulative[n_samples:] - cumulative[:-n_samples])[::-1]
-        self.delays = t0 + dt * np.arange(m_lo, m_hi + 1)
-        self.norm = float(np.sum(u**2))
-        self.gain_scale = wavelet_scale / trace_scale
-        self._x = [make_interp_spline(self.delays, x, k=3) for x in self.correlations]
-        delay = ca.MX.sym("delay")
-        self._energy = make_interp_spline(self.delays, self.energy, k=3)
-        energy = ca.Function("energy", [delay], [_casadi_spline(self._energy, delay)])
-        self._e = energy.map(len(self._x))
-
-    def terms(self, delays: ca.MX) -> tuple[ca.MX, ca.MX]:
-        """X_j(tau_j) and E(tau_j) (CasADi expressions) for a column of per-receiver delays (s)."""
-        x = ca.vertcat(*(_casadi_spline(spline, delays[j]) for j, spline in enumerate(self._x)))
-        return x, self._e(delays.T).T
-
-    def cost(self, gains: ca.MX, x: ca.MX, e: ca.MX) -> ca.MX:
-        """Normalized (35)/(36): the misfit over ||U||^2 for per-receiver gains (1/N^2 x m), given terms()."""
-        g = gains * self.gain_scale
-        return 1.0 + (ca.dot(g * g, e) - 2.0 * ca.dot(g, x)) / self.norm
-
-    def scan(self, radii: np.ndarray, radiation: np.ndarray, spreading: Spreading, bounds: tuple[float, float],
-             dt: float) -> float:
-        """Starting velocity (m/s): the global minimum over a slowness grid of the cost with A1 >= 0 eliminated.
-
-        For each V the best A1 = max(sum h X, 0) / sum h^2 E leaves the cost
-        1 - max(sum h X, 0)^2 / (sum h^2 E ||U||^2), h_j = radiation_j / (r_j spreading(V)):
-        the cross-correlations stacked along the moveout r_j / V. The grid steps the
-        farthest receiver's delay by one sample, so no minimum falls between its points.
-        """
-        n = math.ceil(radii.max() * (1.0 / bounds[0] - 1.0 / bounds[1]) / dt) + 1
-        velocity = 1.0 / np.linspace(1.0 / bounds[1], 1.0 / bounds[0], n)
-        delays = radii[None, :] / velocity[:, None]
-        x = np.column_stack([spline(delays[:, j]) for j, spline in enumerate(self._x)])
-        h = (radiation / radii)[None, :] / spreading(velocity)[:, None]
-        stacked = np.maximum(np.sum(h * x, axis=1), 0.0)
-        return float(velocity[np.argmax(stacked**2 / np.sum(h**2 * self._energy(delays), axis=1))])
-
-
-class _VelocityFit:
-    """argmin over V of the cost with gains A1 h_j(V), h_j = radiation_j / (r_j spreading(V)).
-
-    Solved by Ipopt on V/V_ref with A1 a parameter, exact derivatives from CasADi
-    through the B-splines: a bounded smooth 1-D problem, solved in a few milliseconds.
-    """
-
-    def __init__(self, arrivals: _Arrivals, radii: np.ndarray, radiation: np.ndarray, spreading: Spreading,
-                 bounds: tuple[float, float], v_ref: float) -> None:
-        scaled, a1 = ca.MX.sym("v"), ca.MX.sym("a1")
-        velocity = v_ref * scaled
-        delays = ca.DM(radii) / velocity
-        h = ca.DM(radiation / radii) / spreading(velocity)
-        x, e = arrivals.terms(delays)
-        g = h * arrivals.gain_scale
-        self._amplitude = ca.Function("amplitude", [scaled], [ca.dot(g, x) / ca.dot(g * g, e)])
-        nlp = {"x": scaled, "p": a1, "f": arrivals.cost(a1 * h, x, e)}
-        self._solver = ca.nlpsol("velocity", "ipopt", nlp, _IPOPT_OPTIONS)
-        self._bounds = (bounds[0] / v_ref, bounds[1] / v_ref)
-        self._v_ref = v_ref
-
-    def best_amplitude(self, velocity: float) -> float:
-        """The A1 (1/N) minimizing the cost at this velocity: linear least squares, closed form."""
-        return float(self._amplitude(velocity / self._v_ref))
-
-    def best_velocity(self, a1: float, start: float) -> float:
-        """The velocity (m/s) minimizing the cost for this A1, from start (m/s)."""
-        solution = self._solver(x0=start / self._v_ref, p=a1, lbx=self._bounds[0], ubx=self._bounds[1])
-        return self._v_ref * float(solution["x"])
-
-
 class SwdEstimator:
-    """Algorithm 1: Vp, A1 by alternating least squares (35), then Vs (36), then eps by (31).
+    """Algorithm 1: Vp and A1 by least squares (35) with A1 projected out, then Vs (36), then eps by (31).
 
     Parameters: vp_init (m/s, or None to start from the stacked cross-correlations),
-    vp_bounds and vs_bounds (m/s, the search ranges), max_iter alternations and the
-    relative Vp tolerance tol that ends them.
+    vp_bounds and vs_bounds (m/s, the search ranges; Vs is sought only where the record holds the S arrival
+    at the farthest receiver, and a fit that stops there is refused: its arrivals may lie beyond the record).
 
-    Learned: vp_init_, vp_, a1_ (1/N), vs_ (m/s), intrinsic_energy_ (Pa),
-    vp_vs_ratio_, n_iter_ (alternations used).
+    Learned: vp_init_, vp_, a1_ (1/N), vs_ (m/s), intrinsic_energy_ (Pa), vp_vs_ratio_.
     """
 
     def __init__(self, vp_init: float | None = None, vp_bounds: tuple[float, float] = (1000.0, 8000.0),
-                 vs_bounds: tuple[float, float] = (400.0, 5000.0), max_iter: int = 50, tol: float = 1e-10) -> None:
+                 vs_bounds: tuple[float, float] = (400.0, 5000.0)) -> None:
         self.vp_init = vp_init
         self.vp_bounds = vp_bounds
         self.vs_bounds = vs_bounds
-        self.max_iter = max_iter
-        self.tol = tol
 
     def fit(self, record: SwdRecord, bit_force: np.ndarray, dt: float) -> SwdEstimator:
         """Fit to a gather, given the (reconstructed) bit force w(t, L) (N) sampled every dt (s).
@@ -394,6 +305,10 @@ class SwdEstimator:
         The bit force must cover at least the record's duration, so that every lag the
         fit uses lies inside the wavelet's support.
         """
+        with one_blas_thread():  # its products are small (estimators._threads)
+            return self._fit(record, bit_force, dt)
+
+    def _fit(self, record: SwdRecord, bit_force: np.ndarray, dt: float) -> SwdEstimator:
         for name, (lo, hi) in (("vp_bounds", self.vp_bounds), ("vs_bounds", self.vs_bounds)):
             require(0.0 < lo < hi, name, "0 < low < high, m/s", (lo, hi))
         bit_force = samples(bit_force, "bit_force", 2)
@@ -402,41 +317,45 @@ class SwdEstimator:
         require(duration >= span, "bit_force duration", f">= the record's {span:g} s", f"{duration:g} s")
         require(np.std(bit_force) > 0.0, "bit_force", "a force that varies (the wavelet is its autocorrelation)",
                 "a constant")
-        wavelet = _wavelet_function(bit_force, dt)
         r, phi = record.bit.rays(record.receiver_x)
         angle = phi + record.bit.inclination
+        wavelet = bit_force_wavelet(bit_force, dt)
 
-        vp_fit, vp_start = self._phase(record, 0, wavelet, r, np.cos(angle), _p_spreading, self.vp_bounds)
+        p_weights = np.cos(angle) / r
+        p_arrivals = _arrivals(record, 0, wavelet, r, self.vp_bounds)
+        vp_start = fit.scan(p_arrivals, r, p_weights, self.vp_bounds)
         vp = vp_start if self.vp_init is None else float(self.vp_init)
         require(self.vp_bounds[0] <= vp <= self.vp_bounds[1], "vp_init", f"within vp_bounds {self.vp_bounds} m/s", vp)
         self.vp_init_ = vp
-        self.vp_, self.n_iter_ = self._alternate(vp_fit, vp)
-        self.a1_ = vp_fit.best_amplitude(self.vp_)
+        self.vp_ = fit.fit_velocity("projected", p_arrivals, r, p_weights, self.vp_bounds, vp)
+        self.a1_ = fit.amplitude(p_arrivals, r, p_weights, _p_spreading(self.vp_), self.vp_)
 
-        vs_fit, vs_start = self._phase(record, 1, wavelet, r, np.sin(angle), lambda v: _s_spreading(self.vp_, v),
-                                        self.vs_bounds)
-        self.vs_ = vs_fit.best_velocity(self.a1_, vs_start)
-        needed = math.floor((r.max() / self.vs_ - record.t0) / record.dt) + 1
-        require(record.t0 <= r.min() / self.vp_ and record.n_samples >= needed, "record.n_samples",
-                f">= {needed} from t0 <= {r.min() / self.vp_:.3f} s, so that all fitted arrivals are in the record",
-                record.n_samples)
+        require(record.t0 <= r.min() / self.vp_, "record.t0", f"<= {r.min() / self.vp_:.3f} s, the first P arrival",
+                record.t0)
+        # the S arrivals must lie in the record: Vs >= r_max / (record's end); the S search stops there
+        end = record.t0 + record.n_samples * record.dt
+        vs_bounds = (max(self.vs_bounds[0], r.max() / end), self.vs_bounds[1])
+        require(vs_bounds[0] < vs_bounds[1], "record duration", f"> {r.max() / self.vs_bounds[1] - record.t0:.3f} s "
+                f"from t0, for the S arrivals at vs_bounds[1] = {self.vs_bounds[1]:g} m/s", f"{end - record.t0:g} s")
+        s_weights = np.sin(angle) / r
+        s_arrivals = _arrivals(record, 1, wavelet, r, vs_bounds)
+        vs_start = fit.scan(s_arrivals, r, s_weights, vs_bounds)
+        gain = self.a1_ * s_arrivals.gain_scale / formation_density(self.vp_)
+        self.vs_ = fit.fit_velocity("given_amplitude", s_arrivals, r, s_weights, vs_bounds, vs_start, gain)
+        if vs_bounds[0] > self.vs_bounds[0] and math.isclose(self.vs_, vs_bounds[0], rel_tol=1e-6):
+            raise ValueError(f"record duration = {end - record.t0:g} s from t0 is out of range: the S fit stopped at "
+                             f"Vs = {self.vs_:.1f} m/s, the slowest whose arrivals the record holds (the farthest "
+                             f"receiver, {r.max():.0f} m); allowed a record that holds the S arrivals")
         self.intrinsic_energy_ = float(intrinsic_energy_from_vp(self.vp_))
         self.vp_vs_ratio_ = self.vp_ / self.vs_
         return self
 
-    def _alternate(self, vp_fit: _VelocityFit, vp: float) -> tuple[float, int]:
-        """Steps 2-3 of Algorithm 1 until Vp moves less than tol (relative): Vp (m/s) and the steps taken."""
-        for n_iter in range(1, self.max_iter + 1):
-            previous, vp = vp, vp_fit.best_velocity(vp_fit.best_amplitude(vp), vp)
-            if abs(vp - previous) <= self.tol * previous:
-                return vp, n_iter
-        return vp, self.max_iter
 
-    @staticmethod
-    def _phase(record: SwdRecord, component: int, wavelet: Wavelet, r: np.ndarray, radiation: np.ndarray,
-               spreading: Spreading, bounds: tuple[float, float]) -> tuple[_VelocityFit, float]:
-        """The fit of one component and its starting velocity (m/s) from :meth:`_Arrivals.scan`."""
-        arrivals = _Arrivals(record.data[component], wavelet, record.t0, record.dt,
-                             (r.min() / bounds[1], r.max() / bounds[0]))
-        start = arrivals.scan(r, radiation, spreading, bounds, record.dt)
-        return _VelocityFit(arrivals, r, radiation, spreading, bounds, start), start
+def _arrivals(record: SwdRecord, component: int, wavelet: tuple[np.ndarray, np.ndarray], radii: np.ndarray,
+              bounds: tuple[float, float]) -> fit.Arrivals:
+    """One component's :class:`estimators._swd_fit.Arrivals` on the lattice of the delays r_j / V, V in bounds;
+    wavelet: (lags s, values N^2) of :func:`bit_force_wavelet`."""
+    m_lo = math.floor((radii.min() / bounds[1] - record.t0) / record.dt) - fit.MARGIN
+    m_hi = math.ceil((radii.max() / bounds[0] - record.t0) / record.dt) + fit.MARGIN
+    lattice = _wavelet_samples(*wavelet, record.dt, -m_hi, record.n_samples - m_lo)
+    return fit.Arrivals(record.data[component], lattice, record.t0, record.dt, m_lo)

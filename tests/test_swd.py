@@ -163,6 +163,44 @@ def test_given_initial_velocity(bit: BitPosition, bit_force: np.ndarray) -> None
     assert est.vp_init_ == 4500.0 and est.vp_ == pytest.approx(rock.vp, rel=1e-6)
 
 
+def test_arrivals_are_the_direct_cross_correlations(bit: BitPosition, bit_force: np.ndarray) -> None:
+    """The FFT correlations against sums over the samples, and the splines' coefficients against scipy's
+    interpolating prefilter (an independent implementation): at the lattice's own delays the spline gives
+    the correlations back."""
+    from scipy.ndimage import spline_filter1d
+
+    from estimators import _swd_fit
+    from estimators.swd import _arrivals
+
+    record = simulate_record(bit_force, DT, bit, 2710.0, 1500.0, snr=5.0, random_state=1)
+    r, _ = bit.rays(record.receiver_x)
+    arrivals = _arrivals(record, 0, bit_force_wavelet(bit_force, DT), r, (1000.0, 8000.0))
+    lags, ac = bit_force_wavelet(bit_force, DT)
+    j, m = 17, 900  # receiver 17 at the lattice's delay 900
+    delay = arrivals.first_delay + m * DT
+    traces = record.data[0] / np.sqrt(np.mean(record.data[0] ** 2))
+    wavelet = np.interp(record.time - delay, lags, ac) / np.max(np.abs(ac))
+    assert arrivals.correlations[j, m] == pytest.approx(np.dot(traces[j], wavelet), rel=1e-9)
+    start, x_coefficients, _ = arrivals.window(np.full(r.size, delay))
+    expected = spline_filter1d(arrivals.correlations[j], order=3, mode="mirror")
+    np.testing.assert_allclose(x_coefficients[:, j], expected[start[j]:start[j] + x_coefficients.shape[0]],
+                               rtol=0.0, atol=1e-12 * np.abs(expected).max())
+    x, _ = arrivals.spline_terms(np.full(r.size, delay))
+    assert x[j] == pytest.approx(arrivals.correlations[j, m], rel=1e-12)
+    assert _swd_fit.MARGIN > 30  # the prefilter's taps reach 30 samples
+
+
+def test_second_estimate_reuses_the_solvers(bit: BitPosition, bit_force: np.ndarray) -> None:
+    """The CasADi solvers depend on the receiver count only: another gather of the same geometry (here another
+    rock and noise) builds none."""
+    from estimators import _swd_fit
+
+    SwdEstimator().fit(simulate_record(bit_force, DT, bit, 2710.0, 1500.0, snr=5.0, random_state=2), bit_force, DT)
+    built = _swd_fit._solver.cache_info().misses
+    SwdEstimator().fit(simulate_record(bit_force, DT, bit, 4610.0, 2700.0, snr=5.0, random_state=3), bit_force, DT)
+    assert _swd_fit._solver.cache_info().misses == built
+
+
 # ----------------------------------------------------------------------------- bad input
 
 
@@ -205,9 +243,12 @@ def test_bit_force_shorter_than_the_record(small_record: SwdRecord, bit_force: n
 
 
 def test_record_shorter_than_the_arrivals(small_record: SwdRecord, bit_force: np.ndarray) -> None:
-    """1 s of record, S arrivals (1500 m/s over ~1.8 km) after 1.2 s."""
-    with pytest.raises(ValueError, match=r"record\.n_samples = 1000 is out of range: allowed >= 12\d\d from t0"):
+    """1 s of record, S arrivals (1500 m/s over ~1.8 km) after 1.2 s: the S fit runs into the record's end."""
+    with pytest.raises(ValueError, match=r"record duration = 1 s .*S fit stopped at Vs = 18\d\d\.\d m/s, the slowest"):
         SwdEstimator().fit(small_record, bit_force, DT)
+    with pytest.raises(ValueError, match=r"record duration = '0\.3 s' is out of range: allowed > 0\.370 s from t0"):
+        SwdEstimator().fit(SwdRecord(small_record.data[:, :, :300], small_record.receiver_x, 0.0, DT, small_record.bit),
+                           bit_force, DT)
 
 
 def test_initial_velocity_outside_the_bounds(small_record: SwdRecord, bit_force: np.ndarray) -> None:
