@@ -46,8 +46,10 @@ WINDOW_SAMPLES = 16
 #: Spline coefficients per receiver in a window: the samples and the cubic's support.
 _COEFFICIENTS = WINDOW_SAMPLES + 4
 #: CasADi's SQP with its own QP solver; the Hessian's negative eigenvalues clipped, so every step descends
-#: (without, a start on a concave stretch ran out of iterations).
-_SQP_OPTIONS = {"qpsol": "qrqp", "convexify_strategy": "eigen-clip", "tol_du": 1e-12, "tol_pr": 1e-12,
+#: (without, a start on a concave stretch ran out of iterations). The cost is O(1) in x = V / V_c of O(1) and
+#: curves by ~1e4 over a wavelet's period, so a gradient of 1e-9 leaves V within ~1e-13; 1e-12 asked more than
+#: the cost's rounding gives (steps shrank to nothing first).
+_SQP_OPTIONS = {"qpsol": "qrqp", "convexify_strategy": "eigen-clip", "tol_du": 1e-9, "tol_pr": 1e-9,
                 "min_step_size": 1e-16, "print_header": False, "print_iteration": False, "print_status": False,
                 "print_time": False, "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False}}
 #: The scan may step over the features of the cross-correlations that hold less than this fraction of their energy.

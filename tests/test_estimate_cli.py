@@ -79,7 +79,7 @@ def test_record_too_short_for_the_arrivals(files, tmp_path):
     arrays["data"] = arrays["data"][:, :, :500]
     np.savez(tmp_path / "short.npz", **arrays)
     _fails("estimate", "swd", str(scenario), str(measurements), str(tmp_path / "short.npz"), *CELLS,
-           match="record.n_samples = 500")
+           match="record duration = '0.5 s' is out of range: allowed > 0.507 s from t0, for the S arrivals")
 
 
 def test_nan_samples_in_the_record(files, tmp_path):
