@@ -16,7 +16,7 @@ A sweep file (TOML) describes the same object; :func:`load_sweep` builds it::
     samples = 20              # random and lhs: number of runs
     seed = 0                  # random and lhs
     store = ["top_force"]     # optional: signals kept per run (list columns)
-    row_function = "cosim.network_training:feature_row"   # optional, see below
+    row_function = "cosim.network_training:drive_feature_row"   # optional, see below
 
     [[parameters]]
     name = "rock.intrinsic_energy"   # dotted path into the scenario
@@ -28,7 +28,9 @@ misspelled or out-of-range parameter is an error before any run starts.
 ``row_function`` ("module:function") is called in the worker with each run's
 :class:`~cosim.simulation.SimulationResult` and returns a dict of scalars added to the
 run's row: figures computed where the time series is (e.g. spectral features), so the
-series need not be stored.
+series need not be stored. A row function may carry a ``version`` attribute (changed
+whenever what it computes changes); it is then part of the fingerprint, so rows of the
+old computation are never resumed into the new.
 
 Execution (:mod:`cosim.executor`): workers receive a :class:`RunTask` (the base
 scenario's validated document, the run's values, the FMU's path; never FMU objects)
@@ -235,6 +237,9 @@ def sweep_record(sweep: Sweep, fmu: str | Path) -> dict:
     row function, the FMU's GUID), its ``fingerprint`` (SHA-256 of them) and, for the reader, how it was made."""
     determining = {"base": sweep.base.data, "plan": sweep.plan(), "store": list(sweep.store),
                    "row_function": sweep.row_function, "fmu_guid": fmu_guid(fmu)}
+    version = getattr(_row_function(sweep.row_function), "version", None) if sweep.row_function else None
+    if version is not None:
+        determining["row_function_version"] = version
     fingerprint = hashlib.sha256(canonical_json(determining).encode()).hexdigest()
     made = {"source": sweep.base.source, "method": sweep.method, "samples": sweep.samples, "seed": sweep.seed,
             "parameters": [{k: v for k, v in p.__dict__.items() if v is not None} for p in sweep.parameters]}
