@@ -42,7 +42,7 @@ def rock_features(scenario, runs: int, executor: Executor) -> dict[str, np.ndarr
     """Features of the measured top signals per rock, sensor seeds 10**6 + i (none used in training)."""
     sweep = Sweep(scenario, [Parameter("rock.intrinsic_energy", values=tuple(ROCKS.values())),
                              Parameter("sensors.seed", values=tuple(10**6 + i for i in range(runs)))],
-                  row_function="cosim.network_training:feature_row")
+                  row_function="cosim.network_training:drive_feature_row")
     table = pq.read_table(run_sweep(sweep, OUT / f"rocks-{runs}", executor, resume=True)).to_pydict()
     eps = np.asarray(table["rock.intrinsic_energy"])
     X = np.column_stack([table[name] for name in FEATURE_NAMES])

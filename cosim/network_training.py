@@ -11,7 +11,8 @@ cells and sensors) in which only eps, w_f and the sensors' seed change, and cach
 the model under ``$DRILLCOSIM_CACHE/spectral-ml/<key>/`` (default
 ``~/.cache/drillcosim``), the key a hash of the training sweep's fingerprint (the
 scenario without the varied values, the plan, the FMU: :func:`cosim.sweep.sweep_record`),
-the noise and the grid, so a second call returns the stored model. ``well`` in
+the noise and the grid, so a second call returns the stored model (of the current
+:data:`~estimators.spectral_ml.NETWORK_VERSION`). ``well`` in
 ``predict_measurements`` is the well the measurements are believed to come from; the
 model refuses any other (a mismatch study passes the nominal well, the one the
 estimator believes).
@@ -20,7 +21,7 @@ Training set (:func:`training_set`): a Latin-hypercube sweep (:func:`training_sw
 :mod:`cosim.sweep`) over ``rock.intrinsic_energy`` (log-uniform), ``bit.friction_weight``
 (uniform) and ``sensors.seed`` (a different noise draw per run). Its directory is
 reused only for the same sweep (the fingerprint of :mod:`cosim.sweep`); one of another
-well or plan is an error unless ``overwrite``. Its row function :func:`feature_row`
+well or plan is an error unless ``overwrite``. Its row function :func:`drive_feature_row`
 computes the spectral features in the worker, of the measured top signals and of the
 noise-free ones (``noise_free_`` columns), so one sweep trains either way and no time
 series is stored.
@@ -55,7 +56,14 @@ from cosim.scenarios.loader import Scenario
 from cosim.simulation import SimulationResult
 from cosim.sweep import Parameter, Sweep, combine, run_sweep, sweep_record
 from estimators.reconstruction import record_step
-from estimators.spectral_ml import FEATURE_NAMES, FEATURE_SETS, SpectralModel, spectral_features
+from estimators.spectral_ml import (
+    FEATURE_NAMES,
+    FEATURE_SETS,
+    FEATURES_VERSION,
+    NETWORK_VERSION,
+    SpectralModel,
+    spectral_features,
+)
 from fmu_models.build import cache_root
 
 #: Scenario paths the training sweep varies.
@@ -120,8 +128,11 @@ def check_ranges(scenario: Scenario, ranges: TrainingRanges) -> None:
                          "whose corner drills (v_s > 0): lower the highest w_f or eps")
 
 
-def feature_row(result: SimulationResult) -> dict[str, float]:
-    """Sweep row function: spectral features of the measured and of the noise-free sampled top signals."""
+def drive_feature_row(result: SimulationResult) -> dict[str, float]:
+    """Sweep row function: the drive's spectral features (:func:`estimators.spectral_ml.spectral_features`) of the
+    measured and of the noise-free sampled top signals. Its ``version``
+    (:data:`~estimators.spectral_ml.FEATURES_VERSION`) is part of the training sweep's fingerprint, so runs of
+    other features are never resumed into these."""
     dt = record_step(result.signals["t"])
     measured = spectral_features(result.measured["top_force"], result.measured["top_velocity"], dt)
     noise_free = spectral_features(result.sampled["top_force"], result.sampled["top_velocity"], dt)
@@ -129,9 +140,12 @@ def feature_row(result: SimulationResult) -> dict[str, float]:
             **dict(zip(NOISE_FREE, map(float, noise_free), strict=True))}
 
 
+drive_feature_row.version = FEATURES_VERSION
+
+
 def training_sweep(scenario: Scenario, n_runs: int, seed: int = 0, ranges: TrainingRanges | None = None) -> Sweep:
     """The training sweep of ``scenario``: ``n_runs`` Latin-hypercube runs over eps (log-uniform), w_f and the
-    sensors' seed, features by :func:`feature_row`. Its base has the varied values neutral (every run sets
+    sensors' seed, features by :func:`drive_feature_row`. Its base has the varied values neutral (every run sets
     them), so scenarios that differ only there share a training set."""
     if n_runs < 1:
         raise ValueError(f"n_runs = {n_runs}: allowed >= 1")
@@ -141,7 +155,7 @@ def training_sweep(scenario: Scenario, n_runs: int, seed: int = 0, ranges: Train
                   Parameter(FRICTION, low=ranges.friction_weight[0], high=ranges.friction_weight[1]),
                   Parameter(SEED, low=0.0, high=float(MAX_SEED), integer=True)]
     neutral = scenario.with_overrides({EPS: 1.0, FRICTION: 0.0, SEED: 0})
-    return Sweep(neutral, parameters, "lhs", samples=n_runs, seed=seed, row_function=f"{__name__}:feature_row")
+    return Sweep(neutral, parameters, "lhs", samples=n_runs, seed=seed, row_function=f"{__name__}:drive_feature_row")
 
 
 def training_set(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0,
@@ -183,9 +197,8 @@ def fit_model(scenario: Scenario, data: TrainingSet, noise_free: bool = False, p
     if data.targets.shape[0] < 2 * cv:
         raise ValueError(f"training set: {data.targets.shape[0]} usable runs of {data.runs} ({data.failed} failed, "
                          f"{data.lifting_off} lifting off): allowed >= {2 * cv} (2 per CV fold)")
-    model = SpectralModel(scenario.well, param_grid=param_grid, cv=cv, random_state=random_state,
-                          record_duration=scenario.duration, sample_step=scenario.step, provenance=provenance,
-                          n_jobs=n_jobs)
+    model = SpectralModel(scenario.well, scenario.duration, param_grid=param_grid, cv=cv, random_state=random_state,
+                          provenance=provenance, n_jobs=n_jobs)
     return model.fit(data.noise_free_features if noise_free else data.features, data.targets)
 
 
@@ -230,13 +243,14 @@ def train_for_well(scenario: Scenario, n_runs: int, seed: int = 0, executor: Exe
                    cache_dir: str | Path | None = None) -> SpectralModel:
     """The model of ``scenario``'s well from the cache, trained (and stored) first if missing.
 
-    cache_dir: default ``$DRILLCOSIM_CACHE/spectral-ml``; entry ``<key>/model.joblib``
-    beside its training sweep ``<key>/training/`` (an interrupted training resumes).
+    cache_dir: default ``$DRILLCOSIM_CACHE/spectral-ml``; entry ``<key>/model-v<NETWORK_VERSION>.joblib``
+    beside its training sweep ``<key>/training/`` (an interrupted training resumes; a network of another
+    definition is fitted again on the same sweep).
     """
     ranges = ranges or default_ranges(scenario)
     key = cache_key(scenario, n_runs, seed, ranges, noise_free, grid)
     entry = Path(cache_dir or cache_root() / "spectral-ml") / key
-    path = entry / "model.joblib"
+    path = entry / f"model-v{NETWORK_VERSION}.joblib"
     if path.exists():
         return SpectralModel.load(path)
     model = train(scenario, n_runs, entry / "training", seed, ranges, executor, noise_free, grid)

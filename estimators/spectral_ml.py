@@ -2,45 +2,62 @@
 
 Signals: the top force w(t, 0) (N, positive in compression) and top velocity v(t, 0)
 (m/s, positive downward), uniformly sampled. Spectrum (41): the DFT of the record
-(numpy rfft) after removing its mean and applying a Hann window, a departure from the
-plain DFT of (41) that keeps the sidelobes of the main peak from passing for a second
-peak. Gains are one-sided amplitudes in the signal's unit (a sine of amplitude A has
-gain A), and each peak's frequency and gain are refined by a parabola through the log
-gains of its three bins.
+(numpy rfft) after removing its mean and applying a :data:`WINDOW` (4-term
+Blackman-Harris: a departure from the plain DFT of (41) that keeps the free oscillations
+of the string's modes out of the drive's bin), scaled so that a sine of amplitude A has
+gain A whatever the record's length and sample rate; frequencies are physical (Hz).
 
-Features (:data:`FEATURE_NAMES`): the two dominant peaks' gains and frequencies of the
-top-velocity spectrum (the paper's four, :data:`PAPER_FEATURES`), the same for the top
-force, and the mean top velocity (the rate of penetration: a steady state gives
-v_s = (w0 + W_g + W_bha - w_f) / (a zeta eps/omega + D), so it carries eps and w_f
-strongly). Which of these help is left to cross-validation: the default grid searches
-over feature sets as well as network sizes, and :attr:`SpectralModel.feature_set_scores_`
-reports the best cross-validated R^2 of each set.
+Features (:data:`FEATURE_NAMES`), all of the drive's steady response, and so the same on a
+record of any length and sample rate: the drive's frequency (the top force spectrum's
+dominant peak, parabola-refined), the top velocity's complex amplitude at that frequency
+(:func:`amplitude_at`: the windowed DFT evaluated there, free of scalloping) as its gain,
+the top admittance V/W there (gain in m/(s N), phase in rad: free of the time origin too)
+and the window-weighted mean top velocity (the rate of penetration: a steady state gives
+v_s = (w0 + W_g + W_bha - w_f) / (a zeta eps/omega + D), so it carries eps and w_f).
+
+The paper's second velocity peak is left out: in a simulation it is the free oscillation
+of the first string mode that the run's start (or a change of rock) sets off, whose gain
+depends on where that start lies in the record (0.0103 m/s in a 20 s record of sand and
+0.0050 in a 30 s one), not only on the rock, and which is noise once it has decayed; no
+scaling of the spectrum makes such a gain mean the same on every record
+(docs/decisions.md). The window's main lobe spans +-4 / T around the drive, so records
+must be long enough for it to clear the first mode (0.72-0.80 Hz in the paper's case, a
+1 Hz drive: T >= ~17 s); from there on the features agree to 1e-4 between records of
+20 to 60 s at 500 to 1234 Hz (FMU runs, noise-free). No resampling is needed: the
+features are read at physical frequencies in the signal's units, which the sample rate
+does not change. Which features help is left to cross-validation: the default grid
+searches over :data:`FEATURE_SETS` as well as network sizes, and
+:attr:`SpectralModel.feature_set_scores_` reports the best cross-validated R^2 of each
+set. The drive's frequency is not a network input: it is checked (below).
 
 Targets: eps (Pa) and w_f (N), predicted together by an
-``sklearn.neural_network.MLPRegressor`` (scaled inputs and targets) chosen by
-``GridSearchCV``. A model is valid only for the well it was trained for:
-:class:`SpectralModel` stores a fingerprint of the :class:`~estimators.well.Well` and
-refuses any other. The fingerprint leaves out the bit's friction weight w_f, which
-is a target (unknown), not part of the well's identity.
+``sklearn.neural_network.MLPRegressor`` (scaled inputs; targets ln eps and w_f, scaled, so
+that eps's error counts relative) chosen by ``GridSearchCV``. A model is valid only for
+the well it was trained for: :class:`SpectralModel` stores a fingerprint of the
+:class:`~estimators.well.Well` and refuses any other. The fingerprint leaves out the bit's
+friction weight w_f, which is a target (unknown), not part of the well's identity.
 
-With the record the features came from (``record_duration``, ``sample_step``), the
-model also reads measurements directly: :meth:`SpectralModel.predict_measurements`
-takes t (s), w(t, 0) (N), v(t, 0) (m/s) and returns (eps (Pa), w_f (N)); it uses the
-last ``record_duration`` seconds and refuses a shorter or differently sampled record.
+With the duration of its training records (``record_duration``), the model also reads
+measurements directly: :meth:`SpectralModel.predict_measurements` takes t (s), w(t, 0)
+(N), v(t, 0) (m/s) at any uniform sample rate, at least ``record_duration`` long, and
+returns (eps (Pa), w_f (N)) of the whole record (one rock: for a record that crosses
+formations, :class:`~estimators.spectral_online.SlidingSpectralEstimator`).
 
 Training domain. A network answers anything, also far outside what it was trained on
 (a record of another well read as this one's: 31 726 MPa, measured). The model keeps the
 range of each feature and of each target over its training runs and refuses
 (``ValueError`` naming the feature) features, or predictions, that lie outside that range
-widened by :data:`DOMAIN_MARGIN` of its span on each side.
+widened by :data:`DOMAIN_MARGIN` of its span on each side, and a drive whose frequency
+lies more than half a bin of the training records (1 / (2 record_duration)) outside the
+training drives'.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import hashlib
-import math
 import time
+from functools import lru_cache
 from pathlib import Path
 
 import joblib
@@ -52,38 +69,65 @@ from sklearn.metrics import make_scorer, r2_score
 from sklearn.model_selection import GridSearchCV, KFold
 from sklearn.neural_network import MLPRegressor
 from sklearn.pipeline import Pipeline
-from sklearn.preprocessing import StandardScaler
-from threadpoolctl import threadpool_limits
+from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
 from estimators._input_checks import finite_array, positive, require, samples
+from estimators._threads import one_blas_thread
 from estimators.reconstruction import record_step
 from estimators.well import Well
 
-PAPER_FEATURES = ("velocity_gain_1", "velocity_frequency_1", "velocity_gain_2", "velocity_frequency_2")
-FORCE_FEATURES = ("force_gain_1", "force_frequency_1", "force_gain_2", "force_frequency_2")
-FEATURE_NAMES = PAPER_FEATURES + FORCE_FEATURES + ("mean_velocity",)
+#: Candidate features of the network: the top admittance at the drive (gain, phase), the top velocity's gain
+#: there and the rate of penetration.
+NETWORK_FEATURES = ("velocity_gain", "admittance_gain", "admittance_phase", "mean_velocity")
+#: Every feature of a record, in the order of :func:`spectral_features`: the drive's frequency (checked, not learned)
+#: and the network's candidates.
+FEATURE_NAMES = ("drive_frequency",) + NETWORK_FEATURES
+#: Changed whenever what :func:`spectral_features` computes changes (training sets and models of another are refused).
+FEATURES_VERSION = 3
+#: Changed whenever the network's definition (:meth:`SpectralModel.fit`'s pipeline) changes: a cache of fitted
+#: models (``cosim.network_training.train_for_well``) refits instead of returning an older definition.
+NETWORK_VERSION = 2
+#: The spectrum's window (scipy.signal.get_window name): 4-term Blackman-Harris, sidelobes below -92 dB.
+WINDOW = "blackmanharris"
+#: The drive's response alone (blind to w_f, which only shifts the steady state).
+RESPONSE_FEATURES = ("admittance_gain", "admittance_phase")
 #: Candidate feature sets of the default grid.
-FEATURE_SETS = (PAPER_FEATURES, PAPER_FEATURES + ("mean_velocity",), FEATURE_NAMES)
+FEATURE_SETS = (RESPONSE_FEATURES, RESPONSE_FEATURES + ("mean_velocity",),
+                ("velocity_gain", "admittance_phase", "mean_velocity"), NETWORK_FEATURES)
 TARGETS = ("intrinsic_energy", "friction_weight")
 #: Shortest record the spectrum accepts (the peak search needs a few bins).
 MIN_SAMPLES = 64
-#: Relative tolerance on the sample step of measurements against the training record's.
-STEP_TOLERANCE = 1e-6
+
+
+@lru_cache(maxsize=8)
+def _window(size: int) -> np.ndarray:
+    """The :data:`WINDOW` of ``size`` samples (made once per size: a sliding estimator asks for the same often)."""
+    window = get_window(WINDOW, size)
+    window.flags.writeable = False
+    return window
+
+
+def amplitude_spectrum(signal: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Frequencies (Hz) and complex amplitudes (signal unit) of (41) for a record sampled every dt (s).
+
+    Mean removed, :data:`WINDOW`, one-sided, scaled by the window's sum: a sine of amplitude A on a bin has
+    |amplitude| = A, whatever the record's length and sample rate.
+    """
+    signal = samples(signal, "signal", MIN_SAMPLES)
+    window = _window(signal.size)
+    amplitudes = 2.0 * np.fft.rfft((signal - np.mean(signal)) * window) / np.sum(window)
+    return np.fft.rfftfreq(signal.size, positive(dt, "dt")), amplitudes
 
 
 def spectrum(signal: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Frequencies (Hz) and gains (signal unit) of (41) for a record sampled every dt (s).
-
-    Mean removed, Hann window, one-sided: a sine of amplitude A on a bin has gain A.
-    """
-    signal = samples(signal, "signal", MIN_SAMPLES)
-    window = get_window("hann", signal.size)
-    gains = 2.0 * np.abs(np.fft.rfft((signal - np.mean(signal)) * window)) / np.sum(window)
-    return np.fft.rfftfreq(signal.size, positive(dt, "dt")), gains
+    """Frequencies (Hz) and gains (signal unit, :func:`amplitude_spectrum`'s moduli) of (41)."""
+    frequencies, amplitudes = amplitude_spectrum(signal, dt)
+    return frequencies, np.abs(amplitudes)
 
 
 def dominant_peaks(frequencies: np.ndarray, gains: np.ndarray, n_peaks: int = 2) -> tuple[np.ndarray, np.ndarray]:
-    """Gains and frequencies (Hz) of the n_peaks largest local maxima, largest first, parabola-refined."""
+    """Gains and frequencies (Hz) of the n_peaks largest local maxima, largest first, refined by a parabola
+    through the log gains of each peak's three bins."""
     peaks, _ = find_peaks(gains)
     require(peaks.size >= n_peaks, "signal spectrum", f">= {n_peaks} peaks", peaks.size)
     peaks = peaks[np.argsort(gains[peaks])[::-1][:n_peaks]]
@@ -93,23 +137,42 @@ def dominant_peaks(frequencies: np.ndarray, gains: np.ndarray, n_peaks: int = 2)
     return np.exp(centre - 0.25 * (left - right) * shift), frequencies[peaks] + shift * bin_width
 
 
+def amplitude_at(signal: np.ndarray, dt: float, frequency: float) -> complex:
+    """The complex amplitude (signal unit) of (41) at ``frequency`` (Hz, any, not only a bin's): the windowed DFT
+    of :func:`amplitude_spectrum` evaluated there, so a sine of amplitude A at that frequency has |amplitude| = A
+    with no scalloping."""
+    signal = samples(signal, "signal", MIN_SAMPLES)
+    window = _window(signal.size)
+    phases = np.exp(-2j * np.pi * frequency * positive(dt, "dt") * np.arange(signal.size))
+    return complex(2.0 * np.dot((signal - np.mean(signal)) * window, phases) / np.sum(window))
+
+
 def spectral_features(top_force: np.ndarray, top_velocity: np.ndarray, dt: float) -> np.ndarray:
-    """The :data:`FEATURE_NAMES` of one record of w(t, 0) (N) and v(t, 0) (m/s) sampled every dt (s)."""
-    velocity_gains, velocity_frequencies = dominant_peaks(*spectrum(top_velocity, dt))
-    force_gains, force_frequencies = dominant_peaks(*spectrum(top_force, dt))
-    return np.concatenate((np.column_stack((velocity_gains, velocity_frequencies)).ravel(),
-                           np.column_stack((force_gains, force_frequencies)).ravel(), [np.mean(top_velocity)]))
+    """The :data:`FEATURE_NAMES` of one record of w(t, 0) (N) and v(t, 0) (m/s) sampled every dt (s).
+
+    The drive is the top force spectrum's dominant peak; both signals' amplitudes are then read at its
+    refined frequency (:func:`amplitude_at`); the mean velocity is weighted by the same window."""
+    top_velocity = samples(top_velocity, "top_velocity", MIN_SAMPLES)
+    require(np.shape(top_force) == top_velocity.shape, "top_force.shape",
+            f"{top_velocity.shape}, one sample per top velocity sample", np.shape(top_force))
+    frequencies, force_gains = spectrum(top_force, dt)
+    _, (drive_frequency,) = dominant_peaks(frequencies, force_gains, 1)
+    velocity = amplitude_at(top_velocity, dt, drive_frequency)
+    admittance = velocity / amplitude_at(top_force, dt, drive_frequency)
+    window = _window(top_velocity.size)
+    return np.array([drive_frequency, abs(velocity), abs(admittance), np.angle(admittance),
+                     np.dot(window, top_velocity) / np.sum(window)])
 
 
 class FeatureSelector(TransformerMixin, BaseEstimator):
     """Keeps the named columns of a :data:`FEATURE_NAMES` matrix (a pipeline step, so CV can choose them)."""
 
-    def __init__(self, features: tuple[str, ...] = PAPER_FEATURES) -> None:
+    def __init__(self, features: tuple[str, ...] = NETWORK_FEATURES) -> None:
         self.features = features
 
     def fit(self, X: np.ndarray, y: np.ndarray | None = None) -> FeatureSelector:
-        unknown = [f for f in self.features if f not in FEATURE_NAMES]
-        require(not unknown and len(self.features) > 0, "features", f"a non-empty subset of {FEATURE_NAMES}",
+        unknown = [f for f in self.features if f not in NETWORK_FEATURES]
+        require(not unknown and len(self.features) > 0, "features", f"a non-empty subset of {NETWORK_FEATURES}",
                 self.features)
         self.columns_ = [FEATURE_NAMES.index(f) for f in self.features]
         return self
@@ -126,6 +189,18 @@ def well_fingerprint(well: Well) -> str:
 
 #: Features and predictions may lie this fraction of their training span outside the training range.
 DOMAIN_MARGIN = 0.25
+#: Relative tolerance on a record's duration against the training records'.
+DURATION_TOLERANCE = 1e-6
+
+
+def _log_intrinsic_energy(y: np.ndarray) -> np.ndarray:
+    """Targets (eps Pa, w_f N) -> (ln eps, w_f): the network fits eps's relative error, so that sand's few MPa
+    weigh as much as granite's tens (fitted on eps itself, sand's errors hardly entered the loss)."""
+    return np.column_stack((np.log(y[:, 0]), y[:, 1]))
+
+
+def _exp_intrinsic_energy(z: np.ndarray) -> np.ndarray:
+    return np.column_stack((np.exp(z[:, 0]), z[:, 1]))
 
 
 def _target_r2(y_true: np.ndarray, y_pred: np.ndarray, column: int) -> float:
@@ -142,61 +217,67 @@ def _default_grid() -> dict[str, list]:
             "regressor__mlp__alpha": [1e-4, 1e-2]}
 
 
-def _check_domain(values: np.ndarray, training: np.ndarray, names: list[str], what: str) -> None:
-    """ValueError naming the first value outside ``training`` ((low, high) per column) widened by the margin."""
+def _check_domain(values: np.ndarray, training: np.ndarray, names: list[str], what: str,
+                  floor: np.ndarray | float = 0.0) -> None:
+    """ValueError naming the first value outside ``training`` ((low, high) per column) widened by the margin
+    (:data:`DOMAIN_MARGIN` of the span, at least ``floor`` per column, the column's unit)."""
     low, high = training
-    margin = DOMAIN_MARGIN * (high - low)
+    margin = np.maximum(DOMAIN_MARGIN * (high - low), floor)
     outside = np.argwhere((values < low - margin) | (values > high + margin))
     if outside.size:
         row, col = outside[0]
         raise ValueError(f"{what} {names[col]} = {values[row, col]:.6g} is outside the training domain "
-                         f"[{low[col]:.6g}, {high[col]:.6g}] (+- {100 * DOMAIN_MARGIN:g} % of its span): the record is "
-                         "unlike the training records (another well, input, record or sensor quality?)")
+                         f"[{low[col]:.6g}, {high[col]:.6g}] (+- {margin[col]:.3g}): the record is "
+                         "unlike the training records (another well, input or sensor quality?)")
 
 
 class SpectralModel:
     """Algorithm 3 for one well: spectral features -> (eps (Pa), w_f (N)) by a cross-validated MLP.
 
-    Parameters: the well it is trained for, param_grid (GridSearchCV grid over the
-    pipeline ``TransformedTargetRegressor(Pipeline(select, scale, mlp))``; None for
-    the default: feature sets x hidden layers x L2 penalty), cv folds, random_state,
-    max_iter of the L-BFGS solver (the paper's "BFGS"), the record the features are
-    computed on (record_duration, s, and sample_step, s: needed by
-    :meth:`predict_measurements` only) and provenance (a free-form dict saved with the
-    model: how the training set was made); n_jobs: parallel CV fits (GridSearchCV's).
+    Parameters: the well it is trained for, record_duration (s: the training records'
+    duration, the shortest record the model reads, and the frequency resolution
+    1 / record_duration its drive check allows half of), param_grid (GridSearchCV grid
+    over the pipeline ``TransformedTargetRegressor(Pipeline(select, scale, mlp))``; None
+    for the default: feature sets x hidden layers x L2 penalty), cv folds, random_state,
+    max_iter of the L-BFGS solver (the paper's "BFGS") and provenance (a free-form dict
+    saved with the model: how the training set was made); n_jobs: parallel CV fits
+    (GridSearchCV's).
     Learned: search_ (the fitted GridSearchCV), best_params_, features_ (the feature
     set chosen), cv_score_ (best mean R^2), cv_target_scores_ (its R^2 per target),
     feature_set_scores_ (best mean R^2 per feature set), feature_set_target_scores_
     (per feature set, the R^2 per target of that best candidate), fit_time_ (s, search
-    and refit), well_fingerprint_.
+    and refit), well_fingerprint_, features_version_ (:data:`FEATURES_VERSION` at fit),
+    feature_range_ and target_range_ (the training domain).
     """
 
-    def __init__(self, well: Well, param_grid: dict | None = None, cv: int = 5, random_state: int = 0,
-                 max_iter: int = 2000, record_duration: float | None = None, sample_step: float | None = None,
-                 provenance: dict | None = None, n_jobs: int | None = None) -> None:
+    def __init__(self, well: Well, record_duration: float, param_grid: dict | None = None, cv: int = 5,
+                 random_state: int = 0, max_iter: int = 2000, provenance: dict | None = None,
+                 n_jobs: int | None = None) -> None:
         self.well = well
+        self.record_duration = record_duration
         self.param_grid = param_grid
         self.cv = cv
         self.random_state = random_state
         self.max_iter = max_iter
-        self.record_duration = record_duration
-        self.sample_step = sample_step
         self.provenance = provenance
         self.n_jobs = n_jobs
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> SpectralModel:
         """X: (n_runs, len(FEATURE_NAMES)) from :func:`spectral_features`; y: (n_runs, 2) eps (Pa), w_f (N)."""
+        positive(self.record_duration, "record_duration")
         X, y = self._features(X), finite_array(np.asarray(y, dtype=float), "y")
         require(y.shape == (X.shape[0], len(TARGETS)), "y.shape", f"({X.shape[0]}, 2): {TARGETS}", y.shape)
+        require(bool(np.all(y[:, 0] > 0.0)), "y[:, 0]", "intrinsic energies > 0 Pa", float(y[:, 0].min()))
         require(X.shape[0] >= 2 * self.cv, "X.shape[0]", f">= {2 * self.cv} runs (2 per CV fold)", X.shape[0])
         mlp = MLPRegressor(solver="lbfgs", max_iter=self.max_iter, random_state=self.random_state)
         pipeline = Pipeline([("select", FeatureSelector()), ("scale", StandardScaler()), ("mlp", mlp)])
-        model = TransformedTargetRegressor(regressor=pipeline, transformer=StandardScaler())
+        targets = Pipeline([("log_eps", FunctionTransformer(_log_intrinsic_energy, _exp_intrinsic_energy,
+                                                            check_inverse=False)), ("scale", StandardScaler())])
+        model = TransformedTargetRegressor(regressor=pipeline, transformer=targets)
         folds = KFold(self.cv, shuffle=True, random_state=self.random_state)
         grid = _default_grid() if self.param_grid is None else self.param_grid
         began = time.perf_counter()
-        # one BLAS thread: the matrices of a small MLP are too small to share (measured 10x faster on a busy machine)
-        with threadpool_limits(1):
+        with one_blas_thread():  # a small MLP's matrices are too small to share (estimators._threads)
             self.search_ = GridSearchCV(model, grid, cv=folds, scoring=SCORING, refit="r2",
                                         n_jobs=self.n_jobs).fit(X, y)
         self.fit_time_ = time.perf_counter() - began
@@ -205,7 +286,7 @@ class SpectralModel:
         self.cv_score_ = float(self.search_.best_score_)
         results = self.search_.cv_results_
         self.cv_target_scores_ = {t: float(results[f"mean_test_{t}"][self.search_.best_index_]) for t in TARGETS}
-        features = results.get("param_regressor__select__features", [PAPER_FEATURES] * len(results["params"]))
+        features = results.get("param_regressor__select__features", [NETWORK_FEATURES] * len(results["params"]))
         self.feature_set_scores_, self.feature_set_target_scores_ = {}, {}
         for i, feature_set in enumerate(features):
             key, score = tuple(feature_set), float(results["mean_test_r2"][i])
@@ -213,6 +294,7 @@ class SpectralModel:
                 self.feature_set_scores_[key] = score
                 self.feature_set_target_scores_[key] = {t: float(results[f"mean_test_{t}"][i]) for t in TARGETS}
         self.well_fingerprint_ = well_fingerprint(self.well)
+        self.features_version_ = FEATURES_VERSION
         self.feature_range_ = np.array([X.min(axis=0), X.max(axis=0)])
         self.target_range_ = np.array([y.min(axis=0), y.max(axis=0)])
         return self
@@ -220,18 +302,21 @@ class SpectralModel:
     def predict(self, X: np.ndarray, well: Well) -> np.ndarray:
         """(n_runs, 2): eps (Pa) and w_f (N) for features measured on `well`, which must be the training well;
         ValueError for features or predictions outside the training domain (module docstring)."""
-        self._check_well(well)
+        self.check_well(well)
         X = self._features(X)
-        used = [FEATURE_NAMES.index(f) for f in self.features_]
-        _check_domain(X[:, used], self.feature_range_[:, used], [FEATURE_NAMES[i] for i in used], "feature")
+        used = [FEATURE_NAMES.index(f) for f in ("drive_frequency", *self.features_)]
+        floor = np.zeros(len(used))
+        floor[0] = 0.5 / self.record_duration  # the drive within half a bin of the training records
+        _check_domain(X[:, used], self.feature_range_[:, used], [FEATURE_NAMES[i] for i in used], "feature", floor)
         y = self.search_.predict(X)
         _check_domain(y, self.target_range_, list(TARGETS), "prediction")
         return y
 
-    def _check_well(self, well: Well) -> None:
+    def check_well(self, well: Well) -> None:
+        """ValueError unless the model is fitted (by this version) and for ``well``."""
         require(hasattr(self, "search_"), "SpectralModel", "a fitted model (call fit first)", "not fitted")
-        require(hasattr(self, "feature_range_"), "SpectralModel", "a model that knows its training domain",
-                "one trained by an older version: train it again")
+        require(getattr(self, "features_version_", None) == FEATURES_VERSION, "SpectralModel",
+                f"a model of features version {FEATURES_VERSION}", "one trained by an older version: train it again")
         fingerprint = well_fingerprint(well)
         if fingerprint != self.well_fingerprint_:
             raise ValueError(f"well (fingerprint {fingerprint[:12]}) is not the well this model was trained for "
@@ -239,25 +324,19 @@ class SpectralModel:
 
     def predict_measurements(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray,
                              well: Well) -> tuple[float, float]:
-        """eps (Pa) and w_f (N) from one record: t (s, uniform), w(t, 0) (N), v(t, 0) (m/s), measured on `well`.
-
-        Uses the last ``record_duration`` seconds; the record must be at least that long
-        and sampled every ``sample_step`` s (the training runs' record).
+        """eps (Pa) and w_f (N) from one record: t (s, uniform, any sample rate), w(t, 0) (N), v(t, 0) (m/s),
+        measured on `well`, at least ``record_duration`` long (one rock: the features are the whole record's).
         """
-        self._check_well(well)
-        require(self.record_duration is not None and self.sample_step is not None, "SpectralModel",
-                "a model given record_duration and sample_step (the training record)", "not given")
+        self.check_well(well)
         dt = record_step(t)
-        require(math.isclose(dt, self.sample_step, rel_tol=STEP_TOLERANCE), "sample step",
-                f"{self.sample_step!r} s (the training record's)", dt)
         t = np.asarray(t, dtype=float)
         for name, signal in (("top_force", top_force), ("top_velocity", top_velocity)):
             require(np.shape(signal) == t.shape, f"{name}.shape", f"{t.shape}, one sample per time", np.shape(signal))
-        first = int(np.searchsorted(t, t[-1] - self.record_duration * (1.0 + STEP_TOLERANCE)))
-        require(t[-1] - t[first] >= self.record_duration * (1.0 - STEP_TOLERANCE), "record duration",
-                f">= {self.record_duration:g} s (the training runs' duration)", f"{t[-1] - t[0]:g} s")
-        features = spectral_features(samples(top_force, "top_force", MIN_SAMPLES)[first:],
-                                     samples(top_velocity, "top_velocity", MIN_SAMPLES)[first:], dt)
+        duration = t[-1] - t[0]
+        require(duration >= self.record_duration * (1.0 - DURATION_TOLERANCE), "record duration",
+                f">= {self.record_duration:g} s (the training records' duration)", f"{duration:g} s")
+        features = spectral_features(samples(top_force, "top_force", MIN_SAMPLES),
+                                     samples(top_velocity, "top_velocity", MIN_SAMPLES), dt)
         eps, friction_weight = self.predict(features[np.newaxis, :], well)[0]
         return float(eps), float(friction_weight)
 

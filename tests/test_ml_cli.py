@@ -120,3 +120,22 @@ def test_train_ml_refuses_the_training_runs_of_another_well(files, tmp_path, cap
     err = capsys.readouterr().err
     assert "bha.mass" in err and "30000.0 -> 40000.0" in err and "--overwrite" in err, err
     assert not model.exists()
+
+
+def test_estimate_ml_refuses_a_record_outside_the_training_domain(files, tmp_path, capsys):
+    """The top velocity's fluctuation three times the simulated one (a mis-scaled sensor, or another string): a
+    one-line error naming the feature and exit 1, not a number."""
+    import numpy as np
+
+    from cosim.measurements import read_measurements
+
+    data = read_measurements(files["measurements"])
+    velocity = data["top_velocity"]
+    mis_scaled = tmp_path / "mis-scaled.csv"
+    np.savetxt(mis_scaled, np.column_stack((data["t"], data["top_force"], 3.0 * velocity - 2.0 * velocity.mean())),
+               delimiter=",", header="t,top_force,top_velocity", comments="")
+    capsys.readouterr()
+    assert main(["estimate", "ml", str(files["model"]), str(mis_scaled)]) == 1
+    err = capsys.readouterr().err
+    assert f"{mis_scaled}: feature " in err and "is outside the training domain" in err, err
+    assert len(err.strip().splitlines()) == 1

@@ -15,8 +15,9 @@ from cosim.testing import paper_well
 from estimators.spectral_ml import (
     FEATURE_NAMES,
     FEATURE_SETS,
-    PAPER_FEATURES,
+    RESPONSE_FEATURES,
     SpectralModel,
+    amplitude_at,
     dominant_peaks,
     spectral_features,
     spectrum,
@@ -25,6 +26,8 @@ from estimators.spectral_ml import (
 DT = 1e-3
 TIME = DT * np.arange(20000)
 WELL = paper_well()
+#: A top admittance at the drive (m/(s N)) and its phase (rad), of the order of the paper's case.
+ADMITTANCE, PHASE = 1.2e-5, -1.3
 
 
 def sines(mean: float, components: list[tuple[float, float]], noise: float, seed: int = 0) -> np.ndarray:
@@ -33,40 +36,70 @@ def sines(mean: float, components: list[tuple[float, float]], noise: float, seed
     return signal + noise * np.random.default_rng(seed).standard_normal(TIME.size)
 
 
+def drive_record(duration: float, rate: float, drive: float = 1.0) -> tuple[np.ndarray, np.ndarray, float]:
+    """A top force -855 kN + 4 kN sin(2 pi drive t) and the top velocity of a linear string: 0.02 m/s, the
+    drive through ADMITTANCE, PHASE, and the first mode's free oscillation started with the record (0.77 Hz,
+    10 mm/s decaying at 0.15 /s: what a simulation's start adds). Noise-free, sampled at ``rate`` Hz."""
+    t = np.arange(round(duration * rate) + 1) / rate
+    force = -855e3 + 4e3 * np.sin(2 * math.pi * drive * t)
+    velocity = (0.02 + 4e3 * ADMITTANCE * np.sin(2 * math.pi * drive * t + PHASE)
+                + 0.01 * np.exp(-0.15 * t) * np.sin(2 * math.pi * 0.77 * t))
+    return force, velocity, 1.0 / rate
+
+
 @pytest.mark.parametrize("f1, f2", [(0.75, 2.0), (0.77, 2.013), (0.726, 1.981)])
 def test_dominant_peaks_of_known_sines(f1: float, f2: float) -> None:
     velocity = sines(0.02, [(0.0015, f2), (0.004, f1)], 1e-4)
     gains, frequencies = dominant_peaks(*spectrum(velocity, DT))
     np.testing.assert_allclose(frequencies, [f1, f2], atol=0.002)  # bin 0.05 Hz
-    np.testing.assert_allclose(gains, [0.004, 0.0015], rtol=0.05)  # Hann scalloping, mostly corrected
+    np.testing.assert_allclose(gains, [0.004, 0.0015], rtol=0.05)  # the window's scalloping, mostly corrected
 
 
-def test_spectral_features_layout() -> None:
-    velocity = sines(0.02, [(0.004, 0.8), (0.001, 1.9)], 1e-5)
-    force = sines(-855e3, [(2e4, 1.0), (5e3, 2.4)], 10.0, seed=1)
-    features = dict(zip(FEATURE_NAMES, spectral_features(force, velocity, DT), strict=True))
-    assert features["velocity_frequency_1"] == pytest.approx(0.8, abs=0.002)
-    assert features["velocity_gain_2"] == pytest.approx(0.001, rel=0.05)
-    assert features["force_frequency_2"] == pytest.approx(2.4, abs=0.002)
-    assert features["force_gain_1"] == pytest.approx(2e4, rel=0.05)
-    assert features["mean_velocity"] == pytest.approx(0.02, rel=1e-3)
+@pytest.mark.parametrize("frequency", [1.0, 1.013, 0.7071])
+def test_amplitude_at_any_frequency_has_no_scalloping(frequency: float) -> None:
+    signal = 3.0 + 2.5 * np.cos(2 * math.pi * frequency * TIME + 0.4)
+    amplitude = amplitude_at(signal, DT, frequency)
+    assert abs(amplitude) == pytest.approx(2.5, rel=1e-6) and np.angle(amplitude) == pytest.approx(0.4, abs=1e-6)
+
+
+def test_spectral_features_of_a_known_response() -> None:
+    features = dict(zip(FEATURE_NAMES, spectral_features(*drive_record(20.0, 1000.0)), strict=True))
+    assert features["drive_frequency"] == pytest.approx(1.0, abs=1e-4)
+    assert features["admittance_gain"] == pytest.approx(ADMITTANCE, rel=1e-4)
+    assert features["admittance_phase"] == pytest.approx(PHASE, abs=1e-4)
+    assert features["velocity_gain"] == pytest.approx(4e3 * ADMITTANCE, rel=1e-4)
+    assert features["mean_velocity"] == pytest.approx(0.02, rel=1e-4)
+
+
+@pytest.mark.parametrize("drive", [1.0, 1.013])
+@pytest.mark.parametrize("duration, rate", [(30.0, 976.0), (60.0, 500.0), (25.0, 1234.0), (20.5, 1000.0)])
+def test_features_do_not_depend_on_the_record(duration: float, rate: float, drive: float) -> None:
+    """The same signals recorded for another length at another rate, the drive on a bin of the spectrum or
+    between two: the features of the 20 s record at 1 kHz. The free oscillation leaks into the drive's bin
+    through the window's sidelobes (below -92 dB: < 1e-4 of its amplitude, 10 mm/s against 48 mm/s). The
+    drive's frequency, refined between bins, is checked against the training drive's to half a bin (0.025 Hz
+    at 20 s): its estimate must be well inside that."""
+    reference = spectral_features(*drive_record(20.0, 1000.0, drive))
+    features = spectral_features(*drive_record(duration, rate, drive))
+    assert features[0] == pytest.approx(drive, abs=1e-3) and reference[0] == pytest.approx(drive, abs=1e-3)
+    np.testing.assert_allclose(features[1:], reference[1:], rtol=1e-4)
 
 
 def synthetic_dataset(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """Features from a known smooth mapping of (eps, w_f), 1 % noise.
 
-    The velocity peaks depend on eps only; w_f shows only in the mean velocity (the
-    steady-state formula with the paper's numbers) and the force gains, so the paper's
-    four features cannot predict it.
+    The drive's response (admittance, velocity gain) depends on eps only; w_f shows only in the mean
+    velocity (the steady-state formula with the paper's numbers), so the response alone cannot predict it.
     """
     rng = np.random.default_rng(seed)
     eps, wf = rng.uniform(10e6, 180e6, n), rng.uniform(50e3, 90e3, n)
     e = eps / 180e6
     load = -855e3 + float(WELL.gravity_load(WELL.length)[0]) + WELL.bha_weight() - wf
     mean_velocity = load / (WELL.bit.cutting_coefficient(1.0) * eps + float(WELL.damping_load_per_velocity(2000.0)[0]))
-    columns = [0.004 / (1 + 3 * e), 0.75 + 0.3 * e, 0.0015 * (1 + e**2), 2.0 + 0.2 * np.sqrt(e),
-               2e4 * (1 + wf / 1e5), 1.0 + 0.0 * e, 5e3 * (1 + e) * wf / 7e4, 2.4 + 0.1 * e, mean_velocity]
+    admittance = 1.4e-5 / (1 + 0.5 * e)
+    columns = [1.0 + 0.0 * e, 4e3 * admittance, admittance, -1.4 + 0.1 * np.sqrt(e), mean_velocity]
     X = np.column_stack(columns) * (1 + 0.01 * rng.standard_normal((n, len(columns))))
+    X[:, 0] = 1.0 + 1e-4 * rng.standard_normal(n)  # the drive: its frequency, known to its estimate's error
     return X, np.column_stack((eps, wf))
 
 
@@ -77,7 +110,7 @@ def model() -> SpectralModel:
             "regressor__mlp__alpha": [1e-3]}
     with warnings.catch_warnings():  # judged by held-out R^2 below, not by L-BFGS's iteration budget
         warnings.simplefilter("ignore", ConvergenceWarning)
-        return SpectralModel(WELL, param_grid=grid, cv=3).fit(X, y)
+        return SpectralModel(WELL, 20.0, param_grid=grid, cv=3).fit(X, y)
 
 
 def test_network_learns_a_known_mapping(model: SpectralModel) -> None:
@@ -91,7 +124,7 @@ def test_network_learns_a_known_mapping(model: SpectralModel) -> None:
 
 def test_cross_validation_prefers_features_that_carry_w_f(model: SpectralModel) -> None:
     assert "mean_velocity" in model.best_params_["regressor__select__features"]
-    assert model.feature_set_scores_[PAPER_FEATURES] < model.cv_score_ - 0.1
+    assert model.feature_set_scores_[RESPONSE_FEATURES] < model.cv_score_ - 0.1
 
 
 def test_refuses_another_well(model: SpectralModel) -> None:
@@ -111,13 +144,37 @@ def test_save_and_load(model: SpectralModel, tmp_path) -> None:
 # ----------------------------------------------------------------------------- bad input
 
 
+def test_refuses_features_outside_the_training_domain(model: SpectralModel) -> None:
+    X, _ = synthetic_dataset(5, seed=5)
+    far = X.copy()
+    far[2, FEATURE_NAMES.index("admittance_phase")] = 0.0
+    with pytest.raises(ValueError, match=r"feature admittance_phase = 0 is outside the training domain"):
+        model.predict(far, WELL)
+    other_drive = X.copy()
+    other_drive[:, 0] = 1.03  # more than half a bin (0.025 Hz) of the 20 s training records away
+    with pytest.raises(ValueError, match=r"feature drive_frequency = 1\.03 is outside the training domain"):
+        model.predict(other_drive, WELL)
+    within = X.copy()
+    within[:, 0] = 1.02
+    assert np.all(np.isfinite(model.predict(within, WELL)))
+
+
 def test_unfitted_model() -> None:
     with pytest.raises(ValueError, match=r"SpectralModel.*call fit first"):
-        SpectralModel(WELL).predict(np.zeros((1, len(FEATURE_NAMES))), WELL)
+        SpectralModel(WELL, 20.0).predict(np.zeros((1, len(FEATURE_NAMES))), WELL)
+
+
+def test_model_of_older_features(model: SpectralModel) -> None:
+    import copy
+
+    old = copy.copy(model)
+    del old.features_version_
+    with pytest.raises(ValueError, match=r"SpectralModel.*one trained by an older version: train it again"):
+        old.predict(synthetic_dataset(2, seed=6)[0], WELL)
 
 
 def test_wrong_feature_width(model: SpectralModel) -> None:
-    with pytest.raises(ValueError, match=r"X\.shape.*\(n_runs, 9\)"):
+    with pytest.raises(ValueError, match=r"X\.shape.*\(n_runs, 5\)"):
         model.predict(np.zeros((3, 4)), WELL)
 
 
@@ -133,4 +190,4 @@ def test_short_or_nan_signal() -> None:
 def test_unknown_feature_name() -> None:
     X, y = synthetic_dataset(20, seed=4)
     with pytest.raises(ValueError, match=r"features.*subset"):
-        SpectralModel(WELL, param_grid={"regressor__select__features": [("rop",)]}, cv=2).fit(X, y)
+        SpectralModel(WELL, 20.0, param_grid={"regressor__select__features": [("rop",)]}, cv=2).fit(X, y)
