@@ -19,9 +19,9 @@ from matplotlib.figure import Figure
 from cosim.engine.recorder import write_csv, write_parquet
 from cosim.output_dir import output_dir
 from cosim.scenarios.loader import scenario_toml
-from cosim.simulation import SimulationResult
+from cosim.simulation import ONLINE_EPS, SETTLED, SimulationResult
 
-#: Files written by :func:`write_run` for every run; ``rock.png`` too when the tracker ran.
+#: Files written by :func:`write_run` for every run; ``rock.png`` too when an online eps estimator ran.
 RUN_FILES = ("results.parquet", "results.csv", "scenario.toml", "summary.json", "top.png", "bit.png")
 TRACKER_FILES = ("rock.png",)
 #: Display scales: SI value x factor = the plotted value in the label's unit.
@@ -65,9 +65,14 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines.append(f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
                      f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
                      + (f"; before the changes {before} MPa" if before else ""))
-    for name, label in (("network", "network"), ("swd", "SWD")):
-        if f"{name}_intrinsic_energy" in f:
-            lines.append(f"{label} eps {MPA * f[f'{name}_intrinsic_energy']:.1f} MPa")
+    if "network_intrinsic_energy_estimate" in f:
+        latency = f["network_intrinsic_energy_estimate_latency_after_changes"]
+        lines.append(f"network eps {MPA * f['network_intrinsic_energy_estimate']:.1f} MPa at the end (true "
+                     f"{MPA * f['intrinsic_energy_true']:.0f}, {f['network_intrinsic_energy_estimate_error']:+.1f} %)"
+                     + (f"; within {100 * SETTLED:g} % of the new rock {', '.join(f'{v:.1f}' for v in latency)} s "
+                        "after the changes" if latency else ""))
+    if "swd_intrinsic_energy" in f:
+        lines.append(f"SWD eps {MPA * f['swd_intrinsic_energy']:.1f} MPa")
     return lines
 
 
@@ -84,7 +89,7 @@ def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
     _plot_top(result, out / "top.png")
     _plot_bit(result, out / "bit.png")
     names = list(RUN_FILES)
-    if "intrinsic_energy_estimate" in result.streamed:
+    if any(name in result.streamed for name in ONLINE_EPS):
         _plot_rock(result, out / "rock.png")
         names += TRACKER_FILES
     return [out / f for f in names]
@@ -153,12 +158,20 @@ def _plot_bit(result: SimulationResult, path: Path) -> None:
             path)
 
 
+#: Online eps estimates: streamed name -> (colour, label).
+_ONLINE_EPS_LINES = {"intrinsic_energy_estimate": ("C3", "Algorithm 2 (tracker)"),
+                     "network_intrinsic_energy_estimate": ("C2", "Algorithm 3 (network, sliding window)")}
+
+
 def _plot_rock(result: SimulationResult, path: Path) -> None:
-    """The tracker's eps (MPa) against the true eps, formation changes marked; the rate of penetration (m/h)."""
+    """The online eps estimates (MPa) against the true eps, formation changes marked; the rate of penetration
+    (m/h)."""
     t, s = result.signals["t"], result.signals
     fig, (rock, rop) = _figure(2)
     rock.plot(t, MPA * s["rock_intrinsic_energy"], lw=1.5, color="k", label="true")
-    rock.plot(t, MPA * result.streamed["intrinsic_energy_estimate"], lw=0.9, color="C3", label="tracker (online)")
+    for name, (color, label) in _ONLINE_EPS_LINES.items():
+        if name in result.streamed:
+            rock.plot(t, MPA * result.streamed[name], lw=0.9, color=color, label=f"{label}, online")
     rock.set_ylim(0.0, 1.6 * MPA * float(np.max(s["rock_intrinsic_energy"])))  # the tracker's start can swing far
     for change in result.scenario.rock_changes:
         for ax in (rock, rop):
@@ -168,4 +181,4 @@ def _plot_rock(result: SimulationResult, path: Path) -> None:
     rock.set_ylabel("intrinsic specific energy (MPa)")
     rop.plot(t, 3600.0 * s["bit_velocity"], lw=0.6, label="bit velocity (true)")
     rop.set_ylabel("rate of penetration (m/h)")
-    _finish(fig, np.array([rock, rop]), "Rock at the bit: Algorithm 2 online against the truth", path)
+    _finish(fig, np.array([rock, rop]), "Rock at the bit: the online estimates against the truth", path)

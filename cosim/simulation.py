@@ -8,9 +8,10 @@ record's own standard deviation.
 With ``[estimators]`` (:mod:`cosim.scenarios.estimators`) the estimators run in the
 co-simulation: streaming sensors (:class:`cosim.engine.sensor.SensorBlock`) measure the top
 signals while the FMU runs and feed the streaming reconstruction
-(:mod:`cosim.blocks.reconstruction`), the rock tracker (:mod:`cosim.blocks.rock_tracking`)
-and the record estimators (:mod:`cosim.blocks.record_estimators`: the batch reconstruction,
-the network, SWD), whose results are taken when the run ends. A streaming sensor must know
+(:mod:`cosim.blocks.reconstruction`), the rock tracker (:mod:`cosim.blocks.rock_tracking`),
+the network on a sliding window (:mod:`cosim.blocks.network_tracking`) and the record
+estimators (:mod:`cosim.blocks.record_estimators`: the batch reconstruction, SWD), whose
+results are taken when the run ends. A streaming sensor must know
 a_rms before the record exists, so a noise-free pilot run of the plant alone (deterministic,
 the same signals) gives it first; the SNR convention is then the same as without estimators.
 
@@ -37,7 +38,7 @@ from cosim.engine.sensor import SensorBlock
 from cosim.plant import default_fmu, plant_blocks
 from cosim.scenarios.estimators import RecordReconstruction
 from cosim.scenarios.loader import TOP_SIGNALS, Scenario, parse_scenario
-from estimators.metrics import quality, quality_ac
+from estimators.metrics import quality, quality_ac, settling_time
 from estimators.reconstruction import BitEstimate, reconstruction_quality
 
 #: Recorded signal -> FMU output.
@@ -56,11 +57,17 @@ STREAMED = {
     "bit_force_estimate": ("reconstruction.bit_force_estimate", "N"),
     "bit_velocity_estimate": ("reconstruction.bit_velocity_estimate", "m/s"),
     "intrinsic_energy_estimate": ("tracker.intrinsic_energy_estimate", "Pa"),
+    "network_intrinsic_energy_estimate": ("network.intrinsic_energy_estimate", "Pa"),
+    "network_friction_weight_estimate": ("network.friction_weight_estimate", "N"),
 }
+#: The online eps estimates (streamed): Algorithm 2's tracker and the network.
+ONLINE_EPS = ("intrinsic_energy_estimate", "network_intrinsic_energy_estimate")
+#: An online eps estimate has settled after a formation change once it stays within this of the new rock's.
+SETTLED = 0.05
 #: The reconstruction SWD uses when the scenario has no ``[estimators.record]``: the defaults of that table.
 _DEFAULT_RECORD = RecordReconstruction("auto", None, 500)
 #: Record estimators: result name -> block name.
-RECORD_BLOCKS = {"record": "record_reconstruction", "network": "network", "swd": "swd"}
+RECORD_BLOCKS = {"record": "record_reconstruction", "swd": "swd"}
 
 Figures = dict[str, tuple[object, str]]
 
@@ -73,8 +80,7 @@ class SimulationResult:
     ``streamed``: the outputs of the online estimators at the communication points (NaN in their
     warm-up), the streamed bit estimate at t being that of the bit at t - ``latency`` (s);
     ``record``: the results of the record estimators by name (``record``: a
-    :class:`~estimators.reconstruction.BitEstimate`, ``network``: a
-    :class:`~cosim.rock_estimation.RockEstimate`, ``swd``: a
+    :class:`~estimators.reconstruction.BitEstimate`, ``swd``: a
     :class:`~cosim.blocks.record_estimators.SwdOutcome`)."""
 
     scenario: Scenario
@@ -168,15 +174,41 @@ class SimulationResult:
                 estimate = self.streamed[f"{name}_estimate"][valid]
                 figures[f"{name}_q"] = (quality(truth, estimate), "dB")
                 figures[f"{name}_q_ac"] = (quality_ac(truth, estimate), "dB")
-        if "intrinsic_energy_estimate" in self.streamed:
-            eps, true = self.streamed["intrinsic_energy_estimate"], self.signals["rock_intrinsic_energy"]
-            figures["intrinsic_energy_estimate"] = (float(eps[-1]), "Pa")
-            figures["intrinsic_energy_true"] = (float(true[-1]), "Pa")
-            figures["intrinsic_energy_estimate_error"] = (100.0 * (float(eps[-1]) / float(true[-1]) - 1.0), "%")
-            before = [int(np.searchsorted(t, c.time)) - 1 for c in self.scenario.rock_changes if t[0] < c.time <= t[-1]]
-            figures["intrinsic_energy_estimate_before_changes"] = ([float(eps[i]) for i in before], "Pa")
-            figures["intrinsic_energy_true_before_changes"] = ([float(true[i]) for i in before], "Pa")
+        online = [name for name in ONLINE_EPS if name in self.streamed]
+        if online:
+            figures.update(self._rock_figures())
+        for name in online:
+            figures.update(self._online_eps_figures(name, self.streamed[name]))
+        if "network_friction_weight_estimate" in self.streamed:
+            figures["network_friction_weight"] = (float(self.streamed["network_friction_weight_estimate"][-1]), "N")
         return figures
+
+    def _changes(self) -> list[tuple[int, float, float]]:
+        """Per formation change inside the run: the index of the last point before it, its time (s), the time
+        of the next change or inf (s)."""
+        t = self.signals["t"]
+        times = [c.time for c in self.scenario.rock_changes if t[0] < c.time <= t[-1]]
+        return [(int(np.searchsorted(t, c)) - 1, c, end) for c, end in zip(times, [*times[1:], np.inf][:len(times)],
+                                                                             strict=True)]
+
+    def _rock_figures(self) -> Figures:
+        true = self.signals["rock_intrinsic_energy"]
+        return {"intrinsic_energy_true": (float(true[-1]), "Pa"),
+                "intrinsic_energy_true_before_changes": ([float(true[i]) for i, _, _ in self._changes()], "Pa")}
+
+    def _online_eps_figures(self, name: str, eps: np.ndarray) -> Figures:
+        """An online eps estimate ``name`` against the rock: its last value and error, its value just before each
+        formation change, and the time it takes after each change to settle within :data:`SETTLED` of the new
+        rock (NaN: never)."""
+        t, true = self.signals["t"], self.signals["rock_intrinsic_energy"]
+        changes = self._changes()
+        return {
+            name: (float(eps[-1]), "Pa"),
+            f"{name}_error": (100.0 * (float(eps[-1]) / float(true[-1]) - 1.0), "%"),
+            f"{name}_before_changes": ([float(eps[i]) for i, _, _ in changes], "Pa"),
+            f"{name}_latency_after_changes": (
+                [settling_time(t, eps, float(true[i + 1]), c, end, SETTLED) for i, c, end in changes], "s"),
+        }
 
     def _record_figures(self) -> Figures:
         figures: Figures = {}
@@ -187,10 +219,6 @@ class SimulationResult:
             for name in ("force", "velocity"):
                 figures[f"record_bit_{name}_q"] = (q[f"q_{name}"], "dB")
                 figures[f"record_bit_{name}_q_ac"] = (q[f"q_ac_{name}"], "dB")
-        network = self.record.get("network")
-        if network is not None:
-            figures["network_intrinsic_energy"] = (network.intrinsic_energy, "Pa")
-            figures["network_friction_weight"] = (network.friction_weight, "N")
         swd = self.record.get("swd")
         if swd is not None:
             figures["swd_intrinsic_energy"] = (swd.estimate.intrinsic_energy, "Pa")
@@ -227,6 +255,7 @@ def build_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: dict[str
 def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     """Sensor and estimator blocks of ``[estimators]``, their links, the record estimators, the streamed outputs."""
     from cosim.blocks import record_estimators
+    from cosim.blocks.network_tracking import NetworkTracker
     from cosim.blocks.reconstruction import ReconstructionBlock
     from cosim.blocks.rock_tracking import IntrinsicEnergyTracker
     from cosim.engine.sensor import Sensor
@@ -250,12 +279,15 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         links += [(f"reconstruction.{name}", f"tracker.{name}") for name in ("bit_force_estimate",
                                                                             "bit_velocity_estimate")]
         streamed["intrinsic_energy_estimate"] = STREAMED["intrinsic_energy_estimate"]
+    if settings.network:
+        network = settings.network
+        blocks.append(NetworkTracker("network", network.model, well, step, network.window, network.interval))
+        links += [(f"{name}_sensor.measured", f"network.{name}") for name in TOP_SIGNALS]
+        streamed.update({k: v for k, v in STREAMED.items() if v[0].startswith("network.")})
     record: list[Block] = []
     if settings.record:
         record.append(record_estimators.record_reconstruction(RECORD_BLOCKS["record"], well,
                                                               settings.record.options()))
-    if settings.network:
-        record.append(record_estimators.network_estimate(RECORD_BLOCKS["network"], well, settings.network.model))
     if settings.swd:
         seed = scenario.data.get("sensors", {}).get("seed", 0)
         array = GeophoneArray(snr=settings.swd.snr, seed=np.random.default_rng((seed, 2)))

@@ -6,8 +6,10 @@
   :func:`reconstruction_quality`;
 * rock estimation (section 5): :class:`DirectEstimator` and :class:`OnlineDirectEstimator`
   (Algorithm 2), :class:`SwdEstimator` with :class:`SwdRecord` (Algorithm 1),
-  :class:`SpectralModel` (Algorithm 3); the rock relations (29)-(31);
-* the noise model and quality figures (42)-(43): :func:`add_noise`, :func:`quality`, :func:`quality_ac`.
+  :class:`SpectralModel` and :class:`SlidingSpectralEstimator` (Algorithm 3, on a record and online);
+  the rock relations (29)-(31);
+* the noise model and quality figures (42)-(43): :func:`add_noise`, :func:`quality`, :func:`quality_ac`;
+  an online estimate's latency after a change: :func:`settling_time`.
 
 SI units everywhere: forces in N (positive in compression), velocities in m/s (positive
 downward), eps in Pa. Nothing here knows of the FMU or of co-simulation. Names are imported
@@ -36,11 +38,13 @@ _EXPORTS = {
     "SwdRecord": "estimators.swd",
     "BitPosition": "estimators.swd",
     "SpectralModel": "estimators.spectral_ml",
+    "SlidingSpectralEstimator": "estimators.spectral_online",
     "intrinsic_energy_from_vp": "estimators.rock_relations",
     "vp_from_intrinsic_energy": "estimators.rock_relations",
     "add_noise": "estimators.metrics",
     "quality": "estimators.metrics",
     "quality_ac": "estimators.metrics",
+    "settling_time": "estimators.metrics",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -50,3 +50,19 @@ def quality_ac(truth: np.ndarray, estimate: np.ndarray) -> float:
     """Q_ac = 10 log10(||y0 - mean(y0)||^2 / ||y0 - y||^2), dB: (43) without credit for the mean."""
     truth, error = _error_energy(truth, estimate)
     return float(10.0 * np.log10(np.sum((truth - truth.mean()) ** 2) / error))
+
+
+def settling_time(t: np.ndarray, estimate: np.ndarray, target: float, start: float, end: float,
+                  tolerance: float) -> float:
+    """Time (s) from ``start`` until ``estimate`` enters and stays within ``tolerance`` (relative) of ``target``
+    up to ``end`` (s): an online estimator's latency after a change at ``start``. NaN if it never settles
+    there (a NaN estimate counts as outside)."""
+    t = np.asarray(t, dtype=float)
+    inside = np.abs(np.asarray(estimate, dtype=float) / target - 1.0) <= tolerance  # NaN compares False
+    span = (t >= start) & (t < end)
+    outside = np.flatnonzero(span & ~inside)
+    last = int(np.flatnonzero(span)[-1]) if span.any() else -1
+    if last < 0 or (outside.size and outside[-1] == last):
+        return float("nan")
+    first = outside[-1] + 1 if outside.size else int(np.flatnonzero(span)[0])
+    return float(t[first] - start)

@@ -3,11 +3,10 @@
 Each is a :class:`cosim.engine.adapters.BatchBlock` on the measured top signals (``top_force``
 N, ``top_velocity`` m/s, as the sensors give them); ``result()`` runs the estimator on what it
 recorded. They exist because the paper's reconstruction needs advanced values of the top
-signals (up to the travel time ahead) and Algorithms 1 and 3 a record, not a sample.
+signals (up to the travel time ahead) and Algorithm 1 a record, not a sample (Algorithm 3 runs
+online on a sliding window: :mod:`cosim.blocks.network_tracking`).
 
 * :func:`record_reconstruction`: the bit states on the valid window (batch, paper section 4);
-* :func:`network_estimate`: Algorithm 3, eps and w_f from the spectra of the last part of the
-  record as long as the network's training records;
 * :func:`swd_estimate`: Algorithm 1 on the geophones' record of the true bit force (it also
   records ``bit_force``, the FMU's true w(t, L), as the geophones see it) through the final
   rock, with the bit force reconstructed from the measured top signals over the last ``window``
@@ -18,7 +17,6 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from functools import lru_cache
 
 import numpy as np
 
@@ -41,25 +39,6 @@ def record_reconstruction(name: str, well: Well, options: dict[str, object]) -> 
 
     def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> BitEstimate:
         return BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity)
-
-    return BatchBlock(name, run, TOP_PORTS)
-
-
-@lru_cache(maxsize=4)
-def _network(path: str):
-    from estimators.spectral_ml import SpectralModel  # scikit-learn, imported only where a network runs
-
-    return SpectralModel.load(path)
-
-
-def network_estimate(name: str, well: Well, model: str) -> BatchBlock:
-    """Block whose ``result()`` is Algorithm 3's :class:`cosim.rock_estimation.RockEstimate` (eps, w_f) of
-    the last part of the record, by the network in file ``model`` (refused if trained on another well)."""
-
-    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> RockEstimate:
-        began = time.perf_counter()
-        eps, friction_weight = _network(model).predict_measurements(t, top_force, top_velocity, well)
-        return RockEstimate(eps, time.perf_counter() - began, 0.0, friction_weight=friction_weight)
 
     return BatchBlock(name, run, TOP_PORTS)
 

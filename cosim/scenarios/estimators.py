@@ -20,9 +20,11 @@ default: the Wiener smoother unless a cut-off is given, as on the command line),
 (Hz, ``"auto"`` or 0 = none, the default: the zero-phase Butterworth pre-filter, instead of
 the smoother) and ``kernel_cells``.
 
-``[estimators.network]``: Algorithm 3, the spectral network of ``model`` (a file written by
-``drillcosim train-ml``, relative to the scenario file), on the last part of the measured
-record as long as the model's training records.
+``[estimators.network]``: Algorithm 3 online, the spectral network of ``model`` (a file written by
+``drillcosim train-ml``, relative to the scenario file) on a sliding ``window`` of the measured
+top signals (s; default: the model's training records' duration, the least it accepts),
+updated every ``interval`` seconds (default 1); see
+:class:`estimators.spectral_online.SlidingSpectralEstimator`.
 
 ``[estimators.swd]``: Algorithm 1 on the record of the surface geophones (the paper's 100
 receivers) that the true bit force radiates through the final rock (``[rock]`` or the last
@@ -50,7 +52,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
                             default=[0.3, 3.0])},
     "record": {"smoother": Key("string", choices=("auto", "wiener", "none"), required=False, default="auto"),
                "cutoff": Key("cutoff", "Hz", required=False, default=0.0), "kernel_cells": _KERNEL_CELLS},
-    "network": {"model": Key("string")},
+    "network": {"model": Key("string"),
+                "window": number("s", high=1e5, positive=True, required=False),
+                "interval": number("s", high=1e5, positive=True, required=False, default=1.0)},
     "swd": {"snr": number("", high=1e12, positive=True, required=False),
             "window": number("s", high=1e5, positive=True, required=False, default=10.0)},
 }
@@ -86,9 +90,12 @@ class RecordReconstruction:
 
 @dataclass(frozen=True)
 class Network:
-    """Algorithm 3 with the model file ``model`` (absolute path)."""
+    """Algorithm 3 online with the model file ``model`` (absolute path), a sliding ``window`` (s; None: the
+    model's training records' duration) and an estimate every ``interval`` s."""
 
     model: str
+    window: float | None
+    interval: float
 
 
 @dataclass(frozen=True)
@@ -168,11 +175,12 @@ def estimator_settings(doc: Mapping | None) -> EstimatorSettings:
     tracker = doc.get("tracker")
     record = doc.get("record")
     swd = doc.get("swd")
+    network = doc.get("network")
     return EstimatorSettings(
         streaming=Streaming(cutoff(streaming["cutoff"]), streaming["kernel_cells"]) if streaming else None,
         tracker=Tracker(tracker["window"], tuple(tracker["band"])) if tracker else None,
         record=RecordReconstruction({"none": None}.get(record["smoother"], record["smoother"]),
                                     cutoff(record["cutoff"]), record["kernel_cells"]) if record else None,
-        network=Network(doc["network"]["model"]) if "network" in doc else None,
+        network=Network(network["model"], network.get("window"), network["interval"]) if network else None,
         swd=Swd(swd.get("snr"), swd["window"]) if swd else None,
     )
