@@ -84,9 +84,10 @@ NETWORK_FEATURES = ("velocity_gain", "admittance_gain", "admittance_phase", "mea
 FEATURE_NAMES = ("drive_frequency",) + NETWORK_FEATURES
 #: Changed whenever what :func:`spectral_features` computes changes (training sets and models of another are refused).
 FEATURES_VERSION = 3
-#: Changed whenever the network's definition (:meth:`SpectralModel.fit`'s pipeline) changes: a cache of fitted
-#: models (``cosim.network_training.train_for_well``) refits instead of returning an older definition.
-NETWORK_VERSION = 2
+#: Changed whenever the network's definition (:meth:`SpectralModel.fit`'s pipeline) or what a fitted model records
+#: changes: a cache of fitted models (``cosim.network_training.train_for_well``) refits instead of returning an older
+#: definition.
+NETWORK_VERSION = 3
 #: The spectrum's window (scipy.signal.get_window name): 4-term Blackman-Harris, sidelobes below -92 dB.
 WINDOW = "blackmanharris"
 #: The drive's response alone (blind to w_f, which only shifts the steady state).
@@ -244,7 +245,9 @@ class SpectralModel:
     (GridSearchCV's).
     Learned: search_ (the fitted GridSearchCV), best_params_, features_ (the feature
     set chosen), cv_score_ (best mean R^2), cv_target_scores_ (its R^2 per target),
-    feature_set_scores_ (best mean R^2 per feature set), feature_set_target_scores_
+    iterations_ (L-BFGS iterations of the refitted network) and converged_ (it stopped before
+    max_iter: on its tolerance, not on the budget), feature_set_scores_ (best mean R^2 per
+    feature set), feature_set_target_scores_
     (per feature set, the R^2 per target of that best candidate), fit_time_ (s, search
     and refit), well_fingerprint_, features_version_ (:data:`FEATURES_VERSION` at fit),
     feature_range_ and target_range_ (the training domain).
@@ -282,7 +285,10 @@ class SpectralModel:
                                         n_jobs=self.n_jobs).fit(X, y)
         self.fit_time_ = time.perf_counter() - began
         self.best_params_ = self.search_.best_params_
-        self.features_ = tuple(self.search_.best_estimator_.regressor_.named_steps["select"].features)
+        best = self.search_.best_estimator_.regressor_.named_steps
+        self.features_ = tuple(best["select"].features)
+        self.iterations_ = int(best["mlp"].n_iter_)
+        self.converged_ = self.iterations_ < self.max_iter
         self.cv_score_ = float(self.search_.best_score_)
         results = self.search_.cv_results_
         self.cv_target_scores_ = {t: float(results[f"mean_test_{t}"][self.search_.best_index_]) for t in TARGETS}

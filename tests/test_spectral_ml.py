@@ -122,6 +122,17 @@ def test_network_learns_a_known_mapping(model: SpectralModel) -> None:
     assert r2[0] > 0.95 and r2[1] > 0.9
 
 
+def test_records_whether_the_network_converged(model: SpectralModel) -> None:
+    """The refitted network's L-BFGS iterations; a budget of 3 is spent before any tolerance is met."""
+    assert 1 <= model.iterations_ <= model.max_iter and model.converged_ == (model.iterations_ < model.max_iter)
+    X, y = synthetic_dataset(40, seed=7)
+    grid = {key: [values[0]] for key, values in model.search_.param_grid.items()}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        starved = SpectralModel(WELL, 20.0, param_grid=grid, cv=2, max_iter=3).fit(X, y)
+    assert starved.iterations_ == 3 and not starved.converged_
+
+
 def test_cross_validation_prefers_features_that_carry_w_f(model: SpectralModel) -> None:
     assert "mean_velocity" in model.best_params_["regressor__select__features"]
     assert model.feature_set_scores_[RESPONSE_FEATURES] < model.cv_score_ - 0.1

@@ -74,7 +74,9 @@ def train_ml(args: argparse.Namespace) -> int:
           f"({info['runs_per_minute']:.0f} runs/min), network {model.fit_time_:.1f} s, "
           f"total {time.perf_counter() - began:.1f} s")
     print(f"features {', '.join(model.features_)}; CV R^2 {model.cv_score_:.4f} ("
-          + ", ".join(f"{t} {s:.4f}" for t, s in model.cv_target_scores_.items()) + ")")
+          + ", ".join(f"{t} {s:.4f}" for t, s in model.cv_target_scores_.items()) + "); L-BFGS "
+          + (f"converged in {model.iterations_} iterations" if model.converged_ else
+             f"stopped at its budget of {model.max_iter} iterations (the CV scores judge the fit)"))
     for features, scores in model.feature_set_target_scores_.items():
         print(f"  {len(features)} features: " + ", ".join(f"{t} {s:.4f}" for t, s in scores.items()))
     return 0
