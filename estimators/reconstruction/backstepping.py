@@ -14,6 +14,10 @@ are cubic Lagrange fractional delays. The sections' filters are chained (junctio
 continuity (5): v and w~ are continuous), so the whole well is one 2x2 FIR matrix
 of support about [-travel_time, +travel_time]: the paper's expressions (26)-(27)
 iterated over the sections (section 4.3), computed once per well and dt.
+
+The torsional waves (section 7.2) are the same system with (Omega, tau) for (v, w~) and their own
+speed, impedance and damping (:mod:`estimators.reconstruction.waves`): :func:`wave_filter` takes
+either, :func:`well_filter` is the axial one.
 """
 
 from __future__ import annotations
@@ -24,12 +28,14 @@ import numpy as np
 
 from estimators.reconstruction.fir import FirMatrix, add_fractional_lag, split_lag
 from estimators.reconstruction.kernels import SectionKernels, delay_kernels, section_kernels
-from estimators.well import Section, Well
+from estimators.reconstruction.waves import WaveSection, axial_sections
+from estimators.well import Well
 
 
-def section_cells(well: Well, cells: int) -> list[int]:
+def section_cells(sections: tuple[WaveSection, ...], cells: int) -> list[int]:
     """Kernel grid intervals per section: ``cells`` over the whole string, pro rata to length (>= 2 each)."""
-    return [max(2, round(cells * s.length / well.length)) for s in well.sections]
+    length = sum(s.length for s in sections)
+    return [max(2, round(cells * s.length / length)) for s in sections]
 
 
 def _side_taps(kernel: np.ndarray, tau: float, dt: float, sign: int, taps: np.ndarray, lead: int) -> None:
@@ -47,8 +53,8 @@ def _side_taps(kernel: np.ndarray, tau: float, dt: float, sign: int, taps: np.nd
     add_fractional_lag(taps, lead, sign * tau / dt, 0.5 * remainder * kernel[-1])
 
 
-def section_filter(section: Section, kernels: SectionKernels, dt: float) -> FirMatrix:
-    """(v, w~) at the section bottom from (v, w~) at its top, on the time grid dt (s)."""
+def section_filter(section: WaveSection, kernels: SectionKernels, dt: float) -> FirMatrix:
+    """(v, w~) (or (Omega, tau)) at the section bottom from the same at its top, on the time grid dt (s)."""
     tau = section.travel_time
     lead = split_lag(tau / dt)[0] + 2
     delayed, advanced = delay_kernels(kernels)
@@ -66,14 +72,20 @@ def section_filter(section: Section, kernels: SectionKernels, dt: float) -> FirM
     return FirMatrix(taps, lead, dt).scaled(from_riemann, to_riemann)
 
 
-def well_filter(well: Well, dt: float, cells: int) -> tuple[tuple[SectionKernels, ...], FirMatrix]:
-    """Kernels of every section and the FIR matrix (v, w~)(t, L) <- (v, w)(t, 0)."""
+def wave_filter(sections: tuple[WaveSection, ...], dt: float,
+                cells: int) -> tuple[tuple[SectionKernels, ...], FirMatrix]:
+    """Kernels of every section and the FIR matrix of the whole string, bottom <- top, of one wave system."""
     kernels = tuple(
         section_kernels(s.length, s.wave_speed, s.damping, n)
-        for s, n in zip(well.sections, section_cells(well, cells), strict=True)
+        for s, n in zip(sections, section_cells(sections, cells), strict=True)
     )
     total = None
-    for section, k in zip(well.sections, kernels, strict=True):
+    for section, k in zip(sections, kernels, strict=True):
         step = section_filter(section, k, dt)
         total = step if total is None else step @ total
     return kernels, total
+
+
+def well_filter(well: Well, dt: float, cells: int) -> tuple[tuple[SectionKernels, ...], FirMatrix]:
+    """Kernels of every section and the FIR matrix (v, w~)(t, L) <- (v, w)(t, 0) of the axial waves."""
+    return wave_filter(axial_sections(well), dt, cells)

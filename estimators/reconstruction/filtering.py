@@ -23,13 +23,14 @@ cut-off (pass ``cutoff`` explicitly).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.fft import irfft, next_fast_len, rfft
 from scipy.ndimage import uniform_filter1d
 from scipy.signal import butter, sosfilt, sosfiltfilt, sosfreqz
 
+from estimators.reconstruction.waves import WaveSection
 from estimators.well import Well
 
 #: Butterworth order (the paper's choice).
@@ -106,7 +107,14 @@ def latency(well: Well, cutoff: float | None) -> float:
 
 
 def string_transfer_matrix(well: Well, frequency: np.ndarray) -> np.ndarray:
-    """T[a, b, f]: exact (V, W~)(L) = T (V, W~)(0) for solutions e^(i 2 pi f t) of (3)-(4), f in Hz.
+    """T[a, b, f]: exact (V, W~)(L) = T (V, W~)(0) for solutions e^(i 2 pi f t) of (3)-(4), f in Hz (the axial
+    waves' :func:`wave_transfer_matrix`)."""
+    return wave_transfer_matrix(well.sections, frequency)
+
+
+def wave_transfer_matrix(sections: Sequence[WaveSection], frequency: np.ndarray) -> np.ndarray:
+    """T[a, b, f]: exact (V, F)(L) = T (V, F)(0) of a wave system (:mod:`estimators.reconstruction.waves`:
+    V the velocity, F the force, axial or torsional) for solutions e^(i 2 pi f t), f in Hz.
 
     Per section X' = [[0, -i omega/(c Z)], [-(Z/c)(i omega + k), 0]] X, whose exponential
     over the length Delta is [[cosh(g Delta), a sinh(g Delta)/g], [b sinh(g Delta)/g, cosh(g Delta)]]
@@ -114,7 +122,7 @@ def string_transfer_matrix(well: Well, frequency: np.ndarray) -> np.ndarray:
     """
     omega = 2.0 * math.pi * np.asarray(frequency, dtype=float)
     total = np.broadcast_to(np.eye(2, dtype=complex)[:, :, None], (2, 2, omega.size)).copy()
-    for s in well.sections:
+    for s in sections:
         c, z = s.wave_speed, s.impedance
         a = -1j * omega / (c * z)
         b = -(z / c) * (1j * omega + s.damping)

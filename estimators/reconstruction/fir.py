@@ -107,3 +107,32 @@ class FirMatrix:
         lags = np.arange(size) - self.lead
         phase = np.exp(-2j * np.pi * np.outer(lags * self.dt, frequency))
         return np.einsum("abm,mf->abf", self.taps, phase)
+
+
+def shifted(signal: np.ndarray, lag: float) -> np.ndarray:
+    """``signal`` (uniform samples) delayed by ``lag`` samples (negative: advanced), y[m] = signal(m - lag), on the
+    same samples: exact for a whole lag, the cubic Lagrange interpolant of the four nearest samples otherwise (as
+    :func:`add_fractional_lag`); NaN where the stencil leaves the record (and NaN propagates)."""
+    n = signal.size
+    out = np.full(n, np.nan)
+    whole, fraction = split_lag(lag)
+    if fraction == 0.0:
+        kept = slice(max(0, whole), min(n, n + whole))
+        out[kept] = signal[kept.start - whole:kept.stop - whole]
+        return out
+    # m - lag = (m - whole - 1) + (1 - fraction): the nodes -1..2 about p = m - whole - 1, at 1 - fraction.
+    base = -whole - 1
+    low, high = max(0, 1 - base), min(n, n - base - 2)
+    if high <= low:
+        return out
+    weights = lagrange_weights(1.0 - fraction)
+    out[low:high] = sum(wt * signal[low + base + node:high + base + node]
+                        for node, wt in zip(range(-1, 3), weights, strict=True))
+    return out
+
+
+def reach(lag: float) -> int:
+    """Samples of the record on one side that :func:`shifted` by ``lag`` needs beyond the shift itself's side:
+    the whole lag for a whole one, floor(|lag|) + 2 otherwise (its stencil)."""
+    whole, fraction = split_lag(abs(lag))
+    return whole if fraction == 0.0 else whole + 2
