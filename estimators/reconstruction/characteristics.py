@@ -255,28 +255,63 @@ def _depth_steps(stretch: _Stretch, length: float) -> list[float]:
     return [length] * (count - 1) + [stretch.end - stretch.start - (count - 1) * length]
 
 
-def _march_coupled(well: Well, dt: float, top: TopRecord, margin: float, depth_step: float,
-                   depths: tuple[float, ...]) -> MarchedString:
-    torsion = top.torsion
+@dataclass(frozen=True)
+class _Plan:
+    """The shared depth grid of the marching with friction: ``factor`` (the record's upsampling), the depth
+    steps of each stretch, and the samples each step's stencils reach (on the fine grid)."""
+
+    factor: int
+    steps: list[tuple[_Stretch, list[float]]]
+    reaches: list[int]
+
+    def lost(self) -> int:
+        """Samples of the record lost at each end (a bound, exact or one over): the stencils' reach, plus the
+        upsampling's first (last) interval."""
+        fine = sum(self.reaches) + (self.factor if self.factor > 1 else 0)
+        return math.ceil(fine / self.factor - 1e-9)
+
+
+def _coupled_plan(well: Well, dt: float, torsion: bool, depth_step: float, depths: tuple[float, ...]) -> _Plan:
     axial = axial_sections(well)
     slow = torsional_sections(well) if torsion else axial
     samples = step_samples(well) if torsion else 1
     factor = max(1, math.ceil(samples * max(s.wave_speed for s in slow) * dt / depth_step - 1e-9))
     fine = dt / factor
+    steps = [(st, _depth_steps(st, samples * slow[st.index].wave_speed * fine))
+             for st in _stretches(well, [*well.survey.md, *depths])]
+    reaches = [max(reach(d / axial[st.index].wave_speed / fine), reach(d / slow[st.index].wave_speed / fine))
+               for st, lengths in steps for d in lengths]
+    return _Plan(factor, steps, reaches)
+
+
+def lost_samples(well: Well, dt: float, *, torsion: bool, friction: bool = True,
+                 depth_step: float = DEFAULT_DEPTH_STEP) -> int:
+    """Samples of a record of step dt (s) that :func:`march_string` leaves NaN at each end."""
+    if friction and well.friction.static > 0.0:
+        return _coupled_plan(well, dt, torsion, depth_step, ()).lost()
+    systems = [axial_sections(well), *([torsional_sections(well)] if torsion else [])]
+    return max(sum(reach(w.travel_time / dt) for w in waves) for waves in systems)
+
+
+def _march_coupled(well: Well, dt: float, top: TopRecord, margin: float, depth_step: float,
+                   depths: tuple[float, ...]) -> MarchedString:
+    torsion = top.torsion
+    axial = axial_sections(well)
+    slow = torsional_sections(well) if torsion else axial
+    plan = _coupled_plan(well, dt, torsion, depth_step, depths)
+    factor = plan.factor
+    fine = dt / factor
     state = _State(upsample(top.velocity, factor), upsample(top.force, factor),
                    upsample(top.angular_velocity, factor) if torsion else None,
                    upsample(top.torque, factor) if torsion else None)
-    plan = [(st, _depth_steps(st, samples * slow[st.index].wave_speed * fine))
-            for st in _stretches(well, [*well.survey.md, *depths])]
-    reaches = [max(reach(d / axial[st.index].wave_speed / fine), reach(d / slow[st.index].wave_speed / fine))
-               for st, lengths in plan for d in lengths]
+    reaches = plan.reaches
     below = np.concatenate((np.cumsum(reaches[::-1])[::-1], [0]))  # samples of the cone below each node
     threshold = well.friction.velocity * (1.0 + margin)
     invalid = np.zeros(state.v.size, bool)
     slowest = np.full(state.v.size, np.inf)
     kept: dict[float, tuple] = {}
     node = 0
-    for st, lengths in plan:
+    for st, lengths in plan.steps:
         contact = _Contact(well, st, torsion)
         x, base = st.start, contact.base(st.start)
         speed = contact.speed(state.v, state.omega)
