@@ -142,7 +142,7 @@ def test_fitted_object_caches_the_kernels_and_reports_latency() -> None:
     assert reconstructor.cutoff_ == pytest.approx(1.0 / well.travel_time)
     assert reconstructor.latency_ > well.travel_time
     assert reconstructor.get_params() == {"kernel_cells": 100, "cutoff": "auto", "method": "backstepping",
-                                        "smoother": "auto"}
+                                        "smoother": "auto", "torsion": False, "friction": True, "margin": 0.1}
     assert reconstructor.smoother_ is None
 
 

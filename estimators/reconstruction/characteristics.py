@@ -199,13 +199,6 @@ def march_waves(sections: tuple[WaveSection, ...], dt: float, velocity: np.ndarr
     return v, f
 
 
-def march_well(well: Well, dt: float, top_velocity: np.ndarray, top_force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(v, w~)(t, L) from (v, w)(t, 0) without friction, on the samples sum(floor(tau_i/dt) + 2) .. n-1-same."""
-    v, w = march_waves(axial_sections(well), dt, top_velocity, top_force)
-    trim = sum(split_lag(s.travel_time / dt)[0] + 2 for s in well.sections)
-    return v[trim:v.size - trim], w[trim:w.size - trim]
-
-
 def step_samples(well: Well) -> int:
     """N: samples of the torsional wave per shared depth step, the least whose axial shifts reach no further
     (:func:`estimators.reconstruction.fir.reach`), at most :data:`MAX_STEP_SAMPLES`."""

@@ -20,6 +20,17 @@ Two methods, which agree to the discretisation error:
 * ``"characteristics"``: space marching of the Riemann invariants from the top
   down (:mod:`estimators.reconstruction.characteristics`).
 
+Torsion (section 7.2, ``torsion=True``): the bit torque tau(t, L) (N m) and angular velocity Omega(t, L)
+(rad/s) from the top torque and angular velocity, by the same two methods on the torsional waves
+(:mod:`estimators.reconstruction.waves`); the window is then the slower (torsional) wave's.
+
+Side friction (section 7.1): when the well has any, ``"characteristics"`` adds the wall's kinetic force to
+the marching's source, axial and torsional coupled through the sliding direction
+(:mod:`estimators.reconstruction.characteristics`), and the estimate carries a ``valid`` mask: True where
+every point of the string that the estimate depends on slides faster than v_c (1 + ``margin``). The
+backstepping kernels are linear and cannot carry it: a well with friction needs ``"characteristics"``
+(or ``friction=False``, the friction ignored).
+
 Window convention: the estimate needs the top signals from t - T to t + T,
 T = sum(length_i / c_i) the travel time, so it is returned on the valid interior
 only: the record trimmed by ``trim`` = sum(floor(tau_i/dt) + 2) samples at each
@@ -48,8 +59,8 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError
 
-from estimators.reconstruction.backstepping import well_filter
-from estimators.reconstruction.characteristics import march_well
+from estimators.reconstruction.backstepping import wave_filter, well_filter
+from estimators.reconstruction.characteristics import DEFAULT_SLIDING_MARGIN, TopRecord, lost_samples, march_string
 from estimators.reconstruction.filtering import (
     butterworth_response,
     default_cutoff,
@@ -57,11 +68,13 @@ from estimators.reconstruction.filtering import (
     lowpass,
     spectral_wiener,
     string_transfer_matrix,
+    wave_transfer_matrix,
     white_noise_variance,
 )
 from estimators.reconstruction.fir import split_lag
 from estimators.reconstruction.noise import LinearNoise, TopNoise
 from estimators.reconstruction.options import DEFAULT_SMOOTHER, METHODS, SMOOTHERS
+from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Well
 
 #: Relative tolerance on the time step for a record to count as uniformly sampled.
@@ -72,17 +85,39 @@ UNIFORM_TOLERANCE = 1e-6
 class BitEstimate:
     """Reconstructed bit states on the valid window: t (s), bit_force w(t, L) (N), bit_velocity v(t, L) (m/s),
     and, from a linear reconstruction (no Wiener smoother), the noise they carry
-    (:class:`estimators.reconstruction.noise.LinearNoise`, channels (v, w); None otherwise)."""
+    (:class:`estimators.reconstruction.noise.LinearNoise`, channels (v, w); None otherwise); with torsion
+    bit_torque tau(t, L) (N m) and bit_angular_velocity Omega(t, L) (rad/s), None otherwise; ``valid``: per
+    sample, whether the whole string slid faster than v_c (1 + margin) over the estimate's cone (None: no side
+    friction, every sample valid)."""
 
     t: np.ndarray
     bit_force: np.ndarray
     bit_velocity: np.ndarray
     noise: LinearNoise | None = None
+    bit_torque: np.ndarray | None = None
+    bit_angular_velocity: np.ndarray | None = None
+    valid: np.ndarray | None = None
+
+    @property
+    def valid_mask(self) -> np.ndarray:
+        """``valid``, or all True without side friction."""
+        return np.ones(self.t.size, bool) if self.valid is None else self.valid
+
+    @property
+    def valid_fraction(self) -> float:
+        """The share of the estimate's samples that are valid (0 to 1)."""
+        return float(np.mean(self.valid_mask))
 
 
-def trim_samples(well: Well, dt: float) -> int:
-    """Samples lost at each end of the record: sum over sections of floor(tau_i/dt) + 2."""
-    return sum(split_lag(s.travel_time / dt)[0] + 2 for s in well.sections)
+def trim_samples(well: Well, dt: float, torsion: bool = False) -> int:
+    """Samples lost at each end of the record without side friction: sum over sections of floor(tau_i/dt) + 2,
+    of the torsional waves' when ``torsion`` (the slower)."""
+    return wave_trim(torsional_sections(well) if torsion else axial_sections(well), dt)
+
+
+def wave_trim(sections: tuple[WaveSection, ...], dt: float) -> int:
+    """sum over ``sections`` of floor(tau_i/dt) + 2: the FIR's lead (and delay) of one wave system."""
+    return sum(split_lag(s.travel_time / dt)[0] + 2 for s in sections)
 
 
 def record_step(t: np.ndarray) -> float:
@@ -129,12 +164,17 @@ class BitReconstructor(BaseEstimator):
     grid over the whole string (intervals, split among sections pro rata to length;
     the paper uses 500); ``cutoff``, the low-pass cut-off (Hz), ``"auto"`` or None
     (no filtering); ``smoother``, None, ``"wiener"`` (then ``cutoff`` must be None) or ``"auto"``
-    (the default, as on the command line: ``"wiener"`` without a cut-off, None with one).
+    (the default, as on the command line: ``"wiener"`` without a cut-off, None with one); ``torsion``: also
+    the bit torque and angular velocity (the well needs its torsion fields); ``friction``: use the well's
+    side friction (characteristics only; False ignores it); ``margin``: the validity mask's, |u| > v_c
+    (1 + margin) (docs/decisions.md).
 
     Learned at :meth:`fit`: ``well_``, ``dt_`` (s), ``cutoff_`` (Hz or None), ``smoother_`` (None or "wiener"),
     ``trim_`` (samples), ``latency_`` (s, see :func:`estimators.reconstruction.filtering.latency`)
     and, for backstepping, ``kernels_`` (one :class:`estimators.reconstruction.kernels.SectionKernels`
-    per section) and ``filter_`` (the well's FIR matrix, (v, w~)(L) <- (v, w)(0)).
+    per section) and ``filter_`` (the well's FIR matrix, (v, w~)(L) <- (v, w)(0)), with torsion
+    ``torsion_filter_`` ((Omega, tau)(L) <- (Omega, tau)(0)); ``friction_`` (whether the wall's friction is
+    marched).
     """
 
     def __init__(
@@ -143,11 +183,17 @@ class BitReconstructor(BaseEstimator):
         kernel_cells: int = 500,
         cutoff: float | str | None = None,
         smoother: str | None = DEFAULT_SMOOTHER,
+        torsion: bool = False,
+        friction: bool = True,
+        margin: float = DEFAULT_SLIDING_MARGIN,
     ) -> None:
         self.method = method
         self.kernel_cells = kernel_cells
         self.cutoff = cutoff
         self.smoother = smoother
+        self.torsion = torsion
+        self.friction = friction
+        self.margin = margin
 
     def fit(self, well: Well, dt: float) -> BitReconstructor:
         """Compute everything that does not depend on measurements; dt is the sample interval (s)."""
@@ -167,18 +213,33 @@ class BitReconstructor(BaseEstimator):
                 "('wiener' with cutoff = None)"
             )
         self.smoother_ = ("wiener" if self.cutoff_ is None else None) if self.smoother == "auto" else self.smoother
+        if not (np.isfinite(self.margin) and self.margin >= 0.0):
+            raise ValueError(f"margin = {self.margin!r} is out of range: allowed a finite value >= 0")
+        if self.torsion:
+            well.check_torsion()
+        self.friction_ = bool(self.friction) and well.friction.static > 0.0
+        if self.friction_ and self.method != "characteristics":
+            raise ValueError(f"method = {self.method!r} is out of range for a well with side friction (static = "
+                             f"{well.friction.static:g}): allowed 'characteristics', the method that marches the "
+                             "wall's friction (or friction = False to ignore it)")
         if self.method == "backstepping":
             if not (isinstance(self.kernel_cells, (int, np.integer)) and self.kernel_cells >= 2):
                 raise ValueError(f"kernel_cells = {self.kernel_cells!r} is out of range: allowed an integer >= 2")
             self.kernels_, self.filter_ = well_filter(well, dt, int(self.kernel_cells))
+            if self.torsion:
+                self.torsion_filter_ = wave_filter(torsional_sections(well), dt, int(self.kernel_cells))[1]
         self.well_ = well
         self.dt_ = float(dt)
-        self.trim_ = trim_samples(well, dt)
+        self.trim_ = (lost_samples(well, dt, torsion=bool(self.torsion)) if self.friction_
+                      else trim_samples(well, dt, bool(self.torsion)))
         self.latency_ = latency(well, self.cutoff_)
         return self
 
-    def reconstruct(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> BitEstimate:
-        """Bit force (N) and bit velocity (m/s) on the valid window, from the top force (N) and velocity (m/s)."""
+    def reconstruct(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray,
+                    top_torque: np.ndarray | None = None,
+                    top_angular_velocity: np.ndarray | None = None) -> BitEstimate:
+        """Bit force (N) and bit velocity (m/s) on the valid window, from the top force (N) and velocity (m/s),
+        and with torsion the bit torque (N m) and angular velocity (rad/s) from the top's."""
         if not hasattr(self, "dt_"):
             raise NotFittedError("this BitReconstructor is not fitted yet: call fit(well, dt) before reconstruct")
         t = np.asarray(t, dtype=float)
@@ -187,6 +248,13 @@ class BitReconstructor(BaseEstimator):
             raise ValueError(f"t has step {dt!r} s: allowed the fitted dt = {self.dt_!r} s (fit again for another dt)")
         force = _check_signal("top_force", "N", top_force, t.size)
         velocity = _check_signal("top_velocity", "m/s", top_velocity, t.size)
+        twist = None
+        if self.torsion:
+            for name, value in (("top_torque", top_torque), ("top_angular_velocity", top_angular_velocity)):
+                if value is None:
+                    raise ValueError(f"{name} = None is out of range: allowed a signal (torsion = True)")
+            twist = [_check_signal("top_angular_velocity", "rad/s", top_angular_velocity, t.size),
+                     _check_signal("top_torque", "N m", top_torque, t.size)]
         needed = 2 * self.trim_ + 1
         if t.size < needed:
             raise ValueError(
@@ -197,14 +265,32 @@ class BitReconstructor(BaseEstimator):
         if self.cutoff_ is not None:
             force = lowpass(force, dt, self.cutoff_)
             velocity = lowpass(velocity, dt, self.cutoff_)
+            twist = None if twist is None else [lowpass(x, dt, self.cutoff_) for x in twist]
+        kept = slice(self.trim_, t.size - self.trim_)
+        valid = None
+        gravity = float(self.well_.gravity_load(self.well_.length)[0])
         if self.method == "backstepping":
-            bit_velocity, shifted_force = self.filter_.apply(np.array([velocity, force]))
+            bit_velocity, shifted_force = self._window(self.filter_.apply(np.array([velocity, force])), t.size)
+            bit_twist = None if twist is None else self._window(self.torsion_filter_.apply(np.array(twist)), t.size)
         else:
-            bit_velocity, shifted_force = march_well(self.well_, dt, velocity, force)
+            top = TopRecord(velocity, force, *(twist or (None, None)))
+            marched = march_string(self.well_, dt, top, friction=self.friction_, margin=self.margin)
+            bit_velocity, shifted_force = marched.bit_velocity[kept], marched.bit_force[kept] - gravity
+            bit_twist = None if twist is None else [marched.bit_angular_velocity[kept], marched.bit_torque[kept]]
+            valid = marched.sliding[kept] if self.friction_ else None
         if self.smoother_ == "wiener":
-            bit_velocity, shifted_force = self._wiener(velocity, force, bit_velocity, shifted_force)
-        bit_force = shifted_force + float(self.well_.gravity_load(self.well_.length)[0])
-        return BitEstimate(t[self.trim_ : t.size - self.trim_], bit_force, bit_velocity, noise)
+            bit_velocity, shifted_force = self._wiener(axial_sections(self.well_), velocity, force, bit_velocity,
+                                                       shifted_force)
+            if twist is not None:
+                bit_twist = self._wiener(torsional_sections(self.well_), *twist, *bit_twist)
+        bit_force = shifted_force + gravity
+        omega, torque = (None, None) if bit_twist is None else bit_twist
+        return BitEstimate(t[kept], bit_force, bit_velocity, noise, torque, omega, valid)
+
+    def _window(self, filtered: np.ndarray, size: int) -> np.ndarray:
+        """A FIR's output (samples lead .. size-1-lead) cut to the window ``trim_`` .. size-1-``trim_``."""
+        cut = (filtered.shape[-1] - (size - 2 * self.trim_)) // 2
+        return filtered[:, cut:filtered.shape[-1] - cut]
 
     def noise(self, top: TopNoise) -> LinearNoise:
         """The noise of this reconstruction's bit estimates (v, w) for white noise ``top`` on the top signals:
@@ -223,26 +309,28 @@ class BitReconstructor(BaseEstimator):
         return LinearNoise(lambda f: transfer(f) * lowpassed(f)[None, None, :], top, dt,
                            length + round(4.0 / (self.cutoff_ * dt)))
 
-    def _wiener(self, velocity: np.ndarray, force: np.ndarray, *estimates: np.ndarray) -> list[np.ndarray]:
-        """Spectral Wiener filter of the bit estimates (v, w~), noise carried from the top (none detected:
-        the estimates pass unchanged)."""
+    def _wiener(self, sections: tuple[WaveSection, ...], velocity: np.ndarray, force: np.ndarray,
+                *estimates: np.ndarray) -> list[np.ndarray]:
+        """Spectral Wiener filter of the bit estimates (V, F) of one wave system, noise carried from the top by
+        its transfer matrix without the wall's friction (none detected: the estimates pass unchanged)."""
         top_noise = np.array([white_noise_variance(velocity), white_noise_variance(force)])
         if not top_noise.any():
             return list(estimates)
 
         def noise_power(row: int) -> Callable[[int], np.ndarray]:
-            return lambda size: top_noise @ self._transfer_power(size)[row]
+            return lambda size: top_noise @ self._transfer_power(sections, size)[row]
 
         return [spectral_wiener(y, noise_power(row), self.dt_) for row, y in enumerate(estimates)]
 
-    def _transfer_power(self, size: int) -> np.ndarray:
-        """|T(f)|^2 of the string's transfer matrix on the rfft grid of ``size`` samples, kept per size (a
-        study reconstructs many records of one length)."""
+    def _transfer_power(self, sections: tuple[WaveSection, ...], size: int) -> np.ndarray:
+        """|T(f)|^2 of a wave system's transfer matrix on the rfft grid of ``size`` samples, kept per system and
+        size (a study reconstructs many records of one length)."""
         cache = self.__dict__.setdefault("_transfer_powers", {})
-        if size not in cache:
-            cache.clear()
-            cache[size] = np.abs(string_transfer_matrix(self.well_, np.fft.rfftfreq(size, self.dt_))) ** 2
-        return cache[size]
+        if (sections, size) not in cache:
+            if len(cache) > 2:
+                cache.clear()
+            cache[sections, size] = np.abs(wave_transfer_matrix(sections, np.fft.rfftfreq(size, self.dt_))) ** 2
+        return cache[sections, size]
 
 
 def reconstruct_bit(
@@ -254,8 +342,14 @@ def reconstruct_bit(
     cutoff: float | str | None = None,
     kernel_cells: int = 500,
     smoother: str | None = DEFAULT_SMOOTHER,
+    top_torque: np.ndarray | None = None,
+    top_angular_velocity: np.ndarray | None = None,
+    friction: bool = True,
+    margin: float = DEFAULT_SLIDING_MARGIN,
 ) -> BitEstimate:
-    """One-shot :class:`BitReconstructor`:
-    ``BitReconstructor(method, kernel_cells, cutoff, smoother).fit(well, dt).reconstruct(...)``."""
-    reconstructor = BitReconstructor(method=method, kernel_cells=kernel_cells, cutoff=cutoff, smoother=smoother)
-    return reconstructor.fit(well, record_step(t)).reconstruct(t, top_force, top_velocity)
+    """One-shot :class:`BitReconstructor`: ``BitReconstructor(method, kernel_cells, cutoff, smoother, torsion,
+    friction, margin).fit(well, dt).reconstruct(...)``, with torsion when the top torque is given."""
+    reconstructor = BitReconstructor(method=method, kernel_cells=kernel_cells, cutoff=cutoff, smoother=smoother,
+                                     torsion=top_torque is not None, friction=friction, margin=margin)
+    return reconstructor.fit(well, record_step(t)).reconstruct(t, top_force, top_velocity, top_torque,
+                                                               top_angular_velocity)
