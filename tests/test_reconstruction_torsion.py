@@ -1,0 +1,157 @@
+"""Torsional reconstruction and reconstruction with side friction (paper section 7) against the FMU.
+
+Truth: the FMU's bit outputs. With friction the FMU's lumped bit node carries half a cell of the string's
+wall friction, so its bit torque is off the continuum's by O(dx) (about 230 N m at 500 cells, halving with
+the cells, measured here): the reference is then the Richardson extrapolation 2 y(2n) - y(n) of two grids,
+the independent check the reconstruction cannot fake. The drive: the paper's top force (mean and a 4 kN
+sinusoid at 1 Hz) and the top drive at 10 rad/s with a 1 rad/s, 0.5 Hz ripple that excites the torsion.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import fmpy
+import numpy as np
+import pytest
+
+from cosim.testing import paper_well
+from estimators.reconstruction import BitReconstructor, reconstruct_bit
+from estimators.reconstruction.quality import reconstruction_quality
+from estimators.well import SideFriction
+from fmu_harness import torsion_start_values
+
+DT = 1e-3
+SANDSTONE = 57e6
+PAPER_FRICTION = SideFriction(0.45, 0.28, 0.25)
+OUTPUTS = ("top_velocity", "top_force_applied", "top_torque", "top_angular_velocity", "bit_force", "bit_velocity",
+           "bit_torque", "bit_angular_velocity")
+NAMES = ("force", "velocity", "torque", "angular_velocity")
+
+
+def simulate(fmu_path, well, cells: int, duration: float, speed: float = 10.0, ripple: float = 1.0) -> dict:
+    """The FMU's record of ``well`` with torsion (rows every DT), by name; top_force is the applied one."""
+    t = np.arange(round(duration / DT) + 1) * DT
+    signal = np.zeros(t.size, dtype=[("time", float), ("top_force", float), ("rock_intrinsic_energy", float),
+                                     ("top_drive_speed", float)])
+    signal["time"], signal["rock_intrinsic_energy"] = t, SANDSTONE
+    signal["top_force"] = -855e3 + 4e3 * np.sin(2 * np.pi * t)
+    signal["top_drive_speed"] = speed + ripple * np.sin(np.pi * t)
+    result = fmpy.simulate_fmu(str(fmu_path), stop_time=duration, output_interval=DT, input=signal,
+                               start_values=torsion_start_values(well, speed=speed) | {"cells": cells},
+                               output=list(OUTPUTS))
+    record = {name: result[name] for name in OUTPUTS}
+    return record | {"t": result["time"], "top_force": record["top_force_applied"]}
+
+
+def estimate(well, record: dict, method: str = "characteristics"):
+    return reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], method=method,
+                           smoother=None, top_torque=record["top_torque"],
+                           top_angular_velocity=record["top_angular_velocity"])
+
+
+def scores(result, truth: dict) -> dict[str, float]:
+    return reconstruction_quality(result, truth["t"], *(truth[f"bit_{n}"] for n in NAMES))
+
+
+def describe(label: str, q: dict[str, float]) -> str:
+    return f"{label}: " + ", ".join(f"{n} Q {q[f'q_{n}']:.1f} / Q_ac {q[f'q_ac_{n}']:.1f} dB" for n in NAMES)
+
+
+@pytest.fixture(scope="module")
+def frictionless(fmu_path) -> dict:
+    return simulate(fmu_path, paper_well(), 500, 6.0)
+
+
+@pytest.mark.parametrize("method", ["backstepping", "characteristics"])
+def test_torsion_without_friction_reaches_25_db(frictionless: dict, method: str) -> None:
+    """Noise-free, no friction: Q_ac >= 25 dB on the four bit signals (the FMU's own accuracy at 500 cells
+    is about 35-40 dB, test_reconstruction_fmu)."""
+    q = scores(estimate(paper_well(), frictionless, method), frictionless)
+    print("\n" + describe(f"torsion, no friction, {method}", q))
+    assert all(q[f"q_ac_{n}"] >= 25.0 for n in NAMES)
+
+
+def test_the_two_methods_agree_on_the_torsion(frictionless: dict) -> None:
+    first, second = (estimate(paper_well(), frictionless, m) for m in ("backstepping", "characteristics"))
+    for name in ("bit_torque", "bit_angular_velocity"):
+        a, b = getattr(first, name), getattr(second, name)
+        difference = np.max(np.abs(a - b)) / np.std(a)
+        print(f"{name}: methods differ by {difference:.2e} of its std")
+        assert difference < 1e-3
+
+
+@pytest.mark.parametrize("method", ["backstepping", "characteristics"])
+def test_a_top_disturbance_reaches_the_torsional_estimate_within_the_torsional_travel_time(method: str) -> None:
+    """An impulse on the top angular velocity at sample k changes the bit estimate on exactly the samples
+    k -+ T_t / dt (the direct waves, T_t = sum L_i / sqrt(G_i / rho_i) = 0.639 s) and nowhere beyond them
+    (plus the fractional delays' stencils); the axial estimate does not move."""
+    well = paper_well()
+    travel = sum(s.length / np.sqrt(s.shear_modulus / s.density) for s in well.sections)
+    n, k = 4001, 2000
+    t = np.arange(n) * DT
+    zeros, omega = np.zeros(n), np.zeros(n)
+    omega[k] = 1.0
+    base = dict(method=method, smoother=None, top_torque=zeros)
+    moved = reconstruct_bit(well, t, zeros, zeros, top_angular_velocity=omega, **base)
+    response = np.abs(moved.bit_angular_velocity) + np.abs(moved.bit_torque) / well.sections[0].torsional_impedance
+    lags = np.round(moved.t / DT).astype(int) - k
+    reached = lags[response > 1e-12]
+    stencil = 2 * len(well.sections)
+    print(f"{method}: the impulse reaches lags {reached.min()} .. {reached.max()} samples, "
+          f"T_t / dt = {travel / DT:.1f}")
+    assert travel / DT - stencil <= -reached.min() <= travel / DT + stencil
+    assert travel / DT - stencil <= reached.max() <= travel / DT + stencil
+    # the direct waves carry most of the response, at the travel time
+    assert np.max(response[np.abs(np.abs(lags) - travel / DT) <= stencil]) > 0.1
+    assert not np.any(moved.bit_velocity) and not np.any(moved.bit_force - moved.bit_force[0])
+
+
+def test_torsion_needs_both_top_signals_and_the_wells_torsion_fields() -> None:
+    well = paper_well()
+    t = np.arange(2000) * DT
+    reconstructor = BitReconstructor(torsion=True, smoother=None).fit(well, DT)
+    with pytest.raises(ValueError, match="top_torque = None"):
+        reconstructor.reconstruct(t, np.zeros(t.size), np.zeros(t.size), top_angular_velocity=np.zeros(t.size))
+    bare = dataclasses.replace(well, sections=tuple(dataclasses.replace(s, outer_radius=None, polar_moment=None)
+                                                    for s in well.sections))
+    with pytest.raises(ValueError, match="outer_radius"):
+        BitReconstructor(torsion=True).fit(bare, DT)
+
+
+def test_backstepping_refuses_a_well_with_side_friction() -> None:
+    well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
+    with pytest.raises(ValueError, match="allowed 'characteristics'"):
+        BitReconstructor().fit(well, DT)
+    assert BitReconstructor(friction=False).fit(well, DT).friction_ is False
+
+
+def friction_case(fmu_path, duration: float, cells: int = 1000) -> None:
+    """Friction on, fully sliding: Q_ac >= 25 dB on the valid samples against the Richardson reference of
+    ``cells`` and twice that, valid fraction >= 90 %; the FMU's bit torque offset halves with its cells."""
+    well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
+    coarse, fine = (simulate(fmu_path, well, c, duration) for c in (cells, 2 * cells))
+    reference = {"t": fine["t"], **{f"bit_{n}": 2 * fine[f"bit_{n}"] - coarse[f"bit_{n}"] for n in NAMES}}
+    result = estimate(well, fine)
+    q = scores(result, reference)
+    print("\n" + describe(f"friction, {duration:g} s, Richardson {cells}/{2 * cells} cells", q)
+          + f"; valid {result.valid_fraction:.1%}")
+    offsets = []
+    for record in (coarse, fine):
+        reconstructed = estimate(well, record)
+        window = np.isin(record["t"], reconstructed.t)
+        offsets.append(float(np.mean(reconstructed.bit_torque - record["bit_torque"][window])))
+    print(f"mean bit torque error against the FMU itself: {offsets[0]:.1f} N m at {cells} cells, "
+          f"{offsets[1]:.1f} at {2 * cells}")
+    assert 1.5 < offsets[0] / offsets[1] < 2.5  # first order in the FMU's cells
+    assert result.valid_fraction >= 0.9
+    assert all(q[f"q_ac_{n}"] >= 25.0 for n in NAMES)
+
+
+def test_friction_sliding_string_reaches_25_db_reduced(fmu_path) -> None:
+    friction_case(fmu_path, 8.0)
+
+
+@pytest.mark.slow
+def test_friction_sliding_string_reaches_25_db(fmu_path) -> None:
+    friction_case(fmu_path, 30.0)
