@@ -50,3 +50,23 @@ def quality_ac(truth: np.ndarray, estimate: np.ndarray) -> float:
     """Q_ac = 10 log10(||y0 - mean(y0)||^2 / ||y0 - y||^2), dB: (43) without credit for the mean."""
     truth, error = _error_energy(truth, estimate)
     return float(10.0 * np.log10(np.sum((truth - truth.mean()) ** 2) / error))
+
+
+def stick_slip_severity(angular_velocity: np.ndarray, samples: int) -> np.ndarray:
+    """The stick-slip severity (max - min) / (2 mean) of the bit angular velocity (rad/s) over the centred
+    window of ``samples`` samples at each sample (the industry's index: 0 for steady rotation, 1 when the bit
+    stops once per cycle and spins up to twice its mean, above 1 when it sticks); NaN where the window leaves
+    the record, where it holds a NaN, or where the mean is not > 0."""
+    omega = np.asarray(angular_velocity, dtype=float)
+    if not (isinstance(samples, (int, np.integer)) and samples >= 1):
+        raise ValueError(f"samples = {samples!r} is out of range: allowed an integer >= 1")
+    out = np.full(omega.size, np.nan)
+    if omega.size < samples:
+        return out
+    windows = np.lib.stride_tricks.sliding_window_view(omega, samples)
+    mean = windows.mean(axis=1)
+    spread = windows.max(axis=1) - windows.min(axis=1)
+    values = np.divide(spread, 2.0 * mean, out=np.full(mean.size, np.nan), where=mean > 0.0)
+    start = (samples - 1) // 2
+    out[start:start + values.size] = values
+    return out

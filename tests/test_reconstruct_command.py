@@ -43,7 +43,7 @@ def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, t
         result = drillcosim(*args)
         code, stdout, stderr = result.returncode, result.stdout, result.stderr
     assert code == 0, stderr
-    assert out.read_text().split("\n", 1)[0] == "t,bit_force,bit_velocity"
+    assert out.read_text().split("\n", 1)[0] == "t,bit_force,bit_velocity,valid"
     written = np.loadtxt(out, delimiter=",", skiprows=1)
     record = read_measurements(measurements)
     well = load_scenario(scenario).well
@@ -54,6 +54,7 @@ def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, t
                                **kwargs)
     np.testing.assert_allclose(written[:, 1], estimate.bit_force, rtol=1e-12)
     np.testing.assert_allclose(written[:, 2], estimate.bit_velocity, rtol=1e-12)
+    assert np.all(written[:, 3] == 1.0) and "valid: 100.0% of the samples (no side friction)" in stdout
     q = reconstruction_quality(estimate, record["t"], record["bit_force"], record["bit_velocity"])
     assert f"bit_force: Q = {q['q_force']:.1f} dB, Q_ac = {q['q_ac_force']:.1f} dB" in stdout
     assert f"bit_velocity: Q = {q['q_velocity']:.1f} dB, Q_ac = {q['q_ac_velocity']:.1f} dB" in stdout

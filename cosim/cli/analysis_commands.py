@@ -12,33 +12,85 @@ from cosim.output_dir import output_file
 
 def _reconstruct_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML) giving the well, or 'default'")
-    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]")
-    p.add_argument("-o", "--output", required=True, help="bit estimates to write (CSV: t,bit_force,bit_velocity)")
+    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,top_torque,"
+                   "top_angular_velocity][,bit_force,bit_velocity][,bit_torque,bit_angular_velocity]")
+    p.add_argument("-o", "--output", required=True,
+                   help="bit estimates to write (CSV: t,bit_force,bit_velocity[,bit_torque,bit_angular_velocity,"
+                   "stick_slip_severity],valid)")
+    p.add_argument("--severity-window", type=positive_seconds, default=DEFAULT_SEVERITY_WINDOW, metavar="S",
+                   help="window of the stick-slip severity, s (default: %(default)g)")
     add_overwrite_argument(p, "an existing output file")
     add_reconstruction_arguments(p)
 
 
-@command("reconstruct", "bit force and velocity from measured top force and velocity (valid window only); "
-         "prints Q and Q_ac when the file has the true bit signals", _reconstruct_args)
+def positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not (value > 0.0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"{text}: allowed a finite duration > 0 s")
+    return value
+
+
+#: The stick-slip severity's window (s): several cycles of the paper's well's stick-slip (docs/decisions.md).
+DEFAULT_SEVERITY_WINDOW = 10.0
+
+
+@command("reconstruct", "bit force and velocity (and, with the top torque and angular velocity, bit torque and "
+         "angular velocity) from the top measurements (valid window only); the side friction's valid mask; "
+         "prints Q and Q_ac on the valid samples when the file has the true bit signals", _reconstruct_args)
 def reconstruct(args: argparse.Namespace) -> int:
     from cosim.engine.recorder import write_csv
-    from cosim.measurements import TRUTH, read_measurements
+    from cosim.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, read_measurements
     from cosim.scenarios.loader import load_well
+    from estimators.metrics import stick_slip_severity
     from estimators.reconstruction import reconstruct_bit
     from estimators.reconstruction.quality import reconstruction_quality
 
-    options = reconstruction_options(args)
     out = output_file(args.output, args.overwrite, inputs=(args.measurements, args.scenario))
     well = load_well(args.scenario)
+    options = reconstruction_options(args, well)
     record = read_measurements(args.measurements)
+    torsion = all(name in record for name in TORSION_TOP)
+    twist = {name: record[name] for name in TORSION_TOP} if torsion else {}
     try:
-        estimate = reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], **options)
+        estimate = reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], **options, **twist)
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
-    write_csv(out, {"t": estimate.t, "bit_force": estimate.bit_force, "bit_velocity": estimate.bit_velocity})
-    print(f"{out}: {estimate.t.size} samples, t = {estimate.t[0]:g} to {estimate.t[-1]:g} s; {describe(options)}")
+    columns = {"t": estimate.t, "bit_force": estimate.bit_force, "bit_velocity": estimate.bit_velocity}
+    severity = None
+    if torsion:
+        samples = max(1, round(args.severity_window / float(estimate.t[1] - estimate.t[0])))
+        severity = stick_slip_severity(estimate.bit_angular_velocity, samples)
+        columns |= {"bit_torque": estimate.bit_torque, "bit_angular_velocity": estimate.bit_angular_velocity,
+                    "stick_slip_severity": severity}
+    columns["valid"] = estimate.valid_mask.astype(float)
+    write_csv(out, columns)
+    print(f"{out}: {estimate.t.size} samples, t = {estimate.t[0]:g} to {estimate.t[-1]:g} s; {describe(options)}"
+          f"{'; with torsion' if torsion else ''}")
+    print(f"valid: {estimate.valid_fraction:.1%} of the samples"
+          + ("" if estimate.valid is not None else " (no side friction)"))
+    if severity is not None:
+        print(_severity_text(severity, estimate.valid_mask, args.severity_window))
     if all(name in record for name in TRUTH):
-        q = reconstruction_quality(estimate, record["t"], record["bit_force"], record["bit_velocity"])
-        for signal in ("force", "velocity"):
-            print(f"bit_{signal}: Q = {q[f'q_{signal}']:.1f} dB, Q_ac = {q[f'q_ac_{signal}']:.1f} dB")
+        truth = [record[name] for name in TRUTH + (TORSION_TRUTH if all(n in record for n in TORSION_TRUTH) else ())]
+        q = reconstruction_quality(estimate, record["t"], *truth)
+        for signal in ("force", "velocity", "torque", "angular_velocity"):
+            if f"q_{signal}" in q:
+                print(f"bit_{signal}: Q = {q[f'q_{signal}']:.1f} dB, Q_ac = {q[f'q_ac_{signal}']:.1f} dB"
+                      f"{' (valid samples)' if estimate.valid is not None else ''}")
     return 0
+
+
+def _severity_text(severity, valid, window: float) -> str:
+    """The severity's record figures: its largest value, over all windows and over the valid ones."""
+    import numpy as np
+
+    finite = np.isfinite(severity)
+    if not finite.any():
+        return f"stick-slip severity ({window:g} s window): none (the record is shorter than the window)"
+    trusted = finite & valid
+    text = f"stick-slip severity ({window:g} s window): max {np.max(severity[finite]):.3f}"
+    return text + (f", max on valid samples {np.max(severity[trusted]):.3f}" if trusted.any()
+                   else ", no valid sample (the string does not slide throughout: the estimate is not trusted)")

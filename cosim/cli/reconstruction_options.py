@@ -1,6 +1,7 @@
 """Command-line options of the bit-state reconstruction, shared by ``reconstruct`` and ``study``.
 
-``--method backstepping|characteristics`` (default backstepping, the paper's);
+``--method backstepping|characteristics`` (default backstepping, the paper's; characteristics for a well with
+side friction, the only method that carries it);
 ``--kernel-cells N`` (backstepping kernel grid, default 500 as in the paper);
 ``--cutoff HZ|auto``: the paper's 2nd-order Butterworth low-pass of the top signals
 (zero phase), ``auto`` = 1/T (2.52 Hz for the paper's case), 0 = off (the default);
@@ -30,6 +31,7 @@ from __future__ import annotations
 import argparse
 
 from estimators.reconstruction.options import METHODS
+from estimators.well import Well
 
 
 def _cutoff(text: str) -> float | str:
@@ -56,7 +58,9 @@ def _kernel_cells(text: str) -> int:
 
 def add_reconstruction_arguments(p: argparse.ArgumentParser) -> None:
     """Add --method, --kernel-cells, --cutoff and --smoother to a subcommand."""
-    p.add_argument("--method", choices=METHODS, default="backstepping", help="reconstruction (default: backstepping)")
+    p.add_argument("--method", choices=METHODS, default=None,
+                   help="reconstruction (default: backstepping; characteristics for a well with side friction, the "
+                   "method that carries it)")
     p.add_argument("--kernel-cells", type=_kernel_cells, default=500,
                    help="cells of the backstepping kernel grid over the string (default: 500); not the FMU's grid")
     p.add_argument("--cutoff", type=_cutoff, default=0.0, metavar="HZ",
@@ -65,13 +69,15 @@ def add_reconstruction_arguments(p: argparse.ArgumentParser) -> None:
                    help="Wiener smoother of the bit estimates (default: wiener, none when --cutoff is given)")
 
 
-def reconstruction_options(args: argparse.Namespace) -> dict[str, object]:
-    """Keyword arguments of :class:`estimators.reconstruction.BitReconstructor` from the parsed options."""
+def reconstruction_options(args: argparse.Namespace, well: Well | None = None) -> dict[str, object]:
+    """Keyword arguments of :class:`estimators.reconstruction.BitReconstructor` from the parsed options; the
+    default method is the characteristics for a ``well`` with side friction, else backstepping."""
     cutoff = None if args.cutoff == 0.0 else args.cutoff
     if cutoff is not None and args.smoother == "wiener":
         raise ValueError(f"--cutoff {args.cutoff} with --smoother wiener: allowed one of them")
     smoother = args.smoother or ("wiener" if cutoff is None else "none")
-    return {"method": args.method, "kernel_cells": args.kernel_cells, "cutoff": cutoff,
+    method = args.method or ("characteristics" if well is not None and well.friction.static > 0.0 else "backstepping")
+    return {"method": method, "kernel_cells": args.kernel_cells, "cutoff": cutoff,
             "smoother": None if smoother == "none" else smoother}
 
 
