@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from cli_harness import drillcosim, in_process
@@ -96,3 +98,36 @@ def test_bad_input_gives_one_line_and_a_nonzero_exit(simulated, tmp_path, edit, 
                               "--kernel-cells", "20", *args)
     assert code != 0
     assert len(err.strip().splitlines()) == 1 and fragment in err, err
+
+
+def test_reconstruct_with_torsion_and_friction_writes_the_mask_and_the_severity(tmp_path):
+    """The stick-slip scenario cut to 30 s (10 s at 10 rad/s, then sticking at 4 rad/s): the torsion's columns,
+    the mask (the characteristics by default, as the well has side friction) and the severity, as the library
+    gives them; the sliding start valid, the stick-slip not."""
+    from estimators.metrics import stick_slip_severity
+
+    scenario = tmp_path / "s.toml"
+    text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
+    scenario.write_text(text.replace("duration = 110.0", "duration = 30.0"))
+    code, _, err = in_process("simulate", str(scenario), "-o", str(tmp_path / "m.csv"))
+    assert code == 0, err
+    out = tmp_path / "b.csv"
+    code, stdout, err = in_process("reconstruct", str(scenario), str(tmp_path / "m.csv"), "-o", str(out),
+                                   "--smoother", "none", "--severity-window", "5")
+    assert code == 0, err
+    header = out.read_text().split("\n", 1)[0]
+    assert header == "t,bit_force,bit_velocity,bit_torque,bit_angular_velocity,stick_slip_severity,valid"
+    written = np.genfromtxt(out, delimiter=",", names=True)
+    record = read_measurements(tmp_path / "m.csv")
+    estimate = reconstruct_bit(load_scenario(scenario).well, record["t"], record["top_force"],
+                               record["top_velocity"], method="characteristics", smoother=None,
+                               top_torque=record["top_torque"], top_angular_velocity=record["top_angular_velocity"])
+    np.testing.assert_array_equal(written["valid"], estimate.valid)
+    np.testing.assert_allclose(written["bit_angular_velocity"], estimate.bit_angular_velocity, rtol=1e-12)
+    np.testing.assert_allclose(written["stick_slip_severity"], stick_slip_severity(estimate.bit_angular_velocity, 500),
+                               rtol=1e-12)
+    t = written["t"]
+    assert written["valid"][t < 9.0].all() and not written["valid"][t > 12.0].any()
+    assert f"valid: {estimate.valid_fraction:.1%} of the samples" in stdout
+    assert "stick-slip severity (5 s window)" in stdout and "; true " in stdout
+    assert "bit_torque: Q = " in stdout and "(valid samples)" in stdout

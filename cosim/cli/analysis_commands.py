@@ -41,6 +41,8 @@ DEFAULT_SEVERITY_WINDOW = 10.0
          "angular velocity) from the top measurements (valid window only); the side friction's valid mask; "
          "prints Q and Q_ac on the valid samples when the file has the true bit signals", _reconstruct_args)
 def reconstruct(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from cosim.engine.recorder import write_csv
     from cosim.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, read_measurements
     from cosim.scenarios.loader import load_well
@@ -72,7 +74,9 @@ def reconstruct(args: argparse.Namespace) -> int:
     print(f"valid: {estimate.valid_fraction:.1%} of the samples"
           + ("" if estimate.valid is not None else " (no side friction)"))
     if severity is not None:
-        print(_severity_text(severity, estimate.valid_mask, args.severity_window))
+        truth = record["bit_angular_velocity"][np.isin(record["t"], estimate.t)] if "bit_angular_velocity" in record \
+            else None
+        print(_severity_text(estimate, samples, args.severity_window, truth))
     if all(name in record for name in TRUTH):
         truth = [record[name] for name in TRUTH + (TORSION_TRUTH if all(n in record for n in TORSION_TRUTH) else ())]
         q = reconstruction_quality(estimate, record["t"], *truth)
@@ -83,14 +87,21 @@ def reconstruct(args: argparse.Namespace) -> int:
     return 0
 
 
-def _severity_text(severity, valid, window: float) -> str:
-    """The severity's record figures: its largest value, over all windows and over the valid ones."""
+def _severity_text(estimate, samples: int, window: float, truth) -> str:
+    """The stick-slip severity's record figures: its largest value over the windows of the estimate, over the
+    windows whose every sample is valid, and of the truth on the same samples when the file has it."""
     import numpy as np
 
-    finite = np.isfinite(severity)
-    if not finite.any():
+    from estimators.metrics import stick_slip_severity
+
+    omega = estimate.bit_angular_velocity
+    every = stick_slip_severity(omega, samples)
+    if not np.isfinite(every).any():
         return f"stick-slip severity ({window:g} s window): none (the record is shorter than the window)"
-    trusted = finite & valid
-    text = f"stick-slip severity ({window:g} s window): max {np.max(severity[finite]):.3f}"
-    return text + (f", max on valid samples {np.max(severity[trusted]):.3f}" if trusted.any()
-                   else ", no valid sample (the string does not slide throughout: the estimate is not trusted)")
+    trusted = stick_slip_severity(np.where(estimate.valid_mask, omega, np.nan), samples)
+    text = f"stick-slip severity ({window:g} s window): max {np.nanmax(every):.3f}"
+    text += (f", over wholly valid windows {np.nanmax(trusted):.3f}" if np.isfinite(trusted).any()
+             else ", no wholly valid window (the string does not slide throughout: not trusted)")
+    if truth is not None:
+        text += f"; true {np.nanmax(stick_slip_severity(truth, samples)):.3f}"
+    return text
