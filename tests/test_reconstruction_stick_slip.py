@@ -1,0 +1,84 @@
+"""The validity mask of the reconstruction with side friction (paper section 7.1) against the simulator's own
+sliding speeds: in stick-slip no sample is valid while any point of the FMU's string is at or below v_c.
+
+Each communication step the FMU's state is serialized and decoded (fmu_harness) into v(x) and Omega(x) at
+every node, so |u| = sqrt(v^2 + (r_o Omega)^2) is the simulator's, node by node (a junction node at either
+section's radius, the smaller taken: the stricter check).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cosim.scenarios.loader import load_scenario
+from estimators.reconstruction import reconstruct_bit
+from fmu_harness import grid_nodes, open_slave, torsion_start_values
+
+STEP = 1e-2
+OUTPUTS = ("top_velocity", "top_force_applied", "top_torque", "top_angular_velocity", "bit_angular_velocity")
+
+
+def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np.ndarray]:
+    """The stick-slip scenario's well at ``cells``, the top drive's setpoint ``speed(t)``: the top signals and
+    the least sliding speed over the string's nodes at every step (m/s)."""
+    scenario = load_scenario("stick_slip")
+    well = scenario.well
+    values = torsion_start_values(well, speed=speed(0.0)) | {"cells": cells, "top_force": -855e3,
+                                                              "rock_intrinsic_energy": scenario.intrinsic_energy}
+    slave = open_slave(fmu_dir, values)
+    x, owner = grid_nodes(slave, well)
+    radius = np.array([s.outer_radius for s in well.sections])[owner]
+    z = np.array([s.impedance for s in well.sections])[owner]
+    n = round(duration / STEP)
+    rows, slowest = np.empty((n + 1, len(OUTPUTS))), np.empty(n + 1)
+
+    def sample(i: int) -> None:
+        rows[i] = slave.get(*OUTPUTS)
+        state = slave.fmu.getFMUState()
+        data = bytes(slave.fmu.serializeFMUState(state))
+        slave.fmu.freeFMUState(state)
+        # the model arrays end with Pt, Mt, P, M (n_nodes doubles each), then the 8-byte checksum
+        tail = np.frombuffer(data[len(data) - 8 - 32 * x.size:len(data) - 8], dtype=np.float64).reshape(4, x.size)
+        omega, v = 0.5 * (tail[0] + tail[1]), 0.5 * (tail[2] + tail[3])
+        slowest[i] = np.min(np.hypot(v, radius * omega))
+
+    assert z.size == x.size
+    sample(0)
+    for i in range(n):
+        slave.fmu.setReal([slave.vr["top_drive_speed"]], [float(speed(i * STEP))])
+        slave.fmu.doStep(i * STEP, STEP)
+        sample(i + 1)
+    slave.fmu.freeInstance()
+    return {"t": np.arange(n + 1) * STEP, "slowest": slowest, **{k: rows[:, j] for j, k in enumerate(OUTPUTS)}}
+
+
+def check_mask(fmu_dir, cells: int, duration: float, speed, sliding_phases) -> None:
+    well = load_scenario("stick_slip").well
+    record = run_with_speeds(fmu_dir, cells, duration, speed)
+    estimate = reconstruct_bit(well, record["t"], record["top_force_applied"], record["top_velocity"],
+                               method="characteristics", smoother=None, top_torque=record["top_torque"],
+                               top_angular_velocity=record["top_angular_velocity"])
+    window = np.isin(record["t"], estimate.t)
+    slowest = record["slowest"][window]
+    stuck = slowest <= well.friction.velocity
+    valid = estimate.valid_mask
+    print(f"\n{cells} cells, {duration:g} s: some point at or below v_c on {stuck.mean():.1%} of the window, valid "
+          f"{valid.mean():.1%}, valid while stuck {np.sum(valid & stuck)} samples; least |u| on valid samples "
+          f"{slowest[valid].min() / well.friction.velocity:.2f} v_c")
+    assert stuck.any() and not np.any(valid & stuck)
+    for start, end in sliding_phases:  # the mask is not empty where the string slides throughout
+        phase = (estimate.t > start) & (estimate.t < end)
+        print(f"valid {valid[phase].mean():.1%} of {start:g}-{end:g} s")
+        assert valid[phase].mean() > 0.9
+
+
+def test_the_mask_excludes_every_stick_interval_reduced(fmu_dir) -> None:
+    check_mask(fmu_dir, 250, 25.0, lambda t: 10.0 if t < 10.0 else 4.0, [(1.0, 9.0)])
+
+
+@pytest.mark.slow
+def test_the_mask_excludes_every_stick_interval_in_the_stick_slip_scenario(fmu_dir) -> None:
+    source = load_scenario("stick_slip").top_drive_speed_source()
+    check_mask(fmu_dir, 500, 110.0, lambda t: float(source.values(np.array([t]))[0]),
+               [(1.0, 9.0), (90.0, 109.0)])
