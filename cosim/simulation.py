@@ -37,7 +37,7 @@ from cosim.engine.sensor import SensorBlock
 from cosim.plant import default_fmu, plant_blocks
 from cosim.scenarios.estimators import RecordReconstruction
 from cosim.scenarios.loader import TOP_SIGNALS, Scenario, parse_scenario
-from estimators.metrics import quality, quality_ac
+from estimators.metrics import DEFAULT_SEVERITY_WINDOW, quality, quality_ac, stick_slip_severity
 from estimators.reconstruction import BitEstimate, reconstruction_quality
 from estimators.reconstruction.noise import TopNoise
 
@@ -201,7 +201,12 @@ class SimulationResult:
             "bit_off_bottom_time": (float(np.sum(step[s["bit_on_bottom"] < 0.5])), "s"),
             "top_torque_mean": (float(np.mean(s["top_torque"])), "N m"),
             "top_torque_std": (float(np.std(s["top_torque"])), "N m"),
+            "stick_slip_severity": (_largest(stick_slip_severity(omega, self._severity_samples())), ""),
         }
+
+    def _severity_samples(self) -> int:
+        """The stick-slip severity's window in samples (:data:`estimators.metrics.DEFAULT_SEVERITY_WINDOW`)."""
+        return max(1, round(DEFAULT_SEVERITY_WINDOW / self.scenario.step))
 
     def streamed_window(self) -> tuple[np.ndarray, np.ndarray]:
         """(times the streamed bit estimates are of, s; mask of the communication points where they exist)."""
@@ -236,10 +241,19 @@ class SimulationResult:
         s = self.signals
         bit = self.record.get("record")
         if isinstance(bit, BitEstimate):
-            q = reconstruction_quality(bit, s["t"], s["bit_force"], s["bit_velocity"])
-            for name in ("force", "velocity"):
-                figures[f"record_bit_{name}_q"] = (q[f"q_{name}"], "dB")
-                figures[f"record_bit_{name}_q_ac"] = (q[f"q_ac_{name}"], "dB")
+            twist = (s["bit_torque"], s["bit_angular_velocity"]) if bit.bit_torque is not None else ()
+            q = reconstruction_quality(bit, s["t"], s["bit_force"], s["bit_velocity"], *twist)
+            for name in ("force", "velocity", "torque", "angular_velocity"):
+                if f"q_{name}" in q:
+                    figures[f"record_bit_{name}_q"] = (q[f"q_{name}"], "dB")
+                    figures[f"record_bit_{name}_q_ac"] = (q[f"q_ac_{name}"], "dB")
+            figures["record_valid_fraction"] = (bit.valid_fraction, "")
+            if twist:
+                samples = self._severity_samples()
+                trusted = np.where(bit.valid_mask, bit.bit_angular_velocity, np.nan)
+                figures["record_stick_slip_severity"] = (
+                    _largest(stick_slip_severity(bit.bit_angular_velocity, samples)), "")
+                figures["record_stick_slip_severity_valid"] = (_largest(stick_slip_severity(trusted, samples)), "")
         network = self.record.get("network")
         if network is not None:
             figures["network_intrinsic_energy"] = (network.intrinsic_energy, "Pa")
@@ -310,7 +324,10 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     record: list[Block] = []
     if settings.record:
         record.append(record_estimators.record_reconstruction(RECORD_BLOCKS["record"], well,
-                                                              settings.record.options()))
+                                                              settings.record.options(), scenario.torsion))
+        if scenario.torsion:  # the top's rotation as the FMU gives it: the sensors model the axial signals only
+            links += [(f"drillstring.{p.name}", f"{RECORD_BLOCKS['record']}.{p.name}")
+                      for p in record_estimators.TORSION_PORTS]
     if settings.network:
         record.append(record_estimators.network_estimate(RECORD_BLOCKS["network"], well, settings.network.model))
     if settings.swd:
@@ -404,3 +421,9 @@ def point_samples(signals: dict[str, np.ndarray], interpolated_inputs: bool) -> 
         force[:-1] = 0.5 * (force[:-1] + force[1:])
     return {"top_force": force, "top_velocity": np.array(signals["top_velocity"], dtype=float)}
 
+
+
+def _largest(values: np.ndarray) -> float | None:
+    """The largest finite value, or None (no full window)."""
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else None

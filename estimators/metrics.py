@@ -52,6 +52,11 @@ def quality_ac(truth: np.ndarray, estimate: np.ndarray) -> float:
     return float(10.0 * np.log10(np.sum((truth - truth.mean()) ** 2) / error))
 
 
+#: The stick-slip severity's default window (s): it spans one to several stick-slip cycles of the paper's
+#: well (docs/decisions.md, "The stick-slip severity").
+DEFAULT_SEVERITY_WINDOW = 10.0
+
+
 def stick_slip_severity(angular_velocity: np.ndarray, samples: int) -> np.ndarray:
     """The stick-slip severity (max - min) / (2 mean) of the bit angular velocity (rad/s) over the centred
     window of ``samples`` samples at each sample (the industry's index: 0 for steady rotation, 1 when the bit

@@ -40,3 +40,19 @@ def test_bad_arguments_are_rejected() -> None:
         add_noise(np.ones(3), 0.0)
     with pytest.raises(ValueError, match=r"estimate has shape \(2,\): allowed the truth's shape \(3,\)"):
         quality(np.ones(3), np.ones(2))
+
+
+def test_stick_slip_severity_of_known_signals() -> None:
+    """(max - min) / (2 mean) over a centred window: 0 for steady rotation, a / m for m + a sin over whole
+    periods, 1 for a bit that stops and spins up to twice its mean; NaN where the window leaves the record."""
+    from estimators.metrics import stick_slip_severity
+
+    t = np.arange(0.0, 20.0, 0.01)
+    np.testing.assert_allclose(stick_slip_severity(np.full(t.size, 7.0), 101)[50:-50], 0.0)
+    sine = stick_slip_severity(5.0 + 2.0 * np.sin(2 * np.pi * t / 4.0), 400)  # whole periods of 4 s
+    np.testing.assert_allclose(sine[np.isfinite(sine)], 0.4, atol=1e-4)
+    assert np.isnan(sine[:199]).all() and np.isnan(sine[-200:]).all() and np.isfinite(sine[199:-200]).all()
+    stops = stick_slip_severity(5.0 - 5.0 * np.cos(2 * np.pi * t / 4.0), 400)
+    np.testing.assert_allclose(stops[np.isfinite(stops)], 1.0, atol=1e-4)
+    with pytest.raises(ValueError, match="samples = 0"):
+        stick_slip_severity(t, 0)

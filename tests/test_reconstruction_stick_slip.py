@@ -8,6 +8,8 @@ section's radius, the smaller taken: the stricter check).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -82,3 +84,24 @@ def test_the_mask_excludes_every_stick_interval_in_the_stick_slip_scenario(fmu_d
     source = load_scenario("stick_slip").top_drive_speed_source()
     check_mask(fmu_dir, 500, 110.0, lambda t: float(source.values(np.array([t]))[0]),
                [(1.0, 9.0), (90.0, 109.0)])
+
+
+def test_the_main_jobs_summary_gives_the_stick_slip_severity_and_the_record_reconstructions(tmp_path) -> None:
+    """The stick-slip scenario cut to 30 s with a record reconstruction: the true severity, the reconstructed
+    one, and none over wholly valid windows (none is: the string sticks from 10 s on, and the 10 s window of
+    the sliding start reaches into it)."""
+    from cosim.simulation import simulate
+    from estimators.metrics import stick_slip_severity
+
+    text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
+    path = tmp_path / "s.toml"
+    path.write_text(text.replace("duration = 110.0", "duration = 30.0") + '\n[estimators.record]\nsmoother = "none"\n')
+    result = simulate(load_scenario(path))
+    figures = result.summary()
+    omega = result.signals["bit_angular_velocity"]
+    assert figures["stick_slip_severity"][0] == np.nanmax(stick_slip_severity(omega, 1000)) > 1.0
+    bit = result.record["record"]
+    assert figures["record_valid_fraction"][0] == bit.valid_fraction < 0.5
+    assert figures["record_stick_slip_severity"][0] == np.nanmax(stick_slip_severity(bit.bit_angular_velocity, 1000))
+    assert figures["record_stick_slip_severity_valid"][0] is None
+    assert np.isfinite(figures["record_bit_torque_q_ac"][0])

@@ -28,21 +28,28 @@ from cosim.geophones import GeophoneArray
 from cosim.rock_estimation import RockEstimate, estimate_swd
 from estimators._input_checks import require
 from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
+from estimators.reconstruction.options import default_method
 from estimators.swd import BitPosition
 from estimators.well import Well
 
 #: The measured top signals the record estimators take.
 TOP_PORTS = (Port("top_force", "N"), Port("top_velocity", "m/s"))
+#: The top's rotation, which the record reconstruction also takes with torsion.
+TORSION_PORTS = (Port("top_torque", "N.m"), Port("top_angular_velocity", "rad/s"))
 
 
-def record_reconstruction(name: str, well: Well, options: dict[str, object]) -> BatchBlock:
+def record_reconstruction(name: str, well: Well, options: dict[str, object], torsion: bool = False) -> BatchBlock:
     """Block whose ``result()`` is the :class:`estimators.reconstruction.BitEstimate` of the record
-    (``options``: :class:`estimators.reconstruction.BitReconstructor` keywords)."""
+    (``options``: :class:`estimators.reconstruction.BitReconstructor` keywords; the method, unless given, the
+    characteristics for a well with side friction, section 7.1), with the bit's rotation when ``torsion``."""
+    options = {"method": default_method(well.friction.static > 0.0), **options, "torsion": torsion}
 
-    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> BitEstimate:
-        return BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity)
+    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, top_torque: np.ndarray | None = None,
+            top_angular_velocity: np.ndarray | None = None) -> BitEstimate:
+        return BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity,
+                                                                                top_torque, top_angular_velocity)
 
-    return BatchBlock(name, run, TOP_PORTS)
+    return BatchBlock(name, run, TOP_PORTS + (TORSION_PORTS if torsion else ()))
 
 
 @lru_cache(maxsize=4)

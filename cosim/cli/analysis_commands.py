@@ -8,6 +8,7 @@ from cosim.cli import command
 from cosim.cli.execution_options import add_overwrite_argument
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
 from cosim.output_dir import output_file
+from estimators.metrics import DEFAULT_SEVERITY_WINDOW
 
 
 def _reconstruct_args(p: argparse.ArgumentParser) -> None:
@@ -31,10 +32,6 @@ def positive_seconds(text: str) -> float:
     if not (value > 0.0 and value < float("inf")):
         raise argparse.ArgumentTypeError(f"{text}: allowed a finite duration > 0 s")
     return value
-
-
-#: The stick-slip severity's window (s): several cycles of the paper's well's stick-slip (docs/decisions.md).
-DEFAULT_SEVERITY_WINDOW = 10.0
 
 
 @command("reconstruct", "bit force and velocity (and, with the top torque and angular velocity, bit torque and "

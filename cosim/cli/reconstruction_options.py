@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import argparse
 
-from estimators.reconstruction.options import METHODS
+from estimators.reconstruction.options import METHODS, default_method
 from estimators.well import Well
 
 
@@ -76,7 +76,7 @@ def reconstruction_options(args: argparse.Namespace, well: Well | None = None) -
     if cutoff is not None and args.smoother == "wiener":
         raise ValueError(f"--cutoff {args.cutoff} with --smoother wiener: allowed one of them")
     smoother = args.smoother or ("wiener" if cutoff is None else "none")
-    method = args.method or ("characteristics" if well is not None and well.friction.static > 0.0 else "backstepping")
+    method = args.method or default_method(well is not None and well.friction.static > 0.0)
     return {"method": method, "kernel_cells": args.kernel_cells, "cutoff": cutoff,
             "smoother": None if smoother == "none" else smoother}
 

@@ -4,5 +4,13 @@
 METHODS = ("backstepping", "characteristics")
 #: The smoothers of a record's estimate: none, the spectral Wiener smoother, or "auto" (the default).
 SMOOTHERS = (None, "wiener", "auto")
+
+
+def default_method(has_side_friction: bool) -> str:
+    """The method a caller that names none gets: the characteristics for a well with side friction (the only
+    one that carries the wall's friction, section 7.1), the paper's backstepping otherwise."""
+    return "characteristics" if has_side_friction else "backstepping"
+
+
 #: The default smoother: the Wiener smoother, or none when a low-pass cut-off is given (the command line's rule).
 DEFAULT_SMOOTHER = "auto"
