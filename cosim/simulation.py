@@ -81,6 +81,8 @@ def recorded_outputs(scenario: Scenario) -> dict[str, str]:
 STREAMED = {
     "bit_force_estimate": ("reconstruction.bit_force_estimate", "N"),
     "bit_velocity_estimate": ("reconstruction.bit_velocity_estimate", "m/s"),
+    "bit_torque_estimate": ("reconstruction.bit_torque_estimate", "N.m"),
+    "bit_angular_velocity_estimate": ("reconstruction.bit_angular_velocity_estimate", "rad/s"),
     "intrinsic_energy_estimate": ("tracker.intrinsic_energy_estimate", "Pa"),
 }
 #: The reconstruction SWD uses when the scenario has no ``[estimators.record]``: the defaults of that table.
@@ -221,11 +223,16 @@ class SimulationResult:
             estimated, valid = self.streamed_window()
             figures["reconstruction_latency"] = (self.latency, "s")
             figures["streamed_valid_from"] = (float(estimated[valid][0]), "s")
-            for name in ("bit_force", "bit_velocity"):
+            for name in (n for n in ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
+                         if f"{n}_estimate" in self.streamed):
                 truth = np.interp(estimated[valid], t, self.signals[name])
                 estimate = self.streamed[f"{name}_estimate"][valid]
                 figures[f"{name}_q"] = (quality(truth, estimate), "dB")
                 figures[f"{name}_q_ac"] = (quality_ac(truth, estimate), "dB")
+            if "bit_angular_velocity_estimate" in self.streamed:
+                omega = self.streamed["bit_angular_velocity_estimate"][valid]
+                figures["streamed_stick_slip_severity"] = (
+                    _largest(stick_slip_severity(omega, self._severity_samples())), "")
         if "intrinsic_energy_estimate" in self.streamed:
             eps, true = self.streamed["intrinsic_energy_estimate"], self.signals["rock_intrinsic_energy"]
             figures["intrinsic_energy_estimate"] = (float(eps[-1]), "Pa")
@@ -310,10 +317,14 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     streamed = {}
     if settings.streaming:
         reconstruction = ReconstructionBlock("reconstruction", well, step, settings.streaming.cutoff,
-                                             settings.streaming.kernel_cells)
+                                             settings.streaming.kernel_cells, scenario.torsion)
         blocks.append(reconstruction)
         links += [(f"{name}_sensor.measured", f"reconstruction.{name}") for name in TOP_SIGNALS]
-        streamed.update({k: v for k, v in STREAMED.items() if v[0].startswith("reconstruction.")})
+        if scenario.torsion:  # the top's rotation as the FMU gives it: the sensors model the axial signals only
+            links += [(f"drillstring.{name}", f"reconstruction.{name}") for name in ("top_torque",
+                                                                                      "top_angular_velocity")]
+        produced = {f"reconstruction.{p.name}" for p in reconstruction.outputs}
+        streamed.update({k: v for k, v in STREAMED.items() if v[0] in produced})
     if settings.tracker:
         noise = reconstruction.reconstructor.noise(_sensor_noise(scenario, a_rms))
         blocks.append(IntrinsicEnergyTracker("tracker", well, step, settings.tracker.window, settings.tracker.band,

@@ -155,3 +155,29 @@ def test_friction_sliding_string_reaches_25_db_reduced(fmu_path) -> None:
 @pytest.mark.slow
 def test_friction_sliding_string_reaches_25_db(fmu_path) -> None:
     friction_case(fmu_path, 30.0)
+
+
+def test_the_streaming_block_reconstructs_the_rotation_in_the_main_job(tmp_path) -> None:
+    """A torsion scenario without friction (the stick-slip one's well, 12 rad/s, no [friction], 1 ms) with
+    [estimators.streaming]: the block streams the four bit signals, and the summary's severity of the streamed
+    bit angular velocity is the true one's within 5 % (a steady string, severity about 0.15)."""
+    from pathlib import Path
+
+    from cosim.scenarios.loader import load_scenario
+    from cosim.simulation import simulate
+
+    text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
+    head, _, rest = text.partition("[friction]")
+    text = head + rest[rest.index("[simulation]"):]
+    text = (text.replace("duration = 110.0", "duration = 16.0").replace("step = 1.0e-2", "step = 1.0e-3")
+            .replace("values = [4.0, 20.0]", "values = [12.0, 20.0]") + "\n[estimators.streaming]\n")
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    result = simulate(load_scenario(path))
+    figures = result.summary()
+    print({k: v[0] for k, v in figures.items() if k.startswith("bit_") and k.endswith("_q_ac")})
+    assert result.latency == pytest.approx(figures["reconstruction_latency"][0])
+    assert figures["bit_angular_velocity_q_ac"][0] > 25.0 and figures["bit_velocity_q_ac"][0] > 25.0
+    true, streamed = figures["stick_slip_severity"][0], figures["streamed_stick_slip_severity"][0]
+    print(f"severity: true {true:.4f}, streamed {streamed:.4f}")
+    assert 0.05 < true < 0.5 and abs(streamed / true - 1.0) < 0.05

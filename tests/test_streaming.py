@@ -83,3 +83,34 @@ def test_unfitted_use_is_an_error() -> None:
         StreamingReconstructor().update(0.0, 0.0)
     with pytest.raises(NotFittedError, match="call fit"):
         StreamingReconstructor().reset()
+
+
+def test_streamed_torsion_is_the_offline_estimate_delayed_by_the_torsional_lead() -> None:
+    """With torsion all four outputs are the offline backstepping estimates of one instant, delay_ = the
+    torsional FIR's lead (642 samples at 1 kHz: travel time 0.639 s), the axial ones unchanged by it."""
+    well = paper_well()
+    t, force, velocity = broadband_record(4000)
+    rng = np.random.default_rng(3)
+    torque, omega = 4e4 + rng.normal(0.0, 2e3, t.size), 10.0 + rng.normal(0.0, 0.5, t.size)
+    offline = reconstruct_bit(well, t, force, velocity, kernel_cells=CELLS, smoother=None, top_torque=torque,
+                              top_angular_velocity=omega)
+    online = StreamingReconstructor(kernel_cells=CELLS, torsion=True).fit(well, DT)
+    assert online.delay_ == trim_samples(well, DT, torsion=True) == 642
+    streamed = np.array([online.update(*row) for row in zip(force, velocity, torque, omega, strict=True)]).T
+    warm_up = 2 * online.delay_
+    assert np.isnan(streamed[:, :warm_up]).all() and not np.isnan(streamed[:, warm_up:]).any()
+    for row, (name, scale) in enumerate([("bit_force", 8.55e5), ("bit_velocity", 1.0), ("bit_torque", 4e4),
+                                         ("bit_angular_velocity", 10.0)]):
+        np.testing.assert_allclose(streamed[row, warm_up:], getattr(offline, name), rtol=0.0, atol=1e-9 * scale)
+    with pytest.raises(ValueError, match="top_torque and top_angular_velocity"):
+        online.update(0.0, 0.0)
+
+
+def test_streaming_refuses_a_well_with_side_friction() -> None:
+    import dataclasses
+
+    from estimators.well import SideFriction
+
+    well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
+    with pytest.raises(ValueError, match="well.friction.static = 0.45 is out of range"):
+        StreamingReconstructor(kernel_cells=CELLS).fit(well, DT)

@@ -10,6 +10,11 @@ of the bit state at t_n - latency: exactly ``delay_`` steps back (the FIR's adva
 sqrt(2)/(2 pi f_c) when filtering. They are NaN during the warm-up, the first
 2 ``delay_`` steps of a run (0.8 s for the paper's case), and every run starts afresh.
 
+With ``torsion`` it also takes ``top_torque`` (N m) and ``top_angular_velocity`` (rad/s) and gives
+``bit_torque_estimate`` and ``bit_angular_velocity_estimate``, all four outputs of one instant (the
+torsional waves, slower, set the delay: 0.642 s for the paper's case at 1 ms). No side friction: the
+streaming FIR is linear (a well with some is refused).
+
 :func:`cosim.simulation.simulate` puts it behind the FMU and the streaming sensors when the
 scenario has ``[estimators.streaming]``.
 """
@@ -29,8 +34,12 @@ class ReconstructionBlock(OnlineBlock):
     ``reconstructor.delay_``, ``reconstructor.latency_``)."""
 
     def __init__(self, name: str, well: Well, step: float, cutoff: float | str | None = None,
-                 kernel_cells: int = 500) -> None:
-        self.reconstructor = StreamingReconstructor(kernel_cells=kernel_cells, cutoff=cutoff).fit(well, step)
-        super().__init__(name, self.reconstructor.update, [Port("top_force", "N"), Port("top_velocity", "m/s")],
-                         [Port("bit_force_estimate", "N"), Port("bit_velocity_estimate", "m/s")],
-                         reset=self.reconstructor.reset)
+                 kernel_cells: int = 500, torsion: bool = False) -> None:
+        self.reconstructor = StreamingReconstructor(kernel_cells=kernel_cells, cutoff=cutoff,
+                                                    torsion=torsion).fit(well, step)
+        inputs = [Port("top_force", "N"), Port("top_velocity", "m/s")]
+        outputs = [Port("bit_force_estimate", "N"), Port("bit_velocity_estimate", "m/s")]
+        if torsion:
+            inputs += [Port("top_torque", "N.m"), Port("top_angular_velocity", "rad/s")]
+            outputs += [Port("bit_torque_estimate", "N.m"), Port("bit_angular_velocity_estimate", "rad/s")]
+        super().__init__(name, self.reconstructor.update, inputs, outputs, reset=self.reconstructor.reset)

@@ -25,6 +25,13 @@ the delay of signals well below f_c, 89 ms at the default 2.52 Hz). ``latency_``
 ``delay_`` dt + that group delay (s): the streamed estimate at t approximates the
 true bit state at t - ``latency_``.
 
+Torsion (section 7.2, ``torsion=True``): the top torque and angular velocity go through the torsional
+waves' FIR (:attr:`estimators.reconstruction.BitReconstructor.torsion_filter_`) beside the axial one; the
+slower torsional waves set ``delay_`` (642 samples for the paper's case at 1 kHz, travel time 0.639 s), and
+the axial FIR is padded to the same lead, so all four outputs are of the same instant. The streaming
+reconstruction is linear: it has no side friction (a well with some is refused; the record's
+characteristics carry it, :class:`estimators.reconstruction.BitReconstructor`).
+
 Warm-up. The first M - 1 = 2 ``delay_`` outputs after ``fit`` or ``reset`` are NaN
 (0.8 s for the paper's case): the FIR has not yet seen the samples it needs.
 """
@@ -54,21 +61,31 @@ class StreamingReconstructor(BaseEstimator):
     (samples) and ``latency_`` (s), see the module docstring.
     """
 
-    def __init__(self, kernel_cells: int = 500, cutoff: float | str | None = None) -> None:
+    def __init__(self, kernel_cells: int = 500, cutoff: float | str | None = None, torsion: bool = False) -> None:
         self.kernel_cells = kernel_cells
         self.cutoff = cutoff
+        self.torsion = torsion
 
     def fit(self, well: Well, dt: float) -> StreamingReconstructor:
         """Compute the FIR matrix and the filter for sample interval dt (s); clears the stream."""
+        if well.friction.static > 0.0:
+            raise ValueError(f"well.friction.static = {well.friction.static:g} is out of range for the streaming "
+                             "reconstruction (a linear FIR, without the wall's friction): allowed 0; reconstruct the "
+                             "record with method = 'characteristics'")
         offline = BitReconstructor(method="backstepping", kernel_cells=self.kernel_cells, cutoff=self.cutoff,
-                                   smoother=None).fit(well, dt)
+                                   smoother=None, torsion=bool(self.torsion)).fit(well, dt)
         self.well_, self.dt_, self.cutoff_, self.filter_ = offline.well_, offline.dt_, offline.cutoff_, offline.filter_
         self.sos_ = None if self.cutoff_ is None else butterworth(self.cutoff_, dt)
-        self.delay_ = self.filter_.lead
+        filters = [self.filter_, *([offline.torsion_filter_] if self.torsion else [])]
+        self.delay_ = max(f.lead for f in filters)
         self.latency_ = self.delay_ * dt + (0.0 if self.cutoff_ is None else filter_delay(self.cutoff_))
-        taps = self.filter_.taps[:, :, ::-1]  # oldest sample first, as in the buffer
-        self._weights = taps.reshape(2, -1)
-        self._size = taps.shape[-1]
+        self._channels = 2 * len(filters)
+        self._size = 2 * self.delay_ + 1
+        taps = np.zeros((self._channels, self._channels, self._size))  # (v, w~[, Omega, tau]), block diagonal
+        for k, fir in enumerate(filters):
+            start = self.delay_ - fir.lead
+            taps[2 * k:2 * k + 2, 2 * k:2 * k + 2, start:start + fir.taps.shape[-1]] = fir.taps
+        self._weights = taps[:, :, ::-1].reshape(self._channels, -1)  # oldest sample first, as in the buffer
         self._gravity = float(well.gravity_load(well.length)[0])
         return self.reset()
 
@@ -88,27 +105,33 @@ class StreamingReconstructor(BaseEstimator):
         """Start a new stream: empty buffer, filter to be started at the next sample."""
         if not hasattr(self, "filter_"):
             raise NotFittedError("this StreamingReconstructor is not fitted yet: call fit(well, dt) first")
-        self._buffer = np.zeros((2, 2, self._size))  # (v, w) x two copies, so the window is one slice
+        self._buffer = np.zeros((self._channels, 2, self._size))  # channels x two copies: the window is one slice
         self._count = 0
         self._state: np.ndarray | None = None
         return self
 
-    def update(self, top_force: float, top_velocity: float) -> tuple[float, float]:
-        """Take the next top sample; return (bit force, bit velocity) at ``delay_`` samples ago (NaN in warm-up)."""
+    def update(self, top_force: float, top_velocity: float, top_torque: float | None = None,
+               top_angular_velocity: float | None = None) -> tuple[float, ...]:
+        """Take the next top sample; return (bit force, bit velocity) at ``delay_`` samples ago (NaN in warm-up),
+        and with torsion also (bit torque, bit angular velocity)."""
         if not hasattr(self, "_buffer"):
             raise NotFittedError("this StreamingReconstructor is not fitted yet: call fit(well, dt) first")
-        sample = np.array([top_velocity, top_force], dtype=float)
+        if self.torsion and (top_torque is None or top_angular_velocity is None):
+            raise ValueError("top_torque and top_angular_velocity: allowed a value each (torsion = True)")
+        values = [top_velocity, top_force, *([top_angular_velocity, top_torque] if self.torsion else [])]
+        sample = np.array(values, dtype=float)
         if self.sos_ is not None:
             sample = self._lowpass(sample)
         slot = self._count % self._size
         self._buffer[:, :, slot] = sample[:, None]
         self._count += 1
         if self._count < self._size:
-            return float("nan"), float("nan")
+            return (float("nan"),) * self._channels
         start = self._count % self._size
-        window = self._buffer.reshape(2, -1)[:, start : start + self._size]  # oldest .. newest
-        velocity, shifted_force = self._weights @ window.ravel()
-        return float(shifted_force) + self._gravity, float(velocity)
+        window = self._buffer.reshape(self._channels, -1)[:, start : start + self._size]  # oldest .. newest
+        out = self._weights @ window.ravel()
+        axial = (float(out[1]) + self._gravity, float(out[0]))
+        return axial if not self.torsion else (*axial, float(out[3]), float(out[2]))
 
     def _lowpass(self, sample: np.ndarray) -> np.ndarray:
         """One step of the causal Butterworth on (v, w), started at rest at the first sample's value."""
