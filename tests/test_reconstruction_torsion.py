@@ -2,9 +2,9 @@
 
 Truth: the FMU's bit outputs. With friction the FMU's lumped bit node carries half a cell of the string's
 wall friction, so its bit torque is off the continuum's by O(dx) (about 230 N m at 500 cells, halving with
-the cells, measured here): the reference is then the Richardson extrapolation 2 y(2n) - y(n) of two grids,
-the independent check the reconstruction cannot fake. The drive: the paper's top force (mean and a 4 kN
-sinusoid at 1 Hz) and the top drive at 10 rad/s with a 1 rad/s, 0.5 Hz ripple that excites the torsion.
+the cells, measured here): the reference is then the Richardson record 2 y(2n) - y(n) of two grids (top
+and bit signals), the independent check the reconstruction cannot fake. The drive: the paper's top force
+(mean and a 4 kN sinusoid at 1 Hz) and the top drive at 10 rad/s with a 1 rad/s, 0.5 Hz ripple that excites the torsion.
 """
 
 from __future__ import annotations
@@ -127,12 +127,13 @@ def test_backstepping_refuses_a_well_with_side_friction() -> None:
 
 
 def friction_case(fmu_path, duration: float, cells: int = 1000) -> None:
-    """Friction on, fully sliding: Q_ac >= 25 dB on the valid samples against the Richardson reference of
-    ``cells`` and twice that, valid fraction >= 90 %; the FMU's bit torque offset halves with its cells."""
+    """Friction on, fully sliding: Q_ac >= 25 dB on the valid samples of the reconstruction of the Richardson
+    record (every signal, top and bit, of ``cells`` and twice that), valid fraction >= 90 %; the FMU's own bit
+    torque offset halves with its cells."""
     well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
     coarse, fine = (simulate(fmu_path, well, c, duration) for c in (cells, 2 * cells))
-    reference = {"t": fine["t"], **{f"bit_{n}": 2 * fine[f"bit_{n}"] - coarse[f"bit_{n}"] for n in NAMES}}
-    result = estimate(well, fine)
+    reference = {name: 2 * fine[name] - coarse[name] for name in (*OUTPUTS, "top_force")} | {"t": fine["t"]}
+    result = estimate(well, reference)
     q = scores(result, reference)
     print("\n" + describe(f"friction, {duration:g} s, Richardson {cells}/{2 * cells} cells", q)
           + f"; valid {result.valid_fraction:.1%}")

@@ -1,7 +1,8 @@
 """Subcommand ``drillcosim study ACTION ...``: the paper's studies (:mod:`cosim.studies`) on the command line.
 
 Actions: ``noise-sensitivity`` (Figures 7-10), ``rock-table`` (Table 3), ``mismatch``
-(Table 4). Every action takes ``-o DIR`` (created; refused if it holds the study's
+(Table 4), ``coulomb`` (Figures 13-14: one noise-free record, so only ``-o DIR``, ``--overwrite``,
+``--duration`` and ``--cells``). The others take ``-o DIR`` (created; refused if it holds the study's
 earlier files, unless ``--overwrite``), ``--workers N`` or ``--scheduler ADDRESS``
 (:mod:`cosim.cli.execution_options`), ``--seed`` and the reconstruction options
 (:mod:`cosim.cli.reconstruction_options`). To add one: a library function in
@@ -145,6 +146,31 @@ def mismatch(args: argparse.Namespace) -> int:
 
     result = run_table4(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
                         executor_from_args(args), args.overwrite, progress=sys.stderr.isatty())
+    sys.stdout.write(result.text)
+    _print_files(result.files)
+    return 0
+
+
+def _coulomb_args(p: argparse.ArgumentParser) -> None:
+    from cosim.studies.coulomb import CELLS, DURATION
+
+    p.add_argument("-o", "--output", default="out/coulomb", help="output directory (default: out/coulomb)")
+    p.add_argument("--duration", type=float, default=DURATION, help=f"record, s (default: {DURATION:g})")
+    p.add_argument("--cells", type=int, default=CELLS,
+                   help=f"the FMU's cells (default: {CELLS}; the Richardson reference runs twice as many)")
+    add_overwrite_argument(p, "the study's earlier files in the output directory")
+
+
+@action("coulomb", "bit force and velocity (and torque and angular velocity), true against reconstructed with "
+        "the wall's Coulomb friction, noise-free (paper Figures 13-14)", _coulomb_args)
+def coulomb(args: argparse.Namespace) -> int:
+    from cosim.studies.coulomb import run_coulomb
+
+    if not (args.duration > 0.0 and np.isfinite(args.duration)):
+        raise ValueError(f"--duration {args.duration}: allowed a finite duration > 0 s")
+    if args.cells < 10:
+        raise ValueError(f"--cells {args.cells}: allowed an integer >= 10")
+    result = run_coulomb(args.output, args.duration, args.cells, args.overwrite)
     sys.stdout.write(result.text)
     _print_files(result.files)
     return 0

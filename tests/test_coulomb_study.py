@@ -1,0 +1,43 @@
+"""``drillcosim study coulomb`` (paper Figures 13-14): the reduced run in the normal suite, the full one slow.
+
+Reduced: 6 s, the FMU at 500 cells and the Richardson reference with 1000. The bit force and velocity (the
+figures' signals) reach Q_ac >= 25 dB on the valid samples against the reference; the bit torque's is not
+asserted there (its Richardson residual at 500/1000 cells, about 25 N m against a 140 N m swing, is the
+FMU's, test_reconstruction_torsion). Full: 30 s at 1000/2000 cells, all four signals >= 25 dB.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from cli_harness import in_process
+
+from cosim.studies.coulomb import FILES, SIGNALS
+
+
+def check(output, duration: float, cells: int, signals) -> None:
+    code, stdout, err = in_process("study", "coulomb", "-o", str(output), "--duration", str(duration),
+                                   "--cells", str(cells))
+    assert code == 0, err
+    print("\n" + stdout)
+    for name in FILES:
+        assert (output / name).stat().st_size > 0
+    table = np.genfromtxt(output / "coulomb.csv", delimiter=",", names=True)
+    valid = table["valid"] == 1.0
+    assert valid.mean() >= 0.9
+    for name in signals:
+        truth, estimate = table[f"{name}_reference"][valid], table[f"{name}_estimate"][valid]
+        q_ac = 10 * np.log10(np.sum((truth - truth.mean()) ** 2) / np.sum((truth - estimate) ** 2))
+        assert q_ac >= 25.0, name
+        assert f"{name}" in stdout
+
+
+def test_coulomb_study_reduced(tmp_path) -> None:
+    check(tmp_path, 6.0, 500, SIGNALS[:2])
+    code, _, err = in_process("study", "coulomb", "-o", str(tmp_path), "--duration", "6", "--cells", "500")
+    assert code != 0 and "--overwrite" in err
+
+
+@pytest.mark.slow
+def test_coulomb_study(tmp_path) -> None:
+    check(tmp_path, 30.0, 1000, SIGNALS)
