@@ -52,9 +52,9 @@ def quality_ac(truth: np.ndarray, estimate: np.ndarray) -> float:
     return float(10.0 * np.log10(np.sum((truth - truth.mean()) ** 2) / error))
 
 
-#: The stick-slip severity's default window (s): it spans one to several stick-slip cycles of the paper's
-#: well (docs/decisions.md, "The stick-slip severity").
-DEFAULT_SEVERITY_WINDOW = 10.0
+#: The stick-slip severity's default window (s): longer than the stick-slip cycles of the paper's well
+#: (19-24 s at 4 rad/s in the stick-slip scenario; docs/decisions.md, "The stick-slip severity").
+DEFAULT_SEVERITY_WINDOW = 30.0
 
 
 def stick_slip_severity(angular_velocity: np.ndarray, samples: int) -> np.ndarray:

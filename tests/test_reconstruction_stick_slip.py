@@ -87,21 +87,22 @@ def test_the_mask_excludes_every_stick_interval_in_the_stick_slip_scenario(fmu_d
 
 
 def test_the_main_jobs_summary_gives_the_stick_slip_severity_and_the_record_reconstructions(tmp_path) -> None:
-    """The stick-slip scenario cut to 30 s with a record reconstruction: the true severity, the reconstructed
-    one, and none over wholly valid windows (none is: the string sticks from 10 s on, and the 10 s window of
-    the sliding start reaches into it)."""
+    """The stick-slip scenario cut to 40 s with a record reconstruction: the true severity, the reconstructed
+    one, and none over wholly valid windows (none is: the string sticks from 10 s on, and every 30 s window
+    reaches into it)."""
     from cosim.simulation import simulate
-    from estimators.metrics import stick_slip_severity
+    from estimators.metrics import DEFAULT_SEVERITY_WINDOW, stick_slip_severity
 
     text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
     path = tmp_path / "s.toml"
-    path.write_text(text.replace("duration = 110.0", "duration = 30.0") + '\n[estimators.record]\nsmoother = "none"\n')
+    path.write_text(text.replace("duration = 110.0", "duration = 40.0") + '\n[estimators.record]\nsmoother = "none"\n')
     result = simulate(load_scenario(path))
     figures = result.summary()
     omega = result.signals["bit_angular_velocity"]
-    assert figures["stick_slip_severity"][0] == np.nanmax(stick_slip_severity(omega, 1000)) > 1.0
+    samples = round(DEFAULT_SEVERITY_WINDOW / 1e-2)
+    assert figures["stick_slip_severity"][0] == np.nanmax(stick_slip_severity(omega, samples)) > 1.0
     bit = result.record["record"]
     assert figures["record_valid_fraction"][0] == bit.valid_fraction < 0.5
-    assert figures["record_stick_slip_severity"][0] == np.nanmax(stick_slip_severity(bit.bit_angular_velocity, 1000))
+    assert figures["record_stick_slip_severity"][0] == np.nanmax(stick_slip_severity(bit.bit_angular_velocity, samples))
     assert figures["record_stick_slip_severity_valid"][0] is None
     assert np.isfinite(figures["record_bit_torque_q_ac"][0])

@@ -170,7 +170,7 @@ def test_the_streaming_block_reconstructs_the_rotation_in_the_main_job(tmp_path)
     text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
     head, _, rest = text.partition("[friction]")
     text = head + rest[rest.index("[simulation]"):]
-    text = (text.replace("duration = 110.0", "duration = 16.0").replace("step = 1.0e-2", "step = 1.0e-3")
+    text = (text.replace("duration = 110.0", "duration = 34.0").replace("step = 1.0e-2", "step = 1.0e-3")
             .replace("values = [4.0, 20.0]", "values = [12.0, 20.0]") + "\n[estimators.streaming]\n")
     path = tmp_path / "s.toml"
     path.write_text(text)
