@@ -182,3 +182,31 @@ def test_the_streaming_block_reconstructs_the_rotation_in_the_main_job(tmp_path)
     true, streamed = figures["stick_slip_severity"][0], figures["streamed_stick_slip_severity"][0]
     print(f"severity: true {true:.4f}, streamed {streamed:.4f}")
     assert 0.05 < true < 0.5 and abs(streamed / true - 1.0) < 0.05
+
+
+def test_the_wiener_smoother_carries_the_torsional_noise_too(frictionless: dict) -> None:
+    """The Wiener smoother on the torsion (its noise carried to the bit by the torsional waves' transfer
+    matrix): a noise-free record passes unchanged, and at SNR 5 on the four top signals (3 seeds) its error is
+    below the unsmoothed estimate's, as a Wiener filter's must be when its noise model holds (figures printed:
+    the torsional noise study is issue 11's item 6)."""
+    from estimators.metrics import add_noise
+
+    well, names = paper_well(), ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
+    clean = [estimate_with(well, frictionless, smoother) for smoother in ("wiener", None)]
+    for name in ("bit_torque", "bit_angular_velocity"):
+        np.testing.assert_array_equal(getattr(clean[0], name), getattr(clean[1], name))
+    figures = {smoother: [] for smoother in ("wiener", None)}
+    for seed in range(3):
+        noisy = frictionless | {n: add_noise(frictionless[n], 5.0, (seed, k)) for k, n in enumerate(names)}
+        for smoother in figures:
+            q = scores(estimate_with(well, noisy, smoother), frictionless)
+            figures[smoother].append([q["q_ac_torque"], q["q_ac_angular_velocity"]])
+    wiener, plain = (np.mean(figures[s], axis=0) for s in ("wiener", None))
+    print(f"\nSNR 5, Q_ac of bit torque / angular velocity: Wiener {wiener[0]:.1f} / {wiener[1]:.1f} dB, "
+          f"unsmoothed {plain[0]:.1f} / {plain[1]:.1f} dB")
+    assert np.all(np.array(figures["wiener"]) > np.array(figures[None]))
+
+
+def estimate_with(well, record: dict, smoother):
+    return reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], smoother=smoother,
+                           top_torque=record["top_torque"], top_angular_velocity=record["top_angular_velocity"])
