@@ -4,7 +4,7 @@ Truth: the FMU's bit outputs. With friction the FMU's lumped bit node carries ha
 wall friction, so its bit torque is off the continuum's by O(dx) (about 230 N m at 500 cells, halving with
 the cells, measured here): the reference is then the Richardson record 2 y(2n) - y(n) of two grids (top
 and bit signals), the independent check the reconstruction cannot fake. The drive: the paper's top force
-(mean and a 4 kN sinusoid at 1 Hz) and the top drive at 10 rad/s with a 1 rad/s, 0.5 Hz ripple that excites the torsion.
+(mean and a 4 kN sinusoid at 1 Hz) and the top drive's setpoint at 10 rad/s.
 """
 
 from __future__ import annotations
@@ -29,14 +29,14 @@ OUTPUTS = ("top_velocity", "top_force_applied", "top_torque", "top_angular_veloc
 NAMES = ("force", "velocity", "torque", "angular_velocity")
 
 
-def simulate(fmu_path, well, cells: int, duration: float, speed: float = 10.0, ripple: float = 1.0) -> dict:
+def simulate(fmu_path, well, cells: int, duration: float, speed: float = 10.0) -> dict:
     """The FMU's record of ``well`` with torsion (rows every DT), by name; top_force is the applied one."""
     t = np.arange(round(duration / DT) + 1) * DT
     signal = np.zeros(t.size, dtype=[("time", float), ("top_force", float), ("rock_intrinsic_energy", float),
                                      ("top_drive_speed", float)])
     signal["time"], signal["rock_intrinsic_energy"] = t, SANDSTONE
     signal["top_force"] = -855e3 + 4e3 * np.sin(2 * np.pi * t)
-    signal["top_drive_speed"] = speed + ripple * np.sin(np.pi * t)
+    signal["top_drive_speed"] = speed
     result = fmpy.simulate_fmu(str(fmu_path), stop_time=duration, output_interval=DT, input=signal,
                                start_values=torsion_start_values(well, speed=speed) | {"cells": cells},
                                output=list(OUTPUTS))

@@ -2,8 +2,8 @@
 the wall's Coulomb friction, noise-free; and the bit torque and angular velocity beside them (7.2).
 
 The run: the stick-slip scenario's well (the paper's, with the paper's friction mu_s 0.45, mu_k 0.28,
-v_c 0.25 m/s, in granite), the paper's top force (mean -855 kN and a 4 kN sinusoid at 1 Hz), the top drive
-at 10 rad/s with a 1 rad/s ripple at 0.5 Hz that excites the torsion; every point of the string slides
+v_c 0.25 m/s, in granite), the paper's top force (mean -855 kN and a 4 kN sinusoid at 1 Hz), the top drive's
+setpoint at 10 rad/s; every point of the string slides
 (the drill pipe's rim at about 0.6 m/s). The reconstruction: the characteristics with the kinetic friction
 (:class:`estimators.reconstruction.BitReconstructor`), the valid mask, no smoother (noise-free).
 
@@ -41,7 +41,7 @@ FILES = ("coulomb.csv", "coulomb.txt", "coulomb_bit_force.png", "coulomb_bit_vel
 def coulomb_scenario(duration: float = DURATION, cells: int = CELLS) -> Scenario:
     """The study's run (module docstring), at 1 ms."""
     return load_scenario("stick_slip").with_overrides({
-        "top_drive.speed": {"kind": "sine", "mean": 10.0, "amplitude": 1.0, "frequency": 0.5},
+        "top_drive.speed": 10.0,
         "input": {"kind": "sine", "mean": -855e3, "amplitude": 4e3, "frequency": 1.0},
         "simulation.duration": duration, "simulation.cells": cells, "simulation.step": 1e-3})
 
