@@ -295,7 +295,9 @@ class BitReconstructor(BaseEstimator):
     def noise(self, top: TopNoise) -> LinearNoise:
         """The noise of this reconstruction's bit estimates (v, w) for white noise ``top`` on the top signals:
         the FIR matrix (backstepping) or the exact transfer matrix (characteristics), behind the zero-phase
-        low-pass when there is one. Not for the Wiener smoother, whose gain depends on the record."""
+        low-pass when there is one. Not for the Wiener smoother, whose gain depends on the record. Axial, and
+        without the wall's friction (the marching with friction is not linear: its noise is that of the
+        frictionless string to first order)."""
         if self.smoother_:
             raise ValueError("smoother = 'wiener': its gain depends on the record, so its noise is not linear in the "
                              "top noise; allowed smoother = None")
