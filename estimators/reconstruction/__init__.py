@@ -1,4 +1,5 @@
-"""Bit force and bit velocity from the top force and top velocity (paper section 4).
+"""Bit force and bit velocity from the top force and top velocity (paper section 4), and bit torque and
+angular velocity from the top torque and angular velocity (section 7.2).
 
 One package, one module per concern:
 
@@ -8,7 +9,9 @@ One package, one module per concern:
 * :mod:`~estimators.reconstruction.kernels`: the backstepping kernels of one section (eqs. 20-25);
 * :mod:`~estimators.reconstruction.backstepping`: the kernels folded into one FIR matrix per well (26)-(28);
 * :mod:`~estimators.reconstruction.fir`: FIR matrices and fractional delays;
-* :mod:`~estimators.reconstruction.characteristics`: the independent second method (space marching);
+* :mod:`~estimators.reconstruction.characteristics`: the independent second method (space marching), and
+  the one that carries the wall's kinetic friction (section 7.1) with the validity mask;
+* :mod:`~estimators.reconstruction.waves`: the axial and torsional wave systems in one form (section 7.2);
 * :mod:`~estimators.reconstruction.filtering`: Butterworth pre-filter and the spectral Wiener smoother;
 * :mod:`~estimators.reconstruction.quality`: Q and Q_ac (43) of an estimate against the truth.
 """
