@@ -38,7 +38,7 @@ from cosim.engine.sensor import SensorBlock
 from cosim.plant import default_fmu, plant_blocks
 from cosim.scenarios.estimators import RecordReconstruction
 from cosim.scenarios.loader import TOP_SIGNALS, Scenario, parse_scenario
-from estimators.metrics import quality, quality_ac, settling_time
+from estimators.metrics import DEFAULT_SEVERITY_WINDOW, quality, quality_ac, settling_time, stick_slip_severity
 from estimators.reconstruction import BitEstimate, reconstruction_quality
 from estimators.reconstruction.noise import TopNoise
 
@@ -82,6 +82,8 @@ def recorded_outputs(scenario: Scenario) -> dict[str, str]:
 STREAMED = {
     "bit_force_estimate": ("reconstruction.bit_force_estimate", "N"),
     "bit_velocity_estimate": ("reconstruction.bit_velocity_estimate", "m/s"),
+    "bit_torque_estimate": ("reconstruction.bit_torque_estimate", "N.m"),
+    "bit_angular_velocity_estimate": ("reconstruction.bit_angular_velocity_estimate", "rad/s"),
     "intrinsic_energy_estimate": ("tracker.intrinsic_energy_estimate", "Pa"),
     "network_intrinsic_energy_estimate": ("network.intrinsic_energy_estimate", "Pa"),
     "network_friction_weight_estimate": ("network.friction_weight_estimate", "N"),
@@ -218,7 +220,12 @@ class SimulationResult:
             "bit_off_bottom_time": (float(np.sum(step[s["bit_on_bottom"] < 0.5])), "s"),
             "top_torque_mean": (float(np.mean(s["top_torque"])), "N m"),
             "top_torque_std": (float(np.std(s["top_torque"])), "N m"),
+            "stick_slip_severity": (_largest(stick_slip_severity(omega, self._severity_samples())), ""),
         }
+
+    def _severity_samples(self) -> int:
+        """The stick-slip severity's window in samples (:data:`estimators.metrics.DEFAULT_SEVERITY_WINDOW`)."""
+        return max(1, round(DEFAULT_SEVERITY_WINDOW / self.scenario.step))
 
     def streamed_window(self) -> tuple[np.ndarray, np.ndarray]:
         """(times the streamed bit estimates are of, s; mask of the communication points where they exist)."""
@@ -233,11 +240,16 @@ class SimulationResult:
             estimated, valid = self.streamed_window()
             figures["reconstruction_latency"] = (self.latency, "s")
             figures["streamed_valid_from"] = (float(estimated[valid][0]), "s")
-            for name in ("bit_force", "bit_velocity"):
+            for name in (n for n in ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
+                         if f"{n}_estimate" in self.streamed):
                 truth = np.interp(estimated[valid], t, self.signals[name])
                 estimate = self.streamed[f"{name}_estimate"][valid]
                 figures[f"{name}_q"] = (quality(truth, estimate), "dB")
                 figures[f"{name}_q_ac"] = (quality_ac(truth, estimate), "dB")
+            if "bit_angular_velocity_estimate" in self.streamed:
+                omega = self.streamed["bit_angular_velocity_estimate"][valid]
+                figures["streamed_stick_slip_severity"] = (
+                    _largest(stick_slip_severity(omega, self._severity_samples())), "")
         online = [name for name in ONLINE_EPS if name in self.streamed]
         if online:
             figures.update(self._rock_figures())
@@ -279,10 +291,19 @@ class SimulationResult:
         s = self.signals
         bit = self.record.get("record")
         if isinstance(bit, BitEstimate):
-            q = reconstruction_quality(bit, s["t"], s["bit_force"], s["bit_velocity"])
-            for name in ("force", "velocity"):
-                figures[f"record_bit_{name}_q"] = (q[f"q_{name}"], "dB")
-                figures[f"record_bit_{name}_q_ac"] = (q[f"q_ac_{name}"], "dB")
+            twist = (s["bit_torque"], s["bit_angular_velocity"]) if bit.bit_torque is not None else ()
+            q = reconstruction_quality(bit, s["t"], s["bit_force"], s["bit_velocity"], *twist)
+            for name in ("force", "velocity", "torque", "angular_velocity"):
+                if f"q_{name}" in q:
+                    figures[f"record_bit_{name}_q"] = (q[f"q_{name}"], "dB")
+                    figures[f"record_bit_{name}_q_ac"] = (q[f"q_ac_{name}"], "dB")
+            figures["record_valid_fraction"] = (bit.valid_fraction, "")
+            if twist:
+                samples = self._severity_samples()
+                trusted = np.where(bit.valid_mask, bit.bit_angular_velocity, np.nan)
+                figures["record_stick_slip_severity"] = (
+                    _largest(stick_slip_severity(bit.bit_angular_velocity, samples)), "")
+                figures["record_stick_slip_severity_valid"] = (_largest(stick_slip_severity(trusted, samples)), "")
         swd = self.record.get("swd")
         if swd is not None:
             figures["swd_intrinsic_energy"] = (swd.estimate.intrinsic_energy, "Pa")
@@ -336,10 +357,14 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     streamed = {}
     if settings.streaming:
         reconstruction = ReconstructionBlock("reconstruction", well, step, settings.streaming.cutoff,
-                                             settings.streaming.kernel_cells)
+                                             settings.streaming.kernel_cells, scenario.torsion)
         blocks.append(reconstruction)
         links += [(f"{name}_sensor.measured", f"reconstruction.{name}") for name in TOP_SIGNALS]
-        streamed.update({k: v for k, v in STREAMED.items() if v[0].startswith("reconstruction.")})
+        if scenario.torsion:  # the top's rotation as the FMU gives it: the sensors model the axial signals only
+            links += [(f"drillstring.{name}", f"reconstruction.{name}") for name in ("top_torque",
+                                                                                      "top_angular_velocity")]
+        produced = {f"reconstruction.{p.name}" for p in reconstruction.outputs}
+        streamed.update({k: v for k, v in STREAMED.items() if v[0] in produced})
     if settings.tracker:
         noise = reconstruction.reconstructor.noise(_sensor_noise(scenario, a_rms))
         blocks.append(IntrinsicEnergyTracker("tracker", well, step, settings.tracker.window, settings.tracker.band,
@@ -355,7 +380,10 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     record: list[Block] = []
     if settings.record:
         record.append(record_estimators.record_reconstruction(RECORD_BLOCKS["record"], well,
-                                                              settings.record.options()))
+                                                              settings.record.options(), scenario.torsion))
+        if scenario.torsion:  # the top's rotation as the FMU gives it: the sensors model the axial signals only
+            links += [(f"drillstring.{p.name}", f"{RECORD_BLOCKS['record']}.{p.name}")
+                      for p in record_estimators.TORSION_PORTS]
     if settings.swd:
         seed = scenario.data.get("sensors", {}).get("seed", 0)
         array = GeophoneArray(snr=settings.swd.snr, seed=np.random.default_rng((seed, 2)))
@@ -447,3 +475,9 @@ def point_samples(signals: dict[str, np.ndarray], interpolated_inputs: bool) -> 
         force[:-1] = 0.5 * (force[:-1] + force[1:])
     return {"top_force": force, "top_velocity": np.array(signals["top_velocity"], dtype=float)}
 
+
+
+def _largest(values: np.ndarray) -> float | None:
+    """The largest finite value, or None (no full window)."""
+    finite = values[np.isfinite(values)]
+    return float(finite.max()) if finite.size else None

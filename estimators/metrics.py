@@ -66,3 +66,28 @@ def settling_time(t: np.ndarray, estimate: np.ndarray, target: float, start: flo
         return float("nan")
     first = outside[-1] + 1 if outside.size else int(np.flatnonzero(span)[0])
     return float(t[first] - start)
+
+
+#: The stick-slip severity's default window (s): longer than the stick-slip cycles of the paper's well
+#: (19-24 s at 4 rad/s in the stick-slip scenario; docs/decisions.md, "The stick-slip severity").
+DEFAULT_SEVERITY_WINDOW = 30.0
+
+
+def stick_slip_severity(angular_velocity: np.ndarray, samples: int) -> np.ndarray:
+    """The stick-slip severity (max - min) / (2 mean) of the bit angular velocity (rad/s) over the centred
+    window of ``samples`` samples at each sample (the industry's index: 0 for steady rotation, 1 when the bit
+    stops once per cycle and spins up to twice its mean, above 1 when it sticks); NaN where the window leaves
+    the record, where it holds a NaN, or where the mean is not > 0."""
+    omega = np.asarray(angular_velocity, dtype=float)
+    if not (isinstance(samples, (int, np.integer)) and samples >= 1):
+        raise ValueError(f"samples = {samples!r} is out of range: allowed an integer >= 1")
+    out = np.full(omega.size, np.nan)
+    if omega.size < samples:
+        return out
+    windows = np.lib.stride_tricks.sliding_window_view(omega, samples)
+    mean = windows.mean(axis=1)
+    spread = windows.max(axis=1) - windows.min(axis=1)
+    values = np.divide(spread, 2.0 * mean, out=np.full(mean.size, np.nan), where=mean > 0.0)
+    start = (samples - 1) // 2
+    out[start:start + values.size] = values
+    return out
