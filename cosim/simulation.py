@@ -38,9 +38,10 @@ from cosim.engine.sensor import SensorBlock
 from cosim.plant import default_fmu, plant_blocks
 from cosim.scenarios.estimators import RecordReconstruction
 from cosim.scenarios.loader import TOP_SIGNALS, Scenario, parse_scenario
-from estimators.metrics import DEFAULT_SEVERITY_WINDOW, quality, quality_ac, settling_time, stick_slip_severity
+from estimators.metrics import quality, quality_ac, settling_time, stick_slip_severity
 from estimators.reconstruction import BitEstimate, reconstruction_quality
 from estimators.reconstruction.noise import TopNoise
+from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 
 #: Recorded signal -> FMU output.
 FMU_OUTPUTS = {
@@ -224,7 +225,7 @@ class SimulationResult:
         }
 
     def _severity_samples(self) -> int:
-        """The stick-slip severity's window in samples (:data:`estimators.metrics.DEFAULT_SEVERITY_WINDOW`)."""
+        """The stick-slip severity's window in samples (the default window, DEFAULT_SEVERITY_WINDOW s)."""
         return max(1, round(DEFAULT_SEVERITY_WINDOW / self.scenario.step))
 
     def streamed_window(self) -> tuple[np.ndarray, np.ndarray]:

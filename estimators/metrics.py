@@ -68,11 +68,6 @@ def settling_time(t: np.ndarray, estimate: np.ndarray, target: float, start: flo
     return float(t[first] - start)
 
 
-#: The stick-slip severity's default window (s): longer than the stick-slip cycles of the paper's well
-#: (19-24 s at 4 rad/s in the stick-slip scenario; docs/decisions.md, "The stick-slip severity").
-DEFAULT_SEVERITY_WINDOW = 30.0
-
-
 def stick_slip_severity(angular_velocity: np.ndarray, samples: int) -> np.ndarray:
     """The stick-slip severity (max - min) / (2 mean) of the bit angular velocity (rad/s) over the centred
     window of ``samples`` samples at each sample (the industry's index: 0 for steady rotation, 1 when the bit

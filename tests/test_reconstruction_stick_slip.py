@@ -91,7 +91,8 @@ def test_the_main_jobs_summary_gives_the_stick_slip_severity_and_the_record_reco
     one, and none over wholly valid windows (none is: the string sticks from 10 s on, and every 30 s window
     reaches into it)."""
     from cosim.simulation import simulate
-    from estimators.metrics import DEFAULT_SEVERITY_WINDOW, stick_slip_severity
+    from estimators.metrics import stick_slip_severity
+    from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 
     text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
     path = tmp_path / "s.toml"

@@ -8,7 +8,7 @@ from cosim.cli import command
 from cosim.cli.execution_options import add_overwrite_argument
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
 from cosim.output_dir import output_file
-from estimators.metrics import DEFAULT_SEVERITY_WINDOW
+from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 
 
 def _reconstruct_args(p: argparse.ArgumentParser) -> None:

@@ -29,9 +29,12 @@ sampled near the string's frequencies), records only (not for streaming).
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 from estimators.reconstruction.options import METHODS, default_method
-from estimators.well import Well
+
+if TYPE_CHECKING:
+    from estimators.well import Well
 
 
 def _cutoff(text: str) -> float | str:

@@ -14,3 +14,7 @@ def default_method(has_side_friction: bool) -> str:
 
 #: The default smoother: the Wiener smoother, or none when a low-pass cut-off is given (the command line's rule).
 DEFAULT_SMOOTHER = "auto"
+#: The stick-slip severity's default window (s) (:func:`estimators.metrics.stick_slip_severity`): longer than
+#: the stick-slip cycles of the paper's well (19-24 s at 4 rad/s in the stick-slip scenario;
+#: docs/decisions.md, "The stick-slip severity").
+DEFAULT_SEVERITY_WINDOW = 30.0
