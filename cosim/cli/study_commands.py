@@ -12,6 +12,7 @@ earlier files, unless ``--overwrite``), ``--workers N`` or ``--scheduler ADDRESS
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -170,7 +171,7 @@ def _coulomb_args(p: argparse.ArgumentParser) -> None:
 def coulomb(args: argparse.Namespace) -> int:
     from cosim.studies.coulomb import run_coulomb
 
-    if not (args.duration > 0.0 and np.isfinite(args.duration)):
+    if not (args.duration > 0.0 and math.isfinite(args.duration)):
         raise ValueError(f"--duration {args.duration}: allowed a finite duration > 0 s")
     if args.cells < 10:
         raise ValueError(f"--cells {args.cells}: allowed an integer >= 10")
