@@ -5,7 +5,8 @@
   :class:`StreamingReconstructor` (one sample at a time), :func:`reconstruct_bit`,
   :func:`reconstruction_quality`;
 * rock estimation (section 5): :class:`DirectEstimator` and :class:`OnlineDirectEstimator`
-  (Algorithm 2), :class:`SwdEstimator` with :class:`SwdRecord` (Algorithm 1),
+  (Algorithm 2), :class:`JointDirectEstimator` and :class:`OnlineJointDirectEstimator` (Algorithm 2 on the
+  axial and the torque balance, section 7.2), :class:`SwdEstimator` with :class:`SwdRecord` (Algorithm 1),
   :class:`SpectralModel` (Algorithm 3); the rock relations (29)-(31);
 * the noise model and quality figures (42)-(43): :func:`add_noise`, :func:`quality`, :func:`quality_ac`.
 
@@ -32,6 +33,8 @@ _EXPORTS = {
     "reconstruction_quality": "estimators.reconstruction",
     "DirectEstimator": "estimators.direct",
     "OnlineDirectEstimator": "estimators.direct",
+    "JointDirectEstimator": "estimators.joint_direct",
+    "OnlineJointDirectEstimator": "estimators.joint_direct",
     "SwdEstimator": "estimators.swd",
     "SwdRecord": "estimators.swd",
     "BitPosition": "estimators.swd",

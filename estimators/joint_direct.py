@@ -142,11 +142,17 @@ def _error_covariance(noise: np.ndarray, c: np.ndarray, eps: float) -> np.ndarra
     return r_yy + eps * (np.outer(c, r_dy) + np.outer(r_dy, c)) + eps * eps * noise[0, 0] * np.outer(c, c)
 
 
+def _casadi_solve(normal: np.ndarray, right: np.ndarray) -> np.ndarray:
+    return np.array(ca.solve(ca.DM(normal), ca.DM(right))).ravel()
+
+
 def _solve(moments: np.ndarray, c: np.ndarray, nuisance: np.ndarray, weight: np.ndarray,
-           noise: np.ndarray | None) -> tuple[np.ndarray, float]:
+           noise: np.ndarray | None, solve: Callable[[np.ndarray, np.ndarray], np.ndarray] = _casadi_solve
+           ) -> tuple[np.ndarray, float]:
     """theta (eps MPa, w_f kN[, delta_t kN m]) of the weighted normal equations from the moments (n, sum d,
     sum d^2, sum d y (2), sum y (2)), with the noise's share taken out; and the noise's share of the
-    (eps, eps) entry's information beyond the means."""
+    (eps, eps) entry's information beyond the means. ``solve``: the linear solve (CasADi's in batch; the
+    online fit, one small solve per sample, takes numpy's, 20 times cheaper a call)."""
     n, sd, sdd, sdy, sy = moments[0], moments[1], moments[2], moments[3:5], moments[5:7]
     cwc, cwe, ewe = c @ weight @ c, c @ weight @ nuisance, nuisance.T @ weight @ nuisance
     normal = np.block([[np.array([[sdd * cwc]]), sd * cwe[None, :]], [sd * cwe[:, None], n * ewe]])
@@ -157,7 +163,7 @@ def _solve(moments: np.ndarray, c: np.ndarray, nuisance: np.ndarray, weight: np.
         normal[0, 0] -= n * noise[0, 0] * cwc
         right[0] += n * c @ weight @ noise[0, 1:]
         share = n * noise[0, 0] * cwc / spread if spread > 0.0 else np.inf
-    return np.array(ca.solve(ca.DM(normal), ca.DM(right))).ravel(), share
+    return solve(normal, right), share
 
 
 def _moments(d: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -206,7 +212,8 @@ class JointDirectEstimator:
     Parameters: the well (Mb, I_b, a, zeta, mu_gamma, W_bha), the Butterworth cutoff (Hz) and order, and
     edge (s), the length dropped at each end of every valid run, where the zero-phase filter is not settled.
     Each run of valid samples is filtered on its own (a stick phase's d would leak into its neighbours).
-    ``torque_offset`` (default True): the torque balance gets its own constant delta_t (N m), which takes the
+    ``torque_offset`` (default True): the torque balance gets its own constant delta_t (N m; y_t = ... - delta_t:
+    by how much the bit torque estimate exceeds the torque the BHA's balance transmits), which takes the
     static error of the bit torque estimate (a reconstruction's wall friction, the simulator's half cell at
     the bit) off eps, at the price of the means' information (module docstring); w_f then comes from the
     axial balance. False: w_f shared in full.
@@ -387,7 +394,7 @@ class OnlineJointDirectEstimator:
             weight = np.linalg.inv(self._residual_variances())
         else:  # the noise at the eps of the sample before
             weight = np.linalg.inv(_error_covariance(noise, c, eps))
-        theta, share = _solve(self._sums[:7], c, e, weight, noise)
+        theta, share = _solve(self._sums[:7], c, e, weight, noise, np.linalg.solve)
         ready = share < 0.5
         self.intrinsic_energy_ = float(theta[0] * _EPS_UNIT) if ready else float("nan")
         self.friction_weight_ = float(theta[1] * _LOAD_UNIT) if ready else float("nan")
