@@ -25,6 +25,7 @@ velocity); measured.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
@@ -32,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from estimators.direct import DirectEstimator
+from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
 from estimators.reconstruction import BitEstimate, BitReconstructor
 from estimators.rock_relations import vp_from_intrinsic_energy
 from estimators.swd import BitPosition, SwdEstimator, SwdRecord
@@ -95,14 +97,69 @@ def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0
     """
     began = time.perf_counter()
     fit = DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise)
-    problems = [f"eps = {fit.intrinsic_energy_ / 1e6:.4g} MPa (allowed > 0)"] if not fit.intrinsic_energy_ > 0 else []
-    if not fit.friction_weight_ >= 0.0:
-        problems.append(f"w_f = {fit.friction_weight_:.6g} N (allowed >= 0)")
+    _plausible(fit.intrinsic_energy_, fit.friction_weight_)
+    return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
+                        friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_)
+
+
+def _plausible(intrinsic_energy: float, friction_weight: float) -> None:
+    """:class:`ImplausibleEstimate` when eps <= 0 or w_f < 0 (:func:`estimate_direct`)."""
+    problems = [f"eps = {intrinsic_energy / 1e6:.4g} MPa (allowed > 0)"] if not intrinsic_energy > 0 else []
+    if not friction_weight >= 0.0:
+        problems.append(f"w_f = {friction_weight:.6g} N (allowed >= 0)")
     if problems:
         raise ImplausibleEstimate(f"Algorithm 2 gives {' and '.join(problems)}: physically impossible; check that the "
                                   "well description matches the well the measurements come from")
+
+
+def _white_levels(signals: Mapping[str, np.ndarray], names: tuple[str, ...]) -> dict[str, float]:
+    """The white-noise variance each column shows in the upper half of its band
+    (:func:`estimators.reconstruction.filtering.white_noise_variance`, 0 for a clean record)."""
+    from estimators.reconstruction.filtering import white_noise_variance
+
+    return {name: white_noise_variance(np.asarray(signals[name], dtype=float)) for name in names}
+
+
+def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None = None,
+                          noise: tuple | None = None, reconstruction_time: float = 0.0) -> RockEstimate:
+    """Algorithm 2 on both bit balances (:class:`estimators.JointDirectEstimator`): eps and w_f from the bit
+    force, velocity, torque and angular velocity (``signals`` by the names of
+    :data:`estimators.joint_direct.BIT_SIGNALS`, every ``dt`` s) on the ``valid`` samples; ``noise``: the
+    (axial, torsional) noise models of the bit signals, or None. :class:`ImplausibleEstimate` as
+    :func:`estimate_direct`."""
+    began = time.perf_counter()
+    axial, torsional = noise if noise is not None else (None, None)
+    fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid,
+                                         axial_noise=axial, torsional_noise=torsional)
+    _plausible(fit.intrinsic_energy_, fit.friction_weight_)
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_)
+
+
+def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float,
+                             valid: np.ndarray | None = None, joint: bool = True) -> RockEstimate:
+    """Algorithm 2 on recorded bit signals (a downhole sensor sub's, or a simulation's truth with noise added),
+    their noise white at the level each shows (:func:`_white_levels`): jointly with the torque balance
+    (:func:`estimate_joint_direct`), or the axial balance alone (:class:`DirectEstimator`; with the bit's
+    angular velocity recorded, the law's omega is its mean), which uses every sample (``valid`` all true)."""
+    if joint:
+        level = _white_levels(signals, BIT_SIGNALS)
+        noise = (white_bit_noise(dt, level["bit_velocity"], level["bit_force"]),
+                 white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
+        return estimate_joint_direct(well, signals, dt, valid, noise)
+    if valid is not None and not np.all(valid):
+        raise ValueError("valid: the axial fit uses every sample, and some are marked invalid; allowed the joint fit "
+                         "(with the bit's torque and angular velocity) or no invalid samples")
+    if "bit_angular_velocity" in signals:
+        omega = float(np.mean(signals["bit_angular_velocity"]))
+        well = dataclasses.replace(well, bit=dataclasses.replace(well.bit, omega=omega))
+    began = time.perf_counter()
+    level = _white_levels(signals, ("bit_force", "bit_velocity"))
+    fit = DirectEstimator(well).fit(signals["bit_force"], signals["bit_velocity"], dt,
+                                    white_bit_noise(dt, level["bit_velocity"], level["bit_force"]))
+    _plausible(fit.intrinsic_energy_, fit.friction_weight_)
+    return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, 0.0, friction_weight=fit.friction_weight_,
+                        noise_compensated=fit.noise_compensated_)
 
 
 def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: str = "xcorr",

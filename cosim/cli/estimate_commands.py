@@ -106,21 +106,64 @@ def _bit_estimate(args: argparse.Namespace, linear: bool = False):
 
 def _direct_args(p: argparse.ArgumentParser) -> None:
     _common(p)
+    p.add_argument("--bit-signals", choices=("reconstructed", "recorded"), default="reconstructed",
+                   help="the bit signals fitted: reconstructed from the top ones (default), or the file's own "
+                        "bit_force,bit_velocity[,bit_torque,bit_angular_velocity] (a downhole sensor sub's, a "
+                        "simulation's truth) with the white-noise level each column shows, and its 'valid' "
+                        "column (0/1) if it has one")
+    p.add_argument("--balances", choices=("auto", "axial", "joint"), default="auto",
+                   help="the axial bit balance (37)-(40) alone, or joint with the torque balance (section 7.2); "
+                        "auto: joint when the bit's torque and angular velocity are at hand")
     _options(p)
 
 
-@action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states",
-        _direct_args)
+@action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states "
+        "(with torsion jointly with the torque balance)", _direct_args)
 def direct(args: argparse.Namespace) -> int:
     from cosim.rock_estimation import estimate_direct
 
-    well, bit, elapsed, _ = _bit_estimate(args, linear=True)
-    try:
-        result = estimate_direct(well, bit, elapsed)
-    except ValueError as e:
-        raise ValueError(f"{args.measurements}: {e}") from None
+    if args.bit_signals == "recorded":
+        result = _recorded_direct(args)
+    elif args.balances == "joint":
+        raise ValueError("estimate direct --balances joint needs the bit's torque and angular velocity: this "
+                         "version reconstructs only the axial bit states; allowed --bit-signals recorded")
+    else:
+        well, bit, elapsed, _ = _bit_estimate(args, linear=True)
+        try:
+            result = estimate_direct(well, bit, elapsed)
+        except ValueError as e:
+            raise ValueError(f"{args.measurements}: {e}") from None
     print_estimate(result.as_json(), args.json)
     return 0
+
+
+def _recorded_direct(args: argparse.Namespace):
+    """Algorithm 2 on the measurement file's own bit columns (``--bit-signals recorded``)."""
+    import numpy as np
+
+    from cosim.engine.sources import read_csv_columns
+    from cosim.measurements import TORSION_TRUTH, TRUTH, read_measurements
+    from cosim.rock_estimation import estimate_recorded_direct
+    from cosim.scenarios.loader import load_well
+    from estimators.reconstruction import record_step
+
+    well = load_well(args.scenario)
+    record = read_measurements(args.measurements)
+    torsion = all(name in record for name in TORSION_TRUTH)
+    missing = [name for name in TRUTH + (TORSION_TRUTH if args.balances == "joint" else ()) if name not in record]
+    if missing:
+        raise ValueError(f"{args.measurements}: --bit-signals recorded needs the columns {','.join(missing)}")
+    with open(args.measurements) as f:
+        has_valid = "valid" in [h.strip() for h in f.readline().split(",")]
+    valid = read_csv_columns(args.measurements, ["valid"])["valid"] if has_valid else None
+    if valid is not None and not np.isin(valid, (0.0, 1.0)).all():
+        raise ValueError(f"{args.measurements}: column valid: allowed 0 or 1")
+    try:
+        return estimate_recorded_direct(well, record, record_step(record["t"]),
+                                        None if valid is None else valid.astype(bool),
+                                        joint=torsion and args.balances != "axial")
+    except ValueError as e:
+        raise ValueError(f"{args.measurements}: {e}") from None
 
 
 def _swd_args(p: argparse.ArgumentParser) -> None:
