@@ -8,6 +8,7 @@
   (Algorithm 2), :class:`JointDirectEstimator` and :class:`OnlineJointDirectEstimator` (Algorithm 2 on the
   axial and the torque balance, section 7.2), :class:`SwdEstimator` with :class:`SwdRecord` (Algorithm 1),
   :class:`SpectralModel` (Algorithm 3); the rock relations (29)-(31);
+* the wall friction mu_k from off-bottom rotation (section 7.1): :class:`FrictionEstimator`;
 * the noise model and quality figures (42)-(43): :func:`add_noise`, :func:`quality`, :func:`quality_ac`.
 
 SI units everywhere: forces in N (positive in compression), velocities in m/s (positive
@@ -35,6 +36,7 @@ _EXPORTS = {
     "OnlineDirectEstimator": "estimators.direct",
     "JointDirectEstimator": "estimators.joint_direct",
     "OnlineJointDirectEstimator": "estimators.joint_direct",
+    "FrictionEstimator": "estimators.friction",
     "SwdEstimator": "estimators.swd",
     "SwdRecord": "estimators.swd",
     "BitPosition": "estimators.swd",

@@ -1,8 +1,10 @@
 """Subcommand ``drillcosim estimate ACTION ...``: the rock estimators on measurement files.
 
-Actions: ``direct SCENARIO MEASUREMENTS`` (Algorithm 2) and ``swd SCENARIO
-MEASUREMENTS SWD_RECORD`` (Algorithm 1, ``--vp-init-from xcorr|direct|ml``); the
-scenario gives the well the estimators assume. ``--json`` prints one JSON object on
+Actions: ``direct SCENARIO MEASUREMENTS`` (Algorithm 2; ``--bit-signals recorded`` on the file's bit
+columns, ``--balances auto|axial|joint`` with the torque balance), ``swd SCENARIO MEASUREMENTS
+SWD_RECORD`` (Algorithm 1, ``--vp-init-from xcorr|direct|ml``) and ``friction SCENARIO MEASUREMENTS
+--window T0 T1 ...`` (mu_k from off-bottom rotation, :mod:`estimators.friction`); the scenario gives
+the well the estimators assume. ``--json`` prints one JSON object on
 stdout: ``intrinsic_energy_mpa``, ``wall_time_s`` (the estimator, reconstruction
 excluded), ``reconstruction_time_s`` and what the action estimates (``friction_weight``
 N, ``vp``, ``vs``, ``vp_init`` m/s).
@@ -64,7 +66,8 @@ def print_estimate(result: dict[str, float], as_json: bool) -> None:
         print(json.dumps(result))
         return
     units = {"intrinsic_energy_mpa": "MPa", "friction_weight": "N", "vp": "m/s", "vs": "m/s", "vp_init": "m/s",
-             "wall_time_s": "s", "reconstruction_time_s": "s"}
+             "wall_time_s": "s", "reconstruction_time_s": "s", "viscous_coefficient": "N m s/rad",
+             "torque_offset": "N m", "contact_integral": "N m", "bit_force": "N", "residual_rms": "N m"}
     print(", ".join(f"{key.removesuffix('_mpa').removesuffix('_s')} = {value:.6g} {units.get(key, '')}".rstrip()
                     for key, value in result.items()))
 
@@ -208,4 +211,58 @@ def swd(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise ValueError(f"{args.measurements} with {args.swd_record}: {e}") from None
     print_estimate(result.as_json(), args.json)
+    return 0
+
+
+def _friction_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file (TOML) giving the well the estimator assumes, or a name "
+                                    "(default, stick_slip, off_bottom)")
+    p.add_argument("measurements", help="measurement file (CSV) with the top's rotation: "
+                                        "t,top_force,top_velocity,top_torque,top_angular_velocity")
+    p.add_argument("--window", type=float, nargs=2, action="append", required=True, metavar=("T0", "T1"),
+                   help="a window [T0, T1] (s) of steady rotation with the bit off bottom; repeat it for several "
+                        "(two speeds for --viscous fit)")
+    p.add_argument("--viscous", choices=("model", "fit"), default="model",
+                   help="the torque besides the wall's: the well's torsional damping (default), or fitted "
+                        "beside mu_k (needs two or more speeds in the window)")
+    p.add_argument("--offset", type=float, default=0.0, metavar="N_M",
+                   help="a known constant offset of the torque sensor (N m, default 0): steady rotation cannot "
+                        "tell it from the friction")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+@action("friction", "the string's kinetic wall friction mu_k from the top torque of a window of steady rotation "
+        "with the bit off bottom", _friction_args)
+def friction(args: argparse.Namespace) -> int:
+    import math
+    import time
+
+    import numpy as np
+
+    from cosim.measurements import TORSION_TOP, read_measurements
+    from cosim.scenarios.loader import load_well
+    from estimators.friction import FrictionEstimator
+    from estimators.reconstruction.filtering import white_noise_variance
+
+    well = load_well(args.scenario)
+    record = read_measurements(args.measurements)
+    if not all(name in record for name in TORSION_TOP):
+        raise ValueError(f"{args.measurements}: estimate friction needs the columns {','.join(TORSION_TOP)}")
+    t = record["t"]
+    window = np.zeros(t.size, dtype=bool)
+    for start, end in args.window:
+        if not (math.isfinite(start) and math.isfinite(end) and t[0] <= start < end <= t[-1]):
+            raise ValueError(f"--window {start:g} {end:g}: allowed {t[0]:g} <= T0 < T1 <= {t[-1]:g} s (the record)")
+        window |= (t >= start) & (t <= end)
+    began = time.perf_counter()
+    try:
+        fit = FrictionEstimator(well, args.viscous, args.offset).fit(
+            record["top_torque"], record["top_angular_velocity"], record["top_force"], record["top_velocity"],
+            valid=window, angular_velocity_noise=white_noise_variance(record["top_angular_velocity"][window]))
+    except ValueError as e:
+        raise ValueError(f"{args.measurements}: {e}") from None
+    print_estimate({"kinetic_friction": fit.kinetic_friction_, "viscous_coefficient": fit.viscous_coefficient_,
+                    "torque_offset": fit.torque_offset_, "contact_integral": fit.contact_integral_,
+                    "bit_force": fit.bit_force_, "residual_rms": fit.residual_rms_,
+                    "wall_time_s": time.perf_counter() - began}, args.json)
     return 0

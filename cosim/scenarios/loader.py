@@ -38,8 +38,8 @@ from estimators.well import MAX_SECTIONS, MAX_SURVEY_POINTS, Bha, Bit, Rock, Sec
 #: Name of the embedded default scenario.
 DEFAULT = "default"
 #: The embedded scenarios by name (cosim/scenarios/NAME.toml): the paper's case, and its well in
-#: torsional stick-slip (section 7).
-EMBEDDED = (DEFAULT, "stick_slip")
+#: torsional stick-slip (section 7), and off bottom (to estimate the wall friction).
+EMBEDDED = (DEFAULT, "stick_slip", "off_bottom")
 
 _FORCE = number("N", -1e9, 1e9)
 _FREQUENCY = number("Hz", high=1e3, positive=True)
@@ -293,7 +293,7 @@ def paper_case() -> Scenario:
 
 def load_scenario(path: str | Path | None = None) -> Scenario:
     """Load and validate a scenario file; None or ``"default"`` gives the embedded default, the name
-    of another embedded scenario (EMBEDDED: ``"stick_slip"``) that one."""
+    of another embedded scenario (EMBEDDED: ``"stick_slip"``, ``"off_bottom"``) that one."""
     data, source, base = _read_document(path)
     return parse_scenario(data, source, base)
 
