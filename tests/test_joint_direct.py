@@ -164,25 +164,27 @@ def noisy_estimates(well, signals, seeds) -> tuple[np.ndarray, np.ndarray]:
     return np.array(joint), np.array(single)
 
 
-def test_snr_5_on_the_bit_signals(run) -> None:
-    """Reduced (8 seeds): the mean within the issue's 3 %; the full comparison is the slow study below."""
+def snr_5_comparison(run, seeds) -> tuple[np.ndarray, np.ndarray]:
+    """The two fits' eps over ``seeds``, printed, the joint mean held to the issue's 3 %."""
     rock, signals = run
     eps = paper_rocks()[rock].intrinsic_energy
-    joint, single = noisy_estimates(paper_well(), signals, range(8))
+    joint, single = noisy_estimates(paper_well(), signals, seeds)
     print(f"{rock}: joint {joint.mean() / 1e6:.3f} +- {joint.std(ddof=1) / 1e6:.3f} MPa, axial-only "
           f"{single.mean() / 1e6:.3f} +- {single.std(ddof=1) / 1e6:.3f} MPa")
     assert abs(joint.mean() / eps - 1) < TARGET
+    return joint, single
+
+
+def test_snr_5_on_the_bit_signals(run) -> None:
+    """Reduced (8 seeds): the mean within the issue's 3 %; the spreads' comparison is the slow study below."""
+    snr_5_comparison(run, range(8))
 
 
 @pytest.mark.slow
 def test_snr_5_study(run) -> None:
-    """40 seeds: the mean within 3 % and the spread below the axial-only estimator's on the same runs."""
-    rock, signals = run
-    eps = paper_rocks()[rock].intrinsic_energy
-    joint, single = noisy_estimates(paper_well(), signals, range(40))
-    print(f"{rock}: joint {joint.mean() / 1e6:.3f} +- {joint.std(ddof=1) / 1e6:.3f} MPa, axial-only "
-          f"{single.mean() / 1e6:.3f} +- {single.std(ddof=1) / 1e6:.3f} MPa")
-    assert abs(joint.mean() / eps - 1) < TARGET
+    """40 seeds (10 s, 250 cells): the mean within 3 % and the spread below the axial-only fit's on the same
+    noise."""
+    joint, single = snr_5_comparison(run, range(40))
     assert joint.std() < single.std()
 
 
