@@ -196,3 +196,21 @@ def test_online_noise_free_on_the_simulators_bit_signals(run) -> None:
     print(f"{rock}: online {100 * (tracked[-1, 0] / eps - 1):+.3f} %, batch "
           f"{100 * (batch.intrinsic_energy_ / eps - 1):+.3f} %")
     assert abs(tracked[-1, 0] / eps - 1) < abs(batch.intrinsic_energy_ / eps - 1) + 2e-3
+
+
+def test_online_at_snr_5_on_the_simulators_bit_signals(run) -> None:
+    """One noise realization at SNR 5 on the four bit signals, the two noise models given: within the 3 % of the
+    noise-free track (the simulator's own error at 250 cells, +1.8 % in sand, is the noise-free tests')."""
+    rock, signals = run
+    eps = paper_rocks()[rock].intrinsic_energy
+    clean = [signals[k] for k in BIT_SIGNALS]
+    variances = [float(np.var(x)) / 5.0 for x in clean]
+    rng = np.random.default_rng(0)
+    noisy = [x + rng.normal(0.0, np.sqrt(v), x.size) for x, v in zip(clean, variances, strict=True)]
+    online = OnlineJointDirectEstimator(paper_well(), DT, window=5.0,
+                                        axial_noise=white_bit_noise(DT, variances[1], variances[0]),
+                                        torsional_noise=white_bit_noise(DT, variances[3], variances[2]))
+    final = online.track(*noisy)[-1, 0]
+    reference = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(*clean)[-1, 0]
+    print(f"{rock}: online at SNR 5 {100 * (final / eps - 1):+.2f} %, noise-free {100 * (reference / eps - 1):+.2f} %")
+    assert abs(final / reference - 1) < TARGET
