@@ -113,19 +113,20 @@ def _regressor_noise(well: Well, response: Callable[[np.ndarray], np.ndarray], l
     to first order about the means ``omega`` (rad/s) and ``depth`` (m/rad)."""
     mb, ib = well.bha.mass, well.bha.inertia
     covariance = np.zeros((3, 3))
-    for noise, first, second in ((axial, 1.0 / omega, mb), (torsional, -depth / omega, ib)):
+    for row, noise, first, second in ((1, axial, 1.0 / omega, mb), (2, torsional, -depth / omega, ib)):
         if noise is None:
             continue
         dt = noise.dt
 
-        def regressors(f: np.ndarray, first=first, second=second, dt=dt, axial_pair=noise is axial) -> np.ndarray:
+        def regressors(f: np.ndarray, row=row, first=first, second=second, dt=dt) -> np.ndarray:
+            """(d, y_a, y_t) from the pair's (velocity, force): d through its first channel, the balance ``row``
+            through both."""
             b = response(f)
             derivative = 1j * np.sin(2.0 * np.pi * f * dt) / dt
-            zero = np.zeros_like(b)
-            balance = [second * derivative * b / _LOAD_UNIT, -b / _LOAD_UNIT]
-            rows = [[first * b, zero], balance, [zero, zero]] if axial_pair else [[first * b, zero], [zero, zero],
-                                                                                  balance]
-            return np.array(rows)
+            rows = np.zeros((3, 2, f.size), dtype=complex)
+            rows[0, 0] = first * b
+            rows[row] = [second * derivative * b / _LOAD_UNIT, -b / _LOAD_UNIT]
+            return rows
 
         covariance += noise.then(regressors, length=length).covariance()
     return covariance
