@@ -54,8 +54,8 @@ def _configure(p: argparse.ArgumentParser) -> None:
         sp.set_defaults(estimate_handler=handler)
 
 
-@command("estimate", "estimate the rock's intrinsic energy from measurements (see drillcosim estimate -h)",
-         _configure)
+@command("estimate", "estimate the rock's intrinsic energy, or the wall friction, from measurements "
+         "(see drillcosim estimate -h)", _configure)
 def estimate(args: argparse.Namespace) -> int:
     return args.estimate_handler(args)
 
