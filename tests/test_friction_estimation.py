@@ -115,14 +115,27 @@ def noisy_estimates(well, s, seeds, viscous: str) -> np.ndarray:
     return np.array(out)
 
 
-@pytest.mark.parametrize("viscous", ["model", "fit"])
-def test_snr_5(off_bottom, viscous):
-    """SNR 5 on the four top signals (a_rms the std of each over the whole record), 10 seeds."""
+def snr_5(off_bottom, viscous: str, seeds: int) -> None:
+    """SNR 5 on the four top signals (a_rms the std of each over the whole record): mu_k's mean within the
+    issue's 5 %, its spread under 5 % of mu_k."""
     well, s = off_bottom
-    mu = noisy_estimates(well, s, range(10), viscous)
+    mu = noisy_estimates(well, s, range(seeds), viscous)
     print(f"{viscous}: mu_k {mu.mean():.5f} +- {mu.std(ddof=1):.5f} ({100 * (mu.mean() / MU_K - 1):+.2f} %)")
     assert abs(mu.mean() / MU_K - 1) < TARGET
     assert mu.std(ddof=1) < TARGET * MU_K
+
+
+@pytest.mark.parametrize("viscous", ["model", "fit"])
+def test_snr_5(off_bottom, viscous):
+    """Reduced: 10 seeds."""
+    snr_5(off_bottom, viscous, 10)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("viscous", ["model", "fit"])
+def test_snr_5_study(off_bottom, viscous):
+    """The figures of docs/decisions.md: 20 seeds."""
+    snr_5(off_bottom, viscous, 20)
 
 
 @pytest.mark.parametrize("change, message", [

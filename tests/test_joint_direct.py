@@ -114,17 +114,23 @@ def test_a_well_without_torsion_is_an_error() -> None:
         JointDirectEstimator(axial_only).fit(*model_signals(well, n=3000), DT)
 
 
-def simulated(rock: str) -> dict[str, np.ndarray]:
-    """The paper's well drilling ``rock`` with torsion and the paper's side friction at 10 rad/s (10 s, 250 cells)."""
-    scenario = small_scenario(10.0, 250, {"rock": {"name": rock}, "simulation.step": DT, "torsion": {"enabled": True},
-                                          "top_drive": {"speed": 10.0},
-                                          "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}})
+def simulated(rock: str, duration: float = 10.0, cells: int = 250) -> dict[str, np.ndarray]:
+    """The paper's well drilling ``rock`` with torsion and the paper's side friction at 10 rad/s."""
+    scenario = small_scenario(duration, cells, {"rock": {"name": rock}, "simulation.step": DT,
+                                                "torsion": {"enabled": True}, "top_drive": {"speed": 10.0},
+                                                "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}})
     return simulate(scenario, progress=False).signals
 
 
 @pytest.fixture(scope="module", params=["sand", "sandstone", "granite"])
 def run(request):
     return request.param, simulated(request.param)
+
+
+@pytest.fixture(scope="module", params=["sand", "sandstone", "granite"])
+def full_run(request):
+    """The figures of docs/decisions.md: 20 s at 500 cells."""
+    return request.param, simulated(request.param, 20.0, 500)
 
 
 def axial_only(well, signals):
@@ -181,10 +187,10 @@ def test_snr_5_on_the_bit_signals(run) -> None:
 
 
 @pytest.mark.slow
-def test_snr_5_study(run) -> None:
-    """40 seeds (10 s, 250 cells): the mean within 3 % and the spread below the axial-only fit's on the same
-    noise."""
-    joint, single = snr_5_comparison(run, range(40))
+def test_snr_5_study(full_run) -> None:
+    """40 seeds (20 s, 500 cells; docs/decisions.md): the mean within 3 % and the spread below the axial-only
+    fit's on the same noise."""
+    joint, single = snr_5_comparison(full_run, range(40))
     assert joint.std() < single.std()
 
 
