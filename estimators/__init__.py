@@ -5,9 +5,11 @@
   :class:`StreamingReconstructor` (one sample at a time), :func:`reconstruct_bit`,
   :func:`reconstruction_quality`;
 * rock estimation (section 5): :class:`DirectEstimator` and :class:`OnlineDirectEstimator`
-  (Algorithm 2), :class:`SwdEstimator` with :class:`SwdRecord` (Algorithm 1),
+  (Algorithm 2), :class:`JointDirectEstimator` and :class:`OnlineJointDirectEstimator` (Algorithm 2 on the
+  axial and the torque balance, section 7.2), :class:`SwdEstimator` with :class:`SwdRecord` (Algorithm 1),
   :class:`SpectralModel` and :class:`SlidingSpectralEstimator` (Algorithm 3, on a record and online);
   the rock relations (29)-(31);
+* the wall friction mu_k from off-bottom rotation (section 7.1): :class:`FrictionEstimator`;
 * the noise model and quality figures (42)-(43): :func:`add_noise`, :func:`quality`, :func:`quality_ac`;
   an online estimate's latency after a change: :func:`settling_time`.
 
@@ -34,6 +36,9 @@ _EXPORTS = {
     "reconstruction_quality": "estimators.reconstruction",
     "DirectEstimator": "estimators.direct",
     "OnlineDirectEstimator": "estimators.direct",
+    "JointDirectEstimator": "estimators.joint_direct",
+    "OnlineJointDirectEstimator": "estimators.joint_direct",
+    "FrictionEstimator": "estimators.friction",
     "SwdEstimator": "estimators.swd",
     "SwdRecord": "estimators.swd",
     "BitPosition": "estimators.swd",

@@ -1,8 +1,10 @@
 """Subcommand ``drillcosim estimate ACTION ...``: the rock estimators on measurement files.
 
-Actions: ``direct SCENARIO MEASUREMENTS`` (Algorithm 2) and ``swd SCENARIO
-MEASUREMENTS SWD_RECORD`` (Algorithm 1, ``--vp-init-from xcorr|direct|ml``); the
-scenario gives the well the estimators assume. ``--json`` prints one JSON object on
+Actions: ``direct SCENARIO MEASUREMENTS`` (Algorithm 2; ``--bit-signals recorded`` on the file's bit
+columns, ``--balances auto|axial|joint`` with the torque balance), ``swd SCENARIO MEASUREMENTS
+SWD_RECORD`` (Algorithm 1, ``--vp-init-from xcorr|direct|ml``) and ``friction SCENARIO MEASUREMENTS
+--window T0 T1 ...`` (mu_k from off-bottom rotation, :mod:`estimators.friction`); the scenario gives
+the well the estimators assume. ``--json`` prints one JSON object on
 stdout: ``intrinsic_energy_mpa``, ``wall_time_s`` (the estimator, reconstruction
 excluded), ``reconstruction_time_s`` and what the action estimates (``friction_weight``
 N, ``vp``, ``vs``, ``vp_init`` m/s).
@@ -52,8 +54,8 @@ def _configure(p: argparse.ArgumentParser) -> None:
         sp.set_defaults(estimate_handler=handler)
 
 
-@command("estimate", "estimate the rock's intrinsic energy from measurements (see drillcosim estimate -h)",
-         _configure)
+@command("estimate", "estimate the rock's intrinsic energy, or the wall friction, from measurements "
+         "(see drillcosim estimate -h)", _configure)
 def estimate(args: argparse.Namespace) -> int:
     return args.estimate_handler(args)
 
@@ -64,7 +66,8 @@ def print_estimate(result: dict[str, float], as_json: bool) -> None:
         print(json.dumps(result))
         return
     units = {"intrinsic_energy_mpa": "MPa", "friction_weight": "N", "vp": "m/s", "vs": "m/s", "vp_init": "m/s",
-             "wall_time_s": "s", "reconstruction_time_s": "s"}
+             "wall_time_s": "s", "reconstruction_time_s": "s", "viscous_coefficient": "N m s/rad",
+             "torque_offset": "N m", "contact_integral": "N m", "bit_force": "N", "residual_rms": "N m"}
     print(", ".join(f"{key.removesuffix('_mpa').removesuffix('_s')} = {value:.6g} {units.get(key, '')}".rstrip()
                     for key, value in result.items()))
 
@@ -106,21 +109,64 @@ def _bit_estimate(args: argparse.Namespace, linear: bool = False):
 
 def _direct_args(p: argparse.ArgumentParser) -> None:
     _common(p)
+    p.add_argument("--bit-signals", choices=("reconstructed", "recorded"), default="reconstructed",
+                   help="the bit signals fitted: reconstructed from the top ones (default), or the file's own "
+                        "bit_force,bit_velocity[,bit_torque,bit_angular_velocity] (a downhole sensor sub's, a "
+                        "simulation's truth) with the white-noise level each column shows, and its 'valid' "
+                        "column (0/1) if it has one")
+    p.add_argument("--balances", choices=("auto", "axial", "joint"), default="auto",
+                   help="the axial bit balance (37)-(40) alone, or joint with the torque balance (section 7.2); "
+                        "auto: joint when the bit's torque and angular velocity are at hand")
     _options(p)
 
 
-@action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states",
-        _direct_args)
+@action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states "
+        "(with torsion jointly with the torque balance)", _direct_args)
 def direct(args: argparse.Namespace) -> int:
     from cosim.rock_estimation import estimate_direct
 
-    well, bit, elapsed, _ = _bit_estimate(args, linear=True)
-    try:
-        result = estimate_direct(well, bit, elapsed)
-    except ValueError as e:
-        raise ValueError(f"{args.measurements}: {e}") from None
+    if args.bit_signals == "recorded":
+        result = _recorded_direct(args)
+    elif args.balances == "joint":
+        raise ValueError("estimate direct --balances joint needs the bit's torque and angular velocity: this "
+                         "version reconstructs only the axial bit states; allowed --bit-signals recorded")
+    else:
+        well, bit, elapsed, _ = _bit_estimate(args, linear=True)
+        try:
+            result = estimate_direct(well, bit, elapsed)
+        except ValueError as e:
+            raise ValueError(f"{args.measurements}: {e}") from None
     print_estimate(result.as_json(), args.json)
     return 0
+
+
+def _recorded_direct(args: argparse.Namespace):
+    """Algorithm 2 on the measurement file's own bit columns (``--bit-signals recorded``)."""
+    import numpy as np
+
+    from cosim.engine.sources import read_csv_columns
+    from cosim.measurements import TORSION_TRUTH, TRUTH, read_measurements
+    from cosim.rock_estimation import estimate_recorded_direct
+    from cosim.scenarios.loader import load_well
+    from estimators.reconstruction import record_step
+
+    well = load_well(args.scenario)
+    record = read_measurements(args.measurements)
+    torsion = all(name in record for name in TORSION_TRUTH)
+    missing = [name for name in TRUTH + (TORSION_TRUTH if args.balances == "joint" else ()) if name not in record]
+    if missing:
+        raise ValueError(f"{args.measurements}: --bit-signals recorded needs the columns {','.join(missing)}")
+    with open(args.measurements) as f:
+        has_valid = "valid" in [h.strip() for h in f.readline().split(",")]
+    valid = read_csv_columns(args.measurements, ["valid"])["valid"] if has_valid else None
+    if valid is not None and not np.isin(valid, (0.0, 1.0)).all():
+        raise ValueError(f"{args.measurements}: column valid: allowed 0 or 1")
+    try:
+        return estimate_recorded_direct(well, record, record_step(record["t"]),
+                                        None if valid is None else valid.astype(bool),
+                                        joint=torsion and args.balances != "axial")
+    except ValueError as e:
+        raise ValueError(f"{args.measurements}: {e}") from None
 
 
 def _swd_args(p: argparse.ArgumentParser) -> None:
@@ -165,4 +211,58 @@ def swd(args: argparse.Namespace) -> int:
     except ValueError as e:
         raise ValueError(f"{args.measurements} with {args.swd_record}: {e}") from None
     print_estimate(result.as_json(), args.json)
+    return 0
+
+
+def _friction_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", help="scenario file (TOML) giving the well the estimator assumes, or a name "
+                                    "(default, stick_slip, off_bottom)")
+    p.add_argument("measurements", help="measurement file (CSV) with the top's rotation: "
+                                        "t,top_force,top_velocity,top_torque,top_angular_velocity")
+    p.add_argument("--window", type=float, nargs=2, action="append", required=True, metavar=("T0", "T1"),
+                   help="a window [T0, T1] (s) of steady rotation with the bit off bottom; repeat it for several "
+                        "(two speeds for --viscous fit)")
+    p.add_argument("--viscous", choices=("model", "fit"), default="model",
+                   help="the torque besides the wall's: the well's torsional damping (default), or fitted "
+                        "beside mu_k (needs two or more speeds in the window)")
+    p.add_argument("--offset", type=float, default=0.0, metavar="N_M",
+                   help="a known constant offset of the torque sensor (N m, default 0): steady rotation cannot "
+                        "tell it from the friction")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+
+
+@action("friction", "the string's kinetic wall friction mu_k from the top torque of a window of steady rotation "
+        "with the bit off bottom", _friction_args)
+def friction(args: argparse.Namespace) -> int:
+    import math
+    import time
+
+    import numpy as np
+
+    from cosim.measurements import TORSION_TOP, read_measurements
+    from cosim.scenarios.loader import load_well
+    from estimators.friction import FrictionEstimator
+    from estimators.reconstruction.filtering import white_noise_variance
+
+    well = load_well(args.scenario)
+    record = read_measurements(args.measurements)
+    if not all(name in record for name in TORSION_TOP):
+        raise ValueError(f"{args.measurements}: estimate friction needs the columns {','.join(TORSION_TOP)}")
+    t = record["t"]
+    window = np.zeros(t.size, dtype=bool)
+    for start, end in args.window:
+        if not (math.isfinite(start) and math.isfinite(end) and t[0] <= start < end <= t[-1]):
+            raise ValueError(f"--window {start:g} {end:g}: allowed {t[0]:g} <= T0 < T1 <= {t[-1]:g} s (the record)")
+        window |= (t >= start) & (t <= end)
+    began = time.perf_counter()
+    try:
+        fit = FrictionEstimator(well, args.viscous, args.offset).fit(
+            record["top_torque"], record["top_angular_velocity"], record["top_force"], record["top_velocity"],
+            valid=window, angular_velocity_noise=white_noise_variance(record["top_angular_velocity"][window]))
+    except ValueError as e:
+        raise ValueError(f"{args.measurements}: {e}") from None
+    print_estimate({"kinetic_friction": fit.kinetic_friction_, "viscous_coefficient": fit.viscous_coefficient_,
+                    "torque_offset": fit.torque_offset_, "contact_integral": fit.contact_integral_,
+                    "bit_force": fit.bit_force_, "residual_rms": fit.residual_rms_,
+                    "wall_time_s": time.perf_counter() - began}, args.json)
     return 0
