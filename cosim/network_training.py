@@ -26,6 +26,14 @@ computes the spectral features in the worker, of the measured top signals and of
 noise-free ones (``noise_free_`` columns), so one sweep trains either way and no time
 series is stored.
 
+A scenario with torsion (``[torsion] enabled = true``) also gives the top torque's
+features (:data:`~estimators.spectral_ml.TORQUE_FEATURES`) and trains a torsional model
+(``torque``), which searches the feature sets with and without them. The scenario's
+``[sensors]`` measure the top force and velocity only; until they measure the torque
+too, the training measures it as it measures the top force (:func:`measured_torque`:
+the top force sensor's SNR, seed [seed, 2], the index after the two top signals'), so a
+training at the sensors' SNR has the torque at the same.
+
 Default ranges (:func:`default_ranges`): eps 5 to 250 MPa (sand's 11 to granite's
 175 with margin, log-uniform: equal density per decade) and w_f from 0.5 to 1.03
 times the scenario's. The upper bound keeps the bit drilling: w_f only shifts the
@@ -54,6 +62,7 @@ from cosim.executor import Executor
 from cosim.plant import default_fmu
 from cosim.scenarios.loader import Scenario
 from cosim.simulation import SimulationResult
+from cosim.engine.sensor import Sensor
 from cosim.sweep import Parameter, Sweep, combine, run_sweep, sweep_record
 from estimators.reconstruction import record_step
 from estimators.spectral_ml import (
@@ -61,21 +70,24 @@ from estimators.spectral_ml import (
     FEATURE_SETS,
     FEATURES_VERSION,
     NETWORK_VERSION,
+    TORSION_FEATURE_NAMES,
     SpectralModel,
+    feature_sets,
     spectral_features,
 )
 from fmu_models.build import cache_root
 
 #: Scenario paths the training sweep varies.
 EPS, FRICTION, SEED = "rock.intrinsic_energy", "bit.friction_weight", "sensors.seed"
-#: Columns of the noise-free features in a training sweep's rows.
-NOISE_FREE = tuple(f"noise_free_{name}" for name in FEATURE_NAMES)
+#: Columns of the noise-free features in a training sweep's rows (the torque's only with torsion).
+NOISE_FREE = tuple(f"noise_free_{name}" for name in TORSION_FEATURE_NAMES)
 #: Sensor seeds are drawn from [0, MAX_SEED].
 MAX_SEED = 2**31 - 1
 _FEATURES, _HIDDEN, _ALPHA = ("regressor__select__features", "regressor__mlp__hidden_layer_sizes",
                               "regressor__mlp__alpha")
-#: Named hyper-parameter grids (all search the feature sets): "quick" for tests and tiny sets,
-#: "standard" (the default), "wide" (SpectralModel's own default: 3x as many candidates).
+#: Named hyper-parameter grids (all search the feature sets, :func:`grid_for` adds the torque's with torsion):
+#: "quick" for tests and tiny sets, "standard" (the default), "wide" (SpectralModel's own default: 3x as many
+#: candidates).
 GRIDS: dict[str, dict | None] = {
     "quick": {_FEATURES: list(FEATURE_SETS), _HIDDEN: [(20,)], _ALPHA: [1e-3]},
     "standard": {_FEATURES: list(FEATURE_SETS), _HIDDEN: [(20,), (50,)], _ALPHA: [1e-3]},
@@ -93,7 +105,8 @@ class TrainingRanges:
 
 @dataclass(frozen=True)
 class TrainingSet:
-    """Features (n, len(FEATURE_NAMES)) of the measured and of the noise-free top signals, targets (n, 2)
+    """Features (n, len(FEATURE_NAMES)) of the measured and of the noise-free top signals (n,
+    len(TORSION_FEATURE_NAMES) with the top torque: ``torque``), targets (n, 2)
     eps (Pa) and w_f (N), and how they were made: runs finished, dropped (failed or lifting off), wall time (s)
     of the call that ran them, and how many of them an earlier call had run (resumed)."""
 
@@ -105,6 +118,16 @@ class TrainingSet:
     lifting_off: int
     wall_time: float
     resumed: int = 0
+
+    @property
+    def torque(self) -> bool:
+        """The features hold the top torque's (a torsional sweep)."""
+        return self.features.shape[1] == len(TORSION_FEATURE_NAMES)
+
+    def axial(self) -> TrainingSet:
+        """The same runs with the axial features only (a model of the same runs without the torque)."""
+        n = len(FEATURE_NAMES)
+        return replace(self, features=self.features[:, :n], noise_free_features=self.noise_free_features[:, :n])
 
 
 def default_ranges(scenario: Scenario) -> TrainingRanges:
@@ -128,16 +151,31 @@ def check_ranges(scenario: Scenario, ranges: TrainingRanges) -> None:
                          "whose corner drills (v_s > 0): lower the highest w_f or eps")
 
 
+def measured_torque(result: SimulationResult) -> np.ndarray:
+    """The top torque (N m) of a torsional run as the training measures it: noise-free without a top force
+    sensor, else white noise at the top force sensor's SNR (paper eq. 42, a_rms of this torque), seed [seed, 2]
+    (module docstring)."""
+    clean = result.signals["top_torque"]
+    force_sensor = result.scenario.sensors.get("top_force")
+    if force_sensor is None:
+        return clean.copy()
+    sensor = Sensor(snr=force_sensor.snr, rate=force_sensor.rate, seed=(force_sensor.seed[0], 2))
+    return sensor.measure(result.signals["t"], clean)[1]
+
+
 def drive_feature_row(result: SimulationResult) -> dict[str, float]:
     """Sweep row function: the drive's spectral features (:func:`estimators.spectral_ml.spectral_features`) of the
-    measured and of the noise-free sampled top signals. Its ``version``
+    measured and of the noise-free sampled top signals, with the top torque's in a torsional run. Its ``version``
     (:data:`~estimators.spectral_ml.FEATURES_VERSION`) is part of the training sweep's fingerprint, so runs of
     other features are never resumed into these."""
     dt = record_step(result.signals["t"])
-    measured = spectral_features(result.measured["top_force"], result.measured["top_velocity"], dt)
-    noise_free = spectral_features(result.sampled["top_force"], result.sampled["top_velocity"], dt)
-    return {**dict(zip(FEATURE_NAMES, map(float, measured), strict=True)),
-            **dict(zip(NOISE_FREE, map(float, noise_free), strict=True))}
+    torsion = result.scenario.torsion
+    measured = spectral_features(result.measured["top_force"], result.measured["top_velocity"], dt,
+                                 measured_torque(result) if torsion else None)
+    noise_free = spectral_features(result.sampled["top_force"], result.sampled["top_velocity"], dt,
+                                   result.signals["top_torque"] if torsion else None)
+    return {**dict(zip(TORSION_FEATURE_NAMES, map(float, measured), strict=False)),
+            **dict(zip(NOISE_FREE, map(float, noise_free), strict=False))}
 
 
 drive_feature_row.version = FEATURES_VERSION
@@ -186,26 +224,31 @@ def read_training_set(sweep_dir: str | Path, wall_time: float = float("nan")) ->
     def columns(names: tuple[str, ...]) -> np.ndarray:
         return np.column_stack([np.asarray(table[n], dtype=float)[drilling] for n in names])
 
-    return TrainingSet(columns(FEATURE_NAMES), columns(NOISE_FREE), columns((EPS, FRICTION)), int(ok.size),
+    names = TORSION_FEATURE_NAMES if TORSION_FEATURE_NAMES[-1] in table else FEATURE_NAMES
+    return TrainingSet(columns(names), columns(NOISE_FREE[:len(names)]), columns((EPS, FRICTION)), int(ok.size),
                        int((~ok).sum()), int((ok & ~drilling).sum()), wall_time)
 
 
 def fit_model(scenario: Scenario, data: TrainingSet, noise_free: bool = False, param_grid: dict | None = None,
               cv: int = 5, random_state: int = 0, provenance: dict | None = None,
               n_jobs: int | None = None) -> SpectralModel:
-    """The network of ``scenario``'s well fitted on the noisy (default) or the noise-free features of ``data``."""
+    """The network of ``scenario``'s well fitted on the noisy (default) or the noise-free features of ``data``,
+    with the torque's if ``data`` has them (a torsional model: :meth:`TrainingSet.axial` for one without)."""
     if data.targets.shape[0] < 2 * cv:
         raise ValueError(f"training set: {data.targets.shape[0]} usable runs of {data.runs} ({data.failed} failed, "
                          f"{data.lifting_off} lifting off): allowed >= {2 * cv} (2 per CV fold)")
-    model = SpectralModel(scenario.well, scenario.duration, param_grid=param_grid, cv=cv, random_state=random_state,
-                          provenance=provenance, n_jobs=n_jobs)
+    model = SpectralModel(scenario.well, scenario.duration, param_grid=param_grid, torque=data.torque, cv=cv,
+                          random_state=random_state, provenance=provenance, n_jobs=n_jobs)
     return model.fit(data.noise_free_features if noise_free else data.features, data.targets)
 
 
-def _grid(name: str) -> dict | None:
+def grid_for(name: str, torque: bool) -> dict | None:
+    """The :data:`GRIDS` entry ``name``, searching the torque's feature sets too if ``torque``
+    (:func:`estimators.spectral_ml.feature_sets`)."""
     if name not in GRIDS:
         raise ValueError(f"grid = {name!r}: allowed one of {', '.join(GRIDS)}")
-    return GRIDS[name]
+    grid = GRIDS[name]
+    return None if grid is None else {**grid, _FEATURES: feature_sets(torque)}
 
 
 def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, ranges: TrainingRanges | None = None,
@@ -214,7 +257,7 @@ def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, r
     """Training sweep in ``out_dir`` (:func:`training_set`) then the network (``grid``: a :data:`GRIDS` name,
     ``cv`` folds); the model's provenance says how it was made."""
     ranges = ranges or default_ranges(scenario)
-    param_grid = _grid(grid)
+    param_grid = grid_for(grid, scenario.torsion)
     executor = executor or Executor()
     data = training_set(scenario, n_runs, out_dir, seed, ranges, executor, overwrite, progress)
     provenance = {

@@ -82,12 +82,18 @@ NETWORK_FEATURES = ("velocity_gain", "admittance_gain", "admittance_phase", "mea
 #: Every feature of a record, in the order of :func:`spectral_features`: the drive's frequency (checked, not learned)
 #: and the network's candidates.
 FEATURE_NAMES = ("drive_frequency",) + NETWORK_FEATURES
+#: The top torque's features of a torsional record (section 7.2, "the torque spectrum"): the top torque's gain
+#: (m: N m per N) and phase (rad) against the top force at the drive's frequency, and its window-weighted mean (N m).
+TORQUE_FEATURES = ("torque_gain", "torque_phase", "mean_torque")
+#: Every feature of a torsional record, in the order of :func:`spectral_features` with a top torque: the axial
+#: record's first (the same columns), then the torque's.
+TORSION_FEATURE_NAMES = FEATURE_NAMES + TORQUE_FEATURES
 #: Changed whenever what :func:`spectral_features` computes changes (training sets and models of another are refused).
-FEATURES_VERSION = 3
+FEATURES_VERSION = 4
 #: Changed whenever the network's definition (:meth:`SpectralModel.fit`'s pipeline) or what a fitted model records
 #: changes: a cache of fitted models (``cosim.network_training.train_for_well``) refits instead of returning an older
 #: definition.
-NETWORK_VERSION = 3
+NETWORK_VERSION = 4
 #: The spectrum's window (scipy.signal.get_window name): 4-term Blackman-Harris, sidelobes below -92 dB.
 WINDOW = "blackmanharris"
 #: The drive's response alone (blind to w_f, which only shifts the steady state).
@@ -95,6 +101,9 @@ RESPONSE_FEATURES = ("admittance_gain", "admittance_phase")
 #: Candidate feature sets of the default grid.
 FEATURE_SETS = (RESPONSE_FEATURES, RESPONSE_FEATURES + ("mean_velocity",),
                 ("velocity_gain", "admittance_phase", "mean_velocity"), NETWORK_FEATURES)
+#: The candidate feature sets with the torque's features added (a torsional model's grid searches these and
+#: :data:`FEATURE_SETS`).
+TORQUE_FEATURE_SETS = tuple(features + TORQUE_FEATURES for features in FEATURE_SETS)
 TARGETS = ("intrinsic_energy", "friction_weight")
 #: Shortest record the spectrum accepts (the peak search needs a few bins).
 MIN_SAMPLES = 64
@@ -148,34 +157,47 @@ def amplitude_at(signal: np.ndarray, dt: float, frequency: float) -> complex:
     return complex(2.0 * np.dot((signal - np.mean(signal)) * window, phases) / np.sum(window))
 
 
-def spectral_features(top_force: np.ndarray, top_velocity: np.ndarray, dt: float) -> np.ndarray:
-    """The :data:`FEATURE_NAMES` of one record of w(t, 0) (N) and v(t, 0) (m/s) sampled every dt (s).
+def spectral_features(top_force: np.ndarray, top_velocity: np.ndarray, dt: float,
+                      top_torque: np.ndarray | None = None) -> np.ndarray:
+    """The :data:`FEATURE_NAMES` of one record of w(t, 0) (N) and v(t, 0) (m/s) sampled every dt (s); with the
+    top torque T(t, 0) (N m) of a torsional record, the :data:`TORSION_FEATURE_NAMES`.
 
-    The drive is the top force spectrum's dominant peak; both signals' amplitudes are then read at its
-    refined frequency (:func:`amplitude_at`); the mean velocity is weighted by the same window."""
+    The drive is the top force spectrum's dominant peak; the signals' amplitudes are then read at its
+    refined frequency (:func:`amplitude_at`); the means are weighted by the same window. The torque's gain and
+    phase are those of T/W at the drive (a ratio, free of the time origin like the admittance)."""
     top_velocity = samples(top_velocity, "top_velocity", MIN_SAMPLES)
-    require(np.shape(top_force) == top_velocity.shape, "top_force.shape",
-            f"{top_velocity.shape}, one sample per top velocity sample", np.shape(top_force))
+    others = {"top_force": top_force} if top_torque is None else {"top_force": top_force, "top_torque": top_torque}
+    for name, signal in others.items():
+        require(np.shape(signal) == top_velocity.shape, f"{name}.shape",
+                f"{top_velocity.shape}, one sample per top velocity sample", np.shape(signal))
     frequencies, force_gains = spectrum(top_force, dt)
     _, (drive_frequency,) = dominant_peaks(frequencies, force_gains, 1)
+    force = amplitude_at(top_force, dt, drive_frequency)
     velocity = amplitude_at(top_velocity, dt, drive_frequency)
-    admittance = velocity / amplitude_at(top_force, dt, drive_frequency)
+    admittance = velocity / force
     window = _window(top_velocity.size)
-    return np.array([drive_frequency, abs(velocity), abs(admittance), np.angle(admittance),
-                     np.dot(window, top_velocity) / np.sum(window)])
+    features = [drive_frequency, abs(velocity), abs(admittance), np.angle(admittance),
+                np.dot(window, top_velocity) / np.sum(window)]
+    if top_torque is not None:
+        top_torque = samples(top_torque, "top_torque", MIN_SAMPLES)
+        torque = amplitude_at(top_torque, dt, drive_frequency) / force
+        features += [abs(torque), np.angle(torque), np.dot(window, top_torque) / np.sum(window)]
+    return np.array(features)
 
 
 class FeatureSelector(TransformerMixin, BaseEstimator):
-    """Keeps the named columns of a :data:`FEATURE_NAMES` matrix (a pipeline step, so CV can choose them)."""
+    """Keeps the named columns of a :data:`FEATURE_NAMES` or :data:`TORSION_FEATURE_NAMES` matrix (a pipeline
+    step, so CV can choose them)."""
 
     def __init__(self, features: tuple[str, ...] = NETWORK_FEATURES) -> None:
         self.features = features
 
     def fit(self, X: np.ndarray, y: np.ndarray | None = None) -> FeatureSelector:
-        unknown = [f for f in self.features if f not in NETWORK_FEATURES]
-        require(not unknown and len(self.features) > 0, "features", f"a non-empty subset of {NETWORK_FEATURES}",
+        names = TORSION_FEATURE_NAMES[:np.shape(X)[1]]
+        unknown = [f for f in self.features if f not in names[1:]]
+        require(not unknown and len(self.features) > 0, "features", f"a non-empty subset of {names[1:]}",
                 self.features)
-        self.columns_ = [FEATURE_NAMES.index(f) for f in self.features]
+        self.columns_ = [names.index(f) for f in self.features]
         return self
 
     def transform(self, X: np.ndarray) -> np.ndarray:
@@ -212,8 +234,14 @@ def _target_r2(y_true: np.ndarray, y_pred: np.ndarray, column: int) -> float:
 SCORING = {"r2": "r2", **{target: make_scorer(_target_r2, column=i) for i, target in enumerate(TARGETS)}}
 
 
-def _default_grid() -> dict[str, list]:
-    return {"regressor__select__features": list(FEATURE_SETS),
+def feature_sets(torque: bool) -> list[tuple[str, ...]]:
+    """The candidate feature sets of a grid: :data:`FEATURE_SETS`, and with the torque the
+    :data:`TORQUE_FEATURE_SETS` too (CV tells whether the torque helps)."""
+    return list(FEATURE_SETS + TORQUE_FEATURE_SETS) if torque else list(FEATURE_SETS)
+
+
+def _default_grid(torque: bool) -> dict[str, list]:
+    return {"regressor__select__features": feature_sets(torque),
             "regressor__mlp__hidden_layer_sizes": [(20,), (50,), (20, 20)],
             "regressor__mlp__alpha": [1e-4, 1e-2]}
 
@@ -239,7 +267,9 @@ class SpectralModel:
     duration, the shortest record the model reads, and the frequency resolution
     1 / record_duration its drive check allows half of), param_grid (GridSearchCV grid
     over the pipeline ``TransformedTargetRegressor(Pipeline(select, scale, mlp))``; None
-    for the default: feature sets x hidden layers x L2 penalty), cv folds, random_state,
+    for the default: feature sets x hidden layers x L2 penalty), torque (the records are
+    torsional and X holds the :data:`TORSION_FEATURE_NAMES`; False: the axial
+    :data:`FEATURE_NAMES`), cv folds, random_state,
     max_iter of the L-BFGS solver (the paper's "BFGS") and provenance (a free-form dict
     saved with the model: how the training set was made); n_jobs: parallel CV fits
     (GridSearchCV's).
@@ -250,15 +280,17 @@ class SpectralModel:
     feature set), feature_set_target_scores_
     (per feature set, the R^2 per target of that best candidate), fit_time_ (s, search
     and refit), well_fingerprint_, features_version_ (:data:`FEATURES_VERSION` at fit),
-    feature_range_ and target_range_ (the training domain).
+    feature_range_ and target_range_ (the training domain), record_features_ (the record's
+    features it reads: :data:`FEATURE_NAMES`, or :data:`TORSION_FEATURE_NAMES` with the torque).
     """
 
-    def __init__(self, well: Well, record_duration: float, param_grid: dict | None = None, cv: int = 5,
-                 random_state: int = 0, max_iter: int = 2000, provenance: dict | None = None,
+    def __init__(self, well: Well, record_duration: float, param_grid: dict | None = None, torque: bool = False,
+                 cv: int = 5, random_state: int = 0, max_iter: int = 2000, provenance: dict | None = None,
                  n_jobs: int | None = None) -> None:
         self.well = well
         self.record_duration = record_duration
         self.param_grid = param_grid
+        self.torque = torque
         self.cv = cv
         self.random_state = random_state
         self.max_iter = max_iter
@@ -266,8 +298,10 @@ class SpectralModel:
         self.n_jobs = n_jobs
 
     def fit(self, X: np.ndarray, y: np.ndarray) -> SpectralModel:
-        """X: (n_runs, len(FEATURE_NAMES)) from :func:`spectral_features`; y: (n_runs, 2) eps (Pa), w_f (N)."""
+        """X: (n_runs, len(FEATURE_NAMES)) from :func:`spectral_features` (len(TORSION_FEATURE_NAMES) with the
+        torque); y: (n_runs, 2) eps (Pa), w_f (N)."""
         positive(self.record_duration, "record_duration")
+        self.record_features_ = TORSION_FEATURE_NAMES if self.torque else FEATURE_NAMES
         X, y = self._features(X), finite_array(np.asarray(y, dtype=float), "y")
         require(y.shape == (X.shape[0], len(TARGETS)), "y.shape", f"({X.shape[0]}, 2): {TARGETS}", y.shape)
         require(bool(np.all(y[:, 0] > 0.0)), "y[:, 0]", "intrinsic energies > 0 Pa", float(y[:, 0].min()))
@@ -278,7 +312,7 @@ class SpectralModel:
                                                             check_inverse=False)), ("scale", StandardScaler())])
         model = TransformedTargetRegressor(regressor=pipeline, transformer=targets)
         folds = KFold(self.cv, shuffle=True, random_state=self.random_state)
-        grid = _default_grid() if self.param_grid is None else self.param_grid
+        grid = _default_grid(self.torque) if self.param_grid is None else self.param_grid
         began = time.perf_counter()
         with one_blas_thread():  # a small MLP's matrices are too small to share (estimators._threads)
             self.search_ = GridSearchCV(model, grid, cv=folds, scoring=SCORING, refit="r2",
@@ -292,7 +326,8 @@ class SpectralModel:
         self.cv_score_ = float(self.search_.best_score_)
         results = self.search_.cv_results_
         self.cv_target_scores_ = {t: float(results[f"mean_test_{t}"][self.search_.best_index_]) for t in TARGETS}
-        features = results.get("param_regressor__select__features", [NETWORK_FEATURES] * len(results["params"]))
+        features = results.get("param_regressor__select__features",
+                               [FeatureSelector().features] * len(results["params"]))
         self.feature_set_scores_, self.feature_set_target_scores_ = {}, {}
         for i, feature_set in enumerate(features):
             key, score = tuple(feature_set), float(results["mean_test_r2"][i])
@@ -310,10 +345,11 @@ class SpectralModel:
         ValueError for features or predictions outside the training domain (module docstring)."""
         self.check_well(well)
         X = self._features(X)
-        used = [FEATURE_NAMES.index(f) for f in ("drive_frequency", *self.features_)]
+        names = self.record_features_
+        used = [names.index(f) for f in ("drive_frequency", *self.features_)]
         floor = np.zeros(len(used))
         floor[0] = 0.5 / self.record_duration  # the drive within half a bin of the training records
-        _check_domain(X[:, used], self.feature_range_[:, used], [FEATURE_NAMES[i] for i in used], "feature", floor)
+        _check_domain(X[:, used], self.feature_range_[:, used], [names[i] for i in used], "feature", floor)
         y = self.search_.predict(X)
         _check_domain(y, self.target_range_, list(TARGETS), "prediction")
         return y
@@ -329,22 +365,36 @@ class SpectralModel:
                              f"(fingerprint {self.well_fingerprint_[:12]}): retrain on simulations of this well")
 
     def predict_measurements(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray,
-                             well: Well) -> tuple[float, float]:
+                             well: Well, top_torque: np.ndarray | None = None) -> tuple[float, float]:
         """eps (Pa) and w_f (N) from one record: t (s, uniform, any sample rate), w(t, 0) (N), v(t, 0) (m/s),
+        and for a model trained with the torque (``torque``) T(t, 0) (N m, required; refused by an axial model),
         measured on `well`, at least ``record_duration`` long (one rock: the features are the whole record's).
         """
         self.check_well(well)
+        self.check_torque(top_torque is not None)
         dt = record_step(t)
         t = np.asarray(t, dtype=float)
-        for name, signal in (("top_force", top_force), ("top_velocity", top_velocity)):
-            require(np.shape(signal) == t.shape, f"{name}.shape", f"{t.shape}, one sample per time", np.shape(signal))
+        signals = {"top_force": top_force, "top_velocity": top_velocity, "top_torque": top_torque}
+        for name, signal in signals.items():
+            if signal is not None:
+                require(np.shape(signal) == t.shape, f"{name}.shape", f"{t.shape}, one sample per time",
+                        np.shape(signal))
         duration = t[-1] - t[0]
         require(duration >= self.record_duration * (1.0 - DURATION_TOLERANCE), "record duration",
                 f">= {self.record_duration:g} s (the training records' duration)", f"{duration:g} s")
         features = spectral_features(samples(top_force, "top_force", MIN_SAMPLES),
-                                     samples(top_velocity, "top_velocity", MIN_SAMPLES), dt)
+                                     samples(top_velocity, "top_velocity", MIN_SAMPLES), dt, top_torque)
         eps, friction_weight = self.predict(features[np.newaxis, :], well)[0]
         return float(eps), float(friction_weight)
+
+    def check_torque(self, has_torque: bool) -> None:
+        """ValueError unless a record with (``has_torque``) or without a top torque is what the model reads."""
+        if has_torque != self.torque:
+            wanted = ("a torsional record with its top torque: this model was trained with the torque's features "
+                      f"{', '.join(TORQUE_FEATURES)}" if self.torque else
+                      "an axial record without a top torque: this model was trained on the axial features only")
+            given = "a record with a top torque" if has_torque else "a record without a top torque"
+            raise ValueError(f"top_torque: allowed {wanted}; got {given} (train a model on records like this one)")
 
     def save(self, path: str | Path) -> None:
         """Write the fitted model (with its well) to a joblib file."""
@@ -361,9 +411,8 @@ class SpectralModel:
         require(isinstance(model, SpectralModel), f"{path}", "a saved SpectralModel", type(model).__name__)
         return model
 
-    @staticmethod
-    def _features(X: np.ndarray) -> np.ndarray:
+    def _features(self, X: np.ndarray) -> np.ndarray:
         X = finite_array(np.asarray(X, dtype=float), "X")
-        require(X.ndim == 2 and X.shape[1] == len(FEATURE_NAMES), "X.shape",
-                f"(n_runs, {len(FEATURE_NAMES)}): {FEATURE_NAMES}", X.shape)
+        names = self.record_features_
+        require(X.ndim == 2 and X.shape[1] == len(names), "X.shape", f"(n_runs, {len(names)}): {names}", X.shape)
         return X

@@ -1,0 +1,156 @@
+"""Algorithm 3 with the top torque's features (issue 11 item 3): plumbing, refusal, and the SNR 5 figures.
+
+The reduced tests train on a small torsional sweep (the paper's well twisting, top drive at 10 rad/s, 20 s
+records at 200 cells, SNR 5) and check what the torque adds: its features in the training set and the
+model, a torsional model refusing an axial record and an axial model a torsional one. The slow study
+(docs/decisions.md, "Algorithm 3 with the torque") trains the network with and without the torque's
+features on the same runs and reads the three rocks at SNR 5.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from sklearn.exceptions import ConvergenceWarning
+
+from cosim.engine.sensor import Sensor
+from cosim.executor import Executor
+from cosim.network_training import fit_model, grid_for, training_set
+from cosim.scenarios.loader import paper_rocks
+from cosim.simulation import simulate
+from cosim.testing import small_scenario
+from estimators.spectral_ml import (
+    FEATURE_NAMES,
+    TORQUE_FEATURE_SETS,
+    TORQUE_FEATURES,
+    TORSION_FEATURE_NAMES,
+    spectral_features,
+)
+
+#: The paper's well twisting, turned by the top drive at 10 rad/s (side friction off: docs/decisions.md).
+TORSION = {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0}}
+
+
+def torsion_scenario(duration: float, cells: int, overrides: dict | None = None):
+    return small_scenario(duration, cells, {**TORSION, **(overrides or {})})
+
+
+@pytest.fixture(autouse=True)
+def _quiet_lbfgs():
+    with warnings.catch_warnings():  # judged by the estimates, not by L-BFGS's iteration budget
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        yield
+
+
+SMALL = torsion_scenario(20.0, 200)
+
+
+@pytest.fixture(scope="module")
+def small_set(tmp_path_factory, fmu_path):
+    return training_set(SMALL, 40, tmp_path_factory.mktemp("ml-torque") / "train", seed=0, executor=Executor(2))
+
+
+@pytest.fixture(scope="module")
+def models(small_set):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        torque = fit_model(SMALL, small_set, param_grid=grid_for("quick", True), cv=3)
+        axial = fit_model(SMALL, small_set.axial(), param_grid=grid_for("quick", False), cv=3)
+    return torque, axial
+
+
+def test_a_torsional_sweep_has_the_torque_features(small_set) -> None:
+    assert small_set.torque and small_set.features.shape == (small_set.runs, len(TORSION_FEATURE_NAMES))
+    assert small_set.axial().features.shape[1] == len(FEATURE_NAMES) and not small_set.axial().torque
+    torque = small_set.noise_free_features[:, len(FEATURE_NAMES):]
+    mean_torque = torque[:, TORQUE_FEATURES.index("mean_torque")]
+    assert np.all(mean_torque > 0.0)  # the top drive turns the string against the bit and the damping
+    assert not np.array_equal(small_set.features, small_set.noise_free_features)  # the torque measured too
+    gain = torque[:, TORQUE_FEATURES.index("torque_gain")]
+    eps = small_set.targets[:, 0]
+    assert np.corrcoef(np.log(eps), np.log(gain))[0, 1] ** 2 > 0.5  # the drive's torque response carries eps
+
+
+def test_models_record_their_features(models) -> None:
+    torque, axial = models
+    assert torque.torque and torque.record_features_ == TORSION_FEATURE_NAMES
+    assert set(torque.feature_set_scores_) >= set(TORQUE_FEATURE_SETS)  # the torque's sets were searched
+    assert not axial.torque and axial.record_features_ == FEATURE_NAMES
+    assert not set(TORQUE_FEATURES) & set(axial.features_)
+
+
+@pytest.fixture(scope="module")
+def record(fmu_path):
+    """One torsional run of sandstone (57 MPa), the training's noise."""
+    return simulate(SMALL, progress=False)
+
+
+def test_each_model_reads_its_own_records_and_refuses_the_other(models, record) -> None:
+    torque, axial = models
+    m, t = record.measured, record.signals["t"]
+    eps, _ = torque.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well,
+                                         top_torque=record.signals["top_torque"])
+    assert 57e6 / 2 < eps < 57e6 * 2  # 40 runs and the quick grid: plumbing, not accuracy (the slow study)
+    axial.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well)
+    with pytest.raises(ValueError, match="top_torque: allowed a torsional record"):
+        torque.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well)
+    with pytest.raises(ValueError, match="top_torque: allowed an axial record"):
+        axial.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well,
+                                   top_torque=record.signals["top_torque"])
+    axial_features = spectral_features(m["top_force"], m["top_velocity"], t[1] - t[0])[np.newaxis]
+    with pytest.raises(ValueError, match="X.shape"):
+        torque.predict(axial_features, SMALL.well)
+
+
+def test_torque_features_are_in_the_domain_check(models, record) -> None:
+    torque, _ = models
+    used = [f for f in torque.features_ if f in TORQUE_FEATURES]
+    if not used:
+        pytest.skip(f"CV chose no torque feature on 40 runs: {torque.features_}")
+    m, t = record.measured, record.signals["t"]
+    doubled = 2.0 * record.signals["top_torque"]  # another string's torque: every torque feature twice its own
+    with pytest.raises(ValueError, match="outside the training domain"):
+        torque.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well, top_torque=doubled)
+
+
+# The slow study: 400 runs of 20 s at 500 cells, the standard grid, the three rocks at SNR 5.
+STUDY_RUNS, STUDY_DRAWS, SNR = 400, 30, 5.0
+STUDY = torsion_scenario(20.0, 500)
+
+
+def noisy_records(rock: str, draws: int) -> tuple[np.ndarray, list[tuple[np.ndarray, ...]]]:
+    """One noise-free torsional run of ``rock`` (w_f the scenario's) and ``draws`` measurements of its top
+    force, velocity and torque, white noise at SNR 5 on each (eq. 42), seeds [draw, signal]."""
+    result = simulate(STUDY.with_overrides({"rock": {"name": rock}}), progress=False)
+    t = result.signals["t"]
+    clean = (result.sampled["top_force"], result.sampled["top_velocity"], result.signals["top_torque"])
+    return t, [tuple(Sensor(snr=SNR, rate=1.0 / (t[1] - t[0]), seed=(k, i)).measure(t, x)[1]
+                     for i, x in enumerate(clean)) for k in range(draws)]
+
+
+@pytest.mark.slow
+def test_torque_features_at_snr_5(tmp_path, fmu_path) -> None:
+    data = training_set(STUDY, STUDY_RUNS, tmp_path / "train", seed=0, executor=Executor(2))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        with_torque = fit_model(STUDY, data, param_grid={**grid_for("standard", True),
+                                                         "regressor__select__features": list(TORQUE_FEATURE_SETS)},
+                                n_jobs=2)
+        axial = fit_model(STUDY, data.axial(), param_grid=grid_for("standard", False), n_jobs=2)
+    print(f"\n{data.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), sweep {data.wall_time:.0f} s")
+    for name, model in (("with torque", with_torque), ("axial only", axial)):
+        print(f"{name}: features {model.features_}, CV R^2 {model.cv_target_scores_}")
+    rocks = paper_rocks()
+    for rock in ("sand", "sandstone", "granite"):
+        truth = rocks[rock].intrinsic_energy
+        t, draws = noisy_records(rock, STUDY_DRAWS)
+        eps = {name: np.array([model.predict_measurements(t, force, velocity, STUDY.well, **extra)[0]
+                               for force, velocity, torque in draws
+                               for extra in [{"top_torque": torque} if model.torque else {}]])
+               for name, model in (("with torque", with_torque), ("axial only", axial))}
+        for name, values in eps.items():
+            print(f"{rock} ({truth / 1e6:g} MPa), {name}: {values.mean() / 1e6:.2f} +- {values.std() / 1e6:.2f} MPa "
+                  f"({100 * (values.mean() / truth - 1):+.1f} %)")
+            assert abs(values.mean() / truth - 1.0) < 0.05  # Algorithm 3's target (issue 12): within 5 %
