@@ -31,7 +31,7 @@ features (:data:`~estimators.spectral_ml.TORQUE_FEATURES`) and trains a torsiona
 (``torque``), which searches the feature sets with and without them. The scenario's
 ``[sensors]`` measure the top force and velocity only; until they measure the torque
 too, the training measures it as it measures the top force (:func:`measured_torque`:
-the top force sensor's SNR, seed [seed, 2], the index after the two top signals'), so a
+the top force sensor's SNR, seed [seed, 3]: 0 and 1 are the top signals', 2 the geophones'), so a
 training at the sensors' SNR has the torque at the same.
 
 Default ranges (:func:`default_ranges`): eps 5 to 250 MPa (sand's 11 to granite's
@@ -58,11 +58,11 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
+from cosim.engine.sensor import Sensor
 from cosim.executor import Executor
 from cosim.plant import default_fmu
 from cosim.scenarios.loader import Scenario
 from cosim.simulation import SimulationResult
-from cosim.engine.sensor import Sensor
 from cosim.sweep import Parameter, Sweep, combine, run_sweep, sweep_record
 from estimators.reconstruction import record_step
 from estimators.spectral_ml import (
@@ -153,13 +153,13 @@ def check_ranges(scenario: Scenario, ranges: TrainingRanges) -> None:
 
 def measured_torque(result: SimulationResult) -> np.ndarray:
     """The top torque (N m) of a torsional run as the training measures it: noise-free without a top force
-    sensor, else white noise at the top force sensor's SNR (paper eq. 42, a_rms of this torque), seed [seed, 2]
+    sensor, else white noise at the top force sensor's SNR (paper eq. 42, a_rms of this torque), seed [seed, 3]
     (module docstring)."""
     clean = result.signals["top_torque"]
     force_sensor = result.scenario.sensors.get("top_force")
     if force_sensor is None:
         return clean.copy()
-    sensor = Sensor(snr=force_sensor.snr, rate=force_sensor.rate, seed=(force_sensor.seed[0], 2))
+    sensor = Sensor(snr=force_sensor.snr, rate=force_sensor.rate, seed=(force_sensor.seed[0], 3))
     return sensor.measure(result.signals["t"], clean)[1]
 
 

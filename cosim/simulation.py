@@ -377,6 +377,8 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         network = settings.network
         blocks.append(NetworkTracker("network", network.model, well, step, network.window, network.interval))
         links += [(f"{name}_sensor.measured", f"network.{name}") for name in TOP_SIGNALS]
+        if any(p.name == "top_torque" for p in blocks[-1].inputs):  # as the FMU gives it (no torque sensor)
+            links.append(("drillstring.top_torque", "network.top_torque"))
         streamed.update({k: v for k, v in STREAMED.items() if v[0].startswith("network.")})
     record: list[Block] = []
     if settings.record:

@@ -1,7 +1,8 @@
 """Algorithm 3 online: the spectral network on a sliding window of the top signals.
 
 One sample of the top force w(t, 0) (N) and top velocity v(t, 0) (m/s) per :meth:`update`,
-at the fixed interval ``dt`` (s). The last ``window`` seconds are kept (a ring); once it is
+and of the top torque T(t, 0) (N m) for a model trained with the torque's features (and only
+for one), at the fixed interval ``dt`` (s). The last ``window`` seconds are kept (a ring); once it is
 full, and then every ``interval`` seconds, the window's features
 (:func:`estimators.spectral_ml.spectral_features`, which do not depend on the window's
 length or sample rate) go through the network (:meth:`SpectralModel.predict`). Between
@@ -62,16 +63,20 @@ class SlidingSpectralEstimator:
         self.model.check_well(self.well)
         self.window_samples_ = round(window / dt) + 1
         self.interval_samples_ = max(1, round(interval / dt))
-        self._ring = np.zeros((2, self.window_samples_))
+        self._ring = np.zeros((3 if self.model.torque else 2, self.window_samples_))
         self.samples_ = 0
         self.refusals_ = 0
         self.last_refusal_ = ""
         self.estimate_ = (math.nan, math.nan)
         return self
 
-    def update(self, top_force: float, top_velocity: float) -> tuple[float, float]:
-        """Take the next sample of w(t, 0) (N) and v(t, 0) (m/s); return (eps Pa, w_f N) of the window so far."""
-        self._ring[:, self.samples_ % self.window_samples_] = (top_force, top_velocity)
+    def update(self, top_force: float, top_velocity: float, top_torque: float | None = None) -> tuple[float, float]:
+        """Take the next sample of w(t, 0) (N), v(t, 0) (m/s) and, for a torsional model, T(t, 0) (N m); return
+        (eps Pa, w_f N) of the window so far."""
+        if (top_torque is not None) != self.model.torque:
+            self.model.check_torque(top_torque is not None)
+        sample = (top_force, top_velocity) if top_torque is None else (top_force, top_velocity, top_torque)
+        self._ring[:, self.samples_ % self.window_samples_] = sample
         self.samples_ += 1
         beyond = self.samples_ - self.window_samples_
         if beyond >= 0 and beyond % self.interval_samples_ == 0:
@@ -80,9 +85,9 @@ class SlidingSpectralEstimator:
 
     def _estimate(self) -> tuple[float, float]:
         oldest = self.samples_ % self.window_samples_
-        force, velocity = np.roll(self._ring, -oldest, axis=1)
+        force, velocity, *torque = np.roll(self._ring, -oldest, axis=1)
         try:
-            features = spectral_features(force, velocity, self.dt)[np.newaxis, :]
+            features = spectral_features(force, velocity, self.dt, *torque)[np.newaxis, :]
             eps, friction_weight = self.model.predict(features, self.well)[0]
         except ValueError as e:  # outside the training domain: no estimate, and why
             self.refusals_ += 1

@@ -28,6 +28,7 @@ from estimators.spectral_ml import (
     TORSION_FEATURE_NAMES,
     spectral_features,
 )
+from estimators.spectral_online import SlidingSpectralEstimator
 
 #: The paper's well twisting, turned by the top drive at 10 rad/s (side friction off: docs/decisions.md).
 TORSION = {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0}}
@@ -113,6 +114,23 @@ def test_torque_features_are_in_the_domain_check(models, record) -> None:
     doubled = 2.0 * record.signals["top_torque"]  # another string's torque: every torque feature twice its own
     with pytest.raises(ValueError, match="outside the training domain"):
         torque.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well, top_torque=doubled)
+
+
+def test_online_with_the_torque_is_the_models_estimate_of_each_window(models, record) -> None:
+    torque, axial = models
+    m, t, top_torque = record.measured, record.signals["t"], record.signals["top_torque"]
+    dt = t[1] - t[0]
+    estimator = SlidingSpectralEstimator(torque, SMALL.well, dt, interval=1.0).reset()
+    for k in range(t.size):
+        estimate = estimator.update(m["top_force"][k], m["top_velocity"][k], top_torque[k])
+    window = slice(t.size - estimator.window_samples_, t.size)
+    expected = torque.predict(spectral_features(m["top_force"][window], m["top_velocity"][window], dt,
+                                                top_torque[window])[np.newaxis], SMALL.well)[0]
+    np.testing.assert_allclose(estimate, expected, rtol=1e-12)
+    with pytest.raises(ValueError, match="top_torque: allowed a torsional record"):
+        estimator.update(m["top_force"][0], m["top_velocity"][0])
+    with pytest.raises(ValueError, match="top_torque: allowed an axial record"):
+        SlidingSpectralEstimator(axial, SMALL.well, dt).reset().update(0.0, 0.0, 0.0)
 
 
 # The slow study: 400 runs of 20 s at 500 cells, the standard grid, the three rocks at SNR 5.

@@ -16,6 +16,7 @@ from estimators.spectral_ml import (
     FEATURE_NAMES,
     FEATURE_SETS,
     RESPONSE_FEATURES,
+    TORSION_FEATURE_NAMES,
     SpectralModel,
     amplitude_at,
     dominant_peaks,
@@ -82,6 +83,38 @@ def test_features_do_not_depend_on_the_record(duration: float, rate: float, driv
     reference = spectral_features(*drive_record(20.0, 1000.0, drive))
     features = spectral_features(*drive_record(duration, rate, drive))
     assert features[0] == pytest.approx(drive, abs=1e-3) and reference[0] == pytest.approx(drive, abs=1e-3)
+    np.testing.assert_allclose(features[1:], reference[1:], rtol=1e-4)
+
+
+#: A top torque's gain against the top force at the drive (m: N m per N) and its phase (rad), and its mean (N m),
+#: of the order of the paper's well turned at 10 rad/s.
+TORQUE_GAIN, TORQUE_PHASE, MEAN_TORQUE = 6.5e-3, 2.3, 6600.0
+
+
+def torque_record(duration: float, rate: float) -> tuple[np.ndarray, ...]:
+    """:func:`drive_record` with a top torque: MEAN_TORQUE, the drive through TORQUE_GAIN, TORQUE_PHASE, and the
+    first torsional mode's free oscillation started with the record (0.4 Hz, 500 N m decaying at 0.1 /s)."""
+    force, velocity, dt = drive_record(duration, rate)
+    t = dt * np.arange(force.size)
+    torque = (MEAN_TORQUE + 4e3 * TORQUE_GAIN * np.sin(2 * math.pi * t + TORQUE_PHASE)
+              + 500.0 * np.exp(-0.1 * t) * np.sin(2 * math.pi * 0.4 * t))
+    return force, velocity, dt, torque
+
+
+def test_torque_features_of_a_known_response() -> None:
+    force, velocity, dt, torque = torque_record(20.0, 1000.0)
+    features = dict(zip(TORSION_FEATURE_NAMES, spectral_features(force, velocity, dt, torque), strict=True))
+    assert features["torque_gain"] == pytest.approx(TORQUE_GAIN, rel=1e-4)
+    assert features["torque_phase"] == pytest.approx(TORQUE_PHASE, abs=1e-4)
+    assert features["mean_torque"] == pytest.approx(MEAN_TORQUE, rel=1e-4)
+    np.testing.assert_array_equal(spectral_features(force, velocity, dt, torque)[:len(FEATURE_NAMES)],
+                                  spectral_features(force, velocity, dt))  # the axial features unchanged
+
+
+@pytest.mark.parametrize("duration, rate", [(30.0, 976.0), (60.0, 500.0), (25.0, 1234.0)])
+def test_torque_features_do_not_depend_on_the_record(duration: float, rate: float) -> None:
+    reference = spectral_features(*torque_record(20.0, 1000.0))
+    features = spectral_features(*torque_record(duration, rate))
     np.testing.assert_allclose(features[1:], reference[1:], rtol=1e-4)
 
 

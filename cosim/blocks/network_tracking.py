@@ -2,7 +2,8 @@
 
 :class:`NetworkTracker` is an :class:`cosim.engine.adapters.OnlineBlock` around
 :class:`estimators.spectral_online.SlidingSpectralEstimator`: inputs ``top_force`` (N) and
-``top_velocity`` (m/s) as the sensors give them, outputs ``intrinsic_energy_estimate`` (Pa) and
+``top_velocity`` (m/s) as the sensors give them, and ``top_torque`` (N m) for a model trained with
+the torque's features, outputs ``intrinsic_energy_estimate`` (Pa) and
 ``friction_weight_estimate`` (N), the network's estimate of the last ``window`` seconds, updated
 every ``interval`` seconds and held in between. NaN until the window is full and where the
 network refuses a window (outside its training domain); every run starts afresh.
@@ -25,6 +26,9 @@ class NetworkTracker(OnlineBlock):
         from estimators.spectral_online import SlidingSpectralEstimator  # scikit-learn: only where a network runs
 
         self.estimator = SlidingSpectralEstimator(network(model), well, step, window, interval).reset()
-        super().__init__(name, self.estimator.update, [Port("top_force", "N"), Port("top_velocity", "m/s")],
+        inputs = [Port("top_force", "N"), Port("top_velocity", "m/s")]
+        if self.estimator.model.torque:
+            inputs.append(Port("top_torque", "N m"))
+        super().__init__(name, self.estimator.update, inputs,
                          [Port("intrinsic_energy_estimate", "Pa"), Port("friction_weight_estimate", "N")],
                          reset=self.estimator.reset)

@@ -205,7 +205,7 @@ def swd(args: argparse.Namespace) -> int:
 
         def network() -> float:
             return model.predict_measurements(measured["t"], measured["top_force"], measured["top_velocity"],
-                                              well=well)[0]
+                                              well=well, top_torque=measured.get("top_torque"))[0]
     try:
         result = estimate_swd(well, bit, record, args.vp_init_from, network, reconstruction_time=elapsed)
     except ValueError as e:

@@ -84,7 +84,8 @@ def train_ml(args: argparse.Namespace) -> int:
 
 def _ml_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", help="model file written by drillcosim train-ml")
-    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]")
+    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]"
+                   "[,top_torque,top_angular_velocity] (the top torque for a model trained with torsion)")
     p.add_argument("--scenario", default=None,
                    help="scenario (TOML, or 'default') whose well the measurements come from (default: the model's)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
@@ -109,7 +110,7 @@ def estimate_ml(args: argparse.Namespace) -> int:
     began = time.perf_counter()
     try:
         eps, friction_weight = model.predict_measurements(record["t"], record["top_force"], record["top_velocity"],
-                                                          well)
+                                                          well, record.get("top_torque"))
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
     print_estimate(RockEstimate(eps, time.perf_counter() - began, 0.0, friction_weight=friction_weight).as_json(),
