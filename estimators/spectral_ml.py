@@ -30,6 +30,14 @@ searches over :data:`FEATURE_SETS` as well as network sizes, and
 :attr:`SpectralModel.feature_set_scores_` reports the best cross-validated R^2 of each
 set. The drive's frequency is not a network input: it is checked (below).
 
+With torsion (section 7.2: "the torque spectrum" among the features), a record also gives
+the top torque T(t, 0) (N m) and :data:`TORQUE_FEATURES`: the top torque's gain (m) and
+phase (rad) against the top force at the drive, T/W read like the admittance, and its
+window-weighted mean, normalised alike (free of the record's length and rate). A model
+trained with them (``torque``; grid :data:`FEATURE_SETS` and :data:`TORQUE_FEATURE_SETS`)
+records the features it reads (``record_features_``: :data:`TORSION_FEATURE_NAMES`) and
+refuses a record without a top torque, as an axial model refuses one with it.
+
 Targets: eps (Pa) and w_f (N), predicted together by an
 ``sklearn.neural_network.MLPRegressor`` (scaled inputs; targets ln eps and w_f, scaled, so
 that eps's error counts relative) chosen by ``GridSearchCV``. A model is valid only for
@@ -39,7 +47,8 @@ friction weight w_f, which is a target (unknown), not part of the well's identit
 
 With the duration of its training records (``record_duration``), the model also reads
 measurements directly: :meth:`SpectralModel.predict_measurements` takes t (s), w(t, 0)
-(N), v(t, 0) (m/s) at any uniform sample rate, at least ``record_duration`` long, and
+(N), v(t, 0) (m/s) (and T(t, 0) (N m) with the torque) at any uniform sample rate, at least
+``record_duration`` long, and
 returns (eps (Pa), w_f (N)) of the whole record (one rock: for a record that crosses
 formations, :class:`~estimators.spectral_online.SlidingSpectralEstimator`).
 

@@ -133,6 +133,21 @@ def test_online_with_the_torque_is_the_models_estimate_of_each_window(models, re
         SlidingSpectralEstimator(axial, SMALL.well, dt).reset().update(0.0, 0.0, 0.0)
 
 
+def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu_path, tmp_path) -> None:
+    """``[estimators.network]`` with a torsional model: the block takes the FMU's top torque (the sensors measure
+    the axial signals only) and streams the sliding estimator's values on the same record."""
+    path = tmp_path / "torque.joblib"
+    models[0].save(path)
+    scenario = torsion_scenario(22.0, 200, {"estimators": {"network": {"model": str(path), "interval": 0.5}}})
+    result = simulate(scenario, fmu_path)
+    estimator = SlidingSpectralEstimator(models[0], SMALL.well, SMALL.step, interval=0.5).reset()
+    offline = np.array([estimator.update(*sample) for sample in
+                        zip(result.measured["top_force"], result.measured["top_velocity"],
+                            result.signals["top_torque"], strict=True)])
+    np.testing.assert_array_equal(result.streamed["network_intrinsic_energy_estimate"], offline[:, 0])
+    assert np.isfinite(offline[-1, 0])
+
+
 # The slow study: 400 runs of 20 s at 500 cells, the standard grid, the three rocks at SNR 5.
 STUDY_RUNS, STUDY_DRAWS, SNR = 400, 30, 5.0
 STUDY = torsion_scenario(20.0, 500)

@@ -28,7 +28,7 @@ class NetworkTracker(OnlineBlock):
         self.estimator = SlidingSpectralEstimator(network(model), well, step, window, interval).reset()
         inputs = [Port("top_force", "N"), Port("top_velocity", "m/s")]
         if self.estimator.model.torque:
-            inputs.append(Port("top_torque", "N m"))
+            inputs.append(Port("top_torque", "N.m"))
         super().__init__(name, self.estimator.update, inputs,
                          [Port("intrinsic_energy_estimate", "Pa"), Port("friction_weight_estimate", "N")],
                          reset=self.estimator.reset)
