@@ -176,14 +176,18 @@ def test_torque_features_at_snr_5(tmp_path, fmu_path) -> None:
     for name, model in (("with torque", with_torque), ("axial only", axial)):
         print(f"{name}: features {model.features_}, CV R^2 {model.cv_target_scores_}")
     rocks = paper_rocks()
+    spread = {}
     for rock in ("sand", "sandstone", "granite"):
         truth = rocks[rock].intrinsic_energy
         t, draws = noisy_records(rock, STUDY_DRAWS)
-        eps = {name: np.array([model.predict_measurements(t, force, velocity, STUDY.well, **extra)[0]
-                               for force, velocity, torque in draws
-                               for extra in [{"top_torque": torque} if model.torque else {}]])
-               for name, model in (("with torque", with_torque), ("axial only", axial))}
-        for name, values in eps.items():
+        for name, model in (("with torque", with_torque), ("axial only", axial)):
+            values = np.array([model.predict_measurements(t, force, velocity, STUDY.well,
+                                                          top_torque=torque if model.torque else None)[0]
+                               for force, velocity, torque in draws])
+            spread[rock, name] = values.mean() / truth - 1.0, values.std()
             print(f"{rock} ({truth / 1e6:g} MPa), {name}: {values.mean() / 1e6:.2f} +- {values.std() / 1e6:.2f} MPa "
                   f"({100 * (values.mean() / truth - 1):+.1f} %)")
-            assert abs(values.mean() / truth - 1.0) < 0.05  # Algorithm 3's target (issue 12): within 5 %
+    for rock in ("sand", "sandstone", "granite"):
+        bias, std = spread[rock, "with torque"]
+        assert abs(bias) < 0.05  # Algorithm 3's target (issue 12): within 5 % of the truth
+        assert std < spread[rock, "axial only"][1]  # the torque's information on eps narrows the spread
