@@ -17,18 +17,20 @@ from sklearn.exceptions import ConvergenceWarning
 
 from cosim.engine.sensor import Sensor
 from cosim.executor import Executor
-from cosim.network_training import fit_model, grid_for, training_set
+from cosim.network_training import cache_key, default_ranges, fit_model, grid_for, training_set
 from cosim.scenarios.loader import paper_rocks
 from cosim.simulation import simulate
 from cosim.testing import small_scenario
 from estimators.spectral_ml import (
     FEATURE_NAMES,
+    FEATURE_SETS,
     TORQUE_FEATURE_SETS,
     TORQUE_FEATURES,
     TORSION_FEATURE_NAMES,
     spectral_features,
 )
 from estimators.spectral_online import SlidingSpectralEstimator
+from fmu_models.build import cache_root
 
 #: The paper's well twisting, turned by the top drive at 10 rad/s (side friction off: docs/decisions.md).
 TORSION = {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0}}
@@ -148,7 +150,7 @@ def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu
     assert np.isfinite(offline[-1, 0])
 
 
-# The slow study: 400 runs of 20 s at 500 cells, the standard grid, the three rocks at SNR 5.
+# The slow study: 400 runs of 20 s at 500 cells, the standard grid, the three rocks at SNR 5, 30 draws.
 STUDY_RUNS, STUDY_DRAWS, SNR = 400, 30, 5.0
 STUDY = torsion_scenario(20.0, 500)
 
@@ -163,24 +165,38 @@ def noisy_records(rock: str, draws: int) -> tuple[np.ndarray, list[tuple[np.ndar
                      for i, x in enumerate(clean)) for k in range(draws)]
 
 
+#: The torque's dynamic features only (no mean torque): how much of the gain is the drive's torque response.
+DYNAMIC_TORQUE_SETS = [features + ("torque_gain", "torque_phase") for features in FEATURE_SETS]
+
+
+def fit_on_sets(data, sets: list[tuple[str, ...]]):
+    return fit_model(STUDY, data, param_grid={**grid_for("standard", data.torque),
+                                              "regressor__select__features": sets}, n_jobs=2)
+
+
 @pytest.mark.slow
-def test_torque_features_at_snr_5(tmp_path, fmu_path) -> None:
-    data = training_set(STUDY, STUDY_RUNS, tmp_path / "train", seed=0, executor=Executor(2))
+def test_torque_features_at_snr_5(fmu_path) -> None:
+    """The sweep is the one ``train_for_well`` would run for this scenario (its cache entry: a second run
+    resumes it); three networks on its runs, the same noise draws for all."""
+    ranges = default_ranges(STUDY)
+    sweep_dir = cache_root() / "spectral-ml" / cache_key(STUDY, STUDY_RUNS, 0, ranges, False, "standard") / "training"
+    data = training_set(STUDY, STUDY_RUNS, sweep_dir, seed=0, ranges=ranges, executor=Executor(2))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        with_torque = fit_model(STUDY, data, param_grid={**grid_for("standard", True),
-                                                         "regressor__select__features": list(TORQUE_FEATURE_SETS)},
-                                n_jobs=2)
-        axial = fit_model(STUDY, data.axial(), param_grid=grid_for("standard", False), n_jobs=2)
-    print(f"\n{data.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), sweep {data.wall_time:.0f} s")
-    for name, model in (("with torque", with_torque), ("axial only", axial)):
+        with_torque = fit_on_sets(data, list(TORQUE_FEATURE_SETS))
+        dynamic = fit_on_sets(data, DYNAMIC_TORQUE_SETS)
+        axial = fit_on_sets(data.axial(), list(FEATURE_SETS))
+    print(f"\n{data.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), {data.resumed} resumed, "
+          f"sweep {data.wall_time:.0f} s")
+    networks = (("with torque", with_torque), ("torque gain, phase only", dynamic), ("axial only", axial))
+    for name, model in networks:
         print(f"{name}: features {model.features_}, CV R^2 {model.cv_target_scores_}")
     rocks = paper_rocks()
     spread = {}
     for rock in ("sand", "sandstone", "granite"):
         truth = rocks[rock].intrinsic_energy
         t, draws = noisy_records(rock, STUDY_DRAWS)
-        for name, model in (("with torque", with_torque), ("axial only", axial)):
+        for name, model in networks:
             values = np.array([model.predict_measurements(t, force, velocity, STUDY.well,
                                                           top_torque=torque if model.torque else None)[0]
                                for force, velocity, torque in draws])
