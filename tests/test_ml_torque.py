@@ -150,15 +150,18 @@ def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu
     assert np.isfinite(offline[-1, 0])
 
 
-# The slow study: 400 runs of 20 s at 500 cells, the standard grid, the three rocks at SNR 5, 30 draws.
-STUDY_RUNS, STUDY_DRAWS, SNR = 400, 30, 5.0
-STUDY = torsion_scenario(20.0, 500)
+# The slow studies: the standard grid, the three rocks at SNR 5, 30 draws; 400 runs of 20 s at 500 cells
+# without side friction, 300 at 200 cells with the paper's (a run costs ~15 times more: docs/decisions.md).
+STUDY_DRAWS, SNR = 30, 5.0
+PAPER_FRICTION = {"friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}}
+STUDIES = {"no side friction": (torsion_scenario(20.0, 500), 400),
+           "side friction": (torsion_scenario(20.0, 200, PAPER_FRICTION), 300)}
 
 
-def noisy_records(rock: str, draws: int) -> tuple[np.ndarray, list[tuple[np.ndarray, ...]]]:
+def noisy_records(scenario, rock: str, draws: int) -> tuple[np.ndarray, list[tuple[np.ndarray, ...]]]:
     """One noise-free torsional run of ``rock`` (w_f the scenario's) and ``draws`` measurements of its top
     force, velocity and torque, white noise at SNR 5 on each (eq. 42), seeds [draw, signal]."""
-    result = simulate(STUDY.with_overrides({"rock": {"name": rock}}), progress=False)
+    result = simulate(scenario.with_overrides({"rock": {"name": rock}}), progress=False)
     t = result.signals["t"]
     clean = (result.sampled["top_force"], result.sampled["top_velocity"], result.signals["top_torque"])
     return t, [tuple(Sensor(snr=SNR, rate=1.0 / (t[1] - t[0]), seed=(k, i)).measure(t, x)[1]
@@ -169,23 +172,25 @@ def noisy_records(rock: str, draws: int) -> tuple[np.ndarray, list[tuple[np.ndar
 DYNAMIC_TORQUE_SETS = [features + ("torque_gain", "torque_phase") for features in FEATURE_SETS]
 
 
-def fit_on_sets(data, sets: list[tuple[str, ...]]):
-    return fit_model(STUDY, data, param_grid={**grid_for("standard", data.torque),
+def fit_on_sets(scenario, data, sets: list[tuple[str, ...]]):
+    return fit_model(scenario, data, param_grid={**grid_for("standard", data.torque),
                                               "regressor__select__features": sets}, n_jobs=2)
 
 
 @pytest.mark.slow
-def test_torque_features_at_snr_5(fmu_path) -> None:
+@pytest.mark.parametrize("study", list(STUDIES))
+def test_torque_features_at_snr_5(study, fmu_path) -> None:
     """The sweep is the one ``train_for_well`` would run for this scenario (its cache entry: a second run
     resumes it); three networks on its runs, the same noise draws for all."""
-    ranges = default_ranges(STUDY)
-    sweep_dir = cache_root() / "spectral-ml" / cache_key(STUDY, STUDY_RUNS, 0, ranges, False, "standard") / "training"
-    data = training_set(STUDY, STUDY_RUNS, sweep_dir, seed=0, ranges=ranges, executor=Executor(2))
+    scenario, runs = STUDIES[study]
+    ranges = default_ranges(scenario)
+    sweep_dir = cache_root() / "spectral-ml" / cache_key(scenario, runs, 0, ranges, False, "standard") / "training"
+    data = training_set(scenario, runs, sweep_dir, seed=0, ranges=ranges, executor=Executor(2))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        with_torque = fit_on_sets(data, list(TORQUE_FEATURE_SETS))
-        dynamic = fit_on_sets(data, DYNAMIC_TORQUE_SETS)
-        axial = fit_on_sets(data.axial(), list(FEATURE_SETS))
+        with_torque = fit_on_sets(scenario, data, list(TORQUE_FEATURE_SETS))
+        dynamic = fit_on_sets(scenario, data, DYNAMIC_TORQUE_SETS)
+        axial = fit_on_sets(scenario, data.axial(), list(FEATURE_SETS))
     print(f"\n{data.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), {data.resumed} resumed, "
           f"sweep {data.wall_time:.0f} s")
     networks = (("with torque", with_torque), ("torque gain, phase only", dynamic), ("axial only", axial))
@@ -195,9 +200,9 @@ def test_torque_features_at_snr_5(fmu_path) -> None:
     spread = {}
     for rock in ("sand", "sandstone", "granite"):
         truth = rocks[rock].intrinsic_energy
-        t, draws = noisy_records(rock, STUDY_DRAWS)
+        t, draws = noisy_records(scenario, rock, STUDY_DRAWS)
         for name, model in networks:
-            values = np.array([model.predict_measurements(t, force, velocity, STUDY.well,
+            values = np.array([model.predict_measurements(t, force, velocity, scenario.well,
                                                           top_torque=torque if model.torque else None)[0]
                                for force, velocity, torque in draws])
             spread[rock, name] = values.mean() / truth - 1.0, values.std()
