@@ -52,6 +52,7 @@ _EXPORTS = {
     "Sine": "cosim.engine.sources",
     "SumOfSines": "cosim.engine.sources",
     "Chirp": "cosim.engine.sources",
+    "Prbs": "cosim.engine.sources",
     "Steps": "cosim.engine.sources",
     "Playback": "cosim.engine.sources",
     "Sensor": "cosim.engine.sensor",

@@ -154,6 +154,60 @@ class Chirp(Source):
         return self._phase_end + TWO_PI * self.f1 * (t - self.duration)
 
 
+class Prbs(Source):
+    """mean + amplitude x(t): a maximum-length pseudo-random binary sequence, periodic.
+
+    x takes the levels +-1 of the m-sequence of a ``register``-bit shift register
+    (``scipy.signal.max_len_seq``, its standard taps, all ones to start), one level per ``clock`` seconds,
+    so its period is (2^register - 1) clock; each change of level is a half-cosine ``ramp`` (s, 0 <= ramp
+    <= clock; 0: a step), so that the force and its slope are continuous for ramp > 0. Before t = 0 the
+    force is ``mean`` (the steady state the run starts from) and the first level is ramped to from there.
+    """
+
+    def __init__(self, name: str, mean: float, amplitude: float, clock: float, register: int, ramp: float = 0.0,
+                 unit: str = "", output: str = "value") -> None:
+        super().__init__(name, unit, output)
+        if not (math.isfinite(clock) and clock > 0.0):
+            raise ValueError(f"source '{name}': prbs clock = {clock!r} s: allowed > 0")
+        if not 0.0 <= ramp <= clock:
+            raise ValueError(f"source '{name}': prbs ramp = {ramp!r} s: allowed 0 to the clock, {clock!r} s")
+        from scipy.signal import max_len_seq  # here: only a PRBS input needs scipy in the worker
+
+        self.mean, self.amplitude, self.clock, self.ramp = float(mean), float(amplitude), float(clock), float(ramp)
+        self._levels = 2.0 * max_len_seq(int(register))[0].astype(float) - 1.0
+
+    @property
+    def period(self) -> float:
+        """(2^register - 1) clock, s."""
+        return self._levels.size * self.clock
+
+    @property
+    def steady_level(self) -> float:
+        return self.mean
+
+    def _transition(self, t: float) -> tuple[float, float, float]:
+        """(level before, level after, time since the change, s) of the bit holding t."""
+        if t < 0.0:
+            return 0.0, 0.0, math.inf
+        j = math.floor(t / self.clock + 1e-9)
+        before = self._levels[(j - 1) % self._levels.size] if j > 0 else 0.0
+        return float(before), float(self._levels[j % self._levels.size]), t - j * self.clock
+
+    def value(self, t: float) -> float:
+        before, after, since = self._transition(t)
+        if since >= self.ramp:
+            return self.mean + self.amplitude * after
+        return self.mean + self.amplitude * (before + (after - before) * 0.5 * (1.0 - math.cos(math.pi * since
+                                                                                               / self.ramp)))
+
+    def derivatives(self, t: float) -> tuple[float, float]:
+        before, after, since = self._transition(t)
+        if since >= self.ramp:
+            return 0.0, 0.0
+        rate, jump = math.pi / self.ramp, self.amplitude * (after - before)
+        return 0.5 * jump * rate * math.sin(rate * since), 0.5 * jump * rate * rate * math.cos(rate * since)
+
+
 class Steps(Source):
     """Piecewise constant: ``initial`` before times[0], values[k] from times[k] on (s, strictly increasing)."""
 

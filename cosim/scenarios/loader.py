@@ -3,7 +3,7 @@
 Sections: ``[string]`` with ``[[string.sections]]``, ``[survey]``, ``[bha]``,
 ``[bit]``, ``[rock]`` (optional ``[[rock.changes]]``: the rock's intrinsic energy
 from a given time on), ``[input]`` (the top force; kinds constant, sine, sines,
-chirp, steps, csv), ``[simulation]``, optional ``[sensors]`` (no section, or no
+chirp, prbs, steps, csv), ``[simulation]``, optional ``[sensors]`` (no section, or no
 snr for a signal: noise-free). SI units; force positive in compression.
 
 The loader builds the one well description, :class:`estimators.well.Well`; the
@@ -80,7 +80,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "density": _DENSITY,
         "changes": Key("tables", required=False, table=CHANGE),
     },
-    "input": {"kind": Key("string", choices=("constant", "sine", "sines", "chirp", "steps", "csv"))},
+    "input": {"kind": Key("string", choices=("constant", "sine", "sines", "chirp", "prbs", "steps", "csv"))},
     "simulation": {
         "duration": number("s", high=1e6, positive=True),
         "cells": Key("integer", low=10, high=100_000),
@@ -113,6 +113,9 @@ INPUT_KINDS: dict[str, dict[str, Key]] = {
               "phases": Key("numbers", "rad", required=False, length=(1, 100))},
     "chirp": {"mean": _FORCE, "amplitude": _AMPLITUDE, "f0": _FREQUENCY, "f1": _FREQUENCY,
               "sweep_time": number("s", high=1e6, positive=True)},
+    "prbs": {"mean": _FORCE, "amplitude": _AMPLITUDE, "clock": number("s", high=1e3, positive=True),
+             "register": Key("integer", low=2, high=24),
+             "ramp": number("s", 0.0, 1e3, required=False, default=0.0)},
     "steps": {"initial": _FORCE, "times": Key("numbers", "s"), "values": Key("numbers", "N", -1e9, 1e9)},
     "csv": {"path": Key("string"), "column": Key("string", required=False, default="top_force")},
 }
@@ -161,6 +164,7 @@ class Scenario:
             "sines": lambda: sources.SumOfSines(name, p["mean"], p["amplitudes"], p["frequencies"],
                                                 p.get("phases"), "N"),
             "chirp": lambda: sources.Chirp(name, p["mean"], p["amplitude"], p["f0"], p["f1"], p["sweep_time"], "N"),
+            "prbs": lambda: sources.Prbs(name, p["mean"], p["amplitude"], p["clock"], p["register"], p["ramp"], "N"),
             "steps": lambda: sources.Steps(name, p["initial"], p["times"], p["values"], "N"),
             "csv": lambda: sources.Playback(name, *self._playback, "N"),
         }
@@ -389,6 +393,9 @@ def _check_input_lengths(inp: dict, where: str) -> None:
                           "allowed equal lengths")
     if inp["kind"] == "steps" and any(b <= a for a, b in pairwise(inp["times"])):
         raise SchemaError(f"{where}[input] times = {inp['times']} is out of range: allowed strictly increasing")
+    if inp["kind"] == "prbs" and inp["ramp"] > inp["clock"]:
+        raise SchemaError(f"{where}[input] ramp = {inp['ramp']!r} is out of range: allowed 0 to the clock, "
+                          f"{inp['clock']!r} s")
 
 
 def _sensors(table: dict | None, step: float) -> dict[str, Sensor]:

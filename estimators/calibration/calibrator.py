@@ -1,0 +1,281 @@
+"""Self-calibration of the well from its own top signals: :class:`WellCalibrator`.
+
+What the top signals can tell (:mod:`estimators.calibration.admittance`): per section the
+travel time tau_i = L_i / c_i, the impedance Z_i = A_i sqrt(E_i rho_i) and the damping k_i; at the
+bit the BHA mass Mb and K = a zeta eps / omega. Not L, E, rho, A apart; not a, zeta, omega or eps
+apart; not the survey, the mud, g or w_f (static: they set the steady state only). What the
+bit-state reconstruction needs is exactly tau, Z and k per section (its kernels and delays),
+Algorithm 2 needs Mb besides, and its eps is K omega / (a zeta): the bit's a, zeta, omega stay
+the user's.
+
+The fit (:mod:`estimators.calibration.fit`): the measured top admittance at the harmonics of a
+periodic drive (:mod:`estimators.calibration.spectra`), by errors-in-variables least squares
+with a Gaussian prior centred on the user's well (each of L, E, rho, A, k per section and Mb
+known to a relative standard deviation ``uncertainty``; K without prior), started from the
+user's well and a scan over K, and continued over widening bands (the phase of a travel-time
+error grows with frequency: starting at f = 1 / (8 x 3 prior standard deviations of the travel
+time) keeps it below pi / 4, each band doubling the last).
+
+Identifiability: the posterior standard deviation of each parameter (Gauss-Newton Fisher
+information of the data plus the prior's) against its prior: a parameter whose uncertainty
+the data do not at least halve (:data:`IDENTIFIED`) is *not identified*; it is then held at
+the user's value and the others refitted, and it is reported (``not_identified_``), with the
+combinations of parameters the data cannot tell apart (``weak_combinations_``). K, which has
+no prior, is identified when its relative standard deviation is below :data:`IDENTIFIED`.
+
+The calibrated well (``well_``): with the prior's independent errors on log L, log E, log rho,
+log A (equal variance), the data fix log tau = log L - (log E - log rho) / 2 and
+log Z = log A + (log E + log rho) / 2; the most probable physical values given both are the
+user's moved along the two (orthogonal) rows of that map, each by its change / 1.5:
+d log L = d log tau / 1.5, d log E = (d log Z - d log tau) / 3, d log rho = (d log tau + d log Z) / 3,
+d log A = d log Z / 1.5. So the calibrated well has exactly the fitted tau and Z, and the bit
+depth, the survey's end and the buoyed weight move by what the data and the prior together
+say. The survey is described to the new bit depth (:meth:`estimators.well.Survey.ending_at`).
+
+Start-up transient: the drive's first seconds excite the string's free modes, which decay as
+exp(-alpha t) (alpha the smallest decay rate of the string's resonances in the band,
+:func:`~estimators.calibration.fit.slowest_decay`, of the user's well); ``settle`` = "auto" skips
+ln(:data:`TRANSIENT_DECAY`) / alpha seconds, by which their amplitude has fallen 1000-fold.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from sklearn.base import BaseEstimator
+from sklearn.exceptions import NotFittedError
+
+from estimators._input_checks import require
+from estimators.calibration.admittance import UNITS, parameter_names, well_parameters
+from estimators.calibration.fit import data_cost, fisher_information, fit, slowest_decay
+from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra
+from estimators.reconstruction.reconstructor import UNIFORM_TOLERANCE, record_step
+from estimators.well import Well
+
+#: A parameter is identified when the data cut its prior standard deviation at least by half.
+IDENTIFIED = 0.5
+#: ``settle = "auto"``: skip the time in which the slowest mode's amplitude falls by this factor.
+TRANSIENT_DECAY = 1e3
+#: The start of K: a scan over this range (N s/m), log-spaced, at the user's string.
+CUTTING_COEFFICIENT_SCAN = (1e3, 1e9, 61)
+#: What the top signals cannot see at all (reported with every calibration).
+NOT_SEEN = ("per section the length, Young's modulus, density and area apart (only the travel time "
+            "L/c and the impedance A sqrt(E rho) are seen)",
+            "the bit's radius, zeta, omega and the rock's eps apart (only K = a zeta eps/omega)",
+            "the survey, the mud density, g and w_f (static: they set the steady state only)")
+
+
+@dataclass(frozen=True)
+class CalibratedValue:
+    """One parameter of the calibration: name (``travel_time[1]``...), unit, assumed (the user's; for K the
+    scan's start) and calibrated values, relative standard deviations (prior; data alone, the Cramer-Rao bound;
+    posterior), whether the data identify it and whether it was fitted (False: held at the assumed value)."""
+
+    name: str
+    unit: str
+    assumed: float
+    calibrated: float
+    prior_std: float
+    crb_std: float
+    std: float
+    identified: bool
+    fitted: bool
+
+    @property
+    def change(self) -> float:
+        """calibrated / assumed - 1."""
+        return self.calibrated / self.assumed - 1.0 if self.assumed else math.nan
+
+
+class WellCalibrator(BaseEstimator):
+    """Calibrated well from a record of the top force (N) and top velocity (m/s) under a periodic drive.
+
+    Parameters: ``uncertainty``, the relative standard deviation (1 sigma) of each of the user's L, E, rho,
+    A, k per section and Mb; ``band`` (Hz), the frequencies fitted; ``period`` (s), the drive's, or None
+    (found from the top force, :func:`~estimators.calibration.spectra.detect_period`); ``settle`` (s) before
+    the periods used, or "auto" (module docstring).
+
+    Learned at :meth:`fit`: ``well_`` (the calibrated :class:`~estimators.well.Well`), ``values_`` (one
+    :class:`CalibratedValue` per :func:`~estimators.calibration.admittance.parameter_names` entry),
+    ``not_identified_`` (names), ``weak_combinations_`` (texts), ``cutting_coefficient_`` (K, N s/m),
+    ``intrinsic_energy_`` (K omega / (a zeta) with the user's bit, Pa), ``period_``, ``settle_`` (s),
+    ``periods_`` (averaged), ``lines_`` (frequencies fitted), ``decay_rate_`` (alpha, 1/s),
+    ``cost_ratio_`` (the data cost per line: about 1 when the model and the noise levels fit the record).
+
+    Uncertainties (``values_``): ``crb_std``, the Cramer-Rao bound of the data alone with every parameter
+    free (inf where the data cannot fix it), and ``std``, the posterior's (data and prior, every parameter
+    free): also for a parameter fitted while others were held, so that it includes their uncertainty.
+    """
+
+    def __init__(self, uncertainty: float = 0.05, band: tuple[float, float] = (0.2, 20.0),
+                 period: float | None = None, settle: float | str = "auto") -> None:
+        self.uncertainty = uncertainty
+        self.band = band
+        self.period = period
+        self.settle = settle
+
+    def fit(self, well: Well, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> WellCalibrator:
+        """Calibrate ``well`` (the user's description) on the record (t in s, uniformly sampled)."""
+        require(math.isfinite(self.uncertainty) and 0.0 < self.uncertainty <= 1.0, "uncertainty",
+                "a relative standard deviation in (0, 1]", self.uncertainty)
+        low, high = (float(x) for x in self.band)
+        require(0.0 < low < high, "band", "[low, high] Hz with 0 < low < high", list(self.band))
+        t = np.asarray(t, dtype=float)
+        dt = record_step(t)
+        force = np.asarray(top_force, dtype=float)
+        velocity = np.asarray(top_velocity, dtype=float)
+        for name, values in (("top_force", force), ("top_velocity", velocity)):
+            require(values.shape == t.shape and bool(np.all(np.isfinite(values))), name,
+                    f"{t.size} finite samples, one per time", f"shape {values.shape}")
+        require(high < 0.25 / dt, "band", f"an upper end below half the Nyquist frequency ({0.25 / dt:g} Hz), "
+                "above which the noise is measured", list(self.band))
+        period = self._period_samples(force, dt)
+        assumed = well_parameters(well, 1.0)
+        prior = self._prior(well)
+        last = periodic_spectra(t, force, velocity, period, t[-1] - t[0] + dt - period * dt, (low, high))
+        assumed[-1] = _scan_cutting_coefficient(assumed, last.band(self._first_band(well, low, high)))
+        self.decay_rate_ = slowest_decay(assumed, (low, high))
+        self.settle_ = (math.log(TRANSIENT_DECAY) / self.decay_rate_ if self.settle == "auto"
+                        else float(self.settle))
+        require(math.isfinite(self.settle_) and self.settle_ >= 0.0, "settle", "a time >= 0 s or \"auto\"",
+                self.settle)
+        data = periodic_spectra(t, force, velocity, period, self.settle_, (low, high))
+        require(data.frequency.size >= 1, "the drive", f"power at some harmonic of its period in {low:g} to "
+                f"{high:g} Hz", "none")
+        free = (prior > 0.0) & (assumed > 0.0)
+        fitted = self._continued(data, assumed, assumed, prior, free, self._first_band(well, low, high))
+        posterior, crb = _uncertainties(fitted, data, prior, free)
+        identified = _identified(posterior, prior)
+        if not identified[free].all():  # held at the user's values, the others refitted; their (marginal)
+            free = free & identified      # uncertainties stay those with every parameter free
+            fitted = fit(data, np.where(free, fitted, assumed), assumed, prior, free).parameters
+        self.period_, self.periods_, self.lines_ = data.period, data.periods, data.frequency
+        self.cost_ratio_ = data_cost(fitted, data) / data.frequency.size
+        names = parameter_names(len(well.sections))
+        self.values_ = [CalibratedValue(n, UNITS[n.split("[")[0]], a, f, p if np.isfinite(p) else math.nan,
+                                        c, s, bool(i), bool(fr))
+                        for n, a, f, p, c, s, i, fr in zip(names, assumed, fitted, prior, crb, posterior,
+                                                           identified, free, strict=True)]
+        self.not_identified_ = [v.name for v in self.values_ if not v.fitted and v.prior_std > 0.0]
+        self.weak_combinations_ = _weak_combinations(fitted, data, prior, names)
+        self.cutting_coefficient_ = float(fitted[-1])
+        self.intrinsic_energy_ = self.cutting_coefficient_ * well.bit.omega / (well.bit.radius * well.bit.zeta)
+        self.well_ = calibrated_well(well, fitted)
+        return self
+
+    def _period_samples(self, force: np.ndarray, dt: float) -> int:
+        if self.period is None:
+            return detect_period(force, dt)
+        samples = round(float(self.period) / dt)
+        require(samples >= 2 and abs(samples * dt - self.period) <= UNIFORM_TOLERANCE * self.period * samples,
+                "period", f"a whole number (>= 2) of samples of {dt:g} s", self.period)
+        return samples
+
+    def _prior(self, well: Well) -> np.ndarray:
+        """Prior standard deviation of log p per parameter, u = ``uncertainty`` that of each of log L, log E,
+        log rho, log A, log k, log Mb: sqrt(1.5) u for log tau and log Z (sums of three of them with weights 1,
+        1/2, 1/2), u for log k and log Mb, none (inf) for K; 0 for a damping given as 0 (held at 0)."""
+        u = float(self.uncertainty)
+        per_section = [(math.sqrt(1.5) * u, math.sqrt(1.5) * u, u if s.damping > 0.0 else 0.0)
+                       for s in well.sections]
+        return np.array([x for triple in per_section for x in triple] + [u, math.inf])
+
+    def _first_band(self, well: Well, low: float, high: float) -> float:
+        """The first band's upper end (Hz): the phase of three prior standard deviations of the travel time
+        below pi / 4 (at least a decade above ``low``)."""
+        spread = 3.0 * math.sqrt(1.5) * self.uncertainty * well.travel_time
+        return min(high, max(10.0 * low, 1.0 / (8.0 * spread)))
+
+    @staticmethod
+    def _continued(data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior: np.ndarray,
+                   free: np.ndarray, first: float) -> np.ndarray:
+        """Fits on bands of upper end first, 2 first, 4 first, ... up to the whole band, each started from the last."""
+        top = float(data.frequency[-1])
+        edge = first
+        while True:
+            start = fit(data.band(edge), start, assumed, prior, free).parameters
+            if edge >= top:
+                return start
+            edge = min(2.0 * edge, top)
+
+    def report(self) -> list[CalibratedValue]:
+        """The calibrated values against the assumed ones (``values_``)."""
+        if not hasattr(self, "values_"):
+            raise NotFittedError("this WellCalibrator is not fitted yet: call fit(well, t, top_force, top_velocity)")
+        return list(self.values_)
+
+
+def _scan_cutting_coefficient(parameters: np.ndarray, data: AdmittanceData) -> float:
+    """The K (N s/m) of :data:`CUTTING_COEFFICIENT_SCAN` that fits ``data`` best with the other parameters held."""
+    low, high, n = CUTTING_COEFFICIENT_SCAN
+    candidates = np.logspace(math.log10(low), math.log10(high), n)
+    costs = [data_cost(np.r_[parameters[:-1], k], data) for k in candidates]
+    return float(candidates[int(np.argmin(costs))])
+
+
+def _uncertainties(parameters: np.ndarray, data: AdmittanceData, prior: np.ndarray,
+                   free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(posterior, Cramer-Rao) relative standard deviations; a held parameter keeps its prior's (and an infinite
+    bound: the data alone do not fix it)."""
+    information = fisher_information(parameters, data)
+    index = np.flatnonzero(free)
+    data_part = information[np.ix_(index, index)]
+    prior_part = np.diag([1.0 / p**2 if np.isfinite(p) and p > 0 else 0.0 for p in prior[index]])
+    posterior = np.where(np.isfinite(prior), prior, math.inf).astype(float)
+    crb = np.full(prior.size, math.inf)
+    posterior[index] = np.sqrt(np.diag(np.linalg.inv(data_part + prior_part)))
+    crb[index] = _bound(data_part)
+    return posterior, crb
+
+
+def _bound(information: np.ndarray) -> np.ndarray:
+    """sqrt(diag(F^-1)), inf where F is singular along a direction the parameter loads on."""
+    values, vectors = np.linalg.eigh(information)
+    tiny = values <= 1e-12 * max(float(values[-1]), 1e-300)
+    variances = (vectors[:, ~tiny] ** 2) @ (1.0 / values[~tiny])
+    loads = (vectors[:, tiny] ** 2).sum(axis=1) > 1e-6
+    return np.where(loads, math.inf, np.sqrt(variances))
+
+
+def _identified(posterior: np.ndarray, prior: np.ndarray) -> np.ndarray:
+    reference = np.where(np.isfinite(prior), prior, 1.0)
+    return posterior <= IDENTIFIED * reference
+
+
+def _weak_combinations(parameters: np.ndarray, data: AdmittanceData, prior: np.ndarray,
+                       names: list[str]) -> list[str]:
+    """The products of powers of parameters whose prior uncertainty the data cut by less than half (the data's
+    information along them below 3 times the prior's), as text: the strongest loadings of each such direction."""
+    scale = np.where(np.isfinite(prior), prior, 1.0)
+    held = scale == 0.0
+    keep = np.flatnonzero(~held)
+    information = fisher_information(parameters, data)[np.ix_(keep, keep)] * np.outer(scale[keep], scale[keep])
+    values, vectors = np.linalg.eigh(information)
+    texts = []
+    for value, vector in zip(values, vectors.T, strict=True):
+        if value >= (1.0 / IDENTIFIED) ** 2 - 1.0:
+            continue
+        powers = vector / scale[keep]
+        powers = powers / np.max(np.abs(powers))
+        strong = np.argsort(-np.abs(powers))[:3]
+        terms = " ".join(f"{names[keep[j]]}^{powers[j]:+.2f}" for j in strong if abs(powers[j]) > 0.1)
+        texts.append(f"{terms} (the data's information {max(value, 0.0):.2g} times the prior's)")
+    return texts
+
+
+def calibrated_well(well: Well, parameters: np.ndarray) -> Well:
+    """``well`` with the tau, Z, k of each section and Mb of ``parameters`` (model units), the physical values
+    moved as the module docstring says; the survey described to the new bit depth."""
+    sections = []
+    for i, s in enumerate(well.sections):
+        tau, z, k = parameters[3 * i : 3 * i + 3]
+        d_tau, d_z = math.log(tau / s.travel_time), math.log(z / s.impedance)
+        sections.append(replace(s, length=s.length * math.exp(d_tau / 1.5),
+                                youngs_modulus=s.youngs_modulus * math.exp((d_z - d_tau) / 3.0),
+                                density=s.density * math.exp((d_tau + d_z) / 3.0),
+                                area=s.area * math.exp(d_z / 1.5), damping=float(k)))
+    calibrated = replace(well, sections=tuple(sections), bha=replace(well.bha, mass=float(parameters[-2])))
+    return replace(calibrated, survey=well.survey.ending_at(calibrated.length))
+

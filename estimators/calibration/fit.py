@@ -1,0 +1,128 @@
+"""The least-squares fit of the top admittance (CasADi/Ipopt), its Fisher information and the string's slowest mode.
+
+Cost (errors in variables: both top signals are noisy): the sample maximum-likelihood cost of
+the frequency domain (Pintelon and Schoukens, System Identification, 2nd ed., 2012, ch. 10),
+sum_k |V_k - Y(i omega_k) W_k|^2 / (sigma_V^2 + |Y(i omega_k)|^2 sigma_W^2), which is consistent
+when the input is noisy too (its expectation is minimal at the true Y; plain output error
+|V - Y W|^2 would shrink |Y|), plus a Gaussian prior on the logarithms of the parameters that
+have one: sum_j ((log p_j - log p_j,assumed) / sigma_j)^2. At the truth the data part is about
+the number of lines (each complex residual has unit variance).
+
+Parameters: the logarithms of :func:`~estimators.calibration.admittance.parameter_names` relative
+to a start, those marked free; the others held. Its Gauss-Newton Fisher information
+J^T J (J the Jacobian of the normalised residuals in the log-parameters) gives the Cramer-Rao
+bound of the relative errors, (J^T J)^-1, and with the prior's information the posterior's.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from estimators.calibration.admittance import admittance, admittance_function
+from estimators.calibration.spectra import AdmittanceData
+
+_IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-10,
+                  "ipopt.max_iter": 500}
+#: A free parameter moves at most by this factor from its start in one fit (a bound that keeps Ipopt in the
+#: physical range; a fit that ends on it is reported by the caller).
+MAX_FACTOR = 3.0
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """The fitted parameters (model units), the data part of the cost at them, Ipopt's status."""
+
+    parameters: np.ndarray
+    data_cost: float
+    status: str
+
+
+def _residuals(p: ca.MX, data: AdmittanceData) -> ca.MX:
+    """Normalised complex residuals (real parts, then imaginary parts) of the lines of ``data``."""
+    n = data.frequency.size
+    omega = 2.0 * math.pi * data.frequency
+    y_re, y_im = admittance_function((p.shape[0] - 2) // 3).map(n)(p, ca.DM.zeros(1, n), ca.DM(omega).T)
+    w_re, w_im = ca.DM(data.force.real).T, ca.DM(data.force.imag).T
+    v_re, v_im = ca.DM(data.velocity.real).T, ca.DM(data.velocity.imag).T
+    r_re = v_re - (y_re * w_re - y_im * w_im)
+    r_im = v_im - (y_re * w_im + y_im * w_re)
+    scale = ca.sqrt(data.velocity_noise + (y_re * y_re + y_im * y_im) * data.force_noise)
+    return ca.vertcat((r_re / scale).T, (r_im / scale).T)
+
+
+def fit(data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior_std: np.ndarray,
+        free: np.ndarray) -> FitResult:
+    """The MAP parameters from ``start``: the free ones fitted, the others held at their start.
+
+    assumed: the prior's centre (model units); prior_std: the prior's standard deviation of log p_j (0 or inf:
+    none; only free parameters use it); free: a mask."""
+    index = np.flatnonzero(free)
+    x = ca.MX.sym("x", index.size)
+    entries = [ca.MX(float(v)) for v in start]
+    for k, j in enumerate(index):
+        entries[j] = float(start[j]) * ca.exp(x[k])
+    p = ca.vertcat(*entries)
+    data_part = ca.sumsqr(_residuals(p, data))
+    offsets = np.log(start[index] / assumed[index])
+    with np.errstate(divide="ignore"):
+        weights = np.where(np.isfinite(prior_std[index]) & (prior_std[index] > 0), 1.0 / prior_std[index], 0.0)
+    prior_part = ca.sumsqr((x + ca.DM(offsets)) * ca.DM(weights))
+    cost_at_start = float(ca.Function("c", [x], [data_part])(np.zeros(index.size)))
+    scale = 1.0 / max(1.0, cost_at_start)
+    solver = ca.nlpsol("calibration", "ipopt", {"x": x, "f": scale * (data_part + prior_part)}, _IPOPT_OPTIONS)
+    bound = math.log(MAX_FACTOR)
+    solution = solver(x0=np.zeros(index.size), lbx=-bound, ubx=bound)
+    fitted = np.array(start, dtype=float)
+    fitted[index] = start[index] * np.exp(np.asarray(solution["x"]).ravel())
+    data_cost = float(ca.Function("c", [x], [data_part])(solution["x"]))
+    return FitResult(fitted, data_cost, solver.stats()["return_status"])
+
+
+def fisher_information(parameters: np.ndarray, data: AdmittanceData) -> np.ndarray:
+    """J^T J of the normalised residuals in the logarithms of all the parameters, at ``parameters``."""
+    u = ca.MX.sym("u", parameters.size)
+    p = ca.DM(parameters) * ca.exp(u)
+    jacobian = ca.Function("j", [u], [ca.jacobian(_residuals(p, data), u)])
+    j = np.asarray(jacobian(np.zeros(parameters.size)))
+    return j.T @ j
+
+
+def data_cost(parameters: np.ndarray, data: AdmittanceData) -> float:
+    """The data part of the cost at ``parameters``."""
+    p = ca.MX.sym("p", parameters.size)
+    return float(ca.Function("c", [p], [ca.sumsqr(_residuals(p, data))])(parameters))
+
+
+def slowest_decay(parameters: np.ndarray, band: tuple[float, float], resolution: float = 0.002) -> float:
+    """The smallest decay rate alpha (1/s) of the string's modes resonating in ``band`` (Hz): the poles
+    s = -alpha + i omega of Y (zeros of 1/Y, by Newton from each peak of |Y(i omega)| on a grid of
+    ``resolution`` Hz). The start-up transient of a drive decays as exp(-alpha t)."""
+    f = np.arange(max(band[0], resolution), band[1], resolution)
+    magnitude = np.abs(admittance(parameters, 2j * math.pi * f))
+    peaks = np.flatnonzero((magnitude[1:-1] > magnitude[:-2]) & (magnitude[1:-1] > magnitude[2:])) + 1
+    rates = []
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for k in peaks:
+            s = _pole_near(parameters, 2j * math.pi * f[k])
+            if np.isfinite(s) and s.real < 0.0 and band[0] <= s.imag / (2 * math.pi) <= band[1]:
+                rates.append(-s.real)
+    if not rates:
+        raise ValueError(f"the string has no resonance in the band {band[0]:g} to {band[1]:g} Hz: allowed a band "
+                         "holding at least one mode (widen it)")
+    return float(min(rates))
+
+
+def _pole_near(parameters: np.ndarray, s: complex, iterations: int = 50) -> complex:
+    """A zero of 1/Y by Newton's method from s (derivative by a complex difference); NaN if it diverges."""
+    for _ in range(iterations):
+        h = 1e-7 * abs(s)
+        g = 1.0 / admittance(parameters, np.array([s]))[0]
+        step = g * h / (1.0 / admittance(parameters, np.array([s + h]))[0] - g)
+        s -= step
+        if not np.isfinite(s) or abs(step) < 1e-12 * abs(s):
+            break
+    return s

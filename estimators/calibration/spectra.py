@@ -1,0 +1,110 @@
+"""The measured top admittance's data: the spectra of a periodic drive's steady response, and their noise.
+
+A drive of period P (a PRBS, or sines at harmonics of 1/P) makes the string's response
+periodic once the start-up transient has decayed; over a whole number of periods the DFT of
+the two top signals then obeys V_k = Y(i 2 pi k / P) W_k exactly (no leakage, no window),
+at the harmonics k / P the drive excites. :func:`periodic_spectra` averages the last
+``periods`` whole periods after ``settle`` seconds (which divides the noise's variance by the
+number of periods) and keeps the excited harmonics of a band.
+
+Noise: additive white noise on each top signal, of the variance
+:func:`estimators.reconstruction.filtering.white_noise_variance` measures in the upper half of
+the band (where the string's signals are negligible); on the averaged period's DFT (unnormalised,
+n_P samples) each line's noise is complex Gaussian of variance n_P sigma^2 / periods.
+
+Excited lines: the harmonics where the drive's line power exceeds both :data:`LINE_SNR` times
+its noise and :data:`LINE_FLOOR` times the strongest line (a line 40 dB below the drive carries
+next to no information, and a noise-free record would otherwise pass round-off).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from estimators._input_checks import require
+from estimators.reconstruction.filtering import white_noise_variance
+
+#: A line is used when its drive power is this many times its noise power ...
+LINE_SNR = 10.0
+#: ... and at least this fraction of the strongest line's.
+LINE_FLOOR = 1e-4
+#: Normalised autocorrelation a repetition of the top force must reach to count as its period.
+PERIODIC = 0.5
+
+
+@dataclass(frozen=True)
+class AdmittanceData:
+    """The averaged period's excited lines: frequency (Hz), W and V (the unnormalised DFT of the top force, N,
+    and of the top velocity, m/s, over one period), their noise variances per line (N^2, (m/s)^2), the period (s),
+    the number of periods averaged and the time the first of them starts (s, from the record's start)."""
+
+    frequency: np.ndarray
+    force: np.ndarray
+    velocity: np.ndarray
+    force_noise: float
+    velocity_noise: float
+    period: float
+    periods: int
+    start: float
+
+    def band(self, high: float) -> AdmittanceData:
+        """The lines up to ``high`` Hz."""
+        keep = self.frequency <= high
+        return AdmittanceData(self.frequency[keep], self.force[keep], self.velocity[keep], self.force_noise,
+                              self.velocity_noise, self.period, self.periods, self.start)
+
+
+def detect_period(top_force: np.ndarray, dt: float) -> int:
+    """The top force's period in samples: the first repetition (beyond the autocorrelation's main lobe)
+    within 10 % of the best one, if that reaches :data:`PERIODIC`; ValueError when the force does not repeat
+    within half the record (no periodic drive)."""
+    x = np.asarray(top_force, dtype=float) - float(np.mean(top_force))
+    n = x.size
+    spectrum = np.fft.rfft(x, 2 * n)
+    r = np.fft.irfft(np.abs(spectrum) ** 2)[: n // 2 + 1]
+    if not r[0] > 0.0:
+        raise ValueError("top_force is constant: allowed a periodic drive (e.g. [input] kind = \"prbs\")")
+    r = r / r[0] * n / (n - np.arange(r.size))  # unbiased: each lag over the samples it has
+    below = np.flatnonzero(r < PERIODIC)
+    if below.size == 0:
+        raise ValueError("top_force: its autocorrelation stays above 0.5 over half the record: allowed a drive "
+                         "that repeats at least twice in the record")
+    lags = np.arange(below[0], r.size)
+    best = float(np.max(r[lags]))
+    if best < PERIODIC:
+        raise ValueError(f"top_force does not repeat within half the record ({n * dt:g} s): its autocorrelation "
+                         f"reaches {best:.2f} at most, allowed a periodic drive (>= {PERIODIC}), e.g. [input] kind = "
+                         "\"prbs\" repeated at least twice")
+    candidates = lags[r[lags] >= 0.9 * best]
+    # the first repetition: the run of consecutive lags from the first candidate on, and its maximum
+    breaks = np.flatnonzero(np.diff(candidates) > 1)
+    run = candidates[: breaks[0] + 1] if breaks.size else candidates
+    return int(run[np.argmax(r[run])])
+
+
+def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, period: int, settle: float,
+                     band: tuple[float, float]) -> AdmittanceData:
+    """The excited lines in ``band`` (Hz) of the average of the record's last whole periods (``period`` samples)
+    that start ``settle`` s or more after its first sample."""
+    dt = float(t[1] - t[0])
+    n = t.size
+    first = math.ceil(settle / dt - 1e-9)
+    periods = (n - first) // period
+    require(periods >= 1, "the record", f"at least one period ({period * dt:g} s) after the start-up transient "
+            f"({settle:g} s): {(first + period) * dt:g} s", f"{n * dt:g} s long")
+    start = n - periods * period
+    force = np.asarray(top_force, dtype=float)[start:].reshape(periods, period).mean(axis=0)
+    velocity = np.asarray(top_velocity, dtype=float)[start:].reshape(periods, period).mean(axis=0)
+    frequency = np.fft.rfftfreq(period, dt)
+    w, v = np.fft.rfft(force), np.fft.rfft(velocity)
+    force_noise = period * white_noise_variance(top_force) / periods
+    velocity_noise = period * white_noise_variance(top_velocity) / periods
+    power = np.abs(w) ** 2
+    in_band = (frequency >= band[0]) & (frequency <= band[1]) & (frequency > 0.0)
+    strongest = float(np.max(power[in_band])) if in_band.any() else 0.0
+    keep = in_band & (power > LINE_SNR * force_noise) & (power > LINE_FLOOR * strongest)
+    return AdmittanceData(frequency[keep], w[keep], v[keep], force_noise, velocity_noise, period * dt, periods,
+                          start * dt)
