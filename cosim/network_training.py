@@ -36,12 +36,24 @@ may grow by 3 % (v_s 4.1 mm/s, minimum bit velocity ~0.5 mm/s) and not 10 %
 w_f) has v_s <= 0 (:meth:`~estimators.well.Well.steady_velocity`); runs in which
 the bit still lifts off (``bit_drilling`` false) are dropped from training and
 counted.
+
+Well uncertainty (``well_uncertainty`` = d > 0, the user's protocol of ``study mismatch``): each
+run's well is drawn too, every parameter the estimators are given (:data:`UNCERTAIN`: per
+section the length, E, rho, A, k; the BHA mass; the bit's radius, zeta, omega; each non-zero
+survey inclination; the mud density) uniform in [1 - d, 1 + d] times the scenario's, so that
+the network learns what the top signals say about eps across the wells the user's description
+allows. Drawn independently, those factors move the buoyed weight by several times the load on
+the bit (the paper's case drills on 1.5 % of it), so the top force would lift most drawn wells
+off the bottom; each run's top force is set as a driller sets it, from the hook load off bottom:
+the mean load on the bit w0 + W_g(L) + W_bha is the scenario's (:func:`drilling_load_held`, the
+sweep's ``derived`` values, with the survey described to the drawn bit depth).
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
+import math
 import time
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
@@ -51,15 +63,20 @@ import pyarrow.parquet as pq
 
 from cosim.executor import Executor
 from cosim.plant import default_fmu
-from cosim.scenarios.loader import Scenario
+from cosim.scenarios.loader import Scenario, apply_overrides, parse_scenario
 from cosim.simulation import SimulationResult
 from cosim.sweep import Parameter, Sweep, combine, run_sweep, sweep_record
 from estimators.reconstruction import record_step
 from estimators.spectral_ml import FEATURE_NAMES, FEATURE_SETS, SpectralModel, spectral_features
+from estimators.well import Survey, Well
 from fmu_models.build import cache_root
 
 #: Scenario paths the training sweep varies.
 EPS, FRICTION, SEED = "rock.intrinsic_energy", "bit.friction_weight", "sensors.seed"
+#: With a well uncertainty, also these (see :func:`uncertain_values`): per section ...
+UNCERTAIN_SECTION = ("length", "youngs_modulus", "density", "area", "damping")
+#: ... and these, and each non-zero survey inclination.
+UNCERTAIN = ("string.mud_density", "bha.mass", "bit.radius", "bit.zeta", "bit.omega")
 #: Columns of the noise-free features in a training sweep's rows.
 NOISE_FREE = tuple(f"noise_free_{name}" for name in FEATURE_NAMES)
 #: Sensor seeds are drawn from [0, MAX_SEED].
@@ -129,31 +146,72 @@ def feature_row(result: SimulationResult) -> dict[str, float]:
             **dict(zip(NOISE_FREE, map(float, noise_free), strict=True))}
 
 
-def training_sweep(scenario: Scenario, n_runs: int, seed: int = 0, ranges: TrainingRanges | None = None) -> Sweep:
+def uncertain_values(well: Well) -> dict[str, float]:
+    """The scenario paths of the well's :data:`UNCERTAIN` values and their values (inclinations in degrees)."""
+    values = {"string.mud_density": well.mud_density, "bha.mass": well.bha.mass, "bit.radius": well.bit.radius,
+              "bit.zeta": well.bit.zeta, "bit.omega": well.bit.omega}
+    for i, section in enumerate(well.sections, start=1):
+        values.update({f"string.sections.{i}.{name}": getattr(section, name) for name in UNCERTAIN_SECTION})
+    values.update({f"survey.inclination_deg.{i}": math.degrees(theta)
+                   for i, theta in enumerate(well.survey.inclination, start=1) if theta > 0.0})
+    return {path: value for path, value in values.items() if value > 0.0}
+
+
+def drilling_load_held(base: Scenario, values: dict[str, float]) -> dict[str, object]:
+    """The sweep's ``derived`` values of a run with a drawn well: the survey described to the drawn bit depth
+    (:meth:`estimators.well.Survey.ending_at`) and the top force's ``input.mean`` that keeps the mean load on
+    the bit, w0 + W_g(L) + W_bha (N), the base scenario's."""
+    if "mean" not in base.data["input"]:
+        raise ValueError(f"[input] kind = {base.data['input']['kind']!r}: a drawn well needs an input with a mean "
+                         "(its level follows the drawn weight)")
+    document = apply_overrides(base.data, values)
+    length = sum(section["length"] for section in document["string"]["sections"])
+    survey = Survey.from_degrees(document["survey"]["md"], document["survey"]["inclination_deg"]).ending_at(length)
+    shape = {"survey.md": list(survey.md), "survey.inclination_deg": [math.degrees(x) for x in survey.inclination]}
+    well = parse_scenario(apply_overrides(document, shape), base.source).well
+
+    def hanging(w: Well) -> float:
+        return float(w.gravity_load(w.length)[0]) + w.bha_weight()
+
+    return {**shape, "input.mean": base.data["input"]["mean"] + hanging(base.well) - hanging(well)}
+
+
+def training_sweep(scenario: Scenario, n_runs: int, seed: int = 0, ranges: TrainingRanges | None = None,
+                   well_uncertainty: float = 0.0) -> Sweep:
     """The training sweep of ``scenario``: ``n_runs`` Latin-hypercube runs over eps (log-uniform), w_f and the
-    sensors' seed, features by :func:`feature_row`. Its base has the varied values neutral (every run sets
-    them), so scenarios that differ only there share a training set."""
+    sensors' seed, features by :func:`feature_row`; with ``well_uncertainty`` d > 0 the well's
+    :data:`UNCERTAIN` values too, uniform in [1 - d, 1 + d] times the scenario's, drilling as the scenario
+    (:func:`drilling_load_held`). Its base has the varied values neutral (every run sets them), so scenarios
+    that differ only there share a training set."""
     if n_runs < 1:
         raise ValueError(f"n_runs = {n_runs}: allowed >= 1")
+    if not 0.0 <= well_uncertainty < 1.0:
+        raise ValueError(f"well_uncertainty = {well_uncertainty!r}: allowed 0 <= d < 1 (a relative half-width)")
     ranges = ranges or default_ranges(scenario)
     check_ranges(scenario, ranges)
     parameters = [Parameter(EPS, low=ranges.intrinsic_energy[0], high=ranges.intrinsic_energy[1], scale="log"),
                   Parameter(FRICTION, low=ranges.friction_weight[0], high=ranges.friction_weight[1]),
                   Parameter(SEED, low=0.0, high=float(MAX_SEED), integer=True)]
     neutral = scenario.with_overrides({EPS: 1.0, FRICTION: 0.0, SEED: 0})
-    return Sweep(neutral, parameters, "lhs", samples=n_runs, seed=seed, row_function=f"{__name__}:feature_row")
+    derived = ""
+    if well_uncertainty > 0.0:
+        parameters += [Parameter(path, low=value * (1.0 - well_uncertainty), high=value * (1.0 + well_uncertainty))
+                       for path, value in uncertain_values(scenario.well).items()]
+        derived = f"{__name__}:drilling_load_held"
+    return Sweep(neutral, parameters, "lhs", samples=n_runs, seed=seed, row_function=f"{__name__}:feature_row",
+                 derived=derived)
 
 
 def training_set(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0,
                  ranges: TrainingRanges | None = None, executor: Executor | None = None, overwrite: bool = False,
-                 progress: bool = False) -> TrainingSet:
+                 progress: bool = False, well_uncertainty: float = 0.0) -> TrainingSet:
     """Run (or resume) the training sweep of ``scenario`` in ``out_dir`` (a sweep directory).
 
     executor: where the runs go (default: a local pool; on Dask the workers must see
     ``out_dir``); overwrite: replace the runs of another sweep found in ``out_dir``
-    (otherwise an error naming what differs).
+    (otherwise an error naming what differs); well_uncertainty: see :func:`training_sweep`.
     """
-    sweep = training_sweep(scenario, n_runs, seed, ranges)
+    sweep = training_sweep(scenario, n_runs, seed, ranges, well_uncertainty)
     ran: list[dict] = []
     began = time.perf_counter()
     run_sweep(sweep, out_dir, executor, resume=True, overwrite=overwrite, progress=progress, on_row=ran.append)
@@ -197,13 +255,13 @@ def _grid(name: str) -> dict | None:
 
 def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, ranges: TrainingRanges | None = None,
           executor: Executor | None = None, noise_free: bool = False, grid: str = "standard", cv: int = 5,
-          overwrite: bool = False, progress: bool = False) -> SpectralModel:
+          overwrite: bool = False, progress: bool = False, well_uncertainty: float = 0.0) -> SpectralModel:
     """Training sweep in ``out_dir`` (:func:`training_set`) then the network (``grid``: a :data:`GRIDS` name,
     ``cv`` folds); the model's provenance says how it was made."""
     ranges = ranges or default_ranges(scenario)
     param_grid = _grid(grid)
     executor = executor or Executor()
-    data = training_set(scenario, n_runs, out_dir, seed, ranges, executor, overwrite, progress)
+    data = training_set(scenario, n_runs, out_dir, seed, ranges, executor, overwrite, progress, well_uncertainty)
     provenance = {
         "scenario": scenario.source, "runs": data.runs, "runs_used": int(data.targets.shape[0]),
         "runs_failed": data.failed, "runs_lifting_off": data.lifting_off, "seed": seed,
@@ -211,34 +269,36 @@ def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, r
         "sensors": {name: sensor.snr for name, sensor in scenario.sensors.items()},
         "runs_resumed": data.resumed, "sweep_wall_time_s": data.wall_time,
         "runs_per_minute": 60.0 * (data.runs - data.resumed) / max(data.wall_time, 1e-9),
-        "workers": executor.describe(), "grid": grid,
+        "workers": executor.describe(), "grid": grid, "well_uncertainty": well_uncertainty,
     }
     return fit_model(scenario, data, noise_free, param_grid, cv, provenance=provenance, n_jobs=executor.workers)
 
 
 def cache_key(scenario: Scenario, n_runs: int, seed: int, ranges: TrainingRanges, noise_free: bool,
-              grid: str = "standard", fmu: str | Path | None = None) -> str:
+              grid: str = "standard", fmu: str | Path | None = None, well_uncertainty: float = 0.0) -> str:
     """Hash of what a trained model depends on: the training sweep's fingerprint (the scenario but the varied
     values, the plan, the FMU), the noise and the grid."""
-    sweep = sweep_record(training_sweep(scenario, n_runs, seed, ranges), fmu or default_fmu())
+    sweep = sweep_record(training_sweep(scenario, n_runs, seed, ranges, well_uncertainty), fmu or default_fmu())
     text = json.dumps([sweep["fingerprint"], noise_free, grid])
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def train_for_well(scenario: Scenario, n_runs: int, seed: int = 0, executor: Executor | None = None,
                    ranges: TrainingRanges | None = None, noise_free: bool = False, grid: str = "standard",
-                   cache_dir: str | Path | None = None) -> SpectralModel:
+                   cache_dir: str | Path | None = None, well_uncertainty: float = 0.0) -> SpectralModel:
     """The model of ``scenario``'s well from the cache, trained (and stored) first if missing.
 
     cache_dir: default ``$DRILLCOSIM_CACHE/spectral-ml``; entry ``<key>/model.joblib``
-    beside its training sweep ``<key>/training/`` (an interrupted training resumes).
+    beside its training sweep ``<key>/training/`` (an interrupted training resumes); well_uncertainty: see
+    :func:`training_sweep`.
     """
     ranges = ranges or default_ranges(scenario)
-    key = cache_key(scenario, n_runs, seed, ranges, noise_free, grid)
+    key = cache_key(scenario, n_runs, seed, ranges, noise_free, grid, well_uncertainty=well_uncertainty)
     entry = Path(cache_dir or cache_root() / "spectral-ml") / key
     path = entry / "model.joblib"
     if path.exists():
         return SpectralModel.load(path)
-    model = train(scenario, n_runs, entry / "training", seed, ranges, executor, noise_free, grid)
+    model = train(scenario, n_runs, entry / "training", seed, ranges, executor, noise_free, grid,
+                  well_uncertainty=well_uncertainty)
     model.save(path)
     return model

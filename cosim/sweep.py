@@ -17,6 +17,7 @@ A sweep file (TOML) describes the same object; :func:`load_sweep` builds it::
     seed = 0                  # random and lhs
     store = ["top_force"]     # optional: signals kept per run (list columns)
     row_function = "cosim.network_training:feature_row"   # optional, see below
+    derived = "cosim.network_training:drilling_load_held"  # optional, see below
 
     [[parameters]]
     name = "rock.intrinsic_energy"   # dotted path into the scenario
@@ -28,7 +29,10 @@ misspelled or out-of-range parameter is an error before any run starts.
 ``row_function`` ("module:function") is called in the worker with each run's
 :class:`~cosim.simulation.SimulationResult` and returns a dict of scalars added to the
 run's row: figures computed where the time series is (e.g. spectral features), so the
-series need not be stored.
+series need not be stored. ``derived`` ("module:function") is called when the plan is made
+with the base scenario and each run's values and returns more values for that run (dotted
+paths too): values that follow from the drawn ones (e.g. the top force that keeps a drawn
+well drilling as the nominal one); they are part of the plan, hence of the fingerprint.
 
 Execution (:mod:`cosim.executor`): workers receive a :class:`RunTask` (the base
 scenario's validated document, the run's values, the FMU's path; never FMU objects)
@@ -85,6 +89,7 @@ SWEEP = {
     "seed": Key("integer", low=0, required=False, default=0),
     "store": Key("strings", required=False, default=[]),
     "row_function": Key("string", required=False, default=""),
+    "derived": Key("string", required=False, default=""),
     "parameters": Key("tables", length=(1, 100), table=PARAMETER),
 }
 #: Summary figures not copied into a sweep row (the scenario name; wall time is ``elapsed``).
@@ -126,7 +131,8 @@ class Parameter:
 class Sweep:
     """Runs of ``base`` (a :class:`~cosim.scenarios.loader.Scenario`) with ``parameters`` varied: ``method``
     "grid" (every combination of the values), "random" or "lhs" (``samples`` runs, ``seed``); ``store``
-    the signals kept per run, ``row_function`` ("module:function") figures added to each row.
+    the signals kept per run, ``row_function`` ("module:function") figures added to each row, ``derived``
+    ("module:function" of the base scenario and a run's values) more values for each run.
 
     Made, it is checked: the fields, and every planned run's scenario (SchemaError naming the run).
     """
@@ -138,6 +144,7 @@ class Sweep:
     seed: int = 0
     store: Sequence[str] = ()
     row_function: str = ""
+    derived: str = ""
     _plan: tuple[dict[str, float | int], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -146,7 +153,8 @@ class Sweep:
         object.__setattr__(self, "parameters", tuple(self.parameters))
         object.__setattr__(self, "store", tuple(self.store))
         document = {"base": "", "method": self.method, "seed": self.seed, "store": list(self.store),
-                    "row_function": self.row_function, "parameters": [{"name": p.name} for p in self.parameters]}
+                    "row_function": self.row_function, "derived": self.derived,
+                    "parameters": [{"name": p.name} for p in self.parameters]}
         if self.samples is not None:
             document["samples"] = self.samples
         validate(document, SWEEP, "sweep:")
@@ -160,7 +168,11 @@ class Sweep:
             _check_parameter(p, self.method)
         if self.row_function:
             _row_function(self.row_function)
-        object.__setattr__(self, "_plan", tuple(self._make_plan()))
+        plan = self._make_plan()
+        if self.derived:
+            derive = _named_function(self.derived, "derived")
+            plan = [{**row, **derive(self.base, row)} for row in plan]
+        object.__setattr__(self, "_plan", tuple(plan))
         for run_id, overrides in enumerate(self._plan):
             try:
                 self.base.with_overrides(overrides)
@@ -237,6 +249,7 @@ def sweep_record(sweep: Sweep, fmu: str | Path) -> dict:
                    "row_function": sweep.row_function, "fmu_guid": fmu_guid(fmu)}
     fingerprint = hashlib.sha256(canonical_json(determining).encode()).hexdigest()
     made = {"source": sweep.base.source, "method": sweep.method, "samples": sweep.samples, "seed": sweep.seed,
+            "derived": sweep.derived,
             "parameters": [{k: v for k, v in p.__dict__.items() if v is not None} for p in sweep.parameters]}
     return {"fingerprint": fingerprint, **made, **determining}
 
@@ -255,13 +268,17 @@ class RunTask:
     row_function: str = ""
 
 
-@lru_cache(maxsize=8)
 def _row_function(name: str) -> Callable[[SimulationResult], dict]:
+    return _named_function(name, "row_function")
+
+
+@lru_cache(maxsize=8)
+def _named_function(name: str, key: str) -> Callable:
     module, _, function = name.partition(":")
     try:
         return getattr(importlib.import_module(module), function)
     except (ImportError, AttributeError):
-        raise SchemaError(f"row_function = {name!r}: no such function (allowed \"module:function\")") from None
+        raise SchemaError(f"{key} = {name!r}: no such function (allowed \"module:function\")") from None
 
 
 @lru_cache(maxsize=8)

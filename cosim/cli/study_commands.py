@@ -121,9 +121,13 @@ def _table3_args(p: argparse.ArgumentParser) -> None:
 
 
 def _table4_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.table4_wrong_well import ML_RUNS, RUNS, SNR
+    from cosim.studies.table4_wrong_well import ML_RUNS, PROTOCOLS, RUNS, SNR
 
     _table_args(p, "out/mismatch", RUNS, SNR, ", the paper's text; its caption says 5", ML_RUNS)
+    p.add_argument("--protocol", choices=(*PROTOCOLS, "both"), default="both",
+                   help="paper: the truth perturbed, the estimators given the nominal well (today's); user: the "
+                        "truth nominal, the estimators given a perturbed well, with and without calibration, and "
+                        "networks trained with the same uncertainty (default: both)")
 
 
 @action("rock-table", "eps of sand, sandstone, granite by SWD, direct and network estimation at SNR 5 "
@@ -139,12 +143,13 @@ def rock_table(args: argparse.Namespace) -> int:
 
 
 @action("mismatch", "eps of sandstone with every assumed parameter perturbed by up to 10, 20, 30 per cent "
-        "(paper Table 4)", _table4_args)
+        "(paper Table 4), in the paper's protocol and the user's (with and without calibration)", _table4_args)
 def mismatch(args: argparse.Namespace) -> int:
-    from cosim.studies.table4_wrong_well import run_table4
+    from cosim.studies.table4_wrong_well import PROTOCOLS, run_table4
 
+    protocols = PROTOCOLS if args.protocol == "both" else (args.protocol,)
     result = run_table4(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
-                        executor_from_args(args), args.overwrite, progress=sys.stderr.isatty())
+                        executor_from_args(args), args.overwrite, progress=sys.stderr.isatty(), protocols=protocols)
     sys.stdout.write(result.text)
     _print_files(result.files)
     return 0

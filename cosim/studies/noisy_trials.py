@@ -85,6 +85,19 @@ class Trial:
     options: tuple[tuple[str, object], ...]
     label: str
     ml_model: str | None = None
+    calibration: CalibrationTask | None = None
+
+
+@dataclass(frozen=True)
+class CalibrationTask:
+    """The run's well calibrated before the estimators (:class:`estimators.calibration.WellCalibrator`): a
+    noise-free calibration record of the same well and rock under a periodic drive (t s, top force N, top
+    velocity m/s; noise added per run at the trial's SNR) and the calibrator's ``uncertainty``."""
+
+    t: np.ndarray
+    top_force: np.ndarray
+    top_velocity: np.ndarray
+    uncertainty: float
 
 
 def _estimate_ml(trial: Trial, top: list[np.ndarray]) -> tuple[float, float]:
@@ -102,27 +115,21 @@ def run_trial(trial: Trial) -> dict:
     top = [Sensor(snr=trial.snr, rate=1.0 / dt, seed=(*rng_seed, k)).measure(clean.t, signal)[1]
            for k, signal in enumerate((clean.top_force, clean.top_velocity))]
     array = GeophoneArray(snr=trial.snr, seed=np.random.default_rng((*rng_seed, 2)))
-    true_record = array.record(BitPosition.of_well(clean.well), clean.rock.vp, clean.rock.vs, clean.bit_force, dt)
-    # the geophone processing places the bit with the survey it believes
-    record = SwdRecord(true_record.data, true_record.receiver_x, true_record.t0, true_record.dt,
-                       BitPosition.of_well(trial.assumed))
+    record = array.record(BitPosition.of_well(clean.well), clean.rock.vp, clean.rock.vs, clean.bit_force, dt)
     row: dict = {"label": trial.label, "rock": clean.rock.name, "run": trial.run,
                  "true_mpa": clean.rock.intrinsic_energy / 1e6,
-                 "eq31_true_vp_mpa": float(intrinsic_energy_from_vp(clean.rock.vp)) / 1e6, "error": ""}
-    reconstructor = fitted_reconstructor(trial.assumed, dt, trial.options)
-    bit, row["reconstruction_s"] = reconstruct(reconstructor, clean.t, *top)
-    for name, estimate in (("direct", lambda: estimate_direct(trial.assumed, bit)),
-                           ("swd", lambda: estimate_swd(trial.assumed, bit, record))):
+                 "eq31_true_vp_mpa": float(intrinsic_energy_from_vp(clean.rock.vp)) / 1e6}
+    row.update(_rock_estimates(trial, trial.assumed, top, record, ""))
+    if trial.calibration is not None:
         try:
-            result = estimate()
+            calibrated, figures = _calibrate(trial)
         except ValueError as e:
-            row.update({f"{name}_mpa": math.nan, f"{name}_s": math.nan})
-            row["error"] += f"{name}: {e}; "
-            continue
-        row[f"{name}_mpa"] = result.intrinsic_energy / 1e6
-        row[f"{name}_s"] = result.wall_time
-        if name == "swd":
-            row.update(swd_vp=result.vp, swd_vs=result.vs)
+            row["error"] += f"calibration: {e}; "
+        else:
+            row.update(figures)
+            estimates = _rock_estimates(trial, calibrated, top, record, "_cal")
+            row["error"] += estimates.pop("error")
+            row.update(estimates)
     if trial.ml_model is not None:
         try:
             eps, elapsed = _estimate_ml(trial, top)
@@ -133,15 +140,64 @@ def run_trial(trial: Trial) -> dict:
     return row
 
 
+def _rock_estimates(trial: Trial, well: Well, top: list[np.ndarray], record: SwdRecord, suffix: str) -> dict:
+    """Reconstruction with ``well``, then Algorithms 2 and 1 (the geophone processing places the bit of the true
+    ``record`` where ``well``'s survey puts it): ``direct{suffix}_mpa``, ``swd{suffix}_mpa``, their wall times
+    (s), SWD's Vp and Vs; a failing estimator's column is NaN and its message goes to ``error``."""
+    clean = trial.clean
+    row: dict = {"error": ""}
+    reconstructor = fitted_reconstructor(well, float(clean.t[1] - clean.t[0]), trial.options)
+    bit, row[f"reconstruction{suffix}_s"] = reconstruct(reconstructor, clean.t, *top)
+    located = SwdRecord(record.data, record.receiver_x, record.t0, record.dt, BitPosition.of_well(well))
+    for name, estimate in (("direct", lambda: estimate_direct(well, bit)),
+                           ("swd", lambda: estimate_swd(well, bit, located))):
+        try:
+            result = estimate()
+        except ValueError as e:
+            row.update({f"{name}{suffix}_mpa": math.nan, f"{name}{suffix}_s": math.nan})
+            row["error"] += f"{name}{suffix}: {e}; "
+            continue
+        row[f"{name}{suffix}_mpa"] = result.intrinsic_energy / 1e6
+        row[f"{name}{suffix}_s"] = result.wall_time
+        if name == "swd":
+            row.update({f"swd{suffix}_vp": result.vp, f"swd{suffix}_vs": result.vs})
+    return row
+
+
+def _calibrate(trial: Trial) -> tuple[Well, dict]:
+    """The assumed well calibrated on a noisy copy of the trial's calibration record, and figures for the row:
+    ``cal_s`` (wall time), ``cal_mpa`` (the calibration's own eps, K omega / (a zeta) with the assumed bit),
+    ``cal_cost_ratio``, ``cal_not_identified`` and, per model parameter, its error against the true well
+    (``cal_<name>_pct``) and the assumed one's (``assumed_<name>_pct``)."""
+    from estimators.calibration import WellCalibrator
+    from estimators.calibration.admittance import well_parameters
+
+    task, clean = trial.calibration, trial.clean
+    rate = 1.0 / float(task.t[1] - task.t[0])
+    top = [Sensor(snr=trial.snr, rate=rate, seed=(trial.seed, trial.run, 3 + k)).measure(task.t, signal)[1]
+           for k, signal in enumerate((task.top_force, task.top_velocity))]
+    began = time.perf_counter()
+    calibrator = WellCalibrator(uncertainty=task.uncertainty).fit(trial.assumed, task.t, *top)
+    figures: dict = {"cal_s": time.perf_counter() - began, "cal_mpa": calibrator.intrinsic_energy_ / 1e6,
+                     "cal_cost_ratio": calibrator.cost_ratio_,
+                     "cal_not_identified": " ".join(calibrator.not_identified_)}
+    truth = well_parameters(clean.well, clean.well.bit.cutting_coefficient(clean.rock.intrinsic_energy))
+    for value, true in zip(calibrator.values_, truth, strict=True):
+        figures[f"cal_{value.name}_pct"] = 100.0 * (value.calibrated / true - 1.0)
+        figures[f"assumed_{value.name}_pct"] = 100.0 * (value.assumed / true - 1.0)
+    return calibrator.well_, figures
+
+
 def run_trials(trials: Iterable[Trial], executor: Executor | None = None, progress: bool = False) -> list[dict]:
     """Rows of the trials, in order; ``executor``: where they run (default: a local pool)."""
     return list((executor or Executor()).map(run_trial, trials, ordered=True, progress=progress, unit="run"))
 
 
-def train_network(base: Scenario, runs: int, seed: int, executor: Executor | None, out: Path) -> str | None:
+def train_network(base: Scenario, runs: int, seed: int, executor: Executor | None, out: Path,
+                  well_uncertainty: float = 0.0, name: str = "network.joblib") -> str | None:
     """Algorithm 3's network for the base scenario's well (:func:`cosim.network_training.train_for_well`:
-    ``runs`` simulations varying eps and w_f, at the base scenario's sensors; cached on disk), saved as
-    ``out/network.joblib``; None when runs is 0 (the column is then "not available")."""
+    ``runs`` simulations varying eps and w_f, and with ``well_uncertainty`` the well, at the base scenario's
+    sensors; cached on disk), saved as ``out/name``; None when runs is 0 (the column is then "not available")."""
     if runs == 0:
         return None
     import warnings
@@ -152,9 +208,9 @@ def train_network(base: Scenario, runs: int, seed: int, executor: Executor | Non
 
     with warnings.catch_warnings():  # L-BFGS's iteration budget; the model's CV scores judge the fit
         warnings.simplefilter("ignore", ConvergenceWarning)
-        model = train_for_well(base, runs, seed=seed, executor=executor)
-    model.save(out / "network.joblib")
-    return str(out / "network.joblib")
+        model = train_for_well(base, runs, seed=seed, executor=executor, well_uncertainty=well_uncertainty)
+    model.save(out / name)
+    return str(out / name)
 
 
 def check_sizes(runs: int, snr: float, ml_runs: int = 0) -> None:

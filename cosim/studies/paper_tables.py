@@ -57,10 +57,13 @@ def _fmt(value: float, digits: int = 2) -> str:
     return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
 
 
+#: Column titles of the paper's three algorithms.
+TITLES = {"swd": "SWD (Alg. 1)", "direct": "direct (Alg. 2)", "ml": "network (Alg. 3)"}
+
+
 def markdown(table: Sequence[dict], key: str, key_title: str, algorithms: Sequence[str] = ("swd", "direct", "ml"),
-             extra: Sequence[tuple[str, str]] = ()) -> str:
+             extra: Sequence[tuple[str, str]] = (), titles: Mapping[str, str] = TITLES) -> str:
     """One line per group: key, extra columns, then per algorithm 'ours mean / std (paper mean / std)'."""
-    titles = {"swd": "SWD (Alg. 1)", "direct": "direct (Alg. 2)", "ml": "network (Alg. 3)"}
     head = [key_title, *(title for _, title in extra), *(titles[a] for a in algorithms)]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in table:
@@ -74,29 +77,33 @@ def markdown(table: Sequence[dict], key: str, key_title: str, algorithms: Sequen
 
 def plot_groups(rows: list[dict], group: str, groups: Sequence[object], truths: Sequence[float],
                 paper: Sequence[dict[str, tuple[float, float]]], path: Path, title: str,
-                swd_targets: Sequence[float] | None = None) -> None:
+                swd_targets: Sequence[float] | None = None,
+                algorithms: Mapping[str, tuple[str, str | None]] | None = None) -> None:
     """Per group, one panel: our eps per run (dots) per algorithm, the paper's mean +- std (bars), the truth
-    and, if given, SWD's own target (31) of the true Vp (dashed)."""
+    and, if given, SWD's own target (31) of the true Vp (dashed). algorithms: column -> (label, the paper's
+    column it is held against, or None); default the paper's three."""
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(4.0 * len(groups), 4.0))
+    columns = algorithms or {"swd": ("SWD", "swd"), "direct": ("direct", "direct"), "ml": ("network", "ml")}
+    fig = Figure(figsize=(4.0 * len(groups) * max(1.0, len(columns) / 3.0), 4.0))
     for k, (value, truth, reference) in enumerate(zip(groups, truths, paper, strict=True)):
         ax = fig.add_subplot(1, len(groups), k + 1)
         mine = [r for r in rows if r[group] == value]
-        present = [a for a in ("swd", "direct", "ml") if any(f"{a}_mpa" in r for r in mine)]
+        present = [a for a in columns if any(f"{a}_mpa" in r for r in mine)]
         for x, algorithm in enumerate(present):
             eps = [r[f"{algorithm}_mpa"] for r in mine]
             ax.plot([x - 0.1] * len(eps), eps, ".", alpha=0.4, label="ours (runs)" if x == 0 else None)
-            mean, std = reference[algorithm]
-            ax.errorbar([x + 0.1], [mean], [std], fmt="s", color="k", capsize=4,
-                        label="paper mean +- std" if x == 0 else None)
+            if columns[algorithm][1] is not None:
+                mean, std = reference[columns[algorithm][1]]
+                ax.errorbar([x + 0.1], [mean], [std], fmt="s", color="k", capsize=4,
+                            label="paper mean +- std" if x == 0 else None)
         ax.axhline(truth, color="g", lw=1, label="simulated eps")
         if swd_targets is not None:
             ax.axhline(swd_targets[k], color="g", lw=1, ls="--", label="(31) of true Vp")
-        ax.set_xticks(range(len(present)), [{"swd": "SWD", "direct": "direct", "ml": "network"}[a] for a in present])
+        ax.set_xticks(range(len(present)), [columns[a][0] for a in present], fontsize=7)
         ax.set_title(f"{value}")
         ax.set_ylabel("eps, MPa")
         if k == 0:

@@ -26,6 +26,10 @@ SNR: the paper's caption of Table 4 says 5, its text says 10; we follow the text
 
 Files (:data:`FILES`, checked before the first run): ``runs.csv``, ``table4.csv``,
 ``table4.md``, ``table4.png``, ``network.joblib``.
+
+This is the paper's protocol of ``study mismatch``; :func:`run_table4` runs it and, by default,
+the user's protocol (:mod:`cosim.studies.table4_user`: the truth nominal, the estimators' well off,
+with and without calibration), each with its own files in the same directory.
 """
 
 from __future__ import annotations
@@ -58,8 +62,10 @@ from estimators.well import Survey, Well
 RUNS = 75
 SNR = 10.0
 DISTURBANCES = (0.1, 0.2, 0.3)
-#: The files the study writes.
+#: The files the paper's protocol writes (the user's: :data:`cosim.studies.table4_user.FILES`).
 FILES = ("runs.csv", "table4.csv", "table4.md", "table4.png", "network.joblib")
+#: The study's protocols: the paper's (this module) and the user's (:mod:`cosim.studies.table4_user`).
+PROTOCOLS = ("paper", "user")
 #: What is perturbed, for the record (see :func:`perturbed_well`).
 PERTURBED = ("section length, youngs_modulus, density, area, damping", "bha mass", "bit radius, zeta, omega",
              "survey inclinations", "mud density")
@@ -175,22 +181,54 @@ def mismatch_table(runs: int, snr: float, options: Mapping[str, object] | None =
     return rows, table
 
 
+@dataclass(frozen=True)
+class MismatchStudy:
+    """``study mismatch``'s outcome: each protocol's rows and table (None if not run), the text, the files."""
+
+    paper: PaperTable | None
+    user: PaperTable | None
+    text: str
+    files: tuple[Path, ...]
+
+
 def run_table4(out_dir: str | Path, runs: int = RUNS, snr: float = SNR, options: Mapping[str, object] | None = None,
                seed: int = 0, ml_runs: int = ML_RUNS, executor: Executor | None = None, overwrite: bool = False,
-               progress: bool = False) -> PaperTable:
-    """Table 4 into ``out_dir``: ``runs`` runs per disturbance (:data:`DISTURBANCES`) at ``snr``, the network
-    trained on ``ml_runs`` simulations of the nominal well (0: no network column), ``options`` the
-    reconstruction's keywords."""
+               progress: bool = False, protocols: tuple[str, ...] = PROTOCOLS) -> MismatchStudy:
+    """Table 4 into ``out_dir``: ``runs`` runs per disturbance (:data:`DISTURBANCES`) at ``snr``, in the
+    ``protocols`` of :data:`PROTOCOLS`: "paper" (this module's; the network trained on ``ml_runs`` simulations
+    of the nominal well, 0: no network column) and "user" (:mod:`cosim.studies.table4_user`: one network per d,
+    trained with that well uncertainty); ``options`` the reconstruction's keywords."""
+    from cosim.studies import table4_user
+
     check_sizes(runs, snr, ml_runs)
-    out = output_dir(out_dir, FILES, overwrite)
+    unknown = [p for p in protocols if p not in PROTOCOLS]
+    if unknown or not protocols:
+        raise ValueError(f"protocols = {list(protocols)}: allowed one or more of {', '.join(PROTOCOLS)}")
+    files = (FILES if "paper" in protocols else ()) + ((*table4_user.FILES, *table4_user.network_files(DISTURBANCES))
+                                                      if "user" in protocols else ())
+    out = output_dir(out_dir, files, overwrite)
     executor = executor or Executor()
+    paper = user = None
     with executor:
-        network_file = train_network(paper_case(), ml_runs, seed, executor, out)
-        rows, table = mismatch_table(runs, snr, options, executor, seed, ml_model=network_file, progress=progress)
+        if "paper" in protocols:
+            paper = _paper_protocol(out, runs, snr, options, seed, ml_runs, executor, progress)
+        if "user" in protocols:
+            rows, table, text, written = table4_user.user_protocol(out, runs, snr, options, seed, ml_runs, executor,
+                                                                   DISTURBANCES, reconstruction_text(options),
+                                                                   progress)
+            user = PaperTable(rows, table, text, tuple(written))
+    done = [p for p in (paper, user) if p is not None]
+    return MismatchStudy(paper, user, "\n".join(p.text for p in done), tuple(f for p in done for f in p.files))
+
+
+def _paper_protocol(out: Path, runs: int, snr: float, options: Mapping[str, object] | None, seed: int, ml_runs: int,
+                    executor: Executor, progress: bool) -> PaperTable:
+    network_file = train_network(paper_case(), ml_runs, seed, executor, out)
+    rows, table = mismatch_table(runs, snr, options, executor, seed, ml_model=network_file, progress=progress)
     write_runs_csv(out / "runs.csv", rows)
     write_table_csv(out / "table4.csv", table)
-    text = (f"Table 4: sandstone (57 MPa), eps (MPa) mean / std over {runs} runs per disturbance, SNR "
-            f"{snr:g}; {reconstruction_text(options)}\n\n" + markdown(table, "disturbance", "d"))
+    text = (f"Table 4, the paper's protocol: sandstone (57 MPa), eps (MPa) mean / std over {runs} runs per "
+            f"disturbance, SNR {snr:g}; {reconstruction_text(options)}\n\n" + markdown(table, "disturbance", "d"))
     (out / "table4.md").write_text(text)
     plot_groups(rows, "label", [r["disturbance"] for r in table], [r["true_mpa"] for r in table],
                 [PAPER_TABLE4[d] for d in DISTURBANCES], out / "table4.png", f"Table 4, SNR {snr:g}")
