@@ -65,6 +65,11 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines.append(f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
                      f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
                      + (f"; before the changes {before} MPa" if before else ""))
+    calibration = result.record.get("calibration")
+    if calibration is not None:
+        from cosim.calibration_report import report_lines
+
+        lines += report_lines(calibration, result.scenario.well)
     for name, label in (("network", "network"), ("swd", "SWD")):
         if f"{name}_intrinsic_energy" in f:
             lines.append(f"{label} eps {MPA * f[f'{name}_intrinsic_energy']:.1f} MPa")

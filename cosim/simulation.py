@@ -59,8 +59,10 @@ STREAMED = {
 }
 #: The reconstruction SWD uses when the scenario has no ``[estimators.record]``: the defaults of that table.
 _DEFAULT_RECORD = RecordReconstruction("auto", None, 500)
-#: Record estimators: result name -> block name.
-RECORD_BLOCKS = {"record": "record_reconstruction", "network": "network", "swd": "swd"}
+#: Record estimators: result name -> block name (the calibration first: the others take its well).
+RECORD_BLOCKS = {"calibration": "calibration", "record": "record_reconstruction", "network": "network", "swd": "swd"}
+#: The record estimators that take the calibrated well.
+CALIBRATED = ("record", "swd")
 
 Figures = dict[str, tuple[object, str]]
 
@@ -72,8 +74,9 @@ class SimulationResult:
     sensor samples them (:func:`point_samples`); ``measured``: as the scenario's sensors give them;
     ``streamed``: the outputs of the online estimators at the communication points (NaN in their
     warm-up), the streamed bit estimate at t being that of the bit at t - ``latency`` (s);
-    ``record``: the results of the record estimators by name (``record``: a
-    :class:`~estimators.reconstruction.BitEstimate`, ``network``: a
+    ``record``: the results of the record estimators by name (``calibration``: a fitted
+    :class:`~estimators.calibration.WellCalibrator`, whose ``well_`` the record reconstruction and SWD then
+    use; ``record``: a :class:`~estimators.reconstruction.BitEstimate`, ``network``: a
     :class:`~cosim.rock_estimation.RockEstimate`, ``swd``: a
     :class:`~cosim.blocks.record_estimators.SwdOutcome`)."""
 
@@ -187,6 +190,16 @@ class SimulationResult:
             for name in ("force", "velocity"):
                 figures[f"record_bit_{name}_q"] = (q[f"q_{name}"], "dB")
                 figures[f"record_bit_{name}_q_ac"] = (q[f"q_ac_{name}"], "dB")
+        calibration = self.record.get("calibration")
+        if calibration is not None:
+            figures["calibration_cost_ratio"] = (calibration.cost_ratio_, "")
+            figures["calibration_not_identified"] = (list(calibration.not_identified_), "")
+            figures["calibration_intrinsic_energy"] = (calibration.intrinsic_energy_, "Pa")
+            for value in calibration.values_:
+                figures[f"calibration_{value.name}"] = (value.calibrated, value.unit)
+                figures[f"calibration_{value.name}_assumed"] = (value.assumed, value.unit)
+                figures[f"calibration_{value.name}_std"] = (value.std if np.isfinite(value.std) else None, "")
+            figures["calibration_bit_depth"] = (calibration.well_.length, "m")
         network = self.record.get("network")
         if network is not None:
             figures["network_intrinsic_energy"] = (network.intrinsic_energy, "Pa")
@@ -251,6 +264,11 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
                                                                             "bit_velocity_estimate")]
         streamed["intrinsic_energy_estimate"] = STREAMED["intrinsic_energy_estimate"]
     record: list[Block] = []
+    if settings.calibration:
+        source = scenario.top_force_source()
+        record.append(record_estimators.calibration_estimate(RECORD_BLOCKS["calibration"], well,
+                                                             settings.calibration.options(),
+                                                             getattr(source, "period", None)))
     if settings.record:
         record.append(record_estimators.record_reconstruction(RECORD_BLOCKS["record"], well,
                                                               settings.record.options()))
@@ -294,7 +312,10 @@ def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
     else:
         measured = {name: sampled[name].copy() if name not in scenario.sensors
                     else scenario.sensors[name].measure(signals["t"], sampled[name])[1] for name in TOP_SIGNALS}
-    record = {key: block.result() for key, block in zip(_record_names(record_blocks), record_blocks, strict=True)}
+    record: dict[str, object] = {}
+    for key, block in zip(_record_names(record_blocks), record_blocks, strict=True):
+        calibrated = {"well": record["calibration"].well_} if "calibration" in record and key in CALIBRATED else {}
+        record[key] = block.result(**calibrated)
     latency = next((b.reconstructor.latency_ for b in master.blocks.values() if hasattr(b, "reconstructor")), None)
     return SimulationResult(scenario, signals, units, sampled, measured, time.perf_counter() - began, streamed,
                             latency, record)

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from cosim.engine.sources import Chirp, Constant, Playback, Sine, Steps, SumOfSines, read_csv_column
+from cosim.engine.sources import Chirp, Constant, Playback, Prbs, Sine, Steps, SumOfSines, read_csv_column
 
 
 def test_constant_and_sine():
@@ -44,6 +44,24 @@ def test_steps_are_right_continuous():
         Steps("s", 0.0, [2.0, 1.0], [0.0, 0.0])
 
 
+def test_prbs_is_a_periodic_maximum_length_sequence_with_smooth_ramps():
+    p = Prbs("p", -855e3, 2.5e3, clock=0.02, register=5, ramp=0.01)
+    assert p.period == pytest.approx(31 * 0.02) and p.steady_level == -855e3
+    assert p.value(-1.0) == -855e3 and p.value(0.0) == -855e3  # before the start, and the first ramp's start
+    held = [p.value(0.015 + 0.02 * j) for j in range(31)]  # each bit after its ramp
+    assert {round(v - p.mean) for v in held} == {-2500, 2500}
+    # an m-sequence of 2^5 - 1 bits has 16 ones and 15 zeros: its mean is amplitude / 31
+    assert sum(v - p.mean for v in held) / 31 == pytest.approx(2500 / 31)
+    assert [p.value(t + p.period) for t in (0.3, 0.513, 0.6)] == pytest.approx([p.value(t) for t in (0.3, 0.513, 0.6)])
+    # continuous across a change of level, with zero slope at both ends of the ramp
+    change = next(j for j in range(1, 31) if held[j] != held[j - 1])
+    for t in (0.02 * change, 0.02 * change + 0.01):
+        assert p.value(t - 1e-9) == pytest.approx(p.value(t + 1e-9), abs=1e-3)
+        assert abs(p.derivatives(t + 1e-9)[0]) < 1e-6 * math.pi * 2.5e3 / 0.01  # of the ramp's steepest slope
+    with pytest.raises(ValueError, match="ramp"):
+        Prbs("p", 0.0, 1.0, clock=0.02, register=5, ramp=0.03)
+
+
 def test_csv_playback_interpolates_linearly(tmp_path):
     path = tmp_path / "in.csv"
     path.write_text("t,top_force,other\n0,0,9\n1,10,9\n3,30,9\n")
@@ -74,6 +92,7 @@ DERIVATIVE_SOURCES = {
     "sines": SumOfSines("s", 1.0, [2.0, 3.0], [1.0, 2.5], [0.0, 1.0]),
     "chirp": Chirp("c", 0.0, 5.0, 0.5, 3.0, duration=2.0),
     "steps": Steps("s", 1.0, [0.5, 1.5], [2.0, -1.0]),
+    "prbs": Prbs("p", 3.0, 2.0, clock=0.25, register=4, ramp=0.12),
     "playback": Playback("p", [0.0, 1.0, 2.5, 3.0], [0.0, 2.0, -1.0, 4.0]),
 }
 

@@ -5,6 +5,8 @@ N, ``top_velocity`` m/s, as the sensors give them); ``result()`` runs the estima
 recorded. They exist because the paper's reconstruction needs advanced values of the top
 signals (up to the travel time ahead) and Algorithms 1 and 3 a record, not a sample.
 
+* :func:`calibration_estimate`: the well calibrated from the record (its result, a fitted
+  :class:`estimators.calibration.WellCalibrator`, gives the others their well when it runs);
 * :func:`record_reconstruction`: the bit states on the valid window (batch, paper section 4);
 * :func:`network_estimate`: Algorithm 3, eps and w_f from the spectra of the last part of the
   record as long as the network's training records;
@@ -28,18 +30,31 @@ from cosim.geophones import GeophoneArray
 from cosim.rock_estimation import RockEstimate, estimate_swd
 from estimators._input_checks import require
 from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
-from estimators.swd import BitPosition
+from estimators.swd import BitPosition, SwdRecord
 from estimators.well import Well
 
 #: The measured top signals the record estimators take.
 TOP_PORTS = (Port("top_force", "N"), Port("top_velocity", "m/s"))
 
 
-def record_reconstruction(name: str, well: Well, options: dict[str, object]) -> BatchBlock:
-    """Block whose ``result()`` is the :class:`estimators.reconstruction.BitEstimate` of the record
-    (``options``: :class:`estimators.reconstruction.BitReconstructor` keywords)."""
+def calibration_estimate(name: str, well: Well, options: dict[str, object], period: float | None) -> BatchBlock:
+    """Block whose ``result()`` is a :class:`estimators.calibration.WellCalibrator` (``options``: its keywords but
+    the period; ``period``: the drive's, s, or None to find it) fitted on the record from ``well``."""
+    from estimators.calibration import WellCalibrator
 
-    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> BitEstimate:
+    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> WellCalibrator:
+        return WellCalibrator(**options, period=period).fit(well, t, top_force, top_velocity)
+
+    return BatchBlock(name, run, TOP_PORTS)
+
+
+def record_reconstruction(name: str, well: Well, options: dict[str, object]) -> BatchBlock:
+    """Block whose ``result(well=...)`` is the :class:`estimators.reconstruction.BitEstimate` of the record
+    (``options``: :class:`estimators.reconstruction.BitReconstructor` keywords) with ``well`` (default: the one
+    given here)."""
+    given = well
+
+    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, well: Well = given) -> BitEstimate:
         return BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity)
 
     return BatchBlock(name, run, TOP_PORTS)
@@ -81,18 +96,23 @@ def swd_window_needed(well: Well, array: GeophoneArray) -> float:
 
 def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window: float, array: GeophoneArray,
                  options: dict[str, object]) -> BatchBlock:
-    """Block whose ``result()`` is Algorithm 1's :class:`SwdOutcome` on the last ``window`` s of the record
-    (at least :func:`swd_window_needed`). velocities: the final rock's (vp, vs), m/s, which the geophones'
-    record is made with; array: the geophones; options: the reconstruction's keywords."""
+    """Block whose ``result(well=...)`` is Algorithm 1's :class:`SwdOutcome` on the last ``window`` s of the
+    record (at least :func:`swd_window_needed`) with ``well`` (default: the one given here, which the geophones'
+    record is made with). velocities: the final rock's (vp, vs), m/s, which the geophones' record is made
+    with; array: the geophones; options: the reconstruction's keywords."""
     require(window >= swd_window_needed(well, array), "[estimators.swd] window",
             f">= {swd_window_needed(well, array):.3f} s (the {array.duration:g} s gather and the reconstruction's "
             "travel time at each end)", window)
     vp, vs = velocities
+    given = well
 
-    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, bit_force: np.ndarray) -> SwdOutcome:
+    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, bit_force: np.ndarray,
+            well: Well = given) -> SwdOutcome:
         dt = record_step(t)
         first = max(0, t.size - round(window / dt) - 1)
-        record = array.record(BitPosition.of_well(well), vp, vs, bit_force[first:], dt)
+        # the geophones record the true bit (the scenario's well); the processing places it with ``well``
+        true = array.record(BitPosition.of_well(given), vp, vs, bit_force[first:], dt)
+        record = SwdRecord(true.data, true.receiver_x, true.t0, true.dt, BitPosition.of_well(well))
         reconstructor = BitReconstructor(**options).fit(well, dt)
         began = time.perf_counter()
         bit = reconstructor.reconstruct(t[first:], top_force[first:], top_velocity[first:])

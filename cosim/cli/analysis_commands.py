@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from cosim.cli import command
+from cosim.cli.calibration_options import add_calibration_arguments, calibrated_from_args
 from cosim.cli.execution_options import add_overwrite_argument
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
 from cosim.output_dir import output_file
@@ -16,10 +17,11 @@ def _reconstruct_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", required=True, help="bit estimates to write (CSV: t,bit_force,bit_velocity)")
     add_overwrite_argument(p, "an existing output file")
     add_reconstruction_arguments(p)
+    add_calibration_arguments(p)
 
 
 @command("reconstruct", "bit force and velocity from measured top force and velocity (valid window only); "
-         "prints Q and Q_ac when the file has the true bit signals", _reconstruct_args)
+         "prints Q and Q_ac when the file has the true bit signals; --calibrate fits the well first", _reconstruct_args)
 def reconstruct(args: argparse.Namespace) -> int:
     from cosim.engine.recorder import write_csv
     from cosim.measurements import TRUTH, read_measurements
@@ -31,6 +33,12 @@ def reconstruct(args: argparse.Namespace) -> int:
     out = output_file(args.output, args.overwrite, inputs=(args.measurements, args.scenario))
     well = load_well(args.scenario)
     record = read_measurements(args.measurements)
+    calibrated, calibrator = calibrated_from_args(args, well, record)
+    if calibrator is not None:
+        from cosim.calibration_report import report_lines
+
+        print("\n".join(report_lines(calibrator, well)))
+        well = calibrated
     try:
         estimate = reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], **options)
     except ValueError as e:

@@ -22,6 +22,7 @@ import json
 from collections.abc import Callable
 
 from cosim.cli import Handler, command
+from cosim.cli.calibration_options import add_calibration_arguments, calibrated_from_args
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, reconstruction_options
 
 #: Modules whose import registers more estimate actions (this module's own are registered below).
@@ -77,23 +78,38 @@ def _common(p: argparse.ArgumentParser) -> None:
 def _options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     add_reconstruction_arguments(p)
+    add_calibration_arguments(p)
 
 
 def _bit_estimate(args: argparse.Namespace):
-    """(well, bit estimate, reconstruction wall time (s), measurement record) from the two files."""
+    """(well, bit estimate, reconstruction wall time (s), measurement record, calibration report or None) from
+    the two files; the well calibrated first with --calibrate (its report printed unless --json)."""
     from cosim.measurements import read_measurements
     from cosim.rock_estimation import reconstruct
     from cosim.scenarios.loader import load_well
     from estimators.reconstruction import BitReconstructor, record_step
 
-    well = load_well(args.scenario)
+    given = load_well(args.scenario)
     record = read_measurements(args.measurements)
+    well, calibrator = calibrated_from_args(args, given, record)
+    calibration = None
+    if calibrator is not None:
+        from cosim.calibration_report import report_json, report_lines
+
+        calibration = report_json(calibrator)
+        if not args.json:
+            print("\n".join(report_lines(calibrator, given)))
     try:
         reconstructor = BitReconstructor(**reconstruction_options(args)).fit(well, record_step(record["t"]))
         bit, elapsed = reconstruct(reconstructor, record["t"], record["top_force"], record["top_velocity"])
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
-    return well, bit, elapsed, record
+    return well, bit, elapsed, record, calibration
+
+
+def _with_calibration(result: dict, calibration: dict | None, as_json: bool) -> dict:
+    """The ``--json`` object with the calibration's report (the human form printed it before)."""
+    return result if calibration is None or not as_json else {**result, "calibration": calibration}
 
 
 def _direct_args(p: argparse.ArgumentParser) -> None:
@@ -106,12 +122,12 @@ def _direct_args(p: argparse.ArgumentParser) -> None:
 def direct(args: argparse.Namespace) -> int:
     from cosim.rock_estimation import estimate_direct
 
-    well, bit, elapsed, _ = _bit_estimate(args)
+    well, bit, elapsed, _, calibration = _bit_estimate(args)
     try:
         result = estimate_direct(well, bit, elapsed)
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
-    print_estimate(result.as_json(), args.json)
+    print_estimate(_with_calibration(result.as_json(), calibration, args.json), args.json)
     return 0
 
 
@@ -142,7 +158,7 @@ def swd(args: argparse.Namespace) -> int:
         check_record_well(record, load_well(args.scenario))
     except ValueError as e:
         raise ValueError(f"{args.swd_record} with {args.scenario}: {e}") from None
-    well, bit, elapsed, measured = _bit_estimate(args)
+    well, bit, elapsed, measured, calibration = _bit_estimate(args)
     network = None
     if args.ml_model is not None:
         from cosim.cli.ml_commands import load_model
@@ -156,5 +172,5 @@ def swd(args: argparse.Namespace) -> int:
         result = estimate_swd(well, bit, record, args.vp_init_from, network, reconstruction_time=elapsed)
     except ValueError as e:
         raise ValueError(f"{args.measurements} with {args.swd_record}: {e}") from None
-    print_estimate(result.as_json(), args.json)
+    print_estimate(_with_calibration(result.as_json(), calibration, args.json), args.json)
     return 0

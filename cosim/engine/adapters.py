@@ -45,11 +45,12 @@ class OnlineBlock(Block):
 
 
 class BatchBlock(Recorder):
-    """Records ``signals``; ``result()`` = function(t=..., <signal>=...) on the record so far (arrays)."""
+    """Records ``signals``; ``result(**extra)`` = function(t=..., <signal>=..., **extra) on the record so far
+    (arrays; ``extra``: what another record estimator found first, e.g. a calibrated well)."""
 
     def __init__(self, name: str, function: Callable[..., object], signals: Sequence[Port]) -> None:
         super().__init__(name, signals)
         self.function = function
 
-    def result(self) -> object:
-        return self.function(**self.data())
+    def result(self, **extra: object) -> object:
+        return self.function(**self.data(), **extra)

@@ -24,6 +24,15 @@ the smoother) and ``kernel_cells``.
 ``drillcosim train-ml``, relative to the scenario file), on the last part of the measured
 record as long as the model's training records.
 
+``[estimators.calibration]``: the well calibrated from the record before the record estimators
+(:class:`estimators.calibration.WellCalibrator`): the record reconstruction and SWD then use the
+calibrated well (the streaming estimators run before the record exists, with the scenario's).
+Keys ``uncertainty`` (the relative standard deviation of each of the scenario's L, E, rho, A,
+k and Mb, default 0.05), ``band`` ([low, high] Hz fitted, default [0.2, 20.0]) and ``settle``
+(s skipped at the start for the start-up transient; absent: from the well's slowest mode). The
+drive must be periodic (``[input] kind = "prbs"``, whose period is then passed exactly; another
+drive's is found from the top force) and the run long enough for the transient and a period.
+
 ``[estimators.swd]``: Algorithm 1 on the record of the surface geophones (the paper's 100
 receivers) that the true bit force radiates through the final rock (``[rock]`` or the last
 ``[[rock.changes]]`` must give ``vp`` and ``vs``): the last ``window`` seconds (default 10,
@@ -53,6 +62,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "network": {"model": Key("string")},
     "swd": {"snr": number("", high=1e12, positive=True, required=False),
             "window": number("s", high=1e5, positive=True, required=False, default=10.0)},
+    "calibration": {"uncertainty": number("", high=1.0, positive=True, required=False, default=0.05),
+                    "band": Key("numbers", "Hz", 0.0, 1e4, open_low=True, length=(2, 2), required=False,
+                                default=[0.2, 20.0]),
+                    "settle": number("s", 0.0, 1e6, required=False)},
 }
 
 
@@ -100,6 +113,18 @@ class Swd:
 
 
 @dataclass(frozen=True)
+class Calibration:
+    """The well's calibration: :class:`estimators.calibration.WellCalibrator` keywords but the period."""
+
+    uncertainty: float
+    band: tuple[float, float]
+    settle: float | str
+
+    def options(self) -> dict[str, object]:
+        return {"uncertainty": self.uncertainty, "band": self.band, "settle": self.settle}
+
+
+@dataclass(frozen=True)
 class EstimatorSettings:
     """The estimators a scenario runs; None for those it does not."""
 
@@ -108,6 +133,7 @@ class EstimatorSettings:
     record: RecordReconstruction | None = None
     network: Network | None = None
     swd: Swd | None = None
+    calibration: Calibration | None = None
 
     @property
     def any(self) -> bool:
@@ -129,9 +155,10 @@ def validate_estimators(table: object, where: str, base_dir: Path) -> dict:
     if record.get("smoother") == "wiener" and record.get("cutoff") not in (None, 0.0):
         raise SchemaError(f"{where[:-1]}.record] smoother = \"wiener\" with cutoff = {record['cutoff']!r}: "
                           "allowed one of them (the smoother measures the noise the low-pass would remove)")
-    low, high = doc.get("tracker", {}).get("band", (0.3, 3.0))
-    if not low < high:
-        raise SchemaError(f"{where[:-1]}.tracker] band = {[low, high]}: allowed [low, high] with low < high (Hz)")
+    for name, default in (("tracker", (0.3, 3.0)), ("calibration", (0.2, 20.0))):
+        low, high = doc.get(name, {}).get("band", default)
+        if not low < high:
+            raise SchemaError(f"{where[:-1]}.{name}] band = {[low, high]}: allowed [low, high] with low < high (Hz)")
     if "network" in doc:
         doc["network"]["model"] = str((base_dir / doc["network"]["model"]).resolve())
     return doc
@@ -168,6 +195,7 @@ def estimator_settings(doc: Mapping | None) -> EstimatorSettings:
     tracker = doc.get("tracker")
     record = doc.get("record")
     swd = doc.get("swd")
+    calibration = doc.get("calibration")
     return EstimatorSettings(
         streaming=Streaming(cutoff(streaming["cutoff"]), streaming["kernel_cells"]) if streaming else None,
         tracker=Tracker(tracker["window"], tuple(tracker["band"])) if tracker else None,
@@ -175,4 +203,6 @@ def estimator_settings(doc: Mapping | None) -> EstimatorSettings:
                                     cutoff(record["cutoff"]), record["kernel_cells"]) if record else None,
         network=Network(doc["network"]["model"]) if "network" in doc else None,
         swd=Swd(swd.get("snr"), swd["window"]) if swd else None,
+        calibration=Calibration(calibration["uncertainty"], tuple(calibration["band"]),
+                                calibration.get("settle", "auto")) if calibration is not None else None,
     )

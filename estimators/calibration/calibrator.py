@@ -169,7 +169,7 @@ class WellCalibrator(BaseEstimator):
         if self.period is None:
             return detect_period(force, dt)
         samples = round(float(self.period) / dt)
-        require(samples >= 2 and abs(samples * dt - self.period) <= UNIFORM_TOLERANCE * self.period * samples,
+        require(samples >= 2 and abs(samples * dt - self.period) <= UNIFORM_TOLERANCE * self.period,
                 "period", f"a whole number (>= 2) of samples of {dt:g} s", self.period)
         return samples
 

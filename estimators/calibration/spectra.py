@@ -24,7 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from estimators._input_checks import require
 from estimators.reconstruction.filtering import white_noise_variance
 
 #: A line is used when its drive power is this many times its noise power ...
@@ -79,10 +78,13 @@ def detect_period(top_force: np.ndarray, dt: float) -> int:
                          f"reaches {best:.2f} at most, allowed a periodic drive (>= {PERIODIC}), e.g. [input] kind = "
                          "\"prbs\" repeated at least twice")
     candidates = lags[r[lags] >= 0.9 * best]
-    # the first repetition: the run of consecutive lags from the first candidate on, and its maximum
+    # the first repetition: the run of consecutive lags from the first candidate on
     breaks = np.flatnonzero(np.diff(candidates) > 1)
     run = candidates[: breaks[0] + 1] if breaks.size else candidates
-    return int(run[np.argmax(r[run])])
+    # the period within that run that repeats best over all its multiples in half the record (a flat peak, a
+    # sine's, would otherwise be placed to a sample or two by the noise)
+    scores = [float(np.mean(r[np.arange(lag, r.size, lag)])) for lag in run]
+    return int(run[int(np.argmax(scores))])
 
 
 def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, period: int, settle: float,
@@ -93,8 +95,11 @@ def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndar
     n = t.size
     first = math.ceil(settle / dt - 1e-9)
     periods = (n - first) // period
-    require(periods >= 1, "the record", f"at least one period ({period * dt:g} s) after the start-up transient "
-            f"({settle:g} s): {(first + period) * dt:g} s", f"{n * dt:g} s long")
+    if periods < 1:
+        needed = (first + period - 1) * dt
+        raise ValueError(f"the record is {(n - 1) * dt:g} s long: allowed at least {needed:g} s, the "
+                         f"start-up transient ({settle:.3g} s, skipped) and one period of the drive "
+                         f"({period * dt:g} s)")
     start = n - periods * period
     force = np.asarray(top_force, dtype=float)[start:].reshape(periods, period).mean(axis=0)
     velocity = np.asarray(top_velocity, dtype=float)[start:].reshape(periods, period).mean(axis=0)

@@ -1,0 +1,64 @@
+"""Command-line options of the well's self-calibration, shared by ``reconstruct`` and ``estimate``.
+
+``--calibrate [RECORD]``: before reconstructing, calibrate the scenario's well on a record of the
+top signals under a periodic drive (:class:`estimators.calibration.WellCalibrator`): RECORD, a
+measurement file, or without it the measurements themselves. ``--calibration-uncertainty U``:
+the relative standard deviation of each of the scenario's L, E, rho, A, k and Mb (default 0.05);
+``--calibration-period S``: the drive's period (default: found from the top force);
+``--calibration-band LOW HIGH``: the frequencies fitted (Hz, default 0.2 20). The report (the
+calibrated values against the assumed ones) goes to stdout, into ``calibration`` with ``--json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from estimators.well import Well
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 < value <= 1.0:
+        raise argparse.ArgumentTypeError(f"--calibration-uncertainty {text}: allowed a relative standard deviation "
+                                         "in (0, 1]")
+    return value
+
+
+def add_calibration_arguments(p: argparse.ArgumentParser) -> None:
+    """Add --calibrate, --calibration-uncertainty, --calibration-period and --calibration-band."""
+    p.add_argument("--calibrate", nargs="?", const="", default=None, metavar="RECORD",
+                   help="calibrate the well first on a record under a periodic drive (e.g. [input] kind = \"prbs\"): "
+                        "RECORD, a measurement file, or the measurements themselves; prints the calibrated values")
+    p.add_argument("--calibration-uncertainty", type=_fraction, default=0.05, metavar="U",
+                   help="relative standard deviation of the scenario's L, E, rho, A, k, Mb (default: 0.05)")
+    p.add_argument("--calibration-period", type=float, default=None, metavar="S",
+                   help="the drive's period, s (default: found from the top force)")
+    p.add_argument("--calibration-band", type=float, nargs=2, default=(0.2, 20.0), metavar=("LOW", "HIGH"),
+                   help="frequencies fitted, Hz (default: 0.2 20)")
+
+
+def calibration_options(args: argparse.Namespace) -> dict[str, object]:
+    """Keyword arguments of :class:`estimators.calibration.WellCalibrator` from the parsed options."""
+    return {"uncertainty": args.calibration_uncertainty, "period": args.calibration_period,
+            "band": tuple(args.calibration_band)}
+
+
+def calibrated_from_args(args: argparse.Namespace, well: Well, measurements: dict) -> tuple[Well, object | None]:
+    """(the well to use, the fitted calibrator or None without --calibrate): the scenario's well calibrated on
+    the --calibrate record (or on ``measurements``, the measurement file's columns)."""
+    if args.calibrate is None:
+        return well, None
+    from cosim.calibration_report import calibrate
+    from cosim.measurements import read_measurements
+
+    path = args.calibrate or args.measurements
+    record = read_measurements(path) if args.calibrate else measurements
+    try:
+        calibrator = calibrate(well, record["t"], record["top_force"], record["top_velocity"],
+                               calibration_options(args))
+    except ValueError as e:
+        raise ValueError(f"--calibrate {path}: {e}") from None
+    return calibrator.well_, calibrator

@@ -1,0 +1,224 @@
+"""Self-calibration of the well from the top signals (estimators.calibration) against the FMU.
+
+References it cannot fake: the string's transfer matrix of the reconstruction's filtering
+module (another implementation), the steady state of ``Well.steady_velocity`` (s -> 0), the
+decay rate k/2 of a clamped lossy line's modes, the FMU's periodic response, and the truth of
+simulations started from wrong wells. Tolerances are derived in :func:`model_error_bound`
+(the FMU's own accuracy, carried to the parameters by the fit's Fisher information) and from
+the fit's posterior standard deviations (noise).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from cosim.engine.sensor import Sensor
+from cosim.scenarios.loader import paper_case, paper_rocks
+from cosim.studies.noisy_trials import rock_scenario
+from cosim.studies.table4_user import calibration_scenario
+from cosim.studies.table4_wrong_well import perturbed_well
+from estimators.calibration import WellCalibrator, calibrated_well
+from estimators.calibration.admittance import admittance, well_parameters
+from estimators.calibration.fit import fisher_information, slowest_decay
+from estimators.calibration.spectra import detect_period, periodic_spectra
+from estimators.reconstruction.filtering import string_transfer_matrix
+from fmu_harness import three_section_well
+
+SANDSTONE = paper_rocks()["sandstone"]
+#: The FMU's relative error in the top admittance up to 20 Hz: its input interpolation (first derivatives
+#: over a 1 ms communication step) errs by u'' h^2 / 2 = (omega h)^2 / 2 of the drive at most, 0.8 % at
+#: 20 Hz (the grid at CFL 1 transports exactly); test_fmu_admittance checks the FMU keeps within it.
+FMU_ERROR = 1e-2
+BAND = (0.2, 20.0)
+
+
+def _truth(well=None):
+    well = well or paper_case().well
+    return well_parameters(well, well.bit.cutting_coefficient(SANDSTONE.intrinsic_energy))
+
+
+@pytest.fixture(scope="module")
+def prbs_record():
+    """t, top force, top velocity (noise-free) of the paper's well drilling sandstone under the calibration PRBS
+    of the user's Table 4 (10 periods of 10.22 s), one FMU run."""
+    from cosim.simulation import simulate
+
+    result = simulate(calibration_scenario(rock_scenario(paper_case(), SANDSTONE)), progress=False)
+    assert result.signals["bit_velocity"].min() > 0.0  # the bit drills throughout: the model is linear
+    return result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
+
+
+def noisy(record, snr, seed):
+    t, force, velocity = record
+    return t, *(Sensor(snr=snr, rate=1e3, seed=(seed, k)).measure(t, x)[1] for k, x in enumerate((force, velocity)))
+
+
+@pytest.mark.parametrize("well", [paper_case().well, three_section_well()], ids=["paper", "three sections"])
+def test_admittance_is_the_transfer_matrix_closed_by_the_bit(well):
+    f = np.linspace(0.01, 40.0, 1500)
+    k = well.bit.cutting_coefficient(SANDSTONE.intrinsic_energy)
+    t = string_transfer_matrix(well, f)
+    bit = well.bha.mass * 2j * math.pi * f + k
+    expected = (bit * t[0, 1] - t[1, 1]) / (t[1, 0] - bit * t[0, 0])
+    np.testing.assert_allclose(admittance(_truth(well), 2j * math.pi * f), expected, rtol=1e-9)
+    # s -> 0: the steady state, v_s = (w0 + load) / (K + D): one newton more on top, 1/(K + D) faster
+    top = -855e3
+    slope = well.steady_velocity(top + 1.0, SANDSTONE.intrinsic_energy) - well.steady_velocity(
+        top, SANDSTONE.intrinsic_energy)
+    assert admittance(_truth(well), np.array([1e-7j]))[0].real == pytest.approx(slope, rel=1e-6)
+
+
+def test_a_clamped_lossy_line_rings_down_at_half_its_damping():
+    """One section, bit clamped (huge K, no mass): the modes of s (s + k) = -omega_n^2 decay at exactly k/2."""
+    well = paper_case().well
+    section = dataclasses.replace(well.sections[0], damping=0.4)
+    parameters = np.array([section.travel_time, section.impedance, section.damping, 1e-6, 1e15])
+    assert slowest_decay(parameters, (0.2, 10.0)) == pytest.approx(0.2, rel=1e-6)
+
+
+def test_fmu_admittance(prbs_record):
+    """The FMU's periodic response obeys V = Y W within FMU_ERROR (rms over the lines up to 20 Hz)."""
+    t, force, velocity = prbs_record
+    truth = _truth()
+    settle = math.log(1e3) / slowest_decay(truth, BAND)
+    data = periodic_spectra(t, force, velocity, detect_period(force, 1e-3), settle, BAND)
+    model = admittance(truth, 2j * math.pi * data.frequency) * data.force
+    error = np.sqrt(np.mean(np.abs(data.velocity - model) ** 2) / np.mean(np.abs(model) ** 2))
+    assert error < FMU_ERROR
+    assert data.frequency.size > 150 and data.periods >= 4
+
+
+def test_period_of_the_drives():
+    dt, t = 1e-3, np.arange(0.0, 40.0, 1e-3)
+    rng = np.random.default_rng(0)
+    sine = np.sin(2 * math.pi * t) + 0.3 * rng.standard_normal(t.size)
+    assert detect_period(sine, dt) == 1000
+    from cosim.engine.sources import Chirp, Prbs
+
+    prbs = Prbs("p", 0.0, 1.0, 0.02, 9, 0.01).values(t)
+    assert detect_period(prbs + 0.3 * rng.standard_normal(t.size), dt) == 10220
+    with pytest.raises(ValueError, match="does not repeat"):
+        detect_period(Chirp("c", 0.0, 1.0, 0.2, 20.0, 40.0).values(t), dt)
+    with pytest.raises(ValueError, match="constant"):
+        detect_period(np.ones(t.size), dt)
+
+
+def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
+    """Per parameter, the largest error (relative) a model error of FMU_ERROR of |V| on every line can cause in
+    the fit: linearised, the error is G e with G = F^-1 J^T (weighted), so |d theta_j| <= sqrt(F^-1_jj) ||e||
+    (Cauchy-Schwarz), ||e||^2 = FMU_ERROR^2 sum |V_k|^2 / s_k^2, s_k^2 the lines' noise variance."""
+    t, force, velocity = record
+    data = periodic_spectra(t, force, velocity, round(calibrator.period_ / 1e-3), calibrator.settle_, BAND)
+    fitted = np.array([v.calibrated for v in calibrator.values_])
+    y = admittance(fitted, 2j * math.pi * data.frequency)
+    noise = data.velocity_noise + np.abs(y) ** 2 * data.force_noise
+    free = np.array([v.fitted for v in calibrator.values_])
+    information = fisher_information(fitted, data)[np.ix_(free, free)]
+    bound = np.full(free.size, math.inf)
+    bound[free] = np.sqrt(np.diag(np.linalg.inv(information))) * FMU_ERROR * math.sqrt(
+        np.sum(np.abs(data.velocity) ** 2 / noise))
+    return bound
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_wrong_well_recovered_noise_free(prbs_record, seed):
+    """From every parameter off by up to 10 %, noise-free: each fitted one within the model-error bound of the
+    truth. The check can fail: at least five parameters start further off than their bound, and the bound of
+    what Algorithm 2 needs most (the top section's travel time and impedance) is below 2 % (the impedance's is
+    about FMU_ERROR itself: a relative error of |Y| is one of the impedances' common scale)."""
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(seed))
+    c = WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, *prbs_record)
+    bound = model_error_bound(c, prbs_record)
+    informative = 0
+    for value, true, limit in zip(c.values_, _truth(), bound, strict=True):
+        if value.fitted:
+            assert abs(math.log(value.calibrated / true)) <= limit, value.name
+            informative += abs(math.log(value.assumed / true)) > limit
+    assert informative >= 5
+    assert bound[0] < 1e-3 and bound[1] < 2e-2
+
+
+@pytest.mark.parametrize("seed", [3, 11])
+def test_wrong_well_recovered_at_snr_10(prbs_record, seed):
+    """SNR 10 on both signals: each fitted parameter within 4 posterior standard deviations plus the model-error
+    bound; the travel times to 0.5 %, the top section's impedance to 3 %; the data cost per line near 1."""
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(seed))
+    record = noisy(prbs_record, 10.0, seed)
+    c = WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, *record)
+    bound = model_error_bound(c, record)
+    for value, true, limit in zip(c.values_, _truth(), bound, strict=True):
+        if value.fitted:
+            assert abs(math.log(value.calibrated / true)) <= 4.0 * value.std + limit, value.name
+    by_name = {v.name: v for v in c.values_}
+    assert by_name["travel_time[1]"].std < 5e-3 and by_name["travel_time[2]"].std < 5e-3
+    assert by_name["impedance[1]"].std < 0.03
+    # 202 lines: the cost per line of a model that fits is 1 +- a few 1/sqrt(202)
+    assert abs(c.cost_ratio_ - 1.0) < 0.4
+
+
+def test_what_a_sine_cannot_tell_is_reported_and_not_fitted():
+    """Table 3's 1 Hz drive: one complex line for eight parameters. The data alone fix none (every Cramer-Rao
+    bound infinite); those whose prior the data do not halve are held exactly at the given values and named,
+    with the combinations the data cannot tell apart."""
+    from cosim.simulation import simulate
+
+    base = rock_scenario(paper_case(), SANDSTONE).with_overrides({"simulation.duration": 80.0})
+    result = simulate(base, progress=False)
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
+    c = WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, result.signals["t"],
+                                                           result.sampled["top_force"], result.sampled["top_velocity"])
+    assert c.lines_.tolist() == [1.0]
+    assert all(math.isinf(v.crb_std) for v in c.values_)
+    held = [v for v in c.values_ if not v.fitted]
+    assert len(c.not_identified_) >= 5 and [v.name for v in held] == c.not_identified_
+    assert all(v.calibrated == v.assumed for v in held)
+    assert len(c.weak_combinations_) >= 5
+    assert all(v.std > 0.5 * v.prior_std for v in held)
+
+
+def test_calibrated_well_has_the_fitted_values_and_moves_the_physical_ones_by_the_prior():
+    well = paper_case().well
+    p = _truth(well) * np.array([1.03, 0.98, 1.1, 1.0, 1.0, 1.0, 0.95, 1.0])
+    out = calibrated_well(well, p)
+    np.testing.assert_allclose(well_parameters(out, p[-1]), p, rtol=1e-12)
+    pipe, given = out.sections[0], well.sections[0]
+    d_tau, d_z = math.log(1.03), math.log(0.98)
+    assert math.log(pipe.length / given.length) == pytest.approx(d_tau / 1.5)
+    assert math.log(pipe.area / given.area) == pytest.approx(d_z / 1.5)
+    assert out.sections[1] == well.sections[1]
+    assert out.survey.md[-1] == pytest.approx(out.length)
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"uncertainty": 0.0}, "uncertainty"),
+    ({"band": (5.0, 1.0)}, "band"),
+    ({"band": (0.2, 300.0)}, "half the Nyquist"),
+    ({"period": 10.2205}, "whole number"),
+])
+def test_bad_options_name_the_field(prbs_record, change, message):
+    with pytest.raises(ValueError, match=message):
+        WellCalibrator(**change).fit(paper_case().well, *prbs_record)
+
+
+def test_a_short_record_says_how_long_it_must_be(prbs_record):
+    t, force, velocity = (x[:30000] for x in prbs_record)
+    with pytest.raises(ValueError, match=r"the record is 29.999 s long: allowed at least .* the start-up transient"):
+        WellCalibrator().fit(paper_case().well, t, force, velocity)
+
+
+@pytest.mark.slow
+def test_posterior_std_is_the_spread_over_noise(prbs_record):
+    """Monte Carlo: over 20 noise draws at SNR 10 the spread of the travel time and impedance of the top section
+    matches the fit's own standard deviation (the ratio of a 19-degree-of-freedom sample std to the true one
+    lies in [0.55, 1.5] with probability 0.998)."""
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
+    fits = [WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, *noisy(prbs_record, 10.0, 100 + k))
+            for k in range(20)]
+    for index in (0, 1):
+        values = np.log([c.values_[index].calibrated for c in fits])
+        predicted = np.mean([c.values_[index].std for c in fits])
+        assert 0.55 < np.std(values, ddof=1) / predicted < 1.5, fits[0].values_[index].name
