@@ -39,13 +39,22 @@ def test_rock_table_reduced(tmp_path):
     assert (out / "table3.png").stat().st_size > 0
 
 
-def test_mismatch_reduced(tmp_path):
+def test_mismatch_reduced(tmp_path, capsys):
+    """Both protocols, one run a group. The user's: calibration brings the travel time of the top section from
+    the given well's error (up to 10, 20, 30 %) to within 0.1 % in every run (its posterior std is 0.004 %)."""
     (tmp_path / "runs.csv").write_text("an earlier study's runs\n")
     assert main(["study", "mismatch", "-o", str(tmp_path), "--runs", "1", "--ml-runs", "0", "--overwrite", *FAST]) == 0
     assert len(_table(tmp_path / "runs.csv")) == 3  # replaced, as --overwrite asked
     table = _table(tmp_path / "table4.csv")
     assert [row["disturbance"] for row in table] == ["10 %", "20 %", "30 %"]
     assert (tmp_path / "table4.md").exists() and (tmp_path / "table4.png").stat().st_size > 0
+    user = _table(tmp_path / "user_table4.csv")
+    assert [row["disturbance"] for row in user] == ["10 %", "20 %", "30 %", "10 %, string only"]
+    runs = _table(tmp_path / "user_runs.csv")
+    assert all(abs(float(r["cal_travel_time[1]_pct"])) < 0.1 for r in runs)
+    assert max(abs(float(r["assumed_travel_time[1]_pct"])) for r in runs) > 1.0
+    printed = capsys.readouterr().out
+    assert "the paper's protocol" in printed and "the user's protocol" in printed and "Targets" in printed
 
 
 def test_perturbation_bounds_and_seeding():
@@ -76,8 +85,10 @@ def test_rock_table_full_size(tmp_path):
 
 @pytest.mark.slow
 def test_mismatch_full_size(tmp_path):
+    """Both protocols at the paper's size (hours on 2 cores); the tables are in docs/decisions.md."""
     assert main(["study", "mismatch", "-o", str(tmp_path)]) == 0
     assert len(_table(tmp_path / "runs.csv")) == 3 * 75
+    assert len(_table(tmp_path / "user_runs.csv")) == 4 * 75
 
 
 @pytest.mark.parametrize("argv", [["study", "-h"], ["study", "rock-table", "-h"], ["study", "mismatch", "-h"],
