@@ -222,3 +222,23 @@ def test_posterior_std_is_the_spread_over_noise(prbs_record):
         values = np.log([c.values_[index].calibrated for c in fits])
         predicted = np.mean([c.values_[index].std for c in fits])
         assert 0.55 < np.std(values, ddof=1) / predicted < 1.5, fits[0].values_[index].name
+
+
+def test_which_drive_makes_the_calibration_well_posed(tmp_path):
+    """``study calibration-drive``, 30 s records: Table 3's sine leaves every parameter to the data unfixed (one
+    line: no bound below 100 %); a step in the hook load fixes the top section's travel time but not its impedance well; the PRBS fixes
+    both, to what costs Algorithm 2 less than 3 % (its sensitivity to the top section's travel time is -22)."""
+    from cosim.cli import main
+    from cosim.studies.calibration_drives import FILES
+
+    assert main(["study", "calibration-drive", "-o", str(tmp_path), "--duration", "30"]) == 0
+    import csv
+
+    with (tmp_path / FILES[0]).open() as f:
+        rows = {r["drive"]: r for r in csv.DictReader(f)}
+    sine, step, prbs = (rows[k] for k in ("sine 1 Hz (Table 3's drive)", "step (a start-up transient)",
+                                          "PRBS, 20 ms clock"))
+    assert all(float(v) > 100.0 for k, v in sine.items() if k.endswith("_crb_pct"))
+    assert float(prbs["travel_time[1]_crb_pct"]) < 0.01 and float(prbs["impedance[1]_crb_pct"]) < 1.0
+    assert float(prbs["direct_eps_std_pct"]) < 3.0 < float(step["direct_eps_std_pct"])
+    assert float(sine["direct_eps_std_pct"]) > 30.0

@@ -1,8 +1,9 @@
 """Subcommand ``drillcosim study ACTION ...``: the paper's studies (:mod:`cosim.studies`) on the command line.
 
 Actions: ``noise-sensitivity`` (Figures 7-10), ``rock-table`` (Table 3), ``mismatch``
-(Table 4). Every action takes ``-o DIR`` (created; refused if it holds the study's
-earlier files, unless ``--overwrite``), ``--workers N`` or ``--scheduler ADDRESS``
+(Table 4, both protocols), ``calibration-drive`` (the calibration's Cramer-Rao bounds per drive).
+Every action takes ``-o DIR`` (created; refused if it holds the study's
+earlier files, unless ``--overwrite``); the paper's three also ``--workers N`` or ``--scheduler ADDRESS``
 (:mod:`cosim.cli.execution_options`), ``--seed`` and the reconstruction options
 (:mod:`cosim.cli.reconstruction_options`). To add one: a library function in
 :mod:`cosim.studies`, and here its arguments and handler, registered with :func:`action`.
@@ -150,6 +151,28 @@ def mismatch(args: argparse.Namespace) -> int:
     protocols = PROTOCOLS if args.protocol == "both" else (args.protocol,)
     result = run_table4(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
                         executor_from_args(args), args.overwrite, progress=sys.stderr.isatty(), protocols=protocols)
+    sys.stdout.write(result.text)
+    _print_files(result.files)
+    return 0
+
+
+def _drive_args(p: argparse.ArgumentParser) -> None:
+    from cosim.studies.calibration_drives import DURATION, SNR
+
+    p.add_argument("-o", "--output", default="out/calibration-drive", help="output directory "
+                   "(default: out/calibration-drive)")
+    p.add_argument("--duration", type=float, default=DURATION, help=f"record length, s (default: {DURATION:g})")
+    p.add_argument("--snr", type=float, default=SNR,
+                   help=f"SNR (42) of the Table 3 record's sensors (default: {SNR:g})")
+    add_overwrite_argument(p, "the study's earlier files in the output directory")
+
+
+@action("calibration-drive", "what the hook-load drive must contain for the well's calibration: Cramer-Rao "
+        "bounds of travel times, impedances, damping, Mb under a sine, a step, a chirp and PRBS drives", _drive_args)
+def calibration_drive(args: argparse.Namespace) -> int:
+    from cosim.studies.calibration_drives import run_calibration_drives
+
+    result = run_calibration_drives(args.output, args.duration, args.snr, args.overwrite)
     sys.stdout.write(result.text)
     _print_files(result.files)
     return 0

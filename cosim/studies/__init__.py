@@ -2,7 +2,10 @@
 
 * :mod:`~cosim.studies.noise_sensitivity`: Figures 7-10, :func:`~cosim.studies.noise_sensitivity.run_noise_sensitivity`;
 * :mod:`~cosim.studies.table3_rocks`: Table 3, :func:`~cosim.studies.table3_rocks.run_table3`;
-* :mod:`~cosim.studies.table4_wrong_well`: Table 4, :func:`~cosim.studies.table4_wrong_well.run_table4`;
+* :mod:`~cosim.studies.table4_wrong_well`: Table 4, :func:`~cosim.studies.table4_wrong_well.run_table4` (the
+  paper's protocol, and the user's of :mod:`~cosim.studies.table4_user`: with and without calibration);
+* :mod:`~cosim.studies.calibration_drives`: the calibration's Cramer-Rao bounds per hook-load drive,
+  :func:`~cosim.studies.calibration_drives.run_calibration_drives`;
 * shared by them: :mod:`~cosim.studies.noisy_trials` (the noisy runs of Tables 3-4),
   :mod:`~cosim.studies.paper_tables` (tables beside the paper's), :mod:`~cosim.studies.worker_caches`
   (per-process set-up of their tasks).

@@ -49,7 +49,7 @@ from sklearn.exceptions import NotFittedError
 
 from estimators._input_checks import require
 from estimators.calibration.admittance import UNITS, parameter_names, well_parameters
-from estimators.calibration.fit import data_cost, fisher_information, fit, slowest_decay
+from estimators.calibration.fit import cramer_rao_bound, data_cost, fisher_information, fit, slowest_decay
 from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra
 from estimators.reconstruction.reconstructor import UNIFORM_TOLERANCE, record_step
 from estimators.well import Well
@@ -226,17 +226,8 @@ def _uncertainties(parameters: np.ndarray, data: AdmittanceData, prior: np.ndarr
     posterior = np.where(np.isfinite(prior), prior, math.inf).astype(float)
     crb = np.full(prior.size, math.inf)
     posterior[index] = np.sqrt(np.diag(np.linalg.inv(data_part + prior_part)))
-    crb[index] = _bound(data_part)
+    crb[index] = cramer_rao_bound(data_part)
     return posterior, crb
-
-
-def _bound(information: np.ndarray) -> np.ndarray:
-    """sqrt(diag(F^-1)), inf where F is singular along a direction the parameter loads on."""
-    values, vectors = np.linalg.eigh(information)
-    tiny = values <= 1e-12 * max(float(values[-1]), 1e-300)
-    variances = (vectors[:, ~tiny] ** 2) @ (1.0 / values[~tiny])
-    loads = (vectors[:, tiny] ** 2).sum(axis=1) > 1e-6
-    return np.where(loads, math.inf, np.sqrt(variances))
 
 
 def _identified(posterior: np.ndarray, prior: np.ndarray) -> np.ndarray:

@@ -91,6 +91,16 @@ def fisher_information(parameters: np.ndarray, data: AdmittanceData) -> np.ndarr
     return j.T @ j
 
 
+def cramer_rao_bound(information: np.ndarray) -> np.ndarray:
+    """sqrt(diag(F^-1)) of a Fisher information F, inf for a parameter that loads on a direction along which F is
+    singular (below 1e-12 of its largest eigenvalue): the data cannot fix it."""
+    values, vectors = np.linalg.eigh(information)
+    tiny = values <= 1e-12 * max(float(values[-1]), 1e-300)
+    variances = (vectors[:, ~tiny] ** 2) @ (1.0 / values[~tiny])
+    loads = (vectors[:, tiny] ** 2).sum(axis=1) > 1e-6
+    return np.where(loads, math.inf, np.sqrt(variances))
+
+
 def data_cost(parameters: np.ndarray, data: AdmittanceData) -> float:
     """The data part of the cost at ``parameters``."""
     p = ca.MX.sym("p", parameters.size)

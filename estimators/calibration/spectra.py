@@ -87,6 +87,16 @@ def detect_period(top_force: np.ndarray, dt: float) -> int:
     return int(run[int(np.argmax(scores))])
 
 
+def excited_lines(frequency: np.ndarray, force: np.ndarray, force_noise: float,
+                  band: tuple[float, float]) -> np.ndarray:
+    """Mask of the lines in ``band`` (Hz, the zero frequency excluded) whose drive power |W|^2 exceeds
+    :data:`LINE_SNR` times its noise and :data:`LINE_FLOOR` times the strongest line's."""
+    power = np.abs(force) ** 2
+    in_band = (frequency >= band[0]) & (frequency <= band[1]) & (frequency > 0.0)
+    strongest = float(np.max(power[in_band])) if in_band.any() else 0.0
+    return in_band & (power > LINE_SNR * force_noise) & (power > LINE_FLOOR * strongest)
+
+
 def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, period: int, settle: float,
                      band: tuple[float, float]) -> AdmittanceData:
     """The excited lines in ``band`` (Hz) of the average of the record's last whole periods (``period`` samples)
@@ -107,9 +117,6 @@ def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndar
     w, v = np.fft.rfft(force), np.fft.rfft(velocity)
     force_noise = period * white_noise_variance(top_force) / periods
     velocity_noise = period * white_noise_variance(top_velocity) / periods
-    power = np.abs(w) ** 2
-    in_band = (frequency >= band[0]) & (frequency <= band[1]) & (frequency > 0.0)
-    strongest = float(np.max(power[in_band])) if in_band.any() else 0.0
-    keep = in_band & (power > LINE_SNR * force_noise) & (power > LINE_FLOOR * strongest)
+    keep = excited_lines(frequency, w, force_noise, band)
     return AdmittanceData(frequency[keep], w[keep], v[keep], force_noise, velocity_noise, period * dt, periods,
                           start * dt)
