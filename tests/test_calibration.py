@@ -109,8 +109,9 @@ def test_period_of_the_drives():
 
 def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
     """Per parameter, the largest error (relative) a model error of FMU_ERROR of |V| on every line can cause in
-    the fit: linearised, the error is G e with G = F^-1 J^T (weighted), so |d theta_j| <= sqrt(F^-1_jj) ||e||
-    (Cauchy-Schwarz), ||e||^2 = FMU_ERROR^2 sum |V_k|^2 / s_k^2, s_k^2 the lines' noise variance."""
+    the fit: linearised, the least-squares error is (J^T J)^-1 J^T e, so |d theta_j| <= sqrt((J^T J)^-1_jj) ||e||
+    (Cauchy-Schwarz) with J^T J = F / 2 (F the data's Fisher information) and
+    ||e||^2 = FMU_ERROR^2 sum |V_k|^2 / s_k^2, s_k^2 the lines' noise variance."""
     t, force, velocity = record
     data = periodic_spectra(t, force, velocity, round(calibrator.period_ / 1e-3), calibrator.settle_, BAND)
     fitted = np.array([v.calibrated for v in calibrator.values_])
@@ -119,7 +120,7 @@ def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
     free = np.array([v.fitted for v in calibrator.values_])
     information = fisher_information(fitted, data)[np.ix_(free, free)]
     bound = np.full(free.size, math.inf)
-    bound[free] = np.sqrt(np.diag(np.linalg.inv(information))) * FMU_ERROR * math.sqrt(
+    bound[free] = np.sqrt(2.0 * np.diag(np.linalg.inv(information))) * FMU_ERROR * math.sqrt(
         np.sum(np.abs(data.velocity) ** 2 / noise))
     return bound
 
@@ -212,22 +213,25 @@ def test_a_short_record_says_how_long_it_must_be(prbs_record):
 
 @pytest.mark.slow
 def test_posterior_std_is_the_spread_over_noise(prbs_record):
-    """Monte Carlo: over 20 noise draws at SNR 10 the spread of the travel time and impedance of the top section
-    matches the fit's own standard deviation (the ratio of a 19-degree-of-freedom sample std to the true one
-    lies in [0.55, 1.5] with probability 0.998)."""
+    """Monte Carlo: over 20 noise draws at SNR 10 the spread of every fitted parameter matches the fit's own
+    standard deviation (the ratio of a 19-degree-of-freedom sample std to the true one lies in [0.55, 1.5] with
+    probability 0.998 each)."""
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
     fits = [WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, *noisy(prbs_record, 10.0, 100 + k))
             for k in range(20)]
-    for index in (0, 1):
+    for index, value in enumerate(fits[0].values_):
+        if not all(c.values_[index].fitted for c in fits):
+            continue
         values = np.log([c.values_[index].calibrated for c in fits])
         predicted = np.mean([c.values_[index].std for c in fits])
-        assert 0.55 < np.std(values, ddof=1) / predicted < 1.5, fits[0].values_[index].name
+        assert 0.55 < np.std(values, ddof=1) / predicted < 1.5, value.name
 
 
 def test_which_drive_makes_the_calibration_well_posed(tmp_path):
     """``study calibration-drive``, 30 s records: Table 3's sine leaves every parameter to the data unfixed (one
-    line: no bound below 100 %); a step in the hook load fixes the top section's travel time but not its impedance well; the PRBS fixes
-    both, to what costs Algorithm 2 less than 3 % (its sensitivity to the top section's travel time is -22)."""
+    line: a singular information, no bound below 10 %); a step in the hook load fixes the top section's travel time but not its
+    impedance well; the PRBS fixes both, to what costs Algorithm 2 less than 3 % (its sensitivity to the top
+    section's travel time is -22)."""
     from cosim.cli import main
     from cosim.studies.calibration_drives import FILES
 
@@ -238,7 +242,8 @@ def test_which_drive_makes_the_calibration_well_posed(tmp_path):
         rows = {r["drive"]: r for r in csv.DictReader(f)}
     sine, step, prbs = (rows[k] for k in ("sine 1 Hz (Table 3's drive)", "step (a start-up transient)",
                                           "PRBS, 20 ms clock"))
-    assert all(float(v) > 100.0 for k, v in sine.items() if k.endswith("_crb_pct"))
+    assert math.isinf(float(sine["condition"]))
+    assert all(float(v) > 10.0 for k, v in sine.items() if k.endswith("_crb_pct"))
     assert float(prbs["travel_time[1]_crb_pct"]) < 0.01 and float(prbs["impedance[1]_crb_pct"]) < 1.0
     assert float(prbs["direct_eps_std_pct"]) < 3.0 < float(step["direct_eps_std_pct"])
     assert float(sine["direct_eps_std_pct"]) > 30.0

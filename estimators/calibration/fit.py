@@ -5,13 +5,17 @@ the frequency domain (Pintelon and Schoukens, System Identification, 2nd ed., 20
 sum_k |V_k - Y(i omega_k) W_k|^2 / (sigma_V^2 + |Y(i omega_k)|^2 sigma_W^2), which is consistent
 when the input is noisy too (its expectation is minimal at the true Y; plain output error
 |V - Y W|^2 would shrink |Y|), plus a Gaussian prior on the logarithms of the parameters that
-have one: sum_j ((log p_j - log p_j,assumed) / sigma_j)^2. At the truth the data part is about
-the number of lines (each complex residual has unit variance).
+have one. Each normalised residual e_k = (V_k - Y W_k) / sqrt(sigma_V^2 + |Y|^2 sigma_W^2) is a
+circular complex Gaussian of unit variance (its real and imaginary parts of variance 1/2 each),
+so minus the log-posterior is sum_k |e_k|^2 + (1/2) sum_j ((log p_j - log p_j,assumed) / sigma_j)^2,
+the cost minimised. At the truth the data part is about the number of lines.
 
 Parameters: the logarithms of :func:`~estimators.calibration.admittance.parameter_names` relative
-to a start, those marked free; the others held. Its Gauss-Newton Fisher information
-J^T J (J the Jacobian of the normalised residuals in the log-parameters) gives the Cramer-Rao
-bound of the relative errors, (J^T J)^-1, and with the prior's information the posterior's.
+to a start, those marked free; the others held. The Fisher information of the data is
+2 J^T J (J the Jacobian of the real and imaginary parts of e in the log-parameters: the
+Gauss-Newton Hessian of sum |e|^2); its inverse is the Cramer-Rao bound of the relative errors,
+and with the prior's information diag(1 / sigma_j^2) added, the posterior's (checked against the
+spread over noise draws in tests/test_calibration.py).
 """
 
 from __future__ import annotations
@@ -70,7 +74,7 @@ def fit(data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior_std:
     offsets = np.log(start[index] / assumed[index])
     with np.errstate(divide="ignore"):
         weights = np.where(np.isfinite(prior_std[index]) & (prior_std[index] > 0), 1.0 / prior_std[index], 0.0)
-    prior_part = ca.sumsqr((x + ca.DM(offsets)) * ca.DM(weights))
+    prior_part = 0.5 * ca.sumsqr((x + ca.DM(offsets)) * ca.DM(weights))
     cost_at_start = float(ca.Function("c", [x], [data_part])(np.zeros(index.size)))
     scale = 1.0 / max(1.0, cost_at_start)
     solver = ca.nlpsol("calibration", "ipopt", {"x": x, "f": scale * (data_part + prior_part)}, _IPOPT_OPTIONS)
@@ -83,12 +87,12 @@ def fit(data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior_std:
 
 
 def fisher_information(parameters: np.ndarray, data: AdmittanceData) -> np.ndarray:
-    """J^T J of the normalised residuals in the logarithms of all the parameters, at ``parameters``."""
+    """The data's Fisher information 2 J^T J in the logarithms of all the parameters, at ``parameters``."""
     u = ca.MX.sym("u", parameters.size)
     p = ca.DM(parameters) * ca.exp(u)
     jacobian = ca.Function("j", [u], [ca.jacobian(_residuals(p, data), u)])
     j = np.asarray(jacobian(np.zeros(parameters.size)))
-    return j.T @ j
+    return 2.0 * j.T @ j
 
 
 def cramer_rao_bound(information: np.ndarray) -> np.ndarray:
