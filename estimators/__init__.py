@@ -7,7 +7,8 @@
 * rock estimation (section 5): :class:`DirectEstimator` and :class:`OnlineDirectEstimator`
   (Algorithm 2), :class:`SwdEstimator` with :class:`SwdRecord` (Algorithm 1),
   :class:`SpectralModel` (Algorithm 3); the rock relations (29)-(31);
-* the noise model and quality figures (42)-(43): :func:`add_noise`, :func:`quality`, :func:`quality_ac`.
+* the noise model and quality figures (42)-(43): :func:`add_noise`, :func:`quality`, :func:`quality_ac`;
+* the well's self-calibration from the top signals (beyond the paper): :class:`WellCalibrator`.
 
 SI units everywhere: forces in N (positive in compression), velocities in m/s (positive
 downward), eps in Pa. Nothing here knows of the FMU or of co-simulation. Names are imported
@@ -36,6 +37,7 @@ _EXPORTS = {
     "SwdRecord": "estimators.swd",
     "BitPosition": "estimators.swd",
     "SpectralModel": "estimators.spectral_ml",
+    "WellCalibrator": "estimators.calibration",
     "intrinsic_energy_from_vp": "estimators.rock_relations",
     "vp_from_intrinsic_energy": "estimators.rock_relations",
     "add_noise": "estimators.metrics",

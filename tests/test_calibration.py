@@ -229,9 +229,9 @@ def test_posterior_std_is_the_spread_over_noise(prbs_record):
 
 def test_which_drive_makes_the_calibration_well_posed(tmp_path):
     """``study calibration-drive``, 30 s records: Table 3's sine leaves every parameter to the data unfixed (one
-    line: a singular information, no bound below 10 %); a step in the hook load fixes the top section's travel time but not its
-    impedance well; the PRBS fixes both, to what costs Algorithm 2 less than 3 % (its sensitivity to the top
-    section's travel time is -22)."""
+    line: a singular information, no bound below 10 %); a step in the hook load fixes the top section's travel
+    time but not its impedance well; the PRBS fixes both, to what costs Algorithm 2 less than 3 % (its
+    sensitivity to the top section's travel time is -22)."""
     from cosim.cli import main
     from cosim.studies.calibration_drives import FILES
 

@@ -45,7 +45,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from sklearn.base import BaseEstimator
-from sklearn.exceptions import NotFittedError
 
 from estimators._input_checks import require
 from estimators.calibration.admittance import UNITS, parameter_names, well_parameters
@@ -199,12 +198,6 @@ class WellCalibrator(BaseEstimator):
             if edge >= top:
                 return start
             edge = min(2.0 * edge, top)
-
-    def report(self) -> list[CalibratedValue]:
-        """The calibrated values against the assumed ones (``values_``)."""
-        if not hasattr(self, "values_"):
-            raise NotFittedError("this WellCalibrator is not fitted yet: call fit(well, t, top_force, top_velocity)")
-        return list(self.values_)
 
 
 def _scan_cutting_coefficient(parameters: np.ndarray, data: AdmittanceData) -> float:
