@@ -131,9 +131,10 @@ def _label(disturbance: float) -> str:
     return f"{round(100 * disturbance)} %"
 
 
-def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float]]:
-    """((label, run), (eps MPa, wall time s)) of the network trained on the nominal well, on a noisy
-    simulation (SNR ``snr`` on both top signals) of the run's perturbed well drilling sandstone."""
+def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float, str]]:
+    """((label, run), (eps MPa, wall time s, error)) of the network trained on the nominal well, on a noisy
+    simulation (SNR ``snr`` on both top signals) of the run's perturbed well drilling sandstone; a record the
+    network refuses (its features outside the training domain) gives NaN and the refusal."""
     from cosim.simulation import simulate
 
     rock = paper_rocks()["sandstone"]
@@ -144,14 +145,17 @@ def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float]]
     top = [Sensor(snr=task.snr, rate=1.0 / truth.step, seed=(task.seed, task.run, j, 7)).measure(t, sampled[name])[1]
            for j, name in enumerate(("top_force", "top_velocity"))]
     began = time.perf_counter()
-    eps, _ = network(task.model).predict_measurements(t, *top, well=task.base.well)
-    return (_label(task.disturbance), task.run), (eps / 1e6, time.perf_counter() - began)
+    try:
+        eps, _ = network(task.model).predict_measurements(t, *top, well=task.base.well)
+    except ValueError as e:
+        return (_label(task.disturbance), task.run), (math.nan, math.nan, f"ml: {e}; ")
+    return (_label(task.disturbance), task.run), (eps / 1e6, time.perf_counter() - began, "")
 
 
 def ml_mismatch_estimates(base: Scenario, model_path: str, disturbances: tuple[float, ...], runs: int, snr: float,
                           seed: int, executor: Executor | None = None,
-                          progress: bool = False) -> dict[tuple[str, int], tuple[float, float]]:
-    """(label, run) -> (eps MPa, wall time s) of :func:`network_run` for every disturbance and run."""
+                          progress: bool = False) -> dict[tuple[str, int], tuple[float, float, str]]:
+    """(label, run) -> (eps MPa, wall time s, error) of :func:`network_run` for every disturbance and run."""
     tasks = [NetworkRun(base, d, seed, k, snr, model_path) for d in disturbances for k in range(runs)]
     return dict((executor or Executor()).map(network_run, tasks, progress=progress, unit="run"))
 
@@ -169,7 +173,8 @@ def mismatch_table(runs: int, snr: float, options: Mapping[str, object] | None =
     if ml_model is not None:
         estimates = ml_mismatch_estimates(base, ml_model, disturbances, runs, snr, seed, executor, progress)
         for row in rows:
-            row["ml_mpa"], row["ml_s"] = estimates[(row["label"], row["run"])]
+            row["ml_mpa"], row["ml_s"], refused = estimates[(row["label"], row["run"])]
+            row["error"] += refused
     truth = clean.rock.intrinsic_energy / 1e6
     table = []
     for d in disturbances:
