@@ -199,6 +199,7 @@ def test_calibrated_well_has_the_fitted_values_and_moves_the_physical_ones_by_th
     ({"band": (5.0, 1.0)}, "band"),
     ({"band": (0.2, 300.0)}, "half the Nyquist"),
     ({"period": 10.2205}, "whole number"),
+    ({"settle": -1.0}, "settle"),
 ])
 def test_bad_options_name_the_field(prbs_record, change, message):
     with pytest.raises(ValueError, match=message):
@@ -209,6 +210,14 @@ def test_a_short_record_says_how_long_it_must_be(prbs_record):
     t, force, velocity = (x[:30000] for x in prbs_record)
     with pytest.raises(ValueError, match=r"the record is 29.999 s long: allowed at least .* the start-up transient"):
         WellCalibrator().fit(paper_case().well, t, force, velocity)
+
+
+def test_a_record_the_string_cannot_have_made_is_refused(prbs_record):
+    """The velocity of the wrong sign (a sensor wired backwards): no string has Y < 0, so no parameter values fit;
+    the calibrator says so instead of returning a well."""
+    t, force, velocity = noisy(prbs_record, 10.0, 1)
+    with pytest.raises(ValueError, match="the string's model does not fit the record"):
+        WellCalibrator().fit(paper_case().well, t, force, -velocity)
 
 
 @pytest.mark.slow

@@ -32,6 +32,9 @@ d log A = d log Z / 1.5. So the calibrated well has exactly the fitted tau and Z
 depth, the survey's end and the buoyed weight move by what the data and the prior together
 say. The survey is described to the new bit depth (:meth:`estimators.well.Survey.ending_at`).
 
+A fit whose data cost per line exceeds :data:`MISFIT` times the noise's is refused (a record the
+model cannot have made: the bit lifting off, a drive not periodic in the record, a sensor's sign).
+
 Start-up transient: the drive's first seconds excite the string's free modes, which decay as
 exp(-alpha t) (alpha the smallest decay rate of the string's resonances in the band,
 :func:`~estimators.calibration.fit.slowest_decay`, of the user's well); ``settle`` = "auto" skips
@@ -57,6 +60,8 @@ from estimators.well import Well
 IDENTIFIED = 0.5
 #: ``settle = "auto"``: skip the time in which the slowest mode's amplitude falls by this factor.
 TRANSIENT_DECAY = 1e3
+#: A fit whose data cost per line exceeds this (the noise's is 1) is refused: the model does not fit the record.
+MISFIT = 10.0
 #: The start of K: a scan over this range (N s/m), log-spaced, at the user's string.
 CUTTING_COEFFICIENT_SCAN = (1e3, 1e9, 61)
 #: What the top signals cannot see at all (reported with every calibration).
@@ -117,34 +122,21 @@ class WellCalibrator(BaseEstimator):
 
     def fit(self, well: Well, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> WellCalibrator:
         """Calibrate ``well`` (the user's description) on the record (t in s, uniformly sampled)."""
-        require(math.isfinite(self.uncertainty) and 0.0 < self.uncertainty <= 1.0, "uncertainty",
-                "a relative standard deviation in (0, 1]", self.uncertainty)
-        low, high = (float(x) for x in self.band)
-        require(0.0 < low < high, "band", "[low, high] Hz with 0 < low < high", list(self.band))
-        t = np.asarray(t, dtype=float)
-        dt = record_step(t)
-        force = np.asarray(top_force, dtype=float)
-        velocity = np.asarray(top_velocity, dtype=float)
-        for name, values in (("top_force", force), ("top_velocity", velocity)):
-            require(values.shape == t.shape and bool(np.all(np.isfinite(values))), name,
-                    f"{t.size} finite samples, one per time", f"shape {values.shape}")
-        require(high < 0.25 / dt, "band", f"an upper end below half the Nyquist frequency ({0.25 / dt:g} Hz), "
-                "above which the noise is measured", list(self.band))
+        t, force, velocity, band = self._checked(t, top_force, top_velocity)
+        dt = float(t[1] - t[0])
         period = self._period_samples(force, dt)
         assumed = well_parameters(well, 1.0)
         prior = self._prior(well)
-        last = periodic_spectra(t, force, velocity, period, t[-1] - t[0] + dt - period * dt, (low, high))
-        assumed[-1] = _scan_cutting_coefficient(assumed, last.band(self._first_band(well, low, high)))
-        self.decay_rate_ = slowest_decay(assumed, (low, high))
-        self.settle_ = (math.log(TRANSIENT_DECAY) / self.decay_rate_ if self.settle == "auto"
-                        else float(self.settle))
-        require(math.isfinite(self.settle_) and self.settle_ >= 0.0, "settle", "a time >= 0 s or \"auto\"",
-                self.settle)
-        data = periodic_spectra(t, force, velocity, period, self.settle_, (low, high))
-        require(data.frequency.size >= 1, "the drive", f"power at some harmonic of its period in {low:g} to "
-                f"{high:g} Hz", "none")
+        last = periodic_spectra(t, force, velocity, period, t[-1] - t[0] + dt - period * dt, band)
+        assumed[-1] = _scan_cutting_coefficient(assumed, last.band(self._first_band(well, *band)))
+        self.decay_rate_ = slowest_decay(assumed, band)
+        self.settle_ = math.log(TRANSIENT_DECAY) / self.decay_rate_ if self.settle == "auto" else float(self.settle)
+        data = periodic_spectra(t, force, velocity, period, self.settle_, band)
+        if data.frequency.size == 0:
+            raise ValueError(f"the drive has no power at the harmonics of its period ({period * dt:g} s) in "
+                             f"{band[0]:g} to {band[1]:g} Hz: allowed a drive that excites the band (a PRBS)")
         free = (prior > 0.0) & (assumed > 0.0)
-        fitted = self._continued(data, assumed, assumed, prior, free, self._first_band(well, low, high))
+        fitted = self._continued(data, assumed, assumed, prior, free, self._first_band(well, *band))
         posterior, crb = _uncertainties(fitted, data, prior, free)
         identified = _identified(posterior, prior)
         if not identified[free].all():  # held at the user's values, the others refitted; their (marginal)
@@ -152,6 +144,10 @@ class WellCalibrator(BaseEstimator):
             fitted = fit(data, np.where(free, fitted, assumed), assumed, prior, free).parameters
         self.period_, self.periods_, self.lines_ = data.period, data.periods, data.frequency
         self.cost_ratio_ = data_cost(fitted, data) / data.frequency.size
+        if self.cost_ratio_ > MISFIT:
+            raise ValueError(f"the string's model does not fit the record: its data cost is {self.cost_ratio_:.3g} "
+                             f"times the noise's (allowed <= {MISFIT:g}): the bit lifting off, a drive not periodic "
+                             "in the record, or a well far outside its description?")
         names = parameter_names(len(well.sections))
         self.values_ = [CalibratedValue(n, UNITS[n.split("[")[0]], a, f, p if np.isfinite(p) else math.nan,
                                         c, s, bool(i), bool(fr))
@@ -163,6 +159,28 @@ class WellCalibrator(BaseEstimator):
         self.intrinsic_energy_ = self.cutting_coefficient_ * well.bit.omega / (well.bit.radius * well.bit.zeta)
         self.well_ = calibrated_well(well, fitted)
         return self
+
+    def _checked(self, t: np.ndarray, top_force: np.ndarray,
+                 top_velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[float, float]]:
+        """The record as float arrays and the band, or ValueError naming the first parameter out of range."""
+        require(isinstance(self.uncertainty, int | float) and math.isfinite(self.uncertainty)
+                and 0.0 < self.uncertainty <= 1.0, "uncertainty", "a relative standard deviation in (0, 1]",
+                self.uncertainty)
+        low, high = (float(x) for x in self.band)
+        require(0.0 < low < high, "band", "[low, high] Hz with 0 < low < high", list(self.band))
+        require(self.settle == "auto" or (isinstance(self.settle, int | float) and 0.0 <= self.settle < math.inf),
+                "settle", "a time >= 0 s or \"auto\"", self.settle)
+        t = np.asarray(t, dtype=float)
+        dt = record_step(t)
+        require(high < 0.25 / dt, "band", f"an upper end below half the Nyquist frequency ({0.25 / dt:g} Hz), "
+                "above which the noise is measured", list(self.band))
+        arrays = []
+        for name, values in (("top_force", top_force), ("top_velocity", top_velocity)):
+            values = np.asarray(values, dtype=float)
+            require(values.shape == t.shape and bool(np.all(np.isfinite(values))), name,
+                    f"{t.size} finite samples, one per time", f"shape {values.shape}")
+            arrays.append(values)
+        return t, *arrays, (low, high)
 
     def _period_samples(self, force: np.ndarray, dt: float) -> int:
         if self.period is None:
