@@ -12,8 +12,10 @@ calibrated values against the assumed ones) goes to stdout, into ``calibration``
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
-from estimators.well import Well
+if TYPE_CHECKING:  # the command line's start imports no numerical library
+    from estimators.well import Well
 
 
 def _fraction(text: str) -> float:
