@@ -24,7 +24,7 @@ from cosim.studies.table4_wrong_well import perturbed_well
 from estimators.calibration import WellCalibrator, calibrated_well
 from estimators.calibration.admittance import admittance, well_parameters
 from estimators.calibration.fit import fisher_information, slowest_decay
-from estimators.calibration.spectra import detect_period, periodic_spectra
+from estimators.calibration.spectra import detect_period, periodic_spectra, record_noise
 from estimators.reconstruction.filtering import string_transfer_matrix
 from fmu_harness import three_section_well
 
@@ -85,7 +85,8 @@ def test_fmu_admittance(prbs_record):
     t, force, velocity = prbs_record
     truth = _truth()
     settle = math.log(1e3) / slowest_decay(truth, BAND)
-    data = periodic_spectra(t, force, velocity, detect_period(force, 1e-3), settle, BAND)
+    period = detect_period(force, 1e-3)
+    data = periodic_spectra(t, force, velocity, period, settle, BAND, record_noise(force, velocity, period))
     model = admittance(truth, 2j * math.pi * data.frequency) * data.force
     error = np.sqrt(np.mean(np.abs(data.velocity - model) ** 2) / np.mean(np.abs(model) ** 2))
     assert error < FMU_ERROR
@@ -113,7 +114,9 @@ def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
     (Cauchy-Schwarz) with J^T J = F / 2 (F the data's Fisher information) and
     ||e||^2 = FMU_ERROR^2 sum |V_k|^2 / s_k^2, s_k^2 the lines' noise variance."""
     t, force, velocity = record
-    data = periodic_spectra(t, force, velocity, round(calibrator.period_ / 1e-3), calibrator.settle_, BAND)
+    period = round(calibrator.period_ / 1e-3)
+    data = periodic_spectra(t, force, velocity, period, calibrator.settle_, BAND,
+                            record_noise(force, velocity, period))
     fitted = np.array([v.calibrated for v in calibrator.values_])
     y = admittance(fitted, 2j * math.pi * data.frequency)
     noise = data.velocity_noise + np.abs(y) ** 2 * data.force_noise
@@ -207,8 +210,14 @@ def test_bad_options_name_the_field(prbs_record, change, message):
 
 
 def test_a_short_record_says_how_long_it_must_be(prbs_record):
-    t, force, velocity = (x[:30000] for x in prbs_record)
+    t, force, velocity = (x[:30000] for x in noisy(prbs_record, 10.0, 2))
     with pytest.raises(ValueError, match=r"the record is 29.999 s long: allowed at least .* the start-up transient"):
+        WellCalibrator().fit(paper_case().well, t, force, velocity)
+
+
+def test_a_clean_record_needs_two_periods_to_say_what_it_resolves(prbs_record):
+    t, force, velocity = (x[:30000] for x in prbs_record)
+    with pytest.raises(ValueError, match="top_force shows no white noise .* allowed at least 2"):
         WellCalibrator().fit(paper_case().well, t, force, velocity)
 
 

@@ -81,16 +81,24 @@ def _options(p: argparse.ArgumentParser) -> None:
     add_calibration_arguments(p)
 
 
-def _bit_estimate(args: argparse.Namespace):
+def _bit_estimate(args: argparse.Namespace, linear: bool = False):
     """(well, bit estimate, reconstruction wall time (s), measurement record, calibration report or None) from
-    the two files; the well calibrated first with --calibrate (its report printed unless --json)."""
+    the two files; the well calibrated first with --calibrate (its report printed unless --json); ``linear``:
+    without the Wiener smoother (Algorithm 2's, :func:`cosim.rock_estimation.linear_options`)."""
     from cosim.measurements import read_measurements
-    from cosim.rock_estimation import reconstruct
+    from cosim.rock_estimation import linear_options, reconstruct
     from cosim.scenarios.loader import load_well
     from estimators.reconstruction import BitReconstructor, record_step
 
     given = load_well(args.scenario)
     record = read_measurements(args.measurements)
+    options = reconstruction_options(args)
+    if linear:
+        if args.smoother == "wiener":
+            raise ValueError("estimate direct with --smoother wiener: Algorithm 2 takes the noise of a linear "
+                             "reconstruction out of its fit, and the Wiener smoother's is not linear; allowed "
+                             "--smoother none (direct's default) or a --cutoff")
+        options = linear_options(options)
     well, calibrator = calibrated_from_args(args, given, record)
     calibration = None
     if calibrator is not None:
@@ -100,7 +108,7 @@ def _bit_estimate(args: argparse.Namespace):
         if not args.json:
             print("\n".join(report_lines(calibrator, given)))
     try:
-        reconstructor = BitReconstructor(**reconstruction_options(args)).fit(well, record_step(record["t"]))
+        reconstructor = BitReconstructor(**options).fit(well, record_step(record["t"]))
         bit, elapsed = reconstruct(reconstructor, record["t"], record["top_force"], record["top_velocity"])
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
@@ -122,7 +130,7 @@ def _direct_args(p: argparse.ArgumentParser) -> None:
 def direct(args: argparse.Namespace) -> int:
     from cosim.rock_estimation import estimate_direct
 
-    well, bit, elapsed, _, calibration = _bit_estimate(args)
+    well, bit, elapsed, _, calibration = _bit_estimate(args, linear=True)
     try:
         result = estimate_direct(well, bit, elapsed)
     except ValueError as e:

@@ -31,9 +31,9 @@ import numpy as np
 from cosim.engine.sensor import Sensor
 from cosim.executor import Executor
 from cosim.geophones import GeophoneArray
-from cosim.rock_estimation import estimate_direct, estimate_swd, reconstruct
+from cosim.rock_estimation import estimate_direct, estimate_swd, linear_options, reconstruct
 from cosim.scenarios.loader import Scenario
-from cosim.studies.worker_caches import fitted_reconstructor, network
+from cosim.studies.worker_caches import fitted_reconstructor, frozen_options, network
 from estimators.rock_relations import intrinsic_energy_from_vp
 from estimators.swd import BitPosition, SwdRecord
 from estimators.well import Rock, Well
@@ -146,10 +146,13 @@ def _rock_estimates(trial: Trial, well: Well, top: list[np.ndarray], record: Swd
     (s), SWD's Vp and Vs; a failing estimator's column is NaN and its message goes to ``error``."""
     clean = trial.clean
     row: dict = {"error": ""}
-    reconstructor = fitted_reconstructor(well, float(clean.t[1] - clean.t[0]), trial.options)
+    dt = float(clean.t[1] - clean.t[0])
+    reconstructor = fitted_reconstructor(well, dt, trial.options)
     bit, row[f"reconstruction{suffix}_s"] = reconstruct(reconstructor, clean.t, *top)
+    linear = fitted_reconstructor(well, dt, frozen_options(linear_options(dict(trial.options))))
+    linear_bit, _ = reconstruct(linear, clean.t, *top)
     located = SwdRecord(record.data, record.receiver_x, record.t0, record.dt, BitPosition.of_well(well))
-    for name, estimate in (("direct", lambda: estimate_direct(well, bit)),
+    for name, estimate in (("direct", lambda: estimate_direct(well, linear_bit)),
                            ("swd", lambda: estimate_swd(well, bit, located))):
         try:
             result = estimate()

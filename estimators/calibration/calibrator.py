@@ -52,7 +52,7 @@ from sklearn.base import BaseEstimator
 from estimators._input_checks import require
 from estimators.calibration.admittance import UNITS, parameter_names, well_parameters
 from estimators.calibration.fit import cramer_rao_bound, data_cost, fisher_information, fit, slowest_decay
-from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra
+from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra, record_noise
 from estimators.reconstruction.reconstructor import UNIFORM_TOLERANCE, record_step
 from estimators.well import Well
 
@@ -127,11 +127,12 @@ class WellCalibrator(BaseEstimator):
         period = self._period_samples(force, dt)
         assumed = well_parameters(well, 1.0)
         prior = self._prior(well)
-        last = periodic_spectra(t, force, velocity, period, t[-1] - t[0] + dt - period * dt, band)
+        noise = record_noise(force, velocity, period)
+        last = periodic_spectra(t, force, velocity, period, t[-1] - t[0] + dt - period * dt, band, noise)
         assumed[-1] = _scan_cutting_coefficient(assumed, last.band(self._first_band(well, *band)))
         self.decay_rate_ = slowest_decay(assumed, band)
         self.settle_ = math.log(TRANSIENT_DECAY) / self.decay_rate_ if self.settle == "auto" else float(self.settle)
-        data = periodic_spectra(t, force, velocity, period, self.settle_, band)
+        data = periodic_spectra(t, force, velocity, period, self.settle_, band, noise)
         if data.frequency.size == 0:
             raise ValueError(f"the drive has no power at the harmonics of its period ({period * dt:g} s) in "
                              f"{band[0]:g} to {band[1]:g} Hz: allowed a drive that excites the band (a PRBS)")

@@ -7,10 +7,13 @@ at the harmonics k / P the drive excites. :func:`periodic_spectra` averages the 
 ``periods`` whole periods after ``settle`` seconds (which divides the noise's variance by the
 number of periods) and keeps the excited harmonics of a band.
 
-Noise: additive white noise on each top signal, of the variance
+Noise (:func:`record_noise`): additive white noise on each top signal, of the variance
 :func:`estimators.reconstruction.filtering.white_noise_variance` measures in the upper half of
 the band (where the string's signals are negligible); on the averaged period's DFT (unnormalised,
-n_P samples) each line's noise is complex Gaussian of variance n_P sigma^2 / periods.
+n_P samples) each line's noise is complex Gaussian of variance n_P sigma^2 / periods. A signal
+without white noise (a clean simulation) gets instead the variance of its periods about their
+mean over the record's second half: how far the record repeats itself, the finest difference
+the fit can resolve in it.
 
 Excited lines: the harmonics where the drive's line power exceeds both :data:`LINE_SNR` times
 its noise and :data:`LINE_FLOOR` times the strongest line (a line 40 dB below the drive carries
@@ -32,6 +35,9 @@ LINE_SNR = 10.0
 LINE_FLOOR = 1e-4
 #: Normalised autocorrelation a repetition of the top force must reach to count as its period.
 PERIODIC = 0.5
+#: The noise level of a signal is at least this fraction of its standard deviation (double precision's
+#: reach, well above its 1e-16: the fit's weights stay finite).
+ROUND_OFF = 1e-12
 
 
 @dataclass(frozen=True)
@@ -97,10 +103,30 @@ def excited_lines(frequency: np.ndarray, force: np.ndarray, force_noise: float,
     return in_band & (power > LINE_SNR * force_noise) & (power > LINE_FLOOR * strongest)
 
 
+def record_noise(top_force: np.ndarray, top_velocity: np.ndarray, period: int) -> tuple[float, float]:
+    """Per-sample noise variances of the top force (N^2) and velocity ((m/s)^2): see the module docstring.
+    ValueError for a clean record with fewer than two whole periods in its second half."""
+    levels = []
+    for name, signal in (("top_force", top_force), ("top_velocity", top_velocity)):
+        signal = np.asarray(signal, dtype=float)
+        level = white_noise_variance(signal)
+        if level == 0.0:
+            periods = (signal.size // 2) // period
+            if periods < 2:
+                raise ValueError(f"{name} shows no white noise (a clean record?) and its second half holds "
+                                 f"{periods} whole period(s): allowed at least 2, whose differences give the "
+                                 "level the fit can resolve")
+            tail = signal[signal.size - periods * period :].reshape(periods, period)
+            level = float(np.sum((tail - tail.mean(axis=0)) ** 2) / (period * (periods - 1)))
+        levels.append(max(level, (ROUND_OFF * float(np.std(signal))) ** 2))
+    return levels[0], levels[1]
+
+
 def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, period: int, settle: float,
-                     band: tuple[float, float]) -> AdmittanceData:
+                     band: tuple[float, float], noise: tuple[float, float]) -> AdmittanceData:
     """The excited lines in ``band`` (Hz) of the average of the record's last whole periods (``period`` samples)
-    that start ``settle`` s or more after its first sample."""
+    that start ``settle`` s or more after its first sample; ``noise``: the per-sample variances of
+    :func:`record_noise`."""
     dt = float(t[1] - t[0])
     n = t.size
     first = math.ceil(settle / dt - 1e-9)
@@ -115,8 +141,7 @@ def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndar
     velocity = np.asarray(top_velocity, dtype=float)[start:].reshape(periods, period).mean(axis=0)
     frequency = np.fft.rfftfreq(period, dt)
     w, v = np.fft.rfft(force), np.fft.rfft(velocity)
-    force_noise = period * white_noise_variance(top_force) / periods
-    velocity_noise = period * white_noise_variance(top_velocity) / periods
+    force_noise, velocity_noise = (period * level / periods for level in noise)
     keep = excited_lines(frequency, w, force_noise, band)
     return AdmittanceData(frequency[keep], w[keep], v[keep], force_noise, velocity_noise, period * dt, periods,
                           start * dt)
