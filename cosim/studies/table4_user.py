@@ -41,7 +41,7 @@ from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
 from cosim.studies.noisy_trials import CalibrationTask, Trial, clean_run, rock_scenario, run_trials, train_network
 from cosim.studies.paper_tables import algorithm_cells, markdown, plot_groups, write_runs_csv, write_table_csv
 from cosim.studies.worker_caches import frozen_options
-from estimators.well import Well
+from estimators.well import Rock, Well
 
 #: The PRBS on the hook load of the calibration record (the mean is the study's): 2.5 kN keeps the bit
 #: drilling in sandstone (minimum bit velocity 6.5 mm/s, measured); a 20 ms clock puts its power up to
@@ -84,13 +84,13 @@ def calibration_scenario(base: Scenario, duration: float | None = None) -> Scena
     return base.with_overrides({"input": drive, "simulation.duration": duration or CALIBRATION_PERIODS * period})
 
 
-def calibration_record(base: Scenario, rock, uncertainty: float) -> CalibrationTask:
-    """The noise-free calibration record of ``base`` drilling ``rock`` (one FMU run)."""
+def calibration_record(base: Scenario, rock: Rock) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The noise-free calibration record of ``base`` drilling ``rock`` (one FMU run): t (s), top force (N),
+    top velocity (m/s)."""
     from cosim.simulation import simulate
 
     result = simulate(calibration_scenario(rock_scenario(base, rock)), progress=False)
-    return CalibrationTask(result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"],
-                           uncertainty)
+    return result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
 
 
 def _label(disturbance: float, group: str) -> str:
@@ -109,8 +109,8 @@ def user_table(runs: int, snr: float, options: Mapping[str, object] | None = Non
     rock = paper_rocks()["sandstone"]
     clean = clean_run(base, rock)
     frozen = frozen_options(options)
-    record = calibration_record(base, rock, 1.0)
-    calibration = {d: replace(record, uncertainty=d / math.sqrt(3.0)) for d in {*disturbances, *string_only}}
+    record = calibration_record(base, rock)
+    calibration = {d: CalibrationTask(*record, uncertainty=d / math.sqrt(3.0)) for d in {*disturbances, *string_only}}
     groups = [(d, "all") for d in disturbances] + [(d, "string") for d in string_only]
     trials = []
     for d, group in groups:
