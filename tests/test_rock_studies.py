@@ -143,3 +143,14 @@ def test_a_bad_output_path_is_one_line_before_any_work(tmp_path, capsys, no_stud
     assert main(["study", study, "-o", str(out), "--runs", "1", "--workers", "1"]) == 1
     assert capsys.readouterr().err == (f"drillcosim: error: {out}: cannot write results there: a part of the path "
                                        "is a file, not a directory\n")
+
+
+def test_the_printed_tables_say_how_many_runs_an_algorithm_refused():
+    """Mean and std are over the runs an algorithm did not refuse: the cell says how many it refused."""
+    from cosim.studies.paper_tables import algorithm_cells, markdown
+
+    rows = [{"direct_mpa": v, "direct_s": 0.1} for v in (50.0, 60.0, math.nan)]
+    row = {"d": "10 %", **algorithm_cells(rows, "direct", (51.6, 6.0), 57.0)}
+    assert "55.00 / 5.00, 1 refused (paper 51.60 / 6.00)" in markdown([row], "d", "d", algorithms=["direct"])
+    row = {"d": "10 %", **algorithm_cells(rows[:2], "direct", (51.6, 6.0), 57.0)}
+    assert "refused" not in markdown([row], "d", "d", algorithms=["direct"])

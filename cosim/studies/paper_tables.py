@@ -63,13 +63,16 @@ TITLES = {"swd": "SWD (Alg. 1)", "direct": "direct (Alg. 2)", "ml": "network (Al
 
 def markdown(table: Sequence[dict], key: str, key_title: str, algorithms: Sequence[str] = ("swd", "direct", "ml"),
              extra: Sequence[tuple[str, str]] = (), titles: Mapping[str, str] = TITLES) -> str:
-    """One line per group: key, extra columns, then per algorithm 'ours mean / std (paper mean / std)'."""
+    """One line per group: key, extra columns, then per algorithm 'ours mean / std (paper mean / std)'; the
+    mean and std are over the runs the algorithm did not refuse, and the cell says how many it refused."""
     head = [key_title, *(title for _, title in extra), *(titles[a] for a in algorithms)]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for row in table:
         cells = [str(row[key]), *(_fmt(row[k]) for k, _ in extra)]
         for a in algorithms:
             ours = "not available" if f"{a}_note" in row else f"{_fmt(row[f'{a}_mean'])} / {_fmt(row[f'{a}_std'])}"
+            if row.get(f"{a}_failed"):
+                ours += f", {row[f'{a}_failed']} refused"
             cells.append(f"{ours} (paper {_fmt(row[f'{a}_paper_mean'])} / {_fmt(row[f'{a}_paper_std'])})")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
