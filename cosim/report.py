@@ -55,6 +55,11 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines.append(f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
                      f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
                      + (f"; before the changes {before} MPa" if before else ""))
+    calibration = result.record.get("calibration")
+    if calibration is not None:
+        from cosim.calibration_report import report_lines
+
+        lines += report_lines(calibration, result.scenario.well)
     if "network_intrinsic_energy_estimate" in f:
         latency = f["network_intrinsic_energy_estimate_latency_after_changes"]
         lines.append(f"network eps {MPA * f['network_intrinsic_energy_estimate']:.1f} MPa at the end (true "

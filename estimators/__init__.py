@@ -12,6 +12,7 @@
 * the wall friction mu_k from off-bottom rotation (section 7.1): :class:`FrictionEstimator`;
 * the noise model and quality figures (42)-(43): :func:`add_noise`, :func:`quality`, :func:`quality_ac`;
   an online estimate's latency after a change: :func:`settling_time`.
+* the well's self-calibration from the top signals (beyond the paper): :class:`WellCalibrator`.
 
 SI units everywhere: forces in N (positive in compression), velocities in m/s (positive
 downward), eps in Pa. Nothing here knows of the FMU or of co-simulation. Names are imported
@@ -44,6 +45,7 @@ _EXPORTS = {
     "BitPosition": "estimators.swd",
     "SpectralModel": "estimators.spectral_ml",
     "SlidingSpectralEstimator": "estimators.spectral_online",
+    "WellCalibrator": "estimators.calibration",
     "intrinsic_energy_from_vp": "estimators.rock_relations",
     "vp_from_intrinsic_energy": "estimators.rock_relations",
     "add_noise": "estimators.metrics",

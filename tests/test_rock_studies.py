@@ -39,13 +39,22 @@ def test_rock_table_reduced(tmp_path):
     assert (out / "table3.png").stat().st_size > 0
 
 
-def test_mismatch_reduced(tmp_path):
+def test_mismatch_reduced(tmp_path, capsys):
+    """Both protocols, one run a group. The user's: calibration brings the travel time of the top section from
+    the given well's error (up to 10, 20, 30 %) to within 0.1 % in every run (its posterior std is 0.004 %)."""
     (tmp_path / "runs.csv").write_text("an earlier study's runs\n")
     assert main(["study", "mismatch", "-o", str(tmp_path), "--runs", "1", "--ml-runs", "0", "--overwrite", *FAST]) == 0
     assert len(_table(tmp_path / "runs.csv")) == 3  # replaced, as --overwrite asked
     table = _table(tmp_path / "table4.csv")
     assert [row["disturbance"] for row in table] == ["10 %", "20 %", "30 %"]
     assert (tmp_path / "table4.md").exists() and (tmp_path / "table4.png").stat().st_size > 0
+    user = _table(tmp_path / "user_table4.csv")
+    assert [row["disturbance"] for row in user] == ["10 %", "20 %", "30 %", "10 %, string only"]
+    runs = _table(tmp_path / "user_runs.csv")
+    assert all(abs(float(r["cal_travel_time[1]_pct"])) < 0.1 for r in runs)
+    assert max(abs(float(r["assumed_travel_time[1]_pct"])) for r in runs) > 1.0
+    printed = capsys.readouterr().out
+    assert "the paper's protocol" in printed and "the user's protocol" in printed and "Targets" in printed
 
 
 def test_perturbation_bounds_and_seeding():
@@ -76,8 +85,10 @@ def test_rock_table_full_size(tmp_path):
 
 @pytest.mark.slow
 def test_mismatch_full_size(tmp_path):
+    """Both protocols at the paper's size (hours on 2 cores); the tables are in docs/decisions.md."""
     assert main(["study", "mismatch", "-o", str(tmp_path)]) == 0
     assert len(_table(tmp_path / "runs.csv")) == 3 * 75
+    assert len(_table(tmp_path / "user_runs.csv")) == 4 * 75
 
 
 @pytest.mark.parametrize("argv", [["study", "-h"], ["study", "rock-table", "-h"], ["study", "mismatch", "-h"],
@@ -132,3 +143,14 @@ def test_a_bad_output_path_is_one_line_before_any_work(tmp_path, capsys, no_stud
     assert main(["study", study, "-o", str(out), "--runs", "1", "--workers", "1"]) == 1
     assert capsys.readouterr().err == (f"drillcosim: error: {out}: cannot write results there: a part of the path "
                                        "is a file, not a directory\n")
+
+
+def test_the_printed_tables_say_how_many_runs_an_algorithm_refused():
+    """Mean and std are over the runs an algorithm did not refuse: the cell says how many it refused."""
+    from cosim.studies.paper_tables import algorithm_cells, markdown
+
+    rows = [{"direct_mpa": v, "direct_s": 0.1} for v in (50.0, 60.0, math.nan)]
+    row = {"d": "10 %", **algorithm_cells(rows, "direct", (51.6, 6.0), 57.0)}
+    assert "55.00 / 5.00, 1 refused (paper 51.60 / 6.00)" in markdown([row], "d", "d", algorithms=["direct"])
+    row = {"d": "10 %", **algorithm_cells(rows[:2], "direct", (51.6, 6.0), 57.0)}
+    assert "refused" not in markdown([row], "d", "d", algorithms=["direct"])

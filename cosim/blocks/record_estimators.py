@@ -6,6 +6,8 @@ recorded. They exist because the paper's reconstruction needs advanced values of
 signals (up to the travel time ahead) and Algorithm 1 a record, not a sample (Algorithm 3 runs
 online on a sliding window: :mod:`cosim.blocks.network_tracking`).
 
+* :func:`calibration_estimate`: the well calibrated from the record (its result, a fitted
+  :class:`estimators.calibration.WellCalibrator`, gives the others their well when it runs);
 * :func:`record_reconstruction`: the bit states on the valid window (batch, paper section 4);
 * :func:`swd_estimate`: Algorithm 1 on the geophones' record of the true bit force (it also
   records ``bit_force``, the FMU's true w(t, L), as the geophones see it) through the final
@@ -27,7 +29,7 @@ from cosim.rock_estimation import RockEstimate, estimate_swd
 from estimators._input_checks import require
 from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
 from estimators.reconstruction.options import default_method
-from estimators.swd import BitPosition
+from estimators.swd import BitPosition, SwdRecord
 from estimators.well import Well
 
 #: The measured top signals the record estimators take.
@@ -36,14 +38,27 @@ TOP_PORTS = (Port("top_force", "N"), Port("top_velocity", "m/s"))
 TORSION_PORTS = (Port("top_torque", "N.m"), Port("top_angular_velocity", "rad/s"))
 
 
+def calibration_estimate(name: str, well: Well, options: dict[str, object], period: float | None) -> BatchBlock:
+    """Block whose ``result()`` is a :class:`estimators.calibration.WellCalibrator` (``options``: its keywords but
+    the period; ``period``: the drive's, s, or None to find it) fitted on the record from ``well``."""
+    from estimators.calibration import WellCalibrator
+
+    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> WellCalibrator:
+        return WellCalibrator(**options, period=period).fit(well, t, top_force, top_velocity)
+
+    return BatchBlock(name, run, TOP_PORTS)
+
+
 def record_reconstruction(name: str, well: Well, options: dict[str, object], torsion: bool = False) -> BatchBlock:
-    """Block whose ``result()`` is the :class:`estimators.reconstruction.BitEstimate` of the record
+    """Block whose ``result(well=...)`` is the :class:`estimators.reconstruction.BitEstimate` of the record
     (``options``: :class:`estimators.reconstruction.BitReconstructor` keywords; the method, unless given, the
-    characteristics for a well with side friction, section 7.1), with the bit's rotation when ``torsion``."""
+    characteristics for a well with side friction, section 7.1) with ``well`` (default: the one given here),
+    with the bit's rotation when ``torsion``."""
     options = {"method": default_method(well.friction.static > 0.0), **options, "torsion": torsion}
+    given = well
 
     def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, top_torque: np.ndarray | None = None,
-            top_angular_velocity: np.ndarray | None = None) -> BitEstimate:
+            top_angular_velocity: np.ndarray | None = None, well: Well = given) -> BitEstimate:
         return BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity,
                                                                                 top_torque, top_angular_velocity)
 
@@ -67,18 +82,23 @@ def swd_window_needed(well: Well, array: GeophoneArray) -> float:
 
 def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window: float, array: GeophoneArray,
                  options: dict[str, object]) -> BatchBlock:
-    """Block whose ``result()`` is Algorithm 1's :class:`SwdOutcome` on the last ``window`` s of the record
-    (at least :func:`swd_window_needed`). velocities: the final rock's (vp, vs), m/s, which the geophones'
-    record is made with; array: the geophones; options: the reconstruction's keywords."""
+    """Block whose ``result(well=...)`` is Algorithm 1's :class:`SwdOutcome` on the last ``window`` s of the
+    record (at least :func:`swd_window_needed`) with ``well`` (default: the one given here, which the geophones'
+    record is made with). velocities: the final rock's (vp, vs), m/s, which the geophones' record is made
+    with; array: the geophones; options: the reconstruction's keywords."""
     require(window >= swd_window_needed(well, array), "[estimators.swd] window",
             f">= {swd_window_needed(well, array):.3f} s (the {array.duration:g} s gather and the reconstruction's "
             "travel time at each end)", window)
     vp, vs = velocities
+    given = well
 
-    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, bit_force: np.ndarray) -> SwdOutcome:
+    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, bit_force: np.ndarray,
+            well: Well = given) -> SwdOutcome:
         dt = record_step(t)
         first = max(0, t.size - round(window / dt) - 1)
-        record = array.record(BitPosition.of_well(well), vp, vs, bit_force[first:], dt)
+        # the geophones record the true bit (the scenario's well); the processing places it with ``well``
+        true = array.record(BitPosition.of_well(given), vp, vs, bit_force[first:], dt)
+        record = SwdRecord(true.data, true.receiver_x, true.t0, true.dt, BitPosition.of_well(well))
         reconstructor = BitReconstructor(**options).fit(well, dt)
         began = time.perf_counter()
         bit = reconstructor.reconstruct(t[first:], top_force[first:], top_velocity[first:])

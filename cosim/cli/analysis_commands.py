@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from cosim.cli import command
+from cosim.cli.calibration_options import add_calibration_arguments, calibrated_from_args
 from cosim.cli.execution_options import add_overwrite_argument
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
 from cosim.output_dir import output_file
@@ -22,6 +23,7 @@ def _reconstruct_args(p: argparse.ArgumentParser) -> None:
                    help="window of the stick-slip severity, s (default: %(default)g)")
     add_overwrite_argument(p, "an existing output file")
     add_reconstruction_arguments(p)
+    add_calibration_arguments(p)
 
 
 def positive_seconds(text: str) -> float:
@@ -36,7 +38,8 @@ def positive_seconds(text: str) -> float:
 
 @command("reconstruct", "bit force and velocity (and, with the top torque and angular velocity, bit torque and "
          "angular velocity) from the top measurements (valid window only); the side friction's valid mask; "
-         "prints Q and Q_ac on the valid samples when the file has the true bit signals", _reconstruct_args)
+         "prints Q and Q_ac on the valid samples when the file has the true bit signals; --calibrate fits the well "
+         "first", _reconstruct_args)
 def reconstruct(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -51,6 +54,12 @@ def reconstruct(args: argparse.Namespace) -> int:
     well = load_well(args.scenario)
     options = reconstruction_options(args, well)
     record = read_measurements(args.measurements)
+    calibrated, calibrator = calibrated_from_args(args, well, record)
+    if calibrator is not None:
+        from cosim.calibration_report import report_lines
+
+        print("\n".join(report_lines(calibrator, well)))
+        well = calibrated
     torsion = all(name in record for name in TORSION_TOP)
     twist = {name: record[name] for name in TORSION_TOP} if torsion else {}
     try:

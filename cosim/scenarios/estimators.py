@@ -26,6 +26,15 @@ top signals (s; default: the model's training records' duration, the least it ac
 updated every ``interval`` seconds (default 1); see
 :class:`estimators.spectral_online.SlidingSpectralEstimator`.
 
+``[estimators.calibration]``: the well calibrated from the record before the record estimators
+(:class:`estimators.calibration.WellCalibrator`): the record reconstruction and SWD then use the
+calibrated well (the streaming estimators run before the record exists, with the scenario's).
+Keys ``uncertainty`` (the relative standard deviation of each of the scenario's L, E, rho, A,
+k and Mb, default 0.05), ``band`` ([low, high] Hz fitted, default [0.2, 20.0]) and ``settle``
+(s skipped at the start for the start-up transient; absent: from the well's slowest mode). The
+drive must be periodic (``[input] kind = "prbs"``, whose period is then passed exactly; another
+drive's is found from the top force) and the run long enough for the transient and a period.
+
 ``[estimators.swd]``: Algorithm 1 on the record of the surface geophones (the paper's 100
 receivers) that the true bit force radiates through the final rock (``[rock]`` or the last
 ``[[rock.changes]]`` must give ``vp`` and ``vs``): the last ``window`` seconds (default 10,
@@ -57,6 +66,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
                 "interval": number("s", high=1e5, positive=True, required=False, default=1.0)},
     "swd": {"snr": number("", high=1e12, positive=True, required=False),
             "window": number("s", high=1e5, positive=True, required=False, default=10.0)},
+    "calibration": {"uncertainty": number("", high=1.0, positive=True, required=False, default=0.05),
+                    "band": Key("numbers", "Hz", 0.0, 1e4, open_low=True, length=(2, 2), required=False,
+                                default=[0.2, 20.0]),
+                    "settle": number("s", 0.0, 1e6, required=False)},
 }
 
 
@@ -107,6 +120,18 @@ class Swd:
 
 
 @dataclass(frozen=True)
+class Calibration:
+    """The well's calibration: :class:`estimators.calibration.WellCalibrator` keywords but the period."""
+
+    uncertainty: float
+    band: tuple[float, float]
+    settle: float | str
+
+    def options(self) -> dict[str, object]:
+        return {"uncertainty": self.uncertainty, "band": self.band, "settle": self.settle}
+
+
+@dataclass(frozen=True)
 class EstimatorSettings:
     """The estimators a scenario runs; None for those it does not."""
 
@@ -115,6 +140,7 @@ class EstimatorSettings:
     record: RecordReconstruction | None = None
     network: Network | None = None
     swd: Swd | None = None
+    calibration: Calibration | None = None
 
     @property
     def any(self) -> bool:
@@ -136,9 +162,10 @@ def validate_estimators(table: object, where: str, base_dir: Path) -> dict:
     if record.get("smoother") == "wiener" and record.get("cutoff") not in (None, 0.0):
         raise SchemaError(f"{where[:-1]}.record] smoother = \"wiener\" with cutoff = {record['cutoff']!r}: "
                           "allowed one of them (the smoother measures the noise the low-pass would remove)")
-    low, high = doc.get("tracker", {}).get("band", (0.3, 3.0))
-    if not low < high:
-        raise SchemaError(f"{where[:-1]}.tracker] band = {[low, high]}: allowed [low, high] with low < high (Hz)")
+    for name, default in (("tracker", (0.3, 3.0)), ("calibration", (0.2, 20.0))):
+        low, high = doc.get(name, {}).get("band", default)
+        if not low < high:
+            raise SchemaError(f"{where[:-1]}.{name}] band = {[low, high]}: allowed [low, high] with low < high (Hz)")
     if "network" in doc:
         doc["network"]["model"] = str((base_dir / doc["network"]["model"]).resolve())
     return doc
@@ -176,6 +203,7 @@ def estimator_settings(doc: Mapping | None) -> EstimatorSettings:
     record = doc.get("record")
     swd = doc.get("swd")
     network = doc.get("network")
+    calibration = doc.get("calibration")
     return EstimatorSettings(
         streaming=Streaming(cutoff(streaming["cutoff"]), streaming["kernel_cells"]) if streaming else None,
         tracker=Tracker(tracker["window"], tuple(tracker["band"])) if tracker else None,
@@ -183,4 +211,6 @@ def estimator_settings(doc: Mapping | None) -> EstimatorSettings:
                                     cutoff(record["cutoff"]), record["kernel_cells"]) if record else None,
         network=Network(network["model"], network.get("window"), network["interval"]) if network else None,
         swd=Swd(swd.get("snr"), swd["window"]) if swd else None,
+        calibration=Calibration(calibration["uncertainty"], tuple(calibration["band"]),
+                                calibration.get("settle", "auto")) if calibration is not None else None,
     )

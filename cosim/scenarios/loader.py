@@ -3,7 +3,7 @@
 Sections: ``[string]`` with ``[[string.sections]]``, ``[survey]``, ``[bha]``,
 ``[bit]``, ``[rock]`` (optional ``[[rock.changes]]``: the rock's intrinsic energy
 from a given time on), ``[input]`` (the top force; kinds constant, sine, sines,
-chirp, steps, csv), ``[simulation]``, optional ``[sensors]`` (no section, or no
+chirp, prbs, steps, csv), ``[simulation]``, optional ``[sensors]`` (no section, or no
 snr for a signal: noise-free); the paper's section 7, optional: ``[torsion]``,
 ``[top_drive]`` (its speed a number or a signal of the same kinds, in rad/s) and
 ``[friction]``. SI units; force positive in compression.
@@ -96,7 +96,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "density": _DENSITY,
         "changes": Key("tables", required=False, table=CHANGE),
     },
-    "input": {"kind": Key("string", choices=("constant", "sine", "sines", "chirp", "steps", "csv"))},
+    "input": {"kind": Key("string", choices=("constant", "sine", "sines", "chirp", "prbs", "steps", "csv"))},
     "simulation": {
         "duration": number("s", high=1e6, positive=True),
         "cells": Key("integer", low=10, high=100_000),
@@ -146,6 +146,9 @@ def _signal_kinds(level: Key, unit: str, high: float, column: str) -> dict[str, 
                   "phases": Key("numbers", "rad", required=False, length=(1, 100))},
         "chirp": {"mean": level, "amplitude": amplitude, "f0": _FREQUENCY, "f1": _FREQUENCY,
                   "sweep_time": number("s", high=1e6, positive=True)},
+        "prbs": {"mean": level, "amplitude": amplitude, "clock": number("s", high=1e3, positive=True),
+                 "register": Key("integer", low=2, high=24),
+                 "ramp": number("s", 0.0, 1e3, required=False, default=0.0)},
         "steps": {"initial": level, "times": Key("numbers", "s"),
                   "values": Key("numbers", unit, level.low, level.high)},
         "csv": {"path": Key("string"), "column": Key("string", required=False, default=column)},
@@ -234,6 +237,7 @@ def _signal_source(name: str, p: Mapping, unit: str, playback: tuple[np.ndarray,
         "sine": lambda: sources.Sine(name, p["mean"], p["amplitude"], p["frequency"], p["phase"], unit),
         "sines": lambda: sources.SumOfSines(name, p["mean"], p["amplitudes"], p["frequencies"], p.get("phases"), unit),
         "chirp": lambda: sources.Chirp(name, p["mean"], p["amplitude"], p["f0"], p["f1"], p["sweep_time"], unit),
+        "prbs": lambda: sources.Prbs(name, p["mean"], p["amplitude"], p["clock"], p["register"], p["ramp"], unit),
         "steps": lambda: sources.Steps(name, p["initial"], p["times"], p["values"], unit),
         "csv": lambda: sources.Playback(name, *playback, unit),
     }
@@ -489,6 +493,7 @@ def _top_drive(doc: dict, where: str, at_rest: bool) -> tuple[TopDrive, tuple[np
     speed = table["speed"]
     playback = _signal_data(speed, f"{where}[top_drive] speed")
     lowest = {"sine": lambda: speed["mean"] - speed["amplitude"], "chirp": lambda: speed["mean"] - speed["amplitude"],
+              "prbs": lambda: speed["mean"] - speed["amplitude"],
               "sines": lambda: speed["mean"] - sum(speed["amplitudes"]), "csv": lambda: float(np.min(playback[1]))}
     if speed["kind"] in lowest and lowest[speed["kind"]]() < 0:
         raise SchemaError(f"{where}[top_drive] speed falls to {lowest[speed['kind']]():g} rad/s: allowed >= 0 "
@@ -509,6 +514,9 @@ def _signal_data(signal: dict, where: str) -> tuple[np.ndarray, np.ndarray] | No
         raise SchemaError(f"{where} {', '.join(lengths)} have lengths {list(lengths.values())}: allowed equal lengths")
     if signal["kind"] == "steps" and any(b <= a for a, b in pairwise(signal["times"])):
         raise SchemaError(f"{where} times = {signal['times']} is out of range: allowed strictly increasing")
+    if signal["kind"] == "prbs" and signal["ramp"] > signal["clock"]:
+        raise SchemaError(f"{where} ramp = {signal['ramp']!r} is out of range: allowed 0 to the clock, "
+                          f"{signal['clock']!r} s")
     return None
 
 
