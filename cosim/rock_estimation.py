@@ -67,10 +67,12 @@ class RockEstimate:
 
 
 def reconstruct(reconstructor: BitReconstructor, t: np.ndarray, top_force: np.ndarray,
-                top_velocity: np.ndarray) -> tuple[BitEstimate, float]:
-    """The bit estimate on the valid window and the reconstruction's wall time (s)."""
+                top_velocity: np.ndarray, top_torque: np.ndarray | None = None,
+                top_angular_velocity: np.ndarray | None = None) -> tuple[BitEstimate, float]:
+    """The bit estimate on the valid window and the reconstruction's wall time (s); the top torque (N m) and
+    angular velocity (rad/s) for a reconstructor with torsion."""
     began = time.perf_counter()
-    estimate = reconstructor.reconstruct(t, top_force, top_velocity)
+    estimate = reconstructor.reconstruct(t, top_force, top_velocity, top_torque, top_angular_velocity)
     return estimate, time.perf_counter() - began
 
 
@@ -134,6 +136,17 @@ def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: flo
     _plausible(fit.intrinsic_energy_, fit.friction_weight_)
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_)
+
+
+def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
+    """Algorithm 2 on both bit balances (:func:`estimate_joint_direct`) on a reconstruction with torsion: its
+    four bit signals on its valid samples, with the noise models of a linear reconstruction (``noise`` and
+    ``torsion_noise``, :func:`linear_options`; the fit is not compensated without them)."""
+    if bit.bit_torque is None:
+        raise ValueError("the bit estimate has no bit torque: allowed a reconstruction with torsion = True")
+    signals = {name: getattr(bit, name) for name in BIT_SIGNALS}
+    noise = None if bit.noise is None or bit.torsion_noise is None else (bit.noise, bit.torsion_noise)
+    return estimate_joint_direct(well, signals, _step(bit), bit.valid_mask, noise, reconstruction_time)
 
 
 def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float,

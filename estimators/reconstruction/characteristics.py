@@ -382,3 +382,53 @@ def _profiles(well: Well, kept: dict[float, tuple], depths: tuple[float, ...], d
     return StringState(depth, stack(0), stack(1) + gravity[:, None], stack(2), stack(3), stack(4))
 
 
+
+
+def sliding_sections(well: Well, velocity: float, force: float, angular_velocity: float | None = None,
+                     depth_step: float = DEFAULT_DEPTH_STEP) -> tuple[tuple[WaveSection, ...], ...]:
+    """The wave systems of the string sliding steadily at the top's mean velocity (m/s), force (N) and angular
+    velocity (rad/s; None without torsion), the wall's kinetic friction linearized into each system's damping:
+    the linear map the marching applies to small perturbations (noise) of the top signals, in sub-sections of
+    at most ``depth_step`` m along the contact's smooth stretches (axial, and torsional with torsion).
+
+    Steady sliding: v and Omega are uniform and w~' = -m S_axial (the marching's equation without time
+    dependence) with F_N = |base + w~ theta'| along the way. The sources S = k v + g v / m and k_t Omega +
+    g r_o^2 Omega / I, g = mu_k F_N / |u|, have the derivatives dS_axial / dv = k + g (1 - v^2 / |u|^2) / m and
+    dS_torsion / dOmega = k_t + g r_o^2 (1 - (r_o Omega)^2 / |u|^2) / I: the damping the perturbations see.
+    Dropped (docs/decisions.md, issue 11): the cross terms of the linearization, through F_N's dependence on
+    w~ (theta' mu_k (v, r_o^2 Omega) / |u|, per N of force) and |u|'s on the other velocity (g v r_o^2 Omega /
+    |u|^2), which couple the two systems' noises."""
+    torsion = angular_velocity is not None
+    axial = axial_sections(well)
+    twist = torsional_sections(well) if torsion else axial
+    omega = float(angular_velocity) if torsion else 0.0
+    shifted = float(force)
+    out_axial: list[WaveSection] = []
+    out_twist: list[WaveSection] = []
+    for st in _stretches(well, list(well.survey.md)):
+        contact = _Contact(well, st, torsion)
+        speed = float(contact.speed(np.array([velocity]), np.array([omega]) if torsion else None)[0])
+        x = st.start
+        for d in _depth_steps(st, depth_step):
+            middle = shifted + 0.5 * d * _steady_slope(contact, x, shifted, velocity, omega)  # midpoint rule
+            g = _steady_wall(contact, x + 0.5 * d, middle, velocity, omega)
+            shifted += d * _steady_slope(contact, x + 0.5 * d, middle, velocity, omega)
+            x += d
+            share = (velocity / speed) ** 2 if speed > 0.0 else 0.0
+            a, t = axial[st.index], twist[st.index]
+            out_axial.append(WaveSection(d, a.wave_speed, a.impedance, a.damping + g * (1.0 - share) / contact.mass))
+            if torsion:
+                out_twist.append(WaveSection(d, t.wave_speed, t.impedance,
+                                             t.damping + g * contact.radius**2 * share / contact.inertia))
+    return (tuple(out_axial), tuple(out_twist)) if torsion else (tuple(out_axial),)
+
+
+def _steady_wall(contact: _Contact, x: float, shifted_force: float, velocity: float, omega: float) -> float:
+    """g = mu_k F_N / |u| (N s/m^2) at depth x of a string sliding steadily (:func:`sliding_sections`)."""
+    twist = np.array([omega]) if contact.torsion else None
+    return float(contact.wall(contact.base(x), np.array([velocity]), np.array([shifted_force]), twist)[0][0])
+
+
+def _steady_slope(contact: _Contact, x: float, shifted_force: float, velocity: float, omega: float) -> float:
+    """dw~/dx = -m S_axial (N/m) of steady sliding at depth x."""
+    return -(contact.mass * contact.damping + _steady_wall(contact, x, shifted_force, velocity, omega)) * velocity

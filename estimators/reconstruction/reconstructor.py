@@ -60,14 +60,19 @@ from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError
 
 from estimators.reconstruction.backstepping import wave_filter, well_filter
-from estimators.reconstruction.characteristics import DEFAULT_SLIDING_MARGIN, TopRecord, lost_samples, march_string
+from estimators.reconstruction.characteristics import (
+    DEFAULT_SLIDING_MARGIN,
+    TopRecord,
+    lost_samples,
+    march_string,
+    sliding_sections,
+)
 from estimators.reconstruction.filtering import (
     butterworth_response,
     default_cutoff,
     latency,
     lowpass,
     spectral_wiener,
-    string_transfer_matrix,
     wave_transfer_matrix,
     white_noise_variance,
 )
@@ -88,7 +93,8 @@ class BitEstimate:
     (:class:`estimators.reconstruction.noise.LinearNoise`, channels (v, w); None otherwise); with torsion
     bit_torque tau(t, L) (N m) and bit_angular_velocity Omega(t, L) (rad/s), None otherwise; ``valid``: per
     sample, whether the whole string slid faster than v_c (1 + margin) over the estimate's cone (None: no side
-    friction, every sample valid)."""
+    friction, every sample valid); ``torsion_noise``: as ``noise`` for the torsional estimates (channels
+    (Omega, tau)), from a linear reconstruction with torsion."""
 
     t: np.ndarray
     bit_force: np.ndarray
@@ -97,6 +103,7 @@ class BitEstimate:
     bit_torque: np.ndarray | None = None
     bit_angular_velocity: np.ndarray | None = None
     valid: np.ndarray | None = None
+    torsion_noise: LinearNoise | None = None
 
     @property
     def valid_mask(self) -> np.ndarray:
@@ -261,7 +268,10 @@ class BitReconstructor(BaseEstimator):
                 f"the record has {t.size} samples ({t[-1] - t[0]:g} s): allowed at least {needed} samples "
                 f"({(needed - 1) * dt:g} s, twice the travel time {self.well_.travel_time:g} s plus the stencils)"
             )
-        noise = None if self.smoother_ else self.noise(TopNoise.measured(force, velocity))
+        steady = (float(np.mean(velocity)), float(np.mean(force)), *([float(np.mean(twist[0]))] if twist else []))
+        noise = None if self.smoother_ else self.noise(TopNoise.measured(force, velocity), steady)
+        torsion_noise = None if self.smoother_ or twist is None else self.torsion_noise(
+            TopNoise.measured(twist[1], twist[0]), steady)
         if self.cutoff_ is not None:
             force = lowpass(force, dt, self.cutoff_)
             velocity = lowpass(velocity, dt, self.cutoff_)
@@ -285,26 +295,55 @@ class BitReconstructor(BaseEstimator):
                 bit_twist = self._wiener(torsional_sections(self.well_), *twist, *bit_twist)
         bit_force = shifted_force + gravity
         omega, torque = (None, None) if bit_twist is None else bit_twist
-        return BitEstimate(t[kept], bit_force, bit_velocity, noise, torque, omega, valid)
+        return BitEstimate(t[kept], bit_force, bit_velocity, noise, torque, omega, valid, torsion_noise)
 
     def _window(self, filtered: np.ndarray, size: int) -> np.ndarray:
         """A FIR's output (samples lead .. size-1-lead) cut to the window ``trim_`` .. size-1-``trim_``."""
         cut = (filtered.shape[-1] - (size - 2 * self.trim_)) // 2
         return filtered[:, cut:filtered.shape[-1] - cut]
 
-    def noise(self, top: TopNoise) -> LinearNoise:
-        """The noise of this reconstruction's bit estimates (v, w) for white noise ``top`` on the top signals:
-        the FIR matrix (backstepping) or the exact transfer matrix (characteristics), behind the zero-phase
-        low-pass when there is one. Not for the Wiener smoother, whose gain depends on the record. Axial, and
-        without the wall's friction (the marching with friction is not linear: its noise is that of the
-        frictionless string to first order)."""
+    def noise(self, top: TopNoise, steady: tuple[float, ...] | None = None) -> LinearNoise:
+        """The noise of this reconstruction's axial bit estimates (v, w) for white noise ``top`` (top velocity,
+        top force) on the top signals: the FIR matrix (backstepping) or the exact transfer matrix
+        (characteristics), behind the zero-phase low-pass when there is one. Not for the Wiener smoother, whose
+        gain depends on the record. With the wall's friction the marching is not linear: its noise is that of
+        its linearization about steady sliding at ``steady`` = the top's mean (velocity m/s, force N[, angular
+        velocity rad/s]) (:func:`estimators.reconstruction.characteristics.sliding_sections`)."""
+        transfer, length = ((self.filter_.frequency_response, self.filter_.taps.shape[-1])
+                            if self.method == "backstepping" else (None, 0))
+        return self._linear_noise(self._systems(steady)[0], transfer, length, top)
+
+    def torsion_noise(self, top: TopNoise, steady: tuple[float, ...] | None = None) -> LinearNoise:
+        """As :meth:`noise` for the torsional bit estimates (Omega, tau), ``top`` the white noise of the top
+        angular velocity ((rad/s)^2, in the ``velocity`` field) and the top torque ((N m)^2, ``force``): the
+        same linear map on the torsional waves (:mod:`estimators.reconstruction.waves`)."""
+        if not self.torsion:
+            raise ValueError("torsion = False: this reconstruction has no torsional estimates; allowed torsion = True")
+        transfer, length = ((self.torsion_filter_.frequency_response, self.torsion_filter_.taps.shape[-1])
+                            if self.method == "backstepping" else (None, 0))
+        return self._linear_noise(self._systems(steady)[1], transfer, length, top)
+
+    def _systems(self, steady: tuple[float, ...] | None) -> tuple[tuple[WaveSection, ...], ...]:
+        """The (axial, torsional) wave systems the noise goes through: the well's, or with the wall's friction its
+        linearization about ``steady`` (:meth:`noise`)."""
+        well = self.well_
+        if not self.friction_:
+            return axial_sections(well), torsional_sections(well) if self.torsion else ()
+        if steady is None or len(steady) != (3 if self.torsion else 2):
+            raise ValueError(f"steady = {steady!r} is out of range for a reconstruction with the wall's friction: "
+                             "allowed the top's mean (velocity, force[, angular velocity with torsion])")
+        return (*sliding_sections(well, *steady), ())[:2]
+
+    def _linear_noise(self, sections: tuple[WaveSection, ...], transfer: Callable | None, length: int,
+                      top: TopNoise) -> LinearNoise:
+        """The :class:`LinearNoise` of one wave system: ``transfer`` its FIR's response (backstepping, ``length``
+        taps) or, None, the exact transfer matrix of ``sections`` over the window 2 ``trim_``."""
         if self.smoother_:
             raise ValueError("smoother = 'wiener': its gain depends on the record, so its noise is not linear in the "
                              "top noise; allowed smoother = None")
-        well, dt = self.well_, self.dt_
-        transfer = self.filter_.frequency_response if self.method == "backstepping" else (
-            lambda f: string_transfer_matrix(well, f))
-        length = self.filter_.taps.shape[-1] if self.method == "backstepping" else 2 * self.trim_
+        if transfer is None:
+            transfer, length = (lambda f: wave_transfer_matrix(sections, f)), 2 * self.trim_
+        dt = self.dt_
         if self.cutoff_ is None:
             return LinearNoise(transfer, top, dt, length)
         lowpassed = butterworth_response(self.cutoff_, dt, zero_phase=True)
