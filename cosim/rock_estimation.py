@@ -89,14 +89,30 @@ def linear_options(options: Mapping[str, object] | None) -> dict[str, object]:
     return {**(options or {}), "smoother": None}
 
 
+def at_bit_speed(well: Well, bit_angular_velocity: np.ndarray) -> Well:
+    """``well`` with the bit law's omega (8) the mean of the bit's angular velocity (rad/s): with torsion the bit
+    turns with the string, not at the scenario's ``bit.omega``."""
+    omega = float(np.mean(bit_angular_velocity))
+    return dataclasses.replace(well, bit=dataclasses.replace(well.bit, omega=omega))
+
+
 def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
     """Algorithm 2 (batch, (40)) on a bit estimate: eps and w_f = W_bha - C, the noise of the estimate taken
-    out of the fit when the estimate carries its noise model (a linear reconstruction, :func:`linear_options`).
+    out of the fit when the estimate carries its noise model (a linear reconstruction, :func:`linear_options`);
+    with the bit's angular velocity reconstructed, the law's omega is its mean (:func:`at_bit_speed`). Every
+    sample is fitted: ValueError when the estimate marks some invalid.
 
     Raises :class:`ImplausibleEstimate` when eps <= 0 or w_f < 0: the bit law (8) has w_b >= w_f >= 0
     and a rock that resists cutting, so such numbers say the assumed well (its travel times, impedances,
     weights) or the record does not fit, not something about the rock.
     """
+    if bit.valid is not None and not np.all(bit.valid):
+        invalid = 100 * (1 - bit.valid_fraction)
+        raise ValueError(f"the axial fit uses every sample, and the reconstruction marks {invalid:.1f} % of them "
+                         "invalid (the string not sliding); allowed the joint fit (with the bit's torque and "
+                         "angular velocity) or a record where the string slides throughout")
+    if bit.bit_angular_velocity is not None:
+        well = at_bit_speed(well, bit.bit_angular_velocity)
     began = time.perf_counter()
     fit = DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise)
     _plausible(fit.intrinsic_energy_, fit.friction_weight_)
@@ -164,8 +180,7 @@ def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: 
         raise ValueError("valid: the axial fit uses every sample, and some are marked invalid; allowed the joint fit "
                          "(with the bit's torque and angular velocity) or no invalid samples")
     if "bit_angular_velocity" in signals:
-        omega = float(np.mean(signals["bit_angular_velocity"]))
-        well = dataclasses.replace(well, bit=dataclasses.replace(well.bit, omega=omega))
+        well = at_bit_speed(well, signals["bit_angular_velocity"])
     began = time.perf_counter()
     level = _white_levels(signals, ("bit_force", "bit_velocity"))
     fit = DirectEstimator(well).fit(signals["bit_force"], signals["bit_velocity"], dt,

@@ -65,13 +65,27 @@ def test_a_valid_column_selects_the_samples(torsion_files, tmp_path):
            "--balances", "axial", match="some are marked invalid")
 
 
+def test_reconstructed_bit_signals_use_both_balances(torsion_files):
+    """The four bit signals reconstructed from the top ones (torsion, the wall's friction, its valid mask), then
+    the joint fit; noise-free, so the issue's 3 % holds a fortiori."""
+    scenario, measurements = torsion_files
+    joint = _estimate(str(scenario), str(measurements))
+    forced = _estimate(str(scenario), str(measurements), "--balances", "joint")  # auto: joint with the rotation
+    assert forced["intrinsic_energy_mpa"] == joint["intrinsic_energy_mpa"]
+    axial = _estimate(str(scenario), str(measurements), "--balances", "axial")
+    print(joint, axial)
+    assert joint["noise_compensated"] and axial["noise_compensated"]
+    assert joint["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.03)
+    assert axial["intrinsic_energy_mpa"] != joint["intrinsic_energy_mpa"]
+
+
 def test_joint_needs_the_bits_rotation(torsion_files, tmp_path):
     scenario, measurements = torsion_files
-    _fails("estimate", "direct", str(scenario), str(measurements), "--balances", "joint",
-           match="this version reconstructs only the axial bit states")
     columns = read_measurements(measurements)
     write_csv(tmp_path / "axial.csv", {k: columns[k] for k in ("t", "top_force", "top_velocity", "bit_force",
                                                                  "bit_velocity")})
+    _fails("estimate", "direct", str(scenario), str(tmp_path / "axial.csv"), "--balances", "joint",
+           match="needs the columns top_torque,top_angular_velocity")
     _fails("estimate", "direct", str(scenario), str(tmp_path / "axial.csv"), "--bit-signals", "recorded",
            "--balances", "joint", match="needs the columns bit_torque,bit_angular_velocity")
 

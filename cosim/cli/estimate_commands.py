@@ -82,26 +82,35 @@ def _options(p: argparse.ArgumentParser) -> None:
     add_reconstruction_arguments(p)
 
 
-def _bit_estimate(args: argparse.Namespace, linear: bool = False):
+def _bit_estimate(args: argparse.Namespace, linear: bool = False, torsion: bool | None = False):
     """(well, bit estimate, reconstruction wall time (s), measurement record) from the two files; ``linear``:
-    without the Wiener smoother (Algorithm 2's, :func:`cosim.rock_estimation.linear_options`)."""
-    from cosim.measurements import read_measurements
+    without the Wiener smoother (Algorithm 2's, :func:`cosim.rock_estimation.linear_options`); ``torsion``: also
+    the bit torque and angular velocity from the file's top_torque,top_angular_velocity (None: when the file
+    has them and the well its torsion fields)."""
+    from cosim.measurements import TORSION_TOP, read_measurements
     from cosim.rock_estimation import linear_options, reconstruct
     from cosim.scenarios.loader import load_well
     from estimators.reconstruction import BitReconstructor, record_step
 
     well = load_well(args.scenario)
     record = read_measurements(args.measurements)
-    options = reconstruction_options(args)
+    has_top = all(name in record for name in TORSION_TOP)
+    if torsion is None:
+        torsion = has_top and well.has_torsion
+    elif torsion and not has_top:
+        raise ValueError(f"{args.measurements}: the torque balance needs the columns {','.join(TORSION_TOP)} (the "
+                         "top's rotation, reconstructed to the bit)")
+    options = reconstruction_options(args, well)
     if linear:
         if args.smoother == "wiener":
             raise ValueError("estimate direct with --smoother wiener: Algorithm 2 takes the noise of a linear "
                              "reconstruction out of its fit, and the Wiener smoother's is not linear; allowed "
                              "--smoother none (direct's default) or a --cutoff")
         options = linear_options(options)
+    twist = (record["top_torque"], record["top_angular_velocity"]) if torsion else ()
     try:
-        reconstructor = BitReconstructor(**options).fit(well, record_step(record["t"]))
-        bit, elapsed = reconstruct(reconstructor, record["t"], record["top_force"], record["top_velocity"])
+        reconstructor = BitReconstructor(**options, torsion=torsion).fit(well, record_step(record["t"]))
+        bit, elapsed = reconstruct(reconstructor, record["t"], record["top_force"], record["top_velocity"], *twist)
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
     return well, bit, elapsed, record
@@ -123,17 +132,17 @@ def _direct_args(p: argparse.ArgumentParser) -> None:
 @action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states "
         "(with torsion jointly with the torque balance)", _direct_args)
 def direct(args: argparse.Namespace) -> int:
-    from cosim.rock_estimation import estimate_direct
+    from cosim.rock_estimation import estimate_direct, estimate_reconstructed_joint
 
     if args.bit_signals == "recorded":
         result = _recorded_direct(args)
-    elif args.balances == "joint":
-        raise ValueError("estimate direct --balances joint needs the bit's torque and angular velocity: this "
-                         "version reconstructs only the axial bit states; allowed --bit-signals recorded")
     else:
-        well, bit, elapsed, _ = _bit_estimate(args, linear=True)
+        # the rotation is reconstructed for the axial fit too when at hand: the wall's friction acts along the
+        # sliding direction, and the bit law's omega is the bit's own speed
+        well, bit, elapsed, _ = _bit_estimate(args, linear=True, torsion=True if args.balances == "joint" else None)
         try:
-            result = estimate_direct(well, bit, elapsed)
+            joint = bit.bit_torque is not None and args.balances != "axial"
+            result = estimate_reconstructed_joint(well, bit, elapsed) if joint else estimate_direct(well, bit, elapsed)
         except ValueError as e:
             raise ValueError(f"{args.measurements}: {e}") from None
     print_estimate(result.as_json(), args.json)
