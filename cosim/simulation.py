@@ -37,7 +37,7 @@ from cosim.engine.recorder import Recorder
 from cosim.engine.sensor import SensorBlock
 from cosim.plant import default_fmu, plant_blocks
 from cosim.scenarios.estimators import RecordReconstruction
-from cosim.scenarios.loader import TOP_SIGNALS, Scenario, parse_scenario
+from cosim.scenarios.loader import TOP_SIGNALS, TORSION_SENSED, Scenario, parse_scenario
 from estimators.metrics import quality, quality_ac, settling_time, stick_slip_severity
 from estimators.reconstruction import BitEstimate, reconstruction_quality
 from estimators.reconstruction.noise import TopNoise
@@ -127,21 +127,23 @@ class SimulationResult:
         true) followed by the other true signals, the true top signals (``*_true``) and the streamed
         estimates, so ``drillcosim reconstruct`` and ``estimate`` read it as they read field data."""
         s = self.signals
-        head = {"t": s["t"], **self.measured, "bit_force": s["bit_force"], "bit_velocity": s["bit_velocity"]}
-        rest = {k: v for k, v in s.items() if k not in head and k not in TOP_SIGNALS}
-        return {**head, **rest, **{f"{k}_true": s[k] for k in TOP_SIGNALS}, **self.streamed}
+        axial = {k: self.measured[k] for k in TOP_SIGNALS}
+        head = {"t": s["t"], **axial, "bit_force": s["bit_force"], "bit_velocity": s["bit_velocity"]}
+        rest = {k: self.measured.get(k, v) for k, v in s.items() if k not in head}
+        return {**head, **rest, **{f"{k}_true": s[k] for k in self.measured}, **self.streamed}
 
     def column_units(self) -> dict[str, str]:
-        units = {**self.units, **{f"{k}_true": self.units[k] for k in TOP_SIGNALS}}
+        units = {**self.units, **{f"{k}_true": self.units[k] for k in self.measured}}
         return {**units, **{k: unit for k, (_, unit) in STREAMED.items()}}
 
     def measurements(self) -> dict[str, np.ndarray]:
         """The measurement file's columns: t, top signals as measured, bit signals true; with torsion
-        the top torque and angular velocity (noise-free) and the bit's (true)."""
+        the top torque and angular velocity (as measured: noise-free without their sensors) and the bit's (true)."""
         s = self.signals
-        torsion = {k: s[k] for k in (*TORSION_TOP, *TORSION_TRUTH)} if self.scenario.torsion else {}
-        return {"t": s["t"], **self.measured, "bit_force": s["bit_force"], "bit_velocity": s["bit_velocity"],
-                **torsion}
+        torsion = ({k: self.measured.get(k, s[k]) for k in (*TORSION_TOP, *TORSION_TRUTH)} if self.scenario.torsion
+                   else {})
+        return {"t": s["t"], **{k: self.measured[k] for k in TOP_SIGNALS}, "bit_force": s["bit_force"],
+                "bit_velocity": s["bit_velocity"], **torsion}
 
     def summary(self) -> Figures:
         """Figures of the run: name -> (value, unit)."""
@@ -434,6 +436,9 @@ def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
     else:
         measured = {name: sampled[name].copy() if name not in scenario.sensors
                     else scenario.sensors[name].measure(signals["t"], sampled[name])[1] for name in TOP_SIGNALS}
+        # the top's rotation through its sensors (the loader allows them with the torsion on, without estimators)
+        measured.update({name: scenario.sensors[name].measure(signals["t"], signals[name])[1]
+                         for name in TORSION_SENSED if name in scenario.sensors})
     record = {key: block.result() for key, block in zip(_record_names(record_blocks), record_blocks, strict=True)}
     latency = next((b.reconstructor.latency_ for b in master.blocks.values() if hasattr(b, "reconstructor")), None)
     return SimulationResult(scenario, signals, units, sampled, measured, time.perf_counter() - began, streamed,

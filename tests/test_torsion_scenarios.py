@@ -109,3 +109,32 @@ def test_a_measurement_file_with_half_a_torsion_pair_is_an_error(tmp_path):
     path.write_text("t,top_force,top_velocity,top_torque\n0,1,2,3\n0.001,1,2,3\n")
     with pytest.raises(ValueError, match="only one of top_torque, top_angular_velocity"):
         read_measurements(path)
+
+
+def test_sensors_of_the_tops_rotation_add_their_noise(tmp_path):
+    """snr_top_torque, snr_top_angular_velocity as the axial pair's: sigma^2 = var(clean) / SNR (42), each its own
+    stream; the clean record in the *_true columns."""
+    sensors = {"seed": 3, "snr_top_torque": 5.0, "snr_top_angular_velocity": 2.0}
+    result = simulate(parse_scenario(torsion_data(simulation={"duration": 2.0, "cells": 100, "step": 1e-3},
+                                                  sensors=sensors)))
+    measured, columns = result.measurements(), result.columns()
+    for name, snr in (("top_torque", 5.0), ("top_angular_velocity", 2.0)):
+        clean = result.signals[name]
+        noise = measured[name] - clean
+        n = noise.size
+        # the sample variance of n Gaussian draws has relative std sqrt(2 / n): 5 of them
+        assert np.var(noise) == pytest.approx(np.var(clean) / snr, rel=5 * math.sqrt(2 / n))
+        np.testing.assert_array_equal(columns[name], measured[name])
+        np.testing.assert_array_equal(columns[f"{name}_true"], clean)
+    assert abs(np.corrcoef(measured["top_torque"] - result.signals["top_torque"],
+                           measured["top_angular_velocity"] - result.signals["top_angular_velocity"])[0, 1]) < 0.1
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"torsion": {"enabled": False}}, "snr_top_torque is out of range with the torsion off"),
+    ({"estimators": {"record": {}}}, "snr_top_torque is out of range with [estimators]"),
+])
+def test_sensors_of_the_tops_rotation_need_the_torsion_and_no_estimators(overrides, message):
+    data = torsion_data(sensors={"snr_top_torque": 5.0}, **overrides)
+    with pytest.raises(SchemaError, match=message.replace("[", r"\[")):
+        parse_scenario(data)

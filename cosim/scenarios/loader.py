@@ -112,6 +112,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "offset_top_velocity": number("m/s", required=False, default=0.0),
         "quantization_top_force": number("N", 0.0, required=False, default=0.0),
         "quantization_top_velocity": number("m/s", 0.0, required=False, default=0.0),
+        "snr_top_torque": number("", high=1e12, positive=True, required=False),
+        "snr_top_angular_velocity": number("", high=1e12, positive=True, required=False),
+        "offset_top_torque": number("N m", required=False, default=0.0),
+        "offset_top_angular_velocity": number("rad/s", required=False, default=0.0),
+        "quantization_top_torque": number("N m", 0.0, required=False, default=0.0),
+        "quantization_top_angular_velocity": number("rad/s", 0.0, required=False, default=0.0),
     },
     "estimators": {},  # sub-tables validated by cosim.scenarios.estimators
     # Section 7: the torsion of the string, the top drive that turns it, the wall's friction.
@@ -159,6 +165,9 @@ SPEED_KINDS = _signal_kinds(number("rad/s", 0.0, 1e3), "rad/s", 1e3, "top_drive_
 
 #: The measured top signals and their units.
 TOP_SIGNALS = {"top_force": "N", "top_velocity": "m/s"}
+#: The top's rotation (section 7), measured with torsion on; its sensors draw the seeds [seed, 3 + index] (2 is
+#: the geophones').
+TORSION_SENSED = {"top_torque": "N m", "top_angular_velocity": "rad/s"}
 
 
 @dataclass(frozen=True)
@@ -469,6 +478,7 @@ def _build(doc: dict[str, dict], source: str) -> Scenario:
             raise SchemaError(f"{where}[[rock.changes]] time = {b.time!r} is out of range: "
                               f"allowed > {a.time!r} s (times strictly increasing)")
     playback = _signal_data(inp, f"{where}[input]")
+    _check_torsion_sensors(doc.get("sensors"), torsion, bool(doc.get("estimators")), where)
     return Scenario(
         well=well, intrinsic_energy=rock["intrinsic_energy"], rock_changes=changes,
         duration=sim["duration"], cells=sim["cells"], step=sim["step"], start_time=sim["start_time"],
@@ -516,11 +526,26 @@ def _sensors(table: dict | None, step: float) -> dict[str, Sensor]:
     """Sensors of the top signals, sampling at the communication step, seeds [seed, index of the signal]."""
     if table is None:
         return {}
+    seeds = {**{name: k for k, name in enumerate(TOP_SIGNALS)},
+             **{name: 3 + k for k, name in enumerate(TORSION_SENSED)}}
     return {
         name: Sensor(snr=table[f"snr_{name}"], rate=1.0 / step, seed=(table["seed"], k),
                      offset=table[f"offset_{name}"], quantization=table[f"quantization_{name}"])
-        for k, name in enumerate(TOP_SIGNALS) if f"snr_{name}" in table
+        for name, k in seeds.items() if f"snr_{name}" in table
     }
+
+
+def _check_torsion_sensors(table: dict | None, torsion: bool, estimators: bool, where: str) -> None:
+    """The top's rotation has sensors only with the torsion on, and only in a run without [estimators] (whose
+    blocks take the rotation as the FMU gives it)."""
+    keys = [f"{kind}_{name}" for name in TORSION_SENSED for kind in ("snr", "offset", "quantization")]
+    given = [key for key in keys if key in (table or {}) and (key.startswith("snr") or table[key] != 0.0)]
+    if given and not torsion:
+        raise SchemaError(f"{where}[sensors] {given[0]} is out of range with the torsion off: allowed with "
+                          "[torsion] enabled = true")
+    if given and estimators:
+        raise SchemaError(f"{where}[sensors] {given[0]} is out of range with [estimators]: their blocks take the top's "
+                          "rotation as the FMU gives it; allowed in a run without [estimators]")
 
 
 def scenario_toml(scenario: Scenario) -> str:
