@@ -1,0 +1,145 @@
+"""The joint axial-torsional Algorithm 2 on reconstructed bit signals (issue 11, item 3's target).
+
+The issue's target: SNR 5 on the four top signals (top force, velocity, torque, angular velocity), the paper's
+well with torsion, top drive at 10 rad/s: eps from the joint fit within 3 % of the truth in sand, sandstone and
+granite (11, 57, 175 MPa), with a std below the axial-only direct estimator's on the same runs. The four bit
+signals are reconstructed from the noisy top ones by the linear characteristics (no Wiener smoother), with the
+wall's friction when the well has it (its valid mask, the marching's noise linearized about steady sliding),
+and both fits take the reconstruction's noise models out (errors in variables). One noise-free FMU run per
+rock; the seeds draw the noise (docs/decisions.md).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cosim.rock_estimation import estimate_direct, estimate_reconstructed_joint, linear_options
+from cosim.scenarios.loader import paper_rocks
+from cosim.simulation import simulate
+from cosim.testing import small_scenario
+from estimators.reconstruction import BitReconstructor
+
+DT = 1e-3
+SNR = 5.0
+#: The issue's target: the joint mean within 3 % of the truth.
+TARGET = 0.03
+TOP = ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
+PAPER_FRICTION = {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}
+NO_FRICTION = {"static": 0.0, "kinetic": 0.0, "velocity": 0.25}
+
+
+def scenario(rock: str, duration: float, cells: int, friction: dict):
+    return small_scenario(duration, cells, {"rock": {"name": rock}, "simulation.step": DT, "torsion": {"enabled": True},
+                                            "top_drive": {"speed": 10.0}, "friction": friction})
+
+
+def simulated(rock: str, duration: float, cells: int, friction: dict):
+    """(well, the noise-free signals) of the paper's well drilling ``rock`` with torsion at 10 rad/s."""
+    sc = scenario(rock, duration, cells, friction)
+    return sc.well, simulate(sc, progress=False).signals
+
+
+def fits(well, signals, seeds) -> tuple[np.ndarray, np.ndarray]:
+    """eps (Pa) of the joint and the axial-only fit on the same reconstructions, white noise at SNR 5 (42) on each
+    top signal (sigma^2 = its variance / 5), one draw per seed (None: noise-free)."""
+    t = signals["t"]
+    reconstructor = BitReconstructor(**linear_options({"method": "characteristics", "torsion": True}))
+    reconstructor.fit(well, DT)
+    sigma = {name: float(np.std(signals[name])) / np.sqrt(SNR) for name in TOP}
+    joint, axial = [], []
+    for seed in seeds:
+        rng = np.random.default_rng(seed)
+        top = [signals[name] + (0.0 if seed is None else rng.normal(0.0, sigma[name], t.size)) for name in TOP]
+        bit = reconstructor.reconstruct(t, *top)
+        joint.append(estimate_reconstructed_joint(well, bit).intrinsic_energy)
+        axial.append(estimate_direct(well, bit).intrinsic_energy)
+    return np.array(joint), np.array(axial)
+
+
+def summary(rock: str, joint: np.ndarray, axial: np.ndarray) -> str:
+    """Mean +- std (over the seeds) of both fits, MPa, and the means' errors."""
+    eps = paper_rocks()[rock].intrinsic_energy
+
+    def figure(x: np.ndarray) -> str:
+        spread = f" +- {x.std(ddof=1) / 1e6:.3f}" if x.size > 1 else ""
+        return f"{x.mean() / 1e6:.3f}{spread} MPa ({100 * (x.mean() / eps - 1):+.2f} %)"
+
+    return f"{rock}: joint {figure(joint)}, axial-only {figure(axial)}"
+
+
+@pytest.fixture(scope="module")
+def short_runs():
+    """Sandstone, 10 s at 250 cells, without and with the paper's side friction."""
+    return {name: simulated("sandstone", 10.0, 250, friction)
+            for name, friction in (("free", NO_FRICTION), ("friction", PAPER_FRICTION))}
+
+
+@pytest.mark.parametrize("case", ["free", "friction"])
+def test_noise_free_reconstructed(short_runs, case) -> None:
+    """Noise-free, the whole chain (reconstruction, joint fit) is within the target a fortiori."""
+    well, signals = short_runs[case]
+    joint, axial = fits(well, signals, [None])
+    print(summary("sandstone", joint, axial))
+    assert abs(joint[0] / paper_rocks()["sandstone"].intrinsic_energy - 1) < TARGET
+
+
+def test_snr_5_reduced(short_runs) -> None:
+    """Reduced (sandstone, 10 s, 250 cells, 4 seeds, no side friction): the joint mean within the target."""
+    well, signals = short_runs["free"]
+    joint, axial = fits(well, signals, range(4))
+    print(summary("sandstone", joint, axial))
+    assert abs(joint.mean() / paper_rocks()["sandstone"].intrinsic_energy - 1) < TARGET
+
+
+ROCKS = ["sand", "sandstone", "granite"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rock", ROCKS)
+def test_snr_5_study_without_side_friction(rock) -> None:
+    """The issue's target, 20 seeds, 20 s at 500 cells, torsion without side friction (docs/decisions.md)."""
+    well, signals = simulated(rock, 20.0, 500, NO_FRICTION)
+    joint, axial = fits(well, signals, range(20))
+    print(summary(rock, joint, axial))
+    assert abs(joint.mean() / paper_rocks()[rock].intrinsic_energy - 1) < TARGET
+    assert joint.std() < axial.std()
+
+
+def test_the_noise_models_with_friction_match_monte_carlo(short_runs) -> None:
+    """The marching with the wall's friction linearized about steady sliding (its noise models) against the noise
+    it actually puts into the bit signals: the variance, after the fits' 10 Hz low-pass, of the difference of
+    noisy and noise-free reconstructions (4 draws). The frictionless string's model misses the friction's
+    damping (the marching undoes it and amplifies the noise: 2.6 and 3.2 times the variance of v and w)."""
+    from scipy.signal import butter, sosfiltfilt, sosfreqz
+
+    from estimators.reconstruction.noise import TopNoise
+
+    well, signals = short_runs["friction"]
+    t = signals["t"]
+    reconstructor = BitReconstructor(method="characteristics", smoother=None, torsion=True).fit(well, DT)
+    clean = reconstructor.reconstruct(t, *(signals[name] for name in TOP))
+    sigma = {name: float(np.std(signals[name])) / np.sqrt(SNR) for name in TOP}
+    sos = butter(2, 10.0, fs=1.0 / DT, output="sos")
+    rng = np.random.default_rng(1)
+    errors = []
+    for _ in range(4):
+        noisy = reconstructor.reconstruct(t, *(signals[name] + rng.normal(0.0, sigma[name], t.size) for name in TOP))
+        errors.append([getattr(noisy, k) - getattr(clean, k) for k in ("bit_velocity", "bit_force",
+                                                                       "bit_angular_velocity", "bit_torque")])
+    measured = np.var(sosfiltfilt(sos, np.array(errors), axis=-1), axis=(0, 2))
+    steady = tuple(float(np.mean(signals[name])) for name in ("top_velocity", "top_force", "top_angular_velocity"))
+    lowpass = lambda f: np.eye(2)[:, :, None] * (np.abs(sosfreqz(sos, worN=f, fs=1.0 / DT)[1]) ** 2)[None, None]  # noqa: E731
+    axial = reconstructor.noise(TopNoise(sigma["top_velocity"] ** 2, sigma["top_force"] ** 2), steady)
+    torsion = reconstructor.torsion_noise(TopNoise(sigma["top_angular_velocity"] ** 2, sigma["top_torque"] ** 2),
+                                          steady)
+    model = np.concatenate([np.diag(n.then(lowpass, 200).covariance()) for n in (axial, torsion)])
+    print("measured", measured, "model", model)
+    # 4 draws of 10 s of 10 Hz noise: ~800 independent samples, a variance known to sqrt(2 / 800) = 5 %: 3 of them
+    np.testing.assert_allclose(model[:3], measured[:3], rtol=0.15)
+    # the bit torque's model leaves out the force noise that the contact force F_N(w) carries into the wall torque
+    # (docs/decisions.md), noise added to the torque's own: the model is low (measured: by 15-23 %)
+    assert model[3] < measured[3]
+    frictionless = BitReconstructor(method="characteristics", smoother=None, torsion=True, friction=False).fit(well, DT)
+    free = np.diag(frictionless.noise(axial.top).then(lowpass, 200).covariance())
+    assert np.all(free < 0.5 * measured[:2])
