@@ -35,6 +35,7 @@ import numpy as np
 from estimators.direct import DirectEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
 from estimators.reconstruction import BitEstimate, BitReconstructor
+from estimators.reconstruction.noise import LinearNoise, stack_noises
 from estimators.rock_relations import vp_from_intrinsic_energy
 from estimators.swd import BitPosition, SwdEstimator, SwdRecord
 from estimators.well import Well
@@ -139,16 +140,14 @@ def _white_levels(signals: Mapping[str, np.ndarray], names: tuple[str, ...]) -> 
 
 
 def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None = None,
-                          noise: tuple | None = None, reconstruction_time: float = 0.0) -> RockEstimate:
+                          noise: LinearNoise | None = None, reconstruction_time: float = 0.0) -> RockEstimate:
     """Algorithm 2 on both bit balances (:class:`estimators.JointDirectEstimator`): eps and w_f from the bit
     force, velocity, torque and angular velocity (``signals`` by the names of
     :data:`estimators.joint_direct.BIT_SIGNALS`, every ``dt`` s) on the ``valid`` samples; ``noise``: the
-    (axial, torsional) noise models of the bit signals, or None. :class:`ImplausibleEstimate` as
+    noise model of the four bit signals (channels (v, w, Omega, tau)), or None. :class:`ImplausibleEstimate` as
     :func:`estimate_direct`."""
     began = time.perf_counter()
-    axial, torsional = noise if noise is not None else (None, None)
-    fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid,
-                                         axial_noise=axial, torsional_noise=torsional)
+    fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid, noise=noise)
     _plausible(fit.intrinsic_energy_, fit.friction_weight_)
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_)
@@ -156,13 +155,12 @@ def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: flo
 
 def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
     """Algorithm 2 on both bit balances (:func:`estimate_joint_direct`) on a reconstruction with torsion: its
-    four bit signals on its valid samples, with the noise models of a linear reconstruction (``noise`` and
-    ``torsion_noise``, :func:`linear_options`; the fit is not compensated without them)."""
+    four bit signals on its valid samples, with the noise model of a linear reconstruction (``joint_noise``,
+    :func:`linear_options`; the fit is not compensated without it)."""
     if bit.bit_torque is None:
         raise ValueError("the bit estimate has no bit torque: allowed a reconstruction with torsion = True")
     signals = {name: getattr(bit, name) for name in BIT_SIGNALS}
-    noise = None if bit.noise is None or bit.torsion_noise is None else (bit.noise, bit.torsion_noise)
-    return estimate_joint_direct(well, signals, _step(bit), bit.valid_mask, noise, reconstruction_time)
+    return estimate_joint_direct(well, signals, _step(bit), bit.valid_mask, bit.joint_noise, reconstruction_time)
 
 
 def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float,
@@ -173,8 +171,8 @@ def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: 
     angular velocity recorded, the law's omega is its mean), which uses every sample (``valid`` all true)."""
     if joint:
         level = _white_levels(signals, BIT_SIGNALS)
-        noise = (white_bit_noise(dt, level["bit_velocity"], level["bit_force"]),
-                 white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
+        noise = stack_noises(white_bit_noise(dt, level["bit_velocity"], level["bit_force"]),
+                             white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
         return estimate_joint_direct(well, signals, dt, valid, noise)
     if valid is not None and not np.all(valid):
         raise ValueError("valid: the axial fit uses every sample, and some are marked invalid; allowed the joint fit "

@@ -44,7 +44,7 @@ from scipy.signal import butter, sosfilt, sosfilt_zi, sosfiltfilt, sosfreqz
 
 from estimators._input_checks import positive, require, samples
 from estimators.direct import MIN_SAMPLES
-from estimators.reconstruction.noise import LinearNoise, TopNoise
+from estimators.reconstruction.noise import LinearNoise, TopNoise, stack_noises
 from estimators.well import Well
 
 # Internal units of the regression: eps in MPa, w_f and y_a in kN, y_t in kN m: all unknowns O(1..100).
@@ -103,33 +103,38 @@ def valid_runs(mask: np.ndarray, min_length: int) -> list[slice]:
     return [slice(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= min_length]
 
 
-def _regressor_noise(well: Well, response: Callable[[np.ndarray], np.ndarray], length: int,
-                     axial: LinearNoise | None, torsional: LinearNoise | None, omega: float,
-                     depth: float) -> np.ndarray:
+def _regressor_noise(well: Well, response: Callable[[np.ndarray], np.ndarray], length: int, noise: LinearNoise,
+                     omega: float, depth: float) -> np.ndarray:
     """(3, 3) per-sample covariance of the noise in (d (m/rad), y_a (kN), y_t (kN m)) after the filter of
     frequency response ``response(f)`` (the low-pass as it acts on the samples: |B|^2 zero phase, B causal;
-    ``length``: its impulse response's, samples),
-    from the noises of the two bit estimates (independent of each other). d~ = v~ / Omega - d Omega~ / Omega
-    to first order about the means ``omega`` (rad/s) and ``depth`` (m/rad)."""
-    mb, ib = well.bha.mass, well.bha.inertia
-    covariance = np.zeros((3, 3))
-    for row, noise, first, second in ((1, axial, 1.0 / omega, mb), (2, torsional, -depth / omega, ib)):
-        if noise is None:
-            continue
-        dt = noise.dt
+    ``length``: its impulse response's, samples), from the noise of the four bit estimates (channels (v, w,
+    Omega, tau): :func:`estimators.reconstruction.noise.stack_noises` of two independent pairs, or a coupled
+    model). d~ = v~ / Omega - d Omega~ / Omega to first order about the means ``omega`` (rad/s) and ``depth``
+    (m/rad)."""
+    mb, ib, dt = well.bha.mass, well.bha.inertia, noise.dt
 
-        def regressors(f: np.ndarray, row=row, first=first, second=second, dt=dt) -> np.ndarray:
-            """(d, y_a, y_t) from the pair's (velocity, force): d through its first channel, the balance ``row``
-            through both."""
-            b = response(f)
-            derivative = 1j * np.sin(2.0 * np.pi * f * dt) / dt
-            rows = np.zeros((3, 2, f.size), dtype=complex)
-            rows[0, 0] = first * b
-            rows[row] = [second * derivative * b / _LOAD_UNIT, -b / _LOAD_UNIT]
-            return rows
+    def regressors(f: np.ndarray) -> np.ndarray:
+        """(d, y_a, y_t) from (v, w, Omega, tau)."""
+        b = response(f)
+        derivative = 1j * np.sin(2.0 * np.pi * f * dt) / dt
+        rows = np.zeros((3, 4, f.size), dtype=complex)
+        rows[0, 0], rows[0, 2] = b / omega, -depth / omega * b
+        rows[1, 0], rows[1, 1] = mb * derivative * b / _LOAD_UNIT, -b / _LOAD_UNIT
+        rows[2, 2], rows[2, 3] = ib * derivative * b / _LOAD_UNIT, -b / _LOAD_UNIT
+        return rows
 
-        covariance += noise.then(regressors, length=length).covariance()
-    return covariance
+    return noise.then(regressors, length=length).covariance()
+
+
+def _four_channels(axial: LinearNoise | None, torsional: LinearNoise | None, noise: LinearNoise | None
+                   ) -> LinearNoise | None:
+    """The one four-channel noise model of the fit's arguments: ``noise`` (v, w, Omega, tau), or the two pairs
+    stacked (both or neither; not with ``noise``)."""
+    require((axial is None) == (torsional is None), "torsional_noise", "given with axial_noise (both or neither)",
+            "only one")
+    require(noise is None or axial is None, "noise", "given without axial_noise and torsional_noise (one form)",
+            "both forms")
+    return stack_noises(axial, torsional) if axial is not None else noise
 
 
 def _noise_dt(noise: LinearNoise | None, dt: float, name: str) -> None:
@@ -232,19 +237,21 @@ class JointDirectEstimator:
 
     def fit(self, bit_force: np.ndarray, bit_velocity: np.ndarray, bit_torque: np.ndarray,
             bit_angular_velocity: np.ndarray, dt: float, valid: np.ndarray | None = None,
-            axial_noise: LinearNoise | None = None, torsional_noise: LinearNoise | None = None
-            ) -> JointDirectEstimator:
+            axial_noise: LinearNoise | None = None, torsional_noise: LinearNoise | None = None,
+            noise: LinearNoise | None = None) -> JointDirectEstimator:
         """Fit both balances. ``axial_noise``, ``torsional_noise``: the noise models of the axial (bit velocity,
         bit force) and torsional (bit angular velocity, bit torque) estimates (:func:`white_bit_noise` for white
-        noise), both or neither; without them the fit is weighted by a first fit's residuals and not
-        compensated."""
+        noise), both or neither, independent; or ``noise``, one model of the four (v, w, Omega, tau), which may
+        couple them (a reconstruction with the wall's friction,
+        :attr:`estimators.reconstruction.BitEstimate.joint_noise`). Without any the fit is weighted by a first
+        fit's residuals and not compensated."""
         well = self.well
         well.check_torsion()
         dt = positive(dt, "dt")
-        require((axial_noise is None) == (torsional_noise is None), "torsional_noise",
-                "given with axial_noise (both or neither)", "only one")
         _noise_dt(axial_noise, dt, "axial_noise")
         _noise_dt(torsional_noise, dt, "torsional_noise")
+        _noise_dt(noise, dt, "noise")
+        noise = _four_channels(axial_noise, torsional_noise, noise)
         (force, velocity, torque, omega), mask = _check_signals(bit_force, bit_velocity, bit_torque,
                                                                 bit_angular_velocity, valid, MIN_SAMPLES)
         require(0.0 < self.cutoff < 0.5 / dt, "cutoff", f"0 < cutoff < {0.5 / dt:g} Hz (Nyquist)", self.cutoff)
@@ -258,10 +265,10 @@ class JointDirectEstimator:
         d = np.concatenate([p[0] for p in pieces])
         y = np.concatenate([p[1] for p in pieces])
         covariance = None
-        if axial_noise is not None:
+        if noise is not None:
             filtered = lambda f: np.abs(sosfreqz(sos, worN=f, fs=1.0 / dt)[1]) ** 2  # noqa: E731
-            covariance = _regressor_noise(well, filtered, round(8.0 / (self.cutoff * dt)), axial_noise,
-                                          torsional_noise, float(np.mean(omega[mask])), float(np.mean(d)))
+            covariance = _regressor_noise(well, filtered, round(8.0 / (self.cutoff * dt)), noise,
+                                          float(np.mean(omega[mask])), float(np.mean(d)))
         result = fit_joint_balances(well, d, y, covariance, bool(self.torque_offset))
         self.noise_compensated_ = covariance is not None
         self.intrinsic_energy_ = result["intrinsic_energy"]
@@ -327,10 +334,9 @@ class OnlineJointDirectEstimator:
         size = round(positive(self.window, "window") / dt)
         require(size >= MIN_SAMPLES, "window", f">= {MIN_SAMPLES * dt:g} s ({MIN_SAMPLES} samples)", self.window)
         require(0.0 < self.cutoff < 0.5 / dt, "cutoff", f"0 < cutoff < {0.5 / dt:g} Hz (Nyquist)", self.cutoff)
-        require((self.axial_noise is None) == (self.torsional_noise is None), "torsional_noise",
-                "given with axial_noise (both or neither)", "only one")
         _noise_dt(self.axial_noise, dt, "axial_noise")
         _noise_dt(self.torsional_noise, dt, "torsional_noise")
+        self._stacked = _four_channels(self.axial_noise, self.torsional_noise, None)
         self._sos = butter(2, self.cutoff, fs=1.0 / dt, output="sos")
         settle = 4.0 / self.cutoff if self.settle is None else float(self.settle)
         require(np.isfinite(settle) and settle >= 0.0, "settle", "a finite time >= 0 s", settle)
@@ -415,15 +421,15 @@ class OnlineJointDirectEstimator:
     def _noise(self) -> np.ndarray | None:
         """The regressors' noise covariance, computed once, from the means of Omega_b and d of the first half
         window (the linearization of d~ needs them only roughly)."""
-        if self.axial_noise is None:
+        if self._stacked is None:
             return None
         if self._noise_covariance is None:
             dt = self.dt
             causal = lambda f: sosfreqz(self._sos, worN=f, fs=1.0 / dt)[1]  # noqa: E731
             n = self._sums[0]
             self._noise_covariance = _regressor_noise(self.well, causal, round(8.0 / (self.cutoff * dt)),
-                                                      self.axial_noise, self.torsional_noise,
-                                                      float(self._sums[10] / n), float(self._sums[1] / n))
+                                                      self._stacked, float(self._sums[10] / n),
+                                                      float(self._sums[1] / n))
         return self._noise_covariance
 
     def track(self, bit_force: np.ndarray, bit_velocity: np.ndarray, bit_torque: np.ndarray,

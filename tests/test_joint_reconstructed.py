@@ -106,11 +106,11 @@ def test_snr_5_study_without_side_friction(rock) -> None:
     assert joint.std() < axial.std()
 
 
-def test_the_noise_models_with_friction_match_monte_carlo(short_runs) -> None:
-    """The marching with the wall's friction linearized about steady sliding (its noise models) against the noise
-    it actually puts into the bit signals: the variance, after the fits' 10 Hz low-pass, of the difference of
-    noisy and noise-free reconstructions (4 draws). The frictionless string's model misses the friction's
-    damping (the marching undoes it and amplifies the noise: 2.6 and 3.2 times the variance of v and w)."""
+def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
+    """The marching with the wall's friction linearized about steady sliding (its four-channel noise model)
+    against the noise it actually puts into the bit signals: the covariance, after the fits' 10 Hz low-pass, of
+    the difference of noisy and noise-free reconstructions (4 draws). The frictionless string's model misses the
+    friction's damping, which the marching undoes, amplifying the noise."""
     from scipy.signal import butter, sosfiltfilt, sosfreqz
 
     from estimators.reconstruction.noise import TopNoise
@@ -127,19 +127,26 @@ def test_the_noise_models_with_friction_match_monte_carlo(short_runs) -> None:
         noisy = reconstructor.reconstruct(t, *(signals[name] + rng.normal(0.0, sigma[name], t.size) for name in TOP))
         errors.append([getattr(noisy, k) - getattr(clean, k) for k in ("bit_velocity", "bit_force",
                                                                        "bit_angular_velocity", "bit_torque")])
-    measured = np.var(sosfiltfilt(sos, np.array(errors), axis=-1), axis=(0, 2))
+    samples = sosfiltfilt(sos, np.array(errors), axis=-1).transpose(1, 0, 2).reshape(4, -1)
+    measured = samples @ samples.T / samples.shape[1]
     steady = tuple(float(np.mean(signals[name])) for name in ("top_velocity", "top_force", "top_angular_velocity"))
-    lowpass = lambda f: np.eye(2)[:, :, None] * (np.abs(sosfreqz(sos, worN=f, fs=1.0 / DT)[1]) ** 2)[None, None]  # noqa: E731
-    axial = reconstructor.noise(TopNoise(sigma["top_velocity"] ** 2, sigma["top_force"] ** 2), steady)
-    torsion = reconstructor.torsion_noise(TopNoise(sigma["top_angular_velocity"] ** 2, sigma["top_torque"] ** 2),
-                                          steady)
-    model = np.concatenate([np.diag(n.then(lowpass, 200).covariance()) for n in (axial, torsion)])
-    print("measured", measured, "model", model)
-    # 4 draws of 10 s of 10 Hz noise: ~800 independent samples, a variance known to sqrt(2 / 800) = 5 %: 3 of them
-    np.testing.assert_allclose(model[:3], measured[:3], rtol=0.15)
-    # the bit torque's model leaves out the force noise that the contact force F_N(w) carries into the wall torque
-    # (docs/decisions.md), noise added to the torque's own: the model is low (measured: by 15-23 %)
-    assert model[3] < measured[3]
+
+    def lowpass(channels: int):
+        return lambda f: np.eye(channels)[:, :, None] * (np.abs(sosfreqz(sos, worN=f, fs=1.0 / DT)[1]) ** 2)[None, None]
+
+    axial_top = TopNoise(sigma["top_velocity"] ** 2, sigma["top_force"] ** 2)
+    model = reconstructor.joint_noise(axial_top, TopNoise(sigma["top_angular_velocity"] ** 2,
+                                                          sigma["top_torque"] ** 2), steady).then(lowpass(4), 200)
+    model = model.covariance()
+    print("measured", np.diag(measured), "model", np.diag(model))
+    # 4 draws of 10 s of 10 Hz noise: ~800 independent samples, a variance known to sqrt(2 / 800) = 5 % and a
+    # correlation to 1 / sqrt(800) = 0.035: 3 of each
+    np.testing.assert_allclose(np.diag(model), np.diag(measured), rtol=0.15)
+
+    def correlation(c: np.ndarray) -> np.ndarray:
+        return c / np.sqrt(np.outer(np.diag(c), np.diag(c)))
+
+    np.testing.assert_allclose(correlation(model), correlation(measured), atol=0.105)
     frictionless = BitReconstructor(method="characteristics", smoother=None, torsion=True, friction=False).fit(well, DT)
-    free = np.diag(frictionless.noise(axial.top).then(lowpass, 200).covariance())
-    assert np.all(free < 0.5 * measured[:2])
+    free = np.diag(frictionless.noise(axial_top).then(lowpass(2), 200).covariance())
+    assert np.all(free < 0.5 * np.diag(measured)[:2])

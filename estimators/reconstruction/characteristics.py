@@ -48,6 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.ndimage import maximum_filter1d
 
+from estimators.reconstruction.filtering import wave_transfer_matrix
 from estimators.reconstruction.fir import reach, shifted, split_lag
 from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Section, Well
@@ -384,43 +385,91 @@ def _profiles(well: Well, kept: dict[float, tuple], depths: tuple[float, ...], d
 
 
 
-def sliding_sections(well: Well, velocity: float, force: float, angular_velocity: float | None = None,
-                     depth_step: float = DEFAULT_DEPTH_STEP) -> tuple[tuple[WaveSection, ...], ...]:
-    """The wave systems of the string sliding steadily at the top's mean velocity (m/s), force (N) and angular
-    velocity (rad/s; None without torsion), the wall's kinetic friction linearized into each system's damping:
-    the linear map the marching applies to small perturbations (noise) of the top signals, in sub-sections of
-    at most ``depth_step`` m along the contact's smooth stretches (axial, and torsional with torsion).
+@dataclass(frozen=True)
+class SlidingStep:
+    """One depth step of the marching linearized about steady sliding (:func:`sliding_steps`): the axial and
+    torsional waves with the friction's damping, and ``coupling`` (4, 4), the rest of the linearization's
+    d(V, W~, Omega, tau)/dx per unit of each (1/m, in the units of the channels)."""
+
+    axial: WaveSection
+    torsional: WaveSection | None
+    coupling: np.ndarray
+
+
+def sliding_steps(well: Well, velocity: float, force: float, angular_velocity: float | None = None,
+                  depth_step: float = DEFAULT_DEPTH_STEP) -> list[SlidingStep]:
+    """The marching linearized about the string sliding steadily at the top's mean velocity (m/s), force (N) and
+    angular velocity (rad/s; None without torsion): the linear map it applies to small perturbations (noise) of
+    the top signals, in steps of at most ``depth_step`` m along the contact's smooth stretches.
 
     Steady sliding: v and Omega are uniform and w~' = -m S_axial (the marching's equation without time
-    dependence) with F_N = |base + w~ theta'| along the way. The sources S = k v + g v / m and k_t Omega +
-    g r_o^2 Omega / I, g = mu_k F_N / |u|, have the derivatives dS_axial / dv = k + g (1 - v^2 / |u|^2) / m and
-    dS_torsion / dOmega = k_t + g r_o^2 (1 - (r_o Omega)^2 / |u|^2) / I: the damping the perturbations see.
-    Dropped (docs/decisions.md, issue 11): the cross terms of the linearization, through F_N's dependence on
-    w~ (theta' mu_k (v, r_o^2 Omega) / |u|, per N of force) and |u|'s on the other velocity (g v r_o^2 Omega /
-    |u|^2), which couple the two systems' noises."""
+    dependence) with F_N = |base + w~ theta'| along the way. With g = mu_k F_N / |u| the sources are
+    m S_axial = m k v + g v and I S_torsion = I k_t Omega + g r_o^2 Omega, and the perturbations obey
+    W~' = -m (i omega V) - d(m S_axial), tau' = -I (i omega Omega) - d(I S_torsion) with
+
+        d(m S_axial) = (m k + g (1 - v^2/|u|^2)) dv + (mu_k s theta' v / |u|) dw~ - (g v r_o^2 Omega / |u|^2) dOmega
+        d(I S_torsion) = (I k_t + g r_o^2 v^2/|u|^2) dOmega + (mu_k s theta' r_o^2 Omega / |u|) dw~
+                         - (g r_o^2 Omega v / |u|^2) dv,
+
+    s = sign(base + w~ theta') (F_N's derivative in w~ is s theta'). The first terms are each system's damping
+    (its :class:`WaveSection`), the others the ``coupling``: chiefly F_N(w~), which puts the force's noise into
+    the wall torque."""
     torsion = angular_velocity is not None
     axial = axial_sections(well)
     twist = torsional_sections(well) if torsion else axial
     omega = float(angular_velocity) if torsion else 0.0
     shifted = float(force)
-    out_axial: list[WaveSection] = []
-    out_twist: list[WaveSection] = []
+    steps: list[SlidingStep] = []
     for st in _stretches(well, list(well.survey.md)):
         contact = _Contact(well, st, torsion)
         speed = float(contact.speed(np.array([velocity]), np.array([omega]) if torsion else None)[0])
+        r2 = contact.radius**2
+        share = (velocity / speed) ** 2 if speed > 0.0 else 0.0
         x = st.start
         for d in _depth_steps(st, depth_step):
             middle = shifted + 0.5 * d * _steady_slope(contact, x, shifted, velocity, omega)  # midpoint rule
             g = _steady_wall(contact, x + 0.5 * d, middle, velocity, omega)
+            sign = math.copysign(1.0, contact.base(x + 0.5 * d) + middle * contact.slope)
             shifted += d * _steady_slope(contact, x + 0.5 * d, middle, velocity, omega)
             x += d
-            share = (velocity / speed) ** 2 if speed > 0.0 else 0.0
             a, t = axial[st.index], twist[st.index]
-            out_axial.append(WaveSection(d, a.wave_speed, a.impedance, a.damping + g * (1.0 - share) / contact.mass))
-            if torsion:
-                out_twist.append(WaveSection(d, t.wave_speed, t.impedance,
-                                             t.damping + g * contact.radius**2 * share / contact.inertia))
-    return (tuple(out_axial), tuple(out_twist)) if torsion else (tuple(out_axial),)
+            coupling = np.zeros((4, 4))
+            if speed > 0.0:
+                normal = contact.mu * sign * contact.slope / speed  # d(mu_k F_N)/dw~ / |u|
+                coupling[1, 1] = -normal * velocity
+                coupling[1, 2] = g * velocity * r2 * omega / speed**2
+                coupling[3, 1] = -normal * r2 * omega
+                coupling[3, 0] = g * r2 * omega * velocity / speed**2
+            steps.append(SlidingStep(
+                WaveSection(d, a.wave_speed, a.impedance, a.damping + g * (1.0 - share) / contact.mass),
+                WaveSection(d, t.wave_speed, t.impedance, t.damping + g * r2 * share / contact.inertia) if torsion
+                else None, coupling))
+    return steps
+
+
+def sliding_transfer_matrix(steps: list[SlidingStep], frequency: np.ndarray) -> np.ndarray:
+    """T[a, b, f]: (V, W~, Omega, tau)(L) = T (V, W~, Omega, tau)(0) of the linearized marching
+    (:func:`sliding_steps`, with torsion), f in Hz: per step the two systems' exact transfer matrices with their damping
+    (:func:`~estimators.reconstruction.filtering.wave_transfer_matrix`), then the coupling to first order
+    (I + C d), which is of the order 1e-3 a step."""
+    n = np.size(frequency)
+    total = np.broadcast_to(np.eye(4, dtype=complex)[:, :, None], (4, 4, n)).copy()
+    for step in steps:
+        block = np.zeros((4, 4, n), dtype=complex)
+        block[:2, :2] = wave_transfer_matrix((step.axial,), frequency)
+        block[2:, 2:] = wave_transfer_matrix((step.torsional,), frequency)
+        block = np.einsum("ab,bcf->acf", np.eye(4) + step.coupling * step.axial.length, block)
+        total = np.einsum("abf,bcf->acf", block, total)
+    return total
+
+
+def sliding_sections(well: Well, velocity: float, force: float, angular_velocity: float | None = None,
+                     depth_step: float = DEFAULT_DEPTH_STEP) -> tuple[tuple[WaveSection, ...], ...]:
+    """Each system's waves of :func:`sliding_steps` (axial, and torsional with torsion), the coupling left out:
+    the noise of each pair alone to the extent the other's does not leak into it."""
+    steps = sliding_steps(well, velocity, force, angular_velocity, depth_step)
+    axial = tuple(s.axial for s in steps)
+    return (axial, tuple(s.torsional for s in steps)) if angular_velocity is not None else (axial,)
 
 
 def _steady_wall(contact: _Contact, x: float, shifted_force: float, velocity: float, omega: float) -> float:

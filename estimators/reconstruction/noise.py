@@ -59,14 +59,43 @@ class TopNoise:
 
 
 @dataclass(frozen=True)
+class StackedTopNoise:
+    """The white noise of both top pairs: ``axial`` (top velocity, top force) and ``torsional`` (top angular
+    velocity (rad/s)^2 in its ``velocity``, top torque (N m)^2 in its ``force``), independent; channels in that
+    order (v, w, Omega, tau)."""
+
+    axial: TopNoise
+    torsional: TopNoise
+
+    def variances(self) -> np.ndarray:
+        return np.concatenate((self.axial.variances(), self.torsional.variances()))
+
+
+def stack_noises(axial: LinearNoise, torsional: LinearNoise) -> LinearNoise:
+    """One model of four channels (v, w, Omega, tau) from the axial and torsional ones of two-channel tops, the
+    two independent (block diagonal)."""
+    if abs(axial.dt - torsional.dt) > 1e-9 * axial.dt:
+        raise ValueError(f"torsional.dt = {torsional.dt!r} s is out of range: allowed {axial.dt!r} s, the axial's")
+
+    def response(f: np.ndarray) -> np.ndarray:
+        out = np.zeros((4, 4, np.size(f)), dtype=complex)
+        out[:2, :2], out[2:, 2:] = axial.response(f), torsional.response(f)
+        return out
+
+    return LinearNoise(response, StackedTopNoise(axial.top, torsional.top), axial.dt,
+                       max(axial.length, torsional.length))
+
+
+@dataclass(frozen=True)
 class LinearNoise:
     """The noise of an estimate that is a linear map of the top signals: ``response(f)`` has shape
-    (channels, 2, n) (the estimate's channels from the top velocity and top force, f in Hz), ``top`` the
-    white-noise levels, ``dt`` the sample interval (s), ``length`` the longest impulse response (samples,
-    so that the frequency grid resolves it)."""
+    (channels, tops, n), f in Hz: the estimate's channels from the top velocity and top force (``top`` a
+    :class:`TopNoise`) or from the four top signals (a :class:`StackedTopNoise`); ``top`` the white-noise levels,
+    ``dt`` the sample interval (s), ``length`` the longest impulse response (samples, so that the frequency grid
+    resolves it)."""
 
     response: Response
-    top: TopNoise
+    top: TopNoise | StackedTopNoise
     dt: float
     length: int = 1
 

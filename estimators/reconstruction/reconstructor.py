@@ -66,6 +66,8 @@ from estimators.reconstruction.characteristics import (
     lost_samples,
     march_string,
     sliding_sections,
+    sliding_steps,
+    sliding_transfer_matrix,
 )
 from estimators.reconstruction.filtering import (
     butterworth_response,
@@ -77,7 +79,7 @@ from estimators.reconstruction.filtering import (
     white_noise_variance,
 )
 from estimators.reconstruction.fir import split_lag
-from estimators.reconstruction.noise import LinearNoise, TopNoise
+from estimators.reconstruction.noise import LinearNoise, StackedTopNoise, TopNoise, stack_noises
 from estimators.reconstruction.options import DEFAULT_SMOOTHER, METHODS, SMOOTHERS
 from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Well
@@ -93,8 +95,9 @@ class BitEstimate:
     (:class:`estimators.reconstruction.noise.LinearNoise`, channels (v, w); None otherwise); with torsion
     bit_torque tau(t, L) (N m) and bit_angular_velocity Omega(t, L) (rad/s), None otherwise; ``valid``: per
     sample, whether the whole string slid faster than v_c (1 + margin) over the estimate's cone (None: no side
-    friction, every sample valid); ``torsion_noise``: as ``noise`` for the torsional estimates (channels
-    (Omega, tau)), from a linear reconstruction with torsion."""
+    friction, every sample valid); ``joint_noise``: with torsion, the noise of the four estimates (channels
+    (v, w, Omega, tau)) from the four top signals, coupled by the wall's friction (:meth:`BitReconstructor.
+    joint_noise`), from a linear reconstruction."""
 
     t: np.ndarray
     bit_force: np.ndarray
@@ -103,7 +106,7 @@ class BitEstimate:
     bit_torque: np.ndarray | None = None
     bit_angular_velocity: np.ndarray | None = None
     valid: np.ndarray | None = None
-    torsion_noise: LinearNoise | None = None
+    joint_noise: LinearNoise | None = None
 
     @property
     def valid_mask(self) -> np.ndarray:
@@ -270,8 +273,8 @@ class BitReconstructor(BaseEstimator):
             )
         steady = (float(np.mean(velocity)), float(np.mean(force)), *([float(np.mean(twist[0]))] if twist else []))
         noise = None if self.smoother_ else self.noise(TopNoise.measured(force, velocity), steady)
-        torsion_noise = None if self.smoother_ or twist is None else self.torsion_noise(
-            TopNoise.measured(twist[1], twist[0]), steady)
+        joint_noise = None if self.smoother_ or twist is None else self.joint_noise(
+            TopNoise.measured(force, velocity), TopNoise.measured(twist[1], twist[0]), steady)
         if self.cutoff_ is not None:
             force = lowpass(force, dt, self.cutoff_)
             velocity = lowpass(velocity, dt, self.cutoff_)
@@ -295,7 +298,7 @@ class BitReconstructor(BaseEstimator):
                 bit_twist = self._wiener(torsional_sections(self.well_), *twist, *bit_twist)
         bit_force = shifted_force + gravity
         omega, torque = (None, None) if bit_twist is None else bit_twist
-        return BitEstimate(t[kept], bit_force, bit_velocity, noise, torque, omega, valid, torsion_noise)
+        return BitEstimate(t[kept], bit_force, bit_velocity, noise, torque, omega, valid, joint_noise)
 
     def _window(self, filtered: np.ndarray, size: int) -> np.ndarray:
         """A FIR's output (samples lead .. size-1-lead) cut to the window ``trim_`` .. size-1-``trim_``."""
@@ -323,6 +326,22 @@ class BitReconstructor(BaseEstimator):
                             if self.method == "backstepping" else (None, 0))
         return self._linear_noise(self._systems(steady)[1], transfer, length, top)
 
+    def joint_noise(self, axial: TopNoise, torsional: TopNoise, steady: tuple[float, ...] | None = None
+                    ) -> LinearNoise:
+        """The noise of the four bit estimates (v, w, Omega, tau) for white noise on the four top signals (``axial``
+        as :meth:`noise`'s ``top``, ``torsional`` as :meth:`torsion_noise`'s): without the wall's friction the two
+        systems' models side by side (independent); with it the marching linearized about ``steady`` as a whole
+        (:func:`estimators.reconstruction.characteristics.sliding_transfer_matrix`), whose contact force F_N(w)
+        puts the force's noise into the torque."""
+        if not self.friction_:
+            return stack_noises(self.noise(axial, steady), self.torsion_noise(torsional, steady))
+        if not self.torsion:
+            raise ValueError("torsion = False: this reconstruction has no torsional estimates; allowed torsion = True")
+        self._systems(steady)  # checks steady
+        steps = sliding_steps(self.well_, *steady)
+        return self._linear_noise((), lambda f: sliding_transfer_matrix(steps, f), 2 * self.trim_,
+                                  StackedTopNoise(axial, torsional))
+
     def _systems(self, steady: tuple[float, ...] | None) -> tuple[tuple[WaveSection, ...], ...]:
         """The (axial, torsional) wave systems the noise goes through: the well's, or with the wall's friction its
         linearization about ``steady`` (:meth:`noise`)."""
@@ -335,7 +354,7 @@ class BitReconstructor(BaseEstimator):
         return (*sliding_sections(well, *steady), ())[:2]
 
     def _linear_noise(self, sections: tuple[WaveSection, ...], transfer: Callable | None, length: int,
-                      top: TopNoise) -> LinearNoise:
+                      top: TopNoise | StackedTopNoise) -> LinearNoise:
         """The :class:`LinearNoise` of one wave system: ``transfer`` its FIR's response (backstepping, ``length``
         taps) or, None, the exact transfer matrix of ``sections`` over the window 2 ``trim_``."""
         if self.smoother_:
