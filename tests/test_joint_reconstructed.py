@@ -11,6 +11,8 @@ rock; the seeds draw the noise (docs/decisions.md).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -150,3 +152,32 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
     frictionless = BitReconstructor(method="characteristics", smoother=None, torsion=True, friction=False).fit(well, DT)
     free = np.diag(frictionless.noise(axial_top).then(lowpass(2), 200).covariance())
     assert np.all(free < 0.5 * np.diag(measured)[:2])
+
+
+@functools.cache
+def friction_study(rock: str) -> tuple[np.ndarray, np.ndarray]:
+    """The study with the paper's side friction: 20 seeds, 20 s at 1000 cells (at 500 the FMU's own grid error
+    against the continuum the reconstruction marches moves the noise-free sand estimate by +10 %:
+    docs/decisions.md)."""
+    well, signals = simulated(rock, 20.0, 1000, PAPER_FRICTION)
+    joint, axial = fits(well, signals, range(20))
+    print(summary(rock, joint, axial))
+    return joint, axial
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rock", ROCKS)
+def test_snr_5_study_with_side_friction_mean(rock) -> None:
+    """The issue's target's first half with the paper's side friction: the joint mean within 3 %."""
+    joint, _ = friction_study(rock)
+    assert abs(joint.mean() / paper_rocks()[rock].intrinsic_energy - 1) < TARGET
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="with the wall's friction the bit torque is mostly noise at SNR 5 on the "
+                   "top (docs/decisions.md): the joint spread is not below the axial one")
+@pytest.mark.parametrize("rock", ROCKS)
+def test_snr_5_study_with_side_friction_spread(rock) -> None:
+    """The target's second half with the paper's side friction: the joint spread below the axial-only one."""
+    joint, axial = friction_study(rock)
+    assert joint.std() < axial.std()

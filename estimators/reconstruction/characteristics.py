@@ -451,7 +451,8 @@ def sliding_transfer_matrix(steps: list[SlidingStep], frequency: np.ndarray) -> 
     """T[a, b, f]: (V, W~, Omega, tau)(L) = T (V, W~, Omega, tau)(0) of the linearized marching
     (:func:`sliding_steps`, with torsion), f in Hz: per step the two systems' exact transfer matrices with their damping
     (:func:`~estimators.reconstruction.filtering.wave_transfer_matrix`), then the coupling to first order
-    (I + C d), which is of the order 1e-3 a step."""
+    (I + C d): its terms are weak over a step (mu_k theta' r_o^2 Omega / |u| d ~ 3e-4 N m of torque per N of
+    force in the paper's build, the others carry v / |u| ~ 0.03), and the Monte Carlo check bounds the rest."""
     n = np.size(frequency)
     total = np.broadcast_to(np.eye(4, dtype=complex)[:, :, None], (4, 4, n)).copy()
     for step in steps:
