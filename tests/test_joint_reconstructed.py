@@ -173,10 +173,13 @@ def test_snr_5_study_with_side_friction_mean(rock) -> None:
     assert abs(joint.mean() / paper_rocks()[rock].intrinsic_energy - 1) < TARGET
 
 
+#: Where the spread target is missed with the paper's side friction (docs/decisions.md).
+SPREAD_MISSED = pytest.mark.xfail(strict=True, reason="with the wall's friction the bit torque is mostly noise at "
+                                  "SNR 5 on the top (docs/decisions.md): the joint spread is not below the axial one")
+
+
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="with the wall's friction the bit torque is mostly noise at SNR 5 on the "
-                   "top (docs/decisions.md): the joint spread is not below the axial one")
-@pytest.mark.parametrize("rock", ROCKS)
+@pytest.mark.parametrize("rock", [pytest.param("sandstone", marks=SPREAD_MISSED), "granite"])
 def test_snr_5_study_with_side_friction_spread(rock) -> None:
     """The target's second half with the paper's side friction: the joint spread below the axial-only one."""
     joint, axial = friction_study(rock)

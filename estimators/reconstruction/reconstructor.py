@@ -96,8 +96,8 @@ class BitEstimate:
     bit_torque tau(t, L) (N m) and bit_angular_velocity Omega(t, L) (rad/s), None otherwise; ``valid``: per
     sample, whether the whole string slid faster than v_c (1 + margin) over the estimate's cone (None: no side
     friction, every sample valid); ``joint_noise``: with torsion, the noise of the four estimates (channels
-    (v, w, Omega, tau)) from the four top signals, coupled by the wall's friction (:meth:`BitReconstructor.
-    joint_noise`), from a linear reconstruction."""
+    (v, w, Omega, tau)) from the four top signals, coupled by the wall's friction
+    (:meth:`BitReconstructor.joint_noise`), from a linear reconstruction."""
 
     t: np.ndarray
     bit_force: np.ndarray
@@ -355,8 +355,9 @@ class BitReconstructor(BaseEstimator):
 
     def _linear_noise(self, sections: tuple[WaveSection, ...], transfer: Callable | None, length: int,
                       top: TopNoise | StackedTopNoise) -> LinearNoise:
-        """The :class:`LinearNoise` of one wave system: ``transfer`` its FIR's response (backstepping, ``length``
-        taps) or, None, the exact transfer matrix of ``sections`` over the window 2 ``trim_``."""
+        """The :class:`LinearNoise` of a linear map of the top signals, behind the low-pass if any: ``transfer``
+        its response (a FIR's, ``length`` taps, or the coupled marching's) or, None, the exact transfer matrix of
+        the wave system ``sections`` over the window 2 ``trim_``."""
         if self.smoother_:
             raise ValueError("smoother = 'wiener': its gain depends on the record, so its noise is not linear in the "
                              "top noise; allowed smoother = None")
