@@ -184,8 +184,8 @@ SPREAD_MISSED = pytest.mark.xfail(strict=True, reason="with the wall's friction 
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rock", [pytest.param("sand", marks=SPREAD_MISSED), pytest.param("sandstone", marks=SPREAD_MISSED),
-                                  "granite"])
+@pytest.mark.parametrize("rock", [pytest.param("sand", marks=SPREAD_MISSED),
+                                  pytest.param("sandstone", marks=SPREAD_MISSED), "granite"])
 def test_snr_5_study_with_side_friction_spread(rock) -> None:
     """The target's second half with the paper's side friction: the joint spread below the axial-only one."""
     joint, axial = friction_study(rock)
