@@ -35,6 +35,7 @@ import numpy as np
 from estimators.direct import DirectEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
 from estimators.reconstruction import BitEstimate, BitReconstructor
+from estimators.reconstruction.noise import LinearNoise, stack_noises
 from estimators.rock_relations import vp_from_intrinsic_energy
 from estimators.swd import BitPosition, SwdEstimator, SwdRecord
 from estimators.well import Well
@@ -67,10 +68,12 @@ class RockEstimate:
 
 
 def reconstruct(reconstructor: BitReconstructor, t: np.ndarray, top_force: np.ndarray,
-                top_velocity: np.ndarray) -> tuple[BitEstimate, float]:
-    """The bit estimate on the valid window and the reconstruction's wall time (s)."""
+                top_velocity: np.ndarray, top_torque: np.ndarray | None = None,
+                top_angular_velocity: np.ndarray | None = None) -> tuple[BitEstimate, float]:
+    """The bit estimate on the valid window and the reconstruction's wall time (s); the top torque (N m) and
+    angular velocity (rad/s) for a reconstructor with torsion."""
     began = time.perf_counter()
-    estimate = reconstructor.reconstruct(t, top_force, top_velocity)
+    estimate = reconstructor.reconstruct(t, top_force, top_velocity, top_torque, top_angular_velocity)
     return estimate, time.perf_counter() - began
 
 
@@ -87,14 +90,30 @@ def linear_options(options: Mapping[str, object] | None) -> dict[str, object]:
     return {**(options or {}), "smoother": None}
 
 
+def at_bit_speed(well: Well, bit_angular_velocity: np.ndarray) -> Well:
+    """``well`` with the bit law's omega (8) the mean of the bit's angular velocity (rad/s): with torsion the bit
+    turns with the string, not at the scenario's ``bit.omega``."""
+    omega = float(np.mean(bit_angular_velocity))
+    return dataclasses.replace(well, bit=dataclasses.replace(well.bit, omega=omega))
+
+
 def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
     """Algorithm 2 (batch, (40)) on a bit estimate: eps and w_f = W_bha - C, the noise of the estimate taken
-    out of the fit when the estimate carries its noise model (a linear reconstruction, :func:`linear_options`).
+    out of the fit when the estimate carries its noise model (a linear reconstruction, :func:`linear_options`);
+    with the bit's angular velocity reconstructed, the law's omega is its mean (:func:`at_bit_speed`). Every
+    sample is fitted: ValueError when the estimate marks some invalid.
 
     Raises :class:`ImplausibleEstimate` when eps <= 0 or w_f < 0: the bit law (8) has w_b >= w_f >= 0
     and a rock that resists cutting, so such numbers say the assumed well (its travel times, impedances,
     weights) or the record does not fit, not something about the rock.
     """
+    if bit.valid is not None and not np.all(bit.valid):
+        invalid = 100 * (1 - bit.valid_fraction)
+        raise ValueError(f"the axial fit uses every sample, and the reconstruction marks {invalid:.1f} % of them "
+                         "invalid (the string not sliding); allowed the joint fit (with the bit's torque and "
+                         "angular velocity) or a record where the string slides throughout")
+    if bit.bit_angular_velocity is not None:
+        well = at_bit_speed(well, bit.bit_angular_velocity)
     began = time.perf_counter()
     fit = DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise)
     _plausible(fit.intrinsic_energy_, fit.friction_weight_)
@@ -121,19 +140,27 @@ def _white_levels(signals: Mapping[str, np.ndarray], names: tuple[str, ...]) -> 
 
 
 def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None = None,
-                          noise: tuple | None = None, reconstruction_time: float = 0.0) -> RockEstimate:
+                          noise: LinearNoise | None = None, reconstruction_time: float = 0.0) -> RockEstimate:
     """Algorithm 2 on both bit balances (:class:`estimators.JointDirectEstimator`): eps and w_f from the bit
     force, velocity, torque and angular velocity (``signals`` by the names of
     :data:`estimators.joint_direct.BIT_SIGNALS`, every ``dt`` s) on the ``valid`` samples; ``noise``: the
-    (axial, torsional) noise models of the bit signals, or None. :class:`ImplausibleEstimate` as
+    noise model of the four bit signals (channels (v, w, Omega, tau)), or None. :class:`ImplausibleEstimate` as
     :func:`estimate_direct`."""
     began = time.perf_counter()
-    axial, torsional = noise if noise is not None else (None, None)
-    fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid,
-                                         axial_noise=axial, torsional_noise=torsional)
+    fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid, noise=noise)
     _plausible(fit.intrinsic_energy_, fit.friction_weight_)
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_)
+
+
+def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
+    """Algorithm 2 on both bit balances (:func:`estimate_joint_direct`) on a reconstruction with torsion: its
+    four bit signals on its valid samples, with the noise model of a linear reconstruction (``joint_noise``,
+    :func:`linear_options`; the fit is not compensated without it)."""
+    if bit.bit_torque is None:
+        raise ValueError("the bit estimate has no bit torque: allowed a reconstruction with torsion = True")
+    signals = {name: getattr(bit, name) for name in BIT_SIGNALS}
+    return estimate_joint_direct(well, signals, _step(bit), bit.valid_mask, bit.joint_noise, reconstruction_time)
 
 
 def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float,
@@ -144,15 +171,14 @@ def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: 
     angular velocity recorded, the law's omega is its mean), which uses every sample (``valid`` all true)."""
     if joint:
         level = _white_levels(signals, BIT_SIGNALS)
-        noise = (white_bit_noise(dt, level["bit_velocity"], level["bit_force"]),
-                 white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
+        noise = stack_noises(white_bit_noise(dt, level["bit_velocity"], level["bit_force"]),
+                             white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
         return estimate_joint_direct(well, signals, dt, valid, noise)
     if valid is not None and not np.all(valid):
         raise ValueError("valid: the axial fit uses every sample, and some are marked invalid; allowed the joint fit "
                          "(with the bit's torque and angular velocity) or no invalid samples")
     if "bit_angular_velocity" in signals:
-        omega = float(np.mean(signals["bit_angular_velocity"]))
-        well = dataclasses.replace(well, bit=dataclasses.replace(well.bit, omega=omega))
+        well = at_bit_speed(well, signals["bit_angular_velocity"])
     began = time.perf_counter()
     level = _white_levels(signals, ("bit_force", "bit_velocity"))
     fit = DirectEstimator(well).fit(signals["bit_force"], signals["bit_velocity"], dt,

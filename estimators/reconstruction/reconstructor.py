@@ -60,19 +60,26 @@ from sklearn.base import BaseEstimator
 from sklearn.exceptions import NotFittedError
 
 from estimators.reconstruction.backstepping import wave_filter, well_filter
-from estimators.reconstruction.characteristics import DEFAULT_SLIDING_MARGIN, TopRecord, lost_samples, march_string
+from estimators.reconstruction.characteristics import (
+    DEFAULT_SLIDING_MARGIN,
+    TopRecord,
+    lost_samples,
+    march_string,
+    sliding_sections,
+    sliding_steps,
+    sliding_transfer_matrix,
+)
 from estimators.reconstruction.filtering import (
     butterworth_response,
     default_cutoff,
     latency,
     lowpass,
     spectral_wiener,
-    string_transfer_matrix,
     wave_transfer_matrix,
     white_noise_variance,
 )
 from estimators.reconstruction.fir import split_lag
-from estimators.reconstruction.noise import LinearNoise, TopNoise
+from estimators.reconstruction.noise import LinearNoise, StackedTopNoise, TopNoise, stack_noises
 from estimators.reconstruction.options import DEFAULT_SMOOTHER, METHODS, SMOOTHERS
 from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Well
@@ -88,7 +95,9 @@ class BitEstimate:
     (:class:`estimators.reconstruction.noise.LinearNoise`, channels (v, w); None otherwise); with torsion
     bit_torque tau(t, L) (N m) and bit_angular_velocity Omega(t, L) (rad/s), None otherwise; ``valid``: per
     sample, whether the whole string slid faster than v_c (1 + margin) over the estimate's cone (None: no side
-    friction, every sample valid)."""
+    friction, every sample valid); ``joint_noise``: with torsion, the noise of the four estimates (channels
+    (v, w, Omega, tau)) from the four top signals, coupled by the wall's friction
+    (:meth:`BitReconstructor.joint_noise`), from a linear reconstruction."""
 
     t: np.ndarray
     bit_force: np.ndarray
@@ -97,6 +106,7 @@ class BitEstimate:
     bit_torque: np.ndarray | None = None
     bit_angular_velocity: np.ndarray | None = None
     valid: np.ndarray | None = None
+    joint_noise: LinearNoise | None = None
 
     @property
     def valid_mask(self) -> np.ndarray:
@@ -261,7 +271,10 @@ class BitReconstructor(BaseEstimator):
                 f"the record has {t.size} samples ({t[-1] - t[0]:g} s): allowed at least {needed} samples "
                 f"({(needed - 1) * dt:g} s, twice the travel time {self.well_.travel_time:g} s plus the stencils)"
             )
-        noise = None if self.smoother_ else self.noise(TopNoise.measured(force, velocity))
+        steady = (float(np.mean(velocity)), float(np.mean(force)), *([float(np.mean(twist[0]))] if twist else []))
+        noise = None if self.smoother_ else self.noise(TopNoise.measured(force, velocity), steady)
+        joint_noise = None if self.smoother_ or twist is None else self.joint_noise(
+            TopNoise.measured(force, velocity), TopNoise.measured(twist[1], twist[0]), steady)
         if self.cutoff_ is not None:
             force = lowpass(force, dt, self.cutoff_)
             velocity = lowpass(velocity, dt, self.cutoff_)
@@ -285,26 +298,72 @@ class BitReconstructor(BaseEstimator):
                 bit_twist = self._wiener(torsional_sections(self.well_), *twist, *bit_twist)
         bit_force = shifted_force + gravity
         omega, torque = (None, None) if bit_twist is None else bit_twist
-        return BitEstimate(t[kept], bit_force, bit_velocity, noise, torque, omega, valid)
+        return BitEstimate(t[kept], bit_force, bit_velocity, noise, torque, omega, valid, joint_noise)
 
     def _window(self, filtered: np.ndarray, size: int) -> np.ndarray:
         """A FIR's output (samples lead .. size-1-lead) cut to the window ``trim_`` .. size-1-``trim_``."""
         cut = (filtered.shape[-1] - (size - 2 * self.trim_)) // 2
         return filtered[:, cut:filtered.shape[-1] - cut]
 
-    def noise(self, top: TopNoise) -> LinearNoise:
-        """The noise of this reconstruction's bit estimates (v, w) for white noise ``top`` on the top signals:
-        the FIR matrix (backstepping) or the exact transfer matrix (characteristics), behind the zero-phase
-        low-pass when there is one. Not for the Wiener smoother, whose gain depends on the record. Axial, and
-        without the wall's friction (the marching with friction is not linear: its noise is that of the
-        frictionless string to first order)."""
+    def noise(self, top: TopNoise, steady: tuple[float, ...] | None = None) -> LinearNoise:
+        """The noise of this reconstruction's axial bit estimates (v, w) for white noise ``top`` (top velocity,
+        top force) on the top signals: the FIR matrix (backstepping) or the exact transfer matrix
+        (characteristics), behind the zero-phase low-pass when there is one. Not for the Wiener smoother, whose
+        gain depends on the record. With the wall's friction the marching is not linear: its noise is that of
+        its linearization about steady sliding at ``steady`` = the top's mean (velocity m/s, force N[, angular
+        velocity rad/s]) (:func:`estimators.reconstruction.characteristics.sliding_sections`)."""
+        transfer, length = ((self.filter_.frequency_response, self.filter_.taps.shape[-1])
+                            if self.method == "backstepping" else (None, 0))
+        return self._linear_noise(self._systems(steady)[0], transfer, length, top)
+
+    def torsion_noise(self, top: TopNoise, steady: tuple[float, ...] | None = None) -> LinearNoise:
+        """As :meth:`noise` for the torsional bit estimates (Omega, tau), ``top`` the white noise of the top
+        angular velocity ((rad/s)^2, in the ``velocity`` field) and the top torque ((N m)^2, ``force``): the
+        same linear map on the torsional waves (:mod:`estimators.reconstruction.waves`)."""
+        if not self.torsion:
+            raise ValueError("torsion = False: this reconstruction has no torsional estimates; allowed torsion = True")
+        transfer, length = ((self.torsion_filter_.frequency_response, self.torsion_filter_.taps.shape[-1])
+                            if self.method == "backstepping" else (None, 0))
+        return self._linear_noise(self._systems(steady)[1], transfer, length, top)
+
+    def joint_noise(self, axial: TopNoise, torsional: TopNoise, steady: tuple[float, ...] | None = None
+                    ) -> LinearNoise:
+        """The noise of the four bit estimates (v, w, Omega, tau) for white noise on the four top signals (``axial``
+        as :meth:`noise`'s ``top``, ``torsional`` as :meth:`torsion_noise`'s): without the wall's friction the two
+        systems' models side by side (independent); with it the marching linearized about ``steady`` as a whole
+        (:func:`estimators.reconstruction.characteristics.sliding_transfer_matrix`), whose contact force F_N(w)
+        puts the force's noise into the torque."""
+        if not self.friction_:
+            return stack_noises(self.noise(axial, steady), self.torsion_noise(torsional, steady))
+        if not self.torsion:
+            raise ValueError("torsion = False: this reconstruction has no torsional estimates; allowed torsion = True")
+        self._systems(steady)  # checks steady
+        steps = sliding_steps(self.well_, *steady)
+        return self._linear_noise((), lambda f: sliding_transfer_matrix(steps, f), 2 * self.trim_,
+                                  StackedTopNoise(axial, torsional))
+
+    def _systems(self, steady: tuple[float, ...] | None) -> tuple[tuple[WaveSection, ...], ...]:
+        """The (axial, torsional) wave systems the noise goes through: the well's, or with the wall's friction its
+        linearization about ``steady`` (:meth:`noise`)."""
+        well = self.well_
+        if not self.friction_:
+            return axial_sections(well), torsional_sections(well) if self.torsion else ()
+        if steady is None or len(steady) != (3 if self.torsion else 2):
+            raise ValueError(f"steady = {steady!r} is out of range for a reconstruction with the wall's friction: "
+                             "allowed the top's mean (velocity, force[, angular velocity with torsion])")
+        return (*sliding_sections(well, *steady), ())[:2]
+
+    def _linear_noise(self, sections: tuple[WaveSection, ...], transfer: Callable | None, length: int,
+                      top: TopNoise | StackedTopNoise) -> LinearNoise:
+        """The :class:`LinearNoise` of a linear map of the top signals, behind the low-pass if any: ``transfer``
+        its response (a FIR's, ``length`` taps, or the coupled marching's) or, None, the exact transfer matrix of
+        the wave system ``sections`` over the window 2 ``trim_``."""
         if self.smoother_:
             raise ValueError("smoother = 'wiener': its gain depends on the record, so its noise is not linear in the "
                              "top noise; allowed smoother = None")
-        well, dt = self.well_, self.dt_
-        transfer = self.filter_.frequency_response if self.method == "backstepping" else (
-            lambda f: string_transfer_matrix(well, f))
-        length = self.filter_.taps.shape[-1] if self.method == "backstepping" else 2 * self.trim_
+        if transfer is None:
+            transfer, length = (lambda f: wave_transfer_matrix(sections, f)), 2 * self.trim_
+        dt = self.dt_
         if self.cutoff_ is None:
             return LinearNoise(transfer, top, dt, length)
         lowpassed = butterworth_response(self.cutoff_, dt, zero_phase=True)
