@@ -169,9 +169,12 @@ def check_ranges(scenario: Scenario, ranges: TrainingRanges) -> None:
 
 
 def measured_torque(result: SimulationResult) -> np.ndarray:
-    """The top torque (N m) of a torsional run as the training measures it: noise-free without a top force
-    sensor, else white noise at the top force sensor's SNR (paper eq. 42, a_rms of this torque), seed [seed, 3]
-    (module docstring)."""
+    """The top torque (N m) of a torsional run as the training measures it: by the scenario's own top torque
+    sensor (``[sensors] snr_top_torque``) when it has one; else noise-free without a top force sensor, or white
+    noise at the top force sensor's SNR (paper eq. 42, a_rms of this torque), seed [seed, 3] (the torque
+    sensor's stream; module docstring)."""
+    if "top_torque" in result.measured:
+        return result.measured["top_torque"]
     clean = result.signals["top_torque"]
     force_sensor = result.scenario.sensors.get("top_force")
     if force_sensor is None:
