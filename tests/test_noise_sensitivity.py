@@ -27,11 +27,12 @@ def test_default_case_is_the_paper_case_in_sand_without_sensors():
 
 
 def test_noise_follows_the_sensor_convention(record):
-    force, velocity = record.measured(4.0, 9.0, (0, 1, 2, 3))
-    assert np.var(record.top_force) / np.var(force - record.top_force) == pytest.approx(4.0, rel=0.1)
-    assert np.var(record.top_velocity) / np.var(velocity - record.top_velocity) == pytest.approx(9.0, rel=0.1)
-    np.testing.assert_array_equal(record.measured(4.0, 9.0, (0, 1, 2, 3))[0], force)  # seeded
-    assert np.corrcoef(force - record.top_force, record.measured(4.0, 9.0, (0, 1, 2, 4))[0] - record.top_force)[
+    top_force, top_velocity = (record.signals[name] for name in ("top_force", "top_velocity"))
+    force, velocity = record.measured(4.0, 9.0, (0, 1, 2, 3)).values()
+    assert np.var(top_force) / np.var(force - top_force) == pytest.approx(4.0, rel=0.1)
+    assert np.var(top_velocity) / np.var(velocity - top_velocity) == pytest.approx(9.0, rel=0.1)
+    np.testing.assert_array_equal(record.measured(4.0, 9.0, (0, 1, 2, 3))["top_force"], force)  # seeded
+    assert np.corrcoef(force - top_force, record.measured(4.0, 9.0, (0, 1, 2, 4))["top_force"] - top_force)[
         0, 1] < 0.1  # another run, other noise
 
 

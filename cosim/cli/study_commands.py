@@ -65,49 +65,61 @@ def _print_files(files) -> None:
 
 
 def _noise_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.noise_sensitivity import RUNS
+    from cosim.studies.noise_sensitivity import PAIRS, RUNS, TORSION_SPEED
 
+    p.add_argument("--pair", choices=tuple(PAIRS), default="axial",
+                   help="the signals: axial (top force x top velocity SNR, bit force and velocity: the paper's) or "
+                   "torsion (top torque x top angular velocity SNR, bit torque and angular velocity; the default "
+                   f"case with the torsion on at {TORSION_SPEED:g} rad/s, no side friction, the axial top signals "
+                   "noise-free) (default: axial)")
     p.add_argument("--runs", type=int, default=RUNS, help=f"noise realizations per grid cell (default: {RUNS})")
     p.add_argument("--snr-values", type=float, nargs="+", default=None, metavar="SNR",
                    help="SNR values of both top signals (default: 1 to 15)")
     p.add_argument("--scenario", default=None,
-                   help="scenario file (default: the embedded paper case in unconsolidated sand)")
+                   help="scenario file (default: the embedded paper case in unconsolidated sand); with --pair "
+                   "torsion its torsion on, and with side friction --method characteristics (slower)")
     _common(p, "out/noise-sensitivity", "base seed of the noise")
 
 
-def _format_grid(table: dict[str, np.ndarray], column: str) -> str:
+def _format_grid(table: dict[str, np.ndarray], column: str, top: tuple[str, str]) -> str:
     import numpy as np
 
-    from cosim.studies.noise_sensitivity import grid
+    from cosim.studies.noise_sensitivity import grid, label
 
-    snr = np.unique(table["snr_top_force"])
-    lines = [f"{column} (dB); rows: top-velocity SNR, columns: top-force SNR",
+    first, second = (label(name) for name in top)
+    snr = np.unique(table[f"snr_{top[0]}"])
+    lines = [f"{column} (dB); rows: {second} SNR, columns: {first} SNR",
              "        " + "".join(f"{s:7g}" for s in snr)]
     lines += [f"{s:7g} " + "".join(f"{v:7.1f}" for v in row) for s, row in zip(snr, grid(table, column), strict=True)]
     return "\n".join(lines)
 
 
 @action("noise-sensitivity", "Q of the bit force and velocity over a grid of top-force x top-velocity SNR "
-        "(paper Figures 7-10)", _noise_args)
+        "(paper Figures 7-10), or with --pair torsion of the bit torque and angular velocity over top-torque x "
+        "top-angular-velocity SNR", _noise_args)
 def noise_sensitivity(args: argparse.Namespace) -> int:
-    from cosim.studies.noise_sensitivity import SNR_VALUES, run_noise_sensitivity, study_scenario
-    from estimators.reconstruction.quality import QUALITY_FIGURES
+    from cosim.studies.noise_sensitivity import PAIRS, SNR_VALUES, run_noise_sensitivity, study_scenario
 
+    pair = PAIRS[args.pair]
     options = reconstruction_options(args)
     executor = executor_from_args(args)
-    scenario = study_scenario(args.scenario) if args.scenario else None
+    scenario = study_scenario(args.scenario, pair) if args.scenario else None
     snr_values = args.snr_values or SNR_VALUES
     result = run_noise_sensitivity(args.output, scenario, options, snr_values, args.runs, args.seed, executor,
-                                   args.overwrite, progress=sys.stderr.isatty())
+                                   args.overwrite, progress=sys.stderr.isatty(), pair=pair)
     print(f"reconstruction: {describe(options)}; {args.runs} runs x {len(set(snr_values))}^2 cells on "
           f"{executor.describe()}")
-    bit_velocity = result.record.bit_velocity
+    bit_velocity = result.record.signals["bit_velocity"]
     print(f"{result.scenario.source}: eps {result.scenario.intrinsic_energy / 1e6:g} MPa, "
           f"{result.scenario.duration:g} s, bit velocity min {bit_velocity.min():.4f} m/s, "
           f"mean {bit_velocity.mean():.4f} m/s"
           + ("" if bit_velocity.min() > 0.0 else " (the bit lifts off: the linear bit law does not model it)"))
-    for column in QUALITY_FIGURES:
-        print(_format_grid(result.table, f"{column}_mean"))
+    if pair.torsion:
+        spin = result.record.signals["bit_angular_velocity"]
+        print(f"bit angular velocity min {spin.min():.3f} rad/s, mean {spin.mean():.3f} rad/s"
+              + ("" if spin.min() > 0.0 else " (the bit stops: stick-slip)"))
+    for column in pair.figures:
+        print(_format_grid(result.table, f"{column}_mean", pair.top))
     _print_files(result.files)
     return 0
 

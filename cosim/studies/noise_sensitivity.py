@@ -16,17 +16,29 @@ is reproducible and independent. The reconstruction (``options``: keywords of
 cell (top-force SNR x top-velocity SNR) the mean and standard deviation over the runs
 of Q and Q_ac (43), dB, of the bit force and bit velocity on the valid window.
 
-Files written to the output directory (:data:`FILES`; earlier ones are replaced only
-with ``overwrite``):
+The pair of signals (:data:`PAIRS`): ``axial`` (the paper's: top force and velocity, bit
+force and velocity) or ``torsion`` (section 7.2: top torque and angular velocity, bit
+torque and angular velocity; the same grid, the analogue of Figures 9-10). The torsional
+case is the paper's well with the torsion on and the top drive at 10 rad/s
+(:data:`TORSION_SPEED`), without side friction (the default scenario has none); its
+axial top signals enter the reconstruction noise-free: without friction the axial and
+torsional reconstructions are independent (their noise cannot reach the other pair's
+estimates), with friction the marching couples them through the sliding direction and
+clean axial signals keep the grid a study of the torsional pair alone. A scenario file
+with friction needs ``method="characteristics"`` (the marching, slower), else the
+reconstruction refuses it before the simulation.
 
-* ``noise_sensitivity.csv``: ``snr_top_force, snr_top_velocity, runs`` and
-  ``<figure>_mean, <figure>_std`` for each figure of
-  :data:`estimators.reconstruction.quality.QUALITY_FIGURES` (dB);
-* ``bit_force_quality.png`` (Figure 9), ``bit_velocity_quality.png`` (Figure 10):
+Files written to the output directory (:func:`files`; earlier ones are replaced only
+with ``overwrite``), ``<pair>`` the pair's names:
+
+* the pair's CSV (``noise_sensitivity.csv``, ``noise_sensitivity_torsion.csv``):
+  ``snr_<top signal>`` for the two top signals, ``runs`` and
+  ``<figure>_mean, <figure>_std`` for each of the pair's figures
+  (:data:`estimators.reconstruction.quality.QUALITY_FIGURES` or ``TORSION_QUALITY_FIGURES``, dB);
+* ``<bit signal>_quality.png`` (Figures 9-10 and their torsional analogues):
   heat maps of the mean Q and Q_ac with the Q = 10 dB contour (dashed);
-* ``bit_force_time.png`` (Figure 7), ``bit_velocity_time.png`` (Figure 8): the true
-  and the estimated bit state for one realization at SNR 10 on both signals
-  (seeds (``seed``, signal)).
+* ``<bit signal>_time.png`` (Figures 7-8 and analogues): the true and the estimated bit
+  state for one realization at SNR 10 on both top signals of the pair (seeds (``seed``, signal)).
 """
 
 from __future__ import annotations
@@ -44,7 +56,7 @@ from cosim.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, apply_overrides, load_scenario, paper_case, paper_rocks, parse_scenario
 from cosim.studies.worker_caches import fitted_reconstructor, frozen_options
 from estimators.reconstruction import BitEstimate
-from estimators.reconstruction.quality import QUALITY_FIGURES, reconstruction_quality
+from estimators.reconstruction.quality import QUALITY_FIGURES, TORSION_QUALITY_FIGURES, reconstruction_quality
 from estimators.well import Well
 
 #: The paper's grid: SNR 1 to 15 on both top signals, 75 realizations per cell.
@@ -54,28 +66,82 @@ RUNS = 75
 TIME_PLOT_SNR = 10.0
 #: The paper's success line (dB).
 SUCCESS = 10.0
-#: Bit signal -> its short name in the quality figures.
-SIGNALS = {"bit_force": "force", "bit_velocity": "velocity"}
-#: The files the study writes.
-FILES = ("noise_sensitivity.csv", *(f"{s}_{kind}.png" for s in SIGNALS for kind in ("quality", "time")))
+#: The top drive's setpoint of the torsional case, rad/s (the paper's section 7 runs).
+TORSION_SPEED = 10.0
+#: The axial top and bit signals, in the order of :meth:`estimators.reconstruction.BitReconstructor.reconstruct`
+#: and of :func:`estimators.reconstruction.quality.reconstruction_quality`.
+AXIAL_TOP = ("top_force", "top_velocity")
+AXIAL_BIT = ("bit_force", "bit_velocity")
+
+
+@dataclass(frozen=True)
+class SignalPair:
+    """The two top signals a grid puts noise on (grid rows, columns), the two bit signals it scores, their
+    figures (dB, in :func:`~estimators.reconstruction.quality.reconstruction_quality`'s order), the bit
+    signals' plot scales and units, the CSV's name and whether the reconstruction needs the torsion."""
+
+    name: str
+    top: tuple[str, str]
+    bit: tuple[str, str]
+    figures: tuple[str, ...]
+    units: tuple[tuple[float, str], tuple[float, str]]
+    csv: str
+    torsion: bool
+
+    @property
+    def reconstruction_top(self) -> tuple[str, ...]:
+        """The top signals the reconstruction takes, in its order (the axial ones first)."""
+        return AXIAL_TOP + (self.top if self.torsion else ())
+
+    @property
+    def reconstruction_bit(self) -> tuple[str, ...]:
+        """The true bit signals its quality takes, in its order."""
+        return AXIAL_BIT + (self.bit if self.torsion else ())
+
+
+def label(signal: str) -> str:
+    """A signal's name in axes and headers: ``top_angular_velocity`` -> ``top-angular-velocity``."""
+    return signal.replace("_", "-")
+
+
+#: The study's pairs of signals, by name (``--pair``).
+PAIRS = {
+    "axial": SignalPair("axial", AXIAL_TOP, AXIAL_BIT, QUALITY_FIGURES, ((1e-3, "kN"), (1.0, "m/s")),
+                        "noise_sensitivity.csv", torsion=False),
+    "torsion": SignalPair("torsion", ("top_torque", "top_angular_velocity"), ("bit_torque", "bit_angular_velocity"),
+                          TORSION_QUALITY_FIGURES, ((1e-3, "kN m"), (1.0, "rad/s")),
+                          "noise_sensitivity_torsion.csv", torsion=True),
+}
+AXIAL = PAIRS["axial"]
+
+
+def files(pair: SignalPair = AXIAL) -> tuple[str, ...]:
+    """The files the study of ``pair`` writes: its CSV, then per bit signal its quality and time figures."""
+    return (pair.csv, *(f"{s}_{kind}.png" for s in pair.bit for kind in ("quality", "time")))
+
+
+#: The files the (axial) study writes.
+FILES = files()
 
 
 @dataclass(frozen=True)
 class NoiseFreeRecord:
-    """One noise-free run: the well, t (s), top and bit force (N) and velocity (m/s) at every step."""
+    """One noise-free run: the well, t (s), the pair of signals studied and ``signals``: the top signals the
+    reconstruction takes (as sampled at the communication step) and the true bit signals, N, m/s, N m, rad/s."""
 
     well: Well
     t: np.ndarray
-    top_force: np.ndarray
-    top_velocity: np.ndarray
-    bit_force: np.ndarray
-    bit_velocity: np.ndarray
+    signals: dict[str, np.ndarray]
+    pair: SignalPair = AXIAL
 
-    def measured(self, snr_force: float, snr_velocity: float, seed: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
-        """The top force and velocity through sensors at the given SNRs, seeds (*seed, 0) and (*seed, 1)."""
-        rate = 1.0 / float(self.t[1] - self.t[0])
-        return tuple(Sensor(snr=snr, rate=rate, seed=(*seed, k)).measure(self.t, clean)[1]
-                     for k, (snr, clean) in enumerate(((snr_force, self.top_force), (snr_velocity, self.top_velocity))))
+    def measured(self, snr_first: float, snr_second: float, seed: Sequence[int]) -> dict[str, np.ndarray]:
+        """The reconstruction's top signals: the pair's two through sensors at the given SNRs, seeds (*seed, 0)
+        and (*seed, 1); the others (the axial ones of the torsion pair) noise-free."""
+        rate = 1.0 / self.step
+        top = {name: self.signals[name] for name in self.pair.reconstruction_top}
+        for k, (snr, name) in enumerate(zip((snr_first, snr_second), self.pair.top, strict=True)):
+            top[name] = Sensor(snr=snr, rate=rate, seed=(*seed, k)).measure(self.t, self.signals[name])[1]
+        return top
 
     @property
     def step(self) -> float:
@@ -83,22 +149,35 @@ class NoiseFreeRecord:
         return float(self.t[1] - self.t[0])
 
     def quality(self, estimate: BitEstimate) -> dict[str, float]:
-        return reconstruction_quality(estimate, self.t, self.bit_force, self.bit_velocity)
+        """The pair's figures (dB) of ``estimate``."""
+        figures = reconstruction_quality(estimate, self.t, *(self.signals[b] for b in self.pair.reconstruction_bit))
+        return {name: figures[name] for name in self.pair.figures}
 
-    def reconstruct(self, options: tuple[tuple[str, object], ...], top_force: np.ndarray,
-                    top_velocity: np.ndarray) -> BitEstimate:
-        """The bit estimate from measured top signals, by the reconstruction ``options`` fitted to this well."""
-        return fitted_reconstructor(self.well, self.step, options).reconstruct(self.t, top_force, top_velocity)
+    def reconstruct(self, options: tuple[tuple[str, object], ...], top: Mapping[str, np.ndarray]) -> BitEstimate:
+        """The bit estimate from the top signals ``top`` (:meth:`measured`), by the reconstruction ``options``
+        (with the torsion for the torsion pair) fitted to this well."""
+        return fitted_reconstructor(self.well, self.step, reconstruction_options(options, self.pair)).reconstruct(
+            self.t, *(top[name] for name in self.pair.reconstruction_top))
 
 
-def study_scenario(path: str | Path | None = None) -> Scenario:
-    """The scenario file at ``path`` or, by default, the paper's case in sand; without sensors."""
+def reconstruction_options(options: Mapping[str, object] | tuple[tuple[str, object], ...] | None,
+                           pair: SignalPair) -> tuple[tuple[str, object], ...]:
+    """``options`` frozen (:func:`frozen_options`), with ``torsion=True`` for a torsional pair."""
+    options = dict(options or {})
+    return frozen_options(options | {"torsion": True} if pair.torsion else options)
+
+
+def study_scenario(path: str | Path | None = None, pair: SignalPair = AXIAL) -> Scenario:
+    """The scenario file at ``path`` or, by default, the paper's case in sand (for a torsional ``pair`` with the
+    torsion on and the top drive at :data:`TORSION_SPEED`); without sensors."""
     if path is None:
         sand = paper_rocks()["sand"]
-        data = apply_overrides(paper_case().data, {
-            "rock.name": sand.name, "rock.intrinsic_energy": sand.intrinsic_energy, "rock.vp": sand.vp,
-            "rock.vs": sand.vs, "rock.density": sand.density})
-        source = "default scenario in sand"
+        overrides = {"rock.name": sand.name, "rock.intrinsic_energy": sand.intrinsic_energy, "rock.vp": sand.vp,
+                     "rock.vs": sand.vs, "rock.density": sand.density}
+        if pair.torsion:
+            overrides |= {"torsion.enabled": True, "top_drive.speed": TORSION_SPEED}
+        data = apply_overrides(paper_case().data, overrides)
+        source = "default scenario in sand" + (f", torsion at {TORSION_SPEED:g} rad/s" if pair.torsion else "")
     else:
         scenario = load_scenario(path)
         data, source = dict(scenario.data), scenario.source
@@ -106,25 +185,40 @@ def study_scenario(path: str | Path | None = None) -> Scenario:
     return parse_scenario(data, source)
 
 
-def noise_free_record(scenario: Scenario) -> NoiseFreeRecord:
+def check_torsion(scenario: Scenario, pair: SignalPair) -> None:
+    """ValueError if ``pair`` is torsional and ``scenario``'s torsion is off."""
+    if pair.torsion and not scenario.torsion:
+        raise ValueError(f"{scenario.source}: torsion = off ([torsion] enabled = false) is out of range for the "
+                         f"{pair.name} pair: allowed a scenario with [torsion] enabled = true")
+
+
+def check_case(scenario: Scenario, pair: SignalPair, options: Mapping[str, object] | None) -> None:
+    """ValueError if ``scenario`` cannot give ``pair``'s record (the torsion off for a torsional pair) or the
+    reconstruction ``options`` refuse its well (side friction without the characteristics): before the run."""
+    check_torsion(scenario, pair)
+    fitted_reconstructor(scenario.well, scenario.step, reconstruction_options(options, pair))
+
+
+def noise_free_record(scenario: Scenario, pair: SignalPair = AXIAL) -> NoiseFreeRecord:
     """Simulate ``scenario`` once (its sensors, if any, ignored)."""
     from cosim.simulation import simulate
 
+    check_torsion(scenario, pair)
     result = simulate(scenario)
-    s, sampled = result.signals, result.sampled
-    return NoiseFreeRecord(scenario.well, s["t"], sampled["top_force"], sampled["top_velocity"], s["bit_force"],
-                           s["bit_velocity"])
+    signals = {name: result.sampled[name] for name in pair.reconstruction_top}
+    signals |= {name: result.signals[name] for name in pair.reconstruction_bit}
+    return NoiseFreeRecord(scenario.well, result.signals["t"], signals, pair)
 
 
 @dataclass(frozen=True)
 class Cell:
-    """One grid cell, a task: indices (row = top-force SNR, column = top-velocity SNR), SNRs, runs, base seed,
-    the noise-free record and the reconstruction options (sorted keywords)."""
+    """One grid cell, a task: indices (row = the pair's first top signal's SNR, column = the second's), SNRs,
+    runs, base seed, the noise-free record and the reconstruction options (sorted keywords)."""
 
     row: int
     column: int
-    snr_force: float
-    snr_velocity: float
+    snr_first: float
+    snr_second: float
     runs: int
     seed: int
     record: NoiseFreeRecord
@@ -132,11 +226,11 @@ class Cell:
 
 
 def cell_quality(cell: Cell) -> tuple[int, int, np.ndarray]:
-    """The cell's row and column and the (runs, len(QUALITY_FIGURES)) figures of its noise realizations, dB."""
+    """The cell's row and column and the (runs, figures of the pair) figures of its noise realizations, dB."""
     rows = []
     for run in range(cell.runs):
-        noisy = cell.record.measured(cell.snr_force, cell.snr_velocity, (cell.seed, cell.row, cell.column, run))
-        rows.append(list(cell.record.quality(cell.record.reconstruct(cell.options, *noisy)).values()))
+        noisy = cell.record.measured(cell.snr_first, cell.snr_second, (cell.seed, cell.row, cell.column, run))
+        rows.append(list(cell.record.quality(cell.record.reconstruct(cell.options, noisy)).values()))
     return cell.row, cell.column, np.array(rows)
 
 
@@ -151,69 +245,77 @@ def check_grid(snr_values: Sequence[float], runs: int) -> None:
 def noise_sensitivity(record: NoiseFreeRecord, options: Mapping[str, object] | None = None,
                       snr_values: Sequence[float] = SNR_VALUES, runs: int = RUNS, seed: int = 0,
                       executor: Executor | None = None, progress: bool = False) -> dict[str, np.ndarray]:
-    """The study's table: columns ``snr_top_force``, ``snr_top_velocity``, ``runs``, ``<figure>_mean``,
-    ``<figure>_std`` (dB), one row per grid cell (``snr_values`` sorted, top-force SNR major). ``options``:
+    """The study's table: columns ``snr_<first top signal>``, ``snr_<second top signal>`` of the record's pair
+    (``snr_top_force``, ``snr_top_velocity`` for the axial one), ``runs``, ``<figure>_mean``, ``<figure>_std``
+    (dB), one row per grid cell (``snr_values`` sorted, first signal's SNR major). ``options``:
     :class:`estimators.reconstruction.BitReconstructor` keywords (default: its defaults); ``executor``: where
     the cells run (default: a local pool)."""
     check_grid(snr_values, runs)
     snr_values = sorted(set(snr_values))
-    cells = [Cell(i, j, sf, sv, runs, seed, record, frozen_options(options))
-             for i, sf in enumerate(snr_values) for j, sv in enumerate(snr_values)]
-    figures = np.zeros((len(cells), runs, len(QUALITY_FIGURES)))
+    pair = record.pair
+    cells = [Cell(i, j, first, second, runs, seed, record, frozen_options(options))
+             for i, first in enumerate(snr_values) for j, second in enumerate(snr_values)]
+    figures = np.zeros((len(cells), runs, len(pair.figures)))
     for row, column, values in (executor or Executor()).map(cell_quality, cells, progress=progress, unit="cell"):
         figures[row * len(snr_values) + column] = values
-    table = {"snr_top_force": np.array([c.snr_force for c in cells]),
-             "snr_top_velocity": np.array([c.snr_velocity for c in cells]),
+    table = {f"snr_{pair.top[0]}": np.array([c.snr_first for c in cells]),
+             f"snr_{pair.top[1]}": np.array([c.snr_second for c in cells]),
              "runs": np.full(len(cells), float(runs))}
-    for k, name in enumerate(QUALITY_FIGURES):
+    for k, name in enumerate(pair.figures):
         table[f"{name}_mean"] = figures[:, :, k].mean(axis=1)
         table[f"{name}_std"] = figures[:, :, k].std(axis=1)
     return table
 
 
 def grid(table: dict[str, np.ndarray], column: str) -> np.ndarray:
-    """``column`` as a square array: row = top-velocity SNR, column = top-force SNR (as plotted)."""
+    """``column`` as a square array: row = the second top signal's SNR, column = the first's (as plotted)."""
     n = round(np.sqrt(table[column].size))
     return table[column].reshape(n, n).T
 
 
-def plot_quality(table: dict[str, np.ndarray], signal: str, path: Path) -> None:
-    """Heat maps of the mean Q and Q_ac of ``signal`` (force or velocity), dashed Q = 10 dB contour."""
+def plot_quality(table: dict[str, np.ndarray], pair: SignalPair, signal: str, path: Path) -> None:
+    """Heat maps of the mean Q and Q_ac of ``signal`` (one of the pair's bit signals), dashed Q = 10 dB
+    contour."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    snr = np.unique(table["snr_top_force"])
+    short = signal.removeprefix("bit_")
+    name = signal.replace("_", " ")
+    snr = np.unique(table[f"snr_{pair.top[0]}"])
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), constrained_layout=True)
-    for ax, figure, label in zip(axes, (f"q_{signal}", f"q_ac_{signal}"), ("Q", "Q_ac"), strict=True):
+    for ax, figure, kind in zip(axes, (f"q_{short}", f"q_ac_{short}"), ("Q", "Q_ac"), strict=True):
         values = grid(table, f"{figure}_mean")
         mesh = ax.pcolormesh(snr, snr, values, shading="nearest", cmap="viridis")
-        fig.colorbar(mesh, ax=ax, label=f"{label} (dB)")
+        fig.colorbar(mesh, ax=ax, label=f"{kind} (dB)")
         if snr.size > 1 and values.min() < SUCCESS < values.max():
             ax.contour(snr, snr, values, levels=[SUCCESS], colors="white", linestyles="dashed")
-        ax.set(xlabel="top-force SNR", ylabel="top-velocity SNR", title=f"bit {signal}: mean {label}")
-    fig.suptitle(f"bit {signal} reconstruction quality, {int(table['runs'][0])} runs per cell "
+        ax.set(xlabel=f"{label(pair.top[0])} SNR", ylabel=f"{label(pair.top[1])} SNR",
+               title=f"{name}: mean {kind}")
+    fig.suptitle(f"{name} reconstruction quality, {int(table['runs'][0])} runs per cell "
                  f"(dashed: {SUCCESS:g} dB)")
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
 def plot_time(record: NoiseFreeRecord, estimate: BitEstimate, path_for: dict[str, Path]) -> None:
-    """Figures 7-8: true and estimated bit force (kN) and bit velocity (m/s) against time (s)."""
+    """Figures 7-8 (or their torsional analogues): true and estimated bit signals of the record's pair (in the
+    pair's units) against time (s)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    scales = {"bit_force": (1e-3, "kN"), "bit_velocity": (1.0, "m/s")}
+    scales = dict(zip(record.pair.bit, record.pair.units, strict=True))
     for signal, path in path_for.items():
         scale, unit = scales[signal]
+        name = signal.replace("_", " ")
         fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
-        ax.plot(record.t, scale * getattr(record, signal), label="true", lw=1.0)
+        ax.plot(record.t, scale * record.signals[signal], label="true", lw=1.0)
         ax.plot(estimate.t, scale * getattr(estimate, signal), label="estimated", lw=1.0, alpha=0.8)
-        ax.set(xlabel="t (s)", ylabel=f"{signal.replace('_', ' ')} ({unit})",
-               title=f"{signal.replace('_', ' ')}: true and estimated, SNR {TIME_PLOT_SNR:g} on both top signals")
+        ax.set(xlabel="t (s)", ylabel=f"{name} ({unit})",
+               title=f"{name}: true and estimated, SNR {TIME_PLOT_SNR:g} on both top signals")
         ax.legend()
         fig.savefig(path, dpi=120)
         plt.close(fig)
@@ -233,19 +335,21 @@ class NoiseSensitivity:
 def run_noise_sensitivity(out_dir: str | Path, scenario: Scenario | None = None,
                           options: Mapping[str, object] | None = None, snr_values: Sequence[float] = SNR_VALUES,
                           runs: int = RUNS, seed: int = 0, executor: Executor | None = None, overwrite: bool = False,
-                          progress: bool = False) -> NoiseSensitivity:
-    """The whole study into ``out_dir`` (:data:`FILES`, checked first; earlier ones replaced only with
-    ``overwrite``): the table and Figures 7-10 for ``scenario`` (default :func:`study_scenario`)."""
+                          progress: bool = False, pair: SignalPair = AXIAL) -> NoiseSensitivity:
+    """The whole study of ``pair`` into ``out_dir`` (:func:`files`, checked first; earlier ones replaced only
+    with ``overwrite``): the table and Figures 7-10 (or their torsional analogues) for ``scenario`` (default
+    :func:`study_scenario` of ``pair``)."""
     check_grid(snr_values, runs)
-    out = output_dir(out_dir, FILES, overwrite)
-    scenario = scenario or study_scenario()
-    record = noise_free_record(scenario)
+    scenario = scenario or study_scenario(pair=pair)
+    check_case(scenario, pair, options)
+    names = files(pair)
+    out = output_dir(out_dir, names, overwrite)
+    record = noise_free_record(scenario, pair)
     table = noise_sensitivity(record, options, snr_values, runs, seed, executor, progress)
-    files = [out / name for name in FILES]
-    write_csv(files[0], table)
-    for signal, short in SIGNALS.items():
-        plot_quality(table, short, out / f"{signal}_quality.png")
+    paths = [out / name for name in names]
+    write_csv(paths[0], table)
+    for signal in pair.bit:
+        plot_quality(table, pair, signal, out / f"{signal}_quality.png")
     noisy = record.measured(TIME_PLOT_SNR, TIME_PLOT_SNR, (seed,))
-    plot_time(record, record.reconstruct(frozen_options(options), *noisy),
-              {s: out / f"{s}_time.png" for s in SIGNALS})
-    return NoiseSensitivity(scenario, record, table, tuple(files))
+    plot_time(record, record.reconstruct(frozen_options(options), noisy), {s: out / f"{s}_time.png" for s in pair.bit})
+    return NoiseSensitivity(scenario, record, table, tuple(paths))
