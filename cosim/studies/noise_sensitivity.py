@@ -205,8 +205,8 @@ def noise_free_record(scenario: Scenario, pair: SignalPair = AXIAL) -> NoiseFree
 
     check_torsion(scenario, pair)
     result = simulate(scenario)
-    signals = {name: result.sampled[name] for name in pair.reconstruction_top}
-    signals |= {name: result.signals[name] for name in pair.reconstruction_bit}
+    recorded = result.signals | result.sampled  # the axial top signals as a sensor samples them
+    signals = {name: recorded[name] for name in (*pair.reconstruction_top, *pair.reconstruction_bit)}
     return NoiseFreeRecord(scenario.well, result.signals["t"], signals, pair)
 
 
