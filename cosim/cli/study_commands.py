@@ -1,9 +1,9 @@
 """Subcommand ``drillcosim study ACTION ...``: the paper's studies (:mod:`cosim.studies`) on the command line.
 
-Actions: ``noise-sensitivity`` (Figures 7-10), ``rock-table`` (Table 3), ``mismatch``
-(Table 4, both protocols), ``calibration-drive`` (the calibration's Cramer-Rao bounds per drive),
-``coulomb`` (Figures 13-14: one noise-free record, so only ``-o DIR``, ``--overwrite``, ``--duration``
-and ``--cells``). Every action takes ``-o DIR`` (created; refused if it holds the study's earlier files,
+Actions: ``noise-sensitivity`` (Figures 7-10; ``--pair torsion`` their torsional analogues), ``rock-table``
+(Table 3), ``mismatch`` (Table 4, both protocols), ``calibration-drive`` (the calibration's Cramer-Rao
+bounds per drive), ``coulomb`` (Figures 13-14: one noise-free record, so only ``-o DIR``, ``--overwrite``,
+``--duration`` and ``--cells``). Every action takes ``-o DIR`` (created; refused if it holds the study's earlier files,
 unless ``--overwrite``); the paper's three also ``--workers N`` or ``--scheduler ADDRESS``
 (:mod:`cosim.cli.execution_options`), ``--seed`` and the reconstruction options
 (:mod:`cosim.cli.reconstruction_options`). To add one: a library function in
