@@ -1,6 +1,7 @@
 """The paper's studies as library code: one module per study, each with one function that runs it.
 
-* :mod:`~cosim.studies.noise_sensitivity`: Figures 7-10, :func:`~cosim.studies.noise_sensitivity.run_noise_sensitivity`;
+* :mod:`~cosim.studies.noise_sensitivity`: Figures 7-10 (and their torsional analogues),
+  :func:`~cosim.studies.noise_sensitivity.run_noise_sensitivity`;
 * :mod:`~cosim.studies.table3_rocks`: Table 3, :func:`~cosim.studies.table3_rocks.run_table3`;
 * :mod:`~cosim.studies.table4_wrong_well`: Table 4, :func:`~cosim.studies.table4_wrong_well.run_table4` (the
   paper's protocol, and the user's of :mod:`~cosim.studies.table4_user`: with and without calibration);
