@@ -98,7 +98,8 @@ def test_sweep_command(tmp_path):
     assert pq.read_table(tmp_path / "out" / "results.parquet").num_rows == 2
 
 
-@pytest.mark.parametrize("words", [[], ["run"], ["reconstruct"], ["estimate"], ["train-ml"]])
+@pytest.mark.parametrize("words", [[], ["run"], ["reconstruct"], ["estimate"], ["train-ml"], ["study"],
+                                   ["study", "rock-table"], ["study", "noise-sensitivity"]])
 def test_help_imports_no_numerical_library(words):
     """``--help`` builds the parser of the named subcommand only and imports none of the numerical
     libraries (their import is most of a second: benchmarks/bench_cli.py measures the start-up)."""

@@ -229,3 +229,12 @@ def test_full_torsion_study(tmp_path):
         assert np.all(mean[-1, :] > mean[0, :] + 3.0), figure
         if figure.startswith("q_ac"):
             assert np.all(mean >= 10.0), figure
+
+
+def test_the_command_lines_pairs_are_the_studys():
+    """The command line offers the pairs it reads from cosim.studies.sizes (no import of the study): the same
+    names, in the same order, as the study's PAIRS."""
+    from cosim.studies.noise_sensitivity import PAIRS
+    from cosim.studies.sizes import NOISE_PAIRS
+
+    assert tuple(PAIRS) == NOISE_PAIRS

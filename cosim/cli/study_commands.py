@@ -64,15 +64,23 @@ def _print_files(files) -> None:
         print(path)
 
 
-def _noise_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.noise_sensitivity import PAIRS, RUNS, TORSION_SPEED
+def _report(result) -> int:
+    """Print a study's table and its files; exit code 0."""
+    sys.stdout.write(result.text)
+    _print_files(result.files)
+    return 0
 
-    p.add_argument("--pair", choices=tuple(PAIRS), default="axial",
+
+def _noise_args(p: argparse.ArgumentParser) -> None:
+    from cosim.studies.sizes import NOISE_PAIRS, NOISE_RUNS, NOISE_TORSION_SPEED
+
+    p.add_argument("--pair", choices=NOISE_PAIRS, default="axial",
                    help="the signals: axial (top force x top velocity SNR, bit force and velocity: the paper's) or "
                    "torsion (top torque x top angular velocity SNR, bit torque and angular velocity; the default "
-                   f"case with the torsion on at {TORSION_SPEED:g} rad/s, no side friction, the axial top signals "
-                   "noise-free) (default: axial)")
-    p.add_argument("--runs", type=int, default=RUNS, help=f"noise realizations per grid cell (default: {RUNS})")
+                   f"case with the torsion on at {NOISE_TORSION_SPEED:g} rad/s, no side friction, the axial top "
+                   "signals noise-free) (default: axial)")
+    p.add_argument("--runs", type=int, default=NOISE_RUNS,
+                   help=f"noise realizations per grid cell (default: {NOISE_RUNS})")
     p.add_argument("--snr-values", type=float, nargs="+", default=None, metavar="SNR",
                    help="SNR values of both top signals (default: 1 to 15)")
     p.add_argument("--scenario", default=None,
@@ -134,16 +142,16 @@ def _table_args(p: argparse.ArgumentParser, output: str, runs: int, snr: float, 
 
 
 def _table3_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.table3_rocks import ML_RUNS, RUNS, SNR
+    from cosim.studies.sizes import ML_RUNS, TABLE3_RUNS, TABLE3_SNR
 
-    _table_args(p, "out/rock-table", RUNS, SNR, ", the paper's", ML_RUNS)
+    _table_args(p, "out/rock-table", TABLE3_RUNS, TABLE3_SNR, ", the paper's", ML_RUNS)
 
 
 def _table4_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.table4_wrong_well import ML_RUNS, PROTOCOLS, RUNS, SNR
+    from cosim.studies.sizes import ML_RUNS, TABLE4_PROTOCOLS, TABLE4_RUNS, TABLE4_SNR
 
-    _table_args(p, "out/mismatch", RUNS, SNR, ", the paper's text; its caption says 5", ML_RUNS)
-    p.add_argument("--protocol", choices=(*PROTOCOLS, "both"), default="both",
+    _table_args(p, "out/mismatch", TABLE4_RUNS, TABLE4_SNR, ", the paper's text; its caption says 5", ML_RUNS)
+    p.add_argument("--protocol", choices=(*TABLE4_PROTOCOLS, "both"), default="both",
                    help="paper: the truth perturbed, the estimators given the nominal well (today's); user: the "
                         "truth nominal, the estimators given a perturbed well, with and without calibration, and "
                         "networks trained with the same uncertainty (default: both)")
@@ -156,9 +164,7 @@ def rock_table(args: argparse.Namespace) -> int:
 
     result = run_table3(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
                         executor_from_args(args), args.overwrite, progress=sys.stderr.isatty())
-    sys.stdout.write(result.text)
-    _print_files(result.files)
-    return 0
+    return _report(result)
 
 
 @action("mismatch", "eps of sandstone with every assumed parameter perturbed by up to 10, 20, 30 per cent "
@@ -169,13 +175,12 @@ def mismatch(args: argparse.Namespace) -> int:
     protocols = PROTOCOLS if args.protocol == "both" else (args.protocol,)
     result = run_table4(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
                         executor_from_args(args), args.overwrite, progress=sys.stderr.isatty(), protocols=protocols)
-    sys.stdout.write(result.text)
-    _print_files(result.files)
-    return 0
+    return _report(result)
 
 
 def _drive_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.calibration_drives import DURATION, SNR
+    from cosim.studies.sizes import DRIVE_DURATION as DURATION
+    from cosim.studies.sizes import DRIVE_SNR as SNR
 
     p.add_argument("-o", "--output", default="out/calibration-drive", help="output directory "
                    "(default: out/calibration-drive)")
@@ -191,13 +196,12 @@ def calibration_drive(args: argparse.Namespace) -> int:
     from cosim.studies.calibration_drives import run_calibration_drives
 
     result = run_calibration_drives(args.output, args.duration, args.snr, args.overwrite)
-    sys.stdout.write(result.text)
-    _print_files(result.files)
-    return 0
+    return _report(result)
 
 
 def _coulomb_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.coulomb import CELLS, DURATION
+    from cosim.studies.sizes import COULOMB_CELLS as CELLS
+    from cosim.studies.sizes import COULOMB_DURATION as DURATION
 
     p.add_argument("-o", "--output", default="out/coulomb", help="output directory (default: out/coulomb)")
     p.add_argument("--duration", type=float, default=DURATION, help=f"record, s (default: {DURATION:g})")
@@ -216,6 +220,4 @@ def coulomb(args: argparse.Namespace) -> int:
     if args.cells < 10:
         raise ValueError(f"--cells {args.cells}: allowed an integer >= 10")
     result = run_coulomb(args.output, args.duration, args.cells, args.overwrite)
-    sys.stdout.write(result.text)
-    _print_files(result.files)
-    return 0
+    return _report(result)

@@ -33,6 +33,8 @@ from cosim.output_dir import output_dir
 from cosim.scenarios.loader import paper_case, paper_rocks
 from cosim.studies.noisy_trials import clean_run, rock_scenario
 from cosim.studies.paper_tables import write_table_csv
+from cosim.studies.sizes import DRIVE_DURATION as DURATION
+from cosim.studies.sizes import DRIVE_SNR as SNR
 from estimators.calibration.admittance import admittance, parameter_names, well_parameters
 from estimators.calibration.fit import cramer_rao_bound, fisher_information
 from estimators.calibration.spectra import AdmittanceData
@@ -48,8 +50,6 @@ DRIVES = {
     "PRBS, 100 ms clock": {"kind": "prbs", "amplitude": AMPLITUDE, "clock": 0.1, "register": 7, "ramp": 0.05},
 }
 BAND = (0.05, 20.0)
-DURATION = 100.0
-SNR = 10.0
 UNCERTAINTY = 0.1 / math.sqrt(3.0)
 FILES = ("calibration_drives.csv", "calibration_drives.md")
 #: Lines below this fraction of the strongest line's power are round-off.

@@ -24,12 +24,11 @@ import numpy as np
 
 from cosim.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, load_scenario
+from cosim.studies.sizes import COULOMB_CELLS as CELLS
+from cosim.studies.sizes import COULOMB_DURATION as DURATION
 from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
 from estimators.reconstruction.quality import reconstruction_quality
 
-#: The record (s) and the FMU's cells of the full study.
-DURATION = 30.0
-CELLS = 1000
 #: The bit signals, in the order of the quality figures.
 SIGNALS = ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
 #: The top signals, in the order of :meth:`estimators.reconstruction.BitReconstructor.reconstruct`.

@@ -54,20 +54,18 @@ from cosim.engine.sensor import Sensor
 from cosim.executor import Executor
 from cosim.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, apply_overrides, load_scenario, paper_case, paper_rocks, parse_scenario
+from cosim.studies.sizes import NOISE_RUNS as RUNS
+from cosim.studies.sizes import NOISE_SNR_VALUES as SNR_VALUES
+from cosim.studies.sizes import NOISE_TORSION_SPEED as TORSION_SPEED
 from cosim.studies.worker_caches import fitted_reconstructor, frozen_options
 from estimators.reconstruction import BitEstimate
 from estimators.reconstruction.quality import QUALITY_FIGURES, TORSION_QUALITY_FIGURES, reconstruction_quality
 from estimators.well import Well
 
-#: The paper's grid: SNR 1 to 15 on both top signals, 75 realizations per cell.
-SNR_VALUES = tuple(float(s) for s in range(1, 16))
-RUNS = 75
 #: SNR of both top signals in the time plots (Figures 7-8).
 TIME_PLOT_SNR = 10.0
 #: The paper's success line (dB).
 SUCCESS = 10.0
-#: The top drive's setpoint of the torsional case, rad/s (the paper's section 7 runs).
-TORSION_SPEED = 10.0
 #: The axial top and bit signals, in the order of :meth:`estimators.reconstruction.BitReconstructor.reconstruct`
 #: and of :func:`estimators.reconstruction.quality.reconstruction_quality`.
 AXIAL_TOP = ("top_force", "top_velocity")

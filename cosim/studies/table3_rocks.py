@@ -32,13 +32,12 @@ from cosim.studies.paper_tables import (
     write_runs_csv,
     write_table_csv,
 )
+from cosim.studies.sizes import ML_RUNS
+from cosim.studies.sizes import TABLE3_RUNS as RUNS
+from cosim.studies.sizes import TABLE3_SNR as SNR
 from cosim.studies.worker_caches import frozen_options
 from estimators.rock_relations import intrinsic_energy_from_vp
 
-RUNS = 75
-SNR = 5.0
-#: Default training size of the network (the paper's 10000 cost about 5x as long; see README).
-ML_RUNS = 2000
 #: Table 3 of the paper: rock -> algorithm -> (mean, std), MPa.
 PAPER_TABLE3 = {
     "sand": {"swd": (11.1, 0.4), "direct": (10.2, 1.1), "ml": (9.7, 2.0)},

@@ -55,17 +55,17 @@ from cosim.studies.paper_tables import (
     write_runs_csv,
     write_table_csv,
 )
-from cosim.studies.table3_rocks import ML_RUNS, PaperTable
+from cosim.studies.sizes import ML_RUNS
+from cosim.studies.sizes import TABLE4_PROTOCOLS as PROTOCOLS
+from cosim.studies.sizes import TABLE4_RUNS as RUNS
+from cosim.studies.sizes import TABLE4_SNR as SNR
+from cosim.studies.table3_rocks import PaperTable
 from cosim.studies.worker_caches import frozen_options, network
 from estimators.well import Survey, Well
 
-RUNS = 75
-SNR = 10.0
 DISTURBANCES = (0.1, 0.2, 0.3)
 #: The files the paper's protocol writes (the user's: :data:`cosim.studies.table4_user.FILES`).
 FILES = ("runs.csv", "table4.csv", "table4.md", "table4.png", "network.joblib")
-#: The study's protocols: the paper's (this module) and the user's (:mod:`cosim.studies.table4_user`).
-PROTOCOLS = ("paper", "user")
 #: What is perturbed, for the record (see :func:`perturbed_well`).
 PERTURBED = ("section length, youngs_modulus, density, area, damping", "bha mass", "bit radius, zeta, omega",
              "survey inclinations", "mud density")
