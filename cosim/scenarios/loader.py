@@ -291,10 +291,6 @@ def embedded_scenario_text(name: str = DEFAULT) -> str:
     return resources.files("cosim.scenarios").joinpath(f"{name}.toml").read_text()
 
 
-def default_scenario_text() -> str:
-    return embedded_scenario_text(DEFAULT)
-
-
 def paper_case() -> Scenario:
     """The paper's case with one rock and no estimators: the embedded default scenario without its
     ``[estimators]`` and ``[[rock.changes]]`` (the base of the studies, which set their rocks)."""

@@ -113,8 +113,3 @@ class LinearNoise:
         h = self.response(f)
         weighted = h * np.sqrt(self.top.variances())[None, :, None]
         return np.einsum("atf,btf->ab", weighted, np.conj(weighted)).real / n
-
-
-def filter_response(sos_response: Callable[[np.ndarray], np.ndarray], channels: int = 2) -> Response:
-    """The same scalar filter on each of ``channels`` channels, as a (channels, channels, n) response."""
-    return lambda f: np.eye(channels)[:, :, None] * sos_response(f)[None, None, :]
