@@ -98,8 +98,12 @@ def scenario_start_values(scenario: Scenario) -> dict[str, StartValue]:
 
 def default_start_values() -> dict[str, StartValue]:
     """The FMU's start values for the default scenario (the paper's case,
-    :func:`cosim.scenarios.loader.load_scenario`): its well, cells, input level and rock."""
-    return scenario_start_values(load_scenario())
+    :func:`cosim.scenarios.loader.load_scenario`): its well, cells, input level and rock, and its
+    ``[top_drive]`` (setpoint, inertia, gains), so that every start value of the default FMU is the
+    scenario's. The default's torsion is off, and stays off in the FMU (which then ignores the top
+    drive); a tool that turns ``torsion`` on gets the scenario's top drive."""
+    scenario = load_scenario()
+    return {**scenario_start_values(scenario.with_overrides({"torsion.enabled": True})), "torsion": scenario.torsion}
 
 
 def default_fmu(output: str | Path | None = None, fmi_version: int = 2) -> Path:

@@ -1,12 +1,12 @@
 """The FMU's ``documentation/index.html``: identity, how to build it from its sources, the
-variables (from the variable table, with the FMU's start values) and the model's limits
-(:mod:`fmu_models.drillstring.limits`)."""
+variables (from the variable table, with the FMU's start values), the model's capabilities
+and limits (:mod:`fmu_models.drillstring.limits`, from the same table)."""
 
 from __future__ import annotations
 
 from html import escape
 
-from fmu_models.drillstring.limits import LIMITS
+from fmu_models.drillstring.limits import capabilities, limits
 from fmu_models.drillstring.variables import MODEL_IDENTIFIER, TIME_VALUE_REFERENCE
 from fmu_models.generate import DESCRIPTION, SOURCE_FILES, StartValues, table_rows
 from fmu_models.metadata import LICENSE_PATH, fmu_metadata
@@ -57,8 +57,10 @@ def index_html(fmi_version: int, guid: str, start_values: StartValues | None = N
         cells = (f"<code>{escape(r.name)}</code>", r.causality, r.type, r.unit, r.start, r.range, r.description)
         out.append("<tr>" + "".join(f"<td>{c if i == 0 else escape(c)}</td>" for i, c in enumerate(cells)) + "</tr>")
     out.append("</table>")
+    out.append("<h2>Capabilities</h2>")
+    out += [_paragraph(p) for p in capabilities()]
     out.append("<h2>Limits</h2>")
-    for heading, paragraphs in LIMITS:
+    for heading, paragraphs in limits():
         out.append(f"<h3>{escape(heading)}</h3>")
         out += [_paragraph(p) for p in paragraphs]
     out.append(f'<h2>License</h2><p>{escape(info.license)}: <a href="licenses/license.txt">{LICENSE_PATH}</a></p>')

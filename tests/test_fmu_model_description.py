@@ -107,7 +107,7 @@ def test_fmu_documents_its_variables_limits_and_licence(fmi_version):
     shown = {re.sub(r"\[\d+\]", "[", v.name) for v in md.modelVariables if v.name != "time"}
     cells = {re.sub(r"\[1\.\.\d+\]", "[", name) for name in re.findall(r"<td><code>([^<]+)</code>", page)}
     assert cells == shown
-    for text in ("<td>N</td>", "rad/s", "Pa (shown in MPa)", "-855000", "What it does not model", "no lift-off",
+    for text in ("<td>N</td>", "rad/s", "Pa (shown in MPa)", "-855000", "Capabilities", "What it does not model",
                  "Valid ranges", "CFL", "fmi2_functions.c" if fmi_version == 2 else "fmi3_functions.c", "no libm"):
         assert text in page, text
 

@@ -102,16 +102,16 @@ def test_every_start_value_of_the_default_fmu_is_the_papers_case(fmu_path):
         "section[1].torsional_damping": 0.23, "section[2].torsional_damping": 0.30,
         "bha_inertia": 282.4, "bit_mu_gamma": 0.6,
         "side_friction_static": 0.0, "side_friction_kinetic": 0.0, "side_friction_velocity": 0.25, "torsion": False,
+        # the top drive of docs/model.md (used only when a tool turns the torsion on): setpoint 5 rad/s,
+        # I_td 2000 kg m^2, kp 10 kN m s/rad, ki 10 kN m/rad
+        "top_drive_speed": 5.0, "top_drive_inertia": 2000.0, "top_drive_kp": 1.0e4, "top_drive_ki": 1.0e4,
     }
-    # the top drive's start values only matter with the torsion on: valid placeholders here
-    idle = {"top_drive_speed", "top_drive_inertia", "top_drive_kp", "top_drive_ki"}
     md = read_model_description(str(fmu_path))
     starts = {v.name: v.start for v in md.modelVariables if v.causality in ("parameter", "input")}
     unused = {name for name in starts
               if (m := re.match(r"(section|survey)\[(\d+)\]", name))
               and int(m.group(2)) > paper["n_sections" if m.group(1) == "section" else "n_survey"]}
-    assert set(starts) == set(paper) | unused | idle
-    assert all(float(starts[name]) > 0 for name in idle)
+    assert set(starts) == set(paper) | unused
     for name, expected in paper.items():
         value = starts[name]
         if isinstance(expected, bool):
