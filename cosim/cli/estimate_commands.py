@@ -78,9 +78,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]")
 
 
-def _options(p: argparse.ArgumentParser) -> None:
+def _options(p: argparse.ArgumentParser, smoother: str = "wiener") -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    add_reconstruction_arguments(p)
+    add_reconstruction_arguments(p, smoother)
     add_calibration_arguments(p)
 
 
@@ -142,7 +142,7 @@ def _direct_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--balances", choices=("auto", "axial", "joint"), default="auto",
                    help="the axial bit balance (37)-(40) alone, or joint with the torque balance (section 7.2); "
                         "auto: joint when the bit's torque and angular velocity are at hand")
-    _options(p)
+    _options(p, smoother="none")  # Algorithm 2 takes a linear reconstruction's noise out (linear_options)
 
 
 @action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states "

@@ -6,8 +6,9 @@ side friction, the only method that carries it);
 ``--cutoff HZ|auto``: the paper's 2nd-order Butterworth low-pass of the top signals
 (zero phase), ``auto`` = 1/T (2.52 Hz for the paper's case), 0 = off (the default);
 ``--smoother none|wiener``: the spectral Wiener smoother of the bit estimates
-(:mod:`estimators.reconstruction.filtering`). Default: ``wiener``, or ``none`` when a cut-off is
-given (the two do not combine).
+(:mod:`estimators.reconstruction.filtering`). Default: the command's (``wiener`` unless it says
+otherwise: ``estimate direct``'s is ``none``), or ``none`` when a cut-off is given (the two do not
+combine). The help text states the default :func:`reconstruction_options` applies.
 
 Why the Wiener smoother by default: it measures the noise level of each top signal
 itself, so one default serves clean and noisy records. Measured on the paper's case
@@ -37,6 +38,9 @@ if TYPE_CHECKING:
     from estimators.well import Well
 
 
+SMOOTHERS = ("none", "wiener")
+
+
 def _cutoff(text: str) -> float | str:
     if text == "auto":
         return text
@@ -59,8 +63,9 @@ def _kernel_cells(text: str) -> int:
     return value
 
 
-def add_reconstruction_arguments(p: argparse.ArgumentParser) -> None:
-    """Add --method, --kernel-cells, --cutoff and --smoother to a subcommand."""
+def add_reconstruction_arguments(p: argparse.ArgumentParser, smoother: str = "wiener") -> None:
+    """Add --method, --kernel-cells, --cutoff and --smoother to a subcommand; ``smoother`` ("wiener" or
+    "none") is its default without a cut-off."""
     p.add_argument("--method", choices=METHODS, default=None,
                    help="reconstruction (default: backstepping; characteristics for a well with side friction, the "
                    "method that carries it)")
@@ -68,8 +73,10 @@ def add_reconstruction_arguments(p: argparse.ArgumentParser) -> None:
                    help="cells of the backstepping kernel grid over the string (default: 500); not the FMU's grid")
     p.add_argument("--cutoff", type=_cutoff, default=0.0, metavar="HZ",
                    help="Butterworth low-pass of the top signals, Hz, or 'auto' (1/travel time); 0 = off (default)")
-    p.add_argument("--smoother", choices=("none", "wiener"), default=None,
-                   help="Wiener smoother of the bit estimates (default: wiener, none when --cutoff is given)")
+    p.add_argument("--smoother", choices=SMOOTHERS, default=None,
+                   help=f"Wiener smoother of the bit estimates (default: {smoother}"
+                   + (", none when --cutoff is given)" if smoother != "none" else ")"))
+    p.set_defaults(default_smoother=smoother)
 
 
 def reconstruction_options(args: argparse.Namespace, well: Well | None = None) -> dict[str, object]:
@@ -78,7 +85,7 @@ def reconstruction_options(args: argparse.Namespace, well: Well | None = None) -
     cutoff = None if args.cutoff == 0.0 else args.cutoff
     if cutoff is not None and args.smoother == "wiener":
         raise ValueError(f"--cutoff {args.cutoff} with --smoother wiener: allowed one of them")
-    smoother = args.smoother or ("wiener" if cutoff is None else "none")
+    smoother = args.smoother or (args.default_smoother if cutoff is None else "none")
     method = args.method or default_method(well is not None and well.friction.static > 0.0)
     return {"method": method, "kernel_cells": args.kernel_cells, "cutoff": cutoff,
             "smoother": None if smoother == "none" else smoother}

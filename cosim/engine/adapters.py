@@ -1,6 +1,6 @@
 """Adapters: estimator objects as blocks, without the estimators knowing about co-simulation.
 
-* :class:`OnlineBlock` wraps a per-sample method (e.g. ``RecursiveDirectEstimator.update``):
+* :class:`OnlineBlock` wraps a per-sample method (e.g. :meth:`estimators.direct.OnlineDirectEstimator.update`):
   its outputs at each communication point are ``method(*inputs)``.
 * :class:`BatchBlock` records its inputs and hands the whole record to a function
   (e.g. ``BitReconstructor.reconstruct``) when asked for the result: estimators

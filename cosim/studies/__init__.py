@@ -16,5 +16,23 @@ Each takes its sizes, the reconstruction's keywords, a :class:`cosim.executor.Ex
 (this process, a local pool or a Dask cluster) and an output directory, checked before
 the work starts (:func:`cosim.output_dir.output_dir`: created, writable, no earlier
 results unless ``overwrite``); it writes its files and returns what it found.
-``drillcosim study`` is their command line (:mod:`cosim.cli.study_commands`).
+``drillcosim study`` is their command line (:mod:`cosim.cli.study_commands`). The five
+functions are also names of this package (``from cosim.studies import run_table3``).
 """
+
+from __future__ import annotations
+
+from estimators._lazy import lazy_exports
+
+#: Public name -> the module that defines it (imported on first use, so that ``drillcosim study -h`` stays fast).
+_EXPORTS = {
+    "run_noise_sensitivity": "cosim.studies.noise_sensitivity",
+    "run_table3": "cosim.studies.table3_rocks",
+    "run_table4": "cosim.studies.table4_wrong_well",
+    "run_calibration_drives": "cosim.studies.calibration_drives",
+    "run_coulomb": "cosim.studies.coulomb",
+}
+
+__all__ = sorted(_EXPORTS)
+
+__getattr__, __dir__ = lazy_exports("cosim.studies", _EXPORTS, globals())

@@ -1,7 +1,7 @@
 """Figures 7-10 of the paper (section 6.1): :func:`run_noise_sensitivity` (``drillcosim study noise-sensitivity``).
 
 Case: the paper's (the embedded default scenario) drilling unconsolidated sand
-(eps = 11 MPa, :data:`estimators.well.PAPER_ROCKS`), as the paper's figures do; or
+(eps = 11 MPa, :func:`cosim.scenarios.loader.paper_rocks`), as the paper's figures do; or
 any scenario file (its rock as given). With the default input (-855 kN + 4 kN at
 1 Hz) the bit keeps drilling in sand: bit velocity 0.0656 m/s at least, 0.0831 m/s
 on average (20 s, 500 cells); the study prints the minimum of every run it makes.

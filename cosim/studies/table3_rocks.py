@@ -1,7 +1,7 @@
 """Table 3 of the paper (section 6.2), three rocks x three algorithms: :func:`run_table3` (``study rock-table``).
 
 Case: the default scenario (the paper's well, -855 kN + 4 kN at 1 Hz, 20 s, 500
-cells) drilling each rock of :data:`estimators.well.PAPER_ROCKS`, simulated once
+cells) drilling each rock of :func:`cosim.scenarios.loader.paper_rocks`, simulated once
 noise-free; then ``runs`` noisy runs per rock at ``snr`` (default 5, the paper's)
 on all signals: top force, top velocity, SWD traces (:mod:`cosim.studies.noisy_trials`).
 Reconstruction: ``options`` (the command line's default is the Wiener smoother, measured
