@@ -193,11 +193,19 @@ def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_ver
         os.replace(partial, target)
 
 
-def validate_fmu_file(path: str | os.PathLike) -> list[str]:
-    """fmpy's validation of the FMU at ``path``: problems, empty if none."""
+def validate_fmu_file(path: str | os.PathLike, fmi_version: int | None = None) -> list[str]:
+    """fmpy's validation of the FMU at ``path``, and with ``fmi_version`` (2 or 3) that the FMU is
+    of that FMI version (its ``modelDescription.xml``'s ``fmiVersion``): problems, empty if none."""
+    from fmpy import read_model_description
     from fmpy.validation import validate_fmu
 
     fmu = Path(path)
     if not fmu.exists():
         return [f"{fmu}: no such file"]
-    return list(validate_fmu(str(fmu)))
+    problems = list(validate_fmu(str(fmu)))
+    if problems or fmi_version is None:
+        return problems
+    declared = read_model_description(str(fmu), validate=False).fmiVersion
+    if declared.split(".")[0] != str(fmi_version):
+        return [f"an FMI {declared} FMU (fmiVersion in its modelDescription.xml), not FMI {fmi_version}.0 as requested"]
+    return []

@@ -135,9 +135,11 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
     b.add_argument("-o", "--output", default=None, help="also copy the FMU to this file or directory")
     v = sub.add_parser("validate", help="check an FMU (default: the built one); non-zero exit on any problem")
     v.add_argument("path", nargs="?", default=None)
-    for action in (b, v):
-        action.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
-                            help="FMI 2.0 (default) or FMI 3.0 Co-Simulation")
+    b.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
+                   help="FMI 2.0 (default) or FMI 3.0 Co-Simulation")
+    v.add_argument("--fmi-version", type=int, choices=(2, 3), default=None,
+                   help="the FMI version the FMU must have (default: the one it declares; without a path the "
+                        "built FMI 2.0 FMU)")
 
 
 @command("fmu", "build or validate the DrillString FMU", _fmu_args)
@@ -148,8 +150,8 @@ def fmu(args: argparse.Namespace) -> int:
     if args.fmu_command == "build":
         print(default_fmu(args.output, fmi_version=args.fmi_version))
         return 0
-    path = args.path if args.path is not None else default_fmu(fmi_version=args.fmi_version)
-    problems = validate_fmu_file(path)
+    path = args.path if args.path is not None else default_fmu(fmi_version=args.fmi_version or 2)
+    problems = validate_fmu_file(path, args.fmi_version)
     for problem in problems:
         print(f"{path}: {problem}", file=sys.stderr)
     if not problems:
