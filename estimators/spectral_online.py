@@ -1,6 +1,6 @@
 """Algorithm 3 online: the spectral network on a sliding window of the top signals.
 
-One sample of the top force w(t, 0) (N) and top velocity v(t, 0) (m/s) per :meth:`update`,
+One sample of the top force w(t, 0) (N) and top velocity v(t, 0) (m/s) per :meth:`SlidingSpectralEstimator.update`,
 and of the top torque T(t, 0) (N m) for a model trained with the torque's features (and only
 for one), at the fixed interval ``dt`` (s). The last ``window`` seconds are kept (a ring); once it is
 full, and then every ``interval`` seconds, the window's features

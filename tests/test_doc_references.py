@@ -1,0 +1,173 @@
+"""Every name the documentation gives resolves: the Sphinx roles (``:func:`...```, ``:class:``, ...), the
+dotted ``pkg.module.name`` and the class names (``Class.member``) of every docstring in the packages,
+the dotted names and repository paths in backticks in README.md and docs/*.md, and the names the README
+lists after ``from cosim import ...`` and ``from estimators import ...``."""
+
+from __future__ import annotations
+
+import ast
+import builtins
+import importlib
+import re
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = ("cosim", "estimators", "fmu_models")
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+ROLE = re.compile(r":(?:py:)?(?:func|class|mod|meth|data|attr|exc|obj|const):`([^`]+)`")
+DOTTED = re.compile(r"``((?:cosim|estimators|fmu_models)(?:\.\w+)+)``")
+#: A class name, or a member of one, in double backticks (``BitReconstructor.reconstruct``).
+CLASS_NAME = re.compile(r"``([A-Z][A-Za-z0-9]*[a-z][A-Za-z0-9]*(?:\.\w+)*)``")
+#: Names in double backticks that are not Python names, and what they are.
+NOT_PYTHON = {"cosim.fmu": "the name of the FMU block's logger (logging.getLogger)",
+              "DrillString.fmu": "the FMU's file name"}
+
+
+def _attribute(owner: object, name: str) -> object:
+    """``owner.name``, or a dataclass field / annotated / ``self.name = ...`` attribute of the class ``owner``."""
+    try:
+        return getattr(owner, name)
+    except AttributeError:
+        if isinstance(owner, type) and (name in getattr(owner, "__annotations__", {})
+                                        or name in _self_attributes(owner)):
+            return None
+        raise
+
+
+def _self_attributes(cls: type) -> set[str]:
+    """The names a class's methods assign as ``self.name`` (fitted attributes such as ``filter_``)."""
+    import inspect
+    import textwrap
+
+    try:
+        tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+    except (OSError, TypeError):
+        return set()
+    return {t.attr for n in ast.walk(tree) if isinstance(n, ast.Assign | ast.AnnAssign)
+            for target in (n.targets if isinstance(n, ast.Assign) else [n.target])
+            for t in (target.elts if isinstance(target, ast.Tuple) else [target])
+            if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) and t.value.id == "self"}
+
+
+def resolves(target: str, *scopes: object) -> bool:
+    """Whether ``target`` (``~`` and leading dots stripped) names an object: an absolute ``pkg.mod.attr`` by
+    import, a relative one as an attribute path of one of ``scopes`` (the docstring's class, its module)."""
+    parts = target.lstrip("~.").split(".")
+    if parts[0] in PACKAGES:
+        for i in range(len(parts), 0, -1):
+            try:
+                owner = importlib.import_module(".".join(parts[:i]))
+            except ImportError:
+                continue
+            return _walk(owner, parts[i:])
+        return False
+    return any(scope is not None and _walk(scope, parts) for scope in scopes)
+
+
+def _walk(owner: object, parts: list[str]) -> bool:
+    try:
+        for name in parts:
+            owner = _attribute(owner, name)
+    except AttributeError:
+        return False
+    return True
+
+
+def _modules() -> Iterator[tuple[str, Path]]:
+    for package in PACKAGES:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            if path.name != "__main__.py":  # running it is the command line
+                yield ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__"), path
+
+
+def _docstrings(tree: ast.Module) -> Iterator[tuple[str | None, str]]:
+    """(name of the enclosing class or None, docstring) of the module, its classes and functions."""
+
+    def walk(node: ast.AST, cls: str | None) -> Iterator[tuple[str | None, str]]:
+        if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+            cls = node.name if isinstance(node, ast.ClassDef) else cls
+            doc = ast.get_docstring(node, clean=False)
+            if doc:
+                yield cls, doc
+        for child in ast.iter_child_nodes(node):
+            yield from walk(child, cls)
+
+    yield from walk(tree, None)
+
+
+def docstring_references() -> list[tuple[str, str, str | None]]:
+    """(module, reference, enclosing class) of every role and dotted name in every docstring."""
+    out = []
+    for module, path in _modules():
+        for cls, doc in _docstrings(ast.parse(path.read_text())):
+            names = [m.group(1) for m in ROLE.finditer(doc)]
+            names += [m.group(1) for pattern in (DOTTED, CLASS_NAME) for m in pattern.finditer(doc)
+                      if m.group(1) not in NOT_PYTHON]
+            out += [(module, re.sub(r"^.*<(.+)>$", r"\1", name).strip(), cls) for name in names]
+    return out
+
+
+def test_every_docstring_reference_resolves():
+    references = docstring_references()
+    assert len(references) > 100, "the scan found too few references: is the pattern broken?"
+    packages = [importlib.import_module(p) for p in PACKAGES]
+    broken = []
+    for module, name, cls in references:
+        scope = importlib.import_module(module)
+        if not resolves(name, getattr(scope, cls, None) if cls else None, scope, *packages, builtins):
+            broken.append(f"{module}: {name}")
+    assert not broken, broken
+
+
+@pytest.mark.parametrize("name, ok", [
+    ("estimators.swd._Arrivals.scan", False), ("estimators.well.PAPER_ROCKS", False),
+    ("cosim.studies.run_table3", True), ("estimators.reconstruction.BitReconstructor.filter_", True),
+    ("estimators._swd_fit.scan", True), ("RecursiveDirectEstimator.update", False),
+])
+def test_the_resolver_tells_a_broken_reference(name, ok):
+    import cosim.engine.adapters as adapters
+
+    assert resolves(name, adapters) is ok
+
+
+def _backticked(text: str) -> list[str]:
+    return re.findall(r"(?<!`)`([^`\n]+)`(?!`)", text)
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
+def test_every_dotted_name_in_the_docs_resolves(doc):
+    names = [t for t in _backticked(doc.read_text()) if re.fullmatch(r"(cosim|estimators|fmu_models)(\.\w+)+", t)]
+    broken = [name for name in names if not resolves(name)]
+    assert not broken, f"{doc.name}: {broken}"
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
+def test_every_repository_path_in_the_docs_exists(doc):
+    roots = (*PACKAGES, "docs", "tests", "benchmarks", ".ci")
+    paths = {m.group(0) for t in _backticked(doc.read_text())
+             for m in [re.match(rf"(?:{'|'.join(map(re.escape, roots))})/[\w./-]*", t)] if m}
+    missing = sorted(p for p in paths if not (ROOT / p.rstrip("/.")).exists())
+    assert not missing, f"{doc.name}: {missing}"
+
+
+def readme_import_lists() -> dict[str, list[str]]:
+    """The README's paragraphs "`from PKG import ...` gives (`a`, `b`, ...)": PKG -> the names after it."""
+    text = (ROOT / "README.md").read_text()
+    parts = re.split(r"`from (\w+) import \.\.\.`", text)
+    lists: dict[str, list[str]] = {}
+    for package, segment in zip(parts[1::2], parts[2::2], strict=True):
+        paragraph = re.split(r"\n\s*\n|`from \w+ import", segment)[0]
+        lists[package] = [t for t in _backticked(paragraph) if t.isidentifier()]
+    return lists
+
+
+def test_every_name_the_readme_lists_imports():
+    lists = readme_import_lists()
+    assert set(lists) >= {"cosim", "estimators"}, lists
+    missing = [f"{package}.{name}" for package, names in lists.items() for name in names
+               if not hasattr(importlib.import_module(package), name)]
+    assert not missing, missing
+    assert all(len(names) > 5 for names in lists.values()), lists
