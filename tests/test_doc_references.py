@@ -171,3 +171,49 @@ def test_every_name_the_readme_lists_imports():
                if not hasattr(importlib.import_module(package), name)]
     assert not missing, missing
     assert all(len(names) > 5 for names in lists.values()), lists
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
+def test_every_option_of_a_script_the_docs_name_exists(doc):
+    """``benchmarks/NAME.py --option`` in backticks: the script defines the option."""
+    unknown = []
+    for span in _backticked(doc.read_text()):
+        script = re.search(r"\b(benchmarks/\w+\.py)\b(.*)", span)
+        if script:
+            source = (ROOT / script.group(1)).read_text()
+            unknown += [f"{script.group(1)} {option}" for option in re.findall(r"(?<!\S)--[\w-]+", script.group(2))
+                        if f'"{option}"' not in source]
+    assert not unknown, f"{doc.name}: {unknown}"
+
+
+def _command_line_options() -> set[str]:
+    """Every option of every drillcosim subcommand, and of the benchmark scripts."""
+    import argparse
+
+    from cosim.cli import parser
+
+    def options(p: argparse.ArgumentParser) -> set[str]:
+        found = set(p._option_string_actions)
+        for action in p._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for sub in action.choices.values():
+                    found |= options(sub)
+        return found
+
+    top = parser()
+    found = options(top)
+    for action in top._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            found |= {o for name in action.choices for o in options(parser([name]))}
+    for script in (ROOT / "benchmarks").glob("*.py"):
+        found |= set(re.findall(r"""["'](--[\w-]+)["']""", script.read_text()))
+    return found
+
+
+@pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
+def test_every_option_the_docs_name_exists(doc):
+    """A span that starts with an option (`--pair torsion`) names an option of a command or a script."""
+    known = _command_line_options()
+    unknown = sorted({span.split()[0].split("=")[0] for span in _backticked(doc.read_text())
+                      if re.match(r"--\w", span)} - known)
+    assert not unknown, f"{doc.name}: {unknown}"
