@@ -7,7 +7,7 @@ from __future__ import annotations
 from html import escape
 
 from fmu_models.drillstring.limits import capabilities, limits
-from fmu_models.drillstring.variables import MODEL_IDENTIFIER, TIME_VALUE_REFERENCE
+from fmu_models.drillstring.variables import MAX_SECTIONS, MAX_SURVEY_POINTS, MODEL_IDENTIFIER, TIME_VALUE_REFERENCE
 from fmu_models.generate import DESCRIPTION, SOURCE_FILES, StartValues, table_rows
 from fmu_models.metadata import LICENSE_PATH, fmu_metadata
 
@@ -46,8 +46,8 @@ def index_html(fmi_version: int, guid: str, start_values: StartValues | None = N
         f"<pre>cc -std=c99 -O2 -fPIC -shared -I. -IFMI_HEADERS {source} -o {MODEL_IDENTIFIER}.so</pre>",
         "<h2>Variables</h2>",
         _paragraph("SI units; force positive in compression, velocity positive downward, x = 0 at the top. Arrays "
-                   "are shown once (section[1..8], survey[1..64]): only the first n_sections sections and "
-                   "n_survey survey points are used." + (
+                   f"are shown once (section[1..{MAX_SECTIONS}], survey[1..{MAX_SURVEY_POINTS}]): only the first "
+                   "n_sections sections and n_survey survey points are used." + (
                        f" FMI 3.0 adds the independent variable time (s, value reference {TIME_VALUE_REFERENCE})."
                        if fmi_version == 3 else "")),
         "<table><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>range</th>"
