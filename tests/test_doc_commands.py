@@ -41,7 +41,7 @@ from cosim.testing import small_data, write_scenario
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
-#: Input placeholders and example file names -> the file of :class:`Files` they stand for.
+#: Input placeholders and example file names -> the file of :class:`Files` they stand for (made on first use).
 INPUTS = {
     "SCENARIO": "scenario", "my_well.toml": "scenario",
     "MEASUREMENTS": "record", "m.csv": "record", "drilling.csv": "record",
@@ -49,7 +49,8 @@ INPUTS = {
     "MODEL": "model", "SWEEP.toml": "sweep",
     "DrillString.fmu": "fmu2", "DrillString-fmi3.fmu": "fmu3",
 }
-#: Commands whose inputs differ: the friction fit needs an off-bottom record of a well with side friction.
+#: Commands whose inputs differ (a file of :class:`Files`, or an embedded scenario's name): the friction fit
+#: needs an off-bottom record of a well with side friction.
 CONTEXT = {("estimate", "friction"): {"SCENARIO": "off_bottom", "MEASUREMENTS": "off_bottom_record",
                                       "m.csv": "off_bottom_record"}}
 #: Output placeholders (the value of an OUTPUTS option) -> the name written in the command's directory.
@@ -110,10 +111,6 @@ class Files:
         path.write_text(f'base = "{self.scenario}"\nmethod = "grid"\n'
                         '[[parameters]]\nname = "bit.zeta"\nvalues = [0.5, 0.6]\n')
         return str(path)
-
-    @cached_property
-    def off_bottom(self) -> str:
-        return "off_bottom"
 
     @cached_property
     def off_bottom_record(self) -> str:
@@ -271,12 +268,11 @@ def command_parser(words: list[str]) -> tuple[argparse.ArgumentParser, tuple[str
 
 
 def every_subcommand() -> list[tuple[str, ...]]:
-    paths, todo = [], [((), parser())]
+    """The path of every subcommand (``("run",)``, ``("estimate", "direct")``, ...)."""
+    paths = []
     for name in _subparsers(parser()):
-        todo.append(((name,), command_parser([name])[0]))
-    for path, p in todo[1:]:
-        sub = _subparsers(p)
-        paths += [path] if not sub else [(*path, s) for s in sub]
+        actions = _subparsers(command_parser([name])[0])
+        paths += [(name, action) for action in actions] if actions else [(name,)]
     return paths
 
 
