@@ -22,10 +22,6 @@ ROOT = Path(__file__).resolve().parents[1]
 NAMES = {v.name for v in VARIABLES}
 
 
-def _text(paragraphs) -> str:
-    return " ".join(paragraphs)
-
-
 def _denials(text: str) -> list[str]:
     """The sentences of ``text`` that deny a capability ("No torsion", "no lift-off", "axial only")."""
     sentences = re.split(r"(?<=[.:;])\s+", text)
@@ -38,7 +34,7 @@ def test_every_capability_names_variables_of_the_table():
     for c in CAPABILITIES:
         assert present(c), f"{c.keyword}: {sorted(set(c.variables) - NAMES)} not in the variable table"
     assert capabilities() == tuple(c.modelled for c in CAPABILITIES)
-    not_modelled = _text(dict(limits())["What it does not model"])
+    not_modelled = " ".join(dict(limits())["What it does not model"])
     assert not _denials(not_modelled), _denials(not_modelled)
 
 
@@ -67,8 +63,7 @@ def _summaries() -> dict[str, str]:
 @pytest.mark.parametrize("where", list(_summaries()))
 def test_one_line_descriptions_name_every_capability(where):
     text = _summaries()[where]
-    missing = [c.keyword for c in CAPABILITIES if present(c) and c.keyword.rstrip("s") not in text.replace(
-        "torsional", "torsion")]
+    missing = [c.keyword for c in CAPABILITIES if present(c) and c.keyword not in text.lower()]
     assert not missing, f"{where} does not mention {missing}: {text!r}"
     assert not _denials(text), f"{where} denies what the FMU has: {_denials(text)}"
 
