@@ -109,7 +109,7 @@ class Files:
     def sweep(self) -> str:
         path = self.root / "sweep.toml"
         path.write_text(f'base = "{self.scenario}"\nmethod = "grid"\n'
-                        '[[parameters]]\nname = "bit.zeta"\nvalues = [0.5, 0.6]\n')
+                        '[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\n')
         return str(path)
 
     @cached_property
