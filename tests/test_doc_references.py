@@ -1,7 +1,8 @@
-"""Every name the documentation gives resolves: the Sphinx roles (``:func:`...```, ``:class:``, ...), the
-dotted ``pkg.module.name`` and the class names (``Class.member``) of every docstring in the packages,
-the dotted names and repository paths in backticks in README.md and docs/*.md, and the names the README
-lists after ``from cosim import ...`` and ``from estimators import ...``."""
+"""Every name the documentation gives resolves: the Sphinx roles (``:func:``, ``:class:``, ...), the
+dotted names of the packages in double backticks, and the class names (with a member or not) in double
+backticks, of every docstring of the packages, the tests and the benchmarks; the dotted names,
+repository paths and options in backticks in README.md and docs/*.md; and the names the README lists
+after ``from cosim import ...`` and ``from estimators import ...``."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import importlib
 import re
 from collections.abc import Iterator
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -19,7 +21,7 @@ PACKAGES = ("cosim", "estimators", "fmu_models")
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 ROLE = re.compile(r":(?:py:)?(?:func|class|mod|meth|data|attr|exc|obj|const):`([^`]+)`")
 DOTTED = re.compile(r"``((?:cosim|estimators|fmu_models)(?:\.\w+)+)``")
-#: A class name, or a member of one, in double backticks (``BitReconstructor.reconstruct``).
+#: A class name, or a member of one, in double backticks (as ``BitReconstructor.reconstruct``).
 CLASS_NAME = re.compile(r"``([A-Z][A-Za-z0-9]*[a-z][A-Za-z0-9]*(?:\.\w+)*)``")
 #: Names in double backticks that are not Python names, and what they are.
 NOT_PYTHON = {"cosim.fmu": "the name of the FMU block's logger (logging.getLogger)",
@@ -76,9 +78,10 @@ def _walk(owner: object, parts: list[str]) -> bool:
     return True
 
 
-def _modules() -> Iterator[tuple[str, Path]]:
-    for package in PACKAGES:
-        for path in sorted((ROOT / package).rglob("*.py")):
+def _sources() -> Iterator[tuple[str, Path]]:
+    """(module name, path) of every Python file of the packages, the tests and the benchmarks."""
+    for folder in (*PACKAGES, "tests", "benchmarks"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
             if path.name != "__main__.py":  # running it is the command line
                 yield ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__"), path
 
@@ -98,27 +101,45 @@ def _docstrings(tree: ast.Module) -> Iterator[tuple[str | None, str]]:
     yield from walk(tree, None)
 
 
-def docstring_references() -> list[tuple[str, str, str | None]]:
-    """(module, reference, enclosing class) of every role and dotted name in every docstring."""
+def _defined(body: list[ast.stmt]) -> SimpleNamespace:
+    """The names a script or a test file defines at its top level (classes with their members), read from
+    its source: such files are not imported here."""
+    names: dict[str, object] = {}
+    for node in body:
+        if isinstance(node, ast.ClassDef):
+            names[node.name] = _defined(node.body)
+        elif isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            names[node.name] = SimpleNamespace()
+        elif isinstance(node, ast.Assign | ast.AnnAssign):
+            names |= {t.id: None for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+                      if isinstance(t, ast.Name)}
+        elif isinstance(node, ast.Import | ast.ImportFrom):
+            names |= {(alias.asname or alias.name).split(".")[0]: None for alias in node.names}
+    return SimpleNamespace(**names)
+
+
+def docstring_references() -> list[tuple[str, str, tuple[object, ...]]]:
+    """(module, reference, the scopes a relative reference resolves in) of every role and dotted name in every
+    docstring: the enclosing class and the module (imported for the packages, read for tests and scripts),
+    the packages, the builtins."""
+    packages = tuple(importlib.import_module(p) for p in PACKAGES)
     out = []
-    for module, path in _modules():
-        for cls, doc in _docstrings(ast.parse(path.read_text())):
+    for module, path in _sources():
+        tree = ast.parse(path.read_text())
+        scope = importlib.import_module(module) if module.split(".")[0] in PACKAGES else _defined(tree.body)
+        for cls, doc in _docstrings(tree):
             names = [m.group(1) for m in ROLE.finditer(doc)]
             names += [m.group(1) for pattern in (DOTTED, CLASS_NAME) for m in pattern.finditer(doc)
                       if m.group(1) not in NOT_PYTHON]
-            out += [(module, re.sub(r"^.*<(.+)>$", r"\1", name).strip(), cls) for name in names]
+            scopes = (getattr(scope, cls, None) if cls else None, scope, *packages, builtins)
+            out += [(module, re.sub(r"^.*<(.+)>$", r"\1", name).strip(), scopes) for name in names]
     return out
 
 
 def test_every_docstring_reference_resolves():
     references = docstring_references()
     assert len(references) > 100, "the scan found too few references: is the pattern broken?"
-    packages = [importlib.import_module(p) for p in PACKAGES]
-    broken = []
-    for module, name, cls in references:
-        scope = importlib.import_module(module)
-        if not resolves(name, getattr(scope, cls, None) if cls else None, scope, *packages, builtins):
-            broken.append(f"{module}: {name}")
+    broken = [f"{module}: {name}" for module, name, scopes in references if not resolves(name, *scopes)]
     assert not broken, broken
 
 
