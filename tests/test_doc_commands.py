@@ -59,9 +59,9 @@ OUTPUTS = ("-o", "--output", "--swd-out")
 #: Value placeholders -> a value (T0 T1: a window of steady off-bottom rotation of the off-bottom record).
 VALUES = {"RUNS": "10", "N": "2", "T0": "20", "T1": "29", "HZ": "2.5", "S": "1", "SNR": "5",
           "ADDR": "tcp://127.0.0.1:8786", "ADDRESS": "tcp://127.0.0.1:8786", "LOW": "0.2", "HIGH": "20", "U": "0.1"}
-#: What every command that takes --set is shortened with (the fixture's records are as short).
-SHORTEN = ("--set", "simulation.duration=4.0", "--set", "simulation.cells=100")
+#: Every simulation here: s, cells. A command that takes --set is shortened to it (the fixture's records too).
 DURATION, CELLS = 4.0, 100
+SHORTEN = ("--set", f"simulation.duration={DURATION}", "--set", f"simulation.cells={CELLS}")
 
 
 class Files:
