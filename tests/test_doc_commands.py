@@ -8,8 +8,9 @@ alternatives), ``a|b`` alternative words, ``...`` "more arguments", UPPERCASE pl
 * every subcommand it names exists, and every option it shows is one of that subcommand's, with a value
   its choices allow (every alternative, every optional part);
 * a complete command (its required arguments all there) parses with every optional part, and runs without
-  them (exit 0) in a fresh directory, its placeholders and example files filled from the tables below and
-  shortened with ``--set simulation.duration=...`` where it takes ``--set``;
+  them (exit 0) in a fresh directory, its placeholders and example files filled from the tables below,
+  shortened with ``--set simulation.duration=...`` where it takes ``--set`` and run in this process where
+  it takes ``--workers``;
 * an inline span that names a command only (``drillcosim reconstruct``), or shows some of its options
   without its required arguments (``drillcosim estimate direct --bit-signals recorded``), is checked as a
   synopsis; in a code block every command must be complete.
@@ -62,6 +63,9 @@ VALUES = {"RUNS": "10", "N": "2", "T0": "20", "T1": "29", "HZ": "2.5", "S": "1",
 #: Every simulation here: s, cells. A command that takes --set is shortened to it (the fixture's records too).
 DURATION, CELLS = 4.0, 100
 SHORTEN = ("--set", f"simulation.duration={DURATION}", "--set", f"simulation.cells={CELLS}")
+#: What a command that takes --workers runs with when the document gives no executor: this process (a pool's
+#: start costs seconds a command).
+IN_PROCESS = ("--workers", "1")
 
 
 class Files:
@@ -102,7 +106,7 @@ class Files:
     @cached_property
     def model(self) -> str:
         path = self.root / "model.joblib"
-        self._run("train-ml", self.scenario, "-n", VALUES["RUNS"], "-o", str(path))
+        self._run("train-ml", self.scenario, "-n", VALUES["RUNS"], "-o", str(path), *IN_PROCESS)
         return str(path)
 
     @cached_property
@@ -371,7 +375,8 @@ def test_documented_command(command, files, tmp_path, monkeypatch):
 
 
 def run_documented(argv: list[str], where: str, monkeypatch) -> None:
-    """Run ``argv`` (shortened where it takes --set): exit 0; and a command with ``--smoother`` not given
+    """Run ``argv`` (shortened where it takes --set, in this process where it takes --workers): exit 0; and a
+    command with ``--smoother`` not given
     reconstructs with the default its help states."""
     from estimators.reconstruction import BitReconstructor
 
@@ -379,6 +384,8 @@ def run_documented(argv: list[str], where: str, monkeypatch) -> None:
     options = p._option_string_actions
     if "--set" in options:
         argv = [*argv, *SHORTEN]
+    if "--workers" in options and not {"--workers", "--scheduler"} & set(argv):
+        argv = [*argv, *IN_PROCESS]
     smoothers: list[str] = []
     fit = BitReconstructor.fit
 
