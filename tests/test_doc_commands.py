@@ -315,7 +315,7 @@ def _parses(argv: list[str]) -> str | None:
     return None
 
 
-def fill(words: list[str], path: tuple[str, ...], files: Files) -> list[str]:
+def fill(words: list[str], path: tuple[str, ...], files: Files, where: str) -> list[str]:
     """``words`` with their placeholders and example files replaced (outputs by a name in the current directory)."""
     inputs = {**INPUTS, **CONTEXT.get(path, {})}
     out = []
@@ -328,7 +328,7 @@ def fill(words: list[str], path: tuple[str, ...], files: Files) -> list[str]:
         elif word in VALUES:
             out.append(VALUES[word])
         else:
-            assert not _placeholder(word), f"placeholder {word}: no table of tests/test_doc_commands.py fills it"
+            assert not _placeholder(word), f"{where}: placeholder {word}: no table of this test file fills it"
             out.append(word)
     return out
 
@@ -360,18 +360,18 @@ def test_documented_command(command, files, tmp_path, monkeypatch):
     if "..." in runs[0] or (runs[0] == list(path) and not command.block):
         assert not command.block, f"{command.where}: '...' in a code block's command: write it out"
         return  # a synopsis or a command's name: its words and options checked above, its -h below
-    missing = _parses(fill(runs[0], path, files))
+    missing = _parses(fill(runs[0], path, files, command.where))
     if missing and "the following arguments are required" in missing and not command.block:
         return  # some options of a command, shown in prose: checked above
     assert missing is None, f"{command.where}: drillcosim {command.text}: {missing}"
     for words in variants:
-        argv = fill(words, path, files)
+        argv = fill(words, path, files, command.where)
         assert "..." in words or _parses(argv) is None, f"{command.where}: drillcosim {' '.join(argv)}: {_parses(argv)}"
     for number, words in enumerate(runs):
         run_dir = tmp_path / f"run{number}"
         run_dir.mkdir()
         monkeypatch.chdir(run_dir)
-        run_documented(fill(words, path, files), command.where, monkeypatch)
+        run_documented(fill(words, path, files, command.where), command.where, monkeypatch)
 
 
 def run_documented(argv: list[str], where: str, monkeypatch) -> None:
