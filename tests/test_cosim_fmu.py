@@ -10,7 +10,7 @@ from fmpy import simulate_fmu
 
 from cosim.engine.block import Port
 from cosim.engine.fmu_block import FMUBlock, FmuImage, fmu_image
-from cosim.engine.master import Master, connect
+from cosim.engine.master import Master, UnconnectedInputWarning, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sources import Sine
 from cosim.plant import default_fmu, fmu_start_values
@@ -158,3 +158,18 @@ def test_top_force_is_sampled_at_its_point_values(fmu_path, input_derivatives):
         np.testing.assert_allclose(sampled[:-1], 0.5 * (applied[:-1] + applied[1:]), rtol=1e-15)
         assert sampled[-1] == applied[-1]
     np.testing.assert_array_equal(result.sampled["top_velocity"], result.signals["top_velocity"])
+
+
+def test_an_unconnected_fmu_input_keeps_its_start_value(fmu_path):
+    """Nothing drives top_force: the FMU keeps its start value (the steady state's level), the bit drills on."""
+    start = fmu_image(fmu_path).variables["top_force"].start
+    plant = FMUBlock("plant", fmu_path, inputs=["top_force"], outputs=["top_force_applied", "bit_velocity"],
+                     start_values={"cells": 50})
+    rec = Recorder("rec", [Port("applied", "N"), Port("v", "m/s")])
+    with pytest.warns(UnconnectedInputWarning, match=rf"plant\.top_force = {float(start):g} N"):
+        master = Master([plant, rec], connect(("plant.top_force_applied", "rec.applied"),
+                                              ("plant.bit_velocity", "rec.v")), step=1e-3)
+    master.run(0.2)
+    d = rec.data()
+    np.testing.assert_array_equal(d["applied"], float(start))
+    np.testing.assert_allclose(d["v"], d["v"][0], rtol=1e-6)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from cosim.engine.block import Block, Port
-from cosim.engine.master import AlgebraicLoopError, Master, connect
+from cosim.engine.master import AlgebraicLoopError, Master, UnconnectedInputWarning, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sources import Constant, Sine
 
@@ -118,3 +118,21 @@ def test_recorder_writes_csv_and_parquet(tmp_path):
     table = pq.read_table(tmp_path / "r.parquet")
     assert table.schema.field("force").metadata[b"unit"] == b"N"
     assert [float(x) for x in lines[50].split(",")] == [table["t"][49].as_py(), table["force"][49].as_py()]
+
+
+def test_an_unconnected_recorder_input_is_an_error_naming_it():
+    rec = Recorder("rec", [Port("force", "N"), Port("speed", "m/s")])
+    with pytest.raises(ValueError, match=r"input rec\.speed not connected"):
+        Master([Constant("c", 1.0, "N"), rec], connect(("c.value", "rec.force")), step=0.1)
+
+
+def test_an_input_with_a_value_of_its_own_is_held_there_with_a_warning():
+    class Biased(Gain):
+        def input_default(self, index):
+            return 7.0
+
+    g, rec = Biased("g"), Recorder("rec", [Port("y", "N")])
+    with pytest.warns(UnconnectedInputWarning, match=r"g\.u = 7 N"):
+        m = Master([g, rec], connect(("g.y", "rec.y")), step=0.1)
+    m.run(0.5)
+    assert rec.data()["y"].tolist() == [14.0] * 6

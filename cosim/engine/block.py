@@ -24,6 +24,11 @@ analytically). A delay block that can use its inputs' derivatives over a step (a
 FMI 2 FMU that can interpolate inputs) declares ``input_derivative_order`` and holds
 them in ``du``; the master copies the derivatives it has (the source's order or the
 block's, whichever is lower) with the values at t, and leaves the others at 0.
+
+Unconnected inputs. An input nothing is connected to is an error at wiring time, unless
+the block gives it a value of its own (:meth:`Block.input_default`: an FMU's start
+value); the master then holds it at that value over the run and warns which inputs
+it holds.
 """
 
 from __future__ import annotations
@@ -71,6 +76,11 @@ class Block:
 
     def output_index(self, port: str) -> int:
         return _index(self, self.outputs, port, "output")
+
+    def input_default(self, index: int) -> float | None:
+        """The value input ``index`` holds when nothing is connected to it (its unit), or None: it must be
+        connected (the default)."""
+        return None
 
     def initialize(self, t0: float) -> None:
         """Prepare a run starting at t0 (s); afterwards ``y`` holds the outputs at t0."""

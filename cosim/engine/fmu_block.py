@@ -11,6 +11,8 @@ values) are applied before initialization; connected inputs are set before each
 ``doStep`` through pre-built ctypes arrays (no per-step allocation), calling the
 library's functions directly. During initialization the FMU sees its start values
 only, so a scenario sets an input's start value to the level the FMU should start from.
+An input nothing is connected to keeps its start value over the run (the block's
+``start_values``, else the model description's; the master warns which it holds).
 
 Input interpolation. An FMI 2 FMU that declares ``canInterpolateInputs`` can take
 the time derivatives of its Real inputs at the start of a step
@@ -226,6 +228,13 @@ class FMUBlock(Block):
             raise ValueError(f"{self.image.path.name}: variable '{name}' is {v.type}, a block port must be "
                              f"{self.image.real_type}")
         return v
+
+    def input_default(self, index: int) -> float | None:
+        """Input ``index``'s start value (its unit): the block's ``start_values``, else the model description's
+        (None if it has none)."""
+        name = self.inputs[index].name
+        start = self.start_values.get(name, self.image.variables[name].start)
+        return None if start is None else float(start)
 
     def set_start_values(self, values: Mapping[str, StartValue]) -> None:
         """Add or replace start values (parameters or inputs) used from the next initialization on."""

@@ -10,7 +10,10 @@ block the exact interval [t_n, t_{n+1}]. Order of calls in one step (see
    inputs from outputs its upstream blocks have just advanced to t_{n+1}.
 
 The order is a topological sort of the connections into non-delay blocks; a cycle
-among them (an algebraic loop) is an error naming its blocks. The hot loop uses
+among them (an algebraic loop) is an error naming its blocks. An input nothing is
+connected to is an error naming it, unless its block gives it a value of its own
+(:meth:`~cosim.engine.block.Block.input_default`, an FMU input's start value): the
+master then holds it at that value and warns (:class:`UnconnectedInputWarning`). The hot loop uses
 pre-resolved (destination, index, source, index) tuples and no per-step dicts.
 """
 
@@ -18,6 +21,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -41,6 +45,10 @@ class Connection:
 
 class AlgebraicLoopError(ValueError):
     """A cycle of direct-feedthrough connections."""
+
+
+class UnconnectedInputWarning(UserWarning):
+    """Inputs nothing is connected to, held at their block's own values (an FMU's start values)."""
 
 
 def connect(*pairs: tuple[str, str]) -> list[Connection]:
@@ -67,7 +75,24 @@ class Master:
         for key in targets:
             if targets.count(key) > 1:
                 raise ValueError(f"input '{key[0]}.{self.blocks[key[0]].inputs[key[1]].name}' has several sources")
+        #: The inputs nothing is connected to, as (block, input index): held at the block's value for them.
+        self.unconnected = self._unconnected(set(targets))
         self.order = self._sort()
+
+    def _unconnected(self, connected: set[tuple[str, int]]) -> list[tuple[Block, int]]:
+        """The inputs outside ``connected``: an error if any has no value of its own, else a warning naming them."""
+        free = [(b, i) for b in self.blocks.values() for i in range(len(b.inputs)) if (b.name, i) not in connected]
+        needed = [f"{b.name}.{b.inputs[i].name}" for b, i in free if b.input_default(i) is None]
+        if needed:
+            raise ValueError(f"input{'s' if len(needed) > 1 else ''} {', '.join(needed)} not connected: connect a "
+                             "source to each (only inputs with a value of their own, an FMU's start values, may "
+                             "stay unconnected)")
+        if free:
+            held = ", ".join(f"{b.name}.{b.inputs[i].name} = {b.input_default(i):g} {b.inputs[i].unit}".rstrip()
+                             for b, i in free)
+            warnings.warn(f"inputs not connected, held at their start values: {held}", UnconnectedInputWarning,
+                          stacklevel=3)
+        return free
 
     def _resolve(self, c: Connection) -> tuple[Block, int, Block, int]:
         src, out = self._split(c.source)
@@ -120,6 +145,8 @@ class Master:
         for b in self.order:
             b.output_derivatives_used = max([min(dst.input_derivative_order, src.output_derivative_order)
                                              for dst, _, src, _ in self._links if src is b and dst.delay], default=0)
+        for b, i in self.unconnected:
+            b.u[i] = b.input_default(i)
         try:
             for b in self.order:
                 if not b.delay:
