@@ -1,8 +1,9 @@
 """Output directories and files, checked before the long work that fills them.
 
 Rules: nothing a user gave is overwritten without ``overwrite`` (``--overwrite`` on the
-command line); the directory is created and shown writable before the first run, so
-no result is lost at the end; a bad path is one line naming it and the reason.
+command line); an output directory is created and shown writable before the first run, so
+no result is lost at the end; an output file goes into a directory that exists (a missing
+one is more likely a typo than a wish); a bad path is one line naming it and the reason.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ def output_dir(path: str | Path, files: Sequence[str] = (), overwrite: bool = Fa
 
 
 def output_file(path: str | Path, overwrite: bool = False, inputs: Sequence[str | Path | None] = ()) -> Path:
-    """``path``'s directory created and checked writable, and ``path`` not there unless ``overwrite``, and never
+    """``path``'s directory existing and checked writable, and ``path`` not there unless ``overwrite``, and never
     one of the command's ``inputs``."""
     target = Path(path)
     for source in inputs:
@@ -64,6 +65,9 @@ def output_file(path: str | Path, overwrite: bool = False, inputs: Sequence[str 
         raise OutputError(f"{target}: cannot write a file there: it is a directory")
     if target.exists() and not overwrite:
         raise OutputError(f"{target}: exists; use --overwrite to replace it, or another name")
+    if not target.parent.exists():
+        raise OutputError(f"{target}: cannot write it: the directory {target.parent} does not exist; create it "
+                          "first, or give another path")
     output_dir(target.parent)
     return target
 

@@ -72,7 +72,8 @@ def describe_run(result: SimulationResult) -> list[str]:
 
 
 def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
-    """Write the run's files into ``out_dir`` (created if needed); returns their paths."""
+    """Write the run's files into ``out_dir`` (created if needed), replacing an earlier run's there (the run
+    files this run does not write are removed); returns their paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     columns, units = result.columns(), result.column_units()
@@ -90,7 +91,17 @@ def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
     if result.scenario.torsion:
         _plot_rotation(result, out / "rotation.png")
         names += ROTATION_FILES
+    _remove_earlier(out, names)
     return [out / f for f in names]
+
+
+def _remove_earlier(out: Path, written: list[str]) -> None:
+    """Remove the run files (:data:`RUN_FILES`, :data:`TRACKER_FILES`, :data:`ROTATION_FILES`) this run did not
+    write, which an earlier run left in ``out``: the directory then holds only this run's results (files of
+    other names are left alone)."""
+    for name in (*RUN_FILES, *TRACKER_FILES, *ROTATION_FILES):
+        if name not in written:
+            (out / name).unlink(missing_ok=True)
 
 
 def _json_value(value: object) -> object:

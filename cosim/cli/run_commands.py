@@ -6,6 +6,7 @@ import argparse
 import contextlib
 import sys
 import tomllib
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cosim.cli import PROG, command
@@ -41,7 +42,8 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
 def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", default=None, help="scenario file (TOML); default: the embedded paper case")
     p.add_argument("-o", "--output", default="out", help="output directory (default: out)")
-    add_overwrite_argument(p, "the results of an earlier run in the directory")
+    add_overwrite_argument(p, "the results of an earlier run in the directory (the earlier run's files this "
+                              "run does not write are removed; other files are kept)")
     add_set_argument(p)
 
 
@@ -132,7 +134,9 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="fmu_command", required=True, metavar="ACTION")
     b = sub.add_parser("build", help="build the DrillString FMU (its start values: the default scenario's, "
                                      "the paper's case)")
-    b.add_argument("-o", "--output", default=None, help="also copy the FMU to this file or directory")
+    b.add_argument("-o", "--output", default=None,
+                   help="also copy the FMU to this file, or into this directory (which must exist)")
+    add_overwrite_argument(b, "an existing file of that name")
     v = sub.add_parser("validate", help="check an FMU (default: the built one); non-zero exit on any problem")
     v.add_argument("path", nargs="?", default=None)
     for action in (b, v):
@@ -146,7 +150,8 @@ def fmu(args: argparse.Namespace) -> int:
     from fmu_models.build import validate_fmu_file
 
     if args.fmu_command == "build":
-        print(default_fmu(args.output, fmi_version=args.fmi_version))
+        target = None if args.output is None else _fmu_output(args.output, args.fmi_version, args.overwrite)
+        print(default_fmu(target, fmi_version=args.fmi_version))
         return 0
     path = args.path if args.path is not None else default_fmu(fmi_version=args.fmi_version)
     problems = validate_fmu_file(path)
@@ -155,3 +160,13 @@ def fmu(args: argparse.Namespace) -> int:
     if not problems:
         print(f"{path}: ok")
     return 1 if problems else 0
+
+
+def _fmu_output(output: str, fmi_version: int, overwrite: bool) -> Path:
+    """Where ``fmu build -o OUTPUT`` copies the FMU: OUTPUT, or the FMU's own name inside OUTPUT when it is a
+    directory; checked (an existing file only with ``overwrite``, the directory must exist) before the build."""
+    from cosim.output_dir import output_file
+    from fmu_models.build import fmu_name
+
+    target = Path(output)
+    return output_file(target / fmu_name(fmi_version) if target.is_dir() else target, overwrite)
