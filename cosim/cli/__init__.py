@@ -3,14 +3,16 @@
 A command module registers its subcommands with :func:`command` when imported;
 :data:`COMMAND_MODULES` lists the modules ``main`` imports (later issues add theirs:
 reconstruct, estimate, study, train-ml). Any error becomes one line on stderr and
-exit code 1 (``--traceback`` shows the traceback instead); a usage error is one
-line too, with exit code 2.
+exit code 1 (``--traceback``, anywhere on the command line, shows the traceback
+instead); a usage error is one line too, with exit code 2. ``--version`` gives the
+installed package's version.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.metadata
 import os
 import signal
 import sys
@@ -27,6 +29,8 @@ COMMAND_MODULES = ["cosim.cli.run_commands", "cosim.cli.analysis_commands", "cos
                    "cosim.cli.ml_commands", "cosim.cli.study_commands"]
 
 Handler = Callable[[argparse.Namespace], int]
+#: The option that shows an error's traceback; taken anywhere before a ``--``.
+TRACEBACK = "--traceback"
 
 
 @dataclass(frozen=True)
@@ -67,7 +71,9 @@ def parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     words = sys.argv[1:] if argv is None else argv
     chosen = next((w for w in words if w in _REGISTRY), None)
     p = _Parser(prog=PROG, description=DESCRIPTION)
-    p.add_argument("--traceback", action="store_true", help="show the traceback of an error")
+    p.add_argument("--version", action="version", version=f"{PROG} {importlib.metadata.version(PROG)}")
+    p.add_argument(TRACEBACK, action="store_true",
+                   help="show the traceback of an error (anywhere on the command line: drillcosim run --traceback)")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for c in _REGISTRY.values():
         sp = sub.add_parser(c.name, help=c.help, description=c.help)
@@ -87,8 +93,19 @@ def _stop(signum: int, frame: object) -> None:
     sys.exit(128 + signum)
 
 
+def _without_traceback(argv: Sequence[str]) -> tuple[list[str], bool]:
+    """``argv`` without the ``--traceback`` options before a ``--`` (after the subcommand too, where argparse
+    would not take a main option), and whether there was one."""
+    words = list(argv)
+    end = words.index("--") if "--" in words else len(words)
+    kept = [w for w in words[:end] if w != TRACEBACK] + words[end:]
+    return kept, len(kept) < len(words)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    argv, traceback = _without_traceback(sys.argv[1:] if argv is None else argv)
     args = parser(argv).parse_args(argv)
+    args.traceback = traceback
     previous = {s: signal.signal(s, _stop) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         return _run(args)
