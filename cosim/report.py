@@ -49,12 +49,13 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines.append(f"record bit force Q_ac {f['record_bit_force_q_ac']:.1f} dB, bit velocity Q_ac "
                      f"{f['record_bit_velocity_q_ac']:.1f} dB")
     if "intrinsic_energy_estimate" in f:
-        before = ", ".join(f"{MPA * e:.1f} (true {MPA * tr:.0f})" for e, tr in
+        before = ", ".join(f"{_mpa(e)} (true {MPA * tr:.0f})" for e, tr in
                            zip(f["intrinsic_energy_estimate_before_changes"], f["intrinsic_energy_true_before_changes"],
                                strict=True))
-        lines.append(f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
-                     f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
-                     + (f"; before the changes {before} MPa" if before else ""))
+        at_end = (f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
+                  f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
+                  if np.isfinite(f["intrinsic_energy_estimate"]) else _no_tracker_estimate(result))
+        lines.append(at_end + (f"; before the changes {before} MPa" if before else ""))
     calibration = result.record.get("calibration")
     if calibration is not None:
         from cosim.calibration_report import report_lines
@@ -62,13 +63,36 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines += report_lines(calibration, result.scenario.well)
     if "network_intrinsic_energy_estimate" in f:
         latency = f["network_intrinsic_energy_estimate_latency_after_changes"]
-        lines.append(f"network eps {MPA * f['network_intrinsic_energy_estimate']:.1f} MPa at the end (true "
-                     f"{MPA * f['intrinsic_energy_true']:.0f}, {f['network_intrinsic_energy_estimate_error']:+.1f} %)"
-                     + (f"; within {100 * SETTLED:g} % of the new rock {', '.join(f'{v:.1f}' for v in latency)} s "
-                        "after the changes" if latency else ""))
+        at_end = (f"network eps {MPA * f['network_intrinsic_energy_estimate']:.1f} MPa at the end (true "
+                  f"{MPA * f['intrinsic_energy_true']:.0f}, {f['network_intrinsic_energy_estimate_error']:+.1f} %)"
+                  if np.isfinite(f["network_intrinsic_energy_estimate"]) else
+                  "network eps: no estimate at the end of the run (its window was not full yet, or the network "
+                  "refused the last window as unlike its training records)")
+        lines.append(at_end + (f"; within {100 * SETTLED:g} % of the new rock {', '.join(f'{v:.1f}' for v in latency)} "
+                               "s after the changes" if latency else ""))
     if "swd_intrinsic_energy" in f:
         lines.append(f"SWD eps {MPA * f['swd_intrinsic_energy']:.1f} MPa")
     return lines
+
+
+def _mpa(value: float) -> str:
+    """An eps (Pa) in MPa, or "none" where the estimate does not exist (NaN)."""
+    return f"{MPA * value:.1f}" if np.isfinite(value) else "none"
+
+
+def _no_tracker_estimate(result: SimulationResult) -> str:
+    """Why the tracker (Algorithm 2 online) has no eps at the end of the run: it gives one once its window is half
+    full of streamed bit estimates (:class:`estimators.direct.OnlineDirectEstimator`) and while the noise in its
+    regressor stays below half the regressor's power."""
+    estimated, valid = result.streamed_window()
+    streamed = float(result.signals["t"][-1] - estimated[valid][0]) if valid.any() else 0.0
+    window = result.scenario.estimators.tracker.window
+    if streamed < 0.5 * window:
+        return (f"tracker eps: no estimate, its window never got half full (the run gave {streamed:.2f} s of streamed "
+                f"bit estimates, Algorithm 2 needs {0.5 * window:g} s of its [estimators.tracker] window = {window:g} "
+                "s): run longer or shorten the window")
+    return ("tracker eps: no estimate at the end, the sensors' noise is over half the power of the bit balance's "
+            "regressor in the window (too little excitation of the bit for Algorithm 2)")
 
 
 def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
