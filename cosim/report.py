@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from cosim.engine.recorder import write_csv, write_parquet
+from cosim.engine.recorder import VALUE_DIGITS, write_csv, write_parquet
 from cosim.output_dir import output_dir
 from cosim.scenarios.loader import scenario_toml
 from cosim.simulation import ONLINE_EPS, SETTLED, SimulationResult
@@ -102,7 +102,7 @@ def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     columns, units = result.columns(), result.column_units()
     write_parquet(out / "results.parquet", columns, units)
-    write_csv(out / "results.csv", columns)
+    write_csv(out / "results.csv", columns, VALUE_DIGITS)  # Parquet keeps every digit
     (out / "scenario.toml").write_text(scenario_toml(result.scenario))
     summary = {k: {"value": _json_value(v), "unit": u} for k, (v, u) in result.summary().items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")

@@ -117,7 +117,9 @@ def test_recorder_writes_csv_and_parquet(tmp_path):
     assert lines[0] == "t,force" and len(lines) == 102
     table = pq.read_table(tmp_path / "r.parquet")
     assert table.schema.field("force").metadata[b"unit"] == b"N"
-    assert [float(x) for x in lines[50].split(",")] == [table["t"][49].as_py(), table["force"][49].as_py()]
+    t, force = (float(x) for x in lines[50].split(","))
+    assert lines[50].startswith("0.49,") and t == pytest.approx(table["t"][49].as_py(), rel=1e-12)
+    assert force == table["force"][49].as_py()
 
 
 def test_an_unconnected_recorder_input_is_an_error_naming_it():

@@ -19,3 +19,27 @@ def test_a_run_shorter_than_the_tracker_window_says_so(tmp_path):
     assert "never got half full" in line and "needs 2 s of its [estimators.tracker] window = 4 s" in line
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["intrinsic_energy_estimate"]["value"] is None
+
+
+def test_results_csv_carries_the_informative_digits_and_reads_back(tmp_path):
+    """Times as the decimals of t0 + n h, values to VALUE_DIGITS digits; reconstruct takes the file as it is."""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    from cosim.engine.recorder import VALUE_DIGITS
+    from cosim.measurements import read_measurements
+
+    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=50))
+    out = tmp_path / "run"
+    assert in_process("run", str(scenario), "-o", str(out)).returncode == 0
+    lines = (out / "results.csv").read_text().splitlines()
+    assert [line.split(",", 1)[0] for line in lines[1:4]] == ["0", "0.001", "0.002"]
+    assert all(len(field.lstrip("-").replace(".", "").split("e")[0].lstrip("0")) <= VALUE_DIGITS
+               for field in lines[500].split(",")[1:])
+    exact = pq.read_table(out / "results.parquet").to_pydict()
+    read = read_measurements(out / "results.csv")
+    for name, values in read.items():
+        np.testing.assert_allclose(values, exact[name], rtol=0.5 * 10.0 ** (1 - VALUE_DIGITS), atol=0.0, err_msg=name)
+    code, printed, err = in_process("reconstruct", str(scenario), str(out / "results.csv"), "-o",
+                                    str(tmp_path / "bit.csv"))
+    assert code == 0 and "bit_force: Q =" in printed, err

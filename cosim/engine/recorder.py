@@ -1,7 +1,8 @@
 """Recorder: a block that keeps chosen signals at every communication point and writes them.
 
-Files: CSV (header ``t,<signals>``, SI units, full float precision) and Parquet
-(the unit of each column in its field metadata, key ``unit``).
+Files: CSV (header ``t,<signals>``, SI units, values to a round trip or to the digits asked
+for, times to the digits that resolve their interval: see :func:`write_csv`) and Parquet
+(full float precision, the unit of each column in its field metadata, key ``unit``).
 """
 
 from __future__ import annotations
@@ -59,8 +60,31 @@ def write_parquet(path: str | Path, columns: Mapping[str, np.ndarray], units: Ma
     pq.write_table(to_table(columns, units), path)
 
 
-def write_csv(path: str | Path, columns: Mapping[str, np.ndarray]) -> None:
-    """CSV with a header line of the column names; floats written with repr precision (round trip exact)."""
+#: Significant digits of the values in the main job's ``results.csv``: a relative rounding error of at most 5e-9,
+#: far below any sensor's resolution (a 24-bit converter resolves 6e-8 of its range) and the model's accuracy.
+VALUE_DIGITS = 9
+#: The time column resolves its smallest sample interval to this fraction of it.
+TIME_RESOLUTION = 1e-6
+#: Significant digits that write any float so that it reads back the same.
+EXACT_DIGITS = 17
+
+
+def write_csv(path: str | Path, columns: Mapping[str, np.ndarray], digits: int = EXACT_DIGITS) -> None:
+    """CSV with a header line of the column names; values with ``digits`` significant digits (default: exact
+    round trip), the time column ``t`` (s) with the digits that resolve its sample interval (:func:`time_digits`)."""
     names = list(columns)
     matrix = np.column_stack([np.asarray(columns[n], dtype=float) for n in names])
-    np.savetxt(path, matrix, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+    formats = [f"%.{time_digits(matrix[:, k]) if n == 't' else digits}g" for k, n in enumerate(names)]
+    np.savetxt(path, matrix, delimiter=",", header=",".join(names), comments="", fmt=formats)
+
+
+def time_digits(t: np.ndarray) -> int:
+    """Significant digits that write the times ``t`` (s) to :data:`TIME_RESOLUTION` of their smallest interval
+    dt: log10(max |t| / dt) + 6, at least :data:`VALUE_DIGITS`, at most :data:`EXACT_DIGITS` (0.003, not
+    0.0030000000000000001, for t = 3 x 1 ms)."""
+    intervals = np.diff(t)
+    span = float(np.max(np.abs(t))) if t.size else 0.0
+    if not (intervals.size and np.min(intervals) > 0.0 and span > 0.0):
+        return EXACT_DIGITS
+    resolved = np.ceil(np.log10(span / (TIME_RESOLUTION * np.min(intervals))))
+    return int(np.clip(resolved, VALUE_DIGITS, EXACT_DIGITS))
