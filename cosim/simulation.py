@@ -24,6 +24,7 @@ t_n (a step source: held over the step that starts there).
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -99,6 +100,9 @@ _DEFAULT_RECORD = RecordReconstruction("auto", None, 500)
 RECORD_BLOCKS = {"calibration": "calibration", "record": "record_reconstruction", "swd": "swd"}
 #: The record estimators that take the calibrated well.
 CALIBRATED = ("record", "swd")
+#: A run's peak memory per byte its recorders keep, about: measured 4 for ``simulate`` and 13 for ``run`` (whose
+#: plots hold their points) on the default scenario; the memory check (:func:`check_memory`) takes this bound.
+PEAK_PER_RECORDED_BYTE = 16
 
 Figures = dict[str, tuple[object, str]]
 
@@ -434,19 +438,41 @@ def _sensor_noise(scenario: Scenario, a_rms: dict[str, float]) -> TopNoise:
     return TopNoise.of_sensors(force, velocity, force_step, velocity_step)
 
 
+def memory_limit() -> float:
+    """The default limit of a run's estimated memory (bytes): half the machine's physical memory (8 GB where the
+    system does not tell)."""
+    try:
+        return 0.5 * os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError):
+        return 8e9
+
+
+def check_memory(master: Master, scenario: Scenario, max_memory: float | None = None) -> float:
+    """The memory (bytes) a run of ``scenario`` by ``master`` needs, about: :data:`PEAK_PER_RECORDED_BYTE` times what
+    its recorders keep (:meth:`cosim.engine.master.Master.record_bytes`). A ValueError naming the duration, the
+    step and the estimate if it exceeds ``max_memory`` (bytes; None: :func:`memory_limit`)."""
+    need = PEAK_PER_RECORDED_BYTE * master.record_bytes(scenario.duration)
+    limit = memory_limit() if max_memory is None else max_memory
+    if need > limit:
+        raise ValueError(f"{scenario.source}: simulation.duration = {scenario.duration:g} s at simulation.step = "
+                         f"{scenario.step:g} s needs about {need / 1e9:.4g} GB of memory; allowed {limit / 1e9:.4g} GB "
+                         "(--max-memory GB; default half the machine's memory): shorten the run or lengthen the step")
+    return need
+
+
 def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
-             progress: bool | None = None, input_derivatives: int | None = None) -> SimulationResult:
+             progress: bool | None = None, input_derivatives: int | None = None,
+             max_memory: float | None = None) -> SimulationResult:
     """Run ``scenario`` through the FMU (default: the built DrillString FMU, FMI 2.0; an FMI 3.0 one runs
     the same way), measure it and run its estimators. ``input_derivatives``: see
-    :func:`cosim.plant.plant_blocks`."""
+    :func:`cosim.plant.plant_blocks`. A run whose estimated memory (:func:`check_memory`) exceeds
+    ``max_memory`` (bytes; None: half the machine's memory; ``math.inf``: no limit) is refused before it starts."""
     image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu or default_fmu())
     began = time.perf_counter()
-    a_rms = None
-    if scenario.estimators.any and scenario.sensors:
-        pilot, interpolated = _run(*build_master(_without_estimators(scenario), image, None, input_derivatives)[:2],
-                                   scenario, progress=False)
-        a_rms = {name: float(np.std(values)) for name, values in point_samples(pilot, interpolated).items()}
+    a_rms = _pilot_a_rms(scenario, image, input_derivatives, max_memory) if scenario.estimators.any and \
+        scenario.sensors else None
     master, recorder, record_blocks = build_master(scenario, image, a_rms, input_derivatives)
+    check_memory(master, scenario, max_memory)
     signals, interpolated = _run(master, recorder, scenario, progress)
     units = {**recorder.units(), "rock_intrinsic_energy": "Pa"}
     sampled = point_samples(signals, interpolated)
@@ -466,6 +492,16 @@ def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
     latency = next((b.reconstructor.latency_ for b in master.blocks.values() if hasattr(b, "reconstructor")), None)
     return SimulationResult(scenario, signals, units, sampled, measured, time.perf_counter() - began, streamed,
                             latency, record)
+
+
+def _pilot_a_rms(scenario: Scenario, image: FmuImage, input_derivatives: int | None,
+                 max_memory: float | None) -> dict[str, float]:
+    """The noise-free std of each top signal (its unit), from a run of the plant alone (the streaming sensors'
+    a_rms; the module docstring)."""
+    master, recorder, _ = build_master(_without_estimators(scenario), image, None, input_derivatives)
+    check_memory(master, scenario, max_memory)
+    pilot, interpolated = _run(master, recorder, scenario, progress=False)
+    return {name: float(np.std(values)) for name, values in point_samples(pilot, interpolated).items()}
 
 
 def _record_names(blocks: list[Block]) -> list[str]:

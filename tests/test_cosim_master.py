@@ -138,3 +138,12 @@ def test_an_input_with_a_value_of_its_own_is_held_there_with_a_warning():
         m = Master([g, rec], connect(("g.y", "rec.y")), step=0.1)
     m.run(0.5)
     assert rec.data()["y"].tolist() == [14.0] * 6
+
+
+def test_record_bytes_is_what_the_recorders_keep():
+    rec = Recorder("rec", [Port("force", "N"), Port("again", "N")])
+    m = Master([Sine("s", 1.0, 2.0, 3.0, unit="N"), rec], connect(("s.value", "rec.force"), ("s.value", "rec.again")),
+               step=1e-3)
+    m.run(10.0)  # more steps than the recorder packs at once
+    assert m.record_bytes(10.0) == sum(column.nbytes for column in rec.data().values())
+    assert rec.data()["t"][-1] == pytest.approx(10.0) and len(rec.data()["t"]) == 10_001

@@ -43,3 +43,19 @@ def test_results_csv_carries_the_informative_digits_and_reads_back(tmp_path):
     code, printed, err = in_process("reconstruct", str(scenario), str(out / "results.csv"), "-o",
                                     str(tmp_path / "bit.csv"))
     assert code == 0 and "bit_force: Q =" in printed, err
+
+
+def test_a_run_too_long_for_the_memory_is_refused_before_it_starts(tmp_path):
+    code, _, err = in_process("simulate", "default", "-o", str(tmp_path / "m.csv"), "--set",
+                              "simulation.duration=1e6")
+    assert code == 1 and "simulation.duration = 1e+06 s at simulation.step = 0.001 s needs about" in err
+    assert not (tmp_path / "m.csv").exists()
+
+
+def test_max_memory_sets_the_limit(tmp_path):
+    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=0.5, cells=50))
+    args = ("simulate", str(scenario), "-o", str(tmp_path / "m.csv"))
+    code, _, err = in_process(*args, "--max-memory", "1e-4")
+    assert code == 1 and "allowed 0.0001 GB (--max-memory GB" in err
+    code, _, err = in_process(*args, "--max-memory", "1")
+    assert code == 0, err

@@ -39,12 +39,28 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     return scenario.with_overrides(dict(map(_override, args.set))) if args.set else scenario
 
 
+def add_memory_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--max-memory", type=float, default=None, metavar="GB",
+                   help="refuse a run whose estimated memory exceeds GB gigabytes, before it starts (default: half "
+                        "the machine's memory)")
+
+
+def max_memory_from_args(args: argparse.Namespace) -> float | None:
+    """--max-memory in bytes (None: the default limit); a one-line error for a value that is not > 0."""
+    if args.max_memory is None:
+        return None
+    if not args.max_memory > 0.0:
+        raise ValueError(f"--max-memory = {args.max_memory:g} GB: allowed > 0")
+    return 1e9 * args.max_memory
+
+
 def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", default=None, help="scenario file (TOML); default: the embedded paper case")
     p.add_argument("-o", "--output", default="out", help="output directory (default: out)")
     add_overwrite_argument(p, "the results of an earlier run in the directory (the earlier run's files this "
                               "run does not write are removed; other files are kept)")
     add_set_argument(p)
+    add_memory_argument(p)
 
 
 @command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
@@ -54,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
 
     scenario = scenario_from_args(args)
     check_run_directory(args.output, args.overwrite)
-    result = simulate(scenario, progress=sys.stderr.isatty())
+    result = simulate(scenario, progress=sys.stderr.isatty(), max_memory=max_memory_from_args(args))
     paths = write_run(result, args.output)
     for line in describe_run(result):
         print(line)
@@ -76,6 +92,7 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
                    help="per-channel SNR of the SWD record (default: noise-free; seeded by [sensors] seed)")
     add_overwrite_argument(p, "existing output files")
     add_set_argument(p)
+    add_memory_argument(p)
 
 
 @command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
@@ -95,7 +112,7 @@ def simulate_command(args: argparse.Namespace) -> int:
         rock_velocities(scenario)  # the geophones need them: fail now, not after the run
         if args.swd_snr is not None and not args.swd_snr > 0.0:
             raise ValueError(f"--swd-snr = {args.swd_snr}: allowed > 0 (or leave it out: noise-free)")
-    result = simulate(scenario, progress=sys.stderr.isatty())
+    result = simulate(scenario, progress=sys.stderr.isatty(), max_memory=max_memory_from_args(args))
     write_csv(out, result.measurements())
     print(out)
     warning = result.lift_off_warning()

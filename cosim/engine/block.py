@@ -56,6 +56,8 @@ class Block:
     output_derivatives_used: int = 0
     #: Highest order of the inputs' time derivatives the block takes in ``du`` (0: none; delay blocks only).
     input_derivative_order: int = 0
+    #: Values the block keeps per communication point (a recorder: its inputs and the time), 8 bytes each.
+    values_per_step: int = 0
 
     def __init__(self, name: str, inputs: Sequence[Port] = (), outputs: Sequence[Port] = ()) -> None:
         self.name = name

@@ -136,6 +136,11 @@ class Master:
             raise ValueError(f"duration = {duration!r} s: allowed a positive multiple of the step {self.step_size} s")
         return n
 
+    def record_bytes(self, duration: float) -> int:
+        """Bytes the blocks keep over a run of ``duration`` (s): 8 per value, ``values_per_step`` values a block
+        at every communication point (the recorders)."""
+        return 8 * (self.n_steps(duration) + 1) * sum(b.values_per_step for b in self.blocks.values())
+
     def run(self, duration: float, progress: bool | None = None) -> None:
         """Initialize every block, advance ``duration`` (s), finalize every block (also on errors)."""
         n = self.n_steps(duration)
