@@ -49,6 +49,7 @@ class Recorder(Block):
             self._rows = []
 
     def data(self) -> dict[str, np.ndarray]:
+        """The record so far: ``t`` (s) and each signal, rows of one array (copy one before changing it)."""
         self._pack()
         if len(self._chunks) != 1:
             self._chunks = [np.concatenate(self._chunks, axis=1) if self._chunks
