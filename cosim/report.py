@@ -107,7 +107,7 @@ def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
     summary = {k: {"value": _json_value(v), "unit": u} for k, (v, u) in result.summary().items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
     _plot_top(result, out / "top.png")
-    _plot_bit(result, out / "bit.png")
+    _save(bit_figure(result), out / "bit.png")
     names = list(RUN_FILES)
     if any(name in result.streamed for name in ONLINE_EPS):
         _plot_rock(result, out / "rock.png")
@@ -141,12 +141,20 @@ def _figure(rows: int) -> tuple[Figure, np.ndarray]:
 
 
 def _finish(fig: Figure, axes: np.ndarray, title: str, path: Path) -> None:
+    _label(fig, axes, title)
+    _save(fig, path)
+
+
+def _label(fig: Figure, axes: np.ndarray, title: str) -> None:
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize="small")
     axes[0].set_title(title)
     axes[-1].set_xlabel("time (s)")
     fig.tight_layout()
+
+
+def _save(fig: Figure, path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
@@ -165,11 +173,14 @@ def _plot_top(result: SimulationResult, path: Path) -> None:
     _finish(fig, np.array([load, speed]), "Top drive: hook load and hook speed", path)
 
 
-def _plot_bit(result: SimulationResult, path: Path) -> None:
-    """Force at the bit end of the string (kN) and bit velocity (mm/s): true, streamed and record estimates,
-    the streamed estimate at the time it is of, the valid windows shaded; then the weight on bit."""
+def bit_figure(result: SimulationResult) -> Figure:
+    """``bit.png``: force at the bit end of the string (kN) and bit velocity (mm/s), true, and the streamed and
+    record estimates where the run has them (the streamed estimate at the time it is of, outside their windows
+    shaded); then the weight on bit. The title names what is plotted."""
     t, s = result.signals["t"], result.signals
     fig, axes = _figure(3)
+    estimates = [kind for kind, present in (("streamed", "bit_force_estimate" in result.streamed),
+                                            ("record", result.record.get("record") is not None)) if present]
     for ax, name, scale, label in ((axes[0], "bit_force", KN, "force at the bit w(t, L) (kN, compression)"),
                                    (axes[1], "bit_velocity", MM_S, "bit velocity (mm/s, down)")):
         ax.plot(t, scale * s[name], lw=1.2, color="k", label="true")
@@ -187,8 +198,10 @@ def _plot_bit(result: SimulationResult, path: Path) -> None:
         ax.set_ylabel(label)
     axes[2].plot(t, KN * s["weight_on_bit"], lw=0.9, label="true")
     axes[2].set_ylabel("weight on bit (kN)")
-    _finish(fig, axes, "Bit: true against estimated from the top signals (shaded: outside an estimate's window)",
-            path)
+    _label(fig, axes, f"Bit: true against the {' and '.join(estimates)} estimates from the top signals (shaded: "
+           "outside an estimate's window)" if estimates else "Bit: the true force, velocity and weight on bit "
+           "(no estimator in the run)")
+    return fig
 
 
 #: Online eps estimates: streamed name -> (colour, label).

@@ -378,6 +378,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     if settings.streaming:
         reconstruction = ReconstructionBlock("reconstruction", well, step, settings.streaming.cutoff,
                                              settings.streaming.kernel_cells, scenario.torsion)
+        _check_warm_up(scenario, reconstruction.reconstructor)
         blocks.append(reconstruction)
         links += [(f"{name}_sensor.measured", f"reconstruction.{name}") for name in TOP_SIGNALS]
         if scenario.torsion:  # the top's rotation as the FMU gives it: the sensors model the axial signals only
@@ -425,6 +426,17 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         if any(p.name == "bit_force" for p in block.inputs):
             links.append(("drillstring.bit_force", f"{block.name}.bit_force"))
     return blocks, links, record, {k: (source, unit) for k, (source, unit) in streamed.items()}
+
+
+def _check_warm_up(scenario: Scenario, streaming) -> None:
+    """Refuse a run too short for one streamed estimate: the fitted streaming reconstruction ``streaming`` gives
+    its first after 2 ``delay_`` samples, of the bit ``latency_`` (s) earlier, so the run needs the longer of the
+    two (a ValueError naming the duration and the warm-up)."""
+    warm_up = max(2 * streaming.delay_ * scenario.step, streaming.latency_)
+    if scenario.duration < warm_up:
+        raise ValueError(f"{scenario.source}: simulation.duration = {scenario.duration:g} s is out of range with "
+                         f"[estimators.streaming]: allowed at least {warm_up:.4g} s, the streaming reconstruction's "
+                         "warm-up before its first estimate")
 
 
 def _sensor_noise(scenario: Scenario, a_rms: dict[str, float]) -> TopNoise:

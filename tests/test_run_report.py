@@ -59,3 +59,29 @@ def test_max_memory_sets_the_limit(tmp_path):
     assert code == 1 and "allowed 0.0001 GB (--max-memory GB" in err
     code, _, err = in_process(*args, "--max-memory", "1")
     assert code == 0, err
+
+
+def test_the_bit_plot_says_what_it_shows(fmu_path):
+    """No estimator in the run: the title promises none; with the streaming reconstruction it names it."""
+    from cosim.report import bit_figure
+    from cosim.scenarios.loader import parse_scenario
+    from cosim.simulation import simulate
+
+    plain = simulate(parse_scenario(small_data(duration=1.0, cells=50)), fmu_path)
+    title = bit_figure(plain).axes[0].get_title()
+    assert "estimat" not in title.replace("no estimator", "") and "true" in title
+    streamed = simulate(parse_scenario(small_data(duration=1.0, cells=50, overrides={
+        "estimators": {"streaming": {"kernel_cells": 50}}})), fmu_path)
+    figure = bit_figure(streamed)
+    assert "true against the streamed estimates" in figure.axes[0].get_title()
+    labels = [line.get_label() for line in figure.axes[0].get_lines()]
+    assert labels[0] == "true" and labels[1].startswith("streamed")
+
+
+def test_a_run_shorter_than_the_streaming_warm_up_is_refused(tmp_path):
+    estimators = {"streaming": {"kernel_cells": 50}}
+    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=0.5, cells=50, overrides={
+        "estimators": estimators}))
+    code, _, err = in_process("run", str(scenario), "-o", str(tmp_path / "run"))
+    assert code == 1 and "simulation.duration = 0.5 s is out of range with [estimators.streaming]" in err
+    assert "warm-up before its first estimate" in err
