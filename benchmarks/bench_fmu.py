@@ -8,13 +8,19 @@ Prints, for 20 s of the paper's case with a sine top force:
     sticking and slipping at 4 rad/s from rest,
   * fmpy's FMU2Slave with a 1 ms communication step (setReal, doStep, getReal each step),
   * fmpy's simulate_fmu with a 1 ms output interval and an input table.
-Best of --repeat runs (the machine is shared; the best is the least disturbed).
+Best of --repeat runs (the machine is shared; the best is the least disturbed). simulate_fmu
+runs the inputs the table does not give at their start values, as the other figures do; its
+notice of each ("Warning: missing input for variable ...", on stdout) is filtered out, any
+other message of fmpy goes to stderr, so stdout holds the figures only.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import math
+import sys
 import time
 
 import numpy as np
@@ -25,6 +31,8 @@ from cosim.plant import default_fmu, scenario_start_values
 from cosim.scenarios.loader import load_scenario
 
 STEP = 1e-3
+#: fmpy's notice of an input the table leaves at its start value (the known, expected message).
+MISSING_INPUT = 'Warning: missing input for variable "'
 #: Start values on top of the default FMU's: torsion and the paper's friction, turning at 5 rad/s;
 #: the stick-slip scenario at 4 rad/s from rest.
 TORSION = {name: value for name, value in scenario_start_values(load_scenario("stick_slip").with_overrides(
@@ -81,10 +89,16 @@ def fmpy_simulate(unzipped: str, duration: float) -> float:
     t = np.arange(0.0, duration + STEP / 2, STEP)
     signal = np.zeros(len(t), dtype=[("time", float), ("top_force", float)])
     signal["time"], signal["top_force"] = t, [top_force(x) for x in t]
+    printed = io.StringIO()
     start = time.perf_counter()
-    simulate_fmu(unzipped, stop_time=duration, output_interval=STEP, input=signal,
-                 output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"])
-    return time.perf_counter() - start
+    with contextlib.redirect_stdout(printed):
+        simulate_fmu(unzipped, stop_time=duration, output_interval=STEP, input=signal,
+                     output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"])
+    elapsed = time.perf_counter() - start
+    for line in printed.getvalue().splitlines():
+        if not line.startswith(MISSING_INPUT):
+            print(line, file=sys.stderr)
+    return elapsed
 
 
 def main() -> None:

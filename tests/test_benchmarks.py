@@ -1,0 +1,19 @@
+"""The benchmarks print their figures, not the libraries' notices."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_bench_fmu_prints_only_its_figures():
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_fmu.py"), "--duration", "0.05",
+                           "--repeat", "1"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    header, *figures = done.stdout.splitlines()
+    assert header.startswith("DrillString FMU, paper's case")
+    assert len(figures) == 5 and all("real-time factor" in line for line in figures), done.stdout
+    assert done.stderr == ""
