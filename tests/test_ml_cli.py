@@ -22,6 +22,7 @@ def files(tmp_path_factory, fmu_path):
     scenario = write_scenario(tmp / "small.toml", small_data(8.0, 200))
     other = write_scenario(tmp / "other.toml", small_data(8.0, 200, {"string.mud_density": 1300.0}))
     model = tmp / "models" / "small.joblib"
+    model.parent.mkdir()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         assert main(["train-ml", str(scenario), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",

@@ -34,4 +34,6 @@ def test_the_readme_sweep_runs_as_a_script_with_two_workers(tmp_path):
     assert done.returncode == 0, done.stderr
     results = tmp_path / "out" / "sweep" / "results.parquet"
     assert done.stdout.strip() == str(Path("out/sweep/results.parquet"))
-    assert pq.read_table(results, columns=["status"]).column("status").to_pylist() == ["ok", "ok"]
+    table = pq.read_table(results).to_pydict()
+    assert table["status"] == ["ok", "ok"]
+    assert 11e6 <= min(table["rock.intrinsic_energy"]) < max(table["rock.intrinsic_energy"]) <= 175e6

@@ -240,19 +240,6 @@ def test_resume_after_the_base_scenario_changed_is_refused(tmp_path):
     assert "bit.friction_weight" in err and "71280.0 -> 80000.0" in err and "--overwrite" in err
 
 
-def test_the_readmes_sweep_example_runs(tmp_path, monkeypatch, fmu_path):
-    text = (ROOT / "README.md").read_text()
-    lines = text[text.index("From Python the same sweep is an object:"):].splitlines()[2:]
-    end = next(i for i, line in enumerate(lines) if line and not line.startswith("    "))
-    example = "\n".join(line[4:] for line in lines[:end])
-    monkeypatch.chdir(tmp_path)
-    namespace: dict = {}
-    exec(example, namespace)
-    table = pq.read_table(namespace["results"]).to_pydict()
-    assert table["status"] == ["ok"] * 20
-    assert 11e6 <= min(table["rock.intrinsic_energy"]) < max(table["rock.intrinsic_energy"]) <= 175e6
-
-
 def test_a_run_whose_bit_pulls_on_the_rock_is_flagged(tmp_path, fmu_path):
     """The axial model has no lift-off: a run driven to a negative bit velocity keeps its figures with
     status "lift_off" and the warning; the gentle run beside it stays "ok"."""
