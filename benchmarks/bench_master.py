@@ -54,7 +54,7 @@ def bare_loop(image, start: dict, mean: float, amplitude: float, frequency: floa
 
 def master_loop(scenario, image, input_derivatives: int | None) -> float:
     """Seconds for Master.run (initialization, steps, finalization; the instance is reused)."""
-    master, _ = build_master(scenario, image, input_derivatives)
+    master, _, _ = build_master(scenario, image, input_derivatives=input_derivatives)
     began = time.perf_counter()
     master.run(scenario.duration, progress=False)
     return time.perf_counter() - began
@@ -66,7 +66,8 @@ def main() -> None:
     ap.add_argument("--cells", type=int, default=500)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
-    scenario = load_scenario().with_overrides({"simulation.duration": args.duration, "simulation.cells": args.cells})
+    scenario = load_scenario().with_overrides({"simulation.duration": args.duration, "simulation.cells": args.cells,
+                                               "estimators": {}})  # the plant and its recorder only
     image = fmu_image(default_fmu())
     p = scenario.data["input"]
     start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=p["mean"],
