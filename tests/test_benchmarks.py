@@ -1,4 +1,4 @@
-"""The benchmarks print their figures, not the libraries' notices."""
+"""The benchmarks run and print their figures, not the libraries' notices."""
 
 from __future__ import annotations
 
@@ -17,3 +17,10 @@ def test_bench_fmu_prints_only_its_figures():
     assert header.startswith("DrillString FMU, paper's case")
     assert len(figures) == 5 and all("real-time factor" in line for line in figures), done.stdout
     assert done.stderr == ""
+
+
+def test_bench_master_runs():
+    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_master.py"), "--duration", "0.05",
+                           "--cells", "50", "--repeat", "1"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "ratio master / bare" in done.stdout.splitlines()[-1]
