@@ -85,3 +85,18 @@ def test_a_run_shorter_than_the_streaming_warm_up_is_refused(tmp_path):
     code, _, err = in_process("run", str(scenario), "-o", str(tmp_path / "run"))
     assert code == 1 and "simulation.duration = 0.5 s is out of range with [estimators.streaming]" in err
     assert "warm-up before its first estimate" in err
+
+
+def test_times_at_any_uniform_rate_read_back_uniform(tmp_path):
+    """A rate whose interval has no short decimal (3 kHz, 1024 Hz) still reads back as uniformly sampled."""
+    import numpy as np
+
+    from cosim.engine.recorder import write_csv
+    from cosim.measurements import read_measurements
+    from estimators.reconstruction.reconstructor import UNIFORM_TOLERANCE
+
+    for rate in (3000.0, 1024.0, 976.5625):
+        t = 7.0 + np.arange(180_001) / rate
+        write_csv(tmp_path / "m.csv", {"t": t, "top_force": np.zeros_like(t), "top_velocity": np.zeros_like(t)})
+        steps = np.diff(read_measurements(tmp_path / "m.csv")["t"])
+        assert np.max(np.abs(steps * rate - 1.0)) < 1e-2 * UNIFORM_TOLERANCE, rate

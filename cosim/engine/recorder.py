@@ -81,8 +81,9 @@ def write_parquet(path: str | Path, columns: Mapping[str, np.ndarray], units: Ma
 #: Significant digits of the values in the main job's ``results.csv``: a relative rounding error of at most 5e-9,
 #: far below any sensor's resolution (a 24-bit converter resolves 6e-8 of its range) and the model's accuracy.
 VALUE_DIGITS = 9
-#: The time column resolves its smallest sample interval to this fraction of it.
-TIME_RESOLUTION = 1e-6
+#: The time column's digits resolve its smallest sample interval dt to this fraction of it, so that every interval
+#: read back is dt to 1e-8 of it (the reconstruction takes a record as uniform to 1e-6).
+TIME_RESOLUTION = 1e-9
 #: Significant digits that write any float so that it reads back the same.
 EXACT_DIGITS = 17
 
@@ -98,8 +99,8 @@ def write_csv(path: str | Path, columns: Mapping[str, np.ndarray], digits: int =
 
 def time_digits(t: np.ndarray) -> int:
     """Significant digits that write the times ``t`` (s) to :data:`TIME_RESOLUTION` of their smallest interval
-    dt: log10(max |t| / dt) + 6, at least :data:`VALUE_DIGITS`, at most :data:`EXACT_DIGITS` (0.003, not
-    0.0030000000000000001, for t = 3 x 1 ms)."""
+    dt: log10(max |t| / dt) + 9 rounded up, at least :data:`VALUE_DIGITS`, at most :data:`EXACT_DIGITS` (0.003, not
+    0.0030000000000000001, for t = 3 x 1 ms). The last digit is then at most 10 :data:`TIME_RESOLUTION` dt."""
     intervals = np.diff(t)
     span = float(np.max(np.abs(t))) if t.size else 0.0
     if not (intervals.size and np.min(intervals) > 0.0 and span > 0.0):
