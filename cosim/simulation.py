@@ -43,6 +43,7 @@ from estimators.metrics import quality, quality_ac, settling_time, stick_slip_se
 from estimators.reconstruction import BitEstimate, reconstruction_quality
 from estimators.reconstruction.noise import TopNoise
 from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
+from estimators.reconstruction.streaming import StreamingReconstructor
 
 #: Recorded signal -> FMU output.
 FMU_OUTPUTS = {
@@ -429,7 +430,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     return blocks, links, record, {k: (source, unit) for k, (source, unit) in streamed.items()}
 
 
-def _check_warm_up(scenario: Scenario, streaming) -> None:
+def _check_warm_up(scenario: Scenario, streaming: StreamingReconstructor) -> None:
     """Refuse a run too short for one streamed estimate: the fitted streaming reconstruction ``streaming`` gives
     its first after 2 ``delay_`` samples, of the bit ``latency_`` (s) earlier, so the run needs the longer of the
     two (a ValueError naming the duration and the warm-up)."""
@@ -482,8 +483,8 @@ def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
     ``max_memory`` (bytes; None: half the machine's memory; ``math.inf``: no limit) is refused before it starts."""
     image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu or default_fmu())
     began = time.perf_counter()
-    a_rms = _pilot_a_rms(scenario, image, input_derivatives, max_memory) if scenario.estimators.any and \
-        scenario.sensors else None
+    noisy_estimators = scenario.estimators.any and scenario.sensors
+    a_rms = _pilot_a_rms(scenario, image, input_derivatives, max_memory) if noisy_estimators else None
     master, recorder, record_blocks = build_master(scenario, image, a_rms, input_derivatives)
     check_memory(master, scenario, max_memory)
     signals, interpolated = _run(master, recorder, scenario, progress)
