@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from cosim.engine.recorder import write_csv, write_parquet
+from cosim.engine.recorder import VALUE_DIGITS, write_csv, write_parquet
 from cosim.output_dir import output_dir
 from cosim.scenarios.loader import scenario_toml
 from cosim.simulation import ONLINE_EPS, SETTLED, SimulationResult
@@ -49,12 +49,13 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines.append(f"record bit force Q_ac {f['record_bit_force_q_ac']:.1f} dB, bit velocity Q_ac "
                      f"{f['record_bit_velocity_q_ac']:.1f} dB")
     if "intrinsic_energy_estimate" in f:
-        before = ", ".join(f"{MPA * e:.1f} (true {MPA * tr:.0f})" for e, tr in
+        before = ", ".join(f"{_mpa(e)} (true {MPA * tr:.0f})" for e, tr in
                            zip(f["intrinsic_energy_estimate_before_changes"], f["intrinsic_energy_true_before_changes"],
                                strict=True))
-        lines.append(f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
-                     f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
-                     + (f"; before the changes {before} MPa" if before else ""))
+        at_end = (f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
+                  f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
+                  if np.isfinite(f["intrinsic_energy_estimate"]) else _no_tracker_estimate(result))
+        lines.append(at_end + (f"; before the changes {before} MPa" if before else ""))
     calibration = result.record.get("calibration")
     if calibration is not None:
         from cosim.calibration_report import report_lines
@@ -62,27 +63,51 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines += report_lines(calibration, result.scenario.well)
     if "network_intrinsic_energy_estimate" in f:
         latency = f["network_intrinsic_energy_estimate_latency_after_changes"]
-        lines.append(f"network eps {MPA * f['network_intrinsic_energy_estimate']:.1f} MPa at the end (true "
-                     f"{MPA * f['intrinsic_energy_true']:.0f}, {f['network_intrinsic_energy_estimate_error']:+.1f} %)"
-                     + (f"; within {100 * SETTLED:g} % of the new rock {', '.join(f'{v:.1f}' for v in latency)} s "
-                        "after the changes" if latency else ""))
+        at_end = (f"network eps {MPA * f['network_intrinsic_energy_estimate']:.1f} MPa at the end (true "
+                  f"{MPA * f['intrinsic_energy_true']:.0f}, {f['network_intrinsic_energy_estimate_error']:+.1f} %)"
+                  if np.isfinite(f["network_intrinsic_energy_estimate"]) else
+                  "network eps: no estimate at the end of the run (its window was not full yet, or the network "
+                  "refused the last window as unlike its training records)")
+        lines.append(at_end + (f"; within {100 * SETTLED:g} % of the new rock {', '.join(f'{v:.1f}' for v in latency)} "
+                               "s after the changes" if latency else ""))
     if "swd_intrinsic_energy" in f:
         lines.append(f"SWD eps {MPA * f['swd_intrinsic_energy']:.1f} MPa")
     return lines
 
 
+def _mpa(value: float) -> str:
+    """An eps (Pa) in MPa, or "none" where the estimate does not exist (NaN)."""
+    return f"{MPA * value:.1f}" if np.isfinite(value) else "none"
+
+
+def _no_tracker_estimate(result: SimulationResult) -> str:
+    """Why the tracker (Algorithm 2 online) has no eps at the end of the run: it gives one once its window is half
+    full of streamed bit estimates (:class:`estimators.direct.OnlineDirectEstimator`) and while the noise in its
+    regressor stays below half the regressor's power."""
+    estimated, valid = result.streamed_window()
+    streamed = float(result.signals["t"][-1] - estimated[valid][0]) if valid.any() else 0.0
+    window = result.scenario.estimators.tracker.window
+    if streamed < 0.5 * window:
+        return (f"tracker eps: no estimate, its window never got half full (the run gave {streamed:.2f} s of streamed "
+                f"bit estimates, Algorithm 2 needs {0.5 * window:g} s of its [estimators.tracker] window = {window:g} "
+                "s): run longer or shorten the window")
+    return ("tracker eps: no estimate at the end, the sensors' noise is over half the power of the bit balance's "
+            "regressor in the window (too little excitation of the bit for Algorithm 2)")
+
+
 def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
-    """Write the run's files into ``out_dir`` (created if needed); returns their paths."""
+    """Write the run's files into ``out_dir`` (created if needed), replacing an earlier run's there (the run
+    files this run does not write are removed); returns their paths."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     columns, units = result.columns(), result.column_units()
     write_parquet(out / "results.parquet", columns, units)
-    write_csv(out / "results.csv", columns)
+    write_csv(out / "results.csv", columns, VALUE_DIGITS)  # Parquet keeps every digit
     (out / "scenario.toml").write_text(scenario_toml(result.scenario))
     summary = {k: {"value": _json_value(v), "unit": u} for k, (v, u) in result.summary().items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
     _plot_top(result, out / "top.png")
-    _plot_bit(result, out / "bit.png")
+    _save(bit_figure(result), out / "bit.png")
     names = list(RUN_FILES)
     if any(name in result.streamed for name in ONLINE_EPS):
         _plot_rock(result, out / "rock.png")
@@ -90,7 +115,17 @@ def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
     if result.scenario.torsion:
         _plot_rotation(result, out / "rotation.png")
         names += ROTATION_FILES
+    _remove_earlier(out, names)
     return [out / f for f in names]
+
+
+def _remove_earlier(out: Path, written: list[str]) -> None:
+    """Remove the run files (:data:`RUN_FILES`, :data:`TRACKER_FILES`, :data:`ROTATION_FILES`) this run did not
+    write, which an earlier run left in ``out``: the directory then holds only this run's results (files of
+    other names are left alone)."""
+    for name in (*RUN_FILES, *TRACKER_FILES, *ROTATION_FILES):
+        if name not in written:
+            (out / name).unlink(missing_ok=True)
 
 
 def _json_value(value: object) -> object:
@@ -106,12 +141,20 @@ def _figure(rows: int) -> tuple[Figure, np.ndarray]:
 
 
 def _finish(fig: Figure, axes: np.ndarray, title: str, path: Path) -> None:
+    _label(fig, axes, title)
+    _save(fig, path)
+
+
+def _label(fig: Figure, axes: np.ndarray, title: str) -> None:
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize="small")
     axes[0].set_title(title)
     axes[-1].set_xlabel("time (s)")
     fig.tight_layout()
+
+
+def _save(fig: Figure, path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
@@ -130,11 +173,14 @@ def _plot_top(result: SimulationResult, path: Path) -> None:
     _finish(fig, np.array([load, speed]), "Top drive: hook load and hook speed", path)
 
 
-def _plot_bit(result: SimulationResult, path: Path) -> None:
-    """Force at the bit end of the string (kN) and bit velocity (mm/s): true, streamed and record estimates,
-    the streamed estimate at the time it is of, the valid windows shaded; then the weight on bit."""
+def bit_figure(result: SimulationResult) -> Figure:
+    """``bit.png``: force at the bit end of the string (kN) and bit velocity (mm/s), true, and the streamed and
+    record estimates where the run has them (the streamed estimate at the time it is of, outside their windows
+    shaded); then the weight on bit. The title names what is plotted."""
     t, s = result.signals["t"], result.signals
     fig, axes = _figure(3)
+    estimates = [kind for kind, present in (("streamed", "bit_force_estimate" in result.streamed),
+                                            ("record", result.record.get("record") is not None)) if present]
     for ax, name, scale, label in ((axes[0], "bit_force", KN, "force at the bit w(t, L) (kN, compression)"),
                                    (axes[1], "bit_velocity", MM_S, "bit velocity (mm/s, down)")):
         ax.plot(t, scale * s[name], lw=1.2, color="k", label="true")
@@ -152,8 +198,10 @@ def _plot_bit(result: SimulationResult, path: Path) -> None:
         ax.set_ylabel(label)
     axes[2].plot(t, KN * s["weight_on_bit"], lw=0.9, label="true")
     axes[2].set_ylabel("weight on bit (kN)")
-    _finish(fig, axes, "Bit: true against estimated from the top signals (shaded: outside an estimate's window)",
-            path)
+    _label(fig, axes, f"Bit: true against the {' and '.join(estimates)} estimates from the top signals (shaded: "
+           "outside an estimate's window)" if estimates else "Bit: the true force, velocity and weight on bit "
+           "(no estimator in the run)")
+    return fig
 
 
 #: Online eps estimates: streamed name -> (colour, label).

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from cosim.engine.block import Block, Port
-from cosim.engine.master import AlgebraicLoopError, Master, connect
+from cosim.engine.master import AlgebraicLoopError, Master, UnconnectedInputWarning, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sources import Constant, Sine
 
@@ -117,4 +117,33 @@ def test_recorder_writes_csv_and_parquet(tmp_path):
     assert lines[0] == "t,force" and len(lines) == 102
     table = pq.read_table(tmp_path / "r.parquet")
     assert table.schema.field("force").metadata[b"unit"] == b"N"
-    assert [float(x) for x in lines[50].split(",")] == [table["t"][49].as_py(), table["force"][49].as_py()]
+    t, force = (float(x) for x in lines[50].split(","))
+    assert lines[50].startswith("0.49,") and t == pytest.approx(table["t"][49].as_py(), rel=1e-12)
+    assert force == table["force"][49].as_py()
+
+
+def test_an_unconnected_recorder_input_is_an_error_naming_it():
+    rec = Recorder("rec", [Port("force", "N"), Port("speed", "m/s")])
+    with pytest.raises(ValueError, match=r"input rec\.speed not connected"):
+        Master([Constant("c", 1.0, "N"), rec], connect(("c.value", "rec.force")), step=0.1)
+
+
+def test_an_input_with_a_value_of_its_own_is_held_there_with_a_warning():
+    class Biased(Gain):
+        def input_default(self, index):
+            return 7.0
+
+    g, rec = Biased("g"), Recorder("rec", [Port("y", "N")])
+    with pytest.warns(UnconnectedInputWarning, match=r"g\.u = 7 N"):
+        m = Master([g, rec], connect(("g.y", "rec.y")), step=0.1)
+    m.run(0.5)
+    assert rec.data()["y"].tolist() == [14.0] * 6
+
+
+def test_record_bytes_is_what_the_recorders_keep():
+    rec = Recorder("rec", [Port("force", "N"), Port("again", "N")])
+    m = Master([Sine("s", 1.0, 2.0, 3.0, unit="N"), rec], connect(("s.value", "rec.force"), ("s.value", "rec.again")),
+               step=1e-3)
+    m.run(10.0)  # more steps than the recorder packs at once
+    assert m.record_bytes(10.0) == sum(column.nbytes for column in rec.data().values())
+    assert rec.data()["t"][-1] == pytest.approx(10.0) and len(rec.data()["t"]) == 10_001
