@@ -34,7 +34,7 @@ from pathlib import Path
 import pytest
 from cli_harness import in_process
 
-from cosim.cli import parser
+from cosim.cli import TRACEBACK, parser
 from cosim.scenarios.loader import parse_scenario
 from cosim.studies.table4_user import calibration_scenario
 from cosim.testing import small_data, write_scenario
@@ -283,7 +283,7 @@ def every_subcommand() -> list[tuple[str, ...]]:
 def check_options(words: list[str], where: str) -> None:
     """Every option in ``words`` is one of its subcommand's, and a literal value one its choices allow."""
     p, path = command_parser(words)
-    actions = p._option_string_actions
+    actions = {**parser([])._option_string_actions, **p._option_string_actions}  # drillcosim's own: anywhere
     rest = words[len(path):]
     for i, word in enumerate(rest):
         if not word.startswith("-") or word in ("-", "..."):
@@ -306,6 +306,7 @@ def _placeholder(word: str) -> bool:
 
 def _parses(argv: list[str]) -> str | None:
     """None if ``argv`` parses, else argparse's message."""
+    argv = [w for w in argv if w != TRACEBACK]  # taken by main before argparse, anywhere on the line
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
         try:
@@ -354,6 +355,13 @@ def files(tmp_path_factory) -> Files:
 def test_documented_command(command, files, tmp_path, monkeypatch):
     items = parse_synopsis(command.text)
     runs, variants = base_forms(items), optional_forms(items)
+    if runs[0][0].startswith("-"):  # an option of drillcosim itself (--version), no subcommand
+        top = parser([])._option_string_actions
+        for words in runs:
+            assert words[0] in top, f"{command.where}: drillcosim has no option {words[0]}"
+            result = in_process(*words)
+            assert result.returncode == 0, f"{command.where}: drillcosim {' '.join(words)}: {result.stderr}"
+        return
     for words in (*runs, *variants):
         check_options(words, command.where)
     path = command_parser(runs[0])[1]
