@@ -38,7 +38,7 @@ paths too): values that follow from the drawn ones (e.g. the top force that keep
 well drilling as the nominal one); they are part of the plan, hence of the fingerprint.
 
 Execution (:mod:`cosim.executor`): workers receive a :class:`RunTask` (the base
-scenario's validated document, the run's values, the FMU's path; never FMU objects)
+scenario's document as given and its folder, the run's values, the FMU's path; never FMU objects)
 and keep the parsed base scenario and the extracted FMU per process.
 
 Output directory: ``sweep.json`` (what determines the runs: the base scenario's
@@ -264,8 +264,9 @@ def sweep_record(sweep: Sweep, fmu: str | Path) -> dict:
 
 @dataclass(frozen=True)
 class RunTask:
-    """One run: the base scenario's validated document (canonical JSON, also the worker's cache key) and
-    source name, parameter values, FMU path, signals to keep, row function ("module:function" or "")."""
+    """One run: the base scenario's document as given (canonical JSON, also the worker's cache key: the overrides
+    are set there, :meth:`~cosim.scenarios.loader.Scenario.with_overrides`), source name and folder (relative paths
+    start there), parameter values, FMU path, signals to keep, row function ("module:function" or "")."""
 
     run_id: int
     base: str
@@ -274,6 +275,7 @@ class RunTask:
     fmu: str
     store: tuple[str, ...] = ()
     row_function: str = ""
+    base_dir: str = "."
 
 
 def _row_function(name: str) -> Callable[[SimulationResult], dict]:
@@ -290,8 +292,8 @@ def _named_function(name: str, key: str) -> Callable:
 
 
 @lru_cache(maxsize=8)
-def _base_scenario(document: str, source: str) -> Scenario:
-    return parse_scenario(json.loads(document), source)
+def _base_scenario(document: str, source: str, base_dir: str) -> Scenario:
+    return parse_scenario(json.loads(document), source, Path(base_dir))
 
 
 def run_task(task: RunTask) -> dict:
@@ -299,7 +301,7 @@ def run_task(task: RunTask) -> dict:
     row: dict = {"run_id": task.run_id, **task.overrides, "status": "ok", "error": ""}
     began = time.perf_counter()
     try:
-        scenario = _base_scenario(task.base, task.source).with_overrides(task.overrides)
+        scenario = _base_scenario(task.base, task.source, task.base_dir).with_overrides(task.overrides)
         result = simulate(scenario, task.fmu, progress=False)
         row.update({k: v for k, (v, _) in result.summary().items() if k not in _SKIPPED})
         if result.lift_off() is not None:
@@ -420,8 +422,8 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, executor: Executor | None = Non
     record = sweep_record(sweep, fmu_path)
     out = Path(out_dir)
     done = _prepare(out, record, resume, overwrite)
-    base = canonical_json(sweep.base.data)
-    tasks = [RunTask(i, base, sweep.base.source, o, str(fmu_path), sweep.store, sweep.row_function)
+    base, base_dir = canonical_json(sweep.base.document), sweep.base.base_dir
+    tasks = [RunTask(i, base, sweep.base.source, o, str(fmu_path), sweep.store, sweep.row_function, str(base_dir))
              for i, o in enumerate(record["plan"]) if i not in done]
     executor = executor or Executor()
     with executor:

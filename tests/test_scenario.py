@@ -38,8 +38,10 @@ def test_a_catalogue_rock_takes_its_values_unless_given():
     data = small_data(overrides={"rock": {"name": "sand", "vs": 1000.0}})
     rock = parse_scenario(data).data["rock"]
     assert rock == {"name": "sand", "intrinsic_energy": 11e6, "vp": 2000.0, "vs": 1000.0, "density": 2000.0}
-    with pytest.raises(SchemaError, match="missing key 'intrinsic_energy'.*or name a rock of the catalogue"):
+    with pytest.raises(SchemaError, match=r"\[rock\] name = 'basalt' is not a rock of the catalogue: allowed 'sand'"):
         parse_scenario(small_data(overrides={"rock": {"name": "basalt"}}))
+    with pytest.raises(SchemaError, match="missing key 'intrinsic_energy'.*or name a rock of the catalogue"):
+        parse_scenario(small_data(overrides={"rock": {"vp": 2000.0}}))
 
 
 def test_default_amplitude_keeps_the_bit_drilling_in_every_rock(fmu_path):

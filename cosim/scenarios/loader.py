@@ -12,6 +12,10 @@ The loader builds the one well description, :class:`estimators.well.Well`; the
 FMU's start values come from it (:mod:`cosim.plant`). ``Scenario.data``
 is the validated document with defaults filled in (and the CSV path made
 absolute): written back with :func:`scenario_toml`, it reloads to the same scenario.
+``Scenario.document`` is the document as given (before defaults and catalogue look-ups):
+:meth:`Scenario.with_overrides` sets its values there and parses it again, from the same folder,
+so an override gives the scenario the same value written into the file gives (``rock.name =
+"sand"`` takes sand's eps, vp, vs and density from the catalogue, an unknown name is refused).
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ import copy
 import math
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
 from itertools import pairwise
@@ -217,6 +221,9 @@ class Scenario:
     torsion: bool = False
     top_drive: TopDrive | None = None
     _speed_playback: tuple[np.ndarray, np.ndarray] | None = None
+    #: The document as given (before defaults and catalogue look-ups) and the folder its relative paths start from.
+    document: dict = field(default_factory=dict)
+    base_dir: Path = field(default_factory=Path.cwd)
 
     def top_force_source(self, name: str = "top_force") -> sources.Source:
         """A fresh source block for the top force input (N), output ``value``."""
@@ -235,8 +242,10 @@ class Scenario:
 
     def with_overrides(self, overrides: Mapping[str, object]) -> Scenario:
         """A new scenario with values replaced at dotted paths (``rock.intrinsic_energy``,
-        ``string.sections.2.damping``: list elements numbered from 1, as the FMU's ``section[2].damping``)."""
-        return parse_scenario(apply_overrides(self.data, overrides), self.source)
+        ``string.sections.2.damping``: list elements numbered from 1, as the FMU's ``section[2].damping``): the
+        values are set in the document as given and it is parsed again (module docstring), so the result is the
+        scenario the file with those values gives."""
+        return parse_scenario(apply_overrides(self.document, overrides), self.source, self.base_dir)
 
 
 def _signal_source(name: str, p: Mapping, unit: str, playback: tuple[np.ndarray, np.ndarray] | None) -> sources.Source:
@@ -294,7 +303,7 @@ def embedded_scenario_text(name: str = DEFAULT) -> str:
 def paper_case() -> Scenario:
     """The paper's case with one rock and no estimators: the embedded default scenario without its
     ``[estimators]`` and ``[[rock.changes]]`` (the base of the studies, which set their rocks)."""
-    data = copy.deepcopy(load_scenario().data)
+    data = copy.deepcopy(load_scenario().document)
     data.pop("estimators", None)
     data["rock"].pop("changes", None)
     return parse_scenario(data, "the paper's case")
@@ -344,7 +353,9 @@ def _read_document(path: str | Path | None) -> tuple[dict, str, Path]:
 
 
 def parse_scenario(data: Mapping, source: str = "scenario", base_dir: Path | None = None) -> Scenario:
-    """Validate a scenario document; relative CSV paths are taken from ``base_dir`` (default: cwd)."""
+    """Validate a scenario document; relative paths (CSV records, models) are taken from ``base_dir`` (default: the
+    current directory, kept in the scenario so that its overrides are parsed from the same folder)."""
+    base_dir = (base_dir or Path.cwd()).resolve()
     unknown = [k for k in data if k not in SCHEMA]
     if unknown:
         raise SchemaError(f"{source}: unknown section [{unknown[0]}]: allowed sections are {', '.join(SCHEMA)}")
@@ -355,16 +366,16 @@ def parse_scenario(data: Mapping, source: str = "scenario", base_dir: Path | Non
                 continue
             raise SchemaError(f"{source}: missing section [{name}]")
         if name == "input":
-            doc[name] = _validate_signal(data[name], f"{source}: [input]", INPUT_KINDS, base_dir or Path.cwd())
+            doc[name] = _validate_signal(data[name], f"{source}: [input]", INPUT_KINDS, base_dir)
         elif name == "top_drive":
-            doc[name] = _validate_top_drive(data[name], f"{source}: [top_drive]", base_dir or Path.cwd())
+            doc[name] = _validate_top_drive(data[name], f"{source}: [top_drive]", base_dir)
         elif name == "estimators":
-            doc[name] = validate_estimators(data[name], f"{source}: [estimators]", base_dir or Path.cwd())
+            doc[name] = validate_estimators(data[name], f"{source}: [estimators]", base_dir)
         elif name == "rock":
-            doc[name] = validate(_rock_from_catalogue(data[name]), schema, f"{source}: [{name}]")
+            doc[name] = validate(_rock_from_catalogue(data[name], f"{source}: "), schema, f"{source}: [{name}]")
         else:
             doc[name] = validate(data[name], schema, f"{source}: [{name}]")
-    return _build(doc, source)
+    return _build(doc, source, copy.deepcopy(dict(data)), base_dir)
 
 
 @lru_cache(maxsize=1)
@@ -374,21 +385,28 @@ def paper_rocks() -> dict[str, Rock]:
     return {name: Rock(name, **values) for name, values in table.items()}
 
 
-def _rock_from_catalogue(table: object) -> object:
+def _rock_from_catalogue(table: object, where: str) -> object:
     """``[rock]`` (and each ``[[rock.changes]]``) with the values of a catalogue rock filled in where
-    the table names one (``name = "granite"``) and does not give them itself."""
+    the table names one (``name = "granite"``) and does not give them itself; SchemaError for a name
+    the catalogue does not hold in a table that gives no ``intrinsic_energy`` (nothing to drill)."""
     if not isinstance(table, Mapping):
         return table
 
-    def filled(entry: object, keys: tuple[str, ...]) -> object:
-        if not isinstance(entry, Mapping) or entry.get("name") not in paper_rocks():
+    def filled(entry: object, location: str) -> object:
+        if not isinstance(entry, Mapping) or "name" not in entry:
+            return entry
+        if entry["name"] not in paper_rocks():
+            if "intrinsic_energy" not in entry:
+                raise SchemaError(f"{where}{location} name = {entry['name']!r} is not a rock of the catalogue: allowed "
+                                  f"{', '.join(map(repr, paper_rocks()))} (cosim/scenarios/rocks.toml), or give the "
+                                  "rock's intrinsic_energy (Pa)")
             return entry
         rock = paper_rocks()[entry["name"]]
-        return {**{k: getattr(rock, k) for k in keys}, **entry}
+        return {**{k: getattr(rock, k) for k in ("intrinsic_energy", "vp", "vs", "density")}, **entry}
 
-    result = dict(filled(table, ("intrinsic_energy", "vp", "vs", "density")))
+    result = dict(filled(table, "[rock]"))
     if isinstance(result.get("changes"), list):
-        result["changes"] = [filled(c, ("intrinsic_energy", "vp", "vs", "density")) for c in result["changes"]]
+        result["changes"] = [filled(c, f"[[rock.changes]] #{i}") for i, c in enumerate(result["changes"], start=1)]
     return result
 
 
@@ -457,7 +475,8 @@ def _validate_top_drive(table: object, where: str, base_dir: Path) -> dict:
     return result
 
 
-def _build(doc: dict[str, dict], source: str) -> Scenario:
+def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) -> Scenario:
+    """The scenario of a validated document ``doc``; ``document`` and ``base_dir``: what it was parsed from."""
     where = f"{source}: "
     well = _well(doc, where)
     torsion = doc.get("torsion", {}).get("enabled", False)
@@ -484,7 +503,7 @@ def _build(doc: dict[str, dict], source: str) -> Scenario:
         duration=sim["duration"], cells=sim["cells"], step=sim["step"], start_time=sim["start_time"],
         start_at_rest=sim["start_at_rest"], sensors=_sensors(doc.get("sensors"), sim["step"]),
         estimators=estimator_settings(doc.get("estimators")), data=doc, source=source, _playback=playback,
-        torsion=torsion, top_drive=top_drive, _speed_playback=speed_playback,
+        torsion=torsion, top_drive=top_drive, _speed_playback=speed_playback, document=document, base_dir=base_dir,
     )
 
 
