@@ -19,7 +19,10 @@ estimator believes).
 
 Training set (:func:`training_set`): a Latin-hypercube sweep (:func:`training_sweep`,
 :mod:`cosim.sweep`) over ``rock.intrinsic_energy`` (log-uniform), ``bit.friction_weight``
-(uniform) and ``sensors.seed`` (a different noise draw per run). Its directory is
+(uniform) and ``sensors.seed`` (a different noise draw per run). Its base (:func:`training_base`) is the
+scenario without what no training run uses: its ``[[rock.changes]]`` (each run is labelled with the eps
+it draws, so it drills that one rock throughout) and its ``[estimators]`` (the features are the measured
+top signals'; the estimators' figures are never read). Its directory is
 reused only for the same sweep (the fingerprint of :mod:`cosim.sweep`); one of another
 well or plan is an error unless ``overwrite``. Its row function :func:`drive_feature_row`
 computes the spectral features in the worker, of the measured top signals and of the
@@ -60,10 +63,13 @@ sweep's ``derived`` values, with the survey described to the drawn bit depth).
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import math
+import os
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -102,6 +108,10 @@ NOISE_FREE = tuple(f"noise_free_{name}" for name in TORSION_FEATURE_NAMES)
 MAX_SEED = 2**31 - 1
 _FEATURES, _HIDDEN, _ALPHA = ("regressor__select__features", "regressor__mlp__hidden_layer_sizes",
                               "regressor__mlp__alpha")
+#: The least cross-validated R^2 (mean over eps and w_f) of a network ``drillcosim train-ml`` writes without
+#: ``--force``: below it the network explains less than half the variance of what it estimates across its own
+#: training runs (too few runs, or a grid that does not fit them; docs/decisions.md, "Training").
+MIN_CV_R2 = 0.5
 #: Named hyper-parameter grids (all search the feature sets, :func:`grid_for` adds the torque's with torsion):
 #: "quick" for tests and tiny sets, "standard" (the default), "wide" (SpectralModel's own default: 3x as many
 #: candidates).
@@ -231,13 +241,27 @@ def drilling_load_held(base: Scenario, values: dict[str, float]) -> dict[str, ob
     return {**shape, "input.mean": base.data["input"]["mean"] + hanging(base.well) - hanging(well)}
 
 
+def training_base(scenario: Scenario) -> tuple[Scenario, tuple[str, ...]]:
+    """The scenario the training runs are made of: ``scenario`` without its ``[[rock.changes]]`` and its
+    ``[estimators]`` (module docstring: no run uses them), and what it left out, in words (empty: nothing)."""
+    document = copy.deepcopy(scenario.document)
+    left_out = []
+    changes = document.get("rock", {}).pop("changes", None)
+    if changes:
+        left_out.append(f"[[rock.changes]] ({len(changes)}, the first at {changes[0].get('time')!r} s): each run "
+                        "is labelled with the eps it draws, so it drills that one rock throughout")
+    if document.pop("estimators", None):
+        left_out.append("[estimators]: the network learns from the measured top signals, no estimator's figures")
+    return parse_scenario(document, scenario.source, scenario.base_dir), tuple(left_out)
+
+
 def training_sweep(scenario: Scenario, n_runs: int, seed: int = 0, ranges: TrainingRanges | None = None,
                    well_uncertainty: float = 0.0) -> Sweep:
     """The training sweep of ``scenario``: ``n_runs`` Latin-hypercube runs over eps (log-uniform), w_f and the
     sensors' seed, features by :func:`drive_feature_row`; with ``well_uncertainty`` d > 0 the well's
     :data:`UNCERTAIN` values too, uniform in [1 - d, 1 + d] times the scenario's, drilling as the scenario
-    (:func:`drilling_load_held`). Its base has the varied values neutral (every run sets them), so scenarios
-    that differ only there share a training set."""
+    (:func:`drilling_load_held`). Its base is :func:`training_base`'s with the varied values neutral (every
+    run sets them), so scenarios that differ only there share a training set."""
     if n_runs < 1:
         raise ValueError(f"n_runs = {n_runs}: allowed >= 1")
     if not 0.0 <= well_uncertainty < 1.0:
@@ -247,7 +271,7 @@ def training_sweep(scenario: Scenario, n_runs: int, seed: int = 0, ranges: Train
     parameters = [Parameter(EPS, low=ranges.intrinsic_energy[0], high=ranges.intrinsic_energy[1], scale="log"),
                   Parameter(FRICTION, low=ranges.friction_weight[0], high=ranges.friction_weight[1]),
                   Parameter(SEED, low=0.0, high=float(MAX_SEED), integer=True)]
-    neutral = scenario.with_overrides({EPS: 1.0, FRICTION: 0.0, SEED: 0})
+    neutral = training_base(scenario)[0].with_overrides({EPS: 1.0, FRICTION: 0.0, SEED: 0})
     derived = ""
     if well_uncertainty > 0.0:
         parameters += [Parameter(path, low=value * (1.0 - well_uncertainty), high=value * (1.0 + well_uncertainty))
@@ -300,7 +324,34 @@ def fit_model(scenario: Scenario, data: TrainingSet, noise_free: bool = False, p
                          f"{data.lifting_off} lifting off): allowed >= {2 * cv} (2 per CV fold)")
     model = SpectralModel(scenario.well, scenario.duration, param_grid=param_grid, torque=data.torque, cv=cv,
                           random_state=random_state, provenance=provenance, n_jobs=n_jobs)
+    start_fit_workers(n_jobs)
     return model.fit(data.noise_free_features if noise_free else data.features, data.targets)
+
+
+def start_fit_workers(n_jobs: int | None) -> None:
+    """Start joblib's worker processes for the parallel CV fits (``n_jobs`` > 1) now, with Ctrl-C deferred
+    (:mod:`cosim.executor`): started with SIGINT blocked, they keep it blocked, so a terminal's Ctrl-C, which
+    reaches every process of the command, stops this one alone, which then ends them (a worker that took it
+    while importing would print its KeyboardInterrupt's traceback). GridSearchCV reuses them (joblib's reusable
+    executor, the same for the same ``n_jobs``)."""
+    if n_jobs is None or n_jobs == 1:
+        return
+    from joblib import Parallel, delayed
+
+    from cosim.executor import _sigint_deferred
+
+    with _sigint_deferred():
+        Parallel(n_jobs=n_jobs)(delayed(os.getpid)() for _ in range(n_jobs))
+
+
+def check_runs(n_runs: int, cv: int, names: tuple[str, str] = ("n_runs", "cv")) -> None:
+    """ValueError, before any run, unless ``n_runs`` can fill ``cv`` cross-validation folds (2 runs per fold; runs
+    that fail or lift off count against it later, :func:`fit_model`); ``names``: theirs in the message."""
+    if cv < 2:
+        raise ValueError(f"{names[1]} = {cv}: allowed >= 2 (cross-validation folds)")
+    if n_runs < 2 * cv:
+        raise ValueError(f"{names[0]} = {n_runs}: allowed >= {2 * cv} (2 runs per cross-validation fold, "
+                         f"{names[1]} = {cv})")
 
 
 def grid_for(name: str, torque: bool) -> dict | None:
@@ -314,13 +365,18 @@ def grid_for(name: str, torque: bool) -> dict | None:
 
 def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, ranges: TrainingRanges | None = None,
           executor: Executor | None = None, noise_free: bool = False, grid: str = "standard", cv: int = 5,
-          overwrite: bool = False, progress: bool = False, well_uncertainty: float = 0.0) -> SpectralModel:
+          overwrite: bool = False, progress: bool = False, well_uncertainty: float = 0.0,
+          on_training_set: Callable[[TrainingSet], None] | None = None) -> SpectralModel:
     """Training sweep in ``out_dir`` (:func:`training_set`) then the network (``grid``: a :data:`GRIDS` name,
-    ``cv`` folds); the model's provenance says how it was made."""
+    ``cv`` folds; ``on_training_set`` is called with the training set before the fit); the model's provenance
+    says how it was made. ValueError before any run if ``n_runs`` cannot fill the folds (:func:`check_runs`)."""
+    check_runs(n_runs, cv)
     ranges = ranges or default_ranges(scenario)
     param_grid = grid_for(grid, scenario.torsion)
     executor = executor or Executor()
     data = training_set(scenario, n_runs, out_dir, seed, ranges, executor, overwrite, progress, well_uncertainty)
+    if on_training_set is not None:
+        on_training_set(data)
     provenance = {
         "scenario": scenario.source, "runs": data.runs, "runs_used": int(data.targets.shape[0]),
         "runs_failed": data.failed, "runs_lifting_off": data.lifting_off, "seed": seed,
@@ -329,6 +385,7 @@ def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, r
         "runs_resumed": data.resumed, "sweep_wall_time_s": data.wall_time,
         "runs_per_minute": 60.0 * (data.runs - data.resumed) / max(data.wall_time, 1e-9),
         "workers": executor.describe(), "grid": grid, "well_uncertainty": well_uncertainty,
+        "left_out": list(training_base(scenario)[1]),
     }
     return fit_model(scenario, data, noise_free, param_grid, cv, provenance=provenance, n_jobs=executor.workers)
 

@@ -1,7 +1,8 @@
 """``drillcosim train-ml`` and ``drillcosim estimate ml``: round trip, JSON fields, one-line errors.
 
 A tiny training set (16 runs of 8 s at 200 cells, "quick" grid, 2 folds): this checks
-the plumbing, not the accuracy (tests/test_ml_training.py does that).
+the plumbing, not the accuracy (tests/test_ml_training.py does that), so its model is written
+with ``--force`` (its CV R^2 is below cosim.network_training.MIN_CV_R2).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ def files(tmp_path_factory, fmu_path):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         assert main(["train-ml", str(scenario), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
-                     "--cv", "2"]) == 0
+                     "--cv", "2", "--force"]) == 0
     measurements = tmp / "sandstone.csv"
     assert main(["simulate", str(scenario), "-o", str(measurements), "--set", "sensors.seed=99"]) == 0
     return {"scenario": scenario, "other": other, "model": model, "measurements": measurements}
@@ -45,7 +46,7 @@ def test_train_ml_replaces_a_model_only_with_overwrite_and_reuses_its_own_runs(f
     shutil.copy(files["model"], model)
     shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "small.joblib.training")
     args = ["train-ml", str(files["scenario"]), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
-            "--cv", "2"]
+            "--cv", "2", "--force"]
     assert main(args) == 1
     assert f"{model}: exists; use --overwrite to replace it" in capsys.readouterr().err
     with warnings.catch_warnings():
@@ -139,3 +140,62 @@ def test_estimate_ml_refuses_a_record_outside_the_training_domain(files, tmp_pat
     err = capsys.readouterr().err
     assert f"{mis_scaled}: feature " in err and "is outside the training domain" in err, err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_train_ml_refuses_too_few_runs_for_its_folds_before_any_run(files, tmp_path, capsys):
+    model = tmp_path / "m.joblib"
+    assert main(["train-ml", str(files["scenario"]), "-n", "3", "-o", str(model), "--workers", "1"]) == 1
+    assert "-n/--runs = 3: allowed >= 10 (2 runs per cross-validation fold, --cv = 5)" in capsys.readouterr().err
+    assert not model.with_name("m.joblib.training").exists()  # no run made
+
+
+def test_train_ml_writes_a_poor_fit_only_with_force(files, tmp_path, capsys, monkeypatch):
+    """Below MIN_CV_R2 the model is not written without --force; no fit reaches 1, so a bound of 1 refuses all."""
+    import shutil
+
+    import cosim.network_training
+
+    monkeypatch.setattr(cosim.network_training, "MIN_CV_R2", 1.0)
+    model = tmp_path / "small.joblib"
+    shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "small.joblib.training")
+    args = ["train-ml", str(files["scenario"]), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
+            "--cv", "2"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        assert main(args) == 1
+        err = capsys.readouterr().err
+        assert "16 runs done" in err and "fitting the network on 16 of them" in err, err
+        assert f"{model}: not written: CV R^2 = " in err and "is below 1 " in err and "--force" in err, err
+        assert not model.exists()
+        assert main([*args, "--force"]) == 0
+    assert model.exists()
+    assert "below 1: its estimates are unreliable (written anyway: --force)" in capsys.readouterr().err
+
+
+def test_the_fits_workers_leave_ctrl_c_to_the_command(files, tmp_path):
+    """A terminal's Ctrl-C reaches every process of the command: the CV fits' worker processes start with SIGINT
+    blocked, so none prints a KeyboardInterrupt traceback, and the command reports "interrupted" alone."""
+    import subprocess
+    import sys
+
+    script = f"""
+import os, pathlib, warnings
+from cosim.network_training import fit_model, read_training_set
+from cosim.scenarios.loader import load_scenario
+warnings.simplefilter("ignore")
+scenario = load_scenario({str(files["scenario"])!r})
+data = read_training_set({str(files["model"].with_name("small.joblib.training"))!r})
+fit_model(scenario, data, param_grid={{"regressor__mlp__hidden_layer_sizes": [(5,)]}}, cv=2, n_jobs=2)
+for stat in pathlib.Path("/proc").glob("[0-9]*/stat"):
+    try:
+        parent = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+        command = (stat.parent / "cmdline").read_text()
+        status = (stat.parent / "status").read_text()
+    except OSError:
+        continue
+    if parent == os.getpid() and "popen_loky" in command:
+        blocked = next(line for line in status.splitlines() if line.startswith("SigBlk"))
+        print(bool(int(blocked.split()[1], 16) & 2))
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=True).stdout
+    assert out.split() == ["True", "True"], out

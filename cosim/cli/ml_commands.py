@@ -2,11 +2,13 @@
 
 ``train-ml SCENARIO -n RUNS -o MODEL``: the training sweep of :mod:`cosim.network_training`
 (kept beside the model in ``MODEL.training/``, resumed if interrupted; the runs of
-another sweep there, e.g. of another well, are an error unless ``--overwrite``), then
-the network; prints the feature set chosen, the CV R^2 (per feature set and target)
-and the timings, and writes the model (joblib, with its well's fingerprint, ranges and
-provenance). An existing MODEL is replaced only with ``--overwrite``; both are checked
-before the first run.
+another sweep there, e.g. of another well, are an error unless ``--overwrite``; the
+scenario's ``[[rock.changes]]`` and ``[estimators]`` left out of the runs, with a note on
+stderr), then the network; prints the feature set chosen, the CV R^2 (per feature set
+and target) and the timings, and writes the model (joblib, with its well's fingerprint,
+ranges and provenance) unless its CV R^2 is below :data:`cosim.network_training.MIN_CV_R2`
+(then only with ``--force``). An existing MODEL is replaced only with ``--overwrite``;
+that, and enough runs for the folds (2 per fold), are checked before the first run.
 
 ``estimate ml MODEL MEASUREMENTS``: eps and w_f from a measurement file.
 ``--scenario`` names the well the measurements come from (the model refuses any
@@ -21,7 +23,7 @@ import argparse
 import sys
 import time
 
-from cosim.cli import command
+from cosim.cli import PROG, command
 from cosim.cli.estimate_commands import action, print_estimate
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
 from cosim.cli.run_commands import add_set_argument, scenario_from_args
@@ -41,7 +43,9 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--noise-free", action="store_true", help="train on noise-free top signals (default: measured)")
     p.add_argument("--grid", default="standard",
                    help="hyper-parameter grid, a name in cosim.network_training.GRIDS (default standard)")
-    p.add_argument("--cv", type=int, default=5, help="cross-validation folds (default 5)")
+    p.add_argument("--cv", type=int, default=5, help="cross-validation folds (default 5; at least 2 runs per fold)")
+    p.add_argument("--force", action="store_true",
+                   help="write the model even when its CV R^2 is below 0.5 (cosim.network_training.MIN_CV_R2)")
     add_set_argument(p)
 
 
@@ -51,35 +55,66 @@ def train_ml(args: argparse.Namespace) -> int:
 
     from sklearn.exceptions import ConvergenceWarning
 
-    from cosim.network_training import TrainingRanges, default_ranges, train
+    from cosim.network_training import TrainingRanges, check_runs, default_ranges, train, training_base
     from cosim.output_dir import output_file
 
+    check_runs(args.runs, args.cv, ("-n/--runs", "--cv"))
     executor = executor_from_args(args)
-    if args.cv < 2:
-        raise ValueError(f"--cv = {args.cv}: allowed >= 2")
     scenario = scenario_from_args(args)
     default = default_ranges(scenario)
     ranges = TrainingRanges(tuple(1e6 * e for e in args.eps_range) if args.eps_range else default.intrinsic_energy,
                             tuple(args.friction_range) if args.friction_range else default.friction_weight)
     out = output_file(args.output, args.overwrite)
     began = time.perf_counter()
+    for note in training_base(scenario)[1]:
+        print(f"{PROG}: train-ml: the training runs leave out the scenario's {note}", file=sys.stderr)
+    print(f"{PROG}: train-ml: {args.runs} runs of {scenario.source}, then the network ({args.grid} grid, "
+          f"{args.cv}-fold cross-validation)", file=sys.stderr)
     with warnings.catch_warnings():  # L-BFGS's iteration budget: the CV scores printed below judge the fit
         warnings.simplefilter("ignore", ConvergenceWarning)
         model = train(scenario, args.runs, out.with_name(out.name + ".training"), args.seed, ranges, executor,
-                      args.noise_free, args.grid, args.cv, args.overwrite, progress=sys.stderr.isatty())
+                      args.noise_free, args.grid, args.cv, args.overwrite, progress=sys.stderr.isatty(),
+                      on_training_set=_fitting_note)
+    _report_training(model, out, time.perf_counter() - began)
+    _check_fit(model, out, args.force)
     model.save(out)
+    return 0
+
+
+def _fitting_note(data) -> None:
+    """Say on stderr that the runs are done and the network's fit starts (it may take minutes)."""
+    print(f"{PROG}: train-ml: {data.runs} runs done in {data.wall_time:.1f} s; fitting the network on "
+          f"{data.targets.shape[0]} of them", file=sys.stderr)
+
+
+def _report_training(model, out, total: float) -> None:
+    """The training's figures (stdout): runs used, timings, the features chosen, the CV R^2 per feature set."""
     info = model.provenance
     print(f"{out}: {info['runs_used']} of {info['runs']} runs used ({info['runs_failed']} failed, "
           f"{info['runs_lifting_off']} lifting off), sweep {info['sweep_wall_time_s']:.1f} s "
-          f"({info['runs_per_minute']:.0f} runs/min), network {model.fit_time_:.1f} s, "
-          f"total {time.perf_counter() - began:.1f} s")
+          f"({info['runs_per_minute']:.0f} runs/min), network {model.fit_time_:.1f} s, total {total:.1f} s")
     print(f"features {', '.join(model.features_)}; CV R^2 {model.cv_score_:.4f} ("
           + ", ".join(f"{t} {s:.4f}" for t, s in model.cv_target_scores_.items()) + "); L-BFGS "
           + (f"converged in {model.iterations_} iterations" if model.converged_ else
              f"stopped at its budget of {model.max_iter} iterations (the CV scores judge the fit)"))
     for features, scores in model.feature_set_target_scores_.items():
         print(f"  {len(features)} features: " + ", ".join(f"{t} {s:.4f}" for t, s in scores.items()))
-    return 0
+
+
+def _check_fit(model, out, force: bool) -> None:
+    """ValueError (the model not written) when its CV R^2 is below MIN_CV_R2, unless ``force`` (then a warning);
+    a warning for each target whose own CV R^2 is below it."""
+    from cosim.network_training import MIN_CV_R2
+
+    low = {t: s for t, s in model.cv_target_scores_.items() if s < MIN_CV_R2}
+    if model.cv_score_ < MIN_CV_R2 and not force:
+        raise ValueError(f"{out}: not written: CV R^2 = {model.cv_score_:.4g} is below {MIN_CV_R2:g} (the network "
+                         "explains little of eps and w_f across its training runs): train on more runs (-n, the "
+                         "runs so far are reused) or another --grid, or write it anyway with --force")
+    for target, score in low.items():
+        print(f"{PROG}: warning: {out}: the CV R^2 of {target} is {score:.4g}, below {MIN_CV_R2:g}: its estimates "
+              "are unreliable" + (" (written anyway: --force)" if model.cv_score_ < MIN_CV_R2 else ""),
+              file=sys.stderr)
 
 
 def _ml_args(p: argparse.ArgumentParser) -> None:
