@@ -29,7 +29,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import r2_score
 
 from cosim.executor import Executor
-from cosim.network_training import GRIDS, fit_model, read_training_set, training_set
+from cosim.network_training import GRIDS, fit_model, read_training_set, training_base, training_set
 from cosim.scenarios.loader import load_scenario
 from cosim.sweep import Parameter, Sweep, run_sweep
 from estimators.spectral_ml import FEATURE_NAMES, TARGETS
@@ -40,7 +40,7 @@ ROCKS = {"sand": 11e6, "sandstone": 57e6, "granite": 175e6}
 
 def rock_features(scenario, runs: int, executor: Executor) -> dict[str, np.ndarray]:
     """Features of the measured top signals per rock, sensor seeds 10**6 + i (none used in training)."""
-    sweep = Sweep(scenario, [Parameter("rock.intrinsic_energy", values=tuple(ROCKS.values())),
+    sweep = Sweep(training_base(scenario)[0], [Parameter("rock.intrinsic_energy", values=tuple(ROCKS.values())),
                              Parameter("sensors.seed", values=tuple(10**6 + i for i in range(runs)))],
                   row_function="cosim.network_training:drive_feature_row")
     table = pq.read_table(run_sweep(sweep, OUT / f"rocks-{runs}", executor, resume=True)).to_pydict()

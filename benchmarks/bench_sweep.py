@@ -31,7 +31,8 @@ def main() -> None:
     args = ap.parse_args()
     fmu = default_fmu()
     rate = {}
-    sweep = Sweep(load_scenario(), [Parameter("rock.intrinsic_energy", low=11e6, high=175e6)], "lhs",
+    base = load_scenario().with_overrides({"rock.changes": []})  # each run drills its rock throughout
+    sweep = Sweep(base, [Parameter("rock.intrinsic_energy", low=11e6, high=175e6)], "lhs",
                   samples=args.runs)
     with tempfile.TemporaryDirectory() as tmp:
         for workers in args.workers:

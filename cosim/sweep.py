@@ -12,6 +12,7 @@ In Python::
 A sweep file (TOML) describes the same object; :func:`load_sweep` builds it::
 
     base = "default"          # a scenario file (relative to the sweep file) or "default"
+    set = {"rock.changes" = []}   # optional: values replaced in the base for every run (as --set)
     method = "grid"           # grid | random | lhs (Latin hypercube, scipy.stats.qmc)
     samples = 20              # random and lhs: number of runs
     seed = 0                  # random and lhs
@@ -25,7 +26,10 @@ A sweep file (TOML) describes the same object; :func:`load_sweep` builds it::
     # low = 10e6, high = 200e6, scale = "linear" | "log", integer = false   (random, lhs)
 
 Every planned run's scenario is validated when the :class:`Sweep` is made, so a
-misspelled or out-of-range parameter is an error before any run starts.
+misspelled or out-of-range parameter is an error before any run starts. A parameter of the rock
+the run starts in (``rock.intrinsic_energy``, ``rock.vp``, ...) is refused when the base has
+``[[rock.changes]]``: from the first change on every run drills the same rocks, so its figures would
+not be those of the value it is labelled with (docs/decisions.md, "Sweeps over the rock").
 ``row_function`` ("module:function") is called in the worker with each run's
 :class:`~cosim.simulation.SimulationResult` and returns a dict of scalars added to the
 run's row: figures computed where the time series is (e.g. spectral features), so the
@@ -184,6 +188,8 @@ class Sweep:
             except SchemaError as e:
                 values = ", ".join(f"{k} = {v!r}" for k, v in overrides.items())
                 raise SchemaError(f"sweep: run {run_id} ({values}): {e}") from None
+        for p in self.parameters:
+            _check_rock_parameter(p.name, self.base)
 
     def plan(self) -> list[dict[str, float | int]]:
         """Parameter values of every run, in run-id order."""
@@ -217,8 +223,22 @@ def _check_parameter(p: Parameter, method: str) -> None:
                           "(and low > 0 for scale \"log\")")
 
 
+def _check_rock_parameter(name: str, base: Scenario) -> None:
+    """SchemaError when ``name`` varies the rock a run starts in and ``base`` changes it later (module docstring)."""
+    if not (base.rock_changes and name.startswith("rock.") and not name.startswith("rock.changes")):
+        return
+    first = base.rock_changes[0]
+    rock = first.name or f"eps = {first.intrinsic_energy:g} Pa"
+    raise SchemaError(f"sweep: parameter {name!r} varies the rock the runs start in, but the base scenario changes it "
+                      f"([[rock.changes]]: {len(base.rock_changes)}, the first at {first.time:g} s to {rock}), so "
+                      "every run would end in the same rock: leave them out of the base (in a sweep file "
+                      "set = {\"rock.changes\" = []}, in Python base.with_overrides({\"rock.changes\": []})) or vary "
+                      "rock.changes.N values")
+
+
 def load_sweep(path: str | Path) -> Sweep:
-    """The sweep a file describes, checked; errors name the file and the key."""
+    """The sweep a file describes, checked; errors name the file and the key. Its ``set`` table (dotted paths,
+    optional) replaces values of the base scenario for every run, as ``--set`` does."""
     p = Path(path)
     try:
         data = tomllib.loads(p.read_text())
@@ -226,10 +246,13 @@ def load_sweep(path: str | Path) -> Sweep:
         raise SchemaError(f"{p}: cannot read sweep file ({e.strerror})") from None
     except tomllib.TOMLDecodeError as e:
         raise SchemaError(f"{p}: not valid TOML ({e})") from None
+    overrides = data.pop("set", {})
+    if not isinstance(overrides, dict):
+        raise SchemaError(f"{p}: set = {overrides!r} must be a table of dotted paths and values (as --set)")
     doc = validate(data, SWEEP, f"{p}:")
     base = doc.pop("base")
     try:
-        scenario = load_scenario(base if base == DEFAULT else p.resolve().parent / base)
+        scenario = load_scenario(base if base == DEFAULT else p.resolve().parent / base).with_overrides(overrides)
         return Sweep(scenario, [Parameter(**par) for par in doc.pop("parameters")], **doc)
     except SchemaError as e:
         raise SchemaError(f"{p}: {e}") from None

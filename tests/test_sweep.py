@@ -8,6 +8,7 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -18,6 +19,7 @@ from cosim.executor import Executor
 from cosim.output_dir import OutputError
 from cosim.scenarios.loader import load_scenario
 from cosim.scenarios.schema import SchemaError
+from cosim.scenarios.toml_writer import dumps
 from cosim.sweep import Parameter, Sweep, load_sweep, run_sweep, sweep_record
 from cosim.testing import small_data, small_scenario, write_scenario
 
@@ -261,3 +263,41 @@ def test_a_run_whose_bit_pulls_on_the_rock_is_flagged(tmp_path, fmu_path):
     assert [r["status"] for r in result] == ["ok", "lift_off"]
     assert result[0]["error"] == "" and "pulls on the rock" in result[1]["error"]
     assert result[1]["bit_lift_off"] and result[1]["weight_on_bit_min"] < 0.0
+
+
+def documented_sweep() -> dict:
+    """The sweep file of docs/scenarios.md ("Sweep files")."""
+    text = (ROOT / "docs" / "scenarios.md").read_text()
+    block = text[text.index("## Sweep files"):].split("```toml\n", 1)[1].split("```", 1)[0]
+    return tomllib.loads(block)
+
+
+def test_the_documented_sweep_runs_and_each_run_drills_its_rock(tmp_path, monkeypatch, fmu_path):
+    from cosim.cli import main
+
+    document = documented_sweep()
+    (tmp_path / "sweep.toml").write_text(dumps(document))
+    sweep = load_sweep(tmp_path / "sweep.toml")
+    assert not sweep.base.rock_changes and [p.name for p in sweep.parameters] == ["rock.intrinsic_energy"]
+    document["samples"] = 2  # shortened: 2 runs of 2 s at 100 cells, no estimators
+    document["set"] |= {"simulation.duration": 2.0, "simulation.cells": 100, "estimators": {}}
+    (tmp_path / "short.toml").write_text(dumps(document))
+    monkeypatch.chdir(tmp_path)
+    assert main(["sweep", "short.toml", "-o", "out", "--workers", "1"]) == 0
+    table = pq.read_table(tmp_path / "out" / "results.parquet").to_pydict()
+    assert table["status"] == ["ok", "ok"] and all(len(f) == 2001 for f in table["top_force"])
+    slow, fast = sorted(zip(table["rock.intrinsic_energy"], table["rate_of_penetration"]), reverse=True)
+    assert slow[1] < fast[1]  # the harder rock drills slower: each run drills the rock it is labelled with
+
+
+def test_a_sweep_of_the_initial_rock_over_a_base_with_formation_changes_is_refused(tmp_path):
+    message = (r"sweep: parameter 'rock.intrinsic_energy' varies the rock the runs start in, but the base scenario "
+               r"changes it \(\[\[rock.changes\]\]: 1, the first at 20 s to sandstone\).*rock.changes")
+    with pytest.raises(SchemaError, match=message):
+        Sweep(load_scenario(), [Parameter("rock.intrinsic_energy", values=(11e6, 175e6))])
+    document = documented_sweep()
+    del document["set"]
+    (tmp_path / "sweep.toml").write_text(dumps(document))
+    with pytest.raises(SchemaError, match=message):
+        load_sweep(tmp_path / "sweep.toml")
+    assert Sweep(load_scenario(), [Parameter("rock.changes.1.intrinsic_energy", values=(11e6, 175e6))]).plan()
