@@ -8,6 +8,11 @@ FMU's ``bit_force``) into a source-compensated gather at surface receivers, with
 rock's own Vp and Vs (m/s) from the scenario's ``[rock] vp, vs``. Noise (42) per
 channel: white Gaussian, variance var(noise-free trace)/SNR, seeded.
 
+One rule for the run's ``[estimators.swd]`` and ``drillcosim simulate --swd-out``: the geophones record
+the true bit force of the last ``window`` seconds of the run (``[estimators.swd] window``, default
+10 s: :func:`swd_window`), through the rock at the bit over those seconds (:func:`recorded_rock`); a
+formation change inside them is refused (the gather would hold two rocks' arrivals).
+
 Record file (``drillcosim simulate --swd-out FILE``): the .npz of
 :meth:`estimators.swd.SwdRecord.save`, arrays
 
@@ -32,8 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.scenarios.estimators import SCHEMA as ESTIMATOR_SCHEMA
 from cosim.scenarios.loader import Scenario
 from cosim.simulation import SimulationResult
+from estimators.reconstruction import record_step
 from estimators.swd import DEFAULT_DT, BitPosition, SwdRecord, paper_receivers, simulate_record
 
 #: Seed stream of the SWD noise beside the top sensors' (SeedSequence entropy [seed, 2]; the sensors use 0 and 1).
@@ -60,37 +67,57 @@ class GeophoneArray:
                                dt=self.dt, snr=self.snr, random_state=self.seed)
 
 
-def rock_velocities(scenario: Scenario) -> tuple[float, float]:
-    """The scenario's ``[rock] vp, vs`` (m/s); ValueError naming the missing key."""
-    rock = scenario.data["rock"]
-    missing = [key for key in ("vp", "vs") if key not in rock]
+def swd_window(scenario: Scenario) -> float:
+    """The seconds of bit force the geophones record (s): the scenario's ``[estimators.swd] window``, or its
+    default (10 s)."""
+    swd = scenario.estimators.swd
+    return swd.window if swd is not None else ESTIMATOR_SCHEMA["swd"]["window"].default
+
+
+def recorded_rock(scenario: Scenario, window: float) -> tuple[float, float]:
+    """(vp, vs) in m/s of the rock the geophones record through: the rock at the bit over the last ``window``
+    seconds of the run, the record's span (:func:`window_start`): ``[rock]``, or the last ``[[rock.changes]]``
+    before the span. ValueError when a formation change falls inside the span (its gather would hold the
+    arrivals of two rocks, which no one pair of velocities describes) or when that rock has no vp, vs."""
+    end = scenario.start_time + scenario.duration
+    start = end - window
+    inside = [c for c in scenario.rock_changes if start < c.time < end]
+    if inside:
+        raise ValueError(f"{scenario.source}: the SWD record's span, the last {window:g} s of the run ({start:g} to "
+                         f"{end:g} s), holds the formation change at {inside[0].time:g} s ([[rock.changes]]): "
+                         f"allowed a span in one rock: [estimators.swd] window <= {end - inside[-1].time:g} s, or a "
+                         "run that ends later")
+    before = [c for c in scenario.rock_changes if c.time <= start]
+    if before:
+        rock, where = before[-1], f"the [[rock.changes]] at {before[-1].time:g} s"
+        velocities = {"vp": rock.vp, "vs": rock.vs}
+    else:
+        where, velocities = "[rock]", {key: scenario.data["rock"].get(key) for key in ("vp", "vs")}
+    missing = [key for key, value in velocities.items() if value is None]
     if missing:
-        raise ValueError(f"{scenario.source}: [rock] has no {' and '.join(missing)}: the geophones need the rock's "
-                         "P and S velocities (m/s)")
-    return float(rock["vp"]), float(rock["vs"])
+        raise ValueError(f"{scenario.source}: {where} has no {' and '.join(missing)}: the geophones need the P and S "
+                         "velocities (m/s) of the rock they record through, or a catalogue name")
+    return float(velocities["vp"]), float(velocities["vs"])
 
 
-def final_rock_velocities(scenario: Scenario) -> tuple[float, float]:
-    """(vp, vs) in m/s of the rock at the bit at the end of the run: the last ``[[rock.changes]]``, or ``[rock]``;
-    ValueError naming what is missing."""
-    if not scenario.rock_changes:
-        return rock_velocities(scenario)
-    last = scenario.rock_changes[-1]
-    if last.vp is None or last.vs is None:
-        raise ValueError(f"{scenario.source}: the last [[rock.changes]] (time = {last.time:g} s) has no vp and vs: "
-                         "the geophones need the final rock's P and S velocities (m/s), or a catalogue name")
-    return last.vp, last.vs
+def window_start(t: np.ndarray, window: float) -> int:
+    """The index of the first sample of the last ``window`` s of a record sampled at times t (s)."""
+    return max(0, t.size - round(window / record_step(t)) - 1)
 
 
-def scenario_record(scenario: Scenario, t: np.ndarray, bit_force: np.ndarray, array: GeophoneArray) -> SwdRecord:
-    """The SWD record of one simulated run: the true bit force (N) at times t (s), the scenario's well and rock."""
-    vp, vs = rock_velocities(scenario)
-    return array.record(BitPosition.of_well(scenario.well), vp, vs, bit_force, float(t[1] - t[0]))
+def scenario_record(scenario: Scenario, t: np.ndarray, bit_force: np.ndarray, array: GeophoneArray,
+                    window: float | None = None) -> SwdRecord:
+    """The SWD record of one simulated run: the true bit force (N) at times t (s) over the last ``window`` s
+    (default :func:`swd_window`), radiated from the scenario's bit through the rock there (:func:`recorded_rock`)."""
+    window = swd_window(scenario) if window is None else window
+    vp, vs = recorded_rock(scenario, window)
+    first = window_start(t, window)
+    return array.record(BitPosition.of_well(scenario.well), vp, vs, bit_force[first:], record_step(t))
 
 
 def write_scenario_record(result: SimulationResult, path: str | Path, snr: float | None) -> Path:
-    """Write the SWD record of a run to ``path`` (.npz, see the module docstring), noise seeded by the
-    scenario's ``[sensors] seed`` (0 without sensors); returns the path."""
+    """Write the SWD record of a run (:func:`scenario_record`) to ``path`` (.npz, see the module docstring), noise
+    seeded by the scenario's ``[sensors] seed`` (0 without sensors); returns the path."""
     scenario = result.scenario
     seed = scenario.data.get("sensors", {}).get("seed", 0)
     record = scenario_record(scenario, result.signals["t"], result.signals["bit_force"],

@@ -361,7 +361,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     from cosim.blocks.reconstruction import ReconstructionBlock
     from cosim.blocks.rock_tracking import IntrinsicEnergyTracker
     from cosim.engine.sensor import Sensor
-    from cosim.geophones import GeophoneArray, final_rock_velocities
+    from cosim.geophones import GeophoneArray, recorded_rock
 
     settings, well, step = scenario.estimators, scenario.well, scenario.step
     blocks: list[Block] = []
@@ -413,8 +413,8 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         if settings.swd.window > scenario.duration:
             raise ValueError(f"{scenario.source}: [estimators.swd] window = {settings.swd.window:g} s is out of range: "
                              f"allowed at most the run's {scenario.duration:g} s")
-        record.append(record_estimators.swd_estimate(RECORD_BLOCKS["swd"], well, final_rock_velocities(scenario),
-                                                     settings.swd.window, array,
+        rock = recorded_rock(scenario, settings.swd.window)
+        record.append(record_estimators.swd_estimate(RECORD_BLOCKS["swd"], well, rock, settings.swd.window, array,
                                                      (settings.record or _DEFAULT_RECORD).options()))
     for block in record:
         links += [(f"{name}_sensor.measured", f"{block.name}.{name}") for name in TOP_SIGNALS]

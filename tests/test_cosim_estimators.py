@@ -120,7 +120,7 @@ def test_bad_estimator_tables_name_the_key(estimators, fragment):
 def test_swd_needs_the_final_rocks_velocities(fmu_path):
     data = small_data(duration=6.0, cells=CELLS, overrides={
         "rock.changes": [{"time": 2.0, "intrinsic_energy": 100e6}], "estimators": {"swd": {"window": 3.0}}})
-    with pytest.raises(ValueError, match=r"last \[\[rock.changes\]\] \(time = 2 s\) has no vp and vs"):
+    with pytest.raises(ValueError, match=r"the \[\[rock.changes\]\] at 2 s has no vp and vs"):
         simulate(parse_scenario(data, "no velocities"), fmu_path)
 
 

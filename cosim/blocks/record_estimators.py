@@ -10,9 +10,9 @@ online on a sliding window: :mod:`cosim.blocks.network_tracking`).
   :class:`estimators.calibration.WellCalibrator`, gives the others their well when it runs);
 * :func:`record_reconstruction`: the bit states on the valid window (batch, paper section 4);
 * :func:`swd_estimate`: Algorithm 1 on the geophones' record of the true bit force (it also
-  records ``bit_force``, the FMU's true w(t, L), as the geophones see it) through the final
-  rock, with the bit force reconstructed from the measured top signals over the last ``window``
-  seconds.
+  records ``bit_force``, the FMU's true w(t, L), as the geophones see it) over the last ``window``
+  seconds, through the rock there (:func:`cosim.geophones.recorded_rock`, the rule of ``simulate
+  --swd-out`` too), with the bit force reconstructed from the measured top signals over those seconds.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import numpy as np
 
 from cosim.engine.adapters import BatchBlock
 from cosim.engine.block import Port
-from cosim.geophones import GeophoneArray
+from cosim.geophones import GeophoneArray, window_start
 from cosim.rock_estimation import RockEstimate, estimate_swd
 from estimators._input_checks import require
 from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
@@ -84,8 +84,8 @@ def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window:
                  options: dict[str, object]) -> BatchBlock:
     """Block whose ``result(well=...)`` is Algorithm 1's :class:`SwdOutcome` on the last ``window`` s of the
     record (at least :func:`swd_window_needed`) with ``well`` (default: the one given here, which the geophones'
-    record is made with). velocities: the final rock's (vp, vs), m/s, which the geophones' record is made
-    with; array: the geophones; options: the reconstruction's keywords."""
+    record is made with). velocities: (vp, vs), m/s, of the rock the geophones' record is made through
+    (:func:`cosim.geophones.recorded_rock`); array: the geophones; options: the reconstruction's keywords."""
     require(window >= swd_window_needed(well, array), "[estimators.swd] window",
             f">= {swd_window_needed(well, array):.3f} s (the {array.duration:g} s gather and the reconstruction's "
             "travel time at each end)", window)
@@ -95,7 +95,7 @@ def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window:
     def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, bit_force: np.ndarray,
             well: Well = given) -> SwdOutcome:
         dt = record_step(t)
-        first = max(0, t.size - round(window / dt) - 1)
+        first = window_start(t, window)
         # the geophones record the true bit (the scenario's well); the processing places it with ``well``
         true = array.record(BitPosition.of_well(given), vp, vs, bit_force[first:], dt)
         record = SwdRecord(true.data, true.receiver_x, true.t0, true.dt, BitPosition.of_well(well))

@@ -17,8 +17,9 @@ if TYPE_CHECKING:
 
 def add_set_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                   help="override a scenario value, VALUE in TOML syntax, e.g. --set rock.intrinsic_energy=175e6 "
-                        "(repeatable)")
+                   help="override a scenario value, VALUE in TOML syntax, e.g. --set rock.intrinsic_energy=175e6; "
+                        "the same as writing it into the file (--set rock.name='\"sand\"' takes sand's values from the "
+                        "catalogue) (repeatable)")
 
 
 def _override(item: str) -> tuple[str, object]:
@@ -68,7 +69,8 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML), or 'default'")
     p.add_argument("-o", "--output", required=True, help="measurement file to write (CSV)")
     p.add_argument("--swd-out", default=None, metavar="FILE",
-                   help="also write the SWD record of the true bit force (.npz: data (2, receivers, samples) m, "
+                   help="also write the SWD record of the true bit force of the run's last [estimators.swd] window "
+                        "(default 10 s) through the rock at the bit then (.npz: data (2, receivers, samples) m, "
                         "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.geophones)")
     p.add_argument("--swd-snr", type=float, default=None, metavar="SNR",
                    help="per-channel SNR of the SWD record (default: noise-free; seeded by [sensors] seed)")
@@ -80,7 +82,7 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
          _simulate_args)
 def simulate_command(args: argparse.Namespace) -> int:
     from cosim.engine.recorder import write_csv
-    from cosim.geophones import rock_velocities, write_scenario_record
+    from cosim.geophones import recorded_rock, swd_window, write_scenario_record
     from cosim.output_dir import output_file
     from cosim.simulation import simulate
 
@@ -90,7 +92,7 @@ def simulate_command(args: argparse.Namespace) -> int:
         swd_out = output_file(args.swd_out, args.overwrite, inputs=(args.scenario, args.output))
         if swd_out.resolve() == out.resolve():
             raise ValueError(f"--swd-out {swd_out}: the same file as -o; give it its own")
-        rock_velocities(scenario)  # the geophones need them: fail now, not after the run
+        recorded_rock(scenario, swd_window(scenario))  # the geophones need its rock: fail now, not after the run
         if args.swd_snr is not None and not args.swd_snr > 0.0:
             raise ValueError(f"--swd-snr = {args.swd_snr}: allowed > 0 (or leave it out: noise-free)")
     result = simulate(scenario, progress=sys.stderr.isatty())

@@ -36,9 +36,10 @@ drive must be periodic (``[input] kind = "prbs"``, whose period is then passed e
 drive's is found from the top force) and the run long enough for the transient and a period.
 
 ``[estimators.swd]``: Algorithm 1 on the record of the surface geophones (the paper's 100
-receivers) that the true bit force radiates through the final rock (``[rock]`` or the last
-``[[rock.changes]]`` must give ``vp`` and ``vs``): the last ``window`` seconds (default 10,
-at least the 3 s gather plus the travel time at each end) of the bit force reconstructed from the measured top signals,
+receivers) that the true bit force of the last ``window`` seconds (default 10, at least the 3 s
+gather plus the travel time at each end) radiates through the rock at the bit over those seconds
+(:func:`cosim.geophones.recorded_rock`: it must give ``vp`` and ``vs``; a formation change inside them
+is refused), with the bit force of the same seconds reconstructed from the measured top signals,
 geophone noise at ``snr`` per channel (absent: noise-free).
 """
 

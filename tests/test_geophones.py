@@ -1,0 +1,61 @@
+"""One rule for the geophones' record of a run (``[estimators.swd]`` and ``simulate --swd-out``): the true bit
+force of the run's last window, through the rock at the bit then; a formation change inside the window refused."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cosim.cli import main
+from cosim.geophones import GeophoneArray, recorded_rock, swd_window
+from cosim.scenarios.loader import load_scenario, paper_rocks
+from cosim.simulation import simulate
+from estimators.swd import BitPosition, SwdRecord
+
+#: The default scenario shortened: granite, sandstone from 2 s, 14 s at 100 cells, noise-free, no estimators.
+SHORT = {"simulation.duration": 14.0, "simulation.cells": 100, "rock.changes.1.time": 2.0, "estimators": {},
+         "sensors": {}}
+
+
+def test_the_record_carries_the_rock_at_the_bit_over_its_window():
+    sandstone, granite = paper_rocks()["sandstone"], paper_rocks()["granite"]
+    scenario = load_scenario().with_overrides(SHORT)
+    assert swd_window(scenario) == 10.0
+    assert recorded_rock(scenario, 10.0) == (sandstone.vp, sandstone.vs)
+    later = scenario.with_overrides({"rock.changes.1.time": 100.0})  # after the run's end: the bit never gets there
+    assert recorded_rock(later, 10.0) == (granite.vp, granite.vs)
+    with pytest.raises(ValueError, match=r"the last 13 s of the run \(1 to 14 s\), holds the formation change at "
+                                         r"2 s \(\[\[rock.changes\]\]\): allowed a span in one rock: "
+                                         r"\[estimators.swd\] window <= 12 s"):
+        recorded_rock(scenario, 13.0)
+
+
+def test_simulate_writes_the_record_of_the_last_window_through_the_rock_there(fmu_path, tmp_path, capsys):
+    settings = ("simulation.duration=14.0", "simulation.cells=100", "rock.changes.1.time=2.0", "estimators={}",
+                "sensors={}")  # SHORT
+    assert main(["simulate", "default", "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "swd.npz"),
+                 *[arg for setting in settings for arg in ("--set", setting)]]) == 0
+    written = SwdRecord.load(tmp_path / "swd.npz")
+    scenario = load_scenario().with_overrides(SHORT)
+    result = simulate(scenario, fmu_path)
+    sandstone = paper_rocks()["sandstone"]
+    last = result.signals["bit_force"][-10001:]  # the last 10 s at 1 ms
+    expected = GeophoneArray().record(BitPosition.of_well(scenario.well), sandstone.vp, sandstone.vs, last, 1e-3)
+    np.testing.assert_allclose(written.data, expected.data, rtol=1e-12, atol=1e-12 * np.abs(expected.data).max())
+
+
+def test_the_runs_geophones_follow_the_same_rule(fmu_path):
+    granite = paper_rocks()["granite"]
+    scenario = load_scenario().with_overrides({**SHORT, "rock.changes.1.time": 100.0,
+                                               "estimators": {"swd": {"window": 5.0}}})
+    assert simulate(scenario, fmu_path).record["swd"].vp == granite.vp
+
+
+def test_a_formation_change_inside_the_window_is_refused_before_the_run(tmp_path, capsys):
+    assert main(["simulate", "default", "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "swd.npz"),
+                 "--set", "simulation.duration=14.0", "--set", "rock.changes.1.time=8.0"]) == 1
+    assert "holds the formation change at 8 s" in capsys.readouterr().err
+    assert not (tmp_path / "m.csv").exists()
+    with pytest.raises(ValueError, match="holds the formation change at 8 s"):
+        simulate(load_scenario().with_overrides({**SHORT, "rock.changes.1.time": 8.0,
+                                                 "estimators": {"swd": {"window": 10.0}}}))
