@@ -60,7 +60,7 @@ def test_every_main_job_figure_is_in_the_outputs_docs(fmu_path):
     from cosim.simulation import simulate
     from cosim.testing import small_data
 
-    data = small_data(duration=4.0, overrides={"rock.changes": [{"time": 2.0, "name": "granite"}], "estimators": {
+    data = small_data(duration=6.0, overrides={"rock.changes": [{"time": 2.0, "name": "granite"}], "estimators": {
         "streaming": {"kernel_cells": 100}, "tracker": {"window": 1.0}, "record": {"kernel_cells": 100},
         "swd": {"window": 3.9}}})
     figures = simulate(parse_scenario(data), fmu_path).summary()
