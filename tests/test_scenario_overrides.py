@@ -8,8 +8,10 @@ its file give the same validated document, well and rocks, or the same error.
 from __future__ import annotations
 
 import copy
+import re
 import tomllib
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -48,6 +50,8 @@ SPEEDS = {
     "steps": {"initial": 5.0, "times": [1.0], "values": [6.0]},
     "csv": {"path": "record.csv", "column": "top_drive_speed"},
 }
+#: The estimator tables.
+ESTIMATOR_TABLES = tuple(estimator_schema.SCHEMA)
 #: Estimator tables the default lacks, so that each of their keys has a base.
 ESTIMATORS = {"network": {"model": "model.joblib"}, "swd": {"snr": 10.0}, "calibration": {"settle": 10.0}}
 #: Values of the keys whose values the schema cannot suggest (strings without choices).
@@ -201,3 +205,18 @@ def test_an_unknown_rock_name_is_refused_by_an_override_as_in_a_file():
         load_scenario().with_overrides({"rock.name": "basalt"})
     with pytest.raises(SchemaError, match=r"\[\[rock.changes\]\] #1 name = 'basalt' is not a rock"):
         load_scenario().with_overrides({"rock.changes.1.name": "basalt"})
+
+
+def documented_names() -> set[str]:
+    """The names docs/scenarios.md's tables document: keys (``bha.mass`` as ``mass``), kinds, estimator tables (not
+    the default values they quote)."""
+    text = (Path(__file__).resolve().parents[1] / "docs" / "scenarios.md").read_text()
+    cells = [cell for line in text.splitlines() if line.startswith("| `") for cell in line.split("|")[1:3]]
+    tokens = [token for cell in cells for token in re.findall(r"(?<!default )`([^`]+)`", cell)]
+    return {token.strip("[]").rsplit(".", 1)[-1] for token in tokens if re.fullmatch(r"\[?[a-z_][a-z_0-9.]*\]?", token)}
+
+
+def test_every_documented_key_is_one_the_property_covers():
+    covered = {path.rsplit(".", 1)[-1] for path, _, _ in schema_keys()} | set(INPUT_KINDS) | set(ESTIMATOR_TABLES)
+    documented = documented_names()
+    assert len(documented) > 60 and documented <= covered, sorted(documented - covered)
