@@ -86,22 +86,27 @@ def test_fmu_admittance(prbs_record):
     truth = _truth()
     settle = math.log(1e3) / slowest_decay(truth, BAND)
     period = detect_period(force, 1e-3)
-    data = periodic_spectra(t, force, velocity, period, settle, BAND, record_noise(force, velocity, period))
+    data = periodic_spectra(t, force, velocity, period, settle, BAND, record_noise(force, velocity, 1e-3, period))
     model = admittance(truth, 2j * math.pi * data.frequency) * data.force
     error = np.sqrt(np.mean(np.abs(data.velocity - model) ** 2) / np.mean(np.abs(model) ** 2))
     assert error < FMU_ERROR
     assert data.frequency.size > 150 and data.periods >= 4
 
 
-def test_period_of_the_drives():
-    dt, t = 1e-3, np.arange(0.0, 40.0, 1e-3)
+@pytest.mark.parametrize("dt", [1e-3, 1.024e-3, 1.3e-3], ids=["1 ms", "1.024 ms", "1.3 ms"])
+def test_period_of_the_drives(dt):
+    """In seconds, to a small fraction of a sample also where the period is no whole number of samples (10.22 s
+    is 9980.47 samples of 1.024 ms, 7861.54 of 1.3 ms): noise-free to 1e-6, noisy to a tenth of a sample (the
+    old whole-sample answer was off by up to half a sample)."""
+    t = np.arange(0.0, 40.0, dt)
     rng = np.random.default_rng(0)
     sine = np.sin(2 * math.pi * t) + 0.3 * rng.standard_normal(t.size)
-    assert detect_period(sine, dt) == 1000
+    assert detect_period(sine, dt) == pytest.approx(1.0, rel=0.5 * dt)
     from cosim.engine.sources import Chirp, Prbs
 
     prbs = Prbs("p", 0.0, 1.0, 0.02, 9, 0.01).values(t)
-    assert detect_period(prbs + 0.3 * rng.standard_normal(t.size), dt) == 10220
+    assert detect_period(prbs, dt) == pytest.approx(10.22, rel=1e-6)
+    assert detect_period(prbs + 0.3 * rng.standard_normal(t.size), dt) == pytest.approx(10.22, abs=0.1 * dt)
     with pytest.raises(ValueError, match="does not repeat"):
         detect_period(Chirp("c", 0.0, 1.0, 0.2, 20.0, 40.0).values(t), dt)
     with pytest.raises(ValueError, match="constant"):
@@ -114,9 +119,9 @@ def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
     (Cauchy-Schwarz) with J^T J = F / 2 (F the data's Fisher information) and
     ||e||^2 = FMU_ERROR^2 sum |V_k|^2 / s_k^2, s_k^2 the lines' noise variance."""
     t, force, velocity = record
-    period = round(calibrator.period_ / 1e-3)
-    data = periodic_spectra(t, force, velocity, period, calibrator.settle_, BAND,
-                            record_noise(force, velocity, period))
+    dt = float(t[1] - t[0])
+    data = periodic_spectra(t, force, velocity, calibrator.period_, calibrator.settle_, BAND,
+                            record_noise(force, velocity, dt, calibrator.period_))
     fitted = np.array([v.calibrated for v in calibrator.values_])
     y = admittance(fitted, 2j * math.pi * data.frequency)
     noise = data.velocity_noise + np.abs(y) ** 2 * data.force_noise
@@ -144,6 +149,31 @@ def test_wrong_well_recovered_noise_free(prbs_record, seed):
             informative += abs(math.log(value.assumed / true)) > limit
     assert informative >= 5
     assert bound[0] < 1e-3 and bound[1] < 2e-2
+
+
+def resampled(record, rate):
+    """The record as an acquisition clock of ``rate`` Hz samples it (linear interpolation, no noise)."""
+    t, force, velocity = record
+    sensor = Sensor(rate=rate)
+    return sensor.sample_times(t[0], t[-1]), *(sensor.measure(t, x)[1] for x in (force, velocity))
+
+
+@pytest.mark.parametrize("rate", [1e3 / 1.024, 1e3 / 1.3], ids=["1.024 ms", "1.3 ms"])
+@pytest.mark.parametrize("period", [None, 10.22], ids=["period found", "period given"])
+def test_the_same_drive_calibrates_alike_at_a_rate_that_does_not_divide_its_period(prbs_record, rate, period):
+    """A rig's clock is not synchronised with its drive: the 10.22 s PRBS is 9980.47 samples of 1.024 ms and
+    7861.54 of 1.3 ms. The noise-free record sampled at those rates calibrates, from the same wrong well, to the
+    values of the 1 ms record within 3 of their combined posterior standard deviations (which, noise-free, measure
+    how far each record repeats itself: a few 1e-7 of the travel times), the period to 1e-6."""
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
+    reference, fit = (WellCalibrator(uncertainty=0.1 / math.sqrt(3), period=period).fit(assumed, *record)
+                      for record in (prbs_record, resampled(prbs_record, rate)))
+    assert fit.period_ == pytest.approx(10.22, rel=1e-6)
+    for ours, theirs in zip(fit.values_, reference.values_, strict=True):
+        assert ours.fitted == theirs.fitted, ours.name
+        if ours.fitted:
+            assert abs(math.log(ours.calibrated / theirs.calibrated)) <= 3.0 * math.hypot(ours.std, theirs.std), \
+                ours.name
 
 
 @pytest.mark.parametrize("seed", [3, 11])
@@ -175,7 +205,7 @@ def test_what_a_sine_cannot_tell_is_reported_and_not_fitted():
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
     c = WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, result.signals["t"],
                                                            result.sampled["top_force"], result.sampled["top_velocity"])
-    assert c.lines_.tolist() == [1.0]
+    assert c.lines_.tolist() == [pytest.approx(1.0, rel=1e-6)]
     assert all(math.isinf(v.crb_std) for v in c.values_)
     held = [v for v in c.values_ if not v.fitted]
     assert len(c.not_identified_) >= 5 and [v.name for v in held] == c.not_identified_
@@ -201,7 +231,8 @@ def test_calibrated_well_has_the_fitted_values_and_moves_the_physical_ones_by_th
     ({"uncertainty": 0.0}, "uncertainty"),
     ({"band": (5.0, 1.0)}, "band"),
     ({"band": (0.2, 300.0)}, "half the Nyquist"),
-    ({"period": 10.2205}, "whole number"),
+    ({"period": 1.5e-3}, r"period = 0.0015 is out of range: allowed at least 2 samples"),
+    ({"period": -10.22}, "period"),
     ({"settle": -1.0}, "settle"),
 ])
 def test_bad_options_name_the_field(prbs_record, change, message):

@@ -53,7 +53,7 @@ from estimators._input_checks import require
 from estimators.calibration.admittance import UNITS, parameter_names, well_parameters
 from estimators.calibration.fit import cramer_rao_bound, data_cost, fisher_information, fit, slowest_decay
 from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra, record_noise
-from estimators.reconstruction.reconstructor import UNIFORM_TOLERANCE, record_step
+from estimators.reconstruction.reconstructor import record_step
 from estimators.well import Well
 
 #: A parameter is identified when the data cut its prior standard deviation at least by half.
@@ -98,7 +98,8 @@ class WellCalibrator(BaseEstimator):
 
     Parameters: ``uncertainty``, the relative standard deviation (1 sigma) of each of the user's L, E, rho,
     A, k per section and Mb; ``band`` (Hz), the frequencies fitted; ``period`` (s), the drive's, or None
-    (found from the top force, :func:`~estimators.calibration.spectra.detect_period`); ``settle`` (s) before
+    (found from the top force, :func:`~estimators.calibration.spectra.detect_period`), any number of samples
+    (a rig's clock need not divide it); ``settle`` (s) before
     the periods used, or "auto" (module docstring).
 
     Learned at :meth:`fit`: ``well_`` (the calibrated :class:`~estimators.well.Well`), ``values_`` (one
@@ -123,18 +124,18 @@ class WellCalibrator(BaseEstimator):
     def fit(self, well: Well, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> WellCalibrator:
         """Calibrate ``well`` (the user's description) on the record (t in s, uniformly sampled)."""
         t, force, velocity, band = self._checked(t, top_force, top_velocity)
-        dt = float(t[1] - t[0])
-        period = self._period_samples(force, dt)
+        dt = record_step(t)
+        period = detect_period(force, dt) if self.period is None else float(self.period)
         assumed = well_parameters(well, 1.0)
         prior = self._prior(well)
-        noise = record_noise(force, velocity, period)
-        last = periodic_spectra(t, force, velocity, period, t[-1] - t[0] + dt - period * dt, band, noise)
+        noise = record_noise(force, velocity, dt, period)
+        last = periodic_spectra(t, force, velocity, period, (t.size - round(period / dt)) * dt, band, noise)
         assumed[-1] = _scan_cutting_coefficient(assumed, last.band(self._first_band(well, *band)))
         self.decay_rate_ = slowest_decay(assumed, band)
         self.settle_ = math.log(TRANSIENT_DECAY) / self.decay_rate_ if self.settle == "auto" else float(self.settle)
         data = periodic_spectra(t, force, velocity, period, self.settle_, band, noise)
         if data.frequency.size == 0:
-            raise ValueError(f"the drive has no power at the harmonics of its period ({period * dt:g} s) in "
+            raise ValueError(f"the drive has no power at the harmonics of its period ({period:g} s) in "
                              f"{band[0]:g} to {band[1]:g} Hz: allowed a drive that excites the band (a PRBS)")
         free = (prior > 0.0) & (assumed > 0.0)
         fitted = self._continued(data, assumed, assumed, prior, free, self._first_band(well, *band))
@@ -169,10 +170,14 @@ class WellCalibrator(BaseEstimator):
                 self.uncertainty)
         low, high = (float(x) for x in self.band)
         require(0.0 < low < high, "band", "[low, high] Hz with 0 < low < high", list(self.band))
+        require(self.period is None or (isinstance(self.period, int | float) and math.isfinite(self.period)
+                                        and self.period > 0.0), "period", "a time > 0 s or None", self.period)
         require(self.settle == "auto" or (isinstance(self.settle, int | float) and 0.0 <= self.settle < math.inf),
                 "settle", "a time >= 0 s or \"auto\"", self.settle)
         t = np.asarray(t, dtype=float)
         dt = record_step(t)
+        require(self.period is None or self.period >= 2.0 * dt, "period", f"at least 2 samples ({2.0 * dt:g} s)",
+                self.period)
         require(high < 0.25 / dt, "band", f"an upper end below half the Nyquist frequency ({0.25 / dt:g} Hz), "
                 "above which the noise is measured", list(self.band))
         arrays = []
@@ -182,14 +187,6 @@ class WellCalibrator(BaseEstimator):
                     f"{t.size} finite samples, one per time", f"shape {values.shape}")
             arrays.append(values)
         return t, *arrays, (low, high)
-
-    def _period_samples(self, force: np.ndarray, dt: float) -> int:
-        if self.period is None:
-            return detect_period(force, dt)
-        samples = round(float(self.period) / dt)
-        require(samples >= 2 and abs(samples * dt - self.period) <= UNIFORM_TOLERANCE * self.period,
-                "period", f"a whole number (>= 2) of samples of {dt:g} s", self.period)
-        return samples
 
     def _prior(self, well: Well) -> np.ndarray:
         """Prior standard deviation of log p per parameter, u = ``uncertainty`` that of each of log L, log E,
