@@ -42,6 +42,13 @@ NOISE_BAND = 0.5
 #: For a floor to count as white noise, the mean powers of the lowest and highest quarters of that band must
 #: agree within this many times their sampling spread (6: a noise record fails once in 5e8).
 NOISE_FLATNESS = 6.0
+#: A flat floor counts as noise only above the signal's variance divided by this (60 dB): finer "noise" is the
+#: record's resolution (a 16-bit sensor's quantisation unless its range exceeds the signal's swing ~80-fold), which
+#: the smoother could only lose against (docs/decisions.md, "The smoother's noise floor").
+NOISE_FLOOR_SNR = 1e6
+#: ... and above the round-off of the signal's values: this fraction of their largest magnitude (double
+#: precision's 2.2e-16 and the arithmetic of a simulator, with room).
+ROUND_OFF = 1e-12
 #: Adjacent bins of a Hann-windowed periodogram are correlated: the window's spectrum (-1/4, 1/2, -1/4) gives
 #: neighbouring bins amplitude correlations -2/3 and 1/6, so powers 4/9 and 1/36, and a mean over b bins the
 #: relative variance of b / (1 + 2 (4/9 + 1/36)) independent ones.
@@ -146,6 +153,11 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     accepted only if the two quarters' log ratio lies within :data:`NOISE_FLATNESS` spreads of 0
     (and is then the band's mean); otherwise the record shows no white noise above its signal,
     and the level returned is 0.
+
+    A flat floor is also the signature of a record's resolution: one sample off by one round-off step
+    (its periodogram a constant) or values quantised finely (a uniform error of variance q^2 / 12).
+    Neither is noise the smoother can remove with profit, so a floor at or below
+    :func:`resolution_floor` is 0 too.
     """
     signal = np.asarray(signal, dtype=float)
     window = np.hanning(signal.size)  # without it the leakage of a record's low frequencies (its ends do not
@@ -158,7 +170,14 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     ratio = np.mean(low) / np.mean(high) if np.mean(high) > 0.0 else np.inf
     if not abs(np.log(ratio)) <= NOISE_FLATNESS * spread:
         return 0.0
-    return float(np.mean(upper))
+    level = float(np.mean(upper))
+    return level if level > resolution_floor(signal) else 0.0
+
+
+def resolution_floor(signal: np.ndarray) -> float:
+    """The white-noise variance (the signal's unit squared) below which a flat floor is the record's resolution,
+    not noise: the larger of var / :data:`NOISE_FLOOR_SNR` and (:data:`ROUND_OFF` max |x|)^2."""
+    return max(float(np.var(signal)) / NOISE_FLOOR_SNR, (ROUND_OFF * float(np.max(np.abs(signal)))) ** 2)
 
 
 def _odd_extension(signal: np.ndarray, anchor: int) -> tuple[np.ndarray, int]:
