@@ -98,6 +98,21 @@ def test_the_main_job_calibrates_before_its_record_estimators(fmu_path):
     np.testing.assert_array_equal(result.record["record"].bit_force, expected.bit_force)
 
 
+def test_the_main_job_calibrates_at_a_step_that_does_not_divide_the_drive(fmu_path):
+    """At a 1.024 ms communication step the PRBS's 10.22 s are 9980.47 samples: the job gives the calibrator that
+    period and it calibrates (it was refused: "allowed a whole number of samples"), the top section's travel time
+    to 1e-3 as at 1 ms."""
+    step = 1.024e-3
+    data = calibration_scenario(parse_scenario(small_data(cells=500))).data
+    data = {**{k: v for k, v in data.items() if k != "sensors"},
+            "estimators": {"calibration": {"uncertainty": 0.05}},
+            "simulation": {**data["simulation"], "step": step, "duration": round(102.2 / step) * step}}
+    result = simulate(parse_scenario(data, "calibrated job"), fmu_path)
+    calibrator = result.record["calibration"]
+    assert calibrator.period_ == pytest.approx((2 ** CALIBRATION_DRIVE["register"] - 1) * CALIBRATION_DRIVE["clock"])
+    assert result.summary()["calibration_travel_time[1]"][0] == pytest.approx(0.35, rel=1e-3)
+
+
 @pytest.mark.parametrize(("table", "fragment"), [
     ({"band": [20.0, 1.0]}, "band = [20.0, 1.0]"),
     ({"uncertainty": 2.0}, "uncertainty = 2.0 is out of range"),
