@@ -173,6 +173,20 @@ def test_bad_records_are_rejected(edit, match: str, method: str) -> None:
         reconstruct_bit(paper_well(), t, f, v, method=method, smoother=None)
 
 
+@pytest.mark.parametrize("rate", [976.6, 1111.1])
+def test_timestamps_rounded_when_written_are_a_uniform_record(rate: float) -> None:
+    """A rig's clock at 976.6 Hz (or 1111.1 Hz) has steps no decimal writes exactly: times written to the
+    microsecond (as "%.6f" does) are up to 0.5 us, 0.05 % of a sample, off its grid, and the steps between them
+    differ by 1 us, 1e-3 of a step (they were refused: "within a relative 1e-06"). They give the record's own
+    step (to the endpoints' rounding over the record); a record with a sample missing is still refused."""
+    exact = np.arange(30_000) / rate
+    written = np.round(exact, 6)
+    assert np.ptp(np.diff(written)) / np.mean(np.diff(written)) > 5e-4
+    assert record_step(written) == pytest.approx(1.0 / rate, rel=1e-7)
+    with pytest.raises(ValueError, match=r"t is not uniformly sampled: t\[\d+\] = .* samples off the uniform grid"):
+        record_step(np.delete(written, 15_000))
+
+
 def test_bad_parameters_are_rejected() -> None:
     well = paper_well()
     with pytest.raises(ValueError, match=r"method = 'fdtd' is out of range: allowed one of"):

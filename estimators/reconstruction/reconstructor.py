@@ -84,8 +84,12 @@ from estimators.reconstruction.options import DEFAULT_SMOOTHER, METHODS, SMOOTHE
 from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Well
 
-#: Relative tolerance on the time step for a record to count as uniformly sampled.
+#: Relative tolerance on the time step of a record against the step a reconstructor was fitted for.
 UNIFORM_TOLERANCE = 1e-6
+#: A record is uniformly sampled when every time lies within this fraction of a sample of the uniform grid through
+#: its ends: timestamps rounded when written (976.6 Hz written to the microsecond is 0.05 % of a sample) pass, a
+#: missing sample or a jump of a tenth of one does not; a jitter this size moves a 20 Hz line's phase by 1.3 mrad.
+TIMESTAMP_JITTER = 1e-2
 
 
 @dataclass(frozen=True)
@@ -131,7 +135,8 @@ def wave_trim(sections: tuple[WaveSection, ...], dt: float) -> int:
 
 
 def record_step(t: np.ndarray) -> float:
-    """The uniform time step of ``t`` (s); ValueError naming the fault otherwise."""
+    """The uniform time step of ``t`` (s), (t[-1] - t[0]) / (n - 1); ValueError naming the fault otherwise (a time
+    more than :data:`TIMESTAMP_JITTER` of a sample off the uniform grid through the ends)."""
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size < 2:
         raise ValueError(f"t has shape {t.shape}: allowed a 1-D array of at least 2 samples")
@@ -145,15 +150,17 @@ def record_step(t: np.ndarray) -> float:
         raise ValueError(
             f"t[{i}] = {float(t[i])!r} s is out of range: allowed strictly increasing (> {float(t[i - 1])!r} s)"
         )
-    typical = float(np.median(steps))
-    bad = np.flatnonzero(np.abs(steps - typical) > UNIFORM_TOLERANCE * typical)
+    step = float((t[-1] - t[0]) / (t.size - 1))
+    off = (t - (t[0] + step * np.arange(t.size))) / step
+    bad = np.flatnonzero(np.abs(off) > TIMESTAMP_JITTER)
     if bad.size:
         i = bad[0]
         raise ValueError(
-            f"t is not uniformly sampled: t[{i + 1}] - t[{i}] = {float(steps[i])!r} s, "
-            f"allowed {typical!r} s within a relative {UNIFORM_TOLERANCE:g}"
+            f"t is not uniformly sampled: t[{i}] = {float(t[i])!r} s is {off[i]:+.3g} samples off the uniform grid "
+            f"t[0] + k {step!r} s through the record's ends, allowed within {TIMESTAMP_JITTER:g} of a sample "
+            "(timestamps rounded when written)"
         )
-    return float((t[-1] - t[0]) / (t.size - 1))
+    return step
 
 
 def _check_signal(name: str, unit: str, values: np.ndarray, size: int) -> np.ndarray:
