@@ -61,7 +61,7 @@ def test_the_resolution_of_a_record_is_no_white_noise():
     does (the floor is 60 dB below it, or the values' round-off)."""
     t = np.arange(20_000) * DT
     constant = one_ulp_off(np.full(t.size, 6.8e-3))
-    assert resolution_floor(constant) == pytest.approx((filtering.ROUND_OFF * 6.8e-3) ** 2)
+    assert resolution_floor(constant) == pytest.approx((filtering.VALUE_ROUND_OFF * 6.8e-3) ** 2)
     assert white_noise_variance(constant) == 0.0
     sine = -855e3 + 4e3 * np.sin(2 * math.pi * t)
     assert white_noise_variance(quantised(sine, 16, 1.0)) == 0.0
@@ -104,6 +104,6 @@ def test_at_snr_5_the_smoother_keeps_its_gain(record, seed, monkeypatch):
                        for k, x in enumerate(record[2:4]))
     with_floor, plain = qualities(record, force, velocity, "wiener"), qualities(record, force, velocity, None)
     monkeypatch.setattr(filtering, "NOISE_FLOOR_SNR", math.inf)
-    monkeypatch.setattr(filtering, "ROUND_OFF", 0.0)
+    monkeypatch.setattr(filtering, "VALUE_ROUND_OFF", 0.0)
     np.testing.assert_array_equal(qualities(record, force, velocity, "wiener"), with_floor)
     assert np.all(with_floor > plain + 15.0), (plain, with_floor)

@@ -81,8 +81,8 @@ def detect_period(top_force: np.ndarray, dt: float) -> float:
     one, if that reaches :data:`PERIODIC`; ValueError when the force does not repeat within half the record (no
     periodic drive). A rig's acquisition clock is not synchronised with its drive, so the period is generally no
     whole number of samples: it is then refined (:func:`_fractional_lag`) at the largest multiple q of that lag
-    within half the record, where the autocorrelation is interpolated band-limited between its samples, and
-    divided by q (the error of the peak's place, a fraction of a sample, divided by q too)."""
+    within half the record, to the fraction of a sample where the record's parts q periods apart agree best, and
+    divided by q (the error of that place divided by q too)."""
     x = np.asarray(top_force, dtype=float) - float(np.mean(top_force))
     n = x.size
     power = np.abs(np.fft.rfft(x, 2 * n)) ** 2
@@ -223,15 +223,16 @@ def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndar
     start ``settle`` s or more after its first sample; ``noise``: the per-sample variances of :func:`record_noise`.
 
     The periods are a window of round(periods P / dt) samples ending with the record, its lines at the harmonics
-    k / P (:func:`harmonic_lines`) divided by the number of periods: the average period's DFT, exact (no leakage)
-    on a whole number of samples per period and otherwise within the fraction of a sample by which the window
-    misses whole periods, against periods P / dt samples."""
+    k / P (:func:`harmonic_lines`) divided by the number of periods: the average period's DFT. It is exact (no
+    leakage) when a period is a whole number of samples; otherwise the window misses whole periods by at most
+    half a sample, which leaks at most half of one sample's value into each line, against the periods P / dt
+    samples that make it."""
     dt = record_step(t)
     n = t.size
     first = math.ceil(settle / dt - 1e-9)
     periods, samples = whole_periods(n - first, period / dt)
     if periods < 1:
-        needed = first * dt + period
+        needed = (first - 1) * dt + period  # the last sample of a window of P / dt samples from the first
         raise ValueError(f"the record is {(n - 1) * dt:g} s long: allowed at least {needed:g} s, the "
                          f"start-up transient ({settle:.3g} s, skipped) and one period of the drive "
                          f"({period:g} s)")

@@ -48,7 +48,7 @@ NOISE_FLATNESS = 6.0
 NOISE_FLOOR_SNR = 1e6
 #: ... and above the round-off of the signal's values: this fraction of their largest magnitude (double
 #: precision's 2.2e-16 and the arithmetic of a simulator, with room).
-ROUND_OFF = 1e-12
+VALUE_ROUND_OFF = 1e-12
 #: Adjacent bins of a Hann-windowed periodogram are correlated: the window's spectrum (-1/4, 1/2, -1/4) gives
 #: neighbouring bins amplitude correlations -2/3 and 1/6, so powers 4/9 and 1/36, and a mean over b bins the
 #: relative variance of b / (1 + 2 (4/9 + 1/36)) independent ones.
@@ -176,8 +176,8 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
 
 def resolution_floor(signal: np.ndarray) -> float:
     """The white-noise variance (the signal's unit squared) below which a flat floor is the record's resolution,
-    not noise: the larger of var / :data:`NOISE_FLOOR_SNR` and (:data:`ROUND_OFF` max |x|)^2."""
-    return max(float(np.var(signal)) / NOISE_FLOOR_SNR, (ROUND_OFF * float(np.max(np.abs(signal)))) ** 2)
+    not noise: the larger of var / :data:`NOISE_FLOOR_SNR` and (:data:`VALUE_ROUND_OFF` max |x|)^2."""
+    return max(float(np.var(signal)) / NOISE_FLOOR_SNR, (VALUE_ROUND_OFF * float(np.max(np.abs(signal)))) ** 2)
 
 
 def _odd_extension(signal: np.ndarray, anchor: int) -> tuple[np.ndarray, int]:
