@@ -10,7 +10,8 @@ side friction, the only method that carries it);
 given (the two do not combine).
 
 Why the Wiener smoother by default: it measures the noise level of each top signal
-itself, so one default serves clean and noisy records. Measured on the paper's case
+itself, so one default serves clean and noisy records (a level 60 dB or more below the
+signal is the record's resolution, round-off or quantisation, and passes unsmoothed). Measured on the paper's case
 in sand (20 s, 500 cells, 5 noise realizations), Q_ac of bit force / bit velocity, dB:
 
 =====================  ===========  ===========  ===========  ===========
