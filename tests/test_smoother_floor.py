@@ -18,7 +18,7 @@ from cosim.engine.sensor import Sensor
 from cosim.scenarios.loader import load_scenario
 from estimators.metrics import quality_ac
 from estimators.reconstruction import reconstruct_bit
-from estimators.reconstruction.filtering import resolution_floor, white_noise_variance
+from estimators.reconstruction.filtering import noise_to_smooth, resolution_floor, white_noise_variance
 
 DT = 1e-3
 
@@ -55,18 +55,19 @@ def one_ulp_off(signal):
     return out
 
 
-def test_the_resolution_of_a_record_is_no_white_noise():
+def test_the_resolution_of_a_record_is_not_noise_to_smooth():
     """A constant with one sample one round-off step off has a flat periodogram, and so has a sine quantised to 16
-    bits over its swing (a uniform error of q^2/12): neither reaches the floor; white noise 50 dB below the signal
-    does (the floor is 60 dB below it, or the values' round-off)."""
+    bits over its swing (a uniform error of q^2/12): both show a white level, neither reaches the floor; white
+    noise 50 dB below the signal does (the floor is 60 dB below it, or the values' round-off)."""
     t = np.arange(20_000) * DT
     constant = one_ulp_off(np.full(t.size, 6.8e-3))
     assert resolution_floor(constant) == pytest.approx((filtering.VALUE_ROUND_OFF * 6.8e-3) ** 2)
-    assert white_noise_variance(constant) == 0.0
-    sine = -855e3 + 4e3 * np.sin(2 * math.pi * t)
-    assert white_noise_variance(quantised(sine, 16, 1.0)) == 0.0
+    assert 0.0 < white_noise_variance(constant) < resolution_floor(constant) and noise_to_smooth(constant) == 0.0
+    sine = quantised(-855e3 + 4e3 * np.sin(2 * math.pi * t), 16, 1.0)
+    step = 8e3 / 2**16
+    assert white_noise_variance(sine) == pytest.approx(step**2 / 12.0, rel=0.1) and noise_to_smooth(sine) == 0.0
     noisy = sine + np.random.default_rng(0).normal(0.0, 4e3 / math.sqrt(2e5), t.size)
-    assert white_noise_variance(noisy) == pytest.approx(4e3**2 / 2e5, rel=0.05)
+    assert noise_to_smooth(noisy) == pytest.approx(4e3**2 / 2e5, rel=0.05)
 
 
 @pytest.mark.parametrize("held", ["top_velocity", "top_force"])

@@ -4,7 +4,7 @@
   zero phase (forward-backward, ``sosfiltfilt``) on a recorded window, causal
   (``sosfilt``) when streaming.
 * A spectral Wiener smoother of the reconstructed bit signals (records only): white
-  noise levels measured on the top signals (:func:`white_noise_variance`) are
+  noise levels measured on the top signals (:func:`noise_to_smooth`: above their resolution) are
   carried to the bit by the string's exact transfer matrix
   (:func:`string_transfer_matrix`); the gain follows from the record's own
   periodogram (:func:`spectral_wiener`). Neither uses the bit-rock law.
@@ -152,12 +152,8 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     taking it for noise made the smoother cut a clean estimate down to ~30-45 dB. So the floor is
     accepted only if the two quarters' log ratio lies within :data:`NOISE_FLATNESS` spreads of 0
     (and is then the band's mean); otherwise the record shows no white noise above its signal,
-    and the level returned is 0.
-
-    A flat floor is also the signature of a record's resolution: one sample off by one round-off step
-    (its periodogram a constant) or values quantised finely (a uniform error of variance q^2 / 12).
-    Neither is noise the smoother can remove with profit, so a floor at or below
-    :func:`resolution_floor` is 0 too.
+    and the level returned is 0. (The smoother takes :func:`noise_to_smooth`: this level above the
+    record's resolution.)
     """
     signal = np.asarray(signal, dtype=float)
     window = np.hanning(signal.size)  # without it the leakage of a record's low frequencies (its ends do not
@@ -170,7 +166,18 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     ratio = np.mean(low) / np.mean(high) if np.mean(high) > 0.0 else np.inf
     if not abs(np.log(ratio)) <= NOISE_FLATNESS * spread:
         return 0.0
-    level = float(np.mean(upper))
+    return float(np.mean(upper))
+
+
+def noise_to_smooth(signal: np.ndarray) -> float:
+    """The :func:`white_noise_variance` of ``signal`` if above its :func:`resolution_floor`, else 0.
+
+    A flat floor is also the signature of a record's resolution: one sample off by one round-off step
+    (its periodogram a constant) or values quantised finely (a uniform error of variance q^2 / 12).
+    Neither is noise the smoother can remove with profit (its own distortion, the cut above
+    :data:`NOISE_BAND` x Nyquist and the ends, costs more), so the smoother leaves such a record as it is.
+    """
+    level = white_noise_variance(signal)
     return level if level > resolution_floor(signal) else 0.0
 
 

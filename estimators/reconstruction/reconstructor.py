@@ -74,9 +74,9 @@ from estimators.reconstruction.filtering import (
     default_cutoff,
     latency,
     lowpass,
+    noise_to_smooth,
     spectral_wiener,
     wave_transfer_matrix,
-    white_noise_variance,
 )
 from estimators.reconstruction.fir import split_lag
 from estimators.reconstruction.noise import LinearNoise, StackedTopNoise, TopNoise, stack_noises
@@ -381,7 +381,7 @@ class BitReconstructor(BaseEstimator):
                 *estimates: np.ndarray) -> list[np.ndarray]:
         """Spectral Wiener filter of the bit estimates (V, F) of one wave system, noise carried from the top by
         its transfer matrix without the wall's friction (none detected: the estimates pass unchanged)."""
-        top_noise = np.array([white_noise_variance(velocity), white_noise_variance(force)])
+        top_noise = np.array([noise_to_smooth(velocity), noise_to_smooth(force)])
         if not top_noise.any():
             return list(estimates)
 
