@@ -128,8 +128,8 @@ def test_the_lines_of_a_period_that_is_no_whole_number_of_samples(dt):
     f = harmonics / period
     w_k = rng.uniform(0.5, 1.5, f.size) * np.exp(2j * math.pi * rng.uniform(size=f.size))
     y = np.exp(-2j * math.pi * f * 0.35) / (1.0 + 1j * f / 5.0)
-    force = -855e3 + 1e3 * np.real(np.exp(2j * math.pi * np.outer(t, f)) @ w_k)
-    velocity = 1e-3 * np.real(np.exp(2j * math.pi * np.outer(t, f)) @ (w_k * y))
+    harmonic = np.exp(2j * math.pi * np.outer(t, f))
+    force, velocity = -855e3 + 1e3 * np.real(harmonic @ w_k), 1e-3 * np.real(harmonic @ (w_k * y))
     data = periodic_spectra(t, force, velocity, period, 0.0, (0.05, 20.0), (1e-6, 1e-18))
     assert data.periods == 5
     np.testing.assert_allclose(data.frequency, f, rtol=1e-12)
