@@ -4,7 +4,7 @@
   zero phase (forward-backward, ``sosfiltfilt``) on a recorded window, causal
   (``sosfilt``) when streaming.
 * A spectral Wiener smoother of the reconstructed bit signals (records only): white
-  noise levels measured on the top signals (:func:`white_noise_variance`) are
+  noise levels measured on the top signals (:func:`noise_to_smooth`: above their resolution) are
   carried to the bit by the string's exact transfer matrix
   (:func:`string_transfer_matrix`); the gain follows from the record's own
   periodogram (:func:`spectral_wiener`). Neither uses the bit-rock law.
@@ -42,6 +42,13 @@ NOISE_BAND = 0.5
 #: For a floor to count as white noise, the mean powers of the lowest and highest quarters of that band must
 #: agree within this many times their sampling spread (6: a noise record fails once in 5e8).
 NOISE_FLATNESS = 6.0
+#: A flat floor counts as noise only above the signal's variance divided by this (60 dB): finer "noise" is the
+#: record's resolution (a 16-bit sensor's quantisation unless its range exceeds the signal's swing ~80-fold), which
+#: the smoother could only lose against (docs/decisions.md, "The smoother's noise floor").
+NOISE_FLOOR_SNR = 1e6
+#: ... and above the round-off of the signal's values: this fraction of their largest magnitude (double
+#: precision's 2.2e-16 and the arithmetic of a simulator, with room).
+VALUE_ROUND_OFF = 1e-12
 #: Adjacent bins of a Hann-windowed periodogram are correlated: the window's spectrum (-1/4, 1/2, -1/4) gives
 #: neighbouring bins amplitude correlations -2/3 and 1/6, so powers 4/9 and 1/36, and a mean over b bins the
 #: relative variance of b / (1 + 2 (4/9 + 1/36)) independent ones.
@@ -145,7 +152,8 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     taking it for noise made the smoother cut a clean estimate down to ~30-45 dB. So the floor is
     accepted only if the two quarters' log ratio lies within :data:`NOISE_FLATNESS` spreads of 0
     (and is then the band's mean); otherwise the record shows no white noise above its signal,
-    and the level returned is 0.
+    and the level returned is 0. (The smoother takes :func:`noise_to_smooth`: this level above the
+    record's resolution.)
     """
     signal = np.asarray(signal, dtype=float)
     window = np.hanning(signal.size)  # without it the leakage of a record's low frequencies (its ends do not
@@ -159,6 +167,24 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     if not abs(np.log(ratio)) <= NOISE_FLATNESS * spread:
         return 0.0
     return float(np.mean(upper))
+
+
+def noise_to_smooth(signal: np.ndarray) -> float:
+    """The :func:`white_noise_variance` of ``signal`` if above its :func:`resolution_floor`, else 0.
+
+    A flat floor is also the signature of a record's resolution: one sample off by one round-off step
+    (its periodogram a constant) or values quantised finely (a uniform error of variance q^2 / 12).
+    Neither is noise the smoother can remove with profit (its own distortion, the cut above
+    :data:`NOISE_BAND` x Nyquist and the ends, costs more), so the smoother leaves such a record as it is.
+    """
+    level = white_noise_variance(signal)
+    return level if level > resolution_floor(signal) else 0.0
+
+
+def resolution_floor(signal: np.ndarray) -> float:
+    """The white-noise variance (the signal's unit squared) below which a flat floor is the record's resolution,
+    not noise: the larger of var / :data:`NOISE_FLOOR_SNR` and (:data:`VALUE_ROUND_OFF` max |x|)^2."""
+    return max(float(np.var(signal)) / NOISE_FLOOR_SNR, (VALUE_ROUND_OFF * float(np.max(np.abs(signal)))) ** 2)
 
 
 def _odd_extension(signal: np.ndarray, anchor: int) -> tuple[np.ndarray, int]:
