@@ -57,8 +57,9 @@ CONTEXT = {("estimate", "friction"): {"SCENARIO": "off_bottom", "MEASUREMENTS": 
 #: Output placeholders (the value of an OUTPUTS option) -> the name written in the command's directory.
 OUTPUT_NAMES = {"DIR": "out", "FILE": "out.csv", "MODEL": "model.joblib"}
 OUTPUTS = ("-o", "--output", "--swd-out")
-#: Value placeholders -> a value (T0 T1: a window of steady off-bottom rotation of the off-bottom record).
-VALUES = {"RUNS": "10", "N": "2", "T0": "20", "T1": "29", "HZ": "2.5", "S": "1", "SNR": "5",
+#: Value placeholders -> a value (T0 T1: a window of steady off-bottom rotation of the off-bottom record; RUNS:
+#: enough short runs for a network train-ml writes, CV R^2 >= 0.5).
+VALUES = {"RUNS": "40", "N": "2", "T0": "20", "T1": "29", "HZ": "2.5", "S": "1", "SNR": "5",
           "ADDR": "tcp://127.0.0.1:8786", "ADDRESS": "tcp://127.0.0.1:8786", "LOW": "0.2", "HIGH": "20", "U": "0.1"}
 #: Every simulation here: s, cells. A command that takes --set is shortened to it (the fixture's records too).
 DURATION, CELLS = 4.0, 100
