@@ -15,6 +15,17 @@ a starting Vp. ``vp_init_from``:
 
 Vp0 is clipped into the SWD search range: (31)^-1 of a poor eps can fall outside it.
 
+What each estimate assumed and where the record breaks it (:class:`RockEstimate`'s ``warnings``, printed
+as ``warning:`` lines and given in ``--json``): a number is given with a warning where it is still the
+best estimate, refused (ValueError) only where no number is meaningful (eps <= 0). The checks:
+
+* a formation change inside the window (Algorithm 2's segments disagree, :mod:`estimators.direct`);
+* a fit that explains little (``explained`` under :data:`MIN_EXPLAINED`);
+* a mostly invalid record (valid samples under :data:`MIN_VALID_FRACTION`);
+* w_f < 0 (the static description off; eps unaffected, w_f absorbs the static load);
+* Algorithm 1's start clipped into its search range;
+* for the wall friction (:func:`friction_warnings`): the bit on bottom, rotation that is not steady.
+
 Point values. The measurement files and the studies sample the top force at its point
 values (:func:`cosim.simulation.point_samples`). Noise-free Algorithm 2 is then off by
 +0.02 / +0.01 / +0.00 % in sand, sandstone, granite with the simulator's interpolated
@@ -32,7 +43,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from estimators.direct import DirectEstimator
+from estimators.direct import DirectEstimator, Segment
+from estimators.friction import FrictionEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
 from estimators.reconstruction import BitEstimate, BitReconstructor
 from estimators.reconstruction.noise import LinearNoise, stack_noises
@@ -41,6 +53,24 @@ from estimators.swd import BitPosition, SwdEstimator, SwdRecord
 from estimators.well import Well
 
 VP_INIT_SOURCES = ("xcorr", "direct", "ml")
+#: Below this share of valid samples (the string sliding) a record is mostly invalid: warned.
+MIN_VALID_FRACTION = 0.5
+#: Below this share of the bit balance's signal explained (noise taken out, :mod:`estimators.direct`) the fit
+#: explains little: warned. Measured at SNR 5 on one rock 0.97 to 1.04, across a formation change 0.19 to 0.21.
+MIN_EXPLAINED = 0.5
+#: The formation-change test's level: the segments disagree when X^2's p-value is under it and the largest
+#: segment eps exceeds the smallest by this factor (the paper's rocks differ by 3 or more; noise and model
+#: error alone stay well under it).
+CHANGE_P_VALUE = 1e-3
+CHANGE_RATIO = 1.25
+#: The friction window's bit is taken as on bottom when the weight on bit its marched force implies,
+#: w(L) + W_bha, exceeds this share of W_bha: off bottom it is 0 up to the static description's error
+#: (measured -0.06 kN of 126.4 kN on off_bottom.toml's window 20-35 s), on bottom the weight on bit (78 kN on
+#: stick_slip.toml's, 20-35 s).
+ON_BOTTOM_SHARE = 0.2
+#: The friction fit explains little when the top torque's rms misfit exceeds this share of the wall's torque
+#: mu_k S (measured 0.4 % on off_bottom.toml's steady window, 27 % in stick_slip.toml's).
+MAX_TORQUE_MISFIT = 0.1
 
 
 @dataclass(frozen=True)
@@ -56,14 +86,21 @@ class RockEstimate:
     vs: float | None = None
     vp_init: float | None = None
     noise_compensated: bool | None = None
+    r_squared: float | None = None
+    explained: float | None = None
+    valid_fraction: float | None = None
+    warnings: tuple[str, ...] = ()
 
-    def as_json(self) -> dict[str, float]:
-        """The ``--json`` object: ``intrinsic_energy_mpa``, ``wall_time_s`` and the fields estimated."""
-        out = {"intrinsic_energy_mpa": self.intrinsic_energy / 1e6, "wall_time_s": self.wall_time,
-               "reconstruction_time_s": self.reconstruction_time}
+    def as_json(self) -> dict[str, object]:
+        """The ``--json`` object: ``intrinsic_energy_mpa``, ``wall_time_s``, the fields estimated or checked and
+        ``warnings`` (a list, empty when the record breaks none of the estimator's assumptions)."""
+        out: dict[str, object] = {"intrinsic_energy_mpa": self.intrinsic_energy / 1e6, "wall_time_s": self.wall_time,
+                                  "reconstruction_time_s": self.reconstruction_time}
         optional = {"friction_weight": self.friction_weight, "vp": self.vp, "vs": self.vs, "vp_init": self.vp_init,
-                    "noise_compensated": self.noise_compensated}
+                    "noise_compensated": self.noise_compensated, "r_squared": self.r_squared,
+                    "explained": self.explained, "valid_fraction": self.valid_fraction}
         out.update({key: value for key, value in optional.items() if value is not None})
+        out["warnings"] = list(self.warnings)
         return out
 
 
@@ -100,35 +137,101 @@ def at_bit_speed(well: Well, bit_angular_velocity: np.ndarray) -> Well:
 def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
     """Algorithm 2 (batch, (40)) on a bit estimate: eps and w_f = W_bha - C, the noise of the estimate taken
     out of the fit when the estimate carries its noise model (a linear reconstruction, :func:`linear_options`);
-    with the bit's angular velocity reconstructed, the law's omega is its mean (:func:`at_bit_speed`). Every
-    sample is fitted: ValueError when the estimate marks some invalid.
+    with the bit's angular velocity reconstructed, the law's omega is its mean (:func:`at_bit_speed`). Fitted on
+    the samples the estimate marks valid (each run alone), with the checks of the module docstring.
 
-    Raises :class:`ImplausibleEstimate` when eps <= 0 or w_f < 0: the bit law (8) has w_b >= w_f >= 0
-    and a rock that resists cutting, so such numbers say the assumed well (its travel times, impedances,
-    weights) or the record does not fit, not something about the rock.
+    Raises :class:`ImplausibleEstimate` when eps <= 0: the bit law (8) has a rock that resists cutting.
     """
-    if bit.valid is not None and not np.all(bit.valid):
-        invalid = 100 * (1 - bit.valid_fraction)
-        raise ValueError(f"the axial fit uses every sample, and the reconstruction marks {invalid:.1f} % of them "
-                         "invalid (the string not sliding); allowed the joint fit (with the bit's torque and "
-                         "angular velocity) or a record where the string slides throughout")
     if bit.bit_angular_velocity is not None:
         well = at_bit_speed(well, bit.bit_angular_velocity)
+    return _axial_fit(well, bit.bit_force, bit.bit_velocity, _step(bit), bit.noise, bit.valid, float(bit.t[0]),
+                      reconstruction_time)
+
+
+def _axial_fit(well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float, noise: LinearNoise | None,
+               valid: np.ndarray | None, t0: float, reconstruction_time: float) -> RockEstimate:
+    """:class:`DirectEstimator` on the valid samples, as a :class:`RockEstimate` with its warnings; ``t0``: the
+    time (s) of the first sample, for the warnings."""
     began = time.perf_counter()
-    fit = DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise)
-    _plausible(fit.intrinsic_energy_, fit.friction_weight_)
+    fit = DirectEstimator(well).fit(bit_force, bit_velocity, dt, noise, valid)
+    valid_fraction = 1.0 if valid is None else float(np.mean(valid))
+    warnings = (_plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
+                + fit_warnings(fit, t0))
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
-                        friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_)
+                        friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
+                        r_squared=fit.r_squared_, explained=fit.explained_ if np.isfinite(fit.explained_) else None,
+                        valid_fraction=valid_fraction,
+                        warnings=tuple(warnings))
 
 
-def _plausible(intrinsic_energy: float, friction_weight: float) -> None:
-    """:class:`ImplausibleEstimate` when eps <= 0 or w_f < 0 (:func:`estimate_direct`)."""
-    problems = [f"eps = {intrinsic_energy / 1e6:.4g} MPa (allowed > 0)"] if not intrinsic_energy > 0 else []
-    if not friction_weight >= 0.0:
-        problems.append(f"w_f = {friction_weight:.6g} N (allowed >= 0)")
-    if problems:
-        raise ImplausibleEstimate(f"Algorithm 2 gives {' and '.join(problems)}: physically impossible; check that the "
-                                  "well description matches the well the measurements come from")
+def _plausible(intrinsic_energy: float, friction_weight: float) -> list[str]:
+    """:class:`ImplausibleEstimate` when eps <= 0 (no rock; no number is meaningful); the warning when w_f < 0,
+    where eps still is the best estimate: w_f = W_bha - C takes whatever static load the top signals cannot see
+    (the survey's, the mud's, the BHA weight's errors), and eps does not depend on it."""
+    if not intrinsic_energy > 0:
+        raise ImplausibleEstimate(f"Algorithm 2 gives eps = {intrinsic_energy / 1e6:.4g} MPa (allowed > 0): "
+                                  "physically impossible; check that the well description matches the well the "
+                                  "measurements come from")
+    if friction_weight >= 0.0:
+        return []
+    return [f"w_f = {friction_weight:.6g} N (allowed >= 0): the static description (survey, mud density, BHA weight) "
+            "is off by at least that load; eps does not depend on it (w_f takes the static load the top signals "
+            "cannot see), w_f is not the bit's"]
+
+
+def valid_warnings(valid_fraction: float) -> list[str]:
+    """The warning on a mostly invalid record: under :data:`MIN_VALID_FRACTION` of its samples valid."""
+    if valid_fraction >= MIN_VALID_FRACTION:
+        return []
+    return [f"only {valid_fraction:.0%} of the samples are valid (the string sliding; warned under "
+            f"{MIN_VALID_FRACTION:.0%}): the estimate rests on the minority of the record"]
+
+
+def fit_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
+    """The warnings of Algorithm 2's own checks (:mod:`estimators.direct`): a formation change inside the window
+    (the segments disagree: p-value under :data:`CHANGE_P_VALUE` and eps apart by :data:`CHANGE_RATIO`), a fit
+    that explains little (under :data:`MIN_EXPLAINED`); ``t0``: the time (s) of the fit's first sample."""
+    warnings = []
+    if formation_change(fit.segments_, fit.change_p_value_):
+        pieces = ", ".join(f"{s.intrinsic_energy / 1e6:.3g} +- {s.standard_error / 1e6:.2g} MPa at t = "
+                           f"{t0 + s.start:.1f}-{t0 + s.end:.1f} s" for s in fit.segments_)
+        warnings.append(f"eps changes along the record beyond its noise ({pieces}; p = {fit.change_p_value_:.1g}): a "
+                        "formation change inside the window? The fit assumes one rock, so its eps is none of them: "
+                        "cut the record at the change and fit each part alone")
+    if fit.explained_ < MIN_EXPLAINED:  # NaN (not determined under the noise) warns of nothing
+        warnings.append(f"the bit law explains {fit.explained_:.0%} of the bit balance's signal (noise taken out; "
+                        f"warned under {MIN_EXPLAINED:.0%}): the record breaks the fit's assumptions (one rock, the "
+                        "well as described)")
+    return warnings
+
+
+def friction_warnings(fit: FrictionEstimator, well: Well) -> list[str]:
+    """The warnings of a wall-friction fit (:class:`estimators.friction.FrictionEstimator`): the bit on bottom
+    (the weight on bit w(L) + W_bha over :data:`ON_BOTTOM_SHARE` of W_bha: mu_k then takes the bit's torque, or
+    the static description is off), and a top torque the steady model does not explain (rms misfit over
+    :data:`MAX_TORQUE_MISFIT` of mu_k S: no steady rotation in the window)."""
+    warnings = []
+    weight = well.bha_weight()
+    on_bit = fit.bit_force_ + weight
+    if on_bit > ON_BOTTOM_SHARE * weight:
+        warnings.append(f"the window's bit force w(L) = {fit.bit_force_:.4g} N puts {on_bit:.4g} N on the bit (off "
+                        f"bottom it hangs free, w(L) = -W_bha = {-weight:.4g} N; warned over {ON_BOTTOM_SHARE:.0%} of "
+                        "W_bha): the bit on bottom? mu_k then takes the bit's torque and is not the wall's (or the "
+                        "static description, survey, mud, BHA weight, is off)")
+    wall = abs(fit.kinetic_friction_ * fit.contact_integral_)
+    if fit.residual_rms_ > MAX_TORQUE_MISFIT * wall:
+        warnings.append(f"the top torque departs from the steady fit by {fit.residual_rms_:.4g} N m rms "
+                        f"({fit.residual_rms_ / wall:.0%} of the wall's torque, warned over {MAX_TORQUE_MISFIT:.0%}): "
+                        "the string does not rotate steadily in the window (stick-slip?)")
+    return warnings
+
+
+def formation_change(segments: tuple[Segment, ...], p_value: float) -> bool:
+    """Whether the segments' eps disagree beyond their noise and by more than :data:`CHANGE_RATIO`."""
+    if not p_value < CHANGE_P_VALUE:
+        return False
+    eps = [s.intrinsic_energy for s in segments]
+    return min(eps) <= 0.0 or max(eps) > CHANGE_RATIO * min(eps)
 
 
 def _white_levels(signals: Mapping[str, np.ndarray], names: tuple[str, ...]) -> dict[str, float]:
@@ -144,13 +247,15 @@ def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: flo
     """Algorithm 2 on both bit balances (:class:`estimators.JointDirectEstimator`): eps and w_f from the bit
     force, velocity, torque and angular velocity (``signals`` by the names of
     :data:`estimators.joint_direct.BIT_SIGNALS`, every ``dt`` s) on the ``valid`` samples; ``noise``: the
-    noise model of the four bit signals (channels (v, w, Omega, tau)), or None. :class:`ImplausibleEstimate` as
-    :func:`estimate_direct`."""
+    noise model of the four bit signals (channels (v, w, Omega, tau)), or None. :class:`ImplausibleEstimate` and
+    the w_f and valid-fraction warnings as :func:`estimate_direct`."""
     began = time.perf_counter()
     fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid, noise=noise)
-    _plausible(fit.intrinsic_energy_, fit.friction_weight_)
+    valid_fraction = 1.0 if valid is None else float(np.mean(valid))
+    warnings = _plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
-                        friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_)
+                        friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
+                        valid_fraction=valid_fraction, warnings=tuple(warnings))
 
 
 def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
@@ -167,25 +272,19 @@ def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: 
                              valid: np.ndarray | None = None, joint: bool = True) -> RockEstimate:
     """Algorithm 2 on recorded bit signals (a downhole sensor sub's, or a simulation's truth with noise added),
     their noise white at the level each shows (:func:`_white_levels`): jointly with the torque balance
-    (:func:`estimate_joint_direct`), or the axial balance alone (:class:`DirectEstimator`; with the bit's
-    angular velocity recorded, the law's omega is its mean), which uses every sample (``valid`` all true)."""
+    (:func:`estimate_joint_direct`), or the axial balance alone (as :func:`estimate_direct`; with the bit's
+    angular velocity recorded, the law's omega is its mean); both on the ``valid`` samples."""
     if joint:
         level = _white_levels(signals, BIT_SIGNALS)
         noise = stack_noises(white_bit_noise(dt, level["bit_velocity"], level["bit_force"]),
                              white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
         return estimate_joint_direct(well, signals, dt, valid, noise)
-    if valid is not None and not np.all(valid):
-        raise ValueError("valid: the axial fit uses every sample, and some are marked invalid; allowed the joint fit "
-                         "(with the bit's torque and angular velocity) or no invalid samples")
     if "bit_angular_velocity" in signals:
         well = at_bit_speed(well, signals["bit_angular_velocity"])
-    began = time.perf_counter()
     level = _white_levels(signals, ("bit_force", "bit_velocity"))
-    fit = DirectEstimator(well).fit(signals["bit_force"], signals["bit_velocity"], dt,
-                                    white_bit_noise(dt, level["bit_velocity"], level["bit_force"]))
-    _plausible(fit.intrinsic_energy_, fit.friction_weight_)
-    return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, 0.0, friction_weight=fit.friction_weight_,
-                        noise_compensated=fit.noise_compensated_)
+    return _axial_fit(well, signals["bit_force"], signals["bit_velocity"], dt,
+                      white_bit_noise(dt, level["bit_velocity"], level["bit_force"]), valid,
+                      float(signals["t"][0]) if "t" in signals else 0.0, 0.0)
 
 
 def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: str = "xcorr",
@@ -199,19 +298,20 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
         raise ValueError(f"vp_init_from = {vp_init_from!r} is out of range: allowed one of {VP_INIT_SOURCES}")
     began = time.perf_counter()
     estimator = SwdEstimator()
-    if vp_init_from == "direct":
-        estimator.vp_init = _vp_start(estimate_direct(well, bit).intrinsic_energy, estimator)
-    elif vp_init_from == "ml":
-        if ml_intrinsic_energy is None:
+    warnings = []
+    if vp_init_from != "xcorr":
+        if vp_init_from == "ml" and ml_intrinsic_energy is None:
             raise ValueError("vp_init_from = 'ml' needs the network's estimate (a trained model)")
-        estimator.vp_init = _vp_start(ml_intrinsic_energy(), estimator)
+        start = estimate_direct(well, bit).intrinsic_energy if vp_init_from == "direct" else ml_intrinsic_energy()
+        estimator.vp_init, clipped = _vp_start(start, estimator)
+        warnings += [clipped] if clipped else []
     estimator.fit(record, bit.bit_force, _step(bit))
     if not estimator.intrinsic_energy_ > 0.0:
         raise ImplausibleEstimate(f"Algorithm 1 gives Vp = {estimator.vp_:.6g} m/s, so eps = (31)(Vp) = "
                                   f"{estimator.intrinsic_energy_ / 1e6:.4g} MPa (allowed > 0: (31) needs Vp > "
                                   f"{vp_from_intrinsic_energy(0.0):.0f} m/s): physically impossible")
     return RockEstimate(estimator.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
-                        vp=estimator.vp_, vs=estimator.vs_, vp_init=estimator.vp_init_)
+                        vp=estimator.vp_, vs=estimator.vs_, vp_init=estimator.vp_init_, warnings=tuple(warnings))
 
 
 #: How far the bit position of an SWD record may lie from the well's (m, and rad of inclination): the record
@@ -232,10 +332,15 @@ def check_record_well(record: SwdRecord, well: Well) -> None:
                          f"{distance:g} m and {np.degrees(angle):g} deg (a record of another well or depth?)")
 
 
-def _vp_start(intrinsic_energy: float, estimator: SwdEstimator) -> float:
-    """(31)^-1 of eps (Pa), clipped into the estimator's Vp range (m/s)."""
+def _vp_start(intrinsic_energy: float, estimator: SwdEstimator) -> tuple[float, str | None]:
+    """(31)^-1 of eps (Pa), clipped into the estimator's Vp range (m/s), and the warning when clipped."""
     low, high = estimator.vp_bounds
-    return float(np.clip(vp_from_intrinsic_energy(intrinsic_energy), low, high))
+    vp = vp_from_intrinsic_energy(intrinsic_energy)
+    start = float(np.clip(vp, low, high))
+    if start == vp:
+        return start, None
+    return start, (f"the starting Vp (31)^-1(eps = {intrinsic_energy / 1e6:.4g} MPa) = {vp:.6g} m/s is outside "
+                   f"Algorithm 1's search range {low:g} to {high:g} m/s: started at {start:g} m/s")
 
 
 def _step(bit: BitEstimate) -> float:

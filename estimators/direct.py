@@ -19,15 +19,39 @@ constant coefficients, so it holds exactly for the filtered signals too (a linea
 time-invariant filter commutes with d/dt and passes C with unit DC gain): the batch
 fit (:class:`DirectEstimator`) uses the zero-phase filter (scipy sosfiltfilt) and drops
 `edge` seconds at each end where it is not settled, dv_b/dt by second-order central
-differences (numpy gradient). The online fit (:class:`OnlineDirectEstimator`) band-passes
+differences (numpy gradient); with a ``valid`` mask each run of valid samples is filtered on its own
+and loses its edges (as :class:`estimators.joint_direct.JointDirectEstimator`). The online fit
+(:class:`OnlineDirectEstimator`) band-passes
 causally, which also takes C to 0, and fits on a sliding window.
+
+What the batch fit assumes, and how it checks it on the record (:class:`DirectEstimator`): one rock
+(eps constant) over the record, and a record the law (37) explains. The fitted window is cut into
+segments of at most :data:`SEGMENT` s, each fitted alone; with eps_k the segments' estimates and s_k
+their standard errors, the segments agree when
+
+    X^2 = sum_k (eps_k - eps_w)^2 / s_k^2,   eps_w = sum_k eps_k s_k^-2 / sum_k s_k^-2,
+
+is within chi^2 with K - 1 degrees of freedom (p-value ``change_p_value_``). s_k is the
+heteroskedasticity and autocorrelation consistent (Newey-West, Bartlett weights over :data:`HAC_LAG` s)
+standard error of the slope: the equation error is coloured (the low-pass, the reconstruction's noise
+spectrum) and the regressor periodic, so the independent-sample formula would understate it by the
+correlation time. ``r_squared_`` is the plain R^2 = 1 - mean r^2 / var psi of (37), which the noise in psi
+holds down (0.06 in sand at SNR 5, where the noise is 90 % of var psi); ``explained_`` the share of psi's
+signal the law explains, the noise taken out of both: 1 - (mean r^2 - var r~) / (var psi - R_psi_psi), with
+var r~ = R_psi_psi + 2 k eps R_phi_psi + k^2 eps^2 R_phi_phi (k = a zeta) the residual a right law leaves
+(NaN where the noise is over :data:`MAX_NOISE_SHARE` of var psi: the difference is then mostly noise;
+R^2 without a noise model). Measured at SNR 5, 60 s: 0.97 to 1.04 in granite and sandstone, 0.19 to 0.21
+across granite then sandstone.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import casadi as ca
 import numpy as np
 from scipy.signal import butter, sosfilt, sosfiltfilt, sosfreqz
+from scipy.stats import chi2
 
 from estimators._input_checks import positive, require, samples
 from estimators.reconstruction.noise import LinearNoise
@@ -35,6 +59,16 @@ from estimators.well import Well
 
 #: The fit needs at least this many samples after the edges are dropped.
 MIN_SAMPLES = 10
+#: The formation-change test (module docstring): segments of at most SEGMENT s, none shorter than MIN_SEGMENT s
+#: (a record whose fitted window holds fewer than two is not tested); Bartlett window of the standard errors
+#: (s). Measured on the paper's case, 60 s at SNR 5, nine records of one rock (granite, sandstone, sand; 3
+#: seeds): X^2 with 5 degrees of freedom 2.5 to 9.7 (mean 5.5, chi^2(5)'s is 5); granite then sandstone at
+#: 20 s: 112 to 146.
+SEGMENT = 10.0
+MIN_SEGMENT = 4.0
+HAC_LAG = 1.0
+#: ``explained_`` is not determined where the noise is over this share of var psi.
+MAX_NOISE_SHARE = 0.8
 # Internal units of the regression: eps in MPa, forces in kN, so both unknowns are O(1..100).
 _EPS_UNIT = 1e6
 _FORCE_UNIT = 1e3
@@ -48,8 +82,9 @@ def _regressor_filter(cutoff: float, order: int, dt: float) -> np.ndarray:
     return butter(order, cutoff, fs=1.0 / dt, output="sos")
 
 
-def regressor_noise(well: Well, noise: LinearNoise, *, cutoff: float = 10.0, order: int = 2) -> tuple[float, float]:
-    """Per-sample covariance (R_phi_phi, R_phi_psi) of the noise in the regressors (38) of
+def regressor_noise(well: Well, noise: LinearNoise, *, cutoff: float = 10.0, order: int = 2
+                    ) -> tuple[float, float, float]:
+    """Per-sample covariance (R_phi_phi, R_phi_psi, R_psi_psi) of the noise in the regressors (38) of
     :func:`bit_regressors`, for bit estimates whose noise is ``noise`` (channels (v, w)): phi = B v / omega,
     psi = Mb D B v - B w with B the zero-phase low-pass (|B|^2) and D the central difference
     (i sin(2 pi f dt) / dt)."""
@@ -63,7 +98,7 @@ def regressor_noise(well: Well, noise: LinearNoise, *, cutoff: float = 10.0, ord
         return np.array([[b / omega, np.zeros_like(b)], [mb * d * b, -b]])
 
     covariance = noise.then(regressors, length=round(8.0 / (cutoff * dt))).covariance()
-    return float(covariance[0, 0]), float(covariance[0, 1])
+    return float(covariance[0, 0]), float(covariance[0, 1]), float(covariance[1, 1])
 
 
 def bit_regressors(well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float, *,
@@ -90,7 +125,7 @@ def _regressor_scale(well: Well) -> float:
 
 
 def fit_bit_balance(well: Well, phi: np.ndarray, psi: np.ndarray,
-                    noise: tuple[float, float] | None = None) -> tuple[float, float]:
+                    noise: tuple[float, ...] | None = None) -> tuple[float, float]:
     """Batch least squares (40): (eps (Pa), C (N)) minimizing sum (psi + a zeta eps phi - C)^2.
 
     Linear in (eps, C), so the minimum is the solution of the 2x2 normal equations,
@@ -98,7 +133,7 @@ def fit_bit_balance(well: Well, phi: np.ndarray, psi: np.ndarray,
     regressor centred the normal matrix is diagonal, hence well conditioned whatever
     the scales of phi and psi.
 
-    noise: the per-sample covariance (R_phi_phi in (m/rad)^2, R_phi_psi in m/rad N) of the noise
+    noise: the per-sample covariance (R_phi_phi in (m/rad)^2, R_phi_psi in m/rad N[, R_psi_psi]) of the noise
     in (phi, psi), when known (:func:`regressor_noise`). Least squares on noisy regressors is
     biased (errors in variables): sum phi^2 holds n R_phi_phi of noise and sum phi psi holds
     n R_phi_psi, which pull eps toward zero and aside. Both are taken out of the normal
@@ -123,14 +158,57 @@ def fit_bit_balance(well: Well, phi: np.ndarray, psi: np.ndarray,
     return eps * _EPS_UNIT, constant * _FORCE_UNIT
 
 
+def valid_runs(mask: np.ndarray, min_length: int) -> list[slice]:
+    """The maximal runs of True in ``mask`` at least ``min_length`` samples long, as slices."""
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
+    return [slice(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= min_length]
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One segment's fit of the formation-change test: [start, end] (s from the record's first sample), eps and
+    its standard error (Pa)."""
+
+    start: float
+    end: float
+    intrinsic_energy: float
+    standard_error: float
+
+
+def slope_standard_error(x: np.ndarray, residual: np.ndarray, lags: int, denominator: float) -> float:
+    """Newey-West standard error of a least-squares slope: sqrt(sum_|l|<=lags (1 - |l|/(lags+1)) gamma_l) /
+    denominator, gamma_l the autocovariance sums of z = (x - mean x) r at lag l (samples), ``denominator`` the
+    slope's normal-equation entry (sum (x - mean x)^2, less the noise's share when compensated)."""
+    z = (x - np.mean(x)) * residual
+    spectrum = np.fft.rfft(z, 2 * z.size)
+    gamma = np.fft.irfft(spectrum * np.conj(spectrum))[:min(lags, z.size - 1) + 1]
+    weights = 1.0 - np.arange(gamma.size) / (lags + 1.0)
+    return float(np.sqrt(max(gamma[0] + 2.0 * np.sum(weights[1:] * gamma[1:]), 0.0)) / denominator)
+
+
+def _segment_bounds(times: np.ndarray, dt: float) -> list[np.ndarray]:
+    """Masks of the segments of the fitted samples at ``times`` (s): equal cuts of their span, each at most
+    :data:`SEGMENT` s, those with under :data:`MIN_SEGMENT` s of samples dropped."""
+    span = float(times[-1] - times[0])
+    if span < 2 * MIN_SEGMENT:
+        return []
+    count = max(2, int(np.ceil(span / SEGMENT)))
+    edges = times[0] + span * np.arange(count + 1) / count
+    masks = [(times >= a) & (times <= b if k == count - 1 else times < b)
+             for k, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True))]
+    return [m for m in masks if m.sum() * dt >= MIN_SEGMENT]
+
+
 class DirectEstimator:
     """Algorithm 2 in batch: eps and C from a record of the (reconstructed) bit force and velocity.
 
     Parameters: the well (Mb, a, zeta, omega, W_bha), the Butterworth cutoff (Hz) and
     order, and edge (s), the length dropped at each end where the filter is not settled.
     Learned: intrinsic_energy_ (Pa), constant_ C (N), friction_weight_ = W_bha - C (N),
-    residual_rms_ (N), the rms misfit of (37), and ``noise_compensated_``: whether the fit took
-    the estimates' noise out (:func:`fit_bit_balance`; given a noise model to :meth:`fit`).
+    residual_rms_ (N), the rms misfit of (37), ``noise_compensated_``: whether the fit took
+    the estimates' noise out (:func:`fit_bit_balance`; given a noise model to :meth:`fit`); and what the
+    record says of the fit's assumptions (module docstring): ``r_squared_``, ``explained_``, ``segments_``
+    (:class:`Segment` each) and ``change_p_value_`` (NaN with fewer than two segments), ``samples_``.
     """
 
     def __init__(self, well: Well, cutoff: float = 10.0, order: int = 2, edge: float = 0.5) -> None:
@@ -140,24 +218,78 @@ class DirectEstimator:
         self.edge = edge
 
     def fit(self, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float,
-            noise: LinearNoise | None = None) -> DirectEstimator:
+            noise: LinearNoise | None = None, valid: np.ndarray | None = None) -> DirectEstimator:
         """Fit (40) to w(t, L) (N) and v_b (m/s) sampled every dt (s); ``noise``: the estimates' noise model
         (:attr:`estimators.reconstruction.BitEstimate.noise`), to take out of the fit, or None (plain least
-        squares, biased toward zero by the noise in the regressor)."""
-        phi, psi = bit_regressors(self.well, bit_force, bit_velocity, dt, cutoff=self.cutoff, order=self.order)
+        squares, biased toward zero by the noise in the regressor); ``valid``: the samples the fit may use (one
+        flag each; default all), each run of them filtered alone."""
+        dt = positive(dt, "dt")
+        bit_force = samples(bit_force, "bit_force", MIN_SAMPLES)
+        bit_velocity = samples(bit_velocity, "bit_velocity", MIN_SAMPLES)
+        require(bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force",
+                bit_velocity.size)
+        mask = np.ones(bit_force.size, bool) if valid is None else np.asarray(valid, dtype=bool)
+        require(mask.shape == bit_force.shape, "valid.shape", f"{bit_force.shape}, one flag per sample", mask.shape)
         drop = round(self.edge / dt)
-        kept = phi.size - 2 * drop
-        require(kept >= MIN_SAMPLES, "len(bit_force)",
-                f">= {2 * drop + MIN_SAMPLES} samples ({MIN_SAMPLES} plus edge = {self.edge:g} s at each end)",
-                phi.size)
-        phi, psi = phi[drop:phi.size - drop], psi[drop:psi.size - drop]
+        runs = valid_runs(mask, 2 * drop + MIN_SAMPLES)
+        require(bool(runs), "len(bit_force)" if valid is None else "valid",
+                f">= {2 * drop + MIN_SAMPLES} samples ({MIN_SAMPLES} plus edge = {self.edge:g} s at each end)"
+                + ("" if valid is None else " in one run of valid samples"),
+                bit_force.size if valid is None else f"{int(mask.sum())} valid, longest run too short")
+        pieces = [bit_regressors(self.well, bit_force[r], bit_velocity[r], dt, cutoff=self.cutoff, order=self.order)
+                  for r in runs]
+        keep = [slice(drop, r.stop - r.start - drop) for r in runs]
+        phi = np.concatenate([p[0][k] for p, k in zip(pieces, keep, strict=True)])
+        psi = np.concatenate([p[1][k] for p, k in zip(pieces, keep, strict=True)])
+        times = dt * np.concatenate([np.arange(r.start + drop, r.stop - drop) for r in runs])
         covariance = None if noise is None else regressor_noise(self.well, noise, cutoff=self.cutoff, order=self.order)
         self.noise_compensated_ = covariance is not None
         self.intrinsic_energy_, self.constant_ = fit_bit_balance(self.well, phi, psi, covariance)
         self.friction_weight_ = self.well.bha_weight() - self.constant_
-        residual = psi + self.well.bit.radius * self.well.bit.zeta * self.intrinsic_energy_ * phi - self.constant_
+        residual = self._residual(phi, psi, self.intrinsic_energy_, self.constant_)
         self.residual_rms_ = float(np.sqrt(np.mean(residual**2)))
+        self.r_squared_ = float(1.0 - np.mean(residual**2) / np.var(psi))
+        self.explained_ = self._explained(residual, psi, covariance)
+        self.samples_ = int(phi.size)
+        self.segments_ = tuple(self._segment(phi[m], psi[m], times[m], dt, covariance)
+                               for m in _segment_bounds(times, dt))
+        self.change_p_value_ = self._change_p_value()
         return self
+
+    def _residual(self, phi: np.ndarray, psi: np.ndarray, intrinsic_energy: float, constant: float) -> np.ndarray:
+        """The misfit of (37), psi + a zeta eps phi - C (N)."""
+        return psi + self.well.bit.radius * self.well.bit.zeta * intrinsic_energy * phi - constant
+
+    def _explained(self, residual: np.ndarray, psi: np.ndarray, covariance: tuple[float, ...] | None) -> float:
+        """The share of psi's signal the law explains, the noise taken out (module docstring)."""
+        if covariance is None:
+            return self.r_squared_
+        r_phi_phi, r_phi_psi, r_psi_psi = covariance
+        if r_psi_psi > MAX_NOISE_SHARE * np.var(psi):
+            return float("nan")
+        k = self.well.bit.radius * self.well.bit.zeta * self.intrinsic_energy_
+        noise = r_psi_psi + 2.0 * k * r_phi_psi + k * k * r_phi_phi
+        return float(1.0 - (np.mean(residual**2) - noise) / (np.var(psi) - r_psi_psi))
+
+    def _segment(self, phi, psi, times, dt, covariance) -> Segment:
+        """One segment fitted alone, with the slope's Newey-West standard error."""
+        eps, constant = fit_bit_balance(self.well, phi, psi, covariance)
+        x = self.well.bit.radius * self.well.bit.zeta * phi  # N per Pa
+        denominator = float(np.sum((x - x.mean()) ** 2))
+        if covariance is not None:
+            denominator -= x.size * (self.well.bit.radius * self.well.bit.zeta) ** 2 * covariance[0]
+        error = slope_standard_error(x, self._residual(phi, psi, eps, constant), round(HAC_LAG / dt),
+                                     max(denominator, 1e-300))
+        return Segment(float(times[0]), float(times[-1]), eps, error)
+
+    def _change_p_value(self) -> float:
+        """P-value of X^2 (module docstring) under one rock; NaN with fewer than two segments."""
+        if len(self.segments_) < 2:
+            return float("nan")
+        eps = np.array([s.intrinsic_energy for s in self.segments_])
+        weight = 1.0 / np.maximum([s.standard_error**2 for s in self.segments_], 1e-300)
+        mean = np.sum(weight * eps) / np.sum(weight)
+        return float(chi2.sf(np.sum(weight * (eps - mean) ** 2), eps.size - 1))
 
 
 class OnlineDirectEstimator:

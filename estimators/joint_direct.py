@@ -43,7 +43,7 @@ import numpy as np
 from scipy.signal import butter, sosfilt, sosfilt_zi, sosfiltfilt, sosfreqz
 
 from estimators._input_checks import positive, require, samples
-from estimators.direct import MIN_SAMPLES
+from estimators.direct import MIN_SAMPLES, valid_runs
 from estimators.reconstruction.noise import LinearNoise, TopNoise, stack_noises
 from estimators.well import Well
 
@@ -95,12 +95,6 @@ def _check_signals(bit_force, bit_velocity, bit_torque, bit_angular_velocity, va
             "> 0 rad/s on every valid sample (d = v_b / Omega_b; mark stick phases invalid)",
             float(omega.min()) if omega.size else None)
     return arrays, mask
-
-
-def valid_runs(mask: np.ndarray, min_length: int) -> list[slice]:
-    """The maximal runs of True in ``mask`` at least ``min_length`` samples long, as slices."""
-    edges = np.flatnonzero(np.diff(np.concatenate(([0], mask.astype(np.int8), [0]))))
-    return [slice(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= min_length]
 
 
 def _regressor_noise(well: Well, response: Callable[[np.ndarray], np.ndarray], length: int, noise: LinearNoise,

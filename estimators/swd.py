@@ -53,6 +53,8 @@ Estimator (:class:`SwdEstimator`), Algorithm 1 with three choices of ours:
 from __future__ import annotations
 
 import math
+import zipfile
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -71,6 +73,8 @@ from estimators.well import Survey, Well
 MIN_RECEIVERS = 3
 #: Component names of a record, in the order of its first axis.
 COMPONENTS = ("radial", "transverse")
+#: The arrays of a record's .npz file (:meth:`SwdRecord.save`).
+RECORD_ARRAYS = ("data", "receiver_x", "t0", "dt", "bit", "components")
 #: Default sample interval of the geophone records, s (1 kHz).
 DEFAULT_DT = 1e-3
 
@@ -230,12 +234,28 @@ class SwdRecord:
 
     @classmethod
     def load(cls, path: str | Path) -> SwdRecord:
-        """Read a record written by :meth:`save`; checks it like a new one."""
-        with np.load(path) as archive:
-            components = tuple(str(c) for c in archive["components"])
-            require(components == COMPONENTS, f"{path}: components", f"{COMPONENTS}", components)
-            return cls(archive["data"], archive["receiver_x"], float(archive["t0"]), float(archive["dt"]),
-                       BitPosition(*(float(v) for v in archive["bit"])))
+        """Read a record written by :meth:`save`; checks it like a new one. Every fault (no such file, not a .npz
+        archive, a truncated or damaged one, an array missing or malformed) is one ValueError naming the file."""
+        what = f"{path}: not an SWD record (the .npz of drillcosim simulate --swd-out)"
+        try:
+            archive = np.load(path, allow_pickle=False)
+        except OSError as e:
+            raise ValueError(f"{path}: cannot read ({e.strerror or e})") from None
+        except (ValueError, EOFError, zipfile.BadZipFile):
+            raise ValueError(f"{what}: not a .npz archive, or a truncated one") from None
+        if not isinstance(archive, np.lib.npyio.NpzFile):
+            raise ValueError(f"{what}: a single array (.npy), not a .npz archive")
+        with archive:
+            missing = [name for name in RECORD_ARRAYS if name not in archive.files]
+            if missing:
+                raise ValueError(f"{what}: no array {', '.join(missing)} (allowed {', '.join(RECORD_ARRAYS)})")
+            try:
+                components = tuple(str(c) for c in archive["components"])
+                require(components == COMPONENTS, "components", f"{COMPONENTS}", components)
+                return cls(archive["data"], archive["receiver_x"], float(archive["t0"]), float(archive["dt"]),
+                           BitPosition(*(float(v) for v in archive["bit"])))
+            except (ValueError, TypeError, EOFError, zipfile.BadZipFile, zlib.error) as e:
+                raise ValueError(f"{what}: {e}") from None
 
 
 def _gather(data: object, n_receivers: int) -> np.ndarray:

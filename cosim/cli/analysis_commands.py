@@ -43,8 +43,10 @@ def positive_seconds(text: str) -> float:
 def reconstruct(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from cosim.cli.estimate_commands import print_warnings
     from cosim.engine.recorder import write_csv
     from cosim.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, read_measurements
+    from cosim.rock_estimation import valid_warnings
     from cosim.scenarios.loader import load_well
     from estimators.metrics import stick_slip_severity
     from estimators.reconstruction import reconstruct_bit
@@ -53,7 +55,7 @@ def reconstruct(args: argparse.Namespace) -> int:
     out = output_file(args.output, args.overwrite, inputs=(args.measurements, args.scenario))
     well = load_well(args.scenario)
     options = reconstruction_options(args, well)
-    record = read_measurements(args.measurements)
+    record = read_measurements(args.measurements, well)
     calibrated, calibrator = calibrated_from_args(args, well, record)
     if calibrator is not None:
         from cosim.calibration_report import report_lines
@@ -79,6 +81,7 @@ def reconstruct(args: argparse.Namespace) -> int:
           f"{'; with torsion' if torsion else ''}")
     print(f"valid: {estimate.valid_fraction:.1%} of the samples"
           + ("" if estimate.valid is not None else " (no side friction)"))
+    print_warnings(valid_warnings(estimate.valid_fraction))
     if severity is not None:
         truth = record["bit_angular_velocity"][np.isin(record["t"], estimate.t)] if "bit_angular_velocity" in record \
             else None

@@ -57,7 +57,7 @@ def calibrated_from_args(args: argparse.Namespace, well: Well, measurements: dic
     from cosim.measurements import read_measurements
 
     path = args.calibrate or args.measurements
-    record = read_measurements(path) if args.calibrate else measurements
+    record = read_measurements(path, well) if args.calibrate else measurements
     try:
         calibrator = calibrate(well, record["t"], record["top_force"], record["top_velocity"],
                                calibration_options(args))

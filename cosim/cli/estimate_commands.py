@@ -6,8 +6,11 @@ SWD_RECORD`` (Algorithm 1, ``--vp-init-from xcorr|direct|ml``) and ``friction SC
 --window T0 T1 ...`` (mu_k from off-bottom rotation, :mod:`estimators.friction`); the scenario gives
 the well the estimators assume. ``--json`` prints one JSON object on
 stdout: ``intrinsic_energy_mpa``, ``wall_time_s`` (the estimator, reconstruction
-excluded), ``reconstruction_time_s`` and what the action estimates (``friction_weight``
-N, ``vp``, ``vs``, ``vp_init`` m/s).
+excluded), ``reconstruction_time_s``, what the action estimates (``friction_weight``
+N, ``vp``, ``vs``, ``vp_init`` m/s), what it checked (``r_squared``, ``explained``, ``valid_fraction``) and
+``warnings``: a list of one-line texts, each where the record breaks what the estimator assumes (a formation
+change inside the window, mostly invalid samples, a fit that explains little, the static description off,
+the bit on bottom for friction); the human form prints each as a ``drillcosim: warning: ...`` line on stderr.
 
 Registry: an action is registered with :func:`action` (name, one-line help,
 ``configure(parser)``) on a handler ``run(args) -> exit code``; modules listed in
@@ -21,9 +24,10 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import sys
 from collections.abc import Callable
 
-from cosim.cli import Handler, command
+from cosim.cli import PROG, Handler, command
 from cosim.cli.calibration_options import add_calibration_arguments, calibrated_from_args
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, reconstruction_options
 
@@ -61,16 +65,26 @@ def estimate(args: argparse.Namespace) -> int:
     return args.estimate_handler(args)
 
 
-def print_estimate(result: dict[str, float], as_json: bool) -> None:
-    """One JSON object, or one human line, on stdout."""
+def print_estimate(result: dict[str, object], as_json: bool) -> None:
+    """One JSON object, or one human line, on stdout; the ``warnings`` a result carries, in the object or as
+    ``drillcosim: warning: ...`` lines on stderr."""
     if as_json:
         print(json.dumps(result))
         return
+    result = dict(result)
+    warnings = result.pop("warnings", [])
     units = {"intrinsic_energy_mpa": "MPa", "friction_weight": "N", "vp": "m/s", "vs": "m/s", "vp_init": "m/s",
              "wall_time_s": "s", "reconstruction_time_s": "s", "viscous_coefficient": "N m s/rad",
              "torque_offset": "N m", "contact_integral": "N m", "bit_force": "N", "residual_rms": "N m"}
     print(", ".join(f"{key.removesuffix('_mpa').removesuffix('_s')} = {value:.6g} {units.get(key, '')}".rstrip()
                     for key, value in result.items()))
+    print_warnings(warnings)
+
+
+def print_warnings(warnings: list[str]) -> None:
+    """Each warning as one ``drillcosim: warning: ...`` line on stderr."""
+    for warning in warnings:
+        print(f"{PROG}: warning: {warning}", file=sys.stderr)
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -96,7 +110,7 @@ def _bit_estimate(args: argparse.Namespace, linear: bool = False, torsion: bool 
     from estimators.reconstruction import BitReconstructor, record_step
 
     given = load_well(args.scenario)
-    record = read_measurements(args.measurements)
+    record = read_measurements(args.measurements, given)
     has_top = all(name in record for name in TORSION_TOP)
     if torsion is None:
         torsion = has_top and given.has_torsion
@@ -178,7 +192,7 @@ def _recorded_direct(args: argparse.Namespace):
     from estimators.reconstruction import record_step
 
     well = load_well(args.scenario)
-    record = read_measurements(args.measurements)
+    record = read_measurements(args.measurements, well)
     torsion = all(name in record for name in TORSION_TRUTH)
     missing = [name for name in TRUTH + (TORSION_TRUTH if args.balances == "joint" else ()) if name not in record]
     if missing:
@@ -209,16 +223,15 @@ def _swd_args(p: argparse.ArgumentParser) -> None:
 @action("swd", "Algorithm 1: Vp, Vs and eps = (31)(Vp) from an SWD record and the reconstructed bit force",
         _swd_args)
 def swd(args: argparse.Namespace) -> int:
+    from cosim.measurements import check_sample_interval
     from cosim.rock_estimation import check_record_well, estimate_swd
     from cosim.scenarios.loader import load_well
     from estimators.swd import SwdRecord
 
     if (args.vp_init_from == "ml") != (args.ml_model is not None):
         raise ValueError("--vp-init-from ml and --ml-model MODEL go together")
-    try:
-        record = SwdRecord.load(args.swd_record)
-    except (OSError, KeyError, ValueError) as e:
-        raise ValueError(f"{args.swd_record}: not a valid SWD record ({e})") from None
+    record = SwdRecord.load(args.swd_record)
+    check_sample_interval(f"{args.swd_record}: dt", record.dt, load_well(args.scenario), declared_in=None)
     try:
         check_record_well(record, load_well(args.scenario))
     except ValueError as e:
@@ -267,12 +280,13 @@ def friction(args: argparse.Namespace) -> int:
     import numpy as np
 
     from cosim.measurements import TORSION_TOP, read_measurements
+    from cosim.rock_estimation import friction_warnings
     from cosim.scenarios.loader import load_well
     from estimators.friction import FrictionEstimator
     from estimators.reconstruction.filtering import white_noise_variance
 
     well = load_well(args.scenario)
-    record = read_measurements(args.measurements)
+    record = read_measurements(args.measurements, well)
     if not all(name in record for name in TORSION_TOP):
         raise ValueError(f"{args.measurements}: estimate friction needs the columns {','.join(TORSION_TOP)}")
     t = record["t"]
@@ -291,5 +305,5 @@ def friction(args: argparse.Namespace) -> int:
     print_estimate({"kinetic_friction": fit.kinetic_friction_, "viscous_coefficient": fit.viscous_coefficient_,
                     "torque_offset": fit.torque_offset_, "contact_integral": fit.contact_integral_,
                     "bit_force": fit.bit_force_, "residual_rms": fit.residual_rms_,
-                    "wall_time_s": time.perf_counter() - began}, args.json)
+                    "wall_time_s": time.perf_counter() - began, "warnings": friction_warnings(fit, well)}, args.json)
     return 0

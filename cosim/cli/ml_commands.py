@@ -106,7 +106,7 @@ def estimate_ml(args: argparse.Namespace) -> int:
 
     model = load_model(args.model)
     well = load_well(args.scenario) if args.scenario else model.well
-    record = read_measurements(args.measurements)
+    record = read_measurements(args.measurements, well)
     began = time.perf_counter()
     try:
         eps, friction_weight = model.predict_measurements(record["t"], record["top_force"], record["top_velocity"],

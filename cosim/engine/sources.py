@@ -283,11 +283,11 @@ def read_csv_column(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarr
     return table["t"], table[column]
 
 
-def read_csv_columns(path: str | Path, columns: Sequence[str]) -> dict[str, np.ndarray]:
+def read_csv_columns(path: str | Path, columns: Sequence[str], time: str = "t") -> dict[str, np.ndarray]:
     """The named columns of a CSV file with a header line, as float arrays; the file is read once.
 
     Every row must have as many fields as the header; the named columns must hold finite numbers;
-    ``t``, when named, must be strictly increasing. Errors name the file, the line and the column
+    the ``time`` column, when named, must be strictly increasing. Errors name the file, the line and the column
     (line 1 is the header).
     """
     path = Path(path)
@@ -318,10 +318,11 @@ def read_csv_columns(path: str | Path, columns: Sequence[str]) -> dict[str, np.n
         row, col = bad[0]
         raise ValueError(f"{path}:{row + 2}: {columns[col]} = {float(values[row, col])!r}: allowed finite numbers")
     table = {name: values[:, k] for k, name in enumerate(columns)}
-    if "t" in table:
-        wrong = np.flatnonzero(np.diff(table["t"]) <= 0.0)
+    if time in table:
+        wrong = np.flatnonzero(np.diff(table[time]) <= 0.0)
         if wrong.size:
             k = wrong[0]
-            raise ValueError(f"{path}:{k + 3}: t = {table['t'][k + 1]} s is not after {table['t'][k]} s "
+            unit = " s" if time == "t" else ""
+            raise ValueError(f"{path}:{k + 3}: {time} = {table[time][k + 1]}{unit} is not after {table[time][k]}{unit} "
                              "(time must be strictly increasing)")
     return table

@@ -1,0 +1,161 @@
+"""What the record estimators assume, and how they say the record breaks it: warnings (Algorithm 2's formation
+change, a fit that explains little, mostly invalid samples, the static description off), time units, SWD record
+files. Short simulations (100 cells), noise added here at SNR 5 as ``[sensors]`` does (sigma = std / sqrt(5))."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+from cli_harness import in_process as drillcosim
+
+from cosim.engine.recorder import write_csv
+from cosim.measurements import read_measurements
+from cosim.rock_estimation import (MIN_VALID_FRACTION, estimate_direct, estimate_recorded_direct, fit_warnings,
+                                   linear_options)
+from cosim.scenarios.loader import apply_overrides, paper_case, parse_scenario
+from cosim.simulation import simulate
+from cosim.testing import small_data
+from estimators.direct import DirectEstimator
+from estimators.reconstruction import BitReconstructor, record_step
+
+DURATION = 30.0
+CHANGE = 10.0
+CELLS = ("--kernel-cells", "100")
+
+
+def _record(data: dict) -> dict[str, np.ndarray]:
+    return simulate(parse_scenario(data, "test"), progress=False).measurements()
+
+
+@pytest.fixture(scope="module")
+def clean():
+    """Noise-free 30 s records: granite, sandstone, and granite entering sandstone at 10 s."""
+    base = {"simulation.duration": DURATION, "simulation.cells": 100}
+    records = {rock: _record(small_data(DURATION, 100, {"rock": {"name": rock}, "sensors": {}}))
+               for rock in ("granite", "sandstone")}
+    change = apply_overrides(paper_case().data, {**base, "rock.changes": [{"time": CHANGE, "name": "sandstone"}]})
+    del change["sensors"]
+    records["change"] = _record(change)
+    return records
+
+
+def _noisy(record: dict, seed: int) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    return {**record, **{k: record[k] + rng.normal(0.0, np.std(record[k]) / np.sqrt(5.0), record[k].size)
+                         for k in ("top_force", "top_velocity")}}
+
+
+def _direct(record: dict):
+    """Algorithm 2 as ``estimate direct`` runs it (linear reconstruction, 100 kernel cells)."""
+    well = paper_case().well
+    options = linear_options({"kernel_cells": 100})
+    bit = BitReconstructor(**options).fit(well, record_step(record["t"])).reconstruct(
+        record["t"], record["top_force"], record["top_velocity"])
+    return estimate_direct(well, bit)
+
+
+def _changes(estimate) -> list[str]:
+    return [w for w in estimate.warnings if "formation change" in w]
+
+
+def test_a_formation_change_inside_the_window_warns(clean):
+    for seed in range(3):
+        estimate = _direct(_noisy(clean["change"], seed))
+        assert _changes(estimate), estimate.warnings
+        assert estimate.explained < 0.5  # the one-rock law explains little across the change
+        assert estimate.as_json()["warnings"] == list(estimate.warnings)
+
+
+@pytest.mark.parametrize("rock", ["granite", "sandstone"])
+def test_one_rock_does_not_warn_at_snr_5(clean, rock):
+    for seed in range(4):
+        estimate = _direct(_noisy(clean[rock], seed))
+        assert estimate.warnings == (), estimate.warnings
+        assert estimate.explained > 0.8
+
+
+def test_the_change_test_locates_the_change(clean):
+    """Noise-free: the first segment (to about the change at 10 s) gives granite's eps, the last sandstone's."""
+    well = paper_case().well
+    record = clean["change"]
+    dt = record_step(record["t"])
+    fit = DirectEstimator(well).fit(record["bit_force"], record["bit_velocity"], dt)
+    first, last = fit.segments_[0], fit.segments_[-1]
+    assert first.start < CHANGE < last.start
+    assert first.intrinsic_energy == pytest.approx(175e6, rel=0.1)
+    assert last.intrinsic_energy == pytest.approx(57e6, rel=0.05)
+    assert fit_warnings(fit)
+
+
+def test_mostly_invalid_samples_warn_and_give_the_number(clean):
+    """The axial fit on recorded bit signals with a valid column: fitted on the valid runs, warned under 50 %."""
+    well = paper_case().well
+    record = clean["sandstone"]
+    dt = record_step(record["t"])
+    valid = np.zeros(record["t"].size, bool)
+    valid[: round(0.4 * valid.size)] = True
+    few = estimate_recorded_direct(well, record, dt, valid, joint=False)
+    assert few.intrinsic_energy == pytest.approx(57e6, rel=0.02)
+    assert few.valid_fraction == pytest.approx(0.4, abs=1e-3)
+    assert any(f"under {MIN_VALID_FRACTION:.0%}" in w and "40%" in w for w in few.warnings), few.warnings
+    valid[: round(0.6 * valid.size)] = True
+    assert estimate_recorded_direct(well, record, dt, valid, joint=False).warnings == ()
+
+
+def test_negative_friction_weight_warns_and_keeps_eps(clean):
+    """A static description off (the mud 5 times too dense: W_bha far too low) makes w_f < 0; eps, which does not
+    depend on W_bha, is given with the warning instead of a refusal."""
+    well = paper_case().well
+    heavy = dataclasses.replace(well, mud_density=5 * well.mud_density)
+    record = clean["sandstone"]
+    dt = record_step(record["t"])
+    nominal = estimate_recorded_direct(well, record, dt, joint=False)
+    off = estimate_recorded_direct(heavy, record, dt, joint=False)
+    assert off.friction_weight < 0.0 < nominal.friction_weight
+    assert off.intrinsic_energy == pytest.approx(nominal.intrinsic_energy, rel=1e-9)
+    assert any("static description" in w for w in off.warnings) and nominal.warnings == ()
+
+
+def _write(path, record: dict, t_name: str = "t", scale: float = 1.0):
+    columns = {t_name if k == "t" else k: (v * scale if k == "t" else v) for k, v in record.items()}
+    write_csv(path, columns)
+    return path
+
+
+@pytest.mark.parametrize("header", ["t[ms]", "t [ms]", "t (ms)", "t_ms"])
+def test_declared_time_units_are_converted(clean, tmp_path, header):
+    record = clean["sandstone"]
+    path = _write(tmp_path / "ms.csv", record, header, 1e3)
+    assert np.allclose(read_measurements(path, paper_case().well)["t"], record["t"], rtol=1e-12)
+
+
+def test_undeclared_milliseconds_are_refused_naming_the_unit(clean, tmp_path):
+    path = _write(tmp_path / "ms.csv", clean["sandstone"], "t", 1e3)
+    for command in (("estimate", "direct", "default", str(path)),
+                    ("reconstruct", "default", str(path), "-o", str(tmp_path / "bit.csv"))):
+        code, out, err = drillcosim(*command, *CELLS)
+        assert code == 1 and err.count("\n") == 1, err
+        assert "sample interval 1 s" in err and "t[ms]" in err and "cutoff" not in err, err
+    assert not (tmp_path / "bit.csv").exists()
+
+
+def test_unknown_time_unit(clean, tmp_path):
+    path = _write(tmp_path / "d.csv", clean["sandstone"], "t[days]")
+    with pytest.raises(ValueError, match=r"unit 'days' unknown; allowed .* ms"):
+        read_measurements(path)
+
+
+def test_cli_prints_the_warnings_and_json_lists_them(clean, tmp_path):
+    path = _write(tmp_path / "change.csv", _noisy(clean["change"], 0))
+    code, out, err = drillcosim("estimate", "direct", "default", str(path), *CELLS)
+    assert code == 0 and "intrinsic_energy" in out
+    assert "drillcosim: warning: eps changes along the record" in err
+    code, out, err = drillcosim("estimate", "direct", "default", str(path), "--json", *CELLS)
+    result = json.loads(out)
+    assert any("formation change" in w for w in result["warnings"]) and 0 < result["r_squared"] < 1
+    clean_path = _write(tmp_path / "granite.csv", _noisy(clean["granite"], 0))
+    code, out, err = drillcosim("estimate", "direct", "default", str(clean_path), "--json", *CELLS)
+    assert code == 0 and json.loads(out)["warnings"] == [] and err == ""
