@@ -116,6 +116,35 @@ def test_missing_record_file_and_ml_start(files):
            match="--vp-init-from ml and --ml-model MODEL go together")
 
 
+def test_a_file_that_is_no_swd_record_is_named(files, tmp_path):
+    """A truncated .npz, a CSV, a single .npy array, a record missing an array: one line naming the file, no
+    traceback, no allow_pickle advice."""
+    scenario, measurements, record = files
+    truncated = tmp_path / "truncated.npz"
+    truncated.write_bytes(record.read_bytes()[:20000])
+    np.save(tmp_path / "one.npy", np.zeros(3))
+    with np.load(record) as archive:
+        arrays = {k: v for k, v in archive.items() if k != "dt"}
+    np.savez(tmp_path / "no_dt.npz", **arrays)
+    cases = ((truncated, "not a .npz archive, or a truncated one"), (measurements, "not a .npz archive"),
+             (tmp_path / "one.npy", "a single array (.npy)"), (tmp_path / "no_dt.npz", "no array dt"))
+    for path, message in cases:
+        result = drillcosim("estimate", "swd", str(scenario), str(measurements), str(path), *CELLS)
+        assert result.returncode == 1 and result.stderr.count("\n") == 1, result.stderr
+        assert f"{path}: not an SWD record" in result.stderr and message in result.stderr, result.stderr
+        assert "pickle" not in result.stderr
+
+
+def test_an_swd_record_with_dt_in_milliseconds_is_refused(files, tmp_path):
+    scenario, measurements, record = files
+    with np.load(record) as archive:
+        arrays = dict(archive)
+    arrays["dt"] = arrays["dt"] * 1e3
+    np.savez(tmp_path / "ms.npz", **arrays)
+    _fails("estimate", "swd", str(scenario), str(measurements), str(tmp_path / "ms.npz"),
+           match="ms.npz: dt: sample interval 1 s is implausible for the well")
+
+
 def test_geophones_need_the_rocks_velocities(tmp_path):
     data = small_data(duration=1.0, cells=50)
     data["rock"] = {"name": "my shale", "intrinsic_energy": 57e6, "vs": 1500.0}  # no catalogue rock: no vp

@@ -102,6 +102,33 @@ def test_on_bottom_the_hanging_check_fails(off_bottom):
     assert abs(fit.bit_force_ / well.bha_weight() + 1) > 0.3
 
 
+def test_friction_warns_of_the_bit_on_bottom(off_bottom):
+    """The warnings of the fit: none on the steady off-bottom windows; on the drilling start (the bit on bottom)
+    the weight on bit the marched force implies."""
+    from cosim.rock_estimation import friction_warnings
+
+    well, s = off_bottom
+    for span in (SLOW, FAST):
+        fit = FrictionEstimator(well).fit(*(s[k] for k in SIGNALS), valid=window(s["t"], span))
+        assert friction_warnings(fit, well) == []
+    drilling = FrictionEstimator(well).fit(*(s[k] for k in SIGNALS), valid=window(s["t"], (1.0, 4.9)))
+    assert any("the bit on bottom?" in w for w in friction_warnings(drilling, well))
+
+
+def test_estimate_friction_prints_the_warning(off_bottom, tmp_path):
+    from cli_harness import in_process
+
+    from cosim.engine.recorder import write_csv
+
+    _, s = off_bottom
+    path = tmp_path / "m.csv"
+    write_csv(path, {k: s[k] for k in ("t", *SIGNALS)})
+    code, out, err = in_process("estimate", "friction", "off_bottom", str(path), "--window", "1", "4.9")
+    assert code == 0 and "kinetic_friction" in out and "drillcosim: warning: the window's bit force" in err
+    code, out, err = in_process("estimate", "friction", "off_bottom", str(path), "--window", "20", "35", "--json")
+    assert code == 0 and '"warnings": []' in out and err == ""
+
+
 def noisy_estimates(well, s, seeds, viscous: str) -> np.ndarray:
     t = s["t"]
     spans = (SLOW,) if viscous == "model" else (SLOW, FAST)

@@ -13,8 +13,13 @@ from cli_harness import in_process as drillcosim
 
 from cosim.engine.recorder import write_csv
 from cosim.measurements import read_measurements
-from cosim.rock_estimation import (MIN_VALID_FRACTION, estimate_direct, estimate_recorded_direct, fit_warnings,
-                                   linear_options)
+from cosim.rock_estimation import (
+    MIN_VALID_FRACTION,
+    estimate_direct,
+    estimate_recorded_direct,
+    fit_warnings,
+    linear_options,
+)
 from cosim.scenarios.loader import apply_overrides, paper_case, parse_scenario
 from cosim.simulation import simulate
 from cosim.testing import small_data
