@@ -137,13 +137,14 @@ def at_bit_speed(well: Well, bit_angular_velocity: np.ndarray) -> Well:
 def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
     """Algorithm 2 (batch, (40)) on a bit estimate: eps and w_f = W_bha - C, the noise of the estimate taken
     out of the fit when the estimate carries its noise model (a linear reconstruction, :func:`linear_options`);
-    with the bit's angular velocity reconstructed, the law's omega is its mean (:func:`at_bit_speed`). Fitted on
+    with the bit's angular velocity reconstructed, the law's omega is its mean on the valid samples
+    (:func:`at_bit_speed`). Fitted on
     the samples the estimate marks valid (each run alone), with the checks of the module docstring.
 
     Raises :class:`ImplausibleEstimate` when eps <= 0: the bit law (8) has a rock that resists cutting.
     """
     if bit.bit_angular_velocity is not None:
-        well = at_bit_speed(well, bit.bit_angular_velocity)
+        well = at_bit_speed(well, bit.bit_angular_velocity[bit.valid_mask])
     return _axial_fit(well, bit.bit_force, bit.bit_velocity, _step(bit), bit.noise, bit.valid, float(bit.t[0]),
                       reconstruction_time)
 
@@ -280,7 +281,8 @@ def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: 
                              white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
         return estimate_joint_direct(well, signals, dt, valid, noise)
     if "bit_angular_velocity" in signals:
-        well = at_bit_speed(well, signals["bit_angular_velocity"])
+        omega = np.asarray(signals["bit_angular_velocity"])
+        well = at_bit_speed(well, omega if valid is None else omega[valid])
     level = _white_levels(signals, ("bit_force", "bit_velocity"))
     return _axial_fit(well, signals["bit_force"], signals["bit_velocity"], dt,
                       white_bit_noise(dt, level["bit_velocity"], level["bit_force"]), valid,

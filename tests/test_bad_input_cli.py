@@ -64,12 +64,19 @@ def test_reconstruct_never_overwrites_its_input_nor_an_existing_file(files, tmp_
                       *CELLS).returncode == 0
 
 
-def test_direct_refuses_a_physically_impossible_estimate(files, tmp_path):
+def test_direct_warns_of_a_static_description_off(files, tmp_path):
     """The record of a well in 1200 kg/m^3 mud read as if the mud weighed 1800 kg/m^3: the buoyed weight the
-    estimator subtracts is wrong by ~150 kN, and the friction weight it infers comes out negative."""
-    _, measurements, _, data = files
+    estimator subtracts is wrong by ~150 kN, and the friction weight it infers comes out negative. eps does not
+    depend on it: given, with the warning."""
+    scenario, measurements, _, data = files
     wrong = write_scenario(tmp_path / "heavy-mud.toml", {**data, "string": {**data["string"], "mud_density": 1800.0}})
-    _fails(drillcosim("estimate", "direct", str(wrong), str(measurements), *CELLS), "physically impossible")
+    code, out, err = drillcosim("estimate", "direct", str(wrong), str(measurements), "--json", *CELLS)
+    assert code == 0, err
+    given = json.loads(out)
+    nominal = json.loads(drillcosim("estimate", "direct", str(scenario), str(measurements), "--json", *CELLS).stdout)
+    assert given["friction_weight"] < 0.0 < nominal["friction_weight"]
+    assert given["intrinsic_energy_mpa"] == pytest.approx(nominal["intrinsic_energy_mpa"], rel=1e-9)
+    assert any("static description" in w for w in given["warnings"]) and nominal["warnings"] == []
 
 
 def test_swd_refuses_a_record_of_another_bit_position(files, tmp_path):

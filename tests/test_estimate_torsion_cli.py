@@ -61,8 +61,10 @@ def test_a_valid_column_selects_the_samples(torsion_files, tmp_path):
     write_csv(tmp_path / "valid.csv", {**columns, "valid": valid})
     masked = _estimate(str(scenario), str(tmp_path / "valid.csv"), "--bit-signals", "recorded")
     assert masked["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.03)
-    _fails("estimate", "direct", str(scenario), str(tmp_path / "valid.csv"), "--bit-signals", "recorded",
-           "--balances", "axial", match="some are marked invalid")
+    # the axial fit takes the same samples (each valid run alone), as the joint one does
+    axial = _estimate(str(scenario), str(tmp_path / "valid.csv"), "--bit-signals", "recorded", "--balances", "axial")
+    assert axial["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.03)
+    assert axial["valid_fraction"] == masked["valid_fraction"] == pytest.approx(1 - 1000 / valid.size)
 
 
 def test_reconstructed_bit_signals_use_both_balances(torsion_files):

@@ -89,7 +89,8 @@ def print_warnings(warnings: list[str]) -> None:
 
 def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML) giving the well the estimator assumes, or 'default'")
-    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]")
+    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]; "
+                   "t in s, or in the unit its header declares (t[ms], t (ms), t_ms)")
 
 
 def _options(p: argparse.ArgumentParser) -> None:
@@ -160,7 +161,8 @@ def _direct_args(p: argparse.ArgumentParser) -> None:
 
 
 @action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states "
-        "(with torsion jointly with the torque balance)", _direct_args)
+        "(with torsion jointly with the torque balance), on the valid samples; warns of a formation change "
+        "inside the record, a fit that explains little, mostly invalid samples and w_f < 0", _direct_args)
 def direct(args: argparse.Namespace) -> int:
     from cosim.rock_estimation import estimate_direct, estimate_reconstructed_joint
 
