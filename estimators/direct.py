@@ -251,8 +251,8 @@ class DirectEstimator:
         self.r_squared_ = float(1.0 - np.mean(residual**2) / np.var(psi))
         self.explained_ = self._explained(residual, psi, covariance)
         self.samples_ = int(phi.size)
-        self.segments_ = tuple(self._segment(phi[m], psi[m], times[m], dt, covariance)
-                               for m in _segment_bounds(times, dt))
+        segments = (self._segment(phi[m], psi[m], times[m], dt, covariance) for m in _segment_bounds(times, dt))
+        self.segments_ = tuple(segment for segment in segments if segment is not None)
         self.change_p_value_ = self._change_p_value()
         return self
 
@@ -271,9 +271,13 @@ class DirectEstimator:
         noise = r_psi_psi + 2.0 * k * r_phi_psi + k * k * r_phi_phi
         return float(1.0 - (np.mean(residual**2) - noise) / (np.var(psi) - r_psi_psi))
 
-    def _segment(self, phi, psi, times, dt, covariance) -> Segment:
-        """One segment fitted alone, with the slope's Newey-West standard error."""
-        eps, constant = fit_bit_balance(self.well, phi, psi, covariance)
+    def _segment(self, phi, psi, times, dt, covariance) -> Segment | None:
+        """One segment fitted alone, with the slope's Newey-West standard error; None where the segment's regressor
+        is too flat or too noisy for a fit of its own (:func:`fit_bit_balance`'s checks): it is left out."""
+        try:
+            eps, constant = fit_bit_balance(self.well, phi, psi, covariance)
+        except ValueError:
+            return None
         x = self.well.bit.radius * self.well.bit.zeta * phi  # N per Pa
         denominator = float(np.sum((x - x.mean()) ** 2))
         if covariance is not None:

@@ -24,6 +24,7 @@ from cosim.scenarios.loader import apply_overrides, paper_case, parse_scenario
 from cosim.simulation import simulate
 from cosim.testing import small_data
 from estimators.direct import DirectEstimator
+from estimators.joint_direct import white_bit_noise
 from estimators.reconstruction import BitReconstructor, record_step
 
 DURATION = 30.0
@@ -37,10 +38,10 @@ def _record(data: dict) -> dict[str, np.ndarray]:
 
 @pytest.fixture(scope="module")
 def clean():
-    """Noise-free 30 s records: granite, sandstone, and granite entering sandstone at 10 s."""
+    """Noise-free 30 s records: granite, sandstone, sand, and granite entering sandstone at 10 s."""
     base = {"simulation.duration": DURATION, "simulation.cells": 100}
     records = {rock: _record(small_data(DURATION, 100, {"rock": {"name": rock}, "sensors": {}}))
-               for rock in ("granite", "sandstone")}
+               for rock in ("granite", "sandstone", "sand")}
     change = apply_overrides(paper_case().data, {**base, "rock.changes": [{"time": CHANGE, "name": "sandstone"}]})
     del change["sensors"]
     records["change"] = _record(change)
@@ -74,12 +75,13 @@ def test_a_formation_change_inside_the_window_warns(clean):
         assert estimate.as_json()["warnings"] == list(estimate.warnings)
 
 
-@pytest.mark.parametrize("rock", ["granite", "sandstone"])
+@pytest.mark.parametrize("rock", ["granite", "sandstone", "sand"])
 def test_one_rock_does_not_warn_at_snr_5(clean, rock):
     for seed in range(4):
         estimate = _direct(_noisy(clean[rock], seed))
         assert estimate.warnings == (), estimate.warnings
-        assert estimate.explained > 0.8
+        # in sand the noise is over 80 % of the bit balance's signal: the explained share is not determined
+        assert estimate.explained is None if rock == "sand" else estimate.explained > 0.8
 
 
 def test_the_change_test_locates_the_change(clean):
@@ -93,6 +95,21 @@ def test_the_change_test_locates_the_change(clean):
     assert first.intrinsic_energy == pytest.approx(175e6, rel=0.1)
     assert last.intrinsic_energy == pytest.approx(57e6, rel=0.05)
     assert fit_warnings(fit)
+
+
+def test_a_segment_too_noisy_to_fit_alone_is_left_out(clean):
+    """A record whose bit stands still for its last 12 s, with white noise on the velocity (0.1 mm/s, in the
+    noise model): the whole record is fitted, the still segment, whose regressor is all noise, is left out."""
+    well = paper_case().well
+    record = clean["sandstone"]
+    dt = record_step(record["t"])
+    velocity, force = record["bit_velocity"].copy(), record["bit_force"].copy()
+    still = record["t"] > DURATION - 12.0
+    velocity[still], force[still] = velocity[still][0], force[still][0]
+    velocity += np.random.default_rng(0).normal(0.0, 1e-4, velocity.size)
+    fit = DirectEstimator(well).fit(force, velocity, dt, white_bit_noise(dt, 1e-8, 0.0))
+    assert len(fit.segments_) == 2 and all(s.start < DURATION - 12.0 for s in fit.segments_)
+    assert np.isfinite(fit.change_p_value_)
 
 
 def test_mostly_invalid_samples_warn_and_give_the_number(clean):
