@@ -56,7 +56,7 @@ VP_INIT_SOURCES = ("xcorr", "direct", "ml")
 #: Below this share of valid samples (the string sliding) a record is mostly invalid: warned.
 MIN_VALID_FRACTION = 0.5
 #: Below this share of the bit balance's signal explained (noise taken out, :mod:`estimators.direct`) the fit
-#: explains little: warned. Measured at SNR 5 on one rock 0.97 to 1.04, across a formation change 0.19 to 0.21.
+#: explains little: warned. Measured at SNR 5, 60 s, on one rock 0.94 to 1.04, across a formation change 0.19 to 0.21.
 MIN_EXPLAINED = 0.5
 #: The formation-change test's level: the segments disagree when X^2's p-value is under it and the largest
 #: segment eps exceeds the smallest by this factor (the paper's rocks differ by 3 or more; noise and model

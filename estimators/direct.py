@@ -40,7 +40,7 @@ holds down (0.06 in sand at SNR 5, where the noise is 90 % of var psi); ``explai
 signal the law explains, the noise taken out of both: 1 - (mean r^2 - var r~) / (var psi - R_psi_psi), with
 var r~ = R_psi_psi + 2 k eps R_phi_psi + k^2 eps^2 R_phi_phi (k = a zeta) the residual a right law leaves
 (NaN where the noise is over :data:`MAX_NOISE_SHARE` of var psi: the difference is then mostly noise;
-R^2 without a noise model). Measured at SNR 5, 60 s: 0.97 to 1.04 in granite and sandstone, 0.19 to 0.21
+R^2 without a noise model). Measured at SNR 5, 60 s: 0.94 to 1.04 in granite and sandstone, 0.19 to 0.21
 across granite then sandstone.
 """
 
@@ -62,8 +62,8 @@ MIN_SAMPLES = 10
 #: The formation-change test (module docstring): segments of at most SEGMENT s, none shorter than MIN_SEGMENT s
 #: (a record whose fitted window holds fewer than two is not tested); Bartlett window of the standard errors
 #: (s). Measured on the paper's case, 60 s at SNR 5, nine records of one rock (granite, sandstone, sand; 3
-#: seeds): X^2 with 5 degrees of freedom 2.5 to 9.7 (mean 5.5, chi^2(5)'s is 5); granite then sandstone at
-#: 20 s: 112 to 146.
+#: seeds): X^2 with 5 degrees of freedom 2.3 to 8.8 (mean 4.7, chi^2(5)'s is 5); granite then sandstone at
+#: 20 s: 79 to 99.
 SEGMENT = 10.0
 MIN_SEGMENT = 4.0
 HAC_LAG = 1.0

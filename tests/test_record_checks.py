@@ -181,3 +181,18 @@ def test_cli_prints_the_warnings_and_json_lists_them(clean, tmp_path):
     clean_path = _write(tmp_path / "granite.csv", _noisy(clean["granite"], 0))
     code, out, err = drillcosim("estimate", "direct", "default", str(clean_path), "--json", *CELLS)
     assert code == 0 and json.loads(out)["warnings"] == [] and err == ""
+
+
+@pytest.fixture(scope="module")
+def stick_slip(tmp_path_factory):
+    """20 s of the embedded stick_slip scenario: the string sticks most of the time."""
+    path = tmp_path_factory.mktemp("stick") / "m.csv"
+    code, _, err = drillcosim("simulate", "stick_slip", "-o", str(path), "--set", "simulation.duration=20")
+    assert code == 0, err
+    return path
+
+
+def test_a_mostly_invalid_record_warns_in_reconstruct(stick_slip, tmp_path):
+    code, out, err = drillcosim("reconstruct", "stick_slip", str(stick_slip), "-o", str(tmp_path / "b.csv"), *CELLS)
+    assert code == 0 and err.count("\n") == 1, err
+    assert "drillcosim: warning: only " in err and "valid (the string sliding; warned under 50%)" in err
