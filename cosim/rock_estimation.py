@@ -115,8 +115,8 @@ def reconstruct(reconstructor: BitReconstructor, t: np.ndarray, top_force: np.nd
 
 
 class ImplausibleEstimate(ValueError):
-    """An estimate no rock and no bit can have (e.g. eps <= 0 or w_f < 0): most often the well the estimator
-    assumes is not the one the measurements come from."""
+    """An estimate no rock can have (eps <= 0): most often the well the estimator assumes is not the one the
+    measurements come from. (w_f < 0 is a warning: it says the static description is off, not the rock.)"""
 
 
 def linear_options(options: Mapping[str, object] | None) -> dict[str, object]:
@@ -138,8 +138,8 @@ def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0
     """Algorithm 2 (batch, (40)) on a bit estimate: eps and w_f = W_bha - C, the noise of the estimate taken
     out of the fit when the estimate carries its noise model (a linear reconstruction, :func:`linear_options`);
     with the bit's angular velocity reconstructed, the law's omega is its mean on the valid samples
-    (:func:`at_bit_speed`). Fitted on
-    the samples the estimate marks valid (each run alone), with the checks of the module docstring.
+    (:func:`at_bit_speed`). Fitted on the samples the estimate marks valid (each run alone), with the checks of
+    the module docstring.
 
     Raises :class:`ImplausibleEstimate` when eps <= 0: the bit law (8) has a rock that resists cutting.
     """
@@ -161,8 +161,7 @@ def _axial_fit(well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: 
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
                         r_squared=fit.r_squared_, explained=fit.explained_ if np.isfinite(fit.explained_) else None,
-                        valid_fraction=valid_fraction,
-                        warnings=tuple(warnings))
+                        valid_fraction=valid_fraction, warnings=tuple(warnings))
 
 
 def _plausible(intrinsic_energy: float, friction_weight: float) -> list[str]:

@@ -233,9 +233,10 @@ def swd(args: argparse.Namespace) -> int:
     if (args.vp_init_from == "ml") != (args.ml_model is not None):
         raise ValueError("--vp-init-from ml and --ml-model MODEL go together")
     record = SwdRecord.load(args.swd_record)
-    check_sample_interval(f"{args.swd_record}: dt", record.dt, load_well(args.scenario), declared_in=None)
+    assumed = load_well(args.scenario)
+    check_sample_interval(f"{args.swd_record}: dt", record.dt, assumed, declared_in=None)
     try:
-        check_record_well(record, load_well(args.scenario))
+        check_record_well(record, assumed)
     except ValueError as e:
         raise ValueError(f"{args.swd_record} with {args.scenario}: {e}") from None
     well, bit, elapsed, measured, calibration = _bit_estimate(args)
