@@ -21,8 +21,8 @@ fit (:class:`DirectEstimator`) uses the zero-phase filter (scipy sosfiltfilt) an
 `edge` seconds at each end where it is not settled, dv_b/dt by second-order central
 differences (numpy gradient); with a ``valid`` mask each run of valid samples is filtered on its own
 and loses its edges (as :class:`estimators.joint_direct.JointDirectEstimator`). The online fit
-(:class:`OnlineDirectEstimator`) band-passes
-causally, which also takes C to 0, and fits on a sliding window.
+(:class:`OnlineDirectEstimator`) band-passes causally, which also takes C to 0, and fits on a sliding
+window.
 
 What the batch fit assumes, and how it checks it on the record (:class:`DirectEstimator`): one rock
 (eps constant) over the record, and a record the law (37) explains. The fitted window is cut into
