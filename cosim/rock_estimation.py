@@ -19,7 +19,8 @@ What each estimate assumed and where the record breaks it (:class:`RockEstimate`
 as ``warning:`` lines and given in ``--json``): a number is given with a warning where it is still the
 best estimate, refused (ValueError) only where no number is meaningful (eps <= 0). The checks:
 
-* a formation change inside the window (Algorithm 2's segments disagree, :mod:`estimators.direct`);
+* a formation change inside the window (Algorithm 2's segments disagree, :mod:`estimators.direct`; for the
+  joint fit on its axial balance);
 * a fit that explains little (``explained`` under :data:`MIN_EXPLAINED`);
 * a mostly invalid record (valid samples under :data:`MIN_VALID_FRACTION`);
 * w_f < 0 (the static description off; eps unaffected, w_f absorbs the static load);
@@ -189,20 +190,42 @@ def valid_warnings(valid_fraction: float) -> list[str]:
 
 def fit_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
     """The warnings of Algorithm 2's own checks (:mod:`estimators.direct`): a formation change inside the window
-    (the segments disagree: p-value under :data:`CHANGE_P_VALUE` and eps apart by :data:`CHANGE_RATIO`), a fit
-    that explains little (under :data:`MIN_EXPLAINED`); ``t0``: the time (s) of the fit's first sample."""
-    warnings = []
-    if formation_change(fit.segments_, fit.change_p_value_):
-        pieces = ", ".join(f"{s.intrinsic_energy / 1e6:.3g} +- {s.standard_error / 1e6:.2g} MPa at t = "
-                           f"{t0 + s.start:.1f}-{t0 + s.end:.1f} s" for s in fit.segments_)
-        warnings.append(f"eps changes along the record beyond its noise ({pieces}; p = {fit.change_p_value_:.1g}): a "
-                        "formation change inside the window? The fit assumes one rock, so its eps is none of them: "
-                        "cut the record at the change and fit each part alone")
+    (:func:`change_warnings`) and a fit that explains little (under :data:`MIN_EXPLAINED`); ``t0``: the time (s)
+    of the fit's first sample."""
+    warnings = change_warnings(fit, t0)
     if fit.explained_ < MIN_EXPLAINED:  # NaN (not determined under the noise) warns of nothing
         warnings.append(f"the bit law explains {fit.explained_:.0%} of the bit balance's signal (noise taken out; "
                         f"warned under {MIN_EXPLAINED:.0%}): the record breaks the fit's assumptions (one rock, the "
                         "well as described)")
     return warnings
+
+
+def change_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
+    """The warning of a formation change inside the window: the axial fit's segments disagree (p-value under
+    :data:`CHANGE_P_VALUE`, eps apart by :data:`CHANGE_RATIO`); it lists them, at ``t0`` (s) + their times."""
+    if not formation_change(fit.segments_, fit.change_p_value_):
+        return []
+    pieces = ", ".join(f"{s.intrinsic_energy / 1e6:.3g} +- {s.standard_error / 1e6:.2g} MPa at t = "
+                       f"{t0 + s.start:.1f}-{t0 + s.end:.1f} s" for s in fit.segments_)
+    return [f"eps changes along the record beyond its noise ({pieces}; p = {fit.change_p_value_:.1g}): a formation "
+            "change inside the window? The fit assumes one rock, so its eps is none of them: cut the record at the "
+            "change and fit each part alone"]
+
+
+def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None,
+                           axial_noise: LinearNoise | None) -> list[str]:
+    """The formation-change test of the joint fit, on its axial balance (:class:`DirectEstimator` on the same
+    valid samples, omega their mean bit speed, the axial noise model): the joint fit shares eps between both
+    balances, so a change shows in the axial one. Nothing where the axial balance alone cannot be fitted (too
+    noisy: the joint fit's means carry it)."""
+    omega = np.asarray(signals["bit_angular_velocity"])
+    mask = np.ones(omega.size, bool) if valid is None else np.asarray(valid, bool)
+    try:
+        fit = DirectEstimator(at_bit_speed(well, omega[mask])).fit(signals["bit_force"], signals["bit_velocity"], dt,
+                                                                   axial_noise, mask)
+    except ValueError:
+        return []
+    return change_warnings(fit, float(signals["t"][0]) if "t" in signals else 0.0)
 
 
 def friction_warnings(fit: FrictionEstimator, well: Well) -> list[str]:
@@ -243,16 +266,20 @@ def _white_levels(signals: Mapping[str, np.ndarray], names: tuple[str, ...]) -> 
 
 
 def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None = None,
-                          noise: LinearNoise | None = None, reconstruction_time: float = 0.0) -> RockEstimate:
+                          noise: LinearNoise | None = None, reconstruction_time: float = 0.0,
+                          axial_noise: LinearNoise | None = None) -> RockEstimate:
     """Algorithm 2 on both bit balances (:class:`estimators.JointDirectEstimator`): eps and w_f from the bit
     force, velocity, torque and angular velocity (``signals`` by the names of
-    :data:`estimators.joint_direct.BIT_SIGNALS`, every ``dt`` s) on the ``valid`` samples; ``noise``: the
-    noise model of the four bit signals (channels (v, w, Omega, tau)), or None. :class:`ImplausibleEstimate` and
-    the w_f and valid-fraction warnings as :func:`estimate_direct`."""
+    :data:`estimators.joint_direct.BIT_SIGNALS`, every ``dt`` s, and ``t`` s if given) on the ``valid`` samples;
+    ``noise``: the noise model of the four bit signals (channels (v, w, Omega, tau)), or None; ``axial_noise``:
+    that of (v, w) alone, for the formation-change test on the axial balance (:func:`_joint_change_warnings`).
+    :class:`ImplausibleEstimate` and the w_f, valid-fraction and formation-change warnings as
+    :func:`estimate_direct`."""
     began = time.perf_counter()
     fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid, noise=noise)
     valid_fraction = 1.0 if valid is None else float(np.mean(valid))
-    warnings = _plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
+    warnings = (_plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
+                + _joint_change_warnings(well, signals, dt, valid, axial_noise))
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
                         valid_fraction=valid_fraction, warnings=tuple(warnings))
@@ -264,8 +291,9 @@ def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_ti
     :func:`linear_options`; the fit is not compensated without it)."""
     if bit.bit_torque is None:
         raise ValueError("the bit estimate has no bit torque: allowed a reconstruction with torsion = True")
-    signals = {name: getattr(bit, name) for name in BIT_SIGNALS}
-    return estimate_joint_direct(well, signals, _step(bit), bit.valid_mask, bit.joint_noise, reconstruction_time)
+    signals = {"t": bit.t, **{name: getattr(bit, name) for name in BIT_SIGNALS}}
+    return estimate_joint_direct(well, signals, _step(bit), bit.valid_mask, bit.joint_noise, reconstruction_time,
+                                 bit.noise)
 
 
 def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float,
@@ -276,9 +304,9 @@ def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: 
     angular velocity recorded, the law's omega is its mean); both on the ``valid`` samples."""
     if joint:
         level = _white_levels(signals, BIT_SIGNALS)
-        noise = stack_noises(white_bit_noise(dt, level["bit_velocity"], level["bit_force"]),
-                             white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
-        return estimate_joint_direct(well, signals, dt, valid, noise)
+        axial = white_bit_noise(dt, level["bit_velocity"], level["bit_force"])
+        noise = stack_noises(axial, white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
+        return estimate_joint_direct(well, signals, dt, valid, noise, axial_noise=axial)
     if "bit_angular_velocity" in signals:
         omega = np.asarray(signals["bit_angular_velocity"])
         well = at_bit_speed(well, omega if valid is None else omega[valid])

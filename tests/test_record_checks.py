@@ -16,6 +16,7 @@ from cosim.measurements import read_measurements
 from cosim.rock_estimation import (
     MIN_VALID_FRACTION,
     estimate_direct,
+    estimate_reconstructed_joint,
     estimate_recorded_direct,
     fit_warnings,
     linear_options,
@@ -196,3 +197,33 @@ def test_a_mostly_invalid_record_warns_in_reconstruct(stick_slip, tmp_path):
     code, out, err = drillcosim("reconstruct", "stick_slip", str(stick_slip), "-o", str(tmp_path / "b.csv"), *CELLS)
     assert code == 0 and err.count("\n") == 1, err
     assert "drillcosim: warning: only " in err and "valid (the string sliding; warned under 50%)" in err
+
+
+@pytest.fixture(scope="module")
+def torsion():
+    """Noise-free 30 s records with torsion (10 rad/s, no side friction): granite, and granite entering sandstone
+    at 10 s; the well they were simulated with."""
+    base = {"simulation.duration": DURATION, "simulation.cells": 100, "torsion.enabled": True,
+            "top_drive.speed": 10.0}
+    records = {}
+    for name, changes in (("change", [{"time": CHANGE, "name": "sandstone"}]), ("granite", [])):
+        data = apply_overrides(paper_case().data, {**base, "rock.changes": changes})
+        del data["sensors"]
+        records[name] = _record(data)
+    return parse_scenario(apply_overrides(paper_case().data, base), "torsion").well, records
+
+
+def _joint(well, record: dict, seed: int):
+    """The joint fit as ``estimate direct`` runs it on a file with the top's rotation, SNR 5 on the four."""
+    rng = np.random.default_rng(seed)
+    top = ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
+    noisy = {k: record[k] + rng.normal(0.0, np.std(record[k]) / np.sqrt(5.0), record[k].size) for k in top}
+    bit = BitReconstructor(**linear_options({"kernel_cells": 100}), torsion=True).fit(
+        well, record_step(record["t"])).reconstruct(record["t"], *(noisy[k] for k in top))
+    return estimate_reconstructed_joint(well, bit)
+
+
+def test_the_joint_fit_warns_of_a_formation_change_on_its_axial_balance(torsion):
+    well, records = torsion
+    assert _changes(_joint(well, records["change"], 0))
+    assert _joint(well, records["granite"], 0).warnings == ()
