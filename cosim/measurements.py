@@ -15,6 +15,7 @@ uniformly sampled (checked by the reconstruction). Errors name the file, the lin
 from __future__ import annotations
 
 import csv
+import math
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -37,6 +38,8 @@ TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "ns": 1e-9, "min": 
 _TIME_HEADER = re.compile(r"t\s*(?:\[\s*(?P<bracket>[^\]]*?)\s*\]|\(\s*(?P<paren>[^)]*?)\s*\)|_(?P<suffix>\w+))")
 #: The shortest sample interval (s) a record is taken to have when its time column declares no unit: 1 MHz.
 MIN_SAMPLE_INTERVAL = 1e-6
+#: The sample interval (s) a record most likely has: 1 kHz, the usual acquisition and the simulator's default step.
+TYPICAL_SAMPLE_INTERVAL = 1e-3
 
 
 def time_column(path: Path, header: list[str]) -> tuple[str | None, float | None]:
@@ -59,12 +62,14 @@ def time_column(path: Path, header: list[str]) -> tuple[str | None, float | None
 def check_sample_interval(source: str, dt: float, well: Well, declared_in: str | None = "the header") -> None:
     """ValueError unless the sample interval ``dt`` (s) of a record whose time declares no unit can be one of
     ``well``: under its axial travel time (a longer interval resolves none of the string's waves) and at least
-    :data:`MIN_SAMPLE_INTERVAL`. The error names the unit the times likely are in, and where to declare it
-    (``declared_in``; None: the record has no place for a unit)."""
+    :data:`MIN_SAMPLE_INTERVAL`. The error names the unit the times likely are in (of those that would make the
+    interval plausible, the one nearest :data:`TYPICAL_SAMPLE_INTERVAL`), and where to declare it (``declared_in``;
+    None: the record has no place for a unit)."""
     travel = well.travel_time
     if MIN_SAMPLE_INTERVAL <= dt < travel:
         return
-    likely = [unit for unit, scale in TIME_UNITS.items() if unit != "µs" and MIN_SAMPLE_INTERVAL <= dt * scale < travel]
+    likely = sorted((u for u, scale in TIME_UNITS.items() if u != "µs" and MIN_SAMPLE_INTERVAL <= dt * scale < travel),
+                    key=lambda u: abs(math.log(dt * TIME_UNITS[u] / TYPICAL_SAMPLE_INTERVAL)))
     unit = likely[0] if likely else "UNIT"
     guess = (f"in {unit}?" if likely else "in another unit?") + (
         f" declare it in {declared_in} (t[{unit}], see docs/measurements.md)" if declared_in else " allowed s")

@@ -227,3 +227,10 @@ def test_the_joint_fit_warns_of_a_formation_change_on_its_axial_balance(torsion)
     well, records = torsion
     assert _changes(_joint(well, records["change"], 0))
     assert _joint(well, records["granite"], 0).warnings == ()
+
+
+@pytest.mark.parametrize(("scale", "unit"), [(1e3, "ms"), (1e6, "us"), (1 / 3600, "h")])
+def test_the_likely_unit_is_the_one_nearest_a_kilohertz(clean, tmp_path, scale, unit):
+    path = _write(tmp_path / "m.csv", clean["sandstone"], "t", scale)
+    with pytest.raises(ValueError, match=rf"in {unit}\? declare it in the header \(t\[{unit}\]"):
+        read_measurements(path, paper_case().well)
