@@ -21,7 +21,9 @@ Record file (``drillcosim simulate --swd-out FILE``): the .npz of
   origin at the well head, positive toward the well's departure;
 * ``t0``, ``dt`` (s): sample i at t0 + i dt, time zero = source time;
 * ``bit`` (3,): the bit's departure (m), true vertical depth (m), inclination (rad);
-* ``components``: ("radial", "transverse").
+* ``components``: ("radial", "transverse");
+* ``span`` (2,), s: the first and last time of the bit force recorded, in the run's clock (the
+  measurement file's ``t``): ``estimate swd`` takes the reconstructed bit force of those seconds.
 
 Eq. (31) is a regression: it maps the rock's Vp to an eps that is not the simulated
 one (10.41 / 55.99 / 177.97 MPa for the paper's sand, sandstone, granite against the
@@ -32,7 +34,7 @@ that floor (docs/decisions.md, "SWD's truth").
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -112,7 +114,8 @@ def scenario_record(scenario: Scenario, t: np.ndarray, bit_force: np.ndarray, ar
     window = swd_window(scenario) if window is None else window
     vp, vs = recorded_rock(scenario, window)
     first = window_start(t, window)
-    return array.record(BitPosition.of_well(scenario.well), vp, vs, bit_force[first:], record_step(t))
+    record = array.record(BitPosition.of_well(scenario.well), vp, vs, bit_force[first:], record_step(t))
+    return replace(record, span=(float(t[first]), float(t[-1])))
 
 
 def write_scenario_record(result: SimulationResult, path: str | Path, snr: float | None) -> Path:

@@ -325,9 +325,9 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
     """
     if vp_init_from not in VP_INIT_SOURCES:
         raise ValueError(f"vp_init_from = {vp_init_from!r} is out of range: allowed one of {VP_INIT_SOURCES}")
+    bit, warnings = record_span(well, bit, record)
     began = time.perf_counter()
     estimator = SwdEstimator()
-    warnings = []
     if vp_init_from != "xcorr":
         if vp_init_from == "ml" and ml_intrinsic_energy is None:
             raise ValueError("vp_init_from = 'ml' needs the network's estimate (a trained model)")
@@ -341,6 +341,32 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
                                   f"{vp_from_intrinsic_energy(0.0):.0f} m/s): physically impossible")
     return RockEstimate(estimator.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         vp=estimator.vp_, vs=estimator.vs_, vp_init=estimator.vp_init_, warnings=tuple(warnings))
+
+
+def record_span(well: Well, bit: BitEstimate, record: SwdRecord) -> tuple[BitEstimate, list[str]]:
+    """The bit estimate over the seconds the SWD record was made from (its ``span``), and the warnings: the
+    estimate covers less of the span than the reconstruction's travel time at each end takes from it (a
+    ValueError when it covers none of it); or, for a record that
+    states no span, a formation change inside the estimate (Algorithm 2's segments disagree), whose bit
+    force then mixes two rocks' into the wavelet of a gather made in one."""
+    if record.span is None:
+        changes = change_warnings(DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise,
+                                                            bit.valid), float(bit.t[0]))
+        return bit, [f"the SWD record states no span and the measurements change rock: Algorithm 1's wavelet is "
+                     f"the bit force of the whole record ({w})" for w in changes]
+    first, last = record.span
+    half = _step(bit) / 2.0
+    inside = (bit.t >= first - half) & (bit.t <= last + half)
+    if not inside.any():
+        raise ValueError(f"the SWD record's span {first:g} to {last:g} s lies outside the reconstructed bit force "
+                         f"({bit.t[0]:g} to {bit.t[-1]:g} s): the measurements of another time or run?")
+    cut = dataclasses.replace(bit, **{f.name: getattr(bit, f.name)[inside] for f in dataclasses.fields(bit)
+                                      if isinstance(getattr(bit, f.name), np.ndarray)})
+    covered = float(cut.t[-1]) - float(cut.t[0])
+    if covered >= last - first - 2.0 * well.travel_time - 2.0 * half:  # what a record ending with the span loses
+        return cut, []
+    return cut, [f"the reconstructed bit force covers {covered:g} s of the SWD record's span ({first:g} to {last:g} "
+                 f"s): the measurements end or begin inside it"]
 
 
 #: How far the bit position of an SWD record may lie from the well's (m, and rad of inclination): the record

@@ -191,8 +191,11 @@ class SwdRecord:
     the transverse (S) component (:data:`COMPONENTS`), sample i of every trace at
     time t0 + i dt (s, time zero = source time). receiver_x: surface positions (m) in
     the module's x convention. bit: where the bit was (its departure, TVD, inclination).
+    span: (first, last) time (s) of the bit force the gather was made from, in the clock of the
+    top-signal record it goes with (the measurement file), or None where unknown: Algorithm 1's
+    wavelet is the autocorrelation of the bit force over the same seconds.
     Saved by :meth:`save` as a .npz with the arrays data, receiver_x, t0, dt, bit and
-    components.
+    components, and span when known.
     """
 
     data: np.ndarray
@@ -200,6 +203,7 @@ class SwdRecord:
     t0: float
     dt: float
     bit: BitPosition
+    span: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         receiver_x = finite_array(np.asarray(self.receiver_x, dtype=float), "record.receiver_x")
@@ -211,6 +215,11 @@ class SwdRecord:
         require(math.isfinite(self.t0), "record.t0", "a finite time, s", self.t0)
         positive(self.dt, "record.dt")
         require(self.bit.tvd > 0.0, "record.bit.tvd", "> 0 m (the bit below the surface)", self.bit.tvd)
+        if self.span is not None:
+            span = tuple(float(v) for v in np.ravel(self.span))
+            require(len(span) == 2 and all(map(math.isfinite, span)) and span[0] < span[1], "record.span",
+                    "(first, last) finite times, first < last, s", self.span)
+            object.__setattr__(self, "span", span)
         object.__setattr__(self, "receiver_x", receiver_x)
         object.__setattr__(self, "data", data)
 
@@ -229,8 +238,10 @@ class SwdRecord:
 
     def save(self, path: str | Path) -> None:
         """Write the record to a .npz file (see the class docstring for its arrays)."""
+        span = {} if self.span is None else {"span": np.array(self.span)}
         np.savez(path, data=self.data, receiver_x=self.receiver_x, t0=self.t0, dt=self.dt,
-                 bit=np.array([self.bit.x, self.bit.tvd, self.bit.inclination]), components=np.array(COMPONENTS))
+                 bit=np.array([self.bit.x, self.bit.tvd, self.bit.inclination]), components=np.array(COMPONENTS),
+                 **span)
 
     @classmethod
     def load(cls, path: str | Path) -> SwdRecord:
@@ -253,7 +264,8 @@ class SwdRecord:
                 components = tuple(str(c) for c in archive["components"])
                 require(components == COMPONENTS, "components", f"{COMPONENTS}", components)
                 return cls(archive["data"], archive["receiver_x"], float(archive["t0"]), float(archive["dt"]),
-                           BitPosition(*(float(v) for v in archive["bit"])))
+                           BitPosition(*(float(v) for v in archive["bit"])),
+                           archive["span"] if "span" in archive.files else None)
             except (ValueError, TypeError, EOFError, zipfile.BadZipFile, zlib.error) as e:
                 raise ValueError(f"{what}: {e}") from None
 

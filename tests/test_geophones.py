@@ -3,13 +3,17 @@ force of the run's last window, through the rock at the bit then; a formation ch
 
 from __future__ import annotations
 
+import json
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from cosim.cli import main
-from cosim.geophones import GeophoneArray, recorded_rock, swd_window
+from cosim.geophones import GeophoneArray, recorded_rock, swd_window, write_scenario_record
 from cosim.scenarios.loader import load_scenario, paper_rocks
 from cosim.simulation import simulate
+from estimators.rock_relations import intrinsic_energy_from_vp
 from estimators.swd import BitPosition, SwdRecord
 
 #: The default scenario shortened: granite, sandstone from 2 s, 14 s at 100 cells, noise-free, no estimators.
@@ -59,3 +63,53 @@ def test_a_formation_change_inside_the_window_is_refused_before_the_run(tmp_path
     with pytest.raises(ValueError, match="holds the formation change at 8 s"):
         simulate(load_scenario().with_overrides({**SHORT, "rock.changes.1.time": 8.0,
                                                  "estimators": {"swd": {"window": 10.0}}}))
+
+
+def test_the_record_states_its_span_in_the_runs_clock(fmu_path, tmp_path):
+    """The span (first, last time of the bit force recorded) is written and read back; a record without one
+    (another tool's) reads as None."""
+    scenario = load_scenario().with_overrides(SHORT)
+    result = simulate(scenario, fmu_path)
+    path = write_scenario_record(result, tmp_path / "swd.npz", snr=None)
+    record = SwdRecord.load(path)
+    assert record.span == (4.0, 14.0)
+    bare = tmp_path / "bare.npz"
+    replace(record, span=None).save(bare)
+    assert SwdRecord.load(bare).span is None
+    with pytest.raises(ValueError, match=r"record.span"):
+        replace(record, span=(14.0, 4.0))
+
+
+def _swd(tmp_path, capsys, *argv: str) -> tuple[int, dict, str]:
+    code = main(["estimate", "swd", "--json", *argv])
+    out, err = capsys.readouterr()
+    return code, (json.loads(out) if code == 0 else {}), err
+
+
+def test_estimate_swd_takes_the_bit_force_of_the_records_span(tmp_path, capsys):
+    """A 24 s record, granite then sandstone at 12 s: the gather of the last 10 s (sandstone) and the gather of
+    the first 11 s' run (granite: the same run until then) each get their own rock's Vp from the same file; a
+    span outside the file is refused; a record without a span over a file that changes rock is warned of."""
+    settings = [arg for s in ("simulation.cells=100", "rock.changes.1.time=12.0", "estimators={}", "sensors={}")
+                for arg in ("--set", s)]
+    assert main(["simulate", "default", "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "last.npz"),
+                 "--set", "simulation.duration=24.0", *settings]) == 0
+    assert main(["simulate", "default", "-o", str(tmp_path / "first.csv"), "--swd-out", str(tmp_path / "first.npz"),
+                 "--set", "simulation.duration=11.0", *settings]) == 0
+    capsys.readouterr()
+    rocks = paper_rocks()
+    measured = str(tmp_path / "m.csv")
+    for name, rock in (("last", rocks["sandstone"]), ("first", rocks["granite"])):
+        code, estimate, err = _swd(tmp_path, capsys, "default", measured, str(tmp_path / f"{name}.npz"))
+        assert code == 0, err
+        # noise-free: (31) of the rock's Vp within 0.15 % (the whole file's bit force as wavelet: 0.25 %, 2.1 %)
+        assert estimate["intrinsic_energy_mpa"] == pytest.approx(intrinsic_energy_from_vp(rock.vp) / 1e6, rel=1.5e-3)
+        assert estimate["warnings"] == []
+    record = SwdRecord.load(tmp_path / "last.npz")
+    replace(record, span=(100.0, 110.0)).save(tmp_path / "later.npz")
+    code, _, err = _swd(tmp_path, capsys, "default", measured, str(tmp_path / "later.npz"))
+    assert code == 1 and "span 100 to 110 s lies outside the reconstructed bit force" in err
+    replace(record, span=None).save(tmp_path / "bare.npz")
+    code, estimate, err = _swd(tmp_path, capsys, "default", measured, str(tmp_path / "bare.npz"))
+    assert code == 0 and len(estimate["warnings"]) == 1
+    assert "states no span and the measurements change rock" in estimate["warnings"][0]
