@@ -98,7 +98,8 @@ def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window:
         first = window_start(t, window)
         # the geophones record the true bit (the scenario's well); the processing places it with ``well``
         true = array.record(BitPosition.of_well(given), vp, vs, bit_force[first:], dt)
-        record = SwdRecord(true.data, true.receiver_x, true.t0, true.dt, BitPosition.of_well(well))
+        record = SwdRecord(true.data, true.receiver_x, true.t0, true.dt, BitPosition.of_well(well),
+                           (float(t[first]), float(t[-1])))
         reconstructor = BitReconstructor(**options).fit(well, dt)
         began = time.perf_counter()
         bit = reconstructor.reconstruct(t[first:], top_force[first:], top_velocity[first:])
