@@ -47,8 +47,9 @@ import numpy as np
 from estimators.direct import DirectEstimator, Segment
 from estimators.friction import FrictionEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
-from estimators.reconstruction import BitEstimate, BitReconstructor
+from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
 from estimators.reconstruction.noise import LinearNoise, stack_noises
+from estimators.reconstruction.options import default_method
 from estimators.rock_relations import vp_from_intrinsic_energy
 from estimators.swd import BitPosition, SwdEstimator, SwdRecord
 from estimators.well import Well
@@ -212,6 +213,21 @@ def change_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
             "change and fit each part alone"]
 
 
+def bit_change_warnings(well: Well, bit: BitEstimate) -> list[str]:
+    """:func:`change_warnings` of Algorithm 2 fitted on a bit estimate (its valid samples, its noise taken out when
+    it carries its model): the check of one rock for the estimators that assume it without a test of their own."""
+    fit = DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise, bit.valid)
+    return change_warnings(fit, float(bit.t[0]))
+
+
+def record_change_warnings(well: Well, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> list[str]:
+    """:func:`bit_change_warnings` on the linear reconstruction of a record (t s, top force N, top velocity m/s;
+    the characteristics for a well with side friction): for Algorithm 3, whose features are the whole record's."""
+    options = linear_options({"method": default_method(well.friction.static > 0.0)})
+    bit = BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity)
+    return bit_change_warnings(well, bit)
+
+
 def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None,
                            axial_noise: LinearNoise | None) -> list[str]:
     """The formation-change test of the joint fit, on its axial balance (:class:`DirectEstimator` on the same
@@ -350,10 +366,8 @@ def record_span(well: Well, bit: BitEstimate, record: SwdRecord) -> tuple[BitEst
     states no span, a formation change inside the estimate (Algorithm 2's segments disagree), whose bit
     force then mixes two rocks' into the wavelet of a gather made in one."""
     if record.span is None:
-        changes = change_warnings(DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise,
-                                                            bit.valid), float(bit.t[0]))
         return bit, [f"the SWD record states no span and the measurements change rock: Algorithm 1's wavelet is "
-                     f"the bit force of the whole record ({w})" for w in changes]
+                     f"the bit force of the whole record ({w})" for w in bit_change_warnings(well, bit)]
     first, last = record.span
     half = _step(bit) / 2.0
     inside = (bit.t >= first - half) & (bit.t <= last + half)

@@ -200,3 +200,21 @@ for stat in pathlib.Path("/proc").glob("[0-9]*/stat"):
 """
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=True).stdout
     assert out.split() == ["True", "True"], out
+
+
+def test_estimate_ml_warns_of_a_formation_change_in_the_record(files, tmp_path, capsys):
+    """The network's features are the whole record's: on a record that changes rock (sandstone, granite from
+    8 s) Algorithm 2's segment test on the record's reconstruction warns of it; on one rock it does not."""
+    records = {}
+    for name, changes in (("one_rock", "[]"), ("change", '[{time = 8.0, name = "granite"}]')):
+        records[name] = tmp_path / f"{name}.csv"
+        assert main(["simulate", str(files["scenario"]), "-o", str(records[name]), "--set", "simulation.duration=16",
+                     "--set", f"rock.changes={changes}", "--set", "sensors.seed=7"]) == 0
+    capsys.readouterr()
+    warned = {}
+    for name, path in records.items():
+        assert main(["estimate", "ml", str(files["model"]), str(path), "--json"]) == 0
+        warned[name] = json.loads(capsys.readouterr().out)["warnings"]
+    assert warned["one_rock"] == []
+    assert len(warned["change"]) == 1 and "Algorithm 2's segments say eps changes along the record" in \
+        warned["change"][0]

@@ -136,7 +136,7 @@ def load_model(path: str):
 @action("ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml", _ml_args)
 def estimate_ml(args: argparse.Namespace) -> int:
     from cosim.measurements import read_measurements
-    from cosim.rock_estimation import RockEstimate
+    from cosim.rock_estimation import RockEstimate, record_change_warnings
     from cosim.scenarios.loader import load_well
 
     model = load_model(args.model)
@@ -146,8 +146,12 @@ def estimate_ml(args: argparse.Namespace) -> int:
     try:
         eps, friction_weight = model.predict_measurements(record["t"], record["top_force"], record["top_velocity"],
                                                           well, record.get("top_torque"))
+        elapsed = time.perf_counter() - began
+        changes = record_change_warnings(well, record["t"], record["top_force"], record["top_velocity"])
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
-    print_estimate(RockEstimate(eps, time.perf_counter() - began, 0.0, friction_weight=friction_weight).as_json(),
+    warnings = [f"the network's features are the whole record's, one rock assumed; Algorithm 2's segments say {w}"
+                for w in changes]
+    print_estimate(RockEstimate(eps, elapsed, 0.0, friction_weight=friction_weight, warnings=tuple(warnings)).as_json(),
                    args.json)
     return 0
