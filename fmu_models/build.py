@@ -40,6 +40,8 @@ from fmu_models.documentation import index_html
 from fmu_models.drillstring.variables import MODEL_IDENTIFIER
 from fmu_models.generate import (
     INCLUDED_FILES,
+    LAYER_FILES,
+    MODEL_FILES,
     SOURCE_FILES,
     StartValues,
     build_description_fmi3,
@@ -53,13 +55,8 @@ from fmu_models.metadata import LICENSE_PATH, fmu_metadata
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 _SOURCE_PATHS = {
-    "model.c": PACKAGE_DIR / "drillstring" / "model.c",
-    "model.h": PACKAGE_DIR / "drillstring" / "model.h",
-    "slave.c": PACKAGE_DIR / "slave.c",
-    "slave.h": PACKAGE_DIR / "slave.h",
-    "fmu_math.h": PACKAGE_DIR / "fmu_math.h",
-    "fmi2_functions.c": PACKAGE_DIR / "fmi2_functions.c",
-    "fmi3_functions.c": PACKAGE_DIR / "fmi3_functions.c",
+    **{name: PACKAGE_DIR / "drillstring" / name for name in MODEL_FILES},
+    **{name: PACKAGE_DIR / name for name in (*LAYER_FILES, *SOURCE_FILES[2], *SOURCE_FILES[3])},
 }
 HEADER_NAME = "model_variables.h"
 FMI_VERSIONS = (2, 3)

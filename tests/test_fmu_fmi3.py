@@ -16,6 +16,7 @@ from fmpy.fmi3 import FMU3Slave, fmi3Error
 from cosim.plant import default_fmu
 from fmu_harness import open_slave, run
 from fmu_models.build import validate_fmu_file
+from fmu_models.generate import INCLUDED_FILES
 
 OUTPUTS = ("top_velocity", "top_force_applied", "bit_force", "bit_velocity", "weight_on_bit", "depth_of_cut")
 
@@ -69,7 +70,7 @@ def test_fmi3_fmu_holds_binary_sources_and_build_description():
         names = set(fmu.namelist())
         build_description = fmu.read("sources/buildDescription.xml").decode()
     assert "binaries/x86_64-linux/DrillString.so" in names
-    for source in ("model.c", "slave.c", "fmi3_functions.c", "model.h", "slave.h", "fmu_math.h", "model_variables.h"):
+    for source in (*INCLUDED_FILES, "fmi3_functions.c", "model_variables.h"):
         assert f"sources/{source}" in names
     # One translation unit (it includes the others), and no library to link: not even libm.
     assert re.findall(r'<SourceFile name="([^"]+)"/>', build_description) == ["fmi3_functions.c"]

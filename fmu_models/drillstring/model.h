@@ -22,9 +22,10 @@
  * outputs by index. Adding a variable touches this model and the variable table only.
  *
  * Every function here is static: the FMU is one translation unit (fmi2_functions.c or
- * fmi3_functions.c includes model.c and slave.c), so its binary exports the fmi2/fmi3
- * functions only and two FMUs linked into one program cannot clash. The model calls no
- * libm function (importers do not link it): its math is fmu_math.h's.
+ * fmi3_functions.c includes model.c, which includes the model's other files, and the
+ * slave), so its binary exports the fmi2/fmi3 functions only and two FMUs linked into one
+ * program cannot clash. The model calls no libm function (importers do not link it): its
+ * math is fmu_math.h's.
  */
 #ifndef MODEL_H
 #define MODEL_H

@@ -1,0 +1,143 @@
+/* The bit's boundary condition (part of model.c's translation unit): the BHA's balance (7)
+ * with the bit law (8) of the axial model (docs/model.md, "The bit"), and with torsion the
+ * coupled axial and rotary balances with the weight and torque on bit of Detournay and
+ * Defourny (1992), sticking and lift-off (paper section 7.2; docs/model.md, "The bit (7.2)"). */
+
+static double cutting_coefficient(const DsGrid *g, const DsInputs *in) {
+    return g->cutting_factor * in->intrinsic_energy / in->bit_omega; /* a zeta eps / omega, N s/m */
+}
+
+/* Bit of the axial model (7)-(8), trapezoidal in time:
+ * Mb dv/dt = -w_f - (a zeta eps/omega) v + w~(L) + W_g(L) + W_bha, w~(L) = Z (P - v).
+ * Returns the damping loss of P; *work the work of the bit law over the step (the
+ * trapezoidal mean force times the mean velocity, which the BHA's energy balance takes). */
+static double step_bit(const DsGrid *g, const DsInputs *in, const double *P, const double *M, double *Pnb,
+                       double *Mnb, double *work) {
+    const int b = g->n_nodes - 1, s = g->n_sections - 1;
+    const double lam = g->cfl[s], kap = g->kappa[s], Z = g->impedance[s];
+    const double K = cutting_coefficient(g, in), mdt = g->bha_mass / g->dt;
+    const double load = g->gravity_at_bit - g->friction_weight;
+    double v_old = 0.5 * (P[b] + M[b]);
+    double force_old = -K * v_old + 0.5 * Z * (P[b] - M[b]) + load;
+    double Pa = foot(lam, P[b], P[b - 1]);
+    double va = 0.5 * (Pa + foot(lam, M[b], M[b - 1]));
+    double alpha = Pa - kap * va; /* P_new = alpha - kap v_new */
+    double v = (mdt * v_old + 0.5 * force_old + 0.5 * (load + Z * alpha)) / (mdt + 0.5 * (K + Z * (1 + kap)));
+    *Pnb = alpha - kap * v;
+    *Mnb = 2 * v - *Pnb;
+    *work = g->dt * 0.5 * (v + v_old) * (g->friction_weight + 0.5 * K * (v + v_old));
+    return damping_loss(Pa, *Pnb);
+}
+
+/* The bit law with torsion: the weight and torque on bit, and the motion they leave. */
+typedef struct {
+    double v, omega;           /* m/s, rad/s */
+    double weight, torque;     /* N, N m: on the bit from the rock */
+    double cut;                /* m/rad: depth of cut per radian */
+    BitMode mode;
+} BitResult;
+
+/* The bit on the hole bottom, implicit in the new time: the trial relations v = Av - Bv W,
+ * Omega = Aw - Bw T (the BHA's inertia and the arriving waves) closed by the rock.
+ * Cutting (Detournay and Defourny 1992, the paper's (8) for W): W = w_f + a zeta eps d,
+ * T = mu gamma a w_f / 2 + a^2 eps d / 2, with v = d Omega; eliminating v and Omega leaves
+ * the quadratic Bw Kt d^2 - (Omega0 + Bv Kw) d + v0 = 0 (v0, Omega0 the velocities under the
+ * friction parts alone), whose smaller root is the cut that continues the motion. It has
+ * one with v > 0 and Omega > 0 exactly when the weight that holds the bit still, W_h =
+ * Av/Bv, exceeds w_f and the torque that holds it still, T_h = Aw/Bw, exceeds the static
+ * limit T_s(W_h) = mu gamma a w_f / 2 + (a / (2 zeta)) (W_h - w_f): the torque the bit
+ * transmits while cutting under W_h, whatever its speed. Otherwise the bit cannot cut: the
+ * rock holds it axially (v = 0, W = W_h); it turns forward with the contact torque
+ * mu gamma a min(W_h, w_f)/2 if T_h exceeds T_s (possible only for W_h <= w_f), backward
+ * with mu gamma a W_h / 2 if -T_h exceeds that, and sticks (Omega = 0, T = T_h) in between.
+ * W_h < 0 lifts the bit off (W = T = 0). */
+static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, double Aw, double Bw) {
+    const double wf = g->friction_weight, tf = g->friction_torque;
+    const double hold_w = Av / Bv, hold_t = Aw / Bw;
+    BitResult r = {0, 0, 0, 0, 0, BIT_STUCK};
+    double forward, backward;
+    if (hold_w < 0) {
+        r.v = Av;
+        r.omega = Aw;
+        r.mode = BIT_OFF_BOTTOM;
+        return r;
+    }
+    if (hold_w > wf && hold_t - tf > g->cutting_torque_per_weight * (hold_w - wf)) {
+        const double kw = g->cutting_factor * eps, kt = g->torque_factor * eps;
+        const double v0 = Av - Bv * wf, om0 = Aw - Bw * tf;
+        const double alpha = Bw * kt, beta = om0 + Bv * kw, disc = beta * beta - 4 * alpha * v0;
+        double d = 2 * v0 / (beta + fmu_sqrt(disc > 0 ? disc : 0));
+        double om = om0 - alpha * d;
+        if (om > 0 && d * om > 0) {
+            r.cut = d;
+            r.omega = om;
+            r.v = d * om;
+            r.weight = kw * d + wf;
+            r.torque = kt * d + tf;
+            r.mode = BIT_CUTTING;
+            return r;
+        }
+    }
+    r.weight = hold_w;
+    forward = g->contact_torque_per_weight * (hold_w < wf ? hold_w : wf) +
+              g->cutting_torque_per_weight * (hold_w > wf ? hold_w - wf : 0);
+    backward = g->contact_torque_per_weight * hold_w;
+    if (hold_t > forward) {
+        r.torque = forward;
+        r.omega = Aw - Bw * forward;
+        r.mode = BIT_ROTATING;
+    } else if (hold_t < -backward) {
+        r.torque = -backward;
+        r.omega = Aw + Bw * backward;
+        r.mode = BIT_ROTATING;
+    } else {
+        r.torque = hold_t;
+    }
+    return r;
+}
+
+/* The bit node with torsion: the BHA's axial and rotary balances (7) (trapezoidal in the
+ * string's force and torque, implicit in the rock's, which may be set-valued), the bit law
+ * on bottom, free flight off bottom (the BHA moves under the string and gravity), landing
+ * where the hole bottom is (tracked: it deepens only while the bit cuts). Writes the bit
+ * node's new invariants and the bit's scalars of S_new; returns the damping losses. */
+static void step_bit_torsion(const DsGrid *g, const DsInputs *in, const DsState *old, double *Pnb, double *Mnb,
+                             double *Ptnb, double *Mtnb, double *S_new, double *loss, double *loss_t) {
+    const int b = g->n_nodes - 1, s = g->n_sections - 1;
+    const double dt = g->dt, *S = old->S;
+    const double lam = g->cfl[s], kap = g->kappa[s], Z = g->impedance[s];
+    const double lt = g->t_cfl[s], kt = g->t_kappa[s], Zt = g->t_impedance[s];
+    double Pa = foot(lam, old->P[b], old->P[b - 1]);
+    double alpha = Pa - kap * 0.5 * (Pa + foot(lam, old->M[b], old->M[b - 1]));
+    double Pta = foot(lt, old->Pt[b], old->Pt[b - 1]);
+    double alpha_t = Pta - kt * 0.5 * (Pta + foot(lt, old->Mt[b], old->Mt[b - 1]));
+    double v_old = 0.5 * (old->P[b] + old->M[b]), om_old = 0.5 * (old->Pt[b] + old->Mt[b]);
+    double Dv = g->bha_mass / dt + 0.5 * Z * (1 + kap), Dw = g->bha_inertia / dt + 0.5 * Zt * (1 + kt);
+    double Av = (g->bha_mass / dt * v_old + 0.25 * Z * (old->P[b] - old->M[b]) + 0.5 * Z * alpha +
+                 g->gravity_at_bit) / Dv;
+    double Aw = (g->bha_inertia / dt * om_old + 0.25 * Zt * (old->Pt[b] - old->Mt[b]) + 0.5 * Zt * alpha_t) / Dw;
+    double depth = S[S_BIT_POSITION], hole = S[S_HOLE_DEPTH];
+    int on = S[S_ON_BOTTOM] != 0 || depth + Av * dt >= hole; /* on bottom, or landing in this step */
+    BitResult r = {Av, Aw, 0, 0, 0, BIT_OFF_BOTTOM};
+    if (on) r = bit_law(g, in->intrinsic_energy, Av, 1 / Dv, Aw, 1 / Dw);
+    if (r.mode == BIT_OFF_BOTTOM) {
+        depth += r.v * dt;
+    } else {
+        hole += r.v * dt; /* v > 0 only while cutting */
+        depth = hole;
+    }
+    *Pnb = alpha - kap * r.v;
+    *Mnb = 2 * r.v - *Pnb;
+    *Ptnb = alpha_t - kt * r.omega;
+    *Mtnb = 2 * r.omega - *Ptnb;
+    S_new[S_BIT_POSITION] = depth;
+    S_new[S_HOLE_DEPTH] = hole;
+    S_new[S_ON_BOTTOM] = r.mode != BIT_OFF_BOTTOM;
+    S_new[S_WEIGHT_ON_BIT] = r.weight;
+    S_new[S_TORQUE_ON_BIT] = r.torque;
+    S_new[S_DEPTH_OF_CUT] = r.cut;
+    S_new[S_BIT_MODE] = r.mode;
+    S_new[S_BIT_ENERGY] = S[S_BIT_ENERGY] + dt * 0.5 * (r.weight * (r.v + v_old) + r.torque * (r.omega + om_old));
+    *loss = damping_loss(Pa, *Pnb);
+    *loss_t = damping_loss(Pta, *Ptnb);
+}

@@ -1,0 +1,114 @@
+/* Side friction of the lumped bodies (part of model.c's translation unit; paper section 7.1,
+ * eqs. 44-45; docs/model.md, "Side friction"): the top node with the top drive, each junction
+ * (both half cells, at the larger radius) and the bit node with the BHA take the same
+ * implicit Coulomb step as the interior nodes (friction.c), with their own mass and inertia;
+ * the rock holds what the bit law holds. */
+
+/* A lumped node body (the top node with the top drive, a junction, the bit node with the
+ * BHA): its wall's normal force (N), mass (kg), rotary inertia (kg m^2), contact radius (m),
+ * and which of its motions are free (the rock may hold the bit). */
+typedef struct {
+    double normal, mass, inertia, radius;
+    int axial_free, torsion_free;
+} Body;
+
+/* The wall impulse of a body on its node's trial invariants P, M (Pt, Mt with torsion), which
+ * it changes (*dv, *dom: the velocity changes); returns the kinetic energy it removed (J). */
+static double body_impulse(const DsGrid *g, const Body *b, double *P, double *M, double *Pt, double *Mt, double *dv,
+                           double *dom) {
+    double v = 0.5 * (*P + *M), om = g->torsion ? 0.5 * (*Pt + *Mt) : 0;
+    double cap = coefficient(g, v, b->radius * om) * b->normal;
+    double a1 = g->dt / b->mass, a2 = g->torsion ? b->radius * b->radius * g->dt / b->inertia : a1, f1, f2, h1, h2;
+    *dv = *dom = 0;
+    if (!(cap > 0) || !(b->axial_free || b->torsion_free)) return 0;
+    if (!b->axial_free) a1 = a2; /* v = 0 stays 0: the law of r_o Omega alone */
+    if (!b->torsion_free) a2 = a1;
+    coulomb(cap, a1, a2, v, b->radius * om, &f1, &f2, &h1, &h2);
+    *dv = (f1 - 1) * v;
+    *P += *dv;
+    *M += *dv;
+    if (g->torsion) {
+        *dom = (f2 - 1) * om;
+        *Pt += *dom;
+        *Mt += *dom;
+    }
+    return 0.5 * b->mass * (v * v - f1 * v * f1 * v) + 0.5 * b->inertia * (om * om - f2 * om * f2 * om);
+}
+
+/* The top node's body: its half cell (with the top drive in rotation); wt its w~. */
+static Body top_body(const DsGrid *g, double wt) {
+    Body b;
+    b.normal = contact_force(g, 0, wt) * 0.5 * g->dx[0];
+    b.mass = g->mass_per_length[0] * 0.5 * g->dx[0];
+    b.inertia = g->torsion ? g->top_drive_inertia + g->inertia_per_length[0] * 0.5 * g->dx[0] : 0;
+    b.radius = g->torsion ? g->radius[0] : 0;
+    b.axial_free = 1;
+    b.torsion_free = g->torsion;
+    return b;
+}
+
+/* The bit node's body: its half cell with the BHA; the rock holds what the bit law holds. */
+static Body bit_body(const DsGrid *g, double wt, BitMode mode) {
+    const int s = g->n_sections - 1;
+    Body b;
+    b.normal = contact_force(g, g->n_nodes - 1, wt) * 0.5 * g->dx[s];
+    b.mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
+    b.inertia = g->torsion ? g->bha_inertia + g->inertia_per_length[s] * 0.5 * g->dx[s] : 0;
+    b.radius = g->torsion ? g->radius[s] : 0;
+    b.axial_free = !g->torsion || mode == BIT_OFF_BOTTOM || mode == BIT_CUTTING;
+    b.torsion_free = g->torsion && mode != BIT_STUCK;
+    return b;
+}
+
+/* The junction below section i: both half cells, one body (the larger radius touches the
+ * wall); wt its w~. */
+static Body junction_body(const DsGrid *g, int i, double wt) {
+    const int e = g->first[i + 1] - 1;
+    const double hs = 0.5 * g->dx[i], ht = 0.5 * g->dx[i + 1];
+    Body b;
+    b.normal = contact_force(g, e, wt) * hs + contact_force(g, e + 1, wt) * ht;
+    b.mass = g->mass_per_length[i] * hs + g->mass_per_length[i + 1] * ht;
+    b.inertia = g->torsion ? g->inertia_per_length[i] * hs + g->inertia_per_length[i + 1] * ht : 0;
+    b.radius = g->torsion ? (g->radius[i] > g->radius[i + 1] ? g->radius[i] : g->radius[i + 1]) : 0;
+    b.axial_free = 1;
+    b.torsion_free = g->torsion;
+    return b;
+}
+
+/* The impulse of a body at node j of the trial state (section i; a junction also moves its
+ * twin j + 1); returns the energy removed. */
+static double apply_body(const DsGrid *g, const Body *b, DsState *new, int j, int twin) {
+    double dv, dom, removed = body_impulse(g, b, &new->P[j], &new->M[j], g->torsion ? &new->Pt[j] : NULL,
+                                           g->torsion ? &new->Mt[j] : NULL, &dv, &dom);
+    if (twin) {
+        new->P[j + 1] += dv;
+        new->M[j + 1] += dv;
+        if (g->torsion) {
+            new->Pt[j + 1] += dom;
+            new->Mt[j + 1] += dom;
+        }
+    }
+    return removed;
+}
+
+/* w~ at node j (section i) of a state. */
+static inline double shifted_force(const DsGrid *g, int i, const DsState *st, int j) {
+    return 0.5 * g->impedance[i] * (st->P[j] - st->M[j]);
+}
+
+/* The wall impulse of the bodies; returns the energy removed (J). */
+static double body_friction(const DsGrid *g, DsState *new, BitMode mode) {
+    const int s = g->n_sections - 1, b = g->n_nodes - 1;
+    double removed = 0;
+    Body body;
+    int i;
+    for (i = 0; i < s; i++) {
+        const int e = g->first[i + 1] - 1;
+        body = junction_body(g, i, shifted_force(g, i, new, e));
+        removed += apply_body(g, &body, new, e, 1);
+    }
+    body = top_body(g, shifted_force(g, 0, new, 0));
+    removed += apply_body(g, &body, new, 0, 0);
+    body = bit_body(g, shifted_force(g, s, new, b), mode);
+    return removed + apply_body(g, &body, new, b, 0);
+}

@@ -1,0 +1,232 @@
+/* The characteristic grid and the constants of the parameters (part of model.c's translation
+ * unit; docs/model.md, "How the FMU solves it").
+ *
+ * Section i has travel time tau_i = L_i / c_i and n_i cells; the time step dt is common,
+ * so the Courant number CFL_i = c_i dt / dx_i = dt n_i / tau_i. Section lengths and wave
+ * speeds rarely allow CFL = 1 everywhere: the grid (choose_grid) has CFL = 1 in one
+ * section, the largest CFL <= 1 in the others, and about the requested number of cells
+ * (within 5 %), chosen to minimise the interpolation diffusion. Where CFL = 1 the transport
+ * is exact (the foot of every characteristic is a node); where CFL < 1 the foot value is
+ * interpolated linearly between the two nodes around it, which adds numerical diffusion of
+ * order c dx (1 - CFL) / 2 in that section only (first-order upwind, the paper's scheme).
+ * The cells and CFL of each section are reported as the calculated parameters
+ * section[i].cells and section[i].cfl. The grid also holds the buoyed weight W_g at each
+ * node (eq. 4 integrated along the survey), the bit's constants (eq. 8), the torsion's
+ * (section 7.2) and the wall contact of each node (section 7.1). */
+
+/* Choose cells per section and dt (see the file comment): among grids with about `cells`
+ * cells in all (within 5 %) on which some section b runs at CFL = 1 (dt = tau_b / n_b)
+ * and every other at the largest CFL <= 1 (n_i = fmu_floor(tau_i / dt)), take the one with
+ * the least interpolation diffusion, scored by sum (1 - CFL_i) tau_i. */
+static int choose_grid(const double *tau, int n, int cells, int *ncells, double *dt_out) {
+    double total = 0, best = HUGE_VAL;
+    int b, i, found = 0, slack = cells / 20 + 1;
+    for (i = 0; i < n; i++) total += tau[i];
+    for (b = 0; b < n; b++) {
+        int nb, nb0 = (int)fmu_floor(cells * tau[b] / total + 0.5);
+        for (nb = nb0 - slack; nb <= nb0 + slack; nb++) {
+            double dt = tau[b] / nb, score = 0;
+            int trial[DS_MAX_SECTIONS], sum = 0, ok = nb >= 1;
+            for (i = 0; ok && i < n; i++) {
+                double fit = tau[i] / dt * (1 + 1e-12); /* cells at CFL = 1; checked before it becomes an int */
+                trial[i] = (i == b) ? nb : (fit < DS_MAX_CELLS + 1 ? (int)fmu_floor(fit) : DS_MAX_CELLS + 1);
+                if (trial[i] < 1 || trial[i] > DS_MAX_CELLS) ok = 0;
+                else {
+                    double cfl = dt * trial[i] / tau[i];
+                    score += (1 - (cfl < 1 ? cfl : 1)) * tau[i];
+                    sum += trial[i];
+                }
+            }
+            if (!ok || abs(sum - cells) > slack) continue;
+            score += 1e-12 * total * abs(sum - cells); /* ties: closest to the requested count */
+            if (score < best) {
+                best = score;
+                found = 1;
+                *dt_out = dt;
+                memcpy(ncells, trial, (size_t)n * sizeof(int));
+            }
+        }
+    }
+    return !found;
+}
+
+/* Depth of node j of section i, m (a section's last node exactly at its end). */
+static double node_depth(const DsGrid *g, int i, int j, double x0, double length) {
+    int ni = g->first[i + 1] - g->first[i] - 1;
+    return x0 + (j == ni ? length : j * g->dx[i]);
+}
+
+/* Torsion constants of section i and the torsional travel time. */
+static void torsion_build(DsGrid *g, const double *r) {
+    int i;
+    for (i = 0; i < g->n_sections; i++) {
+        double G = REAL(r, SECTION_SHEAR_MODULUS, i), rho = REAL(r, SECTION_DENSITY, i);
+        double J = REAL(r, SECTION_POLAR_MOMENT, i), length = REAL(r, SECTION_LENGTH, i);
+        double speed = fmu_sqrt(G / rho);
+        g->t_impedance[i] = J * fmu_sqrt(G * rho);
+        g->t_cfl[i] = speed * g->dt / g->dx[i];
+        g->t_kappa[i] = 0.5 * REAL(r, SECTION_TORSIONAL_DAMPING, i) * g->dt;
+        g->inertia_per_length[i] = rho * J;
+        g->torsional_stiffness[i] = G * J;
+        g->radius[i] = REAL(r, SECTION_OUTER_RADIUS, i);
+        g->t_travel_time += length / speed;
+    }
+    g->top_drive_inertia = r[DS_R_TOP_DRIVE_INERTIA];
+    g->kp = r[DS_R_TOP_DRIVE_KP];
+    g->ki = r[DS_R_TOP_DRIVE_KI];
+    g->bha_inertia = r[DS_R_BHA_INERTIA];
+}
+
+/* The soft-string contact of each node (Johancsik et al. 1984): F_N = |q_b fmu_sin(theta) + w theta'|
+ * with w (compression positive) = -T, from the node's buoyed weight per length q_b and the
+ * survey's curvature; with w = w~ + W_g, F_N = |contact_base + w~ theta'|. */
+static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg, size_t size) {
+    int i, j;
+    double x0 = 0;
+    g->contact_base = (double *)calloc((size_t)g->n_nodes, sizeof(double));
+    g->curvature = (double *)calloc((size_t)g->n_nodes, sizeof(double));
+    g->held = (double *)calloc((size_t)g->n_nodes, sizeof(double));
+    if (!g->contact_base || !g->curvature || !g->held) {
+        snprintf(msg, size, "out of memory for %d grid nodes", g->n_nodes);
+        return 1;
+    }
+    for (i = 0; i < g->n_sections; i++) {
+        double length = REAL(r, SECTION_LENGTH, i);
+        double q = REAL(r, SECTION_AREA, i) * (REAL(r, SECTION_DENSITY, i) - r[DS_R_MUD_DENSITY]) * r[DS_R_GRAVITY];
+        g->contact_first[i] = g->contact_end[i] = g->first[i] + 1;
+        for (j = g->first[i]; j < g->first[i + 1]; j++) {
+            double x = node_depth(g, i, j - g->first[i], x0, length);
+            double lateral = q * fmu_sin(survey_inclination(sv, x));
+            g->curvature[j] = survey_slope(sv, x);
+            g->contact_base[j] = lateral + g->gravity_load[j] * g->curvature[j];
+            if ((lateral != 0 || g->curvature[j] != 0) && j > g->first[i] && j < g->first[i + 1] - 1) {
+                if (g->contact_end[i] == g->contact_first[i]) g->contact_first[i] = j;
+                g->contact_end[i] = j + 1;
+            }
+        }
+        x0 += length;
+    }
+    g->mu_static = r[DS_R_SIDE_FRICTION_STATIC];
+    g->mu_kinetic = r[DS_R_SIDE_FRICTION_KINETIC];
+    g->static_speed2 = r[DS_R_SIDE_FRICTION_VELOCITY] * r[DS_R_SIDE_FRICTION_VELOCITY];
+    return 0;
+}
+
+/* Parameters each in range can still give products beyond the range of a double: 1 (with
+ * a message) if a constant of the grid is not finite, or zero where the scheme divides. */
+static int grid_out_of_range(const DsGrid *g, char *msg, size_t size) {
+    int i;
+    for (i = 0; i < g->n_sections; i++) {
+        double Z = g->impedance[i], mass = g->mass_per_length[i], stiffness = g->axial_stiffness[i];
+        if (!(Z > 0 && isfinite(Z) && mass > 0 && isfinite(mass) && stiffness > 0 && isfinite(stiffness) &&
+              isfinite(g->kappa[i]))) {
+            snprintf(msg, size, "section[%d]: A sqrt(E rho) = %g N s/m, A rho = %g kg/m, A E = %g N, k dt/2 = %g "
+                     "(allowed: finite, > 0)", i + 1, Z, mass, stiffness, g->kappa[i]);
+            return 1;
+        }
+    }
+    for (i = 0; i < g->n_nodes; i++) {
+        if (!isfinite(g->gravity_load[i])) {
+            snprintf(msg, size, "the buoyed weight of the string is not finite (%g N at node %d)", g->gravity_load[i],
+                     i);
+            return 1;
+        }
+    }
+    if (!(isfinite(g->gravity_at_bit) && isfinite(g->damping_load) && isfinite(g->cutting_factor) &&
+          isfinite(g->bha_mass / g->dt))) {
+        snprintf(msg, size, "weight at the bit %g N, string damping %g N s/m, bit_radius bit_zeta %g m and "
+                 "bha_mass/dt %g kg/s must be finite", g->gravity_at_bit, g->damping_load, g->cutting_factor,
+                 g->bha_mass / g->dt);
+        return 1;
+    }
+    return 0;
+}
+
+static int grid_build(DsGrid *g, const double *r, const int *k, const int *b, char *msg, size_t size) {
+    int n, i, j, cells, ncells[DS_MAX_SECTIONS];
+    double tau[DS_MAX_SECTIONS], total = 0, rho_mud, gravity, above = 0, x0 = 0, tvd0;
+    Survey sv;
+
+    memset(g, 0, sizeof *g);
+    if (check_parameters(r, k, b, msg, size)) return 1;
+    n = g->n_sections = k[DS_I_N_SECTIONS];
+    cells = k[DS_I_CELLS];
+    rho_mud = r[DS_R_MUD_DENSITY];
+    gravity = r[DS_R_GRAVITY];
+    sv.n = k[DS_I_N_SURVEY];
+    sv.md = &r[DS_R_SURVEY_MD];
+    sv.inclination = &r[DS_R_SURVEY_INCLINATION];
+
+    for (i = 0; i < n; i++) {
+        double c = fmu_sqrt(REAL(r, SECTION_YOUNGS_MODULUS, i) / REAL(r, SECTION_DENSITY, i));
+        tau[i] = REAL(r, SECTION_LENGTH, i) / c;
+        total += tau[i];
+        if (!(tau[i] > 0 && isfinite(total))) { /* E/rho or length/c beyond the range of a double */
+            snprintf(msg, size, "section[%d]: travel time length/sqrt(E/rho) = %g s is out of range (allowed: "
+                     "finite, > 0, and so are E/rho and the sum over the sections)", i + 1, tau[i]);
+            return 1;
+        }
+    }
+    if (choose_grid(tau, n, cells, ncells, &g->dt)) {
+        snprintf(msg, size, "cells = %d is too few for %d sections with these travel times", cells, n);
+        return 1;
+    }
+    g->first[0] = 0;
+    for (i = 0; i < n; i++) g->first[i + 1] = g->first[i] + ncells[i] + 1;
+    g->n_nodes = g->first[n];
+    g->travel_time = total;
+
+    g->gravity_load = (double *)calloc((size_t)g->n_nodes, sizeof(double));
+    if (!g->gravity_load) {
+        snprintf(msg, size, "out of memory for %d grid nodes", g->n_nodes);
+        return 1;
+    }
+    tvd0 = 0;
+    for (i = 0; i < n; i++) {
+        double E = REAL(r, SECTION_YOUNGS_MODULUS, i), rho = REAL(r, SECTION_DENSITY, i);
+        double A = REAL(r, SECTION_AREA, i), length = REAL(r, SECTION_LENGTH, i);
+        int ni = g->first[i + 1] - g->first[i] - 1;
+        double weight = A * (rho - rho_mud) * gravity; /* buoyed weight per unit vertical depth, N/m */
+        g->impedance[i] = A * fmu_sqrt(E * rho);
+        g->dx[i] = length / ni;
+        g->cfl[i] = g->dt * ni / tau[i];
+        if (fmu_fabs(g->cfl[i] - 1) < 1e-12) g->cfl[i] = 1; /* the section that sets dt, exactly */
+        g->kappa[i] = 0.5 * REAL(r, SECTION_DAMPING, i) * g->dt;
+        g->mass_per_length[i] = A * rho;
+        g->axial_stiffness[i] = A * E;
+        g->damping_load += A * rho * REAL(r, SECTION_DAMPING, i) * length;
+        for (j = 0; j <= ni; j++) {
+            double x = x0 + (j == ni ? length : j * g->dx[i]);
+            g->gravity_load[g->first[i] + j] = above + weight * (survey_cos_integral(&sv, x) - tvd0);
+        }
+        x0 += length;
+        tvd0 = survey_cos_integral(&sv, x0);
+        above = g->gravity_load[g->first[i + 1] - 1];
+    }
+    {
+        double rho_last = REAL(r, SECTION_DENSITY, n - 1);
+        double bha_weight =
+            (1 - rho_mud / rho_last) * r[DS_R_BHA_MASS] * gravity * fmu_cos(survey_inclination(&sv, x0));
+        g->gravity_at_bit = above + bha_weight;
+    }
+    g->bha_mass = r[DS_R_BHA_MASS];
+    g->friction_weight = r[DS_R_BIT_FRICTION_WEIGHT];
+    g->cutting_factor = r[DS_R_BIT_RADIUS] * r[DS_R_BIT_ZETA];
+    g->torque_factor = 0.5 * r[DS_R_BIT_RADIUS] * r[DS_R_BIT_RADIUS];
+    g->contact_torque_per_weight = 0.5 * r[DS_R_BIT_MU_GAMMA] * r[DS_R_BIT_RADIUS];
+    g->friction_torque = g->contact_torque_per_weight * r[DS_R_BIT_FRICTION_WEIGHT];
+    g->cutting_torque_per_weight = 0.5 * r[DS_R_BIT_RADIUS] / r[DS_R_BIT_ZETA];
+    g->torsion = b[DS_B_TORSION] ? 1 : 0;
+    if (g->torsion) torsion_build(g, r);
+    g->friction = r[DS_R_SIDE_FRICTION_STATIC] > 0;
+    if (grid_out_of_range(g, msg, size)) return 1;
+    return g->friction && contact_build(g, r, &sv, msg, size);
+}
+
+static void grid_free(DsGrid *g) {
+    free(g->gravity_load);
+    free(g->contact_base);
+    free(g->curvature);
+    free(g->held);
+    g->gravity_load = g->contact_base = g->curvature = g->held = NULL;
+}

@@ -1,0 +1,231 @@
+/* The initial state (part of model.c's translation unit; docs/model.md, "Steady state and
+ * start" and "The bit (7.2)"): the steady state of the inputs at initialization (uniform
+ * velocity, and with torsion uniform angular velocity at the top drive's setpoint; the force
+ * and torque profiles marched along the survey with the side friction, the steady velocity
+ * the root of the BHA's balance), or rest (start_at_rest). */
+
+/* The axial model's steady state without friction: v = v_s, w~(x) = w0 - v_s D(x), with v_s
+ * from the bit balance (7): 0 = -w_f - (a zeta eps/omega) v_s + w0 - v_s D(L) + W_g(L) + W_bha. */
+static void initial_state(const DsGrid *g, const DsInputs *in, int at_rest, double *P, double *M) {
+    double vs = 0, damping_above = 0;
+    int i, j;
+    if (!at_rest)
+        vs = (in->top_force + g->gravity_at_bit - g->friction_weight) / (cutting_coefficient(g, in) + g->damping_load);
+    for (i = 0; i < g->n_sections; i++) {
+        int a = g->first[i], e = g->first[i + 1] - 1;
+        double drag = g->mass_per_length[i] * 2 * g->kappa[i] / g->dt; /* A rho k, N s/m^2 */
+        double Z = g->impedance[i];
+        for (j = a; j <= e; j++) {
+            double x_in = (j == e) ? (e - a) * g->dx[i] : (j - a) * g->dx[i];
+            double w = in->top_force - vs * (damping_above + drag * x_in);
+            P[j] = vs + w / Z;
+            M[j] = vs - w / Z;
+        }
+        damping_above += drag * (e - a) * g->dx[i];
+    }
+}
+
+/* Steady sliding at axial velocity v and angular velocity omega (uniform): the wall force
+ * of a contact with normal force `normal` and radius r, axial (N or N/m, downward positive)
+ * and torque (N m, resisting positive). */
+static double sliding_force(const DsGrid *g, double normal, double r, double v, double omega, double *torque) {
+    double rim = r * omega, speed = fmu_sqrt(v * v + rim * rim), mu = coefficient(g, v, rim);
+    if (!(speed > 0) || !g->friction) {
+        if (torque) *torque = 0;
+        return 0;
+    }
+    if (torque) *torque = mu * normal * r * rim / speed;
+    return -mu * normal * v / speed;
+}
+
+/* The per-length wall force that node j carries as an end of section i's trapezoid in steady
+ * sliding, axial (returned) and torque (*torque), with w~ = wt at the node: a junction's
+ * lumped force shared by mass (torque by inertia) between its two half cells; the top
+ * node's rotation goes to the top drive and the bit node's wall force to the BHA. */
+static double steady_node_force(const DsGrid *g, int i, int j, double wt, double v, double omega, double *torque) {
+    const int last = g->n_nodes - 1;
+    double force, moment;
+    int junction = (j == g->first[i + 1] - 1 && i + 1 < g->n_sections) || (j == g->first[i] && i > 0);
+    if (!g->friction) {
+        *torque = 0;
+        return 0;
+    }
+    if (j == last) {
+        *torque = 0;
+        return 0;
+    }
+    if (!junction) {
+        double fn = contact_force(g, j, wt);
+        force = sliding_force(g, fn, g->torsion ? g->radius[i] : 1, v, omega, &moment);
+        *torque = j == 0 ? 0 : moment;
+        return force;
+    }
+    {
+        int s = j == g->first[i] ? i - 1 : i, e = g->first[s + 1] - 1;
+        double hs = 0.5 * g->dx[s], ht = 0.5 * g->dx[s + 1];
+        double fn = contact_force(g, e, wt) * hs + contact_force(g, e + 1, wt) * ht;
+        double mass = g->mass_per_length[s] * hs + g->mass_per_length[s + 1] * ht;
+        double r = g->torsion ? (g->radius[s] > g->radius[s + 1] ? g->radius[s] : g->radius[s + 1]) : 1;
+        force = sliding_force(g, fn, r, v, omega, &moment);
+        if (g->torsion) {
+            double inertia = g->inertia_per_length[s] * hs + g->inertia_per_length[s + 1] * ht;
+            *torque = moment * g->inertia_per_length[i] / inertia;
+        } else {
+            *torque = 0;
+        }
+        return force * g->mass_per_length[i] / mass;
+    }
+}
+
+/* w~ at every node (into wt) in steady sliding at (v, omega), from w~(0) = w0 down by the
+ * trapezoidal rule over each cell (the friction at the far node by fixed-point iteration:
+ * it depends on w there through F_N); returns w~ at the bit. */
+static double march_force(const DsGrid *g, const DsInputs *in, double v, double omega, double *wt) {
+    double torque;
+    int i, j;
+    wt[0] = in->top_force;
+    for (i = 0; i < g->n_sections; i++) {
+        const int a = g->first[i], e = g->first[i + 1] - 1;
+        const double dx = g->dx[i], drag = g->mass_per_length[i] * 2 * g->kappa[i] / g->dt * v * dx;
+        if (i > 0) wt[a] = wt[a - 1]; /* continuous at the junction */
+        for (j = a; j < e; j++) {
+            double f0 = steady_node_force(g, i, j, wt[j], v, omega, &torque), next = wt[j] - drag + dx * f0, prev;
+            int k;
+            for (k = 0; k < 50; k++) {
+                prev = next;
+                next = wt[j] - drag + 0.5 * dx * (f0 + steady_node_force(g, i, j + 1, prev, v, omega, &torque));
+                if (fmu_fabs(next - prev) <= 1e-13 * (fmu_fabs(next) + 1)) break;
+            }
+            wt[j + 1] = next;
+        }
+    }
+    return wt[g->n_nodes - 1];
+}
+
+/* The wall force of the bit node's half cell, which the BHA carries, axial (returned) and
+ * torque. */
+static double bit_wall_force(const DsGrid *g, double wt_bit, double v, double omega, double *torque) {
+    const int s = g->n_sections - 1, j = g->n_nodes - 1;
+    double fn = g->friction ? contact_force(g, j, wt_bit) * 0.5 * g->dx[s] : 0;
+    return sliding_force(g, fn, g->torsion ? g->radius[s] : 1, v, omega, torque);
+}
+
+/* The weight on bit of the bit law at velocity v (> 0) and bit speed omega (torsion) or bit_omega. */
+static double law_weight(const DsGrid *g, const DsInputs *in, double v, double omega) {
+    double speed = g->torsion ? omega : in->bit_omega;
+    return g->friction_weight + g->cutting_factor * in->intrinsic_energy * v / speed;
+}
+
+/* The BHA's balance (7) in steady sliding at v: string force + weight + wall - weight on bit. */
+static double bit_residual(const DsGrid *g, const DsInputs *in, double v, double omega, double *wt) {
+    double torque, wtb = march_force(g, in, v, omega, wt);
+    return wtb + g->gravity_at_bit + bit_wall_force(g, wtb, v, omega, &torque) - law_weight(g, in, v, omega);
+}
+
+/* The steady velocity with friction or torsion: the root of bit_residual, between 0 and the
+ * velocity without friction (the wall only opposes the motion), by bisection (the residual
+ * decreases with v but for the drop of the coefficient at v_c, which bisection crosses). With
+ * no root above 0 the bit does not drill: 0 (torsion: it rests on bottom, or hangs off it). */
+static double steady_velocity(const DsGrid *g, const DsInputs *in, double omega, double *wt) {
+    double speed = g->torsion ? omega : in->bit_omega, lo = 0, hi;
+    int k;
+    if (g->torsion && !(omega > 0)) return 0; /* a bit that does not turn does not cut */
+    hi = (in->top_force + g->gravity_at_bit - g->friction_weight) /
+         (g->cutting_factor * in->intrinsic_energy / speed + g->damping_load);
+    if (!g->friction) return hi > 0 ? hi : (g->torsion ? 0 : hi);
+    if (!(hi > 0) || !(bit_residual(g, in, hi * 1e-12, omega, wt) > 0)) return 0;
+    for (k = 0; k < 200 && hi - lo > 1e-15 * hi; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (bit_residual(g, in, mid, omega, wt) > 0) lo = mid;
+        else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* tau at every node (into tau) in steady sliding at (v, omega), from the bit up by the
+ * trapezoidal rule, starting from the torque the BHA passes on: torque on bit plus its wall
+ * torque. Returns the top drive's own wall torque (its half cell). */
+static double march_torque(const DsGrid *g, const double *wt, double v, double omega, double torque_on_bit,
+                           double *tau) {
+    const int last = g->n_nodes - 1;
+    double s0, s1, top;
+    int i, j;
+    bit_wall_force(g, wt[last], v, omega, &s0);
+    tau[last] = torque_on_bit + s0;
+    for (i = g->n_sections - 1; i >= 0; i--) {
+        const int a = g->first[i], e = g->first[i + 1] - 1;
+        const double dx = g->dx[i], drag = g->inertia_per_length[i] * 2 * g->t_kappa[i] / g->dt * omega * dx;
+        if (i + 1 < g->n_sections) tau[e] = tau[e + 1];
+        for (j = e; j > a; j--) {
+            steady_node_force(g, i, j, wt[j], v, omega, &s0);
+            steady_node_force(g, i, j - 1, wt[j - 1], v, omega, &s1);
+            tau[j - 1] = tau[j] + drag + 0.5 * dx * (s0 + s1);
+        }
+    }
+    {
+        double fn = g->friction ? contact_force(g, 0, wt[0]) * 0.5 * g->dx[0] : 0;
+        sliding_force(g, fn, g->radius[0], v, omega, &top);
+    }
+    return top;
+}
+
+/* The initial state with friction or torsion: the steady state of the inputs (uniform v and
+ * Omega = the top drive's setpoint, the force and torque profiles marched along the survey),
+ * or rest. Returns 0, or 1 when no steady state exists on bottom (the bit then starts off
+ * bottom, at rest). */
+static int initial_state_general(const DsGrid *g, const DsInputs *in, int at_rest, const DsState *st) {
+    const int last = g->n_nodes - 1, s = g->n_sections - 1;
+    double omega = (g->torsion && !at_rest) ? in->top_drive_speed : 0, v = 0, tob = 0, top = 0, weight;
+    double *wt = st->M, *tau = st->Mt; /* scratch until the invariants are written */
+    BitMode mode = BIT_STUCK;
+    int i, j, off = 0;
+    if (!at_rest) v = steady_velocity(g, in, omega, wt);
+    march_force(g, in, v, omega, wt);
+    if (at_rest)
+        for (j = 0; j <= last; j++) wt[j] = in->top_force;
+    {
+        double torque;
+        weight = wt[last] + g->gravity_at_bit + bit_wall_force(g, wt[last], v, omega, &torque);
+    }
+    if (v > 0) {
+        weight = law_weight(g, in, v, omega);
+        mode = BIT_CUTTING;
+        if (g->torsion) tob = g->torque_factor * in->intrinsic_energy * v / omega + g->friction_torque;
+    } else if (g->torsion && weight < 0) {
+        off = 1;
+        mode = BIT_OFF_BOTTOM;
+        weight = 0;
+        omega = 0;
+    } else if (g->torsion && omega > 0) {
+        mode = BIT_ROTATING;
+        tob = g->contact_torque_per_weight * (weight < g->friction_weight ? weight : g->friction_weight);
+    }
+    memset(st->S, 0, S_COUNT * sizeof(double));
+    memset(st->D, 0, (size_t)g->n_nodes * sizeof(double));
+    if (st->F) memset(st->F, 0, (size_t)g->n_nodes * sizeof(double));
+    if (st->Dt) memset(st->Dt, 0, (size_t)g->n_nodes * sizeof(double));
+    if (g->torsion) { /* the torque first: it needs the axial force for the wall's normal force */
+        top = omega > 0 ? march_torque(g, wt, v, omega, tob, tau) : 0;
+        if (!(omega > 0))
+            for (j = 0; j <= last; j++) tau[j] = 0;
+        st->S[S_PI_INTEGRAL] = g->ki > 0 ? (tau[0] + top) / g->ki : 0;
+        for (i = 0; i <= s; i++)
+            for (j = g->first[i]; j < g->first[i + 1]; j++) {
+                double Z = g->t_impedance[i], t = tau[j];
+                st->Pt[j] = omega + t / Z;
+                st->Mt[j] = omega - t / Z;
+            }
+    }
+    for (i = 0; i <= s; i++)
+        for (j = g->first[i]; j < g->first[i + 1]; j++) {
+            double Z = g->impedance[i], w = wt[j];
+            st->P[j] = v + w / Z;
+            st->M[j] = v - w / Z;
+        }
+    st->S[S_ON_BOTTOM] = !off;
+    st->S[S_WEIGHT_ON_BIT] = weight;
+    st->S[S_TORQUE_ON_BIT] = tob;
+    st->S[S_DEPTH_OF_CUT] = (g->torsion && v > 0) ? v / omega : 0;
+    st->S[S_BIT_MODE] = mode;
+    return off;
+}

@@ -1,0 +1,105 @@
+/* Transport along the characteristics with the damping, axial and torsional alike (part of
+ * model.c's translation unit; docs/model.md, "The string" and "How the FMU solves it").
+ *
+ * Along a characteristic, dP/dt = dM/dt = -k v (eqs. 3-4 without gravity, which the shift
+ * w~ = w - W_g removes exactly). The damping is integrated by the trapezoidal rule between
+ * the foot (old time) and the node (new time), which makes each node update a small linear
+ * solve; at the top (6), the junctions (5) and the bit (7)-(8) the boundary condition
+ * closes that solve exactly. Steady states are reproduced to round-off: with constant v
+ * the trapezoid is exact and w~ is linear in each section. This file holds the interior
+ * nodes and the junctions (5); the ends are in top.c and bit.c. */
+
+/* Foot of the characteristic arriving at a node: the value a fraction cfl of a cell
+ * upstream, linear between node `near` (the arrival node) and node `far`. */
+static inline double foot(double cfl, double near, double far) { return cfl * far + (1 - cfl) * near; }
+
+/* What the trapezoidal damping takes from an invariant, before -> after, in units of the
+ * node's energy per (P^2 + M^2): the string's energy per length is (m/4) (P^2 + M^2), m = A rho
+ * (axial) or rho J (torsion). */
+static inline double damping_loss(double before, double after) { return (before - after) * (before + after); }
+
+/* One section's interior nodes a+1 .. e-1 (nodes a and e are closed by their end
+ * conditions). Dn = D + the energy the damping took from each node: with P_new = P_a -
+ * kap (v_a + v), the loss is kap (v_a + v)(P_a + P_new) + the same for M, times `energy` =
+ * kap m dx / 4. */
+WIDE_VECTORS static void step_interior(double lam, double kap, double energy, int a, int e, const double *restrict P,
+                          const double *restrict M, const double *restrict D, double *restrict Pn,
+                          double *restrict Mn, double *restrict Dn) {
+    const double inv = 1 / (2 * (1 + kap));
+    int j;
+    if (lam == 1) { /* exact transport: the feet are the neighbouring nodes */
+        for (j = a + 1; j < e; j++) {
+            double Pa = P[j - 1], va = 0.5 * (P[j - 1] + M[j - 1]);
+            double Mb = M[j + 1], vb = 0.5 * (P[j + 1] + M[j + 1]);
+            double v = (Pa + Mb - kap * (va + vb)) * inv;
+            double sa = va + v, sb = vb + v, p = Pa - kap * sa, m = Mb - kap * sb;
+            Pn[j] = p;
+            Mn[j] = m;
+            Dn[j] = D[j] + energy * (sa * (Pa + p) + sb * (Mb + m));
+        }
+        return;
+    }
+    for (j = a + 1; j < e; j++) {
+        /* Down-going P from the foot between j-1 and j; up-going M from between j and j+1. */
+        double Pa = foot(lam, P[j], P[j - 1]);
+        double va = 0.5 * (Pa + foot(lam, M[j], M[j - 1]));
+        double Mb = foot(lam, M[j], M[j + 1]);
+        double vb = 0.5 * (foot(lam, P[j], P[j + 1]) + Mb);
+        double v = (Pa + Mb - kap * (va + vb)) * inv;
+        double sa = va + v, sb = vb + v, p = Pa - kap * sa, m = Mb - kap * sb;
+        Pn[j] = p;
+        Mn[j] = m;
+        Dn[j] = D[j] + energy * (sa * (Pa + p) + sb * (Mb + m));
+    }
+}
+
+/* The node at a junction of sections s (above) and t (below): v and w~ continuous (5), as
+ * Omega and tau are. Writes the two copies e (last of s) and f = e + 1 (first of t); returns
+ * the damping losses of the incoming invariants (P into e, M into f). */
+static void step_junction(double lam_s, double lam_t, double bs, double bt, double Zs, double Zt, int e,
+                          const double *P, const double *M, double *Pn, double *Mn, double *loss_s,
+                          double *loss_t) {
+    const int f = e + 1;
+    double Pa = foot(lam_s, P[e], P[e - 1]);
+    double va = 0.5 * (Pa + foot(lam_s, M[e], M[e - 1]));
+    double Mb = foot(lam_t, M[f], M[f + 1]);
+    double vb = 0.5 * (foot(lam_t, P[f], P[f + 1]) + Mb);
+    double alpha = Pa - bs * va, gamma = Mb - bt * vb; /* P_s = alpha - bs v, M_t = gamma - bt v */
+    double v = (gamma + alpha * Zs / Zt) / ((1 + bt) + (1 + bs) * Zs / Zt);
+    double w = Zs * (alpha - (1 + bs) * v);
+    Pn[e] = alpha - bs * v;
+    Mn[e] = v - w / Zs;
+    Pn[f] = v + w / Zt;
+    Mn[f] = gamma - bt * v;
+    *loss_s = damping_loss(Pa, Pn[e]);
+    *loss_t = damping_loss(Mb, Mn[f]);
+}
+
+/* The junctions of one kind of wave (axial: P, M with c, Z, k; torsional: Pt, Mt with c_t,
+ * Zt, k_t), with their damping's energy: Dn = D + loss at both copies (the arriving invariant's,
+ * counted over a whole cell as at the ends: see step). */
+static void step_junctions(const DsGrid *g, const double *cfl, const double *kappa, const double *impedance,
+                           const double *mass, const double *P, const double *M, const double *D, double *Pn,
+                           double *Mn, double *Dn) {
+    int i;
+    for (i = 0; i + 1 < g->n_sections; i++) {
+        const int e = g->first[i + 1] - 1;
+        double loss_s, loss_t;
+        step_junction(cfl[i], cfl[i + 1], kappa[i], kappa[i + 1], impedance[i], impedance[i + 1], e, P, M, Pn, Mn,
+                      &loss_s, &loss_t);
+        Dn[e] = D[e] + 0.25 * mass[i] * g->dx[i] * loss_s;
+        Dn[e + 1] = D[e + 1] + 0.25 * mass[i + 1] * g->dx[i + 1] * loss_t;
+    }
+}
+
+/* The interior nodes and junctions of one kind of wave (axial: P, M with c, Z, k and A rho;
+ * torsional: Pt, Mt with c_t, Zt, k_t and rho J), with the damping's energy per node. */
+static void step_waves(const DsGrid *g, const double *cfl, const double *kappa, const double *impedance,
+                       const double *mass, const double *P, const double *M, const double *D, double *Pn, double *Mn,
+                       double *Dn) {
+    int i;
+    for (i = 0; i < g->n_sections; i++)
+        step_interior(cfl[i], kappa[i], 0.25 * mass[i] * g->dx[i] * kappa[i], g->first[i], g->first[i + 1] - 1, P, M,
+                      D, Pn, Mn, Dn);
+    step_junctions(g, cfl, kappa, impedance, mass, P, M, D, Pn, Mn, Dn);
+}

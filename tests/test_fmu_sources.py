@@ -1,0 +1,54 @@
+"""How the FMU's C sources are laid out: the model in one file per concern, compiled as one
+translation unit, every file it needs shipped in the FMU's sources/."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from fmu_models import build
+from fmu_models.build import HEADER_NAME, PACKAGE_DIR
+from fmu_models.generate import INCLUDED_FILES, LAYER_FILES, MODEL_FILES, SOURCE_FILES
+
+MODEL_DIR = PACKAGE_DIR / "drillstring"
+
+
+def local_includes(name: str) -> list[str]:
+    """The files `#include "..."` names in the source `name` (fmpy's FMI headers left out)."""
+    text = build._SOURCE_PATHS[name].read_text()
+    return [n for n in re.findall(r'^#include "([^"]+)"', text, re.MULTILINE) if not n.startswith("fmi")]
+
+
+def included_closure(fmi_version: int) -> set[str]:
+    """Every file the compiled file of an FMI version includes, directly or not."""
+    seen, todo = set(), list(SOURCE_FILES[fmi_version])
+    while todo:
+        name = todo.pop()
+        for included in [] if name == HEADER_NAME else local_includes(name):
+            if included not in seen:
+                seen.add(included)
+                todo.append(included)
+    return seen
+
+
+@pytest.mark.parametrize("fmi_version", (2, 3))
+def test_the_fmu_ships_exactly_the_files_its_one_compiled_file_includes(fmi_version):
+    shipped = {name.removeprefix("sources/") for name in build.fmu_files(fmi_version) if name.startswith("sources/")}
+    assert included_closure(fmi_version) == set(INCLUDED_FILES) | {HEADER_NAME}
+    assert shipped == set(SOURCE_FILES[fmi_version]) | set(INCLUDED_FILES) | {HEADER_NAME} | (
+        {"buildDescription.xml"} if fmi_version == 3 else set())
+
+
+def test_every_c_file_of_the_package_is_a_source_of_the_fmu():
+    on_disk = {p.name for p in MODEL_DIR.glob("*.[ch]")} | {p.name for p in PACKAGE_DIR.glob("*.[ch]")}
+    assert on_disk == set(MODEL_FILES) | set(LAYER_FILES) | set(SOURCE_FILES[2]) | set(SOURCE_FILES[3])
+
+
+@pytest.mark.parametrize("name", [n for n in MODEL_FILES if n not in ("model.c", "model.h")])
+def test_each_concern_file_says_what_it_holds_and_is_included_once(name):
+    text = (MODEL_DIR / name).read_text()
+    comment = " ".join(text.split("*/")[0].replace(" * ", " ").split())
+    assert text.startswith("/* ") and "part of model.c's translation unit" in comment
+    assert local_includes("model.c").count(name) == 1
+    assert local_includes(name) == []
