@@ -1,5 +1,6 @@
 """How the FMU's C sources are laid out: the model in one file per concern, compiled as one
-translation unit, every file it needs shipped in the FMU's sources/."""
+translation unit, every file it needs shipped in the FMU's sources/; the state arrays
+addressed by name."""
 
 from __future__ import annotations
 
@@ -52,3 +53,9 @@ def test_each_concern_file_says_what_it_holds_and_is_included_once(name):
     assert text.startswith("/* ") and "part of model.c's translation unit" in comment
     assert local_includes("model.c").count(name) == 1
     assert local_includes(name) == []
+
+
+@pytest.mark.parametrize("name", MODEL_FILES)
+def test_the_model_addresses_its_state_arrays_by_name(name):
+    text = (MODEL_DIR / name).read_text()
+    assert re.findall(r"\b(?:arrays|scratch|lengths|dissipated)\[\d+\]", text) == []

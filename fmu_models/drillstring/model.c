@@ -57,7 +57,7 @@ typedef struct {
     double top_torque, top_angular_velocity, bit_torque, bit_angular_velocity, torque_on_bit, bit_on_bottom;
 } DsOutputs;
 
-/* The scalar state (the first state array). */
+/* The scalar state (the state array MODEL_STATE_SCALARS). */
 enum {
     S_PI_INTEGRAL,    /* rad: integral of (setpoint - Omega(0)) of the top drive's PI controller */
     S_BIT_POSITION,   /* m: bit depth relative to its start, positive downward */
@@ -71,6 +71,10 @@ enum {
     S_BIT_ENERGY,     /* J: work done by the bit on the rock */
     S_COUNT
 };
+
+/* The energies dissipated since the start, J (the outputs damping_dissipation,
+ * side_friction_dissipation and bit_dissipation). */
+enum { DISSIPATED_DAMPING, DISSIPATED_FRICTION, DISSIPATED_BIT, DISSIPATED_COUNT };
 
 /* What the bit did in a step (torsion): which of its motions the rock constrained. */
 typedef enum { BIT_OFF_BOTTOM, BIT_CUTTING, BIT_ROTATING, BIT_STUCK } BitMode;
@@ -137,12 +141,12 @@ typedef struct {
 
 struct Model {
     DsGrid grid;
-    double *arrays[MODEL_STATE_ARRAYS];      /* committed state: S, D, Dt, F, Pt, Mt, P, M */
+    double *arrays[MODEL_STATE_ARRAYS];      /* committed state, indexed MODEL_STATE_* (model.h) */
     double *scratch[MODEL_STATE_ARRAYS];     /* the next step */
     size_t lengths[MODEL_STATE_ARRAYS];
     int outputs_valid, energies_valid;
     DsOutputs outputs;
-    double kinetic_energy, strain_energy, dissipated[3];
+    double kinetic_energy, strain_energy, dissipated[DISSIPATED_COUNT];
 };
 
 static DsInputs inputs_of(const ModelValues *v) {
@@ -156,14 +160,14 @@ static DsInputs inputs_of(const ModelValues *v) {
 
 static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
     DsState s;
-    s.S = arrays[0];
-    s.D = arrays[1];
-    s.Dt = arrays[2];
-    s.F = arrays[3];
-    s.Pt = arrays[4];
-    s.Mt = arrays[5];
-    s.P = arrays[6];
-    s.M = arrays[7];
+    s.S = arrays[MODEL_STATE_SCALARS];
+    s.D = arrays[MODEL_STATE_DAMPING];
+    s.Dt = arrays[MODEL_STATE_TORSIONAL_DAMPING];
+    s.F = arrays[MODEL_STATE_FRICTION];
+    s.Pt = arrays[MODEL_STATE_PT];
+    s.Mt = arrays[MODEL_STATE_MT];
+    s.P = arrays[MODEL_STATE_P];
+    s.M = arrays[MODEL_STATE_M];
     return s;
 }
 
@@ -193,12 +197,12 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
 
 static void state_lengths(const DsGrid *g, size_t lengths[MODEL_STATE_ARRAYS]) {
     size_t n = (size_t)g->n_nodes;
-    lengths[0] = S_COUNT;
-    lengths[1] = n;
-    lengths[2] = g->torsion ? n : 0;
-    lengths[3] = g->friction ? n : 0;
-    lengths[4] = lengths[5] = g->torsion ? n : 0;
-    lengths[6] = lengths[7] = n;
+    lengths[MODEL_STATE_SCALARS] = S_COUNT;
+    lengths[MODEL_STATE_DAMPING] = n;
+    lengths[MODEL_STATE_TORSIONAL_DAMPING] = g->torsion ? n : 0;
+    lengths[MODEL_STATE_FRICTION] = g->friction ? n : 0;
+    lengths[MODEL_STATE_PT] = lengths[MODEL_STATE_MT] = g->torsion ? n : 0;
+    lengths[MODEL_STATE_P] = lengths[MODEL_STATE_M] = n;
 }
 
 Model *model_new(const ModelValues *v, char *msg, size_t size) {
@@ -322,7 +326,9 @@ double model_output(Model *m, int index, double theta, const ModelValues *next, 
         update_energies(m, theta, next);
         if (index == DS_R_STRING_KINETIC_ENERGY) return m->kinetic_energy;
         if (index == DS_R_STRING_STRAIN_ENERGY) return m->strain_energy;
-        return m->dissipated[index == DS_R_DAMPING_DISSIPATION ? 0 : index == DS_R_SIDE_FRICTION_DISSIPATION ? 1 : 2];
+        if (index == DS_R_DAMPING_DISSIPATION) return m->dissipated[DISSIPATED_DAMPING];
+        if (index == DS_R_SIDE_FRICTION_DISSIPATION) return m->dissipated[DISSIPATED_FRICTION];
+        return m->dissipated[DISSIPATED_BIT];
     default: break;
     }
     update_outputs(m, theta, next, now);

@@ -48,12 +48,22 @@ typedef void (*ModelLogger)(void *environment, ModelMessageKind kind, const char
 /* The model built from its parameters: grid, constants, state and scratch. */
 typedef struct Model Model;
 
-/* Number of state arrays (FMU states copy them; the serialized state ends with them). The
- * last two are the axial invariants P and M (n_nodes each), before them the torsional ones
- * Pt and Mt (empty without torsion); the others hold the scalar state and the energy
- * dissipated per node by the axial and the torsional damping and by the side friction
- * (each empty when its part of the model is off). */
-#define MODEL_STATE_ARRAYS 8
+/* The state arrays, in the order FMU states copy them and the serialized state ends with
+ * them: the scalar state; the energy dissipated at each node (n_nodes values, J) by the axial
+ * damping, by the torsional damping (empty without torsion) and by the side friction (empty
+ * without it); the torsional invariants Pt and Mt (empty without torsion); last the axial
+ * invariants P and M (n_nodes each). MODEL_STATE_ARRAYS is their number. */
+enum {
+    MODEL_STATE_SCALARS,
+    MODEL_STATE_DAMPING,
+    MODEL_STATE_TORSIONAL_DAMPING,
+    MODEL_STATE_FRICTION,
+    MODEL_STATE_PT,
+    MODEL_STATE_MT,
+    MODEL_STATE_P,
+    MODEL_STATE_M,
+    MODEL_STATE_ARRAYS
+};
 
 /* Validate the parameters and build the model. NULL on failure, with a message in msg
  * that names the variable and its allowed range (or says what memory ran out). */

@@ -47,7 +47,8 @@ static void outputs_at(const DsGrid *g, const DsInputs *in, const DsEnds *ends, 
 
 /* Kinetic and strain energy of the string (trapezoidal rule over each section's nodes), and the
  * dissipated energies: damping, side friction, bit. */
-static void energies(const DsGrid *g, const DsState *st, double *kinetic, double *strain, double dissipated[3]) {
+static void energies(const DsGrid *g, const DsState *st, double *kinetic, double *strain,
+                     double dissipated[DISSIPATED_COUNT]) {
     const double *P = st->P, *M = st->M;
     int i, j;
     *kinetic = *strain = 0;
@@ -77,13 +78,13 @@ static void energies(const DsGrid *g, const DsState *st, double *kinetic, double
         *kinetic += 0.5 * g->inertia_per_length[i] * g->dx[i] * ke;
         *strain += 0.5 / g->torsional_stiffness[i] * g->dx[i] * se;
     }
-    dissipated[0] = 0;
-    dissipated[1] = st->S[S_FRICTION_ENERGY];
+    dissipated[DISSIPATED_DAMPING] = 0;
+    dissipated[DISSIPATED_FRICTION] = st->S[S_FRICTION_ENERGY];
     for (j = 0; j < g->n_nodes; j++) {
-        dissipated[0] += st->D[j] + (st->Dt ? st->Dt[j] : 0);
-        if (st->F) dissipated[1] += st->F[j];
+        dissipated[DISSIPATED_DAMPING] += st->D[j] + (st->Dt ? st->Dt[j] : 0);
+        if (st->F) dissipated[DISSIPATED_FRICTION] += st->F[j];
     }
-    dissipated[2] = st->S[S_BIT_ENERGY];
+    dissipated[DISSIPATED_BIT] = st->S[S_BIT_ENERGY];
 }
 
 /* Outputs at theta: linear between the committed state and the provisional next step, of
@@ -123,12 +124,12 @@ static void update_energies(Model *m, double theta, const ModelValues *next) {
     if (theta > 1e-9) {
         DsInputs step_inputs = inputs_of(next);
         DsState after = state_of(m->scratch);
-        double kinetic, strain, dissipated[3];
+        double kinetic, strain, dissipated[DISSIPATED_COUNT];
         step(&m->grid, &step_inputs, &st, &after);
         energies(&m->grid, &after, &kinetic, &strain, dissipated);
         m->kinetic_energy += theta * (kinetic - m->kinetic_energy);
         m->strain_energy += theta * (strain - m->strain_energy);
-        for (k = 0; k < 3; k++) m->dissipated[k] += theta * (dissipated[k] - m->dissipated[k]);
+        for (k = 0; k < DISSIPATED_COUNT; k++) m->dissipated[k] += theta * (dissipated[k] - m->dissipated[k]);
     }
     m->energies_valid = 1;
 }
