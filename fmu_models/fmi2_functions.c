@@ -13,6 +13,7 @@
 #define SL_WITH_INPUT_DERIVATIVES /* fmi2SetRealInputDerivatives (canInterpolateInputs) */
 #include "model.c"
 #include "slave.c"
+#include "slave_state.c"
 
 /* The states in which each function may be called (FMI 2.0.x section 4.2.4, the calling
  * sequence table), checked first in each entry point through SL_ALLOWED. Functions that

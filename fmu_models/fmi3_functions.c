@@ -10,6 +10,7 @@
 /* This file is the whole FMU, as fmi2_functions.c is for FMI 2 (see there). */
 #include "model.c"
 #include "slave.c"
+#include "slave_state.c"
 
 /* The states in which each function may be called (FMI 3.0 section 4.2, the
  * Co-Simulation state machine, without event mode), checked first in each entry point

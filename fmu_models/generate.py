@@ -26,8 +26,9 @@ SOURCE_FILES = {2: ("fmi2_functions.c",), 3: ("fmi3_functions.c",)}
 #: to the FMI layer), and one file per concern that ``model.c`` includes.
 MODEL_FILES = ("model.c", "model.h", "survey.c", "checks.c", "grid.c", "transport.c", "friction.c", "top.c", "bit.c",
                "bodies.c", "steady_state.c", "step.c", "outputs.c")
-#: The FMI layer's files (``fmu_models/``) that the compiled file includes: the slave, the portable math.
-LAYER_FILES = ("slave.c", "slave.h", "fmu_math.h")
+#: The FMI layer's files (``fmu_models/``) that the compiled file includes: the slave's state
+#: machine, its FMU states and their serialization, the portable math.
+LAYER_FILES = ("slave.c", "slave.h", "slave_state.c", "fmu_math.h")
 #: The files the compiled file includes, beside it in ``sources/`` (with the generated model_variables.h).
 INCLUDED_FILES = MODEL_FILES + LAYER_FILES
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}

@@ -46,8 +46,11 @@
  * serialized state is checked field by field before it becomes an FMU state (see
  * sl_state_deserialize).
  *
+ * Files. slave.c holds the state machine, logging, variable access, inputs and stepping;
+ * slave_state.c the FMU states and their serialization.
+ *
  * Linkage. Every function is static: the FMU is one translation unit (fmi2_functions.c
- * or fmi3_functions.c includes model.c and slave.c). The FMI 2 file defines
+ * or fmi3_functions.c includes model.c, slave.c and slave_state.c). The FMI 2 file defines
  * SL_WITH_INPUT_DERIVATIVES before including slave.c; FMI 3 has no input derivatives.
  */
 #ifndef SLAVE_H

@@ -31,7 +31,7 @@ from fmpy import read_model_description  # noqa: E402
 
 from fmu_harness import decode_state, encode_state, fnv1a, open_slave, run  # noqa: E402
 
-SIZE_OFFSET = 24  # magic, version, fingerprint (fmu_models/slave.c, "Serialized FMU states")
+SIZE_OFFSET = 24  # magic, version, fingerprint (fmu_models/slave_state.c, "Serialized FMU states")
 EXTREME_REALS = (math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 5e-324, 1e-300, 1e300, -1e300,
                  1.7976931348623157e308)
 EXTREME_INTS = (-1, 0, 1, 2, 8, 9, 64, 65, 200_000, 200_001, 2**31 - 1, -(2**31))

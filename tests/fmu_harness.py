@@ -152,7 +152,7 @@ def grid_nodes(slave: Slave, well) -> tuple[np.ndarray, np.ndarray]:
 def state_profiles(slave: Slave, well) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """x (m), v (m/s), w (N) along the string, decoded from the FMU's serialized state.
 
-    The serialized layout (fmu_models/slave.c) ends with the invariants P and M of w~ = w - W_g,
+    The serialized layout (fmu_models/slave_state.c) ends with the invariants P and M of w~ = w - W_g,
     n_nodes doubles each (v = (P + M)/2, w = Z (P - M)/2 + W_g(x)), and an 8-byte checksum.
     """
     x, owner = grid_nodes(slave, well)
@@ -213,7 +213,7 @@ def three_section_well():
         bha=Bha(20000.0), bit=Bit(0.108, 0.7, 50e3, 6.0), mud_density=1300.0)
 
 
-# ---- The serialized FMU state, decoded independently of the C code (fmu_models/slave.c,
+# ---- The serialized FMU state, decoded independently of the C code (fmu_models/slave_state.c,
 # "Serialized FMU states"): fields in native byte order, no padding, FNV-1a checksum last.
 
 ST_INSTANTIATED, ST_INIT_MODE, ST_STEP, ST_TERMINATED, ST_ERROR = 1, 2, 4, 8, 16

@@ -10,7 +10,7 @@ import pytest
 
 from fmu_models.build import PACKAGE_DIR
 
-LAYER = ("slave.c", "slave.h", "fmi2_functions.c", "fmi3_functions.c")
+LAYER = ("slave.c", "slave.h", "slave_state.c", "fmi2_functions.c", "fmi3_functions.c")
 
 
 @pytest.mark.parametrize("name", LAYER)

@@ -1,6 +1,6 @@
 """How the FMU's C sources are laid out: the model in one file per concern, compiled as one
 translation unit, every file it needs shipped in the FMU's sources/; the state arrays
-addressed by name."""
+addressed by name; the FMU states apart from the slave's state machine."""
 
 from __future__ import annotations
 
@@ -59,3 +59,11 @@ def test_each_concern_file_says_what_it_holds_and_is_included_once(name):
 def test_the_model_addresses_its_state_arrays_by_name(name):
     text = (MODEL_DIR / name).read_text()
     assert re.findall(r"\b(?:arrays|scratch|lengths|dissipated)\[\d+\]", text) == []
+
+
+def test_the_fmu_states_are_apart_from_the_state_machine():
+    defined = re.compile(r"^static \w+ \**(sl_state_\w+)\(", re.MULTILINE)
+    assert defined.findall((PACKAGE_DIR / "slave.c").read_text()) == []
+    assert set(defined.findall((PACKAGE_DIR / "slave_state.c").read_text())) == {
+        "sl_state_get", "sl_state_set", "sl_state_free", "sl_state_size", "sl_state_serialize",
+        "sl_state_deserialize"}
