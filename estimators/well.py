@@ -32,12 +32,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+# The sizes of the FMU's tables, which a well must fit (the scenario loader checks them too).
+from fmu_models.drillstring.variables import MAX_SECTIONS, MAX_SURVEY_POINTS
+
 #: Standard gravity, m/s^2 (the project's default constant).
 STANDARD_GRAVITY = 9.81
-
-#: Limits of the FMU's fixed-size tables; the scenario loader checks them too.
-MAX_SECTIONS = 8
-MAX_SURVEY_POINTS = 64
 
 #: Poisson's ratio of drill-string steel: the default shear modulus is G = E / (2 (1 + nu)).
 STEEL_POISSON_RATIO = 0.3

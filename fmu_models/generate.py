@@ -137,6 +137,9 @@ def c_header(guid: str, fingerprint: str, start_values: StartValues | None = Non
         f"#define FMU_GUID {_c_string(guid)}",
         f"#define FMU_STATE_FINGERPRINT {_c_string(fingerprint)}  /* serialized states: the table and sources */",
         f"#define FMU_VR_TIME {table.TIME_VALUE_REFERENCE}  /* FMI 3.0: the independent variable */",
+        f"#define FMU_MAX_INPUT_ORDER {table.MAX_INPUT_ORDER}  /* FMI 2 input derivatives: orders 1 to this */",
+        f"#define FMU_MAX_STEPS {float(table.MAX_INTERNAL_STEPS)!r}  /* internal steps from the start time, "
+        "at most */",
         "",
         "typedef enum { FMU_PARAMETER, FMU_CALCULATED_PARAMETER, FMU_INPUT, FMU_OUTPUT } FmuCausality;",
         "typedef struct { const char *name; FmuCausality causality; double start; } FmuVariableInfo;",

@@ -452,9 +452,9 @@ static SlStatus sl_set_input_derivatives(Slave *s, const char *function, const u
             LOG_ERROR(s, "%s: %s is not an input (derivatives are set for Real inputs only)", function, info->name);
             return SL_ERROR;
         }
-        if (order[i] < 1 || order[i] > SL_MAX_INPUT_ORDER) {
+        if (order[i] < 1 || order[i] > FMU_MAX_INPUT_ORDER) {
             LOG_ERROR(s, "%s: order = %d for %s is not supported (allowed: 1 to %d)", function, (int)order[i],
-                      info->name, SL_MAX_INPUT_ORDER);
+                      info->name, FMU_MAX_INPUT_ORDER);
             return SL_ERROR;
         }
         if (!isfinite(value[i])) {
@@ -478,10 +478,10 @@ static SlStatus sl_set_input_derivatives(Slave *s, const char *function, const u
 /* ---- Stepping. */
 
 /* The internal steps committed by time t on the grid start + m dt (to round-off), or -1
- * when that is not a count below SL_MAX_STEPS: checked before it becomes an integer. */
+ * when that is not a count below FMU_MAX_STEPS: checked before it becomes an integer. */
 static long long grid_steps(double start, double t, double dt) {
     double steps = fmu_floor((t - start) / dt + 1e-9);
-    return steps >= 0 && steps <= SL_MAX_STEPS ? (long long)steps : -1;
+    return steps >= 0 && steps <= FMU_MAX_STEPS ? (long long)steps : -1;
 }
 
 static SlStatus sl_do_step(Slave *s, const char *function, double t, double h) {
@@ -506,7 +506,7 @@ static SlStatus sl_do_step(Slave *s, const char *function, double t, double h) {
     steps_target = grid_steps(s->s.start_time, target, dt);
     if (steps_target < 0) {
         LOG_ERROR(s, "%s: communicationStepSize = %g s takes the grid past %.0f internal steps of %g s from the "
-                  "start time, beyond which grid times are not distinct doubles", function, h, SL_MAX_STEPS, dt);
+                  "start time, beyond which grid times are not distinct doubles", function, h, FMU_MAX_STEPS, dt);
         return SL_ERROR;
     }
     v = values_at(s, s->s.time, s->at);

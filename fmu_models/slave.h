@@ -23,7 +23,7 @@
  * held inputs again, not stale slopes); a polynomial otherwise stays until the input is
  * set again (also over several steps); fmi2SetupExperiment moves every anchor to the
  * start time, so derivatives set before it refer to the first communication point;
- * reset clears them. Orders 1 and 2 are accepted (SL_MAX_INPUT_ORDER); FMI 3.0
+ * reset clears them. Orders 1 to FMU_MAX_INPUT_ORDER are accepted; FMI 3.0
  * Co-Simulation has no input derivatives (it replaced them by intermediate updates,
  * which this FMU does not provide), so its inputs are held.
  *
@@ -39,7 +39,7 @@
  * assume an allowed state.
  *
  * Validation. Every value the slave takes in is checked before it changes anything: a
- * doStep that would take the grid past SL_MAX_STEPS internal steps (where grid times are
+ * doStep that would take the grid past FMU_MAX_STEPS internal steps (where grid times are
  * no longer distinct in double precision) is refused before the count becomes an
  * integer; an output that is not finite (parameters or inputs each in range whose
  * combination leaves the range of a double) is an error, never a returned number; a
@@ -69,13 +69,6 @@ typedef enum { ST_INSTANTIATED = 1, ST_INIT_MODE = 2, ST_STEP = 4, ST_TERMINATED
 #define SL_SETTABLE (ST_INSTANTIATED | ST_INIT_MODE | ST_STEP)
 /* At least one step was possible: status queries. */
 #define SL_STEPPED (ST_STEP | ST_TERMINATED | ST_ERROR)
-
-/* Highest order of input derivative accepted. */
-#define SL_MAX_INPUT_ORDER 2
-
-/* Most internal steps from the start time: 2^52, beyond which start + m dt and
- * start + (m + 1) dt are no longer distinct doubles. */
-#define SL_MAX_STEPS 4503599627370496.0
 
 /* Receives each message, already formatted (no printf directives left). */
 typedef void (*SlLogger)(void *environment, const char *instance, SlStatus status, const char *category,
@@ -114,7 +107,7 @@ static SlStatus sl_set_boolean(Slave *s, const char *function, const unsigned in
 /* For value references of types the model has none of (strings, other widths). */
 static SlStatus sl_no_variables(Slave *s, const char *function, const unsigned int *vr, size_t n, const char *type);
 #ifdef SL_WITH_INPUT_DERIVATIVES
-/* Time derivatives (order 1 to SL_MAX_INPUT_ORDER) of Real inputs at the slave's time. */
+/* Time derivatives (order 1 to FMU_MAX_INPUT_ORDER) of Real inputs at the slave's time. */
 static SlStatus sl_set_input_derivatives(Slave *s, const char *function, const unsigned int *vr, size_t n,
                                          const int *order, const double *value);
 #endif

@@ -1,6 +1,7 @@
 """How the FMU's C sources are laid out: the model in one file per concern, compiled as one
 translation unit, every file it needs shipped in the FMU's sources/; the state arrays
-addressed by name; the FMU states apart from the slave's state machine."""
+addressed by name; the FMU states apart from the slave's state machine; the limits defined
+once, in the variable table."""
 
 from __future__ import annotations
 
@@ -10,9 +11,17 @@ import pytest
 
 from fmu_models import build
 from fmu_models.build import HEADER_NAME, PACKAGE_DIR
-from fmu_models.generate import INCLUDED_FILES, LAYER_FILES, MODEL_FILES, SOURCE_FILES
+from fmu_models.drillstring import variables
+from fmu_models.generate import INCLUDED_FILES, LAYER_FILES, MODEL_FILES, SOURCE_FILES, c_header
 
+ROOT = PACKAGE_DIR.parent
 MODEL_DIR = PACKAGE_DIR / "drillstring"
+#: The limits of the variable table, by the name of their C macro in the generated header.
+LIMITS = {"DS_MAX_SECTIONS": variables.MAX_SECTIONS, "DS_MAX_SURVEY_POINTS": variables.MAX_SURVEY_POINTS,
+          "DS_MAX_CELLS": variables.MAX_CELLS, "FMU_MAX_INPUT_ORDER": variables.MAX_INPUT_ORDER,
+          "FMU_MAX_STEPS": variables.MAX_INTERNAL_STEPS}
+#: Their names in the variable table, in its order.
+PYTHON_LIMITS = ("MAX_SECTIONS", "MAX_SURVEY_POINTS", "MAX_CELLS", "MAX_INPUT_ORDER", "MAX_INTERNAL_STEPS")
 
 
 def local_includes(name: str) -> list[str]:
@@ -67,3 +76,18 @@ def test_the_fmu_states_are_apart_from_the_state_machine():
     assert set(defined.findall((PACKAGE_DIR / "slave_state.c").read_text())) == {
         "sl_state_get", "sl_state_set", "sl_state_free", "sl_state_size", "sl_state_serialize",
         "sl_state_deserialize"}
+
+
+def test_the_limits_are_defined_in_the_variable_table_only():
+    header = c_header("{guid}", "fingerprint")
+    for macro, value in LIMITS.items():
+        assert re.search(rf"^#define {macro} ([0-9.e+]+)\b", header, re.MULTILINE).group(1) in (str(value),
+                                                                                             repr(float(value)))
+    sources = (*MODEL_DIR.glob("*.[ch]"), *PACKAGE_DIR.glob("*.[ch]"))
+    defines = {p.name: re.findall(r"^#define \w*MAX\w* ", p.read_text(), re.MULTILINE) for p in sources}
+    assert {name: found for name, found in defines.items() if found} == {}
+    python = [p for part in ("fmu_models", "estimators", "cosim", "benchmarks") for p in (ROOT / part).rglob("*.py")]
+    assignment = re.compile(rf"^({'|'.join(PYTHON_LIMITS)})\s*=", re.MULTILINE)
+    where = {p.relative_to(ROOT).as_posix(): assignment.findall(p.read_text()) for p in python}
+    assert {path: names for path, names in where.items() if names} == {
+        "fmu_models/drillstring/variables.py": list(PYTHON_LIMITS)}

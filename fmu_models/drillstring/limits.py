@@ -14,7 +14,14 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from fmu_models.drillstring.variables import MAX_CELLS, MAX_SECTIONS, MAX_SURVEY_POINTS, VARIABLES
+from fmu_models.drillstring.variables import (
+    MAX_CELLS,
+    MAX_INPUT_ORDER,
+    MAX_INTERNAL_STEPS,
+    MAX_SECTIONS,
+    MAX_SURVEY_POINTS,
+    VARIABLES,
+)
 
 
 @dataclass(frozen=True)
@@ -97,10 +104,10 @@ _GRID = (
     "warning is logged below CFL 0.9. Damping and the bit balance are integrated by the trapezoidal rule "
     "(second order in dt); steady states are kept to round-off.",
     "doStep computes every internal step up to the communication point (its cost grows with cells times "
-    "the step size over dt; at most 2^52 internal steps from the start time), each with the inputs at "
-    "its end: held over the communication step, or extrapolated with the FMI 2 input derivatives (orders "
-    "1 and 2); FMI 3 inputs are held. Outputs between internal steps are interpolated linearly between "
-    "the last step and the next.",
+    f"the step size over dt; at most 2^{MAX_INTERNAL_STEPS.bit_length() - 1} internal steps from the start "
+    "time), each with the inputs at its end: held over the communication step, or extrapolated with the "
+    f"FMI 2 input derivatives (orders 1 to {MAX_INPUT_ORDER}); FMI 3 inputs are held. Outputs between "
+    "internal steps are interpolated linearly between the last step and the next.",
     "A serialized FMU state restores only into a build with the same state fingerprint (the sources and "
     "the variable table; the start values may differ) on a machine with the same byte order.",
 )

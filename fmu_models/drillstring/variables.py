@@ -22,9 +22,16 @@ import math
 from dataclasses import dataclass
 
 MODEL_IDENTIFIER = "DrillString"
+#: The sizes of the tables (section[1..MAX_SECTIONS], survey[1..MAX_SURVEY_POINTS]) and the most
+#: grid cells; the C code and every Python check read them from here (the generated header's DS_MAX_*).
 MAX_SECTIONS = 8
 MAX_SURVEY_POINTS = 64
 MAX_CELLS = 200_000
+#: FMI 2 input derivatives: orders 1 to this are accepted (the generated header's FMU_MAX_INPUT_ORDER).
+MAX_INPUT_ORDER = 2
+#: Most internal steps from the start time, 2^52: beyond it start + m dt and start + (m + 1) dt are no
+#: longer distinct doubles (the generated header's FMU_MAX_STEPS).
+MAX_INTERNAL_STEPS = 2**52
 
 TYPE_BASE = {"Real": 0, "Integer": 1000, "Boolean": 2000}
 #: FMI 3.0 only: the independent variable (time, s) has its own value reference.
