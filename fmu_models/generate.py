@@ -120,10 +120,11 @@ def _c_start(v: Variable, starts: Mapping[str, StartValue]) -> str:
 def c_header(guid: str, fingerprint: str, start_values: StartValues | None = None) -> str:
     """The text of ``model_variables.h``.
 
-    Two parts: the table every FMU of this layout has (``FMU_*``: identity, counts,
-    name, causality and start of each variable, the Real inputs), which is all the FMI
-    layer (slave.c, fmi2/fmi3_functions.c) reads; and the model's own names (``DS_*``:
-    the index of each variable and the table sizes), which only the model uses.
+    Two parts: the table every FMU of this layout has (``FMU_*``: identity, the limits of
+    the FMI layer, counts, name, causality and start of each variable, the Real inputs),
+    which is all the FMI layer (slave.c, slave_state.c, fmi2/fmi3_functions.c) reads; and
+    the model's own names (``DS_*``: the index of each variable and the table sizes), which
+    only the model uses. Every limit is the variable table's (``variables.MAX_*``).
     """
     starts = resolve_start_values(start_values)
     real_inputs = [i for i, v in enumerate(_of_type("Real")) if v.causality == "input"]
