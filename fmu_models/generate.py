@@ -165,6 +165,7 @@ def c_header(guid: str, fingerprint: str, start_values: StartValues | None = Non
         f"#define DS_MAX_SECTIONS {table.MAX_SECTIONS}",
         f"#define DS_MAX_SURVEY_POINTS {table.MAX_SURVEY_POINTS}",
         f"#define DS_MAX_CELLS {table.MAX_CELLS}",
+        f"#define DS_CFL_WARNING {table.CFL_WARNING!r}  /* a section below this CFL is reported */",
     ]
     for kind in ("Real", "Integer", "Boolean"):
         prefix = _TYPE_PREFIX[kind]

@@ -12,10 +12,11 @@ from pathlib import Path
 
 import pytest
 
+from fmu_harness import open_slave
 from fmu_models.build import FMI_VERSIONS
 from fmu_models.documentation import index_html
 from fmu_models.drillstring.limits import CAPABILITIES, capabilities, limits, present
-from fmu_models.drillstring.variables import VARIABLES
+from fmu_models.drillstring.variables import CFL_WARNING, VARIABLES
 from fmu_models.generate import DESCRIPTION
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,3 +73,16 @@ def test_the_package_description_names_every_fmi_version():
     text = _summaries()["pyproject.toml description"]
     versions = " and ".join(f"{v}.0" for v in FMI_VERSIONS)
     assert f"FMI {versions}" in text, text
+
+
+@pytest.mark.parametrize("cells", (10, 12))
+def test_the_fmu_warns_of_a_section_below_the_documented_cfl(fmu_dir, cells):
+    """The paper's case at a few cells: a section below the table's CFL_WARNING is reported (a
+    warning naming it and its CFL), one above is not; the FMU's page states that threshold."""
+    slave = open_slave(fmu_dir, {"cells": cells}, logging_on=True)
+    cfl = slave.get("section[1].cfl", "section[2].cfl")
+    slave.fmu.freeInstance()
+    warned = [text for status, text in slave.messages if status == 1]
+    expected = [f"section[{i + 1}] runs at CFL = {c:.3f}" for i, c in enumerate(cfl) if c < CFL_WARNING]
+    assert [text.split(":")[0] for text in warned] == expected
+    assert f"below CFL {CFL_WARNING:g}." in " ".join(dict(limits())["Grid and time step"])

@@ -18,10 +18,11 @@ ROOT = PACKAGE_DIR.parent
 MODEL_DIR = PACKAGE_DIR / "drillstring"
 #: The limits of the variable table, by the name of their C macro in the generated header.
 LIMITS = {"DS_MAX_SECTIONS": variables.MAX_SECTIONS, "DS_MAX_SURVEY_POINTS": variables.MAX_SURVEY_POINTS,
-          "DS_MAX_CELLS": variables.MAX_CELLS, "FMU_MAX_INPUT_ORDER": variables.MAX_INPUT_ORDER,
-          "FMU_MAX_STEPS": variables.MAX_INTERNAL_STEPS}
+          "DS_MAX_CELLS": variables.MAX_CELLS, "DS_CFL_WARNING": variables.CFL_WARNING,
+          "FMU_MAX_INPUT_ORDER": variables.MAX_INPUT_ORDER, "FMU_MAX_STEPS": variables.MAX_INTERNAL_STEPS}
 #: Their names in the variable table, in its order.
-PYTHON_LIMITS = ("MAX_SECTIONS", "MAX_SURVEY_POINTS", "MAX_CELLS", "MAX_INPUT_ORDER", "MAX_INTERNAL_STEPS")
+PYTHON_LIMITS = ("MAX_SECTIONS", "MAX_SURVEY_POINTS", "MAX_CELLS", "CFL_WARNING", "MAX_INPUT_ORDER",
+                 "MAX_INTERNAL_STEPS")
 
 
 def local_includes(name: str) -> list[str]:
@@ -84,7 +85,7 @@ def test_the_limits_are_defined_in_the_variable_table_only():
         assert re.search(rf"^#define {macro} ([0-9.e+]+)\b", header, re.MULTILINE).group(1) in (str(value),
                                                                                              repr(float(value)))
     sources = (*MODEL_DIR.glob("*.[ch]"), *PACKAGE_DIR.glob("*.[ch]"))
-    defines = {p.name: re.findall(r"^#define \w*MAX\w* ", p.read_text(), re.MULTILINE) for p in sources}
+    defines = {p.name: re.findall(r"^#define \w*(?:MAX|CFL)\w* ", p.read_text(), re.MULTILINE) for p in sources}
     assert {name: found for name, found in defines.items() if found} == {}
     python = [p for part in ("fmu_models", "estimators", "cosim", "benchmarks") for p in (ROOT / part).rglob("*.py")]
     assignment = re.compile(rf"^({'|'.join(PYTHON_LIMITS)})\s*=", re.MULTILINE)

@@ -15,6 +15,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from fmu_models.drillstring.variables import (
+    CFL_WARNING,
     MAX_CELLS,
     MAX_INPUT_ORDER,
     MAX_INTERNAL_STEPS,
@@ -101,7 +102,7 @@ _GRID = (
     "transport) and the largest CFL <= 1 the section lengths and wave speeds allow in the others "
     "(section[i].cfl, section[i].cells). Where CFL < 1 the foot of a characteristic is interpolated "
     "linearly: first-order upwind, adding a numerical diffusion c dx (1 - CFL) / 2 in that section; a "
-    "warning is logged below CFL 0.9. Damping and the bit balance are integrated by the trapezoidal rule "
+    f"warning is logged below CFL {CFL_WARNING:g}. Damping and the bit balance are integrated by the trapezoidal rule "
     "(second order in dt); steady states are kept to round-off.",
     "doStep computes every internal step up to the communication point (its cost grows with cells times "
     f"the step size over dt; at most 2^{MAX_INTERNAL_STEPS.bit_length() - 1} internal steps from the start "

@@ -268,7 +268,7 @@ void model_initialize(Model *m, const ModelValues *v, ModelLogger log, void *env
             "no steady state on bottom: the top force pulls the bit off bottom; it starts off bottom, at rest");
     }
     for (i = 0; i < g->n_sections; i++) {
-        if (g->cfl[i] < 0.9) {
+        if (g->cfl[i] < DS_CFL_WARNING) {
             snprintf(text, sizeof text,
                      "section[%d] runs at CFL = %.3f: its waves are diffused; raise cells for a finer grid", i + 1,
                      g->cfl[i]);

@@ -27,6 +27,9 @@ MODEL_IDENTIFIER = "DrillString"
 MAX_SECTIONS = 8
 MAX_SURVEY_POINTS = 64
 MAX_CELLS = 200_000
+#: A section whose Courant number c dt/dx is below this is reported at initialization (a warning:
+#: its waves are diffused; the generated header's DS_CFL_WARNING).
+CFL_WARNING = 0.9
 #: FMI 2 input derivatives: orders 1 to this are accepted (the generated header's FMU_MAX_INPUT_ORDER).
 MAX_INPUT_ORDER = 2
 #: Most internal steps from the start time, 2^52: beyond it start + m dt and start + (m + 1) dt are no
