@@ -138,12 +138,13 @@ def lookahead_run(slave: Slave, top_force, duration: float, outputs=OUTPUTS) -> 
     return rows
 
 
-def grid_nodes(slave: Slave, well) -> tuple[np.ndarray, np.ndarray]:
-    """Node depths (m) and section index of each node, from the FMU's section[i].cells:
-    uniform cells in each section, a junction node once per side."""
+def grid_nodes(slave: Slave, well, cells: str = "cells") -> tuple[np.ndarray, np.ndarray]:
+    """Node depths (m) and section index of each node, from the FMU's section[i].cells (the axial
+    grid; ``cells="torsional_cells"``: the torsional grid's section[i].torsional_cells): uniform
+    cells in each section, a junction node once per side."""
     xs, owner = [], []
     for i, (section, x0) in enumerate(zip(well.sections, well.edges[:-1])):
-        (n,) = slave.fmu.getInteger([slave.vr[f"section[{i + 1}].cells"]])
+        (n,) = slave.fmu.getInteger([slave.vr[f"section[{i + 1}].{cells}"]])
         xs.append(x0 + section.length * np.arange(n + 1) / n)
         owner.append(np.full(n + 1, i))
     return np.concatenate(xs), np.concatenate(owner)
@@ -166,14 +167,16 @@ def state_profiles(slave: Slave, well) -> tuple[np.ndarray, np.ndarray, np.ndarr
 
 
 def torsion_profiles(slave: Slave, well) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """x (m), Omega (rad/s), tau (N m) along the string with torsion, from the serialized state: its
-    model arrays end with the torsional invariants Pt, Mt before P, M (fmu_models/drillstring/model.h),
-    then the 8-byte checksum; Omega = (Pt + Mt)/2, tau = Zt (Pt - Mt)/2."""
-    x, owner = grid_nodes(slave, well)
+    """x (m) of the torsional grid's nodes, Omega (rad/s), tau (N m) there, from the serialized state:
+    its model arrays end with the torsional invariants Pt, Mt (at the torsional nodes) before P, M (at
+    the axial nodes; fmu_models/drillstring/model.h), then the 8-byte checksum; Omega = (Pt + Mt)/2,
+    tau = Zt (Pt - Mt)/2."""
+    x, owner = grid_nodes(slave, well, "torsional_cells")
+    axial = 16 * len(grid_nodes(slave, well)[0])
     state = slave.fmu.getFMUState()
     data = bytes(slave.fmu.serializeFMUState(state))
     slave.fmu.freeFMUState(state)
-    invariants = np.frombuffer(data[len(data) - 8 - 32 * len(x):len(data) - 8 - 16 * len(x)], dtype=np.float64)
+    invariants = np.frombuffer(data[len(data) - 8 - axial - 16 * len(x):len(data) - 8 - axial], dtype=np.float64)
     Pt, Mt = invariants[: len(x)], invariants[len(x):]
     Zt = np.array([s.torsional_impedance for s in well.sections])[owner]
     return x, 0.5 * (Pt + Mt), 0.5 * Zt * (Pt - Mt)

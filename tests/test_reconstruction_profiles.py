@@ -47,8 +47,9 @@ def run(fmu_dir, cells: int, duration: float = 5.0, every: int = 50) -> tuple[np
         rows[i + 1] = slave.get(*TOP)
         if (i + 1) % every == 0 and 1.0 <= (i + 1) * DT <= 4.0:
             x, v, w = state_profiles(slave, WELL)
-            _, omega, tau = torsion_profiles(slave, WELL)
-            snapshots[i + 1] = np.array([[np.interp(d, x, y) for d in DEPTHS] for y in (v, w, omega, tau)])
+            xt, omega, tau = torsion_profiles(slave, WELL)
+            snapshots[i + 1] = np.array([[np.interp(d, x, y) for d in DEPTHS] for y in (v, w)]
+                                        + [[np.interp(d, xt, y) for d in DEPTHS] for y in (omega, tau)])
     slave.fmu.freeInstance()
     return rows, snapshots
 

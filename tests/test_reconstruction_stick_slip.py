@@ -30,6 +30,7 @@ def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np
                                                               "rock_intrinsic_energy": scenario.intrinsic_energy}
     slave = open_slave(fmu_dir, values)
     x, owner = grid_nodes(slave, well)
+    xt, _ = grid_nodes(slave, well, "torsional_cells")
     radius = np.array([s.outer_radius for s in well.sections])[owner]
     z = np.array([s.impedance for s in well.sections])[owner]
     n = round(duration / STEP)
@@ -40,9 +41,12 @@ def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np
         state = slave.fmu.getFMUState()
         data = bytes(slave.fmu.serializeFMUState(state))
         slave.fmu.freeFMUState(state)
-        # the model arrays end with Pt, Mt, P, M (n_nodes doubles each), then the 8-byte checksum
-        tail = np.frombuffer(data[len(data) - 8 - 32 * x.size:len(data) - 8], dtype=np.float64).reshape(4, x.size)
-        omega, v = 0.5 * (tail[0] + tail[1]), 0.5 * (tail[2] + tail[3])
+        # the model arrays end with Pt, Mt (at the torsional nodes), P, M (at the axial nodes), then the
+        # 8-byte checksum; Omega is interpolated at the axial nodes (linear, as the FMU's friction does)
+        axial = np.frombuffer(data[len(data) - 8 - 16 * x.size:len(data) - 8], dtype=np.float64).reshape(2, x.size)
+        rotary = np.frombuffer(data[len(data) - 8 - 16 * x.size - 16 * xt.size:len(data) - 8 - 16 * x.size],
+                               dtype=np.float64).reshape(2, xt.size)
+        omega, v = np.interp(x, xt, 0.5 * (rotary[0] + rotary[1])), 0.5 * (axial[0] + axial[1])
         slowest[i] = np.min(np.hypot(v, radius * omega))
 
     assert z.size == x.size

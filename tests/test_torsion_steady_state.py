@@ -102,19 +102,22 @@ def soft_string_profiles(well, top_force: float, v: float, omega: float, x: np.n
 def friction_misfits(fmu_dir, well, cells: int) -> tuple[float, ...]:
     """The FMU's axial wall force and wall torque, integrated over the string, against the soft-string
     integrals, relative; the torque integral (N m); the largest misfits of the two integrated from the
-    top to each node, relative to the whole integrals. After 60 s of steady rotation from the steady
+    top to each node, relative to the whole integrals. After 150 s of steady rotation from the steady
     start."""
     # The FMU starts from the steady profiles marched by the trapezoidal rule, a little off the grid's
-    # own steady state, to which the damping brings it.
-    slave, rows = steady_slave(fmu_dir, well, cells, 60.0)
-    last = rows["t"] > 55.0
+    # own steady state, to which the damping brings it: the physical damping only, as the torsional
+    # grid runs at a Courant number of nearly 1 (about 0.6 of the transient's amplitude is left after
+    # each 10 s).
+    slave, rows = steady_slave(fmu_dir, well, cells, 150.0)
+    last = rows["t"] > 145.0
     for name in ("bit_velocity", "bit_angular_velocity", "top_torque", "weight_on_bit"):
         assert np.ptp(rows[name][last]) <= 1e-5 * abs(rows[name][-1]), name  # steady
     v, omega = rows["bit_velocity"][-1], rows["bit_angular_velocity"][-1]
     x, _, w = state_profiles(slave, well)
-    _, _, tau = torsion_profiles(slave, well)
+    xt, _, tau = torsion_profiles(slave, well)
     slave.fmu.freeInstance()
     wall = soft_string_profiles(well, TOP_FORCE, v, omega, x)
+    wall_t = soft_string_profiles(well, TOP_FORCE, v, omega, xt)[1]
     axial, torque = wall[:, -1]
     # The FMU's: the BHA carries the weight on bit less its weight; the top, the torque on bit plus the
     # string's damping and friction.
@@ -126,11 +129,11 @@ def friction_misfits(fmu_dir, well, cells: int) -> tuple[float, ...]:
     # Along the string: w(x) less its weight and drag above x, tau(0) less tau(x) and its damping above x.
     damping_above = np.array([sum(s.inertia_per_length * s.torsional_damping * max(0.0, min(xx, x1) - x0)
                                   for s, x0, x1 in zip(well.sections, well.edges[:-1], well.edges[1:]))
-                              for xx in x]) * omega
+                              for xx in xt]) * omega
     fmu_wall_axial = w - TOP_FORCE - well.gravity_load(x) + well.damping_load_per_velocity(x) * v
     fmu_wall_torque = tau[0] - tau - damping_above
     profile = (float(np.max(np.abs(fmu_wall_axial - wall[0])) / abs(axial)),
-               float(np.max(np.abs(fmu_wall_torque - wall[1])) / abs(torque)))
+               float(np.max(np.abs(fmu_wall_torque - wall_t)) / abs(torque)))
     print(f"{cells} cells: v = {v:.6g} m/s, bit speed {omega:.6g} rad/s; axial wall force {fmu_axial:.6g} N vs "
           f"{axial:.6g} N ({fmu_axial / axial - 1:+.2e}); wall torque {fmu_torque:.6g} N m vs {torque:.6g} N m "
           f"({fmu_torque / torque - 1:+.2e}); along the string, at most {profile[0]:.2e} and {profile[1]:.2e}")
@@ -140,17 +143,21 @@ def friction_misfits(fmu_dir, well, cells: int) -> tuple[float, ...]:
 def test_steady_sliding_follows_the_integral_of_the_friction_along_the_survey(fmu_dir):
     well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
     coarse, fine = friction_misfits(fmu_dir, well, 250), friction_misfits(fmu_dir, well, 1000)
-    # The wall's impulse is split from the transport (first order in dt, so in dx): both misfits fall at
+    # The wall's impulse is split from the transport (first order in dt, so in dx): the axial misfit falls at
     # least 3 times from 250 to 1000 cells (4 times at first order).
-    assert abs(fine[0]) <= abs(coarse[0]) / 3 and abs(fine[1]) <= abs(coarse[1]) / 3
-    # The torque's leading error: the junction's lumped body touches the wall at the collars' radius, also
-    # over the pipe's half cell dx_p / 2, whose torque mu_k F_N r_p grows by r_c / r_p there.
+    assert abs(fine[0]) <= abs(coarse[0]) / 3
+    # The torque's: the junction's lumped body touches the wall at the collars' radius, also over the pipe's
+    # torsional half cell dx_t / 2, whose torque mu_k F_N r_p grows by r_c / r_p there; the curvature, averaged
+    # over each cell, integrates the survey's kinks to second order. Both leave it below 1e-4 of the torque
+    # (it was 5e-3 with the torsion on the axial grid and the curvature sampled at the nodes).
     pipe, collars = well.sections
     normal = pipe.area * (pipe.density - well.mud_density) * well.gravity * math.sin(math.radians(60.0))
     for cells, (_, misfit, torque, *_) in ((250, coarse), (1000, fine)):
-        half_cell = 0.5 * pipe.length / round(cells * pipe.travel_time / well.travel_time)
+        torsional_cells = math.floor(pipe.length / math.sqrt(pipe.shear_modulus / pipe.density)
+                                     / (pipe.travel_time / round(cells * pipe.travel_time / well.travel_time)))
+        half_cell = 0.5 * pipe.length / torsional_cells
         junction = half_cell * PAPER_FRICTION.kinetic * normal * (collars.outer_radius - pipe.outer_radius)
-        assert abs(misfit) * torque <= 1.5 * junction
-    assert abs(fine[0]) <= 5e-3 and abs(fine[1]) <= 5e-3
+        assert abs(misfit) * torque <= 1.5 * junction and abs(misfit) <= 1.2e-4
+    assert abs(fine[0]) <= 5e-3
     # Along the string, w(x) and tau(x) follow the integrals as closely, and converge as well.
     assert fine[3] <= coarse[3] / 3 and fine[4] <= coarse[4] / 3 and max(fine[3:]) <= 5e-3

@@ -103,19 +103,19 @@ static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, doub
  * node's new invariants and the bit's scalars of S_new; returns the damping losses. */
 static void step_bit_torsion(const DsGrid *g, const DsInputs *in, const DsState *old, double *Pnb, double *Mnb,
                              double *Ptnb, double *Mtnb, double *S_new, double *loss, double *loss_t) {
-    const int b = g->n_nodes - 1, s = g->n_sections - 1;
+    const int b = g->n_nodes - 1, bt = g->t_n_nodes - 1, s = g->n_sections - 1;
     const double dt = g->dt, *S = old->S;
     const double lam = g->cfl[s], kap = g->kappa[s], Z = g->impedance[s];
     const double lt = g->t_cfl[s], kt = g->t_kappa[s], Zt = g->t_impedance[s];
     double Pa = foot(lam, old->P[b], old->P[b - 1]);
     double alpha = Pa - kap * 0.5 * (Pa + foot(lam, old->M[b], old->M[b - 1]));
-    double Pta = foot(lt, old->Pt[b], old->Pt[b - 1]);
-    double alpha_t = Pta - kt * 0.5 * (Pta + foot(lt, old->Mt[b], old->Mt[b - 1]));
-    double v_old = 0.5 * (old->P[b] + old->M[b]), om_old = 0.5 * (old->Pt[b] + old->Mt[b]);
+    double Pta = foot(lt, old->Pt[bt], old->Pt[bt - 1]);
+    double alpha_t = Pta - kt * 0.5 * (Pta + foot(lt, old->Mt[bt], old->Mt[bt - 1]));
+    double v_old = 0.5 * (old->P[b] + old->M[b]), om_old = 0.5 * (old->Pt[bt] + old->Mt[bt]);
     double Dv = g->bha_mass / dt + 0.5 * Z * (1 + kap), Dw = g->bha_inertia / dt + 0.5 * Zt * (1 + kt);
     double Av = (g->bha_mass / dt * v_old + 0.25 * Z * (old->P[b] - old->M[b]) + 0.5 * Z * alpha +
                  g->gravity_at_bit) / Dv;
-    double Aw = (g->bha_inertia / dt * om_old + 0.25 * Zt * (old->Pt[b] - old->Mt[b]) + 0.5 * Zt * alpha_t) / Dw;
+    double Aw = (g->bha_inertia / dt * om_old + 0.25 * Zt * (old->Pt[bt] - old->Mt[bt]) + 0.5 * Zt * alpha_t) / Dw;
     double depth = S[S_BIT_POSITION], hole = S[S_HOLE_DEPTH];
     int on = S[S_ON_BOTTOM] != 0 || depth + Av * dt >= hole; /* on bottom, or landing in this step */
     BitResult r = {Av, Aw, 0, 0, 0, BIT_OFF_BOTTOM};

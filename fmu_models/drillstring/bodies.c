@@ -5,10 +5,12 @@
  * the rock holds what the bit law holds. */
 
 /* A lumped node body (the top node with the top drive, a junction, the bit node with the
- * BHA): its wall's normal force (N), mass (kg), rotary inertia (kg m^2), contact radius (m),
+ * BHA): its wall's normal force (N) over its axial half cells, mass (kg), rotary inertia
+ * (kg m^2) of its torsional half cells, contact radius (m), the ratio of the normal force
+ * over its torsional half cells to that over its axial ones (the two grids' spacings differ),
  * and which of its motions are free (the rock may hold the bit). */
 typedef struct {
-    double normal, mass, inertia, radius;
+    double normal, mass, inertia, radius, rotary_share;
     int axial_free, torsion_free;
 } Body;
 
@@ -18,7 +20,8 @@ static double body_impulse(const DsGrid *g, const Body *b, double *P, double *M,
                            double *dom) {
     double v = 0.5 * (*P + *M), om = g->torsion ? 0.5 * (*Pt + *Mt) : 0;
     double cap = coefficient(g, v, b->radius * om) * b->normal;
-    double a1 = g->dt / b->mass, a2 = g->torsion ? b->radius * b->radius * g->dt / b->inertia : a1, f1, f2, h1, h2;
+    double a1 = g->dt / b->mass, f1, f2, h1, h2;
+    double a2 = g->torsion ? b->rotary_share * b->radius * b->radius * g->dt / b->inertia : a1; /* see Body */
     *dv = *dom = 0;
     if (!(cap > 0) || !(b->axial_free || b->torsion_free)) return 0;
     if (!b->axial_free) a1 = a2; /* v = 0 stays 0: the law of r_o Omega alone */
@@ -40,8 +43,9 @@ static Body top_body(const DsGrid *g, double wt) {
     Body b;
     b.normal = contact_force(g, 0, wt) * 0.5 * g->dx[0];
     b.mass = g->mass_per_length[0] * 0.5 * g->dx[0];
-    b.inertia = g->torsion ? g->top_drive_inertia + g->inertia_per_length[0] * 0.5 * g->dx[0] : 0;
+    b.inertia = g->torsion ? g->top_drive_inertia + g->inertia_per_length[0] * 0.5 * g->t_dx[0] : 0;
     b.radius = g->torsion ? g->radius[0] : 0;
+    b.rotary_share = g->torsion ? g->t_dx[0] / g->dx[0] : 1;
     b.axial_free = 1;
     b.torsion_free = g->torsion;
     return b;
@@ -53,8 +57,9 @@ static Body bit_body(const DsGrid *g, double wt, BitMode mode) {
     Body b;
     b.normal = contact_force(g, g->n_nodes - 1, wt) * 0.5 * g->dx[s];
     b.mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
-    b.inertia = g->torsion ? g->bha_inertia + g->inertia_per_length[s] * 0.5 * g->dx[s] : 0;
+    b.inertia = g->torsion ? g->bha_inertia + g->inertia_per_length[s] * 0.5 * g->t_dx[s] : 0;
     b.radius = g->torsion ? g->radius[s] : 0;
+    b.rotary_share = g->torsion ? g->t_dx[s] / g->dx[s] : 1;
     b.axial_free = !g->torsion || mode == BIT_OFF_BOTTOM || mode == BIT_CUTTING;
     b.torsion_free = g->torsion && mode != BIT_STUCK;
     return b;
@@ -65,27 +70,32 @@ static Body bit_body(const DsGrid *g, double wt, BitMode mode) {
 static Body junction_body(const DsGrid *g, int i, double wt) {
     const int e = g->first[i + 1] - 1;
     const double hs = 0.5 * g->dx[i], ht = 0.5 * g->dx[i + 1];
+    const double hs_t = g->torsion ? 0.5 * g->t_dx[i] : hs, ht_t = g->torsion ? 0.5 * g->t_dx[i + 1] : ht;
+    const double above = contact_force(g, e, wt), below = contact_force(g, e + 1, wt);
     Body b;
-    b.normal = contact_force(g, e, wt) * hs + contact_force(g, e + 1, wt) * ht;
+    b.normal = above * hs + below * ht;
+    b.rotary_share = b.normal > 0 ? (above * hs_t + below * ht_t) / b.normal : 1;
     b.mass = g->mass_per_length[i] * hs + g->mass_per_length[i + 1] * ht;
-    b.inertia = g->torsion ? g->inertia_per_length[i] * hs + g->inertia_per_length[i + 1] * ht : 0;
+    b.inertia = g->torsion ? g->inertia_per_length[i] * hs_t + g->inertia_per_length[i + 1] * ht_t : 0;
     b.radius = g->torsion ? (g->radius[i] > g->radius[i + 1] ? g->radius[i] : g->radius[i + 1]) : 0;
     b.axial_free = 1;
     b.torsion_free = g->torsion;
     return b;
 }
 
-/* The impulse of a body at node j of the trial state (section i; a junction also moves its
- * twin j + 1); returns the energy removed. */
-static double apply_body(const DsGrid *g, const Body *b, DsState *new, int j, int twin) {
-    double dv, dom, removed = body_impulse(g, b, &new->P[j], &new->M[j], g->torsion ? &new->Pt[j] : NULL,
-                                           g->torsion ? &new->Mt[j] : NULL, &dv, &dom);
+/* The impulse of a body at axial node j and torsional node k of the trial state (a junction
+ * also moves their twins j + 1, k + 1); returns the energy removed, and its velocity changes
+ * in *dv, *dom. */
+static double apply_body(const DsGrid *g, const Body *b, DsState *new, int j, int k, int twin, double *dv,
+                         double *dom) {
+    double removed = body_impulse(g, b, &new->P[j], &new->M[j], g->torsion ? &new->Pt[k] : NULL,
+                                  g->torsion ? &new->Mt[k] : NULL, dv, dom);
     if (twin) {
-        new->P[j + 1] += dv;
-        new->M[j + 1] += dv;
+        new->P[j + 1] += *dv;
+        new->M[j + 1] += *dv;
         if (g->torsion) {
-            new->Pt[j + 1] += dom;
-            new->Mt[j + 1] += dom;
+            new->Pt[k + 1] += *dom;
+            new->Mt[k + 1] += *dom;
         }
     }
     return removed;
@@ -96,19 +106,23 @@ static inline double shifted_force(const DsGrid *g, int i, const DsState *st, in
     return 0.5 * g->impedance[i] * (st->P[j] - st->M[j]);
 }
 
-/* The wall impulse of the bodies; returns the energy removed (J). */
-static double body_friction(const DsGrid *g, DsState *new, BitMode mode) {
+/* The wall impulse of the bodies; returns the energy removed (J), and in wall[0], wall[1] the
+ * wall force (N) and torque (N m) on the bit node's half cell, resisting its motion. */
+static double body_friction(const DsGrid *g, DsState *new, BitMode mode, double wall[2]) {
     const int s = g->n_sections - 1, b = g->n_nodes - 1;
-    double removed = 0;
+    double removed = 0, dv, dom;
     Body body;
     int i;
     for (i = 0; i < s; i++) {
         const int e = g->first[i + 1] - 1;
         body = junction_body(g, i, shifted_force(g, i, new, e));
-        removed += apply_body(g, &body, new, e, 1);
+        removed += apply_body(g, &body, new, e, g->t_first[i + 1] - 1, 1, &dv, &dom);
     }
     body = top_body(g, shifted_force(g, 0, new, 0));
-    removed += apply_body(g, &body, new, 0, 0);
+    removed += apply_body(g, &body, new, 0, 0, 0, &dv, &dom);
     body = bit_body(g, shifted_force(g, s, new, b), mode);
-    return removed + apply_body(g, &body, new, b, 0);
+    removed += apply_body(g, &body, new, b, g->t_n_nodes - 1, 0, &dv, &dom);
+    wall[0] = -body.mass * dv / g->dt;
+    wall[1] = -body.inertia * dom / g->dt;
+    return removed;
 }

@@ -6,7 +6,10 @@
  * at rest) when the force that stops it lies in the static disk, and slides otherwise. The
  * normal force follows the node's axial force of the step (which the impulse leaves alone),
  * the coefficient its sliding speed before the impulse; a motion the wall holds keeps its
- * force (hold_still). The lumped bodies at the ends and junctions are in bodies.c. */
+ * force (hold_still). With torsion the rotation's impulse is applied on the torsional grid
+ * and the axial one on the axial grid, each with the other motion (and the axial force)
+ * interpolated linearly from the other grid, second order in the spacings. The lumped bodies
+ * at the ends and junctions are in bodies.c. */
 
 /* 1 for x > 0 (and +0), 0 for x < 0 (and -0): a select the compiler vectorizes (it does not
  * if-convert the conditional expressions of the contact loop). */
@@ -64,41 +67,81 @@ static inline double contact_force(const DsGrid *g, int j, double wt) {
     return fmu_fabs(g->contact_base[j] + wt * g->curvature[j]);
 }
 
-/* The wall impulse on the interior nodes of section i that can touch the wall (paper 7.1;
- * with torsion the coupled law of 7.2, without it u = v). The coefficient and the normal
- * force come from the node's trial state, after the step's transport and damping (the
- * impulse does not change the force). Per unit length the mobilities are dt/(A rho) and
- * r_o^2 dt/(rho J). The kinetic energy removed goes into Fn; `held` marks the motions the
- * wall holds still (1 axial, 2 rotary), for hold_still; returns a number that is 0 only if
- * it holds none. Inlined with a constant `torsion`: one vectorized loop per case. */
-static inline int contact_nodes(const DsGrid *g, int i, const int torsion, const double *restrict F,
-                                double *restrict P, double *restrict M, double *restrict Pt, double *restrict Mt,
-                                double *restrict Fn, double *restrict held) {
+/* The wall impulse on the axial motion of the interior nodes of section i that can touch the
+ * wall (paper 7.1; with torsion the coupled law of 7.2 at the sliding velocity (v, r_o Omega),
+ * Omega interpolated from the torsional grid into g->omega_at; without it u = v). The
+ * coefficient and the normal force come from the node's trial state, after the step's
+ * transport and damping (the impulse does not change the force). Per unit length the
+ * mobilities are dt/(A rho) and r_o^2 dt/(rho J). The kinetic energy removed goes into Fn;
+ * `held` marks the axial motions the wall holds still (1), for hold_still; returns a number
+ * that is 0 only if it holds none. Inlined with a constant `torsion`: one vectorized loop per
+ * case. */
+static inline int axial_contacts(const DsGrid *g, int i, const int torsion, const double *restrict F,
+                                 double *restrict P, double *restrict M, double *restrict Fn, double *restrict held) {
     const double *restrict base = g->contact_base, *restrict curvature = g->curvature;
+    const double *restrict omega = g->omega_at;
     const double half_z = 0.5 * g->impedance[i], a1 = g->dt / g->mass_per_length[i];
     const double r = torsion ? g->radius[i] : 0, a2 = torsion ? r * r * g->dt / g->inertia_per_length[i] : a1;
     const double half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
-    const double half_i = torsion ? 0.5 * g->inertia_per_length[i] * g->dx[i] : 0;
     int j, holds = 0;
     for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
-        double v = 0.5 * (P[j] + M[j]), om = torsion ? 0.5 * (Pt[j] + Mt[j]) : 0, f1, f2, h1, h2;
-        double cap = coefficient(g, v, r * om) * fmu_fabs(base[j] + half_z * (P[j] - M[j]) * curvature[j]);
-        double v_new, om_new;
-        coulomb(cap, a1, a2, v, r * om, &f1, &f2, &h1, &h2);
+        double v = 0.5 * (P[j] + M[j]), rim = torsion ? r * omega[j] : 0, f1, f2, h1, h2;
+        double cap = coefficient(g, v, rim) * fmu_fabs(base[j] + half_z * (P[j] - M[j]) * curvature[j]);
+        double v_new;
+        coulomb(cap, a1, a2, v, rim, &f1, &f2, &h1, &h2);
         v_new = f1 * v;
         P[j] += v_new - v;
         M[j] += v_new - v;
         Fn[j] = F[j] + half_m * (v * v - v_new * v_new);
-        held[j] = h1 + (torsion ? 2 * h2 : 0);
-        holds += (int)held[j];
-        if (torsion) {
-            om_new = f2 * om;
-            Pt[j] += om_new - om;
-            Mt[j] += om_new - om;
-            Fn[j] += half_i * (om * om - om_new * om_new);
-        }
+        held[j] = h1;
+        holds += (int)h1;
     }
     return holds;
+}
+
+/* The wall impulse on the rotation of the interior torsional nodes of section i: the coupled
+ * law of 7.2 as in axial_contacts, with v and w~ (the normal force) interpolated linearly from
+ * the axial grid's trial state P, M. The kinetic energy removed goes into Ftn, `held` marks the
+ * rotations the wall holds still (2); returns a number that is 0 only if it holds none. */
+WIDE_VECTORS static int rotary_contacts(const DsGrid *g, int i, const double *restrict P, const double *restrict M,
+                                        const double *restrict Ft, double *restrict Pt, double *restrict Mt,
+                                        double *restrict Ftn, double *restrict held) {
+    const double *restrict base = g->t_contact_base, *restrict curvature = g->t_curvature;
+    const double *restrict weight = g->from_axial_weight;
+    const int *restrict from = g->from_axial;
+    const double half_z = 0.5 * g->impedance[i], r = g->radius[i];
+    const double a1 = g->dt / g->mass_per_length[i], a2 = r * r * g->dt / g->inertia_per_length[i];
+    const double half_i = 0.5 * g->inertia_per_length[i] * g->t_dx[i];
+    int k, holds = 0;
+    for (k = g->t_first[i] + 1; k < g->t_first[i + 1] - 1; k++) {
+        const int j = from[k];
+        const double w = weight[k];
+        double Pk = (1 - w) * P[j] + w * P[j + 1], Mk = (1 - w) * M[j] + w * M[j + 1];
+        double v = 0.5 * (Pk + Mk), om = 0.5 * (Pt[k] + Mt[k]), f1, f2, h1, h2, om_new;
+        double cap = coefficient(g, v, r * om) * fmu_fabs(base[k] + half_z * (Pk - Mk) * curvature[k]);
+        coulomb(cap, a1, a2, v, r * om, &f1, &f2, &h1, &h2);
+        om_new = f2 * om;
+        Pt[k] += om_new - om;
+        Mt[k] += om_new - om;
+        Ftn[k] = Ft[k] + half_i * (om * om - om_new * om_new);
+        held[k] = 2 * h2;
+        holds += (int)h2;
+    }
+    return holds;
+}
+
+/* Omega of the trial state interpolated linearly from the torsional nodes at every axial node,
+ * into g->omega_at (the sliding velocity of the axial contacts). */
+static void omega_at_axial_nodes(const DsGrid *g, const double *restrict Pt, const double *restrict Mt) {
+    const int *restrict from = g->from_torsional;
+    const double *restrict weight = g->from_torsional_weight;
+    double *restrict omega = g->omega_at;
+    int j;
+    for (j = 0; j < g->n_nodes; j++) {
+        const int k = from[j];
+        const double w = weight[j];
+        omega[j] = 0.5 * ((1 - w) * (Pt[k] + Mt[k]) + w * (Pt[k + 1] + Mt[k + 1]));
+    }
 }
 
 /* A motion the wall holds still keeps its force: w_t = -A E v_x with v = 0 at the node,
@@ -117,32 +160,35 @@ static double hold_force(int j, const double *Po, const double *Mo, double lam, 
     return 0.5 * dx / stiffness * (w * w - held * held);
 }
 
-/* The held motions of the interior nodes (marked by contact_nodes) keep their forces and
- * torques; holds[i] is 0 where section i holds none. */
+/* The held motions of the interior nodes (marked by axial_contacts on the axial grid and by
+ * rotary_contacts on the torsional grid) keep their forces and torques; holds[i] is 0 where
+ * section i holds none. */
 static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const int holds[DS_MAX_SECTIONS]) {
     int i, j;
     for (i = 0; i < g->n_sections; i++) {
-        const double dx = g->dx[i];
-        for (j = g->contact_first[i]; holds[i] && j < g->contact_end[i]; j++) {
-            int mark;
-            if (g->held[j] == 0) continue;
-            mark = (int)g->held[j];
-            if (mark & 1)
+        for (j = g->contact_first[i]; holds[i] && j < g->contact_end[i]; j++)
+            if (g->held[j] != 0)
                 new->F[j] += hold_force(j, old->P, old->M, g->cfl[i], g->kappa[i], g->impedance[i],
-                                        g->axial_stiffness[i], dx, new->P, new->M);
-            if ((mark & 2) && g->torsion)
-                new->F[j] += hold_force(j, old->Pt, old->Mt, g->t_cfl[i], g->t_kappa[i], g->t_impedance[i],
-                                        g->torsional_stiffness[i], dx, new->Pt, new->Mt);
-        }
+                                        g->axial_stiffness[i], g->dx[i], new->P, new->M);
+        for (j = g->t_first[i] + 1; holds[i] && g->torsion && j < g->t_first[i + 1] - 1; j++)
+            if (g->t_held[j] != 0)
+                new->Ft[j] += hold_force(j, old->Pt, old->Mt, g->t_cfl[i], g->t_kappa[i], g->t_impedance[i],
+                                         g->torsional_stiffness[i], g->t_dx[i], new->Pt, new->Mt);
     }
 }
 
-/* The wall impulse on the interior nodes of every section; writes which sections hold a node. */
+/* The wall impulse on the interior nodes of every section, the rotation first (it needs the
+ * axial trial state before the axial impulse); writes which sections hold a node. */
 WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, DsState *new,
                                            int holds[DS_MAX_SECTIONS]) {
     int i;
+    if (g->torsion) omega_at_axial_nodes(g, new->Pt, new->Mt);
     for (i = 0; i < g->n_sections; i++) {
-        if (g->torsion) holds[i] = contact_nodes(g, i, 1, old->F, new->P, new->M, new->Pt, new->Mt, new->F, g->held);
-        else holds[i] = contact_nodes(g, i, 0, old->F, new->P, new->M, NULL, NULL, new->F, g->held);
+        if (g->torsion) {
+            holds[i] = rotary_contacts(g, i, new->P, new->M, old->Ft, new->Pt, new->Mt, new->Ft, g->t_held);
+            holds[i] += axial_contacts(g, i, 1, old->F, new->P, new->M, new->F, g->held);
+        } else {
+            holds[i] = axial_contacts(g, i, 0, old->F, new->P, new->M, new->F, g->held);
+        }
     }
 }

@@ -56,15 +56,29 @@ static double node_depth(const DsGrid *g, int i, int j, double x0, double length
     return x0 + (j == ni ? length : j * g->dx[i]);
 }
 
-/* Torsion constants of section i and the torsional travel time. */
-static void torsion_build(DsGrid *g, const double *r) {
+/* Torsion constants of section i, the torsional grid and the torsional travel time. The
+ * torsional waves have their own characteristic grid with the axial time step dt: section i
+ * gets n_t = floor(tau_t / dt) cells (tau_t = L_i / c_t its torsional travel time), the most at
+ * which CFL_t = c_t dt / dx_t <= 1, so that 1 - CFL_t < 1 / n_t and the interpolation of the
+ * feet diffuses at second order in dx_t (exactly none where tau_t is a multiple of dt). */
+static int torsion_build(DsGrid *g, const double *r, char *msg, size_t size) {
     int i;
+    g->t_first[0] = 0;
     for (i = 0; i < g->n_sections; i++) {
         double G = REAL(r, SECTION_SHEAR_MODULUS, i), rho = REAL(r, SECTION_DENSITY, i);
         double J = REAL(r, SECTION_POLAR_MOMENT, i), length = REAL(r, SECTION_LENGTH, i);
-        double speed = fmu_sqrt(G / rho);
+        double speed = fmu_sqrt(G / rho), fit = length / speed / g->dt * (1 + 1e-12);
+        int cells = fit < DS_MAX_CELLS + 1 ? (int)fmu_floor(fit) : DS_MAX_CELLS + 1;
+        if (cells < 1 || cells > DS_MAX_CELLS) {
+            snprintf(msg, size, "section[%d]: %g torsional cells of sqrt(G/rho) dt = %g m (allowed: 1 to %d; "
+                     "lower cells or raise G)", i + 1, fit, speed * g->dt, DS_MAX_CELLS);
+            return 1;
+        }
+        g->t_first[i + 1] = g->t_first[i] + cells + 1;
+        g->t_dx[i] = length / cells;
         g->t_impedance[i] = J * fmu_sqrt(G * rho);
-        g->t_cfl[i] = speed * g->dt / g->dx[i];
+        g->t_cfl[i] = speed * g->dt / g->t_dx[i];
+        if (fmu_fabs(g->t_cfl[i] - 1) < 1e-12) g->t_cfl[i] = 1;
         g->t_kappa[i] = 0.5 * REAL(r, SECTION_TORSIONAL_DAMPING, i) * g->dt;
         g->inertia_per_length[i] = rho * J;
         g->torsional_stiffness[i] = G * J;
@@ -75,11 +89,91 @@ static void torsion_build(DsGrid *g, const double *r) {
     g->kp = r[DS_R_TOP_DRIVE_KP];
     g->ki = r[DS_R_TOP_DRIVE_KI];
     g->bha_inertia = r[DS_R_BHA_INERTIA];
+    g->t_n_nodes = g->t_first[g->n_sections];
+    return 0;
+}
+
+/* Depth of node k of a section on a grid of spacing dx with `cells` cells, from the section's
+ * top x0, m (the last node exactly at the section's end). */
+static double mesh_depth(int k, int cells, double dx, double x0, double length) {
+    return x0 + (k == cells ? length : k * dx);
+}
+
+/* theta' averaged over node k's cell of a section with `cells` cells of dx (half a cell at the
+ * section's ends), from depth x: the change of theta across the cell over its length, 1/m. The
+ * trapezoidal rule of the wall force then integrates a jump of the curvature inside a cell to
+ * second order in dx, where sampling theta' at the node is first order. */
+static double cell_curvature(const Survey *sv, int k, int cells, double dx, double x) {
+    double above = k == 0 ? 0 : 0.5 * dx, below = k == cells ? 0 : 0.5 * dx;
+    return (survey_inclination(sv, x + below) - survey_inclination(sv, x - above)) / (above + below);
+}
+
+/* The linear interpolation from the nodes first[i] .. (grid `from`, spacing dx_from) to the
+ * nodes of the other grid (first_to, dx_to) inside each section: index and weight per node. */
+static void interpolation_build(const DsGrid *g, const int *first_from, const double *dx_from, const int *first_to,
+                                const double *dx_to, int *index, double *weight) {
+    int i, k;
+    for (i = 0; i < g->n_sections; i++) {
+        const int cells_to = first_to[i + 1] - first_to[i] - 1, cells_from = first_from[i + 1] - first_from[i] - 1;
+        for (k = 0; k <= cells_to; k++) {
+            double at = (k == cells_to ? cells_to * dx_to[i] : k * dx_to[i]) / dx_from[i]; /* in cells of `from` */
+            int left = (int)fmu_floor(at);
+            if (k == cells_to) at = cells_from; /* the section's end, exactly */
+            if (left > cells_from - 1) left = cells_from - 1;
+            if (left < 0) left = 0;
+            index[first_to[i] + k] = first_from[i] + left;
+            weight[first_to[i] + k] = at - left;
+        }
+    }
+}
+
+/* A value of the axial nodes' f at torsional node k (linear inside the section). */
+static inline double at_torsional(const DsGrid *g, const double *f, int k) {
+    const int j = g->from_axial[k];
+    const double w = g->from_axial_weight[k];
+    return (1 - w) * f[j] + w * f[j + 1];
+}
+
+/* The soft-string contact at the torsional nodes (F_N as at the axial nodes, with w~ there
+ * interpolated from the axial nodes) and the interpolations between the two grids. */
+static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg, size_t size) {
+    const size_t n = (size_t)g->n_nodes, nt = (size_t)g->t_n_nodes;
+    int i, k;
+    double x0 = 0;
+    g->t_contact_base = (double *)calloc(nt, sizeof(double));
+    g->t_curvature = (double *)calloc(nt, sizeof(double));
+    g->t_held = (double *)calloc(nt, sizeof(double));
+    g->omega_at = (double *)calloc(n, sizeof(double));
+    g->from_axial = (int *)calloc(nt, sizeof(int));
+    g->from_axial_weight = (double *)calloc(nt, sizeof(double));
+    g->from_torsional = (int *)calloc(n, sizeof(int));
+    g->from_torsional_weight = (double *)calloc(n, sizeof(double));
+    if (!g->t_contact_base || !g->t_curvature || !g->t_held || !g->omega_at || !g->from_axial ||
+        !g->from_axial_weight || !g->from_torsional || !g->from_torsional_weight) {
+        snprintf(msg, size, "out of memory for %d torsional grid nodes", g->t_n_nodes);
+        return 1;
+    }
+    interpolation_build(g, g->first, g->dx, g->t_first, g->t_dx, g->from_axial, g->from_axial_weight);
+    interpolation_build(g, g->t_first, g->t_dx, g->first, g->dx, g->from_torsional, g->from_torsional_weight);
+    for (i = 0; i < g->n_sections; i++) {
+        double length = REAL(r, SECTION_LENGTH, i);
+        double q = REAL(r, SECTION_AREA, i) * (REAL(r, SECTION_DENSITY, i) - r[DS_R_MUD_DENSITY]) * r[DS_R_GRAVITY];
+        const int cells = g->t_first[i + 1] - g->t_first[i] - 1;
+        for (k = g->t_first[i]; k < g->t_first[i + 1]; k++) {
+            double x = mesh_depth(k - g->t_first[i], cells, g->t_dx[i], x0, length);
+            g->t_curvature[k] = cell_curvature(sv, k - g->t_first[i], cells, g->t_dx[i], x);
+            g->t_contact_base[k] = q * fmu_sin(survey_inclination(sv, x)) +
+                                   at_torsional(g, g->gravity_load, k) * g->t_curvature[k];
+        }
+        x0 += length;
+    }
+    return 0;
 }
 
 /* The soft-string contact of each node (Johancsik et al. 1984): F_N = |q_b fmu_sin(theta) + w theta'|
  * with w (compression positive) = -T, from the node's buoyed weight per length q_b and the
- * survey's curvature; with w = w~ + W_g, F_N = |contact_base + w~ theta'|. */
+ * survey's curvature averaged over the node's cell (cell_curvature); with w = w~ + W_g,
+ * F_N = |contact_base + w~ theta'|. */
 static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg, size_t size) {
     int i, j;
     double x0 = 0;
@@ -97,7 +191,7 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
         for (j = g->first[i]; j < g->first[i + 1]; j++) {
             double x = node_depth(g, i, j - g->first[i], x0, length);
             double lateral = q * fmu_sin(survey_inclination(sv, x));
-            g->curvature[j] = survey_slope(sv, x);
+            g->curvature[j] = cell_curvature(sv, j - g->first[i], g->first[i + 1] - g->first[i] - 1, g->dx[i], x);
             g->contact_base[j] = lateral + g->gravity_load[j] * g->curvature[j];
             if ((lateral != 0 || g->curvature[j] != 0) && j > g->first[i] && j < g->first[i + 1] - 1) {
                 if (g->contact_end[i] == g->contact_first[i]) g->contact_first[i] = j;
@@ -106,6 +200,7 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
         }
         x0 += length;
     }
+    if (g->torsion && torsional_contact_build(g, r, sv, msg, size)) return 1;
     g->mu_static = r[DS_R_SIDE_FRICTION_STATIC];
     g->mu_kinetic = r[DS_R_SIDE_FRICTION_KINETIC];
     g->static_speed2 = r[DS_R_SIDE_FRICTION_VELOCITY] * r[DS_R_SIDE_FRICTION_VELOCITY];
@@ -217,7 +312,7 @@ static int grid_build(DsGrid *g, const double *r, const int *k, const int *b, ch
     g->friction_torque = g->contact_torque_per_weight * r[DS_R_BIT_FRICTION_WEIGHT];
     g->cutting_torque_per_weight = 0.5 * r[DS_R_BIT_RADIUS] / r[DS_R_BIT_ZETA];
     g->torsion = b[DS_B_TORSION] ? 1 : 0;
-    if (g->torsion) torsion_build(g, r);
+    if (g->torsion && torsion_build(g, r, msg, size)) return 1;
     g->friction = r[DS_R_SIDE_FRICTION_STATIC] > 0;
     if (grid_out_of_range(g, msg, size)) return 1;
     return g->friction && contact_build(g, r, &sv, msg, size);
@@ -228,5 +323,13 @@ static void grid_free(DsGrid *g) {
     free(g->contact_base);
     free(g->curvature);
     free(g->held);
-    g->gravity_load = g->contact_base = g->curvature = g->held = NULL;
+    free(g->t_contact_base);
+    free(g->t_curvature);
+    free(g->t_held);
+    free(g->omega_at);
+    free(g->from_axial);
+    free(g->from_axial_weight);
+    free(g->from_torsional);
+    free(g->from_torsional_weight);
+    memset(g, 0, sizeof *g);
 }

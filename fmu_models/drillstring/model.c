@@ -16,10 +16,11 @@
  *   outputs.c       the outputs and the energies between internal steps
  *
  * Torsion (paper section 7.2, `torsion`). The invariants Pt = Omega + tau/Zt and
- * Mt = Omega - tau/Zt (Zt = J fmu_sqrt(G rho)) live on the same nodes and take the same
- * steps: the torsional waves are slower (fmu_sqrt(G/rho) <= c, checked by G <= E), so
- * they run at the torsional CFL c_t dt/dx < 1 and their feet are interpolated (the
- * Aarsnes and van de Wouw code does the same on its common grid). The top is a rotary
+ * Mt = Omega - tau/Zt (Zt = J fmu_sqrt(G rho)) live on their own characteristic grid with
+ * the common time step: in each section floor(tau_t/dt) cells of dx_t ~ c_t dt, so that
+ * the torsional CFL c_t dt/dx_t is 1 less than one cell's worth (its interpolation diffusion
+ * second order). The two grids share the ends and junctions; the side friction couples them
+ * by linear interpolation (friction.c). The top is a rotary
  * inertia driven by a PI speed controller, the bottom the BHA's inertia with the torque
  * on bit; both are closed, as the axial ends, by the trapezoidal rule in the node's
  * own solve. The bit law couples the two motions (step_bit_torsion).
@@ -69,6 +70,8 @@ enum {
     S_BIT_MODE,       /* BitMode of the last step (torsion) */
     S_FRICTION_ENERGY, /* J: dissipated by the side friction of the end and junction bodies */
     S_BIT_ENERGY,     /* J: work done by the bit on the rock */
+    S_BIT_WALL_FORCE, /* N: the wall force on the bit node's half cell in the last step, resisting */
+    S_BIT_WALL_TORQUE, /* N m: the same, the wall torque (torsion) */
     S_COUNT
 };
 
@@ -85,7 +88,7 @@ typedef enum { BIT_OFF_BOTTOM, BIT_CUTTING, BIT_ROTATING, BIT_STUCK } BitMode;
  * element (a running sum would stop their vectorization); the side friction of the end and
  * junction bodies is in S. */
 typedef struct {
-    double *S, *D, *Dt, *F, *Pt, *Mt, *P, *M;
+    double *S, *D, *Dt, *F, *Ft, *Pt, *Mt, *P, *M;
 } DsState;
 
 /* The two end nodes of a step, with the bit law's result. */
@@ -93,6 +96,7 @@ typedef struct {
     double P_top, M_top, P_bit, M_bit;     /* axial invariants */
     double Pt_top, Mt_top, Pt_bit, Mt_bit; /* torsional invariants */
     double weight_on_bit, torque_on_bit, depth_of_cut, on_bottom;
+    double wall_force, wall_torque;        /* the bit node's half cell's wall force and torque, N, N m */
 } DsEnds;
 
 /* Grid and constants: a function of the parameters only. */
@@ -117,7 +121,10 @@ typedef struct {
     /* Torsion (torsion = 1). */
     int torsion;
     double t_impedance[DS_MAX_SECTIONS];  /* Zt = J fmu_sqrt(G rho), N m s/rad */
-    double t_cfl[DS_MAX_SECTIONS];        /* fmu_sqrt(G/rho) dt / dx, in (0, 1] */
+    int t_n_nodes;                        /* nodes of the torsional grid (a junction once per side) */
+    int t_first[DS_MAX_SECTIONS + 1];     /* first torsional node of each section */
+    double t_dx[DS_MAX_SECTIONS];         /* torsional node spacing, about fmu_sqrt(G/rho) dt, m */
+    double t_cfl[DS_MAX_SECTIONS];        /* fmu_sqrt(G/rho) dt / t_dx, in (0, 1] */
     double t_kappa[DS_MAX_SECTIONS];      /* k_t dt / 2 */
     double inertia_per_length[DS_MAX_SECTIONS]; /* rho J, kg m */
     double torsional_stiffness[DS_MAX_SECTIONS]; /* G J, N m^2 */
@@ -137,6 +144,14 @@ typedef struct {
     int contact_first[DS_MAX_SECTIONS];   /* the interior nodes that can touch the wall: */
     int contact_end[DS_MAX_SECTIONS];     /* contact_first <= j < contact_end (empty if equal) */
     double *held;                         /* scratch of a step: the motions the wall holds at each node */
+    double *t_contact_base, *t_curvature; /* the same at the torsional nodes */
+    double *t_held;                       /* scratch of a step: the rotations the wall holds (torsional nodes) */
+    double *omega_at;                     /* scratch of a step: Omega interpolated at the axial nodes, rad/s */
+    /* Linear interpolation between the grids inside each section: a value at torsional node k is
+     * (1 - from_axial_weight[k]) f[from_axial[k]] + from_axial_weight[k] f[from_axial[k] + 1] of the
+     * axial nodes' f, and the same the other way (from_torsional). */
+    int *from_axial, *from_torsional;
+    double *from_axial_weight, *from_torsional_weight;
 } DsGrid;
 
 struct Model {
@@ -164,6 +179,7 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
     s.D = arrays[MODEL_STATE_DAMPING];
     s.Dt = arrays[MODEL_STATE_TORSIONAL_DAMPING];
     s.F = arrays[MODEL_STATE_FRICTION];
+    s.Ft = arrays[MODEL_STATE_TORSIONAL_FRICTION];
     s.Pt = arrays[MODEL_STATE_PT];
     s.Mt = arrays[MODEL_STATE_MT];
     s.P = arrays[MODEL_STATE_P];
@@ -196,12 +212,13 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
 /* ---- The interface of model.h. */
 
 static void state_lengths(const DsGrid *g, size_t lengths[MODEL_STATE_ARRAYS]) {
-    size_t n = (size_t)g->n_nodes;
+    size_t n = (size_t)g->n_nodes, nt = g->torsion ? (size_t)g->t_n_nodes : 0;
     lengths[MODEL_STATE_SCALARS] = S_COUNT;
     lengths[MODEL_STATE_DAMPING] = n;
-    lengths[MODEL_STATE_TORSIONAL_DAMPING] = g->torsion ? n : 0;
+    lengths[MODEL_STATE_TORSIONAL_DAMPING] = nt;
     lengths[MODEL_STATE_FRICTION] = g->friction ? n : 0;
-    lengths[MODEL_STATE_PT] = lengths[MODEL_STATE_MT] = g->torsion ? n : 0;
+    lengths[MODEL_STATE_TORSIONAL_FRICTION] = g->friction ? nt : 0;
+    lengths[MODEL_STATE_PT] = lengths[MODEL_STATE_MT] = nt;
     lengths[MODEL_STATE_P] = lengths[MODEL_STATE_M] = n;
 }
 
@@ -278,7 +295,8 @@ void model_initialize(Model *m, const ModelValues *v, ModelLogger log, void *env
                  g->first[i + 1] - g->first[i] - 1, g->dx[i], g->cfl[i]);
         log(environment, MODEL_INFO, text);
         if (g->torsion) {
-            snprintf(text, sizeof text, "section[%d]: torsional CFL = %.6f", i + 1, g->t_cfl[i]);
+            snprintf(text, sizeof text, "section[%d]: %d torsional cells, dx_t = %g m, torsional CFL = %.6f", i + 1,
+                     g->t_first[i + 1] - g->t_first[i] - 1, g->t_dx[i], g->t_cfl[i]);
             log(environment, MODEL_INFO, text);
         }
     }
@@ -298,6 +316,7 @@ void model_calculated_parameters(const Model *m, double *reals, int *integers) {
         reals[DS_R_SECTION_CFL + i] = used ? g->cfl[i] : 0;
         reals[DS_R_SECTION_TORSIONAL_CFL + i] = used && g->torsion ? g->t_cfl[i] : 0;
         integers[DS_I_SECTION_CELLS + i] = used ? g->first[i + 1] - g->first[i] - 1 : 0;
+        integers[DS_I_SECTION_TORSIONAL_CELLS + i] = used && g->torsion ? g->t_first[i + 1] - g->t_first[i] - 1 : 0;
     }
 }
 

@@ -49,15 +49,18 @@ typedef void (*ModelLogger)(void *environment, ModelMessageKind kind, const char
 typedef struct Model Model;
 
 /* The state arrays, in the order FMU states copy them and the serialized state ends with
- * them: the scalar state; the energy dissipated at each node (n_nodes values, J) by the axial
- * damping, by the torsional damping (empty without torsion) and by the side friction (empty
- * without it); the torsional invariants Pt and Mt (empty without torsion); last the axial
- * invariants P and M (n_nodes each). MODEL_STATE_ARRAYS is their number. */
+ * them: the scalar state; the energy dissipated (J) at each axial node by the axial damping,
+ * at each torsional node by the torsional damping (empty without torsion), at each axial node
+ * by the side friction of the axial motion and at each torsional node by that of the rotation
+ * (empty without side friction, and the latter without torsion); the torsional invariants Pt
+ * and Mt at the torsional nodes (empty without torsion); last the axial invariants P and M at
+ * the axial nodes. MODEL_STATE_ARRAYS is their number. */
 enum {
     MODEL_STATE_SCALARS,
     MODEL_STATE_DAMPING,
     MODEL_STATE_TORSIONAL_DAMPING,
     MODEL_STATE_FRICTION,
+    MODEL_STATE_TORSIONAL_FRICTION,
     MODEL_STATE_PT,
     MODEL_STATE_MT,
     MODEL_STATE_P,

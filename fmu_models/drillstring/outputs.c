@@ -5,27 +5,32 @@
  * a provisional next step. */
 
 static void ends_of(const DsGrid *g, const DsState *st, DsEnds *ends) {
-    const int b = g->n_nodes - 1;
+    const int b = g->n_nodes - 1, bt = g->t_n_nodes - 1;
     ends->P_top = st->P[0];
     ends->M_top = st->M[0];
     ends->P_bit = st->P[b];
     ends->M_bit = st->M[b];
     ends->Pt_top = g->torsion ? st->Pt[0] : 0;
     ends->Mt_top = g->torsion ? st->Mt[0] : 0;
-    ends->Pt_bit = g->torsion ? st->Pt[b] : 0;
-    ends->Mt_bit = g->torsion ? st->Mt[b] : 0;
+    ends->Pt_bit = g->torsion ? st->Pt[bt] : 0;
+    ends->Mt_bit = g->torsion ? st->Mt[bt] : 0;
+    ends->wall_force = st->S[S_BIT_WALL_FORCE];
+    ends->wall_torque = st->S[S_BIT_WALL_TORQUE];
     ends->weight_on_bit = st->S[S_WEIGHT_ON_BIT];
     ends->torque_on_bit = st->S[S_TORQUE_ON_BIT];
     ends->depth_of_cut = st->S[S_DEPTH_OF_CUT];
     ends->on_bottom = st->S[S_ON_BOTTOM];
 }
 
+/* The outputs of the two ends. bit_force and bit_torque are the string's at x = L: the bit node's
+ * force and torque less the wall force and torque of its half cell, which the node carries as
+ * the end of the trapezoidal rule (the BHA's balance holds at x = L). */
 static void outputs_at(const DsGrid *g, const DsInputs *in, const DsEnds *ends, DsOutputs *out) {
     const int b = g->n_nodes - 1, last = g->n_sections - 1;
     out->top_velocity = 0.5 * (ends->P_top + ends->M_top);
     out->top_force_applied = in->top_force;
     out->bit_velocity = 0.5 * (ends->P_bit + ends->M_bit);
-    out->bit_force = 0.5 * g->impedance[last] * (ends->P_bit - ends->M_bit) + g->gravity_load[b];
+    out->bit_force = 0.5 * g->impedance[last] * (ends->P_bit - ends->M_bit) + g->gravity_load[b] - ends->wall_force;
     if (!g->torsion) {
         out->depth_of_cut = out->bit_velocity / in->bit_omega;
         out->weight_on_bit = g->friction_weight + cutting_coefficient(g, in) * out->bit_velocity;
@@ -40,7 +45,7 @@ static void outputs_at(const DsGrid *g, const DsInputs *in, const DsEnds *ends, 
     out->torque_on_bit = ends->torque_on_bit;
     out->top_torque = 0.5 * g->t_impedance[0] * (ends->Pt_top - ends->Mt_top);
     out->top_angular_velocity = 0.5 * (ends->Pt_top + ends->Mt_top);
-    out->bit_torque = 0.5 * g->t_impedance[last] * (ends->Pt_bit - ends->Mt_bit);
+    out->bit_torque = 0.5 * g->t_impedance[last] * (ends->Pt_bit - ends->Mt_bit) - ends->wall_torque;
     out->bit_angular_velocity = 0.5 * (ends->Pt_bit + ends->Mt_bit);
     out->bit_on_bottom = ends->on_bottom;
 }
@@ -66,7 +71,7 @@ static void energies(const DsGrid *g, const DsState *st, double *kinetic, double
         *strain += 0.5 / g->axial_stiffness[i] * g->dx[i] * se;
     }
     for (i = 0; g->torsion && i < g->n_sections; i++) {
-        const int a = g->first[i], e = g->first[i + 1] - 1;
+        const int a = g->t_first[i], e = g->t_first[i + 1] - 1;
         const double Z = g->t_impedance[i];
         double ke = 0, se = 0;
         for (j = a; j <= e; j++) {
@@ -75,14 +80,18 @@ static void energies(const DsGrid *g, const DsState *st, double *kinetic, double
             ke += weight * om * om;
             se += weight * tau * tau;
         }
-        *kinetic += 0.5 * g->inertia_per_length[i] * g->dx[i] * ke;
-        *strain += 0.5 / g->torsional_stiffness[i] * g->dx[i] * se;
+        *kinetic += 0.5 * g->inertia_per_length[i] * g->t_dx[i] * ke;
+        *strain += 0.5 / g->torsional_stiffness[i] * g->t_dx[i] * se;
     }
     dissipated[DISSIPATED_DAMPING] = 0;
     dissipated[DISSIPATED_FRICTION] = st->S[S_FRICTION_ENERGY];
     for (j = 0; j < g->n_nodes; j++) {
-        dissipated[DISSIPATED_DAMPING] += st->D[j] + (st->Dt ? st->Dt[j] : 0);
+        dissipated[DISSIPATED_DAMPING] += st->D[j];
         if (st->F) dissipated[DISSIPATED_FRICTION] += st->F[j];
+    }
+    for (j = 0; g->torsion && j < g->t_n_nodes; j++) {
+        dissipated[DISSIPATED_DAMPING] += st->Dt[j];
+        if (st->Ft) dissipated[DISSIPATED_FRICTION] += st->Ft[j];
     }
     dissipated[DISSIPATED_BIT] = st->S[S_BIT_ENERGY];
 }
@@ -110,6 +119,8 @@ static void update_outputs(Model *m, double theta, const ModelValues *next, cons
         ends.weight_on_bit += theta * (after.weight_on_bit - ends.weight_on_bit);
         ends.torque_on_bit += theta * (after.torque_on_bit - ends.torque_on_bit);
         ends.depth_of_cut += theta * (after.depth_of_cut - ends.depth_of_cut);
+        ends.wall_force += theta * (after.wall_force - ends.wall_force);
+        ends.wall_torque += theta * (after.wall_torque - ends.wall_torque);
     }
     outputs_at(&m->grid, &in, &ends, &m->outputs);
     m->outputs_valid = 1;

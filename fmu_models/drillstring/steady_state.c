@@ -38,42 +38,20 @@ static double sliding_force(const DsGrid *g, double normal, double r, double v, 
     return -mu * normal * v / speed;
 }
 
-/* The per-length wall force that node j carries as an end of section i's trapezoid in steady
- * sliding, axial (returned) and torque (*torque), with w~ = wt at the node: a junction's
- * lumped force shared by mass (torque by inertia) between its two half cells; the top
- * node's rotation goes to the top drive and the bit node's wall force to the BHA. */
-static double steady_node_force(const DsGrid *g, int i, int j, double wt, double v, double omega, double *torque) {
-    const int last = g->n_nodes - 1;
-    double force, moment;
+/* The per-length axial wall force that node j carries as an end of section i's trapezoid in
+ * steady sliding at (v, omega), with w~ = wt at the node: a junction's lumped force shared by
+ * mass between its two half cells; the bit node's wall force goes to the BHA. */
+static double steady_node_force(const DsGrid *g, int i, int j, double wt, double v, double omega) {
     int junction = (j == g->first[i + 1] - 1 && i + 1 < g->n_sections) || (j == g->first[i] && i > 0);
-    if (!g->friction) {
-        *torque = 0;
-        return 0;
-    }
-    if (j == last) {
-        *torque = 0;
-        return 0;
-    }
-    if (!junction) {
-        double fn = contact_force(g, j, wt);
-        force = sliding_force(g, fn, g->torsion ? g->radius[i] : 1, v, omega, &moment);
-        *torque = j == 0 ? 0 : moment;
-        return force;
-    }
+    if (!g->friction || j == g->n_nodes - 1) return 0;
+    if (!junction) return sliding_force(g, contact_force(g, j, wt), g->torsion ? g->radius[i] : 1, v, omega, NULL);
     {
         int s = j == g->first[i] ? i - 1 : i, e = g->first[s + 1] - 1;
         double hs = 0.5 * g->dx[s], ht = 0.5 * g->dx[s + 1];
         double fn = contact_force(g, e, wt) * hs + contact_force(g, e + 1, wt) * ht;
         double mass = g->mass_per_length[s] * hs + g->mass_per_length[s + 1] * ht;
         double r = g->torsion ? (g->radius[s] > g->radius[s + 1] ? g->radius[s] : g->radius[s + 1]) : 1;
-        force = sliding_force(g, fn, r, v, omega, &moment);
-        if (g->torsion) {
-            double inertia = g->inertia_per_length[s] * hs + g->inertia_per_length[s + 1] * ht;
-            *torque = moment * g->inertia_per_length[i] / inertia;
-        } else {
-            *torque = 0;
-        }
-        return force * g->mass_per_length[i] / mass;
+        return sliding_force(g, fn, r, v, omega, NULL) * g->mass_per_length[i] / mass;
     }
 }
 
@@ -81,7 +59,6 @@ static double steady_node_force(const DsGrid *g, int i, int j, double wt, double
  * trapezoidal rule over each cell (the friction at the far node by fixed-point iteration:
  * it depends on w there through F_N); returns w~ at the bit. */
 static double march_force(const DsGrid *g, const DsInputs *in, double v, double omega, double *wt) {
-    double torque;
     int i, j;
     wt[0] = in->top_force;
     for (i = 0; i < g->n_sections; i++) {
@@ -89,11 +66,11 @@ static double march_force(const DsGrid *g, const DsInputs *in, double v, double 
         const double dx = g->dx[i], drag = g->mass_per_length[i] * 2 * g->kappa[i] / g->dt * v * dx;
         if (i > 0) wt[a] = wt[a - 1]; /* continuous at the junction */
         for (j = a; j < e; j++) {
-            double f0 = steady_node_force(g, i, j, wt[j], v, omega, &torque), next = wt[j] - drag + dx * f0, prev;
+            double f0 = steady_node_force(g, i, j, wt[j], v, omega), next = wt[j] - drag + dx * f0, prev;
             int k;
             for (k = 0; k < 50; k++) {
                 prev = next;
-                next = wt[j] - drag + 0.5 * dx * (f0 + steady_node_force(g, i, j + 1, prev, v, omega, &torque));
+                next = wt[j] - drag + 0.5 * dx * (f0 + steady_node_force(g, i, j + 1, prev, v, omega));
                 if (fmu_fabs(next - prev) <= 1e-13 * (fmu_fabs(next) + 1)) break;
             }
             wt[j + 1] = next;
@@ -102,12 +79,11 @@ static double march_force(const DsGrid *g, const DsInputs *in, double v, double 
     return wt[g->n_nodes - 1];
 }
 
-/* The wall force of the bit node's half cell, which the BHA carries, axial (returned) and
- * torque. */
-static double bit_wall_force(const DsGrid *g, double wt_bit, double v, double omega, double *torque) {
+/* The axial wall force of the bit node's half cell, which the BHA carries (downward positive). */
+static double bit_wall_force(const DsGrid *g, double wt_bit, double v, double omega) {
     const int s = g->n_sections - 1, j = g->n_nodes - 1;
     double fn = g->friction ? contact_force(g, j, wt_bit) * 0.5 * g->dx[s] : 0;
-    return sliding_force(g, fn, g->torsion ? g->radius[s] : 1, v, omega, torque);
+    return sliding_force(g, fn, g->torsion ? g->radius[s] : 1, v, omega, NULL);
 }
 
 /* The weight on bit of the bit law at velocity v (> 0) and bit speed omega (torsion) or bit_omega. */
@@ -118,8 +94,8 @@ static double law_weight(const DsGrid *g, const DsInputs *in, double v, double o
 
 /* The BHA's balance (7) in steady sliding at v: string force + weight + wall - weight on bit. */
 static double bit_residual(const DsGrid *g, const DsInputs *in, double v, double omega, double *wt) {
-    double torque, wtb = march_force(g, in, v, omega, wt);
-    return wtb + g->gravity_at_bit + bit_wall_force(g, wtb, v, omega, &torque) - law_weight(g, in, v, omega);
+    double wtb = march_force(g, in, v, omega, wt);
+    return wtb + g->gravity_at_bit + bit_wall_force(g, wtb, v, omega) - law_weight(g, in, v, omega);
 }
 
 /* The steady velocity with friction or torsion: the root of bit_residual, between 0 and the
@@ -142,31 +118,59 @@ static double steady_velocity(const DsGrid *g, const DsInputs *in, double omega,
     return 0.5 * (lo + hi);
 }
 
-/* tau at every node (into tau) in steady sliding at (v, omega), from the bit up by the
- * trapezoidal rule, starting from the torque the BHA passes on: torque on bit plus its wall
- * torque. Returns the top drive's own wall torque (its half cell). */
-static double march_torque(const DsGrid *g, const double *wt, double v, double omega, double torque_on_bit,
-                           double *tau) {
-    const int last = g->n_nodes - 1;
-    double s0, s1, top;
-    int i, j;
-    bit_wall_force(g, wt[last], v, omega, &s0);
-    tau[last] = torque_on_bit + s0;
-    for (i = g->n_sections - 1; i >= 0; i--) {
-        const int a = g->first[i], e = g->first[i + 1] - 1;
-        const double dx = g->dx[i], drag = g->inertia_per_length[i] * 2 * g->t_kappa[i] / g->dt * omega * dx;
-        if (i + 1 < g->n_sections) tau[e] = tau[e + 1];
-        for (j = e; j > a; j--) {
-            steady_node_force(g, i, j, wt[j], v, omega, &s0);
-            steady_node_force(g, i, j - 1, wt[j - 1], v, omega, &s1);
-            tau[j - 1] = tau[j] + drag + 0.5 * dx * (s0 + s1);
-        }
+/* F_N at torsional node k (N/m) when the shifted force at the axial nodes is wt (interpolated). */
+static double torsional_contact_force(const DsGrid *g, int k, const double *wt) {
+    return fmu_fabs(g->t_contact_base[k] + at_torsional(g, wt, k) * g->t_curvature[k]);
+}
+
+/* The per-length wall torque that torsional node k of section i carries as an end of its cell's
+ * trapezoid in steady sliding at (v, omega), with w~ = wt at the axial nodes: a junction's lumped
+ * torque shared by inertia between its two half cells (as junction_body lumps it); the top
+ * node's goes to the top drive and the bit node's to the BHA. */
+static double steady_node_torque(const DsGrid *g, int i, int k, const double *wt, double v, double omega) {
+    int junction = (k == g->t_first[i + 1] - 1 && i + 1 < g->n_sections) || (k == g->t_first[i] && i > 0);
+    double moment;
+    if (!g->friction || k == 0 || k == g->t_n_nodes - 1) return 0;
+    if (!junction) {
+        sliding_force(g, torsional_contact_force(g, k, wt), g->radius[i], v, omega, &moment);
+        return moment;
     }
     {
-        double fn = g->friction ? contact_force(g, 0, wt[0]) * 0.5 * g->dx[0] : 0;
-        sliding_force(g, fn, g->radius[0], v, omega, &top);
+        int s = k == g->t_first[i] ? i - 1 : i, e = g->t_first[s + 1] - 1;
+        double hs = 0.5 * g->t_dx[s], ht = 0.5 * g->t_dx[s + 1];
+        double fn = torsional_contact_force(g, e, wt) * hs + torsional_contact_force(g, e + 1, wt) * ht;
+        double inertia = g->inertia_per_length[s] * hs + g->inertia_per_length[s + 1] * ht;
+        double r = g->radius[s] > g->radius[s + 1] ? g->radius[s] : g->radius[s + 1];
+        sliding_force(g, fn, r, v, omega, &moment);
+        return moment * g->inertia_per_length[i] / inertia;
     }
-    return top;
+}
+
+/* The wall torque of the half cell of the torsional end node k (0 or the bit) of section i in
+ * steady sliding, N m. */
+static double end_wall_torque(const DsGrid *g, int i, int k, const double *wt, double v, double omega) {
+    double torque, fn = g->friction ? torsional_contact_force(g, k, wt) * 0.5 * g->t_dx[i] : 0;
+    sliding_force(g, fn, g->radius[i], v, omega, &torque);
+    return torque;
+}
+
+/* tau at every torsional node (into tau) in steady sliding at (v, omega), from the bit up by the
+ * trapezoidal rule, starting from the torque the BHA passes on: torque on bit plus its wall
+ * torque; wt the axial nodes' w~. Returns the top drive's own wall torque (its half cell). */
+static double march_torque(const DsGrid *g, const double *wt, double v, double omega, double torque_on_bit,
+                           double *tau) {
+    const int last = g->t_n_nodes - 1;
+    int i, j;
+    tau[last] = torque_on_bit + end_wall_torque(g, g->n_sections - 1, last, wt, v, omega);
+    for (i = g->n_sections - 1; i >= 0; i--) {
+        const int a = g->t_first[i], e = g->t_first[i + 1] - 1;
+        const double dx = g->t_dx[i], drag = g->inertia_per_length[i] * 2 * g->t_kappa[i] / g->dt * omega * dx;
+        if (i + 1 < g->n_sections) tau[e] = tau[e + 1];
+        for (j = e; j > a; j--)
+            tau[j - 1] = tau[j] + drag + 0.5 * dx * (steady_node_torque(g, i, j, wt, v, omega) +
+                                                     steady_node_torque(g, i, j - 1, wt, v, omega));
+    }
+    return end_wall_torque(g, 0, 0, wt, v, omega);
 }
 
 /* The initial state with friction or torsion: the steady state of the inputs (uniform v and
@@ -175,7 +179,7 @@ static double march_torque(const DsGrid *g, const double *wt, double v, double o
  * bottom, at rest). */
 static int initial_state_general(const DsGrid *g, const DsInputs *in, int at_rest, const DsState *st) {
     const int last = g->n_nodes - 1, s = g->n_sections - 1;
-    double omega = (g->torsion && !at_rest) ? in->top_drive_speed : 0, v = 0, tob = 0, top = 0, weight;
+    double omega = (g->torsion && !at_rest) ? in->top_drive_speed : 0, v = 0, tob = 0, top = 0, weight, wall = 0;
     double *wt = st->M, *tau = st->Mt; /* scratch until the invariants are written */
     BitMode mode = BIT_STUCK;
     int i, j, off = 0;
@@ -183,10 +187,8 @@ static int initial_state_general(const DsGrid *g, const DsInputs *in, int at_res
     march_force(g, in, v, omega, wt);
     if (at_rest)
         for (j = 0; j <= last; j++) wt[j] = in->top_force;
-    {
-        double torque;
-        weight = wt[last] + g->gravity_at_bit + bit_wall_force(g, wt[last], v, omega, &torque);
-    }
+    wall = -bit_wall_force(g, wt[last], v, omega);
+    weight = wt[last] + g->gravity_at_bit - wall;
     if (v > 0) {
         weight = law_weight(g, in, v, omega);
         mode = BIT_CUTTING;
@@ -203,14 +205,18 @@ static int initial_state_general(const DsGrid *g, const DsInputs *in, int at_res
     memset(st->S, 0, S_COUNT * sizeof(double));
     memset(st->D, 0, (size_t)g->n_nodes * sizeof(double));
     if (st->F) memset(st->F, 0, (size_t)g->n_nodes * sizeof(double));
-    if (st->Dt) memset(st->Dt, 0, (size_t)g->n_nodes * sizeof(double));
+    if (st->Dt) memset(st->Dt, 0, (size_t)g->t_n_nodes * sizeof(double));
+    if (st->Ft) memset(st->Ft, 0, (size_t)g->t_n_nodes * sizeof(double));
+    st->S[S_BIT_WALL_FORCE] = wall;
     if (g->torsion) { /* the torque first: it needs the axial force for the wall's normal force */
         top = omega > 0 ? march_torque(g, wt, v, omega, tob, tau) : 0;
         if (!(omega > 0))
-            for (j = 0; j <= last; j++) tau[j] = 0;
+            for (j = 0; j < g->t_n_nodes; j++) tau[j] = 0;
+        else
+            st->S[S_BIT_WALL_TORQUE] = end_wall_torque(g, s, g->t_n_nodes - 1, wt, v, omega);
         st->S[S_PI_INTEGRAL] = g->ki > 0 ? (tau[0] + top) / g->ki : 0;
         for (i = 0; i <= s; i++)
-            for (j = g->first[i]; j < g->first[i + 1]; j++) {
+            for (j = g->t_first[i]; j < g->t_first[i + 1]; j++) {
                 double Z = g->t_impedance[i], t = tau[j];
                 st->Pt[j] = omega + t / Z;
                 st->Mt[j] = omega - t / Z;

@@ -5,36 +5,40 @@
 
 /* One internal step from `old` to `new`, with the step's inputs (at its new time). */
 static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsState *new) {
-    const int b = g->n_nodes - 1, s = g->n_sections - 1;
+    const int b = g->n_nodes - 1, bt = g->t_n_nodes - 1, s = g->n_sections - 1;
     /* An end node's arriving invariant carries its damping over the node's half cell and, through
      * the end condition, into the flux across the end: it counts as a whole cell's (docs/model.md). */
     const double top = 0.25 * g->dx[0], bit = 0.25 * g->dx[s];
-    double loss, loss_t, work;
+    double loss, loss_t, work, wall[2];
     int holds[DS_MAX_SECTIONS];
     BitMode mode = BIT_CUTTING;
     memcpy(new->S, old->S, S_COUNT * sizeof(double));
-    step_waves(g, g->cfl, g->kappa, g->impedance, g->mass_per_length, old->P, old->M, old->D, new->P, new->M, new->D);
+    step_waves(g, axial_mesh(g), g->cfl, g->kappa, g->impedance, g->mass_per_length, old->P, old->M, old->D, new->P,
+               new->M, new->D);
     loss = step_top(g, in, old->P, old->M, &new->P[0], &new->M[0]);
     new->D[0] = old->D[0] + top * g->mass_per_length[0] * loss;
     if (g->torsion) {
-        step_waves(g, g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt, old->Mt, old->Dt,
-                   new->Pt, new->Mt, new->Dt);
+        step_waves(g, torsional_mesh(g), g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt,
+                   old->Mt, old->Dt, new->Pt, new->Mt, new->Dt);
         loss = step_top_drive(g, in, old->Pt, old->Mt, old->S[S_PI_INTEGRAL], &new->Pt[0], &new->Mt[0],
                               &new->S[S_PI_INTEGRAL]);
-        new->Dt[0] = old->Dt[0] + top * g->inertia_per_length[0] * loss;
-        step_bit_torsion(g, in, old, &new->P[b], &new->M[b], &new->Pt[b], &new->Mt[b], new->S, &loss, &loss_t);
+        new->Dt[0] = old->Dt[0] + 0.25 * g->t_dx[0] * g->inertia_per_length[0] * loss;
+        step_bit_torsion(g, in, old, &new->P[b], &new->M[b], &new->Pt[bt], &new->Mt[bt], new->S, &loss, &loss_t);
         new->D[b] = old->D[b] + bit * g->mass_per_length[s] * loss;
-        new->Dt[b] = old->Dt[b] + bit * g->inertia_per_length[s] * loss_t;
+        new->Dt[bt] = old->Dt[bt] + 0.25 * g->t_dx[s] * g->inertia_per_length[s] * loss_t;
         mode = (BitMode)new->S[S_BIT_MODE];
     } else {
         loss = step_bit(g, in, old->P, old->M, &new->P[b], &new->M[b], &work);
         new->D[b] = old->D[b] + bit * g->mass_per_length[s] * loss;
         new->S[S_BIT_ENERGY] = old->S[S_BIT_ENERGY] + work;
     }
+    new->S[S_BIT_WALL_FORCE] = new->S[S_BIT_WALL_TORQUE] = 0;
     if (!g->friction) return;
     interior_friction(g, old, new, holds);
     hold_still(g, old, new, holds);
-    new->S[S_FRICTION_ENERGY] += body_friction(g, new, mode);
+    new->S[S_FRICTION_ENERGY] += body_friction(g, new, mode, wall);
+    new->S[S_BIT_WALL_FORCE] = wall[0];
+    new->S[S_BIT_WALL_TORQUE] = wall[1];
 }
 
 /* The two end nodes of a step (O(1): what the outputs between internal steps need). */
@@ -44,7 +48,7 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
     BitMode mode = BIT_CUTTING;
     memcpy(S_new, old->S, sizeof S_new);
     step_top(g, in, old->P, old->M, &next->P_top, &next->M_top);
-    next->Pt_top = next->Mt_top = next->Pt_bit = next->Mt_bit = 0;
+    next->Pt_top = next->Mt_top = next->Pt_bit = next->Mt_bit = next->wall_force = next->wall_torque = 0;
     if (g->torsion) {
         double loss, loss_t, e;
         step_top_drive(g, in, old->Pt, old->Mt, old->S[S_PI_INTEGRAL], &next->Pt_top, &next->Mt_top, &e);
@@ -58,6 +62,8 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
         Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), mode);
         body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &dv, &dom);
         body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &dv, &dom);
+        next->wall_force = -bit.mass * dv / g->dt;
+        next->wall_torque = -bit.inertia * dom / g->dt;
     }
     next->weight_on_bit = S_new[S_WEIGHT_ON_BIT];
     next->torque_on_bit = S_new[S_TORQUE_ON_BIT];

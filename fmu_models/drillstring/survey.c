@@ -39,20 +39,3 @@ static double survey_inclination(const Survey *sv, double x) {
     }
     return sv->inclination[sv->n - 1];
 }
-
-/* d theta / dx of segment j (between points j-1 and j; 0 outside the survey). */
-static double segment_slope(const Survey *sv, int j) {
-    if (j < 1 || j >= sv->n) return 0;
-    return (sv->inclination[j] - sv->inclination[j - 1]) / (sv->md[j] - sv->md[j - 1]);
-}
-
-/* d theta / dx at x: piecewise constant; at a survey point the mean of the two sides (the
- * trapezoidal rule then integrates the jump exactly). */
-static double survey_slope(const Survey *sv, double x) {
-    int j;
-    for (j = 0; j < sv->n; j++) {
-        if (x == sv->md[j]) return 0.5 * (segment_slope(sv, j) + segment_slope(sv, j + 1));
-        if (x < sv->md[j]) return segment_slope(sv, j);
-    }
-    return 0;
-}

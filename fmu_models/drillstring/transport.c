@@ -75,31 +75,49 @@ static void step_junction(double lam_s, double lam_t, double bs, double bt, doub
     *loss_t = damping_loss(Mb, Mn[f]);
 }
 
+/* The nodes of one kind of wave: the first node of each section (first[n_sections] the number of
+ * nodes) and the node spacing, m. The axial grid's are the grid's first and dx, the torsional
+ * grid's t_first and t_dx. */
+typedef struct {
+    const int *first;
+    const double *dx;
+} Mesh;
+
+static Mesh axial_mesh(const DsGrid *g) {
+    Mesh m = {g->first, g->dx};
+    return m;
+}
+
+static Mesh torsional_mesh(const DsGrid *g) {
+    Mesh m = {g->t_first, g->t_dx};
+    return m;
+}
+
 /* The junctions of one kind of wave (axial: P, M with c, Z, k; torsional: Pt, Mt with c_t,
  * Zt, k_t), with their damping's energy: Dn = D + loss at both copies (the arriving invariant's,
  * counted over a whole cell as at the ends: see step). */
-static void step_junctions(const DsGrid *g, const double *cfl, const double *kappa, const double *impedance,
-                           const double *mass, const double *P, const double *M, const double *D, double *Pn,
-                           double *Mn, double *Dn) {
+static void step_junctions(const DsGrid *g, Mesh mesh, const double *cfl, const double *kappa,
+                           const double *impedance, const double *mass, const double *P, const double *M,
+                           const double *D, double *Pn, double *Mn, double *Dn) {
     int i;
     for (i = 0; i + 1 < g->n_sections; i++) {
-        const int e = g->first[i + 1] - 1;
+        const int e = mesh.first[i + 1] - 1;
         double loss_s, loss_t;
         step_junction(cfl[i], cfl[i + 1], kappa[i], kappa[i + 1], impedance[i], impedance[i + 1], e, P, M, Pn, Mn,
                       &loss_s, &loss_t);
-        Dn[e] = D[e] + 0.25 * mass[i] * g->dx[i] * loss_s;
-        Dn[e + 1] = D[e + 1] + 0.25 * mass[i + 1] * g->dx[i + 1] * loss_t;
+        Dn[e] = D[e] + 0.25 * mass[i] * mesh.dx[i] * loss_s;
+        Dn[e + 1] = D[e + 1] + 0.25 * mass[i + 1] * mesh.dx[i + 1] * loss_t;
     }
 }
 
 /* The interior nodes and junctions of one kind of wave (axial: P, M with c, Z, k and A rho;
  * torsional: Pt, Mt with c_t, Zt, k_t and rho J), with the damping's energy per node. */
-static void step_waves(const DsGrid *g, const double *cfl, const double *kappa, const double *impedance,
+static void step_waves(const DsGrid *g, Mesh mesh, const double *cfl, const double *kappa, const double *impedance,
                        const double *mass, const double *P, const double *M, const double *D, double *Pn, double *Mn,
                        double *Dn) {
     int i;
     for (i = 0; i < g->n_sections; i++)
-        step_interior(cfl[i], kappa[i], 0.25 * mass[i] * g->dx[i] * kappa[i], g->first[i], g->first[i + 1] - 1, P, M,
-                      D, Pn, Mn, Dn);
-    step_junctions(g, cfl, kappa, impedance, mass, P, M, D, Pn, Mn, Dn);
+        step_interior(cfl[i], kappa[i], 0.25 * mass[i] * mesh.dx[i] * kappa[i], mesh.first[i], mesh.first[i + 1] - 1,
+                      P, M, D, Pn, Mn, Dn);
+    step_junctions(g, mesh, cfl, kappa, impedance, mass, P, M, D, Pn, Mn, Dn);
 }

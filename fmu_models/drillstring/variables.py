@@ -201,10 +201,10 @@ _SECTION_7 = (
              "One-way torsional travel time sum(length_i/sqrt(G_i/rho_i)) from top to bit (0 without torsion)",
              "TORSIONAL_TRAVEL_TIME", unit="s", initial="calculated"),
     *[Variable(f"section[{i + 1}].torsional_cfl", "Real", "calculatedParameter", "fixed", None,
-               f"Torsional Courant number sqrt(G/rho) dt/dx of section {i + 1} (0 without torsion or for an "
+               f"Torsional Courant number sqrt(G/rho) dt/dx_t of section {i + 1} on its torsional grid (0 without torsion or for an "
                "unused section)", "SECTION_TORSIONAL_CFL", unit="1", initial="calculated",
-               array_description="Torsional Courant number sqrt(G/rho) dt/dx of section i (0 without torsion "
-               "or for an unused section)")
+               array_description="Torsional Courant number sqrt(G/rho) dt/dx_t of section i on its "
+               "torsional grid (0 without torsion or for an unused section)")
       for i in range(MAX_SECTIONS)],
     Variable("torsion", "Boolean", "parameter", "fixed", False,
              "Simulate the torsion (paper section 7.2): the bit speed is then the string's, the top drive a "
@@ -295,6 +295,12 @@ VARIABLES: tuple[Variable, ...] = tuple([
     *[Variable(f"section[{i + 1}].cells", "Integer", "calculatedParameter", "fixed", None,
                f"Grid cells in section {i + 1} (0 for an unused section)", "SECTION_CELLS", initial="calculated",
                array_description="Grid cells in section i (0 for an unused section)")
+      for i in range(MAX_SECTIONS)],
+    *[Variable(f"section[{i + 1}].torsional_cells", "Integer", "calculatedParameter", "fixed", None,
+               f"Cells of the torsional grid in section {i + 1}, each about sqrt(G/rho) dt long (0 without "
+               "torsion or for an unused section)", "SECTION_TORSIONAL_CELLS", initial="calculated",
+               array_description="Cells of the torsional grid in section i, each about sqrt(G/rho) dt long (0 "
+               "without torsion or for an unused section)")
       for i in range(MAX_SECTIONS)],
     # Booleans.
     Variable("start_at_rest", "Boolean", "parameter", "fixed", False,
