@@ -239,7 +239,7 @@ def state_fields(md) -> list[tuple[str, str]]:
             ("reals", f"{counts['Real']}d"), ("integers", f"{counts['Integer']}i"),
             ("booleans", f"{counts['Boolean']}i"), ("inputs", f"{3 * real_inputs}d"), ("start_time", "d"),
             ("stop_time", "d"), ("time", "d"), ("stop_time_defined", "i"), ("steps", "q"), ("initialized", "i"),
-            ("lengths", "8Q")]
+            ("lengths", "9Q")]
 
 
 def _is_array(fmt: str) -> bool:

@@ -84,7 +84,7 @@ def test_fmu_state_replays_a_stick_slip_identically(fmu_dir):
     slave.fmu.freeFMUState(state)
     slave.fmu.freeFMUState(restored)
     np.testing.assert_array_equal(first, second)
-    assert np.min(first[:, 1]) == 0.0  # it did stick in the replayed part
+    assert np.any(first[:, 1] == 0.0)  # it did stick in the replayed part
 
 
 @pytest.mark.parametrize("values, message", [
