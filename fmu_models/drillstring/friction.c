@@ -11,9 +11,13 @@
  * interpolated linearly from the other grid, second order in the spacings. The lumped bodies
  * at the ends and junctions are in bodies.c. */
 
-/* 1 for x > 0 (and +0), 0 for x < 0 (and -0): a select the compiler vectorizes (it does not
- * if-convert the conditional expressions of the contact loop). */
-static inline double step_up(double x) { return signbit(x) ? 0.0 : 1.0; }
+/* 1 for x >= 0, 0 for x < 0 (and NaN): a select the compiler vectorizes (signbit, an integer
+ * test of the bits, stops the vectorization of the contact loops; no argument here is -0). */
+static inline double step_up(double x) { return x >= 0 ? 1.0 : 0.0; }
+
+/* |x| (-0 for -0), as a product with the sign that step_up selects: fmu_fabs is a conditional
+ * expression, which the compiler does not if-convert in the contact loops. */
+static inline double magnitude(double x) { return x * (2 * step_up(x) - 1); }
 
 /* 1/fmu_sqrt(x) for x >= 0 to 3.2e-11 relative (three Newton steps from the bit-level first
  * guess, whose error is at most 3.4 %); 1e150 for x = 0. It is sqrt and a division without
@@ -49,8 +53,8 @@ static inline void coulomb(double cap, double a1, double a2, double u1, double u
     const double g1 = 1 - b1 * inverse, g2 = 1 - b2 * inverse; /* finite: 1/|u| is at most 1e150 */
     const double excess = (q1 - b1 * b1) * (a2 * a2) + q2 * (a1 * a1); /* > 0: it slides */
     const double slides = step_up(excess);
-    *f1 = slides * 0.5 * (g1 + fmu_fabs(g1)); /* max(g1, 0) */
-    *f2 = slides * 0.5 * (g2 + fmu_fabs(g2));
+    *f1 = slides * 0.5 * (g1 + magnitude(g1)); /* max(g1, 0) */
+    *f2 = slides * 0.5 * (g2 + magnitude(g2));
     *held1 = 1 - slides * step_up(g1);
     *held2 = 1 - slides * step_up(g2);
 }
@@ -83,10 +87,11 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
     const double half_z = 0.5 * g->impedance[i], a1 = g->dt / g->mass_per_length[i];
     const double r = torsion ? g->radius[i] : 0, a2 = torsion ? r * r * g->dt / g->inertia_per_length[i] : a1;
     const double half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
-    int j, holds = 0;
+    double holds = 0; /* a double: an int sum of the doubles would stop the vectorization */
+    int j;
     for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
         double v = 0.5 * (P[j] + M[j]), rim = torsion ? r * omega[j] : 0, f1, f2, h1, h2;
-        double cap = coefficient(g, v, rim) * fmu_fabs(base[j] + half_z * (P[j] - M[j]) * curvature[j]);
+        double cap = coefficient(g, v, rim) * magnitude(base[j] + half_z * (P[j] - M[j]) * curvature[j]);
         double v_new;
         coulomb(cap, a1, a2, v, rim, &f1, &f2, &h1, &h2);
         v_new = f1 * v;
@@ -94,45 +99,59 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
         M[j] += v_new - v;
         Fn[j] = F[j] + half_m * (v * v - v_new * v_new);
         held[j] = h1;
-        holds += (int)h1;
+        holds += h1;
     }
-    return holds;
+    return holds > 0;
 }
 
 /* The wall impulse on the rotation of the interior torsional nodes of section i: the coupled
  * law of 7.2 as in axial_contacts, with v and w~ (the normal force) interpolated linearly from
- * the axial grid's trial state P, M. The kinetic energy removed goes into Ftn, `held` marks the
- * rotations the wall holds still (2); returns a number that is 0 only if it holds none. */
-WIDE_VECTORS static int rotary_contacts(const DsGrid *g, int i, const double *restrict P, const double *restrict M,
-                                        const double *restrict Ft, double *restrict Pt, double *restrict Mt,
-                                        double *restrict Ftn, double *restrict held) {
+ * the axial grid's trial state into g->velocity_at and g->force_at (axial_at_torsional_nodes).
+ * The kinetic energy removed goes into Ftn, `held` marks the rotations the wall holds still (2);
+ * returns a number that is 0 only if it holds none. */
+static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, double *restrict Pt,
+                                  double *restrict Mt, double *restrict Ftn, double *restrict held) {
     const double *restrict base = g->t_contact_base, *restrict curvature = g->t_curvature;
-    const double *restrict weight = g->from_axial_weight;
-    const int *restrict from = g->from_axial;
-    const double half_z = 0.5 * g->impedance[i], r = g->radius[i];
-    const double a1 = g->dt / g->mass_per_length[i], a2 = r * r * g->dt / g->inertia_per_length[i];
+    const double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
+    const double r = g->radius[i], a1 = g->dt / g->mass_per_length[i], a2 = r * r * g->dt / g->inertia_per_length[i];
     const double half_i = 0.5 * g->inertia_per_length[i] * g->t_dx[i];
-    int k, holds = 0;
+    double holds = 0;
+    int k;
     for (k = g->t_first[i] + 1; k < g->t_first[i + 1] - 1; k++) {
-        const int j = from[k];
-        const double w = weight[k];
-        double Pk = (1 - w) * P[j] + w * P[j + 1], Mk = (1 - w) * M[j] + w * M[j + 1];
-        double v = 0.5 * (Pk + Mk), om = 0.5 * (Pt[k] + Mt[k]), f1, f2, h1, h2, om_new;
-        double cap = coefficient(g, v, r * om) * fmu_fabs(base[k] + half_z * (Pk - Mk) * curvature[k]);
+        double v = velocity[k], om = 0.5 * (Pt[k] + Mt[k]), f1, f2, h1, h2, om_new;
+        double cap = coefficient(g, v, r * om) * magnitude(base[k] + force[k] * curvature[k]);
         coulomb(cap, a1, a2, v, r * om, &f1, &f2, &h1, &h2);
         om_new = f2 * om;
         Pt[k] += om_new - om;
         Mt[k] += om_new - om;
         Ftn[k] = Ft[k] + half_i * (om * om - om_new * om_new);
         held[k] = 2 * h2;
-        holds += (int)h2;
+        holds += h2;
     }
-    return holds;
+    return holds > 0;
+}
+
+/* v and w~ of the axial trial state P, M interpolated linearly at every torsional node, into
+ * g->velocity_at and g->force_at (the sliding velocity and normal force of the rotary contacts). */
+WIDE_VECTORS static void axial_at_torsional_nodes(const DsGrid *g, const double *restrict P, const double *restrict M) {
+    const int *restrict from = g->from_axial;
+    const double *restrict weight = g->from_axial_weight;
+    double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
+    int i, k;
+    for (i = 0; i < g->n_sections; i++) {
+        const double half_z = 0.5 * g->impedance[i];
+        for (k = g->t_first[i]; k < g->t_first[i + 1]; k++) {
+            const int j = from[k];
+            const double w = weight[k], Pk = (1 - w) * P[j] + w * P[j + 1], Mk = (1 - w) * M[j] + w * M[j + 1];
+            velocity[k] = 0.5 * (Pk + Mk);
+            force[k] = half_z * (Pk - Mk);
+        }
+    }
 }
 
 /* Omega of the trial state interpolated linearly from the torsional nodes at every axial node,
  * into g->omega_at (the sliding velocity of the axial contacts). */
-static void omega_at_axial_nodes(const DsGrid *g, const double *restrict Pt, const double *restrict Mt) {
+WIDE_VECTORS static void omega_at_axial_nodes(const DsGrid *g, const double *restrict Pt, const double *restrict Mt) {
     const int *restrict from = g->from_torsional;
     const double *restrict weight = g->from_torsional_weight;
     double *restrict omega = g->omega_at;
@@ -177,15 +196,18 @@ static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const 
     }
 }
 
-/* The wall impulse on the interior nodes of every section, the rotation first (it needs the
- * axial trial state before the axial impulse); writes which sections hold a node. */
+/* The wall impulse on the interior nodes of every section, from the trial state of both grids
+ * (each interpolated at the other's nodes first); writes which sections hold a node. */
 WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, DsState *new,
                                            int holds[DS_MAX_SECTIONS]) {
     int i;
-    if (g->torsion) omega_at_axial_nodes(g, new->Pt, new->Mt);
+    if (g->torsion) {
+        omega_at_axial_nodes(g, new->Pt, new->Mt);
+        axial_at_torsional_nodes(g, new->P, new->M);
+    }
     for (i = 0; i < g->n_sections; i++) {
         if (g->torsion) {
-            holds[i] = rotary_contacts(g, i, new->P, new->M, old->Ft, new->Pt, new->Mt, new->Ft, g->t_held);
+            holds[i] = rotary_contacts(g, i, old->Ft, new->Pt, new->Mt, new->Ft, g->t_held);
             holds[i] += axial_contacts(g, i, 1, old->F, new->P, new->M, new->F, g->held);
         } else {
             holds[i] = axial_contacts(g, i, 0, old->F, new->P, new->M, new->F, g->held);

@@ -144,11 +144,14 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
     g->t_curvature = (double *)calloc(nt, sizeof(double));
     g->t_held = (double *)calloc(nt, sizeof(double));
     g->omega_at = (double *)calloc(n, sizeof(double));
+    g->velocity_at = (double *)calloc(nt, sizeof(double));
+    g->force_at = (double *)calloc(nt, sizeof(double));
     g->from_axial = (int *)calloc(nt, sizeof(int));
     g->from_axial_weight = (double *)calloc(nt, sizeof(double));
     g->from_torsional = (int *)calloc(n, sizeof(int));
     g->from_torsional_weight = (double *)calloc(n, sizeof(double));
-    if (!g->t_contact_base || !g->t_curvature || !g->t_held || !g->omega_at || !g->from_axial ||
+    if (!g->t_contact_base || !g->t_curvature || !g->t_held || !g->omega_at || !g->velocity_at || !g->force_at ||
+        !g->from_axial ||
         !g->from_axial_weight || !g->from_torsional || !g->from_torsional_weight) {
         snprintf(msg, size, "out of memory for %d torsional grid nodes", g->t_n_nodes);
         return 1;
@@ -327,6 +330,8 @@ static void grid_free(DsGrid *g) {
     free(g->t_curvature);
     free(g->t_held);
     free(g->omega_at);
+    free(g->velocity_at);
+    free(g->force_at);
     free(g->from_axial);
     free(g->from_axial_weight);
     free(g->from_torsional);

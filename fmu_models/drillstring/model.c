@@ -147,6 +147,7 @@ typedef struct {
     double *t_contact_base, *t_curvature; /* the same at the torsional nodes */
     double *t_held;                       /* scratch of a step: the rotations the wall holds (torsional nodes) */
     double *omega_at;                     /* scratch of a step: Omega interpolated at the axial nodes, rad/s */
+    double *velocity_at, *force_at;       /* scratch of a step: v and w~ interpolated at the torsional nodes */
     /* Linear interpolation between the grids inside each section: a value at torsional node k is
      * (1 - from_axial_weight[k]) f[from_axial[k]] + from_axial_weight[k] f[from_axial[k] + 1] of the
      * axial nodes' f, and the same the other way (from_torsional). */
