@@ -201,8 +201,8 @@ _SECTION_7 = (
              "One-way torsional travel time sum(length_i/sqrt(G_i/rho_i)) from top to bit (0 without torsion)",
              "TORSIONAL_TRAVEL_TIME", unit="s", initial="calculated"),
     *[Variable(f"section[{i + 1}].torsional_cfl", "Real", "calculatedParameter", "fixed", None,
-               f"Torsional Courant number sqrt(G/rho) dt/dx_t of section {i + 1} on its torsional grid (0 without torsion or for an "
-               "unused section)", "SECTION_TORSIONAL_CFL", unit="1", initial="calculated",
+               f"Torsional Courant number sqrt(G/rho) dt/dx_t of section {i + 1} on its torsional grid (0 without "
+               "torsion or for an unused section)", "SECTION_TORSIONAL_CFL", unit="1", initial="calculated",
                array_description="Torsional Courant number sqrt(G/rho) dt/dx_t of section i on its "
                "torsional grid (0 without torsion or for an unused section)")
       for i in range(MAX_SECTIONS)],
