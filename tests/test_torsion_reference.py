@@ -7,10 +7,10 @@ inertia, whatever the axial motion does."""
 from __future__ import annotations
 
 import numpy as np
+from reference_solver import torsion_off_bottom
 
 from cosim.testing import paper_well
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
-from reference_solver import torsion_off_bottom
 
 TOP_DRIVE = {"inertia": 2000.0, "kp": 1e4, "ki": 1e4}
 PULL = -1.2e6  # N
