@@ -8,8 +8,9 @@ Omega (rad/s) at the nodes x_i = i h, tau (N m) at the midpoints; a node's rotar
 are those of its cell (half cells at the ends, one half in each section at a junction). The top drive,
 an inertia I_td turned by the PI controller T_m = kp (setpoint - Omega(0)) + ki e, de/dt = setpoint -
 Omega(0), adds its inertia to the top node (the setpoint held over each output step, as an FMU's input);
-the BHA (inertia I_b) its own to the bit node, free of torque (the bit off bottom). Without side friction the torsion does not feel the axial motion, so this is the
-FMU's torsion exactly whenever the bit hangs off bottom.
+the BHA (inertia I_b) its own to the bit node, free of torque (the bit off bottom). Without side
+friction the torsion does not feel the axial motion, so this is the FMU's torsion exactly whenever the
+bit hangs off bottom.
 
 The outputs are the FMU's: top_torque = tau(0) = T_m - I_td dOmega(0)/dt, bit_torque = tau(L) = I_b
 dOmega(L)/dt, top_angular_velocity and bit_angular_velocity.
