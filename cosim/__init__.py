@@ -21,7 +21,7 @@ stays fast.
 
 from __future__ import annotations
 
-from estimators._lazy import lazy_exports
+from estimators.lazy import lazy_exports
 
 #: Public name -> the module that defines it.
 _EXPORTS = {

@@ -8,7 +8,7 @@ Fusion (paper section 6.2.4): Algorithm 1 is an alternating minimization that ne
 a starting Vp. ``vp_init_from``:
 
 * ``"xcorr"``: the paper's start from the cross-correlation delays (our stacked
-  version, :func:`estimators._swd_fit.scan`);
+  version, :func:`estimators.swd_fit.scan`);
 * ``"direct"``: Vp0 = (31)^-1 of Algorithm 2's eps on the same reconstruction;
 * ``"ml"``: Vp0 = (31)^-1 of the network's eps (a callable supplied by the caller,
   since the trained model is a file of its own).

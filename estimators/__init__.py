@@ -21,7 +21,7 @@ on first use (scikit-learn and CasADi only where needed).
 
 from __future__ import annotations
 
-from estimators._lazy import lazy_exports
+from estimators.lazy import lazy_exports
 
 _EXPORTS = {
     "Well": "estimators.well",

@@ -53,7 +53,7 @@ import numpy as np
 from scipy.signal import butter, sosfilt, sosfiltfilt, sosfreqz
 from scipy.stats import chi2
 
-from estimators._input_checks import positive, require, samples
+from estimators.checks import positive, require, samples
 from estimators.reconstruction.noise import LinearNoise
 from estimators.well import Well
 

@@ -37,7 +37,7 @@ import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from estimators._input_checks import require, samples
+from estimators.checks import require, samples
 from estimators.well import Well
 
 #: The fit needs at least this many samples.

@@ -42,7 +42,7 @@ import casadi as ca
 import numpy as np
 from scipy.signal import butter, sosfilt, sosfilt_zi, sosfiltfilt, sosfreqz
 
-from estimators._input_checks import positive, require, samples
+from estimators.checks import positive, require, samples
 from estimators.direct import MIN_SAMPLES, valid_runs
 from estimators.reconstruction.noise import LinearNoise, TopNoise, stack_noises
 from estimators.well import Well

@@ -80,8 +80,8 @@ from sklearn.neural_network import MLPRegressor
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
-from estimators._input_checks import finite_array, positive, require, samples
-from estimators._threads import one_blas_thread
+from estimators.checks import finite_array, positive, require, samples
+from estimators.threads import one_blas_thread
 from estimators.reconstruction import record_step
 from estimators.well import Well
 
@@ -323,7 +323,7 @@ class SpectralModel:
         folds = KFold(self.cv, shuffle=True, random_state=self.random_state)
         grid = _default_grid(self.torque) if self.param_grid is None else self.param_grid
         began = time.perf_counter()
-        with one_blas_thread():  # a small MLP's matrices are too small to share (estimators._threads)
+        with one_blas_thread():  # a small MLP's matrices are too small to share (estimators.threads)
             self.search_ = GridSearchCV(model, grid, cv=folds, scoring=SCORING, refit="r2",
                                         n_jobs=self.n_jobs).fit(X, y)
         self.fit_time_ = time.perf_counter() - began

@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from estimators._input_checks import positive, require
+from estimators.checks import positive, require
 from estimators.spectral_ml import DURATION_TOLERANCE, SpectralModel, spectral_features
 from estimators.well import Well
 

@@ -34,13 +34,13 @@ Conventions, stated once for this module:
 Estimator (:class:`SwdEstimator`), Algorithm 1 with three choices of ours:
 
 * The least squares (35)-(36) are evaluated through each trace's cross-correlation
-  with the wavelet (:mod:`estimators._swd_fit`): exactly the same cost, n_receivers
+  with the wavelet (:mod:`estimators.swd_fit`): exactly the same cost, n_receivers
   terms instead of n_receivers x n_samples residuals, computed once by FFT.
 * Start: the paper takes the mean of r_j / (cross-correlation delay of trace j). On a
   narrow-band wavelet (the simulator's ~1 Hz drive makes the autocorrelation nearly a
   cosine) those per-trace picks skip cycles; we stack the cross-correlations along the
   moveout r_j / V instead and take the global best V on a slowness grid fine enough
-  not to step over a minimum (:func:`estimators._swd_fit.scan`), or the given vp_init.
+  not to step over a minimum (:func:`estimators.swd_fit.scan`), or the given vp_init.
 * Solvers: A1 is linear given V, so (35) is solved with A1 projected out (variable
   projection: the same stationary points as the paper's alternation between A1 and
   V, in one 1-D solve instead of one per alternation), then A1 in closed form; (36)
@@ -63,9 +63,9 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.signal import correlate
 
-from estimators import _swd_fit as fit
-from estimators._input_checks import finite_array, positive, require, samples
-from estimators._threads import one_blas_thread
+from estimators import swd_fit as fit
+from estimators.checks import finite_array, positive, require, samples
+from estimators.threads import one_blas_thread
 from estimators.rock_relations import formation_density, intrinsic_energy_from_vp
 from estimators.well import Survey, Well
 
@@ -325,7 +325,7 @@ class SwdEstimator:
         The bit force must cover at least the record's duration, so that every lag the
         fit uses lies inside the wavelet's support.
         """
-        with one_blas_thread():  # its products are small (estimators._threads)
+        with one_blas_thread():  # its products are small (estimators.threads)
             return self._fit(record, bit_force, dt)
 
     def _fit(self, record: SwdRecord, bit_force: np.ndarray, dt: float) -> SwdEstimator:
@@ -373,7 +373,7 @@ class SwdEstimator:
 
 def _arrivals(record: SwdRecord, component: int, wavelet: tuple[np.ndarray, np.ndarray], radii: np.ndarray,
               bounds: tuple[float, float]) -> fit.Arrivals:
-    """One component's :class:`estimators._swd_fit.Arrivals` on the lattice of the delays r_j / V, V in bounds;
+    """One component's :class:`estimators.swd_fit.Arrivals` on the lattice of the delays r_j / V, V in bounds;
     wavelet: (lags s, values N^2) of :func:`bit_force_wavelet`."""
     m_lo = math.floor((radii.min() / bounds[1] - record.t0) / record.dt) - fit.MARGIN
     m_hi = math.ceil((radii.max() / bounds[0] - record.t0) / record.dt) + fit.MARGIN

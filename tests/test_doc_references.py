@@ -146,7 +146,7 @@ def test_every_docstring_reference_resolves():
 @pytest.mark.parametrize("name, ok", [
     ("estimators.swd._Arrivals.scan", False), ("estimators.well.PAPER_ROCKS", False),
     ("cosim.studies.run_table3", True), ("estimators.reconstruction.BitReconstructor.filter_", True),
-    ("estimators._swd_fit.scan", True), ("RecursiveDirectEstimator.update", False),
+    ("estimators.swd_fit.scan", True), ("RecursiveDirectEstimator.update", False),
 ])
 def test_the_resolver_tells_a_broken_reference(name, ok):
     import cosim.engine.adapters as adapters

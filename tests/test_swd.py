@@ -169,7 +169,7 @@ def test_arrivals_are_the_direct_cross_correlations(bit: BitPosition, bit_force:
     the correlations back."""
     from scipy.ndimage import spline_filter1d
 
-    from estimators import _swd_fit
+    from estimators import swd_fit
     from estimators.swd import _arrivals
 
     record = simulate_record(bit_force, DT, bit, 2710.0, 1500.0, snr=5.0, random_state=1)
@@ -187,18 +187,18 @@ def test_arrivals_are_the_direct_cross_correlations(bit: BitPosition, bit_force:
                                rtol=0.0, atol=1e-12 * np.abs(expected).max())
     x, _ = arrivals.spline_terms(np.full(r.size, delay))
     assert x[j] == pytest.approx(arrivals.correlations[j, m], rel=1e-12)
-    assert _swd_fit.MARGIN > 30  # the prefilter's taps reach 30 samples
+    assert swd_fit.MARGIN > 30  # the prefilter's taps reach 30 samples
 
 
 def test_second_estimate_reuses_the_solvers(bit: BitPosition, bit_force: np.ndarray) -> None:
     """The CasADi solvers depend on the receiver count only: another gather of the same geometry (here another
     rock and noise) builds none."""
-    from estimators import _swd_fit
+    from estimators import swd_fit
 
     SwdEstimator().fit(simulate_record(bit_force, DT, bit, 2710.0, 1500.0, snr=5.0, random_state=2), bit_force, DT)
-    built = _swd_fit._solver.cache_info().misses
+    built = swd_fit._solver.cache_info().misses
     SwdEstimator().fit(simulate_record(bit_force, DT, bit, 4610.0, 2700.0, snr=5.0, random_state=3), bit_force, DT)
-    assert _swd_fit._solver.cache_info().misses == built
+    assert swd_fit._solver.cache_info().misses == built
 
 
 # ----------------------------------------------------------------------------- bad input

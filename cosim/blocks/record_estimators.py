@@ -26,7 +26,7 @@ from cosim.engine.adapters import BatchBlock
 from cosim.engine.block import Port
 from cosim.geophones import GeophoneArray, window_start
 from cosim.rock_estimation import RockEstimate, estimate_swd
-from estimators._input_checks import require
+from estimators.checks import require
 from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
 from estimators.reconstruction.options import default_method
 from estimators.swd import BitPosition, SwdRecord

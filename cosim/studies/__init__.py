@@ -22,7 +22,7 @@ functions are also names of this package (``from cosim.studies import run_table3
 
 from __future__ import annotations
 
-from estimators._lazy import lazy_exports
+from estimators.lazy import lazy_exports
 
 #: Public name -> the module that defines it (imported on first use, so that ``drillcosim study -h`` stays fast).
 _EXPORTS = {

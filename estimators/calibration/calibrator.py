@@ -49,7 +49,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from estimators._input_checks import require
+from estimators.checks import require
 from estimators.calibration.admittance import UNITS, parameter_names, well_parameters
 from estimators.calibration.fit import cramer_rao_bound, data_cost, fisher_information, fit, slowest_decay
 from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra, record_noise

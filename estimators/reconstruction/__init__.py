@@ -16,7 +16,7 @@ One package, one module per concern:
 * :mod:`~estimators.reconstruction.quality`: Q and Q_ac (43) of an estimate against the truth.
 """
 
-from estimators._lazy import lazy_exports
+from estimators.lazy import lazy_exports
 
 _EXPORTS = {
     "reconstruction_quality": "estimators.reconstruction.quality",

@@ -39,7 +39,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 from scipy import fft
 
-from estimators._input_checks import require
+from estimators.checks import require
 
 #: Delay samples (at the farthest receiver) one solve's window spans.
 WINDOW_SAMPLES = 16
