@@ -81,8 +81,8 @@ from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
 from estimators.checks import finite_array, positive, require, samples
-from estimators.threads import one_blas_thread
 from estimators.reconstruction import record_step
+from estimators.threads import one_blas_thread
 from estimators.well import Well
 
 #: Candidate features of the network: the top admittance at the drive (gain, phase), the top velocity's gain

@@ -65,8 +65,8 @@ from scipy.signal import correlate
 
 from estimators import swd_fit as fit
 from estimators.checks import finite_array, positive, require, samples
-from estimators.threads import one_blas_thread
 from estimators.rock_relations import formation_density, intrinsic_energy_from_vp
+from estimators.threads import one_blas_thread
 from estimators.well import Survey, Well
 
 #: The fit needs at least this many receivers (two unknowns per phase and a check).

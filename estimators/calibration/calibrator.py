@@ -49,10 +49,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from estimators.checks import require
 from estimators.calibration.admittance import UNITS, parameter_names, well_parameters
 from estimators.calibration.fit import cramer_rao_bound, data_cost, fisher_information, fit, slowest_decay
 from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra, record_noise
+from estimators.checks import require
 from estimators.reconstruction.reconstructor import record_step
 from estimators.well import Well
 
