@@ -21,8 +21,8 @@ SECTION_VALUES = (("length", "m"), ("youngs_modulus", "Pa"), ("density", "kg/m^3
 
 def calibrate(well: Well, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray,
               options: Mapping[str, object] | None = None) -> WellCalibrator:
-    """``WellCalibrator(**options).fit(well, t, top_force, top_velocity)``: the fitted calibrator."""
-    return WellCalibrator(**(options or {})).fit(well, t, top_force, top_velocity)
+    """``WellCalibrator(well, **options).fit(t, top_force, top_velocity)``: the fitted calibrator."""
+    return WellCalibrator(well, **(options or {})).fit(t, top_force, top_velocity)
 
 
 def _percent(value: float) -> str:

@@ -4,7 +4,7 @@ API (for the studies, e.g. ``study rock-table`` and ``study mismatch``)::
 
     from cosim.network_training import train_for_well
     model = train_for_well(scenario, n_runs=2000, seed=0, executor=Executor(2))   # cached on disk
-    eps, w_f = model.predict_measurements(t, top_force, top_velocity, well=scenario.well)  # Pa, N
+    eps, w_f = model.predict_measurements(t, top_force, top_velocity)  # Pa, N (records of model.well)
 
 ``train_for_well`` trains on simulations of ``scenario`` (its well, input, record,
 cells and sensors) in which only eps, w_f and the sensors' seed change, and caches

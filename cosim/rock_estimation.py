@@ -44,6 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from estimators.checks import record_step
 from estimators.direct import DirectEstimator, Segment
 from estimators.friction import FrictionEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
@@ -146,19 +147,18 @@ def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0
     """
     if bit.bit_angular_velocity is not None:
         well = at_bit_speed(well, bit.bit_angular_velocity[bit.valid_mask])
-    return _axial_fit(well, bit.bit_force, bit.bit_velocity, _step(bit), bit.noise, bit.valid, float(bit.t[0]),
-                      reconstruction_time)
+    return _axial_fit(well, bit.t, bit.bit_force, bit.bit_velocity, bit.noise, bit.valid, reconstruction_time)
 
 
-def _axial_fit(well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float, noise: LinearNoise | None,
-               valid: np.ndarray | None, t0: float, reconstruction_time: float) -> RockEstimate:
-    """:class:`DirectEstimator` on the valid samples, as a :class:`RockEstimate` with its warnings; ``t0``: the
-    time (s) of the first sample, for the warnings."""
+def _axial_fit(well: Well, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray, noise: LinearNoise | None,
+               valid: np.ndarray | None, reconstruction_time: float) -> RockEstimate:
+    """:class:`DirectEstimator` on the valid samples of the record at the times t (s), as a :class:`RockEstimate`
+    with its warnings."""
     began = time.perf_counter()
-    fit = DirectEstimator(well).fit(bit_force, bit_velocity, dt, noise, valid)
+    fit = DirectEstimator(well).fit(t, bit_force, bit_velocity, noise, valid)
     valid_fraction = 1.0 if valid is None else float(np.mean(valid))
     warnings = (_plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
-                + fit_warnings(fit, t0))
+                + fit_warnings(fit, float(t[0])))
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
                         r_squared=fit.r_squared_, explained=fit.explained_ if np.isfinite(fit.explained_) else None,
@@ -212,7 +212,7 @@ def change_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
             "change and fit each part alone"]
 
 
-def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None,
+def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None,
                            axial_noise: LinearNoise | None) -> list[str]:
     """The formation-change test of the joint fit, on its axial balance (:class:`DirectEstimator` on the same
     valid samples, omega their mean bit speed, the axial noise model): the joint fit shares eps between both
@@ -221,11 +221,11 @@ def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], dt: fl
     omega = np.asarray(signals["bit_angular_velocity"])
     mask = np.ones(omega.size, bool) if valid is None else np.asarray(valid, bool)
     try:
-        fit = DirectEstimator(at_bit_speed(well, omega[mask])).fit(signals["bit_force"], signals["bit_velocity"], dt,
-                                                                   axial_noise, mask)
+        fit = DirectEstimator(at_bit_speed(well, omega[mask])).fit(signals["t"], signals["bit_force"],
+                                                                   signals["bit_velocity"], axial_noise, mask)
     except ValueError:
         return []
-    return change_warnings(fit, float(signals["t"][0]) if "t" in signals else 0.0)
+    return change_warnings(fit, float(signals["t"][0]))
 
 
 def friction_warnings(fit: FrictionEstimator, well: Well) -> list[str]:
@@ -265,21 +265,22 @@ def _white_levels(signals: Mapping[str, np.ndarray], names: tuple[str, ...]) -> 
     return {name: white_noise_variance(np.asarray(signals[name], dtype=float)) for name in names}
 
 
-def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None = None,
+def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None = None,
                           noise: LinearNoise | None = None, reconstruction_time: float = 0.0,
                           axial_noise: LinearNoise | None = None) -> RockEstimate:
     """Algorithm 2 on both bit balances (:class:`estimators.JointDirectEstimator`): eps and w_f from the bit
     force, velocity, torque and angular velocity (``signals`` by the names of
-    :data:`estimators.joint_direct.BIT_SIGNALS`, every ``dt`` s, and ``t`` s if given) on the ``valid`` samples;
+    :data:`estimators.joint_direct.BIT_SIGNALS`, at the times ``t`` s) on the ``valid`` samples;
     ``noise``: the noise model of the four bit signals (channels (v, w, Omega, tau)), or None; ``axial_noise``:
     that of (v, w) alone, for the formation-change test on the axial balance (:func:`_joint_change_warnings`).
     :class:`ImplausibleEstimate` and the w_f, valid-fraction and formation-change warnings as
     :func:`estimate_direct`."""
     began = time.perf_counter()
-    fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid, noise=noise)
+    fit = JointDirectEstimator(well).fit(signals["t"], *(signals[name] for name in BIT_SIGNALS), valid=valid,
+                                         noise=noise)
     valid_fraction = 1.0 if valid is None else float(np.mean(valid))
     warnings = (_plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
-                + _joint_change_warnings(well, signals, dt, valid, axial_noise))
+                + _joint_change_warnings(well, signals, valid, axial_noise))
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
                         valid_fraction=valid_fraction, warnings=tuple(warnings))
@@ -292,28 +293,28 @@ def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_ti
     if bit.bit_torque is None:
         raise ValueError("the bit estimate has no bit torque: allowed a reconstruction with torsion = True")
     signals = {"t": bit.t, **{name: getattr(bit, name) for name in BIT_SIGNALS}}
-    return estimate_joint_direct(well, signals, _step(bit), bit.valid_mask, bit.joint_noise, reconstruction_time,
-                                 bit.noise)
+    return estimate_joint_direct(well, signals, bit.valid_mask, bit.joint_noise, reconstruction_time, bit.noise)
 
 
-def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float,
-                             valid: np.ndarray | None = None, joint: bool = True) -> RockEstimate:
+def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None = None,
+                             joint: bool = True) -> RockEstimate:
     """Algorithm 2 on recorded bit signals (a downhole sensor sub's, or a simulation's truth with noise added),
     their noise white at the level each shows (:func:`_white_levels`): jointly with the torque balance
     (:func:`estimate_joint_direct`), or the axial balance alone (as :func:`estimate_direct`; with the bit's
-    angular velocity recorded, the law's omega is its mean); both on the ``valid`` samples."""
+    angular velocity recorded, the law's omega is its mean); both on the ``valid`` samples of ``signals`` (with
+    their times ``t``, s)."""
+    dt = record_step(signals["t"])
     if joint:
         level = _white_levels(signals, BIT_SIGNALS)
         axial = white_bit_noise(dt, level["bit_velocity"], level["bit_force"])
         noise = stack_noises(axial, white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
-        return estimate_joint_direct(well, signals, dt, valid, noise, axial_noise=axial)
+        return estimate_joint_direct(well, signals, valid, noise, axial_noise=axial)
     if "bit_angular_velocity" in signals:
         omega = np.asarray(signals["bit_angular_velocity"])
         well = at_bit_speed(well, omega if valid is None else omega[valid])
     level = _white_levels(signals, ("bit_force", "bit_velocity"))
-    return _axial_fit(well, signals["bit_force"], signals["bit_velocity"], dt,
-                      white_bit_noise(dt, level["bit_velocity"], level["bit_force"]), valid,
-                      float(signals["t"][0]) if "t" in signals else 0.0, 0.0)
+    return _axial_fit(well, signals["t"], signals["bit_force"], signals["bit_velocity"],
+                      white_bit_noise(dt, level["bit_velocity"], level["bit_force"]), valid, 0.0)
 
 
 def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: str = "xcorr",
@@ -334,7 +335,7 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
         start = estimate_direct(well, bit).intrinsic_energy if vp_init_from == "direct" else ml_intrinsic_energy()
         estimator.vp_init, clipped = _vp_start(start, estimator)
         warnings += [clipped] if clipped else []
-    estimator.fit(record, bit.bit_force, _step(bit))
+    estimator.fit(bit.t, bit.bit_force, record)
     if not estimator.intrinsic_energy_ > 0.0:
         raise ImplausibleEstimate(f"Algorithm 1 gives Vp = {estimator.vp_:.6g} m/s, so eps = (31)(Vp) = "
                                   f"{estimator.intrinsic_energy_ / 1e6:.4g} MPa (allowed > 0: (31) needs Vp > "
@@ -371,6 +372,3 @@ def _vp_start(intrinsic_energy: float, estimator: SwdEstimator) -> tuple[float, 
     return start, (f"the starting Vp (31)^-1(eps = {intrinsic_energy / 1e6:.4g} MPa) = {vp:.6g} m/s is outside "
                    f"Algorithm 1's search range {low:g} to {high:g} m/s: started at {start:g} m/s")
 
-
-def _step(bit: BitEstimate) -> float:
-    return float(bit.t[1] - bit.t[0])

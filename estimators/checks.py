@@ -1,4 +1,5 @@
-"""Argument checks shared by the rock estimators: every error names the field and what is allowed."""
+"""Argument checks shared by the estimators: every error names the field and what is allowed; a record's time
+axis by :func:`record_step`."""
 
 from __future__ import annotations
 
@@ -8,7 +9,12 @@ import numpy as np
 
 from estimators.well import _require as require
 
-__all__ = ["require", "positive", "samples", "finite_array"]
+__all__ = ["require", "positive", "samples", "finite_array", "record_step", "TIMESTAMP_JITTER"]
+
+#: A record is uniformly sampled when every time lies within this fraction of a sample of the uniform grid through
+#: its ends: timestamps rounded when written (976.6 Hz written to the microsecond is 0.05 % of a sample) pass, a
+#: missing sample or a jump of a tenth of one does not; a jitter this size moves a 20 Hz line's phase by 1.3 mrad.
+TIMESTAMP_JITTER = 1e-2
 
 
 def positive(value: float, field_name: str) -> float:
@@ -33,3 +39,32 @@ def samples(values: object, field_name: str, min_length: int) -> np.ndarray:
     require(array.ndim == 1, f"{field_name}.shape", "a 1-D array of samples", array.shape)
     require(array.size >= min_length, f"len({field_name})", f">= {min_length} samples", array.size)
     return finite_array(array, field_name)
+
+
+def record_step(t: np.ndarray) -> float:
+    """The uniform time step of ``t`` (s), (t[-1] - t[0]) / (n - 1); ValueError naming the fault otherwise (a time
+    more than :data:`TIMESTAMP_JITTER` of a sample off the uniform grid through the ends)."""
+    t = np.asarray(t, dtype=float)
+    if t.ndim != 1 or t.size < 2:
+        raise ValueError(f"t has shape {t.shape}: allowed a 1-D array of at least 2 samples")
+    bad = np.flatnonzero(~np.isfinite(t))
+    if bad.size:
+        raise ValueError(f"t[{bad[0]}] = {float(t[bad[0]])!r} is out of range: allowed finite times (s)")
+    steps = np.diff(t)
+    bad = np.flatnonzero(steps <= 0.0)
+    if bad.size:
+        i = bad[0] + 1
+        raise ValueError(
+            f"t[{i}] = {float(t[i])!r} s is out of range: allowed strictly increasing (> {float(t[i - 1])!r} s)"
+        )
+    step = float((t[-1] - t[0]) / (t.size - 1))
+    off = (t - (t[0] + step * np.arange(t.size))) / step
+    bad = np.flatnonzero(np.abs(off) > TIMESTAMP_JITTER)
+    if bad.size:
+        i = bad[0]
+        raise ValueError(
+            f"t is not uniformly sampled: t[{i}] = {float(t[i])!r} s is {off[i]:+.3g} samples off the uniform grid "
+            f"t[0] + k {step!r} s through the record's ends, allowed within {TIMESTAMP_JITTER:g} of a sample "
+            "(timestamps rounded when written)"
+        )
+    return step

@@ -52,8 +52,9 @@ import casadi as ca
 import numpy as np
 from scipy.signal import butter, sosfilt, sosfiltfilt, sosfreqz
 from scipy.stats import chi2
+from sklearn.base import BaseEstimator
 
-from estimators.checks import positive, require, samples
+from estimators.checks import positive, record_step, require, samples
 from estimators.reconstruction.noise import LinearNoise
 from estimators.well import Well
 
@@ -199,7 +200,7 @@ def _segment_bounds(times: np.ndarray, dt: float) -> list[np.ndarray]:
     return [m for m in masks if m.sum() * dt >= MIN_SEGMENT]
 
 
-class DirectEstimator:
+class DirectEstimator(BaseEstimator):
     """Algorithm 2 in batch: eps and C from a record of the (reconstructed) bit force and velocity.
 
     Parameters: the well (Mb, a, zeta, omega, W_bha), the Butterworth cutoff (Hz) and
@@ -217,14 +218,16 @@ class DirectEstimator:
         self.order = order
         self.edge = edge
 
-    def fit(self, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float,
+    def fit(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray,
             noise: LinearNoise | None = None, valid: np.ndarray | None = None) -> DirectEstimator:
-        """Fit (40) to w(t, L) (N) and v_b (m/s) sampled every dt (s); ``noise``: the estimates' noise model
+        """Fit (40) to w(t, L) (N) and v_b (m/s) sampled at the times t (s, uniform: :func:`record_step`); the
+        segments' times (``segments_``) are from t[0]; ``noise``: the estimates' noise model
         (:attr:`estimators.reconstruction.BitEstimate.noise`), to take out of the fit, or None (plain least
         squares, biased toward zero by the noise in the regressor); ``valid``: the samples the fit may use (one
         flag each; default all), each run of them filtered alone."""
-        dt = positive(dt, "dt")
+        dt = record_step(t)
         bit_force = samples(bit_force, "bit_force", MIN_SAMPLES)
+        require(bit_force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", bit_force.size)
         bit_velocity = samples(bit_velocity, "bit_velocity", MIN_SAMPLES)
         require(bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force",
                 bit_velocity.size)
@@ -296,7 +299,7 @@ class DirectEstimator:
         return float(chi2.sf(np.sum(weight * (eps - mean) ** 2), eps.size - 1))
 
 
-class OnlineDirectEstimator:
+class OnlineDirectEstimator(BaseEstimator):
     """Algorithm 2 online: eps from the bit balance (37) by sliding-window recursive least squares.
 
     One sample of the (reconstructed) bit force w(t, L) (N) and bit velocity v_b (m/s) per

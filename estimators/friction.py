@@ -36,8 +36,9 @@ import math
 import casadi as ca
 import numpy as np
 from scipy.integrate import solve_ivp
+from sklearn.base import BaseEstimator
 
-from estimators.checks import require, samples
+from estimators.checks import record_step, require, samples
 from estimators.well import Well
 
 #: The fit needs at least this many samples.
@@ -93,7 +94,7 @@ def contact_integral(well: Well, top_force: float, velocity: float, angular_velo
     return float(y[1]), float(y[0])
 
 
-class FrictionEstimator:
+class FrictionEstimator(BaseEstimator):
     """mu_k (and the torque besides the wall's) by least squares on the top torque of a window of steady
     off-bottom rotation (module docstring).
 
@@ -110,11 +111,13 @@ class FrictionEstimator:
         self.viscous = viscous
         self.offset = offset
 
-    def fit(self, top_torque: np.ndarray, top_angular_velocity: np.ndarray, top_force: np.ndarray,
+    def fit(self, t: np.ndarray, top_torque: np.ndarray, top_angular_velocity: np.ndarray, top_force: np.ndarray,
             top_velocity: np.ndarray, valid: np.ndarray | None = None,
             angular_velocity_noise: float = 0.0) -> FrictionEstimator:
-        """Fit on the samples of the window (``valid``: a mask of them; default all): top torque (N m), top
-        angular velocity (rad/s), top force (N), top velocity (m/s). ``angular_velocity_noise``: the per-sample
+        """Fit on the samples of the window (``valid``: a mask of them; default all) of the record at the times t
+        (s, uniform: :func:`estimators.checks.record_step`; the steady fit uses no time, the record is checked as
+        every estimator's): top torque (N m), top angular velocity (rad/s), top force (N), top velocity (m/s).
+        ``angular_velocity_noise``: the per-sample
         variance ((rad/s)^2) of the white noise on the angular velocity, taken out of the ``viscous="fit"``
         normal equations (0: none)."""
         require(self.viscous in VISCOUS, "viscous", " or ".join(VISCOUS), self.viscous)
@@ -124,8 +127,9 @@ class FrictionEstimator:
         names = ("top_torque", "top_angular_velocity", "top_force", "top_velocity")
         arrays = [samples(x, name, MIN_SAMPLES) for x, name in
                   zip((top_torque, top_angular_velocity, top_force, top_velocity), names, strict=True)]
-        for x, name in zip(arrays[1:], names[1:], strict=True):
-            require(x.size == arrays[0].size, f"len({name})", f"{arrays[0].size}, as top_torque", x.size)
+        record_step(t)
+        for x, name in zip(arrays, names, strict=True):
+            require(x.size == np.size(t), f"len({name})", f"{np.size(t)}, one per time", x.size)
         mask = np.ones(arrays[0].size, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
         require(mask.shape == arrays[0].shape, "valid.shape", f"({arrays[0].size},)", mask.shape)
         require(int(mask.sum()) >= MIN_SAMPLES, "valid", f">= {MIN_SAMPLES} samples in the window", int(mask.sum()))

@@ -41,8 +41,9 @@ from collections.abc import Callable
 import casadi as ca
 import numpy as np
 from scipy.signal import butter, sosfilt, sosfilt_zi, sosfiltfilt, sosfreqz
+from sklearn.base import BaseEstimator
 
-from estimators.checks import positive, require, samples
+from estimators.checks import positive, record_step, require, samples
 from estimators.direct import MIN_SAMPLES, valid_runs
 from estimators.reconstruction.noise import LinearNoise, TopNoise, stack_noises
 from estimators.well import Well
@@ -204,7 +205,7 @@ def fit_joint_balances(well: Well, d: np.ndarray, y: np.ndarray, noise: np.ndarr
             "torque_offset": theta[2] * _LOAD_UNIT if torque_offset else 0.0, "weight": weight, "noise_share": share}
 
 
-class JointDirectEstimator:
+class JointDirectEstimator(BaseEstimator):
     """Algorithm 2 in batch on both bit balances: eps and w_f from records of the (reconstructed or measured)
     bit force w(t, L) (N), bit velocity v_b (m/s), bit torque tau(t, L) (N m) and bit angular velocity
     Omega_b (rad/s), on the samples a ``valid`` mask keeps.
@@ -229,11 +230,12 @@ class JointDirectEstimator:
         self.edge = edge
         self.torque_offset = torque_offset
 
-    def fit(self, bit_force: np.ndarray, bit_velocity: np.ndarray, bit_torque: np.ndarray,
-            bit_angular_velocity: np.ndarray, dt: float, valid: np.ndarray | None = None,
+    def fit(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray, bit_torque: np.ndarray,
+            bit_angular_velocity: np.ndarray, valid: np.ndarray | None = None,
             axial_noise: LinearNoise | None = None, torsional_noise: LinearNoise | None = None,
             noise: LinearNoise | None = None) -> JointDirectEstimator:
-        """Fit both balances. ``axial_noise``, ``torsional_noise``: the noise models of the axial (bit velocity,
+        """Fit both balances to the signals sampled at the times t (s, uniform: :func:`record_step`).
+        ``axial_noise``, ``torsional_noise``: the noise models of the axial (bit velocity,
         bit force) and torsional (bit angular velocity, bit torque) estimates (:func:`white_bit_noise` for white
         noise), both or neither, independent; or ``noise``, one model of the four (v, w, Omega, tau), which may
         couple them (a reconstruction with the wall's friction,
@@ -241,13 +243,14 @@ class JointDirectEstimator:
         fit's residuals and not compensated."""
         well = self.well
         well.check_torsion()
-        dt = positive(dt, "dt")
+        dt = record_step(t)
         _noise_dt(axial_noise, dt, "axial_noise")
         _noise_dt(torsional_noise, dt, "torsional_noise")
         _noise_dt(noise, dt, "noise")
         noise = _four_channels(axial_noise, torsional_noise, noise)
         (force, velocity, torque, omega), mask = _check_signals(bit_force, bit_velocity, bit_torque,
                                                                 bit_angular_velocity, valid, MIN_SAMPLES)
+        require(force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", force.size)
         require(0.0 < self.cutoff < 0.5 / dt, "cutoff", f"0 < cutoff < {0.5 / dt:g} Hz (Nyquist)", self.cutoff)
         require(isinstance(self.order, int) and self.order >= 1, "order", "an integer >= 1", self.order)
         sos = butter(self.order, self.cutoff, fs=1.0 / dt, output="sos")
@@ -286,7 +289,7 @@ class JointDirectEstimator:
         return d[keep], np.column_stack((y_a, y_t))[keep]
 
 
-class OnlineJointDirectEstimator:
+class OnlineJointDirectEstimator(BaseEstimator):
     """Algorithm 2 online on both bit balances: eps and w_f by least squares on a sliding window.
 
     One sample of the four bit signals (w(t, L) N, v_b m/s, tau(t, L) N m, Omega_b rad/s) and its validity

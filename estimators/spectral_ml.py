@@ -80,8 +80,7 @@ from sklearn.neural_network import MLPRegressor
 from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
-from estimators.checks import finite_array, positive, require, samples
-from estimators.reconstruction import record_step
+from estimators.checks import finite_array, positive, record_step, require, samples
 from estimators.threads import one_blas_thread
 from estimators.well import Well
 
@@ -269,7 +268,7 @@ def _check_domain(values: np.ndarray, training: np.ndarray, names: list[str], wh
                          "unlike the training records (another well, input or sensor quality?)")
 
 
-class SpectralModel:
+class SpectralModel(BaseEstimator):
     """Algorithm 3 for one well: spectral features -> (eps (Pa), w_f (N)) by a cross-validated MLP.
 
     Parameters: the well it is trained for, record_duration (s: the training records'
@@ -349,10 +348,11 @@ class SpectralModel:
         self.target_range_ = np.array([y.min(axis=0), y.max(axis=0)])
         return self
 
-    def predict(self, X: np.ndarray, well: Well) -> np.ndarray:
-        """(n_runs, 2): eps (Pa) and w_f (N) for features measured on `well`, which must be the training well;
-        ValueError for features or predictions outside the training domain (module docstring)."""
-        self.check_well(well)
+    def predict(self, X: np.ndarray) -> np.ndarray:
+        """(n_runs, 2): eps (Pa) and w_f (N) for features measured on the model's ``well`` (records of another
+        well: :meth:`check_well` first); ValueError for features or predictions outside the training domain
+        (module docstring)."""
+        self.check_fitted()
         X = self._features(X)
         names = self.record_features_
         used = [names.index(f) for f in ("drive_frequency", *self.features_)]
@@ -363,23 +363,29 @@ class SpectralModel:
         _check_domain(y, self.target_range_, list(TARGETS), "prediction")
         return y
 
-    def check_well(self, well: Well) -> None:
-        """ValueError unless the model is fitted (by this version) and for ``well``."""
+    def check_fitted(self) -> None:
+        """ValueError unless the model is fitted, by this version of the features."""
         require(hasattr(self, "search_"), "SpectralModel", "a fitted model (call fit first)", "not fitted")
         require(getattr(self, "features_version_", None) == FEATURES_VERSION, "SpectralModel",
                 f"a model of features version {FEATURES_VERSION}", "one trained by an older version: train it again")
+
+    def check_well(self, well: Well) -> None:
+        """ValueError unless the model is fitted (by this version) and for ``well``: whether records of ``well``
+        may be given to :meth:`predict`."""
+        self.check_fitted()
         fingerprint = well_fingerprint(well)
         if fingerprint != self.well_fingerprint_:
             raise ValueError(f"well (fingerprint {fingerprint[:12]}) is not the well this model was trained for "
                              f"(fingerprint {self.well_fingerprint_[:12]}): retrain on simulations of this well")
 
     def predict_measurements(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray,
-                             well: Well, top_torque: np.ndarray | None = None) -> tuple[float, float]:
+                             top_torque: np.ndarray | None = None) -> tuple[float, float]:
         """eps (Pa) and w_f (N) from one record: t (s, uniform, any sample rate), w(t, 0) (N), v(t, 0) (m/s),
         and for a model trained with the torque (``torque``) T(t, 0) (N m, required; refused by an axial model),
-        measured on `well`, at least ``record_duration`` long (one rock: the features are the whole record's).
+        measured on the model's ``well`` (records of another: :meth:`check_well` first), at least
+        ``record_duration`` long (one rock: the features are the whole record's).
         """
-        self.check_well(well)
+        self.check_fitted()
         self.check_torque(top_torque is not None)
         dt = record_step(t)
         t = np.asarray(t, dtype=float)
@@ -393,7 +399,7 @@ class SpectralModel:
                 f">= {self.record_duration:g} s (the training records' duration)", f"{duration:g} s")
         features = spectral_features(samples(top_force, "top_force", MIN_SAMPLES),
                                      samples(top_velocity, "top_velocity", MIN_SAMPLES), dt, top_torque)
-        eps, friction_weight = self.predict(features[np.newaxis, :], well)[0]
+        eps, friction_weight = self.predict(features[np.newaxis, :])[0]
         return float(eps), float(friction_weight)
 
     def check_torque(self, has_torque: bool) -> None:

@@ -25,28 +25,26 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from sklearn.base import BaseEstimator
 
 from estimators.checks import positive, require
 from estimators.spectral_ml import DURATION_TOLERANCE, SpectralModel, spectral_features
-from estimators.well import Well
 
 
-class SlidingSpectralEstimator:
+class SlidingSpectralEstimator(BaseEstimator):
     """eps (Pa) and w_f (N) of the last ``window`` s of the top signals, every ``interval`` s.
 
-    Parameters: model (a fitted :class:`~estimators.spectral_ml.SpectralModel`), well (the well the
-    signals are believed to come from: the model refuses any other), dt (s, the sample interval), window
-    (s; None: the model's training records' duration, the least allowed) and interval (s between
+    Parameters: model (a fitted :class:`~estimators.spectral_ml.SpectralModel`, whose ``well`` the signals come
+    from: for another, :meth:`~estimators.spectral_ml.SpectralModel.check_well` first), dt (s, the sample
+    interval), window (s; None: the model's training records' duration, the least allowed) and interval (s between
     estimates, at least dt).
     State after :meth:`reset`: ``window_samples_``, ``interval_samples_``, ``estimate_`` ((eps, w_f), NaN
     until the window is full or where the model refuses it), ``samples_`` (seen), ``refusals_``,
     ``last_refusal_``.
     """
 
-    def __init__(self, model: SpectralModel, well: Well, dt: float, window: float | None = None,
-                 interval: float = 1.0) -> None:
+    def __init__(self, model: SpectralModel, dt: float, window: float | None = None, interval: float = 1.0) -> None:
         self.model = model
-        self.well = well
         self.dt = dt
         self.window = window
         self.interval = interval
@@ -60,7 +58,7 @@ class SlidingSpectralEstimator:
                 f">= {least:g} s (the model's training records)", window)
         interval = positive(self.interval, "interval")
         require(interval >= dt, "interval", f">= dt = {dt:g} s", interval)
-        self.model.check_well(self.well)
+        self.model.check_fitted()
         self.window_samples_ = round(window / dt) + 1
         self.interval_samples_ = max(1, round(interval / dt))
         self._ring = np.zeros((3 if self.model.torque else 2, self.window_samples_))
@@ -73,6 +71,8 @@ class SlidingSpectralEstimator:
     def update(self, top_force: float, top_velocity: float, top_torque: float | None = None) -> tuple[float, float]:
         """Take the next sample of w(t, 0) (N), v(t, 0) (m/s) and, for a torsional model, T(t, 0) (N m); return
         (eps Pa, w_f N) of the window so far."""
+        if not hasattr(self, "_ring"):
+            self.reset()
         if (top_torque is not None) != self.model.torque:
             self.model.check_torque(top_torque is not None)
         sample = (top_force, top_velocity) if top_torque is None else (top_force, top_velocity, top_torque)
@@ -88,7 +88,7 @@ class SlidingSpectralEstimator:
         force, velocity, *torque = np.roll(self._ring, -oldest, axis=1)
         try:
             features = spectral_features(force, velocity, self.dt, *torque)[np.newaxis, :]
-            eps, friction_weight = self.model.predict(features, self.well)[0]
+            eps, friction_weight = self.model.predict(features)[0]
         except ValueError as e:  # outside the training domain: no estimate, and why
             self.refusals_ += 1
             self.last_refusal_ = str(e)

@@ -62,9 +62,10 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.signal import correlate
+from sklearn.base import BaseEstimator
 
 from estimators import swd_fit as fit
-from estimators.checks import finite_array, positive, require, samples
+from estimators.checks import finite_array, positive, record_step, require, samples
 from estimators.rock_relations import formation_density, intrinsic_energy_from_vp
 from estimators.threads import one_blas_thread
 from estimators.well import Survey, Well
@@ -303,12 +304,15 @@ def simulate_record(bit_force: np.ndarray, force_dt: float, bit: BitPosition, vp
 # ----------------------------------------------------------------------------- estimator
 
 
-class SwdEstimator:
+class SwdEstimator(BaseEstimator):
     """Algorithm 1: Vp and A1 by least squares (35) with A1 projected out, then Vs (36), then eps by (31).
 
     Parameters: vp_init (m/s, or None to start from the stacked cross-correlations),
     vp_bounds and vs_bounds (m/s, the search ranges; Vs is sought only where the record holds the S arrival
     at the farthest receiver, and a fit that stops there is refused: its arrivals may lie beyond the record).
+
+    No well: what the fit needs of it, the bit's position, and the receivers' come with the record
+    (:class:`SwdRecord`, placed by :meth:`BitPosition.of_well`).
 
     Learned: vp_init_, vp_, a1_ (1/N), vs_ (m/s), intrinsic_energy_ (Pa), vp_vs_ratio_.
     """
@@ -319,20 +323,22 @@ class SwdEstimator:
         self.vp_bounds = vp_bounds
         self.vs_bounds = vs_bounds
 
-    def fit(self, record: SwdRecord, bit_force: np.ndarray, dt: float) -> SwdEstimator:
-        """Fit to a gather, given the (reconstructed) bit force w(t, L) (N) sampled every dt (s).
+    def fit(self, t: np.ndarray, bit_force: np.ndarray, record: SwdRecord) -> SwdEstimator:
+        """Fit to a gather ``record``, given the (reconstructed) bit force w(t, L) (N) sampled at the times t (s,
+        uniform: :func:`estimators.checks.record_step`).
 
         The bit force must cover at least the record's duration, so that every lag the
         fit uses lies inside the wavelet's support.
         """
         with one_blas_thread():  # its products are small (estimators.threads)
-            return self._fit(record, bit_force, dt)
+            bit_force = samples(bit_force, "bit_force", 2)
+            require(bit_force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", bit_force.size)
+            return self._fit(record, bit_force, record_step(t))
 
     def _fit(self, record: SwdRecord, bit_force: np.ndarray, dt: float) -> SwdEstimator:
         for name, (lo, hi) in (("vp_bounds", self.vp_bounds), ("vs_bounds", self.vs_bounds)):
             require(0.0 < lo < hi, name, "0 < low < high, m/s", (lo, hi))
-        bit_force = samples(bit_force, "bit_force", 2)
-        duration = bit_force.size * positive(dt, "dt")
+        duration = bit_force.size * dt
         span = record.n_samples * record.dt
         require(duration >= span, "bit_force duration", f">= the record's {span:g} s", f"{duration:g} s")
         require(np.std(bit_force) > 0.0, "bit_force", "a force that varies (the wavelet is its autocorrelation)",

@@ -93,8 +93,7 @@ def test_the_main_job_calibrates_before_its_record_estimators(fmu_path):
     assert figures["calibration_not_identified"][0] == calibrator.not_identified_
     assert calibrator.period_ == pytest.approx((2 ** CALIBRATION_DRIVE["register"] - 1) * CALIBRATION_DRIVE["clock"])
     t, measured = result.signals["t"], result.measured
-    expected = BitReconstructor().fit(calibrator.well_, 1e-3).reconstruct(t, measured["top_force"],
-                                                                           measured["top_velocity"])
+    expected = BitReconstructor(calibrator.well_).fit(t).reconstruct(t, measured["top_force"], measured["top_velocity"])
     np.testing.assert_array_equal(result.record["record"].bit_force, expected.bit_force)
 
 

@@ -52,7 +52,7 @@ def test_batch_fit_is_exact_on_the_model() -> None:
 
 @pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
 def test_noise_free_recovery(rock) -> None:
-    est = DirectEstimator(WELL).fit(*bit_trajectory(rock.intrinsic_energy), DT)
+    est = DirectEstimator(WELL).fit(TIME, *bit_trajectory(rock.intrinsic_energy))
     assert est.intrinsic_energy_ == pytest.approx(rock.intrinsic_energy, rel=1e-4)
     assert est.friction_weight_ == pytest.approx(WELL.bit.friction_weight, rel=1e-4)
     assert est.constant_ == pytest.approx(WELL.bha_weight() - WELL.bit.friction_weight, rel=1e-4)
@@ -66,8 +66,8 @@ def test_snr_5_on_the_bit_signals(rock) -> None:
     eps = []
     for seed in range(10):
         rng = np.random.default_rng(seed)
-        eps.append(DirectEstimator(WELL, cutoff=5.0).fit(with_noise(force, 5.0, rng), with_noise(velocity, 5.0, rng),
-                                                         DT).intrinsic_energy_)
+        eps.append(DirectEstimator(WELL, cutoff=5.0).fit(TIME, with_noise(force, 5.0, rng),
+                                                         with_noise(velocity, 5.0, rng)).intrinsic_energy_)
     assert abs(np.mean(eps) - rock.intrinsic_energy) < 0.02 * rock.intrinsic_energy
     assert np.std(eps) < 0.02 * rock.intrinsic_energy
 
@@ -116,30 +116,30 @@ def test_online_sample_by_sample_equals_track() -> None:
 def test_window_shorter_than_the_edges() -> None:
     force, velocity = bit_trajectory(57e6)
     with pytest.raises(ValueError, match=r"len\(bit_force\).*>= 1010 samples"):
-        DirectEstimator(WELL, edge=0.5).fit(force[:1005], velocity[:1005], DT)
+        DirectEstimator(WELL, edge=0.5).fit(TIME[:1005], force[:1005], velocity[:1005])
 
 
 def test_records_of_different_length() -> None:
     force, velocity = bit_trajectory(57e6)
     with pytest.raises(ValueError, match=r"len\(bit_velocity\).*20000, as bit_force"):
-        DirectEstimator(WELL).fit(force, velocity[:-1], DT)
+        DirectEstimator(WELL).fit(TIME, force, velocity[:-1])
 
 
 def test_nan_sample() -> None:
     force, velocity = bit_trajectory(57e6)
     velocity[123] = np.nan
     with pytest.raises(ValueError, match=r"bit_velocity\[123\] = nan.*finite"):
-        DirectEstimator(WELL).fit(force, velocity, DT)
+        DirectEstimator(WELL).fit(TIME, force, velocity)
 
 
 def test_cutoff_above_nyquist() -> None:
     with pytest.raises(ValueError, match=r"cutoff.*Nyquist"):
-        DirectEstimator(WELL, cutoff=600.0).fit(*bit_trajectory(57e6), DT)
+        DirectEstimator(WELL, cutoff=600.0).fit(TIME, *bit_trajectory(57e6))
 
 
 def test_constant_velocity_cannot_identify_eps() -> None:
     with pytest.raises(ValueError, match=r"bit_velocity.*varies"):
-        DirectEstimator(WELL).fit(np.full(5000, 1e5), np.full(5000, 0.02), DT)
+        DirectEstimator(WELL).fit(TIME[:5000], np.full(5000, 1e5), np.full(5000, 0.02))
 
 
 @pytest.mark.parametrize(("kwargs", "fragment"), [({"band": (3.0, 0.3)}, "band"), ({"band": (0.3, 600.0)}, "Nyquist"),
@@ -159,7 +159,7 @@ def test_snr_5_study(rock) -> None:
     for seed in range(20):
         rng = np.random.default_rng(seed)
         noisy = with_noise(force, 5.0, rng), with_noise(velocity, 5.0, rng)
-        batch.append(DirectEstimator(WELL, cutoff=5.0).fit(*noisy, DT).intrinsic_energy_ / 1e6)
+        batch.append(DirectEstimator(WELL, cutoff=5.0).fit(TIME, *noisy).intrinsic_energy_ / 1e6)
         online.append(OnlineDirectEstimator(WELL, DT).track(*noisy)[-1] / 1e6)
     batch, online = np.array(batch), np.array(online)
     print(f"\n{rock.name} (true {rock.intrinsic_energy / 1e6:g} MPa): batch {batch.mean():.2f} / "

@@ -94,7 +94,7 @@ def test_compensated_fit_is_unbiased_where_least_squares_is_not():
     plain, compensated = [], []
     for _ in range(300):
         v_noise, f_noise = fir.apply(rng.standard_normal((2, time.size + 20)))
-        args = (force + f_noise, velocity + v_noise, DT)
+        args = (time, force + f_noise, velocity + v_noise)
         plain.append(DirectEstimator(well).fit(*args).intrinsic_energy_)
         compensated.append(DirectEstimator(well).fit(*args, noise=noise).intrinsic_energy_)
     plain, compensated = np.array(plain), np.array(compensated)
@@ -128,11 +128,11 @@ def test_batch_algorithm_2_at_snr_5(records, name):
     2 % of the simulated eps plus 2 standard errors of the mean (the study's N = 75 holds it to 2 %: slow)."""
     scenario, result = records[name]
     eps = paper_rocks()[name].intrinsic_energy
-    reconstructor = BitReconstructor(smoother=None).fit(scenario.well, DT)
+    reconstructor = BitReconstructor(scenario.well, smoother=None).fit(result.signals["t"])
     estimates = []
     for seed in range(8):
         bit = reconstructor.reconstruct(result.signals["t"], *_noisy(result, seed))
-        fit = DirectEstimator(scenario.well).fit(bit.bit_force, bit.bit_velocity, DT, bit.noise)
+        fit = DirectEstimator(scenario.well).fit(bit.t, bit.bit_force, bit.bit_velocity, bit.noise)
         assert fit.noise_compensated_
         estimates.append(fit.intrinsic_energy_)
     estimates = np.array(estimates)
@@ -147,7 +147,7 @@ def test_online_algorithm_2_at_snr_5_in_granite(records):
     the sensors' levels the last estimate is within 3 % plus 2 standard errors."""
     scenario, result = records["granite"]
     eps = paper_rocks()["granite"].intrinsic_energy
-    reconstructor = StreamingReconstructor(cutoff="auto").fit(scenario.well, DT)
+    reconstructor = StreamingReconstructor(scenario.well, DT, cutoff="auto").reset()
     sensors = [Sensor(snr=5.0, rate=1.0 / DT) for _ in range(2)]
     sigma = [s.noise_sigma(float(np.std(result.sampled[n]))) for s, n in zip(sensors, ("top_force", "top_velocity"))]
     noise = reconstructor.noise(TopNoise.of_sensors(*sigma))

@@ -80,7 +80,7 @@ def test_noise_free_mu_k(off_bottom):
     t = s["t"]
     signals = [s[k] for k in SIGNALS]
     for span in (SLOW, FAST):
-        fit = FrictionEstimator(well).fit(*signals, valid=window(t, span))
+        fit = FrictionEstimator(well).fit(t, *signals, valid=window(t, span))
         print(f"{span}: mu_k {fit.kinetic_friction_:.5f} ({100 * (fit.kinetic_friction_ / MU_K - 1):+.3f} %), "
               f"w(L) {fit.bit_force_:.0f} N against -W_bha {-well.bha_weight():.0f} N")
         # the simulator's wall torque is within 5e-4 of the soft-string integral (its steady-sliding test); the
@@ -88,7 +88,7 @@ def test_noise_free_mu_k(off_bottom):
         assert abs(fit.kinetic_friction_ / MU_K - 1) < 5e-3
         assert abs(fit.bit_force_ / well.bha_weight() + 1) < 5e-3  # the string hangs from the top: the bit is free
         assert fit.viscous_coefficient_ == viscous_coefficient(well)
-    both = FrictionEstimator(well, viscous="fit").fit(*signals, valid=window(t, SLOW, FAST))
+    both = FrictionEstimator(well, viscous="fit").fit(t, *signals, valid=window(t, SLOW, FAST))
     print(f"fitted viscous torque: mu_k {both.kinetic_friction_:.5f}, c {both.viscous_coefficient_:.1f} against "
           f"the model's {viscous_coefficient(well):.1f} N m s/rad")
     assert abs(both.kinetic_friction_ / MU_K - 1) < 0.02
@@ -98,7 +98,7 @@ def test_noise_free_mu_k(off_bottom):
 def test_on_bottom_the_hanging_check_fails(off_bottom):
     """Drilling (the first 5 s), the string does not hang from the top: the marched bit force is far from -W_bha."""
     well, s = off_bottom
-    fit = FrictionEstimator(well).fit(*(s[k] for k in SIGNALS), valid=window(s["t"], (1.0, 4.9)))
+    fit = FrictionEstimator(well).fit(s["t"], *(s[k] for k in SIGNALS), valid=window(s["t"], (1.0, 4.9)))
     assert abs(fit.bit_force_ / well.bha_weight() + 1) > 0.3
 
 
@@ -109,9 +109,9 @@ def test_friction_warns_of_the_bit_on_bottom(off_bottom):
 
     well, s = off_bottom
     for span in (SLOW, FAST):
-        fit = FrictionEstimator(well).fit(*(s[k] for k in SIGNALS), valid=window(s["t"], span))
+        fit = FrictionEstimator(well).fit(s["t"], *(s[k] for k in SIGNALS), valid=window(s["t"], span))
         assert friction_warnings(fit, well) == []
-    drilling = FrictionEstimator(well).fit(*(s[k] for k in SIGNALS), valid=window(s["t"], (1.0, 4.9)))
+    drilling = FrictionEstimator(well).fit(s["t"], *(s[k] for k in SIGNALS), valid=window(s["t"], (1.0, 4.9)))
     assert any("the bit on bottom?" in w for w in friction_warnings(drilling, well))
 
 
@@ -136,7 +136,7 @@ def noisy_estimates(well, s, seeds, viscous: str) -> np.ndarray:
     for seed in seeds:
         rng = np.random.default_rng(seed)
         noisy = [s[k] + rng.normal(0.0, np.std(s[k]) / math.sqrt(5.0), t.size) for k in SIGNALS]
-        fit = FrictionEstimator(well, viscous).fit(*noisy, valid=window(t, *spans),
+        fit = FrictionEstimator(well, viscous).fit(t, *noisy, valid=window(t, *spans),
                                                    angular_velocity_noise=white_noise_variance(noisy[1]))
         out.append(fit.kinetic_friction_)
     return np.array(out)
@@ -180,4 +180,4 @@ def test_bad_input_names_the_field(off_bottom, change, message):
     if "short" in change:
         signals[2] = signals[2][:-1]
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        FrictionEstimator(well, change.get("viscous", "model")).fit(*signals)
+        FrictionEstimator(well, change.get("viscous", "model")).fit(s["t"][inside], *signals)

@@ -25,9 +25,14 @@ EPS, W_F = 57e6, 71280.0
 TARGET = 0.03
 
 
+def times(n: int) -> np.ndarray:
+    """n sample times (s), every DT."""
+    return np.arange(n) * DT
+
+
 def model_signals(well, eps: float = EPS, friction_weight: float = W_F, n: int = 8000):
     """Bit signals that obey both balances exactly: v_b and Omega_b chosen, w(t, L) and tau(t, L) from them."""
-    t = np.arange(n) * DT
+    t = times(n)
     velocity = 0.02 + 0.006 * np.sin(2 * np.pi * 1.0 * t) + 0.002 * np.sin(2 * np.pi * 2.3 * t + 1.0)
     omega = 10.0 + 0.05 * np.sin(2 * np.pi * 0.7 * t) + 0.02 * np.cos(2 * np.pi * 1.9 * t)
     d = velocity / omega
@@ -41,7 +46,7 @@ def model_signals(well, eps: float = EPS, friction_weight: float = W_F, n: int =
 @pytest.mark.parametrize("torque_offset", [True, False])
 def test_batch_fit_is_exact_on_the_model(torque_offset) -> None:
     well = paper_well()
-    fit = JointDirectEstimator(well, edge=0.2, torque_offset=torque_offset).fit(*model_signals(well), DT)
+    fit = JointDirectEstimator(well, edge=0.2, torque_offset=torque_offset).fit(times(8000), *model_signals(well))
     # the filter commutes with the balances only up to the central difference of a filtered signal: round-off
     assert fit.intrinsic_energy_ == pytest.approx(EPS, rel=1e-4)
     assert fit.friction_weight_ == pytest.approx(W_F, rel=1e-4)
@@ -54,8 +59,8 @@ def test_a_constant_error_of_the_bit_torque_goes_to_the_torque_offset() -> None:
     well = paper_well()
     force, velocity, torque, omega = model_signals(well)
     shifted = (force, velocity, torque + 300.0, omega)
-    free = JointDirectEstimator(well, edge=0.2).fit(*shifted, DT)
-    shared = JointDirectEstimator(well, edge=0.2, torque_offset=False).fit(*shifted, DT)
+    free = JointDirectEstimator(well, edge=0.2).fit(times(8000), *shifted)
+    shared = JointDirectEstimator(well, edge=0.2, torque_offset=False).fit(times(8000), *shifted)
     assert free.intrinsic_energy_ == pytest.approx(EPS, rel=1e-4)
     assert free.torque_offset_ == pytest.approx(300.0, rel=1e-3)  # the estimate's excess
     assert abs(shared.intrinsic_energy_ / EPS - 1) > 0.1
@@ -81,7 +86,7 @@ def test_invalid_samples_are_not_used() -> None:
     valid[5000:6000] = False
     signals[3][5000:6000] = 0.0
     signals[2][5000:6000] = 5e4
-    fit = JointDirectEstimator(well, edge=0.2).fit(*signals, DT, valid=valid)
+    fit = JointDirectEstimator(well, edge=0.2).fit(times(12000), *signals, valid=valid)
     assert fit.intrinsic_energy_ == pytest.approx(EPS, rel=1e-4)
     assert fit.samples_ == 12000 - 1000 - 4 * 200
     online = OnlineJointDirectEstimator(well, DT, window=4.0).track(*signals, valid=valid)
@@ -103,7 +108,7 @@ def test_bad_input_names_the_field(change, message) -> None:
     torque = change.get("torque", torque)
     axial = white_bit_noise(DT, 1e-6, 1e4) if "noise" in change else None
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        JointDirectEstimator(well).fit(force, velocity, torque, omega, DT, valid=change.get("valid"),
+        JointDirectEstimator(well).fit(times(3000), force, velocity, torque, omega, valid=change.get("valid"),
                                        axial_noise=axial)
 
 
@@ -111,7 +116,7 @@ def test_a_well_without_torsion_is_an_error() -> None:
     well = paper_well()
     axial_only = dataclasses.replace(well, bha=dataclasses.replace(well.bha, inertia=None))
     with pytest.raises(ValueError, match="bha.inertia"):
-        JointDirectEstimator(axial_only).fit(*model_signals(well, n=3000), DT)
+        JointDirectEstimator(axial_only).fit(times(3000), *model_signals(well, n=3000))
 
 
 def simulated(rock: str, duration: float = 10.0, cells: int = 250) -> dict[str, np.ndarray]:
@@ -143,8 +148,8 @@ def test_noise_free_on_the_simulators_bit_signals(run) -> None:
     rock, signals = run
     eps = paper_rocks()[rock].intrinsic_energy
     well = paper_well()
-    joint = JointDirectEstimator(well).fit(*(signals[k] for k in BIT_SIGNALS), DT)
-    axial = axial_only(well, signals).fit(signals["bit_force"], signals["bit_velocity"], DT)
+    joint = JointDirectEstimator(well).fit(signals["t"], *(signals[k] for k in BIT_SIGNALS))
+    axial = axial_only(well, signals).fit(signals["t"], signals["bit_force"], signals["bit_velocity"])
     error, axial_error = joint.intrinsic_energy_ / eps - 1, axial.intrinsic_energy_ / eps - 1
     print(f"{rock}: joint {100 * error:+.3f} %, axial-only {100 * axial_error:+.3f} %, w_f "
           f"{100 * (joint.friction_weight_ / well.bit.friction_weight - 1):+.3f} %, torque offset "
@@ -164,9 +169,9 @@ def noisy_estimates(well, signals, seeds) -> tuple[np.ndarray, np.ndarray]:
     for seed in seeds:
         rng = np.random.default_rng(seed)
         noisy = [x + rng.normal(0.0, np.sqrt(v), x.size) for x, v in zip(clean, variances, strict=True)]
-        joint.append(JointDirectEstimator(well).fit(*noisy, DT, axial_noise=axial_noise,
+        joint.append(JointDirectEstimator(well).fit(signals["t"], *noisy, axial_noise=axial_noise,
                                                     torsional_noise=torsional_noise).intrinsic_energy_)
-        single.append(axial.fit(noisy[0], noisy[1], DT, noise=axial_noise).intrinsic_energy_)
+        single.append(axial.fit(signals["t"], noisy[0], noisy[1], noise=axial_noise).intrinsic_energy_)
     return np.array(joint), np.array(single)
 
 
@@ -198,7 +203,7 @@ def test_online_noise_free_on_the_simulators_bit_signals(run) -> None:
     rock, signals = run
     eps = paper_rocks()[rock].intrinsic_energy
     tracked = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(*(signals[k] for k in BIT_SIGNALS))
-    batch = JointDirectEstimator(paper_well()).fit(*(signals[k] for k in BIT_SIGNALS), DT)
+    batch = JointDirectEstimator(paper_well()).fit(signals["t"], *(signals[k] for k in BIT_SIGNALS))
     print(f"{rock}: online {100 * (tracked[-1, 0] / eps - 1):+.3f} %, batch "
           f"{100 * (batch.intrinsic_energy_ / eps - 1):+.3f} %")
     assert abs(tracked[-1, 0] / eps - 1) < abs(batch.intrinsic_energy_ / eps - 1) + 2e-3

@@ -46,8 +46,7 @@ def fits(well, signals, seeds) -> tuple[np.ndarray, np.ndarray]:
     """eps (Pa) of the joint and the axial-only fit on the same reconstructions, white noise at SNR 5 (42) on each
     top signal (sigma^2 = its variance / 5), one draw per seed (None: noise-free)."""
     t = signals["t"]
-    reconstructor = BitReconstructor(**linear_options({"method": "characteristics", "torsion": True}))
-    reconstructor.fit(well, DT)
+    reconstructor = BitReconstructor(well, **linear_options({"method": "characteristics", "torsion": True})).fit(t)
     sigma = {name: float(np.std(signals[name])) / np.sqrt(SNR) for name in TOP}
     joint, axial = [], []
     for seed in seeds:
@@ -119,7 +118,7 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
 
     well, signals = short_runs["friction"]
     t = signals["t"]
-    reconstructor = BitReconstructor(method="characteristics", smoother=None, torsion=True).fit(well, DT)
+    reconstructor = BitReconstructor(well, method="characteristics", smoother=None, torsion=True).fit(t)
     clean = reconstructor.reconstruct(t, *(signals[name] for name in TOP))
     sigma = {name: float(np.std(signals[name])) / np.sqrt(SNR) for name in TOP}
     sos = butter(2, 10.0, fs=1.0 / DT, output="sos")
@@ -149,7 +148,7 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
         return c / np.sqrt(np.outer(np.diag(c), np.diag(c)))
 
     np.testing.assert_allclose(correlation(model), correlation(measured), atol=0.105)
-    frictionless = BitReconstructor(method="characteristics", smoother=None, torsion=True, friction=False).fit(well, DT)
+    frictionless = BitReconstructor(well, method="characteristics", smoother=None, torsion=True, friction=False).fit(t)
     free = np.diag(frictionless.noise(axial_top).then(lowpass(2), 200).covariance())
     assert np.all(free < 0.5 * np.diag(measured)[:2])
 

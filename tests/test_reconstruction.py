@@ -17,6 +17,8 @@ from fmu_harness import three_section_well
 
 METHODS = ("backstepping", "characteristics")
 DT = 1e-3
+#: A time axis of step DT: what fit reads of the records it will reconstruct.
+STEP = np.array([0.0, DT])
 
 
 def harmonic_record(well: Well, frequency: float, duration: float = 3.0) -> tuple[np.ndarray, ...]:
@@ -55,7 +57,7 @@ def test_exact_time_harmonic_solutions(method: str, well: Well, frequency: float
 @pytest.mark.parametrize("well", [paper_well(), three_section_well()], ids=["paper", "three sections"])
 def test_fir_matrix_response_is_the_string_transfer_matrix(well: Well) -> None:
     """The fitted FIR matrix's frequency response: relative error < 2e-6 up to 10 Hz, 5e-4 up to 50 Hz."""
-    fir = BitReconstructor().fit(well, DT).filter_
+    fir = BitReconstructor(well).fit(STEP).filter_
     assert fir.lead == fir.delay == trim_samples(well, DT)
     for top, bound in ((10.0, 2e-6), (50.0, 5e-4)):
         frequency = np.linspace(0.0, top, 101)
@@ -136,12 +138,12 @@ def test_window_is_the_interior_shrunk_by_the_travel_time() -> None:
 
 def test_fitted_object_caches_the_kernels_and_reports_latency() -> None:
     well = paper_well()
-    reconstructor = BitReconstructor(kernel_cells=100, cutoff="auto").fit(well, DT)
+    reconstructor = BitReconstructor(well, kernel_cells=100, cutoff="auto").fit(STEP)
     assert len(reconstructor.kernels_) == 2
     assert reconstructor.filter_.taps.shape[:2] == (2, 2)
     assert reconstructor.cutoff_ == pytest.approx(1.0 / well.travel_time)
     assert reconstructor.latency_ > well.travel_time
-    assert reconstructor.get_params() == {"kernel_cells": 100, "cutoff": "auto", "method": "backstepping",
+    assert reconstructor.get_params() == {"well": well, "kernel_cells": 100, "cutoff": "auto", "method": "backstepping",
                                         "smoother": "auto", "torsion": False, "friction": True, "margin": 0.1}
     assert reconstructor.smoother_ is None
 
@@ -190,19 +192,19 @@ def test_timestamps_rounded_when_written_are_a_uniform_record(rate: float) -> No
 def test_bad_parameters_are_rejected() -> None:
     well = paper_well()
     with pytest.raises(ValueError, match=r"method = 'fdtd' is out of range: allowed one of"):
-        BitReconstructor(method="fdtd").fit(well, DT)
+        BitReconstructor(well, method="fdtd").fit(STEP)
     with pytest.raises(ValueError, match=r"cells = 1 is out of range"):
-        BitReconstructor(kernel_cells=1).fit(well, DT)
+        BitReconstructor(well, kernel_cells=1).fit(STEP)
     with pytest.raises(ValueError, match=r"cutoff = 'low' is out of range"):
-        BitReconstructor(cutoff="low").fit(well, DT)
+        BitReconstructor(well, cutoff="low").fit(STEP)
     with pytest.raises(ValueError, match=r"cutoff = 600.0 Hz is out of range: allowed 0 < cutoff < 500 Hz"):
-        BitReconstructor(cutoff=600.0).fit(well, DT).reconstruct(*_record())
-    with pytest.raises(ValueError, match=r"dt = -0.001 is out of range"):
-        BitReconstructor().fit(well, -DT)
+        BitReconstructor(well, cutoff=600.0).fit(STEP).reconstruct(*_record())
+    with pytest.raises(ValueError, match=r"t\[1\] = -0.001 s is out of range: allowed strictly increasing"):
+        BitReconstructor(well).fit(-STEP)
     with pytest.raises(ValueError, match=r"t has step 0.002 s: allowed the fitted dt = 0.001 s"):
         t, f, v = _record()
-        BitReconstructor().fit(well, DT).reconstruct(2 * t, f, v)
-    with pytest.raises(NotFittedError, match="call fit"):
-        BitReconstructor().reconstruct(*_record())
+        BitReconstructor(well).fit(STEP).reconstruct(2 * t, f, v)
+    with pytest.raises(NotFittedError, match="is not fitted yet"):
+        BitReconstructor(well).reconstruct(*_record())
     with pytest.raises(ValueError, match=r"t has shape \(1,\)"):
         record_step(np.zeros(1))

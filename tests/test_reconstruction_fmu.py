@@ -68,7 +68,7 @@ def test_fmu_methods_agree(fmu_case: dict) -> None:
 def test_fmu_noisy_quality(fmu_case: dict, settings: dict) -> None:
     """SNR 5 on both top signals, 20 seeds: mean Q_ac >= 10 dB (the paper's line) on both bit signals."""
     case = fmu_case
-    reconstructor = BitReconstructor(**settings).fit(case["well"], DT)
+    reconstructor = BitReconstructor(case["well"], **settings).fit(case["t"])
     values = []
     for seed in range(SEEDS):
         rng = np.random.default_rng(seed)

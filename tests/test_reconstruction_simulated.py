@@ -125,7 +125,7 @@ def test_kernel_grid_refinement_improves_quality(case: dict) -> None:
     grids = (4, 8, 16, 32, 64, 128)
     values = []
     for cells in grids:
-        estimate = BitReconstructor(kernel_cells=cells, smoother=None).fit(case["well"], DT).reconstruct(
+        estimate = BitReconstructor(case["well"], kernel_cells=cells, smoother=None).fit(case["t"]).reconstruct(
             case["t"], case["top_force"], case["top_velocity"]
         )
         values.append([qa for _, qa in scores(case, estimate).values()])

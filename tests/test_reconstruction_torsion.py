@@ -110,20 +110,21 @@ def test_a_top_disturbance_reaches_the_torsional_estimate_within_the_torsional_t
 def test_torsion_needs_both_top_signals_and_the_wells_torsion_fields() -> None:
     well = paper_well()
     t = np.arange(2000) * DT
-    reconstructor = BitReconstructor(torsion=True, smoother=None).fit(well, DT)
+    reconstructor = BitReconstructor(well, torsion=True, smoother=None).fit(t)
     with pytest.raises(ValueError, match="top_torque = None"):
         reconstructor.reconstruct(t, np.zeros(t.size), np.zeros(t.size), top_angular_velocity=np.zeros(t.size))
     bare = dataclasses.replace(well, sections=tuple(dataclasses.replace(s, outer_radius=None, polar_moment=None)
                                                     for s in well.sections))
     with pytest.raises(ValueError, match="outer_radius"):
-        BitReconstructor(torsion=True).fit(bare, DT)
+        BitReconstructor(bare, torsion=True).fit(t)
 
 
 def test_backstepping_refuses_a_well_with_side_friction() -> None:
     well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
+    t = np.arange(2) * DT
     with pytest.raises(ValueError, match="allowed 'characteristics'"):
-        BitReconstructor().fit(well, DT)
-    assert BitReconstructor(friction=False).fit(well, DT).friction_ is False
+        BitReconstructor(well).fit(t)
+    assert BitReconstructor(well, friction=False).fit(t).friction_ is False
 
 
 def friction_case(fmu_path, duration: float, cells: int = 1000) -> None:

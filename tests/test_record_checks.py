@@ -59,7 +59,7 @@ def _direct(record: dict):
     """Algorithm 2 as ``estimate direct`` runs it (linear reconstruction, 100 kernel cells)."""
     well = paper_case().well
     options = linear_options({"kernel_cells": 100})
-    bit = BitReconstructor(**options).fit(well, record_step(record["t"])).reconstruct(
+    bit = BitReconstructor(well, **options).fit(record["t"]).reconstruct(
         record["t"], record["top_force"], record["top_velocity"])
     return estimate_direct(well, bit)
 
@@ -89,8 +89,7 @@ def test_the_change_test_locates_the_change(clean):
     """Noise-free: the first segment (to about the change at 10 s) gives granite's eps, the last sandstone's."""
     well = paper_case().well
     record = clean["change"]
-    dt = record_step(record["t"])
-    fit = DirectEstimator(well).fit(record["bit_force"], record["bit_velocity"], dt)
+    fit = DirectEstimator(well).fit(record["t"], record["bit_force"], record["bit_velocity"])
     first, last = fit.segments_[0], fit.segments_[-1]
     assert first.start < CHANGE < last.start
     assert first.intrinsic_energy == pytest.approx(175e6, rel=0.1)
@@ -108,7 +107,7 @@ def test_a_segment_too_noisy_to_fit_alone_is_left_out(clean):
     still = record["t"] > DURATION - 12.0
     velocity[still], force[still] = velocity[still][0], force[still][0]
     velocity += np.random.default_rng(0).normal(0.0, 1e-4, velocity.size)
-    fit = DirectEstimator(well).fit(force, velocity, dt, white_bit_noise(dt, 1e-8, 0.0))
+    fit = DirectEstimator(well).fit(record["t"], force, velocity, white_bit_noise(dt, 1e-8, 0.0))
     assert len(fit.segments_) == 2 and all(s.start < DURATION - 12.0 for s in fit.segments_)
     assert np.isfinite(fit.change_p_value_)
 
@@ -117,15 +116,14 @@ def test_mostly_invalid_samples_warn_and_give_the_number(clean):
     """The axial fit on recorded bit signals with a valid column: fitted on the valid runs, warned under 50 %."""
     well = paper_case().well
     record = clean["sandstone"]
-    dt = record_step(record["t"])
     valid = np.zeros(record["t"].size, bool)
     valid[: round(0.4 * valid.size)] = True
-    few = estimate_recorded_direct(well, record, dt, valid, joint=False)
+    few = estimate_recorded_direct(well, record, valid, joint=False)
     assert few.intrinsic_energy == pytest.approx(57e6, rel=0.02)
     assert few.valid_fraction == pytest.approx(0.4, abs=1e-3)
     assert any(f"under {MIN_VALID_FRACTION:.0%}" in w and "40%" in w for w in few.warnings), few.warnings
     valid[: round(0.6 * valid.size)] = True
-    assert estimate_recorded_direct(well, record, dt, valid, joint=False).warnings == ()
+    assert estimate_recorded_direct(well, record, valid, joint=False).warnings == ()
 
 
 def test_negative_friction_weight_warns_and_keeps_eps(clean):
@@ -134,9 +132,8 @@ def test_negative_friction_weight_warns_and_keeps_eps(clean):
     well = paper_case().well
     heavy = dataclasses.replace(well, mud_density=5 * well.mud_density)
     record = clean["sandstone"]
-    dt = record_step(record["t"])
-    nominal = estimate_recorded_direct(well, record, dt, joint=False)
-    off = estimate_recorded_direct(heavy, record, dt, joint=False)
+    nominal = estimate_recorded_direct(well, record, joint=False)
+    off = estimate_recorded_direct(heavy, record, joint=False)
     assert off.friction_weight < 0.0 < nominal.friction_weight
     assert off.intrinsic_energy == pytest.approx(nominal.intrinsic_energy, rel=1e-9)
     assert any("static description" in w for w in off.warnings) and nominal.warnings == ()
@@ -218,8 +215,8 @@ def _joint(well, record: dict, seed: int):
     rng = np.random.default_rng(seed)
     top = ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
     noisy = {k: record[k] + rng.normal(0.0, np.std(record[k]) / np.sqrt(5.0), record[k].size) for k in top}
-    bit = BitReconstructor(**linear_options({"kernel_cells": 100}), torsion=True).fit(
-        well, record_step(record["t"])).reconstruct(record["t"], *(noisy[k] for k in top))
+    bit = BitReconstructor(well, **linear_options({"kernel_cells": 100}), torsion=True).fit(
+        record["t"]).reconstruct(record["t"], *(noisy[k] for k in top))
     return estimate_reconstructed_joint(well, bit)
 
 

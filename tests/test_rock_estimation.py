@@ -9,6 +9,7 @@ Vp, Vs within 0.05 %. With held inputs (centred) direct was -1.5 / -0.9 / -0.7.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from cosim.geophones import GeophoneArray, scenario_record
@@ -24,7 +25,7 @@ DT = 1e-3
 
 @pytest.fixture(scope="module")
 def reconstructor():
-    return BitReconstructor(smoother="wiener").fit(load_scenario().well, DT)
+    return BitReconstructor(load_scenario().well, smoother="wiener").fit(np.arange(2) * DT)  # records of step DT
 
 
 @pytest.fixture(scope="module")

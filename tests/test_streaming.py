@@ -11,6 +11,7 @@ from sklearn.exceptions import NotFittedError
 from cosim.testing import paper_well
 from estimators.reconstruction import reconstruct_bit, trim_samples
 from estimators.reconstruction.filtering import default_cutoff, filter_delay, lowpass, string_transfer_matrix
+from estimators.reconstruction.noise import TopNoise
 from estimators.reconstruction.streaming import StreamingReconstructor
 
 DT = 1e-3
@@ -35,7 +36,7 @@ def test_stream_is_the_offline_estimate_of_the_causally_filtered_record_delayed(
     if cutoff is not None:
         force, velocity = (lowpass(x, DT, cutoff, causal=True) for x in (force, velocity))
     offline = reconstruct_bit(well, t, force, velocity, kernel_cells=CELLS, smoother=None)
-    online = StreamingReconstructor(kernel_cells=CELLS, cutoff=cutoff).fit(well, DT)
+    online = StreamingReconstructor(well, DT, kernel_cells=CELLS, cutoff=cutoff).reset()
     streamed = stream(online, *broadband_record()[1:])
     warm_up = 2 * online.delay_
     assert online.delay_ == trim_samples(well, DT) == 400
@@ -47,11 +48,11 @@ def test_stream_is_the_offline_estimate_of_the_causally_filtered_record_delayed(
 
 def test_latency_is_the_fir_advance_plus_the_filter_group_delay() -> None:
     well = paper_well()
-    online = StreamingReconstructor(kernel_cells=CELLS, cutoff="auto").fit(well, DT)
+    online = StreamingReconstructor(well, DT, kernel_cells=CELLS, cutoff="auto").reset()
     assert online.cutoff_ == pytest.approx(default_cutoff(well))
     assert online.latency_ == pytest.approx(0.400 + filter_delay(default_cutoff(well)))
     assert online.latency_ == pytest.approx(0.489, abs=1e-3)
-    assert StreamingReconstructor(kernel_cells=CELLS).fit(well, DT).latency_ == pytest.approx(0.400)
+    assert StreamingReconstructor(well, DT, kernel_cells=CELLS).reset().latency_ == pytest.approx(0.400)
 
 
 def test_streamed_estimate_lags_the_true_bit_state_by_the_latency() -> None:
@@ -62,7 +63,7 @@ def test_streamed_estimate_lags_the_true_bit_state_by_the_latency() -> None:
     top = np.array([0.02 - 0.01j, 3e3 + 1e3j])  # (V, W~) at x = 0
     bottom = string_transfer_matrix(well, np.array([frequency]))[:, :, 0] @ top
     phase = lambda s: np.exp(2j * math.pi * frequency * s)  # noqa: E731
-    online = StreamingReconstructor(kernel_cells=CELLS, cutoff="auto").fit(well, DT)
+    online = StreamingReconstructor(well, DT, kernel_cells=CELLS, cutoff="auto").reset()
     streamed = stream(online, np.real(top[1] * phase(t)), np.real(top[0] * phase(t)))
     later = t > 10.0  # past the filter's start-up
     truth = np.real(np.outer(bottom, phase(t[later] - online.latency_)))
@@ -72,17 +73,18 @@ def test_streamed_estimate_lags_the_true_bit_state_by_the_latency() -> None:
 
 
 def test_reset_starts_a_new_stream() -> None:
-    online = StreamingReconstructor(kernel_cells=CELLS, cutoff=5.0).fit(paper_well(), DT)
+    online = StreamingReconstructor(paper_well(), DT, kernel_cells=CELLS, cutoff=5.0).reset()
     _, force, velocity = broadband_record(1000)
     first = stream(online, force, velocity)
     np.testing.assert_array_equal(stream(online.reset(), force, velocity), first)
 
 
-def test_unfitted_use_is_an_error() -> None:
-    with pytest.raises(NotFittedError, match="call fit"):
-        StreamingReconstructor().update(0.0, 0.0)
-    with pytest.raises(NotFittedError, match="call fit"):
-        StreamingReconstructor().reset()
+def test_the_noise_model_needs_a_reset_and_a_reset_follows_new_parameters() -> None:
+    online = StreamingReconstructor(paper_well(), DT, kernel_cells=CELLS, cutoff=5.0)
+    with pytest.raises(NotFittedError, match=r"no stream yet: call reset\(\) first"):
+        online.noise(TopNoise(1.0, 1.0))
+    assert online.reset().cutoff_ == 5.0
+    assert online.set_params(cutoff=None).reset().cutoff_ is None and online.sos_ is None
 
 
 def test_streamed_torsion_is_the_offline_estimate_delayed_by_the_torsional_lead() -> None:
@@ -94,7 +96,7 @@ def test_streamed_torsion_is_the_offline_estimate_delayed_by_the_torsional_lead(
     torque, omega = 4e4 + rng.normal(0.0, 2e3, t.size), 10.0 + rng.normal(0.0, 0.5, t.size)
     offline = reconstruct_bit(well, t, force, velocity, kernel_cells=CELLS, smoother=None, top_torque=torque,
                               top_angular_velocity=omega)
-    online = StreamingReconstructor(kernel_cells=CELLS, torsion=True).fit(well, DT)
+    online = StreamingReconstructor(well, DT, kernel_cells=CELLS, torsion=True).reset()
     assert online.delay_ == trim_samples(well, DT, torsion=True) == 642
     streamed = np.array([online.update(*row) for row in zip(force, velocity, torque, omega, strict=True)]).T
     warm_up = 2 * online.delay_
@@ -113,4 +115,4 @@ def test_streaming_refuses_a_well_with_side_friction() -> None:
 
     well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
     with pytest.raises(ValueError, match="well.friction.static = 0.45 is out of range"):
-        StreamingReconstructor(kernel_cells=CELLS).fit(well, DT)
+        StreamingReconstructor(well, DT, kernel_cells=CELLS).reset()

@@ -25,10 +25,11 @@ class NetworkTracker(OnlineBlock):
         from cosim.studies.worker_caches import network
         from estimators.spectral_online import SlidingSpectralEstimator  # scikit-learn: only where a network runs
 
-        self.estimator = SlidingSpectralEstimator(network(model), well, step, window, interval).reset()
+        trained = network(model)
+        trained.check_well(well)
+        estimator = SlidingSpectralEstimator(trained, step, window, interval).reset()
         inputs = [Port("top_force", "N"), Port("top_velocity", "m/s")]
-        if self.estimator.model.torque:
+        if trained.torque:
             inputs.append(Port("top_torque", "N.m"))
-        super().__init__(name, self.estimator.update, inputs,
-                         [Port("intrinsic_energy_estimate", "Pa"), Port("friction_weight_estimate", "N")],
-                         reset=self.estimator.reset)
+        super().__init__(name, estimator, inputs,
+                         [Port("intrinsic_energy_estimate", "Pa"), Port("friction_weight_estimate", "N")])

@@ -30,16 +30,16 @@ from estimators.well import Well
 class ReconstructionBlock(OnlineBlock):
     """The streaming reconstruction of ``well`` at communication step ``step`` (s); ``cutoff`` in Hz,
     ``"auto"`` or None, ``kernel_cells`` the kernel grid (see
-    :class:`estimators.reconstruction.streaming.StreamingReconstructor`, fitted here:
+    :class:`estimators.reconstruction.streaming.StreamingReconstructor`, reset here:
     ``reconstructor.delay_``, ``reconstructor.latency_``)."""
 
     def __init__(self, name: str, well: Well, step: float, cutoff: float | str | None = None,
                  kernel_cells: int = 500, torsion: bool = False) -> None:
-        self.reconstructor = StreamingReconstructor(kernel_cells=kernel_cells, cutoff=cutoff,
-                                                    torsion=torsion).fit(well, step)
+        self.reconstructor = StreamingReconstructor(well, step, kernel_cells=kernel_cells, cutoff=cutoff,
+                                                    torsion=torsion).reset()
         inputs = [Port("top_force", "N"), Port("top_velocity", "m/s")]
         outputs = [Port("bit_force_estimate", "N"), Port("bit_velocity_estimate", "m/s")]
         if torsion:
             inputs += [Port("top_torque", "N.m"), Port("top_angular_velocity", "rad/s")]
             outputs += [Port("bit_torque_estimate", "N.m"), Port("bit_angular_velocity_estimate", "rad/s")]
-        super().__init__(name, self.reconstructor.update, inputs, outputs, reset=self.reconstructor.reset)
+        super().__init__(name, self.reconstructor, inputs, outputs)

@@ -44,7 +44,7 @@ def calibration_estimate(name: str, well: Well, options: dict[str, object], peri
     from estimators.calibration import WellCalibrator
 
     def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> WellCalibrator:
-        return WellCalibrator(**options, period=period).fit(well, t, top_force, top_velocity)
+        return WellCalibrator(well, **options, period=period).fit(t, top_force, top_velocity)
 
     return BatchBlock(name, run, TOP_PORTS)
 
@@ -59,8 +59,8 @@ def record_reconstruction(name: str, well: Well, options: dict[str, object], tor
 
     def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, top_torque: np.ndarray | None = None,
             top_angular_velocity: np.ndarray | None = None, well: Well = given) -> BitEstimate:
-        return BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity,
-                                                                                top_torque, top_angular_velocity)
+        return BitReconstructor(well, **options).fit(t).reconstruct(t, top_force, top_velocity, top_torque,
+                                                                     top_angular_velocity)
 
     return BatchBlock(name, run, TOP_PORTS + (TORSION_PORTS if torsion else ()))
 
@@ -99,7 +99,7 @@ def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window:
         # the geophones record the true bit (the scenario's well); the processing places it with ``well``
         true = array.record(BitPosition.of_well(given), vp, vs, bit_force[first:], dt)
         record = SwdRecord(true.data, true.receiver_x, true.t0, true.dt, BitPosition.of_well(well))
-        reconstructor = BitReconstructor(**options).fit(well, dt)
+        reconstructor = BitReconstructor(well, **options).fit(t)
         began = time.perf_counter()
         bit = reconstructor.reconstruct(t[first:], top_force[first:], top_velocity[first:])
         elapsed = time.perf_counter() - began

@@ -30,11 +30,12 @@ class IntrinsicEnergyTracker(OnlineBlock):
 
     def __init__(self, name: str, well: Well, step: float, window: float = 10.0,
                  band: tuple[float, float] = (0.3, 3.0), noise: LinearNoise | None = None) -> None:
-        self.estimator = OnlineDirectEstimator(well, step, window, band, noise).reset()
-        super().__init__(name, self._update, [Port("bit_force_estimate", "N"), Port("bit_velocity_estimate", "m/s")],
-                         [Port("intrinsic_energy_estimate", "Pa")], reset=self.estimator.reset)
+        super().__init__(name, OnlineDirectEstimator(well, step, window, band, noise).reset(),
+                         [Port("bit_force_estimate", "N"), Port("bit_velocity_estimate", "m/s")],
+                         [Port("intrinsic_energy_estimate", "Pa")])
 
-    def _update(self, bit_force: float, bit_velocity: float) -> float:
+    def update(self, bit_force: float, bit_velocity: float) -> float:
+        """eps (Pa) after the streamed estimates' sample; the reconstruction's warm-up (NaN) is skipped."""
         if math.isfinite(bit_force) and math.isfinite(bit_velocity):
             return self.estimator.update(bit_force, bit_velocity)
         return self.estimator.intrinsic_energy_

@@ -108,7 +108,7 @@ def _bit_estimate(args: argparse.Namespace, linear: bool = False, torsion: bool 
     from cosim.measurements import TORSION_TOP, read_measurements
     from cosim.rock_estimation import linear_options, reconstruct
     from cosim.scenarios.loader import load_well
-    from estimators.reconstruction import BitReconstructor, record_step
+    from estimators.reconstruction import BitReconstructor
 
     given = load_well(args.scenario)
     record = read_measurements(args.measurements, given)
@@ -135,7 +135,7 @@ def _bit_estimate(args: argparse.Namespace, linear: bool = False, torsion: bool 
             print("\n".join(report_lines(calibrator, given)))
     twist = (record["top_torque"], record["top_angular_velocity"]) if torsion else ()
     try:
-        reconstructor = BitReconstructor(**options, torsion=torsion).fit(well, record_step(record["t"]))
+        reconstructor = BitReconstructor(well, **options, torsion=torsion).fit(record["t"])
         bit, elapsed = reconstruct(reconstructor, record["t"], record["top_force"], record["top_velocity"], *twist)
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
@@ -191,7 +191,6 @@ def _recorded_direct(args: argparse.Namespace):
     from cosim.measurements import TORSION_TRUTH, TRUTH, read_measurements
     from cosim.rock_estimation import estimate_recorded_direct
     from cosim.scenarios.loader import load_well
-    from estimators.reconstruction import record_step
 
     well = load_well(args.scenario)
     record = read_measurements(args.measurements, well)
@@ -205,8 +204,7 @@ def _recorded_direct(args: argparse.Namespace):
     if valid is not None and not np.isin(valid, (0.0, 1.0)).all():
         raise ValueError(f"{args.measurements}: column valid: allowed 0 or 1")
     try:
-        return estimate_recorded_direct(well, record, record_step(record["t"]),
-                                        None if valid is None else valid.astype(bool),
+        return estimate_recorded_direct(well, record, None if valid is None else valid.astype(bool),
                                         joint=torsion and args.balances != "axial")
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
@@ -247,8 +245,9 @@ def swd(args: argparse.Namespace) -> int:
         model = load_model(args.ml_model)
 
         def network() -> float:
+            model.check_well(well)
             return model.predict_measurements(measured["t"], measured["top_force"], measured["top_velocity"],
-                                              well=well, top_torque=measured.get("top_torque"))[0]
+                                              top_torque=measured.get("top_torque"))[0]
     try:
         result = estimate_swd(well, bit, record, args.vp_init_from, network, reconstruction_time=elapsed)
     except ValueError as e:
@@ -301,7 +300,7 @@ def friction(args: argparse.Namespace) -> int:
     began = time.perf_counter()
     try:
         fit = FrictionEstimator(well, args.viscous, args.offset).fit(
-            record["top_torque"], record["top_angular_velocity"], record["top_force"], record["top_velocity"],
+            t, record["top_torque"], record["top_angular_velocity"], record["top_force"], record["top_velocity"],
             valid=window, angular_velocity_noise=white_noise_variance(record["top_angular_velocity"][window]))
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None

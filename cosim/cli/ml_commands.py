@@ -144,8 +144,9 @@ def estimate_ml(args: argparse.Namespace) -> int:
     record = read_measurements(args.measurements, well)
     began = time.perf_counter()
     try:
+        model.check_well(well)
         eps, friction_weight = model.predict_measurements(record["t"], record["top_force"], record["top_velocity"],
-                                                          well, record.get("top_torque"))
+                                                          record.get("top_torque"))
     except ValueError as e:
         raise ValueError(f"{args.measurements}: {e}") from None
     print_estimate(RockEstimate(eps, time.perf_counter() - began, 0.0, friction_weight=friction_weight).as_json(),

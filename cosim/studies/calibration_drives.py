@@ -83,10 +83,9 @@ def sensitivities(step: float = 0.01) -> np.ndarray:
 
     base, rock = paper_case(), paper_rocks()["sandstone"]
     clean = clean_run(base, rock)
-    dt = float(clean.t[1] - clean.t[0])
 
     def eps(well) -> float:
-        bit = BitReconstructor().fit(well, dt).reconstruct(clean.t, clean.top_force, clean.top_velocity)
+        bit = BitReconstructor(well).fit(clean.t[:2]).reconstruct(clean.t, clean.top_force, clean.top_velocity)
         return estimate_direct(well, bit).intrinsic_energy
 
     p = well_parameters(base.well, base.well.bit.cutting_coefficient(rock.intrinsic_energy))

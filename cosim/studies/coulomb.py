@@ -26,7 +26,7 @@ from cosim.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, load_scenario
 from cosim.studies.sizes import COULOMB_CELLS as CELLS
 from cosim.studies.sizes import COULOMB_DURATION as DURATION
-from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
+from estimators.reconstruction import BitEstimate, BitReconstructor
 from estimators.reconstruction.quality import reconstruction_quality
 
 #: The bit signals, in the order of the quality figures.
@@ -72,7 +72,7 @@ def run_coulomb(output: str | Path, duration: float = DURATION, cells: int = CEL
     coarse, fine = (simulate(coulomb_scenario(duration, c)).signals for c in (cells, 2 * cells))
     well = coulomb_scenario(duration, cells).well
     t = coarse["t"]
-    reconstructor = BitReconstructor(method="characteristics", smoother=None, torsion=True).fit(well, record_step(t))
+    reconstructor = BitReconstructor(well, method="characteristics", smoother=None, torsion=True).fit(t)
     richardson = {name: 2.0 * fine[name] - coarse[name] for name in (*TOP_SIGNALS, *SIGNALS)}
 
     def reconstruct(record: dict[str, np.ndarray]) -> BitEstimate:

@@ -104,7 +104,9 @@ def _estimate_ml(trial: Trial, top: list[np.ndarray]) -> tuple[float, float]:
     """Algorithm 3 on the noisy top signals: eps (Pa) and its wall time (s). The network knows only
     the nominal well it was trained on (the true one here)."""
     began = time.perf_counter()
-    eps, _ = network(trial.ml_model).predict_measurements(trial.clean.t, *top, well=trial.clean.well)
+    model = network(trial.ml_model)
+    model.check_well(trial.clean.well)
+    eps, _ = model.predict_measurements(trial.clean.t, *top)
     return float(eps), time.perf_counter() - began
 
 
@@ -180,7 +182,7 @@ def _calibrate(trial: Trial) -> tuple[Well, dict]:
     top = [Sensor(snr=trial.snr, rate=rate, seed=(trial.seed, trial.run, 3 + k)).measure(task.t, signal)[1]
            for k, signal in enumerate((task.top_force, task.top_velocity))]
     began = time.perf_counter()
-    calibrator = WellCalibrator(uncertainty=task.uncertainty).fit(trial.assumed, task.t, *top)
+    calibrator = WellCalibrator(trial.assumed, uncertainty=task.uncertainty).fit(task.t, *top)
     figures: dict = {"cal_s": time.perf_counter() - began, "cal_mpa": calibrator.intrinsic_energy_ / 1e6,
                      "cal_cost_ratio": calibrator.cost_ratio_,
                      "cal_not_identified": " ".join(calibrator.not_identified_)}

@@ -148,7 +148,9 @@ def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float, 
            for j, name in enumerate(("top_force", "top_velocity"))]
     began = time.perf_counter()
     try:
-        eps, _ = network(task.model).predict_measurements(t, *top, well=task.base.well)
+        model = network(task.model)
+        model.check_well(task.base.well)
+        eps, _ = model.predict_measurements(t, *top)
     except ValueError as e:
         return (_label(task.disturbance), task.run), (math.nan, math.nan, f"ml: {e}; ")
     return (_label(task.disturbance), task.run), (eps / 1e6, time.perf_counter() - began, "")

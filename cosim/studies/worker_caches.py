@@ -11,6 +11,8 @@ import os
 from collections.abc import Mapping
 from functools import lru_cache
 
+import numpy as np
+
 from estimators.reconstruction import BitReconstructor
 from estimators.well import Well
 
@@ -24,7 +26,7 @@ def frozen_options(options: Mapping[str, object] | None) -> tuple[tuple[str, obj
 def fitted_reconstructor(well: Well, step: float, options: tuple[tuple[str, object], ...]) -> BitReconstructor:
     """The reconstruction of ``well`` at sample step ``step`` (s) with ``options`` (sorted
     :class:`~estimators.reconstruction.BitReconstructor` keywords), fitted (the kernels take about a second)."""
-    return BitReconstructor(**dict(options)).fit(well, step)
+    return BitReconstructor(well, **dict(options)).fit(np.arange(2) * step)  # fit reads only the records' step
 
 
 def network(path: str):

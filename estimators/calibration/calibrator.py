@@ -52,8 +52,7 @@ from sklearn.base import BaseEstimator
 from estimators.calibration.admittance import UNITS, parameter_names, well_parameters
 from estimators.calibration.fit import cramer_rao_bound, data_cost, fisher_information, fit, slowest_decay
 from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra, record_noise
-from estimators.checks import require
-from estimators.reconstruction.reconstructor import record_step
+from estimators.checks import record_step, require
 from estimators.well import Well
 
 #: A parameter is identified when the data cut its prior standard deviation at least by half.
@@ -96,8 +95,9 @@ class CalibratedValue:
 class WellCalibrator(BaseEstimator):
     """Calibrated well from a record of the top force (N) and top velocity (m/s) under a periodic drive.
 
-    Parameters: ``uncertainty``, the relative standard deviation (1 sigma) of each of the user's L, E, rho,
-    A, k per section and Mb; ``band`` (Hz), the frequencies fitted; ``period`` (s), the drive's, or None
+    Parameters: ``well``, the user's description of the string (what is calibrated); ``uncertainty``, the
+    relative standard deviation (1 sigma) of each of the user's L, E, rho, A, k per section and Mb; ``band``
+    (Hz), the frequencies fitted; ``period`` (s), the drive's, or None
     (found from the top force, :func:`~estimators.calibration.spectra.detect_period`), any number of samples
     (a rig's clock need not divide it); ``settle`` (s) before
     the periods used, or "auto" (module docstring).
@@ -114,15 +114,18 @@ class WellCalibrator(BaseEstimator):
     free): also for a parameter fitted while others were held, so that it includes their uncertainty.
     """
 
-    def __init__(self, uncertainty: float = 0.05, band: tuple[float, float] = (0.2, 20.0),
+    def __init__(self, well: Well, uncertainty: float = 0.05, band: tuple[float, float] = (0.2, 20.0),
                  period: float | None = None, settle: float | str = "auto") -> None:
+        self.well = well
         self.uncertainty = uncertainty
         self.band = band
         self.period = period
         self.settle = settle
 
-    def fit(self, well: Well, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> WellCalibrator:
-        """Calibrate ``well`` (the user's description) on the record (t in s, uniformly sampled)."""
+    def fit(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> WellCalibrator:
+        """Calibrate ``well`` on the record: top force (N) and top velocity (m/s) at the times t (s, uniform:
+        :func:`estimators.checks.record_step`)."""
+        well = self.well
         t, force, velocity, band = self._checked(t, top_force, top_velocity)
         dt = record_step(t)
         period = detect_period(force, dt) if self.period is None else float(self.period)

@@ -38,8 +38,8 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 from scipy.signal import czt
 
+from estimators.checks import record_step
 from estimators.reconstruction.filtering import white_noise_variance
-from estimators.reconstruction.reconstructor import record_step
 
 #: A line is used when its drive power is this many times its noise power ...
 LINE_SNR = 10.0

@@ -23,7 +23,7 @@ _EXPORTS = {
     "BitEstimate": "estimators.reconstruction.reconstructor",
     "BitReconstructor": "estimators.reconstruction.reconstructor",
     "reconstruct_bit": "estimators.reconstruction.reconstructor",
-    "record_step": "estimators.reconstruction.reconstructor",
+    "record_step": "estimators.checks",
     "trim_samples": "estimators.reconstruction.reconstructor",
     "StreamingReconstructor": "estimators.reconstruction.streaming",
     "METHODS": "estimators.reconstruction.options",

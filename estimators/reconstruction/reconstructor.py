@@ -57,8 +57,9 @@ from dataclasses import dataclass
 
 import numpy as np
 from sklearn.base import BaseEstimator
-from sklearn.exceptions import NotFittedError
+from sklearn.utils.validation import check_is_fitted
 
+from estimators.checks import record_step
 from estimators.reconstruction.backstepping import wave_filter, well_filter
 from estimators.reconstruction.characteristics import (
     DEFAULT_SLIDING_MARGIN,
@@ -86,10 +87,6 @@ from estimators.well import Well
 
 #: Relative tolerance on the time step of a record against the step a reconstructor was fitted for.
 UNIFORM_TOLERANCE = 1e-6
-#: A record is uniformly sampled when every time lies within this fraction of a sample of the uniform grid through
-#: its ends: timestamps rounded when written (976.6 Hz written to the microsecond is 0.05 % of a sample) pass, a
-#: missing sample or a jump of a tenth of one does not; a jitter this size moves a 20 Hz line's phase by 1.3 mrad.
-TIMESTAMP_JITTER = 1e-2
 
 
 @dataclass(frozen=True)
@@ -134,35 +131,6 @@ def wave_trim(sections: tuple[WaveSection, ...], dt: float) -> int:
     return sum(split_lag(s.travel_time / dt)[0] + 2 for s in sections)
 
 
-def record_step(t: np.ndarray) -> float:
-    """The uniform time step of ``t`` (s), (t[-1] - t[0]) / (n - 1); ValueError naming the fault otherwise (a time
-    more than :data:`TIMESTAMP_JITTER` of a sample off the uniform grid through the ends)."""
-    t = np.asarray(t, dtype=float)
-    if t.ndim != 1 or t.size < 2:
-        raise ValueError(f"t has shape {t.shape}: allowed a 1-D array of at least 2 samples")
-    bad = np.flatnonzero(~np.isfinite(t))
-    if bad.size:
-        raise ValueError(f"t[{bad[0]}] = {float(t[bad[0]])!r} is out of range: allowed finite times (s)")
-    steps = np.diff(t)
-    bad = np.flatnonzero(steps <= 0.0)
-    if bad.size:
-        i = bad[0] + 1
-        raise ValueError(
-            f"t[{i}] = {float(t[i])!r} s is out of range: allowed strictly increasing (> {float(t[i - 1])!r} s)"
-        )
-    step = float((t[-1] - t[0]) / (t.size - 1))
-    off = (t - (t[0] + step * np.arange(t.size))) / step
-    bad = np.flatnonzero(np.abs(off) > TIMESTAMP_JITTER)
-    if bad.size:
-        i = bad[0]
-        raise ValueError(
-            f"t is not uniformly sampled: t[{i}] = {float(t[i])!r} s is {off[i]:+.3g} samples off the uniform grid "
-            f"t[0] + k {step!r} s through the record's ends, allowed within {TIMESTAMP_JITTER:g} of a sample "
-            "(timestamps rounded when written)"
-        )
-    return step
-
-
 def _check_signal(name: str, unit: str, values: np.ndarray, size: int) -> np.ndarray:
     values = np.asarray(values, dtype=float)
     if values.shape != (size,):
@@ -177,8 +145,8 @@ def _check_signal(name: str, unit: str, values: np.ndarray, size: int) -> np.nda
 class BitReconstructor(BaseEstimator):
     """Fitted reconstruction of the bit states for one well and one sample interval.
 
-    Parameters: ``method`` in :data:`METHODS`; ``kernel_cells``, the backstepping kernel
-    grid over the whole string (intervals, split among sections pro rata to length;
+    Parameters: ``well``, the string reconstructed; ``method`` in :data:`METHODS`; ``kernel_cells``, the
+    backstepping kernel grid over the whole string (intervals, split among sections pro rata to length;
     the paper uses 500); ``cutoff``, the low-pass cut-off (Hz), ``"auto"`` or None
     (no filtering); ``smoother``, None, ``"wiener"`` (then ``cutoff`` must be None) or ``"auto"``
     (the default, as on the command line: ``"wiener"`` without a cut-off, None with one); ``torsion``: also
@@ -186,7 +154,7 @@ class BitReconstructor(BaseEstimator):
     side friction (characteristics only; False ignores it); ``margin``: the validity mask's, |u| > v_c
     (1 + margin) (docs/decisions.md).
 
-    Learned at :meth:`fit`: ``well_``, ``dt_`` (s), ``cutoff_`` (Hz or None), ``smoother_`` (None or "wiener"),
+    Learned at :meth:`fit`: ``dt_`` (s), ``cutoff_`` (Hz or None), ``smoother_`` (None or "wiener"),
     ``trim_`` (samples), ``latency_`` (s, see :func:`estimators.reconstruction.filtering.latency`)
     and, for backstepping, ``kernels_`` (one :class:`estimators.reconstruction.kernels.SectionKernels`
     per section) and ``filter_`` (the well's FIR matrix, (v, w~)(L) <- (v, w)(0)), with torsion
@@ -196,6 +164,7 @@ class BitReconstructor(BaseEstimator):
 
     def __init__(
         self,
+        well: Well,
         method: str = "backstepping",
         kernel_cells: int = 500,
         cutoff: float | str | None = None,
@@ -204,6 +173,7 @@ class BitReconstructor(BaseEstimator):
         friction: bool = True,
         margin: float = DEFAULT_SLIDING_MARGIN,
     ) -> None:
+        self.well = well
         self.method = method
         self.kernel_cells = kernel_cells
         self.cutoff = cutoff
@@ -212,12 +182,13 @@ class BitReconstructor(BaseEstimator):
         self.friction = friction
         self.margin = margin
 
-    def fit(self, well: Well, dt: float) -> BitReconstructor:
-        """Compute everything that does not depend on measurements; dt is the sample interval (s)."""
+    def fit(self, t: np.ndarray) -> BitReconstructor:
+        """Compute everything that does not depend on the measurements, for records sampled as ``t`` (s, uniform:
+        :func:`record_step`; only its step matters, so any record of that step can be reconstructed after)."""
+        dt = record_step(t)
+        well = self.well
         if self.method not in METHODS:
             raise ValueError(f"method = {self.method!r} is out of range: allowed one of {METHODS}")
-        if not (np.isfinite(dt) and dt > 0.0):
-            raise ValueError(f"dt = {dt!r} is out of range: allowed a finite value > 0 s")
         if self.cutoff == "auto":
             self.cutoff_ = default_cutoff(well)
         elif self.cutoff is None or isinstance(self.cutoff, (int, float)):
@@ -245,7 +216,6 @@ class BitReconstructor(BaseEstimator):
             self.kernels_, self.filter_ = well_filter(well, dt, int(self.kernel_cells))
             if self.torsion:
                 self.torsion_filter_ = wave_filter(torsional_sections(well), dt, int(self.kernel_cells))[1]
-        self.well_ = well
         self.dt_ = float(dt)
         self.trim_ = (lost_samples(well, dt, torsion=bool(self.torsion)) if self.friction_
                       else trim_samples(well, dt, bool(self.torsion)))
@@ -257,8 +227,7 @@ class BitReconstructor(BaseEstimator):
                     top_angular_velocity: np.ndarray | None = None) -> BitEstimate:
         """Bit force (N) and bit velocity (m/s) on the valid window, from the top force (N) and velocity (m/s),
         and with torsion the bit torque (N m) and angular velocity (rad/s) from the top's."""
-        if not hasattr(self, "dt_"):
-            raise NotFittedError("this BitReconstructor is not fitted yet: call fit(well, dt) before reconstruct")
+        check_is_fitted(self, "dt_")
         t = np.asarray(t, dtype=float)
         dt = record_step(t)
         if abs(dt - self.dt_) > UNIFORM_TOLERANCE * self.dt_:
@@ -276,7 +245,7 @@ class BitReconstructor(BaseEstimator):
         if t.size < needed:
             raise ValueError(
                 f"the record has {t.size} samples ({t[-1] - t[0]:g} s): allowed at least {needed} samples "
-                f"({(needed - 1) * dt:g} s, twice the travel time {self.well_.travel_time:g} s plus the stencils)"
+                f"({(needed - 1) * dt:g} s, twice the travel time {self.well.travel_time:g} s plus the stencils)"
             )
         steady = (float(np.mean(velocity)), float(np.mean(force)), *([float(np.mean(twist[0]))] if twist else []))
         noise = None if self.smoother_ else self.noise(TopNoise.measured(force, velocity), steady)
@@ -288,21 +257,21 @@ class BitReconstructor(BaseEstimator):
             twist = None if twist is None else [lowpass(x, dt, self.cutoff_) for x in twist]
         kept = slice(self.trim_, t.size - self.trim_)
         valid = None
-        gravity = float(self.well_.gravity_load(self.well_.length)[0])
+        gravity = float(self.well.gravity_load(self.well.length)[0])
         if self.method == "backstepping":
             bit_velocity, shifted_force = self._window(self.filter_.apply(np.array([velocity, force])), t.size)
             bit_twist = None if twist is None else self._window(self.torsion_filter_.apply(np.array(twist)), t.size)
         else:
             top = TopRecord(velocity, force, *(twist or (None, None)))
-            marched = march_string(self.well_, dt, top, friction=self.friction_, margin=self.margin)
+            marched = march_string(self.well, dt, top, friction=self.friction_, margin=self.margin)
             bit_velocity, shifted_force = marched.bit_velocity[kept], marched.bit_force[kept] - gravity
             bit_twist = None if twist is None else [marched.bit_angular_velocity[kept], marched.bit_torque[kept]]
             valid = marched.sliding[kept] if self.friction_ else None
         if self.smoother_ == "wiener":
-            bit_velocity, shifted_force = self._wiener(axial_sections(self.well_), velocity, force, bit_velocity,
+            bit_velocity, shifted_force = self._wiener(axial_sections(self.well), velocity, force, bit_velocity,
                                                        shifted_force)
             if twist is not None:
-                bit_twist = self._wiener(torsional_sections(self.well_), *twist, *bit_twist)
+                bit_twist = self._wiener(torsional_sections(self.well), *twist, *bit_twist)
         bit_force = shifted_force + gravity
         omega, torque = (None, None) if bit_twist is None else bit_twist
         return BitEstimate(t[kept], bit_force, bit_velocity, noise, torque, omega, valid, joint_noise)
@@ -345,14 +314,14 @@ class BitReconstructor(BaseEstimator):
         if not self.torsion:
             raise ValueError("torsion = False: this reconstruction has no torsional estimates; allowed torsion = True")
         self._systems(steady)  # checks steady
-        steps = sliding_steps(self.well_, *steady)
+        steps = sliding_steps(self.well, *steady)
         return self._linear_noise((), lambda f: sliding_transfer_matrix(steps, f), 2 * self.trim_,
                                   StackedTopNoise(axial, torsional))
 
     def _systems(self, steady: tuple[float, ...] | None) -> tuple[tuple[WaveSection, ...], ...]:
         """The (axial, torsional) wave systems the noise goes through: the well's, or with the wall's friction its
         linearization about ``steady`` (:meth:`noise`)."""
-        well = self.well_
+        well = self.well
         if not self.friction_:
             return axial_sections(well), torsional_sections(well) if self.torsion else ()
         if steady is None or len(steady) != (3 if self.torsion else 2):
@@ -415,9 +384,8 @@ def reconstruct_bit(
     friction: bool = True,
     margin: float = DEFAULT_SLIDING_MARGIN,
 ) -> BitEstimate:
-    """One-shot :class:`BitReconstructor`: ``BitReconstructor(method, kernel_cells, cutoff, smoother, torsion,
-    friction, margin).fit(well, dt).reconstruct(...)``, with torsion when the top torque is given."""
-    reconstructor = BitReconstructor(method=method, kernel_cells=kernel_cells, cutoff=cutoff, smoother=smoother,
+    """One-shot :class:`BitReconstructor`: ``BitReconstructor(well, method, kernel_cells, cutoff, smoother, torsion,
+    friction, margin).fit(t).reconstruct(t, ...)``, with torsion when the top torque is given."""
+    reconstructor = BitReconstructor(well, method=method, kernel_cells=kernel_cells, cutoff=cutoff, smoother=smoother,
                                      torsion=top_torque is not None, friction=friction, margin=margin)
-    return reconstructor.fit(well, record_step(t)).reconstruct(t, top_force, top_velocity, top_torque,
-                                                               top_angular_velocity)
+    return reconstructor.fit(t).reconstruct(t, top_force, top_velocity, top_torque, top_angular_velocity)

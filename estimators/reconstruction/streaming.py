@@ -2,7 +2,7 @@
 
 Conventions as in :mod:`estimators.reconstruction`: top force w(t, 0) and bit force
 w(t, L) in N, positive in compression; velocities in m/s, positive downward; one
-sample per call at the fixed sample interval dt (s) given to ``fit``.
+sample per :meth:`~StreamingReconstructor.update` at the fixed sample interval ``dt`` (s) of the constructor.
 
 Per sample:
 
@@ -32,7 +32,7 @@ the axial FIR is padded to the same lead, so all four outputs are of the same in
 reconstruction is linear: it has no side friction (a well with some is refused; the record's
 characteristics carry it, :class:`estimators.reconstruction.BitReconstructor`).
 
-Warm-up. The first M - 1 = 2 ``delay_`` outputs after ``fit`` or ``reset`` are NaN
+Warm-up. The first M - 1 = 2 ``delay_`` outputs after ``reset`` are NaN
 (0.8 s for the paper's case): the FIR has not yet seen the samples it needs.
 """
 
@@ -41,8 +41,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import sosfilt_zi
 from sklearn.base import BaseEstimator
-from sklearn.exceptions import NotFittedError
 
+from estimators.checks import positive
+from estimators.online import check_reset
 from estimators.reconstruction.filtering import butterworth, butterworth_response, filter_delay
 from estimators.reconstruction.noise import LinearNoise, TopNoise
 from estimators.reconstruction.reconstructor import BitReconstructor
@@ -52,29 +53,48 @@ from estimators.well import Well
 class StreamingReconstructor(BaseEstimator):
     """Online bit force (N) and bit velocity (m/s) from the top force (N) and top velocity (m/s).
 
-    Parameters: ``kernel_cells``, the backstepping kernel grid over the string; ``cutoff``, the
-    causal low-pass cut-off (Hz), ``"auto"`` (:func:`estimators.reconstruction.filtering.default_cutoff`)
-    or None (no filtering).
-
-    Learned at :meth:`fit`: ``well_``, ``dt_`` (s), ``cutoff_`` (Hz or None), ``filter_``
-    (the well's FIR matrix), ``sos_`` (the low-pass sections or None), ``delay_``
-    (samples) and ``latency_`` (s), see the module docstring.
+    Parameters: ``well``; ``dt``, the sample interval (s); ``kernel_cells``, the backstepping kernel grid over
+    the string; ``cutoff``, the causal low-pass cut-off (Hz), ``"auto"``
+    (:func:`estimators.reconstruction.filtering.default_cutoff`) or None (no filtering); ``torsion``.
+    State after :meth:`reset` (the online protocol, :class:`estimators.base.OnlineEstimator`): ``dt_`` (s),
+    ``cutoff_`` (Hz or None), ``filter_`` (the well's FIR matrix), ``sos_`` (the low-pass sections or None),
+    ``delay_`` (samples) and ``latency_`` (s), see the module docstring; they are computed once per set of
+    parameters.
     """
 
-    def __init__(self, kernel_cells: int = 500, cutoff: float | str | None = None, torsion: bool = False) -> None:
+    def __init__(self, well: Well, dt: float, kernel_cells: int = 500, cutoff: float | str | None = None,
+                 torsion: bool = False) -> None:
+        self.well = well
+        self.dt = dt
         self.kernel_cells = kernel_cells
         self.cutoff = cutoff
         self.torsion = torsion
 
-    def fit(self, well: Well, dt: float) -> StreamingReconstructor:
-        """Compute the FIR matrix and the filter for sample interval dt (s); clears the stream."""
+    def reset(self) -> StreamingReconstructor:
+        """Start a new stream: empty buffer, filter to be started at the next sample (the FIR matrix and the
+        filter computed first if the parameters changed since they were)."""
+        params = self.get_params(deep=False)
+        built = getattr(self, "_built_for", None)
+        if built is None or any(built[name] is not value for name, value in params.items()):
+            self._build()
+            self._built_for = params
+        self._buffer = np.zeros((self._channels, 2, self._size))  # channels x two copies: the window is one slice
+        self._count = 0
+        self._state: np.ndarray | None = None
+        return self
+
+    def _build(self) -> None:
+        """The FIR matrix and the filter for the sample interval ``dt`` (s)."""
+        well = self.well
         if well.friction.static > 0.0:
             raise ValueError(f"well.friction.static = {well.friction.static:g} is out of range for the streaming "
                              "reconstruction (a linear FIR, without the wall's friction): allowed 0; reconstruct the "
                              "record with method = 'characteristics'")
-        offline = BitReconstructor(method="backstepping", kernel_cells=self.kernel_cells, cutoff=self.cutoff,
-                                   smoother=None, torsion=bool(self.torsion)).fit(well, dt)
-        self.well_, self.dt_, self.cutoff_, self.filter_ = offline.well_, offline.dt_, offline.cutoff_, offline.filter_
+        times = np.arange(2) * positive(self.dt, "dt")  # what the offline fit reads of a record: its step
+        offline = BitReconstructor(well, method="backstepping", kernel_cells=self.kernel_cells, cutoff=self.cutoff,
+                                   smoother=None, torsion=bool(self.torsion)).fit(times)
+        dt = offline.dt_
+        self.dt_, self.cutoff_, self.filter_ = dt, offline.cutoff_, offline.filter_
         self.sos_ = None if self.cutoff_ is None else butterworth(self.cutoff_, dt)
         filters = [self.filter_, *([offline.torsion_filter_] if self.torsion else [])]
         self.delay_ = max(f.lead for f in filters)
@@ -87,13 +107,11 @@ class StreamingReconstructor(BaseEstimator):
             taps[2 * k:2 * k + 2, 2 * k:2 * k + 2, start:start + fir.taps.shape[-1]] = fir.taps
         self._weights = taps[:, :, ::-1].reshape(self._channels, -1)  # oldest sample first, as in the buffer
         self._gravity = float(well.gravity_load(well.length)[0])
-        return self.reset()
 
     def noise(self, top: TopNoise) -> LinearNoise:
         """The noise of the streamed bit estimates (v, w) for white noise ``top`` on the top signals: the FIR
         matrix behind the causal low-pass (:mod:`estimators.reconstruction.noise`)."""
-        if not hasattr(self, "filter_"):
-            raise NotFittedError("this StreamingReconstructor is not fitted yet: call fit(well, dt) first")
+        check_reset(self, "filter_")
         transfer, length = self.filter_.frequency_response, self.filter_.taps.shape[-1]
         if self.cutoff_ is None:
             return LinearNoise(transfer, top, self.dt_, length)
@@ -101,21 +119,12 @@ class StreamingReconstructor(BaseEstimator):
         return LinearNoise(lambda f: transfer(f) * lowpassed(f)[None, None, :], top, self.dt_,
                            length + round(4.0 / (self.cutoff_ * self.dt_)))
 
-    def reset(self) -> StreamingReconstructor:
-        """Start a new stream: empty buffer, filter to be started at the next sample."""
-        if not hasattr(self, "filter_"):
-            raise NotFittedError("this StreamingReconstructor is not fitted yet: call fit(well, dt) first")
-        self._buffer = np.zeros((self._channels, 2, self._size))  # channels x two copies: the window is one slice
-        self._count = 0
-        self._state: np.ndarray | None = None
-        return self
-
     def update(self, top_force: float, top_velocity: float, top_torque: float | None = None,
                top_angular_velocity: float | None = None) -> tuple[float, ...]:
         """Take the next top sample; return (bit force, bit velocity) at ``delay_`` samples ago (NaN in warm-up),
         and with torsion also (bit torque, bit angular velocity)."""
         if not hasattr(self, "_buffer"):
-            raise NotFittedError("this StreamingReconstructor is not fitted yet: call fit(well, dt) first")
+            self.reset()
         if self.torsion and (top_torque is None or top_angular_velocity is None):
             raise ValueError("top_torque and top_angular_velocity: allowed a value each (torsion = True)")
         values = [top_velocity, top_force, *([top_angular_velocity, top_torque] if self.torsion else [])]
