@@ -79,7 +79,7 @@ def estimates(model, base: Scenario, result, rate: float, runs: int, seed: int) 
     t, answered, refused = result.signals["t"], [], []
     for k in range(runs):
         try:
-            answered.append(model.predict_measurements(t, *noisy(t, result.sampled, rate, (seed, k)), base.well)[0])
+            answered.append(model.predict_measurements(t, *noisy(t, result.sampled, rate, (seed, k)))[0])
         except ValueError as e:
             refused.append(str(e))
     return np.array(answered) / 1e6, refused
@@ -157,7 +157,7 @@ def online(model, base: Scenario, runs: int, window: float | None) -> None:
                                     "simulation.duration": SEGMENT * len(SEQUENCE), "simulation.step": 1 / ONLINE_RATE})
     result = simulate(scenario, progress=False)
     t = result.signals["t"]
-    estimator = SlidingSpectralEstimator(model, base.well, scenario.step, window)
+    estimator = SlidingSpectralEstimator(model, scenario.step, window)
     times = [c["time"] for c in changes]
     spans = list(zip(times, [*times[1:], math.inf], [rocks[name].intrinsic_energy for name in SEQUENCE[1:]],
                      strict=True))

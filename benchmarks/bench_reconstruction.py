@@ -49,7 +49,7 @@ def main() -> None:
     rng = np.random.default_rng(0)
     force = -855e3 + 15e3 * np.sin(2 * np.pi * t) + rng.normal(0.0, 5e3, t.size)
     velocity = 0.02 + 0.1 * np.sin(2 * np.pi * t) + rng.normal(0.0, 0.05, t.size)
-    fit_time = best_time(lambda: BitReconstructor(kernel_cells=CELLS).fit(well, DT), repeats=3)
+    fit_time = best_time(lambda: BitReconstructor(well, kernel_cells=CELLS).fit(t), repeats=3)
     print(f"paper's case, {CELLS} kernel cells, dt = {DT * 1e3:g} ms, window {WINDOW:g} s")
     print(f"one-off fit (kernels + FIR matrix): {fit_time:.3f} s")
     settings = {
@@ -59,7 +59,7 @@ def main() -> None:
         "characteristics": {"method": "characteristics"},
     }
     for label, kwargs in settings.items():
-        reconstructor = BitReconstructor(kernel_cells=CELLS, **kwargs).fit(well, DT)
+        reconstructor = BitReconstructor(well, kernel_cells=CELLS, **kwargs).fit(t)
         seconds = best_time(lambda r=reconstructor: r.reconstruct(t, force, velocity))
         print(f"{label:36s} reconstruct {seconds * 1e3:7.2f} ms  real-time factor {WINDOW / seconds:8.0f}")
     cutoff = default_cutoff(well)
@@ -88,7 +88,7 @@ def noise_study() -> None:
     t, well = record["time"], paper_well()
     print(f"\nQ_ac against the FMU, paper's case, {SEEDS} seeds, mean ± std (dB)")
     for label, settings in NOISE_SETTINGS.items():
-        reconstructor = BitReconstructor(**settings).fit(well, DT)
+        reconstructor = BitReconstructor(well, **settings).fit(t)
         for snr in SNRS:
             values = []
             for seed in range(SEEDS):

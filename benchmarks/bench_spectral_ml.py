@@ -49,13 +49,13 @@ def rock_features(scenario, runs: int, executor: Executor) -> dict[str, np.ndarr
     return {rock: X[eps == value] for rock, value in ROCKS.items()}
 
 
-def report(name: str, model, held_out, rocks: dict[str, np.ndarray], well) -> None:
-    r2 = r2_score(held_out.targets, model.predict(held_out.features, well), multioutput="raw_values")
+def report(name: str, model, held_out, rocks: dict[str, np.ndarray]) -> None:
+    r2 = r2_score(held_out.targets, model.predict(held_out.features), multioutput="raw_values")
     print(f"\n{name}: fit {model.fit_time_:.1f} s, features {model.features_}, {model.best_params_}")
     print(f"  CV R^2 {model.cv_score_:.4f} ({', '.join(f'{t} {s:.4f}' for t, s in model.cv_target_scores_.items())})")
     print(f"  held-out ({held_out.targets.shape[0]} runs, SNR 5) R^2: eps {r2[0]:.4f}, w_f {r2[1]:.4f}")
     for rock, X in rocks.items():
-        predicted = model.predict(X, well)
+        predicted = model.predict(X)
         eps, wf = predicted[:, 0] / 1e6, predicted[:, 1] / 1e3
         print(f"  {rock:9s} (eps {ROCKS[rock] / 1e6:g} MPa, {len(X)} runs): "
               f"eps {eps.mean():.1f} / {eps.std():.1f} MPa, w_f {wf.mean():.2f} / {wf.std():.2f} kN")
@@ -90,10 +90,10 @@ def main() -> None:
         print("CV R^2 by feature set (noisy training):")
         for features, scores in noisy.feature_set_target_scores_.items():
             print(f"  {len(features)} features {features}: " + ", ".join(f"{t} {scores[t]:.4f}" for t in TARGETS))
-        report("trained on SNR 5 features", noisy, held_out, rocks, scenario.well)
+        report("trained on SNR 5 features", noisy, held_out, rocks)
         best = {k: [v] for k, v in noisy.best_params_.items()}
         clean = fit_model(scenario, data, noise_free=True, param_grid=best, cv=args.cv, n_jobs=args.workers)
-        report("trained on noise-free features", clean, held_out, rocks, scenario.well)
+        report("trained on noise-free features", clean, held_out, rocks)
 
 
 if __name__ == "__main__":

@@ -47,7 +47,7 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=20, help="estimates per rock (default 20)")
     args = ap.parse_args()
     base = paper_case().with_overrides({"simulation.duration": 20.0})
-    reconstructor = BitReconstructor(smoother="wiener").fit(base.well, base.step)
+    reconstructor = BitReconstructor(base.well, smoother="wiener").fit(np.arange(2) * base.step)  # the runs' step
     bit = BitPosition.of_well(base.well)
     times: list[tuple[float, float]] = []
     print(f"Algorithm 1, paper's case, 100 receivers, 3 s gathers at 1 kHz, SNR {SNR:g}, {args.runs} estimates a rock")
@@ -59,8 +59,9 @@ def main() -> None:
                    for k, signal in enumerate((clean.top_force, clean.top_velocity))]
             record = GeophoneArray(snr=SNR, seed=np.random.default_rng((0, run, 2))).record(
                 bit, rock.vp, rock.vs, clean.bit_force, base.step)
-            force = reconstructor.reconstruct(clean.t, *top).bit_force
-            fitted, wall, cpu = timed(lambda record=record, force=force: SwdEstimator().fit(record, force, base.step))
+            estimate = reconstructor.reconstruct(clean.t, *top)
+            fitted, wall, cpu = timed(lambda record=record, estimate=estimate:
+                                      SwdEstimator().fit(estimate.t, estimate.bit_force, record))
             times.append((wall, cpu))
             eps.append(fitted.intrinsic_energy_ / 1e6)
         target = float(intrinsic_energy_from_vp(rock.vp)) / 1e6

@@ -1,5 +1,24 @@
 """The estimators of Auriol, Kazemi, Niculescu (MSSP 2021) on plain arrays and a well description.
 
+One API, scikit-learn's (every estimator subclasses ``sklearn.base.BaseEstimator``, so ``get_params``,
+``set_params`` and ``sklearn.base.clone`` work on all of them):
+
+* ``Estimator(well, **settings)``: the constructor only stores the well and the settings; they are checked
+  when used. :class:`SwdEstimator` takes no well: the geometry it needs comes with its :class:`SwdRecord`.
+* A record is given as its time axis ``t`` (s, uniformly sampled: :func:`estimators.checks.record_step`) and
+  its signals sampled at those times: ``fit(t, *signals, **options)`` returns the estimator,
+  ``reconstruct(t, ...)`` and ``predict_measurements(t, ...)`` read another record.
+  :class:`BitReconstructor` fits to the step of ``t`` only. The signal-processing functions under the
+  estimators (filters, spectra, regressors) take that step, ``dt`` (s).
+* What is learned ends in ``_`` (``intrinsic_energy_``, ``dt_``, ...); using an estimator before ``fit`` is a
+  ValueError (``sklearn.exceptions.NotFittedError``, or the estimator's own naming the field).
+  ``predict`` never asks for the well again: a model serves the well it was made for
+  (:meth:`SpectralModel.check_well` says whether a record of another well may be given to it).
+* Online estimators (:class:`StreamingReconstructor`, :class:`OnlineDirectEstimator`,
+  :class:`OnlineJointDirectEstimator`, :class:`SlidingSpectralEstimator`): ``Estimator(well, dt, **settings)``
+  (the network's well is its model's), then ``reset()`` and one ``update(*sample)`` per sample, the protocol
+  :class:`estimators.online.OnlineEstimator`.
+
 * the well: :class:`Well`, :class:`Section`, :class:`Survey`, :class:`Bha`, :class:`Bit`, :class:`Rock`;
 * bit-state reconstruction from the top signals (section 4): :class:`BitReconstructor` (a record),
   :class:`StreamingReconstructor` (one sample at a time), :func:`reconstruct_bit`,

@@ -9,8 +9,7 @@ constructor only stores its arguments) and then used as
 * :meth:`~OnlineEstimator.update` ``(*sample)`` -> the estimate after this sample (a float or a tuple of
   floats; NaN while there is none yet). The first update of an estimator never reset starts the stream itself.
 
-The state of the stream lives in attributes ending in ``_`` (``intrinsic_energy_``, ``samples_``, ...). The
-co-simulation's online blocks (:class:`cosim.engine.adapters.OnlineBlock`) follow the same protocol.
+The state of the stream lives in attributes ending in ``_`` (``intrinsic_energy_``, ``samples_``, ...).
 """
 
 from __future__ import annotations
@@ -32,7 +31,7 @@ class OnlineEstimator(Protocol):
 
 
 def check_reset(estimator: object, attribute: str) -> None:
-    """NotFittedError (a ValueError) unless ``estimator`` has ``attribute``, which its :meth:`reset` sets."""
+    """NotFittedError (a ValueError) unless ``estimator`` has ``attribute``, which its ``reset()`` sets."""
     if not hasattr(estimator, attribute):
         from sklearn.exceptions import NotFittedError  # scikit-learn only on the error's path
 

@@ -166,7 +166,7 @@ def test_wrong_well_recovered_noise_free(prbs_record, seed):
     what Algorithm 2 needs most (the top section's travel time and impedance) is below 2 % (the impedance's is
     about FMU_ERROR itself: a relative error of |Y| is one of the impedances' common scale)."""
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(seed))
-    c = WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, *prbs_record)
+    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*prbs_record)
     bound = model_error_bound(c, prbs_record)
     informative = 0
     for value, true, limit in zip(c.values_, _truth(), bound, strict=True):
@@ -192,7 +192,7 @@ def test_the_same_drive_calibrates_alike_at_a_rate_that_does_not_divide_its_peri
     values of the 1 ms record within 3 of their combined posterior standard deviations (which, noise-free, measure
     how far each record repeats itself: a few 1e-7 of the travel times), the period to 1e-6."""
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
-    reference, fit = (WellCalibrator(uncertainty=0.1 / math.sqrt(3), period=period).fit(assumed, *record)
+    reference, fit = (WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3), period=period).fit(*record)
                       for record in (prbs_record, resampled(prbs_record, rate)))
     assert fit.period_ == pytest.approx(10.22, rel=1e-6)
     for ours, theirs in zip(fit.values_, reference.values_, strict=True):
@@ -208,7 +208,7 @@ def test_wrong_well_recovered_at_snr_10(prbs_record, seed):
     bound; the travel times to 0.5 %, the top section's impedance to 3 %; the data cost per line near 1."""
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(seed))
     record = noisy(prbs_record, 10.0, seed)
-    c = WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, *record)
+    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*record)
     bound = model_error_bound(c, record)
     for value, true, limit in zip(c.values_, _truth(), bound, strict=True):
         if value.fitted:
@@ -229,7 +229,7 @@ def test_what_a_sine_cannot_tell_is_reported_and_not_fitted():
     base = rock_scenario(paper_case(), SANDSTONE).with_overrides({"simulation.duration": 80.0})
     result = simulate(base, progress=False)
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
-    c = WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, result.signals["t"],
+    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(result.signals["t"],
                                                            result.sampled["top_force"], result.sampled["top_velocity"])
     assert c.lines_.tolist() == [pytest.approx(1.0, rel=1e-6)]
     assert all(math.isinf(v.crb_std) for v in c.values_)
@@ -263,19 +263,19 @@ def test_calibrated_well_has_the_fitted_values_and_moves_the_physical_ones_by_th
 ])
 def test_bad_options_name_the_field(prbs_record, change, message):
     with pytest.raises(ValueError, match=message):
-        WellCalibrator(**change).fit(paper_case().well, *prbs_record)
+        WellCalibrator(paper_case().well, **change).fit(*prbs_record)
 
 
 def test_a_short_record_says_how_long_it_must_be(prbs_record):
     t, force, velocity = (x[:30000] for x in noisy(prbs_record, 10.0, 2))
     with pytest.raises(ValueError, match=r"the record is 29.999 s long: allowed at least .* the start-up transient"):
-        WellCalibrator().fit(paper_case().well, t, force, velocity)
+        WellCalibrator(paper_case().well).fit(t, force, velocity)
 
 
 def test_a_clean_record_needs_two_periods_to_say_what_it_resolves(prbs_record):
     t, force, velocity = (x[:30000] for x in prbs_record)
     with pytest.raises(ValueError, match="top_force shows no white noise .* allowed at least 2"):
-        WellCalibrator().fit(paper_case().well, t, force, velocity)
+        WellCalibrator(paper_case().well).fit(t, force, velocity)
 
 
 def test_a_record_the_string_cannot_have_made_is_refused(prbs_record):
@@ -283,7 +283,7 @@ def test_a_record_the_string_cannot_have_made_is_refused(prbs_record):
     the calibrator says so instead of returning a well."""
     t, force, velocity = noisy(prbs_record, 10.0, 1)
     with pytest.raises(ValueError, match="the string's model does not fit the record"):
-        WellCalibrator().fit(paper_case().well, t, force, -velocity)
+        WellCalibrator(paper_case().well).fit(t, force, -velocity)
 
 
 @pytest.mark.slow
@@ -292,7 +292,7 @@ def test_posterior_std_is_the_spread_over_noise(prbs_record):
     standard deviation (the ratio of a 19-degree-of-freedom sample std to the true one lies in [0.55, 1.5] with
     probability 0.998 each)."""
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
-    fits = [WellCalibrator(uncertainty=0.1 / math.sqrt(3)).fit(assumed, *noisy(prbs_record, 10.0, 100 + k))
+    fits = [WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*noisy(prbs_record, 10.0, 100 + k))
             for k in range(20)]
     for index, value in enumerate(fits[0].values_):
         if not all(c.values_[index].fitted for c in fits):

@@ -21,13 +21,13 @@ def test_online_estimator_as_an_online_block():
     estimator = OnlineDirectEstimator(well, 1e-3, window=1.0)
     cutting = well.bit.radius * well.bit.zeta * eps / well.bit.omega
     velocity = Sine("v", 0.02, 0.005, 1.0, unit="m/s")
-    force = OnlineBlock("force", lambda v, a: well.bha.mass * a + cutting * v + well.bit.friction_weight
-                        - well.bha_weight(), [Port("v", "m/s"), Port("a", "m/s^2")], [Port("force", "N")])
-    acceleration = OnlineBlock("a", lambda t: 0.005 * 2 * np.pi * np.cos(2 * np.pi * t), [Port("t", "s")],
+    force = OnlineBlock("force", Stateless(lambda v, a: well.bha.mass * a + cutting * v + well.bit.friction_weight
+                                           - well.bha_weight()), [Port("v", "m/s"), Port("a", "m/s^2")],
+                        [Port("force", "N")])
+    acceleration = OnlineBlock("a", Stateless(lambda t: 0.005 * 2 * np.pi * np.cos(2 * np.pi * t)), [Port("t", "s")],
                                [Port("a", "m/s^2")])
     clock = Ramp("clock")
-    online = OnlineBlock("online", estimator.update, [Port("force", "N"), Port("v", "m/s")], [Port("eps", "Pa")],
-                         reset=estimator.reset)
+    online = OnlineBlock("online", estimator, [Port("force", "N"), Port("v", "m/s")], [Port("eps", "Pa")])
     rec = Recorder("rec", [Port("eps", "Pa")])
     master = Master([online, force, acceleration, clock, velocity, rec],
                     connect(("clock.value", "a.t"), ("v.value", "force.v"), ("a.a", "force.a"),
@@ -37,6 +37,17 @@ def test_online_estimator_as_an_online_block():
     assert rec.data()["eps"][-1] == pytest.approx(eps, rel=1e-3)
     master.run(0.01)  # a new run starts from an empty window again
     assert np.isnan(rec.data()["eps"]).all()
+
+
+class Stateless:
+    """A function of the inputs as an online estimator (:class:`estimators.online.OnlineEstimator`): nothing to
+    reset."""
+
+    def __init__(self, function) -> None:
+        self.update = function
+
+    def reset(self) -> Stateless:
+        return self
 
 
 class Ramp(Sine):
@@ -58,7 +69,7 @@ def test_batch_block_hands_the_record_to_the_function():
 
 
 def test_several_outputs():
-    block = OnlineBlock("two", lambda x: (x, 2 * x), [Port("x")], [Port("a"), Port("b")])
+    block = OnlineBlock("two", Stateless(lambda x: (x, 2 * x)), [Port("x")], [Port("a"), Port("b")])
     block.u[0] = 3.0
     block.initialize(0.0)
     assert block.y == [3.0, 6.0]

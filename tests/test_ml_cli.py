@@ -106,7 +106,7 @@ def test_swd_starts_from_the_networks_estimate(files, tmp_path, capsys):
 
     data = read_measurements(measurements)
     model = SpectralModel.load(files["model"])
-    eps, _ = model.predict_measurements(data["t"], data["top_force"], data["top_velocity"], model.well)
+    eps, _ = model.predict_measurements(data["t"], data["top_force"], data["top_velocity"])
     low, high = SwdEstimator().vp_bounds
     assert result["vp_init"] == pytest.approx(min(max(vp_from_intrinsic_energy(eps), low), high), rel=1e-12)
 

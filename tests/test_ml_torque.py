@@ -93,18 +93,18 @@ def record(fmu_path):
 def test_each_model_reads_its_own_records_and_refuses_the_other(models, record) -> None:
     torque, axial = models
     m, t = record.measured, record.signals["t"]
-    eps, _ = torque.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well,
+    eps, _ = torque.predict_measurements(t, m["top_force"], m["top_velocity"],
                                          top_torque=record.signals["top_torque"])
     assert 57e6 / 2 < eps < 57e6 * 2  # 40 runs and the quick grid: plumbing, not accuracy (the slow study)
-    axial.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well)
+    axial.predict_measurements(t, m["top_force"], m["top_velocity"])
     with pytest.raises(ValueError, match="top_torque: allowed a torsional record"):
-        torque.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well)
+        torque.predict_measurements(t, m["top_force"], m["top_velocity"])
     with pytest.raises(ValueError, match="top_torque: allowed an axial record"):
-        axial.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well,
+        axial.predict_measurements(t, m["top_force"], m["top_velocity"],
                                    top_torque=record.signals["top_torque"])
     axial_features = spectral_features(m["top_force"], m["top_velocity"], t[1] - t[0])[np.newaxis]
     with pytest.raises(ValueError, match="X.shape"):
-        torque.predict(axial_features, SMALL.well)
+        torque.predict(axial_features)
 
 
 def test_torque_features_are_in_the_domain_check(models, record) -> None:
@@ -115,24 +115,24 @@ def test_torque_features_are_in_the_domain_check(models, record) -> None:
     m, t = record.measured, record.signals["t"]
     doubled = 2.0 * record.signals["top_torque"]  # another string's torque: every torque feature twice its own
     with pytest.raises(ValueError, match="outside the training domain"):
-        torque.predict_measurements(t, m["top_force"], m["top_velocity"], SMALL.well, top_torque=doubled)
+        torque.predict_measurements(t, m["top_force"], m["top_velocity"], top_torque=doubled)
 
 
 def test_online_with_the_torque_is_the_models_estimate_of_each_window(models, record) -> None:
     torque, axial = models
     m, t, top_torque = record.measured, record.signals["t"], record.signals["top_torque"]
     dt = t[1] - t[0]
-    estimator = SlidingSpectralEstimator(torque, SMALL.well, dt, interval=1.0).reset()
+    estimator = SlidingSpectralEstimator(torque, dt, interval=1.0).reset()
     for k in range(t.size):
         estimate = estimator.update(m["top_force"][k], m["top_velocity"][k], top_torque[k])
     window = slice(t.size - estimator.window_samples_, t.size)
     expected = torque.predict(spectral_features(m["top_force"][window], m["top_velocity"][window], dt,
-                                                top_torque[window])[np.newaxis], SMALL.well)[0]
+                                                top_torque[window])[np.newaxis])[0]
     np.testing.assert_allclose(estimate, expected, rtol=1e-12)
     with pytest.raises(ValueError, match="top_torque: allowed a torsional record"):
         estimator.update(m["top_force"][0], m["top_velocity"][0])
     with pytest.raises(ValueError, match="top_torque: allowed an axial record"):
-        SlidingSpectralEstimator(axial, SMALL.well, dt).reset().update(0.0, 0.0, 0.0)
+        SlidingSpectralEstimator(axial, dt).reset().update(0.0, 0.0, 0.0)
 
 
 def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu_path, tmp_path) -> None:
@@ -142,7 +142,7 @@ def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu
     models[0].save(path)
     scenario = torsion_scenario(22.0, 200, {"estimators": {"network": {"model": str(path), "interval": 0.5}}})
     result = simulate(scenario, fmu_path)
-    estimator = SlidingSpectralEstimator(models[0], SMALL.well, SMALL.step, interval=0.5).reset()
+    estimator = SlidingSpectralEstimator(models[0], SMALL.step, interval=0.5).reset()
     offline = np.array([estimator.update(*sample) for sample in
                         zip(result.measured["top_force"], result.measured["top_velocity"],
                             result.signals["top_torque"], strict=True)])
@@ -202,7 +202,7 @@ def test_torque_features_at_snr_5(study, fmu_path) -> None:
         truth = rocks[rock].intrinsic_energy
         t, draws = noisy_records(scenario, rock, STUDY_DRAWS)
         for name, model in networks:
-            values = np.array([model.predict_measurements(t, force, velocity, scenario.well,
+            values = np.array([model.predict_measurements(t, force, velocity,
                                                           top_torque=torque if model.torque else None)[0]
                                for force, velocity, torque in draws])
             spread[rock, name] = values.mean() / truth - 1.0, values.std()

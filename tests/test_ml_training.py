@@ -65,7 +65,7 @@ def test_training_sweep_keeps_the_bit_drilling(sets):
 
 def test_network_generalizes_to_held_out_runs(sets, model):
     _, held_out = sets
-    r2 = r2_score(held_out.targets, model.predict(held_out.features, SCENARIO.well), multioutput="raw_values")
+    r2 = r2_score(held_out.targets, model.predict(held_out.features), multioutput="raw_values")
     print(f"\nheld-out R^2 (20 s, 200 cells, SNR 5): eps {r2[0]:.4f}, w_f {r2[1]:.4f}; "
           f"features {model.features_}; CV {model.cv_target_scores_}")
     assert r2[0] >= 0.95 and r2[1] >= 0.8
@@ -80,7 +80,7 @@ def test_cross_validation_needs_the_rate_of_penetration_for_w_f(model):
 def test_predict_measurements_of_one_run(model):
     scenario = SCENARIO.with_overrides({"rock.intrinsic_energy": 57e6, "sensors.seed": 123456})
     m = simulate(scenario, progress=False).measurements()
-    eps, wf = model.predict_measurements(m["t"], m["top_force"], m["top_velocity"], SCENARIO.well)
+    eps, wf = model.predict_measurements(m["t"], m["top_force"], m["top_velocity"])
     assert eps == pytest.approx(57e6, rel=0.15) and wf == pytest.approx(71280.0, rel=0.1)
 
 
@@ -89,9 +89,10 @@ def test_refuses_another_well_but_not_another_friction_weight(model, fmu_path):
     signals = result.signals["t"], result.measured["top_force"], result.measured["top_velocity"]
     other = SCENARIO.with_overrides({"string.mud_density": 1300.0}).well
     with pytest.raises(ValueError, match=r"not the well this model was trained for"):
-        model.predict_measurements(*signals, other)
+        model.check_well(other)
     same = SCENARIO.with_overrides({"bit.friction_weight": 50e3}).well
-    eps, _ = model.predict_measurements(*signals, same)
+    model.check_well(same)
+    eps, _ = model.predict_measurements(*signals)
     assert eps == pytest.approx(SCENARIO.intrinsic_energy, rel=0.2)
 
 
@@ -104,7 +105,7 @@ def test_refuses_a_record_of_another_well_read_as_this_one(model):
                                       "sensors.seed": 4321})
     m = simulate(longer, progress=False).measurements()
     with pytest.raises(ValueError, match=r"outside the training domain"):
-        model.predict_measurements(m["t"], m["top_force"], m["top_velocity"], SCENARIO.well)
+        model.predict_measurements(m["t"], m["top_force"], m["top_velocity"])
 
 
 def test_refuses_a_record_unlike_the_training_records(model):
@@ -113,7 +114,7 @@ def test_refuses_a_record_unlike_the_training_records(model):
     t = SCENARIO.step * np.arange(20001)
     two_peaks = np.sin(2 * np.pi * t) + 0.3 * np.sin(2 * np.pi * 2.0 * t)
     with pytest.raises(ValueError, match=r"outside the training domain"):
-        model.predict_measurements(t, -855e3 + 4e3 * two_peaks, 0.02 + 1e-3 * two_peaks, SCENARIO.well)
+        model.predict_measurements(t, -855e3 + 4e3 * two_peaks, 0.02 + 1e-3 * two_peaks)
 
 
 def test_bad_measurements(model):
@@ -122,13 +123,13 @@ def test_bad_measurements(model):
     bad = velocity.copy()
     bad[4321] = np.nan
     with pytest.raises(ValueError, match=r"top_velocity\[4321\] = nan"):
-        model.predict_measurements(t, force, bad, SCENARIO.well)
+        model.predict_measurements(t, force, bad)
     with pytest.raises(ValueError, match=r"record duration = '10 s'.*>= 20 s"):
-        model.predict_measurements(t[:10001], force[:10001], velocity[:10001], SCENARIO.well)
+        model.predict_measurements(t[:10001], force[:10001], velocity[:10001])
     with pytest.raises(ValueError, match=r"feature drive_frequency = 0\.5 is outside the training domain"):
-        model.predict_measurements(2 * t, force, velocity, SCENARIO.well)  # the same samples, twice as slow
+        model.predict_measurements(2 * t, force, velocity)  # the same samples, twice as slow
     with pytest.raises(ValueError, match=r"top_force\.shape"):
-        model.predict_measurements(t, force[:-1], velocity, SCENARIO.well)
+        model.predict_measurements(t, force[:-1], velocity)
 
 
 @pytest.mark.parametrize("duration, step", [(30.0, 1.0 / 976.0), (40.0, 2e-3), (25.0, 1.0 / 1234.0)])
@@ -142,7 +143,7 @@ def test_records_of_other_lengths_and_rates(model, duration, step):
                                             "simulation.step": step})
         result = simulate(scenario, progress=False)
         t, force, velocity = result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
-        return spectral_features(force, velocity, step), model.predict_measurements(t, force, velocity, SCENARIO.well)
+        return spectral_features(force, velocity, step), model.predict_measurements(t, force, velocity)
 
     (features, estimate), (reference, expected) = run(duration, step), run(20.0, 1e-3)
     for name, value, ref in zip(FEATURE_NAMES, features, reference, strict=True):
@@ -188,7 +189,7 @@ def test_network_block_follows_a_formation_change(model_file, fmu_path, tmp_path
     del data["sensors"]
     result = simulate(parse_scenario(data, "formation change"), fmu_path)
     eps = result.streamed["network_intrinsic_energy_estimate"]
-    estimator = SlidingSpectralEstimator(SpectralModel.load(model_file), SCENARIO.well, SCENARIO.step, interval=0.5)
+    estimator = SlidingSpectralEstimator(SpectralModel.load(model_file), SCENARIO.step, interval=0.5)
     estimator.reset()
     offline = np.array([estimator.update(f, v) for f, v in
                         zip(result.measured["top_force"], result.measured["top_velocity"], strict=True)])

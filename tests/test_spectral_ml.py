@@ -148,7 +148,7 @@ def model() -> SpectralModel:
 
 def test_network_learns_a_known_mapping(model: SpectralModel) -> None:
     X, y = synthetic_dataset(200, seed=1)
-    predicted = model.predict(X, WELL)
+    predicted = model.predict(X)
     r2 = r2_score(y, predicted, multioutput="raw_values")
     print(f"\nsynthetic held-out R^2: eps {r2[0]:.3f}, w_f {r2[1]:.3f}; CV by feature set:",
           {len(k): round(float(v), 3) for k, v in model.feature_set_scores_.items()})
@@ -175,14 +175,14 @@ def test_refuses_another_well(model: SpectralModel) -> None:
     X, _ = synthetic_dataset(5, seed=2)
     other = dataclasses.replace(WELL, mud_density=1300.0)
     with pytest.raises(ValueError, match=r"well \(fingerprint .*\) is not the well this model was trained for"):
-        model.predict(X, other)
+        model.check_well(other)
 
 
 def test_save_and_load(model: SpectralModel, tmp_path) -> None:
     X, _ = synthetic_dataset(5, seed=3)
     path = tmp_path / "model.joblib"
     model.save(path)
-    np.testing.assert_array_equal(SpectralModel.load(path).predict(X, paper_well()), model.predict(X, WELL))
+    np.testing.assert_array_equal(SpectralModel.load(path).predict(X), model.predict(X))
 
 
 # ----------------------------------------------------------------------------- bad input
@@ -193,19 +193,19 @@ def test_refuses_features_outside_the_training_domain(model: SpectralModel) -> N
     far = X.copy()
     far[2, FEATURE_NAMES.index("admittance_phase")] = 0.0
     with pytest.raises(ValueError, match=r"feature admittance_phase = 0 is outside the training domain"):
-        model.predict(far, WELL)
+        model.predict(far)
     other_drive = X.copy()
     other_drive[:, 0] = 1.03  # more than half a bin (0.025 Hz) of the 20 s training records away
     with pytest.raises(ValueError, match=r"feature drive_frequency = 1\.03 is outside the training domain"):
-        model.predict(other_drive, WELL)
+        model.predict(other_drive)
     within = X.copy()
     within[:, 0] = 1.02
-    assert np.all(np.isfinite(model.predict(within, WELL)))
+    assert np.all(np.isfinite(model.predict(within)))
 
 
 def test_unfitted_model() -> None:
     with pytest.raises(ValueError, match=r"SpectralModel.*call fit first"):
-        SpectralModel(WELL, 20.0).predict(np.zeros((1, len(FEATURE_NAMES))), WELL)
+        SpectralModel(WELL, 20.0).predict(np.zeros((1, len(FEATURE_NAMES))))
 
 
 def test_model_of_older_features(model: SpectralModel) -> None:
@@ -214,12 +214,12 @@ def test_model_of_older_features(model: SpectralModel) -> None:
     old = copy.copy(model)
     del old.features_version_
     with pytest.raises(ValueError, match=r"SpectralModel.*one trained by an older version: train it again"):
-        old.predict(synthetic_dataset(2, seed=6)[0], WELL)
+        old.predict(synthetic_dataset(2, seed=6)[0])
 
 
 def test_wrong_feature_width(model: SpectralModel) -> None:
     with pytest.raises(ValueError, match=r"X\.shape.*\(n_runs, 5\)"):
-        model.predict(np.zeros((3, 4)), WELL)
+        model.predict(np.zeros((3, 4)))
 
 
 def test_short_or_nan_signal() -> None:

@@ -45,6 +45,11 @@ def bit() -> BitPosition:
     return BitPosition.of_well(paper_well())
 
 
+def times(force: np.ndarray) -> np.ndarray:
+    """The sample times (s) of ``force``, every DT."""
+    return DT * np.arange(len(force))
+
+
 @pytest.fixture(scope="module")
 def bit_force() -> np.ndarray:
     return synthetic_bit_force()
@@ -116,7 +121,7 @@ def test_record_round_trips_through_npz(tmp_path, bit: BitPosition, bit_force: n
 @pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
 def test_noise_free_recovery(rock, bit: BitPosition, bit_force: np.ndarray) -> None:
     record = simulate_record(bit_force, DT, bit, rock.vp, rock.vs, a1=3.0)
-    est = SwdEstimator().fit(record, bit_force, DT)
+    est = SwdEstimator().fit(times(bit_force), bit_force, record)
     assert est.vp_ == pytest.approx(rock.vp, rel=1e-6)
     assert est.vs_ == pytest.approx(rock.vs, rel=1e-6)
     assert est.a1_ == pytest.approx(3.0, rel=1e-6)
@@ -131,7 +136,8 @@ def test_recovery_with_a_wrong_wavelet(rock, bit: BitPosition, bit_force: np.nda
     """The estimator's bit force as if reconstructed: 3 % gain error plus 5 % rms band-limited error."""
     record = simulate_record(bit_force, DT, bit, rock.vp, rock.vs)
     error = 0.05 * np.std(bit_force) * band_limited_noise(bit_force.size, np.random.default_rng(7))
-    est = SwdEstimator().fit(record, 1.03 * bit_force + error, DT)
+    force = 1.03 * bit_force + error
+    est = SwdEstimator().fit(times(force), force, record)
     assert est.vp_ == pytest.approx(rock.vp, rel=0.01)
     assert est.vs_ == pytest.approx(rock.vs, rel=0.01)
     assert est.intrinsic_energy_ == pytest.approx(float(intrinsic_energy_from_vp(rock.vp)), rel=0.02)
@@ -143,15 +149,15 @@ def test_narrow_band_wavelet(rock, bit: BitPosition) -> None:
     cross-correlation picks skip cycles there; the stacked scan must not."""
     force = -855e3 + 2e4 * np.sin(2 * math.pi * 1.0 * DT * np.arange(20000))
     record = simulate_record(force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=0)
-    est = SwdEstimator().fit(record, force, DT)
+    est = SwdEstimator().fit(times(force), force, record)
     assert est.vp_ == pytest.approx(rock.vp, rel=1e-3) and est.vs_ == pytest.approx(rock.vs, rel=1e-3)
 
 
 def test_snr_5_scatter_is_small(bit: BitPosition, bit_force: np.ndarray) -> None:
     """SNR 5 per channel, 5 seeds on sandstone (the 20-seed figures are in the report)."""
     rock = paper_rocks()["sandstone"]
-    eps = [SwdEstimator().fit(simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=seed),
-                              bit_force, DT).intrinsic_energy_ for seed in range(5)]
+    records = [simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=seed) for seed in range(5)]
+    eps = [SwdEstimator().fit(times(bit_force), bit_force, record).intrinsic_energy_ for record in records]
     truth = float(intrinsic_energy_from_vp(rock.vp))
     assert abs(np.mean(eps) - truth) < 0.2e6 and np.std(eps) < 0.32e6  # paper, Table 3: std 0.32 MPa
 
@@ -159,7 +165,7 @@ def test_snr_5_scatter_is_small(bit: BitPosition, bit_force: np.ndarray) -> None
 def test_given_initial_velocity(bit: BitPosition, bit_force: np.ndarray) -> None:
     rock = paper_rocks()["granite"]
     record = simulate_record(bit_force, DT, bit, rock.vp, rock.vs)
-    est = SwdEstimator(vp_init=4500.0).fit(record, bit_force, DT)
+    est = SwdEstimator(vp_init=4500.0).fit(times(bit_force), bit_force, record)
     assert est.vp_init_ == 4500.0 and est.vp_ == pytest.approx(rock.vp, rel=1e-6)
 
 
@@ -195,9 +201,11 @@ def test_second_estimate_reuses_the_solvers(bit: BitPosition, bit_force: np.ndar
     rock and noise) builds none."""
     from estimators import swd_fit
 
-    SwdEstimator().fit(simulate_record(bit_force, DT, bit, 2710.0, 1500.0, snr=5.0, random_state=2), bit_force, DT)
+    SwdEstimator().fit(times(bit_force), bit_force, simulate_record(bit_force, DT, bit, 2710.0, 1500.0, snr=5.0,
+                                                                    random_state=2))
     built = swd_fit._solver.cache_info().misses
-    SwdEstimator().fit(simulate_record(bit_force, DT, bit, 4610.0, 2700.0, snr=5.0, random_state=3), bit_force, DT)
+    SwdEstimator().fit(times(bit_force), bit_force, simulate_record(bit_force, DT, bit, 4610.0, 2700.0, snr=5.0,
+                                                                    random_state=3))
     assert swd_fit._solver.cache_info().misses == built
 
 
@@ -234,34 +242,35 @@ def test_nan_sample(small_record: SwdRecord, bit_force: np.ndarray) -> None:
     force = bit_force.copy()
     force[5] = np.nan
     with pytest.raises(ValueError, match=r"bit_force\[5\] = nan"):
-        SwdEstimator().fit(small_record, force, DT)
+        SwdEstimator().fit(times(force), force, small_record)
 
 
 def test_bit_force_shorter_than_the_record(small_record: SwdRecord, bit_force: np.ndarray) -> None:
     with pytest.raises(ValueError, match=r"bit_force duration.*>= the record's 1 s"):
-        SwdEstimator().fit(small_record, bit_force[:900], DT)
+        SwdEstimator().fit(times(bit_force[:900]), bit_force[:900], small_record)
 
 
 def test_record_shorter_than_the_arrivals(small_record: SwdRecord, bit_force: np.ndarray) -> None:
     """1 s of record, S arrivals (1500 m/s over ~1.8 km) after 1.2 s: the S fit runs into the record's end."""
     with pytest.raises(ValueError, match=r"record duration = 1 s .*S fit stopped at Vs = 18\d\d\.\d m/s, the slowest"):
-        SwdEstimator().fit(small_record, bit_force, DT)
+        SwdEstimator().fit(times(bit_force), bit_force, small_record)
     with pytest.raises(ValueError, match=r"record duration = '0\.3 s' is out of range: allowed > 0\.370 s from t0"):
-        SwdEstimator().fit(SwdRecord(small_record.data[:, :, :300], small_record.receiver_x, 0.0, DT, small_record.bit),
-                           bit_force, DT)
+        SwdEstimator().fit(times(bit_force), bit_force,
+                           SwdRecord(small_record.data[:, :, :300], small_record.receiver_x, 0.0, DT, small_record.bit))
 
 
 def test_initial_velocity_outside_the_bounds(small_record: SwdRecord, bit_force: np.ndarray) -> None:
     with pytest.raises(ValueError, match=r"vp_init.*within vp_bounds"):
-        SwdEstimator(vp_init=9000.0).fit(small_record, bit_force, DT)
+        SwdEstimator(vp_init=9000.0).fit(times(bit_force), bit_force, small_record)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
 def test_snr_5_study(rock, bit: BitPosition, bit_force: np.ndarray) -> None:
     """SNR 5 per channel, 20 seeds (paper, Table 3: SWD std 0.4, 0.32, 0.5 MPa)."""
-    fits = [SwdEstimator().fit(simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=seed),
-                               bit_force, DT) for seed in range(20)]
+    fits = [SwdEstimator().fit(times(bit_force), bit_force,
+                               simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=seed))
+            for seed in range(20)]
     eps = np.array([f.intrinsic_energy_ for f in fits]) / 1e6
     vp, vs = np.array([f.vp_ for f in fits]), np.array([f.vs_ for f in fits])
     truth = float(intrinsic_energy_from_vp(rock.vp)) / 1e6

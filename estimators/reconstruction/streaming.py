@@ -56,7 +56,7 @@ class StreamingReconstructor(BaseEstimator):
     Parameters: ``well``; ``dt``, the sample interval (s); ``kernel_cells``, the backstepping kernel grid over
     the string; ``cutoff``, the causal low-pass cut-off (Hz), ``"auto"``
     (:func:`estimators.reconstruction.filtering.default_cutoff`) or None (no filtering); ``torsion``.
-    State after :meth:`reset` (the online protocol, :class:`estimators.base.OnlineEstimator`): ``dt_`` (s),
+    State after :meth:`reset` (the online protocol, :class:`estimators.online.OnlineEstimator`): ``dt_`` (s),
     ``cutoff_`` (Hz or None), ``filter_`` (the well's FIR matrix), ``sos_`` (the low-pass sections or None),
     ``delay_`` (samples) and ``latency_`` (s), see the module docstring; they are computed once per set of
     parameters.
