@@ -9,12 +9,15 @@ import numpy as np
 
 from estimators.well import _require as require
 
-__all__ = ["require", "positive", "samples", "finite_array", "record_step", "TIMESTAMP_JITTER"]
+__all__ = ["require", "positive", "samples", "finite_array", "record_step", "check_step", "TIMESTAMP_JITTER",
+           "UNIFORM_TOLERANCE"]
 
 #: A record is uniformly sampled when every time lies within this fraction of a sample of the uniform grid through
 #: its ends: timestamps rounded when written (976.6 Hz written to the microsecond is 0.05 % of a sample) pass, a
 #: missing sample or a jump of a tenth of one does not; a jitter this size moves a 20 Hz line's phase by 1.3 mrad.
 TIMESTAMP_JITTER = 1e-2
+#: Relative tolerance on a record's time step against the step an estimator was made or fitted for.
+UNIFORM_TOLERANCE = 1e-6
 
 
 def positive(value: float, field_name: str) -> float:
@@ -67,4 +70,13 @@ def record_step(t: np.ndarray) -> float:
             f"t[0] + k {step!r} s through the record's ends, allowed within {TIMESTAMP_JITTER:g} of a sample "
             "(timestamps rounded when written)"
         )
+    return step
+
+
+def check_step(t: np.ndarray, dt: float, whose: str) -> float:
+    """The step of the record ``t`` (:func:`record_step`, s), or ValueError unless it is ``dt`` (s, ``whose``, e.g.
+    "the fitted") within :data:`UNIFORM_TOLERANCE`."""
+    step = record_step(t)
+    if abs(step - dt) > UNIFORM_TOLERANCE * dt:
+        raise ValueError(f"t has step {step!r} s: allowed {whose} dt = {dt!r} s")
     return step

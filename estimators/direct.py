@@ -54,7 +54,7 @@ from scipy.signal import butter, sosfilt, sosfiltfilt, sosfreqz
 from scipy.stats import chi2
 from sklearn.base import BaseEstimator
 
-from estimators.checks import positive, record_step, require, samples
+from estimators.checks import check_step, positive, record_step, require, samples
 from estimators.reconstruction.noise import LinearNoise
 from estimators.well import Well
 
@@ -411,11 +411,14 @@ class OnlineDirectEstimator(BaseEstimator):
         covariance = noise.then(regressors, length=round(8.0 / (low * dt))).covariance()
         return np.array([covariance[0, 1], covariance[0, 0]])
 
-    def track(self, bit_force: np.ndarray, bit_velocity: np.ndarray) -> np.ndarray:
-        """Reset, then update with every sample: eps (Pa) after each sample."""
+    def track(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray) -> np.ndarray:
+        """Reset, then update with every sample of the record at the times t (s, of step ``dt``): eps (Pa) after
+        each sample."""
+        self.reset()  # checks dt first
+        check_step(t, self.dt, "the estimator's")
         bit_force = samples(bit_force, "bit_force", 3)
+        require(bit_force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", bit_force.size)
         bit_velocity = samples(bit_velocity, "bit_velocity", 3)
         require(bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force",
                 bit_velocity.size)
-        self.reset()
         return np.array([self.update(f, v) for f, v in zip(bit_force, bit_velocity, strict=True)])

@@ -43,7 +43,7 @@ import numpy as np
 from scipy.signal import butter, sosfilt, sosfilt_zi, sosfiltfilt, sosfreqz
 from sklearn.base import BaseEstimator
 
-from estimators.checks import positive, record_step, require, samples
+from estimators.checks import check_step, positive, record_step, require, samples
 from estimators.direct import MIN_SAMPLES, valid_runs
 from estimators.reconstruction.noise import LinearNoise, TopNoise, stack_noises
 from estimators.well import Well
@@ -429,10 +429,13 @@ class OnlineJointDirectEstimator(BaseEstimator):
                                                       float(self._sums[1] / n))
         return self._noise_covariance
 
-    def track(self, bit_force: np.ndarray, bit_velocity: np.ndarray, bit_torque: np.ndarray,
+    def track(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray, bit_torque: np.ndarray,
               bit_angular_velocity: np.ndarray, valid: np.ndarray | None = None) -> np.ndarray:
-        """Reset, then update with every sample: (n, 2) of (eps (Pa), w_f (N)) after each sample."""
+        """Reset, then update with every sample of the record at the times t (s, of step ``dt``): (n, 2) of
+        (eps (Pa), w_f (N)) after each sample."""
+        self.reset()  # checks dt first
+        check_step(t, self.dt, "the estimator's")
         arrays, mask = _check_signals(bit_force, bit_velocity, bit_torque, bit_angular_velocity, valid, 3)
-        self.reset()
+        require(arrays[0].size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", arrays[0].size)
         return np.array([self.update(*values, valid=bool(ok))
                          for *values, ok in zip(*arrays, mask, strict=True)])

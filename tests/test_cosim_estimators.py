@@ -79,8 +79,8 @@ def test_tracker_block_equals_the_estimator_on_the_streamed_record(fmu_path):
                                tracker={"window": 2.0}), fmu_path)
     force, velocity = result.streamed["bit_force_estimate"], result.streamed["bit_velocity_estimate"]
     finite = np.isfinite(force)
-    offline = OnlineDirectEstimator(result.scenario.well, result.scenario.step, 2.0).track(force[finite],
-                                                                                        velocity[finite])
+    offline = OnlineDirectEstimator(result.scenario.well, result.scenario.step, 2.0).track(
+        result.signals["t"][finite], force[finite], velocity[finite])
     np.testing.assert_array_equal(result.streamed["intrinsic_energy_estimate"][finite], offline)
 
 

@@ -77,7 +77,7 @@ def test_online_estimate_is_exact_noise_free(rock) -> None:
     """Once the band-pass's start has left the window the online eps is the rock's. The band-pass starts at rest
     while the bit already accelerates; that start decays as exp(-2 pi 0.3 Hz t / sqrt(2)) = exp(-1.33 t),
     below 1e-3 after 5 s, so the window is clean from 5 s + its 4 s on."""
-    track = OnlineDirectEstimator(WELL, DT, window=4.0).track(*bit_trajectory(rock.intrinsic_energy))
+    track = OnlineDirectEstimator(WELL, DT, window=4.0).track(TIME, *bit_trajectory(rock.intrinsic_energy))
     assert np.isnan(track[:1999]).all()  # half a window
     assert np.all(np.abs(track[TIME > 9.0] / rock.intrinsic_energy - 1.0) < 1e-3)
 
@@ -87,7 +87,7 @@ def test_online_estimate_ignores_the_constant_and_its_steps() -> None:
     w_f, or the bit velocity's offset after a formation change) leaves eps once the band-pass has settled."""
     force, velocity = bit_trajectory(57e6)
     force = force + np.where(TIME < 5.0, 0.0, 2.0e4)
-    track = OnlineDirectEstimator(WELL, DT, window=4.0).track(force, velocity)
+    track = OnlineDirectEstimator(WELL, DT, window=4.0).track(TIME, force, velocity)
     assert np.all(np.abs(track[TIME > 5.0 + 5.0 + 4.0] / 57e6 - 1.0) < 1e-3)  # the step's 5 s, the window
 
 
@@ -97,7 +97,7 @@ def test_online_estimate_forgets_the_old_rock_after_one_window() -> None:
     switch = 10.0
     rocks = paper_rocks()
     eps = np.where(TIME < switch, rocks["sandstone"].intrinsic_energy, rocks["granite"].intrinsic_energy)
-    track = OnlineDirectEstimator(WELL, DT, window=4.0).track(*bit_trajectory(eps))
+    track = OnlineDirectEstimator(WELL, DT, window=4.0).track(TIME, *bit_trajectory(eps))
     assert abs(track[round(switch / DT) - 1] / 57e6 - 1.0) < 1e-3
     assert np.all(np.abs(track[TIME >= switch + 3.5 + 4.0] / 175e6 - 1.0) < 1e-2)
 
@@ -106,7 +106,7 @@ def test_online_sample_by_sample_equals_track() -> None:
     force, velocity = bit_trajectory(11e6)
     online = OnlineDirectEstimator(WELL, DT, window=2.0).reset()
     last = [online.update(f, v) for f, v in zip(force[:3000], velocity[:3000], strict=True)][-1]
-    assert last == OnlineDirectEstimator(WELL, DT, window=2.0).track(force[:3000], velocity[:3000])[-1]
+    assert last == OnlineDirectEstimator(WELL, DT, window=2.0).track(TIME[:3000], force[:3000], velocity[:3000])[-1]
     assert online.samples_ == 2000
 
 
@@ -160,7 +160,7 @@ def test_snr_5_study(rock) -> None:
         rng = np.random.default_rng(seed)
         noisy = with_noise(force, 5.0, rng), with_noise(velocity, 5.0, rng)
         batch.append(DirectEstimator(WELL, cutoff=5.0).fit(TIME, *noisy).intrinsic_energy_ / 1e6)
-        online.append(OnlineDirectEstimator(WELL, DT).track(*noisy)[-1] / 1e6)
+        online.append(OnlineDirectEstimator(WELL, DT).track(TIME, *noisy)[-1] / 1e6)
     batch, online = np.array(batch), np.array(online)
     print(f"\n{rock.name} (true {rock.intrinsic_energy / 1e6:g} MPa): batch {batch.mean():.2f} / "
           f"{batch.std(ddof=1):.2f} MPa, online {online.mean():.2f} / {online.std(ddof=1):.2f} MPa")

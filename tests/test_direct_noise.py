@@ -157,7 +157,8 @@ def test_online_algorithm_2_at_snr_5_in_granite(records):
         streamed = np.array([reconstructor.update(f, v) for f, v in zip(*_noisy(result, seed), strict=True)])
         streamed = streamed[np.isfinite(streamed[:, 0])]
         for out, model in ((plain, None), (compensated, noise)):
-            out.append(OnlineDirectEstimator(scenario.well, DT, 10.0, (0.8, 1.25), model).track(*streamed.T)[-1])
+            online = OnlineDirectEstimator(scenario.well, DT, 10.0, (0.8, 1.25), model)
+            out.append(online.track(DT * np.arange(len(streamed)), *streamed.T)[-1])
     plain, compensated = np.array(plain), np.array(compensated)
     print(f"\ngranite online: plain {plain.mean() / 1e6:.1f}, compensated {compensated.mean() / 1e6:.1f} "
           f"+- {compensated.std(ddof=1) / 1e6:.1f} MPa")

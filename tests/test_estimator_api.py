@@ -163,3 +163,14 @@ def test_online_estimators_and_blocks_share_reset_and_update(name: str) -> None:
     again = np.array([estimator.update(*sample) for sample in stream], dtype=float)
     np.testing.assert_array_equal(again, first)
     assert np.isfinite(first[-1]).all()
+
+
+@pytest.mark.parametrize("name", ["OnlineDirectEstimator", "OnlineJointDirectEstimator"])
+def test_track_reads_a_record_of_the_estimators_step(name: str) -> None:
+    """track(t, signals...): a record as everywhere, its step the dt the online estimator was made for."""
+    t, force, velocity, torque, omega = _signals()
+    signals = (force, velocity) if name == "OnlineDirectEstimator" else (force, velocity, torque, omega)
+    tracked = INSTANCES[name]().track(t, *signals)
+    assert len(tracked) == t.size
+    with pytest.raises(ValueError, match=r"t has step 0\.002 s: allowed the estimator's dt = 0\.001 s"):
+        INSTANCES[name]().track(2 * t, *signals)

@@ -70,7 +70,7 @@ def test_online_fit_is_exact_on_the_model_and_sample_by_sample_equals_track() ->
     well = paper_well()
     signals = model_signals(well, n=6000)
     online = OnlineJointDirectEstimator(well, DT, window=4.0)
-    tracked = online.track(*signals)
+    tracked = online.track(times(6000), *signals)
     assert np.isnan(tracked[0, 0])
     assert tracked[-1, 0] == pytest.approx(EPS, rel=1e-4) and tracked[-1, 1] == pytest.approx(W_F, rel=1e-4)
     online.reset()
@@ -89,7 +89,7 @@ def test_invalid_samples_are_not_used() -> None:
     fit = JointDirectEstimator(well, edge=0.2).fit(times(12000), *signals, valid=valid)
     assert fit.intrinsic_energy_ == pytest.approx(EPS, rel=1e-4)
     assert fit.samples_ == 12000 - 1000 - 4 * 200
-    online = OnlineJointDirectEstimator(well, DT, window=4.0).track(*signals, valid=valid)
+    online = OnlineJointDirectEstimator(well, DT, window=4.0).track(times(12000), *signals, valid=valid)
     assert online[-1, 0] == pytest.approx(EPS, rel=1e-4)
 
 
@@ -202,7 +202,8 @@ def test_snr_5_study(full_run) -> None:
 def test_online_noise_free_on_the_simulators_bit_signals(run) -> None:
     rock, signals = run
     eps = paper_rocks()[rock].intrinsic_energy
-    tracked = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(*(signals[k] for k in BIT_SIGNALS))
+    tracked = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(signals["t"],
+                                                                             *(signals[k] for k in BIT_SIGNALS))
     batch = JointDirectEstimator(paper_well()).fit(signals["t"], *(signals[k] for k in BIT_SIGNALS))
     print(f"{rock}: online {100 * (tracked[-1, 0] / eps - 1):+.3f} %, batch "
           f"{100 * (batch.intrinsic_energy_ / eps - 1):+.3f} %")
@@ -221,7 +222,7 @@ def test_online_at_snr_5_on_the_simulators_bit_signals(run) -> None:
     online = OnlineJointDirectEstimator(paper_well(), DT, window=5.0,
                                         axial_noise=white_bit_noise(DT, variances[1], variances[0]),
                                         torsional_noise=white_bit_noise(DT, variances[3], variances[2]))
-    final = online.track(*noisy)[-1, 0]
-    reference = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(*clean)[-1, 0]
+    final = online.track(signals["t"], *noisy)[-1, 0]
+    reference = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(signals["t"], *clean)[-1, 0]
     print(f"{rock}: online at SNR 5 {100 * (final / eps - 1):+.2f} %, noise-free {100 * (reference / eps - 1):+.2f} %")
     assert abs(final / reference - 1) < TARGET

@@ -93,7 +93,7 @@ def test_times_at_any_uniform_rate_read_back_uniform(tmp_path):
 
     from cosim.engine.recorder import write_csv
     from cosim.measurements import read_measurements
-    from estimators.reconstruction.reconstructor import UNIFORM_TOLERANCE
+    from estimators.checks import UNIFORM_TOLERANCE
 
     for rate in (3000.0, 1024.0, 976.5625):
         t = 7.0 + np.arange(180_001) / rate

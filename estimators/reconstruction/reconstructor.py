@@ -59,7 +59,7 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from estimators.checks import record_step
+from estimators.checks import check_step, record_step
 from estimators.reconstruction.backstepping import wave_filter, well_filter
 from estimators.reconstruction.characteristics import (
     DEFAULT_SLIDING_MARGIN,
@@ -84,9 +84,6 @@ from estimators.reconstruction.noise import LinearNoise, StackedTopNoise, TopNoi
 from estimators.reconstruction.options import DEFAULT_SMOOTHER, METHODS, SMOOTHERS
 from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Well
-
-#: Relative tolerance on the time step of a record against the step a reconstructor was fitted for.
-UNIFORM_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -229,9 +226,7 @@ class BitReconstructor(BaseEstimator):
         and with torsion the bit torque (N m) and angular velocity (rad/s) from the top's."""
         check_is_fitted(self, "dt_")
         t = np.asarray(t, dtype=float)
-        dt = record_step(t)
-        if abs(dt - self.dt_) > UNIFORM_TOLERANCE * self.dt_:
-            raise ValueError(f"t has step {dt!r} s: allowed the fitted dt = {self.dt_!r} s (fit again for another dt)")
+        dt = check_step(t, self.dt_, "the fitted")
         force = _check_signal("top_force", "N", top_force, t.size)
         velocity = _check_signal("top_velocity", "m/s", top_velocity, t.size)
         twist = None
