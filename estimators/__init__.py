@@ -17,7 +17,9 @@ One API, scikit-learn's (every estimator subclasses ``sklearn.base.BaseEstimator
 * Online estimators (:class:`StreamingReconstructor`, :class:`OnlineDirectEstimator`,
   :class:`OnlineJointDirectEstimator`, :class:`SlidingSpectralEstimator`): ``Estimator(well, dt, **settings)``
   (the network's well is its model's), then ``reset()`` and one ``update(*sample)`` per sample, the protocol
-  :class:`estimators.online.OnlineEstimator`.
+  :class:`OnlineEstimator`.
+
+What the package holds:
 
 * the well: :class:`Well`, :class:`Section`, :class:`Survey`, :class:`Bha`, :class:`Bit`, :class:`Rock`;
 * bit-state reconstruction from the top signals (section 4): :class:`BitReconstructor` (a record),
@@ -35,7 +37,7 @@ One API, scikit-learn's (every estimator subclasses ``sklearn.base.BaseEstimator
 
 SI units everywhere: forces in N (positive in compression), velocities in m/s (positive
 downward), eps in Pa. Nothing here knows of the FMU or of co-simulation. Names are imported
-on first use (scikit-learn and CasADi only where needed).
+on first use (scikit-learn's model selection and networks, and CasADi, only where needed).
 """
 
 from __future__ import annotations
@@ -64,6 +66,8 @@ _EXPORTS = {
     "BitPosition": "estimators.swd",
     "SpectralModel": "estimators.spectral_ml",
     "SlidingSpectralEstimator": "estimators.spectral_online",
+    "OnlineEstimator": "estimators.online",
+    "record_step": "estimators.checks",
     "WellCalibrator": "estimators.calibration",
     "intrinsic_energy_from_vp": "estimators.rock_relations",
     "vp_from_intrinsic_energy": "estimators.rock_relations",
