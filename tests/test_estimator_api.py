@@ -74,7 +74,7 @@ INSTANCES = {
 def test_every_exported_estimator_is_listed_here() -> None:
     exported = {name for name in estimators.__all__ if name.endswith(("Estimator", "Reconstructor", "Model",
                                                                         "Calibrator"))}
-    assert exported == set(INSTANCES)
+    assert exported - {"OnlineEstimator"} == set(INSTANCES)  # the online protocol itself is no estimator
 
 
 @pytest.mark.parametrize("name", sorted(INSTANCES))
