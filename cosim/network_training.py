@@ -37,17 +37,16 @@ too, the training measures it as it measures the top force (:func:`measured_torq
 the top force sensor's SNR, seed [seed, 3]: 0 and 1 are the top signals', 2 the geophones'), so a
 training at the sensors' SNR has the torque at the same.
 
-Default ranges (:func:`default_ranges`): eps 5 to 250 MPa (sand's 11 to granite's
-175 with margin, log-uniform: equal density per decade) and w_f from 0.5 to 1.03
-times the scenario's. The upper bound keeps the bit drilling: w_f only shifts the
-steady state, v_s = (w0 + W_g + W_bha - w_f)/(a zeta eps/omega + D), while the
-fluctuation does not depend on it; in the paper's case at eps = 250 MPa, v_s is
-4.8 mm/s at w_f = 71.28 kN and the bit velocity swings +-3.6 mm/s about it, so w_f
-may grow by 3 % (v_s 4.1 mm/s, minimum bit velocity ~0.5 mm/s) and not 10 %
-(lift-off). :func:`check_ranges` refuses ranges whose corner (highest eps and
-w_f) has v_s <= 0 (:meth:`~estimators.well.Well.steady_velocity`); runs in which
-the bit still lifts off (``bit_drilling`` false) are dropped from training and
-counted.
+Default ranges (:func:`default_ranges`): eps 5 to 250 MPa (sand's 11 to granite's 175
+with margin, log-uniform: equal density per decade) and w_f from 0.5 to 1.03 times the
+scenario's. The upper bound keeps the bit drilling: w_f only shifts the steady state,
+v_s = (w0 + W_g + W_bha - w_f)/(a zeta eps/omega + D), while the fluctuation does not
+depend on it; in the paper's case at eps = 250 MPa, v_s is 4.8 mm/s at w_f = 71.28 kN
+and the drive's swing of the bit velocity about it is of the same order, so w_f may grow
+by 3 % (v_s 4.1 mm/s) and not 10 % (lift-off). :func:`check_ranges` refuses ranges whose
+corner (highest eps and w_f) has v_s <= 0
+(:meth:`~estimators.well.Well.steady_velocity`); runs in which the bit still lifts off
+(``bit_drilling`` false) are dropped from training and counted.
 
 Well uncertainty (``well_uncertainty`` = d > 0, the user's protocol of ``study mismatch``): each
 run's well is drawn too, every parameter the estimators are given (:data:`UNCERTAIN`: per
@@ -110,7 +109,7 @@ _FEATURES, _HIDDEN, _ALPHA = ("regressor__select__features", "regressor__mlp__hi
                               "regressor__mlp__alpha")
 #: The least cross-validated R^2 (mean over eps and w_f) of a network ``drillcosim train-ml`` writes without
 #: ``--force``: below it the network explains less than half the variance of what it estimates across its own
-#: training runs (too few runs, or a grid that does not fit them; docs/decisions.md, "Training").
+#: training runs (too few runs, or a grid that does not fit them; docs/decisions.md, "A poor network is not written").
 MIN_CV_R2 = 0.5
 #: Named hyper-parameter grids (all search the feature sets, :func:`grid_for` adds the torque's with torsion):
 #: "quick" for tests and tiny sets, "standard" (the default), "wide" (SpectralModel's own default: 3x as many

@@ -28,11 +28,8 @@ best estimate, refused (ValueError) only where no number is meaningful (eps <= 0
 * for the wall friction (:func:`friction_warnings`): the bit on bottom, rotation that is not steady.
 
 Point values. The measurement files and the studies sample the top force at its point
-values (:func:`cosim.simulation.point_samples`). Noise-free Algorithm 2 is then off by
-+0.02 / +0.01 / +0.00 % in sand, sandstone, granite with the simulator's interpolated
-input (the default), -1.5 / -0.9 / -0.7 % with held inputs, and +2.5 / -0.8 / -2.3 %
-when the held value is taken as the point value (half a step of lag against the
-velocity); measured.
+values (:func:`cosim.simulation.point_samples`): a held value taken as the point value lags
+the force half a step against the velocity, which biases Algorithm 2.
 """
 
 from __future__ import annotations
@@ -57,7 +54,7 @@ VP_INIT_SOURCES = ("xcorr", "direct", "ml")
 #: Below this share of valid samples (the string sliding) a record is mostly invalid: warned.
 MIN_VALID_FRACTION = 0.5
 #: Below this share of the bit balance's signal explained (noise taken out, :mod:`estimators.direct`) the fit
-#: explains little: warned. Measured at SNR 5, 60 s, on one rock 0.94 to 1.04, across a formation change 0.19 to 0.21.
+#: explains little: warned. One rock explains about all of it, a record across a formation change much less.
 MIN_EXPLAINED = 0.5
 #: The formation-change test's level: the segments disagree when X^2's p-value is under it and the largest
 #: segment eps exceeds the smallest by this factor (the paper's rocks differ by 3 or more; noise and model
@@ -66,11 +63,10 @@ CHANGE_P_VALUE = 1e-3
 CHANGE_RATIO = 1.25
 #: The friction window's bit is taken as on bottom when the weight on bit its marched force implies,
 #: w(L) + W_bha, exceeds this share of W_bha: off bottom it is 0 up to the static description's error
-#: (measured -0.06 kN of 126.4 kN on off_bottom.toml's window 20-35 s), on bottom the weight on bit (78 kN on
-#: stick_slip.toml's, 20-35 s).
+#: (off_bottom.toml's window), on bottom the weight on bit (stick_slip.toml's).
 ON_BOTTOM_SHARE = 0.2
 #: The friction fit explains little when the top torque's rms misfit exceeds this share of the wall's torque
-#: mu_k S (measured 0.4 % on off_bottom.toml's steady window, 27 % in stick_slip.toml's).
+#: mu_k S (a steady window is far under it, stick-slip far over it).
 MAX_TORQUE_MISFIT = 0.1
 
 
@@ -123,8 +119,7 @@ class ImplausibleEstimate(ValueError):
 def linear_options(options: Mapping[str, object] | None) -> dict[str, object]:
     """Algorithm 2's reconstruction: ``options`` (BitReconstructor keywords) without the Wiener smoother. Its
     gain depends on the record, so the noise it leaves cannot be taken out of the fit, while a linear
-    reconstruction's can (measured at SNR 5, paper's case, 20 s: plain least squares on the Wiener estimate
-    -7.8 / -0.5 / +4.6 % in sand, sandstone, granite; compensated on the linear one +0.3 / +0.7 / +1.6 %)."""
+    reconstruction's can (docs/decisions.md, "Errors in variables")."""
     return {**(options or {}), "smoother": None}
 
 

@@ -101,9 +101,9 @@ _DEFAULT_RECORD = RecordReconstruction("auto", None, 500)
 RECORD_BLOCKS = {"calibration": "calibration", "record": "record_reconstruction", "swd": "swd"}
 #: The record estimators that take the calibrated well.
 CALIBRATED = ("record", "swd")
-#: A run's peak memory per byte its recorders keep, about: the growth of the peak from a 2 s to a 120 s run,
-#: measured 4 for ``simulate`` and 10 to 13 for ``run`` (whose plots hold their points) on the default scenario
-#: with and without its estimators; the memory check (:func:`check_memory`) takes this bound.
+#: A run's peak memory per byte its recorders keep: a bound on the growth of the peak with the record's length,
+#: for ``simulate`` and for ``run`` (whose plots hold their points), with and without estimators; the memory
+#: check (:func:`check_memory`) takes this bound.
 PEAK_PER_RECORDED_BYTE = 16
 
 Figures = dict[str, tuple[object, str]]

@@ -1,9 +1,8 @@
 """One BLAS thread for the estimators' small matrix products.
 
 On a machine whose cores are busy, a second BLAS thread spinning after each small product costs more
-than it saves (measured: an SWD estimate at 41 ms of CPU with one thread against 73 ms with two; a
-150-run network fit 13 s against 121 s). The controller is made once per process: scanning the loaded
-libraries each call cost 2.6 ms an SWD estimate.
+than it saves (``python benchmarks/bench_swd.py`` gives an estimate's CPU time). The controller is made once
+per process: scanning the loaded libraries on each call would cost more than a small estimate.
 """
 
 from __future__ import annotations

@@ -36,12 +36,11 @@ heteroskedasticity and autocorrelation consistent (Newey-West, Bartlett weights 
 standard error of the slope: the equation error is coloured (the low-pass, the reconstruction's noise
 spectrum) and the regressor periodic, so the independent-sample formula would understate it by the
 correlation time. ``r_squared_`` is the plain R^2 = 1 - mean r^2 / var psi of (37), which the noise in psi
-holds down (0.06 in sand at SNR 5, where the noise is 90 % of var psi); ``explained_`` the share of psi's
+holds down (to near 0 where the noise is most of var psi); ``explained_`` the share of psi's
 signal the law explains, the noise taken out of both: 1 - (mean r^2 - var r~) / (var psi - R_psi_psi), with
 var r~ = R_psi_psi + 2 k eps R_phi_psi + k^2 eps^2 R_phi_phi (k = a zeta) the residual a right law leaves
 (NaN where the noise is over :data:`MAX_NOISE_SHARE` of var psi: the difference is then mostly noise;
-R^2 without a noise model). Measured at SNR 5, 60 s: 0.94 to 1.04 in granite and sandstone, 0.19 to 0.21
-across granite then sandstone.
+R^2 without a noise model). About 1 on one rock, much less across a formation change.
 """
 
 from __future__ import annotations
@@ -61,9 +60,7 @@ from estimators.well import Well
 MIN_SAMPLES = 10
 #: The formation-change test (module docstring): segments of at most SEGMENT s, none shorter than MIN_SEGMENT s
 #: (a record whose fitted window holds fewer than two is not tested); Bartlett window of the standard errors
-#: (s). Measured on the paper's case, 60 s at SNR 5, nine records of one rock (granite, sandstone, sand; 3
-#: seeds): X^2 with 5 degrees of freedom 2.3 to 8.8 (mean 4.7, chi^2(5)'s is 5); granite then sandstone at
-#: 20 s: 79 to 99.
+#: (s).
 SEGMENT = 10.0
 MIN_SEGMENT = 4.0
 HAC_LAG = 1.0
@@ -320,9 +317,7 @@ class OnlineDirectEstimator:
     least-squares fit of (37) with a constant until the old rock is forgotten; and exponential
     forgetting weighs a sample by its regressor power, so a rock that moves the bit more (sandstone
     against granite: 2 to 3 times the swing) keeps outweighing the new one for many memories.
-    Measured noise-free on the paper's case, sandstone -> granite at 20 s: exponential forgetting
-    with a 5 s memory was still 46 % low 20 s after the change; this estimator is within 1 %
-    once the window holds only the new rock. The band-pass removes the offset; the window
+    The band-pass removes the offset; the window
     forgets the old rock entirely after ``window`` seconds.
 
     Parameters: the well (a, zeta, omega, Mb), dt (s), window (s), band (Hz), noise (the noise model

@@ -1,4 +1,4 @@
-"""The string's kinetic wall friction mu_k from off-bottom rotation (issue 11 item 4; paper section 7.1).
+"""The string's kinetic wall friction mu_k from off-bottom rotation (paper section 7.1).
 
 With the bit off bottom (no torque on bit) and the string turning steadily at Omega and moving axially at
 a steady v (a slow rise, the driller's pick-up), each point slides at u = (v, r_o Omega) and every

@@ -17,13 +17,12 @@ v_s = (w0 + W_g + W_bha - w_f) / (a zeta eps/omega + D), so it carries eps and w
 
 The paper's second velocity peak is left out: in a simulation it is the free oscillation
 of the first string mode that the run's start (or a change of rock) sets off, whose gain
-depends on where that start lies in the record (0.0103 m/s in a 20 s record of sand and
-0.0050 in a 30 s one), not only on the rock, and which is noise once it has decayed; no
+depends on where that start lies in the record, not only on the rock, and which is noise once it has decayed; no
 scaling of the spectrum makes such a gain mean the same on every record
 (docs/decisions.md). The window's main lobe spans +-4 / T around the drive, so records
 must be long enough for it to clear the first mode (0.72-0.80 Hz in the paper's case, a
-1 Hz drive: T >= ~17 s); from there on the features agree to 1e-4 between records of
-20 to 60 s at 500 to 1234 Hz (FMU runs, noise-free). No resampling is needed: the
+1 Hz drive: T >= ~17 s); from there on the features do not depend on the record's length
+or rate (tests/test_ml_training.py). No resampling is needed: the
 features are read at physical frequencies in the signal's units, which the sample rate
 does not change. Which features help is left to cross-validation: the default grid
 searches over :data:`FEATURE_SETS` as well as network sizes, and
@@ -53,7 +52,7 @@ returns (eps (Pa), w_f (N)) of the whole record (one rock: for a record that cro
 formations, :class:`~estimators.spectral_online.SlidingSpectralEstimator`).
 
 Training domain. A network answers anything, also far outside what it was trained on
-(a record of another well read as this one's: 31 726 MPa, measured). The model keeps the
+(a record of another well read as this one's, orders of magnitude off). The model keeps the
 range of each feature and of each target over its training runs and refuses
 (``ValueError`` naming the feature) features, or predictions, that lie outside that range
 widened by :data:`DOMAIN_MARGIN` of its span on each side, and a drive whose frequency

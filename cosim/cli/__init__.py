@@ -1,8 +1,7 @@
 """The ``drillcosim`` command line: a registry of subcommands, filled by command modules.
 
 A command module registers its subcommands with :func:`command` when imported;
-:data:`COMMAND_MODULES` lists the modules ``main`` imports (later issues add theirs:
-reconstruct, estimate, study, train-ml). Any error becomes one line on stderr and
+:data:`COMMAND_MODULES` lists the modules ``main`` imports. Any error becomes one line on stderr and
 exit code 1 (``--traceback``, anywhere on the command line, shows the traceback
 instead); a usage error is one line too, with exit code 2. ``--version`` gives the
 installed package's version.

@@ -12,16 +12,9 @@ combine). The help text states the default :func:`reconstruction_options` applie
 
 Why the Wiener smoother by default: it measures the noise level of each top signal
 itself, so one default serves clean and noisy records (a level 60 dB or more below the
-signal is the record's resolution, round-off or quantisation, and passes unsmoothed). Measured on the paper's case
-in sand (20 s, 500 cells, 5 noise realizations), Q_ac of bit force / bit velocity, dB:
-
-=====================  ===========  ===========  ===========  ===========
-filter                 noise-free   SNR 10       SNR 5        SNR 1
-=====================  ===========  ===========  ===========  ===========
-none                   28.5 / 42.2  -19.2 / 1.0  -22.2 / -2.1 -29.2 / -9.0
-Butterworth 2.52 Hz    12.5 / 28.9  7.4 / 20.5   5.0 / 17.8   -1.6 / 11.1
-Wiener                 27.0 / 41.1  15.2 / 20.8  13.1 / 18.7  8.1 / 13.2
-=====================  ===========  ===========  ===========  ===========
+signal is the record's resolution, round-off or quantisation, and passes unsmoothed): a clean record keeps
+the unsmoothed quality and a noisy one gains where the Butterworth loses the clean record's
+(``python benchmarks/bench_reconstruction.py --noise`` compares the three).
 
 Its assumptions: additive white noise on the top signals and bit signals with
 negligible power above half the Nyquist frequency (true at 1 kHz; not for records

@@ -8,11 +8,10 @@ setpoint at 10 rad/s; every point of the string slides
 (:class:`estimators.reconstruction.BitReconstructor`), the valid mask, no smoother (noise-free).
 
 The truth. The FMU's lumped bit node carries half a cell of the wall's friction, so its bit outputs are off
-the continuum's by O(dx) (its bit torque by about 130 N m at 1000 cells, measured: first order in the
-cells); Q and Q_ac are therefore given twice: the reconstruction of the FMU's record at ``cells`` against
-its bit outputs, and the reconstruction of the Richardson record 2 y(2 cells) - y(cells) (every signal,
-top and bit, of a second run at twice the cells extrapolated with the first) against its bit signals: the
-grid-converged comparison, which the figures show.
+the continuum's by O(dx) (first order in the cells); Q and Q_ac are therefore given twice: the
+reconstruction of the FMU's record at ``cells`` against its bit outputs, and the reconstruction of the
+Richardson record 2 y(2 cells) - y(cells) (every signal, top and bit, of a second run at twice the cells
+extrapolated with the first) against its bit signals: the grid-converged comparison, which the figures show.
 """
 
 from __future__ import annotations

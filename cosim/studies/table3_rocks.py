@@ -4,8 +4,8 @@ Case: the default scenario (the paper's well, -855 kN + 4 kN at 1 Hz, 20 s, 500
 cells) drilling each rock of :func:`cosim.scenarios.loader.paper_rocks`, simulated once
 noise-free; then ``runs`` noisy runs per rock at ``snr`` (default 5, the paper's)
 on all signals: top force, top velocity, SWD traces (:mod:`cosim.studies.noisy_trials`).
-Reconstruction: ``options`` (the command line's default is the Wiener smoother, measured
-to give the better eps, see docs/decisions.md).
+Reconstruction: ``options`` (the command line's default is the Wiener smoother: docs/decisions.md,
+"Two filters, the Wiener smoother the default").
 
 Files in the output directory (:data:`FILES`, checked before the first run; earlier
 ones are replaced only with ``overwrite``): ``runs.csv`` (every run), ``table3.csv`` and

@@ -23,7 +23,7 @@ lengths, the survey, the mud and the bit exact), which separates what calibratio
 from what no top signal can tell (the bit's a, zeta, omega scale Algorithm 2's eps; the lengths
 and the survey place SWD's source).
 
-Targets (issue 12): at d = 10 %, each estimator's mean within :data:`MEAN_TARGET` of 57 MPa and
+Targets: at d = 10 %, each estimator's mean within :data:`MEAN_TARGET` of 57 MPa and
 its standard deviation at most half the paper's; every table row says which are met.
 """
 
@@ -44,7 +44,7 @@ from cosim.studies.worker_caches import frozen_options
 from estimators.well import Rock, Well
 
 #: The PRBS on the hook load of the calibration record (the mean is the study's): 2.5 kN keeps the bit
-#: drilling in sandstone (minimum bit velocity 6.5 mm/s, measured); a 20 ms clock puts its power up to
+#: drilling in sandstone (``study calibration-drive`` prints the least bit velocity); a 20 ms clock puts its power up to
 #: about 20 Hz, a 10 ms half-cosine ramp keeps the force smooth; period 511 x 20 ms = 10.22 s.
 CALIBRATION_DRIVE = {"kind": "prbs", "amplitude": 2.5e3, "clock": 0.02, "register": 9, "ramp": 0.01}
 #: Periods of the calibration record (its first ~50 s are the start-up transient the calibrator skips).
@@ -144,7 +144,7 @@ def _missing(name: str, group: str) -> str:
 
 
 def _target(row: dict, name: str, truth: float) -> str:
-    """Whether the algorithm meets issue 12's target: mean within 5 % of the truth and std at most half the
+    """Whether the algorithm meets the study's target: mean within 5 % of the truth and std at most half the
     paper's ("met", "missed: ...", or "" where there is no estimate or no paper value)."""
     mean, std, paper = row.get(f"{name}_mean"), row.get(f"{name}_std"), row.get(f"{name}_paper_std")
     if mean is None or not np.isfinite(mean) or paper is None or not np.isfinite(paper):

@@ -53,8 +53,7 @@ from estimators.reconstruction.fir import reach, shifted, split_lag
 from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Section, Well
 
-#: The marching's depth step with side friction is at most this long (m): a quarter of it moves the paper's
-#: bit torque by < 0.1 N m (docs/decisions.md, "Depth step").
+#: The marching's depth step with side friction is at most this long (m) (docs/decisions.md, "Depth step").
 DEFAULT_DEPTH_STEP = 10.0
 #: Largest number of samples of the slower wave per depth step.
 MAX_STEP_SAMPLES = 8

@@ -54,10 +54,8 @@ VALUE_ROUND_OFF = 1e-12
 #: relative variance of b / (1 + 2 (4/9 + 1/36)) independent ones.
 HANN_BIN_CORRELATION = 1.0 + 2.0 * (4.0 / 9.0 + 1.0 / 36.0)
 #: The reflection at each end of a record is about a line fitted to this long an end (s): half the period of the
-#: string's ~1 Hz motion, long enough to average the noise, short enough to follow the oscillation. Measured
-#: at SNR 5 (paper's case, 12 seeds, the force at the bit; docs/decisions.md): the 2 s fit of before drooped
-#: the last 0.1 s by -0.71 / -0.68 / -0.90 of the signal's std in sand / sandstone / granite (the interior's
-#: error: 0.09-0.2); 0.5 s leaves -0.09 / -0.44 / -0.41 with Q_ac no lower anywhere.
+#: string's ~1 Hz motion, long enough to average the noise, short enough to follow the oscillation
+#: (docs/decisions.md, "The smoother takes a floor only when it is flat").
 WIENER_ANCHOR = 0.5
 #: Spectral Wiener smoother: periodogram averaging width (Hz) and over-subtraction factor.
 WIENER_SMOOTHING = 0.5
@@ -149,7 +147,7 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     record's (Hann-windowed) periodogram is the noise's, flat: the lowest and the highest quarter of
     that band hold the same mean power to within their sampling spread. A clean record's upper band
     is the signal's own tail (or a simulator's numerical dynamics), which still falls across it;
-    taking it for noise made the smoother cut a clean estimate down to ~30-45 dB. So the floor is
+    taking it for noise would make the smoother cut a clean estimate. So the floor is
     accepted only if the two quarters' log ratio lies within :data:`NOISE_FLATNESS` spreads of 0
     (and is then the band's mean); otherwise the record shows no white noise above its signal,
     and the level returned is 0. (The smoother takes :func:`noise_to_smooth`: this level above the
