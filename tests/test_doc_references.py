@@ -165,6 +165,43 @@ def test_every_dotted_name_in_the_docs_resolves(doc):
     assert not broken, f"{doc.name}: {broken}"
 
 
+#: A cited section of a document: ``docs/model.md, "Noise"``, ``[decisions.md](decisions.md), "Depth step"``.
+SECTION_CITATION = re.compile(r"\b(\w+)\.md\)?,?\s+\"([^\"]+)\"")
+
+
+def _section_names(doc: Path) -> list[str]:
+    """The names a citation of ``doc`` may give: its headings and its bold paragraph labels (``**Name.**``)."""
+    text = doc.read_text()
+    headings = [line.lstrip("#").strip() for line in text.splitlines() if line.startswith("#")]
+    return headings + re.findall(r"\*\*([^*]+?)\.?\*\*", text)
+
+
+def section_citations() -> list[tuple[str, str, str]]:
+    """(citing file, cited document, cited name) of every section citation in the documents, the packages'
+    sources (Python, C, the embedded scenarios), the tests and the benchmarks."""
+    suffixes = {".py", ".c", ".h", ".toml"}
+    files = [*DOCS, *(path for folder in (*PACKAGES, "tests", "benchmarks")
+                      for path in sorted((ROOT / folder).rglob("*")) if path.suffix in suffixes)]
+    return [(str(path.relative_to(ROOT)), m.group(1), _one_line(m.group(2)))
+            for path in files for m in SECTION_CITATION.finditer(path.read_text())
+            if (ROOT / "docs" / f"{m.group(1)}.md").exists()]
+
+
+def _one_line(name: str) -> str:
+    """A name broken over lines of a comment (`` * `` in C, ``#`` or ``#:`` in Python) as one line."""
+    return " ".join(re.sub(r"\n\s*(?:\*|#:?)?", " ", name).split())
+
+
+def test_every_cited_section_exists():
+    """A citation names the start of a heading or a bold paragraph label of the document it cites."""
+    citations = section_citations()
+    assert len(citations) > 20, "the scan found too few citations: is the pattern broken?"
+    names = {doc: _section_names(ROOT / "docs" / f"{doc}.md") for doc in {doc for _, doc, _ in citations}}
+    broken = [f"{where}: {doc}.md, {name!r}" for where, doc, name in citations
+              if not any(section.startswith(name) for section in names[doc])]
+    assert not broken, broken
+
+
 @pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
 def test_every_repository_path_in_the_docs_exists(doc):
     roots = (*PACKAGES, "docs", "tests", "benchmarks", ".ci")

@@ -1,5 +1,5 @@
 """Grid convergence against a finer grid, at the order the scheme predicts (docs/model.md,
-"Numerics"). Each grid is driven by the continuous input at its own internal steps
+"How the FMU solves it"). Each grid is driven by the continuous input at its own internal steps
 (``lookahead_run``), so that the differences are the scheme's, not those of an input
 sampled at other instants; the input rises smoothly from the steady state,
 w0(t) = mean + A (1 - cos(2 pi f t)) / 2, so that no kink limits the order.

@@ -1,9 +1,9 @@
-"""Algorithm 3 with the top torque's features (issue 11 item 3): plumbing, refusal, and the SNR 5 figures.
+"""Algorithm 3 with the top torque's features: plumbing, refusal, and the SNR 5 figures.
 
 The reduced tests train on a small torsional sweep (the paper's well twisting, top drive at 10 rad/s, 20 s
 records at 200 cells, SNR 5) and check what the torque adds: its features in the training set and the
 model, a torsional model refusing an axial record and an axial model a torsional one. The slow study
-(docs/decisions.md, "Algorithm 3 with the torque") trains the network with and without the torque's
+(docs/decisions.md, "Torque features") trains the network with and without the torque's
 features on the same runs and reads the three rocks at SNR 5.
 """
 
