@@ -44,8 +44,9 @@ import numpy as np
 from estimators.direct import DirectEstimator, Segment
 from estimators.friction import FrictionEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
-from estimators.reconstruction import BitEstimate, BitReconstructor
+from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
 from estimators.reconstruction.noise import LinearNoise, stack_noises
+from estimators.reconstruction.options import default_method
 from estimators.rock_relations import vp_from_intrinsic_energy
 from estimators.swd import BitPosition, SwdEstimator, SwdRecord
 from estimators.well import Well
@@ -207,6 +208,21 @@ def change_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
             "change and fit each part alone"]
 
 
+def bit_change_warnings(well: Well, bit: BitEstimate) -> list[str]:
+    """:func:`change_warnings` of Algorithm 2 fitted on a bit estimate (its valid samples, its noise taken out when
+    it carries its model): the check of one rock for the estimators that assume it without a test of their own."""
+    fit = DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise, bit.valid)
+    return change_warnings(fit, float(bit.t[0]))
+
+
+def record_change_warnings(well: Well, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> list[str]:
+    """:func:`bit_change_warnings` on the linear reconstruction of a record (t s, top force N, top velocity m/s;
+    the characteristics for a well with side friction): for Algorithm 3, whose features are the whole record's."""
+    options = linear_options({"method": default_method(well.friction.static > 0.0)})
+    bit = BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity)
+    return bit_change_warnings(well, bit)
+
+
 def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None,
                            axial_noise: LinearNoise | None) -> list[str]:
     """The formation-change test of the joint fit, on its axial balance (:class:`DirectEstimator` on the same
@@ -320,9 +336,9 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
     """
     if vp_init_from not in VP_INIT_SOURCES:
         raise ValueError(f"vp_init_from = {vp_init_from!r} is out of range: allowed one of {VP_INIT_SOURCES}")
+    bit, warnings = record_span(well, bit, record)
     began = time.perf_counter()
     estimator = SwdEstimator()
-    warnings = []
     if vp_init_from != "xcorr":
         if vp_init_from == "ml" and ml_intrinsic_energy is None:
             raise ValueError("vp_init_from = 'ml' needs the network's estimate (a trained model)")
@@ -336,6 +352,30 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
                                   f"{vp_from_intrinsic_energy(0.0):.0f} m/s): physically impossible")
     return RockEstimate(estimator.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         vp=estimator.vp_, vs=estimator.vs_, vp_init=estimator.vp_init_, warnings=tuple(warnings))
+
+
+def record_span(well: Well, bit: BitEstimate, record: SwdRecord) -> tuple[BitEstimate, list[str]]:
+    """The bit estimate over the seconds the SWD record was made from (its ``span``), and the warnings: the
+    estimate covers less of the span than the reconstruction's travel time at each end takes from it (a
+    ValueError when it covers none of it); or, for a record that
+    states no span, a formation change inside the estimate (Algorithm 2's segments disagree), whose bit
+    force then mixes two rocks' into the wavelet of a gather made in one."""
+    if record.span is None:
+        return bit, [f"the SWD record states no span and the measurements change rock: Algorithm 1's wavelet is "
+                     f"the bit force of the whole record ({w})" for w in bit_change_warnings(well, bit)]
+    first, last = record.span
+    half = _step(bit) / 2.0
+    inside = (bit.t >= first - half) & (bit.t <= last + half)
+    if not inside.any():
+        raise ValueError(f"the SWD record's span {first:g} to {last:g} s lies outside the reconstructed bit force "
+                         f"({bit.t[0]:g} to {bit.t[-1]:g} s): the measurements of another time or run?")
+    cut = dataclasses.replace(bit, **{f.name: getattr(bit, f.name)[inside] for f in dataclasses.fields(bit)
+                                      if isinstance(getattr(bit, f.name), np.ndarray)})
+    covered = float(cut.t[-1]) - float(cut.t[0])
+    if covered >= last - first - 2.0 * well.travel_time - 2.0 * half:  # what a record ending with the span loses
+        return cut, []
+    return cut, [f"the reconstructed bit force covers {covered:g} s of the SWD record's span ({first:g} to {last:g} "
+                 f"s): the measurements end or begin inside it"]
 
 
 #: How far the bit position of an SWD record may lie from the well's (m, and rad of inclination): the record
