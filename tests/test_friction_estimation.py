@@ -161,7 +161,7 @@ def test_snr_5(off_bottom, viscous):
 @pytest.mark.slow
 @pytest.mark.parametrize("viscous", ["model", "fit"])
 def test_snr_5_study(off_bottom, viscous):
-    """The figures of docs/decisions.md: 20 seeds."""
+    """The figures of docs/studies.md: 20 seeds."""
     snr_5(off_bottom, viscous, 20)
 
 

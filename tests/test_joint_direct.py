@@ -129,7 +129,7 @@ def run(request):
 
 @pytest.fixture(scope="module", params=["sand", "sandstone", "granite"])
 def full_run(request):
-    """The figures of docs/decisions.md: 20 s at 500 cells."""
+    """The figures of docs/studies.md: 20 s at 500 cells."""
     return request.param, simulated(request.param, 20.0, 500)
 
 
@@ -188,7 +188,7 @@ def test_snr_5_on_the_bit_signals(run) -> None:
 
 @pytest.mark.slow
 def test_snr_5_study(full_run) -> None:
-    """40 seeds (20 s, 500 cells; docs/decisions.md): the mean within 3 % and the spread below the axial-only
+    """40 seeds (20 s, 500 cells; docs/studies.md): the mean within 3 % and the spread below the axial-only
     fit's on the same noise."""
     joint, single = snr_5_comparison(full_run, range(40))
     assert joint.std() < single.std()

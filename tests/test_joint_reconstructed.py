@@ -6,7 +6,7 @@ granite (11, 57, 175 MPa), with a std below the axial-only direct estimator's on
 signals are reconstructed from the noisy top ones by the linear characteristics (no Wiener smoother), with the
 wall's friction when the well has it (its valid mask, the marching's noise linearized about steady sliding),
 and both fits take the reconstruction's noise models out (errors in variables). One noise-free FMU run per
-rock; the seeds draw the noise (docs/decisions.md).
+rock; the seeds draw the noise (docs/studies.md).
 """
 
 from __future__ import annotations
@@ -100,7 +100,7 @@ ROCKS = ["sand", "sandstone", "granite"]
 @pytest.mark.slow
 @pytest.mark.parametrize("rock", ROCKS)
 def test_snr_5_study_without_side_friction(rock) -> None:
-    """The issue's target, 20 seeds, 20 s at 500 cells, torsion without side friction (docs/decisions.md)."""
+    """The issue's target, 20 seeds, 20 s at 500 cells, torsion without side friction (docs/studies.md)."""
     well, signals = simulated(rock, 20.0, 500, NO_FRICTION)
     joint, axial = fits(well, signals, range(20))
     print(summary(rock, joint, axial))
@@ -158,16 +158,16 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
 def friction_study(rock: str) -> tuple[np.ndarray, np.ndarray]:
     """The study with the paper's side friction: 20 seeds, 20 s at 1000 cells (at 500 the FMU's own grid error
     against the continuum the reconstruction marches moves the noise-free sand estimate by +10 %:
-    docs/decisions.md)."""
+    docs/studies.md)."""
     well, signals = simulated(rock, 20.0, 1000, PAPER_FRICTION)
     joint, axial = fits(well, signals, range(20))
     print(summary(rock, joint, axial))
     return joint, axial
 
 
-#: Where the mean target is missed with the paper's side friction (docs/decisions.md).
+#: Where the mean target is missed with the paper's side friction (docs/studies.md).
 MEAN_MISSED = pytest.mark.xfail(strict=True, reason="in sand the torque balance's eps signal is a tenth of its "
-                                "noise, and the compensation misses by -10 % (docs/decisions.md)")
+                                "noise, and the compensation misses by -10 % (docs/studies.md)")
 
 
 @pytest.mark.slow
@@ -178,9 +178,9 @@ def test_snr_5_study_with_side_friction_mean(rock) -> None:
     assert abs(joint.mean() / paper_rocks()[rock].intrinsic_energy - 1) < TARGET
 
 
-#: Where the spread target is missed with the paper's side friction (docs/decisions.md).
+#: Where the spread target is missed with the paper's side friction (docs/studies.md).
 SPREAD_MISSED = pytest.mark.xfail(strict=True, reason="with the wall's friction the bit torque is mostly noise at "
-                                  "SNR 5 on the top (docs/decisions.md): the joint spread is not below the axial one")
+                                  "SNR 5 on the top (docs/studies.md): the joint spread is not below the axial one")
 
 
 @pytest.mark.slow

@@ -151,7 +151,7 @@ def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu
 
 
 # The slow studies: the standard grid, the three rocks at SNR 5, 30 draws; 400 runs of 20 s at 500 cells
-# without side friction, 300 at 200 cells with the paper's (a run costs ~15 times more: docs/decisions.md).
+# without side friction, 300 at 200 cells with the paper's (a run with friction costs many times more).
 STUDY_DRAWS, SNR = 30, 5.0
 PAPER_FRICTION = {"friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}}
 STUDIES = {"no side friction": (torsion_scenario(20.0, 500), 400),

@@ -76,7 +76,7 @@ def test_bad_sizes_are_one_line_errors(capsys):
 
 @pytest.mark.slow
 def test_rock_table_full_size(tmp_path):
-    """Table 3 at the paper's size; prints it. Asserts the targets this build meets (README, docs/decisions.md)."""
+    """Table 3 at the paper's size; prints it. Asserts the targets this build meets (README, docs/studies.md)."""
     assert main(["study", "rock-table", "-o", str(tmp_path)]) == 0
     for row in _table(tmp_path / "table3.csv"):
         assert float(row["swd_std"]) <= float(row["swd_paper_std"])
@@ -85,7 +85,7 @@ def test_rock_table_full_size(tmp_path):
 
 @pytest.mark.slow
 def test_mismatch_full_size(tmp_path):
-    """Both protocols at the paper's size (hours on 2 cores); the tables are in docs/decisions.md."""
+    """Both protocols at the paper's size (hours on 2 cores); the tables are in docs/studies.md."""
     assert main(["study", "mismatch", "-o", str(tmp_path)]) == 0
     assert len(_table(tmp_path / "runs.csv")) == 3 * 75
     assert len(_table(tmp_path / "user_runs.csv")) == 4 * 75
