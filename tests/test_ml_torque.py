@@ -1,9 +1,9 @@
-"""Algorithm 3 with the top torque's features (issue 11 item 3): plumbing, refusal, and the SNR 5 figures.
+"""Algorithm 3 with the top torque's features: plumbing, refusal, and the SNR 5 figures.
 
 The reduced tests train on a small torsional sweep (the paper's well twisting, top drive at 10 rad/s, 20 s
 records at 200 cells, SNR 5) and check what the torque adds: its features in the training set and the
 model, a torsional model refusing an axial record and an axial model a torsional one. The slow study
-(docs/decisions.md, "Algorithm 3 with the torque") trains the network with and without the torque's
+(docs/decisions.md, "Torque features") trains the network with and without the torque's
 features on the same runs and reads the three rocks at SNR 5.
 """
 
@@ -151,7 +151,7 @@ def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu
 
 
 # The slow studies: the standard grid, the three rocks at SNR 5, 30 draws; 400 runs of 20 s at 500 cells
-# without side friction, 300 at 200 cells with the paper's (a run costs ~15 times more: docs/decisions.md).
+# without side friction, 300 at 200 cells with the paper's (a run with friction costs many times more).
 STUDY_DRAWS, SNR = 30, 5.0
 PAPER_FRICTION = {"friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}}
 STUDIES = {"no side friction": (torsion_scenario(20.0, 500), 400),
