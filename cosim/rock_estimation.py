@@ -28,11 +28,8 @@ best estimate, refused (ValueError) only where no number is meaningful (eps <= 0
 * for the wall friction (:func:`friction_warnings`): the bit on bottom, rotation that is not steady.
 
 Point values. The measurement files and the studies sample the top force at its point
-values (:func:`cosim.simulation.point_samples`). Noise-free Algorithm 2 is then off by
-+0.02 / +0.01 / +0.00 % in sand, sandstone, granite with the simulator's interpolated
-input (the default), -1.5 / -0.9 / -0.7 % with held inputs, and +2.5 / -0.8 / -2.3 %
-when the held value is taken as the point value (half a step of lag against the
-velocity); measured.
+values (:func:`cosim.simulation.point_samples`): a held value taken as the point value lags
+the force half a step against the velocity, which biases Algorithm 2.
 """
 
 from __future__ import annotations
@@ -50,6 +47,7 @@ from estimators.friction import FrictionEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
 from estimators.reconstruction import BitEstimate, BitReconstructor
 from estimators.reconstruction.noise import LinearNoise, stack_noises
+from estimators.reconstruction.options import default_method
 from estimators.rock_relations import vp_from_intrinsic_energy
 from estimators.swd import BitPosition, SwdEstimator, SwdRecord
 from estimators.well import Well
@@ -58,7 +56,7 @@ VP_INIT_SOURCES = ("xcorr", "direct", "ml")
 #: Below this share of valid samples (the string sliding) a record is mostly invalid: warned.
 MIN_VALID_FRACTION = 0.5
 #: Below this share of the bit balance's signal explained (noise taken out, :mod:`estimators.direct`) the fit
-#: explains little: warned. Measured at SNR 5, 60 s, on one rock 0.94 to 1.04, across a formation change 0.19 to 0.21.
+#: explains little: warned. One rock explains about all of it, a record across a formation change much less.
 MIN_EXPLAINED = 0.5
 #: The formation-change test's level: the segments disagree when X^2's p-value is under it and the largest
 #: segment eps exceeds the smallest by this factor (the paper's rocks differ by 3 or more; noise and model
@@ -67,11 +65,10 @@ CHANGE_P_VALUE = 1e-3
 CHANGE_RATIO = 1.25
 #: The friction window's bit is taken as on bottom when the weight on bit its marched force implies,
 #: w(L) + W_bha, exceeds this share of W_bha: off bottom it is 0 up to the static description's error
-#: (measured -0.06 kN of 126.4 kN on off_bottom.toml's window 20-35 s), on bottom the weight on bit (78 kN on
-#: stick_slip.toml's, 20-35 s).
+#: (off_bottom.toml's window), on bottom the weight on bit (stick_slip.toml's).
 ON_BOTTOM_SHARE = 0.2
 #: The friction fit explains little when the top torque's rms misfit exceeds this share of the wall's torque
-#: mu_k S (measured 0.4 % on off_bottom.toml's steady window, 27 % in stick_slip.toml's).
+#: mu_k S (a steady window is far under it, stick-slip far over it).
 MAX_TORQUE_MISFIT = 0.1
 
 
@@ -124,8 +121,7 @@ class ImplausibleEstimate(ValueError):
 def linear_options(options: Mapping[str, object] | None) -> dict[str, object]:
     """Algorithm 2's reconstruction: ``options`` (BitReconstructor keywords) without the Wiener smoother. Its
     gain depends on the record, so the noise it leaves cannot be taken out of the fit, while a linear
-    reconstruction's can (measured at SNR 5, paper's case, 20 s: plain least squares on the Wiener estimate
-    -7.8 / -0.5 / +4.6 % in sand, sandstone, granite; compensated on the linear one +0.3 / +0.7 / +1.6 %)."""
+    reconstruction's can (docs/decisions.md, "Errors in variables")."""
     return {**(options or {}), "smoother": None}
 
 
@@ -210,6 +206,21 @@ def change_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
     return [f"eps changes along the record beyond its noise ({pieces}; p = {fit.change_p_value_:.1g}): a formation "
             "change inside the window? The fit assumes one rock, so its eps is none of them: cut the record at the "
             "change and fit each part alone"]
+
+
+def bit_change_warnings(well: Well, bit: BitEstimate) -> list[str]:
+    """:func:`change_warnings` of Algorithm 2 fitted on a bit estimate (its valid samples, its noise taken out when
+    it carries its model): the check of one rock for the estimators that assume it without a test of their own."""
+    fit = DirectEstimator(well).fit(bit.t, bit.bit_force, bit.bit_velocity, bit.noise, bit.valid)
+    return change_warnings(fit, float(bit.t[0]))
+
+
+def record_change_warnings(well: Well, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray) -> list[str]:
+    """:func:`bit_change_warnings` on the linear reconstruction of a record (t s, top force N, top velocity m/s;
+    the characteristics for a well with side friction): for Algorithm 3, whose features are the whole record's."""
+    options = linear_options({"method": default_method(well.friction.static > 0.0)})
+    bit = BitReconstructor(well, **options).fit(t).reconstruct(t, top_force, top_velocity)
+    return bit_change_warnings(well, bit)
 
 
 def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None,
@@ -326,9 +337,9 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
     """
     if vp_init_from not in VP_INIT_SOURCES:
         raise ValueError(f"vp_init_from = {vp_init_from!r} is out of range: allowed one of {VP_INIT_SOURCES}")
+    bit, warnings = record_span(well, bit, record)
     began = time.perf_counter()
     estimator = SwdEstimator()
-    warnings = []
     if vp_init_from != "xcorr":
         if vp_init_from == "ml" and ml_intrinsic_energy is None:
             raise ValueError("vp_init_from = 'ml' needs the network's estimate (a trained model)")
@@ -342,6 +353,30 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
                                   f"{vp_from_intrinsic_energy(0.0):.0f} m/s): physically impossible")
     return RockEstimate(estimator.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         vp=estimator.vp_, vs=estimator.vs_, vp_init=estimator.vp_init_, warnings=tuple(warnings))
+
+
+def record_span(well: Well, bit: BitEstimate, record: SwdRecord) -> tuple[BitEstimate, list[str]]:
+    """The bit estimate over the seconds the SWD record was made from (its ``span``), and the warnings: the
+    estimate covers less of the span than the reconstruction's travel time at each end takes from it (a
+    ValueError when it covers none of it); or, for a record that
+    states no span, a formation change inside the estimate (Algorithm 2's segments disagree), whose bit
+    force then mixes two rocks' into the wavelet of a gather made in one."""
+    if record.span is None:
+        return bit, [f"the SWD record states no span and the measurements change rock: Algorithm 1's wavelet is "
+                     f"the bit force of the whole record ({w})" for w in bit_change_warnings(well, bit)]
+    first, last = record.span
+    half = record_step(bit.t) / 2.0
+    inside = (bit.t >= first - half) & (bit.t <= last + half)
+    if not inside.any():
+        raise ValueError(f"the SWD record's span {first:g} to {last:g} s lies outside the reconstructed bit force "
+                         f"({bit.t[0]:g} to {bit.t[-1]:g} s): the measurements of another time or run?")
+    cut = dataclasses.replace(bit, **{f.name: getattr(bit, f.name)[inside] for f in dataclasses.fields(bit)
+                                      if isinstance(getattr(bit, f.name), np.ndarray)})
+    covered = float(cut.t[-1]) - float(cut.t[0])
+    if covered >= last - first - 2.0 * well.travel_time - 2.0 * half:  # what a record ending with the span loses
+        return cut, []
+    return cut, [f"the reconstructed bit force covers {covered:g} s of the SWD record's span ({first:g} to {last:g} "
+                 f"s): the measurements end or begin inside it"]
 
 
 #: How far the bit position of an SWD record may lie from the well's (m, and rad of inclination): the record

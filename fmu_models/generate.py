@@ -22,8 +22,15 @@ from fmu_models.metadata import fmu_metadata
 #: The C file each FMI version compiles: one translation unit, which includes the model
 #: and the slave (INCLUDED_FILES) so that every internal function is static.
 SOURCE_FILES = {2: ("fmi2_functions.c",), 3: ("fmi3_functions.c",)}
+#: The model's files (``fmu_models/drillstring/``): ``model.c`` and ``model.h`` (its interface
+#: to the FMI layer), and one file per concern that ``model.c`` includes.
+MODEL_FILES = ("model.c", "model.h", "survey.c", "checks.c", "grid.c", "transport.c", "friction.c", "top.c", "bit.c",
+               "bodies.c", "steady_state.c", "step.c", "outputs.c")
+#: The FMI layer's files (``fmu_models/``) that the compiled file includes: the slave's state
+#: machine, its FMU states and their serialization, the portable math.
+LAYER_FILES = ("slave.c", "slave.h", "slave_state.c", "fmu_math.h")
 #: The files the compiled file includes, beside it in ``sources/`` (with the generated model_variables.h).
-INCLUDED_FILES = ("model.c", "model.h", "slave.c", "slave.h", "fmu_math.h")
+INCLUDED_FILES = MODEL_FILES + LAYER_FILES
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 
 _CAUSALITY_C = {
@@ -113,10 +120,11 @@ def _c_start(v: Variable, starts: Mapping[str, StartValue]) -> str:
 def c_header(guid: str, fingerprint: str, start_values: StartValues | None = None) -> str:
     """The text of ``model_variables.h``.
 
-    Two parts: the table every FMU of this layout has (``FMU_*``: identity, counts,
-    name, causality and start of each variable, the Real inputs), which is all the FMI
-    layer (slave.c, fmi2/fmi3_functions.c) reads; and the model's own names (``DS_*``:
-    the index of each variable and the table sizes), which only the model uses.
+    Two parts: the table every FMU of this layout has (``FMU_*``: identity, the limits of
+    the FMI layer, counts, name, causality and start of each variable, the Real inputs),
+    which is all the FMI layer (slave.c, slave_state.c, fmi2/fmi3_functions.c) reads; and
+    the model's own names (``DS_*``: the index of each variable and the table sizes), which
+    only the model uses. Every limit is the variable table's (``variables.MAX_*``).
     """
     starts = resolve_start_values(start_values)
     real_inputs = [i for i, v in enumerate(_of_type("Real")) if v.causality == "input"]
@@ -130,6 +138,9 @@ def c_header(guid: str, fingerprint: str, start_values: StartValues | None = Non
         f"#define FMU_GUID {_c_string(guid)}",
         f"#define FMU_STATE_FINGERPRINT {_c_string(fingerprint)}  /* serialized states: the table and sources */",
         f"#define FMU_VR_TIME {table.TIME_VALUE_REFERENCE}  /* FMI 3.0: the independent variable */",
+        f"#define FMU_MAX_INPUT_ORDER {table.MAX_INPUT_ORDER}  /* FMI 2 input derivatives: orders 1 to this */",
+        f"#define FMU_MAX_STEPS {float(table.MAX_INTERNAL_STEPS)!r}  /* internal steps from the start time, "
+        "at most */",
         "",
         "typedef enum { FMU_PARAMETER, FMU_CALCULATED_PARAMETER, FMU_INPUT, FMU_OUTPUT } FmuCausality;",
         "typedef struct { const char *name; FmuCausality causality; double start; } FmuVariableInfo;",
@@ -154,6 +165,7 @@ def c_header(guid: str, fingerprint: str, start_values: StartValues | None = Non
         f"#define DS_MAX_SECTIONS {table.MAX_SECTIONS}",
         f"#define DS_MAX_SURVEY_POINTS {table.MAX_SURVEY_POINTS}",
         f"#define DS_MAX_CELLS {table.MAX_CELLS}",
+        f"#define DS_CFL_WARNING {table.CFL_WARNING!r}  /* a section below this CFL is reported */",
     ]
     for kind in ("Real", "Integer", "Boolean"):
         prefix = _TYPE_PREFIX[kind]
