@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from cosim.geophones import GeophoneArray, scenario_record
-from cosim.rock_estimation import estimate_direct, estimate_swd, reconstruct
+from cosim.rock_estimation import estimate_direct, estimate_swd, reconstruct, record_span
 from cosim.scenarios.loader import load_scenario, paper_case, paper_rocks
 from cosim.simulation import simulate
 from cosim.studies.noisy_trials import rock_scenario
@@ -63,8 +63,9 @@ def test_swd_recovers_vp_vs_and_eq31_of_vp(cases, name):
 
 
 def test_swd_started_from_the_direct_estimate(cases):
+    """The start is Algorithm 2 on the bit force Algorithm 1 reads: the estimate over the record's span."""
     scenario, _, bit, record = cases["sandstone"]
-    direct = estimate_direct(scenario.well, bit)
+    direct = estimate_direct(scenario.well, record_span(scenario.well, bit, record)[0])
     fused = estimate_swd(scenario.well, bit, record, vp_init_from="direct")
     assert fused.vp_init == pytest.approx(float(vp_from_intrinsic_energy(direct.intrinsic_energy)), rel=1e-12)
     assert fused.vp == pytest.approx(estimate_swd(scenario.well, bit, record).vp, rel=1e-6)
