@@ -36,12 +36,11 @@ heteroskedasticity and autocorrelation consistent (Newey-West, Bartlett weights 
 standard error of the slope: the equation error is coloured (the low-pass, the reconstruction's noise
 spectrum) and the regressor periodic, so the independent-sample formula would understate it by the
 correlation time. ``r_squared_`` is the plain R^2 = 1 - mean r^2 / var psi of (37), which the noise in psi
-holds down (0.06 in sand at SNR 5, where the noise is 90 % of var psi); ``explained_`` the share of psi's
+holds down (to near 0 where the noise is most of var psi); ``explained_`` the share of psi's
 signal the law explains, the noise taken out of both: 1 - (mean r^2 - var r~) / (var psi - R_psi_psi), with
 var r~ = R_psi_psi + 2 k eps R_phi_psi + k^2 eps^2 R_phi_phi (k = a zeta) the residual a right law leaves
 (NaN where the noise is over :data:`MAX_NOISE_SHARE` of var psi: the difference is then mostly noise;
-R^2 without a noise model). Measured at SNR 5, 60 s: 0.94 to 1.04 in granite and sandstone, 0.19 to 0.21
-across granite then sandstone.
+R^2 without a noise model). About 1 on one rock, much less across a formation change.
 """
 
 from __future__ import annotations
@@ -52,8 +51,9 @@ import casadi as ca
 import numpy as np
 from scipy.signal import butter, sosfilt, sosfiltfilt, sosfreqz
 from scipy.stats import chi2
+from sklearn.base import BaseEstimator
 
-from estimators._input_checks import positive, require, samples
+from estimators.checks import check_step, positive, record_step, require, samples
 from estimators.reconstruction.noise import LinearNoise
 from estimators.well import Well
 
@@ -61,9 +61,7 @@ from estimators.well import Well
 MIN_SAMPLES = 10
 #: The formation-change test (module docstring): segments of at most SEGMENT s, none shorter than MIN_SEGMENT s
 #: (a record whose fitted window holds fewer than two is not tested); Bartlett window of the standard errors
-#: (s). Measured on the paper's case, 60 s at SNR 5, nine records of one rock (granite, sandstone, sand; 3
-#: seeds): X^2 with 5 degrees of freedom 2.3 to 8.8 (mean 4.7, chi^2(5)'s is 5); granite then sandstone at
-#: 20 s: 79 to 99.
+#: (s).
 SEGMENT = 10.0
 MIN_SEGMENT = 4.0
 HAC_LAG = 1.0
@@ -199,7 +197,7 @@ def _segment_bounds(times: np.ndarray, dt: float) -> list[np.ndarray]:
     return [m for m in masks if m.sum() * dt >= MIN_SEGMENT]
 
 
-class DirectEstimator:
+class DirectEstimator(BaseEstimator):
     """Algorithm 2 in batch: eps and C from a record of the (reconstructed) bit force and velocity.
 
     Parameters: the well (Mb, a, zeta, omega, W_bha), the Butterworth cutoff (Hz) and
@@ -217,14 +215,16 @@ class DirectEstimator:
         self.order = order
         self.edge = edge
 
-    def fit(self, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float,
+    def fit(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray,
             noise: LinearNoise | None = None, valid: np.ndarray | None = None) -> DirectEstimator:
-        """Fit (40) to w(t, L) (N) and v_b (m/s) sampled every dt (s); ``noise``: the estimates' noise model
+        """Fit (40) to w(t, L) (N) and v_b (m/s) sampled at the times t (s, uniform: :func:`record_step`); the
+        segments' times (``segments_``) are from t[0]; ``noise``: the estimates' noise model
         (:attr:`estimators.reconstruction.BitEstimate.noise`), to take out of the fit, or None (plain least
         squares, biased toward zero by the noise in the regressor); ``valid``: the samples the fit may use (one
         flag each; default all), each run of them filtered alone."""
-        dt = positive(dt, "dt")
+        dt = record_step(t)
         bit_force = samples(bit_force, "bit_force", MIN_SAMPLES)
+        require(bit_force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", bit_force.size)
         bit_velocity = samples(bit_velocity, "bit_velocity", MIN_SAMPLES)
         require(bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force",
                 bit_velocity.size)
@@ -296,7 +296,7 @@ class DirectEstimator:
         return float(chi2.sf(np.sum(weight * (eps - mean) ** 2), eps.size - 1))
 
 
-class OnlineDirectEstimator:
+class OnlineDirectEstimator(BaseEstimator):
     """Algorithm 2 online: eps from the bit balance (37) by sliding-window recursive least squares.
 
     One sample of the (reconstructed) bit force w(t, L) (N) and bit velocity v_b (m/s) per
@@ -320,9 +320,7 @@ class OnlineDirectEstimator:
     least-squares fit of (37) with a constant until the old rock is forgotten; and exponential
     forgetting weighs a sample by its regressor power, so a rock that moves the bit more (sandstone
     against granite: 2 to 3 times the swing) keeps outweighing the new one for many memories.
-    Measured noise-free on the paper's case, sandstone -> granite at 20 s: exponential forgetting
-    with a 5 s memory was still 46 % low 20 s after the change; this estimator is within 1 %
-    once the window holds only the new rock. The band-pass removes the offset; the window
+    The band-pass removes the offset; the window
     forgets the old rock entirely after ``window`` seconds.
 
     Parameters: the well (a, zeta, omega, Mb), dt (s), window (s), band (Hz), noise (the noise model
@@ -408,11 +406,14 @@ class OnlineDirectEstimator:
         covariance = noise.then(regressors, length=round(8.0 / (low * dt))).covariance()
         return np.array([covariance[0, 1], covariance[0, 0]])
 
-    def track(self, bit_force: np.ndarray, bit_velocity: np.ndarray) -> np.ndarray:
-        """Reset, then update with every sample: eps (Pa) after each sample."""
+    def track(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray) -> np.ndarray:
+        """Reset, then update with every sample of the record at the times t (s, of step ``dt``): eps (Pa) after
+        each sample."""
+        self.reset()  # checks dt first
+        check_step(t, self.dt, "the estimator's")
         bit_force = samples(bit_force, "bit_force", 3)
+        require(bit_force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", bit_force.size)
         bit_velocity = samples(bit_velocity, "bit_velocity", 3)
         require(bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force",
                 bit_velocity.size)
-        self.reset()
         return np.array([self.update(f, v) for f, v in zip(bit_force, bit_velocity, strict=True)])

@@ -8,11 +8,10 @@ setpoint at 10 rad/s; every point of the string slides
 (:class:`estimators.reconstruction.BitReconstructor`), the valid mask, no smoother (noise-free).
 
 The truth. The FMU's lumped bit node carries half a cell of the wall's friction, so its bit outputs are off
-the continuum's by O(dx) (its bit torque by about 130 N m at 1000 cells, measured: first order in the
-cells); Q and Q_ac are therefore given twice: the reconstruction of the FMU's record at ``cells`` against
-its bit outputs, and the reconstruction of the Richardson record 2 y(2 cells) - y(cells) (every signal,
-top and bit, of a second run at twice the cells extrapolated with the first) against its bit signals: the
-grid-converged comparison, which the figures show.
+the continuum's by O(dx) (first order in the cells); Q and Q_ac are therefore given twice: the
+reconstruction of the FMU's record at ``cells`` against its bit outputs, and the reconstruction of the
+Richardson record 2 y(2 cells) - y(cells) (every signal, top and bit, of a second run at twice the cells
+extrapolated with the first) against its bit signals: the grid-converged comparison, which the figures show.
 """
 
 from __future__ import annotations
@@ -26,7 +25,7 @@ from cosim.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, load_scenario
 from cosim.studies.sizes import COULOMB_CELLS as CELLS
 from cosim.studies.sizes import COULOMB_DURATION as DURATION
-from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
+from estimators.reconstruction import BitEstimate, BitReconstructor
 from estimators.reconstruction.quality import reconstruction_quality
 
 #: The bit signals, in the order of the quality figures.
@@ -72,7 +71,7 @@ def run_coulomb(output: str | Path, duration: float = DURATION, cells: int = CEL
     coarse, fine = (simulate(coulomb_scenario(duration, c)).signals for c in (cells, 2 * cells))
     well = coulomb_scenario(duration, cells).well
     t = coarse["t"]
-    reconstructor = BitReconstructor(method="characteristics", smoother=None, torsion=True).fit(well, record_step(t))
+    reconstructor = BitReconstructor(well, method="characteristics", smoother=None, torsion=True).fit(t)
     richardson = {name: 2.0 * fine[name] - coarse[name] for name in (*TOP_SIGNALS, *SIGNALS)}
 
     def reconstruct(record: dict[str, np.ndarray]) -> BitEstimate:

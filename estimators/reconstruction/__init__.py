@@ -16,14 +16,14 @@ One package, one module per concern:
 * :mod:`~estimators.reconstruction.quality`: Q and Q_ac (43) of an estimate against the truth.
 """
 
-from estimators._lazy import lazy_exports
+from estimators.lazy import lazy_exports
 
 _EXPORTS = {
     "reconstruction_quality": "estimators.reconstruction.quality",
     "BitEstimate": "estimators.reconstruction.reconstructor",
     "BitReconstructor": "estimators.reconstruction.reconstructor",
     "reconstruct_bit": "estimators.reconstruction.reconstructor",
-    "record_step": "estimators.reconstruction.reconstructor",
+    "record_step": "estimators.checks",
     "trim_samples": "estimators.reconstruction.reconstructor",
     "StreamingReconstructor": "estimators.reconstruction.streaming",
     "METHODS": "estimators.reconstruction.options",
