@@ -50,12 +50,6 @@ static int choose_grid(const double *tau, int n, int cells, int *ncells, double 
     return !found;
 }
 
-/* Depth of node j of section i, m (a section's last node exactly at its end). */
-static double node_depth(const DsGrid *g, int i, int j, double x0, double length) {
-    int ni = g->first[i + 1] - g->first[i] - 1;
-    return x0 + (j == ni ? length : j * g->dx[i]);
-}
-
 /* Torsion constants of section i, the torsional grid and the torsional travel time. The
  * torsional waves have their own characteristic grid with the axial time step dt: section i
  * gets n_t = floor(tau_t / dt) cells (tau_t = L_i / c_t its torsional travel time), the most at
@@ -93,8 +87,8 @@ static int torsion_build(DsGrid *g, const double *r, char *msg, size_t size) {
     return 0;
 }
 
-/* Depth of node k of a section on a grid of spacing dx with `cells` cells, from the section's
- * top x0, m (the last node exactly at the section's end). */
+/* Depth of node k of a section of `cells` cells of dx (either grid), from the section's top x0,
+ * m (the last node exactly at the section's end). */
 static double mesh_depth(int k, int cells, double dx, double x0, double length) {
     return x0 + (k == cells ? length : k * dx);
 }
@@ -116,9 +110,8 @@ static void interpolation_build(const DsGrid *g, const int *first_from, const do
     for (i = 0; i < g->n_sections; i++) {
         const int cells_to = first_to[i + 1] - first_to[i] - 1, cells_from = first_from[i + 1] - first_from[i] - 1;
         for (k = 0; k <= cells_to; k++) {
-            double at = (k == cells_to ? cells_to * dx_to[i] : k * dx_to[i]) / dx_from[i]; /* in cells of `from` */
+            double at = k == cells_to ? cells_from : k * dx_to[i] / dx_from[i]; /* in cells of `from` */
             int left = (int)fmu_floor(at);
-            if (k == cells_to) at = cells_from; /* the section's end, exactly */
             if (left > cells_from - 1) left = cells_from - 1;
             if (left < 0) left = 0;
             index[first_to[i] + k] = first_from[i] + left;
@@ -192,7 +185,7 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
         double q = REAL(r, SECTION_AREA, i) * (REAL(r, SECTION_DENSITY, i) - r[DS_R_MUD_DENSITY]) * r[DS_R_GRAVITY];
         g->contact_first[i] = g->contact_end[i] = g->first[i] + 1;
         for (j = g->first[i]; j < g->first[i + 1]; j++) {
-            double x = node_depth(g, i, j - g->first[i], x0, length);
+            double x = mesh_depth(j - g->first[i], g->first[i + 1] - g->first[i] - 1, g->dx[i], x0, length);
             double lateral = q * fmu_sin(survey_inclination(sv, x));
             g->curvature[j] = cell_curvature(sv, j - g->first[i], g->first[i + 1] - g->first[i] - 1, g->dx[i], x);
             g->contact_base[j] = lateral + g->gravity_load[j] * g->curvature[j];
@@ -294,7 +287,7 @@ static int grid_build(DsGrid *g, const double *r, const int *k, const int *b, ch
         g->axial_stiffness[i] = A * E;
         g->damping_load += A * rho * REAL(r, SECTION_DAMPING, i) * length;
         for (j = 0; j <= ni; j++) {
-            double x = x0 + (j == ni ? length : j * g->dx[i]);
+            double x = mesh_depth(j, ni, g->dx[i], x0, length);
             g->gravity_load[g->first[i] + j] = above + weight * (survey_cos_integral(&sv, x) - tvd0);
         }
         x0 += length;
