@@ -83,9 +83,11 @@ def test_energy_balances_to_round_off_on_an_exact_characteristic_grid(fmu_dir):
 
 
 def test_energy_is_never_created_on_the_papers_grid_and_its_loss_falls_with_the_cells(fmu_dir):
-    # The torsional waves run at CFL = 0.62 there: the linear interpolation of their feet dissipates
-    # (the upwind scheme's diffusion c dx (1 - CFL) / 2); across the jumps of the landings and the
-    # sticking its error falls as dx^(1/2) only, so by 2 from 500 to 2000 cells.
+    # The sections' travel times are not commensurate there: the axial waves of one section and the
+    # torsional waves (CFL within one cell of 1) have their feet interpolated linearly, which dissipates
+    # (the upwind scheme's diffusion c dx (1 - CFL) / 2): 0.3 % of the string's work at 500 cells, 0.16 %
+    # at 2000 (8 % and 4 % with the torsion at CFL 0.62 on the axial grid); across the jumps of the
+    # landings and the sticking its error falls as dx^(1/2) only, so by 2 from 500 to 2000 cells.
     well = violent_well(exact_grid=False)
     numerical = []
     for cells in (500, 2000):
