@@ -27,7 +27,7 @@ import numpy as np
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
-from cosim.plant import default_fmu, scenario_start_values
+from cosim.run.plant import default_fmu, scenario_start_values
 from cosim.scenarios.loader import load_scenario
 
 STEP = 1e-3

@@ -18,9 +18,9 @@ import time
 from fmpy.fmi2 import FMU2Slave
 
 from cosim.engine.fmu_block import fmu_image
-from cosim.plant import default_fmu, fmu_start_values
+from cosim.run.plant import default_fmu, fmu_start_values
+from cosim.run.simulation import FMU_OUTPUTS, build_master
 from cosim.scenarios.loader import load_scenario
-from cosim.simulation import FMU_OUTPUTS, build_master
 
 
 def bare_loop(image, start: dict, mean: float, amplitude: float, frequency: float, h: float, n: int) -> float:

@@ -1,7 +1,7 @@
 """Algorithm 3 on records unlike its training records, and online: prints figures, asserts nothing.
 
 The network of the paper's case trained on 20 s records at 1 kHz (SNR 5,
-``cosim.network_training.train_for_well``, --train-runs simulations, cached), then:
+``cosim.batch.network_training.train_for_well``, --train-runs simulations, cached), then:
 
 * records of other lengths and rates: each rock (sand 11, sandstone 57, granite 175 MPa,
   w_f nominal) simulated once noise-free through the FMU at each (duration, rate), --runs
@@ -32,11 +32,11 @@ import warnings
 import numpy as np
 from sklearn.exceptions import ConvergenceWarning
 
+from cosim.batch.executor import Executor
+from cosim.batch.network_training import GRIDS, cache_key, default_ranges, fit_model, read_training_set, train_for_well
 from cosim.engine.sensor import Sensor
-from cosim.executor import Executor
-from cosim.network_training import GRIDS, cache_key, default_ranges, fit_model, read_training_set, train_for_well
+from cosim.run.simulation import SETTLED, simulate
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
-from cosim.simulation import SETTLED, simulate
 from estimators.metrics import settling_time
 from estimators.spectral_online import SlidingSpectralEstimator
 from fmu_models.build import cache_root

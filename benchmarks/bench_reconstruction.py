@@ -18,8 +18,7 @@ import time
 
 import numpy as np
 
-from cosim.scenarios.loader import paper_rocks
-from cosim.testing import paper_well
+from cosim.scenarios.loader import load_scenario, paper_rocks
 from estimators.metrics import add_noise, quality_ac
 from estimators.reconstruction import BitReconstructor
 from estimators.reconstruction.filtering import default_cutoff, latency
@@ -44,7 +43,7 @@ def best_time(function, repeats: int = REPEATS) -> float:
 
 
 def main() -> None:
-    well = paper_well()
+    well = load_scenario().well
     t = np.arange(round(WINDOW / DT) + 1) * DT
     rng = np.random.default_rng(0)
     force = -855e3 + 15e3 * np.sin(2 * np.pi * t) + rng.normal(0.0, 5e3, t.size)
@@ -71,21 +70,21 @@ def fmu_record() -> dict[str, np.ndarray]:
     """The paper's case simulated by the FMU: 20 s at 1 kHz, sandstone, -855 kN + 15 kN sin(2 pi t)."""
     import fmpy
 
-    from cosim.plant import default_fmu, well_parameters
+    from cosim.run.plant import default_fmu, well_parameters
 
     t = np.arange(round(WINDOW / DT) + 1) * DT
     signal = np.zeros(t.size, dtype=[("time", float), ("top_force", float), ("rock_intrinsic_energy", float)])
     signal["time"], signal["top_force"] = t, -855e3 + 15e3 * np.sin(2 * np.pi * t)
     signal["rock_intrinsic_energy"] = paper_rocks()["sandstone"].intrinsic_energy
     result = fmpy.simulate_fmu(str(default_fmu()), stop_time=WINDOW, output_interval=DT, input=signal,
-                               start_values=well_parameters(paper_well()),
+                               start_values=well_parameters(load_scenario().well),
                                output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"])
     return {name: result[name] for name in result.dtype.names}
 
 
 def noise_study() -> None:
     record = fmu_record()
-    t, well = record["time"], paper_well()
+    t, well = record["time"], load_scenario().well
     print(f"\nQ_ac against the FMU, paper's case, {SEEDS} seeds, mean ± std (dB)")
     for label, settings in NOISE_SETTINGS.items():
         reconstructor = BitReconstructor(**settings).fit(well, DT)

@@ -1,7 +1,7 @@
 """Algorithm 3 at full size: training throughput, held-out R^2, feature sets, noise, Table 3's ML column.
 
 On the default scenario (paper case, 20 s, 500 cells, 1 ms, SNR 5 sensors):
-a training sweep of --runs simulations (Latin hypercube, :mod:`cosim.network_training`'s
+a training sweep of --runs simulations (Latin hypercube, :mod:`cosim.batch.network_training`'s
 default ranges, a sensor seed per run), a held-out sweep of --held-out runs (another
 seed), and the three rocks of Table 3 (sand 11, sandstone 57, granite 175 MPa, w_f
 nominal, --rock-runs sensor seeds each). Prints runs/minute, the network's training
@@ -28,10 +28,10 @@ import pyarrow.parquet as pq
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import r2_score
 
-from cosim.executor import Executor
-from cosim.network_training import GRIDS, fit_model, read_training_set, training_base, training_set
+from cosim.batch.executor import Executor
+from cosim.batch.network_training import GRIDS, fit_model, read_training_set, training_base, training_set
+from cosim.batch.sweep import Parameter, Sweep, run_sweep
 from cosim.scenarios.loader import load_scenario
-from cosim.sweep import Parameter, Sweep, run_sweep
 from estimators.spectral_ml import FEATURE_NAMES, TARGETS
 
 OUT = Path(__file__).resolve().parents[1] / "out" / "ml-bench"
@@ -42,7 +42,7 @@ def rock_features(scenario, runs: int, executor: Executor) -> dict[str, np.ndarr
     """Features of the measured top signals per rock, sensor seeds 10**6 + i (none used in training)."""
     sweep = Sweep(training_base(scenario)[0], [Parameter("rock.intrinsic_energy", values=tuple(ROCKS.values())),
                              Parameter("sensors.seed", values=tuple(10**6 + i for i in range(runs)))],
-                  row_function="cosim.network_training:drive_feature_row")
+                  row_function="cosim.batch.network_training:drive_feature_row")
     table = pq.read_table(run_sweep(sweep, OUT / f"rocks-{runs}", executor, resume=True)).to_pydict()
     eps = np.asarray(table["rock.intrinsic_energy"])
     X = np.column_stack([table[name] for name in FEATURE_NAMES])

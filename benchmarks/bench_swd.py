@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 from cosim.engine.sensor import Sensor
-from cosim.geophones import GeophoneArray
+from cosim.run.geophones import GeophoneArray
 from cosim.scenarios.loader import paper_case, paper_rocks
 from cosim.studies.noisy_trials import clean_run
 from estimators.reconstruction import BitReconstructor

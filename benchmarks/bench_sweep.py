@@ -1,7 +1,7 @@
 """Sweep throughput: runs per minute of the default case (20 s, 500 cells) with 1 and 2 workers.
 
 A Latin hypercube over the rock's intrinsic energy (sand to granite), built in Python
-(:class:`cosim.sweep.Sweep`) and written to a temporary directory. Prints runs per
+(:class:`cosim.batch.sweep.Sweep`) and written to a temporary directory. Prints runs per
 minute for each worker count and the speed-up (target >= 1.8 with 2 workers on 2 free
 cores; pool start-up is included).
 
@@ -18,10 +18,10 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 
-from cosim.executor import Executor
-from cosim.plant import default_fmu
+from cosim.batch.executor import Executor
+from cosim.batch.sweep import Parameter, Sweep, run_sweep
+from cosim.run.plant import default_fmu
 from cosim.scenarios.loader import load_scenario
-from cosim.sweep import Parameter, Sweep, run_sweep
 
 
 def main() -> None:

@@ -8,10 +8,10 @@ The few names a script needs::
 
 One run, in reading order: a scenario (:mod:`cosim.scenarios`) builds the well
 (:class:`estimators.Well`) and the blocks: sources (:mod:`cosim.engine.sources`) -> the
-DrillString FMU (:mod:`cosim.engine.fmu_block`, start values from :mod:`cosim.plant`) ->
-sensors (:mod:`cosim.engine.sensor`) -> the estimator blocks (:mod:`cosim.blocks`) -> the
-recorder; the master (:mod:`cosim.engine.master`) steps them, :mod:`cosim.simulation` ties
-this together and :mod:`cosim.report` writes the files. Many runs: :mod:`cosim.sweep`
+DrillString FMU (:mod:`cosim.engine.fmu_block`, start values from :mod:`cosim.run.plant`) ->
+sensors (:mod:`cosim.engine.sensor`) -> the estimator blocks (:mod:`cosim.run.blocks`) -> the
+recorder; the master (:mod:`cosim.engine.master`) steps them, :mod:`cosim.run.simulation` ties
+this together and :mod:`cosim.run.report` writes the files. Many runs: :mod:`cosim.batch.sweep`
 (a local process pool or a Dask cluster). The paper's studies: :mod:`cosim.studies`. The
 command line ``drillcosim`` (:mod:`cosim.cli`) is a thin front over these.
 
@@ -31,14 +31,14 @@ _EXPORTS = {
     "paper_case": "cosim.scenarios.loader",
     "paper_rocks": "cosim.scenarios.loader",
     "SchemaError": "cosim.scenarios.schema",
-    "simulate": "cosim.simulation",
-    "SimulationResult": "cosim.simulation",
-    "build_master": "cosim.simulation",
-    "write_run": "cosim.report",
-    "read_measurements": "cosim.measurements",
-    "Sweep": "cosim.sweep",
-    "load_sweep": "cosim.sweep",
-    "run_sweep": "cosim.sweep",
+    "simulate": "cosim.run.simulation",
+    "SimulationResult": "cosim.run.simulation",
+    "build_master": "cosim.run.simulation",
+    "write_run": "cosim.run.report",
+    "read_measurements": "cosim.io.measurements",
+    "Sweep": "cosim.batch.sweep",
+    "load_sweep": "cosim.batch.sweep",
+    "run_sweep": "cosim.batch.sweep",
     "Master": "cosim.engine.master",
     "connect": "cosim.engine.master",
     "Block": "cosim.engine.block",
@@ -46,8 +46,8 @@ _EXPORTS = {
     "FMUBlock": "cosim.engine.fmu_block",
     "FmuImage": "cosim.engine.fmu_block",
     "fmu_image": "cosim.engine.fmu_block",
-    "default_fmu": "cosim.plant",
-    "fmu_start_values": "cosim.plant",
+    "default_fmu": "cosim.run.plant",
+    "fmu_start_values": "cosim.run.plant",
     "Constant": "cosim.engine.sources",
     "Sine": "cosim.engine.sources",
     "SumOfSines": "cosim.engine.sources",
@@ -60,8 +60,8 @@ _EXPORTS = {
     "Recorder": "cosim.engine.recorder",
     "OnlineBlock": "cosim.engine.adapters",
     "BatchBlock": "cosim.engine.adapters",
-    "ReconstructionBlock": "cosim.blocks.reconstruction",
-    "IntrinsicEnergyTracker": "cosim.blocks.rock_tracking",
+    "ReconstructionBlock": "cosim.run.blocks.reconstruction",
+    "IntrinsicEnergyTracker": "cosim.run.blocks.rock_tracking",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -100,8 +100,8 @@ TORSION_FEATURE_NAMES = FEATURE_NAMES + TORQUE_FEATURES
 #: Changed whenever what :func:`spectral_features` computes changes (training sets and models of another are refused).
 FEATURES_VERSION = 4
 #: Changed whenever the network's definition (:meth:`SpectralModel.fit`'s pipeline) or what a fitted model records
-#: changes: a cache of fitted models (``cosim.network_training.train_for_well``) refits instead of returning an older
-#: definition.
+#: changes: a cache of fitted models (``cosim.batch.network_training.train_for_well``) refits instead of returning an
+#: older definition.
 NETWORK_VERSION = 4
 #: The spectrum's window (scipy.signal.get_window name): 4-term Blackman-Harris, sidelobes below -92 dB.
 WINDOW = "blackmanharris"

@@ -14,7 +14,7 @@ from the installed ``fmpy`` package (``fmpy/c-code``).
 The start values of parameters and inputs are the variable table's placeholders
 unless the caller gives the case the FMU should run with no settings
 (``start_values``, name -> value): the project's default FMU is built by
-:func:`cosim.plant.default_fmu` with the paper's case of the default scenario.
+:func:`cosim.run.plant.default_fmu` with the paper's case of the default scenario.
 
 Builds are cached under ``$DRILLCOSIM_CACHE`` (default ``~/.cache/drillcosim``), keyed
 by a hash of every file of the FMU but its binary (sources, model description, documentation)

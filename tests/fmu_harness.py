@@ -21,7 +21,7 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
-from cosim.plant import default_fmu
+from cosim.run.plant import default_fmu
 
 _libc = ctypes.CDLL(None)
 _calloc = _libc.calloc
@@ -32,7 +32,7 @@ _free.argtypes = [ctypes.c_void_p]
 
 
 def build_cached_fmu() -> Path:
-    """The default FMU: the paper's case as its start values (cosim.plant.default_fmu)."""
+    """The default FMU: the paper's case as its start values (cosim.run.plant.default_fmu)."""
     return default_fmu()
 
 

@@ -8,8 +8,8 @@ import json
 import pytest
 from cli_harness import in_process as drillcosim
 
-from cosim.testing import small_data, write_scenario
 from estimators.swd import BitPosition, SwdRecord
+from scenario_helpers import small_data, write_scenario
 
 CELLS = ("--kernel-cells", "100")
 

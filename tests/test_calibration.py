@@ -45,7 +45,7 @@ def _truth(well=None):
 def prbs_record():
     """t, top force, top velocity (noise-free) of the paper's well drilling sandstone under the calibration PRBS
     of the user's Table 4 (10 periods of 10.22 s), one FMU run."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     result = simulate(calibration_scenario(rock_scenario(paper_case(), SANDSTONE)), progress=False)
     assert result.signals["bit_velocity"].min() > 0.0  # the bit drills throughout: the model is linear
@@ -224,7 +224,7 @@ def test_what_a_sine_cannot_tell_is_reported_and_not_fitted():
     """Table 3's 1 Hz drive: one complex line for eight parameters. The data alone fix none (every Cramer-Rao
     bound infinite); those whose prior the data do not halve are held exactly at the given values and named,
     with the combinations the data cannot tell apart."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     base = rock_scenario(paper_case(), SANDSTONE).with_overrides({"simulation.duration": 80.0})
     result = simulate(base, progress=False)

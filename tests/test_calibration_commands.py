@@ -11,13 +11,13 @@ import numpy as np
 import pytest
 from cli_harness import in_process as drillcosim
 
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_case, paper_rocks, parse_scenario
 from cosim.scenarios.schema import SchemaError
-from cosim.simulation import simulate
 from cosim.studies.table4_user import CALIBRATION_DRIVE, calibration_scenario
 from cosim.studies.table4_wrong_well import perturbed_well, scenario_with_well
-from cosim.testing import small_data, write_scenario
 from estimators.reconstruction import BitReconstructor
+from scenario_helpers import small_data, write_scenario
 
 SANDSTONE = paper_rocks()["sandstone"]
 

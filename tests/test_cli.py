@@ -8,9 +8,9 @@ import pyarrow.parquet as pq
 import pytest
 from cli_harness import drillcosim
 
-from cosim.report import RUN_FILES, TRACKER_FILES
+from cosim.run.report import RUN_FILES, TRACKER_FILES
 from cosim.scenarios.loader import load_scenario
-from cosim.testing import small_data, write_scenario
+from scenario_helpers import small_data, write_scenario
 
 
 def test_run_without_arguments_writes_every_promised_file(tmp_path):

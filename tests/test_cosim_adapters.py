@@ -10,8 +10,8 @@ from cosim.engine.block import Port
 from cosim.engine.master import Master, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sources import Sine
-from cosim.testing import paper_well
 from estimators.direct import OnlineDirectEstimator
+from scenario_helpers import paper_well
 
 
 def test_online_estimator_as_an_online_block():

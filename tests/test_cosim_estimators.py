@@ -7,13 +7,13 @@ import re
 import numpy as np
 import pytest
 
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import parse_scenario
 from cosim.scenarios.schema import SchemaError
-from cosim.simulation import simulate
-from cosim.testing import small_data
 from estimators.direct import OnlineDirectEstimator
 from estimators.metrics import quality_ac
 from estimators.reconstruction import reconstruct_bit
+from scenario_helpers import small_data
 
 CELLS = 100
 

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from cosim.engine.fmu_block import FMUBlock, FmuImage
-from cosim.plant import default_fmu
-from cosim.simulation import FMU_OUTPUTS, simulate
-from cosim.testing import small_scenario
+from cosim.run.plant import default_fmu
+from cosim.run.simulation import FMU_OUTPUTS, simulate
+from scenario_helpers import small_scenario
 
 CHANGE = {"rock.changes": [{"time": 0.6, "intrinsic_energy": 175e6}]}  # a second input, stepped
 

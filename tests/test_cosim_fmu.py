@@ -13,10 +13,10 @@ from cosim.engine.fmu_block import FMUBlock, FmuImage, fmu_image
 from cosim.engine.master import Master, UnconnectedInputWarning, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sources import Sine
-from cosim.plant import default_fmu, fmu_start_values
+from cosim.run.plant import default_fmu, fmu_start_values
+from cosim.run.simulation import FMU_OUTPUTS, build_master, simulate
 from cosim.scenarios.loader import parse_scenario
-from cosim.simulation import FMU_OUTPUTS, build_master, simulate
-from cosim.testing import small_scenario
+from scenario_helpers import small_scenario
 
 
 def test_master_with_held_inputs_matches_simulate_fmu(fmu_path):

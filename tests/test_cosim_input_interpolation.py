@@ -17,8 +17,8 @@ import math
 import numpy as np
 import pytest
 
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_case
-from cosim.simulation import simulate
 from fmu_harness import lookahead_run, open_slave
 
 

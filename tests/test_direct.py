@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from cosim.scenarios.loader import paper_rocks
-from cosim.testing import paper_well
 from estimators.direct import DirectEstimator, OnlineDirectEstimator, bit_regressors, fit_bit_balance
+from scenario_helpers import paper_well
 
 DT = 1e-3
 WELL = paper_well()

@@ -13,13 +13,13 @@ import numpy as np
 import pytest
 
 from cosim.engine.sensor import Sensor
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_rocks
-from cosim.simulation import simulate
-from cosim.testing import paper_well, small_scenario
 from estimators.direct import DirectEstimator, OnlineDirectEstimator
 from estimators.reconstruction import BitReconstructor, StreamingReconstructor
 from estimators.reconstruction.fir import FirMatrix
 from estimators.reconstruction.noise import LinearNoise, TopNoise
+from scenario_helpers import paper_well, small_scenario
 
 DT = 1e-3
 

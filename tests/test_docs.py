@@ -56,9 +56,9 @@ def test_every_scenario_key_is_in_the_scenario_docs():
 
 
 def test_every_main_job_figure_is_in_the_outputs_docs(fmu_path):
+    from cosim.run.simulation import simulate
     from cosim.scenarios.loader import parse_scenario
-    from cosim.simulation import simulate
-    from cosim.testing import small_data
+    from scenario_helpers import small_data
 
     data = small_data(duration=6.0, overrides={"rock.changes": [{"time": 2.0, "name": "granite"}], "estimators": {
         "streaming": {"kernel_cells": 100}, "tracker": {"window": 1.0}, "record": {"kernel_cells": 100},

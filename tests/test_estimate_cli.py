@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 from cli_harness import in_process as drillcosim
 
-from cosim.testing import small_data, write_scenario
 from estimators.swd import SwdRecord
+from scenario_helpers import small_data, write_scenario
 
 CELLS = ("--kernel-cells", "100")
 

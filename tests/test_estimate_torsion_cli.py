@@ -11,8 +11,8 @@ import pytest
 from cli_harness import in_process as drillcosim
 
 from cosim.engine.recorder import write_csv
-from cosim.measurements import read_measurements
-from cosim.testing import small_data, write_scenario
+from cosim.io.measurements import read_measurements
+from scenario_helpers import small_data, write_scenario
 
 
 def _fails(*args: str, match: str) -> None:

@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from cosim.executor import Executor, WorkerDied
+from cosim.batch.executor import Executor, WorkerDied
 
 #: Cache misses of :func:`_set_up` in this process.
 _SET_UPS = 0

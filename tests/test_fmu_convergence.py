@@ -20,8 +20,8 @@ import math
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from cosim.testing import paper_well
 from fmu_harness import lookahead_run, open_slave
+from scenario_helpers import paper_well
 
 SIGNALS = {"bit_velocity": 1, "top_velocity": 2, "bit_force": 3}
 DURATION = 2.0  # s: more than two round trips of the waves

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from cosim.testing import paper_well
 from fmu_harness import OUTPUTS, open_slave, run
+from scenario_helpers import paper_well
 
 MEAN = 85e3  # N: with g = 0 a compressive top force keeps the bit drilling
 AMPLITUDE = 20e3

@@ -13,7 +13,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3Error
 
-from cosim.plant import default_fmu
+from cosim.run.plant import default_fmu
 from fmu_harness import open_slave, run
 from fmu_models.build import validate_fmu_file
 

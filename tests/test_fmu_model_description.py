@@ -18,7 +18,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from lxml import etree
 
-from cosim.plant import default_fmu, default_start_values
+from cosim.run.plant import default_fmu, default_start_values
 from fmu_models.build import HEADER_NAME, fmi_headers_dir, validate_fmu_file
 from fmu_models.generate import SOURCE_FILES
 
@@ -167,8 +167,8 @@ def test_fmu_holds_binary_and_compilable_sources(fmu_path, tmp_path):
 def test_readme_variables_table_is_current():
     from pathlib import Path
 
-    from cosim.readme_table import BEGIN, END, variables_table
+    from tools.readme_table import BEGIN, END, variables_table
 
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     block = readme.split(BEGIN, 1)[1].split(END, 1)[0]
-    assert block.strip() == variables_table().strip(), "regenerate with: python -m cosim.readme_table README.md"
+    assert block.strip() == variables_table().strip(), "regenerate with: python -m tools.readme_table README.md"

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from cosim.plant import default_fmu
+from cosim.run.plant import default_fmu
 from fmu_models.build import PACKAGE_DIR, fmi_headers_dir
 from fmu_models.generate import SOURCE_FILES
 

@@ -13,7 +13,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-from cosim.plant import default_fmu
+from cosim.run.plant import default_fmu
 from fmu_harness import decode_state, encode_state, open_slave, run
 
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 
-from cosim.testing import paper_well
 from fmu_harness import open_slave, run, state_profiles, three_section_well, well_start_values
+from scenario_helpers import paper_well
 
 TOP_FORCE = -855e3  # paper's case: about 72 m/h in sandstone
 EPS = 57e6

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from cli_harness import in_process
 
-from cosim.plant import default_fmu
+from cosim.run.plant import default_fmu
 
 
 @pytest.mark.parametrize("built, asked", [(3, 2), (2, 3)])

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.testing import paper_well
 from fmu_harness import open_slave, run
+from scenario_helpers import paper_well
 
 TOP_FORCE = -855e3
 STEP = 10e3  # N, the step added to the top force

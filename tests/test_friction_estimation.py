@@ -10,8 +10,8 @@ import math
 import numpy as np
 import pytest
 
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import load_scenario
-from cosim.simulation import simulate
 from estimators import FrictionEstimator
 from estimators.friction import contact_integral, viscous_coefficient
 from estimators.reconstruction.filtering import white_noise_variance
@@ -105,7 +105,7 @@ def test_on_bottom_the_hanging_check_fails(off_bottom):
 def test_friction_warns_of_the_bit_on_bottom(off_bottom):
     """The warnings of the fit: none on the steady off-bottom windows; on the drilling start (the bit on bottom)
     the weight on bit the marched force implies."""
-    from cosim.rock_estimation import friction_warnings
+    from estimators.pipelines import friction_warnings
 
     well, s = off_bottom
     for span in (SLOW, FAST):

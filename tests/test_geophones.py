@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from cosim.cli import main
-from cosim.geophones import GeophoneArray, recorded_rock, swd_window, write_scenario_record
+from cosim.run.geophones import GeophoneArray, recorded_rock, swd_window, write_scenario_record
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import load_scenario, paper_rocks
-from cosim.simulation import simulate
 from estimators.rock_relations import intrinsic_energy_from_vp
 from estimators.swd import BitPosition, SwdRecord
 

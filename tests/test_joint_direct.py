@@ -12,12 +12,12 @@ import dataclasses
 import numpy as np
 import pytest
 
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_rocks
-from cosim.simulation import simulate
-from cosim.testing import paper_well, small_scenario
 from estimators import JointDirectEstimator, OnlineJointDirectEstimator
 from estimators.direct import DirectEstimator
 from estimators.joint_direct import BIT_SIGNALS, white_bit_noise
+from scenario_helpers import paper_well, small_scenario
 
 DT = 1e-3
 EPS, W_F = 57e6, 71280.0

@@ -16,11 +16,11 @@ import functools
 import numpy as np
 import pytest
 
-from cosim.rock_estimation import estimate_direct, estimate_reconstructed_joint, linear_options
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_rocks
-from cosim.simulation import simulate
-from cosim.testing import small_scenario
+from estimators.pipelines import estimate_direct, estimate_reconstructed_joint, linear_options
 from estimators.reconstruction import BitReconstructor
+from scenario_helpers import small_scenario
 
 DT = 1e-3
 SNR = 5.0

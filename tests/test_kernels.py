@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.testing import paper_well
 from estimators.reconstruction.kernels import delay_kernels, section_kernels
+from scenario_helpers import paper_well
 
 PIPE = paper_well().sections[0]
 

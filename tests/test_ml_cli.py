@@ -2,7 +2,7 @@
 
 A tiny training set (16 runs of 8 s at 200 cells, "quick" grid, 2 folds): this checks
 the plumbing, not the accuracy (tests/test_ml_training.py does that), so its model is written
-with ``--force`` (its CV R^2 is below cosim.network_training.MIN_CV_R2).
+with ``--force`` (its CV R^2 is below cosim.batch.network_training.MIN_CV_R2).
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pytest
 from sklearn.exceptions import ConvergenceWarning
 
 from cosim.cli import main
-from cosim.testing import small_data, write_scenario
+from scenario_helpers import small_data, write_scenario
 
 
 @pytest.fixture(scope="module")
@@ -102,7 +102,7 @@ def test_swd_starts_from_the_networks_estimate(files, tmp_path, capsys):
     assert main(["estimate", "swd", str(files["scenario"]), str(measurements), str(record), "--vp-init-from", "ml",
                  "--ml-model", str(files["model"]), "--json", "--kernel-cells", "200"]) == 0
     result = json.loads(capsys.readouterr().out)
-    from cosim.measurements import read_measurements
+    from cosim.io.measurements import read_measurements
 
     data = read_measurements(measurements)
     model = SpectralModel.load(files["model"])
@@ -129,7 +129,7 @@ def test_estimate_ml_refuses_a_record_outside_the_training_domain(files, tmp_pat
     one-line error naming the feature and exit 1, not a number."""
     import numpy as np
 
-    from cosim.measurements import read_measurements
+    from cosim.io.measurements import read_measurements
 
     data = read_measurements(files["measurements"])
     velocity = data["top_velocity"]
@@ -154,9 +154,9 @@ def test_train_ml_writes_a_poor_fit_only_with_force(files, tmp_path, capsys, mon
     """Below MIN_CV_R2 the model is not written without --force; no fit reaches 1, so a bound of 1 refuses all."""
     import shutil
 
-    import cosim.network_training
+    import cosim.batch.network_training
 
-    monkeypatch.setattr(cosim.network_training, "MIN_CV_R2", 1.0)
+    monkeypatch.setattr(cosim.batch.network_training, "MIN_CV_R2", 1.0)
     model = tmp_path / "small.joblib"
     shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "small.joblib.training")
     args = ["train-ml", str(files["scenario"]), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
@@ -181,7 +181,7 @@ def test_the_fits_workers_leave_ctrl_c_to_the_command(files, tmp_path):
 
     script = f"""
 import os, pathlib, warnings
-from cosim.network_training import fit_model, read_training_set
+from cosim.batch.network_training import fit_model, read_training_set
 from cosim.scenarios.loader import load_scenario
 warnings.simplefilter("ignore")
 scenario = load_scenario({str(files["scenario"])!r})

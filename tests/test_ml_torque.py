@@ -15,12 +15,11 @@ import numpy as np
 import pytest
 from sklearn.exceptions import ConvergenceWarning
 
+from cosim.batch.executor import Executor
+from cosim.batch.network_training import cache_key, default_ranges, fit_model, grid_for, training_set
 from cosim.engine.sensor import Sensor
-from cosim.executor import Executor
-from cosim.network_training import cache_key, default_ranges, fit_model, grid_for, training_set
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_rocks
-from cosim.simulation import simulate
-from cosim.testing import small_scenario
 from estimators.spectral_ml import (
     FEATURE_NAMES,
     FEATURE_SETS,
@@ -31,6 +30,7 @@ from estimators.spectral_ml import (
 )
 from estimators.spectral_online import SlidingSpectralEstimator
 from fmu_models.build import cache_root
+from scenario_helpers import small_scenario
 
 #: The paper's well twisting, turned by the top drive at 10 rad/s (side friction off: docs/decisions.md).
 TORSION = {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0}}

@@ -15,8 +15,8 @@ import pytest
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import r2_score
 
-from cosim.executor import Executor
-from cosim.network_training import (
+from cosim.batch.executor import Executor
+from cosim.batch.network_training import (
     GRIDS,
     TrainingRanges,
     check_ranges,
@@ -25,9 +25,9 @@ from cosim.network_training import (
     train_for_well,
     training_set,
 )
-from cosim.simulation import simulate
-from cosim.testing import small_scenario
+from cosim.run.simulation import simulate
 from estimators.spectral_ml import FEATURE_NAMES, RESPONSE_FEATURES, SpectralModel, spectral_features
+from scenario_helpers import small_scenario
 
 SCENARIO = small_scenario(duration=20.0, cells=200)
 
@@ -180,8 +180,8 @@ def test_network_block_follows_a_formation_change(model_file, fmu_path, tmp_path
     is the sliding estimator's on the measured record, and it holds granite within 5 % once its window has
     passed the change (latency at most the window and one interval)."""
     from cosim.scenarios.loader import parse_scenario
-    from cosim.testing import small_data
     from estimators.spectral_online import SlidingSpectralEstimator
+    from scenario_helpers import small_data
 
     data = small_data(55.0, 200, {"rock.changes": [{"time": 25.0, "name": "granite"}],
                                   "estimators": {"network": {"model": str(model_file), "interval": 0.5}}})
@@ -204,7 +204,7 @@ def test_network_block_follows_a_formation_change(model_file, fmu_path, tmp_path
     assert latency <= 20.0 + 0.5
     import json
 
-    from cosim.report import describe_run, write_run
+    from cosim.run.report import describe_run, write_run
 
     files = {p.name for p in write_run(result, tmp_path)}
     summary = json.loads((tmp_path / "summary.json").read_text())

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from cli_harness import in_process
 
-from cosim.executor import Executor
+from cosim.batch.executor import Executor
+from cosim.batch.worker_caches import frozen_options
 from cosim.scenarios.loader import load_scenario
 from cosim.studies.noise_sensitivity import (
     PAIRS,
@@ -16,10 +17,9 @@ from cosim.studies.noise_sensitivity import (
     run_noise_sensitivity,
     study_scenario,
 )
-from cosim.studies.worker_caches import frozen_options
-from cosim.testing import small_data, small_scenario, write_scenario
 from estimators.reconstruction.quality import QUALITY_FIGURES, TORSION_QUALITY_FIGURES
 from estimators.reconstruction.waves import torsional_sections
+from scenario_helpers import small_data, small_scenario, write_scenario
 
 WIENER = {"method": "backstepping", "kernel_cells": 100, "cutoff": None, "smoother": "wiener"}
 

@@ -6,9 +6,9 @@ from __future__ import annotations
 import pytest
 from cli_harness import in_process
 
-from cosim.output_dir import OutputError, output_file
-from cosim.report import RUN_FILES
-from cosim.testing import small_data, write_scenario
+from cosim.io.output_dir import OutputError, output_file
+from cosim.run.report import RUN_FILES
+from scenario_helpers import small_data, write_scenario
 
 
 def test_fmu_build_refuses_an_existing_file_without_overwrite(tmp_path):

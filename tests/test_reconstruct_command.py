@@ -9,11 +9,11 @@ import pytest
 from cli_harness import drillcosim, in_process
 
 from cosim.engine.recorder import write_csv
-from cosim.measurements import read_measurements
+from cosim.io.measurements import read_measurements
 from cosim.scenarios.loader import load_scenario
-from cosim.testing import small_data, write_scenario
 from estimators.reconstruction import reconstruct_bit, trim_samples
 from estimators.reconstruction.quality import reconstruction_quality
+from scenario_helpers import small_data, write_scenario
 
 
 @pytest.fixture(scope="module")

@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 from sklearn.exceptions import NotFittedError
 
-from cosim.testing import paper_well
 from estimators.reconstruction import BitReconstructor, reconstruct_bit, record_step, trim_samples
 from estimators.reconstruction.filtering import string_transfer_matrix
 from estimators.well import Section, Survey, Well
 from fmu_harness import three_section_well
+from scenario_helpers import paper_well
 
 METHODS = ("backstepping", "characteristics")
 DT = 1e-3

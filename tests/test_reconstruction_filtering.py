@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from cosim.testing import paper_well
 from estimators.reconstruction.filtering import (
     default_cutoff,
     filter_delay,
@@ -18,6 +17,7 @@ from estimators.reconstruction.filtering import (
     string_transfer_matrix,
     white_noise_variance,
 )
+from scenario_helpers import paper_well
 
 DT = 1e-3
 

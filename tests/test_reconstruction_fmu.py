@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 from test_reconstruction_simulated import DT, DURATION, SANDSTONE, describe, drilling_input, scores
 
-from cosim.testing import paper_well
 from estimators.metrics import add_noise
 from estimators.reconstruction import BitReconstructor, reconstruct_bit
 from fmu_harness import three_section_well, well_start_values
+from scenario_helpers import paper_well
 
 SEEDS = 20
 SNR = 5.0

@@ -19,10 +19,10 @@ import dataclasses
 
 import numpy as np
 
-from cosim.testing import paper_well
 from estimators.reconstruction.characteristics import TopRecord, march_string
 from estimators.well import SideFriction
 from fmu_harness import open_slave, state_profiles, torsion_profiles, torsion_start_values
+from scenario_helpers import paper_well
 
 DT = 1e-3
 DEPTHS = (500.0, 1000.0, 1300.0, 1600.0, 1750.0, 1900.0)

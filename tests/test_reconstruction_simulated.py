@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 
 from cosim.scenarios.loader import paper_rocks
-from cosim.testing import paper_well
 from estimators.metrics import quality, quality_ac
 from estimators.reconstruction import BitReconstructor, reconstruct_bit
 from estimators.well import Well
 from fmu_harness import three_section_well
+from scenario_helpers import paper_well
 
 DT = 1e-3
 DURATION = 20.0

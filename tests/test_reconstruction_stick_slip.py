@@ -90,7 +90,7 @@ def test_the_main_jobs_summary_gives_the_stick_slip_severity_and_the_record_reco
     """The stick-slip scenario cut to 40 s with a record reconstruction: the true severity, the reconstructed
     one, and none over wholly valid windows (none is: the string sticks from 10 s on, and every 30 s window
     reaches into it)."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
     from estimators.metrics import stick_slip_severity
     from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 

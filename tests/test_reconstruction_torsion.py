@@ -15,11 +15,11 @@ import fmpy
 import numpy as np
 import pytest
 
-from cosim.testing import paper_well
 from estimators.reconstruction import BitReconstructor, reconstruct_bit
 from estimators.reconstruction.quality import reconstruction_quality
 from estimators.well import SideFriction
 from fmu_harness import torsion_start_values
+from scenario_helpers import paper_well
 
 DT = 1e-3
 SANDSTONE = 57e6
@@ -164,8 +164,8 @@ def test_the_streaming_block_reconstructs_the_rotation_in_the_main_job(tmp_path)
     bit angular velocity is the true one's within 5 % (a steady string, severity about 0.15)."""
     from pathlib import Path
 
+    from cosim.run.simulation import simulate
     from cosim.scenarios.loader import load_scenario
-    from cosim.simulation import simulate
 
     text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
     head, _, rest = text.partition("[friction]")

@@ -12,8 +12,12 @@ import pytest
 from cli_harness import in_process as drillcosim
 
 from cosim.engine.recorder import write_csv
-from cosim.measurements import read_measurements
-from cosim.rock_estimation import (
+from cosim.io.measurements import read_measurements
+from cosim.run.simulation import simulate
+from cosim.scenarios.loader import apply_overrides, paper_case, parse_scenario
+from estimators.direct import DirectEstimator
+from estimators.joint_direct import white_bit_noise
+from estimators.pipelines import (
     MIN_VALID_FRACTION,
     estimate_direct,
     estimate_reconstructed_joint,
@@ -21,12 +25,8 @@ from cosim.rock_estimation import (
     fit_warnings,
     linear_options,
 )
-from cosim.scenarios.loader import apply_overrides, paper_case, parse_scenario
-from cosim.simulation import simulate
-from cosim.testing import small_data
-from estimators.direct import DirectEstimator
-from estimators.joint_direct import white_bit_noise
 from estimators.reconstruction import BitReconstructor, record_step
+from scenario_helpers import small_data
 
 DURATION = 30.0
 CHANGE = 10.0

@@ -1,7 +1,7 @@
 """FMU -> reconstruction -> Algorithms 1 and 2 on noise-free simulator data, and the SWD start fusion.
 
 Truths: Algorithm 2 against the simulated eps; Algorithm 1 against (31) of the rock's
-true Vp (its own target, cosim.geophones), and its Vp, Vs against the rock's. Measured
+true Vp (its own target, cosim.run.geophones), and its Vp, Vs against the rock's. Measured
 (20 s, 500 cells, Wiener smoother, interpolated input), error of eps in %:
 direct +0.02 / +0.01 / +0.00, SWD +0.3 / +0.1 / +0.0 (sand, sandstone, granite);
 Vp, Vs within 0.05 %. With held inputs (centred) direct was -1.5 / -0.9 / -0.7.
@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import pytest
 
-from cosim.geophones import GeophoneArray, scenario_record
-from cosim.rock_estimation import estimate_direct, estimate_swd, reconstruct
+from cosim.run.geophones import GeophoneArray, scenario_record
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import load_scenario, paper_case, paper_rocks
-from cosim.simulation import simulate
 from cosim.studies.noisy_trials import rock_scenario
+from estimators.pipelines import estimate_direct, estimate_swd, reconstruct
 from estimators.reconstruction import BitReconstructor
 from estimators.rock_relations import intrinsic_energy_from_vp, vp_from_intrinsic_energy
 

@@ -6,7 +6,7 @@ import json
 
 from cli_harness import in_process
 
-from cosim.testing import small_data, write_scenario
+from scenario_helpers import small_data, write_scenario
 
 
 def test_a_run_shorter_than_the_tracker_window_says_so(tmp_path):
@@ -27,7 +27,7 @@ def test_results_csv_carries_the_informative_digits_and_reads_back(tmp_path):
     import pyarrow.parquet as pq
 
     from cosim.engine.recorder import VALUE_DIGITS
-    from cosim.measurements import read_measurements
+    from cosim.io.measurements import read_measurements
 
     scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=50))
     out = tmp_path / "run"
@@ -63,9 +63,9 @@ def test_max_memory_sets_the_limit(tmp_path):
 
 def test_the_bit_plot_says_what_it_shows(fmu_path):
     """No estimator in the run: the title promises none; with the streaming reconstruction it names it."""
-    from cosim.report import bit_figure
+    from cosim.run.report import bit_figure
+    from cosim.run.simulation import simulate
     from cosim.scenarios.loader import parse_scenario
-    from cosim.simulation import simulate
 
     plain = simulate(parse_scenario(small_data(duration=1.0, cells=50)), fmu_path)
     title = bit_figure(plain).axes[0].get_title()
@@ -92,7 +92,7 @@ def test_times_at_any_uniform_rate_read_back_uniform(tmp_path):
     import numpy as np
 
     from cosim.engine.recorder import write_csv
-    from cosim.measurements import read_measurements
+    from cosim.io.measurements import read_measurements
     from estimators.reconstruction.reconstructor import UNIFORM_TOLERANCE
 
     for rate in (3000.0, 1024.0, 976.5625):

@@ -7,10 +7,10 @@ import tomllib
 import numpy as np
 import pytest
 
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import load_scenario, paper_case, paper_rocks, parse_scenario, scenario_toml
 from cosim.scenarios.schema import SchemaError
-from cosim.simulation import simulate
-from cosim.testing import paper_well, small_data, write_scenario
+from scenario_helpers import paper_well, small_data, write_scenario
 
 
 def test_default_is_the_papers_case_through_a_drilling_break():

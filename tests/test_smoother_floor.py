@@ -26,7 +26,7 @@ DT = 1e-3
 @pytest.fixture(scope="module")
 def record():
     """The default scenario's first 20 s, noise-free: the scenario, t, top force, top velocity and the truth."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     scenario = load_scenario().with_overrides({"simulation.duration": 20.0})
     result = simulate(scenario, progress=False)

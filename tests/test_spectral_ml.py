@@ -11,7 +11,6 @@ import pytest
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import r2_score
 
-from cosim.testing import paper_well
 from estimators.spectral_ml import (
     FEATURE_NAMES,
     FEATURE_SETS,
@@ -23,6 +22,7 @@ from estimators.spectral_ml import (
     spectral_features,
     spectrum,
 )
+from scenario_helpers import paper_well
 
 DT = 1e-3
 TIME = DT * np.arange(20000)

@@ -10,11 +10,11 @@ import dataclasses
 import numpy as np
 from scipy.signal import find_peaks
 
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import load_scenario
-from cosim.simulation import simulate
-from cosim.testing import paper_well
 from estimators.well import SideFriction
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
+from scenario_helpers import paper_well
 
 PAPER = SideFriction(0.45, 0.28, 0.25)
 

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from sklearn.exceptions import NotFittedError
 
-from cosim.testing import paper_well
 from estimators.reconstruction import reconstruct_bit, trim_samples
 from estimators.reconstruction.filtering import default_cutoff, filter_delay, lowpass, string_transfer_matrix
 from estimators.reconstruction.streaming import StreamingReconstructor
+from scenario_helpers import paper_well
 
 DT = 1e-3
 CELLS = 100

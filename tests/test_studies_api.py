@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from cosim.executor import Executor
-from cosim.output_dir import OutputError
+from cosim.batch.executor import Executor
+from cosim.io.output_dir import OutputError
 from cosim.studies.table3_rocks import FILES, run_table3
 
 ROOT = Path(__file__).resolve().parents[1]

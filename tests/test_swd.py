@@ -10,7 +10,6 @@ from scipy.integrate import quad
 from scipy.signal import butter, sosfiltfilt
 
 from cosim.scenarios.loader import paper_rocks
-from cosim.testing import paper_well
 from estimators.rock_relations import formation_density, intrinsic_energy_from_vp
 from estimators.swd import (
     BitPosition,
@@ -21,6 +20,7 @@ from estimators.swd import (
     paper_receivers,
     simulate_record,
 )
+from scenario_helpers import paper_well
 
 DT = 1e-3
 ROCKS = list(paper_rocks().values())

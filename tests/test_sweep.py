@@ -15,13 +15,13 @@ import pyarrow.parquet as pq
 import pytest
 from cli_harness import drillcosim
 
-from cosim.executor import Executor
-from cosim.output_dir import OutputError
+from cosim.batch.executor import Executor
+from cosim.batch.sweep import Parameter, Sweep, load_sweep, run_sweep, sweep_record
+from cosim.io.output_dir import OutputError
 from cosim.scenarios.loader import load_scenario
 from cosim.scenarios.schema import SchemaError
 from cosim.scenarios.toml_writer import dumps
-from cosim.sweep import Parameter, Sweep, load_sweep, run_sweep, sweep_record
-from cosim.testing import small_data, small_scenario, write_scenario
+from scenario_helpers import small_data, small_scenario, write_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Columns that differ between identical runs.
@@ -212,8 +212,9 @@ def test_random_and_lhs_plans_are_seeded_and_in_range(tmp_path):
         ('method = "grid"\n[[parameters]]\nname = "bit.zeta"\nlow = 0.1\nhigh = 1.0\n', "missing key 'values'"),
         ('method = "lhs"\n[[parameters]]\nname = "bit.zeta"\nlow = 0.1\nhigh = 1.0\n', "missing key 'samples'"),
         ('method = "sobol"\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n', "method = 'sobol' is not allowed"),
-        ('method = "grid"\nrow_function = "cosim.sweep:nothing"\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n',
-         "row_function = 'cosim.sweep:nothing': no such function"),
+        ('method = "grid"\nrow_function = "cosim.batch.sweep:nothing"\n[[parameters]]\nname = "bit.zeta"\n'
+         'values = [1.0]\n',
+         "row_function = 'cosim.batch.sweep:nothing': no such function"),
         ('method = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n[[parameters]]\nname = "bit.zeta"\n'
          'values = [2.0]\n', "parameter 'bit.zeta' is given 2 times"),
         ('method = "grid"\nworkers = 3\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n', "unknown key 'workers'"),

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 
-from cosim.testing import small_data, write_scenario
+from scenario_helpers import small_data, write_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Seconds from the signal to the exit of the driver and all its workers (module docstring).

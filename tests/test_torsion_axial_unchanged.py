@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from data.make_axial_reference import CASES
 
-from cosim.testing import paper_well
 from fmu_harness import OUTPUTS, open_slave, run, state_profiles, three_section_well
+from scenario_helpers import paper_well
 
 DATA = Path(__file__).resolve().parent / "data"
 

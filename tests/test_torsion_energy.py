@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from cosim.testing import paper_well
 from estimators.well import SideFriction
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
+from scenario_helpers import paper_well
 
 MEAN, AMPLITUDE, FREQUENCY = 85e3, 90e3, 0.5  # N, N, Hz: the top force lifts the bit off every period
 SPEED = 2.0  # rad/s: slow enough for the bit to stick

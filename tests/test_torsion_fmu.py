@@ -11,13 +11,13 @@ import pytest
 from fmpy import extract
 from fmpy.fmi1 import FMICallException
 
-from cosim.plant import default_fmu, scenario_start_values
+from cosim.run.plant import default_fmu, scenario_start_values
+from cosim.run.simulation import recorded_outputs, simulate
 from cosim.scenarios.loader import load_scenario
-from cosim.simulation import recorded_outputs, simulate
-from cosim.testing import paper_well
 from estimators.well import SideFriction
 from fmu_harness import open_slave, run, torsion_start_values
 from fmu_models.build import build_fmu
+from scenario_helpers import paper_well
 
 
 def short_stick_slip():

@@ -11,11 +11,11 @@ import numpy as np
 import pytest
 
 from cosim.engine.recorder import write_csv
-from cosim.measurements import read_measurements
+from cosim.io.measurements import read_measurements
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import apply_overrides, load_scenario, parse_scenario
 from cosim.scenarios.schema import SchemaError
-from cosim.simulation import simulate
-from cosim.testing import small_data
+from scenario_helpers import small_data
 
 
 def torsion_data(**overrides) -> dict:

@@ -11,7 +11,6 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from cosim.testing import paper_well
 from estimators.well import SideFriction
 from fmu_harness import (
     TORSION_OUTPUTS,
@@ -22,6 +21,7 @@ from fmu_harness import (
     torsion_profiles,
     torsion_start_values,
 )
+from scenario_helpers import paper_well
 
 TOP_FORCE, SPEED, EPS = -855e3, 5.0, 175e6  # N, rad/s, Pa (granite)
 PAPER_FRICTION = SideFriction(0.45, 0.28, 0.25)

@@ -12,9 +12,9 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from cosim.testing import paper_well
 from estimators.well import SideFriction
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values, well_start_values
+from scenario_helpers import paper_well
 
 TOP_FORCE, EPS = -855e3, 175e6  # N: at rest the bit carries 86 kN; Pa: granite
 

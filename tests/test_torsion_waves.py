@@ -9,9 +9,9 @@ import math
 import numpy as np
 from scipy.signal import find_peaks
 
-from cosim.testing import paper_well
 from estimators.well import Bha
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
+from scenario_helpers import paper_well
 
 SPEED, PULSE, CENTRE, WIDTH = 6.0, 0.5, 0.2, 0.01  # rad/s, rad/s, s, s
 BHA_INERTIA = 10.0  # kg m^2: a light BHA, so that its own delay I_b / Zt is small

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from cosim.network_training import training_base, training_sweep
+from cosim.batch.network_training import training_base, training_sweep
 from cosim.scenarios.loader import load_scenario, paper_case
 
 

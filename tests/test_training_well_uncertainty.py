@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from cosim.executor import Executor
-from cosim.network_training import UNCERTAIN, UNCERTAIN_SECTION, training_set, training_sweep, uncertain_values
-from cosim.plant import default_fmu
+from cosim.batch.executor import Executor
+from cosim.batch.network_training import UNCERTAIN, UNCERTAIN_SECTION, training_set, training_sweep, uncertain_values
+from cosim.batch.sweep import Parameter, Sweep, sweep_record
+from cosim.run.plant import default_fmu
 from cosim.scenarios.schema import SchemaError
-from cosim.sweep import Parameter, Sweep, sweep_record
-from cosim.testing import small_scenario
+from scenario_helpers import small_scenario
 
 SCENARIO = small_scenario(duration=8.0, cells=200)
 

@@ -8,7 +8,7 @@ from cosim.cli import command
 from cosim.cli.calibration_options import add_calibration_arguments, calibrated_from_args
 from cosim.cli.execution_options import add_overwrite_argument
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
-from cosim.output_dir import output_file
+from cosim.io.output_dir import output_file
 from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 
 
@@ -45,10 +45,10 @@ def reconstruct(args: argparse.Namespace) -> int:
 
     from cosim.cli.estimate_commands import print_warnings
     from cosim.engine.recorder import write_csv
-    from cosim.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, read_measurements
-    from cosim.rock_estimation import valid_warnings
+    from cosim.io.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, read_measurements
     from cosim.scenarios.loader import load_well
     from estimators.metrics import stick_slip_severity
+    from estimators.pipelines import valid_warnings
     from estimators.reconstruction import reconstruct_bit
     from estimators.reconstruction.quality import reconstruction_quality
 
@@ -58,7 +58,7 @@ def reconstruct(args: argparse.Namespace) -> int:
     record = read_measurements(args.measurements, well)
     calibrated, calibrator = calibrated_from_args(args, well, record)
     if calibrator is not None:
-        from cosim.calibration_report import report_lines
+        from estimators.calibration.report import report_lines
 
         print("\n".join(report_lines(calibrator, well)))
         well = calibrated

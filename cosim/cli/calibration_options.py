@@ -53,8 +53,8 @@ def calibrated_from_args(args: argparse.Namespace, well: Well, measurements: dic
     the --calibrate record (or on ``measurements``, the measurement file's columns)."""
     if args.calibrate is None:
         return well, None
-    from cosim.calibration_report import calibrate
-    from cosim.measurements import read_measurements
+    from cosim.io.measurements import read_measurements
+    from estimators.calibration.report import calibrate
 
     path = args.calibrate or args.measurements
     record = read_measurements(path, well) if args.calibrate else measurements

@@ -102,12 +102,12 @@ def _options(p: argparse.ArgumentParser, smoother: str = "wiener") -> None:
 def _bit_estimate(args: argparse.Namespace, linear: bool = False, torsion: bool | None = False):
     """(well, bit estimate, reconstruction wall time (s), measurement record, calibration report or None) from
     the two files; the well calibrated first with --calibrate (its report printed unless --json); ``linear``:
-    without the Wiener smoother (Algorithm 2's, :func:`cosim.rock_estimation.linear_options`); ``torsion``: also
+    without the Wiener smoother (Algorithm 2's, :func:`estimators.pipelines.linear_options`); ``torsion``: also
     the bit torque and angular velocity from the file's top_torque,top_angular_velocity (None: when the file
     has them and the well its torsion fields)."""
-    from cosim.measurements import TORSION_TOP, read_measurements
-    from cosim.rock_estimation import linear_options, reconstruct
+    from cosim.io.measurements import TORSION_TOP, read_measurements
     from cosim.scenarios.loader import load_well
+    from estimators.pipelines import linear_options, reconstruct
     from estimators.reconstruction import BitReconstructor, record_step
 
     given = load_well(args.scenario)
@@ -128,7 +128,7 @@ def _bit_estimate(args: argparse.Namespace, linear: bool = False, torsion: bool 
     well, calibrator = calibrated_from_args(args, given, record)
     calibration = None
     if calibrator is not None:
-        from cosim.calibration_report import report_json, report_lines
+        from estimators.calibration.report import report_json, report_lines
 
         calibration = report_json(calibrator)
         if not args.json:
@@ -164,7 +164,7 @@ def _direct_args(p: argparse.ArgumentParser) -> None:
         "(with torsion jointly with the torque balance), on the valid samples; warns of a formation change "
         "inside the record, a fit that explains little, mostly invalid samples and w_f < 0", _direct_args)
 def direct(args: argparse.Namespace) -> int:
-    from cosim.rock_estimation import estimate_direct, estimate_reconstructed_joint
+    from estimators.pipelines import estimate_direct, estimate_reconstructed_joint
 
     calibration = None
     if args.bit_signals == "recorded":
@@ -188,9 +188,9 @@ def _recorded_direct(args: argparse.Namespace):
     import numpy as np
 
     from cosim.engine.sources import read_csv_columns
-    from cosim.measurements import TORSION_TRUTH, TRUTH, read_measurements
-    from cosim.rock_estimation import estimate_recorded_direct
+    from cosim.io.measurements import TORSION_TRUTH, TRUTH, read_measurements
     from cosim.scenarios.loader import load_well
+    from estimators.pipelines import estimate_recorded_direct
     from estimators.reconstruction import record_step
 
     well = load_well(args.scenario)
@@ -225,9 +225,9 @@ def _swd_args(p: argparse.ArgumentParser) -> None:
 @action("swd", "Algorithm 1: Vp, Vs and eps = (31)(Vp) from an SWD record and the reconstructed bit force",
         _swd_args)
 def swd(args: argparse.Namespace) -> int:
-    from cosim.measurements import check_sample_interval
-    from cosim.rock_estimation import check_record_well, estimate_swd
+    from cosim.io.measurements import check_sample_interval
     from cosim.scenarios.loader import load_well
+    from estimators.pipelines import check_record_well, estimate_swd
     from estimators.swd import SwdRecord
 
     if (args.vp_init_from == "ml") != (args.ml_model is not None):
@@ -282,10 +282,10 @@ def friction(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from cosim.measurements import TORSION_TOP, read_measurements
-    from cosim.rock_estimation import friction_warnings
+    from cosim.io.measurements import TORSION_TOP, read_measurements
     from cosim.scenarios.loader import load_well
     from estimators.friction import FrictionEstimator
+    from estimators.pipelines import friction_warnings
     from estimators.reconstruction.filtering import white_noise_variance
 
     well = load_well(args.scenario)

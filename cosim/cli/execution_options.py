@@ -2,8 +2,8 @@
 
 ``--workers N`` local processes (default: the CPU count; 1 runs in the command's own
 process), ``--scheduler ADDRESS`` a dask.distributed cluster instead
-(:class:`cosim.executor.Executor`); ``--overwrite`` lets a command replace the results
-of an earlier one (:mod:`cosim.output_dir`).
+(:class:`cosim.batch.executor.Executor`); ``--overwrite`` lets a command replace the results
+of an earlier one (:mod:`cosim.io.output_dir`).
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import argparse
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from cosim.executor import Executor
+    from cosim.batch.executor import Executor
 
 
 def add_execution_arguments(p: argparse.ArgumentParser) -> None:
@@ -34,6 +34,6 @@ def executor_from_args(args: argparse.Namespace) -> Executor:
     if args.workers is not None and args.scheduler:
         raise ValueError(f"--workers {args.workers} with --scheduler {args.scheduler}: allowed one of them "
                          "(a Dask cluster has its own workers)")
-    from cosim.executor import Executor
+    from cosim.batch.executor import Executor
 
     return Executor(args.workers, args.scheduler)

@@ -1,12 +1,12 @@
 """Algorithm 3 on the command line: ``drillcosim train-ml`` and ``drillcosim estimate ml``.
 
-``train-ml SCENARIO -n RUNS -o MODEL``: the training sweep of :mod:`cosim.network_training`
+``train-ml SCENARIO -n RUNS -o MODEL``: the training sweep of :mod:`cosim.batch.network_training`
 (kept beside the model in ``MODEL.training/``, resumed if interrupted; the runs of
 another sweep there, e.g. of another well, are an error unless ``--overwrite``; the
 scenario's ``[[rock.changes]]`` and ``[estimators]`` left out of the runs, with a note on
 stderr), then the network; prints the feature set chosen, the CV R^2 (per feature set
 and target) and the timings, and writes the model (joblib, with its well's fingerprint,
-ranges and provenance) unless its CV R^2 is below :data:`cosim.network_training.MIN_CV_R2`
+ranges and provenance) unless its CV R^2 is below :data:`cosim.batch.network_training.MIN_CV_R2`
 (then only with ``--force``). An existing MODEL is replaced only with ``--overwrite``;
 that, and enough runs for the folds (2 per fold), are checked before the first run.
 
@@ -42,10 +42,10 @@ def _train_args(p: argparse.ArgumentParser) -> None:
                    help="friction weight range, N (default 0.5 to 1.03 times the scenario's)")
     p.add_argument("--noise-free", action="store_true", help="train on noise-free top signals (default: measured)")
     p.add_argument("--grid", default="standard",
-                   help="hyper-parameter grid, a name in cosim.network_training.GRIDS (default standard)")
+                   help="hyper-parameter grid, a name in cosim.batch.network_training.GRIDS (default standard)")
     p.add_argument("--cv", type=int, default=5, help="cross-validation folds (default 5; at least 2 runs per fold)")
     p.add_argument("--force", action="store_true",
-                   help="write the model even when its CV R^2 is below 0.5 (cosim.network_training.MIN_CV_R2)")
+                   help="write the model even when its CV R^2 is below 0.5 (cosim.batch.network_training.MIN_CV_R2)")
     add_set_argument(p)
 
 
@@ -55,8 +55,8 @@ def train_ml(args: argparse.Namespace) -> int:
 
     from sklearn.exceptions import ConvergenceWarning
 
-    from cosim.network_training import TrainingRanges, check_runs, default_ranges, train, training_base
-    from cosim.output_dir import output_file
+    from cosim.batch.network_training import TrainingRanges, check_runs, default_ranges, train, training_base
+    from cosim.io.output_dir import output_file
 
     check_runs(args.runs, args.cv, ("-n/--runs", "--cv"))
     executor = executor_from_args(args)
@@ -104,7 +104,7 @@ def _report_training(model, out, total: float) -> None:
 def _check_fit(model, out, force: bool) -> None:
     """ValueError (the model not written) when its CV R^2 is below MIN_CV_R2, unless ``force`` (then a warning);
     a warning for each target whose own CV R^2 is below it."""
-    from cosim.network_training import MIN_CV_R2
+    from cosim.batch.network_training import MIN_CV_R2
 
     low = {t: s for t, s in model.cv_target_scores_.items() if s < MIN_CV_R2}
     if model.cv_score_ < MIN_CV_R2 and not force:
@@ -135,9 +135,9 @@ def load_model(path: str):
 
 @action("ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml", _ml_args)
 def estimate_ml(args: argparse.Namespace) -> int:
-    from cosim.measurements import read_measurements
-    from cosim.rock_estimation import RockEstimate, record_change_warnings
+    from cosim.io.measurements import read_measurements
     from cosim.scenarios.loader import load_well
+    from estimators.pipelines import RockEstimate, record_change_warnings
 
     model = load_model(args.model)
     well = load_well(args.scenario) if args.scenario else model.well

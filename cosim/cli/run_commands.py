@@ -66,8 +66,8 @@ def _run_args(p: argparse.ArgumentParser) -> None:
 
 @command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
 def run(args: argparse.Namespace) -> int:
-    from cosim.report import check_run_directory, describe_run, write_run
-    from cosim.simulation import simulate
+    from cosim.run.report import check_run_directory, describe_run, write_run
+    from cosim.run.simulation import simulate
 
     scenario = scenario_from_args(args)
     check_run_directory(args.output, args.overwrite)
@@ -89,7 +89,7 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--swd-out", default=None, metavar="FILE",
                    help="also write the SWD record of the true bit force of the run's last [estimators.swd] window "
                         "(default 10 s) through the rock at the bit then (.npz: data (2, receivers, samples) m, "
-                        "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.geophones)")
+                        "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.run.geophones)")
     p.add_argument("--swd-snr", type=float, default=None, metavar="SNR",
                    help="per-channel SNR of the SWD record (default: noise-free; seeded by [sensors] seed)")
     add_overwrite_argument(p, "existing output files")
@@ -101,9 +101,9 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
          _simulate_args)
 def simulate_command(args: argparse.Namespace) -> int:
     from cosim.engine.recorder import write_csv
-    from cosim.geophones import recorded_rock, swd_window, write_scenario_record
-    from cosim.output_dir import output_file
-    from cosim.simulation import simulate
+    from cosim.io.output_dir import output_file
+    from cosim.run.geophones import recorded_rock, swd_window, write_scenario_record
+    from cosim.run.simulation import simulate
 
     scenario = scenario_from_args(args)
     out = output_file(args.output, args.overwrite, inputs=(args.scenario,))
@@ -138,7 +138,7 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
 def sweep(args: argparse.Namespace) -> int:
     import pyarrow.parquet as pq
 
-    from cosim.sweep import load_sweep, run_sweep
+    from cosim.batch.sweep import load_sweep, run_sweep
 
     executor = executor_from_args(args)
     path = run_sweep(load_sweep(args.sweep), args.output, executor, resume=args.resume, overwrite=args.overwrite,
@@ -167,7 +167,7 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
 
 @command("fmu", "build or validate the DrillString FMU", _fmu_args)
 def fmu(args: argparse.Namespace) -> int:
-    from cosim.plant import default_fmu
+    from cosim.run.plant import default_fmu
     from fmu_models.build import validate_fmu_file
 
     if args.fmu_command == "build":
@@ -186,7 +186,7 @@ def fmu(args: argparse.Namespace) -> int:
 def _fmu_output(output: str, fmi_version: int, overwrite: bool) -> Path:
     """Where ``fmu build -o OUTPUT`` copies the FMU: OUTPUT, or the FMU's own name inside OUTPUT when it is a
     directory; checked (an existing file only with ``overwrite``, the directory must exist) before the build."""
-    from cosim.output_dir import output_file
+    from cosim.io.output_dir import output_file
     from fmu_models.build import fmu_name
 
     target = Path(output)

@@ -38,7 +38,7 @@ drive's is found from the top force) and the run long enough for the transient a
 ``[estimators.swd]``: Algorithm 1 on the record of the surface geophones (the paper's 100
 receivers) that the true bit force of the last ``window`` seconds (default 10, at least the 3 s
 gather plus the travel time at each end) radiates through the rock at the bit over those seconds
-(:func:`cosim.geophones.recorded_rock`: it must give ``vp`` and ``vs``; a formation change inside them
+(:func:`cosim.run.geophones.recorded_rock`: it must give ``vp`` and ``vs``; a formation change inside them
 is refused), with the bit force of the same seconds reconstructed from the measured top signals,
 geophone noise at ``snr`` per channel (absent: noise-free).
 """

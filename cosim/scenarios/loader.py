@@ -9,7 +9,7 @@ snr for a signal: noise-free); the paper's section 7, optional: ``[torsion]``,
 ``[friction]``. SI units; force positive in compression.
 
 The loader builds the one well description, :class:`estimators.well.Well`; the
-FMU's start values come from it (:mod:`cosim.plant`). ``Scenario.data``
+FMU's start values come from it (:mod:`cosim.run.plant`). ``Scenario.data``
 is the validated document with defaults filled in (and the CSV path made
 absolute): written back with :func:`scenario_toml`, it reloads to the same scenario.
 ``Scenario.document`` is the document as given (before defaults and catalogue look-ups):

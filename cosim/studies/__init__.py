@@ -9,12 +9,12 @@
   :func:`~cosim.studies.calibration_drives.run_calibration_drives`;
 * :mod:`~cosim.studies.coulomb`: Figures 13-14 (side friction, section 7.1), :func:`~cosim.studies.coulomb.run_coulomb`;
 * shared by them: :mod:`~cosim.studies.noisy_trials` (the noisy runs of Tables 3-4),
-  :mod:`~cosim.studies.paper_tables` (tables beside the paper's), :mod:`~cosim.studies.worker_caches`
+  :mod:`~cosim.studies.paper_tables` (tables beside the paper's), :mod:`~cosim.batch.worker_caches`
   (per-process set-up of their tasks).
 
-Each takes its sizes, the reconstruction's keywords, a :class:`cosim.executor.Executor`
+Each takes its sizes, the reconstruction's keywords, a :class:`cosim.batch.executor.Executor`
 (this process, a local pool or a Dask cluster) and an output directory, checked before
-the work starts (:func:`cosim.output_dir.output_dir`: created, writable, no earlier
+the work starts (:func:`cosim.io.output_dir.output_dir`: created, writable, no earlier
 results unless ``overwrite``); it writes its files and returns what it found.
 ``drillcosim study`` is their command line (:mod:`cosim.cli.study_commands`). The five
 functions are also names of this package (``from cosim.studies import run_table3``).

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.output_dir import output_dir
+from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import paper_case, paper_rocks
 from cosim.studies.noisy_trials import clean_run, rock_scenario
 from cosim.studies.paper_tables import write_table_csv
@@ -77,8 +77,8 @@ def _input(name: str, mean: float, duration: float) -> dict:
 def sensitivities(step: float = 0.01) -> np.ndarray:
     """d log eps / d log p of Algorithm 2 for each calibration parameter (K: 0, Algorithm 2 does not use it), by
     forward differences of ``step`` on the noise-free Table 3 record of the paper's well in sandstone."""
-    from cosim.rock_estimation import estimate_direct
     from estimators.calibration import calibrated_well
+    from estimators.pipelines import estimate_direct
     from estimators.reconstruction import BitReconstructor
 
     base, rock = paper_case(), paper_rocks()["sandstone"]
@@ -101,7 +101,7 @@ def sensitivities(step: float = 0.01) -> np.ndarray:
 
 def drive_table(duration: float = DURATION, snr: float = SNR, uncertainty: float = UNCERTAINTY) -> list[dict]:
     """One row per drive of :data:`DRIVES` (module docstring)."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     base = rock_scenario(paper_case(), paper_rocks()["sandstone"])
     mean = base.top_force_source().steady_level

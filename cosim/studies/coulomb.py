@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.output_dir import output_dir
+from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, load_scenario
 from cosim.studies.sizes import COULOMB_CELLS as CELLS
 from cosim.studies.sizes import COULOMB_DURATION as DURATION
@@ -66,7 +66,7 @@ def run_coulomb(output: str | Path, duration: float = DURATION, cells: int = CEL
                 overwrite: bool = False) -> CoulombResult:
     """Run the study (module docstring) into the directory ``output``: coulomb.csv (t, the four bit signals
     true, Richardson reference and reconstructed, valid), coulomb.txt and a figure per signal."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     out = output_dir(output, FILES, overwrite)
     coarse, fine = (simulate(coulomb_scenario(duration, c)).signals for c in (cells, 2 * cells))

@@ -12,7 +12,7 @@ realization then measures the two top signals with the scenario's sensor model,
 (42), seeds (``seed``, grid row, grid column, run, signal), so every cell and run
 is reproducible and independent. The reconstruction (``options``: keywords of
 :class:`estimators.reconstruction.BitReconstructor`) is fitted once per worker process
-(:mod:`cosim.studies.worker_caches`); a grid cell is one task of the executor. Per grid
+(:mod:`cosim.batch.worker_caches`); a grid cell is one task of the executor. Per grid
 cell (top-force SNR x top-velocity SNR) the mean and standard deviation over the runs
 of Q and Q_ac (43), dB, of the bit force and bit velocity on the valid window.
 
@@ -49,15 +49,15 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.batch.executor import Executor
+from cosim.batch.worker_caches import fitted_reconstructor, frozen_options
 from cosim.engine.recorder import write_csv
 from cosim.engine.sensor import Sensor
-from cosim.executor import Executor
-from cosim.output_dir import output_dir
+from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, apply_overrides, load_scenario, paper_case, paper_rocks, parse_scenario
 from cosim.studies.sizes import NOISE_RUNS as RUNS
 from cosim.studies.sizes import NOISE_SNR_VALUES as SNR_VALUES
 from cosim.studies.sizes import NOISE_TORSION_SPEED as TORSION_SPEED
-from cosim.studies.worker_caches import fitted_reconstructor, frozen_options
 from estimators.reconstruction import BitEstimate
 from estimators.reconstruction.quality import QUALITY_FIGURES, TORSION_QUALITY_FIGURES, reconstruction_quality
 from estimators.well import Well
@@ -199,7 +199,7 @@ def check_case(scenario: Scenario, pair: SignalPair, options: Mapping[str, objec
 
 def noise_free_record(scenario: Scenario, pair: SignalPair = AXIAL) -> NoiseFreeRecord:
     """Simulate ``scenario`` once (its sensors, if any, ignored)."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     check_torsion(scenario, pair)
     result = simulate(scenario)

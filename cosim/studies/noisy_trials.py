@@ -4,7 +4,7 @@ To keep the studies cheap each rock is simulated ONCE, noise-free, through the F
 (:func:`clean_run`); every run then draws a fresh noise realization on the top force,
 the top velocity (the scenario sensors' model, :class:`cosim.engine.sensor.Sensor`: noise
 added after the run, SNR (42) on the record's fluctuation) and the SWD traces
-(:mod:`cosim.geophones`, per channel), seeded by (seed, run). The noise-free
+(:mod:`cosim.run.geophones`, per channel), seeded by (seed, run). The noise-free
 simulation is the same in every run, so the spread measures the estimators under
 noise (and, for mismatch, under the wrong model), not the simulator.
 
@@ -15,7 +15,7 @@ Algorithm 3 on the noisy top signals when a network is given (:func:`train_netwo
 A run whose estimator fails is kept with NaN and its message (counted in the tables).
 
 Truth: the simulated eps for Algorithm 2; for Algorithm 1 both the simulated eps and
-(31) of the rock's true Vp, its own target (:mod:`cosim.geophones`).
+(31) of the rock's true Vp, its own target (:mod:`cosim.run.geophones`).
 """
 
 from __future__ import annotations
@@ -28,12 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.batch.executor import Executor
+from cosim.batch.worker_caches import fitted_reconstructor, frozen_options
 from cosim.engine.sensor import Sensor
-from cosim.executor import Executor
-from cosim.geophones import GeophoneArray
-from cosim.rock_estimation import estimate_direct, estimate_swd, linear_options, reconstruct
+from cosim.io.models import network
+from cosim.run.geophones import GeophoneArray
 from cosim.scenarios.loader import Scenario
-from cosim.studies.worker_caches import fitted_reconstructor, frozen_options, network
+from estimators.pipelines import estimate_direct, estimate_swd, linear_options, reconstruct
 from estimators.rock_relations import intrinsic_energy_from_vp
 from estimators.swd import BitPosition, SwdRecord
 from estimators.well import Rock, Well
@@ -46,7 +47,7 @@ ML_UNAVAILABLE = "not available: no network trained for this study (--ml-runs 0)
 @dataclass(frozen=True)
 class CleanRun:
     """A noise-free simulation of one rock: t (s), top force (N) and top velocity (m/s) as a
-    noise-free sensor samples them (:func:`cosim.simulation.point_samples`), true bit force (N)."""
+    noise-free sensor samples them (:func:`cosim.run.simulation.point_samples`), true bit force (N)."""
 
     rock: Rock
     well: Well
@@ -64,7 +65,7 @@ def rock_scenario(base: Scenario, rock: Rock) -> Scenario:
 
 def clean_run(base: Scenario, rock: Rock) -> CleanRun:
     """Simulate ``rock`` once through the FMU; the true signals only."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     result = simulate(rock_scenario(base, rock), progress=False)
     s, sampled = result.signals, result.sampled
@@ -75,7 +76,7 @@ def clean_run(base: Scenario, rock: Rock) -> CleanRun:
 class Trial:
     """One noisy run: the clean simulation, the well the estimators assume, SNR (all signals), seed, run,
     reconstruction options (:class:`estimators.reconstruction.BitReconstructor` keywords), label, and the
-    trained network's file (:func:`cosim.network_training.train_for_well`; workers must see it) or None."""
+    trained network's file (:func:`cosim.batch.network_training.train_for_well`; workers must see it) or None."""
 
     clean: CleanRun
     assumed: Well
@@ -198,7 +199,7 @@ def run_trials(trials: Iterable[Trial], executor: Executor | None = None, progre
 
 def train_network(base: Scenario, runs: int, seed: int, executor: Executor | None, out: Path,
                   well_uncertainty: float = 0.0, name: str = "network.joblib") -> str | None:
-    """Algorithm 3's network for the base scenario's well (:func:`cosim.network_training.train_for_well`:
+    """Algorithm 3's network for the base scenario's well (:func:`cosim.batch.network_training.train_for_well`:
     ``runs`` simulations varying eps and w_f, and with ``well_uncertainty`` the well, at the base scenario's
     sensors; cached on disk), saved as ``out/name``; None when runs is 0 (the column is then "not available")."""
     if runs == 0:
@@ -207,7 +208,7 @@ def train_network(base: Scenario, runs: int, seed: int, executor: Executor | Non
 
     from sklearn.exceptions import ConvergenceWarning
 
-    from cosim.network_training import train_for_well
+    from cosim.batch.network_training import train_for_well
 
     with warnings.catch_warnings():  # L-BFGS's iteration budget; the model's CV scores judge the fit
         warnings.simplefilter("ignore", ConvergenceWarning)

@@ -11,7 +11,7 @@ Files in the output directory (:data:`FILES`, checked before the first run; earl
 ones are replaced only with ``overwrite``): ``runs.csv`` (every run), ``table3.csv`` and
 ``table3.md`` (ours beside the paper's, errors, std ratios, wall time per estimate),
 ``table3.png``, ``network.joblib`` (the network, trained on ``ml_runs`` simulations of
-the default scenario varying eps and w_f, at its SNR 5 sensors: :mod:`cosim.network_training`).
+the default scenario varying eps and w_f, at its SNR 5 sensors: :mod:`cosim.batch.network_training`).
 """
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from cosim.executor import Executor
-from cosim.output_dir import output_dir
+from cosim.batch.executor import Executor
+from cosim.batch.worker_caches import frozen_options
+from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import paper_case, paper_rocks
 from cosim.studies.noisy_trials import Trial, check_sizes, clean_run, run_trials, train_network
 from cosim.studies.paper_tables import (
@@ -35,7 +36,6 @@ from cosim.studies.paper_tables import (
 from cosim.studies.sizes import ML_RUNS
 from cosim.studies.sizes import TABLE3_RUNS as RUNS
 from cosim.studies.sizes import TABLE3_SNR as SNR
-from cosim.studies.worker_caches import frozen_options
 from estimators.rock_relations import intrinsic_energy_from_vp
 
 #: Table 3 of the paper: rock -> algorithm -> (mean, std), MPa.

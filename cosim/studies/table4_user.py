@@ -14,7 +14,7 @@ well in both protocols). Each run gives:
   draw per run), made before the Table 3 record; ``cal``: the calibration's own eps,
   K omega / (a zeta) with the given bit;
 * ``ml``: the network trained with the same uncertainty (one training sweep per d, the well's
-  parameters drawn in [1 - d, 1 + d] per run: :func:`cosim.network_training.training_sweep` with
+  parameters drawn in [1 - d, 1 + d] per run: :func:`cosim.batch.network_training.training_sweep` with
   ``well_uncertainty`` d, at the study's SNR), on the Table 3 record; it is given no well.
 
 A second group at the smallest d perturbs only what the top signals can see and the
@@ -36,11 +36,11 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.executor import Executor
+from cosim.batch.executor import Executor
+from cosim.batch.worker_caches import frozen_options
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
 from cosim.studies.noisy_trials import CalibrationTask, Trial, clean_run, rock_scenario, run_trials, train_network
 from cosim.studies.paper_tables import algorithm_cells, markdown, plot_groups, write_runs_csv, write_table_csv
-from cosim.studies.worker_caches import frozen_options
 from estimators.well import Rock, Well
 
 #: The PRBS on the hook load of the calibration record (the mean is the study's): 2.5 kN keeps the bit
@@ -87,7 +87,7 @@ def calibration_scenario(base: Scenario, duration: float | None = None) -> Scena
 def calibration_record(base: Scenario, rock: Rock) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The noise-free calibration record of ``base`` drilling ``rock`` (one FMU run): t (s), top force (N),
     top velocity (m/s)."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     result = simulate(calibration_scenario(rock_scenario(base, rock)), progress=False)
     return result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]

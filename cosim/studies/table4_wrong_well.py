@@ -42,9 +42,11 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.batch.executor import Executor
+from cosim.batch.worker_caches import frozen_options
 from cosim.engine.sensor import Sensor
-from cosim.executor import Executor
-from cosim.output_dir import output_dir
+from cosim.io.models import network
+from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
 from cosim.studies.noisy_trials import Trial, check_sizes, clean_run, run_trials, train_network
 from cosim.studies.paper_tables import (
@@ -60,7 +62,6 @@ from cosim.studies.sizes import TABLE4_PROTOCOLS as PROTOCOLS
 from cosim.studies.sizes import TABLE4_RUNS as RUNS
 from cosim.studies.sizes import TABLE4_SNR as SNR
 from cosim.studies.table3_rocks import PaperTable
-from cosim.studies.worker_caches import frozen_options, network
 from estimators.well import Survey, Well
 
 DISTURBANCES = (0.1, 0.2, 0.3)
@@ -137,7 +138,7 @@ def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float, 
     """((label, run), (eps MPa, wall time s, error)) of the network trained on the nominal well, on a noisy
     simulation (SNR ``snr`` on both top signals) of the run's perturbed well drilling sandstone; a record the
     network refuses (its features outside the training domain) gives NaN and the refusal."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     rock = paper_rocks()["sandstone"]
     truth = scenario_with_well(task.base, _perturbation(task.base.well, task.disturbance, task.seed, task.run))

@@ -63,8 +63,8 @@ def record(fmu_dir: Path, well_of_case) -> dict[str, np.ndarray]:
 def main() -> None:
     from fmpy import extract
 
-    from cosim.plant import default_fmu
-    from cosim.testing import paper_well
+    from cosim.run.plant import default_fmu
+    from scenario_helpers import paper_well
 
     fmu_dir = Path(extract(str(default_fmu())))
     data = record(fmu_dir, lambda name: three_section_well() if name == "three_sections" else paper_well())

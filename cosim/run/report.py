@@ -17,9 +17,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from cosim.engine.recorder import VALUE_DIGITS, write_csv, write_parquet
-from cosim.output_dir import output_dir
+from cosim.io.output_dir import output_dir
+from cosim.run.simulation import ONLINE_EPS, SETTLED, SimulationResult
 from cosim.scenarios.loader import scenario_toml
-from cosim.simulation import ONLINE_EPS, SETTLED, SimulationResult
 
 #: Files written by :func:`write_run` for every run; ``rock.png`` too when an online eps estimator ran,
 #: ``rotation.png`` with torsion.
@@ -32,7 +32,7 @@ KN, MM_S, MPA = 1e-3, 1e3, 1e-6
 
 def check_run_directory(out_dir: str | Path, overwrite: bool = False) -> Path:
     """The run's output directory, created and checked writable before the run; refused if it holds an
-    earlier run's files unless ``overwrite`` (:func:`cosim.output_dir.output_dir`)."""
+    earlier run's files unless ``overwrite`` (:func:`cosim.io.output_dir.output_dir`)."""
     return output_dir(out_dir, (*RUN_FILES, *TRACKER_FILES, *ROTATION_FILES), overwrite)
 
 
@@ -58,7 +58,7 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines.append(at_end + (f"; before the changes {before} MPa" if before else ""))
     calibration = result.record.get("calibration")
     if calibration is not None:
-        from cosim.calibration_report import report_lines
+        from estimators.calibration.report import report_lines
 
         lines += report_lines(calibration, result.scenario.well)
     if "network_intrinsic_energy_estimate" in f:

@@ -1,13 +1,12 @@
 """Per-process caches of the studies' tasks: set-up done once per worker, keyed by picklable values.
 
 A task names what it needs (the well, the sample step and the reconstruction options;
-a model file); the first task in a process builds it, the next ones reuse it. The
-same code runs in this process, in a local pool and on Dask (:mod:`cosim.executor`).
+a model file: :func:`cosim.io.models.network`); the first task in a process builds it, the next ones reuse it. The
+same code runs in this process, in a local pool and on Dask (:mod:`cosim.batch.executor`).
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Mapping
 from functools import lru_cache
 
@@ -25,16 +24,3 @@ def fitted_reconstructor(well: Well, step: float, options: tuple[tuple[str, obje
     """The reconstruction of ``well`` at sample step ``step`` (s) with ``options`` (sorted
     :class:`~estimators.reconstruction.BitReconstructor` keywords), fitted (the kernels take about a second)."""
     return BitReconstructor(**dict(options)).fit(well, step)
-
-
-def network(path: str):
-    """The trained network (:class:`estimators.spectral_ml.SpectralModel`) in the file at ``path``, loaded once
-    per process and again if the file changes."""
-    return _network(path, os.stat(path).st_mtime_ns)
-
-
-@lru_cache(maxsize=2)
-def _network(path: str, mtime_ns: int):
-    from estimators.spectral_ml import SpectralModel
-
-    return SpectralModel.load(path)

@@ -2,7 +2,7 @@
 
 API (for the studies, e.g. ``study rock-table`` and ``study mismatch``)::
 
-    from cosim.network_training import train_for_well
+    from cosim.batch.network_training import train_for_well
     model = train_for_well(scenario, n_runs=2000, seed=0, executor=Executor(2))   # cached on disk
     eps, w_f = model.predict_measurements(t, top_force, top_velocity, well=scenario.well)  # Pa, N
 
@@ -10,7 +10,7 @@ API (for the studies, e.g. ``study rock-table`` and ``study mismatch``)::
 cells and sensors) in which only eps, w_f and the sensors' seed change, and caches
 the model under ``$DRILLCOSIM_CACHE/spectral-ml/<key>/`` (default
 ``~/.cache/drillcosim``), the key a hash of the training sweep's fingerprint (the
-scenario without the varied values, the plan, the FMU: :func:`cosim.sweep.sweep_record`),
+scenario without the varied values, the plan, the FMU: :func:`cosim.batch.sweep.sweep_record`),
 the noise and the grid, so a second call returns the stored model (of the current
 :data:`~estimators.spectral_ml.NETWORK_VERSION`). ``well`` in
 ``predict_measurements`` is the well the measurements are believed to come from; the
@@ -18,12 +18,12 @@ model refuses any other (a mismatch study passes the nominal well, the one the
 estimator believes).
 
 Training set (:func:`training_set`): a Latin-hypercube sweep (:func:`training_sweep`,
-:mod:`cosim.sweep`) over ``rock.intrinsic_energy`` (log-uniform), ``bit.friction_weight``
+:mod:`cosim.batch.sweep`) over ``rock.intrinsic_energy`` (log-uniform), ``bit.friction_weight``
 (uniform) and ``sensors.seed`` (a different noise draw per run). Its base (:func:`training_base`) is the
 scenario without what no training run uses: its ``[[rock.changes]]`` (each run is labelled with the eps
 it draws, so it drills that one rock throughout) and its ``[estimators]`` (the features are the measured
 top signals'; the estimators' figures are never read). Its directory is
-reused only for the same sweep (the fingerprint of :mod:`cosim.sweep`); one of another
+reused only for the same sweep (the fingerprint of :mod:`cosim.batch.sweep`); one of another
 well or plan is an error unless ``overwrite``. Its row function :func:`drive_feature_row`
 computes the spectral features in the worker, of the measured top signals and of the
 noise-free ones (``noise_free_`` columns), so one sweep trains either way and no time
@@ -76,12 +76,12 @@ from pathlib import Path
 import numpy as np
 import pyarrow.parquet as pq
 
+from cosim.batch.executor import Executor
+from cosim.batch.sweep import Parameter, Sweep, combine, run_sweep, sweep_record
 from cosim.engine.sensor import Sensor
-from cosim.executor import Executor
-from cosim.plant import default_fmu
+from cosim.run.plant import default_fmu
+from cosim.run.simulation import SimulationResult
 from cosim.scenarios.loader import Scenario, apply_overrides, parse_scenario
-from cosim.simulation import SimulationResult
-from cosim.sweep import Parameter, Sweep, combine, run_sweep, sweep_record
 from estimators.reconstruction import record_step
 from estimators.spectral_ml import (
     FEATURE_NAMES,
@@ -330,7 +330,7 @@ def fit_model(scenario: Scenario, data: TrainingSet, noise_free: bool = False, p
 
 def start_fit_workers(n_jobs: int | None) -> None:
     """Start joblib's worker processes for the parallel CV fits (``n_jobs`` > 1) now, with Ctrl-C deferred
-    (:mod:`cosim.executor`): started with SIGINT blocked, they keep it blocked, so a terminal's Ctrl-C, which
+    (:mod:`cosim.batch.executor`): started with SIGINT blocked, they keep it blocked, so a terminal's Ctrl-C, which
     reaches every process of the command, stops this one alone, which then ends them (a worker that took it
     while importing would print its KeyboardInterrupt's traceback). GridSearchCV reuses them (joblib's reusable
     executor, the same for the same ``n_jobs``)."""
@@ -338,7 +338,7 @@ def start_fit_workers(n_jobs: int | None) -> None:
         return
     from joblib import Parallel, delayed
 
-    from cosim.executor import _sigint_deferred
+    from cosim.batch.executor import _sigint_deferred
 
     with _sigint_deferred():
         Parallel(n_jobs=n_jobs)(delayed(os.getpid)() for _ in range(n_jobs))

@@ -9,7 +9,7 @@ One interface for sweeps and studies::
 A task is a picklable value and the function a module-level one; workers get nothing
 else, so per-worker set-up (an FMU extracted, reconstruction kernels fitted, a network
 loaded) lives in per-process caches (``functools.lru_cache`` keyed by picklable values,
-see :mod:`cosim.studies.worker_caches`), which work the same in a local pool and on
+see :mod:`cosim.batch.worker_caches`), which work the same in a local pool and on
 Dask. ``workers=1`` runs the tasks in this process, in order.
 
 Local pool: ``workers`` processes started with ``spawn``, each fed one task at a time

@@ -1,7 +1,7 @@
 """The well calibrated from its top signals, for the user: run, report as text lines and as JSON.
 
 Shared by ``drillcosim reconstruct --calibrate``, ``drillcosim estimate ... --calibrate`` and
-the main job's ``[estimators.calibration]`` (:mod:`cosim.simulation`). The calibration itself is
+the main job's ``[estimators.calibration]`` (:mod:`cosim.run.simulation`). The calibration itself is
 :class:`estimators.calibration.WellCalibrator`.
 """
 

@@ -39,9 +39,9 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.run.simulation import SimulationResult
 from cosim.scenarios.estimators import SCHEMA as ESTIMATOR_SCHEMA
 from cosim.scenarios.loader import Scenario
-from cosim.simulation import SimulationResult
 from estimators.reconstruction import record_step
 from estimators.swd import DEFAULT_DT, BitPosition, SwdRecord, paper_receivers, simulate_record
 

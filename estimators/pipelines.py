@@ -2,7 +2,7 @@
 
 Shared by ``drillcosim estimate`` and the studies. Inputs: the well the estimators
 assume, the measured top force (N) and top velocity (m/s) on a uniform grid, and for
-SWD the record of :mod:`cosim.geophones`. eps in Pa at the API (MPa only on screen).
+SWD the record of :mod:`cosim.run.geophones`. eps in Pa at the API (MPa only on screen).
 
 Fusion (paper section 6.2.4): Algorithm 1 is an alternating minimization that needs
 a starting Vp. ``vp_init_from``:
@@ -28,7 +28,7 @@ best estimate, refused (ValueError) only where no number is meaningful (eps <= 0
 * for the wall friction (:func:`friction_warnings`): the bit on bottom, rotation that is not steady.
 
 Point values. The measurement files and the studies sample the top force at its point
-values (:func:`cosim.simulation.point_samples`). Noise-free Algorithm 2 is then off by
+values (:func:`cosim.run.simulation.point_samples`). Noise-free Algorithm 2 is then off by
 +0.02 / +0.01 / +0.00 % in sand, sandstone, granite with the simulator's interpolated
 input (the default), -1.5 / -0.9 / -0.7 % with held inputs, and +2.5 / -0.8 / -2.3 %
 when the held value is taken as the point value (half a step of lag against the

@@ -22,7 +22,7 @@ class NetworkTracker(OnlineBlock):
 
     def __init__(self, name: str, model: str, well: Well, step: float, window: float | None = None,
                  interval: float = 1.0) -> None:
-        from cosim.studies.worker_caches import network
+        from cosim.io.models import network
         from estimators.spectral_online import SlidingSpectralEstimator  # scikit-learn: only where a network runs
 
         self.estimator = SlidingSpectralEstimator(network(model), well, step, window, interval).reset()

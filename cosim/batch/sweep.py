@@ -2,9 +2,9 @@
 
 In Python::
 
-    from cosim.executor import Executor
+    from cosim.batch.executor import Executor
     from cosim.scenarios.loader import load_scenario
-    from cosim.sweep import Parameter, Sweep, run_sweep
+    from cosim.batch.sweep import Parameter, Sweep, run_sweep
 
     sweep = Sweep(load_scenario(), [Parameter("rock.intrinsic_energy", values=(11e6, 57e6, 175e6))])
     results = run_sweep(sweep, "out/rocks", Executor(workers=2))    # the path of results.parquet
@@ -17,8 +17,8 @@ A sweep file (TOML) describes the same object; :func:`load_sweep` builds it::
     samples = 20              # random and lhs: number of runs
     seed = 0                  # random and lhs
     store = ["top_force"]     # optional: signals kept per run (list columns)
-    row_function = "cosim.network_training:drive_feature_row"   # optional, see below
-    derived = "cosim.network_training:drilling_load_held"  # optional, see below
+    row_function = "cosim.batch.network_training:drive_feature_row"   # optional, see below
+    derived = "cosim.batch.network_training:drilling_load_held"  # optional, see below
 
     [[parameters]]
     name = "rock.intrinsic_energy"   # dotted path into the scenario
@@ -31,7 +31,7 @@ the run starts in (``rock.intrinsic_energy``, ``rock.vp``, ...) is refused when 
 ``[[rock.changes]]``: from the first change on every run drills the same rocks, so its figures would
 not be those of the value it is labelled with (docs/decisions.md, "Sweeps over the rock").
 ``row_function`` ("module:function") is called in the worker with each run's
-:class:`~cosim.simulation.SimulationResult` and returns a dict of scalars added to the
+:class:`~cosim.run.simulation.SimulationResult` and returns a dict of scalars added to the
 run's row: figures computed where the time series is (e.g. spectral features), so the
 series need not be stored. A row function may carry a ``version`` attribute (changed
 whenever what it computes changes); it is then part of the fingerprint, so rows of the
@@ -41,7 +41,7 @@ with the base scenario and each run's values and returns more values for that ru
 paths too): values that follow from the drawn ones (e.g. the top force that keeps a drawn
 well drilling as the nominal one); they are part of the plan, hence of the fingerprint.
 
-Execution (:mod:`cosim.executor`): workers receive a :class:`RunTask` (the base
+Execution (:mod:`cosim.batch.executor`): workers receive a :class:`RunTask` (the base
 scenario's document as given and its folder, the run's values, the FMU's path; never FMU objects)
 and keep the parsed base scenario and the extracted FMU per process.
 
@@ -76,12 +76,12 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from cosim.executor import Executor
-from cosim.output_dir import OutputError, output_dir, write_atomically
-from cosim.plant import default_fmu
+from cosim.batch.executor import Executor
+from cosim.io.output_dir import OutputError, output_dir, write_atomically
+from cosim.run.plant import default_fmu
+from cosim.run.simulation import SimulationResult, simulate
 from cosim.scenarios.loader import DEFAULT, Scenario, load_scenario, parse_scenario
 from cosim.scenarios.schema import Key, SchemaError, number, validate
-from cosim.simulation import SimulationResult, simulate
 
 PARAMETER = {
     "name": Key("string"),

@@ -15,7 +15,7 @@ With ``torsion`` it also takes ``top_torque`` (N m) and ``top_angular_velocity``
 torsional waves, slower, set the delay: 0.642 s for the paper's case at 1 ms). No side friction: the
 streaming FIR is linear (a well with some is refused).
 
-:func:`cosim.simulation.simulate` puts it behind the FMU and the streaming sensors when the
+:func:`cosim.run.simulation.simulate` puts it behind the FMU and the streaming sensors when the
 scenario has ``[estimators.streaming]``.
 """
 

@@ -8,9 +8,9 @@ record's own standard deviation.
 With ``[estimators]`` (:mod:`cosim.scenarios.estimators`) the estimators run in the
 co-simulation: streaming sensors (:class:`cosim.engine.sensor.SensorBlock`) measure the top
 signals while the FMU runs and feed the streaming reconstruction
-(:mod:`cosim.blocks.reconstruction`), the rock tracker (:mod:`cosim.blocks.rock_tracking`),
-the network on a sliding window (:mod:`cosim.blocks.network_tracking`) and the record
-estimators (:mod:`cosim.blocks.record_estimators`: the batch reconstruction, SWD), whose
+(:mod:`cosim.run.blocks.reconstruction`), the rock tracker (:mod:`cosim.run.blocks.rock_tracking`),
+the network on a sliding window (:mod:`cosim.run.blocks.network_tracking`) and the record
+estimators (:mod:`cosim.run.blocks.record_estimators`: the batch reconstruction, SWD), whose
 results are taken when the run ends. A streaming sensor must know
 a_rms before the record exists, so a noise-free pilot run of the plant alone (deterministic,
 the same signals) gives it first; the SNR convention is then the same as without estimators.
@@ -36,7 +36,7 @@ from cosim.engine.fmu_block import FmuImage, fmu_image
 from cosim.engine.master import Master, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sensor import SensorBlock
-from cosim.plant import default_fmu, plant_blocks
+from cosim.run.plant import default_fmu, plant_blocks
 from cosim.scenarios.estimators import RecordReconstruction
 from cosim.scenarios.loader import TOP_SIGNALS, TORSION_SENSED, Scenario, parse_scenario
 from estimators.metrics import quality, quality_ac, settling_time, stick_slip_severity
@@ -119,7 +119,7 @@ class SimulationResult:
     ``record``: the results of the record estimators by name (``calibration``: a fitted
     :class:`~estimators.calibration.WellCalibrator`, whose ``well_`` the record reconstruction and SWD then
     use; ``record``: a :class:`~estimators.reconstruction.BitEstimate`, ``swd``: a
-    :class:`~cosim.blocks.record_estimators.SwdOutcome`)."""
+    :class:`~cosim.run.blocks.record_estimators.SwdOutcome`)."""
 
     scenario: Scenario
     signals: dict[str, np.ndarray]
@@ -340,7 +340,7 @@ def build_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: dict[str
                  input_derivatives: int | None = None) -> tuple[Master, Recorder, list[Block]]:
     """The master of one run: the plant, and with ``[estimators]`` the streaming sensors (``a_rms``: the
     noise-free std of each noisy top signal, its unit) and the estimator blocks; ``input_derivatives``:
-    see :func:`cosim.plant.plant_blocks`. Returns the master (the FMU block is
+    see :func:`cosim.run.plant.plant_blocks`. Returns the master (the FMU block is
     ``master.blocks["drillstring"]``), the recorder of the true signals, measurements and streamed
     estimates, and the record estimator blocks."""
     outputs = recorded_outputs(scenario)
@@ -362,12 +362,12 @@ def build_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: dict[str
 
 def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     """Sensor and estimator blocks of ``[estimators]``, their links, the record estimators, the streamed outputs."""
-    from cosim.blocks import record_estimators
-    from cosim.blocks.network_tracking import NetworkTracker
-    from cosim.blocks.reconstruction import ReconstructionBlock
-    from cosim.blocks.rock_tracking import IntrinsicEnergyTracker
     from cosim.engine.sensor import Sensor
-    from cosim.geophones import GeophoneArray, recorded_rock
+    from cosim.run.blocks import record_estimators
+    from cosim.run.blocks.network_tracking import NetworkTracker
+    from cosim.run.blocks.reconstruction import ReconstructionBlock
+    from cosim.run.blocks.rock_tracking import IntrinsicEnergyTracker
+    from cosim.run.geophones import GeophoneArray, recorded_rock
 
     settings, well, step = scenario.estimators, scenario.well, scenario.step
     blocks: list[Block] = []
@@ -479,7 +479,7 @@ def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
              max_memory: float | None = None) -> SimulationResult:
     """Run ``scenario`` through the FMU (default: the built DrillString FMU, FMI 2.0; an FMI 3.0 one runs
     the same way), measure it and run its estimators. ``input_derivatives``: see
-    :func:`cosim.plant.plant_blocks`. A run whose estimated memory (:func:`check_memory`) exceeds
+    :func:`cosim.run.plant.plant_blocks`. A run whose estimated memory (:func:`check_memory`) exceeds
     ``max_memory`` (bytes; None: half the machine's memory; ``math.inf``: no limit) is refused before it starts."""
     image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu or default_fmu())
     began = time.perf_counter()

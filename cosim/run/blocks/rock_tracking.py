@@ -3,7 +3,7 @@
 :class:`IntrinsicEnergyTracker` is an :class:`cosim.engine.adapters.OnlineBlock` around
 :class:`estimators.direct.OnlineDirectEstimator`: inputs ``bit_force_estimate`` (N) and
 ``bit_velocity_estimate`` (m/s), the outputs of the streaming reconstruction
-(:class:`cosim.blocks.reconstruction.ReconstructionBlock`, NaN during its warm-up, which the
+(:class:`cosim.run.blocks.reconstruction.ReconstructionBlock`, NaN during its warm-up, which the
 tracker skips), output ``intrinsic_energy_estimate`` (Pa): the least-squares eps of the
 band-passed bit balance (37) over the last ``window`` seconds of streamed estimates, with the
 noise the sensors put into them taken out of the fit (the noise model of the streaming

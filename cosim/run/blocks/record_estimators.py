@@ -4,14 +4,14 @@ Each is a :class:`cosim.engine.adapters.BatchBlock` on the measured top signals 
 N, ``top_velocity`` m/s, as the sensors give them); ``result()`` runs the estimator on what it
 recorded. They exist because the paper's reconstruction needs advanced values of the top
 signals (up to the travel time ahead) and Algorithm 1 a record, not a sample (Algorithm 3 runs
-online on a sliding window: :mod:`cosim.blocks.network_tracking`).
+online on a sliding window: :mod:`cosim.run.blocks.network_tracking`).
 
 * :func:`calibration_estimate`: the well calibrated from the record (its result, a fitted
   :class:`estimators.calibration.WellCalibrator`, gives the others their well when it runs);
 * :func:`record_reconstruction`: the bit states on the valid window (batch, paper section 4);
 * :func:`swd_estimate`: Algorithm 1 on the geophones' record of the true bit force (it also
   records ``bit_force``, the FMU's true w(t, L), as the geophones see it) over the last ``window``
-  seconds, through the rock there (:func:`cosim.geophones.recorded_rock`, the rule of ``simulate
+  seconds, through the rock there (:func:`cosim.run.geophones.recorded_rock`, the rule of ``simulate
   --swd-out`` too), with the bit force reconstructed from the measured top signals over those seconds.
 """
 
@@ -24,9 +24,9 @@ import numpy as np
 
 from cosim.engine.adapters import BatchBlock
 from cosim.engine.block import Port
-from cosim.geophones import GeophoneArray, window_start
-from cosim.rock_estimation import RockEstimate, estimate_swd
+from cosim.run.geophones import GeophoneArray, window_start
 from estimators._input_checks import require
+from estimators.pipelines import RockEstimate, estimate_swd
 from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
 from estimators.reconstruction.options import default_method
 from estimators.swd import BitPosition, SwdRecord
@@ -85,7 +85,7 @@ def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window:
     """Block whose ``result(well=...)`` is Algorithm 1's :class:`SwdOutcome` on the last ``window`` s of the
     record (at least :func:`swd_window_needed`) with ``well`` (default: the one given here, which the geophones'
     record is made with). velocities: (vp, vs), m/s, of the rock the geophones' record is made through
-    (:func:`cosim.geophones.recorded_rock`); array: the geophones; options: the reconstruction's keywords."""
+    (:func:`cosim.run.geophones.recorded_rock`); array: the geophones; options: the reconstruction's keywords."""
     require(window >= swd_window_needed(well, array), "[estimators.swd] window",
             f">= {swd_window_needed(well, array):.3f} s (the {array.duration:g} s gather and the reconstruction's "
             "travel time at each end)", window)

@@ -1,7 +1,7 @@
 """The README's table of the DrillString FMU's variables, with the start values of the
-default FMU (:func:`cosim.plant.default_start_values`, the paper's case).
+default FMU (:func:`cosim.run.plant.default_start_values`, the paper's case).
 
-    python -m cosim.readme_table README.md
+    python -m tools.readme_table README.md
 """
 
 from __future__ import annotations
@@ -9,10 +9,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from cosim.plant import default_start_values
+from cosim.run.plant import default_start_values
 from fmu_models.generate import markdown_table
 
-BEGIN = "<!-- fmu-variables:begin (generated: python -m cosim.readme_table README.md) -->"
+BEGIN = "<!-- fmu-variables:begin (generated: python -m tools.readme_table README.md) -->"
 END = "<!-- fmu-variables:end -->"
 
 

@@ -1,0 +1,9 @@
+"""File formats and output paths, below the run: what reads or writes a file and knows nothing of a run.
+
+* :mod:`~cosim.io.output_dir`: output directories and files (created, writable, no earlier results),
+  atomic writes;
+* :mod:`~cosim.io.measurements`: measurement files (CSV of the top signals, optional truth columns);
+* :mod:`~cosim.io.models`: trained network files, loaded once per process.
+
+Imports the engine, the scenarios and the estimators only.
+"""
