@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from cosim.cli import main
-from cosim.run.geophones import GeophoneArray, recorded_rock, swd_window, write_scenario_record
+from cosim.run.geophones import GeophoneArray, recorded_rock, swd_window
+from cosim.run.report import write_scenario_record
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import load_scenario, paper_rocks
 from estimators.rock_relations import intrinsic_energy_from_vp

@@ -11,7 +11,8 @@ import pytest
 
 from cosim.cli import main
 from cosim.scenarios.loader import load_scenario, paper_rocks
-from cosim.studies.table4_wrong_well import perturbed_well, scenario_with_well
+from cosim.studies.table4_wells import perturbed_well
+from cosim.studies.table4_wrong_well import scenario_with_well
 
 #: Reduced sizes: runs per group (CI; the full size is the paper's 75) and the kernel grid of the reconstruction.
 RUNS = 2

@@ -1,6 +1,6 @@
 """The ``drillcosim`` command line: a registry of subcommands, filled by command modules.
 
-A command module registers its subcommands with :func:`command` when imported;
+A command module registers its subcommands with :func:`cosim.cli.registry.command` when imported;
 :data:`COMMAND_MODULES` lists the modules ``main`` imports (later issues add theirs:
 reconstruct, estimate, study, train-ml). Any error becomes one line on stderr and
 exit code 1 (``--traceback``, anywhere on the command line, shows the traceback
@@ -16,11 +16,11 @@ import importlib.metadata
 import os
 import signal
 import sys
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from typing import NoReturn
 
-PROG = "drillcosim"
+from cosim.cli.registry import COMMANDS, PROG
+
 DESCRIPTION = ("Drill-string co-simulation: a drill-string FMU, a co-simulation master and the estimators of "
                "Auriol, Kazemi, Niculescu (MSSP 2021). Start with 'drillcosim run'. The model, the scenario and "
                "file formats and the studies are described in the docs/ folder of the repository.")
@@ -28,20 +28,8 @@ DESCRIPTION = ("Drill-string co-simulation: a drill-string FMU, a co-simulation 
 COMMAND_MODULES = ["cosim.cli.run_commands", "cosim.cli.analysis_commands", "cosim.cli.estimate_commands",
                    "cosim.cli.ml_commands", "cosim.cli.study_commands"]
 
-Handler = Callable[[argparse.Namespace], int]
 #: The option that shows an error's traceback; taken anywhere before a ``--``.
 TRACEBACK = "--traceback"
-
-
-@dataclass(frozen=True)
-class Command:
-    name: str
-    help: str
-    configure: Callable[[argparse.ArgumentParser], None]
-    handler: Handler
-
-
-_REGISTRY: dict[str, Command] = {}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -51,35 +39,18 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} -h)\n")
 
 
-def command(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None]) -> Callable[[Handler], Handler]:
-    """Register ``handler(args) -> exit code`` as subcommand ``name``; ``configure`` adds its arguments."""
-
-    def register(handler: Handler) -> Handler:
-        if name in _REGISTRY:
-            raise ValueError(f"subcommand '{name}' registered twice")
-        _REGISTRY[name] = Command(name, help, configure, handler)
-        return handler
-
-    return register
-
-
 def parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     """The command line's parser. Only the subcommand ``argv`` names (its first word that is one) gets its
     arguments: configuring one may import what its defaults come from, and ``drillcosim --help`` needs none."""
     for module in COMMAND_MODULES:
         importlib.import_module(module)
     words = sys.argv[1:] if argv is None else argv
-    chosen = next((w for w in words if w in _REGISTRY), None)
+    chosen = next((w for w in words if w in COMMANDS), None)
     p = _Parser(prog=PROG, description=DESCRIPTION)
     p.add_argument("--version", action="version", version=f"{PROG} {importlib.metadata.version(PROG)}")
     p.add_argument(TRACEBACK, action="store_true",
                    help="show the traceback of an error (anywhere on the command line: drillcosim run --traceback)")
-    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for c in _REGISTRY.values():
-        sp = sub.add_parser(c.name, help=c.help, description=c.help)
-        if c.name == chosen:
-            c.configure(sp)
-        sp.set_defaults(handler=c.handler)
+    COMMANDS.add_parsers(p, "command", "COMMAND", "handler", configured=(chosen,))
     return p
 
 

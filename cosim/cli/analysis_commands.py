@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from cosim.cli import command
 from cosim.cli.calibration_options import add_calibration_arguments, calibrated_from_args
 from cosim.cli.execution_options import add_overwrite_argument
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
+from cosim.cli.registry import command
 from cosim.io.output_dir import output_file
 from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 
@@ -43,7 +43,7 @@ def positive_seconds(text: str) -> float:
 def reconstruct(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from cosim.cli.estimate_commands import print_warnings
+    from cosim.cli.estimate_output import print_warnings
     from cosim.engine.recorder import write_csv
     from cosim.io.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, read_measurements
     from cosim.scenarios.loader import load_well

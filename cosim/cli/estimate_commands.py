@@ -12,79 +12,36 @@ N, ``vp``, ``vs``, ``vp_init`` m/s), what it checked (``r_squared``, ``explained
 change inside the window, mostly invalid samples, a fit that explains little, the static description off,
 the bit on bottom for friction); the human form prints each as a ``drillcosim: warning: ...`` line on stderr.
 
-Registry: an action is registered with :func:`action` (name, one-line help,
+Registry: an action is registered with :func:`cosim.cli.registry.action` (name, one-line help,
 ``configure(parser)``) on a handler ``run(args) -> exit code``; modules listed in
 :data:`ESTIMATE_MODULES` are imported before the parser is built, so another module
 (e.g. the network's ``ml MODEL MEASUREMENTS``) adds an action by decorating its
-handler with :func:`action` and appending its module name to :data:`ESTIMATE_MODULES`.
+handler with :func:`~cosim.cli.registry.action` and appending its module name to :data:`ESTIMATE_MODULES`.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
-import json
-import sys
-from collections.abc import Callable
 
-from cosim.cli import PROG, Handler, command
 from cosim.cli.calibration_options import add_calibration_arguments, calibrated_from_args
+from cosim.cli.estimate_output import print_estimate
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, reconstruction_options
+from cosim.cli.registry import ESTIMATE_ACTIONS, action, command
 
 #: Modules whose import registers more estimate actions (this module's own are registered below).
 ESTIMATE_MODULES: list[str] = ["cosim.cli.ml_commands"]
 
-_ACTIONS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {}
-
-
-def action(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None]) -> Callable[[Handler], Handler]:
-    """Register ``handler(args) -> exit code`` as ``drillcosim estimate <name>``."""
-
-    def register(handler: Handler) -> Handler:
-        if name in _ACTIONS:
-            raise ValueError(f"estimate action '{name}' registered twice")
-        _ACTIONS[name] = (help, configure, handler)
-        return handler
-
-    return register
-
-
 def _configure(p: argparse.ArgumentParser) -> None:
     for module in ESTIMATE_MODULES:
         importlib.import_module(module)
-    sub = p.add_subparsers(dest="estimate", required=True, metavar="ACTION")
-    for name, (text, configure, handler) in _ACTIONS.items():
-        sp = sub.add_parser(name, help=text, description=text)
-        configure(sp)
-        sp.set_defaults(estimate_handler=handler)
+    ESTIMATE_ACTIONS.add_parsers(p, "estimate", "ACTION", "estimate_handler")
 
 
 @command("estimate", "estimate the rock's intrinsic energy, or the wall friction, from measurements "
          "(see drillcosim estimate -h)", _configure)
 def estimate(args: argparse.Namespace) -> int:
     return args.estimate_handler(args)
-
-
-def print_estimate(result: dict[str, object], as_json: bool) -> None:
-    """One JSON object, or one human line, on stdout; the ``warnings`` a result carries, in the object or as
-    ``drillcosim: warning: ...`` lines on stderr."""
-    if as_json:
-        print(json.dumps(result))
-        return
-    result = dict(result)
-    warnings = result.pop("warnings", [])
-    units = {"intrinsic_energy_mpa": "MPa", "friction_weight": "N", "vp": "m/s", "vs": "m/s", "vp_init": "m/s",
-             "wall_time_s": "s", "reconstruction_time_s": "s", "viscous_coefficient": "N m s/rad",
-             "torque_offset": "N m", "contact_integral": "N m", "bit_force": "N", "residual_rms": "N m"}
-    print(", ".join(f"{key.removesuffix('_mpa').removesuffix('_s')} = {value:.6g} {units.get(key, '')}".rstrip()
-                    for key, value in result.items()))
-    print_warnings(warnings)
-
-
-def print_warnings(warnings: list[str]) -> None:
-    """Each warning as one ``drillcosim: warning: ...`` line on stderr."""
-    for warning in warnings:
-        print(f"{PROG}: warning: {warning}", file=sys.stderr)
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -242,7 +199,7 @@ def swd(args: argparse.Namespace) -> int:
     well, bit, elapsed, measured, calibration = _bit_estimate(args)
     network = None
     if args.ml_model is not None:
-        from cosim.cli.ml_commands import load_model
+        from cosim.io.models import load_model
 
         model = load_model(args.ml_model)
 

@@ -23,9 +23,9 @@ import argparse
 import sys
 import time
 
-from cosim.cli import PROG, command
-from cosim.cli.estimate_commands import action, print_estimate
+from cosim.cli.estimate_output import print_estimate
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
+from cosim.cli.registry import PROG, action, command
 from cosim.cli.run_commands import add_set_argument, scenario_from_args
 
 
@@ -126,16 +126,10 @@ def _ml_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
-def load_model(path: str):
-    """The network saved by ``train-ml`` (a :class:`estimators.spectral_ml.SpectralModel`), or a one-line error."""
-    from estimators.spectral_ml import SpectralModel
-
-    return SpectralModel.load(path)
-
-
 @action("ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml", _ml_args)
 def estimate_ml(args: argparse.Namespace) -> int:
     from cosim.io.measurements import read_measurements
+    from cosim.io.models import load_model
     from cosim.scenarios.loader import load_well
     from estimators.pipelines import RockEstimate, record_change_warnings
 

@@ -9,8 +9,8 @@ import tomllib
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from cosim.cli import PROG, command
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
+from cosim.cli.registry import PROG, command
 
 if TYPE_CHECKING:
     from cosim.scenarios.loader import Scenario
@@ -102,7 +102,8 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 def simulate_command(args: argparse.Namespace) -> int:
     from cosim.engine.recorder import write_csv
     from cosim.io.output_dir import output_file
-    from cosim.run.geophones import recorded_rock, swd_window, write_scenario_record
+    from cosim.run.geophones import recorded_rock, swd_window
+    from cosim.run.report import write_scenario_record
     from cosim.run.simulation import simulate
 
     scenario = scenario_from_args(args)

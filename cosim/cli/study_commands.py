@@ -15,35 +15,22 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
-from cosim.cli import Handler, command
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
+from cosim.cli.registry import Registry, command
 
 if TYPE_CHECKING:
     import numpy as np
 
-_ACTIONS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {}
-
-
-def action(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None]) -> Callable[[Handler], Handler]:
-    """Register ``handler(args) -> exit code`` as ``drillcosim study <name>``."""
-
-    def register(handler: Handler) -> Handler:
-        _ACTIONS[name] = (help, configure, handler)
-        return handler
-
-    return register
+#: The studies of ``drillcosim study``.
+STUDIES = Registry("study")
+action = STUDIES.register
 
 
 def _configure(p: argparse.ArgumentParser) -> None:
-    sub = p.add_subparsers(dest="study", required=True, metavar="STUDY")
-    for name, (text, configure, handler) in _ACTIONS.items():
-        sp = sub.add_parser(name, help=text, description=text)
-        configure(sp)
-        sp.set_defaults(study_handler=handler)
+    STUDIES.add_parsers(p, "study", "STUDY", "study_handler")
 
 
 @command("study", "reproducible studies of the estimators (see drillcosim study -h)", _configure)

@@ -10,6 +10,14 @@ import os
 from functools import lru_cache
 
 
+def load_model(path: str):
+    """The network saved by ``train-ml`` in the file at ``path`` (:meth:`estimators.spectral_ml.SpectralModel.load`),
+    or a one-line error."""
+    from estimators.spectral_ml import SpectralModel  # scikit-learn: only where a network is loaded
+
+    return SpectralModel.load(path)
+
+
 def network(path: str):
     """The trained network (:class:`estimators.spectral_ml.SpectralModel`) in the file at ``path``, loaded once
     per process and again if the file changes."""
@@ -18,6 +26,4 @@ def network(path: str):
 
 @lru_cache(maxsize=2)
 def _network(path: str, mtime_ns: int):
-    from estimators.spectral_ml import SpectralModel
-
-    return SpectralModel.load(path)
+    return load_model(path)

@@ -13,8 +13,8 @@ the true bit force of the last ``window`` seconds of the run (``[estimators.swd]
 10 s: :func:`swd_window`), through the rock at the bit over those seconds (:func:`recorded_rock`); a
 formation change inside them is refused (the gather would hold two rocks' arrivals).
 
-Record file (``drillcosim simulate --swd-out FILE``): the .npz of
-:meth:`estimators.swd.SwdRecord.save`, arrays
+Record file (``drillcosim simulate --swd-out FILE``, :func:`cosim.run.report.write_scenario_record`): the
+.npz of :meth:`estimators.swd.SwdRecord.save`, arrays
 
 * ``data`` (2, n_receivers, n_samples), m: [0] radial (P, eq. 33), [1] transverse (S, eq. 34);
 * ``receiver_x`` (n_receivers,), m: surface positions in the well's vertical plane,
@@ -35,11 +35,9 @@ that floor (docs/decisions.md, "SWD's truth").
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 
-from cosim.run.simulation import SimulationResult
 from cosim.scenarios.estimators import SCHEMA as ESTIMATOR_SCHEMA
 from cosim.scenarios.loader import Scenario
 from estimators.reconstruction import record_step
@@ -116,17 +114,3 @@ def scenario_record(scenario: Scenario, t: np.ndarray, bit_force: np.ndarray, ar
     first = window_start(t, window)
     record = array.record(BitPosition.of_well(scenario.well), vp, vs, bit_force[first:], record_step(t))
     return replace(record, span=(float(t[first]), float(t[-1])))
-
-
-def write_scenario_record(result: SimulationResult, path: str | Path, snr: float | None) -> Path:
-    """Write the SWD record of a run (:func:`scenario_record`) to ``path`` (.npz, see the module docstring), noise
-    seeded by the scenario's ``[sensors] seed`` (0 without sensors); returns the path."""
-    scenario = result.scenario
-    seed = scenario.data.get("sensors", {}).get("seed", 0)
-    record = scenario_record(scenario, result.signals["t"], result.signals["bit_force"],
-                             GeophoneArray(snr=snr, seed=np.random.default_rng((seed, SWD_SEED_STREAM))))
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("wb") as f:  # a file object, so numpy does not append .npz to another suffix
-        record.save(f)
-    return path

@@ -1,4 +1,4 @@
-"""Files of one run: results (Parquet, CSV), the scenario as run, a summary, plots.
+"""Files of one run: results (Parquet, CSV), the scenario as run, a summary, plots, the geophones' SWD record.
 
 ``results.csv`` is a measurement file (``t,top_force,top_velocity`` as measured, ``bit_force,
 bit_velocity`` true, SI) with more columns after them (the other true signals, ``*_true`` top
@@ -18,6 +18,7 @@ from matplotlib.figure import Figure
 
 from cosim.engine.recorder import VALUE_DIGITS, write_csv, write_parquet
 from cosim.io.output_dir import output_dir
+from cosim.run.geophones import SWD_SEED_STREAM, GeophoneArray, scenario_record
 from cosim.run.simulation import ONLINE_EPS, SETTLED, SimulationResult
 from cosim.scenarios.loader import scenario_toml
 
@@ -245,3 +246,17 @@ def _plot_rotation(result: SimulationResult, path: Path) -> None:
     bit.plot(t, MM_S * s["bit_velocity"], lw=0.9, label="bit velocity")
     bit.set_ylabel("bit velocity (mm/s, down)")
     _finish(fig, np.array([speed, torque, bit]), "Rotation: the top drive against the bit", path)
+
+
+def write_scenario_record(result: SimulationResult, path: str | Path, snr: float | None) -> Path:
+    """Write the SWD record of a run (:func:`scenario_record`) to ``path`` (.npz, see :mod:`cosim.run.geophones`), noise
+    seeded by the scenario's ``[sensors] seed`` (0 without sensors); returns the path."""
+    scenario = result.scenario
+    seed = scenario.data.get("sensors", {}).get("seed", 0)
+    record = scenario_record(scenario, result.signals["t"], result.signals["bit_force"],
+                             GeophoneArray(snr=snr, seed=np.random.default_rng((seed, SWD_SEED_STREAM))))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("wb") as f:  # a file object, so numpy does not append .npz to another suffix
+        record.save(f)
+    return path

@@ -3,7 +3,7 @@
 The truth is the nominal well drilling sandstone as in Table 3 (the paper's case, its 1 Hz
 drive, noise at ``snr`` on every signal); the well the estimators are given is off, in run k at
 disturbance d, by the same independent factors 1 + u, u ~ U[-d, d], as in the paper's protocol
-(:func:`cosim.studies.table4_wrong_well.perturbed_well`, the same seeds: run k assumes the same
+(:func:`cosim.studies.table4_wells.perturbed_well`, the same seeds: run k assumes the same
 well in both protocols). Each run gives:
 
 * ``swd``, ``direct``: Algorithms 1 and 2 with the given well, as in the paper's protocol;
@@ -41,6 +41,7 @@ from cosim.batch.worker_caches import frozen_options
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
 from cosim.studies.noisy_trials import CalibrationTask, Trial, clean_run, rock_scenario, run_trials, train_network
 from cosim.studies.paper_tables import algorithm_cells, markdown, plot_groups, write_runs_csv, write_table_csv
+from cosim.studies.table4_wells import PAPER_TABLE4, perturbation
 from estimators.well import Rock, Well
 
 #: The PRBS on the hook load of the calibration record (the mean is the study's): 2.5 kN keeps the bit
@@ -103,8 +104,6 @@ def user_table(runs: int, snr: float, options: Mapping[str, object] | None = Non
                string_only: tuple[float, ...] = STRING_ONLY_DISTURBANCES,
                progress: bool = False) -> tuple[list[dict], list[dict]]:
     """(every run's row, one table row per group); ml_models: disturbance -> the network's file."""
-    from cosim.studies.table4_wrong_well import PAPER_TABLE4, _perturbation
-
     base = paper_case()
     rock = paper_rocks()["sandstone"]
     clean = clean_run(base, rock)
@@ -116,7 +115,7 @@ def user_table(runs: int, snr: float, options: Mapping[str, object] | None = Non
     for d, group in groups:
         for k in range(runs):
             if group == "all":
-                assumed = _perturbation(base.well, d, seed, k)
+                assumed = perturbation(base.well, d, seed, k)
                 model = (ml_models or {}).get(d)
             else:
                 assumed = perturbed_string(base.well, d, np.random.default_rng((seed, round(100 * d), k, 1)))
@@ -210,8 +209,6 @@ def user_protocol(out: Path, runs: int, snr: float, options: Mapping[str, object
     write_table_csv(out / "user_table4.csv", table)
     text = user_text(table, runs, snr, reconstruction)
     (out / "user_table4.md").write_text(text)
-    from cosim.studies.table4_wrong_well import PAPER_TABLE4
-
     plot_groups(rows, "label", [r["disturbance"] for r in table], [r["true_mpa"] for r in table],
                 [PAPER_TABLE4.get(_disturbance(r["disturbance"]), PAPER_TABLE4[0.1]) for r in table],
                 out / "user_table4.png", f"Table 4, the user's protocol, SNR {snr:g}", algorithms=ALGORITHMS)

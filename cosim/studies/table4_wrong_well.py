@@ -4,7 +4,7 @@ Case: the default scenario drilling sandstone (eps = 57 MPa), simulated once
 noise-free with the TRUE parameters. In each of ``runs`` runs per disturbance d
 (default 10, 20, 30 %), every physical parameter the estimators assume is multiplied
 by its own factor 1 + u, u uniform in [-d, d] (seeded by (seed, d in %, run)):
-:data:`PERTURBED`, i.e. per section the length, E, rho, A and k; the BHA mass; the
+:data:`cosim.studies.table4_wells.PERTURBED`, i.e. per section the length, E, rho, A and k; the BHA mass; the
 bit radius, zeta and omega; every non-zero survey inclination; the mud density.
 (The friction weight is not assumed: Algorithm 2 estimates it in C.) The estimators
 then work as in Table 3 with that well: the reconstruction (kernels fitted per run),
@@ -37,10 +37,8 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, fields
 from pathlib import Path
-
-import numpy as np
 
 from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import frozen_options
@@ -48,6 +46,7 @@ from cosim.engine.sensor import Sensor
 from cosim.io.models import network
 from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
+from cosim.studies import table4_user
 from cosim.studies.noisy_trials import Trial, check_sizes, clean_run, run_trials, train_network
 from cosim.studies.paper_tables import (
     algorithm_cells,
@@ -62,42 +61,12 @@ from cosim.studies.sizes import TABLE4_PROTOCOLS as PROTOCOLS
 from cosim.studies.sizes import TABLE4_RUNS as RUNS
 from cosim.studies.sizes import TABLE4_SNR as SNR
 from cosim.studies.table3_rocks import PaperTable
-from estimators.well import Survey, Well
+from cosim.studies.table4_wells import PAPER_TABLE4, perturbation
+from estimators.well import Well
 
 DISTURBANCES = (0.1, 0.2, 0.3)
 #: The files the paper's protocol writes (the user's: :data:`cosim.studies.table4_user.FILES`).
 FILES = ("runs.csv", "table4.csv", "table4.md", "table4.png", "network.joblib")
-#: What is perturbed, for the record (see :func:`perturbed_well`).
-PERTURBED = ("section length, youngs_modulus, density, area, damping", "bha mass", "bit radius, zeta, omega",
-             "survey inclinations", "mud density")
-#: Table 4 of the paper (sandstone, eps 57 MPa): d -> algorithm -> (mean, std), MPa.
-PAPER_TABLE4 = {
-    0.1: {"swd": (54.7, 2.47), "direct": (51.6, 6.0), "ml": (57.5, 7.6)},
-    0.2: {"swd": (53.7, 10.7), "direct": (50.0, 12.5), "ml": (57.5, 17.0)},
-    0.3: {"swd": (48.9, 11.0), "direct": (46.1, 18.0), "ml": (58.4, 21.0)},
-}
-
-
-def perturbed_well(well: Well, disturbance: float, rng: np.random.Generator) -> Well:
-    """The well with each assumed parameter times 1 + u, u ~ U[-disturbance, disturbance], independently."""
-
-    def factor() -> float:
-        return 1.0 + rng.uniform(-disturbance, disturbance)
-
-    sections = tuple(replace(s, length=s.length * factor(), youngs_modulus=s.youngs_modulus * factor(),
-                             density=s.density * factor(), area=s.area * factor(), damping=s.damping * factor())
-                     for s in well.sections)
-    inclination = tuple(min(theta * factor(), np.pi) for theta in well.survey.inclination)
-    bit = replace(well.bit, radius=well.bit.radius * factor(), zeta=well.bit.zeta * factor(),
-                  omega=well.bit.omega * factor())
-    return replace(well, sections=sections, survey=Survey(well.survey.md, inclination),
-                   bha=replace(well.bha, mass=well.bha.mass * factor()), bit=bit,
-                   mud_density=well.mud_density * factor())
-
-
-def _perturbation(well: Well, disturbance: float, seed: int, run: int) -> Well:
-    """Run ``run``'s perturbed well at ``disturbance`` (the same for all three algorithms)."""
-    return perturbed_well(well, disturbance, np.random.default_rng((seed, round(100 * disturbance), run)))
 
 
 def scenario_with_well(base: Scenario, well: Well) -> Scenario:
@@ -141,7 +110,7 @@ def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float, 
     from cosim.run.simulation import simulate
 
     rock = paper_rocks()["sandstone"]
-    truth = scenario_with_well(task.base, _perturbation(task.base.well, task.disturbance, task.seed, task.run))
+    truth = scenario_with_well(task.base, perturbation(task.base.well, task.disturbance, task.seed, task.run))
     truth = truth.with_overrides({"rock.intrinsic_energy": rock.intrinsic_energy})
     result = simulate(truth, progress=False)
     t, sampled = result.signals["t"], result.sampled
@@ -170,7 +139,7 @@ def mismatch_table(runs: int, snr: float, options: Mapping[str, object] | None =
     base = paper_case()
     clean = clean_run(base, paper_rocks()["sandstone"])
     frozen = frozen_options(options)
-    trials = [Trial(clean, _perturbation(base.well, d, seed, k), snr, seed, k, frozen, _label(d))
+    trials = [Trial(clean, perturbation(base.well, d, seed, k), snr, seed, k, frozen, _label(d))
               for d in disturbances for k in range(runs)]
     rows = run_trials(trials, executor, progress)
     if ml_model is not None:
@@ -206,8 +175,6 @@ def run_table4(out_dir: str | Path, runs: int = RUNS, snr: float = SNR, options:
     ``protocols`` of :data:`PROTOCOLS`: "paper" (this module's; the network trained on ``ml_runs`` simulations
     of the nominal well, 0: no network column) and "user" (:mod:`cosim.studies.table4_user`: one network per d,
     trained with that well uncertainty); ``options`` the reconstruction's keywords."""
-    from cosim.studies import table4_user
-
     check_sizes(runs, snr, ml_runs)
     unknown = [p for p in protocols if p not in PROTOCOLS]
     if unknown or not protocols:
