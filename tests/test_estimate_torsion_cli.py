@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from cli_harness import in_process as drillcosim
 
-from cosim.engine.recorder import write_csv
 from cosim.io.measurements import read_measurements
+from cosim.io.tables import write_csv
 from scenario_helpers import small_data, write_scenario
 
 

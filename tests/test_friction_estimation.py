@@ -118,7 +118,7 @@ def test_friction_warns_of_the_bit_on_bottom(off_bottom):
 def test_estimate_friction_prints_the_warning(off_bottom, tmp_path):
     from cli_harness import in_process
 
-    from cosim.engine.recorder import write_csv
+    from cosim.io.tables import write_csv
 
     _, s = off_bottom
     path = tmp_path / "m.csv"

@@ -1,23 +1,24 @@
 """The packages' layers: the import graph, built from the sources, has no cycle and no import of a higher layer.
 
 Every ``import`` and ``from ... import`` statement counts, at module level, in a function or under
-``if TYPE_CHECKING:`` (relative imports resolved); so do the lazy re-exports of a package's
-``_EXPORTS`` table and the names of modules that ``importlib.import_module`` receives from a module's
-constant tuples (the command registries). The layers, lowest first (README's Layout section):
+``if TYPE_CHECKING:`` (relative imports resolved); so does, in a module that imports by name
+(``importlib.import_module``, ``lazy_exports``), every string constant naming a module (the command
+registries, a package's lazy re-exports). The layers, lowest first (README's Layout section):
 
-====  =====================================================  ==============================================
-rank  packages                                               what
-====  =====================================================  ==============================================
-0     ``fmu_models``                                         the C model, the FMI layer, the builder
-1     ``estimators``                                         arrays and a well in, estimates out
-2     ``cosim.engine``, ``cosim.scenarios``, ``cosim.io``    blocks and master; scenario files; file formats
-3     ``cosim.run``                                          one run: the plant, its blocks, result, files
-4     ``cosim.batch``                                        many runs: executor, sweeps, network training
-5     ``cosim.studies``                                      the paper's studies
-6     ``cosim`` (its ``__init__``)                           the public names of the suite
-7     ``cosim.cli``, ``cosim/__main__.py``                   the command line
-8     ``tools``                                              developer tools (the README's variable table)
-====  =====================================================  ==============================================
+====  =============================================  ===================================================
+rank  packages                                       what
+====  =============================================  ===================================================
+0     ``fmu_models``                                 the C model, the FMI layer, the builder
+1     ``estimators``                                 arrays and a well in, estimates out
+2     ``cosim.io``                                   file formats and output paths
+3     ``cosim.engine``, ``cosim.scenarios``          blocks and the master; scenario files
+4     ``cosim.run``                                  one run: the plant, its blocks, result, files
+5     ``cosim.batch``                                many runs: executor, sweeps, network training
+6     ``cosim.studies``                              the paper's studies
+7     ``cosim`` (its ``__init__``)                   the public names of the suite
+8     ``cosim.cli``, ``cosim/__main__.py``           the command line
+9     ``tools``                                      developer tools (the README's variable table)
+====  =============================================  ===================================================
 
 A module may import modules of its own layer or lower ones; packages of one layer may import each other
 as long as the graph stays without cycles.
@@ -37,16 +38,16 @@ ROOT = Path(__file__).resolve().parents[1]
 LAYERS = {
     "fmu_models": 0,
     "estimators": 1,
-    "cosim.engine": 2,
-    "cosim.scenarios": 2,
     "cosim.io": 2,
-    "cosim.run": 3,
-    "cosim.batch": 4,
-    "cosim.studies": 5,
-    "cosim": 6,
-    "cosim.cli": 7,
-    "cosim.__main__": 7,
-    "tools": 8,
+    "cosim.engine": 3,
+    "cosim.scenarios": 3,
+    "cosim.run": 4,
+    "cosim.batch": 5,
+    "cosim.studies": 6,
+    "cosim": 7,
+    "cosim.cli": 8,
+    "cosim.__main__": 8,
+    "tools": 9,
 }
 
 #: The sub-packages of ``cosim``: no module sits beside them but these.
@@ -166,15 +167,18 @@ GRAPH = import_graph(ROOT, ("fmu_models", "estimators", "cosim", "tools"))
 
 
 def test_every_module_has_a_layer():
-    assert [module for module in GRAPH if layer(module, LAYERS) is None] == []
+    assert [module for module in GRAPH if layer(module, LAYERS) is None] == [], "add its package to LAYERS"
 
 
 def test_no_import_cycle():
-    assert cycles(GRAPH) == []
+    found = cycles(GRAPH)
+    assert found == [], "import cycles (break each by moving what both sides share into a lower module):\n" + (
+        "\n".join(" <-> ".join(cycle) for cycle in found))
 
 
 def test_no_layer_imports_a_higher_one():
-    assert upward_imports(GRAPH, LAYERS) == []
+    found = upward_imports(GRAPH, LAYERS)
+    assert found == [], "imports of a higher layer (rank in parentheses):\n" + "\n".join(found)
 
 
 def test_cosim_has_only_sub_packages():

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from cli_harness import drillcosim, in_process
 
-from cosim.engine.recorder import write_csv
 from cosim.io.measurements import read_measurements
+from cosim.io.tables import write_csv
 from cosim.scenarios.loader import load_scenario
 from estimators.reconstruction import reconstruct_bit, trim_samples
 from estimators.reconstruction.quality import reconstruction_quality

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from cli_harness import in_process as drillcosim
 
-from cosim.engine.recorder import write_csv
 from cosim.io.measurements import read_measurements
+from cosim.io.tables import write_csv
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import apply_overrides, paper_case, parse_scenario
 from estimators.direct import DirectEstimator

@@ -26,8 +26,8 @@ def test_results_csv_carries_the_informative_digits_and_reads_back(tmp_path):
     import numpy as np
     import pyarrow.parquet as pq
 
-    from cosim.engine.recorder import VALUE_DIGITS
     from cosim.io.measurements import read_measurements
+    from cosim.io.tables import VALUE_DIGITS
 
     scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=50))
     out = tmp_path / "run"
@@ -91,8 +91,8 @@ def test_times_at_any_uniform_rate_read_back_uniform(tmp_path):
     """A rate whose interval has no short decimal (3 kHz, 1024 Hz) still reads back as uniformly sampled."""
     import numpy as np
 
-    from cosim.engine.recorder import write_csv
     from cosim.io.measurements import read_measurements
+    from cosim.io.tables import write_csv
     from estimators.reconstruction.reconstructor import UNIFORM_TOLERANCE
 
     for rate in (3000.0, 1024.0, 976.5625):

@@ -6,7 +6,8 @@ import math
 
 import pytest
 
-from cosim.engine.sources import Chirp, Constant, Playback, Prbs, Sine, Steps, SumOfSines, read_csv_column
+from cosim.engine.sources import Chirp, Constant, Playback, Prbs, Sine, Steps, SumOfSines
+from cosim.io.tables import read_csv_column
 
 
 def test_constant_and_sine():

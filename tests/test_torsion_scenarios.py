@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cosim.engine.recorder import write_csv
 from cosim.io.measurements import read_measurements
+from cosim.io.tables import write_csv
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import apply_overrides, load_scenario, parse_scenario
 from cosim.scenarios.schema import SchemaError

@@ -44,8 +44,8 @@ def reconstruct(args: argparse.Namespace) -> int:
     import numpy as np
 
     from cosim.cli.estimate_output import print_warnings
-    from cosim.engine.recorder import write_csv
     from cosim.io.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, read_measurements
+    from cosim.io.tables import write_csv
     from cosim.scenarios.loader import load_well
     from estimators.metrics import stick_slip_severity
     from estimators.pipelines import valid_warnings

@@ -144,8 +144,8 @@ def _recorded_direct(args: argparse.Namespace):
     """Algorithm 2 on the measurement file's own bit columns (``--bit-signals recorded``)."""
     import numpy as np
 
-    from cosim.engine.sources import read_csv_columns
     from cosim.io.measurements import TORSION_TRUTH, TRUTH, read_measurements
+    from cosim.io.tables import read_csv_columns
     from cosim.scenarios.loader import load_well
     from estimators.pipelines import estimate_recorded_direct
     from estimators.reconstruction import record_step

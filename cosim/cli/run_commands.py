@@ -100,8 +100,8 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 @command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
          _simulate_args)
 def simulate_command(args: argparse.Namespace) -> int:
-    from cosim.engine.recorder import write_csv
     from cosim.io.output_dir import output_file
+    from cosim.io.tables import write_csv
     from cosim.run.geophones import recorded_rock, swd_window
     from cosim.run.report import write_scenario_record
     from cosim.run.simulation import simulate

@@ -7,6 +7,6 @@
   derivatives: its inputs are held over each step);
 * :mod:`~cosim.engine.sources`: signal sources (constant, sines, chirp, steps, playback);
 * :mod:`~cosim.engine.sensor`: sensors with white noise at a given SNR (paper eq. 42);
-* :mod:`~cosim.engine.recorder`: the recorder and the CSV/Parquet writers;
+* :mod:`~cosim.engine.recorder`: the recorder (its files: :mod:`cosim.io.tables`);
 * :mod:`~cosim.engine.adapters`: estimator objects as blocks (per sample or on a record).
 """

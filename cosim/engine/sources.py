@@ -12,7 +12,6 @@ periodic sources, the initial value for steps, the record's mean for CSV playbac
 from __future__ import annotations
 
 import bisect
-import csv
 import math
 from collections.abc import Sequence
 from itertools import pairwise
@@ -21,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.engine.block import Block, Port
+from cosim.io.tables import read_csv_column
 
 TWO_PI = 2.0 * math.pi
 
@@ -275,54 +275,3 @@ class Playback(Source):
         if k == 0 or k == len(ts):
             return 0.0, 0.0
         return (self._v[k] - self._v[k - 1]) / (ts[k] - ts[k - 1]), 0.0
-
-
-def read_csv_column(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarray]:
-    """Columns ``t`` and ``column`` of a CSV file with a header (:func:`read_csv_columns`)."""
-    table = read_csv_columns(path, ("t", column))
-    return table["t"], table[column]
-
-
-def read_csv_columns(path: str | Path, columns: Sequence[str], time: str = "t") -> dict[str, np.ndarray]:
-    """The named columns of a CSV file with a header line, as float arrays; the file is read once.
-
-    Every row must have as many fields as the header; the named columns must hold finite numbers;
-    the ``time`` column, when named, must be strictly increasing. Errors name the file, the line and the column
-    (line 1 is the header).
-    """
-    path = Path(path)
-    try:
-        with path.open(newline="") as f:
-            reader = csv.reader(f)
-            header = [h.strip() for h in next(reader, [])]
-            for needed in columns:
-                if needed not in header:
-                    raise ValueError(f"{path}: header {','.join(header) or '(empty)'} lacks column '{needed}'")
-            index = [header.index(name) for name in columns]
-            rows = []
-            for line, row in enumerate(reader, start=2):
-                if len(row) != len(header):
-                    raise ValueError(f"{path}:{line}: {len(row)} fields, the header has {len(header)}")
-                try:
-                    rows.append([float(row[i]) for i in index])
-                except ValueError:
-                    raise ValueError(f"{path}:{line}: expected numbers in columns {', '.join(columns)}, "
-                                     f"got {row}") from None
-    except OSError as e:
-        raise ValueError(f"{path}: cannot read ({e.strerror})") from None
-    if len(rows) < 2:
-        raise ValueError(f"{path}: needs at least 2 data rows, has {len(rows)}")
-    values = np.array(rows)
-    bad = np.argwhere(~np.isfinite(values))
-    if bad.size:
-        row, col = bad[0]
-        raise ValueError(f"{path}:{row + 2}: {columns[col]} = {float(values[row, col])!r}: allowed finite numbers")
-    table = {name: values[:, k] for k, name in enumerate(columns)}
-    if time in table:
-        wrong = np.flatnonzero(np.diff(table[time]) <= 0.0)
-        if wrong.size:
-            k = wrong[0]
-            unit = " s" if time == "t" else ""
-            raise ValueError(f"{path}:{k + 3}: {time} = {table[time][k + 1]}{unit} is not after {table[time][k]}{unit} "
-                             "(time must be strictly increasing)")
-    return table

@@ -2,8 +2,9 @@
 
 * :mod:`~cosim.io.output_dir`: output directories and files (created, writable, no earlier results),
   atomic writes;
+* :mod:`~cosim.io.tables`: CSV and Parquet tables of float columns (results files, playback inputs);
 * :mod:`~cosim.io.measurements`: measurement files (CSV of the top signals, optional truth columns);
 * :mod:`~cosim.io.models`: trained network files, loaded once per process.
 
-Imports the engine, the scenarios and the estimators only.
+Imports the estimators only: the engine, the scenarios and everything above read and write their files through it.
 """

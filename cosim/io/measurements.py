@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from cosim.engine.sources import read_csv_columns
+from cosim.io.tables import read_csv_columns
 
 if TYPE_CHECKING:
     from estimators.well import Well

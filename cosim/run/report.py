@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from cosim.engine.recorder import VALUE_DIGITS, write_csv, write_parquet
 from cosim.io.output_dir import output_dir
+from cosim.io.tables import VALUE_DIGITS, write_csv, write_parquet
 from cosim.run.geophones import SWD_SEED_STREAM, GeophoneArray, scenario_record
 from cosim.run.simulation import ONLINE_EPS, SETTLED, SimulationResult
 from cosim.scenarios.loader import scenario_toml

@@ -34,6 +34,7 @@ import numpy as np
 
 from cosim.engine import sources
 from cosim.engine.sensor import Sensor
+from cosim.io.tables import read_csv_column
 from cosim.scenarios.estimators import EstimatorSettings, estimator_settings, validate_estimators
 from cosim.scenarios.schema import Key, SchemaError, number, validate
 from cosim.scenarios.toml_writer import dumps
@@ -530,7 +531,7 @@ def _signal_data(signal: dict, where: str) -> tuple[np.ndarray, np.ndarray] | No
     """The record a CSV signal plays back (None for the other kinds, whose list lengths are checked)."""
     if signal["kind"] == "csv":
         try:
-            return sources.read_csv_column(signal["path"], signal["column"])
+            return read_csv_column(signal["path"], signal["column"])
         except ValueError as e:
             raise SchemaError(f"{where} path: {e}") from None
     pairs = {"sines": ("amplitudes", "frequencies", "phases"), "steps": ("times", "values")}.get(signal["kind"], ())

@@ -104,7 +104,7 @@ def _summary(duration: float, cells: int, estimate: BitEstimate, quality: dict, 
 
 
 def _write_csv(path: Path, t: np.ndarray, estimate: BitEstimate, truth: dict, reference: dict) -> None:
-    from cosim.engine.recorder import write_csv
+    from cosim.io.tables import write_csv
 
     window = np.isin(t, estimate.t)
     columns = {"t": estimate.t}

@@ -51,9 +51,9 @@ import numpy as np
 
 from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import fitted_reconstructor, frozen_options
-from cosim.engine.recorder import write_csv
 from cosim.engine.sensor import Sensor
 from cosim.io.output_dir import output_dir
+from cosim.io.tables import write_csv
 from cosim.scenarios.loader import Scenario, apply_overrides, load_scenario, paper_case, paper_rocks, parse_scenario
 from cosim.studies.sizes import NOISE_RUNS as RUNS
 from cosim.studies.sizes import NOISE_SNR_VALUES as SNR_VALUES
