@@ -11,9 +11,11 @@ One run, in reading order: a scenario (:mod:`cosim.scenarios`) builds the well
 DrillString FMU (:mod:`cosim.engine.fmu_block`, start values from :mod:`cosim.run.plant`) ->
 sensors (:mod:`cosim.engine.sensor`) -> the estimator blocks (:mod:`cosim.run.blocks`) -> the
 recorder; the master (:mod:`cosim.engine.master`) steps them, :mod:`cosim.run.simulation` ties
-this together and :mod:`cosim.run.report` writes the files. Many runs: :mod:`cosim.batch.sweep`
-(a local process pool or a Dask cluster). The paper's studies: :mod:`cosim.studies`. The
-command line ``drillcosim`` (:mod:`cosim.cli`) is a thin front over these.
+this together and :mod:`cosim.run.report` writes the files (their formats: :mod:`cosim.io`).
+Many runs: :mod:`cosim.batch` (sweeps and network training, on a local process pool or a Dask
+cluster). The paper's studies: :mod:`cosim.studies`. The command line ``drillcosim``
+(:mod:`cosim.cli`) is a thin front over these. Each sub-package is a layer that imports only
+the ones below it (io < engine, scenarios < run < batch < studies < cli: README, "Layout").
 
 Names are imported on first use, so that ``import cosim`` (and the command line's start)
 stays fast.
