@@ -249,8 +249,8 @@ def _plot_rotation(result: SimulationResult, path: Path) -> None:
 
 
 def write_scenario_record(result: SimulationResult, path: str | Path, snr: float | None) -> Path:
-    """Write the SWD record of a run (:func:`scenario_record`) to ``path`` (.npz, see :mod:`cosim.run.geophones`), noise
-    seeded by the scenario's ``[sensors] seed`` (0 without sensors); returns the path."""
+    """Write the SWD record of a run (:func:`cosim.run.geophones.scenario_record`) to ``path`` (.npz, see that
+    module), noise seeded by the scenario's ``[sensors] seed`` (0 without sensors); returns the path."""
     scenario = result.scenario
     seed = scenario.data.get("sensors", {}).get("seed", 0)
     record = scenario_record(scenario, result.signals["t"], result.signals["bit_force"],
