@@ -9,8 +9,8 @@ import tomllib
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from cosim.cli import PROG, command
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
+from cosim.cli.registry import PROG, command
 
 if TYPE_CHECKING:
     from cosim.scenarios.loader import Scenario
@@ -66,8 +66,8 @@ def _run_args(p: argparse.ArgumentParser) -> None:
 
 @command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
 def run(args: argparse.Namespace) -> int:
-    from cosim.report import check_run_directory, describe_run, write_run
-    from cosim.simulation import simulate
+    from cosim.run.report import check_run_directory, describe_run, write_run
+    from cosim.run.simulation import simulate
 
     scenario = scenario_from_args(args)
     check_run_directory(args.output, args.overwrite)
@@ -89,7 +89,7 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--swd-out", default=None, metavar="FILE",
                    help="also write the SWD record of the true bit force of the run's last [estimators.swd] window "
                         "(default 10 s) through the rock at the bit then (.npz: data (2, receivers, samples) m, "
-                        "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.geophones)")
+                        "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.run.geophones)")
     p.add_argument("--swd-snr", type=float, default=None, metavar="SNR",
                    help="per-channel SNR of the SWD record (default: noise-free; seeded by [sensors] seed)")
     add_overwrite_argument(p, "existing output files")
@@ -100,10 +100,11 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 @command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
          _simulate_args)
 def simulate_command(args: argparse.Namespace) -> int:
-    from cosim.engine.recorder import write_csv
-    from cosim.geophones import recorded_rock, swd_window, write_scenario_record
-    from cosim.output_dir import output_file
-    from cosim.simulation import simulate
+    from cosim.io.output_dir import output_file
+    from cosim.io.tables import write_csv
+    from cosim.run.geophones import recorded_rock, swd_window
+    from cosim.run.report import write_scenario_record
+    from cosim.run.simulation import simulate
 
     scenario = scenario_from_args(args)
     out = output_file(args.output, args.overwrite, inputs=(args.scenario,))
@@ -138,7 +139,7 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
 def sweep(args: argparse.Namespace) -> int:
     import pyarrow.parquet as pq
 
-    from cosim.sweep import load_sweep, run_sweep
+    from cosim.batch.sweep import load_sweep, run_sweep
 
     executor = executor_from_args(args)
     path = run_sweep(load_sweep(args.sweep), args.output, executor, resume=args.resume, overwrite=args.overwrite,
@@ -167,7 +168,7 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
 
 @command("fmu", "build or validate the DrillString FMU", _fmu_args)
 def fmu(args: argparse.Namespace) -> int:
-    from cosim.plant import default_fmu
+    from cosim.run.plant import default_fmu
     from fmu_models.build import validate_fmu_file
 
     if args.fmu_command == "build":
@@ -186,7 +187,7 @@ def fmu(args: argparse.Namespace) -> int:
 def _fmu_output(output: str, fmi_version: int, overwrite: bool) -> Path:
     """Where ``fmu build -o OUTPUT`` copies the FMU: OUTPUT, or the FMU's own name inside OUTPUT when it is a
     directory; checked (an existing file only with ``overwrite``, the directory must exist) before the build."""
-    from cosim.output_dir import output_file
+    from cosim.io.output_dir import output_file
     from fmu_models.build import fmu_name
 
     target = Path(output)

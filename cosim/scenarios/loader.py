@@ -9,7 +9,7 @@ snr for a signal: noise-free); the paper's section 7, optional: ``[torsion]``,
 ``[friction]``. SI units; force positive in compression.
 
 The loader builds the one well description, :class:`estimators.well.Well`; the
-FMU's start values come from it (:mod:`cosim.plant`). ``Scenario.data``
+FMU's start values come from it (:mod:`cosim.run.plant`). ``Scenario.data``
 is the validated document with defaults filled in (and the CSV path made
 absolute): written back with :func:`scenario_toml`, it reloads to the same scenario.
 ``Scenario.document`` is the document as given (before defaults and catalogue look-ups):
@@ -34,6 +34,7 @@ import numpy as np
 
 from cosim.engine import sources
 from cosim.engine.sensor import Sensor
+from cosim.io.tables import read_csv_column
 from cosim.scenarios.estimators import EstimatorSettings, estimator_settings, validate_estimators
 from cosim.scenarios.schema import Key, SchemaError, number, validate
 from cosim.scenarios.toml_writer import dumps
@@ -530,7 +531,7 @@ def _signal_data(signal: dict, where: str) -> tuple[np.ndarray, np.ndarray] | No
     """The record a CSV signal plays back (None for the other kinds, whose list lengths are checked)."""
     if signal["kind"] == "csv":
         try:
-            return sources.read_csv_column(signal["path"], signal["column"])
+            return read_csv_column(signal["path"], signal["column"])
         except ValueError as e:
             raise SchemaError(f"{where} path: {e}") from None
     pairs = {"sines": ("amplitudes", "frequencies", "phases"), "steps": ("times", "values")}.get(signal["kind"], ())

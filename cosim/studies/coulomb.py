@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosim.output_dir import output_dir
+from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, load_scenario
 from cosim.studies.sizes import COULOMB_CELLS as CELLS
 from cosim.studies.sizes import COULOMB_DURATION as DURATION
@@ -65,7 +65,7 @@ def run_coulomb(output: str | Path, duration: float = DURATION, cells: int = CEL
                 overwrite: bool = False) -> CoulombResult:
     """Run the study (module docstring) into the directory ``output``: coulomb.csv (t, the four bit signals
     true, Richardson reference and reconstructed, valid), coulomb.txt and a figure per signal."""
-    from cosim.simulation import simulate
+    from cosim.run.simulation import simulate
 
     out = output_dir(output, FILES, overwrite)
     coarse, fine = (simulate(coulomb_scenario(duration, c)).signals for c in (cells, 2 * cells))
@@ -103,7 +103,7 @@ def _summary(duration: float, cells: int, estimate: BitEstimate, quality: dict, 
 
 
 def _write_csv(path: Path, t: np.ndarray, estimate: BitEstimate, truth: dict, reference: dict) -> None:
-    from cosim.engine.recorder import write_csv
+    from cosim.io.tables import write_csv
 
     window = np.isin(t, estimate.t)
     columns = {"t": estimate.t}
