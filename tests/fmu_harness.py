@@ -236,7 +236,14 @@ def state_fields(md) -> list[tuple[str, str]]:
             ("reals", f"{counts['Real']}d"), ("integers", f"{counts['Integer']}i"),
             ("booleans", f"{counts['Boolean']}i"), ("inputs", f"{3 * real_inputs}d"), ("start_time", "d"),
             ("stop_time", "d"), ("time", "d"), ("stop_time_defined", "i"), ("steps", "q"), ("initialized", "i"),
-            ("lengths", "8Q")]
+            ("lengths", f"{state_array_count()}Q")]
+
+
+def state_array_count() -> int:
+    """How many state arrays the model has: the entries of model.h's enum before MODEL_STATE_ARRAYS."""
+    header = (Path(__file__).parents[1] / "fmu_models" / "drillstring" / "model.h").read_text()
+    body = header[header.index("MODEL_STATE_SCALARS"):header.index("MODEL_STATE_ARRAYS\n")]
+    return body.count("MODEL_STATE_")
 
 
 def _is_array(fmt: str) -> bool:

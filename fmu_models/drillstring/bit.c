@@ -35,7 +35,31 @@ typedef struct {
     double weight, torque;     /* N, N m: on the bit from the rock */
     double cut;                /* m/rad: depth of cut per radian */
     BitMode mode;
+    int held;                  /* the motions the rock holds: 1 axial, 2 rotary */
 } BitResult;
+
+/* The rotation of a bit that does not cut: it turns forward against the torque `forward` if the
+ * holding torque Aw/Bw exceeds it, backward against `backward` if -Aw/Bw exceeds that, and
+ * sticks (Omega = 0, the rock holds the rotation) in between. */
+static void rotary_contact(BitResult *r, double forward, double backward, double Aw, double Bw) {
+    const double hold_t = Aw / Bw;
+    if (hold_t > forward) {
+        r->torque = forward;
+        r->omega = Aw - Bw * forward;
+        r->mode = BIT_ROTATING;
+        r->held &= 1;
+    } else if (hold_t < -backward) {
+        r->torque = -backward;
+        r->omega = Aw + Bw * backward;
+        r->mode = BIT_ROTATING;
+        r->held &= 1;
+    } else {
+        r->torque = hold_t;
+        r->omega = 0;
+        r->mode = BIT_STUCK;
+        r->held |= 2;
+    }
+}
 
 /* The bit on the hole bottom, implicit in the new time: the trial relations v = Av - Bv W,
  * Omega = Aw - Bw T (the BHA's inertia and the arriving waves) closed by the rock.
@@ -54,12 +78,13 @@ typedef struct {
 static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, double Aw, double Bw) {
     const double wf = g->friction_weight, tf = g->friction_torque;
     const double hold_w = Av / Bv, hold_t = Aw / Bw;
-    BitResult r = {0, 0, 0, 0, 0, BIT_STUCK};
+    BitResult r = {0, 0, 0, 0, 0, BIT_STUCK, 3};
     double forward, backward;
     if (hold_w < 0) {
         r.v = Av;
         r.omega = Aw;
         r.mode = BIT_OFF_BOTTOM;
+        r.held = 0;
         return r;
     }
     if (hold_w > wf && hold_t - tf > g->cutting_torque_per_weight * (hold_w - wf)) {
@@ -75,6 +100,7 @@ static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, doub
             r.weight = kw * d + wf;
             r.torque = kt * d + tf;
             r.mode = BIT_CUTTING;
+            r.held = 0;
             return r;
         }
     }
@@ -82,17 +108,109 @@ static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, doub
     forward = g->contact_torque_per_weight * (hold_w < wf ? hold_w : wf) +
               g->cutting_torque_per_weight * (hold_w > wf ? hold_w - wf : 0);
     backward = g->contact_torque_per_weight * hold_w;
-    if (hold_t > forward) {
-        r.torque = forward;
-        r.omega = Aw - Bw * forward;
-        r.mode = BIT_ROTATING;
-    } else if (hold_t < -backward) {
-        r.torque = -backward;
-        r.omega = Aw + Bw * backward;
-        r.mode = BIT_ROTATING;
-    } else {
-        r.torque = hold_t;
+    rotary_contact(&r, forward, backward, Aw, Bw);
+    return r;
+}
+
+/* The regenerative law (Aarsnes and van de Wouw 2019, after Richard, Germay and Detournay 2007;
+ * docs/model.md, "The regenerative bit law"), implicit in the new time like bit_law. The depth
+ * of cut per radian at the step's end is d = d0 + q v (d0 from the bit's depth and the surface
+ * the previous blade left, q = N dt / (4 pi): the trapezoidal advance of the bit). The bit is
+ * off bottom when it stays above that surface in free flight (d0 + q Av <= 0). It cuts (v > 0,
+ * Omega > 0, d > 0) with full wear-flat contact: W = kw d + W_f, T = kt d + T_f. Otherwise the
+ * rock holds it axially (v = 0, or the landing speed that brings it onto the surface) with the
+ * weight W = (Av - v)/Bv, of which kw d+ is the cutters' and the rest the wear flats' (g =
+ * contact/W_f, partial at rest) - unless the string pulls harder than the cutters hold, when it
+ * rises with the cutters' force kw d alone (g = 0). A bit that does not cut turns forward
+ * against the torque it transmits under W while cutting, backward against the wear flats'
+ * friction on all of W (no cutting backward), or sticks (rotary_contact). */
+static BitResult regenerative_law(const DsGrid *g, double eps, double d0, double q, double Av, double Bv, double Aw,
+                                  double Bw) {
+    const double kw = g->cutting_factor * eps, kt = g->torque_factor * eps, wf = g->friction_weight;
+    const double cw = g->contact_torque_per_weight;
+    BitResult r = {Av, Aw, 0, 0, 0, BIT_OFF_BOTTOM, 0};
+    double d, v_rest, contact;
+    if (!(d0 + q * Av > 0)) return r;
+    d = (d0 + q * (Av - Bv * wf)) / (1 + q * Bv * kw);
+    r.v = Av - Bv * (kw * d + wf);
+    r.omega = Aw - Bw * (kt * d + g->friction_torque);
+    if (d > 0 && r.v > 0 && r.omega > 0) {
+        r.cut = d;
+        r.weight = kw * d + wf;
+        r.torque = kt * d + g->friction_torque;
+        r.mode = BIT_CUTTING;
+        return r;
     }
+    v_rest = d0 < 0 ? -d0 / q : 0;
+    r.cut = d0 > 0 ? d0 : 0;
+    r.weight = (Av - v_rest) / Bv;
+    if (r.weight >= kw * r.cut) {
+        r.v = v_rest;
+        r.held = 1;
+    } else {
+        r.cut = (d0 + q * Av) / (1 + q * Bv * kw);
+        r.weight = kw * r.cut;
+        r.v = Av - Bv * r.weight;
+    }
+    contact = r.weight - kw * r.cut;
+    rotary_contact(&r, kt * r.cut + cw * (contact < wf ? contact : wf) +
+                           g->cutting_torque_per_weight * (contact > wf ? contact - wf : 0),
+                   cw * r.weight, Aw, Bw);
+    return r;
+}
+
+/* The history's slot of sample k (k mod HISTORY_RING, for k of either sign). */
+static int history_slot(double k) {
+    long long i = (long long)k % HISTORY_RING;
+    return (int)(i < 0 ? i + HISTORY_RING : i);
+}
+
+/* The bit's depth when its forward angle was psi: linear between the history's samples; before
+ * the ring's oldest sample the oldest, beyond its newest the newest (the bit then turned more
+ * than a blade angle in a step). */
+static double history_depth(const DsGrid *g, const double *S, const double *H, double psi) {
+    const double last = S[S_HISTORY_LAST], oldest = last - (HISTORY_RING - 1);
+    double x = psi / g->sample_angle, k = fmu_floor(x);
+    if (k > last - 1) {
+        k = last - 1;
+        x = last;
+    } else if (k < oldest) {
+        k = x = oldest;
+    }
+    return H[history_slot(k)] + (x - k) * (H[history_slot(k + 1)] - H[history_slot(k)]);
+}
+
+/* Adds the samples of a step from (angle a0, depth z0) to (a1, z1), linear between them, and
+ * moves the history's last index. */
+static void history_record(const DsGrid *g, double *S, double *H, double a0, double z0, double a1, double z1) {
+    double k = S[S_HISTORY_LAST] + 1, end = fmu_floor(a1 / g->sample_angle);
+    if (k < end - (HISTORY_RING - 1)) k = end - (HISTORY_RING - 1);
+    for (; k <= end; k++) H[history_slot(k)] = z0 + (k * g->sample_angle - a0) / (a1 - a0) * (z1 - z0);
+    if (end > S[S_HISTORY_LAST]) S[S_HISTORY_LAST] = end;
+}
+
+/* The regenerative law over one step: the surface the previous blade left is the bit's depth one
+ * blade angle 2 pi / N back along its forward angle, at the angle the bit reaches at the step's
+ * end (trapezoidal in max(Omega, 0); predicted with the old speed, then corrected once with the
+ * law's). Writes the bit's new depth and angle into S_new (and the step's samples into H_new
+ * unless NULL). */
+static BitResult regenerative_step(const DsGrid *g, const DsInputs *in, const DsState *old, double *S_new,
+                                   double *H_new, double v_old, double om_old, double Av, double Bv, double Aw,
+                                   double Bw) {
+    const double *S = old->S, dt = g->dt, blade = 2 * FMU_PI / g->blades, per_radian = g->blades / (2 * FMU_PI);
+    const double q = 0.25 * g->blades * dt / FMU_PI, fwd_old = om_old > 0 ? om_old : 0;
+    double angle = S[S_BIT_ANGLE] + dt * fwd_old, z_half = S[S_BIT_POSITION] + 0.5 * dt * v_old;
+    BitResult r = regenerative_law(g, in->intrinsic_energy,
+                                   per_radian * (z_half - history_depth(g, S, old->H, angle - blade)), q, Av, Bv,
+                                   Aw, Bw);
+    angle = S[S_BIT_ANGLE] + 0.5 * dt * (fwd_old + (r.omega > 0 ? r.omega : 0));
+    r = regenerative_law(g, in->intrinsic_energy, per_radian * (z_half - history_depth(g, S, old->H, angle - blade)),
+                         q, Av, Bv, Aw, Bw);
+    angle = S[S_BIT_ANGLE] + 0.5 * dt * (fwd_old + (r.omega > 0 ? r.omega : 0));
+    S_new[S_BIT_POSITION] = z_half + 0.5 * dt * r.v;
+    S_new[S_BIT_ANGLE] = angle;
+    if (H_new && angle > S[S_BIT_ANGLE])
+        history_record(g, S_new, H_new, S[S_BIT_ANGLE], S[S_BIT_POSITION], angle, S_new[S_BIT_POSITION]);
     return r;
 }
 
@@ -102,7 +220,7 @@ static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, doub
  * where the hole bottom is (tracked: it deepens only while the bit cuts). Writes the bit
  * node's new invariants and the bit's scalars of S_new; returns the damping losses. */
 static void step_bit_torsion(const DsGrid *g, const DsInputs *in, const DsState *old, double *Pnb, double *Mnb,
-                             double *Ptnb, double *Mtnb, double *S_new, double *loss, double *loss_t) {
+                             double *Ptnb, double *Mtnb, double *S_new, double *H_new, double *loss, double *loss_t) {
     const int b = g->n_nodes - 1, s = g->n_sections - 1;
     const double dt = g->dt, *S = old->S;
     const double lam = g->cfl[s], kap = g->kappa[s], Z = g->impedance[s];
@@ -118,21 +236,26 @@ static void step_bit_torsion(const DsGrid *g, const DsInputs *in, const DsState 
     double Aw = (g->bha_inertia / dt * om_old + 0.25 * Zt * (old->Pt[b] - old->Mt[b]) + 0.5 * Zt * alpha_t) / Dw;
     double depth = S[S_BIT_POSITION], hole = S[S_HOLE_DEPTH];
     int on = S[S_ON_BOTTOM] != 0 || depth + Av * dt >= hole; /* on bottom, or landing in this step */
-    BitResult r = {Av, Aw, 0, 0, 0, BIT_OFF_BOTTOM};
-    if (on) r = bit_law(g, in->intrinsic_energy, Av, 1 / Dv, Aw, 1 / Dw);
-    if (r.mode == BIT_OFF_BOTTOM) {
-        depth += r.v * dt;
+    BitResult r = {Av, Aw, 0, 0, 0, BIT_OFF_BOTTOM, 0};
+    if (g->regenerative) {
+        r = regenerative_step(g, in, old, S_new, H_new, v_old, om_old, Av, 1 / Dv, Aw, 1 / Dw);
     } else {
-        hole += r.v * dt; /* v > 0 only while cutting */
-        depth = hole;
+        if (on) r = bit_law(g, in->intrinsic_energy, Av, 1 / Dv, Aw, 1 / Dw);
+        if (r.mode == BIT_OFF_BOTTOM) {
+            depth += r.v * dt;
+        } else {
+            hole += r.v * dt; /* v > 0 only while cutting */
+            depth = hole;
+        }
+        S_new[S_BIT_POSITION] = depth;
+        S_new[S_HOLE_DEPTH] = hole;
     }
     *Pnb = alpha - kap * r.v;
     *Mnb = 2 * r.v - *Pnb;
     *Ptnb = alpha_t - kt * r.omega;
     *Mtnb = 2 * r.omega - *Ptnb;
-    S_new[S_BIT_POSITION] = depth;
-    S_new[S_HOLE_DEPTH] = hole;
     S_new[S_ON_BOTTOM] = r.mode != BIT_OFF_BOTTOM;
+    S_new[S_BIT_HELD] = r.held;
     S_new[S_WEIGHT_ON_BIT] = r.weight;
     S_new[S_TORQUE_ON_BIT] = r.torque;
     S_new[S_DEPTH_OF_CUT] = r.cut;

@@ -47,16 +47,19 @@ static Body top_body(const DsGrid *g, double wt) {
     return b;
 }
 
-/* The bit node's body: its half cell with the BHA; the rock holds what the bit law holds. */
-static Body bit_body(const DsGrid *g, double wt, BitMode mode) {
+/* The bit node's body: its half cell with the BHA, whose own wall contact (bha_wall_contact)
+ * adds the soft-string normal force of its buoyed weight at the bit's inclination (bha_normal),
+ * at the last section's outer radius; the rock holds the motions of `held` (1 axial, 2 rotary;
+ * without torsion none). */
+static Body bit_body(const DsGrid *g, double wt, int held) {
     const int s = g->n_sections - 1;
     Body b;
-    b.normal = contact_force(g, g->n_nodes - 1, wt) * 0.5 * g->dx[s];
+    b.normal = contact_force(g, g->n_nodes - 1, wt) * 0.5 * g->dx[s] + g->bha_normal;
     b.mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
     b.inertia = g->torsion ? g->bha_inertia + g->inertia_per_length[s] * 0.5 * g->dx[s] : 0;
     b.radius = g->torsion ? g->radius[s] : 0;
-    b.axial_free = !g->torsion || mode == BIT_OFF_BOTTOM || mode == BIT_CUTTING;
-    b.torsion_free = g->torsion && mode != BIT_STUCK;
+    b.axial_free = !g->torsion || !(held & 1);
+    b.torsion_free = g->torsion && !(held & 2);
     return b;
 }
 
@@ -97,7 +100,7 @@ static inline double shifted_force(const DsGrid *g, int i, const DsState *st, in
 }
 
 /* The wall impulse of the bodies; returns the energy removed (J). */
-static double body_friction(const DsGrid *g, DsState *new, BitMode mode) {
+static double body_friction(const DsGrid *g, DsState *new, int held) {
     const int s = g->n_sections - 1, b = g->n_nodes - 1;
     double removed = 0;
     Body body;
@@ -109,6 +112,6 @@ static double body_friction(const DsGrid *g, DsState *new, BitMode mode) {
     }
     body = top_body(g, shifted_force(g, 0, new, 0));
     removed += apply_body(g, &body, new, 0, 0);
-    body = bit_body(g, shifted_force(g, s, new, b), mode);
+    body = bit_body(g, shifted_force(g, s, new, b), held);
     return removed + apply_body(g, &body, new, b, 0);
 }

@@ -32,7 +32,7 @@ static int check_friction(const double *r, char *msg, size_t size) {
     return 0;
 }
 
-static int check_torsion(const double *r, int n_sections, int at_rest, char *msg, size_t size) {
+static int check_torsion(const double *r, int n_sections, int at_rest, int imposed_speed, char *msg, size_t size) {
     int i;
     for (i = 0; i < n_sections; i++) {
         double G = REAL(r, SECTION_SHEAR_MODULUS, i), E = REAL(r, SECTION_YOUNGS_MODULUS, i);
@@ -54,9 +54,39 @@ static int check_torsion(const double *r, int n_sections, int at_rest, char *msg
         check_real("top_drive_ki", r[DS_R_TOP_DRIVE_KI], 0, 0, msg, size) ||
         check_real("bha_inertia", r[DS_R_BHA_INERTIA], 0, 1, msg, size))
         return 1;
-    if (!at_rest && !(r[DS_R_TOP_DRIVE_KI] > 0)) {
+    if (!at_rest && !imposed_speed && !(r[DS_R_TOP_DRIVE_KI] > 0)) {
         snprintf(msg, size, "top_drive_ki = %g is out of range (allowed: > 0 for a start in the steady state, "
                  "which the integral action holds; or start_at_rest)", r[DS_R_TOP_DRIVE_KI]);
+        return 1;
+    }
+    return 0;
+}
+
+static int check_integer(const char *name, int value, int lower, int upper, const char *meaning, char *msg,
+                         size_t size) {
+    if (value >= lower && value <= upper) return 0;
+    snprintf(msg, size, "%s = %d is out of range (allowed: %d to %d%s)", name, value, lower, upper, meaning);
+    return 1;
+}
+
+/* The bit law's and the tops' choices and constants (docs/model.md, "The regenerative bit law",
+ * "The top"). */
+static int check_law_and_tops(const double *r, const int *k, int torsion, char *msg, size_t size) {
+    if (check_integer("bit_law", k[DS_I_BIT_LAW], 0, 1, ": 0 linear, 1 regenerative", msg, size) ||
+        check_integer("bit_blades", k[DS_I_BIT_BLADES], 1, 64, "", msg, size) ||
+        check_integer("top_boundary", k[DS_I_TOP_BOUNDARY], 0, 1, ": 0 force, 1 velocity", msg, size) ||
+        check_integer("top_drive_mode", k[DS_I_TOP_DRIVE_MODE], 0, 1, ": 0 PI controller, 1 imposed speed", msg,
+                      size) ||
+        check_real("bit_contact_stress", r[DS_R_BIT_CONTACT_STRESS], 0, 0, msg, size) ||
+        check_real("bit_wear_flat_length", r[DS_R_BIT_WEAR_FLAT_LENGTH], 0, 0, msg, size) ||
+        check_real("bit_friction_coefficient", r[DS_R_BIT_FRICTION_COEFFICIENT], 0, 0, msg, size) ||
+        check_real("bit_geometry", r[DS_R_BIT_GEOMETRY], 0, 0, msg, size) ||
+        check_real("top_drive_torque_max", r[DS_R_TOP_DRIVE_TORQUE_MAX], 0, 0, msg, size) ||
+        check_real("top_drive_power_max", r[DS_R_TOP_DRIVE_POWER_MAX], 0, 0, msg, size))
+        return 1;
+    if (k[DS_I_BIT_LAW] == 1 && !torsion) {
+        snprintf(msg, size, "bit_law = 1 (regenerative) is out of range without torsion (allowed: 0; the "
+                 "regenerative law needs the bit's own rotation: set torsion = true)");
         return 1;
     }
     return 0;
@@ -117,11 +147,14 @@ static int check_parameters(const double *r, const int *k, const int *b, char *m
             return 1;
         }
     }
-    if (check_friction(r, msg, size)) return 1;
-    return b[DS_B_TORSION] && check_torsion(r, n_sections, b[DS_B_START_AT_REST], msg, size);
+    if (check_friction(r, msg, size) || check_law_and_tops(r, k, b[DS_B_TORSION], msg, size)) return 1;
+    return b[DS_B_TORSION] && check_torsion(r, n_sections, b[DS_B_START_AT_REST], k[DS_I_TOP_DRIVE_MODE], msg, size);
 }
 
 static int inputs_check(const DsInputs *in, int torsion, char *msg, size_t size) {
+    if (!isfinite(in->top_velocity))
+        return fail(msg, size, "%s = %g m/s is not a finite number (allowed: %s)", "top_velocity_setpoint",
+                    in->top_velocity, "finite");
     if (!isfinite(in->top_force)) return fail(msg, size, "%s = %g is not a finite number (allowed: %s)", "top_force",
                                               in->top_force, "finite");
     if (!torsion && (!isfinite(in->bit_omega) || !(in->bit_omega > 0)))

@@ -56,6 +56,31 @@ static double node_depth(const DsGrid *g, int i, int j, double x0, double length
     return x0 + (j == ni ? length : j * g->dx[i]);
 }
 
+/* The bit law's constants (eq. 8; docs/model.md, "The bit (7.2)" and "The regenerative bit law").
+ * Both laws are written with the depth of cut per radian d: W = w_f g + a zeta eps d' and
+ * T = (mu gamma a / 2) w_f g + (a^2 / 2) eps d', where the linear law's d' = d = v/Omega and the
+ * regenerative law's d' = N d_n = 2 pi d (d_n the depth one blade cuts, N d_n per revolution):
+ * the regenerative law's cutting factors carry the 2 pi, its w_f = a l sigma and its mu gamma
+ * the product of bit_friction_coefficient and bit_geometry. */
+static void bit_build(DsGrid *g, const double *r, const int *k) {
+    const double a = r[DS_R_BIT_RADIUS], zeta = r[DS_R_BIT_ZETA];
+    double per_radian = 1, mu_gamma = r[DS_R_BIT_MU_GAMMA];
+    g->friction_weight = r[DS_R_BIT_FRICTION_WEIGHT];
+    g->regenerative = k[DS_I_BIT_LAW] == 1;
+    g->blades = k[DS_I_BIT_BLADES];
+    if (g->regenerative) {
+        per_radian = 2 * FMU_PI;
+        g->friction_weight = a * r[DS_R_BIT_WEAR_FLAT_LENGTH] * r[DS_R_BIT_CONTACT_STRESS];
+        mu_gamma = r[DS_R_BIT_FRICTION_COEFFICIENT] * r[DS_R_BIT_GEOMETRY];
+        g->sample_angle = 2 * FMU_PI / (g->blades * (double)HISTORY_SAMPLES);
+    }
+    g->cutting_factor = per_radian * a * zeta;
+    g->torque_factor = per_radian * 0.5 * a * a;
+    g->contact_torque_per_weight = 0.5 * mu_gamma * a;
+    g->friction_torque = g->contact_torque_per_weight * g->friction_weight;
+    g->cutting_torque_per_weight = 0.5 * a / zeta;
+}
+
 /* Torsion constants of section i and the torsional travel time. */
 static void torsion_build(DsGrid *g, const double *r) {
     int i;
@@ -205,17 +230,16 @@ static int grid_build(DsGrid *g, const double *r, const int *k, const int *b, ch
     }
     {
         double rho_last = REAL(r, SECTION_DENSITY, n - 1);
-        double bha_weight =
-            (1 - rho_mud / rho_last) * r[DS_R_BHA_MASS] * gravity * fmu_cos(survey_inclination(&sv, x0));
-        g->gravity_at_bit = above + bha_weight;
+        g->bha_weight_buoyed = (1 - rho_mud / rho_last) * r[DS_R_BHA_MASS] * gravity;
+        g->gravity_at_bit = above + g->bha_weight_buoyed * fmu_cos(survey_inclination(&sv, x0));
     }
     g->bha_mass = r[DS_R_BHA_MASS];
-    g->friction_weight = r[DS_R_BIT_FRICTION_WEIGHT];
-    g->cutting_factor = r[DS_R_BIT_RADIUS] * r[DS_R_BIT_ZETA];
-    g->torque_factor = 0.5 * r[DS_R_BIT_RADIUS] * r[DS_R_BIT_RADIUS];
-    g->contact_torque_per_weight = 0.5 * r[DS_R_BIT_MU_GAMMA] * r[DS_R_BIT_RADIUS];
-    g->friction_torque = g->contact_torque_per_weight * r[DS_R_BIT_FRICTION_WEIGHT];
-    g->cutting_torque_per_weight = 0.5 * r[DS_R_BIT_RADIUS] / r[DS_R_BIT_ZETA];
+    bit_build(g, r, k);
+    g->bha_normal = b[DS_B_BHA_WALL_CONTACT] ? g->bha_weight_buoyed * fmu_sin(survey_inclination(&sv, x0)) : 0;
+    g->velocity_top = k[DS_I_TOP_BOUNDARY] == 1;
+    g->imposed_speed = k[DS_I_TOP_DRIVE_MODE] == 1;
+    g->torque_max = r[DS_R_TOP_DRIVE_TORQUE_MAX];
+    g->power_max = r[DS_R_TOP_DRIVE_POWER_MAX];
     g->torsion = b[DS_B_TORSION] ? 1 : 0;
     if (g->torsion) torsion_build(g, r);
     g->friction = r[DS_R_SIDE_FRICTION_STATIC] > 0;

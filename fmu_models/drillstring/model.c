@@ -48,12 +48,13 @@ typedef struct {
     double top_force;        /* N, w(t,0) */
     double bit_omega;        /* rad/s, the bit speed of the axial model */
     double intrinsic_energy; /* Pa */
-    double top_drive_speed;  /* rad/s, the setpoint of the PI controller (torsion) */
+    double top_drive_speed;  /* rad/s, the setpoint of the PI controller, or the imposed speed (torsion) */
+    double top_velocity;     /* m/s, v(t,0) imposed with the velocity top */
 } DsInputs;
 
 /* Outputs that depend on the two ends of the string only. */
 typedef struct {
-    double top_velocity, top_force_applied, bit_force, bit_velocity, weight_on_bit, depth_of_cut;
+    double top_velocity, top_force_applied, hook_force, bit_force, bit_velocity, weight_on_bit, depth_of_cut;
     double top_torque, top_angular_velocity, bit_torque, bit_angular_velocity, torque_on_bit, bit_on_bottom;
 } DsOutputs;
 
@@ -69,8 +70,17 @@ enum {
     S_BIT_MODE,       /* BitMode of the last step (torsion) */
     S_FRICTION_ENERGY, /* J: dissipated by the side friction of the end and junction bodies */
     S_BIT_ENERGY,     /* J: work done by the bit on the rock */
+    S_BIT_HELD,       /* the motions the rock held in the last step: 1 axial, 2 rotary (torsion) */
+    S_BIT_ANGLE,      /* rad: the bit's forward angle, integral of max(Omega(t,L), 0) (regenerative law) */
+    S_HISTORY_LAST,   /* the index k of the last depth sample of the history, at angle k h (regenerative law) */
     S_COUNT
 };
+
+/* The regenerative law's history (the state array MODEL_STATE_HISTORY): the bit's depth at the
+ * forward angles k h, h = 2 pi / (N HISTORY_SAMPLES), sample k in slot k mod HISTORY_RING; the
+ * ring holds the last blade angle 2 pi / N and the two samples around its far end. */
+#define HISTORY_SAMPLES 1024
+#define HISTORY_RING (HISTORY_SAMPLES + 2)
 
 /* The energies dissipated since the start, J (the outputs damping_dissipation,
  * side_friction_dissipation and bit_dissipation). */
@@ -85,7 +95,7 @@ typedef enum { BIT_OFF_BOTTOM, BIT_CUTTING, BIT_ROTATING, BIT_STUCK } BitMode;
  * element (a running sum would stop their vectorization); the side friction of the end and
  * junction bodies is in S. */
 typedef struct {
-    double *S, *D, *Dt, *F, *Pt, *Mt, *P, *M;
+    double *S, *H, *D, *Dt, *F, *Pt, *Mt, *P, *M;
 } DsState;
 
 /* The two end nodes of a step, with the bit law's result. */
@@ -137,6 +147,16 @@ typedef struct {
     int contact_first[DS_MAX_SECTIONS];   /* the interior nodes that can touch the wall: */
     int contact_end[DS_MAX_SECTIONS];     /* contact_first <= j < contact_end (empty if equal) */
     double *held;                         /* scratch of a step: the motions the wall holds at each node */
+    /* The BHA's own wall contact (bha_wall_contact, with side friction): its soft-string normal force. */
+    double bha_weight_buoyed;             /* (1 - rho_mud/rho) Mb g, N */
+    double bha_normal;                    /* buoyed BHA weight times sin(theta(L)), N; 0 without the contact */
+    /* The bit law, the tops. */
+    int regenerative;                     /* bit_law = 1 */
+    int blades;                           /* N */
+    double sample_angle;                  /* h = 2 pi / (N DS_HISTORY_SAMPLES): the history's angle step, rad */
+    int velocity_top;                     /* top_boundary = 1 */
+    int imposed_speed;                    /* top_drive_mode = 1 */
+    double torque_max, power_max;         /* the top drive's motor limits, N m and W (0: none) */
 } DsGrid;
 
 struct Model {
@@ -155,12 +175,14 @@ static DsInputs inputs_of(const ModelValues *v) {
     in.bit_omega = v->reals[DS_R_BIT_OMEGA];
     in.intrinsic_energy = v->reals[DS_R_ROCK_INTRINSIC_ENERGY];
     in.top_drive_speed = v->reals[DS_R_TOP_DRIVE_SPEED];
+    in.top_velocity = v->reals[DS_R_TOP_VELOCITY_SETPOINT];
     return in;
 }
 
 static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
     DsState s;
     s.S = arrays[MODEL_STATE_SCALARS];
+    s.H = arrays[MODEL_STATE_HISTORY];
     s.D = arrays[MODEL_STATE_DAMPING];
     s.Dt = arrays[MODEL_STATE_TORSIONAL_DAMPING];
     s.F = arrays[MODEL_STATE_FRICTION];
@@ -198,6 +220,7 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
 static void state_lengths(const DsGrid *g, size_t lengths[MODEL_STATE_ARRAYS]) {
     size_t n = (size_t)g->n_nodes;
     lengths[MODEL_STATE_SCALARS] = S_COUNT;
+    lengths[MODEL_STATE_HISTORY] = g->regenerative ? HISTORY_RING : 0;
     lengths[MODEL_STATE_DAMPING] = n;
     lengths[MODEL_STATE_TORSIONAL_DAMPING] = g->torsion ? n : 0;
     lengths[MODEL_STATE_FRICTION] = g->friction ? n : 0;
@@ -335,6 +358,7 @@ double model_output(Model *m, int index, double theta, const ModelValues *next, 
     switch (index) {
     case DS_R_TOP_VELOCITY: return m->outputs.top_velocity;
     case DS_R_TOP_FORCE_APPLIED: return m->outputs.top_force_applied;
+    case DS_R_HOOK_FORCE: return m->outputs.hook_force;
     case DS_R_BIT_FORCE: return m->outputs.bit_force;
     case DS_R_BIT_VELOCITY: return m->outputs.bit_velocity;
     case DS_R_WEIGHT_ON_BIT: return m->outputs.weight_on_bit;

@@ -49,12 +49,14 @@ typedef void (*ModelLogger)(void *environment, ModelMessageKind kind, const char
 typedef struct Model Model;
 
 /* The state arrays, in the order FMU states copy them and the serialized state ends with
- * them: the scalar state; the energy dissipated at each node (n_nodes values, J) by the axial
+ * them: the scalar state; the regenerative bit law's history of the bit's depth against its
+ * angle (empty with the linear law); the energy dissipated at each node (n_nodes values, J) by the axial
  * damping, by the torsional damping (empty without torsion) and by the side friction (empty
  * without it); the torsional invariants Pt and Mt (empty without torsion); last the axial
  * invariants P and M (n_nodes each). MODEL_STATE_ARRAYS is their number. */
 enum {
     MODEL_STATE_SCALARS,
+    MODEL_STATE_HISTORY,
     MODEL_STATE_DAMPING,
     MODEL_STATE_TORSIONAL_DAMPING,
     MODEL_STATE_FRICTION,

@@ -23,7 +23,8 @@ static void ends_of(const DsGrid *g, const DsState *st, DsEnds *ends) {
 static void outputs_at(const DsGrid *g, const DsInputs *in, const DsEnds *ends, DsOutputs *out) {
     const int b = g->n_nodes - 1, last = g->n_sections - 1;
     out->top_velocity = 0.5 * (ends->P_top + ends->M_top);
-    out->top_force_applied = in->top_force;
+    out->hook_force = 0.5 * g->impedance[0] * (ends->P_top - ends->M_top);
+    out->top_force_applied = g->velocity_top ? out->hook_force : in->top_force;
     out->bit_velocity = 0.5 * (ends->P_bit + ends->M_bit);
     out->bit_force = 0.5 * g->impedance[last] * (ends->P_bit - ends->M_bit) + g->gravity_load[b];
     if (!g->torsion) {

@@ -4,20 +4,26 @@
  * and torque profiles marched along the survey with the side friction, the steady velocity
  * the root of the BHA's balance), or rest (start_at_rest). */
 
-/* The axial model's steady state without friction: v = v_s, w~(x) = w0 - v_s D(x), with v_s
- * from the bit balance (7): 0 = -w_f - (a zeta eps/omega) v_s + w0 - v_s D(L) + W_g(L) + W_bha. */
+/* The axial model's steady state without friction: v = v_s, w~(x) = w0 - v_s D(x), with the bit
+ * balance (7): 0 = -w_f - (a zeta eps/omega) v_s + w0 - v_s D(L) + W_g(L) + W_bha, solved for v_s
+ * (the force top: w0 = top_force) or for w0 (the velocity top: v_s = top_velocity_setpoint). At
+ * rest the velocity top's string hangs with the weight on bit w_f. */
 static void initial_state(const DsGrid *g, const DsInputs *in, int at_rest, double *P, double *M) {
-    double vs = 0, damping_above = 0;
+    double vs = 0, damping_above = 0, w0 = g->velocity_top ? g->friction_weight - g->gravity_at_bit : in->top_force;
     int i, j;
-    if (!at_rest)
+    if (!at_rest && g->velocity_top) {
+        vs = in->top_velocity;
+        w0 = g->friction_weight + (cutting_coefficient(g, in) + g->damping_load) * vs - g->gravity_at_bit;
+    } else if (!at_rest) {
         vs = (in->top_force + g->gravity_at_bit - g->friction_weight) / (cutting_coefficient(g, in) + g->damping_load);
+    }
     for (i = 0; i < g->n_sections; i++) {
         int a = g->first[i], e = g->first[i + 1] - 1;
         double drag = g->mass_per_length[i] * 2 * g->kappa[i] / g->dt; /* A rho k, N s/m^2 */
         double Z = g->impedance[i];
         for (j = a; j <= e; j++) {
             double x_in = (j == e) ? (e - a) * g->dx[i] : (j - a) * g->dx[i];
-            double w = in->top_force - vs * (damping_above + drag * x_in);
+            double w = w0 - vs * (damping_above + drag * x_in);
             P[j] = vs + w / Z;
             M[j] = vs - w / Z;
         }
@@ -102,11 +108,11 @@ static double march_force(const DsGrid *g, const DsInputs *in, double v, double 
     return wt[g->n_nodes - 1];
 }
 
-/* The wall force of the bit node's half cell, which the BHA carries, axial (returned) and
- * torque. */
+/* The wall force of the bit node's half cell and of the BHA's own contact, which the BHA
+ * carries, axial (returned) and torque. */
 static double bit_wall_force(const DsGrid *g, double wt_bit, double v, double omega, double *torque) {
     const int s = g->n_sections - 1, j = g->n_nodes - 1;
-    double fn = g->friction ? contact_force(g, j, wt_bit) * 0.5 * g->dx[s] : 0;
+    double fn = g->friction ? contact_force(g, j, wt_bit) * 0.5 * g->dx[s] + g->bha_normal : 0;
     return sliding_force(g, fn, g->torsion ? g->radius[s] : 1, v, omega, torque);
 }
 
@@ -169,17 +175,72 @@ static double march_torque(const DsGrid *g, const double *wt, double v, double o
     return top;
 }
 
+/* The weight on bit of a steady motion at v: the bit law's while it drills (v > 0, turning with
+ * torsion), none while it rises (v < 0, off bottom with torsion), w_f at rest. */
+static double steady_weight(const DsGrid *g, const DsInputs *in, double v, double omega) {
+    if (!g->torsion || (v > 0 && omega > 0)) return law_weight(g, in, v, omega);
+    return v < 0 ? 0 : g->friction_weight;
+}
+
+/* The BHA's balance in steady sliding at (v, omega) with w~(0) = in->top_force: w~(L) + W_g(L) +
+ * W_bha + wall - W (the force profile into wt). */
+static double top_residual(const DsGrid *g, const DsInputs *in, double v, double omega, double weight, double *wt) {
+    double torque, wtb = march_force(g, in, v, omega, wt);
+    return wtb + g->gravity_at_bit + bit_wall_force(g, wtb, v, omega, &torque) - weight;
+}
+
+/* The velocity top's steady hook force: w0 = w~(0) for which the BHA balances at the imposed v
+ * (and omega) with the weight on bit W of steady_weight, by the secant method from the value
+ * without friction, w0 = W - W_g(L) - W_bha + v D(L) (w~(L) grows with w0 at a slope near 1).
+ * Leaves it in in->top_force. */
+static void velocity_top_force(const DsGrid *g, DsInputs *in, double v, double omega, double *wt) {
+    const double weight = steady_weight(g, in, v, omega);
+    double w0 = weight - g->gravity_at_bit + v * g->damping_load, w1, r0, r1, next;
+    int k;
+    in->top_force = w0;
+    if (!g->friction) return;
+    r0 = top_residual(g, in, v, omega, weight, wt);
+    w1 = w0 - r0;
+    for (k = 0; k < 100; k++) {
+        in->top_force = w1;
+        r1 = top_residual(g, in, v, omega, weight, wt);
+        if (fmu_fabs(r1) <= 1e-13 * (fmu_fabs(w1) + fmu_fabs(weight)) || r1 == r0) break;
+        next = w1 - r1 * (w1 - w0) / (r1 - r0);
+        w0 = w1;
+        r0 = r1;
+        w1 = next;
+    }
+    in->top_force = w1;
+}
+
+/* The regenerative law's history in the steady state: the bit's depth z = (v/omega) phi at the
+ * forward angles phi <= 0 (its position 0 at angle 0) while it drills, a flat bottom otherwise. */
+static void initial_history(const DsGrid *g, double v, double omega, double *S, double *H) {
+    double slope = (v > 0 && omega > 0) ? v / omega : 0;
+    int k;
+    for (k = 0; k < HISTORY_RING; k++) H[history_slot(-k)] = -k * g->sample_angle * slope;
+    S[S_BIT_ANGLE] = S[S_HISTORY_LAST] = 0;
+}
+
 /* The initial state with friction or torsion: the steady state of the inputs (uniform v and
  * Omega = the top drive's setpoint, the force and torque profiles marched along the survey),
- * or rest. Returns 0, or 1 when no steady state exists on bottom (the bit then starts off
+ * or rest; with the velocity top the steady state at the imposed speed (the hook force
+ * solved for; rising with torsion: off bottom, turning), rest when the bit does not turn.
+ * Returns 0, or 1 when the top force leaves no steady state on bottom (the bit then starts off
  * bottom, at rest). */
-static int initial_state_general(const DsGrid *g, const DsInputs *in, int at_rest, const DsState *st) {
+static int initial_state_general(const DsGrid *g, const DsInputs *inputs, int at_rest, const DsState *st) {
     const int last = g->n_nodes - 1, s = g->n_sections - 1;
-    double omega = (g->torsion && !at_rest) ? in->top_drive_speed : 0, v = 0, tob = 0, top = 0, weight;
+    double omega = (g->torsion && !at_rest) ? inputs->top_drive_speed : 0, v = 0, tob = 0, top = 0, weight;
     double *wt = st->M, *tau = st->Mt; /* scratch until the invariants are written */
+    DsInputs local = *inputs, *in = &local;
     BitMode mode = BIT_STUCK;
-    int i, j, off = 0;
-    if (!at_rest) v = steady_velocity(g, in, omega, wt);
+    int i, j, off = 0, held = 3;
+    if (g->velocity_top) {
+        v = at_rest || (g->torsion && !(omega > 0) && in->top_velocity > 0) ? 0 : in->top_velocity;
+        velocity_top_force(g, in, v, omega, wt);
+    } else if (!at_rest) {
+        v = steady_velocity(g, in, omega, wt);
+    }
     march_force(g, in, v, omega, wt);
     if (at_rest)
         for (j = 0; j <= last; j++) wt[j] = in->top_force;
@@ -190,14 +251,22 @@ static int initial_state_general(const DsGrid *g, const DsInputs *in, int at_res
     if (v > 0) {
         weight = law_weight(g, in, v, omega);
         mode = BIT_CUTTING;
+        held = 0;
         if (g->torsion) tob = g->torque_factor * in->intrinsic_energy * v / omega + g->friction_torque;
+    } else if (g->torsion && v < 0) { /* the velocity top lifts the turning bit */
+        off = 1;
+        mode = BIT_OFF_BOTTOM;
+        held = 0;
+        weight = 0;
     } else if (g->torsion && weight < 0) {
         off = 1;
         mode = BIT_OFF_BOTTOM;
+        held = 0;
         weight = 0;
         omega = 0;
     } else if (g->torsion && omega > 0) {
         mode = BIT_ROTATING;
+        held = 1;
         tob = g->contact_torque_per_weight * (weight < g->friction_weight ? weight : g->friction_weight);
     }
     memset(st->S, 0, S_COUNT * sizeof(double));
@@ -227,5 +296,7 @@ static int initial_state_general(const DsGrid *g, const DsInputs *in, int at_res
     st->S[S_TORQUE_ON_BIT] = tob;
     st->S[S_DEPTH_OF_CUT] = (g->torsion && v > 0) ? v / omega : 0;
     st->S[S_BIT_MODE] = mode;
-    return off;
+    st->S[S_BIT_HELD] = held;
+    if (g->regenerative) initial_history(g, v, omega, st->S, st->H);
+    return off && !g->velocity_top;
 }

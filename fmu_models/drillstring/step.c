@@ -11,8 +11,9 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
     const double top = 0.25 * g->dx[0], bit = 0.25 * g->dx[s];
     double loss, loss_t, work;
     int holds[DS_MAX_SECTIONS];
-    BitMode mode = BIT_CUTTING;
+    int held = 0;
     memcpy(new->S, old->S, S_COUNT * sizeof(double));
+    if (old->H) memcpy(new->H, old->H, HISTORY_RING * sizeof(double));
     step_waves(g, g->cfl, g->kappa, g->impedance, g->mass_per_length, old->P, old->M, old->D, new->P, new->M, new->D);
     loss = step_top(g, in, old->P, old->M, &new->P[0], &new->M[0]);
     new->D[0] = old->D[0] + top * g->mass_per_length[0] * loss;
@@ -22,10 +23,11 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
         loss = step_top_drive(g, in, old->Pt, old->Mt, old->S[S_PI_INTEGRAL], &new->Pt[0], &new->Mt[0],
                               &new->S[S_PI_INTEGRAL]);
         new->Dt[0] = old->Dt[0] + top * g->inertia_per_length[0] * loss;
-        step_bit_torsion(g, in, old, &new->P[b], &new->M[b], &new->Pt[b], &new->Mt[b], new->S, &loss, &loss_t);
+        step_bit_torsion(g, in, old, &new->P[b], &new->M[b], &new->Pt[b], &new->Mt[b], new->S, new->H, &loss,
+                         &loss_t);
         new->D[b] = old->D[b] + bit * g->mass_per_length[s] * loss;
         new->Dt[b] = old->Dt[b] + bit * g->inertia_per_length[s] * loss_t;
-        mode = (BitMode)new->S[S_BIT_MODE];
+        held = (int)new->S[S_BIT_HELD];
     } else {
         loss = step_bit(g, in, old->P, old->M, &new->P[b], &new->M[b], &work);
         new->D[b] = old->D[b] + bit * g->mass_per_length[s] * loss;
@@ -34,28 +36,29 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
     if (!g->friction) return;
     interior_friction(g, old, new, holds);
     hold_still(g, old, new, holds);
-    new->S[S_FRICTION_ENERGY] += body_friction(g, new, mode);
+    new->S[S_FRICTION_ENERGY] += body_friction(g, new, held);
 }
 
 /* The two end nodes of a step (O(1): what the outputs between internal steps need). */
 static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, DsEnds *next) {
     const int s = g->n_sections - 1;
     double S_new[S_COUNT], work, dv, dom;
-    BitMode mode = BIT_CUTTING;
+    int held = 0;
     memcpy(S_new, old->S, sizeof S_new);
     step_top(g, in, old->P, old->M, &next->P_top, &next->M_top);
     next->Pt_top = next->Mt_top = next->Pt_bit = next->Mt_bit = 0;
     if (g->torsion) {
         double loss, loss_t, e;
         step_top_drive(g, in, old->Pt, old->Mt, old->S[S_PI_INTEGRAL], &next->Pt_top, &next->Mt_top, &e);
-        step_bit_torsion(g, in, old, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, S_new, &loss, &loss_t);
-        mode = (BitMode)S_new[S_BIT_MODE];
+        step_bit_torsion(g, in, old, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, S_new, NULL, &loss,
+                         &loss_t);
+        held = (int)S_new[S_BIT_HELD];
     } else {
         step_bit(g, in, old->P, old->M, &next->P_bit, &next->M_bit, &work);
     }
     if (g->friction) {
         Body top = top_body(g, 0.5 * g->impedance[0] * (next->P_top - next->M_top));
-        Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), mode);
+        Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), held);
         body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &dv, &dom);
         body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &dv, &dom);
     }

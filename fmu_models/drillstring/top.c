@@ -2,22 +2,59 @@
  * (eq. 6; docs/model.md, "The top") and, with torsion, the top drive, a rotary inertia
  * turned by a PI speed controller (paper section 7.2; docs/model.md, "Torsion"). */
 
-/* Top (6): w~(0) = w0, so P = M + 2 w0 / Z and v = M + w0 / Z. Returns the damping loss of M. */
+/* Top (6): w~(0) = w0, so P = M + 2 w0 / Z and v = M + w0 / Z; or, with the velocity top,
+ * v(0) = V imposed (the hook speed), so P = 2 V - M and w~(0) = Z (V - M) is the reaction. The
+ * arriving M = Mb - kap (vb + v) by the trapezoidal damping. Returns the damping loss of M. */
 static double step_top(const DsGrid *g, const DsInputs *in, const double *P, const double *M, double *Pn0,
                        double *Mn0) {
     const double lam = g->cfl[0], kap = g->kappa[0], Z = g->impedance[0];
     double Mb = foot(lam, M[0], M[1]);
     double vb = 0.5 * (foot(lam, P[0], P[1]) + Mb);
-    *Mn0 = (Mb - kap * vb - kap * in->top_force / Z) / (1 + kap);
-    *Pn0 = *Mn0 + 2 * in->top_force / Z;
+    if (g->velocity_top) {
+        *Mn0 = Mb - kap * (vb + in->top_velocity);
+        *Pn0 = 2 * in->top_velocity - *Mn0;
+    } else {
+        *Mn0 = (Mb - kap * vb - kap * in->top_force / Z) / (1 + kap);
+        *Pn0 = *Mn0 + 2 * in->top_force / Z;
+    }
     return damping_loss(Mb, *Mn0);
+}
+
+/* The motor's largest torque when it is asked for `demand` at speed om: T_max, and where it
+ * drives the rotation (demand om > 0) at most P_max / |om|; each limit where set (> 0), HUGE_VAL
+ * without either. Braking is limited by T_max only. */
+static double motor_limit(const DsGrid *g, double demand, double om) {
+    double limit = g->torque_max > 0 ? g->torque_max : HUGE_VAL;
+    if (g->power_max > 0 && demand * om > 0 && g->power_max < limit * fmu_fabs(om)) limit = g->power_max / fmu_fabs(om);
+    return limit;
+}
+
+/* The top drive's speed at the step's end with the motor at its limit in the direction sign
+ * (+-1): slope om = rest + T/2 (rest: the terms of the trapezoid without the new motor torque;
+ * slope = I_td/dt + Zt (1 + kap)/2), T = sign T_max, or where that is beyond the power,
+ * T = sign P_max/|om| with sign om > 0: slope om^2 - rest om - P_max/2 = 0. om_free is the speed
+ * the controller alone would give (its sign tells driving from braking). */
+static double saturated_speed(const DsGrid *g, double sign, double rest, double slope, double om_free) {
+    double om = g->torque_max > 0 ? (rest + 0.5 * sign * g->torque_max) / slope : om_free;
+    if (!(g->power_max > 0) || sign * om_free <= 0 || (g->torque_max > 0 && g->torque_max * fmu_fabs(om) <= g->power_max))
+        return om;
+    return (rest + sign * fmu_sqrt(rest * rest + 2 * slope * g->power_max)) / (2 * slope);
+}
+
+/* The PI controller's torque at speed om with integral e, limited by the motor (motor_limit). */
+static double motor_torque(const DsGrid *g, double set, double om, double e) {
+    double demand = g->kp * (set - om) + g->ki * e, limit = motor_limit(g, demand, om);
+    return demand > limit ? limit : (demand < -limit ? -limit : demand);
 }
 
 /* Torsional top: the top drive, a rotary inertia I_td driven by a PI speed controller,
  * I_td dOmega/dt = T_m - tau(t,0), T_m = kp (setpoint - Omega) + ki e, de/dt = setpoint - Omega,
  * all by the trapezoidal rule (the setpoint at the step's new time at both ends); Omega(t,0)
  * is the top drive's. The arriving Mt = gamma - kap Omega closes it: tau = Zt ((1 + kap) Omega -
- * gamma). Returns the damping loss of Mt; *e_new the controller's integral. */
+ * gamma). The motor torque is at most motor_limit: when the controller asks for more, the motor
+ * gives the limit and the integral stops (conditional integration: no wind-up). With
+ * top_drive_mode = 1 the speed is imposed instead: Omega(t,0) = setpoint. Returns the damping
+ * loss of Mt; *e_new the controller's integral. */
 static double step_top_drive(const DsGrid *g, const DsInputs *in, const double *Pt, const double *Mt, double e_old,
                              double *Ptn0, double *Mtn0, double *e_new) {
     const double lam = g->t_cfl[0], kap = g->t_kappa[0], Z = g->t_impedance[0], dt = g->dt;
@@ -26,12 +63,21 @@ static double step_top_drive(const DsGrid *g, const DsInputs *in, const double *
     double vb = 0.5 * (foot(lam, Pt[0], Pt[1]) + Mb);
     double gamma = Mb - kap * vb;
     double om_old = 0.5 * (Pt[0] + Mt[0]), tau_old = 0.5 * Z * (Pt[0] - Mt[0]);
-    double motor_old = g->kp * (set - om_old) + g->ki * e_old;
-    double om = (idt * om_old + 0.5 * (motor_old - tau_old) +
-                 0.5 * (g->kp * set + g->ki * (e_old + dt * set - 0.5 * dt * om_old) + Z * gamma)) /
-                (idt + 0.5 * g->kp + 0.25 * g->ki * dt + 0.5 * Z * (1 + kap));
+    double motor_old = motor_torque(g, set, om_old, e_old);
+    double rest = idt * om_old + 0.5 * (motor_old - tau_old) + 0.5 * Z * gamma;
+    double slope = idt + 0.5 * Z * (1 + kap);
+    double om, motor;
+    *e_new = e_old;
+    if (g->imposed_speed) {
+        om = set;
+    } else {
+        om = (rest + 0.5 * (g->kp * set + g->ki * (e_old + dt * set - 0.5 * dt * om_old))) /
+             (slope + 0.5 * g->kp + 0.25 * g->ki * dt);
+        motor = g->kp * (set - om) + g->ki * (e_old + dt * (set - 0.5 * (om_old + om)));
+        if (fmu_fabs(motor) > motor_limit(g, motor, om)) om = saturated_speed(g, motor > 0 ? 1 : -1, rest, slope, om);
+        else *e_new = e_old + dt * (set - 0.5 * (om_old + om));
+    }
     *Mtn0 = gamma - kap * om;
     *Ptn0 = 2 * om - *Mtn0;
-    *e_new = e_old + dt * (set - 0.5 * (om_old + om));
     return damping_loss(Mb, *Mtn0);
 }

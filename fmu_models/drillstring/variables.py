@@ -91,6 +91,8 @@ UNITS: dict[str, tuple[dict[str, int], tuple[str, float] | None]] = {
     "kg.m2": ({"kg": 1, "m": 2}, None),
     "N.m.s/rad": ({"kg": 1, "m": 2, "s": -1, "rad": -1}, None),
     "N.m/rad": ({"kg": 1, "m": 2, "s": -2, "rad": -1}, None),
+    "N/m": ({"kg": 1, "s": -2}, None),
+    "W": ({"kg": 1, "m": 2, "s": -3}, None),
     "1": ({}, None),
 }
 
@@ -212,6 +214,57 @@ _SECTION_7 = (
              "bit_omega", "TORSION"),
 )
 
+#: The regenerative bit law (Aarsnes and van de Wouw 2019), the velocity-imposed top, the top
+#: drive's imposed speed and torque limit (docs/model.md, "The regenerative bit law", "The top").
+#: Appended after section 7 so that every earlier variable keeps its value reference.
+_BIT_LAW_AND_TOPS = (
+    Variable("top_velocity_setpoint", "Real", "input", "continuous", 0.0,
+             "Hook speed v(t,0) imposed at the top when top_boundary = 1 (velocity), positive downward; "
+             "ignored with the force top", "TOP_VELOCITY_SETPOINT", unit="m/s"),
+    Variable("hook_force", "Real", "output", "continuous", None,
+             "String force w(t,0) at the top, positive in compression (the hook load in tension is "
+             "-hook_force): top_force with the force top, the reaction to the imposed hook speed with the "
+             "velocity top", "HOOK_FORCE", unit="N"),
+    Variable("bit_contact_stress", "Real", "parameter", "fixed", 60e6,
+             "Contact stress sigma under the bit's wear flats (regenerative bit law): full contact force "
+             "W_f = bit_radius bit_wear_flat_length sigma", "BIT_CONTACT_STRESS", unit="Pa",
+             display_unit="MPa", minimum=0.0),
+    Variable("bit_wear_flat_length", "Real", "parameter", "fixed", 11e-3,
+             "Total length l of the bit's wear flats (regenerative bit law)", "BIT_WEAR_FLAT_LENGTH", unit="m",
+             minimum=0.0),
+    Variable("bit_friction_coefficient", "Real", "parameter", "fixed", 0.6,
+             "Friction coefficient mu of the wear flats on the rock (regenerative bit law): contact torque "
+             "mu bit_geometry bit_radius W_f g / 2", "BIT_FRICTION_COEFFICIENT", unit="1", minimum=0.0),
+    Variable("bit_geometry", "Real", "parameter", "fixed", 1.0,
+             "Bit geometry number gamma of the contact torque (regenerative bit law)", "BIT_GEOMETRY", unit="1",
+             minimum=0.0),
+    Variable("top_drive_torque_max", "Real", "parameter", "fixed", 0.0,
+             "Largest torque of the top drive's motor (PI mode; 0: no limit)", "TOP_DRIVE_TORQUE_MAX",
+             unit="N.m", minimum=0.0),
+    Variable("top_drive_power_max", "Real", "parameter", "fixed", 0.0,
+             "Largest power of the top drive's motor: its torque is at most top_drive_power_max/|Omega(t,0)| "
+             "(PI mode; 0: no limit)", "TOP_DRIVE_POWER_MAX", unit="W", minimum=0.0),
+    Variable("bit_law", "Integer", "parameter", "fixed", 0,
+             "Bit-rock law: 0 linear (eq. 8; with torsion Detournay and Defourny 1992, depth of cut v/Omega), "
+             "1 regenerative (Aarsnes and van de Wouw 2019: the depth of cut from the bit's own trajectory one "
+             "blade passage back; needs torsion)", "BIT_LAW", minimum=0, maximum=1),
+    Variable("bit_blades", "Integer", "parameter", "fixed", 4,
+             "Number N of blades of the PDC bit (regenerative bit law: the delay is the time the bit takes "
+             "to turn 2 pi/N)", "BIT_BLADES", minimum=1, maximum=64),
+    Variable("top_boundary", "Integer", "parameter", "fixed", 0,
+             "Axial top boundary: 0 force (the input top_force), 1 velocity (the input top_velocity_setpoint; "
+             "hook_force is then the reaction)", "TOP_BOUNDARY", minimum=0, maximum=1),
+    Variable("bha_wall_contact", "Boolean", "parameter", "fixed", False,
+             "The BHA touches the wall (with side friction): the soft-string normal force of its buoyed weight "
+             "at the bit's inclination, with the side-friction coefficients, on its axial and rotary motion",
+             "BHA_WALL_CONTACT"),
+    Variable("top_drive_mode", "Integer", "parameter", "fixed", 0,
+             "Top drive (torsion): 0 PI speed controller driving top_drive_inertia, 1 imposed speed "
+             "Omega(t,0) = top_drive_speed (an ideal motor; the torque limit does not apply)",
+             "TOP_DRIVE_MODE", minimum=0, maximum=1),
+)
+
+
 
 VARIABLES: tuple[Variable, ...] = tuple([
     # Inputs.
@@ -301,6 +354,7 @@ VARIABLES: tuple[Variable, ...] = tuple([
              "Start at rest (v = 0, w = top_force + buoyed weight above x) instead of in the steady state "
              "for the top_force value at initialization", "START_AT_REST"),
     *_SECTION_7,
+    *_BIT_LAW_AND_TOPS,
 ])
 
 
