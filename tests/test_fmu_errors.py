@@ -29,6 +29,17 @@ BAD_PARAMETERS = [
     ({"cells": 10_000_000}, "cells = 10000000 is out of range"),
     ({"bit_omega": 0.0}, "bit_omega = 0 rad/s is out of range"),
     ({"rock_intrinsic_energy": -1.0}, "rock_intrinsic_energy = -1 Pa is out of range"),
+    ({"bit_law": 2}, "bit_law = 2 is out of range (allowed: 0 to 1: 0 linear, 1 regenerative)"),
+    ({"bit_law": 1}, "bit_law = 1 (regenerative) is out of range without torsion"),
+    ({"bit_blades": 0}, "bit_blades = 0 is out of range (allowed: 1 to 64)"),
+    ({"top_boundary": -1}, "top_boundary = -1 is out of range (allowed: 0 to 1: 0 force, 1 velocity)"),
+    ({"top_drive_mode": 2}, "top_drive_mode = 2 is out of range (allowed: 0 to 1: 0 PI controller, 1 imposed"),
+    ({"bit_contact_stress": -1.0}, "bit_contact_stress = -1 is out of range (allowed: >= 0)"),
+    ({"bit_wear_flat_length": -1e-3}, "bit_wear_flat_length = -0.001 is out of range (allowed: >= 0)"),
+    ({"bit_friction_coefficient": -0.1}, "bit_friction_coefficient = -0.1 is out of range (allowed: >= 0)"),
+    ({"bit_geometry": -2.0}, "bit_geometry = -2 is out of range (allowed: >= 0)"),
+    ({"top_drive_torque_max": -5.0}, "top_drive_torque_max = -5 is out of range (allowed: >= 0)"),
+    ({"top_drive_power_max": -5.0}, "top_drive_power_max = -5 is out of range (allowed: >= 0)"),
 ]
 
 
