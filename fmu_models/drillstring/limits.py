@@ -72,10 +72,12 @@ CAPABILITIES: tuple[Capability, ...] = (
 
 #: Real limits whatever the table has (docs/model.md, "Left out").
 _NOT_MODELLED = (
-    "No lateral vibration; the BHA has no wall contact of its own (only the string's nodes touch the wall).",
-    "The bit law is rate-independent: no regenerative (delayed) depth of cut; the bit cuts only while "
-    "turning forward (turning backward it only rubs).",
-    "The top drive's motor has no torque limit; the axial top is force-driven (top_force).",
+    "No lateral vibration; the BHA's wall contact (bha_wall_contact) has the soft-string force of its "
+    "weight at the bit's inclination only (no BHA length, no curvature under it).",
+    "The bit cuts only while turning forward (turning backward it only rubs); the regenerative bit law "
+    "(bit_law = 1) needs torsion.",
+    "The velocity top (top_boundary = 1) is rigid: no drawworks compliance; the steady start ignores the "
+    "top drive's torque and power limits.",
     "The string length is fixed during a run: the hole depth the bit drills is not added to the string, "
     "and the survey does not move with the bit.",
     "The mud acts through buoyancy only (no hydraulic drag, no pressure pulses); each section is linear "

@@ -283,7 +283,8 @@ VARIABLES: tuple[Variable, ...] = tuple([
              "Axial velocity v(t,0) at the top (hook speed), positive downward", "TOP_VELOCITY", unit="m/s"),
     Variable("top_force_applied", "Real", "output", "continuous", None,
              "Force w(t,0) acting at the top at the output time, positive in compression: the input as the "
-             "FMU applies it (held over a step, or extrapolated with the FMI 2 input derivatives)",
+             "FMU applies it (held over a step, or extrapolated with the FMI 2 input derivatives); with the "
+             "velocity top (top_boundary = 1) the reaction, hook_force",
              "TOP_FORCE_APPLIED",
              unit="N"),
     Variable("bit_force", "Real", "output", "continuous", None,
