@@ -15,7 +15,7 @@ from pathlib import Path
 
 from cosim.engine.block import Block
 from cosim.engine.fmu_block import FMUBlock, FmuImage
-from cosim.scenarios.loader import Scenario, TopDrive, load_scenario
+from cosim.scenarios.loader import BitLaw, Scenario, TopDrive, load_scenario
 from estimators.well import Well
 
 StartValue = float | int | bool
@@ -83,17 +83,37 @@ def fmu_start_values(well: Well, *, cells: int, top_force: float, intrinsic_ener
         if top_drive_speed is None:
             raise ValueError("top_drive_speed: a setpoint level (rad/s) is needed with a top drive")
         values.update({"top_drive_inertia": top_drive.inertia, "top_drive_kp": top_drive.kp,
-                       "top_drive_ki": top_drive.ki, "top_drive_speed": float(top_drive_speed)})
+                       "top_drive_ki": top_drive.ki, "top_drive_speed": float(top_drive_speed),
+                       "top_drive_mode": int(top_drive.imposed), "top_drive_torque_max": top_drive.torque_max,
+                       "top_drive_power_max": top_drive.power_max})
+    return values
+
+
+def bit_law_values(law: BitLaw) -> dict[str, StartValue]:
+    """The FMU's bit-law parameters (``bit_law`` 0 linear, 1 regenerative, and the regenerative law's constants)."""
+    return {"bit_law": int(law.regenerative), "bit_blades": law.blades, "bit_contact_stress": law.contact_stress,
+            "bit_wear_flat_length": law.wear_flat_length, "bit_friction_coefficient": law.friction_coefficient,
+            "bit_geometry": law.geometry}
+
+
+def top_values(scenario: Scenario) -> dict[str, StartValue]:
+    """The axial top (``top_boundary`` 0 force, 1 velocity; with the velocity top the hook speed's level, m/s,
+    that the steady start is for) and the BHA's wall contact."""
+    values: dict[str, StartValue] = {"top_boundary": int(scenario.velocity_top),
+                                     "bha_wall_contact": scenario.bha_wall_contact}
+    if scenario.velocity_top:
+        values["top_velocity_setpoint"] = float(scenario.top_velocity_source().steady_level)
     return values
 
 
 def scenario_start_values(scenario: Scenario) -> dict[str, StartValue]:
-    """The FMU's start values for a scenario: its well, cells, input levels, rock, top drive."""
-    return fmu_start_values(
+    """The FMU's start values for a scenario: its well, cells, input levels, rock, top drive, bit law, top."""
+    return {**fmu_start_values(
         scenario.well, cells=scenario.cells, top_force=scenario.top_force_source().steady_level,
         intrinsic_energy=scenario.intrinsic_energy, start_at_rest=scenario.start_at_rest,
         top_drive=scenario.top_drive,
-        top_drive_speed=scenario.top_drive_speed_source().steady_level if scenario.torsion else None)
+        top_drive_speed=scenario.top_drive_speed_source().steady_level if scenario.torsion else None),
+        **bit_law_values(scenario.bit_law), **top_values(scenario)}
 
 
 def default_start_values() -> dict[str, StartValue]:
@@ -118,7 +138,8 @@ def default_fmu(output: str | Path | None = None, fmi_version: int = 2) -> Path:
 def plant_blocks(scenario: Scenario, fmu: str | Path | FmuImage, outputs: list[str],
                  input_derivatives: int | None = None) -> tuple[list[Block], list[tuple[str, str]], FMUBlock]:
     """The scenario's sources (top force, the rock when it changes, the top drive's speed with
-    torsion), the links that feed them to the FMU, and the FMU block ``drillstring`` with the given outputs; all blocks.
+    torsion, the hook speed with the velocity top), the links that feed them to the FMU, and the FMU
+    block ``drillstring`` with the given outputs; all blocks.
 
     ``input_derivatives`` as in :class:`cosim.engine.fmu_block.FMUBlock` (default: first
     derivatives of the sources when the FMU can interpolate its inputs; 0: held inputs)."""
@@ -133,6 +154,10 @@ def plant_blocks(scenario: Scenario, fmu: str | Path | FmuImage, outputs: list[s
         blocks.append(scenario.top_drive_speed_source("top_drive"))
         links.append(("top_drive.value", "drillstring.top_drive_speed"))
         inputs.append("top_drive_speed")
+    if scenario.velocity_top:
+        blocks.append(scenario.top_velocity_source("hook"))
+        links.append(("hook.value", "drillstring.top_velocity_setpoint"))
+        inputs.append("top_velocity_setpoint")
     start = scenario_start_values(scenario)
     plant = FMUBlock("drillstring", fmu, inputs=inputs, outputs=outputs, start_values=start,
                      input_derivatives=input_derivatives)

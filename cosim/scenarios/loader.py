@@ -6,7 +6,9 @@ from a given time on), ``[input]`` (the top force; kinds constant, sine, sines,
 chirp, prbs, steps, csv), ``[simulation]``, optional ``[sensors]`` (no section, or no
 snr for a signal: noise-free); the paper's section 7, optional: ``[torsion]``,
 ``[top_drive]`` (its speed a number or a signal of the same kinds, in rad/s) and
-``[friction]``. SI units; force positive in compression.
+``[friction]``; optional ``[top]``: the hook speed imposed instead of the top force (a number or a
+signal, m/s). ``[bit]`` chooses the bit law (linear or regenerative). SI units; force positive in
+compression.
 
 The loader builds the one well description, :class:`estimators.well.Well`; the
 FMU's start values come from it (:mod:`cosim.plant`). ``Scenario.data``
@@ -84,13 +86,21 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "inclination_deg": Key("numbers", "deg", 0.0, 180.0, length=(1, MAX_SURVEY_POINTS)),
     },
     "bha": {"mass": number("kg", high=1e7, positive=True),
-            "inertia": number("kg m^2", high=1e7, positive=True, required=False)},
+            "inertia": number("kg m^2", high=1e7, positive=True, required=False),
+            "wall_contact": Key("bool", required=False)},
     "bit": {
         "radius": number("m", high=10.0, positive=True),
         "zeta": number("", high=100.0, positive=True),
         "friction_weight": number("N", 0.0, 1e9),
         "omega": number("rad/s", high=1e3, positive=True),
         "mu_gamma": number("", 0.0, 100.0, required=False),
+        # The regenerative law (docs/model.md, "The regenerative bit law"); defaults: BIT_LAW_DEFAULTS.
+        "law": Key("string", required=False, choices=("linear", "regenerative")),
+        "blades": Key("integer", low=1, high=64, required=False),
+        "contact_stress": number("Pa", 0.0, 1e10, required=False),
+        "wear_flat_length": number("m", 0.0, 1.0, required=False),
+        "friction_coefficient": number("", 0.0, 100.0, required=False),
+        "geometry": number("", 0.0, 100.0, required=False),
     },
     "rock": {
         "name": Key("string", required=False),
@@ -131,6 +141,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "inertia": number("kg m^2", high=1e7, positive=True, required=False, default=TOP_DRIVE_DEFAULTS["inertia"]),
         "kp": number("N m s/rad", 0.0, 1e9, required=False, default=TOP_DRIVE_DEFAULTS["kp"]),
         "ki": number("N m/rad", 0.0, 1e9, required=False, default=TOP_DRIVE_DEFAULTS["ki"]),
+        "mode": Key("string", required=False, choices=("pi", "imposed")),
+        "torque_max": number("N m", 0.0, 1e9, required=False),
+        "power_max": number("W", 0.0, 1e10, required=False),
+    },
+    # The axial top: the imposed force ([input]) or an imposed hook speed.
+    "top": {
+        "boundary": Key("string", required=False, choices=("force", "velocity")),
+        "velocity": Key("signal", "m/s", required=False),  # a number, or a table of one of VELOCITY_KINDS
     },
     "friction": {
         "static": number("", 0.0, 10.0, required=False, default=SideFriction.static),
@@ -138,7 +156,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "velocity": number("m/s", 0.0, 100.0, required=False, default=SideFriction.velocity),
     },
 }
-OPTIONAL_SECTIONS = ("sensors", "estimators", "torsion", "top_drive", "friction")
+OPTIONAL_SECTIONS = ("sensors", "estimators", "torsion", "top_drive", "friction", "top")
 #: The sections that describe the well (what :func:`load_well` reads); [friction] too when present.
 WELL_SECTIONS = ("string", "survey", "bha", "bit")
 
@@ -170,6 +188,16 @@ INPUT_KINDS = _signal_kinds(_FORCE, "N", 1e9, "top_force")
 #: The top drive's speed setpoint's kinds ([top_drive] speed, rad/s: never negative).
 SPEED_KINDS = _signal_kinds(number("rad/s", 0.0, 1e3), "rad/s", 1e3, "top_drive_speed")
 
+#: The hook speed's kinds ([top] velocity, m/s, positive downward).
+VELOCITY_KINDS = _signal_kinds(number("m/s", -100.0, 100.0), "m/s", 100.0, "top_velocity")
+
+#: The bit law's values when [bit] does not give them: the linear law; the regenerative law's
+#: constants those of Aarsnes and van de Wouw's case (their Coupled/parameters.m).
+BIT_LAW_DEFAULTS = {"law": "linear", "blades": 4, "contact_stress": 60e6, "wear_flat_length": 11e-3,
+                    "friction_coefficient": 0.6, "geometry": 1.0}
+#: The keys of [bit] that are the bit law's choice and constants, not the well's Bit.
+BIT_LAW_KEYS = tuple(BIT_LAW_DEFAULTS)
+
 #: The measured top signals and their units.
 TOP_SIGNALS = {"top_force": "N", "top_velocity": "m/s"}
 #: The top's rotation (section 7), measured with torsion on; its sensors draw the seeds [seed, 3 + index] (2 is
@@ -180,11 +208,30 @@ TORSION_SENSED = {"top_torque": "N m", "top_angular_velocity": "rad/s"}
 @dataclass(frozen=True)
 class TopDrive:
     """The rig's top drive (section 7.2): a rotary inertia (kg m^2) turned by a PI speed controller
-    of gains kp (N m s/rad) and ki (N m/rad) towards the scenario's speed setpoint."""
+    of gains kp (N m s/rad) and ki (N m/rad) towards the scenario's speed setpoint; ``imposed``: the
+    setpoint is the top's speed itself (an ideal motor); the motor's torque_max (N m) and power_max
+    (W), 0 for none."""
 
     inertia: float
     kp: float
     ki: float
+    imposed: bool = False
+    torque_max: float = 0.0
+    power_max: float = 0.0
+
+
+@dataclass(frozen=True)
+class BitLaw:
+    """The bit-rock law (docs/model.md): ``regenerative`` (Aarsnes and van de Wouw 2019) or the linear one;
+    the regenerative law's blades N, wear-flat contact stress sigma (Pa) and length l (m), friction
+    coefficient mu and geometry number gamma."""
+
+    regenerative: bool = False
+    blades: int = BIT_LAW_DEFAULTS["blades"]
+    contact_stress: float = BIT_LAW_DEFAULTS["contact_stress"]
+    wear_flat_length: float = BIT_LAW_DEFAULTS["wear_flat_length"]
+    friction_coefficient: float = BIT_LAW_DEFAULTS["friction_coefficient"]
+    geometry: float = BIT_LAW_DEFAULTS["geometry"]
 
 
 @dataclass(frozen=True)
@@ -221,6 +268,12 @@ class Scenario:
     torsion: bool = False
     top_drive: TopDrive | None = None
     _speed_playback: tuple[np.ndarray, np.ndarray] | None = None
+    #: The bit law; the velocity top (the hook speed imposed: [top] boundary = "velocity") and its record;
+    #: the BHA's own wall contact.
+    bit_law: BitLaw = field(default_factory=BitLaw)
+    velocity_top: bool = False
+    _velocity_playback: tuple[np.ndarray, np.ndarray] | None = None
+    bha_wall_contact: bool = False
     #: The document as given (before defaults and catalogue look-ups) and the folder its relative paths start from.
     document: dict = field(default_factory=dict)
     base_dir: Path = field(default_factory=Path.cwd)
@@ -234,6 +287,12 @@ class Scenario:
         if not self.torsion:
             raise ValueError(f"{self.source}: the torsion is off ([torsion] enabled = false): no top-drive speed")
         return _signal_source(name, self.data["top_drive"]["speed"], "rad/s", self._speed_playback)
+
+    def top_velocity_source(self, name: str = "top_velocity") -> sources.Source:
+        """A fresh source block for the imposed hook speed (m/s), output ``value`` (the velocity top only)."""
+        if not self.velocity_top:
+            raise ValueError(f"{self.source}: the top is force-driven ([top] boundary = \"force\"): no hook speed")
+        return _signal_source(name, self.data["top"]["velocity"], "m/s", self._velocity_playback)
 
     def rock_source(self, name: str = "rock") -> sources.Steps:
         """The rock's intrinsic energy (Pa) over time, output ``value``."""
@@ -368,7 +427,11 @@ def parse_scenario(data: Mapping, source: str = "scenario", base_dir: Path | Non
         if name == "input":
             doc[name] = _validate_signal(data[name], f"{source}: [input]", INPUT_KINDS, base_dir)
         elif name == "top_drive":
-            doc[name] = _validate_top_drive(data[name], f"{source}: [top_drive]", base_dir)
+            doc[name] = _validate_with_signal(data[name], f"{source}: [top_drive]", "top_drive", "speed", SPEED_KINDS,
+                                              "rad/s", base_dir)
+        elif name == "top":
+            doc[name] = _validate_with_signal(data[name], f"{source}: [top]", "top", "velocity", VELOCITY_KINDS, "m/s",
+                                              base_dir)
         elif name == "estimators":
             doc[name] = validate_estimators(data[name], f"{source}: [estimators]", base_dir)
         elif name == "rock":
@@ -444,8 +507,8 @@ def _well_object(doc: Mapping[str, dict], where: str) -> Well:
         return Well(
             sections=tuple(Section(**s) for s in doc["string"]["sections"]),
             survey=Survey.from_degrees(doc["survey"]["md"], doc["survey"]["inclination_deg"]),
-            bha=Bha(**doc["bha"]),
-            bit=Bit(**doc["bit"]),
+            bha=Bha(**{k: v for k, v in doc["bha"].items() if k != "wall_contact"}),
+            bit=Bit(**{k: v for k, v in doc["bit"].items() if k not in BIT_LAW_KEYS}),
             mud_density=doc["string"]["mud_density"],
             gravity=doc["string"]["gravity"],
             friction=SideFriction(**doc.get("friction", {})),
@@ -454,24 +517,27 @@ def _well_object(doc: Mapping[str, dict], where: str) -> Well:
         raise SchemaError(where + str(e)) from None
 
 
-def _validate_top_drive(table: object, where: str, base_dir: Path) -> dict:
-    """``[top_drive]``: ``speed`` a number (rad/s, a constant setpoint) or a signal table of
-    SPEED_KINDS (written back as a table), the rest by the schema."""
+def _validate_with_signal(table: object, where: str, section: str, key: str, kinds: dict[str, dict[str, Key]],
+                         unit: str, base_dir: Path) -> dict:
+    """``[top_drive]`` or ``[top]``: its signal ``key`` (``speed``, ``velocity``) a number (a constant) or a
+    signal table of ``kinds`` (written back as a table), the rest by the schema. [top_drive] needs its speed;
+    [top]'s velocity is checked where the velocity top needs it (_velocity_top)."""
     if not isinstance(table, Mapping):
         raise SchemaError(f"{where} must be a table")
-    unknown = [k for k in table if k not in SCHEMA["top_drive"]]
+    unknown = [k for k in table if k not in SCHEMA[section]]
     if unknown:
-        raise SchemaError(f"{where} unknown key '{unknown[0]}': allowed keys are {', '.join(SCHEMA['top_drive'])}")
-    if "speed" not in table:
-        raise SchemaError(f"{where} missing key 'speed' (a number in rad/s, or a signal table with a 'kind')")
-    rest = {k: v for k, v in SCHEMA["top_drive"].items() if k != "speed"}
-    result = validate({k: v for k, v in table.items() if k != "speed"}, rest, where)
-    speed = table["speed"]
-    if isinstance(speed, Mapping):
-        result["speed"] = _validate_signal(speed, f"{where} speed", SPEED_KINDS, base_dir)
+        raise SchemaError(f"{where} unknown key '{unknown[0]}': allowed keys are {', '.join(SCHEMA[section])}")
+    if key not in table and SCHEMA[section][key].required:
+        raise SchemaError(f"{where} missing key '{key}' (a number in {unit}, or a signal table with a 'kind')")
+    rest = {k: v for k, v in SCHEMA[section].items() if k != key}
+    result = validate({k: v for k, v in table.items() if k != key}, rest, where)
+    if key not in table:
+        return result
+    signal = table[key]
+    if isinstance(signal, Mapping):
+        result[key] = _validate_signal(signal, f"{where} {key}", kinds, base_dir)
     else:
-        result["speed"] = {"kind": "constant",
-                           **validate({"value": speed}, SPEED_KINDS["constant"], f"{where} speed")}
+        result[key] = {"kind": "constant", **validate({"value": signal}, kinds["constant"], f"{where} {key}")}
     return result
 
 
@@ -498,13 +564,36 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
                               f"allowed > {a.time!r} s (times strictly increasing)")
     playback = _signal_data(inp, f"{where}[input]")
     _check_torsion_sensors(doc.get("sensors"), torsion, bool(doc.get("estimators")), where)
+    bit_law = _bit_law(doc["bit"], torsion, where)
+    velocity_top, velocity_playback = _velocity_top(doc.get("top", {}), where)
     return Scenario(
         well=well, intrinsic_energy=rock["intrinsic_energy"], rock_changes=changes,
         duration=sim["duration"], cells=sim["cells"], step=sim["step"], start_time=sim["start_time"],
         start_at_rest=sim["start_at_rest"], sensors=_sensors(doc.get("sensors"), sim["step"]),
         estimators=estimator_settings(doc.get("estimators")), data=doc, source=source, _playback=playback,
-        torsion=torsion, top_drive=top_drive, _speed_playback=speed_playback, document=document, base_dir=base_dir,
+        torsion=torsion, top_drive=top_drive, _speed_playback=speed_playback, bit_law=bit_law,
+        velocity_top=velocity_top, _velocity_playback=velocity_playback,
+        bha_wall_contact=doc["bha"].get("wall_contact", False), document=document, base_dir=base_dir,
     )
+
+
+def _bit_law(bit: dict, torsion: bool, where: str) -> BitLaw:
+    """The bit law of a validated [bit] (BIT_LAW_DEFAULTS where it gives none); the regenerative one needs torsion."""
+    values = {**BIT_LAW_DEFAULTS, **{k: bit[k] for k in BIT_LAW_KEYS if k in bit}}
+    if values["law"] == "regenerative" and not torsion:
+        raise SchemaError(f"{where}[bit] law = 'regenerative' is out of range with the torsion off: allowed with "
+                          "[torsion] enabled = true (the law needs the bit's own rotation), or law = 'linear'")
+    return BitLaw(values["law"] == "regenerative", *(values[k] for k in BIT_LAW_KEYS[1:]))
+
+
+def _velocity_top(top: dict, where: str) -> tuple[bool, tuple[np.ndarray, np.ndarray] | None]:
+    """Whether [top] imposes the hook speed, and the record its velocity plays back (or None)."""
+    if top.get("boundary", "force") == "force":
+        return False, None
+    if "velocity" not in top:
+        raise SchemaError(f"{where}[top] missing key 'velocity' (a number in m/s, positive downward, or a signal "
+                          "table with a 'kind'): the velocity top needs the hook speed")
+    return True, _signal_data(top["velocity"], f"{where}[top] velocity")
 
 
 def _top_drive(doc: dict, where: str, at_rest: bool) -> tuple[TopDrive, tuple[np.ndarray, np.ndarray] | None]:
@@ -512,7 +601,7 @@ def _top_drive(doc: dict, where: str, at_rest: bool) -> tuple[TopDrive, tuple[np
     if "top_drive" not in doc:
         raise SchemaError(f"{where}[top_drive] is missing: the torsion needs the top drive's speed")
     table = doc["top_drive"]
-    if not at_rest and table["ki"] == 0:
+    if not at_rest and table["ki"] == 0 and table.get("mode", "pi") == "pi":
         raise SchemaError(f"{where}[top_drive] ki = 0.0 is out of range: allowed > 0 for a start in the steady "
                           "state (the integral action holds it), or [simulation] start_at_rest = true")
     speed = table["speed"]
@@ -523,7 +612,8 @@ def _top_drive(doc: dict, where: str, at_rest: bool) -> tuple[TopDrive, tuple[np
     if speed["kind"] in lowest and lowest[speed["kind"]]() < 0:
         raise SchemaError(f"{where}[top_drive] speed falls to {lowest[speed['kind']]():g} rad/s: allowed >= 0 "
                           "(the setpoint never turns the string backward)")
-    return TopDrive(table["inertia"], table["kp"], table["ki"]), playback
+    return TopDrive(table["inertia"], table["kp"], table["ki"], table.get("mode", "pi") == "imposed",
+                    table.get("torque_max", 0.0), table.get("power_max", 0.0)), playback
 
 
 def _signal_data(signal: dict, where: str) -> tuple[np.ndarray, np.ndarray] | None:
