@@ -127,6 +127,26 @@ def test_regenerative_law_conserves_energy_to_round_off_on_an_exact_grid(fmu_dir
     assert full == pytest.approx(e["top work"], rel=1e-10)
 
 
+def test_turning_backward_the_bit_does_not_cut_and_its_wear_flats_rub(fmu_dir):
+    # A soft rock (eps and sigma 1 MPa): when the top drive stops at once, the torsional wave swings the bit
+    # backward. Turning backward it neither cuts nor advances (v_b = 0, the depth of cut frozen) and the
+    # torque on bit is the wear flats' friction on the whole weight, -mu gamma a W / 2, opposing the motion.
+    slave = open_slave(fmu_dir, jsv_values(60.0) | {"rock_intrinsic_energy": 1e6, "bit_contact_stress": 1e6})
+    (dt,) = slave.get("time_step")
+    slave.fmu.setReal([slave.vr["top_drive_speed"]], [0.0])
+    r = record(slave, 3.0, dt)
+    slave.fmu.freeInstance()
+    back = r["bit_angular_velocity"] < 0
+    print(f"backward {np.mean(back):.0%} of the time, down to {np.min(r['bit_angular_velocity']):.3g} rad/s")
+    assert np.mean(back) > 0.1 and np.all(r["bit_on_bottom"][back] == 1)
+    np.testing.assert_array_equal(r["bit_velocity"][back], 0.0)
+    np.testing.assert_allclose(r["torque_on_bit"][back], -0.5 * MU * GAMMA * A * r["weight_on_bit"][back], rtol=1e-12)
+    runs = np.flatnonzero(np.diff(back.astype(int)) == 1) + 1  # the first step of each backward swing
+    for start in runs:
+        stop = start + np.argmin(back[start:]) if not back[start:].all() else len(back)
+        assert np.ptp(r["depth_of_cut"][start:stop]) == 0.0
+
+
 def paper_torsion_values(well, **extra) -> dict:
     return torsion_start_values(well, speed=6.0) | {"cells": 300, "rock_intrinsic_energy": 57e6} | extra
 
