@@ -200,7 +200,8 @@ _LOG_CATEGORIES_AND_EXPERIMENT = (
 )
 DESCRIPTION = ("Multi-section drill string in a directional well with a bit-rock law (Auriol, Kazemi, "
                 "Niculescu, MSSP 2021): axial waves and, with torsion, torsional waves, a PI top drive, Coulomb "
-                "side friction, bit sticking and lift-off; Riemann invariants on a characteristic grid.")
+                "side friction, bit sticking and lift-off, a regenerative bit law; an imposed top force or hook "
+                "speed; Riemann invariants on a characteristic grid.")
 
 
 def _identity() -> dict[str, str | None]:

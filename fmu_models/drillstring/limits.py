@@ -68,6 +68,26 @@ CAPABILITIES: tuple[Capability, ...] = (
         "No lift-off: the bit law is linear (eq. 8); if the bit velocity turns negative the bit pulls on the "
         "rock and the weight on bit falls below the friction weight, even below zero.",
     ),
+    Capability(
+        "regenerative",
+        ("bit_law", "bit_blades", "bit_contact_stress", "bit_wear_flat_length", "bit_friction_coefficient",
+         "bit_geometry"),
+        "With torsion, the regenerative bit law (bit_law = 1; Aarsnes and van de Wouw 2019): each of bit_blades "
+        "blades cuts the depth the bit advanced since the previous blade passed (a delay of one blade angle), "
+        "with the wear flats' contact (bit_contact_stress, bit_wear_flat_length) full while drilling and partial "
+        "at rest, and their friction (bit_friction_coefficient, bit_geometry); the bit bounces off the surface "
+        "it cut, sticks, and does not cut while turning backward.",
+        "No regenerative (delayed) depth of cut: the bit law is rate-independent.",
+    ),
+    Capability(
+        "hook speed",
+        ("top_boundary", "top_velocity_setpoint", "hook_force", "top_drive_mode", "top_drive_torque_max",
+         "top_drive_power_max"),
+        "The axial top takes the imposed force top_force or, with top_boundary = 1, the imposed hook speed "
+        "top_velocity_setpoint (hook_force is then the reaction); with top_drive_mode = 1 the top drive's speed "
+        "is imposed too, else its PI motor is limited by top_drive_torque_max and top_drive_power_max.",
+        "The axial top is force-driven (top_force); the top drive's motor has no torque limit.",
+    ),
 )
 
 #: Real limits whatever the table has (docs/model.md, "Left out").
@@ -75,9 +95,9 @@ _NOT_MODELLED = (
     "No lateral vibration; the BHA's wall contact (bha_wall_contact) has the soft-string force of its "
     "weight at the bit's inclination only (no BHA length, no curvature under it).",
     "The bit cuts only while turning forward (turning backward it only rubs); the regenerative bit law "
-    "(bit_law = 1) needs torsion.",
-    "The velocity top (top_boundary = 1) is rigid: no drawworks compliance; the steady start ignores the "
-    "top drive's torque and power limits.",
+    "needs torsion.",
+    "An imposed hook speed acts on the string top rigidly: no drawworks compliance; the steady start ignores "
+    "the top drive's torque and power limits.",
     "The string length is fixed during a run: the hole depth the bit drills is not added to the string, "
     "and the survey does not move with the bit.",
     "The mud acts through buoyancy only (no hydraulic drag, no pressure pulses); each section is linear "
