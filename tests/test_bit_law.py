@@ -40,15 +40,15 @@ def jsv_values(rpm: float, *, cells: int = 500, shear_modulus: float = G, **extr
             "cells": cells} | extra
 
 
-def record(slave, duration: float, step: float, outputs=OUTPUTS) -> dict[str, np.ndarray]:
-    """Outputs every `step` s, the initial ones included; the inputs as set at the start."""
-    first = [0.0, *slave.get(*outputs)]
+def record(slave, duration: float, step: float, outputs=OUTPUTS, t0: float = 0.0) -> dict[str, np.ndarray]:
+    """Outputs every `step` s from t0, the initial ones included; the inputs as set at the start."""
+    first = [t0, *slave.get(*outputs)]
     n = int(round(duration / step))
     rows = np.empty((n + 1, 1 + len(outputs)))
     rows[0] = first
     for i in range(n):
-        slave.fmu.doStep(i * step, step)
-        rows[i + 1, 0] = (i + 1) * step
+        slave.fmu.doStep(t0 + i * step, step)
+        rows[i + 1, 0] = t0 + (i + 1) * step
         rows[i + 1, 1:] = slave.get(*outputs)
     return columns(rows, outputs)
 
@@ -104,6 +104,32 @@ def test_regenerative_depth_of_cut_is_the_bits_trajectory_one_blade_angle_back(f
           f"depth of cut {np.max(expected[cutting]):.4g} m/rad at most, max error {error:.2e} of it")
     assert bounced > 0.05 and np.mean(cutting) > 0.3  # the regenerative limit cycle, with bit bounce
     assert error < 1e-4
+
+
+def test_the_regenerative_history_is_part_of_the_fmu_state(fmu_dir):
+    # In the limit cycle from rest: a serialized state restored into a fresh instance (of the linear law's
+    # parameters: the state carries the run's own) continues exactly as the run itself, and an instance set
+    # back to an earlier state replays it: the depth history one blade angle back moves with the state.
+    values = jsv_values(60.0, start_at_rest=True)
+    slave = open_slave(fmu_dir, values)
+    record(slave, 3.0, 0.01)
+    state = slave.fmu.getFMUState()
+    data = slave.fmu.serializeFMUState(state)
+    first = record(slave, 1.0, 0.01, t0=3.0)
+    slave.fmu.setFMUState(state)
+    slave.fmu.freeFMUState(state)
+    replay = record(slave, 1.0, 0.01, t0=3.0)
+    slave.fmu.freeInstance()
+    other = open_slave(fmu_dir, values | {"start_at_rest": False})
+    restored = other.fmu.deserializeFMUState(data)
+    other.fmu.setFMUState(restored)
+    other.fmu.freeFMUState(restored)
+    second = record(other, 1.0, 0.01, t0=3.0)
+    other.fmu.freeInstance()
+    assert np.ptp(first["depth_of_cut"]) > 0.1 * np.max(first["depth_of_cut"])  # the cycle, not a steady state
+    for name in OUTPUTS:
+        np.testing.assert_array_equal(replay[name][1:], first[name][1:], err_msg=name)
+        np.testing.assert_array_equal(second[name][1:], first[name][1:], err_msg=name)
 
 
 def test_regenerative_law_conserves_energy_to_round_off_on_an_exact_grid(fmu_dir):
