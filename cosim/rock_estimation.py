@@ -8,7 +8,7 @@ Fusion (paper section 6.2.4): Algorithm 1 is an alternating minimization that ne
 a starting Vp. ``vp_init_from``:
 
 * ``"xcorr"``: the paper's start from the cross-correlation delays (our stacked
-  version, :func:`estimators._swd_fit.scan`);
+  version, :func:`estimators.swd_fit.scan`);
 * ``"direct"``: Vp0 = (31)^-1 of Algorithm 2's eps on the same reconstruction;
 * ``"ml"``: Vp0 = (31)^-1 of the network's eps (a callable supplied by the caller,
   since the trained model is a file of its own).
@@ -28,11 +28,8 @@ best estimate, refused (ValueError) only where no number is meaningful (eps <= 0
 * for the wall friction (:func:`friction_warnings`): the bit on bottom, rotation that is not steady.
 
 Point values. The measurement files and the studies sample the top force at its point
-values (:func:`cosim.simulation.point_samples`). Noise-free Algorithm 2 is then off by
-+0.02 / +0.01 / +0.00 % in sand, sandstone, granite with the simulator's interpolated
-input (the default), -1.5 / -0.9 / -0.7 % with held inputs, and +2.5 / -0.8 / -2.3 %
-when the held value is taken as the point value (half a step of lag against the
-velocity); measured.
+values (:func:`cosim.simulation.point_samples`): a held value taken as the point value lags
+the force half a step against the velocity, which biases Algorithm 2.
 """
 
 from __future__ import annotations
@@ -44,10 +41,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from estimators.checks import record_step
 from estimators.direct import DirectEstimator, Segment
 from estimators.friction import FrictionEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
-from estimators.reconstruction import BitEstimate, BitReconstructor, record_step
+from estimators.reconstruction import BitEstimate, BitReconstructor
 from estimators.reconstruction.noise import LinearNoise, stack_noises
 from estimators.reconstruction.options import default_method
 from estimators.rock_relations import vp_from_intrinsic_energy
@@ -58,7 +56,7 @@ VP_INIT_SOURCES = ("xcorr", "direct", "ml")
 #: Below this share of valid samples (the string sliding) a record is mostly invalid: warned.
 MIN_VALID_FRACTION = 0.5
 #: Below this share of the bit balance's signal explained (noise taken out, :mod:`estimators.direct`) the fit
-#: explains little: warned. Measured at SNR 5, 60 s, on one rock 0.94 to 1.04, across a formation change 0.19 to 0.21.
+#: explains little: warned. One rock explains about all of it, a record across a formation change much less.
 MIN_EXPLAINED = 0.5
 #: The formation-change test's level: the segments disagree when X^2's p-value is under it and the largest
 #: segment eps exceeds the smallest by this factor (the paper's rocks differ by 3 or more; noise and model
@@ -67,11 +65,10 @@ CHANGE_P_VALUE = 1e-3
 CHANGE_RATIO = 1.25
 #: The friction window's bit is taken as on bottom when the weight on bit its marched force implies,
 #: w(L) + W_bha, exceeds this share of W_bha: off bottom it is 0 up to the static description's error
-#: (measured -0.06 kN of 126.4 kN on off_bottom.toml's window 20-35 s), on bottom the weight on bit (78 kN on
-#: stick_slip.toml's, 20-35 s).
+#: (off_bottom.toml's window), on bottom the weight on bit (stick_slip.toml's).
 ON_BOTTOM_SHARE = 0.2
 #: The friction fit explains little when the top torque's rms misfit exceeds this share of the wall's torque
-#: mu_k S (measured 0.4 % on off_bottom.toml's steady window, 27 % in stick_slip.toml's).
+#: mu_k S (a steady window is far under it, stick-slip far over it).
 MAX_TORQUE_MISFIT = 0.1
 
 
@@ -124,8 +121,7 @@ class ImplausibleEstimate(ValueError):
 def linear_options(options: Mapping[str, object] | None) -> dict[str, object]:
     """Algorithm 2's reconstruction: ``options`` (BitReconstructor keywords) without the Wiener smoother. Its
     gain depends on the record, so the noise it leaves cannot be taken out of the fit, while a linear
-    reconstruction's can (measured at SNR 5, paper's case, 20 s: plain least squares on the Wiener estimate
-    -7.8 / -0.5 / +4.6 % in sand, sandstone, granite; compensated on the linear one +0.3 / +0.7 / +1.6 %)."""
+    reconstruction's can (docs/decisions.md, "Errors in variables")."""
     return {**(options or {}), "smoother": None}
 
 
@@ -147,19 +143,18 @@ def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0
     """
     if bit.bit_angular_velocity is not None:
         well = at_bit_speed(well, bit.bit_angular_velocity[bit.valid_mask])
-    return _axial_fit(well, bit.bit_force, bit.bit_velocity, _step(bit), bit.noise, bit.valid, float(bit.t[0]),
-                      reconstruction_time)
+    return _axial_fit(well, bit.t, bit.bit_force, bit.bit_velocity, bit.noise, bit.valid, reconstruction_time)
 
 
-def _axial_fit(well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float, noise: LinearNoise | None,
-               valid: np.ndarray | None, t0: float, reconstruction_time: float) -> RockEstimate:
-    """:class:`DirectEstimator` on the valid samples, as a :class:`RockEstimate` with its warnings; ``t0``: the
-    time (s) of the first sample, for the warnings."""
+def _axial_fit(well: Well, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray, noise: LinearNoise | None,
+               valid: np.ndarray | None, reconstruction_time: float) -> RockEstimate:
+    """:class:`DirectEstimator` on the valid samples of the record at the times t (s), as a :class:`RockEstimate`
+    with its warnings."""
     began = time.perf_counter()
-    fit = DirectEstimator(well).fit(bit_force, bit_velocity, dt, noise, valid)
+    fit = DirectEstimator(well).fit(t, bit_force, bit_velocity, noise, valid)
     valid_fraction = 1.0 if valid is None else float(np.mean(valid))
     warnings = (_plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
-                + fit_warnings(fit, t0))
+                + fit_warnings(fit, float(t[0])))
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
                         r_squared=fit.r_squared_, explained=fit.explained_ if np.isfinite(fit.explained_) else None,
@@ -216,7 +211,7 @@ def change_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
 def bit_change_warnings(well: Well, bit: BitEstimate) -> list[str]:
     """:func:`change_warnings` of Algorithm 2 fitted on a bit estimate (its valid samples, its noise taken out when
     it carries its model): the check of one rock for the estimators that assume it without a test of their own."""
-    fit = DirectEstimator(well).fit(bit.bit_force, bit.bit_velocity, _step(bit), bit.noise, bit.valid)
+    fit = DirectEstimator(well).fit(bit.t, bit.bit_force, bit.bit_velocity, bit.noise, bit.valid)
     return change_warnings(fit, float(bit.t[0]))
 
 
@@ -224,11 +219,11 @@ def record_change_warnings(well: Well, t: np.ndarray, top_force: np.ndarray, top
     """:func:`bit_change_warnings` on the linear reconstruction of a record (t s, top force N, top velocity m/s;
     the characteristics for a well with side friction): for Algorithm 3, whose features are the whole record's."""
     options = linear_options({"method": default_method(well.friction.static > 0.0)})
-    bit = BitReconstructor(**options).fit(well, record_step(t)).reconstruct(t, top_force, top_velocity)
+    bit = BitReconstructor(well, **options).fit(t).reconstruct(t, top_force, top_velocity)
     return bit_change_warnings(well, bit)
 
 
-def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None,
+def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None,
                            axial_noise: LinearNoise | None) -> list[str]:
     """The formation-change test of the joint fit, on its axial balance (:class:`DirectEstimator` on the same
     valid samples, omega their mean bit speed, the axial noise model): the joint fit shares eps between both
@@ -237,11 +232,11 @@ def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], dt: fl
     omega = np.asarray(signals["bit_angular_velocity"])
     mask = np.ones(omega.size, bool) if valid is None else np.asarray(valid, bool)
     try:
-        fit = DirectEstimator(at_bit_speed(well, omega[mask])).fit(signals["bit_force"], signals["bit_velocity"], dt,
-                                                                   axial_noise, mask)
+        fit = DirectEstimator(at_bit_speed(well, omega[mask])).fit(signals["t"], signals["bit_force"],
+                                                                   signals["bit_velocity"], axial_noise, mask)
     except ValueError:
         return []
-    return change_warnings(fit, float(signals["t"][0]) if "t" in signals else 0.0)
+    return change_warnings(fit, float(signals["t"][0]))
 
 
 def friction_warnings(fit: FrictionEstimator, well: Well) -> list[str]:
@@ -281,21 +276,22 @@ def _white_levels(signals: Mapping[str, np.ndarray], names: tuple[str, ...]) -> 
     return {name: white_noise_variance(np.asarray(signals[name], dtype=float)) for name in names}
 
 
-def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float, valid: np.ndarray | None = None,
+def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None = None,
                           noise: LinearNoise | None = None, reconstruction_time: float = 0.0,
                           axial_noise: LinearNoise | None = None) -> RockEstimate:
     """Algorithm 2 on both bit balances (:class:`estimators.JointDirectEstimator`): eps and w_f from the bit
     force, velocity, torque and angular velocity (``signals`` by the names of
-    :data:`estimators.joint_direct.BIT_SIGNALS`, every ``dt`` s, and ``t`` s if given) on the ``valid`` samples;
+    :data:`estimators.joint_direct.BIT_SIGNALS`, at the times ``t`` s) on the ``valid`` samples;
     ``noise``: the noise model of the four bit signals (channels (v, w, Omega, tau)), or None; ``axial_noise``:
     that of (v, w) alone, for the formation-change test on the axial balance (:func:`_joint_change_warnings`).
     :class:`ImplausibleEstimate` and the w_f, valid-fraction and formation-change warnings as
     :func:`estimate_direct`."""
     began = time.perf_counter()
-    fit = JointDirectEstimator(well).fit(*(signals[name] for name in BIT_SIGNALS), dt, valid=valid, noise=noise)
+    fit = JointDirectEstimator(well).fit(signals["t"], *(signals[name] for name in BIT_SIGNALS), valid=valid,
+                                         noise=noise)
     valid_fraction = 1.0 if valid is None else float(np.mean(valid))
     warnings = (_plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
-                + _joint_change_warnings(well, signals, dt, valid, axial_noise))
+                + _joint_change_warnings(well, signals, valid, axial_noise))
     return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
                         friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
                         valid_fraction=valid_fraction, warnings=tuple(warnings))
@@ -308,28 +304,28 @@ def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_ti
     if bit.bit_torque is None:
         raise ValueError("the bit estimate has no bit torque: allowed a reconstruction with torsion = True")
     signals = {"t": bit.t, **{name: getattr(bit, name) for name in BIT_SIGNALS}}
-    return estimate_joint_direct(well, signals, _step(bit), bit.valid_mask, bit.joint_noise, reconstruction_time,
-                                 bit.noise)
+    return estimate_joint_direct(well, signals, bit.valid_mask, bit.joint_noise, reconstruction_time, bit.noise)
 
 
-def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], dt: float,
-                             valid: np.ndarray | None = None, joint: bool = True) -> RockEstimate:
+def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None = None,
+                             joint: bool = True) -> RockEstimate:
     """Algorithm 2 on recorded bit signals (a downhole sensor sub's, or a simulation's truth with noise added),
     their noise white at the level each shows (:func:`_white_levels`): jointly with the torque balance
     (:func:`estimate_joint_direct`), or the axial balance alone (as :func:`estimate_direct`; with the bit's
-    angular velocity recorded, the law's omega is its mean); both on the ``valid`` samples."""
+    angular velocity recorded, the law's omega is its mean); both on the ``valid`` samples of ``signals`` (with
+    their times ``t``, s)."""
+    dt = record_step(signals["t"])
     if joint:
         level = _white_levels(signals, BIT_SIGNALS)
         axial = white_bit_noise(dt, level["bit_velocity"], level["bit_force"])
         noise = stack_noises(axial, white_bit_noise(dt, level["bit_angular_velocity"], level["bit_torque"]))
-        return estimate_joint_direct(well, signals, dt, valid, noise, axial_noise=axial)
+        return estimate_joint_direct(well, signals, valid, noise, axial_noise=axial)
     if "bit_angular_velocity" in signals:
         omega = np.asarray(signals["bit_angular_velocity"])
         well = at_bit_speed(well, omega if valid is None else omega[valid])
     level = _white_levels(signals, ("bit_force", "bit_velocity"))
-    return _axial_fit(well, signals["bit_force"], signals["bit_velocity"], dt,
-                      white_bit_noise(dt, level["bit_velocity"], level["bit_force"]), valid,
-                      float(signals["t"][0]) if "t" in signals else 0.0, 0.0)
+    return _axial_fit(well, signals["t"], signals["bit_force"], signals["bit_velocity"],
+                      white_bit_noise(dt, level["bit_velocity"], level["bit_force"]), valid, 0.0)
 
 
 def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: str = "xcorr",
@@ -350,7 +346,7 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
         start = estimate_direct(well, bit).intrinsic_energy if vp_init_from == "direct" else ml_intrinsic_energy()
         estimator.vp_init, clipped = _vp_start(start, estimator)
         warnings += [clipped] if clipped else []
-    estimator.fit(record, bit.bit_force, _step(bit))
+    estimator.fit(bit.t, bit.bit_force, record)
     if not estimator.intrinsic_energy_ > 0.0:
         raise ImplausibleEstimate(f"Algorithm 1 gives Vp = {estimator.vp_:.6g} m/s, so eps = (31)(Vp) = "
                                   f"{estimator.intrinsic_energy_ / 1e6:.4g} MPa (allowed > 0: (31) needs Vp > "
@@ -369,7 +365,7 @@ def record_span(well: Well, bit: BitEstimate, record: SwdRecord) -> tuple[BitEst
         return bit, [f"the SWD record states no span and the measurements change rock: Algorithm 1's wavelet is "
                      f"the bit force of the whole record ({w})" for w in bit_change_warnings(well, bit)]
     first, last = record.span
-    half = _step(bit) / 2.0
+    half = record_step(bit.t) / 2.0
     inside = (bit.t >= first - half) & (bit.t <= last + half)
     if not inside.any():
         raise ValueError(f"the SWD record's span {first:g} to {last:g} s lies outside the reconstructed bit force "
@@ -411,6 +407,3 @@ def _vp_start(intrinsic_energy: float, estimator: SwdEstimator) -> tuple[float, 
     return start, (f"the starting Vp (31)^-1(eps = {intrinsic_energy / 1e6:.4g} MPa) = {vp:.6g} m/s is outside "
                    f"Algorithm 1's search range {low:g} to {high:g} m/s: started at {start:g} m/s")
 
-
-def _step(bit: BitEstimate) -> float:
-    return float(bit.t[1] - bit.t[0])

@@ -6,7 +6,7 @@ granite (11, 57, 175 MPa), with a std below the axial-only direct estimator's on
 signals are reconstructed from the noisy top ones by the linear characteristics (no Wiener smoother), with the
 wall's friction when the well has it (its valid mask, the marching's noise linearized about steady sliding),
 and both fits take the reconstruction's noise models out (errors in variables). One noise-free FMU run per
-rock; the seeds draw the noise (docs/decisions.md).
+rock; the seeds draw the noise (docs/studies.md).
 """
 
 from __future__ import annotations
@@ -46,8 +46,7 @@ def fits(well, signals, seeds) -> tuple[np.ndarray, np.ndarray]:
     """eps (Pa) of the joint and the axial-only fit on the same reconstructions, white noise at SNR 5 (42) on each
     top signal (sigma^2 = its variance / 5), one draw per seed (None: noise-free)."""
     t = signals["t"]
-    reconstructor = BitReconstructor(**linear_options({"method": "characteristics", "torsion": True}))
-    reconstructor.fit(well, DT)
+    reconstructor = BitReconstructor(well, **linear_options({"method": "characteristics", "torsion": True})).fit(t)
     sigma = {name: float(np.std(signals[name])) / np.sqrt(SNR) for name in TOP}
     joint, axial = [], []
     for seed in seeds:
@@ -100,7 +99,7 @@ ROCKS = ["sand", "sandstone", "granite"]
 @pytest.mark.slow
 @pytest.mark.parametrize("rock", ROCKS)
 def test_snr_5_study_without_side_friction(rock) -> None:
-    """The issue's target, 20 seeds, 20 s at 500 cells, torsion without side friction (docs/decisions.md)."""
+    """The issue's target, 20 seeds, 20 s at 500 cells, torsion without side friction (docs/studies.md)."""
     well, signals = simulated(rock, 20.0, 500, NO_FRICTION)
     joint, axial = fits(well, signals, range(20))
     print(summary(rock, joint, axial))
@@ -119,7 +118,7 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
 
     well, signals = short_runs["friction"]
     t = signals["t"]
-    reconstructor = BitReconstructor(method="characteristics", smoother=None, torsion=True).fit(well, DT)
+    reconstructor = BitReconstructor(well, method="characteristics", smoother=None, torsion=True).fit(t)
     clean = reconstructor.reconstruct(t, *(signals[name] for name in TOP))
     sigma = {name: float(np.std(signals[name])) / np.sqrt(SNR) for name in TOP}
     sos = butter(2, 10.0, fs=1.0 / DT, output="sos")
@@ -149,7 +148,7 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
         return c / np.sqrt(np.outer(np.diag(c), np.diag(c)))
 
     np.testing.assert_allclose(correlation(model), correlation(measured), atol=0.105)
-    frictionless = BitReconstructor(method="characteristics", smoother=None, torsion=True, friction=False).fit(well, DT)
+    frictionless = BitReconstructor(well, method="characteristics", smoother=None, torsion=True, friction=False).fit(t)
     free = np.diag(frictionless.noise(axial_top).then(lowpass(2), 200).covariance())
     assert np.all(free < 0.5 * np.diag(measured)[:2])
 
@@ -158,16 +157,16 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
 def friction_study(rock: str) -> tuple[np.ndarray, np.ndarray]:
     """The study with the paper's side friction: 20 seeds, 20 s at 1000 cells (at 500 the FMU's own grid error
     against the continuum the reconstruction marches moves the noise-free sand estimate by +10 %:
-    docs/decisions.md)."""
+    docs/studies.md)."""
     well, signals = simulated(rock, 20.0, 1000, PAPER_FRICTION)
     joint, axial = fits(well, signals, range(20))
     print(summary(rock, joint, axial))
     return joint, axial
 
 
-#: Where the mean target is missed with the paper's side friction (docs/decisions.md).
+#: Where the mean target is missed with the paper's side friction (docs/studies.md).
 MEAN_MISSED = pytest.mark.xfail(strict=True, reason="in sand the torque balance's eps signal is a tenth of its "
-                                "noise, and the compensation misses by -10 % (docs/decisions.md)")
+                                "noise, and the compensation misses by -10 % (docs/studies.md)")
 
 
 @pytest.mark.slow
@@ -178,9 +177,9 @@ def test_snr_5_study_with_side_friction_mean(rock) -> None:
     assert abs(joint.mean() / paper_rocks()[rock].intrinsic_energy - 1) < TARGET
 
 
-#: Where the spread target is missed with the paper's side friction (docs/decisions.md).
+#: Where the spread target is missed with the paper's side friction (docs/studies.md).
 SPREAD_MISSED = pytest.mark.xfail(strict=True, reason="with the wall's friction the bit torque is mostly noise at "
-                                  "SNR 5 on the top (docs/decisions.md): the joint spread is not below the axial one")
+                                  "SNR 5 on the top (docs/studies.md): the joint spread is not below the axial one")
 
 
 @pytest.mark.slow

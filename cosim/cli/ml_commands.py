@@ -144,8 +144,9 @@ def estimate_ml(args: argparse.Namespace) -> int:
     record = read_measurements(args.measurements, well)
     began = time.perf_counter()
     try:
+        model.check_well(well)
         eps, friction_weight = model.predict_measurements(record["t"], record["top_force"], record["top_velocity"],
-                                                          well, record.get("top_torque"))
+                                                          record.get("top_torque"))
         elapsed = time.perf_counter() - began
         changes = record_change_warnings(well, record["t"], record["top_force"], record["top_velocity"])
     except ValueError as e:
