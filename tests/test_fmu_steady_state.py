@@ -105,8 +105,8 @@ def test_every_start_value_of_the_default_fmu_is_the_papers_case(fmu_path):
         # the top drive of docs/model.md (used only when a tool turns the torsion on): setpoint 5 rad/s,
         # I_td 2000 kg m^2, kp 10 kN m s/rad, ki 10 kN m/rad
         "top_drive_speed": 5.0, "top_drive_inertia": 2000.0, "top_drive_kp": 1.0e4, "top_drive_ki": 1.0e4,
-        # the linear bit law (the regenerative law's constants Aarsnes and van de Wouw's), the force top, the PI top
-        # drive without limits, no BHA wall contact (docs/model.md)
+        # the linear bit law (the regenerative law's constants Aarsnes and van de Wouw's: docs/model.md, "The
+        # regenerative bit law"), the force top, the PI top drive without limits, no BHA wall contact
         "bit_law": 0, "bit_blades": 4, "bit_contact_stress": 60e6, "bit_wear_flat_length": 11e-3,
         "bit_friction_coefficient": 0.6, "bit_geometry": 1.0, "top_boundary": 0, "top_velocity_setpoint": 0.0,
         "top_drive_mode": 0, "top_drive_torque_max": 0.0, "top_drive_power_max": 0.0, "bha_wall_contact": False,
