@@ -98,8 +98,10 @@ def bit_law_values(law: BitLaw) -> dict[str, StartValue]:
 
 def top_values(scenario: Scenario) -> dict[str, StartValue]:
     """The axial top (``top_boundary`` 0 force, 1 velocity; with the velocity top the hook speed's level, m/s,
-    that the steady start is for) and the BHA's wall contact."""
+    that the steady start is for; the drawworks line's stiffness and block mass) and the BHA's wall contact."""
     values: dict[str, StartValue] = {"top_boundary": int(scenario.velocity_top),
+                                     "drawworks_stiffness": scenario.drawworks[0],
+                                     "drawworks_mass": scenario.drawworks[1],
                                      "bha_wall_contact": scenario.bha_wall_contact}
     if scenario.velocity_top:
         values["top_velocity_setpoint"] = float(scenario.top_velocity_source().steady_level)

@@ -173,6 +173,33 @@ def test_turning_backward_the_bit_does_not_cut_and_its_wear_flats_rub(fmu_dir):
         assert np.ptp(r["depth_of_cut"][start:stop]) == 0.0
 
 
+@pytest.mark.parametrize("block_mass", [10e3, 0.0])
+def test_the_drawworks_line_and_block_ring_as_a_damped_oscillator(fmu_dir, block_mass):
+    # The hook speed steps V0 -> 2 V0 at t = 0 on the undamped JSV pipe (axial). Until the bit's echo returns
+    # (2 L / c = 0.8 s) the string top is a dashpot of its impedance Z, so with the line's stiffness k and the
+    # block's mass m, u = v(t,0) - 2 V0 obeys m u'' + Z u' + k u = 0, u(0) = -V0, u'(0) = 0 (m = 0: Z u' = -k u).
+    k = 2e6
+    values = jsv_values(60.0, bit_law=0, torsion=False, top_drive_mode=0, bit_omega=2 * math.pi,
+                        bit_friction_weight=10e3) | {"section[1].damping": 0.0, "drawworks_stiffness": k,
+                                                     "drawworks_mass": block_mass}
+    slave = open_slave(fmu_dir, values)
+    (dt,) = slave.get("time_step")
+    slave.fmu.setReal([slave.vr["top_velocity_setpoint"]], [2 * V0])
+    r = record(slave, 0.75, dt, ("top_velocity", "hook_force"))
+    slave.fmu.freeInstance()
+    t, z = r["t"], AREA * math.sqrt(E * RHO)
+    if block_mass > 0:
+        w0, zeta = math.sqrt(k / block_mass), z / (2 * math.sqrt(k * block_mass))
+        wd = w0 * math.sqrt(1 - zeta**2)
+        u = -V0 * np.exp(-zeta * w0 * t) * (np.cos(wd * t) + zeta * w0 / wd * np.sin(wd * t))
+    else:
+        u = -V0 * np.exp(-k * t / z)
+    error = np.max(np.abs(r["top_velocity"] - 2 * V0 - u)) / V0
+    print(f"block {block_mass:g} kg: top velocity within {error:.2e} V0 of the oscillator")
+    assert error < 1e-4
+    np.testing.assert_allclose(np.diff(r["hook_force"]), z * np.diff(r["top_velocity"]), rtol=1e-9, atol=1e-6)
+
+
 def paper_torsion_values(well, **extra) -> dict:
     return torsion_start_values(well, speed=6.0) | {"cells": 300, "rock_intrinsic_energy": 57e6} | extra
 

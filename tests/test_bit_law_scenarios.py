@@ -21,7 +21,8 @@ def regenerative_data(**overrides) -> dict:
         "torsion": {"enabled": True}, "top_drive": {"speed": 6.0, "mode": "imposed", "torque_max": 5e4},
         "bit.law": "regenerative", "bit.blades": 5, "bit.contact_stress": 50e6, "bit.wear_flat_length": 0.01,
         "bit.friction_coefficient": 0.5, "bit.geometry": 1.2, "bha.wall_contact": True,
-        "top": {"boundary": "velocity", "velocity": HOOK_SPEED}, **overrides})
+        "top": {"boundary": "velocity", "velocity": HOOK_SPEED, "drawworks_stiffness": 5e6, "drawworks_mass": 2e4},
+        **overrides})
 
 
 def test_the_keys_reach_the_fmus_start_values():
@@ -29,12 +30,15 @@ def test_the_keys_reach_the_fmus_start_values():
     assert {k: values[k] for k in ("bit_law", "bit_blades", "bit_contact_stress", "bit_wear_flat_length",
                                    "bit_friction_coefficient", "bit_geometry", "top_boundary",
                                    "top_velocity_setpoint", "top_drive_mode", "top_drive_torque_max",
-                                   "top_drive_power_max", "bha_wall_contact")} == {
+                                   "top_drive_power_max", "bha_wall_contact", "drawworks_stiffness",
+                                   "drawworks_mass")} == {
         "bit_law": 1, "bit_blades": 5, "bit_contact_stress": 50e6, "bit_wear_flat_length": 0.01,
         "bit_friction_coefficient": 0.5, "bit_geometry": 1.2, "top_boundary": 1, "top_velocity_setpoint": HOOK_SPEED,
-        "top_drive_mode": 1, "top_drive_torque_max": 5e4, "top_drive_power_max": 0.0, "bha_wall_contact": True}
+        "top_drive_mode": 1, "top_drive_torque_max": 5e4, "top_drive_power_max": 0.0, "bha_wall_contact": True,
+        "drawworks_stiffness": 5e6, "drawworks_mass": 2e4}
     default = scenario_start_values(parse_scenario(small_data()))
-    assert (default["bit_law"], default["top_boundary"], default["bha_wall_contact"]) == (0, 0, False)
+    names = ("bit_law", "top_boundary", "bha_wall_contact", "drawworks_stiffness")
+    assert tuple(default[name] for name in names) == (0, 0, False, 0.0)
 
 
 def test_a_velocity_top_run_drills_at_the_hook_speed_and_records_the_hook_load():

@@ -40,6 +40,8 @@ BAD_PARAMETERS = [
     ({"bit_geometry": -2.0}, "bit_geometry = -2 is out of range (allowed: >= 0)"),
     ({"top_drive_torque_max": -5.0}, "top_drive_torque_max = -5 is out of range (allowed: >= 0)"),
     ({"top_drive_power_max": -5.0}, "top_drive_power_max = -5 is out of range (allowed: >= 0)"),
+    ({"drawworks_stiffness": -1.0}, "drawworks_stiffness = -1 is out of range (allowed: >= 0)"),
+    ({"drawworks_mass": -1.0}, "drawworks_mass = -1 is out of range (allowed: >= 0)"),
 ]
 
 

@@ -110,6 +110,7 @@ def test_every_start_value_of_the_default_fmu_is_the_papers_case(fmu_path):
         "bit_law": 0, "bit_blades": 4, "bit_contact_stress": 60e6, "bit_wear_flat_length": 11e-3,
         "bit_friction_coefficient": 0.6, "bit_geometry": 1.0, "top_boundary": 0, "top_velocity_setpoint": 0.0,
         "top_drive_mode": 0, "top_drive_torque_max": 0.0, "top_drive_power_max": 0.0, "bha_wall_contact": False,
+        "drawworks_stiffness": 0.0, "drawworks_mass": 0.0,
     }
     md = read_model_description(str(fmu_path))
     starts = {v.name: v.start for v in md.modelVariables if v.causality in ("parameter", "input")}

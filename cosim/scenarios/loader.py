@@ -149,6 +149,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "top": {
         "boundary": Key("string", required=False, choices=("force", "velocity")),
         "velocity": Key("signal", "m/s", required=False),  # a number, or a table of one of VELOCITY_KINDS
+        "drawworks_stiffness": number("N/m", 0.0, 1e12, required=False),
+        "drawworks_mass": number("kg", 0.0, 1e7, required=False),
     },
     "friction": {
         "static": number("", 0.0, 10.0, required=False, default=SideFriction.static),
@@ -274,6 +276,8 @@ class Scenario:
     velocity_top: bool = False
     _velocity_playback: tuple[np.ndarray, np.ndarray] | None = None
     bha_wall_contact: bool = False
+    #: The velocity top's drawworks line: stiffness (N/m, 0: rigid) and the hook block's mass (kg).
+    drawworks: tuple[float, float] = (0.0, 0.0)
     #: The document as given (before defaults and catalogue look-ups) and the folder its relative paths start from.
     document: dict = field(default_factory=dict)
     base_dir: Path = field(default_factory=Path.cwd)
@@ -573,7 +577,9 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
         estimators=estimator_settings(doc.get("estimators")), data=doc, source=source, _playback=playback,
         torsion=torsion, top_drive=top_drive, _speed_playback=speed_playback, bit_law=bit_law,
         velocity_top=velocity_top, _velocity_playback=velocity_playback,
-        bha_wall_contact=doc["bha"].get("wall_contact", False), document=document, base_dir=base_dir,
+        bha_wall_contact=doc["bha"].get("wall_contact", False),
+        drawworks=tuple(doc.get("top", {}).get(k, 0.0) for k in ("drawworks_stiffness", "drawworks_mass")),
+        document=document, base_dir=base_dir,
     )
 
 

@@ -82,7 +82,9 @@ static int check_law_and_tops(const double *r, const int *k, int torsion, char *
         check_real("bit_friction_coefficient", r[DS_R_BIT_FRICTION_COEFFICIENT], 0, 0, msg, size) ||
         check_real("bit_geometry", r[DS_R_BIT_GEOMETRY], 0, 0, msg, size) ||
         check_real("top_drive_torque_max", r[DS_R_TOP_DRIVE_TORQUE_MAX], 0, 0, msg, size) ||
-        check_real("top_drive_power_max", r[DS_R_TOP_DRIVE_POWER_MAX], 0, 0, msg, size))
+        check_real("top_drive_power_max", r[DS_R_TOP_DRIVE_POWER_MAX], 0, 0, msg, size) ||
+        check_real("drawworks_stiffness", r[DS_R_DRAWWORKS_STIFFNESS], 0, 0, msg, size) ||
+        check_real("drawworks_mass", r[DS_R_DRAWWORKS_MASS], 0, 0, msg, size))
         return 1;
     if (k[DS_I_BIT_LAW] == 1 && !torsion) {
         snprintf(msg, size, "bit_law = 1 (regenerative) is out of range without torsion (allowed: 0; the "

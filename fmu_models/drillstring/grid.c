@@ -238,6 +238,8 @@ static int grid_build(DsGrid *g, const double *r, const int *k, const int *b, ch
     g->bha_normal = b[DS_B_BHA_WALL_CONTACT] ? g->bha_weight_buoyed * fmu_sin(survey_inclination(&sv, x0)) : 0;
     g->velocity_top = k[DS_I_TOP_BOUNDARY] == 1;
     g->imposed_speed = k[DS_I_TOP_DRIVE_MODE] == 1;
+    g->drawworks_stiffness = r[DS_R_DRAWWORKS_STIFFNESS];
+    g->drawworks_mass = r[DS_R_DRAWWORKS_MASS];
     g->torque_max = r[DS_R_TOP_DRIVE_TORQUE_MAX];
     g->power_max = r[DS_R_TOP_DRIVE_POWER_MAX];
     g->torsion = b[DS_B_TORSION] ? 1 : 0;

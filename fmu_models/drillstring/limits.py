@@ -96,8 +96,9 @@ _NOT_MODELLED = (
     "weight at the bit's inclination only (no BHA length, no curvature under it).",
     "The bit cuts only while turning forward (turning backward it only rubs); the regenerative bit law "
     "needs torsion.",
-    "An imposed hook speed acts on the string top rigidly: no drawworks compliance; the steady start ignores "
-    "the top drive's torque and power limits.",
+    "An imposed hook speed acts on the string top rigidly or through a drawworks line and block "
+    "(drawworks_stiffness, drawworks_mass): no drawworks motor or brake; the steady start ignores the top "
+    "drive's torque and power limits.",
     "The string length is fixed during a run: the hole depth the bit drills is not added to the string, "
     "and the survey does not move with the bit.",
     "The mud acts through buoyancy only (no hydraulic drag, no pressure pulses); each section is linear "

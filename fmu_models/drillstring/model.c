@@ -73,6 +73,8 @@ enum {
     S_BIT_HELD,       /* the motions the rock held in the last step: 1 axial, 2 rotary (torsion) */
     S_BIT_ANGLE,      /* rad: the bit's forward angle, integral of max(Omega(t,L), 0) (regenerative law) */
     S_HISTORY_LAST,   /* the index k of the last depth sample of the history, at angle k h (regenerative law) */
+    S_DRAWWORKS_STRETCH, /* m: the drawworks line's stretch beyond the start's, integral of (V - v(t,0)) */
+    S_DRAWWORKS_FORCE,   /* N: the hook force of the start, which the unstretched line carries */
     S_COUNT
 };
 
@@ -157,6 +159,7 @@ typedef struct {
     int velocity_top;                     /* top_boundary = 1 */
     int imposed_speed;                    /* top_drive_mode = 1 */
     double torque_max, power_max;         /* the top drive's motor limits, N m and W (0: none) */
+    double drawworks_stiffness, drawworks_mass; /* N/m (0: rigid), kg: the velocity top's hook block */
 } DsGrid;
 
 struct Model {
@@ -290,6 +293,7 @@ void model_initialize(Model *m, const ModelValues *v, ModelLogger log, void *env
         log(environment, MODEL_WARNING,
             "no steady state on bottom: the top force pulls the bit off bottom; it starts off bottom, at rest");
     }
+    st.S[S_DRAWWORKS_FORCE] = 0.5 * g->impedance[0] * (st.P[0] - st.M[0]); /* the line carries the start's force */
     for (i = 0; i < g->n_sections; i++) {
         if (g->cfl[i] < DS_CFL_WARNING) {
             snprintf(text, sizeof text,

@@ -15,7 +15,7 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
     memcpy(new->S, old->S, S_COUNT * sizeof(double));
     if (old->H) memcpy(new->H, old->H, HISTORY_RING * sizeof(double));
     step_waves(g, g->cfl, g->kappa, g->impedance, g->mass_per_length, old->P, old->M, old->D, new->P, new->M, new->D);
-    loss = step_top(g, in, old->P, old->M, &new->P[0], &new->M[0]);
+    loss = step_top(g, in, old->P, old->M, old->S, new->S, &new->P[0], &new->M[0]);
     new->D[0] = old->D[0] + top * g->mass_per_length[0] * loss;
     if (g->torsion) {
         step_waves(g, g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt, old->Mt, old->Dt,
@@ -45,7 +45,7 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
     double S_new[S_COUNT], work, dv, dom;
     int held = 0;
     memcpy(S_new, old->S, sizeof S_new);
-    step_top(g, in, old->P, old->M, &next->P_top, &next->M_top);
+    step_top(g, in, old->P, old->M, old->S, S_new, &next->P_top, &next->M_top);
     next->Pt_top = next->Mt_top = next->Pt_bit = next->Mt_bit = 0;
     if (g->torsion) {
         double loss, loss_t, e;

@@ -2,17 +2,37 @@
  * (eq. 6; docs/model.md, "The top") and, with torsion, the top drive, a rotary inertia
  * turned by a PI speed controller (paper section 7.2; docs/model.md, "Torsion"). */
 
+/* The velocity top through the drawworks: the hook block (drawworks_mass m_d, with the string top)
+ * hangs from a line of stiffness k_d (drawworks_stiffness) whose far end moves at the setpoint V.
+ * With e the line's stretch beyond the start's (de/dt = V - v) and F0 the start's hook force, the
+ * block's balance is m_d dv/dt = F0 + k_d e - w~(0) (w~(0) the string's compression), the string
+ * closing it as at the top drive: w~(0) = Z ((1 + kap) v - gamma), M(0) = gamma - kap v. Both by
+ * the trapezoidal rule (V at the step's new time); returns the block's new speed v and writes e. */
+static double drawworks_step(const DsGrid *g, const DsInputs *in, const double *P, const double *M, const double *S,
+                             double *S_new, double gamma) {
+    const double Z = g->impedance[0], kap = g->kappa[0], dt = g->dt, k = g->drawworks_stiffness;
+    const double mdt = g->drawworks_mass / dt, v_old = 0.5 * (P[0] + M[0]), w_old = 0.5 * Z * (P[0] - M[0]);
+    const double e = S[S_DRAWWORKS_STRETCH], F0 = S[S_DRAWWORKS_FORCE];
+    double v = (mdt * v_old + F0 + k * e - 0.5 * w_old + 0.5 * k * dt * (in->top_velocity - 0.5 * v_old) +
+                0.5 * Z * gamma) /
+               (mdt + 0.25 * k * dt + 0.5 * Z * (1 + kap));
+    S_new[S_DRAWWORKS_STRETCH] = e + dt * (in->top_velocity - 0.5 * (v_old + v));
+    return v;
+}
+
 /* Top (6): w~(0) = w0, so P = M + 2 w0 / Z and v = M + w0 / Z; or, with the velocity top,
  * v(0) = V imposed (the hook speed), so P = 2 V - M and w~(0) = Z (V - M) is the reaction. The
- * arriving M = Mb - kap (vb + v) by the trapezoidal damping. Returns the damping loss of M. */
-static double step_top(const DsGrid *g, const DsInputs *in, const double *P, const double *M, double *Pn0,
-                       double *Mn0) {
+ * arriving M = Mb - kap (vb + v) by the trapezoidal damping. With a drawworks compliance the
+ * velocity top's speed is the hook block's (drawworks_step). Returns the damping loss of M. */
+static double step_top(const DsGrid *g, const DsInputs *in, const double *P, const double *M, const double *S,
+                       double *S_new, double *Pn0, double *Mn0) {
     const double lam = g->cfl[0], kap = g->kappa[0], Z = g->impedance[0];
     double Mb = foot(lam, M[0], M[1]);
     double vb = 0.5 * (foot(lam, P[0], P[1]) + Mb);
     if (g->velocity_top) {
-        *Mn0 = Mb - kap * (vb + in->top_velocity);
-        *Pn0 = 2 * in->top_velocity - *Mn0;
+        double v = g->drawworks_stiffness > 0 ? drawworks_step(g, in, P, M, S, S_new, Mb - kap * vb) : in->top_velocity;
+        *Mn0 = Mb - kap * (vb + v);
+        *Pn0 = 2 * v - *Mn0;
     } else {
         *Mn0 = (Mb - kap * vb - kap * in->top_force / Z) / (1 + kap);
         *Pn0 = *Mn0 + 2 * in->top_force / Z;

@@ -244,6 +244,12 @@ _BIT_LAW_AND_TOPS = (
     Variable("top_drive_power_max", "Real", "parameter", "fixed", 0.0,
              "Largest power of the top drive's motor: its torque is at most top_drive_power_max/|Omega(t,0)| "
              "(PI mode; 0: no limit)", "TOP_DRIVE_POWER_MAX", unit="W", minimum=0.0),
+    Variable("drawworks_stiffness", "Real", "parameter", "fixed", 0.0,
+             "Stiffness k_d of the drawworks line between the hook-speed setpoint and the hook block (velocity top; "
+             "0: rigid, the string top moves at the setpoint)", "DRAWWORKS_STIFFNESS", unit="N/m", minimum=0.0),
+    Variable("drawworks_mass", "Real", "parameter", "fixed", 0.0,
+             "Mass m_d of the hook block and top drive moving with the string top on the drawworks line (velocity "
+             "top with drawworks_stiffness > 0)", "DRAWWORKS_MASS", unit="kg", minimum=0.0),
     Variable("bit_law", "Integer", "parameter", "fixed", 0,
              "Bit-rock law: 0 linear (eq. 8; with torsion Detournay and Defourny 1992, depth of cut v/Omega), "
              "1 regenerative (Aarsnes and van de Wouw 2019: the depth of cut from the bit's own trajectory one "
