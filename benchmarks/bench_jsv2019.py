@@ -1,0 +1,66 @@
+"""Our FMU against the JSV 2019 code on their Coupled/ model: limit cycles at 20 and 60 rpm.
+
+    python benchmarks/bench_jsv2019.py [--cells 500 2000] [--window 20]
+
+Prints, for each top-drive speed, the limit-cycle figures over the last --window s of the stored
+runs of their code (tests/data/jsv2019/, at 1000, 2000 and 4000 of their cells; README there) and of
+our FMU on the same case, the same duration, at each of --cells: the period (s) and the amplitude
+(max - min)/2 of the bit velocity (m/s) and the bit angular velocity (rad/s), the share of the time
+the bit is stuck (below 0.1 rad/s, their stick test) and the amplitude's growth over the window (1 on
+a limit cycle; below 1 while the vibration still decays). The case and the figures are those of
+tests/jsv2019.py; our FMU needs the regenerative bit law, the velocity top and the imposed top-drive
+speed, and the script says so if the built FMU lacks them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from fmpy import extract
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+import jsv2019  # noqa: E402
+
+from cosim.plant import default_fmu  # noqa: E402
+
+HEADER = (f"{'run':<22}{'v_b period s':>13}{'v_b ampl. m/s':>15}{'Om_b period s':>15}{'Om_b ampl. rad/s':>18}"
+          f"{'stuck':>7}{'growth':>8}")
+
+
+def row(name: str, run: dict, start: float) -> str:
+    """One table line: the limit-cycle figures of a run from ``start`` (s) on."""
+    axial = jsv2019.cycle(run["t"], run["bit_velocity"], start)
+    torsional = jsv2019.cycle(run["t"], run["bit_angular_velocity"], start)
+    stuck = jsv2019.stuck_share(run["t"], run["bit_angular_velocity"], start)
+    return (f"{name:<22}{axial.period:>13.4f}{axial.amplitude:>15.3e}{torsional.period:>15.4f}"
+            f"{torsional.amplitude:>18.4f}{stuck:>7.0%}{torsional.growth:>8.3f}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cells", type=int, nargs="+", default=[500, 2000], help="our FMU's cells")
+    parser.add_argument("--window", type=float, default=20.0, help="the last s of each run compared")
+    args = parser.parse_args(argv)
+    records = jsv2019.load_records()
+    fmu_dir = Path(extract(str(default_fmu())))
+    missing = jsv2019.missing_variables(fmu_dir)
+    for rpm in sorted({rpm for rpm, _ in records}):
+        theirs = {cells: run for (r, cells), run in sorted(records.items()) if r == rpm}
+        duration = float(next(iter(theirs.values()))["t"][-1])
+        start = duration - args.window
+        print(f"{rpm} rpm, V0 = 30 m/h, figures over t = {start:g} to {duration:g} s")
+        print(HEADER)
+        for cells, run in theirs.items():
+            print(row(f"JSV 2019, {cells} cells", run, start))
+        if missing:
+            print(f"our FMU: not run, the built FMU lacks {', '.join(missing)}")
+            continue
+        for cells in args.cells:
+            print(row(f"our FMU, {cells} cells", jsv2019.simulate(fmu_dir, rpm, cells, duration), start))
+
+
+if __name__ == "__main__":
+    main()
