@@ -52,7 +52,8 @@ def read_case(csv: Path, decimate: int) -> tuple[str, np.ndarray]:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("code_dir", type=Path, help="their Coupled/ folder")
-    parser.add_argument("--work", type=Path, default=Path("/tmp/jsv2019"), help="where the CSVs go (default %(default)s)")
+    parser.add_argument("--work", type=Path, default=Path("/tmp/jsv2019"),
+                        help="where the CSVs go (default %(default)s)")
     parser.add_argument("--duration", type=float, default=80.0, help="simulated s per case (default %(default)s)")
     parser.add_argument("--cells", type=int, nargs="+", default=[1000, 2000, 4000], help="their p.P values")
     parser.add_argument("--decimate", type=int, default=2, help="keep every n-th 3 ms step (default %(default)s)")

@@ -31,9 +31,14 @@ POLAR_MOMENT = math.pi / 2 * (OUTER_RADIUS**4 - INNER_RADIUS**4)
 #: viscous damping k (term -k v of the momentum equation) is 2 ka.
 DAMPING = 2 * 1.0
 #: Bit: radius a (m), zeta, intrinsic specific energy eps (Pa), contact stress sigma (Pa), wear-flat
-#: length l (m), geometry gamma, friction mu, blades N.
+#: length l (m), geometry gamma, friction mu, blades N. Their wear-flat torque is gamma mu a W_f g, our
+#: FMU's mu gamma a W_f g / 2 (Detournay's): our bit_geometry is twice their gamma.
 BIT_RADIUS, BIT_ZETA, ROCK_ENERGY = 0.108, 0.6, 60e6
 CONTACT_STRESS, WEAR_FLAT_LENGTH, BIT_GEOMETRY, BIT_FRICTION, BLADES = 60e6, 11e-3, 1.0, 0.6, 4
+#: Their bit is massless (Mb = 0, and their transport step has no BHA inertia); our FMU needs a BHA mass
+#: (kg) and inertia (kg m2) above 0: these, whose time constants against the pipe's impedances (M/Z =
+#: 0.2 ms, I/Z_t = 0.03 ms) are far below any period of the case.
+BHA_MASS, BHA_INERTIA = 1.0, 0.01
 #: Imposed hook speed V0 (m/s): their 30 m/h.
 HOOK_SPEED = 30 / 3600
 #: The kick that starts the vibration: the top drive at (1 + KICK) omega0 for the first KICK_TIME s.
@@ -63,12 +68,12 @@ def start_values(rpm: float, cells: int) -> dict:
         "section[1].density": DENSITY, "section[1].area": AREA, "section[1].damping": DAMPING,
         "section[1].shear_modulus": SHEAR_MODULUS, "section[1].polar_moment": POLAR_MOMENT,
         "section[1].torsional_damping": DAMPING, "section[1].outer_radius": OUTER_RADIUS,
-        "bha_mass": 0.0, "bha_inertia": 0.0, "torsion": True,
+        "bha_mass": BHA_MASS, "bha_inertia": BHA_INERTIA, "torsion": True,
         "side_friction_static": 0.0, "side_friction_kinetic": 0.0,
         "bit_radius": BIT_RADIUS, "bit_zeta": BIT_ZETA, "rock_intrinsic_energy": ROCK_ENERGY,
         "bit_law": 1, "bit_blades": BLADES, "bit_contact_stress": CONTACT_STRESS,
         "bit_wear_flat_length": WEAR_FLAT_LENGTH, "bit_friction_coefficient": BIT_FRICTION,
-        "bit_geometry": BIT_GEOMETRY,
+        "bit_geometry": 2 * BIT_GEOMETRY,
         "top_boundary": 1, "top_velocity_setpoint": HOOK_SPEED,
         "top_drive_mode": 1, "top_drive_speed": top_drive_speed(rpm),
     }
@@ -81,14 +86,15 @@ NEW_VARIABLES = ("bit_law", "bit_blades", "bit_contact_stress", "bit_wear_flat_l
 
 @dataclass(frozen=True)
 class Cycle:
-    """Limit-cycle figures of one signal over a window: the dominant period (s), the amplitude
-    (max - min)/2 and the mean (the signal's unit), and the amplitude's growth over the window (the
-    second half's amplitude over the first's: 1 on a limit cycle, below 1 while it decays)."""
+    """Figures of one signal over a window: the dominant period (s, the autocorrelation's), the
+    amplitude (max - min)/2 and the mean (the signal's unit), and the growth rate (1/s) of the
+    amplitude, ln(second half's / first half's)/(half the window): 0 on a limit cycle, negative while
+    the vibration decays."""
 
     period: float
     amplitude: float
     mean: float
-    growth: float
+    growth_rate: float
 
 
 def dominant_period(t: np.ndarray, signal: np.ndarray, longest: float) -> float:
@@ -110,14 +116,14 @@ def dominant_period(t: np.ndarray, signal: np.ndarray, longest: float) -> float:
     return (k + shift) * step
 
 
-def cycle(t: np.ndarray, signal: np.ndarray, start: float, longest: float = 10.0) -> Cycle:
-    """The :class:`Cycle` of ``signal`` over t >= start (s)."""
-    keep = t >= start
+def cycle(t: np.ndarray, signal: np.ndarray, start: float, stop: float = math.inf, longest: float = 5.0) -> Cycle:
+    """The :class:`Cycle` of ``signal`` over start <= t < stop (s)."""
+    keep = (t >= start) & (t < stop)
     tw, sw = t[keep], signal[keep]
     half = len(sw) // 2
     first, second = np.ptp(sw[:half]) / 2, np.ptp(sw[half:]) / 2
-    return Cycle(dominant_period(tw, sw, longest), float(np.ptp(sw) / 2), float(sw.mean()),
-                 float(second / first) if first > 0 else math.nan)
+    rate = math.log(second / first) / (tw[half] - tw[0]) if first > 0 and second > 0 else math.nan
+    return Cycle(dominant_period(tw, sw, longest), float(np.ptp(sw) / 2), float(sw.mean()), rate)
 
 
 def stuck_share(t: np.ndarray, omega: np.ndarray, start: float) -> float:

@@ -1,0 +1,120 @@
+"""Our FMU against the JSV 2019 code (Aarsnes and van de Wouw) on their Coupled/ model.
+
+The stored runs of their code (tests/data/jsv2019/, 1000, 2000 and 4000 of their cells, first-order
+upwind) are compared with our FMU on the same case (tests/jsv2019.py): the same start (the steady
+drilling state), the same kick (the top drive 10 % faster for 0.3 s), the same communication steps.
+Their figures must converge towards ours as their grid refines.
+"""
+
+from __future__ import annotations
+
+import math
+
+import jsv2019
+import numpy as np
+import pytest
+
+CELLS = (1000, 2000, 4000)
+RPMS = (20, 60)
+
+
+@pytest.fixture(scope="module")
+def records():
+    return jsv2019.load_records()
+
+
+@pytest.fixture(scope="module")
+def fmu_with_the_regenerative_law(fmu_dir):
+    missing = jsv2019.missing_variables(fmu_dir)
+    if missing:
+        pytest.skip(f"the FMU lacks {', '.join(missing)} (the regenerative bit law and the velocity top)")
+    return fmu_dir
+
+
+def test_their_runs_start_in_the_steady_drilling_state_of_the_case(records):
+    """Before the kick reaches the bit (the torsional travel time L/c_t = 0.64 s) each stored run is
+    the steady state jsv2019.py's constants give: V0, omega0, d = 2 pi V0/omega0 per revolution, the
+    weight K_a d + W_f and torque K_t d + T_f W_f of their law (K_a = a zeta eps, K_t = a^2 eps/2,
+    W_f = a l sigma, T_f = gamma mu a)."""
+    omega0 = {rpm: jsv2019.top_drive_speed(rpm) for rpm in RPMS}
+    assert sorted(records) == sorted((rpm, cells) for rpm in RPMS for cells in CELLS)
+    for (rpm, cells), run in records.items():
+        early = run["t"] < 0.3
+        d = 2 * math.pi * jsv2019.HOOK_SPEED / omega0[rpm]
+        wf = jsv2019.BIT_RADIUS * jsv2019.WEAR_FLAT_LENGTH * jsv2019.CONTACT_STRESS
+        expected = {"bit_velocity": jsv2019.HOOK_SPEED, "bit_angular_velocity": omega0[rpm], "depth_of_cut": d,
+                    "bit_force_law": jsv2019.BIT_RADIUS * jsv2019.BIT_ZETA * jsv2019.ROCK_ENERGY * d + wf,
+                    "bit_torque_law": jsv2019.BIT_RADIUS**2 * jsv2019.ROCK_ENERGY / 2 * d
+                    + jsv2019.BIT_GEOMETRY * jsv2019.BIT_FRICTION * jsv2019.BIT_RADIUS * wf}
+        for name, value in expected.items():
+            np.testing.assert_allclose(run[name][early], value, rtol=1e-6, err_msg=f"{rpm} rpm, {cells} cells, {name}")
+
+
+def test_our_steady_drilling_state_is_theirs(records, fmu_with_the_regenerative_law):
+    """Our FMU on their case starts in their steady state: the bit's speeds, weight and torque on bit
+    (their law's, with our bit_geometry twice their gamma) over the first 0.3 s."""
+    pairs = {"bit_velocity": "bit_velocity", "bit_angular_velocity": "bit_angular_velocity",
+             "weight_on_bit": "bit_force_law", "torque_on_bit": "bit_torque_law"}
+    for rpm in RPMS:
+        ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 500, 0.3)
+        theirs = records[(rpm, 1000)]
+        for mine, their in pairs.items():
+            np.testing.assert_allclose(ours[mine], theirs[their][0], rtol=1e-6, err_msg=f"{rpm} rpm, {mine}")
+
+
+def rms_difference(ours: dict, theirs: dict, name: str, stop: float) -> float:
+    """RMS of our signal minus theirs over t < stop (s) at their samples, over the std of theirs."""
+    keep = theirs["t"] < stop - 1e-9
+    mine = np.interp(theirs["t"][keep], ours["t"], ours[name])
+    return float(np.sqrt(np.mean((mine - theirs[name][keep]) ** 2)) / np.std(theirs[name][keep]))
+
+
+def test_their_bit_rotation_converges_towards_ours(records, fmu_with_the_regenerative_law):
+    """The bit's angular velocity over the first 6 s (the kick's torsional oscillation), ours on 8000
+    cells: their run differs from it less at each refinement, and by under 6 % of its std at 4000."""
+    for rpm in RPMS:
+        ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 8000, 6.0)
+        differences = [rms_difference(ours, records[(rpm, cells)], "bit_angular_velocity", 6.0) for cells in CELLS]
+        print(f"{rpm} rpm: RMS difference / std at their {CELLS} cells: {np.round(differences, 3)}")
+        assert differences[0] > differences[1] > differences[2], differences
+        assert differences[2] < 0.06
+
+
+def lies_beyond_their_finest(ours: float, theirs: list[float]) -> bool:
+    """Whether ``ours`` lies where their refinement (values at 1000, 2000, 4000 cells) heads: for a
+    monotone sequence, beyond the 4000-cell value on its side and, if the steps shrink (ratio r < 1),
+    at most twice the geometric remainder (f4000 - f2000) r/(1 - r) beyond it; for a sequence that is
+    not monotone, within the range of their values."""
+    f1, f2, f4 = theirs
+    if (f2 - f1) * (f4 - f2) <= 0:
+        return min(theirs) <= ours <= max(theirs)
+    ahead = (ours - f4) / (f4 - f2)
+    r = (f4 - f2) / (f2 - f1)
+    return ahead >= 0 and (r >= 1 or ahead <= 2 * r / (1 - r))
+
+
+def test_the_first_torsional_oscillation_lies_where_their_refinement_heads(records, fmu_with_the_regenerative_law):
+    """The period and the decay rate of the bit's angular velocity from 2 to 12 s, ours on 4000
+    cells, against their 1000, 2000, 4000 cells (lies_beyond_their_finest)."""
+    for rpm in RPMS:
+        ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 4000, 12.0)
+        figures = [jsv2019.cycle(run["t"], run["bit_angular_velocity"], 2.0, 12.0)
+                   for run in [records[(rpm, cells)] for cells in CELLS] + [ours]]
+        for field in ("period", "growth_rate"):
+            *theirs, mine = [getattr(f, field) for f in figures]
+            print(f"{rpm} rpm, {field}: theirs {np.round(theirs, 4)}, ours {mine:.4f}")
+            assert lies_beyond_their_finest(mine, theirs), (rpm, field, theirs, mine)
+
+
+def test_at_60_rpm_the_bit_bounces_axially_at_their_finest_grid_as_in_ours(records, fmu_with_the_regenerative_law):
+    """Over 60-80 s at 60 rpm: their steady drilling decays at 1000 cells, but the axial vibration grows
+    with their refinement into the bit stopping and leaving again each cycle at 4000 cells (amplitude
+    above the mean speed V0); ours, on 1000 cells, bounces too, with an amplitude within a factor 2."""
+    amplitudes = [jsv2019.cycle(records[(60, cells)]["t"], records[(60, cells)]["bit_velocity"], 60.0).amplitude
+                  for cells in CELLS]
+    ours = jsv2019.simulate(fmu_with_the_regenerative_law, 60, 1000, 80.0)
+    mine = jsv2019.cycle(ours["t"], ours["bit_velocity"], 60.0).amplitude
+    print(f"bit velocity amplitude (m/s): theirs {amplitudes}, ours {mine:.3e}")
+    assert amplitudes[0] < amplitudes[1] < amplitudes[2]
+    assert amplitudes[0] < 0.01 * jsv2019.HOOK_SPEED < jsv2019.HOOK_SPEED < amplitudes[2]
+    assert jsv2019.HOOK_SPEED < mine and 0.5 < mine / amplitudes[2] < 2
