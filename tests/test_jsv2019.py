@@ -8,12 +8,15 @@ Their figures must converge towards ours as their grid refines.
 
 from __future__ import annotations
 
+import importlib.util
 import math
+from pathlib import Path
 
 import jsv2019
 import numpy as np
 import pytest
 
+ROOT = Path(__file__).resolve().parents[1]
 CELLS = (1000, 2000, 4000)
 RPMS = (20, 60)
 
@@ -118,3 +121,16 @@ def test_at_60_rpm_the_bit_bounces_axially_at_their_finest_grid_as_in_ours(recor
     assert amplitudes[0] < amplitudes[1] < amplitudes[2]
     assert amplitudes[0] < 0.01 * jsv2019.HOOK_SPEED < jsv2019.HOOK_SPEED < amplitudes[2]
     assert jsv2019.HOOK_SPEED < mine and 0.5 < mine / amplitudes[2] < 2
+
+
+def test_the_benchmark_prints_their_runs_and_ours(fmu_with_the_regenerative_law, capsys):
+    """benchmarks/bench_jsv2019.py: for each speed and window, a header, their three grids and ours."""
+    spec = importlib.util.spec_from_file_location("bench_jsv2019", ROOT / "benchmarks" / "bench_jsv2019.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    bench.main(["--cells", "200"])
+    lines = capsys.readouterr().out.splitlines()
+    titles = [line for line in lines if " rpm, V0 = 30 m/h, figures over t = " in line]
+    assert len(titles) == 2 * len(RPMS) and len(lines) == len(titles) * (2 + len(CELLS) + 1)
+    assert sum(line.startswith("our FMU, 200 cells") for line in lines) == len(titles)
+    assert sum(line.startswith("JSV 2019, ") for line in lines) == len(titles) * len(CELLS)
