@@ -24,9 +24,8 @@
 %   top_torque [N m] (J G phi' in the first cell).
 
 args = argv();
-if numel(args) ~= 5 && numel(args) ~= 7
-  error('usage: jsv2019_driver.m CODE_DIR RPM CELLS DURATION OUT.csv [KICK KICK_TIME] (got %d arguments)', ...
-        numel(args));
+if numel(args) ~= 5
+  error('usage: jsv2019_driver.m CODE_DIR RPM CELLS DURATION OUT.csv (got %d arguments)', numel(args));
 end
 addpath(args{1});
 rpm = str2double(args{2});
@@ -60,10 +59,6 @@ x = [h0; ones(P, 1) * p.V0; f0; ones(P, 1) * p.omega0; l0];
 % The kick that starts the vibration: the top drive turns at (1 + kick) omega0 for the first kick_time.
 kick = 0.1;
 kick_time = 0.3;
-if numel(args) == 7
-  kick = str2double(args{6});
-  kick_time = str2double(args{7});
-end
 omega0 = p.omega0;
 
 steps = round(duration / p.dt);
