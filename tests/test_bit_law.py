@@ -40,15 +40,15 @@ def jsv_values(rpm: float, *, cells: int = 500, shear_modulus: float = G, **extr
             "cells": cells} | extra
 
 
-def record(slave, duration: float, step: float, outputs=OUTPUTS) -> dict[str, np.ndarray]:
-    """Outputs every `step` s, the initial ones included; the inputs as set at the start."""
-    first = [0.0, *slave.get(*outputs)]
+def record(slave, duration: float, step: float, outputs=OUTPUTS, t0: float = 0.0) -> dict[str, np.ndarray]:
+    """Outputs every `step` s from t0, the initial ones included; the inputs as set at the start."""
+    first = [t0, *slave.get(*outputs)]
     n = int(round(duration / step))
     rows = np.empty((n + 1, 1 + len(outputs)))
     rows[0] = first
     for i in range(n):
-        slave.fmu.doStep(i * step, step)
-        rows[i + 1, 0] = (i + 1) * step
+        slave.fmu.doStep(t0 + i * step, step)
+        rows[i + 1, 0] = t0 + (i + 1) * step
         rows[i + 1, 1:] = slave.get(*outputs)
     return columns(rows, outputs)
 
@@ -106,6 +106,32 @@ def test_regenerative_depth_of_cut_is_the_bits_trajectory_one_blade_angle_back(f
     assert error < 1e-4
 
 
+def test_the_regenerative_history_is_part_of_the_fmu_state(fmu_dir):
+    # In the limit cycle from rest: a serialized state restored into a fresh instance (of the linear law's
+    # parameters: the state carries the run's own) continues exactly as the run itself, and an instance set
+    # back to an earlier state replays it: the depth history one blade angle back moves with the state.
+    values = jsv_values(60.0, start_at_rest=True)
+    slave = open_slave(fmu_dir, values)
+    record(slave, 3.0, 0.01)
+    state = slave.fmu.getFMUState()
+    data = slave.fmu.serializeFMUState(state)
+    first = record(slave, 1.0, 0.01, t0=3.0)
+    slave.fmu.setFMUState(state)
+    slave.fmu.freeFMUState(state)
+    replay = record(slave, 1.0, 0.01, t0=3.0)
+    slave.fmu.freeInstance()
+    other = open_slave(fmu_dir, values | {"start_at_rest": False})
+    restored = other.fmu.deserializeFMUState(data)
+    other.fmu.setFMUState(restored)
+    other.fmu.freeFMUState(restored)
+    second = record(other, 1.0, 0.01, t0=3.0)
+    other.fmu.freeInstance()
+    assert np.ptp(first["depth_of_cut"]) > 0.1 * np.max(first["depth_of_cut"])  # the cycle, not a steady state
+    for name in OUTPUTS:
+        np.testing.assert_array_equal(replay[name][1:], first[name][1:], err_msg=name)
+        np.testing.assert_array_equal(second[name][1:], first[name][1:], err_msg=name)
+
+
 def test_regenerative_law_conserves_energy_to_round_off_on_an_exact_grid(fmu_dir):
     # G = E: both waves at CFL = 1, so that the scheme itself dissipates nothing; the transient from rest
     # of the 60 rpm case, with bit bounce. Work at the top (the hook force times the hook speed, the top
@@ -125,6 +151,26 @@ def test_regenerative_law_conserves_energy_to_round_off_on_an_exact_grid(fmu_dir
     assert e["bit"] > 0.1 * e["top work"]
     assert string == pytest.approx(e["string work"], rel=1e-10)
     assert full == pytest.approx(e["top work"], rel=1e-10)
+
+
+def test_turning_backward_the_bit_does_not_cut_and_its_wear_flats_rub(fmu_dir):
+    # A soft rock (eps and sigma 1 MPa): when the top drive stops at once, the torsional wave swings the bit
+    # backward. Turning backward it neither cuts nor advances (v_b = 0, the depth of cut frozen) and the
+    # torque on bit is the wear flats' friction on the whole weight, -mu gamma a W / 2, opposing the motion.
+    slave = open_slave(fmu_dir, jsv_values(60.0) | {"rock_intrinsic_energy": 1e6, "bit_contact_stress": 1e6})
+    (dt,) = slave.get("time_step")
+    slave.fmu.setReal([slave.vr["top_drive_speed"]], [0.0])
+    r = record(slave, 3.0, dt)
+    slave.fmu.freeInstance()
+    back = r["bit_angular_velocity"] < 0
+    print(f"backward {np.mean(back):.0%} of the time, down to {np.min(r['bit_angular_velocity']):.3g} rad/s")
+    assert np.mean(back) > 0.1 and np.all(r["bit_on_bottom"][back] == 1)
+    np.testing.assert_array_equal(r["bit_velocity"][back], 0.0)
+    np.testing.assert_allclose(r["torque_on_bit"][back], -0.5 * MU * GAMMA * A * r["weight_on_bit"][back], rtol=1e-12)
+    runs = np.flatnonzero(np.diff(back.astype(int)) == 1) + 1  # the first step of each backward swing
+    for start in runs:
+        stop = start + np.argmin(back[start:]) if not back[start:].all() else len(back)
+        assert np.ptp(r["depth_of_cut"][start:stop]) == 0.0
 
 
 def paper_torsion_values(well, **extra) -> dict:
