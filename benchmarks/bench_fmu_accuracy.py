@@ -32,10 +32,10 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 from reference_solver import torsion_off_bottom  # noqa: E402
 
-from cosim.testing import paper_well  # noqa: E402
 from estimators.well import SideFriction  # noqa: E402
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values  # noqa: E402
 from fmu_models.build import build_fmu  # noqa: E402
+from scenario_helpers import paper_well  # noqa: E402
 
 TOP_DRIVE = {"inertia": 2000.0, "kp": 1e4, "ki": 1e4}
 SIGNALS = ("top_torque", "top_angular_velocity", "bit_angular_velocity", "bit_torque", "bit_velocity",

@@ -21,7 +21,7 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
-from cosim.plant import default_fmu
+from cosim.run.plant import default_fmu
 
 _libc = ctypes.CDLL(None)
 _calloc = _libc.calloc
@@ -32,7 +32,7 @@ _free.argtypes = [ctypes.c_void_p]
 
 
 def build_cached_fmu() -> Path:
-    """The default FMU: the paper's case as its start values (cosim.plant.default_fmu)."""
+    """The default FMU: the paper's case as its start values (cosim.run.plant.default_fmu)."""
     return default_fmu()
 
 
@@ -239,7 +239,14 @@ def state_fields(md) -> list[tuple[str, str]]:
             ("reals", f"{counts['Real']}d"), ("integers", f"{counts['Integer']}i"),
             ("booleans", f"{counts['Boolean']}i"), ("inputs", f"{3 * real_inputs}d"), ("start_time", "d"),
             ("stop_time", "d"), ("time", "d"), ("stop_time_defined", "i"), ("steps", "q"), ("initialized", "i"),
-            ("lengths", "9Q")]
+            ("lengths", f"{state_array_count()}Q")]
+
+
+def state_array_count() -> int:
+    """How many state arrays the model has: the entries of model.h's enum before MODEL_STATE_ARRAYS."""
+    header = (Path(__file__).parents[1] / "fmu_models" / "drillstring" / "model.h").read_text()
+    body = header[header.index("MODEL_STATE_SCALARS"):header.index("MODEL_STATE_ARRAYS\n")]
+    return body.count("MODEL_STATE_")
 
 
 def _is_array(fmt: str) -> bool:

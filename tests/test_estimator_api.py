@@ -11,11 +11,11 @@ import pytest
 from sklearn.base import BaseEstimator, clone
 
 import estimators
-from cosim.blocks.reconstruction import ReconstructionBlock
-from cosim.blocks.rock_tracking import IntrinsicEnergyTracker
-from cosim.testing import paper_well
+from cosim.run.blocks.reconstruction import ReconstructionBlock
+from cosim.run.blocks.rock_tracking import IntrinsicEnergyTracker
 from estimators.online import OnlineEstimator
 from estimators.reconstruction.noise import TopNoise
+from scenario_helpers import paper_well
 
 ROOT = Path(__file__).resolve().parents[1]
 

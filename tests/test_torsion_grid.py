@@ -11,9 +11,9 @@ import math
 import numpy as np
 import pytest
 
-from cosim.testing import paper_well
 from estimators.well import SideFriction
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
+from scenario_helpers import paper_well
 
 TOP_FORCE, EPS = -855e3, 57e6  # N, Pa
 

@@ -51,17 +51,21 @@ static Body top_body(const DsGrid *g, double wt) {
     return b;
 }
 
-/* The bit node's body: its half cell with the BHA; the rock holds what the bit law holds. */
-static Body bit_body(const DsGrid *g, double wt, BitMode mode) {
+/* The bit node's body: its half cell with the BHA, whose own wall contact (bha_wall_contact)
+ * adds the soft-string normal force of its buoyed weight at the bit's inclination (bha_normal),
+ * at the last section's outer radius; the rock holds the motions of `held` (1 axial, 2 rotary;
+ * without torsion none). */
+static Body bit_body(const DsGrid *g, double wt, int held) {
     const int s = g->n_sections - 1;
+    const double fn = contact_force(g, g->n_nodes - 1, wt); /* F_N at the bit node, N/m */
     Body b;
-    b.normal = contact_force(g, g->n_nodes - 1, wt) * 0.5 * g->dx[s];
+    b.normal = fn * 0.5 * g->dx[s] + g->bha_normal;
     b.mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
     b.inertia = g->torsion ? g->bha_inertia + g->inertia_per_length[s] * 0.5 * g->t_dx[s] : 0;
     b.radius = g->torsion ? g->radius[s] : 0;
-    b.rotary_share = g->torsion ? g->t_dx[s] / g->dx[s] : 1;
-    b.axial_free = !g->torsion || mode == BIT_OFF_BOTTOM || mode == BIT_CUTTING;
-    b.torsion_free = g->torsion && mode != BIT_STUCK;
+    b.rotary_share = g->torsion && b.normal > 0 ? (fn * 0.5 * g->t_dx[s] + g->bha_normal) / b.normal : 1;
+    b.axial_free = !g->torsion || !(held & 1);
+    b.torsion_free = g->torsion && !(held & 2);
     return b;
 }
 
@@ -106,9 +110,18 @@ static inline double shifted_force(const DsGrid *g, int i, const DsState *st, in
     return 0.5 * g->impedance[i] * (st->P[j] - st->M[j]);
 }
 
+/* The bit node's half cell's wall force (N) and torque (N m) in a step, resisting its motion, into
+ * wall[0], wall[1]: the bit body's wall impulse (dv, dom its velocity changes) less the BHA's own
+ * contact's share, in proportion to the normal forces (Coulomb's force is linear in them). */
+static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom, double wall[2]) {
+    const double axial = b->normal, rotary = b->rotary_share * b->normal;
+    wall[0] = axial > 0 ? -b->mass * dv / g->dt * (1 - g->bha_normal / axial) : 0;
+    wall[1] = rotary > 0 ? -b->inertia * dom / g->dt * (1 - g->bha_normal / rotary) : 0;
+}
+
 /* The wall impulse of the bodies; returns the energy removed (J), and in wall[0], wall[1] the
  * wall force (N) and torque (N m) on the bit node's half cell, resisting its motion. */
-static double body_friction(const DsGrid *g, DsState *new, BitMode mode, double wall[2]) {
+static double body_friction(const DsGrid *g, DsState *new, int held, double wall[2]) {
     const int s = g->n_sections - 1, b = g->n_nodes - 1;
     double removed = 0, dv, dom;
     Body body;
@@ -120,9 +133,8 @@ static double body_friction(const DsGrid *g, DsState *new, BitMode mode, double 
     }
     body = top_body(g, shifted_force(g, 0, new, 0));
     removed += apply_body(g, &body, new, 0, 0, 0, &dv, &dom);
-    body = bit_body(g, shifted_force(g, s, new, b), mode);
+    body = bit_body(g, shifted_force(g, s, new, b), held);
     removed += apply_body(g, &body, new, b, g->t_n_nodes - 1, 0, &dv, &dom);
-    wall[0] = -body.mass * dv / g->dt;
-    wall[1] = -body.inertia * dom / g->dt;
+    half_cell_wall(g, &body, dv, dom, wall);
     return removed;
 }

@@ -49,14 +49,16 @@ typedef void (*ModelLogger)(void *environment, ModelMessageKind kind, const char
 typedef struct Model Model;
 
 /* The state arrays, in the order FMU states copy them and the serialized state ends with
- * them: the scalar state; the energy dissipated (J) at each axial node by the axial damping,
- * at each torsional node by the torsional damping (empty without torsion), at each axial node
- * by the side friction of the axial motion and at each torsional node by that of the rotation
- * (empty without side friction, and the latter without torsion); the torsional invariants Pt
- * and Mt at the torsional nodes (empty without torsion); last the axial invariants P and M at
- * the axial nodes. MODEL_STATE_ARRAYS is their number. */
+ * them: the scalar state; the regenerative bit law's history of the bit's depth against its
+ * angle (empty with the linear law); the energy dissipated (J) at each axial node by the axial
+ * damping, at each torsional node by the torsional damping (empty without torsion), at each
+ * axial node by the side friction of the axial motion and at each torsional node by that of the
+ * rotation (empty without side friction, and the latter without torsion); the torsional
+ * invariants Pt and Mt at the torsional nodes (empty without torsion); last the axial
+ * invariants P and M at the axial nodes. MODEL_STATE_ARRAYS is their number. */
 enum {
     MODEL_STATE_SCALARS,
+    MODEL_STATE_HISTORY,
     MODEL_STATE_DAMPING,
     MODEL_STATE_TORSIONAL_DAMPING,
     MODEL_STATE_FRICTION,
