@@ -55,32 +55,68 @@ def test_a_top_drive_speed_step_reaches_the_bit_no_earlier_than_the_torsional_tr
     assert np.max(change[t < 0.5 + travel + 0.05]) > 1e-3  # and the front arrives
 
 
-def bit_offsets(fmu_dir, well, cells: int) -> tuple[float, float]:
-    """In steady sliding at 5 rad/s (the last of 30 s from the steady start): bit_torque less the torque on
-    bit, and bit_force less the weight on bit plus the BHA's buoyed weight (the BHA's balances at x = L, the
-    BHA touching no wall), N m and N."""
-    slave = torsion_slave(fmu_dir, well, cells, 5.0)
+def steady_sliding(fmu_dir, well, cells: int, contact: bool = False) -> dict[str, float]:
+    """In steady sliding at 5 rad/s (the last of 30 s from the steady start; ``contact``: the BHA's own
+    wall contact on): the means over the last second of TORSION_OUTPUTS, and the last section's outer
+    radius r_o (m) as ``radius``."""
+    slave = open_slave(fmu_dir, torsion_start_values(well, speed=5.0) | {
+        "cells": cells, "top_force": TOP_FORCE, "rock_intrinsic_energy": EPS, "bha_wall_contact": contact})
+    (radius,) = slave.fmu.getReal([slave.vr[f"section[{len(well.sections)}].outer_radius"]])
     rows = columns(run(slave, lambda t: TOP_FORCE, 30.0, 1e-2, outputs=TORSION_OUTPUTS))
     slave.fmu.freeInstance()
     last = rows["t"] > 29.0
-    torque = np.mean(rows["bit_torque"][last] - rows["torque_on_bit"][last])
-    force = np.mean(rows["bit_force"][last] - rows["weight_on_bit"][last] + well.bha_weight())
-    return float(torque), float(force)
+    return {name: float(np.mean(rows[name][last])) for name in TORSION_OUTPUTS} | {"radius": radius}
 
 
-def test_the_bit_outputs_are_the_strings_at_the_bit_to_second_order(fmu_dir):
+def bha_contact(well, r: dict[str, float]) -> tuple[float, float]:
+    """The BHA's own wall contact in steady sliding r (steady_sliding): its soft-string normal force
+    N = (1 - rho_mud/rho) Mb g sin(theta(L)) sliding at u = (v, r_o Omega) with mu_k, the torque
+    mu_k N r_o (r_o Omega)/|u| (N m) and the axial force mu_k N v/|u| (N) it resists with."""
+    inclination = float(well.survey.inclination_at(well.length))
+    normal = well.buoyancy_factor(well.sections[-1]) * well.bha.mass * well.gravity * math.sin(inclination)
+    rim = r["radius"] * r["bit_angular_velocity"]
+    speed = math.hypot(r["bit_velocity"], rim)
+    force = well.friction.kinetic * normal / speed
+    return force * r["radius"] * rim, force * r["bit_velocity"]
+
+
+def bit_output_errors(fmu_dir, well, contact: bool) -> list[tuple[float, float]]:
+    """At 250, 500, 1000 cells in steady sliding (steady_sliding): bit_torque less the torque on bit and
+    bit_force less the weight on bit plus the BHA's buoyed weight (the BHA's balances at x = L), less the
+    BHA's own wall torque and force when it touches (bha_contact), N m and N: 0 for the continuum."""
+    errors = []
+    for cells in (250, 500, 1000):
+        r = steady_sliding(fmu_dir, well, cells, contact)
+        torque, force = bha_contact(well, r) if contact else (0.0, 0.0)
+        errors.append((r["bit_torque"] - r["torque_on_bit"] - torque,
+                       r["bit_force"] - r["weight_on_bit"] + well.bha_weight() - force))
+    print(f"bit outputs' errors (N m, N) at 250, 500, 1000 cells, BHA contact {contact}: {errors}")
+    return errors
+
+
+def test_the_bit_outputs_are_the_strings_at_the_bit(fmu_dir):
     # The paper's friction, every point sliding. The bit node carries the wall friction of its half cell as
-    # the end of the trapezoidal rule; bit_torque and bit_force leave it out. Were it in them, they would be
-    # off by half a cell's wall torque and force (first order: 450, 235, 125 N m and 25, 13, 7 N here).
+    # the end of the trapezoidal rule; bit_torque and bit_force leave it out (and the split's response to
+    # it, half_cell_wall in bodies.c). Were it in them, they would be off by half a cell's wall torque and
+    # force (first order: 450, 235, 125 N m and 25, 13, 7 N here); without the split's response, by 10.7,
+    # 2.8, 0.78 N m and 2.9, 0.76, 0.21 N (second order).
     well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
-    offsets = [bit_offsets(fmu_dir, well, cells) for cells in (250, 500, 1000)]
-    print("bit_torque - torque_on_bit (N m), bit_force - weight_on_bit + W_bha (N) at 250, 500, 1000 cells:",
-          offsets)
-    for coarse, fine in zip(offsets[:-1], offsets[1:]):
-        assert abs(fine[0]) <= abs(coarse[0]) / 3 and abs(fine[1]) <= abs(coarse[1]) / 3  # second order
-    slave = torsion_slave(fmu_dir, well, 500, 5.0)
-    rows = columns(run(slave, lambda t: TOP_FORCE, 0.1, 1e-2, outputs=TORSION_OUTPUTS))
-    slave.fmu.freeInstance()
-    # At 500 cells the half cell's wall torque is 9 % of the torque on bit; what is left, 0.1 %.
-    assert abs(offsets[1][0]) <= 1.5e-3 * rows["torque_on_bit"][-1]
-    assert abs(offsets[1][1]) <= 1.5e-3 * rows["weight_on_bit"][-1]
+    errors = bit_output_errors(fmu_dir, well, contact=False)
+    for coarse, fine in zip(errors[:-1], errors[1:]):
+        assert abs(fine[0]) <= 0.6 * abs(coarse[0]) and abs(fine[1]) <= 0.6 * abs(coarse[1])
+    r = steady_sliding(fmu_dir, well, 500)
+    assert abs(errors[1][0]) <= 1e-4 * r["torque_on_bit"] and abs(errors[1][1]) <= 1e-4 * r["weight_on_bit"]
+
+
+def test_with_the_bhas_contact_the_bit_outputs_carry_it_and_not_the_half_cell(fmu_dir):
+    # The same, the BHA's own wall contact on: the bit node's Coulomb step carries the half cell's contact and
+    # the BHA's (8.1 kN m, 0.83 kN here). bit_torque and bit_force leave out the half cell's share only; the
+    # split's response to the BHA's impulse (half_cell_wall) would be 1.9 % of its torque at 500 cells, first
+    # order. What is left: the torque to 2e-5 of the BHA's; the axial force, whose sliding direction is the
+    # trial velocity's (a first-order approximation: the bit's v is 2 % of r_o Omega), to 0.2 %.
+    well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
+    errors = bit_output_errors(fmu_dir, well, contact=True)
+    for coarse, fine in zip(errors[:-1], errors[1:]):
+        assert abs(fine[0]) <= 0.6 * abs(coarse[0]) and abs(fine[1]) <= 0.6 * abs(coarse[1])
+    torque, force = bha_contact(well, steady_sliding(fmu_dir, well, 500, contact=True))
+    assert abs(errors[1][0]) <= 1e-4 * torque and abs(errors[1][1]) <= 5e-3 * force

@@ -110,17 +110,24 @@ static inline double shifted_force(const DsGrid *g, int i, const DsState *st, in
     return 0.5 * g->impedance[i] * (st->P[j] - st->M[j]);
 }
 
-/* The bit node's half cell's wall force (N) and torque (N m) in a step, resisting its motion, into
- * wall[0], wall[1]: the bit body's wall impulse (dv, dom its velocity changes) less the BHA's own
- * contact's share, in proportion to the normal forces (Coulomb's force is linear in them). */
+/* What the bit node's force and torque are off the string's at x = L after the wall's impulse of a step,
+ * N and N m, into wall[0], wall[1] (subtracted from the node's; b the bit body, dv, dom its velocity
+ * changes): the wall force and torque of its half cell, the bit body's impulse less the BHA's own
+ * contact's share, in proportion to the normal forces (Coulomb's force is linear in them); and, as the
+ * impulse follows the bit's balance (a split), half the impedance's response to it, Z (1 + kap) dv / 2
+ * and Zt (1 + kt) dom / 2: the node's force is that of the incoming characteristic at its trial
+ * velocity, the string's at the step's mean of the trial and the corrected one. */
 static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom, double wall[2]) {
+    const int s = g->n_sections - 1;
     const double axial = b->normal, rotary = b->rotary_share * b->normal;
-    wall[0] = axial > 0 ? -b->mass * dv / g->dt * (1 - g->bha_normal / axial) : 0;
-    wall[1] = rotary > 0 ? -b->inertia * dom / g->dt * (1 - g->bha_normal / rotary) : 0;
+    wall[0] = 0.5 * g->impedance[s] * (1 + g->kappa[s]) * dv;
+    wall[1] = g->torsion ? 0.5 * g->t_impedance[s] * (1 + g->t_kappa[s]) * dom : 0;
+    if (axial > 0) wall[0] -= b->mass * dv / g->dt * (1 - g->bha_normal / axial);
+    if (rotary > 0) wall[1] -= b->inertia * dom / g->dt * (1 - g->bha_normal / rotary);
 }
 
-/* The wall impulse of the bodies; returns the energy removed (J), and in wall[0], wall[1] the
- * wall force (N) and torque (N m) on the bit node's half cell, resisting its motion. */
+/* The wall impulse of the bodies; returns the energy removed (J), and in wall[0], wall[1] what the
+ * bit node's force and torque are off the string's at x = L (half_cell_wall). */
 static double body_friction(const DsGrid *g, DsState *new, int held, double wall[2]) {
     const int s = g->n_sections - 1, b = g->n_nodes - 1;
     double removed = 0, dv, dom;
