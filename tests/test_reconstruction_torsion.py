@@ -129,8 +129,10 @@ def test_backstepping_refuses_a_well_with_side_friction() -> None:
 
 def friction_case(fmu_path, duration: float, cells: int = 1000) -> None:
     """Friction on, fully sliding: Q_ac >= 25 dB on the valid samples of the reconstruction of the Richardson
-    record (every signal, top and bit, of ``cells`` and twice that), valid fraction >= 90 %; the FMU's own bit
-    torque offset halves with its cells."""
+    record (every signal, top and bit, of ``cells`` and twice that), valid fraction >= 90 %; against the FMU's
+    own bit torque, the string's at x = L, the mean error under 0.1 % of its mean at both grids (when that
+    output carried the bit node's half cell of wall friction, the error was that, first order: -130 N m at
+    1000 cells, -64 at 2000)."""
     well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
     coarse, fine = (simulate(fmu_path, well, c, duration) for c in (cells, 2 * cells))
     reference = {name: 2 * fine[name] - coarse[name] for name in (*OUTPUTS, "top_force")} | {"t": fine["t"]}
@@ -145,7 +147,7 @@ def friction_case(fmu_path, duration: float, cells: int = 1000) -> None:
         offsets.append(float(np.mean(reconstructed.bit_torque - record["bit_torque"][window])))
     print(f"mean bit torque error against the FMU itself: {offsets[0]:.1f} N m at {cells} cells, "
           f"{offsets[1]:.1f} at {2 * cells}")
-    assert 1.5 < offsets[0] / offsets[1] < 2.5  # first order in the FMU's cells
+    assert max(abs(o) for o in offsets) <= 1e-3 * np.mean(fine["bit_torque"])
     assert result.valid_fraction >= 0.9
     assert all(q[f"q_ac_{n}"] >= 25.0 for n in NAMES)
 
