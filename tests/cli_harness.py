@@ -1,11 +1,10 @@
-"""Running ``drillcosim`` from tests: as the installed console script, or in this process."""
+"""Running ``drillcosim`` from tests: the working tree's ``python -m cosim`` in a subprocess, or in this process."""
 
 from __future__ import annotations
 
 import contextlib
 import io
 import os
-import shutil
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -30,11 +29,10 @@ class Outcome:
 
 
 def drillcosim(*args: str, cwd: Path = ROOT) -> Outcome:
-    """The console script if installed, else ``python -m cosim``, in a subprocess."""
-    exe = shutil.which("drillcosim")
-    cmd = [exe] if exe else [sys.executable, "-m", "cosim"]
+    """``python -m cosim ARGS`` of this working tree in a subprocess, whatever ``drillcosim`` is on PATH."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    done = subprocess.run([*cmd, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+    done = subprocess.run([sys.executable, "-m", "cosim", *args], cwd=cwd, env=env, capture_output=True, text=True,
+                          timeout=300)
     return Outcome(done.returncode, done.stdout, done.stderr)
 
 
