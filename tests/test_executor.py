@@ -7,6 +7,7 @@ import os
 import signal
 import tempfile
 import time
+from pathlib import Path
 
 import pytest
 
@@ -56,8 +57,11 @@ def temporary_folder(_: object) -> str:
     return tempfile.mkdtemp()
 
 
-def sleeping(seconds: float) -> int:
+def sleeping_then_marking(job: tuple[float, str]) -> int:
+    """Sleep ``job[0]`` s, then create the file ``job[1]``: the file tells that the task ran to its end."""
+    seconds, marker = job
     time.sleep(seconds)
+    Path(marker).touch()
     return os.getpid()
 
 
@@ -108,15 +112,18 @@ def test_workers_temporary_files_are_removed_with_them():
     assert all(os.path.basename(os.path.dirname(f)).startswith("cosim-workers-") for f in folders)
 
 
-def test_stopping_early_does_not_wait_for_running_tasks():
-    """Two tasks of a minute each are running when the caller stops: the workers are gone at once."""
-    results = Executor(2).map(sleeping, [0.0, 60.0, 60.0])
-    began = time.monotonic()
+def test_stopping_early_does_not_wait_for_running_tasks(tmp_path):
+    """Two tasks of a minute each are running when the caller stops: their workers are gone before they end.
+
+    A task that ran to its end leaves its marker file; a stop that waited for the running tasks would leave two.
+    """
+    markers = [str(tmp_path / f"task-{i}") for i in range(3)]
+    results = Executor(2).map(sleeping_then_marking, list(zip([0.0, 60.0, 60.0], markers)))
     worker = next(results)
     results.close()
-    assert time.monotonic() - began < 10.0  # far below the 60 s tasks
     with pytest.raises(ProcessLookupError):
         os.kill(worker, 0)
+    assert [Path(m).exists() for m in markers] == [True, False, False]
 
 
 def test_dask_cluster_gives_the_same_results():
