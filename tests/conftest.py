@@ -10,6 +10,8 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import figures  # noqa: E402
+
 from fmu_harness import build_cached_fmu  # noqa: E402
 
 
@@ -28,3 +30,12 @@ def fmu_dir(fmu_path, tmp_path_factory) -> Path:
 
 def pytest_report_header(config):
     return f"drillcosim cache: {os.environ.get('DRILLCOSIM_CACHE', '~/.cache/drillcosim')}"
+
+
+def pytest_terminal_summary(terminalreporter, config):
+    """The figures the tests reported (:mod:`figures`), with output capture off (``pytest -s``)."""
+    if config.getoption("capture") != "no" or not figures.LINES:
+        return
+    terminalreporter.section("figures")
+    for test, line in figures.LINES:
+        terminalreporter.write_line(f"{test}: {line}")

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, torsion_start_values, well_start_values
 
@@ -100,7 +101,7 @@ def test_regenerative_depth_of_cut_is_the_bits_trajectory_one_blade_angle_back(f
         cutting &= np.min(np.abs(back[:, None] - jumps[None, :]), axis=1) > near
     bounced = np.mean(r["bit_velocity"][len(z) // 2:] == 0.0)
     error = np.max(np.abs(r["depth_of_cut"][cutting] - expected[cutting])) / np.max(expected[cutting])
-    print(f"{np.mean(cutting):.0%} of the steps cutting, {bounced:.0%} of the second half at rest axially; "
+    report(f"{np.mean(cutting):.0%} of the steps cutting, {bounced:.0%} of the second half at rest axially; "
           f"depth of cut {np.max(expected[cutting]):.4g} m/rad at most, max error {error:.2e} of it")
     assert bounced > 0.05 and np.mean(cutting) > 0.3  # the regenerative limit cycle, with bit bounce
     assert error < 1e-4
@@ -146,7 +147,7 @@ def test_regenerative_law_conserves_energy_to_round_off_on_an_exact_grid(fmu_dir
     e = balances(r, dataclasses.make_dataclass("W", ["bha"])(bha))
     string = e["string change"] + e["damping"] + e["friction"]
     full = string + e["bha change"] + e["bit"] + e["coupling"]
-    print(f"top work {e['top work']:.10g} J, bit {e['bit']:.4g} J, damping {e['damping']:.4g} J: "
+    report(f"top work {e['top work']:.10g} J, bit {e['bit']:.4g} J, damping {e['damping']:.4g} J: "
           f"balance {full / e['top work'] - 1:+.1e}; off bottom {e['off']:.0%}")
     assert e["bit"] > 0.1 * e["top work"]
     assert string == pytest.approx(e["string work"], rel=1e-10)
@@ -163,7 +164,7 @@ def test_turning_backward_the_bit_does_not_cut_and_its_wear_flats_rub(fmu_dir):
     r = record(slave, 3.0, dt)
     slave.fmu.freeInstance()
     back = r["bit_angular_velocity"] < 0
-    print(f"backward {np.mean(back):.0%} of the time, down to {np.min(r['bit_angular_velocity']):.3g} rad/s")
+    report(f"backward {np.mean(back):.0%} of the time, down to {np.min(r['bit_angular_velocity']):.3g} rad/s")
     assert np.mean(back) > 0.1 and np.all(r["bit_on_bottom"][back] == 1)
     np.testing.assert_array_equal(r["bit_velocity"][back], 0.0)
     np.testing.assert_allclose(r["torque_on_bit"][back], -0.5 * MU * GAMMA * A * r["weight_on_bit"][back], rtol=1e-12)
@@ -195,7 +196,7 @@ def test_the_drawworks_line_and_block_ring_as_a_damped_oscillator(fmu_dir, block
     else:
         u = -V0 * np.exp(-k * t / z)
     error = np.max(np.abs(r["top_velocity"] - 2 * V0 - u)) / V0
-    print(f"block {block_mass:g} kg: top velocity within {error:.2e} V0 of the oscillator")
+    report(f"block {block_mass:g} kg: top velocity within {error:.2e} V0 of the oscillator")
     assert error < 1e-4
     np.testing.assert_allclose(np.diff(r["hook_force"]), z * np.diff(r["top_velocity"]), rtol=1e-9, atol=1e-6)
 
@@ -220,7 +221,7 @@ def test_the_velocity_top_at_the_force_tops_steady_speed_needs_the_same_force(fm
     imposed = open_slave(fmu_dir, paper_torsion_values(well, top_boundary=1, top_velocity_setpoint=f[1]))
     v = imposed.get(*outputs)
     imposed.fmu.freeInstance()
-    print(f"force top: {f[0]:.10g} N at {f[1]:.6g} m/s; velocity top: {v[0]:.10g} N")
+    report(f"force top: {f[0]:.10g} N at {f[1]:.6g} m/s; velocity top: {v[0]:.10g} N")
     assert f[1] > 0 and f[0] == pytest.approx(-855e3, rel=1e-12)
     np.testing.assert_allclose(v, f, rtol=1e-10)
 
@@ -244,7 +245,7 @@ def test_the_velocity_tops_hook_load_is_the_strings_weight_balance(fmu_dir):
     bha = (1 - well.mud_density / last.density) * well.bha.mass * well.gravity * math.cos(theta)
     drag = sum(s.area * s.density * s.damping * s.length for s in well.sections)
     hook = weight - float(well.gravity_load(np.array([well.length]))[0]) - bha + speed * drag
-    print(f"hook force {r['hook_force'][-1]:.10g} N, balance {hook:.10g} N")
+    report(f"hook force {r['hook_force'][-1]:.10g} N, balance {hook:.10g} N")
     np.testing.assert_allclose(r["bit_velocity"], speed, rtol=1e-11)
     np.testing.assert_allclose(r["weight_on_bit"], weight, rtol=1e-11)
     np.testing.assert_allclose(r["hook_force"], hook, rtol=1e-9)
@@ -273,7 +274,7 @@ def test_the_top_drive_saturates_at_its_limit(fmu_dir, limit):
                                   "torque_on_bit"))
     slave.fmu.freeInstance()
     top, speed = r["top_torque"][-1], r["top_angular_velocity"][-1]
-    print(f"{limit} limit: demand {demand:.6g} N m at {set_speed} rad/s; settles at {speed:.8g} rad/s, "
+    report(f"{limit} limit: demand {demand:.6g} N m at {set_speed} rad/s; settles at {speed:.8g} rad/s, "
           f"top torque {top:.8g} N m")
     assert speed < set_speed - 0.1
     # settled to about 1e-5 after 30 s (the slowest torsional mode decays over seconds)
@@ -305,7 +306,7 @@ def test_the_bhas_wall_contact_adds_its_coulomb_friction(fmu_dir):
     normal = (1 - mud / RHO) * mass * 9.81 * math.sin(theta)
     speed = math.hypot(V0, RO * omega)
     off, on = results
-    print(f"BHA contact {normal:.6g} N: hook force +{on['hook_force'] - off['hook_force']:.8g} N, "
+    report(f"BHA contact {normal:.6g} N: hook force +{on['hook_force'] - off['hook_force']:.8g} N, "
           f"top torque +{on['top_torque'] - off['top_torque']:.8g} N m")
     np.testing.assert_allclose(on["hook_force"] - off["hook_force"], mu_k * normal * V0 / speed, rtol=1e-7)
     np.testing.assert_allclose(on["top_torque"] - off["top_torque"], mu_k * normal * RO * RO * omega / speed,

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.engine.fmu_block import FMUBlock, FmuImage
 from cosim.run.plant import default_fmu
@@ -42,7 +43,7 @@ def test_simulate_with_the_fmi3_fmu_matches_fmi2_to_round_off(fmu_path, fmu3_ima
     for name in FMU_OUTPUTS:
         a, b = fmi3.signals[name], fmi2.signals[name]
         worst = max(worst, float(np.max(np.abs(a - b)) / np.max(np.abs(b))))
-    print(f"FMI 3 against FMI 2 (held inputs): max relative difference {worst:.3g}")
+    report(f"FMI 3 against FMI 2 (held inputs): max relative difference {worst:.3g}")
     assert worst <= 1e-12
     for name in ("top_force", "top_velocity"):
         np.testing.assert_allclose(fmi3.sampled[name], fmi2.sampled[name], rtol=1e-12)

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_case
@@ -35,7 +36,7 @@ def figures(fmu_path, fmu_dir):
         error = bit - truth
         out[order] = {"relative": np.sqrt(np.mean(error**2)) / np.std(truth),
                       "max": np.max(np.abs(error)), "jitter": np.sqrt(np.mean(np.diff(error, 2) ** 2))}
-        print(f"input derivatives {order}: bit force error {out[order]['relative']:.3e} of its std "
+        report(f"input derivatives {order}: bit force error {out[order]['relative']:.3e} of its std "
               f"(max {out[order]['max']:.3g} N), jitter {out[order]['jitter']:.3g} N")
     return scenario, out
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from cli_harness import in_process
+from figures import report
 
 from cosim.studies.coulomb import FILES, SIGNALS
 
@@ -19,7 +20,7 @@ def check(output, duration: float, cells: int, signals) -> None:
     code, stdout, err = in_process("study", "coulomb", "-o", str(output), "--duration", str(duration),
                                    "--cells", str(cells))
     assert code == 0, err
-    print("\n" + stdout)
+    report("\n" + stdout)
     for name in FILES:
         assert (output / name).stat().st_size > 0
     table = np.genfromtxt(output / "coulomb.csv", delimiter=",", names=True)

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.scenarios.loader import paper_rocks
 from estimators.direct import DirectEstimator, OnlineDirectEstimator, bit_regressors, fit_bit_balance
@@ -162,6 +163,6 @@ def test_snr_5_study(rock) -> None:
         batch.append(DirectEstimator(WELL, cutoff=5.0).fit(TIME, *noisy).intrinsic_energy_ / 1e6)
         online.append(OnlineDirectEstimator(WELL, DT).track(TIME, *noisy)[-1] / 1e6)
     batch, online = np.array(batch), np.array(online)
-    print(f"\n{rock.name} (true {rock.intrinsic_energy / 1e6:g} MPa): batch {batch.mean():.2f} / "
+    report(f"\n{rock.name} (true {rock.intrinsic_energy / 1e6:g} MPa): batch {batch.mean():.2f} / "
           f"{batch.std(ddof=1):.2f} MPa, online {online.mean():.2f} / {online.std(ddof=1):.2f} MPa")
     assert abs(batch.mean() - rock.intrinsic_energy / 1e6) < 0.02 * rock.intrinsic_energy / 1e6

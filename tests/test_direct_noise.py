@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.engine.sensor import Sensor
 from cosim.run.simulation import simulate
@@ -137,7 +138,7 @@ def test_batch_algorithm_2_at_snr_5(records, name):
         estimates.append(fit.intrinsic_energy_)
     estimates = np.array(estimates)
     standard_error = estimates.std(ddof=1) / np.sqrt(estimates.size)
-    print(f"\n{name}: {estimates.mean() / 1e6:.2f} +- {estimates.std(ddof=1) / 1e6:.2f} MPa (true {eps / 1e6:g})")
+    report(f"\n{name}: {estimates.mean() / 1e6:.2f} +- {estimates.std(ddof=1) / 1e6:.2f} MPa (true {eps / 1e6:g})")
     assert abs(estimates.mean() - eps) < 0.02 * eps + 2.0 * standard_error
 
 
@@ -160,7 +161,7 @@ def test_online_algorithm_2_at_snr_5_in_granite(records):
             online = OnlineDirectEstimator(scenario.well, DT, 10.0, (0.8, 1.25), model)
             out.append(online.track(DT * np.arange(len(streamed)), *streamed.T)[-1])
     plain, compensated = np.array(plain), np.array(compensated)
-    print(f"\ngranite online: plain {plain.mean() / 1e6:.1f}, compensated {compensated.mean() / 1e6:.1f} "
+    report(f"\ngranite online: plain {plain.mean() / 1e6:.1f}, compensated {compensated.mean() / 1e6:.1f} "
           f"+- {compensated.std(ddof=1) / 1e6:.1f} MPa")
     assert plain.mean() < 0.97 * eps
     assert abs(compensated.mean() - eps) < 0.03 * eps + 2.0 * compensated.std(ddof=1) / np.sqrt(compensated.size)

@@ -9,6 +9,7 @@ import json
 import numpy as np
 import pytest
 from cli_harness import in_process as drillcosim
+from figures import report
 
 from cosim.io.measurements import read_measurements
 from cosim.io.tables import write_csv
@@ -44,7 +45,7 @@ def test_recorded_bit_signals_use_both_balances(torsion_files):
     scenario, measurements = torsion_files
     joint = _estimate(str(scenario), str(measurements), "--bit-signals", "recorded")
     axial = _estimate(str(scenario), str(measurements), "--bit-signals", "recorded", "--balances", "axial")
-    print(joint, axial)
+    report(joint, axial)
     # noise-free at 250 cells (tests/test_joint_direct.py): the joint fit no further off than the axial one
     assert abs(joint["intrinsic_energy_mpa"] / 57.0 - 1) <= abs(axial["intrinsic_energy_mpa"] / 57.0 - 1) + 1e-3
     assert joint["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.03)
@@ -75,7 +76,7 @@ def test_reconstructed_bit_signals_use_both_balances(torsion_files):
     forced = _estimate(str(scenario), str(measurements), "--balances", "joint")  # auto: joint with the rotation
     assert forced["intrinsic_energy_mpa"] == joint["intrinsic_energy_mpa"]
     axial = _estimate(str(scenario), str(measurements), "--balances", "axial")
-    print(joint, axial)
+    report(joint, axial)
     assert joint["noise_compensated"] and axial["noise_compensated"]
     assert joint["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.03)
     assert axial["intrinsic_energy_mpa"] != joint["intrinsic_energy_mpa"]

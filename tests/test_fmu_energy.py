@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from fmu_harness import OUTPUTS, open_slave, run
 from scenario_helpers import paper_well
@@ -40,7 +41,7 @@ def exact_cfl_values() -> dict:
 
 def test_energy_balance_on_an_exact_characteristic_grid(fmu_dir):
     change, work = energy_balance(fmu_dir, exact_cfl_values())
-    print(f"CFL = 1 everywhere: energy change {change:.6g} J, boundary work {work:.6g} J, "
+    report(f"CFL = 1 everywhere: energy change {change:.6g} J, boundary work {work:.6g} J, "
           f"relative mismatch {abs(change - work) / abs(work):.3g}")
     assert change == pytest.approx(work, rel=1e-9)
 
@@ -48,7 +49,7 @@ def test_energy_balance_on_an_exact_characteristic_grid(fmu_dir):
 def test_energy_balance_on_the_paper_grid(fmu_dir):
     # The collars run at CFL < 1 there: interpolation dissipates a little energy, never creates it.
     change, work = energy_balance(fmu_dir, {})
-    print(f"paper's grid: energy change {change:.6g} J, boundary work {work:.6g} J, "
+    report(f"paper's grid: energy change {change:.6g} J, boundary work {work:.6g} J, "
           f"numerical dissipation {(work - change) / abs(work):.3g} of the work")
     assert change == pytest.approx(work, rel=1e-3)
     assert change <= work

@@ -27,7 +27,7 @@ def fuzz(mode: str, fmu_dir: Path, seed: int, cases: int) -> dict:
 
 def check_states(fmu_dir: Path, seed: int, cases: int) -> None:
     report = fuzz("states", fmu_dir, seed, cases)
-    print(f"seed {seed}: {report['counts']}")
+    report(f"seed {seed}: {report['counts']}")
     assert report["violations"] == []
     counts = report["counts"]
     assert sum(counts.values()) == cases
@@ -37,7 +37,7 @@ def check_states(fmu_dir: Path, seed: int, cases: int) -> None:
 
 def check_calls(fmu_dir: Path, seed: int, cases: int) -> None:
     report = fuzz("calls", fmu_dir, seed, cases)
-    print(f"seed {seed}: {report['counts']}")
+    report(f"seed {seed}: {report['counts']}")
     assert report["violations"] == []
     counts = report["counts"]
     assert counts.get("op_step ok", 0) > cases / 20 and counts.get("op_step refused", 0) > 0

@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
@@ -68,7 +69,7 @@ def errors(fmu_dir, reference):
             out[order, h] = (np.sqrt(np.mean(error**2)) / std, np.sqrt(np.mean(np.diff(error, 2) ** 2)),
                              np.max(np.abs(applied - np.vectorize(force)(t))))
     for (order, h), (relative, jitter, applied) in out.items():
-        print(f"order {order}, h = {h * 1e3:g} ms: bit force error {relative:.3e} of its std, "
+        report(f"order {order}, h = {h * 1e3:g} ms: bit force error {relative:.3e} of its std, "
               f"jitter {jitter:.3g} N, top_force_applied error {applied:.3g} N")
     return out
 

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from fmu_harness import open_slave, run
 
@@ -49,5 +50,5 @@ def test_libcosim_matches_fmpy(fmu_path, fmu_dir):
     cosim_rows = run_libcosim(fmu_path, slave.vr)
     scale = np.max(np.abs(fmpy_rows), axis=0)
     difference = np.max(np.abs(cosim_rows - fmpy_rows), axis=0) / scale
-    print("libcosim vs fmpy, max relative difference per output:", dict(zip(OUTPUTS, difference)))
+    report("libcosim vs fmpy, max relative difference per output:", dict(zip(OUTPUTS, difference)))
     assert np.all(difference <= 1e-9)

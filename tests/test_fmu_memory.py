@@ -9,6 +9,7 @@ import math
 import os
 
 import pytest
+from figures import report
 
 from fmu_harness import open_slave
 
@@ -45,7 +46,7 @@ def test_instantiate_free_cycles_do_not_grow_memory(fmu_dir):
     for _ in range(1000):
         cycle(slave)
     growth = resident_bytes() - before
-    print(f"resident memory growth over 1000 cycles: {growth / 1024:.0f} kB")
+    report(f"resident memory growth over 1000 cycles: {growth / 1024:.0f} kB")
     assert growth < ALLOWED_GROWTH
 
 
@@ -62,7 +63,7 @@ def test_a_million_steps_do_not_grow_memory(fmu_dir):
             slave.fmu.getReal(vr)
     growth = resident_bytes() - before
     assert failed == 0
-    print(f"resident memory growth over 900000 steps: {growth / 1024:.0f} kB")
+    report(f"resident memory growth over 900000 steps: {growth / 1024:.0f} kB")
     assert growth < ALLOWED_GROWTH
     assert math.isfinite(slave.fmu.getReal(vr)[0])
 
@@ -77,5 +78,5 @@ def test_state_save_free_cycles_do_not_grow_memory(fmu_dir):
         slave.fmu.setFMUState(state)
         slave.fmu.freeFMUState(state)
     growth = resident_bytes() - before
-    print(f"resident memory growth over 10000 state cycles: {growth / 1024:.0f} kB")
+    report(f"resident memory growth over 10000 state cycles: {growth / 1024:.0f} kB")
     assert growth < ALLOWED_GROWTH

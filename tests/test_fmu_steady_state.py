@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 import pytest
+from figures import report
 from fmpy import read_model_description, simulate_fmu
 
 from fmu_harness import open_slave, run, state_profiles, three_section_well, well_start_values
@@ -29,7 +30,7 @@ def test_constant_top_force_keeps_the_analytic_steady_state(fmu_dir, well):
     vs = well.steady_velocity(top_force, EPS)
     assert vs == pytest.approx(0.02, rel=1e-12)
     w_exact = well.steady_force(x, top_force, EPS)
-    print(f"top force {top_force:.6g} N, v_s = {vs:.6g} m/s; max |v - v_s|/v_s = {np.max(np.abs(v - vs)) / vs:.3g}; "
+    report(f"top force {top_force:.6g} N, v_s = {vs:.6g} m/s; max |v - v_s|/v_s = {np.max(np.abs(v - vs)) / vs:.3g}; "
           f"max |w - w_s|/max|w_s| = {np.max(np.abs(w - w_exact)) / np.max(np.abs(w_exact)):.3g}")
     assert np.max(np.abs(v - vs)) <= 1e-6 * abs(vs)
     assert np.max(np.abs(w - w_exact)) <= 1e-6 * np.max(np.abs(w_exact))
@@ -62,7 +63,7 @@ def test_default_fmu_runs_the_papers_case_with_no_settings(fmu_path):
     damping = sum(length * rho * area * k for length, rho, area, k in (pipe, collars))
     v_s = (w0 + weight + bha_weight - friction) / (radius * zeta * eps / omega + damping)
     bit_force = w0 + weight - v_s * damping
-    print(f"paper's case: v_s = {v_s:.9g} m/s ({v_s * 3600:.4g} m/h), bit force {bit_force:.9g} N")
+    report(f"paper's case: v_s = {v_s:.9g} m/s ({v_s * 3600:.4g} m/h), bit force {bit_force:.9g} N")
     result = simulate_fmu(str(fmu_path), stop_time=2.0, output_interval=1e-3,
                           output=["top_velocity", "bit_velocity", "bit_force", "top_force_applied"])
     assert np.all(result["top_force_applied"] == w0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from figures import report
 
 from fmu_harness import open_slave, run
 from scenario_helpers import paper_well
@@ -38,7 +39,7 @@ def test_step_reaches_the_bit_after_the_travel_time(fmu_dir):
     change = np.abs(bit_velocity - bit_velocity[0])
     arrived = t[np.argmax(change > 1e-9 * change.max())]
     expected = t_step + well.travel_time
-    print(f"step at {t_step:.6f} s; first bit motion at {arrived:.6f} s; expected {expected:.6f} s; dt = {dt:.3g} s")
+    report(f"step at {t_step:.6f} s; first bit motion at {arrived:.6f} s; expected {expected:.6f} s; dt = {dt:.3g} s")
     assert abs(arrived - expected) <= dt
 
 
@@ -55,7 +56,7 @@ def test_first_junction_reflection_has_the_impedance_amplitude(fmu_dir):
     direct_jump = incident.mean() - before_step
     reflection_jump = reflected.mean() - incident.mean()
     r = (z2 - z1) / (z1 + z2)  # force reflection coefficient at the junction
-    print(f"top velocity jump {direct_jump:.6g} m/s (expected {STEP / z1:.6g}); "
+    report(f"top velocity jump {direct_jump:.6g} m/s (expected {STEP / z1:.6g}); "
           f"at 2 tau_1: {reflection_jump:.6g} m/s (expected {-2 * r * STEP / z1:.6g})")
     assert np.ptp(incident) < 1e-9 and np.ptp(reflected) < 1e-9
     assert direct_jump == pytest.approx(STEP / z1, rel=1e-9)

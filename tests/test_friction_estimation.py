@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import load_scenario
@@ -81,7 +82,7 @@ def test_noise_free_mu_k(off_bottom):
     signals = [s[k] for k in SIGNALS]
     for span in (SLOW, FAST):
         fit = FrictionEstimator(well).fit(t, *signals, valid=window(t, span))
-        print(f"{span}: mu_k {fit.kinetic_friction_:.5f} ({100 * (fit.kinetic_friction_ / MU_K - 1):+.3f} %), "
+        report(f"{span}: mu_k {fit.kinetic_friction_:.5f} ({100 * (fit.kinetic_friction_ / MU_K - 1):+.3f} %), "
               f"w(L) {fit.bit_force_:.0f} N against -W_bha {-well.bha_weight():.0f} N")
         # the simulator's wall torque is within 5e-4 of the soft-string integral (its steady-sliding test); the
         # windows' remaining torsional ripple and the slow rise's drag add a little more
@@ -89,7 +90,7 @@ def test_noise_free_mu_k(off_bottom):
         assert abs(fit.bit_force_ / well.bha_weight() + 1) < 5e-3  # the string hangs from the top: the bit is free
         assert fit.viscous_coefficient_ == viscous_coefficient(well)
     both = FrictionEstimator(well, viscous="fit").fit(t, *signals, valid=window(t, SLOW, FAST))
-    print(f"fitted viscous torque: mu_k {both.kinetic_friction_:.5f}, c {both.viscous_coefficient_:.1f} against "
+    report(f"fitted viscous torque: mu_k {both.kinetic_friction_:.5f}, c {both.viscous_coefficient_:.1f} against "
           f"the model's {viscous_coefficient(well):.1f} N m s/rad")
     assert abs(both.kinetic_friction_ / MU_K - 1) < 0.02
     assert abs(both.viscous_coefficient_ / viscous_coefficient(well) - 1) < 0.1
@@ -147,7 +148,7 @@ def snr_5(off_bottom, viscous: str, seeds: int) -> None:
     issue's 5 %, its spread under 5 % of mu_k."""
     well, s = off_bottom
     mu = noisy_estimates(well, s, range(seeds), viscous)
-    print(f"{viscous}: mu_k {mu.mean():.5f} +- {mu.std(ddof=1):.5f} ({100 * (mu.mean() / MU_K - 1):+.2f} %)")
+    report(f"{viscous}: mu_k {mu.mean():.5f} +- {mu.std(ddof=1):.5f} ({100 * (mu.mean() / MU_K - 1):+.2f} %)")
     assert abs(mu.mean() / MU_K - 1) < TARGET
     assert mu.std(ddof=1) < TARGET * MU_K
 

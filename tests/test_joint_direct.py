@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_rocks
@@ -151,7 +152,7 @@ def test_noise_free_on_the_simulators_bit_signals(run) -> None:
     joint = JointDirectEstimator(well).fit(signals["t"], *(signals[k] for k in BIT_SIGNALS))
     axial = axial_only(well, signals).fit(signals["t"], signals["bit_force"], signals["bit_velocity"])
     error, axial_error = joint.intrinsic_energy_ / eps - 1, axial.intrinsic_energy_ / eps - 1
-    print(f"{rock}: joint {100 * error:+.3f} %, axial-only {100 * axial_error:+.3f} %, w_f "
+    report(f"{rock}: joint {100 * error:+.3f} %, axial-only {100 * axial_error:+.3f} %, w_f "
           f"{100 * (joint.friction_weight_ / well.bit.friction_weight - 1):+.3f} %, torque offset "
           f"{joint.torque_offset_:.1f} N m")
     assert abs(error) <= abs(axial_error) + 1e-3  # the torque adds no model error of its own
@@ -180,7 +181,7 @@ def snr_5_comparison(run, seeds) -> tuple[np.ndarray, np.ndarray]:
     rock, signals = run
     eps = paper_rocks()[rock].intrinsic_energy
     joint, single = noisy_estimates(paper_well(), signals, seeds)
-    print(f"{rock}: joint {joint.mean() / 1e6:.3f} +- {joint.std(ddof=1) / 1e6:.3f} MPa, axial-only "
+    report(f"{rock}: joint {joint.mean() / 1e6:.3f} +- {joint.std(ddof=1) / 1e6:.3f} MPa, axial-only "
           f"{single.mean() / 1e6:.3f} +- {single.std(ddof=1) / 1e6:.3f} MPa")
     assert abs(joint.mean() / eps - 1) < TARGET
     return joint, single
@@ -205,7 +206,7 @@ def test_online_noise_free_on_the_simulators_bit_signals(run) -> None:
     tracked = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(signals["t"],
                                                                              *(signals[k] for k in BIT_SIGNALS))
     batch = JointDirectEstimator(paper_well()).fit(signals["t"], *(signals[k] for k in BIT_SIGNALS))
-    print(f"{rock}: online {100 * (tracked[-1, 0] / eps - 1):+.3f} %, batch "
+    report(f"{rock}: online {100 * (tracked[-1, 0] / eps - 1):+.3f} %, batch "
           f"{100 * (batch.intrinsic_energy_ / eps - 1):+.3f} %")
     assert abs(tracked[-1, 0] / eps - 1) < abs(batch.intrinsic_energy_ / eps - 1) + 2e-3
 
@@ -224,5 +225,5 @@ def test_online_at_snr_5_on_the_simulators_bit_signals(run) -> None:
                                         torsional_noise=white_bit_noise(DT, variances[3], variances[2]))
     final = online.track(signals["t"], *noisy)[-1, 0]
     reference = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(signals["t"], *clean)[-1, 0]
-    print(f"{rock}: online at SNR 5 {100 * (final / eps - 1):+.2f} %, noise-free {100 * (reference / eps - 1):+.2f} %")
+    report(f"{rock}: online at SNR 5 {100 * (final / eps - 1):+.2f} %, noise-free {100 * (reference / eps - 1):+.2f} %")
     assert abs(final / reference - 1) < TARGET

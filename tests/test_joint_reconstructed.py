@@ -15,6 +15,7 @@ import functools
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_rocks
@@ -81,7 +82,7 @@ def test_noise_free_reconstructed(short_runs, case) -> None:
     """Noise-free, the whole chain (reconstruction, joint fit) is within the target a fortiori."""
     well, signals = short_runs[case]
     joint, axial = fits(well, signals, [None])
-    print(summary("sandstone", joint, axial))
+    report(summary("sandstone", joint, axial))
     assert abs(joint[0] / paper_rocks()["sandstone"].intrinsic_energy - 1) < TARGET
 
 
@@ -89,7 +90,7 @@ def test_snr_5_reduced(short_runs) -> None:
     """Reduced (sandstone, 10 s, 250 cells, 4 seeds, no side friction): the joint mean within the target."""
     well, signals = short_runs["free"]
     joint, axial = fits(well, signals, range(4))
-    print(summary("sandstone", joint, axial))
+    report(summary("sandstone", joint, axial))
     assert abs(joint.mean() / paper_rocks()["sandstone"].intrinsic_energy - 1) < TARGET
 
 
@@ -102,7 +103,7 @@ def test_snr_5_study_without_side_friction(rock) -> None:
     """The issue's target, 20 seeds, 20 s at 500 cells, torsion without side friction (docs/studies.md)."""
     well, signals = simulated(rock, 20.0, 500, NO_FRICTION)
     joint, axial = fits(well, signals, range(20))
-    print(summary(rock, joint, axial))
+    report(summary(rock, joint, axial))
     assert abs(joint.mean() / paper_rocks()[rock].intrinsic_energy - 1) < TARGET
     assert joint.std() < axial.std()
 
@@ -139,7 +140,7 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
     model = reconstructor.joint_noise(axial_top, TopNoise(sigma["top_angular_velocity"] ** 2,
                                                           sigma["top_torque"] ** 2), steady).then(lowpass(4), 200)
     model = model.covariance()
-    print("measured", np.diag(measured), "model", np.diag(model))
+    report("measured", np.diag(measured), "model", np.diag(model))
     # 4 draws of 10 s of 10 Hz noise: ~800 independent samples, a variance known to sqrt(2 / 800) = 5 % and a
     # correlation to 1 / sqrt(800) = 0.035: 3 of each
     np.testing.assert_allclose(np.diag(model), np.diag(measured), rtol=0.15)
@@ -160,7 +161,7 @@ def friction_study(rock: str) -> tuple[np.ndarray, np.ndarray]:
     docs/studies.md)."""
     well, signals = simulated(rock, 20.0, 1000, PAPER_FRICTION)
     joint, axial = fits(well, signals, range(20))
-    print(summary(rock, joint, axial))
+    report(summary(rock, joint, axial))
     return joint, axial
 
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import jsv2019
 import numpy as np
 import pytest
+from figures import report
 
 ROOT = Path(__file__).resolve().parents[1]
 CELLS = (1000, 2000, 4000)
@@ -78,7 +79,7 @@ def test_their_bit_rotation_converges_towards_ours(records, fmu_with_the_regener
     for rpm in RPMS:
         ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 8000, 6.0)
         differences = [rms_difference(ours, records[(rpm, cells)], "bit_angular_velocity", 6.0) for cells in CELLS]
-        print(f"{rpm} rpm: RMS difference / std at their {CELLS} cells: {np.round(differences, 3)}")
+        report(f"{rpm} rpm: RMS difference / std at their {CELLS} cells: {np.round(differences, 3)}")
         assert differences[0] > differences[1] > differences[2], differences
         assert differences[2] < 0.06
 
@@ -105,7 +106,7 @@ def test_the_first_torsional_oscillation_lies_where_their_refinement_heads(recor
                    for run in [records[(rpm, cells)] for cells in CELLS] + [ours]]
         for field in ("period", "growth_rate"):
             *theirs, mine = [getattr(f, field) for f in figures]
-            print(f"{rpm} rpm, {field}: theirs {np.round(theirs, 4)}, ours {mine:.4f}")
+            report(f"{rpm} rpm, {field}: theirs {np.round(theirs, 4)}, ours {mine:.4f}")
             assert lies_beyond_their_finest(mine, theirs), (rpm, field, theirs, mine)
 
 
@@ -117,7 +118,7 @@ def test_at_60_rpm_the_bit_bounces_axially_at_their_finest_grid_as_in_ours(recor
                   for cells in CELLS]
     ours = jsv2019.simulate(fmu_with_the_regenerative_law, 60, 1000, 80.0)
     mine = jsv2019.cycle(ours["t"], ours["bit_velocity"], 60.0).amplitude
-    print(f"bit velocity amplitude (m/s): theirs {amplitudes}, ours {mine:.3e}")
+    report(f"bit velocity amplitude (m/s): theirs {amplitudes}, ours {mine:.3e}")
     assert amplitudes[0] < amplitudes[1] < amplitudes[2]
     assert amplitudes[0] < 0.01 * jsv2019.HOOK_SPEED < jsv2019.HOOK_SPEED < amplitudes[2]
     assert jsv2019.HOOK_SPEED < mine and 0.5 < mine / amplitudes[2] < 2

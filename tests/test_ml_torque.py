@@ -13,6 +13,7 @@ import warnings
 
 import numpy as np
 import pytest
+from figures import report
 from sklearn.exceptions import ConvergenceWarning
 
 from cosim.batch.executor import Executor
@@ -191,11 +192,11 @@ def test_torque_features_at_snr_5(study, fmu_path) -> None:
         with_torque = fit_on_sets(scenario, data, list(TORQUE_FEATURE_SETS))
         dynamic = fit_on_sets(scenario, data, DYNAMIC_TORQUE_SETS)
         axial = fit_on_sets(scenario, data.axial(), list(FEATURE_SETS))
-    print(f"\n{data.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), {data.resumed} resumed, "
+    report(f"\n{data.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), {data.resumed} resumed, "
           f"sweep {data.wall_time:.0f} s")
     networks = (("with torque", with_torque), ("torque gain, phase only", dynamic), ("axial only", axial))
     for name, model in networks:
-        print(f"{name}: features {model.features_}, CV R^2 {model.cv_target_scores_}")
+        report(f"{name}: features {model.features_}, CV R^2 {model.cv_target_scores_}")
     rocks = paper_rocks()
     spread = {}
     for rock in ("sand", "sandstone", "granite"):
@@ -206,7 +207,7 @@ def test_torque_features_at_snr_5(study, fmu_path) -> None:
                                                           top_torque=torque if model.torque else None)[0]
                                for force, velocity, torque in draws])
             spread[rock, name] = values.mean() / truth - 1.0, values.std()
-            print(f"{rock} ({truth / 1e6:g} MPa), {name}: {values.mean() / 1e6:.2f} +- {values.std() / 1e6:.2f} MPa "
+            report(f"{rock} ({truth / 1e6:g} MPa), {name}: {values.mean() / 1e6:.2f} +- {values.std() / 1e6:.2f} MPa "
                   f"({100 * (values.mean() / truth - 1):+.1f} %)")
     for rock in ("sand", "sandstone", "granite"):
         bias, std = spread[rock, "with torque"]

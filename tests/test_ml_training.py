@@ -12,6 +12,7 @@ import warnings
 
 import numpy as np
 import pytest
+from figures import report
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import r2_score
 
@@ -66,7 +67,7 @@ def test_training_sweep_keeps_the_bit_drilling(sets):
 def test_network_generalizes_to_held_out_runs(sets, model):
     _, held_out = sets
     r2 = r2_score(held_out.targets, model.predict(held_out.features), multioutput="raw_values")
-    print(f"\nheld-out R^2 (20 s, 200 cells, SNR 5): eps {r2[0]:.4f}, w_f {r2[1]:.4f}; "
+    report(f"\nheld-out R^2 (20 s, 200 cells, SNR 5): eps {r2[0]:.4f}, w_f {r2[1]:.4f}; "
           f"features {model.features_}; CV {model.cv_target_scores_}")
     assert r2[0] >= 0.95 and r2[1] >= 0.8
 
@@ -198,7 +199,7 @@ def test_network_block_follows_a_formation_change(model_file, fmu_path, tmp_path
     figures = {k: v for k, (v, _) in result.summary().items()}
     before, latency = (figures[f"network_intrinsic_energy_estimate_{k}"][0] for k in ("before_changes",
                                                                                        "latency_after_changes"))
-    print(f"\nnetwork online, noise-free: sandstone {before / 1e6:.2f} MPa before the change, granite "
+    report(f"\nnetwork online, noise-free: sandstone {before / 1e6:.2f} MPa before the change, granite "
           f"{figures['network_intrinsic_energy_estimate'] / 1e6:.2f} MPa at the end, latency {latency:.2f} s")
     assert before == pytest.approx(57e6, rel=0.05)
     assert figures["network_intrinsic_energy_estimate"] == pytest.approx(175e6, rel=0.05)

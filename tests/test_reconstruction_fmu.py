@@ -12,6 +12,7 @@ from __future__ import annotations
 import fmpy
 import numpy as np
 import pytest
+from figures import report
 from test_reconstruction_simulated import DT, DURATION, SANDSTONE, describe, drilling_input, scores
 
 from estimators.metrics import add_noise
@@ -44,7 +45,7 @@ def test_fmu_noise_free_quality(fmu_case: dict, method: str) -> None:
     estimate = reconstruct_bit(case["well"], case["t"], case["top_force"], case["top_velocity"], method=method,
                                smoother=None)
     result = scores(case, estimate)
-    print("\n" + describe(f"FMU, {case['name']}, {method}", result))
+    report("\n" + describe(f"FMU, {case['name']}, {method}", result))
     assert all(qa >= 25.0 for _, qa in result.values())
 
 
@@ -58,7 +59,7 @@ def test_fmu_methods_agree(fmu_case: dict) -> None:
     for name in ("bit_force", "bit_velocity"):
         a, b = getattr(first, name), getattr(second, name)
         difference = np.max(np.abs(a - b)) / np.std(a)
-        print(f"\nFMU, {case['name']}: max |backstepping - characteristics| {name} = {difference:.1e} std")
+        report(f"\nFMU, {case['name']}: max |backstepping - characteristics| {name} = {difference:.1e} std")
         assert difference < 1e-4
 
 
@@ -77,6 +78,6 @@ def test_fmu_noisy_quality(fmu_case: dict, settings: dict) -> None:
         values.append([qa for _, qa in scores(case, reconstructor.reconstruct(case["t"], force, velocity)).values()])
     values = np.array(values)
     mean, std = values.mean(axis=0), values.std(axis=0)
-    print(f"\nFMU, {case['name']}, {settings}, SNR {SNR:g}, {SEEDS} seeds: Q_ac "
+    report(f"\nFMU, {case['name']}, {settings}, SNR {SNR:g}, {SEEDS} seeds: Q_ac "
           f"bit force {mean[0]:.1f} ± {std[0]:.1f} dB, bit velocity {mean[1]:.1f} ± {std[1]:.1f} dB")
     assert np.all(mean >= 10.0)

@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from figures import report
 
 from estimators.reconstruction.characteristics import TopRecord, march_string
 from estimators.well import SideFriction
@@ -67,14 +68,14 @@ def test_the_state_along_the_string_against_the_fmus_profiles(fmu_dir) -> None:
     for q, name in enumerate(("v", "w")):
         truth = reference[:, q, :]
         q_ac = 10 * np.log10(np.sum((truth - truth.mean(0)) ** 2, 0) / np.sum((estimate[:, q, :] - truth) ** 2, 0))
-        print(f"{name}: Q_ac against the Richardson profiles at {DEPTHS} m: {np.round(q_ac, 1)} dB")
+        report(f"{name}: Q_ac against the Richardson profiles at {DEPTHS} m: {np.round(q_ac, 1)} dB")
         assert np.all(q_ac >= 25.0)
     distance = [np.sqrt(np.mean((estimate[:, 2, :] - fmu[:, 2, :]) ** 2, 0)) for fmu in (coarse, fine)]
-    print(f"Omega: rms distance to the FMU at 2000 cells {np.round(distance[1], 4)} rad/s, falling by "
+    report(f"Omega: rms distance to the FMU at 2000 cells {np.round(distance[1], 4)} rad/s, falling by "
           f"{np.round(distance[0] / distance[1], 2)} from 1000")
     assert np.all(distance[0] / distance[1] >= 1.5)
     wall_torque = float(np.mean(top_b[:, 3]) - np.mean(reference[:, 3, -1]))  # above the deepest depth
     gap = np.sqrt(np.mean((estimate[:, 3, :] - coarse[:, 3, :]) ** 2, 0))
-    print(f"tau: rms distance to the FMU at 1000 cells {np.round(gap, 1)} N m, of the wall torque above "
+    report(f"tau: rms distance to the FMU at 1000 cells {np.round(gap, 1)} N m, of the wall torque above "
           f"{DEPTHS[-1]:g} m, {wall_torque:.0f} N m")
     assert np.all(gap <= TAU_PROFILE_ACCURACY * wall_torque)

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.scenarios.loader import paper_rocks
 from estimators.metrics import quality, quality_ac
@@ -116,7 +117,7 @@ def test_noise_free_quality(case: dict, method: str) -> None:
     estimate = reconstruct_bit(case["well"], case["t"], case["top_force"], case["top_velocity"], method=method,
                                smoother=None)
     result = scores(case, estimate)
-    print("\n" + describe(f"numpy simulator, {case['name']}, {method}", result))
+    report("\n" + describe(f"numpy simulator, {case['name']}, {method}", result))
     assert all(qa >= 100.0 for _, qa in result.values())
 
 
@@ -130,8 +131,8 @@ def test_kernel_grid_refinement_improves_quality(case: dict) -> None:
         )
         values.append([qa for _, qa in scores(case, estimate).values()])
     values = np.array(values)
-    print(f"\n{case['name']}: cells {grids}")
-    print(f"  Q_ac bit force {values[:, 0].round(1)} dB, bit velocity {values[:, 1].round(1)} dB")
+    report(f"\n{case['name']}: cells {grids}")
+    report(f"  Q_ac bit force {values[:, 0].round(1)} dB, bit velocity {values[:, 1].round(1)} dB")
     assert np.all(np.diff(values, axis=0) > 0.0)
     assert np.all(values[-1] - values[0] > 20.0)
 

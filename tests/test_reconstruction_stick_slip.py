@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.scenarios.loader import load_scenario
 from estimators.reconstruction import reconstruct_bit
@@ -65,13 +66,13 @@ def check_mask(fmu_dir, cells: int, duration: float, speed, sliding_phases) -> N
     slowest = record["slowest"][window]
     stuck = slowest <= well.friction.velocity
     valid = estimate.valid_mask
-    print(f"\n{cells} cells, {duration:g} s: some point at or below v_c on {stuck.mean():.1%} of the window, valid "
+    report(f"\n{cells} cells, {duration:g} s: some point at or below v_c on {stuck.mean():.1%} of the window, valid "
           f"{valid.mean():.1%}, valid while stuck {np.sum(valid & stuck)} samples; least |u| on valid samples "
           f"{slowest[valid].min() / well.friction.velocity:.2f} v_c")
     assert stuck.any() and not np.any(valid & stuck)
     for start, end in sliding_phases:  # the mask is not empty where the string slides throughout
         phase = (estimate.t > start) & (estimate.t < end)
-        print(f"valid {valid[phase].mean():.1%} of {start:g}-{end:g} s")
+        report(f"valid {valid[phase].mean():.1%} of {start:g}-{end:g} s")
         assert valid[phase].mean() > 0.9
 
 

@@ -14,6 +14,7 @@ import dataclasses
 import fmpy
 import numpy as np
 import pytest
+from figures import report
 
 from estimators.reconstruction import BitReconstructor, reconstruct_bit
 from estimators.reconstruction.quality import reconstruction_quality
@@ -68,7 +69,7 @@ def test_torsion_without_friction_reaches_25_db(frictionless: dict, method: str)
     """Noise-free, no friction: Q_ac >= 25 dB on the four bit signals (the FMU's own accuracy at 500 cells
     is about 35-40 dB, test_reconstruction_fmu)."""
     q = scores(estimate(paper_well(), frictionless, method), frictionless)
-    print("\n" + describe(f"torsion, no friction, {method}", q))
+    report("\n" + describe(f"torsion, no friction, {method}", q))
     assert all(q[f"q_ac_{n}"] >= 25.0 for n in NAMES)
 
 
@@ -77,7 +78,7 @@ def test_the_two_methods_agree_on_the_torsion(frictionless: dict) -> None:
     for name in ("bit_torque", "bit_angular_velocity"):
         a, b = getattr(first, name), getattr(second, name)
         difference = np.max(np.abs(a - b)) / np.std(a)
-        print(f"{name}: methods differ by {difference:.2e} of its std")
+        report(f"{name}: methods differ by {difference:.2e} of its std")
         assert difference < 1e-3
 
 
@@ -98,7 +99,7 @@ def test_a_top_disturbance_reaches_the_torsional_estimate_within_the_torsional_t
     lags = np.round(moved.t / DT).astype(int) - k
     reached = lags[response > 1e-12]
     stencil = 2 * len(well.sections)
-    print(f"{method}: the impulse reaches lags {reached.min()} .. {reached.max()} samples, "
+    report(f"{method}: the impulse reaches lags {reached.min()} .. {reached.max()} samples, "
           f"T_t / dt = {travel / DT:.1f}")
     assert travel / DT - stencil <= -reached.min() <= travel / DT + stencil
     assert travel / DT - stencil <= reached.max() <= travel / DT + stencil
@@ -136,14 +137,14 @@ def friction_case(fmu_path, duration: float, cells: int = 1000) -> None:
     reference = {name: 2 * fine[name] - coarse[name] for name in (*OUTPUTS, "top_force")} | {"t": fine["t"]}
     result = estimate(well, reference)
     q = scores(result, reference)
-    print("\n" + describe(f"friction, {duration:g} s, Richardson {cells}/{2 * cells} cells", q)
+    report("\n" + describe(f"friction, {duration:g} s, Richardson {cells}/{2 * cells} cells", q)
           + f"; valid {result.valid_fraction:.1%}")
     offsets = []
     for record in (coarse, fine):
         reconstructed = estimate(well, record)
         window = np.isin(record["t"], reconstructed.t)
         offsets.append(float(np.mean(reconstructed.bit_torque - record["bit_torque"][window])))
-    print(f"mean bit torque error against the FMU itself: {offsets[0]:.1f} N m at {cells} cells, "
+    report(f"mean bit torque error against the FMU itself: {offsets[0]:.1f} N m at {cells} cells, "
           f"{offsets[1]:.1f} at {2 * cells}")
     assert 1.5 < offsets[0] / offsets[1] < 2.5  # first order in the FMU's cells
     assert result.valid_fraction >= 0.9
@@ -177,11 +178,11 @@ def test_the_streaming_block_reconstructs_the_rotation_in_the_main_job(tmp_path)
     path.write_text(text)
     result = simulate(load_scenario(path))
     figures = result.summary()
-    print({k: v[0] for k, v in figures.items() if k.startswith("bit_") and k.endswith("_q_ac")})
+    report({k: v[0] for k, v in figures.items() if k.startswith("bit_") and k.endswith("_q_ac")})
     assert result.latency == pytest.approx(figures["reconstruction_latency"][0])
     assert figures["bit_angular_velocity_q_ac"][0] > 25.0 and figures["bit_velocity_q_ac"][0] > 25.0
     true, streamed = figures["stick_slip_severity"][0], figures["streamed_stick_slip_severity"][0]
-    print(f"severity: true {true:.4f}, streamed {streamed:.4f}")
+    report(f"severity: true {true:.4f}, streamed {streamed:.4f}")
     assert 0.05 < true < 0.5 and abs(streamed / true - 1.0) < 0.05
 
 
@@ -203,7 +204,7 @@ def test_the_wiener_smoother_carries_the_torsional_noise_too(frictionless: dict)
             q = scores(estimate_with(well, noisy, smoother), frictionless)
             figures[smoother].append([q["q_ac_torque"], q["q_ac_angular_velocity"]])
     wiener, plain = (np.mean(figures[s], axis=0) for s in ("wiener", None))
-    print(f"\nSNR 5, Q_ac of bit torque / angular velocity: Wiener {wiener[0]:.1f} / {wiener[1]:.1f} dB, "
+    report(f"\nSNR 5, Q_ac of bit torque / angular velocity: Wiener {wiener[0]:.1f} / {wiener[1]:.1f} dB, "
           f"unsmoothed {plain[0]:.1f} / {plain[1]:.1f} dB")
     assert np.all(np.array(figures["wiener"]) > np.array(figures[None]))
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from figures import report
 
 from cosim.run.geophones import GeophoneArray, scenario_record
 from cosim.run.simulation import simulate
@@ -46,7 +47,7 @@ def test_direct_recovers_the_simulated_eps(cases, name):
     scenario, rock, bit, _ = cases[name]
     result = estimate_direct(scenario.well, bit)
     error = result.intrinsic_energy / rock.intrinsic_energy - 1.0
-    print(f"{rock.name}: direct eps {result.intrinsic_energy / 1e6:.3f} MPa, error {100 * error:+.2f} %")
+    report(f"{rock.name}: direct eps {result.intrinsic_energy / 1e6:.3f} MPa, error {100 * error:+.2f} %")
     assert abs(error) < 0.02
 
 
@@ -55,7 +56,7 @@ def test_swd_recovers_vp_vs_and_eq31_of_vp(cases, name):
     scenario, rock, bit, record = cases[name]
     result = estimate_swd(scenario.well, bit, record)
     target = float(intrinsic_energy_from_vp(rock.vp))
-    print(f"{rock.name}: SWD eps {result.intrinsic_energy / 1e6:.3f} MPa ((31) of Vp {target / 1e6:.3f}, "
+    report(f"{rock.name}: SWD eps {result.intrinsic_energy / 1e6:.3f} MPa ((31) of Vp {target / 1e6:.3f}, "
           f"simulated {rock.intrinsic_energy / 1e6:g}), Vp {result.vp:.2f}, Vs {result.vs:.2f} m/s")
     assert result.intrinsic_energy == pytest.approx(target, rel=0.02)
     assert result.vp == pytest.approx(rock.vp, rel=0.01)

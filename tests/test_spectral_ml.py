@@ -8,6 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
+from figures import report
 from sklearn.exceptions import ConvergenceWarning
 from sklearn.metrics import r2_score
 
@@ -150,7 +151,7 @@ def test_network_learns_a_known_mapping(model: SpectralModel) -> None:
     X, y = synthetic_dataset(200, seed=1)
     predicted = model.predict(X)
     r2 = r2_score(y, predicted, multioutput="raw_values")
-    print(f"\nsynthetic held-out R^2: eps {r2[0]:.3f}, w_f {r2[1]:.3f}; CV by feature set:",
+    report(f"\nsynthetic held-out R^2: eps {r2[0]:.3f}, w_f {r2[1]:.3f}; CV by feature set:",
           {len(k): round(float(v), 3) for k, v in model.feature_set_scores_.items()})
     assert r2[0] > 0.95 and r2[1] > 0.9
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from figures import report
 from scipy.signal import find_peaks
 
 from cosim.run.simulation import simulate
@@ -42,7 +43,7 @@ def test_stick_slip_appears_with_velocity_weakening_at_low_speed_and_not_at_high
     ranges = {}
     for name, (friction, speed) in cases.items():
         ranges[name] = late_range(from_rest(fmu_dir, friction, speed, 200, 120.0), speed, 60.0)
-        print(f"{name}: bit speed {ranges[name][0]:.3f} to {ranges[name][1]:.3f} of the top drive's, "
+        report(f"{name}: bit speed {ranges[name][0]:.3f} to {ranges[name][1]:.3f} of the top drive's, "
               f"stuck {ranges[name][2]:.0%} of the time")
     low, high, flat = ranges.values()
     assert low[2] > 0.2 and low[1] > 3.0  # it sticks, then spins up to over 3 times the top drive's speed
@@ -60,7 +61,7 @@ def cycle(fmu_dir, cells: int) -> tuple[float, float]:
 def test_the_stick_slip_cycle_converges_in_cells(fmu_dir):
     runs = {cells: cycle(fmu_dir, cells) for cells in (250, 500, 1000)}
     for cells, (period, peak) in runs.items():
-        print(f"{cells} cells: period {period:.4f} s, peak bit speed {peak:.4f} rad/s")
+        report(f"{cells} cells: period {period:.4f} s, peak bit speed {peak:.4f} rad/s")
     for k in range(2):
         coarse = abs(runs[500][k] - runs[250][k])
         fine = abs(runs[1000][k] - runs[500][k])
@@ -75,7 +76,7 @@ def test_the_stick_slip_scenario_sticks_at_38_rpm_and_not_at_191_rpm():
     s, figures = result.signals, result.summary()
     slow, fast = (s["t"] > 30) & (s["t"] < 70), s["t"] > 100
     omega = s["bit_angular_velocity"]
-    print(f"38 rpm: bit speed {omega[slow].min() / 4:.3f} to {omega[slow].max() / 4:.3f} of the top drive's; "
+    report(f"38 rpm: bit speed {omega[slow].min() / 4:.3f} to {omega[slow].max() / 4:.3f} of the top drive's; "
           f"191 rpm: {omega[fast].min() / 20:.3f} to {omega[fast].max() / 20:.3f}; stuck "
           f"{figures['bit_stuck_time'][0]:.1f} s in all")
     assert np.mean(omega[slow] == 0.0) > 0.3 and omega[slow].max() > 3 * 4.0

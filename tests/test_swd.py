@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 from scipy.integrate import quad
 from scipy.signal import butter, sosfiltfilt
 
@@ -274,6 +275,6 @@ def test_snr_5_study(rock, bit: BitPosition, bit_force: np.ndarray) -> None:
     eps = np.array([f.intrinsic_energy_ for f in fits]) / 1e6
     vp, vs = np.array([f.vp_ for f in fits]), np.array([f.vs_ for f in fits])
     truth = float(intrinsic_energy_from_vp(rock.vp)) / 1e6
-    print(f"\n{rock.name}: eps {eps.mean():.3f} / {eps.std(ddof=1):.3f} MPa (31 at true Vp: {truth:.3f}), "
+    report(f"\n{rock.name}: eps {eps.mean():.3f} / {eps.std(ddof=1):.3f} MPa (31 at true Vp: {truth:.3f}), "
           f"Vp {vp.mean():.2f} / {vp.std(ddof=1):.2f}, Vs {vs.mean():.2f} / {vs.std(ddof=1):.2f} m/s")
     assert abs(eps.mean() - truth) < 0.1 and eps.std(ddof=1) < 0.5

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 import pytest
+from figures import report
 
 from estimators.well import SideFriction
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
@@ -51,7 +52,7 @@ def balances(r: dict[str, np.ndarray], well) -> dict[str, float]:
 def printed(name: str, e: dict[str, float]) -> None:
     string = e["string change"] + e["damping"] + e["friction"]
     full = string + e["bha change"] + e["bit"] + e["coupling"]
-    print(f"{name}: string work {e['string work']:.10g} J = change + damping + friction {string:.10g} J "
+    report(f"{name}: string work {e['string work']:.10g} J = change + damping + friction {string:.10g} J "
           f"({string / e['string work'] - 1:+.1e}); top work {e['top work']:.10g} J = with the BHA and the bit "
           f"{full:.10g} J ({full / e['top work'] - 1:+.1e}; the coupling {e['coupling']:.4g} J); dissipated: damping "
           f"{e['damping']:.4g}, friction {e['friction']:.4g}, bit {e['bit']:.4g} J; bit stuck {e['stuck']:.0%}, "
@@ -92,5 +93,5 @@ def test_energy_is_never_created_on_the_papers_grid_and_its_loss_falls_with_the_
         e = balances(violent_run(fmu_dir, well, cells), well)
         printed(f"paper's grid, {cells} cells", e)
         numerical.append(1 - (e["string change"] + e["damping"] + e["friction"]) / e["string work"])
-    print(f"numerical dissipation {numerical[0]:.3g} and {numerical[1]:.3g} of the string's work")
+    report(f"numerical dissipation {numerical[0]:.3g} and {numerical[1]:.3g} of the string's work")
     assert 0 <= numerical[1] <= numerical[0] / 1.5

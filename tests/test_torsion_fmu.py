@@ -8,6 +8,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from figures import report
 from fmpy import extract
 from fmpy.fmi1 import FMICallException
 
@@ -66,7 +67,7 @@ def test_libcosim_matches_fmpy_with_torsion_and_friction(tmp_path):
         assert execution.step(1)
         rows.append(observer.last_real_values(index, [vr[name] for name in outputs]))
     difference = np.max(np.abs(np.array(rows) - fmpy_rows), axis=0) / np.max(np.abs(fmpy_rows), axis=0)
-    print("libcosim vs fmpy with torsion, max relative difference:", dict(zip(outputs, difference)))
+    report("libcosim vs fmpy with torsion, max relative difference:", dict(zip(outputs, difference)))
     assert np.all(difference <= 1e-9)
 
 

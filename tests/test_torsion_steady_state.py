@@ -9,6 +9,7 @@ import dataclasses
 import math
 
 import numpy as np
+from figures import report
 from scipy.integrate import solve_ivp
 
 from estimators.well import SideFriction
@@ -55,7 +56,7 @@ def test_without_friction_the_top_torque_is_the_torque_on_bit_plus_the_damping(f
                   for s in well.sections)
     top, bit, tob = rows["top_torque"], rows["bit_torque"], rows["torque_on_bit"]
     law = law_torque(well, rows["bit_velocity"], rows["bit_angular_velocity"])
-    print(f"top torque {top[-1]:.10g} N m = torque on bit {tob[-1]:.10g} + damping {damping:.10g}: "
+    report(f"top torque {top[-1]:.10g} N m = torque on bit {tob[-1]:.10g} + damping {damping:.10g}: "
           f"max relative misfit {np.max(np.abs(top - tob - damping)) / top[-1]:.2e}; "
           f"law {np.max(np.abs(tob - law)) / tob[-1]:.2e}")
     np.testing.assert_allclose(top, tob + damping, rtol=1e-11)
@@ -131,7 +132,7 @@ def friction_misfits(fmu_dir, well, cells: int) -> tuple[float, ...]:
     fmu_wall_torque = tau[0] - tau - damping_above
     profile = (float(np.max(np.abs(fmu_wall_axial - wall[0])) / abs(axial)),
                float(np.max(np.abs(fmu_wall_torque - wall[1])) / abs(torque)))
-    print(f"{cells} cells: v = {v:.6g} m/s, bit speed {omega:.6g} rad/s; axial wall force {fmu_axial:.6g} N vs "
+    report(f"{cells} cells: v = {v:.6g} m/s, bit speed {omega:.6g} rad/s; axial wall force {fmu_axial:.6g} N vs "
           f"{axial:.6g} N ({fmu_axial / axial - 1:+.2e}); wall torque {fmu_torque:.6g} N m vs {torque:.6g} N m "
           f"({fmu_torque / torque - 1:+.2e}); along the string, at most {profile[0]:.2e} and {profile[1]:.2e}")
     return fmu_axial / axial - 1, fmu_torque / torque - 1, torque, *profile

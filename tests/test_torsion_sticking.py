@@ -10,6 +10,7 @@ import dataclasses
 import math
 
 import numpy as np
+from figures import report
 from scipy.integrate import solve_ivp
 
 from estimators.well import SideFriction
@@ -38,7 +39,7 @@ def test_the_bit_sticks_until_the_string_torque_reaches_its_static_limit(fmu_dir
     a, zeta, wf, mu_gamma = 0.1, 0.6, 71280.0, well.bit.mu_gamma
     limit = 0.5 * mu_gamma * a * wf + 0.5 * a / zeta * (weight[k - 1] - wf)
     rise = np.max(np.abs(np.diff(torque[:k])))  # the string's torque grows this much per step
-    print(f"the bit breaks away at {rows['t'][k]:.4f} s under {weight[k - 1]:.6g} N: string torque "
+    report(f"the bit breaks away at {rows['t'][k]:.4f} s under {weight[k - 1]:.6g} N: string torque "
           f"{torque[k - 1]:.6g} N m, static limit {limit:.6g} N m ({torque[k - 1] / limit - 1:+.2e}), "
           f"rise per step {rise:.3g} N m")
     assert abs(torque[k - 1] - limit) <= 2 * rise
@@ -81,7 +82,7 @@ def test_a_string_held_by_the_wall_keeps_its_load_and_lifts_off_at_the_pick_up_l
     rest_bit_force = TOP_FORCE + well.gravity_load(well.length)[0]
     mobilized = pick_up_load(well, well.friction.static, rest_bit_force)
     lift_off = pick_up_load(well, well.friction.static, -well.bha_weight())  # weight on bit 0
-    print(f"the pull reaches the bit at {mobilized:.6g} N and lifts it off at {lift_off:.6g} N "
+    report(f"the pull reaches the bit at {mobilized:.6g} N and lifts it off at {lift_off:.6g} N "
           f"(without friction {pick_up_load(well, 0.0, -well.bha_weight()):.6g} N)")
     errors = []
     for cells in (200, 800):
@@ -93,7 +94,7 @@ def test_a_string_held_by_the_wall_keeps_its_load_and_lifts_off_at_the_pick_up_l
         assert 0 < moves < off and np.all(rows["bit_velocity"][:off] == 0.0)
         assert np.max(np.abs(weight[inside] - weight[0])) <= 1e-9 * weight[0]  # at rest to round-off
         errors.append((force[moves] / mobilized - 1, force[off - 1] / lift_off - 1))
-        print(f"{cells} cells: the weight on bit first moves at {force[moves]:.6g} N ({errors[-1][0]:+.2e}); "
+        report(f"{cells} cells: the weight on bit first moves at {force[moves]:.6g} N ({errors[-1][0]:+.2e}); "
               f"lift-off at {force[off - 1]:.6g} N ({errors[-1][1]:+.2e})")
     # The held zone's front and the lift-off converge at first order in dx: each error falls at least
     # 3 times from 200 to 800 cells (4 times at first order).
@@ -120,6 +121,6 @@ def test_without_torsion_the_wall_holds_the_axial_string_until_the_mobilization_
         inside = force > rest + 0.5 * (mobilized - rest)
         assert moves > 0 and np.all(velocity[inside] == 0.0)
         errors.append(force[moves] / mobilized - 1)
-        print(f"{cells} cells: the bit first moves at {force[moves]:.6g} N, predicted {mobilized:.6g} N "
+        report(f"{cells} cells: the bit first moves at {force[moves]:.6g} N, predicted {mobilized:.6g} N "
               f"({errors[-1]:+.2e})")
     assert abs(errors[1]) <= abs(errors[0]) / 3 and abs(errors[1]) <= 1e-2

@@ -7,6 +7,7 @@ import dataclasses
 import math
 
 import numpy as np
+from figures import report
 from scipy.signal import find_peaks
 
 from estimators.well import Bha
@@ -39,7 +40,7 @@ def test_a_speed_pulse_reaches_the_bit_after_the_torsional_travel_time(fmu_dir):
     # The BHA's inertia on the collars' impedance delays the bit by about tau = I_b / Zt (a first-order
     # lag, 2 Zt / (Zt + s I_b)) and its reflection by about 2 tau ((Zt - s I_b) / (Zt + s I_b)).
     lag = BHA_INERTIA / collar_impedance
-    print(f"torsional travel time {travel:.6f} s (FMU {reported:.6f} s); pulse arrival {arrival:.6f} s, "
+    report(f"torsional travel time {travel:.6f} s (FMU {reported:.6f} s); pulse arrival {arrival:.6f} s, "
           f"lag of the BHA {lag:.2e} s, dt {dt:.2e} s; collar echo {echo:.6f} s vs {500.0 / collar_speed:.6f} s")
     assert reported == travel
     assert abs(arrival - travel) <= lag + 2 * dt
