@@ -36,10 +36,10 @@ def drillcosim(*args: str, cwd: Path = ROOT) -> Outcome:
     return Outcome(done.returncode, done.stdout, done.stderr)
 
 
-def in_process(*args: str) -> Outcome:
-    """``drillcosim ARGS`` run by :func:`cosim.cli.main` in this process (usage errors included)."""
+def in_process(*args: str, cwd: Path | None = None) -> Outcome:
+    """``drillcosim ARGS`` run by :func:`cosim.cli.main` in this process (usage errors included), in ``cwd``."""
     out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+    with contextlib.chdir(cwd or Path.cwd()), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
             code = main(list(args))
         except SystemExit as e:

@@ -1,4 +1,5 @@
-"""The drillcosim command line, end to end (subprocesses, as a user runs it)."""
+"""The drillcosim command line, end to end: each command once in a subprocess, as a user runs it; the
+one-line errors in this process (:func:`cli_harness.in_process`)."""
 
 from __future__ import annotations
 
@@ -6,7 +7,7 @@ import json
 
 import pyarrow.parquet as pq
 import pytest
-from cli_harness import drillcosim
+from cli_harness import drillcosim, in_process
 
 from cosim.run.report import RUN_FILES, TRACKER_FILES
 from cosim.scenarios.loader import load_scenario
@@ -74,7 +75,7 @@ def test_bad_input_gives_one_line_and_a_nonzero_exit(tmp_path, args, fragment):
     data = small_data()
     data["simulation"]["celss"] = 1
     write_scenario(tmp_path / "BAD", data)
-    result = drillcosim(*args, cwd=tmp_path)
+    result = in_process(*args, cwd=tmp_path)
     assert result.returncode != 0
     assert "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1 and fragment in result.stderr
@@ -114,3 +115,13 @@ def test_help_imports_no_numerical_library(words):
             " if m in sys.modules))\n")
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]", result.stdout
+
+
+@pytest.mark.parametrize("command", ["run", "simulate", "sweep", "reconstruct", "estimate", "train-ml", "study",
+                                     "fmu"])
+def test_every_command_starts_as_a_console_command(command):
+    """Each command's front door in a subprocess (the commands that take long run end to end above; the rest of
+    their tests run in this process)."""
+    result = drillcosim(command, "--help")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.startswith(f"usage: drillcosim {command}")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_harness import drillcosim, in_process
+from cli_harness import in_process
 
 from cosim.io.measurements import read_measurements
 from cosim.io.tables import write_csv
@@ -21,7 +21,7 @@ def simulated(tmp_path_factory):
     """A scenario file and its measurement file (2 s, SNR 5 on both top signals), written by the command line."""
     folder = tmp_path_factory.mktemp("reconstruct")
     scenario = write_scenario(folder / "s.toml", small_data(duration=2.0, cells=100))
-    result = drillcosim("simulate", str(scenario), "-o", str(folder / "m.csv"))
+    result = in_process("simulate", str(scenario), "-o", str(folder / "m.csv"))
     assert result.returncode == 0, result.stderr
     return scenario, folder / "m.csv"
 
@@ -35,15 +35,10 @@ def simulated(tmp_path_factory):
     ids=["default wiener", "butterworth", "unfiltered characteristics"],
 )
 def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, tmp_path, options, expected):
-    """The default through the console script, the other options in this process (faster)."""
     scenario, measurements = simulated
     out = tmp_path / "bit.csv"
-    args = ("reconstruct", str(scenario), str(measurements), "-o", str(out), "--kernel-cells", "100", *options)
-    if options:
-        code, stdout, stderr = in_process(*args)
-    else:
-        result = drillcosim(*args)
-        code, stdout, stderr = result.returncode, result.stdout, result.stderr
+    code, stdout, stderr = in_process("reconstruct", str(scenario), str(measurements), "-o", str(out),
+                                      "--kernel-cells", "100", *options)
     assert code == 0, stderr
     assert out.read_text().split("\n", 1)[0] == "t,bit_force,bit_velocity,valid"
     written = np.loadtxt(out, delimiter=",", skiprows=1)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pyarrow.parquet as pq
 import pytest
-from cli_harness import drillcosim
+from cli_harness import in_process
 
 from cosim.batch.executor import Executor
 from cosim.batch.sweep import Parameter, Sweep, load_sweep, run_sweep, sweep_record
@@ -162,7 +162,7 @@ def test_a_directory_with_other_results_is_refused(tmp_path, fmu_path):
 def test_a_bad_output_path_is_one_line_before_any_run(tmp_path):
     write_sweep(tmp_path, 'method = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\n')
     (tmp_path / "file").write_text("")
-    code, _, err = drillcosim("sweep", "sweep.toml", "-o", "file/out", "--workers", "1", cwd=tmp_path)
+    code, _, err = in_process("sweep", "sweep.toml", "-o", "file/out", "--workers", "1", cwd=tmp_path)
     assert code == 1 and err.strip().splitlines() == [
         "drillcosim: error: file/out: cannot write results there: a part of the path is a file, not a directory"]
 
@@ -228,7 +228,7 @@ def test_bad_sweep_files(tmp_path, body, message):
 def test_misspelled_parameter_is_an_error_before_any_run(tmp_path):
     body = 'method = "grid"\n[[parameters]]\nname = "rock.intrinsic_enrgy"\nvalues = [11e6, 57e6]\n'
     write_sweep(tmp_path, body)
-    code, out, err = drillcosim("sweep", "sweep.toml", "-o", "out", "--workers", "1", cwd=tmp_path)
+    code, out, err = in_process("sweep", "sweep.toml", "-o", "out", "--workers", "1", cwd=tmp_path)
     assert code == 1 and len(err.strip().splitlines()) == 1, err
     assert "unknown key 'intrinsic_enrgy'" in err and "rock.intrinsic_enrgy" in err
     assert not (tmp_path / "out" / "runs").exists()
@@ -236,9 +236,9 @@ def test_misspelled_parameter_is_an_error_before_any_run(tmp_path):
 
 def test_resume_after_the_base_scenario_changed_is_refused(tmp_path):
     write_sweep(tmp_path, 'method = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.5, 0.6]\n', 0.5, 50)
-    assert drillcosim("sweep", "sweep.toml", "-o", "out", "--workers", "1", cwd=tmp_path).returncode == 0
+    assert in_process("sweep", "sweep.toml", "-o", "out", "--workers", "1", cwd=tmp_path).returncode == 0
     write_scenario(tmp_path / "base.toml", small_data(0.5, 50, {"bit.friction_weight": 80e3}))
-    code, _, err = drillcosim("sweep", "sweep.toml", "-o", "out", "--workers", "1", "--resume", cwd=tmp_path)
+    code, _, err = in_process("sweep", "sweep.toml", "-o", "out", "--workers", "1", "--resume", cwd=tmp_path)
     assert code == 1 and len(err.strip().splitlines()) == 1, err
     assert "bit.friction_weight" in err and "71280.0 -> 80000.0" in err and "--overwrite" in err
 
