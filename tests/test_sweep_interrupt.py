@@ -1,6 +1,6 @@
 """Ctrl-C and SIGTERM on a running sweep: exit, no worker or temporary file left behind, finished runs kept.
 
-The sweep and its plan: :mod:`sweep_signals`. A stopped sweep waits for nothing but its
+The sweep and its plan: tests/sweep_signals.py. A stopped sweep waits for nothing but its
 own clean-up (its workers are killed, their temporary folder removed): one that waited for
 a running task would write the long runs, which the checks of the finished runs catch.
 How long the exit takes: ``python benchmarks/bench_sweep_interrupt.py``.
