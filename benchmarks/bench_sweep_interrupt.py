@@ -1,7 +1,7 @@
 """Exit time of a stopped sweep: seconds from the signal to the driver and all its workers gone.
 
 The sweep, its plan and the moments the signal comes at: ``tests/sweep_signals.py`` (the
-sweep that ``tests/test_sweep_interrupt.py`` stops). Prints one line per case: who got
+sweep that ``tests/cosim/batch/test_sweep_interrupt.py`` stops). Prints one line per case: who got
 which signals, when, the exit code and the seconds. Target: under 5 s in every case (a
 sweep that waited for its running tasks would take about a minute).
 

@@ -1,4 +1,4 @@
-"""Record the JSV 2019 code's runs that tests/test_jsv2019.py compares our FMU against.
+"""Record the JSV 2019 code's runs that tests/fmu_models/drillstring/test_jsv2019.py compares our FMU against.
 
     python benchmarks/jsv2019_records.py CODE_DIR [--work DIR] [--duration 80] [--cells 1000 2000 4000]
 

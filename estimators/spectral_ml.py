@@ -22,7 +22,7 @@ scaling of the spectrum makes such a gain mean the same on every record
 (docs/decisions.md). The window's main lobe spans +-4 / T around the drive, so records
 must be long enough for it to clear the first mode (0.72-0.80 Hz in the paper's case, a
 1 Hz drive: T >= ~17 s); from there on the features do not depend on the record's length
-or rate (tests/test_ml_training.py). No resampling is needed: the
+or rate (tests/cosim/batch/test_network_training.py). No resampling is needed: the
 features are read at physical frequencies in the signal's units, which the sample rate
 does not change. Which features help is left to cross-validation: the default grid
 searches over :data:`FEATURE_SETS` as well as network sizes, and

@@ -1,5 +1,5 @@
 """Fuzzing of the DrillString FMU (FMI 2), meant to run in a subprocess so that a crash is
-a failed test, not a dead test runner (tests/test_fmu_fuzz.py):
+a failed test, not a dead test runner (tests/fmu_models/test_fuzz.py):
 
     python fmu_fuzz.py states|calls FMU_DIR SEED CASES
 

@@ -15,7 +15,7 @@ to a start, those marked free; the others held. The Fisher information of the da
 2 J^T J (J the Jacobian of the real and imaginary parts of e in the log-parameters: the
 Gauss-Newton Hessian of sum |e|^2); its inverse is the Cramer-Rao bound of the relative errors,
 and with the prior's information diag(1 / sigma_j^2) added, the posterior's (checked against the
-spread over noise draws in tests/test_calibration.py).
+spread over noise draws in tests/estimators/calibration/test_calibration.py).
 """
 
 from __future__ import annotations

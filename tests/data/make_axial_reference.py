@@ -6,7 +6,7 @@ Writes ``axial_reference.npz`` beside this file: the outputs (and the final v, w
 of the axial FMU in the runs of :data:`CASES`. The stored file was recorded from the build
 of main at commit d1871e4, the axial model before the torsion model existed, with the FMU's
 portable math (fmu_math.h; the start values it lacks, of the torsion, left out); the test
-(tests/test_torsion_axial_unchanged.py) requires the current FMU, with torsion off and no
+(tests/fmu_models/drillstring/test_torsion_axial_unchanged.py) requires the current FMU, with torsion off and no
 friction, to reproduce it bit for bit. Re-run it only to re-record on purpose.
 """
 

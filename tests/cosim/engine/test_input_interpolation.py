@@ -1,7 +1,7 @@
 """Input interpolation through the master, on the paper's case (40 s, 1 ms steps).
 
 The sources give their derivatives analytically; the master passes them to the FMU,
-which extrapolates its input over each step (tests/test_fmu_input_derivatives.py has
+which extrapolates its input over each step (tests/fmu_models/drillstring/test_input_derivatives.py has
 the FMU's side and the convergence orders). Reference: the scheme driven by the
 continuous input (one communication step per internal step, the input of each step its
 value at the step's end, ``lookahead_run``), so that the difference is the input error

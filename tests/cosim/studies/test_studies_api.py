@@ -7,12 +7,12 @@ import ast
 from pathlib import Path
 
 import pytest
+from repo_paths import ROOT
 
 from cosim.batch.executor import Executor
 from cosim.io.output_dir import OutputError
 from cosim.studies.table3_rocks import FILES, run_table3
 
-ROOT = Path(__file__).resolve().parents[1]
 LIBRARY = [p for package in ("cosim", "estimators", "fmu_models") for p in (ROOT / package).rglob("*.py")
            if "cli" not in p.relative_to(ROOT).parts]
 

@@ -10,14 +10,13 @@ from __future__ import annotations
 
 import importlib.util
 import math
-from pathlib import Path
 
 import jsv2019
 import numpy as np
 import pytest
 from figures import report
+from repo_paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 CELLS = (1000, 2000, 4000)
 RPMS = (20, 60)
 

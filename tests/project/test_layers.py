@@ -31,8 +31,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
+from repo_paths import ROOT
 
 #: Package (dotted prefix) -> its layer's rank; a module takes the rank of its longest matching prefix.
 LAYERS = {

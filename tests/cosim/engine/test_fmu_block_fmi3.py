@@ -1,7 +1,7 @@
 """FMI 3.0 FMUs in the master (fmpy's FMU3Slave): the same block interface, pooling, fast
 path and error reporting as FMI 2.0; the project's FMI 3 FMU gives the FMI 2 run (held
 inputs: FMI 3.0 co-simulation has no input derivatives) to round-off. Error reporting:
-tests/test_cosim_fmu.py, for both versions."""
+tests/cosim/engine/test_fmu_block.py, for both versions."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """``drillcosim train-ml`` and ``drillcosim estimate ml``: round trip, JSON fields, one-line errors.
 
 A tiny training set (16 runs of 8 s at 200 cells, "quick" grid, 2 folds): this checks
-the plumbing, not the accuracy (tests/test_ml_training.py does that), so its model is written
+the plumbing, not the accuracy (tests/cosim/batch/test_network_training.py does that), so its model is written
 with ``--force`` (its CV R^2 is below cosim.batch.network_training.MIN_CV_R2).
 """
 

@@ -5,10 +5,10 @@ simulate command writes gain the top's rotation."""
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from repo_paths import ROOT
 
 from cosim.io.measurements import read_measurements
 from cosim.io.tables import write_csv
@@ -97,7 +97,7 @@ def test_simulate_with_torsion_records_and_measures_the_rotation(tmp_path):
     for name in measured:
         np.testing.assert_allclose(read[name], measured[name], rtol=1e-12)
     figures = result.summary()
-    documented = (Path(__file__).resolve().parents[1] / "docs" / "outputs.md").read_text()
+    documented = (ROOT / "docs" / "outputs.md").read_text()
     assert [k for k in figures if f"`{k}`" not in documented] == []
     assert [k for k in result.signals if f"`{k}`" not in documented and k != "t"] == []
     assert 0.9 < figures["bit_speed_ratio_min"][0] <= figures["bit_speed_ratio_max"][0] < 1.1  # no stick-slip

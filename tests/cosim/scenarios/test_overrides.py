@@ -11,9 +11,9 @@ import copy
 import re
 import tomllib
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
+from repo_paths import ROOT
 
 from cosim.scenarios import estimators as estimator_schema
 from cosim.scenarios.loader import (
@@ -210,7 +210,7 @@ def test_an_unknown_rock_name_is_refused_by_an_override_as_in_a_file():
 def documented_names() -> set[str]:
     """The names docs/scenarios.md's tables document: keys (``bha.mass`` as ``mass``), kinds, estimator tables (not
     the default values they quote)."""
-    text = (Path(__file__).resolve().parents[1] / "docs" / "scenarios.md").read_text()
+    text = (ROOT / "docs" / "scenarios.md").read_text()
     cells = [cell for line in text.splitlines() if line.startswith("| `") for cell in line.split("|")[1:3]]
     tokens = [token for cell in cells for token in re.findall(r"(?<!default )`([^`]+)`", cell)]
     return {token.strip("[]").rsplit(".", 1)[-1] for token in tokens if re.fullmatch(r"\[?[a-z_][a-z_0-9.]*\]?", token)}

@@ -12,8 +12,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from repo_paths import TESTS
 
-WORKER = Path(__file__).resolve().parent / "fmu_fuzz.py"
+WORKER = TESTS / "fmu_fuzz.py"
 STATE_CASES, CALL_CASES = 4000, 3000
 TIMEOUT = 900  # s; the normal cases take seconds (a hang is a failure too)
 

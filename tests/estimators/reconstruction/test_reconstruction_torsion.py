@@ -15,6 +15,7 @@ import fmpy
 import numpy as np
 import pytest
 from figures import report
+from repo_paths import ROOT
 
 from estimators.reconstruction import BitReconstructor, reconstruct_bit
 from estimators.reconstruction.quality import reconstruction_quality
@@ -164,12 +165,11 @@ def test_the_streaming_block_reconstructs_the_rotation_in_the_main_job(tmp_path)
     """A torsion scenario without friction (the stick-slip one's well, 12 rad/s, no [friction], 1 ms) with
     [estimators.streaming]: the block streams the four bit signals, and the summary's severity of the streamed
     bit angular velocity is the true one's within 5 % (a steady string, severity about 0.15)."""
-    from pathlib import Path
 
     from cosim.run.simulation import simulate
     from cosim.scenarios.loader import load_scenario
 
-    text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
+    text = (ROOT / "cosim" / "scenarios" / "stick_slip.toml").read_text()
     head, _, rest = text.partition("[friction]")
     text = head + rest[rest.index("[simulation]"):]
     text = (text.replace("duration = 110.0", "duration = 34.0").replace("step = 1.0e-2", "step = 1.0e-3")

@@ -8,8 +8,8 @@ import sys
 from pathlib import Path
 
 import pyarrow.parquet as pq
+from repo_paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 #: The snippet's figures -> shorter ones (the same code, a fast run).
 SHORTER = {'"simulation.duration": 5.0': '"simulation.duration": 0.1', "samples=20": "samples=2"}
 

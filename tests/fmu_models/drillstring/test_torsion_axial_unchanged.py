@@ -4,16 +4,13 @@ model existed (tests/data/axial_reference.npz, made by tests/data/make_axial_ref
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from data.make_axial_reference import CASES
+from repo_paths import DATA
 
 from fmu_harness import OUTPUTS, open_slave, run, state_profiles, three_section_well
 from scenario_helpers import paper_well
-
-DATA = Path(__file__).resolve().parent / "data"
 
 
 @pytest.fixture(scope="module")

@@ -8,9 +8,9 @@ from __future__ import annotations
 import re
 import tomllib
 from html import unescape
-from pathlib import Path
 
 import pytest
+from repo_paths import ROOT
 
 from fmu_harness import open_slave
 from fmu_models.build import FMI_VERSIONS
@@ -19,7 +19,6 @@ from fmu_models.drillstring.limits import CAPABILITIES, capabilities, limits, pr
 from fmu_models.drillstring.variables import CFL_WARNING, VARIABLES
 from fmu_models.generate import DESCRIPTION
 
-ROOT = Path(__file__).resolve().parents[1]
 NAMES = {v.name for v in VARIABLES}
 
 

@@ -8,11 +8,10 @@ section's radius, the smaller taken: the stricter check).
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from figures import report
+from repo_paths import ROOT
 
 from cosim.scenarios.loader import load_scenario
 from estimators.reconstruction import reconstruct_bit
@@ -95,7 +94,7 @@ def test_the_main_jobs_summary_gives_the_stick_slip_severity_and_the_record_reco
     from estimators.metrics import stick_slip_severity
     from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 
-    text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
+    text = (ROOT / "cosim" / "scenarios" / "stick_slip.toml").read_text()
     path = tmp_path / "s.toml"
     path.write_text(text.replace("duration = 110.0", "duration = 40.0") + '\n[estimators.record]\nsmoother = "none"\n')
     result = simulate(load_scenario(path))

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from fmpy import read_model_description, simulate_fmu
 from lxml import etree
+from repo_paths import ROOT
 
 from cosim.run.plant import default_fmu, default_start_values
 from fmu_models.build import HEADER_NAME, fmi_headers_dir, validate_fmu_file
@@ -100,7 +101,7 @@ def test_fmu_documents_its_variables_limits_and_licence(fmi_version):
     with zipfile.ZipFile(default_fmu(fmi_version=fmi_version)) as fmu:
         page = fmu.read("documentation/index.html").decode()
         licence = fmu.read("documentation/licenses/license.txt").decode()
-    root = Path(__file__).resolve().parents[1]
+    root = ROOT
     assert licence == (root / "LICENSE").read_text()
     assert "BSD 2-Clause License" in licence
     md = read_model_description(str(default_fmu(fmi_version=fmi_version)))
@@ -165,10 +166,9 @@ def test_fmu_holds_binary_and_compilable_sources(fmu_path, tmp_path):
 
 
 def test_readme_variables_table_is_current():
-    from pathlib import Path
 
     from tools.readme_table import BEGIN, END, variables_table
 
-    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = (ROOT / "README.md").read_text()
     block = readme.split(BEGIN, 1)[1].split(END, 1)[0]
     assert block.strip() == variables_table().strip(), "regenerate with: python -m tools.readme_table README.md"

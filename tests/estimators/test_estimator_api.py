@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from repo_paths import ROOT
 from sklearn.base import BaseEstimator, clone
 
 import estimators
@@ -16,8 +17,6 @@ from cosim.run.blocks.rock_tracking import IntrinsicEnergyTracker
 from estimators.online import OnlineEstimator
 from estimators.reconstruction.noise import TopNoise
 from scenario_helpers import paper_well
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def _is_module(name: str) -> bool:

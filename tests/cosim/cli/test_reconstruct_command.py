@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from cli_harness import in_process
+from repo_paths import ROOT
 
 from cosim.io.measurements import read_measurements
 from cosim.io.tables import write_csv
@@ -102,7 +101,7 @@ def test_reconstruct_with_torsion_and_friction_writes_the_mask_and_the_severity(
     from estimators.metrics import stick_slip_severity
 
     scenario = tmp_path / "s.toml"
-    text = (Path(__file__).parents[1] / "cosim" / "scenarios" / "stick_slip.toml").read_text()
+    text = (ROOT / "cosim" / "scenarios" / "stick_slip.toml").read_text()
     scenario.write_text(text.replace("duration = 110.0", "duration = 30.0"))
     code, _, err = in_process("simulate", str(scenario), "-o", str(tmp_path / "m.csv"))
     assert code == 0, err

@@ -6,14 +6,13 @@ from __future__ import annotations
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from repo_paths import ROOT
 
 from cosim.scenarios.estimators import SCHEMA as ESTIMATORS
 from cosim.scenarios.loader import CHANGE, INPUT_KINDS, SCHEMA, SECTION
 
-ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 
 

@@ -33,13 +33,13 @@ from pathlib import Path
 
 import pytest
 from cli_harness import in_process
+from repo_paths import ROOT
 
 from cosim.cli import TRACEBACK, parser
 from cosim.scenarios.loader import parse_scenario
 from cosim.studies.table4_user import calibration_scenario
 from scenario_helpers import small_data, write_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 #: Input placeholders and example file names -> the file of :class:`Files` they stand for (made on first use).

@@ -46,7 +46,7 @@ def test_recorded_bit_signals_use_both_balances(torsion_files):
     joint = _estimate(str(scenario), str(measurements), "--bit-signals", "recorded")
     axial = _estimate(str(scenario), str(measurements), "--bit-signals", "recorded", "--balances", "axial")
     report(joint, axial)
-    # noise-free at 250 cells (tests/test_joint_direct.py): the joint fit no further off than the axial one
+    # noise-free at 250 cells (tests/estimators/test_joint_direct.py): the joint fit no further off than the axial one
     assert abs(joint["intrinsic_energy_mpa"] / 57.0 - 1) <= abs(axial["intrinsic_energy_mpa"] / 57.0 - 1) + 1e-3
     assert joint["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.03)
     assert joint["friction_weight"] == pytest.approx(71280.0, rel=0.01)

@@ -16,12 +16,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import read_model_description
+from repo_paths import TESTS
 
 from cosim.run.plant import default_fmu
 from fmu_models.build import PACKAGE_DIR, fmi_headers_dir
 from fmu_models.generate import SOURCE_FILES
 
-HOST = Path(__file__).resolve().parent / "fmu_host.c"
+HOST = TESTS / "fmu_host.c"
 STRICT = ["-std=c99", "-pedantic-errors", "-Wall", "-Wextra", "-Werror", "-fPIC"]
 #: The ISO C library functions the FMU may call (glibc's fortified __*_chk variants count as their function).
 C_LIBRARY = {"calloc", "malloc", "free", "memcpy", "memmove", "memset", "memcmp", "snprintf", "vsnprintf",

@@ -14,6 +14,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 from cli_harness import in_process
+from repo_paths import ROOT
 
 from cosim.batch.executor import Executor
 from cosim.batch.sweep import Parameter, Sweep, load_sweep, run_sweep, sweep_record
@@ -23,7 +24,6 @@ from cosim.scenarios.schema import SchemaError
 from cosim.scenarios.toml_writer import dumps
 from scenario_helpers import small_data, small_scenario, write_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
 #: Columns that differ between identical runs.
 TIMING = ("elapsed",)
 
