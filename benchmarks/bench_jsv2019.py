@@ -20,7 +20,8 @@ from pathlib import Path
 
 from fmpy import extract
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+# the tests' helpers, and the repository before them: tests/ holds folders named like its packages
+sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "tests")]
 
 import jsv2019  # noqa: E402
 

@@ -39,3 +39,28 @@ def pytest_terminal_summary(terminalreporter, config):
     terminalreporter.section("figures")
     for test, line in figures.LINES:
         terminalreporter.write_line(f"{test}: {line}")
+
+
+@pytest.fixture(scope="session")
+def small_ml_model(tmp_path_factory, fmu_path) -> dict[str, Path]:
+    """The one network the tests share, trained once per test process by ``drillcosim train-ml``: 16 runs of
+    the small scenario (8 s, 200 cells), the "quick" grid, 2 folds, written with ``--force`` (its CV R^2 is
+    below the command's floor: it checks plumbing, not accuracy). Keys: scenario, model (its training
+    sweep beside it, ``small.joblib.training``)."""
+    import warnings
+
+    from sklearn.exceptions import ConvergenceWarning
+
+    from cosim.cli import main
+    from scenario_helpers import small_data, write_scenario
+
+    folder = tmp_path_factory.mktemp("small-ml-model")
+    scenario = write_scenario(folder / "small.toml", small_data(8.0, 200))
+    model = folder / "models" / "small.joblib"
+    model.parent.mkdir()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        code = main(["train-ml", str(scenario), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
+                     "--cv", "2", "--force"])
+    assert code == 0, "train-ml of the shared model failed"
+    return {"scenario": scenario, "model": model}

@@ -25,7 +25,9 @@ import struct
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+# the helpers beside this file, and the repository: tests/ holds folders named like its packages
+# (tests/cosim/...), which would otherwise be imported as namespace packages in their place
+sys.path[:0] = [str(Path(__file__).resolve().parent), str(Path(__file__).resolve().parents[1])]
 
 from fmpy import read_model_description  # noqa: E402
 

@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+# the tests' helpers, and the repository before them: tests/ holds folders named like its packages
+sys.path[:0] = [str(Path(__file__).resolve().parents[2]), str(Path(__file__).resolve().parents[1])]
 
 from fmu_harness import OUTPUTS, open_slave, run, state_profiles, three_section_well, well_start_values  # noqa: E402
 

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from figures import report
 from repo_paths import TESTS
 
 WORKER = TESTS / "fmu_fuzz.py"
@@ -27,20 +28,20 @@ def fuzz(mode: str, fmu_dir: Path, seed: int, cases: int) -> dict:
 
 
 def check_states(fmu_dir: Path, seed: int, cases: int) -> None:
-    report = fuzz("states", fmu_dir, seed, cases)
-    report(f"seed {seed}: {report['counts']}")
-    assert report["violations"] == []
-    counts = report["counts"]
+    outcome = fuzz("states", fmu_dir, seed, cases)
+    report(f"seed {seed}: {outcome['counts']}")
+    assert outcome["violations"] == []
+    counts = outcome["counts"]
     assert sum(counts.values()) == cases
     # both branches were exercised: corrupted states refused, and valid ones restored and stepped
     assert counts.get("refused", 0) > cases / 2 and counts.get("accepted and stepped", 0) > 0
 
 
 def check_calls(fmu_dir: Path, seed: int, cases: int) -> None:
-    report = fuzz("calls", fmu_dir, seed, cases)
-    report(f"seed {seed}: {report['counts']}")
-    assert report["violations"] == []
-    counts = report["counts"]
+    outcome = fuzz("calls", fmu_dir, seed, cases)
+    report(f"seed {seed}: {outcome['counts']}")
+    assert outcome["violations"] == []
+    counts = outcome["counts"]
     assert counts.get("op_step ok", 0) > cases / 20 and counts.get("op_step refused", 0) > 0
 
 

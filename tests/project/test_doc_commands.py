@@ -53,7 +53,8 @@ INPUTS = {
 #: Commands whose inputs differ (a file of :class:`Files`, or an embedded scenario's name): the friction fit
 #: needs an off-bottom record of a well with side friction.
 CONTEXT = {("estimate", "friction"): {"SCENARIO": "off_bottom", "MEASUREMENTS": "off_bottom_record",
-                                      "m.csv": "off_bottom_record"}}
+                                      "m.csv": "off_bottom_record"},
+           ("estimate", "ml"): {"SCENARIO": "network_scenario", "m.csv": "network_record"}}
 #: Output placeholders (the value of an OUTPUTS option) -> the name written in the command's directory.
 OUTPUT_NAMES = {"DIR": "out", "FILE": "out.csv", "MODEL": "model.joblib"}
 OUTPUTS = ("-o", "--output", "--swd-out")
@@ -72,12 +73,13 @@ IN_PROCESS = ("--workers", "1")
 class Files:
     """The files the placeholders stand for, each made on first use, from the ones before it: the scenario
     (the paper's well in sandstone, 4 s, 100 cells, SNR 5 sensors, no estimators); its measurement file and
-    SWD record (``simulate``); the calibration record of its well (the PRBS drive, ``simulate``); a network
-    trained on it (``train-ml``); a sweep of it; the off-bottom record (``simulate off_bottom``, 30 s); the
-    FMI 2.0 and 3.0 FMUs (``fmu build``)."""
+    SWD record (``simulate``); the calibration record of its well (the PRBS drive, ``simulate``); the tests'
+    shared network (conftest.small_ml_model), its scenario and a record of it (``estimate ml``); a sweep;
+    the off-bottom record (``simulate off_bottom``, 30 s); the FMI 2.0 and 3.0 FMUs (``fmu build``)."""
 
-    def __init__(self, root: Path) -> None:
+    def __init__(self, root: Path, network: dict[str, Path]) -> None:
         self.root = root
+        self.network = network
 
     def _run(self, *args: str) -> None:
         result = in_process(*args)
@@ -104,10 +106,18 @@ class Files:
         self._run("simulate", str(write_scenario(self.root / "prbs.toml", scenario.data)), "-o", str(path))
         return str(path)
 
-    @cached_property
+    @property
     def model(self) -> str:
-        path = self.root / "model.joblib"
-        self._run("train-ml", self.scenario, "-n", VALUES["RUNS"], "-o", str(path), *IN_PROCESS)
+        return str(self.network["model"])
+
+    @property
+    def network_scenario(self) -> str:
+        return str(self.network["scenario"])
+
+    @cached_property
+    def network_record(self) -> str:
+        path = self.root / "network.csv"
+        self._run("simulate", self.network_scenario, "-o", str(path))
         return str(path)
 
     @cached_property
@@ -348,8 +358,8 @@ def test_the_documents_show_commands():
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory) -> Files:
-    return Files(tmp_path_factory.mktemp("doc_files"))
+def files(tmp_path_factory, small_ml_model) -> Files:
+    return Files(tmp_path_factory.mktemp("doc_files"), small_ml_model)
 
 
 @pytest.mark.parametrize("command", COMMANDS, ids=lambda c: f"{c.where} {c.text[:60]}")

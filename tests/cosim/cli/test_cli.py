@@ -1,5 +1,5 @@
 """The drillcosim command line, end to end: each command once in a subprocess, as a user runs it; the
-one-line errors in this process (:func:`cli_harness.in_process`)."""
+one-line errors in this process (``in_process``, tests/cli_harness.py)."""
 
 from __future__ import annotations
 

@@ -1,8 +1,7 @@
 """``drillcosim train-ml`` and ``drillcosim estimate ml``: round trip, JSON fields, one-line errors.
 
-A tiny training set (16 runs of 8 s at 200 cells, "quick" grid, 2 folds): this checks
-the plumbing, not the accuracy (tests/cosim/batch/test_network_training.py does that), so its model is written
-with ``--force`` (its CV R^2 is below cosim.batch.network_training.MIN_CV_R2).
+The tests' shared network (``small_ml_model`` in tests/conftest.py: 16 runs of 8 s at 200 cells):
+this checks the plumbing, not the accuracy (tests/cosim/batch/test_network_training.py does that).
 """
 
 from __future__ import annotations
@@ -18,16 +17,11 @@ from scenario_helpers import small_data, write_scenario
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory, fmu_path):
+def files(tmp_path_factory, small_ml_model):
+    """The shared network (conftest.small_ml_model), a scenario of another well, a record of the model's own."""
     tmp = tmp_path_factory.mktemp("ml-cli")
-    scenario = write_scenario(tmp / "small.toml", small_data(8.0, 200))
+    scenario, model = small_ml_model["scenario"], small_ml_model["model"]
     other = write_scenario(tmp / "other.toml", small_data(8.0, 200, {"string.mud_density": 1300.0}))
-    model = tmp / "models" / "small.joblib"
-    model.parent.mkdir()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        assert main(["train-ml", str(scenario), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
-                     "--cv", "2", "--force"]) == 0
     measurements = tmp / "sandstone.csv"
     assert main(["simulate", str(scenario), "-o", str(measurements), "--set", "sensors.seed=99"]) == 0
     return {"scenario": scenario, "other": other, "model": model, "measurements": measurements}
