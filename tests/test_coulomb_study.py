@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from cli_harness import in_process
 
-from cosim.studies.coulomb import FILES, SIGNALS
+from cosim.studies.coulomb import FILES, RECONSTRUCTED
 
 
 def check(output, duration: float, cells: int, signals) -> None:
@@ -33,11 +33,11 @@ def check(output, duration: float, cells: int, signals) -> None:
 
 
 def test_coulomb_study_reduced(tmp_path) -> None:
-    check(tmp_path, 6.0, 500, SIGNALS[:2])
+    check(tmp_path, 6.0, 500, RECONSTRUCTED[:2])
     code, _, err = in_process("study", "coulomb", "-o", str(tmp_path), "--duration", "6", "--cells", "500")
     assert code != 0 and "--overwrite" in err
 
 
 @pytest.mark.slow
 def test_coulomb_study(tmp_path) -> None:
-    check(tmp_path, 30.0, 1000, SIGNALS)
+    check(tmp_path, 30.0, 1000, RECONSTRUCTED)

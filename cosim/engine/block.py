@@ -36,6 +36,8 @@ from __future__ import annotations
 from collections.abc import MutableSequence, Sequence
 from dataclasses import dataclass
 
+from cosim.io.signals import unit
+
 
 @dataclass(frozen=True)
 class Port:
@@ -43,6 +45,11 @@ class Port:
 
     name: str
     unit: str = ""
+
+
+def signal_ports(names: Sequence[str]) -> list[Port]:
+    """Ports of the registered signals ``names`` (:mod:`cosim.io.signals`), each in its registered unit."""
+    return [Port(name, unit(name)) for name in names]
 
 
 class Block:

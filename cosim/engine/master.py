@@ -28,6 +28,7 @@ from dataclasses import dataclass
 from tqdm import tqdm
 
 from cosim.engine.block import Block
+from cosim.io.signals import same_unit
 
 #: Runs with at least this many steps show a progress bar by default (when stderr is a terminal).
 PROGRESS_MIN_STEPS = 20_000
@@ -98,7 +99,7 @@ class Master:
         src, out = self._split(c.source)
         dst, inp = self._split(c.target)
         i, j = dst.input_index(inp), src.output_index(out)
-        if dst.inputs[i].unit != src.outputs[j].unit:
+        if not same_unit(dst.inputs[i].unit, src.outputs[j].unit):
             raise ValueError(f"connection {c.source} -> {c.target}: unit '{src.outputs[j].unit}' "
                              f"does not match '{dst.inputs[i].unit}'")
         return dst, i, src, j

@@ -6,7 +6,7 @@ it is converted to s. An undeclared ``t`` is in s; given the well, a sample inte
 
 Optional truth columns ``bit_force,bit_velocity`` (both or neither; written by
 ``drillcosim simulate`` and ``drillcosim run``); with torsion (the paper's section 7.2) the
-top's rotation ``top_torque,top_angular_velocity`` (N m, rad/s) and its truth at the bit
+top's rotation ``top_torque,top_angular_velocity`` (N.m, rad/s) and its truth at the bit
 ``bit_torque,bit_angular_velocity``, each pair both or neither. Other columns are ignored, as
 field files and the main job's ``results.csv`` have them. Time strictly increasing (checked here) and
 uniformly sampled (checked by the reconstruction). Errors name the file, the line and the column.
@@ -22,16 +22,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
 from cosim.io.tables import read_csv_columns
 
 if TYPE_CHECKING:
     from estimators.well import Well
 
-REQUIRED = ("t", "top_force", "top_velocity")
-TRUTH = ("bit_force", "bit_velocity")
+REQUIRED = ("t", *TOP_AXIAL)
+TRUTH = BIT_AXIAL
 #: Optional pairs with torsion: the top's rotation (measured) and the bit's (truth).
-TORSION_TOP = ("top_torque", "top_angular_velocity")
-TORSION_TRUTH = ("bit_torque", "bit_angular_velocity")
+TORSION_TOP = TOP_TORSION
+TORSION_TRUTH = BIT_TORSION
 PAIRS = (TRUTH, TORSION_TOP, TORSION_TRUTH)
 #: The units the time column may declare, in s.
 TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "ns": 1e-9, "min": 60.0, "h": 3600.0}

@@ -215,11 +215,11 @@ def _plot_rock(result: SimulationResult, path: Path) -> None:
     (m/h)."""
     t, s = result.signals["t"], result.signals
     fig, (rock, rop) = _figure(2)
-    rock.plot(t, MPA * s["rock_intrinsic_energy"], lw=1.5, color="k", label="true")
+    rock.plot(t, MPA * s["intrinsic_energy"], lw=1.5, color="k", label="true")
     for name, (color, label) in _ONLINE_EPS_LINES.items():
         if name in result.streamed:
             rock.plot(t, MPA * result.streamed[name], lw=0.9, color=color, label=f"{label}, online")
-    rock.set_ylim(0.0, 1.6 * MPA * float(np.max(s["rock_intrinsic_energy"])))  # the tracker's start can swing far
+    rock.set_ylim(0.0, 1.6 * MPA * float(np.max(s["intrinsic_energy"])))  # the tracker's start can swing far
     for change in result.scenario.rock_changes:
         for ax in (rock, rop):
             ax.axvline(change.time, color="0.5", ls="--", lw=0.8)

@@ -36,6 +36,15 @@ from cosim.engine.fmu_block import FmuImage, fmu_image
 from cosim.engine.master import Master, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sensor import SensorBlock
+from cosim.io.signals import (
+    BIT_TORSION,
+    RECORDED_AXIAL,
+    RECORDED_DISSIPATION,
+    RECORDED_TORSION,
+    TOP_TORSION,
+    fmu_variables,
+)
+from cosim.io.signals import unit as signal_unit
 from cosim.run.plant import default_fmu, plant_blocks
 from cosim.scenarios.estimators import RecordReconstruction
 from cosim.scenarios.loader import TOP_SIGNALS, TORSION_SENSED, Scenario, parse_scenario
@@ -45,35 +54,14 @@ from estimators.reconstruction.noise import TopNoise
 from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 from estimators.reconstruction.streaming import StreamingReconstructor
 
-#: Recorded signal -> FMU output.
-FMU_OUTPUTS = {
-    "top_force": "top_force_applied",
-    "top_velocity": "top_velocity",
-    "bit_force": "bit_force",
-    "bit_velocity": "bit_velocity",
-    "weight_on_bit": "weight_on_bit",
-    "depth_of_cut": "depth_of_cut",
-    "kinetic_energy": "string_kinetic_energy",
-    "strain_energy": "string_strain_energy",
-}
-#: Recorded as well with torsion (section 7.2): the top signals of the rotation (measured at the top
-#: like the axial ones, noise-free), the bit's, and the bit law's.
-TORSION_OUTPUTS = {
-    "top_torque": "top_torque",
-    "top_angular_velocity": "top_angular_velocity",
-    "bit_torque": "bit_torque",
-    "bit_angular_velocity": "bit_angular_velocity",
-    "torque_on_bit": "torque_on_bit",
-    "bit_on_bottom": "bit_on_bottom",
-}
-#: Recorded as well with torsion or side friction: the energies dissipated since the start.
-DISSIPATION_OUTPUTS = {
-    "damping_dissipation": "damping_dissipation",
-    "side_friction_dissipation": "side_friction_dissipation",
-    "bit_dissipation": "bit_dissipation",
-}
+#: Recorded signal -> FMU output (:mod:`cosim.io.signals`): always; with torsion (section 7.2: the top signals
+#: of the rotation, measured at the top like the axial ones, noise-free, the bit's, and the bit law's); with
+#: torsion or side friction (the energies dissipated since the start).
+FMU_OUTPUTS = fmu_variables(RECORDED_AXIAL)
+TORSION_OUTPUTS = fmu_variables(RECORDED_TORSION)
+DISSIPATION_OUTPUTS = fmu_variables(RECORDED_DISSIPATION)
 #: The measurement file's torsion columns with torsion: top (measured) and bit (true).
-TORSION_TOP, TORSION_TRUTH = ("top_torque", "top_angular_velocity"), ("bit_torque", "bit_angular_velocity")
+TORSION_TOP, TORSION_TRUTH = TOP_TORSION, BIT_TORSION
 
 
 def recorded_outputs(scenario: Scenario) -> dict[str, str]:
@@ -82,15 +70,15 @@ def recorded_outputs(scenario: Scenario) -> dict[str, str]:
     return {**FMU_OUTPUTS, **(TORSION_OUTPUTS if scenario.torsion else {}),
             **(DISSIPATION_OUTPUTS if scenario.torsion or friction else {})}
 #: Streamed estimate -> (block output, unit).
-STREAMED = {
-    "bit_force_estimate": ("reconstruction.bit_force_estimate", "N"),
-    "bit_velocity_estimate": ("reconstruction.bit_velocity_estimate", "m/s"),
-    "bit_torque_estimate": ("reconstruction.bit_torque_estimate", "N.m"),
-    "bit_angular_velocity_estimate": ("reconstruction.bit_angular_velocity_estimate", "rad/s"),
-    "intrinsic_energy_estimate": ("tracker.intrinsic_energy_estimate", "Pa"),
-    "network_intrinsic_energy_estimate": ("network.intrinsic_energy_estimate", "Pa"),
-    "network_friction_weight_estimate": ("network.friction_weight_estimate", "N"),
-}
+STREAMED = {name: (output, signal_unit(name)) for name, output in {
+    "bit_force_estimate": "reconstruction.bit_force_estimate",
+    "bit_velocity_estimate": "reconstruction.bit_velocity_estimate",
+    "bit_torque_estimate": "reconstruction.bit_torque_estimate",
+    "bit_angular_velocity_estimate": "reconstruction.bit_angular_velocity_estimate",
+    "intrinsic_energy_estimate": "tracker.intrinsic_energy_estimate",
+    "network_intrinsic_energy_estimate": "network.intrinsic_energy_estimate",
+    "network_friction_weight_estimate": "network.friction_weight_estimate",
+}.items()}
 #: The online eps estimates (streamed): Algorithm 2's tracker and the network.
 ONLINE_EPS = ("intrinsic_energy_estimate", "network_intrinsic_energy_estimate")
 #: An online eps estimate has settled after a formation change once it stays within this of the new rock's.
@@ -230,8 +218,8 @@ class SimulationResult:
             "bit_speed_ratio_max": (float(np.nanmax(ratio)) if np.any(speed > 0) else None, ""),
             "bit_stuck_time": (float(np.sum(step[(omega == 0.0) & (s["bit_on_bottom"] > 0.5)])), "s"),
             "bit_off_bottom_time": (float(np.sum(step[s["bit_on_bottom"] < 0.5])), "s"),
-            "top_torque_mean": (float(np.mean(s["top_torque"])), "N m"),
-            "top_torque_std": (float(np.std(s["top_torque"])), "N m"),
+            "top_torque_mean": (float(np.mean(s["top_torque"])), signal_unit("top_torque")),
+            "top_torque_std": (float(np.std(s["top_torque"])), signal_unit("top_torque")),
             "stick_slip_severity": (_largest(stick_slip_severity(omega, self._severity_samples())), ""),
         }
 
@@ -280,7 +268,7 @@ class SimulationResult:
                                                                              strict=True)]
 
     def _rock_figures(self) -> Figures:
-        true = self.signals["rock_intrinsic_energy"]
+        true = self.signals["intrinsic_energy"]
         return {"intrinsic_energy_true": (float(true[-1]), "Pa"),
                 "intrinsic_energy_true_before_changes": ([float(true[i]) for i, _, _ in self._changes()], "Pa")}
 
@@ -288,7 +276,7 @@ class SimulationResult:
         """An online eps estimate ``name`` against the rock: its last value and error, its value just before each
         formation change, and the time it takes after each change to settle within :data:`SETTLED` of the new
         rock (NaN: never)."""
-        t, true = self.signals["t"], self.signals["rock_intrinsic_energy"]
+        t, true = self.signals["t"], self.signals["intrinsic_energy"]
         changes = self._changes()
         return {
             name: (float(eps[-1]), "Pa"),
@@ -488,7 +476,7 @@ def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
     master, recorder, record_blocks = build_master(scenario, image, a_rms, input_derivatives)
     check_memory(master, scenario, max_memory)
     signals, interpolated = _run(master, recorder, scenario, progress)
-    units = {**recorder.units(), "rock_intrinsic_energy": "Pa"}
+    units = {**recorder.units(), "intrinsic_energy": signal_unit("intrinsic_energy")}
     sampled = point_samples(signals, interpolated)
     streamed = {name: signals.pop(name) for name in STREAMED if name in signals}
     if scenario.estimators.any:
@@ -528,7 +516,7 @@ def _run(master: Master, recorder: Recorder, scenario: Scenario,
     """The recorded signals with the rock's eps, and whether the FMU interpolated its inputs."""
     master.run(scenario.duration, progress=progress)
     signals = recorder.data()
-    signals["rock_intrinsic_energy"] = scenario.rock_source().values(signals["t"])
+    signals["intrinsic_energy"] = scenario.rock_source().values(signals["t"])
     return signals, master.blocks["drillstring"].interpolates_inputs
 
 

@@ -36,6 +36,7 @@ import numpy as np
 
 from cosim.engine import sources
 from cosim.engine.sensor import Sensor
+from cosim.io.signals import TOP_AXIAL, TOP_TORSION, units
 from cosim.io.tables import read_csv_column
 from cosim.scenarios.estimators import EstimatorSettings, estimator_settings, validate_estimators
 from cosim.scenarios.schema import Key, SchemaError, number, validate
@@ -129,9 +130,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "quantization_top_velocity": number("m/s", 0.0, required=False, default=0.0),
         "snr_top_torque": number("", high=1e12, positive=True, required=False),
         "snr_top_angular_velocity": number("", high=1e12, positive=True, required=False),
-        "offset_top_torque": number("N m", required=False, default=0.0),
+        "offset_top_torque": number("N.m", required=False, default=0.0),
         "offset_top_angular_velocity": number("rad/s", required=False, default=0.0),
-        "quantization_top_torque": number("N m", 0.0, required=False, default=0.0),
+        "quantization_top_torque": number("N.m", 0.0, required=False, default=0.0),
         "quantization_top_angular_velocity": number("rad/s", 0.0, required=False, default=0.0),
     },
     "estimators": {},  # sub-tables validated by cosim.scenarios.estimators
@@ -140,10 +141,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "top_drive": {
         "speed": Key("signal", "rad/s"),  # a number, or a table of one of SPEED_KINDS
         "inertia": number("kg m^2", high=1e7, positive=True, required=False, default=TOP_DRIVE_DEFAULTS["inertia"]),
-        "kp": number("N m s/rad", 0.0, 1e9, required=False, default=TOP_DRIVE_DEFAULTS["kp"]),
-        "ki": number("N m/rad", 0.0, 1e9, required=False, default=TOP_DRIVE_DEFAULTS["ki"]),
+        "kp": number("N.m.s/rad", 0.0, 1e9, required=False, default=TOP_DRIVE_DEFAULTS["kp"]),
+        "ki": number("N.m/rad", 0.0, 1e9, required=False, default=TOP_DRIVE_DEFAULTS["ki"]),
         "mode": Key("string", required=False, choices=("pi", "imposed")),
-        "torque_max": number("N m", 0.0, 1e9, required=False),
+        "torque_max": number("N.m", 0.0, 1e9, required=False),
         "power_max": number("W", 0.0, 1e10, required=False),
     },
     # The axial top: the imposed force ([input]) or an imposed hook speed.
@@ -201,11 +202,11 @@ BIT_LAW_DEFAULTS = {"law": "linear", "blades": 4, "contact_stress": 60e6, "wear_
 #: The keys of [bit] that are the bit law's choice and constants, not the well's Bit.
 BIT_LAW_KEYS = tuple(BIT_LAW_DEFAULTS)
 
-#: The measured top signals and their units.
-TOP_SIGNALS = {"top_force": "N", "top_velocity": "m/s"}
+#: The measured top signals and their units (:mod:`cosim.io.signals`).
+TOP_SIGNALS = units(TOP_AXIAL)
 #: The top's rotation (section 7), measured with torsion on; its sensors draw the seeds [seed, 3 + index] (2 is
 #: the geophones').
-TORSION_SENSED = {"top_torque": "N m", "top_angular_velocity": "rad/s"}
+TORSION_SENSED = units(TOP_TORSION)
 
 
 @dataclass(frozen=True)

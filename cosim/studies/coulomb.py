@@ -22,16 +22,18 @@ from pathlib import Path
 import numpy as np
 
 from cosim.io.output_dir import output_dir
+from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
 from cosim.scenarios.loader import Scenario, load_scenario
 from cosim.studies.sizes import COULOMB_CELLS as CELLS
 from cosim.studies.sizes import COULOMB_DURATION as DURATION
 from estimators.reconstruction import BitEstimate, BitReconstructor
 from estimators.reconstruction.quality import reconstruction_quality
 
-#: The bit signals, in the order of the quality figures.
-SIGNALS = ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
-#: The top signals, in the order of :meth:`estimators.reconstruction.BitReconstructor.reconstruct`.
-TOP_SIGNALS = ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
+#: The bit signals the study reconstructs, in the order of the quality figures.
+RECONSTRUCTED = (*BIT_AXIAL, *BIT_TORSION)
+#: The top signals the reconstruction takes, in the order of
+#: :meth:`estimators.reconstruction.BitReconstructor.reconstruct`.
+MEASURED = (*TOP_AXIAL, *TOP_TORSION)
 FILES = ("coulomb.csv", "coulomb.txt", "coulomb_bit_force.png", "coulomb_bit_velocity.png",
          "coulomb_bit_torque.png", "coulomb_bit_angular_velocity.png")
 
@@ -72,13 +74,13 @@ def run_coulomb(output: str | Path, duration: float = DURATION, cells: int = CEL
     well = coulomb_scenario(duration, cells).well
     t = coarse["t"]
     reconstructor = BitReconstructor(well, method="characteristics", smoother=None, torsion=True).fit(t)
-    richardson = {name: 2.0 * fine[name] - coarse[name] for name in (*TOP_SIGNALS, *SIGNALS)}
+    richardson = {name: 2.0 * fine[name] - coarse[name] for name in (*MEASURED, *RECONSTRUCTED)}
 
     def reconstruct(record: dict[str, np.ndarray]) -> BitEstimate:
-        return reconstructor.reconstruct(t, *(record[name] for name in TOP_SIGNALS))
+        return reconstructor.reconstruct(t, *(record[name] for name in MEASURED))
 
-    truth = {name: coarse[name] for name in SIGNALS}
-    reference = {name: richardson[name] for name in SIGNALS}
+    truth = {name: coarse[name] for name in RECONSTRUCTED}
+    reference = {name: richardson[name] for name in RECONSTRUCTED}
     quality = reconstruction_quality(reconstruct(coarse), t, *truth.values())
     estimate = reconstruct(richardson)
     reference_quality = reconstruction_quality(estimate, t, *reference.values())
@@ -86,7 +88,7 @@ def run_coulomb(output: str | Path, duration: float = DURATION, cells: int = CEL
     files = [out / name for name in FILES]
     _write_csv(files[0], t, estimate, truth, reference)
     files[1].write_text(text)
-    for name, path in zip(SIGNALS, files[2:], strict=True):
+    for name, path in zip(RECONSTRUCTED, files[2:], strict=True):
         _plot(t, reference[name], estimate, name, path)
     return CoulombResult(estimate, t, truth, reference, quality, reference_quality, text, files)
 
@@ -95,7 +97,7 @@ def _summary(duration: float, cells: int, estimate: BitEstimate, quality: dict, 
     lines = [f"Coulomb friction, noise-free, {duration:g} s at 1 ms, FMU at {cells} and {2 * cells} cells; "
              f"valid {estimate.valid_fraction:.1%} of the {estimate.t.size} reconstructed samples",
              f"{'signal':<22}{'Q / Q_ac, FMU record':>22}{'Q / Q_ac, Richardson record':>30}"]
-    for name in SIGNALS:
+    for name in RECONSTRUCTED:
         key = name.removeprefix("bit_")
         lines.append(f"{name:<22}{quality[f'q_{key}']:>11.1f} / {quality[f'q_ac_{key}']:<8.1f}"
                      f"{reference[f'q_{key}']:>19.1f} / {reference[f'q_ac_{key}']:<8.1f}")
@@ -107,7 +109,7 @@ def _write_csv(path: Path, t: np.ndarray, estimate: BitEstimate, truth: dict, re
 
     window = np.isin(t, estimate.t)
     columns = {"t": estimate.t}
-    for name in SIGNALS:
+    for name in RECONSTRUCTED:
         columns |= {f"{name}_true": truth[name][window], f"{name}_reference": reference[name][window],
                     f"{name}_estimate": getattr(estimate, name)}
     write_csv(path, columns | {"valid": estimate.valid_mask.astype(float)})

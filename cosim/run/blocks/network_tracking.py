@@ -12,7 +12,8 @@ network refuses a window (outside its training domain); every run starts afresh.
 from __future__ import annotations
 
 from cosim.engine.adapters import OnlineBlock
-from cosim.engine.block import Port
+from cosim.engine.block import signal_ports
+from cosim.io.signals import TOP_AXIAL
 from estimators.well import Well
 
 
@@ -28,8 +29,6 @@ class NetworkTracker(OnlineBlock):
         trained = network(model)
         trained.check_well(well)
         estimator = SlidingSpectralEstimator(trained, step, window, interval).reset()
-        inputs = [Port("top_force", "N"), Port("top_velocity", "m/s")]
-        if trained.torque:
-            inputs.append(Port("top_torque", "N.m"))
+        inputs = signal_ports((*TOP_AXIAL, "top_torque") if trained.torque else TOP_AXIAL)
         super().__init__(name, estimator, inputs,
-                         [Port("intrinsic_energy_estimate", "Pa"), Port("friction_weight_estimate", "N")])
+                         signal_ports(("intrinsic_energy_estimate", "friction_weight_estimate")))

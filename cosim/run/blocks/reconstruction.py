@@ -22,7 +22,8 @@ scenario has ``[estimators.streaming]``.
 from __future__ import annotations
 
 from cosim.engine.adapters import OnlineBlock
-from cosim.engine.block import Port
+from cosim.engine.block import signal_ports
+from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
 from estimators.reconstruction.streaming import StreamingReconstructor
 from estimators.well import Well
 
@@ -37,9 +38,6 @@ class ReconstructionBlock(OnlineBlock):
                  kernel_cells: int = 500, torsion: bool = False) -> None:
         self.reconstructor = StreamingReconstructor(well, step, kernel_cells=kernel_cells, cutoff=cutoff,
                                                     torsion=torsion).reset()
-        inputs = [Port("top_force", "N"), Port("top_velocity", "m/s")]
-        outputs = [Port("bit_force_estimate", "N"), Port("bit_velocity_estimate", "m/s")]
-        if torsion:
-            inputs += [Port("top_torque", "N.m"), Port("top_angular_velocity", "rad/s")]
-            outputs += [Port("bit_torque_estimate", "N.m"), Port("bit_angular_velocity_estimate", "rad/s")]
-        super().__init__(name, self.reconstructor, inputs, outputs)
+        bit = (*BIT_AXIAL, *BIT_TORSION) if torsion else BIT_AXIAL
+        super().__init__(name, self.reconstructor, signal_ports((*TOP_AXIAL, *TOP_TORSION) if torsion else TOP_AXIAL),
+                         signal_ports([f"{name}_estimate" for name in bit]))

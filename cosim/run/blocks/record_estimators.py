@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from cosim.engine.adapters import BatchBlock
-from cosim.engine.block import Port
+from cosim.engine.block import signal_ports
+from cosim.io.signals import TOP_AXIAL, TOP_TORSION
 from cosim.run.geophones import GeophoneArray, window_start
 from estimators.checks import require
 from estimators.pipelines import RockEstimate, estimate_swd
@@ -33,9 +34,9 @@ from estimators.swd import BitPosition, SwdRecord
 from estimators.well import Well
 
 #: The measured top signals the record estimators take.
-TOP_PORTS = (Port("top_force", "N"), Port("top_velocity", "m/s"))
+TOP_PORTS = tuple(signal_ports(TOP_AXIAL))
 #: The top's rotation, which the record reconstruction also takes with torsion.
-TORSION_PORTS = (Port("top_torque", "N.m"), Port("top_angular_velocity", "rad/s"))
+TORSION_PORTS = tuple(signal_ports(TOP_TORSION))
 
 
 def calibration_estimate(name: str, well: Well, options: dict[str, object], period: float | None) -> BatchBlock:
@@ -106,4 +107,4 @@ def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window:
         elapsed = time.perf_counter() - began
         return SwdOutcome(estimate_swd(well, bit, record, reconstruction_time=elapsed), vp, vs)
 
-    return BatchBlock(name, run, (*TOP_PORTS, Port("bit_force", "N")))
+    return BatchBlock(name, run, (*TOP_PORTS, *signal_ports(("bit_force",))))

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 from cosim.engine.adapters import OnlineBlock
-from cosim.engine.block import Port
+from cosim.engine.block import signal_ports
 from estimators.direct import OnlineDirectEstimator
 from estimators.reconstruction.noise import LinearNoise
 from estimators.well import Well
@@ -31,8 +31,8 @@ class IntrinsicEnergyTracker(OnlineBlock):
     def __init__(self, name: str, well: Well, step: float, window: float = 10.0,
                  band: tuple[float, float] = (0.3, 3.0), noise: LinearNoise | None = None) -> None:
         super().__init__(name, OnlineDirectEstimator(well, step, window, band, noise).reset(),
-                         [Port("bit_force_estimate", "N"), Port("bit_velocity_estimate", "m/s")],
-                         [Port("intrinsic_energy_estimate", "Pa")])
+                         signal_ports(("bit_force_estimate", "bit_velocity_estimate")),
+                         signal_ports(("intrinsic_energy_estimate",)))
 
     def update(self, bit_force: float, bit_velocity: float) -> float:
         """eps (Pa) after the streamed estimates' sample; the reconstruction's warm-up (NaN) is skipped."""
