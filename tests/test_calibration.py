@@ -18,9 +18,9 @@ import pytest
 
 from cosim.engine.sensor import Sensor
 from cosim.scenarios.loader import paper_case, paper_rocks
+from cosim.studies.mismatch.user import calibration_scenario
+from cosim.studies.mismatch.wells import perturbed_well
 from cosim.studies.noisy_trials import rock_scenario
-from cosim.studies.table4_user import calibration_scenario
-from cosim.studies.table4_wells import perturbed_well
 from estimators.calibration import WellCalibrator, calibrated_well
 from estimators.calibration.admittance import admittance, well_parameters
 from estimators.calibration.fit import fisher_information, slowest_decay

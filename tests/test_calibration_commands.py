@@ -14,9 +14,9 @@ from cli_harness import in_process as drillcosim
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_case, paper_rocks, parse_scenario
 from cosim.scenarios.schema import SchemaError
-from cosim.studies.table4_user import CALIBRATION_DRIVE, calibration_scenario
-from cosim.studies.table4_wells import perturbed_well
-from cosim.studies.table4_wrong_well import scenario_with_well
+from cosim.studies.mismatch.paper import scenario_with_well
+from cosim.studies.mismatch.user import CALIBRATION_DRIVE, calibration_scenario
+from cosim.studies.mismatch.wells import perturbed_well
 from estimators.reconstruction import BitReconstructor
 from scenario_helpers import small_data, write_scenario
 

@@ -36,7 +36,7 @@ from cli_harness import in_process
 
 from cosim.cli import TRACEBACK, parser
 from cosim.scenarios.loader import parse_scenario
-from cosim.studies.table4_user import calibration_scenario
+from cosim.studies.mismatch.user import calibration_scenario
 from scenario_helpers import small_data, write_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,8 +11,8 @@ import pytest
 
 from cosim.cli import main
 from cosim.scenarios.loader import load_scenario, paper_rocks
-from cosim.studies.table4_wells import perturbed_well
-from cosim.studies.table4_wrong_well import scenario_with_well
+from cosim.studies.mismatch.paper import scenario_with_well
+from cosim.studies.mismatch.wells import perturbed_well
 
 #: Reduced sizes: runs per group (CI; the full size is the paper's 75) and the kernel grid of the reconstruction.
 RUNS = 2
@@ -115,9 +115,9 @@ def test_scenario_with_a_perturbed_well_has_that_well():
 @pytest.fixture
 def no_study_work(monkeypatch):
     """Every study's long work replaced by a failure: what is checked must be checked before it."""
+    import cosim.studies.mismatch.paper as table4
     import cosim.studies.noise_sensitivity as noise
     import cosim.studies.table3_rocks as table3
-    import cosim.studies.table4_wrong_well as table4
 
     def work(*args, **kwargs):
         raise AssertionError("the study's work started")

@@ -48,3 +48,12 @@ def test_table3_from_python(tmp_path):
     assert "kernel_cells 100" in result.text
     with pytest.raises(OutputError, match="holds earlier results"):
         run_table3(tmp_path / "t3", runs=1, options=options, ml_runs=0, executor=Executor(1))
+
+
+def test_the_mismatch_study_is_run_mismatch_of_its_own_package(tmp_path):
+    import cosim.studies
+    from cosim.studies.mismatch import PROTOCOLS, run_mismatch
+
+    assert cosim.studies.run_mismatch is run_mismatch and "run_table4" not in cosim.studies.__all__
+    with pytest.raises(ValueError, match=rf"protocols = \['table4'\]: allowed one or more of {', '.join(PROTOCOLS)}"):
+        run_mismatch(tmp_path, runs=1, ml_runs=0, protocols=("table4",))

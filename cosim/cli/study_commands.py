@@ -157,10 +157,10 @@ def rock_table(args: argparse.Namespace) -> int:
 @action("mismatch", "eps of sandstone with every assumed parameter perturbed by up to 10, 20, 30 per cent "
         "(paper Table 4), in the paper's protocol and the user's (with and without calibration)", _table4_args)
 def mismatch(args: argparse.Namespace) -> int:
-    from cosim.studies.table4_wrong_well import PROTOCOLS, run_table4
+    from cosim.studies.mismatch import PROTOCOLS, run_mismatch
 
     protocols = PROTOCOLS if args.protocol == "both" else (args.protocol,)
-    result = run_table4(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
+    result = run_mismatch(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
                         executor_from_args(args), args.overwrite, progress=sys.stderr.isatty(), protocols=protocols)
     return _report(result)
 

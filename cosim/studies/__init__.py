@@ -3,8 +3,9 @@
 * :mod:`~cosim.studies.noise_sensitivity`: Figures 7-10 (and their torsional analogues),
   :func:`~cosim.studies.noise_sensitivity.run_noise_sensitivity`;
 * :mod:`~cosim.studies.table3_rocks`: Table 3, :func:`~cosim.studies.table3_rocks.run_table3`;
-* :mod:`~cosim.studies.table4_wrong_well`: Table 4, :func:`~cosim.studies.table4_wrong_well.run_table4` (the
-  paper's protocol, and the user's of :mod:`~cosim.studies.table4_user`: with and without calibration);
+* :mod:`~cosim.studies.mismatch`: Table 4, the estimators given a wrong well,
+  :func:`~cosim.studies.mismatch.run_mismatch`
+  (the paper's protocol, and the user's: with and without calibration);
 * :mod:`~cosim.studies.calibration_drives`: the calibration's Cramer-Rao bounds per hook-load drive,
   :func:`~cosim.studies.calibration_drives.run_calibration_drives`;
 * :mod:`~cosim.studies.coulomb`: Figures 13-14 (side friction, section 7.1), :func:`~cosim.studies.coulomb.run_coulomb`;
@@ -28,7 +29,7 @@ from estimators.lazy import lazy_exports
 _EXPORTS = {
     "run_noise_sensitivity": "cosim.studies.noise_sensitivity",
     "run_table3": "cosim.studies.table3_rocks",
-    "run_table4": "cosim.studies.table4_wrong_well",
+    "run_mismatch": "cosim.studies.mismatch",
     "run_calibration_drives": "cosim.studies.calibration_drives",
     "run_coulomb": "cosim.studies.coulomb",
 }

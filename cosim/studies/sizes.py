@@ -15,7 +15,7 @@ TABLE3_SNR = 5.0
 #: Default training size of the network (the paper's 10000 cost about 5x as long; see docs/studies.md).
 ML_RUNS = 2000
 #: Table 4: runs per disturbance and their SNR (the paper's text; its caption says 5), and its protocols:
-#: the paper's (:mod:`cosim.studies.table4_wrong_well`) and the user's (:mod:`cosim.studies.table4_user`).
+#: the paper's (:mod:`cosim.studies.mismatch.paper`) and the user's (:mod:`cosim.studies.mismatch.user`).
 TABLE4_RUNS = 75
 TABLE4_SNR = 10.0
 TABLE4_PROTOCOLS = ("paper", "user")

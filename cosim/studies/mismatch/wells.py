@@ -1,5 +1,6 @@
-"""Table 4's wells, shared by its two protocols (:mod:`cosim.studies.table4_wrong_well`, the paper's, and
-:mod:`cosim.studies.table4_user`): the paper's figures and the perturbed well run k assumes at disturbance d.
+"""The mismatch study's wells (Table 4), shared by its two protocols (:mod:`cosim.studies.mismatch.paper`, the
+paper's, and :mod:`cosim.studies.mismatch.user`): the paper's figures and the perturbed well run k assumes at
+disturbance d.
 
 Every assumed parameter (:data:`PERTURBED`) is multiplied by its own factor 1 + u, u ~ U[-d, d],
 drawn from the generator seeded by (seed, d in %, run): run k assumes the same well in both protocols.

@@ -1,10 +1,10 @@
-"""Table 4 of the paper (section 6.2.4), estimation with a wrong model: :func:`run_table4` (``study mismatch``).
+"""The paper's protocol of the mismatch study (Table 4, section 6.2.4, estimation with a wrong model).
 
 Case: the default scenario drilling sandstone (eps = 57 MPa), simulated once
 noise-free with the TRUE parameters. In each of ``runs`` runs per disturbance d
 (default 10, 20, 30 %), every physical parameter the estimators assume is multiplied
 by its own factor 1 + u, u uniform in [-d, d] (seeded by (seed, d in %, run)):
-:data:`cosim.studies.table4_wells.PERTURBED`, i.e. per section the length, E, rho, A and k; the BHA mass; the
+:data:`cosim.studies.mismatch.wells.PERTURBED`, i.e. per section the length, E, rho, A and k; the BHA mass; the
 bit radius, zeta and omega; every non-zero survey inclination; the mud density.
 (The friction weight is not assumed: Algorithm 2 estimates it in C.) The estimators
 then work as in Table 3 with that well: the reconstruction (kernels fitted per run),
@@ -27,9 +27,8 @@ SNR: the paper's caption of Table 4 says 5, its text says 10; we follow the text
 Files (:data:`FILES`, checked before the first run): ``runs.csv``, ``table4.csv``,
 ``table4.md``, ``table4.png``, ``network.joblib``.
 
-This is the paper's protocol of ``study mismatch``; :func:`run_table4` runs it and, by default,
-the user's protocol (:mod:`cosim.studies.table4_user`: the truth nominal, the estimators' well off,
-with and without calibration), each with its own files in the same directory.
+It is one of the two protocols :func:`cosim.studies.mismatch.run_mismatch` runs (the other:
+:mod:`cosim.studies.mismatch.user`).
 """
 
 from __future__ import annotations
@@ -44,10 +43,9 @@ from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import frozen_options
 from cosim.engine.sensor import Sensor
 from cosim.io.models import network
-from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
-from cosim.studies import table4_user
-from cosim.studies.noisy_trials import Trial, check_sizes, clean_run, run_trials, train_network
+from cosim.studies.mismatch.wells import PAPER_TABLE4, perturbation
+from cosim.studies.noisy_trials import Trial, clean_run, run_trials, train_network
 from cosim.studies.paper_tables import (
     algorithm_cells,
     markdown,
@@ -56,16 +54,11 @@ from cosim.studies.paper_tables import (
     write_runs_csv,
     write_table_csv,
 )
-from cosim.studies.sizes import ML_RUNS
-from cosim.studies.sizes import TABLE4_PROTOCOLS as PROTOCOLS
-from cosim.studies.sizes import TABLE4_RUNS as RUNS
-from cosim.studies.sizes import TABLE4_SNR as SNR
 from cosim.studies.table3_rocks import PaperTable
-from cosim.studies.table4_wells import PAPER_TABLE4, perturbation
 from estimators.well import Well
 
 DISTURBANCES = (0.1, 0.2, 0.3)
-#: The files the paper's protocol writes (the user's: :data:`cosim.studies.table4_user.FILES`).
+#: The files the paper's protocol writes (the user's: :data:`cosim.studies.mismatch.user.FILES`).
 FILES = ("runs.csv", "table4.csv", "table4.md", "table4.png", "network.joblib")
 
 
@@ -160,46 +153,9 @@ def mismatch_table(runs: int, snr: float, options: Mapping[str, object] | None =
     return rows, table
 
 
-@dataclass(frozen=True)
-class MismatchStudy:
-    """``study mismatch``'s outcome: each protocol's rows and table (None if not run), the text, the files."""
-
-    paper: PaperTable | None
-    user: PaperTable | None
-    text: str
-    files: tuple[Path, ...]
-
-
-def run_table4(out_dir: str | Path, runs: int = RUNS, snr: float = SNR, options: Mapping[str, object] | None = None,
-               seed: int = 0, ml_runs: int = ML_RUNS, executor: Executor | None = None, overwrite: bool = False,
-               progress: bool = False, protocols: tuple[str, ...] = PROTOCOLS) -> MismatchStudy:
-    """Table 4 into ``out_dir``: ``runs`` runs per disturbance (:data:`DISTURBANCES`) at ``snr``, in the
-    ``protocols`` of :data:`PROTOCOLS`: "paper" (this module's; the network trained on ``ml_runs`` simulations
-    of the nominal well, 0: no network column) and "user" (:mod:`cosim.studies.table4_user`: one network per d,
-    trained with that well uncertainty); ``options`` the reconstruction's keywords."""
-    check_sizes(runs, snr, ml_runs)
-    unknown = [p for p in protocols if p not in PROTOCOLS]
-    if unknown or not protocols:
-        raise ValueError(f"protocols = {list(protocols)}: allowed one or more of {', '.join(PROTOCOLS)}")
-    files = (FILES if "paper" in protocols else ()) + ((*table4_user.FILES, *table4_user.network_files(DISTURBANCES))
-                                                      if "user" in protocols else ())
-    out = output_dir(out_dir, files, overwrite)
-    executor = executor or Executor()
-    paper = user = None
-    with executor:
-        if "paper" in protocols:
-            paper = _paper_protocol(out, runs, snr, options, seed, ml_runs, executor, progress)
-        if "user" in protocols:
-            rows, table, text, written = table4_user.user_protocol(out, runs, snr, options, seed, ml_runs, executor,
-                                                                   DISTURBANCES, reconstruction_text(options),
-                                                                   progress)
-            user = PaperTable(rows, table, text, tuple(written))
-    done = [p for p in (paper, user) if p is not None]
-    return MismatchStudy(paper, user, "\n".join(p.text for p in done), tuple(f for p in done for f in p.files))
-
-
-def _paper_protocol(out: Path, runs: int, snr: float, options: Mapping[str, object] | None, seed: int, ml_runs: int,
+def paper_protocol(out: Path, runs: int, snr: float, options: Mapping[str, object] | None, seed: int, ml_runs: int,
                     executor: Executor, progress: bool) -> PaperTable:
+    """The paper's protocol into ``out`` (checked by the caller): its rows, table, text and files."""
     network_file = train_network(paper_case(), ml_runs, seed, executor, out)
     rows, table = mismatch_table(runs, snr, options, executor, seed, ml_model=network_file, progress=progress)
     write_runs_csv(out / "runs.csv", rows)

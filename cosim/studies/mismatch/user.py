@@ -1,9 +1,9 @@
-"""Table 4 as a user meets it: the user's protocol of ``study mismatch`` (:func:`user_protocol`).
+"""The user's protocol of the mismatch study (Table 4 as a user meets it): :func:`user_protocol`.
 
 The truth is the nominal well drilling sandstone as in Table 3 (the paper's case, its 1 Hz
 drive, noise at ``snr`` on every signal); the well the estimators are given is off, in run k at
 disturbance d, by the same independent factors 1 + u, u ~ U[-d, d], as in the paper's protocol
-(:func:`cosim.studies.table4_wells.perturbed_well`, the same seeds: run k assumes the same
+(:func:`cosim.studies.mismatch.wells.perturbed_well`, the same seeds: run k assumes the same
 well in both protocols). Each run gives:
 
 * ``swd``, ``direct``: Algorithms 1 and 2 with the given well, as in the paper's protocol;
@@ -39,9 +39,9 @@ import numpy as np
 from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import frozen_options
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
+from cosim.studies.mismatch.wells import PAPER_TABLE4, perturbation
 from cosim.studies.noisy_trials import CalibrationTask, Trial, clean_run, rock_scenario, run_trials, train_network
 from cosim.studies.paper_tables import algorithm_cells, markdown, plot_groups, write_runs_csv, write_table_csv
-from cosim.studies.table4_wells import PAPER_TABLE4, perturbation
 from estimators.well import Rock, Well
 
 #: The PRBS on the hook load of the calibration record (the mean is the study's): 2.5 kN keeps the bit
