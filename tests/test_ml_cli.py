@@ -218,3 +218,20 @@ def test_estimate_ml_warns_of_a_formation_change_in_the_record(files, tmp_path, 
     assert warned["one_rock"] == []
     assert len(warned["change"]) == 1 and "Algorithm 2's segments say eps changes along the record" in \
         warned["change"][0]
+
+
+def test_train_ml_takes_the_intrinsic_energy_range_in_mpa_and_refuses_the_old_name(tmp_path, capsys, monkeypatch):
+    import cosim.batch.network_training
+
+    def stop(scenario, runs, directory, seed, ranges, *args, **kwargs):
+        raise ValueError(f"ranges {ranges.intrinsic_energy}")
+
+    monkeypatch.setattr(cosim.batch.network_training, "train", stop)
+    args = ["train-ml", "default", "-n", "10", "-o", str(tmp_path / "m.joblib"), "--workers", "1"]
+    assert main([*args, "--intrinsic-energy-range", "20", "80"]) == 1
+    assert "ranges (20000000.0, 80000000.0)" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as usage:
+        main([*args, "--eps-range", "20", "80"])
+    assert usage.value.code == 2
+    err = capsys.readouterr().err
+    assert "--eps-range is renamed --intrinsic-energy-range (LOW HIGH, MPa)" in err and len(err.splitlines()) == 1

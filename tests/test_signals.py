@@ -2,18 +2,32 @@
 
 from __future__ import annotations
 
+import ast
+from pathlib import Path
+
 import pytest
 
 from cosim.engine.block import Block, Port
 from cosim.engine.master import Master, connect
 from cosim.engine.sources import Constant
 from cosim.io import measurements
-from cosim.io.signals import SIGNALS, fmi_unit, same_unit, signal, unit
+from cosim.io.signals import (
+    BIT_AXIAL,
+    BIT_TORSION,
+    SIGNALS,
+    TOP_AXIAL,
+    TOP_TORSION,
+    fmi_unit,
+    same_unit,
+    signal,
+    unit,
+)
 from cosim.run.plant import default_fmu
 from cosim.run.simulation import build_master, simulate
 from fmu_models.drillstring.variables import UNITS, VARIABLES
 from scenario_helpers import small_scenario
 
+ROOT = Path(__file__).resolve().parents[1]
 FMU_VARIABLES = {v.name: v for v in VARIABLES}
 
 
@@ -80,3 +94,23 @@ def test_a_torsion_runs_figures_and_columns_are_in_fmi_spelling():
     columns, units = result.columns(), result.column_units()
     assert "intrinsic_energy" in columns and "rock_intrinsic_energy" not in columns
     assert units["intrinsic_energy"] == "Pa" and units["bit_torque"] == "N.m"
+
+
+def _literal_groups(path: Path) -> list[tuple[int, tuple[str, ...]]]:
+    """(line, names) of every tuple, list or set literal in ``path`` made of registered signal names only."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, (ast.Tuple, ast.List, ast.Set)) and len(node.elts) >= 2:
+            names = tuple(e.value for e in node.elts if isinstance(e, ast.Constant) and isinstance(e.value, str))
+            if len(names) == len(node.elts) and all(name in SIGNALS for name in names):
+                found.append((node.lineno, names))
+    return found
+
+
+def test_the_signal_groups_are_spelled_only_in_the_registry():
+    groups = {frozenset(g) for g in (TOP_AXIAL, TOP_TORSION, BIT_AXIAL, BIT_TORSION)}
+    groups |= {a | b for a in groups for b in groups}
+    spelled = [(str(path.relative_to(ROOT)), line, names)
+               for path in sorted((ROOT / "cosim").rglob("*.py")) if path != ROOT / "cosim" / "io" / "signals.py"
+               for line, names in _literal_groups(path) if frozenset(names) in groups]
+    assert spelled == []

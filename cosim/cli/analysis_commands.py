@@ -44,7 +44,8 @@ def reconstruct(args: argparse.Namespace) -> int:
     import numpy as np
 
     from cosim.cli.estimate_output import print_warnings
-    from cosim.io.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, read_measurements
+    from cosim.io.measurements import read_measurements
+    from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_TORSION
     from cosim.io.tables import write_csv
     from cosim.scenarios.loader import load_well
     from estimators.metrics import stick_slip_severity
@@ -62,8 +63,8 @@ def reconstruct(args: argparse.Namespace) -> int:
 
         print("\n".join(report_lines(calibrator, well)))
         well = calibrated
-    torsion = all(name in record for name in TORSION_TOP)
-    twist = {name: record[name] for name in TORSION_TOP} if torsion else {}
+    torsion = all(name in record for name in TOP_TORSION)
+    twist = {name: record[name] for name in TOP_TORSION} if torsion else {}
     try:
         estimate = reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], **options, **twist)
     except ValueError as e:
@@ -86,8 +87,8 @@ def reconstruct(args: argparse.Namespace) -> int:
         truth = record["bit_angular_velocity"][np.isin(record["t"], estimate.t)] if "bit_angular_velocity" in record \
             else None
         print(_severity_text(estimate, samples, args.severity_window, truth))
-    if all(name in record for name in TRUTH):
-        truth = [record[name] for name in TRUTH + (TORSION_TRUTH if all(n in record for n in TORSION_TRUTH) else ())]
+    if all(name in record for name in BIT_AXIAL):
+        truth = [record[name] for name in BIT_AXIAL + (BIT_TORSION if all(n in record for n in BIT_TORSION) else ())]
         q = reconstruction_quality(estimate, record["t"], *truth)
         for signal in ("force", "velocity", "torque", "angular_velocity"):
             if f"q_{signal}" in q:

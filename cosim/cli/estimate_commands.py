@@ -62,18 +62,19 @@ def _bit_estimate(args: argparse.Namespace, linear: bool = False, torsion: bool 
     without the Wiener smoother (Algorithm 2's, :func:`estimators.pipelines.linear_options`); ``torsion``: also
     the bit torque and angular velocity from the file's top_torque,top_angular_velocity (None: when the file
     has them and the well its torsion fields)."""
-    from cosim.io.measurements import TORSION_TOP, read_measurements
+    from cosim.io.measurements import read_measurements
+    from cosim.io.signals import TOP_TORSION
     from cosim.scenarios.loader import load_well
     from estimators.pipelines import linear_options, reconstruct
     from estimators.reconstruction import BitReconstructor
 
     given = load_well(args.scenario)
     record = read_measurements(args.measurements, given)
-    has_top = all(name in record for name in TORSION_TOP)
+    has_top = all(name in record for name in TOP_TORSION)
     if torsion is None:
         torsion = has_top and given.has_torsion
     elif torsion and not has_top:
-        raise ValueError(f"{args.measurements}: the torque balance needs the columns {','.join(TORSION_TOP)} (the "
+        raise ValueError(f"{args.measurements}: the torque balance needs the columns {','.join(TOP_TORSION)} (the "
                          "top's rotation, reconstructed to the bit)")
     options = reconstruction_options(args, given)
     if linear:
@@ -144,15 +145,16 @@ def _recorded_direct(args: argparse.Namespace):
     """Algorithm 2 on the measurement file's own bit columns (``--bit-signals recorded``)."""
     import numpy as np
 
-    from cosim.io.measurements import TORSION_TRUTH, TRUTH, read_measurements
+    from cosim.io.measurements import read_measurements
+    from cosim.io.signals import BIT_AXIAL, BIT_TORSION
     from cosim.io.tables import read_csv_columns
     from cosim.scenarios.loader import load_well
     from estimators.pipelines import estimate_recorded_direct
 
     well = load_well(args.scenario)
     record = read_measurements(args.measurements, well)
-    torsion = all(name in record for name in TORSION_TRUTH)
-    missing = [name for name in TRUTH + (TORSION_TRUTH if args.balances == "joint" else ()) if name not in record]
+    torsion = all(name in record for name in BIT_TORSION)
+    missing = [name for name in BIT_AXIAL + (BIT_TORSION if args.balances == "joint" else ()) if name not in record]
     if missing:
         raise ValueError(f"{args.measurements}: --bit-signals recorded needs the columns {','.join(missing)}")
     with open(args.measurements) as f:
@@ -238,7 +240,8 @@ def friction(args: argparse.Namespace) -> int:
 
     import numpy as np
 
-    from cosim.io.measurements import TORSION_TOP, read_measurements
+    from cosim.io.measurements import read_measurements
+    from cosim.io.signals import TOP_TORSION
     from cosim.scenarios.loader import load_well
     from estimators.friction import FrictionEstimator
     from estimators.pipelines import friction_warnings
@@ -246,8 +249,8 @@ def friction(args: argparse.Namespace) -> int:
 
     well = load_well(args.scenario)
     record = read_measurements(args.measurements, well)
-    if not all(name in record for name in TORSION_TOP):
-        raise ValueError(f"{args.measurements}: estimate friction needs the columns {','.join(TORSION_TOP)}")
+    if not all(name in record for name in TOP_TORSION):
+        raise ValueError(f"{args.measurements}: estimate friction needs the columns {','.join(TOP_TORSION)}")
     t = record["t"]
     window = np.zeros(t.size, dtype=bool)
     for start, end in args.window:

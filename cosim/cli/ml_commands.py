@@ -29,6 +29,15 @@ from cosim.cli.registry import PROG, action, command
 from cosim.cli.run_commands import add_set_argument, scenario_from_args
 
 
+class _Renamed(argparse.Action):
+    """An option that was renamed: a usage error naming the new name (one name per concept: eps is
+    ``intrinsic_energy`` on the command line as in files and scenarios)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: object,
+                 option_string: str | None = None) -> None:
+        parser.error(f"{option_string} is renamed --intrinsic-energy-range (LOW HIGH, MPa)")
+
+
 def _train_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML) of the well, input, record and sensors, or 'default'")
     p.add_argument("-n", "--runs", type=int, required=True, help="simulations in the training sweep")
@@ -36,8 +45,9 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     add_execution_arguments(p)
     add_overwrite_argument(p, "MODEL and the training runs of another sweep in MODEL.training")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling plan and of the sensor seeds")
-    p.add_argument("--eps-range", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
-                   help="intrinsic energy range, MPa (default 5 250, log-uniform)")
+    p.add_argument("--intrinsic-energy-range", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
+                   help="range of the rock's intrinsic specific energy eps, MPa (default 5 250, log-uniform)")
+    p.add_argument("--eps-range", nargs="*", action=_Renamed, help=argparse.SUPPRESS)
     p.add_argument("--friction-range", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
                    help="friction weight range, N (default 0.5 to 1.03 times the scenario's)")
     p.add_argument("--noise-free", action="store_true", help="train on noise-free top signals (default: measured)")
@@ -62,7 +72,8 @@ def train_ml(args: argparse.Namespace) -> int:
     executor = executor_from_args(args)
     scenario = scenario_from_args(args)
     default = default_ranges(scenario)
-    ranges = TrainingRanges(tuple(1e6 * e for e in args.eps_range) if args.eps_range else default.intrinsic_energy,
+    ranges = TrainingRanges(tuple(1e6 * e for e in args.intrinsic_energy_range) if args.intrinsic_energy_range
+                            else default.intrinsic_energy,
                             tuple(args.friction_range) if args.friction_range else default.friction_weight)
     out = output_file(args.output, args.overwrite)
     began = time.perf_counter()

@@ -29,11 +29,8 @@ if TYPE_CHECKING:
     from estimators.well import Well
 
 REQUIRED = ("t", *TOP_AXIAL)
-TRUTH = BIT_AXIAL
-#: Optional pairs with torsion: the top's rotation (measured) and the bit's (truth).
-TORSION_TOP = TOP_TORSION
-TORSION_TRUTH = BIT_TORSION
-PAIRS = (TRUTH, TORSION_TOP, TORSION_TRUTH)
+#: Optional pairs: the bit's axial truth; with torsion the top's rotation (measured) and the bit's (truth).
+PAIRS = (BIT_AXIAL, TOP_TORSION, BIT_TORSION)
 #: The units the time column may declare, in s.
 TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "ns": 1e-9, "min": 60.0, "h": 3600.0}
 _TIME_HEADER = re.compile(r"t\s*(?:\[\s*(?P<bracket>[^\]]*?)\s*\]|\(\s*(?P<paren>[^)]*?)\s*\)|_(?P<suffix>\w+))")

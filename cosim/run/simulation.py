@@ -37,6 +37,7 @@ from cosim.engine.master import Master, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sensor import SensorBlock
 from cosim.io.signals import (
+    BIT_AXIAL,
     BIT_TORSION,
     RECORDED_AXIAL,
     RECORDED_DISSIPATION,
@@ -60,8 +61,6 @@ from estimators.reconstruction.streaming import StreamingReconstructor
 FMU_OUTPUTS = fmu_variables(RECORDED_AXIAL)
 TORSION_OUTPUTS = fmu_variables(RECORDED_TORSION)
 DISSIPATION_OUTPUTS = fmu_variables(RECORDED_DISSIPATION)
-#: The measurement file's torsion columns with torsion: top (measured) and bit (true).
-TORSION_TOP, TORSION_TRUTH = TOP_TORSION, BIT_TORSION
 
 
 def recorded_outputs(scenario: Scenario) -> dict[str, str]:
@@ -137,7 +136,7 @@ class SimulationResult:
         """The measurement file's columns: t, top signals as measured, bit signals true; with torsion
         the top torque and angular velocity (as measured: noise-free without their sensors) and the bit's (true)."""
         s = self.signals
-        torsion = ({k: self.measured.get(k, s[k]) for k in (*TORSION_TOP, *TORSION_TRUTH)} if self.scenario.torsion
+        torsion = ({k: self.measured.get(k, s[k]) for k in (*TOP_TORSION, *BIT_TORSION)} if self.scenario.torsion
                    else {})
         return {"t": s["t"], **{k: self.measured[k] for k in TOP_SIGNALS}, "bit_force": s["bit_force"],
                 "bit_velocity": s["bit_velocity"], **torsion}
@@ -240,8 +239,7 @@ class SimulationResult:
             estimated, valid = self.streamed_window()
             figures["reconstruction_latency"] = (self.latency, "s")
             figures["streamed_valid_from"] = (float(estimated[valid][0]), "s")
-            for name in (n for n in ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
-                         if f"{n}_estimate" in self.streamed):
+            for name in (n for n in (*BIT_AXIAL, *BIT_TORSION) if f"{n}_estimate" in self.streamed):
                 truth = np.interp(estimated[valid], t, self.signals[name])
                 estimate = self.streamed[f"{name}_estimate"][valid]
                 figures[f"{name}_q"] = (quality(truth, estimate), "dB")
@@ -372,8 +370,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         blocks.append(reconstruction)
         links += [(f"{name}_sensor.measured", f"reconstruction.{name}") for name in TOP_SIGNALS]
         if scenario.torsion:  # the top's rotation as the FMU gives it: the sensors model the axial signals only
-            links += [(f"drillstring.{name}", f"reconstruction.{name}") for name in ("top_torque",
-                                                                                      "top_angular_velocity")]
+            links += [(f"drillstring.{name}", f"reconstruction.{name}") for name in TOP_TORSION]
         produced = {f"reconstruction.{p.name}" for p in reconstruction.outputs}
         streamed.update({k: v for k, v in STREAMED.items() if v[0] in produced})
     if settings.tracker:

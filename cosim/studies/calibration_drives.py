@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.io.output_dir import output_dir
+from cosim.io.signals import TOP_AXIAL
 from cosim.scenarios.loader import paper_case, paper_rocks
 from cosim.studies.noisy_trials import clean_run, rock_scenario
 from cosim.studies.paper_tables import write_table_csv
@@ -107,7 +108,7 @@ def drive_table(duration: float = DURATION, snr: float = SNR, uncertainty: float
     well = base.well
     p = well_parameters(well, well.bit.cutting_coefficient(base.intrinsic_energy))
     reference = simulate(base.with_overrides({"simulation.duration": duration}), progress=False).sampled
-    force_noise, velocity_noise = (float(np.var(reference[name])) / snr for name in ("top_force", "top_velocity"))
+    force_noise, velocity_noise = (float(np.var(reference[name])) / snr for name in TOP_AXIAL)
     prior = np.array([math.sqrt(1.5) * uncertainty, math.sqrt(1.5) * uncertainty, uncertainty] * len(well.sections)
                      + [uncertainty, math.inf])
     prior_information = np.diag([1.0 / x**2 if math.isfinite(x) else 0.0 for x in prior])

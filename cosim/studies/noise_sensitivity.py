@@ -53,6 +53,7 @@ from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import fitted_reconstructor, frozen_options
 from cosim.engine.sensor import Sensor
 from cosim.io.output_dir import output_dir
+from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
 from cosim.io.tables import write_csv
 from cosim.scenarios.loader import Scenario, apply_overrides, load_scenario, paper_case, paper_rocks, parse_scenario
 from cosim.studies.sizes import NOISE_RUNS as RUNS
@@ -66,10 +67,6 @@ from estimators.well import Well
 TIME_PLOT_SNR = 10.0
 #: The paper's success line (dB).
 SUCCESS = 10.0
-#: The axial top and bit signals, in the order of :meth:`estimators.reconstruction.BitReconstructor.reconstruct`
-#: and of :func:`estimators.reconstruction.quality.reconstruction_quality`.
-AXIAL_TOP = ("top_force", "top_velocity")
-AXIAL_BIT = ("bit_force", "bit_velocity")
 
 
 @dataclass(frozen=True)
@@ -89,12 +86,12 @@ class SignalPair:
     @property
     def reconstruction_top(self) -> tuple[str, ...]:
         """The top signals the reconstruction takes, in its order (the axial ones first)."""
-        return AXIAL_TOP + (self.top if self.torsion else ())
+        return TOP_AXIAL + (self.top if self.torsion else ())
 
     @property
     def reconstruction_bit(self) -> tuple[str, ...]:
         """The true bit signals its quality takes, in its order."""
-        return AXIAL_BIT + (self.bit if self.torsion else ())
+        return BIT_AXIAL + (self.bit if self.torsion else ())
 
 
 def label(signal: str) -> str:
@@ -104,9 +101,9 @@ def label(signal: str) -> str:
 
 #: The study's pairs of signals, by name (``--pair``).
 PAIRS = {
-    "axial": SignalPair("axial", AXIAL_TOP, AXIAL_BIT, QUALITY_FIGURES, ((1e-3, "kN"), (1.0, "m/s")),
+    "axial": SignalPair("axial", TOP_AXIAL, BIT_AXIAL, QUALITY_FIGURES, ((1e-3, "kN"), (1.0, "m/s")),
                         "noise_sensitivity.csv", torsion=False),
-    "torsion": SignalPair("torsion", ("top_torque", "top_angular_velocity"), ("bit_torque", "bit_angular_velocity"),
+    "torsion": SignalPair("torsion", TOP_TORSION, BIT_TORSION,
                           TORSION_QUALITY_FIGURES, ((1e-3, "kN m"), (1.0, "rad/s")),
                           "noise_sensitivity_torsion.csv", torsion=True),
 }

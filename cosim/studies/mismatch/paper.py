@@ -43,6 +43,7 @@ from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import frozen_options
 from cosim.engine.sensor import Sensor
 from cosim.io.models import network
+from cosim.io.signals import TOP_AXIAL
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
 from cosim.studies.mismatch.wells import PAPER_TABLE4, perturbation
 from cosim.studies.noisy_trials import Trial, clean_run, run_trials, train_network
@@ -108,7 +109,7 @@ def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float, 
     result = simulate(truth, progress=False)
     t, sampled = result.signals["t"], result.sampled
     top = [Sensor(snr=task.snr, rate=1.0 / truth.step, seed=(task.seed, task.run, j, 7)).measure(t, sampled[name])[1]
-           for j, name in enumerate(("top_force", "top_velocity"))]
+           for j, name in enumerate(TOP_AXIAL)]
     began = time.perf_counter()
     try:
         model = network(task.model)
