@@ -18,6 +18,7 @@ from cosim.io.signals import (
     TOP_AXIAL,
     TOP_TORSION,
     fmi_unit,
+    plot_unit,
     same_unit,
     signal,
     unit,
@@ -114,3 +115,10 @@ def test_the_signal_groups_are_spelled_only_in_the_registry():
                for path in sorted((ROOT / "cosim").rglob("*.py")) if path != ROOT / "cosim" / "io" / "signals.py"
                for line, names in _literal_groups(path) if frozenset(names) in groups]
     assert spelled == []
+
+
+@pytest.mark.parametrize(("name", "shown"), [("bit_force", (1e-3, "kN")), ("bit_torque", (1e-3, "kN m")),
+                                             ("intrinsic_energy", (1e-6, "MPa")), ("bit_velocity", (1.0, "m/s")),
+                                             ("bit_angular_velocity", (1.0, "rad/s"))])
+def test_plots_show_forces_in_kn_torques_in_kn_m_and_eps_in_mpa(name, shown):
+    assert plot_unit(name) == shown

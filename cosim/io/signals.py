@@ -7,8 +7,8 @@ meaning. An FMU signal's unit is the one the variable table gives
 (:data:`fmu_models.drillstring.variables.VARIABLES`), never written a second time here.
 
 The master, the recorder (through the blocks' ports), the run, the measurement files, the scenario
-loader's sensors and the CLI read names and units from here; units are compared through
-:func:`same_unit`, so ``N m`` written by hand still matches ``N.m``.
+loader's sensors, the CLI and the studies' plots (:func:`plot_unit`) read names and units from here;
+units are compared through :func:`same_unit`, so ``N m`` written by hand still matches ``N.m``.
 
 Names that look alike but are two concepts: ``bit_angular_velocity`` (rad/s) is the bit's angular
 velocity, a state of the torsional model; the FMU input ``bit_omega`` and the scenario key
@@ -119,6 +119,17 @@ def units(names: Iterable[str]) -> dict[str, str]:
 def fmu_variables(names: Iterable[str]) -> dict[str, str]:
     """Signal name -> the FMU variable it is read from, for ``names`` (each an FMU signal)."""
     return {name: signal(name).fmu_variable for name in names}
+
+
+#: How plots show a unit: unit -> (factor from the SI value, the unit on the axis); other units as they are.
+PLOT_UNITS = {"N": (1e-3, "kN"), "N.m": (1e-3, "kN m"), "Pa": (1e-6, "MPa")}
+
+
+def plot_unit(name: str) -> tuple[float, str]:
+    """(factor, unit) a plot shows the signal ``name`` in: ``factor`` times its SI value, in ``unit``
+    (:data:`PLOT_UNITS`; forces in kN, torques in kN m, eps in MPa)."""
+    si = unit(name)
+    return PLOT_UNITS.get(si, (1.0, si))
 
 
 _SEPARATOR = re.compile(r"\s*[* ·]\s*")

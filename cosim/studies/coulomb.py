@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.io.output_dir import output_dir
-from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
+from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION, plot_unit
 from cosim.scenarios.loader import Scenario, load_scenario
 from cosim.studies.sizes import COULOMB_CELLS as CELLS
 from cosim.studies.sizes import COULOMB_DURATION as DURATION
@@ -123,8 +123,7 @@ def _plot(t: np.ndarray, truth: np.ndarray, estimate: BitEstimate, name: str, pa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    scale, unit = {"bit_force": (1e-3, "kN"), "bit_velocity": (1.0, "m/s"), "bit_torque": (1e-3, "kN m"),
-                   "bit_angular_velocity": (1.0, "rad/s")}[name]
+    scale, unit = plot_unit(name)
     fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
     ax.plot(t, scale * truth, label="true (FMU, Richardson of two grids)", lw=1.0)
     ax.plot(estimate.t, scale * getattr(estimate, name), label="reconstructed, kinetic friction", lw=1.0, alpha=0.8)

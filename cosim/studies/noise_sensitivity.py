@@ -53,7 +53,7 @@ from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import fitted_reconstructor, frozen_options
 from cosim.engine.sensor import Sensor
 from cosim.io.output_dir import output_dir
-from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
+from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION, plot_unit
 from cosim.io.tables import write_csv
 from cosim.scenarios.loader import Scenario, apply_overrides, load_scenario, paper_case, paper_rocks, parse_scenario
 from cosim.studies.sizes import NOISE_RUNS as RUNS
@@ -72,14 +72,13 @@ SUCCESS = 10.0
 @dataclass(frozen=True)
 class SignalPair:
     """The two top signals a grid puts noise on (grid rows, columns), the two bit signals it scores, their
-    figures (dB, in :func:`~estimators.reconstruction.quality.reconstruction_quality`'s order), the bit
-    signals' plot scales and units, the CSV's name and whether the reconstruction needs the torsion."""
+    figures (dB, in :func:`~estimators.reconstruction.quality.reconstruction_quality`'s order), the CSV's
+    name and whether the reconstruction needs the torsion."""
 
     name: str
     top: tuple[str, str]
     bit: tuple[str, str]
     figures: tuple[str, ...]
-    units: tuple[tuple[float, str], tuple[float, str]]
     csv: str
     torsion: bool
 
@@ -101,10 +100,8 @@ def label(signal: str) -> str:
 
 #: The study's pairs of signals, by name (``--pair``).
 PAIRS = {
-    "axial": SignalPair("axial", TOP_AXIAL, BIT_AXIAL, QUALITY_FIGURES, ((1e-3, "kN"), (1.0, "m/s")),
-                        "noise_sensitivity.csv", torsion=False),
-    "torsion": SignalPair("torsion", TOP_TORSION, BIT_TORSION,
-                          TORSION_QUALITY_FIGURES, ((1e-3, "kN m"), (1.0, "rad/s")),
+    "axial": SignalPair("axial", TOP_AXIAL, BIT_AXIAL, QUALITY_FIGURES, "noise_sensitivity.csv", torsion=False),
+    "torsion": SignalPair("torsion", TOP_TORSION, BIT_TORSION, TORSION_QUALITY_FIGURES,
                           "noise_sensitivity_torsion.csv", torsion=True),
 }
 AXIAL = PAIRS["axial"]
@@ -302,9 +299,8 @@ def plot_time(record: NoiseFreeRecord, estimate: BitEstimate, path_for: dict[str
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    scales = dict(zip(record.pair.bit, record.pair.units, strict=True))
     for signal, path in path_for.items():
-        scale, unit = scales[signal]
+        scale, unit = plot_unit(signal)
         name = signal.replace("_", " ")
         fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
         ax.plot(record.t, scale * record.signals[signal], label="true", lw=1.0)
