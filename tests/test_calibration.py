@@ -320,5 +320,5 @@ def test_which_drive_makes_the_calibration_well_posed(tmp_path):
     assert math.isinf(float(sine["condition"]))
     assert all(float(v) > 10.0 for k, v in sine.items() if k.endswith("_crb_pct"))
     assert float(prbs["travel_time[1]_crb_pct"]) < 0.01 and float(prbs["impedance[1]_crb_pct"]) < 1.0
-    assert float(prbs["direct_eps_std_pct"]) < 3.0 < float(step["direct_eps_std_pct"])
-    assert float(sine["direct_eps_std_pct"]) > 30.0
+    assert float(prbs["direct_intrinsic_energy_std_pct"]) < 3.0 < float(step["direct_intrinsic_energy_std_pct"])
+    assert float(sine["direct_intrinsic_energy_std_pct"]) > 30.0

@@ -133,7 +133,7 @@ def drive_table(duration: float = DURATION, snr: float = SNR, uncertainty: float
         row = {"drive": name, "bit_velocity_min_mm_s": 1e3 * float(np.min(run.signals["bit_velocity"])),
                "force_rms_kn": 1e-3 * float(np.std(force)),
                "condition": float(values[-1] / values[0]) if values[0] > 1e-12 * values[-1] else math.inf,
-               "direct_eps_std_pct": 100.0 * math.sqrt(float(s @ posterior @ s))}
+               "direct_intrinsic_energy_std_pct": 100.0 * math.sqrt(float(s @ posterior @ s))}
         bound = cramer_rao_bound(information)
         for j, parameter in enumerate(names):
             row[f"{parameter}_crb_pct"] = 100.0 * bound[j]
@@ -157,7 +157,7 @@ def drive_text(rows: list[dict], duration: float, snr: float) -> str:
         cells = [r["drive"], f"{r['bit_velocity_min_mm_s']:.2f}", f"{r['force_rms_kn']:.2f}",
                  "inf" if not math.isfinite(r["condition"]) else f"{r['condition']:.1e}"]
         cells += [f"{pct(r[f'{n}_crb_pct'])} ({pct(r[f'{n}_posterior_pct'])})" for n in names]
-        cells.append(f"{r['direct_eps_std_pct']:.2g} %")
+        cells.append(f"{r['direct_intrinsic_energy_std_pct']:.2g} %")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
