@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 import jsv2019  # noqa: E402
 
-from cosim.plant import default_fmu  # noqa: E402
+from cosim.run.plant import default_fmu  # noqa: E402
 
 HEADER = (f"{'run':<22}{'v_b period s':>13}{'v_b ampl. m/s':>15}{'v_b growth 1/s':>16}{'Om_b period s':>15}"
           f"{'Om_b ampl. rad/s':>18}{'Om_b growth 1/s':>17}{'stuck':>7}")

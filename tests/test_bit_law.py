@@ -209,8 +209,8 @@ def test_the_velocity_top_at_the_force_tops_steady_speed_needs_the_same_force(fm
     # V; the velocity top's steady state at that V must need the same top force and leave the same bit
     # (the initial states, which solve the steady balance; the scheme keeps it only to its order with
     # friction).
-    from cosim.testing import paper_well
     from estimators.well import SideFriction
+    from scenario_helpers import paper_well
 
     well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
     outputs = ("hook_force", "top_velocity", "weight_on_bit", "torque_on_bit", "top_torque")
@@ -228,7 +228,7 @@ def test_the_velocity_top_at_the_force_tops_steady_speed_needs_the_same_force(fm
 def test_the_velocity_tops_hook_load_is_the_strings_weight_balance(fmu_dir):
     # The paper's inclined well, axial model, no friction: hook force w(0) = W(V) - W_g(L) - W_bha cos
     # theta(L) + V D(L), W(V) = w_f + a zeta eps V / omega, D(L) = sum A rho k L.
-    from cosim.testing import paper_well
+    from scenario_helpers import paper_well
 
     well = paper_well()
     speed = 0.01

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim.plant import scenario_start_values
+from cosim.run.plant import scenario_start_values
+from cosim.run.simulation import simulate
 from cosim.scenarios.loader import parse_scenario
 from cosim.scenarios.schema import SchemaError
-from cosim.simulation import simulate
-from cosim.testing import small_data
+from scenario_helpers import small_data
 
 HOOK_SPEED = 0.01  # m/s
 
