@@ -55,6 +55,13 @@ def test_every_scenario_key_is_in_the_scenario_docs():
             assert f"[{name}]" in text or f"[[{name}" in text, name
 
 
+def test_the_scenario_docs_state_the_variable_tables_limits():
+    from fmu_models.drillstring.variables import MAX_SECTIONS, MAX_SURVEY_POINTS
+
+    text = (DOCS / "scenarios.md").read_text()
+    assert f"(1 to {MAX_SECTIONS} sections)" in text and f"1 to {MAX_SURVEY_POINTS} points" in text
+
+
 def test_every_main_job_figure_is_in_the_outputs_docs(fmu_path):
     from cosim.run.simulation import simulate
     from cosim.scenarios.loader import parse_scenario
