@@ -18,9 +18,9 @@ import pytest
 
 from cosim.engine.sensor import Sensor
 from cosim.scenarios.loader import paper_case, paper_rocks
+from cosim.studies.mismatch.user import calibration_scenario
+from cosim.studies.mismatch.wells import perturbed_well
 from cosim.studies.noisy_trials import rock_scenario
-from cosim.studies.table4_user import calibration_scenario
-from cosim.studies.table4_wells import perturbed_well
 from estimators.calibration import WellCalibrator, calibrated_well
 from estimators.calibration.admittance import admittance, well_parameters
 from estimators.calibration.fit import fisher_information, slowest_decay
@@ -320,5 +320,5 @@ def test_which_drive_makes_the_calibration_well_posed(tmp_path):
     assert math.isinf(float(sine["condition"]))
     assert all(float(v) > 10.0 for k, v in sine.items() if k.endswith("_crb_pct"))
     assert float(prbs["travel_time[1]_crb_pct"]) < 0.01 and float(prbs["impedance[1]_crb_pct"]) < 1.0
-    assert float(prbs["direct_eps_std_pct"]) < 3.0 < float(step["direct_eps_std_pct"])
-    assert float(sine["direct_eps_std_pct"]) > 30.0
+    assert float(prbs["direct_intrinsic_energy_std_pct"]) < 3.0 < float(step["direct_intrinsic_energy_std_pct"])
+    assert float(sine["direct_intrinsic_energy_std_pct"]) > 30.0
