@@ -1,7 +1,8 @@
-"""The ``drillcosim`` command line: a registry of subcommands, filled by command modules.
+"""The ``drillcosim`` command line: one registry of commands (:mod:`cosim.cli.registry`), filled by command modules.
 
-A command module registers its subcommands with :func:`cosim.cli.registry.command` when imported;
-:data:`COMMAND_MODULES` lists the modules ``main`` imports. Any error becomes one line on stderr and
+A command module registers its commands with :func:`cosim.cli.registry.command` when imported;
+:data:`COMMAND_MODULES` lists the modules ``main`` imports. A handler parses its arguments, calls the
+library function behind the command and prints what it returns. Any error becomes one line on stderr and
 exit code 1 (``--traceback``, anywhere on the command line, shows the traceback
 instead); a usage error is one line too, with exit code 2. ``--version`` gives the
 installed package's version.
@@ -23,9 +24,9 @@ from cosim.cli.registry import COMMANDS, PROG
 DESCRIPTION = ("Drill-string co-simulation: a drill-string FMU, a co-simulation master and the estimators of "
                "Auriol, Kazemi, Niculescu (MSSP 2021). Start with 'drillcosim run'. The model, the scenario and "
                "file formats and the studies are described in the docs/ folder of the repository.")
-#: Modules whose import registers subcommands.
-COMMAND_MODULES = ["cosim.cli.run_commands", "cosim.cli.analysis_commands", "cosim.cli.estimate_commands",
-                   "cosim.cli.ml_commands", "cosim.cli.study_commands"]
+#: The modules whose import registers the commands (:mod:`cosim.cli.registry`), in ``--help``'s order.
+COMMAND_MODULES = ("cosim.cli.run_commands", "cosim.cli.analysis_commands", "cosim.cli.estimate_commands",
+                   "cosim.cli.ml_commands", "cosim.cli.study_commands")
 
 #: The option that shows an error's traceback; taken anywhere before a ``--``.
 TRACEBACK = "--traceback"
@@ -44,12 +45,13 @@ def parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     for module in COMMAND_MODULES:
         importlib.import_module(module)
     words = sys.argv[1:] if argv is None else argv
-    chosen = next((w for w in words if w in COMMANDS), None)
+    top = {c.name for c in COMMANDS.children()}
+    chosen = next((w for w in words if w in top), None)
     p = _Parser(prog=PROG, description=DESCRIPTION)
     p.add_argument("--version", action="version", version=f"{PROG} {importlib.metadata.version(PROG)}")
     p.add_argument(TRACEBACK, action="store_true",
                    help="show the traceback of an error (anywhere on the command line: drillcosim run --traceback)")
-    COMMANDS.add_parsers(p, "command", "COMMAND", "handler", configured=(chosen,))
+    COMMANDS.add_parsers(p, configured=(chosen,))
     return p
 
 

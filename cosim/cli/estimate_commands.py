@@ -12,36 +12,21 @@ N, ``vp``, ``vs``, ``vp_init`` m/s), what it checked (``r_squared``, ``explained
 change inside the window, mostly invalid samples, a fit that explains little, the static description off,
 the bit on bottom for friction); the human form prints each as a ``drillcosim: warning: ...`` line on stderr.
 
-Registry: an action is registered with :func:`cosim.cli.registry.action` (name, one-line help,
-``configure(parser)``) on a handler ``run(args) -> exit code``; modules listed in
-:data:`ESTIMATE_MODULES` are imported before the parser is built, so another module
-(e.g. the network's ``ml MODEL MEASUREMENTS``) adds an action by decorating its
-handler with :func:`~cosim.cli.registry.action` and appending its module name to :data:`ESTIMATE_MODULES`.
+An action is a command of the one registry (:mod:`cosim.cli.registry`) named ``"estimate NAME"``; any
+command module may add one (the network's ``estimate ml`` is :mod:`cosim.cli.ml_commands`').
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 
 from cosim.cli.calibration_options import add_calibration_arguments, calibrated_from_args
 from cosim.cli.estimate_output import print_estimate
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, reconstruction_options
-from cosim.cli.registry import ESTIMATE_ACTIONS, action, command
+from cosim.cli.registry import command, group
 
-#: Modules whose import registers more estimate actions (this module's own are registered below).
-ESTIMATE_MODULES: list[str] = ["cosim.cli.ml_commands"]
-
-def _configure(p: argparse.ArgumentParser) -> None:
-    for module in ESTIMATE_MODULES:
-        importlib.import_module(module)
-    ESTIMATE_ACTIONS.add_parsers(p, "estimate", "ACTION", "estimate_handler")
-
-
-@command("estimate", "estimate the rock's intrinsic energy, or the wall friction, from measurements "
-         "(see drillcosim estimate -h)", _configure)
-def estimate(args: argparse.Namespace) -> int:
-    return args.estimate_handler(args)
+group("estimate", "estimate the rock's intrinsic energy, or the wall friction, from measurements "
+      "(see drillcosim estimate -h)")
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -117,7 +102,7 @@ def _direct_args(p: argparse.ArgumentParser) -> None:
     _options(p, smoother="none")  # Algorithm 2 takes a linear reconstruction's noise out (linear_options)
 
 
-@action("direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states "
+@command("estimate direct", "Algorithm 2: eps and w_f from the bit balance (37)-(40) on the reconstructed bit states "
         "(with torsion jointly with the torque balance), on the valid samples; warns of a formation change "
         "inside the record, a fit that explains little, mostly invalid samples and w_f < 0", _direct_args)
 def direct(args: argparse.Namespace) -> int:
@@ -177,7 +162,7 @@ def _swd_args(p: argparse.ArgumentParser) -> None:
     _options(p)
 
 
-@action("swd", "Algorithm 1: Vp, Vs and eps = (31)(Vp) from an SWD record and the reconstructed bit force",
+@command("estimate swd", "Algorithm 1: Vp, Vs and eps = (31)(Vp) from an SWD record and the reconstructed bit force",
         _swd_args)
 def swd(args: argparse.Namespace) -> int:
     from cosim.io.measurements import check_sample_interval
@@ -230,8 +215,8 @@ def _friction_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
-@action("friction", "the string's kinetic wall friction mu_k from the top torque of a window of steady rotation "
-        "with the bit off bottom", _friction_args)
+@command("estimate friction", "the string's kinetic wall friction mu_k from the top torque of a window of steady "
+         "rotation with the bit off bottom", _friction_args)
 def friction(args: argparse.Namespace) -> int:
     import math
     import time

@@ -25,7 +25,7 @@ import time
 
 from cosim.cli.estimate_output import print_estimate
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
-from cosim.cli.registry import PROG, action, command
+from cosim.cli.registry import PROG, command
 from cosim.cli.run_commands import add_set_argument, scenario_from_args
 
 
@@ -126,7 +126,8 @@ def _ml_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
-@action("ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml", _ml_args)
+@command("estimate ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml",
+         _ml_args)
 def estimate_ml(args: argparse.Namespace) -> int:
     from cosim.io.measurements import read_measurements
     from cosim.io.models import load_model

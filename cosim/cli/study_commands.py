@@ -7,7 +7,7 @@ bounds per drive), ``coulomb`` (Figures 13-14: one noise-free record, so only ``
 unless ``--overwrite``); the paper's three also ``--workers N`` or ``--scheduler ADDRESS``
 (:mod:`cosim.cli.execution_options`), ``--seed`` and the reconstruction options
 (:mod:`cosim.cli.reconstruction_options`). To add one: a library function in
-:mod:`cosim.studies`, and here its arguments and handler, registered with :func:`action`.
+:mod:`cosim.studies`, and here its arguments and handler, registered as the command ``"study NAME"``.
 """
 
 from __future__ import annotations
@@ -19,23 +19,12 @@ from typing import TYPE_CHECKING
 
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
-from cosim.cli.registry import Registry, command
+from cosim.cli.registry import command, group
 
 if TYPE_CHECKING:
     import numpy as np
 
-#: The studies of ``drillcosim study``.
-STUDIES = Registry("study")
-action = STUDIES.register
-
-
-def _configure(p: argparse.ArgumentParser) -> None:
-    STUDIES.add_parsers(p, "study", "STUDY", "study_handler")
-
-
-@command("study", "reproducible studies of the estimators (see drillcosim study -h)", _configure)
-def study(args: argparse.Namespace) -> int:
-    return args.study_handler(args)
+group("study", "reproducible studies of the estimators (see drillcosim study -h)")
 
 
 def _common(p: argparse.ArgumentParser, output: str, seed_help: str) -> None:
@@ -89,7 +78,7 @@ def _format_grid(table: dict[str, np.ndarray], column: str, top: tuple[str, str]
     return "\n".join(lines)
 
 
-@action("noise-sensitivity", "Q of the bit force and velocity over a grid of top-force x top-velocity SNR "
+@command("study noise-sensitivity", "Q of the bit force and velocity over a grid of top-force x top-velocity SNR "
         "(paper Figures 7-10), or with --pair torsion of the bit torque and angular velocity over top-torque x "
         "top-angular-velocity SNR", _noise_args)
 def noise_sensitivity(args: argparse.Namespace) -> int:
@@ -144,7 +133,7 @@ def _table4_args(p: argparse.ArgumentParser) -> None:
                         "networks trained with the same uncertainty (default: both)")
 
 
-@action("rock-table", "eps of sand, sandstone, granite by SWD, direct and network estimation at SNR 5 "
+@command("study rock-table", "eps of sand, sandstone, granite by SWD, direct and network estimation at SNR 5 "
         "(paper Table 3)", _table3_args)
 def rock_table(args: argparse.Namespace) -> int:
     from cosim.studies.table3_rocks import run_table3
@@ -154,7 +143,7 @@ def rock_table(args: argparse.Namespace) -> int:
     return _report(result)
 
 
-@action("mismatch", "eps of sandstone with every assumed parameter perturbed by up to 10, 20, 30 per cent "
+@command("study mismatch", "eps of sandstone with every assumed parameter perturbed by up to 10, 20, 30 per cent "
         "(paper Table 4), in the paper's protocol and the user's (with and without calibration)", _table4_args)
 def mismatch(args: argparse.Namespace) -> int:
     from cosim.studies.table4_wrong_well import PROTOCOLS, run_table4
@@ -177,7 +166,7 @@ def _drive_args(p: argparse.ArgumentParser) -> None:
     add_overwrite_argument(p, "the study's earlier files in the output directory")
 
 
-@action("calibration-drive", "what the hook-load drive must contain for the well's calibration: Cramer-Rao "
+@command("study calibration-drive", "what the hook-load drive must contain for the well's calibration: Cramer-Rao "
         "bounds of travel times, impedances, damping, Mb under a sine, a step, a chirp and PRBS drives", _drive_args)
 def calibration_drive(args: argparse.Namespace) -> int:
     from cosim.studies.calibration_drives import run_calibration_drives
@@ -197,7 +186,7 @@ def _coulomb_args(p: argparse.ArgumentParser) -> None:
     add_overwrite_argument(p, "the study's earlier files in the output directory")
 
 
-@action("coulomb", "bit force and velocity (and torque and angular velocity), true against reconstructed with "
+@command("study coulomb", "bit force and velocity (and torque and angular velocity), true against reconstructed with "
         "the wall's Coulomb friction, noise-free (paper Figures 13-14)", _coulomb_args)
 def coulomb(args: argparse.Namespace) -> int:
     from cosim.studies.coulomb import run_coulomb
