@@ -35,7 +35,8 @@ from sklearn.exceptions import ConvergenceWarning
 from cosim.batch.executor import Executor
 from cosim.batch.network_training import GRIDS, cache_key, default_ranges, fit_model, read_training_set, train_for_well
 from cosim.engine.sensor import Sensor
-from cosim.run.simulation import SETTLED, simulate
+from cosim.run.simulation import simulate
+from cosim.run.summary import SETTLED
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
 from estimators.metrics import settling_time
 from estimators.spectral_online import SlidingSpectralEstimator

@@ -19,7 +19,8 @@ from matplotlib.figure import Figure
 from cosim.io.output_dir import output_dir
 from cosim.io.tables import VALUE_DIGITS, write_csv, write_parquet
 from cosim.run.geophones import SWD_SEED_STREAM, GeophoneArray, scenario_record
-from cosim.run.simulation import ONLINE_EPS, SETTLED, SimulationResult
+from cosim.run.simulation import SimulationResult
+from cosim.run.summary import ONLINE_EPS, SETTLED
 from cosim.scenarios.loader import scenario_toml
 
 #: Files written by :func:`write_run` for every run; ``rock.png`` too when an online eps estimator ran,

@@ -36,13 +36,12 @@ from cosim.engine.fmu_block import FmuImage, fmu_image
 from cosim.engine.master import Master, connect
 from cosim.engine.recorder import Recorder
 from cosim.engine.sensor import SensorBlock
+from cosim.run import summary
 from cosim.run.plant import default_fmu, plant_blocks
+from cosim.run.summary import Figures
 from cosim.scenarios.estimators import RecordReconstruction
 from cosim.scenarios.loader import TOP_SIGNALS, TORSION_SENSED, Scenario, parse_scenario
-from estimators.metrics import quality, quality_ac, settling_time, stick_slip_severity
-from estimators.reconstruction import BitEstimate, reconstruction_quality
 from estimators.reconstruction.noise import TopNoise
-from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 from estimators.reconstruction.streaming import StreamingReconstructor
 
 #: Recorded signal -> FMU output.
@@ -91,10 +90,6 @@ STREAMED = {
     "network_intrinsic_energy_estimate": ("network.intrinsic_energy_estimate", "Pa"),
     "network_friction_weight_estimate": ("network.friction_weight_estimate", "N"),
 }
-#: The online eps estimates (streamed): Algorithm 2's tracker and the network.
-ONLINE_EPS = ("intrinsic_energy_estimate", "network_intrinsic_energy_estimate")
-#: An online eps estimate has settled after a formation change once it stays within this of the new rock's.
-SETTLED = 0.05
 #: The reconstruction SWD uses when the scenario has no ``[estimators.record]``: the defaults of that table.
 _DEFAULT_RECORD = RecordReconstruction("auto", None, 500)
 #: Record estimators: result name -> block name (the calibration first: the others take its well).
@@ -105,8 +100,6 @@ CALIBRATED = ("record", "swd")
 #: for ``simulate`` and for ``run`` (whose plots hold their points), with and without estimators; the memory
 #: check (:func:`check_memory`) takes this bound.
 PEAK_PER_RECORDED_BYTE = 16
-
-Figures = dict[str, tuple[object, str]]
 
 
 @dataclass
@@ -155,185 +148,22 @@ class SimulationResult:
                 "bit_velocity": s["bit_velocity"], **torsion}
 
     def summary(self) -> Figures:
-        """Figures of the run: name -> (value, unit)."""
-        s, sc = self.signals, self.scenario
-        v_bit = s["bit_velocity"]
-        level = sc.top_force_source().steady_level
-        figures: Figures = {
-            "scenario": (sc.source, ""),
-            "duration": (sc.duration, "s"),
-            "steps": (len(s["t"]) - 1, ""),
-            "cells": (sc.cells, ""),
-            "wall_time": (self.wall_time, "s"),
-            "travel_time": (sc.well.travel_time, "s"),
-            "steady_velocity": (sc.well.steady_velocity(level, sc.intrinsic_energy), "m/s"),
-            "rate_of_penetration": (float(np.mean(v_bit)), "m/s"),
-            "bit_velocity_min": (float(np.min(v_bit)), "m/s"),
-            "bit_velocity_max": (float(np.max(v_bit)), "m/s"),
-            "bit_drilling": (bool(np.min(v_bit) > 0.0), ""),
-            **self._lift_off_figures(),
-            "weight_on_bit_mean": (float(np.mean(s["weight_on_bit"])), "N"),
-            "bit_force_mean": (float(np.mean(s["bit_force"])), "N"),
-        }
-        for name, unit in TOP_SIGNALS.items():
-            figures[f"{name}_mean"] = (float(np.mean(s[name])), unit)
-            figures[f"{name}_std"] = (float(np.std(s[name])), unit)
-            noise = self.measured[name] - self.sampled[name]
-            if name in sc.sensors and np.var(noise) > 0.0:
-                figures[f"{name}_snr"] = (float(np.var(self.sampled[name]) / np.var(noise)), "")
-        if sc.torsion:
-            figures.update(self._torsion_figures())
-        figures.update(self._streamed_figures())
-        figures.update(self._record_figures())
-        return figures
+        """Figures of the run: name -> (value, unit) (:func:`cosim.run.summary.run_figures`)."""
+        return summary.run_figures(self)
 
     def lift_off(self) -> int | None:
-        """Index of the first communication point where the bit pulls on the rock (v_b < 0 or a negative
-        weight on bit), or None. The axial model's linear bit law (8) has no lift-off: from there on the
-        run is not physical. With torsion on, the FMU lets the bit leave the bottom (``bit_on_bottom``), so
-        there is nothing to flag."""
-        if "bit_on_bottom" in self.signals:
-            return None
-        pulling = (self.signals["bit_velocity"] < 0.0) | (self.signals["weight_on_bit"] < 0.0)
-        return int(np.argmax(pulling)) if pulling.any() else None
+        """Index of the first communication point where the bit pulls on the rock, or None
+        (:func:`cosim.run.summary.lift_off_index`)."""
+        return summary.lift_off_index(self.signals)
 
     def lift_off_warning(self) -> str | None:
-        """One line if the bit pulled on the rock during the run (see :meth:`lift_off`), else None."""
-        first = self.lift_off()
-        if first is None:
-            return None
-        s = self.signals
-        return (f"warning: the bit pulls on the rock from t = {s['t'][first]:g} s (bit velocity down to "
-                f"{1e3 * float(np.min(s['bit_velocity'])):.1f} mm/s, weight on bit down to "
-                f"{1e-3 * float(np.min(s['weight_on_bit'])):.1f} kN): the linear bit law has no lift-off, so the run "
-                "is not physical from there on; lower the input's amplitude or raise the weight on bit")
-
-    def _lift_off_figures(self) -> Figures:
-        first = self.lift_off()
-        s = self.signals
-        return {"bit_lift_off": (first is not None, ""),
-                "bit_lift_off_time": (None if first is None else float(s["t"][first]), "s"),
-                "weight_on_bit_min": (float(np.min(s["weight_on_bit"])), "N")}
-
-    def _torsion_figures(self) -> Figures:
-        """The rotation's figures: bit speed range (rad/s, and over the top drive's setpoint), the time
-        the bit stuck (Omega_b = 0) and spent off bottom (s), the top torque."""
-        s, t = self.signals, self.signals["t"]
-        speed = self.scenario.top_drive_speed_source().values(t)
-        omega = s["bit_angular_velocity"]
-        ratio = np.divide(omega, speed, out=np.full_like(omega, np.nan), where=speed > 0)
-        step = np.diff(t, prepend=t[0])
-        return {
-            "bit_angular_velocity_min": (float(np.min(omega)), "rad/s"),
-            "bit_angular_velocity_max": (float(np.max(omega)), "rad/s"),
-            "bit_speed_ratio_min": (float(np.nanmin(ratio)) if np.any(speed > 0) else None, ""),
-            "bit_speed_ratio_max": (float(np.nanmax(ratio)) if np.any(speed > 0) else None, ""),
-            "bit_stuck_time": (float(np.sum(step[(omega == 0.0) & (s["bit_on_bottom"] > 0.5)])), "s"),
-            "bit_off_bottom_time": (float(np.sum(step[s["bit_on_bottom"] < 0.5])), "s"),
-            "top_torque_mean": (float(np.mean(s["top_torque"])), "N m"),
-            "top_torque_std": (float(np.std(s["top_torque"])), "N m"),
-            "stick_slip_severity": (_largest(stick_slip_severity(omega, self._severity_samples())), ""),
-        }
-
-    def _severity_samples(self) -> int:
-        """The stick-slip severity's window in samples (the default window, DEFAULT_SEVERITY_WINDOW s)."""
-        return max(1, round(DEFAULT_SEVERITY_WINDOW / self.scenario.step))
+        """One line if the bit pulled on the rock during the run, else None
+        (:func:`cosim.run.summary.lift_off_warning`)."""
+        return summary.lift_off_warning(self.signals)
 
     def streamed_window(self) -> tuple[np.ndarray, np.ndarray]:
         """(times the streamed bit estimates are of, s; mask of the communication points where they exist)."""
-        t = self.signals["t"]
-        estimated = t - (self.latency or 0.0)
-        return estimated, np.isfinite(self.streamed["bit_force_estimate"]) & (estimated >= t[0])
-
-    def _streamed_figures(self) -> Figures:
-        figures: Figures = {}
-        t = self.signals["t"]
-        if "bit_force_estimate" in self.streamed:
-            estimated, valid = self.streamed_window()
-            figures["reconstruction_latency"] = (self.latency, "s")
-            figures["streamed_valid_from"] = (float(estimated[valid][0]), "s")
-            for name in (n for n in ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
-                         if f"{n}_estimate" in self.streamed):
-                truth = np.interp(estimated[valid], t, self.signals[name])
-                estimate = self.streamed[f"{name}_estimate"][valid]
-                figures[f"{name}_q"] = (quality(truth, estimate), "dB")
-                figures[f"{name}_q_ac"] = (quality_ac(truth, estimate), "dB")
-            if "bit_angular_velocity_estimate" in self.streamed:
-                omega = self.streamed["bit_angular_velocity_estimate"][valid]
-                figures["streamed_stick_slip_severity"] = (
-                    _largest(stick_slip_severity(omega, self._severity_samples())), "")
-        online = [name for name in ONLINE_EPS if name in self.streamed]
-        if online:
-            figures.update(self._rock_figures())
-        for name in online:
-            figures.update(self._online_eps_figures(name, self.streamed[name]))
-        if "network_friction_weight_estimate" in self.streamed:
-            figures["network_friction_weight"] = (float(self.streamed["network_friction_weight_estimate"][-1]), "N")
-        return figures
-
-    def _changes(self) -> list[tuple[int, float, float]]:
-        """Per formation change inside the run: the index of the last point before it, its time (s), the time
-        of the next change or inf (s)."""
-        t = self.signals["t"]
-        times = [c.time for c in self.scenario.rock_changes if t[0] < c.time <= t[-1]]
-        return [(int(np.searchsorted(t, c)) - 1, c, end) for c, end in zip(times, [*times[1:], np.inf][:len(times)],
-                                                                             strict=True)]
-
-    def _rock_figures(self) -> Figures:
-        true = self.signals["rock_intrinsic_energy"]
-        return {"intrinsic_energy_true": (float(true[-1]), "Pa"),
-                "intrinsic_energy_true_before_changes": ([float(true[i]) for i, _, _ in self._changes()], "Pa")}
-
-    def _online_eps_figures(self, name: str, eps: np.ndarray) -> Figures:
-        """An online eps estimate ``name`` against the rock: its last value and error, its value just before each
-        formation change, and the time it takes after each change to settle within :data:`SETTLED` of the new
-        rock (NaN: never)."""
-        t, true = self.signals["t"], self.signals["rock_intrinsic_energy"]
-        changes = self._changes()
-        return {
-            name: (float(eps[-1]), "Pa"),
-            f"{name}_error": (100.0 * (float(eps[-1]) / float(true[-1]) - 1.0), "%"),
-            f"{name}_before_changes": ([float(eps[i]) for i, _, _ in changes], "Pa"),
-            f"{name}_latency_after_changes": (
-                [settling_time(t, eps, float(true[i + 1]), c, end, SETTLED) for i, c, end in changes], "s"),
-        }
-
-    def _record_figures(self) -> Figures:
-        figures: Figures = {}
-        s = self.signals
-        bit = self.record.get("record")
-        if isinstance(bit, BitEstimate):
-            twist = (s["bit_torque"], s["bit_angular_velocity"]) if bit.bit_torque is not None else ()
-            q = reconstruction_quality(bit, s["t"], s["bit_force"], s["bit_velocity"], *twist)
-            for name in ("force", "velocity", "torque", "angular_velocity"):
-                if f"q_{name}" in q:
-                    figures[f"record_bit_{name}_q"] = (q[f"q_{name}"], "dB")
-                    figures[f"record_bit_{name}_q_ac"] = (q[f"q_ac_{name}"], "dB")
-            figures["record_valid_fraction"] = (bit.valid_fraction, "")
-            if twist:
-                samples = self._severity_samples()
-                trusted = np.where(bit.valid_mask, bit.bit_angular_velocity, np.nan)
-                figures["record_stick_slip_severity"] = (
-                    _largest(stick_slip_severity(bit.bit_angular_velocity, samples)), "")
-                figures["record_stick_slip_severity_valid"] = (_largest(stick_slip_severity(trusted, samples)), "")
-        calibration = self.record.get("calibration")
-        if calibration is not None:
-            figures["calibration_cost_ratio"] = (calibration.cost_ratio_, "")
-            figures["calibration_not_identified"] = (list(calibration.not_identified_), "")
-            figures["calibration_intrinsic_energy"] = (calibration.intrinsic_energy_, "Pa")
-            for value in calibration.values_:
-                figures[f"calibration_{value.name}"] = (value.calibrated, value.unit)
-                figures[f"calibration_{value.name}_assumed"] = (value.assumed, value.unit)
-                figures[f"calibration_{value.name}_std"] = (value.std if np.isfinite(value.std) else None, "")
-            figures["calibration_bit_depth"] = (calibration.well_.length, "m")
-        swd = self.record.get("swd")
-        if swd is not None:
-            figures["swd_intrinsic_energy"] = (swd.estimate.intrinsic_energy, "Pa")
-            figures["swd_vp"] = (swd.estimate.vp, "m/s")
-            figures["swd_vs"] = (swd.estimate.vs, "m/s")
-            figures["swd_vp_true"] = (swd.vp, "m/s")
-            figures["swd_vs_true"] = (swd.vs, "m/s")
-        return figures
+        return summary.streamed_window(self.signals["t"], self.streamed, self.latency)
 
 
 def build_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: dict[str, float] | None = None,
@@ -554,9 +384,3 @@ def point_samples(signals: dict[str, np.ndarray], interpolated_inputs: bool) -> 
         force[:-1] = 0.5 * (force[:-1] + force[1:])
     return {"top_force": force, "top_velocity": np.array(signals["top_velocity"], dtype=float)}
 
-
-
-def _largest(values: np.ndarray) -> float | None:
-    """The largest finite value, or None (no full window)."""
-    finite = values[np.isfinite(values)]
-    return float(finite.max()) if finite.size else None
