@@ -12,10 +12,6 @@ calibrated values against the assumed ones) goes to stdout, into ``calibration``
 from __future__ import annotations
 
 import argparse
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:  # the command line's start imports no numerical library
-    from estimators.well import Well
 
 
 def _fraction(text: str) -> float:
@@ -48,19 +44,9 @@ def calibration_options(args: argparse.Namespace) -> dict[str, object]:
             "band": tuple(args.calibration_band)}
 
 
-def calibrated_from_args(args: argparse.Namespace, well: Well, measurements: dict) -> tuple[Well, object | None]:
-    """(the well to use, the fitted calibrator or None without --calibrate): the scenario's well calibrated on
-    the --calibrate record (or on ``measurements``, the measurement file's columns)."""
+def calibration_from_args(args: argparse.Namespace) -> tuple[dict[str, object] | None, str | None]:
+    """(the calibrator's keyword arguments, or None without --calibrate; the --calibrate record, or None: the
+    measurement file itself), as :mod:`cosim.run.analysis` takes them."""
     if args.calibrate is None:
-        return well, None
-    from cosim.io.measurements import read_measurements
-    from estimators.calibration.report import calibrate
-
-    path = args.calibrate or args.measurements
-    record = read_measurements(path, well) if args.calibrate else measurements
-    try:
-        calibrator = calibrate(well, record["t"], record["top_force"], record["top_velocity"],
-                               calibration_options(args))
-    except ValueError as e:
-        raise ValueError(f"--calibrate {path}: {e}") from None
-    return calibrator.well_, calibrator
+        return None, None
+    return calibration_options(args), args.calibrate or None

@@ -129,25 +129,7 @@ def _ml_args(p: argparse.ArgumentParser) -> None:
 @command("estimate ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml",
          _ml_args)
 def estimate_ml(args: argparse.Namespace) -> int:
-    from cosim.io.measurements import read_measurements
-    from cosim.io.models import load_model
-    from cosim.scenarios.loader import load_well
-    from estimators.pipelines import RockEstimate, record_change_warnings
+    from cosim.run.analysis import estimate_ml_file  # here: it imports numpy (drillcosim --help's start-up)
 
-    model = load_model(args.model)
-    well = load_well(args.scenario) if args.scenario else model.well
-    record = read_measurements(args.measurements, well)
-    began = time.perf_counter()
-    try:
-        model.check_well(well)
-        eps, friction_weight = model.predict_measurements(record["t"], record["top_force"], record["top_velocity"],
-                                                          record.get("top_torque"))
-        elapsed = time.perf_counter() - began
-        changes = record_change_warnings(well, record["t"], record["top_force"], record["top_velocity"])
-    except ValueError as e:
-        raise ValueError(f"{args.measurements}: {e}") from None
-    warnings = [f"the network's features are the whole record's, one rock assumed; Algorithm 2's segments say {w}"
-                for w in changes]
-    print_estimate(RockEstimate(eps, elapsed, 0.0, friction_weight=friction_weight, warnings=tuple(warnings)).as_json(),
-                   args.json)
+    print_estimate(estimate_ml_file(args.model, args.measurements, args.scenario).as_json(), args.json)
     return 0
