@@ -66,21 +66,24 @@ def _run_args(p: argparse.ArgumentParser) -> None:
 
 @command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
 def run(args: argparse.Namespace) -> int:
-    from cosim.run.report import check_run_directory, describe_run, write_run
-    from cosim.run.simulation import simulate
+    # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy, the
+    # FMU host and the plots (the CLI's start-up budget, benchmarks/bench_cli.py)
+    from cosim.run.files import run_scenario
 
-    scenario = scenario_from_args(args)
-    check_run_directory(args.output, args.overwrite)
-    result = simulate(scenario, progress=sys.stderr.isatty(), max_memory=max_memory_from_args(args))
-    paths = write_run(result, args.output)
-    for line in describe_run(result):
+    files = run_scenario(scenario_from_args(args), args.output, args.overwrite, sys.stderr.isatty(),
+                         max_memory_from_args(args))
+    for line in files.lines:
         print(line)
-    warning = result.lift_off_warning()
-    if warning:
-        print(f"{PROG}: {warning}", file=sys.stderr)
-    for path in paths:
+    _warn(files.warning)
+    for path in files.paths:
         print(path)
     return 0
+
+
+def _warn(warning: str | None) -> None:
+    """A run's lift-off warning on stderr, if it has one."""
+    if warning:
+        print(f"{PROG}: {warning}", file=sys.stderr)
 
 
 def _simulate_args(p: argparse.ArgumentParser) -> None:
@@ -100,29 +103,16 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 @command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
          _simulate_args)
 def simulate_command(args: argparse.Namespace) -> int:
-    from cosim.io.output_dir import output_file
-    from cosim.io.tables import write_csv
-    from cosim.run.geophones import recorded_rock, swd_window
-    from cosim.run.report import write_scenario_record
-    from cosim.run.simulation import simulate
+    # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy, the
+    # FMU host and the plots (the CLI's start-up budget, benchmarks/bench_cli.py)
+    from cosim.run.files import simulate_file
 
-    scenario = scenario_from_args(args)
-    out = output_file(args.output, args.overwrite, inputs=(args.scenario,))
-    if args.swd_out is not None:
-        swd_out = output_file(args.swd_out, args.overwrite, inputs=(args.scenario, args.output))
-        if swd_out.resolve() == out.resolve():
-            raise ValueError(f"--swd-out {swd_out}: the same file as -o; give it its own")
-        recorded_rock(scenario, swd_window(scenario))  # the geophones need its rock: fail now, not after the run
-        if args.swd_snr is not None and not args.swd_snr > 0.0:
-            raise ValueError(f"--swd-snr = {args.swd_snr}: allowed > 0 (or leave it out: noise-free)")
-    result = simulate(scenario, progress=sys.stderr.isatty(), max_memory=max_memory_from_args(args))
-    write_csv(out, result.measurements())
-    print(out)
-    warning = result.lift_off_warning()
-    if warning:
-        print(f"{PROG}: {warning}", file=sys.stderr)
-    if args.swd_out is not None:
-        print(write_scenario_record(result, swd_out, args.swd_snr))
+    files = simulate_file(scenario_from_args(args), args.output, args.swd_out, args.swd_snr, args.overwrite,
+                          (args.scenario,), sys.stderr.isatty(), max_memory_from_args(args))
+    print(files.measurements)
+    _warn(files.warning)
+    if files.swd_record is not None:
+        print(files.swd_record)
     return 0
 
 
