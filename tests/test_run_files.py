@@ -40,3 +40,18 @@ def test_run_scenario_writes_the_summary_of_its_result(scenario, tmp_path):
     assert files.lines[0].startswith(f"{files.result.scenario.source}: 1 s simulated")
     with pytest.raises(OutputError, match="--overwrite"):
         run_scenario(scenario, tmp_path / "out")
+
+
+def test_validate_fmu_finds_the_built_fmu_valid(fmu_path):
+    from cosim.run.plant import validate_fmu
+
+    assert validate_fmu(fmu_path) == (fmu_path, [])
+
+
+def test_build_default_fmu_copies_into_a_directory_under_the_fmu_name(tmp_path):
+    from cosim.run.plant import build_default_fmu
+    from fmu_models.build import fmu_name
+
+    assert build_default_fmu(tmp_path) == tmp_path / fmu_name(2) and (tmp_path / fmu_name(2)).is_file()
+    with pytest.raises(OutputError, match="exists; use --overwrite"):
+        build_default_fmu(tmp_path)

@@ -429,6 +429,22 @@ def combine(out: str | Path) -> Path:
     return path
 
 
+@dataclass(frozen=True)
+class SweepStatus:
+    """The runs of a sweep's results file: how many, how many failed (``status = "error"``) and how many lifted
+    off (``"lift_off"``: not physical)."""
+
+    runs: int
+    failed: int
+    lifting_off: int
+
+
+def sweep_status(path: str | Path) -> SweepStatus:
+    """The status counts of the results file ``path`` that :func:`run_sweep` wrote."""
+    status = pq.read_table(path, columns=["status"]).column("status").to_pylist()
+    return SweepStatus(len(status), status.count("error"), status.count("lift_off"))
+
+
 def run_sweep(sweep: Sweep, out_dir: str | Path, executor: Executor | None = None, resume: bool = False,
               overwrite: bool = False, progress: bool = False, fmu: str | Path | None = None,
               on_row: Callable[[dict], None] | None = None) -> Path:

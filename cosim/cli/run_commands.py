@@ -6,7 +6,6 @@ import argparse
 import contextlib
 import sys
 import tomllib
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
@@ -127,16 +126,14 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
 
 @command("sweep", "run a parameter sweep (grid, random, Latin hypercube) in parallel", _sweep_args)
 def sweep(args: argparse.Namespace) -> int:
-    import pyarrow.parquet as pq
-
-    from cosim.batch.sweep import load_sweep, run_sweep
+    from cosim.batch.sweep import load_sweep, run_sweep, sweep_status  # here: numpy, pyarrow, the executor
 
     executor = executor_from_args(args)
     path = run_sweep(load_sweep(args.sweep), args.output, executor, resume=args.resume, overwrite=args.overwrite,
                      progress=sys.stderr.isatty())
-    status = pq.read_table(path, columns=["status"]).column("status").to_pylist()
-    lifting = f", {status.count('lift_off')} not physical (the bit pulls on the rock)" if "lift_off" in status else ""
-    print(f"{path}: {len(status)} runs, {status.count('error')} failed{lifting}")
+    status = sweep_status(path)
+    lifting = f", {status.lifting_off} not physical (the bit pulls on the rock)" if status.lifting_off else ""
+    print(f"{path}: {status.runs} runs, {status.failed} failed{lifting}")
     return 0
 
 
@@ -158,27 +155,14 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
 
 @command("fmu", "build or validate the DrillString FMU", _fmu_args)
 def fmu(args: argparse.Namespace) -> int:
-    from cosim.run.plant import default_fmu
-    from fmu_models.build import validate_fmu_file
+    from cosim.run.plant import build_default_fmu, validate_fmu  # here: the FMU builder is not --help's
 
     if args.fmu_command == "build":
-        target = None if args.output is None else _fmu_output(args.output, args.fmi_version, args.overwrite)
-        print(default_fmu(target, fmi_version=args.fmi_version))
+        print(build_default_fmu(args.output, args.fmi_version, args.overwrite))
         return 0
-    path = args.path if args.path is not None else default_fmu(fmi_version=args.fmi_version or 2)
-    problems = validate_fmu_file(path, args.fmi_version)
+    path, problems = validate_fmu(args.path, args.fmi_version)
     for problem in problems:
         print(f"{path}: {problem}", file=sys.stderr)
     if not problems:
         print(f"{path}: ok")
     return 1 if problems else 0
-
-
-def _fmu_output(output: str, fmi_version: int, overwrite: bool) -> Path:
-    """Where ``fmu build -o OUTPUT`` copies the FMU: OUTPUT, or the FMU's own name inside OUTPUT when it is a
-    directory; checked (an existing file only with ``overwrite``, the directory must exist) before the build."""
-    from cosim.io.output_dir import output_file
-    from fmu_models.build import fmu_name
-
-    target = Path(output)
-    return output_file(target / fmu_name(fmi_version) if target.is_dir() else target, overwrite)

@@ -137,6 +137,29 @@ def default_fmu(output: str | Path | None = None, fmi_version: int = 2) -> Path:
     return build_fmu(output, fmi_version=fmi_version, start_values=default_start_values())
 
 
+def build_default_fmu(output: str | Path | None = None, fmi_version: int = 2, overwrite: bool = False) -> Path:
+    """``drillcosim fmu build``: :func:`default_fmu`, also copied to ``output`` (a file, or a directory that
+    exists: the FMU's own name inside it), an existing file only with ``overwrite`` (checked before the
+    build); returns the path of the built FMU, or of the copy."""
+    from cosim.io.output_dir import output_file
+    from fmu_models.build import fmu_name
+
+    target = None
+    if output is not None:
+        target = Path(output)
+        target = output_file(target / fmu_name(fmi_version) if target.is_dir() else target, overwrite)
+    return default_fmu(target, fmi_version=fmi_version)
+
+
+def validate_fmu(path: str | Path | None = None, fmi_version: int | None = None) -> tuple[Path, list[str]]:
+    """``drillcosim fmu validate``: (the FMU checked, its problems: none when it is valid). ``path`` None: the
+    built one (FMI ``fmi_version``, default 2.0); ``fmi_version`` None: the one the FMU declares."""
+    from fmu_models.build import validate_fmu_file
+
+    fmu = Path(path) if path is not None else default_fmu(fmi_version=fmi_version or 2)
+    return fmu, validate_fmu_file(fmu, fmi_version)
+
+
 def plant_blocks(scenario: Scenario, fmu: str | Path | FmuImage, outputs: list[str],
                  input_derivatives: int | None = None) -> tuple[list[Block], list[tuple[str, str]], FMUBlock]:
     """The scenario's sources (top force, the rock when it changes, the top drive's speed with
