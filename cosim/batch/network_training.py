@@ -389,6 +389,62 @@ def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, r
     return fit_model(scenario, data, noise_free, param_grid, cv, provenance=provenance, n_jobs=executor.workers)
 
 
+@dataclass(frozen=True)
+class Training:
+    """A network trained by :func:`train_file`: the ``model`` (not written yet: :func:`save_training`), the
+    model file it goes to, and the training's wall time (s: the sweep and the fit)."""
+
+    model: SpectralModel
+    path: Path
+    wall_time: float
+
+
+def train_file(scenario: Scenario, n_runs: int, output: str | Path, seed: int = 0,
+               ranges: TrainingRanges | None = None, executor: Executor | None = None, noise_free: bool = False,
+               grid: str = "standard", cv: int = 5, overwrite: bool = False, progress: bool = False,
+               on_note: Callable[[str], None] | None = None) -> Training:
+    """``drillcosim train-ml``: the training sweep in ``output.training/`` (resumed if interrupted) and the
+    network (:func:`train`) for the model file ``output`` (an existing one replaced only with ``overwrite``,
+    checked with the runs and folds before the first run). ``on_note`` gets a line on what the training
+    leaves out of the scenario, on what it runs, and when the runs are done; L-BFGS's iteration warnings are
+    silenced (the CV scores judge the fit)."""
+    import warnings
+
+    from sklearn.exceptions import ConvergenceWarning
+
+    from cosim.io.output_dir import output_file
+
+    note = on_note or (lambda text: None)
+    check_runs(n_runs, cv, ("-n/--runs", "--cv"))
+    out = output_file(output, overwrite)
+    began = time.perf_counter()
+    for left_out in training_base(scenario)[1]:
+        note(f"the training runs leave out the scenario's {left_out}")
+    note(f"{n_runs} runs of {scenario.source}, then the network ({grid} grid, {cv}-fold cross-validation)")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        model = train(scenario, n_runs, out.with_name(out.name + ".training"), seed, ranges, executor, noise_free,
+                      grid, cv, overwrite, progress=progress, on_training_set=lambda data: note(
+                          f"{data.runs} runs done in {data.wall_time:.1f} s; fitting the network on "
+                          f"{data.targets.shape[0]} of them"))
+    return Training(model, out, time.perf_counter() - began)
+
+
+def save_training(training: Training, force: bool = False) -> list[str]:
+    """Write the trained model to its file; returns a warning per target whose own CV R^2 is below
+    :data:`MIN_CV_R2`. A ValueError (nothing written) when the model's CV R^2 is below it, unless ``force``."""
+    model, out = training.model, training.path
+    if model.cv_score_ < MIN_CV_R2 and not force:
+        raise ValueError(f"{out}: not written: CV R^2 = {model.cv_score_:.4g} is below {MIN_CV_R2:g} (the network "
+                         "explains little of eps and w_f across its training runs): train on more runs (-n, the "
+                         "runs so far are reused) or another --grid, or write it anyway with --force")
+    warnings = [f"{out}: the CV R^2 of {target} is {score:.4g}, below {MIN_CV_R2:g}: its estimates are unreliable"
+                + (" (written anyway: --force)" if model.cv_score_ < MIN_CV_R2 else "")
+                for target, score in model.cv_target_scores_.items() if score < MIN_CV_R2]
+    model.save(out)
+    return warnings
+
+
 def cache_key(scenario: Scenario, n_runs: int, seed: int, ranges: TrainingRanges, noise_free: bool,
               grid: str = "standard", fmu: str | Path | None = None, well_uncertainty: float = 0.0) -> str:
     """Hash of what a trained model depends on: the training sweep's fingerprint (the scenario but the varied

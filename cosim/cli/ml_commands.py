@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 from cosim.cli.estimate_output import print_estimate
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
@@ -51,40 +50,22 @@ def _train_args(p: argparse.ArgumentParser) -> None:
 
 @command("train-ml", "Algorithm 3: train the spectral network on a sweep of simulations of one well", _train_args)
 def train_ml(args: argparse.Namespace) -> int:
-    import warnings
+    # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy,
+    # scikit-learn and the executor (the CLI's start-up budget, benchmarks/bench_cli.py)
+    from cosim.batch.network_training import TrainingRanges, default_ranges, save_training, train_file
 
-    from sklearn.exceptions import ConvergenceWarning
-
-    from cosim.batch.network_training import TrainingRanges, check_runs, default_ranges, train, training_base
-    from cosim.io.output_dir import output_file
-
-    check_runs(args.runs, args.cv, ("-n/--runs", "--cv"))
     executor = executor_from_args(args)
     scenario = scenario_from_args(args)
     default = default_ranges(scenario)
     ranges = TrainingRanges(tuple(1e6 * e for e in args.eps_range) if args.eps_range else default.intrinsic_energy,
                             tuple(args.friction_range) if args.friction_range else default.friction_weight)
-    out = output_file(args.output, args.overwrite)
-    began = time.perf_counter()
-    for note in training_base(scenario)[1]:
-        print(f"{PROG}: train-ml: the training runs leave out the scenario's {note}", file=sys.stderr)
-    print(f"{PROG}: train-ml: {args.runs} runs of {scenario.source}, then the network ({args.grid} grid, "
-          f"{args.cv}-fold cross-validation)", file=sys.stderr)
-    with warnings.catch_warnings():  # L-BFGS's iteration budget: the CV scores printed below judge the fit
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        model = train(scenario, args.runs, out.with_name(out.name + ".training"), args.seed, ranges, executor,
-                      args.noise_free, args.grid, args.cv, args.overwrite, progress=sys.stderr.isatty(),
-                      on_training_set=_fitting_note)
-    _report_training(model, out, time.perf_counter() - began)
-    _check_fit(model, out, args.force)
-    model.save(out)
+    training = train_file(scenario, args.runs, args.output, args.seed, ranges, executor, args.noise_free, args.grid,
+                          args.cv, args.overwrite, progress=sys.stderr.isatty(),
+                          on_note=lambda text: print(f"{PROG}: train-ml: {text}", file=sys.stderr))
+    _report_training(training.model, training.path, training.wall_time)
+    for warning in save_training(training, args.force):
+        print(f"{PROG}: warning: {warning}", file=sys.stderr)
     return 0
-
-
-def _fitting_note(data) -> None:
-    """Say on stderr that the runs are done and the network's fit starts (it may take minutes)."""
-    print(f"{PROG}: train-ml: {data.runs} runs done in {data.wall_time:.1f} s; fitting the network on "
-          f"{data.targets.shape[0]} of them", file=sys.stderr)
 
 
 def _report_training(model, out, total: float) -> None:
@@ -99,22 +80,6 @@ def _report_training(model, out, total: float) -> None:
              f"stopped at its budget of {model.max_iter} iterations (the CV scores judge the fit)"))
     for features, scores in model.feature_set_target_scores_.items():
         print(f"  {len(features)} features: " + ", ".join(f"{t} {s:.4f}" for t, s in scores.items()))
-
-
-def _check_fit(model, out, force: bool) -> None:
-    """ValueError (the model not written) when its CV R^2 is below MIN_CV_R2, unless ``force`` (then a warning);
-    a warning for each target whose own CV R^2 is below it."""
-    from cosim.batch.network_training import MIN_CV_R2
-
-    low = {t: s for t, s in model.cv_target_scores_.items() if s < MIN_CV_R2}
-    if model.cv_score_ < MIN_CV_R2 and not force:
-        raise ValueError(f"{out}: not written: CV R^2 = {model.cv_score_:.4g} is below {MIN_CV_R2:g} (the network "
-                         "explains little of eps and w_f across its training runs): train on more runs (-n, the "
-                         "runs so far are reused) or another --grid, or write it anyway with --force")
-    for target, score in low.items():
-        print(f"{PROG}: warning: {out}: the CV R^2 of {target} is {score:.4g}, below {MIN_CV_R2:g}: its estimates "
-              "are unreliable" + (" (written anyway: --force)" if model.cv_score_ < MIN_CV_R2 else ""),
-              file=sys.stderr)
 
 
 def _ml_args(p: argparse.ArgumentParser) -> None:
