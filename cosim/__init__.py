@@ -19,6 +19,13 @@ the ones below it (io < engine, scenarios < run < batch < studies < cli: README,
 
 Names are imported on first use, so that ``import cosim`` (and the command line's start)
 stays fast.
+
+Every command has a library function behind it, which its handler only parses arguments for: ``run``
+:func:`~cosim.run.files.run_scenario`, ``simulate`` :func:`~cosim.run.files.simulate_file`, ``reconstruct``
+:func:`~cosim.run.analysis.reconstruct_file`, ``estimate`` :func:`~cosim.run.analysis.estimate_file`,
+``sweep`` :func:`~cosim.batch.sweep.run_sweep`, ``train-ml``
+:func:`~cosim.batch.network_training.train_file`, ``fmu`` :func:`~cosim.run.plant.build_default_fmu` and
+:func:`~cosim.run.plant.validate_fmu`, ``study`` the ``run_*`` functions of :mod:`cosim.studies`.
 """
 
 from __future__ import annotations
@@ -37,6 +44,13 @@ _EXPORTS = {
     "SimulationResult": "cosim.run.simulation",
     "build_master": "cosim.run.simulation",
     "write_run": "cosim.run.report",
+    "run_scenario": "cosim.run.files",
+    "simulate_file": "cosim.run.files",
+    "reconstruct_file": "cosim.run.analysis",
+    "estimate_file": "cosim.run.analysis",
+    "ReconstructionResult": "cosim.run.analysis",
+    "FileEstimate": "cosim.run.analysis",
+    "run_figures": "cosim.run.summary",
     "read_measurements": "cosim.io.measurements",
     "Sweep": "cosim.batch.sweep",
     "load_sweep": "cosim.batch.sweep",
