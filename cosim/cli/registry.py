@@ -23,12 +23,13 @@ Configure = Callable[[argparse.ArgumentParser], None]
 class Command:
     """A subcommand or a group's action: its path of words (``"estimate direct"``), one-line help,
     ``configure(parser)`` adding its arguments, and ``handler(args) -> exit code`` (None: a group, whose
-    actions are the commands whose path starts with its own)."""
+    actions are the commands whose path starts with its own, shown in the usage as ``metavar``)."""
 
     name: str
     help: str
     configure: Configure | None = None
     handler: Handler | None = None
+    metavar: str = "ACTION"
 
     @property
     def word(self) -> str:
@@ -51,9 +52,9 @@ class Registry:
             raise ValueError(f"{self.kind} '{entry.name}': '{parent}' is not a registered group")
         self._commands[entry.name] = entry
 
-    def group(self, name: str, help: str) -> None:
+    def group(self, name: str, help: str, metavar: str = "ACTION") -> None:
         """Register the group ``name``; its actions are registered as ``"name action"``."""
-        self._add(Command(name, help))
+        self._add(Command(name, help, metavar=metavar))
 
     def register(self, name: str, help: str, configure: Configure) -> Callable[[Handler], Handler]:
         """Register ``handler(args) -> exit code`` as ``name``; ``configure`` adds its arguments."""
@@ -75,11 +76,10 @@ class Registry:
         return name in self._commands
 
     def add_parsers(self, parser: argparse.ArgumentParser, configured: Collection[str] | None = None,
-                    parent: str = "") -> None:
+                    parent: str = "", metavar: str = "COMMAND") -> None:
         """One sub-parser of ``parser`` per command under ``parent`` (its handler in ``args.handler``; a group's
         actions in sub-parsers of its own). Only the top-level commands named in ``configured`` get their
         arguments and actions (None: all), so ``drillcosim --help`` configures none."""
-        metavar = "ACTION" if parent else "COMMAND"
         dest = parent.replace(" ", "_").replace("-", "_") or "command"
         sub = parser.add_subparsers(dest=dest, required=True, metavar=metavar)
         for c in self.children(parent):
@@ -87,7 +87,7 @@ class Registry:
             if configured is not None and c.name not in configured:
                 continue
             if c.handler is None:
-                self.add_parsers(sp, None, c.name)
+                self.add_parsers(sp, None, c.name, c.metavar)
             else:
                 c.configure(sp)
                 sp.set_defaults(handler=c.handler)

@@ -20,11 +20,16 @@ from typing import TYPE_CHECKING
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
 from cosim.cli.registry import command, group
+from cosim.studies import sizes
+
+# The studies themselves are imported in their handlers: ``drillcosim --help`` imports every command module, and
+# they import numpy, scipy, scikit-learn and the FMU's tooling (the CLI's start-up budget, benchmarks/bench_cli.py);
+# their defaults come from cosim.studies.sizes, which imports nothing.
 
 if TYPE_CHECKING:
     import numpy as np
 
-group("study", "reproducible studies of the estimators (see drillcosim study -h)")
+group("study", "reproducible studies of the estimators (see drillcosim study -h)", "STUDY")
 
 
 def _common(p: argparse.ArgumentParser, output: str, seed_help: str) -> None:
@@ -48,15 +53,13 @@ def _report(result) -> int:
 
 
 def _noise_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import NOISE_PAIRS, NOISE_RUNS, NOISE_TORSION_SPEED
-
-    p.add_argument("--pair", choices=NOISE_PAIRS, default="axial",
+    p.add_argument("--pair", choices=sizes.NOISE_PAIRS, default="axial",
                    help="the signals: axial (top force x top velocity SNR, bit force and velocity: the paper's) or "
                    "torsion (top torque x top angular velocity SNR, bit torque and angular velocity; the default "
-                   f"case with the torsion on at {NOISE_TORSION_SPEED:g} rad/s, no side friction, the axial top "
+                   f"case with the torsion on at {sizes.NOISE_TORSION_SPEED:g} rad/s, no side friction, the axial top "
                    "signals noise-free) (default: axial)")
-    p.add_argument("--runs", type=int, default=NOISE_RUNS,
-                   help=f"noise realizations per grid cell (default: {NOISE_RUNS})")
+    p.add_argument("--runs", type=int, default=sizes.NOISE_RUNS,
+                   help=f"noise realizations per grid cell (default: {sizes.NOISE_RUNS})")
     p.add_argument("--snr-values", type=float, nargs="+", default=None, metavar="SNR",
                    help="SNR values of both top signals (default: 1 to 15)")
     p.add_argument("--scenario", default=None,
@@ -118,16 +121,13 @@ def _table_args(p: argparse.ArgumentParser, output: str, runs: int, snr: float, 
 
 
 def _table3_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import ML_RUNS, TABLE3_RUNS, TABLE3_SNR
-
-    _table_args(p, "out/rock-table", TABLE3_RUNS, TABLE3_SNR, ", the paper's", ML_RUNS)
+    _table_args(p, "out/rock-table", sizes.TABLE3_RUNS, sizes.TABLE3_SNR, ", the paper's", sizes.ML_RUNS)
 
 
 def _table4_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import ML_RUNS, TABLE4_PROTOCOLS, TABLE4_RUNS, TABLE4_SNR
-
-    _table_args(p, "out/mismatch", TABLE4_RUNS, TABLE4_SNR, ", the paper's text; its caption says 5", ML_RUNS)
-    p.add_argument("--protocol", choices=(*TABLE4_PROTOCOLS, "both"), default="both",
+    _table_args(p, "out/mismatch", sizes.TABLE4_RUNS, sizes.TABLE4_SNR, ", the paper's text; its caption says 5",
+                sizes.ML_RUNS)
+    p.add_argument("--protocol", choices=(*sizes.TABLE4_PROTOCOLS, "both"), default="both",
                    help="paper: the truth perturbed, the estimators given the nominal well (today's); user: the "
                         "truth nominal, the estimators given a perturbed well, with and without calibration, and "
                         "networks trained with the same uncertainty (default: both)")
@@ -155,14 +155,12 @@ def mismatch(args: argparse.Namespace) -> int:
 
 
 def _drive_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import DRIVE_DURATION as DURATION
-    from cosim.studies.sizes import DRIVE_SNR as SNR
-
     p.add_argument("-o", "--output", default="out/calibration-drive", help="output directory "
                    "(default: out/calibration-drive)")
-    p.add_argument("--duration", type=float, default=DURATION, help=f"record length, s (default: {DURATION:g})")
-    p.add_argument("--snr", type=float, default=SNR,
-                   help=f"SNR (42) of the Table 3 record's sensors (default: {SNR:g})")
+    p.add_argument("--duration", type=float, default=sizes.DRIVE_DURATION,
+                   help=f"record length, s (default: {sizes.DRIVE_DURATION:g})")
+    p.add_argument("--snr", type=float, default=sizes.DRIVE_SNR,
+                   help=f"SNR (42) of the Table 3 record's sensors (default: {sizes.DRIVE_SNR:g})")
     add_overwrite_argument(p, "the study's earlier files in the output directory")
 
 
@@ -176,13 +174,12 @@ def calibration_drive(args: argparse.Namespace) -> int:
 
 
 def _coulomb_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import COULOMB_CELLS as CELLS
-    from cosim.studies.sizes import COULOMB_DURATION as DURATION
-
     p.add_argument("-o", "--output", default="out/coulomb", help="output directory (default: out/coulomb)")
-    p.add_argument("--duration", type=float, default=DURATION, help=f"record, s (default: {DURATION:g})")
-    p.add_argument("--cells", type=int, default=CELLS,
-                   help=f"the FMU's cells (default: {CELLS}; the Richardson reference runs twice as many)")
+    p.add_argument("--duration", type=float, default=sizes.COULOMB_DURATION,
+                   help=f"record, s (default: {sizes.COULOMB_DURATION:g})")
+    p.add_argument("--cells", type=int, default=sizes.COULOMB_CELLS,
+                   help=f"the FMU's cells (default: {sizes.COULOMB_CELLS}; the Richardson reference runs twice as "
+                        "many)")
     add_overwrite_argument(p, "the study's earlier files in the output directory")
 
 
