@@ -34,6 +34,6 @@ def executor_from_args(args: argparse.Namespace) -> Executor:
     if args.workers is not None and args.scheduler:
         raise ValueError(f"--workers {args.workers} with --scheduler {args.scheduler}: allowed one of them "
                          "(a Dask cluster has its own workers)")
-    from cosim.batch.executor import Executor
+    from cosim.batch.executor import Executor  # here: the executor's import is not --help's
 
     return Executor(args.workers, args.scheduler)

@@ -33,7 +33,7 @@ def _override(item: str) -> tuple[str, object]:
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """The scenario named on the command line, with the --set overrides applied."""
-    from cosim.scenarios.loader import load_scenario
+    from cosim.scenarios.loader import load_scenario  # here: the loader imports numpy (--help's start-up)
 
     scenario = load_scenario(args.scenario)
     return scenario.with_overrides(dict(map(_override, args.set))) if args.set else scenario
