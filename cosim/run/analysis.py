@@ -11,7 +11,7 @@ ValueError naming the file.
 
     from cosim import reconstruct_file, estimate_file
     reconstruct_file("default", "meas.csv", "bit.csv").figures["valid_fraction"]   # (1.0, "")
-    estimate_file("direct", "default", "meas.csv", smoother=None).estimate.intrinsic_energy  # Pa
+    estimate_file("direct", "default", "meas.csv", {"smoother": None}).estimate.intrinsic_energy  # Pa
 """
 
 from __future__ import annotations
@@ -25,14 +25,31 @@ from pathlib import Path
 import numpy as np
 
 from cosim.io.measurements import TORSION_TOP, TORSION_TRUTH, TRUTH, check_sample_interval, read_measurements
+from cosim.io.models import load_model
 from cosim.io.output_dir import output_file
 from cosim.io.tables import read_csv_columns, write_csv
 from cosim.run.summary import Figures, reconstruction_figures, severity_samples
 from cosim.scenarios.loader import load_well
-from estimators.calibration.report import calibrate
-from estimators.pipelines import RockEstimate, linear_options
-from estimators.reconstruction import BitEstimate, BitReconstructor
+from estimators.calibration.report import calibrate, report_json
+from estimators.friction import FrictionEstimator
+from estimators.metrics import stick_slip_severity
+from estimators.pipelines import (
+    RockEstimate,
+    check_record_well,
+    estimate_direct,
+    estimate_reconstructed_joint,
+    estimate_recorded_direct,
+    estimate_swd,
+    friction_warnings,
+    linear_options,
+    reconstruct,
+    record_change_warnings,
+    valid_warnings,
+)
+from estimators.reconstruction import BitEstimate, BitReconstructor, reconstruct_bit
+from estimators.reconstruction.filtering import white_noise_variance
 from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW, default_method
+from estimators.swd import SwdRecord
 from estimators.well import Well
 
 Record = dict[str, np.ndarray]
@@ -87,8 +104,6 @@ class FileEstimate:
 
     def as_json(self) -> dict[str, object]:
         """The estimate's ``--json`` object, with the calibration's report when calibrated."""
-        from estimators.calibration.report import report_json
-
         out = self.estimate.as_json()
         return out if self.calibrator is None else {**out, "calibration": report_json(self.calibrator)}
 
@@ -129,9 +144,6 @@ def reconstruct_file(scenario: str | Path, measurements: str | Path, output: str
     bit_velocity[, bit_torque, bit_angular_velocity, stick_slip_severity], valid on the valid window), with the
     rotation when the file has the top's; an existing ``output`` only with ``overwrite``. The severity is over
     windows of ``severity_window`` s."""
-    from estimators.pipelines import valid_warnings
-    from estimators.reconstruction import reconstruct_bit
-
     out = output_file(output, overwrite, inputs=(measurements, scenario))
     well = load_well(scenario)
     record = read_measurements(measurements, well)
@@ -156,8 +168,6 @@ def reconstruct_file(scenario: str | Path, measurements: str | Path, output: str
 
 def _estimate_columns(estimate: BitEstimate, samples: int) -> Record:
     """The bit estimate file's columns (the severity over windows of ``samples``, with the rotation)."""
-    from estimators.metrics import stick_slip_severity
-
     columns = {"t": estimate.t, "bit_force": estimate.bit_force, "bit_velocity": estimate.bit_velocity}
     if estimate.bit_angular_velocity is not None:
         columns |= {"bit_torque": estimate.bit_torque, "bit_angular_velocity": estimate.bit_angular_velocity,
@@ -172,8 +182,6 @@ def reconstructed(scenario: str | Path, measurements: str | Path, options: Mappi
     """(well, bit estimate, reconstruction wall time (s), measurement record, calibrator or None) of a file;
     ``torsion``: also the bit torque and angular velocity from the file's top_torque,top_angular_velocity (None:
     when the file has them and the well its torsion fields)."""
-    from estimators.pipelines import reconstruct
-
     given = load_well(scenario)
     record = read_measurements(measurements, given)
     has_top = _has(record, TORSION_TOP)
@@ -200,8 +208,6 @@ def estimate_direct_file(scenario: str | Path, measurements: str | Path, options
     top ones (``options``: a linear reconstruction, no Wiener smoother) or, ``bit_signals="recorded"``, on the
     file's own bit columns; ``balances`` ``"axial"``, ``"joint"`` (with the torque balance) or ``"auto"``
     (joint when the bit's rotation is at hand)."""
-    from estimators.pipelines import estimate_direct, estimate_reconstructed_joint
-
     if bit_signals == "recorded":
         return FileEstimate(_recorded_direct(scenario, measurements, balances))
     if options.get("smoother") == "wiener":
@@ -223,8 +229,6 @@ def estimate_direct_file(scenario: str | Path, measurements: str | Path, options
 
 def _recorded_direct(scenario: str | Path, measurements: str | Path, balances: str) -> RockEstimate:
     """Algorithm 2 on the measurement file's own bit columns, and its 'valid' column (0/1) if it has one."""
-    from estimators.pipelines import estimate_recorded_direct
-
     well = load_well(scenario)
     record = read_measurements(measurements, well)
     missing = [name for name in TRUTH + (TORSION_TRUTH if balances == "joint" else ()) if name not in record]
@@ -249,9 +253,6 @@ def estimate_swd_file(scenario: str | Path, measurements: str | Path, swd_record
     """Algorithm 1 (Vp, Vs, eps = (31)(Vp)) from an SWD record (.npz of ``drillcosim simulate --swd-out``) and
     the bit force reconstructed from the file; the starting Vp from ``vp_init_from`` ``"xcorr"``, ``"direct"``
     or ``"ml"`` (the network ``ml_model``, which goes with it)."""
-    from estimators.pipelines import check_record_well, estimate_swd
-    from estimators.swd import SwdRecord
-
     if (vp_init_from == "ml") != (ml_model is not None):
         raise ValueError("--vp-init-from ml and --ml-model MODEL go together")
     record = SwdRecord.load(swd_record)
@@ -265,8 +266,6 @@ def estimate_swd_file(scenario: str | Path, measurements: str | Path, swd_record
                                                              calibration_record)
     network = None
     if ml_model is not None:
-        from cosim.io.models import load_model
-
         model = load_model(ml_model)
 
         def network() -> float:
@@ -283,9 +282,6 @@ def estimate_swd_file(scenario: str | Path, measurements: str | Path, swd_record
 def estimate_ml_file(model: str | Path, measurements: str | Path, scenario: str | Path | None = None) -> FileEstimate:
     """Algorithm 3: eps and w_f from a file's top signals by a network of ``drillcosim train-ml``; ``scenario``
     the well the file comes from (None: the model's own; the model refuses another)."""
-    from cosim.io.models import load_model
-    from estimators.pipelines import record_change_warnings
-
     network = load_model(model)
     well = load_well(scenario) if scenario else network.well
     record = read_measurements(measurements, well)
@@ -308,10 +304,6 @@ def estimate_friction_file(scenario: str | Path, measurements: str | Path, windo
     """The kinetic wall friction mu_k from the top torque (N m) of ``windows`` [T0, T1] (s) of steady rotation
     with the bit off bottom; ``viscous`` ``"model"`` (the well's torsional damping) or ``"fit"``; ``offset``: a
     known torque sensor offset (N m)."""
-    from estimators.friction import FrictionEstimator
-    from estimators.pipelines import friction_warnings
-    from estimators.reconstruction.filtering import white_noise_variance
-
     well = load_well(scenario)
     record = read_measurements(measurements, well)
     if not _has(record, TORSION_TOP):
