@@ -6,7 +6,6 @@ import argparse
 import contextlib
 import sys
 import tomllib
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
@@ -34,7 +33,7 @@ def _override(item: str) -> tuple[str, object]:
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """The scenario named on the command line, with the --set overrides applied."""
-    from cosim.scenarios.loader import load_scenario
+    from cosim.scenarios.loader import load_scenario  # here: the loader imports numpy (--help's start-up)
 
     scenario = load_scenario(args.scenario)
     return scenario.with_overrides(dict(map(_override, args.set))) if args.set else scenario
@@ -66,21 +65,24 @@ def _run_args(p: argparse.ArgumentParser) -> None:
 
 @command("run", "run a scenario and write results, the scenario as run, a summary and plots", _run_args)
 def run(args: argparse.Namespace) -> int:
-    from cosim.run.report import check_run_directory, describe_run, write_run
-    from cosim.run.simulation import simulate
+    # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy, the
+    # FMU host and the plots (the CLI's start-up budget, benchmarks/bench_cli.py)
+    from cosim.run.files import run_scenario
 
-    scenario = scenario_from_args(args)
-    check_run_directory(args.output, args.overwrite)
-    result = simulate(scenario, progress=sys.stderr.isatty(), max_memory=max_memory_from_args(args))
-    paths = write_run(result, args.output)
-    for line in describe_run(result):
+    files = run_scenario(scenario_from_args(args), args.output, args.overwrite, sys.stderr.isatty(),
+                         max_memory_from_args(args))
+    for line in files.lines:
         print(line)
-    warning = result.lift_off_warning()
-    if warning:
-        print(f"{PROG}: {warning}", file=sys.stderr)
-    for path in paths:
+    _warn(files.warning)
+    for path in files.paths:
         print(path)
     return 0
+
+
+def _warn(warning: str | None) -> None:
+    """A run's lift-off warning on stderr, if it has one."""
+    if warning:
+        print(f"{PROG}: {warning}", file=sys.stderr)
 
 
 def _simulate_args(p: argparse.ArgumentParser) -> None:
@@ -100,29 +102,16 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 @command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
          _simulate_args)
 def simulate_command(args: argparse.Namespace) -> int:
-    from cosim.io.output_dir import output_file
-    from cosim.io.tables import write_csv
-    from cosim.run.geophones import recorded_rock, swd_window
-    from cosim.run.report import write_scenario_record
-    from cosim.run.simulation import simulate
+    # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy, the
+    # FMU host and the plots (the CLI's start-up budget, benchmarks/bench_cli.py)
+    from cosim.run.files import simulate_file
 
-    scenario = scenario_from_args(args)
-    out = output_file(args.output, args.overwrite, inputs=(args.scenario,))
-    if args.swd_out is not None:
-        swd_out = output_file(args.swd_out, args.overwrite, inputs=(args.scenario, args.output))
-        if swd_out.resolve() == out.resolve():
-            raise ValueError(f"--swd-out {swd_out}: the same file as -o; give it its own")
-        recorded_rock(scenario, swd_window(scenario))  # the geophones need its rock: fail now, not after the run
-        if args.swd_snr is not None and not args.swd_snr > 0.0:
-            raise ValueError(f"--swd-snr = {args.swd_snr}: allowed > 0 (or leave it out: noise-free)")
-    result = simulate(scenario, progress=sys.stderr.isatty(), max_memory=max_memory_from_args(args))
-    write_csv(out, result.measurements())
-    print(out)
-    warning = result.lift_off_warning()
-    if warning:
-        print(f"{PROG}: {warning}", file=sys.stderr)
-    if args.swd_out is not None:
-        print(write_scenario_record(result, swd_out, args.swd_snr))
+    files = simulate_file(scenario_from_args(args), args.output, args.swd_out, args.swd_snr, args.overwrite,
+                          (args.scenario,), sys.stderr.isatty(), max_memory_from_args(args))
+    print(files.measurements)
+    _warn(files.warning)
+    if files.swd_record is not None:
+        print(files.swd_record)
     return 0
 
 
@@ -137,16 +126,14 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
 
 @command("sweep", "run a parameter sweep (grid, random, Latin hypercube) in parallel", _sweep_args)
 def sweep(args: argparse.Namespace) -> int:
-    import pyarrow.parquet as pq
-
-    from cosim.batch.sweep import load_sweep, run_sweep
+    from cosim.batch.sweep import load_sweep, run_sweep, sweep_status  # here: numpy, pyarrow, the executor
 
     executor = executor_from_args(args)
     path = run_sweep(load_sweep(args.sweep), args.output, executor, resume=args.resume, overwrite=args.overwrite,
                      progress=sys.stderr.isatty())
-    status = pq.read_table(path, columns=["status"]).column("status").to_pylist()
-    lifting = f", {status.count('lift_off')} not physical (the bit pulls on the rock)" if "lift_off" in status else ""
-    print(f"{path}: {len(status)} runs, {status.count('error')} failed{lifting}")
+    status = sweep_status(path)
+    lifting = f", {status.lifting_off} not physical (the bit pulls on the rock)" if status.lifting_off else ""
+    print(f"{path}: {status.runs} runs, {status.failed} failed{lifting}")
     return 0
 
 
@@ -168,27 +155,14 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
 
 @command("fmu", "build or validate the DrillString FMU", _fmu_args)
 def fmu(args: argparse.Namespace) -> int:
-    from cosim.run.plant import default_fmu
-    from fmu_models.build import validate_fmu_file
+    from cosim.run.plant import build_default_fmu, validate_fmu  # here: the FMU builder is not --help's
 
     if args.fmu_command == "build":
-        target = None if args.output is None else _fmu_output(args.output, args.fmi_version, args.overwrite)
-        print(default_fmu(target, fmi_version=args.fmi_version))
+        print(build_default_fmu(args.output, args.fmi_version, args.overwrite))
         return 0
-    path = args.path if args.path is not None else default_fmu(fmi_version=args.fmi_version or 2)
-    problems = validate_fmu_file(path, args.fmi_version)
+    path, problems = validate_fmu(args.path, args.fmi_version)
     for problem in problems:
         print(f"{path}: {problem}", file=sys.stderr)
     if not problems:
         print(f"{path}: ok")
     return 1 if problems else 0
-
-
-def _fmu_output(output: str, fmi_version: int, overwrite: bool) -> Path:
-    """Where ``fmu build -o OUTPUT`` copies the FMU: OUTPUT, or the FMU's own name inside OUTPUT when it is a
-    directory; checked (an existing file only with ``overwrite``, the directory must exist) before the build."""
-    from cosim.io.output_dir import output_file
-    from fmu_models.build import fmu_name
-
-    target = Path(output)
-    return output_file(target / fmu_name(fmi_version) if target.is_dir() else target, overwrite)

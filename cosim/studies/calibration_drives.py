@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.io.output_dir import output_dir
+from cosim.io.signals import TOP_AXIAL
 from cosim.scenarios.loader import paper_case, paper_rocks
 from cosim.studies.noisy_trials import clean_run, rock_scenario
 from cosim.studies.paper_tables import write_table_csv
@@ -107,7 +108,7 @@ def drive_table(duration: float = DURATION, snr: float = SNR, uncertainty: float
     well = base.well
     p = well_parameters(well, well.bit.cutting_coefficient(base.intrinsic_energy))
     reference = simulate(base.with_overrides({"simulation.duration": duration}), progress=False).sampled
-    force_noise, velocity_noise = (float(np.var(reference[name])) / snr for name in ("top_force", "top_velocity"))
+    force_noise, velocity_noise = (float(np.var(reference[name])) / snr for name in TOP_AXIAL)
     prior = np.array([math.sqrt(1.5) * uncertainty, math.sqrt(1.5) * uncertainty, uncertainty] * len(well.sections)
                      + [uncertainty, math.inf])
     prior_information = np.diag([1.0 / x**2 if math.isfinite(x) else 0.0 for x in prior])
@@ -132,7 +133,7 @@ def drive_table(duration: float = DURATION, snr: float = SNR, uncertainty: float
         row = {"drive": name, "bit_velocity_min_mm_s": 1e3 * float(np.min(run.signals["bit_velocity"])),
                "force_rms_kn": 1e-3 * float(np.std(force)),
                "condition": float(values[-1] / values[0]) if values[0] > 1e-12 * values[-1] else math.inf,
-               "direct_eps_std_pct": 100.0 * math.sqrt(float(s @ posterior @ s))}
+               "direct_intrinsic_energy_std_pct": 100.0 * math.sqrt(float(s @ posterior @ s))}
         bound = cramer_rao_bound(information)
         for j, parameter in enumerate(names):
             row[f"{parameter}_crb_pct"] = 100.0 * bound[j]
@@ -156,7 +157,7 @@ def drive_text(rows: list[dict], duration: float, snr: float) -> str:
         cells = [r["drive"], f"{r['bit_velocity_min_mm_s']:.2f}", f"{r['force_rms_kn']:.2f}",
                  "inf" if not math.isfinite(r["condition"]) else f"{r['condition']:.1e}"]
         cells += [f"{pct(r[f'{n}_crb_pct'])} ({pct(r[f'{n}_posterior_pct'])})" for n in names]
-        cells.append(f"{r['direct_eps_std_pct']:.2g} %")
+        cells.append(f"{r['direct_intrinsic_energy_std_pct']:.2g} %")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

@@ -37,7 +37,7 @@ from repo_paths import ROOT
 
 from cosim.cli import TRACEBACK, parser
 from cosim.scenarios.loader import parse_scenario
-from cosim.studies.table4_user import calibration_scenario
+from cosim.studies.mismatch.user import calibration_scenario
 from scenario_helpers import small_data, write_scenario
 
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
