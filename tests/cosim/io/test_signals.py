@@ -6,6 +6,7 @@ import ast
 from pathlib import Path
 
 import pytest
+from repo_paths import ROOT
 
 from cosim.engine.block import Block, Port
 from cosim.engine.master import Master, connect
@@ -28,7 +29,6 @@ from cosim.run.simulation import build_master, simulate
 from fmu_models.drillstring.variables import UNITS, VARIABLES
 from scenario_helpers import small_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
 FMU_VARIABLES = {v.name: v for v in VARIABLES}
 
 
