@@ -1,11 +1,10 @@
-"""Running ``drillcosim`` from tests: as the installed console script, or in this process."""
+"""Running ``drillcosim`` from tests: the working tree's ``python -m cosim`` in a subprocess, or in this process."""
 
 from __future__ import annotations
 
 import contextlib
 import io
 import os
-import shutil
 import subprocess
 import sys
 from collections.abc import Iterator
@@ -30,18 +29,17 @@ class Outcome:
 
 
 def drillcosim(*args: str, cwd: Path = ROOT) -> Outcome:
-    """The console script if installed, else ``python -m cosim``, in a subprocess."""
-    exe = shutil.which("drillcosim")
-    cmd = [exe] if exe else [sys.executable, "-m", "cosim"]
+    """``python -m cosim ARGS`` of this working tree in a subprocess, whatever ``drillcosim`` is on PATH."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    done = subprocess.run([*cmd, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+    done = subprocess.run([sys.executable, "-m", "cosim", *args], cwd=cwd, env=env, capture_output=True, text=True,
+                          timeout=300)
     return Outcome(done.returncode, done.stdout, done.stderr)
 
 
-def in_process(*args: str) -> Outcome:
-    """``drillcosim ARGS`` run by :func:`cosim.cli.main` in this process (usage errors included)."""
+def in_process(*args: str, cwd: Path | None = None) -> Outcome:
+    """``drillcosim ARGS`` run by :func:`cosim.cli.main` in this process (usage errors included), in ``cwd``."""
     out, err = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+    with contextlib.chdir(cwd or Path.cwd()), contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         try:
             code = main(list(args))
         except SystemExit as e:

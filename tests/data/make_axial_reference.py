@@ -6,7 +6,7 @@ Writes ``axial_reference.npz`` beside this file: the outputs (and the final v, w
 of the axial FMU in the runs of :data:`CASES`. The stored file was recorded from the build
 of main at commit d1871e4, the axial model before the torsion model existed, with the FMU's
 portable math (fmu_math.h; the start values it lacks, of the torsion, left out); the test
-(tests/test_torsion_axial_unchanged.py) requires the current FMU, with torsion off and no
+(tests/fmu_models/drillstring/test_torsion_axial_unchanged.py) requires the current FMU, with torsion off and no
 friction, to reproduce it bit for bit. Re-run it only to re-record on purpose.
 """
 
@@ -18,7 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+# the tests' helpers, and the repository before them: tests/ holds folders named like its packages
+sys.path[:0] = [str(Path(__file__).resolve().parents[2]), str(Path(__file__).resolve().parents[1])]
 
 from fmu_harness import OUTPUTS, open_slave, run, state_profiles, three_section_well, well_start_values  # noqa: E402
 
