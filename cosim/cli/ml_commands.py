@@ -21,12 +21,20 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 
 from cosim.cli.estimate_output import print_estimate
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
-from cosim.cli.registry import PROG, action, command
+from cosim.cli.registry import PROG, command
 from cosim.cli.run_commands import add_set_argument, scenario_from_args
+
+
+class _Renamed(argparse.Action):
+    """An option that was renamed: a usage error naming the new name (one name per concept: eps is
+    ``intrinsic_energy`` on the command line as in files and scenarios)."""
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace, values: object,
+                 option_string: str | None = None) -> None:
+        parser.error(f"{option_string} is renamed --intrinsic-energy-range (LOW HIGH, MPa)")
 
 
 def _train_args(p: argparse.ArgumentParser) -> None:
@@ -36,8 +44,9 @@ def _train_args(p: argparse.ArgumentParser) -> None:
     add_execution_arguments(p)
     add_overwrite_argument(p, "MODEL and the training runs of another sweep in MODEL.training")
     p.add_argument("--seed", type=int, default=0, help="seed of the sampling plan and of the sensor seeds")
-    p.add_argument("--eps-range", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
-                   help="intrinsic energy range, MPa (default 5 250, log-uniform)")
+    p.add_argument("--intrinsic-energy-range", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
+                   help="range of the rock's intrinsic specific energy eps, MPa (default 5 250, log-uniform)")
+    p.add_argument("--eps-range", nargs="*", action=_Renamed, help=argparse.SUPPRESS)
     p.add_argument("--friction-range", type=float, nargs=2, metavar=("LOW", "HIGH"), default=None,
                    help="friction weight range, N (default 0.5 to 1.03 times the scenario's)")
     p.add_argument("--noise-free", action="store_true", help="train on noise-free top signals (default: measured)")
@@ -51,40 +60,23 @@ def _train_args(p: argparse.ArgumentParser) -> None:
 
 @command("train-ml", "Algorithm 3: train the spectral network on a sweep of simulations of one well", _train_args)
 def train_ml(args: argparse.Namespace) -> int:
-    import warnings
+    # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy,
+    # scikit-learn and the executor (the CLI's start-up budget, benchmarks/bench_cli.py)
+    from cosim.batch.network_training import TrainingRanges, default_ranges, save_training, train_file
 
-    from sklearn.exceptions import ConvergenceWarning
-
-    from cosim.batch.network_training import TrainingRanges, check_runs, default_ranges, train, training_base
-    from cosim.io.output_dir import output_file
-
-    check_runs(args.runs, args.cv, ("-n/--runs", "--cv"))
     executor = executor_from_args(args)
     scenario = scenario_from_args(args)
     default = default_ranges(scenario)
-    ranges = TrainingRanges(tuple(1e6 * e for e in args.eps_range) if args.eps_range else default.intrinsic_energy,
+    ranges = TrainingRanges(tuple(1e6 * e for e in args.intrinsic_energy_range) if args.intrinsic_energy_range
+                            else default.intrinsic_energy,
                             tuple(args.friction_range) if args.friction_range else default.friction_weight)
-    out = output_file(args.output, args.overwrite)
-    began = time.perf_counter()
-    for note in training_base(scenario)[1]:
-        print(f"{PROG}: train-ml: the training runs leave out the scenario's {note}", file=sys.stderr)
-    print(f"{PROG}: train-ml: {args.runs} runs of {scenario.source}, then the network ({args.grid} grid, "
-          f"{args.cv}-fold cross-validation)", file=sys.stderr)
-    with warnings.catch_warnings():  # L-BFGS's iteration budget: the CV scores printed below judge the fit
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        model = train(scenario, args.runs, out.with_name(out.name + ".training"), args.seed, ranges, executor,
-                      args.noise_free, args.grid, args.cv, args.overwrite, progress=sys.stderr.isatty(),
-                      on_training_set=_fitting_note)
-    _report_training(model, out, time.perf_counter() - began)
-    _check_fit(model, out, args.force)
-    model.save(out)
+    training = train_file(scenario, args.runs, args.output, args.seed, ranges, executor, args.noise_free, args.grid,
+                          args.cv, args.overwrite, progress=sys.stderr.isatty(),
+                          on_note=lambda text: print(f"{PROG}: train-ml: {text}", file=sys.stderr))
+    _report_training(training.model, training.path, training.wall_time)
+    for warning in save_training(training, args.force):
+        print(f"{PROG}: warning: {warning}", file=sys.stderr)
     return 0
-
-
-def _fitting_note(data) -> None:
-    """Say on stderr that the runs are done and the network's fit starts (it may take minutes)."""
-    print(f"{PROG}: train-ml: {data.runs} runs done in {data.wall_time:.1f} s; fitting the network on "
-          f"{data.targets.shape[0]} of them", file=sys.stderr)
 
 
 def _report_training(model, out, total: float) -> None:
@@ -101,22 +93,6 @@ def _report_training(model, out, total: float) -> None:
         print(f"  {len(features)} features: " + ", ".join(f"{t} {s:.4f}" for t, s in scores.items()))
 
 
-def _check_fit(model, out, force: bool) -> None:
-    """ValueError (the model not written) when its CV R^2 is below MIN_CV_R2, unless ``force`` (then a warning);
-    a warning for each target whose own CV R^2 is below it."""
-    from cosim.batch.network_training import MIN_CV_R2
-
-    low = {t: s for t, s in model.cv_target_scores_.items() if s < MIN_CV_R2}
-    if model.cv_score_ < MIN_CV_R2 and not force:
-        raise ValueError(f"{out}: not written: CV R^2 = {model.cv_score_:.4g} is below {MIN_CV_R2:g} (the network "
-                         "explains little of eps and w_f across its training runs): train on more runs (-n, the "
-                         "runs so far are reused) or another --grid, or write it anyway with --force")
-    for target, score in low.items():
-        print(f"{PROG}: warning: {out}: the CV R^2 of {target} is {score:.4g}, below {MIN_CV_R2:g}: its estimates "
-              "are unreliable" + (" (written anyway: --force)" if model.cv_score_ < MIN_CV_R2 else ""),
-              file=sys.stderr)
-
-
 def _ml_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", help="model file written by drillcosim train-ml")
     p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]"
@@ -126,27 +102,10 @@ def _ml_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
-@action("ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml", _ml_args)
+@command("estimate ml", "Algorithm 3: eps and w_f from the top signals' spectra by a network trained with train-ml",
+         _ml_args)
 def estimate_ml(args: argparse.Namespace) -> int:
-    from cosim.io.measurements import read_measurements
-    from cosim.io.models import load_model
-    from cosim.scenarios.loader import load_well
-    from estimators.pipelines import RockEstimate, record_change_warnings
+    from cosim.run.analysis import estimate_ml_file  # here: it imports numpy (drillcosim --help's start-up)
 
-    model = load_model(args.model)
-    well = load_well(args.scenario) if args.scenario else model.well
-    record = read_measurements(args.measurements, well)
-    began = time.perf_counter()
-    try:
-        model.check_well(well)
-        eps, friction_weight = model.predict_measurements(record["t"], record["top_force"], record["top_velocity"],
-                                                          record.get("top_torque"))
-        elapsed = time.perf_counter() - began
-        changes = record_change_warnings(well, record["t"], record["top_force"], record["top_velocity"])
-    except ValueError as e:
-        raise ValueError(f"{args.measurements}: {e}") from None
-    warnings = [f"the network's features are the whole record's, one rock assumed; Algorithm 2's segments say {w}"
-                for w in changes]
-    print_estimate(RockEstimate(eps, elapsed, 0.0, friction_weight=friction_weight, warnings=tuple(warnings)).as_json(),
-                   args.json)
+    print_estimate(estimate_ml_file(args.model, args.measurements, args.scenario).as_json(), args.json)
     return 0

@@ -7,7 +7,7 @@ bounds per drive), ``coulomb`` (Figures 13-14: one noise-free record, so only ``
 unless ``--overwrite``); the paper's three also ``--workers N`` or ``--scheduler ADDRESS``
 (:mod:`cosim.cli.execution_options`), ``--seed`` and the reconstruction options
 (:mod:`cosim.cli.reconstruction_options`). To add one: a library function in
-:mod:`cosim.studies`, and here its arguments and handler, registered with :func:`action`.
+:mod:`cosim.studies`, and here its arguments and handler, registered as the command ``"study NAME"``.
 """
 
 from __future__ import annotations
@@ -19,23 +19,17 @@ from typing import TYPE_CHECKING
 
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
 from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
-from cosim.cli.registry import Registry, command
+from cosim.cli.registry import command, group
+from cosim.studies import sizes
+
+# The studies themselves are imported in their handlers: ``drillcosim --help`` imports every command module, and
+# they import numpy, scipy, scikit-learn and the FMU's tooling (the CLI's start-up budget, benchmarks/bench_cli.py);
+# their defaults come from cosim.studies.sizes, which imports nothing.
 
 if TYPE_CHECKING:
     import numpy as np
 
-#: The studies of ``drillcosim study``.
-STUDIES = Registry("study")
-action = STUDIES.register
-
-
-def _configure(p: argparse.ArgumentParser) -> None:
-    STUDIES.add_parsers(p, "study", "STUDY", "study_handler")
-
-
-@command("study", "reproducible studies of the estimators (see drillcosim study -h)", _configure)
-def study(args: argparse.Namespace) -> int:
-    return args.study_handler(args)
+group("study", "reproducible studies of the estimators (see drillcosim study -h)", "STUDY")
 
 
 def _common(p: argparse.ArgumentParser, output: str, seed_help: str) -> None:
@@ -59,15 +53,13 @@ def _report(result) -> int:
 
 
 def _noise_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import NOISE_PAIRS, NOISE_RUNS, NOISE_TORSION_SPEED
-
-    p.add_argument("--pair", choices=NOISE_PAIRS, default="axial",
+    p.add_argument("--pair", choices=sizes.NOISE_PAIRS, default="axial",
                    help="the signals: axial (top force x top velocity SNR, bit force and velocity: the paper's) or "
                    "torsion (top torque x top angular velocity SNR, bit torque and angular velocity; the default "
-                   f"case with the torsion on at {NOISE_TORSION_SPEED:g} rad/s, no side friction, the axial top "
+                   f"case with the torsion on at {sizes.NOISE_TORSION_SPEED:g} rad/s, no side friction, the axial top "
                    "signals noise-free) (default: axial)")
-    p.add_argument("--runs", type=int, default=NOISE_RUNS,
-                   help=f"noise realizations per grid cell (default: {NOISE_RUNS})")
+    p.add_argument("--runs", type=int, default=sizes.NOISE_RUNS,
+                   help=f"noise realizations per grid cell (default: {sizes.NOISE_RUNS})")
     p.add_argument("--snr-values", type=float, nargs="+", default=None, metavar="SNR",
                    help="SNR values of both top signals (default: 1 to 15)")
     p.add_argument("--scenario", default=None,
@@ -89,7 +81,7 @@ def _format_grid(table: dict[str, np.ndarray], column: str, top: tuple[str, str]
     return "\n".join(lines)
 
 
-@action("noise-sensitivity", "Q of the bit force and velocity over a grid of top-force x top-velocity SNR "
+@command("study noise-sensitivity", "Q of the bit force and velocity over a grid of top-force x top-velocity SNR "
         "(paper Figures 7-10), or with --pair torsion of the bit torque and angular velocity over top-torque x "
         "top-angular-velocity SNR", _noise_args)
 def noise_sensitivity(args: argparse.Namespace) -> int:
@@ -129,22 +121,19 @@ def _table_args(p: argparse.ArgumentParser, output: str, runs: int, snr: float, 
 
 
 def _table3_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import ML_RUNS, TABLE3_RUNS, TABLE3_SNR
-
-    _table_args(p, "out/rock-table", TABLE3_RUNS, TABLE3_SNR, ", the paper's", ML_RUNS)
+    _table_args(p, "out/rock-table", sizes.TABLE3_RUNS, sizes.TABLE3_SNR, ", the paper's", sizes.ML_RUNS)
 
 
 def _table4_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import ML_RUNS, TABLE4_PROTOCOLS, TABLE4_RUNS, TABLE4_SNR
-
-    _table_args(p, "out/mismatch", TABLE4_RUNS, TABLE4_SNR, ", the paper's text; its caption says 5", ML_RUNS)
-    p.add_argument("--protocol", choices=(*TABLE4_PROTOCOLS, "both"), default="both",
+    _table_args(p, "out/mismatch", sizes.TABLE4_RUNS, sizes.TABLE4_SNR, ", the paper's text; its caption says 5",
+                sizes.ML_RUNS)
+    p.add_argument("--protocol", choices=(*sizes.TABLE4_PROTOCOLS, "both"), default="both",
                    help="paper: the truth perturbed, the estimators given the nominal well (today's); user: the "
                         "truth nominal, the estimators given a perturbed well, with and without calibration, and "
                         "networks trained with the same uncertainty (default: both)")
 
 
-@action("rock-table", "eps of sand, sandstone, granite by SWD, direct and network estimation at SNR 5 "
+@command("study rock-table", "eps of sand, sandstone, granite by SWD, direct and network estimation at SNR 5 "
         "(paper Table 3)", _table3_args)
 def rock_table(args: argparse.Namespace) -> int:
     from cosim.studies.table3_rocks import run_table3
@@ -154,30 +143,28 @@ def rock_table(args: argparse.Namespace) -> int:
     return _report(result)
 
 
-@action("mismatch", "eps of sandstone with every assumed parameter perturbed by up to 10, 20, 30 per cent "
+@command("study mismatch", "eps of sandstone with every assumed parameter perturbed by up to 10, 20, 30 per cent "
         "(paper Table 4), in the paper's protocol and the user's (with and without calibration)", _table4_args)
 def mismatch(args: argparse.Namespace) -> int:
-    from cosim.studies.table4_wrong_well import PROTOCOLS, run_table4
+    from cosim.studies.mismatch import PROTOCOLS, run_mismatch
 
     protocols = PROTOCOLS if args.protocol == "both" else (args.protocol,)
-    result = run_table4(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
+    result = run_mismatch(args.output, args.runs, args.snr, reconstruction_options(args), args.seed, args.ml_runs,
                         executor_from_args(args), args.overwrite, progress=sys.stderr.isatty(), protocols=protocols)
     return _report(result)
 
 
 def _drive_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import DRIVE_DURATION as DURATION
-    from cosim.studies.sizes import DRIVE_SNR as SNR
-
     p.add_argument("-o", "--output", default="out/calibration-drive", help="output directory "
                    "(default: out/calibration-drive)")
-    p.add_argument("--duration", type=float, default=DURATION, help=f"record length, s (default: {DURATION:g})")
-    p.add_argument("--snr", type=float, default=SNR,
-                   help=f"SNR (42) of the Table 3 record's sensors (default: {SNR:g})")
+    p.add_argument("--duration", type=float, default=sizes.DRIVE_DURATION,
+                   help=f"record length, s (default: {sizes.DRIVE_DURATION:g})")
+    p.add_argument("--snr", type=float, default=sizes.DRIVE_SNR,
+                   help=f"SNR (42) of the Table 3 record's sensors (default: {sizes.DRIVE_SNR:g})")
     add_overwrite_argument(p, "the study's earlier files in the output directory")
 
 
-@action("calibration-drive", "what the hook-load drive must contain for the well's calibration: Cramer-Rao "
+@command("study calibration-drive", "what the hook-load drive must contain for the well's calibration: Cramer-Rao "
         "bounds of travel times, impedances, damping, Mb under a sine, a step, a chirp and PRBS drives", _drive_args)
 def calibration_drive(args: argparse.Namespace) -> int:
     from cosim.studies.calibration_drives import run_calibration_drives
@@ -187,17 +174,16 @@ def calibration_drive(args: argparse.Namespace) -> int:
 
 
 def _coulomb_args(p: argparse.ArgumentParser) -> None:
-    from cosim.studies.sizes import COULOMB_CELLS as CELLS
-    from cosim.studies.sizes import COULOMB_DURATION as DURATION
-
     p.add_argument("-o", "--output", default="out/coulomb", help="output directory (default: out/coulomb)")
-    p.add_argument("--duration", type=float, default=DURATION, help=f"record, s (default: {DURATION:g})")
-    p.add_argument("--cells", type=int, default=CELLS,
-                   help=f"the FMU's cells (default: {CELLS}; the Richardson reference runs twice as many)")
+    p.add_argument("--duration", type=float, default=sizes.COULOMB_DURATION,
+                   help=f"record, s (default: {sizes.COULOMB_DURATION:g})")
+    p.add_argument("--cells", type=int, default=sizes.COULOMB_CELLS,
+                   help=f"the FMU's cells (default: {sizes.COULOMB_CELLS}; the Richardson reference runs twice as "
+                        "many)")
     add_overwrite_argument(p, "the study's earlier files in the output directory")
 
 
-@action("coulomb", "bit force and velocity (and torque and angular velocity), true against reconstructed with "
+@command("study coulomb", "bit force and velocity (and torque and angular velocity), true against reconstructed with "
         "the wall's Coulomb friction, noise-free (paper Figures 13-14)", _coulomb_args)
 def coulomb(args: argparse.Namespace) -> int:
     from cosim.studies.coulomb import run_coulomb
