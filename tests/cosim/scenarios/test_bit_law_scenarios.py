@@ -1,5 +1,5 @@
 """The regenerative law, the velocity top and the top drive's options in scenario files: their keys reach the
-FMU (cosim.plant), a run with them drills at the imposed hook speed, and their errors name the key."""
+FMU (cosim.run.plant), a run with them drills at the imposed hook speed, and their errors name the key."""
 
 from __future__ import annotations
 
