@@ -4,7 +4,7 @@
  * that called sin from libm would fail to load there ("undefined symbol: sin").
  * <math.h> is used for its macros only (isfinite, HUGE_VAL), which need no library.
  *
- * Accuracy, checked against the C library by tests/test_fmu_portability.py:
+ * Accuracy, checked against the C library by tests/fmu_models/test_portability.py:
  * fmu_sqrt is correctly rounded but in rare near-ties (1 ulp then); fmu_sin and
  * fmu_cos are within 2 ulp for |x| < 1e6 rad (arguments beyond that lose accuracy:
  * the model's angles are inclinations, in [0, pi]); fmu_floor and fmu_fabs are exact.
