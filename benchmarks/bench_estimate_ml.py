@@ -50,16 +50,31 @@ def main() -> None:
         model, record = str(Path(tmp) / "small.joblib"), str(Path(tmp) / "m.csv")
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ConvergenceWarning)
-            quiet("train-ml", scenario, "-n", str(args.runs), "-o", model, "--workers", "1", "--grid", "quick",
-                  "--cv", "2", "--force")
+            quiet(
+                "train-ml",
+                scenario,
+                "-n",
+                str(args.runs),
+                "-o",
+                model,
+                "--workers",
+                "1",
+                "--grid",
+                "quick",
+                "--cv",
+                "2",
+                "--force",
+            )
         quiet("simulate", scenario, "-o", record)
         reported, whole = [], []
         for _ in range(args.repeat):
             began = time.perf_counter()
             reported.append(json.loads(quiet("estimate", "ml", model, record, "--json"))["wall_time_s"])
             whole.append(time.perf_counter() - began)
-    print(f"estimate ml, median of {args.repeat}: wall_time_s {statistics.median(reported):.3f} s, "
-          f"the command {statistics.median(whole):.3f} s")
+    print(
+        f"estimate ml, median of {args.repeat}: wall_time_s {statistics.median(reported):.3f} s, "
+        f"the command {statistics.median(whole):.3f} s"
+    )
 
 
 if __name__ == "__main__":

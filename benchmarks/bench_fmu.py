@@ -35,8 +35,13 @@ STEP = 1e-3
 MISSING_INPUT = 'Warning: missing input for variable "'
 #: Start values on top of the default FMU's: torsion and the paper's friction, turning at 5 rad/s;
 #: the stick-slip scenario at 4 rad/s from rest.
-TORSION = {name: value for name, value in scenario_start_values(load_scenario("stick_slip").with_overrides(
-    {"top_drive.speed": 5.0, "simulation.cells": 500})).items() if name != "top_force"}
+TORSION = {
+    name: value
+    for name, value in scenario_start_values(
+        load_scenario("stick_slip").with_overrides({"top_drive.speed": 5.0, "simulation.cells": 500})
+    ).items()
+    if name != "top_force"
+}
 STICK_SLIP = TORSION | {"top_drive_speed": 4.0, "start_at_rest": True}
 
 
@@ -92,8 +97,13 @@ def fmpy_simulate(unzipped: str, duration: float) -> float:
     printed = io.StringIO()
     start = time.perf_counter()
     with contextlib.redirect_stdout(printed):
-        simulate_fmu(unzipped, stop_time=duration, output_interval=STEP, input=signal,
-                     output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"])
+        simulate_fmu(
+            unzipped,
+            stop_time=duration,
+            output_interval=STEP,
+            input=signal,
+            output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"],
+        )
     elapsed = time.perf_counter() - start
     for line in printed.getvalue().splitlines():
         if not line.startswith(MISSING_INPUT):
@@ -108,11 +118,13 @@ def main() -> None:
     args = parser.parse_args()
     unzipped = extract(str(default_fmu()))
     print(f"DrillString FMU, paper's case, 500 cells, {args.duration:g} s simulated, best of {args.repeat}")
-    for label, bench in (("one doStep (C core)", one_step),
-                         ("  with torsion and side friction", lambda u, d: one_step(u, d, TORSION)),
-                         ("  stick-slip at 4 rad/s from rest", lambda u, d: one_step(u, d, STICK_SLIP)),
-                         ("fmpy FMU2Slave loop, 1 ms step", fmpy_loop),
-                         ("fmpy simulate_fmu, 1 ms output", fmpy_simulate)):
+    for label, bench in (
+        ("one doStep (C core)", one_step),
+        ("  with torsion and side friction", lambda u, d: one_step(u, d, TORSION)),
+        ("  stick-slip at 4 rad/s from rest", lambda u, d: one_step(u, d, STICK_SLIP)),
+        ("fmpy FMU2Slave loop, 1 ms step", fmpy_loop),
+        ("fmpy simulate_fmu, 1 ms output", fmpy_simulate),
+    ):
         best = min(bench(unzipped, args.duration) for _ in range(args.repeat))
         print(f"  {label:34s} {best * 1e3:9.2f} ms wall   real-time factor {args.duration / best:10.0f}")
 

@@ -38,8 +38,7 @@ from fmu_models.build import build_fmu  # noqa: E402
 from scenario_helpers import paper_well  # noqa: E402
 
 TOP_DRIVE = {"inertia": 2000.0, "kp": 1e4, "ki": 1e4}
-SIGNALS = ("top_torque", "top_angular_velocity", "bit_angular_velocity", "bit_torque", "bit_velocity",
-           "bit_force")
+SIGNALS = ("top_torque", "top_angular_velocity", "bit_angular_velocity", "bit_torque", "bit_velocity", "bit_force")
 TORSION = SIGNALS[:4]
 
 
@@ -50,24 +49,37 @@ def spin_up(t: float) -> float:
 
 def against_reference(fmu_dir: Path, cells: int) -> dict[str, float]:
     values = torsion_start_values(paper_well(), speed=0.0, **TOP_DRIVE) | {
-        "cells": cells, "top_force": -1.2e6, "start_at_rest": True}
+        "cells": cells,
+        "top_force": -1.2e6,
+        "start_at_rest": True,
+    }
     slave = open_slave(fmu_dir, values)
     (dt,) = slave.fmu.getReal([slave.vr["time_step"]])
     n = int(1.5 / dt)
     rows = columns(run(slave, lambda t: -1.2e6, n * dt, dt, outputs=TORSION_OUTPUTS, speed=spin_up))
     slave.fmu.freeInstance()
     reference = torsion_off_bottom(paper_well(), speed=spin_up, h=0.5, step=dt, samples=n, **TOP_DRIVE)
-    return {k: float(np.sqrt(np.mean((rows[k] - reference[k][1:]) ** 2)) / np.std(reference[k][1:]))
-            for k in TORSION}
+    return {k: float(np.sqrt(np.mean((rows[k] - reference[k][1:]) ** 2)) / np.std(reference[k][1:])) for k in TORSION}
 
 
 def sliding_run(fmu_dir: Path, cells: int) -> dict[str, np.ndarray]:
     well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
-    values = torsion_start_values(well, speed=10.0) | {"cells": cells, "top_force": -855e3,
-                                                       "rock_intrinsic_energy": 57e6}
+    values = torsion_start_values(well, speed=10.0) | {
+        "cells": cells,
+        "top_force": -855e3,
+        "rock_intrinsic_energy": 57e6,
+    }
     slave = open_slave(fmu_dir, values)
-    rows = columns(run(slave, lambda t: -855e3 + 4e3 * math.sin(2 * math.pi * t), 4.0, 1e-3,
-                       outputs=TORSION_OUTPUTS, speed=lambda t: 10.0 if t < 1.0 else 12.0))
+    rows = columns(
+        run(
+            slave,
+            lambda t: -855e3 + 4e3 * math.sin(2 * math.pi * t),
+            4.0,
+            1e-3,
+            outputs=TORSION_OUTPUTS,
+            speed=lambda t: 10.0 if t < 1.0 else 12.0,
+        )
+    )
     slave.fmu.freeInstance()
     return rows
 
@@ -96,8 +108,9 @@ def main() -> None:
         window = fine["t"] > 1.0
         for cells in args.cells:
             rows = sliding_run(fmu_dir, cells)
-            errors = {k: np.sqrt(np.mean((rows[k][window] - fine[k][window]) ** 2)) / np.std(fine[k][window])
-                      for k in SIGNALS}
+            errors = {
+                k: np.sqrt(np.mean((rows[k][window] - fine[k][window]) ** 2)) / np.std(fine[k][window]) for k in SIGNALS
+            }
             print(f"{cells:5d} " + " ".join(f"{errors[k]:21.2e}" for k in SIGNALS))
 
 

@@ -27,8 +27,10 @@ import jsv2019  # noqa: E402
 
 from cosim.run.plant import default_fmu  # noqa: E402
 
-HEADER = (f"{'run':<22}{'v_b period s':>13}{'v_b ampl. m/s':>15}{'v_b growth 1/s':>16}{'Om_b period s':>15}"
-          f"{'Om_b ampl. rad/s':>18}{'Om_b growth 1/s':>17}{'stuck':>7}")
+HEADER = (
+    f"{'run':<22}{'v_b period s':>13}{'v_b ampl. m/s':>15}{'v_b growth 1/s':>16}{'Om_b period s':>15}"
+    f"{'Om_b ampl. rad/s':>18}{'Om_b growth 1/s':>17}{'stuck':>7}"
+)
 #: The windows (start, stop, s) compared: the kick's first torsional oscillation, then the end of the run.
 FIRST = (2.0, 12.0)
 
@@ -39,8 +41,10 @@ def row(name: str, run: dict, start: float, stop: float) -> str:
     torsional = jsv2019.cycle(run["t"], run["bit_angular_velocity"], start, stop)
     keep = run["t"] < stop
     stuck = jsv2019.stuck_share(run["t"][keep], run["bit_angular_velocity"][keep], start)
-    return (f"{name:<22}{axial.period:>13.4f}{axial.amplitude:>15.3e}{axial.growth_rate:>16.4f}"
-            f"{torsional.period:>15.4f}{torsional.amplitude:>18.4f}{torsional.growth_rate:>17.4f}{stuck:>7.0%}")
+    return (
+        f"{name:<22}{axial.period:>13.4f}{axial.amplitude:>15.3e}{axial.growth_rate:>16.4f}"
+        f"{torsional.period:>15.4f}{torsional.amplitude:>18.4f}{torsional.growth_rate:>17.4f}{stuck:>7.0%}"
+    )
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -56,8 +60,11 @@ def main(argv: list[str] | None = None) -> None:
         duration = float(next(iter(theirs.values()))["t"][-1])
         if missing:
             print(f"our FMU: not run, the built FMU lacks {', '.join(missing)}")
-        ours = {} if missing else {f"our FMU, {cells} cells": jsv2019.simulate(fmu_dir, rpm, cells, duration)
-                                   for cells in args.cells}
+        ours = (
+            {}
+            if missing
+            else {f"our FMU, {cells} cells": jsv2019.simulate(fmu_dir, rpm, cells, duration) for cells in args.cells}
+        )
         for start, stop in (FIRST, (duration - args.window, duration + 1.0)):
             print(f"{rpm} rpm, V0 = 30 m/h, figures over t = {start:g} to {min(stop, duration):g} s")
             print(HEADER)

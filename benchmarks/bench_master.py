@@ -26,15 +26,20 @@ from cosim.scenarios.loader import load_scenario
 def bare_loop(image, start: dict, mean: float, amplitude: float, frequency: float, h: float, n: int) -> float:
     """Seconds for initialization and n steps of the plain fmpy loop (instantiation excluded)."""
     md, variables = image.model_description, image.variables
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=image.unzipdir,
-                      modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bare")
+    slave = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=image.unzipdir,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="bare",
+    )
     slave.instantiate()
     began = time.perf_counter()
     slave.setupExperiment(startTime=0.0)
     for name, value in start.items():
         v = variables[name]
         {"Real": slave.setReal, "Integer": slave.setInteger, "Boolean": slave.setBoolean}[v.type](
-            [v.valueReference], [value])
+            [v.valueReference], [value]
+        )
     slave.enterInitializationMode()
     slave.exitInitializationMode()
     vr_in = [variables["top_force"].valueReference]
@@ -66,19 +71,24 @@ def main() -> None:
     ap.add_argument("--cells", type=int, default=500)
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
-    scenario = load_scenario().with_overrides({"simulation.duration": args.duration, "simulation.cells": args.cells,
-                                               "estimators": {}})  # the plant and its recorder only
+    scenario = load_scenario().with_overrides(
+        {"simulation.duration": args.duration, "simulation.cells": args.cells, "estimators": {}}
+    )  # the plant and its recorder only
     image = fmu_image(default_fmu())
     p = scenario.data["input"]
-    start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=p["mean"],
-                             intrinsic_energy=scenario.intrinsic_energy)
+    start = fmu_start_values(
+        scenario.well, cells=scenario.cells, top_force=p["mean"], intrinsic_energy=scenario.intrinsic_energy
+    )
     n = round(scenario.duration / scenario.step)
-    bare = min(bare_loop(image, start, p["mean"], p["amplitude"], p["frequency"], scenario.step, n)
-               for _ in range(args.repeat))
+    bare = min(
+        bare_loop(image, start, p["mean"], p["amplitude"], p["frequency"], scenario.step, n) for _ in range(args.repeat)
+    )
     held = min(master_loop(scenario, image, 0) for _ in range(args.repeat))
     cosim = min(master_loop(scenario, image, None) for _ in range(args.repeat))
-    print(f"steps per run                   : {n} ({scenario.duration:g} s at {scenario.step:g} s, "
-          f"{scenario.cells} cells)")
+    print(
+        f"steps per run                   : {n} ({scenario.duration:g} s at {scenario.step:g} s, "
+        f"{scenario.cells} cells)"
+    )
     print(f"bare fmpy loop                  : {1e6 * bare / n:8.2f} us/step")
     print(f"cosim Master, held inputs       : {1e6 * held / n:8.2f} us/step")
     print(f"cosim Master, input derivatives : {1e6 * cosim / n:8.2f} us/step (the default)")

@@ -64,15 +64,26 @@ SEQUENCE, SEGMENT, ONLINE_RATE = ("sand", "sandstone", "granite", "sand"), 40.0,
 
 def noisy(t: np.ndarray, clean: dict[str, np.ndarray], rate: float, seed: tuple[int, ...]) -> list[np.ndarray]:
     """The top force and velocity as the scenario's sensors measure them (SNR 5 on the record), one draw."""
-    return [Sensor(snr=SNR, rate=rate, seed=(*seed, k)).measure(t, clean[name])[1]
-            for k, name in enumerate(("top_force", "top_velocity"))]
+    return [
+        Sensor(snr=SNR, rate=rate, seed=(*seed, k)).measure(t, clean[name])[1]
+        for k, name in enumerate(("top_force", "top_velocity"))
+    ]
 
 
 def rock_run(base: Scenario, rock: str, duration: float, rate: float, overrides: dict | None = None):
     r = paper_rocks()[rock]
-    return simulate(base.with_overrides({"rock.name": r.name, "rock.intrinsic_energy": r.intrinsic_energy,
-                                         "simulation.duration": duration, "simulation.step": 1.0 / rate,
-                                         **(overrides or {})}), progress=False)
+    return simulate(
+        base.with_overrides(
+            {
+                "rock.name": r.name,
+                "rock.intrinsic_energy": r.intrinsic_energy,
+                "simulation.duration": duration,
+                "simulation.step": 1.0 / rate,
+                **(overrides or {}),
+            }
+        ),
+        progress=False,
+    )
 
 
 def estimates(model, base: Scenario, result, rate: float, runs: int, seed: int) -> tuple[np.ndarray, list[str]]:
@@ -92,9 +103,12 @@ def records(model, base: Scenario, runs: int) -> None:
         for name, rock in paper_rocks().items():
             eps, refused = estimates(model, base, rock_run(base, name, duration, rate), rate, runs, 7)
             true = rock.intrinsic_energy / 1e6
-            print(f"  {duration:5.1f} s {rate:6.0f} Hz {name:9s} {eps.mean():7.2f} / {eps.std():5.2f} "
-                  f"({100 * (eps.mean() / true - 1):+5.1f} %, std {100 * eps.std() / true:4.1f} %), refused "
-                  f"{len(refused)}", flush=True)
+            print(
+                f"  {duration:5.1f} s {rate:6.0f} Hz {name:9s} {eps.mean():7.2f} / {eps.std():5.2f} "
+                f"({100 * (eps.mean() / true - 1):+5.1f} %, std {100 * eps.std() / true:4.1f} %), refused "
+                f"{len(refused)}",
+                flush=True,
+            )
     print("\nrecords of other wells and drives read as the paper's (sandstone, 30 s at 976 Hz, 20 draws)")
     for label, overrides in OTHERS.items():
         result = rock_run(base, "sandstone", 30.0, 976.0, overrides)
@@ -113,27 +127,38 @@ def network_seeds(model, base: Scenario, train_runs: int, seeds: int, runs: int,
     data = read_training_set(entry / "training")
     duration, rate = RECORDS[1]
     results = {name: rock_run(base, name, duration, rate) for name in paper_rocks()}
-    print(f"\n{duration:g} s at {rate:g} Hz, SNR {SNR:g}, {runs} draws, networks of random_state 0..{seeds - 1} on "
-          "the same training sweep: eps mean / std MPa")
+    print(
+        f"\n{duration:g} s at {rate:g} Hz, SNR {SNR:g}, {runs} draws, networks of random_state 0..{seeds - 1} on "
+        "the same training sweep: eps mean / std MPa"
+    )
     means = {name: [] for name in results}
     for seed in range(seeds):
-        network = model if seed == 0 else fit_model(base, data, param_grid=GRIDS["standard"], random_state=seed,
-                                                    n_jobs=workers)
+        network = (
+            model
+            if seed == 0
+            else fit_model(base, data, param_grid=GRIDS["standard"], random_state=seed, n_jobs=workers)
+        )
         line = []
         for name, result in results.items():
             eps, refused = estimates(network, base, result, rate, runs, 7)
             means[name].append(eps.mean())
             line.append(f"{name} {eps.mean():.2f} / {eps.std():.2f} (refused {len(refused)})")
-        print(f"  random_state {seed}: features {network.features_}, L-BFGS {network.iterations_} iterations; "
-              + ", ".join(line), flush=True)
+        print(
+            f"  random_state {seed}: features {network.features_}, L-BFGS {network.iterations_} iterations; "
+            + ", ".join(line),
+            flush=True,
+        )
     for name, rock in paper_rocks().items():
         m, true = np.array(means[name]), rock.intrinsic_energy / 1e6
-        print(f"  across seeds {name:9s} {m.mean():7.2f} +- {m.std():5.2f} MPa ({100 * (m.mean() / true - 1):+.1f} %,"
-              f" worst seed {100 * np.max(np.abs(m / true - 1)):.1f} %)")
+        print(
+            f"  across seeds {name:9s} {m.mean():7.2f} +- {m.std():5.2f} MPa ({100 * (m.mean() / true - 1):+.1f} %,"
+            f" worst seed {100 * np.max(np.abs(m / true - 1)):.1f} %)"
+        )
 
 
-def stretch_noise(t: np.ndarray, clean: dict[str, np.ndarray], bounds: list[float], seed: tuple[int, ...]
-                  ) -> list[np.ndarray]:
+def stretch_noise(
+    t: np.ndarray, clean: dict[str, np.ndarray], bounds: list[float], seed: tuple[int, ...]
+) -> list[np.ndarray]:
     """The top force and velocity with white noise at SNR 5 on each rock's stretch of the record (sigma from
     the a_rms of that stretch's second half, steady drilling), one draw: the SNR of Table 3's records of each
     rock. The scenario's sensors take a_rms over the whole record, which across formations holds the steps of
@@ -145,7 +170,7 @@ def stretch_noise(t: np.ndarray, clean: dict[str, np.ndarray], bounds: list[floa
     for name in ("top_force", "top_velocity"):
         signal = clean[name].copy()
         for lo, hi in zip(edges[:-1], edges[1:], strict=True):
-            sigma = np.std(clean[name][(lo + hi) // 2:hi]) / math.sqrt(SNR)
+            sigma = np.std(clean[name][(lo + hi) // 2 : hi]) / math.sqrt(SNR)
             signal[lo:hi] += sigma * rng.standard_normal(hi - lo)
         measured.append(signal)
     return measured
@@ -154,14 +179,20 @@ def stretch_noise(t: np.ndarray, clean: dict[str, np.ndarray], bounds: list[floa
 def online(model, base: Scenario, runs: int, window: float | None) -> None:
     rocks = paper_rocks()
     changes = [{"time": SEGMENT * (k + 1), "name": name} for k, name in enumerate(SEQUENCE[1:])]
-    scenario = base.with_overrides({"rock": {"name": SEQUENCE[0], "changes": changes},
-                                    "simulation.duration": SEGMENT * len(SEQUENCE), "simulation.step": 1 / ONLINE_RATE})
+    scenario = base.with_overrides(
+        {
+            "rock": {"name": SEQUENCE[0], "changes": changes},
+            "simulation.duration": SEGMENT * len(SEQUENCE),
+            "simulation.step": 1 / ONLINE_RATE,
+        }
+    )
     result = simulate(scenario, progress=False)
     t = result.signals["t"]
     estimator = SlidingSpectralEstimator(model, scenario.step, window)
     times = [c["time"] for c in changes]
-    spans = list(zip(times, [*times[1:], math.inf], [rocks[name].intrinsic_energy for name in SEQUENCE[1:]],
-                     strict=True))
+    spans = list(
+        zip(times, [*times[1:], math.inf], [rocks[name].intrinsic_energy for name in SEQUENCE[1:]], strict=True)
+    )
     ends = [int(np.searchsorted(t, c)) - 1 for c in [*times, t[-1] + scenario.step]]
 
     def track(force: np.ndarray, velocity: np.ndarray) -> np.ndarray:
@@ -171,32 +202,51 @@ def online(model, base: Scenario, runs: int, window: float | None) -> None:
     def stays(eps: np.ndarray) -> list[float]:
         return [settling_time(t, eps, target, c, end, SETTLED) for c, end, target in spans]
 
-    print(f"\nonline, window {window or model.record_duration:g} s, estimate every 1 s, {' -> '.join(SEQUENCE)} at "
-          f"{', '.join(f'{c:g}' for c in times)} s, {ONLINE_RATE:g} Hz; latency: from a change until the estimate "
-          f"stays within {100 * SETTLED:g} % of the new eps (reaches: first within)")
+    print(
+        f"\nonline, window {window or model.record_duration:g} s, estimate every 1 s, {' -> '.join(SEQUENCE)} at "
+        f"{', '.join(f'{c:g}' for c in times)} s, {ONLINE_RATE:g} Hz; latency: from a change until the estimate "
+        f"stays within {100 * SETTLED:g} % of the new eps (reaches: first within)"
+    )
     clean = track(result.sampled["top_force"], result.sampled["top_velocity"])
-    print("  noise-free: latency " + ", ".join(f"{v:.1f}" for v in stays(clean)) + " s; eps at the end of each rock "
-          + ", ".join(f"{clean[i] / 1e6:.2f}" for i in ends) + " MPa")
+    print(
+        "  noise-free: latency "
+        + ", ".join(f"{v:.1f}" for v in stays(clean))
+        + " s; eps at the end of each rock "
+        + ", ".join(f"{clean[i] / 1e6:.2f}" for i in ends)
+        + " MPa"
+    )
     bounds = [t[0], *times, t[-1] + scenario.step]
     edges = np.searchsorted(t, bounds)
     v = result.sampled["top_velocity"]
-    print("  top velocity a_rms of each rock's stretch against its second half's: " + ", ".join(
-        f"{np.std(v[lo:hi]) / np.std(v[(lo + hi) // 2:hi]):.3f}" for lo, hi in zip(edges[:-1], edges[1:], strict=True)))
+    print(
+        "  top velocity a_rms of each rock's stretch against its second half's: "
+        + ", ".join(
+            f"{np.std(v[lo:hi]) / np.std(v[(lo + hi) // 2 : hi]):.3f}"
+            for lo, hi in zip(edges[:-1], edges[1:], strict=True)
+        )
+    )
     draws = np.array([track(*stretch_noise(t, result.sampled, bounds, (11, k))) for k in range(runs)])
     mean = np.mean(draws, axis=0)
     per_draw = np.array([stays(eps) for eps in draws])
     first = np.array([[_first_within(t, eps, target, c, end) for c, end, target in spans] for eps in draws])
-    print(f"  SNR {SNR:g} on each rock's stretch, {runs} draws; the mean estimate's latency "
-          + ", ".join(f"{v:.1f}" for v in stays(mean)) + " s")
+    print(
+        f"  SNR {SNR:g} on each rock's stretch, {runs} draws; the mean estimate's latency "
+        + ", ".join(f"{v:.1f}" for v in stays(mean))
+        + " s"
+    )
     for i, (change, name) in enumerate(zip(times, SEQUENCE[1:], strict=True)):
         settled, reached = per_draw[:, i][np.isfinite(per_draw[:, i])], first[:, i][np.isfinite(first[:, i])]
-        print(f"    {SEQUENCE[i]} -> {name} at {change:g} s: per draw, latency {settled.mean():.1f} / "
-              f"{settled.std():.1f} s ({runs - settled.size} never stay within {100 * SETTLED:g} %), reaches "
-              f"{reached.mean():.1f} / {reached.std():.1f} s ({runs - reached.size} never)")
+        print(
+            f"    {SEQUENCE[i]} -> {name} at {change:g} s: per draw, latency {settled.mean():.1f} / "
+            f"{settled.std():.1f} s ({runs - settled.size} never stay within {100 * SETTLED:g} %), reaches "
+            f"{reached.mean():.1f} / {reached.std():.1f} s ({runs - reached.size} never)"
+        )
     for i, name in enumerate(SEQUENCE):
         true, eps = rocks[name].intrinsic_energy / 1e6, draws[:, ends[i]] / 1e6
-        print(f"    end of {name} ({true:g} MPa): {eps.mean():.2f} / {eps.std():.2f} MPa "
-              f"({100 * (eps.mean() / true - 1):+.1f} %)")
+        print(
+            f"    end of {name} ({true:g} MPa): {eps.mean():.2f} / {eps.std():.2f} MPa "
+            f"({100 * (eps.mean() / true - 1):+.1f} %)"
+        )
 
 
 def _first_within(t: np.ndarray, eps: np.ndarray, target: float, start: float, end: float) -> float:
@@ -220,9 +270,11 @@ def main() -> None:
     with warnings.catch_warnings():  # L-BFGS's iteration budget; the CV scores judge the fit
         warnings.simplefilter("ignore", ConvergenceWarning)
         model = train_for_well(base, args.train_runs, executor=Executor(args.workers))
-    print(f"network: {args.train_runs} runs of 20 s at 1 kHz, features {model.features_}, CV R^2 "
-          + ", ".join(f"{k} {v:.4f}" for k, v in model.cv_target_scores_.items())
-          + f"; L-BFGS {model.iterations_} iterations ({'converged' if model.converged_ else 'at its budget'})")
+    print(
+        f"network: {args.train_runs} runs of 20 s at 1 kHz, features {model.features_}, CV R^2 "
+        + ", ".join(f"{k} {v:.4f}" for k, v in model.cv_target_scores_.items())
+        + f"; L-BFGS {model.iterations_} iterations ({'converged' if model.converged_ else 'at its budget'})"
+    )
     if not args.skip_records:
         records(model, base, args.runs)
     if args.network_seeds > 1:

@@ -62,8 +62,10 @@ def main() -> None:
         seconds = best_time(lambda r=reconstructor: r.reconstruct(t, force, velocity))
         print(f"{label:36s} reconstruct {seconds * 1e3:7.2f} ms  real-time factor {WINDOW / seconds:8.0f}")
     cutoff = default_cutoff(well)
-    print(f"latency: travel time {latency(well, None):.3f} s; with the causal Butterworth at {cutoff:.2f} Hz "
-          f"{latency(well, cutoff):.3f} s")
+    print(
+        f"latency: travel time {latency(well, None):.3f} s; with the causal Butterworth at {cutoff:.2f} Hz "
+        f"{latency(well, cutoff):.3f} s"
+    )
 
 
 def fmu_record() -> dict[str, np.ndarray]:
@@ -76,9 +78,14 @@ def fmu_record() -> dict[str, np.ndarray]:
     signal = np.zeros(t.size, dtype=[("time", float), ("top_force", float), ("rock_intrinsic_energy", float)])
     signal["time"], signal["top_force"] = t, -855e3 + 15e3 * np.sin(2 * np.pi * t)
     signal["rock_intrinsic_energy"] = paper_rocks()["sandstone"].intrinsic_energy
-    result = fmpy.simulate_fmu(str(default_fmu()), stop_time=WINDOW, output_interval=DT, input=signal,
-                               start_values=well_parameters(load_scenario().well),
-                               output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"])
+    result = fmpy.simulate_fmu(
+        str(default_fmu()),
+        stop_time=WINDOW,
+        output_interval=DT,
+        input=signal,
+        start_values=well_parameters(load_scenario().well),
+        output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"],
+    )
     return {name: result[name] for name in result.dtype.names}
 
 
@@ -92,14 +99,21 @@ def noise_study() -> None:
             values = []
             for seed in range(SEEDS):
                 rng = np.random.default_rng(seed)
-                estimate = reconstructor.reconstruct(t, add_noise(record["top_force_applied"], snr, rng),
-                                                     add_noise(record["top_velocity"], snr, rng))
+                estimate = reconstructor.reconstruct(
+                    t, add_noise(record["top_force_applied"], snr, rng), add_noise(record["top_velocity"], snr, rng)
+                )
                 window = np.searchsorted(t, estimate.t)
-                values.append([quality_ac(record["bit_force"][window], estimate.bit_force),
-                               quality_ac(record["bit_velocity"][window], estimate.bit_velocity)])
+                values.append(
+                    [
+                        quality_ac(record["bit_force"][window], estimate.bit_force),
+                        quality_ac(record["bit_velocity"][window], estimate.bit_velocity),
+                    ]
+                )
             mean, std = np.mean(values, axis=0), np.std(values, axis=0)
-            print(f"{label:20s} SNR {snr:4g}: bit force {mean[0]:6.1f} ± {std[0]:.1f}, "
-                  f"bit velocity {mean[1]:6.1f} ± {std[1]:.1f}")
+            print(
+                f"{label:20s} SNR {snr:4g}: bit force {mean[0]:6.1f} ± {std[0]:.1f}, "
+                f"bit velocity {mean[1]:6.1f} ± {std[1]:.1f}"
+            )
 
 
 if __name__ == "__main__":

@@ -40,9 +40,14 @@ ROCKS = {"sand": 11e6, "sandstone": 57e6, "granite": 175e6}
 
 def rock_features(scenario, runs: int, executor: Executor) -> dict[str, np.ndarray]:
     """Features of the measured top signals per rock, sensor seeds 10**6 + i (none used in training)."""
-    sweep = Sweep(training_base(scenario)[0], [Parameter("rock.intrinsic_energy", values=tuple(ROCKS.values())),
-                             Parameter("sensors.seed", values=tuple(10**6 + i for i in range(runs)))],
-                  row_function="cosim.batch.network_training:drive_feature_row")
+    sweep = Sweep(
+        training_base(scenario)[0],
+        [
+            Parameter("rock.intrinsic_energy", values=tuple(ROCKS.values())),
+            Parameter("sensors.seed", values=tuple(10**6 + i for i in range(runs))),
+        ],
+        row_function="cosim.batch.network_training:drive_feature_row",
+    )
     table = pq.read_table(run_sweep(sweep, OUT / f"rocks-{runs}", executor, resume=True)).to_pydict()
     eps = np.asarray(table["rock.intrinsic_energy"])
     X = np.column_stack([table[name] for name in FEATURE_NAMES])
@@ -57,8 +62,10 @@ def report(name: str, model, held_out, rocks: dict[str, np.ndarray]) -> None:
     for rock, X in rocks.items():
         predicted = model.predict(X)
         eps, wf = predicted[:, 0] / 1e6, predicted[:, 1] / 1e3
-        print(f"  {rock:9s} (eps {ROCKS[rock] / 1e6:g} MPa, {len(X)} runs): "
-              f"eps {eps.mean():.1f} / {eps.std():.1f} MPa, w_f {wf.mean():.2f} / {wf.std():.2f} kN")
+        print(
+            f"  {rock:9s} (eps {ROCKS[rock] / 1e6:g} MPa, {len(X)} runs): "
+            f"eps {eps.mean():.1f} / {eps.std():.1f} MPa, w_f {wf.mean():.2f} / {wf.std():.2f} kN"
+        )
 
 
 def main() -> None:
@@ -80,10 +87,12 @@ def main() -> None:
         data = read_training_set(train_dir)
     else:
         data = training_set(scenario, args.runs, train_dir, seed=0, executor=executor)
-    print(f"training sweep: {data.runs} of {args.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), "
-          f"{time.perf_counter() - began:.0f} s this call, "
-          f"{60 * (data.runs - data.resumed) / data.wall_time:.0f} runs/min with {args.workers} workers "
-          f"({data.resumed} runs resumed)")
+    print(
+        f"training sweep: {data.runs} of {args.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), "
+        f"{time.perf_counter() - began:.0f} s this call, "
+        f"{60 * (data.runs - data.resumed) / data.wall_time:.0f} runs/min with {args.workers} workers "
+        f"({data.resumed} runs resumed)"
+    )
     with warnings.catch_warnings():  # judged by held-out R^2, not by L-BFGS's iteration budget
         warnings.simplefilter("ignore", ConvergenceWarning)
         noisy = fit_model(scenario, data, param_grid=GRIDS["standard"], cv=args.cv, n_jobs=args.workers)

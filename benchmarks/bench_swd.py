@@ -55,13 +55,17 @@ def main() -> None:
         clean = clean_run(base, rock)
         eps = []
         for run in range(args.runs):
-            top = [Sensor(snr=SNR, rate=1.0 / base.step, seed=(0, run, k)).measure(clean.t, signal)[1]
-                   for k, signal in enumerate((clean.top_force, clean.top_velocity))]
+            top = [
+                Sensor(snr=SNR, rate=1.0 / base.step, seed=(0, run, k)).measure(clean.t, signal)[1]
+                for k, signal in enumerate((clean.top_force, clean.top_velocity))
+            ]
             record = GeophoneArray(snr=SNR, seed=np.random.default_rng((0, run, 2))).record(
-                bit, rock.vp, rock.vs, clean.bit_force, base.step)
+                bit, rock.vp, rock.vs, clean.bit_force, base.step
+            )
             estimate = reconstructor.reconstruct(clean.t, *top)
-            fitted, wall, cpu = timed(lambda record=record, estimate=estimate:
-                                      SwdEstimator().fit(estimate.t, estimate.bit_force, record))
+            fitted, wall, cpu = timed(
+                lambda record=record, estimate=estimate: SwdEstimator().fit(estimate.t, estimate.bit_force, record)
+            )
             times.append((wall, cpu))
             eps.append(fitted.intrinsic_energy_ / 1e6)
         target = float(intrinsic_energy_from_vp(rock.vp)) / 1e6
@@ -69,11 +73,15 @@ def main() -> None:
     (cold_wall, cold_cpu), warm = times[0], np.array(times[1:])
     warm_wall, warm_cpu = np.median(warm, axis=0)
     print(f"cold (first estimate, builds the solvers): wall {cold_wall:.3f} s, CPU {cold_cpu:.3f} s")
-    print(f"warm (median of {len(warm)}): wall {warm_wall:.4f} s (min {warm[:, 0].min():.4f}), "
-          f"CPU {warm_cpu:.4f} s (min {warm[:, 1].min():.4f})")
-    print(f"cold / warm: wall {cold_wall / warm_wall:.1f}x, CPU {cold_cpu / warm_cpu:.1f}x; "
-          f"warm CPU / paper's {PAPER_TIME:g} s: {warm_cpu / PAPER_TIME:.2f}, / target {TARGET_TIME:g} s: "
-          f"{warm_cpu / TARGET_TIME:.2f}")
+    print(
+        f"warm (median of {len(warm)}): wall {warm_wall:.4f} s (min {warm[:, 0].min():.4f}), "
+        f"CPU {warm_cpu:.4f} s (min {warm[:, 1].min():.4f})"
+    )
+    print(
+        f"cold / warm: wall {cold_wall / warm_wall:.1f}x, CPU {cold_cpu / warm_cpu:.1f}x; "
+        f"warm CPU / paper's {PAPER_TIME:g} s: {warm_cpu / PAPER_TIME:.2f}, / target {TARGET_TIME:g} s: "
+        f"{warm_cpu / TARGET_TIME:.2f}"
+    )
     print(f"load average (1, 5, 15 min) on {os.cpu_count()} cores: {', '.join(f'{v:.1f}' for v in os.getloadavg())}")
 
 

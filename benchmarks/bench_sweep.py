@@ -32,8 +32,7 @@ def main() -> None:
     fmu = default_fmu()
     rate = {}
     base = load_scenario().with_overrides({"rock.changes": []})  # each run drills its rock throughout
-    sweep = Sweep(base, [Parameter("rock.intrinsic_energy", low=11e6, high=175e6)], "lhs",
-                  samples=args.runs)
+    sweep = Sweep(base, [Parameter("rock.intrinsic_energy", low=11e6, high=175e6)], "lhs", samples=args.runs)
     with tempfile.TemporaryDirectory() as tmp:
         for workers in args.workers:
             began = time.perf_counter()
@@ -42,8 +41,10 @@ def main() -> None:
             rows = pq.read_table(result, columns=["status", "elapsed"]).to_pydict()
             assert rows["status"].count("ok") == args.runs, "some runs failed"
             rate[workers] = 60.0 * args.runs / elapsed
-            print(f"{workers} worker(s): {args.runs} runs in {elapsed:6.2f} s = {rate[workers]:6.1f} runs/min "
-                  f"(mean {sum(rows['elapsed']) / args.runs:.3f} s per run in a worker)")
+            print(
+                f"{workers} worker(s): {args.runs} runs in {elapsed:6.2f} s = {rate[workers]:6.1f} runs/min "
+                f"(mean {sum(rows['elapsed']) / args.runs:.3f} s per run in a worker)"
+            )
     print(f"cores available: {len(os.sched_getaffinity(0))}, load average {os.getloadavg()[0]:.2f}")
     if 1 in rate:
         for workers in rate:

@@ -23,8 +23,18 @@ DRIVER = ROOT / "benchmarks" / "jsv2019_driver.m"
 OUT = ROOT / "tests" / "data" / "jsv2019" / "records.npz"
 RPMS = (20, 60)
 #: The columns stored (the driver's CSV columns but t, which the file gives by its sampling interval).
-COLUMNS = ("bit_velocity", "bit_angular_velocity", "depth_of_cut", "bit_contact", "bit_force_law", "bit_torque_law",
-           "bit_force", "bit_torque", "top_force", "top_torque")
+COLUMNS = (
+    "bit_velocity",
+    "bit_angular_velocity",
+    "depth_of_cut",
+    "bit_contact",
+    "bit_force_law",
+    "bit_torque_law",
+    "bit_force",
+    "bit_torque",
+    "top_force",
+    "top_torque",
+)
 STEP = 3e-3
 
 
@@ -32,8 +42,22 @@ def run_case(code_dir: Path, work: Path, rpm: int, cells: int, duration: float) 
     """The driver's CSV of one case, run in Octave unless it is already in ``work``."""
     csv = work / f"jsv_{rpm}rpm_{cells}.csv"
     if not csv.exists():
-        subprocess.run(["octave", "-q", "--no-gui", "--no-window-system", str(DRIVER), str(code_dir), str(rpm),
-                        str(cells), str(duration), str(csv)], check=True, stderr=subprocess.DEVNULL)
+        subprocess.run(
+            [
+                "octave",
+                "-q",
+                "--no-gui",
+                "--no-window-system",
+                str(DRIVER),
+                str(code_dir),
+                str(rpm),
+                str(cells),
+                str(duration),
+                str(csv),
+            ],
+            check=True,
+            stderr=subprocess.DEVNULL,
+        )
     return csv
 
 
@@ -45,15 +69,16 @@ def read_case(csv: Path, decimate: int) -> tuple[str, np.ndarray]:
     data = np.loadtxt(csv, delimiter=",", skiprows=2)
     if not np.allclose(data[:, 0], STEP * np.arange(1, len(data) + 1)):
         raise ValueError(f"{csv}: column t is not the 3 ms steps 0.003, 0.006, ... s the records assume")
-    picked = data[decimate - 1::decimate, [names.index(c) for c in COLUMNS]]
+    picked = data[decimate - 1 :: decimate, [names.index(c) for c in COLUMNS]]
     return header, picked.astype(np.float32)
 
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("code_dir", type=Path, help="their Coupled/ folder")
-    parser.add_argument("--work", type=Path, default=Path("/tmp/jsv2019"),
-                        help="where the CSVs go (default %(default)s)")
+    parser.add_argument(
+        "--work", type=Path, default=Path("/tmp/jsv2019"), help="where the CSVs go (default %(default)s)"
+    )
     parser.add_argument("--duration", type=float, default=80.0, help="simulated s per case (default %(default)s)")
     parser.add_argument("--cells", type=int, nargs="+", default=[1000, 2000, 4000], help="their p.P values")
     parser.add_argument("--decimate", type=int, default=2, help="keep every n-th 3 ms step (default %(default)s)")

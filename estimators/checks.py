@@ -9,8 +9,16 @@ import numpy as np
 
 from estimators.well import _require as require
 
-__all__ = ["require", "positive", "samples", "finite_array", "record_step", "check_step", "TIMESTAMP_JITTER",
-           "UNIFORM_TOLERANCE"]
+__all__ = [
+    "require",
+    "positive",
+    "samples",
+    "finite_array",
+    "record_step",
+    "check_step",
+    "TIMESTAMP_JITTER",
+    "UNIFORM_TOLERANCE",
+]
 
 #: A record is uniformly sampled when every time lies within this fraction of a sample of the uniform grid through
 #: its ends: timestamps rounded when written (976.6 Hz written to the microsecond is 0.05 % of a sample) pass, a

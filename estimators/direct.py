@@ -80,8 +80,9 @@ def _regressor_filter(cutoff: float, order: int, dt: float) -> np.ndarray:
     return butter(order, cutoff, fs=1.0 / dt, output="sos")
 
 
-def regressor_noise(well: Well, noise: LinearNoise, *, cutoff: float = 10.0, order: int = 2
-                    ) -> tuple[float, float, float]:
+def regressor_noise(
+    well: Well, noise: LinearNoise, *, cutoff: float = 10.0, order: int = 2
+) -> tuple[float, float, float]:
     """Per-sample covariance (R_phi_phi, R_phi_psi, R_psi_psi) of the noise in the regressors (38) of
     :func:`bit_regressors`, for bit estimates whose noise is ``noise`` (channels (v, w)): phi = B v / omega,
     psi = Mb D B v - B w with B the zero-phase low-pass (|B|^2) and D the central difference
@@ -99,8 +100,9 @@ def regressor_noise(well: Well, noise: LinearNoise, *, cutoff: float = 10.0, ord
     return float(covariance[0, 0]), float(covariance[0, 1]), float(covariance[1, 1])
 
 
-def bit_regressors(well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float, *,
-                   cutoff: float = 10.0, order: int = 2) -> tuple[np.ndarray, np.ndarray]:
+def bit_regressors(
+    well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, dt: float, *, cutoff: float = 10.0, order: int = 2
+) -> tuple[np.ndarray, np.ndarray]:
     """phi = v_b/omega (m/rad) and psi = Mb dv_b/dt - w(t, L) (N) of (38), after low-pass filtering.
 
     bit_force w(t, L) (N) and bit_velocity v_b (m/s) sampled every dt (s); cutoff (Hz)
@@ -109,8 +111,9 @@ def bit_regressors(well: Well, bit_force: np.ndarray, bit_velocity: np.ndarray, 
     dt = positive(dt, "dt")
     bit_force = samples(bit_force, "bit_force", MIN_SAMPLES)
     bit_velocity = samples(bit_velocity, "bit_velocity", MIN_SAMPLES)
-    require(bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force",
-            bit_velocity.size)
+    require(
+        bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force", bit_velocity.size
+    )
     sos = _regressor_filter(cutoff, order, dt)
     force, velocity = sosfiltfilt(sos, bit_force), sosfiltfilt(sos, bit_velocity)
     psi = well.bha.mass * np.gradient(velocity, dt) - force
@@ -122,8 +125,9 @@ def _regressor_scale(well: Well) -> float:
     return -well.bit.radius * well.bit.zeta * (_EPS_UNIT / _FORCE_UNIT)
 
 
-def fit_bit_balance(well: Well, phi: np.ndarray, psi: np.ndarray,
-                    noise: tuple[float, ...] | None = None) -> tuple[float, float]:
+def fit_bit_balance(
+    well: Well, phi: np.ndarray, psi: np.ndarray, noise: tuple[float, ...] | None = None
+) -> tuple[float, float]:
     """Batch least squares (40): (eps (Pa), C (N)) minimizing sum (psi + a zeta eps phi - C)^2.
 
     Linear in (eps, C), so the minimum is the solution of the 2x2 normal equations,
@@ -147,9 +151,12 @@ def fit_bit_balance(well: Well, phi: np.ndarray, psi: np.ndarray,
         scale = _regressor_scale(well)
         normal[0, 0] -= x.size * scale**2 * noise[0]
         right[0] -= x.size * scale * noise[1] / _FORCE_UNIT
-        require(normal[0, 0] > 0.5 * float(centred @ centred), "bit_velocity",
-                "a regressor whose noise is under half its variance (the fit would be mostly noise)",
-                f"noise {100 * (1 - normal[0, 0] / float(centred @ centred)):.0f} % of it")
+        require(
+            normal[0, 0] > 0.5 * float(centred @ centred),
+            "bit_velocity",
+            "a regressor whose noise is under half its variance (the fit would be mostly noise)",
+            f"noise {100 * (1 - normal[0, 0] / float(centred @ centred)):.0f} % of it",
+        )
     solution = np.array(ca.solve(ca.DM(normal), ca.DM(right))).ravel()
     eps = solution[0]
     constant = solution[1] - eps * np.mean(x)
@@ -179,7 +186,7 @@ def slope_standard_error(x: np.ndarray, residual: np.ndarray, lags: int, denomin
     slope's normal-equation entry (sum (x - mean x)^2, less the noise's share when compensated)."""
     z = (x - np.mean(x)) * residual
     spectrum = np.fft.rfft(z, 2 * z.size)
-    gamma = np.fft.irfft(spectrum * np.conj(spectrum))[:min(lags, z.size - 1) + 1]
+    gamma = np.fft.irfft(spectrum * np.conj(spectrum))[: min(lags, z.size - 1) + 1]
     weights = 1.0 - np.arange(gamma.size) / (lags + 1.0)
     return float(np.sqrt(max(gamma[0] + 2.0 * np.sum(weights[1:] * gamma[1:]), 0.0)) / denominator)
 
@@ -192,8 +199,10 @@ def _segment_bounds(times: np.ndarray, dt: float) -> list[np.ndarray]:
         return []
     count = max(2, int(np.ceil(span / SEGMENT)))
     edges = times[0] + span * np.arange(count + 1) / count
-    masks = [(times >= a) & (times <= b if k == count - 1 else times < b)
-             for k, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True))]
+    masks = [
+        (times >= a) & (times <= b if k == count - 1 else times < b)
+        for k, (a, b) in enumerate(zip(edges[:-1], edges[1:], strict=True))
+    ]
     return [m for m in masks if m.sum() * dt >= MIN_SEGMENT]
 
 
@@ -215,8 +224,14 @@ class DirectEstimator(BaseEstimator):
         self.order = order
         self.edge = edge
 
-    def fit(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray,
-            noise: LinearNoise | None = None, valid: np.ndarray | None = None) -> DirectEstimator:
+    def fit(
+        self,
+        t: np.ndarray,
+        bit_force: np.ndarray,
+        bit_velocity: np.ndarray,
+        noise: LinearNoise | None = None,
+        valid: np.ndarray | None = None,
+    ) -> DirectEstimator:
         """Fit (40) to w(t, L) (N) and v_b (m/s) sampled at the times t (s, uniform: :func:`record_step`); the
         segments' times (``segments_``) are from t[0]; ``noise``: the estimates' noise model
         (:attr:`estimators.reconstruction.BitEstimate.noise`), to take out of the fit, or None (plain least
@@ -226,18 +241,27 @@ class DirectEstimator(BaseEstimator):
         bit_force = samples(bit_force, "bit_force", MIN_SAMPLES)
         require(bit_force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", bit_force.size)
         bit_velocity = samples(bit_velocity, "bit_velocity", MIN_SAMPLES)
-        require(bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force",
-                bit_velocity.size)
+        require(
+            bit_velocity.size == bit_force.size,
+            "len(bit_velocity)",
+            f"{bit_force.size}, as bit_force",
+            bit_velocity.size,
+        )
         mask = np.ones(bit_force.size, bool) if valid is None else np.asarray(valid, dtype=bool)
         require(mask.shape == bit_force.shape, "valid.shape", f"{bit_force.shape}, one flag per sample", mask.shape)
         drop = round(self.edge / dt)
         runs = valid_runs(mask, 2 * drop + MIN_SAMPLES)
-        require(bool(runs), "len(bit_force)" if valid is None else "valid",
-                f">= {2 * drop + MIN_SAMPLES} samples ({MIN_SAMPLES} plus edge = {self.edge:g} s at each end)"
-                + ("" if valid is None else " in one run of valid samples"),
-                bit_force.size if valid is None else f"{int(mask.sum())} valid, longest run too short")
-        pieces = [bit_regressors(self.well, bit_force[r], bit_velocity[r], dt, cutoff=self.cutoff, order=self.order)
-                  for r in runs]
+        require(
+            bool(runs),
+            "len(bit_force)" if valid is None else "valid",
+            f">= {2 * drop + MIN_SAMPLES} samples ({MIN_SAMPLES} plus edge = {self.edge:g} s at each end)"
+            + ("" if valid is None else " in one run of valid samples"),
+            bit_force.size if valid is None else f"{int(mask.sum())} valid, longest run too short",
+        )
+        pieces = [
+            bit_regressors(self.well, bit_force[r], bit_velocity[r], dt, cutoff=self.cutoff, order=self.order)
+            for r in runs
+        ]
         keep = [slice(drop, r.stop - r.start - drop) for r in runs]
         phi = np.concatenate([p[0][k] for p, k in zip(pieces, keep, strict=True)])
         psi = np.concatenate([p[1][k] for p, k in zip(pieces, keep, strict=True)])
@@ -282,8 +306,9 @@ class DirectEstimator(BaseEstimator):
         denominator = float(np.sum((x - x.mean()) ** 2))
         if covariance is not None:
             denominator -= x.size * (self.well.bit.radius * self.well.bit.zeta) ** 2 * covariance[0]
-        error = slope_standard_error(x, self._residual(phi, psi, eps, constant), round(HAC_LAG / dt),
-                                     max(denominator, 1e-300))
+        error = slope_standard_error(
+            x, self._residual(phi, psi, eps, constant), round(HAC_LAG / dt), max(denominator, 1e-300)
+        )
         return Segment(float(times[0]), float(times[-1]), eps, error)
 
     def _change_p_value(self) -> float:
@@ -331,8 +356,14 @@ class OnlineDirectEstimator(BaseEstimator):
     w_f is not estimated (the band-pass removes C; the batch :class:`DirectEstimator` gives it).
     """
 
-    def __init__(self, well: Well, dt: float, window: float = 10.0, band: tuple[float, float] = (0.3, 3.0),
-                 noise: LinearNoise | None = None) -> None:
+    def __init__(
+        self,
+        well: Well,
+        dt: float,
+        window: float = 10.0,
+        band: tuple[float, float] = (0.3, 3.0),
+        noise: LinearNoise | None = None,
+    ) -> None:
         self.well = well
         self.dt = dt
         self.window = window
@@ -348,8 +379,9 @@ class OnlineDirectEstimator(BaseEstimator):
         require(0.0 < low < high < nyquist, "band", f"0 < low < high < {nyquist:g} Hz (Nyquist)", self.band)
         size = round(window / dt)
         require(size >= MIN_SAMPLES, "window", f">= {MIN_SAMPLES * dt:g} s ({MIN_SAMPLES} samples)", window)
-        self._sos = np.vstack([butter(2, low, "highpass", fs=1.0 / dt, output="sos"),
-                               butter(2, high, fs=1.0 / dt, output="sos")])
+        self._sos = np.vstack(
+            [butter(2, low, "highpass", fs=1.0 / dt, output="sos"), butter(2, high, fs=1.0 / dt, output="sos")]
+        )
         self._noise = np.zeros(2) if self.noise is None else self._regressor_noise(self.noise, low)
         self._zi: np.ndarray | None = None
         self._origin = np.zeros(2)
@@ -414,6 +446,10 @@ class OnlineDirectEstimator(BaseEstimator):
         bit_force = samples(bit_force, "bit_force", 3)
         require(bit_force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", bit_force.size)
         bit_velocity = samples(bit_velocity, "bit_velocity", 3)
-        require(bit_velocity.size == bit_force.size, "len(bit_velocity)", f"{bit_force.size}, as bit_force",
-                bit_velocity.size)
+        require(
+            bit_velocity.size == bit_force.size,
+            "len(bit_velocity)",
+            f"{bit_force.size}, as bit_force",
+            bit_velocity.size,
+        )
         return np.array([self.update(f, v) for f, v in zip(bit_force, bit_velocity, strict=True)])

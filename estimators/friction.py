@@ -69,8 +69,9 @@ def _stretches(well: Well) -> list[tuple[float, float, int, float]]:
     return out
 
 
-def contact_integral(well: Well, top_force: float, velocity: float, angular_velocity: float,
-                     kinetic: float) -> tuple[float, float]:
+def contact_integral(
+    well: Well, top_force: float, velocity: float, angular_velocity: float, kinetic: float
+) -> tuple[float, float]:
     """S (N m, module docstring) of a string sliding steadily at (v m/s, Omega rad/s) under the top force
     w(0) (N, compression positive), the axial force marched down with the axial friction of mu_k = ``kinetic``;
     and the axial force at the bit w(L) (N): an off-bottom BHA at rest holds -W_bha there."""
@@ -83,8 +84,9 @@ def contact_integral(well: Well, top_force: float, velocity: float, angular_velo
         r = section.outer_radius
         speed = math.hypot(velocity, r * angular_velocity)
         normal = abs(section.area * (section.density - mud) * g * math.sin(theta) + y[0] * slope)
-        load = section.mass_per_length * ((1.0 - mud / section.density) * g * math.cos(theta)
-                                          - section.damping * velocity)
+        load = section.mass_per_length * (
+            (1.0 - mud / section.density) * g * math.cos(theta) - section.damping * velocity
+        )
         return [load - kinetic * normal * velocity / speed, r * normal * r * angular_velocity / speed]
 
     y = np.array([float(top_force), 0.0])
@@ -111,9 +113,16 @@ class FrictionEstimator(BaseEstimator):
         self.viscous = viscous
         self.offset = offset
 
-    def fit(self, t: np.ndarray, top_torque: np.ndarray, top_angular_velocity: np.ndarray, top_force: np.ndarray,
-            top_velocity: np.ndarray, valid: np.ndarray | None = None,
-            angular_velocity_noise: float = 0.0) -> FrictionEstimator:
+    def fit(
+        self,
+        t: np.ndarray,
+        top_torque: np.ndarray,
+        top_angular_velocity: np.ndarray,
+        top_force: np.ndarray,
+        top_velocity: np.ndarray,
+        valid: np.ndarray | None = None,
+        angular_velocity_noise: float = 0.0,
+    ) -> FrictionEstimator:
         """Fit on the samples of the window (``valid``: a mask of them; default all) of the record at the times t
         (s, uniform: :func:`estimators.checks.record_step`; the steady fit uses no time, the record is checked as
         every estimator's): top torque (N m), top angular velocity (rad/s), top force (N), top velocity (m/s).
@@ -122,11 +131,17 @@ class FrictionEstimator(BaseEstimator):
         normal equations (0: none)."""
         require(self.viscous in VISCOUS, "viscous", " or ".join(VISCOUS), self.viscous)
         require(math.isfinite(self.offset), "offset", "a finite torque (N m)", self.offset)
-        require(math.isfinite(angular_velocity_noise) and angular_velocity_noise >= 0.0, "angular_velocity_noise",
-                "a finite variance >= 0", angular_velocity_noise)
+        require(
+            math.isfinite(angular_velocity_noise) and angular_velocity_noise >= 0.0,
+            "angular_velocity_noise",
+            "a finite variance >= 0",
+            angular_velocity_noise,
+        )
         names = ("top_torque", "top_angular_velocity", "top_force", "top_velocity")
-        arrays = [samples(x, name, MIN_SAMPLES) for x, name in
-                  zip((top_torque, top_angular_velocity, top_force, top_velocity), names, strict=True)]
+        arrays = [
+            samples(x, name, MIN_SAMPLES)
+            for x, name in zip((top_torque, top_angular_velocity, top_force, top_velocity), names, strict=True)
+        ]
         record_step(t)
         for x, name in zip(arrays, names, strict=True):
             require(x.size == np.size(t), f"len({name})", f"{np.size(t)}, one per time", x.size)
@@ -137,15 +152,22 @@ class FrictionEstimator(BaseEstimator):
         mean_omega, mean_velocity, mean_force = float(np.mean(omega)), float(np.mean(velocity)), float(np.mean(force))
         self.well.check_torsion()
         slowest = min(math.hypot(mean_velocity, s.outer_radius * mean_omega) for s in self.well.sections)
-        require(slowest > self.well.friction.velocity, "top_angular_velocity",
-                f"a speed at which every section slides faster than v_c = {self.well.friction.velocity:g} m/s "
-                "(the kinetic coefficient applies only there)", mean_omega)
+        require(
+            slowest > self.well.friction.velocity,
+            "top_angular_velocity",
+            f"a speed at which every section slides faster than v_c = {self.well.friction.velocity:g} m/s "
+            "(the kinetic coefficient applies only there)",
+            mean_omega,
+        )
         y = torque - self.offset
         fitted = self.viscous == "fit"
         if fitted:
-            require(np.std(omega) >= MIN_SPEED_SPREAD * mean_omega, "top_angular_velocity",
-                    f"two or more speeds in the window (std >= {MIN_SPEED_SPREAD:g} of the mean) to fit the "
-                    "viscous torque", f"std {np.std(omega) / mean_omega:.3g} of the mean")
+            require(
+                np.std(omega) >= MIN_SPEED_SPREAD * mean_omega,
+                "top_angular_velocity",
+                f"two or more speeds in the window (std >= {MIN_SPEED_SPREAD:g} of the mean) to fit the viscous torque",
+                f"std {np.std(omega) / mean_omega:.3g} of the mean",
+            )
         mu, contact = 0.0, 0.0
         for _ in range(ITERATIONS):
             contact, bit_force = contact_integral(self.well, mean_force, mean_velocity, mean_omega, mu)

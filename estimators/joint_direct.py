@@ -64,8 +64,11 @@ def white_bit_noise(dt: float, velocity_variance: float, force_variance: float) 
     dt = positive(dt, "dt")
     for value, name in ((velocity_variance, "velocity_variance"), (force_variance, "force_variance")):
         require(np.isfinite(value) and value >= 0.0, name, "a finite variance >= 0", value)
-    return LinearNoise(lambda f: np.eye(2)[:, :, None] * np.ones_like(f)[None, None, :],
-                       TopNoise(float(velocity_variance), float(force_variance)), dt)
+    return LinearNoise(
+        lambda f: np.eye(2)[:, :, None] * np.ones_like(f)[None, None, :],
+        TopNoise(float(velocity_variance), float(force_variance)),
+        dt,
+    )
 
 
 def _law(well: Well, torque_offset: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -79,8 +82,10 @@ def _law(well: Well, torque_offset: bool) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _check_signals(bit_force, bit_velocity, bit_torque, bit_angular_velocity, valid, min_length: int):
-    arrays = [samples(x, name, min_length) for x, name in
-              zip((bit_force, bit_velocity, bit_torque, bit_angular_velocity), BIT_SIGNALS, strict=True)]
+    arrays = [
+        samples(x, name, min_length)
+        for x, name in zip((bit_force, bit_velocity, bit_torque, bit_angular_velocity), BIT_SIGNALS, strict=True)
+    ]
     n = arrays[0].size
     for x, name in zip(arrays[1:], BIT_SIGNALS[1:], strict=True):
         require(x.size == n, f"len({name})", f"{n}, as bit_force", x.size)
@@ -92,14 +97,23 @@ def _check_signals(bit_force, bit_velocity, bit_torque, bit_angular_velocity, va
         require(mask.dtype == bool or bool(np.isin(mask, (0, 1)).all()), "valid", "booleans (or 0/1)", mask.dtype)
         mask = mask.astype(bool)
     omega = arrays[3][mask]
-    require(omega.size == 0 or float(omega.min()) > 0.0, "bit_angular_velocity",
-            "> 0 rad/s on every valid sample (d = v_b / Omega_b; mark stick phases invalid)",
-            float(omega.min()) if omega.size else None)
+    require(
+        omega.size == 0 or float(omega.min()) > 0.0,
+        "bit_angular_velocity",
+        "> 0 rad/s on every valid sample (d = v_b / Omega_b; mark stick phases invalid)",
+        float(omega.min()) if omega.size else None,
+    )
     return arrays, mask
 
 
-def _regressor_noise(well: Well, response: Callable[[np.ndarray], np.ndarray], length: int, noise: LinearNoise,
-                     omega: float, depth: float) -> np.ndarray:
+def _regressor_noise(
+    well: Well,
+    response: Callable[[np.ndarray], np.ndarray],
+    length: int,
+    noise: LinearNoise,
+    omega: float,
+    depth: float,
+) -> np.ndarray:
     """(3, 3) per-sample covariance of the noise in (d (m/rad), y_a (kN), y_t (kN m)) after the filter of
     frequency response ``response(f)`` (the low-pass as it acts on the samples: |B|^2 zero phase, B causal;
     ``length``: its impulse response's, samples), from the noise of the four bit estimates (channels (v, w,
@@ -121,14 +135,23 @@ def _regressor_noise(well: Well, response: Callable[[np.ndarray], np.ndarray], l
     return noise.then(regressors, length=length).covariance()
 
 
-def _four_channels(axial: LinearNoise | None, torsional: LinearNoise | None, noise: LinearNoise | None
-                   ) -> LinearNoise | None:
+def _four_channels(
+    axial: LinearNoise | None, torsional: LinearNoise | None, noise: LinearNoise | None
+) -> LinearNoise | None:
     """The one four-channel noise model of the fit's arguments: ``noise`` (v, w, Omega, tau), or the two pairs
     stacked (both or neither; not with ``noise``)."""
-    require((axial is None) == (torsional is None), "torsional_noise", "given with axial_noise (both or neither)",
-            "only one")
-    require(noise is None or axial is None, "noise", "given without axial_noise and torsional_noise (one form)",
-            "both forms")
+    require(
+        (axial is None) == (torsional is None),
+        "torsional_noise",
+        "given with axial_noise (both or neither)",
+        "only one",
+    )
+    require(
+        noise is None or axial is None,
+        "noise",
+        "given without axial_noise and torsional_noise (one form)",
+        "both forms",
+    )
     return stack_noises(axial, torsional) if axial is not None else noise
 
 
@@ -147,9 +170,14 @@ def _casadi_solve(normal: np.ndarray, right: np.ndarray) -> np.ndarray:
     return np.array(ca.solve(ca.DM(normal), ca.DM(right))).ravel()
 
 
-def _solve(moments: np.ndarray, c: np.ndarray, nuisance: np.ndarray, weight: np.ndarray,
-           noise: np.ndarray | None, solve: Callable[[np.ndarray, np.ndarray], np.ndarray] = _casadi_solve
-           ) -> tuple[np.ndarray, float]:
+def _solve(
+    moments: np.ndarray,
+    c: np.ndarray,
+    nuisance: np.ndarray,
+    weight: np.ndarray,
+    noise: np.ndarray | None,
+    solve: Callable[[np.ndarray, np.ndarray], np.ndarray] = _casadi_solve,
+) -> tuple[np.ndarray, float]:
     """theta (eps MPa, w_f kN[, delta_t kN m]) of the weighted normal equations from the moments (n, sum d,
     sum d^2, sum d y (2), sum y (2)), with the noise's share taken out; and the noise's share of the
     (eps, eps) entry's information beyond the means. ``solve``: the linear solve (CasADi's in batch; the
@@ -178,8 +206,9 @@ def _single_fit(d: np.ndarray, y: np.ndarray) -> np.ndarray:
     return y - y.mean() - (x @ y) / (x @ x) * x
 
 
-def fit_joint_balances(well: Well, d: np.ndarray, y: np.ndarray, noise: np.ndarray | None = None,
-                       torque_offset: bool = True) -> dict:
+def fit_joint_balances(
+    well: Well, d: np.ndarray, y: np.ndarray, noise: np.ndarray | None = None, torque_offset: bool = True
+) -> dict:
     """Generalized least squares of the two balances (module docstring) on filtered samples: d (m/rad),
     y = (y_a (N), y_t (N m)) as (n, 2); ``noise``: the (3, 3) per-sample covariance of the noise in
     (d, y_a / 1e3, y_t / 1e3) (m/rad, kN, kN m), or None; ``torque_offset``: the torque balance has its own
@@ -199,10 +228,19 @@ def fit_joint_balances(well: Well, d: np.ndarray, y: np.ndarray, noise: np.ndarr
         for _ in range(2):  # the weight from the noise at the eps of the pass before
             weight = np.linalg.inv(_error_covariance(noise, c, theta[0]))
             theta, share = _solve(moments, c, e, weight, noise)
-    require(share < 0.5, "bit_velocity", "a depth of cut whose noise is under half its variance (the fit would be "
-            "mostly noise)", f"noise {100 * share:.0f} % of it")
-    return {"intrinsic_energy": theta[0] * _EPS_UNIT, "friction_weight": theta[1] * _LOAD_UNIT,
-            "torque_offset": theta[2] * _LOAD_UNIT if torque_offset else 0.0, "weight": weight, "noise_share": share}
+    require(
+        share < 0.5,
+        "bit_velocity",
+        "a depth of cut whose noise is under half its variance (the fit would be mostly noise)",
+        f"noise {100 * share:.0f} % of it",
+    )
+    return {
+        "intrinsic_energy": theta[0] * _EPS_UNIT,
+        "friction_weight": theta[1] * _LOAD_UNIT,
+        "torque_offset": theta[2] * _LOAD_UNIT if torque_offset else 0.0,
+        "weight": weight,
+        "noise_share": share,
+    }
 
 
 class JointDirectEstimator(BaseEstimator):
@@ -222,18 +260,27 @@ class JointDirectEstimator(BaseEstimator):
     residual_rms_ (N, N m) of the two balances, samples_ (the samples fitted), noise_compensated_.
     """
 
-    def __init__(self, well: Well, cutoff: float = 10.0, order: int = 2, edge: float = 0.5,
-                 torque_offset: bool = True) -> None:
+    def __init__(
+        self, well: Well, cutoff: float = 10.0, order: int = 2, edge: float = 0.5, torque_offset: bool = True
+    ) -> None:
         self.well = well
         self.cutoff = cutoff
         self.order = order
         self.edge = edge
         self.torque_offset = torque_offset
 
-    def fit(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray, bit_torque: np.ndarray,
-            bit_angular_velocity: np.ndarray, valid: np.ndarray | None = None,
-            axial_noise: LinearNoise | None = None, torsional_noise: LinearNoise | None = None,
-            noise: LinearNoise | None = None) -> JointDirectEstimator:
+    def fit(
+        self,
+        t: np.ndarray,
+        bit_force: np.ndarray,
+        bit_velocity: np.ndarray,
+        bit_torque: np.ndarray,
+        bit_angular_velocity: np.ndarray,
+        valid: np.ndarray | None = None,
+        axial_noise: LinearNoise | None = None,
+        torsional_noise: LinearNoise | None = None,
+        noise: LinearNoise | None = None,
+    ) -> JointDirectEstimator:
         """Fit both balances to the signals sampled at the times t (s, uniform: :func:`record_step`).
         ``axial_noise``, ``torsional_noise``: the noise models of the axial (bit velocity,
         bit force) and torsional (bit angular velocity, bit torque) estimates (:func:`white_bit_noise` for white
@@ -248,31 +295,37 @@ class JointDirectEstimator(BaseEstimator):
         _noise_dt(torsional_noise, dt, "torsional_noise")
         _noise_dt(noise, dt, "noise")
         noise = _four_channels(axial_noise, torsional_noise, noise)
-        (force, velocity, torque, omega), mask = _check_signals(bit_force, bit_velocity, bit_torque,
-                                                                bit_angular_velocity, valid, MIN_SAMPLES)
+        (force, velocity, torque, omega), mask = _check_signals(
+            bit_force, bit_velocity, bit_torque, bit_angular_velocity, valid, MIN_SAMPLES
+        )
         require(force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", force.size)
         require(0.0 < self.cutoff < 0.5 / dt, "cutoff", f"0 < cutoff < {0.5 / dt:g} Hz (Nyquist)", self.cutoff)
         require(isinstance(self.order, int) and self.order >= 1, "order", "an integer >= 1", self.order)
         sos = butter(self.order, self.cutoff, fs=1.0 / dt, output="sos")
         drop = round(positive(self.edge, "edge") / dt) if self.edge else 0
         runs = valid_runs(mask, 2 * drop + max(MIN_SAMPLES, 3 * 2 * sos.shape[0] + 1))
-        require(bool(runs), "valid", f"a run of >= {2 * drop + MIN_SAMPLES} valid samples (edge = {self.edge:g} s "
-                "dropped at each end)", f"{int(mask.sum())} valid samples, longest run too short")
+        require(
+            bool(runs),
+            "valid",
+            f"a run of >= {2 * drop + MIN_SAMPLES} valid samples (edge = {self.edge:g} s dropped at each end)",
+            f"{int(mask.sum())} valid samples, longest run too short",
+        )
         pieces = [self._regressors(sos, dt, force[r], velocity[r], torque[r], omega[r], drop) for r in runs]
         d = np.concatenate([p[0] for p in pieces])
         y = np.concatenate([p[1] for p in pieces])
         covariance = None
         if noise is not None:
             filtered = lambda f: np.abs(sosfreqz(sos, worN=f, fs=1.0 / dt)[1]) ** 2  # noqa: E731
-            covariance = _regressor_noise(well, filtered, round(8.0 / (self.cutoff * dt)), noise,
-                                          float(np.mean(omega[mask])), float(np.mean(d)))
+            covariance = _regressor_noise(
+                well, filtered, round(8.0 / (self.cutoff * dt)), noise, float(np.mean(omega[mask])), float(np.mean(d))
+            )
         result = fit_joint_balances(well, d, y, covariance, bool(self.torque_offset))
         self.noise_compensated_ = covariance is not None
         self.intrinsic_energy_ = result["intrinsic_energy"]
         self.friction_weight_ = result["friction_weight"]
         self.torque_offset_ = result["torque_offset"]
         c, nuisance = _law(well, bool(self.torque_offset))
-        unknowns = np.array([self.friction_weight_, self.torque_offset_])[:nuisance.shape[1]] / _LOAD_UNIT
+        unknowns = np.array([self.friction_weight_, self.torque_offset_])[: nuisance.shape[1]] / _LOAD_UNIT
         residual = y / _LOAD_UNIT + np.outer(d, c) * self.intrinsic_energy_ / _EPS_UNIT + nuisance @ unknowns
         self.residual_rms_ = tuple(float(x) for x in _LOAD_UNIT * np.sqrt(np.mean(residual**2, axis=0)))
         self.samples_ = int(d.size)
@@ -311,9 +364,17 @@ class OnlineJointDirectEstimator(BaseEstimator):
     the window is half full, ``torque_offset_`` (N m); ``samples_`` in the window.
     """
 
-    def __init__(self, well: Well, dt: float, window: float = 10.0, cutoff: float = 2.0,
-                 axial_noise: LinearNoise | None = None, torsional_noise: LinearNoise | None = None,
-                 settle: float | None = None, torque_offset: bool = True) -> None:
+    def __init__(
+        self,
+        well: Well,
+        dt: float,
+        window: float = 10.0,
+        cutoff: float = 2.0,
+        axial_noise: LinearNoise | None = None,
+        torsional_noise: LinearNoise | None = None,
+        settle: float | None = None,
+        torque_offset: bool = True,
+    ) -> None:
         self.well = well
         self.torque_offset = torque_offset
         self.dt = dt
@@ -355,8 +416,9 @@ class OnlineJointDirectEstimator(BaseEstimator):
         self._recent: list[np.ndarray] = []
         self._since = 0
 
-    def update(self, bit_force: float, bit_velocity: float, bit_torque: float, bit_angular_velocity: float,
-               valid: bool = True) -> tuple[float, float]:
+    def update(
+        self, bit_force: float, bit_velocity: float, bit_torque: float, bit_angular_velocity: float, valid: bool = True
+    ) -> tuple[float, float]:
         """Take the next sample; return (eps (Pa), w_f (N)) on the window so far."""
         if not hasattr(self, "_sos"):
             self.reset()
@@ -374,10 +436,20 @@ class OnlineJointDirectEstimator(BaseEstimator):
         if len(self._recent) == 3 and self._since > self._settle:
             previous, (d, w, _, tau, _), following = self._recent
             well, dt = self.well, self.dt
-            y = np.array([well.bha.mass * (following[2] - previous[2]) / (2.0 * dt) - w - well.bha_weight(),
-                          well.bha.inertia * (following[4] - previous[4]) / (2.0 * dt) - tau]) / _LOAD_UNIT
-            self._add(np.concatenate(([1.0, d, d * d], d * y, y, [y[0] * y[0], y[0] * y[1], y[1] * y[1]],
-                                      [self._recent[1][4]])))
+            y = (
+                np.array(
+                    [
+                        well.bha.mass * (following[2] - previous[2]) / (2.0 * dt) - w - well.bha_weight(),
+                        well.bha.inertia * (following[4] - previous[4]) / (2.0 * dt) - tau,
+                    ]
+                )
+                / _LOAD_UNIT
+            )
+            self._add(
+                np.concatenate(
+                    ([1.0, d, d * d], d * y, y, [y[0] * y[0], y[0] * y[1], y[1] * y[1]], [self._recent[1][4]])
+                )
+            )
         return self.intrinsic_energy_, self.friction_weight_
 
     def _add(self, products: np.ndarray) -> None:
@@ -407,8 +479,14 @@ class OnlineJointDirectEstimator(BaseEstimator):
     def _residual_variances(self) -> np.ndarray:
         """The variances of the two balances' residuals about their means, each fitted alone on the window, as a
         diagonal matrix (as :func:`fit_joint_balances` without a noise model)."""
-        n, sd, sdd, sdy, sy, syy = (self._sums[0], self._sums[1], self._sums[2], self._sums[3:5], self._sums[5:7],
-                                    self._sums[7:10])
+        n, sd, sdd, sdy, sy, syy = (
+            self._sums[0],
+            self._sums[1],
+            self._sums[2],
+            self._sums[3:5],
+            self._sums[5:7],
+            self._sums[7:10],
+        )
         var_d = sdd / n - (sd / n) ** 2
         cov_dy = sdy / n - sd * sy / n**2
         var_y = np.array([syy[0], syy[2]]) / n - (sy / n) ** 2
@@ -424,18 +502,29 @@ class OnlineJointDirectEstimator(BaseEstimator):
             dt = self.dt
             causal = lambda f: sosfreqz(self._sos, worN=f, fs=1.0 / dt)[1]  # noqa: E731
             n = self._sums[0]
-            self._noise_covariance = _regressor_noise(self.well, causal, round(8.0 / (self.cutoff * dt)),
-                                                      self._stacked, float(self._sums[10] / n),
-                                                      float(self._sums[1] / n))
+            self._noise_covariance = _regressor_noise(
+                self.well,
+                causal,
+                round(8.0 / (self.cutoff * dt)),
+                self._stacked,
+                float(self._sums[10] / n),
+                float(self._sums[1] / n),
+            )
         return self._noise_covariance
 
-    def track(self, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray, bit_torque: np.ndarray,
-              bit_angular_velocity: np.ndarray, valid: np.ndarray | None = None) -> np.ndarray:
+    def track(
+        self,
+        t: np.ndarray,
+        bit_force: np.ndarray,
+        bit_velocity: np.ndarray,
+        bit_torque: np.ndarray,
+        bit_angular_velocity: np.ndarray,
+        valid: np.ndarray | None = None,
+    ) -> np.ndarray:
         """Reset, then update with every sample of the record at the times t (s, of step ``dt``): (n, 2) of
         (eps (Pa), w_f (N)) after each sample."""
         self.reset()  # checks dt first
         check_step(t, self.dt, "the estimator's")
         arrays, mask = _check_signals(bit_force, bit_velocity, bit_torque, bit_angular_velocity, valid, 3)
         require(arrays[0].size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", arrays[0].size)
-        return np.array([self.update(*values, valid=bool(ok))
-                         for *values, ok in zip(*arrays, mask, strict=True)])
+        return np.array([self.update(*values, valid=bool(ok)) for *values, ok in zip(*arrays, mask, strict=True)])

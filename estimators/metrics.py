@@ -52,8 +52,9 @@ def quality_ac(truth: np.ndarray, estimate: np.ndarray) -> float:
     return float(10.0 * np.log10(np.sum((truth - truth.mean()) ** 2) / error))
 
 
-def settling_time(t: np.ndarray, estimate: np.ndarray, target: float, start: float, end: float,
-                  tolerance: float) -> float:
+def settling_time(
+    t: np.ndarray, estimate: np.ndarray, target: float, start: float, end: float, tolerance: float
+) -> float:
     """Time (s) from ``start`` until ``estimate`` enters and stays within ``tolerance`` (relative) of ``target``
     up to ``end`` (s): an online estimator's latency after a change at ``start``. NaN if it never settles
     there (a NaN estimate counts as outside)."""
@@ -84,5 +85,5 @@ def stick_slip_severity(angular_velocity: np.ndarray, samples: int) -> np.ndarra
     spread = windows.max(axis=1) - windows.min(axis=1)
     values = np.divide(spread, 2.0 * mean, out=np.full(mean.size, np.nan), where=mean > 0.0)
     start = (samples - 1) // 2
-    out[start:start + values.size] = values
+    out[start : start + values.size] = values
     return out

@@ -93,19 +93,34 @@ class RockEstimate:
     def as_json(self) -> dict[str, object]:
         """The ``--json`` object: ``intrinsic_energy_mpa``, ``wall_time_s``, the fields estimated or checked and
         ``warnings`` (a list, empty when the record breaks none of the estimator's assumptions)."""
-        out: dict[str, object] = {"intrinsic_energy_mpa": self.intrinsic_energy / 1e6, "wall_time_s": self.wall_time,
-                                  "reconstruction_time_s": self.reconstruction_time}
-        optional = {"friction_weight": self.friction_weight, "vp": self.vp, "vs": self.vs, "vp_init": self.vp_init,
-                    "noise_compensated": self.noise_compensated, "r_squared": self.r_squared,
-                    "explained": self.explained, "valid_fraction": self.valid_fraction}
+        out: dict[str, object] = {
+            "intrinsic_energy_mpa": self.intrinsic_energy / 1e6,
+            "wall_time_s": self.wall_time,
+            "reconstruction_time_s": self.reconstruction_time,
+        }
+        optional = {
+            "friction_weight": self.friction_weight,
+            "vp": self.vp,
+            "vs": self.vs,
+            "vp_init": self.vp_init,
+            "noise_compensated": self.noise_compensated,
+            "r_squared": self.r_squared,
+            "explained": self.explained,
+            "valid_fraction": self.valid_fraction,
+        }
         out.update({key: value for key, value in optional.items() if value is not None})
         out["warnings"] = list(self.warnings)
         return out
 
 
-def reconstruct(reconstructor: BitReconstructor, t: np.ndarray, top_force: np.ndarray,
-                top_velocity: np.ndarray, top_torque: np.ndarray | None = None,
-                top_angular_velocity: np.ndarray | None = None) -> tuple[BitEstimate, float]:
+def reconstruct(
+    reconstructor: BitReconstructor,
+    t: np.ndarray,
+    top_force: np.ndarray,
+    top_velocity: np.ndarray,
+    top_torque: np.ndarray | None = None,
+    top_angular_velocity: np.ndarray | None = None,
+) -> tuple[BitEstimate, float]:
     """The bit estimate on the valid window and the reconstruction's wall time (s); the top torque (N m) and
     angular velocity (rad/s) for a reconstructor with torsion."""
     began = time.perf_counter()
@@ -146,19 +161,36 @@ def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0
     return _axial_fit(well, bit.t, bit.bit_force, bit.bit_velocity, bit.noise, bit.valid, reconstruction_time)
 
 
-def _axial_fit(well: Well, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray, noise: LinearNoise | None,
-               valid: np.ndarray | None, reconstruction_time: float) -> RockEstimate:
+def _axial_fit(
+    well: Well,
+    t: np.ndarray,
+    bit_force: np.ndarray,
+    bit_velocity: np.ndarray,
+    noise: LinearNoise | None,
+    valid: np.ndarray | None,
+    reconstruction_time: float,
+) -> RockEstimate:
     """:class:`DirectEstimator` on the valid samples of the record at the times t (s), as a :class:`RockEstimate`
     with its warnings."""
     began = time.perf_counter()
     fit = DirectEstimator(well).fit(t, bit_force, bit_velocity, noise, valid)
     valid_fraction = 1.0 if valid is None else float(np.mean(valid))
-    warnings = (_plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
-                + fit_warnings(fit, float(t[0])))
-    return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
-                        friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
-                        r_squared=fit.r_squared_, explained=fit.explained_ if np.isfinite(fit.explained_) else None,
-                        valid_fraction=valid_fraction, warnings=tuple(warnings))
+    warnings = (
+        _plausible(fit.intrinsic_energy_, fit.friction_weight_)
+        + valid_warnings(valid_fraction)
+        + fit_warnings(fit, float(t[0]))
+    )
+    return RockEstimate(
+        fit.intrinsic_energy_,
+        time.perf_counter() - began,
+        reconstruction_time,
+        friction_weight=fit.friction_weight_,
+        noise_compensated=fit.noise_compensated_,
+        r_squared=fit.r_squared_,
+        explained=fit.explained_ if np.isfinite(fit.explained_) else None,
+        valid_fraction=valid_fraction,
+        warnings=tuple(warnings),
+    )
 
 
 def _plausible(intrinsic_energy: float, friction_weight: float) -> list[str]:
@@ -166,22 +198,28 @@ def _plausible(intrinsic_energy: float, friction_weight: float) -> list[str]:
     where eps still is the best estimate: w_f = W_bha - C takes whatever static load the top signals cannot see
     (the survey's, the mud's, the BHA weight's errors), and eps does not depend on it."""
     if not intrinsic_energy > 0:
-        raise ImplausibleEstimate(f"Algorithm 2 gives eps = {intrinsic_energy / 1e6:.4g} MPa (allowed > 0): "
-                                  "physically impossible; check that the well description matches the well the "
-                                  "measurements come from")
+        raise ImplausibleEstimate(
+            f"Algorithm 2 gives eps = {intrinsic_energy / 1e6:.4g} MPa (allowed > 0): "
+            "physically impossible; check that the well description matches the well the "
+            "measurements come from"
+        )
     if friction_weight >= 0.0:
         return []
-    return [f"w_f = {friction_weight:.6g} N (allowed >= 0): the static description (survey, mud density, BHA weight) "
-            "is off by at least that load; eps does not depend on it (w_f takes the static load the top signals "
-            "cannot see), w_f is not the bit's"]
+    return [
+        f"w_f = {friction_weight:.6g} N (allowed >= 0): the static description (survey, mud density, BHA weight) "
+        "is off by at least that load; eps does not depend on it (w_f takes the static load the top signals "
+        "cannot see), w_f is not the bit's"
+    ]
 
 
 def valid_warnings(valid_fraction: float) -> list[str]:
     """The warning on a mostly invalid record: under :data:`MIN_VALID_FRACTION` of its samples valid."""
     if valid_fraction >= MIN_VALID_FRACTION:
         return []
-    return [f"only {valid_fraction:.0%} of the samples are valid (the string sliding; warned under "
-            f"{MIN_VALID_FRACTION:.0%}): the estimate rests on the minority of the record"]
+    return [
+        f"only {valid_fraction:.0%} of the samples are valid (the string sliding; warned under "
+        f"{MIN_VALID_FRACTION:.0%}): the estimate rests on the minority of the record"
+    ]
 
 
 def fit_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
@@ -190,9 +228,11 @@ def fit_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
     of the fit's first sample."""
     warnings = change_warnings(fit, t0)
     if fit.explained_ < MIN_EXPLAINED:  # NaN (not determined under the noise) warns of nothing
-        warnings.append(f"the bit law explains {fit.explained_:.0%} of the bit balance's signal (noise taken out; "
-                        f"warned under {MIN_EXPLAINED:.0%}): the record breaks the fit's assumptions (one rock, the "
-                        "well as described)")
+        warnings.append(
+            f"the bit law explains {fit.explained_:.0%} of the bit balance's signal (noise taken out; "
+            f"warned under {MIN_EXPLAINED:.0%}): the record breaks the fit's assumptions (one rock, the "
+            "well as described)"
+        )
     return warnings
 
 
@@ -201,11 +241,16 @@ def change_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
     :data:`CHANGE_P_VALUE`, eps apart by :data:`CHANGE_RATIO`); it lists them, at ``t0`` (s) + their times."""
     if not formation_change(fit.segments_, fit.change_p_value_):
         return []
-    pieces = ", ".join(f"{s.intrinsic_energy / 1e6:.3g} +- {s.standard_error / 1e6:.2g} MPa at t = "
-                       f"{t0 + s.start:.1f}-{t0 + s.end:.1f} s" for s in fit.segments_)
-    return [f"eps changes along the record beyond its noise ({pieces}; p = {fit.change_p_value_:.1g}): a formation "
-            "change inside the window? The fit assumes one rock, so its eps is none of them: cut the record at the "
-            "change and fit each part alone"]
+    pieces = ", ".join(
+        f"{s.intrinsic_energy / 1e6:.3g} +- {s.standard_error / 1e6:.2g} MPa at t = "
+        f"{t0 + s.start:.1f}-{t0 + s.end:.1f} s"
+        for s in fit.segments_
+    )
+    return [
+        f"eps changes along the record beyond its noise ({pieces}; p = {fit.change_p_value_:.1g}): a formation "
+        "change inside the window? The fit assumes one rock, so its eps is none of them: cut the record at the "
+        "change and fit each part alone"
+    ]
 
 
 def bit_change_warnings(well: Well, bit: BitEstimate) -> list[str]:
@@ -223,8 +268,9 @@ def record_change_warnings(well: Well, t: np.ndarray, top_force: np.ndarray, top
     return bit_change_warnings(well, bit)
 
 
-def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None,
-                           axial_noise: LinearNoise | None) -> list[str]:
+def _joint_change_warnings(
+    well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None, axial_noise: LinearNoise | None
+) -> list[str]:
     """The formation-change test of the joint fit, on its axial balance (:class:`DirectEstimator` on the same
     valid samples, omega their mean bit speed, the axial noise model): the joint fit shares eps between both
     balances, so a change shows in the axial one. Nothing where the axial balance alone cannot be fitted (too
@@ -232,8 +278,9 @@ def _joint_change_warnings(well: Well, signals: Mapping[str, np.ndarray], valid:
     omega = np.asarray(signals["bit_angular_velocity"])
     mask = np.ones(omega.size, bool) if valid is None else np.asarray(valid, bool)
     try:
-        fit = DirectEstimator(at_bit_speed(well, omega[mask])).fit(signals["t"], signals["bit_force"],
-                                                                   signals["bit_velocity"], axial_noise, mask)
+        fit = DirectEstimator(at_bit_speed(well, omega[mask])).fit(
+            signals["t"], signals["bit_force"], signals["bit_velocity"], axial_noise, mask
+        )
     except ValueError:
         return []
     return change_warnings(fit, float(signals["t"][0]))
@@ -248,15 +295,19 @@ def friction_warnings(fit: FrictionEstimator, well: Well) -> list[str]:
     weight = well.bha_weight()
     on_bit = fit.bit_force_ + weight
     if on_bit > ON_BOTTOM_SHARE * weight:
-        warnings.append(f"the window's bit force w(L) = {fit.bit_force_:.4g} N puts {on_bit:.4g} N on the bit (off "
-                        f"bottom it hangs free, w(L) = -W_bha = {-weight:.4g} N; warned over {ON_BOTTOM_SHARE:.0%} of "
-                        "W_bha): the bit on bottom? mu_k then takes the bit's torque and is not the wall's (or the "
-                        "static description, survey, mud, BHA weight, is off)")
+        warnings.append(
+            f"the window's bit force w(L) = {fit.bit_force_:.4g} N puts {on_bit:.4g} N on the bit (off "
+            f"bottom it hangs free, w(L) = -W_bha = {-weight:.4g} N; warned over {ON_BOTTOM_SHARE:.0%} of "
+            "W_bha): the bit on bottom? mu_k then takes the bit's torque and is not the wall's (or the "
+            "static description, survey, mud, BHA weight, is off)"
+        )
     wall = abs(fit.kinetic_friction_ * fit.contact_integral_)
     if fit.residual_rms_ > MAX_TORQUE_MISFIT * wall:
-        warnings.append(f"the top torque departs from the steady fit by {fit.residual_rms_:.4g} N m rms "
-                        f"({fit.residual_rms_ / wall:.0%} of the wall's torque, warned over {MAX_TORQUE_MISFIT:.0%}): "
-                        "the string does not rotate steadily in the window (stick-slip?)")
+        warnings.append(
+            f"the top torque departs from the steady fit by {fit.residual_rms_:.4g} N m rms "
+            f"({fit.residual_rms_ / wall:.0%} of the wall's torque, warned over {MAX_TORQUE_MISFIT:.0%}): "
+            "the string does not rotate steadily in the window (stick-slip?)"
+        )
     return warnings
 
 
@@ -276,9 +327,14 @@ def _white_levels(signals: Mapping[str, np.ndarray], names: tuple[str, ...]) -> 
     return {name: white_noise_variance(np.asarray(signals[name], dtype=float)) for name in names}
 
 
-def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None = None,
-                          noise: LinearNoise | None = None, reconstruction_time: float = 0.0,
-                          axial_noise: LinearNoise | None = None) -> RockEstimate:
+def estimate_joint_direct(
+    well: Well,
+    signals: Mapping[str, np.ndarray],
+    valid: np.ndarray | None = None,
+    noise: LinearNoise | None = None,
+    reconstruction_time: float = 0.0,
+    axial_noise: LinearNoise | None = None,
+) -> RockEstimate:
     """Algorithm 2 on both bit balances (:class:`estimators.JointDirectEstimator`): eps and w_f from the bit
     force, velocity, torque and angular velocity (``signals`` by the names of
     :data:`estimators.joint_direct.BIT_SIGNALS`, at the times ``t`` s) on the ``valid`` samples;
@@ -287,14 +343,24 @@ def estimate_joint_direct(well: Well, signals: Mapping[str, np.ndarray], valid: 
     :class:`ImplausibleEstimate` and the w_f, valid-fraction and formation-change warnings as
     :func:`estimate_direct`."""
     began = time.perf_counter()
-    fit = JointDirectEstimator(well).fit(signals["t"], *(signals[name] for name in BIT_SIGNALS), valid=valid,
-                                         noise=noise)
+    fit = JointDirectEstimator(well).fit(
+        signals["t"], *(signals[name] for name in BIT_SIGNALS), valid=valid, noise=noise
+    )
     valid_fraction = 1.0 if valid is None else float(np.mean(valid))
-    warnings = (_plausible(fit.intrinsic_energy_, fit.friction_weight_) + valid_warnings(valid_fraction)
-                + _joint_change_warnings(well, signals, valid, axial_noise))
-    return RockEstimate(fit.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
-                        friction_weight=fit.friction_weight_, noise_compensated=fit.noise_compensated_,
-                        valid_fraction=valid_fraction, warnings=tuple(warnings))
+    warnings = (
+        _plausible(fit.intrinsic_energy_, fit.friction_weight_)
+        + valid_warnings(valid_fraction)
+        + _joint_change_warnings(well, signals, valid, axial_noise)
+    )
+    return RockEstimate(
+        fit.intrinsic_energy_,
+        time.perf_counter() - began,
+        reconstruction_time,
+        friction_weight=fit.friction_weight_,
+        noise_compensated=fit.noise_compensated_,
+        valid_fraction=valid_fraction,
+        warnings=tuple(warnings),
+    )
 
 
 def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:
@@ -307,8 +373,9 @@ def estimate_reconstructed_joint(well: Well, bit: BitEstimate, reconstruction_ti
     return estimate_joint_direct(well, signals, bit.valid_mask, bit.joint_noise, reconstruction_time, bit.noise)
 
 
-def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None = None,
-                             joint: bool = True) -> RockEstimate:
+def estimate_recorded_direct(
+    well: Well, signals: Mapping[str, np.ndarray], valid: np.ndarray | None = None, joint: bool = True
+) -> RockEstimate:
     """Algorithm 2 on recorded bit signals (a downhole sensor sub's, or a simulation's truth with noise added),
     their noise white at the level each shows (:func:`_white_levels`): jointly with the torque balance
     (:func:`estimate_joint_direct`), or the axial balance alone (as :func:`estimate_direct`; with the bit's
@@ -324,13 +391,25 @@ def estimate_recorded_direct(well: Well, signals: Mapping[str, np.ndarray], vali
         omega = np.asarray(signals["bit_angular_velocity"])
         well = at_bit_speed(well, omega if valid is None else omega[valid])
     level = _white_levels(signals, ("bit_force", "bit_velocity"))
-    return _axial_fit(well, signals["t"], signals["bit_force"], signals["bit_velocity"],
-                      white_bit_noise(dt, level["bit_velocity"], level["bit_force"]), valid, 0.0)
+    return _axial_fit(
+        well,
+        signals["t"],
+        signals["bit_force"],
+        signals["bit_velocity"],
+        white_bit_noise(dt, level["bit_velocity"], level["bit_force"]),
+        valid,
+        0.0,
+    )
 
 
-def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: str = "xcorr",
-                 ml_intrinsic_energy: Callable[[], float] | None = None,
-                 reconstruction_time: float = 0.0) -> RockEstimate:
+def estimate_swd(
+    well: Well,
+    bit: BitEstimate,
+    record: SwdRecord,
+    vp_init_from: str = "xcorr",
+    ml_intrinsic_energy: Callable[[], float] | None = None,
+    reconstruction_time: float = 0.0,
+) -> RockEstimate:
     """Algorithm 1 on a bit estimate and a record, started as ``vp_init_from`` says (module docstring).
 
     The wall time includes the start's own estimate (Algorithm 2 or the network) when fused.
@@ -348,11 +427,20 @@ def estimate_swd(well: Well, bit: BitEstimate, record: SwdRecord, vp_init_from: 
         warnings += [clipped] if clipped else []
     estimator.fit(bit.t, bit.bit_force, record)
     if not estimator.intrinsic_energy_ > 0.0:
-        raise ImplausibleEstimate(f"Algorithm 1 gives Vp = {estimator.vp_:.6g} m/s, so eps = (31)(Vp) = "
-                                  f"{estimator.intrinsic_energy_ / 1e6:.4g} MPa (allowed > 0: (31) needs Vp > "
-                                  f"{vp_from_intrinsic_energy(0.0):.0f} m/s): physically impossible")
-    return RockEstimate(estimator.intrinsic_energy_, time.perf_counter() - began, reconstruction_time,
-                        vp=estimator.vp_, vs=estimator.vs_, vp_init=estimator.vp_init_, warnings=tuple(warnings))
+        raise ImplausibleEstimate(
+            f"Algorithm 1 gives Vp = {estimator.vp_:.6g} m/s, so eps = (31)(Vp) = "
+            f"{estimator.intrinsic_energy_ / 1e6:.4g} MPa (allowed > 0: (31) needs Vp > "
+            f"{vp_from_intrinsic_energy(0.0):.0f} m/s): physically impossible"
+        )
+    return RockEstimate(
+        estimator.intrinsic_energy_,
+        time.perf_counter() - began,
+        reconstruction_time,
+        vp=estimator.vp_,
+        vs=estimator.vs_,
+        vp_init=estimator.vp_init_,
+        warnings=tuple(warnings),
+    )
 
 
 def record_span(well: Well, bit: BitEstimate, record: SwdRecord) -> tuple[BitEstimate, list[str]]:
@@ -362,21 +450,34 @@ def record_span(well: Well, bit: BitEstimate, record: SwdRecord) -> tuple[BitEst
     states no span, a formation change inside the estimate (Algorithm 2's segments disagree), whose bit
     force then mixes two rocks' into the wavelet of a gather made in one."""
     if record.span is None:
-        return bit, [f"the SWD record states no span and the measurements change rock: Algorithm 1's wavelet is "
-                     f"the bit force of the whole record ({w})" for w in bit_change_warnings(well, bit)]
+        return bit, [
+            f"the SWD record states no span and the measurements change rock: Algorithm 1's wavelet is "
+            f"the bit force of the whole record ({w})"
+            for w in bit_change_warnings(well, bit)
+        ]
     first, last = record.span
     half = record_step(bit.t) / 2.0
     inside = (bit.t >= first - half) & (bit.t <= last + half)
     if not inside.any():
-        raise ValueError(f"the SWD record's span {first:g} to {last:g} s lies outside the reconstructed bit force "
-                         f"({bit.t[0]:g} to {bit.t[-1]:g} s): the measurements of another time or run?")
-    cut = dataclasses.replace(bit, **{f.name: getattr(bit, f.name)[inside] for f in dataclasses.fields(bit)
-                                      if isinstance(getattr(bit, f.name), np.ndarray)})
+        raise ValueError(
+            f"the SWD record's span {first:g} to {last:g} s lies outside the reconstructed bit force "
+            f"({bit.t[0]:g} to {bit.t[-1]:g} s): the measurements of another time or run?"
+        )
+    cut = dataclasses.replace(
+        bit,
+        **{
+            f.name: getattr(bit, f.name)[inside]
+            for f in dataclasses.fields(bit)
+            if isinstance(getattr(bit, f.name), np.ndarray)
+        },
+    )
     covered = float(cut.t[-1]) - float(cut.t[0])
     if covered >= last - first - 2.0 * well.travel_time - 2.0 * half:  # what a record ending with the span loses
         return cut, []
-    return cut, [f"the reconstructed bit force covers {covered:g} s of the SWD record's span ({first:g} to {last:g} "
-                 f"s): the measurements end or begin inside it"]
+    return cut, [
+        f"the reconstructed bit force covers {covered:g} s of the SWD record's span ({first:g} to {last:g} "
+        f"s): the measurements end or begin inside it"
+    ]
 
 
 #: How far the bit position of an SWD record may lie from the well's (m, and rad of inclination): the record
@@ -389,12 +490,17 @@ def check_record_well(record: SwdRecord, well: Well) -> None:
     inclination within :data:`BIT_POSITION_TOLERANCE`): a record of another well, or of another depth."""
     mine = BitPosition.of_well(well)
     distance, angle = BIT_POSITION_TOLERANCE
-    if (abs(record.bit.x - mine.x) > distance or abs(record.bit.tvd - mine.tvd) > distance
-            or abs(record.bit.inclination - mine.inclination) > angle):
-        raise ValueError(f"the SWD record's bit is at departure {record.bit.x:.1f} m, TVD {record.bit.tvd:.1f} m, "
-                         f"inclination {np.degrees(record.bit.inclination):.2f} deg; the well puts it at "
-                         f"{mine.x:.1f} m, {mine.tvd:.1f} m, {np.degrees(mine.inclination):.2f} deg: allowed within "
-                         f"{distance:g} m and {np.degrees(angle):g} deg (a record of another well or depth?)")
+    if (
+        abs(record.bit.x - mine.x) > distance
+        or abs(record.bit.tvd - mine.tvd) > distance
+        or abs(record.bit.inclination - mine.inclination) > angle
+    ):
+        raise ValueError(
+            f"the SWD record's bit is at departure {record.bit.x:.1f} m, TVD {record.bit.tvd:.1f} m, "
+            f"inclination {np.degrees(record.bit.inclination):.2f} deg; the well puts it at "
+            f"{mine.x:.1f} m, {mine.tvd:.1f} m, {np.degrees(mine.inclination):.2f} deg: allowed within "
+            f"{distance:g} m and {np.degrees(angle):g} deg (a record of another well or depth?)"
+        )
 
 
 def _vp_start(intrinsic_energy: float, estimator: SwdEstimator) -> tuple[float, str | None]:
@@ -404,6 +510,7 @@ def _vp_start(intrinsic_energy: float, estimator: SwdEstimator) -> tuple[float, 
     start = float(np.clip(vp, low, high))
     if start == vp:
         return start, None
-    return start, (f"the starting Vp (31)^-1(eps = {intrinsic_energy / 1e6:.4g} MPa) = {vp:.6g} m/s is outside "
-                   f"Algorithm 1's search range {low:g} to {high:g} m/s: started at {start:g} m/s")
-
+    return start, (
+        f"the starting Vp (31)^-1(eps = {intrinsic_energy / 1e6:.4g} MPa) = {vp:.6g} m/s is outside "
+        f"Algorithm 1's search range {low:g} to {high:g} m/s: started at {start:g} m/s"
+    )

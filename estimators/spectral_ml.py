@@ -106,8 +106,12 @@ WINDOW = "blackmanharris"
 #: The drive's response alone (blind to w_f, which only shifts the steady state).
 RESPONSE_FEATURES = ("admittance_gain", "admittance_phase")
 #: Candidate feature sets of the default grid.
-FEATURE_SETS = (RESPONSE_FEATURES, RESPONSE_FEATURES + ("mean_velocity",),
-                ("velocity_gain", "admittance_phase", "mean_velocity"), NETWORK_FEATURES)
+FEATURE_SETS = (
+    RESPONSE_FEATURES,
+    RESPONSE_FEATURES + ("mean_velocity",),
+    ("velocity_gain", "admittance_phase", "mean_velocity"),
+    NETWORK_FEATURES,
+)
 #: The candidate feature sets with the torque's features added (a torsional model's grid searches these and
 #: :data:`FEATURE_SETS`).
 TORQUE_FEATURE_SETS = tuple(features + TORQUE_FEATURES for features in FEATURE_SETS)
@@ -164,8 +168,9 @@ def amplitude_at(signal: np.ndarray, dt: float, frequency: float) -> complex:
     return complex(2.0 * np.dot((signal - np.mean(signal)) * window, phases) / np.sum(window))
 
 
-def spectral_features(top_force: np.ndarray, top_velocity: np.ndarray, dt: float,
-                      top_torque: np.ndarray | None = None) -> np.ndarray:
+def spectral_features(
+    top_force: np.ndarray, top_velocity: np.ndarray, dt: float, top_torque: np.ndarray | None = None
+) -> np.ndarray:
     """The :data:`FEATURE_NAMES` of one record of w(t, 0) (N) and v(t, 0) (m/s) sampled every dt (s); with the
     top torque T(t, 0) (N m) of a torsional record, the :data:`TORSION_FEATURE_NAMES`.
 
@@ -175,16 +180,25 @@ def spectral_features(top_force: np.ndarray, top_velocity: np.ndarray, dt: float
     top_velocity = samples(top_velocity, "top_velocity", MIN_SAMPLES)
     others = {"top_force": top_force} if top_torque is None else {"top_force": top_force, "top_torque": top_torque}
     for name, signal in others.items():
-        require(np.shape(signal) == top_velocity.shape, f"{name}.shape",
-                f"{top_velocity.shape}, one sample per top velocity sample", np.shape(signal))
+        require(
+            np.shape(signal) == top_velocity.shape,
+            f"{name}.shape",
+            f"{top_velocity.shape}, one sample per top velocity sample",
+            np.shape(signal),
+        )
     frequencies, force_gains = spectrum(top_force, dt)
     _, (drive_frequency,) = dominant_peaks(frequencies, force_gains, 1)
     force = amplitude_at(top_force, dt, drive_frequency)
     velocity = amplitude_at(top_velocity, dt, drive_frequency)
     admittance = velocity / force
     window = _window(top_velocity.size)
-    features = [drive_frequency, abs(velocity), abs(admittance), np.angle(admittance),
-                np.dot(window, top_velocity) / np.sum(window)]
+    features = [
+        drive_frequency,
+        abs(velocity),
+        abs(admittance),
+        np.angle(admittance),
+        np.dot(window, top_velocity) / np.sum(window),
+    ]
     if top_torque is not None:
         top_torque = samples(top_torque, "top_torque", MIN_SAMPLES)
         torque = amplitude_at(top_torque, dt, drive_frequency) / force
@@ -200,10 +214,9 @@ class FeatureSelector(TransformerMixin, BaseEstimator):
         self.features = features
 
     def fit(self, X: np.ndarray, y: np.ndarray | None = None) -> FeatureSelector:
-        names = TORSION_FEATURE_NAMES[:np.shape(X)[1]]
+        names = TORSION_FEATURE_NAMES[: np.shape(X)[1]]
         unknown = [f for f in self.features if f not in names[1:]]
-        require(not unknown and len(self.features) > 0, "features", f"a non-empty subset of {names[1:]}",
-                self.features)
+        require(not unknown and len(self.features) > 0, "features", f"a non-empty subset of {names[1:]}", self.features)
         self.columns_ = [names.index(f) for f in self.features]
         return self
 
@@ -248,13 +261,16 @@ def feature_sets(torque: bool) -> list[tuple[str, ...]]:
 
 
 def _default_grid(torque: bool) -> dict[str, list]:
-    return {"regressor__select__features": feature_sets(torque),
-            "regressor__mlp__hidden_layer_sizes": [(20,), (50,), (20, 20)],
-            "regressor__mlp__alpha": [1e-4, 1e-2]}
+    return {
+        "regressor__select__features": feature_sets(torque),
+        "regressor__mlp__hidden_layer_sizes": [(20,), (50,), (20, 20)],
+        "regressor__mlp__alpha": [1e-4, 1e-2],
+    }
 
 
-def _check_domain(values: np.ndarray, training: np.ndarray, names: list[str], what: str,
-                  floor: np.ndarray | float = 0.0) -> None:
+def _check_domain(
+    values: np.ndarray, training: np.ndarray, names: list[str], what: str, floor: np.ndarray | float = 0.0
+) -> None:
     """ValueError naming the first value outside ``training`` ((low, high) per column) widened by the margin
     (:data:`DOMAIN_MARGIN` of the span, at least ``floor`` per column, the column's unit)."""
     low, high = training
@@ -262,9 +278,11 @@ def _check_domain(values: np.ndarray, training: np.ndarray, names: list[str], wh
     outside = np.argwhere((values < low - margin) | (values > high + margin))
     if outside.size:
         row, col = outside[0]
-        raise ValueError(f"{what} {names[col]} = {values[row, col]:.6g} is outside the training domain "
-                         f"[{low[col]:.6g}, {high[col]:.6g}] (+- {margin[col]:.3g}): the record is "
-                         "unlike the training records (another well, input or sensor quality?)")
+        raise ValueError(
+            f"{what} {names[col]} = {values[row, col]:.6g} is outside the training domain "
+            f"[{low[col]:.6g}, {high[col]:.6g}] (+- {margin[col]:.3g}): the record is "
+            "unlike the training records (another well, input or sensor quality?)"
+        )
 
 
 class SpectralModel(BaseEstimator):
@@ -291,9 +309,18 @@ class SpectralModel(BaseEstimator):
     features it reads: :data:`FEATURE_NAMES`, or :data:`TORSION_FEATURE_NAMES` with the torque).
     """
 
-    def __init__(self, well: Well, record_duration: float, param_grid: dict | None = None, torque: bool = False,
-                 cv: int = 5, random_state: int = 0, max_iter: int = 2000, provenance: dict | None = None,
-                 n_jobs: int | None = None) -> None:
+    def __init__(
+        self,
+        well: Well,
+        record_duration: float,
+        param_grid: dict | None = None,
+        torque: bool = False,
+        cv: int = 5,
+        random_state: int = 0,
+        max_iter: int = 2000,
+        provenance: dict | None = None,
+        n_jobs: int | None = None,
+    ) -> None:
         self.well = well
         self.record_duration = record_duration
         self.param_grid = param_grid
@@ -315,15 +342,20 @@ class SpectralModel(BaseEstimator):
         require(X.shape[0] >= 2 * self.cv, "X.shape[0]", f">= {2 * self.cv} runs (2 per CV fold)", X.shape[0])
         mlp = MLPRegressor(solver="lbfgs", max_iter=self.max_iter, random_state=self.random_state)
         pipeline = Pipeline([("select", FeatureSelector()), ("scale", StandardScaler()), ("mlp", mlp)])
-        targets = Pipeline([("log_eps", FunctionTransformer(_log_intrinsic_energy, _exp_intrinsic_energy,
-                                                            check_inverse=False)), ("scale", StandardScaler())])
+        targets = Pipeline(
+            [
+                ("log_eps", FunctionTransformer(_log_intrinsic_energy, _exp_intrinsic_energy, check_inverse=False)),
+                ("scale", StandardScaler()),
+            ]
+        )
         model = TransformedTargetRegressor(regressor=pipeline, transformer=targets)
         folds = KFold(self.cv, shuffle=True, random_state=self.random_state)
         grid = _default_grid(self.torque) if self.param_grid is None else self.param_grid
         began = time.perf_counter()
         with one_blas_thread():  # a small MLP's matrices are too small to share (estimators.threads)
-            self.search_ = GridSearchCV(model, grid, cv=folds, scoring=SCORING, refit="r2",
-                                        n_jobs=self.n_jobs).fit(X, y)
+            self.search_ = GridSearchCV(model, grid, cv=folds, scoring=SCORING, refit="r2", n_jobs=self.n_jobs).fit(
+                X, y
+            )
         self.fit_time_ = time.perf_counter() - began
         self.best_params_ = self.search_.best_params_
         best = self.search_.best_estimator_.regressor_.named_steps
@@ -333,8 +365,9 @@ class SpectralModel(BaseEstimator):
         self.cv_score_ = float(self.search_.best_score_)
         results = self.search_.cv_results_
         self.cv_target_scores_ = {t: float(results[f"mean_test_{t}"][self.search_.best_index_]) for t in TARGETS}
-        features = results.get("param_regressor__select__features",
-                               [FeatureSelector().features] * len(results["params"]))
+        features = results.get(
+            "param_regressor__select__features", [FeatureSelector().features] * len(results["params"])
+        )
         self.feature_set_scores_, self.feature_set_target_scores_ = {}, {}
         for i, feature_set in enumerate(features):
             key, score = tuple(feature_set), float(results["mean_test_r2"][i])
@@ -365,8 +398,12 @@ class SpectralModel(BaseEstimator):
     def check_fitted(self) -> None:
         """ValueError unless the model is fitted, by this version of the features."""
         require(hasattr(self, "search_"), "SpectralModel", "a fitted model (call fit first)", "not fitted")
-        require(getattr(self, "features_version_", None) == FEATURES_VERSION, "SpectralModel",
-                f"a model of features version {FEATURES_VERSION}", "one trained by an older version: train it again")
+        require(
+            getattr(self, "features_version_", None) == FEATURES_VERSION,
+            "SpectralModel",
+            f"a model of features version {FEATURES_VERSION}",
+            "one trained by an older version: train it again",
+        )
 
     def check_well(self, well: Well) -> None:
         """ValueError unless the model is fitted (by this version) and for ``well``: whether records of ``well``
@@ -374,11 +411,14 @@ class SpectralModel(BaseEstimator):
         self.check_fitted()
         fingerprint = well_fingerprint(well)
         if fingerprint != self.well_fingerprint_:
-            raise ValueError(f"well (fingerprint {fingerprint[:12]}) is not the well this model was trained for "
-                             f"(fingerprint {self.well_fingerprint_[:12]}): retrain on simulations of this well")
+            raise ValueError(
+                f"well (fingerprint {fingerprint[:12]}) is not the well this model was trained for "
+                f"(fingerprint {self.well_fingerprint_[:12]}): retrain on simulations of this well"
+            )
 
-    def predict_measurements(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray,
-                             top_torque: np.ndarray | None = None) -> tuple[float, float]:
+    def predict_measurements(
+        self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, top_torque: np.ndarray | None = None
+    ) -> tuple[float, float]:
         """eps (Pa) and w_f (N) from one record: t (s, uniform, any sample rate), w(t, 0) (N), v(t, 0) (m/s),
         and for a model trained with the torque (``torque``) T(t, 0) (N m, required; refused by an axial model),
         measured on the model's ``well`` (records of another: :meth:`check_well` first), at least
@@ -391,22 +431,34 @@ class SpectralModel(BaseEstimator):
         signals = {"top_force": top_force, "top_velocity": top_velocity, "top_torque": top_torque}
         for name, signal in signals.items():
             if signal is not None:
-                require(np.shape(signal) == t.shape, f"{name}.shape", f"{t.shape}, one sample per time",
-                        np.shape(signal))
+                require(
+                    np.shape(signal) == t.shape, f"{name}.shape", f"{t.shape}, one sample per time", np.shape(signal)
+                )
         duration = t[-1] - t[0]
-        require(duration >= self.record_duration * (1.0 - DURATION_TOLERANCE), "record duration",
-                f">= {self.record_duration:g} s (the training records' duration)", f"{duration:g} s")
-        features = spectral_features(samples(top_force, "top_force", MIN_SAMPLES),
-                                     samples(top_velocity, "top_velocity", MIN_SAMPLES), dt, top_torque)
+        require(
+            duration >= self.record_duration * (1.0 - DURATION_TOLERANCE),
+            "record duration",
+            f">= {self.record_duration:g} s (the training records' duration)",
+            f"{duration:g} s",
+        )
+        features = spectral_features(
+            samples(top_force, "top_force", MIN_SAMPLES),
+            samples(top_velocity, "top_velocity", MIN_SAMPLES),
+            dt,
+            top_torque,
+        )
         eps, friction_weight = self.predict(features[np.newaxis, :])[0]
         return float(eps), float(friction_weight)
 
     def check_torque(self, has_torque: bool) -> None:
         """ValueError unless a record with (``has_torque``) or without a top torque is what the model reads."""
         if has_torque != self.torque:
-            wanted = ("a torsional record with its top torque: this model was trained with the torque's features "
-                      f"{', '.join(TORQUE_FEATURES)}" if self.torque else
-                      "an axial record without a top torque: this model was trained on the axial features only")
+            wanted = (
+                "a torsional record with its top torque: this model was trained with the torque's features "
+                f"{', '.join(TORQUE_FEATURES)}"
+                if self.torque
+                else "an axial record without a top torque: this model was trained on the axial features only"
+            )
             given = "a record with a top torque" if has_torque else "a record without a top torque"
             raise ValueError(f"top_torque: allowed {wanted}; got {given} (train a model on records like this one)")
 

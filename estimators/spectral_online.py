@@ -54,8 +54,12 @@ class SlidingSpectralEstimator(BaseEstimator):
         dt = positive(self.dt, "dt")
         least = self.model.record_duration
         window = least if self.window is None else positive(self.window, "window")
-        require(window >= least * (1.0 - DURATION_TOLERANCE), "window",
-                f">= {least:g} s (the model's training records)", window)
+        require(
+            window >= least * (1.0 - DURATION_TOLERANCE),
+            "window",
+            f">= {least:g} s (the model's training records)",
+            window,
+        )
         interval = positive(self.interval, "interval")
         require(interval >= dt, "interval", f">= dt = {dt:g} s", interval)
         self.model.check_fitted()

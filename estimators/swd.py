@@ -114,8 +114,11 @@ class BitPosition:
     def of_well(cls, well: Well) -> BitPosition:
         """The bit at measured depth L, from the well's survey."""
         length = well.length
-        return cls(horizontal_departure(well.survey, length), float(well.survey.cos_integral(length)),
-                   float(well.survey.inclination_at(length)))
+        return cls(
+            horizontal_departure(well.survey, length),
+            float(well.survey.cos_integral(length)),
+            float(well.survey.inclination_at(length)),
+        )
 
     def rays(self, receiver_x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Distances r_j (m) and opening angles phi_j (rad) from the bit to surface receivers at x_j (m)."""
@@ -208,18 +211,30 @@ class SwdRecord:
 
     def __post_init__(self) -> None:
         receiver_x = finite_array(np.asarray(self.receiver_x, dtype=float), "record.receiver_x")
-        require(receiver_x.ndim == 1 and receiver_x.size >= MIN_RECEIVERS, "record.receiver_x",
-                f"a 1-D array of >= {MIN_RECEIVERS} receivers", receiver_x.shape)
-        require(np.unique(receiver_x).size == receiver_x.size, "record.receiver_x", "distinct positions",
-                receiver_x.tolist())
+        require(
+            receiver_x.ndim == 1 and receiver_x.size >= MIN_RECEIVERS,
+            "record.receiver_x",
+            f"a 1-D array of >= {MIN_RECEIVERS} receivers",
+            receiver_x.shape,
+        )
+        require(
+            np.unique(receiver_x).size == receiver_x.size,
+            "record.receiver_x",
+            "distinct positions",
+            receiver_x.tolist(),
+        )
         data = _gather(self.data, receiver_x.size)
         require(math.isfinite(self.t0), "record.t0", "a finite time, s", self.t0)
         positive(self.dt, "record.dt")
         require(self.bit.tvd > 0.0, "record.bit.tvd", "> 0 m (the bit below the surface)", self.bit.tvd)
         if self.span is not None:
             span = tuple(float(v) for v in np.ravel(self.span))
-            require(len(span) == 2 and all(map(math.isfinite, span)) and span[0] < span[1], "record.span",
-                    "(first, last) finite times, first < last, s", self.span)
+            require(
+                len(span) == 2 and all(map(math.isfinite, span)) and span[0] < span[1],
+                "record.span",
+                "(first, last) finite times, first < last, s",
+                self.span,
+            )
             object.__setattr__(self, "span", span)
         object.__setattr__(self, "receiver_x", receiver_x)
         object.__setattr__(self, "data", data)
@@ -240,9 +255,16 @@ class SwdRecord:
     def save(self, path: str | Path) -> None:
         """Write the record to a .npz file (see the class docstring for its arrays)."""
         span = {} if self.span is None else {"span": np.array(self.span)}
-        np.savez(path, data=self.data, receiver_x=self.receiver_x, t0=self.t0, dt=self.dt,
-                 bit=np.array([self.bit.x, self.bit.tvd, self.bit.inclination]), components=np.array(COMPONENTS),
-                 **span)
+        np.savez(
+            path,
+            data=self.data,
+            receiver_x=self.receiver_x,
+            t0=self.t0,
+            dt=self.dt,
+            bit=np.array([self.bit.x, self.bit.tvd, self.bit.inclination]),
+            components=np.array(COMPONENTS),
+            **span,
+        )
 
     @classmethod
     def load(cls, path: str | Path) -> SwdRecord:
@@ -264,9 +286,14 @@ class SwdRecord:
             try:
                 components = tuple(str(c) for c in archive["components"])
                 require(components == COMPONENTS, "components", f"{COMPONENTS}", components)
-                return cls(archive["data"], archive["receiver_x"], float(archive["t0"]), float(archive["dt"]),
-                           BitPosition(*(float(v) for v in archive["bit"])),
-                           archive["span"] if "span" in archive.files else None)
+                return cls(
+                    archive["data"],
+                    archive["receiver_x"],
+                    float(archive["t0"]),
+                    float(archive["dt"]),
+                    BitPosition(*(float(v) for v in archive["bit"])),
+                    archive["span"] if "span" in archive.files else None,
+                )
             except (ValueError, TypeError, EOFError, zipfile.BadZipFile, zlib.error) as e:
                 raise ValueError(f"{what}: {e}") from None
 
@@ -278,19 +305,38 @@ def _gather(data: object, n_receivers: int) -> np.ndarray:
         n_samples = len(data[0][0])
         for c, component in enumerate(data):
             for j, trace in enumerate(component):
-                require(len(trace) == n_samples, f"record.data[{c}][{j}] length",
-                        f"{n_samples} samples, as receiver 0 of the radial component", len(trace))
+                require(
+                    len(trace) == n_samples,
+                    f"record.data[{c}][{j}] length",
+                    f"{n_samples} samples, as receiver 0 of the radial component",
+                    len(trace),
+                )
     array = np.asarray(data, dtype=float)
-    require(array.ndim == 3 and array.shape[:2] == (len(COMPONENTS), n_receivers), "record.data.shape",
-            f"({len(COMPONENTS)}, {n_receivers} receivers, n_samples)", array.shape)
+    require(
+        array.ndim == 3 and array.shape[:2] == (len(COMPONENTS), n_receivers),
+        "record.data.shape",
+        f"({len(COMPONENTS)}, {n_receivers} receivers, n_samples)",
+        array.shape,
+    )
     require(array.shape[2] >= 2, "record.data.shape[2]", ">= 2 samples", array.shape[2])
     return finite_array(array, "record.data")
 
 
-def simulate_record(bit_force: np.ndarray, force_dt: float, bit: BitPosition, vp: float, vs: float, *,
-                    receiver_x: np.ndarray | None = None, a1: float = 1.0, duration: float = 3.0,
-                    dt: float = DEFAULT_DT, t0: float = 0.0, snr: float | None = None,
-                    random_state: int | np.random.Generator | None = None) -> SwdRecord:
+def simulate_record(
+    bit_force: np.ndarray,
+    force_dt: float,
+    bit: BitPosition,
+    vp: float,
+    vs: float,
+    *,
+    receiver_x: np.ndarray | None = None,
+    a1: float = 1.0,
+    duration: float = 3.0,
+    dt: float = DEFAULT_DT,
+    t0: float = 0.0,
+    snr: float | None = None,
+    random_state: int | np.random.Generator | None = None,
+) -> SwdRecord:
     """Forward model (33)-(34): the gather a bit force radiates to surface receivers.
 
     bit_force: w(t, L) (N) sampled every force_dt (s); bit: its position; vp, vs: the
@@ -329,8 +375,12 @@ class SwdEstimator(BaseEstimator):
     Learned: vp_init_, vp_, a1_ (1/N), vs_ (m/s), intrinsic_energy_ (Pa), vp_vs_ratio_.
     """
 
-    def __init__(self, vp_init: float | None = None, vp_bounds: tuple[float, float] = (1000.0, 8000.0),
-                 vs_bounds: tuple[float, float] = (400.0, 5000.0)) -> None:
+    def __init__(
+        self,
+        vp_init: float | None = None,
+        vp_bounds: tuple[float, float] = (1000.0, 8000.0),
+        vs_bounds: tuple[float, float] = (400.0, 5000.0),
+    ) -> None:
         self.vp_init = vp_init
         self.vp_bounds = vp_bounds
         self.vs_bounds = vs_bounds
@@ -353,8 +403,12 @@ class SwdEstimator(BaseEstimator):
         duration = bit_force.size * dt
         span = record.n_samples * record.dt
         require(duration >= span, "bit_force duration", f">= the record's {span:g} s", f"{duration:g} s")
-        require(np.std(bit_force) > 0.0, "bit_force", "a force that varies (the wavelet is its autocorrelation)",
-                "a constant")
+        require(
+            np.std(bit_force) > 0.0,
+            "bit_force",
+            "a force that varies (the wavelet is its autocorrelation)",
+            "a constant",
+        )
         r, phi = record.bit.rays(record.receiver_x)
         angle = phi + record.bit.inclination
         wavelet = bit_force_wavelet(bit_force, dt)
@@ -368,29 +422,45 @@ class SwdEstimator(BaseEstimator):
         self.vp_ = fit.fit_velocity("projected", p_arrivals, r, p_weights, self.vp_bounds, vp)
         self.a1_ = fit.amplitude(p_arrivals, r, p_weights, _p_spreading(self.vp_), self.vp_)
 
-        require(record.t0 <= r.min() / self.vp_, "record.t0", f"<= {r.min() / self.vp_:.3f} s, the first P arrival",
-                record.t0)
+        require(
+            record.t0 <= r.min() / self.vp_,
+            "record.t0",
+            f"<= {r.min() / self.vp_:.3f} s, the first P arrival",
+            record.t0,
+        )
         # the S arrivals must lie in the record: Vs >= r_max / (record's end); the S search stops there
         end = record.t0 + record.n_samples * record.dt
         vs_bounds = (max(self.vs_bounds[0], r.max() / end), self.vs_bounds[1])
-        require(vs_bounds[0] < vs_bounds[1], "record duration", f"> {r.max() / self.vs_bounds[1] - record.t0:.3f} s "
-                f"from t0, for the S arrivals at vs_bounds[1] = {self.vs_bounds[1]:g} m/s", f"{end - record.t0:g} s")
+        require(
+            vs_bounds[0] < vs_bounds[1],
+            "record duration",
+            f"> {r.max() / self.vs_bounds[1] - record.t0:.3f} s "
+            f"from t0, for the S arrivals at vs_bounds[1] = {self.vs_bounds[1]:g} m/s",
+            f"{end - record.t0:g} s",
+        )
         s_weights = np.sin(angle) / r
         s_arrivals = _arrivals(record, 1, wavelet, r, vs_bounds)
         vs_start = fit.scan(s_arrivals, r, s_weights, vs_bounds)
         gain = self.a1_ * s_arrivals.gain_scale / formation_density(self.vp_)
         self.vs_ = fit.fit_velocity("given_amplitude", s_arrivals, r, s_weights, vs_bounds, vs_start, gain)
         if vs_bounds[0] > self.vs_bounds[0] and math.isclose(self.vs_, vs_bounds[0], rel_tol=1e-6):
-            raise ValueError(f"record duration = {end - record.t0:g} s from t0 is out of range: the S fit stopped at "
-                             f"Vs = {self.vs_:.1f} m/s, the slowest whose arrivals the record holds (the farthest "
-                             f"receiver, {r.max():.0f} m); allowed a record that holds the S arrivals")
+            raise ValueError(
+                f"record duration = {end - record.t0:g} s from t0 is out of range: the S fit stopped at "
+                f"Vs = {self.vs_:.1f} m/s, the slowest whose arrivals the record holds (the farthest "
+                f"receiver, {r.max():.0f} m); allowed a record that holds the S arrivals"
+            )
         self.intrinsic_energy_ = float(intrinsic_energy_from_vp(self.vp_))
         self.vp_vs_ratio_ = self.vp_ / self.vs_
         return self
 
 
-def _arrivals(record: SwdRecord, component: int, wavelet: tuple[np.ndarray, np.ndarray], radii: np.ndarray,
-              bounds: tuple[float, float]) -> fit.Arrivals:
+def _arrivals(
+    record: SwdRecord,
+    component: int,
+    wavelet: tuple[np.ndarray, np.ndarray],
+    radii: np.ndarray,
+    bounds: tuple[float, float],
+) -> fit.Arrivals:
     """One component's :class:`estimators.swd_fit.Arrivals` on the lattice of the delays r_j / V, V in bounds;
     wavelet: (lags s, values N^2) of :func:`bit_force_wavelet`."""
     m_lo = math.floor((radii.min() / bounds[1] - record.t0) / record.dt) - fit.MARGIN

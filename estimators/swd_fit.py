@@ -49,9 +49,18 @@ _COEFFICIENTS = WINDOW_SAMPLES + 4
 #: (without, a start on a concave stretch ran out of iterations). The cost is O(1) in x = V / V_c of O(1) and
 #: curves by ~1e4 over a wavelet's period, so a gradient of 1e-9 leaves V within ~1e-13; 1e-12 asked more than
 #: the cost's rounding gives (steps shrank to nothing first).
-_SQP_OPTIONS = {"qpsol": "qrqp", "convexify_strategy": "eigen-clip", "tol_du": 1e-9, "tol_pr": 1e-9,
-                "min_step_size": 1e-16, "print_header": False, "print_iteration": False, "print_status": False,
-                "print_time": False, "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False}}
+_SQP_OPTIONS = {
+    "qpsol": "qrqp",
+    "convexify_strategy": "eigen-clip",
+    "tol_du": 1e-9,
+    "tol_pr": 1e-9,
+    "min_step_size": 1e-16,
+    "print_header": False,
+    "print_iteration": False,
+    "print_status": False,
+    "print_time": False,
+    "qpsol_options": {"print_iter": False, "print_header": False, "print_info": False},
+}
 #: The scan may step over the features of the cross-correlations that hold less than this fraction of their energy.
 SCAN_NEGLIGIBLE = 1e-6
 #: Fits of the least squares: "projected" (P, A1 projected out) and "given_amplitude" (S, A1 given).
@@ -71,8 +80,12 @@ def _cubic_bspline(coefficients: np.ndarray, positions: np.ndarray) -> np.ndarra
     """sum_q c[q, j] beta3(s_j - q) for coefficient columns c (n, n_receivers) at positions s (n_receivers,)."""
     index = np.floor(positions).astype(int)
     u = positions - index
-    weights = ((1.0 - u) ** 3 / 6.0, (3.0 * u**3 - 6.0 * u**2 + 4.0) / 6.0,
-               (-3.0 * u**3 + 3.0 * u**2 + 3.0 * u + 1.0) / 6.0, u**3 / 6.0)
+    weights = (
+        (1.0 - u) ** 3 / 6.0,
+        (3.0 * u**3 - 6.0 * u**2 + 4.0) / 6.0,
+        (-3.0 * u**3 + 3.0 * u**2 + 3.0 * u + 1.0) / 6.0,
+        u**3 / 6.0,
+    )
     columns = np.arange(coefficients.shape[1])
     return sum(w * coefficients[index + k - 1, columns] for k, w in enumerate(weights))
 
@@ -102,7 +115,8 @@ class Arrivals:
         spectra = np.conj(fft.rfft(traces, size, axis=1))
         spectra *= wavelet_spectrum / trace_scale
         self.correlations = np.ascontiguousarray(
-            fft.irfft(spectra, size, axis=1, overwrite_x=True)[:, a.size - n_samples::-1])
+            fft.irfft(spectra, size, axis=1, overwrite_x=True)[:, a.size - n_samples :: -1]
+        )
         cumulative = np.concatenate(([0.0], np.cumsum(a**2)))
         self.energy = (cumulative[n_samples:] - cumulative[:-n_samples])[::-1]
         self.first_delay = t0 + m_lo * dt
@@ -112,8 +126,9 @@ class Arrivals:
         # a noise-free X_j is g_j (ac * ac)(tau - tau_j): its power spectrum is |A|^2, A the wavelet's spectrum
         energy_density = (wavelet_spectrum.real**2 + wavelet_spectrum.imag**2) ** 2
         cumulative_energy = np.cumsum(energy_density)
-        highest = fft.rfftfreq(size, dt)[np.searchsorted(cumulative_energy,
-                                                          (1.0 - SCAN_NEGLIGIBLE) * cumulative_energy[-1])]
+        highest = fft.rfftfreq(size, dt)[
+            np.searchsorted(cumulative_energy, (1.0 - SCAN_NEGLIGIBLE) * cumulative_energy[-1])
+        ]
         self.scan_step = max(dt, 0.25 / max(highest, np.finfo(float).tiny))
 
     def linear_terms(self, delays: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -135,8 +150,9 @@ class Arrivals:
         # coefficient q of receiver j = sum_k h_k X_j[start_j + q - k], k = -_PAD .. _PAD
         columns = start[:, np.newaxis] + np.arange(-_PAD, _COEFFICIENTS + _PAD)
         rows = np.arange(self.correlations.shape[0])[:, np.newaxis]
-        taps = sliding_window_view(np.stack((self.correlations[rows, columns], self.energy[columns])),
-                                   _PREFILTER.size, axis=2)
+        taps = sliding_window_view(
+            np.stack((self.correlations[rows, columns], self.energy[columns])), _PREFILTER.size, axis=2
+        )
         x_coefficients, e_coefficients = taps @ _PREFILTER
         return start, x_coefficients.T, e_coefficients.T
 
@@ -161,8 +177,9 @@ def scan(arrivals: Arrivals, radii: np.ndarray, weights: np.ndarray, bounds: tup
     return 1.0 / _best_slowness(arrivals, radii, weights, low, high, arrivals.dt / radii.max())
 
 
-def _best_slowness(arrivals: Arrivals, radii: np.ndarray, weights: np.ndarray, low: float, high: float,
-                   step: float) -> float:
+def _best_slowness(
+    arrivals: Arrivals, radii: np.ndarray, weights: np.ndarray, low: float, high: float, step: float
+) -> float:
     """The slowness (s/m) of the grid from low to high at about ``step`` with the least projected cost."""
     slowness = np.linspace(low, high, math.ceil((high - low) / step) + 1)
     x, e = arrivals.linear_terms(slowness[:, np.newaxis] * radii[np.newaxis, :])
@@ -176,8 +193,15 @@ def amplitude(arrivals: Arrivals, radii: np.ndarray, weights: np.ndarray, spread
     return float(np.dot(weights, x) / np.dot(weights**2, e) * spreading / arrivals.gain_scale)
 
 
-def fit_velocity(kind: str, arrivals: Arrivals, radii: np.ndarray, weights: np.ndarray,
-                 bounds: tuple[float, float], start: float, gain: float = 0.0) -> float:
+def fit_velocity(
+    kind: str,
+    arrivals: Arrivals,
+    radii: np.ndarray,
+    weights: np.ndarray,
+    bounds: tuple[float, float],
+    start: float,
+    gain: float = 0.0,
+) -> float:
     """The velocity (m/s) of the local minimum of the ``kind`` cost (:data:`KINDS`) reached from ``start``.
 
     gain: for "given_amplitude", A1 gain_scale / rho_f(Vp) (the factor of w_j / V^2 in g_j). Each solve
@@ -193,19 +217,29 @@ def fit_velocity(kind: str, arrivals: Arrivals, radii: np.ndarray, weights: np.n
         high = min(low + 2.0 * half_width, slowness_bounds[1])
         low = max(high - 2.0 * half_width, slowness_bounds[0])
         offsets, x_coefficients, e_coefficients = arrivals.window(radii * low)
-        parameters = np.concatenate(([velocity, arrivals.first_delay, arrivals.dt, arrivals.norm, gain], radii,
-                                     weights, offsets, x_coefficients.ravel(order="F"),
-                                     e_coefficients.ravel(order="F")))
+        parameters = np.concatenate(
+            (
+                [velocity, arrivals.first_delay, arrivals.dt, arrivals.norm, gain],
+                radii,
+                weights,
+                offsets,
+                x_coefficients.ravel(order="F"),
+                e_coefficients.ravel(order="F"),
+            )
+        )
         solution = solver(x0=1.0, p=parameters, lbx=1.0 / (high * velocity), ubx=1.0 / (low * velocity))
         stats = solver.stats()
         if not stats["success"]:
-            raise ValueError(f"Algorithm 1's {kind} fit from {velocity:.1f} m/s did not converge "
-                             f"({stats['return_status']} after {stats['iter_count']} iterations)")
+            raise ValueError(
+                f"Algorithm 1's {kind} fit from {velocity:.1f} m/s did not converge "
+                f"({stats['return_status']} after {stats['iter_count']} iterations)"
+            )
         velocity = velocity * float(solution["x"])
         # a solution within 1e-6 of the window's edge may lie beyond it: move the window there
-        at_window_edge = [math.isclose(1.0 / velocity, edge, rel_tol=1e-6)
-                          and not math.isclose(edge, bound, rel_tol=1e-12)
-                          for edge, bound in ((low, slowness_bounds[0]), (high, slowness_bounds[1]))]
+        at_window_edge = [
+            math.isclose(1.0 / velocity, edge, rel_tol=1e-6) and not math.isclose(edge, bound, rel_tol=1e-12)
+            for edge, bound in ((low, slowness_bounds[0]), (high, slowness_bounds[1]))
+        ]
         if not any(at_window_edge):
             break
     return velocity
@@ -220,9 +254,9 @@ def _solver(kind: str, n_receivers: int) -> ca.Function:
     n, c = n_receivers, _COEFFICIENTS
     x, p = ca.MX.sym("x"), ca.MX.sym("p", 5 + 3 * n + 2 * c * n)
     v_centre, first_delay, dt, norm, gain = (p[i] for i in range(5))
-    radii, weights, offsets = (p[5 + k * n: 5 + (k + 1) * n] for k in range(3))
-    x_coefficients = ca.reshape(p[5 + 3 * n: 5 + 3 * n + c * n], c, n)
-    e_coefficients = ca.reshape(p[5 + 3 * n + c * n:], c, n)
+    radii, weights, offsets = (p[5 + k * n : 5 + (k + 1) * n] for k in range(3))
+    x_coefficients = ca.reshape(p[5 + 3 * n : 5 + 3 * n + c * n], c, n)
+    e_coefficients = ca.reshape(p[5 + 3 * n + c * n :], c, n)
     velocity = v_centre * x
     positions = (radii / velocity - first_delay) / dt - offsets
     s, coefficients = ca.MX.sym("s"), ca.MX.sym("c", c)

@@ -88,9 +88,12 @@ class Section:
         if self.shear_modulus is None:
             object.__setattr__(self, "shear_modulus", self.youngs_modulus / (2.0 * (1.0 + STEEL_POISSON_RATIO)))
         _finite_positive(self.shear_modulus, f"{prefix}.shear_modulus")
-        _require(self.shear_modulus <= self.youngs_modulus, f"{prefix}.shear_modulus",
-                 f"<= youngs_modulus = {self.youngs_modulus} Pa (torsional waves no faster than axial ones)",
-                 self.shear_modulus)
+        _require(
+            self.shear_modulus <= self.youngs_modulus,
+            f"{prefix}.shear_modulus",
+            f"<= youngs_modulus = {self.youngs_modulus} Pa (torsional waves no faster than axial ones)",
+            self.shear_modulus,
+        )
         if self.torsional_damping is None:
             object.__setattr__(self, "torsional_damping", self.damping)
         _finite_nonnegative(self.torsional_damping, f"{prefix}.torsional_damping")
@@ -184,8 +187,9 @@ class Survey:
             _require(md[i] > md[i - 1], f"survey.md[{i}]", f"strictly increasing (> {md[i - 1]} m)", md[i])
 
     @classmethod
-    def from_degrees(cls, md: list[float] | tuple[float, ...],
-                     inclination_deg: list[float] | tuple[float, ...]) -> Survey:
+    def from_degrees(
+        cls, md: list[float] | tuple[float, ...], inclination_deg: list[float] | tuple[float, ...]
+    ) -> Survey:
         return cls(tuple(md), tuple(math.radians(d) for d in inclination_deg))
 
     def ending_at(self, length: float) -> Survey:
@@ -303,8 +307,7 @@ class SideFriction:
     def __post_init__(self) -> None:
         _finite_nonnegative(self.static, "friction.static")
         _finite_nonnegative(self.kinetic, "friction.kinetic")
-        _require(self.kinetic <= self.static, "friction.kinetic", f"<= friction.static = {self.static}",
-                 self.kinetic)
+        _require(self.kinetic <= self.static, "friction.kinetic", f"<= friction.static = {self.static}", self.kinetic)
         _finite_nonnegative(self.velocity, "friction.velocity")
 
 
@@ -324,13 +327,21 @@ class Well:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "sections", tuple(self.sections))
-        _require(1 <= len(self.sections) <= MAX_SECTIONS, "string.sections", f"1 to {MAX_SECTIONS} sections",
-                 len(self.sections))
+        _require(
+            1 <= len(self.sections) <= MAX_SECTIONS,
+            "string.sections",
+            f"1 to {MAX_SECTIONS} sections",
+            len(self.sections),
+        )
         _finite_nonnegative(self.mud_density, "string.mud_density")
         _finite_nonnegative(self.gravity, "string.gravity")
         for s in self.sections:
-            _require(self.mud_density < s.density, "string.mud_density",
-                     f"below the density of section '{s.name}' ({s.density} kg/m^3)", self.mud_density)
+            _require(
+                self.mud_density < s.density,
+                "string.mud_density",
+                f"below the density of section '{s.name}' ({s.density} kg/m^3)",
+                self.mud_density,
+            )
         edges = [0.0]
         for s in self.sections:
             edges.append(edges[-1] + s.length)
@@ -366,9 +377,12 @@ class Well:
         for s in self.sections:
             _require(s.outer_radius is not None, f"section '{s.name}'.outer_radius", "a value for torsion", None)
             enclosing = math.sqrt(s.area / math.pi)
-            _require(s.polar_moment is not None, f"section '{s.name}'.outer_radius",
-                     f">= sqrt(area / pi) = {enclosing:.6g} m for a round tube of the area, or a polar_moment",
-                     s.outer_radius)
+            _require(
+                s.polar_moment is not None,
+                f"section '{s.name}'.outer_radius",
+                f">= sqrt(area / pi) = {enclosing:.6g} m for a round tube of the area, or a polar_moment",
+                s.outer_radius,
+            )
         _require(self.bha.inertia is not None, "bha.inertia", "a value for torsion", None)
 
     def section_index(self, x: float) -> int:

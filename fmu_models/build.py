@@ -65,8 +65,12 @@ CFLAGS = ["-std=c99", "-pedantic", "-O3", "-fPIC", "-shared", "-Wall", "-Wextra"
 #: UndefinedBehaviorSanitizer (with float-to-integer overflow, which -fsanitize=undefined leaves
 #: out), stopping at the first report. Its cache key differs by these flags. A Python host must
 #: preload the ASan runtime (LD_PRELOAD=$(cc -print-file-name=libasan.so), see .ci/run).
-SANITIZE_FLAGS = ["-fsanitize=address,undefined,float-cast-overflow", "-fno-sanitize-recover=all",
-                  "-fno-omit-frame-pointer", "-g"]
+SANITIZE_FLAGS = [
+    "-fsanitize=address,undefined,float-cast-overflow",
+    "-fno-sanitize-recover=all",
+    "-fno-omit-frame-pointer",
+    "-g",
+]
 
 
 class BuildError(RuntimeError):
@@ -97,8 +101,9 @@ def fmu_name(fmi_version: int) -> str:
 def generated_sources(start_values: StartValues | None = None) -> dict[str, bytes]:
     """Every C file and header of both FMI versions, and the generated variable header."""
     sources = {name: path.read_bytes() for name, path in _SOURCE_PATHS.items()}
-    sources[HEADER_NAME] = c_header(model_guid(sources, start_values), state_fingerprint(sources),
-                                    start_values).encode()
+    sources[HEADER_NAME] = c_header(
+        model_guid(sources, start_values), state_fingerprint(sources), start_values
+    ).encode()
     return sources
 
 
@@ -134,8 +139,9 @@ def _compiler() -> str:
     return os.environ.get("CC", "cc")
 
 
-def build_fmu(output: str | os.PathLike | None = None, fmi_version: int = 2,
-              start_values: StartValues | None = None) -> Path:
+def build_fmu(
+    output: str | os.PathLike | None = None, fmi_version: int = 2, start_values: StartValues | None = None
+) -> Path:
     """Return the path of the built FMU (FMI 2.0 by default, or 3.0), building it if its inputs changed.
 
     ``start_values`` (name -> value, parameters and inputs) replace the variable table's
@@ -172,8 +178,15 @@ def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_ver
             (work / name).write_bytes(data)
         src = work / "sources"
         binary = work / f"{MODEL_IDENTIFIER}.so"
-        command = [_compiler(), *flags, f"-I{fmi_headers_dir()}", f"-I{src}",
-                   *[str(src / name) for name in SOURCE_FILES[fmi_version]], "-o", str(binary)]
+        command = [
+            _compiler(),
+            *flags,
+            f"-I{fmi_headers_dir()}",
+            f"-I{src}",
+            *[str(src / name) for name in SOURCE_FILES[fmi_version]],
+            "-o",
+            str(binary),
+        ]
         result = subprocess.run(command, capture_output=True, text=True)
         if result.returncode != 0:
             raise BuildError(f"compiling the FMU failed ({' '.join(command)}):\n{result.stdout}{result.stderr}")

@@ -24,8 +24,21 @@ from fmu_models.metadata import fmu_metadata
 SOURCE_FILES = {2: ("fmi2_functions.c",), 3: ("fmi3_functions.c",)}
 #: The model's files (``fmu_models/drillstring/``): ``model.c`` and ``model.h`` (its interface
 #: to the FMI layer), and one file per concern that ``model.c`` includes.
-MODEL_FILES = ("model.c", "model.h", "survey.c", "checks.c", "grid.c", "transport.c", "friction.c", "top.c", "bit.c",
-               "bodies.c", "steady_state.c", "step.c", "outputs.c")
+MODEL_FILES = (
+    "model.c",
+    "model.h",
+    "survey.c",
+    "checks.c",
+    "grid.c",
+    "transport.c",
+    "friction.c",
+    "top.c",
+    "bit.c",
+    "bodies.c",
+    "steady_state.c",
+    "step.c",
+    "outputs.c",
+)
 #: The FMI layer's files (``fmu_models/``) that the compiled file includes: the slave's state
 #: machine, its FMU states and their serialization, the portable math.
 LAYER_FILES = ("slave.c", "slave.h", "slave_state.c", "fmu_math.h")
@@ -56,8 +69,9 @@ def resolve_start_values(start_values: StartValues | None = None) -> dict[str, S
         if v is None:
             raise ValueError(f"start value of '{name}': the FMU has no such variable")
         if name not in out:
-            raise ValueError(f"start value of '{name}': its causality is {v.causality}; "
-                             "only parameters and inputs have one")
+            raise ValueError(
+                f"start value of '{name}': its causality is {v.causality}; only parameters and inputs have one"
+            )
         if v.type == "Boolean":
             ok = isinstance(value, bool)
         elif v.type == "Integer":
@@ -139,8 +153,7 @@ def c_header(guid: str, fingerprint: str, start_values: StartValues | None = Non
         f"#define FMU_STATE_FINGERPRINT {_c_string(fingerprint)}  /* serialized states: the table and sources */",
         f"#define FMU_VR_TIME {table.TIME_VALUE_REFERENCE}  /* FMI 3.0: the independent variable */",
         f"#define FMU_MAX_INPUT_ORDER {table.MAX_INPUT_ORDER}  /* FMI 2 input derivatives: orders 1 to this */",
-        f"#define FMU_MAX_STEPS {float(table.MAX_INTERNAL_STEPS)!r}  /* internal steps from the start time, "
-        "at most */",
+        f"#define FMU_MAX_STEPS {float(table.MAX_INTERNAL_STEPS)!r}  /* internal steps from the start time, at most */",
         "",
         "typedef enum { FMU_PARAMETER, FMU_CALCULATED_PARAMETER, FMU_INPUT, FMU_OUTPUT } FmuCausality;",
         "typedef struct { const char *name; FmuCausality causality; double start; } FmuVariableInfo;",
@@ -159,7 +172,8 @@ def c_header(guid: str, fingerprint: str, start_values: StartValues | None = Non
         "/* The Real inputs: their indices among the Reals (the FMI 2 input derivatives apply to them). */",
         f"#define FMU_N_REAL_INPUTS {len(real_inputs)}",
         "static const int FMU_REAL_INPUTS[FMU_N_REAL_INPUTS > 0 ? FMU_N_REAL_INPUTS : 1] = {"
-        + (", ".join(map(str, real_inputs)) or "-1") + "};",
+        + (", ".join(map(str, real_inputs)) or "-1")
+        + "};",
         "",
         "/* ---- The model's names: index of each variable among those of its type, table sizes. */",
         f"#define DS_MAX_SECTIONS {table.MAX_SECTIONS}",
@@ -198,17 +212,25 @@ _LOG_CATEGORIES_AND_EXPERIMENT = (
     "  </LogCategories>",
     '  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>',
 )
-DESCRIPTION = ("Multi-section drill string in a directional well with a bit-rock law (Auriol, Kazemi, "
-                "Niculescu, MSSP 2021): axial waves and, with torsion, torsional waves, a PI top drive, Coulomb "
-                "side friction, bit sticking and lift-off, a regenerative bit law; an imposed top force or hook "
-                "speed; Riemann invariants on a characteristic grid.")
+DESCRIPTION = (
+    "Multi-section drill string in a directional well with a bit-rock law (Auriol, Kazemi, "
+    "Niculescu, MSSP 2021): axial waves and, with torsion, torsional waves, a PI top drive, Coulomb "
+    "side friction, bit sticking and lift-off, a regenerative bit law; an imposed top force or hook "
+    "speed; Riemann invariants on a characteristic grid."
+)
 
 
 def _identity() -> dict[str, str | None]:
     """The model-description attributes of :func:`fmu_models.metadata.fmu_metadata` (FMI 2 and 3 name them alike)."""
     info = fmu_metadata()
-    return {"author": info.author, "version": info.version, "copyright": info.copyright, "license": info.license,
-            "generationTool": info.generation_tool, "generationDateAndTime": info.generation_time}
+    return {
+        "author": info.author,
+        "version": info.version,
+        "copyright": info.copyright,
+        "license": info.license,
+        "generationTool": info.generation_tool,
+        "generationDateAndTime": info.generation_time,
+    }
 
 
 def _unit_definitions() -> list[str]:
@@ -243,14 +265,26 @@ def model_description_fmi3(guid: str, start_values: StartValues | None = None) -
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         "<fmiModelDescription"
-        + _attributes(fmiVersion="3.0", modelName=table.MODEL_IDENTIFIER, instantiationToken=guid,
-                      description=DESCRIPTION, **_identity(), variableNamingConvention="structured")
+        + _attributes(
+            fmiVersion="3.0",
+            modelName=table.MODEL_IDENTIFIER,
+            instantiationToken=guid,
+            description=DESCRIPTION,
+            **_identity(),
+            variableNamingConvention="structured",
+        )
         + ">",
         "  <CoSimulation"
-        + _attributes(modelIdentifier=table.MODEL_IDENTIFIER, canHandleVariableCommunicationStepSize="true",
-                      canGetAndSetFMUState="true", canSerializeFMUState="true",
-                      canBeInstantiatedOnlyOncePerProcess="false", hasEventMode="false",
-                      providesIntermediateUpdate="false", maxOutputDerivativeOrder="0")
+        + _attributes(
+            modelIdentifier=table.MODEL_IDENTIFIER,
+            canHandleVariableCommunicationStepSize="true",
+            canGetAndSetFMUState="true",
+            canSerializeFMUState="true",
+            canBeInstantiatedOnlyOncePerProcess="false",
+            hasEventMode="false",
+            providesIntermediateUpdate="false",
+            maxOutputDerivativeOrder="0",
+        )
         + "/>",
         *_unit_definitions(),
         *_LOG_CATEGORIES_AND_EXPERIMENT,
@@ -259,15 +293,26 @@ def model_description_fmi3(guid: str, start_values: StartValues | None = None) -
         'variability="continuous" description="Simulation time" unit="s"/>',
     ]
     for v in VARIABLES:
-        out.append(f"    <{FMI3_TYPES[v.type]}"
-                   + _attributes(name=v.name, valueReference=value_reference(v), description=v.description,
-                                 causality=v.causality, variability=v.variability, initial=v.initial,
-                                 **_value_attributes(v, starts))
-                   + "/>")
+        out.append(
+            f"    <{FMI3_TYPES[v.type]}"
+            + _attributes(
+                name=v.name,
+                valueReference=value_reference(v),
+                description=v.description,
+                causality=v.causality,
+                variability=v.variability,
+                initial=v.initial,
+                **_value_attributes(v, starts),
+            )
+            + "/>"
+        )
     out += ["  </ModelVariables>", "  <ModelStructure>"]
     out += [f'    <Output valueReference="{value_reference(v)}"/>' for v in VARIABLES if v.causality == "output"]
-    out += [f'    <InitialUnknown valueReference="{value_reference(v)}"/>' for v in VARIABLES
-            if v.causality in ("output", "calculatedParameter")]
+    out += [
+        f'    <InitialUnknown valueReference="{value_reference(v)}"/>'
+        for v in VARIABLES
+        if v.causality in ("output", "calculatedParameter")
+    ]
     out += ["  </ModelStructure>", "</fmiModelDescription>"]
     return "\n".join(out) + "\n"
 
@@ -275,11 +320,13 @@ def model_description_fmi3(guid: str, start_values: StartValues | None = None) -
 def build_description_fmi3() -> str:
     """``sources/buildDescription.xml`` of the FMI 3.0 source FMU: one C99 file, no library."""
     files = "".join(f'\n      <SourceFile name="{name}"/>' for name in SOURCE_FILES[3])
-    return ('<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
-            f'  <BuildConfiguration modelIdentifier="{table.MODEL_IDENTIFIER}" description="One translation unit '
-            'that includes the other files of sources/; needs the C library only (no libm)">\n'
-            f'    <SourceFileSet language="C99">{files}\n    </SourceFileSet>\n'
-            "  </BuildConfiguration>\n</fmiBuildDescription>\n")
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
+        f'  <BuildConfiguration modelIdentifier="{table.MODEL_IDENTIFIER}" description="One translation unit '
+        'that includes the other files of sources/; needs the C library only (no libm)">\n'
+        f'    <SourceFileSet language="C99">{files}\n    </SourceFileSet>\n'
+        "  </BuildConfiguration>\n</fmiBuildDescription>\n"
+    )
 
 
 def model_description(guid: str, start_values: StartValues | None = None) -> str:
@@ -321,8 +368,14 @@ def model_description(guid: str, start_values: StartValues | None = None) -> str
     for v in VARIABLES:
         out.append(
             "    <ScalarVariable"
-            + _attributes(name=v.name, valueReference=value_reference(v), description=v.description,
-                          causality=v.causality, variability=v.variability, initial=v.initial)
+            + _attributes(
+                name=v.name,
+                valueReference=value_reference(v),
+                description=v.description,
+                causality=v.causality,
+                variability=v.variability,
+                initial=v.initial,
+            )
             + ">"
         )
         out.append(f"      <{v.type}{_attributes(**_value_attributes(v, starts))}/>")
@@ -404,6 +457,8 @@ def table_rows(start_values: StartValues | None = None) -> list[TableRow]:
 def markdown_table(start_values: StartValues | None = None) -> str:
     """A Markdown table of the FMU's variables (see :func:`table_rows`)."""
     rows = ["| name | causality | type | unit | start | description |", "|---|---|---|---|---|---|"]
-    rows += [f"| `{r.name}` | {r.causality} | {r.type} | {r.unit} | {r.start} | {r.description} |"
-             for r in table_rows(start_values)]
+    rows += [
+        f"| `{r.name}` | {r.causality} | {r.type} | {r.unit} | {r.start} | {r.description} |"
+        for r in table_rows(start_values)
+    ]
     return "\n".join(rows) + "\n"

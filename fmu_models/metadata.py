@@ -43,8 +43,9 @@ def _source_time() -> datetime.datetime | None:
     if epoch is None:
         package = Path(__file__).resolve().parent
         try:
-            result = subprocess.run(["git", "log", "-1", "--format=%ct", "--", "."], cwd=package,
-                                    capture_output=True, text=True, timeout=30)
+            result = subprocess.run(
+                ["git", "log", "-1", "--format=%ct", "--", "."], cwd=package, capture_output=True, text=True, timeout=30
+            )
         except (OSError, subprocess.SubprocessError):
             return None
         epoch = result.stdout.strip() if result.returncode == 0 else ""

@@ -31,8 +31,9 @@ class Outcome:
 def drillcosim(*args: str, cwd: Path = ROOT) -> Outcome:
     """``python -m cosim ARGS`` of this working tree in a subprocess, whatever ``drillcosim`` is on PATH."""
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    done = subprocess.run([sys.executable, "-m", "cosim", *args], cwd=cwd, env=env, capture_output=True, text=True,
-                          timeout=300)
+    done = subprocess.run(
+        [sys.executable, "-m", "cosim", *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=300
+    )
     return Outcome(done.returncode, done.stdout, done.stderr)
 
 

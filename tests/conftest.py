@@ -60,7 +60,22 @@ def small_ml_model(tmp_path_factory, fmu_path) -> dict[str, Path]:
     model.parent.mkdir()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        code = main(["train-ml", str(scenario), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
-                     "--cv", "2", "--force"])
+        code = main(
+            [
+                "train-ml",
+                str(scenario),
+                "-n",
+                "16",
+                "-o",
+                str(model),
+                "--workers",
+                "1",
+                "--grid",
+                "quick",
+                "--cv",
+                "2",
+                "--force",
+            ]
+        )
     assert code == 0, "train-ml of the shared model failed"
     return {"scenario": scenario, "model": model}

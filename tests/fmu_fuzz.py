@@ -34,8 +34,7 @@ from fmpy import read_model_description  # noqa: E402
 from fmu_harness import decode_state, encode_state, fnv1a, open_slave, run  # noqa: E402
 
 SIZE_OFFSET = 24  # magic, version, fingerprint (fmu_models/slave_state.c, "Serialized FMU states")
-EXTREME_REALS = (math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 5e-324, 1e-300, 1e300, -1e300,
-                 1.7976931348623157e308)
+EXTREME_REALS = (math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 5e-324, 1e-300, 1e300, -1e300, 1.7976931348623157e308)
 EXTREME_INTS = (-1, 0, 1, 2, 8, 9, 64, 65, 200_000, 200_001, 2**31 - 1, -(2**31))
 STEP_SIZES = (1e-4, 1e-3, 0.0, -1e-3, math.nan, math.inf, -math.inf, 1e300, 1e20, 5e-324, 1e-300)
 FMI2_LAST_SUCCESSFUL_TIME = 2
@@ -62,8 +61,11 @@ class Instance:
         vrs = [v.valueReference for v in self.md.modelVariables if v.type == "Real"]
         values = (ctypes.c_double * len(vrs))()
         if self.call("fmi2GetReal", (ctypes.c_uint * len(vrs))(*vrs), len(vrs), values) == 0:
-            bad = [v.name for v, x in zip((v for v in self.md.modelVariables if v.type == "Real"), values)
-                   if not math.isfinite(x)]
+            bad = [
+                v.name
+                for v, x in zip((v for v in self.md.modelVariables if v.type == "Real"), values)
+                if not math.isfinite(x)
+            ]
             if bad:
                 self.violations.append(f"{self.case} ({where}): fmi2GetReal returned OK with non-finite {bad}")
 
@@ -82,7 +84,7 @@ def _seal(data: bytes) -> bytes:
     """data with its size field and checksum made to fit (when it is long enough to have them)."""
     if len(data) < SIZE_OFFSET + 16:
         return data
-    data = data[:SIZE_OFFSET] + struct.pack("=Q", len(data)) + data[SIZE_OFFSET + 8:]
+    data = data[:SIZE_OFFSET] + struct.pack("=Q", len(data)) + data[SIZE_OFFSET + 8 :]
     return data[:-8] + struct.pack("=Q", fnv1a(data[:-8]))
 
 
@@ -114,7 +116,7 @@ def _mutate(rng: random.Random, md, data: bytes) -> tuple[str, bytes]:
         for _ in range(rng.randint(1, 8)):
             mutated[rng.randrange(len(mutated))] ^= rng.randint(1, 255)
     elif kind.endswith("truncate"):
-        mutated = mutated[:rng.randrange(len(mutated))]
+        mutated = mutated[: rng.randrange(len(mutated))]
     else:
         mutated += bytes(rng.randrange(256) for _ in range(rng.randint(1, 64)))
     return kind, _seal(bytes(mutated)) if kind.startswith("sealed") else bytes(mutated)
@@ -179,18 +181,29 @@ def fuzz_calls(fmu_dir: str, seed: int, cases: int) -> dict:
         return instance.call("fmi2SetInteger", (ctypes.c_uint * 1)(vr_of(integers)), 1, (ctypes.c_int * 1)(value))
 
     def op_set_boolean():
-        return instance.call("fmi2SetBoolean", (ctypes.c_uint * 1)(vr_of(booleans)), 1,
-                             (ctypes.c_int * 1)(rng.choice((0, 1, 2, -1))))
+        return instance.call(
+            "fmi2SetBoolean", (ctypes.c_uint * 1)(vr_of(booleans)), 1, (ctypes.c_int * 1)(rng.choice((0, 1, 2, -1)))
+        )
 
     def op_derivative():
-        return instance.call("fmi2SetRealInputDerivatives", (ctypes.c_uint * 1)(vr_of(reals)), 1,
-                             (ctypes.c_int * 1)(rng.choice((-1, 0, 1, 2, 3))),
-                             (ctypes.c_double * 1)(rng.choice(EXTREME_REALS + (1e3, -1e4))))
+        return instance.call(
+            "fmi2SetRealInputDerivatives",
+            (ctypes.c_uint * 1)(vr_of(reals)),
+            1,
+            (ctypes.c_int * 1)(rng.choice((-1, 0, 1, 2, 3))),
+            (ctypes.c_double * 1)(rng.choice(EXTREME_REALS + (1e3, -1e4))),
+        )
 
     def op_setup():
         times = (0.0, 1.0, -5.0, math.nan, math.inf, 1e300)
-        return instance.call("fmi2SetupExperiment", rng.randint(0, 1), ctypes.c_double(1e-6), ctypes.c_double(
-            rng.choice(times)), rng.randint(0, 1), ctypes.c_double(rng.choice(times + (0.01, 10.0))))
+        return instance.call(
+            "fmi2SetupExperiment",
+            rng.randint(0, 1),
+            ctypes.c_double(1e-6),
+            ctypes.c_double(rng.choice(times)),
+            rng.randint(0, 1),
+            ctypes.c_double(rng.choice(times + (0.01, 10.0))),
+        )
 
     def op_step():
         t = instance.time() if rng.random() < 0.8 else rng.choice((0.0, -1.0, 1e300, math.nan))
@@ -225,14 +238,22 @@ def fuzz_calls(fmu_dir: str, seed: int, cases: int) -> dict:
     def plain(name):
         def operation():
             return instance.call(name)
+
         operation.__name__ = name
         return operation
 
-    operations = [op_set_real] * 6 + [op_set_integer] * 2 + [op_set_boolean, op_derivative, op_setup, op_get_others,
-                                                            op_null_pointer, op_state] + [op_step] * 4 + [
-        op_get_real] * 3 + [plain(n) for n in ("fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
-                                               "fmi2Terminate", "fmi2Reset")] + [
-        plain("fmi2EnterInitializationMode"), plain("fmi2ExitInitializationMode")]
+    operations = (
+        [op_set_real] * 6
+        + [op_set_integer] * 2
+        + [op_set_boolean, op_derivative, op_setup, op_get_others, op_null_pointer, op_state]
+        + [op_step] * 4
+        + [op_get_real] * 3
+        + [
+            plain(n)
+            for n in ("fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset")
+        ]
+        + [plain("fmi2EnterInitializationMode"), plain("fmi2ExitInitializationMode")]
+    )
     guid = md.guid.encode()
     for case in range(cases):
         instance.case = f"call case {case}"

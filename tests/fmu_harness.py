@@ -64,11 +64,18 @@ class Slave:
         return "\n".join(text for status, text in self.messages if status >= 3)
 
 
-def open_slave(fmu_dir: Path, start_values: dict | None = None, initialize: bool = True,
-               start_time: float = 0.0, stop_time: float | None = None, logging_on: bool = False) -> Slave:
+def open_slave(
+    fmu_dir: Path,
+    start_values: dict | None = None,
+    initialize: bool = True,
+    start_time: float = 0.0,
+    stop_time: float | None = None,
+    logging_on: bool = False,
+) -> Slave:
     md = read_model_description(str(fmu_dir))
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(fmu_dir),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="test")
+    fmu = FMU2Slave(
+        guid=md.guid, unzipDirectory=str(fmu_dir), modelIdentifier=md.coSimulation.modelIdentifier, instanceName="test"
+    )
     messages: list[tuple[int, str]] = []
 
     def logger(env, instance, status, category, message):
@@ -80,8 +87,13 @@ def open_slave(fmu_dir: Path, start_values: dict | None = None, initialize: bool
     callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(_free)
     addLoggerProxy(ctypes.byref(callbacks))
     fmu.instantiate(callbacks=callbacks, loggingOn=logging_on)
-    slave = Slave(fmu, {v.name: v.valueReference for v in md.modelVariables}, messages,
-                  {v.name: v.type for v in md.modelVariables}, callbacks)
+    slave = Slave(
+        fmu,
+        {v.name: v.valueReference for v in md.modelVariables},
+        messages,
+        {v.name: v.type for v in md.modelVariables},
+        callbacks,
+    )
     if initialize:
         fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
         fmu.enterInitializationMode()
@@ -92,12 +104,28 @@ def open_slave(fmu_dir: Path, start_values: dict | None = None, initialize: bool
     return slave
 
 
-OUTPUTS = ("top_velocity", "top_force_applied", "bit_force", "bit_velocity", "weight_on_bit", "depth_of_cut",
-           "string_kinetic_energy", "string_strain_energy")
+OUTPUTS = (
+    "top_velocity",
+    "top_force_applied",
+    "bit_force",
+    "bit_velocity",
+    "weight_on_bit",
+    "depth_of_cut",
+    "string_kinetic_energy",
+    "string_strain_energy",
+)
 
 
-def run(slave: Slave, top_force, duration: float, step: float, outputs=OUTPUTS, t0: float = 0.0,
-        derivatives=None, speed=None) -> np.ndarray:
+def run(
+    slave: Slave,
+    top_force,
+    duration: float,
+    step: float,
+    outputs=OUTPUTS,
+    t0: float = 0.0,
+    derivatives=None,
+    speed=None,
+) -> np.ndarray:
     """Step the slave with top_force(t) (and, given, the top drive's speed(t)) set at each
     communication point, held over the step or, with ``derivatives`` (t -> [d top_force/dt,
     d2 top_force/dt2, ...]), extrapolated with them (fmi2SetRealInputDerivatives); rows of
@@ -160,8 +188,8 @@ def state_profiles(slave: Slave, well) -> tuple[np.ndarray, np.ndarray, np.ndarr
     state = slave.fmu.getFMUState()
     data = bytes(slave.fmu.serializeFMUState(state))
     slave.fmu.freeFMUState(state)
-    invariants = np.frombuffer(data[len(data) - 8 - 16 * len(x):len(data) - 8], dtype=np.float64)
-    P, M = invariants[: len(x)], invariants[len(x):]
+    invariants = np.frombuffer(data[len(data) - 8 - 16 * len(x) : len(data) - 8], dtype=np.float64)
+    P, M = invariants[: len(x)], invariants[len(x) :]
     Z = np.array([s.impedance for s in well.sections])[owner]
     return x, 0.5 * (P + M), 0.5 * Z * (P - M) + well.gravity_load(x)
 
@@ -176,27 +204,42 @@ def torsion_profiles(slave: Slave, well) -> tuple[np.ndarray, np.ndarray, np.nda
     state = slave.fmu.getFMUState()
     data = bytes(slave.fmu.serializeFMUState(state))
     slave.fmu.freeFMUState(state)
-    invariants = np.frombuffer(data[len(data) - 8 - axial - 16 * len(x):len(data) - 8 - axial], dtype=np.float64)
-    Pt, Mt = invariants[: len(x)], invariants[len(x):]
+    invariants = np.frombuffer(data[len(data) - 8 - axial - 16 * len(x) : len(data) - 8 - axial], dtype=np.float64)
+    Pt, Mt = invariants[: len(x)], invariants[len(x) :]
     Zt = np.array([s.torsional_impedance for s in well.sections])[owner]
     return x, 0.5 * (Pt + Mt), 0.5 * Zt * (Pt - Mt)
 
 
 def well_start_values(well) -> dict:
     """FMU start values describing a Well (tests only; the scenario layer has its own mapping)."""
-    values: dict = {"n_sections": len(well.sections), "n_survey": len(well.survey.md),
-                    "mud_density": well.mud_density, "gravity": well.gravity, "bha_mass": well.bha.mass,
-                    "bit_radius": well.bit.radius, "bit_zeta": well.bit.zeta,
-                    "bit_friction_weight": well.bit.friction_weight, "bit_mu_gamma": well.bit.mu_gamma,
-                    "side_friction_static": well.friction.static, "side_friction_kinetic": well.friction.kinetic,
-                    "side_friction_velocity": well.friction.velocity}
+    values: dict = {
+        "n_sections": len(well.sections),
+        "n_survey": len(well.survey.md),
+        "mud_density": well.mud_density,
+        "gravity": well.gravity,
+        "bha_mass": well.bha.mass,
+        "bit_radius": well.bit.radius,
+        "bit_zeta": well.bit.zeta,
+        "bit_friction_weight": well.bit.friction_weight,
+        "bit_mu_gamma": well.bit.mu_gamma,
+        "side_friction_static": well.friction.static,
+        "side_friction_kinetic": well.friction.kinetic,
+        "side_friction_velocity": well.friction.velocity,
+    }
     if well.bha.inertia is not None:
         values["bha_inertia"] = well.bha.inertia
     for i, s in enumerate(well.sections, start=1):
-        values.update({f"section[{i}].length": s.length, f"section[{i}].youngs_modulus": s.youngs_modulus,
-                       f"section[{i}].density": s.density, f"section[{i}].area": s.area,
-                       f"section[{i}].damping": s.damping, f"section[{i}].shear_modulus": s.shear_modulus,
-                       f"section[{i}].torsional_damping": s.torsional_damping})
+        values.update(
+            {
+                f"section[{i}].length": s.length,
+                f"section[{i}].youngs_modulus": s.youngs_modulus,
+                f"section[{i}].density": s.density,
+                f"section[{i}].area": s.area,
+                f"section[{i}].damping": s.damping,
+                f"section[{i}].shear_modulus": s.shear_modulus,
+                f"section[{i}].torsional_damping": s.torsional_damping,
+            }
+        )
         if s.has_torsion:
             values.update({f"section[{i}].polar_moment": s.polar_moment, f"section[{i}].outer_radius": s.outer_radius})
     for j, (md, inc) in enumerate(zip(well.survey.md, well.survey.inclination), start=1):
@@ -209,11 +252,16 @@ def three_section_well():
     from estimators.well import Bha, Bit, Section, Survey, Well
 
     return Well(
-        sections=(Section("pipe", 2200.0, 2.1e11, 7850.0, 3.2e-3, 0.2),
-                  Section("heavy weight", 300.0, 2.1e11, 7850.0, 9.0e-3, 0.25),
-                  Section("collars", 150.0, 2.1e11, 7850.0, 3.5e-2, 0.3)),
+        sections=(
+            Section("pipe", 2200.0, 2.1e11, 7850.0, 3.2e-3, 0.2),
+            Section("heavy weight", 300.0, 2.1e11, 7850.0, 9.0e-3, 0.25),
+            Section("collars", 150.0, 2.1e11, 7850.0, 3.5e-2, 0.3),
+        ),
         survey=Survey.from_degrees([0, 500, 1400, 1900, 2650], [0, 0, 35, 48, 52]),
-        bha=Bha(20000.0), bit=Bit(0.108, 0.7, 50e3, 6.0), mud_density=1300.0)
+        bha=Bha(20000.0),
+        bit=Bit(0.108, 0.7, 50e3, 6.0),
+        mud_density=1300.0,
+    )
 
 
 # ---- The serialized FMU state, decoded independently of the C code (fmu_models/slave_state.c,
@@ -235,17 +283,30 @@ def state_fields(md) -> list[tuple[str, str]]:
     kinds = [v.type for v in md.modelVariables if v.name != "time"]
     counts = {k: kinds.count(k) for k in ("Real", "Integer", "Boolean")}
     real_inputs = sum(v.type == "Real" and v.causality == "input" for v in md.modelVariables)
-    return [("magic", "I"), ("version", "I"), ("fingerprint", "16s"), ("size", "Q"), ("state", "i"),
-            ("reals", f"{counts['Real']}d"), ("integers", f"{counts['Integer']}i"),
-            ("booleans", f"{counts['Boolean']}i"), ("inputs", f"{3 * real_inputs}d"), ("start_time", "d"),
-            ("stop_time", "d"), ("time", "d"), ("stop_time_defined", "i"), ("steps", "q"), ("initialized", "i"),
-            ("lengths", f"{state_array_count()}Q")]
+    return [
+        ("magic", "I"),
+        ("version", "I"),
+        ("fingerprint", "16s"),
+        ("size", "Q"),
+        ("state", "i"),
+        ("reals", f"{counts['Real']}d"),
+        ("integers", f"{counts['Integer']}i"),
+        ("booleans", f"{counts['Boolean']}i"),
+        ("inputs", f"{3 * real_inputs}d"),
+        ("start_time", "d"),
+        ("stop_time", "d"),
+        ("time", "d"),
+        ("stop_time_defined", "i"),
+        ("steps", "q"),
+        ("initialized", "i"),
+        ("lengths", f"{state_array_count()}Q"),
+    ]
 
 
 def state_array_count() -> int:
     """How many state arrays the model has: the entries of model.h's enum before MODEL_STATE_ARRAYS."""
     header = (Path(__file__).parents[1] / "fmu_models" / "drillstring" / "model.h").read_text()
-    body = header[header.index("MODEL_STATE_SCALARS"):header.index("MODEL_STATE_ARRAYS\n")]
+    body = header[header.index("MODEL_STATE_SCALARS") : header.index("MODEL_STATE_ARRAYS\n")]
     return body.count("MODEL_STATE_")
 
 
@@ -274,24 +335,44 @@ def encode_state(md, fields: dict, seal: bool = True) -> bytes:
     if seal:
         fixed = sum(struct.calcsize("=" + fmt) for _, fmt in layout)
         fields["size"] = fixed + 8 * len(fields["values"]) + 8
-    data = b"".join(struct.pack("=" + fmt, *(fields[name] if _is_array(fmt) else (fields[name],)))
-                    for name, fmt in layout)
+    data = b"".join(
+        struct.pack("=" + fmt, *(fields[name] if _is_array(fmt) else (fields[name],))) for name, fmt in layout
+    )
     data += struct.pack(f"={len(fields['values'])}d", *fields["values"])
     return data + struct.pack("=Q", fnv1a(data) if seal else fields["checksum"])
 
 
 #: The outputs of the torsion tests.
-TORSION_OUTPUTS = ("top_velocity", "top_force_applied", "bit_force", "bit_velocity", "weight_on_bit", "top_torque",
-                   "top_angular_velocity", "bit_torque", "bit_angular_velocity", "torque_on_bit", "bit_on_bottom",
-                   "string_kinetic_energy", "string_strain_energy", "damping_dissipation",
-                   "side_friction_dissipation", "bit_dissipation")
+TORSION_OUTPUTS = (
+    "top_velocity",
+    "top_force_applied",
+    "bit_force",
+    "bit_velocity",
+    "weight_on_bit",
+    "top_torque",
+    "top_angular_velocity",
+    "bit_torque",
+    "bit_angular_velocity",
+    "torque_on_bit",
+    "bit_on_bottom",
+    "string_kinetic_energy",
+    "string_strain_energy",
+    "damping_dissipation",
+    "side_friction_dissipation",
+    "bit_dissipation",
+)
 
 
 def torsion_start_values(well, *, speed: float, inertia: float = 2000.0, kp: float = 1e4, ki: float = 1e4) -> dict:
     """Start values of a Well with torsion on: a top drive (inertia kg m^2, PI gains kp N m s/rad,
     ki N m/rad) and its setpoint speed (rad/s)."""
-    return well_start_values(well) | {"torsion": True, "top_drive_speed": speed, "top_drive_inertia": inertia,
-                                      "top_drive_kp": kp, "top_drive_ki": ki}
+    return well_start_values(well) | {
+        "torsion": True,
+        "top_drive_speed": speed,
+        "top_drive_inertia": inertia,
+        "top_drive_kp": kp,
+        "top_drive_ki": ki,
+    }
 
 
 def columns(rows: np.ndarray, outputs=TORSION_OUTPUTS) -> dict[str, np.ndarray]:

@@ -63,25 +63,53 @@ def start_values(rpm: float, cells: int) -> dict:
     """Start values of our FMU for their case at ``rpm`` on ``cells`` cells (the variable names of
     docs/fmu.md: the regenerative bit law, a velocity top, an imposed top-drive speed)."""
     return {
-        "n_sections": 1, "n_survey": 1, "cells": cells, "gravity": 0.0, "mud_density": 0.0,
-        "section[1].length": LENGTH, "section[1].youngs_modulus": YOUNGS_MODULUS,
-        "section[1].density": DENSITY, "section[1].area": AREA, "section[1].damping": DAMPING,
-        "section[1].shear_modulus": SHEAR_MODULUS, "section[1].polar_moment": POLAR_MOMENT,
-        "section[1].torsional_damping": DAMPING, "section[1].outer_radius": OUTER_RADIUS,
-        "bha_mass": BHA_MASS, "bha_inertia": BHA_INERTIA, "torsion": True,
-        "side_friction_static": 0.0, "side_friction_kinetic": 0.0,
-        "bit_radius": BIT_RADIUS, "bit_zeta": BIT_ZETA, "rock_intrinsic_energy": ROCK_ENERGY,
-        "bit_law": 1, "bit_blades": BLADES, "bit_contact_stress": CONTACT_STRESS,
-        "bit_wear_flat_length": WEAR_FLAT_LENGTH, "bit_friction_coefficient": BIT_FRICTION,
+        "n_sections": 1,
+        "n_survey": 1,
+        "cells": cells,
+        "gravity": 0.0,
+        "mud_density": 0.0,
+        "section[1].length": LENGTH,
+        "section[1].youngs_modulus": YOUNGS_MODULUS,
+        "section[1].density": DENSITY,
+        "section[1].area": AREA,
+        "section[1].damping": DAMPING,
+        "section[1].shear_modulus": SHEAR_MODULUS,
+        "section[1].polar_moment": POLAR_MOMENT,
+        "section[1].torsional_damping": DAMPING,
+        "section[1].outer_radius": OUTER_RADIUS,
+        "bha_mass": BHA_MASS,
+        "bha_inertia": BHA_INERTIA,
+        "torsion": True,
+        "side_friction_static": 0.0,
+        "side_friction_kinetic": 0.0,
+        "bit_radius": BIT_RADIUS,
+        "bit_zeta": BIT_ZETA,
+        "rock_intrinsic_energy": ROCK_ENERGY,
+        "bit_law": 1,
+        "bit_blades": BLADES,
+        "bit_contact_stress": CONTACT_STRESS,
+        "bit_wear_flat_length": WEAR_FLAT_LENGTH,
+        "bit_friction_coefficient": BIT_FRICTION,
         "bit_geometry": 2 * BIT_GEOMETRY,
-        "top_boundary": 1, "top_velocity_setpoint": HOOK_SPEED,
-        "top_drive_mode": 1, "top_drive_speed": top_drive_speed(rpm),
+        "top_boundary": 1,
+        "top_velocity_setpoint": HOOK_SPEED,
+        "top_drive_mode": 1,
+        "top_drive_speed": top_drive_speed(rpm),
     }
 
 
 #: The variables our comparison needs beyond today's FMU (the bitlaw work's agreed names).
-NEW_VARIABLES = ("bit_law", "bit_blades", "bit_contact_stress", "bit_wear_flat_length", "bit_friction_coefficient",
-                 "bit_geometry", "top_boundary", "top_velocity_setpoint", "top_drive_mode")
+NEW_VARIABLES = (
+    "bit_law",
+    "bit_blades",
+    "bit_contact_stress",
+    "bit_wear_flat_length",
+    "bit_friction_coefficient",
+    "bit_geometry",
+    "top_boundary",
+    "top_velocity_setpoint",
+    "top_drive_mode",
+)
 
 
 @dataclass(frozen=True)
@@ -108,7 +136,7 @@ def dominant_period(t: np.ndarray, signal: np.ndarray, longest: float) -> float:
     negative = np.flatnonzero(ac < 0)
     if ac[0] <= 0 or len(negative) == 0:
         return math.nan
-    k = negative[0] + int(np.argmax(ac[negative[0]:-1]))
+    k = negative[0] + int(np.argmax(ac[negative[0] : -1]))
     if k + 1 >= len(ac) or ac[k] <= 0:
         return math.nan
     left, mid, right = ac[k - 1], ac[k], ac[k + 1]

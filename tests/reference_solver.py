@@ -31,8 +31,9 @@ def _cells(well, h: float) -> list[int]:
     return cells
 
 
-def torsion_off_bottom(well, *, speed, inertia: float, kp: float, ki: float, h: float, step: float,
-                       samples: int) -> dict[str, np.ndarray]:
+def torsion_off_bottom(
+    well, *, speed, inertia: float, kp: float, ki: float, h: float, step: float, samples: int
+) -> dict[str, np.ndarray]:
     """The torsion from rest on a grid of spacing ``h`` (m), the setpoint ``speed(t)`` (rad/s) held over each
     ``step`` (s) from its start, as an FMU's held input; the outputs at t = k ``step``, k = 0 .. samples
     (each with the setpoint of the step that starts there), each ``step`` taken in RK4 sub-steps at Courant
@@ -40,8 +41,9 @@ def torsion_off_bottom(well, *, speed, inertia: float, kp: float, ki: float, h: 
     cells = _cells(well, h)
     n = sum(cells)
     segment_inertia = np.concatenate([np.full(c, s.inertia_per_length) for s, c in zip(well.sections, cells)])
-    segment_damping = np.concatenate([np.full(c, s.inertia_per_length * s.torsional_damping)
-                                      for s, c in zip(well.sections, cells)])
+    segment_damping = np.concatenate(
+        [np.full(c, s.inertia_per_length * s.torsional_damping) for s, c in zip(well.sections, cells)]
+    )
     stiffness = np.concatenate([np.full(c, s.shear_modulus * s.polar_moment / h) for s, c in zip(well.sections, cells)])
     node_inertia = np.zeros(n + 1)
     node_inertia[:-1] += 0.5 * h * segment_inertia
@@ -66,8 +68,9 @@ def torsion_off_bottom(well, *, speed, inertia: float, kp: float, ki: float, h: 
         return domega, stiffness * (omega[:-1] - omega[1:]), setpoint - omega[0], motor
 
     omega, tau, e = np.zeros(n + 1), np.zeros(n), 0.0
-    out = {k: np.empty(samples + 1) for k in ("top_torque", "top_angular_velocity", "bit_angular_velocity",
-                                              "bit_torque")}
+    out = {
+        k: np.empty(samples + 1) for k in ("top_torque", "top_angular_velocity", "bit_angular_velocity", "bit_torque")
+    }
 
     def record(k, omega, tau, e):
         domega, _, _, motor = rates(omega, tau, e, speed(k * step))

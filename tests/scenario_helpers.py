@@ -13,8 +13,12 @@ from estimators.well import Well
 def small_data(duration: float = 2.0, cells: int = 100, overrides: Mapping[str, object] | None = None) -> dict:
     """The paper's case (:func:`cosim.scenarios.loader.paper_case`) drilling sandstone, shortened (s) and
     coarsened (cells), with dotted-path overrides."""
-    changes = {"rock": {"name": "sandstone"}, "simulation.duration": duration, "simulation.cells": cells,
-               **(overrides or {})}
+    changes = {
+        "rock": {"name": "sandstone"},
+        "simulation.duration": duration,
+        "simulation.cells": cells,
+        **(overrides or {}),
+    }
     return apply_overrides(paper_case().data, changes)
 
 

@@ -78,9 +78,15 @@ def start_sweep(folder: Path) -> subprocess.Popen:
     (folder / "sweep.toml").write_text(SWEEP)
     # TMPDIR: the workers' temporary folder (their extracted FMUs) goes here, where the test looks for leftovers
     env = {**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(folder)}
-    return subprocess.Popen([sys.executable, "-m", "cosim", "sweep", "sweep.toml", "-o", "out", "--workers", "2"],
-                            cwd=folder, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "cosim", "sweep", "sweep.toml", "-o", "out", "--workers", "2"],
+        cwd=folder,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
 
 
 def stop_sweep(folder: Path, signals: tuple[int, ...], target: str, moment: str) -> Stopped:

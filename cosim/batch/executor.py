@@ -75,8 +75,10 @@ class Executor:
         if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
             raise ValueError(f"workers = {workers!r}: allowed an integer >= 1")
         if workers is not None and scheduler:
-            raise ValueError(f"workers = {workers} with scheduler = {scheduler!r}: allowed one of them "
-                             "(a Dask cluster has its own workers)")
+            raise ValueError(
+                f"workers = {workers} with scheduler = {scheduler!r}: allowed one of them "
+                "(a Dask cluster has its own workers)"
+            )
         self.scheduler = scheduler or None
         self.workers = None if self.scheduler else (workers or os.cpu_count() or 1)
         self._depth = 0
@@ -99,8 +101,16 @@ class Executor:
         elif self._depth == 0:
             self._close()
 
-    def map(self, function: Callable[[Any], Any], tasks: Iterable[Any], *, ordered: bool = False,
-            progress: bool = False, unit: str = "task", initial: int = 0) -> Iterator[Any]:
+    def map(
+        self,
+        function: Callable[[Any], Any],
+        tasks: Iterable[Any],
+        *,
+        ordered: bool = False,
+        progress: bool = False,
+        unit: str = "task",
+        initial: int = 0,
+    ) -> Iterator[Any]:
         """``function(task)`` for every task: results as they finish, or in task order (``ordered``).
 
         progress: a tqdm bar on stderr (``initial`` tasks already done before, e.g. a resumed
@@ -109,7 +119,7 @@ class Executor:
         tasks = list(tasks)
         with self, tqdm(total=initial + len(tasks), initial=initial, unit=unit, disable=not progress) as bar:
             finished = self._finished(function, tasks)
-            for result in (_in_order(finished) if ordered else (r for _, r in finished)):
+            for result in _in_order(finished) if ordered else (r for _, r in finished):
                 bar.update()
                 yield result
 
@@ -208,8 +218,7 @@ def _portable(error: Exception) -> tuple[Exception, str]:
 class _Worker:
     def __init__(self, context, number: int, tmpdir: str) -> None:
         self.conn, child = context.Pipe()
-        self.process = context.Process(target=_serve, args=(child, tmpdir), daemon=True,
-                                       name=f"cosim-worker-{number}")
+        self.process = context.Process(target=_serve, args=(child, tmpdir), daemon=True, name=f"cosim-worker-{number}")
         self.process.start()
         child.close()
         self.task: int | None = None

@@ -105,8 +105,11 @@ UNCERTAIN = ("string.mud_density", "bha.mass", "bit.radius", "bit.zeta", "bit.om
 NOISE_FREE = tuple(f"noise_free_{name}" for name in TORSION_FEATURE_NAMES)
 #: Sensor seeds are drawn from [0, MAX_SEED].
 MAX_SEED = 2**31 - 1
-_FEATURES, _HIDDEN, _ALPHA = ("regressor__select__features", "regressor__mlp__hidden_layer_sizes",
-                              "regressor__mlp__alpha")
+_FEATURES, _HIDDEN, _ALPHA = (
+    "regressor__select__features",
+    "regressor__mlp__hidden_layer_sizes",
+    "regressor__mlp__alpha",
+)
 #: The least cross-validated R^2 (mean over eps and w_f) of a network ``drillcosim train-ml`` writes without
 #: ``--force``: below it the network explains less than half the variance of what it estimates across its own
 #: training runs (too few runs, or a grid that does not fit them; docs/decisions.md, "A poor network is not written").
@@ -172,9 +175,11 @@ def check_ranges(scenario: Scenario, ranges: TrainingRanges) -> None:
     well = scenario.with_overrides({FRICTION: wf}).well
     v_s = well.steady_velocity(level, eps)
     if v_s <= 0.0:
-        raise ValueError(f"friction_weight range up to {wf:g} N with intrinsic_energy up to {eps:g} Pa: the bit "
-                         f"does not drill (steady velocity {v_s:.3g} m/s at top force {level:g} N); allowed ranges "
-                         "whose corner drills (v_s > 0): lower the highest w_f or eps")
+        raise ValueError(
+            f"friction_weight range up to {wf:g} N with intrinsic_energy up to {eps:g} Pa: the bit "
+            f"does not drill (steady velocity {v_s:.3g} m/s at top force {level:g} N); allowed ranges "
+            "whose corner drills (v_s > 0): lower the highest w_f or eps"
+        )
 
 
 def measured_torque(result: SimulationResult) -> np.ndarray:
@@ -199,12 +204,19 @@ def drive_feature_row(result: SimulationResult) -> dict[str, float]:
     other features are never resumed into these."""
     dt = record_step(result.signals["t"])
     torsion = result.scenario.torsion
-    measured = spectral_features(result.measured["top_force"], result.measured["top_velocity"], dt,
-                                 measured_torque(result) if torsion else None)
-    noise_free = spectral_features(result.sampled["top_force"], result.sampled["top_velocity"], dt,
-                                   result.signals["top_torque"] if torsion else None)
-    return {**dict(zip(TORSION_FEATURE_NAMES, map(float, measured), strict=False)),
-            **dict(zip(NOISE_FREE, map(float, noise_free), strict=False))}
+    measured = spectral_features(
+        result.measured["top_force"], result.measured["top_velocity"], dt, measured_torque(result) if torsion else None
+    )
+    noise_free = spectral_features(
+        result.sampled["top_force"],
+        result.sampled["top_velocity"],
+        dt,
+        result.signals["top_torque"] if torsion else None,
+    )
+    return {
+        **dict(zip(TORSION_FEATURE_NAMES, map(float, measured), strict=False)),
+        **dict(zip(NOISE_FREE, map(float, noise_free), strict=False)),
+    }
 
 
 drive_feature_row.version = FEATURES_VERSION
@@ -212,12 +224,22 @@ drive_feature_row.version = FEATURES_VERSION
 
 def uncertain_values(well: Well) -> dict[str, float]:
     """The scenario paths of the well's :data:`UNCERTAIN` values and their values (inclinations in degrees)."""
-    values = {"string.mud_density": well.mud_density, "bha.mass": well.bha.mass, "bit.radius": well.bit.radius,
-              "bit.zeta": well.bit.zeta, "bit.omega": well.bit.omega}
+    values = {
+        "string.mud_density": well.mud_density,
+        "bha.mass": well.bha.mass,
+        "bit.radius": well.bit.radius,
+        "bit.zeta": well.bit.zeta,
+        "bit.omega": well.bit.omega,
+    }
     for i, section in enumerate(well.sections, start=1):
         values.update({f"string.sections.{i}.{name}": getattr(section, name) for name in UNCERTAIN_SECTION})
-    values.update({f"survey.inclination_deg.{i}": math.degrees(theta)
-                   for i, theta in enumerate(well.survey.inclination, start=1) if theta > 0.0})
+    values.update(
+        {
+            f"survey.inclination_deg.{i}": math.degrees(theta)
+            for i, theta in enumerate(well.survey.inclination, start=1)
+            if theta > 0.0
+        }
+    )
     return {path: value for path, value in values.items() if value > 0.0}
 
 
@@ -226,8 +248,10 @@ def drilling_load_held(base: Scenario, values: dict[str, float]) -> dict[str, ob
     (:meth:`estimators.well.Survey.ending_at`) and the top force's ``input.mean`` that keeps the mean load on
     the bit, w0 + W_g(L) + W_bha (N), the base scenario's."""
     if "mean" not in base.data["input"]:
-        raise ValueError(f"[input] kind = {base.data['input']['kind']!r}: a drawn well needs an input with a mean "
-                         "(its level follows the drawn weight)")
+        raise ValueError(
+            f"[input] kind = {base.data['input']['kind']!r}: a drawn well needs an input with a mean "
+            "(its level follows the drawn weight)"
+        )
     document = apply_overrides(base.data, values)
     length = sum(section["length"] for section in document["string"]["sections"])
     survey = Survey.from_degrees(document["survey"]["md"], document["survey"]["inclination_deg"]).ending_at(length)
@@ -247,15 +271,18 @@ def training_base(scenario: Scenario) -> tuple[Scenario, tuple[str, ...]]:
     left_out = []
     changes = document.get("rock", {}).pop("changes", None)
     if changes:
-        left_out.append(f"[[rock.changes]] ({len(changes)}, the first at {changes[0].get('time')!r} s): each run "
-                        "is labelled with the eps it draws, so it drills that one rock throughout")
+        left_out.append(
+            f"[[rock.changes]] ({len(changes)}, the first at {changes[0].get('time')!r} s): each run "
+            "is labelled with the eps it draws, so it drills that one rock throughout"
+        )
     if document.pop("estimators", None):
         left_out.append("[estimators]: the network learns from the measured top signals, no estimator's figures")
     return parse_scenario(document, scenario.source, scenario.base_dir), tuple(left_out)
 
 
-def training_sweep(scenario: Scenario, n_runs: int, seed: int = 0, ranges: TrainingRanges | None = None,
-                   well_uncertainty: float = 0.0) -> Sweep:
+def training_sweep(
+    scenario: Scenario, n_runs: int, seed: int = 0, ranges: TrainingRanges | None = None, well_uncertainty: float = 0.0
+) -> Sweep:
     """The training sweep of ``scenario``: ``n_runs`` Latin-hypercube runs over eps (log-uniform), w_f and the
     sensors' seed, features by :func:`drive_feature_row`; with ``well_uncertainty`` d > 0 the well's
     :data:`UNCERTAIN` values too, uniform in [1 - d, 1 + d] times the scenario's, drilling as the scenario
@@ -267,22 +294,41 @@ def training_sweep(scenario: Scenario, n_runs: int, seed: int = 0, ranges: Train
         raise ValueError(f"well_uncertainty = {well_uncertainty!r}: allowed 0 <= d < 1 (a relative half-width)")
     ranges = ranges or default_ranges(scenario)
     check_ranges(scenario, ranges)
-    parameters = [Parameter(EPS, low=ranges.intrinsic_energy[0], high=ranges.intrinsic_energy[1], scale="log"),
-                  Parameter(FRICTION, low=ranges.friction_weight[0], high=ranges.friction_weight[1]),
-                  Parameter(SEED, low=0.0, high=float(MAX_SEED), integer=True)]
+    parameters = [
+        Parameter(EPS, low=ranges.intrinsic_energy[0], high=ranges.intrinsic_energy[1], scale="log"),
+        Parameter(FRICTION, low=ranges.friction_weight[0], high=ranges.friction_weight[1]),
+        Parameter(SEED, low=0.0, high=float(MAX_SEED), integer=True),
+    ]
     neutral = training_base(scenario)[0].with_overrides({EPS: 1.0, FRICTION: 0.0, SEED: 0})
     derived = ""
     if well_uncertainty > 0.0:
-        parameters += [Parameter(path, low=value * (1.0 - well_uncertainty), high=value * (1.0 + well_uncertainty))
-                       for path, value in uncertain_values(scenario.well).items()]
+        parameters += [
+            Parameter(path, low=value * (1.0 - well_uncertainty), high=value * (1.0 + well_uncertainty))
+            for path, value in uncertain_values(scenario.well).items()
+        ]
         derived = f"{__name__}:drilling_load_held"
-    return Sweep(neutral, parameters, "lhs", samples=n_runs, seed=seed, row_function=f"{__name__}:drive_feature_row",
-                 derived=derived)
+    return Sweep(
+        neutral,
+        parameters,
+        "lhs",
+        samples=n_runs,
+        seed=seed,
+        row_function=f"{__name__}:drive_feature_row",
+        derived=derived,
+    )
 
 
-def training_set(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0,
-                 ranges: TrainingRanges | None = None, executor: Executor | None = None, overwrite: bool = False,
-                 progress: bool = False, well_uncertainty: float = 0.0) -> TrainingSet:
+def training_set(
+    scenario: Scenario,
+    n_runs: int,
+    out_dir: str | Path,
+    seed: int = 0,
+    ranges: TrainingRanges | None = None,
+    executor: Executor | None = None,
+    overwrite: bool = False,
+    progress: bool = False,
+    well_uncertainty: float = 0.0,
+) -> TrainingSet:
     """Run (or resume) the training sweep of ``scenario`` in ``out_dir`` (a sweep directory).
 
     executor: where the runs go (default: a local pool; on Dask the workers must see
@@ -309,20 +355,44 @@ def read_training_set(sweep_dir: str | Path, wall_time: float = float("nan")) ->
         return np.column_stack([np.asarray(table[n], dtype=float)[drilling] for n in names])
 
     names = TORSION_FEATURE_NAMES if TORSION_FEATURE_NAMES[-1] in table else FEATURE_NAMES
-    return TrainingSet(columns(names), columns(NOISE_FREE[:len(names)]), columns((EPS, FRICTION)), int(ok.size),
-                       int((~ok).sum()), int((ok & ~drilling).sum()), wall_time)
+    return TrainingSet(
+        columns(names),
+        columns(NOISE_FREE[: len(names)]),
+        columns((EPS, FRICTION)),
+        int(ok.size),
+        int((~ok).sum()),
+        int((ok & ~drilling).sum()),
+        wall_time,
+    )
 
 
-def fit_model(scenario: Scenario, data: TrainingSet, noise_free: bool = False, param_grid: dict | None = None,
-              cv: int = 5, random_state: int = 0, provenance: dict | None = None,
-              n_jobs: int | None = None) -> SpectralModel:
+def fit_model(
+    scenario: Scenario,
+    data: TrainingSet,
+    noise_free: bool = False,
+    param_grid: dict | None = None,
+    cv: int = 5,
+    random_state: int = 0,
+    provenance: dict | None = None,
+    n_jobs: int | None = None,
+) -> SpectralModel:
     """The network of ``scenario``'s well fitted on the noisy (default) or the noise-free features of ``data``,
     with the torque's if ``data`` has them (a torsional model: :meth:`TrainingSet.axial` for one without)."""
     if data.targets.shape[0] < 2 * cv:
-        raise ValueError(f"training set: {data.targets.shape[0]} usable runs of {data.runs} ({data.failed} failed, "
-                         f"{data.lifting_off} lifting off): allowed >= {2 * cv} (2 per CV fold)")
-    model = SpectralModel(scenario.well, scenario.duration, param_grid=param_grid, torque=data.torque, cv=cv,
-                          random_state=random_state, provenance=provenance, n_jobs=n_jobs)
+        raise ValueError(
+            f"training set: {data.targets.shape[0]} usable runs of {data.runs} ({data.failed} failed, "
+            f"{data.lifting_off} lifting off): allowed >= {2 * cv} (2 per CV fold)"
+        )
+    model = SpectralModel(
+        scenario.well,
+        scenario.duration,
+        param_grid=param_grid,
+        torque=data.torque,
+        cv=cv,
+        random_state=random_state,
+        provenance=provenance,
+        n_jobs=n_jobs,
+    )
     start_fit_workers(n_jobs)
     return model.fit(data.noise_free_features if noise_free else data.features, data.targets)
 
@@ -349,8 +419,9 @@ def check_runs(n_runs: int, cv: int, names: tuple[str, str] = ("n_runs", "cv")) 
     if cv < 2:
         raise ValueError(f"{names[1]} = {cv}: allowed >= 2 (cross-validation folds)")
     if n_runs < 2 * cv:
-        raise ValueError(f"{names[0]} = {n_runs}: allowed >= {2 * cv} (2 runs per cross-validation fold, "
-                         f"{names[1]} = {cv})")
+        raise ValueError(
+            f"{names[0]} = {n_runs}: allowed >= {2 * cv} (2 runs per cross-validation fold, {names[1]} = {cv})"
+        )
 
 
 def grid_for(name: str, torque: bool) -> dict | None:
@@ -362,10 +433,21 @@ def grid_for(name: str, torque: bool) -> dict | None:
     return None if grid is None else {**grid, _FEATURES: feature_sets(torque)}
 
 
-def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, ranges: TrainingRanges | None = None,
-          executor: Executor | None = None, noise_free: bool = False, grid: str = "standard", cv: int = 5,
-          overwrite: bool = False, progress: bool = False, well_uncertainty: float = 0.0,
-          on_training_set: Callable[[TrainingSet], None] | None = None) -> SpectralModel:
+def train(
+    scenario: Scenario,
+    n_runs: int,
+    out_dir: str | Path,
+    seed: int = 0,
+    ranges: TrainingRanges | None = None,
+    executor: Executor | None = None,
+    noise_free: bool = False,
+    grid: str = "standard",
+    cv: int = 5,
+    overwrite: bool = False,
+    progress: bool = False,
+    well_uncertainty: float = 0.0,
+    on_training_set: Callable[[TrainingSet], None] | None = None,
+) -> SpectralModel:
     """Training sweep in ``out_dir`` (:func:`training_set`) then the network (``grid``: a :data:`GRIDS` name,
     ``cv`` folds; ``on_training_set`` is called with the training set before the fit); the model's provenance
     says how it was made. ValueError before any run if ``n_runs`` cannot fill the folds (:func:`check_runs`)."""
@@ -377,13 +459,21 @@ def train(scenario: Scenario, n_runs: int, out_dir: str | Path, seed: int = 0, r
     if on_training_set is not None:
         on_training_set(data)
     provenance = {
-        "scenario": scenario.source, "runs": data.runs, "runs_used": int(data.targets.shape[0]),
-        "runs_failed": data.failed, "runs_lifting_off": data.lifting_off, "seed": seed,
-        "ranges": asdict(ranges), "noise": "noise-free" if noise_free else "measured (scenario sensors)",
+        "scenario": scenario.source,
+        "runs": data.runs,
+        "runs_used": int(data.targets.shape[0]),
+        "runs_failed": data.failed,
+        "runs_lifting_off": data.lifting_off,
+        "seed": seed,
+        "ranges": asdict(ranges),
+        "noise": "noise-free" if noise_free else "measured (scenario sensors)",
         "sensors": {name: sensor.snr for name, sensor in scenario.sensors.items()},
-        "runs_resumed": data.resumed, "sweep_wall_time_s": data.wall_time,
+        "runs_resumed": data.resumed,
+        "sweep_wall_time_s": data.wall_time,
         "runs_per_minute": 60.0 * (data.runs - data.resumed) / max(data.wall_time, 1e-9),
-        "workers": executor.describe(), "grid": grid, "well_uncertainty": well_uncertainty,
+        "workers": executor.describe(),
+        "grid": grid,
+        "well_uncertainty": well_uncertainty,
         "left_out": list(training_base(scenario)[1]),
     }
     return fit_model(scenario, data, noise_free, param_grid, cv, provenance=provenance, n_jobs=executor.workers)
@@ -399,10 +489,20 @@ class Training:
     wall_time: float
 
 
-def train_file(scenario: Scenario, n_runs: int, output: str | Path, seed: int = 0,
-               ranges: TrainingRanges | None = None, executor: Executor | None = None, noise_free: bool = False,
-               grid: str = "standard", cv: int = 5, overwrite: bool = False, progress: bool = False,
-               on_note: Callable[[str], None] | None = None) -> Training:
+def train_file(
+    scenario: Scenario,
+    n_runs: int,
+    output: str | Path,
+    seed: int = 0,
+    ranges: TrainingRanges | None = None,
+    executor: Executor | None = None,
+    noise_free: bool = False,
+    grid: str = "standard",
+    cv: int = 5,
+    overwrite: bool = False,
+    progress: bool = False,
+    on_note: Callable[[str], None] | None = None,
+) -> Training:
     """``drillcosim train-ml``: the training sweep in ``output.training/`` (resumed if interrupted) and the
     network (:func:`train`) for the model file ``output`` (an existing one replaced only with ``overwrite``,
     checked with the runs and folds before the first run). ``on_note`` gets a line on what the training
@@ -423,10 +523,23 @@ def train_file(scenario: Scenario, n_runs: int, output: str | Path, seed: int = 
     note(f"{n_runs} runs of {scenario.source}, then the network ({grid} grid, {cv}-fold cross-validation)")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        model = train(scenario, n_runs, out.with_name(out.name + ".training"), seed, ranges, executor, noise_free,
-                      grid, cv, overwrite, progress=progress, on_training_set=lambda data: note(
-                          f"{data.runs} runs done in {data.wall_time:.1f} s; fitting the network on "
-                          f"{data.targets.shape[0]} of them"))
+        model = train(
+            scenario,
+            n_runs,
+            out.with_name(out.name + ".training"),
+            seed,
+            ranges,
+            executor,
+            noise_free,
+            grid,
+            cv,
+            overwrite,
+            progress=progress,
+            on_training_set=lambda data: note(
+                f"{data.runs} runs done in {data.wall_time:.1f} s; fitting the network on "
+                f"{data.targets.shape[0]} of them"
+            ),
+        )
     return Training(model, out, time.perf_counter() - began)
 
 
@@ -435,18 +548,31 @@ def save_training(training: Training, force: bool = False) -> list[str]:
     :data:`MIN_CV_R2`. A ValueError (nothing written) when the model's CV R^2 is below it, unless ``force``."""
     model, out = training.model, training.path
     if model.cv_score_ < MIN_CV_R2 and not force:
-        raise ValueError(f"{out}: not written: CV R^2 = {model.cv_score_:.4g} is below {MIN_CV_R2:g} (the network "
-                         "explains little of eps and w_f across its training runs): train on more runs (-n, the "
-                         "runs so far are reused) or another --grid, or write it anyway with --force")
-    warnings = [f"{out}: the CV R^2 of {target} is {score:.4g}, below {MIN_CV_R2:g}: its estimates are unreliable"
-                + (" (written anyway: --force)" if model.cv_score_ < MIN_CV_R2 else "")
-                for target, score in model.cv_target_scores_.items() if score < MIN_CV_R2]
+        raise ValueError(
+            f"{out}: not written: CV R^2 = {model.cv_score_:.4g} is below {MIN_CV_R2:g} (the network "
+            "explains little of eps and w_f across its training runs): train on more runs (-n, the "
+            "runs so far are reused) or another --grid, or write it anyway with --force"
+        )
+    warnings = [
+        f"{out}: the CV R^2 of {target} is {score:.4g}, below {MIN_CV_R2:g}: its estimates are unreliable"
+        + (" (written anyway: --force)" if model.cv_score_ < MIN_CV_R2 else "")
+        for target, score in model.cv_target_scores_.items()
+        if score < MIN_CV_R2
+    ]
     model.save(out)
     return warnings
 
 
-def cache_key(scenario: Scenario, n_runs: int, seed: int, ranges: TrainingRanges, noise_free: bool,
-              grid: str = "standard", fmu: str | Path | None = None, well_uncertainty: float = 0.0) -> str:
+def cache_key(
+    scenario: Scenario,
+    n_runs: int,
+    seed: int,
+    ranges: TrainingRanges,
+    noise_free: bool,
+    grid: str = "standard",
+    fmu: str | Path | None = None,
+    well_uncertainty: float = 0.0,
+) -> str:
     """Hash of what a trained model depends on: the training sweep's fingerprint (the scenario but the varied
     values, the plan, the FMU), the noise and the grid."""
     sweep = sweep_record(training_sweep(scenario, n_runs, seed, ranges, well_uncertainty), fmu or default_fmu())
@@ -454,9 +580,17 @@ def cache_key(scenario: Scenario, n_runs: int, seed: int, ranges: TrainingRanges
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def train_for_well(scenario: Scenario, n_runs: int, seed: int = 0, executor: Executor | None = None,
-                   ranges: TrainingRanges | None = None, noise_free: bool = False, grid: str = "standard",
-                   cache_dir: str | Path | None = None, well_uncertainty: float = 0.0) -> SpectralModel:
+def train_for_well(
+    scenario: Scenario,
+    n_runs: int,
+    seed: int = 0,
+    executor: Executor | None = None,
+    ranges: TrainingRanges | None = None,
+    noise_free: bool = False,
+    grid: str = "standard",
+    cache_dir: str | Path | None = None,
+    well_uncertainty: float = 0.0,
+) -> SpectralModel:
     """The model of ``scenario``'s well from the cache, trained (and stored) first if missing.
 
     cache_dir: default ``$DRILLCOSIM_CACHE/spectral-ml``; entry ``<key>/model-v<NETWORK_VERSION>.joblib``
@@ -469,7 +603,16 @@ def train_for_well(scenario: Scenario, n_runs: int, seed: int = 0, executor: Exe
     path = entry / f"model-v{NETWORK_VERSION}.joblib"
     if path.exists():
         return SpectralModel.load(path)
-    model = train(scenario, n_runs, entry / "training", seed, ranges, executor, noise_free, grid,
-                  well_uncertainty=well_uncertainty)
+    model = train(
+        scenario,
+        n_runs,
+        entry / "training",
+        seed,
+        ranges,
+        executor,
+        noise_free,
+        grid,
+        well_uncertainty=well_uncertainty,
+    )
     model.save(path)
     return model

@@ -161,9 +161,15 @@ class Sweep:
             raise TypeError(f"sweep: base = {self.base!r}: allowed a Scenario (e.g. load_scenario(path))")
         object.__setattr__(self, "parameters", tuple(self.parameters))
         object.__setattr__(self, "store", tuple(self.store))
-        document = {"base": "", "method": self.method, "seed": self.seed, "store": list(self.store),
-                    "row_function": self.row_function, "derived": self.derived,
-                    "parameters": [{"name": p.name} for p in self.parameters]}
+        document = {
+            "base": "",
+            "method": self.method,
+            "seed": self.seed,
+            "store": list(self.store),
+            "row_function": self.row_function,
+            "derived": self.derived,
+            "parameters": [{"name": p.name} for p in self.parameters],
+        }
         if self.samples is not None:
             document["samples"] = self.samples
         validate(document, SWEEP, "sweep:")
@@ -219,8 +225,9 @@ def _check_parameter(p: Parameter, method: str) -> None:
     if p.low is None or p.high is None:
         raise SchemaError(f"{where} missing key 'low' or 'high' (needed by method \"{method}\")")
     if not p.high > p.low or (p.scale == "log" and p.low <= 0.0):
-        raise SchemaError(f"{where} low = {p.low!r}, high = {p.high!r}: allowed low < high "
-                          "(and low > 0 for scale \"log\")")
+        raise SchemaError(
+            f'{where} low = {p.low!r}, high = {p.high!r}: allowed low < high (and low > 0 for scale "log")'
+        )
 
 
 def _check_rock_parameter(name: str, base: Scenario) -> None:
@@ -229,11 +236,13 @@ def _check_rock_parameter(name: str, base: Scenario) -> None:
         return
     first = base.rock_changes[0]
     rock = first.name or f"eps = {first.intrinsic_energy:g} Pa"
-    raise SchemaError(f"sweep: parameter {name!r} varies the rock the runs start in, but the base scenario changes it "
-                      f"([[rock.changes]]: {len(base.rock_changes)}, the first at {first.time:g} s to {rock}), so "
-                      "every run would end in the same rock: leave them out of the base (in a sweep file "
-                      "set = {\"rock.changes\" = []}, in Python base.with_overrides({\"rock.changes\": []})) or vary "
-                      "rock.changes.N values")
+    raise SchemaError(
+        f"sweep: parameter {name!r} varies the rock the runs start in, but the base scenario changes it "
+        f"([[rock.changes]]: {len(base.rock_changes)}, the first at {first.time:g} s to {rock}), so "
+        "every run would end in the same rock: leave them out of the base (in a sweep file "
+        'set = {"rock.changes" = []}, in Python base.with_overrides({"rock.changes": []})) or vary '
+        "rock.changes.N values"
+    )
 
 
 def load_sweep(path: str | Path) -> Sweep:
@@ -273,15 +282,25 @@ def fmu_guid(fmu: str | Path) -> str:
 def sweep_record(sweep: Sweep, fmu: str | Path) -> dict:
     """What determines the sweep's runs (the base scenario's document, the plan, the stored signals, the
     row function, the FMU's GUID), its ``fingerprint`` (SHA-256 of them) and, for the reader, how it was made."""
-    determining = {"base": sweep.base.data, "plan": sweep.plan(), "store": list(sweep.store),
-                   "row_function": sweep.row_function, "fmu_guid": fmu_guid(fmu)}
+    determining = {
+        "base": sweep.base.data,
+        "plan": sweep.plan(),
+        "store": list(sweep.store),
+        "row_function": sweep.row_function,
+        "fmu_guid": fmu_guid(fmu),
+    }
     version = getattr(_row_function(sweep.row_function), "version", None) if sweep.row_function else None
     if version is not None:
         determining["row_function_version"] = version
     fingerprint = hashlib.sha256(canonical_json(determining).encode()).hexdigest()
-    made = {"source": sweep.base.source, "method": sweep.method, "samples": sweep.samples, "seed": sweep.seed,
-            "derived": sweep.derived,
-            "parameters": [{k: v for k, v in p.__dict__.items() if v is not None} for p in sweep.parameters]}
+    made = {
+        "source": sweep.base.source,
+        "method": sweep.method,
+        "samples": sweep.samples,
+        "seed": sweep.seed,
+        "derived": sweep.derived,
+        "parameters": [{k: v for k, v in p.__dict__.items() if v is not None} for p in sweep.parameters],
+    }
     return {"fingerprint": fingerprint, **made, **determining}
 
 
@@ -311,7 +330,7 @@ def _named_function(name: str, key: str) -> Callable:
     try:
         return getattr(importlib.import_module(module), function)
     except (ImportError, AttributeError):
-        raise SchemaError(f"{key} = {name!r}: no such function (allowed \"module:function\")") from None
+        raise SchemaError(f'{key} = {name!r}: no such function (allowed "module:function")') from None
 
 
 @lru_cache(maxsize=8)
@@ -360,10 +379,17 @@ def _finished_runs(out: Path) -> set[int]:
 def _differences(old: object, new: object, path: str = "") -> list[str]:
     """Dotted paths (list elements numbered from 1, as overrides) where two documents differ, with the values."""
     if isinstance(old, dict) and isinstance(new, dict):
-        return [d for key in dict.fromkeys([*old, *new])
-                for d in _differences(old.get(key), new.get(key), f"{path}.{key}" if path else key)]
-    if (isinstance(old, list) and isinstance(new, list) and len(old) == len(new)
-            and all(isinstance(x, dict) for x in old + new)):
+        return [
+            d
+            for key in dict.fromkeys([*old, *new])
+            for d in _differences(old.get(key), new.get(key), f"{path}.{key}" if path else key)
+        ]
+    if (
+        isinstance(old, list)
+        and isinstance(new, list)
+        and len(old) == len(new)
+        and all(isinstance(x, dict) for x in old + new)
+    ):
         return [d for i, (a, b) in enumerate(zip(old, new), start=1) for d in _differences(a, b, f"{path}.{i}")]
     return [] if old == new else [f"{path} {old!r} -> {new!r}"]
 
@@ -402,11 +428,16 @@ def _prepare(out: Path, record: dict, resume: bool, overwrite: bool) -> set[int]
         if not (same and resume):
             if not overwrite:
                 if same:
-                    raise OutputError(f"{out}: holds this sweep ({len(_finished_runs(out))} of {len(record['plan'])} "
-                                      "runs done); use --resume to continue it, --overwrite to start again, or "
-                                      "another directory")
-                what = (f"another sweep ({_changes(previous, record)})" if previous is not None
-                        else f"earlier results without a readable sweep.json ({', '.join(earlier)})")
+                    raise OutputError(
+                        f"{out}: holds this sweep ({len(_finished_runs(out))} of {len(record['plan'])} "
+                        "runs done); use --resume to continue it, --overwrite to start again, or "
+                        "another directory"
+                    )
+                what = (
+                    f"another sweep ({_changes(previous, record)})"
+                    if previous is not None
+                    else f"earlier results without a readable sweep.json ({', '.join(earlier)})"
+                )
                 raise OutputError(f"{out}: holds {what}; use another directory, or --overwrite to replace it")
             shutil.rmtree(out / "runs", ignore_errors=True)
             for name in ("results.parquet", "sweep.json"):
@@ -445,9 +476,16 @@ def sweep_status(path: str | Path) -> SweepStatus:
     return SweepStatus(len(status), status.count("error"), status.count("lift_off"))
 
 
-def run_sweep(sweep: Sweep, out_dir: str | Path, executor: Executor | None = None, resume: bool = False,
-              overwrite: bool = False, progress: bool = False, fmu: str | Path | None = None,
-              on_row: Callable[[dict], None] | None = None) -> Path:
+def run_sweep(
+    sweep: Sweep,
+    out_dir: str | Path,
+    executor: Executor | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    progress: bool = False,
+    fmu: str | Path | None = None,
+    on_row: Callable[[dict], None] | None = None,
+) -> Path:
     """Run a sweep; returns the path of ``results.parquet``.
 
     executor: where the runs go (default: a local pool, one process per CPU);
@@ -462,8 +500,11 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, executor: Executor | None = Non
     out = Path(out_dir)
     done = _prepare(out, record, resume, overwrite)
     base, base_dir = canonical_json(sweep.base.document), sweep.base.base_dir
-    tasks = [RunTask(i, base, sweep.base.source, o, str(fmu_path), sweep.store, sweep.row_function, str(base_dir))
-             for i, o in enumerate(record["plan"]) if i not in done]
+    tasks = [
+        RunTask(i, base, sweep.base.source, o, str(fmu_path), sweep.store, sweep.row_function, str(base_dir))
+        for i, o in enumerate(record["plan"])
+        if i not in done
+    ]
     executor = executor or Executor()
     with executor:
         for row in executor.map(run_task, tasks, progress=progress, unit="run", initial=len(done)):

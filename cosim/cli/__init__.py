@@ -21,12 +21,19 @@ from typing import NoReturn
 
 from cosim.cli.registry import COMMANDS, PROG
 
-DESCRIPTION = ("Drill-string co-simulation: a drill-string FMU, a co-simulation master and the estimators of "
-               "Auriol, Kazemi, Niculescu (MSSP 2021). Start with 'drillcosim run'. The model, the scenario and "
-               "file formats and the studies are described in the docs/ folder of the repository.")
+DESCRIPTION = (
+    "Drill-string co-simulation: a drill-string FMU, a co-simulation master and the estimators of "
+    "Auriol, Kazemi, Niculescu (MSSP 2021). Start with 'drillcosim run'. The model, the scenario and "
+    "file formats and the studies are described in the docs/ folder of the repository."
+)
 #: The modules whose import registers the commands (:mod:`cosim.cli.registry`), in ``--help``'s order.
-COMMAND_MODULES = ("cosim.cli.run_commands", "cosim.cli.analysis_commands", "cosim.cli.estimate_commands",
-                   "cosim.cli.ml_commands", "cosim.cli.study_commands")
+COMMAND_MODULES = (
+    "cosim.cli.run_commands",
+    "cosim.cli.analysis_commands",
+    "cosim.cli.estimate_commands",
+    "cosim.cli.ml_commands",
+    "cosim.cli.study_commands",
+)
 
 #: The option that shows an error's traceback; taken anywhere before a ``--``.
 TRACEBACK = "--traceback"
@@ -49,8 +56,11 @@ def parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:
     chosen = next((w for w in words if w in top), None)
     p = _Parser(prog=PROG, description=DESCRIPTION)
     p.add_argument("--version", action="version", version=f"{PROG} {importlib.metadata.version(PROG)}")
-    p.add_argument(TRACEBACK, action="store_true",
-                   help="show the traceback of an error (anywhere on the command line: drillcosim run --traceback)")
+    p.add_argument(
+        TRACEBACK,
+        action="store_true",
+        help="show the traceback of an error (anywhere on the command line: drillcosim run --traceback)",
+    )
     COMMANDS.add_parsers(p, configured=(chosen,))
     return p
 

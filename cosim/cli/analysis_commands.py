@@ -14,13 +14,25 @@ from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 
 def _reconstruct_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML) giving the well, or 'default'")
-    p.add_argument("measurements", help="measurement file (CSV): t,top_force,top_velocity[,top_torque,"
-                   "top_angular_velocity][,bit_force,bit_velocity][,bit_torque,bit_angular_velocity]")
-    p.add_argument("-o", "--output", required=True,
-                   help="bit estimates to write (CSV: t,bit_force,bit_velocity[,bit_torque,bit_angular_velocity,"
-                   "stick_slip_severity],valid)")
-    p.add_argument("--severity-window", type=positive_seconds, default=DEFAULT_SEVERITY_WINDOW, metavar="S",
-                   help="window of the stick-slip severity, s (default: %(default)g)")
+    p.add_argument(
+        "measurements",
+        help="measurement file (CSV): t,top_force,top_velocity[,top_torque,"
+        "top_angular_velocity][,bit_force,bit_velocity][,bit_torque,bit_angular_velocity]",
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="bit estimates to write (CSV: t,bit_force,bit_velocity[,bit_torque,bit_angular_velocity,"
+        "stick_slip_severity],valid)",
+    )
+    p.add_argument(
+        "--severity-window",
+        type=positive_seconds,
+        default=DEFAULT_SEVERITY_WINDOW,
+        metavar="S",
+        help="window of the stick-slip severity, s (default: %(default)g)",
+    )
     add_overwrite_argument(p, "an existing output file")
     add_reconstruction_arguments(p)
     add_calibration_arguments(p)
@@ -36,10 +48,14 @@ def positive_seconds(text: str) -> float:
     return value
 
 
-@command("reconstruct", "bit force and velocity (and, with the top torque and angular velocity, bit torque and "
-         "angular velocity) from the top measurements (valid window only); the side friction's valid mask; "
-         "prints Q and Q_ac on the valid samples when the file has the true bit signals; --calibrate fits the well "
-         "first", _reconstruct_args)
+@command(
+    "reconstruct",
+    "bit force and velocity (and, with the top torque and angular velocity, bit torque and "
+    "angular velocity) from the top measurements (valid window only); the side friction's valid mask; "
+    "prints Q and Q_ac on the valid samples when the file has the true bit signals; --calibrate fits the well "
+    "first",
+    _reconstruct_args,
+)
 def reconstruct(args: argparse.Namespace) -> int:
     # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy and
     # the estimators (the CLI's start-up budget, benchmarks/bench_cli.py)
@@ -48,8 +64,16 @@ def reconstruct(args: argparse.Namespace) -> int:
 
     calibration, record = calibration_from_args(args)
     well = load_well(args.scenario)
-    result = reconstruct_file(args.scenario, args.measurements, args.output, reconstruction_options(args, well),
-                              calibration, record, args.severity_window, args.overwrite)
+    result = reconstruct_file(
+        args.scenario,
+        args.measurements,
+        args.output,
+        reconstruction_options(args, well),
+        calibration,
+        record,
+        args.severity_window,
+        args.overwrite,
+    )
     if result.calibrator is not None:
         from estimators.calibration.report import report_lines
 
@@ -64,17 +88,21 @@ def _result_lines(result) -> list[str]:
     """What ``reconstruct`` prints of a :class:`~cosim.run.analysis.ReconstructionResult`: the file and its
     samples, the valid share, the stick-slip severity, Q and Q_ac per bit signal."""
     estimate, figures = result.estimate, result.figures
-    lines = [f"{result.path}: {estimate.t.size} samples, t = {estimate.t[0]:g} to {estimate.t[-1]:g} s; "
-             f"{describe(result.options)}{'; with torsion' if result.torsion else ''}",
-             f"valid: {estimate.valid_fraction:.1%} of the samples"
-             + ("" if estimate.valid is not None else " (no side friction)")]
+    lines = [
+        f"{result.path}: {estimate.t.size} samples, t = {estimate.t[0]:g} to {estimate.t[-1]:g} s; "
+        f"{describe(result.options)}{'; with torsion' if result.torsion else ''}",
+        f"valid: {estimate.valid_fraction:.1%} of the samples"
+        + ("" if estimate.valid is not None else " (no side friction)"),
+    ]
     if "stick_slip_severity" in figures:
         lines.append(_severity_text(figures, result.severity_window))
     for signal in ("force", "velocity", "torque", "angular_velocity"):
         if f"bit_{signal}_q" in figures:
-            lines.append(f"bit_{signal}: Q = {figures[f'bit_{signal}_q'][0]:.1f} dB, Q_ac = "
-                         f"{figures[f'bit_{signal}_q_ac'][0]:.1f} dB"
-                         f"{' (valid samples)' if estimate.valid is not None else ''}")
+            lines.append(
+                f"bit_{signal}: Q = {figures[f'bit_{signal}_q'][0]:.1f} dB, Q_ac = "
+                f"{figures[f'bit_{signal}_q_ac'][0]:.1f} dB"
+                f"{' (valid samples)' if estimate.valid is not None else ''}"
+            )
     return lines
 
 
@@ -85,8 +113,11 @@ def _severity_text(figures, window: float) -> str:
     if every is None:
         return f"stick-slip severity ({window:g} s window): none (the record is shorter than the window)"
     text = f"stick-slip severity ({window:g} s window): max {every:.3f}"
-    text += (f", over wholly valid windows {trusted:.3f}" if trusted is not None
-             else ", no wholly valid window (the string does not slide throughout: not trusted)")
+    text += (
+        f", over wholly valid windows {trusted:.3f}"
+        if trusted is not None
+        else ", no wholly valid window (the string does not slide throughout: not trusted)"
+    )
     if "stick_slip_severity_true" in figures:
         text += f"; true {figures['stick_slip_severity_true'][0]:.3f}"
     return text

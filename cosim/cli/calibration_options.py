@@ -20,28 +20,54 @@ def _fraction(text: str) -> float:
     except ValueError:
         value = -1.0
     if not 0.0 < value <= 1.0:
-        raise argparse.ArgumentTypeError(f"--calibration-uncertainty {text}: allowed a relative standard deviation "
-                                         "in (0, 1]")
+        raise argparse.ArgumentTypeError(
+            f"--calibration-uncertainty {text}: allowed a relative standard deviation in (0, 1]"
+        )
     return value
 
 
 def add_calibration_arguments(p: argparse.ArgumentParser) -> None:
     """Add --calibrate, --calibration-uncertainty, --calibration-period and --calibration-band."""
-    p.add_argument("--calibrate", nargs="?", const="", default=None, metavar="RECORD",
-                   help="calibrate the well first on a record under a periodic drive (e.g. [input] kind = \"prbs\"): "
-                        "RECORD, a measurement file, or the measurements themselves; prints the calibrated values")
-    p.add_argument("--calibration-uncertainty", type=_fraction, default=0.05, metavar="U",
-                   help="relative standard deviation of the scenario's L, E, rho, A, k, Mb (default: 0.05)")
-    p.add_argument("--calibration-period", type=float, default=None, metavar="S",
-                   help="the drive's period, s (default: found from the top force)")
-    p.add_argument("--calibration-band", type=float, nargs=2, default=(0.2, 20.0), metavar=("LOW", "HIGH"),
-                   help="frequencies fitted, Hz (default: 0.2 20)")
+    p.add_argument(
+        "--calibrate",
+        nargs="?",
+        const="",
+        default=None,
+        metavar="RECORD",
+        help='calibrate the well first on a record under a periodic drive (e.g. [input] kind = "prbs"): '
+        "RECORD, a measurement file, or the measurements themselves; prints the calibrated values",
+    )
+    p.add_argument(
+        "--calibration-uncertainty",
+        type=_fraction,
+        default=0.05,
+        metavar="U",
+        help="relative standard deviation of the scenario's L, E, rho, A, k, Mb (default: 0.05)",
+    )
+    p.add_argument(
+        "--calibration-period",
+        type=float,
+        default=None,
+        metavar="S",
+        help="the drive's period, s (default: found from the top force)",
+    )
+    p.add_argument(
+        "--calibration-band",
+        type=float,
+        nargs=2,
+        default=(0.2, 20.0),
+        metavar=("LOW", "HIGH"),
+        help="frequencies fitted, Hz (default: 0.2 20)",
+    )
 
 
 def calibration_options(args: argparse.Namespace) -> dict[str, object]:
     """Keyword arguments of :class:`estimators.calibration.WellCalibrator` from the parsed options."""
-    return {"uncertainty": args.calibration_uncertainty, "period": args.calibration_period,
-            "band": tuple(args.calibration_band)}
+    return {
+        "uncertainty": args.calibration_uncertainty,
+        "period": args.calibration_period,
+        "band": tuple(args.calibration_band),
+    }
 
 
 def calibration_from_args(args: argparse.Namespace) -> tuple[dict[str, object] | None, str | None]:

@@ -17,11 +17,26 @@ def print_estimate(result: dict[str, object], as_json: bool) -> None:
         return
     result = dict(result)
     warnings = result.pop("warnings", [])
-    units = {"intrinsic_energy_mpa": "MPa", "friction_weight": "N", "vp": "m/s", "vs": "m/s", "vp_init": "m/s",
-             "wall_time_s": "s", "reconstruction_time_s": "s", "viscous_coefficient": "N.m.s/rad",
-             "torque_offset": "N.m", "contact_integral": "N.m", "bit_force": "N", "residual_rms": "N.m"}
-    print(", ".join(f"{key.removesuffix('_mpa').removesuffix('_s')} = {value:.6g} {units.get(key, '')}".rstrip()
-                    for key, value in result.items()))
+    units = {
+        "intrinsic_energy_mpa": "MPa",
+        "friction_weight": "N",
+        "vp": "m/s",
+        "vs": "m/s",
+        "vp_init": "m/s",
+        "wall_time_s": "s",
+        "reconstruction_time_s": "s",
+        "viscous_coefficient": "N.m.s/rad",
+        "torque_offset": "N.m",
+        "contact_integral": "N.m",
+        "bit_force": "N",
+        "residual_rms": "N.m",
+    }
+    print(
+        ", ".join(
+            f"{key.removesuffix('_mpa').removesuffix('_s')} = {value:.6g} {units.get(key, '')}".rstrip()
+            for key, value in result.items()
+        )
+    )
     print_warnings(warnings)
 
 

@@ -17,10 +17,15 @@ if TYPE_CHECKING:
 
 def add_execution_arguments(p: argparse.ArgumentParser) -> None:
     """Add --workers and --scheduler."""
-    p.add_argument("--workers", type=int, default=None,
-                   help="local worker processes (default: CPU count; 1 = in this process)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="dask.distributed scheduler address, e.g. tcp://host:8786 (instead of --workers)")
+    p.add_argument(
+        "--workers", type=int, default=None, help="local worker processes (default: CPU count; 1 = in this process)"
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="ADDRESS",
+        help="dask.distributed scheduler address, e.g. tcp://host:8786 (instead of --workers)",
+    )
 
 
 def add_overwrite_argument(p: argparse.ArgumentParser, what: str) -> None:
@@ -32,8 +37,10 @@ def executor_from_args(args: argparse.Namespace) -> Executor:
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers = {args.workers}: allowed >= 1")
     if args.workers is not None and args.scheduler:
-        raise ValueError(f"--workers {args.workers} with --scheduler {args.scheduler}: allowed one of them "
-                         "(a Dask cluster has its own workers)")
+        raise ValueError(
+            f"--workers {args.workers} with --scheduler {args.scheduler}: allowed one of them "
+            "(a Dask cluster has its own workers)"
+        )
     from cosim.batch.executor import Executor  # here: the executor's import is not --help's
 
     return Executor(args.workers, args.scheduler)

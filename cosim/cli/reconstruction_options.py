@@ -60,16 +60,33 @@ def _kernel_cells(text: str) -> int:
 def add_reconstruction_arguments(p: argparse.ArgumentParser, smoother: str = "wiener") -> None:
     """Add --method, --kernel-cells, --cutoff and --smoother to a subcommand; ``smoother`` ("wiener" or
     "none") is its default without a cut-off."""
-    p.add_argument("--method", choices=METHODS, default=None,
-                   help="reconstruction (default: backstepping; characteristics for a well with side friction, the "
-                   "method that carries it)")
-    p.add_argument("--kernel-cells", type=_kernel_cells, default=500,
-                   help="cells of the backstepping kernel grid over the string (default: 500); not the FMU's grid")
-    p.add_argument("--cutoff", type=_cutoff, default=0.0, metavar="HZ",
-                   help="Butterworth low-pass of the top signals, Hz, or 'auto' (1/travel time); 0 = off (default)")
-    p.add_argument("--smoother", choices=SMOOTHERS, default=None,
-                   help=f"Wiener smoother of the bit estimates (default: {smoother}"
-                   + (", none when --cutoff is given)" if smoother != "none" else ")"))
+    p.add_argument(
+        "--method",
+        choices=METHODS,
+        default=None,
+        help="reconstruction (default: backstepping; characteristics for a well with side friction, the "
+        "method that carries it)",
+    )
+    p.add_argument(
+        "--kernel-cells",
+        type=_kernel_cells,
+        default=500,
+        help="cells of the backstepping kernel grid over the string (default: 500); not the FMU's grid",
+    )
+    p.add_argument(
+        "--cutoff",
+        type=_cutoff,
+        default=0.0,
+        metavar="HZ",
+        help="Butterworth low-pass of the top signals, Hz, or 'auto' (1/travel time); 0 = off (default)",
+    )
+    p.add_argument(
+        "--smoother",
+        choices=SMOOTHERS,
+        default=None,
+        help=f"Wiener smoother of the bit estimates (default: {smoother}"
+        + (", none when --cutoff is given)" if smoother != "none" else ")"),
+    )
     p.set_defaults(default_smoother=smoother)
 
 
@@ -81,8 +98,12 @@ def reconstruction_options(args: argparse.Namespace, well: Well | None = None) -
         raise ValueError(f"--cutoff {args.cutoff} with --smoother wiener: allowed one of them")
     smoother = args.smoother or (args.default_smoother if cutoff is None else "none")
     method = args.method or default_method(well is not None and well.friction.static > 0.0)
-    return {"method": method, "kernel_cells": args.kernel_cells, "cutoff": cutoff,
-            "smoother": None if smoother == "none" else smoother}
+    return {
+        "method": method,
+        "kernel_cells": args.kernel_cells,
+        "cutoff": cutoff,
+        "smoother": None if smoother == "none" else smoother,
+    }
 
 
 def describe(options: dict[str, object]) -> str:

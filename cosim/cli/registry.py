@@ -75,8 +75,13 @@ class Registry:
     def __contains__(self, name: object) -> bool:
         return name in self._commands
 
-    def add_parsers(self, parser: argparse.ArgumentParser, configured: Collection[str] | None = None,
-                    parent: str = "", metavar: str = "COMMAND") -> None:
+    def add_parsers(
+        self,
+        parser: argparse.ArgumentParser,
+        configured: Collection[str] | None = None,
+        parent: str = "",
+        metavar: str = "COMMAND",
+    ) -> None:
         """One sub-parser of ``parser`` per command under ``parent`` (its handler in ``args.handler``; a group's
         actions in sub-parsers of its own). Only the top-level commands named in ``configured`` get their
         arguments and actions (None: all), so ``drillcosim --help`` configures none."""

@@ -16,10 +16,15 @@ if TYPE_CHECKING:
 
 
 def add_set_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                   help="override a scenario value, VALUE in TOML syntax, e.g. --set rock.intrinsic_energy=175e6; "
-                        "the same as writing it into the file (--set rock.name='\"sand\"' takes sand's values from the "
-                        "catalogue) (repeatable)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="PATH=VALUE",
+        help="override a scenario value, VALUE in TOML syntax, e.g. --set rock.intrinsic_energy=175e6; "
+        "the same as writing it into the file (--set rock.name='\"sand\"' takes sand's values from the "
+        "catalogue) (repeatable)",
+    )
 
 
 def _override(item: str) -> tuple[str, object]:
@@ -28,7 +33,7 @@ def _override(item: str) -> tuple[str, object]:
     with contextlib.suppress(tomllib.TOMLDecodeError):
         if sep:
             return path.strip(), tomllib.loads(f"value = {text}")["value"]
-    raise ValueError(f"--set {item}: expected PATH=VALUE with a TOML value (a number, true, \"text\", [...])")
+    raise ValueError(f'--set {item}: expected PATH=VALUE with a TOML value (a number, true, "text", [...])')
 
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
@@ -40,9 +45,14 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
 
 
 def add_memory_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--max-memory", type=float, default=None, metavar="GB",
-                   help="refuse a run whose estimated memory exceeds GB gigabytes, before it starts (default: half "
-                        "the machine's memory)")
+    p.add_argument(
+        "--max-memory",
+        type=float,
+        default=None,
+        metavar="GB",
+        help="refuse a run whose estimated memory exceeds GB gigabytes, before it starts (default: half "
+        "the machine's memory)",
+    )
 
 
 def max_memory_from_args(args: argparse.Namespace) -> float | None:
@@ -57,8 +67,11 @@ def max_memory_from_args(args: argparse.Namespace) -> float | None:
 def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", nargs="?", default=None, help="scenario file (TOML); default: the embedded paper case")
     p.add_argument("-o", "--output", default="out", help="output directory (default: out)")
-    add_overwrite_argument(p, "the results of an earlier run in the directory (the earlier run's files this "
-                              "run does not write are removed; other files are kept)")
+    add_overwrite_argument(
+        p,
+        "the results of an earlier run in the directory (the earlier run's files this "
+        "run does not write are removed; other files are kept)",
+    )
     add_set_argument(p)
     add_memory_argument(p)
 
@@ -69,8 +82,9 @@ def run(args: argparse.Namespace) -> int:
     # FMU host and the plots (the CLI's start-up budget, benchmarks/bench_cli.py)
     from cosim.run.files import run_scenario
 
-    files = run_scenario(scenario_from_args(args), args.output, args.overwrite, sys.stderr.isatty(),
-                         max_memory_from_args(args))
+    files = run_scenario(
+        scenario_from_args(args), args.output, args.overwrite, sys.stderr.isatty(), max_memory_from_args(args)
+    )
     for line in files.lines:
         print(line)
     _warn(files.warning)
@@ -88,26 +102,44 @@ def _warn(warning: str | None) -> None:
 def _simulate_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML), or 'default'")
     p.add_argument("-o", "--output", required=True, help="measurement file to write (CSV)")
-    p.add_argument("--swd-out", default=None, metavar="FILE",
-                   help="also write the SWD record of the true bit force of the run's last [estimators.swd] window "
-                        "(default 10 s) through the rock at the bit then (.npz: data (2, receivers, samples) m, "
-                        "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.run.geophones)")
-    p.add_argument("--swd-snr", type=float, default=None, metavar="SNR",
-                   help="per-channel SNR of the SWD record (default: noise-free; seeded by [sensors] seed)")
+    p.add_argument(
+        "--swd-out",
+        default=None,
+        metavar="FILE",
+        help="also write the SWD record of the true bit force of the run's last [estimators.swd] window "
+        "(default 10 s) through the rock at the bit then (.npz: data (2, receivers, samples) m, "
+        "receiver_x m, t0 s, dt s, bit (departure m, TVD m, inclination rad); see cosim.run.geophones)",
+    )
+    p.add_argument(
+        "--swd-snr",
+        type=float,
+        default=None,
+        metavar="SNR",
+        help="per-channel SNR of the SWD record (default: noise-free; seeded by [sensors] seed)",
+    )
     add_overwrite_argument(p, "existing output files")
     add_set_argument(p)
     add_memory_argument(p)
 
 
-@command("simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)",
-         _simulate_args)
+@command(
+    "simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)", _simulate_args
+)
 def simulate_command(args: argparse.Namespace) -> int:
     # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy, the
     # FMU host and the plots (the CLI's start-up budget, benchmarks/bench_cli.py)
     from cosim.run.files import simulate_file
 
-    files = simulate_file(scenario_from_args(args), args.output, args.swd_out, args.swd_snr, args.overwrite,
-                          (args.scenario,), sys.stderr.isatty(), max_memory_from_args(args))
+    files = simulate_file(
+        scenario_from_args(args),
+        args.output,
+        args.swd_out,
+        args.swd_snr,
+        args.overwrite,
+        (args.scenario,),
+        sys.stderr.isatty(),
+        max_memory_from_args(args),
+    )
     print(files.measurements)
     _warn(files.warning)
     if files.swd_record is not None:
@@ -119,8 +151,11 @@ def _sweep_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("sweep", help="sweep file (TOML)")
     p.add_argument("-o", "--output", default="out/sweep", help="output directory (default: out/sweep)")
     add_execution_arguments(p)
-    p.add_argument("--resume", action="store_true",
-                   help="continue the same sweep in the output directory, skipping its finished runs")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the same sweep in the output directory, skipping its finished runs",
+    )
     add_overwrite_argument(p, "a sweep the output directory holds (with --resume: only if it is another sweep)")
 
 
@@ -129,8 +164,14 @@ def sweep(args: argparse.Namespace) -> int:
     from cosim.batch.sweep import load_sweep, run_sweep, sweep_status  # here: numpy, pyarrow, the executor
 
     executor = executor_from_args(args)
-    path = run_sweep(load_sweep(args.sweep), args.output, executor, resume=args.resume, overwrite=args.overwrite,
-                     progress=sys.stderr.isatty())
+    path = run_sweep(
+        load_sweep(args.sweep),
+        args.output,
+        executor,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        progress=sys.stderr.isatty(),
+    )
     status = sweep_status(path)
     lifting = f", {status.lifting_off} not physical (the bit pulls on the rock)" if status.lifting_off else ""
     print(f"{path}: {status.runs} runs, {status.failed} failed{lifting}")
@@ -139,18 +180,25 @@ def sweep(args: argparse.Namespace) -> int:
 
 def _fmu_args(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="fmu_command", required=True, metavar="ACTION")
-    b = sub.add_parser("build", help="build the DrillString FMU (its start values: the default scenario's, "
-                                     "the paper's case)")
-    b.add_argument("-o", "--output", default=None,
-                   help="also copy the FMU to this file, or into this directory (which must exist)")
+    b = sub.add_parser(
+        "build", help="build the DrillString FMU (its start values: the default scenario's, the paper's case)"
+    )
+    b.add_argument(
+        "-o", "--output", default=None, help="also copy the FMU to this file, or into this directory (which must exist)"
+    )
     add_overwrite_argument(b, "an existing file of that name")
     v = sub.add_parser("validate", help="check an FMU (default: the built one); non-zero exit on any problem")
     v.add_argument("path", nargs="?", default=None)
-    b.add_argument("--fmi-version", type=int, choices=(2, 3), default=2,
-                   help="FMI 2.0 (default) or FMI 3.0 Co-Simulation")
-    v.add_argument("--fmi-version", type=int, choices=(2, 3), default=None,
-                   help="the FMI version the FMU must have (default: the one it declares; without a path the "
-                        "built FMI 2.0 FMU)")
+    b.add_argument(
+        "--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or FMI 3.0 Co-Simulation"
+    )
+    v.add_argument(
+        "--fmi-version",
+        type=int,
+        choices=(2, 3),
+        default=None,
+        help="the FMI version the FMU must have (default: the one it declares; without a path the built FMI 2.0 FMU)",
+    )
 
 
 @command("fmu", "build or validate the DrillString FMU", _fmu_args)

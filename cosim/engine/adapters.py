@@ -26,8 +26,7 @@ class OnlineBlock(Block):
     a float for one output, a sequence of floats for several.
     """
 
-    def __init__(self, name: str, estimator: OnlineEstimator, inputs: Sequence[Port],
-                 outputs: Sequence[Port]) -> None:
+    def __init__(self, name: str, estimator: OnlineEstimator, inputs: Sequence[Port], outputs: Sequence[Port]) -> None:
         super().__init__(name, inputs, outputs)
         self.estimator = estimator
 

@@ -91,8 +91,9 @@ class FmuImage:
         if v is None:
             raise ValueError(f"{self.path.name}: no variable '{name}'")
         if causalities and v.causality not in causalities:
-            raise ValueError(f"{self.path.name}: variable '{name}' has causality {v.causality}, "
-                             f"allowed {', '.join(causalities)}")
+            raise ValueError(
+                f"{self.path.name}: variable '{name}' has causality {v.causality}, allowed {', '.join(causalities)}"
+            )
         return v
 
     def acquire(self) -> Slave:
@@ -104,8 +105,12 @@ class FmuImage:
             self._created += 1
             name = f"{md.coSimulation.modelIdentifier}_{self._created}"
             kind = FMU2Slave if self.fmi_version == 2 else FMU3Slave
-            slave = kind(guid=md.guid, unzipDirectory=self.unzipdir,
-                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+            slave = kind(
+                guid=md.guid,
+                unzipDirectory=self.unzipdir,
+                modelIdentifier=md.coSimulation.modelIdentifier,
+                instanceName=name,
+            )
             if self.fmi_version == 2:
                 slave.instantiate(callbacks=self._callbacks)
             else:  # FMI 3 messages carry no instance name: one logger per instance (the slave keeps it)
@@ -177,9 +182,16 @@ class FMUBlock(Block):
     that accepts them (FMI 2 does not declare the highest order; DrillString takes 2).
     """
 
-    def __init__(self, name: str, fmu: str | Path | FmuImage, inputs: Sequence[str] = (),
-                 outputs: Sequence[str] = (), start_values: Mapping[str, StartValue] | None = None,
-                 delay: bool = True, input_derivatives: int | None = None) -> None:
+    def __init__(
+        self,
+        name: str,
+        fmu: str | Path | FmuImage,
+        inputs: Sequence[str] = (),
+        outputs: Sequence[str] = (),
+        start_values: Mapping[str, StartValue] | None = None,
+        delay: bool = True,
+        input_derivatives: int | None = None,
+    ) -> None:
         self.delay = delay
         self.image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu)
         in_vars = [self._real(n, ("input",)) for n in inputs]
@@ -193,8 +205,10 @@ class FMUBlock(Block):
         self.y = (ctypes.c_double * len(out_vars))()
         # du[k] views the k-th block of one array handed whole to fmi2SetRealInputDerivatives.
         self._du = (ctypes.c_double * (n_in * order))()
-        self.du = [(ctypes.c_double * n_in).from_buffer(self._du, k * n_in * ctypes.sizeof(ctypes.c_double))
-                   for k in range(order)]
+        self.du = [
+            (ctypes.c_double * n_in).from_buffer(self._du, k * n_in * ctypes.sizeof(ctypes.c_double))
+            for k in range(order)
+        ]
         self._vr_du = (ctypes.c_uint * (n_in * order))(*(list(self._vr_in) * order))
         self._order_du = (ctypes.c_int * (n_in * order))(*[k + 1 for k in range(order) for _ in range(n_in)])
         self.start_values: dict[str, StartValue] = {}
@@ -213,20 +227,28 @@ class FMUBlock(Block):
         if requested != int(requested) or requested < 0:
             raise ValueError(f"block '{self.name}': input_derivatives = {requested!r}: allowed an integer >= 0")
         if requested > 0 and not image.can_interpolate_inputs:
-            why = ("FMI 3.0 co-simulation has no input derivatives" if image.fmi_version == 3
-                   else "its canInterpolateInputs is false")
-            raise ValueError(f"block '{self.name}': input_derivatives = {requested}: {image.path.name} cannot "
-                             f"interpolate inputs ({why}); allowed 0")
+            why = (
+                "FMI 3.0 co-simulation has no input derivatives"
+                if image.fmi_version == 3
+                else "its canInterpolateInputs is false"
+            )
+            raise ValueError(
+                f"block '{self.name}': input_derivatives = {requested}: {image.path.name} cannot "
+                f"interpolate inputs ({why}); allowed 0"
+            )
         if requested > 0 and not self.delay:
-            raise ValueError(f"block '{self.name}': input_derivatives = {requested} needs delay = True "
-                             "(derivatives describe the inputs from the step's start on); allowed 0")
+            raise ValueError(
+                f"block '{self.name}': input_derivatives = {requested} needs delay = True "
+                "(derivatives describe the inputs from the step's start on); allowed 0"
+            )
         return int(requested)
 
     def _real(self, name: str, causalities: Sequence[str]):
         v = self.image.variable(name, causalities)
         if v.type != self.image.real_type:
-            raise ValueError(f"{self.image.path.name}: variable '{name}' is {v.type}, a block port must be "
-                             f"{self.image.real_type}")
+            raise ValueError(
+                f"{self.image.path.name}: variable '{name}' is {v.type}, a block port must be {self.image.real_type}"
+            )
         return v
 
     def input_default(self, index: int) -> float | None:
@@ -248,9 +270,11 @@ class FMUBlock(Block):
         image = self.image
         slave = self._slave = image.acquire()
         self._healthy = True
-        setters = ((image.real_type, slave.setReal if image.fmi_version == 2 else slave.setFloat64),
-                   (image.integer_type, slave.setInteger if image.fmi_version == 2 else slave.setInt32),
-                   (image.boolean_type, slave.setBoolean))
+        setters = (
+            (image.real_type, slave.setReal if image.fmi_version == 2 else slave.setFloat64),
+            (image.integer_type, slave.setInteger if image.fmi_version == 2 else slave.setInt32),
+            (image.boolean_type, slave.setBoolean),
+        )
         try:
             if image.fmi_version == 2:
                 slave.setupExperiment(startTime=t0)
@@ -283,12 +307,24 @@ class FMUBlock(Block):
             status = self._get_real(self._component, self._vr_out, self._n_out, self.y)
         else:
             self._set_real, self._get_real = _raw(dll, "fmi3SetFloat64"), _raw(dll, "fmi3GetFloat64")
-            self._do_step = _raw(dll, "fmi3DoStep", ctypes.c_void_p, ctypes.c_double, ctypes.c_double, fmi3Boolean,
-                                 *[ctypes.POINTER(fmi3Boolean)] * 3, ctypes.POINTER(fmi3Float64))
+            self._do_step = _raw(
+                dll,
+                "fmi3DoStep",
+                ctypes.c_void_p,
+                ctypes.c_double,
+                ctypes.c_double,
+                fmi3Boolean,
+                *[ctypes.POINTER(fmi3Boolean)] * 3,
+                ctypes.POINTER(fmi3Float64),
+            )
             # doStep's results: eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime
             self._terminate = fmi3Boolean()
-            self._step_results = (ctypes.pointer(fmi3Boolean()), ctypes.pointer(self._terminate),
-                                  ctypes.pointer(fmi3Boolean()), ctypes.pointer(fmi3Float64()))
+            self._step_results = (
+                ctypes.pointer(fmi3Boolean()),
+                ctypes.pointer(self._terminate),
+                ctypes.pointer(fmi3Boolean()),
+                ctypes.pointer(fmi3Float64()),
+            )
             status = self._get_real(self._component, self._vr_out, self._n_out, self.y, self._n_out)
         if status > _WARNING:
             self._healthy = False
@@ -300,12 +336,14 @@ class FMUBlock(Block):
             status = self._set_real(c, self._vr_in, self._n_in, self.u) if self._any_in else 0
             if self._any_du:
                 status = max(status, self._set_derivatives(c, self._vr_du, self._n_du, self._order_du, self._du))
-            status = max(status, self._do_step(c, t, h, fmi2True),
-                         self._get_real(c, self._vr_out, self._n_out, self.y))
+            status = max(status, self._do_step(c, t, h, fmi2True), self._get_real(c, self._vr_out, self._n_out, self.y))
         else:
             status = self._set_real(c, self._vr_in, self._n_in, self.u, self._n_in) if self._any_in else 0
-            status = max(status, self._do_step(c, t, h, fmi3True, *self._step_results),
-                         self._get_real(c, self._vr_out, self._n_out, self.y, self._n_out))
+            status = max(
+                status,
+                self._do_step(c, t, h, fmi3True, *self._step_results),
+                self._get_real(c, self._vr_out, self._n_out, self.y, self._n_out),
+            )
             if self._terminate.value:
                 status = max(status, _WARNING + 1)
                 self.image.messages[self._slave.instanceName].append("the FMU asked to terminate the simulation")
@@ -329,8 +367,9 @@ def _raw(dll: ctypes.CDLL, name: str, *argtypes):
     return function
 
 
-def _log(messages: dict[str, list[str]], component, instance: bytes, status: int, category: bytes,
-         message: bytes) -> None:
+def _log(
+    messages: dict[str, list[str]], component, instance: bytes, status: int, category: bytes, message: bytes
+) -> None:
     """FMI 2 logger: keeps warnings and errors in ``messages``; warnings also go to the ``cosim.fmu`` logger.
 
     Errors are not logged: they reach the caller in the exception of the failed call.
@@ -338,8 +377,7 @@ def _log(messages: dict[str, list[str]], component, instance: bytes, status: int
     _keep(messages, instance.decode(), status, message)
 
 
-def _log3(messages: dict[str, list[str]], name: str, environment, status: int, category: bytes,
-          message: bytes) -> None:
+def _log3(messages: dict[str, list[str]], name: str, environment, status: int, category: bytes, message: bytes) -> None:
     """FMI 3 logger of the instance ``name``: as :func:`_log`."""
     _keep(messages, name, status, message)
 

@@ -60,8 +60,9 @@ def connect(*pairs: tuple[str, str]) -> list[Connection]:
 class Master:
     """Runs ``blocks`` wired by ``connections`` with communication step ``step`` (s) from ``start_time`` (s)."""
 
-    def __init__(self, blocks: Sequence[Block], connections: Sequence[Connection], step: float,
-                 start_time: float = 0.0) -> None:
+    def __init__(
+        self, blocks: Sequence[Block], connections: Sequence[Connection], step: float, start_time: float = 0.0
+    ) -> None:
         if not (math.isfinite(step) and step > 0.0):
             raise ValueError(f"communication step = {step!r} s: allowed a finite value > 0")
         self.blocks: dict[str, Block] = {}
@@ -85,14 +86,18 @@ class Master:
         free = [(b, i) for b in self.blocks.values() for i in range(len(b.inputs)) if (b.name, i) not in connected]
         needed = [f"{b.name}.{b.inputs[i].name}" for b, i in free if b.input_default(i) is None]
         if needed:
-            raise ValueError(f"input{'s' if len(needed) > 1 else ''} {', '.join(needed)} not connected: connect a "
-                             "source to each (only inputs with a value of their own, an FMU's start values, may "
-                             "stay unconnected)")
+            raise ValueError(
+                f"input{'s' if len(needed) > 1 else ''} {', '.join(needed)} not connected: connect a "
+                "source to each (only inputs with a value of their own, an FMU's start values, may "
+                "stay unconnected)"
+            )
         if free:
-            held = ", ".join(f"{b.name}.{b.inputs[i].name} = {b.input_default(i):g} {b.inputs[i].unit}".rstrip()
-                             for b, i in free)
-            warnings.warn(f"inputs not connected, held at their start values: {held}", UnconnectedInputWarning,
-                          stacklevel=3)
+            held = ", ".join(
+                f"{b.name}.{b.inputs[i].name} = {b.input_default(i):g} {b.inputs[i].unit}".rstrip() for b, i in free
+            )
+            warnings.warn(
+                f"inputs not connected, held at their start values: {held}", UnconnectedInputWarning, stacklevel=3
+            )
         return free
 
     def _resolve(self, c: Connection) -> tuple[Block, int, Block, int]:
@@ -100,8 +105,10 @@ class Master:
         dst, inp = self._split(c.target)
         i, j = dst.input_index(inp), src.output_index(out)
         if not same_unit(dst.inputs[i].unit, src.outputs[j].unit):
-            raise ValueError(f"connection {c.source} -> {c.target}: unit '{src.outputs[j].unit}' "
-                             f"does not match '{dst.inputs[i].unit}'")
+            raise ValueError(
+                f"connection {c.source} -> {c.target}: unit '{src.outputs[j].unit}' "
+                f"does not match '{dst.inputs[i].unit}'"
+            )
         return dst, i, src, j
 
     def _split(self, ref: str) -> tuple[Block, str]:
@@ -124,8 +131,9 @@ class Master:
             ready = [n for n in self.blocks if n not in done and upstream[n] <= done]
             if not ready:
                 stuck = [n for n in self.blocks if n not in done]
-                raise AlgebraicLoopError(f"algebraic loop among blocks {', '.join(stuck)}: "
-                                         "break it with a block that declares a delay")
+                raise AlgebraicLoopError(
+                    f"algebraic loop among blocks {', '.join(stuck)}: break it with a block that declares a delay"
+                )
             order.extend(self.blocks[n] for n in ready)
             done.update(ready)
         return order
@@ -149,8 +157,14 @@ class Master:
             progress = n >= PROGRESS_MIN_STEPS and sys.stderr.isatty()
         t0 = self.start_time
         for b in self.order:
-            b.output_derivatives_used = max([min(dst.input_derivative_order, src.output_derivative_order)
-                                             for dst, _, src, _ in self._links if src is b and dst.delay], default=0)
+            b.output_derivatives_used = max(
+                [
+                    min(dst.input_derivative_order, src.output_derivative_order)
+                    for dst, _, src, _ in self._links
+                    if src is b and dst.delay
+                ],
+                default=0,
+            )
         for b, i in self.unconnected:
             b.u[i] = b.input_default(i)
         try:
@@ -170,10 +184,16 @@ class Master:
 
     def _advance(self, n_total: int, progress: bool) -> None:
         latch = [(dst.u, i, src.y, j) for dst, i, src, j in self._links if dst.delay]
-        latch += [(dst.du[k], i, src.dy[k], j) for dst, i, src, j in self._links if dst.delay
-                  for k in range(min(dst.input_derivative_order, src.output_derivative_order))]
-        plan = [(b.step, [(dst.u, i, src.y, j) for dst, i, src, j in self._links if dst is b and not b.delay])
-                for b in self.order]
+        latch += [
+            (dst.du[k], i, src.dy[k], j)
+            for dst, i, src, j in self._links
+            if dst.delay
+            for k in range(min(dst.input_derivative_order, src.output_derivative_order))
+        ]
+        plan = [
+            (b.step, [(dst.u, i, src.y, j) for dst, i, src, j in self._links if dst is b and not b.delay])
+            for b in self.order
+        ]
         t0, h = self.start_time, self.step_size
         chunk = max(1, n_total // _PROGRESS_UPDATES) if progress else n_total
         with tqdm(total=n_total, unit="step", disable=not progress) as bar:

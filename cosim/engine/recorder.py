@@ -50,8 +50,9 @@ class Recorder(Block):
         """The record so far: ``t`` (s) and each signal, rows of one array (copy one before changing it)."""
         self._pack()
         if len(self._chunks) != 1:
-            self._chunks = [np.concatenate(self._chunks, axis=1) if self._chunks
-                            else np.empty((self.values_per_step, 0))]
+            self._chunks = [
+                np.concatenate(self._chunks, axis=1) if self._chunks else np.empty((self.values_per_step, 0))
+            ]
         values = self._chunks[0]
         return {"t": values[0], **{p.name: values[i + 1] for i, p in enumerate(self.inputs)}}
 

@@ -80,8 +80,16 @@ class Constant(Source):
 class SumOfSines(Source):
     """mean + sum_k amplitude_k sin(2 pi frequency_k t + phase_k); frequencies in Hz, phases in rad."""
 
-    def __init__(self, name: str, mean: float, amplitudes: Sequence[float], frequencies: Sequence[float],
-                 phases: Sequence[float] | None = None, unit: str = "", output: str = "value") -> None:
+    def __init__(
+        self,
+        name: str,
+        mean: float,
+        amplitudes: Sequence[float],
+        frequencies: Sequence[float],
+        phases: Sequence[float] | None = None,
+        unit: str = "",
+        output: str = "value",
+    ) -> None:
         super().__init__(name, unit, output)
         phases = [0.0] * len(amplitudes) if phases is None else list(phases)
         if not len(amplitudes) == len(frequencies) == len(phases):
@@ -98,15 +106,25 @@ class SumOfSines(Source):
         return self.mean + sum(a * math.sin(w * t + p) for a, w, p in self._terms)
 
     def derivatives(self, t: float) -> tuple[float, float]:
-        return (sum(a * w * math.cos(w * t + p) for a, w, p in self._terms),
-                -sum(a * w * w * math.sin(w * t + p) for a, w, p in self._terms))
+        return (
+            sum(a * w * math.cos(w * t + p) for a, w, p in self._terms),
+            -sum(a * w * w * math.sin(w * t + p) for a, w, p in self._terms),
+        )
 
 
 class Sine(SumOfSines):
     """mean + amplitude sin(2 pi frequency t + phase)."""
 
-    def __init__(self, name: str, mean: float, amplitude: float, frequency: float, phase: float = 0.0,
-                 unit: str = "", output: str = "value") -> None:
+    def __init__(
+        self,
+        name: str,
+        mean: float,
+        amplitude: float,
+        frequency: float,
+        phase: float = 0.0,
+        unit: str = "",
+        output: str = "value",
+    ) -> None:
         super().__init__(name, mean, [amplitude], [frequency], [phase], unit, output)
         self._a, self._w, self._p = self._terms[0]
 
@@ -121,8 +139,17 @@ class Sine(SumOfSines):
 class Chirp(Source):
     """mean + amplitude sin(phi(t)), frequency linear from f0 at t = 0 to f1 at t = duration (Hz), f1 after."""
 
-    def __init__(self, name: str, mean: float, amplitude: float, f0: float, f1: float, duration: float,
-                 unit: str = "", output: str = "value") -> None:
+    def __init__(
+        self,
+        name: str,
+        mean: float,
+        amplitude: float,
+        f0: float,
+        f1: float,
+        duration: float,
+        unit: str = "",
+        output: str = "value",
+    ) -> None:
         super().__init__(name, unit, output)
         if not duration > 0.0:
             raise ValueError(f"source '{name}': chirp duration = {duration!r} s: allowed > 0")
@@ -164,8 +191,17 @@ class Prbs(Source):
     force is ``mean`` (the steady state the run starts from) and the first level is ramped to from there.
     """
 
-    def __init__(self, name: str, mean: float, amplitude: float, clock: float, register: int, ramp: float = 0.0,
-                 unit: str = "", output: str = "value") -> None:
+    def __init__(
+        self,
+        name: str,
+        mean: float,
+        amplitude: float,
+        clock: float,
+        register: int,
+        ramp: float = 0.0,
+        unit: str = "",
+        output: str = "value",
+    ) -> None:
         super().__init__(name, unit, output)
         if not (math.isfinite(clock) and clock > 0.0):
             raise ValueError(f"source '{name}': prbs clock = {clock!r} s: allowed > 0")
@@ -197,8 +233,9 @@ class Prbs(Source):
         before, after, since = self._transition(t)
         if since >= self.ramp:
             return self.mean + self.amplitude * after
-        return self.mean + self.amplitude * (before + (after - before) * 0.5 * (1.0 - math.cos(math.pi * since
-                                                                                               / self.ramp)))
+        return self.mean + self.amplitude * (
+            before + (after - before) * 0.5 * (1.0 - math.cos(math.pi * since / self.ramp))
+        )
 
     def derivatives(self, t: float) -> tuple[float, float]:
         before, after, since = self._transition(t)
@@ -211,8 +248,15 @@ class Prbs(Source):
 class Steps(Source):
     """Piecewise constant: ``initial`` before times[0], values[k] from times[k] on (s, strictly increasing)."""
 
-    def __init__(self, name: str, initial: float, times: Sequence[float], values: Sequence[float],
-                 unit: str = "", output: str = "value") -> None:
+    def __init__(
+        self,
+        name: str,
+        initial: float,
+        times: Sequence[float],
+        values: Sequence[float],
+        unit: str = "",
+        output: str = "value",
+    ) -> None:
         super().__init__(name, unit, output)
         if len(times) != len(values):
             raise ValueError(f"source '{name}': {len(times)} step times but {len(values)} values")
@@ -239,8 +283,9 @@ class Steps(Source):
 class Playback(Source):
     """Linear interpolation of a table (t strictly increasing, s); the end values are held outside it."""
 
-    def __init__(self, name: str, t: Sequence[float], values: Sequence[float], unit: str = "",
-                 output: str = "value") -> None:
+    def __init__(
+        self, name: str, t: Sequence[float], values: Sequence[float], unit: str = "", output: str = "value"
+    ) -> None:
         super().__init__(name, unit, output)
         self._t = [float(x) for x in t]
         self._v = [float(x) for x in values]

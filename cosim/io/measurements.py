@@ -49,8 +49,10 @@ def time_column(path: Path, header: list[str]) -> tuple[str | None, float | None
         if name == "t" or match:
             unit = None if name == "t" else next(u for u in match.groups() if u is not None)
             if unit is not None and unit not in TIME_UNITS:
-                raise ValueError(f"{path}: time column {name!r}: unit {unit!r} unknown; allowed t or t[UNIT], "
-                                 f"t (UNIT), t_UNIT with UNIT one of {', '.join(TIME_UNITS)}")
+                raise ValueError(
+                    f"{path}: time column {name!r}: unit {unit!r} unknown; allowed t or t[UNIT], "
+                    f"t (UNIT), t_UNIT with UNIT one of {', '.join(TIME_UNITS)}"
+                )
             found.append((name, None if unit is None else TIME_UNITS[unit]))
     if len(found) > 1:
         raise ValueError(f"{path}: two time columns ({', '.join(n for n, _ in found)}): allowed one")
@@ -66,13 +68,18 @@ def check_sample_interval(source: str, dt: float, well: Well, declared_in: str |
     travel = well.travel_time
     if MIN_SAMPLE_INTERVAL <= dt < travel:
         return
-    likely = sorted((u for u, scale in TIME_UNITS.items() if u != "µs" and MIN_SAMPLE_INTERVAL <= dt * scale < travel),
-                    key=lambda u: abs(math.log(dt * TIME_UNITS[u] / TYPICAL_SAMPLE_INTERVAL)))
+    likely = sorted(
+        (u for u, scale in TIME_UNITS.items() if u != "µs" and MIN_SAMPLE_INTERVAL <= dt * scale < travel),
+        key=lambda u: abs(math.log(dt * TIME_UNITS[u] / TYPICAL_SAMPLE_INTERVAL)),
+    )
     unit = likely[0] if likely else "UNIT"
     guess = (f"in {unit}?" if likely else "in another unit?") + (
-        f" declare it in {declared_in} (t[{unit}], see docs/measurements.md)" if declared_in else " allowed s")
-    raise ValueError(f"{source}: sample interval {dt:.6g} s is implausible for the well: allowed "
-                     f"{MIN_SAMPLE_INTERVAL:g} s <= dt < {travel:.3g} s (its axial travel time); {guess}")
+        f" declare it in {declared_in} (t[{unit}], see docs/measurements.md)" if declared_in else " allowed s"
+    )
+    raise ValueError(
+        f"{source}: sample interval {dt:.6g} s is implausible for the well: allowed "
+        f"{MIN_SAMPLE_INTERVAL:g} s <= dt < {travel:.3g} s (its axial travel time); {guess}"
+    )
 
 
 def read_measurements(path: str | Path, well: Well | None = None) -> dict[str, np.ndarray]:
@@ -93,8 +100,13 @@ def read_measurements(path: str | Path, well: Well | None = None) -> dict[str, n
     duplicated = sorted({h for h in header if header.count(h) > 1})
     half = next((p for p in PAIRS if sum(name in header for name in p) == 1), None)
     if missing or duplicated or half:
-        problem = (f"missing {', '.join(missing)}" if missing else f"{', '.join(duplicated)} twice" if duplicated
-                   else f"only one of {', '.join(half)}")
+        problem = (
+            f"missing {', '.join(missing)}"
+            if missing
+            else f"{', '.join(duplicated)} twice"
+            if duplicated
+            else f"only one of {', '.join(half)}"
+        )
         raise ValueError(f"{path}: header {','.join(header) or '(empty)'} ({problem}): {allowed}")
     names = [name for name in REQUIRED + sum(PAIRS, ()) if name in header]
     table = read_csv_columns(path, [time if name == "t" else name for name in names], time=time)

@@ -49,8 +49,10 @@ def output_dir(path: str | Path, files: Sequence[str] = (), overwrite: bool = Fa
         raise OutputError(f"{out}: cannot write results there: {reason(e)}") from None
     earlier = [name for name in files if (out / name).exists()]
     if earlier and not overwrite:
-        raise OutputError(f"{out}: holds earlier results ({', '.join(earlier)}); use --overwrite to replace them, "
-                          "or another directory")
+        raise OutputError(
+            f"{out}: holds earlier results ({', '.join(earlier)}); use --overwrite to replace them, "
+            "or another directory"
+        )
     return out
 
 
@@ -66,8 +68,10 @@ def output_file(path: str | Path, overwrite: bool = False, inputs: Sequence[str 
     if target.exists() and not overwrite:
         raise OutputError(f"{target}: exists; use --overwrite to replace it, or another name")
     if not target.parent.exists():
-        raise OutputError(f"{target}: cannot write it: the directory {target.parent} does not exist; create it "
-                          "first, or give another path")
+        raise OutputError(
+            f"{target}: cannot write it: the directory {target.parent} does not exist; create it "
+            "first, or give another path"
+        )
     output_dir(target.parent)
     return target
 

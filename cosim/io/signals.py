@@ -52,8 +52,11 @@ def _estimate(of: Signal, prefix: str = "", meaning: str = "") -> Signal:
 
 _TRUE = (
     Signal("t", "s", "time"),
-    _fmu("top_force", "axial force applied at the top of the string (the input as the FMU applied it)",
-         "top_force_applied"),
+    _fmu(
+        "top_force",
+        "axial force applied at the top of the string (the input as the FMU applied it)",
+        "top_force_applied",
+    ),
     _fmu("top_velocity", "axial velocity of the top of the string"),
     _fmu("bit_force", "axial force at the bit, w(t, L)"),
     _fmu("bit_velocity", "axial velocity of the bit, v(t, L)"),
@@ -75,8 +78,10 @@ _TRUE = (
 _BY_NAME = {s.name: s for s in _TRUE}
 _FRICTION_WEIGHT = Signal("friction_weight", "N", "friction weight w_f of the bit")
 _ESTIMATES = (
-    *(_estimate(_BY_NAME[n]) for n in ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity",
-                                       "intrinsic_energy")),
+    *(
+        _estimate(_BY_NAME[n])
+        for n in ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity", "intrinsic_energy")
+    ),
     _estimate(_FRICTION_WEIGHT),
     _estimate(_BY_NAME["intrinsic_energy"], "network_", "the network's online estimate of eps"),
     _estimate(_FRICTION_WEIGHT, "network_", "the network's online estimate of w_f"),

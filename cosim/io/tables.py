@@ -20,8 +20,9 @@ import pyarrow.parquet as pq
 def to_table(columns: Mapping[str, np.ndarray], units: Mapping[str, str]) -> pa.Table:
     """A pyarrow table of float columns with each column's unit in its field metadata."""
     fields = [pa.field(name, pa.float64(), metadata={"unit": units.get(name, "")}) for name in columns]
-    return pa.Table.from_arrays([pa.array(np.asarray(v, dtype=float)) for v in columns.values()],
-                                schema=pa.schema(fields))
+    return pa.Table.from_arrays(
+        [pa.array(np.asarray(v, dtype=float)) for v in columns.values()], schema=pa.schema(fields)
+    )
 
 
 def write_parquet(path: str | Path, columns: Mapping[str, np.ndarray], units: Mapping[str, str]) -> None:
@@ -88,8 +89,9 @@ def read_csv_columns(path: str | Path, columns: Sequence[str], time: str = "t") 
                 try:
                     rows.append([float(row[i]) for i in index])
                 except ValueError:
-                    raise ValueError(f"{path}:{line}: expected numbers in columns {', '.join(columns)}, "
-                                     f"got {row}") from None
+                    raise ValueError(
+                        f"{path}:{line}: expected numbers in columns {', '.join(columns)}, got {row}"
+                    ) from None
     except OSError as e:
         raise ValueError(f"{path}: cannot read ({e.strerror})") from None
     if len(rows) < 2:
@@ -105,6 +107,8 @@ def read_csv_columns(path: str | Path, columns: Sequence[str], time: str = "t") 
         if wrong.size:
             k = wrong[0]
             unit = " s" if time == "t" else ""
-            raise ValueError(f"{path}:{k + 3}: {time} = {table[time][k + 1]}{unit} is not after {table[time][k]}{unit} "
-                             "(time must be strictly increasing)")
+            raise ValueError(
+                f"{path}:{k + 3}: {time} = {table[time][k + 1]}{unit} is not after {table[time][k]}{unit} "
+                "(time must be strictly increasing)"
+            )
     return table

@@ -90,10 +90,16 @@ class FrictionEstimate:
 
     def as_json(self) -> dict[str, object]:
         """The ``--json`` object (``wall_time_s``, ``warnings`` a list)."""
-        return {"kinetic_friction": self.kinetic_friction, "viscous_coefficient": self.viscous_coefficient,
-                "torque_offset": self.torque_offset, "contact_integral": self.contact_integral,
-                "bit_force": self.bit_force, "residual_rms": self.residual_rms, "wall_time_s": self.wall_time,
-                "warnings": list(self.warnings)}
+        return {
+            "kinetic_friction": self.kinetic_friction,
+            "viscous_coefficient": self.viscous_coefficient,
+            "torque_offset": self.torque_offset,
+            "contact_integral": self.contact_integral,
+            "bit_force": self.bit_force,
+            "residual_rms": self.residual_rms,
+            "wall_time_s": self.wall_time,
+            "warnings": list(self.warnings),
+        }
 
 
 @dataclass(frozen=True)
@@ -109,8 +115,13 @@ class FileEstimate:
         return out if self.calibrator is None else {**out, "calibration": report_json(self.calibrator)}
 
 
-def calibrated_well(well: Well, record: Record, calibration: Mapping[str, object] | None,
-                    calibration_record: str | Path | None, measurements: str | Path) -> tuple[Well, object | None]:
+def calibrated_well(
+    well: Well,
+    record: Record,
+    calibration: Mapping[str, object] | None,
+    calibration_record: str | Path | None,
+    measurements: str | Path,
+) -> tuple[Well, object | None]:
     """(the well to use, the fitted calibrator or None): ``well`` calibrated on ``calibration_record`` (None: on
     ``record``, the columns of the file ``measurements``) with the calibrator's keyword arguments
     ``calibration``; without them the well as it is."""
@@ -137,10 +148,16 @@ def _has(record: Record, names: tuple[str, ...]) -> bool:
     return all(name in record for name in names)
 
 
-def reconstruct_file(scenario: str | Path, measurements: str | Path, output: str | Path,
-                     options: Mapping[str, object] | None = None, calibration: Mapping[str, object] | None = None,
-                     calibration_record: str | Path | None = None, severity_window: float = DEFAULT_SEVERITY_WINDOW,
-                     overwrite: bool = False) -> ReconstructionResult:
+def reconstruct_file(
+    scenario: str | Path,
+    measurements: str | Path,
+    output: str | Path,
+    options: Mapping[str, object] | None = None,
+    calibration: Mapping[str, object] | None = None,
+    calibration_record: str | Path | None = None,
+    severity_window: float = DEFAULT_SEVERITY_WINDOW,
+    overwrite: bool = False,
+) -> ReconstructionResult:
     """Reconstruct the bit states of a measurement file and write them to ``output`` (CSV: t, bit_force,
     bit_velocity[, bit_torque, bit_angular_velocity, stick_slip_severity], valid on the valid window), with the
     rotation when the file has the top's; an existing ``output`` only with ``overwrite``. The severity is over
@@ -157,29 +174,51 @@ def reconstruct_file(scenario: str | Path, measurements: str | Path, output: str
     except ValueError as e:
         raise ValueError(f"{measurements}: {e}") from None
     samples = severity_samples(float(estimate.t[1] - estimate.t[0]), severity_window)
-    truth = [record[n] for n in BIT_AXIAL + (BIT_TORSION if _has(record, BIT_TORSION) else ())] \
-        if _has(record, BIT_AXIAL) else []
-    true_omega = record["bit_angular_velocity"][np.isin(record["t"], estimate.t)] \
-        if torsion and "bit_angular_velocity" in record else None
+    truth = (
+        [record[n] for n in BIT_AXIAL + (BIT_TORSION if _has(record, BIT_TORSION) else ())]
+        if _has(record, BIT_AXIAL)
+        else []
+    )
+    true_omega = (
+        record["bit_angular_velocity"][np.isin(record["t"], estimate.t)]
+        if torsion and "bit_angular_velocity" in record
+        else None
+    )
     figures = reconstruction_figures(estimate, samples, record["t"], truth, true_omega)
     write_csv(out, _estimate_columns(estimate, samples))
-    return ReconstructionResult(out, estimate, options, torsion, calibrator, figures, severity_window,
-                                tuple(valid_warnings(estimate.valid_fraction)))
+    return ReconstructionResult(
+        out,
+        estimate,
+        options,
+        torsion,
+        calibrator,
+        figures,
+        severity_window,
+        tuple(valid_warnings(estimate.valid_fraction)),
+    )
 
 
 def _estimate_columns(estimate: BitEstimate, samples: int) -> Record:
     """The bit estimate file's columns (the severity over windows of ``samples``, with the rotation)."""
     columns = {"t": estimate.t, "bit_force": estimate.bit_force, "bit_velocity": estimate.bit_velocity}
     if estimate.bit_angular_velocity is not None:
-        columns |= {"bit_torque": estimate.bit_torque, "bit_angular_velocity": estimate.bit_angular_velocity,
-                    "stick_slip_severity": stick_slip_severity(estimate.bit_angular_velocity, samples)}
+        columns |= {
+            "bit_torque": estimate.bit_torque,
+            "bit_angular_velocity": estimate.bit_angular_velocity,
+            "stick_slip_severity": stick_slip_severity(estimate.bit_angular_velocity, samples),
+        }
     columns["valid"] = estimate.valid_mask.astype(float)
     return columns
 
 
-def reconstructed(scenario: str | Path, measurements: str | Path, options: Mapping[str, object],
-                  calibration: Mapping[str, object] | None = None, calibration_record: str | Path | None = None,
-                  torsion: bool | None = False):
+def reconstructed(
+    scenario: str | Path,
+    measurements: str | Path,
+    options: Mapping[str, object],
+    calibration: Mapping[str, object] | None = None,
+    calibration_record: str | Path | None = None,
+    torsion: bool | None = False,
+):
     """(well, bit estimate, reconstruction wall time (s), measurement record, calibrator or None) of a file;
     ``torsion``: also the bit torque and angular velocity from the file's top_torque,top_angular_velocity (None:
     when the file has them and the well its torsion fields)."""
@@ -189,8 +228,10 @@ def reconstructed(scenario: str | Path, measurements: str | Path, options: Mappi
     if torsion is None:
         torsion = has_top and given.has_torsion
     elif torsion and not has_top:
-        raise ValueError(f"{measurements}: the torque balance needs the columns {','.join(TOP_TORSION)} (the "
-                         "top's rotation, reconstructed to the bit)")
+        raise ValueError(
+            f"{measurements}: the torque balance needs the columns {','.join(TOP_TORSION)} (the "
+            "top's rotation, reconstructed to the bit)"
+        )
     well, calibrator = calibrated_well(given, record, calibration, calibration_record, measurements)
     twist = (record["top_torque"], record["top_angular_velocity"]) if torsion else ()
     try:
@@ -201,10 +242,15 @@ def reconstructed(scenario: str | Path, measurements: str | Path, options: Mappi
     return well, bit, elapsed, record, calibrator
 
 
-def estimate_direct_file(scenario: str | Path, measurements: str | Path, options: Mapping[str, object],
-                         calibration: Mapping[str, object] | None = None,
-                         calibration_record: str | Path | None = None, bit_signals: str = "reconstructed",
-                         balances: str = "auto") -> FileEstimate:
+def estimate_direct_file(
+    scenario: str | Path,
+    measurements: str | Path,
+    options: Mapping[str, object],
+    calibration: Mapping[str, object] | None = None,
+    calibration_record: str | Path | None = None,
+    bit_signals: str = "reconstructed",
+    balances: str = "auto",
+) -> FileEstimate:
     """Algorithm 2 (eps, w_f from the bit balance (37)-(40)) on a file: on the bit states reconstructed from the
     top ones (``options``: a linear reconstruction, no Wiener smoother) or, ``bit_signals="recorded"``, on the
     file's own bit columns; ``balances`` ``"axial"``, ``"joint"`` (with the torque balance) or ``"auto"``
@@ -212,14 +258,21 @@ def estimate_direct_file(scenario: str | Path, measurements: str | Path, options
     if bit_signals == "recorded":
         return FileEstimate(_recorded_direct(scenario, measurements, balances))
     if options.get("smoother") == "wiener":
-        raise ValueError("estimate direct with --smoother wiener: Algorithm 2 takes the noise of a linear "
-                         "reconstruction out of its fit, and the Wiener smoother's is not linear; allowed "
-                         "--smoother none (direct's default) or a --cutoff")
+        raise ValueError(
+            "estimate direct with --smoother wiener: Algorithm 2 takes the noise of a linear "
+            "reconstruction out of its fit, and the Wiener smoother's is not linear; allowed "
+            "--smoother none (direct's default) or a --cutoff"
+        )
     # the rotation is reconstructed for the axial fit too when at hand: the wall's friction acts along the
     # sliding direction, and the bit law's omega is the bit's own speed
-    well, bit, elapsed, _, calibrator = reconstructed(scenario, measurements, linear_options(dict(options)),
-                                                      calibration, calibration_record,
-                                                      torsion=True if balances == "joint" else None)
+    well, bit, elapsed, _, calibrator = reconstructed(
+        scenario,
+        measurements,
+        linear_options(dict(options)),
+        calibration,
+        calibration_record,
+        torsion=True if balances == "joint" else None,
+    )
     try:
         joint = bit.bit_torque is not None and balances != "axial"
         result = estimate_reconstructed_joint(well, bit, elapsed) if joint else estimate_direct(well, bit, elapsed)
@@ -241,16 +294,26 @@ def _recorded_direct(scenario: str | Path, measurements: str | Path, balances: s
     if valid is not None and not np.isin(valid, (0.0, 1.0)).all():
         raise ValueError(f"{measurements}: column valid: allowed 0 or 1")
     try:
-        return estimate_recorded_direct(well, record, None if valid is None else valid.astype(bool),
-                                        joint=_has(record, BIT_TORSION) and balances != "axial")
+        return estimate_recorded_direct(
+            well,
+            record,
+            None if valid is None else valid.astype(bool),
+            joint=_has(record, BIT_TORSION) and balances != "axial",
+        )
     except ValueError as e:
         raise ValueError(f"{measurements}: {e}") from None
 
 
-def estimate_swd_file(scenario: str | Path, measurements: str | Path, swd_record: str | Path,
-                      options: Mapping[str, object], calibration: Mapping[str, object] | None = None,
-                      calibration_record: str | Path | None = None, vp_init_from: str = "xcorr",
-                      ml_model: str | Path | None = None) -> FileEstimate:
+def estimate_swd_file(
+    scenario: str | Path,
+    measurements: str | Path,
+    swd_record: str | Path,
+    options: Mapping[str, object],
+    calibration: Mapping[str, object] | None = None,
+    calibration_record: str | Path | None = None,
+    vp_init_from: str = "xcorr",
+    ml_model: str | Path | None = None,
+) -> FileEstimate:
     """Algorithm 1 (Vp, Vs, eps = (31)(Vp)) from an SWD record (.npz of ``drillcosim simulate --swd-out``) and
     the bit force reconstructed from the file; the starting Vp from ``vp_init_from`` ``"xcorr"``, ``"direct"``
     or ``"ml"`` (the network ``ml_model``, which goes with it)."""
@@ -263,16 +326,19 @@ def estimate_swd_file(scenario: str | Path, measurements: str | Path, swd_record
         check_record_well(record, assumed)
     except ValueError as e:
         raise ValueError(f"{swd_record} with {scenario}: {e}") from None
-    well, bit, elapsed, measured, calibrator = reconstructed(scenario, measurements, options, calibration,
-                                                             calibration_record)
+    well, bit, elapsed, measured, calibrator = reconstructed(
+        scenario, measurements, options, calibration, calibration_record
+    )
     network = None
     if ml_model is not None:
         model = load_model(ml_model)
 
         def network() -> float:
             model.check_well(well)
-            return model.predict_measurements(measured["t"], measured["top_force"], measured["top_velocity"],
-                                              top_torque=measured.get("top_torque"))[0]
+            return model.predict_measurements(
+                measured["t"], measured["top_force"], measured["top_velocity"], top_torque=measured.get("top_torque")
+            )[0]
+
     try:
         result = estimate_swd(well, bit, record, vp_init_from, network, reconstruction_time=elapsed)
     except ValueError as e:
@@ -289,19 +355,27 @@ def estimate_ml_file(model: str | Path, measurements: str | Path, scenario: str 
     began = time.perf_counter()
     try:
         network.check_well(well)
-        eps, friction_weight = network.predict_measurements(record["t"], record["top_force"],
-                                                            record["top_velocity"], record.get("top_torque"))
+        eps, friction_weight = network.predict_measurements(
+            record["t"], record["top_force"], record["top_velocity"], record.get("top_torque")
+        )
         elapsed = time.perf_counter() - began
         changes = record_change_warnings(well, record["t"], record["top_force"], record["top_velocity"])
     except ValueError as e:
         raise ValueError(f"{measurements}: {e}") from None
-    warnings = tuple(f"the network's features are the whole record's, one rock assumed; Algorithm 2's segments "
-                     f"say {w}" for w in changes)
+    warnings = tuple(
+        f"the network's features are the whole record's, one rock assumed; Algorithm 2's segments say {w}"
+        for w in changes
+    )
     return FileEstimate(RockEstimate(eps, elapsed, 0.0, friction_weight=friction_weight, warnings=warnings))
 
 
-def estimate_friction_file(scenario: str | Path, measurements: str | Path, windows: list[tuple[float, float]],
-                           viscous: str = "model", offset: float = 0.0) -> FileEstimate:
+def estimate_friction_file(
+    scenario: str | Path,
+    measurements: str | Path,
+    windows: list[tuple[float, float]],
+    viscous: str = "model",
+    offset: float = 0.0,
+) -> FileEstimate:
     """The kinetic wall friction mu_k from the top torque (N m) of ``windows`` [T0, T1] (s) of steady rotation
     with the bit off bottom; ``viscous`` ``"model"`` (the well's torsional damping) or ``"fit"``; ``offset``: a
     known torque sensor offset (N m)."""
@@ -318,18 +392,37 @@ def estimate_friction_file(scenario: str | Path, measurements: str | Path, windo
     began = time.perf_counter()
     try:
         fit = FrictionEstimator(well, viscous, offset).fit(
-            t, record["top_torque"], record["top_angular_velocity"], record["top_force"], record["top_velocity"],
-            valid=window, angular_velocity_noise=white_noise_variance(record["top_angular_velocity"][window]))
+            t,
+            record["top_torque"],
+            record["top_angular_velocity"],
+            record["top_force"],
+            record["top_velocity"],
+            valid=window,
+            angular_velocity_noise=white_noise_variance(record["top_angular_velocity"][window]),
+        )
     except ValueError as e:
         raise ValueError(f"{measurements}: {e}") from None
-    return FileEstimate(FrictionEstimate(fit.kinetic_friction_, fit.viscous_coefficient_, fit.torque_offset_,
-                                         fit.contact_integral_, fit.bit_force_, fit.residual_rms_,
-                                         time.perf_counter() - began, tuple(friction_warnings(fit, well))))
+    return FileEstimate(
+        FrictionEstimate(
+            fit.kinetic_friction_,
+            fit.viscous_coefficient_,
+            fit.torque_offset_,
+            fit.contact_integral_,
+            fit.bit_force_,
+            fit.residual_rms_,
+            time.perf_counter() - began,
+            tuple(friction_warnings(fit, well)),
+        )
+    )
 
 
 #: The estimators of :func:`estimate_file` by kind.
-ESTIMATORS = {"direct": estimate_direct_file, "swd": estimate_swd_file, "ml": estimate_ml_file,
-              "friction": estimate_friction_file}
+ESTIMATORS = {
+    "direct": estimate_direct_file,
+    "swd": estimate_swd_file,
+    "ml": estimate_ml_file,
+    "friction": estimate_friction_file,
+}
 
 
 def estimate_file(kind: str, *args, **kwargs) -> FileEstimate:

@@ -53,8 +53,13 @@ def _scenario(scenario: Scenario | str | Path, inputs: Sequence[str | Path]) -> 
     return load_scenario(scenario), (*inputs, scenario)
 
 
-def run_scenario(scenario: Scenario | str | Path, out_dir: str | Path = "out", overwrite: bool = False,
-                 progress: bool = False, max_memory: float | None = None) -> RunFiles:
+def run_scenario(
+    scenario: Scenario | str | Path,
+    out_dir: str | Path = "out",
+    overwrite: bool = False,
+    progress: bool = False,
+    max_memory: float | None = None,
+) -> RunFiles:
     """Run ``scenario`` and write its results, the scenario as run, its summary and plots into ``out_dir``
     (:func:`cosim.run.report.write_run`); an earlier run's files there only with ``overwrite``, checked before
     the run."""
@@ -65,9 +70,16 @@ def run_scenario(scenario: Scenario | str | Path, out_dir: str | Path = "out", o
     return RunFiles(result, paths, describe_run(result), result.lift_off_warning())
 
 
-def simulate_file(scenario: Scenario | str | Path, output: str | Path, swd_out: str | Path | None = None,
-                  swd_snr: float | None = None, overwrite: bool = False, inputs: Sequence[str | Path] = (),
-                  progress: bool = False, max_memory: float | None = None) -> SimulatedFiles:
+def simulate_file(
+    scenario: Scenario | str | Path,
+    output: str | Path,
+    swd_out: str | Path | None = None,
+    swd_snr: float | None = None,
+    overwrite: bool = False,
+    inputs: Sequence[str | Path] = (),
+    progress: bool = False,
+    max_memory: float | None = None,
+) -> SimulatedFiles:
     """Run ``scenario`` and write its measurement file ``output`` (CSV); with ``swd_out`` also the SWD record
     (.npz) of the true bit force of its last ``[estimators.swd]`` window, at a per-channel ``swd_snr`` (None:
     noise-free). ``inputs``: more files the outputs must not replace. The outputs and the SWD record's rock are

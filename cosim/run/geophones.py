@@ -63,8 +63,18 @@ class GeophoneArray:
     def record(self, bit: BitPosition, vp: float, vs: float, bit_force: np.ndarray, force_dt: float) -> SwdRecord:
         """The gather of the bit force w(t, L) (N, sampled every force_dt s) radiated from ``bit``
         through a rock of velocities vp, vs (m/s)."""
-        return simulate_record(bit_force, force_dt, bit, vp, vs, receiver_x=self.receiver_x, duration=self.duration,
-                               dt=self.dt, snr=self.snr, random_state=self.seed)
+        return simulate_record(
+            bit_force,
+            force_dt,
+            bit,
+            vp,
+            vs,
+            receiver_x=self.receiver_x,
+            duration=self.duration,
+            dt=self.dt,
+            snr=self.snr,
+            random_state=self.seed,
+        )
 
 
 def swd_window(scenario: Scenario) -> float:
@@ -83,10 +93,12 @@ def recorded_rock(scenario: Scenario, window: float) -> tuple[float, float]:
     start = end - window
     inside = [c for c in scenario.rock_changes if start < c.time < end]
     if inside:
-        raise ValueError(f"{scenario.source}: the SWD record's span, the last {window:g} s of the run ({start:g} to "
-                         f"{end:g} s), holds the formation change at {inside[0].time:g} s ([[rock.changes]]): "
-                         f"allowed a span in one rock: [estimators.swd] window <= {end - inside[-1].time:g} s, or a "
-                         "run that ends later")
+        raise ValueError(
+            f"{scenario.source}: the SWD record's span, the last {window:g} s of the run ({start:g} to "
+            f"{end:g} s), holds the formation change at {inside[0].time:g} s ([[rock.changes]]): "
+            f"allowed a span in one rock: [estimators.swd] window <= {end - inside[-1].time:g} s, or a "
+            "run that ends later"
+        )
     before = [c for c in scenario.rock_changes if c.time <= start]
     if before:
         rock, where = before[-1], f"the [[rock.changes]] at {before[-1].time:g} s"
@@ -95,8 +107,10 @@ def recorded_rock(scenario: Scenario, window: float) -> tuple[float, float]:
         where, velocities = "[rock]", {key: scenario.data["rock"].get(key) for key in ("vp", "vs")}
     missing = [key for key, value in velocities.items() if value is None]
     if missing:
-        raise ValueError(f"{scenario.source}: {where} has no {' and '.join(missing)}: the geophones need the P and S "
-                         "velocities (m/s) of the rock they record through, or a catalogue name")
+        raise ValueError(
+            f"{scenario.source}: {where} has no {' and '.join(missing)}: the geophones need the P and S "
+            "velocities (m/s) of the rock they record through, or a catalogue name"
+        )
     return float(velocities["vp"]), float(velocities["vs"])
 
 
@@ -105,8 +119,9 @@ def window_start(t: np.ndarray, window: float) -> int:
     return max(0, t.size - round(window / record_step(t)) - 1)
 
 
-def scenario_record(scenario: Scenario, t: np.ndarray, bit_force: np.ndarray, array: GeophoneArray,
-                    window: float | None = None) -> SwdRecord:
+def scenario_record(
+    scenario: Scenario, t: np.ndarray, bit_force: np.ndarray, array: GeophoneArray, window: float | None = None
+) -> SwdRecord:
     """The SWD record of one simulated run: the true bit force (N) at times t (s) over the last ``window`` s
     (default :func:`swd_window`), radiated from the scenario's bit through the rock there (:func:`recorded_rock`)."""
     window = swd_window(scenario) if window is None else window

@@ -26,40 +26,51 @@ def well_parameters(well: Well) -> dict[str, StartValue]:
     law, mud density, gravity, side friction."""
     values: dict[str, StartValue] = {"n_sections": len(well.sections), "n_survey": len(well.survey.md)}
     for i, s in enumerate(well.sections, start=1):
-        values.update({
-            f"section[{i}].length": s.length,
-            f"section[{i}].youngs_modulus": s.youngs_modulus,
-            f"section[{i}].density": s.density,
-            f"section[{i}].area": s.area,
-            f"section[{i}].damping": s.damping,
-            f"section[{i}].shear_modulus": s.shear_modulus,
-            f"section[{i}].torsional_damping": s.torsional_damping,
-        })
+        values.update(
+            {
+                f"section[{i}].length": s.length,
+                f"section[{i}].youngs_modulus": s.youngs_modulus,
+                f"section[{i}].density": s.density,
+                f"section[{i}].area": s.area,
+                f"section[{i}].damping": s.damping,
+                f"section[{i}].shear_modulus": s.shear_modulus,
+                f"section[{i}].torsional_damping": s.torsional_damping,
+            }
+        )
         if s.has_torsion:
             values.update({f"section[{i}].polar_moment": s.polar_moment, f"section[{i}].outer_radius": s.outer_radius})
     for j, (md, inclination) in enumerate(zip(well.survey.md, well.survey.inclination, strict=True), start=1):
         values[f"survey[{j}].md"] = md
         values[f"survey[{j}].inclination"] = inclination
-    values.update({
-        "mud_density": well.mud_density,
-        "gravity": well.gravity,
-        "bha_mass": well.bha.mass,
-        "bit_radius": well.bit.radius,
-        "bit_zeta": well.bit.zeta,
-        "bit_friction_weight": well.bit.friction_weight,
-        "bit_mu_gamma": well.bit.mu_gamma,
-        "side_friction_static": well.friction.static,
-        "side_friction_kinetic": well.friction.kinetic,
-        "side_friction_velocity": well.friction.velocity,
-    })
+    values.update(
+        {
+            "mud_density": well.mud_density,
+            "gravity": well.gravity,
+            "bha_mass": well.bha.mass,
+            "bit_radius": well.bit.radius,
+            "bit_zeta": well.bit.zeta,
+            "bit_friction_weight": well.bit.friction_weight,
+            "bit_mu_gamma": well.bit.mu_gamma,
+            "side_friction_static": well.friction.static,
+            "side_friction_kinetic": well.friction.kinetic,
+            "side_friction_velocity": well.friction.velocity,
+        }
+    )
     if well.bha.inertia is not None:
         values["bha_inertia"] = well.bha.inertia
     return values
 
 
-def fmu_start_values(well: Well, *, cells: int, top_force: float, intrinsic_energy: float,
-                     start_at_rest: bool = False, top_drive: TopDrive | None = None,
-                     top_drive_speed: float | None = None) -> dict[str, StartValue]:
+def fmu_start_values(
+    well: Well,
+    *,
+    cells: int,
+    top_force: float,
+    intrinsic_energy: float,
+    start_at_rest: bool = False,
+    top_drive: TopDrive | None = None,
+    top_drive_speed: float | None = None,
+) -> dict[str, StartValue]:
     """All start values of one run.
 
     cells: grid cells of the FMU; top_force (N, compression positive): the level the
@@ -82,27 +93,41 @@ def fmu_start_values(well: Well, *, cells: int, top_force: float, intrinsic_ener
         well.check_torsion()
         if top_drive_speed is None:
             raise ValueError("top_drive_speed: a setpoint level (rad/s) is needed with a top drive")
-        values.update({"top_drive_inertia": top_drive.inertia, "top_drive_kp": top_drive.kp,
-                       "top_drive_ki": top_drive.ki, "top_drive_speed": float(top_drive_speed),
-                       "top_drive_mode": int(top_drive.imposed), "top_drive_torque_max": top_drive.torque_max,
-                       "top_drive_power_max": top_drive.power_max})
+        values.update(
+            {
+                "top_drive_inertia": top_drive.inertia,
+                "top_drive_kp": top_drive.kp,
+                "top_drive_ki": top_drive.ki,
+                "top_drive_speed": float(top_drive_speed),
+                "top_drive_mode": int(top_drive.imposed),
+                "top_drive_torque_max": top_drive.torque_max,
+                "top_drive_power_max": top_drive.power_max,
+            }
+        )
     return values
 
 
 def bit_law_values(law: BitLaw) -> dict[str, StartValue]:
     """The FMU's bit-law parameters (``bit_law`` 0 linear, 1 regenerative, and the regenerative law's constants)."""
-    return {"bit_law": int(law.regenerative), "bit_blades": law.blades, "bit_contact_stress": law.contact_stress,
-            "bit_wear_flat_length": law.wear_flat_length, "bit_friction_coefficient": law.friction_coefficient,
-            "bit_geometry": law.geometry}
+    return {
+        "bit_law": int(law.regenerative),
+        "bit_blades": law.blades,
+        "bit_contact_stress": law.contact_stress,
+        "bit_wear_flat_length": law.wear_flat_length,
+        "bit_friction_coefficient": law.friction_coefficient,
+        "bit_geometry": law.geometry,
+    }
 
 
 def top_values(scenario: Scenario) -> dict[str, StartValue]:
     """The axial top (``top_boundary`` 0 force, 1 velocity; with the velocity top the hook speed's level, m/s,
     that the steady start is for; the drawworks line's stiffness and block mass) and the BHA's wall contact."""
-    values: dict[str, StartValue] = {"top_boundary": int(scenario.velocity_top),
-                                     "drawworks_stiffness": scenario.drawworks[0],
-                                     "drawworks_mass": scenario.drawworks[1],
-                                     "bha_wall_contact": scenario.bha_wall_contact}
+    values: dict[str, StartValue] = {
+        "top_boundary": int(scenario.velocity_top),
+        "drawworks_stiffness": scenario.drawworks[0],
+        "drawworks_mass": scenario.drawworks[1],
+        "bha_wall_contact": scenario.bha_wall_contact,
+    }
     if scenario.velocity_top:
         values["top_velocity_setpoint"] = float(scenario.top_velocity_source().steady_level)
     return values
@@ -110,12 +135,19 @@ def top_values(scenario: Scenario) -> dict[str, StartValue]:
 
 def scenario_start_values(scenario: Scenario) -> dict[str, StartValue]:
     """The FMU's start values for a scenario: its well, cells, input levels, rock, top drive, bit law, top."""
-    return {**fmu_start_values(
-        scenario.well, cells=scenario.cells, top_force=scenario.top_force_source().steady_level,
-        intrinsic_energy=scenario.intrinsic_energy, start_at_rest=scenario.start_at_rest,
-        top_drive=scenario.top_drive,
-        top_drive_speed=scenario.top_drive_speed_source().steady_level if scenario.torsion else None),
-        **bit_law_values(scenario.bit_law), **top_values(scenario)}
+    return {
+        **fmu_start_values(
+            scenario.well,
+            cells=scenario.cells,
+            top_force=scenario.top_force_source().steady_level,
+            intrinsic_energy=scenario.intrinsic_energy,
+            start_at_rest=scenario.start_at_rest,
+            top_drive=scenario.top_drive,
+            top_drive_speed=scenario.top_drive_speed_source().steady_level if scenario.torsion else None,
+        ),
+        **bit_law_values(scenario.bit_law),
+        **top_values(scenario),
+    }
 
 
 def default_start_values() -> dict[str, StartValue]:
@@ -160,8 +192,9 @@ def validate_fmu(path: str | Path | None = None, fmi_version: int | None = None)
     return fmu, validate_fmu_file(fmu, fmi_version)
 
 
-def plant_blocks(scenario: Scenario, fmu: str | Path | FmuImage, outputs: list[str],
-                 input_derivatives: int | None = None) -> tuple[list[Block], list[tuple[str, str]], FMUBlock]:
+def plant_blocks(
+    scenario: Scenario, fmu: str | Path | FmuImage, outputs: list[str], input_derivatives: int | None = None
+) -> tuple[list[Block], list[tuple[str, str]], FMUBlock]:
     """The scenario's sources (top force, the rock when it changes, the top drive's speed with
     torsion, the hook speed with the velocity top), the links that feed them to the FMU, and the FMU
     block ``drillstring`` with the given outputs; all blocks.
@@ -184,6 +217,7 @@ def plant_blocks(scenario: Scenario, fmu: str | Path | FmuImage, outputs: list[s
         links.append(("hook.value", "drillstring.top_velocity_setpoint"))
         inputs.append("top_velocity_setpoint")
     start = scenario_start_values(scenario)
-    plant = FMUBlock("drillstring", fmu, inputs=inputs, outputs=outputs, start_values=start,
-                     input_derivatives=input_derivatives)
+    plant = FMUBlock(
+        "drillstring", fmu, inputs=inputs, outputs=outputs, start_values=start, input_derivatives=input_derivatives
+    )
     return [*blocks, plant], links, plant

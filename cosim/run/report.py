@@ -41,22 +41,34 @@ def check_run_directory(out_dir: str | Path, overwrite: bool = False) -> Path:
 def describe_run(result: SimulationResult) -> list[str]:
     """A few lines for the terminal: the drilling, and each estimate against the truth."""
     f = {name: value for name, (value, _) in result.summary().items()}
-    lines = [f"{result.scenario.source}: {f['duration']:g} s simulated in {result.wall_time:.2f} s; rate of "
-             f"penetration {3600.0 * f['rate_of_penetration']:.1f} m/h, bit velocity {1e3 * f['bit_velocity_min']:.2f} "
-             f"to {1e3 * f['bit_velocity_max']:.2f} mm/s"]
+    lines = [
+        f"{result.scenario.source}: {f['duration']:g} s simulated in {result.wall_time:.2f} s; rate of "
+        f"penetration {3600.0 * f['rate_of_penetration']:.1f} m/h, bit velocity {1e3 * f['bit_velocity_min']:.2f} "
+        f"to {1e3 * f['bit_velocity_max']:.2f} mm/s"
+    ]
     if "bit_force_q_ac" in f:
-        lines.append(f"streamed bit force Q_ac {f['bit_force_q_ac']:.1f} dB, bit velocity Q_ac "
-                     f"{f['bit_velocity_q_ac']:.1f} dB (latency {f['reconstruction_latency']:.3f} s)")
+        lines.append(
+            f"streamed bit force Q_ac {f['bit_force_q_ac']:.1f} dB, bit velocity Q_ac "
+            f"{f['bit_velocity_q_ac']:.1f} dB (latency {f['reconstruction_latency']:.3f} s)"
+        )
     if "record_bit_force_q_ac" in f:
-        lines.append(f"record bit force Q_ac {f['record_bit_force_q_ac']:.1f} dB, bit velocity Q_ac "
-                     f"{f['record_bit_velocity_q_ac']:.1f} dB")
+        lines.append(
+            f"record bit force Q_ac {f['record_bit_force_q_ac']:.1f} dB, bit velocity Q_ac "
+            f"{f['record_bit_velocity_q_ac']:.1f} dB"
+        )
     if "intrinsic_energy_estimate" in f:
-        before = ", ".join(f"{_mpa(e)} (true {MPA * tr:.0f})" for e, tr in
-                           zip(f["intrinsic_energy_estimate_before_changes"], f["intrinsic_energy_true_before_changes"],
-                               strict=True))
-        at_end = (f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
-                  f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
-                  if np.isfinite(f["intrinsic_energy_estimate"]) else _no_tracker_estimate(result))
+        before = ", ".join(
+            f"{_mpa(e)} (true {MPA * tr:.0f})"
+            for e, tr in zip(
+                f["intrinsic_energy_estimate_before_changes"], f["intrinsic_energy_true_before_changes"], strict=True
+            )
+        )
+        at_end = (
+            f"tracker eps {MPA * f['intrinsic_energy_estimate']:.1f} MPa at the end (true "
+            f"{MPA * f['intrinsic_energy_true']:.0f}, {f['intrinsic_energy_estimate_error']:+.1f} %)"
+            if np.isfinite(f["intrinsic_energy_estimate"])
+            else _no_tracker_estimate(result)
+        )
         lines.append(at_end + (f"; before the changes {before} MPa" if before else ""))
     calibration = result.record.get("calibration")
     if calibration is not None:
@@ -65,13 +77,22 @@ def describe_run(result: SimulationResult) -> list[str]:
         lines += report_lines(calibration, result.scenario.well)
     if "network_intrinsic_energy_estimate" in f:
         latency = f["network_intrinsic_energy_estimate_latency_after_changes"]
-        at_end = (f"network eps {MPA * f['network_intrinsic_energy_estimate']:.1f} MPa at the end (true "
-                  f"{MPA * f['intrinsic_energy_true']:.0f}, {f['network_intrinsic_energy_estimate_error']:+.1f} %)"
-                  if np.isfinite(f["network_intrinsic_energy_estimate"]) else
-                  "network eps: no estimate at the end of the run (its window was not full yet, or the network "
-                  "refused the last window as unlike its training records)")
-        lines.append(at_end + (f"; within {100 * SETTLED:g} % of the new rock {', '.join(f'{v:.1f}' for v in latency)} "
-                               "s after the changes" if latency else ""))
+        at_end = (
+            f"network eps {MPA * f['network_intrinsic_energy_estimate']:.1f} MPa at the end (true "
+            f"{MPA * f['intrinsic_energy_true']:.0f}, {f['network_intrinsic_energy_estimate_error']:+.1f} %)"
+            if np.isfinite(f["network_intrinsic_energy_estimate"])
+            else "network eps: no estimate at the end of the run (its window was not full yet, or the network "
+            "refused the last window as unlike its training records)"
+        )
+        lines.append(
+            at_end
+            + (
+                f"; within {100 * SETTLED:g} % of the new rock {', '.join(f'{v:.1f}' for v in latency)} "
+                "s after the changes"
+                if latency
+                else ""
+            )
+        )
     if "swd_intrinsic_energy" in f:
         lines.append(f"SWD eps {MPA * f['swd_intrinsic_energy']:.1f} MPa")
     return lines
@@ -90,11 +111,15 @@ def _no_tracker_estimate(result: SimulationResult) -> str:
     streamed = float(result.signals["t"][-1] - estimated[valid][0]) if valid.any() else 0.0
     window = result.scenario.estimators.tracker.window
     if streamed < 0.5 * window:
-        return (f"tracker eps: no estimate, its window never got half full (the run gave {streamed:.2f} s of streamed "
-                f"bit estimates, Algorithm 2 needs {0.5 * window:g} s of its [estimators.tracker] window = {window:g} "
-                "s): run longer or shorten the window")
-    return ("tracker eps: no estimate at the end, the sensors' noise is over half the power of the bit balance's "
-            "regressor in the window (too little excitation of the bit for Algorithm 2)")
+        return (
+            f"tracker eps: no estimate, its window never got half full (the run gave {streamed:.2f} s of streamed "
+            f"bit estimates, Algorithm 2 needs {0.5 * window:g} s of its [estimators.tracker] window = {window:g} "
+            "s): run longer or shorten the window"
+        )
+    return (
+        "tracker eps: no estimate at the end, the sensors' noise is over half the power of the bit balance's "
+        "regressor in the window (too little excitation of the bit for Algorithm 2)"
+    )
 
 
 def write_run(result: SimulationResult, out_dir: str | Path) -> list[Path]:
@@ -181,17 +206,31 @@ def bit_figure(result: SimulationResult) -> Figure:
     shaded); then the weight on bit. The title names what is plotted."""
     t, s = result.signals["t"], result.signals
     fig, axes = _figure(3)
-    estimates = [kind for kind, present in (("streamed", "bit_force_estimate" in result.streamed),
-                                            ("record", result.record.get("record") is not None)) if present]
-    for ax, name, scale, label in ((axes[0], "bit_force", KN, "force at the bit w(t, L) (kN, compression)"),
-                                   (axes[1], "bit_velocity", MM_S, "bit velocity (mm/s, down)")):
+    estimates = [
+        kind
+        for kind, present in (
+            ("streamed", "bit_force_estimate" in result.streamed),
+            ("record", result.record.get("record") is not None),
+        )
+        if present
+    ]
+    for ax, name, scale, label in (
+        (axes[0], "bit_force", KN, "force at the bit w(t, L) (kN, compression)"),
+        (axes[1], "bit_velocity", MM_S, "bit velocity (mm/s, down)"),
+    ):
         ax.plot(t, scale * s[name], lw=1.2, color="k", label="true")
         if f"{name}_estimate" in result.streamed:
             estimated, valid = result.streamed_window()
-            ax.plot(estimated[valid], scale * result.streamed[f"{name}_estimate"][valid], lw=0.6, color="C0",
-                    label=f"streamed (shown {result.latency:.3f} s earlier than computed)")
-            ax.axvspan(float(t[0]), float(estimated[valid][0]), color="C0", alpha=0.08,
-                       label="no streamed estimate (warm-up)")
+            ax.plot(
+                estimated[valid],
+                scale * result.streamed[f"{name}_estimate"][valid],
+                lw=0.6,
+                color="C0",
+                label=f"streamed (shown {result.latency:.3f} s earlier than computed)",
+            )
+            ax.axvspan(
+                float(t[0]), float(estimated[valid][0]), color="C0", alpha=0.08, label="no streamed estimate (warm-up)"
+            )
         bit = result.record.get("record")
         if bit is not None:
             ax.plot(bit.t, scale * getattr(bit, name), lw=0.8, color="C1", label="record (after the run)")
@@ -200,15 +239,22 @@ def bit_figure(result: SimulationResult) -> Figure:
         ax.set_ylabel(label)
     axes[2].plot(t, KN * s["weight_on_bit"], lw=0.9, label="true")
     axes[2].set_ylabel("weight on bit (kN)")
-    _label(fig, axes, f"Bit: true against the {' and '.join(estimates)} estimates from the top signals (shaded: "
-           "outside an estimate's window)" if estimates else "Bit: the true force, velocity and weight on bit "
-           "(no estimator in the run)")
+    _label(
+        fig,
+        axes,
+        f"Bit: true against the {' and '.join(estimates)} estimates from the top signals (shaded: "
+        "outside an estimate's window)"
+        if estimates
+        else "Bit: the true force, velocity and weight on bit (no estimator in the run)",
+    )
     return fig
 
 
 #: Online eps estimates: streamed name -> (colour, label).
-_ONLINE_EPS_LINES = {"intrinsic_energy_estimate": ("C3", "Algorithm 2 (tracker)"),
-                     "network_intrinsic_energy_estimate": ("C2", "Algorithm 3 (network, sliding window)")}
+_ONLINE_EPS_LINES = {
+    "intrinsic_energy_estimate": ("C3", "Algorithm 2 (tracker)"),
+    "network_intrinsic_energy_estimate": ("C2", "Algorithm 3 (network, sliding window)"),
+}
 
 
 def _plot_rock(result: SimulationResult, path: Path) -> None:
@@ -224,8 +270,7 @@ def _plot_rock(result: SimulationResult, path: Path) -> None:
     for change in result.scenario.rock_changes:
         for ax in (rock, rop):
             ax.axvline(change.time, color="0.5", ls="--", lw=0.8)
-        rock.annotate(change.name or "change", (change.time, rock.get_ylim()[1]), fontsize="small",
-                      ha="left", va="top")
+        rock.annotate(change.name or "change", (change.time, rock.get_ylim()[1]), fontsize="small", ha="left", va="top")
     rock.set_ylabel("intrinsic specific energy (MPa)")
     rop.plot(t, 3600.0 * s["bit_velocity"], lw=0.6, label="bit velocity (true)")
     rop.set_ylabel("rate of penetration (m/h)")
@@ -254,8 +299,12 @@ def write_scenario_record(result: SimulationResult, path: str | Path, snr: float
     module), noise seeded by the scenario's ``[sensors] seed`` (0 without sensors); returns the path."""
     scenario = result.scenario
     seed = scenario.data.get("sensors", {}).get("seed", 0)
-    record = scenario_record(scenario, result.signals["t"], result.signals["bit_force"],
-                             GeophoneArray(snr=snr, seed=np.random.default_rng((seed, SWD_SEED_STREAM))))
+    record = scenario_record(
+        scenario,
+        result.signals["t"],
+        result.signals["bit_force"],
+        GeophoneArray(snr=snr, seed=np.random.default_rng((seed, SWD_SEED_STREAM))),
+    )
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with path.open("wb") as f:  # a file object, so numpy does not append .npz to another suffix

@@ -64,18 +64,26 @@ DISSIPATION_OUTPUTS = fmu_variables(RECORDED_DISSIPATION)
 def recorded_outputs(scenario: Scenario) -> dict[str, str]:
     """Recorded signal -> FMU output for a scenario (the section 7 signals when it has them on)."""
     friction = scenario.well.friction.static > 0
-    return {**FMU_OUTPUTS, **(TORSION_OUTPUTS if scenario.torsion else {}),
-            **(DISSIPATION_OUTPUTS if scenario.torsion or friction else {})}
+    return {
+        **FMU_OUTPUTS,
+        **(TORSION_OUTPUTS if scenario.torsion else {}),
+        **(DISSIPATION_OUTPUTS if scenario.torsion or friction else {}),
+    }
+
+
 #: Streamed estimate -> (block output, unit).
-STREAMED = {name: (output, signal_unit(name)) for name, output in {
-    "bit_force_estimate": "reconstruction.bit_force_estimate",
-    "bit_velocity_estimate": "reconstruction.bit_velocity_estimate",
-    "bit_torque_estimate": "reconstruction.bit_torque_estimate",
-    "bit_angular_velocity_estimate": "reconstruction.bit_angular_velocity_estimate",
-    "intrinsic_energy_estimate": "tracker.intrinsic_energy_estimate",
-    "network_intrinsic_energy_estimate": "network.intrinsic_energy_estimate",
-    "network_friction_weight_estimate": "network.friction_weight_estimate",
-}.items()}
+STREAMED = {
+    name: (output, signal_unit(name))
+    for name, output in {
+        "bit_force_estimate": "reconstruction.bit_force_estimate",
+        "bit_velocity_estimate": "reconstruction.bit_velocity_estimate",
+        "bit_torque_estimate": "reconstruction.bit_torque_estimate",
+        "bit_angular_velocity_estimate": "reconstruction.bit_angular_velocity_estimate",
+        "intrinsic_energy_estimate": "tracker.intrinsic_energy_estimate",
+        "network_intrinsic_energy_estimate": "network.intrinsic_energy_estimate",
+        "network_friction_weight_estimate": "network.friction_weight_estimate",
+    }.items()
+}
 #: The reconstruction SWD uses when the scenario has no ``[estimators.record]``: the defaults of that table.
 _DEFAULT_RECORD = RecordReconstruction("auto", None, 500)
 #: Record estimators: result name -> block name (the calibration first: the others take its well).
@@ -128,10 +136,14 @@ class SimulationResult:
         """The measurement file's columns: t, top signals as measured, bit signals true; with torsion
         the top torque and angular velocity (as measured: noise-free without their sensors) and the bit's (true)."""
         s = self.signals
-        torsion = ({k: self.measured.get(k, s[k]) for k in (*TOP_TORSION, *BIT_TORSION)} if self.scenario.torsion
-                   else {})
-        return {"t": s["t"], **{k: self.measured[k] for k in TOP_SIGNALS}, "bit_force": s["bit_force"],
-                "bit_velocity": s["bit_velocity"], **torsion}
+        torsion = {k: self.measured.get(k, s[k]) for k in (*TOP_TORSION, *BIT_TORSION)} if self.scenario.torsion else {}
+        return {
+            "t": s["t"],
+            **{k: self.measured[k] for k in TOP_SIGNALS},
+            "bit_force": s["bit_force"],
+            "bit_velocity": s["bit_velocity"],
+            **torsion,
+        }
 
     def summary(self) -> Figures:
         """Figures of the run: name -> (value, unit) (:func:`cosim.run.summary.run_figures`)."""
@@ -152,8 +164,12 @@ class SimulationResult:
         return summary.streamed_window(self.signals["t"], self.streamed, self.latency)
 
 
-def build_master(scenario: Scenario, fmu: str | Path | FmuImage, a_rms: dict[str, float] | None = None,
-                 input_derivatives: int | None = None) -> tuple[Master, Recorder, list[Block]]:
+def build_master(
+    scenario: Scenario,
+    fmu: str | Path | FmuImage,
+    a_rms: dict[str, float] | None = None,
+    input_derivatives: int | None = None,
+) -> tuple[Master, Recorder, list[Block]]:
     """The master of one run: the plant, and with ``[estimators]`` the streaming sensors (``a_rms``: the
     noise-free std of each noisy top signal, its unit) and the estimator blocks; ``input_derivatives``:
     see :func:`cosim.run.plant.plant_blocks`. Returns the master (the FMU block is
@@ -194,8 +210,9 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         links.append((f"drillstring.{FMU_OUTPUTS[name]}", f"{name}_sensor.signal"))
     streamed = {}
     if settings.streaming:
-        reconstruction = ReconstructionBlock("reconstruction", well, step, settings.streaming.cutoff,
-                                             settings.streaming.kernel_cells, scenario.torsion)
+        reconstruction = ReconstructionBlock(
+            "reconstruction", well, step, settings.streaming.cutoff, settings.streaming.kernel_cells, scenario.torsion
+        )
         _check_warm_up(scenario, reconstruction.reconstructor)
         blocks.append(reconstruction)
         links += [(f"{name}_sensor.measured", f"reconstruction.{name}") for name in TOP_SIGNALS]
@@ -205,10 +222,12 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         streamed.update({k: v for k, v in STREAMED.items() if v[0] in produced})
     if settings.tracker:
         noise = reconstruction.reconstructor.noise(_sensor_noise(scenario, a_rms))
-        blocks.append(IntrinsicEnergyTracker("tracker", well, step, settings.tracker.window, settings.tracker.band,
-                                             noise))
-        links += [(f"reconstruction.{name}", f"tracker.{name}") for name in ("bit_force_estimate",
-                                                                            "bit_velocity_estimate")]
+        blocks.append(
+            IntrinsicEnergyTracker("tracker", well, step, settings.tracker.window, settings.tracker.band, noise)
+        )
+        links += [
+            (f"reconstruction.{name}", f"tracker.{name}") for name in ("bit_force_estimate", "bit_velocity_estimate")
+        ]
         streamed["intrinsic_energy_estimate"] = STREAMED["intrinsic_energy_estimate"]
     if settings.network:
         network = settings.network
@@ -220,24 +239,41 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     record: list[Block] = []
     if settings.calibration:
         source = scenario.top_force_source()
-        record.append(record_estimators.calibration_estimate(RECORD_BLOCKS["calibration"], well,
-                                                             settings.calibration.options(),
-                                                             getattr(source, "period", None)))
+        record.append(
+            record_estimators.calibration_estimate(
+                RECORD_BLOCKS["calibration"], well, settings.calibration.options(), getattr(source, "period", None)
+            )
+        )
     if settings.record:
-        record.append(record_estimators.record_reconstruction(RECORD_BLOCKS["record"], well,
-                                                              settings.record.options(), scenario.torsion))
+        record.append(
+            record_estimators.record_reconstruction(
+                RECORD_BLOCKS["record"], well, settings.record.options(), scenario.torsion
+            )
+        )
         if scenario.torsion:  # the top's rotation as the FMU gives it: the sensors model the axial signals only
-            links += [(f"drillstring.{p.name}", f"{RECORD_BLOCKS['record']}.{p.name}")
-                      for p in record_estimators.TORSION_PORTS]
+            links += [
+                (f"drillstring.{p.name}", f"{RECORD_BLOCKS['record']}.{p.name}")
+                for p in record_estimators.TORSION_PORTS
+            ]
     if settings.swd:
         seed = scenario.data.get("sensors", {}).get("seed", 0)
         array = GeophoneArray(snr=settings.swd.snr, seed=np.random.default_rng((seed, 2)))
         if settings.swd.window > scenario.duration:
-            raise ValueError(f"{scenario.source}: [estimators.swd] window = {settings.swd.window:g} s is out of range: "
-                             f"allowed at most the run's {scenario.duration:g} s")
+            raise ValueError(
+                f"{scenario.source}: [estimators.swd] window = {settings.swd.window:g} s is out of range: "
+                f"allowed at most the run's {scenario.duration:g} s"
+            )
         rock = recorded_rock(scenario, settings.swd.window)
-        record.append(record_estimators.swd_estimate(RECORD_BLOCKS["swd"], well, rock, settings.swd.window, array,
-                                                     (settings.record or _DEFAULT_RECORD).options()))
+        record.append(
+            record_estimators.swd_estimate(
+                RECORD_BLOCKS["swd"],
+                well,
+                rock,
+                settings.swd.window,
+                array,
+                (settings.record or _DEFAULT_RECORD).options(),
+            )
+        )
     for block in record:
         links += [(f"{name}_sensor.measured", f"{block.name}.{name}") for name in TOP_SIGNALS]
         if any(p.name == "bit_force" for p in block.inputs):
@@ -251,14 +287,17 @@ def _check_warm_up(scenario: Scenario, streaming: StreamingReconstructor) -> Non
     two (a ValueError naming the duration and the warm-up)."""
     warm_up = max(2 * streaming.delay_ * scenario.step, streaming.latency_)
     if scenario.duration < warm_up:
-        raise ValueError(f"{scenario.source}: simulation.duration = {scenario.duration:g} s is out of range with "
-                         f"[estimators.streaming]: allowed at least {warm_up:.4g} s, the streaming reconstruction's "
-                         "warm-up before its first estimate")
+        raise ValueError(
+            f"{scenario.source}: simulation.duration = {scenario.duration:g} s is out of range with "
+            f"[estimators.streaming]: allowed at least {warm_up:.4g} s, the streaming reconstruction's "
+            "warm-up before its first estimate"
+        )
 
 
 def _sensor_noise(scenario: Scenario, a_rms: dict[str, float]) -> TopNoise:
     """The white noise the scenario's sensors add to the top signals: sigma = a_rms / sqrt(SNR) and the
     quantization's step^2 / 12, per signal (0 for a noise-free one)."""
+
     def sigma(name: str) -> tuple[float, float]:
         sensor = scenario.sensors.get(name)
         return (0.0, 0.0) if sensor is None else (sensor.noise_sigma(a_rms.get(name, 0.0)), sensor.quantization)
@@ -283,15 +322,21 @@ def check_memory(master: Master, scenario: Scenario, max_memory: float | None = 
     need = PEAK_PER_RECORDED_BYTE * master.record_bytes(scenario.duration)
     limit = memory_limit() if max_memory is None else max_memory
     if need > limit:
-        raise ValueError(f"{scenario.source}: simulation.duration = {scenario.duration:g} s at simulation.step = "
-                         f"{scenario.step:g} s needs about {need / 1e9:.4g} GB of memory; allowed {limit / 1e9:.4g} GB "
-                         "(--max-memory GB; default half the machine's memory): shorten the run or lengthen the step")
+        raise ValueError(
+            f"{scenario.source}: simulation.duration = {scenario.duration:g} s at simulation.step = "
+            f"{scenario.step:g} s needs about {need / 1e9:.4g} GB of memory; allowed {limit / 1e9:.4g} GB "
+            "(--max-memory GB; default half the machine's memory): shorten the run or lengthen the step"
+        )
     return need
 
 
-def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
-             progress: bool | None = None, input_derivatives: int | None = None,
-             max_memory: float | None = None) -> SimulationResult:
+def simulate(
+    scenario: Scenario,
+    fmu: str | Path | FmuImage | None = None,
+    progress: bool | None = None,
+    input_derivatives: int | None = None,
+    max_memory: float | None = None,
+) -> SimulationResult:
     """Run ``scenario`` through the FMU (default: the built DrillString FMU, FMI 2.0; an FMI 3.0 one runs
     the same way), measure it and run its estimators. ``input_derivatives``: see
     :func:`cosim.run.plant.plant_blocks`. A run whose estimated memory (:func:`check_memory`) exceeds
@@ -309,22 +354,33 @@ def simulate(scenario: Scenario, fmu: str | Path | FmuImage | None = None,
     if scenario.estimators.any:
         measured = {name: signals.pop(f"{name}_measured") for name in TOP_SIGNALS}
     else:
-        measured = {name: sampled[name].copy() if name not in scenario.sensors
-                    else scenario.sensors[name].measure(signals["t"], sampled[name])[1] for name in TOP_SIGNALS}
+        measured = {
+            name: sampled[name].copy()
+            if name not in scenario.sensors
+            else scenario.sensors[name].measure(signals["t"], sampled[name])[1]
+            for name in TOP_SIGNALS
+        }
         # the top's rotation through its sensors (the loader allows them with the torsion on, without estimators)
-        measured.update({name: scenario.sensors[name].measure(signals["t"], signals[name])[1]
-                         for name in TORSION_SENSED if name in scenario.sensors})
+        measured.update(
+            {
+                name: scenario.sensors[name].measure(signals["t"], signals[name])[1]
+                for name in TORSION_SENSED
+                if name in scenario.sensors
+            }
+        )
     record: dict[str, object] = {}
     for key, block in zip(_record_names(record_blocks), record_blocks, strict=True):
         calibrated = {"well": record["calibration"].well_} if "calibration" in record and key in CALIBRATED else {}
         record[key] = block.result(**calibrated)
     latency = next((b.reconstructor.latency_ for b in master.blocks.values() if hasattr(b, "reconstructor")), None)
-    return SimulationResult(scenario, signals, units, sampled, measured, time.perf_counter() - began, streamed,
-                            latency, record)
+    return SimulationResult(
+        scenario, signals, units, sampled, measured, time.perf_counter() - began, streamed, latency, record
+    )
 
 
-def _pilot_a_rms(scenario: Scenario, image: FmuImage, input_derivatives: int | None,
-                 max_memory: float | None) -> dict[str, float]:
+def _pilot_a_rms(
+    scenario: Scenario, image: FmuImage, input_derivatives: int | None, max_memory: float | None
+) -> dict[str, float]:
     """The noise-free std of each top signal (its unit), from a run of the plant alone (the streaming sensors'
     a_rms; the module docstring)."""
     master, recorder, _ = build_master(_without_estimators(scenario), image, None, input_derivatives)
@@ -338,8 +394,9 @@ def _record_names(blocks: list[Block]) -> list[str]:
     return [names[b.name] for b in blocks]
 
 
-def _run(master: Master, recorder: Recorder, scenario: Scenario,
-         progress: bool | None) -> tuple[dict[str, np.ndarray], bool]:
+def _run(
+    master: Master, recorder: Recorder, scenario: Scenario, progress: bool | None
+) -> tuple[dict[str, np.ndarray], bool]:
     """The recorded signals with the rock's eps, and whether the FMU interpolated its inputs."""
     master.run(scenario.duration, progress=progress)
     signals = recorder.data()
@@ -368,4 +425,3 @@ def point_samples(signals: dict[str, np.ndarray], interpolated_inputs: bool) -> 
     if not interpolated_inputs:
         force[:-1] = 0.5 * (force[:-1] + force[1:])
     return {"top_force": force, "top_velocity": np.array(signals["top_velocity"], dtype=float)}
-

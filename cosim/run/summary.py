@@ -60,22 +60,27 @@ def lift_off_warning(signals: Signals) -> str | None:
     first = lift_off_index(signals)
     if first is None:
         return None
-    return (f"warning: the bit pulls on the rock from t = {signals['t'][first]:g} s (bit velocity down to "
-            f"{1e3 * float(np.min(signals['bit_velocity'])):.1f} mm/s, weight on bit down to "
-            f"{1e-3 * float(np.min(signals['weight_on_bit'])):.1f} kN): the linear bit law has no lift-off, so the "
-            "run is not physical from there on; lower the input's amplitude or raise the weight on bit")
+    return (
+        f"warning: the bit pulls on the rock from t = {signals['t'][first]:g} s (bit velocity down to "
+        f"{1e3 * float(np.min(signals['bit_velocity'])):.1f} mm/s, weight on bit down to "
+        f"{1e-3 * float(np.min(signals['weight_on_bit'])):.1f} kN): the linear bit law has no lift-off, so the "
+        "run is not physical from there on; lower the input's amplitude or raise the weight on bit"
+    )
 
 
 def lift_off_figures(signals: Signals) -> Figures:
     """Whether and when (s) the bit pulled on the rock, and the least weight on bit (N)."""
     first = lift_off_index(signals)
-    return {"bit_lift_off": (first is not None, ""),
-            "bit_lift_off_time": (None if first is None else float(signals["t"][first]), "s"),
-            "weight_on_bit_min": (float(np.min(signals["weight_on_bit"])), "N")}
+    return {
+        "bit_lift_off": (first is not None, ""),
+        "bit_lift_off_time": (None if first is None else float(signals["t"][first]), "s"),
+        "weight_on_bit_min": (float(np.min(signals["weight_on_bit"])), "N"),
+    }
 
 
-def top_signal_figures(signals: Signals, sampled: Signals, measured: Signals, units: Mapping[str, str],
-                       sensed: Sequence[str]) -> Figures:
+def top_signal_figures(
+    signals: Signals, sampled: Signals, measured: Signals, units: Mapping[str, str], sensed: Sequence[str]
+) -> Figures:
     """Mean and standard deviation of each top signal in ``units`` (its unit), and for those in ``sensed`` with
     noise its SNR (42): var(sampled) / var(measured - sampled)."""
     figures: Figures = {}
@@ -120,12 +125,13 @@ def formation_changes(t: np.ndarray, change_times: Sequence[float]) -> list[tupl
     """Per formation change at a time of ``change_times`` (s) inside ``t``: the index of the last sample before
     it, its time (s), the time of the next change or inf (s)."""
     times = [c for c in change_times if t[0] < c <= t[-1]]
-    ends = [*times[1:], np.inf][:len(times)]
+    ends = [*times[1:], np.inf][: len(times)]
     return [(int(np.searchsorted(t, c)) - 1, c, end) for c, end in zip(times, ends, strict=True)]
 
 
-def streamed_figures(signals: Signals, streamed: Signals, latency: float | None, samples: int,
-                     change_times: Sequence[float]) -> Figures:
+def streamed_figures(
+    signals: Signals, streamed: Signals, latency: float | None, samples: int, change_times: Sequence[float]
+) -> Figures:
     """The online estimators' figures: the streamed bit estimates' latency (s), start (s), Q and Q_ac (dB)
     against the truth ``latency`` earlier and their stick-slip severity; the online eps estimates against the
     rock (:func:`online_eps_figures`); the network's last friction weight (N)."""
@@ -156,8 +162,9 @@ def streamed_figures(signals: Signals, streamed: Signals, latency: float | None,
     return figures
 
 
-def online_eps_figures(name: str, t: np.ndarray, eps: np.ndarray, true: np.ndarray,
-                       changes: list[tuple[int, float, float]]) -> Figures:
+def online_eps_figures(
+    name: str, t: np.ndarray, eps: np.ndarray, true: np.ndarray, changes: list[tuple[int, float, float]]
+) -> Figures:
     """An online eps estimate ``name`` (Pa at ``t``, s) against the rock's ``true`` eps (Pa): its last value and
     error (%), its value just before each formation change of ``changes`` (:func:`formation_changes`), and the
     time (s) it takes after each to settle within :data:`SETTLED` of the new rock (NaN: never)."""
@@ -166,13 +173,19 @@ def online_eps_figures(name: str, t: np.ndarray, eps: np.ndarray, true: np.ndarr
         f"{name}_error": (100.0 * (float(eps[-1]) / float(true[-1]) - 1.0), "%"),
         f"{name}_before_changes": ([float(eps[i]) for i, _, _ in changes], "Pa"),
         f"{name}_latency_after_changes": (
-            [settling_time(t, eps, float(true[i + 1]), c, end, SETTLED) for i, c, end in changes], "s"),
+            [settling_time(t, eps, float(true[i + 1]), c, end, SETTLED) for i, c, end in changes],
+            "s",
+        ),
     }
 
 
-def reconstruction_figures(estimate: BitEstimate, samples: int, t: np.ndarray | None = None,
-                           truth: Sequence[np.ndarray] = (),
-                           true_angular_velocity: np.ndarray | None = None) -> Figures:
+def reconstruction_figures(
+    estimate: BitEstimate,
+    samples: int,
+    t: np.ndarray | None = None,
+    truth: Sequence[np.ndarray] = (),
+    true_angular_velocity: np.ndarray | None = None,
+) -> Figures:
     """A bit estimate's figures: the fraction of valid samples; with ``truth`` (the true bit force, velocity
     and optionally torque and angular velocity at ``t``, s) Q and Q_ac (dB) of each estimated signal on the
     valid samples; with the angular velocity estimated, the largest stick-slip severity over windows of
@@ -192,8 +205,7 @@ def reconstruction_figures(estimate: BitEstimate, samples: int, t: np.ndarray | 
         figures["stick_slip_severity"] = (largest(stick_slip_severity(omega, samples)), "")
         figures["stick_slip_severity_valid"] = (largest(stick_slip_severity(trusted, samples)), "")
         if true_angular_velocity is not None:
-            figures["stick_slip_severity_true"] = (
-                largest(stick_slip_severity(true_angular_velocity, samples)), "")
+            figures["stick_slip_severity_true"] = (largest(stick_slip_severity(true_angular_velocity, samples)), "")
     return figures
 
 
@@ -201,9 +213,11 @@ def calibration_figures(calibrator) -> Figures:
     """A fitted :class:`~estimators.calibration.WellCalibrator`'s figures: its cost ratio, the values it could
     not identify, eps (Pa), each calibrated value beside the assumed one and its std, the calibrated bit depth
     (m)."""
-    figures: Figures = {"calibration_cost_ratio": (calibrator.cost_ratio_, ""),
-                        "calibration_not_identified": (list(calibrator.not_identified_), ""),
-                        "calibration_intrinsic_energy": (calibrator.intrinsic_energy_, "Pa")}
+    figures: Figures = {
+        "calibration_cost_ratio": (calibrator.cost_ratio_, ""),
+        "calibration_not_identified": (list(calibrator.not_identified_), ""),
+        "calibration_intrinsic_energy": (calibrator.intrinsic_energy_, "Pa"),
+    }
     for value in calibrator.values_:
         figures[f"calibration_{value.name}"] = (value.calibrated, value.unit)
         figures[f"calibration_{value.name}_assumed"] = (value.assumed, value.unit)
@@ -215,9 +229,13 @@ def calibration_figures(calibrator) -> Figures:
 def swd_figures(outcome) -> Figures:
     """An SWD outcome's (:class:`~cosim.run.blocks.record_estimators.SwdOutcome`) eps (Pa), Vp and Vs (m/s)
     beside the rock's true velocities."""
-    return {"swd_intrinsic_energy": (outcome.estimate.intrinsic_energy, "Pa"),
-            "swd_vp": (outcome.estimate.vp, "m/s"), "swd_vs": (outcome.estimate.vs, "m/s"),
-            "swd_vp_true": (outcome.vp, "m/s"), "swd_vs_true": (outcome.vs, "m/s")}
+    return {
+        "swd_intrinsic_energy": (outcome.estimate.intrinsic_energy, "Pa"),
+        "swd_vp": (outcome.estimate.vp, "m/s"),
+        "swd_vs": (outcome.estimate.vs, "m/s"),
+        "swd_vp_true": (outcome.vp, "m/s"),
+        "swd_vs_true": (outcome.vs, "m/s"),
+    }
 
 
 def record_figures(record: Mapping[str, object], signals: Signals, samples: int) -> Figures:
@@ -261,7 +279,6 @@ def run_figures(result) -> Figures:
     figures.update(top_signal_figures(s, result.sampled, result.measured, TOP_SIGNALS, list(sc.sensors)))
     if sc.torsion:
         figures.update(torsion_figures(s, sc.top_drive_speed_source().values(s["t"]), samples))
-    figures.update(streamed_figures(s, result.streamed, result.latency, samples,
-                                    [c.time for c in sc.rock_changes]))
+    figures.update(streamed_figures(s, result.streamed, result.latency, samples, [c.time for c in sc.rock_changes]))
     figures.update(record_figures(result.record, s, samples))
     return figures

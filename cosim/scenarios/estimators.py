@@ -57,20 +57,29 @@ _CUTOFF = Key("cutoff", "Hz", required=False, default="auto")
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "streaming": {"cutoff": _CUTOFF, "kernel_cells": _KERNEL_CELLS},
-    "tracker": {"window": number("s", high=1e5, positive=True, required=False, default=10.0),
-                "band": Key("numbers", "Hz", 0.0, 1e4, open_low=True, length=(2, 2), required=False,
-                            default=[0.3, 3.0])},
-    "record": {"smoother": Key("string", choices=("auto", "wiener", "none"), required=False, default="auto"),
-               "cutoff": Key("cutoff", "Hz", required=False, default=0.0), "kernel_cells": _KERNEL_CELLS},
-    "network": {"model": Key("string"),
-                "window": number("s", high=1e5, positive=True, required=False),
-                "interval": number("s", high=1e5, positive=True, required=False, default=1.0)},
-    "swd": {"snr": number("", high=1e12, positive=True, required=False),
-            "window": number("s", high=1e5, positive=True, required=False, default=10.0)},
-    "calibration": {"uncertainty": number("", high=1.0, positive=True, required=False, default=0.05),
-                    "band": Key("numbers", "Hz", 0.0, 1e4, open_low=True, length=(2, 2), required=False,
-                                default=[0.2, 20.0]),
-                    "settle": number("s", 0.0, 1e6, required=False)},
+    "tracker": {
+        "window": number("s", high=1e5, positive=True, required=False, default=10.0),
+        "band": Key("numbers", "Hz", 0.0, 1e4, open_low=True, length=(2, 2), required=False, default=[0.3, 3.0]),
+    },
+    "record": {
+        "smoother": Key("string", choices=("auto", "wiener", "none"), required=False, default="auto"),
+        "cutoff": Key("cutoff", "Hz", required=False, default=0.0),
+        "kernel_cells": _KERNEL_CELLS,
+    },
+    "network": {
+        "model": Key("string"),
+        "window": number("s", high=1e5, positive=True, required=False),
+        "interval": number("s", high=1e5, positive=True, required=False, default=1.0),
+    },
+    "swd": {
+        "snr": number("", high=1e12, positive=True, required=False),
+        "window": number("s", high=1e5, positive=True, required=False, default=10.0),
+    },
+    "calibration": {
+        "uncertainty": number("", high=1.0, positive=True, required=False, default=0.05),
+        "band": Key("numbers", "Hz", 0.0, 1e4, open_low=True, length=(2, 2), required=False, default=[0.2, 20.0]),
+        "settle": number("s", 0.0, 1e6, required=False),
+    },
 }
 
 
@@ -157,12 +166,15 @@ def validate_estimators(table: object, where: str, base_dir: Path) -> dict:
         raise SchemaError(f"{where} unknown estimator '{unknown[0]}': allowed {', '.join(SCHEMA)}")
     doc = {name: _validate_one(table[name], name, f"{where[:-1]}.{name}]") for name in SCHEMA if name in table}
     if "tracker" in doc and "streaming" not in doc:
-        raise SchemaError(f"{where[:-1]}.tracker] needs [estimators.streaming]: the tracker runs on the streamed "
-                          "bit estimates")
+        raise SchemaError(
+            f"{where[:-1]}.tracker] needs [estimators.streaming]: the tracker runs on the streamed bit estimates"
+        )
     record = doc.get("record", {})
     if record.get("smoother") == "wiener" and record.get("cutoff") not in (None, 0.0):
-        raise SchemaError(f"{where[:-1]}.record] smoother = \"wiener\" with cutoff = {record['cutoff']!r}: "
-                          "allowed one of them (the smoother measures the noise the low-pass would remove)")
+        raise SchemaError(
+            f'{where[:-1]}.record] smoother = "wiener" with cutoff = {record["cutoff"]!r}: '
+            "allowed one of them (the smoother measures the noise the low-pass would remove)"
+        )
     for name, default in (("tracker", (0.3, 3.0)), ("calibration", (0.2, 20.0))):
         low, high = doc.get(name, {}).get("band", default)
         if not low < high:
@@ -185,10 +197,11 @@ def _validate_one(table: object, name: str, where: str) -> dict:
 
 
 def _cutoff(value: object, where: str) -> float | str:
-    if value == "auto" or (isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
-                           and value >= 0.0):
+    if value == "auto" or (
+        isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value) and value >= 0.0
+    ):
         return value if value == "auto" else float(value)
-    raise SchemaError(f"{where} = {value!r} is out of range: allowed a frequency >= 0 Hz (0 = none) or \"auto\"")
+    raise SchemaError(f'{where} = {value!r} is out of range: allowed a frequency >= 0 Hz (0 = none) or "auto"')
 
 
 def estimator_settings(doc: Mapping | None) -> EstimatorSettings:
@@ -208,10 +221,16 @@ def estimator_settings(doc: Mapping | None) -> EstimatorSettings:
     return EstimatorSettings(
         streaming=Streaming(cutoff(streaming["cutoff"]), streaming["kernel_cells"]) if streaming else None,
         tracker=Tracker(tracker["window"], tuple(tracker["band"])) if tracker else None,
-        record=RecordReconstruction({"none": None}.get(record["smoother"], record["smoother"]),
-                                    cutoff(record["cutoff"]), record["kernel_cells"]) if record else None,
+        record=RecordReconstruction(
+            {"none": None}.get(record["smoother"], record["smoother"]), cutoff(record["cutoff"]), record["kernel_cells"]
+        )
+        if record
+        else None,
         network=Network(network["model"], network.get("window"), network["interval"]) if network else None,
         swd=Swd(swd.get("snr"), swd["window"]) if swd else None,
-        calibration=Calibration(calibration["uncertainty"], tuple(calibration["band"]),
-                                calibration.get("settle", "auto")) if calibration is not None else None,
+        calibration=Calibration(
+            calibration["uncertainty"], tuple(calibration["band"]), calibration.get("settle", "auto")
+        )
+        if calibration is not None
+        else None,
     )

@@ -70,12 +70,19 @@ SECTION = {
     "outer_radius": number("m", high=10.0, positive=True, required=False),
 }
 #: eps of a rock: given, or taken from the catalogue rock the table names.
-_ROCK_ENERGY = Key("number", "Pa", 0.0, 1e10, open_low=True,
-                   hint="or name a rock of the catalogue (sand, sandstone, granite)")
+_ROCK_ENERGY = Key(
+    "number", "Pa", 0.0, 1e10, open_low=True, hint="or name a rock of the catalogue (sand, sandstone, granite)"
+)
 _VELOCITY = number("m/s", high=1e5, positive=True, required=False)
 _DENSITY = number("kg/m^3", high=1e5, positive=True, required=False)
-CHANGE = {"time": number("s"), "name": Key("string", required=False), "intrinsic_energy": _ROCK_ENERGY,
-          "vp": _VELOCITY, "vs": _VELOCITY, "density": _DENSITY}
+CHANGE = {
+    "time": number("s"),
+    "name": Key("string", required=False),
+    "intrinsic_energy": _ROCK_ENERGY,
+    "vp": _VELOCITY,
+    "vs": _VELOCITY,
+    "density": _DENSITY,
+}
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "string": {
@@ -87,9 +94,11 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "md": Key("numbers", "m", 0.0, 1e5, length=(1, MAX_SURVEY_POINTS)),
         "inclination_deg": Key("numbers", "deg", 0.0, 180.0, length=(1, MAX_SURVEY_POINTS)),
     },
-    "bha": {"mass": number("kg", high=1e7, positive=True),
-            "inertia": number("kg m^2", high=1e7, positive=True, required=False),
-            "wall_contact": Key("bool", required=False)},
+    "bha": {
+        "mass": number("kg", high=1e7, positive=True),
+        "inertia": number("kg m^2", high=1e7, positive=True, required=False),
+        "wall_contact": Key("bool", required=False),
+    },
     "bit": {
         "radius": number("m", high=10.0, positive=True),
         "zeta": number("", high=100.0, positive=True),
@@ -171,18 +180,37 @@ def _signal_kinds(level: Key, unit: str, high: float, column: str) -> dict[str, 
     amplitude = number(unit, 0.0, high)
     return {
         "constant": {"value": level},
-        "sine": {"mean": level, "amplitude": amplitude, "frequency": _FREQUENCY,
-                 "phase": number("rad", required=False, default=0.0)},
-        "sines": {"mean": level, "amplitudes": Key("numbers", unit, 0.0, high, length=(1, 100)),
-                  "frequencies": Key("numbers", "Hz", 0.0, 1e3, open_low=True, length=(1, 100)),
-                  "phases": Key("numbers", "rad", required=False, length=(1, 100))},
-        "chirp": {"mean": level, "amplitude": amplitude, "f0": _FREQUENCY, "f1": _FREQUENCY,
-                  "sweep_time": number("s", high=1e6, positive=True)},
-        "prbs": {"mean": level, "amplitude": amplitude, "clock": number("s", high=1e3, positive=True),
-                 "register": Key("integer", low=2, high=24),
-                 "ramp": number("s", 0.0, 1e3, required=False, default=0.0)},
-        "steps": {"initial": level, "times": Key("numbers", "s"),
-                  "values": Key("numbers", unit, level.low, level.high)},
+        "sine": {
+            "mean": level,
+            "amplitude": amplitude,
+            "frequency": _FREQUENCY,
+            "phase": number("rad", required=False, default=0.0),
+        },
+        "sines": {
+            "mean": level,
+            "amplitudes": Key("numbers", unit, 0.0, high, length=(1, 100)),
+            "frequencies": Key("numbers", "Hz", 0.0, 1e3, open_low=True, length=(1, 100)),
+            "phases": Key("numbers", "rad", required=False, length=(1, 100)),
+        },
+        "chirp": {
+            "mean": level,
+            "amplitude": amplitude,
+            "f0": _FREQUENCY,
+            "f1": _FREQUENCY,
+            "sweep_time": number("s", high=1e6, positive=True),
+        },
+        "prbs": {
+            "mean": level,
+            "amplitude": amplitude,
+            "clock": number("s", high=1e3, positive=True),
+            "register": Key("integer", low=2, high=24),
+            "ramp": number("s", 0.0, 1e3, required=False, default=0.0),
+        },
+        "steps": {
+            "initial": level,
+            "times": Key("numbers", "s"),
+            "values": Key("numbers", unit, level.low, level.high),
+        },
         "csv": {"path": Key("string"), "column": Key("string", required=False, default=column)},
     }
 
@@ -197,8 +225,14 @@ VELOCITY_KINDS = _signal_kinds(number("m/s", -100.0, 100.0), "m/s", 100.0, "top_
 
 #: The bit law's values when [bit] does not give them: the linear law; the regenerative law's
 #: constants those of Aarsnes and van de Wouw's case (their Coupled/parameters.m).
-BIT_LAW_DEFAULTS = {"law": "linear", "blades": 4, "contact_stress": 60e6, "wear_flat_length": 11e-3,
-                    "friction_coefficient": 0.6, "geometry": 1.0}
+BIT_LAW_DEFAULTS = {
+    "law": "linear",
+    "blades": 4,
+    "contact_stress": 60e6,
+    "wear_flat_length": 11e-3,
+    "friction_coefficient": 0.6,
+    "geometry": 1.0,
+}
 #: The keys of [bit] that are the bit law's choice and constants, not the well's Bit.
 BIT_LAW_KEYS = tuple(BIT_LAW_DEFAULTS)
 
@@ -297,13 +331,18 @@ class Scenario:
     def top_velocity_source(self, name: str = "top_velocity") -> sources.Source:
         """A fresh source block for the imposed hook speed (m/s), output ``value`` (the velocity top only)."""
         if not self.velocity_top:
-            raise ValueError(f"{self.source}: the top is force-driven ([top] boundary = \"force\"): no hook speed")
+            raise ValueError(f'{self.source}: the top is force-driven ([top] boundary = "force"): no hook speed')
         return _signal_source(name, self.data["top"]["velocity"], "m/s", self._velocity_playback)
 
     def rock_source(self, name: str = "rock") -> sources.Steps:
         """The rock's intrinsic energy (Pa) over time, output ``value``."""
-        return sources.Steps(name, self.intrinsic_energy, [c.time for c in self.rock_changes],
-                             [c.intrinsic_energy for c in self.rock_changes], "Pa")
+        return sources.Steps(
+            name,
+            self.intrinsic_energy,
+            [c.time for c in self.rock_changes],
+            [c.intrinsic_energy for c in self.rock_changes],
+            "Pa",
+        )
 
     def with_overrides(self, overrides: Mapping[str, object]) -> Scenario:
         """A new scenario with values replaced at dotted paths (``rock.intrinsic_energy``,
@@ -355,8 +394,10 @@ def apply_overrides(data: Mapping, overrides: Mapping[str, object]) -> dict:
 def _list_index(path: str, items: list, part: str, where: str) -> int:
     """The 0-based index of element ``part`` (numbered from 1) of the list at ``where``."""
     if not (part.isdigit() and 1 <= int(part) <= len(items)):
-        raise SchemaError(f"parameter '{path}': no element '{part}' in '{where}': allowed 1 to {len(items)} "
-                          "(elements are numbered from 1)")
+        raise SchemaError(
+            f"parameter '{path}': no element '{part}' in '{where}': allowed 1 to {len(items)} "
+            "(elements are numbered from 1)"
+        )
     return int(part) - 1
 
 
@@ -433,11 +474,13 @@ def parse_scenario(data: Mapping, source: str = "scenario", base_dir: Path | Non
         if name == "input":
             doc[name] = _validate_signal(data[name], f"{source}: [input]", INPUT_KINDS, base_dir)
         elif name == "top_drive":
-            doc[name] = _validate_with_signal(data[name], f"{source}: [top_drive]", "top_drive", "speed", SPEED_KINDS,
-                                              "rad/s", base_dir)
+            doc[name] = _validate_with_signal(
+                data[name], f"{source}: [top_drive]", "top_drive", "speed", SPEED_KINDS, "rad/s", base_dir
+            )
         elif name == "top":
-            doc[name] = _validate_with_signal(data[name], f"{source}: [top]", "top", "velocity", VELOCITY_KINDS, "m/s",
-                                              base_dir)
+            doc[name] = _validate_with_signal(
+                data[name], f"{source}: [top]", "top", "velocity", VELOCITY_KINDS, "m/s", base_dir
+            )
         elif name == "estimators":
             doc[name] = validate_estimators(data[name], f"{source}: [estimators]", base_dir)
         elif name == "rock":
@@ -466,9 +509,11 @@ def _rock_from_catalogue(table: object, where: str) -> object:
             return entry
         if entry["name"] not in paper_rocks():
             if "intrinsic_energy" not in entry:
-                raise SchemaError(f"{where}{location} name = {entry['name']!r} is not a rock of the catalogue: allowed "
-                                  f"{', '.join(map(repr, paper_rocks()))} (cosim/scenarios/rocks.toml), or give the "
-                                  "rock's intrinsic_energy (Pa)")
+                raise SchemaError(
+                    f"{where}{location} name = {entry['name']!r} is not a rock of the catalogue: allowed "
+                    f"{', '.join(map(repr, paper_rocks()))} (cosim/scenarios/rocks.toml), or give the "
+                    "rock's intrinsic_energy (Pa)"
+                )
             return entry
         rock = paper_rocks()[entry["name"]]
         return {**{k: getattr(rock, k) for k in ("intrinsic_energy", "vp", "vs", "density")}, **entry}
@@ -485,7 +530,7 @@ def _validate_signal(table: object, where: str, kinds: dict[str, dict[str, Key]]
         raise SchemaError(f"{where} must be a table")
     kind = validate({"kind": table["kind"]} if "kind" in table else {}, SCHEMA["input"], where)["kind"]
     rest = {k: v for k, v in table.items() if k != "kind"}
-    result = {"kind": kind, **validate(rest, kinds[kind], f"{where} (kind \"{kind}\")")}
+    result = {"kind": kind, **validate(rest, kinds[kind], f'{where} (kind "{kind}")')}
     if kind == "csv":
         result["path"] = str((base_dir / result["path"]).resolve())
     return result
@@ -502,9 +547,11 @@ def _well(doc: Mapping[str, dict], where: str) -> Well:
     end, length = well.survey.md[-1], well.length
     if abs(end - length) > SURVEY_END_TOLERANCE:
         side = "before" if end < length else "past"
-        raise SchemaError(f"{where}[survey] md ends at {end:g} m, {abs(end - length):g} m {side} the bit at "
-                          f"{length:g} m (the sections' lengths): allowed within {SURVEY_END_TOLERANCE:g} m of the bit "
-                          "(one stand); give the survey as drilled, to the bit, or check [[string.sections]]")
+        raise SchemaError(
+            f"{where}[survey] md ends at {end:g} m, {abs(end - length):g} m {side} the bit at "
+            f"{length:g} m (the sections' lengths): allowed within {SURVEY_END_TOLERANCE:g} m of the bit "
+            "(one stand); give the survey as drilled, to the bit, or check [[string.sections]]"
+        )
     return well
 
 
@@ -523,8 +570,9 @@ def _well_object(doc: Mapping[str, dict], where: str) -> Well:
         raise SchemaError(where + str(e)) from None
 
 
-def _validate_with_signal(table: object, where: str, section: str, key: str, kinds: dict[str, dict[str, Key]],
-                         unit: str, base_dir: Path) -> dict:
+def _validate_with_signal(
+    table: object, where: str, section: str, key: str, kinds: dict[str, dict[str, Key]], unit: str, base_dir: Path
+) -> dict:
     """``[top_drive]`` or ``[top]``: its signal ``key`` (``speed``, ``velocity``) a number (a constant) or a
     signal table of ``kinds`` (written back as a table), the rest by the schema. [top_drive] needs its speed;
     [top]'s velocity is checked where the velocity top needs it (_velocity_top)."""
@@ -558,30 +606,48 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
         except ValueError as e:
             raise SchemaError(where + str(e)) from None
     sim, rock, inp = doc["simulation"], doc["rock"], doc["input"]
-    top_drive, speed_playback = (_top_drive(doc, where, sim["start_at_rest"]) if torsion else (None, None))
+    top_drive, speed_playback = _top_drive(doc, where, sim["start_at_rest"]) if torsion else (None, None)
     n = round(sim["duration"] / sim["step"])
     if n < 1 or not math.isclose(n * sim["step"], sim["duration"], rel_tol=1e-9):
-        raise SchemaError(f"{where}[simulation] duration = {sim['duration']!r} is out of range: "
-                          f"allowed a whole number of steps of {sim['step']!r} s")
+        raise SchemaError(
+            f"{where}[simulation] duration = {sim['duration']!r} is out of range: "
+            f"allowed a whole number of steps of {sim['step']!r} s"
+        )
     changes = tuple(RockChange(**c) for c in rock.get("changes", []))
     for a, b in pairwise(changes):
         if b.time <= a.time:
-            raise SchemaError(f"{where}[[rock.changes]] time = {b.time!r} is out of range: "
-                              f"allowed > {a.time!r} s (times strictly increasing)")
+            raise SchemaError(
+                f"{where}[[rock.changes]] time = {b.time!r} is out of range: "
+                f"allowed > {a.time!r} s (times strictly increasing)"
+            )
     playback = _signal_data(inp, f"{where}[input]")
     _check_torsion_sensors(doc.get("sensors"), torsion, bool(doc.get("estimators")), where)
     bit_law = _bit_law(doc["bit"], torsion, where)
     velocity_top, velocity_playback = _velocity_top(doc.get("top", {}), where)
     return Scenario(
-        well=well, intrinsic_energy=rock["intrinsic_energy"], rock_changes=changes,
-        duration=sim["duration"], cells=sim["cells"], step=sim["step"], start_time=sim["start_time"],
-        start_at_rest=sim["start_at_rest"], sensors=_sensors(doc.get("sensors"), sim["step"]),
-        estimators=estimator_settings(doc.get("estimators")), data=doc, source=source, _playback=playback,
-        torsion=torsion, top_drive=top_drive, _speed_playback=speed_playback, bit_law=bit_law,
-        velocity_top=velocity_top, _velocity_playback=velocity_playback,
+        well=well,
+        intrinsic_energy=rock["intrinsic_energy"],
+        rock_changes=changes,
+        duration=sim["duration"],
+        cells=sim["cells"],
+        step=sim["step"],
+        start_time=sim["start_time"],
+        start_at_rest=sim["start_at_rest"],
+        sensors=_sensors(doc.get("sensors"), sim["step"]),
+        estimators=estimator_settings(doc.get("estimators")),
+        data=doc,
+        source=source,
+        _playback=playback,
+        torsion=torsion,
+        top_drive=top_drive,
+        _speed_playback=speed_playback,
+        bit_law=bit_law,
+        velocity_top=velocity_top,
+        _velocity_playback=velocity_playback,
         bha_wall_contact=doc["bha"].get("wall_contact", False),
         drawworks=tuple(doc.get("top", {}).get(k, 0.0) for k in ("drawworks_stiffness", "drawworks_mass")),
-        document=document, base_dir=base_dir,
+        document=document,
+        base_dir=base_dir,
     )
 
 
@@ -589,8 +655,10 @@ def _bit_law(bit: dict, torsion: bool, where: str) -> BitLaw:
     """The bit law of a validated [bit] (BIT_LAW_DEFAULTS where it gives none); the regenerative one needs torsion."""
     values = {**BIT_LAW_DEFAULTS, **{k: bit[k] for k in BIT_LAW_KEYS if k in bit}}
     if values["law"] == "regenerative" and not torsion:
-        raise SchemaError(f"{where}[bit] law = 'regenerative' is out of range with the torsion off: allowed with "
-                          "[torsion] enabled = true (the law needs the bit's own rotation), or law = 'linear'")
+        raise SchemaError(
+            f"{where}[bit] law = 'regenerative' is out of range with the torsion off: allowed with "
+            "[torsion] enabled = true (the law needs the bit's own rotation), or law = 'linear'"
+        )
     return BitLaw(values["law"] == "regenerative", *(values[k] for k in BIT_LAW_KEYS[1:]))
 
 
@@ -599,8 +667,10 @@ def _velocity_top(top: dict, where: str) -> tuple[bool, tuple[np.ndarray, np.nda
     if top.get("boundary", "force") == "force":
         return False, None
     if "velocity" not in top:
-        raise SchemaError(f"{where}[top] missing key 'velocity' (a number in m/s, positive downward, or a signal "
-                          "table with a 'kind'): the velocity top needs the hook speed")
+        raise SchemaError(
+            f"{where}[top] missing key 'velocity' (a number in m/s, positive downward, or a signal "
+            "table with a 'kind'): the velocity top needs the hook speed"
+        )
     return True, _signal_data(top["velocity"], f"{where}[top] velocity")
 
 
@@ -610,18 +680,32 @@ def _top_drive(doc: dict, where: str, at_rest: bool) -> tuple[TopDrive, tuple[np
         raise SchemaError(f"{where}[top_drive] is missing: the torsion needs the top drive's speed")
     table = doc["top_drive"]
     if not at_rest and table["ki"] == 0 and table.get("mode", "pi") == "pi":
-        raise SchemaError(f"{where}[top_drive] ki = 0.0 is out of range: allowed > 0 for a start in the steady "
-                          "state (the integral action holds it), or [simulation] start_at_rest = true")
+        raise SchemaError(
+            f"{where}[top_drive] ki = 0.0 is out of range: allowed > 0 for a start in the steady "
+            "state (the integral action holds it), or [simulation] start_at_rest = true"
+        )
     speed = table["speed"]
     playback = _signal_data(speed, f"{where}[top_drive] speed")
-    lowest = {"sine": lambda: speed["mean"] - speed["amplitude"], "chirp": lambda: speed["mean"] - speed["amplitude"],
-              "prbs": lambda: speed["mean"] - speed["amplitude"],
-              "sines": lambda: speed["mean"] - sum(speed["amplitudes"]), "csv": lambda: float(np.min(playback[1]))}
+    lowest = {
+        "sine": lambda: speed["mean"] - speed["amplitude"],
+        "chirp": lambda: speed["mean"] - speed["amplitude"],
+        "prbs": lambda: speed["mean"] - speed["amplitude"],
+        "sines": lambda: speed["mean"] - sum(speed["amplitudes"]),
+        "csv": lambda: float(np.min(playback[1])),
+    }
     if speed["kind"] in lowest and lowest[speed["kind"]]() < 0:
-        raise SchemaError(f"{where}[top_drive] speed falls to {lowest[speed['kind']]():g} rad/s: allowed >= 0 "
-                          "(the setpoint never turns the string backward)")
-    return TopDrive(table["inertia"], table["kp"], table["ki"], table.get("mode", "pi") == "imposed",
-                    table.get("torque_max", 0.0), table.get("power_max", 0.0)), playback
+        raise SchemaError(
+            f"{where}[top_drive] speed falls to {lowest[speed['kind']]():g} rad/s: allowed >= 0 "
+            "(the setpoint never turns the string backward)"
+        )
+    return TopDrive(
+        table["inertia"],
+        table["kp"],
+        table["ki"],
+        table.get("mode", "pi") == "imposed",
+        table.get("torque_max", 0.0),
+        table.get("power_max", 0.0),
+    ), playback
 
 
 def _signal_data(signal: dict, where: str) -> tuple[np.ndarray, np.ndarray] | None:
@@ -638,8 +722,9 @@ def _signal_data(signal: dict, where: str) -> tuple[np.ndarray, np.ndarray] | No
     if signal["kind"] == "steps" and any(b <= a for a, b in pairwise(signal["times"])):
         raise SchemaError(f"{where} times = {signal['times']} is out of range: allowed strictly increasing")
     if signal["kind"] == "prbs" and signal["ramp"] > signal["clock"]:
-        raise SchemaError(f"{where} ramp = {signal['ramp']!r} is out of range: allowed 0 to the clock, "
-                          f"{signal['clock']!r} s")
+        raise SchemaError(
+            f"{where} ramp = {signal['ramp']!r} is out of range: allowed 0 to the clock, {signal['clock']!r} s"
+        )
     return None
 
 
@@ -647,12 +732,20 @@ def _sensors(table: dict | None, step: float) -> dict[str, Sensor]:
     """Sensors of the top signals, sampling at the communication step, seeds [seed, index of the signal]."""
     if table is None:
         return {}
-    seeds = {**{name: k for k, name in enumerate(TOP_SIGNALS)},
-             **{name: 3 + k for k, name in enumerate(TORSION_SENSED)}}
+    seeds = {
+        **{name: k for k, name in enumerate(TOP_SIGNALS)},
+        **{name: 3 + k for k, name in enumerate(TORSION_SENSED)},
+    }
     return {
-        name: Sensor(snr=table[f"snr_{name}"], rate=1.0 / step, seed=(table["seed"], k),
-                     offset=table[f"offset_{name}"], quantization=table[f"quantization_{name}"])
-        for name, k in seeds.items() if f"snr_{name}" in table
+        name: Sensor(
+            snr=table[f"snr_{name}"],
+            rate=1.0 / step,
+            seed=(table["seed"], k),
+            offset=table[f"offset_{name}"],
+            quantization=table[f"quantization_{name}"],
+        )
+        for name, k in seeds.items()
+        if f"snr_{name}" in table
     }
 
 
@@ -662,11 +755,14 @@ def _check_torsion_sensors(table: dict | None, torsion: bool, estimators: bool, 
     keys = [f"{kind}_{name}" for name in TORSION_SENSED for kind in ("snr", "offset", "quantization")]
     given = [key for key in keys if key in (table or {}) and (key.startswith("snr") or table[key] != 0.0)]
     if given and not torsion:
-        raise SchemaError(f"{where}[sensors] {given[0]} is out of range with the torsion off: allowed with "
-                          "[torsion] enabled = true")
+        raise SchemaError(
+            f"{where}[sensors] {given[0]} is out of range with the torsion off: allowed with [torsion] enabled = true"
+        )
     if given and estimators:
-        raise SchemaError(f"{where}[sensors] {given[0]} is out of range with [estimators]: their blocks take the top's "
-                          "rotation as the FMU gives it; allowed in a run without [estimators]")
+        raise SchemaError(
+            f"{where}[sensors] {given[0]} is out of range with [estimators]: their blocks take the top's "
+            "rotation as the FMU gives it; allowed in a run without [estimators]"
+        )
 
 
 def scenario_toml(scenario: Scenario) -> str:

@@ -51,8 +51,15 @@ class Key:
         return text
 
 
-def number(unit: str = "", low: float | None = None, high: float | None = None, *, positive: bool = False,
-           required: bool = True, default: object = None) -> Key:
+def number(
+    unit: str = "",
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    positive: bool = False,
+    required: bool = True,
+    default: object = None,
+) -> Key:
     """A real number key; ``positive`` means > low (low defaults to 0 then)."""
     if positive and low is None:
         low = 0.0
@@ -71,8 +78,9 @@ def validate(table: object, schema: Mapping[str, Key], where: str) -> dict[str, 
         if name not in table:
             if key.required:
                 hint = f"; {key.hint}" if key.hint else ""
-                raise SchemaError(f"{where} missing key '{name}' ({key.kind}{' in ' + key.unit if key.unit else ''}"
-                                  f"{hint})")
+                raise SchemaError(
+                    f"{where} missing key '{name}' ({key.kind}{' in ' + key.unit if key.unit else ''}{hint})"
+                )
             if key.default is not None:
                 result[name] = key.default
             continue

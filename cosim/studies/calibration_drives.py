@@ -109,15 +109,19 @@ def drive_table(duration: float = DURATION, snr: float = SNR, uncertainty: float
     p = well_parameters(well, well.bit.cutting_coefficient(base.intrinsic_energy))
     reference = simulate(base.with_overrides({"simulation.duration": duration}), progress=False).sampled
     force_noise, velocity_noise = (float(np.var(reference[name])) / snr for name in TOP_AXIAL)
-    prior = np.array([math.sqrt(1.5) * uncertainty, math.sqrt(1.5) * uncertainty, uncertainty] * len(well.sections)
-                     + [uncertainty, math.inf])
+    prior = np.array(
+        [math.sqrt(1.5) * uncertainty, math.sqrt(1.5) * uncertainty, uncertainty] * len(well.sections)
+        + [uncertainty, math.inf]
+    )
     prior_information = np.diag([1.0 / x**2 if math.isfinite(x) else 0.0 for x in prior])
     s = sensitivities()
     names = parameter_names(len(well.sections))
     rows = []
     for name in DRIVES:
-        run = simulate(base.with_overrides({"input": _input(name, mean, duration),
-                                            "simulation.duration": duration}), progress=False)
+        run = simulate(
+            base.with_overrides({"input": _input(name, mean, duration), "simulation.duration": duration}),
+            progress=False,
+        )
         force = run.sampled["top_force"] - np.mean(run.sampled["top_force"])
         n = force.size
         frequency = np.fft.rfftfreq(n, float(run.signals["t"][1] - run.signals["t"][0]))
@@ -125,15 +129,26 @@ def drive_table(duration: float = DURATION, snr: float = SNR, uncertainty: float
         band = (frequency >= BAND[0]) & (frequency <= BAND[1])
         keep = band & (np.abs(w) ** 2 > ROUND_OFF * np.max(np.abs(w[band]) ** 2))
         w = w[keep]
-        data = AdmittanceData(frequency[keep], w, admittance(p, 2j * math.pi * frequency[keep]) * w,
-                              n * force_noise, n * velocity_noise, duration, 1, 0.0)
+        data = AdmittanceData(
+            frequency[keep],
+            w,
+            admittance(p, 2j * math.pi * frequency[keep]) * w,
+            n * force_noise,
+            n * velocity_noise,
+            duration,
+            1,
+            0.0,
+        )
         information = fisher_information(p, data)
         values = np.linalg.eigvalsh(information)
         posterior = np.linalg.inv(information + prior_information)
-        row = {"drive": name, "bit_velocity_min_mm_s": 1e3 * float(np.min(run.signals["bit_velocity"])),
-               "force_rms_kn": 1e-3 * float(np.std(force)),
-               "condition": float(values[-1] / values[0]) if values[0] > 1e-12 * values[-1] else math.inf,
-               "direct_intrinsic_energy_std_pct": 100.0 * math.sqrt(float(s @ posterior @ s))}
+        row = {
+            "drive": name,
+            "bit_velocity_min_mm_s": 1e3 * float(np.min(run.signals["bit_velocity"])),
+            "force_rms_kn": 1e-3 * float(np.std(force)),
+            "condition": float(values[-1] / values[0]) if values[0] > 1e-12 * values[-1] else math.inf,
+            "direct_intrinsic_energy_std_pct": 100.0 * math.sqrt(float(s @ posterior @ s)),
+        }
         bound = cramer_rao_bound(information)
         for j, parameter in enumerate(names):
             row[f"{parameter}_crb_pct"] = 100.0 * bound[j]
@@ -145,25 +160,33 @@ def drive_table(duration: float = DURATION, snr: float = SNR, uncertainty: float
 def drive_text(rows: list[dict], duration: float, snr: float) -> str:
     names = [k[: -len("_crb_pct")] for k in rows[0] if k.endswith("_crb_pct")]
     head = ["drive", "min bit velocity mm/s", "force rms kN", "condition", *names, "Alg. 2 eps std from it"]
-    lines = [f"Calibration's Cramer-Rao bounds (%, the data alone; posterior with a {100 * UNCERTAINTY:.1f} % prior "
-             f"in brackets) for {duration:g} s records of the paper's well in sandstone, every drive of peak "
-             f"{AMPLITUDE / 1e3:g} kN, the sensors of the Table 3 record at SNR {snr:g}:\n",
-             "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines = [
+        f"Calibration's Cramer-Rao bounds (%, the data alone; posterior with a {100 * UNCERTAINTY:.1f} % prior "
+        f"in brackets) for {duration:g} s records of the paper's well in sandstone, every drive of peak "
+        f"{AMPLITUDE / 1e3:g} kN, the sensors of the Table 3 record at SNR {snr:g}:\n",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
 
     def pct(value: float) -> str:
         return "inf" if not math.isfinite(value) else f"{value:.2g}"
 
     for r in rows:
-        cells = [r["drive"], f"{r['bit_velocity_min_mm_s']:.2f}", f"{r['force_rms_kn']:.2f}",
-                 "inf" if not math.isfinite(r["condition"]) else f"{r['condition']:.1e}"]
+        cells = [
+            r["drive"],
+            f"{r['bit_velocity_min_mm_s']:.2f}",
+            f"{r['force_rms_kn']:.2f}",
+            "inf" if not math.isfinite(r["condition"]) else f"{r['condition']:.1e}",
+        ]
         cells += [f"{pct(r[f'{n}_crb_pct'])} ({pct(r[f'{n}_posterior_pct'])})" for n in names]
         cells.append(f"{r['direct_intrinsic_energy_std_pct']:.2g} %")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
-def run_calibration_drives(out_dir: str | Path, duration: float = DURATION, snr: float = SNR,
-                           overwrite: bool = False) -> DriveStudy:
+def run_calibration_drives(
+    out_dir: str | Path, duration: float = DURATION, snr: float = SNR, overwrite: bool = False
+) -> DriveStudy:
     """The table into ``out_dir`` (:data:`FILES`)."""
     if not duration >= 20.0:
         raise ValueError(f"duration = {duration!r} s: allowed >= 20 s (the step's response needs ~10 s)")

@@ -34,16 +34,27 @@ RECONSTRUCTED = (*BIT_AXIAL, *BIT_TORSION)
 #: The top signals the reconstruction takes, in the order of
 #: :meth:`estimators.reconstruction.BitReconstructor.reconstruct`.
 MEASURED = (*TOP_AXIAL, *TOP_TORSION)
-FILES = ("coulomb.csv", "coulomb.txt", "coulomb_bit_force.png", "coulomb_bit_velocity.png",
-         "coulomb_bit_torque.png", "coulomb_bit_angular_velocity.png")
+FILES = (
+    "coulomb.csv",
+    "coulomb.txt",
+    "coulomb_bit_force.png",
+    "coulomb_bit_velocity.png",
+    "coulomb_bit_torque.png",
+    "coulomb_bit_angular_velocity.png",
+)
 
 
 def coulomb_scenario(duration: float = DURATION, cells: int = CELLS) -> Scenario:
     """The study's run (module docstring), at 1 ms."""
-    return load_scenario("stick_slip").with_overrides({
-        "top_drive.speed": 10.0,
-        "input": {"kind": "sine", "mean": -855e3, "amplitude": 4e3, "frequency": 1.0},
-        "simulation.duration": duration, "simulation.cells": cells, "simulation.step": 1e-3})
+    return load_scenario("stick_slip").with_overrides(
+        {
+            "top_drive.speed": 10.0,
+            "input": {"kind": "sine", "mean": -855e3, "amplitude": 4e3, "frequency": 1.0},
+            "simulation.duration": duration,
+            "simulation.cells": cells,
+            "simulation.step": 1e-3,
+        }
+    )
 
 
 @dataclass(frozen=True)
@@ -63,8 +74,9 @@ class CoulombResult:
     files: list[Path]
 
 
-def run_coulomb(output: str | Path, duration: float = DURATION, cells: int = CELLS,
-                overwrite: bool = False) -> CoulombResult:
+def run_coulomb(
+    output: str | Path, duration: float = DURATION, cells: int = CELLS, overwrite: bool = False
+) -> CoulombResult:
     """Run the study (module docstring) into the directory ``output``: coulomb.csv (t, the four bit signals
     true, Richardson reference and reconstructed, valid), coulomb.txt and a figure per signal."""
     from cosim.run.simulation import simulate
@@ -94,13 +106,17 @@ def run_coulomb(output: str | Path, duration: float = DURATION, cells: int = CEL
 
 
 def _summary(duration: float, cells: int, estimate: BitEstimate, quality: dict, reference: dict) -> str:
-    lines = [f"Coulomb friction, noise-free, {duration:g} s at 1 ms, FMU at {cells} and {2 * cells} cells; "
-             f"valid {estimate.valid_fraction:.1%} of the {estimate.t.size} reconstructed samples",
-             f"{'signal':<22}{'Q / Q_ac, FMU record':>22}{'Q / Q_ac, Richardson record':>30}"]
+    lines = [
+        f"Coulomb friction, noise-free, {duration:g} s at 1 ms, FMU at {cells} and {2 * cells} cells; "
+        f"valid {estimate.valid_fraction:.1%} of the {estimate.t.size} reconstructed samples",
+        f"{'signal':<22}{'Q / Q_ac, FMU record':>22}{'Q / Q_ac, Richardson record':>30}",
+    ]
     for name in RECONSTRUCTED:
         key = name.removeprefix("bit_")
-        lines.append(f"{name:<22}{quality[f'q_{key}']:>11.1f} / {quality[f'q_ac_{key}']:<8.1f}"
-                     f"{reference[f'q_{key}']:>19.1f} / {reference[f'q_ac_{key}']:<8.1f}")
+        lines.append(
+            f"{name:<22}{quality[f'q_{key}']:>11.1f} / {quality[f'q_ac_{key}']:<8.1f}"
+            f"{reference[f'q_{key}']:>19.1f} / {reference[f'q_ac_{key}']:<8.1f}"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -110,8 +126,11 @@ def _write_csv(path: Path, t: np.ndarray, estimate: BitEstimate, truth: dict, re
     window = np.isin(t, estimate.t)
     columns = {"t": estimate.t}
     for name in RECONSTRUCTED:
-        columns |= {f"{name}_true": truth[name][window], f"{name}_reference": reference[name][window],
-                    f"{name}_estimate": getattr(estimate, name)}
+        columns |= {
+            f"{name}_true": truth[name][window],
+            f"{name}_reference": reference[name][window],
+            f"{name}_estimate": getattr(estimate, name),
+        }
     write_csv(path, columns | {"valid": estimate.valid_mask.astype(float)})
 
 
@@ -129,10 +148,21 @@ def _plot(t: np.ndarray, truth: np.ndarray, estimate: BitEstimate, name: str, pa
     ax.plot(estimate.t, scale * getattr(estimate, name), label="reconstructed, kinetic friction", lw=1.0, alpha=0.8)
     invalid = ~estimate.valid_mask
     if invalid.any():
-        ax.fill_between(estimate.t, 0, 1, where=invalid, transform=ax.get_xaxis_transform(), color="grey",
-                        alpha=0.2, label="not valid (some point at or below v_c)")
-    ax.set(xlabel="t (s)", ylabel=f"{name.replace('_', ' ')} ({unit})",
-           title=f"{name.replace('_', ' ')} with Coulomb side friction, noise-free")
+        ax.fill_between(
+            estimate.t,
+            0,
+            1,
+            where=invalid,
+            transform=ax.get_xaxis_transform(),
+            color="grey",
+            alpha=0.2,
+            label="not valid (some point at or below v_c)",
+        )
+    ax.set(
+        xlabel="t (s)",
+        ylabel=f"{name.replace('_', ' ')} ({unit})",
+        title=f"{name.replace('_', ' ')} with Coulomb side friction, noise-free",
+    )
     ax.legend(loc="best")
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -101,8 +101,9 @@ def label(signal: str) -> str:
 #: The study's pairs of signals, by name (``--pair``).
 PAIRS = {
     "axial": SignalPair("axial", TOP_AXIAL, BIT_AXIAL, QUALITY_FIGURES, "noise_sensitivity.csv", torsion=False),
-    "torsion": SignalPair("torsion", TOP_TORSION, BIT_TORSION, TORSION_QUALITY_FIGURES,
-                          "noise_sensitivity_torsion.csv", torsion=True),
+    "torsion": SignalPair(
+        "torsion", TOP_TORSION, BIT_TORSION, TORSION_QUALITY_FIGURES, "noise_sensitivity_torsion.csv", torsion=True
+    ),
 }
 AXIAL = PAIRS["axial"]
 
@@ -149,11 +150,13 @@ class NoiseFreeRecord:
         """The bit estimate from the top signals ``top`` (:meth:`measured`), by the reconstruction ``options``
         (with the torsion for the torsion pair) fitted to this well."""
         return fitted_reconstructor(self.well, self.step, reconstruction_options(options, self.pair)).reconstruct(
-            self.t, *(top[name] for name in self.pair.reconstruction_top))
+            self.t, *(top[name] for name in self.pair.reconstruction_top)
+        )
 
 
-def reconstruction_options(options: Mapping[str, object] | tuple[tuple[str, object], ...] | None,
-                           pair: SignalPair) -> tuple[tuple[str, object], ...]:
+def reconstruction_options(
+    options: Mapping[str, object] | tuple[tuple[str, object], ...] | None, pair: SignalPair
+) -> tuple[tuple[str, object], ...]:
     """``options`` frozen (:func:`frozen_options`), with ``torsion=True`` for a torsional pair."""
     options = dict(options or {})
     return frozen_options(options | {"torsion": True} if pair.torsion else options)
@@ -164,8 +167,13 @@ def study_scenario(path: str | Path | None = None, pair: SignalPair = AXIAL) -> 
     torsion on and the top drive at :data:`TORSION_SPEED`); without sensors."""
     if path is None:
         sand = paper_rocks()["sand"]
-        overrides = {"rock.name": sand.name, "rock.intrinsic_energy": sand.intrinsic_energy, "rock.vp": sand.vp,
-                     "rock.vs": sand.vs, "rock.density": sand.density}
+        overrides = {
+            "rock.name": sand.name,
+            "rock.intrinsic_energy": sand.intrinsic_energy,
+            "rock.vp": sand.vp,
+            "rock.vs": sand.vs,
+            "rock.density": sand.density,
+        }
         if pair.torsion:
             overrides |= {"torsion.enabled": True, "top_drive.speed": TORSION_SPEED}
         data = apply_overrides(paper_case().data, overrides)
@@ -180,8 +188,10 @@ def study_scenario(path: str | Path | None = None, pair: SignalPair = AXIAL) -> 
 def check_torsion(scenario: Scenario, pair: SignalPair) -> None:
     """ValueError if ``pair`` is torsional and ``scenario``'s torsion is off."""
     if pair.torsion and not scenario.torsion:
-        raise ValueError(f"{scenario.source}: torsion = off ([torsion] enabled = false) is out of range for the "
-                         f"{pair.name} pair: allowed a scenario with [torsion] enabled = true")
+        raise ValueError(
+            f"{scenario.source}: torsion = off ([torsion] enabled = false) is out of range for the "
+            f"{pair.name} pair: allowed a scenario with [torsion] enabled = true"
+        )
 
 
 def check_case(scenario: Scenario, pair: SignalPair, options: Mapping[str, object] | None) -> None:
@@ -234,9 +244,15 @@ def check_grid(snr_values: Sequence[float], runs: int) -> None:
         raise ValueError(f"runs = {runs}: allowed >= 1")
 
 
-def noise_sensitivity(record: NoiseFreeRecord, options: Mapping[str, object] | None = None,
-                      snr_values: Sequence[float] = SNR_VALUES, runs: int = RUNS, seed: int = 0,
-                      executor: Executor | None = None, progress: bool = False) -> dict[str, np.ndarray]:
+def noise_sensitivity(
+    record: NoiseFreeRecord,
+    options: Mapping[str, object] | None = None,
+    snr_values: Sequence[float] = SNR_VALUES,
+    runs: int = RUNS,
+    seed: int = 0,
+    executor: Executor | None = None,
+    progress: bool = False,
+) -> dict[str, np.ndarray]:
     """The study's table: columns ``snr_<first top signal>``, ``snr_<second top signal>`` of the record's pair
     (``snr_top_force``, ``snr_top_velocity`` for the axial one), ``runs``, ``<figure>_mean``, ``<figure>_std``
     (dB), one row per grid cell (``snr_values`` sorted, first signal's SNR major). ``options``:
@@ -245,14 +261,19 @@ def noise_sensitivity(record: NoiseFreeRecord, options: Mapping[str, object] | N
     check_grid(snr_values, runs)
     snr_values = sorted(set(snr_values))
     pair = record.pair
-    cells = [Cell(i, j, first, second, runs, seed, record, frozen_options(options))
-             for i, first in enumerate(snr_values) for j, second in enumerate(snr_values)]
+    cells = [
+        Cell(i, j, first, second, runs, seed, record, frozen_options(options))
+        for i, first in enumerate(snr_values)
+        for j, second in enumerate(snr_values)
+    ]
     figures = np.zeros((len(cells), runs, len(pair.figures)))
     for row, column, values in (executor or Executor()).map(cell_quality, cells, progress=progress, unit="cell"):
         figures[row * len(snr_values) + column] = values
-    table = {f"snr_{pair.top[0]}": np.array([c.snr_first for c in cells]),
-             f"snr_{pair.top[1]}": np.array([c.snr_second for c in cells]),
-             "runs": np.full(len(cells), float(runs))}
+    table = {
+        f"snr_{pair.top[0]}": np.array([c.snr_first for c in cells]),
+        f"snr_{pair.top[1]}": np.array([c.snr_second for c in cells]),
+        "runs": np.full(len(cells), float(runs)),
+    }
     for k, name in enumerate(pair.figures):
         table[f"{name}_mean"] = figures[:, :, k].mean(axis=1)
         table[f"{name}_std"] = figures[:, :, k].std(axis=1)
@@ -283,10 +304,8 @@ def plot_quality(table: dict[str, np.ndarray], pair: SignalPair, signal: str, pa
         fig.colorbar(mesh, ax=ax, label=f"{kind} (dB)")
         if snr.size > 1 and values.min() < SUCCESS < values.max():
             ax.contour(snr, snr, values, levels=[SUCCESS], colors="white", linestyles="dashed")
-        ax.set(xlabel=f"{label(pair.top[0])} SNR", ylabel=f"{label(pair.top[1])} SNR",
-               title=f"{name}: mean {kind}")
-    fig.suptitle(f"{name} reconstruction quality, {int(table['runs'][0])} runs per cell "
-                 f"(dashed: {SUCCESS:g} dB)")
+        ax.set(xlabel=f"{label(pair.top[0])} SNR", ylabel=f"{label(pair.top[1])} SNR", title=f"{name}: mean {kind}")
+    fig.suptitle(f"{name} reconstruction quality, {int(table['runs'][0])} runs per cell (dashed: {SUCCESS:g} dB)")
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
@@ -305,8 +324,11 @@ def plot_time(record: NoiseFreeRecord, estimate: BitEstimate, path_for: dict[str
         fig, ax = plt.subplots(figsize=(9, 4), constrained_layout=True)
         ax.plot(record.t, scale * record.signals[signal], label="true", lw=1.0)
         ax.plot(estimate.t, scale * getattr(estimate, signal), label="estimated", lw=1.0, alpha=0.8)
-        ax.set(xlabel="t (s)", ylabel=f"{name} ({unit})",
-               title=f"{name}: true and estimated, SNR {TIME_PLOT_SNR:g} on both top signals")
+        ax.set(
+            xlabel="t (s)",
+            ylabel=f"{name} ({unit})",
+            title=f"{name}: true and estimated, SNR {TIME_PLOT_SNR:g} on both top signals",
+        )
         ax.legend()
         fig.savefig(path, dpi=120)
         plt.close(fig)
@@ -323,10 +345,18 @@ class NoiseSensitivity:
     files: tuple[Path, ...]
 
 
-def run_noise_sensitivity(out_dir: str | Path, scenario: Scenario | None = None,
-                          options: Mapping[str, object] | None = None, snr_values: Sequence[float] = SNR_VALUES,
-                          runs: int = RUNS, seed: int = 0, executor: Executor | None = None, overwrite: bool = False,
-                          progress: bool = False, pair: SignalPair = AXIAL) -> NoiseSensitivity:
+def run_noise_sensitivity(
+    out_dir: str | Path,
+    scenario: Scenario | None = None,
+    options: Mapping[str, object] | None = None,
+    snr_values: Sequence[float] = SNR_VALUES,
+    runs: int = RUNS,
+    seed: int = 0,
+    executor: Executor | None = None,
+    overwrite: bool = False,
+    progress: bool = False,
+    pair: SignalPair = AXIAL,
+) -> NoiseSensitivity:
     """The whole study of ``pair`` into ``out_dir`` (:func:`files`, checked first; earlier ones replaced only
     with ``overwrite``): the table and Figures 7-10 (or their torsional analogues) for ``scenario`` (default
     :func:`study_scenario` of ``pair``)."""

@@ -59,8 +59,15 @@ class CleanRun:
 
 def rock_scenario(base: Scenario, rock: Rock) -> Scenario:
     """The base scenario drilling ``rock`` (eps, Vp, Vs, density)."""
-    return base.with_overrides({"rock.name": rock.name, "rock.intrinsic_energy": rock.intrinsic_energy,
-                                "rock.vp": rock.vp, "rock.vs": rock.vs, "rock.density": rock.density})
+    return base.with_overrides(
+        {
+            "rock.name": rock.name,
+            "rock.intrinsic_energy": rock.intrinsic_energy,
+            "rock.vp": rock.vp,
+            "rock.vs": rock.vs,
+            "rock.density": rock.density,
+        }
+    )
 
 
 def clean_run(base: Scenario, rock: Rock) -> CleanRun:
@@ -115,13 +122,19 @@ def run_trial(trial: Trial) -> dict:
     """The estimates of one run as a row: eps (MPa), Vp, Vs (m/s), wall times (s), errors."""
     clean, rng_seed = trial.clean, (trial.seed, trial.run)
     dt = float(clean.t[1] - clean.t[0])
-    top = [Sensor(snr=trial.snr, rate=1.0 / dt, seed=(*rng_seed, k)).measure(clean.t, signal)[1]
-           for k, signal in enumerate((clean.top_force, clean.top_velocity))]
+    top = [
+        Sensor(snr=trial.snr, rate=1.0 / dt, seed=(*rng_seed, k)).measure(clean.t, signal)[1]
+        for k, signal in enumerate((clean.top_force, clean.top_velocity))
+    ]
     array = GeophoneArray(snr=trial.snr, seed=np.random.default_rng((*rng_seed, 2)))
     record = array.record(BitPosition.of_well(clean.well), clean.rock.vp, clean.rock.vs, clean.bit_force, dt)
-    row: dict = {"label": trial.label, "rock": clean.rock.name, "run": trial.run,
-                 "true_mpa": clean.rock.intrinsic_energy / 1e6,
-                 "eq31_true_vp_mpa": float(intrinsic_energy_from_vp(clean.rock.vp)) / 1e6}
+    row: dict = {
+        "label": trial.label,
+        "rock": clean.rock.name,
+        "run": trial.run,
+        "true_mpa": clean.rock.intrinsic_energy / 1e6,
+        "eq31_true_vp_mpa": float(intrinsic_energy_from_vp(clean.rock.vp)) / 1e6,
+    }
     row.update(_rock_estimates(trial, trial.assumed, top, record, ""))
     if trial.calibration is not None:
         try:
@@ -155,8 +168,10 @@ def _rock_estimates(trial: Trial, well: Well, top: list[np.ndarray], record: Swd
     linear = fitted_reconstructor(well, dt, frozen_options(linear_options(dict(trial.options))))
     linear_bit, _ = reconstruct(linear, clean.t, *top)
     located = SwdRecord(record.data, record.receiver_x, record.t0, record.dt, BitPosition.of_well(well))
-    for name, estimate in (("direct", lambda: estimate_direct(well, linear_bit)),
-                           ("swd", lambda: estimate_swd(well, bit, located))):
+    for name, estimate in (
+        ("direct", lambda: estimate_direct(well, linear_bit)),
+        ("swd", lambda: estimate_swd(well, bit, located)),
+    ):
         try:
             result = estimate()
         except ValueError as e:
@@ -180,13 +195,18 @@ def _calibrate(trial: Trial) -> tuple[Well, dict]:
 
     task, clean = trial.calibration, trial.clean
     rate = 1.0 / float(task.t[1] - task.t[0])
-    top = [Sensor(snr=trial.snr, rate=rate, seed=(trial.seed, trial.run, 3 + k)).measure(task.t, signal)[1]
-           for k, signal in enumerate((task.top_force, task.top_velocity))]
+    top = [
+        Sensor(snr=trial.snr, rate=rate, seed=(trial.seed, trial.run, 3 + k)).measure(task.t, signal)[1]
+        for k, signal in enumerate((task.top_force, task.top_velocity))
+    ]
     began = time.perf_counter()
     calibrator = WellCalibrator(trial.assumed, uncertainty=task.uncertainty).fit(task.t, *top)
-    figures: dict = {"cal_s": time.perf_counter() - began, "cal_mpa": calibrator.intrinsic_energy_ / 1e6,
-                     "cal_cost_ratio": calibrator.cost_ratio_,
-                     "cal_not_identified": " ".join(calibrator.not_identified_)}
+    figures: dict = {
+        "cal_s": time.perf_counter() - began,
+        "cal_mpa": calibrator.intrinsic_energy_ / 1e6,
+        "cal_cost_ratio": calibrator.cost_ratio_,
+        "cal_not_identified": " ".join(calibrator.not_identified_),
+    }
     truth = well_parameters(clean.well, clean.well.bit.cutting_coefficient(clean.rock.intrinsic_energy))
     for value, true in zip(calibrator.values_, truth, strict=True):
         figures[f"cal_{value.name}_pct"] = 100.0 * (value.calibrated / true - 1.0)
@@ -199,8 +219,15 @@ def run_trials(trials: Iterable[Trial], executor: Executor | None = None, progre
     return list((executor or Executor()).map(run_trial, trials, ordered=True, progress=progress, unit="run"))
 
 
-def train_network(base: Scenario, runs: int, seed: int, executor: Executor | None, out: Path,
-                  well_uncertainty: float = 0.0, name: str = "network.joblib") -> str | None:
+def train_network(
+    base: Scenario,
+    runs: int,
+    seed: int,
+    executor: Executor | None,
+    out: Path,
+    well_uncertainty: float = 0.0,
+    name: str = "network.joblib",
+) -> str | None:
     """Algorithm 3's network for the base scenario's well (:func:`cosim.batch.network_training.train_for_well`:
     ``runs`` simulations varying eps and w_f, and with ``well_uncertainty`` the well, at the base scenario's
     sensors; cached on disk), saved as ``out/name``; None when runs is 0 (the column is then "not available")."""

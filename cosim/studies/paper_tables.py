@@ -16,8 +16,9 @@ from pathlib import Path
 from cosim.studies.noisy_trials import ML_UNAVAILABLE, summary
 
 
-def algorithm_cells(rows: list[dict], algorithm: str, paper: tuple[float, float], truth: float,
-                    missing: str = ML_UNAVAILABLE) -> dict:
+def algorithm_cells(
+    rows: list[dict], algorithm: str, paper: tuple[float, float], truth: float, missing: str = ML_UNAVAILABLE
+) -> dict:
     """Paper's and our mean / std (MPa) of one algorithm over ``rows``, errors against ``truth`` (MPa);
     ``missing`` says why when the rows have no such estimates."""
     cells = {f"{algorithm}_paper_mean": paper[0], f"{algorithm}_paper_std": paper[1]}
@@ -26,10 +27,16 @@ def algorithm_cells(rows: list[dict], algorithm: str, paper: tuple[float, float]
         return cells
     mean, std, failed = summary(rows, f"{algorithm}_mpa")
     time_mean, _, _ = summary(rows, f"{algorithm}_s")
-    cells.update({f"{algorithm}_mean": mean, f"{algorithm}_std": std,
-                  f"{algorithm}_mean_error_pct": 100.0 * (mean - truth) / truth,
-                  f"{algorithm}_std_ratio": std / paper[1], f"{algorithm}_failed": failed,
-                  f"{algorithm}_time_s": time_mean})
+    cells.update(
+        {
+            f"{algorithm}_mean": mean,
+            f"{algorithm}_std": std,
+            f"{algorithm}_mean_error_pct": 100.0 * (mean - truth) / truth,
+            f"{algorithm}_std_ratio": std / paper[1],
+            f"{algorithm}_failed": failed,
+            f"{algorithm}_time_s": time_mean,
+        }
+    )
     return cells
 
 
@@ -61,8 +68,14 @@ def _fmt(value: float, digits: int = 2) -> str:
 TITLES = {"swd": "SWD (Alg. 1)", "direct": "direct (Alg. 2)", "ml": "network (Alg. 3)"}
 
 
-def markdown(table: Sequence[dict], key: str, key_title: str, algorithms: Sequence[str] = ("swd", "direct", "ml"),
-             extra: Sequence[tuple[str, str]] = (), titles: Mapping[str, str] = TITLES) -> str:
+def markdown(
+    table: Sequence[dict],
+    key: str,
+    key_title: str,
+    algorithms: Sequence[str] = ("swd", "direct", "ml"),
+    extra: Sequence[tuple[str, str]] = (),
+    titles: Mapping[str, str] = TITLES,
+) -> str:
     """One line per group: key, extra columns, then per algorithm 'ours mean / std (paper mean / std)'; the
     mean and std are over the runs the algorithm did not refuse, and the cell says how many it refused."""
     head = [key_title, *(title for _, title in extra), *(titles[a] for a in algorithms)]
@@ -78,10 +91,17 @@ def markdown(table: Sequence[dict], key: str, key_title: str, algorithms: Sequen
     return "\n".join(lines) + "\n"
 
 
-def plot_groups(rows: list[dict], group: str, groups: Sequence[object], truths: Sequence[float],
-                paper: Sequence[dict[str, tuple[float, float]]], path: Path, title: str,
-                swd_targets: Sequence[float] | None = None,
-                algorithms: Mapping[str, tuple[str, str | None]] | None = None) -> None:
+def plot_groups(
+    rows: list[dict],
+    group: str,
+    groups: Sequence[object],
+    truths: Sequence[float],
+    paper: Sequence[dict[str, tuple[float, float]]],
+    path: Path,
+    title: str,
+    swd_targets: Sequence[float] | None = None,
+    algorithms: Mapping[str, tuple[str, str | None]] | None = None,
+) -> None:
     """Per group, one panel: our eps per run (dots) per algorithm, the paper's mean +- std (bars), the truth
     and, if given, SWD's own target (31) of the true Vp (dashed). algorithms: column -> (label, the paper's
     column it is held against, or None); default the paper's three."""
@@ -101,8 +121,15 @@ def plot_groups(rows: list[dict], group: str, groups: Sequence[object], truths: 
             ax.plot([x - 0.1] * len(eps), eps, ".", alpha=0.4, label="ours (runs)" if x == 0 else None)
             if columns[algorithm][1] is not None:
                 mean, std = reference[columns[algorithm][1]]
-                ax.errorbar([x + 0.1], [mean], [std], fmt="s", color="k", capsize=4,
-                            label="paper mean +- std" if x == 0 else None)
+                ax.errorbar(
+                    [x + 0.1],
+                    [mean],
+                    [std],
+                    fmt="s",
+                    color="k",
+                    capsize=4,
+                    label="paper mean +- std" if x == 0 else None,
+                )
         ax.axhline(truth, color="g", lw=1, label="simulated eps")
         if swd_targets is not None:
             ax.axhline(swd_targets[k], color="g", lw=1, ls="--", label="(31) of true Vp")

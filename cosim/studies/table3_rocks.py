@@ -61,9 +61,15 @@ class PaperTable:
     files: tuple[Path, ...]
 
 
-def rock_table(runs: int, snr: float, options: Mapping[str, object] | None = None,
-               executor: Executor | None = None, seed: int = 0, ml_model: str | None = None,
-               progress: bool = False) -> tuple[list[dict], list[dict]]:
+def rock_table(
+    runs: int,
+    snr: float,
+    options: Mapping[str, object] | None = None,
+    executor: Executor | None = None,
+    seed: int = 0,
+    ml_model: str | None = None,
+    progress: bool = False,
+) -> tuple[list[dict], list[dict]]:
     """(every run's row, one table row per rock); ml_model: the network's file, or None."""
     base = paper_case()
     cleans = [clean_run(base, rock) for rock in paper_rocks().values()]
@@ -84,9 +90,17 @@ def rock_table(runs: int, snr: float, options: Mapping[str, object] | None = Non
     return rows, table
 
 
-def run_table3(out_dir: str | Path, runs: int = RUNS, snr: float = SNR, options: Mapping[str, object] | None = None,
-               seed: int = 0, ml_runs: int = ML_RUNS, executor: Executor | None = None, overwrite: bool = False,
-               progress: bool = False) -> PaperTable:
+def run_table3(
+    out_dir: str | Path,
+    runs: int = RUNS,
+    snr: float = SNR,
+    options: Mapping[str, object] | None = None,
+    seed: int = 0,
+    ml_runs: int = ML_RUNS,
+    executor: Executor | None = None,
+    overwrite: bool = False,
+    progress: bool = False,
+) -> PaperTable:
     """Table 3 into ``out_dir``: ``runs`` noisy runs per rock at ``snr``, the network trained on ``ml_runs``
     simulations (0: no network column), ``options`` the reconstruction's keywords."""
     check_sizes(runs, snr, ml_runs)
@@ -97,16 +111,28 @@ def run_table3(out_dir: str | Path, runs: int = RUNS, snr: float = SNR, options:
         rows, table = rock_table(runs, snr, options, executor, seed, network, progress)
     write_runs_csv(out / "runs.csv", rows)
     write_table_csv(out / "table3.csv", table)
-    text = (f"Table 3: eps (MPa), mean / std over {runs} runs at SNR {snr:g} on all signals; "
-            f"{reconstruction_text(options)}\n\n"
-            + markdown(table, "rock", "rock", extra=(("true_mpa", "simulated eps"), ("eq31_true_vp_mpa", "(31) of Vp")))
-            + "\nWall time per estimate (s): "
-            + ", ".join(f"{r['rock']}: SWD {r['swd_time_s']:.3f}, direct {r['direct_time_s']:.4f}"
-                        + (f", network {r['ml_time_s']:.4f}" if "ml_time_s" in r else "") for r in table)
-            + "\n")
+    text = (
+        f"Table 3: eps (MPa), mean / std over {runs} runs at SNR {snr:g} on all signals; "
+        f"{reconstruction_text(options)}\n\n"
+        + markdown(table, "rock", "rock", extra=(("true_mpa", "simulated eps"), ("eq31_true_vp_mpa", "(31) of Vp")))
+        + "\nWall time per estimate (s): "
+        + ", ".join(
+            f"{r['rock']}: SWD {r['swd_time_s']:.3f}, direct {r['direct_time_s']:.4f}"
+            + (f", network {r['ml_time_s']:.4f}" if "ml_time_s" in r else "")
+            for r in table
+        )
+        + "\n"
+    )
     (out / "table3.md").write_text(text)
-    plot_groups(rows, "rock", [r["rock"] for r in table], [r["true_mpa"] for r in table],
-                [PAPER_TABLE3[r["rock"]] for r in table], out / "table3.png", f"Table 3, SNR {snr:g}",
-                [r["eq31_true_vp_mpa"] for r in table])
+    plot_groups(
+        rows,
+        "rock",
+        [r["rock"] for r in table],
+        [r["true_mpa"] for r in table],
+        [PAPER_TABLE3[r["rock"]] for r in table],
+        out / "table3.png",
+        f"Table 3, SNR {snr:g}",
+        [r["eq31_true_vp_mpa"] for r in table],
+    )
     written = [out / name for name in FILES if name != "network.joblib" or network]
     return PaperTable(rows, table, text, tuple(written))

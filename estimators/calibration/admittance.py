@@ -41,8 +41,7 @@ from estimators.well import Well
 SECTION_PARAMETERS = ("travel_time", "impedance", "damping")
 BIT_PARAMETERS = ("bha_mass", "cutting_coefficient")
 #: Units of the parameters, for reports.
-UNITS = {"travel_time": "s", "impedance": "N s/m", "damping": "1/s", "bha_mass": "kg",
-         "cutting_coefficient": "N s/m"}
+UNITS = {"travel_time": "s", "impedance": "N s/m", "damping": "1/s", "bha_mass": "kg", "cutting_coefficient": "N s/m"}
 
 
 def parameter_names(sections: int) -> list[str]:
@@ -91,8 +90,9 @@ def _admittance_expression(p: ca.SX, s: tuple[ca.SX, ca.SX], sections: int):
         upper = _div(sh, (z * root_q[0], z * root_q[1]))
         lower = _mul((z * root_q[0], z * root_q[1]), sh)
         step = [[ch, (-upper[0], -upper[1])], [(-lower[0], -lower[1]), ch]]
-        total = [[_add(_mul(step[r][0], total[0][c]), _mul(step[r][1], total[1][c])) for c in range(2)]
-                 for r in range(2)]
+        total = [
+            [_add(_mul(step[r][0], total[0][c]), _mul(step[r][1], total[1][c])) for c in range(2)] for r in range(2)
+        ]
     mb, kb = p[3 * sections], p[3 * sections + 1]
     zb = (kb + mb * s[0], mb * s[1])
     numerator = _sub(_mul(zb, total[0][1]), total[1][1])

@@ -64,10 +64,12 @@ MISFIT = 10.0
 #: The start of K: a scan over this range (N s/m), log-spaced, at the user's string.
 CUTTING_COEFFICIENT_SCAN = (1e3, 1e9, 61)
 #: What the top signals cannot see at all (reported with every calibration).
-NOT_SEEN = ("per section the length, Young's modulus, density and area apart (only the travel time "
-            "L/c and the impedance A sqrt(E rho) are seen)",
-            "the bit's radius, zeta, omega and the rock's eps apart (only K = a zeta eps/omega)",
-            "the survey, the mud density, g and w_f (static: they set the steady state only)")
+NOT_SEEN = (
+    "per section the length, Young's modulus, density and area apart (only the travel time "
+    "L/c and the impedance A sqrt(E rho) are seen)",
+    "the bit's radius, zeta, omega and the rock's eps apart (only K = a zeta eps/omega)",
+    "the survey, the mud density, g and w_f (static: they set the steady state only)",
+)
 
 
 @dataclass(frozen=True)
@@ -114,8 +116,14 @@ class WellCalibrator(BaseEstimator):
     free): also for a parameter fitted while others were held, so that it includes their uncertainty.
     """
 
-    def __init__(self, well: Well, uncertainty: float = 0.05, band: tuple[float, float] = (0.2, 20.0),
-                 period: float | None = None, settle: float | str = "auto") -> None:
+    def __init__(
+        self,
+        well: Well,
+        uncertainty: float = 0.05,
+        band: tuple[float, float] = (0.2, 20.0),
+        period: float | None = None,
+        settle: float | str = "auto",
+    ) -> None:
         self.well = well
         self.uncertainty = uncertainty
         self.band = band
@@ -138,26 +146,32 @@ class WellCalibrator(BaseEstimator):
         self.settle_ = math.log(TRANSIENT_DECAY) / self.decay_rate_ if self.settle == "auto" else float(self.settle)
         data = periodic_spectra(t, force, velocity, period, self.settle_, band, noise)
         if data.frequency.size == 0:
-            raise ValueError(f"the drive has no power at the harmonics of its period ({period:g} s) in "
-                             f"{band[0]:g} to {band[1]:g} Hz: allowed a drive that excites the band (a PRBS)")
+            raise ValueError(
+                f"the drive has no power at the harmonics of its period ({period:g} s) in "
+                f"{band[0]:g} to {band[1]:g} Hz: allowed a drive that excites the band (a PRBS)"
+            )
         free = (prior > 0.0) & (assumed > 0.0)
         fitted = self._continued(data, assumed, assumed, prior, free, self._first_band(well, *band))
         posterior, crb = _uncertainties(fitted, data, prior, free)
         identified = _identified(posterior, prior)
         if not identified[free].all():  # held at the user's values, the others refitted; their (marginal)
-            free = free & identified      # uncertainties stay those with every parameter free
+            free = free & identified  # uncertainties stay those with every parameter free
             fitted = fit(data, np.where(free, fitted, assumed), assumed, prior, free).parameters
         self.period_, self.periods_, self.lines_ = data.period, data.periods, data.frequency
         self.cost_ratio_ = data_cost(fitted, data) / data.frequency.size
         if self.cost_ratio_ > MISFIT:
-            raise ValueError(f"the string's model does not fit the record: its data cost is {self.cost_ratio_:.3g} "
-                             f"times the noise's (allowed <= {MISFIT:g}): the bit lifting off, a drive not periodic "
-                             "in the record, or a well far outside its description?")
+            raise ValueError(
+                f"the string's model does not fit the record: its data cost is {self.cost_ratio_:.3g} "
+                f"times the noise's (allowed <= {MISFIT:g}): the bit lifting off, a drive not periodic "
+                "in the record, or a well far outside its description?"
+            )
         names = parameter_names(len(well.sections))
-        self.values_ = [CalibratedValue(n, UNITS[n.split("[")[0]], a, f, p if np.isfinite(p) else math.nan,
-                                        c, s, bool(i), bool(fr))
-                        for n, a, f, p, c, s, i, fr in zip(names, assumed, fitted, prior, crb, posterior,
-                                                           identified, free, strict=True)]
+        self.values_ = [
+            CalibratedValue(n, UNITS[n.split("[")[0]], a, f, p if np.isfinite(p) else math.nan, c, s, bool(i), bool(fr))
+            for n, a, f, p, c, s, i, fr in zip(
+                names, assumed, fitted, prior, crb, posterior, identified, free, strict=True
+            )
+        ]
         self.not_identified_ = [v.name for v in self.values_ if not v.fitted and v.prior_std > 0.0]
         self.weak_combinations_ = _weak_combinations(fitted, data, prior, names)
         self.cutting_coefficient_ = float(fitted[-1])
@@ -165,29 +179,56 @@ class WellCalibrator(BaseEstimator):
         self.well_ = calibrated_well(well, fitted)
         return self
 
-    def _checked(self, t: np.ndarray, top_force: np.ndarray,
-                 top_velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[float, float]]:
+    def _checked(
+        self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[float, float]]:
         """The record as float arrays and the band, or ValueError naming the first parameter out of range."""
-        require(isinstance(self.uncertainty, int | float) and math.isfinite(self.uncertainty)
-                and 0.0 < self.uncertainty <= 1.0, "uncertainty", "a relative standard deviation in (0, 1]",
-                self.uncertainty)
+        require(
+            isinstance(self.uncertainty, int | float)
+            and math.isfinite(self.uncertainty)
+            and 0.0 < self.uncertainty <= 1.0,
+            "uncertainty",
+            "a relative standard deviation in (0, 1]",
+            self.uncertainty,
+        )
         low, high = (float(x) for x in self.band)
         require(0.0 < low < high, "band", "[low, high] Hz with 0 < low < high", list(self.band))
-        require(self.period is None or (isinstance(self.period, int | float) and math.isfinite(self.period)
-                                        and self.period > 0.0), "period", "a time > 0 s or None", self.period)
-        require(self.settle == "auto" or (isinstance(self.settle, int | float) and 0.0 <= self.settle < math.inf),
-                "settle", "a time >= 0 s or \"auto\"", self.settle)
+        require(
+            self.period is None
+            or (isinstance(self.period, int | float) and math.isfinite(self.period) and self.period > 0.0),
+            "period",
+            "a time > 0 s or None",
+            self.period,
+        )
+        require(
+            self.settle == "auto" or (isinstance(self.settle, int | float) and 0.0 <= self.settle < math.inf),
+            "settle",
+            'a time >= 0 s or "auto"',
+            self.settle,
+        )
         t = np.asarray(t, dtype=float)
         dt = record_step(t)
-        require(self.period is None or self.period >= 2.0 * dt, "period", f"at least 2 samples ({2.0 * dt:g} s)",
-                self.period)
-        require(high < 0.25 / dt, "band", f"an upper end below half the Nyquist frequency ({0.25 / dt:g} Hz), "
-                "above which the noise is measured", list(self.band))
+        require(
+            self.period is None or self.period >= 2.0 * dt,
+            "period",
+            f"at least 2 samples ({2.0 * dt:g} s)",
+            self.period,
+        )
+        require(
+            high < 0.25 / dt,
+            "band",
+            f"an upper end below half the Nyquist frequency ({0.25 / dt:g} Hz), above which the noise is measured",
+            list(self.band),
+        )
         arrays = []
         for name, values in (("top_force", top_force), ("top_velocity", top_velocity)):
             values = np.asarray(values, dtype=float)
-            require(values.shape == t.shape and bool(np.all(np.isfinite(values))), name,
-                    f"{t.size} finite samples, one per time", f"shape {values.shape}")
+            require(
+                values.shape == t.shape and bool(np.all(np.isfinite(values))),
+                name,
+                f"{t.size} finite samples, one per time",
+                f"shape {values.shape}",
+            )
             arrays.append(values)
         return t, *arrays, (low, high)
 
@@ -196,8 +237,7 @@ class WellCalibrator(BaseEstimator):
         log rho, log A, log k, log Mb: sqrt(1.5) u for log tau and log Z (sums of three of them with weights 1,
         1/2, 1/2), u for log k and log Mb, none (inf) for K; 0 for a damping given as 0 (held at 0)."""
         u = float(self.uncertainty)
-        per_section = [(math.sqrt(1.5) * u, math.sqrt(1.5) * u, u if s.damping > 0.0 else 0.0)
-                       for s in well.sections]
+        per_section = [(math.sqrt(1.5) * u, math.sqrt(1.5) * u, u if s.damping > 0.0 else 0.0) for s in well.sections]
         return np.array([x for triple in per_section for x in triple] + [u, math.inf])
 
     def _first_band(self, well: Well, low: float, high: float) -> float:
@@ -207,8 +247,9 @@ class WellCalibrator(BaseEstimator):
         return min(high, max(10.0 * low, 1.0 / (8.0 * spread)))
 
     @staticmethod
-    def _continued(data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior: np.ndarray,
-                   free: np.ndarray, first: float) -> np.ndarray:
+    def _continued(
+        data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior: np.ndarray, free: np.ndarray, first: float
+    ) -> np.ndarray:
         """Fits on bands of upper end first, 2 first, 4 first, ... up to the whole band, each started from the last."""
         top = float(data.frequency[-1])
         edge = first
@@ -227,8 +268,9 @@ def _scan_cutting_coefficient(parameters: np.ndarray, data: AdmittanceData) -> f
     return float(candidates[int(np.argmin(costs))])
 
 
-def _uncertainties(parameters: np.ndarray, data: AdmittanceData, prior: np.ndarray,
-                   free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _uncertainties(
+    parameters: np.ndarray, data: AdmittanceData, prior: np.ndarray, free: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """(posterior, Cramer-Rao) relative standard deviations; a held parameter keeps its prior's (and an infinite
     bound: the data alone do not fix it)."""
     information = fisher_information(parameters, data)
@@ -247,8 +289,7 @@ def _identified(posterior: np.ndarray, prior: np.ndarray) -> np.ndarray:
     return posterior <= IDENTIFIED * reference
 
 
-def _weak_combinations(parameters: np.ndarray, data: AdmittanceData, prior: np.ndarray,
-                       names: list[str]) -> list[str]:
+def _weak_combinations(parameters: np.ndarray, data: AdmittanceData, prior: np.ndarray, names: list[str]) -> list[str]:
     """The products of powers of parameters whose prior uncertainty the data cut by less than half (the data's
     information along them below 3 times the prior's), as text: the strongest loadings of each such direction."""
     scale = np.where(np.isfinite(prior), prior, 1.0)
@@ -275,10 +316,15 @@ def calibrated_well(well: Well, parameters: np.ndarray) -> Well:
     for i, s in enumerate(well.sections):
         tau, z, k = parameters[3 * i : 3 * i + 3]
         d_tau, d_z = math.log(tau / s.travel_time), math.log(z / s.impedance)
-        sections.append(replace(s, length=s.length * math.exp(d_tau / 1.5),
-                                youngs_modulus=s.youngs_modulus * math.exp((d_z - d_tau) / 3.0),
-                                density=s.density * math.exp((d_tau + d_z) / 3.0),
-                                area=s.area * math.exp(d_z / 1.5), damping=float(k)))
+        sections.append(
+            replace(
+                s,
+                length=s.length * math.exp(d_tau / 1.5),
+                youngs_modulus=s.youngs_modulus * math.exp((d_z - d_tau) / 3.0),
+                density=s.density * math.exp((d_tau + d_z) / 3.0),
+                area=s.area * math.exp(d_z / 1.5),
+                damping=float(k),
+            )
+        )
     calibrated = replace(well, sections=tuple(sections), bha=replace(well.bha, mass=float(parameters[-2])))
     return replace(calibrated, survey=well.survey.ending_at(calibrated.length))
-

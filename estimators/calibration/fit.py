@@ -29,8 +29,7 @@ import numpy as np
 from estimators.calibration.admittance import admittance, admittance_function
 from estimators.calibration.spectra import AdmittanceData
 
-_IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-10,
-                  "ipopt.max_iter": 500}
+_IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-10, "ipopt.max_iter": 500}
 #: A free parameter moves at most by this factor from its start in one fit (a bound that keeps Ipopt in the
 #: physical range; a fit that ends on it is reported by the caller).
 MAX_FACTOR = 3.0
@@ -58,8 +57,9 @@ def _residuals(p: ca.MX, data: AdmittanceData) -> ca.MX:
     return ca.vertcat((r_re / scale).T, (r_im / scale).T)
 
 
-def fit(data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior_std: np.ndarray,
-        free: np.ndarray) -> FitResult:
+def fit(
+    data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior_std: np.ndarray, free: np.ndarray
+) -> FitResult:
     """The MAP parameters from ``start``: the free ones fitted, the others held at their start.
 
     assumed: the prior's centre (model units); prior_std: the prior's standard deviation of log p_j (0 or inf:
@@ -125,8 +125,10 @@ def slowest_decay(parameters: np.ndarray, band: tuple[float, float], resolution:
             if np.isfinite(s) and s.real < 0.0 and band[0] <= s.imag / (2 * math.pi) <= band[1]:
                 rates.append(-s.real)
     if not rates:
-        raise ValueError(f"the string has no resonance in the band {band[0]:g} to {band[1]:g} Hz: allowed a band "
-                         "holding at least one mode (widen it)")
+        raise ValueError(
+            f"the string has no resonance in the band {band[0]:g} to {band[1]:g} Hz: allowed a band "
+            "holding at least one mode (widen it)"
+        )
     return float(min(rates))
 
 

@@ -70,8 +70,16 @@ class AdmittanceData:
     def band(self, high: float) -> AdmittanceData:
         """The lines up to ``high`` Hz."""
         keep = self.frequency <= high
-        return AdmittanceData(self.frequency[keep], self.force[keep], self.velocity[keep], self.force_noise,
-                              self.velocity_noise, self.period, self.periods, self.start)
+        return AdmittanceData(
+            self.frequency[keep],
+            self.force[keep],
+            self.velocity[keep],
+            self.force_noise,
+            self.velocity_noise,
+            self.period,
+            self.periods,
+            self.start,
+        )
 
 
 def detect_period(top_force: np.ndarray, dt: float) -> float:
@@ -88,7 +96,7 @@ def detect_period(top_force: np.ndarray, dt: float) -> float:
     power = np.abs(np.fft.rfft(x, 2 * n)) ** 2
     r = np.fft.irfft(power)[: n // 2 + 1]
     if not r[0] > 0.0:
-        raise ValueError("top_force is constant: allowed a periodic drive (e.g. [input] kind = \"prbs\")")
+        raise ValueError('top_force is constant: allowed a periodic drive (e.g. [input] kind = "prbs")')
     r = r / r[0] * n / (n - np.arange(r.size))  # unbiased: each lag over the samples it has
     lag = _whole_period(r, n, dt)
     q = (r.size - 2) // lag
@@ -102,14 +110,18 @@ def _whole_period(r: np.ndarray, n: int, dt: float) -> int:
     (lags 0 to n/2): see :func:`detect_period`."""
     below = np.flatnonzero(r < PERIODIC)
     if below.size == 0:
-        raise ValueError("top_force: its autocorrelation stays above 0.5 over half the record: allowed a drive "
-                         "that repeats at least twice in the record")
+        raise ValueError(
+            "top_force: its autocorrelation stays above 0.5 over half the record: allowed a drive "
+            "that repeats at least twice in the record"
+        )
     lags = np.arange(below[0], r.size)
     best = float(np.max(r[lags]))
     if best < PERIODIC:
-        raise ValueError(f"top_force does not repeat within half the record ({n * dt:g} s): its autocorrelation "
-                         f"reaches {best:.2f} at most, allowed a periodic drive (>= {PERIODIC}), e.g. [input] kind = "
-                         "\"prbs\" repeated at least twice")
+        raise ValueError(
+            f"top_force does not repeat within half the record ({n * dt:g} s): its autocorrelation "
+            f"reaches {best:.2f} at most, allowed a periodic drive (>= {PERIODIC}), e.g. [input] kind = "
+            '"prbs" repeated at least twice'
+        )
     candidates = lags[r[lags] >= 0.9 * best]
     # the first repetition: the run of consecutive lags from the first candidate on
     breaks = np.flatnonzero(np.diff(candidates) > 1)
@@ -138,8 +150,9 @@ def _fractional_lag(x: np.ndarray, power: np.ndarray, peak: int) -> float:
         tail = energy[-1] - np.interp(tau, np.arange(n + 1), energy)
         return -float(np.dot(weights, np.cos(np.pi * k * tau / n))) / math.sqrt(head * tail)
 
-    return float(minimize_scalar(minus_rho, bounds=(peak - 1.0, peak + 1.0), method="bounded",
-                                 options={"xatol": 1e-6}).x)
+    return float(
+        minimize_scalar(minus_rho, bounds=(peak - 1.0, peak + 1.0), method="bounded", options={"xatol": 1e-6}).x
+    )
 
 
 def harmonic_lines(signal: np.ndarray, dt: float, period: float, count: int) -> np.ndarray:
@@ -164,8 +177,9 @@ def whole_periods(samples: int, per_period: float) -> tuple[int, int]:
     return periods, round(periods * per_period)
 
 
-def excited_lines(frequency: np.ndarray, force: np.ndarray, force_noise: float,
-                  band: tuple[float, float]) -> np.ndarray:
+def excited_lines(
+    frequency: np.ndarray, force: np.ndarray, force_noise: float, band: tuple[float, float]
+) -> np.ndarray:
     """Mask of the lines in ``band`` (Hz, the zero frequency excluded) whose drive power |W|^2 exceeds
     :data:`LINE_SNR` times its noise and :data:`LINE_FLOOR` times the strongest line's."""
     power = np.abs(force) ** 2
@@ -201,9 +215,11 @@ def _repetition_variance(name: str, signal: np.ndarray, dt: float, period: float
     signal = _fluctuation(signal)
     periods = whole_periods(signal.size - signal.size // 2, per_period)[0]
     if periods < 2:
-        raise ValueError(f"{name} shows no white noise (a clean record?) and its second half holds "
-                         f"{periods} whole period(s): allowed at least 2, whose differences give the "
-                         "level the fit can resolve")
+        raise ValueError(
+            f"{name} shows no white noise (a clean record?) and its second half holds "
+            f"{periods} whole period(s): allowed at least 2, whose differences give the "
+            "level the fit can resolve"
+        )
     samples = round(per_period)
     k = np.arange(samples // 2 + 1)
     weights = np.where((k == 0) | (2 * k == samples), 1.0, 2.0)
@@ -211,14 +227,23 @@ def _repetition_variance(name: str, signal: np.ndarray, dt: float, period: float
     for j in range(periods):
         begin = signal.size - (periods - j) * per_period  # the period's start, in samples
         first = min(round(begin), signal.size - samples)
-        lines.append(harmonic_lines(signal[first : first + samples], dt, period, k.size)
-                     * np.exp(-2j * np.pi * k * (first - begin) / per_period))
+        lines.append(
+            harmonic_lines(signal[first : first + samples], dt, period, k.size)
+            * np.exp(-2j * np.pi * k * (first - begin) / per_period)
+        )
     lines = np.array(lines)
     return float(np.sum(weights * np.abs(lines - lines.mean(axis=0)) ** 2) / (samples**2 * (periods - 1)))
 
 
-def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, period: float, settle: float,
-                     band: tuple[float, float], noise: tuple[float, float]) -> AdmittanceData:
+def periodic_spectra(
+    t: np.ndarray,
+    top_force: np.ndarray,
+    top_velocity: np.ndarray,
+    period: float,
+    settle: float,
+    band: tuple[float, float],
+    noise: tuple[float, float],
+) -> AdmittanceData:
     """The excited lines in ``band`` (Hz) of the average of the record's last whole periods of ``period`` s that
     start ``settle`` s or more after its first sample; ``noise``: the per-sample variances of :func:`record_noise`.
 
@@ -233,15 +258,18 @@ def periodic_spectra(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndar
     periods, samples = whole_periods(n - first, period / dt)
     if periods < 1:
         needed = (first - 1) * dt + period  # the last sample of a window of P / dt samples from the first
-        raise ValueError(f"the record is {(n - 1) * dt:g} s long: allowed at least {needed:g} s, the "
-                         f"start-up transient ({settle:.3g} s, skipped) and one period of the drive "
-                         f"({period:g} s)")
+        raise ValueError(
+            f"the record is {(n - 1) * dt:g} s long: allowed at least {needed:g} s, the "
+            f"start-up transient ({settle:.3g} s, skipped) and one period of the drive "
+            f"({period:g} s)"
+        )
     start = n - samples
     count = math.floor(band[1] * period) + 1
-    w, v = (harmonic_lines(_fluctuation(np.asarray(x, dtype=float)[start:]), dt, period, count) / periods
-            for x in (top_force, top_velocity))
+    w, v = (
+        harmonic_lines(_fluctuation(np.asarray(x, dtype=float)[start:]), dt, period, count) / periods
+        for x in (top_force, top_velocity)
+    )
     frequency = np.arange(count) / period
     force_noise, velocity_noise = (samples / periods * level / periods for level in noise)
     keep = excited_lines(frequency, w, force_noise, band)
-    return AdmittanceData(frequency[keep], w[keep], v[keep], force_noise, velocity_noise, period, periods,
-                          start * dt)
+    return AdmittanceData(frequency[keep], w[keep], v[keep], force_noise, velocity_noise, period, periods, start * dt)

@@ -72,8 +72,9 @@ def section_filter(section: WaveSection, kernels: SectionKernels, dt: float) -> 
     return FirMatrix(taps, lead, dt).scaled(from_riemann, to_riemann)
 
 
-def wave_filter(sections: tuple[WaveSection, ...], dt: float,
-                cells: int) -> tuple[tuple[SectionKernels, ...], FirMatrix]:
+def wave_filter(
+    sections: tuple[WaveSection, ...], dt: float, cells: int
+) -> tuple[tuple[SectionKernels, ...], FirMatrix]:
     """Kernels of every section and the FIR matrix of the whole string, bottom <- top, of one wave system."""
     kernels = tuple(
         section_kernels(s.length, s.wave_speed, s.damping, n)

@@ -154,8 +154,9 @@ class _Contact:
         """|u| = sqrt(v^2 + (r_o Omega)^2) (|v| without torsion), m/s."""
         return np.abs(v) if omega is None else np.hypot(v, self.radius * omega)
 
-    def wall(self, base: float, v: np.ndarray, shifted_force: np.ndarray,
-             omega: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    def wall(
+        self, base: float, v: np.ndarray, shifted_force: np.ndarray, omega: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """mu_k F_N / |u| (N s/m^2) and |u| (m/s): the wall's force per length is that times -u."""
         speed = self.speed(v, omega)
         if self.mu == 0.0:
@@ -163,8 +164,9 @@ class _Contact:
         normal = np.abs(base + shifted_force * self.slope)
         return np.divide(self.mu * normal, speed, out=np.zeros_like(speed), where=speed > 0.0), speed
 
-    def sources(self, base: float, v: np.ndarray, shifted_force: np.ndarray,
-                omega: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None]:
+    def sources(
+        self, base: float, v: np.ndarray, shifted_force: np.ndarray, omega: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
         """S of the axial and the torsional systems (1/s times the velocity): damping and kinetic friction."""
         wall, _ = self.wall(base, v, shifted_force, omega)
         axial = self.damping * v + wall * v / self.mass
@@ -173,8 +175,9 @@ class _Contact:
         return axial, self.t_damping * omega + wall * self.radius**2 * omega / self.inertia
 
 
-def _half_step(waves: WaveSection, h: float, dt: float, velocity: np.ndarray, force: np.ndarray,
-               source: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _half_step(
+    waves: WaveSection, h: float, dt: float, velocity: np.ndarray, force: np.ndarray, source: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """One depth step c h of one wave system: the new velocity (explicit) and the new force before its own
     point's source, F0; the new force is F0 - (Z h / 2) S_new."""
     lag, z = h / dt, waves.impedance
@@ -185,8 +188,9 @@ def _half_step(waves: WaveSection, h: float, dt: float, velocity: np.ndarray, fo
     return new_velocity, 0.5 * z * (plus - minus - 0.5 * h * (s_a + s_b))
 
 
-def march_waves(sections: tuple[WaveSection, ...], dt: float, velocity: np.ndarray,
-                force: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def march_waves(
+    sections: tuple[WaveSection, ...], dt: float, velocity: np.ndarray, force: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """(V, F) at the string's end from (V, F) at its top of one wave system with damping only (no friction):
     per section floor(tau/dt) steps of dt and one of the rest; the record's length, NaN over at most
     sum(floor(tau_i/dt) + 2) samples at each end."""
@@ -214,12 +218,19 @@ def upsample(signal: np.ndarray, factor: int) -> np.ndarray:
     fine = np.full((signal.size, factor), np.nan)
     for q in range(factor):
         fine[:, q] = shifted(signal, -q / factor)
-    return fine.ravel()[:(signal.size - 1) * factor + 1]
+    return fine.ravel()[: (signal.size - 1) * factor + 1]
 
 
-def march_string(well: Well, dt: float, top: TopRecord, *, friction: bool = True,
-                 margin: float = DEFAULT_SLIDING_MARGIN, depth_step: float = DEFAULT_DEPTH_STEP,
-                 depths: tuple[float, ...] = ()) -> MarchedString:
+def march_string(
+    well: Well,
+    dt: float,
+    top: TopRecord,
+    *,
+    friction: bool = True,
+    margin: float = DEFAULT_SLIDING_MARGIN,
+    depth_step: float = DEFAULT_DEPTH_STEP,
+    depths: tuple[float, ...] = (),
+) -> MarchedString:
     """The state at the bit from the top record (module docstring), with the well's kinetic side friction
     (``friction``, when the well has any), the torsion when ``top`` has it, the validity mask for ``margin``
     and the state at ``depths`` (m)."""
@@ -238,8 +249,9 @@ def _march_free(well: Well, dt: float, top: TopRecord, depths: tuple[float, ...]
     if top.torsion:
         omega, torque = march_waves(torsional_sections(well), dt, top.angular_velocity, top.torque)
     n = v.size
-    return MarchedString(w + float(well.gravity_load(well.length)[0]), v, torque, omega, np.ones(n, bool),
-                         np.full(n, np.inf))
+    return MarchedString(
+        w + float(well.gravity_load(well.length)[0]), v, torque, omega, np.ones(n, bool), np.full(n, np.inf)
+    )
 
 
 def _depth_steps(stretch: _Stretch, length: float) -> list[float]:
@@ -270,15 +282,21 @@ def _coupled_plan(well: Well, dt: float, torsion: bool, depth_step: float, depth
     samples = step_samples(well) if torsion else 1
     factor = max(1, math.ceil(samples * max(s.wave_speed for s in slow) * dt / depth_step - 1e-9))
     fine = dt / factor
-    steps = [(st, _depth_steps(st, samples * slow[st.index].wave_speed * fine))
-             for st in _stretches(well, [*well.survey.md, *depths])]
-    reaches = [max(reach(d / axial[st.index].wave_speed / fine), reach(d / slow[st.index].wave_speed / fine))
-               for st, lengths in steps for d in lengths]
+    steps = [
+        (st, _depth_steps(st, samples * slow[st.index].wave_speed * fine))
+        for st in _stretches(well, [*well.survey.md, *depths])
+    ]
+    reaches = [
+        max(reach(d / axial[st.index].wave_speed / fine), reach(d / slow[st.index].wave_speed / fine))
+        for st, lengths in steps
+        for d in lengths
+    ]
     return _Plan(factor, steps, reaches)
 
 
-def lost_samples(well: Well, dt: float, *, torsion: bool, friction: bool = True,
-                 depth_step: float = DEFAULT_DEPTH_STEP) -> int:
+def lost_samples(
+    well: Well, dt: float, *, torsion: bool, friction: bool = True, depth_step: float = DEFAULT_DEPTH_STEP
+) -> int:
     """Samples of a record of step dt (s) that :func:`march_string` leaves NaN at each end."""
     if friction and well.friction.static > 0.0:
         return _coupled_plan(well, dt, torsion, depth_step, ()).lost()
@@ -286,17 +304,21 @@ def lost_samples(well: Well, dt: float, *, torsion: bool, friction: bool = True,
     return max(sum(reach(w.travel_time / dt) for w in waves) for waves in systems)
 
 
-def _march_coupled(well: Well, dt: float, top: TopRecord, margin: float, depth_step: float,
-                   depths: tuple[float, ...]) -> MarchedString:
+def _march_coupled(
+    well: Well, dt: float, top: TopRecord, margin: float, depth_step: float, depths: tuple[float, ...]
+) -> MarchedString:
     torsion = top.torsion
     axial = axial_sections(well)
     slow = torsional_sections(well) if torsion else axial
     plan = _coupled_plan(well, dt, torsion, depth_step, depths)
     factor = plan.factor
     fine = dt / factor
-    state = _State(upsample(top.velocity, factor), upsample(top.force, factor),
-                   upsample(top.angular_velocity, factor) if torsion else None,
-                   upsample(top.torque, factor) if torsion else None)
+    state = _State(
+        upsample(top.velocity, factor),
+        upsample(top.force, factor),
+        upsample(top.angular_velocity, factor) if torsion else None,
+        upsample(top.torque, factor) if torsion else None,
+    )
     reaches = plan.reaches
     below = np.concatenate((np.cumsum(reaches[::-1])[::-1], [0]))  # samples of the cone below each node
     threshold = well.friction.velocity * (1.0 + margin)
@@ -326,8 +348,15 @@ def _march_coupled(well: Well, dt: float, top: TopRecord, margin: float, depth_s
     gravity = float(well.gravity_load(well.length)[0])
     finite = np.isfinite(v) & np.isfinite(w) & (True if omega is None else np.isfinite(omega) & np.isfinite(tau))
     sliding = (~invalid & finite)[decimate]
-    return MarchedString((w + gravity)[decimate], v[decimate], tau[decimate] if torsion else None,
-                         omega[decimate] if torsion else None, sliding, slowest[decimate], profiles)
+    return MarchedString(
+        (w + gravity)[decimate],
+        v[decimate],
+        tau[decimate] if torsion else None,
+        omega[decimate] if torsion else None,
+        sliding,
+        slowest[decimate],
+        profiles,
+    )
 
 
 @dataclass(frozen=True)
@@ -343,16 +372,25 @@ class _State:
         return iter((self.v, self.w, self.omega, self.tau))
 
 
-def _mark(speed: np.ndarray, threshold: float, cone: int, invalid: np.ndarray, slowest: np.ndarray,
-          velocity: float) -> None:
+def _mark(
+    speed: np.ndarray, threshold: float, cone: int, invalid: np.ndarray, slowest: np.ndarray, velocity: float
+) -> None:
     """Mark invalid the bit's samples whose cone (``cone`` samples either side) holds a point at or below the
     threshold speed; keep the least |u| / v_c."""
     invalid |= maximum_filter1d(speed <= threshold, 2 * cone + 1)
     np.fmin(slowest, speed / velocity, out=slowest)
 
 
-def _step(contact: _Contact, axial: WaveSection, twist: WaveSection, d: float, dt: float, state: _State,
-          base: float, new_base: float) -> _State:
+def _step(
+    contact: _Contact,
+    axial: WaveSection,
+    twist: WaveSection,
+    d: float,
+    dt: float,
+    state: _State,
+    base: float,
+    new_base: float,
+) -> _State:
     """One depth step d (m) of both systems with the wall's friction (module docstring)."""
     v, w, omega, tau = state
     s_axial, s_twist = contact.sources(base, v, w, omega)
@@ -382,8 +420,6 @@ def _profiles(well: Well, kept: dict[float, tuple], depths: tuple[float, ...], d
     return StringState(depth, stack(0), stack(1) + gravity[:, None], stack(2), stack(3), stack(4))
 
 
-
-
 @dataclass(frozen=True)
 class SlidingStep:
     """One depth step of the marching linearized about steady sliding (:func:`sliding_steps`): the axial and
@@ -395,8 +431,13 @@ class SlidingStep:
     coupling: np.ndarray
 
 
-def sliding_steps(well: Well, velocity: float, force: float, angular_velocity: float | None = None,
-                  depth_step: float = DEFAULT_DEPTH_STEP) -> list[SlidingStep]:
+def sliding_steps(
+    well: Well,
+    velocity: float,
+    force: float,
+    angular_velocity: float | None = None,
+    depth_step: float = DEFAULT_DEPTH_STEP,
+) -> list[SlidingStep]:
     """The marching linearized about the string sliding steadily at the top's mean velocity (m/s), force (N) and
     angular velocity (rad/s; None without torsion): the linear map it applies to small perturbations (noise) of
     the top signals, in steps of at most ``depth_step`` m along the contact's smooth stretches.
@@ -439,10 +480,15 @@ def sliding_steps(well: Well, velocity: float, force: float, angular_velocity: f
                 coupling[1, 2] = g * velocity * r2 * omega / speed**2
                 coupling[3, 1] = -normal * r2 * omega
                 coupling[3, 0] = g * r2 * omega * velocity / speed**2
-            steps.append(SlidingStep(
-                WaveSection(d, a.wave_speed, a.impedance, a.damping + g * (1.0 - share) / contact.mass),
-                WaveSection(d, t.wave_speed, t.impedance, t.damping + g * r2 * share / contact.inertia) if torsion
-                else None, coupling))
+            steps.append(
+                SlidingStep(
+                    WaveSection(d, a.wave_speed, a.impedance, a.damping + g * (1.0 - share) / contact.mass),
+                    WaveSection(d, t.wave_speed, t.impedance, t.damping + g * r2 * share / contact.inertia)
+                    if torsion
+                    else None,
+                    coupling,
+                )
+            )
     return steps
 
 
@@ -463,8 +509,13 @@ def sliding_transfer_matrix(steps: list[SlidingStep], frequency: np.ndarray) -> 
     return total
 
 
-def sliding_sections(well: Well, velocity: float, force: float, angular_velocity: float | None = None,
-                     depth_step: float = DEFAULT_DEPTH_STEP) -> tuple[tuple[WaveSection, ...], ...]:
+def sliding_sections(
+    well: Well,
+    velocity: float,
+    force: float,
+    angular_velocity: float | None = None,
+    depth_step: float = DEFAULT_DEPTH_STEP,
+) -> tuple[tuple[WaveSection, ...], ...]:
     """Each system's waves of :func:`sliding_steps` (axial, and torsional with torsion), the coupling left out:
     the noise of each pair alone to the extent the other's does not leak into it."""
     steps = sliding_steps(well, velocity, force, angular_velocity, depth_step)

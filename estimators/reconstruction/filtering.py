@@ -190,13 +190,14 @@ def _odd_extension(signal: np.ndarray, anchor: int) -> tuple[np.ndarray, int]:
     ``anchor`` samples, so that one noisy sample does not set the level): [pre, signal, post] with
     pre and post m <= n - 1 samples long, m the largest that makes the whole a fast FFT length.
     Returns the extension and m (the record starts at index m)."""
+
     def end_value(part: np.ndarray) -> float:
         return float(np.polyfit(np.arange(part.size), part, 1)[1])
 
     n = signal.size
     m = next(m for m in range(n - 1, -1, -1) if next_fast_len(n + 2 * m, real=True) == n + 2 * m)
     first, last = end_value(signal[:anchor]), end_value(signal[::-1][:anchor])
-    return np.concatenate([2.0 * first - signal[m:0:-1], signal, 2.0 * last - signal[-2:-2 - m:-1]]), m
+    return np.concatenate([2.0 * first - signal[m:0:-1], signal, 2.0 * last - signal[-2 : -2 - m : -1]]), m
 
 
 def spectral_wiener(

@@ -118,7 +118,7 @@ def shifted(signal: np.ndarray, lag: float) -> np.ndarray:
     whole, fraction = split_lag(lag)
     if fraction == 0.0:
         kept = slice(max(0, whole), min(n, n + whole))
-        out[kept] = signal[kept.start - whole:kept.stop - whole]
+        out[kept] = signal[kept.start - whole : kept.stop - whole]
         return out
     # m - lag = (m - whole - 1) + (1 - fraction): the nodes -1..2 about p = m - whole - 1, at 1 - fraction.
     base = -whole - 1
@@ -126,8 +126,9 @@ def shifted(signal: np.ndarray, lag: float) -> np.ndarray:
     if high <= low:
         return out
     weights = lagrange_weights(1.0 - fraction)
-    out[low:high] = sum(wt * signal[low + base + node:high + base + node]
-                        for node, wt in zip(range(-1, 3), weights, strict=True))
+    out[low:high] = sum(
+        wt * signal[low + base + node : high + base + node] for node, wt in zip(range(-1, 3), weights, strict=True)
+    )
     return out
 
 

@@ -44,12 +44,15 @@ class TopNoise:
     @classmethod
     def measured(cls, top_force: np.ndarray, top_velocity: np.ndarray) -> TopNoise:
         """The levels a record shows in the upper half of its band (:func:`white_noise_variance`)."""
-        return cls(white_noise_variance(np.asarray(top_velocity, dtype=float)),
-                   white_noise_variance(np.asarray(top_force, dtype=float)))
+        return cls(
+            white_noise_variance(np.asarray(top_velocity, dtype=float)),
+            white_noise_variance(np.asarray(top_force, dtype=float)),
+        )
 
     @classmethod
-    def of_sensors(cls, force_sigma: float, velocity_sigma: float, force_step: float = 0.0,
-                   velocity_step: float = 0.0) -> TopNoise:
+    def of_sensors(
+        cls, force_sigma: float, velocity_sigma: float, force_step: float = 0.0, velocity_step: float = 0.0
+    ) -> TopNoise:
         """From the sensors' noise standard deviations (N, m/s) and quantization steps (the rounding's
         uniform error adds step^2 / 12)."""
         return cls(velocity_sigma**2 + velocity_step**2 / 12.0, force_sigma**2 + force_step**2 / 12.0)
@@ -82,8 +85,9 @@ def stack_noises(axial: LinearNoise, torsional: LinearNoise) -> LinearNoise:
         out[:2, :2], out[2:, 2:] = axial.response(f), torsional.response(f)
         return out
 
-    return LinearNoise(response, StackedTopNoise(axial.top, torsional.top), axial.dt,
-                       max(axial.length, torsional.length))
+    return LinearNoise(
+        response, StackedTopNoise(axial.top, torsional.top), axial.dt, max(axial.length, torsional.length)
+    )
 
 
 @dataclass(frozen=True)
@@ -103,8 +107,9 @@ class LinearNoise:
         """The noise after a further linear map ``response(f)`` of shape (k, channels, n) (e.g. a filter and
         the regressors of Algorithm 2) of impulse response ``length`` samples."""
         first = self.response
-        return LinearNoise(lambda f: np.einsum("kcf,ctf->ktf", response(f), first(f)), self.top, self.dt,
-                           self.length + length)
+        return LinearNoise(
+            lambda f: np.einsum("kcf,ctf->ktf", response(f), first(f)), self.top, self.dt, self.length + length
+        )
 
     def covariance(self) -> np.ndarray:
         """(channels, channels) per-sample covariance of the noise (its unit squared)."""

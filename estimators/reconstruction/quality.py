@@ -19,9 +19,14 @@ QUALITY_FIGURES = ("q_force", "q_ac_force", "q_velocity", "q_ac_velocity")
 TORSION_QUALITY_FIGURES = ("q_torque", "q_ac_torque", "q_angular_velocity", "q_ac_angular_velocity")
 
 
-def reconstruction_quality(estimate: BitEstimate, t: np.ndarray, bit_force: np.ndarray, bit_velocity: np.ndarray,
-                           bit_torque: np.ndarray | None = None,
-                           bit_angular_velocity: np.ndarray | None = None) -> dict[str, float]:
+def reconstruction_quality(
+    estimate: BitEstimate,
+    t: np.ndarray,
+    bit_force: np.ndarray,
+    bit_velocity: np.ndarray,
+    bit_torque: np.ndarray | None = None,
+    bit_angular_velocity: np.ndarray | None = None,
+) -> dict[str, float]:
     """Q and Q_ac (dB) of ``estimate`` against the true bit force (N) and velocity (m/s) sampled at ``t`` (s),
     and against the true bit torque (N m) and angular velocity (rad/s) when given and estimated."""
     t = np.asarray(t, dtype=float)

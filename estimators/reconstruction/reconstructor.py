@@ -204,9 +204,11 @@ class BitReconstructor(BaseEstimator):
             well.check_torsion()
         self.friction_ = bool(self.friction) and well.friction.static > 0.0
         if self.friction_ and self.method != "characteristics":
-            raise ValueError(f"method = {self.method!r} is out of range for a well with side friction (static = "
-                             f"{well.friction.static:g}): allowed 'characteristics', the method that marches the "
-                             "wall's friction (or friction = False to ignore it)")
+            raise ValueError(
+                f"method = {self.method!r} is out of range for a well with side friction (static = "
+                f"{well.friction.static:g}): allowed 'characteristics', the method that marches the "
+                "wall's friction (or friction = False to ignore it)"
+            )
         if self.method == "backstepping":
             if not (isinstance(self.kernel_cells, (int, np.integer)) and self.kernel_cells >= 2):
                 raise ValueError(f"kernel_cells = {self.kernel_cells!r} is out of range: allowed an integer >= 2")
@@ -214,14 +216,22 @@ class BitReconstructor(BaseEstimator):
             if self.torsion:
                 self.torsion_filter_ = wave_filter(torsional_sections(well), dt, int(self.kernel_cells))[1]
         self.dt_ = float(dt)
-        self.trim_ = (lost_samples(well, dt, torsion=bool(self.torsion)) if self.friction_
-                      else trim_samples(well, dt, bool(self.torsion)))
+        self.trim_ = (
+            lost_samples(well, dt, torsion=bool(self.torsion))
+            if self.friction_
+            else trim_samples(well, dt, bool(self.torsion))
+        )
         self.latency_ = latency(well, self.cutoff_)
         return self
 
-    def reconstruct(self, t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray,
-                    top_torque: np.ndarray | None = None,
-                    top_angular_velocity: np.ndarray | None = None) -> BitEstimate:
+    def reconstruct(
+        self,
+        t: np.ndarray,
+        top_force: np.ndarray,
+        top_velocity: np.ndarray,
+        top_torque: np.ndarray | None = None,
+        top_angular_velocity: np.ndarray | None = None,
+    ) -> BitEstimate:
         """Bit force (N) and bit velocity (m/s) on the valid window, from the top force (N) and velocity (m/s),
         and with torsion the bit torque (N m) and angular velocity (rad/s) from the top's."""
         check_is_fitted(self, "dt_")
@@ -234,8 +244,10 @@ class BitReconstructor(BaseEstimator):
             for name, value in (("top_torque", top_torque), ("top_angular_velocity", top_angular_velocity)):
                 if value is None:
                     raise ValueError(f"{name} = None is out of range: allowed a signal (torsion = True)")
-            twist = [_check_signal("top_angular_velocity", "rad/s", top_angular_velocity, t.size),
-                     _check_signal("top_torque", "N m", top_torque, t.size)]
+            twist = [
+                _check_signal("top_angular_velocity", "rad/s", top_angular_velocity, t.size),
+                _check_signal("top_torque", "N m", top_torque, t.size),
+            ]
         needed = 2 * self.trim_ + 1
         if t.size < needed:
             raise ValueError(
@@ -244,8 +256,11 @@ class BitReconstructor(BaseEstimator):
             )
         steady = (float(np.mean(velocity)), float(np.mean(force)), *([float(np.mean(twist[0]))] if twist else []))
         noise = None if self.smoother_ else self.noise(TopNoise.measured(force, velocity), steady)
-        joint_noise = None if self.smoother_ or twist is None else self.joint_noise(
-            TopNoise.measured(force, velocity), TopNoise.measured(twist[1], twist[0]), steady)
+        joint_noise = (
+            None
+            if self.smoother_ or twist is None
+            else self.joint_noise(TopNoise.measured(force, velocity), TopNoise.measured(twist[1], twist[0]), steady)
+        )
         if self.cutoff_ is not None:
             force = lowpass(force, dt, self.cutoff_)
             velocity = lowpass(velocity, dt, self.cutoff_)
@@ -263,8 +278,9 @@ class BitReconstructor(BaseEstimator):
             bit_twist = None if twist is None else [marched.bit_angular_velocity[kept], marched.bit_torque[kept]]
             valid = marched.sliding[kept] if self.friction_ else None
         if self.smoother_ == "wiener":
-            bit_velocity, shifted_force = self._wiener(axial_sections(self.well), velocity, force, bit_velocity,
-                                                       shifted_force)
+            bit_velocity, shifted_force = self._wiener(
+                axial_sections(self.well), velocity, force, bit_velocity, shifted_force
+            )
             if twist is not None:
                 bit_twist = self._wiener(torsional_sections(self.well), *twist, *bit_twist)
         bit_force = shifted_force + gravity
@@ -274,7 +290,7 @@ class BitReconstructor(BaseEstimator):
     def _window(self, filtered: np.ndarray, size: int) -> np.ndarray:
         """A FIR's output (samples lead .. size-1-lead) cut to the window ``trim_`` .. size-1-``trim_``."""
         cut = (filtered.shape[-1] - (size - 2 * self.trim_)) // 2
-        return filtered[:, cut:filtered.shape[-1] - cut]
+        return filtered[:, cut : filtered.shape[-1] - cut]
 
     def noise(self, top: TopNoise, steady: tuple[float, ...] | None = None) -> LinearNoise:
         """The noise of this reconstruction's axial bit estimates (v, w) for white noise ``top`` (top velocity,
@@ -283,8 +299,11 @@ class BitReconstructor(BaseEstimator):
         gain depends on the record. With the wall's friction the marching is not linear: its noise is that of
         its linearization about steady sliding at ``steady`` = the top's mean (velocity m/s, force N[, angular
         velocity rad/s]) (:func:`estimators.reconstruction.characteristics.sliding_sections`)."""
-        transfer, length = ((self.filter_.frequency_response, self.filter_.taps.shape[-1])
-                            if self.method == "backstepping" else (None, 0))
+        transfer, length = (
+            (self.filter_.frequency_response, self.filter_.taps.shape[-1])
+            if self.method == "backstepping"
+            else (None, 0)
+        )
         return self._linear_noise(self._systems(steady)[0], transfer, length, top)
 
     def torsion_noise(self, top: TopNoise, steady: tuple[float, ...] | None = None) -> LinearNoise:
@@ -293,12 +312,14 @@ class BitReconstructor(BaseEstimator):
         same linear map on the torsional waves (:mod:`estimators.reconstruction.waves`)."""
         if not self.torsion:
             raise ValueError("torsion = False: this reconstruction has no torsional estimates; allowed torsion = True")
-        transfer, length = ((self.torsion_filter_.frequency_response, self.torsion_filter_.taps.shape[-1])
-                            if self.method == "backstepping" else (None, 0))
+        transfer, length = (
+            (self.torsion_filter_.frequency_response, self.torsion_filter_.taps.shape[-1])
+            if self.method == "backstepping"
+            else (None, 0)
+        )
         return self._linear_noise(self._systems(steady)[1], transfer, length, top)
 
-    def joint_noise(self, axial: TopNoise, torsional: TopNoise, steady: tuple[float, ...] | None = None
-                    ) -> LinearNoise:
+    def joint_noise(self, axial: TopNoise, torsional: TopNoise, steady: tuple[float, ...] | None = None) -> LinearNoise:
         """The noise of the four bit estimates (v, w, Omega, tau) for white noise on the four top signals (``axial``
         as :meth:`noise`'s ``top``, ``torsional`` as :meth:`torsion_noise`'s): without the wall's friction the two
         systems' models side by side (independent); with it the marching linearized about ``steady`` as a whole
@@ -310,8 +331,9 @@ class BitReconstructor(BaseEstimator):
             raise ValueError("torsion = False: this reconstruction has no torsional estimates; allowed torsion = True")
         self._systems(steady)  # checks steady
         steps = sliding_steps(self.well, *steady)
-        return self._linear_noise((), lambda f: sliding_transfer_matrix(steps, f), 2 * self.trim_,
-                                  StackedTopNoise(axial, torsional))
+        return self._linear_noise(
+            (), lambda f: sliding_transfer_matrix(steps, f), 2 * self.trim_, StackedTopNoise(axial, torsional)
+        )
 
     def _systems(self, steady: tuple[float, ...] | None) -> tuple[tuple[WaveSection, ...], ...]:
         """The (axial, torsional) wave systems the noise goes through: the well's, or with the wall's friction its
@@ -320,29 +342,36 @@ class BitReconstructor(BaseEstimator):
         if not self.friction_:
             return axial_sections(well), torsional_sections(well) if self.torsion else ()
         if steady is None or len(steady) != (3 if self.torsion else 2):
-            raise ValueError(f"steady = {steady!r} is out of range for a reconstruction with the wall's friction: "
-                             "allowed the top's mean (velocity, force[, angular velocity with torsion])")
+            raise ValueError(
+                f"steady = {steady!r} is out of range for a reconstruction with the wall's friction: "
+                "allowed the top's mean (velocity, force[, angular velocity with torsion])"
+            )
         return (*sliding_sections(well, *steady), ())[:2]
 
-    def _linear_noise(self, sections: tuple[WaveSection, ...], transfer: Callable | None, length: int,
-                      top: TopNoise | StackedTopNoise) -> LinearNoise:
+    def _linear_noise(
+        self, sections: tuple[WaveSection, ...], transfer: Callable | None, length: int, top: TopNoise | StackedTopNoise
+    ) -> LinearNoise:
         """The :class:`LinearNoise` of a linear map of the top signals, behind the low-pass if any: ``transfer``
         its response (a FIR's, ``length`` taps, or the coupled marching's) or, None, the exact transfer matrix of
         the wave system ``sections`` over the window 2 ``trim_``."""
         if self.smoother_:
-            raise ValueError("smoother = 'wiener': its gain depends on the record, so its noise is not linear in the "
-                             "top noise; allowed smoother = None")
+            raise ValueError(
+                "smoother = 'wiener': its gain depends on the record, so its noise is not linear in the "
+                "top noise; allowed smoother = None"
+            )
         if transfer is None:
             transfer, length = (lambda f: wave_transfer_matrix(sections, f)), 2 * self.trim_
         dt = self.dt_
         if self.cutoff_ is None:
             return LinearNoise(transfer, top, dt, length)
         lowpassed = butterworth_response(self.cutoff_, dt, zero_phase=True)
-        return LinearNoise(lambda f: transfer(f) * lowpassed(f)[None, None, :], top, dt,
-                           length + round(4.0 / (self.cutoff_ * dt)))
+        return LinearNoise(
+            lambda f: transfer(f) * lowpassed(f)[None, None, :], top, dt, length + round(4.0 / (self.cutoff_ * dt))
+        )
 
-    def _wiener(self, sections: tuple[WaveSection, ...], velocity: np.ndarray, force: np.ndarray,
-                *estimates: np.ndarray) -> list[np.ndarray]:
+    def _wiener(
+        self, sections: tuple[WaveSection, ...], velocity: np.ndarray, force: np.ndarray, *estimates: np.ndarray
+    ) -> list[np.ndarray]:
         """Spectral Wiener filter of the bit estimates (V, F) of one wave system, noise carried from the top by
         its transfer matrix without the wall's friction (none detected: the estimates pass unchanged)."""
         top_noise = np.array([noise_to_smooth(velocity), noise_to_smooth(force)])
@@ -381,6 +410,14 @@ def reconstruct_bit(
 ) -> BitEstimate:
     """One-shot :class:`BitReconstructor`: ``BitReconstructor(well, method, kernel_cells, cutoff, smoother, torsion,
     friction, margin).fit(t).reconstruct(t, ...)``, with torsion when the top torque is given."""
-    reconstructor = BitReconstructor(well, method=method, kernel_cells=kernel_cells, cutoff=cutoff, smoother=smoother,
-                                     torsion=top_torque is not None, friction=friction, margin=margin)
+    reconstructor = BitReconstructor(
+        well,
+        method=method,
+        kernel_cells=kernel_cells,
+        cutoff=cutoff,
+        smoother=smoother,
+        torsion=top_torque is not None,
+        friction=friction,
+        margin=margin,
+    )
     return reconstructor.fit(t).reconstruct(t, top_force, top_velocity, top_torque, top_angular_velocity)

@@ -62,8 +62,9 @@ class StreamingReconstructor(BaseEstimator):
     parameters.
     """
 
-    def __init__(self, well: Well, dt: float, kernel_cells: int = 500, cutoff: float | str | None = None,
-                 torsion: bool = False) -> None:
+    def __init__(
+        self, well: Well, dt: float, kernel_cells: int = 500, cutoff: float | str | None = None, torsion: bool = False
+    ) -> None:
         self.well = well
         self.dt = dt
         self.kernel_cells = kernel_cells
@@ -87,12 +88,20 @@ class StreamingReconstructor(BaseEstimator):
         """The FIR matrix and the filter for the sample interval ``dt`` (s)."""
         well = self.well
         if well.friction.static > 0.0:
-            raise ValueError(f"well.friction.static = {well.friction.static:g} is out of range for the streaming "
-                             "reconstruction (a linear FIR, without the wall's friction): allowed 0; reconstruct the "
-                             "record with method = 'characteristics'")
+            raise ValueError(
+                f"well.friction.static = {well.friction.static:g} is out of range for the streaming "
+                "reconstruction (a linear FIR, without the wall's friction): allowed 0; reconstruct the "
+                "record with method = 'characteristics'"
+            )
         times = np.arange(2) * positive(self.dt, "dt")  # what the offline fit reads of a record: its step
-        offline = BitReconstructor(well, method="backstepping", kernel_cells=self.kernel_cells, cutoff=self.cutoff,
-                                   smoother=None, torsion=bool(self.torsion)).fit(times)
+        offline = BitReconstructor(
+            well,
+            method="backstepping",
+            kernel_cells=self.kernel_cells,
+            cutoff=self.cutoff,
+            smoother=None,
+            torsion=bool(self.torsion),
+        ).fit(times)
         dt = offline.dt_
         self.dt_, self.cutoff_, self.filter_ = dt, offline.cutoff_, offline.filter_
         self.sos_ = None if self.cutoff_ is None else butterworth(self.cutoff_, dt)
@@ -104,7 +113,7 @@ class StreamingReconstructor(BaseEstimator):
         taps = np.zeros((self._channels, self._channels, self._size))  # (v, w~[, Omega, tau]), block diagonal
         for k, fir in enumerate(filters):
             start = self.delay_ - fir.lead
-            taps[2 * k:2 * k + 2, 2 * k:2 * k + 2, start:start + fir.taps.shape[-1]] = fir.taps
+            taps[2 * k : 2 * k + 2, 2 * k : 2 * k + 2, start : start + fir.taps.shape[-1]] = fir.taps
         self._weights = taps[:, :, ::-1].reshape(self._channels, -1)  # oldest sample first, as in the buffer
         self._gravity = float(well.gravity_load(well.length)[0])
 
@@ -116,11 +125,20 @@ class StreamingReconstructor(BaseEstimator):
         if self.cutoff_ is None:
             return LinearNoise(transfer, top, self.dt_, length)
         lowpassed = butterworth_response(self.cutoff_, self.dt_, zero_phase=False)
-        return LinearNoise(lambda f: transfer(f) * lowpassed(f)[None, None, :], top, self.dt_,
-                           length + round(4.0 / (self.cutoff_ * self.dt_)))
+        return LinearNoise(
+            lambda f: transfer(f) * lowpassed(f)[None, None, :],
+            top,
+            self.dt_,
+            length + round(4.0 / (self.cutoff_ * self.dt_)),
+        )
 
-    def update(self, top_force: float, top_velocity: float, top_torque: float | None = None,
-               top_angular_velocity: float | None = None) -> tuple[float, ...]:
+    def update(
+        self,
+        top_force: float,
+        top_velocity: float,
+        top_torque: float | None = None,
+        top_angular_velocity: float | None = None,
+    ) -> tuple[float, ...]:
         """Take the next top sample; return (bit force, bit velocity) at ``delay_`` samples ago (NaN in warm-up),
         and with torsion also (bit torque, bit angular velocity)."""
         if not hasattr(self, "_buffer"):

@@ -43,7 +43,10 @@ def torsional_sections(well: Well) -> tuple[WaveSection, ...]:
     missing torsion field)."""
     for s in well.sections:
         if not s.has_torsion:
-            raise ValueError(f"section '{s.name}'.outer_radius = None is out of range: allowed a radius (m), with "
-                             "a polar moment, for the torsional reconstruction")
-    return tuple(WaveSection(s.length, s.torsional_wave_speed, s.torsional_impedance, s.torsional_damping)
-                 for s in well.sections)
+            raise ValueError(
+                f"section '{s.name}'.outer_radius = None is out of range: allowed a radius (m), with "
+                "a polar moment, for the torsional reconstruction"
+            )
+    return tuple(
+        WaveSection(s.length, s.torsional_wave_speed, s.torsional_impedance, s.torsional_damping) for s in well.sections
+    )

@@ -40,8 +40,19 @@ class Capability:
 CAPABILITIES: tuple[Capability, ...] = (
     Capability(
         "torsion",
-        ("torsion", "top_drive_speed", "top_drive_inertia", "top_drive_kp", "top_drive_ki", "bha_inertia",
-         "section[1].shear_modulus", "section[1].polar_moment", "top_torque", "bit_torque", "torque_on_bit"),
+        (
+            "torsion",
+            "top_drive_speed",
+            "top_drive_inertia",
+            "top_drive_kp",
+            "top_drive_ki",
+            "bha_inertia",
+            "section[1].shear_modulus",
+            "section[1].polar_moment",
+            "top_torque",
+            "bit_torque",
+            "torque_on_bit",
+        ),
         "Torsion (torsion = true, paper section 7.2): torsional waves on the same grid (section[i].shear_modulus, "
         "polar_moment, torsional_damping), a rotary top drive turned by a PI speed controller towards "
         "top_drive_speed, the BHA's rotary inertia, and the torque on bit of Detournay and Defourny (1992). "
@@ -50,8 +61,13 @@ CAPABILITIES: tuple[Capability, ...] = (
     ),
     Capability(
         "friction",
-        ("side_friction_static", "side_friction_kinetic", "side_friction_velocity", "section[1].outer_radius",
-         "side_friction_dissipation"),
+        (
+            "side_friction_static",
+            "side_friction_kinetic",
+            "side_friction_velocity",
+            "section[1].outer_radius",
+            "side_friction_dissipation",
+        ),
         "Coulomb side friction of the string on the borehole wall (paper section 7.1, eqs. 44-45): the "
         "soft-string contact force of the node's own weight and tension in the survey's plane, kinetic above "
         "side_friction_velocity, static (the node sticks) at and below it; axial, and rotary with torsion.",
@@ -70,8 +86,14 @@ CAPABILITIES: tuple[Capability, ...] = (
     ),
     Capability(
         "regenerative",
-        ("bit_law", "bit_blades", "bit_contact_stress", "bit_wear_flat_length", "bit_friction_coefficient",
-         "bit_geometry"),
+        (
+            "bit_law",
+            "bit_blades",
+            "bit_contact_stress",
+            "bit_wear_flat_length",
+            "bit_friction_coefficient",
+            "bit_geometry",
+        ),
         "With torsion, the regenerative bit law (bit_law = 1; Aarsnes and van de Wouw 2019): each of bit_blades "
         "blades cuts the depth the bit advanced since the previous blade passed (a delay of one blade angle), "
         "with the wear flats' contact (bit_contact_stress, bit_wear_flat_length) full while drilling and partial "
@@ -81,8 +103,14 @@ CAPABILITIES: tuple[Capability, ...] = (
     ),
     Capability(
         "hook speed",
-        ("top_boundary", "top_velocity_setpoint", "hook_force", "top_drive_mode", "top_drive_torque_max",
-         "top_drive_power_max"),
+        (
+            "top_boundary",
+            "top_velocity_setpoint",
+            "hook_force",
+            "top_drive_mode",
+            "top_drive_torque_max",
+            "top_drive_power_max",
+        ),
         "The axial top takes the imposed force top_force or, with top_boundary = 1, the imposed hook speed "
         "top_velocity_setpoint (hook_force is then the reaction); with top_drive_mode = 1 the top drive's speed "
         "is imposed too, else its PI motor is limited by top_drive_torque_max and top_drive_power_max.",
@@ -94,8 +122,7 @@ CAPABILITIES: tuple[Capability, ...] = (
 _NOT_MODELLED = (
     "No lateral vibration; the BHA's wall contact (bha_wall_contact) has the soft-string force of its "
     "weight at the bit's inclination only (no BHA length, no curvature under it).",
-    "The bit cuts only while turning forward (turning backward it only rubs); the regenerative bit law "
-    "needs torsion.",
+    "The bit cuts only while turning forward (turning backward it only rubs); the regenerative bit law needs torsion.",
     "An imposed hook speed acts on the string top rigidly or through a drawworks line and block "
     "(drawworks_stiffness, drawworks_mass): no drawworks motor or brake; the steady start ignores the top "
     "drive's torque and power limits.",
@@ -155,5 +182,8 @@ def limits(names: Iterable[str] | None = None) -> tuple[tuple[str, tuple[str, ..
     capabilities the table, or ``names``, lacks, then the real limits), its valid ranges, its grid."""
     names = None if names is None else tuple(names)
     missing = tuple(c.absent for c in CAPABILITIES if not present(c, names))
-    return (("What it does not model", missing + _NOT_MODELLED), ("Valid ranges", _VALID_RANGES),
-            ("Grid and time step", _GRID))
+    return (
+        ("What it does not model", missing + _NOT_MODELLED),
+        ("Valid ranges", _VALID_RANGES),
+        ("Grid and time step", _GRID),
+    )

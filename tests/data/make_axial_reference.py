@@ -36,8 +36,12 @@ def sine_slope(t: float) -> list[float]:
 
 
 def three_section_values() -> dict:
-    return well_start_values(three_section_well()) | {"cells": 800, "rock_intrinsic_energy": GRANITE,
-                                                       "bit_omega": 6.0, "top_force": -1.02e6}
+    return well_start_values(three_section_well()) | {
+        "cells": 800,
+        "rock_intrinsic_energy": GRANITE,
+        "bit_omega": 6.0,
+        "top_force": -1.02e6,
+    }
 
 
 #: name -> (start values, top force, derivatives, duration s, communication step s).
@@ -45,8 +49,13 @@ CASES = {
     "paper_held": ({}, sine, None, 2.0, 2e-3),
     "paper_derivatives": ({}, sine, sine_slope, 2.0, 5e-3),
     "paper_at_rest": ({"start_at_rest": True, "top_force": -855e3}, lambda t: -855e3, None, 2.0, 2e-3),
-    "three_sections": (three_section_values(), lambda t: -1.02e6 + 6e3 * math.sin(2 * math.pi * 1.3 * t), None,
-                       2.0, 4e-3),
+    "three_sections": (
+        three_section_values(),
+        lambda t: -1.02e6 + 6e3 * math.sin(2 * math.pi * 1.3 * t),
+        None,
+        2.0,
+        4e-3,
+    ),
 }
 
 

@@ -67,8 +67,11 @@ def test_snr_5_on_the_bit_signals(rock) -> None:
     eps = []
     for seed in range(10):
         rng = np.random.default_rng(seed)
-        eps.append(DirectEstimator(WELL, cutoff=5.0).fit(TIME, with_noise(force, 5.0, rng),
-                                                         with_noise(velocity, 5.0, rng)).intrinsic_energy_)
+        eps.append(
+            DirectEstimator(WELL, cutoff=5.0)
+            .fit(TIME, with_noise(force, 5.0, rng), with_noise(velocity, 5.0, rng))
+            .intrinsic_energy_
+        )
     assert abs(np.mean(eps) - rock.intrinsic_energy) < 0.02 * rock.intrinsic_energy
     assert np.std(eps) < 0.02 * rock.intrinsic_energy
 
@@ -143,8 +146,15 @@ def test_constant_velocity_cannot_identify_eps() -> None:
         DirectEstimator(WELL).fit(TIME[:5000], np.full(5000, 1e5), np.full(5000, 0.02))
 
 
-@pytest.mark.parametrize(("kwargs", "fragment"), [({"band": (3.0, 0.3)}, "band"), ({"band": (0.3, 600.0)}, "Nyquist"),
-                                                  ({"window": 0.001}, "window"), ({"window": -1.0}, "window")])
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [
+        ({"band": (3.0, 0.3)}, "band"),
+        ({"band": (0.3, 600.0)}, "Nyquist"),
+        ({"window": 0.001}, "window"),
+        ({"window": -1.0}, "window"),
+    ],
+)
 def test_bad_online_settings(kwargs, fragment) -> None:
     with pytest.raises(ValueError, match=fragment):
         OnlineDirectEstimator(WELL, DT, **kwargs).reset()
@@ -163,6 +173,8 @@ def test_snr_5_study(rock) -> None:
         batch.append(DirectEstimator(WELL, cutoff=5.0).fit(TIME, *noisy).intrinsic_energy_ / 1e6)
         online.append(OnlineDirectEstimator(WELL, DT).track(TIME, *noisy)[-1] / 1e6)
     batch, online = np.array(batch), np.array(online)
-    report(f"\n{rock.name} (true {rock.intrinsic_energy / 1e6:g} MPa): batch {batch.mean():.2f} / "
-          f"{batch.std(ddof=1):.2f} MPa, online {online.mean():.2f} / {online.std(ddof=1):.2f} MPa")
+    report(
+        f"\n{rock.name} (true {rock.intrinsic_energy / 1e6:g} MPa): batch {batch.mean():.2f} / "
+        f"{batch.std(ddof=1):.2f} MPa, online {online.mean():.2f} / {online.std(ddof=1):.2f} MPa"
+    )
     assert abs(batch.mean() - rock.intrinsic_energy / 1e6) < 0.02 * rock.intrinsic_energy / 1e6

@@ -74,8 +74,12 @@ def bit_trajectory(eps: float, time: np.ndarray, well):
     velocity = 0.02 + sum(a * np.sin(2 * math.pi * f * time + p) for a, f, p in sines)
     acceleration = sum(a * 2 * math.pi * f * np.cos(2 * math.pi * f * time + p) for a, f, p in sines)
     bit = well.bit
-    force = (well.bha.mass * acceleration + bit.friction_weight + bit.radius * bit.zeta * eps * velocity / bit.omega
-             - well.bha_weight())
+    force = (
+        well.bha.mass * acceleration
+        + bit.friction_weight
+        + bit.radius * bit.zeta * eps * velocity / bit.omega
+        - well.bha_weight()
+    )
     return force, velocity
 
 
@@ -99,6 +103,7 @@ def test_compensated_fit_is_unbiased_where_least_squares_is_not():
         plain.append(DirectEstimator(well).fit(*args).intrinsic_energy_)
         compensated.append(DirectEstimator(well).fit(*args, noise=noise).intrinsic_energy_)
     plain, compensated = np.array(plain), np.array(compensated)
+
     def standard_error(x: np.ndarray) -> float:
         return float(x.std(ddof=1) / np.sqrt(x.size))
 
@@ -119,8 +124,10 @@ def records(fmu_path):
 
 def _noisy(result, seed: int):
     t = result.signals["t"]
-    return [Sensor(snr=5.0, rate=1.0 / DT, seed=(seed, k)).measure(t, result.sampled[n])[1]
-            for k, n in enumerate(("top_force", "top_velocity"))]
+    return [
+        Sensor(snr=5.0, rate=1.0 / DT, seed=(seed, k)).measure(t, result.sampled[n])[1]
+        for k, n in enumerate(("top_force", "top_velocity"))
+    ]
 
 
 @pytest.mark.parametrize("name", list(paper_rocks()))
@@ -161,7 +168,9 @@ def test_online_algorithm_2_at_snr_5_in_granite(records):
             online = OnlineDirectEstimator(scenario.well, DT, 10.0, (0.8, 1.25), model)
             out.append(online.track(DT * np.arange(len(streamed)), *streamed.T)[-1])
     plain, compensated = np.array(plain), np.array(compensated)
-    report(f"\ngranite online: plain {plain.mean() / 1e6:.1f}, compensated {compensated.mean() / 1e6:.1f} "
-          f"+- {compensated.std(ddof=1) / 1e6:.1f} MPa")
+    report(
+        f"\ngranite online: plain {plain.mean() / 1e6:.1f}, compensated {compensated.mean() / 1e6:.1f} "
+        f"+- {compensated.std(ddof=1) / 1e6:.1f} MPa"
+    )
     assert plain.mean() < 0.97 * eps
     assert abs(compensated.mean() - eps) < 0.03 * eps + 2.0 * compensated.std(ddof=1) / np.sqrt(compensated.size)

@@ -32,8 +32,10 @@ def _private_estimator_imports(path: Path) -> list[str]:
         if isinstance(node, ast.Import):
             modules = [alias.name for alias in node.names]
         elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
-            modules = [node.module, *(f"{node.module}.{alias.name}" for alias in node.names
-                                      if _is_module(f"{node.module}.{alias.name}"))]
+            modules = [
+                node.module,
+                *(f"{node.module}.{alias.name}" for alias in node.names if _is_module(f"{node.module}.{alias.name}")),
+            ]
         else:
             continue
         for module in modules:
@@ -44,8 +46,9 @@ def _private_estimator_imports(path: Path) -> list[str]:
 
 
 def test_no_private_estimators_module_is_imported_from_outside() -> None:
-    outside = [p for p in ROOT.rglob("*.py")
-               if not {".venv", ".git", "estimators", "build"} & set(p.relative_to(ROOT).parts)]
+    outside = [
+        p for p in ROOT.rglob("*.py") if not {".venv", ".git", "estimators", "build"} & set(p.relative_to(ROOT).parts)
+    ]
     assert outside
     assert [hit for p in outside for hit in _private_estimator_imports(p)] == []
 
@@ -71,8 +74,9 @@ INSTANCES = {
 
 
 def test_every_exported_estimator_is_listed_here() -> None:
-    exported = {name for name in estimators.__all__ if name.endswith(("Estimator", "Reconstructor", "Model",
-                                                                        "Calibrator"))}
+    exported = {
+        name for name in estimators.__all__ if name.endswith(("Estimator", "Reconstructor", "Model", "Calibrator"))
+    }
     assert exported - {"OnlineEstimator"} == set(INSTANCES)  # the online protocol itself is no estimator
 
 
@@ -100,8 +104,11 @@ def test_fit_takes_the_records_times_first_and_returns_the_estimator(name: str) 
     """fit(t, signals...): the record's time axis first, checked as a record's (uniform), and the estimator back
     with what it learned ending in _; a time axis of another length is refused, naming the field."""
     t, force, velocity, torque, omega = _signals()
-    signals = {"DirectEstimator": (force, velocity), "JointDirectEstimator": (force, velocity, torque, omega),
-               "FrictionEstimator": (torque, omega, -8.55e5 + 0 * t, 0.01 + 0 * t)}[name]
+    signals = {
+        "DirectEstimator": (force, velocity),
+        "JointDirectEstimator": (force, velocity, torque, omega),
+        "FrictionEstimator": (torque, omega, -8.55e5 + 0 * t, 0.01 + 0 * t),
+    }[name]
     estimator = INSTANCES[name]()
     assert estimator.fit(t, *signals) is estimator and estimator.samples_ > 0
     with pytest.raises(ValueError, match=r"len\(\w+\).*one per time"):
@@ -120,11 +127,14 @@ def test_the_reconstructor_fits_to_the_records_step() -> None:
     assert estimate.t.size and estimate.bit_force.shape == estimate.t.shape
 
 
-@pytest.mark.parametrize(("name", "use"), [
-    ("BitReconstructor", lambda e: e.reconstruct(*_signals()[:3])),
-    ("SpectralModel", lambda e: e.predict(np.zeros((1, 5)))),
-    ("StreamingReconstructor", lambda e: e.noise(TopNoise(1.0, 1.0))),
-])
+@pytest.mark.parametrize(
+    ("name", "use"),
+    [
+        ("BitReconstructor", lambda e: e.reconstruct(*_signals()[:3])),
+        ("SpectralModel", lambda e: e.predict(np.zeros((1, 5)))),
+        ("StreamingReconstructor", lambda e: e.noise(TopNoise(1.0, 1.0))),
+    ],
+)
 def test_use_before_fit_or_reset_is_an_error(name: str, use) -> None:
     with pytest.raises(ValueError, match=r"not fitted|call fit|call reset\(\)"):
         use(INSTANCES[name]())
@@ -140,15 +150,22 @@ def _online(name: str) -> tuple[object, list[tuple[float, ...]]]:
     return {
         "StreamingReconstructor": lambda: (INSTANCES[name](), axial),
         "OnlineDirectEstimator": lambda: (INSTANCES[name](), axial),
-        "OnlineJointDirectEstimator": lambda: (INSTANCES[name](), list(zip(force, velocity, torque, omega,
-                                                                           strict=True))),
+        "OnlineJointDirectEstimator": lambda: (
+            INSTANCES[name](),
+            list(zip(force, velocity, torque, omega, strict=True)),
+        ),
         "ReconstructionBlock": lambda: (ReconstructionBlock("b", WELL, DT, kernel_cells=20), axial),
         "IntrinsicEnergyTracker": lambda: (IntrinsicEnergyTracker("b", WELL, DT, window=1.0), axial),
     }[name]()
 
 
-ONLINE = ["StreamingReconstructor", "OnlineDirectEstimator", "OnlineJointDirectEstimator", "ReconstructionBlock",
-          "IntrinsicEnergyTracker"]
+ONLINE = [
+    "StreamingReconstructor",
+    "OnlineDirectEstimator",
+    "OnlineJointDirectEstimator",
+    "ReconstructionBlock",
+    "IntrinsicEnergyTracker",
+]
 
 
 @pytest.mark.parametrize("name", ONLINE)

@@ -33,8 +33,9 @@ def test_contact_integral_of_a_straight_hole_is_the_weight_across_it():
     straight = dataclasses.replace(well, survey=Survey.from_degrees([0.0], [30.0]))
     top_force = -900e3
     s, bit_force = contact_integral(straight, top_force, 0.0, 10.0, MU_K)
-    expected = sum(x.outer_radius * x.area * (x.density - well.mud_density) * well.gravity * 0.5 * x.length
-                   for x in well.sections)
+    expected = sum(
+        x.outer_radius * x.area * (x.density - well.mud_density) * well.gravity * 0.5 * x.length for x in well.sections
+    )
     assert s == pytest.approx(expected, rel=1e-9)
     assert bit_force == pytest.approx(top_force + float(straight.gravity_load(straight.length)[0]), rel=1e-9)
     vertical = dataclasses.replace(well, survey=Survey.from_degrees([0.0], [0.0]))
@@ -82,16 +83,20 @@ def test_noise_free_mu_k(off_bottom):
     signals = [s[k] for k in SIGNALS]
     for span in (SLOW, FAST):
         fit = FrictionEstimator(well).fit(t, *signals, valid=window(t, span))
-        report(f"{span}: mu_k {fit.kinetic_friction_:.5f} ({100 * (fit.kinetic_friction_ / MU_K - 1):+.3f} %), "
-              f"w(L) {fit.bit_force_:.0f} N against -W_bha {-well.bha_weight():.0f} N")
+        report(
+            f"{span}: mu_k {fit.kinetic_friction_:.5f} ({100 * (fit.kinetic_friction_ / MU_K - 1):+.3f} %), "
+            f"w(L) {fit.bit_force_:.0f} N against -W_bha {-well.bha_weight():.0f} N"
+        )
         # the simulator's wall torque is within 5e-4 of the soft-string integral (its steady-sliding test); the
         # windows' remaining torsional ripple and the slow rise's drag add a little more
         assert abs(fit.kinetic_friction_ / MU_K - 1) < 5e-3
         assert abs(fit.bit_force_ / well.bha_weight() + 1) < 5e-3  # the string hangs from the top: the bit is free
         assert fit.viscous_coefficient_ == viscous_coefficient(well)
     both = FrictionEstimator(well, viscous="fit").fit(t, *signals, valid=window(t, SLOW, FAST))
-    report(f"fitted viscous torque: mu_k {both.kinetic_friction_:.5f}, c {both.viscous_coefficient_:.1f} against "
-          f"the model's {viscous_coefficient(well):.1f} N m s/rad")
+    report(
+        f"fitted viscous torque: mu_k {both.kinetic_friction_:.5f}, c {both.viscous_coefficient_:.1f} against "
+        f"the model's {viscous_coefficient(well):.1f} N m s/rad"
+    )
     assert abs(both.kinetic_friction_ / MU_K - 1) < 0.02
     assert abs(both.viscous_coefficient_ / viscous_coefficient(well) - 1) < 0.1
 
@@ -137,8 +142,9 @@ def noisy_estimates(well, s, seeds, viscous: str) -> np.ndarray:
     for seed in seeds:
         rng = np.random.default_rng(seed)
         noisy = [s[k] + rng.normal(0.0, np.std(s[k]) / math.sqrt(5.0), t.size) for k in SIGNALS]
-        fit = FrictionEstimator(well, viscous).fit(t, *noisy, valid=window(t, *spans),
-                                                   angular_velocity_noise=white_noise_variance(noisy[1]))
+        fit = FrictionEstimator(well, viscous).fit(
+            t, *noisy, valid=window(t, *spans), angular_velocity_noise=white_noise_variance(noisy[1])
+        )
         out.append(fit.kinetic_friction_)
     return np.array(out)
 
@@ -166,12 +172,15 @@ def test_snr_5_study(off_bottom, viscous):
     snr_5(off_bottom, viscous, 20)
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"speed": 1.0}, "top_angular_velocity"),
-    ({"viscous": "fit"}, "two or more speeds"),
-    ({"viscous": "guess"}, "viscous"),
-    ({"short": True}, "len(top_force)"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"speed": 1.0}, "top_angular_velocity"),
+        ({"viscous": "fit"}, "two or more speeds"),
+        ({"viscous": "guess"}, "viscous"),
+        ({"short": True}, "len(top_force)"),
+    ],
+)
 def test_bad_input_names_the_field(off_bottom, change, message):
     well, s = off_bottom
     inside = window(s["t"], SLOW)

@@ -94,12 +94,15 @@ def test_invalid_samples_are_not_used() -> None:
     assert online[-1, 0] == pytest.approx(EPS, rel=1e-4)
 
 
-@pytest.mark.parametrize("change, message", [
-    ({"valid": np.ones(10, dtype=bool)}, "valid.shape"),
-    ({"omega": 0.0}, "bit_angular_velocity"),
-    ({"torque": np.ones(100)}, "len(bit_torque)"),
-    ({"noise": "axial only"}, "torsional_noise"),
-])
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"valid": np.ones(10, dtype=bool)}, "valid.shape"),
+        ({"omega": 0.0}, "bit_angular_velocity"),
+        ({"torque": np.ones(100)}, "len(bit_torque)"),
+        ({"noise": "axial only"}, "torsional_noise"),
+    ],
+)
 def test_bad_input_names_the_field(change, message) -> None:
     well = paper_well()
     force, velocity, torque, omega = model_signals(well, n=3000)
@@ -109,8 +112,9 @@ def test_bad_input_names_the_field(change, message) -> None:
     torque = change.get("torque", torque)
     axial = white_bit_noise(DT, 1e-6, 1e4) if "noise" in change else None
     with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)")):
-        JointDirectEstimator(well).fit(times(3000), force, velocity, torque, omega, valid=change.get("valid"),
-                                       axial_noise=axial)
+        JointDirectEstimator(well).fit(
+            times(3000), force, velocity, torque, omega, valid=change.get("valid"), axial_noise=axial
+        )
 
 
 def test_a_well_without_torsion_is_an_error() -> None:
@@ -122,9 +126,17 @@ def test_a_well_without_torsion_is_an_error() -> None:
 
 def simulated(rock: str, duration: float = 10.0, cells: int = 250) -> dict[str, np.ndarray]:
     """The paper's well drilling ``rock`` with torsion and the paper's side friction at 10 rad/s."""
-    scenario = small_scenario(duration, cells, {"rock": {"name": rock}, "simulation.step": DT,
-                                                "torsion": {"enabled": True}, "top_drive": {"speed": 10.0},
-                                                "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}})
+    scenario = small_scenario(
+        duration,
+        cells,
+        {
+            "rock": {"name": rock},
+            "simulation.step": DT,
+            "torsion": {"enabled": True},
+            "top_drive": {"speed": 10.0},
+            "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25},
+        },
+    )
     return simulate(scenario, progress=False).signals
 
 
@@ -152,9 +164,11 @@ def test_noise_free_on_the_simulators_bit_signals(run) -> None:
     joint = JointDirectEstimator(well).fit(signals["t"], *(signals[k] for k in BIT_SIGNALS))
     axial = axial_only(well, signals).fit(signals["t"], signals["bit_force"], signals["bit_velocity"])
     error, axial_error = joint.intrinsic_energy_ / eps - 1, axial.intrinsic_energy_ / eps - 1
-    report(f"{rock}: joint {100 * error:+.3f} %, axial-only {100 * axial_error:+.3f} %, w_f "
-          f"{100 * (joint.friction_weight_ / well.bit.friction_weight - 1):+.3f} %, torque offset "
-          f"{joint.torque_offset_:.1f} N m")
+    report(
+        f"{rock}: joint {100 * error:+.3f} %, axial-only {100 * axial_error:+.3f} %, w_f "
+        f"{100 * (joint.friction_weight_ / well.bit.friction_weight - 1):+.3f} %, torque offset "
+        f"{joint.torque_offset_:.1f} N m"
+    )
     assert abs(error) <= abs(axial_error) + 1e-3  # the torque adds no model error of its own
     assert abs(joint.friction_weight_ / well.bit.friction_weight - 1) < 1e-2
 
@@ -163,15 +177,20 @@ def noisy_estimates(well, signals, seeds) -> tuple[np.ndarray, np.ndarray]:
     """eps (Pa) of the joint and the axial-only fit on the same noisy copies of the true bit signals (SNR 5 each)."""
     clean = [signals[k] for k in BIT_SIGNALS]
     variances = [float(np.var(x)) / 5.0 for x in clean]
-    axial_noise, torsional_noise = (white_bit_noise(DT, variances[1], variances[0]),
-                                    white_bit_noise(DT, variances[3], variances[2]))
+    axial_noise, torsional_noise = (
+        white_bit_noise(DT, variances[1], variances[0]),
+        white_bit_noise(DT, variances[3], variances[2]),
+    )
     axial = axial_only(well, signals)
     joint, single = [], []
     for seed in seeds:
         rng = np.random.default_rng(seed)
         noisy = [x + rng.normal(0.0, np.sqrt(v), x.size) for x, v in zip(clean, variances, strict=True)]
-        joint.append(JointDirectEstimator(well).fit(signals["t"], *noisy, axial_noise=axial_noise,
-                                                    torsional_noise=torsional_noise).intrinsic_energy_)
+        joint.append(
+            JointDirectEstimator(well)
+            .fit(signals["t"], *noisy, axial_noise=axial_noise, torsional_noise=torsional_noise)
+            .intrinsic_energy_
+        )
         single.append(axial.fit(signals["t"], noisy[0], noisy[1], noise=axial_noise).intrinsic_energy_)
     return np.array(joint), np.array(single)
 
@@ -181,8 +200,10 @@ def snr_5_comparison(run, seeds) -> tuple[np.ndarray, np.ndarray]:
     rock, signals = run
     eps = paper_rocks()[rock].intrinsic_energy
     joint, single = noisy_estimates(paper_well(), signals, seeds)
-    report(f"{rock}: joint {joint.mean() / 1e6:.3f} +- {joint.std(ddof=1) / 1e6:.3f} MPa, axial-only "
-          f"{single.mean() / 1e6:.3f} +- {single.std(ddof=1) / 1e6:.3f} MPa")
+    report(
+        f"{rock}: joint {joint.mean() / 1e6:.3f} +- {joint.std(ddof=1) / 1e6:.3f} MPa, axial-only "
+        f"{single.mean() / 1e6:.3f} +- {single.std(ddof=1) / 1e6:.3f} MPa"
+    )
     assert abs(joint.mean() / eps - 1) < TARGET
     return joint, single
 
@@ -203,11 +224,14 @@ def test_snr_5_study(full_run) -> None:
 def test_online_noise_free_on_the_simulators_bit_signals(run) -> None:
     rock, signals = run
     eps = paper_rocks()[rock].intrinsic_energy
-    tracked = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(signals["t"],
-                                                                             *(signals[k] for k in BIT_SIGNALS))
+    tracked = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(
+        signals["t"], *(signals[k] for k in BIT_SIGNALS)
+    )
     batch = JointDirectEstimator(paper_well()).fit(signals["t"], *(signals[k] for k in BIT_SIGNALS))
-    report(f"{rock}: online {100 * (tracked[-1, 0] / eps - 1):+.3f} %, batch "
-          f"{100 * (batch.intrinsic_energy_ / eps - 1):+.3f} %")
+    report(
+        f"{rock}: online {100 * (tracked[-1, 0] / eps - 1):+.3f} %, batch "
+        f"{100 * (batch.intrinsic_energy_ / eps - 1):+.3f} %"
+    )
     assert abs(tracked[-1, 0] / eps - 1) < abs(batch.intrinsic_energy_ / eps - 1) + 2e-3
 
 
@@ -220,9 +244,13 @@ def test_online_at_snr_5_on_the_simulators_bit_signals(run) -> None:
     variances = [float(np.var(x)) / 5.0 for x in clean]
     rng = np.random.default_rng(0)
     noisy = [x + rng.normal(0.0, np.sqrt(v), x.size) for x, v in zip(clean, variances, strict=True)]
-    online = OnlineJointDirectEstimator(paper_well(), DT, window=5.0,
-                                        axial_noise=white_bit_noise(DT, variances[1], variances[0]),
-                                        torsional_noise=white_bit_noise(DT, variances[3], variances[2]))
+    online = OnlineJointDirectEstimator(
+        paper_well(),
+        DT,
+        window=5.0,
+        axial_noise=white_bit_noise(DT, variances[1], variances[0]),
+        torsional_noise=white_bit_noise(DT, variances[3], variances[2]),
+    )
     final = online.track(signals["t"], *noisy)[-1, 0]
     reference = OnlineJointDirectEstimator(paper_well(), DT, window=5.0).track(signals["t"], *clean)[-1, 0]
     report(f"{rock}: online at SNR 5 {100 * (final / eps - 1):+.2f} %, noise-free {100 * (reference / eps - 1):+.2f} %")

@@ -33,8 +33,17 @@ NO_FRICTION = {"static": 0.0, "kinetic": 0.0, "velocity": 0.25}
 
 
 def scenario(rock: str, duration: float, cells: int, friction: dict):
-    return small_scenario(duration, cells, {"rock": {"name": rock}, "simulation.step": DT, "torsion": {"enabled": True},
-                                            "top_drive": {"speed": 10.0}, "friction": friction})
+    return small_scenario(
+        duration,
+        cells,
+        {
+            "rock": {"name": rock},
+            "simulation.step": DT,
+            "torsion": {"enabled": True},
+            "top_drive": {"speed": 10.0},
+            "friction": friction,
+        },
+    )
 
 
 def simulated(rock: str, duration: float, cells: int, friction: dict):
@@ -73,8 +82,10 @@ def summary(rock: str, joint: np.ndarray, axial: np.ndarray) -> str:
 @pytest.fixture(scope="module")
 def short_runs():
     """Sandstone, 10 s at 250 cells, without and with the paper's side friction."""
-    return {name: simulated("sandstone", 10.0, 250, friction)
-            for name, friction in (("free", NO_FRICTION), ("friction", PAPER_FRICTION))}
+    return {
+        name: simulated("sandstone", 10.0, 250, friction)
+        for name, friction in (("free", NO_FRICTION), ("friction", PAPER_FRICTION))
+    }
 
 
 @pytest.mark.parametrize("case", ["free", "friction"])
@@ -127,8 +138,12 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
     errors = []
     for _ in range(4):
         noisy = reconstructor.reconstruct(t, *(signals[name] + rng.normal(0.0, sigma[name], t.size) for name in TOP))
-        errors.append([getattr(noisy, k) - getattr(clean, k) for k in ("bit_velocity", "bit_force",
-                                                                       "bit_angular_velocity", "bit_torque")])
+        errors.append(
+            [
+                getattr(noisy, k) - getattr(clean, k)
+                for k in ("bit_velocity", "bit_force", "bit_angular_velocity", "bit_torque")
+            ]
+        )
     samples = sosfiltfilt(sos, np.array(errors), axis=-1).transpose(1, 0, 2).reshape(4, -1)
     measured = samples @ samples.T / samples.shape[1]
     steady = tuple(float(np.mean(signals[name])) for name in ("top_velocity", "top_force", "top_angular_velocity"))
@@ -137,8 +152,9 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
         return lambda f: np.eye(channels)[:, :, None] * (np.abs(sosfreqz(sos, worN=f, fs=1.0 / DT)[1]) ** 2)[None, None]
 
     axial_top = TopNoise(sigma["top_velocity"] ** 2, sigma["top_force"] ** 2)
-    model = reconstructor.joint_noise(axial_top, TopNoise(sigma["top_angular_velocity"] ** 2,
-                                                          sigma["top_torque"] ** 2), steady).then(lowpass(4), 200)
+    model = reconstructor.joint_noise(
+        axial_top, TopNoise(sigma["top_angular_velocity"] ** 2, sigma["top_torque"] ** 2), steady
+    ).then(lowpass(4), 200)
     model = model.covariance()
     report("measured", np.diag(measured), "model", np.diag(model))
     # 4 draws of 10 s of 10 Hz noise: ~800 independent samples, a variance known to sqrt(2 / 800) = 5 % and a
@@ -166,8 +182,11 @@ def friction_study(rock: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 #: Where the mean target is missed with the paper's side friction (docs/studies.md).
-MEAN_MISSED = pytest.mark.xfail(strict=True, reason="in sand the torque balance's eps signal is a tenth of its "
-                                "noise, and the compensation misses by -10 % (docs/studies.md)")
+MEAN_MISSED = pytest.mark.xfail(
+    strict=True,
+    reason="in sand the torque balance's eps signal is a tenth of its "
+    "noise, and the compensation misses by -10 % (docs/studies.md)",
+)
 
 
 @pytest.mark.slow
@@ -179,13 +198,17 @@ def test_snr_5_study_with_side_friction_mean(rock) -> None:
 
 
 #: Where the spread target is missed with the paper's side friction (docs/studies.md).
-SPREAD_MISSED = pytest.mark.xfail(strict=True, reason="with the wall's friction the bit torque is mostly noise at "
-                                  "SNR 5 on the top (docs/studies.md): the joint spread is not below the axial one")
+SPREAD_MISSED = pytest.mark.xfail(
+    strict=True,
+    reason="with the wall's friction the bit torque is mostly noise at "
+    "SNR 5 on the top (docs/studies.md): the joint spread is not below the axial one",
+)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("rock", [pytest.param("sand", marks=SPREAD_MISSED),
-                                  pytest.param("sandstone", marks=SPREAD_MISSED), "granite"])
+@pytest.mark.parametrize(
+    "rock", [pytest.param("sand", marks=SPREAD_MISSED), pytest.param("sandstone", marks=SPREAD_MISSED), "granite"]
+)
 def test_snr_5_study_with_side_friction_spread(rock) -> None:
     """The target's second half with the paper's side friction: the joint spread below the axial-only one."""
     joint, axial = friction_study(rock)

@@ -41,8 +41,10 @@ def _record(data: dict) -> dict[str, np.ndarray]:
 def clean():
     """Noise-free 30 s records: granite, sandstone, sand, and granite entering sandstone at 10 s."""
     base = {"simulation.duration": DURATION, "simulation.cells": 100}
-    records = {rock: _record(small_data(DURATION, 100, {"rock": {"name": rock}, "sensors": {}}))
-               for rock in ("granite", "sandstone", "sand")}
+    records = {
+        rock: _record(small_data(DURATION, 100, {"rock": {"name": rock}, "sensors": {}}))
+        for rock in ("granite", "sandstone", "sand")
+    }
     change = apply_overrides(paper_case().data, {**base, "rock.changes": [{"time": CHANGE, "name": "sandstone"}]})
     del change["sensors"]
     records["change"] = _record(change)
@@ -51,16 +53,24 @@ def clean():
 
 def _noisy(record: dict, seed: int) -> dict[str, np.ndarray]:
     rng = np.random.default_rng(seed)
-    return {**record, **{k: record[k] + rng.normal(0.0, np.std(record[k]) / np.sqrt(5.0), record[k].size)
-                         for k in ("top_force", "top_velocity")}}
+    return {
+        **record,
+        **{
+            k: record[k] + rng.normal(0.0, np.std(record[k]) / np.sqrt(5.0), record[k].size)
+            for k in ("top_force", "top_velocity")
+        },
+    }
 
 
 def _direct(record: dict):
     """Algorithm 2 as ``estimate direct`` runs it (linear reconstruction, 100 kernel cells)."""
     well = paper_case().well
     options = linear_options({"kernel_cells": 100})
-    bit = BitReconstructor(well, **options).fit(record["t"]).reconstruct(
-        record["t"], record["top_force"], record["top_velocity"])
+    bit = (
+        BitReconstructor(well, **options)
+        .fit(record["t"])
+        .reconstruct(record["t"], record["top_force"], record["top_velocity"])
+    )
     return estimate_direct(well, bit)
 
 
@@ -154,8 +164,10 @@ def test_declared_time_units_are_converted(clean, tmp_path, header):
 
 def test_undeclared_milliseconds_are_refused_naming_the_unit(clean, tmp_path):
     path = _write(tmp_path / "ms.csv", clean["sandstone"], "t", 1e3)
-    for command in (("estimate", "direct", "default", str(path)),
-                    ("reconstruct", "default", str(path), "-o", str(tmp_path / "bit.csv"))):
+    for command in (
+        ("estimate", "direct", "default", str(path)),
+        ("reconstruct", "default", str(path), "-o", str(tmp_path / "bit.csv")),
+    ):
         code, out, err = drillcosim(*command, *CELLS)
         assert code == 1 and err.count("\n") == 1, err
         assert "sample interval 1 s" in err and "t[ms]" in err and "cutoff" not in err, err
@@ -200,8 +212,7 @@ def test_a_mostly_invalid_record_warns_in_reconstruct(stick_slip, tmp_path):
 def torsion():
     """Noise-free 30 s records with torsion (10 rad/s, no side friction): granite, and granite entering sandstone
     at 10 s; the well they were simulated with."""
-    base = {"simulation.duration": DURATION, "simulation.cells": 100, "torsion.enabled": True,
-            "top_drive.speed": 10.0}
+    base = {"simulation.duration": DURATION, "simulation.cells": 100, "torsion.enabled": True, "top_drive.speed": 10.0}
     records = {}
     for name, changes in (("change", [{"time": CHANGE, "name": "sandstone"}]), ("granite", [])):
         data = apply_overrides(paper_case().data, {**base, "rock.changes": changes})
@@ -215,8 +226,11 @@ def _joint(well, record: dict, seed: int):
     rng = np.random.default_rng(seed)
     top = ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
     noisy = {k: record[k] + rng.normal(0.0, np.std(record[k]) / np.sqrt(5.0), record[k].size) for k in top}
-    bit = BitReconstructor(well, **linear_options({"kernel_cells": 100}), torsion=True).fit(
-        record["t"]).reconstruct(record["t"], *(noisy[k] for k in top))
+    bit = (
+        BitReconstructor(well, **linear_options({"kernel_cells": 100}), torsion=True)
+        .fit(record["t"])
+        .reconstruct(record["t"], *(noisy[k] for k in top))
+    )
     return estimate_reconstructed_joint(well, bit)
 
 

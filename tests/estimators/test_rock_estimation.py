@@ -56,8 +56,10 @@ def test_swd_recovers_vp_vs_and_eq31_of_vp(cases, name):
     scenario, rock, bit, record = cases[name]
     result = estimate_swd(scenario.well, bit, record)
     target = float(intrinsic_energy_from_vp(rock.vp))
-    report(f"{rock.name}: SWD eps {result.intrinsic_energy / 1e6:.3f} MPa ((31) of Vp {target / 1e6:.3f}, "
-          f"simulated {rock.intrinsic_energy / 1e6:g}), Vp {result.vp:.2f}, Vs {result.vs:.2f} m/s")
+    report(
+        f"{rock.name}: SWD eps {result.intrinsic_energy / 1e6:.3f} MPa ((31) of Vp {target / 1e6:.3f}, "
+        f"simulated {rock.intrinsic_energy / 1e6:g}), Vp {result.vp:.2f}, Vs {result.vs:.2f} m/s"
+    )
     assert result.intrinsic_energy == pytest.approx(target, rel=0.02)
     assert result.vp == pytest.approx(rock.vp, rel=0.01)
     assert result.vs == pytest.approx(rock.vs, rel=0.01)
@@ -78,5 +80,3 @@ def test_ml_start_needs_an_estimate(cases):
         estimate_swd(scenario.well, bit, record, vp_init_from="ml")
     fused = estimate_swd(scenario.well, bit, record, vp_init_from="ml", ml_intrinsic_energy=lambda: 1e12)
     assert fused.vp_init == 8000.0  # (31)^-1 of an absurd eps is clipped into the search range
-
-

@@ -44,8 +44,11 @@ def drive_record(duration: float, rate: float, drive: float = 1.0) -> tuple[np.n
     10 mm/s decaying at 0.15 /s: what a simulation's start adds). Noise-free, sampled at ``rate`` Hz."""
     t = np.arange(round(duration * rate) + 1) / rate
     force = -855e3 + 4e3 * np.sin(2 * math.pi * drive * t)
-    velocity = (0.02 + 4e3 * ADMITTANCE * np.sin(2 * math.pi * drive * t + PHASE)
-                + 0.01 * np.exp(-0.15 * t) * np.sin(2 * math.pi * 0.77 * t))
+    velocity = (
+        0.02
+        + 4e3 * ADMITTANCE * np.sin(2 * math.pi * drive * t + PHASE)
+        + 0.01 * np.exp(-0.15 * t) * np.sin(2 * math.pi * 0.77 * t)
+    )
     return force, velocity, 1.0 / rate
 
 
@@ -97,8 +100,11 @@ def torque_record(duration: float, rate: float) -> tuple[np.ndarray, ...]:
     first torsional mode's free oscillation started with the record (0.4 Hz, 500 N m decaying at 0.1 /s)."""
     force, velocity, dt = drive_record(duration, rate)
     t = dt * np.arange(force.size)
-    torque = (MEAN_TORQUE + 4e3 * TORQUE_GAIN * np.sin(2 * math.pi * t + TORQUE_PHASE)
-              + 500.0 * np.exp(-0.1 * t) * np.sin(2 * math.pi * 0.4 * t))
+    torque = (
+        MEAN_TORQUE
+        + 4e3 * TORQUE_GAIN * np.sin(2 * math.pi * t + TORQUE_PHASE)
+        + 500.0 * np.exp(-0.1 * t) * np.sin(2 * math.pi * 0.4 * t)
+    )
     return force, velocity, dt, torque
 
 
@@ -108,8 +114,9 @@ def test_torque_features_of_a_known_response() -> None:
     assert features["torque_gain"] == pytest.approx(TORQUE_GAIN, rel=1e-4)
     assert features["torque_phase"] == pytest.approx(TORQUE_PHASE, abs=1e-4)
     assert features["mean_torque"] == pytest.approx(MEAN_TORQUE, rel=1e-4)
-    np.testing.assert_array_equal(spectral_features(force, velocity, dt, torque)[:len(FEATURE_NAMES)],
-                                  spectral_features(force, velocity, dt))  # the axial features unchanged
+    np.testing.assert_array_equal(
+        spectral_features(force, velocity, dt, torque)[: len(FEATURE_NAMES)], spectral_features(force, velocity, dt)
+    )  # the axial features unchanged
 
 
 @pytest.mark.parametrize("duration, rate", [(30.0, 976.0), (60.0, 500.0), (25.0, 1234.0)])
@@ -140,8 +147,11 @@ def synthetic_dataset(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
 @pytest.fixture(scope="module")
 def model() -> SpectralModel:
     X, y = synthetic_dataset(400, seed=0)
-    grid = {"regressor__select__features": list(FEATURE_SETS), "regressor__mlp__hidden_layer_sizes": [(20,)],
-            "regressor__mlp__alpha": [1e-3]}
+    grid = {
+        "regressor__select__features": list(FEATURE_SETS),
+        "regressor__mlp__hidden_layer_sizes": [(20,)],
+        "regressor__mlp__alpha": [1e-3],
+    }
     with warnings.catch_warnings():  # judged by held-out R^2 below, not by L-BFGS's iteration budget
         warnings.simplefilter("ignore", ConvergenceWarning)
         return SpectralModel(WELL, 20.0, param_grid=grid, cv=3).fit(X, y)
@@ -151,8 +161,10 @@ def test_network_learns_a_known_mapping(model: SpectralModel) -> None:
     X, y = synthetic_dataset(200, seed=1)
     predicted = model.predict(X)
     r2 = r2_score(y, predicted, multioutput="raw_values")
-    report(f"\nsynthetic held-out R^2: eps {r2[0]:.3f}, w_f {r2[1]:.3f}; CV by feature set:",
-          {len(k): round(float(v), 3) for k, v in model.feature_set_scores_.items()})
+    report(
+        f"\nsynthetic held-out R^2: eps {r2[0]:.3f}, w_f {r2[1]:.3f}; CV by feature set:",
+        {len(k): round(float(v), 3) for k, v in model.feature_set_scores_.items()},
+    )
     assert r2[0] > 0.95 and r2[1] > 0.9
 
 

@@ -22,8 +22,11 @@ WINDOW = 20.0
 @pytest.fixture(scope="module")
 def model() -> SpectralModel:
     X, y = synthetic_dataset(400, seed=0)
-    grid = {"regressor__select__features": [FEATURE_SETS[-1]], "regressor__mlp__hidden_layer_sizes": [(20,)],
-            "regressor__mlp__alpha": [1e-3]}
+    grid = {
+        "regressor__select__features": [FEATURE_SETS[-1]],
+        "regressor__mlp__hidden_layer_sizes": [(20,)],
+        "regressor__mlp__alpha": [1e-3],
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         return SpectralModel(WELL, WINDOW, param_grid=grid, cv=3).fit(X, y)
@@ -53,7 +56,7 @@ def test_estimates_are_the_networks_on_the_last_window(model):
         window = slice(last - n + 1, last + 1)
         expected = model.predict(spectral_features(force[window], velocity[window], DT)[np.newaxis])[0]
         np.testing.assert_array_equal(estimates[last], expected)
-        np.testing.assert_array_equal(estimates[last + 1: last + 2000], np.tile(expected, (1999, 1)))  # held
+        np.testing.assert_array_equal(estimates[last + 1 : last + 2000], np.tile(expected, (1999, 1)))  # held
 
 
 def test_follows_a_change_within_a_window(model):
@@ -61,8 +64,10 @@ def test_follows_a_change_within_a_window(model):
     estimate of a record of the new response alone."""
     t, force, velocity = stream(70.0, 25.0, (1.3e-5, 1.05e-5))
     estimates = run(SlidingSpectralEstimator(model, DT), force, velocity)[:, 0]
-    old, new = (model.predict(spectral_features(*stream(WINDOW, 40.0, (a, a))[1:], DT)[np.newaxis])[0, 0]
-                for a in (1.3e-5, 1.05e-5))
+    old, new = (
+        model.predict(spectral_features(*stream(WINDOW, 40.0, (a, a))[1:], DT)[np.newaxis])[0, 0]
+        for a in (1.3e-5, 1.05e-5)
+    )
     assert abs(old / new - 1.0) > 0.2  # the change is one the network sees
     before, after = t < 25.0, t >= 25.0 + WINDOW + DT
     np.testing.assert_allclose(estimates[before & (t >= WINDOW)], old, rtol=1e-6)

@@ -190,8 +190,12 @@ def test_arrivals_are_the_direct_cross_correlations(bit: BitPosition, bit_force:
     assert arrivals.correlations[j, m] == pytest.approx(np.dot(traces[j], wavelet), rel=1e-9)
     start, x_coefficients, _ = arrivals.window(np.full(r.size, delay))
     expected = spline_filter1d(arrivals.correlations[j], order=3, mode="mirror")
-    np.testing.assert_allclose(x_coefficients[:, j], expected[start[j]:start[j] + x_coefficients.shape[0]],
-                               rtol=0.0, atol=1e-12 * np.abs(expected).max())
+    np.testing.assert_allclose(
+        x_coefficients[:, j],
+        expected[start[j] : start[j] + x_coefficients.shape[0]],
+        rtol=0.0,
+        atol=1e-12 * np.abs(expected).max(),
+    )
     x, _ = arrivals.spline_terms(np.full(r.size, delay))
     assert x[j] == pytest.approx(arrivals.correlations[j, m], rel=1e-12)
     assert swd_fit.MARGIN > 30  # the prefilter's taps reach 30 samples
@@ -202,11 +206,13 @@ def test_second_estimate_reuses_the_solvers(bit: BitPosition, bit_force: np.ndar
     rock and noise) builds none."""
     from estimators import swd_fit
 
-    SwdEstimator().fit(times(bit_force), bit_force, simulate_record(bit_force, DT, bit, 2710.0, 1500.0, snr=5.0,
-                                                                    random_state=2))
+    SwdEstimator().fit(
+        times(bit_force), bit_force, simulate_record(bit_force, DT, bit, 2710.0, 1500.0, snr=5.0, random_state=2)
+    )
     built = swd_fit._solver.cache_info().misses
-    SwdEstimator().fit(times(bit_force), bit_force, simulate_record(bit_force, DT, bit, 4610.0, 2700.0, snr=5.0,
-                                                                    random_state=3))
+    SwdEstimator().fit(
+        times(bit_force), bit_force, simulate_record(bit_force, DT, bit, 4610.0, 2700.0, snr=5.0, random_state=3)
+    )
     assert swd_fit._solver.cache_info().misses == built
 
 
@@ -256,8 +262,11 @@ def test_record_shorter_than_the_arrivals(small_record: SwdRecord, bit_force: np
     with pytest.raises(ValueError, match=r"record duration = 1 s .*S fit stopped at Vs = 18\d\d\.\d m/s, the slowest"):
         SwdEstimator().fit(times(bit_force), bit_force, small_record)
     with pytest.raises(ValueError, match=r"record duration = '0\.3 s' is out of range: allowed > 0\.370 s from t0"):
-        SwdEstimator().fit(times(bit_force), bit_force,
-                           SwdRecord(small_record.data[:, :, :300], small_record.receiver_x, 0.0, DT, small_record.bit))
+        SwdEstimator().fit(
+            times(bit_force),
+            bit_force,
+            SwdRecord(small_record.data[:, :, :300], small_record.receiver_x, 0.0, DT, small_record.bit),
+        )
 
 
 def test_initial_velocity_outside_the_bounds(small_record: SwdRecord, bit_force: np.ndarray) -> None:
@@ -269,12 +278,19 @@ def test_initial_velocity_outside_the_bounds(small_record: SwdRecord, bit_force:
 @pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
 def test_snr_5_study(rock, bit: BitPosition, bit_force: np.ndarray) -> None:
     """SNR 5 per channel, 20 seeds (paper, Table 3: SWD std 0.4, 0.32, 0.5 MPa)."""
-    fits = [SwdEstimator().fit(times(bit_force), bit_force,
-                               simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=seed))
-            for seed in range(20)]
+    fits = [
+        SwdEstimator().fit(
+            times(bit_force),
+            bit_force,
+            simulate_record(bit_force, DT, bit, rock.vp, rock.vs, snr=5.0, random_state=seed),
+        )
+        for seed in range(20)
+    ]
     eps = np.array([f.intrinsic_energy_ for f in fits]) / 1e6
     vp, vs = np.array([f.vp_ for f in fits]), np.array([f.vs_ for f in fits])
     truth = float(intrinsic_energy_from_vp(rock.vp)) / 1e6
-    report(f"\n{rock.name}: eps {eps.mean():.3f} / {eps.std(ddof=1):.3f} MPa (31 at true Vp: {truth:.3f}), "
-          f"Vp {vp.mean():.2f} / {vp.std(ddof=1):.2f}, Vs {vs.mean():.2f} / {vs.std(ddof=1):.2f} m/s")
+    report(
+        f"\n{rock.name}: eps {eps.mean():.3f} / {eps.std(ddof=1):.3f} MPa (31 at true Vp: {truth:.3f}), "
+        f"Vp {vp.mean():.2f} / {vp.std(ddof=1):.2f}, Vs {vs.mean():.2f} / {vs.std(ddof=1):.2f} m/s"
+    )
     assert abs(eps.mean() - truth) < 0.1 and eps.std(ddof=1) < 0.5

@@ -25,8 +25,9 @@ def test_the_surveys_cos_integral_is_the_quadrature_of_its_inclination():
     """I(x) = integral_0^x cos(theta(s)) ds, theta linear between points and constant outside them."""
     survey = Survey.from_degrees([100.0, 800.0, 1500.0], [0.0, 40.0, 85.0])
     for x in (50.0, 100.0, 450.0, 1200.0, 2000.0):
-        expected, _ = quad(lambda s: math.cos(float(survey.inclination_at(s))), 0.0, x, points=[100.0, 800.0, 1500.0],
-                           limit=200)
+        expected, _ = quad(
+            lambda s: math.cos(float(survey.inclination_at(s))), 0.0, x, points=[100.0, 800.0, 1500.0], limit=200
+        )
         assert float(survey.cos_integral(x)) == pytest.approx(expected, rel=1e-10)
 
 
@@ -42,12 +43,15 @@ def test_the_steady_force_at_the_top_is_the_top_force():
     assert np.ravel(well.steady_force(0.0, 5e4, 57e6))[0] == pytest.approx(5e4)
 
 
-@pytest.mark.parametrize(("build", "message"), [
-    (lambda: Section("pipe", -1.0, 2e11, 8000.0, 3e-3, 0.1), "section 'pipe'.length"),
-    (lambda: Section("pipe", 10.0, 2e11, 8000.0, 3e-3, 0.1, shear_modulus=3e11), "section 'pipe'.shear_modulus"),
-    (lambda: Survey((0.0, 0.0), (0.0, 0.1)), "survey.md[1]"),
-    (lambda: Survey((0.0,), (4.0,)), "survey.inclination[0]"),
-])
+@pytest.mark.parametrize(
+    ("build", "message"),
+    [
+        (lambda: Section("pipe", -1.0, 2e11, 8000.0, 3e-3, 0.1), "section 'pipe'.length"),
+        (lambda: Section("pipe", 10.0, 2e11, 8000.0, 3e-3, 0.1, shear_modulus=3e11), "section 'pipe'.shear_modulus"),
+        (lambda: Survey((0.0, 0.0), (0.0, 0.1)), "survey.md[1]"),
+        (lambda: Survey((0.0,), (4.0,)), "survey.inclination[0]"),
+    ],
+)
 def test_a_bad_field_is_named_with_its_value_and_range(build, message):
     with pytest.raises(ValueError, match=message.replace("[", r"\[").replace(".", r"\.")) as error:
         build()

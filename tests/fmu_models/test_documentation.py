@@ -25,8 +25,12 @@ NAMES = {v.name for v in VARIABLES}
 def _denials(text: str) -> list[str]:
     """The sentences of ``text`` that deny a capability ("No torsion", "no lift-off", "axial only")."""
     sentences = re.split(r"(?<=[.:;])\s+", text)
-    return [s for s in sentences for c in CAPABILITIES
-            if re.search(rf"\bno {re.escape(c.keyword)}\b|axial (dynamics )?only", s, re.IGNORECASE)]
+    return [
+        s
+        for s in sentences
+        for c in CAPABILITIES
+        if re.search(rf"\bno {re.escape(c.keyword)}\b|axial (dynamics )?only", s, re.IGNORECASE)
+    ]
 
 
 def test_every_capability_names_variables_of_the_table():

@@ -37,10 +37,10 @@ class Slave3:
         md = read_model_description(unzipped)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
         self.messages: list[tuple[int, str]] = []
-        self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="DrillString",
-                             instanceName="fmi3")
-        self.fmu.instantiate(logMessage=lambda env, status, category, message:
-                             self.messages.append((status, message.decode())))
+        self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier="DrillString", instanceName="fmi3")
+        self.fmu.instantiate(
+            logMessage=lambda env, status, category, message: self.messages.append((status, message.decode()))
+        )
         if initialize:
             self.fmu.enterInitializationMode(startTime=0.0)
             for name, value in (start_values or {}).items():

@@ -17,12 +17,23 @@ from fmu_models.generate import INCLUDED_FILES, LAYER_FILES, MODEL_FILES, SOURCE
 ROOT = PACKAGE_DIR.parent
 MODEL_DIR = PACKAGE_DIR / "drillstring"
 #: The limits of the variable table, by the name of their C macro in the generated header.
-LIMITS = {"DS_MAX_SECTIONS": variables.MAX_SECTIONS, "DS_MAX_SURVEY_POINTS": variables.MAX_SURVEY_POINTS,
-          "DS_MAX_CELLS": variables.MAX_CELLS, "DS_CFL_WARNING": variables.CFL_WARNING,
-          "FMU_MAX_INPUT_ORDER": variables.MAX_INPUT_ORDER, "FMU_MAX_STEPS": variables.MAX_INTERNAL_STEPS}
+LIMITS = {
+    "DS_MAX_SECTIONS": variables.MAX_SECTIONS,
+    "DS_MAX_SURVEY_POINTS": variables.MAX_SURVEY_POINTS,
+    "DS_MAX_CELLS": variables.MAX_CELLS,
+    "DS_CFL_WARNING": variables.CFL_WARNING,
+    "FMU_MAX_INPUT_ORDER": variables.MAX_INPUT_ORDER,
+    "FMU_MAX_STEPS": variables.MAX_INTERNAL_STEPS,
+}
 #: Their names in the variable table, in its order.
-PYTHON_LIMITS = ("MAX_SECTIONS", "MAX_SURVEY_POINTS", "MAX_CELLS", "CFL_WARNING", "MAX_INPUT_ORDER",
-                 "MAX_INTERNAL_STEPS")
+PYTHON_LIMITS = (
+    "MAX_SECTIONS",
+    "MAX_SURVEY_POINTS",
+    "MAX_CELLS",
+    "CFL_WARNING",
+    "MAX_INPUT_ORDER",
+    "MAX_INTERNAL_STEPS",
+)
 
 
 def local_includes(name: str) -> list[str]:
@@ -48,7 +59,8 @@ def test_the_fmu_ships_exactly_the_files_its_one_compiled_file_includes(fmi_vers
     shipped = {name.removeprefix("sources/") for name in build.fmu_files(fmi_version) if name.startswith("sources/")}
     assert included_closure(fmi_version) == set(INCLUDED_FILES) | {HEADER_NAME}
     assert shipped == set(SOURCE_FILES[fmi_version]) | set(INCLUDED_FILES) | {HEADER_NAME} | (
-        {"buildDescription.xml"} if fmi_version == 3 else set())
+        {"buildDescription.xml"} if fmi_version == 3 else set()
+    )
 
 
 def test_every_c_file_of_the_package_is_a_source_of_the_fmu():
@@ -75,15 +87,22 @@ def test_the_fmu_states_are_apart_from_the_state_machine():
     defined = re.compile(r"^static \w+ \**(sl_state_\w+)\(", re.MULTILINE)
     assert defined.findall((PACKAGE_DIR / "slave.c").read_text()) == []
     assert set(defined.findall((PACKAGE_DIR / "slave_state.c").read_text())) == {
-        "sl_state_get", "sl_state_set", "sl_state_free", "sl_state_size", "sl_state_serialize",
-        "sl_state_deserialize"}
+        "sl_state_get",
+        "sl_state_set",
+        "sl_state_free",
+        "sl_state_size",
+        "sl_state_serialize",
+        "sl_state_deserialize",
+    }
 
 
 def test_the_limits_are_defined_in_the_variable_table_only():
     header = c_header("{guid}", "fingerprint")
     for macro, value in LIMITS.items():
-        assert re.search(rf"^#define {macro} ([0-9.e+]+)\b", header, re.MULTILINE).group(1) in (str(value),
-                                                                                             repr(float(value)))
+        assert re.search(rf"^#define {macro} ([0-9.e+]+)\b", header, re.MULTILINE).group(1) in (
+            str(value),
+            repr(float(value)),
+        )
     sources = (*MODEL_DIR.glob("*.[ch]"), *PACKAGE_DIR.glob("*.[ch]"))
     defines = {p.name: re.findall(r"^#define \w*(?:MAX|CFL)\w* ", p.read_text(), re.MULTILINE) for p in sources}
     assert {name: found for name, found in defines.items() if found} == {}
@@ -91,4 +110,5 @@ def test_the_limits_are_defined_in_the_variable_table_only():
     assignment = re.compile(rf"^({'|'.join(PYTHON_LIMITS)})\s*=", re.MULTILINE)
     where = {p.relative_to(ROOT).as_posix(): assignment.findall(p.read_text()) for p in python}
     assert {path: names for path, names in where.items() if names} == {
-        "fmu_models/drillstring/variables.py": list(PYTHON_LIMITS)}
+        "fmu_models/drillstring/variables.py": list(PYTHON_LIMITS)
+    }

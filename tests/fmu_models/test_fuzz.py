@@ -21,8 +21,12 @@ TIMEOUT = 900  # s; the normal cases take seconds (a hang is a failure too)
 
 
 def fuzz(mode: str, fmu_dir: Path, seed: int, cases: int) -> dict:
-    result = subprocess.run([sys.executable, str(WORKER), mode, str(fmu_dir), str(seed), str(cases)],
-                            capture_output=True, text=True, timeout=TIMEOUT)
+    result = subprocess.run(
+        [sys.executable, str(WORKER), mode, str(fmu_dir), str(seed), str(cases)],
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT,
+    )
     assert result.returncode == 0, f"the FMU process died (status {result.returncode}):\n{result.stderr[-3000:]}"
     return json.loads(result.stdout)
 

@@ -13,8 +13,10 @@ from figures import report
 
 from fmu_harness import open_slave
 
-pytestmark = pytest.mark.skipif(os.environ.get("DRILLCOSIM_SANITIZE") == "1",
-                                reason="ASan's quarantine holds freed memory: resident memory is not a measure there")
+pytestmark = pytest.mark.skipif(
+    os.environ.get("DRILLCOSIM_SANITIZE") == "1",
+    reason="ASan's quarantine holds freed memory: resident memory is not a measure there",
+)
 
 PAGE = os.sysconf("SC_PAGE_SIZE")
 FMI2_OK = 0

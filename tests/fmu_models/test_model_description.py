@@ -40,11 +40,14 @@ def test_default_runs_20_s_with_no_settings(fmu_path):
 SCHEMAS = Path(fmpy.__file__).resolve().parent / "schema"
 
 
-@pytest.mark.parametrize("fmi_version, member, schema", [
-    (2, "modelDescription.xml", "fmi2/fmi2ModelDescription.xsd"),
-    (3, "modelDescription.xml", "fmi3/fmi3ModelDescription.xsd"),
-    (3, "sources/buildDescription.xml", "fmi3/fmi3BuildDescription.xsd"),
-])
+@pytest.mark.parametrize(
+    "fmi_version, member, schema",
+    [
+        (2, "modelDescription.xml", "fmi2/fmi2ModelDescription.xsd"),
+        (3, "modelDescription.xml", "fmi3/fmi3ModelDescription.xsd"),
+        (3, "sources/buildDescription.xml", "fmi3/fmi3BuildDescription.xsd"),
+    ],
+)
 def test_xml_is_valid_against_the_fmi_schema(fmi_version, member, schema):
     """The standard's XSD (as fmpy ships it), read by lxml: independent of our generator."""
     with zipfile.ZipFile(default_fmu(fmi_version=fmi_version)) as fmu:
@@ -56,15 +59,29 @@ def test_xml_is_valid_against_the_fmi_schema(fmi_version, member, schema):
 #: The FMU's public interface (docs/model.md, the README's table): name -> (value reference,
 #: causality, unit). Written out here, not read from the variable table.
 INTERFACE = {
-    "top_force": (0, "input", "N"), "bit_omega": (1, "input", "rad/s"), "rock_intrinsic_energy": (2, "input", "Pa"),
-    "top_velocity": (3, "output", "m/s"), "top_force_applied": (4, "output", "N"), "bit_force": (5, "output", "N"),
-    "bit_velocity": (6, "output", "m/s"), "weight_on_bit": (7, "output", "N"), "depth_of_cut": (8, "output", "m/rad"),
-    "string_kinetic_energy": (9, "output", "J"), "string_strain_energy": (10, "output", "J"),
-    "mud_density": (11, "parameter", "kg/m3"), "gravity": (12, "parameter", "m/s2"),
-    "bha_mass": (13, "parameter", "kg"), "bit_radius": (14, "parameter", "m"), "bit_zeta": (15, "parameter", "1"),
-    "bit_friction_weight": (16, "parameter", "N"), "section[1].length": (17, "parameter", "m"),
-    "travel_time": (None, "calculatedParameter", "s"), "time_step": (None, "calculatedParameter", "s"),
-    "n_sections": (1000, "parameter", None), "n_survey": (1001, "parameter", None), "cells": (1002, "parameter", None),
+    "top_force": (0, "input", "N"),
+    "bit_omega": (1, "input", "rad/s"),
+    "rock_intrinsic_energy": (2, "input", "Pa"),
+    "top_velocity": (3, "output", "m/s"),
+    "top_force_applied": (4, "output", "N"),
+    "bit_force": (5, "output", "N"),
+    "bit_velocity": (6, "output", "m/s"),
+    "weight_on_bit": (7, "output", "N"),
+    "depth_of_cut": (8, "output", "m/rad"),
+    "string_kinetic_energy": (9, "output", "J"),
+    "string_strain_energy": (10, "output", "J"),
+    "mud_density": (11, "parameter", "kg/m3"),
+    "gravity": (12, "parameter", "m/s2"),
+    "bha_mass": (13, "parameter", "kg"),
+    "bit_radius": (14, "parameter", "m"),
+    "bit_zeta": (15, "parameter", "1"),
+    "bit_friction_weight": (16, "parameter", "N"),
+    "section[1].length": (17, "parameter", "m"),
+    "travel_time": (None, "calculatedParameter", "s"),
+    "time_step": (None, "calculatedParameter", "s"),
+    "n_sections": (1000, "parameter", None),
+    "n_survey": (1001, "parameter", None),
+    "cells": (1002, "parameter", None),
     "start_at_rest": (2000, "parameter", None),
 }
 
@@ -108,8 +125,18 @@ def test_fmu_documents_its_variables_limits_and_licence(fmi_version):
     shown = {re.sub(r"\[\d+\]", "[", v.name) for v in md.modelVariables if v.name != "time"}
     cells = {re.sub(r"\[1\.\.\d+\]", "[", name) for name in re.findall(r"<td><code>([^<]+)</code>", page)}
     assert cells == shown
-    for text in ("<td>N</td>", "rad/s", "Pa (shown in MPa)", "-855000", "Capabilities", "What it does not model",
-                 "Valid ranges", "CFL", "fmi2_functions.c" if fmi_version == 2 else "fmi3_functions.c", "no libm"):
+    for text in (
+        "<td>N</td>",
+        "rad/s",
+        "Pa (shown in MPa)",
+        "-855000",
+        "Capabilities",
+        "What it does not model",
+        "Valid ranges",
+        "CFL",
+        "fmi2_functions.c" if fmi_version == 2 else "fmi3_functions.c",
+        "no libm",
+    ):
         assert text in page, text
 
 
@@ -151,9 +178,18 @@ def test_fmu_holds_binary_and_compilable_sources(fmu_path, tmp_path):
     binary = rebuilt / "binaries" / "linux64" / "DrillString.so"
     binary.unlink()
     sources = rebuilt / "sources"
-    command = ["cc", "-std=c99", "-O2", "-fPIC", "-shared", f"-I{fmi_headers_dir()}", f"-I{sources}",
-               *[str(sources / name) for name in md.buildConfigurations[0].sourceFileSets[0].sourceFiles],
-               "-o", str(binary)]
+    command = [
+        "cc",
+        "-std=c99",
+        "-O2",
+        "-fPIC",
+        "-shared",
+        f"-I{fmi_headers_dir()}",
+        f"-I{sources}",
+        *[str(sources / name) for name in md.buildConfigurations[0].sourceFileSets[0].sourceFiles],
+        "-o",
+        str(binary),
+    ]
     subprocess.run(command, check=True)
     with zipfile.ZipFile(fmu_path) as fmu:
         header = fmu.read(f"sources/{HEADER_NAME}").decode()

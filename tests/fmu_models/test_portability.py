@@ -25,8 +25,21 @@ from fmu_models.generate import SOURCE_FILES
 HOST = TESTS / "fmu_host.c"
 STRICT = ["-std=c99", "-pedantic-errors", "-Wall", "-Wextra", "-Werror", "-fPIC"]
 #: The ISO C library functions the FMU may call (glibc's fortified __*_chk variants count as their function).
-C_LIBRARY = {"calloc", "malloc", "free", "memcpy", "memmove", "memset", "memcmp", "snprintf", "vsnprintf",
-             "strcmp", "strlen", "strcpy", "strchr"}
+C_LIBRARY = {
+    "calloc",
+    "malloc",
+    "free",
+    "memcpy",
+    "memmove",
+    "memset",
+    "memcmp",
+    "snprintf",
+    "vsnprintf",
+    "strcmp",
+    "strlen",
+    "strcpy",
+    "strchr",
+}
 OUTPUTS = ("top_velocity", "bit_force", "bit_velocity", "string_strain_energy")
 STEPS, STEP = 500, 1e-3  # 0.5 s of the default FMU's case
 
@@ -48,8 +61,17 @@ def unpacked(tmp_path: Path, fmi_version: int) -> Path:
 def strict_build(unzipped: Path, fmi_version: int, library: Path, *flags: str) -> Path:
     """sources/ compiled the plain way: strict C99, no -D, no -fvisibility, no -l."""
     sources = unzipped / "sources"
-    cc(*STRICT, "-O2", "-shared", *flags, f"-I{fmi_headers_dir()}", f"-I{sources}",
-       *[str(sources / name) for name in SOURCE_FILES[fmi_version]], "-o", str(library))
+    cc(
+        *STRICT,
+        "-O2",
+        "-shared",
+        *flags,
+        f"-I{fmi_headers_dir()}",
+        f"-I{sources}",
+        *[str(sources / name) for name in SOURCE_FILES[fmi_version]],
+        "-o",
+        str(library),
+    )
     return library
 
 
@@ -75,8 +97,11 @@ def host(tmp_path_factory) -> Path:
 def run_host(host: Path, library: Path, prefix: str = "-") -> np.ndarray:
     md = read_model_description(str(default_fmu()))
     vrs = {v.name: v.valueReference for v in md.modelVariables}
-    result = subprocess.run([str(host), str(library), md.guid, prefix, str(STEPS), repr(STEP),
-                             *[str(vrs[name]) for name in OUTPUTS]], capture_output=True, text=True)
+    result = subprocess.run(
+        [str(host), str(library), md.guid, prefix, str(STEPS), repr(STEP), *[str(vrs[name]) for name in OUTPUTS]],
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 0, result.stderr
     return np.array([float(line) for line in result.stdout.split()])
 
@@ -118,16 +143,25 @@ def test_fmpy_compile_of_the_sources_loads_in_a_host_without_libm(tmp_path, host
 
 
 def global_symbols(objects: list[Path]) -> set[str]:
-    result = subprocess.run(["nm", "--defined-only", "--extern-only", *map(str, objects)], capture_output=True,
-                            text=True, check=True)
+    result = subprocess.run(
+        ["nm", "--defined-only", "--extern-only", *map(str, objects)], capture_output=True, text=True, check=True
+    )
     return {line.split()[-1] for line in result.stdout.splitlines() if len(line.split()) == 3}
 
 
 @pytest.mark.parametrize("fmi_version", [2, 3])
 def test_object_file_defines_no_global_but_the_fmi_functions(tmp_path, fmi_version):
     sources = unpacked(tmp_path, fmi_version) / "sources"
-    cc(*STRICT, "-O2", "-c", f"-I{fmi_headers_dir()}", f"-I{sources}", str(sources / SOURCE_FILES[fmi_version][0]),
-       "-o", str(tmp_path / "fmu.o"))
+    cc(
+        *STRICT,
+        "-O2",
+        "-c",
+        f"-I{fmi_headers_dir()}",
+        f"-I{sources}",
+        str(sources / SOURCE_FILES[fmi_version][0]),
+        "-o",
+        str(tmp_path / "fmu.o"),
+    )
     names = global_symbols([tmp_path / "fmu.o"])
     assert names and all(name.startswith(f"fmi{fmi_version}") for name in names), sorted(names)
 
@@ -139,8 +173,17 @@ def test_two_source_fmus_link_into_one_library(tmp_path):
     objects = []
     for prefix in ("A_", "B_"):
         objects.append(tmp_path / f"{prefix}fmu.o")
-        cc(*STRICT, "-O2", "-c", f"-DFMI3_FUNCTION_PREFIX={prefix}", f"-I{fmi_headers_dir()}", f"-I{sources}",
-           str(sources / SOURCE_FILES[3][0]), "-o", str(objects[-1]))
+        cc(
+            *STRICT,
+            "-O2",
+            "-c",
+            f"-DFMI3_FUNCTION_PREFIX={prefix}",
+            f"-I{fmi_headers_dir()}",
+            f"-I{sources}",
+            str(sources / SOURCE_FILES[3][0]),
+            "-o",
+            str(objects[-1]),
+        )
     cc("-shared", *map(str, objects), "-o", str(tmp_path / "both.so"))
     names = global_symbols(objects)
     assert {"A_fmi3DoStep", "B_fmi3DoStep"} <= names
@@ -166,13 +209,31 @@ def test_math_functions_agree_with_the_c_library(tmp_path):
     angles = rng.uniform(0.0, math.pi, 20_000)
     wide = rng.uniform(-1e6, 1e6, 20_000)
     positive = 10.0 ** rng.uniform(-320, 308, 20_000)
-    special = np.array([0.0, -0.0, -1.0, -0.5, 0.5, 1.0, 4.0, math.pi, math.pi / 2, 5e-324, 1.7976931348623157e308,
-                        math.inf, -math.inf, math.nan])
+    special = np.array(
+        [
+            0.0,
+            -0.0,
+            -1.0,
+            -0.5,
+            0.5,
+            1.0,
+            4.0,
+            math.pi,
+            math.pi / 2,
+            5e-324,
+            1.7976931348623157e308,
+            math.inf,
+            -math.inf,
+            math.nan,
+        ]
+    )
     x = np.concatenate([angles, wide, positive, special])
-    result = subprocess.run([str(tmp_path / "driver")], input="\n".join(map(repr, x.tolist())),
-                            capture_output=True, text=True, check=True)
-    sin, cos, sqrt, floor = np.array([[float.fromhex(v) for v in line.split()]
-                                      for line in result.stdout.splitlines()]).T
+    result = subprocess.run(
+        [str(tmp_path / "driver")], input="\n".join(map(repr, x.tolist())), capture_output=True, text=True, check=True
+    )
+    sin, cos, sqrt, floor = np.array(
+        [[float.fromhex(v) for v in line.split()] for line in result.stdout.splitlines()]
+    ).T
 
     def ulps(a, b):
         return np.abs(a - b) / np.spacing(np.abs(b))

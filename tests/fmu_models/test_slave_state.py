@@ -79,10 +79,14 @@ def _corruptions(md) -> dict:
         "input": (sealed(lambda f: _replace(f, "reals", real["top_force"], math.inf)), "top_force = inf"),
         "input slope": (sealed(lambda f: _replace(f, "inputs", 0, math.nan)), "the derivatives of top_force"),
         "state value": (sealed(lambda f: _replace(f, "values", 3, math.nan)), "model state value 3 = nan"),
-        "parameter": (sealed(lambda f: _replace(f, "reals", real["section[1].length"], -1.0)),
-                      "its parameters build no model: invalid parameter: section[1].length = -1"),
-        "grid": (sealed(lambda f: _replace(f, "integers", integer["cells"], 400)),
-                 "values; the grid of its parameters has"),
+        "parameter": (
+            sealed(lambda f: _replace(f, "reals", real["section[1].length"], -1.0)),
+            "its parameters build no model: invalid parameter: section[1].length = -1",
+        ),
+        "grid": (
+            sealed(lambda f: _replace(f, "integers", integer["cells"], 400)),
+            "values; the grid of its parameters has",
+        ),
         "array length": (sealed(lambda f: _replace(f, "lengths", 0, 2**62)), "do not fill its"),
     }
 
@@ -141,7 +145,14 @@ def test_instances_in_one_process_are_independent(fmu_dir):
             s.fmu.setReal([s.vr["top_force"]], [sine(i * 1e-3)])
             s.fmu.doStep(i * 1e-3, 1e-3)
         interleaved[i, 0] = (i + 1) * 1e-3
-        interleaved[i, 1:] = a.get("top_velocity", "top_force_applied", "bit_force", "bit_velocity",
-                                    "weight_on_bit", "depth_of_cut", "string_kinetic_energy",
-                                    "string_strain_energy")
+        interleaved[i, 1:] = a.get(
+            "top_velocity",
+            "top_force_applied",
+            "bit_force",
+            "bit_velocity",
+            "weight_on_bit",
+            "depth_of_cut",
+            "string_kinetic_energy",
+            "string_strain_energy",
+        )
     np.testing.assert_array_equal(alone, interleaved)

@@ -9,8 +9,13 @@ from repo_paths import ROOT
 
 
 def test_bench_fmu_prints_only_its_figures():
-    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_fmu.py"), "--duration", "0.05",
-                           "--repeat", "1"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "bench_fmu.py"), "--duration", "0.05", "--repeat", "1"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     header, *figures = done.stdout.splitlines()
     assert header.startswith("DrillString FMU, paper's case")
@@ -19,7 +24,21 @@ def test_bench_fmu_prints_only_its_figures():
 
 
 def test_bench_master_runs():
-    done = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "bench_master.py"), "--duration", "0.05",
-                           "--cells", "50", "--repeat", "1"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "benchmarks" / "bench_master.py"),
+            "--duration",
+            "0.05",
+            "--cells",
+            "50",
+            "--repeat",
+            "1",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     assert "ratio master / bare" in done.stdout.splitlines()[-1]

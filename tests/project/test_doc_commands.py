@@ -44,24 +44,48 @@ DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 #: Input placeholders and example file names -> the file of :class:`Files` they stand for (made on first use).
 INPUTS = {
-    "SCENARIO": "scenario", "my_well.toml": "scenario",
-    "MEASUREMENTS": "record", "m.csv": "record", "drilling.csv": "record",
-    "swd.npz": "swd", "RECORD": "prbs", "prbs_test.csv": "prbs",
-    "MODEL": "model", "SWEEP.toml": "sweep",
-    "DrillString.fmu": "fmu2", "DrillString-fmi3.fmu": "fmu3",
+    "SCENARIO": "scenario",
+    "my_well.toml": "scenario",
+    "MEASUREMENTS": "record",
+    "m.csv": "record",
+    "drilling.csv": "record",
+    "swd.npz": "swd",
+    "RECORD": "prbs",
+    "prbs_test.csv": "prbs",
+    "MODEL": "model",
+    "SWEEP.toml": "sweep",
+    "DrillString.fmu": "fmu2",
+    "DrillString-fmi3.fmu": "fmu3",
 }
 #: Commands whose inputs differ (a file of :class:`Files`, or an embedded scenario's name): the friction fit
 #: needs an off-bottom record of a well with side friction.
-CONTEXT = {("estimate", "friction"): {"SCENARIO": "off_bottom", "MEASUREMENTS": "off_bottom_record",
-                                      "m.csv": "off_bottom_record"},
-           ("estimate", "ml"): {"SCENARIO": "network_scenario", "m.csv": "network_record"}}
+CONTEXT = {
+    ("estimate", "friction"): {
+        "SCENARIO": "off_bottom",
+        "MEASUREMENTS": "off_bottom_record",
+        "m.csv": "off_bottom_record",
+    },
+    ("estimate", "ml"): {"SCENARIO": "network_scenario", "m.csv": "network_record"},
+}
 #: Output placeholders (the value of an OUTPUTS option) -> the name written in the command's directory.
 OUTPUT_NAMES = {"DIR": "out", "FILE": "out.csv", "MODEL": "model.joblib"}
 OUTPUTS = ("-o", "--output", "--swd-out")
 #: Value placeholders -> a value (T0 T1: a window of steady off-bottom rotation of the off-bottom record; RUNS:
 #: enough short runs for a network train-ml writes, CV R^2 >= 0.5).
-VALUES = {"RUNS": "40", "N": "2", "T0": "20", "T1": "29", "HZ": "2.5", "S": "1", "SNR": "5",
-          "ADDR": "tcp://127.0.0.1:8786", "ADDRESS": "tcp://127.0.0.1:8786", "LOW": "0.2", "HIGH": "20", "U": "0.1"}
+VALUES = {
+    "RUNS": "40",
+    "N": "2",
+    "T0": "20",
+    "T1": "29",
+    "HZ": "2.5",
+    "S": "1",
+    "SNR": "5",
+    "ADDR": "tcp://127.0.0.1:8786",
+    "ADDRESS": "tcp://127.0.0.1:8786",
+    "LOW": "0.2",
+    "HIGH": "20",
+    "U": "0.1",
+}
 #: Every simulation here: s, cells. A command that takes --set is shortened to it (the fixture's records too).
 DURATION, CELLS = 4.0, 100
 SHORTEN = ("--set", f"simulation.duration={DURATION}", "--set", f"simulation.cells={CELLS}")
@@ -123,15 +147,24 @@ class Files:
     @cached_property
     def sweep(self) -> str:
         path = self.root / "sweep.toml"
-        path.write_text(f'base = "{self.scenario}"\nmethod = "grid"\n'
-                        '[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\n')
+        path.write_text(
+            f'base = "{self.scenario}"\nmethod = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\n'
+        )
         return str(path)
 
     @cached_property
     def off_bottom_record(self) -> str:
         path = self.root / "off.csv"
-        self._run("simulate", "off_bottom", "-o", str(path), "--set", "simulation.duration=30.0",
-                  "--set", f"simulation.cells={CELLS}")
+        self._run(
+            "simulate",
+            "off_bottom",
+            "-o",
+            str(path),
+            "--set",
+            "simulation.duration=30.0",
+            "--set",
+            f"simulation.cells={CELLS}",
+        )
         return str(path)
 
     @cached_property
@@ -148,6 +181,7 @@ class Files:
 
 
 # ---- Reading the documents.
+
 
 @dataclass(frozen=True)
 class Documented:
@@ -193,6 +227,7 @@ def documented_commands() -> list[Documented]:
 
 # ---- A synopsis: words, optional groups and alternatives.
 
+
 @dataclass(frozen=True)
 class Group:
     """``[a | b c]``: optional, one of its alternatives (each a list of items)."""
@@ -205,9 +240,9 @@ def _tokens(text: str) -> list[str]:
     out = []
     for raw in shlex.split(text.replace("\\|", "|"), posix=False):
         opening = len(raw) - len(raw.lstrip("["))
-        tail = raw[max(raw.rfind("'"), raw.rfind('"')) + 1:]
+        tail = raw[max(raw.rfind("'"), raw.rfind('"')) + 1 :]
         closing = min(len(tail) - len(tail.rstrip("]")), len(raw) - opening)
-        core = raw[opening:len(raw) - closing]
+        core = raw[opening : len(raw) - closing]
         out += ["["] * opening + ([shlex.split(core)[0]] if core else []) + ["]"] * closing
     return out
 
@@ -249,8 +284,12 @@ def _words(item: object, include: bool) -> list[list[str]]:
 def _expand(items: tuple, included: int | None = -1) -> list[list[str]]:
     """The word lists of a sequence: its groups included (``included`` -1, nested ones with them), left out
     (None), or only the one at index ``included``."""
-    return [sum(choice, []) for choice in itertools.product(
-        *(_words(item, included == -1 or i == included) for i, item in enumerate(items)))]
+    return [
+        sum(choice, [])
+        for choice in itertools.product(
+            *(_words(item, included == -1 or i == included) for i, item in enumerate(items))
+        )
+    ]
 
 
 def base_forms(items: tuple) -> list[list[str]]:
@@ -264,6 +303,7 @@ def optional_forms(items: tuple) -> list[list[str]]:
 
 
 # ---- The command line's parsers.
+
 
 def _subparsers(p: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
     actions = [a for a in p._actions if isinstance(a, argparse._SubParsersAction)]
@@ -295,7 +335,7 @@ def check_options(words: list[str], where: str) -> None:
     """Every option in ``words`` is one of its subcommand's, and a literal value one its choices allow."""
     p, path = command_parser(words)
     actions = {**parser([])._option_string_actions, **p._option_string_actions}  # drillcosim's own: anywhere
-    rest = words[len(path):]
+    rest = words[len(path) :]
     for i, word in enumerate(rest):
         if not word.startswith("-") or word in ("-", "..."):
             continue
@@ -353,8 +393,16 @@ COMMANDS = documented_commands()
 def test_the_documents_show_commands():
     """The reading finds the commands (a broken pattern would pass every test below)."""
     assert len([c for c in COMMANDS if c.block]) >= 20
-    assert {c.text.split()[0] for c in COMMANDS} >= {"run", "simulate", "reconstruct", "estimate", "train-ml",
-                                                      "sweep", "study", "fmu"}
+    assert {c.text.split()[0] for c in COMMANDS} >= {
+        "run",
+        "simulate",
+        "reconstruct",
+        "estimate",
+        "train-ml",
+        "sweep",
+        "study",
+        "fmu",
+    }
 
 
 @pytest.fixture(scope="module")
@@ -417,8 +465,9 @@ def run_documented(argv: list[str], where: str, monkeypatch) -> None:
     assert result.returncode == 0, f"{where}: drillcosim {' '.join(argv)}: {result.stderr}"
     if "--smoother" in options and not {"--smoother", "--cutoff"} & set(argv):
         stated = re.search(r"default: (\w+)", options["--smoother"].help).group(1)
-        assert set(smoothers) <= {stated}, \
+        assert set(smoothers) <= {stated}, (
             f"{where}: drillcosim {' '.join(argv)}: -h says --smoother defaults to {stated}; it used {smoothers}"
+        )
 
 
 @pytest.mark.parametrize("path", every_subcommand(), ids=" ".join)

@@ -24,8 +24,10 @@ DOTTED = re.compile(r"``((?:cosim|estimators|fmu_models)(?:\.\w+)+)``")
 #: A class name, or a member of one, in double backticks (as ``BitReconstructor.reconstruct``).
 CLASS_NAME = re.compile(r"``([A-Z][A-Za-z0-9]*[a-z][A-Za-z0-9]*(?:\.\w+)*)``")
 #: Names in double backticks that are not Python names, and what they are.
-NOT_PYTHON = {"cosim.fmu": "the name of the FMU block's logger (logging.getLogger)",
-              "DrillString.fmu": "the FMU's file name"}
+NOT_PYTHON = {
+    "cosim.fmu": "the name of the FMU block's logger (logging.getLogger)",
+    "DrillString.fmu": "the FMU's file name",
+}
 
 
 def _attribute(owner: object, name: str) -> object:
@@ -33,8 +35,9 @@ def _attribute(owner: object, name: str) -> object:
     try:
         return getattr(owner, name)
     except AttributeError:
-        if isinstance(owner, type) and (name in getattr(owner, "__annotations__", {})
-                                        or name in _self_attributes(owner)):
+        if isinstance(owner, type) and (
+            name in getattr(owner, "__annotations__", {}) or name in _self_attributes(owner)
+        ):
             return None
         raise
 
@@ -48,10 +51,14 @@ def _self_attributes(cls: type) -> set[str]:
         tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
     except (OSError, TypeError):
         return set()
-    return {t.attr for n in ast.walk(tree) if isinstance(n, ast.Assign | ast.AnnAssign)
-            for target in (n.targets if isinstance(n, ast.Assign) else [n.target])
-            for t in (target.elts if isinstance(target, ast.Tuple) else [target])
-            if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) and t.value.id == "self"}
+    return {
+        t.attr
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Assign | ast.AnnAssign)
+        for target in (n.targets if isinstance(n, ast.Assign) else [n.target])
+        for t in (target.elts if isinstance(target, ast.Tuple) else [target])
+        if isinstance(t, ast.Attribute) and isinstance(t.value, ast.Name) and t.value.id == "self"
+    }
 
 
 def resolves(target: str, *scopes: object) -> bool:
@@ -111,8 +118,11 @@ def _defined(body: list[ast.stmt]) -> SimpleNamespace:
         elif isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
             names[node.name] = SimpleNamespace()
         elif isinstance(node, ast.Assign | ast.AnnAssign):
-            names |= {t.id: None for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
-                      if isinstance(t, ast.Name)}
+            names |= {
+                t.id: None
+                for t in (node.targets if isinstance(node, ast.Assign) else [node.target])
+                if isinstance(t, ast.Name)
+            }
         elif isinstance(node, ast.Import | ast.ImportFrom):
             names |= {(alias.asname or alias.name).split(".")[0]: None for alias in node.names}
     return SimpleNamespace(**names)
@@ -129,8 +139,12 @@ def docstring_references() -> list[tuple[str, str, tuple[object, ...]]]:
         scope = importlib.import_module(module) if module.split(".")[0] in PACKAGES else _defined(tree.body)
         for cls, doc in _docstrings(tree):
             names = [m.group(1) for m in ROLE.finditer(doc)]
-            names += [m.group(1) for pattern in (DOTTED, CLASS_NAME) for m in pattern.finditer(doc)
-                      if m.group(1) not in NOT_PYTHON]
+            names += [
+                m.group(1)
+                for pattern in (DOTTED, CLASS_NAME)
+                for m in pattern.finditer(doc)
+                if m.group(1) not in NOT_PYTHON
+            ]
             scopes = (getattr(scope, cls, None) if cls else None, scope, *packages, builtins)
             out += [(module, re.sub(r"^.*<(.+)>$", r"\1", name).strip(), scopes) for name in names]
     return out
@@ -143,11 +157,17 @@ def test_every_docstring_reference_resolves():
     assert not broken, broken
 
 
-@pytest.mark.parametrize("name, ok", [
-    ("estimators.swd._Arrivals.scan", False), ("estimators.well.PAPER_ROCKS", False),
-    ("cosim.studies.run_table3", True), ("estimators.reconstruction.BitReconstructor.filter_", True),
-    ("estimators.swd_fit.scan", True), ("RecursiveDirectEstimator.update", False),
-])
+@pytest.mark.parametrize(
+    "name, ok",
+    [
+        ("estimators.swd._Arrivals.scan", False),
+        ("estimators.well.PAPER_ROCKS", False),
+        ("cosim.studies.run_table3", True),
+        ("estimators.reconstruction.BitReconstructor.filter_", True),
+        ("estimators.swd_fit.scan", True),
+        ("RecursiveDirectEstimator.update", False),
+    ],
+)
 def test_the_resolver_tells_a_broken_reference(name, ok):
     import cosim.engine.adapters as adapters
 
@@ -180,11 +200,21 @@ def section_citations() -> list[tuple[str, str, str]]:
     """(citing file, cited document, cited name) of every section citation in the documents, the packages'
     sources (Python, C, the embedded scenarios), the tests and the benchmarks."""
     suffixes = {".py", ".c", ".h", ".toml"}
-    files = [*DOCS, *(path for folder in (*PACKAGES, "tests", "benchmarks")
-                      for path in sorted((ROOT / folder).rglob("*")) if path.suffix in suffixes)]
-    return [(str(path.relative_to(ROOT)), m.group(1), _one_line(m.group(2)))
-            for path in files for m in SECTION_CITATION.finditer(path.read_text())
-            if (ROOT / "docs" / f"{m.group(1)}.md").exists()]
+    files = [
+        *DOCS,
+        *(
+            path
+            for folder in (*PACKAGES, "tests", "benchmarks")
+            for path in sorted((ROOT / folder).rglob("*"))
+            if path.suffix in suffixes
+        ),
+    ]
+    return [
+        (str(path.relative_to(ROOT)), m.group(1), _one_line(m.group(2)))
+        for path in files
+        for m in SECTION_CITATION.finditer(path.read_text())
+        if (ROOT / "docs" / f"{m.group(1)}.md").exists()
+    ]
 
 
 def _one_line(name: str) -> str:
@@ -197,16 +227,23 @@ def test_every_cited_section_exists():
     citations = section_citations()
     assert len(citations) > 20, "the scan found too few citations: is the pattern broken?"
     names = {doc: _section_names(ROOT / "docs" / f"{doc}.md") for doc in {doc for _, doc, _ in citations}}
-    broken = [f"{where}: {doc}.md, {name!r}" for where, doc, name in citations
-              if not any(section.startswith(name) for section in names[doc])]
+    broken = [
+        f"{where}: {doc}.md, {name!r}"
+        for where, doc, name in citations
+        if not any(section.startswith(name) for section in names[doc])
+    ]
     assert not broken, broken
 
 
 @pytest.mark.parametrize("doc", DOCS, ids=lambda p: p.name)
 def test_every_repository_path_in_the_docs_exists(doc):
     roots = (*PACKAGES, "docs", "tests", "benchmarks", ".ci")
-    paths = {m.group(0) for t in _backticked(doc.read_text())
-             for m in [re.match(rf"(?:{'|'.join(map(re.escape, roots))})/[\w./-]*", t)] if m}
+    paths = {
+        m.group(0)
+        for t in _backticked(doc.read_text())
+        for m in [re.match(rf"(?:{'|'.join(map(re.escape, roots))})/[\w./-]*", t)]
+        if m
+    }
     missing = sorted(p for p in paths if not (ROOT / p.rstrip("/.")).exists())
     assert not missing, f"{doc.name}: {missing}"
 
@@ -225,8 +262,12 @@ def readme_import_lists() -> dict[str, list[str]]:
 def test_every_name_the_readme_lists_imports():
     lists = readme_import_lists()
     assert set(lists) >= {"cosim", "estimators"}, lists
-    missing = [f"{package}.{name}" for package, names in lists.items() for name in names
-               if not hasattr(importlib.import_module(package), name)]
+    missing = [
+        f"{package}.{name}"
+        for package, names in lists.items()
+        for name in names
+        if not hasattr(importlib.import_module(package), name)
+    ]
     assert not missing, missing
     assert all(len(names) > 5 for names in lists.values()), lists
 
@@ -239,8 +280,11 @@ def test_every_option_of_a_script_the_docs_name_exists(doc):
         script = re.search(r"\b(benchmarks/\w+\.py)\b(.*)", span)
         if script:
             source = (ROOT / script.group(1)).read_text()
-            unknown += [f"{script.group(1)} {option}" for option in re.findall(r"(?<!\S)--[\w-]+", script.group(2))
-                        if f'"{option}"' not in source]
+            unknown += [
+                f"{script.group(1)} {option}"
+                for option in re.findall(r"(?<!\S)--[\w-]+", script.group(2))
+                if f'"{option}"' not in source
+            ]
     assert not unknown, f"{doc.name}: {unknown}"
 
 
@@ -272,6 +316,7 @@ def _command_line_options() -> set[str]:
 def test_every_option_the_docs_name_exists(doc):
     """A span that starts with an option (`--pair torsion`) names an option of a command or a script."""
     known = _command_line_options()
-    unknown = sorted({span.split()[0].split("=")[0] for span in _backticked(doc.read_text())
-                      if re.match(r"--\w", span)} - known)
+    unknown = sorted(
+        {span.split()[0].split("=")[0] for span in _backticked(doc.read_text()) if re.match(r"--\w", span)} - known
+    )
     assert not unknown, f"{doc.name}: {unknown}"

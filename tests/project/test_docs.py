@@ -37,8 +37,7 @@ def test_readme_python_example_runs(tmp_path):
     blocks = python_blocks((ROOT / "README.md").read_text())
     assert blocks, "the README has no Python example under a Python heading"
     for code in blocks:
-        done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True,
-                              timeout=600)
+        done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=600)
         assert done.returncode == 0, done.stderr
 
 
@@ -66,9 +65,18 @@ def test_every_main_job_figure_is_in_the_outputs_docs(fmu_path):
     from cosim.scenarios.loader import parse_scenario
     from scenario_helpers import small_data
 
-    data = small_data(duration=6.0, overrides={"rock.changes": [{"time": 2.0, "name": "granite"}], "estimators": {
-        "streaming": {"kernel_cells": 100}, "tracker": {"window": 1.0}, "record": {"kernel_cells": 100},
-        "swd": {"window": 3.9}}})
+    data = small_data(
+        duration=6.0,
+        overrides={
+            "rock.changes": [{"time": 2.0, "name": "granite"}],
+            "estimators": {
+                "streaming": {"kernel_cells": 100},
+                "tracker": {"window": 1.0},
+                "record": {"kernel_cells": 100},
+                "swd": {"window": 3.9},
+            },
+        },
+    )
     figures = simulate(parse_scenario(data), fmu_path).summary()
     text = (DOCS / "outputs.md").read_text()
     missing = [k for k in figures if f"`{k}`" not in text]
@@ -77,8 +85,19 @@ def test_every_main_job_figure_is_in_the_outputs_docs(fmu_path):
 
 @pytest.mark.parametrize("pattern", [r"\.\./shared", r"DESIGN\.md", r"STYLE\.md"])
 def test_nothing_points_outside_the_repository(pattern):
-    files = [ROOT / "README.md", *DOCS.glob("*.md"), *ROOT.glob("cosim/**/*.py"), *ROOT.glob("estimators/**/*.py"),
-             *ROOT.glob("fmu_models/**/*.py"), *ROOT.glob("fmu_models/**/*.[ch]"), *ROOT.glob("cosim/**/*.toml")]
-    hits = [f"{p.relative_to(ROOT)}:{n}" for p in files for n, line in enumerate(p.read_text().splitlines(), 1)
-            if re.search(pattern, line)]
+    files = [
+        ROOT / "README.md",
+        *DOCS.glob("*.md"),
+        *ROOT.glob("cosim/**/*.py"),
+        *ROOT.glob("estimators/**/*.py"),
+        *ROOT.glob("fmu_models/**/*.py"),
+        *ROOT.glob("fmu_models/**/*.[ch]"),
+        *ROOT.glob("cosim/**/*.toml"),
+    ]
+    hits = [
+        f"{p.relative_to(ROOT)}:{n}"
+        for p in files
+        for n, line in enumerate(p.read_text().splitlines(), 1)
+        if re.search(pattern, line)
+    ]
     assert not hits, hits

@@ -81,8 +81,13 @@ def _string_constants(tree: ast.Module) -> set[str]:
 
 def _imports_by_name(tree: ast.Module) -> bool:
     """Whether the module imports modules by a name given at run time (``importlib.import_module``, a lazy table)."""
-    return any(isinstance(node, ast.Attribute) and node.attr == "import_module"
-               or isinstance(node, ast.Name) and node.id == "lazy_exports" for node in ast.walk(tree))
+    return any(
+        isinstance(node, ast.Attribute)
+        and node.attr == "import_module"
+        or isinstance(node, ast.Name)
+        and node.id == "lazy_exports"
+        for node in ast.walk(tree)
+    )
 
 
 def imported(module: str, path: Path, known: Mapping[str, Path]) -> set[str]:
@@ -157,9 +162,12 @@ def layer(module: str, layers: Mapping[str, int]) -> int | None:
 
 def upward_imports(graph: Mapping[str, set[str]], layers: Mapping[str, int]) -> list[str]:
     """Every import of a higher layer, as ``importer (rank) -> imported (rank)``."""
-    return [f"{module} ({layer(module, layers)}) -> {target} ({layer(target, layers)})"
-            for module, targets in sorted(graph.items()) for target in sorted(targets)
-            if layer(target, layers) > layer(module, layers)]
+    return [
+        f"{module} ({layer(module, layers)}) -> {target} ({layer(target, layers)})"
+        for module, targets in sorted(graph.items())
+        for target in sorted(targets)
+        if layer(target, layers) > layer(module, layers)
+    ]
 
 
 GRAPH = import_graph(ROOT, ("fmu_models", "estimators", "cosim", "tools"))
@@ -172,7 +180,8 @@ def test_every_module_has_a_layer():
 def test_no_import_cycle():
     found = cycles(GRAPH)
     assert found == [], "import cycles (break each by moving what both sides share into a lower module):\n" + (
-        "\n".join(" <-> ".join(cycle) for cycle in found))
+        "\n".join(" <-> ".join(cycle) for cycle in found)
+    )
 
 
 def test_no_layer_imports_a_higher_one():
@@ -203,8 +212,10 @@ def _write(root: Path, files: Mapping[str, str]) -> None:
 @pytest.fixture
 def tiny(tmp_path):
     """A two-layer tree: ``low`` (rank 0) and ``high`` (rank 1), ``high.b`` importing ``low.a``."""
-    _write(tmp_path, {"low/__init__.py": "", "low/a.py": "X = 1\n",
-                      "high/__init__.py": "", "high/b.py": "from low.a import X\n"})
+    _write(
+        tmp_path,
+        {"low/__init__.py": "", "low/a.py": "X = 1\n", "high/__init__.py": "", "high/b.py": "from low.a import X\n"},
+    )
     return tmp_path
 
 

@@ -21,8 +21,9 @@ class NetworkTracker(OnlineBlock):
     """The network in the file ``model`` (``drillcosim train-ml``) on ``well``'s top signals sampled every ``step``
     s, on a sliding ``window`` (s; None: the model's training records' duration) every ``interval`` s."""
 
-    def __init__(self, name: str, model: str, well: Well, step: float, window: float | None = None,
-                 interval: float = 1.0) -> None:
+    def __init__(
+        self, name: str, model: str, well: Well, step: float, window: float | None = None, interval: float = 1.0
+    ) -> None:
         from cosim.io.models import network
         from estimators.spectral_online import SlidingSpectralEstimator  # scikit-learn: only where a network runs
 
@@ -30,5 +31,6 @@ class NetworkTracker(OnlineBlock):
         trained.check_well(well)
         estimator = SlidingSpectralEstimator(trained, step, window, interval).reset()
         inputs = signal_ports((*TOP_AXIAL, "top_torque") if trained.torque else TOP_AXIAL)
-        super().__init__(name, estimator, inputs,
-                         signal_ports(("intrinsic_energy_estimate", "friction_weight_estimate")))
+        super().__init__(
+            name, estimator, inputs, signal_ports(("intrinsic_energy_estimate", "friction_weight_estimate"))
+        )

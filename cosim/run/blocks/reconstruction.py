@@ -34,10 +34,22 @@ class ReconstructionBlock(OnlineBlock):
     :class:`estimators.reconstruction.streaming.StreamingReconstructor`, reset here:
     ``reconstructor.delay_``, ``reconstructor.latency_``)."""
 
-    def __init__(self, name: str, well: Well, step: float, cutoff: float | str | None = None,
-                 kernel_cells: int = 500, torsion: bool = False) -> None:
-        self.reconstructor = StreamingReconstructor(well, step, kernel_cells=kernel_cells, cutoff=cutoff,
-                                                    torsion=torsion).reset()
+    def __init__(
+        self,
+        name: str,
+        well: Well,
+        step: float,
+        cutoff: float | str | None = None,
+        kernel_cells: int = 500,
+        torsion: bool = False,
+    ) -> None:
+        self.reconstructor = StreamingReconstructor(
+            well, step, kernel_cells=kernel_cells, cutoff=cutoff, torsion=torsion
+        ).reset()
         bit = (*BIT_AXIAL, *BIT_TORSION) if torsion else BIT_AXIAL
-        super().__init__(name, self.reconstructor, signal_ports((*TOP_AXIAL, *TOP_TORSION) if torsion else TOP_AXIAL),
-                         signal_ports([f"{name}_estimate" for name in bit]))
+        super().__init__(
+            name,
+            self.reconstructor,
+            signal_ports((*TOP_AXIAL, *TOP_TORSION) if torsion else TOP_AXIAL),
+            signal_ports([f"{name}_estimate" for name in bit]),
+        )

@@ -58,10 +58,19 @@ def record_reconstruction(name: str, well: Well, options: dict[str, object], tor
     options = {"method": default_method(well.friction.static > 0.0), **options, "torsion": torsion}
     given = well
 
-    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, top_torque: np.ndarray | None = None,
-            top_angular_velocity: np.ndarray | None = None, well: Well = given) -> BitEstimate:
-        return BitReconstructor(well, **options).fit(t).reconstruct(t, top_force, top_velocity, top_torque,
-                                                                     top_angular_velocity)
+    def run(
+        t: np.ndarray,
+        top_force: np.ndarray,
+        top_velocity: np.ndarray,
+        top_torque: np.ndarray | None = None,
+        top_angular_velocity: np.ndarray | None = None,
+        well: Well = given,
+    ) -> BitEstimate:
+        return (
+            BitReconstructor(well, **options)
+            .fit(t)
+            .reconstruct(t, top_force, top_velocity, top_torque, top_angular_velocity)
+        )
 
     return BatchBlock(name, run, TOP_PORTS + (TORSION_PORTS if torsion else ()))
 
@@ -81,26 +90,38 @@ def swd_window_needed(well: Well, array: GeophoneArray) -> float:
     return array.duration + 2.0 * well.travel_time
 
 
-def swd_estimate(name: str, well: Well, velocities: tuple[float, float], window: float, array: GeophoneArray,
-                 options: dict[str, object]) -> BatchBlock:
+def swd_estimate(
+    name: str,
+    well: Well,
+    velocities: tuple[float, float],
+    window: float,
+    array: GeophoneArray,
+    options: dict[str, object],
+) -> BatchBlock:
     """Block whose ``result(well=...)`` is Algorithm 1's :class:`SwdOutcome` on the last ``window`` s of the
     record (at least :func:`swd_window_needed`) with ``well`` (default: the one given here, which the geophones'
     record is made with). velocities: (vp, vs), m/s, of the rock the geophones' record is made through
     (:func:`cosim.run.geophones.recorded_rock`); array: the geophones; options: the reconstruction's keywords."""
-    require(window >= swd_window_needed(well, array), "[estimators.swd] window",
-            f">= {swd_window_needed(well, array):.3f} s (the {array.duration:g} s gather and the reconstruction's "
-            "travel time at each end)", window)
+    require(
+        window >= swd_window_needed(well, array),
+        "[estimators.swd] window",
+        f">= {swd_window_needed(well, array):.3f} s (the {array.duration:g} s gather and the reconstruction's "
+        "travel time at each end)",
+        window,
+    )
     vp, vs = velocities
     given = well
 
-    def run(t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, bit_force: np.ndarray,
-            well: Well = given) -> SwdOutcome:
+    def run(
+        t: np.ndarray, top_force: np.ndarray, top_velocity: np.ndarray, bit_force: np.ndarray, well: Well = given
+    ) -> SwdOutcome:
         dt = record_step(t)
         first = window_start(t, window)
         # the geophones record the true bit (the scenario's well); the processing places it with ``well``
         true = array.record(BitPosition.of_well(given), vp, vs, bit_force[first:], dt)
-        record = SwdRecord(true.data, true.receiver_x, true.t0, true.dt, BitPosition.of_well(well),
-                           (float(t[first]), float(t[-1])))
+        record = SwdRecord(
+            true.data, true.receiver_x, true.t0, true.dt, BitPosition.of_well(well), (float(t[first]), float(t[-1]))
+        )
         reconstructor = BitReconstructor(well, **options).fit(t)
         began = time.perf_counter()
         bit = reconstructor.reconstruct(t[first:], top_force[first:], top_velocity[first:])

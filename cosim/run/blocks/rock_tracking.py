@@ -28,11 +28,21 @@ class IntrinsicEnergyTracker(OnlineBlock):
     """Algorithm 2 online for ``well`` at sample interval ``step`` (s), ``window`` (s), ``band`` (Hz) and the
     streamed estimates' ``noise`` model, as in :class:`estimators.direct.OnlineDirectEstimator`."""
 
-    def __init__(self, name: str, well: Well, step: float, window: float = 10.0,
-                 band: tuple[float, float] = (0.3, 3.0), noise: LinearNoise | None = None) -> None:
-        super().__init__(name, OnlineDirectEstimator(well, step, window, band, noise).reset(),
-                         signal_ports(("bit_force_estimate", "bit_velocity_estimate")),
-                         signal_ports(("intrinsic_energy_estimate",)))
+    def __init__(
+        self,
+        name: str,
+        well: Well,
+        step: float,
+        window: float = 10.0,
+        band: tuple[float, float] = (0.3, 3.0),
+        noise: LinearNoise | None = None,
+    ) -> None:
+        super().__init__(
+            name,
+            OnlineDirectEstimator(well, step, window, band, noise).reset(),
+            signal_ports(("bit_force_estimate", "bit_velocity_estimate")),
+            signal_ports(("intrinsic_energy_estimate",)),
+        )
 
     def update(self, bit_force: float, bit_velocity: float) -> float:
         """eps (Pa) after the streamed estimates' sample; the reconstruction's warm-up (NaN) is skipped."""

@@ -42,9 +42,18 @@ class MismatchStudy:
     files: tuple[Path, ...]
 
 
-def run_mismatch(out_dir: str | Path, runs: int = RUNS, snr: float = SNR, options: Mapping[str, object] | None = None,
-                 seed: int = 0, ml_runs: int = ML_RUNS, executor: Executor | None = None, overwrite: bool = False,
-                 progress: bool = False, protocols: tuple[str, ...] = PROTOCOLS) -> MismatchStudy:
+def run_mismatch(
+    out_dir: str | Path,
+    runs: int = RUNS,
+    snr: float = SNR,
+    options: Mapping[str, object] | None = None,
+    seed: int = 0,
+    ml_runs: int = ML_RUNS,
+    executor: Executor | None = None,
+    overwrite: bool = False,
+    progress: bool = False,
+    protocols: tuple[str, ...] = PROTOCOLS,
+) -> MismatchStudy:
     """Table 4 into ``out_dir``: ``runs`` runs per disturbance (:data:`DISTURBANCES`) at ``snr``, in the
     ``protocols`` of :data:`PROTOCOLS`: "paper" (:mod:`cosim.studies.mismatch.paper`; the network trained on
     ``ml_runs`` simulations of the nominal well, 0: no network column) and "user" (:mod:`cosim.studies.mismatch.user`:
@@ -53,8 +62,9 @@ def run_mismatch(out_dir: str | Path, runs: int = RUNS, snr: float = SNR, option
     unknown = [p for p in protocols if p not in PROTOCOLS]
     if unknown or not protocols:
         raise ValueError(f"protocols = {list(protocols)}: allowed one or more of {', '.join(PROTOCOLS)}")
-    files = (paper.FILES if "paper" in protocols else ()) + ((*user.FILES, *user.network_files(DISTURBANCES))
-                                                            if "user" in protocols else ())
+    files = (paper.FILES if "paper" in protocols else ()) + (
+        (*user.FILES, *user.network_files(DISTURBANCES)) if "user" in protocols else ()
+    )
     out = output_dir(out_dir, files, overwrite)
     executor = executor or Executor()
     paper_result = user_result = None
@@ -62,8 +72,9 @@ def run_mismatch(out_dir: str | Path, runs: int = RUNS, snr: float = SNR, option
         if "paper" in protocols:
             paper_result = paper.paper_protocol(out, runs, snr, options, seed, ml_runs, executor, progress)
         if "user" in protocols:
-            rows, table, text, written = user.user_protocol(out, runs, snr, options, seed, ml_runs, executor,
-                                                            DISTURBANCES, reconstruction_text(options), progress)
+            rows, table, text, written = user.user_protocol(
+                out, runs, snr, options, seed, ml_runs, executor, DISTURBANCES, reconstruction_text(options), progress
+            )
             user_result = PaperTable(rows, table, text, tuple(written))
     done = [p for p in (paper_result, user_result) if p is not None]
     text, files = "\n".join(p.text for p in done), tuple(f for p in done for f in p.files)

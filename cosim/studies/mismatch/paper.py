@@ -69,10 +69,17 @@ def scenario_with_well(base: Scenario, well: Well) -> Scenario:
     perturbed length moves the bit."""
     survey = well.survey.ending_at(well.length)
     overrides: dict[str, object] = {
-        "string.mud_density": well.mud_density, "string.gravity": well.gravity,
-        "survey.md": list(survey.md), "survey.inclination_deg": [math.degrees(x) for x in survey.inclination]}
-    tables = {"bha": well.bha, "bit": well.bit, "friction": well.friction,
-              **{f"string.sections.{i}": s for i, s in enumerate(well.sections, start=1)}}
+        "string.mud_density": well.mud_density,
+        "string.gravity": well.gravity,
+        "survey.md": list(survey.md),
+        "survey.inclination_deg": [math.degrees(x) for x in survey.inclination],
+    }
+    tables = {
+        "bha": well.bha,
+        "bit": well.bit,
+        "friction": well.friction,
+        **{f"string.sections.{i}": s for i, s in enumerate(well.sections, start=1)},
+    }
     for path, part in tables.items():
         for item in fields(part):
             value = getattr(part, item.name)
@@ -108,8 +115,10 @@ def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float, 
     truth = truth.with_overrides({"rock.intrinsic_energy": rock.intrinsic_energy})
     result = simulate(truth, progress=False)
     t, sampled = result.signals["t"], result.sampled
-    top = [Sensor(snr=task.snr, rate=1.0 / truth.step, seed=(task.seed, task.run, j, 7)).measure(t, sampled[name])[1]
-           for j, name in enumerate(TOP_AXIAL)]
+    top = [
+        Sensor(snr=task.snr, rate=1.0 / truth.step, seed=(task.seed, task.run, j, 7)).measure(t, sampled[name])[1]
+        for j, name in enumerate(TOP_AXIAL)
+    ]
     began = time.perf_counter()
     try:
         model = network(task.model)
@@ -120,23 +129,40 @@ def network_run(task: NetworkRun) -> tuple[tuple[str, int], tuple[float, float, 
     return (_label(task.disturbance), task.run), (eps / 1e6, time.perf_counter() - began, "")
 
 
-def ml_mismatch_estimates(base: Scenario, model_path: str, disturbances: tuple[float, ...], runs: int, snr: float,
-                          seed: int, executor: Executor | None = None,
-                          progress: bool = False) -> dict[tuple[str, int], tuple[float, float, str]]:
+def ml_mismatch_estimates(
+    base: Scenario,
+    model_path: str,
+    disturbances: tuple[float, ...],
+    runs: int,
+    snr: float,
+    seed: int,
+    executor: Executor | None = None,
+    progress: bool = False,
+) -> dict[tuple[str, int], tuple[float, float, str]]:
     """(label, run) -> (eps MPa, wall time s, error) of :func:`network_run` for every disturbance and run."""
     tasks = [NetworkRun(base, d, seed, k, snr, model_path) for d in disturbances for k in range(runs)]
     return dict((executor or Executor()).map(network_run, tasks, progress=progress, unit="run"))
 
 
-def mismatch_table(runs: int, snr: float, options: Mapping[str, object] | None = None,
-                   executor: Executor | None = None, seed: int = 0, disturbances: tuple[float, ...] = DISTURBANCES,
-                   ml_model: str | None = None, progress: bool = False) -> tuple[list[dict], list[dict]]:
+def mismatch_table(
+    runs: int,
+    snr: float,
+    options: Mapping[str, object] | None = None,
+    executor: Executor | None = None,
+    seed: int = 0,
+    disturbances: tuple[float, ...] = DISTURBANCES,
+    ml_model: str | None = None,
+    progress: bool = False,
+) -> tuple[list[dict], list[dict]]:
     """(every run's row, one table row per disturbance); ml_model: the network's file, or None."""
     base = paper_case()
     clean = clean_run(base, paper_rocks()["sandstone"])
     frozen = frozen_options(options)
-    trials = [Trial(clean, perturbation(base.well, d, seed, k), snr, seed, k, frozen, _label(d))
-              for d in disturbances for k in range(runs)]
+    trials = [
+        Trial(clean, perturbation(base.well, d, seed, k), snr, seed, k, frozen, _label(d))
+        for d in disturbances
+        for k in range(runs)
+    ]
     rows = run_trials(trials, executor, progress)
     if ml_model is not None:
         estimates = ml_mismatch_estimates(base, ml_model, disturbances, runs, snr, seed, executor, progress)
@@ -154,17 +180,34 @@ def mismatch_table(runs: int, snr: float, options: Mapping[str, object] | None =
     return rows, table
 
 
-def paper_protocol(out: Path, runs: int, snr: float, options: Mapping[str, object] | None, seed: int, ml_runs: int,
-                    executor: Executor, progress: bool) -> PaperTable:
+def paper_protocol(
+    out: Path,
+    runs: int,
+    snr: float,
+    options: Mapping[str, object] | None,
+    seed: int,
+    ml_runs: int,
+    executor: Executor,
+    progress: bool,
+) -> PaperTable:
     """The paper's protocol into ``out`` (checked by the caller): its rows, table, text and files."""
     network_file = train_network(paper_case(), ml_runs, seed, executor, out)
     rows, table = mismatch_table(runs, snr, options, executor, seed, ml_model=network_file, progress=progress)
     write_runs_csv(out / "runs.csv", rows)
     write_table_csv(out / "table4.csv", table)
-    text = (f"Table 4, the paper's protocol: sandstone (57 MPa), eps (MPa) mean / std over {runs} runs per "
-            f"disturbance, SNR {snr:g}; {reconstruction_text(options)}\n\n" + markdown(table, "disturbance", "d"))
+    text = (
+        f"Table 4, the paper's protocol: sandstone (57 MPa), eps (MPa) mean / std over {runs} runs per "
+        f"disturbance, SNR {snr:g}; {reconstruction_text(options)}\n\n" + markdown(table, "disturbance", "d")
+    )
     (out / "table4.md").write_text(text)
-    plot_groups(rows, "label", [r["disturbance"] for r in table], [r["true_mpa"] for r in table],
-                [PAPER_TABLE4[d] for d in DISTURBANCES], out / "table4.png", f"Table 4, SNR {snr:g}")
+    plot_groups(
+        rows,
+        "label",
+        [r["disturbance"] for r in table],
+        [r["true_mpa"] for r in table],
+        [PAPER_TABLE4[d] for d in DISTURBANCES],
+        out / "table4.png",
+        f"Table 4, SNR {snr:g}",
+    )
     written = [out / name for name in FILES if name != "network.joblib" or network_file]
     return PaperTable(rows, table, text, tuple(written))

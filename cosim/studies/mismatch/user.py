@@ -56,9 +56,14 @@ STRING_ONLY_DISTURBANCES = (0.1,)
 #: The target on the mean, relative to the truth.
 MEAN_TARGET = 0.05
 #: The algorithms' columns, their titles, and the paper's column each is held against.
-ALGORITHMS = {"swd": ("SWD (Alg. 1)", "swd"), "swd_cal": ("SWD calibrated", "swd"),
-              "direct": ("direct (Alg. 2)", "direct"), "direct_cal": ("direct calibrated", "direct"),
-              "ml": ("network (Alg. 3)", "ml"), "cal": ("calibration's K", None)}
+ALGORITHMS = {
+    "swd": ("SWD (Alg. 1)", "swd"),
+    "swd_cal": ("SWD calibrated", "swd"),
+    "direct": ("direct (Alg. 2)", "direct"),
+    "direct_cal": ("direct calibrated", "direct"),
+    "ml": ("network (Alg. 3)", "ml"),
+    "cal": ("calibration's K", None),
+}
 #: The files this protocol writes (the networks as ``user_network_<d %>.joblib``).
 FILES = ("user_runs.csv", "user_table4.csv", "user_table4.md", "user_table4.png")
 
@@ -98,11 +103,17 @@ def _label(disturbance: float, group: str) -> str:
     return f"{round(100 * disturbance)} %" + (", string only" if group == "string" else "")
 
 
-def user_table(runs: int, snr: float, options: Mapping[str, object] | None = None,
-               executor: Executor | None = None, seed: int = 0, disturbances: tuple[float, ...] = (0.1, 0.2, 0.3),
-               ml_models: Mapping[float, str] | None = None,
-               string_only: tuple[float, ...] = STRING_ONLY_DISTURBANCES,
-               progress: bool = False) -> tuple[list[dict], list[dict]]:
+def user_table(
+    runs: int,
+    snr: float,
+    options: Mapping[str, object] | None = None,
+    executor: Executor | None = None,
+    seed: int = 0,
+    disturbances: tuple[float, ...] = (0.1, 0.2, 0.3),
+    ml_models: Mapping[float, str] | None = None,
+    string_only: tuple[float, ...] = STRING_ONLY_DISTURBANCES,
+    progress: bool = False,
+) -> tuple[list[dict], list[dict]]:
     """(every run's row, one table row per group); ml_models: disturbance -> the network's file."""
     base = paper_case()
     rock = paper_rocks()["sandstone"]
@@ -163,20 +174,23 @@ def _calibration_errors(rows: list[dict]) -> dict:
     for name in names:
         for kind in ("assumed", "cal"):
             values = np.array([r.get(f"{kind}_{name}_pct", math.nan) for r in rows], dtype=float)
-            out[f"{kind}_{name}_rms_pct"] = float(np.sqrt(np.nanmean(values**2))) if np.isfinite(values).any() \
-                else math.nan
+            out[f"{kind}_{name}_rms_pct"] = (
+                float(np.sqrt(np.nanmean(values**2))) if np.isfinite(values).any() else math.nan
+            )
     return out
 
 
 def user_text(table: list[dict], runs: int, snr: float, reconstruction: str) -> str:
     """The protocol's tables as Markdown: the estimators beside the paper's, the targets, the calibration."""
     titles = {name: title for name, (title, _) in ALGORITHMS.items()}
-    lines = [f"Table 4, the user's protocol: the truth is the nominal well drilling sandstone (57 MPa) as in Table "
-             f"3; the estimators are given a well with every parameter off by its own factor in [-d, d] (\"string "
-             f"only\": E, rho, A, k per section and the BHA mass). eps (MPa) mean / std over {runs} runs, SNR "
-             f"{snr:g}; calibration on a PRBS record of the true well; {reconstruction}\n",
-             markdown(table, "disturbance", "d", algorithms=list(ALGORITHMS), titles=titles),
-             "\nTargets (mean within 5 % of 57 MPa, std at most half the paper's):\n"]
+    lines = [
+        f"Table 4, the user's protocol: the truth is the nominal well drilling sandstone (57 MPa) as in Table "
+        f'3; the estimators are given a well with every parameter off by its own factor in [-d, d] ("string '
+        f'only": E, rho, A, k per section and the BHA mass). eps (MPa) mean / std over {runs} runs, SNR '
+        f"{snr:g}; calibration on a PRBS record of the true well; {reconstruction}\n",
+        markdown(table, "disturbance", "d", algorithms=list(ALGORITHMS), titles=titles),
+        "\nTargets (mean within 5 % of 57 MPa, std at most half the paper's):\n",
+    ]
     for row in table:
         verdicts = [f"{titles[name]} {row[f'{name}_target']}" for name in ALGORITHMS if row.get(f"{name}_target")]
         lines.append(f"- {row['disturbance']}: " + "; ".join(verdicts))
@@ -195,9 +209,18 @@ def study_base(snr: float) -> Scenario:
     return paper_case().with_overrides({"sensors.snr_top_force": snr, "sensors.snr_top_velocity": snr})
 
 
-def user_protocol(out: Path, runs: int, snr: float, options: Mapping[str, object] | None, seed: int, ml_runs: int,
-                  executor: Executor, disturbances: tuple[float, ...], reconstruction: str,
-                  progress: bool = False) -> tuple[list[dict], list[dict], str, list[Path]]:
+def user_protocol(
+    out: Path,
+    runs: int,
+    snr: float,
+    options: Mapping[str, object] | None,
+    seed: int,
+    ml_runs: int,
+    executor: Executor,
+    disturbances: tuple[float, ...],
+    reconstruction: str,
+    progress: bool = False,
+) -> tuple[list[dict], list[dict], str, list[Path]]:
     """The protocol's files in ``out`` (checked by the caller): rows, table, text, files written."""
     models = {}
     for d, name in zip(disturbances, network_files(disturbances), strict=True):
@@ -209,9 +232,16 @@ def user_protocol(out: Path, runs: int, snr: float, options: Mapping[str, object
     write_table_csv(out / "user_table4.csv", table)
     text = user_text(table, runs, snr, reconstruction)
     (out / "user_table4.md").write_text(text)
-    plot_groups(rows, "label", [r["disturbance"] for r in table], [r["true_mpa"] for r in table],
-                [PAPER_TABLE4.get(_disturbance(r["disturbance"]), PAPER_TABLE4[0.1]) for r in table],
-                out / "user_table4.png", f"Table 4, the user's protocol, SNR {snr:g}", algorithms=ALGORITHMS)
+    plot_groups(
+        rows,
+        "label",
+        [r["disturbance"] for r in table],
+        [r["true_mpa"] for r in table],
+        [PAPER_TABLE4.get(_disturbance(r["disturbance"]), PAPER_TABLE4[0.1]) for r in table],
+        out / "user_table4.png",
+        f"Table 4, the user's protocol, SNR {snr:g}",
+        algorithms=ALGORITHMS,
+    )
     written = [out / name for name in FILES] + [Path(models[d]) for d in disturbances if d in models]
     return rows, table, text, written
 

@@ -15,8 +15,13 @@ import numpy as np
 from estimators.well import Survey, Well
 
 #: What is perturbed, for the record (see :func:`perturbed_well`).
-PERTURBED = ("section length, youngs_modulus, density, area, damping", "bha mass", "bit radius, zeta, omega",
-             "survey inclinations", "mud density")
+PERTURBED = (
+    "section length, youngs_modulus, density, area, damping",
+    "bha mass",
+    "bit radius, zeta, omega",
+    "survey inclinations",
+    "mud density",
+)
 #: Table 4 of the paper (sandstone, eps 57 MPa): d -> algorithm -> (mean, std), MPa.
 PAPER_TABLE4 = {
     0.1: {"swd": (54.7, 2.47), "direct": (51.6, 6.0), "ml": (57.5, 7.6)},
@@ -31,15 +36,29 @@ def perturbed_well(well: Well, disturbance: float, rng: np.random.Generator) -> 
     def factor() -> float:
         return 1.0 + rng.uniform(-disturbance, disturbance)
 
-    sections = tuple(replace(s, length=s.length * factor(), youngs_modulus=s.youngs_modulus * factor(),
-                             density=s.density * factor(), area=s.area * factor(), damping=s.damping * factor())
-                     for s in well.sections)
+    sections = tuple(
+        replace(
+            s,
+            length=s.length * factor(),
+            youngs_modulus=s.youngs_modulus * factor(),
+            density=s.density * factor(),
+            area=s.area * factor(),
+            damping=s.damping * factor(),
+        )
+        for s in well.sections
+    )
     inclination = tuple(min(theta * factor(), np.pi) for theta in well.survey.inclination)
-    bit = replace(well.bit, radius=well.bit.radius * factor(), zeta=well.bit.zeta * factor(),
-                  omega=well.bit.omega * factor())
-    return replace(well, sections=sections, survey=Survey(well.survey.md, inclination),
-                   bha=replace(well.bha, mass=well.bha.mass * factor()), bit=bit,
-                   mud_density=well.mud_density * factor())
+    bit = replace(
+        well.bit, radius=well.bit.radius * factor(), zeta=well.bit.zeta * factor(), omega=well.bit.omega * factor()
+    )
+    return replace(
+        well,
+        sections=sections,
+        survey=Survey(well.survey.md, inclination),
+        bha=replace(well.bha, mass=well.bha.mass * factor()),
+        bit=bit,
+        mud_density=well.mud_density * factor(),
+    )
 
 
 def perturbation(well: Well, disturbance: float, seed: int, run: int) -> Well:

@@ -136,8 +136,13 @@ def test_dask_cluster_gives_the_same_results():
     assert executor.describe().startswith("Dask cluster at tcp://")
 
 
-@pytest.mark.parametrize(("kwargs", "message"), [({"workers": 0}, "workers = 0: allowed an integer >= 1"),
-                                                 ({"workers": 2, "scheduler": "tcp://x:1"}, "allowed one of them")])
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"workers": 0}, "workers = 0: allowed an integer >= 1"),
+        ({"workers": 2, "scheduler": "tcp://x:1"}, "allowed one of them"),
+    ],
+)
 def test_bad_arguments(kwargs, message):
     with pytest.raises(ValueError, match=message):
         Executor(**kwargs)

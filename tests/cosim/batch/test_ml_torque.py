@@ -68,7 +68,7 @@ def models(small_set):
 def test_a_torsional_sweep_has_the_torque_features(small_set) -> None:
     assert small_set.torque and small_set.features.shape == (small_set.runs, len(TORSION_FEATURE_NAMES))
     assert small_set.axial().features.shape[1] == len(FEATURE_NAMES) and not small_set.axial().torque
-    torque = small_set.noise_free_features[:, len(FEATURE_NAMES):]
+    torque = small_set.noise_free_features[:, len(FEATURE_NAMES) :]
     mean_torque = torque[:, TORQUE_FEATURES.index("mean_torque")]
     assert np.all(mean_torque > 0.0)  # the top drive turns the string against the bit and the damping
     assert not np.array_equal(small_set.features, small_set.noise_free_features)  # the torque measured too
@@ -94,15 +94,13 @@ def record(fmu_path):
 def test_each_model_reads_its_own_records_and_refuses_the_other(models, record) -> None:
     torque, axial = models
     m, t = record.measured, record.signals["t"]
-    eps, _ = torque.predict_measurements(t, m["top_force"], m["top_velocity"],
-                                         top_torque=record.signals["top_torque"])
+    eps, _ = torque.predict_measurements(t, m["top_force"], m["top_velocity"], top_torque=record.signals["top_torque"])
     assert 57e6 / 2 < eps < 57e6 * 2  # 40 runs and the quick grid: plumbing, not accuracy (the slow study)
     axial.predict_measurements(t, m["top_force"], m["top_velocity"])
     with pytest.raises(ValueError, match="top_torque: allowed a torsional record"):
         torque.predict_measurements(t, m["top_force"], m["top_velocity"])
     with pytest.raises(ValueError, match="top_torque: allowed an axial record"):
-        axial.predict_measurements(t, m["top_force"], m["top_velocity"],
-                                   top_torque=record.signals["top_torque"])
+        axial.predict_measurements(t, m["top_force"], m["top_velocity"], top_torque=record.signals["top_torque"])
     axial_features = spectral_features(m["top_force"], m["top_velocity"], t[1] - t[0])[np.newaxis]
     with pytest.raises(ValueError, match="X.shape"):
         torque.predict(axial_features)
@@ -127,8 +125,9 @@ def test_online_with_the_torque_is_the_models_estimate_of_each_window(models, re
     for k in range(t.size):
         estimate = estimator.update(m["top_force"][k], m["top_velocity"][k], top_torque[k])
     window = slice(t.size - estimator.window_samples_, t.size)
-    expected = torque.predict(spectral_features(m["top_force"][window], m["top_velocity"][window], dt,
-                                                top_torque[window])[np.newaxis])[0]
+    expected = torque.predict(
+        spectral_features(m["top_force"][window], m["top_velocity"][window], dt, top_torque[window])[np.newaxis]
+    )[0]
     np.testing.assert_allclose(estimate, expected, rtol=1e-12)
     with pytest.raises(ValueError, match="top_torque: allowed a torsional record"):
         estimator.update(m["top_force"][0], m["top_velocity"][0])
@@ -144,9 +143,14 @@ def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu
     scenario = torsion_scenario(22.0, 200, {"estimators": {"network": {"model": str(path), "interval": 0.5}}})
     result = simulate(scenario, fmu_path)
     estimator = SlidingSpectralEstimator(models[0], SMALL.step, interval=0.5).reset()
-    offline = np.array([estimator.update(*sample) for sample in
-                        zip(result.measured["top_force"], result.measured["top_velocity"],
-                            result.signals["top_torque"], strict=True)])
+    offline = np.array(
+        [
+            estimator.update(*sample)
+            for sample in zip(
+                result.measured["top_force"], result.measured["top_velocity"], result.signals["top_torque"], strict=True
+            )
+        ]
+    )
     np.testing.assert_array_equal(result.streamed["network_intrinsic_energy_estimate"], offline[:, 0])
     assert np.isfinite(offline[-1, 0])
 
@@ -155,8 +159,10 @@ def test_network_block_with_the_torque_streams_the_estimators_values(models, fmu
 # without side friction, 300 at 200 cells with the paper's (a run with friction costs many times more).
 STUDY_DRAWS, SNR = 30, 5.0
 PAPER_FRICTION = {"friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}}
-STUDIES = {"no side friction": (torsion_scenario(20.0, 500), 400),
-           "side friction": (torsion_scenario(20.0, 200, PAPER_FRICTION), 300)}
+STUDIES = {
+    "no side friction": (torsion_scenario(20.0, 500), 400),
+    "side friction": (torsion_scenario(20.0, 200, PAPER_FRICTION), 300),
+}
 
 
 def noisy_records(scenario, rock: str, draws: int) -> tuple[np.ndarray, list[tuple[np.ndarray, ...]]]:
@@ -165,8 +171,10 @@ def noisy_records(scenario, rock: str, draws: int) -> tuple[np.ndarray, list[tup
     result = simulate(scenario.with_overrides({"rock": {"name": rock}}), progress=False)
     t = result.signals["t"]
     clean = (result.sampled["top_force"], result.sampled["top_velocity"], result.signals["top_torque"])
-    return t, [tuple(Sensor(snr=SNR, rate=1.0 / (t[1] - t[0]), seed=(k, i)).measure(t, x)[1]
-                     for i, x in enumerate(clean)) for k in range(draws)]
+    return t, [
+        tuple(Sensor(snr=SNR, rate=1.0 / (t[1] - t[0]), seed=(k, i)).measure(t, x)[1] for i, x in enumerate(clean))
+        for k in range(draws)
+    ]
 
 
 #: The torque's dynamic features only (no mean torque): how much of the gain is the drive's torque response.
@@ -174,8 +182,9 @@ DYNAMIC_TORQUE_SETS = [features + ("torque_gain", "torque_phase") for features i
 
 
 def fit_on_sets(scenario, data, sets: list[tuple[str, ...]]):
-    return fit_model(scenario, data, param_grid={**grid_for("standard", data.torque),
-                                              "regressor__select__features": sets}, n_jobs=2)
+    return fit_model(
+        scenario, data, param_grid={**grid_for("standard", data.torque), "regressor__select__features": sets}, n_jobs=2
+    )
 
 
 @pytest.mark.slow
@@ -192,8 +201,10 @@ def test_torque_features_at_snr_5(study, fmu_path) -> None:
         with_torque = fit_on_sets(scenario, data, list(TORQUE_FEATURE_SETS))
         dynamic = fit_on_sets(scenario, data, DYNAMIC_TORQUE_SETS)
         axial = fit_on_sets(scenario, data.axial(), list(FEATURE_SETS))
-    report(f"\n{data.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), {data.resumed} resumed, "
-          f"sweep {data.wall_time:.0f} s")
+    report(
+        f"\n{data.runs} runs ({data.failed} failed, {data.lifting_off} lifting off), {data.resumed} resumed, "
+        f"sweep {data.wall_time:.0f} s"
+    )
     networks = (("with torque", with_torque), ("torque gain, phase only", dynamic), ("axial only", axial))
     for name, model in networks:
         report(f"{name}: features {model.features_}, CV R^2 {model.cv_target_scores_}")
@@ -203,12 +214,17 @@ def test_torque_features_at_snr_5(study, fmu_path) -> None:
         truth = rocks[rock].intrinsic_energy
         t, draws = noisy_records(scenario, rock, STUDY_DRAWS)
         for name, model in networks:
-            values = np.array([model.predict_measurements(t, force, velocity,
-                                                          top_torque=torque if model.torque else None)[0]
-                               for force, velocity, torque in draws])
+            values = np.array(
+                [
+                    model.predict_measurements(t, force, velocity, top_torque=torque if model.torque else None)[0]
+                    for force, velocity, torque in draws
+                ]
+            )
             spread[rock, name] = values.mean() / truth - 1.0, values.std()
-            report(f"{rock} ({truth / 1e6:g} MPa), {name}: {values.mean() / 1e6:.2f} +- {values.std() / 1e6:.2f} MPa "
-                  f"({100 * (values.mean() / truth - 1):+.1f} %)")
+            report(
+                f"{rock} ({truth / 1e6:g} MPa), {name}: {values.mean() / 1e6:.2f} +- {values.std() / 1e6:.2f} MPa "
+                f"({100 * (values.mean() / truth - 1):+.1f} %)"
+            )
     for rock in ("sand", "sandstone", "granite"):
         bias, std = spread[rock, "with torque"]
         assert abs(bias) < 0.05  # Algorithm 3's target (issue 12): within 5 % of the truth

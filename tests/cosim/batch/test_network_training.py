@@ -67,8 +67,10 @@ def test_training_sweep_keeps_the_bit_drilling(sets):
 def test_network_generalizes_to_held_out_runs(sets, model):
     _, held_out = sets
     r2 = r2_score(held_out.targets, model.predict(held_out.features), multioutput="raw_values")
-    report(f"\nheld-out R^2 (20 s, 200 cells, SNR 5): eps {r2[0]:.4f}, w_f {r2[1]:.4f}; "
-          f"features {model.features_}; CV {model.cv_target_scores_}")
+    report(
+        f"\nheld-out R^2 (20 s, 200 cells, SNR 5): eps {r2[0]:.4f}, w_f {r2[1]:.4f}; "
+        f"features {model.features_}; CV {model.cv_target_scores_}"
+    )
     assert r2[0] >= 0.95 and r2[1] >= 0.8
 
 
@@ -102,8 +104,9 @@ def test_refuses_a_record_of_another_well_read_as_this_one(model):
     nominal well's: its drive response and rate of penetration are none this well's runs produce (measured on
     the paper's case: pipe length +-10 %, collar length, E or area +10 % refused; mud +100 kg/m3 or pipe
     length -10 % do not drill at this top force)."""
-    longer = SCENARIO.with_overrides({"string.sections.1.length": 1925.0, "survey.md": [0.0, 1000.0, 1600.0, 2175.0],
-                                      "sensors.seed": 4321})
+    longer = SCENARIO.with_overrides(
+        {"string.sections.1.length": 1925.0, "survey.md": [0.0, 1000.0, 1600.0, 2175.0], "sensors.seed": 4321}
+    )
     m = simulate(longer, progress=False).measurements()
     with pytest.raises(ValueError, match=r"outside the training domain"):
         model.predict_measurements(m["t"], m["top_force"], m["top_velocity"])
@@ -139,9 +142,11 @@ def test_records_of_other_lengths_and_rates(model, duration, step):
     features of the training records' kind (20 s at 1 ms) to 1e-3 (measured 1e-4: the start-up transient's
     leakage through the window's sidelobes and the FMU's time step; SNR 5 moves them by 6e-3), and the
     same estimate."""
+
     def run(duration: float, step: float) -> tuple[np.ndarray, tuple[float, float]]:
-        scenario = SCENARIO.with_overrides({"rock.intrinsic_energy": 57e6, "simulation.duration": duration,
-                                            "simulation.step": step})
+        scenario = SCENARIO.with_overrides(
+            {"rock.intrinsic_energy": 57e6, "simulation.duration": duration, "simulation.step": step}
+        )
         result = simulate(scenario, progress=False)
         t, force, velocity = result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
         return spectral_features(force, velocity, step), model.predict_measurements(t, force, velocity)
@@ -185,22 +190,35 @@ def test_network_block_follows_a_formation_change(model_file, fmu_path, tmp_path
     from estimators.spectral_online import SlidingSpectralEstimator
     from scenario_helpers import small_data
 
-    data = small_data(55.0, 200, {"rock.changes": [{"time": 25.0, "name": "granite"}],
-                                  "estimators": {"network": {"model": str(model_file), "interval": 0.5}}})
+    data = small_data(
+        55.0,
+        200,
+        {
+            "rock.changes": [{"time": 25.0, "name": "granite"}],
+            "estimators": {"network": {"model": str(model_file), "interval": 0.5}},
+        },
+    )
     del data["sensors"]
     result = simulate(parse_scenario(data, "formation change"), fmu_path)
     eps = result.streamed["network_intrinsic_energy_estimate"]
     estimator = SlidingSpectralEstimator(SpectralModel.load(model_file), SCENARIO.step, interval=0.5)
     estimator.reset()
-    offline = np.array([estimator.update(f, v) for f, v in
-                        zip(result.measured["top_force"], result.measured["top_velocity"], strict=True)])
+    offline = np.array(
+        [
+            estimator.update(f, v)
+            for f, v in zip(result.measured["top_force"], result.measured["top_velocity"], strict=True)
+        ]
+    )
     np.testing.assert_array_equal(eps, offline[:, 0])
     np.testing.assert_array_equal(result.streamed["network_friction_weight_estimate"], offline[:, 1])
     figures = {k: v for k, (v, _) in result.summary().items()}
-    before, latency = (figures[f"network_intrinsic_energy_estimate_{k}"][0] for k in ("before_changes",
-                                                                                       "latency_after_changes"))
-    report(f"\nnetwork online, noise-free: sandstone {before / 1e6:.2f} MPa before the change, granite "
-          f"{figures['network_intrinsic_energy_estimate'] / 1e6:.2f} MPa at the end, latency {latency:.2f} s")
+    before, latency = (
+        figures[f"network_intrinsic_energy_estimate_{k}"][0] for k in ("before_changes", "latency_after_changes")
+    )
+    report(
+        f"\nnetwork online, noise-free: sandstone {before / 1e6:.2f} MPa before the change, granite "
+        f"{figures['network_intrinsic_energy_estimate'] / 1e6:.2f} MPa at the end, latency {latency:.2f} s"
+    )
     assert before == pytest.approx(57e6, rel=0.05)
     assert figures["network_intrinsic_energy_estimate"] == pytest.approx(175e6, rel=0.05)
     assert latency <= 20.0 + 0.5

@@ -66,7 +66,10 @@ def serial(tmp_path_factory, fmu_path) -> list[dict]:
 def test_serial_grid_rows(serial):
     assert [r["run_id"] for r in serial] == list(range(6))
     assert [(r["rock.intrinsic_energy"], r["bit.friction_weight"]) for r in serial][:3] == [
-        (11e6, 6e4), (11e6, 8e4), (57e6, 6e4)]
+        (11e6, 6e4),
+        (11e6, 8e4),
+        (57e6, 6e4),
+    ]
     assert all(r["status"] == "ok" and r["error"] == "" for r in serial)
     assert len(serial[0]["top_force"]) == 1001
     assert serial[0]["rate_of_penetration"] > serial[2]["rate_of_penetration"] > serial[4]["rate_of_penetration"]
@@ -86,8 +89,9 @@ def test_dask_local_cluster_gives_the_serial_rows(tmp_path, fmu_path, serial):
 
 
 def test_a_failing_run_is_recorded_and_the_others_finish(tmp_path, fmu_path):
-    sweep = Sweep(small_scenario(0.5, 50), [Parameter("bit.zeta", values=(0.6, 0.5, 0.7))],
-                  row_function=f"{__name__}:failing_row")
+    sweep = Sweep(
+        small_scenario(0.5, 50), [Parameter("bit.zeta", values=(0.6, 0.5, 0.7))], row_function=f"{__name__}:failing_row"
+    )
     result = pq.read_table(run_sweep(sweep, tmp_path / "out", Executor(1), fmu=fmu_path)).to_pylist()
     assert [r["status"] for r in result] == ["ok", "error", "ok"]
     assert result[1]["error"] == "ValueError: no figures at zeta 0.5"
@@ -97,14 +101,21 @@ def test_a_failing_run_is_recorded_and_the_others_finish(tmp_path, fmu_path):
 
 def test_killed_sweep_resumes_to_the_full_duplicate_free_set(tmp_path, fmu_path):
     n_runs = 12
-    body = f'method = "lhs"\nsamples = {n_runs}\nseed = 3\n[[parameters]]\nname = "rock.intrinsic_energy"\n' \
-           'low = 11e6\nhigh = 175e6\n'
+    body = (
+        f'method = "lhs"\nsamples = {n_runs}\nseed = 3\n[[parameters]]\nname = "rock.intrinsic_energy"\n'
+        "low = 11e6\nhigh = 175e6\n"
+    )
     sweep = write_sweep(tmp_path, body, duration=5.0, cells=500)
     out = tmp_path / "out"
     # TMPDIR: the killed process cannot remove its extracted FMU; let it leave it here
     env = {**os.environ, "PYTHONPATH": str(ROOT), "TMPDIR": str(tmp_path)}
-    proc = subprocess.Popen([sys.executable, "-m", "cosim", "sweep", str(sweep), "-o", str(out), "--workers", "1"],
-                            cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "cosim", "sweep", str(sweep), "-o", str(out), "--workers", "1"],
+        cwd=ROOT,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         deadline = time.monotonic() + 120
         while len(list((out / "runs").glob("run-*.parquet"))) < 3 and time.monotonic() < deadline:
@@ -143,8 +154,11 @@ def test_resume_or_overwrite_of_another_sweep(tmp_path, fmu_path):
     first = Sweep(base, [Parameter("bit.zeta", values=(0.5, 0.6))])
     run_sweep(first, tmp_path / "out", Executor(1), fmu=fmu_path)
     other = Sweep(base, [Parameter("bit.zeta", values=(0.5, 0.7))])
-    with pytest.raises(OutputError, match=r"another sweep \(the runs: run 1 was \{'bit.zeta': 0.6\}, now "
-                                          r"\{'bit.zeta': 0.7\}\); use another directory, or --overwrite"):
+    with pytest.raises(
+        OutputError,
+        match=r"another sweep \(the runs: run 1 was \{'bit.zeta': 0.6\}, now "
+        r"\{'bit.zeta': 0.7\}\); use another directory, or --overwrite",
+    ):
         run_sweep(other, tmp_path / "out", Executor(1), resume=True, fmu=fmu_path)
     result = rows(run_sweep(other, tmp_path / "out", Executor(1), resume=True, overwrite=True, fmu=fmu_path))
     assert [r["bit.zeta"] for r in result] == [0.5, 0.7]
@@ -164,12 +178,17 @@ def test_a_bad_output_path_is_one_line_before_any_run(tmp_path):
     (tmp_path / "file").write_text("")
     code, _, err = in_process("sweep", "sweep.toml", "-o", "file/out", "--workers", "1", cwd=tmp_path)
     assert code == 1 and err.strip().splitlines() == [
-        "drillcosim: error: file/out: cannot write results there: a part of the path is a file, not a directory"]
+        "drillcosim: error: file/out: cannot write results there: a part of the path is a file, not a directory"
+    ]
 
 
 def test_sweep_built_in_python_is_the_files_sweep(tmp_path, fmu_path):
-    from_file = load_sweep(write_sweep(tmp_path, 'method = "lhs"\nsamples = 5\nseed = 2\n[[parameters]]\n'
-                                                 'name = "bit.zeta"\nlow = 0.4\nhigh = 0.8\n'))
+    from_file = load_sweep(
+        write_sweep(
+            tmp_path,
+            'method = "lhs"\nsamples = 5\nseed = 2\n[[parameters]]\nname = "bit.zeta"\nlow = 0.4\nhigh = 0.8\n',
+        )
+    )
     in_python = Sweep(small_scenario(1.0, 100), [Parameter("bit.zeta", low=0.4, high=0.8)], "lhs", samples=5, seed=2)
     assert in_python.plan() == from_file.plan()
     assert sweep_record(in_python, fmu_path)["fingerprint"] == sweep_record(from_file, fmu_path)["fingerprint"]
@@ -177,12 +196,21 @@ def test_sweep_built_in_python_is_the_files_sweep(tmp_path, fmu_path):
     assert sweep_record(other_well, fmu_path)["fingerprint"] != sweep_record(in_python, fmu_path)["fingerprint"]
 
 
-@pytest.mark.parametrize(("parameter", "message"), [
-    (Parameter("rock.intrinsic_enrgy", values=(11e6,)), r"run 0 \(rock.intrinsic_enrgy = 11000000.0\): .*"
-                                                         r"unknown key 'intrinsic_enrgy'"),
-    (Parameter("simulation.cells", values=(50, 5, 60)), r"run 1 \(simulation.cells = 5\): .*cells = 5 is out of range"),
-    (Parameter("string.sections.3.length", values=(10.0,)), r"no element '3' in 'string.sections'"),
-])
+@pytest.mark.parametrize(
+    ("parameter", "message"),
+    [
+        (
+            Parameter("rock.intrinsic_enrgy", values=(11e6,)),
+            r"run 0 \(rock.intrinsic_enrgy = 11000000.0\): .*"
+            r"unknown key 'intrinsic_enrgy'",
+        ),
+        (
+            Parameter("simulation.cells", values=(50, 5, 60)),
+            r"run 1 \(simulation.cells = 5\): .*cells = 5 is out of range",
+        ),
+        (Parameter("string.sections.3.length", values=(10.0,)), r"no element '3' in 'string.sections'"),
+    ],
+)
 def test_every_planned_run_is_checked_when_the_sweep_is_made(parameter, message):
     with pytest.raises(SchemaError, match=message):
         Sweep(load_scenario(), [parameter])
@@ -195,9 +223,11 @@ def test_the_base_is_a_scenario_object():
 
 def test_random_and_lhs_plans_are_seeded_and_in_range(tmp_path):
     for method in ("random", "lhs"):
-        body = f'method = "{method}"\nsamples = 50\nseed = 7\n[[parameters]]\nname = "bit.friction_weight"\n' \
-               'low = 5e4\nhigh = 9e4\n[[parameters]]\nname = "simulation.cells"\nlow = 50\nhigh = 500\n' \
-               'integer = true\nscale = "log"\n'
+        body = (
+            f'method = "{method}"\nsamples = 50\nseed = 7\n[[parameters]]\nname = "bit.friction_weight"\n'
+            'low = 5e4\nhigh = 9e4\n[[parameters]]\nname = "simulation.cells"\nlow = 50\nhigh = 500\n'
+            'integer = true\nscale = "log"\n'
+        )
         plan = load_sweep(write_sweep(tmp_path, body)).plan()
         assert plan == load_sweep(tmp_path / "sweep.toml").plan()
         assert all(5e4 <= p["bit.friction_weight"] <= 9e4 and 50 <= p["simulation.cells"] <= 500 for p in plan)
@@ -212,11 +242,16 @@ def test_random_and_lhs_plans_are_seeded_and_in_range(tmp_path):
         ('method = "grid"\n[[parameters]]\nname = "bit.zeta"\nlow = 0.1\nhigh = 1.0\n', "missing key 'values'"),
         ('method = "lhs"\n[[parameters]]\nname = "bit.zeta"\nlow = 0.1\nhigh = 1.0\n', "missing key 'samples'"),
         ('method = "sobol"\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n', "method = 'sobol' is not allowed"),
-        ('method = "grid"\nrow_function = "cosim.batch.sweep:nothing"\n[[parameters]]\nname = "bit.zeta"\n'
-         'values = [1.0]\n',
-         "row_function = 'cosim.batch.sweep:nothing': no such function"),
-        ('method = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n[[parameters]]\nname = "bit.zeta"\n'
-         'values = [2.0]\n', "parameter 'bit.zeta' is given 2 times"),
+        (
+            'method = "grid"\nrow_function = "cosim.batch.sweep:nothing"\n[[parameters]]\nname = "bit.zeta"\n'
+            "values = [1.0]\n",
+            "row_function = 'cosim.batch.sweep:nothing': no such function",
+        ),
+        (
+            'method = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n[[parameters]]\nname = "bit.zeta"\n'
+            "values = [2.0]\n",
+            "parameter 'bit.zeta' is given 2 times",
+        ),
         ('method = "grid"\nworkers = 3\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n', "unknown key 'workers'"),
     ],
 )
@@ -256,7 +291,7 @@ def test_a_run_whose_bit_pulls_on_the_rock_is_flagged(tmp_path, fmu_path):
 def documented_sweep() -> dict:
     """The sweep file of docs/scenarios.md ("Sweep files")."""
     text = (ROOT / "docs" / "scenarios.md").read_text()
-    block = text[text.index("## Sweep files"):].split("```toml\n", 1)[1].split("```", 1)[0]
+    block = text[text.index("## Sweep files") :].split("```toml\n", 1)[1].split("```", 1)[0]
     return tomllib.loads(block)
 
 
@@ -279,8 +314,10 @@ def test_the_documented_sweep_runs_and_each_run_drills_its_rock(tmp_path, monkey
 
 
 def test_a_sweep_of_the_initial_rock_over_a_base_with_formation_changes_is_refused(tmp_path):
-    message = (r"sweep: parameter 'rock.intrinsic_energy' varies the rock the runs start in, but the base scenario "
-               r"changes it \(\[\[rock.changes\]\]: 1, the first at 20 s to sandstone\).*rock.changes")
+    message = (
+        r"sweep: parameter 'rock.intrinsic_energy' varies the rock the runs start in, but the base scenario "
+        r"changes it \(\[\[rock.changes\]\]: 1, the first at 20 s to sandstone\).*rock.changes"
+    )
     with pytest.raises(SchemaError, match=message):
         Sweep(load_scenario(), [Parameter("rock.intrinsic_energy", values=(11e6, 175e6))])
     document = documented_sweep()

@@ -14,13 +14,16 @@ import pytest
 from sweep_signals import SHORT_RUNS, parts, stop_sweep
 
 
-@pytest.mark.parametrize(("signals", "target", "moment"), [
-    ((signal.SIGINT,), "group", "pool starting"),
-    ((signal.SIGINT,), "group", "workers importing"),
-    ((signal.SIGINT, signal.SIGINT, signal.SIGINT), "group", "runs in flight"),
-    ((signal.SIGINT,), "driver", "runs in flight"),
-    ((signal.SIGTERM,), "group", "runs in flight"),
-])
+@pytest.mark.parametrize(
+    ("signals", "target", "moment"),
+    [
+        ((signal.SIGINT,), "group", "pool starting"),
+        ((signal.SIGINT,), "group", "workers importing"),
+        ((signal.SIGINT, signal.SIGINT, signal.SIGINT), "group", "runs in flight"),
+        ((signal.SIGINT,), "driver", "runs in flight"),
+        ((signal.SIGTERM,), "group", "runs in flight"),
+    ],
+)
 def test_stopped_sweep_waits_for_no_running_task_and_keeps_finished_runs(tmp_path, fmu_path, signals, target, moment):
     stopped = stop_sweep(tmp_path, signals, target, moment)
     assert stopped.group_gone, "worker processes outlived the sweep"

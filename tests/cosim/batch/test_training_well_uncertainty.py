@@ -34,12 +34,14 @@ def test_each_run_draws_the_whole_well_and_drills_as_the_scenario():
             assert (1 - d) * value <= row[path] <= (1 + d) * value, path
         run = sweep.base.with_overrides(row)
         # the driller's rule: the mean load on the bit, w0 + W_g(L) + W_bha, is the scenario's
-        assert run.data["input"]["mean"] + _hanging(run.well) == pytest.approx(mean + _hanging(SCENARIO.well),
-                                                                                rel=1e-12)
+        assert run.data["input"]["mean"] + _hanging(run.well) == pytest.approx(
+            mean + _hanging(SCENARIO.well), rel=1e-12
+        )
         assert run.well.survey.md[-1] == pytest.approx(run.well.length)
         assert math.degrees(run.well.survey.inclination_at(1700.0)) == pytest.approx(
-            row["survey.inclination_deg.3"] + (row["survey.inclination_deg.4"] - row["survey.inclination_deg.3"])
-            * 100.0 / 400.0)
+            row["survey.inclination_deg.3"]
+            + (row["survey.inclination_deg.4"] - row["survey.inclination_deg.3"]) * 100.0 / 400.0
+        )
         eps = row["rock.intrinsic_energy"]
         assert run.well.steady_velocity(run.data["input"]["mean"], eps) > 0.0
 

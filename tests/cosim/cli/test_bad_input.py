@@ -34,8 +34,10 @@ def files(tmp_path_factory):
 def test_a_well_only_file_serves_reconstruct_and_estimate(files, tmp_path):
     _, measurements, _, data = files
     well_only = write_scenario(tmp_path / "well.toml", {k: data[k] for k in ("string", "survey", "bha", "bit")})
-    assert drillcosim("reconstruct", str(well_only), str(measurements), "-o", str(tmp_path / "b.csv"),
-                      *CELLS).returncode == 0
+    assert (
+        drillcosim("reconstruct", str(well_only), str(measurements), "-o", str(tmp_path / "b.csv"), *CELLS).returncode
+        == 0
+    )
     result = drillcosim("estimate", "direct", str(well_only), str(measurements), "--json", *CELLS)
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout)["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.05)
@@ -52,16 +54,22 @@ def test_unused_sections_do_not_matter_to_reconstruct(files, tmp_path):
 def test_reconstruct_never_overwrites_its_input_nor_an_existing_file(files, tmp_path):
     scenario, measurements, _, _ = files
     before = measurements.read_bytes()
-    _fails(drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(measurements), *CELLS),
-           "is an input of this command")
+    _fails(
+        drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(measurements), *CELLS),
+        "is an input of this command",
+    )
     assert measurements.read_bytes() == before
     out = tmp_path / "b.csv"
     out.write_text("mine\n")
-    _fails(drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(out), *CELLS),
-           "exists; use --overwrite to replace it")
+    _fails(
+        drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(out), *CELLS),
+        "exists; use --overwrite to replace it",
+    )
     assert out.read_text() == "mine\n"
-    assert drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(out), "--overwrite",
-                      *CELLS).returncode == 0
+    assert (
+        drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(out), "--overwrite", *CELLS).returncode
+        == 0
+    )
 
 
 def test_direct_warns_of_a_static_description_off(files, tmp_path):
@@ -86,8 +94,10 @@ def test_swd_refuses_a_record_of_another_bit_position(files, tmp_path):
     moved = tmp_path / "moved.npz"
     with moved.open("wb") as f:
         SwdRecord(record.data, record.receiver_x, record.t0, record.dt, elsewhere).save(f)
-    _fails(drillcosim("estimate", "swd", str(scenario), str(measurements), str(moved), *CELLS),
-           "the SWD record's bit is at departure")
+    _fails(
+        drillcosim("estimate", "swd", str(scenario), str(measurements), str(moved), *CELLS),
+        "the SWD record's bit is at departure",
+    )
 
 
 @pytest.mark.parametrize(("end", "side"), [(1900.0, "before"), (2500.0, "past")])
@@ -95,23 +105,30 @@ def test_a_survey_must_end_at_the_bit(files, tmp_path, end, side):
     _, measurements, _, data = files
     survey = {**data["survey"], "md": [*data["survey"]["md"][:-1], end]}
     path = write_scenario(tmp_path / "survey.toml", {**data, "survey": survey})
-    _fails(drillcosim("reconstruct", str(path), str(measurements), "-o", str(tmp_path / "b.csv")),
-           f"m {side} the bit at 2000 m")
+    _fails(
+        drillcosim("reconstruct", str(path), str(measurements), "-o", str(tmp_path / "b.csv")),
+        f"m {side} the bit at 2000 m",
+    )
 
 
 def test_simulate_checks_the_geophones_before_the_run(files, tmp_path):
     _, _, _, data = files
     no_vp = write_scenario(tmp_path / "novp.toml", {**data, "rock": {"name": "my shale", "intrinsic_energy": 57e6}})
-    _fails(drillcosim("simulate", str(no_vp), "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "r.npz")),
-           "[rock] has no vp and vs")
+    _fails(
+        drillcosim("simulate", str(no_vp), "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "r.npz")),
+        "[rock] has no vp and vs",
+    )
     assert not (tmp_path / "m.csv").exists()
 
 
 @pytest.mark.parametrize(
     ("edit", "fragment"),
-    [(lambda lines: [*lines[:5], lines[5] + ",7", *lines[6:]], "m.csv:6: 6 fields, the header has 5"),
-     (lambda lines: [*lines[:9], "0.008,nan,0.02,1,2", *lines[10:]], "m.csv:10: top_force = nan: allowed finite")],
-    ids=["extra field", "nan"])
+    [
+        (lambda lines: [*lines[:5], lines[5] + ",7", *lines[6:]], "m.csv:6: 6 fields, the header has 5"),
+        (lambda lines: [*lines[:9], "0.008,nan,0.02,1,2", *lines[10:]], "m.csv:10: top_force = nan: allowed finite"),
+    ],
+    ids=["extra field", "nan"],
+)
 def test_measurement_rows_are_checked_with_their_line(files, tmp_path, edit, fragment):
     scenario, measurements, _, _ = files
     path = tmp_path / "m.csv"
@@ -121,8 +138,9 @@ def test_measurement_rows_are_checked_with_their_line(files, tmp_path, edit, fra
 
 def test_option_errors_blame_the_option(files, tmp_path):
     scenario, measurements, _, _ = files
-    result = drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(tmp_path / "b.csv"),
-                        "--kernel-cells", "0")
+    result = drillcosim(
+        "reconstruct", str(scenario), str(measurements), "-o", str(tmp_path / "b.csv"), "--kernel-cells", "0"
+    )
     assert result.returncode == 2 and "--kernel-cells 0: allowed an integer >= 2" in result.stderr
 
 
@@ -130,8 +148,10 @@ def test_an_unwritable_output_is_named_plainly(files, tmp_path):
     scenario, measurements, _, _ = files
     blocker = tmp_path / "file"
     blocker.write_text("")
-    _fails(drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(blocker / "b.csv")),
-           f"{blocker}: cannot write results there: it is a file, not a directory")
+    _fails(
+        drillcosim("reconstruct", str(scenario), str(measurements), "-o", str(blocker / "b.csv")),
+        f"{blocker}: cannot write results there: it is a file, not a directory",
+    )
 
 
 def test_bit_lift_off_is_reported(tmp_path):

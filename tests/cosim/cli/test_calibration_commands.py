@@ -53,8 +53,17 @@ def test_estimate_direct_with_a_calibrated_well(files):
     plain = drillcosim("estimate", "direct", str(given), str(sine), "--json")
     assert plain.returncode == 0, plain.stderr
     assert abs(json.loads(plain.stdout)["intrinsic_energy_mpa"] / 57.0 - 1.0) > 0.3
-    calibrated = drillcosim("estimate", "direct", str(given), str(sine), "--json", "--calibrate", str(prbs),
-                            "--calibration-uncertainty", str(0.1 / math.sqrt(3)))
+    calibrated = drillcosim(
+        "estimate",
+        "direct",
+        str(given),
+        str(sine),
+        "--json",
+        "--calibrate",
+        str(prbs),
+        "--calibration-uncertainty",
+        str(0.1 / math.sqrt(3)),
+    )
     assert calibrated.returncode == 0, calibrated.stderr
     out = json.loads(calibrated.stdout)
     assert out["intrinsic_energy_mpa"] == pytest.approx(57.0 * _bit_factor(wrong), rel=0.02)
@@ -85,8 +94,10 @@ def test_a_record_too_short_or_not_periodic_is_a_one_line_error(files, tmp_path)
 
 def test_the_main_job_calibrates_before_its_record_estimators(fmu_path):
     data = calibration_scenario(parse_scenario(small_data(cells=500))).data
-    data = {**{k: v for k, v in data.items() if k != "sensors"},
-            "estimators": {"calibration": {"uncertainty": 0.05}, "record": {}}}
+    data = {
+        **{k: v for k, v in data.items() if k != "sensors"},
+        "estimators": {"calibration": {"uncertainty": 0.05}, "record": {}},
+    }
     result = simulate(parse_scenario(data, "calibrated job"), fmu_path)
     calibrator = result.record["calibration"]
     figures = result.summary()
@@ -104,31 +115,39 @@ def test_the_main_job_calibrates_at_a_step_that_does_not_divide_the_drive(fmu_pa
     to 1e-3 as at 1 ms."""
     step = 1.024e-3
     data = calibration_scenario(parse_scenario(small_data(cells=500))).data
-    data = {**{k: v for k, v in data.items() if k != "sensors"},
-            "estimators": {"calibration": {"uncertainty": 0.05}},
-            "simulation": {**data["simulation"], "step": step, "duration": round(102.2 / step) * step}}
+    data = {
+        **{k: v for k, v in data.items() if k != "sensors"},
+        "estimators": {"calibration": {"uncertainty": 0.05}},
+        "simulation": {**data["simulation"], "step": step, "duration": round(102.2 / step) * step},
+    }
     result = simulate(parse_scenario(data, "calibrated job"), fmu_path)
     calibrator = result.record["calibration"]
     assert calibrator.period_ == pytest.approx((2 ** CALIBRATION_DRIVE["register"] - 1) * CALIBRATION_DRIVE["clock"])
     assert result.summary()["calibration_travel_time[1]"][0] == pytest.approx(0.35, rel=1e-3)
 
 
-@pytest.mark.parametrize(("table", "fragment"), [
-    ({"band": [20.0, 1.0]}, "band = [20.0, 1.0]"),
-    ({"uncertainty": 2.0}, "uncertainty = 2.0 is out of range"),
-    ({"period": 10.0}, "unknown key 'period'"),
-])
+@pytest.mark.parametrize(
+    ("table", "fragment"),
+    [
+        ({"band": [20.0, 1.0]}, "band = [20.0, 1.0]"),
+        ({"uncertainty": 2.0}, "uncertainty = 2.0 is out of range"),
+        ({"period": 10.0}, "unknown key 'period'"),
+    ],
+)
 def test_bad_calibration_tables_name_the_key(table, fragment):
     with pytest.raises(SchemaError) as error:
         parse_scenario(small_data(overrides={"estimators": {"calibration": table}}))
     assert fragment in str(error.value)
 
 
-@pytest.mark.parametrize(("drive", "fragment"), [
-    ({"ramp": 0.05}, "ramp = 0.05 is out of range: allowed 0 to the clock"),
-    ({"register": 30}, "register = 30 is out of range"),
-    ({"clock": 0.0}, "clock = 0.0 is out of range"),
-])
+@pytest.mark.parametrize(
+    ("drive", "fragment"),
+    [
+        ({"ramp": 0.05}, "ramp = 0.05 is out of range: allowed 0 to the clock"),
+        ({"register": 30}, "register = 30 is out of range"),
+        ({"clock": 0.0}, "clock = 0.0 is out of range"),
+    ],
+)
 def test_bad_prbs_inputs_name_the_key(drive, fragment):
     inp = {**CALIBRATION_DRIVE, "mean": -855e3, **drive}
     with pytest.raises(SchemaError) as error:

@@ -26,13 +26,24 @@ def test_run_without_arguments_writes_every_promised_file(tmp_path):
     assert table.num_rows == 60001
     assert table.schema.field("bit_velocity").metadata[b"unit"] == b"m/s"
     assert table.schema.field("intrinsic_energy_estimate").metadata[b"unit"] == b"Pa"
-    assert {"top_force_true", "top_velocity_true", "weight_on_bit", "bit_force_estimate", "bit_velocity_estimate",
-            "intrinsic_energy_estimate"} <= set(table.column_names)
+    assert {
+        "top_force_true",
+        "top_velocity_true",
+        "weight_on_bit",
+        "bit_force_estimate",
+        "bit_velocity_estimate",
+        "intrinsic_energy_estimate",
+    } <= set(table.column_names)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["bit_drilling"]["value"] is True
     assert summary["rate_of_penetration"]["unit"] == "m/s"
-    for key, unit in (("intrinsic_energy_estimate", "Pa"), ("intrinsic_energy_estimate_before_changes", "Pa"),
-                      ("bit_force_q_ac", "dB"), ("bit_velocity_q_ac", "dB"), ("record_bit_force_q_ac", "dB")):
+    for key, unit in (
+        ("intrinsic_energy_estimate", "Pa"),
+        ("intrinsic_energy_estimate_before_changes", "Pa"),
+        ("bit_force_q_ac", "dB"),
+        ("bit_velocity_q_ac", "dB"),
+        ("record_bit_force_q_ac", "dB"),
+    ):
         assert summary[key]["unit"] == unit, key
     assert len(summary["intrinsic_energy_estimate_before_changes"]["value"]) == 1
     assert load_scenario(out / "scenario.toml").data == load_scenario().data
@@ -91,34 +102,47 @@ def test_fmu_build_and_validate(tmp_path):
 
 def test_sweep_command(tmp_path):
     write_scenario(tmp_path / "base.toml", small_data(duration=0.5, cells=50))
-    (tmp_path / "sweep.toml").write_text('base = "base.toml"\nmethod = "grid"\n'
-                                         '[[parameters]]\nname = "bit.zeta"\nvalues = [0.5, 0.6]\n')
+    (tmp_path / "sweep.toml").write_text(
+        'base = "base.toml"\nmethod = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.5, 0.6]\n'
+    )
     result = drillcosim("sweep", "sweep.toml", "-o", "out", "--workers", "1", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert "2 runs, 0 failed" in result.stdout
     assert pq.read_table(tmp_path / "out" / "results.parquet").num_rows == 2
 
 
-@pytest.mark.parametrize("words", [[], ["run"], ["reconstruct"], ["estimate"], ["train-ml"], ["study"],
-                                   ["study", "rock-table"], ["study", "noise-sensitivity"]])
+@pytest.mark.parametrize(
+    "words",
+    [
+        [],
+        ["run"],
+        ["reconstruct"],
+        ["estimate"],
+        ["train-ml"],
+        ["study"],
+        ["study", "rock-table"],
+        ["study", "noise-sensitivity"],
+    ],
+)
 def test_help_imports_no_numerical_library(words):
     """``--help`` builds the parser of the named subcommand only and imports none of the numerical
     libraries (their import is most of a second: benchmarks/bench_cli.py measures the start-up)."""
     import subprocess
     import sys
 
-    code = ("import sys, contextlib, io\n"
-            "from cosim.cli import parser\n"
-            f"with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):\n"
-            f"    parser({words!r}).parse_args({[*words, '--help']!r})\n"
-            "print(sorted(m for m in ('numpy', 'scipy', 'sklearn', 'casadi', 'fmpy', 'pyarrow', 'matplotlib')"
-            " if m in sys.modules))\n")
+    code = (
+        "import sys, contextlib, io\n"
+        "from cosim.cli import parser\n"
+        f"with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):\n"
+        f"    parser({words!r}).parse_args({[*words, '--help']!r})\n"
+        "print(sorted(m for m in ('numpy', 'scipy', 'sklearn', 'casadi', 'fmpy', 'pyarrow', 'matplotlib')"
+        " if m in sys.modules))\n"
+    )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]", result.stdout
 
 
-@pytest.mark.parametrize("command", ["run", "simulate", "sweep", "reconstruct", "estimate", "train-ml", "study",
-                                     "fmu"])
+@pytest.mark.parametrize("command", ["run", "simulate", "sweep", "reconstruct", "estimate", "train-ml", "study", "fmu"])
 def test_every_command_starts_as_a_console_command(command):
     """Each command's front door in a subprocess (the commands that take long run end to end above; the rest of
     their tests run in this process)."""

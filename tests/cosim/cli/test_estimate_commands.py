@@ -25,8 +25,9 @@ def files(tmp_path_factory):
     data = small_data(duration=6.0, cells=100)
     del data["sensors"]
     scenario = write_scenario(out / "scenario.toml", data)
-    result = drillcosim("simulate", str(scenario), "-o", str(out / "m.csv"), "--swd-out", str(out / "swd.npz"),
-                        "--swd-snr", "5")
+    result = drillcosim(
+        "simulate", str(scenario), "-o", str(out / "m.csv"), "--swd-out", str(out / "swd.npz"), "--swd-snr", "5"
+    )
     assert result.returncode == 0, result.stderr
     return scenario, out / "m.csv", out / "swd.npz"
 
@@ -49,8 +50,9 @@ def test_estimate_direct_json(files):
 def test_estimate_swd_json_and_fused_start(files):
     scenario, measurements, record = files
     for start in ("xcorr", "direct"):
-        result = drillcosim("estimate", "swd", str(scenario), str(measurements), str(record), "--json",
-                            "--vp-init-from", start, *CELLS)
+        result = drillcosim(
+            "estimate", "swd", str(scenario), str(measurements), str(record), "--json", "--vp-init-from", start, *CELLS
+        )
         assert result.returncode == 0, result.stderr
         out = json.loads(result.stdout)
         assert out["vp"] == pytest.approx(2710.0, rel=0.01) and out["vs"] == pytest.approx(1500.0, rel=0.01)
@@ -78,8 +80,15 @@ def test_record_too_short_for_the_arrivals(files, tmp_path):
         arrays = dict(archive)
     arrays["data"] = arrays["data"][:, :, :500]
     np.savez(tmp_path / "short.npz", **arrays)
-    _fails("estimate", "swd", str(scenario), str(measurements), str(tmp_path / "short.npz"), *CELLS,
-           match="record duration = '0.5 s' is out of range: allowed > 0.507 s from t0, for the S arrivals")
+    _fails(
+        "estimate",
+        "swd",
+        str(scenario),
+        str(measurements),
+        str(tmp_path / "short.npz"),
+        *CELLS,
+        match="record duration = '0.5 s' is out of range: allowed > 0.507 s from t0, for the S arrivals",
+    )
 
 
 def test_nan_samples_in_the_record(files, tmp_path):
@@ -88,8 +97,14 @@ def test_nan_samples_in_the_record(files, tmp_path):
         arrays = dict(archive)
     arrays["data"][0, 5, 17] = np.nan
     np.savez(tmp_path / "nan.npz", **arrays)
-    _fails("estimate", "swd", str(scenario), str(measurements), str(tmp_path / "nan.npz"),
-           match="record.data[0, 5, 17] = nan")
+    _fails(
+        "estimate",
+        "swd",
+        str(scenario),
+        str(measurements),
+        str(tmp_path / "nan.npz"),
+        match="record.data[0, 5, 17] = nan",
+    )
 
 
 def test_nan_samples_in_the_measurements(files, tmp_path):
@@ -112,8 +127,16 @@ def test_window_shorter_than_the_reconstruction_needs(files, tmp_path):
 def test_missing_record_file_and_ml_start(files):
     scenario, measurements, _ = files
     _fails("estimate", "swd", str(scenario), str(measurements), "missing.npz", match="missing.npz")
-    _fails("estimate", "swd", str(scenario), str(measurements), str(files[2]), "--vp-init-from", "ml",
-           match="--vp-init-from ml and --ml-model MODEL go together")
+    _fails(
+        "estimate",
+        "swd",
+        str(scenario),
+        str(measurements),
+        str(files[2]),
+        "--vp-init-from",
+        "ml",
+        match="--vp-init-from ml and --ml-model MODEL go together",
+    )
 
 
 def test_a_file_that_is_no_swd_record_is_named(files, tmp_path):
@@ -126,8 +149,12 @@ def test_a_file_that_is_no_swd_record_is_named(files, tmp_path):
     with np.load(record) as archive:
         arrays = {k: v for k, v in archive.items() if k != "dt"}
     np.savez(tmp_path / "no_dt.npz", **arrays)
-    cases = ((truncated, "not a .npz archive, or a truncated one"), (measurements, "not a .npz archive"),
-             (tmp_path / "one.npy", "a single array (.npy)"), (tmp_path / "no_dt.npz", "no array dt"))
+    cases = (
+        (truncated, "not a .npz archive, or a truncated one"),
+        (measurements, "not a .npz archive"),
+        (tmp_path / "one.npy", "a single array (.npy)"),
+        (tmp_path / "no_dt.npz", "no array dt"),
+    )
     for path, message in cases:
         result = drillcosim("estimate", "swd", str(scenario), str(measurements), str(path), *CELLS)
         assert result.returncode == 1 and result.stderr.count("\n") == 1, result.stderr
@@ -141,13 +168,26 @@ def test_an_swd_record_with_dt_in_milliseconds_is_refused(files, tmp_path):
         arrays = dict(archive)
     arrays["dt"] = arrays["dt"] * 1e3
     np.savez(tmp_path / "ms.npz", **arrays)
-    _fails("estimate", "swd", str(scenario), str(measurements), str(tmp_path / "ms.npz"),
-           match="ms.npz: dt: sample interval 1 s is implausible for the well")
+    _fails(
+        "estimate",
+        "swd",
+        str(scenario),
+        str(measurements),
+        str(tmp_path / "ms.npz"),
+        match="ms.npz: dt: sample interval 1 s is implausible for the well",
+    )
 
 
 def test_geophones_need_the_rocks_velocities(tmp_path):
     data = small_data(duration=1.0, cells=50)
     data["rock"] = {"name": "my shale", "intrinsic_energy": 57e6, "vs": 1500.0}  # no catalogue rock: no vp
     scenario = write_scenario(tmp_path / "novp.toml", data)
-    _fails("simulate", str(scenario), "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "r.npz"),
-           match="[rock] has no vp")
+    _fails(
+        "simulate",
+        str(scenario),
+        "-o",
+        str(tmp_path / "m.csv"),
+        "--swd-out",
+        str(tmp_path / "r.npz"),
+        match="[rock] has no vp",
+    )

@@ -26,8 +26,15 @@ def _fails(*args: str, match: str) -> None:
 def torsion_files(tmp_path_factory):
     """8 s of the paper's case in sandstone with torsion and the paper's friction at 10 rad/s, noise-free."""
     out = tmp_path_factory.mktemp("torsion")
-    data = small_data(8.0, 250, {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0},
-                                 "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}})
+    data = small_data(
+        8.0,
+        250,
+        {
+            "torsion": {"enabled": True},
+            "top_drive": {"speed": 10.0},
+            "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25},
+        },
+    )
     del data["sensors"]
     scenario = write_scenario(out / "scenario.toml", data)
     result = drillcosim("simulate", str(scenario), "-o", str(out / "m.csv"))
@@ -85,12 +92,29 @@ def test_reconstructed_bit_signals_use_both_balances(torsion_files):
 def test_joint_needs_the_bits_rotation(torsion_files, tmp_path):
     scenario, measurements = torsion_files
     columns = read_measurements(measurements)
-    write_csv(tmp_path / "axial.csv", {k: columns[k] for k in ("t", "top_force", "top_velocity", "bit_force",
-                                                                 "bit_velocity")})
-    _fails("estimate", "direct", str(scenario), str(tmp_path / "axial.csv"), "--balances", "joint",
-           match="needs the columns top_torque,top_angular_velocity")
-    _fails("estimate", "direct", str(scenario), str(tmp_path / "axial.csv"), "--bit-signals", "recorded",
-           "--balances", "joint", match="needs the columns bit_torque,bit_angular_velocity")
+    write_csv(
+        tmp_path / "axial.csv", {k: columns[k] for k in ("t", "top_force", "top_velocity", "bit_force", "bit_velocity")}
+    )
+    _fails(
+        "estimate",
+        "direct",
+        str(scenario),
+        str(tmp_path / "axial.csv"),
+        "--balances",
+        "joint",
+        match="needs the columns top_torque,top_angular_velocity",
+    )
+    _fails(
+        "estimate",
+        "direct",
+        str(scenario),
+        str(tmp_path / "axial.csv"),
+        "--bit-signals",
+        "recorded",
+        "--balances",
+        "joint",
+        match="needs the columns bit_torque,bit_angular_velocity",
+    )
 
 
 @pytest.fixture(scope="module")
@@ -107,17 +131,56 @@ def test_estimate_friction(off_bottom_file):
     out = json.loads(result.stdout)
     assert out["kinetic_friction"] == pytest.approx(0.28, rel=5e-3)
     assert {"viscous_coefficient", "torque_offset", "contact_integral", "bit_force", "wall_time_s"} <= set(out)
-    both = drillcosim("estimate", "friction", "off_bottom", str(off_bottom_file), "--window", "20", "35",
-                      "--window", "45", "65", "--viscous", "fit", "--json")
+    both = drillcosim(
+        "estimate",
+        "friction",
+        "off_bottom",
+        str(off_bottom_file),
+        "--window",
+        "20",
+        "35",
+        "--window",
+        "45",
+        "65",
+        "--viscous",
+        "fit",
+        "--json",
+    )
     assert json.loads(both.stdout)["kinetic_friction"] == pytest.approx(0.28, rel=0.02)
 
 
 def test_estimate_friction_bad_input(off_bottom_file, torsion_files, tmp_path):
-    _fails("estimate", "friction", "off_bottom", str(off_bottom_file), "--window", "20", "99",
-           match="--window 20 99: allowed")
-    _fails("estimate", "friction", "off_bottom", str(off_bottom_file), "--window", "20", "35", "--viscous", "fit",
-           match="two or more speeds")
+    _fails(
+        "estimate",
+        "friction",
+        "off_bottom",
+        str(off_bottom_file),
+        "--window",
+        "20",
+        "99",
+        match="--window 20 99: allowed",
+    )
+    _fails(
+        "estimate",
+        "friction",
+        "off_bottom",
+        str(off_bottom_file),
+        "--window",
+        "20",
+        "35",
+        "--viscous",
+        "fit",
+        match="two or more speeds",
+    )
     columns = read_measurements(torsion_files[1])
     write_csv(tmp_path / "axial.csv", {k: columns[k] for k in ("t", "top_force", "top_velocity")})
-    _fails("estimate", "friction", "off_bottom", str(tmp_path / "axial.csv"), "--window", "1", "2",
-           match="needs the columns top_torque,top_angular_velocity")
+    _fails(
+        "estimate",
+        "friction",
+        "off_bottom",
+        str(tmp_path / "axial.csv"),
+        "--window",
+        "1",
+        "2",
+        match="needs the columns top_torque,top_angular_velocity",
+    )

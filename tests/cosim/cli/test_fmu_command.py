@@ -13,8 +13,9 @@ def test_an_fmu_of_another_fmi_version_is_one_line_and_exit_1(built, asked):
     path = default_fmu(fmi_version=built)
     code, out, err = in_process("fmu", "validate", str(path), "--fmi-version", str(asked))
     assert code == 1 and out == ""
-    assert err.strip().splitlines() == [f"{path}: an FMI {built}.0 FMU (fmiVersion in its modelDescription.xml), "
-                                        f"not FMI {asked}.0 as requested"]
+    assert err.strip().splitlines() == [
+        f"{path}: an FMI {built}.0 FMU (fmiVersion in its modelDescription.xml), not FMI {asked}.0 as requested"
+    ]
 
 
 @pytest.mark.parametrize("built", [2, 3])

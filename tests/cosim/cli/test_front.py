@@ -18,8 +18,14 @@ def test_version_is_the_installed_packages(capsys):
     assert capsys.readouterr().out.strip() == f"drillcosim {importlib.metadata.version('drillcosim')}"
 
 
-@pytest.mark.parametrize("argv", [["--traceback", "run", "missing.toml"], ["run", "--traceback", "missing.toml"],
-                                  ["run", "missing.toml", "--traceback"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--traceback", "run", "missing.toml"],
+        ["run", "--traceback", "missing.toml"],
+        ["run", "missing.toml", "--traceback"],
+    ],
+)
 def test_traceback_shows_the_error_wherever_it_is_given(argv, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SchemaError, match="missing.toml: cannot read scenario"):

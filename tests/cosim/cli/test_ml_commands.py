@@ -40,8 +40,21 @@ def test_train_ml_replaces_a_model_only_with_overwrite_and_reuses_its_own_runs(f
     model = tmp_path / "small.joblib"
     shutil.copy(files["model"], model)
     shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "small.joblib.training")
-    args = ["train-ml", str(files["scenario"]), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
-            "--cv", "2", "--force"]
+    args = [
+        "train-ml",
+        str(files["scenario"]),
+        "-n",
+        "16",
+        "-o",
+        str(model),
+        "--workers",
+        "1",
+        "--grid",
+        "quick",
+        "--cv",
+        "2",
+        "--force",
+    ]
     assert main(args) == 1
     assert f"{model}: exists; use --overwrite to replace it" in capsys.readouterr().err
     with warnings.catch_warnings():
@@ -59,11 +72,15 @@ def test_estimate_ml_json(files, capsys):
 
 
 def test_estimate_ml_checks_the_well(files, capsys):
-    assert main(["estimate", "ml", str(files["model"]), str(files["measurements"]), "--scenario",
-                 str(files["scenario"])]) == 0
+    assert (
+        main(["estimate", "ml", str(files["model"]), str(files["measurements"]), "--scenario", str(files["scenario"])])
+        == 0
+    )
     capsys.readouterr()
-    assert main(["estimate", "ml", str(files["model"]), str(files["measurements"]), "--scenario",
-                 str(files["other"])]) == 1
+    assert (
+        main(["estimate", "ml", str(files["model"]), str(files["measurements"]), "--scenario", str(files["other"])])
+        == 1
+    )
     assert "not the well this model was trained for" in capsys.readouterr().err
 
 
@@ -79,8 +96,22 @@ def test_estimate_ml_bad_files(files, capsys):
 def test_train_ml_bad_arguments(files, tmp_path, capsys):
     assert main(["train-ml", str(files["scenario"]), "-n", "10", "-o", str(tmp_path / "m"), "--grid", "huge"]) == 1
     assert "grid = 'huge'" in capsys.readouterr().err
-    assert main(["train-ml", str(files["scenario"]), "-n", "10", "-o", str(tmp_path / "m"),
-                 "--friction-range", "40e3", "95e3"]) == 1
+    assert (
+        main(
+            [
+                "train-ml",
+                str(files["scenario"]),
+                "-n",
+                "10",
+                "-o",
+                str(tmp_path / "m"),
+                "--friction-range",
+                "40e3",
+                "95e3",
+            ]
+        )
+        == 1
+    )
     assert "the bit does not drill" in capsys.readouterr().err
 
 
@@ -93,8 +124,25 @@ def test_swd_starts_from_the_networks_estimate(files, tmp_path, capsys):
     measurements, record = tmp_path / "m.csv", tmp_path / "swd.npz"
     assert main(["simulate", str(files["scenario"]), "-o", str(measurements), "--swd-out", str(record)]) == 0
     capsys.readouterr()
-    assert main(["estimate", "swd", str(files["scenario"]), str(measurements), str(record), "--vp-init-from", "ml",
-                 "--ml-model", str(files["model"]), "--json", "--kernel-cells", "200"]) == 0
+    assert (
+        main(
+            [
+                "estimate",
+                "swd",
+                str(files["scenario"]),
+                str(measurements),
+                str(record),
+                "--vp-init-from",
+                "ml",
+                "--ml-model",
+                str(files["model"]),
+                "--json",
+                "--kernel-cells",
+                "200",
+            ]
+        )
+        == 0
+    )
     result = json.loads(capsys.readouterr().out)
     from cosim.io.measurements import read_measurements
 
@@ -110,8 +158,22 @@ def test_train_ml_refuses_the_training_runs_of_another_well(files, tmp_path, cap
 
     model = tmp_path / "model40.joblib"
     shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "model40.joblib.training")
-    args = ["train-ml", str(files["scenario"]), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
-            "--cv", "2", "--set", "bha.mass=40000.0"]
+    args = [
+        "train-ml",
+        str(files["scenario"]),
+        "-n",
+        "16",
+        "-o",
+        str(model),
+        "--workers",
+        "1",
+        "--grid",
+        "quick",
+        "--cv",
+        "2",
+        "--set",
+        "bha.mass=40000.0",
+    ]
     assert main(args) == 1
     err = capsys.readouterr().err
     assert "bha.mass" in err and "30000.0 -> 40000.0" in err and "--overwrite" in err, err
@@ -128,8 +190,13 @@ def test_estimate_ml_refuses_a_record_outside_the_training_domain(files, tmp_pat
     data = read_measurements(files["measurements"])
     velocity = data["top_velocity"]
     mis_scaled = tmp_path / "mis-scaled.csv"
-    np.savetxt(mis_scaled, np.column_stack((data["t"], data["top_force"], 3.0 * velocity - 2.0 * velocity.mean())),
-               delimiter=",", header="t,top_force,top_velocity", comments="")
+    np.savetxt(
+        mis_scaled,
+        np.column_stack((data["t"], data["top_force"], 3.0 * velocity - 2.0 * velocity.mean())),
+        delimiter=",",
+        header="t,top_force,top_velocity",
+        comments="",
+    )
     capsys.readouterr()
     assert main(["estimate", "ml", str(files["model"]), str(mis_scaled)]) == 1
     err = capsys.readouterr().err
@@ -153,8 +220,20 @@ def test_train_ml_writes_a_poor_fit_only_with_force(files, tmp_path, capsys, mon
     monkeypatch.setattr(cosim.batch.network_training, "MIN_CV_R2", 1.0)
     model = tmp_path / "small.joblib"
     shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "small.joblib.training")
-    args = ["train-ml", str(files["scenario"]), "-n", "16", "-o", str(model), "--workers", "1", "--grid", "quick",
-            "--cv", "2"]
+    args = [
+        "train-ml",
+        str(files["scenario"]),
+        "-n",
+        "16",
+        "-o",
+        str(model),
+        "--workers",
+        "1",
+        "--grid",
+        "quick",
+        "--cv",
+        "2",
+    ]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         assert main(args) == 1
@@ -202,16 +281,32 @@ def test_estimate_ml_warns_of_a_formation_change_in_the_record(files, tmp_path, 
     records = {}
     for name, changes in (("one_rock", "[]"), ("change", '[{time = 8.0, name = "granite"}]')):
         records[name] = tmp_path / f"{name}.csv"
-        assert main(["simulate", str(files["scenario"]), "-o", str(records[name]), "--set", "simulation.duration=16",
-                     "--set", f"rock.changes={changes}", "--set", "sensors.seed=7"]) == 0
+        assert (
+            main(
+                [
+                    "simulate",
+                    str(files["scenario"]),
+                    "-o",
+                    str(records[name]),
+                    "--set",
+                    "simulation.duration=16",
+                    "--set",
+                    f"rock.changes={changes}",
+                    "--set",
+                    "sensors.seed=7",
+                ]
+            )
+            == 0
+        )
     capsys.readouterr()
     warned = {}
     for name, path in records.items():
         assert main(["estimate", "ml", str(files["model"]), str(path), "--json"]) == 0
         warned[name] = json.loads(capsys.readouterr().out)["warnings"]
     assert warned["one_rock"] == []
-    assert len(warned["change"]) == 1 and "Algorithm 2's segments say eps changes along the record" in \
-        warned["change"][0]
+    assert (
+        len(warned["change"]) == 1 and "Algorithm 2's segments say eps changes along the record" in warned["change"][0]
+    )
 
 
 def test_train_ml_takes_the_intrinsic_energy_range_in_mpa_and_refuses_the_old_name(tmp_path, capsys, monkeypatch):

@@ -27,17 +27,22 @@ def simulated(tmp_path_factory):
 
 @pytest.mark.parametrize(
     ("options", "expected"),
-    [((), {"smoother": "wiener", "cutoff": None}),
-     (("--cutoff", "auto"), {"smoother": None, "cutoff": "auto"}),
-     (("--cutoff", "0", "--smoother", "none", "--method", "characteristics"),
-      {"smoother": None, "cutoff": None, "method": "characteristics"})],
+    [
+        ((), {"smoother": "wiener", "cutoff": None}),
+        (("--cutoff", "auto"), {"smoother": None, "cutoff": "auto"}),
+        (
+            ("--cutoff", "0", "--smoother", "none", "--method", "characteristics"),
+            {"smoother": None, "cutoff": None, "method": "characteristics"},
+        ),
+    ],
     ids=["default wiener", "butterworth", "unfiltered characteristics"],
 )
 def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, tmp_path, options, expected):
     scenario, measurements = simulated
     out = tmp_path / "bit.csv"
-    code, stdout, stderr = in_process("reconstruct", str(scenario), str(measurements), "-o", str(out),
-                                      "--kernel-cells", "100", *options)
+    code, stdout, stderr = in_process(
+        "reconstruct", str(scenario), str(measurements), "-o", str(out), "--kernel-cells", "100", *options
+    )
     assert code == 0, stderr
     assert out.read_text().split("\n", 1)[0] == "t,bit_force,bit_velocity,valid"
     written = np.loadtxt(out, delimiter=",", skiprows=1)
@@ -46,8 +51,9 @@ def test_reconstruct_writes_the_valid_window_and_prints_the_quality(simulated, t
     trim = trim_samples(well, 1e-3)
     np.testing.assert_array_equal(written[:, 0], record["t"][trim:-trim])
     kwargs = {"method": "backstepping", **expected}
-    estimate = reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], kernel_cells=100,
-                               **kwargs)
+    estimate = reconstruct_bit(
+        well, record["t"], record["top_force"], record["top_velocity"], kernel_cells=100, **kwargs
+    )
     np.testing.assert_allclose(written[:, 1], estimate.bit_force, rtol=1e-12)
     np.testing.assert_allclose(written[:, 2], estimate.bit_velocity, rtol=1e-12)
     assert np.all(written[:, 3] == 1.0) and "valid: 100.0% of the samples (no side friction)" in stdout
@@ -60,8 +66,9 @@ def test_without_truth_columns_no_quality_is_printed(simulated, tmp_path):
     scenario, measurements = simulated
     record = read_measurements(measurements)
     write_csv(tmp_path / "top.csv", {k: record[k] for k in ("t", "top_force", "top_velocity")})
-    code, stdout, stderr = in_process("reconstruct", str(scenario), str(tmp_path / "top.csv"),
-                                      "-o", str(tmp_path / "b.csv"), "--kernel-cells", "100")
+    code, stdout, stderr = in_process(
+        "reconstruct", str(scenario), str(tmp_path / "top.csv"), "-o", str(tmp_path / "b.csv"), "--kernel-cells", "100"
+    )
     assert code == 0, stderr
     assert "Q =" not in stdout and (tmp_path / "b.csv").is_file()
 
@@ -88,8 +95,9 @@ def test_bad_input_gives_one_line_and_a_nonzero_exit(simulated, tmp_path, edit, 
     path = tmp_path / "m.csv"
     lines = measurements.read_text().splitlines()
     _edit_csv(path, edit(lines) if edit else lines)
-    code, _, err = in_process("reconstruct", str(scenario), str(path), "-o", str(tmp_path / "b.csv"),
-                              "--kernel-cells", "20", *args)
+    code, _, err = in_process(
+        "reconstruct", str(scenario), str(path), "-o", str(tmp_path / "b.csv"), "--kernel-cells", "20", *args
+    )
     assert code != 0
     assert len(err.strip().splitlines()) == 1 and fragment in err, err
 
@@ -106,20 +114,37 @@ def test_reconstruct_with_torsion_and_friction_writes_the_mask_and_the_severity(
     code, _, err = in_process("simulate", str(scenario), "-o", str(tmp_path / "m.csv"))
     assert code == 0, err
     out = tmp_path / "b.csv"
-    code, stdout, err = in_process("reconstruct", str(scenario), str(tmp_path / "m.csv"), "-o", str(out),
-                                   "--smoother", "none", "--severity-window", "5")
+    code, stdout, err = in_process(
+        "reconstruct",
+        str(scenario),
+        str(tmp_path / "m.csv"),
+        "-o",
+        str(out),
+        "--smoother",
+        "none",
+        "--severity-window",
+        "5",
+    )
     assert code == 0, err
     header = out.read_text().split("\n", 1)[0]
     assert header == "t,bit_force,bit_velocity,bit_torque,bit_angular_velocity,stick_slip_severity,valid"
     written = np.genfromtxt(out, delimiter=",", names=True)
     record = read_measurements(tmp_path / "m.csv")
-    estimate = reconstruct_bit(load_scenario(scenario).well, record["t"], record["top_force"],
-                               record["top_velocity"], method="characteristics", smoother=None,
-                               top_torque=record["top_torque"], top_angular_velocity=record["top_angular_velocity"])
+    estimate = reconstruct_bit(
+        load_scenario(scenario).well,
+        record["t"],
+        record["top_force"],
+        record["top_velocity"],
+        method="characteristics",
+        smoother=None,
+        top_torque=record["top_torque"],
+        top_angular_velocity=record["top_angular_velocity"],
+    )
     np.testing.assert_array_equal(written["valid"], estimate.valid)
     np.testing.assert_allclose(written["bit_angular_velocity"], estimate.bit_angular_velocity, rtol=1e-12)
-    np.testing.assert_allclose(written["stick_slip_severity"], stick_slip_severity(estimate.bit_angular_velocity, 500),
-                               rtol=1e-12)
+    np.testing.assert_allclose(
+        written["stick_slip_severity"], stick_slip_severity(estimate.bit_angular_velocity, 500), rtol=1e-12
+    )
     t = written["t"]
     assert written["valid"][t < 9.0].all() and not written["valid"][t > 12.0].any()
     assert f"valid: {estimate.valid_fraction:.1%} of the samples" in stdout

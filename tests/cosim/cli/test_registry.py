@@ -54,7 +54,9 @@ def test_every_command_module_registers_into_the_one_registry():
 
     parser(["estimate", "ml", "-h"])  # imports the command modules
     assert {"run", "simulate", "sweep", "fmu", "reconstruct", "estimate", "train-ml", "study"} == {
-        c.name for c in COMMANDS.children()}
+        c.name for c in COMMANDS.children()
+    }
     assert {"direct", "swd", "friction", "ml"} == {c.word for c in COMMANDS.children("estimate")}
     assert {"noise-sensitivity", "rock-table", "mismatch", "calibration-drive", "coulomb"} == {
-        c.word for c in COMMANDS.children("study")}
+        c.word for c in COMMANDS.children("study")
+    }

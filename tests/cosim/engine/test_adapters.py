@@ -21,18 +21,30 @@ def test_online_estimator_as_an_online_block():
     estimator = OnlineDirectEstimator(well, 1e-3, window=1.0)
     cutting = well.bit.radius * well.bit.zeta * eps / well.bit.omega
     velocity = Sine("v", 0.02, 0.005, 1.0, unit="m/s")
-    force = OnlineBlock("force", Stateless(lambda v, a: well.bha.mass * a + cutting * v + well.bit.friction_weight
-                                           - well.bha_weight()), [Port("v", "m/s"), Port("a", "m/s^2")],
-                        [Port("force", "N")])
-    acceleration = OnlineBlock("a", Stateless(lambda t: 0.005 * 2 * np.pi * np.cos(2 * np.pi * t)), [Port("t", "s")],
-                               [Port("a", "m/s^2")])
+    force = OnlineBlock(
+        "force",
+        Stateless(lambda v, a: well.bha.mass * a + cutting * v + well.bit.friction_weight - well.bha_weight()),
+        [Port("v", "m/s"), Port("a", "m/s^2")],
+        [Port("force", "N")],
+    )
+    acceleration = OnlineBlock(
+        "a", Stateless(lambda t: 0.005 * 2 * np.pi * np.cos(2 * np.pi * t)), [Port("t", "s")], [Port("a", "m/s^2")]
+    )
     clock = Ramp("clock")
     online = OnlineBlock("online", estimator, [Port("force", "N"), Port("v", "m/s")], [Port("eps", "Pa")])
     rec = Recorder("rec", [Port("eps", "Pa")])
-    master = Master([online, force, acceleration, clock, velocity, rec],
-                    connect(("clock.value", "a.t"), ("v.value", "force.v"), ("a.a", "force.a"),
-                            ("force.force", "online.force"), ("v.value", "online.v"), ("online.eps", "rec.eps")),
-                    step=1e-3)
+    master = Master(
+        [online, force, acceleration, clock, velocity, rec],
+        connect(
+            ("clock.value", "a.t"),
+            ("v.value", "force.v"),
+            ("a.a", "force.a"),
+            ("force.force", "online.force"),
+            ("v.value", "online.v"),
+            ("online.eps", "rec.eps"),
+        ),
+        step=1e-3,
+    )
     master.run(4.0)
     assert rec.data()["eps"][-1] == pytest.approx(eps, rel=1e-3)
     master.run(0.01)  # a new run starts from an empty window again

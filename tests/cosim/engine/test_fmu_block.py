@@ -25,11 +25,19 @@ def test_master_with_held_inputs_matches_simulate_fmu(fmu_path):
     t = ours.signals["t"]
     source = scenario.top_force_source()
     table = np.rec.fromarrays([t, source.values(t)], names=["time", "top_force"])
-    start = fmu_start_values(scenario.well, cells=scenario.cells, top_force=source.steady_level,
-                             intrinsic_energy=scenario.intrinsic_energy)
-    theirs = simulate_fmu(str(fmu_path), fmi_type="CoSimulation", start_time=0.0, stop_time=scenario.duration,
-                          output_interval=scenario.step, start_values=start, input=table,
-                          output=list(FMU_OUTPUTS.values()))
+    start = fmu_start_values(
+        scenario.well, cells=scenario.cells, top_force=source.steady_level, intrinsic_energy=scenario.intrinsic_energy
+    )
+    theirs = simulate_fmu(
+        str(fmu_path),
+        fmi_type="CoSimulation",
+        start_time=0.0,
+        stop_time=scenario.duration,
+        output_interval=scenario.step,
+        start_values=start,
+        input=table,
+        output=list(FMU_OUTPUTS.values()),
+    )
     assert len(theirs) == len(t)
     np.testing.assert_allclose(theirs["time"], t, rtol=0, atol=1e-12)
     for name, out in FMU_OUTPUTS.items():
@@ -78,8 +86,9 @@ def test_ports_carry_the_fmu_units(fmu_path):
 def test_an_fmu_error_stops_the_run_and_discards_the_instance(fmi_version):
     image = FmuImage(default_fmu(fmi_version=fmi_version))
     try:
-        scenario = small_scenario(duration=0.2, cells=50, overrides={"rock.changes": [{"time": 0.1,
-                                                                                       "intrinsic_energy": 1e6}]})
+        scenario = small_scenario(
+            duration=0.2, cells=50, overrides={"rock.changes": [{"time": 0.1, "intrinsic_energy": 1e6}]}
+        )
         master, _, _ = build_master(scenario, image)
         master.blocks["rock"].value = lambda t: -1.0  # out of the range the FMU accepts
         with pytest.raises(RuntimeError, match=r"'drillstring': status 3 in the step from t = 0.0 s: .*energy = -1"):
@@ -109,25 +118,37 @@ def test_measurements_are_noise_free_without_sensors(fmu_path):
 @pytest.mark.parametrize(("delay", "lag"), [(True, 1), (False, 0)])
 def test_delay_chooses_between_held_and_gauss_seidel_inputs(fmu_path, delay, lag):
     source = Sine("top", -855e3, 4e3, 1.0, unit="N")
-    plant = FMUBlock("plant", fmu_path, inputs=["top_force"], outputs=["top_force_applied"], delay=delay,
-                     start_values={"cells": 50}, input_derivatives=0)
+    plant = FMUBlock(
+        "plant",
+        fmu_path,
+        inputs=["top_force"],
+        outputs=["top_force_applied"],
+        delay=delay,
+        start_values={"cells": 50},
+        input_derivatives=0,
+    )
     rec = Recorder("rec", [Port("applied", "N")])
-    Master([source, plant, rec], connect(("top.value", "plant.top_force"), ("plant.top_force_applied", "rec.applied")),
-           step=1e-3).run(0.5)
+    Master(
+        [source, plant, rec],
+        connect(("top.value", "plant.top_force"), ("plant.top_force_applied", "rec.applied")),
+        step=1e-3,
+    ).run(0.5)
     d = rec.data()
     # the force applied during the step that ends at t_n is the source's value at t_(n - lag)
-    np.testing.assert_allclose(d["applied"][1:], source.values(d["t"][1 - lag:len(d["t"]) - lag]), rtol=1e-12)
+    np.testing.assert_allclose(d["applied"][1:], source.values(d["t"][1 - lag : len(d["t"]) - lag]), rtol=1e-12)
 
 
 def test_sources_derivatives_reach_the_fmu_by_default(fmu_path):
     source = Sine("top", -855e3, 4e3, 1.0, unit="N")
-    plant = FMUBlock("plant", fmu_path, inputs=["top_force"], outputs=["top_force_applied"],
-                     start_values={"cells": 50})
+    plant = FMUBlock("plant", fmu_path, inputs=["top_force"], outputs=["top_force_applied"], start_values={"cells": 50})
     assert plant.interpolates_inputs
     rec = Recorder("rec", [Port("applied", "N")])
     h = 1e-3
-    Master([source, plant, rec], connect(("top.value", "plant.top_force"), ("plant.top_force_applied", "rec.applied")),
-           step=h).run(0.5)
+    Master(
+        [source, plant, rec],
+        connect(("top.value", "plant.top_force"), ("plant.top_force_applied", "rec.applied")),
+        step=h,
+    ).run(0.5)
     d = rec.data()
     # the force applied at t_n is the source's value and slope at t_(n-1) carried to t_n
     t = d["t"][:-1]
@@ -163,12 +184,20 @@ def test_top_force_is_sampled_at_its_point_values(fmu_path, input_derivatives):
 def test_an_unconnected_fmu_input_keeps_its_start_value(fmu_path):
     """Nothing drives top_force: the FMU keeps its start value (the steady state's level), the bit drills on."""
     start = fmu_image(fmu_path).variables["top_force"].start
-    plant = FMUBlock("plant", fmu_path, inputs=["top_force"], outputs=["top_force_applied", "bit_velocity"],
-                     start_values={"cells": 50})
+    plant = FMUBlock(
+        "plant",
+        fmu_path,
+        inputs=["top_force"],
+        outputs=["top_force_applied", "bit_velocity"],
+        start_values={"cells": 50},
+    )
     rec = Recorder("rec", [Port("applied", "N"), Port("v", "m/s")])
     with pytest.warns(UnconnectedInputWarning, match=rf"plant\.top_force = {float(start):g} N"):
-        master = Master([plant, rec], connect(("plant.top_force_applied", "rec.applied"),
-                                              ("plant.bit_velocity", "rec.v")), step=1e-3)
+        master = Master(
+            [plant, rec],
+            connect(("plant.top_force_applied", "rec.applied"), ("plant.bit_velocity", "rec.v")),
+            step=1e-3,
+        )
     master.run(0.2)
     d = rec.data()
     np.testing.assert_array_equal(d["applied"], float(start))

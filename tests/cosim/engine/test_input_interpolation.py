@@ -34,10 +34,15 @@ def figures(fmu_path, fmu_dir):
         t, bit = result.signals["t"], result.signals["bit_force"]
         truth = np.interp(t, reference[:, 0], reference[:, 1])
         error = bit - truth
-        out[order] = {"relative": np.sqrt(np.mean(error**2)) / np.std(truth),
-                      "max": np.max(np.abs(error)), "jitter": np.sqrt(np.mean(np.diff(error, 2) ** 2))}
-        report(f"input derivatives {order}: bit force error {out[order]['relative']:.3e} of its std "
-              f"(max {out[order]['max']:.3g} N), jitter {out[order]['jitter']:.3g} N")
+        out[order] = {
+            "relative": np.sqrt(np.mean(error**2)) / np.std(truth),
+            "max": np.max(np.abs(error)),
+            "jitter": np.sqrt(np.mean(np.diff(error, 2) ** 2)),
+        }
+        report(
+            f"input derivatives {order}: bit force error {out[order]['relative']:.3e} of its std "
+            f"(max {out[order]['max']:.3g} N), jitter {out[order]['jitter']:.3g} N"
+        )
     return scenario, out
 
 

@@ -62,8 +62,9 @@ def test_time_is_t0_plus_n_h_without_drift():
     n, h, t0 = 10_000, 0.1, 3.0
     Master([src, g], connect(("c.value", "g.u")), step=h, start_time=t0).run(n * h)
     assert len(g.times) == n
-    assert all(t == t0 + k * h and t + dt == pytest.approx(t0 + (k + 1) * h, abs=1e-12)
-               for k, (t, dt) in enumerate(g.times))
+    assert all(
+        t == t0 + k * h and t + dt == pytest.approx(t0 + (k + 1) * h, abs=1e-12) for k, (t, dt) in enumerate(g.times)
+    )
 
 
 @pytest.mark.parametrize(
@@ -142,8 +143,11 @@ def test_an_input_with_a_value_of_its_own_is_held_there_with_a_warning():
 
 def test_record_bytes_is_what_the_recorders_keep():
     rec = Recorder("rec", [Port("force", "N"), Port("again", "N")])
-    m = Master([Sine("s", 1.0, 2.0, 3.0, unit="N"), rec], connect(("s.value", "rec.force"), ("s.value", "rec.again")),
-               step=1e-3)
+    m = Master(
+        [Sine("s", 1.0, 2.0, 3.0, unit="N"), rec],
+        connect(("s.value", "rec.force"), ("s.value", "rec.again")),
+        step=1e-3,
+    )
     m.run(10.0)  # more steps than the recorder packs at once
     assert m.record_bytes(10.0) == sum(column.nbytes for column in rec.data().values())
     assert rec.data()["t"][-1] == pytest.approx(10.0) and len(rec.data()["t"]) == 10_001

@@ -57,8 +57,9 @@ def test_no_snr_means_no_noise():
     np.testing.assert_array_equal(Sensor().measure(t, clean)[1], clean)
 
 
-@pytest.mark.parametrize(("kwargs", "message"), [({"snr": 0.0}, "snr"), ({"rate": -1.0}, "rate"),
-                                                 ({"quantization": -1.0}, "quantization")])
+@pytest.mark.parametrize(
+    ("kwargs", "message"), [({"snr": 0.0}, "snr"), ({"rate": -1.0}, "rate"), ({"quantization": -1.0}, "quantization")]
+)
 def test_invalid_sensor(kwargs, message):
     with pytest.raises(ValueError, match=message):
         Sensor(**kwargs)
@@ -69,8 +70,11 @@ def test_streaming_sensor_uses_the_given_a_rms_and_holds_between_samples():
     a_rms = 1 / math.sqrt(2)
     sensor = SensorBlock("sensor", Sensor(snr=4.0, rate=500.0, seed=3), a_rms=a_rms, unit="N")
     rec = Recorder("rec", [Port("clean", "N"), Port("measured", "N")])
-    Master([source, sensor, rec], connect(("s.value", "sensor.signal"), ("s.value", "rec.clean"),
-                                          ("sensor.measured", "rec.measured")), step=1e-3).run(100.0)
+    Master(
+        [source, sensor, rec],
+        connect(("s.value", "sensor.signal"), ("s.value", "rec.clean"), ("sensor.measured", "rec.measured")),
+        step=1e-3,
+    ).run(100.0)
     d = rec.data()
     held = d["measured"][1::2]  # samples at every second communication point, held at the next
     np.testing.assert_array_equal(held, d["measured"][0::2][: len(held)])

@@ -54,8 +54,10 @@ def test_an_fmu_signal_reads_its_variable_and_takes_its_unit():
         assert s.unit == FMU_VARIABLES[s.fmu_variable].unit, s
 
 
-@pytest.mark.parametrize(("text", "fmi"), [("N m", "N.m"), ("N*m", "N.m"), ("N m s/rad", "N.m.s/rad"),
-                                           ("m/s^2", "m/s2"), ("N.m", "N.m"), ("rad/s", "rad/s")])
+@pytest.mark.parametrize(
+    ("text", "fmi"),
+    [("N m", "N.m"), ("N*m", "N.m"), ("N m s/rad", "N.m.s/rad"), ("m/s^2", "m/s2"), ("N.m", "N.m"), ("rad/s", "rad/s")],
+)
 def test_fmi_spelling(text, fmi):
     assert fmi_unit(text) == fmi
 
@@ -78,8 +80,9 @@ def test_the_measurement_files_columns_are_registered_signals():
 
 
 def test_every_port_of_a_run_with_estimators_and_torsion_is_in_the_registrys_unit():
-    scenario = small_scenario(2.0, 60, {"torsion": {"enabled": True}, "top_drive": {"speed": 6.0},
-                                        "estimators": {"streaming": {}}})
+    scenario = small_scenario(
+        2.0, 60, {"torsion": {"enabled": True}, "top_drive": {"speed": 6.0}, "estimators": {"streaming": {}}}
+    )
     master, recorder, _ = build_master(scenario, default_fmu())
     for block in master.blocks.values():
         for port in (*block.inputs, *block.outputs):
@@ -111,14 +114,25 @@ def _literal_groups(path: Path) -> list[tuple[int, tuple[str, ...]]]:
 def test_the_signal_groups_are_spelled_only_in_the_registry():
     groups = {frozenset(g) for g in (TOP_AXIAL, TOP_TORSION, BIT_AXIAL, BIT_TORSION)}
     groups |= {a | b for a in groups for b in groups}
-    spelled = [(str(path.relative_to(ROOT)), line, names)
-               for path in sorted((ROOT / "cosim").rglob("*.py")) if path != ROOT / "cosim" / "io" / "signals.py"
-               for line, names in _literal_groups(path) if frozenset(names) in groups]
+    spelled = [
+        (str(path.relative_to(ROOT)), line, names)
+        for path in sorted((ROOT / "cosim").rglob("*.py"))
+        if path != ROOT / "cosim" / "io" / "signals.py"
+        for line, names in _literal_groups(path)
+        if frozenset(names) in groups
+    ]
     assert spelled == []
 
 
-@pytest.mark.parametrize(("name", "shown"), [("bit_force", (1e-3, "kN")), ("bit_torque", (1e-3, "kN m")),
-                                             ("intrinsic_energy", (1e-6, "MPa")), ("bit_velocity", (1.0, "m/s")),
-                                             ("bit_angular_velocity", (1.0, "rad/s"))])
+@pytest.mark.parametrize(
+    ("name", "shown"),
+    [
+        ("bit_force", (1e-3, "kN")),
+        ("bit_torque", (1e-3, "kN m")),
+        ("intrinsic_energy", (1e-6, "MPa")),
+        ("bit_velocity", (1.0, "m/s")),
+        ("bit_angular_velocity", (1.0, "rad/s")),
+    ],
+)
 def test_plots_show_forces_in_kn_torques_in_kn_m_and_eps_in_mpa(name, shown):
     assert plot_unit(name) == shown

@@ -39,8 +39,9 @@ def test_reconstruct_file_writes_the_estimate_and_scores_it_against_the_file_tru
     written = np.loadtxt(result.path, delimiter=",", skiprows=1)
     np.testing.assert_array_equal(written[:, 1], result.estimate.bit_force)
     record = read_measurements(measurements)
-    direct = reconstruct_bit(load_well(scenario), record["t"], record["top_force"], record["top_velocity"],
-                             method="backstepping", **OPTIONS)
+    direct = reconstruct_bit(
+        load_well(scenario), record["t"], record["top_force"], record["top_velocity"], method="backstepping", **OPTIONS
+    )
     q = reconstruction_quality(direct, record["t"], record["bit_force"], record["bit_velocity"])
     assert result.figures["bit_force_q"] == (q["q_force"], "dB")
     assert result.figures["bit_velocity_q_ac"] == (q["q_ac_velocity"], "dB")
@@ -50,8 +51,17 @@ def test_reconstruct_file_writes_the_estimate_and_scores_it_against_the_file_tru
 def test_the_reconstruct_command_prints_the_library_figures(measured, tmp_path):
     scenario, measurements = measured
     result = reconstruct_file(scenario, measurements, tmp_path / "lib.csv", OPTIONS)
-    code, stdout, stderr = in_process("reconstruct", str(scenario), str(measurements), "-o", str(tmp_path / "cli.csv"),
-                                      "--kernel-cells", "100", "--smoother", "none")
+    code, stdout, stderr = in_process(
+        "reconstruct",
+        str(scenario),
+        str(measurements),
+        "-o",
+        str(tmp_path / "cli.csv"),
+        "--kernel-cells",
+        "100",
+        "--smoother",
+        "none",
+    )
     assert code == 0, stderr
     q, q_ac = result.figures["bit_force_q"][0], result.figures["bit_force_q_ac"][0]
     assert f"bit_force: Q = {q:.1f} dB, Q_ac = {q_ac:.1f} dB" in stdout
@@ -61,8 +71,9 @@ def test_the_reconstruct_command_prints_the_library_figures(measured, tmp_path):
 def test_estimate_file_direct_is_what_the_command_prints(measured):
     scenario, measurements = measured
     estimate = estimate_file("direct", scenario, measurements, OPTIONS).estimate
-    code, stdout, stderr = in_process("estimate", "direct", str(scenario), str(measurements), "--kernel-cells", "100",
-                                      "--json")
+    code, stdout, stderr = in_process(
+        "estimate", "direct", str(scenario), str(measurements), "--kernel-cells", "100", "--json"
+    )
     assert code == 0, stderr
     printed = json.loads(stdout)
     assert printed["intrinsic_energy_mpa"] == estimate.intrinsic_energy / 1e6

@@ -18,8 +18,13 @@ from estimators.rock_relations import intrinsic_energy_from_vp
 from estimators.swd import BitPosition, SwdRecord
 
 #: The default scenario shortened: granite, sandstone from 2 s, 14 s at 100 cells, noise-free, no estimators.
-SHORT = {"simulation.duration": 14.0, "simulation.cells": 100, "rock.changes.1.time": 2.0, "estimators": {},
-         "sensors": {}}
+SHORT = {
+    "simulation.duration": 14.0,
+    "simulation.cells": 100,
+    "rock.changes.1.time": 2.0,
+    "estimators": {},
+    "sensors": {},
+}
 
 
 def test_the_record_carries_the_rock_at_the_bit_over_its_window():
@@ -29,17 +34,37 @@ def test_the_record_carries_the_rock_at_the_bit_over_its_window():
     assert recorded_rock(scenario, 10.0) == (sandstone.vp, sandstone.vs)
     later = scenario.with_overrides({"rock.changes.1.time": 100.0})  # after the run's end: the bit never gets there
     assert recorded_rock(later, 10.0) == (granite.vp, granite.vs)
-    with pytest.raises(ValueError, match=r"the last 13 s of the run \(1 to 14 s\), holds the formation change at "
-                                         r"2 s \(\[\[rock.changes\]\]\): allowed a span in one rock: "
-                                         r"\[estimators.swd\] window <= 12 s"):
+    with pytest.raises(
+        ValueError,
+        match=r"the last 13 s of the run \(1 to 14 s\), holds the formation change at "
+        r"2 s \(\[\[rock.changes\]\]\): allowed a span in one rock: "
+        r"\[estimators.swd\] window <= 12 s",
+    ):
         recorded_rock(scenario, 13.0)
 
 
 def test_simulate_writes_the_record_of_the_last_window_through_the_rock_there(fmu_path, tmp_path, capsys):
-    settings = ("simulation.duration=14.0", "simulation.cells=100", "rock.changes.1.time=2.0", "estimators={}",
-                "sensors={}")  # SHORT
-    assert main(["simulate", "default", "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "swd.npz"),
-                 *[arg for setting in settings for arg in ("--set", setting)]]) == 0
+    settings = (
+        "simulation.duration=14.0",
+        "simulation.cells=100",
+        "rock.changes.1.time=2.0",
+        "estimators={}",
+        "sensors={}",
+    )  # SHORT
+    assert (
+        main(
+            [
+                "simulate",
+                "default",
+                "-o",
+                str(tmp_path / "m.csv"),
+                "--swd-out",
+                str(tmp_path / "swd.npz"),
+                *[arg for setting in settings for arg in ("--set", setting)],
+            ]
+        )
+        == 0
+    )
     written = SwdRecord.load(tmp_path / "swd.npz")
     scenario = load_scenario().with_overrides(SHORT)
     result = simulate(scenario, fmu_path)
@@ -51,19 +76,38 @@ def test_simulate_writes_the_record_of_the_last_window_through_the_rock_there(fm
 
 def test_the_runs_geophones_follow_the_same_rule(fmu_path):
     granite = paper_rocks()["granite"]
-    scenario = load_scenario().with_overrides({**SHORT, "rock.changes.1.time": 100.0,
-                                               "estimators": {"swd": {"window": 5.0}}})
+    scenario = load_scenario().with_overrides(
+        {**SHORT, "rock.changes.1.time": 100.0, "estimators": {"swd": {"window": 5.0}}}
+    )
     assert simulate(scenario, fmu_path).record["swd"].vp == granite.vp
 
 
 def test_a_formation_change_inside_the_window_is_refused_before_the_run(tmp_path, capsys):
-    assert main(["simulate", "default", "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "swd.npz"),
-                 "--set", "simulation.duration=14.0", "--set", "rock.changes.1.time=8.0"]) == 1
+    assert (
+        main(
+            [
+                "simulate",
+                "default",
+                "-o",
+                str(tmp_path / "m.csv"),
+                "--swd-out",
+                str(tmp_path / "swd.npz"),
+                "--set",
+                "simulation.duration=14.0",
+                "--set",
+                "rock.changes.1.time=8.0",
+            ]
+        )
+        == 1
+    )
     assert "holds the formation change at 8 s" in capsys.readouterr().err
     assert not (tmp_path / "m.csv").exists()
     with pytest.raises(ValueError, match="holds the formation change at 8 s"):
-        simulate(load_scenario().with_overrides({**SHORT, "rock.changes.1.time": 8.0,
-                                                 "estimators": {"swd": {"window": 10.0}}}))
+        simulate(
+            load_scenario().with_overrides(
+                {**SHORT, "rock.changes.1.time": 8.0, "estimators": {"swd": {"window": 10.0}}}
+            )
+        )
 
 
 def test_the_record_states_its_span_in_the_runs_clock(fmu_path, tmp_path):
@@ -91,12 +135,43 @@ def test_estimate_swd_takes_the_bit_force_of_the_records_span(tmp_path, capsys):
     """A 24 s record, granite then sandstone at 12 s: the gather of the last 10 s (sandstone) and the gather of
     the first 11 s' run (granite: the same run until then) each get their own rock's Vp from the same file; a
     span outside the file is refused; a record without a span over a file that changes rock is warned of."""
-    settings = [arg for s in ("simulation.cells=100", "rock.changes.1.time=12.0", "estimators={}", "sensors={}")
-                for arg in ("--set", s)]
-    assert main(["simulate", "default", "-o", str(tmp_path / "m.csv"), "--swd-out", str(tmp_path / "last.npz"),
-                 "--set", "simulation.duration=24.0", *settings]) == 0
-    assert main(["simulate", "default", "-o", str(tmp_path / "first.csv"), "--swd-out", str(tmp_path / "first.npz"),
-                 "--set", "simulation.duration=11.0", *settings]) == 0
+    settings = [
+        arg
+        for s in ("simulation.cells=100", "rock.changes.1.time=12.0", "estimators={}", "sensors={}")
+        for arg in ("--set", s)
+    ]
+    assert (
+        main(
+            [
+                "simulate",
+                "default",
+                "-o",
+                str(tmp_path / "m.csv"),
+                "--swd-out",
+                str(tmp_path / "last.npz"),
+                "--set",
+                "simulation.duration=24.0",
+                *settings,
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "simulate",
+                "default",
+                "-o",
+                str(tmp_path / "first.csv"),
+                "--swd-out",
+                str(tmp_path / "first.npz"),
+                "--set",
+                "simulation.duration=11.0",
+                *settings,
+            ]
+        )
+        == 0
+    )
     capsys.readouterr()
     rocks = paper_rocks()
     measured = str(tmp_path / "m.csv")

@@ -34,20 +34,22 @@ def test_results_csv_carries_the_informative_digits_and_reads_back(tmp_path):
     assert in_process("run", str(scenario), "-o", str(out)).returncode == 0
     lines = (out / "results.csv").read_text().splitlines()
     assert [line.split(",", 1)[0] for line in lines[1:4]] == ["0", "0.001", "0.002"]
-    assert all(len(field.lstrip("-").replace(".", "").split("e")[0].lstrip("0")) <= VALUE_DIGITS
-               for field in lines[500].split(",")[1:])
+    assert all(
+        len(field.lstrip("-").replace(".", "").split("e")[0].lstrip("0")) <= VALUE_DIGITS
+        for field in lines[500].split(",")[1:]
+    )
     exact = pq.read_table(out / "results.parquet").to_pydict()
     read = read_measurements(out / "results.csv")
     for name, values in read.items():
         np.testing.assert_allclose(values, exact[name], rtol=0.5 * 10.0 ** (1 - VALUE_DIGITS), atol=0.0, err_msg=name)
-    code, printed, err = in_process("reconstruct", str(scenario), str(out / "results.csv"), "-o",
-                                    str(tmp_path / "bit.csv"))
+    code, printed, err = in_process(
+        "reconstruct", str(scenario), str(out / "results.csv"), "-o", str(tmp_path / "bit.csv")
+    )
     assert code == 0 and "bit_force: Q =" in printed, err
 
 
 def test_a_run_too_long_for_the_memory_is_refused_before_it_starts(tmp_path):
-    code, _, err = in_process("simulate", "default", "-o", str(tmp_path / "m.csv"), "--set",
-                              "simulation.duration=1e6")
+    code, _, err = in_process("simulate", "default", "-o", str(tmp_path / "m.csv"), "--set", "simulation.duration=1e6")
     assert code == 1 and "simulation.duration = 1e+06 s at simulation.step = 0.001 s needs about" in err
     assert not (tmp_path / "m.csv").exists()
 
@@ -70,8 +72,12 @@ def test_the_bit_plot_says_what_it_shows(fmu_path):
     plain = simulate(parse_scenario(small_data(duration=1.0, cells=50)), fmu_path)
     title = bit_figure(plain).axes[0].get_title()
     assert "estimat" not in title.replace("no estimator", "") and "true" in title
-    streamed = simulate(parse_scenario(small_data(duration=1.0, cells=50, overrides={
-        "estimators": {"streaming": {"kernel_cells": 50}}})), fmu_path)
+    streamed = simulate(
+        parse_scenario(
+            small_data(duration=1.0, cells=50, overrides={"estimators": {"streaming": {"kernel_cells": 50}}})
+        ),
+        fmu_path,
+    )
     figure = bit_figure(streamed)
     assert "true against the streamed estimates" in figure.axes[0].get_title()
     labels = [line.get_label() for line in figure.axes[0].get_lines()]
@@ -80,8 +86,9 @@ def test_the_bit_plot_says_what_it_shows(fmu_path):
 
 def test_a_run_shorter_than_the_streaming_warm_up_is_refused(tmp_path):
     estimators = {"streaming": {"kernel_cells": 50}}
-    scenario = write_scenario(tmp_path / "s.toml", small_data(duration=0.5, cells=50, overrides={
-        "estimators": estimators}))
+    scenario = write_scenario(
+        tmp_path / "s.toml", small_data(duration=0.5, cells=50, overrides={"estimators": estimators})
+    )
     code, _, err = in_process("run", str(scenario), "-o", str(tmp_path / "run"))
     assert code == 1 and "simulation.duration = 0.5 s is out of range with [estimators.streaming]" in err
     assert "warm-up before its first estimate" in err

@@ -19,7 +19,8 @@ def test_default_is_the_papers_case_through_a_drilling_break():
     rocks = paper_rocks()
     assert s.intrinsic_energy == rocks["granite"].intrinsic_energy
     assert [(c.time, c.name, c.intrinsic_energy, c.vp) for c in s.rock_changes] == [
-        (20.0, "sandstone", rocks["sandstone"].intrinsic_energy, rocks["sandstone"].vp)]
+        (20.0, "sandstone", rocks["sandstone"].intrinsic_energy, rocks["sandstone"].vp)
+    ]
     assert s.data["input"] == {"kind": "sine", "mean": -855e3, "amplitude": 4e3, "frequency": 1.0, "phase": 0.0}
     assert (s.duration, s.cells, s.step) == (60.0, 500, 1e-3)
     assert {k: v.snr for k, v in s.sensors.items()} == {"top_force": 5.0, "top_velocity": 5.0}
@@ -31,7 +32,8 @@ def test_paper_case_has_one_rock_and_no_estimators():
     s = paper_case()
     assert s.well == paper_well() and not s.rock_changes and not s.estimators.any
     assert {k: v for k, v in s.data.items() if k not in ("rock", "estimators")} == {
-        k: v for k, v in load_scenario().data.items() if k not in ("rock", "estimators")}
+        k: v for k, v in load_scenario().data.items() if k not in ("rock", "estimators")
+    }
 
 
 def test_a_catalogue_rock_takes_its_values_unless_given():
@@ -153,7 +155,7 @@ def test_missing_csv_file(tmp_path):
 def test_input_kind_keys_are_checked(tmp_path):
     data = small_data()
     data["input"] = {"kind": "chirp", "mean": -855e3, "amplitude": 1e3, "f0": 0.5, "frequency": 2.0}
-    check_error(tmp_path, data, '(kind "chirp") unknown key \'frequency\'')
+    check_error(tmp_path, data, "(kind \"chirp\") unknown key 'frequency'")
 
 
 def test_csv_input_plays_the_file_back(tmp_path):
@@ -189,8 +191,9 @@ def test_rock_change_shows_in_the_bit_law_at_the_switch_time(fmu_path):
 
 
 def test_rock_changes_must_be_increasing(tmp_path):
-    data = small_data(overrides={"rock.changes": [{"time": 1.0, "intrinsic_energy": 1e7},
-                                                  {"time": 0.5, "intrinsic_energy": 2e7}]})
+    data = small_data(
+        overrides={"rock.changes": [{"time": 1.0, "intrinsic_energy": 1e7}, {"time": 0.5, "intrinsic_energy": 2e7}]}
+    )
     check_error(tmp_path, data, "[[rock.changes]] time = 0.5", "strictly increasing")
 
 

@@ -55,8 +55,12 @@ ESTIMATOR_TABLES = tuple(estimator_schema.SCHEMA)
 #: Estimator tables the default lacks, so that each of their keys has a base.
 ESTIMATORS = {"network": {"model": "model.joblib"}, "swd": {"snr": 10.0}, "calibration": {"settle": 10.0}}
 #: Values of the keys whose values the schema cannot suggest (strings without choices).
-NAMES = {"name": ["granite", "sandstone", "sand", "basalt"], "path": ["record.csv", "other.csv"],
-         "column": ["top_force", "top_drive_speed"], "model": ["model.joblib"]}
+NAMES = {
+    "name": ["granite", "sandstone", "sand", "basalt"],
+    "path": ["record.csv", "other.csv"],
+    "column": ["top_force", "top_drive_speed"],
+    "model": ["model.joblib"],
+}
 
 
 def default_document() -> dict:
@@ -200,8 +204,11 @@ def test_a_catalogue_name_set_on_the_default_takes_that_rock():
 
 
 def test_an_unknown_rock_name_is_refused_by_an_override_as_in_a_file():
-    with pytest.raises(SchemaError, match=r"default scenario: \[rock\] name = 'basalt' is not a rock of the "
-                                          "catalogue: allowed 'sand', 'sandstone', 'granite'"):
+    with pytest.raises(
+        SchemaError,
+        match=r"default scenario: \[rock\] name = 'basalt' is not a rock of the "
+        "catalogue: allowed 'sand', 'sandstone', 'granite'",
+    ):
         load_scenario().with_overrides({"rock.name": "basalt"})
     with pytest.raises(SchemaError, match=r"\[\[rock.changes\]\] #1 name = 'basalt' is not a rock"):
         load_scenario().with_overrides({"rock.changes.1.name": "basalt"})

@@ -39,29 +39,42 @@ def test_a_top_drive_speed_is_a_number_or_a_signal():
     assert constant.top_drive_speed_source().value(1.0) == 6.0
     assert constant.data["top_drive"]["speed"] == {"kind": "constant", "value": 6.0}
     assert (constant.top_drive.inertia, constant.top_drive.kp, constant.top_drive.ki) == (2000.0, 1e4, 1e4)
-    steps = parse_scenario(torsion_data(top_drive={"speed": {"kind": "steps", "initial": 8.0, "times": [1.0],
-                                                             "values": [3.0]}, "kp": 5e3}))
+    steps = parse_scenario(
+        torsion_data(top_drive={"speed": {"kind": "steps", "initial": 8.0, "times": [1.0], "values": [3.0]}, "kp": 5e3})
+    )
     source = steps.top_drive_speed_source()
     assert (source.steady_level, source.value(1.5), steps.top_drive.kp) == (8.0, 3.0, 5e3)
     reloaded = parse_scenario(steps.data)
     assert reloaded.data == steps.data
 
 
-@pytest.mark.parametrize("overrides, message", [
-    ({"top_drive": None}, "[top_drive] is missing: the torsion needs the top drive's speed"),
-    ({"top_drive": {"inertia": 10.0}}, "[top_drive] missing key 'speed'"),
-    ({"top_drive": {"speed": -1.0}}, "[top_drive] speed value = -1.0 is out of range: allowed >= 0 rad/s"),
-    ({"top_drive": {"speed": {"kind": "sine", "mean": 2.0, "amplitude": 3.0, "frequency": 1.0}}},
-     "[top_drive] speed falls to -1 rad/s: allowed >= 0"),
-    ({"top_drive": {"speed": 5.0, "spin": 1.0}}, "[top_drive] unknown key 'spin': allowed keys are speed, inertia"),
-    ({"top_drive": {"speed": 5.0, "ki": 0.0}}, "[top_drive] ki = 0.0 is out of range: allowed > 0 for a start"),
-    ({"friction": {"static": 0.2, "kinetic": 0.3}},
-     "friction.kinetic = 0.3 is out of range: allowed <= friction.static"),
-    ({"bha": {"mass": 30000.0}}, "bha.inertia = None is out of range: allowed a value for torsion"),
-    ({"string.sections.2.outer_radius": 0.1}, "section 'collars'.outer_radius = 0.1 is out of range: allowed >= "
-                                              "sqrt(area / pi) = 0.126157 m"),
-    ({"string.sections.1.shear_modulus": 3e11}, "section 'drill pipe'.shear_modulus = 300000000000.0 is out of range"),
-])
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"top_drive": None}, "[top_drive] is missing: the torsion needs the top drive's speed"),
+        ({"top_drive": {"inertia": 10.0}}, "[top_drive] missing key 'speed'"),
+        ({"top_drive": {"speed": -1.0}}, "[top_drive] speed value = -1.0 is out of range: allowed >= 0 rad/s"),
+        (
+            {"top_drive": {"speed": {"kind": "sine", "mean": 2.0, "amplitude": 3.0, "frequency": 1.0}}},
+            "[top_drive] speed falls to -1 rad/s: allowed >= 0",
+        ),
+        ({"top_drive": {"speed": 5.0, "spin": 1.0}}, "[top_drive] unknown key 'spin': allowed keys are speed, inertia"),
+        ({"top_drive": {"speed": 5.0, "ki": 0.0}}, "[top_drive] ki = 0.0 is out of range: allowed > 0 for a start"),
+        (
+            {"friction": {"static": 0.2, "kinetic": 0.3}},
+            "friction.kinetic = 0.3 is out of range: allowed <= friction.static",
+        ),
+        ({"bha": {"mass": 30000.0}}, "bha.inertia = None is out of range: allowed a value for torsion"),
+        (
+            {"string.sections.2.outer_radius": 0.1},
+            "section 'collars'.outer_radius = 0.1 is out of range: allowed >= sqrt(area / pi) = 0.126157 m",
+        ),
+        (
+            {"string.sections.1.shear_modulus": 3e11},
+            "section 'drill pipe'.shear_modulus = 300000000000.0 is out of range",
+        ),
+    ],
+)
 def test_bad_section_7_keys_are_errors_naming_them(overrides, message):
     data = torsion_data()
     for path, value in overrides.items():
@@ -87,8 +100,17 @@ def test_simulate_with_torsion_records_and_measures_the_rotation(tmp_path):
     scenario = parse_scenario(torsion_data(simulation={"duration": 1.0, "cells": 100, "step": 1e-3}))
     result = simulate(scenario)
     measured = result.measurements()
-    assert list(measured) == ["t", "top_force", "top_velocity", "bit_force", "bit_velocity", "top_torque",
-                              "top_angular_velocity", "bit_torque", "bit_angular_velocity"]
+    assert list(measured) == [
+        "t",
+        "top_force",
+        "top_velocity",
+        "bit_force",
+        "bit_velocity",
+        "top_torque",
+        "top_angular_velocity",
+        "bit_torque",
+        "bit_angular_velocity",
+    ]
     assert measured["top_angular_velocity"][-1] == pytest.approx(6.0, rel=1e-5)  # the top drive holds 6 rad/s
 
     path = tmp_path / "m.csv"
@@ -115,8 +137,9 @@ def test_sensors_of_the_tops_rotation_add_their_noise(tmp_path):
     """snr_top_torque, snr_top_angular_velocity as the axial pair's: sigma^2 = var(clean) / SNR (42), each its own
     stream; the clean record in the *_true columns."""
     sensors = {"seed": 3, "snr_top_torque": 5.0, "snr_top_angular_velocity": 2.0}
-    result = simulate(parse_scenario(torsion_data(simulation={"duration": 2.0, "cells": 100, "step": 1e-3},
-                                                  sensors=sensors)))
+    result = simulate(
+        parse_scenario(torsion_data(simulation={"duration": 2.0, "cells": 100, "step": 1e-3}, sensors=sensors))
+    )
     measured, columns = result.measurements(), result.columns()
     for name, snr in (("top_torque", 5.0), ("top_angular_velocity", 2.0)):
         clean = result.signals[name]
@@ -126,14 +149,24 @@ def test_sensors_of_the_tops_rotation_add_their_noise(tmp_path):
         assert np.var(noise) == pytest.approx(np.var(clean) / snr, rel=5 * math.sqrt(2 / n))
         np.testing.assert_array_equal(columns[name], measured[name])
         np.testing.assert_array_equal(columns[f"{name}_true"], clean)
-    assert abs(np.corrcoef(measured["top_torque"] - result.signals["top_torque"],
-                           measured["top_angular_velocity"] - result.signals["top_angular_velocity"])[0, 1]) < 0.1
+    assert (
+        abs(
+            np.corrcoef(
+                measured["top_torque"] - result.signals["top_torque"],
+                measured["top_angular_velocity"] - result.signals["top_angular_velocity"],
+            )[0, 1]
+        )
+        < 0.1
+    )
 
 
-@pytest.mark.parametrize("overrides, message", [
-    ({"torsion": {"enabled": False}}, "snr_top_torque is out of range with the torsion off"),
-    ({"estimators": {"record": {}}}, "snr_top_torque is out of range with [estimators]"),
-])
+@pytest.mark.parametrize(
+    "overrides, message",
+    [
+        ({"torsion": {"enabled": False}}, "snr_top_torque is out of range with the torsion off"),
+        ({"estimators": {"record": {}}}, "snr_top_torque is out of range with [estimators]"),
+    ],
+)
 def test_sensors_of_the_tops_rotation_need_the_torsion_and_no_estimators(overrides, message):
     data = torsion_data(sensors={"snr_top_torque": 5.0}, **overrides)
     with pytest.raises(SchemaError, match=message.replace("[", r"\[")):

@@ -17,8 +17,9 @@ from cosim.studies.coulomb import FILES, RECONSTRUCTED
 
 
 def check(output, duration: float, cells: int, signals) -> None:
-    code, stdout, err = in_process("study", "coulomb", "-o", str(output), "--duration", str(duration),
-                                   "--cells", str(cells))
+    code, stdout, err = in_process(
+        "study", "coulomb", "-o", str(output), "--duration", str(duration), "--cells", str(cells)
+    )
     assert code == 0, err
     report("\n" + stdout)
     for name in FILES:

@@ -41,8 +41,9 @@ def test_noise_follows_the_sensor_convention(record):
     assert np.var(top_force) / np.var(force - top_force) == pytest.approx(4.0, rel=0.1)
     assert np.var(top_velocity) / np.var(velocity - top_velocity) == pytest.approx(9.0, rel=0.1)
     np.testing.assert_array_equal(record.measured(4.0, 9.0, (0, 1, 2, 3))["top_force"], force)  # seeded
-    assert np.corrcoef(force - top_force, record.measured(4.0, 9.0, (0, 1, 2, 4))["top_force"] - top_force)[
-        0, 1] < 0.1  # another run, other noise
+    assert (
+        np.corrcoef(force - top_force, record.measured(4.0, 9.0, (0, 1, 2, 4))["top_force"] - top_force)[0, 1] < 0.1
+    )  # another run, other noise
 
 
 def test_reduced_grid(record):
@@ -51,7 +52,8 @@ def test_reduced_grid(record):
     np.testing.assert_array_equal(table["snr_top_force"], np.repeat([1.0, 5.0, 15.0], 3))
     np.testing.assert_array_equal(table["snr_top_velocity"], np.tile([1.0, 5.0, 15.0], 3))
     assert set(table) == {"snr_top_force", "snr_top_velocity", "runs"} | {
-        f"{f}_{s}" for f in QUALITY_FIGURES for s in ("mean", "std")}
+        f"{f}_{s}" for f in QUALITY_FIGURES for s in ("mean", "std")
+    }
     for figure in QUALITY_FIGURES:
         mean = table[f"{figure}_mean"].reshape(3, 3)  # row: top-force SNR
         assert mean[2, 2] > mean[0, 0] + 3.0, figure
@@ -66,9 +68,23 @@ def test_reduced_grid(record):
 
 def test_command_writes_the_table_and_the_figures(tmp_path):
     scenario = write_scenario(tmp_path / "s.toml", small_data(duration=3.0, cells=100))
-    code, out, err = in_process("study", "noise-sensitivity", "--scenario", str(scenario), "--runs", "2",
-                                "--snr-values", "2", "10", "--workers", "1", "--kernel-cells", "100", "-o",
-                                str(tmp_path / "study"))
+    code, out, err = in_process(
+        "study",
+        "noise-sensitivity",
+        "--scenario",
+        str(scenario),
+        "--runs",
+        "2",
+        "--snr-values",
+        "2",
+        "10",
+        "--workers",
+        "1",
+        "--kernel-cells",
+        "100",
+        "-o",
+        str(tmp_path / "study"),
+    )
     assert code == 0, err
     header = (tmp_path / "study" / "noise_sensitivity.csv").read_text().splitlines()[0]
     assert header.startswith("snr_top_force,snr_top_velocity,runs,q_force_mean,q_force_std")
@@ -77,13 +93,27 @@ def test_command_writes_the_table_and_the_figures(tmp_path):
     assert "bit velocity min" in out and "q_ac_force_mean (dB)" in out
 
 
-@pytest.mark.parametrize(("args", "fragment"), [(("--runs", "0"), "runs = 0: allowed >= 1"),
-                                                (("--snr-values", "0"), "sensor snr = 0.0"),
-                                                (("--workers", "0"), "--workers = 0: allowed >= 1")])
+@pytest.mark.parametrize(
+    ("args", "fragment"),
+    [
+        (("--runs", "0"), "runs = 0: allowed >= 1"),
+        (("--snr-values", "0"), "sensor snr = 0.0"),
+        (("--workers", "0"), "--workers = 0: allowed >= 1"),
+    ],
+)
 def test_bad_arguments(tmp_path, args, fragment):
     scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=50))
-    code, _, err = in_process("study", "noise-sensitivity", "--scenario", str(scenario), "--kernel-cells", "20",
-                              "-o", str(tmp_path / "x"), *args)
+    code, _, err = in_process(
+        "study",
+        "noise-sensitivity",
+        "--scenario",
+        str(scenario),
+        "--kernel-cells",
+        "20",
+        "-o",
+        str(tmp_path / "x"),
+        *args,
+    )
     assert code == 1 and len(err.strip().splitlines()) == 1 and fragment in err, err
 
 
@@ -108,8 +138,9 @@ def test_a_dask_cluster_gives_the_same_table(record):
     distributed = pytest.importorskip("distributed")
     here = noise_sensitivity(record, WIENER, snr_values=[2.0, 10.0], runs=2, executor=Executor(1))
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as c:
-        there = noise_sensitivity(record, WIENER, snr_values=[2.0, 10.0], runs=2,
-                                  executor=Executor(scheduler=c.scheduler_address))
+        there = noise_sensitivity(
+            record, WIENER, snr_values=[2.0, 10.0], runs=2, executor=Executor(scheduler=c.scheduler_address)
+        )
     for column, values in here.items():
         np.testing.assert_array_equal(there[column], values, err_msg=column)
 
@@ -154,12 +185,19 @@ def test_torsion_reduced_grid(torsion_record):
     np.testing.assert_array_equal(table["snr_top_torque"], [1.0, 1.0, 15.0, 15.0])
     np.testing.assert_array_equal(table["snr_top_angular_velocity"], [1.0, 15.0, 1.0, 15.0])
     assert set(table) == {"snr_top_torque", "snr_top_angular_velocity", "runs"} | {
-        f"{f}_{s}" for f in TORSION_FIGURES for s in ("mean", "std")}
-    clean = torsion_record.quality(torsion_record.reconstruct(
-        frozen_options(options), {n: torsion_record.signals[n] for n in TORSION.reconstruction_top}))
+        f"{f}_{s}" for f in TORSION_FIGURES for s in ("mean", "std")
+    }
+    clean = torsion_record.quality(
+        torsion_record.reconstruct(
+            frozen_options(options), {n: torsion_record.signals[n] for n in TORSION.reconstruction_top}
+        )
+    )
     impedance = torsional_sections(torsion_record.well)[0].impedance
-    ratio = (impedance * np.std(torsion_record.signals["top_angular_velocity"])
-             / np.std(torsion_record.signals["top_torque"]))
+    ratio = (
+        impedance
+        * np.std(torsion_record.signals["top_angular_velocity"])
+        / np.std(torsion_record.signals["top_torque"])
+    )
     assert ratio < 0.1  # the premise of the flat top-angular-velocity axis
     for figure in TORSION_FIGURES:
         mean, std = table[f"{figure}_mean"].reshape(2, 2), table[f"{figure}_std"].reshape(2, 2)
@@ -176,9 +214,25 @@ def test_torsion_reduced_grid(torsion_record):
 def test_torsion_command_writes_its_table_and_figures(tmp_path):
     data = small_data(duration=3.0, cells=100) | {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0}}
     scenario = write_scenario(tmp_path / "s.toml", data)
-    code, out, err = in_process("study", "noise-sensitivity", "--pair", "torsion", "--scenario", str(scenario),
-                                "--runs", "2", "--snr-values", "2", "10", "--workers", "1", "--kernel-cells", "100",
-                                "-o", str(tmp_path / "study"))
+    code, out, err = in_process(
+        "study",
+        "noise-sensitivity",
+        "--pair",
+        "torsion",
+        "--scenario",
+        str(scenario),
+        "--runs",
+        "2",
+        "--snr-values",
+        "2",
+        "10",
+        "--workers",
+        "1",
+        "--kernel-cells",
+        "100",
+        "-o",
+        str(tmp_path / "study"),
+    )
     assert code == 0, err
     header = (tmp_path / "study" / "noise_sensitivity_torsion.csv").read_text().splitlines()[0]
     assert header.startswith("snr_top_torque,snr_top_angular_velocity,runs,q_torque_mean,q_torque_std")
@@ -187,26 +241,66 @@ def test_torsion_command_writes_its_table_and_figures(tmp_path):
     assert "bit angular velocity min" in out and "q_ac_torque_mean (dB); rows: top-angular-velocity SNR" in out
 
 
-@pytest.mark.parametrize(("extra", "args", "fragment"), [
-    ({}, (), "torsion = off ([torsion] enabled = false) is out of range for the torsion pair"),
-    ({"torsion": {"enabled": True}, "top_drive": {"speed": 10.0},
-      "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}}, (), "allowed 'characteristics'")])
+@pytest.mark.parametrize(
+    ("extra", "args", "fragment"),
+    [
+        ({}, (), "torsion = off ([torsion] enabled = false) is out of range for the torsion pair"),
+        (
+            {
+                "torsion": {"enabled": True},
+                "top_drive": {"speed": 10.0},
+                "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25},
+            },
+            (),
+            "allowed 'characteristics'",
+        ),
+    ],
+)
 def test_torsion_refuses_a_case_it_cannot_run(tmp_path, extra, args, fragment):
     scenario = write_scenario(tmp_path / "s.toml", small_data(duration=1.0, cells=50) | extra)
-    code, _, err = in_process("study", "noise-sensitivity", "--pair", "torsion", "--scenario", str(scenario),
-                              "--kernel-cells", "20", "-o", str(tmp_path / "x"), *args)
+    code, _, err = in_process(
+        "study",
+        "noise-sensitivity",
+        "--pair",
+        "torsion",
+        "--scenario",
+        str(scenario),
+        "--kernel-cells",
+        "20",
+        "-o",
+        str(tmp_path / "x"),
+        *args,
+    )
     assert code == 1 and len(err.strip().splitlines()) == 1 and fragment in err, err
     assert not (tmp_path / "x").exists()  # refused before the run
 
 
 def test_torsion_with_friction_runs_by_the_characteristics(tmp_path):
     """A friction well with --method characteristics (the marching): the study runs, on the valid samples."""
-    data = small_data(duration=3.0, cells=100) | {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0},
-                                                   "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25}}
+    data = small_data(duration=3.0, cells=100) | {
+        "torsion": {"enabled": True},
+        "top_drive": {"speed": 10.0},
+        "friction": {"static": 0.45, "kinetic": 0.28, "velocity": 0.25},
+    }
     scenario = write_scenario(tmp_path / "s.toml", data)
-    code, out, err = in_process("study", "noise-sensitivity", "--pair", "torsion", "--scenario", str(scenario),
-                                "--method", "characteristics", "--runs", "1", "--snr-values", "5", "--workers", "1",
-                                "-o", str(tmp_path / "study"))
+    code, out, err = in_process(
+        "study",
+        "noise-sensitivity",
+        "--pair",
+        "torsion",
+        "--scenario",
+        str(scenario),
+        "--method",
+        "characteristics",
+        "--runs",
+        "1",
+        "--snr-values",
+        "5",
+        "--workers",
+        "1",
+        "-o",
+        str(tmp_path / "study"),
+    )
     assert code == 0, err
     table = np.genfromtxt(tmp_path / "study" / "noise_sensitivity_torsion.csv", delimiter=",", names=True)
     assert np.all(np.isfinite([table[f"{f}_mean"] for f in TORSION_FIGURES]))
@@ -221,8 +315,9 @@ def test_full_torsion_study(tmp_path):
     result = run_noise_sensitivity(tmp_path, pair=TORSION, executor=Executor(2))
     table, record = result.table, result.record
     assert table["runs"].size == 225 and np.all(table["runs"] == 75)
-    clean = record.quality(record.reconstruct(frozen_options(None), {n: record.signals[n]
-                                                                      for n in TORSION.reconstruction_top}))
+    clean = record.quality(
+        record.reconstruct(frozen_options(None), {n: record.signals[n] for n in TORSION.reconstruction_top})
+    )
     for figure in TORSION_FIGURES:
         mean = table[f"{figure}_mean"].reshape(15, 15)  # row: top-torque SNR
         assert np.all(mean < clean[figure]), figure

@@ -92,8 +92,17 @@ def test_mismatch_full_size(tmp_path):
     assert len(_table(tmp_path / "user_runs.csv")) == 4 * 75
 
 
-@pytest.mark.parametrize("argv", [["study", "-h"], ["study", "rock-table", "-h"], ["study", "mismatch", "-h"],
-                                  ["estimate", "-h"], ["estimate", "direct", "-h"], ["estimate", "swd", "-h"]])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["study", "-h"],
+        ["study", "rock-table", "-h"],
+        ["study", "mismatch", "-h"],
+        ["estimate", "-h"],
+        ["estimate", "direct", "-h"],
+        ["estimate", "swd", "-h"],
+    ],
+)
 def test_help_texts(argv, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(argv)
@@ -126,14 +135,18 @@ def no_study_work(monkeypatch):
         monkeypatch.setattr(module, name, work)
 
 
-@pytest.mark.parametrize(("study", "earlier"), [("noise-sensitivity", "bit_force_time.png"),
-                                                ("rock-table", "table3.md"), ("mismatch", "network.joblib")])
+@pytest.mark.parametrize(
+    ("study", "earlier"),
+    [("noise-sensitivity", "bit_force_time.png"), ("rock-table", "table3.md"), ("mismatch", "network.joblib")],
+)
 def test_earlier_results_are_refused_before_any_work(tmp_path, capsys, no_study_work, study, earlier):
     (tmp_path / earlier).write_text("earlier results")
     assert main(["study", study, "-o", str(tmp_path), "--runs", "1", "--workers", "1"]) == 1
     err = capsys.readouterr().err
-    assert err == f"drillcosim: error: {tmp_path}: holds earlier results ({earlier}); use --overwrite to replace " \
-                  "them, or another directory\n"
+    assert (
+        err == f"drillcosim: error: {tmp_path}: holds earlier results ({earlier}); use --overwrite to replace "
+        "them, or another directory\n"
+    )
     assert (tmp_path / earlier).read_text() == "earlier results"
 
 
@@ -142,8 +155,9 @@ def test_a_bad_output_path_is_one_line_before_any_work(tmp_path, capsys, no_stud
     (tmp_path / "file").write_text("")
     out = tmp_path / "file" / "study"
     assert main(["study", study, "-o", str(out), "--runs", "1", "--workers", "1"]) == 1
-    assert capsys.readouterr().err == (f"drillcosim: error: {out}: cannot write results there: a part of the path "
-                                       "is a file, not a directory\n")
+    assert capsys.readouterr().err == (
+        f"drillcosim: error: {out}: cannot write results there: a part of the path is a file, not a directory\n"
+    )
 
 
 def test_the_printed_tables_say_how_many_runs_an_algorithm_refused():

@@ -13,8 +13,12 @@ from cosim.batch.executor import Executor
 from cosim.io.output_dir import OutputError
 from cosim.studies.table3_rocks import FILES, run_table3
 
-LIBRARY = [p for package in ("cosim", "estimators", "fmu_models") for p in (ROOT / package).rglob("*.py")
-           if "cli" not in p.relative_to(ROOT).parts]
+LIBRARY = [
+    p
+    for package in ("cosim", "estimators", "fmu_models")
+    for p in (ROOT / package).rglob("*.py")
+    if "cli" not in p.relative_to(ROOT).parts
+]
 
 
 def _imports(path: Path) -> set[str]:

@@ -68,7 +68,8 @@ def test_admittance_is_the_transfer_matrix_closed_by_the_bit(well):
     # s -> 0: the steady state, v_s = (w0 + load) / (K + D): one newton more on top, 1/(K + D) faster
     top = -855e3
     slope = well.steady_velocity(top + 1.0, SANDSTONE.intrinsic_energy) - well.steady_velocity(
-        top, SANDSTONE.intrinsic_energy)
+        top, SANDSTONE.intrinsic_energy
+    )
     assert admittance(_truth(well), np.array([1e-7j]))[0].real == pytest.approx(slope, rel=1e-6)
 
 
@@ -146,16 +147,26 @@ def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
     ||e||^2 = FMU_ERROR^2 sum |V_k|^2 / s_k^2, s_k^2 the lines' noise variance."""
     t, force, velocity = record
     dt = float(t[1] - t[0])
-    data = periodic_spectra(t, force, velocity, calibrator.period_, calibrator.settle_, BAND,
-                            record_noise(force, velocity, dt, calibrator.period_))
+    data = periodic_spectra(
+        t,
+        force,
+        velocity,
+        calibrator.period_,
+        calibrator.settle_,
+        BAND,
+        record_noise(force, velocity, dt, calibrator.period_),
+    )
     fitted = np.array([v.calibrated for v in calibrator.values_])
     y = admittance(fitted, 2j * math.pi * data.frequency)
     noise = data.velocity_noise + np.abs(y) ** 2 * data.force_noise
     free = np.array([v.fitted for v in calibrator.values_])
     information = fisher_information(fitted, data)[np.ix_(free, free)]
     bound = np.full(free.size, math.inf)
-    bound[free] = np.sqrt(2.0 * np.diag(np.linalg.inv(information))) * FMU_ERROR * math.sqrt(
-        np.sum(np.abs(data.velocity) ** 2 / noise))
+    bound[free] = (
+        np.sqrt(2.0 * np.diag(np.linalg.inv(information)))
+        * FMU_ERROR
+        * math.sqrt(np.sum(np.abs(data.velocity) ** 2 / noise))
+    )
     return bound
 
 
@@ -192,14 +203,17 @@ def test_the_same_drive_calibrates_alike_at_a_rate_that_does_not_divide_its_peri
     values of the 1 ms record within 3 of their combined posterior standard deviations (which, noise-free, measure
     how far each record repeats itself: a few 1e-7 of the travel times), the period to 1e-6."""
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
-    reference, fit = (WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3), period=period).fit(*record)
-                      for record in (prbs_record, resampled(prbs_record, rate)))
+    reference, fit = (
+        WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3), period=period).fit(*record)
+        for record in (prbs_record, resampled(prbs_record, rate))
+    )
     assert fit.period_ == pytest.approx(10.22, rel=1e-6)
     for ours, theirs in zip(fit.values_, reference.values_, strict=True):
         assert ours.fitted == theirs.fitted, ours.name
         if ours.fitted:
-            assert abs(math.log(ours.calibrated / theirs.calibrated)) <= 3.0 * math.hypot(ours.std, theirs.std), \
+            assert abs(math.log(ours.calibrated / theirs.calibrated)) <= 3.0 * math.hypot(ours.std, theirs.std), (
                 ours.name
+            )
 
 
 @pytest.mark.parametrize("seed", [3, 11])
@@ -229,8 +243,9 @@ def test_what_a_sine_cannot_tell_is_reported_and_not_fitted():
     base = rock_scenario(paper_case(), SANDSTONE).with_overrides({"simulation.duration": 80.0})
     result = simulate(base, progress=False)
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
-    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(result.signals["t"],
-                                                           result.sampled["top_force"], result.sampled["top_velocity"])
+    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(
+        result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
+    )
     assert c.lines_.tolist() == [pytest.approx(1.0, rel=1e-6)]
     assert all(math.isinf(v.crb_std) for v in c.values_)
     held = [v for v in c.values_ if not v.fitted]
@@ -253,14 +268,17 @@ def test_calibrated_well_has_the_fitted_values_and_moves_the_physical_ones_by_th
     assert out.survey.md[-1] == pytest.approx(out.length)
 
 
-@pytest.mark.parametrize(("change", "message"), [
-    ({"uncertainty": 0.0}, "uncertainty"),
-    ({"band": (5.0, 1.0)}, "band"),
-    ({"band": (0.2, 300.0)}, "half the Nyquist"),
-    ({"period": 1.5e-3}, r"period = 0.0015 is out of range: allowed at least 2 samples"),
-    ({"period": -10.22}, "period"),
-    ({"settle": -1.0}, "settle"),
-])
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"uncertainty": 0.0}, "uncertainty"),
+        ({"band": (5.0, 1.0)}, "band"),
+        ({"band": (0.2, 300.0)}, "half the Nyquist"),
+        ({"period": 1.5e-3}, r"period = 0.0015 is out of range: allowed at least 2 samples"),
+        ({"period": -10.22}, "period"),
+        ({"settle": -1.0}, "settle"),
+    ],
+)
 def test_bad_options_name_the_field(prbs_record, change, message):
     with pytest.raises(ValueError, match=message):
         WellCalibrator(paper_case().well, **change).fit(*prbs_record)
@@ -292,8 +310,10 @@ def test_posterior_std_is_the_spread_over_noise(prbs_record):
     standard deviation (the ratio of a 19-degree-of-freedom sample std to the true one lies in [0.55, 1.5] with
     probability 0.998 each)."""
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
-    fits = [WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*noisy(prbs_record, 10.0, 100 + k))
-            for k in range(20)]
+    fits = [
+        WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*noisy(prbs_record, 10.0, 100 + k))
+        for k in range(20)
+    ]
     for index, value in enumerate(fits[0].values_):
         if not all(c.values_[index].fitted for c in fits):
             continue
@@ -315,8 +335,9 @@ def test_which_drive_makes_the_calibration_well_posed(tmp_path):
 
     with (tmp_path / FILES[0]).open() as f:
         rows = {r["drive"]: r for r in csv.DictReader(f)}
-    sine, step, prbs = (rows[k] for k in ("sine 1 Hz (Table 3's drive)", "step (a start-up transient)",
-                                          "PRBS, 20 ms clock"))
+    sine, step, prbs = (
+        rows[k] for k in ("sine 1 Hz (Table 3's drive)", "step (a start-up transient)", "PRBS, 20 ms clock")
+    )
     assert math.isinf(float(sine["condition"]))
     assert all(float(v) > 10.0 for k, v in sine.items() if k.endswith("_crb_pct"))
     assert float(prbs["travel_time[1]_crb_pct"]) < 0.01 and float(prbs["impedance[1]_crb_pct"]) < 1.0

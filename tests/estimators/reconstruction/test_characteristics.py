@@ -37,8 +37,10 @@ TAU_PROFILE_ACCURACY = 3.4e-3
 def run(fmu_dir, cells: int, duration: float = 5.0, every: int = 50) -> tuple[np.ndarray, dict[int, np.ndarray]]:
     """The top signals per sample (n, 4) and, every ``every`` samples from 1 s to 4 s, (v, w, Omega, tau) x
     DEPTHS (linear between the FMU's nodes)."""
-    slave = open_slave(fmu_dir, torsion_start_values(WELL, speed=10.0) | {"cells": cells, "top_force": -855e3,
-                                                                          "rock_intrinsic_energy": 57e6})
+    slave = open_slave(
+        fmu_dir,
+        torsion_start_values(WELL, speed=10.0) | {"cells": cells, "top_force": -855e3, "rock_intrinsic_energy": 57e6},
+    )
     n = round(duration / DT)
     rows, snapshots = np.empty((n + 1, len(TOP))), {}
     rows[0] = slave.get(*TOP)
@@ -49,8 +51,10 @@ def run(fmu_dir, cells: int, duration: float = 5.0, every: int = 50) -> tuple[np
         if (i + 1) % every == 0 and 1.0 <= (i + 1) * DT <= 4.0:
             x, v, w = state_profiles(slave, WELL)
             xt, omega, tau = torsion_profiles(slave, WELL)
-            snapshots[i + 1] = np.array([[np.interp(d, x, y) for d in DEPTHS] for y in (v, w)]
-                                        + [[np.interp(d, xt, y) for d in DEPTHS] for y in (omega, tau)])
+            snapshots[i + 1] = np.array(
+                [[np.interp(d, x, y) for d in DEPTHS] for y in (v, w)]
+                + [[np.interp(d, xt, y) for d in DEPTHS] for y in (omega, tau)]
+            )
     slave.fmu.freeInstance()
     return rows, snapshots
 
@@ -63,8 +67,9 @@ def test_the_state_along_the_string_against_the_fmus_profiles(fmu_dir) -> None:
     marched = march_string(WELL, DT, TopRecord(*(2.0 * top_b - top_a).T), depths=DEPTHS)
     profiles = marched.profiles
     assert np.array_equal(profiles.depth, DEPTHS)
-    estimate = np.array([[getattr(profiles, name)[:, k] for name in ("velocity", "force", "angular_velocity",
-                                                                     "torque")] for k in keys])
+    estimate = np.array(
+        [[getattr(profiles, name)[:, k] for name in ("velocity", "force", "angular_velocity", "torque")] for k in keys]
+    )
     assert np.all(np.isfinite(estimate)) and marched.sliding[keys].all()
     for q, name in enumerate(("v", "w")):
         truth = reference[:, q, :]
@@ -72,11 +77,15 @@ def test_the_state_along_the_string_against_the_fmus_profiles(fmu_dir) -> None:
         report(f"{name}: Q_ac against the Richardson profiles at {DEPTHS} m: {np.round(q_ac, 1)} dB")
         assert np.all(q_ac >= 25.0)
     distance = [np.sqrt(np.mean((estimate[:, 2, :] - fmu[:, 2, :]) ** 2, 0)) for fmu in (coarse, fine)]
-    report(f"Omega: rms distance to the FMU at 2000 cells {np.round(distance[1], 4)} rad/s, falling by "
-          f"{np.round(distance[0] / distance[1], 2)} from 1000")
+    report(
+        f"Omega: rms distance to the FMU at 2000 cells {np.round(distance[1], 4)} rad/s, falling by "
+        f"{np.round(distance[0] / distance[1], 2)} from 1000"
+    )
     assert np.all(distance[0] / distance[1] >= 1.5)
     wall_torque = float(np.mean(top_b[:, 3]) - np.mean(reference[:, 3, -1]))  # above the deepest depth
     gap = np.sqrt(np.mean((estimate[:, 3, :] - coarse[:, 3, :]) ** 2, 0))
-    report(f"tau: rms distance to the FMU at 1000 cells {np.round(gap, 1)} N m, of the wall torque above "
-          f"{DEPTHS[-1]:g} m, {wall_torque:.0f} N m")
+    report(
+        f"tau: rms distance to the FMU at 1000 cells {np.round(gap, 1)} N m, of the wall torque above "
+        f"{DEPTHS[-1]:g} m, {wall_torque:.0f} N m"
+    )
     assert np.all(gap <= TAU_PROFILE_ACCURACY * wall_torque)

@@ -36,7 +36,7 @@ def test_kernel_pdes_hold_to_second_order() -> None:
     p, q = _pq(k)
     dy = k.step
     i, j = np.meshgrid(np.arange(1, k.cells), np.arange(1, k.cells), indexing="ij")
-    inside = (j + 1 <= i - 1)  # all four neighbours in the triangle
+    inside = j + 1 <= i - 1  # all four neighbours in the triangle
     i, j = i[inside], j[inside]
 
     def along_diagonal(a):  # a_x + a_y

@@ -31,19 +31,29 @@ def fmu_case(request: pytest.FixtureRequest, fmu_path) -> dict:
     signal = np.zeros(t.size, dtype=[("time", float), ("top_force", float), ("rock_intrinsic_energy", float)])
     signal["time"], signal["top_force"], signal["rock_intrinsic_energy"] = t, drilling_input(well, t), SANDSTONE
     result = fmpy.simulate_fmu(
-        str(fmu_path), stop_time=DURATION, output_interval=DT, input=signal, start_values=well_start_values(well),
+        str(fmu_path),
+        stop_time=DURATION,
+        output_interval=DT,
+        input=signal,
+        start_values=well_start_values(well),
         output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"],
     )
-    return {"name": request.param, "well": well, "t": result["time"], "top_force": result["top_force_applied"],
-            **{name: result[name] for name in ("top_velocity", "bit_force", "bit_velocity")}}
+    return {
+        "name": request.param,
+        "well": well,
+        "t": result["time"],
+        "top_force": result["top_force_applied"],
+        **{name: result[name] for name in ("top_velocity", "bit_force", "bit_velocity")},
+    }
 
 
 @pytest.mark.parametrize("method", ["backstepping", "characteristics"])
 def test_fmu_noise_free_quality(fmu_case: dict, method: str) -> None:
     """Unfiltered, Q_ac >= 25 dB on bit force and bit velocity."""
     case = fmu_case
-    estimate = reconstruct_bit(case["well"], case["t"], case["top_force"], case["top_velocity"], method=method,
-                               smoother=None)
+    estimate = reconstruct_bit(
+        case["well"], case["t"], case["top_force"], case["top_velocity"], method=method, smoother=None
+    )
     result = scores(case, estimate)
     report("\n" + describe(f"FMU, {case['name']}, {method}", result))
     assert all(qa >= 25.0 for _, qa in result.values())
@@ -78,6 +88,8 @@ def test_fmu_noisy_quality(fmu_case: dict, settings: dict) -> None:
         values.append([qa for _, qa in scores(case, reconstructor.reconstruct(case["t"], force, velocity)).values()])
     values = np.array(values)
     mean, std = values.mean(axis=0), values.std(axis=0)
-    report(f"\nFMU, {case['name']}, {settings}, SNR {SNR:g}, {SEEDS} seeds: Q_ac "
-          f"bit force {mean[0]:.1f} ± {std[0]:.1f} dB, bit velocity {mean[1]:.1f} ± {std[1]:.1f} dB")
+    report(
+        f"\nFMU, {case['name']}, {settings}, SNR {SNR:g}, {SEEDS} seeds: Q_ac "
+        f"bit force {mean[0]:.1f} ± {std[0]:.1f} dB, bit velocity {mean[1]:.1f} ± {std[1]:.1f} dB"
+    )
     assert np.all(mean >= 10.0)

@@ -114,8 +114,9 @@ def describe(label: str, result: dict[str, tuple[float, float]]) -> str:
 @pytest.mark.parametrize("method", ["backstepping", "characteristics"])
 def test_noise_free_quality(case: dict, method: str) -> None:
     """Unfiltered, both methods, Q_ac >= 100 dB (the simulator is exact up to its trapezoid damping)."""
-    estimate = reconstruct_bit(case["well"], case["t"], case["top_force"], case["top_velocity"], method=method,
-                               smoother=None)
+    estimate = reconstruct_bit(
+        case["well"], case["t"], case["top_force"], case["top_velocity"], method=method, smoother=None
+    )
     result = scores(case, estimate)
     report("\n" + describe(f"numpy simulator, {case['name']}, {method}", result))
     assert all(qa >= 100.0 for _, qa in result.values())
@@ -126,8 +127,10 @@ def test_kernel_grid_refinement_improves_quality(case: dict) -> None:
     grids = (4, 8, 16, 32, 64, 128)
     values = []
     for cells in grids:
-        estimate = BitReconstructor(case["well"], kernel_cells=cells, smoother=None).fit(case["t"]).reconstruct(
-            case["t"], case["top_force"], case["top_velocity"]
+        estimate = (
+            BitReconstructor(case["well"], kernel_cells=cells, smoother=None)
+            .fit(case["t"])
+            .reconstruct(case["t"], case["top_force"], case["top_velocity"])
         )
         values.append([qa for _, qa in scores(case, estimate).values()])
     values = np.array(values)

@@ -26,8 +26,11 @@ def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np
     the least sliding speed over the string's nodes at every step (m/s)."""
     scenario = load_scenario("stick_slip")
     well = scenario.well
-    values = torsion_start_values(well, speed=speed(0.0)) | {"cells": cells, "top_force": -855e3,
-                                                              "rock_intrinsic_energy": scenario.intrinsic_energy}
+    values = torsion_start_values(well, speed=speed(0.0)) | {
+        "cells": cells,
+        "top_force": -855e3,
+        "rock_intrinsic_energy": scenario.intrinsic_energy,
+    }
     slave = open_slave(fmu_dir, values)
     x, owner = grid_nodes(slave, well)
     xt, _ = grid_nodes(slave, well, "torsional_cells")
@@ -43,9 +46,10 @@ def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np
         slave.fmu.freeFMUState(state)
         # the model arrays end with Pt, Mt (at the torsional nodes), P, M (at the axial nodes), then the
         # 8-byte checksum; Omega is interpolated at the axial nodes (linear, as the FMU's friction does)
-        axial = np.frombuffer(data[len(data) - 8 - 16 * x.size:len(data) - 8], dtype=np.float64).reshape(2, x.size)
-        rotary = np.frombuffer(data[len(data) - 8 - 16 * x.size - 16 * xt.size:len(data) - 8 - 16 * x.size],
-                               dtype=np.float64).reshape(2, xt.size)
+        axial = np.frombuffer(data[len(data) - 8 - 16 * x.size : len(data) - 8], dtype=np.float64).reshape(2, x.size)
+        rotary = np.frombuffer(
+            data[len(data) - 8 - 16 * x.size - 16 * xt.size : len(data) - 8 - 16 * x.size], dtype=np.float64
+        ).reshape(2, xt.size)
         omega, v = np.interp(x, xt, 0.5 * (rotary[0] + rotary[1])), 0.5 * (axial[0] + axial[1])
         slowest[i] = np.min(np.hypot(v, radius * omega))
 
@@ -62,16 +66,25 @@ def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np
 def check_mask(fmu_dir, cells: int, duration: float, speed, sliding_phases) -> None:
     well = load_scenario("stick_slip").well
     record = run_with_speeds(fmu_dir, cells, duration, speed)
-    estimate = reconstruct_bit(well, record["t"], record["top_force_applied"], record["top_velocity"],
-                               method="characteristics", smoother=None, top_torque=record["top_torque"],
-                               top_angular_velocity=record["top_angular_velocity"])
+    estimate = reconstruct_bit(
+        well,
+        record["t"],
+        record["top_force_applied"],
+        record["top_velocity"],
+        method="characteristics",
+        smoother=None,
+        top_torque=record["top_torque"],
+        top_angular_velocity=record["top_angular_velocity"],
+    )
     window = np.isin(record["t"], estimate.t)
     slowest = record["slowest"][window]
     stuck = slowest <= well.friction.velocity
     valid = estimate.valid_mask
-    report(f"\n{cells} cells, {duration:g} s: some point at or below v_c on {stuck.mean():.1%} of the window, valid "
-          f"{valid.mean():.1%}, valid while stuck {np.sum(valid & stuck)} samples; least |u| on valid samples "
-          f"{slowest[valid].min() / well.friction.velocity:.2f} v_c")
+    report(
+        f"\n{cells} cells, {duration:g} s: some point at or below v_c on {stuck.mean():.1%} of the window, valid "
+        f"{valid.mean():.1%}, valid while stuck {np.sum(valid & stuck)} samples; least |u| on valid samples "
+        f"{slowest[valid].min() / well.friction.velocity:.2f} v_c"
+    )
     assert stuck.any() and not np.any(valid & stuck)
     for start, end in sliding_phases:  # the mask is not empty where the string slides throughout
         phase = (estimate.t > start) & (estimate.t < end)
@@ -86,8 +99,7 @@ def test_the_mask_excludes_every_stick_interval_reduced(fmu_dir) -> None:
 @pytest.mark.slow
 def test_the_mask_excludes_every_stick_interval_in_the_stick_slip_scenario(fmu_dir) -> None:
     source = load_scenario("stick_slip").top_drive_speed_source()
-    check_mask(fmu_dir, 500, 110.0, lambda t: float(source.values(np.array([t]))[0]),
-               [(1.0, 9.0), (90.0, 109.0)])
+    check_mask(fmu_dir, 500, 110.0, lambda t: float(source.values(np.array([t]))[0]), [(1.0, 9.0), (90.0, 109.0)])
 
 
 def test_the_main_jobs_summary_gives_the_stick_slip_severity_and_the_record_reconstructions(tmp_path) -> None:

@@ -26,30 +26,52 @@ from scenario_helpers import paper_well
 DT = 1e-3
 SANDSTONE = 57e6
 PAPER_FRICTION = SideFriction(0.45, 0.28, 0.25)
-OUTPUTS = ("top_velocity", "top_force_applied", "top_torque", "top_angular_velocity", "bit_force", "bit_velocity",
-           "bit_torque", "bit_angular_velocity")
+OUTPUTS = (
+    "top_velocity",
+    "top_force_applied",
+    "top_torque",
+    "top_angular_velocity",
+    "bit_force",
+    "bit_velocity",
+    "bit_torque",
+    "bit_angular_velocity",
+)
 NAMES = ("force", "velocity", "torque", "angular_velocity")
 
 
 def simulate(fmu_path, well, cells: int, duration: float, speed: float = 10.0) -> dict:
     """The FMU's record of ``well`` with torsion (rows every DT), by name; top_force is the applied one."""
     t = np.arange(round(duration / DT) + 1) * DT
-    signal = np.zeros(t.size, dtype=[("time", float), ("top_force", float), ("rock_intrinsic_energy", float),
-                                     ("top_drive_speed", float)])
+    signal = np.zeros(
+        t.size,
+        dtype=[("time", float), ("top_force", float), ("rock_intrinsic_energy", float), ("top_drive_speed", float)],
+    )
     signal["time"], signal["rock_intrinsic_energy"] = t, SANDSTONE
     signal["top_force"] = -855e3 + 4e3 * np.sin(2 * np.pi * t)
     signal["top_drive_speed"] = speed
-    result = fmpy.simulate_fmu(str(fmu_path), stop_time=duration, output_interval=DT, input=signal,
-                               start_values=torsion_start_values(well, speed=speed) | {"cells": cells},
-                               output=list(OUTPUTS))
+    result = fmpy.simulate_fmu(
+        str(fmu_path),
+        stop_time=duration,
+        output_interval=DT,
+        input=signal,
+        start_values=torsion_start_values(well, speed=speed) | {"cells": cells},
+        output=list(OUTPUTS),
+    )
     record = {name: result[name] for name in OUTPUTS}
     return record | {"t": result["time"], "top_force": record["top_force_applied"]}
 
 
 def estimate(well, record: dict, method: str = "characteristics"):
-    return reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], method=method,
-                           smoother=None, top_torque=record["top_torque"],
-                           top_angular_velocity=record["top_angular_velocity"])
+    return reconstruct_bit(
+        well,
+        record["t"],
+        record["top_force"],
+        record["top_velocity"],
+        method=method,
+        smoother=None,
+        top_torque=record["top_torque"],
+        top_angular_velocity=record["top_angular_velocity"],
+    )
 
 
 def scores(result, truth: dict) -> dict[str, float]:
@@ -100,8 +122,9 @@ def test_a_top_disturbance_reaches_the_torsional_estimate_within_the_torsional_t
     lags = np.round(moved.t / DT).astype(int) - k
     reached = lags[response > 1e-12]
     stencil = 2 * len(well.sections)
-    report(f"{method}: the impulse reaches lags {reached.min()} .. {reached.max()} samples, "
-          f"T_t / dt = {travel / DT:.1f}")
+    report(
+        f"{method}: the impulse reaches lags {reached.min()} .. {reached.max()} samples, T_t / dt = {travel / DT:.1f}"
+    )
     assert travel / DT - stencil <= -reached.min() <= travel / DT + stencil
     assert travel / DT - stencil <= reached.max() <= travel / DT + stencil
     # the direct waves carry most of the response, at the travel time
@@ -115,8 +138,9 @@ def test_torsion_needs_both_top_signals_and_the_wells_torsion_fields() -> None:
     reconstructor = BitReconstructor(well, torsion=True, smoother=None).fit(t)
     with pytest.raises(ValueError, match="top_torque = None"):
         reconstructor.reconstruct(t, np.zeros(t.size), np.zeros(t.size), top_angular_velocity=np.zeros(t.size))
-    bare = dataclasses.replace(well, sections=tuple(dataclasses.replace(s, outer_radius=None, polar_moment=None)
-                                                    for s in well.sections))
+    bare = dataclasses.replace(
+        well, sections=tuple(dataclasses.replace(s, outer_radius=None, polar_moment=None) for s in well.sections)
+    )
     with pytest.raises(ValueError, match="outer_radius"):
         BitReconstructor(bare, torsion=True).fit(t)
 
@@ -140,15 +164,20 @@ def friction_case(fmu_path, duration: float, cells: int = 1000) -> None:
     reference = {name: 2 * fine[name] - coarse[name] for name in (*OUTPUTS, "top_force")} | {"t": fine["t"]}
     result = estimate(well, reference)
     q = scores(result, reference)
-    report("\n" + describe(f"friction, {duration:g} s, Richardson {cells}/{2 * cells} cells", q)
-          + f"; valid {result.valid_fraction:.1%}")
+    report(
+        "\n"
+        + describe(f"friction, {duration:g} s, Richardson {cells}/{2 * cells} cells", q)
+        + f"; valid {result.valid_fraction:.1%}"
+    )
     offsets = []
     for record in (coarse, fine):
         reconstructed = estimate(well, record)
         window = np.isin(record["t"], reconstructed.t)
         offsets.append(float(np.mean(reconstructed.bit_torque - record["bit_torque"][window])))
-    report(f"mean bit torque error against the FMU itself: {offsets[0]:.1f} N m at {cells} cells, "
-          f"{offsets[1]:.1f} at {2 * cells}")
+    report(
+        f"mean bit torque error against the FMU itself: {offsets[0]:.1f} N m at {cells} cells, "
+        f"{offsets[1]:.1f} at {2 * cells}"
+    )
     assert max(abs(o) for o in offsets) <= 1e-3 * np.mean(fine["bit_torque"])
     assert result.valid_fraction >= 0.9
     assert all(q[f"q_ac_{n}"] >= 25.0 for n in NAMES)
@@ -173,9 +202,13 @@ def test_the_streaming_block_reconstructs_the_rotation_in_the_main_job(tmp_path)
 
     text = (ROOT / "cosim" / "scenarios" / "stick_slip.toml").read_text()
     head, _, rest = text.partition("[friction]")
-    text = head + rest[rest.index("[simulation]"):]
-    text = (text.replace("duration = 110.0", "duration = 34.0").replace("step = 1.0e-2", "step = 1.0e-3")
-            .replace("values = [4.0, 20.0]", "values = [12.0, 20.0]") + "\n[estimators.streaming]\n")
+    text = head + rest[rest.index("[simulation]") :]
+    text = (
+        text.replace("duration = 110.0", "duration = 34.0")
+        .replace("step = 1.0e-2", "step = 1.0e-3")
+        .replace("values = [4.0, 20.0]", "values = [12.0, 20.0]")
+        + "\n[estimators.streaming]\n"
+    )
     path = tmp_path / "s.toml"
     path.write_text(text)
     result = simulate(load_scenario(path))
@@ -206,11 +239,20 @@ def test_the_wiener_smoother_carries_the_torsional_noise_too(frictionless: dict)
             q = scores(estimate_with(well, noisy, smoother), frictionless)
             figures[smoother].append([q["q_ac_torque"], q["q_ac_angular_velocity"]])
     wiener, plain = (np.mean(figures[s], axis=0) for s in ("wiener", None))
-    report(f"\nSNR 5, Q_ac of bit torque / angular velocity: Wiener {wiener[0]:.1f} / {wiener[1]:.1f} dB, "
-          f"unsmoothed {plain[0]:.1f} / {plain[1]:.1f} dB")
+    report(
+        f"\nSNR 5, Q_ac of bit torque / angular velocity: Wiener {wiener[0]:.1f} / {wiener[1]:.1f} dB, "
+        f"unsmoothed {plain[0]:.1f} / {plain[1]:.1f} dB"
+    )
     assert np.all(np.array(figures["wiener"]) > np.array(figures[None]))
 
 
 def estimate_with(well, record: dict, smoother):
-    return reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], smoother=smoother,
-                           top_torque=record["top_torque"], top_angular_velocity=record["top_angular_velocity"])
+    return reconstruct_bit(
+        well,
+        record["t"],
+        record["top_force"],
+        record["top_velocity"],
+        smoother=smoother,
+        top_torque=record["top_torque"],
+        top_angular_velocity=record["top_angular_velocity"],
+    )

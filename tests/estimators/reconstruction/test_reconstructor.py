@@ -28,8 +28,13 @@ def harmonic_record(well: Well, frequency: float, duration: float = 3.0) -> tupl
     bottom = string_transfer_matrix(well, np.array([frequency]))[:, :, 0] @ top  # checked against expm elsewhere
     phase = np.exp(2j * math.pi * frequency * t)
     gravity = float(well.gravity_load(well.length)[0])
-    return (t, np.real(top[1] * phase), np.real(top[0] * phase), np.real(bottom[1] * phase) + gravity,
-            np.real(bottom[0] * phase))
+    return (
+        t,
+        np.real(top[1] * phase),
+        np.real(top[0] * phase),
+        np.real(bottom[1] * phase) + gravity,
+        np.real(bottom[0] * phase),
+    )
 
 
 def short_sub_well() -> Well:
@@ -143,8 +148,16 @@ def test_fitted_object_caches_the_kernels_and_reports_latency() -> None:
     assert reconstructor.filter_.taps.shape[:2] == (2, 2)
     assert reconstructor.cutoff_ == pytest.approx(1.0 / well.travel_time)
     assert reconstructor.latency_ > well.travel_time
-    assert reconstructor.get_params() == {"well": well, "kernel_cells": 100, "cutoff": "auto", "method": "backstepping",
-                                        "smoother": "auto", "torsion": False, "friction": True, "margin": 0.1}
+    assert reconstructor.get_params() == {
+        "well": well,
+        "kernel_cells": 100,
+        "cutoff": "auto",
+        "method": "backstepping",
+        "smoother": "auto",
+        "torsion": False,
+        "friction": True,
+        "margin": 0.1,
+    }
     assert reconstructor.smoother_ is None
 
 

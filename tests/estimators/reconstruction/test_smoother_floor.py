@@ -30,16 +30,26 @@ def record():
 
     scenario = load_scenario().with_overrides({"simulation.duration": 20.0})
     result = simulate(scenario, progress=False)
-    return (scenario.well, result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"],
-            result.signals["bit_force"], result.signals["bit_velocity"])
+    return (
+        scenario.well,
+        result.signals["t"],
+        result.sampled["top_force"],
+        result.sampled["top_velocity"],
+        result.signals["bit_force"],
+        result.signals["bit_velocity"],
+    )
 
 
 def qualities(record, force, velocity, smoother):
     """Q_ac (dB) of the reconstructed bit force and bit velocity."""
     well, t, _, _, bit_force, bit_velocity = record
     e = reconstruct_bit(well, t, force, velocity, smoother=smoother)
-    return np.array([quality_ac(np.interp(e.t, t, bit_force), e.bit_force),
-                     quality_ac(np.interp(e.t, t, bit_velocity), e.bit_velocity)])
+    return np.array(
+        [
+            quality_ac(np.interp(e.t, t, bit_force), e.bit_force),
+            quality_ac(np.interp(e.t, t, bit_velocity), e.bit_velocity),
+        ]
+    )
 
 
 def quantised(signal, bits, headroom):
@@ -79,11 +89,13 @@ def test_one_round_off_step_changes_nothing(record, held):
     well, t, force, velocity = record[:4]
     signals = {"top_force": force, "top_velocity": velocity}
     signals[held] = one_ulp_off(np.full(t.size, float(np.mean(signals[held]))))
-    plain, smoothed = (reconstruct_bit(well, t, signals["top_force"], signals["top_velocity"], smoother=s)
-                       for s in (None, "wiener"))
+    plain, smoothed = (
+        reconstruct_bit(well, t, signals["top_force"], signals["top_velocity"], smoother=s) for s in (None, "wiener")
+    )
     np.testing.assert_allclose(smoothed.bit_force, plain.bit_force, rtol=0.0, atol=1e-9 * np.ptp(plain.bit_force))
-    np.testing.assert_allclose(smoothed.bit_velocity, plain.bit_velocity, rtol=0.0,
-                               atol=1e-9 * np.ptp(plain.bit_velocity))
+    np.testing.assert_allclose(
+        smoothed.bit_velocity, plain.bit_velocity, rtol=0.0, atol=1e-9 * np.ptp(plain.bit_velocity)
+    )
 
 
 @pytest.mark.parametrize(("bits", "headroom"), [(16, 1.0), (16, 16.0), (12, 1.0)])
@@ -101,8 +113,9 @@ def test_at_snr_5_the_smoother_keeps_its_gain(record, seed, monkeypatch):
     """White noise at SNR 5 on both top signals: the reconstruction with the floor is the one without it (the same
     numbers as before), and gains over none (measured: 32 dB on the bit force, 22 dB on the bit velocity)."""
     t = record[1]
-    force, velocity = (Sensor(snr=5.0, rate=1.0 / DT, seed=(seed, k)).measure(t, x)[1]
-                       for k, x in enumerate(record[2:4]))
+    force, velocity = (
+        Sensor(snr=5.0, rate=1.0 / DT, seed=(seed, k)).measure(t, x)[1] for k, x in enumerate(record[2:4])
+    )
     with_floor, plain = qualities(record, force, velocity, "wiener"), qualities(record, force, velocity, None)
     monkeypatch.setattr(filtering, "NOISE_FLOOR_SNR", math.inf)
     monkeypatch.setattr(filtering, "VALUE_ROUND_OFF", 0.0)

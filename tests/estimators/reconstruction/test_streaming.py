@@ -94,15 +94,17 @@ def test_streamed_torsion_is_the_offline_estimate_delayed_by_the_torsional_lead(
     t, force, velocity = broadband_record(4000)
     rng = np.random.default_rng(3)
     torque, omega = 4e4 + rng.normal(0.0, 2e3, t.size), 10.0 + rng.normal(0.0, 0.5, t.size)
-    offline = reconstruct_bit(well, t, force, velocity, kernel_cells=CELLS, smoother=None, top_torque=torque,
-                              top_angular_velocity=omega)
+    offline = reconstruct_bit(
+        well, t, force, velocity, kernel_cells=CELLS, smoother=None, top_torque=torque, top_angular_velocity=omega
+    )
     online = StreamingReconstructor(well, DT, kernel_cells=CELLS, torsion=True).reset()
     assert online.delay_ == trim_samples(well, DT, torsion=True) == 642
     streamed = np.array([online.update(*row) for row in zip(force, velocity, torque, omega, strict=True)]).T
     warm_up = 2 * online.delay_
     assert np.isnan(streamed[:, :warm_up]).all() and not np.isnan(streamed[:, warm_up:]).any()
-    for row, (name, scale) in enumerate([("bit_force", 8.55e5), ("bit_velocity", 1.0), ("bit_torque", 4e4),
-                                         ("bit_angular_velocity", 10.0)]):
+    for row, (name, scale) in enumerate(
+        [("bit_force", 8.55e5), ("bit_velocity", 1.0), ("bit_torque", 4e4), ("bit_angular_velocity", 10.0)]
+    ):
         np.testing.assert_allclose(streamed[row, warm_up:], getattr(offline, name), rtol=0.0, atol=1e-9 * scale)
     with pytest.raises(ValueError, match="top_torque and top_angular_velocity"):
         online.update(0.0, 0.0)

@@ -23,22 +23,56 @@ LENGTH, E, G, RHO, DAMPING = 2000.0, 200e9, 77e9, 8e3, 2.0
 A, ZETA, EPS, SIGMA, FLAT, MU, GAMMA, BLADES = 0.108, 0.6, 60e6, 60e6, 11e-3, 0.6, 1.0, 4
 V0 = 30 / 3600  # m/s
 
-OUTPUTS = ("bit_velocity", "bit_angular_velocity", "weight_on_bit", "torque_on_bit", "depth_of_cut",
-           "hook_force", "top_torque", "top_velocity", "top_angular_velocity", "bit_on_bottom")
+OUTPUTS = (
+    "bit_velocity",
+    "bit_angular_velocity",
+    "weight_on_bit",
+    "torque_on_bit",
+    "depth_of_cut",
+    "hook_force",
+    "top_torque",
+    "top_velocity",
+    "top_angular_velocity",
+    "bit_on_bottom",
+)
 
 
 def jsv_values(rpm: float, *, cells: int = 500, shear_modulus: float = G, **extra) -> dict:
     """The JSV pipe with the regenerative law, the hook speed V0 and the top-drive speed imposed."""
-    return {"n_sections": 1, "n_survey": 1, "section[1].length": LENGTH, "section[1].youngs_modulus": E,
-            "section[1].density": RHO, "section[1].area": AREA, "section[1].damping": DAMPING,
-            "section[1].shear_modulus": shear_modulus, "section[1].polar_moment": POLAR,
-            "section[1].torsional_damping": DAMPING, "section[1].outer_radius": RO, "survey[1].md": 0.0,
-            "survey[1].inclination": 0.0, "gravity": 0.0, "mud_density": 0.0, "bha_mass": 100.0,
-            "bha_inertia": 1.0, "bit_radius": A, "bit_zeta": ZETA, "rock_intrinsic_energy": EPS, "bit_law": 1,
-            "bit_blades": BLADES, "bit_contact_stress": SIGMA, "bit_wear_flat_length": FLAT,
-            "bit_friction_coefficient": MU, "bit_geometry": GAMMA, "torsion": True, "top_boundary": 1,
-            "top_velocity_setpoint": V0, "top_drive_mode": 1, "top_drive_speed": rpm * 2 * math.pi / 60,
-            "cells": cells} | extra
+    return {
+        "n_sections": 1,
+        "n_survey": 1,
+        "section[1].length": LENGTH,
+        "section[1].youngs_modulus": E,
+        "section[1].density": RHO,
+        "section[1].area": AREA,
+        "section[1].damping": DAMPING,
+        "section[1].shear_modulus": shear_modulus,
+        "section[1].polar_moment": POLAR,
+        "section[1].torsional_damping": DAMPING,
+        "section[1].outer_radius": RO,
+        "survey[1].md": 0.0,
+        "survey[1].inclination": 0.0,
+        "gravity": 0.0,
+        "mud_density": 0.0,
+        "bha_mass": 100.0,
+        "bha_inertia": 1.0,
+        "bit_radius": A,
+        "bit_zeta": ZETA,
+        "rock_intrinsic_energy": EPS,
+        "bit_law": 1,
+        "bit_blades": BLADES,
+        "bit_contact_stress": SIGMA,
+        "bit_wear_flat_length": FLAT,
+        "bit_friction_coefficient": MU,
+        "bit_geometry": GAMMA,
+        "torsion": True,
+        "top_boundary": 1,
+        "top_velocity_setpoint": V0,
+        "top_drive_mode": 1,
+        "top_drive_speed": rpm * 2 * math.pi / 60,
+        "cells": cells,
+    } | extra
 
 
 def record(slave, duration: float, step: float, outputs=OUTPUTS, t0: float = 0.0) -> dict[str, np.ndarray]:
@@ -99,10 +133,12 @@ def test_regenerative_depth_of_cut_is_the_bits_trajectory_one_blade_angle_back(f
     near = max(2 * np.max(forward) * dt, 2 * 2 * math.pi / (BLADES * 1024))
     if len(jumps):
         cutting &= np.min(np.abs(back[:, None] - jumps[None, :]), axis=1) > near
-    bounced = np.mean(r["bit_velocity"][len(z) // 2:] == 0.0)
+    bounced = np.mean(r["bit_velocity"][len(z) // 2 :] == 0.0)
     error = np.max(np.abs(r["depth_of_cut"][cutting] - expected[cutting])) / np.max(expected[cutting])
-    report(f"{np.mean(cutting):.0%} of the steps cutting, {bounced:.0%} of the second half at rest axially; "
-          f"depth of cut {np.max(expected[cutting]):.4g} m/rad at most, max error {error:.2e} of it")
+    report(
+        f"{np.mean(cutting):.0%} of the steps cutting, {bounced:.0%} of the second half at rest axially; "
+        f"depth of cut {np.max(expected[cutting]):.4g} m/rad at most, max error {error:.2e} of it"
+    )
     assert bounced > 0.05 and np.mean(cutting) > 0.3  # the regenerative limit cycle, with bit bounce
     assert error < 1e-4
 
@@ -147,8 +183,10 @@ def test_regenerative_law_conserves_energy_to_round_off_on_an_exact_grid(fmu_dir
     e = balances(r, dataclasses.make_dataclass("W", ["bha"])(bha))
     string = e["string change"] + e["damping"] + e["friction"]
     full = string + e["bha change"] + e["bit"] + e["coupling"]
-    report(f"top work {e['top work']:.10g} J, bit {e['bit']:.4g} J, damping {e['damping']:.4g} J: "
-          f"balance {full / e['top work'] - 1:+.1e}; off bottom {e['off']:.0%}")
+    report(
+        f"top work {e['top work']:.10g} J, bit {e['bit']:.4g} J, damping {e['damping']:.4g} J: "
+        f"balance {full / e['top work'] - 1:+.1e}; off bottom {e['off']:.0%}"
+    )
     assert e["bit"] > 0.1 * e["top work"]
     assert string == pytest.approx(e["string work"], rel=1e-10)
     assert full == pytest.approx(e["top work"], rel=1e-10)
@@ -180,9 +218,9 @@ def test_the_drawworks_line_and_block_ring_as_a_damped_oscillator(fmu_dir, block
     # (2 L / c = 0.8 s) the string top is a dashpot of its impedance Z, so with the line's stiffness k and the
     # block's mass m, u = v(t,0) - 2 V0 obeys m u'' + Z u' + k u = 0, u(0) = -V0, u'(0) = 0 (m = 0: Z u' = -k u).
     k = 2e6
-    values = jsv_values(60.0, bit_law=0, torsion=False, top_drive_mode=0, bit_omega=2 * math.pi,
-                        bit_friction_weight=10e3) | {"section[1].damping": 0.0, "drawworks_stiffness": k,
-                                                     "drawworks_mass": block_mass}
+    values = jsv_values(
+        60.0, bit_law=0, torsion=False, top_drive_mode=0, bit_omega=2 * math.pi, bit_friction_weight=10e3
+    ) | {"section[1].damping": 0.0, "drawworks_stiffness": k, "drawworks_mass": block_mass}
     slave = open_slave(fmu_dir, values)
     (dt,) = slave.get("time_step")
     slave.fmu.setReal([slave.vr["top_velocity_setpoint"]], [2 * V0])
@@ -233,8 +271,13 @@ def test_the_velocity_tops_hook_load_is_the_strings_weight_balance(fmu_dir):
 
     well = paper_well()
     speed = 0.01
-    values = well_start_values(well) | {"cells": 300, "top_boundary": 1, "top_velocity_setpoint": speed,
-                                        "rock_intrinsic_energy": 57e6, "bit_omega": well.bit.omega}
+    values = well_start_values(well) | {
+        "cells": 300,
+        "top_boundary": 1,
+        "top_velocity_setpoint": speed,
+        "rock_intrinsic_energy": 57e6,
+        "bit_omega": well.bit.omega,
+    }
     slave = open_slave(fmu_dir, values)
     r = record(slave, 0.5, 0.05, ("hook_force", "top_force_applied", "bit_velocity", "weight_on_bit"))
     slave.fmu.freeInstance()
@@ -260,22 +303,35 @@ def test_the_top_drive_saturates_at_its_limit(fmu_dir, limit):
     # falls until the string's steady torque, torque on bit + c Omega (c = rho J k_t L), is the limit:
     # T_max, or P_max / Omega; the integral stops (no wind-up), so the speed stays there, below the setpoint.
     set_speed = 6.0
-    base = jsv_values(60.0) | {"bit_law": 0, "top_boundary": 0, "top_drive_mode": 0, "top_force": 80e3,
-                               "top_drive_speed": set_speed, "top_drive_inertia": 500.0, "top_drive_kp": 5e3,
-                               "top_drive_ki": 5e3, "bit_mu_gamma": 0.6, "bit_friction_weight": 10e3,
-                               "section[1].torsional_damping": 10 * DAMPING}
+    base = jsv_values(60.0) | {
+        "bit_law": 0,
+        "top_boundary": 0,
+        "top_drive_mode": 0,
+        "top_force": 80e3,
+        "top_drive_speed": set_speed,
+        "top_drive_inertia": 500.0,
+        "top_drive_kp": 5e3,
+        "top_drive_ki": 5e3,
+        "bit_mu_gamma": 0.6,
+        "bit_friction_weight": 10e3,
+        "section[1].torsional_damping": 10 * DAMPING,
+    }
     free = open_slave(fmu_dir, base)
     (demand,) = free.get("top_torque")
     free.fmu.freeInstance()
-    extra = ({"top_drive_torque_max": 0.97 * demand} if limit == "torque"
-             else {"top_drive_power_max": 0.97 * demand * set_speed})
+    extra = (
+        {"top_drive_torque_max": 0.97 * demand}
+        if limit == "torque"
+        else {"top_drive_power_max": 0.97 * demand * set_speed}
+    )
     slave = open_slave(fmu_dir, base | extra)
-    r = record(slave, 30.0, 0.1, ("top_torque", "top_angular_velocity", "bit_angular_velocity",
-                                  "torque_on_bit"))
+    r = record(slave, 30.0, 0.1, ("top_torque", "top_angular_velocity", "bit_angular_velocity", "torque_on_bit"))
     slave.fmu.freeInstance()
     top, speed = r["top_torque"][-1], r["top_angular_velocity"][-1]
-    report(f"{limit} limit: demand {demand:.6g} N m at {set_speed} rad/s; settles at {speed:.8g} rad/s, "
-          f"top torque {top:.8g} N m")
+    report(
+        f"{limit} limit: demand {demand:.6g} N m at {set_speed} rad/s; settles at {speed:.8g} rad/s, "
+        f"top torque {top:.8g} N m"
+    )
     assert speed < set_speed - 0.1
     # settled to about 1e-5 after 30 s (the slowest torsional mode decays over seconds)
     np.testing.assert_allclose(r["bit_angular_velocity"][-1], speed, rtol=1e-4)
@@ -294,9 +350,17 @@ def test_the_bhas_wall_contact_adds_its_coulomb_friction(fmu_dir):
     # keeps them with side friction only to its order).
     theta, mu_k, mass, rpm, mud = math.radians(30.0), 0.28, 20e3, 60.0, 1200.0
     omega = rpm * 2 * math.pi / 60
-    values = jsv_values(rpm) | {"bit_law": 0, "bit_friction_weight": 10e3, "gravity": 9.81, "mud_density": mud,
-                                "survey[1].inclination": theta, "bha_mass": mass, "side_friction_static": 0.45,
-                                "side_friction_kinetic": mu_k, "side_friction_velocity": 0.05}
+    values = jsv_values(rpm) | {
+        "bit_law": 0,
+        "bit_friction_weight": 10e3,
+        "gravity": 9.81,
+        "mud_density": mud,
+        "survey[1].inclination": theta,
+        "bha_mass": mass,
+        "side_friction_static": 0.45,
+        "side_friction_kinetic": mu_k,
+        "side_friction_velocity": 0.05,
+    }
     outputs = ("hook_force", "top_torque", "weight_on_bit", "torque_on_bit")
     results = []
     for contact in (False, True):
@@ -306,9 +370,10 @@ def test_the_bhas_wall_contact_adds_its_coulomb_friction(fmu_dir):
     normal = (1 - mud / RHO) * mass * 9.81 * math.sin(theta)
     speed = math.hypot(V0, RO * omega)
     off, on = results
-    report(f"BHA contact {normal:.6g} N: hook force +{on['hook_force'] - off['hook_force']:.8g} N, "
-          f"top torque +{on['top_torque'] - off['top_torque']:.8g} N m")
+    report(
+        f"BHA contact {normal:.6g} N: hook force +{on['hook_force'] - off['hook_force']:.8g} N, "
+        f"top torque +{on['top_torque'] - off['top_torque']:.8g} N m"
+    )
     np.testing.assert_allclose(on["hook_force"] - off["hook_force"], mu_k * normal * V0 / speed, rtol=1e-7)
-    np.testing.assert_allclose(on["top_torque"] - off["top_torque"], mu_k * normal * RO * RO * omega / speed,
-                               rtol=1e-7)
+    np.testing.assert_allclose(on["top_torque"] - off["top_torque"], mu_k * normal * RO * RO * omega / speed, rtol=1e-7)
     np.testing.assert_allclose(on["weight_on_bit"], off["weight_on_bit"], rtol=1e-12)

@@ -62,8 +62,12 @@ def test_second_order_where_the_transport_is_exact(fmu_dir):
             errors[name].append(relative_rms(rows[:, column], common[:, column]))
     for name, e in errors.items():
         orders = [math.log2(a / b) for a, b in zip(e, e[1:])]
-        report(f"{name}: difference to {8 * finest} cells for {[8 * m for m in grids]} cells: "
-              + ", ".join(f"{x:.3g}" for x in e) + "; orders " + ", ".join(f"{p:.3f}" for p in orders))
+        report(
+            f"{name}: difference to {8 * finest} cells for {[8 * m for m in grids]} cells: "
+            + ", ".join(f"{x:.3g}" for x in e)
+            + "; orders "
+            + ", ".join(f"{p:.3f}" for p in orders)
+        )
         # 2 within higher-order terms and the reference's own error, which raises the finest
         # pair's apparent order by at most log2((4^3 - 1) / (4^2 - 1)) - 2 = 0.07
         assert all(abs(p - 2) <= 0.15 for p in orders), orders
@@ -82,6 +86,10 @@ def test_at_least_first_order_on_the_papers_grid(fmu_dir):
             errors[name].append(relative_rms(coarse, CubicSpline(reference[:, 0], reference[:, column])(times)))
     for name, e in errors.items():
         orders = [math.log2(a / b) for a, b in zip(e, e[1:])]
-        report(f"{name} on the paper's grid: difference to {finest} cells for {grids} cells: "
-              + ", ".join(f"{x:.3g}" for x in e) + "; orders " + ", ".join(f"{p:.2f}" for p in orders))
+        report(
+            f"{name} on the paper's grid: difference to {finest} cells for {grids} cells: "
+            + ", ".join(f"{x:.3g}" for x in e)
+            + "; orders "
+            + ", ".join(f"{p:.2f}" for p in orders)
+        )
         assert all(p >= 1 for p in orders), orders

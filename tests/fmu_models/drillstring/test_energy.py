@@ -41,15 +41,19 @@ def exact_cfl_values() -> dict:
 
 def test_energy_balance_on_an_exact_characteristic_grid(fmu_dir):
     change, work = energy_balance(fmu_dir, exact_cfl_values())
-    report(f"CFL = 1 everywhere: energy change {change:.6g} J, boundary work {work:.6g} J, "
-          f"relative mismatch {abs(change - work) / abs(work):.3g}")
+    report(
+        f"CFL = 1 everywhere: energy change {change:.6g} J, boundary work {work:.6g} J, "
+        f"relative mismatch {abs(change - work) / abs(work):.3g}"
+    )
     assert change == pytest.approx(work, rel=1e-9)
 
 
 def test_energy_balance_on_the_paper_grid(fmu_dir):
     # The collars run at CFL < 1 there: interpolation dissipates a little energy, never creates it.
     change, work = energy_balance(fmu_dir, {})
-    report(f"paper's grid: energy change {change:.6g} J, boundary work {work:.6g} J, "
-          f"numerical dissipation {(work - change) / abs(work):.3g} of the work")
+    report(
+        f"paper's grid: energy change {change:.6g} J, boundary work {work:.6g} J, "
+        f"numerical dissipation {(work - change) / abs(work):.3g} of the work"
+    )
     assert change == pytest.approx(work, rel=1e-3)
     assert change <= work

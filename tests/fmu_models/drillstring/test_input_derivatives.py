@@ -42,6 +42,7 @@ def derivatives(order: int):
     def of(t: float) -> list[float]:
         d = [AMPLITUDE * OMEGA * math.cos(OMEGA * t), -AMPLITUDE * OMEGA**2 * math.sin(OMEGA * t)]
         return d[:order]
+
     return of
 
 
@@ -60,17 +61,28 @@ def errors(fmu_dir, reference):
     out = {}
     for order in (0, 1, 2):
         for h in STEPS:
-            rows = run(open_slave(fmu_dir), force, DURATION, h, outputs=OUTPUTS,
-                       derivatives=derivatives(order) if order else None)
+            rows = run(
+                open_slave(fmu_dir),
+                force,
+                DURATION,
+                h,
+                outputs=OUTPUTS,
+                derivatives=derivatives(order) if order else None,
+            )
             t, bit, applied = rows[:, 0], rows[:, 1], rows[:, 2]
             # The FMU's outputs between grid times are linear between them: so is the reference's.
             error = (bit - np.interp(t, t_ref, bit_ref))[t > SETTLED]
             std = np.std(np.interp(t[t > SETTLED], t_ref, bit_ref))
-            out[order, h] = (np.sqrt(np.mean(error**2)) / std, np.sqrt(np.mean(np.diff(error, 2) ** 2)),
-                             np.max(np.abs(applied - np.vectorize(force)(t))))
+            out[order, h] = (
+                np.sqrt(np.mean(error**2)) / std,
+                np.sqrt(np.mean(np.diff(error, 2) ** 2)),
+                np.max(np.abs(applied - np.vectorize(force)(t))),
+            )
     for (order, h), (relative, jitter, applied) in out.items():
-        report(f"order {order}, h = {h * 1e3:g} ms: bit force error {relative:.3e} of its std, "
-              f"jitter {jitter:.3g} N, top_force_applied error {applied:.3g} N")
+        report(
+            f"order {order}, h = {h * 1e3:g} ms: bit force error {relative:.3e} of its std, "
+            f"jitter {jitter:.3g} N, top_force_applied error {applied:.3g} N"
+        )
     return out
 
 
@@ -110,8 +122,9 @@ def test_ramp_with_its_slope_matches_the_continuous_input_to_round_off(fmu_dir):
         return MEAN + slope * t
 
     reference = lookahead_run(open_slave(fmu_dir), ramp, 0.6, outputs=("bit_force", "top_velocity"))
-    rows = run(open_slave(fmu_dir), ramp, 0.6, 1e-3, outputs=("bit_force", "top_velocity"),
-               derivatives=lambda t: [slope])
+    rows = run(
+        open_slave(fmu_dir), ramp, 0.6, 1e-3, outputs=("bit_force", "top_velocity"), derivatives=lambda t: [slope]
+    )
     for k, scale in ((1, 1e5), (2, 1e-2)):
         expected = np.interp(rows[:, 0], reference[:, 0], reference[:, k])
         np.testing.assert_allclose(rows[:, k], expected, rtol=0, atol=1e-9 * scale)
@@ -146,8 +159,9 @@ BAD_DERIVATIVES = [
 ]
 
 
-@pytest.mark.parametrize("name, order, value, message", BAD_DERIVATIVES,
-                         ids=[f"{n}-{o}-{v}" for n, o, v, _ in BAD_DERIVATIVES])
+@pytest.mark.parametrize(
+    "name, order, value, message", BAD_DERIVATIVES, ids=[f"{n}-{o}-{v}" for n, o, v, _ in BAD_DERIVATIVES]
+)
 def test_bad_derivative_is_refused_with_a_message(fmu_dir, name, order, value, message):
     slave = open_slave(fmu_dir)
     with pytest.raises(FMICallException):

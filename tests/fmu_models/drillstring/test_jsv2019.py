@@ -45,10 +45,14 @@ def test_their_runs_start_in_the_steady_drilling_state_of_the_case(records):
         early = run["t"] < 0.3
         d = 2 * math.pi * jsv2019.HOOK_SPEED / omega0[rpm]
         wf = jsv2019.BIT_RADIUS * jsv2019.WEAR_FLAT_LENGTH * jsv2019.CONTACT_STRESS
-        expected = {"bit_velocity": jsv2019.HOOK_SPEED, "bit_angular_velocity": omega0[rpm], "depth_of_cut": d,
-                    "bit_force_law": jsv2019.BIT_RADIUS * jsv2019.BIT_ZETA * jsv2019.ROCK_ENERGY * d + wf,
-                    "bit_torque_law": jsv2019.BIT_RADIUS**2 * jsv2019.ROCK_ENERGY / 2 * d
-                    + jsv2019.BIT_GEOMETRY * jsv2019.BIT_FRICTION * jsv2019.BIT_RADIUS * wf}
+        expected = {
+            "bit_velocity": jsv2019.HOOK_SPEED,
+            "bit_angular_velocity": omega0[rpm],
+            "depth_of_cut": d,
+            "bit_force_law": jsv2019.BIT_RADIUS * jsv2019.BIT_ZETA * jsv2019.ROCK_ENERGY * d + wf,
+            "bit_torque_law": jsv2019.BIT_RADIUS**2 * jsv2019.ROCK_ENERGY / 2 * d
+            + jsv2019.BIT_GEOMETRY * jsv2019.BIT_FRICTION * jsv2019.BIT_RADIUS * wf,
+        }
         for name, value in expected.items():
             np.testing.assert_allclose(run[name][early], value, rtol=1e-6, err_msg=f"{rpm} rpm, {cells} cells, {name}")
 
@@ -56,8 +60,12 @@ def test_their_runs_start_in_the_steady_drilling_state_of_the_case(records):
 def test_our_steady_drilling_state_is_theirs(records, fmu_with_the_regenerative_law):
     """Our FMU on their case starts in their steady state: the bit's speeds, weight and torque on bit
     (their law's, with our bit_geometry twice their gamma) over the first 0.3 s."""
-    pairs = {"bit_velocity": "bit_velocity", "bit_angular_velocity": "bit_angular_velocity",
-             "weight_on_bit": "bit_force_law", "torque_on_bit": "bit_torque_law"}
+    pairs = {
+        "bit_velocity": "bit_velocity",
+        "bit_angular_velocity": "bit_angular_velocity",
+        "weight_on_bit": "bit_force_law",
+        "torque_on_bit": "bit_torque_law",
+    }
     for rpm in RPMS:
         ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 500, 0.3)
         theirs = records[(rpm, 1000)]
@@ -96,8 +104,10 @@ def test_their_bit_rotation_converges_towards_ours(records, fmu_with_the_regener
     for rpm in RPMS:
         ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 8000, 6.0)
         differences = [rms_difference(ours, records[(rpm, cells)], "bit_angular_velocity", 6.0) for cells in CELLS]
-        report(f"{rpm} rpm: RMS difference / std at their {CELLS} cells: {np.round(differences, 3)}, "
-              f"extrapolated {extrapolated(differences):.3f}")
+        report(
+            f"{rpm} rpm: RMS difference / std at their {CELLS} cells: {np.round(differences, 3)}, "
+            f"extrapolated {extrapolated(differences):.3f}"
+        )
         assert differences[0] > differences[1] > differences[2], differences
         assert extrapolated(differences) < 0.03, differences
 
@@ -125,8 +135,10 @@ def test_the_first_torsional_oscillation_lies_where_their_refinement_heads(recor
     cells, against their 1000, 2000, 4000 cells (lies_beyond_their_finest)."""
     for rpm in RPMS:
         ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 4000, 12.0)
-        figures = [jsv2019.cycle(run["t"], run["bit_angular_velocity"], 2.0, 12.0)
-                   for run in [records[(rpm, cells)] for cells in CELLS] + [ours]]
+        figures = [
+            jsv2019.cycle(run["t"], run["bit_angular_velocity"], 2.0, 12.0)
+            for run in [records[(rpm, cells)] for cells in CELLS] + [ours]
+        ]
         for field in ("period", "growth_rate"):
             *theirs, mine = [getattr(f, field) for f in figures]
             report(f"{rpm} rpm, {field}: theirs {np.round(theirs, 4)}, ours {mine:.4f}")
@@ -137,8 +149,10 @@ def test_at_60_rpm_the_bit_bounces_axially_at_their_finest_grid_as_in_ours(recor
     """Over 60-80 s at 60 rpm: their steady drilling decays at 1000 cells, but the axial vibration grows
     with their refinement into the bit stopping and leaving again each cycle at 4000 cells (amplitude
     above the mean speed V0); ours, on 1000 cells, bounces too, with an amplitude within a factor 2."""
-    amplitudes = [jsv2019.cycle(records[(60, cells)]["t"], records[(60, cells)]["bit_velocity"], 60.0).amplitude
-                  for cells in CELLS]
+    amplitudes = [
+        jsv2019.cycle(records[(60, cells)]["t"], records[(60, cells)]["bit_velocity"], 60.0).amplitude
+        for cells in CELLS
+    ]
     ours = jsv2019.simulate(fmu_with_the_regenerative_law, 60, 1000, 80.0)
     mine = jsv2019.cycle(ours["t"], ours["bit_velocity"], 60.0).amplitude
     report(f"bit velocity amplitude (m/s): theirs {amplitudes}, ours {mine:.3e}")

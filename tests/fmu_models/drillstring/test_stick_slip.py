@@ -23,8 +23,12 @@ PAPER = SideFriction(0.45, 0.28, 0.25)
 def from_rest(fmu_dir, friction: SideFriction, speed: float, cells: int, duration: float) -> dict[str, np.ndarray]:
     """The paper's well at rest on bottom, the top drive turned to ``speed`` (rad/s)."""
     well = dataclasses.replace(paper_well(), friction=friction)
-    values = torsion_start_values(well, speed=speed) | {"cells": cells, "top_force": -855e3, "start_at_rest": True,
-                                                        "rock_intrinsic_energy": 175e6}
+    values = torsion_start_values(well, speed=speed) | {
+        "cells": cells,
+        "top_force": -855e3,
+        "start_at_rest": True,
+        "rock_intrinsic_energy": 175e6,
+    }
     slave = open_slave(fmu_dir, values)
     rows = columns(run(slave, lambda t: -855e3, duration, 1e-2, outputs=TORSION_OUTPUTS))
     slave.fmu.freeInstance()
@@ -38,13 +42,18 @@ def late_range(rows: dict[str, np.ndarray], speed: float, after: float) -> tuple
 
 
 def test_stick_slip_appears_with_velocity_weakening_at_low_speed_and_not_at_high(fmu_dir):
-    cases = {"weakening, 4 rad/s": (PAPER, 4.0), "weakening, 20 rad/s": (PAPER, 20.0),
-             "no weakening, 4 rad/s": (SideFriction(0.45, 0.45, 0.25), 4.0)}
+    cases = {
+        "weakening, 4 rad/s": (PAPER, 4.0),
+        "weakening, 20 rad/s": (PAPER, 20.0),
+        "no weakening, 4 rad/s": (SideFriction(0.45, 0.45, 0.25), 4.0),
+    }
     ranges = {}
     for name, (friction, speed) in cases.items():
         ranges[name] = late_range(from_rest(fmu_dir, friction, speed, 200, 120.0), speed, 60.0)
-        report(f"{name}: bit speed {ranges[name][0]:.3f} to {ranges[name][1]:.3f} of the top drive's, "
-              f"stuck {ranges[name][2]:.0%} of the time")
+        report(
+            f"{name}: bit speed {ranges[name][0]:.3f} to {ranges[name][1]:.3f} of the top drive's, "
+            f"stuck {ranges[name][2]:.0%} of the time"
+        )
     low, high, flat = ranges.values()
     assert low[2] > 0.2 and low[1] > 3.0  # it sticks, then spins up to over 3 times the top drive's speed
     for steady in (high, flat):
@@ -76,9 +85,11 @@ def test_the_stick_slip_scenario_sticks_at_38_rpm_and_not_at_191_rpm():
     s, figures = result.signals, result.summary()
     slow, fast = (s["t"] > 30) & (s["t"] < 70), s["t"] > 100
     omega = s["bit_angular_velocity"]
-    report(f"38 rpm: bit speed {omega[slow].min() / 4:.3f} to {omega[slow].max() / 4:.3f} of the top drive's; "
-          f"191 rpm: {omega[fast].min() / 20:.3f} to {omega[fast].max() / 20:.3f}; stuck "
-          f"{figures['bit_stuck_time'][0]:.1f} s in all")
+    report(
+        f"38 rpm: bit speed {omega[slow].min() / 4:.3f} to {omega[slow].max() / 4:.3f} of the top drive's; "
+        f"191 rpm: {omega[fast].min() / 20:.3f} to {omega[fast].max() / 20:.3f}; stuck "
+        f"{figures['bit_stuck_time'][0]:.1f} s in all"
+    )
     assert np.mean(omega[slow] == 0.0) > 0.3 and omega[slow].max() > 3 * 4.0
     assert omega[fast].min() > 0.9 * 20 and omega[fast].max() < 1.1 * 20
     assert figures["bit_speed_ratio_max"][0] == float(np.max(omega / scenario.top_drive_speed_source().values(s["t"])))

@@ -22,8 +22,7 @@ def reference():
 def test_axial_outputs_are_bit_identical_to_main(fmu_dir, reference, case):
     values, force, derivatives, duration, step = CASES[case]
     assert tuple(reference["outputs"]) == OUTPUTS
-    slave = open_slave(fmu_dir, values | {"torsion": False, "side_friction_static": 0.0,
-                                          "side_friction_kinetic": 0.0})
+    slave = open_slave(fmu_dir, values | {"torsion": False, "side_friction_static": 0.0, "side_friction_kinetic": 0.0})
     rows = run(slave, force, duration, step, derivatives=derivatives)
     well = three_section_well() if case == "three_sections" else paper_well()
     _, v, w = state_profiles(slave, well)

@@ -22,12 +22,15 @@ SPEED = 2.0  # rad/s: slow enough for the bit to stick
 
 def violent_run(fmu_dir, well, cells: int, duration: float = 20.0) -> dict[str, np.ndarray]:
     """One output per internal step, the initial one included."""
-    slave = open_slave(fmu_dir, torsion_start_values(well, speed=SPEED) | {"cells": cells, "top_force": MEAN,
-                                                                           "rock_intrinsic_energy": 57e6})
+    slave = open_slave(
+        fmu_dir,
+        torsion_start_values(well, speed=SPEED) | {"cells": cells, "top_force": MEAN, "rock_intrinsic_energy": 57e6},
+    )
     (dt,) = slave.get("time_step")
     first = [0.0, *slave.get(*TORSION_OUTPUTS)]
-    rows = run(slave, lambda t: MEAN + AMPLITUDE * math.sin(2 * math.pi * FREQUENCY * t), duration, dt,
-               outputs=TORSION_OUTPUTS)
+    rows = run(
+        slave, lambda t: MEAN + AMPLITUDE * math.sin(2 * math.pi * FREQUENCY * t), duration, dt, outputs=TORSION_OUTPUTS
+    )
     slave.fmu.freeInstance()
     return columns(np.vstack([first, rows]))
 
@@ -40,23 +43,38 @@ def balances(r: dict[str, np.ndarray], well) -> dict[str, float]:
     bha = 0.5 * well.bha.mass * r["bit_velocity"] ** 2 + 0.5 * well.bha.inertia * r["bit_angular_velocity"] ** 2
     # The BHA is integrated by the trapezoidal rule: it takes the mean force times the mean velocity of a
     # step, where the string's end gives the mean of their products: dt/4 dF dv per step apart.
-    coupling = 0.25 * np.sum(np.diff(r["bit_force"]) * np.diff(r["bit_velocity"])
-                             + np.diff(r["bit_torque"]) * np.diff(r["bit_angular_velocity"])) * (t[1] - t[0])
-    return {"string work": float(np.trapezoid(top - bit, t)), "top work": float(np.trapezoid(top, t)),
-            "string change": float(string[-1] - string[0]), "bha change": float(bha[-1] - bha[0]),
-            "damping": float(r["damping_dissipation"][-1]), "friction": float(r["side_friction_dissipation"][-1]),
-            "bit": float(r["bit_dissipation"][-1]), "coupling": float(coupling),
-            "stuck": float(np.mean(r["bit_angular_velocity"] == 0.0)), "off": float(np.mean(r["bit_on_bottom"] < 0.5))}
+    coupling = (
+        0.25
+        * np.sum(
+            np.diff(r["bit_force"]) * np.diff(r["bit_velocity"])
+            + np.diff(r["bit_torque"]) * np.diff(r["bit_angular_velocity"])
+        )
+        * (t[1] - t[0])
+    )
+    return {
+        "string work": float(np.trapezoid(top - bit, t)),
+        "top work": float(np.trapezoid(top, t)),
+        "string change": float(string[-1] - string[0]),
+        "bha change": float(bha[-1] - bha[0]),
+        "damping": float(r["damping_dissipation"][-1]),
+        "friction": float(r["side_friction_dissipation"][-1]),
+        "bit": float(r["bit_dissipation"][-1]),
+        "coupling": float(coupling),
+        "stuck": float(np.mean(r["bit_angular_velocity"] == 0.0)),
+        "off": float(np.mean(r["bit_on_bottom"] < 0.5)),
+    }
 
 
 def printed(name: str, e: dict[str, float]) -> None:
     string = e["string change"] + e["damping"] + e["friction"]
     full = string + e["bha change"] + e["bit"] + e["coupling"]
-    report(f"{name}: string work {e['string work']:.10g} J = change + damping + friction {string:.10g} J "
-          f"({string / e['string work'] - 1:+.1e}); top work {e['top work']:.10g} J = with the BHA and the bit "
-          f"{full:.10g} J ({full / e['top work'] - 1:+.1e}; the coupling {e['coupling']:.4g} J); dissipated: damping "
-          f"{e['damping']:.4g}, friction {e['friction']:.4g}, bit {e['bit']:.4g} J; bit stuck {e['stuck']:.0%}, "
-          f"off bottom {e['off']:.0%} of the time")
+    report(
+        f"{name}: string work {e['string work']:.10g} J = change + damping + friction {string:.10g} J "
+        f"({string / e['string work'] - 1:+.1e}); top work {e['top work']:.10g} J = with the BHA and the bit "
+        f"{full:.10g} J ({full / e['top work'] - 1:+.1e}; the coupling {e['coupling']:.4g} J); dissipated: damping "
+        f"{e['damping']:.4g}, friction {e['friction']:.4g}, bit {e['bit']:.4g} J; bit stuck {e['stuck']:.0%}, "
+        f"off bottom {e['off']:.0%} of the time"
+    )
 
 
 def violent_well(exact_grid: bool):
@@ -67,9 +85,13 @@ def violent_well(exact_grid: bool):
         return well
     pipe, collars = well.sections
     length = collars.wave_speed * pipe.travel_time / 7
-    return dataclasses.replace(well, sections=(dataclasses.replace(pipe, shear_modulus=pipe.youngs_modulus),
-                                               dataclasses.replace(collars, length=length,
-                                                                   shear_modulus=collars.youngs_modulus)))
+    return dataclasses.replace(
+        well,
+        sections=(
+            dataclasses.replace(pipe, shear_modulus=pipe.youngs_modulus),
+            dataclasses.replace(collars, length=length, shear_modulus=collars.youngs_modulus),
+        ),
+    )
 
 
 def test_energy_balances_to_round_off_on_an_exact_characteristic_grid(fmu_dir):

@@ -44,8 +44,16 @@ def test_libcosim_matches_fmpy_with_torsion_and_friction(tmp_path):
 
     scenario = short_stick_slip()
     path = build_fmu(tmp_path / "stick_slip.fmu", start_values=scenario_start_values(scenario))
-    outputs = ("top_torque", "top_angular_velocity", "bit_torque", "bit_angular_velocity", "torque_on_bit",
-               "bit_velocity", "weight_on_bit", "side_friction_dissipation")
+    outputs = (
+        "top_torque",
+        "top_angular_velocity",
+        "bit_torque",
+        "bit_angular_velocity",
+        "torque_on_bit",
+        "bit_velocity",
+        "weight_on_bit",
+        "side_friction_dissipation",
+    )
     step, n = 1e-2, 1500  # 15 s: the speed drops at 10 s and the string starts to stick
 
     def speed(t: float) -> float:
@@ -88,16 +96,23 @@ def test_fmu_state_replays_a_stick_slip_identically(fmu_dir):
     assert np.any(first[:, 1] == 0.0)  # it did stick in the replayed part
 
 
-@pytest.mark.parametrize("values, message", [
-    ({"section[1].shear_modulus": 3e11}, "section[1].shear_modulus = 3e+11 Pa is out of range (allowed: <= "
-                                         "section[1].youngs_modulus = 2e+11 Pa)"),
-    ({"section[2].outer_radius": 0.0}, "section[2].outer_radius = 0 is out of range (allowed: > 0)"),
-    ({"bha_inertia": -1.0}, "bha_inertia = -1 is out of range (allowed: > 0)"),
-    ({"top_drive_ki": 0.0}, "top_drive_ki = 0 is out of range (allowed: > 0 for a start in the steady state"),
-    ({"side_friction_static": 0.2, "side_friction_kinetic": 0.3},
-     "side_friction_kinetic = 0.3 is out of range (allowed: <= side_friction_static = 0.2)"),
-    ({"top_drive_speed": -1.0}, "top_drive_speed = -1 rad/s is out of range (allowed: finite, >= 0)"),
-])
+@pytest.mark.parametrize(
+    "values, message",
+    [
+        (
+            {"section[1].shear_modulus": 3e11},
+            "section[1].shear_modulus = 3e+11 Pa is out of range (allowed: <= section[1].youngs_modulus = 2e+11 Pa)",
+        ),
+        ({"section[2].outer_radius": 0.0}, "section[2].outer_radius = 0 is out of range (allowed: > 0)"),
+        ({"bha_inertia": -1.0}, "bha_inertia = -1 is out of range (allowed: > 0)"),
+        ({"top_drive_ki": 0.0}, "top_drive_ki = 0 is out of range (allowed: > 0 for a start in the steady state"),
+        (
+            {"side_friction_static": 0.2, "side_friction_kinetic": 0.3},
+            "side_friction_kinetic = 0.3 is out of range (allowed: <= side_friction_static = 0.2)",
+        ),
+        ({"top_drive_speed": -1.0}, "top_drive_speed = -1 rad/s is out of range (allowed: finite, >= 0)"),
+    ],
+)
 def test_bad_torsion_values_are_refused_naming_them(fmu_dir, values, message):
     slave = open_slave(fmu_dir, initialize=False)
     slave.fmu.setupExperiment(startTime=0.0)

@@ -20,8 +20,11 @@ TOP_FORCE, EPS = -855e3, 57e6  # N, Pa
 
 
 def torsion_slave(fmu_dir, well, cells: int, speed: float):
-    values = torsion_start_values(well, speed=speed) | {"cells": cells, "top_force": TOP_FORCE,
-                                                        "rock_intrinsic_energy": EPS}
+    values = torsion_start_values(well, speed=speed) | {
+        "cells": cells,
+        "top_force": TOP_FORCE,
+        "rock_intrinsic_energy": EPS,
+    }
     return open_slave(fmu_dir, values)
 
 
@@ -47,8 +50,16 @@ def test_a_top_drive_speed_step_reaches_the_bit_no_earlier_than_the_torsional_tr
     slave = torsion_slave(fmu_dir, paper_well(), cells, 10.0)
     (travel,) = slave.fmu.getReal([slave.vr["torsional_travel_time"]])
     (dt,) = slave.fmu.getReal([slave.vr["time_step"]])
-    rows = columns(run(slave, lambda t: TOP_FORCE, 1.5, 1e-3, outputs=TORSION_OUTPUTS,
-                       speed=lambda t: 10.0 if t < 0.5 - 1e-9 else 12.0))
+    rows = columns(
+        run(
+            slave,
+            lambda t: TOP_FORCE,
+            1.5,
+            1e-3,
+            outputs=TORSION_OUTPUTS,
+            speed=lambda t: 10.0 if t < 0.5 - 1e-9 else 12.0,
+        )
+    )
     slave.fmu.freeInstance()
     t, change = rows["t"], np.abs(rows["bit_angular_velocity"] - rows["bit_angular_velocity"][0])
     before = t < 0.5 + travel - 2 * dt - 1e-3  # the step may act from the internal step before 0.5 s
@@ -60,8 +71,11 @@ def steady_sliding(fmu_dir, well, cells: int, contact: bool = False) -> dict[str
     """In steady sliding at 5 rad/s (the last of 30 s from the steady start; ``contact``: the BHA's own
     wall contact on): the means over the last second of TORSION_OUTPUTS, and the last section's outer
     radius r_o (m) as ``radius``."""
-    slave = open_slave(fmu_dir, torsion_start_values(well, speed=5.0) | {
-        "cells": cells, "top_force": TOP_FORCE, "rock_intrinsic_energy": EPS, "bha_wall_contact": contact})
+    slave = open_slave(
+        fmu_dir,
+        torsion_start_values(well, speed=5.0)
+        | {"cells": cells, "top_force": TOP_FORCE, "rock_intrinsic_energy": EPS, "bha_wall_contact": contact},
+    )
     (radius,) = slave.fmu.getReal([slave.vr[f"section[{len(well.sections)}].outer_radius"]])
     rows = columns(run(slave, lambda t: TOP_FORCE, 30.0, 1e-2, outputs=TORSION_OUTPUTS))
     slave.fmu.freeInstance()
@@ -89,8 +103,12 @@ def bit_output_errors(fmu_dir, well, contact: bool) -> list[tuple[float, float]]
     for cells in (250, 500, 1000):
         r = steady_sliding(fmu_dir, well, cells, contact)
         torque, force = bha_contact(well, r) if contact else (0.0, 0.0)
-        errors.append((r["bit_torque"] - r["torque_on_bit"] - torque,
-                       r["bit_force"] - r["weight_on_bit"] + well.bha_weight() - force))
+        errors.append(
+            (
+                r["bit_torque"] - r["torque_on_bit"] - torque,
+                r["bit_force"] - r["weight_on_bit"] + well.bha_weight() - force,
+            )
+        )
     report(f"bit outputs' errors (N m, N) at 250, 500, 1000 cells, BHA contact {contact}: {errors}")
     return errors
 

@@ -28,7 +28,10 @@ def setpoint(t: float) -> float:
 def fmu_run(fmu_dir, cells: int) -> tuple[float, dict[str, np.ndarray]]:
     """The FMU's internal time step and its outputs at every internal step (the communication step)."""
     values = torsion_start_values(paper_well(), speed=0.0, **TOP_DRIVE) | {
-        "cells": cells, "top_force": PULL, "start_at_rest": True}
+        "cells": cells,
+        "top_force": PULL,
+        "start_at_rest": True,
+    }
     slave = open_slave(fmu_dir, values)
     (dt,) = slave.fmu.getReal([slave.vr["time_step"]])
     n = int(DURATION / dt)
@@ -40,14 +43,14 @@ def fmu_run(fmu_dir, cells: int) -> tuple[float, dict[str, np.ndarray]]:
 
 def errors(rows, reference) -> dict[str, float]:
     """rms(FMU - reference) / std(reference) of each signal (the reference's first sample is t = 0)."""
-    return {k: float(np.sqrt(np.mean((rows[k] - reference[k][1:]) ** 2)) / np.std(reference[k][1:]))
-            for k in SIGNALS}
+    return {k: float(np.sqrt(np.mean((rows[k] - reference[k][1:]) ** 2)) / np.std(reference[k][1:])) for k in SIGNALS}
 
 
 def test_the_reference_solver_is_converged_at_one_metre():
     dt = 1e-3
-    coarse, fine = (torsion_off_bottom(paper_well(), speed=setpoint, h=h, step=dt, samples=1000, **TOP_DRIVE)
-                    for h in (1.0, 0.5))
+    coarse, fine = (
+        torsion_off_bottom(paper_well(), speed=setpoint, h=h, step=dt, samples=1000, **TOP_DRIVE) for h in (1.0, 0.5)
+    )
     difference = {k: float(np.sqrt(np.mean((coarse[k] - fine[k]) ** 2)) / np.std(fine[k])) for k in SIGNALS}
     report("reference at 1 m against 0.5 m:", difference)
     assert max(difference.values()) <= 1e-5
@@ -57,8 +60,9 @@ def test_the_torsional_outputs_converge_to_the_reference_at_second_order(fmu_dir
     table = {}
     for cells in (250, 500):
         dt, rows = fmu_run(fmu_dir, cells)
-        table[cells] = errors(rows, torsion_off_bottom(paper_well(), speed=setpoint, h=1.0, step=dt,
-                                                       samples=len(rows["t"]), **TOP_DRIVE))
+        table[cells] = errors(
+            rows, torsion_off_bottom(paper_well(), speed=setpoint, h=1.0, step=dt, samples=len(rows["t"]), **TOP_DRIVE)
+        )
     report("rms error / std against the reference:", table)
     for name in SIGNALS:
         assert table[500][name] <= 2e-3  # the issue's target at the default 500 cells
@@ -68,8 +72,7 @@ def test_the_torsional_outputs_converge_to_the_reference_at_second_order(fmu_dir
 def test_the_torsional_outputs_stay_on_the_reference_after_the_spin_up(fmu_dir):
     # The last 0.5 s, the waves reflected at the bit and the top: every output within 1e-4 of its std.
     dt, rows = fmu_run(fmu_dir, 500)
-    reference = torsion_off_bottom(paper_well(), speed=setpoint, h=1.0, step=dt, samples=len(rows["t"]),
-                                   **TOP_DRIVE)
+    reference = torsion_off_bottom(paper_well(), speed=setpoint, h=1.0, step=dt, samples=len(rows["t"]), **TOP_DRIVE)
     late = rows["t"] > DURATION - 0.5
     for name in SIGNALS:
         truth = reference[name][1:][late]

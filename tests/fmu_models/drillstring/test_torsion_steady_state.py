@@ -30,8 +30,11 @@ PAPER_FRICTION = SideFriction(0.45, 0.28, 0.25)
 
 def steady_slave(fmu_dir, well, cells: int, duration: float):
     """The slave after ``duration`` s of steady rotation from the steady start, and its outputs."""
-    values = torsion_start_values(well, speed=SPEED) | {"cells": cells, "top_force": TOP_FORCE,
-                                                        "rock_intrinsic_energy": EPS}
+    values = torsion_start_values(well, speed=SPEED) | {
+        "cells": cells,
+        "top_force": TOP_FORCE,
+        "rock_intrinsic_energy": EPS,
+    }
     slave = open_slave(fmu_dir, values)
     return slave, columns(run(slave, lambda t: TOP_FORCE, duration, 1e-2, outputs=TORSION_OUTPUTS))
 
@@ -52,13 +55,17 @@ def test_without_friction_the_top_torque_is_the_torque_on_bit_plus_the_damping(f
     well = paper_well()
     rows = steady_run(fmu_dir, well, 500, 3.0)
     # rho J k_t L Omega of each section, J of its round tube of radius r_o (the paper's case: k_t = k).
-    damping = sum(s.density * s.area * (s.outer_radius**2 - s.area / (2 * math.pi)) * s.damping * s.length * SPEED
-                  for s in well.sections)
+    damping = sum(
+        s.density * s.area * (s.outer_radius**2 - s.area / (2 * math.pi)) * s.damping * s.length * SPEED
+        for s in well.sections
+    )
     top, bit, tob = rows["top_torque"], rows["bit_torque"], rows["torque_on_bit"]
     law = law_torque(well, rows["bit_velocity"], rows["bit_angular_velocity"])
-    report(f"top torque {top[-1]:.10g} N m = torque on bit {tob[-1]:.10g} + damping {damping:.10g}: "
-          f"max relative misfit {np.max(np.abs(top - tob - damping)) / top[-1]:.2e}; "
-          f"law {np.max(np.abs(tob - law)) / tob[-1]:.2e}")
+    report(
+        f"top torque {top[-1]:.10g} N m = torque on bit {tob[-1]:.10g} + damping {damping:.10g}: "
+        f"max relative misfit {np.max(np.abs(top - tob - damping)) / top[-1]:.2e}; "
+        f"law {np.max(np.abs(tob - law)) / tob[-1]:.2e}"
+    )
     np.testing.assert_allclose(top, tob + damping, rtol=1e-11)
     np.testing.assert_allclose(bit, tob, rtol=1e-11)  # the BHA in balance: no friction on it
     np.testing.assert_allclose(tob, law, rtol=1e-11)
@@ -128,16 +135,29 @@ def friction_misfits(fmu_dir, well, cells: int) -> tuple[float, ...]:
     damping_torque = sum(s.inertia_per_length * s.torsional_damping * s.length for s in well.sections) * omega
     fmu_torque = rows["top_torque"][-1] - rows["torque_on_bit"][-1] - damping_torque
     # Along the string: w(x) less its weight and drag above x, tau(0) less tau(x) and its damping above x.
-    damping_above = np.array([sum(s.inertia_per_length * s.torsional_damping * max(0.0, min(xx, x1) - x0)
-                                  for s, x0, x1 in zip(well.sections, well.edges[:-1], well.edges[1:]))
-                              for xx in xt]) * omega
+    damping_above = (
+        np.array(
+            [
+                sum(
+                    s.inertia_per_length * s.torsional_damping * max(0.0, min(xx, x1) - x0)
+                    for s, x0, x1 in zip(well.sections, well.edges[:-1], well.edges[1:])
+                )
+                for xx in xt
+            ]
+        )
+        * omega
+    )
     fmu_wall_axial = w - TOP_FORCE - well.gravity_load(x) + well.damping_load_per_velocity(x) * v
     fmu_wall_torque = tau[0] - tau - damping_above
-    profile = (float(np.max(np.abs(fmu_wall_axial - wall[0])) / abs(axial)),
-               float(np.max(np.abs(fmu_wall_torque - wall_t)) / abs(torque)))
-    report(f"{cells} cells: v = {v:.6g} m/s, bit speed {omega:.6g} rad/s; axial wall force {fmu_axial:.6g} N vs "
-          f"{axial:.6g} N ({fmu_axial / axial - 1:+.2e}); wall torque {fmu_torque:.6g} N m vs {torque:.6g} N m "
-          f"({fmu_torque / torque - 1:+.2e}); along the string, at most {profile[0]:.2e} and {profile[1]:.2e}")
+    profile = (
+        float(np.max(np.abs(fmu_wall_axial - wall[0])) / abs(axial)),
+        float(np.max(np.abs(fmu_wall_torque - wall_t)) / abs(torque)),
+    )
+    report(
+        f"{cells} cells: v = {v:.6g} m/s, bit speed {omega:.6g} rad/s; axial wall force {fmu_axial:.6g} N vs "
+        f"{axial:.6g} N ({fmu_axial / axial - 1:+.2e}); wall torque {fmu_torque:.6g} N m vs {torque:.6g} N m "
+        f"({fmu_torque / torque - 1:+.2e}); along the string, at most {profile[0]:.2e} and {profile[1]:.2e}"
+    )
     return fmu_axial / axial - 1, fmu_torque / torque - 1, torque, *profile
 
 
@@ -154,8 +174,11 @@ def test_steady_sliding_follows_the_integral_of_the_friction_along_the_survey(fm
     pipe, collars = well.sections
     normal = pipe.area * (pipe.density - well.mud_density) * well.gravity * math.sin(math.radians(60.0))
     for cells, (_, misfit, torque, *_) in ((250, coarse), (1000, fine)):
-        torsional_cells = math.floor(pipe.length / math.sqrt(pipe.shear_modulus / pipe.density)
-                                     / (pipe.travel_time / round(cells * pipe.travel_time / well.travel_time)))
+        torsional_cells = math.floor(
+            pipe.length
+            / math.sqrt(pipe.shear_modulus / pipe.density)
+            / (pipe.travel_time / round(cells * pipe.travel_time / well.travel_time))
+        )
         half_cell = 0.5 * pipe.length / torsional_cells
         junction = half_cell * PAPER_FRICTION.kinetic * normal * (collars.outer_radius - pipe.outer_radius)
         assert abs(misfit) * torque <= 1.5 * junction and abs(misfit) <= 1.2e-4

@@ -21,8 +21,12 @@ TOP_FORCE, EPS = -855e3, 175e6  # N: at rest the bit carries 86 kN; Pa: granite
 
 
 def at_rest(well, cells: int) -> dict:
-    return torsion_start_values(well, speed=0.0) | {"cells": cells, "top_force": TOP_FORCE, "start_at_rest": True,
-                                                    "rock_intrinsic_energy": EPS}
+    return torsion_start_values(well, speed=0.0) | {
+        "cells": cells,
+        "top_force": TOP_FORCE,
+        "start_at_rest": True,
+        "rock_intrinsic_energy": EPS,
+    }
 
 
 def test_the_bit_sticks_until_the_string_torque_reaches_its_static_limit(fmu_dir):
@@ -39,11 +43,13 @@ def test_the_bit_sticks_until_the_string_torque_reaches_its_static_limit(fmu_dir
     a, zeta, wf, mu_gamma = 0.1, 0.6, 71280.0, well.bit.mu_gamma
     limit = 0.5 * mu_gamma * a * wf + 0.5 * a / zeta * (weight[k - 1] - wf)
     rise = np.max(np.abs(np.diff(torque[:k])))  # the string's torque grows this much per step
-    report(f"the bit breaks away at {rows['t'][k]:.4f} s under {weight[k - 1]:.6g} N: string torque "
-          f"{torque[k - 1]:.6g} N m, static limit {limit:.6g} N m ({torque[k - 1] / limit - 1:+.2e}), "
-          f"rise per step {rise:.3g} N m")
+    report(
+        f"the bit breaks away at {rows['t'][k]:.4f} s under {weight[k - 1]:.6g} N: string torque "
+        f"{torque[k - 1]:.6g} N m, static limit {limit:.6g} N m ({torque[k - 1] / limit - 1:+.2e}), "
+        f"rise per step {rise:.3g} N m"
+    )
     assert abs(torque[k - 1] - limit) <= 2 * rise
-    assert np.all(torque[:k - 1] < limit)
+    assert np.all(torque[: k - 1] < limit)
 
 
 def pick_up_load(well, mu: float, bit_force: float) -> float:
@@ -82,8 +88,10 @@ def test_a_string_held_by_the_wall_keeps_its_load_and_lifts_off_at_the_pick_up_l
     rest_bit_force = TOP_FORCE + well.gravity_load(well.length)[0]
     mobilized = pick_up_load(well, well.friction.static, rest_bit_force)
     lift_off = pick_up_load(well, well.friction.static, -well.bha_weight())  # weight on bit 0
-    report(f"the pull reaches the bit at {mobilized:.6g} N and lifts it off at {lift_off:.6g} N "
-          f"(without friction {pick_up_load(well, 0.0, -well.bha_weight()):.6g} N)")
+    report(
+        f"the pull reaches the bit at {mobilized:.6g} N and lifts it off at {lift_off:.6g} N "
+        f"(without friction {pick_up_load(well, 0.0, -well.bha_weight()):.6g} N)"
+    )
     errors = []
     for cells in (200, 800):
         rows = pull(fmu_dir, well, cells)
@@ -94,8 +102,10 @@ def test_a_string_held_by_the_wall_keeps_its_load_and_lifts_off_at_the_pick_up_l
         assert 0 < moves < off and np.all(rows["bit_velocity"][:off] == 0.0)
         assert np.max(np.abs(weight[inside] - weight[0])) <= 1e-9 * weight[0]  # at rest to round-off
         errors.append((force[moves] / mobilized - 1, force[off - 1] / lift_off - 1))
-        report(f"{cells} cells: the weight on bit first moves at {force[moves]:.6g} N ({errors[-1][0]:+.2e}); "
-              f"lift-off at {force[off - 1]:.6g} N ({errors[-1][1]:+.2e})")
+        report(
+            f"{cells} cells: the weight on bit first moves at {force[moves]:.6g} N ({errors[-1][0]:+.2e}); "
+            f"lift-off at {force[off - 1]:.6g} N ({errors[-1][1]:+.2e})"
+        )
     # The held zone's front and the lift-off converge at first order in dx: each error falls at least
     # 3 times from 200 to 800 cells (4 times at first order).
     for coarse, fine in zip(*errors):
@@ -111,8 +121,13 @@ def test_without_torsion_the_wall_holds_the_axial_string_until_the_mobilization_
     mobilized = pick_up_load(well, well.friction.static, rest + well.gravity_load(well.length)[0])
     errors = []
     for cells in (200, 800):
-        values = well_start_values(well) | {"cells": cells, "top_force": rest, "start_at_rest": True,
-                                            "rock_intrinsic_energy": EPS, "bit_omega": well.bit.omega}
+        values = well_start_values(well) | {
+            "cells": cells,
+            "top_force": rest,
+            "start_at_rest": True,
+            "rock_intrinsic_energy": EPS,
+            "bit_omega": well.bit.omega,
+        }
         slave = open_slave(fmu_dir, values)
         rows = columns(run(slave, lambda t: rest - 20e3 * max(t - 2.0, 0.0), 50.0, 1e-2, outputs=TORSION_OUTPUTS))
         slave.fmu.freeInstance()
@@ -121,6 +136,8 @@ def test_without_torsion_the_wall_holds_the_axial_string_until_the_mobilization_
         inside = force > rest + 0.5 * (mobilized - rest)
         assert moves > 0 and np.all(velocity[inside] == 0.0)
         errors.append(force[moves] / mobilized - 1)
-        report(f"{cells} cells: the bit first moves at {force[moves]:.6g} N, predicted {mobilized:.6g} N "
-              f"({errors[-1]:+.2e})")
+        report(
+            f"{cells} cells: the bit first moves at {force[moves]:.6g} N, predicted {mobilized:.6g} N "
+            f"({errors[-1]:+.2e})"
+        )
     assert abs(errors[1]) <= abs(errors[0]) / 3 and abs(errors[1]) <= 1e-2

@@ -20,8 +20,11 @@ BHA_INERTIA = 10.0  # kg m^2: a light BHA, so that its own delay I_b / Zt is sma
 
 def test_a_speed_pulse_reaches_the_bit_after_the_torsional_travel_time(fmu_dir):
     well = paper_well()
-    well = dataclasses.replace(well, sections=tuple(dataclasses.replace(s, torsional_damping=0.0)
-                                                    for s in well.sections), bha=Bha(well.bha.mass, BHA_INERTIA))
+    well = dataclasses.replace(
+        well,
+        sections=tuple(dataclasses.replace(s, torsional_damping=0.0) for s in well.sections),
+        bha=Bha(well.bha.mass, BHA_INERTIA),
+    )
     # From the paper's numbers alone: G = E / 2.6, c_t = sqrt(G / rho); J of the collars' tube.
     pipe_speed, collar_speed = math.sqrt(2.0e11 / 2.6 / 8000.0), math.sqrt(2.5e11 / 2.6 / 8500.0)
     travel = 1750.0 / pipe_speed + 250.0 / collar_speed
@@ -30,8 +33,16 @@ def test_a_speed_pulse_reaches_the_bit_after_the_torsional_travel_time(fmu_dir):
     slave = open_slave(fmu_dir, values)
     (dt,) = slave.get("time_step")
     (reported,) = slave.get("torsional_travel_time")
-    rows = columns(run(slave, lambda t: -855e3, 2.0, dt, outputs=TORSION_OUTPUTS,
-                       speed=lambda t: SPEED + PULSE * math.exp(-(((t - CENTRE) / WIDTH) ** 2))))
+    rows = columns(
+        run(
+            slave,
+            lambda t: -855e3,
+            2.0,
+            dt,
+            outputs=TORSION_OUTPUTS,
+            speed=lambda t: SPEED + PULSE * math.exp(-(((t - CENTRE) / WIDTH) ** 2)),
+        )
+    )
     slave.fmu.freeInstance()
     t, top, bit = rows["t"], rows["top_angular_velocity"] - SPEED, rows["bit_angular_velocity"] - SPEED
     top_peak = t[np.argmax(top)]
@@ -40,8 +51,10 @@ def test_a_speed_pulse_reaches_the_bit_after_the_torsional_travel_time(fmu_dir):
     # The BHA's inertia on the collars' impedance delays the bit by about tau = I_b / Zt (a first-order
     # lag, 2 Zt / (Zt + s I_b)) and its reflection by about 2 tau ((Zt - s I_b) / (Zt + s I_b)).
     lag = BHA_INERTIA / collar_impedance
-    report(f"torsional travel time {travel:.6f} s (FMU {reported:.6f} s); pulse arrival {arrival:.6f} s, "
-          f"lag of the BHA {lag:.2e} s, dt {dt:.2e} s; collar echo {echo:.6f} s vs {500.0 / collar_speed:.6f} s")
+    report(
+        f"torsional travel time {travel:.6f} s (FMU {reported:.6f} s); pulse arrival {arrival:.6f} s, "
+        f"lag of the BHA {lag:.2e} s, dt {dt:.2e} s; collar echo {echo:.6f} s vs {500.0 / collar_speed:.6f} s"
+    )
     assert reported == travel
     assert abs(arrival - travel) <= lag + 2 * dt
     assert abs(echo - 500.0 / collar_speed) <= 2 * lag + 2 * dt

@@ -56,8 +56,10 @@ def test_first_junction_reflection_has_the_impedance_amplitude(fmu_dir):
     direct_jump = incident.mean() - before_step
     reflection_jump = reflected.mean() - incident.mean()
     r = (z2 - z1) / (z1 + z2)  # force reflection coefficient at the junction
-    report(f"top velocity jump {direct_jump:.6g} m/s (expected {STEP / z1:.6g}); "
-          f"at 2 tau_1: {reflection_jump:.6g} m/s (expected {-2 * r * STEP / z1:.6g})")
+    report(
+        f"top velocity jump {direct_jump:.6g} m/s (expected {STEP / z1:.6g}); "
+        f"at 2 tau_1: {reflection_jump:.6g} m/s (expected {-2 * r * STEP / z1:.6g})"
+    )
     assert np.ptp(incident) < 1e-9 and np.ptp(reflected) < 1e-9
     assert direct_jump == pytest.approx(STEP / z1, rel=1e-9)
     assert reflection_jump == pytest.approx(-2 * r * STEP / z1, rel=1e-6)
