@@ -52,7 +52,7 @@ def small_ml_model(tmp_path_factory, fmu_path) -> dict[str, Path]:
     from sklearn.exceptions import ConvergenceWarning
 
     from cosim.cli import main
-    from scenario_helpers import small_data, write_scenario
+    from scenario_helpers import SMALL_TRAINING, small_data, write_scenario
 
     folder = tmp_path_factory.mktemp("small-ml-model")
     scenario = write_scenario(folder / "small.toml", small_data(8.0, 200))
@@ -60,22 +60,6 @@ def small_ml_model(tmp_path_factory, fmu_path) -> dict[str, Path]:
     model.parent.mkdir()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
-        code = main(
-            [
-                "train-ml",
-                str(scenario),
-                "-n",
-                "16",
-                "-o",
-                str(model),
-                "--workers",
-                "1",
-                "--grid",
-                "quick",
-                "--cv",
-                "2",
-                "--force",
-            ]
-        )
+        code = main(["train-ml", str(scenario), "-o", str(model), *SMALL_TRAINING, "--force"])
     assert code == 0, "train-ml of the shared model failed"
     return {"scenario": scenario, "model": model}

@@ -35,3 +35,8 @@ def write_scenario(path: str | Path, data: Mapping) -> Path:
 def paper_well() -> Well:
     """The paper's well (Table 2), as the embedded default scenario defines it."""
     return load_scenario().well
+
+
+#: ``drillcosim train-ml`` options of the tests' small network (16 runs, the "quick" grid, 2 folds, in this
+#: process): the shared model's training, which the ML command tests repeat to reach its training sweep.
+SMALL_TRAINING = ("-n", "16", "--workers", "1", "--grid", "quick", "--cv", "2")

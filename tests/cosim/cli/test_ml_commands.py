@@ -13,7 +13,7 @@ import pytest
 from sklearn.exceptions import ConvergenceWarning
 
 from cosim.cli import main
-from scenario_helpers import small_data, write_scenario
+from scenario_helpers import SMALL_TRAINING, small_data, write_scenario
 
 
 @pytest.fixture(scope="module")
@@ -40,21 +40,7 @@ def test_train_ml_replaces_a_model_only_with_overwrite_and_reuses_its_own_runs(f
     model = tmp_path / "small.joblib"
     shutil.copy(files["model"], model)
     shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "small.joblib.training")
-    args = [
-        "train-ml",
-        str(files["scenario"]),
-        "-n",
-        "16",
-        "-o",
-        str(model),
-        "--workers",
-        "1",
-        "--grid",
-        "quick",
-        "--cv",
-        "2",
-        "--force",
-    ]
+    args = ["train-ml", str(files["scenario"]), "-o", str(model), *SMALL_TRAINING, "--force"]
     assert main(args) == 1
     assert f"{model}: exists; use --overwrite to replace it" in capsys.readouterr().err
     with warnings.catch_warnings():
@@ -158,22 +144,7 @@ def test_train_ml_refuses_the_training_runs_of_another_well(files, tmp_path, cap
 
     model = tmp_path / "model40.joblib"
     shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "model40.joblib.training")
-    args = [
-        "train-ml",
-        str(files["scenario"]),
-        "-n",
-        "16",
-        "-o",
-        str(model),
-        "--workers",
-        "1",
-        "--grid",
-        "quick",
-        "--cv",
-        "2",
-        "--set",
-        "bha.mass=40000.0",
-    ]
+    args = ["train-ml", str(files["scenario"]), "-o", str(model), *SMALL_TRAINING, "--set", "bha.mass=40000.0"]
     assert main(args) == 1
     err = capsys.readouterr().err
     assert "bha.mass" in err and "30000.0 -> 40000.0" in err and "--overwrite" in err, err
@@ -220,20 +191,7 @@ def test_train_ml_writes_a_poor_fit_only_with_force(files, tmp_path, capsys, mon
     monkeypatch.setattr(cosim.batch.network_training, "MIN_CV_R2", 1.0)
     model = tmp_path / "small.joblib"
     shutil.copytree(files["model"].with_name("small.joblib.training"), tmp_path / "small.joblib.training")
-    args = [
-        "train-ml",
-        str(files["scenario"]),
-        "-n",
-        "16",
-        "-o",
-        str(model),
-        "--workers",
-        "1",
-        "--grid",
-        "quick",
-        "--cv",
-        "2",
-    ]
+    args = ["train-ml", str(files["scenario"]), "-o", str(model), *SMALL_TRAINING]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         assert main(args) == 1
