@@ -1,15 +1,20 @@
-"""Build the DrillString FMU: generate, compile against fmpy's FMI headers, zip, cache.
+"""Build an FMU of a model (the DrillString plant by default): generate, compile against fmpy's
+FMI headers, zip, cache.
 
-Two FMUs from the same model and variable table: FMI 2.0 Co-Simulation
-(``DrillString.fmu``, the default) and FMI 3.0 Co-Simulation (``DrillString-fmi3.fmu``).
+A model is a :class:`fmu_models.spec.ModelSpec` (``fmu_models/<model>/spec.py``: the plant
+:data:`fmu_models.drillstring.spec.SPEC`, the observer :data:`fmu_models.observer.spec.SPEC`);
+every model is built by the same code with the same FMI layer. Two FMUs from the same model and
+variable table: FMI 2.0 Co-Simulation (``<identifier>.fmu``, the default, e.g.
+``DrillString.fmu``) and FMI 3.0 Co-Simulation (``<identifier>-fmi3.fmu``).
 Each ``.fmu`` holds ``modelDescription.xml``, the shared library for this platform
 (``binaries/linux64`` for FMI 2, ``binaries/x86_64-linux`` for FMI 3), ``sources/``
 (one C99 file to compile, listed in ``<SourceFiles>`` for FMI 2 and in
 ``sources/buildDescription.xml`` for FMI 3, which includes the others beside it; it needs
 the C library only, not libm), so it is also a source FMU that other platforms can
 compile, and ``documentation/`` (``index.html``: variables, limits, how to build; the
-licence in ``licenses/``). Nothing from the FMI standard is vendored: the headers come
-from the installed ``fmpy`` package (``fmpy/c-code``).
+licence in ``licenses/``), and ``resources/`` when the caller gives resource files (``resources``,
+name -> bytes: every file the model reads, ``model.resources``, must be among them). Nothing from
+the FMI standard is vendored: the headers come from the installed ``fmpy`` package (``fmpy/c-code``).
 
 The start values of parameters and inputs are the variable table's placeholders
 unless the caller gives the case the FMU should run with no settings
@@ -17,8 +22,8 @@ unless the caller gives the case the FMU should run with no settings
 :func:`cosim.run.plant.default_fmu` with the paper's case of the default scenario.
 
 Builds are cached under ``$DRILLCOSIM_CACHE`` (default ``~/.cache/drillcosim``), keyed
-by a hash of every file of the FMU but its binary (sources, model description, documentation)
-and the compiler command,
+by a hash of every file of the FMU but its binary (sources, model description, documentation,
+resources) and the compiler command,
 and written atomically, so concurrent sweep workers can call :func:`build_fmu` safely.
 """
 
@@ -32,33 +37,34 @@ import subprocess
 import sys
 import tempfile
 import zipfile
+from collections.abc import Mapping
 from pathlib import Path
 
 import fmpy
 
 from fmu_models.documentation import index_html
-from fmu_models.drillstring.variables import MODEL_IDENTIFIER
+from fmu_models.drillstring.spec import SPEC as DRILLSTRING
 from fmu_models.generate import (
-    INCLUDED_FILES,
     LAYER_FILES,
-    MODEL_FILES,
     SOURCE_FILES,
     StartValues,
     build_description_fmi3,
     c_header,
+    included_files,
     model_description,
     model_description_fmi3,
     model_guid,
     state_fingerprint,
 )
 from fmu_models.metadata import LICENSE_PATH, fmu_metadata
+from fmu_models.spec import ModelSpec
 
 PACKAGE_DIR = Path(__file__).resolve().parent
-_SOURCE_PATHS = {
-    **{name: PACKAGE_DIR / "drillstring" / name for name in MODEL_FILES},
-    **{name: PACKAGE_DIR / name for name in (*LAYER_FILES, *SOURCE_FILES[2], *SOURCE_FILES[3])},
-}
+#: The FMI layer's files, the same for every model.
+LAYER_PATHS = {name: PACKAGE_DIR / name for name in (*LAYER_FILES, *SOURCE_FILES[2], *SOURCE_FILES[3])}
 HEADER_NAME = "model_variables.h"
+#: Resource files by their name in ``resources/`` (the FMU's ``resources/<name>``).
+Resources = Mapping[str, bytes]
 FMI_VERSIONS = (2, 3)
 CFLAGS = ["-std=c99", "-pedantic", "-O3", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror"]
 #: With DRILLCOSIM_SANITIZE=1: a separate build of the same sources under AddressSanitizer and
@@ -94,32 +100,68 @@ def platform_dir(fmi_version: int) -> str:
     return f"{machine}-linux"
 
 
-def fmu_name(fmi_version: int) -> str:
-    return f"{MODEL_IDENTIFIER}.fmu" if fmi_version == 2 else f"{MODEL_IDENTIFIER}-fmi3.fmu"
+def fmu_name(fmi_version: int, model: ModelSpec = DRILLSTRING) -> str:
+    """The file name of the model's FMU of an FMI version."""
+    return f"{model.identifier}.fmu" if fmi_version == 2 else f"{model.identifier}-fmi3.fmu"
 
 
-def generated_sources(start_values: StartValues | None = None) -> dict[str, bytes]:
-    """Every C file and header of both FMI versions, and the generated variable header."""
-    sources = {name: path.read_bytes() for name, path in _SOURCE_PATHS.items()}
+def source_paths(model: ModelSpec = DRILLSTRING) -> dict[str, Path]:
+    """Every C file and header of the model's FMUs (both FMI versions) by its name in ``sources/``."""
+    return {**model.source_paths(), **LAYER_PATHS}
+
+
+def _checked_resources(model: ModelSpec, resources: Resources | None) -> dict[str, bytes]:
+    given = dict(resources or {})
+    missing = [name for name in model.resources if name not in given]
+    if missing:
+        raise ValueError(
+            f"resources: the {model.identifier} FMU reads {', '.join(model.resources)}; "
+            f"missing {', '.join(missing)} (given: {', '.join(sorted(given)) or 'none'})"
+        )
+    for name in given:
+        if not name or "/" in name or "\\" in name or name.startswith("."):
+            raise ValueError(f"resources: file name {name!r} (allowed: a plain file name, no directory)")
+    return given
+
+
+def _hashed(sources: Mapping[str, bytes], resources: Resources) -> dict[str, bytes]:
+    """What the GUID and the state fingerprint follow: the C files and the resources."""
+    return {**sources, **{f"resources/{name}": data for name, data in resources.items()}}
+
+
+def generated_sources(
+    model: ModelSpec = DRILLSTRING, start_values: StartValues | None = None, resources: Resources | None = None
+) -> dict[str, bytes]:
+    """Every C file and header of both FMI versions, and the generated variable header (whose GUID
+    and state fingerprint follow the resources too)."""
+    sources = {name: path.read_bytes() for name, path in source_paths(model).items()}
+    hashed = _hashed(sources, resources or {})
     sources[HEADER_NAME] = c_header(
-        model_guid(sources, start_values), state_fingerprint(sources), start_values
+        model, model_guid(model, hashed, start_values), state_fingerprint(model, hashed), start_values
     ).encode()
     return sources
 
 
-def fmu_files(fmi_version: int, start_values: StartValues | None = None) -> dict[str, bytes]:
+def fmu_files(
+    fmi_version: int,
+    start_values: StartValues | None = None,
+    model: ModelSpec = DRILLSTRING,
+    resources: Resources | None = None,
+) -> dict[str, bytes]:
     """Every file of the FMU but its binary, by its path in the archive."""
-    every = generated_sources(start_values)
-    guid = model_guid({k: v for k, v in every.items() if k != HEADER_NAME}, start_values)
-    names = (*SOURCE_FILES[fmi_version], *INCLUDED_FILES, HEADER_NAME)
+    resources = _checked_resources(model, resources)
+    every = generated_sources(model, start_values, resources)
+    guid = model_guid(model, _hashed({k: v for k, v in every.items() if k != HEADER_NAME}, resources), start_values)
+    names = (*SOURCE_FILES[fmi_version], *included_files(model), HEADER_NAME)
     files = {f"sources/{name}": every[name] for name in names}
     if fmi_version == 3:
-        files["sources/buildDescription.xml"] = build_description_fmi3().encode()
-        files["modelDescription.xml"] = model_description_fmi3(guid, start_values).encode()
+        files["sources/buildDescription.xml"] = build_description_fmi3(model).encode()
+        files["modelDescription.xml"] = model_description_fmi3(model, guid, start_values).encode()
     else:
-        files["modelDescription.xml"] = model_description(guid, start_values).encode()
-    files["documentation/index.html"] = index_html(fmi_version, guid, start_values).encode()
+        files["modelDescription.xml"] = model_description(model, guid, start_values).encode()
+    files["documentation/index.html"] = index_html(model, fmi_version, guid, start_values).encode()
     files[LICENSE_PATH] = fmu_metadata().license_text.encode()
+    files.update({f"resources/{name}": data for name, data in resources.items()})
     return files
 
 
@@ -140,25 +182,31 @@ def _compiler() -> str:
 
 
 def build_fmu(
-    output: str | os.PathLike | None = None, fmi_version: int = 2, start_values: StartValues | None = None
+    output: str | os.PathLike | None = None,
+    fmi_version: int = 2,
+    start_values: StartValues | None = None,
+    model: ModelSpec = DRILLSTRING,
+    resources: Resources | None = None,
 ) -> Path:
-    """Return the path of the built FMU (FMI 2.0 by default, or 3.0), building it if its inputs changed.
+    """Return the path of the built FMU of ``model`` (the plant by default; FMI 2.0 by default, or
+    3.0), building it if its inputs changed.
 
     ``start_values`` (name -> value, parameters and inputs) replace the variable table's
-    placeholders as the FMU's start values. With ``output``, the FMU is also copied there
-    (a directory or a file path) and that path is returned.
+    placeholders as the FMU's start values; ``resources`` (name -> bytes) go into its
+    ``resources/`` (every file ``model.resources`` names must be there). With ``output``, the
+    FMU is also copied there (a directory or a file path) and that path is returned.
     """
     if fmi_version not in FMI_VERSIONS:
         raise ValueError(f"fmi_version = {fmi_version!r} is not supported: allowed {FMI_VERSIONS}")
-    files = fmu_files(fmi_version, start_values)
+    files = fmu_files(fmi_version, start_values, model, resources)
     flags = compile_flags()
     key = hashlib.sha256()
     for name in sorted(files):
         key.update(name.encode() + files[name])
     key.update(" ".join([_compiler(), *flags, str(fmi_headers_dir())]).encode())
-    cached = cache_root() / "fmu" / key.hexdigest()[:16] / fmu_name(fmi_version)
+    cached = cache_root() / "fmu" / key.hexdigest()[:16] / fmu_name(fmi_version, model)
     if not cached.exists():
-        _build_into(cached, files, flags, fmi_version)
+        _build_into(cached, files, flags, fmi_version, model.identifier)
     if output is None:
         return cached
     target = Path(output)
@@ -169,7 +217,7 @@ def build_fmu(
     return target
 
 
-def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_version: int) -> None:
+def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_version: int, identifier: str) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="drillcosim-build-") as tmp:
         work = Path(tmp)
@@ -177,7 +225,7 @@ def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_ver
             (work / name).parent.mkdir(parents=True, exist_ok=True)
             (work / name).write_bytes(data)
         src = work / "sources"
-        binary = work / f"{MODEL_IDENTIFIER}.so"
+        binary = work / f"{identifier}.so"
         command = [
             _compiler(),
             *flags,
@@ -193,7 +241,7 @@ def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_ver
         staged = work / target.name
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as fmu:
             fmu.writestr("modelDescription.xml", files["modelDescription.xml"])
-            fmu.write(binary, f"binaries/{platform_dir(fmi_version)}/{MODEL_IDENTIFIER}.so")
+            fmu.write(binary, f"binaries/{platform_dir(fmi_version)}/{identifier}.so")
             for name, data in sorted(files.items()):
                 if name != "modelDescription.xml":
                     fmu.writestr(name, data)

@@ -1,15 +1,16 @@
-"""The FMU's ``documentation/index.html``: identity, how to build it from its sources, the
-variables (from the variable table, with the FMU's start values), the model's capabilities
-and limits (:mod:`fmu_models.drillstring.limits`, from the same table)."""
+"""An FMU's ``documentation/index.html``: identity, how to build it from its sources, the
+variables (from the model's variable table, with the FMU's start values), the model's
+capabilities and limits (the model's :class:`fmu_models.spec.ModelSpec`; for the plant
+:mod:`fmu_models.drillstring.limits`, from the same table)."""
 
 from __future__ import annotations
 
 from html import escape
 
-from fmu_models.drillstring.limits import capabilities, limits
-from fmu_models.drillstring.variables import MAX_SECTIONS, MAX_SURVEY_POINTS, MODEL_IDENTIFIER, TIME_VALUE_REFERENCE
-from fmu_models.generate import DESCRIPTION, SOURCE_FILES, StartValues, table_rows
+from fmu_models.generate import SOURCE_FILES, StartValues, table_rows
 from fmu_models.metadata import LICENSE_PATH, fmu_metadata
+from fmu_models.spec import ModelSpec
+from fmu_models.variable_table import TIME_VALUE_REFERENCE
 
 _STYLE = (
     "body{font-family:sans-serif;max-width:70em;margin:2em auto;line-height:1.4}"
@@ -22,8 +23,9 @@ def _paragraph(text: str) -> str:
     return f"<p>{escape(text)}</p>"
 
 
-def index_html(fmi_version: int, guid: str, start_values: StartValues | None = None) -> str:
-    """The text of ``documentation/index.html`` of the FMI ``fmi_version`` FMU."""
+def index_html(model: ModelSpec, fmi_version: int, guid: str, start_values: StartValues | None = None) -> str:
+    """The text of ``documentation/index.html`` of the FMI ``fmi_version`` FMU of ``model``."""
+    identifier = model.identifier
     info = fmu_metadata()
     source = SOURCE_FILES[fmi_version][0]
     headers = "fmi2Functions.h" if fmi_version == 2 else "fmi3Functions.h"
@@ -39,25 +41,34 @@ def index_html(fmi_version: int, guid: str, start_values: StartValues | None = N
     out = [
         "<!DOCTYPE html>",
         '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>{MODEL_IDENTIFIER}</title><style>{_STYLE}</style></head><body>",
-        f"<h1>{MODEL_IDENTIFIER}</h1>",
-        _paragraph(DESCRIPTION),
+        f"<title>{identifier}</title><style>{_STYLE}</style></head><body>",
+        f"<h1>{identifier}</h1>",
+        _paragraph(model.description),
         "<table>",
         *[f"<tr><th>{escape(k)}</th><td>{escape(v)}</td></tr>" for k, v in identity],
         "</table>",
         "<h2>Building from sources/</h2>",
         _paragraph(
             f"Compile the one file sources/{source} as C99, with sources/ and the FMI {fmi_version} headers "
-            f"({headers}) on the include path, into a shared library named {MODEL_IDENTIFIER}. It includes "
+            f"({headers}) on the include path, into a shared library named {identifier}. It includes "
             "the other files; it needs no library beyond the C library (no libm: the few math functions "
             "it uses are in fmu_math.h), and its binary exports the fmi functions only."
         ),
-        f"<pre>cc -std=c99 -O2 -fPIC -shared -I. -IFMI_HEADERS {source} -o {MODEL_IDENTIFIER}.so</pre>",
+        f"<pre>cc -std=c99 -O2 -fPIC -shared -I. -IFMI_HEADERS {source} -o {identifier}.so</pre>",
+        *(
+            [
+                _paragraph(
+                    "At initialization the model reads "
+                    + ", ".join(f"resources/{name}" for name in model.resources)
+                    + " from the FMU (its importer passes the resource directory to the instantiate call)."
+                )
+            ]
+            if model.resources
+            else []
+        ),
         "<h2>Variables</h2>",
         _paragraph(
-            "SI units; force positive in compression, velocity positive downward, x = 0 at the top. Arrays "
-            f"are shown once (section[1..{MAX_SECTIONS}], survey[1..{MAX_SURVEY_POINTS}]): only the first "
-            "n_sections sections and n_survey survey points are used."
+            model.variables_note
             + (
                 f" FMI 3.0 adds the independent variable time (s, value reference {TIME_VALUE_REFERENCE})."
                 if fmi_version == 3
@@ -67,14 +78,14 @@ def index_html(fmi_version: int, guid: str, start_values: StartValues | None = N
         "<table><tr><th>name</th><th>causality</th><th>type</th><th>unit</th><th>start</th><th>range</th>"
         "<th>description</th></tr>",
     ]
-    for r in table_rows(start_values):
+    for r in table_rows(model, start_values):
         cells = (f"<code>{escape(r.name)}</code>", r.causality, r.type, r.unit, r.start, r.range, r.description)
         out.append("<tr>" + "".join(f"<td>{c if i == 0 else escape(c)}</td>" for i, c in enumerate(cells)) + "</tr>")
     out.append("</table>")
     out.append("<h2>Capabilities</h2>")
-    out += [_paragraph(p) for p in capabilities()]
+    out += [_paragraph(p) for p in model.capabilities()]
     out.append("<h2>Limits</h2>")
-    for heading, paragraphs in limits():
+    for heading, paragraphs in model.limits():
         out.append(f"<h3>{escape(heading)}</h3>")
         out += [_paragraph(p) for p in paragraphs]
     out.append(f'<h2>License</h2><p>{escape(info.license)}: <a href="licenses/license.txt">{LICENSE_PATH}</a></p>')

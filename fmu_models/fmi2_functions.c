@@ -65,6 +65,39 @@ static void fmi2_logger(void *environment, const char *instance, SlStatus status
     cb->logger(cb->componentEnvironment, instance, (fmi2Status)status, category, escaped);
 }
 
+static int hex_digit(char c) {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+    return -1;
+}
+
+/* The local path a file: URI names (FMI 2.0 section 2.1.5, fmuResourceLocation: file:///dir,
+ * file://localhost/dir or file:/dir, percent-decoded) into out; 0 on success, 1 if it is no
+ * such URI (another host, a relative path, an encoded NUL) or does not fit. */
+static int path_of_file_uri(const char *uri, char *out, size_t size) {
+    const char *p;
+    size_t n = 0;
+    if (!uri || strncmp(uri, "file:", 5) != 0) return 1;
+    p = uri + 5;
+    if (strncmp(p, "///", 3) == 0) p += 2;
+    else if (strncmp(p, "//localhost/", 12) == 0) p += 11;
+    if (*p != '/') return 1; /* another host, or a relative path */
+    for (; *p; p++) {
+        int c = (unsigned char)*p;
+        if (c == '%') {
+            int high = hex_digit(p[1]), low = high < 0 ? -1 : hex_digit(p[2]);
+            if (low < 0 || (high == 0 && low == 0)) return 1;
+            c = 16 * high + low;
+            p += 2;
+        }
+        if (n + 1 >= size) return 1;
+        out[n++] = (char)c;
+    }
+    out[n] = 0;
+    return 0;
+}
+
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 const char *fmi2GetVersion(void) { return fmi2Version; }
 
@@ -72,7 +105,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
                               fmi2Boolean visible, fmi2Boolean loggingOn) {
     Component *c;
-    (void)fmuResourceLocation;
+    char resources[4096];
+    int have_resources;
     (void)visible;
     if (!functions || !functions->logger) return NULL;
     if (!instanceName || !instanceName[0]) {
@@ -90,10 +124,18 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                           "fmi2Instantiate: GUID does not match this binary (expected " FMU_GUID ")");
         return NULL;
     }
+    have_resources = path_of_file_uri(fmuResourceLocation, resources, sizeof resources) == 0;
+    if (FMU_NEEDS_RESOURCES && !have_resources) {
+        functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
+                          "fmi2Instantiate: fmuResourceLocation = '%s' is not a file: URI of a local directory; "
+                          FMU_MODEL_IDENTIFIER " reads its resources/ there",
+                          fmuResourceLocation ? fmuResourceLocation : "(null)");
+        return NULL;
+    }
     c = (Component *)calloc(1, sizeof(Component));
     if (!c) return NULL;
     c->callbacks = *functions;
-    c->slave = sl_new(instanceName, fmi2_logger, &c->callbacks, loggingOn);
+    c->slave = sl_new(instanceName, have_resources ? resources : NULL, fmi2_logger, &c->callbacks, loggingOn);
     if (!c->slave) {
         free(c);
         return NULL;

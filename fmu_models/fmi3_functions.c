@@ -86,7 +86,8 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                                          fmi3LogMessageCallback logMessage,
                                          fmi3IntermediateUpdateCallback intermediateUpdate) {
     Component *c;
-    (void)resourcePath, (void)visible, (void)earlyReturnAllowed, (void)requiredIntermediateVariables;
+    const char *resources = resourcePath && resourcePath[0] ? resourcePath : NULL;
+    (void)visible, (void)earlyReturnAllowed, (void)requiredIntermediateVariables;
     (void)intermediateUpdate;
     if (!logMessage) return NULL;
     if (!instanceName || !instanceName[0]) {
@@ -104,11 +105,17 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
                    "fmi3InstantiateCoSimulation: hasEventMode is false and no intermediate variables exist");
         return NULL;
     }
+    if (FMU_NEEDS_RESOURCES && !resources) {
+        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
+                   "fmi3InstantiateCoSimulation: resourcePath is missing: " FMU_MODEL_IDENTIFIER
+                   " reads its resources/ and needs the path of that directory");
+        return NULL;
+    }
     c = (Component *)calloc(1, sizeof(Component));
     if (!c) return NULL;
     c->environment = instanceEnvironment;
     c->log_message = logMessage;
-    c->slave = sl_new(instanceName, fmi3_logger, c, loggingOn);
+    c->slave = sl_new(instanceName, resources, fmi3_logger, c, loggingOn);
     if (!c->slave) {
         free(c);
         return NULL;

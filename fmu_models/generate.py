@@ -1,9 +1,10 @@
-"""Generate the C variable header and ``modelDescription.xml`` from the variable table.
+"""Generate the C variable header and ``modelDescription.xml`` of a model from its variable table.
 
-Both follow from :data:`fmu_models.drillstring.variables.VARIABLES`; nothing about the
-variables is written by hand anywhere else. The start values of parameters and inputs
-are the table's placeholders unless the caller gives its own (``start_values``: name ->
-value), which then go into both the header and the model description.
+Both follow from the model's table (``model.variables`` of a :class:`fmu_models.spec.ModelSpec`,
+e.g. :data:`fmu_models.drillstring.spec.SPEC`); nothing about the variables is written by hand
+anywhere else. The start values of parameters and inputs are the table's placeholders unless the
+caller gives its own (``start_values``: name -> value), which then go into both the header and the
+model description.
 """
 
 from __future__ import annotations
@@ -15,35 +16,31 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from xml.sax.saxutils import quoteattr
 
-from fmu_models.drillstring import variables as table
-from fmu_models.drillstring.variables import UNITS, VARIABLES, Variable, value_reference
 from fmu_models.metadata import fmu_metadata
+from fmu_models.spec import ModelSpec
+from fmu_models.variable_table import (
+    MAX_INPUT_ORDER,
+    MAX_INTERNAL_STEPS,
+    TIME_VALUE_REFERENCE,
+    TYPE_BASE,
+    Variable,
+    value_reference,
+)
 
 #: The C file each FMI version compiles: one translation unit, which includes the model
 #: and the slave (INCLUDED_FILES) so that every internal function is static.
 SOURCE_FILES = {2: ("fmi2_functions.c",), 3: ("fmi3_functions.c",)}
-#: The model's files (``fmu_models/drillstring/``): ``model.c`` and ``model.h`` (its interface
-#: to the FMI layer), and one file per concern that ``model.c`` includes.
-MODEL_FILES = (
-    "model.c",
-    "model.h",
-    "survey.c",
-    "checks.c",
-    "grid.c",
-    "transport.c",
-    "friction.c",
-    "top.c",
-    "bit.c",
-    "bodies.c",
-    "steady_state.c",
-    "step.c",
-    "outputs.c",
-)
-#: The FMI layer's files (``fmu_models/``) that the compiled file includes: the slave's state
-#: machine, its FMU states and their serialization, the portable math.
-LAYER_FILES = ("slave.c", "slave.h", "slave_state.c", "fmu_math.h")
-#: The files the compiled file includes, beside it in ``sources/`` (with the generated model_variables.h).
-INCLUDED_FILES = MODEL_FILES + LAYER_FILES
+#: The FMI layer's files (``fmu_models/``) that the compiled file includes: the interface a model
+#: implements, the slave's state machine, its FMU states and their serialization, the portable math.
+LAYER_FILES = ("model_interface.h", "slave.c", "slave.h", "slave_state.c", "fmu_math.h")
+
+
+def included_files(model: ModelSpec) -> tuple[str, ...]:
+    """The files the compiled file includes, beside it in ``sources/`` (with the generated
+    model_variables.h): the model's and the layer's."""
+    return model.model_files + LAYER_FILES
+
+
 FMI3_TYPES = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}
 
 _CAUSALITY_C = {
@@ -58,16 +55,16 @@ StartValue = float | int | bool
 StartValues = Mapping[str, StartValue]
 
 
-def resolve_start_values(start_values: StartValues | None = None) -> dict[str, StartValue]:
+def resolve_start_values(model: ModelSpec, start_values: StartValues | None = None) -> dict[str, StartValue]:
     """The start value of every parameter and input: the table's placeholders, replaced by
     ``start_values`` (Reals finite numbers, Integers ints, Booleans bools). Names that are
     not parameters or inputs and values of the wrong type are errors naming the variable."""
-    variables = {v.name: v for v in VARIABLES}
-    out = {v.name: v.start for v in VARIABLES if v.causality in ("parameter", "input")}
+    variables = {v.name: v for v in model.variables}
+    out = {v.name: v.start for v in model.variables if v.causality in ("parameter", "input")}
     for name, value in (start_values or {}).items():
         v = variables.get(name)
         if v is None:
-            raise ValueError(f"start value of '{name}': the FMU has no such variable")
+            raise ValueError(f"start value of '{name}': the {model.identifier} FMU has no such variable")
         if name not in out:
             raise ValueError(
                 f"start value of '{name}': its causality is {v.causality}; only parameters and inputs have one"
@@ -85,16 +82,17 @@ def resolve_start_values(start_values: StartValues | None = None) -> dict[str, S
     return out
 
 
-def _of_type(kind: str) -> list[Variable]:
-    return [v for v in VARIABLES if v.type == kind]
+def _of_type(model: ModelSpec, kind: str) -> list[Variable]:
+    return [v for v in model.variables if v.type == kind]
 
 
-def model_guid(sources: dict[str, bytes], start_values: StartValues | None = None) -> str:
-    """A GUID that changes whenever the variable table, a start value or a C source changes."""
+def model_guid(model: ModelSpec, sources: dict[str, bytes], start_values: StartValues | None = None) -> str:
+    """A GUID that changes whenever the variable table, a start value or a source (a C file, a
+    resource) changes."""
     digest = hashlib.sha256()
-    for v in VARIABLES:
+    for v in model.variables:
         digest.update(repr(v).encode())
-    for name, value in sorted(resolve_start_values(start_values).items()):
+    for name, value in sorted(resolve_start_values(model, start_values).items()):
         digest.update(f"{name}={value!r}".encode())
     for name in sorted(sources):
         digest.update(name.encode())
@@ -102,13 +100,13 @@ def model_guid(sources: dict[str, bytes], start_values: StartValues | None = Non
     return "{" + str(uuid.UUID(bytes=digest.digest()[:16])) + "}"
 
 
-def state_fingerprint(sources: dict[str, bytes]) -> str:
-    """16 hex digits that change whenever the variable table or a C source changes, but not
-    with the start values: the serialized FMU states of two builds are interchangeable
-    exactly when their fingerprints are equal (the layout and meaning of a state follow
-    from the table and the code only)."""
+def state_fingerprint(model: ModelSpec, sources: dict[str, bytes]) -> str:
+    """16 hex digits that change whenever the variable table or a source (a C file, a resource)
+    changes, but not with the start values: the serialized FMU states of two builds are
+    interchangeable exactly when their fingerprints are equal (the layout and meaning of a state
+    follow from the table, the code and the resources only)."""
     digest = hashlib.sha256()
-    for v in VARIABLES:
+    for v in model.variables:
         digest.update(repr(v).encode())
     for name in sorted(sources):
         digest.update(name.encode())
@@ -131,38 +129,41 @@ def _c_start(v: Variable, starts: Mapping[str, StartValue]) -> str:
     return str(int(start))
 
 
-def c_header(guid: str, fingerprint: str, start_values: StartValues | None = None) -> str:
+def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartValues | None = None) -> str:
     """The text of ``model_variables.h``.
 
     Two parts: the table every FMU of this layout has (``FMU_*``: identity, the limits of
-    the FMI layer, counts, name, causality and start of each variable, the Real inputs),
-    which is all the FMI layer (slave.c, slave_state.c, fmi2/fmi3_functions.c) reads; and
-    the model's own names (``DS_*``: the index of each variable and the table sizes), which
-    only the model uses. Every limit is the variable table's (``variables.MAX_*``).
+    the FMI layer, whether the model reads resources, counts, name, causality and start of each
+    variable, the Real inputs), which is all the FMI layer (slave.c, slave_state.c,
+    fmi2/fmi3_functions.c) reads; and the model's own names (``<prefix>_*``: the index of each
+    variable and the model's constants), which only the model uses. Every limit is a variable
+    table's (:mod:`fmu_models.variable_table`, ``model.c_constants``).
     """
-    starts = resolve_start_values(start_values)
-    real_inputs = [i for i, v in enumerate(_of_type("Real")) if v.causality == "input"]
+    starts = resolve_start_values(model, start_values)
+    real_inputs = [i for i, v in enumerate(_of_type(model, "Real")) if v.causality == "input"]
+    package = model.directory.name
     lines = [
-        "/* Generated by fmu_models.generate from fmu_models/drillstring/variables.py. Do not edit. */",
+        f"/* Generated by fmu_models.generate from fmu_models/{package}/variables.py. Do not edit. */",
         "#ifndef MODEL_VARIABLES_H",
         "#define MODEL_VARIABLES_H",
         "",
         "/* ---- The variable table, as the FMI layer sees it. */",
-        f"#define FMU_MODEL_IDENTIFIER {_c_string(table.MODEL_IDENTIFIER)}",
+        f"#define FMU_MODEL_IDENTIFIER {_c_string(model.identifier)}",
         f"#define FMU_GUID {_c_string(guid)}",
         f"#define FMU_STATE_FINGERPRINT {_c_string(fingerprint)}  /* serialized states: the table and sources */",
-        f"#define FMU_VR_TIME {table.TIME_VALUE_REFERENCE}  /* FMI 3.0: the independent variable */",
-        f"#define FMU_MAX_INPUT_ORDER {table.MAX_INPUT_ORDER}  /* FMI 2 input derivatives: orders 1 to this */",
-        f"#define FMU_MAX_STEPS {float(table.MAX_INTERNAL_STEPS)!r}  /* internal steps from the start time, at most */",
+        f"#define FMU_VR_TIME {TIME_VALUE_REFERENCE}  /* FMI 3.0: the independent variable */",
+        f"#define FMU_MAX_INPUT_ORDER {MAX_INPUT_ORDER}  /* FMI 2 input derivatives: orders 1 to this */",
+        f"#define FMU_MAX_STEPS {float(MAX_INTERNAL_STEPS)!r}  /* internal steps from the start time, at most */",
+        f"#define FMU_NEEDS_RESOURCES {1 if model.resources else 0}  /* the model reads files of resources/ */",
         "",
         "typedef enum { FMU_PARAMETER, FMU_CALCULATED_PARAMETER, FMU_INPUT, FMU_OUTPUT } FmuCausality;",
         "typedef struct { const char *name; FmuCausality causality; double start; } FmuVariableInfo;",
         "",
     ]
     for kind in ("Real", "Integer", "Boolean"):
-        variables = _of_type(kind)
+        variables = _of_type(model, kind)
         lines.append(f"#define FMU_N_{kind.upper()} {len(variables)}")
-        lines.append(f"#define FMU_{kind.upper()}_BASE {table.TYPE_BASE[kind]}")
+        lines.append(f"#define FMU_{kind.upper()}_BASE {TYPE_BASE[kind]}")
         lines.append(f"static const FmuVariableInfo FMU_{kind.upper()}_INFO[FMU_N_{kind.upper()}] = {{")
         for v in variables:
             lines.append(f"    {{{_c_string(v.name)}, {_CAUSALITY_C[v.causality]}, {_c_start(v, starts)}}},")
@@ -175,19 +176,17 @@ def c_header(guid: str, fingerprint: str, start_values: StartValues | None = Non
         + (", ".join(map(str, real_inputs)) or "-1")
         + "};",
         "",
-        "/* ---- The model's names: index of each variable among those of its type, table sizes. */",
-        f"#define DS_MAX_SECTIONS {table.MAX_SECTIONS}",
-        f"#define DS_MAX_SURVEY_POINTS {table.MAX_SURVEY_POINTS}",
-        f"#define DS_MAX_CELLS {table.MAX_CELLS}",
-        f"#define DS_CFL_WARNING {table.CFL_WARNING!r}  /* a section below this CFL is reported */",
+        "/* ---- The model's names: its constants, the index of each variable among those of its type. */",
     ]
+    for name, value, comment in model.c_constants:
+        lines.append(f"#define {model.c_prefix}_{name} {value!r}" + (f"  /* {comment} */" if comment else ""))
     for kind in ("Real", "Integer", "Boolean"):
         prefix = _TYPE_PREFIX[kind]
         seen: set[str] = set()
-        for index, v in enumerate(_of_type(kind)):
+        for index, v in enumerate(_of_type(model, kind)):
             if v.c_name not in seen:
                 seen.add(v.c_name)
-                lines.append(f"#define DS_{prefix}_{v.c_name} {index}  /* {v.name} */")
+                lines.append(f"#define {model.c_prefix}_{prefix}_{v.c_name} {index}  /* {v.name} */")
     lines += ["", "#endif"]
     return "\n".join(lines) + "\n"
 
@@ -204,20 +203,21 @@ def _xml_number(value: float | int | bool) -> str:
     return repr(float(value))
 
 
-_LOG_CATEGORIES_AND_EXPERIMENT = (
-    "  <LogCategories>",
-    '    <Category name="logEvents" description="Initialization and grid information"/>',
-    '    <Category name="logStatusWarning" description="Warnings"/>',
-    '    <Category name="logStatusError" description="Errors"/>',
-    "  </LogCategories>",
-    '  <DefaultExperiment startTime="0" stopTime="20" stepSize="0.001"/>',
-)
-DESCRIPTION = (
-    "Multi-section drill string in a directional well with a bit-rock law (Auriol, Kazemi, "
-    "Niculescu, MSSP 2021): axial waves and, with torsion, torsional waves, a PI top drive, Coulomb "
-    "side friction, bit sticking and lift-off, a regenerative bit law; an imposed top force or hook "
-    "speed; Riemann invariants on a characteristic grid."
-)
+def _xml_time(seconds: float) -> str:
+    """A time (s) as a model description writes it: whole seconds without a decimal point."""
+    return str(int(seconds)) if float(seconds).is_integer() else repr(float(seconds))
+
+
+def _log_categories_and_experiment(model: ModelSpec) -> list[str]:
+    start, stop, step = (_xml_time(t) for t in model.default_experiment)
+    return [
+        "  <LogCategories>",
+        '    <Category name="logEvents" description="Initialization and grid information"/>',
+        '    <Category name="logStatusWarning" description="Warnings"/>',
+        '    <Category name="logStatusError" description="Errors"/>',
+        "  </LogCategories>",
+        f"  <DefaultExperiment{_attributes(startTime=start, stopTime=stop, stepSize=step)}/>",
+    ]
 
 
 def _identity() -> dict[str, str | None]:
@@ -233,10 +233,10 @@ def _identity() -> dict[str, str | None]:
     }
 
 
-def _unit_definitions() -> list[str]:
+def _unit_definitions(model: ModelSpec) -> list[str]:
     out = ["  <UnitDefinitions>"]
-    for name in sorted({v.unit for v in VARIABLES if v.unit}):
-        exponents, display = UNITS[name]
+    for name in sorted({v.unit for v in model.variables if v.unit}):
+        exponents, display = model.units[name]
         out.append(f"    <Unit{_attributes(name=name)}>")
         out.append(f"      <BaseUnit{''.join(f' {k}={quoteattr(str(e))}' for k, e in exponents.items())}/>")
         if display:
@@ -259,24 +259,24 @@ def _value_attributes(v: Variable, starts: Mapping[str, StartValue]) -> dict[str
     return attributes
 
 
-def model_description_fmi3(guid: str, start_values: StartValues | None = None) -> str:
+def model_description_fmi3(model: ModelSpec, guid: str, start_values: StartValues | None = None) -> str:
     """The text of ``modelDescription.xml`` for FMI 3.0 Co-Simulation (same variables, same references)."""
-    starts = resolve_start_values(start_values)
+    starts = resolve_start_values(model, start_values)
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         "<fmiModelDescription"
         + _attributes(
             fmiVersion="3.0",
-            modelName=table.MODEL_IDENTIFIER,
+            modelName=model.identifier,
             instantiationToken=guid,
-            description=DESCRIPTION,
+            description=model.description,
             **_identity(),
             variableNamingConvention="structured",
         )
         + ">",
         "  <CoSimulation"
         + _attributes(
-            modelIdentifier=table.MODEL_IDENTIFIER,
+            modelIdentifier=model.identifier,
             canHandleVariableCommunicationStepSize="true",
             canGetAndSetFMUState="true",
             canSerializeFMUState="true",
@@ -286,18 +286,18 @@ def model_description_fmi3(guid: str, start_values: StartValues | None = None) -
             maxOutputDerivativeOrder="0",
         )
         + "/>",
-        *_unit_definitions(),
-        *_LOG_CATEGORIES_AND_EXPERIMENT,
+        *_unit_definitions(model),
+        *_log_categories_and_experiment(model),
         "  <ModelVariables>",
-        f'    <Float64 name="time" valueReference="{table.TIME_VALUE_REFERENCE}" causality="independent" '
+        f'    <Float64 name="time" valueReference="{TIME_VALUE_REFERENCE}" causality="independent" '
         'variability="continuous" description="Simulation time" unit="s"/>',
     ]
-    for v in VARIABLES:
+    for v in model.variables:
         out.append(
             f"    <{FMI3_TYPES[v.type]}"
             + _attributes(
                 name=v.name,
-                valueReference=value_reference(v),
+                valueReference=value_reference(model.variables, v),
                 description=v.description,
                 causality=v.causality,
                 variability=v.variability,
@@ -307,39 +307,43 @@ def model_description_fmi3(guid: str, start_values: StartValues | None = None) -
             + "/>"
         )
     out += ["  </ModelVariables>", "  <ModelStructure>"]
-    out += [f'    <Output valueReference="{value_reference(v)}"/>' for v in VARIABLES if v.causality == "output"]
     out += [
-        f'    <InitialUnknown valueReference="{value_reference(v)}"/>'
-        for v in VARIABLES
+        f'    <Output valueReference="{value_reference(model.variables, v)}"/>'
+        for v in model.variables
+        if v.causality == "output"
+    ]
+    out += [
+        f'    <InitialUnknown valueReference="{value_reference(model.variables, v)}"/>'
+        for v in model.variables
         if v.causality in ("output", "calculatedParameter")
     ]
     out += ["  </ModelStructure>", "</fmiModelDescription>"]
     return "\n".join(out) + "\n"
 
 
-def build_description_fmi3() -> str:
+def build_description_fmi3(model: ModelSpec) -> str:
     """``sources/buildDescription.xml`` of the FMI 3.0 source FMU: one C99 file, no library."""
     files = "".join(f'\n      <SourceFile name="{name}"/>' for name in SOURCE_FILES[3])
     return (
         '<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
-        f'  <BuildConfiguration modelIdentifier="{table.MODEL_IDENTIFIER}" description="One translation unit '
+        f'  <BuildConfiguration modelIdentifier="{model.identifier}" description="One translation unit '
         'that includes the other files of sources/; needs the C library only (no libm)">\n'
         f'    <SourceFileSet language="C99">{files}\n    </SourceFileSet>\n'
         "  </BuildConfiguration>\n</fmiBuildDescription>\n"
     )
 
 
-def model_description(guid: str, start_values: StartValues | None = None) -> str:
+def model_description(model: ModelSpec, guid: str, start_values: StartValues | None = None) -> str:
     """The text of ``modelDescription.xml`` (FMI 2.0 Co-Simulation)."""
-    starts = resolve_start_values(start_values)
+    starts = resolve_start_values(model, start_values)
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         "<fmiModelDescription"
         + _attributes(
             fmiVersion="2.0",
-            modelName=table.MODEL_IDENTIFIER,
+            modelName=model.identifier,
             guid=guid,
-            description=DESCRIPTION,
+            description=model.description,
             **_identity(),
             variableNamingConvention="structured",
             numberOfEventIndicators="0",
@@ -347,7 +351,7 @@ def model_description(guid: str, start_values: StartValues | None = None) -> str
         + ">",
         "  <CoSimulation"
         + _attributes(
-            modelIdentifier=table.MODEL_IDENTIFIER,
+            modelIdentifier=model.identifier,
             canHandleVariableCommunicationStepSize="true",
             canGetAndSetFMUstate="true",
             canSerializeFMUstate="true",
@@ -361,16 +365,16 @@ def model_description(guid: str, start_values: StartValues | None = None) -> str
         *[f"      <File{_attributes(name=name)}/>" for name in SOURCE_FILES[2]],
         "    </SourceFiles>",
         "  </CoSimulation>",
-        *_unit_definitions(),
-        *_LOG_CATEGORIES_AND_EXPERIMENT,
+        *_unit_definitions(model),
+        *_log_categories_and_experiment(model),
         "  <ModelVariables>",
     ]
-    for v in VARIABLES:
+    for v in model.variables:
         out.append(
             "    <ScalarVariable"
             + _attributes(
                 name=v.name,
-                valueReference=value_reference(v),
+                valueReference=value_reference(model.variables, v),
                 description=v.description,
                 causality=v.causality,
                 variability=v.variability,
@@ -381,9 +385,9 @@ def model_description(guid: str, start_values: StartValues | None = None) -> str
         out.append(f"      <{v.type}{_attributes(**_value_attributes(v, starts))}/>")
         out.append("    </ScalarVariable>")
     out.append("  </ModelVariables>")
-    indices = {v.name: i + 1 for i, v in enumerate(VARIABLES)}
-    outputs = [indices[v.name] for v in VARIABLES if v.causality == "output"]
-    initial = [indices[v.name] for v in VARIABLES if v.causality in ("output", "calculatedParameter")]
+    indices = {v.name: i + 1 for i, v in enumerate(model.variables)}
+    outputs = [indices[v.name] for v in model.variables if v.causality == "output"]
+    initial = [indices[v.name] for v in model.variables if v.causality in ("output", "calculatedParameter")]
     out += [
         "  <ModelStructure>",
         "    <Outputs>",
@@ -416,22 +420,22 @@ class TableRow:
     description: str
 
 
-def table_rows(start_values: StartValues | None = None) -> list[TableRow]:
+def table_rows(model: ModelSpec, start_values: StartValues | None = None) -> list[TableRow]:
     """The FMU's variables for a table (arrays shown once, with their index range).
 
     The start column shows the start values of an FMU built with ``start_values``: of an
     array, the elements given there ("placeholder" for the others).
     """
-    starts = resolve_start_values(start_values)
+    starts = resolve_start_values(model, start_values)
     given = dict(start_values or {})
     rows: list[TableRow] = []
     shown: set[str] = set()
-    for v in VARIABLES:
+    for v in model.variables:
         name = v.name
         if "[" in name:
             stem, rest = name.split("[", 1)
             field = rest.split("]", 1)[1]
-            elements = [u for u in VARIABLES if u.c_name == v.c_name]
+            elements = [u for u in model.variables if u.c_name == v.c_name]
             name = f"{stem}[1..{len(elements)}]{field}"
             if name in shown:
                 continue
@@ -454,11 +458,11 @@ def table_rows(start_values: StartValues | None = None) -> list[TableRow]:
     return rows
 
 
-def markdown_table(start_values: StartValues | None = None) -> str:
+def markdown_table(model: ModelSpec, start_values: StartValues | None = None) -> str:
     """A Markdown table of the FMU's variables (see :func:`table_rows`)."""
     rows = ["| name | causality | type | unit | start | description |", "|---|---|---|---|---|---|"]
     rows += [
         f"| `{r.name}` | {r.causality} | {r.type} | {r.unit} | {r.start} | {r.description} |"
-        for r in table_rows(start_values)
+        for r in table_rows(model, start_values)
     ]
     return "\n".join(rows) + "\n"

@@ -41,6 +41,7 @@ struct Slave {
     SlLogger logger;
     void *environment;
     char *name;
+    char *resource_dir; /* the FMU's resources/ (no trailing separator), NULL if the importer gave none */
     int logging_on;
     Snapshot s;
     Model *model;                         /* NULL unless s.initialized */
@@ -207,7 +208,7 @@ static int build_model(Slave *s) {
     v.integers = s->s.integers;
     v.booleans = s->s.booleans;
     free_model(s);
-    s->model = model_new(&v, msg, sizeof msg);
+    s->model = model_new(&v, s->resource_dir, msg, sizeof msg);
     if (!s->model) {
         LOG_ERROR(s, "%s", msg);
         return 1;
@@ -233,15 +234,29 @@ static int initialize_model(Slave *s) {
     return 0;
 }
 
-static Slave *sl_new(const char *instance, SlLogger logger, void *environment, int logging_on) {
+/* A copy of text, or of its first n characters; NULL if out of memory. */
+static char *copy_text(const char *text, size_t n) {
+    char *copy = (char *)malloc(n + 1);
+    if (!copy) return NULL;
+    memcpy(copy, text, n);
+    copy[n] = 0;
+    return copy;
+}
+
+static Slave *sl_new(const char *instance, const char *resource_dir, SlLogger logger, void *environment,
+                     int logging_on) {
     Slave *s = (Slave *)calloc(1, sizeof(Slave));
     if (!s) return NULL;
-    s->name = (char *)malloc(strlen(instance) + 1);
-    if (!s->name) {
-        free(s);
+    s->name = copy_text(instance, strlen(instance));
+    if (resource_dir) {
+        size_t n = strlen(resource_dir);
+        while (n > 1 && resource_dir[n - 1] == '/') n--;
+        s->resource_dir = copy_text(resource_dir, n);
+    }
+    if (!s->name || (resource_dir && !s->resource_dir)) {
+        sl_free(s);
         return NULL;
     }
-    strcpy(s->name, instance);
     s->logger = logger;
     s->environment = environment;
     s->logging_on = logging_on ? 1 : 0;
@@ -254,6 +269,7 @@ static void sl_free(Slave *s) {
     if (!s) return;
     free_model(s);
     free(s->name);
+    free(s->resource_dir);
     free(s);
 }
 

@@ -46,6 +46,12 @@
  * serialized state is checked field by field before it becomes an FMU state (see
  * sl_state_deserialize).
  *
+ * Resources. The entry points give the slave the directory of the FMU's resources/ (FMI 2: the
+ * file: URI fmuResourceLocation, decoded; FMI 3: resourcePath) and refuse to instantiate a model
+ * that needs resources (FMU_NEEDS_RESOURCES in model_variables.h) without one; the model gets the
+ * directory in model_new and reads its files there (a missing or corrupt file: model_new fails,
+ * and with it the initialization, with the model's message).
+ *
  * Files. slave.c holds the state machine, logging, variable access, inputs and stepping;
  * slave_state.c the FMU states and their serialization.
  *
@@ -77,7 +83,9 @@ typedef void (*SlLogger)(void *environment, const char *instance, SlStatus statu
 typedef struct Slave Slave;
 typedef struct SlaveState SlaveState;
 
-static Slave *sl_new(const char *instance, SlLogger logger, void *environment, int logging_on);
+/* resource_dir: the directory of the FMU's resources/ (a trailing separator is dropped), or NULL. */
+static Slave *sl_new(const char *instance, const char *resource_dir, SlLogger logger, void *environment,
+                     int logging_on);
 static void sl_free(Slave *s);
 static void sl_set_logging(Slave *s, int on);
 static void sl_log(const Slave *s, SlStatus status, const char *category, const char *fmt, ...);

@@ -309,10 +309,11 @@ static int state_fields_valid(const Snapshot *s, const Model *model, const size_
     return 1;
 }
 
-/* The model the parameters of a deserialized state build, if it has one: *model is NULL
- * when the state has none. 0 when its array lengths fit that model, else 1 with msg. */
-static int state_model(const Snapshot *s, const size_t lengths[MODEL_STATE_ARRAYS], Model **model, char *msg,
-                       size_t size) {
+/* The model the parameters of a deserialized state build (with the resources in resource_dir),
+ * if it has one: *model is NULL when the state has none. 0 when its array lengths fit that
+ * model, else 1 with msg. */
+static int state_model(const Snapshot *s, const char *resource_dir, const size_t lengths[MODEL_STATE_ARRAYS],
+                       Model **model, char *msg, size_t size) {
     double *arrays[MODEL_STATE_ARRAYS];
     size_t built[MODEL_STATE_ARRAYS];
     ModelValues v;
@@ -323,7 +324,7 @@ static int state_model(const Snapshot *s, const size_t lengths[MODEL_STATE_ARRAY
     v.reals = s->reals;
     v.integers = s->integers;
     v.booleans = s->booleans;
-    *model = model_new(&v, why, sizeof why);
+    *model = model_new(&v, resource_dir, why, sizeof why);
     if (!*model) {
         snprintf(msg, size, "its parameters build no model: %s", why);
         return 1;
@@ -401,7 +402,7 @@ static SlStatus sl_state_deserialize(Slave *s, const char *function, const unsig
     }
     copy->s = body;
     if (total > 0) memcpy(copy->values, bytes + c.at, total * sizeof(double));
-    if (state_model(&copy->s, copy->lengths, &model, msg, sizeof msg) ||
+    if (state_model(&copy->s, s->resource_dir, copy->lengths, &model, msg, sizeof msg) ||
         !state_fields_valid(&copy->s, model, copy->lengths, copy->values, msg, sizeof msg)) {
         model_free(model);
         sl_state_free(copy);

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from cosim.run.plant import default_start_values
+from fmu_models.drillstring.spec import SPEC
 from fmu_models.generate import markdown_table
 
 BEGIN = "<!-- fmu-variables:begin (generated: python -m tools.readme_table README.md) -->"
@@ -18,7 +19,7 @@ END = "<!-- fmu-variables:end -->"
 
 def variables_table() -> str:
     """The Markdown table of the default FMU's variables."""
-    return markdown_table(default_start_values())
+    return markdown_table(SPEC, default_start_values())
 
 
 def update_readme(path: str | Path) -> None:

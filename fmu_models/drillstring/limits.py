@@ -17,12 +17,11 @@ from dataclasses import dataclass
 from fmu_models.drillstring.variables import (
     CFL_WARNING,
     MAX_CELLS,
-    MAX_INPUT_ORDER,
-    MAX_INTERNAL_STEPS,
     MAX_SECTIONS,
     MAX_SURVEY_POINTS,
     VARIABLES,
 )
+from fmu_models.variable_table import MAX_INPUT_ORDER, MAX_INTERNAL_STEPS
 
 
 @dataclass(frozen=True)

@@ -249,9 +249,10 @@ static void state_lengths(const DsGrid *g, size_t lengths[MODEL_STATE_ARRAYS]) {
     lengths[MODEL_STATE_P] = lengths[MODEL_STATE_M] = n;
 }
 
-Model *model_new(const ModelValues *v, char *msg, size_t size) {
+Model *model_new(const ModelValues *v, const char *resource_dir, char *msg, size_t size) {
     Model *m = (Model *)calloc(1, sizeof(Model));
     int k;
+    (void)resource_dir; /* the plant needs no resources: its case is in its parameters */
     if (!m) {
         snprintf(msg, size, "out of memory for the model");
         return NULL;

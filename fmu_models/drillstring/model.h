@@ -14,39 +14,12 @@
  * gravity is integrated exactly (the integral of cos(theta) is piecewise analytic)
  * and returns only through the bit balance (7), where w(L) = w~(L) + W_g(L).
  *
- * This header is the whole interface between the model and the FMI layer (slave.c and
- * the fmi2/fmi3 entry points), which knows nothing of the model's variables. The
- * slave keeps the value of every variable in the arrays of the generated
- * model_variables.h (ModelValues, indexed as there); the model reads its parameters
- * and inputs from them, writes its calculated parameters into them, and evaluates its
- * outputs by index. Adding a variable touches this model and the variable table only.
- *
- * Every function here is static: the FMU is one translation unit (fmi2_functions.c or
- * fmi3_functions.c includes model.c, which includes the model's other files, and the
- * slave), so its binary exports the fmi2/fmi3 functions only and two FMUs linked into one
- * program cannot clash. The model calls no libm function (importers do not link it): its
- * math is fmu_math.h's.
+ * This header names the model's state arrays and includes the interface every model
+ * implements (model_interface.h, the FMI layer's: the functions below it). Adding a variable
+ * touches this model and the variable table only.
  */
 #ifndef MODEL_H
 #define MODEL_H
-
-#include <stddef.h>
-
-#include "model_variables.h"
-
-/* The values of all variables, indexed as in model_variables.h. */
-typedef struct {
-    const double *reals;
-    const int *integers;
-    const int *booleans;
-} ModelValues;
-
-typedef enum { MODEL_INFO, MODEL_WARNING } ModelMessageKind;
-/* Receives the model's messages (finished text) during model_initialize. */
-typedef void (*ModelLogger)(void *environment, ModelMessageKind kind, const char *message);
-
-/* The model built from its parameters: grid, constants, state and scratch. */
-typedef struct Model Model;
 
 /* The state arrays, in the order FMU states copy them and the serialized state ends with
  * them: the scalar state; the regenerative bit law's history of the bit's depth against its
@@ -70,39 +43,6 @@ enum {
     MODEL_STATE_ARRAYS
 };
 
-/* Validate the parameters and build the model. NULL on failure, with a message in msg
- * that names the variable and its allowed range (or says what memory ran out). */
-static Model *model_new(const ModelValues *parameters, char *msg, size_t msg_size);
-static void model_free(Model *m);
-
-/* The internal time step, s: the slave steps on the grid start + k dt. */
-static double model_step_size(const Model *m);
-
-/* Check the inputs in values. 0 if valid, else 1 with a message naming the input. */
-static int model_check_inputs(const ModelValues *values, char *msg, size_t msg_size);
-
-/* Set the initial state from the parameters and inputs in values (checked) and report
- * the grid through log. */
-static void model_initialize(Model *m, const ModelValues *values, ModelLogger log, void *environment);
-
-/* Write the calculated parameters (known once the model is built) into the arrays. */
-static void model_calculated_parameters(const Model *m, double *reals, int *integers);
-
-/* Commit one internal step of model_step_size from t to t + dt, with the inputs of
- * values at the step's new time t + dt (the scheme applies its boundary conditions at
- * the new time: see model.c). */
-static void model_step(Model *m, const ModelValues *values);
-
-/* The state, the time or the inputs changed: outputs are recomputed when next asked for. */
-static void model_outputs_changed(Model *m);
-
-/* Real output `index` at the time a fraction theta in [0, 1) of the next internal step
- * past the committed state: linear between the committed state and a provisional step
- * taken with the inputs `next` (at the provisional step's new time), with the inputs
- * `now` (at the output time) where an output depends on an input directly. */
-static double model_output(Model *m, int index, double theta, const ModelValues *next, const ModelValues *now);
-
-/* The state arrays (read and written in place) and their lengths. */
-static void model_state(Model *m, double *arrays[MODEL_STATE_ARRAYS], size_t lengths[MODEL_STATE_ARRAYS]);
+#include "model_interface.h"
 
 #endif

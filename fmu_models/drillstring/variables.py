@@ -11,15 +11,16 @@ default FMU takes the paper's case from its default scenario). Table slots a cas
 does not use keep these placeholders. Units are SI; ``display_unit`` only changes how
 a tool shows a value.
 
-Value references: Reals are numbered from 0, Integers from 1000, Booleans from 2000,
-in the order below. Arrays (``section[i].length``, ``survey[j].md``) are contiguous.
-The FMI 3.0 FMU adds the independent variable ``time`` (3000).
+Value references as every model's (:mod:`fmu_models.variable_table`), in the order below.
+Arrays (``section[i].length``, ``survey[j].md``) are contiguous.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+
+from fmu_models.variable_table import Variable
+from fmu_models.variable_table import value_reference as table_value_reference
 
 MODEL_IDENTIFIER = "DrillString"
 #: The sizes of the tables (section[1..MAX_SECTIONS], survey[1..MAX_SURVEY_POINTS]) and the most
@@ -30,41 +31,6 @@ MAX_CELLS = 200_000
 #: A section whose Courant number c dt/dx is below this is reported at initialization (a warning:
 #: its waves are diffused; the generated header's DS_CFL_WARNING).
 CFL_WARNING = 0.9
-#: FMI 2 input derivatives: orders 1 to this are accepted (the generated header's FMU_MAX_INPUT_ORDER).
-MAX_INPUT_ORDER = 2
-#: Most internal steps from the start time, 2^52: beyond it start + m dt and start + (m + 1) dt are no
-#: longer distinct doubles (the generated header's FMU_MAX_STEPS).
-MAX_INTERNAL_STEPS = 2**52
-
-TYPE_BASE = {"Real": 0, "Integer": 1000, "Boolean": 2000}
-#: FMI 3.0 only: the independent variable (time, s) has its own value reference.
-TIME_VALUE_REFERENCE = 3000
-
-
-@dataclass(frozen=True)
-class Variable:
-    """One scalar FMI variable.
-
-    ``c_name`` is the stem of the C macro ``DS_VR_<c_name>``; for array elements it
-    names the array (the macro then gives the first element's value reference).
-    """
-
-    name: str
-    type: str
-    causality: str
-    variability: str
-    start: float | int | bool | None
-    description: str
-    c_name: str
-    unit: str | None = None
-    display_unit: str | None = None
-    minimum: float | int | None = None
-    maximum: float | int | None = None
-    initial: str | None = None
-    #: For an array element: the description of the whole array (index written i or j).
-    array_description: str | None = None
-
-
 #: Placeholder start values of every section slot: length m, E Pa, rho kg/m3, A m2, k 1/s.
 _PLACEHOLDER_SECTION = (1000.0, 2.0e11, 8000.0, 3.5e-3, 0.0)
 #: Placeholder survey: vertical, points 100 m apart (only the first n_survey are used).
@@ -895,8 +861,7 @@ VARIABLES: tuple[Variable, ...] = tuple(
 
 def value_reference(variable: Variable) -> int:
     """Value reference: position among the variables of the same type, plus the type's base."""
-    same_type = [v for v in VARIABLES if v.type == variable.type]
-    return TYPE_BASE[variable.type] + same_type.index(variable)
+    return table_value_reference(VARIABLES, variable)
 
 
 def by_name() -> dict[str, Variable]:

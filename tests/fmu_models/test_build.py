@@ -2,26 +2,26 @@
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 
 from fmu_models import build
+from fmu_models.drillstring.spec import SPEC
 
 
 def test_build_is_cached_and_redone_when_a_source_changes(tmp_path, monkeypatch):
     monkeypatch.setenv("DRILLCOSIM_CACHE", str(tmp_path / "cache"))
-    sources = {}
-    for name, path in build._SOURCE_PATHS.items():
-        sources[name] = tmp_path / name
-        shutil.copyfile(path, sources[name])
-    monkeypatch.setattr(build, "_SOURCE_PATHS", sources)
+    copy = tmp_path / "model"
+    shutil.copytree(SPEC.directory, copy, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
+    model = dataclasses.replace(SPEC, directory=copy)
 
-    first = build.build_fmu()
+    first = build.build_fmu(model=model)
     stamp = first.stat().st_mtime_ns
-    assert build.build_fmu() == first
+    assert build.build_fmu(model=model) == first
     assert first.stat().st_mtime_ns == stamp  # not rebuilt
 
-    sources["model.c"].write_text(sources["model.c"].read_text() + "\n/* a change */\n")
-    second = build.build_fmu()
+    (copy / "model.c").write_text((copy / "model.c").read_text() + "\n/* a change */\n")
+    second = build.build_fmu(model=model)
     assert second != first
     assert second.exists() and first.exists()
 

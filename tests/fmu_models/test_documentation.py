@@ -16,8 +16,8 @@ from fmu_harness import open_slave
 from fmu_models.build import FMI_VERSIONS
 from fmu_models.documentation import index_html
 from fmu_models.drillstring.limits import CAPABILITIES, capabilities, limits, present
+from fmu_models.drillstring.spec import SPEC
 from fmu_models.drillstring.variables import CFL_WARNING, VARIABLES
-from fmu_models.generate import DESCRIPTION
 
 NAMES = {v.name for v in VARIABLES}
 
@@ -51,7 +51,7 @@ def test_a_table_without_a_capability_states_it_as_a_limit(capability):
 
 @pytest.mark.parametrize("fmi_version", FMI_VERSIONS)
 def test_the_fmu_page_states_what_the_model_has(fmi_version):
-    page = unescape(index_html(fmi_version, "{guid}"))
+    page = unescape(index_html(SPEC, fmi_version, "{guid}"))
     shown = re.split(r"<h2>Limits</h2>", page)[1]
     for c in CAPABILITIES:
         assert c.modelled in page
@@ -61,7 +61,7 @@ def test_the_fmu_page_states_what_the_model_has(fmi_version):
 
 def _summaries() -> dict[str, str]:
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    return {"pyproject.toml description": project["description"], "modelDescription.xml description": DESCRIPTION}
+    return {"pyproject.toml description": project["description"], "modelDescription.xml description": SPEC.description}
 
 
 @pytest.mark.parametrize("where", list(_summaries()))

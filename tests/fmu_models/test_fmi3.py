@@ -16,7 +16,8 @@ from fmpy.fmi3 import FMU3Slave, fmi3Error
 from cosim.run.plant import default_fmu
 from fmu_harness import open_slave, run
 from fmu_models.build import validate_fmu_file
-from fmu_models.generate import INCLUDED_FILES
+from fmu_models.drillstring.spec import SPEC
+from fmu_models.generate import included_files
 
 OUTPUTS = ("top_velocity", "top_force_applied", "bit_force", "bit_velocity", "weight_on_bit", "depth_of_cut")
 
@@ -70,7 +71,7 @@ def test_fmi3_fmu_holds_binary_sources_and_build_description():
         names = set(fmu.namelist())
         build_description = fmu.read("sources/buildDescription.xml").decode()
     assert "binaries/x86_64-linux/DrillString.so" in names
-    for source in (*INCLUDED_FILES, "fmi3_functions.c", "model_variables.h"):
+    for source in (*included_files(SPEC), "fmi3_functions.c", "model_variables.h"):
         assert f"sources/{source}" in names
     # One translation unit (it includes the others), and no library to link: not even libm.
     assert re.findall(r'<SourceFile name="([^"]+)"/>', build_description) == ["fmi3_functions.c"]

@@ -9,12 +9,15 @@ import re
 
 import pytest
 
-from fmu_models import build
+from fmu_models import build, variable_table
 from fmu_models.build import HEADER_NAME, PACKAGE_DIR
 from fmu_models.drillstring import variables
-from fmu_models.generate import INCLUDED_FILES, LAYER_FILES, MODEL_FILES, SOURCE_FILES, c_header
+from fmu_models.drillstring.spec import SPEC
+from fmu_models.generate import LAYER_FILES, SOURCE_FILES, c_header, included_files
 
 ROOT = PACKAGE_DIR.parent
+MODEL_FILES = SPEC.model_files
+INCLUDED_FILES = included_files(SPEC)
 MODEL_DIR = PACKAGE_DIR / "drillstring"
 #: The limits of the variable table, by the name of their C macro in the generated header.
 LIMITS = {
@@ -22,8 +25,8 @@ LIMITS = {
     "DS_MAX_SURVEY_POINTS": variables.MAX_SURVEY_POINTS,
     "DS_MAX_CELLS": variables.MAX_CELLS,
     "DS_CFL_WARNING": variables.CFL_WARNING,
-    "FMU_MAX_INPUT_ORDER": variables.MAX_INPUT_ORDER,
-    "FMU_MAX_STEPS": variables.MAX_INTERNAL_STEPS,
+    "FMU_MAX_INPUT_ORDER": variable_table.MAX_INPUT_ORDER,
+    "FMU_MAX_STEPS": variable_table.MAX_INTERNAL_STEPS,
 }
 #: Their names in the variable table, in its order.
 PYTHON_LIMITS = (
@@ -38,7 +41,7 @@ PYTHON_LIMITS = (
 
 def local_includes(name: str) -> list[str]:
     """The files `#include "..."` names in the source `name` (fmpy's FMI headers left out)."""
-    text = build._SOURCE_PATHS[name].read_text()
+    text = build.source_paths()[name].read_text()
     return [n for n in re.findall(r'^#include "([^"]+)"', text, re.MULTILINE) if not n.startswith("fmi")]
 
 
@@ -97,7 +100,7 @@ def test_the_fmu_states_are_apart_from_the_state_machine():
 
 
 def test_the_limits_are_defined_in_the_variable_table_only():
-    header = c_header("{guid}", "fingerprint")
+    header = c_header(SPEC, "{guid}", "fingerprint")
     for macro, value in LIMITS.items():
         assert re.search(rf"^#define {macro} ([0-9.e+]+)\b", header, re.MULTILINE).group(1) in (
             str(value),
@@ -110,5 +113,6 @@ def test_the_limits_are_defined_in_the_variable_table_only():
     assignment = re.compile(rf"^({'|'.join(PYTHON_LIMITS)})\s*=", re.MULTILINE)
     where = {p.relative_to(ROOT).as_posix(): assignment.findall(p.read_text()) for p in python}
     assert {path: names for path, names in where.items() if names} == {
-        "fmu_models/drillstring/variables.py": list(PYTHON_LIMITS)
+        "fmu_models/drillstring/variables.py": list(PYTHON_LIMITS[:4]),
+        "fmu_models/variable_table.py": list(PYTHON_LIMITS[4:]),
     }

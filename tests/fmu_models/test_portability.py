@@ -36,6 +36,7 @@ C_LIBRARY = {
     "snprintf",
     "vsnprintf",
     "strcmp",
+    "strncmp",
     "strlen",
     "strcpy",
     "strchr",
