@@ -10,7 +10,10 @@
 
 #include "fmi2Functions.h"
 
+#include "model_variables.h"
+#if FMU_INPUT_DERIVATIVES
 #define SL_WITH_INPUT_DERIVATIVES /* fmi2SetRealInputDerivatives (canInterpolateInputs) */
+#endif
 #include "model.c"
 #include "slave.c"
 #include "slave_state.c"
@@ -252,7 +255,15 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component component, const fmi2ValueR
                                        const fmi2Integer order[], const fmi2Real value[]) {
     Slave *s = SLAVE(component);
     if (!SL_ALLOWED(s, fmi2SetRealInputDerivatives)) return fmi2Error;
+#ifdef SL_WITH_INPUT_DERIVATIVES
     return (fmi2Status)sl_set_input_derivatives(s, "fmi2SetRealInputDerivatives", vr, nvr, order, value);
+#else
+    (void)vr, (void)nvr, (void)order, (void)value;
+    sl_log(s, SL_ERROR, "logStatusError",
+           "fmi2SetRealInputDerivatives: " FMU_MODEL_IDENTIFIER " samples its inputs and takes no derivatives "
+           "(canInterpolateInputs = false)");
+    return fmi2Error;
+#endif
 }
 
 /* ---- Stepping. */

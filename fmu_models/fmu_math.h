@@ -9,7 +9,8 @@
  * fmu_cos are within 2 ulp for |x| < 1e6 rad (arguments beyond that lose accuracy:
  * the model's angles are inclinations, in [0, pi]); fmu_floor and fmu_fabs are exact.
  *
- * Every function is static: the FMU is one translation unit (see fmi2_functions.c). */
+ * Every function is static: the FMU is one translation unit (see fmi2_functions.c). A model
+ * that uses none of sqrt, sin, cos defines FMU_MATH_LAYER_ONLY first (they would be unused). */
 #ifndef FMU_MATH_H
 #define FMU_MATH_H
 
@@ -28,6 +29,8 @@ static double fmu_floor(double x) {
     t = (double)(long long)x; /* truncation toward 0, exact here */
     return t > x ? t - 1 : t;
 }
+
+#ifndef FMU_MATH_LAYER_ONLY /* a model that needs only the layer's fabs and floor defines it: no unused functions */
 
 /* x = hi + lo with hi holding the upper 26 bits of the significand (Veltkamp's split). */
 static void fmu_split(double x, double *hi, double *lo) {
@@ -113,5 +116,7 @@ static double fmu_cos(double x) {
     default: return fmu_sin_kernel(r);
     }
 }
+
+#endif /* FMU_MATH_LAYER_ONLY */
 
 #endif

@@ -155,6 +155,10 @@ def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartV
         f"#define FMU_MAX_INPUT_ORDER {MAX_INPUT_ORDER}  /* FMI 2 input derivatives: orders 1 to this */",
         f"#define FMU_MAX_STEPS {float(MAX_INTERNAL_STEPS)!r}  /* internal steps from the start time, at most */",
         f"#define FMU_NEEDS_RESOURCES {1 if model.resources else 0}  /* the model reads files of resources/ */",
+        f"#define FMU_INPUT_DERIVATIVES {1 if model.interpolates_inputs else 0}  /* FMI 2 canInterpolateInputs */",
+        f"#define FMU_STEPS_ON_GRID {1 if model.steps_on_grid else 0}  /* steps end on start + k dt only */",
+        "#define FMU_N_BOOLEAN_OUTPUTS "
+        + str(sum(v.type == "Boolean" and v.causality == "output" for v in model.variables)),
         "",
         "typedef enum { FMU_PARAMETER, FMU_CALCULATED_PARAMETER, FMU_INPUT, FMU_OUTPUT } FmuCausality;",
         "typedef struct { const char *name; FmuCausality causality; double start; } FmuVariableInfo;",
@@ -179,7 +183,8 @@ def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartV
         "/* ---- The model's names: its constants, the index of each variable among those of its type. */",
     ]
     for name, value, comment in model.c_constants:
-        lines.append(f"#define {model.c_prefix}_{name} {value!r}" + (f"  /* {comment} */" if comment else ""))
+        shown = _c_string(value) if isinstance(value, str) else repr(value)
+        lines.append(f"#define {model.c_prefix}_{name} {shown}" + (f"  /* {comment} */" if comment else ""))
     for kind in ("Real", "Integer", "Boolean"):
         prefix = _TYPE_PREFIX[kind]
         seen: set[str] = set()
@@ -357,7 +362,7 @@ def model_description(model: ModelSpec, guid: str, start_values: StartValues | N
             canSerializeFMUstate="true",
             canBeInstantiatedOnlyOncePerProcess="false",
             canNotUseMemoryManagementFunctions="true",
-            canInterpolateInputs="true",
+            canInterpolateInputs="true" if model.interpolates_inputs else "false",
             maxOutputDerivativeOrder="0",
         )
         + ">",

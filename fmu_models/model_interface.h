@@ -21,11 +21,12 @@
 
 #include "model_variables.h"
 
-/* The values of all variables, indexed as in model_variables.h. */
+/* The values of all variables at time `time` (s), indexed as in model_variables.h. */
 typedef struct {
     const double *reals;
     const int *integers;
     const int *booleans;
+    double time;
 } ModelValues;
 
 typedef enum { MODEL_INFO, MODEL_WARNING } ModelMessageKind;
@@ -69,6 +70,12 @@ static void model_outputs_changed(Model *m);
  * taken with the inputs `next` (at the provisional step's new time), with the inputs
  * `now` (at the output time) where an output depends on an input directly. */
 static double model_output(Model *m, int index, double theta, const ModelValues *next, const ModelValues *now);
+
+#if FMU_N_BOOLEAN_OUTPUTS > 0
+/* Boolean output `index` (among the Booleans) at the time of `now` (the inputs there), after
+ * the committed state; only a model with Boolean outputs implements it. */
+static int model_boolean_output(Model *m, int index, const ModelValues *now);
+#endif
 
 /* The state arrays (read and written in place) and their lengths. */
 static void model_state(Model *m, double *arrays[MODEL_STATE_ARRAYS], size_t lengths[MODEL_STATE_ARRAYS]);

@@ -133,6 +133,7 @@ static ModelValues values_at(const Slave *s, double t, double *buffer) {
     v.reals = s->s.reals;
     v.integers = s->s.integers;
     v.booleans = s->s.booleans;
+    v.time = t;
     if (!has_input_derivatives(&s->s)) return v;
     memcpy(buffer, s->s.reals, sizeof s->s.reals);
     for (k = 0; k < FMU_N_REAL_INPUTS; k++) {
@@ -163,16 +164,26 @@ static double grid_time(const Slave *s, long long steps) {
     return s->s.start_time + (double)steps * model_step_size(s->model);
 }
 
+static void prepare_values(Slave *s) {
+    if (s->values_ready) return;
+    s->now_values = values_at(s, s->s.time, s->now);
+    s->next_values = values_at(s, grid_time(s, s->s.steps + 1), s->next);
+    s->values_ready = 1;
+}
+
 static double output_value(Slave *s, int index) {
     double dt = model_step_size(s->model);
     double theta = (s->s.time - grid_time(s, s->s.steps)) / dt; /* fraction of the next internal step */
-    if (!s->values_ready) {
-        s->now_values = values_at(s, s->s.time, s->now);
-        s->next_values = values_at(s, grid_time(s, s->s.steps + 1), s->next);
-        s->values_ready = 1;
-    }
+    prepare_values(s);
     return model_output(s->model, index, theta, &s->next_values, &s->now_values);
 }
+
+#if FMU_N_BOOLEAN_OUTPUTS > 0
+static int boolean_output_value(Slave *s, int index) {
+    prepare_values(s);
+    return model_boolean_output(s->model, index, &s->now_values) ? 1 : 0;
+}
+#endif
 
 /* ---- Life cycle. */
 
@@ -207,6 +218,7 @@ static int build_model(Slave *s) {
     v.reals = s->s.reals;
     v.integers = s->s.integers;
     v.booleans = s->s.booleans;
+    v.time = s->s.start_time;
     free_model(s);
     s->model = model_new(&v, s->resource_dir, msg, sizeof msg);
     if (!s->model) {
@@ -387,8 +399,17 @@ static SlStatus sl_get_boolean(Slave *s, const char *function, const unsigned in
     size_t i;
     if (!valid_arrays(s, function, vr, n, value)) return SL_ERROR;
     for (i = 0; i < n; i++) {
+        int index;
         if (!check_vr(s, function, vr[i], FMU_BOOLEAN_BASE, FMU_N_BOOLEAN)) return SL_ERROR;
-        value[i] = s->s.booleans[vr[i] - FMU_BOOLEAN_BASE];
+        index = (int)vr[i] - FMU_BOOLEAN_BASE;
+#if FMU_N_BOOLEAN_OUTPUTS > 0
+        if (FMU_BOOLEAN_INFO[index].causality == FMU_OUTPUT) {
+            if (!computed_available(s, function, &FMU_BOOLEAN_INFO[index])) return SL_ERROR;
+            value[i] = boolean_output_value(s, index);
+            continue;
+        }
+#endif
+        value[i] = s->s.booleans[index];
     }
     return SL_OK;
 }
@@ -520,6 +541,12 @@ static SlStatus sl_do_step(Slave *s, const char *function, double t, double h) {
         return SL_ERROR;
     }
     steps_target = grid_steps(s->s.start_time, target, dt);
+    if (FMU_STEPS_ON_GRID && steps_target >= 0 && !(fmu_fabs(grid_time(s, steps_target) - target) <= tolerance)) {
+        LOG_ERROR(s, "%s: communicationStepSize = %.17g s ends at %.17g s, between the model's samples (allowed: "
+                  "steps ending on the grid start + k dt, dt = %.17g s: whole multiples of dt)", function, h, target,
+                  dt);
+        return SL_ERROR;
+    }
     if (steps_target < 0) {
         LOG_ERROR(s, "%s: communicationStepSize = %g s takes the grid past %.0f internal steps of %g s from the "
                   "start time, beyond which grid times are not distinct doubles", function, h, FMU_MAX_STEPS, dt);

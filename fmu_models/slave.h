@@ -57,7 +57,12 @@
  *
  * Linkage. Every function is static: the FMU is one translation unit (fmi2_functions.c
  * or fmi3_functions.c includes model.c, slave.c and slave_state.c). The FMI 2 file defines
- * SL_WITH_INPUT_DERIVATIVES before including slave.c; FMI 3 has no input derivatives.
+ * SL_WITH_INPUT_DERIVATIVES before including slave.c when the model takes them
+ * (FMU_INPUT_DERIVATIVES); FMI 3 has no input derivatives.
+ *
+ * Sampled models. A model with FMU_STEPS_ON_GRID takes communication steps that end on its
+ * grid start + k dt only (to round-off; others are refused), so its outputs are always those
+ * of a committed sample, never interpolated.
  */
 #ifndef SLAVE_H
 #define SLAVE_H

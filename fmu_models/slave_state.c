@@ -324,6 +324,7 @@ static int state_model(const Snapshot *s, const char *resource_dir, const size_t
     v.reals = s->reals;
     v.integers = s->integers;
     v.booleans = s->booleans;
+    v.time = s->start_time;
     *model = model_new(&v, resource_dir, why, sizeof why);
     if (!*model) {
         snprintf(msg, size, "its parameters build no model: %s", why);

@@ -40,7 +40,7 @@ class ModelSpec:
     #: The stem of the model's own C macros in ``model_variables.h`` (``<prefix>_R_<c_name>``...).
     c_prefix: str
     #: The model's constants as C macros ``<prefix>_<name>``: (name, value, comment), from its table.
-    c_constants: tuple[tuple[str, float | int, str], ...]
+    c_constants: tuple[tuple[str, float | int | str, str], ...]
     #: The model description's DefaultExperiment: start time, stop time, step size (s).
     default_experiment: tuple[float, float, float]
     #: The documentation's paragraph before its variables table (conventions, arrays).
@@ -51,6 +51,11 @@ class ModelSpec:
     limits: Callable[[], Sequence[tuple[str, Sequence[str]]]]
     #: The files the model reads from the FMU's ``resources/`` (none: it needs no resource directory).
     resources: tuple[str, ...] = ()
+    #: FMI 2 input derivatives (canInterpolateInputs): False for a sampled model, which holds its inputs.
+    interpolates_inputs: bool = True
+    #: Communication steps must end on the model's grid start + k dt (a sampled model's outputs are
+    #: those of a sample, never interpolated between two).
+    steps_on_grid: bool = False
 
     def source_paths(self) -> dict[str, Path]:
         """The model's C files by their name in the FMU's ``sources/``."""

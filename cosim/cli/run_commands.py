@@ -187,6 +187,23 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
         "-o", "--output", default=None, help="also copy the FMU to this file, or into this directory (which must exist)"
     )
     add_overwrite_argument(b, "an existing file of that name")
+    o = sub.add_parser(
+        "build-observer",
+        help="build the Observer FMU of a scenario: its [estimators.streaming] reconstruction of its well "
+        "(docs/observer.md); a well with side friction is refused",
+    )
+    o.add_argument("scenario", help="scenario file (TOML), or 'default'")
+    o.add_argument("-o", "--output", required=True, help="the FMU file to write, or a directory (which must exist)")
+    o.add_argument(
+        "--fmi-version", type=int, choices=(2, 3), default=2, help="FMI 2.0 (default) or FMI 3.0 Co-Simulation"
+    )
+    o.add_argument(
+        "--rock-tracker",
+        action="store_true",
+        help="Algorithm 2's online rock tracker inside the FMU: not available yet (refused)",
+    )
+    add_set_argument(o)
+    add_overwrite_argument(o, "an existing file of that name")
     v = sub.add_parser("validate", help="check an FMU (default: the built one); non-zero exit on any problem")
     v.add_argument("path", nargs="?", default=None)
     b.add_argument(
@@ -201,16 +218,32 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
     )
 
 
-@command("fmu", "build or validate the DrillString FMU", _fmu_args)
+@command("fmu", "build or validate the DrillString FMU, build a scenario's Observer FMU", _fmu_args)
 def fmu(args: argparse.Namespace) -> int:
     from cosim.run.plant import build_default_fmu, validate_fmu  # here: the FMU builder is not --help's
 
     if args.fmu_command == "build":
         print(build_default_fmu(args.output, args.fmi_version, args.overwrite))
         return 0
+    if args.fmu_command == "build-observer":
+        return _build_observer(args)
     path, problems = validate_fmu(args.path, args.fmi_version)
     for problem in problems:
         print(f"{path}: {problem}", file=sys.stderr)
     if not problems:
         print(f"{path}: ok")
     return 1 if problems else 0
+
+
+def _build_observer(args: argparse.Namespace) -> int:
+    from cosim.run.observer import build_observer_fmu
+
+    if args.rock_tracker:
+        print(
+            "--rock-tracker: the online rock tracker (Algorithm 2) is not part of the Observer FMU yet "
+            "(allowed: without it; run it in drillcosim run with [estimators.tracker])",
+            file=sys.stderr,
+        )
+        return 2
+    print(build_observer_fmu(scenario_from_args(args), args.output, args.fmi_version, args.overwrite))
+    return 0

@@ -58,8 +58,10 @@ class StreamingReconstructor(BaseEstimator):
     (:func:`estimators.reconstruction.filtering.default_cutoff`) or None (no filtering); ``torsion``.
     State after :meth:`reset` (the online protocol, :class:`estimators.online.OnlineEstimator`): ``dt_`` (s),
     ``cutoff_`` (Hz or None), ``filter_`` (the well's FIR matrix), ``sos_`` (the low-pass sections or None),
-    ``delay_`` (samples) and ``latency_`` (s), see the module docstring; they are computed once per set of
-    parameters.
+    ``zi_`` (their state at rest for a unit input, or None), ``delay_`` (samples), ``latency_`` (s),
+    ``weights_`` (the dot product's matrix: channels x channels window, the window's oldest sample first) and
+    ``gravity_`` (N, W_g(L) added to the bit force), see the module docstring; they are computed once per set
+    of parameters (the Observer FMU ships them: ``drillcosim fmu build-observer``).
     """
 
     def __init__(
@@ -105,6 +107,7 @@ class StreamingReconstructor(BaseEstimator):
         dt = offline.dt_
         self.dt_, self.cutoff_, self.filter_ = dt, offline.cutoff_, offline.filter_
         self.sos_ = None if self.cutoff_ is None else butterworth(self.cutoff_, dt)
+        self.zi_ = None if self.sos_ is None else sosfilt_zi(self.sos_)
         filters = [self.filter_, *([offline.torsion_filter_] if self.torsion else [])]
         self.delay_ = max(f.lead for f in filters)
         self.latency_ = self.delay_ * dt + (0.0 if self.cutoff_ is None else filter_delay(self.cutoff_))
@@ -114,8 +117,8 @@ class StreamingReconstructor(BaseEstimator):
         for k, fir in enumerate(filters):
             start = self.delay_ - fir.lead
             taps[2 * k : 2 * k + 2, 2 * k : 2 * k + 2, start : start + fir.taps.shape[-1]] = fir.taps
-        self._weights = taps[:, :, ::-1].reshape(self._channels, -1)  # oldest sample first, as in the buffer
-        self._gravity = float(well.gravity_load(well.length)[0])
+        self.weights_ = taps[:, :, ::-1].reshape(self._channels, -1)  # oldest sample first, as in the buffer
+        self.gravity_ = float(well.gravity_load(well.length)[0])
 
     def noise(self, top: TopNoise) -> LinearNoise:
         """The noise of the streamed bit estimates (v, w) for white noise ``top`` on the top signals: the FIR
@@ -156,14 +159,14 @@ class StreamingReconstructor(BaseEstimator):
             return (float("nan"),) * self._channels
         start = self._count % self._size
         window = self._buffer.reshape(self._channels, -1)[:, start : start + self._size]  # oldest .. newest
-        out = self._weights @ window.ravel()
-        axial = (float(out[1]) + self._gravity, float(out[0]))
+        out = self.weights_ @ window.ravel()
+        axial = (float(out[1]) + self.gravity_, float(out[0]))
         return axial if not self.torsion else (*axial, float(out[3]), float(out[2]))
 
     def _lowpass(self, sample: np.ndarray) -> np.ndarray:
         """One step of the causal Butterworth on (v, w), started at rest at the first sample's value."""
         if self._state is None:
-            self._state = sosfilt_zi(self.sos_)[:, :, None] * sample
+            self._state = self.zi_[:, :, None] * sample
         for section, (b0, b1, b2, _, a1, a2) in enumerate(self.sos_):
             z = self._state[section]
             out = b0 * sample + z[0]
