@@ -1,7 +1,11 @@
-"""The README's table of the DrillString FMU's variables, with the start values of the
-default FMU (:func:`cosim.run.plant.default_start_values`, the paper's case).
+"""The generated variable tables of the docs: the README's of the DrillString FMU, with the start values
+of the default FMU (:func:`cosim.run.plant.default_start_values`, the paper's case), and
+docs/observer.md's of the Observer FMU (the start values of its variable table: a build replaces
+sample_interval and torsion by its well's). One generator, :func:`fmu_models.generate.markdown_table`;
+each table sits between its markers.
 
     python -m tools.readme_table README.md
+    python -m tools.readme_table docs/observer.md
 """
 
 from __future__ import annotations
@@ -12,9 +16,12 @@ from pathlib import Path
 from cosim.run.plant import default_start_values
 from fmu_models.drillstring.spec import SPEC
 from fmu_models.generate import markdown_table
+from fmu_models.observer.spec import SPEC as OBSERVER
 
 BEGIN = "<!-- fmu-variables:begin (generated: python -m tools.readme_table README.md) -->"
 END = "<!-- fmu-variables:end -->"
+OBSERVER_BEGIN = "<!-- observer-variables:begin (generated: python -m tools.readme_table docs/observer.md) -->"
+OBSERVER_END = "<!-- observer-variables:end -->"
 
 
 def variables_table() -> str:
@@ -22,12 +29,25 @@ def variables_table() -> str:
     return markdown_table(SPEC, default_start_values())
 
 
+def observer_table() -> str:
+    """The Markdown table of the Observer FMU's variables."""
+    return markdown_table(OBSERVER)
+
+
+#: Each table by its markers.
+TABLES = {(BEGIN, END): variables_table, (OBSERVER_BEGIN, OBSERVER_END): observer_table}
+
+
 def update_readme(path: str | Path) -> None:
-    """Rewrite the table between the README's markers."""
+    """Rewrite every table between its markers in the file."""
     path = Path(path)
-    head, rest = path.read_text(encoding="utf-8").split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    path.write_text(f"{head}{BEGIN}\n{variables_table()}{END}{tail}", encoding="utf-8")
+    text = path.read_text(encoding="utf-8")
+    for (begin, end), table in TABLES.items():
+        if begin in text:
+            head, rest = text.split(begin, 1)
+            _, tail = rest.split(end, 1)
+            text = f"{head}{begin}\n{table()}{end}{tail}"
+    path.write_text(text, encoding="utf-8")
 
 
 if __name__ == "__main__":

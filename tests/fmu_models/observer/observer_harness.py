@@ -83,9 +83,13 @@ def open_fmi3(fmu: Path, unzip: Path | None = None) -> Fmi3Slave:
     return Fmi3Slave(slave, {v.name: v.valueReference for v in md.modelVariables}, messages)
 
 
-def run_observer(fmu: Path, fmi_version: int, inputs: np.ndarray, dt: float, tmp_path: Path) -> dict[str, np.ndarray]:
+def run_observer(
+    fmu: Path, fmi_version: int, inputs: np.ndarray, dt: float, tmp_path: Path, read_after_step: bool = False
+) -> dict[str, np.ndarray]:
     """The FMU's outputs after setting each row of inputs at its sample time (one doStep of dt between rows):
-    the bit estimates (rows x 4), valid and estimate_time."""
+    the bit estimates (rows x 4), valid and estimate_time; read at the row's time, or with ``read_after_step``
+    after the step (as a master that reads outputs after stepping: the held input then is the newest sample too).
+    """
     directory = unzipped(fmu, tmp_path)
     if fmi_version == 2:
         slave = open_slave(directory, initialize=False)
@@ -104,10 +108,13 @@ def run_observer(fmu: Path, fmi_version: int, inputs: np.ndarray, dt: float, tmp
     estimates, valid, times = [], [], []
     for k, row in enumerate(inputs):
         set_real(top, list(map(float, row)))
+        if read_after_step:
+            fmu_.doStep(k * dt, dt)
         estimates.append(get_real(bit))
         valid.append(get_bool([vr["valid"]])[0])
         times.append(get_real([vr["estimate_time"]])[0])
-        fmu_.doStep(k * dt, dt)
+        if not read_after_step:
+            fmu_.doStep(k * dt, dt)
     fmu_.terminate()
     fmu_.freeInstance()
     return {"estimates": np.array(estimates), "valid": np.array(valid, bool), "estimate_time": np.array(times)}

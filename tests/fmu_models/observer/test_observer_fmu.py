@@ -1,0 +1,194 @@
+"""The Observer FMU gives the Python StreamingReconstructor's estimates to round-off (FMI 2 and 3, with
+and without torsion and low-pass), says when they are valid and which instant they are of, refuses bad
+input, steps off its sample grid, and a corrupted or missing resource with a logged message, validates
+and runs in libcosim."""
+
+from __future__ import annotations
+
+import ctypes
+import zipfile
+
+import numpy as np
+import pytest
+from figures import report
+from fmpy.fmi1 import FMICallException
+from observer_harness import (
+    BIT,
+    TOP,
+    built,
+    max_relative_difference,
+    observer_reconstructor,
+    open_fmi3,
+    python_estimates,
+    run_observer,
+    scenario,
+    top_signals,
+    unzipped,
+)
+
+from fmu_harness import open_slave
+from fmu_models.build import validate_fmu_file
+
+DT = 1e-3  # the default scenario's step: the sample interval
+
+
+@pytest.mark.parametrize("fmi_version", (2, 3))
+@pytest.mark.parametrize("torsion", (False, True), ids=("axial", "torsion"))
+@pytest.mark.parametrize("cutoff", ("auto", 0), ids=("lowpass", "no-lowpass"))
+def test_the_fmu_gives_the_python_estimates_to_round_off(fmi_version, torsion, cutoff, tmp_path):
+    window = observer_reconstructor(scenario(torsion, cutoff)).delay_ * 2 + 1
+    inputs = top_signals(window + 300, DT)
+    expected = python_estimates(torsion, cutoff, inputs)
+    out = run_observer(built(torsion, cutoff, fmi_version), fmi_version, inputs, DT, tmp_path)
+    ready = ~np.isnan(expected[:, 0])
+    assert np.array_equal(out["valid"], ready) and ready.sum() == 301
+    columns = expected.shape[1]
+    difference = max_relative_difference(out["estimates"][ready][:, :columns], expected[ready])
+    report(f"observer FMI {fmi_version}, torsion {torsion}, cutoff {cutoff}: max relative difference", difference)
+    assert difference < 1e-12
+    assert np.all(out["estimates"][~ready] == 0.0)
+    assert np.all(out["estimates"][:, columns:] == 0.0)  # no torsion: its outputs are 0
+
+
+def test_estimate_time_is_the_sample_time_minus_the_delay(tmp_path):
+    reconstructor = observer_reconstructor(scenario(True))
+    out = run_observer(built(True), 2, top_signals(50, DT), DT, tmp_path)
+    np.testing.assert_allclose(out["estimate_time"], np.arange(50) * DT - reconstructor.delay_ * DT, rtol=0, atol=1e-12)
+
+
+def test_calculated_parameters_are_the_reconstructions(tmp_path):
+    reconstructor = observer_reconstructor(scenario(True))
+    slave = open_slave(unzipped(built(True), tmp_path))
+    assert slave.fmu.getInteger([slave.vr["delay_samples"], slave.vr["window_samples"]]) == [
+        reconstructor.delay_,
+        2 * reconstructor.delay_ + 1,
+    ]
+    latency, cutoff = slave.get("latency", "cutoff")
+    assert latency == reconstructor.latency_ and cutoff == reconstructor.cutoff_
+    slave.fmu.freeInstance()
+
+
+def test_a_nan_input_is_refused_with_its_name(tmp_path):
+    slave = open_slave(unzipped(built(False), tmp_path))
+    with pytest.raises(FMICallException):
+        slave.fmu.setReal([slave.vr["top_force"]], [float("nan")])
+    assert "top_force = nan (allowed: a finite number)" in slave.errors()
+    slave.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("fmi_version", (2, 3))
+def test_a_step_off_the_sample_grid_is_refused(fmi_version, tmp_path):
+    directory = unzipped(built(False, "auto", fmi_version), tmp_path)
+    if fmi_version == 2:
+        slave = open_slave(directory)
+    else:
+        slave = open_fmi3(built(False, "auto", 3), directory)
+        slave.fmu.enterInitializationMode(startTime=0.0)
+        slave.fmu.exitInitializationMode()
+    with pytest.raises(FMICallException):
+        slave.fmu.doStep(0.0, 1.5 * DT)
+    assert "between the model's samples" in slave.errors() and "whole multiples of dt" in slave.errors()
+    slave.fmu.doStep(0.0, 3 * DT)  # a whole multiple is fine
+    slave.fmu.freeInstance()
+
+
+def test_input_derivatives_are_refused(tmp_path):
+    slave = open_slave(unzipped(built(False), tmp_path))
+    with pytest.raises(FMICallException):
+        slave.fmu.setRealInputDerivatives([slave.vr["top_force"]], [1], [1.0])
+    assert "takes no derivatives" in slave.errors()
+    slave.fmu.freeInstance()
+
+
+def test_a_sample_interval_other_than_the_builds_is_refused(tmp_path):
+    slave = open_slave(unzipped(built(False), tmp_path), initialize=False)
+    slave.fmu.setupExperiment(startTime=0.0)
+    slave.fmu.enterInitializationMode()
+    slave.set_values({"sample_interval": 2e-3})
+    with pytest.raises(FMICallException):
+        slave.fmu.exitInitializationMode()
+    assert "sample_interval = 0.002" in slave.errors() and "this observer was built for" in slave.errors()
+    slave.fmu.freeInstance()
+
+
+def _corrupt(path):
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0x10
+    path.write_bytes(bytes(data))
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [(_corrupt, "checksum mismatch"), (lambda path: path.unlink(), "cannot be opened")],
+    ids=("corrupted", "missing"),
+)
+@pytest.mark.parametrize("fmi_version", (2, 3))
+def test_a_damaged_resource_is_an_error_at_initialization(damage, message, fmi_version, tmp_path):
+    fmu = built(False, "auto", fmi_version)
+    directory = unzipped(fmu, tmp_path)
+    damage(directory / "resources" / "observer.bin")
+    if fmi_version == 2:
+        slave = open_slave(directory, initialize=False)
+        slave.fmu.setupExperiment(startTime=0.0)
+        slave.fmu.enterInitializationMode()
+    else:
+        slave = open_fmi3(fmu, directory)
+        slave.fmu.enterInitializationMode(startTime=0.0)
+    with pytest.raises(FMICallException):
+        slave.fmu.exitInitializationMode()
+    assert message in slave.errors() and "observer.bin" in slave.errors()
+    slave.fmu.freeInstance()
+
+
+def test_an_instance_without_a_resource_location_is_refused(tmp_path):
+    directory = unzipped(built(False), tmp_path)
+    slave = open_slave(directory, initialize=False)
+    component = slave.fmu.fmi2Instantiate(
+        b"again",
+        1,
+        slave.fmu.guid.encode(),
+        b"http://example.org/resources",
+        ctypes.byref(slave._callbacks),
+        False,
+        False,
+    )
+    assert component is None
+    assert "is not a file: URI of a local directory" in slave.errors()
+    slave.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("fmi_version", (2, 3))
+def test_fmpy_validation_reports_no_problems(fmi_version):
+    fmu = built(True, "auto", fmi_version)
+    assert validate_fmu_file(fmu, fmi_version) == []
+    with zipfile.ZipFile(fmu) as archive:
+        assert "resources/observer.bin" in archive.namelist()
+
+
+def test_libcosim_loads_and_steps_it_as_fmpy_does(tmp_path):
+    libcosim = pytest.importorskip("libcosimpy.CosimExecution")
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    fmu = built(False)
+    window = observer_reconstructor(scenario(False)).delay_ * 2 + 1
+    inputs = top_signals(window + 50, DT)
+    expected = run_observer(fmu, 2, inputs, DT, tmp_path, read_after_step=True)["estimates"]
+    slave = open_slave(unzipped(fmu, tmp_path / "vr"), initialize=False)
+    vr = slave.vr
+    slave.fmu.freeInstance()
+    execution = libcosim.CosimExecution.from_step_size(step_size=int(round(DT * 1e9)))
+    index = execution.add_local_slave(CosimLocalSlave(fmu_path=str(fmu), instance_name="observer"))
+    override = CosimManipulator.create_override()
+    execution.add_manipulator(override)
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    rows = []
+    # libcosim sets the inputs before a step and reads the outputs after it (the input held as the newest sample)
+    for row in inputs:
+        override.slave_real_values(index, [vr[n] for n in TOP], list(map(float, row)))
+        assert execution.step(1)
+        rows.append(observer.last_real_values(index, [vr[n] for n in BIT]))
+    got, want = np.array(rows)[window:], expected[window:]
+    assert max_relative_difference(got[:, :2], want[:, :2]) < 1e-12
