@@ -2,19 +2,22 @@
 
     python benchmarks/bench_observer.py [--duration 10] [--repeat 5]
 
-The observer of the default scenario with torsion on (four channels, FIR window 1285 samples, the
-causal low-pass on). Prints, best of --repeat runs (the machine is shared):
-  * the C core: per sample, the commit (low-pass, ring buffer: from one doStep over --duration s) plus
-    one evaluation of the estimates (the FIR dot product: a getReal after each setReal, less the time of
-    a getReal of a parameter, which is the call's overhead), and the real-time factor they give;
-  * fmpy's FMU2Slave with a 1 ms communication step (setReal, getReal, doStep each sample): what a Python
-    master sees, the call overhead included.
+The observer of the default scenario with torsion on (four channels, an FIR window of 1285 samples, the
+causal low-pass on), driven per sample (set the four inputs, get the four estimates, doStep of 1 ms):
+  * from C (benchmarks/observer_host.c, compiled here with cc against fmpy's FMI headers): the FMU itself,
+    what a C master (libcosim, FMI Library) sees, by the wall clock and by the processor time the process
+    used (on a shared machine the wall clock also counts the waits for a core);
+  * from Python through fmpy's FMU2Slave: the Python call overhead included.
+Best of --repeat runs (the machine is shared; the best is the least disturbed).
 """
 
 from __future__ import annotations
 
 import argparse
+import subprocess
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 from fmpy import extract, read_model_description
@@ -22,23 +25,50 @@ from fmpy.fmi2 import FMU2Slave
 
 from cosim.run.observer import observer_fmu
 from cosim.scenarios.loader import load_scenario
+from fmu_models.build import fmi_headers_dir
 
 TOP = ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
 BIT = ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
+HOST = Path(__file__).resolve().parent / "observer_host.c"
 
 
-def _slave(directory: str):
+def c_host_per_sample(directory: str, samples: int, dt: float, repeat: int) -> tuple[float, float]:
+    """Best wall time and best processor time per sample (s) of observer_host.c driving the FMU."""
     md = read_model_description(directory)
-    slave = FMU2Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier="Observer", instanceName="bench")
-    slave.instantiate()
-    slave.setupExperiment(startTime=0.0)
-    slave.enterInitializationMode()
-    slave.exitInitializationMode()
-    return slave, {v.name: v.valueReference for v in md.modelVariables}
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    with tempfile.TemporaryDirectory() as tmp:
+        host = Path(tmp) / "observer_host"
+        subprocess.run(
+            ["cc", "-std=c99", "-O2", f"-I{fmi_headers_dir()}", str(HOST), "-o", str(host), "-ldl"], check=True
+        )
+        library = Path(directory) / "binaries" / "linux64" / "Observer.so"
+        command = [str(host), str(library), md.guid, (Path(directory) / "resources").as_uri(), str(samples), repr(dt)]
+        command += [str(vr[n]) for n in (*TOP, *BIT)]
+        runs = [subprocess.run(command, check=True, capture_output=True, text=True).stdout for _ in range(repeat)]
+    return min(float(out.split()[0]) for out in runs), min(float(out.split()[1]) for out in runs)
 
 
-def _best(repeat: int, run) -> float:
-    return min(run() for _ in range(repeat))
+def fmpy_per_sample(directory: str, samples: int, dt: float, repeat: int) -> float:
+    """Best wall time per sample (s) of fmpy's FMU2Slave driving the FMU."""
+    md = read_model_description(directory)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    values = np.array([1.2e5, 0.01, 8.0e3, 5.0]) * (1 + 0.1 * np.sin(np.arange(samples)[:, None] * dt * 2 * np.pi))
+    best = float("inf")
+    for _ in range(repeat):
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=directory, modelIdentifier="Observer", instanceName="bench")
+        slave.instantiate()
+        slave.setupExperiment(startTime=0.0)
+        slave.enterInitializationMode()
+        slave.exitInitializationMode()
+        inputs, outputs = [vr[n] for n in TOP], [vr[n] for n in BIT]
+        start = time.perf_counter()
+        for k in range(samples):
+            slave.setReal(inputs, list(values[k]))
+            slave.getReal(outputs)
+            slave.doStep(k * dt, dt)
+        best = min(best, (time.perf_counter() - start) / samples)
+        slave.freeInstance()
+    return best
 
 
 def main() -> None:
@@ -50,49 +80,12 @@ def main() -> None:
     dt = scenario.step
     directory = extract(str(observer_fmu(scenario)))
     samples = int(round(args.duration / dt))
-    top = [1.2e5, 0.01, 8.0e3, 5.0]
-
-    def commit() -> float:
-        slave, vr = _slave(directory)
-        slave.setReal([vr[n] for n in TOP], top)
-        start = time.perf_counter()
-        slave.doStep(0.0, samples * dt)
-        wall = time.perf_counter() - start
-        slave.freeInstance()
-        return wall / samples
-
-    def evaluate(names: tuple[str, ...]) -> float:
-        slave, vr = _slave(directory)
-        inputs, outputs = [vr[n] for n in TOP], [vr[n] for n in names]
-        start = time.perf_counter()
-        for k in range(2000):
-            slave.setReal(inputs, [top[0] + k, *top[1:]])
-            slave.getReal(outputs)
-        wall = time.perf_counter() - start
-        slave.freeInstance()
-        return wall / 2000
-
-    def fmpy_loop() -> float:
-        slave, vr = _slave(directory)
-        inputs, outputs = [vr[n] for n in TOP], [vr[n] for n in BIT]
-        values = np.array(top) * (1 + 0.1 * np.sin(np.arange(samples)[:, None] * dt * 2 * np.pi))
-        start = time.perf_counter()
-        for k in range(samples):
-            slave.setReal(inputs, list(values[k]))
-            slave.getReal(outputs)
-            slave.doStep(k * dt, dt)
-        wall = time.perf_counter() - start
-        slave.freeInstance()
-        return wall / samples
-
-    per_commit = _best(args.repeat, commit)
-    per_estimate = _best(args.repeat, lambda: evaluate(BIT)) - _best(args.repeat, lambda: evaluate(("latency",)))
-    core = per_commit + max(per_estimate, 0.0)
-    loop = _best(args.repeat, fmpy_loop)
-    print(f"observer, paper's well with torsion, dt = {dt * 1e3:g} ms, best of {args.repeat}:")
-    print(f"  C core per sample: commit {per_commit * 1e6:.2f} us + estimate {per_estimate * 1e6:.2f} us")
-    print(f"  C core real-time factor: {dt / core:.0f}")
-    print(f"  fmpy FMU2Slave loop (setReal, getReal, doStep per sample): real-time factor {dt / loop:.0f}")
+    in_c, cpu_c = c_host_per_sample(directory, samples, dt, args.repeat)
+    in_fmpy = fmpy_per_sample(directory, samples, dt, args.repeat)
+    print(f"observer, paper's well with torsion, {1 / dt:g} Hz input, {args.duration:g} s, best of {args.repeat}:")
+    print(f"  from C (observer_host.c): {in_c * 1e6:.2f} us per sample, real-time factor {dt / in_c:.0f}")
+    print(f"    by processor time:      {cpu_c * 1e6:.2f} us per sample, real-time factor {dt / cpu_c:.0f}")
+    print(f"  from fmpy's FMU2Slave:    {in_fmpy * 1e6:.2f} us per sample, real-time factor {dt / in_fmpy:.0f}")
 
 
 if __name__ == "__main__":

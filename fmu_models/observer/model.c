@@ -147,18 +147,24 @@ static void model_step(Model *m, const ModelValues *values) {
 
 static void model_outputs_changed(Model *m) { m->ready = 0; }
 
-/* sum a[k] b[k], k in [0, n), in four running sums (independent: the compiler can pipeline them). */
-static double dot(const double *a, const double *b, int n) {
-    double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
-    int k = 0;
-    for (; k + 4 <= n; k += 4) {
-        s0 += a[k] * b[k];
-        s1 += a[k + 1] * b[k + 1];
-        s2 += a[k + 2] * b[k + 2];
-        s3 += a[k + 3] * b[k + 3];
-    }
-    for (; k < n; k++) s0 += a[k] * b[k];
-    return (s0 + s1) + (s2 + s3);
+/* The dot product is the observer's cost (four 2 x 2 blocks of ~1300 taps with torsion). Where the
+ * compiler can (GCC or Clang, x86-64 Linux), it is also compiled for AVX2 and AVX-512 and the loader
+ * picks the best the CPU has (target_clones); elsewhere it is plain C99. The eight running sums are
+ * the C code's own (no reassociation), so every version gives the same bits. */
+#if defined(__GNUC__) && defined(__x86_64__) && defined(__linux__)
+#define VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#else
+#define VECTOR_CLONES
+#endif
+
+/* sum a[k] b[k], k in [0, n), in eight running sums (independent lanes: vector registers). */
+VECTOR_CLONES static double dot(const double *a, const double *b, int n) {
+    double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    int k = 0, lane;
+    for (; k + 8 <= n; k += 8)
+        for (lane = 0; lane < 8; lane++) s[lane] += a[k + lane] * b[k + lane];
+    for (; k < n; k++) s[0] += a[k] * b[k];
+    return ((s[0] + s[4]) + (s[1] + s[5])) + ((s[2] + s[6]) + (s[3] + s[7]));
 }
 
 /* The estimates after sample k taken from `now`: the committed filter advanced on a copy, the

@@ -40,6 +40,11 @@ C_LIBRARY = {
     "strlen",
     "strcpy",
     "strchr",
+    "fopen",
+    "fread",
+    "fseek",
+    "ftell",
+    "fclose",
 }
 OUTPUTS = ("top_velocity", "bit_force", "bit_velocity", "string_strain_energy")
 STEPS, STEP = 500, 1e-3  # 0.5 s of the default FMU's case
@@ -50,10 +55,22 @@ def cc(*args: str, cwd: Path | None = None) -> None:
     assert result.returncode == 0, f"cc {' '.join(args)}:\n{result.stdout}{result.stderr}"
 
 
-def unpacked(tmp_path: Path, fmi_version: int) -> Path:
+def observer(fmi_version: int) -> Path:
+    """The Observer FMU of the default scenario with torsion (it reads a resource file: stdio)."""
+    from cosim.run.observer import observer_fmu
+    from cosim.scenarios.loader import load_scenario
+
+    return observer_fmu(load_scenario().with_overrides({"torsion.enabled": True}), fmi_version=fmi_version)
+
+
+#: Each model's FMU of an FMI version.
+MODELS = {"DrillString": lambda fmi_version: default_fmu(fmi_version=fmi_version), "Observer": observer}
+
+
+def unpacked(tmp_path: Path, fmi_version: int, model: str = "DrillString") -> Path:
     """The FMU unzipped, without its binaries."""
     target = tmp_path / f"fmi{fmi_version}"
-    with zipfile.ZipFile(default_fmu(fmi_version=fmi_version)) as fmu:
+    with zipfile.ZipFile(MODELS[model](fmi_version)) as fmu:
         fmu.extractall(target)
     shutil.rmtree(target / "binaries")
     return target
@@ -116,9 +133,10 @@ def shipped(host, tmp_path_factory) -> np.ndarray:
     return run_host(host, path)
 
 
+@pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("fmi_version", [2, 3])
-def test_sources_compile_as_strict_c99_and_call_only_the_c_library(tmp_path, fmi_version):
-    library = strict_build(unpacked(tmp_path, fmi_version), fmi_version, tmp_path / "DrillString.so")
+def test_sources_compile_as_strict_c99_and_call_only_the_c_library(tmp_path, fmi_version, model):
+    library = strict_build(unpacked(tmp_path, fmi_version, model), fmi_version, tmp_path / f"{model}.so")
     exported = symbols(library, "--defined-only")
     assert exported and all(name.startswith(f"fmi{fmi_version}") for name in exported), sorted(exported)
     called = {name.removeprefix("__").removesuffix("_chk") for name in symbols(library, "--undefined-only")}
