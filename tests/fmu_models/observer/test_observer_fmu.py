@@ -192,3 +192,29 @@ def test_libcosim_loads_and_steps_it_as_fmpy_does(tmp_path):
         rows.append(observer.last_real_values(index, [vr[n] for n in BIT]))
     got, want = np.array(rows)[window:], expected[window:]
     assert max_relative_difference(got[:, :2], want[:, :2]) < 1e-12
+
+
+def test_a_serialized_state_replays_identically(tmp_path):
+    slave = open_slave(unzipped(built(True), tmp_path))
+    inputs, top, bit = top_signals(1600, DT), [slave.vr[n] for n in TOP], [slave.vr[n] for n in BIT]
+
+    def run(rows: np.ndarray, k0: int) -> np.ndarray:
+        out = []
+        for k, row in enumerate(rows, start=k0):
+            slave.fmu.setReal(top, list(map(float, row)))
+            out.append(slave.fmu.getReal(bit))
+            slave.fmu.doStep(k * DT, DT)
+        return np.array(out)
+
+    run(inputs[:1200], 0)
+    state = slave.fmu.getFMUstate()
+    data = slave.fmu.serializeFMUstate(state)
+    first = run(inputs[1200:], 1200)
+    restored = slave.fmu.deSerializeFMUstate(data)
+    slave.fmu.setFMUstate(restored)
+    second = run(inputs[1200:], 1200)
+    slave.fmu.freeFMUstate(state)
+    slave.fmu.freeFMUstate(restored)
+    slave.fmu.freeInstance()
+    np.testing.assert_array_equal(first, second)
+    assert np.all(first[-100:] != 0.0)  # valid by then: the replay holds estimates
