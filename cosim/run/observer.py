@@ -1,8 +1,8 @@
 """The Observer FMU of a scenario (``drillcosim fmu build-observer``): the scenario's streaming
 reconstruction (:class:`estimators.reconstruction.streaming.StreamingReconstructor`, as
 ``[estimators.streaming]`` and the run would build it: the well, the communication step as the
-sample interval, the cut-off, the kernel grid, torsion) shipped in ``resources/observer.bin``
-(:mod:`fmu_models.observer.resource`) of an FMU built from ``fmu_models/observer/``.
+sample interval, the cut-off, the kernel grid, torsion; without that table its defaults) shipped in
+``resources/observer.bin`` (:mod:`fmu_models.observer.resource`) of an FMU built from ``fmu_models/observer/``.
 """
 
 from __future__ import annotations
@@ -10,22 +10,24 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
+from cosim.scenarios.estimators import Streaming, estimator_settings, validate_estimators
 from cosim.scenarios.loader import Scenario
 from estimators.reconstruction.streaming import StreamingReconstructor
 
 
 def observer_reconstructor(scenario: Scenario) -> StreamingReconstructor:
-    """The scenario's streaming reconstruction, reset (its FIR matrix and filter built); a scenario without
-    ``[estimators.streaming]`` or with side friction is refused (the reconstruction is linear)."""
-    settings = scenario.estimators.streaming
-    if settings is None:
-        raise ValueError(
-            "[estimators.streaming]: the scenario has none (allowed: a scenario with it; its cutoff and "
-            "kernel_cells set the observer)"
-        )
+    """The scenario's streaming reconstruction, reset (its FIR matrix and filter built): its
+    ``[estimators.streaming]`` settings, or their defaults when it has none; a well with side friction is
+    refused (the reconstruction is linear)."""
+    settings = scenario.estimators.streaming or default_streaming()
     return StreamingReconstructor(
         scenario.well, scenario.step, settings.kernel_cells, settings.cutoff, scenario.torsion
     ).reset()
+
+
+def default_streaming() -> Streaming:
+    """The ``[estimators.streaming]`` settings of an empty table: the scenario schema's defaults."""
+    return estimator_settings(validate_estimators({"streaming": {}}, "[estimators]", Path.cwd())).streaming
 
 
 def observer_resource(reconstructor: StreamingReconstructor) -> bytes:

@@ -1,5 +1,6 @@
 """``drillcosim fmu build-observer``: writes the scenario's Observer FMU, with the output rules of ``fmu build``;
-refuses a well with side friction, a scenario without streaming, and the rock tracker, each in one line."""
+refuses a well with side friction and the rock tracker, each in one line; a scenario without
+``[estimators.streaming]`` gets its defaults."""
 
 from __future__ import annotations
 
@@ -43,3 +44,14 @@ def test_a_well_with_side_friction_is_refused(tmp_path):
 def test_the_rock_tracker_is_refused(tmp_path):
     code, out, err = in_process("fmu", "build-observer", "default", "-o", str(tmp_path / "O.fmu"), "--rock-tracker")
     assert code == 2 and "--rock-tracker: the online rock tracker (Algorithm 2) is not part" in err
+
+
+def test_a_scenario_without_streaming_gets_the_default_settings():
+    from cosim.run.observer import default_streaming, observer_reconstructor
+    from cosim.scenarios.loader import load_scenario
+
+    without = load_scenario("stick_slip").with_overrides({"friction.static": 0.0, "friction.kinetic": 0.0})
+    assert without.estimators.streaming is None
+    assert default_streaming() == load_scenario().estimators.streaming  # the default scenario's table is empty
+    reconstructor = observer_reconstructor(without)
+    assert (reconstructor.cutoff, reconstructor.kernel_cells) == ("auto", 500)
