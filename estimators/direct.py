@@ -350,6 +350,9 @@ class OnlineDirectEstimator(BaseEstimator):
 
     Parameters: the well (a, zeta, omega, Mb), dt (s), window (s), band (Hz), noise (the noise model
     of the bit estimates it is fed, or None: plain least squares).
+    After :meth:`reset`: ``sos_`` (the band-pass, high-pass section first), ``regressor_noise_`` (the noise's
+    per-sample share (R_x_psi, R_xx) of the sums, zeros without ``noise``) and ``window_samples_`` (the
+    window, samples); the Observer FMU ships them (``drillcosim fmu build-observer --rock-tracker``).
     State: ``intrinsic_energy_`` (Pa; NaN until the window is half full, so that neither the
     band-pass's start nor a few samples decide it, and while the noise would be over half the
     regressor's power) and ``samples_`` (samples in the window).
@@ -379,13 +382,14 @@ class OnlineDirectEstimator(BaseEstimator):
         require(0.0 < low < high < nyquist, "band", f"0 < low < high < {nyquist:g} Hz (Nyquist)", self.band)
         size = round(window / dt)
         require(size >= MIN_SAMPLES, "window", f">= {MIN_SAMPLES * dt:g} s ({MIN_SAMPLES} samples)", window)
-        self._sos = np.vstack(
+        self.sos_ = np.vstack(
             [butter(2, low, "highpass", fs=1.0 / dt, output="sos"), butter(2, high, fs=1.0 / dt, output="sos")]
         )
-        self._noise = np.zeros(2) if self.noise is None else self._regressor_noise(self.noise, low)
+        self.regressor_noise_ = np.zeros(2) if self.noise is None else self._regressor_noise(self.noise, low)
         self._zi: np.ndarray | None = None
         self._origin = np.zeros(2)
         self._recent: list[np.ndarray] = []  # the last three filtered (force, velocity)
+        self.window_samples_ = size
         self._products = np.zeros((size, 2))  # (x psi, x^2) of the samples in the window, a ring
         self._sums = np.zeros(2)
         self._count = 0
@@ -395,14 +399,14 @@ class OnlineDirectEstimator(BaseEstimator):
 
     def update(self, bit_force: float, bit_velocity: float) -> float:
         """Take the next sample of w(t, L) (N) and v_b (m/s); return eps (Pa) on the window so far."""
-        if not hasattr(self, "_sos"):
+        if not hasattr(self, "sos_"):
             self.reset()
         sample = np.array([bit_force, bit_velocity], dtype=float)
         require(bool(np.isfinite(sample).all()), "bit_force, bit_velocity", "finite values", tuple(sample))
         if self._zi is None:  # start the band-pass at rest on the first sample
-            self._zi = np.zeros((self._sos.shape[0], 2, 2))
+            self._zi = np.zeros((self.sos_.shape[0], 2, 2))
             self._origin = sample
-        filtered, self._zi = sosfilt(self._sos, (sample - self._origin)[:, None], axis=-1, zi=self._zi)
+        filtered, self._zi = sosfilt(self.sos_, (sample - self._origin)[:, None], axis=-1, zi=self._zi)
         self._recent = [*self._recent[-2:], filtered[:, 0]]
         if len(self._recent) == 3:
             (_, v0), (force, velocity), (_, v2) = self._recent
@@ -420,14 +424,14 @@ class OnlineDirectEstimator(BaseEstimator):
         if self._count % size == 0:  # exact sums once per window: no drift from the running updates
             self._sums = self._products.sum(axis=0)
         self.samples_ = min(self._count, size)
-        numerator, denominator = self._sums - self.samples_ * self._noise
+        numerator, denominator = self._sums - self.samples_ * self.regressor_noise_
         ready = 2 * self.samples_ >= size and denominator > 0.5 * self._sums[1]
         self.intrinsic_energy_ = float(numerator / denominator) if ready else float("nan")
 
     def _regressor_noise(self, noise: LinearNoise, low: float) -> np.ndarray:
         """Per-sample (R_x_psi, R_xx) of the noise in (x, psi) of step 3, from the estimates' ``noise``."""
         require(abs(noise.dt - self.dt) <= 1e-9 * self.dt, "noise.dt", f"{self.dt!r} s, the estimator's", noise.dt)
-        sos, dt, w = self._sos, self.dt, self.well
+        sos, dt, w = self.sos_, self.dt, self.well
 
         def regressors(f: np.ndarray) -> np.ndarray:
             b = sosfreqz(sos, worN=f, fs=1.0 / dt)[1]

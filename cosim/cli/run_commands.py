@@ -200,7 +200,8 @@ def _fmu_args(p: argparse.ArgumentParser) -> None:
     o.add_argument(
         "--rock-tracker",
         action="store_true",
-        help="Algorithm 2's online rock tracker inside the FMU: not available yet (refused)",
+        help="also Algorithm 2's online rock tracker inside the FMU (the scenario's [estimators.tracker] window "
+        "and band, or their defaults; plain least squares): output intrinsic_energy_estimate",
     )
     add_set_argument(o)
     add_overwrite_argument(o, "an existing file of that name")
@@ -238,12 +239,6 @@ def fmu(args: argparse.Namespace) -> int:
 def _build_observer(args: argparse.Namespace) -> int:
     from cosim.run.observer import build_observer_fmu
 
-    if args.rock_tracker:
-        print(
-            "--rock-tracker: the online rock tracker (Algorithm 2) is not part of the Observer FMU yet "
-            "(allowed: without it; run it in drillcosim run with [estimators.tracker])",
-            file=sys.stderr,
-        )
-        return 2
-    print(build_observer_fmu(scenario_from_args(args), args.output, args.fmi_version, args.overwrite))
+    scenario = scenario_from_args(args)
+    print(build_observer_fmu(scenario, args.output, args.fmi_version, args.overwrite, args.rock_tracker))
     return 0

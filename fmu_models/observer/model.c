@@ -11,6 +11,20 @@
 
 #include "resource.c"
 
+/* A scalar of the state as an index below n (a restored state's value out of range reads as 0). */
+static int state_index(double x, int n) { return x >= 0 && x < n ? (int)x : 0; }
+
+/* One sample x through a second-order section q (b0 b1 b2 a0 a1 a2, a0 = 1) in transposed direct
+ * form II with the state z[2]: the output. */
+static double sos_step(const double *q, double *z, double x) {
+    double y = q[0] * x + z[0];
+    z[0] = q[1] * x - q[4] * y + z[1];
+    z[1] = q[2] * x - q[5] * y;
+    return y;
+}
+
+#include "tracker.c"
+
 enum { SCALAR_SLOT, SCALAR_FILLED, SCALAR_STARTED, SCALARS };
 
 struct Model {
@@ -18,10 +32,13 @@ struct Model {
     double scalars[SCALARS]; /* the buffer's next slot, the samples it holds (at most M), low-pass started */
     double *lowpass;         /* channels x sections x 2 */
     double *buffer;          /* channels x 2 M */
+    double tracker[TR_STATE]; /* the rock tracker's scalar state (tracker.c), when built with it */
+    double *tracker_ring;     /* its products over the window: window x 2 */
     /* The outputs at the output time (sample k taken from the inputs there), when ready. */
     int ready, valid;
-    double estimate[OB_MAX_CHANNELS], estimate_time;
-    double scratch[OB_MAX_CHANNELS * OB_MAX_LOWPASS_SECTIONS * 2];
+    double estimate[OB_MAX_CHANNELS], estimate_time, energy;
+    int energy_ready;
+    double scratch[OB_MAX_CHANNELS * OB_MAX_LOWPASS_SECTIONS * 2], tracker_scratch[TR_STATE];
 };
 
 static void model_free(Model *m) {
@@ -29,6 +46,7 @@ static void model_free(Model *m) {
     table_free(&m->table);
     free(m->lowpass);
     free(m->buffer);
+    free(m->tracker_ring);
     free(m);
 }
 
@@ -46,6 +64,11 @@ static int check_build_parameters(const ObserverTable *t, const ModelValues *v, 
     if (torsion != (t->channels == OB_MAX_CHANNELS)) {
         snprintf(msg, size, "invalid parameter: torsion = %s (allowed: %s, as this observer was built)",
                  torsion ? "true" : "false", torsion ? "false" : "true");
+        return 1;
+    }
+    if ((v->booleans[OB_B_ROCK_TRACKER] != 0) != t->tracker.on) {
+        snprintf(msg, size, "invalid parameter: rock_tracker = %s (allowed: %s, as this observer was built)",
+                 t->tracker.on ? "false" : "true", t->tracker.on ? "true" : "false");
         return 1;
     }
     return 0;
@@ -66,7 +89,8 @@ static Model *model_new(const ModelValues *v, const char *resource_dir, char *ms
     buffer = (size_t)m->table.channels * 2 * m->table.window;
     m->lowpass = (double *)calloc(filter > 0 ? filter : 1, sizeof(double));
     m->buffer = (double *)calloc(buffer, sizeof(double));
-    if (!m->lowpass || !m->buffer) {
+    if (m->table.tracker.on) m->tracker_ring = (double *)calloc((size_t)m->table.tracker.window * 2, sizeof(double));
+    if (!m->lowpass || !m->buffer || (m->table.tracker.on && !m->tracker_ring)) {
         model_free(m);
         snprintf(msg, size, "out of memory for the observer's buffer (%lu samples)", (unsigned long)buffer);
         return NULL;
@@ -86,9 +110,12 @@ static void model_initialize(Model *m, const ModelValues *values, ModelLogger lo
     memset(m->scalars, 0, sizeof m->scalars);
     memset(m->lowpass, 0, (size_t)t->channels * t->sections * 2 * sizeof(double));
     memset(m->buffer, 0, (size_t)t->channels * 2 * t->window * sizeof(double));
+    memset(m->tracker, 0, sizeof m->tracker);
+    if (m->tracker_ring) memset(m->tracker_ring, 0, (size_t)t->tracker.window * 2 * sizeof(double));
     m->ready = 0;
-    snprintf(text, sizeof text, "observer: %d channels, dt = %g s, FIR window %d samples (delay %d), low-pass %s",
-             t->channels, t->dt, t->window, t->delay, t->sections ? "on" : "off");
+    snprintf(text, sizeof text, "observer: %d channels, dt = %g s, FIR window %d samples (delay %d), low-pass %s, "
+             "rock tracker %s", t->channels, t->dt, t->window, t->delay, t->sections ? "on" : "off",
+             t->tracker.on ? "on" : "off");
     log(environment, MODEL_INFO, text);
 }
 
@@ -98,9 +125,6 @@ static void model_calculated_parameters(const Model *m, double *reals, int *inte
     integers[OB_I_DELAY_SAMPLES] = m->table.delay;
     integers[OB_I_WINDOW_SAMPLES] = m->table.window;
 }
-
-/* A scalar of the state as an index below n (a restored state's value out of range reads as 0). */
-static int state_index(double x, int n) { return x >= 0 && x < n ? (int)x : 0; }
 
 /* The inputs of `values` as a sample of the channels (v, w[, Omega, tau]), low-passed with the
  * state z (channels x sections x 2, started at rest at this sample when `started` is 0). */
@@ -117,22 +141,26 @@ static void take_sample(const ObserverTable *t, const ModelValues *values, int s
         double x = sample[c];
         double *zc = z + (size_t)c * t->sections * 2;
         for (k = 0; k < t->sections; k++) {
-            const double *q = t->sos + 6 * k;
-            double *zk = zc + 2 * k, y;
+            double *zk = zc + 2 * k;
             if (!started) zk[0] = t->zi[2 * k] * x, zk[1] = t->zi[2 * k + 1] * x;
-            y = q[0] * x + zk[0];
-            zk[0] = q[1] * x - q[4] * y + zk[1];
-            zk[1] = q[2] * x - q[5] * y;
-            x = y;
+            x = sos_step(t->sos + 6 * k, zk, x);
         }
         sample[c] = x;
     }
 }
 
+static void compute_outputs(Model *m, const ModelValues *now);
+
 static void model_step(Model *m, const ModelValues *values) {
     const ObserverTable *t = &m->table;
     double sample[OB_MAX_CHANNELS];
     int slot = state_index(m->scalars[SCALAR_SLOT], t->window), filled, c;
+    if (t->tracker.on) { /* the tracker takes this sample's estimates (those the outputs showed) */
+        if (!m->ready) compute_outputs(m, values);
+        if (m->valid)
+            tracker_update(&t->tracker, t->dt, m->tracker, m->tracker_ring, m->estimate[1] + t->gravity, m->estimate[0],
+                           1);
+    }
     take_sample(t, values, m->scalars[SCALAR_STARTED] != 0, m->lowpass, sample);
     for (c = 0; c < t->channels; c++) {
         double *b = m->buffer + (size_t)c * 2 * t->window;
@@ -189,6 +217,14 @@ static void compute_outputs(Model *m, const ModelValues *now) {
         m->estimate[i] = m->valid ? sum : 0;
     }
     m->estimate_time = now->time - t->delay * t->dt;
+    if (t->tracker.on) {
+        memcpy(m->tracker_scratch, m->tracker, sizeof m->tracker);
+        if (m->valid)
+            tracker_update(&t->tracker, t->dt, m->tracker_scratch, m->tracker_ring, m->estimate[1] + t->gravity,
+                           m->estimate[0], 0);
+        m->energy_ready = m->tracker_scratch[TR_READY] != 0;
+        m->energy = m->energy_ready ? m->tracker_scratch[TR_ESTIMATE] : 0;
+    }
     m->ready = 1;
 }
 
@@ -201,13 +237,14 @@ static double model_output(Model *m, int index, double theta, const ModelValues 
     case OB_R_BIT_ANGULAR_VELOCITY: return m->table.channels == OB_MAX_CHANNELS ? m->estimate[2] : 0;
     case OB_R_BIT_TORQUE: return m->table.channels == OB_MAX_CHANNELS ? m->estimate[3] : 0;
     case OB_R_ESTIMATE_TIME: return m->estimate_time;
+    case OB_R_INTRINSIC_ENERGY_ESTIMATE: return m->energy;
     default: return 0;
     }
 }
 
 static int model_boolean_output(Model *m, int index, const ModelValues *now) {
     if (!m->ready) compute_outputs(m, now);
-    return index == OB_B_VALID && m->valid;
+    return index == OB_B_VALID ? m->valid : index == OB_B_INTRINSIC_ENERGY_VALID && m->energy_ready;
 }
 
 static void model_state(Model *m, double *arrays[MODEL_STATE_ARRAYS], size_t lengths[MODEL_STATE_ARRAYS]) {
@@ -218,5 +255,9 @@ static void model_state(Model *m, double *arrays[MODEL_STATE_ARRAYS], size_t len
     lengths[MODEL_STATE_LOWPASS] = (size_t)t->channels * t->sections * 2;
     arrays[MODEL_STATE_BUFFER] = m->buffer;
     lengths[MODEL_STATE_BUFFER] = (size_t)t->channels * 2 * t->window;
+    arrays[MODEL_STATE_TRACKER] = m->tracker;
+    lengths[MODEL_STATE_TRACKER] = t->tracker.on ? TR_STATE : 0;
+    arrays[MODEL_STATE_TRACKER_RING] = m->tracker_ring;
+    lengths[MODEL_STATE_TRACKER_RING] = t->tracker.on ? (size_t)t->tracker.window * 2 : 0;
     m->ready = 0; /* the arrays may be written */
 }

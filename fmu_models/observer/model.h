@@ -11,6 +11,7 @@
  * (v, w~[, Omega, tau]) at the bit delay samples back; the bit force w(L) = w~(L) + W_g(L)
  * (the buoyed weight at the bit, eq. 7's gravity offset). The well enters only through the
  * resource file resources/observer.bin (resource.c): the C code has no well-specific logic.
+ * Built with the rock tracker, the valid estimates also feed Algorithm 2 online (tracker.c).
  *
  * Sampling. At grid time t_k = start + k dt the committed state holds the samples 0 .. k - 1;
  * the outputs at t_k take the inputs set at t_k as sample k (direct feedthrough: the filter
@@ -26,8 +27,16 @@
 
 /* The state arrays, in the order FMU states copy them: the scalars (the next slot of the
  * ring buffer, the samples it holds, whether the low-pass has started); the low-pass state
- * (channels x sections x 2; empty without low-pass); the ring buffer (channels x 2 M). */
-enum { MODEL_STATE_SCALARS, MODEL_STATE_LOWPASS, MODEL_STATE_BUFFER, MODEL_STATE_ARRAYS };
+ * (channels x sections x 2; empty without low-pass); the ring buffer (channels x 2 M); the rock
+ * tracker's scalar state and its ring of products (tracker.c; empty without the tracker). */
+enum {
+    MODEL_STATE_SCALARS,
+    MODEL_STATE_LOWPASS,
+    MODEL_STATE_BUFFER,
+    MODEL_STATE_TRACKER,
+    MODEL_STATE_TRACKER_RING,
+    MODEL_STATE_ARRAYS
+};
 
 #include "model_interface.h"
 

@@ -2,6 +2,14 @@
  * fmu_models/observer/resource.py): read, checked (size, CRC-32, every field in range) and
  * decoded into an ObserverTable. Part of model.c's translation unit. */
 
+/* The online rock tracker's part of the resource (see resource.py): absent when on is 0. */
+typedef struct {
+    int on, window;                   /* the least-squares window, samples */
+    double mass, radius, zeta, omega; /* Mb (kg), a (m), zeta, omega (rad/s) */
+    double noise[2];                  /* per-sample noise share of the sums (x psi, x^2) */
+    double sos[2 * 6];                /* the band-pass: high-pass, then low-pass section */
+} TrackerTable;
+
 /* Everything the resource holds (see resource.py), and per (output, input) channel pair the
  * range [first, last) of its weights that are not zero, so the dot product skips the rest. */
 typedef struct {
@@ -11,9 +19,11 @@ typedef struct {
     double *zi;      /* sections x 2 */
     double *weights; /* channels x channels x window, the window's oldest sample first */
     int first[OB_MAX_CHANNELS][OB_MAX_CHANNELS], last[OB_MAX_CHANNELS][OB_MAX_CHANNELS];
+    TrackerTable tracker;
 } ObserverTable;
 
-#define RESOURCE_HEAD 56 /* magic 8, four 32-bit integers, four doubles */
+#define RESOURCE_HEAD 56  /* magic 8, four 32-bit integers, four doubles */
+#define TRACKER_BYTES 152 /* two 32-bit integers, 6 + 12 doubles */
 
 static unsigned long crc32_of(const unsigned char *p, size_t n) {
     unsigned long crc = 0xFFFFFFFFul;
@@ -102,11 +112,33 @@ static void trim_weights(ObserverTable *t) {
         }
 }
 
+/* The tracker's part (its size checked). 0 on success, else 1 with msg. */
+static int tracker_decode(TrackerTable *k, const unsigned char *b, const char *path, char *msg, size_t size) {
+    unsigned long on = u32_at(b), window;
+    int i;
+    memset(k, 0, sizeof *k);
+    if (on == 0) return 0;
+    window = u32_at(b + 4);
+    k->on = 1, k->window = (int)window;
+    k->mass = f64_at(b + 8), k->radius = f64_at(b + 16), k->zeta = f64_at(b + 24), k->omega = f64_at(b + 32);
+    k->noise[0] = f64_at(b + 40), k->noise[1] = f64_at(b + 48);
+    for (i = 0; i < 12; i++) k->sos[i] = f64_at(b + 56 + 8 * i);
+    if (on != 1 || window < 2 || window > OB_MAX_TRACKER_WINDOW || !(k->mass > 0) || !isfinite(k->mass) ||
+        !(k->radius > 0) || !isfinite(k->radius) || !isfinite(k->zeta) || !(k->omega > 0) || !isfinite(k->omega) ||
+        !all_finite(k->noise, 2) || !all_finite(k->sos, 12)) {
+        snprintf(msg, size, "resource %.600s: rock tracker = %lu, window = %lu samples, mass = %g kg, radius = %g m, "
+                 "zeta = %g, omega = %g rad/s (allowed: tracker 0 or 1, window 2 to %d, mass, radius, omega > 0, "
+                 "all finite)", path, on, window, k->mass, k->radius, k->zeta, k->omega, OB_MAX_TRACKER_WINDOW);
+        return 1;
+    }
+    return 0;
+}
+
 /* Decode the checked bytes of the resource. 0 on success, else 1 with msg (naming the field). */
 static int table_decode(ObserverTable *t, const unsigned char *b, size_t n, const char *path, char *msg,
                         size_t size) {
     unsigned long channels, window, delay, sections;
-    size_t expected, weights;
+    size_t expected, weights, rock;
     if (n < RESOURCE_HEAD + 4) {
         snprintf(msg, size, "resource %.600s: %lu bytes, shorter than its header (%d)", path, (unsigned long)n,
                  RESOURCE_HEAD + 4);
@@ -130,7 +162,9 @@ static int table_decode(ObserverTable *t, const unsigned char *b, size_t n, cons
         return 1;
     }
     weights = (size_t)channels * channels * window;
-    expected = RESOURCE_HEAD + 8 * (8 * sections + weights) + 4;
+    rock = RESOURCE_HEAD + 8 * (8 * sections + weights); /* where the tracker's part starts */
+    expected = rock + 4 + 4;
+    if (n >= expected && u32_at(b + rock) == 1) expected = rock + TRACKER_BYTES + 4;
     if (n != expected) {
         snprintf(msg, size, "resource %.600s: %lu bytes, expected %lu for its header", path, (unsigned long)n,
                  (unsigned long)expected);
@@ -156,6 +190,10 @@ static int table_decode(ObserverTable *t, const unsigned char *b, size_t n, cons
     if (!all_finite(t->sos, 6 * sections) || !all_finite(t->zi, 2 * sections) || !all_finite(t->weights, weights)) {
         table_free(t);
         snprintf(msg, size, "resource %.600s: a filter coefficient or a weight is not finite", path);
+        return 1;
+    }
+    if (tracker_decode(&t->tracker, b + rock, path, msg, size)) {
+        table_free(t);
         return 1;
     }
     trim_weights(t);

@@ -21,6 +21,11 @@ sos                   sections x 6: b0 b1 b2 a0 a1 a2 of each section (scipy's `
 zi                    sections x 2: the sections' state at rest for a unit input (``sosfilt_zi``)
 weights               channels x channels x M: weights[i][j][m] multiplies channel j's m-th
                       oldest sample of the window in output i (of (v, w~, Omega, tau) at the bit)
+tracker               1 with the online rock tracker (Algorithm 2), else 0 and nothing follows
+  window              its least-squares window N (samples)
+  well                the BHA mass Mb (kg), the bit radius a (m), zeta, omega (rad/s)
+  noise               the noise's per-sample share of its two sums, R_x_psi and R_xx
+  sos                 2 x 6: its band-pass, the high-pass section first
 checksum              CRC-32 (IEEE 802.3, zlib's) of every byte before it
 ====================  =====================================================================
 """
@@ -29,12 +34,32 @@ from __future__ import annotations
 
 import struct
 import zlib
+from dataclasses import dataclass
 
 import numpy as np
 
 from fmu_models.observer.variables import RESOURCE_MAGIC
 
 MAGIC = RESOURCE_MAGIC.encode() + b"\0"
+
+
+@dataclass(frozen=True)
+class TrackerTable:
+    """Algorithm 2 online (:class:`estimators.direct.OnlineDirectEstimator`) as the resource holds it."""
+
+    window_samples: int
+    bha_mass: float  # kg
+    bit_radius: float  # m
+    zeta: float
+    omega: float  # rad/s
+    regressor_noise: tuple[float, float]  # (R_x_psi, R_xx) per sample
+    sos: np.ndarray  # (2, 6): the band-pass
+
+    def encode(self) -> bytes:
+        if self.sos.shape != (2, 6):
+            raise ValueError(f"tracker sos: shape {self.sos.shape} (allowed: (2, 6), a high-pass and a low-pass)")
+        values = (self.bha_mass, self.bit_radius, self.zeta, self.omega, *self.regressor_noise)
+        return struct.pack("<2I6d", 1, self.window_samples, *values) + np.ascontiguousarray(self.sos, "<f8").tobytes()
 
 
 def encode(
@@ -47,6 +72,7 @@ def encode(
     sos: np.ndarray | None,
     zi: np.ndarray | None,
     weights: np.ndarray,
+    tracker: TrackerTable | None = None,
 ) -> bytes:
     """The bytes of ``observer.bin`` (see the module docstring; ``weights``: channels x channels*M, as
     :attr:`~estimators.reconstruction.streaming.StreamingReconstructor.weights_`)."""
@@ -61,5 +87,6 @@ def encode(
     filters = (
         b"" if sos is None else np.ascontiguousarray(sos, "<f8").tobytes() + np.ascontiguousarray(zi, "<f8").tobytes()
     )
-    body = head + filters + np.ascontiguousarray(weights, "<f8").tobytes()
+    rock = struct.pack("<I", 0) if tracker is None else tracker.encode()
+    body = head + filters + np.ascontiguousarray(weights, "<f8").tobytes() + rock
     return body + struct.pack("<I", zlib.crc32(body))

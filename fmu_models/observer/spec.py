@@ -18,6 +18,9 @@ def capabilities() -> tuple[str, ...]:
         "the Python StreamingReconstructor: an optional causal 2nd-order Butterworth low-pass per input, a ring "
         "buffer of the last window_samples samples, the well's FIR matrix (the backstepping expressions "
         "(26)-(28) chained over the sections), the buoyed weight at the bit added to the bit force.",
+        "Built with the rock tracker (rock_tracker), Algorithm 2 online (section 5.1.2, the Python "
+        "OnlineDirectEstimator): the valid estimates band-passed, the bit balance (37) fitted for eps by least "
+        "squares over a sliding window, as intrinsic_energy_estimate.",
         "Direct feedthrough: the outputs at a communication point take the inputs set there as that point's "
         "sample; the next doStep commits it. Steps are whole multiples of sample_interval; over a longer step "
         "the held inputs are sampled at every sample time it spans.",
@@ -32,9 +35,10 @@ def limits() -> tuple[tuple[str, tuple[str, ...]], ...]:
             (
                 "The reconstruction is linear: it has no side friction along the string (a well with friction "
                 "needs the batch marching of the characteristics over the whole record and is refused when the "
-                "observer is built). The online rock tracker (Algorithm 2) is not part of this FMU.",
-                "The well is that of the build (resources/observer.bin): sample_interval and torsion are fixed "
-                "by it, and other values are refused.",
+                "observer is built). The rock tracker estimates eps only (not w_f: its band-pass removes it), by "
+                "plain least squares unless the build gave the sensors' noise.",
+                "The well is that of the build (resources/observer.bin): sample_interval, torsion and rock_tracker "
+                "are fixed by it, and other values are refused.",
             ),
         ),
         (
@@ -52,7 +56,7 @@ def limits() -> tuple[tuple[str, tuple[str, ...]], ...]:
 SPEC = ModelSpec(
     identifier=variables.MODEL_IDENTIFIER,
     directory=Path(__file__).resolve().parent,
-    model_files=("model.c", "model.h", "resource.c"),
+    model_files=("model.c", "model.h", "resource.c", "tracker.c"),
     variables=variables.VARIABLES,
     units=variables.UNITS,
     description=(
@@ -66,6 +70,7 @@ SPEC = ModelSpec(
         ("MAX_CHANNELS", variables.MAX_CHANNELS, "channels with torsion"),
         ("MAX_DELAY", variables.MAX_DELAY, "the longest FIR advance a resource may have, samples"),
         ("MAX_LOWPASS_SECTIONS", variables.MAX_LOWPASS_SECTIONS, ""),
+        ("MAX_TRACKER_WINDOW", variables.MAX_TRACKER_WINDOW, "samples"),
         ("RESOURCE", variables.RESOURCE_NAME, "in resources/"),
         ("RESOURCE_MAGIC", variables.RESOURCE_MAGIC, "and a zero byte: the resource's first 8 bytes"),
     ),

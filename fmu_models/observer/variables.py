@@ -24,6 +24,8 @@ RESOURCE_MAGIC = "DCOBSV1"
 MAX_CHANNELS = 4
 MAX_DELAY = 1_000_000
 MAX_LOWPASS_SECTIONS = 8
+#: The longest window of the online rock tracker, samples (the generated header's OB_MAX_TRACKER_WINDOW).
+MAX_TRACKER_WINDOW = 100_000_000
 #: Placeholder start values (an FMU is built with its well's: ``build_fmu(start_values=...)``).
 _PLACEHOLDER_SAMPLE_INTERVAL = 1e-3
 
@@ -34,6 +36,7 @@ UNITS = {
     "rad/s": ({"rad": 1, "s": -1}, None),
     "s": ({"s": 1}, None),
     "Hz": ({"s": -1}, None),
+    "Pa": ({"kg": 1, "m": -1, "s": -2}, ("MPa", 1e-6)),
 }
 
 _TOP = (
@@ -82,6 +85,19 @@ VARIABLES: tuple[Variable, ...] = (
         "(the low-pass group delay not subtracted)",
         "ESTIMATE_TIME",
         unit="s",
+        initial="calculated",
+    ),
+    Variable(
+        "intrinsic_energy_estimate",
+        "Real",
+        "output",
+        "discrete",
+        None,
+        "The rock's intrinsic specific energy eps by Algorithm 2 online on the valid estimates (rock_tracker "
+        "only; 0 while intrinsic_energy_valid is false)",
+        "INTRINSIC_ENERGY_ESTIMATE",
+        unit="Pa",
+        display_unit="MPa",
         initial="calculated",
     ),
     Variable(
@@ -139,6 +155,15 @@ VARIABLES: tuple[Variable, ...] = (
         "TORSION",
     ),
     Variable(
+        "rock_tracker",
+        "Boolean",
+        "parameter",
+        "fixed",
+        False,
+        "Algorithm 2's online rock tracker on the estimates; fixed by the build (the resource's)",
+        "ROCK_TRACKER",
+    ),
+    Variable(
         "valid",
         "Boolean",
         "output",
@@ -146,6 +171,16 @@ VARIABLES: tuple[Variable, ...] = (
         None,
         "False while the window fills (the first window_samples - 1 samples): the estimates are then 0",
         "VALID",
+        initial="calculated",
+    ),
+    Variable(
+        "intrinsic_energy_valid",
+        "Boolean",
+        "output",
+        "discrete",
+        None,
+        "True once the tracker's window is half full and the noise under half the regressor's power",
+        "INTRINSIC_ENERGY_VALID",
         initial="calculated",
     ),
 )

@@ -1,6 +1,6 @@
 """``drillcosim fmu build-observer``: writes the scenario's Observer FMU, with the output rules of ``fmu build``;
-refuses a well with side friction and the rock tracker, each in one line; a scenario without
-``[estimators.streaming]`` gets its defaults."""
+refuses a well with side friction in one line; ``--rock-tracker`` puts the online rock tracker in; a
+scenario without ``[estimators.streaming]`` gets its defaults."""
 
 from __future__ import annotations
 
@@ -41,9 +41,14 @@ def test_a_well_with_side_friction_is_refused(tmp_path):
     assert not (tmp_path / "O.fmu").exists()
 
 
-def test_the_rock_tracker_is_refused(tmp_path):
-    code, out, err = in_process("fmu", "build-observer", "default", "-o", str(tmp_path / "O.fmu"), "--rock-tracker")
-    assert code == 2 and "--rock-tracker: the online rock tracker (Algorithm 2) is not part" in err
+def test_the_rock_tracker_goes_into_the_fmu(tmp_path):
+    target = tmp_path / "O.fmu"
+    code, out, err = in_process("fmu", "build-observer", "default", "-o", str(target), "--rock-tracker")
+    assert (code, err) == (0, "")
+    with zipfile.ZipFile(target) as fmu:
+        description = fmu.read("modelDescription.xml").decode()
+    start = description.split('name="rock_tracker"', 1)[1].split("</ScalarVariable>", 1)[0]
+    assert 'start="true"' in start
 
 
 def test_a_scenario_without_streaming_gets_the_default_settings():

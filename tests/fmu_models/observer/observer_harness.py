@@ -12,7 +12,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-from cosim.run.observer import observer_fmu, observer_reconstructor
+from cosim.run.observer import observer_fmu, observer_reconstructor, observer_tracker
 from cosim.scenarios.loader import Scenario, load_scenario
 from fmu_harness import open_slave
 
@@ -20,15 +20,22 @@ TOP = ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
 BIT = ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
 
 
+#: The rock tracker's window in the tests (s): short, so that a short run crosses several windows.
+TRACKER_WINDOW = 1.0
+
+
 @functools.cache
 def scenario(torsion: bool, cutoff: str | float = "auto") -> Scenario:
-    """The default scenario (the paper's well at 1 kHz) with or without torsion and low-pass."""
-    return load_scenario().with_overrides({"torsion.enabled": torsion, "estimators.streaming.cutoff": cutoff})
+    """The default scenario (the paper's well at 1 kHz) with or without torsion and low-pass, the tracker's
+    window TRACKER_WINDOW."""
+    return load_scenario().with_overrides(
+        {"torsion.enabled": torsion, "estimators.streaming.cutoff": cutoff, "estimators.tracker.window": TRACKER_WINDOW}
+    )
 
 
 @functools.cache
-def built(torsion: bool, cutoff: str | float = "auto", fmi_version: int = 2) -> Path:
-    return observer_fmu(scenario(torsion, cutoff), fmi_version=fmi_version)
+def built(torsion: bool, cutoff: str | float = "auto", fmi_version: int = 2, rock_tracker: bool = False) -> Path:
+    return observer_fmu(scenario(torsion, cutoff), fmi_version=fmi_version, rock_tracker=rock_tracker)
 
 
 def unzipped(fmu: Path, tmp_path: Path) -> Path:
@@ -54,6 +61,17 @@ def python_estimates(torsion: bool, cutoff: str | float, inputs: np.ndarray) -> 
     reconstructor = observer_reconstructor(scenario(torsion, cutoff))
     columns = 4 if torsion else 2
     return np.array([reconstructor.update(*row[:columns]) for row in inputs])
+
+
+def python_intrinsic_energy(estimates: np.ndarray) -> np.ndarray:
+    """OnlineDirectEstimator.update on each valid row of (bit force, bit velocity, ...), as the run's tracker block
+    (its estimate held over the reconstruction's warm-up): eps (Pa) after each row, NaN until ready."""
+    tracker = observer_tracker(scenario(False))
+    out = []
+    for force, velocity in estimates[:, :2]:
+        ok = np.isfinite(force) and np.isfinite(velocity)
+        out.append(tracker.update(force, velocity) if ok else tracker.intrinsic_energy_)
+    return np.array(out)
 
 
 @dataclass
@@ -105,7 +123,8 @@ def run_observer(
         fmu_.exitInitializationMode()
         get_real, get_bool, set_real = fmu_.getFloat64, fmu_.getBoolean, fmu_.setFloat64
     top, bit = [vr[n] for n in TOP], [vr[n] for n in BIT]
-    estimates, valid, times = [], [], []
+    energy = [vr[n] for n in ("intrinsic_energy_estimate", "intrinsic_energy_valid")]
+    estimates, valid, times, rock = [], [], [], []
     for k, row in enumerate(inputs):
         set_real(top, list(map(float, row)))
         if read_after_step:
@@ -113,11 +132,18 @@ def run_observer(
         estimates.append(get_real(bit))
         valid.append(get_bool([vr["valid"]])[0])
         times.append(get_real([vr["estimate_time"]])[0])
+        rock.append((get_real(energy[:1])[0], get_bool(energy[1:])[0]))
         if not read_after_step:
             fmu_.doStep(k * dt, dt)
     fmu_.terminate()
     fmu_.freeInstance()
-    return {"estimates": np.array(estimates), "valid": np.array(valid, bool), "estimate_time": np.array(times)}
+    return {
+        "estimates": np.array(estimates),
+        "valid": np.array(valid, bool),
+        "estimate_time": np.array(times),
+        "intrinsic_energy": np.array([e for e, _ in rock]),
+        "intrinsic_energy_valid": np.array([ok for _, ok in rock], bool),
+    }
 
 
 def max_relative_difference(a: np.ndarray, b: np.ndarray) -> float:

@@ -20,6 +20,7 @@ from observer_harness import (
     observer_reconstructor,
     open_fmi3,
     python_estimates,
+    python_intrinsic_energy,
     run_observer,
     scenario,
     top_signals,
@@ -48,6 +49,27 @@ def test_the_fmu_gives_the_python_estimates_to_round_off(fmi_version, torsion, c
     assert difference < 1e-12
     assert np.all(out["estimates"][~ready] == 0.0)
     assert np.all(out["estimates"][:, columns:] == 0.0)  # no torsion: its outputs are 0
+
+
+@pytest.mark.parametrize("fmi_version", (2, 3))
+def test_the_rock_tracker_gives_the_python_estimates_to_round_off(fmi_version, tmp_path):
+    window = observer_reconstructor(scenario(False)).delay_ * 2 + 1
+    inputs = top_signals(window + 3500, DT)  # the tracker's window is 1000 samples: three exact recomputations
+    expected = python_intrinsic_energy(python_estimates(False, "auto", inputs))
+    out = run_observer(built(False, "auto", fmi_version, rock_tracker=True), fmi_version, inputs, DT, tmp_path)
+    ready = ~np.isnan(expected)
+    assert np.array_equal(out["intrinsic_energy_valid"], ready) and ready.sum() > 2500
+    difference = float(
+        np.max(np.abs(out["intrinsic_energy"][ready] - expected[ready])) / np.max(np.abs(expected[ready]))
+    )
+    report(f"observer rock tracker FMI {fmi_version}: max relative difference", difference)
+    assert difference < 1e-11
+    assert np.all(out["intrinsic_energy"][~ready] == 0.0)
+
+
+def test_without_the_tracker_its_outputs_are_0_and_not_valid(tmp_path):
+    out = run_observer(built(False), 2, top_signals(1000, DT), DT, tmp_path)
+    assert not out["intrinsic_energy_valid"].any() and np.all(out["intrinsic_energy"] == 0.0)
 
 
 def test_estimate_time_is_the_sample_time_minus_the_delay(tmp_path):
