@@ -1,6 +1,7 @@
 /* The observer model (see model.h): its life cycle, the per-sample low-pass and ring buffer,
- * the FIR's dot product and the outputs. One translation unit with resource.c, which it
- * includes; the FMI entry points include this file. */
+ * the FIR's dot product and the outputs. One translation unit with resource.c (the resource
+ * file) and tracker.c (the online rock tracker), which it includes; the FMI entry points
+ * include this file. */
 #define FMU_MATH_LAYER_ONLY /* no sqrt, sin, cos here (fmu_math.h, which the layer includes) */
 #include "model.h"
 
