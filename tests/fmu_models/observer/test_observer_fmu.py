@@ -179,6 +179,27 @@ def test_an_instance_without_a_resource_location_is_refused(tmp_path):
     slave.fmu.freeInstance()
 
 
+def test_an_fmi3_instance_without_a_resource_path_is_refused(tmp_path):
+    from fmpy.fmi3 import fmi3Boolean, fmi3InstanceEnvironment, fmi3ValueReference
+
+    fmu = built(False, "auto", 3)
+    slave = open_fmi3(fmu, unzipped(fmu, tmp_path))
+    component = slave.fmu.fmi3InstantiateCoSimulation(
+        b"again",
+        slave.fmu.guid.encode(),
+        None,
+        *(fmi3Boolean(False),) * 4,
+        (fmi3ValueReference * 0)(),
+        0,
+        fmi3InstanceEnvironment(),
+        slave.fmu.logMessage,
+        slave.fmu.intermediateUpdate,
+    )
+    assert not component
+    assert "resourcePath is missing" in slave.errors()
+    slave.fmu.freeInstance()
+
+
 @pytest.mark.parametrize("fmi_version", (2, 3))
 def test_fmpy_validation_reports_no_problems(fmi_version):
     fmu = built(True, "auto", fmi_version)
