@@ -14,6 +14,7 @@ from fmu_models.build import HEADER_NAME, PACKAGE_DIR
 from fmu_models.drillstring import variables
 from fmu_models.drillstring.spec import SPEC
 from fmu_models.generate import LAYER_FILES, SOURCE_FILES, c_header, included_files
+from fmu_models.observer.spec import SPEC as OBSERVER
 
 ROOT = PACKAGE_DIR.parent
 MODEL_FILES = SPEC.model_files
@@ -71,6 +72,14 @@ def test_every_c_file_of_the_package_is_a_source_of_the_fmu():
     assert on_disk == set(MODEL_FILES) | set(LAYER_FILES) | set(SOURCE_FILES[2]) | set(SOURCE_FILES[3])
 
 
+def test_every_c_file_of_the_observer_is_a_source_of_its_fmu():
+    assert {p.name for p in OBSERVER.directory.glob("*.[ch]")} == set(OBSERVER.model_files)
+    shipped = {
+        name.removeprefix("sources/") for name in build.fmu_files(2, model=OBSERVER, resources={"observer.bin": b""})
+    }
+    assert set(OBSERVER.model_files) <= shipped
+
+
 @pytest.mark.parametrize("name", [n for n in MODEL_FILES if n not in ("model.c", "model.h")])
 def test_each_concern_file_says_what_it_holds_and_is_included_once(name):
     text = (MODEL_DIR / name).read_text()
@@ -106,7 +115,7 @@ def test_the_limits_are_defined_in_the_variable_table_only():
             str(value),
             repr(float(value)),
         )
-    sources = (*MODEL_DIR.glob("*.[ch]"), *PACKAGE_DIR.glob("*.[ch]"))
+    sources = (*MODEL_DIR.glob("*.[ch]"), *PACKAGE_DIR.glob("*.[ch]"), *OBSERVER.directory.glob("*.[ch]"))
     defines = {p.name: re.findall(r"^#define \w*(?:MAX|CFL)\w* ", p.read_text(), re.MULTILINE) for p in sources}
     assert {name: found for name, found in defines.items() if found} == {}
     python = [p for part in ("fmu_models", "estimators", "cosim", "benchmarks") for p in (ROOT / part).rglob("*.py")]
