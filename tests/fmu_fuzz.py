@@ -255,9 +255,10 @@ def fuzz_calls(fmu_dir: str, seed: int, cases: int) -> dict:
         + [plain("fmi2EnterInitializationMode"), plain("fmi2ExitInitializationMode")]
     )
     guid = md.guid.encode()
+    resources = (Path(fmu_dir) / "resources").as_uri().encode()  # read by a model that has resources
     for case in range(cases):
         instance.case = f"call case {case}"
-        component = slave.fmu.dll.fmi2Instantiate(b"fuzz", 1, guid, b"", slave.fmu.callbacks, 0, 0)
+        component = slave.fmu.dll.fmi2Instantiate(b"fuzz", 1, guid, resources, slave.fmu.callbacks, 0, 0)
         if not component:
             instance.violations.append(f"{instance.case}: fmi2Instantiate failed")
             continue

@@ -57,6 +57,22 @@ def test_random_calls_with_extreme_values_never_crash_nor_return_non_finite_outp
     check_calls(fmu_dir, seed=1, cases=CALL_CASES)
 
 
+@pytest.fixture(scope="module")
+def observer_dir(tmp_path_factory) -> Path:
+    """The Observer FMU of the default scenario with torsion and the rock tracker, unzipped."""
+    from fmpy import extract
+
+    from cosim.run.observer import observer_fmu
+    from cosim.scenarios.loader import load_scenario
+
+    fmu = observer_fmu(load_scenario().with_overrides({"torsion.enabled": True}), rock_tracker=True)
+    return Path(extract(str(fmu), str(tmp_path_factory.mktemp("observer"))))
+
+
+def test_random_calls_on_the_observer_never_crash_nor_return_non_finite_outputs(observer_dir):
+    check_calls(observer_dir, seed=1, cases=CALL_CASES // 3)  # each case reads and checks its resource file
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(2, 7))
 def test_fuzz_more_seeds(fmu_dir, seed):
