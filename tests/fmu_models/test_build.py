@@ -1,12 +1,16 @@
-"""The builder caches the .fmu by the hash of its inputs and rebuilds when a source changes."""
+"""The builder caches the .fmu by the hash of its inputs and rebuilds when a source changes; a model's resources
+are required, plain file names, shipped in resources/ and part of the GUID."""
 
 from __future__ import annotations
 
 import dataclasses
 import shutil
 
+import pytest
+
 from fmu_models import build
 from fmu_models.drillstring.spec import SPEC
+from fmu_models.observer.spec import SPEC as OBSERVER
 
 
 def test_build_is_cached_and_redone_when_a_source_changes(tmp_path, monkeypatch):
@@ -31,3 +35,17 @@ def test_build_copies_to_the_output_path(tmp_path):
     assert target == tmp_path / "out" / "My.fmu"
     assert target.read_bytes() == build.build_fmu().read_bytes()
     assert build.build_fmu(tmp_path) == tmp_path / "DrillString.fmu"
+
+
+def test_a_model_is_not_built_without_the_resources_it_reads():
+    with pytest.raises(ValueError, match="the Observer FMU reads observer.bin; missing observer.bin"):
+        build.fmu_files(2, model=OBSERVER)
+    with pytest.raises(ValueError, match=r"file name '../x' \(allowed: a plain file name"):
+        build.fmu_files(2, model=OBSERVER, resources={"observer.bin": b"", "../x": b""})
+
+
+def test_the_resources_go_into_resources_and_the_guid():
+    first = build.fmu_files(2, model=OBSERVER, resources={"observer.bin": b"one"})
+    second = build.fmu_files(2, model=OBSERVER, resources={"observer.bin": b"two"})
+    assert first["resources/observer.bin"] == b"one"
+    assert first["modelDescription.xml"] != second["modelDescription.xml"]  # the GUID follows the resource
