@@ -179,6 +179,24 @@ def test_an_instance_without_a_resource_location_is_refused(tmp_path):
     slave.fmu.freeInstance()
 
 
+@pytest.mark.parametrize("form", ("file:///{}", "file://localhost/{}", "file:/{}"))
+def test_fmi2_resource_uris_are_decoded(form, tmp_path):
+    directory = unzipped(built(False), tmp_path / "a dir, 100%")
+    slave = open_slave(directory)  # fmpy's URI: file:///... with the space and the % percent-encoded
+    assert slave.errors() == ""
+    resources = (directory / "resources").as_uri().removeprefix("file:///")
+    dll = slave.fmu.dll
+    component = dll.fmi2Instantiate(
+        b"again", 1, slave.fmu.guid.encode(), form.format(resources).encode(), ctypes.byref(slave._callbacks), 0, 0
+    )
+    assert component
+    assert dll.fmi2SetupExperiment(component, 0, ctypes.c_double(0), ctypes.c_double(0), 0, ctypes.c_double(0)) == 0
+    assert dll.fmi2EnterInitializationMode(component) == 0
+    assert dll.fmi2ExitInitializationMode(component) == 0, slave.errors()
+    dll.fmi2FreeInstance(component)
+    slave.fmu.freeInstance()
+
+
 def test_an_fmi3_instance_without_a_resource_path_is_refused(tmp_path):
     from fmpy.fmi3 import fmi3Boolean, fmi3InstanceEnvironment, fmi3ValueReference
 
