@@ -46,12 +46,23 @@
  * serialized state is checked field by field before it becomes an FMU state (see
  * sl_state_deserialize).
  *
+ * Resources. The entry points give the slave the directory of the FMU's resources/ (FMI 2: the
+ * file: URI fmuResourceLocation, decoded; FMI 3: resourcePath) and refuse to instantiate a model
+ * that needs resources (FMU_NEEDS_RESOURCES in model_variables.h) without one; the model gets the
+ * directory in model_new and reads its files there (a missing or corrupt file: model_new fails,
+ * and with it the initialization, with the model's message).
+ *
  * Files. slave.c holds the state machine, logging, variable access, inputs and stepping;
  * slave_state.c the FMU states and their serialization.
  *
  * Linkage. Every function is static: the FMU is one translation unit (fmi2_functions.c
  * or fmi3_functions.c includes model.c, slave.c and slave_state.c). The FMI 2 file defines
- * SL_WITH_INPUT_DERIVATIVES before including slave.c; FMI 3 has no input derivatives.
+ * SL_WITH_INPUT_DERIVATIVES before including slave.c when the model takes them
+ * (FMU_INPUT_DERIVATIVES); FMI 3 has no input derivatives.
+ *
+ * Sampled models. A model with FMU_STEPS_ON_GRID takes communication steps that end on its
+ * grid start + k dt only (to round-off; others are refused), so its outputs are always those
+ * of a committed sample, never interpolated.
  */
 #ifndef SLAVE_H
 #define SLAVE_H
@@ -77,7 +88,9 @@ typedef void (*SlLogger)(void *environment, const char *instance, SlStatus statu
 typedef struct Slave Slave;
 typedef struct SlaveState SlaveState;
 
-static Slave *sl_new(const char *instance, SlLogger logger, void *environment, int logging_on);
+/* resource_dir: the directory of the FMU's resources/ (a trailing separator is dropped), or NULL. */
+static Slave *sl_new(const char *instance, const char *resource_dir, SlLogger logger, void *environment,
+                     int logging_on);
 static void sl_free(Slave *s);
 static void sl_set_logging(Slave *s, int on);
 static void sl_log(const Slave *s, SlStatus status, const char *category, const char *fmt, ...);
