@@ -9,9 +9,13 @@ once however many runs it does.
 :class:`FMUBlock` drives one instance: start values (parameters and input start
 values) are applied before initialization; connected inputs are set before each
 ``doStep`` through pre-built ctypes arrays (no per-step allocation), calling the
-library's functions directly. During initialization the FMU sees its start values
-only, so a scenario sets an input's start value to the level the FMU should start from.
-An input nothing is connected to keeps its start value over the run (the block's
+library's functions directly. Any FMU: the plant, the observer, a signal source; its
+ports are named after its variables or, through a mapping, as the blocks around it
+expect, and its outputs may be Real, Integer or Boolean variables (read as floats). A
+delay block (the plant) sees its start values only during initialization, so a scenario
+sets an input's start value to the level the FMU should start from; a Gauss-Seidel block
+(``delay=False``, the observer) is initialized with its inputs' values at t0. An input
+nothing is connected to keeps its start value over the run (the block's
 ``start_values``, else the model description's; the master warns which it holds).
 
 Input interpolation. An FMI 2 FMU that declares ``canInterpolateInputs`` can take
@@ -165,7 +169,9 @@ def fmu_image(path: str | Path) -> FmuImage:
 
 
 class FMUBlock(Block):
-    """An FMU as a block: ``inputs`` (Real inputs) and ``outputs`` (Real variables) by FMU variable name.
+    """An FMU as a block: ``inputs`` (Real inputs) and ``outputs`` (variables of any causality: Real, Integer
+    or Boolean, the last two read as floats, a Boolean 1.0 or 0.0) by FMU variable name, each a port of that
+    name; or, as mappings port name -> FMU variable name, ports named as the blocks around it expect.
 
     ``start_values`` maps parameter and input names to values (Real, Integer or
     Boolean variables; FMI 3: Float64, Int32, Boolean), applied before every
@@ -173,8 +179,10 @@ class FMUBlock(Block):
 
     ``delay`` (default True): the FMU's inputs over a step are the values at the
     step's start, as in fmpy's ``simulate_fmu``, and connections into it break
-    cycles. False gives classic Gauss-Seidel coupling: the FMU steps after the
-    blocks feeding it and takes their values already advanced to t + h.
+    cycles; during initialization it sees its start values. False gives classic
+    Gauss-Seidel coupling: the FMU steps after the blocks feeding it and takes
+    their values already advanced to t + h, and it is initialized with their
+    values at t0 (its connected inputs are set in initialization mode).
 
     ``input_derivatives``: highest order of the inputs' time derivatives passed at each
     step (fmi2SetRealInputDerivatives); default 1 for a delay block of an FMU that can
@@ -186,23 +194,31 @@ class FMUBlock(Block):
         self,
         name: str,
         fmu: str | Path | FmuImage,
-        inputs: Sequence[str] = (),
-        outputs: Sequence[str] = (),
+        inputs: Sequence[str] | Mapping[str, str] = (),
+        outputs: Sequence[str] | Mapping[str, str] = (),
         start_values: Mapping[str, StartValue] | None = None,
         delay: bool = True,
         input_derivatives: int | None = None,
     ) -> None:
         self.delay = delay
         self.image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu)
-        in_vars = [self._real(n, ("input",)) for n in inputs]
-        out_vars = [self._real(n, ()) for n in outputs]
-        super().__init__(name, [Port(v.name, _unit(v)) for v in in_vars], [Port(v.name, _unit(v)) for v in out_vars])
+        inputs, outputs = _port_variables(inputs), _port_variables(outputs)
+        in_vars = [self._real(n) for n in inputs.values()]
+        out_vars = [self.image.variable(n) for n in outputs.values()]
+        super().__init__(
+            name,
+            [Port(port, _unit(v)) for port, v in zip(inputs, in_vars, strict=True)],
+            [Port(port, _unit(v)) for port, v in zip(outputs, out_vars, strict=True)],
+        )
+        #: The FMU variable behind each input port and each output port, in port order.
+        self.input_variables: tuple[str, ...] = tuple(inputs.values())
+        self.output_variables: tuple[str, ...] = tuple(outputs.values())
+        self._outputs = _OutputReader(self.image, out_vars)
         self.input_derivative_order = self._derivative_order(input_derivatives) if in_vars else 0
         n_in, order = len(in_vars), self.input_derivative_order
         self._vr_in = (ctypes.c_uint * n_in)(*[v.valueReference for v in in_vars])
-        self._vr_out = (ctypes.c_uint * len(out_vars))(*[v.valueReference for v in out_vars])
         self.u = (ctypes.c_double * n_in)()
-        self.y = (ctypes.c_double * len(out_vars))()
+        self.y = self._outputs.y
         # du[k] views the k-th block of one array handed whole to fmi2SetRealInputDerivatives.
         self._du = (ctypes.c_double * (n_in * order))()
         self.du = [
@@ -243,8 +259,8 @@ class FMUBlock(Block):
             )
         return int(requested)
 
-    def _real(self, name: str, causalities: Sequence[str]):
-        v = self.image.variable(name, causalities)
+    def _real(self, name: str):
+        v = self.image.variable(name, ("input",))
         if v.type != self.image.real_type:
             raise ValueError(
                 f"{self.image.path.name}: variable '{name}' is {v.type}, a block port must be {self.image.real_type}"
@@ -254,7 +270,7 @@ class FMUBlock(Block):
     def input_default(self, index: int) -> float | None:
         """Input ``index``'s start value (its unit): the block's ``start_values``, else the model description's
         (None if it has none)."""
-        name = self.inputs[index].name
+        name = self.input_variables[index]
         start = self.start_values.get(name, self.image.variables[name].start)
         return None if start is None else float(start)
 
@@ -282,6 +298,8 @@ class FMUBlock(Block):
                 names = [n for n in self.start_values if image.variables[n].type == kind]
                 if names:
                     setter([image.variables[n].valueReference for n in names], [self.start_values[n] for n in names])
+            if not self.delay and len(self.u):  # Gauss-Seidel: the inputs at t0, which the master has copied
+                setters[0][1](list(self._vr_in), list(self.u))
             if image.fmi_version == 2:
                 slave.enterInitializationMode()
             else:
@@ -297,16 +315,16 @@ class FMUBlock(Block):
         # checks the status itself.
         self._component = ctypes.c_void_p(slave.component)
         dll = slave.dll
-        self._n_in, self._n_out, self._n_du = (ctypes.c_size_t(len(a)) for a in (self.u, self.y, self._du))
+        self._n_in, self._n_du = (ctypes.c_size_t(len(a)) for a in (self.u, self._du))
+        self._read_outputs = self._outputs.bind(dll)
         self._any_in, self._any_du = len(self.u) > 0, len(self._du) > 0
         self._fmi2 = image.fmi_version == 2
         if self._fmi2:
-            self._set_real, self._get_real = _raw(dll, "fmi2SetReal"), _raw(dll, "fmi2GetReal")
+            self._set_real = _raw(dll, "fmi2SetReal")
             self._set_derivatives = _raw(dll, "fmi2SetRealInputDerivatives")
             self._do_step = _raw(dll, "fmi2DoStep", ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
-            status = self._get_real(self._component, self._vr_out, self._n_out, self.y)
         else:
-            self._set_real, self._get_real = _raw(dll, "fmi3SetFloat64"), _raw(dll, "fmi3GetFloat64")
+            self._set_real = _raw(dll, "fmi3SetFloat64")
             self._do_step = _raw(
                 dll,
                 "fmi3DoStep",
@@ -325,7 +343,7 @@ class FMUBlock(Block):
                 ctypes.pointer(fmi3Boolean()),
                 ctypes.pointer(fmi3Float64()),
             )
-            status = self._get_real(self._component, self._vr_out, self._n_out, self.y, self._n_out)
+        status = self._read_outputs(self._component)
         if status > _WARNING:
             self._healthy = False
             raise image.failure(slave, f"block '{self.name}': status {status} reading the outputs at t = {t0!r} s")
@@ -336,13 +354,13 @@ class FMUBlock(Block):
             status = self._set_real(c, self._vr_in, self._n_in, self.u) if self._any_in else 0
             if self._any_du:
                 status = max(status, self._set_derivatives(c, self._vr_du, self._n_du, self._order_du, self._du))
-            status = max(status, self._do_step(c, t, h, fmi2True), self._get_real(c, self._vr_out, self._n_out, self.y))
+            status = max(status, self._do_step(c, t, h, fmi2True), self._read_outputs(c))
         else:
             status = self._set_real(c, self._vr_in, self._n_in, self.u, self._n_in) if self._any_in else 0
             status = max(
                 status,
                 self._do_step(c, t, h, fmi3True, *self._step_results),
-                self._get_real(c, self._vr_out, self._n_out, self.y, self._n_out),
+                self._read_outputs(c),
             )
             if self._terminate.value:
                 status = max(status, _WARNING + 1)
@@ -355,6 +373,71 @@ class FMUBlock(Block):
         if self._slave is not None:
             self.image.release(self._slave, self._healthy)
             self._slave = None
+
+
+def _port_variables(ports: Sequence[str] | Mapping[str, str]) -> dict[str, str]:
+    """Port name -> FMU variable name: a mapping as given, a sequence of names each its own port."""
+    return dict(ports) if isinstance(ports, Mapping) else {name: name for name in ports}
+
+
+#: The getter of each variable type an output may have, per FMI version: (function, its ctypes value type).
+_GETTERS = {
+    2: {
+        "Real": ("fmi2GetReal", ctypes.c_double),
+        "Integer": ("fmi2GetInteger", ctypes.c_int),
+        "Boolean": ("fmi2GetBoolean", ctypes.c_int),
+    },
+    3: {
+        "Float64": ("fmi3GetFloat64", ctypes.c_double),
+        "Int32": ("fmi3GetInt32", ctypes.c_int32),
+        "Boolean": ("fmi3GetBoolean", ctypes.c_bool),
+    },
+}
+
+
+class _OutputReader:
+    """Reads a block's output variables into ``y`` (a float per port): one getter call per variable type.
+
+    Real outputs alone (the plant) are read straight into ``y``; with Integer or Boolean outputs each type
+    goes into a buffer of its own and is copied into ``y`` at its ports (a Boolean as 1.0 or 0.0)."""
+
+    def __init__(self, image: FmuImage, variables: Sequence) -> None:
+        getters = _GETTERS[image.fmi_version]
+        for v in variables:
+            if v.type not in getters:
+                raise ValueError(
+                    f"{image.path.name}: variable '{v.name}' is {v.type}, a block output must be one of "
+                    f"{', '.join(getters)}"
+                )
+        self.y = (ctypes.c_double * len(variables))()
+        self._fmi3 = image.fmi_version == 3
+        self._groups = []
+        for kind, (function, value_type) in getters.items():
+            ports = [i for i, v in enumerate(variables) if v.type == kind]
+            if not ports:
+                continue
+            direct = kind == image.real_type and len(ports) == len(variables)
+            buffer = self.y if direct else (value_type * len(ports))()
+            references = (ctypes.c_uint * len(ports))(*[variables[i].valueReference for i in ports])
+            self._groups.append((function, references, ctypes.c_size_t(len(ports)), buffer, None if direct else ports))
+
+    def bind(self, dll: ctypes.CDLL):
+        """The function ``read(component) -> status`` on the library ``dll`` of an instance."""
+        calls = [(_raw(dll, function), *rest) for function, *rest in self._groups]
+        y, fmi3 = self.y, self._fmi3
+
+        def read(component: ctypes.c_void_p) -> int:
+            status = 0
+            for get, references, n, buffer, ports in calls:
+                status = max(
+                    status, get(component, references, n, buffer, n) if fmi3 else get(component, references, n, buffer)
+                )
+                if ports is not None:
+                    for k, i in enumerate(ports):
+                        y[i] = float(buffer[k])
+            return status
+
+        return read
 
 
 def _raw(dll: ctypes.CDLL, name: str, *argtypes):

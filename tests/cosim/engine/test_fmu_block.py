@@ -12,7 +12,7 @@ from cosim.engine.block import Port
 from cosim.engine.fmu_block import FMUBlock, FmuImage, fmu_image
 from cosim.engine.master import Master, UnconnectedInputWarning, connect
 from cosim.engine.recorder import Recorder
-from cosim.engine.sources import Sine
+from cosim.engine.sources import Constant, Sine
 from cosim.run.plant import default_fmu, fmu_start_values
 from cosim.run.simulation import FMU_OUTPUTS, build_master, simulate
 from cosim.scenarios.loader import parse_scenario
@@ -202,3 +202,78 @@ def test_an_unconnected_fmu_input_keeps_its_start_value(fmu_path):
     d = rec.data()
     np.testing.assert_array_equal(d["applied"], float(start))
     np.testing.assert_allclose(d["v"], d["v"][0], rtol=1e-6)
+
+
+def _run_plant(plant: FMUBlock, force: str, outputs: dict[str, str], source=None, duration: float = 0.2) -> dict:
+    """Run ``plant`` driven at its input port ``force`` by ``source`` (default a 1 Hz sine) at 1 ms; the record of
+    its output ports ``outputs`` (recorder port -> plant port)."""
+    source = source or Sine("top", -855e3, 4e3, 1.0, unit="N")
+    rec = Recorder("rec", [Port(name, plant.outputs[plant.output_index(port)].unit) for name, port in outputs.items()])
+    links = [("top.value", f"plant.{force}"), *((f"plant.{port}", f"rec.{name}") for name, port in outputs.items())]
+    Master([source, plant, rec], connect(*links), step=1e-3).run(duration)
+    return rec.data()
+
+
+def test_ports_may_be_named_apart_from_their_fmu_variables(fmu_path):
+    """A mapping port -> variable: ports named as the blocks around expect, the FMU's units, the same run."""
+    renamed = FMUBlock(
+        "plant",
+        fmu_path,
+        inputs={"hook": "top_force"},
+        outputs={"v_bit": "bit_velocity", "f_bit": "bit_force"},
+        start_values={"cells": 50},
+    )
+    assert [(p.name, p.unit) for p in renamed.inputs + renamed.outputs] == [
+        ("hook", "N"),
+        ("v_bit", "m/s"),
+        ("f_bit", "N"),
+    ]
+    assert renamed.input_variables == ("top_force",)
+    assert renamed.output_variables == ("bit_velocity", "bit_force")
+    assert renamed.input_default(0) == float(fmu_image(fmu_path).variables["top_force"].start)
+    named = FMUBlock(
+        "plant", fmu_path, inputs=["top_force"], outputs=["bit_velocity", "bit_force"], start_values={"cells": 50}
+    )
+    ours = _run_plant(renamed, "hook", {"v": "v_bit", "f": "f_bit"})
+    theirs = _run_plant(named, "top_force", {"v": "bit_velocity", "f": "bit_force"})
+    for name in ("v", "f"):
+        np.testing.assert_array_equal(ours[name], theirs[name])
+
+
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_integer_and_boolean_variables_are_read_as_floats(fmi_version):
+    """Outputs of every type in one block: an Integer and a Boolean parameter among Real outputs, each at its port."""
+    image = fmu_image(default_fmu(fmi_version=fmi_version))
+    start = {"cells": 50, "start_at_rest": True}
+    mixed = FMUBlock(
+        "plant",
+        image,
+        inputs=["top_force"],
+        outputs={"f": "bit_force", "cells": "cells", "rest": "start_at_rest", "v": "bit_velocity"},
+        start_values=start,
+    )
+    real = FMUBlock("plant", image, inputs=["top_force"], outputs=["bit_force", "bit_velocity"], start_values=start)
+    ours = _run_plant(mixed, "top_force", {"f": "f", "cells": "cells", "rest": "rest", "v": "v"})
+    theirs = _run_plant(real, "top_force", {"f": "bit_force", "v": "bit_velocity"})
+    np.testing.assert_array_equal(ours["cells"], 50.0)
+    np.testing.assert_array_equal(ours["rest"], 1.0)
+    for name in ("f", "v"):
+        np.testing.assert_array_equal(ours[name], theirs[name])
+    assert np.ptp(ours["v"]) > 0.0  # started at rest, the bit moves
+
+
+def test_a_gauss_seidel_block_is_initialized_with_its_inputs_at_t0(fmu_path):
+    """delay = False: the FMU's inputs at initialization are the sources' values at t0, not its start values."""
+    start = float(fmu_image(fmu_path).variables["top_force"].start)
+    source = Constant("top", start + 5e3, unit="N")
+    for delay, applied in ((False, source.level), (True, start)):
+        plant = FMUBlock(
+            "plant",
+            fmu_path,
+            inputs=["top_force"],
+            outputs=["top_force_applied"],
+            delay=delay,
+            start_values={"cells": 50},
+        )
+        assert _run_plant(plant, "top_force", {"applied": "top_force_applied"}, source)["applied"][0] == applied
+
