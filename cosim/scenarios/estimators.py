@@ -6,8 +6,11 @@ without ``[estimators]`` runs the simulator and the sensors only. SI units.
 ``[estimators.streaming]``: the streaming bit-state reconstruction (paper section 4, online:
 one sample in, one estimate out, latency = the travel time rounded up + the low-pass's
 group delay). Keys ``cutoff`` (Hz of the causal 2nd-order Butterworth low-pass of the
-measured top signals; ``"auto"`` = 1 / travel time, the default; 0 = none) and
-``kernel_cells`` (the backstepping kernel grid, default 500).
+measured top signals; ``"auto"`` = 1 / travel time, the default; 0 = none),
+``kernel_cells`` (the backstepping kernel grid, default 500) and ``component``: ``"python"``
+(the default: :class:`cosim.run.blocks.reconstruction.ReconstructionBlock`) or ``"fmu"`` (the
+observer FMU built for the scenario's well with these settings, FMI 2.0, in its place:
+:class:`cosim.run.blocks.observer.ObserverBlock`; the same estimates to round-off).
 
 ``[estimators.tracker]``: Algorithm 2 online on the streamed bit estimates (needs
 ``streaming``): eps by least squares on the last ``window`` seconds (default 10) of the
@@ -52,11 +55,17 @@ from pathlib import Path
 
 from cosim.scenarios.schema import Key, SchemaError, number, validate
 
+#: What runs the streaming reconstruction: the Python block, or the observer FMU.
+COMPONENTS = ("python", "fmu")
 _KERNEL_CELLS = Key("integer", low=2, high=100_000, required=False, default=500)
 _CUTOFF = Key("cutoff", "Hz", required=False, default="auto")
 
 SCHEMA: dict[str, dict[str, Key]] = {
-    "streaming": {"cutoff": _CUTOFF, "kernel_cells": _KERNEL_CELLS},
+    "streaming": {
+        "cutoff": _CUTOFF,
+        "kernel_cells": _KERNEL_CELLS,
+        "component": Key("string", choices=COMPONENTS, required=False, default="python"),
+    },
     "tracker": {
         "window": number("s", high=1e5, positive=True, required=False, default=10.0),
         "band": Key("numbers", "Hz", 0.0, 1e4, open_low=True, length=(2, 2), required=False, default=[0.3, 3.0]),
@@ -85,10 +94,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
 
 @dataclass(frozen=True)
 class Streaming:
-    """Streaming reconstruction: low-pass ``cutoff`` (Hz, "auto" or None) and ``kernel_cells``."""
+    """Streaming reconstruction: low-pass ``cutoff`` (Hz, "auto" or None), ``kernel_cells`` and the
+    ``component`` that runs it (one of :data:`COMPONENTS`)."""
 
     cutoff: float | str | None
     kernel_cells: int
+    component: str = "python"
 
 
 @dataclass(frozen=True)
@@ -219,7 +230,9 @@ def estimator_settings(doc: Mapping | None) -> EstimatorSettings:
     network = doc.get("network")
     calibration = doc.get("calibration")
     return EstimatorSettings(
-        streaming=Streaming(cutoff(streaming["cutoff"]), streaming["kernel_cells"]) if streaming else None,
+        streaming=Streaming(cutoff(streaming["cutoff"]), streaming["kernel_cells"], streaming["component"])
+        if streaming
+        else None,
         tracker=Tracker(tracker["window"], tuple(tracker["band"])) if tracker else None,
         record=RecordReconstruction(
             {"none": None}.get(record["smoother"], record["smoother"]), cutoff(record["cutoff"]), record["kernel_cells"]
