@@ -197,6 +197,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     from cosim.engine.sensor import Sensor
     from cosim.run.blocks import record_estimators
     from cosim.run.blocks.network_tracking import NetworkTracker
+    from cosim.run.blocks.observer import ObserverBlock, observer_fmu
     from cosim.run.blocks.reconstruction import ReconstructionBlock
     from cosim.run.blocks.rock_tracking import IntrinsicEnergyTracker
     from cosim.run.geophones import GeophoneArray, recorded_rock
@@ -210,10 +211,16 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         links.append((f"drillstring.{FMU_OUTPUTS[name]}", f"{name}_sensor.signal"))
     streamed = {}
     if settings.streaming:
-        reconstruction = ReconstructionBlock(
-            "reconstruction", well, step, settings.streaming.cutoff, settings.streaming.kernel_cells, scenario.torsion
+        streaming = settings.streaming
+        reconstructor = StreamingReconstructor(
+            well, step, kernel_cells=streaming.kernel_cells, cutoff=streaming.cutoff, torsion=scenario.torsion
+        ).reset()
+        _check_warm_up(scenario, reconstructor)
+        reconstruction = (
+            ObserverBlock("reconstruction", observer_fmu(scenario), scenario.torsion)
+            if streaming.component == "fmu"
+            else ReconstructionBlock("reconstruction", reconstructor=reconstructor)
         )
-        _check_warm_up(scenario, reconstruction.reconstructor)
         blocks.append(reconstruction)
         links += [(f"{name}_sensor.measured", f"reconstruction.{name}") for name in TOP_SIGNALS]
         if scenario.torsion:  # the top's rotation as the FMU gives it: the sensors model the axial signals only
@@ -221,7 +228,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         produced = {f"reconstruction.{p.name}" for p in reconstruction.outputs}
         streamed.update({k: v for k, v in STREAMED.items() if v[0] in produced})
     if settings.tracker:
-        noise = reconstruction.reconstructor.noise(_sensor_noise(scenario, a_rms))
+        noise = reconstructor.noise(_sensor_noise(scenario, a_rms))
         blocks.append(
             IntrinsicEnergyTracker("tracker", well, step, settings.tracker.window, settings.tracker.band, noise)
         )
@@ -372,7 +379,7 @@ def simulate(
     for key, block in zip(_record_names(record_blocks), record_blocks, strict=True):
         calibrated = {"well": record["calibration"].well_} if "calibration" in record and key in CALIBRATED else {}
         record[key] = block.result(**calibrated)
-    latency = next((b.reconstructor.latency_ for b in master.blocks.values() if hasattr(b, "reconstructor")), None)
+    latency = getattr(master.blocks.get("reconstruction"), "latency", None)
     return SimulationResult(
         scenario, signals, units, sampled, measured, time.perf_counter() - began, streamed, latency, record
     )

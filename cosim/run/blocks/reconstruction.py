@@ -32,24 +32,33 @@ class ReconstructionBlock(OnlineBlock):
     """The streaming reconstruction of ``well`` at communication step ``step`` (s); ``cutoff`` in Hz,
     ``"auto"`` or None, ``kernel_cells`` the kernel grid (see
     :class:`estimators.reconstruction.streaming.StreamingReconstructor`, reset here:
-    ``reconstructor.delay_``, ``reconstructor.latency_``)."""
+    ``reconstructor.delay_``, ``reconstructor.latency_``); or ``reconstructor``, one made already (the others
+    are then its own)."""
 
     def __init__(
         self,
         name: str,
-        well: Well,
-        step: float,
+        well: Well | None = None,
+        step: float | None = None,
         cutoff: float | str | None = None,
         kernel_cells: int = 500,
         torsion: bool = False,
+        reconstructor: StreamingReconstructor | None = None,
     ) -> None:
-        self.reconstructor = StreamingReconstructor(
-            well, step, kernel_cells=kernel_cells, cutoff=cutoff, torsion=torsion
-        ).reset()
-        bit = (*BIT_AXIAL, *BIT_TORSION) if torsion else BIT_AXIAL
+        if reconstructor is None:
+            reconstructor = StreamingReconstructor(
+                well, step, kernel_cells=kernel_cells, cutoff=cutoff, torsion=torsion
+            )
+        self.reconstructor = reconstructor.reset()
+        bit = (*BIT_AXIAL, *BIT_TORSION) if reconstructor.torsion else BIT_AXIAL
         super().__init__(
             name,
             self.reconstructor,
-            signal_ports((*TOP_AXIAL, *TOP_TORSION) if torsion else TOP_AXIAL),
+            signal_ports((*TOP_AXIAL, *TOP_TORSION) if reconstructor.torsion else TOP_AXIAL),
             signal_ports([f"{name}_estimate" for name in bit]),
         )
+
+    @property
+    def latency(self) -> float:
+        """The streamed estimate at t is of the bit at t - latency (s): ``reconstructor.latency_``."""
+        return self.reconstructor.latency_
