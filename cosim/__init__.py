@@ -78,6 +78,7 @@ _EXPORTS = {
     "BatchBlock": "cosim.engine.adapters",
     "ReconstructionBlock": "cosim.run.blocks.reconstruction",
     "IntrinsicEnergyTracker": "cosim.run.blocks.rock_tracking",
+    "ObserverBlock": "cosim.run.blocks.observer",
 }
 
 __all__ = sorted(_EXPORTS)

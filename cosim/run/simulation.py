@@ -8,7 +8,8 @@ record's own standard deviation.
 With ``[estimators]`` (:mod:`cosim.scenarios.estimators`) the estimators run in the
 co-simulation: streaming sensors (:class:`cosim.engine.sensor.SensorBlock`) measure the top
 signals while the FMU runs and feed the streaming reconstruction
-(:mod:`cosim.run.blocks.reconstruction`), the rock tracker (:mod:`cosim.run.blocks.rock_tracking`),
+(:mod:`cosim.run.blocks.reconstruction`; with ``component = "fmu"`` the observer FMU built for the
+scenario in its place, :mod:`cosim.run.blocks.observer`), the rock tracker (:mod:`cosim.run.blocks.rock_tracking`),
 the network on a sliding window (:mod:`cosim.run.blocks.network_tracking`) and the record
 estimators (:mod:`cosim.run.blocks.record_estimators`: the batch reconstruction, SWD), whose
 results are taken when the run ends. A streaming sensor must know
