@@ -1,7 +1,7 @@
 """The observer FMU in the co-simulation, in place of the Python streaming reconstruction.
 
 :class:`ObserverBlock` is the :class:`cosim.engine.fmu_block.FMUBlock` of an observer FMU (built for one well
-by ``drillcosim fmu build-observer``, :func:`cosim.run.observer.observer_fmu`) with the ports of
+by ``drillcosim fmu build-observer``, :func:`observer_fmu`) with the ports of
 :class:`cosim.run.blocks.reconstruction.ReconstructionBlock`: inputs ``top_force`` (N) and ``top_velocity``
 (m/s), with torsion ``top_torque`` (N m) and ``top_angular_velocity`` (rad/s); outputs
 ``bit_force_estimate`` (N), ``bit_velocity_estimate`` (m/s), with torsion ``bit_torque_estimate`` (N m) and
