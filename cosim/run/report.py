@@ -47,9 +47,10 @@ def describe_run(result: SimulationResult) -> list[str]:
         f"to {1e3 * f['bit_velocity_max']:.2f} mm/s"
     ]
     if "bit_force_q_ac" in f:
+        by = ", the observer FMU" if result.scenario.estimators.streaming.component == "fmu" else ""
         lines.append(
             f"streamed bit force Q_ac {f['bit_force_q_ac']:.1f} dB, bit velocity Q_ac "
-            f"{f['bit_velocity_q_ac']:.1f} dB (latency {f['reconstruction_latency']:.3f} s)"
+            f"{f['bit_velocity_q_ac']:.1f} dB (latency {f['reconstruction_latency']:.3f} s{by})"
         )
     if "record_bit_force_q_ac" in f:
         lines.append(

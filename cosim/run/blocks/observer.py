@@ -6,13 +6,13 @@ by ``drillcosim fmu build-observer``, :func:`observer_fmu`) with the ports of
 (m/s), with torsion ``top_torque`` (N m) and ``top_angular_velocity`` (rad/s); outputs
 ``bit_force_estimate`` (N), ``bit_velocity_estimate`` (m/s), with torsion ``bit_torque_estimate`` (N m) and
 ``bit_angular_velocity_estimate`` (rad/s), from the FMU's ``bit_force``, ``bit_velocity``, ``bit_torque``,
-``bit_angular_velocity``; beside them the FMU's ``estimate_time`` (s, the instant the estimates are of) and
-``valid`` (1 once the window has filled, else 0).
+``bit_angular_velocity``; beside them the FMU's ``estimate_time`` (s, the sample the estimates are of),
+``valid`` (1 once the window has filled, else 0) and ``latency`` (s, a calculated parameter: the FIR's
+advance plus the low-pass's group delay, the Python block's ``latency``).
 
 Timing as the Python block's: a Gauss-Seidel block (``delay=False``), it takes each sample the sensors give at
 t_n, the first at its initialization. While ``valid`` is 0 its estimates read NaN, as the Python block's in its
-warm-up, so the tracker and the recorders behind take either block alike. ``latency`` (s): t - estimate_time
-at the last valid output, the observer's own figure of what the Python block calls ``latency_``.
+warm-up, so the tracker and the recorders behind take either block alike.
 """
 
 from __future__ import annotations
@@ -24,8 +24,9 @@ from pathlib import Path
 from cosim.engine.fmu_block import FMUBlock, FmuImage, StartValue
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
 
-#: The observer's outputs beside the estimates: the instant they are of (s), whether they exist (Boolean).
-ESTIMATE_TIME, VALID = "estimate_time", "valid"
+#: The observer's variables read beside the estimates: the sample they are of (s), whether they exist (Boolean),
+#: their latency (s).
+ESTIMATE_TIME, VALID, LATENCY = "estimate_time", "valid", "latency"
 
 
 class ObserverBlock(FMUBlock):
@@ -44,32 +45,34 @@ class ObserverBlock(FMUBlock):
             name,
             fmu,
             inputs=(*TOP_AXIAL, *TOP_TORSION) if torsion else TOP_AXIAL,
-            outputs={**{f"{signal}_estimate": signal for signal in bit}, ESTIMATE_TIME: ESTIMATE_TIME, VALID: VALID},
+            outputs={
+                **{f"{signal}_estimate": signal for signal in bit},
+                **{v: v for v in (ESTIMATE_TIME, VALID, LATENCY)},
+            },
             start_values=start_values,
             delay=False,
         )
         self._estimates = range(len(bit))
-        self._time, self._valid = self.output_index(ESTIMATE_TIME), self.output_index(VALID)
-        #: t - estimate_time (s) at the last valid output; None before the first.
-        self.latency: float | None = None
+        self._valid = self.output_index(VALID)
+
+    @property
+    def latency(self) -> float:
+        """The streamed estimate at t is of the bit at t - latency (s): the FMU's ``latency`` (once initialized)."""
+        return self.y[self.output_index(LATENCY)]
 
     def initialize(self, t0: float) -> None:
-        self.latency = None
         super().initialize(t0)
-        self._gate(t0)
+        self._gate()
 
     def step(self, t: float, h: float) -> None:
         super().step(t, h)
-        self._gate(t + h)
+        self._gate()
 
-    def _gate(self, t: float) -> None:
-        """NaN estimates while the FMU says they are not valid; else the latency of the output at ``t`` (s)."""
-        y = self.y
-        if y[self._valid]:
-            self.latency = t - y[self._time]
-        else:
+    def _gate(self) -> None:
+        """NaN estimates while the FMU says they are not valid."""
+        if not self.y[self._valid]:
             for i in self._estimates:
-                y[i] = math.nan
+                self.y[i] = math.nan
 
 
 def observer_fmu(scenario) -> Path:
