@@ -184,6 +184,13 @@ class FMUBlock(Block):
     their values already advanced to t + h, and it is initialized with their
     values at t0 (its connected inputs are set in initialization mode).
 
+    ``feedthrough`` (implies ``delay`` False): an FMU whose outputs at a communication point
+    depend directly on its inputs there (a sampled observer: the inputs set at t are the
+    sample of t, and the next ``doStep`` commits it). It steps after the blocks feeding it
+    and is initialized with their values at t0, like a Gauss-Seidel block; each step is
+    ``doStep(t, h)`` on the inputs of t, then the inputs at t + h are set and the outputs
+    at t + h read, which take them in.
+
     ``input_derivatives``: highest order of the inputs' time derivatives passed at each
     step (fmi2SetRealInputDerivatives); default 1 for a delay block of an FMU that can
     interpolate inputs, else 0 (held inputs); 0 turns it off. Orders above 1 need an FMU
@@ -199,8 +206,10 @@ class FMUBlock(Block):
         start_values: Mapping[str, StartValue] | None = None,
         delay: bool = True,
         input_derivatives: int | None = None,
+        feedthrough: bool = False,
     ) -> None:
-        self.delay = delay
+        self.feedthrough = feedthrough
+        self.delay = delay and not feedthrough
         self.image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu)
         inputs, outputs = _port_variables(inputs), _port_variables(outputs)
         in_vars = [self._real(n) for n in inputs.values()]
@@ -350,24 +359,40 @@ class FMUBlock(Block):
 
     def step(self, t: float, h: float) -> None:
         c = self._component
-        if self._fmi2:
+        if self.feedthrough:
+            status = self._do_step_once(c, t, h)
+            status = max(status, self._set_inputs(c), self._read_outputs(c))
+        elif self._fmi2:
             status = self._set_real(c, self._vr_in, self._n_in, self.u) if self._any_in else 0
             if self._any_du:
                 status = max(status, self._set_derivatives(c, self._vr_du, self._n_du, self._order_du, self._du))
             status = max(status, self._do_step(c, t, h, fmi2True), self._read_outputs(c))
         else:
-            status = self._set_real(c, self._vr_in, self._n_in, self.u, self._n_in) if self._any_in else 0
-            status = max(
-                status,
-                self._do_step(c, t, h, fmi3True, *self._step_results),
-                self._read_outputs(c),
-            )
-            if self._terminate.value:
-                status = max(status, _WARNING + 1)
-                self.image.messages[self._slave.instanceName].append("the FMU asked to terminate the simulation")
-        if status > _WARNING:
-            self._healthy = False
-            raise self.image.failure(self._slave, f"block '{self.name}': status {status} in the step from t = {t!r} s")
+            status = max(self._set_inputs(c), self._do_step_once(c, t, h), self._read_outputs(c))
+        if status > _WARNING or (not self._fmi2 and self._terminate.value):
+            self._fail_step(status, t)
+
+    def _set_inputs(self, c: ctypes.c_void_p) -> int:
+        """Set the inputs ``u``; the status (0 without inputs)."""
+        if not self._any_in:
+            return 0
+        if self._fmi2:
+            return self._set_real(c, self._vr_in, self._n_in, self.u)
+        return self._set_real(c, self._vr_in, self._n_in, self.u, self._n_in)
+
+    def _do_step_once(self, c: ctypes.c_void_p, t: float, h: float) -> int:
+        """``doStep(t, h)``; its status."""
+        if self._fmi2:
+            return self._do_step(c, t, h, fmi2True)
+        return self._do_step(c, t, h, fmi3True, *self._step_results)
+
+    def _fail_step(self, status: int, t: float) -> None:
+        """The error of a step from ``t`` (s) that returned ``status`` or in which an FMI 3 FMU asked to terminate."""
+        if not self._fmi2 and self._terminate.value:
+            status = max(status, _WARNING + 1)
+            self.image.messages[self._slave.instanceName].append("the FMU asked to terminate the simulation")
+        self._healthy = False
+        raise self.image.failure(self._slave, f"block '{self.name}': status {status} in the step from t = {t!r} s")
 
     def finalize(self) -> None:
         if self._slave is not None:

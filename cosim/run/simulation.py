@@ -198,10 +198,11 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     from cosim.engine.sensor import Sensor
     from cosim.run.blocks import record_estimators
     from cosim.run.blocks.network_tracking import NetworkTracker
-    from cosim.run.blocks.observer import ObserverBlock, observer_fmu
+    from cosim.run.blocks.observer import ObserverBlock
     from cosim.run.blocks.reconstruction import ReconstructionBlock
     from cosim.run.blocks.rock_tracking import IntrinsicEnergyTracker
     from cosim.run.geophones import GeophoneArray, recorded_rock
+    from cosim.run.observer import observer_fmu, observer_reconstructor
 
     settings, well, step = scenario.estimators, scenario.well, scenario.step
     blocks: list[Block] = []
@@ -212,14 +213,11 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         links.append((f"drillstring.{FMU_OUTPUTS[name]}", f"{name}_sensor.signal"))
     streamed = {}
     if settings.streaming:
-        streaming = settings.streaming
-        reconstructor = StreamingReconstructor(
-            well, step, kernel_cells=streaming.kernel_cells, cutoff=streaming.cutoff, torsion=scenario.torsion
-        ).reset()
+        reconstructor = observer_reconstructor(scenario)
         _check_warm_up(scenario, reconstructor)
         reconstruction = (
             ObserverBlock("reconstruction", observer_fmu(scenario), scenario.torsion)
-            if streaming.component == "fmu"
+            if settings.streaming.component == "fmu"
             else ReconstructionBlock("reconstruction", reconstructor=reconstructor)
         )
         blocks.append(reconstruction)

@@ -1,7 +1,7 @@
 """The observer FMU in the co-simulation, in place of the Python streaming reconstruction.
 
 :class:`ObserverBlock` is the :class:`cosim.engine.fmu_block.FMUBlock` of an observer FMU (built for one well
-by ``drillcosim fmu build-observer``, :func:`observer_fmu`) with the ports of
+by ``drillcosim fmu build-observer``, :func:`cosim.run.observer.observer_fmu`) with the ports of
 :class:`cosim.run.blocks.reconstruction.ReconstructionBlock`: inputs ``top_force`` (N) and ``top_velocity``
 (m/s), with torsion ``top_torque`` (N m) and ``top_angular_velocity`` (rad/s); outputs
 ``bit_force_estimate`` (N), ``bit_velocity_estimate`` (m/s), with torsion ``bit_torque_estimate`` (N m) and
@@ -10,8 +10,10 @@ by ``drillcosim fmu build-observer``, :func:`observer_fmu`) with the ports of
 ``valid`` (1 once the window has filled, else 0) and ``latency`` (s, a calculated parameter: the FIR's
 advance plus the low-pass's group delay, the Python block's ``latency``).
 
-Timing as the Python block's: a Gauss-Seidel block (``delay=False``), it takes each sample the sensors give at
-t_n, the first at its initialization. While ``valid`` is 0 its estimates read NaN, as the Python block's in its
+Timing as the Python block's: a feedthrough block (``FMUBlock(feedthrough=True)``: the observer's outputs at a
+communication point take the inputs set there as that point's sample), it steps after the sensors and its
+outputs at t_n are the estimates once the sample the sensors give at t_n is in, the first at its
+initialization. While ``valid`` is 0 its estimates read NaN, as the Python block's in its
 warm-up, so the tracker and the recorders behind take either block alike.
 """
 
@@ -50,7 +52,7 @@ class ObserverBlock(FMUBlock):
                 **{v: v for v in (ESTIMATE_TIME, VALID, LATENCY)},
             },
             start_values=start_values,
-            delay=False,
+            feedthrough=True,
         )
         self._estimates = range(len(bit))
         self._valid = self.output_index(VALID)
@@ -73,11 +75,3 @@ class ObserverBlock(FMUBlock):
         if not self.y[self._valid]:
             for i in self._estimates:
                 self.y[i] = math.nan
-
-
-def observer_fmu(scenario) -> Path:
-    """The observer FMU (FMI 2.0) for ``scenario``'s well, step and ``[estimators.streaming]`` settings, as
-    ``drillcosim fmu build-observer`` builds it (cached)."""
-    from cosim.run.plant import build_observer_fmu
-
-    return build_observer_fmu(scenario)

@@ -277,3 +277,27 @@ def test_a_gauss_seidel_block_is_initialized_with_its_inputs_at_t0(fmu_path):
         )
         assert _run_plant(plant, "top_force", {"applied": "top_force_applied"}, source)["applied"][0] == applied
 
+
+@pytest.mark.parametrize("fmi_version", [2, 3])
+def test_a_feedthrough_block_steps_on_the_inputs_of_t_then_holds_those_of_t_plus_h(fmi_version):
+    """feedthrough: doStep(t, h) on the inputs of t (the bit moves as under held inputs, a delay block's), then
+    the inputs of t + h set before the outputs are read (the FMU holds the source's value at t_n)."""
+    source = Sine("top", -855e3, 4e3, 1.0, unit="N")
+    image = fmu_image(default_fmu(fmi_version=fmi_version))
+    runs = {}
+    for feedthrough in (True, False):
+        plant = FMUBlock(
+            "plant",
+            image,
+            inputs=["top_force"],
+            outputs={"v": "bit_velocity", "held": "top_force"},
+            start_values={"cells": 50},
+            input_derivatives=None if feedthrough else 0,
+            feedthrough=feedthrough,
+        )
+        assert plant.delay is not feedthrough and not plant.interpolates_inputs
+        runs[feedthrough] = _run_plant(plant, "top_force", {"v": "v", "held": "held"}, source, duration=0.5)
+    t = runs[True]["t"]
+    np.testing.assert_array_equal(runs[True]["v"], runs[False]["v"])
+    np.testing.assert_allclose(runs[True]["held"], source.values(t), rtol=1e-15)
+    np.testing.assert_allclose(runs[False]["held"][1:], source.values(t[:-1]), rtol=1e-15)

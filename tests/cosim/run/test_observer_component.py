@@ -29,7 +29,7 @@ def runs(duration: float, overrides: dict, fmu_path) -> tuple:
     for component in ("python", "fmu"):
         streaming = {"kernel_cells": CELLS, "component": component}
         data = small_data(duration, CELLS, {**overrides, "estimators.streaming": streaming})
-        results.append(simulate(parse_scenario(data, f"{component} scenario"), fmu_path))
+        results.append(simulate(parse_scenario(data, "scenario"), fmu_path))
     return tuple(results)
 
 
@@ -44,10 +44,16 @@ def assert_same_streams(python, fmu) -> None:
         np.testing.assert_allclose(theirs[finite], ours[finite], rtol=0.0, atol=ROUND_OFF * scale, err_msg=name)
 
 
+#: The summary's figures of the machine, not of the run.
+MACHINE = ("wall_time",)
+
+
 def assert_same_figures(python, fmu) -> None:
     ours, theirs = python.summary(), fmu.summary()
     assert ours.keys() == theirs.keys()
     for name, (value, unit) in ours.items():
+        if name in MACHINE:
+            continue
         other, other_unit = theirs[name]
         assert unit == other_unit, name
         if isinstance(value, float) and math.isfinite(value):
