@@ -3,6 +3,7 @@ fresh directory, as a user runs them), and the page shows each of them verbatim 
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -38,10 +39,31 @@ def test_the_page_shows_the_example_verbatim(example):
     assert f"docs/examples/{example.name}" in PAGE.read_text()
 
 
+@pytest.fixture(scope="module")
+def printed(tmp_path_factory, fmu_path) -> dict[str, str]:
+    """What each example prints, run as a user runs it: a fresh directory, its own process (the built plant FMU
+    cached first)."""
+    out = {}
+    for example in EXAMPLES:
+        done = subprocess.run(
+            [sys.executable, str(example)],
+            cwd=tmp_path_factory.mktemp(example.stem),
+            capture_output=True,
+            text=True,
+            timeout=600,
+            check=False,
+        )
+        assert done.returncode == 0, done.stderr
+        out[example.stem] = done.stdout.strip()
+    return out
+
+
 @pytest.mark.parametrize("example", EXAMPLES, ids=lambda path: path.stem)
-def test_the_example_runs(example, tmp_path, fmu_path):
-    done = subprocess.run(
-        [sys.executable, str(example)], cwd=tmp_path, capture_output=True, text=True, timeout=600, check=False
-    )
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.strip(), "the example prints what it found"
+def test_the_example_runs_and_prints_its_figures(example, printed):
+    assert re.fullmatch(r"\d+ estimates from t = .* s, each of the bit .* s earlier; Q_ac .* dB", printed[example.stem])
+
+
+def test_fmpy_and_libcosim_give_the_same_estimates(printed):
+    """The page says so: libcosim reads the outputs while the step's first sample is held, which the axial FIR
+    gives no weight."""
+    assert printed["observer_fmpy"] == printed["observer_libcosim"]
