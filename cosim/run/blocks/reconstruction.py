@@ -46,6 +46,11 @@ class ReconstructionBlock(OnlineBlock):
         reconstructor: StreamingReconstructor | None = None,
     ) -> None:
         if reconstructor is None:
+            missing = [key for key, value in (("well", well), ("step", step)) if value is None]
+            if missing:
+                raise ValueError(
+                    f"block '{name}': no {' and no '.join(missing)}: allowed a well and a step (s), or a reconstructor"
+                )
             reconstructor = StreamingReconstructor(
                 well, step, kernel_cells=kernel_cells, cutoff=cutoff, torsion=torsion
             )
