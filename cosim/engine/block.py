@@ -15,7 +15,8 @@ are computed from its inputs at t + h, so it steps after the blocks that feed it
 its outputs at t + h follow from inputs held over [t, t + h]) reads its inputs at
 t, before anyone steps; connections into it therefore impose no order and break
 cycles through it. FMU blocks declare a delay by default (``FMUBlock(delay=False)``
-couples them in classic Gauss-Seidel fashion instead).
+couples them in classic Gauss-Seidel fashion instead; ``FMUBlock(feedthrough=True)`` is a
+direct-feedthrough FMU, the observer, which takes the inputs of t + h after its step).
 
 Time derivatives. A block may also give the time derivatives of its outputs,
 ``dy[k - 1][j]`` the k-th derivative of output j (unit/s^k, at the same time as ``y``,
