@@ -216,7 +216,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         reconstructor = observer_reconstructor(scenario)
         _check_warm_up(scenario, reconstructor)
         reconstruction = (
-            ObserverBlock("reconstruction", observer_fmu(scenario), scenario.torsion)
+            ObserverBlock("reconstruction", observer_fmu(scenario))
             if settings.streaming.component == "fmu"
             else ReconstructionBlock("reconstruction", reconstructor=reconstructor)
         )

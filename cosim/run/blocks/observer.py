@@ -23,7 +23,7 @@ import math
 from collections.abc import Mapping
 from pathlib import Path
 
-from cosim.engine.fmu_block import FMUBlock, FmuImage, StartValue
+from cosim.engine.fmu_block import FMUBlock, FmuImage, StartValue, fmu_image
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
 
 #: The observer's variables read beside the estimates: the sample they are of (s), whether they exist (Boolean),
@@ -32,21 +32,20 @@ ESTIMATE_TIME, VALID, LATENCY = "estimate_time", "valid", "latency"
 
 
 class ObserverBlock(FMUBlock):
-    """The observer FMU ``fmu`` (a path or an image) as the streaming reconstruction's block, with ``torsion``
-    (the FMU must have been built with it); ``start_values`` for its parameters, if any."""
+    """The observer FMU ``fmu`` (a path or an image) as the streaming reconstruction's block, with the torsional
+    ports when the FMU was built with torsion (``torsion``); ``start_values`` for its parameters, if any."""
 
     def __init__(
-        self,
-        name: str,
-        fmu: str | Path | FmuImage,
-        torsion: bool = False,
-        start_values: Mapping[str, StartValue] | None = None,
+        self, name: str, fmu: str | Path | FmuImage, start_values: Mapping[str, StartValue] | None = None
     ) -> None:
-        bit = (*BIT_AXIAL, *BIT_TORSION) if torsion else BIT_AXIAL
+        image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu)
+        #: The FMU was built with torsion: four inputs and four estimates, else two.
+        self.torsion = str(image.variable("torsion", ("parameter",)).start).lower() in ("true", "1")
+        bit = (*BIT_AXIAL, *BIT_TORSION) if self.torsion else BIT_AXIAL
         super().__init__(
             name,
-            fmu,
-            inputs=(*TOP_AXIAL, *TOP_TORSION) if torsion else TOP_AXIAL,
+            image,
+            inputs=(*TOP_AXIAL, *TOP_TORSION) if self.torsion else TOP_AXIAL,
             outputs={
                 **{f"{signal}_estimate": signal for signal in bit},
                 **{v: v for v in (ESTIMATE_TIME, VALID, LATENCY)},

@@ -118,7 +118,8 @@ def test_the_fmi3_observer_streams_what_the_fmi2_observer_streams(torsion):
     record = {name: np.sin(2 * np.pi * (k + 1) * t) + 0.01 * k for k, name in enumerate(top)}
     streams = []
     for version in (2, 3):
-        block = ObserverBlock("reconstruction", observer_fmu(scenario, fmi_version=version), torsion)
+        block = ObserverBlock("reconstruction", observer_fmu(scenario, fmi_version=version))
+        assert block.torsion is torsion and [p.name for p in block.inputs] == list(top)
         estimates = [p.name for p in block.outputs if p.name.endswith("_estimate")]
         recorder = Recorder("recorder", [Port(p.name, p.unit) for p in block.outputs if p.name in estimates])
         sources = [Playback(name, t, record[name], signal_unit(name)) for name in top]
