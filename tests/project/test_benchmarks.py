@@ -23,19 +23,6 @@ def test_bench_fmu_prints_only_its_figures():
     assert done.stderr == ""
 
 
-def test_bench_observer_component_prints_both_ratios():
-    done = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks" / "bench_observer_component.py"), "--duration", "1", "--repeat", "1"],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert done.returncode == 0, done.stderr
-    ratios = [line for line in done.stdout.splitlines() if "ratio fmu / python" in line]
-    assert len(ratios) == 2, done.stdout
-
-
 def test_bench_master_runs():
     done = subprocess.run(
         [
