@@ -15,6 +15,7 @@ from pathlib import Path
 
 from cosim.engine.block import Block
 from cosim.engine.fmu_block import FMUBlock, FmuImage
+from cosim.engine.sources import Source
 from cosim.scenarios.loader import BitLaw, Scenario, TopDrive, load_scenario
 from estimators.well import Well
 
@@ -192,32 +193,38 @@ def validate_fmu(path: str | Path | None = None, fmi_version: int | None = None)
     return fmu, validate_fmu_file(fmu, fmi_version)
 
 
+def input_sources(scenario: Scenario) -> list[tuple[Source, str]]:
+    """The scenario's sources and the FMU input each drives: the top force; the rock when it changes; the top
+    drive's speed with torsion; the hook speed with the velocity top (blocks ``top_force``, ``rock``,
+    ``top_drive``, ``hook``)."""
+    pairs: list[tuple[Source, str]] = [(scenario.top_force_source("top_force"), "top_force")]
+    if scenario.rock_changes:
+        pairs.append((scenario.rock_source("rock"), "rock_intrinsic_energy"))
+    if scenario.torsion:
+        pairs.append((scenario.top_drive_speed_source("top_drive"), "top_drive_speed"))
+    if scenario.velocity_top:
+        pairs.append((scenario.top_velocity_source("hook"), "top_velocity_setpoint"))
+    return pairs
+
+
 def plant_blocks(
     scenario: Scenario, fmu: str | Path | FmuImage, outputs: list[str], input_derivatives: int | None = None
 ) -> tuple[list[Block], list[tuple[str, str]], FMUBlock]:
-    """The scenario's sources (top force, the rock when it changes, the top drive's speed with
-    torsion, the hook speed with the velocity top), the links that feed them to the FMU, and the FMU
+    """The scenario's sources (:func:`input_sources`), the links that feed them to the FMU, and the FMU
     block ``drillstring`` with the given outputs; all blocks.
 
     ``input_derivatives`` as in :class:`cosim.engine.fmu_block.FMUBlock` (default: first
     derivatives of the sources when the FMU can interpolate its inputs; 0: held inputs)."""
-    blocks: list[Block] = [scenario.top_force_source("top_force")]
-    links = [("top_force.value", "drillstring.top_force")]
-    inputs = ["top_force"]
-    if scenario.rock_changes:
-        blocks.append(scenario.rock_source("rock"))
-        links.append(("rock.value", "drillstring.rock_intrinsic_energy"))
-        inputs.append("rock_intrinsic_energy")
-    if scenario.torsion:
-        blocks.append(scenario.top_drive_speed_source("top_drive"))
-        links.append(("top_drive.value", "drillstring.top_drive_speed"))
-        inputs.append("top_drive_speed")
-    if scenario.velocity_top:
-        blocks.append(scenario.top_velocity_source("hook"))
-        links.append(("hook.value", "drillstring.top_velocity_setpoint"))
-        inputs.append("top_velocity_setpoint")
+    pairs = input_sources(scenario)
+    blocks: list[Block] = [source for source, _ in pairs]
+    links = [(f"{source.name}.value", f"drillstring.{name}") for source, name in pairs]
     start = scenario_start_values(scenario)
     plant = FMUBlock(
-        "drillstring", fmu, inputs=inputs, outputs=outputs, start_values=start, input_derivatives=input_derivatives
+        "drillstring",
+        fmu,
+        inputs=[name for _, name in pairs],
+        outputs=outputs,
+        start_values=start,
+        input_derivatives=input_derivatives,
     )
     return [*blocks, plant], links, plant
