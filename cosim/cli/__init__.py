@@ -33,6 +33,7 @@ COMMAND_MODULES = (
     "cosim.cli.estimate_commands",
     "cosim.cli.ml_commands",
     "cosim.cli.study_commands",
+    "cosim.cli.ssp_commands",
 )
 
 #: The option that shows an error's traceback; taken anywhere before a ``--``.

@@ -156,7 +156,8 @@ def system_structure(system: System) -> str:
     _check(system)
     elements = [f"      {line}" for c in system.components for line in _component(c)]
     connections = [
-        f"      <ssd:Connection startElement={quoteattr(c.start_element)} startConnector={quoteattr(c.start_connector)} "
+        f"      <ssd:Connection startElement={quoteattr(c.start_element)} "
+        f"startConnector={quoteattr(c.start_connector)} "
         f"endElement={quoteattr(c.end_element)} endConnector={quoteattr(c.end_connector)}/>"
         for c in system.connections
     ]
@@ -193,7 +194,7 @@ def parameter_set(name: str, values: Mapping[str, ParameterValue]) -> str:
     """The text of an ``.ssv`` file (SSP 1.0 ``ssv:ParameterSet``) named ``name``: each value under its
     variable's name, typed by :func:`value_type`."""
     parameters = [
-        f"    <ssv:Parameter name={quoteattr(key)}><ssv:{value_type(v)} value=\"{_number(v)}\"/></ssv:Parameter>"
+        f'    <ssv:Parameter name={quoteattr(key)}><ssv:{value_type(v)} value="{_number(v)}"/></ssv:Parameter>'
         for key, v in values.items()
     ]
     return "\n".join(

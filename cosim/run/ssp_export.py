@@ -75,7 +75,9 @@ def check_exportable(scenario: Scenario) -> None:
 
 def _estimator_tables(scenario: Scenario) -> list[str]:
     settings = scenario.estimators
-    return [name for name in ("streaming", "tracker", "network", "record", "calibration", "swd") if getattr(settings, name)]
+    return [
+        name for name in ("streaming", "tracker", "network", "record", "calibration", "swd") if getattr(settings, name)
+    ]
 
 
 def communication_times(scenario: Scenario) -> np.ndarray:
@@ -149,4 +151,3 @@ def export_ssp(scenario: Scenario, output: str | os.PathLike, overwrite: bool = 
     with ``overwrite``, into a directory that exists: checked before the build); returns its path."""
     target = output_file(output, overwrite)
     return ssp.write_package(target, ssp_system(scenario))
-

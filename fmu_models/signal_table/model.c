@@ -191,7 +191,7 @@ static double table_value(const Model *m, double t) {
     int i = row_reached(m, t);
     double w;
     if (i < 0) return m->value[0];
-    if (m->hold || i == m->rows - 1 || t <= m->time[i]) return m->value[i];
+    if (m->hold || i == m->rows - 1 || t - m->time[i] <= ST_TIME_TOLERANCE) return m->value[i]; /* at row i */
     w = (t - m->time[i]) / (m->time[i + 1] - m->time[i]);
     return m->value[i] + w * (m->value[i + 1] - m->value[i]);
 }
