@@ -9,7 +9,8 @@
  * fmu_cos are within 2 ulp for |x| < 1e6 rad (arguments beyond that lose accuracy:
  * the model's angles are inclinations, in [0, pi]); fmu_floor and fmu_fabs are exact.
  *
- * Every function is static: the FMU is one translation unit (see fmi2_functions.c). */
+ * Every function is static inline: the FMU is one translation unit (see fmi2_functions.c), and a
+ * model that needs none of them (the signal table) includes them unused without a warning. */
 #ifndef FMU_MATH_H
 #define FMU_MATH_H
 
@@ -18,10 +19,10 @@
 
 #define FMU_PI 3.14159265358979323846 /* C99 has no M_PI */
 
-static double fmu_fabs(double x) { return x < 0 ? -x : x; }
+static inline double fmu_fabs(double x) { return x < 0 ? -x : x; }
 
 /* The largest integer not above x (x itself when it is already an integer, infinite or NaN). */
-static double fmu_floor(double x) {
+static inline double fmu_floor(double x) {
     const double two52 = 4503599627370496.0; /* above 2^52 every double is an integer */
     double t;
     if (!(fmu_fabs(x) < two52)) return x;
@@ -30,13 +31,13 @@ static double fmu_floor(double x) {
 }
 
 /* x = hi + lo with hi holding the upper 26 bits of the significand (Veltkamp's split). */
-static void fmu_split(double x, double *hi, double *lo) {
+static inline void fmu_split(double x, double *hi, double *lo) {
     double t = 134217729.0 * x; /* 2^27 + 1 */
     *hi = t - (t - x);
     *lo = x - *hi;
 }
 
-static double fmu_sqrt(double x) {
+static inline double fmu_sqrt(double x) {
     const double up = 324518553658426726783156020576256.0, root_up = 18014398509481984.0; /* 2^108, 2^54 */
     double y, scale = 1, hi, lo, square, error;
     unsigned long long bits;
@@ -67,13 +68,13 @@ static double fmu_sqrt(double x) {
 
 /* sin and cos of r in [-pi/4, pi/4]: Taylor series to r^17 and r^18, whose remainders
  * (r^19/19!, r^20/20!) are below 1e-19 there, summed by Horner's rule in r^2. */
-static double fmu_sin_kernel(double r) {
+static inline double fmu_sin_kernel(double r) {
     double z = r * r;
     return r + r * z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040 + z * (1.0 / 362880 + z * (-1.0 / 39916800 +
            z * (1.0 / 6227020800.0 + z * (-1.0 / 1307674368000.0 + z * (1.0 / 355687428096000.0))))))));
 }
 
-static double fmu_cos_kernel(double r) {
+static inline double fmu_cos_kernel(double r) {
     double z = r * r;
     return 1 + z * (-0.5 + z * (1.0 / 24 + z * (-1.0 / 720 + z * (1.0 / 40320 + z * (-1.0 / 3628800 +
            z * (1.0 / 479001600 + z * (-1.0 / 87178291200.0 + z * (1.0 / 20922789888000.0 +
@@ -83,7 +84,7 @@ static double fmu_cos_kernel(double r) {
 /* x = k pi/2 + r, |r| <= pi/4 (Cody and Waite: pi/2 = P1 + P2 + P3, P1 and P2 of 33
  * significant bits, so that k P1 and k P2 are exact for |k| < 2^20 and r keeps its
  * relative accuracy near the zeros of sin and cos); returns k mod 4. */
-static int fmu_reduce(double x, double *r) {
+static inline int fmu_reduce(double x, double *r) {
     const double P1 = 1.5707963267341256, P2 = 6.077100506303966e-11, P3 = 2.0222662487959506e-21;
     const double two_over_pi = 0.6366197723675814;
     double k = fmu_floor(x * two_over_pi + 0.5);
@@ -92,7 +93,7 @@ static int fmu_reduce(double x, double *r) {
     return (int)quarter;
 }
 
-static double fmu_sin(double x) {
+static inline double fmu_sin(double x) {
     double r;
     if (!isfinite(x)) return x - x; /* NaN */
     switch (fmu_reduce(x, &r)) {
@@ -103,7 +104,7 @@ static double fmu_sin(double x) {
     }
 }
 
-static double fmu_cos(double x) {
+static inline double fmu_cos(double x) {
     double r;
     if (!isfinite(x)) return x - x;
     switch (fmu_reduce(x, &r)) {

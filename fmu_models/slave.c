@@ -482,6 +482,7 @@ static SlStatus sl_set_input_derivatives(Slave *s, const char *function, const u
     }
     for (i = 0; i < n; i++) {
         int k = input_slot((int)vr[i] - FMU_REAL_BASE);
+        if (k < 0) continue; /* never: checked an input above (a model without Real inputs has no slot) */
         reanchor(&s->s, k, s->s.time);
         if (order[i] == 1) s->s.inputs[k].slope = value[i];
         else s->s.inputs[k].curvature = value[i];
