@@ -1,5 +1,6 @@
-"""Run an SSP package in libcosim (the Open Simulation Platform's co-simulation library, through
-``libcosimpy``), as a user of another FMI master would: :func:`run_ssp`."""
+"""SSP packages in tests: run one in libcosim (the Open Simulation Platform's co-simulation library,
+through ``libcosimpy``), as a user of another FMI master would (:func:`run_ssp`); check an SSD or a
+parameter set against the SSP 1.0 schemas of ``tests/data/ssp1.0`` (:func:`schema_errors`)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pytest
+from repo_paths import ROOT
+
+SCHEMAS = ROOT / "tests" / "data" / "ssp1.0"
 
 
 @dataclass(frozen=True)
@@ -45,3 +50,11 @@ def run_ssp(path: str | Path, component: str, variables: Sequence[str], steps: i
         assert execution.step(1), "libcosim failed a step"
         rows.append(observer.last_real_values(index, wanted))
     return SspRun(tuple(variables), np.array(rows), time.perf_counter() - began)
+
+
+def schema_errors(schema: str, text: str) -> str:
+    """What the SSP 1.0 schema ``schema`` (``SystemStructureDescription``, ``SystemStructureParameterValues``)
+    finds wrong in the XML ``text``: "" when it is valid. Skips the test without lxml."""
+    etree = pytest.importorskip("lxml.etree")
+    checker = etree.XMLSchema(etree.parse(str(SCHEMAS / f"{schema}.xsd")))
+    return "" if checker.validate(etree.fromstring(text.encode())) else str(checker.error_log)

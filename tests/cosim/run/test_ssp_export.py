@@ -13,7 +13,7 @@ import zipfile
 import numpy as np
 import pytest
 from figures import report
-from ssp_harness import run_ssp
+from ssp_harness import run_ssp, schema_errors
 
 from cosim.io.ssp import SSD_NAME
 from cosim.run.plant import input_sources
@@ -92,6 +92,8 @@ def test_the_package_holds_the_plant_its_players_and_the_scenario_as_parameters(
         'endConnector="top_drive_speed"/>'
     ) in ssd
     assert f'baseStepSize="{chosen.step!r}"' in ssd and f'stopTime="{chosen.duration!r}"' in ssd
+    assert schema_errors("SystemStructureDescription", ssd) == ""
+    assert schema_errors("SystemStructureParameterValues", parameters) == ""
 
 
 def test_a_stepped_source_is_held_at_its_changes_and_a_smooth_one_linear_at_every_point():
