@@ -16,7 +16,7 @@
 
 #define ST_TICK 1.0            /* s: the internal step */
 #define ST_TIME_TOLERANCE 1e-9 /* s: a row is reached this long before its time */
-#define ST_TABLE_FILE "table.csv" /* in resources/: fmu_models.signal_table.table.TABLE_FILE */
+#define ST_TABLE_FILE "table.csv" /* in resources/: fmu_models.signal_table.variables.TABLE_FILE */
 #define ST_HEADER "t,value"
 #define ST_LINE 512 /* longest line of the table, characters */
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from fmu_models.signal_table import variables
-from fmu_models.signal_table.table import TABLE_FILE
 from fmu_models.spec import ModelSpec
 
 
@@ -53,5 +52,5 @@ SPEC = ModelSpec(
     variables_note="The output has the unit of the table; time in s since the start of the simulation.",
     capabilities=capabilities,
     limits=limits,
-    resources=(TABLE_FILE,),
+    resources=(variables.TABLE_FILE,),
 )

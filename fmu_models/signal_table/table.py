@@ -12,10 +12,12 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-from fmu_models.signal_table.variables import MAX_ROWS
+from fmu_models.build import build_fmu
+from fmu_models.signal_table.spec import SPEC
+from fmu_models.signal_table.variables import MAX_ROWS, TABLE_FILE
 
-#: The table's name in the FMU's ``resources/`` (model.c's ST_TABLE_FILE).
-TABLE_FILE = "table.csv"
+__all__ = ["TABLE_FILE", "build_signal_table", "table_text"]
+
 HEADER = "t,value"
 
 
@@ -48,9 +50,6 @@ def build_signal_table(
 ) -> Path:
     """The SignalTable FMU (FMI 2.0) playing the rows (:func:`table_text`), linear between them or
     ``held``; built and cached by :func:`fmu_models.build.build_fmu`, copied to ``output`` when given."""
-    from fmu_models.build import build_fmu
-    from fmu_models.signal_table.spec import SPEC
-
     return build_fmu(
         output,
         start_values={"held": bool(held)},

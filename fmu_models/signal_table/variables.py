@@ -13,6 +13,8 @@ from fmu_models.variable_table import Variable
 MODEL_IDENTIFIER = "SignalTable"
 #: The most rows a table may have (the generated header's ST_MAX_ROWS): 10^8 rows are 1.6 GB of doubles.
 MAX_ROWS = 100_000_000
+#: The table's name in the FMU's ``resources/`` (model.c's ST_TABLE_FILE), written by :mod:`.table`.
+TABLE_FILE = "table.csv"
 #: The units of the variables (as :data:`fmu_models.drillstring.variables.UNITS`): the table's times.
 UNITS = {"s": ({"s": 1}, None)}
 

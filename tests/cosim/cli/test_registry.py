@@ -53,7 +53,7 @@ def test_every_command_module_registers_into_the_one_registry():
     from cosim.cli import parser
 
     parser(["estimate", "ml", "-h"])  # imports the command modules
-    assert {"run", "simulate", "sweep", "fmu", "reconstruct", "estimate", "train-ml", "study"} == {
+    assert {"run", "simulate", "sweep", "fmu", "reconstruct", "estimate", "train-ml", "study", "export-ssp"} == {
         c.name for c in COMMANDS.children()
     }
     assert {"direct", "swd", "friction", "ml"} == {c.word for c in COMMANDS.children("estimate")}
