@@ -87,7 +87,7 @@ def communication_times(scenario: Scenario) -> np.ndarray:
 
 
 def signal_table(source: Source, scenario: Scenario) -> tuple[np.ndarray, np.ndarray, bool]:
-    """(times since the start, s; values; held) of the SignalTable that plays ``source`` over the run: its
+    """(times, s; values; held) of the SignalTable that plays ``source`` over the run: its
     value at every communication point (:func:`communication_times`). Held when the source is piecewise
     constant (no slope at any point: constants, steps, a PRBS without ramps), keeping only the rows where
     the value changes; linear between the points otherwise."""
@@ -97,7 +97,7 @@ def signal_table(source: Source, scenario: Scenario) -> tuple[np.ndarray, np.nda
     if held:
         changes = np.concatenate(([True], values[1:] != values[:-1]))
         times, values = times[changes], values[changes]
-    return times - scenario.start_time, values, held
+    return times, values, held
 
 
 def _connector(name: str, kind: str) -> ssp.Connector:

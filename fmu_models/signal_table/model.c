@@ -1,11 +1,11 @@
-/* The signal table's model (see model.h): the table read at model_new, the time counted in
- * internal steps of ST_TICK seconds.
+/* The signal table's model (see model.h): the table read at model_new, played at the output time.
  *
- * Time. The model knows the time only through the FMI layer's grid: after k committed internal
- * steps, the output time a fraction theta of the next step on is (k + theta) ST_TICK seconds
- * since the start. A row counts as reached from ST_TIME_TOLERANCE before its time on, so that a
- * communication point that is a row's time to round-off (a master's t0 + n h against the table's
- * n h) gets that row's value exactly, in both interpolations. */
+ * Time. The output is the table at the time of the values the layer gives (ModelValues.time: the
+ * communication point), so the model has no state of its own; its internal step (ST_TICK) only
+ * paces the layer's grid. A row counts as reached from ST_TIME_TOLERANCE before its time on, so
+ * that a communication point that is a row's time to round-off (a master counting time in integer
+ * nanoseconds against the table's t0 + n h) gets that row's value exactly, in both interpolations. */
+#define FMU_MATH_LAYER_ONLY /* no sqrt, sin, cos here (fmu_math.h, which the layer includes) */
 #include "model.h"
 
 #include <locale.h>
@@ -14,17 +14,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define ST_TICK 1.0            /* s: the internal step */
+#define ST_TICK 1.0            /* s: the internal step (the output does not depend on it) */
 #define ST_TIME_TOLERANCE 1e-9 /* s: a row is reached this long before its time */
 #define ST_TABLE_FILE "table.csv" /* in resources/: fmu_models.signal_table.variables.TABLE_FILE */
 #define ST_HEADER "t,value"
 #define ST_LINE 512 /* longest line of the table, characters */
 
 struct Model {
-    double *time, *value; /* the rows: s since the start, the signal */
+    double *time, *value; /* the rows: time (s), the signal */
     int rows;
-    int hold;       /* 1: each row's value held until the next row; 0: linear */
-    double ticks[1]; /* the state: internal steps committed since the start */
+    int hold; /* 1: each row's value held until the next row; 0: linear */
 };
 
 /* The text as strtod of this locale reads it: '.' replaced by the locale's decimal point. */
@@ -156,7 +155,6 @@ int model_check_inputs(const ModelValues *values, char *msg, size_t size) {
 void model_initialize(Model *m, const ModelValues *values, ModelLogger log, void *environment) {
     char text[256];
     (void)values;
-    m->ticks[0] = 0;
     snprintf(text, sizeof text, "table: %d rows from t = %.17g s to %.17g s, %s", m->rows, m->time[0],
              m->time[m->rows - 1], m->hold ? "held" : "linear");
     log(environment, MODEL_INFO, text);
@@ -168,10 +166,7 @@ void model_calculated_parameters(const Model *m, double *reals, int *integers) {
     integers[ST_I_ROWS] = m->rows;
 }
 
-void model_step(Model *m, const ModelValues *values) {
-    (void)values;
-    m->ticks[0] += 1;
-}
+void model_step(Model *m, const ModelValues *values) { (void)m, (void)values; /* no state: see the top */ }
 
 void model_outputs_changed(Model *m) { (void)m; }
 
@@ -186,7 +181,7 @@ static int row_reached(const Model *m, double t) {
     return low;
 }
 
-/* The table's value at time t (s since the start). */
+/* The table's value at time t (s). */
 static double table_value(const Model *m, double t) {
     int i = row_reached(m, t);
     double w;
@@ -197,11 +192,11 @@ static double table_value(const Model *m, double t) {
 }
 
 double model_output(Model *m, int index, double theta, const ModelValues *next, const ModelValues *now) {
-    (void)index, (void)next, (void)now; /* value is the one output */
-    return table_value(m, (m->ticks[0] + theta) * ST_TICK);
+    (void)index, (void)theta, (void)next; /* value is the one output, the table at the output time */
+    return table_value(m, now->time);
 }
 
 void model_state(Model *m, double *arrays[MODEL_STATE_ARRAYS], size_t lengths[MODEL_STATE_ARRAYS]) {
-    arrays[MODEL_STATE_SCALARS] = m->ticks;
-    lengths[MODEL_STATE_SCALARS] = 1;
+    arrays[MODEL_STATE_NONE] = m->value; /* empty: any valid address */
+    lengths[MODEL_STATE_NONE] = 0;
 }

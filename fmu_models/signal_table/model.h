@@ -4,8 +4,8 @@
  * row's value from its time until the next row's.
  *
  * The table is the resource file resources/table.csv (fmu_models/signal_table/table.py writes
- * it): a header line "t,value", then one row per line, two decimal numbers, t in s since the start
- * of the simulation, strictly increasing. Numbers are read with the C library's strtod whatever
+ * it): a header line "t,value", then one row per line, two decimal numbers, t in s (the simulation's
+ * time), strictly increasing. Numbers are read with the C library's strtod whatever
  * the host's locale (its decimal point is substituted for '.').
  *
  * This header names the model's state arrays and includes the interface every model implements
@@ -13,8 +13,8 @@
 #ifndef MODEL_H
 #define MODEL_H
 
-/* The state arrays: the internal steps committed since the start (one value). */
-enum { MODEL_STATE_SCALARS, MODEL_STATE_ARRAYS };
+/* The state arrays: none (the output is the table at the output time), one of length 0. */
+enum { MODEL_STATE_NONE, MODEL_STATE_ARRAYS };
 
 #include "model_interface.h"
 

@@ -26,8 +26,8 @@ def limits() -> list[tuple[str, list[str]]]:
         (
             "Table",
             [
-                f"1 to {variables.MAX_ROWS} rows, times strictly increasing, in s since the start of the "
-                "simulation (the experiment's start time is t = 0 of the table); lines of at most 511 "
+                f"1 to {variables.MAX_ROWS} rows, times strictly increasing, in s of the simulation's "
+                "time; lines of at most 511 "
                 "characters. The table is read when the FMU is initialized: a file edited in resources/ "
                 "before then is the table played.",
                 "The output has no unit of its own: it is the table's.",
@@ -49,7 +49,7 @@ SPEC = ModelSpec(
     c_prefix="ST",
     c_constants=(("MAX_ROWS", variables.MAX_ROWS, "the most rows of a table"),),
     default_experiment=(0.0, 1.0, 0.001),
-    variables_note="The output has the unit of the table; time in s since the start of the simulation.",
+    variables_note="The output has the unit of the table; time in s, the simulation's.",
     capabilities=capabilities,
     limits=limits,
     resources=(variables.TABLE_FILE,),

@@ -1,7 +1,7 @@
 """The SignalTable FMU's table: its resource file ``resources/table.csv`` and the FMU built with it.
 
-The file is text: the header ``t,value``, then one row per line, ``t`` in s since the start of the
-simulation (strictly increasing) and the value, each written as Python's ``repr`` of the float (the
+The file is text: the header ``t,value``, then one row per line, ``t``, the simulation's time in
+s (strictly increasing), and the value, each written as Python's ``repr`` of the float (the
 shortest text that reads back as the same double), so the C code's ``strtod`` reads the exact values.
 """
 
@@ -22,7 +22,7 @@ HEADER = "t,value"
 
 
 def table_text(times: Sequence[float], values: Sequence[float]) -> bytes:
-    """The text of ``resources/table.csv`` for the rows (``times`` s since the start, strictly increasing;
+    """The text of ``resources/table.csv`` for the rows (``times`` in s, strictly increasing;
     ``values``, finite); ValueError naming the first bad row otherwise."""
     if not 1 <= len(times) <= MAX_ROWS or len(times) != len(values):
         raise ValueError(
