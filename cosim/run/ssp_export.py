@@ -3,19 +3,20 @@
 The package (:mod:`cosim.io.ssp`) holds the plant, the project's DrillString FMU (FMI 2.0:
 :func:`cosim.run.plant.default_fmu`) with the scenario's start values as its parameter set
 (``resources/drillstring.ssv``: the well, the rock, the bit, the top drive, the grid, the input
-levels; :func:`cosim.run.plant.scenario_start_values`), and one SignalTable FMU per input the scenario
+levels; :func:`cosim.run.plant.scenario_start_values`); one SignalTable FMU per input the scenario
 drives (:func:`cosim.run.plant.input_sources`: the top force, the rock's changes, the top drive's
 speed, the hook speed), named after the input it feeds, playing the input as the master gives it to
 the plant with held inputs: the source's value at every communication point t_n = t0 + n h,
 held over the step for a piecewise-constant source (the rows where it changes only), linear between
-the points otherwise (:func:`signal_table`). The default experiment is the scenario's start, stop
-and step.
+the points otherwise (:func:`signal_table`); with ``[estimators.streaming]`` the scenario's Observer
+FMU (:func:`cosim.run.observer.observer_fmu`) fed by the plant's top signals (:func:`observer_links`).
+The default experiment is the scenario's start, stop and step.
 
 What an SSP cannot carry is refused with one line naming the scenario key (:func:`check_exportable`):
-the sensors' noise (another tool adds its own: docs/ssp.md), the estimators (they run in our master),
-and an input whose value at the start differs from the level the plant's steady state is for (an
-importer sets the plant's input from its source during initialization, so the plant would start from
-another state).
+the sensors' noise (another tool adds its own: docs/ssp.md), the estimators other than the streaming
+reconstruction (they run in our master only), and an input whose value at the start differs from the
+level the plant's steady state is for (an importer sets the plant's input from its source during
+initialization, so the plant would start from another state).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import numpy as np
 from cosim.engine.sources import Source
 from cosim.io import ssp
 from cosim.io.output_dir import output_file
+from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION, fmu_variables
 from cosim.run.plant import default_fmu, input_sources, scenario_start_values
 from cosim.run.simulation import recorded_outputs
 from cosim.scenarios.loader import Scenario
@@ -38,6 +40,9 @@ PLANT = "drillstring"
 #: The plant FMU's and its parameter set's paths in the package.
 PLANT_FMU = "resources/DrillString.fmu"
 PLANT_PARAMETERS = "resources/drillstring.ssv"
+#: The Observer FMU's instance and its path (a scenario with [estimators.streaming]).
+OBSERVER = "observer"
+OBSERVER_FMU = "resources/Observer.fmu"
 #: The scenario key of the signal each plant input is driven by (for the refusals).
 INPUT_KEYS = {
     "top_force": "[input]",
@@ -56,11 +61,11 @@ def check_exportable(scenario: Scenario) -> None:
             f"{where}: [sensors] ({', '.join(scenario.sensors)}): an SSP package carries no sensor noise; export "
             "the scenario without [sensors] and add the noise in the tool that runs the package (docs/ssp.md)"
         )
-    given = [f"[estimators.{name}]" for name in _estimator_tables(scenario)]
+    given = [f"[estimators.{name}]" for name in _estimator_tables(scenario) if name != "streaming"]
     if given:
         raise ValueError(
-            f"{where}: {', '.join(given)}: the estimators run in drillcosim's own master, not in an SSP package; "
-            "export the scenario without [estimators]"
+            f"{where}: {', '.join(given)}: these estimators run in drillcosim's own master only; an SSP package "
+            "carries [estimators.streaming] (as the Observer FMU): export the scenario without the others"
         )
     for source, name in input_sources(scenario):
         start = source.value(scenario.start_time)
@@ -78,6 +83,13 @@ def _estimator_tables(scenario: Scenario) -> list[str]:
     return [
         name for name in ("streaming", "tracker", "network", "record", "calibration", "swd") if getattr(settings, name)
     ]
+
+
+def observer_links(scenario: Scenario) -> list[tuple[str, str]]:
+    """(plant output, observer input) of the Observer FMU: the top signals as the plant gives them (the
+    measured ones of a run without sensor noise), with torsion the top's rotation too."""
+    names = (*TOP_AXIAL, *TOP_TORSION) if scenario.torsion else TOP_AXIAL
+    return [(fmu_variables([name])[name], name) for name in names]
 
 
 def communication_times(scenario: Scenario) -> np.ndarray:
@@ -104,6 +116,23 @@ def _connector(name: str, kind: str) -> ssp.Connector:
     v = _PLANT[name]
     unit = f" ({v.unit})" if v.unit else ""
     return ssp.Connector(name, kind, v.type, f"{v.description}{unit}")
+
+
+def _observer(scenario: Scenario, files: dict[str, bytes]) -> ssp.Component:
+    """The Observer FMU's component (its file added to ``files``): the scenario's streaming reconstruction."""
+    from cosim.run.observer import observer_fmu
+    from fmu_models.observer.variables import VARIABLES
+
+    files[OBSERVER_FMU] = Path(observer_fmu(scenario)).read_bytes()
+    wanted = {name for _, name in observer_links(scenario)} | {*BIT_AXIAL, "estimate_time", "valid"}
+    if scenario.torsion:
+        wanted |= set(BIT_TORSION)
+    connectors = [
+        ssp.Connector(v.name, v.causality, v.type, f"{v.description}{f' ({v.unit})' if v.unit else ''}")
+        for v in VARIABLES
+        if v.name in wanted
+    ]
+    return ssp.Component(OBSERVER, OBSERVER_FMU, connectors)
 
 
 def ssp_system(scenario: Scenario) -> ssp.System:
@@ -134,6 +163,9 @@ def ssp_system(scenario: Scenario) -> ssp.System:
             ssp.Component(name, fmu, [ssp.Connector("value", "output", "Real", f"{INPUT_KEYS[name]} ({unit})")])
         )
         connections.append(ssp.Connection(name, "value", PLANT, name))
+    if scenario.estimators.streaming:
+        components.append(_observer(scenario, files))
+        connections += [ssp.Connection(PLANT, out, OBSERVER, name) for out, name in observer_links(scenario)]
     return ssp.System(
         name=Path(scenario.source).stem or "scenario",
         description=f"drillcosim scenario {scenario.source}",

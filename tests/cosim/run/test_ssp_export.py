@@ -15,10 +15,12 @@ import pytest
 from figures import report
 from ssp_harness import run_ssp, schema_errors
 
+from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_TORSION
 from cosim.io.ssp import SSD_NAME
+from cosim.run.observer import observer_reconstructor
 from cosim.run.plant import input_sources
 from cosim.run.simulation import recorded_outputs, simulate
-from cosim.run.ssp_export import PLANT, PLANT_FMU, PLANT_PARAMETERS, export_ssp, signal_table
+from cosim.run.ssp_export import OBSERVER, PLANT, PLANT_FMU, PLANT_PARAMETERS, export_ssp, signal_table
 from cosim.scenarios.loader import load_scenario, parse_scenario
 from scenario_helpers import small_data
 
@@ -33,6 +35,14 @@ def noise_free(overrides=None, duration=2.0):
     data = small_data(duration, 100, overrides)
     data.pop("sensors")
     return parse_scenario(data, "noise-free small scenario")
+
+
+def with_observer(torsion=False):
+    """:func:`noise_free` with the default scenario's [estimators.streaming] (the Observer FMU in the package);
+    with ``torsion`` the top drive turns the string too."""
+    chosen = noise_free({"torsion.enabled": torsion} if torsion else None)
+    data = {**chosen.data, "estimators": {"streaming": load_scenario().data["estimators"]["streaming"]}}
+    return parse_scenario(data, "small scenario with the observer")
 
 
 def stick_slip(duration=2.0):
@@ -67,6 +77,44 @@ def test_libcosim_runs_the_package_and_matches_the_master_to_round_off(scenario,
     report("to the default run (input derivatives):", interpolated)
     assert set(held) >= {"top_force", "top_velocity", "bit_force", "bit_velocity"}
     assert max(held.values()) <= ROUND_OFF, held
+
+
+def term_scales(scenario, signals):
+    """Per bit estimate, the scale of the terms the streaming reconstruction sums (its round-off's scale):
+    sum over channels of sum_k |W_ck| times the channel's largest top signal (the FIR matrix ``weights_``:
+    channels (v, w~, Omega, tau) by channels x window)."""
+    weights = observer_reconstructor(scenario).weights_
+    channels = weights.shape[0]
+    window = weights.shape[1] // channels
+    tops = [np.max(np.abs(signals[name])) for name in ("top_velocity", "top_force", *TOP_TORSION[::-1])[:channels]]
+    outputs = ("bit_velocity", "bit_force", "bit_angular_velocity", "bit_torque")[:channels]
+    blocks = np.abs(weights).reshape(channels, channels, window).sum(axis=2)
+    return dict(zip(outputs, blocks @ tops))
+
+
+#: The observer's estimates against the streaming block's, relative to the terms the reconstruction sums: the
+#: causal low-pass (poles near 1) and the FIR's dot product over 2 delay + 1 samples of each channel round off
+#: at that scale (measured up to 1.5e-12, on the torsional estimates), not at the estimates' own.
+ESTIMATE_ROUND_OFF = 1e-11
+
+
+@pytest.mark.parametrize("torsion", [False, True], ids=["axial", "torsion"])
+def test_the_observer_in_the_package_gives_the_streamed_estimates_of_the_run(torsion, tmp_path):
+    chosen = with_observer(torsion)
+    package = export_ssp(chosen, tmp_path / "scenario.ssp")
+    estimates = [*BIT_AXIAL, *(BIT_TORSION if torsion else ())]
+    steps = round(chosen.duration / chosen.step)
+    ssp_run = run_ssp(package, OBSERVER, estimates, steps)
+    ours = simulate(chosen, input_derivatives=0)
+    scales = term_scales(chosen, ours.signals)
+    differences = {}
+    for name in estimates:
+        streamed = ours.streamed[f"{name}_estimate"][1:]
+        valid = np.isfinite(streamed)  # the observer gives 0 while its window fills, the block NaN
+        assert np.all(ssp_run[name][~valid] == 0.0) and valid.sum() > steps // 4
+        differences[name] = float(np.max(np.abs(ssp_run[name][valid] - streamed[valid])) / scales[name])
+    report(f"observer in libcosim against the streaming block, relative to the terms' scale ({torsion=}):", differences)
+    assert max(differences.values()) <= ESTIMATE_ROUND_OFF, differences
 
 
 def test_the_package_holds_the_plant_its_players_and_the_scenario_as_parameters(tmp_path):
@@ -114,7 +162,7 @@ def test_a_stepped_source_is_held_at_its_changes_and_a_smooth_one_linear_at_ever
     [
         (lambda: parse_scenario(small_data(2.0, 100), "s"), "[sensors]"),
         (lambda: load_scenario().with_overrides({"simulation.duration": 2.0}), "[sensors]"),
-        (lambda: parse_scenario({k: v for k, v in load_scenario().data.items() if k != "sensors"}, "s"), "[estimators"),
+        (lambda: parse_scenario({k: v for k, v in load_scenario().data.items() if k != "sensors"}, "s"), "tracker]"),
         (lambda: noise_free({"input.phase": 0.5}), "[input]"),
     ],
     ids=["sensors", "default scenario", "estimators", "input not at its level"],
