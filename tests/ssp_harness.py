@@ -19,12 +19,17 @@ SCHEMAS = ROOT / "tests" / "data" / "ssp1.0"
 @dataclass(frozen=True)
 class SspRun:
     """The values of ``variables`` of one component after each of the ``steps`` communication steps
-    (rows: steps 1 .. steps; columns: the variables in order) and the seconds libcosim took (loading the
-    package, initializing and stepping)."""
+    (rows: steps 1 .. steps; columns: the variables in order) and the seconds libcosim took: loading the
+    package (unzipping it, loading and instantiating the FMUs), then initializing and stepping."""
 
     variables: tuple[str, ...]
     values: np.ndarray
-    seconds: float
+    load_seconds: float
+    run_seconds: float
+
+    @property
+    def seconds(self) -> float:
+        return self.load_seconds + self.run_seconds
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.values[:, self.variables.index(name)]
@@ -45,11 +50,12 @@ def run_ssp(path: str | Path, component: str, variables: Sequence[str], steps: i
     index = execution.slave_index_from_instance_name(component)
     references = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
     wanted = [references[name] for name in variables]
+    loaded = time.perf_counter()
     rows = []
     for _ in range(steps):
         assert execution.step(1), "libcosim failed a step"
         rows.append(observer.last_real_values(index, wanted))
-    return SspRun(tuple(variables), np.array(rows), time.perf_counter() - began)
+    return SspRun(tuple(variables), np.array(rows), loaded - began, time.perf_counter() - loaded)
 
 
 def schema_errors(schema: str, text: str) -> str:
