@@ -38,6 +38,12 @@ def scenario(duration: float, cells: int, torsion: bool):
     return parse_scenario(data, "the paper's case in sandstone, noise-free, streaming reconstruction")
 
 
+def relative(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a - b| / max |b| (0 where both are 0 throughout)."""
+    scale = np.max(np.abs(b))
+    return float(np.max(np.abs(a - b)) / scale) if scale > 0 else float(np.max(np.abs(a)))
+
+
 def largest(difference: dict[str, float]) -> str:
     name = max(difference, key=difference.get)
     return f"{difference[name]:.2e} ({name})"
@@ -48,39 +54,36 @@ def main() -> None:
     p.add_argument("--duration", type=float, default=20.0, help="s (default 20)")
     p.add_argument("--cells", type=int, default=500, help="grid cells (default 500)")
     p.add_argument("--torsion", action="store_true", help="with the torsion (the top drive turns the string)")
+    p.add_argument("--repeat", type=int, default=3, help="runs of each, the fastest counts (default 3)")
     args = p.parse_args()
     chosen = scenario(args.duration, args.cells, args.torsion)
     steps = round(chosen.duration / chosen.step)
     outputs = recorded_outputs(chosen)
     estimates = [*BIT_AXIAL, *(BIT_TORSION if args.torsion else ())]
+    read = {PLANT: list(dict.fromkeys(outputs.values())), OBSERVER: estimates}
     with tempfile.TemporaryDirectory() as tmp:
         began = time.perf_counter()
         package = export_ssp(chosen, Path(tmp) / "scenario.ssp")
         exported = time.perf_counter() - began
-        plant = run_ssp(package, PLANT, list(dict.fromkeys(outputs.values())), steps)
-        observer = run_ssp(package, OBSERVER, estimates, steps)
-    held = simulate(chosen, input_derivatives=0)
+        runs = [run_ssp(package, read, steps) for _ in range(args.repeat)]
+    packaged = min(runs, key=lambda r: r.seconds)
+    held = min((simulate(chosen, input_derivatives=0) for _ in range(args.repeat)), key=lambda r: r.wall_time)
     interpolated = simulate(chosen)
 
     def plant_difference(run) -> dict[str, float]:
-        return {
-            name: float(np.max(np.abs(plant[v] - run.signals[name][1:])) / np.max(np.abs(run.signals[name][1:])))
-            for name, v in outputs.items()
-        }
+        return {name: relative(packaged[PLANT][v], run.signals[name][1:]) for name, v in outputs.items()}
 
     estimate_difference = {}
     for name in estimates:
         streamed = held.streamed[f"{name}_estimate"][1:]
         valid = np.isfinite(streamed)
-        estimate_difference[name] = float(
-            np.max(np.abs(observer[name][valid] - streamed[valid])) / np.max(np.abs(streamed[valid]))
-        )
+        estimate_difference[name] = relative(packaged[OBSERVER][name][valid], streamed[valid])
     print(f"{chosen.source}: {chosen.duration:g} s at {chosen.step:g} s, {chosen.cells} cells, torsion {args.torsion}")
     print(f"export-ssp (build or cache, zip): {exported:.3f} s")
     print(
-        f"libcosim: load {plant.load_seconds:.3f} s + run {plant.run_seconds:.3f} s = {plant.seconds:.3f} s; "
+        f"libcosim: load {packaged.load_seconds:.3f} s + run {packaged.run_seconds:.3f} s = {packaged.seconds:.3f} s; "
         f"our master (simulate, held inputs): {held.wall_time:.3f} s; ratio libcosim / master "
-        f"{plant.seconds / held.wall_time:.2f}"
+        f"{packaged.seconds / held.wall_time:.2f} (fastest of {args.repeat} each)"
     )
     print(f"plant outputs, max relative difference to the master with held inputs: {largest(plant_difference(held))}")
     print(f"  to the master's default run (input derivatives): {largest(plant_difference(interpolated))}")

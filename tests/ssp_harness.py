@@ -5,7 +5,7 @@ parameter set against the SSP 1.0 schemas of ``tests/data/ssp1.0`` (:func:`schem
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,12 +18,11 @@ SCHEMAS = ROOT / "tests" / "data" / "ssp1.0"
 
 @dataclass(frozen=True)
 class SspRun:
-    """The values of ``variables`` of one component after each of the ``steps`` communication steps
-    (rows: steps 1 .. steps; columns: the variables in order) and the seconds libcosim took: loading the
-    package (unzipping it, loading and instantiating the FMUs), then initializing and stepping."""
+    """The values read after each of the communication steps: ``values[component][variable]`` (steps 1 ..
+    n), and the seconds libcosim took: loading the package (unzipping it, loading and instantiating the
+    FMUs), then initializing and stepping."""
 
-    variables: tuple[str, ...]
-    values: np.ndarray
+    values: dict[str, dict[str, np.ndarray]]
     load_seconds: float
     run_seconds: float
 
@@ -31,13 +30,14 @@ class SspRun:
     def seconds(self) -> float:
         return self.load_seconds + self.run_seconds
 
-    def __getitem__(self, name: str) -> np.ndarray:
-        return self.values[:, self.variables.index(name)]
+    def __getitem__(self, component: str) -> dict[str, np.ndarray]:
+        return self.values[component]
 
 
-def run_ssp(path: str | Path, component: str, variables: Sequence[str], steps: int) -> SspRun:
+def run_ssp(path: str | Path, read: Mapping[str, Sequence[str]], steps: int) -> SspRun:
     """Load the package at ``path`` with ``CosimExecution.from_ssp_file`` (its step and start from the
-    default experiment) and step it ``steps`` times, reading the Real ``variables`` of ``component``."""
+    default experiment) and step it ``steps`` times, reading the Real variables ``read[component]`` of each
+    component after every step."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
@@ -47,15 +47,22 @@ def run_ssp(path: str | Path, component: str, variables: Sequence[str], steps: i
     execution = CosimExecution.from_ssp_file(str(path))
     observer = CosimObserver.create_last_value()
     execution.add_observer(observer)
-    index = execution.slave_index_from_instance_name(component)
-    references = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
-    wanted = [references[name] for name in variables]
+    wanted = {}
+    for component, names in read.items():
+        index = execution.slave_index_from_instance_name(component)
+        references = {v.name.decode(): v.reference for v in execution.slave_variables(index)}
+        wanted[component] = (index, [references[name] for name in names])
     loaded = time.perf_counter()
-    rows = []
+    rows: dict[str, list] = {component: [] for component in read}
     for _ in range(steps):
         assert execution.step(1), "libcosim failed a step"
-        rows.append(observer.last_real_values(index, wanted))
-    return SspRun(tuple(variables), np.array(rows), loaded - began, time.perf_counter() - loaded)
+        for component, (index, references) in wanted.items():
+            rows[component].append(observer.last_real_values(index, references))
+    ran = time.perf_counter()
+    values = {
+        component: dict(zip(read[component], np.array(rows[component]).reshape(steps, -1).T)) for component in read
+    }
+    return SspRun(values, loaded - began, ran - loaded)
 
 
 def schema_errors(schema: str, text: str) -> str:

@@ -57,12 +57,12 @@ def relative_differences(scenario, package, input_derivatives):
     """Output -> max |libcosim - master| / max |master| over steps 1 .. n, and the two runs."""
     outputs = recorded_outputs(scenario)
     steps = round(scenario.duration / scenario.step)
-    ssp_run = run_ssp(package, PLANT, list(dict.fromkeys(outputs.values())), steps)
+    ssp_run = run_ssp(package, {PLANT: list(dict.fromkeys(outputs.values()))}, steps)
     ours = simulate(scenario, input_derivatives=input_derivatives)
     differences = {}
     for name, variable in outputs.items():
         reference = ours.signals[name][1:]
-        differences[name] = float(np.max(np.abs(ssp_run[variable] - reference)) / np.max(np.abs(reference)))
+        differences[name] = float(np.max(np.abs(ssp_run[PLANT][variable] - reference)) / np.max(np.abs(reference)))
     return differences, ssp_run, ours
 
 
@@ -104,7 +104,7 @@ def test_the_observer_in_the_package_gives_the_streamed_estimates_of_the_run(tor
     package = export_ssp(chosen, tmp_path / "scenario.ssp")
     estimates = [*BIT_AXIAL, *(BIT_TORSION if torsion else ())]
     steps = round(chosen.duration / chosen.step)
-    ssp_run = run_ssp(package, OBSERVER, estimates, steps)
+    ssp_run = run_ssp(package, {OBSERVER: estimates}, steps)[OBSERVER]
     ours = simulate(chosen, input_derivatives=0)
     scales = term_scales(chosen, ours.signals)
     differences = {}
