@@ -4,8 +4,9 @@ The scenario is the paper's case drilling sandstone without sensor noise, with i
 reconstruction (the Observer FMU in the package), or with --torsion the top drive turning the string.
 ``drillcosim export-ssp`` writes the package; libcosim (``libcosimpy``) loads and runs it; our master
 runs the scenario with held inputs (as an FMI master gives them) and, for the record, with its default
-input derivatives. Prints the seconds of each and their ratio, and the largest differences of the plant
-outputs (relative to each output's largest magnitude) and of the bit estimates.
+input derivatives. libcosim is timed reading the outputs after every step from Python (as the comparison
+does) and alone (all steps in one call). Prints the seconds of each and their ratios, and the largest
+differences of the plant outputs (relative to each output's largest magnitude) and of the bit estimates.
 
     python benchmarks/bench_ssp.py [--duration 20] [--cells 500] [--torsion]
 """
@@ -22,7 +23,7 @@ import numpy as np
 
 sys.path[:0] = [str(Path(__file__).resolve().parents[1]), str(Path(__file__).resolve().parents[1] / "tests")]
 
-from ssp_harness import run_ssp  # noqa: E402
+from ssp_harness import run_ssp, time_ssp  # noqa: E402
 
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION  # noqa: E402
 from cosim.run.simulation import recorded_outputs, simulate  # noqa: E402
@@ -66,6 +67,7 @@ def main() -> None:
         package = export_ssp(chosen, Path(tmp) / "scenario.ssp")
         exported = time.perf_counter() - began
         runs = [run_ssp(package, read, steps) for _ in range(args.repeat)]
+        alone = min((time_ssp(package, steps) for _ in range(args.repeat)), key=sum)
     packaged = min(runs, key=lambda r: r.seconds)
     held = min((simulate(chosen, input_derivatives=0) for _ in range(args.repeat)), key=lambda r: r.wall_time)
     interpolated = simulate(chosen)
@@ -81,9 +83,11 @@ def main() -> None:
     print(f"{chosen.source}: {chosen.duration:g} s at {chosen.step:g} s, {chosen.cells} cells, torsion {args.torsion}")
     print(f"export-ssp (build or cache, zip): {exported:.3f} s")
     print(
-        f"libcosim: load {packaged.load_seconds:.3f} s + run {packaged.run_seconds:.3f} s = {packaged.seconds:.3f} s; "
-        f"our master (simulate, held inputs): {held.wall_time:.3f} s; ratio libcosim / master "
-        f"{packaged.seconds / held.wall_time:.2f} (fastest of {args.repeat} each)"
+        f"our master (simulate, held inputs): {held.wall_time:.3f} s; libcosim reading the outputs after every "
+        f"step from Python: load {packaged.load_seconds:.3f} s + run {packaged.run_seconds:.3f} s = "
+        f"{packaged.seconds:.3f} s, ratio libcosim / master {packaged.seconds / held.wall_time:.2f}; libcosim alone "
+        f"(all steps in one call): {alone[0]:.3f} s + {alone[1]:.3f} s = {sum(alone):.3f} s, ratio "
+        f"{sum(alone) / held.wall_time:.2f} (fastest of {args.repeat} each)"
     )
     print(f"plant outputs, max relative difference to the master with held inputs: {largest(plant_difference(held))}")
     print(f"  to the master's default run (input derivatives): {largest(plant_difference(interpolated))}")

@@ -65,6 +65,20 @@ def run_ssp(path: str | Path, read: Mapping[str, Sequence[str]], steps: int) -> 
     return SspRun(values, loaded - began, ran - loaded)
 
 
+def time_ssp(path: str | Path, steps: int) -> tuple[float, float]:
+    """(s loading, s initializing and running) of the package at ``path`` in libcosim for ``steps`` steps in
+    one call, reading nothing: libcosim's own speed, without a Python call per step."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    log_output_level(CosimLogLevel.WARNING)
+    began = time.perf_counter()
+    execution = CosimExecution.from_ssp_file(str(path))
+    loaded = time.perf_counter()
+    assert execution.step(steps), "libcosim failed a step"
+    return loaded - began, time.perf_counter() - loaded
+
+
 def schema_errors(schema: str, text: str) -> str:
     """What the SSP 1.0 schema ``schema`` (``SystemStructureDescription``, ``SystemStructureParameterValues``)
     finds wrong in the XML ``text``: "" when it is valid. Skips the test without lxml."""

@@ -42,3 +42,26 @@ def test_bench_master_runs():
     )
     assert done.returncode == 0, done.stderr
     assert "ratio master / bare" in done.stdout.splitlines()[-1]
+
+
+def test_bench_ssp_runs_the_package_and_prints_its_figures():
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "benchmarks" / "bench_ssp.py"),
+            "--duration",
+            "1",
+            "--cells",
+            "50",
+            "--repeat",
+            "1",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert "ratio libcosim / master" in lines[2] and "libcosim alone" in lines[2]
+    assert lines[-1].startswith("bit estimates")

@@ -58,7 +58,7 @@ INPUTS = {
     "DrillString-fmi3.fmu": "fmu3",
 }
 #: Commands whose inputs differ (a file of :class:`Files`, or an embedded scenario's name): the friction fit
-#: needs an off-bottom record of a well with side friction.
+#: needs an off-bottom record of a well with side friction; an SSP export a scenario without sensors.
 CONTEXT = {
     ("estimate", "friction"): {
         "SCENARIO": "off_bottom",
@@ -66,6 +66,8 @@ CONTEXT = {
         "m.csv": "off_bottom_record",
     },
     ("estimate", "ml"): {"SCENARIO": "network_scenario", "m.csv": "network_record"},
+    # an SSP package carries no sensor noise: a scenario without [sensors]
+    ("export-ssp",): {"SCENARIO": "stick_slip"},
 }
 #: Output placeholders (the value of an OUTPUTS option) -> the name written in the command's directory.
 OUTPUT_NAMES = {"DIR": "out", "FILE": "out.csv", "MODEL": "model.joblib"}

@@ -8,11 +8,13 @@ sources' slopes to the FMU (FMI 2 input interpolation): its difference is report
 
 from __future__ import annotations
 
+import re
 import zipfile
 
 import numpy as np
 import pytest
 from figures import report
+from repo_paths import ROOT
 from ssp_harness import run_ssp, schema_errors
 
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_TORSION
@@ -173,3 +175,12 @@ def test_what_the_package_cannot_carry_is_refused_in_one_line_naming_the_key(mak
     message = str(refused.value)
     assert key in message and "\n" not in message
     assert not (tmp_path / "scenario.ssp").exists()
+
+
+def test_the_libcosim_example_of_the_docs_runs(tmp_path, monkeypatch, capsys):
+    text = (ROOT / "docs" / "ssp.md").read_text()
+    (example,) = re.findall(r"```python\n(.*?)```", text, re.S)
+    monkeypatch.chdir(tmp_path)
+    export_ssp(load_scenario("stick_slip"), "stick_slip.ssp")
+    exec(compile(example, "docs/ssp.md", "exec"), {})
+    assert capsys.readouterr().out.startswith("bit angular velocity after 1000 steps: ")
