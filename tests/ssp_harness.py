@@ -35,7 +35,7 @@ class SspRun:
 
 
 def run_ssp(path: str | Path, read: Mapping[str, Sequence[str]], steps: int) -> SspRun:
-    """Load the package at ``path`` with ``CosimExecution.from_ssp_file`` (its step and start from the
+    """Load the package at ``path`` with libcosimpy's CosimExecution.from_ssp_file (its step and start from the
     default experiment) and step it ``steps`` times, reading the Real variables ``read[component]`` of each
     component after every step."""
     from libcosimpy.CosimExecution import CosimExecution
@@ -80,7 +80,7 @@ def time_ssp(path: str | Path, steps: int) -> tuple[float, float]:
 
 
 def schema_errors(schema: str, text: str) -> str:
-    """What the SSP 1.0 schema ``schema`` (``SystemStructureDescription``, ``SystemStructureParameterValues``)
+    """What the SSP 1.0 schema ``schema`` (SystemStructureDescription or SystemStructureParameterValues)
     finds wrong in the XML ``text``: "" when it is valid. Skips the test without lxml."""
     etree = pytest.importorskip("lxml.etree")
     checker = etree.XMLSchema(etree.parse(str(SCHEMAS / f"{schema}.xsd")))

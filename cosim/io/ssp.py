@@ -1,6 +1,6 @@
 """System Structure and Parameterization (SSP) 1.0 packages: the XML of a system and its zip.
 
-An SSP package is a zip: ``SystemStructure.ssd`` at its root (the System Structure Description: the
+An SSP package is a zip: SystemStructure.ssd at its root (the System Structure Description: the
 components, their connectors, the connections, the default experiment) and the files it refers to
 (here every file under ``resources/``: the FMUs and their parameter sets, ``.ssv`` files). A
 :class:`System` holds what an SSD says; :func:`system_structure` writes its XML,
@@ -152,7 +152,7 @@ def _component(component: Component) -> list[str]:
 
 
 def system_structure(system: System) -> str:
-    """The text of ``SystemStructure.ssd`` (SSP 1.0) of ``system``."""
+    """The text of SystemStructure.ssd (SSP 1.0) of ``system``."""
     _check(system)
     elements = [f"      {line}" for c in system.components for line in _component(c)]
     connections = [
