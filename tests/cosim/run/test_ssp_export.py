@@ -39,6 +39,11 @@ def noise_free(overrides=None, duration=2.0):
     return parse_scenario(data, "noise-free small scenario")
 
 
+def rock_change():
+    """:func:`noise_free` entering granite at 1 s (the rock's eps an input of the plant, a held table)."""
+    return noise_free({"rock.changes": [{"time": 1.0, "name": "granite"}]})
+
+
 def with_observer(torsion=False):
     """:func:`noise_free` with the default scenario's [estimators.streaming] (the Observer FMU in the package);
     with ``torsion`` the top drive turns the string too."""
@@ -68,7 +73,7 @@ def relative_differences(scenario, package, input_derivatives):
     return differences, ssp_run, ours
 
 
-@pytest.mark.parametrize("scenario", [noise_free, stick_slip], ids=["axial", "torsion"])
+@pytest.mark.parametrize("scenario", [noise_free, rock_change, stick_slip], ids=["axial", "rock change", "torsion"])
 def test_libcosim_runs_the_package_and_matches_the_master_to_round_off(scenario, tmp_path):
     chosen = scenario()
     package = export_ssp(chosen, tmp_path / "scenario.ssp")

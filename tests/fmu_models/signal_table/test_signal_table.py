@@ -99,3 +99,16 @@ def test_table_text_refuses_what_the_fmu_would(times, values, message):
 def test_the_fmu_validates(fmi_version):
     fmu = build_fmu(fmi_version=fmi_version, model=SPEC, resources={TABLE_FILE: table_text(TIMES, VALUES)})
     assert validate_fmu_file(fmu, fmi_version) == []
+
+
+def test_an_fmu_state_restores_the_time_and_so_the_value():
+    slave = open_slave(extract(str(build_signal_table(TIMES, VALUES))))
+    slave.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.5)
+    state = slave.fmu.getFMUState()
+    slave.fmu.doStep(currentCommunicationPoint=0.5, communicationStepSize=1.0)
+    assert slave.get("value") == [2.5]
+    slave.fmu.setFMUState(state)
+    assert slave.get("value") == [2.0]
+    slave.fmu.doStep(currentCommunicationPoint=0.5, communicationStepSize=0.5)
+    assert slave.get("value") == [3.0]
+    slave.fmu.freeFMUState(state)
