@@ -44,6 +44,11 @@ def rock_change():
     return noise_free({"rock.changes": [{"time": 1.0, "name": "granite"}]})
 
 
+def late_start():
+    """:func:`noise_free` starting at t = 1 s (the tables' times are the simulation's)."""
+    return noise_free({"simulation.start_time": 1.0}, duration=1.0)
+
+
 def with_observer(torsion=False):
     """:func:`noise_free` with the default scenario's [estimators.streaming] (the Observer FMU in the package);
     with ``torsion`` the top drive turns the string too."""
@@ -73,7 +78,9 @@ def relative_differences(scenario, package, input_derivatives):
     return differences, ssp_run, ours
 
 
-@pytest.mark.parametrize("scenario", [noise_free, rock_change, stick_slip], ids=["axial", "rock change", "torsion"])
+@pytest.mark.parametrize(
+    "scenario", [noise_free, rock_change, late_start, stick_slip], ids=["axial", "rock change", "late start", "torsion"]
+)
 def test_libcosim_runs_the_package_and_matches_the_master_to_round_off(scenario, tmp_path):
     chosen = scenario()
     package = export_ssp(chosen, tmp_path / "scenario.ssp")
