@@ -32,6 +32,7 @@ from cosim.io.output_dir import output_file
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION, fmu_variables
 from cosim.run.plant import default_fmu, input_sources, scenario_start_values
 from cosim.run.simulation import recorded_outputs
+from cosim.scenarios.estimators import SCHEMA as ESTIMATOR_TABLES
 from cosim.scenarios.loader import Scenario
 from fmu_models.drillstring.variables import VARIABLES as PLANT_VARIABLES
 from fmu_models.signal_table.table import build_signal_table
@@ -79,10 +80,8 @@ def check_exportable(scenario: Scenario) -> None:
 
 
 def _estimator_tables(scenario: Scenario) -> list[str]:
-    settings = scenario.estimators
-    return [
-        name for name in ("streaming", "tracker", "network", "record", "calibration", "swd") if getattr(settings, name)
-    ]
+    """The ``[estimators.*]`` tables the scenario has."""
+    return [name for name in ESTIMATOR_TABLES if getattr(scenario.estimators, name) is not None]
 
 
 def observer_links(scenario: Scenario) -> list[tuple[str, str]]:
