@@ -36,6 +36,7 @@ from cosim.scenarios.estimators import SCHEMA as ESTIMATOR_TABLES
 from cosim.scenarios.loader import Scenario
 from fmu_models.drillstring.variables import VARIABLES as PLANT_VARIABLES
 from fmu_models.signal_table.table import build_signal_table
+from fmu_models.variable_table import Variable
 
 PLANT = "drillstring"
 #: The plant FMU's and its parameter set's paths in the package.
@@ -111,10 +112,10 @@ def signal_table(source: Source, scenario: Scenario) -> tuple[np.ndarray, np.nda
     return times, values, held
 
 
-def _connector(name: str, kind: str) -> ssp.Connector:
-    v = _PLANT[name]
+def _connector(v: Variable) -> ssp.Connector:
+    """The connector of an FMU variable: its name, causality and type, its description with its unit."""
     unit = f" ({v.unit})" if v.unit else ""
-    return ssp.Connector(name, kind, v.type, f"{v.description}{unit}")
+    return ssp.Connector(v.name, v.causality, v.type, f"{v.description}{unit}")
 
 
 def _observer(scenario: Scenario, files: dict[str, bytes]) -> ssp.Component:
@@ -126,12 +127,7 @@ def _observer(scenario: Scenario, files: dict[str, bytes]) -> ssp.Component:
     wanted = {name for _, name in observer_links(scenario)} | {*BIT_AXIAL, "estimate_time", "valid"}
     if scenario.torsion:
         wanted |= set(BIT_TORSION)
-    connectors = [
-        ssp.Connector(v.name, v.causality, v.type, f"{v.description}{f' ({v.unit})' if v.unit else ''}")
-        for v in VARIABLES
-        if v.name in wanted
-    ]
-    return ssp.Component(OBSERVER, OBSERVER_FMU, connectors)
+    return ssp.Component(OBSERVER, OBSERVER_FMU, [_connector(v) for v in VARIABLES if v.name in wanted])
 
 
 def ssp_system(scenario: Scenario) -> ssp.System:
@@ -144,7 +140,7 @@ def ssp_system(scenario: Scenario) -> ssp.System:
         ssp.Component(
             PLANT,
             PLANT_FMU,
-            [*(_connector(name, "input") for _, name in sources), *(_connector(name, "output") for name in outputs)],
+            [_connector(_PLANT[name]) for name in (*(name for _, name in sources), *outputs)],
             PLANT_PARAMETERS,
         )
     ]
