@@ -25,7 +25,7 @@ VARIABLES: tuple[Variable, ...] = (
         "output",
         "continuous",
         None,
-        "The table's value at the current time: linear between rows, or held (held); the "
+        "The table's value at the current time: linear between rows, or held when held is true; the "
         "first row's value before the table, the last row's after it",
         "VALUE",
     ),
