@@ -87,7 +87,7 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
     const double half_z = 0.5 * g->impedance[i], a1 = g->dt / g->mass_per_length[i];
     const double r = torsion ? g->radius[i] : 0, a2 = torsion ? r * r * g->dt / g->inertia_per_length[i] : a1;
     const double half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
-    double holds = 0; /* a double: an int sum of the doubles would stop the vectorization */
+    int holds = 0; /* an OR of the marks: a sum of doubles would be added in order, one lane at a time */
     int j;
     for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
         double v = 0.5 * (P[j] + M[j]), rim = torsion ? r * omega[j] : 0, f1, f2, h1, h2;
@@ -99,9 +99,9 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
         M[j] += v_new - v;
         Fn[j] = F[j] + half_m * (v * v - v_new * v_new);
         held[j] = h1;
-        holds += h1;
+        holds |= (int)h1;
     }
-    return holds > 0;
+    return holds;
 }
 
 /* The wall impulse on the rotation of the interior torsional nodes of section i: the coupled
@@ -115,7 +115,7 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
     const double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
     const double r = g->radius[i], a1 = g->dt / g->mass_per_length[i], a2 = r * r * g->dt / g->inertia_per_length[i];
     const double half_i = 0.5 * g->inertia_per_length[i] * g->t_dx[i];
-    double holds = 0;
+    int holds = 0;
     int k;
     for (k = g->t_first[i] + 1; k < g->t_first[i + 1] - 1; k++) {
         double v = velocity[k], om = 0.5 * (Pt[k] + Mt[k]), f1, f2, h1, h2, om_new;
@@ -126,9 +126,9 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
         Mt[k] += om_new - om;
         Ftn[k] = Ft[k] + half_i * (om * om - om_new * om_new);
         held[k] = 2 * h2;
-        holds += h2;
+        holds |= (int)h2;
     }
-    return holds > 0;
+    return holds;
 }
 
 /* v and w~ of the axial trial state P, M interpolated linearly at every torsional node, into
