@@ -131,35 +131,111 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
     return holds;
 }
 
-/* v and w~ of the axial trial state P, M interpolated linearly at every torsional node, into
- * g->velocity_at and g->force_at (the sliding velocity and normal force of the rotary contacts). */
-WIDE_VECTORS static void axial_at_torsional_nodes(const DsGrid *g, const double *restrict P, const double *restrict M) {
+/* The linear interpolation between the nodes around a value, a to b at weight w in [0, 1] (see
+ * DsGrid); the same expression on numbers and on vectors of lanes (WINDOWS). */
+#define LINEAR(w, a, b) ((1 - (w)) * (a) + (w) * (b))
+
+/* v and w~ of the axial trial state P, M interpolated linearly at the torsional nodes k0 <= k < k1 of
+ * section i, node by node, into g->velocity_at and g->force_at. */
+WIDE_VECTORS static void axial_at_nodes(const DsGrid *g, int i, int k0, int k1, const double *restrict P,
+                                        const double *restrict M) {
     const int *restrict from = g->from_axial;
     const double *restrict weight = g->from_axial_weight;
     double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
-    int i, k;
-    for (i = 0; i < g->n_sections; i++) {
-        const double half_z = 0.5 * g->impedance[i];
-        for (k = g->t_first[i]; k < g->t_first[i + 1]; k++) {
-            const int j = from[k];
-            const double w = weight[k], Pk = (1 - w) * P[j] + w * P[j + 1], Mk = (1 - w) * M[j] + w * M[j + 1];
-            velocity[k] = 0.5 * (Pk + Mk);
-            force[k] = half_z * (Pk - Mk);
-        }
+    const double half_z = 0.5 * g->impedance[i];
+    int k;
+    for (k = k0; k < k1; k++) {
+        const int j = from[k];
+        const double w = weight[k], Pk = LINEAR(w, P[j], P[j + 1]), Mk = LINEAR(w, M[j], M[j + 1]);
+        velocity[k] = 0.5 * (Pk + Mk);
+        force[k] = half_z * (Pk - Mk);
     }
 }
 
-/* Omega of the trial state interpolated linearly from the torsional nodes at every axial node,
- * into g->omega_at (the sliding velocity of the axial contacts). */
-WIDE_VECTORS static void omega_at_axial_nodes(const DsGrid *g, const double *restrict Pt, const double *restrict Mt) {
+/* Omega of the torsional trial state Pt, Mt interpolated linearly at the axial nodes j0 <= j < j1, node
+ * by node, into g->omega_at. */
+WIDE_VECTORS static void omega_at_nodes(const DsGrid *g, int j0, int j1, const double *restrict Pt,
+                                        const double *restrict Mt) {
     const int *restrict from = g->from_torsional;
     const double *restrict weight = g->from_torsional_weight;
     double *restrict omega = g->omega_at;
     int j;
-    for (j = 0; j < g->n_nodes; j++) {
+    for (j = j0; j < j1; j++) {
         const int k = from[j];
-        const double w = weight[j];
-        omega[j] = 0.5 * ((1 - w) * (Pt[k] + Mt[k]) + w * (Pt[k + 1] + Mt[k + 1]));
+        omega[j] = 0.5 * LINEAR(weight[j], Pt[k] + Mt[k], Pt[k + 1] + Mt[k + 1]);
+    }
+}
+
+#if WINDOWS
+typedef double Lanes __attribute__((vector_size(WINDOW_LANES * sizeof(double))));
+typedef long long LaneIndex __attribute__((vector_size(WINDOW_LANES * sizeof(long long))));
+
+/* The lanes of f from index `at` on, and stored there. */
+#define LOAD_LANES(lanes, f, at) memcpy(&(lanes), (f) + (at), sizeof(lanes))
+#define STORE_LANES(f, at, lanes) memcpy((f) + (at), &(lanes), sizeof(lanes))
+
+/* axial_at_nodes by windows over the blocks of section i (see DsGrid); returns the first node it left
+ * for axial_at_nodes. */
+WINDOW_CODE static int axial_at_windows(const DsGrid *g, int i, const double *restrict P, const double *restrict M) {
+    const double half_z = 0.5 * g->impedance[i];
+    int k;
+    for (k = g->t_first[i]; k + WINDOW_LANES <= g->t_first[i + 1]; k += WINDOW_LANES) {
+        const int at = g->from_axial_window[k];
+        Lanes P0, P1, M0, M1, w, Pk, Mk, velocity, force;
+        LaneIndex left;
+        LOAD_LANES(P0, P, at);
+        LOAD_LANES(P1, P, at + WINDOW_LANES);
+        LOAD_LANES(M0, M, at);
+        LOAD_LANES(M1, M, at + WINDOW_LANES);
+        LOAD_LANES(left, g->from_axial_lane, k);
+        LOAD_LANES(w, g->from_axial_weight, k);
+        Pk = LINEAR(w, __builtin_shuffle(P0, P1, left), __builtin_shuffle(P0, P1, left + 1));
+        Mk = LINEAR(w, __builtin_shuffle(M0, M1, left), __builtin_shuffle(M0, M1, left + 1));
+        velocity = 0.5 * (Pk + Mk);
+        force = half_z * (Pk - Mk);
+        STORE_LANES(g->velocity_at, k, velocity);
+        STORE_LANES(g->force_at, k, force);
+    }
+    return k;
+}
+
+/* omega_at_nodes by windows over the blocks of section i (see DsGrid); returns the first node it left. */
+WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, const double *restrict Pt, const double *restrict Mt) {
+    int j;
+    for (j = g->first[i]; j + WINDOW_LANES <= g->first[i + 1]; j += WINDOW_LANES) {
+        const int at = g->from_torsional_window[j];
+        Lanes P0, P1, M0, M1, S0, S1, w, omega;
+        LaneIndex left;
+        LOAD_LANES(P0, Pt, at);
+        LOAD_LANES(P1, Pt, at + WINDOW_LANES);
+        LOAD_LANES(M0, Mt, at);
+        LOAD_LANES(M1, Mt, at + WINDOW_LANES);
+        LOAD_LANES(left, g->from_torsional_lane, j);
+        LOAD_LANES(w, g->from_torsional_weight, j);
+        S0 = P0 + M0;
+        S1 = P1 + M1;
+        omega = 0.5 * LINEAR(w, __builtin_shuffle(S0, S1, left), __builtin_shuffle(S0, S1, left + 1));
+        STORE_LANES(g->omega_at, j, omega);
+    }
+    return j;
+}
+#endif
+
+/* v and w~ of the axial trial state at every torsional node, Omega of the torsional trial state at
+ * every axial node (the sliding velocities and normal forces of the contacts): by windows where
+ * g->windowed, node by node elsewhere. */
+static void interpolate_between_grids(const DsGrid *g, const DsState *trial) {
+    int i;
+    for (i = 0; i < g->n_sections; i++) {
+        int k = g->t_first[i], j = g->first[i];
+#if WINDOWS
+        if (g->windowed) {
+            k = axial_at_windows(g, i, trial->P, trial->M);
+            j = omega_at_windows(g, i, trial->Pt, trial->Mt);
+        }
+#endif
+        axial_at_nodes(g, i, k, g->t_first[i + 1], trial->P, trial->M);
+        omega_at_nodes(g, j, g->first[i + 1], trial->Pt, trial->Mt);
     }
 }
 
@@ -201,10 +277,7 @@ static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const 
 WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, DsState *new,
                                            int holds[DS_MAX_SECTIONS]) {
     int i;
-    if (g->torsion) {
-        omega_at_axial_nodes(g, new->Pt, new->Mt);
-        axial_at_torsional_nodes(g, new->P, new->M);
-    }
+    if (g->torsion) interpolate_between_grids(g, new);
     for (i = 0; i < g->n_sections; i++) {
         if (g->torsion) {
             holds[i] = rotary_contacts(g, i, old->Ft, new->Pt, new->Mt, new->Ft, g->t_held);

@@ -145,6 +145,33 @@ static void interpolation_build(const DsGrid *g, const int *first_from, const do
     }
 }
 
+/* The windows of an interpolation (see DsGrid) to the nodes first_to[i] .. of each section, from a
+ * grid of n_from nodes, index[] the left source node of each target node (nondecreasing inside a
+ * section); 0 if a block reads beyond its window (a source grid much coarser than the target's). */
+static int windows_build(const DsGrid *g, const int *first_to, int n_from, const int *index, int *window,
+                         long long *lane) {
+    int i, k, l;
+    for (i = 0; i < g->n_sections; i++) {
+        for (k = first_to[i]; k + WINDOW_LANES <= first_to[i + 1]; k += WINDOW_LANES) {
+            int start = index[k] < n_from - 2 * WINDOW_LANES ? index[k] : n_from - 2 * WINDOW_LANES;
+            if (start < 0 || index[k + WINDOW_LANES - 1] + 1 >= start + 2 * WINDOW_LANES) return 0;
+            window[k] = start;
+            for (l = 0; l < WINDOW_LANES; l++) lane[k + l] = index[k + l] - start;
+        }
+    }
+    return 1;
+}
+
+/* 1 if the interpolations run by windows on this CPU (WINDOWS). */
+static int cpu_has_windows(void) {
+#if WINDOWS
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("avx512f");
+#else
+    return 0;
+#endif
+}
+
 /* A value of the axial nodes' f at torsional node k (linear inside the section). */
 static inline double at_torsional(const DsGrid *g, const double *f, int k) {
     const int j = g->from_axial[k];
@@ -168,14 +195,22 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
     g->from_axial_weight = (double *)calloc(nt, sizeof(double));
     g->from_torsional = (int *)calloc(n, sizeof(int));
     g->from_torsional_weight = (double *)calloc(n, sizeof(double));
+    g->from_axial_window = (int *)calloc(nt, sizeof(int));
+    g->from_torsional_window = (int *)calloc(n, sizeof(int));
+    g->from_axial_lane = (long long *)calloc(nt, sizeof(long long));
+    g->from_torsional_lane = (long long *)calloc(n, sizeof(long long));
     if (!g->t_contact_base || !g->t_curvature || !g->t_held || !g->omega_at || !g->velocity_at || !g->force_at ||
-        !g->from_axial ||
-        !g->from_axial_weight || !g->from_torsional || !g->from_torsional_weight) {
+        !g->from_axial || !g->from_axial_weight || !g->from_torsional || !g->from_torsional_weight ||
+        !g->from_axial_window || !g->from_torsional_window || !g->from_axial_lane || !g->from_torsional_lane) {
         snprintf(msg, size, "out of memory for %d torsional grid nodes", g->t_n_nodes);
         return 1;
     }
     interpolation_build(g, g->first, g->dx, g->t_first, g->t_dx, g->from_axial, g->from_axial_weight);
     interpolation_build(g, g->t_first, g->t_dx, g->first, g->dx, g->from_torsional, g->from_torsional_weight);
+    g->windowed = cpu_has_windows() &&
+                  windows_build(g, g->t_first, g->n_nodes, g->from_axial, g->from_axial_window, g->from_axial_lane) &&
+                  windows_build(g, g->first, g->t_n_nodes, g->from_torsional, g->from_torsional_window,
+                                g->from_torsional_lane);
     for (i = 0; i < g->n_sections; i++) {
         double length = REAL(r, SECTION_LENGTH, i);
         double q = REAL(r, SECTION_AREA, i) * (REAL(r, SECTION_DENSITY, i) - r[DS_R_MUD_DENSITY]) * r[DS_R_GRAVITY];
@@ -355,5 +390,9 @@ static void grid_free(DsGrid *g) {
     free(g->from_axial_weight);
     free(g->from_torsional);
     free(g->from_torsional_weight);
+    free(g->from_axial_window);
+    free(g->from_torsional_window);
+    free(g->from_axial_lane);
+    free(g->from_torsional_lane);
     memset(g, 0, sizeof *g);
 }

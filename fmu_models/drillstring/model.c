@@ -165,6 +165,13 @@ typedef struct {
      * axial nodes' f, and the same the other way (from_torsional). */
     int *from_axial, *from_torsional;
     double *from_axial_weight, *from_torsional_weight;
+    /* The same interpolations by windows (WINDOWS, on a CPU with AVX-512; windowed = 1 when every block
+     * fits): the nodes of a section from its first on in blocks of WINDOW_LANES, each block reading the
+     * 2 WINDOW_LANES consecutive source nodes from *_window[k] on (k the block's first node), node k's
+     * left one at *_lane[k] of them; the section's last nodes short of a block node by node. */
+    int windowed;
+    int *from_axial_window, *from_torsional_window;
+    long long *from_axial_lane, *from_torsional_lane;
     /* The BHA's own wall contact (bha_wall_contact, with side friction): its soft-string normal force. */
     double bha_weight_buoyed;             /* (1 - rho_mud/rho) Mb g, N */
     double bha_normal;                    /* buoyed BHA weight times sin(theta(L)), N; 0 without the contact */
@@ -222,6 +229,19 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
 #else
 #define WIDE_VECTORS
 #endif
+
+/* The interpolations between the two grids (friction.c) gather a value per node, which the
+ * compiler emulates lane by lane. With AVX-512 (where WIDE_VECTORS is, and the CPU has it) they
+ * read instead a block of WINDOW_LANES nodes' values by two permutations of a window of
+ * 2 WINDOW_LANES consecutive source nodes (GCC's vector extensions): the same operations per
+ * lane, so the same results. WINDOW_CODE marks the functions compiled for it. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define WINDOWS 1
+#define WINDOW_CODE __attribute__((target("avx512f")))
+#else
+#define WINDOWS 0
+#endif
+#define WINDOW_LANES 8
 
 #include "survey.c"
 #include "checks.c"
