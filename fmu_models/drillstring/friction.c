@@ -19,6 +19,9 @@ static inline double step_up(double x) { return x >= 0 ? 1.0 : 0.0; }
  * expression, which the compiler does not if-convert in the contact loops. */
 static inline double magnitude(double x) { return x * (2 * step_up(x) - 1); }
 
+/* max(x, 0) (0 for x <= 0 and NaN): one vector maximum in the contact loops. */
+static inline double positive_part(double x) { return x > 0 ? x : 0; }
+
 /* 1/fmu_sqrt(x) for x >= 0 to 3.2e-11 relative (three Newton steps from the bit-level first
  * guess, whose error is at most 3.4 %); 1e150 for x = 0. It is sqrt and a division without
  * either: the C library's sqrt may set errno, and a loop that calls it does not vectorize
@@ -53,17 +56,16 @@ static inline void coulomb(double cap, double a1, double a2, double u1, double u
     const double g1 = 1 - b1 * inverse, g2 = 1 - b2 * inverse; /* finite: 1/|u| is at most 1e150 */
     const double excess = (q1 - b1 * b1) * (a2 * a2) + q2 * (a1 * a1); /* > 0: it slides */
     const double slides = step_up(excess);
-    *f1 = slides * 0.5 * (g1 + magnitude(g1)); /* max(g1, 0) */
-    *f2 = slides * 0.5 * (g2 + magnitude(g2));
+    *f1 = slides * positive_part(g1);
+    *f2 = slides * positive_part(g2);
     *held1 = 1 - slides * step_up(g1);
     *held2 = 1 - slides * step_up(g2);
 }
 
 /* The friction coefficient of a contact sliding at (v, r_o Omega): static at and below v_c
- * (eq. 44); computed as step_up selects, so that the contact loop vectorizes. */
+ * (eq. 44); a select of the two (a vector blend in the contact loops), not their weighted sum. */
 static inline double coefficient(const DsGrid *g, double v, double rim) {
-    double band = step_up(g->static_speed2 - (v * v + rim * rim));
-    return g->mu_static * band + g->mu_kinetic * (1 - band);
+    return g->static_speed2 - (v * v + rim * rim) >= 0 ? g->mu_static : g->mu_kinetic;
 }
 
 /* F_N at node j (N/m) when the shifted force there is wt. */
