@@ -223,22 +223,23 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
 /* The hot loops are compiled for AVX-512 and AVX2 besides the baseline (SSE2), the best one
  * chosen when the library loads (GCC's function multi-versioning, on x86-64 Linux): the same
  * IEEE operations element by element in wider vectors (no contraction into fused
- * multiply-adds in ISO C mode), so the same results. Elsewhere the baseline only. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+ * multiply-adds in ISO C mode), so the same results. Elsewhere the baseline only.
+ *
+ * The interpolations between the two grids (friction.c) gather a value per node, which the
+ * compiler emulates lane by lane. Where WIDE_VECTORS is and the CPU has AVX-512 they read instead
+ * a block of WINDOW_LANES nodes' values by two permutations of a window of 2 WINDOW_LANES
+ * consecutive source nodes (GCC's vector extensions): the same operations per lane, so the same
+ * results. WINDOW_CODE marks the functions compiled for it.
+ *
+ * Compiled with DS_BASELINE_ONLY defined, the model has neither (the baseline loops, node by
+ * node): the tests compare the two builds bit for bit. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(DS_BASELINE_ONLY)
 #define WIDE_VECTORS __attribute__((target_clones("avx512f", "avx2", "default")))
-#else
-#define WIDE_VECTORS
-#endif
-
-/* The interpolations between the two grids (friction.c) gather a value per node, which the
- * compiler emulates lane by lane. With AVX-512 (where WIDE_VECTORS is, and the CPU has it) they
- * read instead a block of WINDOW_LANES nodes' values by two permutations of a window of
- * 2 WINDOW_LANES consecutive source nodes (GCC's vector extensions): the same operations per
- * lane, so the same results. WINDOW_CODE marks the functions compiled for it. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define WINDOWS 1
 #define WINDOW_CODE __attribute__((target("avx512f")))
 #else
+#define WIDE_VECTORS
 #define WINDOWS 0
 #endif
 #define WINDOW_LANES 8
