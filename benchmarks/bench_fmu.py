@@ -73,11 +73,12 @@ def new_slave(unzipped: str, values: dict | None = None) -> tuple[FMU2Slave, dic
     return slave, {v.name: v.valueReference for v in md.modelVariables}
 
 
-def one_step(unzipped: str, duration: float, values: dict | None = None) -> float:
+def one_step(unzipped: str, duration: float, values: dict | None = None, clock=time.perf_counter) -> float:
+    """The time of one doStep of `duration` s, by `clock` (wall time unless told)."""
     slave, _ = new_slave(unzipped, values)
-    start = time.perf_counter()
+    start = clock()
     slave.doStep(0.0, duration)
-    elapsed = time.perf_counter() - start
+    elapsed = clock() - start
     slave.terminate()
     slave.freeInstance()
     return elapsed
