@@ -88,7 +88,7 @@ static double run_clock(void *arg) {
 int main(void) {
     static const long kib[] = {24, 96, 240, 768, 3072, 98304};
     double x[128];
-    long s, i, clock_loops = 500000000;
+    long s, i, clock_loops = 200000000;
     for (s = 0; s < (long)(sizeof kib / sizeof kib[0]); s++) {
         Triad t;
         t.n = kib[s] * 1024 / 24;

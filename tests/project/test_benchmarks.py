@@ -23,6 +23,41 @@ def test_bench_fmu_prints_only_its_figures():
     assert done.stderr == ""
 
 
+def test_bench_fmu_against_a_revision_prints_both_and_their_ratio():
+    done = subprocess.run(
+        [
+            sys.executable,
+            str(ROOT / "benchmarks" / "bench_fmu.py"),
+            "--duration",
+            "0.05",
+            "--repeat",
+            "1",
+            "--against",
+            "HEAD",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    figures = done.stdout.splitlines()[1:]
+    assert len(figures) == 5 and all("HEAD" in line and "ratio" in line for line in figures), done.stdout
+
+
+def test_bench_machine_prints_the_limits_and_the_fmu_per_node_update():
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "bench_machine.py"), "--duration", "0.05", "--repeat", "1"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "triad_24 " in done.stdout and "mul_add " in done.stdout, done.stdout
+    assert "clock cycles per node update" in done.stdout.splitlines()[-1]
+
+
 def test_bench_master_runs():
     done = subprocess.run(
         [
