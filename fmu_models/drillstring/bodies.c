@@ -1,8 +1,8 @@
 /* Side friction of the lumped bodies (part of model.c's translation unit; paper section 7.1,
- * eqs. 44-45; docs/model.md, "Side friction"): the top node with the top drive, each junction
- * (both half cells, at the larger radius) and the bit node with the BHA take the same
- * implicit Coulomb step as the interior nodes (friction.c), with their own mass and inertia;
- * the rock holds what the bit law holds. */
+ * eqs. 44-45; docs/model.md, "Side friction"): the top node with the top drive, each junction (its
+ * two half cells one after the other, each at its own section's radius) and the bit node with the
+ * BHA take the same implicit Coulomb step as the interior nodes (friction.c), with their own mass
+ * and inertia; the rock holds what the bit law holds. */
 
 /* A lumped node body (the top node with the top drive, a junction, the bit node with the
  * BHA): its wall's normal force (N) over its axial half cells, mass (kg), rotary inertia
@@ -69,19 +69,19 @@ static Body bit_body(const DsGrid *g, double wt, int held) {
     return b;
 }
 
-/* The junction below section i: both half cells, one body (the larger radius touches the
- * wall); wt its w~. */
-static Body junction_body(const DsGrid *g, int i, double wt) {
-    const int e = g->first[i + 1] - 1;
+/* One half cell of the junction below section i (side 0: section i's, 1: section i + 1's), at its own
+ * section's radius; the body's mass and inertia are both half cells' (one node); wt its w~. The
+ * junction takes the impulses of its two half cells one after the other. */
+static Body junction_half(const DsGrid *g, int i, int side, double wt) {
+    const int e = g->first[i + 1] - 1, s = i + side;
     const double hs = 0.5 * g->dx[i], ht = 0.5 * g->dx[i + 1];
     const double hs_t = g->torsion ? 0.5 * g->t_dx[i] : hs, ht_t = g->torsion ? 0.5 * g->t_dx[i + 1] : ht;
-    const double above = contact_force(g, e, wt), below = contact_force(g, e + 1, wt);
     Body b;
-    b.normal = above * hs + below * ht;
-    b.rotary_share = b.normal > 0 ? (above * hs_t + below * ht_t) / b.normal : 1;
+    b.normal = contact_force(g, e + side, wt) * 0.5 * g->dx[s];
+    b.rotary_share = g->torsion ? g->t_dx[s] / g->dx[s] : 1;
     b.mass = g->mass_per_length[i] * hs + g->mass_per_length[i + 1] * ht;
     b.inertia = g->torsion ? g->inertia_per_length[i] * hs_t + g->inertia_per_length[i + 1] * ht_t : 0;
-    b.radius = g->torsion ? (g->radius[i] > g->radius[i + 1] ? g->radius[i] : g->radius[i + 1]) : 0;
+    b.radius = g->torsion ? g->radius[s] : 0;
     b.axial_free = 1;
     b.torsion_free = g->torsion;
     return b;
@@ -135,8 +135,11 @@ static double body_friction(const DsGrid *g, DsState *new, int held, double wall
     int i;
     for (i = 0; i < s; i++) {
         const int e = g->first[i + 1] - 1;
-        body = junction_body(g, i, shifted_force(g, i, new, e));
-        removed += apply_body(g, &body, new, e, g->t_first[i + 1] - 1, 1, &dv, &dom);
+        int side;
+        for (side = 0; side < 2; side++) {
+            body = junction_half(g, i, side, shifted_force(g, i, new, e));
+            removed += apply_body(g, &body, new, e, g->t_first[i + 1] - 1, 1, &dv, &dom);
+        }
     }
     body = top_body(g, shifted_force(g, 0, new, 0));
     removed += apply_body(g, &body, new, 0, 0, 0, &dv, &dom);

@@ -66,40 +66,92 @@ static inline double coefficient(const DsGrid *g, double v, double rim) {
     return g->mu_static * band + g->mu_kinetic * (1 - band);
 }
 
-/* F_N at node j (N/m) when the shifted force there is wt. */
+/* F_N (N/m) over the pieces of a cut node's cell (cell_pieces) when the shifted force there is wt; 0 at
+ * a node whose cell is one piece. */
+static double cut_normal(const CutCells *cut, int j, double wt) {
+    const int s = cut->of_node[j] - 1;
+    double sum = 0;
+    int p;
+    for (p = s < 0 ? 0 : cut->first[s]; s >= 0 && p < cut->first[s + 1]; p++)
+        sum += cut->weight[p] * fmu_fabs(cut->base[p] + wt * cut->curvature[p]);
+    return sum;
+}
+
+/* F_N at axial node j (N/m), the mean over its cell, when the shifted force there is wt. */
 static inline double contact_force(const DsGrid *g, int j, double wt) {
-    return fmu_fabs(g->contact_base[j] + wt * g->curvature[j]);
+    return fmu_fabs(g->contact_base[j] + wt * g->curvature[j]) + cut_normal(&g->cut, j, wt);
+}
+
+/* F_N at torsional node k (N/m), the mean over its cell, when the shifted force there is wt. */
+static inline double t_contact_force(const DsGrid *g, int k, double wt) {
+    return fmu_fabs(g->t_contact_base[k] + wt * g->t_curvature[k]) + cut_normal(&g->t_cut, k, wt);
+}
+
+/* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =
+ * dt/(A rho) and a2 = r_o^2 dt/(rho J) (a1 without torsion), the contact radius r_o (0 without
+ * torsion), Z/2 and the axial and rotary half masses A rho dx/2 and rho J dx_t/2 of its cells. */
+typedef struct {
+    double a1, a2, r, half_z, half_m, half_i;
+} Mobility;
+
+static inline Mobility mobility(const DsGrid *g, int i, const int torsion) {
+    Mobility k;
+    k.a1 = g->dt / g->mass_per_length[i];
+    k.r = torsion ? g->radius[i] : 0;
+    k.a2 = torsion ? k.r * k.r * g->dt / g->inertia_per_length[i] : k.a1;
+    k.half_z = 0.5 * g->impedance[i];
+    k.half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
+    k.half_i = torsion ? 0.5 * g->inertia_per_length[i] * g->t_dx[i] : 0;
+    return k;
+}
+
+/* The wall impulse on the axial motion of one node with normal force `normal` (N/m) sliding at
+ * (v, rim) (v from its trial invariants *P, *M, which it changes): the kinetic energy removed goes
+ * into *Fn from F; returns 1 if the wall holds the axial motion still. */
+static inline double axial_impulse(const DsGrid *g, const Mobility *k, double normal, double rim, double F, double *P,
+                                   double *M, double *Fn) {
+    double v = 0.5 * (*P + *M), f1, f2, h1, h2, v_new;
+    coulomb(coefficient(g, v, rim) * normal, k->a1, k->a2, v, rim, &f1, &f2, &h1, &h2);
+    v_new = f1 * v;
+    *P += v_new - v;
+    *M += v_new - v;
+    *Fn = F + k->half_m * (v * v - v_new * v_new);
+    return h1;
+}
+
+/* The wall impulse on the rotation of one torsional node with normal force `normal` (N/m) sliding at
+ * (v, r_o Omega) (Omega from its trial invariants *Pt, *Mt, which it changes): the kinetic energy
+ * removed goes into *Ftn from Ft; returns 1 if the wall holds the rotation still. */
+static inline double rotary_impulse(const DsGrid *g, const Mobility *k, double normal, double v, double Ft,
+                                    double *Pt, double *Mt, double *Ftn) {
+    double om = 0.5 * (*Pt + *Mt), f1, f2, h1, h2, om_new;
+    coulomb(coefficient(g, v, k->r * om) * normal, k->a1, k->a2, v, k->r * om, &f1, &f2, &h1, &h2);
+    om_new = f2 * om;
+    *Pt += om_new - om;
+    *Mt += om_new - om;
+    *Ftn = Ft + k->half_i * (om * om - om_new * om_new);
+    return h2;
 }
 
 /* The wall impulse on the axial motion of the interior nodes of section i that can touch the
  * wall (paper 7.1; with torsion the coupled law of 7.2 at the sliding velocity (v, r_o Omega),
  * Omega interpolated from the torsional grid into g->omega_at; without it u = v). The
  * coefficient and the normal force come from the node's trial state, after the step's
- * transport and damping (the impulse does not change the force). Per unit length the
- * mobilities are dt/(A rho) and r_o^2 dt/(rho J). The kinetic energy removed goes into Fn;
- * `held` marks the axial motions the wall holds still (1), for hold_still; returns a number
- * that is 0 only if it holds none. Inlined with a constant `torsion`: one vectorized loop per
- * case. */
+ * transport and damping (the impulse does not change the force). The kinetic energy removed
+ * goes into Fn; `held` marks the axial motions the wall holds still (1), for hold_still; returns
+ * a number that is 0 only if it holds none. Inlined with a constant `torsion`: one vectorized
+ * loop per case. The nodes of cut cells (contact_base and curvature 0 there) are cut_contacts'. */
 static inline int axial_contacts(const DsGrid *g, int i, const int torsion, const double *restrict F,
                                  double *restrict P, double *restrict M, double *restrict Fn, double *restrict held) {
     const double *restrict base = g->contact_base, *restrict curvature = g->curvature;
     const double *restrict omega = g->omega_at;
-    const double half_z = 0.5 * g->impedance[i], a1 = g->dt / g->mass_per_length[i];
-    const double r = torsion ? g->radius[i] : 0, a2 = torsion ? r * r * g->dt / g->inertia_per_length[i] : a1;
-    const double half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
+    const Mobility k = mobility(g, i, torsion);
     double holds = 0; /* a double: an int sum of the doubles would stop the vectorization */
     int j;
     for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
-        double v = 0.5 * (P[j] + M[j]), rim = torsion ? r * omega[j] : 0, f1, f2, h1, h2;
-        double cap = coefficient(g, v, rim) * magnitude(base[j] + half_z * (P[j] - M[j]) * curvature[j]);
-        double v_new;
-        coulomb(cap, a1, a2, v, rim, &f1, &f2, &h1, &h2);
-        v_new = f1 * v;
-        P[j] += v_new - v;
-        M[j] += v_new - v;
-        Fn[j] = F[j] + half_m * (v * v - v_new * v_new);
-        held[j] = h1;
-        holds += h1;
+        double normal = magnitude(base[j] + k.half_z * (P[j] - M[j]) * curvature[j]);
+        held[j] = axial_impulse(g, &k, normal, torsion ? k.r * omega[j] : 0, F[j], &P[j], &M[j], &Fn[j]);
+        holds += held[j];
     }
     return holds > 0;
 }
@@ -113,22 +165,39 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
                                   double *restrict Mt, double *restrict Ftn, double *restrict held) {
     const double *restrict base = g->t_contact_base, *restrict curvature = g->t_curvature;
     const double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
-    const double r = g->radius[i], a1 = g->dt / g->mass_per_length[i], a2 = r * r * g->dt / g->inertia_per_length[i];
-    const double half_i = 0.5 * g->inertia_per_length[i] * g->t_dx[i];
+    const Mobility k = mobility(g, i, 1);
     double holds = 0;
-    int k;
-    for (k = g->t_first[i] + 1; k < g->t_first[i + 1] - 1; k++) {
-        double v = velocity[k], om = 0.5 * (Pt[k] + Mt[k]), f1, f2, h1, h2, om_new;
-        double cap = coefficient(g, v, r * om) * magnitude(base[k] + force[k] * curvature[k]);
-        coulomb(cap, a1, a2, v, r * om, &f1, &f2, &h1, &h2);
-        om_new = f2 * om;
-        Pt[k] += om_new - om;
-        Mt[k] += om_new - om;
-        Ftn[k] = Ft[k] + half_i * (om * om - om_new * om_new);
-        held[k] = 2 * h2;
-        holds += h2;
+    int j;
+    for (j = g->t_first[i] + 1; j < g->t_first[i + 1] - 1; j++) {
+        double normal = magnitude(base[j] + force[j] * curvature[j]);
+        held[j] = 2 * rotary_impulse(g, &k, normal, velocity[j], Ft[j], &Pt[j], &Mt[j], &Ftn[j]);
+        holds += held[j];
     }
     return holds > 0;
+}
+
+/* The wall impulse of the interior nodes whose cells the survey points cut, which axial_contacts and
+ * rotary_contacts left alone: the same law with the normal force over the pieces of the cell
+ * (cut_normal). Adds to holds[i] where it holds a node of section i. */
+static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int holds[DS_MAX_SECTIONS]) {
+    int s;
+    for (s = 0; s < g->cut.count; s++) {
+        const int j = g->cut.node[s], i = g->cut.section[s];
+        const Mobility k = mobility(g, i, g->torsion);
+        double normal = cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]));
+        if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
+        g->held[j] = axial_impulse(g, &k, normal, g->torsion ? k.r * g->omega_at[j] : 0, old->F[j], &new->P[j],
+                                   &new->M[j], &new->F[j]);
+        holds[i] += g->held[j] != 0;
+    }
+    for (s = 0; g->torsion && s < g->t_cut.count; s++) {
+        const int j = g->t_cut.node[s], i = g->t_cut.section[s];
+        const Mobility k = mobility(g, i, 1);
+        if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
+        g->t_held[j] = 2 * rotary_impulse(g, &k, cut_normal(&g->t_cut, j, g->force_at[j]), g->velocity_at[j],
+                                          old->Ft[j], &new->Pt[j], &new->Mt[j], &new->Ft[j]);
+        holds[i] += g->t_held[j] != 0;
+    }
 }
 
 /* v and w~ of the axial trial state P, M interpolated linearly at every torsional node, into
@@ -213,4 +282,5 @@ WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, 
             holds[i] = axial_contacts(g, i, 0, old->F, new->P, new->M, new->F, g->held);
         }
     }
+    cut_contacts(g, old, new, holds);
 }

@@ -118,13 +118,68 @@ static double mesh_depth(int k, int cells, double dx, double x0, double length) 
     return x0 + (k == cells ? length : k * dx);
 }
 
-/* theta' averaged over node k's cell of a section with `cells` cells of dx (half a cell at the
- * section's ends), from depth x: the change of theta across the cell over its length, 1/m. The
- * trapezoidal rule of the wall force then integrates a jump of the curvature inside a cell to
- * second order in dx, where sampling theta' at the node is first order. */
-static double cell_curvature(const Survey *sv, int k, int cells, double dx, double x) {
-    double above = k == 0 ? 0 : 0.5 * dx, below = k == cells ? 0 : 0.5 * dx;
-    return (survey_inclination(sv, x + below) - survey_inclination(sv, x - above)) / (above + below);
+/* W_g (N) at depth x inside section i (x0 its top), linear between the axial nodes around x. */
+static double gravity_at_depth(const DsGrid *g, int i, double x0, double x) {
+    const int cells = g->first[i + 1] - g->first[i] - 1;
+    const double at = (x - x0) / g->dx[i];
+    int left = (int)fmu_floor(at);
+    if (left > cells - 1) left = cells - 1;
+    if (left < 0) left = 0;
+    left += g->first[i];
+    return g->gravity_load[left] + (at - (left - g->first[i])) * (g->gravity_load[left + 1] - g->gravity_load[left]);
+}
+
+/* The pieces of the cell [lo, hi] of a node of section i (x0 the section's top, q its buoyed weight
+ * per length) between the survey points inside it, into weight (a piece's length over the cell's),
+ * base and curvature: on a piece theta is linear, so theta' is its slope there, and F_N = |base +
+ * w~ theta'| with base = q sin(theta) + W_g theta' at the piece's midpoint. The mean of the pieces'
+ * F_N, each inside its own |.|, integrates the wall force over the cell to second order in dx where
+ * the curvature jumps, and where the contact force changes sign, at a survey point. Returns the
+ * number of pieces (1 when no survey point is inside the cell). */
+static int cell_pieces(const DsGrid *g, const Survey *sv, int i, double q, double x0, double lo, double hi,
+                       double *weight, double *base, double *curvature) {
+    const double margin = 1e-9 * (hi - lo);
+    double from = lo;
+    int n = 0, p;
+    for (p = 0; p <= sv->n; p++) {
+        const double to = p < sv->n ? sv->md[p] : hi;
+        if (p < sv->n && !(to > lo + margin && to < hi - margin)) continue;
+        curvature[n] = (survey_inclination(sv, to) - survey_inclination(sv, from)) / (to - from);
+        base[n] = q * fmu_sin(survey_inclination(sv, 0.5 * (from + to))) +
+                  gravity_at_depth(g, i, x0, 0.5 * (from + to)) * curvature[n];
+        weight[n++] = (to - from) / (hi - lo);
+        from = to;
+    }
+    return n;
+}
+
+/* The contact of node j, of section i, at depth x with `cells` cells of dx in its section (half a
+ * cell at the section's ends): one piece into base[j] and curvature[j]; a cut cell's pieces into
+ * cut, with 0 in base[j] and curvature[j] (so that the vector loops leave the node to cut_contacts).
+ * Returns 1 if the node can touch the wall. */
+static int node_contact(const DsGrid *g, const Survey *sv, int i, double q, double x0, double x, int k, int cells,
+                        double dx, int j, double *base, double *curvature, CutCells *cut) {
+    double weight[DS_MAX_SURVEY_POINTS + 1], b[DS_MAX_SURVEY_POINTS + 1], c[DS_MAX_SURVEY_POINTS + 1];
+    const int n = cell_pieces(g, sv, i, q, x0, x - (k == 0 ? 0 : 0.5 * dx), x + (k == cells ? 0 : 0.5 * dx), weight,
+                              b, c);
+    int p;
+    if (n == 1) {
+        base[j] = b[0];
+        curvature[j] = c[0];
+        return b[0] != 0 || c[0] != 0;
+    }
+    base[j] = curvature[j] = 0;
+    cut->node[cut->count] = j;
+    cut->section[cut->count] = i;
+    cut->of_node[j] = ++cut->count;
+    for (p = 0; p < n; p++) {
+        const int at = cut->first[cut->count - 1] + p;
+        cut->weight[at] = weight[p];
+        cut->base[at] = b[p];
+        cut->curvature[at] = c[p];
+    }
+    cut->first[cut->count] = cut->first[cut->count - 1] + n;
+    return 1;
 }
 
 /* The linear interpolation from the nodes first[i] .. (grid `from`, spacing dx_from) to the
@@ -152,8 +207,8 @@ static inline double at_torsional(const DsGrid *g, const double *f, int k) {
     return (1 - w) * f[j] + w * f[j + 1];
 }
 
-/* The soft-string contact at the torsional nodes (F_N as at the axial nodes, with w~ there
- * interpolated from the axial nodes) and the interpolations between the two grids. */
+/* The soft-string contact at the torsional nodes (F_N over their cells as at the axial nodes, with
+ * w~ there interpolated from the axial nodes) and the interpolations between the two grids. */
 static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg, size_t size) {
     const size_t n = (size_t)g->n_nodes, nt = (size_t)g->t_n_nodes;
     int i, k;
@@ -168,7 +223,8 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
     g->from_axial_weight = (double *)calloc(nt, sizeof(double));
     g->from_torsional = (int *)calloc(n, sizeof(int));
     g->from_torsional_weight = (double *)calloc(n, sizeof(double));
-    if (!g->t_contact_base || !g->t_curvature || !g->t_held || !g->omega_at || !g->velocity_at || !g->force_at ||
+    g->t_cut.of_node = (int *)calloc(nt, sizeof(int));
+    if (!g->t_cut.of_node || !g->t_contact_base || !g->t_curvature || !g->t_held || !g->omega_at || !g->velocity_at || !g->force_at ||
         !g->from_axial ||
         !g->from_axial_weight || !g->from_torsional || !g->from_torsional_weight) {
         snprintf(msg, size, "out of memory for %d torsional grid nodes", g->t_n_nodes);
@@ -182,26 +238,26 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
         const int cells = g->t_first[i + 1] - g->t_first[i] - 1;
         for (k = g->t_first[i]; k < g->t_first[i + 1]; k++) {
             double x = mesh_depth(k - g->t_first[i], cells, g->t_dx[i], x0, length);
-            g->t_curvature[k] = cell_curvature(sv, k - g->t_first[i], cells, g->t_dx[i], x);
-            g->t_contact_base[k] = q * fmu_sin(survey_inclination(sv, x)) +
-                                   at_torsional(g, g->gravity_load, k) * g->t_curvature[k];
+            node_contact(g, sv, i, q, x0, x, k - g->t_first[i], cells, g->t_dx[i], k, g->t_contact_base, g->t_curvature,
+                         &g->t_cut);
         }
         x0 += length;
     }
     return 0;
 }
 
-/* The soft-string contact of each node (Johancsik et al. 1984): F_N = |q_b fmu_sin(theta) + w theta'|
- * with w (compression positive) = -T, from the node's buoyed weight per length q_b and the
- * survey's curvature averaged over the node's cell (cell_curvature); with w = w~ + W_g,
- * F_N = |contact_base + w~ theta'|. */
+/* The soft-string contact of each node (Johancsik et al. 1984): F_N = |q_b sin(theta) + w theta'|
+ * with w (compression positive) = -T, from the buoyed weight per length q_b and the survey, the mean
+ * over the node's cell (cell_pieces); with w = w~ + W_g, F_N = |contact_base + w~ theta'| on each
+ * piece, w~ the node's. */
 static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg, size_t size) {
     int i, j;
     double x0 = 0;
     g->contact_base = (double *)calloc((size_t)g->n_nodes, sizeof(double));
     g->curvature = (double *)calloc((size_t)g->n_nodes, sizeof(double));
     g->held = (double *)calloc((size_t)g->n_nodes, sizeof(double));
-    if (!g->contact_base || !g->curvature || !g->held) {
+    g->cut.of_node = (int *)calloc((size_t)g->n_nodes, sizeof(int));
+    if (!g->contact_base || !g->curvature || !g->held || !g->cut.of_node) {
         snprintf(msg, size, "out of memory for %d grid nodes", g->n_nodes);
         return 1;
     }
@@ -210,11 +266,11 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
         double q = REAL(r, SECTION_AREA, i) * (REAL(r, SECTION_DENSITY, i) - r[DS_R_MUD_DENSITY]) * r[DS_R_GRAVITY];
         g->contact_first[i] = g->contact_end[i] = g->first[i] + 1;
         for (j = g->first[i]; j < g->first[i + 1]; j++) {
-            double x = mesh_depth(j - g->first[i], g->first[i + 1] - g->first[i] - 1, g->dx[i], x0, length);
-            double lateral = q * fmu_sin(survey_inclination(sv, x));
-            g->curvature[j] = cell_curvature(sv, j - g->first[i], g->first[i + 1] - g->first[i] - 1, g->dx[i], x);
-            g->contact_base[j] = lateral + g->gravity_load[j] * g->curvature[j];
-            if ((lateral != 0 || g->curvature[j] != 0) && j > g->first[i] && j < g->first[i + 1] - 1) {
+            const int cells = g->first[i + 1] - g->first[i] - 1;
+            double x = mesh_depth(j - g->first[i], cells, g->dx[i], x0, length);
+            int touches = node_contact(g, sv, i, q, x0, x, j - g->first[i], cells, g->dx[i], j, g->contact_base,
+                                       g->curvature, &g->cut);
+            if (touches && j > g->first[i] && j < g->first[i + 1] - 1) {
                 if (g->contact_end[i] == g->contact_first[i]) g->contact_first[i] = j;
                 g->contact_end[i] = j + 1;
             }
@@ -345,6 +401,8 @@ static void grid_free(DsGrid *g) {
     free(g->contact_base);
     free(g->curvature);
     free(g->held);
+    free(g->cut.of_node);
+    free(g->t_cut.of_node);
     free(g->t_contact_base);
     free(g->t_curvature);
     free(g->t_held);

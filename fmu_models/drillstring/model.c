@@ -111,6 +111,20 @@ typedef struct {
     double wall_force, wall_torque;        /* the bit node's half cell's wall force and torque, N, N m */
 } DsEnds;
 
+/* The nodes of one grid whose cells the survey points cut (a survey point lies inside the cell of at
+ * most one node of a grid): the wall's normal force per length of such a node is the mean over the
+ * pieces of its cell, each with its own inclination, curvature and sign inside |.| (grid.c,
+ * cell_pieces); an uncut cell is one piece, in the grid's contact_base and curvature arrays. */
+typedef struct {
+    int count;
+    int node[DS_MAX_SURVEY_POINTS], section[DS_MAX_SURVEY_POINTS];
+    int first[DS_MAX_SURVEY_POINTS + 1];        /* the pieces of cut node s: first[s] .. first[s + 1] - 1 */
+    double weight[2 * DS_MAX_SURVEY_POINTS];    /* a piece's length over its cell's */
+    double base[2 * DS_MAX_SURVEY_POINTS];      /* q_b sin(theta) + W_g theta' at its midpoint, N/m */
+    double curvature[2 * DS_MAX_SURVEY_POINTS]; /* theta' on it, 1/m */
+    int *of_node;                               /* 1 + s at each cut node, 0 at the others */
+} CutCells;
+
 /* Grid and constants: a function of the parameters only. */
 typedef struct {
     int n_sections;
@@ -152,11 +166,13 @@ typedef struct {
     int friction;
     double mu_static, mu_kinetic, static_speed2; /* -, -, v_c^2 (m/s)^2 */
     double *contact_base;                 /* q_b fmu_sin(theta) + W_g theta' at each node: F_N at w~ = 0, N/m */
-    double *curvature;                    /* theta' = d theta / dx at each node, 1/m */
+    double *curvature;                    /* theta' = d theta / dx at each node, 1/m (both 0 at a cut node) */
+    CutCells cut;                         /* the nodes whose cells the survey points cut */
     int contact_first[DS_MAX_SECTIONS];   /* the interior nodes that can touch the wall: */
     int contact_end[DS_MAX_SECTIONS];     /* contact_first <= j < contact_end (empty if equal) */
     double *held;                         /* scratch of a step: the motions the wall holds at each node */
     double *t_contact_base, *t_curvature; /* the same at the torsional nodes */
+    CutCells t_cut;                       /* the same on the torsional grid */
     double *t_held;                       /* scratch of a step: the rotations the wall holds (torsional nodes) */
     double *omega_at;                     /* scratch of a step: Omega interpolated at the axial nodes, rad/s */
     double *velocity_at, *force_at;       /* scratch of a step: v and w~ interpolated at the torsional nodes */

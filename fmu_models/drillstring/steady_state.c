@@ -45,8 +45,8 @@ static double sliding_force(const DsGrid *g, double normal, double r, double v, 
 }
 
 /* The per-length axial wall force that node j carries as an end of section i's trapezoid in
- * steady sliding at (v, omega), with w~ = wt at the node: a junction's lumped force shared by
- * mass between its two half cells; the bit node's wall force goes to the BHA. */
+ * steady sliding at (v, omega), with w~ = wt at the node: a junction's lumped force (its two half
+ * cells, each at its section's radius) shared by mass between them; the bit node's goes to the BHA. */
 static double steady_node_force(const DsGrid *g, int i, int j, double wt, double v, double omega) {
     int junction = (j == g->first[i + 1] - 1 && i + 1 < g->n_sections) || (j == g->first[i] && i > 0);
     if (!g->friction || j == g->n_nodes - 1) return 0;
@@ -54,10 +54,11 @@ static double steady_node_force(const DsGrid *g, int i, int j, double wt, double
     {
         int s = j == g->first[i] ? i - 1 : i, e = g->first[s + 1] - 1;
         double hs = 0.5 * g->dx[s], ht = 0.5 * g->dx[s + 1];
-        double fn = contact_force(g, e, wt) * hs + contact_force(g, e + 1, wt) * ht;
         double mass = g->mass_per_length[s] * hs + g->mass_per_length[s + 1] * ht;
-        double r = g->torsion ? (g->radius[s] > g->radius[s + 1] ? g->radius[s] : g->radius[s + 1]) : 1;
-        return sliding_force(g, fn, r, v, omega, NULL) * g->mass_per_length[i] / mass;
+        double ra = g->torsion ? g->radius[s] : 1, rb = g->torsion ? g->radius[s + 1] : 1;
+        double force = sliding_force(g, contact_force(g, e, wt) * hs, ra, v, omega, NULL) +
+                       sliding_force(g, contact_force(g, e + 1, wt) * ht, rb, v, omega, NULL);
+        return force * g->mass_per_length[i] / mass;
     }
 }
 
@@ -139,12 +140,12 @@ static double steady_velocity(const DsGrid *g, const DsInputs *in, double omega,
 
 /* F_N at torsional node k (N/m) when the shifted force at the axial nodes is wt (interpolated). */
 static double torsional_contact_force(const DsGrid *g, int k, const double *wt) {
-    return fmu_fabs(g->t_contact_base[k] + at_torsional(g, wt, k) * g->t_curvature[k]);
+    return t_contact_force(g, k, at_torsional(g, wt, k));
 }
 
 /* The per-length wall torque that torsional node k of section i carries as an end of its cell's
  * trapezoid in steady sliding at (v, omega), with w~ = wt at the axial nodes: a junction's lumped
- * torque shared by inertia between its two half cells (as junction_body lumps it); the top
+ * torque shared by inertia between its two half cells (as junction_half lumps it); the top
  * node's goes to the top drive and the bit node's to the BHA. */
 static double steady_node_torque(const DsGrid *g, int i, int k, const double *wt, double v, double omega) {
     int junction = (k == g->t_first[i + 1] - 1 && i + 1 < g->n_sections) || (k == g->t_first[i] && i > 0);
@@ -156,12 +157,11 @@ static double steady_node_torque(const DsGrid *g, int i, int k, const double *wt
     }
     {
         int s = k == g->t_first[i] ? i - 1 : i, e = g->t_first[s + 1] - 1;
-        double hs = 0.5 * g->t_dx[s], ht = 0.5 * g->t_dx[s + 1];
-        double fn = torsional_contact_force(g, e, wt) * hs + torsional_contact_force(g, e + 1, wt) * ht;
+        double hs = 0.5 * g->t_dx[s], ht = 0.5 * g->t_dx[s + 1], above, below;
         double inertia = g->inertia_per_length[s] * hs + g->inertia_per_length[s + 1] * ht;
-        double r = g->radius[s] > g->radius[s + 1] ? g->radius[s] : g->radius[s + 1];
-        sliding_force(g, fn, r, v, omega, &moment);
-        return moment * g->inertia_per_length[i] / inertia;
+        sliding_force(g, torsional_contact_force(g, e, wt) * hs, g->radius[s], v, omega, &above);
+        sliding_force(g, torsional_contact_force(g, e + 1, wt) * ht, g->radius[s + 1], v, omega, &below);
+        return (above + below) * g->inertia_per_length[i] / inertia;
     }
 }
 

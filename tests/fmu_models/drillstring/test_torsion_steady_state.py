@@ -167,21 +167,41 @@ def test_steady_sliding_follows_the_integral_of_the_friction_along_the_survey(fm
     # The wall's impulse is split from the transport (first order in dt, so in dx): the axial misfit falls at
     # least 3 times from 250 to 1000 cells (4 times at first order).
     assert abs(fine[0]) <= abs(coarse[0]) / 3
-    # The torque's: the junction's lumped body touches the wall at the collars' radius, also over the pipe's
-    # torsional half cell dx_t / 2, whose torque mu_k F_N r_p grows by r_c / r_p there; the curvature, averaged
-    # over each cell, integrates the survey's kinks to second order. Both leave it below 1e-4 of the torque
-    # (it was 5e-3 with the torsion on the axial grid and the curvature sampled at the nodes).
-    pipe, collars = well.sections
-    normal = pipe.area * (pipe.density - well.mud_density) * well.gravity * math.sin(math.radians(60.0))
-    for cells, (_, misfit, torque, *_) in ((250, coarse), (1000, fine)):
-        torsional_cells = math.floor(
-            pipe.length
-            / math.sqrt(pipe.shear_modulus / pipe.density)
-            / (pipe.travel_time / round(cells * pipe.travel_time / well.travel_time))
-        )
-        half_cell = 0.5 * pipe.length / torsional_cells
-        junction = half_cell * PAPER_FRICTION.kinetic * normal * (collars.outer_radius - pipe.outer_radius)
-        assert abs(misfit) * torque <= 1.5 * junction and abs(misfit) <= 1.2e-4
+    # The torque's: each node's wall contact is the mean over its cell, cut at the survey points (each piece
+    # with its own curvature and sign inside |.|), and each half cell of the junction touches at its own
+    # section's radius: second order, below 1e-5 of the torque (it was 2.4e-4 at 250 cells with the curvature
+    # averaged inside |.| and the junction at the collars' radius over the pipe's half cell).
+    assert abs(coarse[1]) <= 1e-5 and abs(fine[1]) <= abs(coarse[1]) / 10
     assert abs(fine[0]) <= 5e-3
     # Along the string, w(x) and tau(x) follow the integrals as closely, and converge as well.
     assert fine[3] <= coarse[3] / 3 and fine[4] <= coarse[4] / 3 and max(fine[3:]) <= 5e-3
+
+
+def test_the_wall_torque_of_a_cell_cut_by_a_survey_point_converges_at_second_order(fmu_dir):
+    """The paper's survey on one 2000 m pipe section, pulled out at 1 cm/s while turning at 10 rad/s (the
+    velocity top, the bit off bottom): the contact force changes sign at the end of the build (1600 m),
+    where the tension's q_b sin(theta) - T theta' < 0 above and q_b sin(theta) > 0 below, and the axial
+    grid has a node on each survey point. The steady start's top torque is the wall torque plus the
+    damping; against the soft-string integral it converges at second order (it was -3.6, -2.6, -0.43 N m
+    at 250, 500, 1000 cells with the curvature averaged inside |.| over each cell)."""
+    well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
+    pipe = dataclasses.replace(well.sections[0], length=2000.0)
+    well = dataclasses.replace(well, sections=(pipe,))
+    misfits = []
+    for cells in (250, 500, 1000):
+        values = torsion_start_values(well, speed=10.0) | {
+            "cells": cells,
+            "top_boundary": 1,
+            "top_velocity_setpoint": -0.01,
+        }
+        slave = open_slave(fmu_dir, values)
+        top, hook, tob, v, omega = slave.get(
+            "top_torque", "hook_force", "torque_on_bit", "bit_velocity", "bit_angular_velocity"
+        )
+        slave.fmu.freeInstance()
+        damping = pipe.inertia_per_length * pipe.torsional_damping * pipe.length * omega
+        torque = soft_string_profiles(well, hook, v, omega, np.array([500.0, 1300.0, 2000.0]))[1, -1]
+        misfits.append((top - tob - damping - torque) / torque)
+    report(f"wall torque misfit at 250, 500, 1000 cells: {', '.join(f'{m:+.2e}' for m in misfits)} (relative)")
+    assert abs(misfits[0]) <= 1e-5
+    assert abs(misfits[1]) <= abs(misfits[0]) / 3.5 and abs(misfits[2]) <= abs(misfits[1]) / 3.5
