@@ -64,73 +64,176 @@ static inline void coulomb(double cap, double a1, double a2, double u1, double u
 
 /* The friction coefficient of a contact sliding at (v, r_o Omega): static at and below v_c
  * (eq. 44); a select of the two (a vector blend in the contact loops), not their weighted sum. */
-static inline double coefficient(const DsGrid *g, double v, double rim) {
-    return g->static_speed2 - (v * v + rim * rim) >= 0 ? g->mu_static : g->mu_kinetic;
+static inline double sliding_coefficient(double mu_static, double mu_kinetic, double static_speed2, double v,
+                                         double rim) {
+    return static_speed2 - (v * v + rim * rim) >= 0 ? mu_static : mu_kinetic;
 }
 
-/* F_N at node j (N/m) when the shifted force there is wt. */
+/* The same with the grid's law (the bodies' contacts, bodies.c). */
+static inline double coefficient(const DsGrid *g, double v, double rim) {
+    return sliding_coefficient(g->mu_static, g->mu_kinetic, g->static_speed2, v, rim);
+}
+
+/* F_N (N/m) over the pieces of a cut node's cell (cell_pieces) when the shifted force there is wt; 0 at
+ * a node whose cell is one piece. */
+static double cut_normal(const CutCells *cut, int j, double wt) {
+    const int s = cut->of_node[j] - 1;
+    double sum = 0;
+    int p;
+    for (p = s < 0 ? 0 : cut->first[s]; s >= 0 && p < cut->first[s + 1]; p++)
+        sum += cut->weight[p] * fmu_fabs(cut->base[p] + wt * cut->curvature[p]);
+    return sum;
+}
+
+/* F_N at axial node j (N/m), the mean over its cell, when the shifted force there is wt. */
 static inline double contact_force(const DsGrid *g, int j, double wt) {
-    return fmu_fabs(g->contact_base[j] + wt * g->curvature[j]);
+    return fmu_fabs(g->contact_base[j] + wt * g->curvature[j]) + cut_normal(&g->cut, j, wt);
+}
+
+/* F_N at torsional node k (N/m), the mean over its cell, when the shifted force there is wt. */
+static inline double t_contact_force(const DsGrid *g, int k, double wt) {
+    return fmu_fabs(g->t_contact_base[k] + wt * g->t_curvature[k]) + cut_normal(&g->t_cut, k, wt);
+}
+
+/* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =
+ * dt/(A rho) and a2 = r_o^2 dt/(rho J) (a1 without torsion), the contact radius r_o (0 without
+ * torsion), Z/2 and the axial and rotary half masses A rho dx/2 and rho J dx_t/2 of its cells; and
+ * the grid's friction law (mu_s, mu_k, v_c^2), so that the contact loops read no constant from memory
+ * (which their stores might alias: the loops would not vectorize). */
+typedef struct {
+    double a1, a2, r, half_z, half_m, half_i, mu_static, mu_kinetic, static_speed2;
+} Mobility;
+
+static inline Mobility mobility(const DsGrid *g, int i, const int torsion) {
+    Mobility k;
+    k.a1 = g->dt / g->mass_per_length[i];
+    k.r = torsion ? g->radius[i] : 0;
+    k.a2 = torsion ? k.r * k.r * g->dt / g->inertia_per_length[i] : k.a1;
+    k.half_z = 0.5 * g->impedance[i];
+    k.half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
+    k.half_i = torsion ? 0.5 * g->inertia_per_length[i] * g->t_dx[i] : 0;
+    k.mu_static = g->mu_static;
+    k.mu_kinetic = g->mu_kinetic;
+    k.static_speed2 = g->static_speed2;
+    return k;
+}
+
+/* The wall impulse on one node's motion: the change of its velocity (m/s or rad/s; its invariants
+ * change by as much), the kinetic energy it removes (J, over the node's cell) and the mark of a motion
+ * the wall holds still (1, else 0). Returned, not written through pointers, so that the loops that
+ * call it keep their arrays' restrict and vectorize. */
+typedef struct {
+    double change, removed, held;
+} Impulse;
+
+/* The impulse on the axial motion of one node with normal force `normal` (N/m) sliding at (v, rim). */
+static inline Impulse axial_impulse(Mobility k, double normal, double v, double rim) {
+    double f1, f2, h1, h2, v_new;
+    Impulse r;
+    coulomb(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, rim) * normal, k.a1, k.a2, v, rim, &f1,
+            &f2, &h1, &h2);
+    v_new = f1 * v;
+    r.change = v_new - v;
+    r.removed = k.half_m * (v * v - v_new * v_new);
+    r.held = h1;
+    return r;
+}
+
+/* The impulse on the rotation of one torsional node with normal force `normal` (N/m) sliding at
+ * (v, r_o om). */
+static inline Impulse rotary_impulse(Mobility k, double normal, double v, double om) {
+    double f1, f2, h1, h2, om_new;
+    Impulse r;
+    coulomb(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, k.r * om) * normal, k.a1, k.a2, v,
+            k.r * om, &f1, &f2, &h1, &h2);
+    om_new = f2 * om;
+    r.change = om_new - om;
+    r.removed = k.half_i * (om * om - om_new * om_new);
+    r.held = h2;
+    return r;
 }
 
 /* The wall impulse on the axial motion of the interior nodes of section i that can touch the
  * wall (paper 7.1; with torsion the coupled law of 7.2 at the sliding velocity (v, r_o Omega),
  * Omega interpolated from the torsional grid into g->omega_at; without it u = v). The
  * coefficient and the normal force come from the node's trial state, after the step's
- * transport and damping (the impulse does not change the force). Per unit length the
- * mobilities are dt/(A rho) and r_o^2 dt/(rho J). The kinetic energy removed goes into Fn;
- * `held` marks the axial motions the wall holds still (1), for hold_still; returns a number
- * that is 0 only if it holds none. Inlined with a constant `torsion`: one vectorized loop per
- * case. */
+ * transport and damping (the impulse does not change the force). The kinetic energy removed
+ * goes into Fn; `held` marks the axial motions the wall holds still (1), for hold_still; returns
+ * a number that is 0 only if it holds none. Inlined with a constant `torsion`: one vectorized
+ * loop per case. The nodes of cut cells (contact_base and curvature 0 there) are cut_contacts'. */
 static inline int axial_contacts(const DsGrid *g, int i, const int torsion, const double *restrict F,
                                  double *restrict P, double *restrict M, double *restrict Fn, double *restrict held) {
     const double *restrict base = g->contact_base, *restrict curvature = g->curvature;
     const double *restrict omega = g->omega_at;
-    const double half_z = 0.5 * g->impedance[i], a1 = g->dt / g->mass_per_length[i];
-    const double r = torsion ? g->radius[i] : 0, a2 = torsion ? r * r * g->dt / g->inertia_per_length[i] : a1;
-    const double half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
+    const Mobility k = mobility(g, i, torsion);
     int holds = 0; /* an OR of the marks: a sum of doubles would be added in order, one lane at a time */
     int j;
     for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
-        double v = 0.5 * (P[j] + M[j]), rim = torsion ? r * omega[j] : 0, f1, f2, h1, h2;
-        double cap = coefficient(g, v, rim) * magnitude(base[j] + half_z * (P[j] - M[j]) * curvature[j]);
-        double v_new;
-        coulomb(cap, a1, a2, v, rim, &f1, &f2, &h1, &h2);
-        v_new = f1 * v;
-        P[j] += v_new - v;
-        M[j] += v_new - v;
-        Fn[j] = F[j] + half_m * (v * v - v_new * v_new);
-        held[j] = h1;
-        holds |= (int)h1;
+        const double normal = magnitude(base[j] + k.half_z * (P[j] - M[j]) * curvature[j]);
+        const Impulse r = axial_impulse(k, normal, 0.5 * (P[j] + M[j]), torsion ? k.r * omega[j] : 0);
+        P[j] += r.change;
+        M[j] += r.change;
+        Fn[j] = F[j] + r.removed;
+        held[j] = r.held;
+        holds |= (int)r.held;
     }
     return holds;
 }
 
 /* The wall impulse on the rotation of the interior torsional nodes of section i: the coupled
  * law of 7.2 as in axial_contacts, with v and w~ (the normal force) interpolated linearly from
- * the axial grid's trial state into g->velocity_at and g->force_at (axial_at_torsional_nodes).
+ * the axial grid's trial state into g->velocity_at and g->force_at (interpolate_between_grids).
  * The kinetic energy removed goes into Ftn, `held` marks the rotations the wall holds still (2);
  * returns a number that is 0 only if it holds none. */
 static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, double *restrict Pt,
                                   double *restrict Mt, double *restrict Ftn, double *restrict held) {
     const double *restrict base = g->t_contact_base, *restrict curvature = g->t_curvature;
     const double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
-    const double r = g->radius[i], a1 = g->dt / g->mass_per_length[i], a2 = r * r * g->dt / g->inertia_per_length[i];
-    const double half_i = 0.5 * g->inertia_per_length[i] * g->t_dx[i];
+    const Mobility k = mobility(g, i, 1);
     int holds = 0;
-    int k;
-    for (k = g->t_first[i] + 1; k < g->t_first[i + 1] - 1; k++) {
-        double v = velocity[k], om = 0.5 * (Pt[k] + Mt[k]), f1, f2, h1, h2, om_new;
-        double cap = coefficient(g, v, r * om) * magnitude(base[k] + force[k] * curvature[k]);
-        coulomb(cap, a1, a2, v, r * om, &f1, &f2, &h1, &h2);
-        om_new = f2 * om;
-        Pt[k] += om_new - om;
-        Mt[k] += om_new - om;
-        Ftn[k] = Ft[k] + half_i * (om * om - om_new * om_new);
-        held[k] = 2 * h2;
-        holds |= (int)h2;
+    int j;
+    for (j = g->t_first[i] + 1; j < g->t_first[i + 1] - 1; j++) {
+        const double normal = magnitude(base[j] + force[j] * curvature[j]);
+        const Impulse r = rotary_impulse(k, normal, velocity[j], 0.5 * (Pt[j] + Mt[j]));
+        Pt[j] += r.change;
+        Mt[j] += r.change;
+        Ftn[j] = Ft[j] + r.removed;
+        held[j] = 2 * r.held;
+        holds |= (int)r.held;
     }
     return holds;
+}
+
+/* The wall impulse of the interior nodes whose cells the survey points cut, which axial_contacts and
+ * rotary_contacts left alone: the same law with the normal force over the pieces of the cell
+ * (cut_normal). Adds to holds[i] where it holds a node of section i. */
+static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int holds[DS_MAX_SECTIONS]) {
+    int s;
+    for (s = 0; s < g->cut.count; s++) {
+        const int j = g->cut.node[s], i = g->cut.section[s];
+        const Mobility k = mobility(g, i, g->torsion);
+        double normal = cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]));
+        if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
+        const Impulse r =
+            axial_impulse(k, normal, 0.5 * (new->P[j] + new->M[j]), g->torsion ? k.r * g->omega_at[j] : 0);
+        new->P[j] += r.change;
+        new->M[j] += r.change;
+        new->F[j] = old->F[j] + r.removed;
+        g->held[j] = r.held;
+        holds[i] += g->held[j] != 0;
+    }
+    for (s = 0; g->torsion && s < g->t_cut.count; s++) {
+        const int j = g->t_cut.node[s], i = g->t_cut.section[s];
+        const Mobility k = mobility(g, i, 1);
+        if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
+        const Impulse r = rotary_impulse(k, cut_normal(&g->t_cut, j, g->force_at[j]), g->velocity_at[j],
+                                         0.5 * (new->Pt[j] + new->Mt[j]));
+        new->Pt[j] += r.change;
+        new->Mt[j] += r.change;
+        new->Ft[j] = old->Ft[j] + r.removed;
+        g->t_held[j] = 2 * r.held;
+        holds[i] += g->t_held[j] != 0;
+    }
 }
 
 /* The linear interpolation between the nodes around a value, a to b at weight w in [0, 1] (see
@@ -288,4 +391,5 @@ WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, 
             holds[i] = axial_contacts(g, i, 0, old->F, new->P, new->M, new->F, g->held);
         }
     }
+    cut_contacts(g, old, new, holds);
 }
