@@ -60,7 +60,10 @@ _SOURCE_PATHS = {
 }
 HEADER_NAME = "model_variables.h"
 FMI_VERSIONS = (2, 3)
-CFLAGS = ["-std=c99", "-pedantic", "-O3", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror"]
+#: -fno-trapping-math: the model reads no floating-point exception flag, and without it the compiler may not
+#: compute both arms of a select where one could raise one, so the AVX2 and baseline copies of the contact
+#: loops stay scalar (with it the same values, twice the speed on a CPU without AVX-512: docs/decisions.md).
+CFLAGS = ["-std=c99", "-pedantic", "-O3", "-fno-trapping-math", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror"]
 #: With DRILLCOSIM_SANITIZE=1: a separate build of the same sources under AddressSanitizer and
 #: UndefinedBehaviorSanitizer (with float-to-integer overflow, which -fsanitize=undefined leaves
 #: out), stopping at the first report. Its cache key differs by these flags. A Python host must
