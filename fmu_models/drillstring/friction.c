@@ -348,32 +348,41 @@ static void interpolate_between_grids(const DsGrid *g, const DsState *trial) {
  * w_new = w_old + Z (1 - kap) (v_a - v_b) / 2 from the velocities at the feet of its
  * characteristics (the same for tau). The transport alone averages the forces of the
  * neighbours instead, a diffusion that would let a held load creep through a stuck zone.
- * Node j's invariants P, M of the motion (old and new), its section's cfl, kap, Z and
- * stiffness A E or G J (per length of the cell dx); returns the strain energy this removes. */
-static double hold_force(int j, const double *Po, const double *Mo, double lam, double kap, double Z, double stiffness,
-                         double dx, double *P, double *M) {
-    double va = 0.5 * (foot(lam, Po[j], Po[j - 1]) + foot(lam, Mo[j], Mo[j - 1]));
-    double vb = 0.5 * (foot(lam, Po[j], Po[j + 1]) + foot(lam, Mo[j], Mo[j + 1]));
-    double w = 0.5 * Z * (P[j] - M[j]), held = 0.5 * Z * (Po[j] - Mo[j]) + 0.5 * Z * (1 - kap) * (va - vb);
-    P[j] = held / Z;
-    M[j] = -held / Z;
-    return 0.5 * dx / stiffness * (w * w - held * held);
+ * For the nodes first <= j < end of one kind of wave, those marked held (held[j] != 0): their
+ * invariants P, M (old Po, Mo) set to the kept force, the strain energy this removes added to F (their
+ * section's cfl, kap, Z and stiffness A E or G J, per length of the cell dx). Every node is computed
+ * and the held ones selected, so that the loop vectorizes. */
+WIDE_VECTORS static void hold_force(int first, int end, const double *restrict held, const double *restrict Po,
+                                    const double *restrict Mo, double lam, double kap, double Z, double stiffness,
+                                    double dx, double *restrict P, double *restrict M, double *restrict F) {
+    int j;
+    NO_ALIASING
+    for (j = first; j < end; j++) {
+        const double va = 0.5 * (foot(lam, Po[j], Po[j - 1]) + foot(lam, Mo[j], Mo[j - 1]));
+        const double vb = 0.5 * (foot(lam, Po[j], Po[j + 1]) + foot(lam, Mo[j], Mo[j + 1]));
+        const double p = P[j], m = M[j], f = F[j]; /* loaded whatever the select: no branch */
+        const double w = 0.5 * Z * (p - m), kept = 0.5 * Z * (Po[j] - Mo[j]) + 0.5 * Z * (1 - kap) * (va - vb);
+        const double removed = 0.5 * dx / stiffness * (w * w - kept * kept);
+        const int holds = held[j] != 0;
+        P[j] = holds ? kept / Z : p;
+        M[j] = holds ? -kept / Z : m;
+        F[j] = holds ? f + removed : f;
+    }
 }
 
 /* The held motions of the interior nodes (marked by axial_contacts on the axial grid and by
  * rotary_contacts on the torsional grid) keep their forces and torques; holds[i] is 0 where
  * section i holds none. */
 static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const int holds[DS_MAX_SECTIONS]) {
-    int i, j;
+    int i;
     for (i = 0; i < g->n_sections; i++) {
-        for (j = g->contact_first[i]; holds[i] && j < g->contact_end[i]; j++)
-            if (g->held[j] != 0)
-                new->F[j] += hold_force(j, old->P, old->M, g->cfl[i], g->kappa[i], g->impedance[i],
-                                        g->axial_stiffness[i], g->dx[i], new->P, new->M);
-        for (j = g->t_first[i] + 1; holds[i] && g->torsion && j < g->t_first[i + 1] - 1; j++)
-            if (g->t_held[j] != 0)
-                new->Ft[j] += hold_force(j, old->Pt, old->Mt, g->t_cfl[i], g->t_kappa[i], g->t_impedance[i],
-                                         g->torsional_stiffness[i], g->t_dx[i], new->Pt, new->Mt);
+        if (!holds[i]) continue;
+        hold_force(g->contact_first[i], g->contact_end[i], g->held, old->P, old->M, g->cfl[i], g->kappa[i],
+                   g->impedance[i], g->axial_stiffness[i], g->dx[i], new->P, new->M, new->F);
+        if (g->torsion)
+            hold_force(g->t_first[i] + 1, g->t_first[i + 1] - 1, g->t_held, old->Pt, old->Mt, g->t_cfl[i],
+                       g->t_kappa[i], g->t_impedance[i], g->torsional_stiffness[i], g->t_dx[i], new->Pt, new->Mt,
+                       new->Ft);
     }
 }
 

@@ -247,15 +247,21 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
  * consecutive source nodes (GCC's vector extensions): the same operations per lane, so the same
  * results. WINDOW_CODE marks the functions compiled for it.
  *
- * Compiled with DS_BASELINE_ONLY defined, the model has neither (the baseline loops, node by
+ * NO_ALIASING before a loop tells GCC that its arrays do not overlap, where it cannot see it (the
+ * multi-versioned copies lose the restrict of their parameters, and a loop with more arrays than it
+ * checks at run time stays scalar).
+ *
+ * Compiled with DS_BASELINE_ONLY defined, the model has none of these (the baseline loops, node by
  * node): the tests compare the two builds bit for bit. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
     !defined(DS_BASELINE_ONLY)
 #define WIDE_VECTORS __attribute__((target_clones("avx512f", "avx2", "default")))
+#define NO_ALIASING _Pragma("GCC ivdep")
 #define WINDOWS 1
 #define WINDOW_CODE __attribute__((target("avx512f")))
 #else
 #define WIDE_VECTORS
+#define NO_ALIASING
 #define WINDOWS 0
 #endif
 #define WINDOW_LANES 8
