@@ -19,6 +19,9 @@ static inline double step_up(double x) { return x >= 0 ? 1.0 : 0.0; }
  * expression, which the compiler does not if-convert in the contact loops. */
 static inline double magnitude(double x) { return x * (2 * step_up(x) - 1); }
 
+/* max(x, 0) (0 for x <= 0 and NaN): one vector maximum in the contact loops. */
+static inline double positive_part(double x) { return x > 0 ? x : 0; }
+
 /* 1/fmu_sqrt(x) for x >= 0 to 3.2e-11 relative (three Newton steps from the bit-level first
  * guess, whose error is at most 3.4 %); 1e150 for x = 0. It is sqrt and a division without
  * either: the C library's sqrt may set errno, and a loop that calls it does not vectorize
@@ -53,113 +56,291 @@ static inline void coulomb(double cap, double a1, double a2, double u1, double u
     const double g1 = 1 - b1 * inverse, g2 = 1 - b2 * inverse; /* finite: 1/|u| is at most 1e150 */
     const double excess = (q1 - b1 * b1) * (a2 * a2) + q2 * (a1 * a1); /* > 0: it slides */
     const double slides = step_up(excess);
-    *f1 = slides * 0.5 * (g1 + magnitude(g1)); /* max(g1, 0) */
-    *f2 = slides * 0.5 * (g2 + magnitude(g2));
+    *f1 = slides * positive_part(g1);
+    *f2 = slides * positive_part(g2);
     *held1 = 1 - slides * step_up(g1);
     *held2 = 1 - slides * step_up(g2);
 }
 
 /* The friction coefficient of a contact sliding at (v, r_o Omega): static at and below v_c
- * (eq. 44); computed as step_up selects, so that the contact loop vectorizes. */
-static inline double coefficient(const DsGrid *g, double v, double rim) {
-    double band = step_up(g->static_speed2 - (v * v + rim * rim));
-    return g->mu_static * band + g->mu_kinetic * (1 - band);
+ * (eq. 44); a select of the two (a vector blend in the contact loops), not their weighted sum. */
+static inline double sliding_coefficient(double mu_static, double mu_kinetic, double static_speed2, double v,
+                                         double rim) {
+    return static_speed2 - (v * v + rim * rim) >= 0 ? mu_static : mu_kinetic;
 }
 
-/* F_N at node j (N/m) when the shifted force there is wt. */
+/* The same with the grid's law (the bodies' contacts, bodies.c). */
+static inline double coefficient(const DsGrid *g, double v, double rim) {
+    return sliding_coefficient(g->mu_static, g->mu_kinetic, g->static_speed2, v, rim);
+}
+
+/* F_N (N/m) over the pieces of a cut node's cell (cell_pieces) when the shifted force there is wt; 0 at
+ * a node whose cell is one piece. */
+static double cut_normal(const CutCells *cut, int j, double wt) {
+    const int s = cut->of_node[j] - 1;
+    double sum = 0;
+    int p;
+    for (p = s < 0 ? 0 : cut->first[s]; s >= 0 && p < cut->first[s + 1]; p++)
+        sum += cut->weight[p] * fmu_fabs(cut->base[p] + wt * cut->curvature[p]);
+    return sum;
+}
+
+/* F_N at axial node j (N/m), the mean over its cell, when the shifted force there is wt. */
 static inline double contact_force(const DsGrid *g, int j, double wt) {
-    return fmu_fabs(g->contact_base[j] + wt * g->curvature[j]);
+    return fmu_fabs(g->contact_base[j] + wt * g->curvature[j]) + cut_normal(&g->cut, j, wt);
+}
+
+/* F_N at torsional node k (N/m), the mean over its cell, when the shifted force there is wt. */
+static inline double t_contact_force(const DsGrid *g, int k, double wt) {
+    return fmu_fabs(g->t_contact_base[k] + wt * g->t_curvature[k]) + cut_normal(&g->t_cut, k, wt);
+}
+
+/* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =
+ * dt/(A rho) and a2 = r_o^2 dt/(rho J) (a1 without torsion), the contact radius r_o (0 without
+ * torsion), Z/2 and the axial and rotary half masses A rho dx/2 and rho J dx_t/2 of its cells; and
+ * the grid's friction law (mu_s, mu_k, v_c^2), so that the contact loops read no constant from memory
+ * (which their stores might alias: the loops would not vectorize). */
+typedef struct {
+    double a1, a2, r, half_z, half_m, half_i, mu_static, mu_kinetic, static_speed2;
+} Mobility;
+
+static inline Mobility mobility(const DsGrid *g, int i, const int torsion) {
+    Mobility k;
+    k.a1 = g->dt / g->mass_per_length[i];
+    k.r = torsion ? g->radius[i] : 0;
+    k.a2 = torsion ? k.r * k.r * g->dt / g->inertia_per_length[i] : k.a1;
+    k.half_z = 0.5 * g->impedance[i];
+    k.half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
+    k.half_i = torsion ? 0.5 * g->inertia_per_length[i] * g->t_dx[i] : 0;
+    k.mu_static = g->mu_static;
+    k.mu_kinetic = g->mu_kinetic;
+    k.static_speed2 = g->static_speed2;
+    return k;
+}
+
+/* The wall impulse on one node's motion: the change of its velocity (m/s or rad/s; its invariants
+ * change by as much), the kinetic energy it removes (J, over the node's cell) and the mark of a motion
+ * the wall holds still (1, else 0). Returned, not written through pointers, so that the loops that
+ * call it keep their arrays' restrict and vectorize. */
+typedef struct {
+    double change, removed, held;
+} Impulse;
+
+/* The impulse on the axial motion of one node with normal force `normal` (N/m) sliding at (v, rim). */
+static inline Impulse axial_impulse(Mobility k, double normal, double v, double rim) {
+    double f1, f2, h1, h2, v_new;
+    Impulse r;
+    coulomb(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, rim) * normal, k.a1, k.a2, v, rim, &f1,
+            &f2, &h1, &h2);
+    v_new = f1 * v;
+    r.change = v_new - v;
+    r.removed = k.half_m * (v * v - v_new * v_new);
+    r.held = h1;
+    return r;
+}
+
+/* The impulse on the rotation of one torsional node with normal force `normal` (N/m) sliding at
+ * (v, r_o om). */
+static inline Impulse rotary_impulse(Mobility k, double normal, double v, double om) {
+    double f1, f2, h1, h2, om_new;
+    Impulse r;
+    coulomb(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, k.r * om) * normal, k.a1, k.a2, v,
+            k.r * om, &f1, &f2, &h1, &h2);
+    om_new = f2 * om;
+    r.change = om_new - om;
+    r.removed = k.half_i * (om * om - om_new * om_new);
+    r.held = h2;
+    return r;
 }
 
 /* The wall impulse on the axial motion of the interior nodes of section i that can touch the
  * wall (paper 7.1; with torsion the coupled law of 7.2 at the sliding velocity (v, r_o Omega),
  * Omega interpolated from the torsional grid into g->omega_at; without it u = v). The
  * coefficient and the normal force come from the node's trial state, after the step's
- * transport and damping (the impulse does not change the force). Per unit length the
- * mobilities are dt/(A rho) and r_o^2 dt/(rho J). The kinetic energy removed goes into Fn;
- * `held` marks the axial motions the wall holds still (1), for hold_still; returns a number
- * that is 0 only if it holds none. Inlined with a constant `torsion`: one vectorized loop per
- * case. */
+ * transport and damping (the impulse does not change the force). The kinetic energy removed
+ * goes into Fn; `held` marks the axial motions the wall holds still (1), for hold_still; returns
+ * a number that is 0 only if it holds none. Inlined with a constant `torsion`: one vectorized
+ * loop per case. The nodes of cut cells (contact_base and curvature 0 there) are cut_contacts'. */
 static inline int axial_contacts(const DsGrid *g, int i, const int torsion, const double *restrict F,
                                  double *restrict P, double *restrict M, double *restrict Fn, double *restrict held) {
     const double *restrict base = g->contact_base, *restrict curvature = g->curvature;
     const double *restrict omega = g->omega_at;
-    const double half_z = 0.5 * g->impedance[i], a1 = g->dt / g->mass_per_length[i];
-    const double r = torsion ? g->radius[i] : 0, a2 = torsion ? r * r * g->dt / g->inertia_per_length[i] : a1;
-    const double half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
-    double holds = 0; /* a double: an int sum of the doubles would stop the vectorization */
+    const Mobility k = mobility(g, i, torsion);
+    int holds = 0; /* an OR of the marks: a sum of doubles would be added in order, one lane at a time */
     int j;
     for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
-        double v = 0.5 * (P[j] + M[j]), rim = torsion ? r * omega[j] : 0, f1, f2, h1, h2;
-        double cap = coefficient(g, v, rim) * magnitude(base[j] + half_z * (P[j] - M[j]) * curvature[j]);
-        double v_new;
-        coulomb(cap, a1, a2, v, rim, &f1, &f2, &h1, &h2);
-        v_new = f1 * v;
-        P[j] += v_new - v;
-        M[j] += v_new - v;
-        Fn[j] = F[j] + half_m * (v * v - v_new * v_new);
-        held[j] = h1;
-        holds += h1;
+        const double normal = magnitude(base[j] + k.half_z * (P[j] - M[j]) * curvature[j]);
+        const Impulse r = axial_impulse(k, normal, 0.5 * (P[j] + M[j]), torsion ? k.r * omega[j] : 0);
+        P[j] += r.change;
+        M[j] += r.change;
+        Fn[j] = F[j] + r.removed;
+        held[j] = r.held;
+        holds |= (int)r.held;
     }
-    return holds > 0;
+    return holds;
 }
 
 /* The wall impulse on the rotation of the interior torsional nodes of section i: the coupled
  * law of 7.2 as in axial_contacts, with v and w~ (the normal force) interpolated linearly from
- * the axial grid's trial state into g->velocity_at and g->force_at (axial_at_torsional_nodes).
+ * the axial grid's trial state into g->velocity_at and g->force_at (interpolate_between_grids).
  * The kinetic energy removed goes into Ftn, `held` marks the rotations the wall holds still (2);
  * returns a number that is 0 only if it holds none. */
 static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, double *restrict Pt,
                                   double *restrict Mt, double *restrict Ftn, double *restrict held) {
     const double *restrict base = g->t_contact_base, *restrict curvature = g->t_curvature;
     const double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
-    const double r = g->radius[i], a1 = g->dt / g->mass_per_length[i], a2 = r * r * g->dt / g->inertia_per_length[i];
-    const double half_i = 0.5 * g->inertia_per_length[i] * g->t_dx[i];
-    double holds = 0;
-    int k;
-    for (k = g->t_first[i] + 1; k < g->t_first[i + 1] - 1; k++) {
-        double v = velocity[k], om = 0.5 * (Pt[k] + Mt[k]), f1, f2, h1, h2, om_new;
-        double cap = coefficient(g, v, r * om) * magnitude(base[k] + force[k] * curvature[k]);
-        coulomb(cap, a1, a2, v, r * om, &f1, &f2, &h1, &h2);
-        om_new = f2 * om;
-        Pt[k] += om_new - om;
-        Mt[k] += om_new - om;
-        Ftn[k] = Ft[k] + half_i * (om * om - om_new * om_new);
-        held[k] = 2 * h2;
-        holds += h2;
+    const Mobility k = mobility(g, i, 1);
+    int holds = 0;
+    int j;
+    for (j = g->t_first[i] + 1; j < g->t_first[i + 1] - 1; j++) {
+        const double normal = magnitude(base[j] + force[j] * curvature[j]);
+        const Impulse r = rotary_impulse(k, normal, velocity[j], 0.5 * (Pt[j] + Mt[j]));
+        Pt[j] += r.change;
+        Mt[j] += r.change;
+        Ftn[j] = Ft[j] + r.removed;
+        held[j] = 2 * r.held;
+        holds |= (int)r.held;
     }
-    return holds > 0;
+    return holds;
 }
 
-/* v and w~ of the axial trial state P, M interpolated linearly at every torsional node, into
- * g->velocity_at and g->force_at (the sliding velocity and normal force of the rotary contacts). */
-WIDE_VECTORS static void axial_at_torsional_nodes(const DsGrid *g, const double *restrict P, const double *restrict M) {
+/* The wall impulse of the interior nodes whose cells the survey points cut, which axial_contacts and
+ * rotary_contacts left alone: the same law with the normal force over the pieces of the cell
+ * (cut_normal). Adds to holds[i] where it holds a node of section i. */
+static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int holds[DS_MAX_SECTIONS]) {
+    int s;
+    for (s = 0; s < g->cut.count; s++) {
+        const int j = g->cut.node[s], i = g->cut.section[s];
+        const Mobility k = mobility(g, i, g->torsion);
+        double normal = cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]));
+        if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
+        const Impulse r =
+            axial_impulse(k, normal, 0.5 * (new->P[j] + new->M[j]), g->torsion ? k.r * g->omega_at[j] : 0);
+        new->P[j] += r.change;
+        new->M[j] += r.change;
+        new->F[j] = old->F[j] + r.removed;
+        g->held[j] = r.held;
+        holds[i] += g->held[j] != 0;
+    }
+    for (s = 0; g->torsion && s < g->t_cut.count; s++) {
+        const int j = g->t_cut.node[s], i = g->t_cut.section[s];
+        const Mobility k = mobility(g, i, 1);
+        if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
+        const Impulse r = rotary_impulse(k, cut_normal(&g->t_cut, j, g->force_at[j]), g->velocity_at[j],
+                                         0.5 * (new->Pt[j] + new->Mt[j]));
+        new->Pt[j] += r.change;
+        new->Mt[j] += r.change;
+        new->Ft[j] = old->Ft[j] + r.removed;
+        g->t_held[j] = 2 * r.held;
+        holds[i] += g->t_held[j] != 0;
+    }
+}
+
+/* The linear interpolation between the nodes around a value, a to b at weight w in [0, 1] (see
+ * DsGrid); the same expression on numbers and on vectors of lanes (WINDOWS). */
+#define LINEAR(w, a, b) ((1 - (w)) * (a) + (w) * (b))
+
+/* v and w~ of the axial trial state P, M interpolated linearly at the torsional nodes k0 <= k < k1 of
+ * section i, node by node, into g->velocity_at and g->force_at. */
+WIDE_VECTORS static void axial_at_nodes(const DsGrid *g, int i, int k0, int k1, const double *restrict P,
+                                        const double *restrict M) {
     const int *restrict from = g->from_axial;
     const double *restrict weight = g->from_axial_weight;
     double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
-    int i, k;
-    for (i = 0; i < g->n_sections; i++) {
-        const double half_z = 0.5 * g->impedance[i];
-        for (k = g->t_first[i]; k < g->t_first[i + 1]; k++) {
-            const int j = from[k];
-            const double w = weight[k], Pk = (1 - w) * P[j] + w * P[j + 1], Mk = (1 - w) * M[j] + w * M[j + 1];
-            velocity[k] = 0.5 * (Pk + Mk);
-            force[k] = half_z * (Pk - Mk);
-        }
+    const double half_z = 0.5 * g->impedance[i];
+    int k;
+    for (k = k0; k < k1; k++) {
+        const int j = from[k];
+        const double w = weight[k], Pk = LINEAR(w, P[j], P[j + 1]), Mk = LINEAR(w, M[j], M[j + 1]);
+        velocity[k] = 0.5 * (Pk + Mk);
+        force[k] = half_z * (Pk - Mk);
     }
 }
 
-/* Omega of the trial state interpolated linearly from the torsional nodes at every axial node,
- * into g->omega_at (the sliding velocity of the axial contacts). */
-WIDE_VECTORS static void omega_at_axial_nodes(const DsGrid *g, const double *restrict Pt, const double *restrict Mt) {
+/* Omega of the torsional trial state Pt, Mt interpolated linearly at the axial nodes j0 <= j < j1, node
+ * by node, into g->omega_at. */
+WIDE_VECTORS static void omega_at_nodes(const DsGrid *g, int j0, int j1, const double *restrict Pt,
+                                        const double *restrict Mt) {
     const int *restrict from = g->from_torsional;
     const double *restrict weight = g->from_torsional_weight;
     double *restrict omega = g->omega_at;
     int j;
-    for (j = 0; j < g->n_nodes; j++) {
+    for (j = j0; j < j1; j++) {
         const int k = from[j];
-        const double w = weight[j];
-        omega[j] = 0.5 * ((1 - w) * (Pt[k] + Mt[k]) + w * (Pt[k + 1] + Mt[k + 1]));
+        omega[j] = 0.5 * LINEAR(weight[j], Pt[k] + Mt[k], Pt[k + 1] + Mt[k + 1]);
+    }
+}
+
+#if WINDOWS
+typedef double Lanes __attribute__((vector_size(WINDOW_LANES * sizeof(double))));
+typedef long long LaneIndex __attribute__((vector_size(WINDOW_LANES * sizeof(long long))));
+
+/* The lanes of f from index `at` on, and stored there. */
+#define LOAD_LANES(lanes, f, at) memcpy(&(lanes), (f) + (at), sizeof(lanes))
+#define STORE_LANES(f, at, lanes) memcpy((f) + (at), &(lanes), sizeof(lanes))
+
+/* axial_at_nodes by windows over the blocks of section i (see DsGrid); returns the first node it left
+ * for axial_at_nodes. */
+WINDOW_CODE static int axial_at_windows(const DsGrid *g, int i, const double *restrict P, const double *restrict M) {
+    const double half_z = 0.5 * g->impedance[i];
+    int k;
+    for (k = g->t_first[i]; k + WINDOW_LANES <= g->t_first[i + 1]; k += WINDOW_LANES) {
+        const int at = g->from_axial_window[k];
+        Lanes P0, P1, M0, M1, w, Pk, Mk, velocity, force;
+        LaneIndex left;
+        LOAD_LANES(P0, P, at);
+        LOAD_LANES(P1, P, at + WINDOW_LANES);
+        LOAD_LANES(M0, M, at);
+        LOAD_LANES(M1, M, at + WINDOW_LANES);
+        LOAD_LANES(left, g->from_axial_lane, k);
+        LOAD_LANES(w, g->from_axial_weight, k);
+        Pk = LINEAR(w, __builtin_shuffle(P0, P1, left), __builtin_shuffle(P0, P1, left + 1));
+        Mk = LINEAR(w, __builtin_shuffle(M0, M1, left), __builtin_shuffle(M0, M1, left + 1));
+        velocity = 0.5 * (Pk + Mk);
+        force = half_z * (Pk - Mk);
+        STORE_LANES(g->velocity_at, k, velocity);
+        STORE_LANES(g->force_at, k, force);
+    }
+    return k;
+}
+
+/* omega_at_nodes by windows over the blocks of section i (see DsGrid); returns the first node it left. */
+WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, const double *restrict Pt, const double *restrict Mt) {
+    int j;
+    for (j = g->first[i]; j + WINDOW_LANES <= g->first[i + 1]; j += WINDOW_LANES) {
+        const int at = g->from_torsional_window[j];
+        Lanes P0, P1, M0, M1, S0, S1, w, omega;
+        LaneIndex left;
+        LOAD_LANES(P0, Pt, at);
+        LOAD_LANES(P1, Pt, at + WINDOW_LANES);
+        LOAD_LANES(M0, Mt, at);
+        LOAD_LANES(M1, Mt, at + WINDOW_LANES);
+        LOAD_LANES(left, g->from_torsional_lane, j);
+        LOAD_LANES(w, g->from_torsional_weight, j);
+        S0 = P0 + M0;
+        S1 = P1 + M1;
+        omega = 0.5 * LINEAR(w, __builtin_shuffle(S0, S1, left), __builtin_shuffle(S0, S1, left + 1));
+        STORE_LANES(g->omega_at, j, omega);
+    }
+    return j;
+}
+#endif
+
+/* v and w~ of the axial trial state at every torsional node, Omega of the torsional trial state at
+ * every axial node (the sliding velocities and normal forces of the contacts): by windows where
+ * g->windowed, node by node elsewhere. */
+static void interpolate_between_grids(const DsGrid *g, const DsState *trial) {
+    int i;
+    for (i = 0; i < g->n_sections; i++) {
+        int k = g->t_first[i], j = g->first[i];
+#if WINDOWS
+        if (g->windowed) {
+            k = axial_at_windows(g, i, trial->P, trial->M);
+            j = omega_at_windows(g, i, trial->Pt, trial->Mt);
+        }
+#endif
+        axial_at_nodes(g, i, k, g->t_first[i + 1], trial->P, trial->M);
+        omega_at_nodes(g, j, g->first[i + 1], trial->Pt, trial->Mt);
     }
 }
 
@@ -167,32 +348,41 @@ WIDE_VECTORS static void omega_at_axial_nodes(const DsGrid *g, const double *res
  * w_new = w_old + Z (1 - kap) (v_a - v_b) / 2 from the velocities at the feet of its
  * characteristics (the same for tau). The transport alone averages the forces of the
  * neighbours instead, a diffusion that would let a held load creep through a stuck zone.
- * Node j's invariants P, M of the motion (old and new), its section's cfl, kap, Z and
- * stiffness A E or G J (per length of the cell dx); returns the strain energy this removes. */
-static double hold_force(int j, const double *Po, const double *Mo, double lam, double kap, double Z, double stiffness,
-                         double dx, double *P, double *M) {
-    double va = 0.5 * (foot(lam, Po[j], Po[j - 1]) + foot(lam, Mo[j], Mo[j - 1]));
-    double vb = 0.5 * (foot(lam, Po[j], Po[j + 1]) + foot(lam, Mo[j], Mo[j + 1]));
-    double w = 0.5 * Z * (P[j] - M[j]), held = 0.5 * Z * (Po[j] - Mo[j]) + 0.5 * Z * (1 - kap) * (va - vb);
-    P[j] = held / Z;
-    M[j] = -held / Z;
-    return 0.5 * dx / stiffness * (w * w - held * held);
+ * For the nodes first <= j < end of one kind of wave, those marked held (held[j] != 0): their
+ * invariants P, M (old Po, Mo) set to the kept force, the strain energy this removes added to F (their
+ * section's cfl, kap, Z and stiffness A E or G J, per length of the cell dx). Every node is computed
+ * and the held ones selected, so that the loop vectorizes. */
+WIDE_VECTORS static void hold_force(int first, int end, const double *restrict held, const double *restrict Po,
+                                    const double *restrict Mo, double lam, double kap, double Z, double stiffness,
+                                    double dx, double *restrict P, double *restrict M, double *restrict F) {
+    int j;
+    NO_ALIASING
+    for (j = first; j < end; j++) {
+        const double va = 0.5 * (foot(lam, Po[j], Po[j - 1]) + foot(lam, Mo[j], Mo[j - 1]));
+        const double vb = 0.5 * (foot(lam, Po[j], Po[j + 1]) + foot(lam, Mo[j], Mo[j + 1]));
+        const double p = P[j], m = M[j], f = F[j]; /* loaded whatever the select: no branch */
+        const double w = 0.5 * Z * (p - m), kept = 0.5 * Z * (Po[j] - Mo[j]) + 0.5 * Z * (1 - kap) * (va - vb);
+        const double removed = 0.5 * dx / stiffness * (w * w - kept * kept);
+        const int holds = held[j] != 0;
+        P[j] = holds ? kept / Z : p;
+        M[j] = holds ? -kept / Z : m;
+        F[j] = holds ? f + removed : f;
+    }
 }
 
 /* The held motions of the interior nodes (marked by axial_contacts on the axial grid and by
  * rotary_contacts on the torsional grid) keep their forces and torques; holds[i] is 0 where
  * section i holds none. */
 static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const int holds[DS_MAX_SECTIONS]) {
-    int i, j;
+    int i;
     for (i = 0; i < g->n_sections; i++) {
-        for (j = g->contact_first[i]; holds[i] && j < g->contact_end[i]; j++)
-            if (g->held[j] != 0)
-                new->F[j] += hold_force(j, old->P, old->M, g->cfl[i], g->kappa[i], g->impedance[i],
-                                        g->axial_stiffness[i], g->dx[i], new->P, new->M);
-        for (j = g->t_first[i] + 1; holds[i] && g->torsion && j < g->t_first[i + 1] - 1; j++)
-            if (g->t_held[j] != 0)
-                new->Ft[j] += hold_force(j, old->Pt, old->Mt, g->t_cfl[i], g->t_kappa[i], g->t_impedance[i],
-                                         g->torsional_stiffness[i], g->t_dx[i], new->Pt, new->Mt);
+        if (!holds[i]) continue;
+        hold_force(g->contact_first[i], g->contact_end[i], g->held, old->P, old->M, g->cfl[i], g->kappa[i],
+                   g->impedance[i], g->axial_stiffness[i], g->dx[i], new->P, new->M, new->F);
+        if (g->torsion)
+            hold_force(g->t_first[i] + 1, g->t_first[i + 1] - 1, g->t_held, old->Pt, old->Mt, g->t_cfl[i],
+                       g->t_kappa[i], g->t_impedance[i], g->torsional_stiffness[i], g->t_dx[i], new->Pt, new->Mt,
+                       new->Ft);
     }
 }
 
@@ -201,10 +391,7 @@ static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const 
 WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, DsState *new,
                                            int holds[DS_MAX_SECTIONS]) {
     int i;
-    if (g->torsion) {
-        omega_at_axial_nodes(g, new->Pt, new->Mt);
-        axial_at_torsional_nodes(g, new->P, new->M);
-    }
+    if (g->torsion) interpolate_between_grids(g, new);
     for (i = 0; i < g->n_sections; i++) {
         if (g->torsion) {
             holds[i] = rotary_contacts(g, i, old->Ft, new->Pt, new->Mt, new->Ft, g->t_held);
@@ -213,4 +400,5 @@ WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, 
             holds[i] = axial_contacts(g, i, 0, old->F, new->P, new->M, new->F, g->held);
         }
     }
+    cut_contacts(g, old, new, holds);
 }

@@ -111,6 +111,20 @@ typedef struct {
     double wall_force, wall_torque;        /* the bit node's half cell's wall force and torque, N, N m */
 } DsEnds;
 
+/* The nodes of one grid whose cells the survey points cut (a survey point lies inside the cell of at
+ * most one node of a grid): the wall's normal force per length of such a node is the mean over the
+ * pieces of its cell, each with its own inclination, curvature and sign inside |.| (grid.c,
+ * cell_pieces); an uncut cell is one piece, in the grid's contact_base and curvature arrays. */
+typedef struct {
+    int count;
+    int node[DS_MAX_SURVEY_POINTS], section[DS_MAX_SURVEY_POINTS];
+    int first[DS_MAX_SURVEY_POINTS + 1];        /* the pieces of cut node s: first[s] .. first[s + 1] - 1 */
+    double weight[2 * DS_MAX_SURVEY_POINTS];    /* a piece's length over its cell's */
+    double base[2 * DS_MAX_SURVEY_POINTS];      /* q_b sin(theta) + W_g theta' at its midpoint, N/m */
+    double curvature[2 * DS_MAX_SURVEY_POINTS]; /* theta' on it, 1/m */
+    int *of_node;                               /* 1 + s at each cut node, 0 at the others */
+} CutCells;
+
 /* Grid and constants: a function of the parameters only. */
 typedef struct {
     int n_sections;
@@ -152,11 +166,13 @@ typedef struct {
     int friction;
     double mu_static, mu_kinetic, static_speed2; /* -, -, v_c^2 (m/s)^2 */
     double *contact_base;                 /* q_b fmu_sin(theta) + W_g theta' at each node: F_N at w~ = 0, N/m */
-    double *curvature;                    /* theta' = d theta / dx at each node, 1/m */
+    double *curvature;                    /* theta' = d theta / dx at each node, 1/m (both 0 at a cut node) */
+    CutCells cut;                         /* the nodes whose cells the survey points cut */
     int contact_first[DS_MAX_SECTIONS];   /* the interior nodes that can touch the wall: */
     int contact_end[DS_MAX_SECTIONS];     /* contact_first <= j < contact_end (empty if equal) */
     double *held;                         /* scratch of a step: the motions the wall holds at each node */
     double *t_contact_base, *t_curvature; /* the same at the torsional nodes */
+    CutCells t_cut;                       /* the same on the torsional grid */
     double *t_held;                       /* scratch of a step: the rotations the wall holds (torsional nodes) */
     double *omega_at;                     /* scratch of a step: Omega interpolated at the axial nodes, rad/s */
     double *velocity_at, *force_at;       /* scratch of a step: v and w~ interpolated at the torsional nodes */
@@ -165,6 +181,13 @@ typedef struct {
      * axial nodes' f, and the same the other way (from_torsional). */
     int *from_axial, *from_torsional;
     double *from_axial_weight, *from_torsional_weight;
+    /* The same interpolations by windows (WINDOWS, on a CPU with AVX-512; windowed = 1 when every block
+     * fits): the nodes of a section from its first on in blocks of WINDOW_LANES, each block reading the
+     * 2 WINDOW_LANES consecutive source nodes from *_window[k] on (k the block's first node), node k's
+     * left one at *_lane[k] of them; the section's last nodes short of a block node by node. */
+    int windowed;
+    int *from_axial_window, *from_torsional_window;
+    long long *from_axial_lane, *from_torsional_lane;
     /* The BHA's own wall contact (bha_wall_contact, with side friction): its soft-string normal force. */
     double bha_weight_buoyed;             /* (1 - rho_mud/rho) Mb g, N */
     double bha_normal;                    /* buoyed BHA weight times sin(theta(L)), N; 0 without the contact */
@@ -216,12 +239,32 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
 /* The hot loops are compiled for AVX-512 and AVX2 besides the baseline (SSE2), the best one
  * chosen when the library loads (GCC's function multi-versioning, on x86-64 Linux): the same
  * IEEE operations element by element in wider vectors (no contraction into fused
- * multiply-adds in ISO C mode), so the same results. Elsewhere the baseline only. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+ * multiply-adds in ISO C mode), so the same results. Elsewhere the baseline only.
+ *
+ * The interpolations between the two grids (friction.c) gather a value per node, which the
+ * compiler emulates lane by lane. Where WIDE_VECTORS is and the CPU has AVX-512 they read instead
+ * a block of WINDOW_LANES nodes' values by two permutations of a window of 2 WINDOW_LANES
+ * consecutive source nodes (GCC's vector extensions): the same operations per lane, so the same
+ * results. WINDOW_CODE marks the functions compiled for it.
+ *
+ * NO_ALIASING before a loop tells GCC that its arrays do not overlap, where it cannot see it (the
+ * multi-versioned copies lose the restrict of their parameters, and a loop with more arrays than it
+ * checks at run time stays scalar).
+ *
+ * Compiled with DS_BASELINE_ONLY defined, the model has none of these (the baseline loops, node by
+ * node): the tests compare the two builds bit for bit. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(DS_BASELINE_ONLY)
 #define WIDE_VECTORS __attribute__((target_clones("avx512f", "avx2", "default")))
+#define NO_ALIASING _Pragma("GCC ivdep")
+#define WINDOWS 1
+#define WINDOW_CODE __attribute__((target("avx512f")))
 #else
 #define WIDE_VECTORS
+#define NO_ALIASING
+#define WINDOWS 0
 #endif
+#define WINDOW_LANES 8
 
 #include "survey.c"
 #include "checks.c"
