@@ -1,0 +1,170 @@
+"""The FMU with torsion, side friction and the bit on bottom against the independent solver of the same
+equations (tests/reference_solver.py), on the case of tests/accuracy_case.py: the paper's well sliding at
+10-12 rad/s, the 1 Hz top-force sine, a top-drive speed step and a top-force step, with and without the
+wall's friction; rms(FMU - reference) / std(reference) per output and window.
+
+The reference here is the Richardson extrapolation (4 f(h/2) - f(h)) / 3 of the solver at h = 5 and 2.5 m
+(the solver converges at second order: checked below), within 5e-5 of each signal's std of the same
+extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables).
+
+Main's FMU does not meet the issue's targets yet; they are the xfail tests at the end, to flip when it does.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from accuracy_case import (
+    MEAN_FORCE,
+    ROCK,
+    SIGNALS,
+    SPEED,
+    TOP_DRIVE,
+    TORSIONAL,
+    WINDOWS,
+    errors,
+    fmu_run,
+    reference_run,
+    well,
+)
+from figures import report
+from reference_solver import Grid, SlidingLost, Solver
+
+from fmu_harness import open_slave, torsion_start_values
+
+COARSE = 5.0  # m: the reference's grids, COARSE and COARSE / 2, extrapolated
+TARGET = 2e-3  # the issue's: every torsional output within 2e-3 of its std at 500 cells
+OFFSET_TARGET = 1e-2  # the issue's: bit_force and bit_torque offsets below 1 % of their std at 500 cells
+
+
+@functools.cache
+def solution(h: float, friction: bool) -> dict[str, np.ndarray]:
+    return reference_run(h, friction)
+
+
+def extrapolated(h: float, friction: bool) -> dict[str, np.ndarray]:
+    """(4 f(h/2) - f(h)) / 3 of the solver's outputs f on grids h and h/2 (m)."""
+    coarse, fine = solution(h, friction), solution(h / 2, friction)
+    return {k: (4 * fine[k] - coarse[k]) / 3 for k in coarse}
+
+
+@functools.cache
+def fmu_rows(fmu_dir, cells: int, friction: bool) -> dict[str, np.ndarray]:
+    return fmu_run(fmu_dir, cells, friction)
+
+
+def fmu_errors(fmu_dir, cells: int, friction: bool) -> dict[tuple, dict[str, float]]:
+    return errors(fmu_rows(fmu_dir, cells, friction), extrapolated(COARSE, friction))
+
+
+def offsets(fmu_dir, cells: int, friction: bool, names=("bit_force", "bit_torque")) -> dict[tuple, dict]:
+    """mean(FMU - reference) / std(reference) per window."""
+    rows, reference = fmu_rows(fmu_dir, cells, friction), extrapolated(COARSE, friction)
+    table = {}
+    for start, end in WINDOWS:
+        inside = (rows["t"] > start) & (rows["t"] <= end)
+        table[start, end] = {
+            k: float(np.mean((rows[k] - reference[k][1:])[inside]) / np.std(reference[k][1:][inside])) for k in names
+        }
+    return table
+
+
+def test_the_reference_starts_in_its_grids_steady_state():
+    solver = Solver(Grid(well(), 10.0), TOP_DRIVE, ROCK)
+    start = solver.steady_state(MEAN_FORCE, SPEED)
+    rates, ends = solver.rates(start, MEAN_FORCE, SPEED)
+    velocity, _, angular, _ = (rates[s] for s in solver.slices)
+    assert np.max(np.abs(velocity)) <= 1e-9  # m/s^2
+    assert np.max(np.abs(angular)) <= 1e-9  # rad/s^2
+    assert ends["bit_velocity"] > 0.0 and ends["weight_on_bit"] > well().bit.friction_weight
+
+
+def test_the_fmu_starts_in_the_models_steady_state(fmu_dir):
+    # The FMU's marched steady start against the reference's grid steady state (1.25 m, whose own error
+    # is below 1e-7 of these values): the FMU's converges to it with cells.
+    names = ("bit_velocity", "bit_force", "top_torque", "bit_torque")
+    solver = Solver(Grid(well(), 1.25), TOP_DRIVE, ROCK)
+    truth = solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]
+    values = torsion_start_values(well(), speed=SPEED) | {
+        "top_force": MEAN_FORCE,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    table = {}
+    for cells in (500, 8000):
+        slave = open_slave(fmu_dir, values | {"cells": cells})
+        table[cells] = {k: abs(v / truth[k] - 1) for k, v in zip(names, slave.get(*names))}
+        slave.fmu.freeInstance()
+    report("FMU start / reference steady state - 1:", table)
+    assert max(table[8000].values()) <= 1e-4
+    assert max(table[500].values()) <= 1e-3
+
+
+def test_the_reference_refuses_what_it_does_not_model():
+    with pytest.raises(SlidingLost, match="slides at"):  # 3 rad/s: the pipe's rim at 0.19 m/s < v_c
+        Solver(Grid(well(), 10.0), TOP_DRIVE, ROCK).steady_state(MEAN_FORCE, 3.0)
+    with pytest.raises(SlidingLost, match="does not drill"):  # a pull that lifts the bit
+        Solver(Grid(well(), 10.0), TOP_DRIVE, ROCK).steady_state(-1.2e6, SPEED)
+
+
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+def test_the_reference_converges_at_second_order(friction):
+    steps = {h: solution(h, friction) for h in (2 * COARSE, COARSE, COARSE / 2)}
+    coarse = errors({k: v[1:] for k, v in steps[2 * COARSE].items()}, steps[COARSE])
+    fine = errors({k: v[1:] for k, v in steps[COARSE].items()}, steps[COARSE / 2])
+    ratios = {w: {k: coarse[w][k] / fine[w][k] for k in SIGNALS} for w in WINDOWS}
+    report("reference: difference(10, 5 m) / difference(5, 2.5 m):", ratios)
+    for window in WINDOWS:
+        for name in SIGNALS:
+            assert 3.5 <= ratios[window][name] <= 4.5  # 4: second order
+    # the extrapolation one grid coarser is within a quarter of the target of it (its own error is smaller)
+    rougher = {k: (4 * steps[COARSE][k] - steps[2 * COARSE][k]) / 3 for k in steps[COARSE]}
+    spread = errors({k: v[1:] for k, v in rougher.items()}, extrapolated(COARSE, friction))
+    assert max(max(row.values()) for row in spread.values()) <= TARGET / 4
+
+
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+def test_what_the_fmu_meets_now(fmu_dir, friction):
+    # Main's FMU at 500 cells: first order in cells (docs/measurements.md); every output within 3 % of its
+    # std with the wall's friction (the torques and angular velocities off most), 0.4 % without.
+    table = fmu_errors(fmu_dir, 500, friction)
+    report(f"FMU at 500 cells, rms error / std ({'friction' if friction else 'no friction'}):", table)
+    bound = 4e-2 if friction else 4e-3
+    for row in table.values():
+        for name in SIGNALS:
+            assert row[name] <= bound
+
+
+def test_the_bit_force_and_torque_are_the_strings_at_the_bit(fmu_dir):
+    # The issue's target, met: their offsets below 1 % of their std at 500 cells.
+    table = offsets(fmu_dir, 500, True)
+    report("mean(FMU - reference) / std at 500 cells:", table)
+    for row in table.values():
+        for value in row.values():
+            assert abs(value) <= OFFSET_TARGET
+
+
+@pytest.mark.xfail(strict=True, reason="issue target: main is first order here (friction coupling, setpoint timing)")
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction):
+    for row in fmu_errors(fmu_dir, 500, friction).values():
+        for name in TORSIONAL:
+            assert row[name] <= TARGET
+
+
+@pytest.mark.xfail(strict=True, reason="issue target: main's torsional outputs converge at first order")
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
+    coarse, fine = fmu_errors(fmu_dir, 500, friction), fmu_errors(fmu_dir, 1000, friction)
+    for window in WINDOWS:
+        for name in TORSIONAL:
+            assert fine[window][name] <= coarse[window][name] / 3  # 4: second order
+
+
+@pytest.mark.xfail(strict=True, reason="issue target: main's bit_force/bit_torque offsets are first order")
+def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
+    coarse, fine = offsets(fmu_dir, 500, True), offsets(fmu_dir, 1000, True)
+    for window in WINDOWS:
+        for name, value in coarse[window].items():
+            assert abs(fine[window][name]) <= abs(value) / 3
