@@ -4,9 +4,10 @@ FMU and by the independent solver (reference_solver.py), and the error table bet
 The paper's well with torsion (the default scenario's), the paper's side friction (mu_s 0.45, mu_k 0.28,
 v_c 0.25 m/s: every contact point slides at 10-12 rad/s, faster than 0.6 m/s), sandstone (57 MPa), the
 top drive's default PI. From the steady state at -855 kN and 10 rad/s: the default scenario's 4 kN 1 Hz
-sine on the top force, faded in over 0.5 s; a setpoint step 10 -> 12 rad/s over 0.1 s from 2 s; a +10 kN
-top-force step over 0.2 s from 4 s (the three C2: 6u^5 - 15u^4 + 10u^3). Windows 1-2 s (the sine), 2-4 s
-(the speed step), 4-6 s (the force step). Without friction: the same, mu = 0.
+sine on the top force, faded in over 0.5 s; a setpoint step 10 -> 12 rad/s over 0.1 s; a +10 kN top-force
+step over 0.2 s (the three C2: 6u^5 - 15u^4 + 10u^3). SHORT, the tests' and the benchmark's: the steps at 2
+and 4 s, windows 1-2 s (the sine), 2-4 s (the speed step), 4-6 s (the force step); ISSUE, the issue's
+timeline: the steps at 40 and 60 s, windows 20-40, 40-60, 60-80 s. Without friction: the same, mu = 0.
 
 At every 1 ms communication point each input is set with its first two derivatives, so the FMU and the
 reference take the same piecewise quadratic inputs: held inputs (or a sine started with a kink) would make
@@ -19,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from reference_solver import Grid, Input, Rock, Solver, TopDrive, simulate
@@ -30,14 +32,11 @@ from scenario_helpers import paper_well
 FRICTION = SideFriction(0.45, 0.28, 0.25)
 ROCK = Rock(57e6)  # Pa: sandstone
 TOP_DRIVE = TopDrive()
-MEAN_FORCE = -855e3  # N
+MEAN_FORCE, AMPLITUDE, FREQUENCY = -855e3, 4e3, 1.0  # N, N, Hz
 SPEED, SPEED_STEP_TO = 10.0, 12.0  # rad/s
-SINE_RAMP = 0.5  # s
-SPEED_STEP_AT, SPEED_RAMP = 2.0, 0.1  # s
-FORCE_STEP_AT, FORCE_RAMP, FORCE_STEP = 4.0, 0.2, 10e3  # s, s, N
-DURATION, STEP = 6.0, 1e-3  # s
+SINE_RAMP, SPEED_RAMP, FORCE_RAMP, FORCE_STEP = 0.5, 0.1, 0.2, 10e3  # s, s, s, N
+STEP = 1e-3  # s: the communication step
 SETTLE = 40.0  # s: the FMU's run at the start inputs before the case
-WINDOWS = ((1.0, 2.0), (2.0, 4.0), (4.0, 6.0))  # s
 SIGNALS = (
     "top_torque",
     "top_angular_velocity",
@@ -48,6 +47,39 @@ SIGNALS = (
     "top_velocity",
 )
 TORSIONAL = SIGNALS[:4]
+
+
+@dataclass(frozen=True)
+class Case:
+    """The timeline (s): when the speed and force steps start, the duration and the error windows."""
+
+    speed_step_at: float
+    force_step_at: float
+    duration: float
+    windows: tuple[tuple[float, float], ...]
+
+    def top_force(self, t: float) -> tuple[float, float, float]:
+        """The top force (N) and its first two time derivatives: the mean, the sine faded in over SINE_RAMP
+        and the smoothed step."""
+        omega = 2 * math.pi * FREQUENCY
+        sine = (math.sin(omega * t), omega * math.cos(omega * t), -omega * omega * math.sin(omega * t))
+        fade = smooth_step(t, 0.0, SINE_RAMP)
+        faded = (
+            sine[0] * fade[0],
+            sine[1] * fade[0] + sine[0] * fade[1],
+            sine[2] * fade[0] + 2 * sine[1] * fade[1] + sine[0] * fade[2],
+        )
+        step = smooth_step(t, self.force_step_at, FORCE_RAMP)
+        return tuple((MEAN_FORCE if j == 0 else 0.0) + AMPLITUDE * faded[j] + FORCE_STEP * step[j] for j in range(3))
+
+    def speed(self, t: float) -> tuple[float, float, float]:
+        """The top drive's setpoint (rad/s) and its first two time derivatives: the smoothed step."""
+        step = smooth_step(t, self.speed_step_at, SPEED_RAMP)
+        return tuple((SPEED if j == 0 else 0.0) + (SPEED_STEP_TO - SPEED) * step[j] for j in range(3))
+
+
+SHORT = Case(2.0, 4.0, 6.0, ((1.0, 2.0), (2.0, 4.0), (4.0, 6.0)))
+ISSUE = Case(40.0, 60.0, 80.0, ((20.0, 40.0), (40.0, 60.0), (60.0, 80.0)))
 
 
 def well(friction: bool = True):
@@ -66,31 +98,9 @@ def smooth_step(t: float, start: float, duration: float) -> tuple[float, float, 
     )
 
 
-def top_force(t: float) -> tuple[float, float, float]:
-    """The top force (N) and its first two time derivatives: the mean, the 4 kN 1 Hz sine faded in over
-    SINE_RAMP and the smoothed step."""
-    omega = 2 * math.pi
-    sine = (math.sin(omega * t), omega * math.cos(omega * t), -omega * omega * math.sin(omega * t))
-    fade = smooth_step(t, 0.0, SINE_RAMP)
-    faded = (
-        sine[0] * fade[0],
-        sine[1] * fade[0] + sine[0] * fade[1],
-        sine[2] * fade[0] + 2 * sine[1] * fade[1] + sine[0] * fade[2],
-    )
-    step = smooth_step(t, FORCE_STEP_AT, FORCE_RAMP)
-    return tuple((MEAN_FORCE if j == 0 else 0.0) + 4e3 * faded[j] + FORCE_STEP * step[j] for j in range(3))
-
-
-def speed(t: float) -> tuple[float, float, float]:
-    """The top drive's setpoint (rad/s) and its first two time derivatives: the smoothed step."""
-    step = smooth_step(t, SPEED_STEP_AT, SPEED_RAMP)
-    return tuple((SPEED if j == 0 else 0.0) + (SPEED_STEP_TO - SPEED) * step[j] for j in range(3))
-
-
-def fmu_run(fmu_dir, cells: int, friction: bool = True, settle: float = SETTLE) -> dict[str, np.ndarray]:
-    """The FMU's outputs at the communication points t = STEP .. DURATION of the case, after ``settle`` (s)
-    of the case's constant start inputs (from its steady start: the start's ripple, a grid's steady state off
-    the marched one, decays meanwhile). Each input is set at every point with its first two derivatives
+def fmu_run(fmu_dir, cells: int, friction: bool = True, case: Case = SHORT) -> dict[str, np.ndarray]:
+    """The FMU's outputs at the communication points t = STEP .. duration of the case, after SETTLE of the
+    case's start inputs. Each input is set at every point with its first two derivatives
     (fmi2SetRealInputDerivatives)."""
     values = torsion_start_values(well(friction), speed=SPEED) | {
         "cells": cells,
@@ -98,9 +108,9 @@ def fmu_run(fmu_dir, cells: int, friction: bool = True, settle: float = SETTLE) 
         "rock_intrinsic_energy": ROCK.intrinsic_energy,
     }
     slave = open_slave(fmu_dir, values)
-    inputs = {slave.vr["top_force"]: top_force, slave.vr["top_drive_speed"]: speed}
+    inputs = {slave.vr["top_force"]: case.top_force, slave.vr["top_drive_speed"]: case.speed}
     outputs = [slave.vr[name] for name in SIGNALS]
-    first, n = round(settle / STEP), round(DURATION / STEP)
+    first, n = round(SETTLE / STEP), round(case.duration / STEP)
     rows = {"t": STEP * np.arange(1, n + 1)} | {name: np.empty(n) for name in SIGNALS}
     for k in range(-first, n):
         for vr, signal in inputs.items():
@@ -115,24 +125,35 @@ def fmu_run(fmu_dir, cells: int, friction: bool = True, settle: float = SETTLE) 
     return rows
 
 
-def reference_run(h: float, friction: bool = True, duration: float = DURATION) -> dict[str, np.ndarray]:
+def reference_run(h: float, friction: bool = True, case: Case = SHORT) -> dict[str, np.ndarray]:
     """The independent solver's outputs at t = 0, STEP, .. duration on a grid of spacing h (m), from its
     own steady state."""
     solver = Solver(Grid(well(friction), h), TOP_DRIVE, ROCK)
     start = solver.steady_state(MEAN_FORCE, SPEED)
-    return simulate(
-        solver, start, top_force=Input(top_force), speed=Input(speed), step=STEP, samples=round(duration / STEP)
-    )
+    samples = round(case.duration / STEP)
+    return simulate(solver, start, top_force=Input(case.top_force), speed=Input(case.speed), step=STEP, samples=samples)
 
 
-def errors(rows: dict[str, np.ndarray], reference: dict[str, np.ndarray]) -> dict[tuple, dict[str, float]]:
-    """rms(rows - reference) / std(reference) per window and signal; ``rows`` from t = STEP, ``reference``
-    from t = 0 (both every STEP)."""
+def extrapolated(coarse: dict[str, np.ndarray], fine: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Richardson's (4 f(h/2) - f(h)) / 3 of a second-order solver's outputs on grids h and h/2."""
+    return {k: (4 * fine[k] - coarse[k]) / 3 for k in coarse}
+
+
+def errors(rows, reference, case: Case = SHORT, statistic=None) -> dict[tuple, dict[str, float]]:
+    """rms(rows - reference) / std(reference) per window and signal (``statistic``: another function of
+    the difference than the rms, e.g. np.mean for the offset); ``rows`` from t = STEP, ``reference`` from
+    t = 0 (both every STEP)."""
+    statistic = statistic or (lambda e: np.sqrt(np.mean(e**2)))
     table = {}
-    for start, end in WINDOWS:
+    for start, end in case.windows:
         inside = (rows["t"] > start + STEP / 2) & (rows["t"] < end + STEP / 2)
         table[start, end] = {
-            k: float(np.sqrt(np.mean((rows[k] - reference[k][1:])[inside] ** 2)) / np.std(reference[k][1:][inside]))
+            k: float(statistic((rows[k] - reference[k][1:])[inside]) / np.std(reference[k][1:][inside]))
             for k in SIGNALS
         }
     return table
+
+
+def without_start(rows: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A reference's outputs from t = STEP on, as an FMU run's (to compare two references with errors)."""
+    return {k: v[1:] for k, v in rows.items()}

@@ -19,15 +19,17 @@ import pytest
 from accuracy_case import (
     MEAN_FORCE,
     ROCK,
+    SHORT,
     SIGNALS,
     SPEED,
     TOP_DRIVE,
     TORSIONAL,
-    WINDOWS,
     errors,
+    extrapolated,
     fmu_run,
     reference_run,
     well,
+    without_start,
 )
 from figures import report
 from reference_solver import Grid, SlidingLost, Solver
@@ -44,10 +46,9 @@ def solution(h: float, friction: bool) -> dict[str, np.ndarray]:
     return reference_run(h, friction)
 
 
-def extrapolated(h: float, friction: bool) -> dict[str, np.ndarray]:
-    """(4 f(h/2) - f(h)) / 3 of the solver's outputs f on grids h and h/2 (m)."""
-    coarse, fine = solution(h, friction), solution(h / 2, friction)
-    return {k: (4 * fine[k] - coarse[k]) / 3 for k in coarse}
+def reference(friction: bool) -> dict[str, np.ndarray]:
+    """The extrapolation of the solver at COARSE and COARSE / 2."""
+    return extrapolated(solution(COARSE, friction), solution(COARSE / 2, friction))
 
 
 @functools.cache
@@ -55,20 +56,14 @@ def fmu_rows(fmu_dir, cells: int, friction: bool) -> dict[str, np.ndarray]:
     return fmu_run(fmu_dir, cells, friction)
 
 
-def fmu_errors(fmu_dir, cells: int, friction: bool) -> dict[tuple, dict[str, float]]:
-    return errors(fmu_rows(fmu_dir, cells, friction), extrapolated(COARSE, friction))
+def fmu_errors(fmu_dir, cells: int, friction: bool, statistic=None) -> dict[tuple, dict[str, float]]:
+    return errors(fmu_rows(fmu_dir, cells, friction), reference(friction), statistic=statistic)
 
 
-def offsets(fmu_dir, cells: int, friction: bool, names=("bit_force", "bit_torque")) -> dict[tuple, dict]:
-    """mean(FMU - reference) / std(reference) per window."""
-    rows, reference = fmu_rows(fmu_dir, cells, friction), extrapolated(COARSE, friction)
-    table = {}
-    for start, end in WINDOWS:
-        inside = (rows["t"] > start) & (rows["t"] <= end)
-        table[start, end] = {
-            k: float(np.mean((rows[k] - reference[k][1:])[inside]) / np.std(reference[k][1:][inside])) for k in names
-        }
-    return table
+def offsets(fmu_dir, cells: int) -> dict[tuple, dict[str, float]]:
+    """mean(FMU - reference) / std(reference) of bit_force and bit_torque per window, with friction."""
+    table = fmu_errors(fmu_dir, cells, True, statistic=np.mean)
+    return {window: {k: row[k] for k in ("bit_force", "bit_torque")} for window, row in table.items()}
 
 
 def test_the_reference_starts_in_its_grids_steady_state():
@@ -111,16 +106,15 @@ def test_the_reference_refuses_what_it_does_not_model():
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_the_reference_converges_at_second_order(friction):
     steps = {h: solution(h, friction) for h in (2 * COARSE, COARSE, COARSE / 2)}
-    coarse = errors({k: v[1:] for k, v in steps[2 * COARSE].items()}, steps[COARSE])
-    fine = errors({k: v[1:] for k, v in steps[COARSE].items()}, steps[COARSE / 2])
-    ratios = {w: {k: coarse[w][k] / fine[w][k] for k in SIGNALS} for w in WINDOWS}
+    coarse = errors(without_start(steps[2 * COARSE]), steps[COARSE])
+    fine = errors(without_start(steps[COARSE]), steps[COARSE / 2])
+    ratios = {w: {k: coarse[w][k] / fine[w][k] for k in SIGNALS} for w in SHORT.windows}
     report("reference: difference(10, 5 m) / difference(5, 2.5 m):", ratios)
-    for window in WINDOWS:
+    for row in ratios.values():
         for name in SIGNALS:
-            assert 3.5 <= ratios[window][name] <= 4.5  # 4: second order
+            assert 3.5 <= row[name] <= 4.5  # 4: second order
     # the extrapolation one grid coarser is within a quarter of the target of it (its own error is smaller)
-    rougher = {k: (4 * steps[COARSE][k] - steps[2 * COARSE][k]) / 3 for k in steps[COARSE]}
-    spread = errors({k: v[1:] for k, v in rougher.items()}, extrapolated(COARSE, friction))
+    spread = errors(without_start(extrapolated(steps[2 * COARSE], steps[COARSE])), reference(friction))
     assert max(max(row.values()) for row in spread.values()) <= TARGET / 4
 
 
@@ -138,7 +132,7 @@ def test_what_the_fmu_meets_now(fmu_dir, friction):
 
 def test_the_bit_force_and_torque_are_the_strings_at_the_bit(fmu_dir):
     # The issue's target, met: their offsets below 1 % of their std at 500 cells.
-    table = offsets(fmu_dir, 500, True)
+    table = offsets(fmu_dir, 500)
     report("mean(FMU - reference) / std at 500 cells:", table)
     for row in table.values():
         for value in row.values():
@@ -157,14 +151,14 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
     coarse, fine = fmu_errors(fmu_dir, 500, friction), fmu_errors(fmu_dir, 1000, friction)
-    for window in WINDOWS:
+    for window, row in coarse.items():
         for name in TORSIONAL:
-            assert fine[window][name] <= coarse[window][name] / 3  # 4: second order
+            assert fine[window][name] <= row[name] / 3  # 4: second order
 
 
 @pytest.mark.xfail(strict=True, reason="issue target: main's bit_force/bit_torque offsets are first order")
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
-    coarse, fine = offsets(fmu_dir, 500, True), offsets(fmu_dir, 1000, True)
-    for window in WINDOWS:
-        for name, value in coarse[window].items():
+    coarse, fine = offsets(fmu_dir, 500), offsets(fmu_dir, 1000)
+    for window, row in coarse.items():
+        for name, value in row.items():
             assert abs(fine[window][name]) <= abs(value) / 3
