@@ -162,3 +162,21 @@ def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
     for window, row in coarse.items():
         for name, value in row.items():
             assert abs(fine[window][name]) <= abs(value) / 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+def test_the_full_size_reference_converges_at_second_order(friction):
+    # benchmarks/bench_fmu_accuracy.py's reference: the extrapolation of 1.25 and 0.625 m, and the one of
+    # 2.5 and 1.25 m within 1e-5 of it (its own error is smaller still).
+    steps = {h: solution(h, friction) for h in (2.5, 1.25, 0.625)}
+    coarse = errors(without_start(steps[2.5]), steps[1.25])
+    fine = errors(without_start(steps[1.25]), steps[0.625])
+    ratios = {w: {k: coarse[w][k] / fine[w][k] for k in SIGNALS} for w in SHORT.windows}
+    report("reference: difference(2.5, 1.25 m) / difference(1.25, 0.625 m):", ratios)
+    for row in ratios.values():
+        for name in SIGNALS:
+            assert 3.5 <= row[name] <= 4.5
+    spread = errors(without_start(extrapolated(steps[2.5], steps[1.25])), extrapolated(steps[1.25], steps[0.625]))
+    report("extrapolations (2.5, 1.25) against (1.25, 0.625):", spread)
+    assert max(max(row.values()) for row in spread.values()) <= 1e-5
