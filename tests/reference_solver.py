@@ -75,13 +75,14 @@ class Rock:
     intrinsic_energy: float
 
 
-class SlidingLost(ValueError):
-    """The case left the smooth regime the solver models (a contact point slower than v_c, or the bit
-    no longer drilling)."""
+class OutOfRegime(ValueError):
+    """The case left the smooth regime the solver models: a contact point slides at v_c or slower, or the bit
+    does not drill."""
 
 
 class Grid:
-    """The staggered grid of spacing h (m) on a well and every per-node and per-half-cell constant.
+    """The staggered grid of spacing h (m) on a well and every per-node and per-half-cell constant (the BHA's
+    mass and inertia in the bit node's).
 
     Half cells: ``below[i]`` is the half cell [x_i, x_i + h/2] of node i (i = 0 .. n-1), ``above[i]`` the
     half cell [x_{i+1} - h/2, x_{i+1}] of node i + 1.
@@ -165,8 +166,8 @@ class Solver:
         )
         friction = grid.well.friction
         self.kinetic, self.sliding_speed = friction.kinetic, friction.velocity
-        self.mass = grid.mass.copy()
-        self.inertia = grid.inertia.copy()
+        self.mass = grid.mass  # kg, the BHA's in the bit node's
+        self.inertia = grid.inertia.copy()  # kg m^2, the BHA's in the bit node's, the top drive's in the top's
         self.inertia[0] += top_drive.inertia
 
     # --- the wall, the bit, the top drive -------------------------------------------------------------
@@ -179,16 +180,16 @@ class Solver:
         below_w = np.concatenate(([0.5 * (w0 + w[0])], 0.25 * w[:-1] + 0.75 * w[1:]))
         above_w = np.concatenate((0.75 * w[:-1] + 0.25 * w[1:], [1.25 * w[-1] - 0.25 * w[-2]]))
         force, torque = np.zeros(nodes), np.zeros(nodes)
+        r = self.grid.radius  # per cell, so per half cell on either side
         for half, w_q, at in ((self.grid.below, below_w, slice(0, -1)), (self.grid.above, above_w, slice(1, None))):
-            r = self.grid.radius
-            speed = np.hypot(v[at], r * omega[at])
-            slowest = int(np.argmin(speed))
-            if speed[slowest] <= self.sliding_speed:
-                raise SlidingLost(
-                    f"the string slides at {speed[slowest]:.4g} m/s <= v_c = {self.sliding_speed} m/s near "
+            sliding = np.hypot(v[at], r * omega[at])  # |u|, m/s
+            slowest = int(np.argmin(sliding))
+            if sliding[slowest] <= self.sliding_speed:
+                raise OutOfRegime(
+                    f"the string slides at {sliding[slowest]:.4g} m/s <= v_c = {self.sliding_speed} m/s near "
                     f"x = {self.grid.x[at][slowest]:.1f} m: outside the kinetic law this solver models"
                 )
-            g = self.kinetic * np.abs(half["weight"] + w_q * half["curvature"]) / speed
+            g = self.kinetic * np.abs(half["weight"] + w_q * half["curvature"]) / sliding
             force[at] += g * v[at]
             torque[at] += g * r * r * omega[at]
         return force, torque
@@ -199,7 +200,7 @@ class Solver:
         if not self.bit_on_bottom:
             return 0.0, 0.0
         if v_b <= 0.0 or omega_b <= 0.0:
-            raise SlidingLost(f"the bit stopped drilling (v_b = {v_b:.4g} m/s, Omega_b = {omega_b:.4g} rad/s)")
+            raise OutOfRegime(f"the bit stopped drilling (v_b = {v_b:.4g} m/s, Omega_b = {omega_b:.4g} rad/s)")
         return self.bit_law(v_b, omega_b)
 
     def bit_law(self, v_b: float, omega_b: float) -> tuple[float, float]:
@@ -273,7 +274,7 @@ class Solver:
             return w[-1] - weight_on_bit + g.bha_weight + g.weight[-1] - g.damping[-1] * v_s - wall, w
 
         if residual(0.0)[0] <= 0.0:
-            raise SlidingLost(f"the bit does not drill under the top force {w0} N")
+            raise OutOfRegime(f"the bit does not drill under the top force {w0} N")
         b = g.well.bit
         upper = 2 * residual(0.0)[0] * speed / (b.radius * b.zeta * self.rock.intrinsic_energy)
         v_s = brentq(lambda s: residual(s)[0], 0.0, upper, xtol=1e-15, rtol=1e-14)

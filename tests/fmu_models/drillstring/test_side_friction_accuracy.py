@@ -32,7 +32,7 @@ from accuracy_case import (
     without_start,
 )
 from figures import report
-from reference_solver import Grid, SlidingLost, Solver
+from reference_solver import Grid, OutOfRegime, Solver
 
 from fmu_harness import open_slave, torsion_start_values
 
@@ -97,10 +97,14 @@ def test_the_fmu_starts_in_the_models_steady_state(fmu_dir):
 
 
 def test_the_reference_refuses_what_it_does_not_model():
-    with pytest.raises(SlidingLost, match="slides at"):  # 3 rad/s: the pipe's rim at 0.19 m/s < v_c
+    with pytest.raises(OutOfRegime, match="slides at"):  # 3 rad/s: the pipe's rim at 0.19 m/s < v_c
         Solver(Grid(well(), 10.0), TOP_DRIVE, ROCK).steady_state(MEAN_FORCE, 3.0)
-    with pytest.raises(SlidingLost, match="does not drill"):  # a pull that lifts the bit
+    with pytest.raises(OutOfRegime, match="does not drill"):  # a pull that lifts the bit
         Solver(Grid(well(), 10.0), TOP_DRIVE, ROCK).steady_state(-1.2e6, SPEED)
+    with pytest.raises(ValueError, match="does not divide the section length 1750"):
+        Grid(well(), 3.0)
+    with pytest.raises(ValueError, match="no node on the survey point at 1600"):
+        Grid(well(), 125.0)
 
 
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
