@@ -98,29 +98,37 @@ def smooth_step(t: float, start: float, duration: float) -> tuple[float, float, 
     )
 
 
+def drive(slave, inputs: dict, duration: float, step: float, outputs, settle: float = 0.0) -> dict[str, np.ndarray]:
+    """Step the slave ``settle`` + ``duration`` (s) in communication steps ``step``, each input (name ->
+    t -> (value, first, second derivative)) set at every point with its first two derivatives
+    (fmi2SetRealInputDerivatives), t counted from the end of ``settle``; the outputs at t = step ..
+    duration."""
+    first, n = round(settle / step), round(duration / step)
+    rows = {"t": step * np.arange(1, n + 1)} | {name: np.empty(n) for name in outputs}
+    references = [slave.vr[name] for name in outputs]
+    for k in range(-first, n):
+        for name, signal in inputs.items():
+            value, *derivatives = signal(k * step)
+            slave.fmu.setReal([slave.vr[name]], [value])
+            slave.fmu.setRealInputDerivatives([slave.vr[name]] * len(derivatives), [1, 2], derivatives)
+        slave.fmu.doStep((k + first) * step, step)
+        if k >= 0:
+            for name, value in zip(outputs, slave.fmu.getReal(references)):
+                rows[name][k] = value
+    return rows
+
+
 def fmu_run(fmu_dir, cells: int, friction: bool = True, case: Case = SHORT) -> dict[str, np.ndarray]:
     """The FMU's outputs at the communication points t = STEP .. duration of the case, after SETTLE of the
-    case's start inputs. Each input is set at every point with its first two derivatives
-    (fmi2SetRealInputDerivatives)."""
+    case's start inputs, the inputs given with their derivatives (:func:`drive`)."""
     values = torsion_start_values(well(friction), speed=SPEED) | {
         "cells": cells,
         "top_force": MEAN_FORCE,
         "rock_intrinsic_energy": ROCK.intrinsic_energy,
     }
     slave = open_slave(fmu_dir, values)
-    inputs = {slave.vr["top_force"]: case.top_force, slave.vr["top_drive_speed"]: case.speed}
-    outputs = [slave.vr[name] for name in SIGNALS]
-    first, n = round(SETTLE / STEP), round(case.duration / STEP)
-    rows = {"t": STEP * np.arange(1, n + 1)} | {name: np.empty(n) for name in SIGNALS}
-    for k in range(-first, n):
-        for vr, signal in inputs.items():
-            value, *derivatives = signal(k * STEP)
-            slave.fmu.setReal([vr], [value])
-            slave.fmu.setRealInputDerivatives([vr] * len(derivatives), [1, 2], derivatives)
-        slave.fmu.doStep((k + first) * STEP, STEP)
-        if k >= 0:
-            for name, value in zip(SIGNALS, slave.fmu.getReal(outputs)):
-                rows[name][k] = value
+    inputs = {"top_force": case.top_force, "top_drive_speed": case.speed}
+    rows = drive(slave, inputs, case.duration, STEP, SIGNALS, settle=SETTLE)
     slave.fmu.freeInstance()
     return rows
 

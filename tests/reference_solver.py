@@ -376,11 +376,13 @@ def torsion_off_bottom(
     well, *, speed, inertia: float, kp: float, ki: float, h: float, step: float, samples: int
 ) -> dict[str, np.ndarray]:
     """The torsion from rest on a grid of spacing ``h`` (m), the bit off bottom (free of weight and torque)
-    and no side friction, the setpoint ``speed(t)`` (rad/s) held over each ``step`` (s); the outputs at t = k
-    ``step``, k = 0 .. samples. Without friction the torsion does not feel the axial motion (here the string
-    falling from rest under no top force), so this is the FMU's torsion whenever the bit hangs off bottom."""
+    and no side friction, the setpoint ``speed`` (rad/s: a function of t held over each ``step`` (s), or an
+    :class:`Input`); the outputs at t = k ``step``, k = 0 .. samples. Without friction the torsion does not
+    feel the axial motion (here the string falling from rest under no top force), so this is the FMU's
+    torsion whenever the bit hangs off bottom."""
     if well.friction.kinetic != 0.0:
         raise ValueError(f"friction.kinetic = {well.friction.kinetic}: the torsion off bottom is without friction")
     solver = Solver(Grid(well, h), TopDrive(inertia, kp, ki), Rock(0.0), bit_on_bottom=False)
     start = np.zeros(4 * solver.grid.n + 3)
-    return simulate(solver, start, top_force=held(lambda t: 0.0), speed=held(speed), step=step, samples=samples)
+    setpoint = speed if isinstance(speed, Input) else held(speed)
+    return simulate(solver, start, top_force=held(lambda t: 0.0), speed=setpoint, step=step, samples=samples)

@@ -7,7 +7,8 @@ The reference here is the Richardson extrapolation (4 f(h/2) - f(h)) / 3 of the 
 (the solver converges at second order: checked below), within 5e-5 of each signal's std of the same
 extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables).
 
-Main's FMU does not meet the issue's targets yet; they are the xfail tests at the end, to flip when it does.
+Main's FMU does not meet the issue's targets yet; they are the strict xfail tests at the end, to flip when it does
+(without friction too: the reasons say which first-order error each waits for).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from accuracy_case import (
     SPEED,
     TOP_DRIVE,
     TORSIONAL,
+    drive,
     errors,
     extrapolated,
     fmu_run,
@@ -32,9 +34,10 @@ from accuracy_case import (
     without_start,
 )
 from figures import report
-from reference_solver import Grid, OutOfRegime, Solver
+from reference_solver import Grid, Input, OutOfRegime, Solver, torsion_off_bottom
 
 from fmu_harness import open_slave, torsion_start_values
+from scenario_helpers import paper_well
 
 COARSE = 5.0  # m: the reference's grids, COARSE and COARSE / 2, extrapolated
 TARGET = 2e-3  # the issue's: every torsional output within 2e-3 of its std at 500 cells
@@ -143,16 +146,33 @@ def test_the_bit_force_and_torque_are_the_strings_at_the_bit(fmu_dir):
             assert abs(value) <= OFFSET_TARGET
 
 
-@pytest.mark.xfail(strict=True, reason="issue target: main is first order here (friction coupling, setpoint timing)")
-@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+#: Both cases of the targets, each expected to fail on main for its own first-order error.
+TARGET_CASES = [
+    pytest.param(
+        True,
+        id="friction",
+        marks=pytest.mark.xfail(strict=True, reason="issue target: the wall friction's coupling is first order"),
+    ),
+    pytest.param(
+        False,
+        id="no-friction",
+        marks=pytest.mark.xfail(
+            strict=True,
+            reason="issue target: the rock's forces implicit in the bit's step and the PI's setpoint at the step's "
+            "end are first order in dt (bit.c, top.c)",
+        ),
+    ),
+]
+
+
+@pytest.mark.parametrize("friction", TARGET_CASES)
 def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction):
     for row in fmu_errors(fmu_dir, 500, friction).values():
         for name in TORSIONAL:
             assert row[name] <= TARGET
 
 
-@pytest.mark.xfail(strict=True, reason="issue target: main's torsional outputs converge at first order")
-@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+@pytest.mark.parametrize("friction", TARGET_CASES)
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
     coarse, fine = fmu_errors(fmu_dir, 500, friction), fmu_errors(fmu_dir, 1000, friction)
     for window, row in coarse.items():
@@ -160,7 +180,7 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
             assert fine[window][name] <= row[name] / 3  # 4: second order
 
 
-@pytest.mark.xfail(strict=True, reason="issue target: main's bit_force/bit_torque offsets are first order")
+@pytest.mark.xfail(strict=True, reason="issue target: the offsets follow the first-order grid steady state")
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
     coarse, fine = offsets(fmu_dir, 500), offsets(fmu_dir, 1000)
     for window, row in coarse.items():
@@ -184,3 +204,31 @@ def test_the_full_size_reference_converges_at_second_order(friction):
     spread = errors(without_start(extrapolated(steps[2.5], steps[1.25])), extrapolated(steps[1.25], steps[0.625]))
     report("extrapolations (2.5, 1.25) against (1.25, 0.625):", spread)
     assert max(max(row.values()) for row in spread.values()) <= 1e-5
+
+
+def spin_up(t: float) -> tuple[float, float, float]:
+    """The setpoint 0 to 10 rad/s over 0.4 s by 10 u^2 (3 - 2u), and its first two derivatives."""
+    u = min(max(t / 0.4, 0.0), 1.0)
+    ramping = 0.0 < u < 1.0
+    return 10 * u * u * (3 - 2 * u), 60 * u * (1 - u) / 0.4 * ramping, 60 * (1 - 2 * u) / 0.16 * ramping
+
+
+@pytest.mark.xfail(strict=True, reason="the PI takes the setpoint of the step's end at both ends: dt/2 early (top.c)")
+def test_the_torsion_follows_a_smooth_setpoint_in_time(fmu_dir):
+    # The torsion off bottom without friction, as tests/fmu_models/drillstring/test_torsion_reference.py, but
+    # the setpoint given with its derivatives (a smooth input, not one held over each step): main's torsion
+    # then leads the reference by dt/2 (1.1e-3 to 1.5e-3 of each signal's std at 500 cells; with the shift
+    # taken out, 5e-7 to 6e-6).
+    values = torsion_start_values(paper_well(), speed=0.0) | {"cells": 500, "top_force": -1.2e6, "start_at_rest": True}
+    slave = open_slave(fmu_dir, values)
+    (dt,) = slave.get("time_step")
+    samples = int(1.5 / dt)
+    pull = {"top_force": lambda t: (-1.2e6, 0.0, 0.0), "top_drive_speed": spin_up}
+    rows = drive(slave, pull, samples * dt, dt, TORSIONAL)
+    slave.fmu.freeInstance()
+    reference = torsion_off_bottom(
+        paper_well(), speed=Input(spin_up), inertia=2000.0, kp=1e4, ki=1e4, h=1.0, step=dt, samples=samples
+    )
+    for name in TORSIONAL:
+        error = np.sqrt(np.mean((rows[name] - reference[name][1:]) ** 2)) / np.std(reference[name][1:])
+        assert error <= 1e-4
