@@ -137,6 +137,15 @@ def test_what_the_fmu_meets_now(fmu_dir, friction):
             assert row[name] <= bound
 
 
+def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
+    # Both solve the same equations: without friction every error halves from 500 to 1000 cells (first order,
+    # 1.85-2.0 measured), so the FMU tends to the reference.
+    coarse, fine = fmu_errors(fmu_dir, 500, False), fmu_errors(fmu_dir, 1000, False)
+    for window, row in coarse.items():
+        for name in SIGNALS:
+            assert fine[window][name] <= row[name] / 1.7
+
+
 def test_the_bit_force_and_torque_are_the_strings_at_the_bit(fmu_dir):
     # The target, met: their offsets below 1 % of their std at 500 cells.
     table = offsets(fmu_dir, 500)
