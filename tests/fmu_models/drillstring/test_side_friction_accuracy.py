@@ -127,8 +127,9 @@ def test_the_reference_converges_at_second_order(friction):
 
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_what_the_fmu_meets_now(fmu_dir, friction):
-    # Main's FMU at 500 cells: first order in cells (docs/measurements.md); every output within 3 % of its
-    # std with the wall's friction (the torques and angular velocities off most), 0.4 % without.
+    # Main's FMU at 500 cells, first order in cells (docs/studies.md): every output within 4 % of its std
+    # with the wall's friction (2.7 % measured, the bit angular velocity's steady offset in the first
+    # window), 0.4 % without (0.28 % measured).
     table = fmu_errors(fmu_dir, 500, friction)
     report(f"FMU at 500 cells, rms error / std ({'friction' if friction else 'no friction'}):", table)
     bound = 4e-2 if friction else 4e-3
