@@ -1,0 +1,244 @@
+"""The FMU with torsion, side friction and the bit on bottom against the independent solver of the same
+equations (tests/reference_solver.py), on the case of tests/accuracy_case.py: the paper's well sliding at
+10-12 rad/s, the 1 Hz top-force sine, a top-drive speed step and a top-force step, with and without the
+wall's friction; rms(FMU - reference) / std(reference) per output and window.
+
+The reference here is the Richardson extrapolation (4 f(h/2) - f(h)) / 3 of the solver at h = 5 and 2.5 m
+(the solver converges at second order: checked below), within 5e-5 of each signal's std of the same
+extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables).
+
+Main's FMU does not meet the issue's targets yet; they are the strict xfail tests at the end, to flip when it does
+(without friction too: the reasons say which first-order error each waits for).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from accuracy_case import (
+    MEAN_FORCE,
+    ROCK,
+    SHORT,
+    SIGNALS,
+    SPEED,
+    TOP_DRIVE,
+    TORSIONAL,
+    drive,
+    errors,
+    extrapolated,
+    fmu_run,
+    reference_run,
+    well,
+    without_start,
+)
+from figures import report
+from reference_solver import Grid, Input, OutOfRegime, Solver, torsion_off_bottom
+
+from fmu_harness import open_slave, torsion_start_values
+from scenario_helpers import paper_well
+
+COARSE = 5.0  # m: the reference's grids, COARSE and COARSE / 2, extrapolated
+TARGET = 2e-3  # the issue's: every torsional output within 2e-3 of its std at 500 cells
+OFFSET_TARGET = 1e-2  # the issue's: bit_force and bit_torque offsets below 1 % of their std at 500 cells
+
+
+@functools.cache
+def solution(h: float, friction: bool) -> dict[str, np.ndarray]:
+    return reference_run(h, friction)
+
+
+def reference(friction: bool) -> dict[str, np.ndarray]:
+    """The extrapolation of the solver at COARSE and COARSE / 2."""
+    return extrapolated(solution(COARSE, friction), solution(COARSE / 2, friction))
+
+
+@functools.cache
+def fmu_rows(fmu_dir, cells: int, friction: bool) -> dict[str, np.ndarray]:
+    return fmu_run(fmu_dir, cells, friction)
+
+
+def fmu_errors(fmu_dir, cells: int, friction: bool, statistic=None) -> dict[tuple, dict[str, float]]:
+    return errors(fmu_rows(fmu_dir, cells, friction), reference(friction), statistic=statistic)
+
+
+def offsets(fmu_dir, cells: int) -> dict[tuple, dict[str, float]]:
+    """mean(FMU - reference) / std(reference) of bit_force and bit_torque per window, with friction."""
+    table = fmu_errors(fmu_dir, cells, True, statistic=np.mean)
+    return {window: {k: row[k] for k in ("bit_force", "bit_torque")} for window, row in table.items()}
+
+
+def test_the_reference_starts_in_its_grids_steady_state():
+    solver = Solver(Grid(well(), 10.0), TOP_DRIVE, ROCK)
+    start = solver.steady_state(MEAN_FORCE, SPEED)
+    rates, ends = solver.rates(start, MEAN_FORCE, SPEED)
+    velocity, _, angular, _ = (rates[s] for s in solver.slices)
+    assert np.max(np.abs(velocity)) <= 1e-9  # m/s^2
+    assert np.max(np.abs(angular)) <= 1e-9  # rad/s^2
+    assert ends["bit_velocity"] > 0.0 and ends["weight_on_bit"] > well().bit.friction_weight
+
+
+def test_the_fmu_starts_in_the_models_steady_state(fmu_dir):
+    # The FMU's marched steady start against the reference's grid steady state (1.25 m, whose own error
+    # is below 1e-7 of these values): the FMU's converges to it with cells.
+    names = ("bit_velocity", "bit_force", "top_torque", "bit_torque")
+    solver = Solver(Grid(well(), 1.25), TOP_DRIVE, ROCK)
+    truth = solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]
+    values = torsion_start_values(well(), speed=SPEED) | {
+        "top_force": MEAN_FORCE,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    table = {}
+    for cells in (500, 8000):
+        slave = open_slave(fmu_dir, values | {"cells": cells})
+        table[cells] = {k: abs(v / truth[k] - 1) for k, v in zip(names, slave.get(*names))}
+        slave.fmu.freeInstance()
+    report("FMU start / reference steady state - 1:", table)
+    assert max(table[8000].values()) <= 1e-4
+    assert max(table[500].values()) <= 1e-3
+
+
+def test_the_reference_refuses_what_it_does_not_model():
+    with pytest.raises(OutOfRegime, match="slides at"):  # 3 rad/s: the pipe's rim at 0.19 m/s < v_c
+        Solver(Grid(well(), 10.0), TOP_DRIVE, ROCK).steady_state(MEAN_FORCE, 3.0)
+    with pytest.raises(OutOfRegime, match="does not drill"):  # a pull that lifts the bit
+        Solver(Grid(well(), 10.0), TOP_DRIVE, ROCK).steady_state(-1.2e6, SPEED)
+    with pytest.raises(ValueError, match="does not divide the section length 1750"):
+        Grid(well(), 3.0)
+    with pytest.raises(ValueError, match="no node on the survey point at 1600"):
+        Grid(well(), 125.0)
+
+
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+def test_the_reference_converges_at_second_order(friction):
+    steps = {h: solution(h, friction) for h in (2 * COARSE, COARSE, COARSE / 2)}
+    coarse = errors(without_start(steps[2 * COARSE]), steps[COARSE])
+    fine = errors(without_start(steps[COARSE]), steps[COARSE / 2])
+    ratios = {w: {k: coarse[w][k] / fine[w][k] for k in SIGNALS} for w in SHORT.windows}
+    report("reference: difference(10, 5 m) / difference(5, 2.5 m):", ratios)
+    for row in ratios.values():
+        for name in SIGNALS:
+            assert 3.5 <= row[name] <= 4.5  # 4: second order
+    # the extrapolation one grid coarser is within a quarter of the target of it (its own error is smaller)
+    spread = errors(without_start(extrapolated(steps[2 * COARSE], steps[COARSE])), reference(friction))
+    assert max(max(row.values()) for row in spread.values()) <= TARGET / 4
+
+
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+def test_what_the_fmu_meets_now(fmu_dir, friction):
+    # Main's FMU at 500 cells, first order in cells (docs/studies.md): every output within 4 % of its std
+    # with the wall's friction (2.7 % measured, the bit angular velocity's steady offset in the first
+    # window), 0.4 % without (0.28 % measured).
+    table = fmu_errors(fmu_dir, 500, friction)
+    report(f"FMU at 500 cells, rms error / std ({'friction' if friction else 'no friction'}):", table)
+    bound = 4e-2 if friction else 4e-3
+    for row in table.values():
+        for name in SIGNALS:
+            assert row[name] <= bound
+
+
+def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
+    # Both solve the same equations: without friction every error halves from 500 to 1000 cells (first order,
+    # 1.85-2.0 measured), so the FMU tends to the reference.
+    coarse, fine = fmu_errors(fmu_dir, 500, False), fmu_errors(fmu_dir, 1000, False)
+    for window, row in coarse.items():
+        for name in SIGNALS:
+            assert fine[window][name] <= row[name] / 1.7
+
+
+def test_the_bit_force_and_torque_are_the_strings_at_the_bit(fmu_dir):
+    # The issue's target, met: their offsets below 1 % of their std at 500 cells.
+    table = offsets(fmu_dir, 500)
+    report("mean(FMU - reference) / std at 500 cells:", table)
+    for row in table.values():
+        for value in row.values():
+            assert abs(value) <= OFFSET_TARGET
+
+
+#: Both cases of the targets, each expected to fail on main for its own first-order error.
+TARGET_CASES = [
+    pytest.param(
+        True,
+        id="friction",
+        marks=pytest.mark.xfail(strict=True, reason="issue target: the wall friction's coupling is first order"),
+    ),
+    pytest.param(
+        False,
+        id="no-friction",
+        marks=pytest.mark.xfail(
+            strict=True,
+            reason="issue target: the rock's forces implicit in the bit's step and the PI's setpoint at the step's "
+            "end are first order in dt (bit.c, top.c)",
+        ),
+    ),
+]
+
+
+@pytest.mark.parametrize("friction", TARGET_CASES)
+def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction):
+    for row in fmu_errors(fmu_dir, 500, friction).values():
+        for name in TORSIONAL:
+            assert row[name] <= TARGET
+
+
+@pytest.mark.parametrize("friction", TARGET_CASES)
+def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
+    coarse, fine = fmu_errors(fmu_dir, 500, friction), fmu_errors(fmu_dir, 1000, friction)
+    for window, row in coarse.items():
+        for name in TORSIONAL:
+            assert fine[window][name] <= row[name] / 3  # 4: second order
+
+
+@pytest.mark.xfail(strict=True, reason="issue target: the offsets follow the first-order grid steady state")
+def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
+    coarse, fine = offsets(fmu_dir, 500), offsets(fmu_dir, 1000)
+    for window, row in coarse.items():
+        for name, value in row.items():
+            assert abs(fine[window][name]) <= abs(value) / 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
+def test_the_full_size_reference_converges_at_second_order(friction):
+    # benchmarks/bench_fmu_accuracy.py's reference: the extrapolation of 1.25 and 0.625 m, and the one of
+    # 2.5 and 1.25 m within 1e-5 of it (its own error is smaller still).
+    steps = {h: solution(h, friction) for h in (2.5, 1.25, 0.625)}
+    coarse = errors(without_start(steps[2.5]), steps[1.25])
+    fine = errors(without_start(steps[1.25]), steps[0.625])
+    ratios = {w: {k: coarse[w][k] / fine[w][k] for k in SIGNALS} for w in SHORT.windows}
+    report("reference: difference(2.5, 1.25 m) / difference(1.25, 0.625 m):", ratios)
+    for row in ratios.values():
+        for name in SIGNALS:
+            assert 3.5 <= row[name] <= 4.5
+    spread = errors(without_start(extrapolated(steps[2.5], steps[1.25])), extrapolated(steps[1.25], steps[0.625]))
+    report("extrapolations (2.5, 1.25) against (1.25, 0.625):", spread)
+    assert max(max(row.values()) for row in spread.values()) <= 1e-5
+
+
+def spin_up(t: float) -> tuple[float, float, float]:
+    """The setpoint 0 to 10 rad/s over 0.4 s by 10 u^2 (3 - 2u), and its first two derivatives."""
+    u = min(max(t / 0.4, 0.0), 1.0)
+    ramping = 0.0 < u < 1.0
+    return 10 * u * u * (3 - 2 * u), 60 * u * (1 - u) / 0.4 * ramping, 60 * (1 - 2 * u) / 0.16 * ramping
+
+
+@pytest.mark.xfail(strict=True, reason="the PI takes the setpoint of the step's end at both ends: dt/2 early (top.c)")
+def test_the_torsion_follows_a_smooth_setpoint_in_time(fmu_dir):
+    # The torsion off bottom without friction, as tests/fmu_models/drillstring/test_torsion_reference.py, but
+    # the setpoint given with its derivatives (a smooth input, not one held over each step): main's torsion
+    # then leads the reference by dt/2 (1.1e-3 to 1.5e-3 of each signal's std at 500 cells; with the shift
+    # taken out, 5e-7 to 6e-6).
+    values = torsion_start_values(paper_well(), speed=0.0) | {"cells": 500, "top_force": -1.2e6, "start_at_rest": True}
+    slave = open_slave(fmu_dir, values)
+    (dt,) = slave.get("time_step")
+    samples = int(1.5 / dt)
+    pull = {"top_force": lambda t: (-1.2e6, 0.0, 0.0), "top_drive_speed": spin_up}
+    rows = drive(slave, pull, samples * dt, dt, TORSIONAL)
+    slave.fmu.freeInstance()
+    reference = torsion_off_bottom(
+        paper_well(), speed=Input(spin_up), inertia=2000.0, kp=1e4, ki=1e4, h=1.0, step=dt, samples=samples
+    )
+    for name in TORSIONAL:
+        error = np.sqrt(np.mean((rows[name] - reference[name][1:]) ** 2)) / np.std(reference[name][1:])
+        assert error <= 1e-4
