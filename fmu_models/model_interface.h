@@ -21,9 +21,14 @@
 
 #include "model_variables.h"
 
-/* The values of all variables at time `time` (s), indexed as in model_variables.h. */
+/* The values of all variables at time `time` (s), indexed as in model_variables.h. `means` is reals
+ * with each Real input replaced by its mean over the internal step that ends at `time` (the values
+ * model_step and model_output's provisional step take): the exact integral of the input as the
+ * master gave it, held or with derivatives from each communication point, piecewise where it was set
+ * within the step, divided by dt. Elsewhere (and where that is the value) means is reals. */
 typedef struct {
     const double *reals;
+    const double *means;
     const int *integers;
     const int *booleans;
     double time;

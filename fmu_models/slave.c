@@ -19,9 +19,13 @@
 
 #define INPUT_SLOTS (FMU_N_REAL_INPUTS > 0 ? FMU_N_REAL_INPUTS : 1)
 
-/* Real input k (index FMU_REAL_INPUTS[k]): u(t) = value + slope d + curvature d^2 / 2, d = t - anchor. */
+/* Real input k (index FMU_REAL_INPUTS[k]): u(t) = value + slope d + curvature d^2 / 2, d = t - anchor,
+ * from the time `since` it was last set (value or derivatives). When that is inside the internal step
+ * after the committed state (since > its start t_c), `carried` is the integral of the input's earlier
+ * polynomials from t_c to since (its unit times s); otherwise carried is not used. */
 typedef struct {
     double slope, curvature, anchor;
+    double since, carried;
 } InputPolynomial;
 
 /* Everything that defines where a simulation is: copied whole by sl_state_get. */
@@ -46,6 +50,7 @@ struct Slave {
     Snapshot s;
     Model *model;                         /* NULL unless s.initialized */
     double now[FMU_N_REAL], next[FMU_N_REAL], at[FMU_N_REAL]; /* Reals with the inputs at some time */
+    double next_means[FMU_N_REAL], at_means[FMU_N_REAL];      /* Reals with the inputs' step means */
     int values_ready;                     /* now_values, next_values are current */
     ModelValues now_values, next_values;  /* at the slave's time, at the next internal step */
 };
@@ -134,6 +139,7 @@ static ModelValues values_at(const Slave *s, double t, double *buffer) {
     v.integers = s->s.integers;
     v.booleans = s->s.booleans;
     v.time = t;
+    v.means = v.reals;
     if (!has_input_derivatives(&s->s)) return v;
     memcpy(buffer, s->s.reals, sizeof s->s.reals);
     for (k = 0; k < FMU_N_REAL_INPUTS; k++) {
@@ -141,7 +147,42 @@ static ModelValues values_at(const Slave *s, double t, double *buffer) {
         double d = t - p->anchor;
         if (p->slope != 0 || p->curvature != 0) buffer[FMU_REAL_INPUTS[k]] += (p->slope + 0.5 * p->curvature * d) * d;
     }
-    v.reals = buffer;
+    v.reals = v.means = buffer;
+    return v;
+}
+
+/* The integral of input k's current polynomial from a to b (s), its unit times s. */
+static double input_integral(const Snapshot *s, int k, double a, double b) {
+    const InputPolynomial *p = &s->inputs[k];
+    double da = a - p->anchor, db = b - p->anchor;
+    return s->reals[FMU_REAL_INPUTS[k]] * (b - a) + p->slope * 0.5 * (db * db - da * da) +
+           p->curvature * (db * db * db - da * da * da) / 6;
+}
+
+/* Input k is set anew at the slave's time: the integral of what held since the committed state
+ * (t_c = start) is carried into the step (called before the polynomial changes). */
+static void input_set(Snapshot *s, int k, double start) {
+    InputPolynomial *p = &s->inputs[k];
+    double from = p->since > start ? p->since : start;
+    p->carried = (p->since > start ? p->carried : 0) + input_integral(s, k, from, s->time);
+    p->since = s->time;
+}
+
+/* The values for the internal step after the committed state, from start to end (s): the Reals with
+ * the inputs at end (values_at), and `means` with each input's mean over the step, the exact integral
+ * of its polynomials, piecewise where it was set within the step. */
+static ModelValues step_values(const Slave *s, double start, double end, double *buffer, double *means) {
+    ModelValues v = values_at(s, end, buffer);
+    int k, straddled = 0;
+    for (k = 0; k < FMU_N_REAL_INPUTS; k++) straddled |= s->s.inputs[k].since > start;
+    if (!straddled && !has_input_derivatives(&s->s)) return v;
+    memcpy(means, v.reals, sizeof s->s.reals);
+    for (k = 0; k < FMU_N_REAL_INPUTS; k++) {
+        const InputPolynomial *p = &s->s.inputs[k];
+        double carried = p->since > start ? p->carried : 0, from = p->since > start ? p->since : start;
+        means[FMU_REAL_INPUTS[k]] = (carried + input_integral(&s->s, k, from, end)) / (end - start);
+    }
+    v.means = means;
     return v;
 }
 
@@ -164,10 +205,14 @@ static double grid_time(const Slave *s, long long steps) {
     return s->s.start_time + (double)steps * model_step_size(s->model);
 }
 
+/* The time of the committed state: its grid time once the model is built, else the slave's time. */
+static double committed_time(const Slave *s) { return s->s.initialized ? grid_time(s, s->s.steps) : s->s.time; }
+
 static void prepare_values(Slave *s) {
     if (s->values_ready) return;
     s->now_values = values_at(s, s->s.time, s->now);
-    s->next_values = values_at(s, grid_time(s, s->s.steps + 1), s->next);
+    s->next_values =
+        step_values(s, grid_time(s, s->s.steps), grid_time(s, s->s.steps + 1), s->next, s->next_means);
     s->values_ready = 1;
 }
 
@@ -215,7 +260,7 @@ static void free_model(Slave *s) {
 static int build_model(Slave *s) {
     char msg[MODEL_TEXT];
     ModelValues v;
-    v.reals = s->s.reals;
+    v.reals = v.means = s->s.reals;
     v.integers = s->s.integers;
     v.booleans = s->s.booleans;
     v.time = s->s.start_time;
@@ -298,7 +343,7 @@ static SlStatus sl_setup(Slave *s, const char *function, double start_time, int 
     s->s.start_time = s->s.time = start_time;
     s->s.stop_time_defined = stop_time_defined ? 1 : 0;
     s->s.stop_time = stop_time;
-    for (k = 0; k < FMU_N_REAL_INPUTS; k++) s->s.inputs[k].anchor = start_time;
+    for (k = 0; k < FMU_N_REAL_INPUTS; k++) s->s.inputs[k].anchor = s->s.inputs[k].since = start_time;
     return SL_OK;
 }
 
@@ -436,6 +481,7 @@ static SlStatus sl_set_real(Slave *s, const char *function, const unsigned int *
     }
     for (i = 0; i < n; i++) {
         int index = (int)vr[i] - FMU_REAL_BASE, k = input_slot(index);
+        if (k >= 0) input_set(&s->s, k, committed_time(s));
         s->s.reals[index] = value[i];
         if (k >= 0) { /* a new value, at the slave's time, with no derivatives */
             s->s.inputs[k].slope = s->s.inputs[k].curvature = 0;
@@ -504,6 +550,7 @@ static SlStatus sl_set_input_derivatives(Slave *s, const char *function, const u
     for (i = 0; i < n; i++) {
         int k = input_slot((int)vr[i] - FMU_REAL_BASE);
         if (k < 0) continue; /* never: checked an input above (a model without Real inputs has no slot) */
+        input_set(&s->s, k, committed_time(s));
         reanchor(&s->s, k, s->s.time);
         if (order[i] == 1) s->s.inputs[k].slope = value[i];
         else s->s.inputs[k].curvature = value[i];
@@ -566,10 +613,10 @@ static SlStatus sl_do_step(Slave *s, const char *function, double t, double h) {
             return fail_value(s, "%s: invalid input %s", function, detail);
         }
     }
-    /* Commit every internal step whose end is at or before the target (to round-off),
-     * each with the inputs at its end. */
+    /* Commit every internal step whose end is at or before the target (to round-off), each with
+     * the inputs at its end and their means over it. */
     while (s->s.steps < steps_target) {
-        v = values_at(s, grid_time(s, s->s.steps + 1), s->at);
+        v = step_values(s, grid_time(s, s->s.steps), grid_time(s, s->s.steps + 1), s->at, s->at_means);
         model_step(s->model, &v);
         s->s.steps++;
     }

@@ -102,7 +102,7 @@ static SlStatus sl_state_set(Slave *s, const char *function, const SlaveState *c
  * the first problem is logged and the state refused with SL_ERROR. */
 
 #define STATE_MAGIC 0x53534446u /* "FDSS" */
-#define STATE_VERSION 3u
+#define STATE_VERSION 4u
 #define FINGERPRINT_BYTES (sizeof FMU_STATE_FINGERPRINT - 1)
 
 /* Writes fields to `out`, reads them from `in`, or (both NULL) only counts their bytes. */
@@ -152,6 +152,8 @@ static void body_fields(Codec *c, Snapshot *s, unsigned long long lengths[MODEL_
         field(c, &s->inputs[k].slope, sizeof(double));
         field(c, &s->inputs[k].curvature, sizeof(double));
         field(c, &s->inputs[k].anchor, sizeof(double));
+        field(c, &s->inputs[k].since, sizeof(double));
+        field(c, &s->inputs[k].carried, sizeof(double));
     }
     field(c, &s->start_time, sizeof s->start_time);
     field(c, &s->stop_time, sizeof s->stop_time);
@@ -267,6 +269,11 @@ static int state_fields_valid(const Snapshot *s, const Model *model, const size_
                      FMU_REAL_INFO[FMU_REAL_INPUTS[k]].name, p->slope, p->curvature, p->anchor);
             return 0;
         }
+        if (!isfinite(p->since) || !isfinite(p->carried) || !(p->since <= s->time)) {
+            snprintf(msg, size, "%s was set at %g s with %g carried into the step (allowed: finite, set at or "
+                     "before the time %g s)", FMU_REAL_INFO[FMU_REAL_INPUTS[k]].name, p->since, p->carried, s->time);
+            return 0;
+        }
     }
     if (!isfinite(s->start_time) || !isfinite(s->time) || !(s->time >= s->start_time) ||
         (s->stop_time_defined && !(isfinite(s->stop_time) && s->stop_time >= s->start_time))) {
@@ -321,7 +328,7 @@ static int state_model(const Snapshot *s, const char *resource_dir, const size_t
     int k;
     *model = NULL;
     if (!s->initialized) return 0;
-    v.reals = s->reals;
+    v.reals = v.means = s->reals;
     v.integers = s->integers;
     v.booleans = s->booleans;
     v.time = s->start_time;

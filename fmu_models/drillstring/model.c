@@ -44,13 +44,16 @@
 
 #define REAL(r, name, i) ((r)[DS_R_##name + (i)])
 
-/* Inputs of an internal step. */
+/* Inputs of an internal step: at its new time, and the means over it (ModelValues.means) of the two
+ * whose integrals the step takes. */
 typedef struct {
-    double top_force;        /* N, w(t,0) */
-    double bit_omega;        /* rad/s, the bit speed of the axial model */
-    double intrinsic_energy; /* Pa */
-    double top_drive_speed;  /* rad/s, the setpoint of the PI controller, or the imposed speed (torsion) */
-    double top_velocity;     /* m/s, v(t,0) imposed with the velocity top */
+    double top_force;            /* N, w(t,0) */
+    double bit_omega;            /* rad/s, the bit speed of the axial model */
+    double intrinsic_energy;     /* Pa */
+    double top_drive_speed;      /* rad/s, the setpoint of the PI controller, or the imposed speed (torsion) */
+    double top_velocity;         /* m/s, v(t,0) imposed with the velocity top */
+    double top_drive_speed_mean; /* rad/s, the setpoint's mean over the step */
+    double top_velocity_mean;    /* m/s, the hook speed setpoint's mean over the step */
 } DsInputs;
 
 /* Outputs that depend on the two ends of the string only. */
@@ -218,6 +221,8 @@ static DsInputs inputs_of(const ModelValues *v) {
     in.intrinsic_energy = v->reals[DS_R_ROCK_INTRINSIC_ENERGY];
     in.top_drive_speed = v->reals[DS_R_TOP_DRIVE_SPEED];
     in.top_velocity = v->reals[DS_R_TOP_VELOCITY_SETPOINT];
+    in.top_drive_speed_mean = v->means[DS_R_TOP_DRIVE_SPEED];
+    in.top_velocity_mean = v->means[DS_R_TOP_VELOCITY_SETPOINT];
     return in;
 }
 

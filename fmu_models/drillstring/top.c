@@ -7,16 +7,17 @@
  * With e the line's stretch beyond the start's (de/dt = V - v) and F0 the start's hook force, the
  * block's balance is m_d dv/dt = F0 + k_d e - w~(0) (w~(0) the string's compression), the string
  * closing it as at the top drive: w~(0) = Z ((1 + kap) v - gamma), M(0) = gamma - kap v. Both by
- * the trapezoidal rule (V at the step's new time); returns the block's new speed v and writes e. */
+ * the trapezoidal rule, V's integral over the step exact (its step mean); returns the block's new
+ * speed v and writes e. */
 static double drawworks_step(const DsGrid *g, const DsInputs *in, const double *P, const double *M, const double *S,
                              double *S_new, double gamma) {
     const double Z = g->impedance[0], kap = g->kappa[0], dt = g->dt, k = g->drawworks_stiffness;
     const double mdt = g->drawworks_mass / dt, v_old = 0.5 * (P[0] + M[0]), w_old = 0.5 * Z * (P[0] - M[0]);
     const double e = S[S_DRAWWORKS_STRETCH], F0 = S[S_DRAWWORKS_FORCE];
-    double v = (mdt * v_old + F0 + k * e - 0.5 * w_old + 0.5 * k * dt * (in->top_velocity - 0.5 * v_old) +
+    double v = (mdt * v_old + F0 + k * e - 0.5 * w_old + 0.5 * k * dt * (in->top_velocity_mean - 0.5 * v_old) +
                 0.5 * Z * gamma) /
                (mdt + 0.25 * k * dt + 0.5 * Z * (1 + kap));
-    S_new[S_DRAWWORKS_STRETCH] = e + dt * (in->top_velocity - 0.5 * (v_old + v));
+    S_new[S_DRAWWORKS_STRETCH] = e + dt * (in->top_velocity_mean - 0.5 * (v_old + v));
     return v;
 }
 
@@ -69,8 +70,10 @@ static double motor_torque(const DsGrid *g, double set, double om, double e) {
 
 /* Torsional top: the top drive, a rotary inertia I_td driven by a PI speed controller,
  * I_td dOmega/dt = T_m - tau(t,0), T_m = kp (setpoint - Omega) + ki e, de/dt = setpoint - Omega,
- * all by the trapezoidal rule (the setpoint at the step's new time at both ends); Omega(t,0)
- * is the top drive's. The arriving Mt = gamma - kap Omega closes it: tau = Zt ((1 + kap) Omega -
+ * all by the trapezoidal rule, except that the setpoint's integral over the step is exact: its
+ * step mean S (ModelValues.means), so the rule takes the setpoint 2 S - set at the step's start and
+ * set at its end (second order for a smooth setpoint; exact for one held from a communication point
+ * inside the step); Omega(t,0) is the top drive's. The arriving Mt = gamma - kap Omega closes it: tau = Zt ((1 + kap) Omega -
  * gamma). The motor torque is at most motor_limit: when the controller asks for more, the motor
  * gives the limit and the integral stops (conditional integration: no wind-up). With
  * top_drive_mode = 1 the speed is imposed instead: Omega(t,0) = setpoint. Returns the damping
@@ -78,12 +81,12 @@ static double motor_torque(const DsGrid *g, double set, double om, double e) {
 static double step_top_drive(const DsGrid *g, const DsInputs *in, const double *Pt, const double *Mt, double e_old,
                              double *Ptn0, double *Mtn0, double *e_new) {
     const double lam = g->t_cfl[0], kap = g->t_kappa[0], Z = g->t_impedance[0], dt = g->dt;
-    const double set = in->top_drive_speed, idt = g->top_drive_inertia / dt;
+    const double set = in->top_drive_speed, mean = in->top_drive_speed_mean, idt = g->top_drive_inertia / dt;
     double Mb = foot(lam, Mt[0], Mt[1]);
     double vb = 0.5 * (foot(lam, Pt[0], Pt[1]) + Mb);
     double gamma = Mb - kap * vb;
     double om_old = 0.5 * (Pt[0] + Mt[0]), tau_old = 0.5 * Z * (Pt[0] - Mt[0]);
-    double motor_old = motor_torque(g, set, om_old, e_old);
+    double motor_old = motor_torque(g, 2 * mean - set, om_old, e_old);
     double rest = idt * om_old + 0.5 * (motor_old - tau_old) + 0.5 * Z * gamma;
     double slope = idt + 0.5 * Z * (1 + kap);
     double om, motor;
@@ -91,11 +94,11 @@ static double step_top_drive(const DsGrid *g, const DsInputs *in, const double *
     if (g->imposed_speed) {
         om = set;
     } else {
-        om = (rest + 0.5 * (g->kp * set + g->ki * (e_old + dt * set - 0.5 * dt * om_old))) /
+        om = (rest + 0.5 * (g->kp * set + g->ki * (e_old + dt * mean - 0.5 * dt * om_old))) /
              (slope + 0.5 * g->kp + 0.25 * g->ki * dt);
-        motor = g->kp * (set - om) + g->ki * (e_old + dt * (set - 0.5 * (om_old + om)));
+        motor = g->kp * (set - om) + g->ki * (e_old + dt * (mean - 0.5 * (om_old + om)));
         if (fmu_fabs(motor) > motor_limit(g, motor, om)) om = saturated_speed(g, motor > 0 ? 1 : -1, rest, slope, om);
-        else *e_new = e_old + dt * (set - 0.5 * (om_old + om));
+        else *e_new = e_old + dt * (mean - 0.5 * (om_old + om));
     }
     *Mtn0 = gamma - kap * om;
     *Ptn0 = 2 * om - *Mtn0;

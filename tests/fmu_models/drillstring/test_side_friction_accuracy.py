@@ -223,12 +223,11 @@ def spin_up(t: float) -> tuple[float, float, float]:
     return 10 * u * u * (3 - 2 * u), 60 * u * (1 - u) / 0.4 * ramping, 60 * (1 - 2 * u) / 0.16 * ramping
 
 
-@pytest.mark.xfail(strict=True, reason="the PI takes the setpoint of the step's end at both ends: dt/2 early (top.c)")
 def test_the_torsion_follows_a_smooth_setpoint_in_time(fmu_dir):
     # The torsion off bottom without friction, as tests/fmu_models/drillstring/test_torsion_reference.py, but
-    # the setpoint given with its derivatives (a smooth input, not one held over each step): main's torsion
-    # then leads the reference by dt/2 (1.1e-3 to 1.5e-3 of each signal's std at 500 cells; with the shift
-    # taken out, 5e-7 to 6e-6).
+    # the setpoint given with its derivatives (a smooth input, not one held over each step): the PI takes the
+    # setpoint's exact integral over each step (its step mean); with the end value at both ends of the
+    # trapezoid the torsion led the reference by dt/2 (1.1e-3 to 1.5e-3 of each signal's std at 500 cells).
     values = torsion_start_values(paper_well(), speed=0.0) | {"cells": 500, "top_force": -1.2e6, "start_at_rest": True}
     slave = open_slave(fmu_dir, values)
     (dt,) = slave.get("time_step")
