@@ -214,11 +214,37 @@ static BitResult regenerative_step(const DsGrid *g, const DsInputs *in, const Ds
     return r;
 }
 
+/* The bit law of bit_law by the trapezoidal rule on the rock's forces, for a bit that cut through the
+ * last step: the balances v = Av - Bv (W_old + W) / 2, Omega = Aw - Bw (T_old + T) / 2 are bit_law's
+ * trial relations with Av - Bv W_old / 2, Bv / 2 (and the same for the rotation). Kept when the bit
+ * still cuts (the smooth regime, second order in dt); otherwise the rock's forces are implicit at the
+ * step's end (backward Euler), which keeps stick, lift-off and backward turning set-valued and free of
+ * the trapezoid's oscillation of a constraint force. *mean_weight, *mean_torque: the rock's forces
+ * the step applies (their trapezoidal mean, or the end value), which its work takes. */
+static BitResult cutting_step(const DsGrid *g, const double *S, double eps, double Av, double Bv, double Aw,
+                              double Bw, double *mean_weight, double *mean_torque) {
+    const double w_old = S[S_WEIGHT_ON_BIT], t_old = S[S_TORQUE_ON_BIT];
+    BitResult r;
+    if (S[S_BIT_MODE] == BIT_CUTTING) {
+        r = bit_law(g, eps, Av - 0.5 * Bv * w_old, 0.5 * Bv, Aw - 0.5 * Bw * t_old, 0.5 * Bw);
+        if (r.mode == BIT_CUTTING) {
+            *mean_weight = 0.5 * (w_old + r.weight);
+            *mean_torque = 0.5 * (t_old + r.torque);
+            return r;
+        }
+    }
+    r = bit_law(g, eps, Av, Bv, Aw, Bw);
+    *mean_weight = r.weight;
+    *mean_torque = r.torque;
+    return r;
+}
+
 /* The bit node with torsion: the BHA's axial and rotary balances (7) (trapezoidal in the
- * string's force and torque, implicit in the rock's, which may be set-valued), the bit law
- * on bottom, free flight off bottom (the BHA moves under the string and gravity), landing
- * where the hole bottom is (tracked: it deepens only while the bit cuts). Writes the bit
- * node's new invariants and the bit's scalars of S_new; returns the damping losses. */
+ * string's force and torque; in the rock's while the bit cuts, else implicit in them, which may
+ * be set-valued: cutting_step), the bit law on bottom, free flight off bottom (the BHA moves
+ * under the string and gravity), landing where the hole bottom is (tracked: it deepens only
+ * while the bit cuts). Writes the bit node's new invariants and the bit's scalars of S_new;
+ * returns the damping losses. */
 static void step_bit_torsion(const DsGrid *g, const DsInputs *in, const DsState *old, double *Pnb, double *Mnb,
                              double *Ptnb, double *Mtnb, double *S_new, double *H_new, double *loss, double *loss_t) {
     const int b = g->n_nodes - 1, bt = g->t_n_nodes - 1, s = g->n_sections - 1;
@@ -237,10 +263,13 @@ static void step_bit_torsion(const DsGrid *g, const DsInputs *in, const DsState 
     double depth = S[S_BIT_POSITION], hole = S[S_HOLE_DEPTH];
     int on = S[S_ON_BOTTOM] != 0 || depth + Av * dt >= hole; /* on bottom, or landing in this step */
     BitResult r = {Av, Aw, 0, 0, 0, BIT_OFF_BOTTOM, 0};
+    double mean_weight = 0, mean_torque = 0;
     if (g->regenerative) {
         r = regenerative_step(g, in, old, S_new, H_new, v_old, om_old, Av, 1 / Dv, Aw, 1 / Dw);
+        mean_weight = r.weight;
+        mean_torque = r.torque;
     } else {
-        if (on) r = bit_law(g, in->intrinsic_energy, Av, 1 / Dv, Aw, 1 / Dw);
+        if (on) r = cutting_step(g, S, in->intrinsic_energy, Av, 1 / Dv, Aw, 1 / Dw, &mean_weight, &mean_torque);
         if (r.mode == BIT_OFF_BOTTOM) {
             depth += r.v * dt;
         } else {
@@ -260,7 +289,7 @@ static void step_bit_torsion(const DsGrid *g, const DsInputs *in, const DsState 
     S_new[S_TORQUE_ON_BIT] = r.torque;
     S_new[S_DEPTH_OF_CUT] = r.cut;
     S_new[S_BIT_MODE] = r.mode;
-    S_new[S_BIT_ENERGY] = S[S_BIT_ENERGY] + dt * 0.5 * (r.weight * (r.v + v_old) + r.torque * (r.omega + om_old));
+    S_new[S_BIT_ENERGY] = S[S_BIT_ENERGY] + dt * 0.5 * (mean_weight * (r.v + v_old) + mean_torque * (r.omega + om_old));
     *loss = damping_loss(Pa, *Pnb);
     *loss_t = damping_loss(Pta, *Ptnb);
 }

@@ -7,8 +7,8 @@ The reference here is the Richardson extrapolation (4 f(h/2) - f(h)) / 3 of the 
 (the solver converges at second order: checked below), within 5e-5 of each signal's std of the same
 extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables).
 
-Main's FMU does not meet the issue's targets yet; they are the strict xfail tests at the end, to flip when it does
-(without friction too: the reasons say which first-order error each waits for).
+Without friction the FMU meets the issue's 2e-3 target at 500 cells; the targets it does not meet yet are the
+strict xfail tests at the end, to flip when it does (the reasons say what each waits for).
 """
 
 from __future__ import annotations
@@ -52,6 +52,11 @@ def solution(h: float, friction: bool) -> dict[str, np.ndarray]:
 def reference(friction: bool) -> dict[str, np.ndarray]:
     """The extrapolation of the solver at COARSE and COARSE / 2."""
     return extrapolated(solution(COARSE, friction), solution(COARSE / 2, friction))
+
+
+def fine_reference(friction: bool) -> dict[str, np.ndarray]:
+    """The extrapolation of the solver at COARSE / 4 and COARSE / 8 (where the FMU's error nears the other's)."""
+    return extrapolated(solution(COARSE / 4, friction), solution(COARSE / 8, friction))
 
 
 @functools.cache
@@ -127,21 +132,23 @@ def test_the_reference_converges_at_second_order(friction):
 
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_what_the_fmu_meets_now(fmu_dir, friction):
-    # Main's FMU at 500 cells, first order in cells (docs/studies.md): every output within 4 % of its std
-    # with the wall's friction (2.7 % measured, the bit angular velocity's steady offset in the first
-    # window), 0.4 % without (0.28 % measured).
+    # The FMU at 500 cells: every output within 4 % of its std with the wall's friction (2.7 % measured, the
+    # bit angular velocity's steady offset in the first window), 4e-4 without (1.9e-4 measured, bit_torque
+    # after the force step).
     table = fmu_errors(fmu_dir, 500, friction)
     report(f"FMU at 500 cells, rms error / std ({'friction' if friction else 'no friction'}):", table)
-    bound = 4e-2 if friction else 4e-3
+    bound = 4e-2 if friction else 4e-4
     for row in table.values():
         for name in SIGNALS:
             assert row[name] <= bound
 
 
 def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
-    # Both solve the same equations: without friction every error halves from 500 to 1000 cells (first order,
-    # 1.85-2.0 measured), so the FMU tends to the reference.
-    coarse, fine = fmu_errors(fmu_dir, 500, False), fmu_errors(fmu_dir, 1000, False)
+    # Both solve the same equations: without friction every error falls by more than 1.7 from 500 to 1000
+    # cells (2.6-4.0 measured), so the FMU tends to the reference. Its errors (2e-6 to 2e-4 of the std) are
+    # near the standard reference's own (up to 5e-5): against the one of 1.25 and 0.625 m.
+    reference = fine_reference(False)
+    coarse, fine = (errors(fmu_rows(fmu_dir, cells, False), reference) for cells in (500, 1000))
     for window, row in coarse.items():
         for name in SIGNALS:
             assert fine[window][name] <= row[name] / 1.7
@@ -156,33 +163,34 @@ def test_the_bit_force_and_torque_are_the_strings_at_the_bit(fmu_dir):
             assert abs(value) <= OFFSET_TARGET
 
 
-#: Both cases of the targets, each expected to fail on main for its own first-order error.
-TARGET_CASES = [
-    pytest.param(
-        True,
-        id="friction",
-        marks=pytest.mark.xfail(strict=True, reason="issue target: the wall friction's coupling is first order"),
-    ),
-    pytest.param(
-        False,
-        id="no-friction",
-        marks=pytest.mark.xfail(
-            strict=True,
-            reason="issue target: the rock's forces implicit in the bit's step and the PI's setpoint at the step's "
-            "end are first order in dt (bit.c, top.c)",
-        ),
-    ),
-]
+FRICTION_TARGET = pytest.mark.xfail(strict=True, reason="issue target: the wall friction's coupling is first order")
 
 
-@pytest.mark.parametrize("friction", TARGET_CASES)
+@pytest.mark.parametrize(
+    "friction", [pytest.param(True, id="friction", marks=FRICTION_TARGET), pytest.param(False, id="no-friction")]
+)
 def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction):
     for row in fmu_errors(fmu_dir, 500, friction).values():
         for name in TORSIONAL:
             assert row[name] <= TARGET
 
 
-@pytest.mark.parametrize("friction", TARGET_CASES)
+@pytest.mark.parametrize(
+    "friction",
+    [
+        pytest.param(True, id="friction", marks=FRICTION_TARGET),
+        pytest.param(
+            False,
+            id="no-friction",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="issue target: without friction the torsion is within 2e-4 of its std at 500 cells, but "
+                "its remaining error falls by 2.6-2.9 only from 500 to 1000 cells (bit_torque in the step "
+                "windows, top_torque and the bit angular velocity), against the fine reference too",
+            ),
+        ),
+    ],
+)
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
     coarse, fine = fmu_errors(fmu_dir, 500, friction), fmu_errors(fmu_dir, 1000, friction)
     for window, row in coarse.items():
