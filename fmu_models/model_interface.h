@@ -64,7 +64,7 @@ static void model_calculated_parameters(const Model *m, double *reals, int *inte
 
 /* Commit one internal step of model_step_size from t to t + dt, with the inputs of
  * values at the step's new time t + dt (the scheme applies its boundary conditions at
- * the new time: see model.c). */
+ * the new time: see model.c) and their means over the step (values->means). */
 static void model_step(Model *m, const ModelValues *values);
 
 /* The state, the time or the inputs changed: outputs are recomputed when next asked for. */

@@ -13,7 +13,11 @@
  *
  * Inputs. Each Real input is a polynomial in time, u(t) = u + u' (t - t_a) + u''/2
  * (t - t_a)^2, anchored at the communication point t_a where it was last set; an
- * internal step takes the inputs at its new time (see model.h). Without derivatives
+ * internal step takes the inputs at its new time and their means over the step
+ * (ModelValues.means in model_interface.h: the exact integral of each polynomial, and
+ * where the input was set at a communication point inside the internal step, of the
+ * earlier one up to that point and the new one after it; the slave carries the earlier
+ * part's integral until the step is committed). Without derivatives
  * the polynomial is the constant u: the input is held. Our reading of FMI 2.0.x
  * section 4.2.1 (fmi2SetRealInputDerivatives; the text leaves when derivatives end
  * open): derivatives are "set with respect to the beginning of a communication time
