@@ -269,17 +269,20 @@ static int state_fields_valid(const Snapshot *s, const Model *model, const size_
                      FMU_REAL_INFO[FMU_REAL_INPUTS[k]].name, p->slope, p->curvature, p->anchor);
             return 0;
         }
-        if (!isfinite(p->since) || !isfinite(p->carried) || !(p->since <= s->time)) {
-            snprintf(msg, size, "%s was set at %g s with %g carried into the step (allowed: finite, set at or "
-                     "before the time %g s)", FMU_REAL_INFO[FMU_REAL_INPUTS[k]].name, p->since, p->carried, s->time);
-            return 0;
-        }
     }
     if (!isfinite(s->start_time) || !isfinite(s->time) || !(s->time >= s->start_time) ||
         (s->stop_time_defined && !(isfinite(s->stop_time) && s->stop_time >= s->start_time))) {
         snprintf(msg, size, "start time %g s, time %g s, stop time %g s (defined: %d) (allowed: finite, start <= time, "
                  "start <= stop)", s->start_time, s->time, s->stop_time, s->stop_time_defined);
         return 0;
+    }
+    for (k = 0; k < FMU_N_REAL_INPUTS; k++) {
+        const InputPolynomial *p = &s->inputs[k];
+        if (!isfinite(p->since) || !isfinite(p->carried) || !(p->since <= s->time)) {
+            snprintf(msg, size, "%s was set at %g s with %g carried into the step (allowed: finite, set at or "
+                     "before the time %g s)", FMU_REAL_INFO[FMU_REAL_INPUTS[k]].name, p->since, p->carried, s->time);
+            return 0;
+        }
     }
     if (((s->state == ST_STEP || s->state == ST_TERMINATED) && !s->initialized) ||
         (s->state == ST_INSTANTIATED && s->initialized)) {

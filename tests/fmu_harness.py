@@ -292,7 +292,7 @@ def state_fields(md) -> list[tuple[str, str]]:
         ("reals", f"{counts['Real']}d"),
         ("integers", f"{counts['Integer']}i"),
         ("booleans", f"{counts['Boolean']}i"),
-        ("inputs", f"{3 * real_inputs}d"),
+        ("inputs", f"{5 * real_inputs}d"),  # per input: slope, curvature, anchor, since, carried
         ("start_time", "d"),
         ("stop_time", "d"),
         ("time", "d"),

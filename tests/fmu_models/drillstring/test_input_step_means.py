@@ -22,9 +22,10 @@ STEP_AT = 40  # the internal step whose start (or middle) the setpoint steps at
 SAMPLES = 400  # grid times recorded after it
 
 
-def step_response(fmu_dir, fraction: float) -> np.ndarray:
+def step_response(fmu_dir, fraction: float, restored: bool = False) -> np.ndarray:
     """The torsional outputs at the grid times t_(STEP_AT + 1) .. with the setpoint stepped to SPEED at
-    t_STEP_AT + fraction dt (communication points on the grid, and one there)."""
+    t_STEP_AT + fraction dt (communication points on the grid, and one there); ``restored``: the FMU state
+    serialized right after the setpoint is set, and the run continued from it in a fresh instance."""
     values = torsion_start_values(paper_well(), speed=0.0) | {"cells": 200, "top_force": PULL, "start_at_rest": True}
     slave = open_slave(fmu_dir, values)
     (dt,) = slave.get("time_step")
@@ -36,6 +37,11 @@ def step_response(fmu_dir, fraction: float) -> np.ndarray:
         slave.fmu.doStep(t, fraction * dt)
         t += fraction * dt
     slave.fmu.setReal([slave.vr["top_drive_speed"]], [SPEED])
+    if restored:
+        data = slave.fmu.serializeFMUState(slave.fmu.getFMUState())
+        slave.fmu.freeInstance()
+        slave = open_slave(fmu_dir, values)
+        slave.fmu.setFMUState(slave.fmu.deserializeFMUState(data))
     rows = []
     slave.fmu.doStep(t, (STEP_AT + 1) * dt - t)
     t = (STEP_AT + 1) * dt
@@ -56,3 +62,9 @@ def test_a_setpoint_set_inside_an_internal_step_acts_from_its_communication_poin
     assert np.all(shift > 1e-4 * scale)  # the test sees the step's timing
     deviation = np.max(np.abs(halfway - 0.5 * (at_start + at_end)), axis=0)
     assert np.all(deviation <= 1e-9 * scale)
+
+
+def test_the_part_of_the_step_before_the_setting_survives_a_serialized_state(fmu_dir):
+    # The slave carries the integral of the old setpoint over the part of the internal step before the
+    # communication point into the FMU state.
+    assert np.array_equal(step_response(fmu_dir, 0.5, restored=True), step_response(fmu_dir, 0.5))
