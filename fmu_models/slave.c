@@ -173,9 +173,9 @@ static void input_set(Snapshot *s, int k, double start) {
  * of its polynomials, piecewise where it was set within the step. */
 static ModelValues step_values(const Slave *s, double start, double end, double *buffer, double *means) {
     ModelValues v = values_at(s, end, buffer);
-    int k, straddled = 0;
-    for (k = 0; k < FMU_N_REAL_INPUTS; k++) straddled |= s->s.inputs[k].since > start;
-    if (!straddled && !has_input_derivatives(&s->s)) return v;
+    int k = 0;
+    while (k < FMU_N_REAL_INPUTS && !(s->s.inputs[k].since > start)) k++;
+    if (k == FMU_N_REAL_INPUTS && v.reals == s->s.reals) return v; /* held since the step's start */
     memcpy(means, v.reals, sizeof s->s.reals);
     for (k = 0; k < FMU_N_REAL_INPUTS; k++) {
         const InputPolynomial *p = &s->s.inputs[k];
