@@ -185,9 +185,9 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
             marks=pytest.mark.xfail(
                 strict=True,
                 reason="issue target: without friction the torsion is within 2e-4 of its std at 500 cells; what "
-                "remains falls by 2.6-2.9 only from 500 to 1000 cells, as the linear interpolation's diffusion "
-                "(1 - CFL) dx of the torsional grid's last sections (torsional CFL 0.9985, 0.9988, 0.9979 in "
-                "the BHA at 500, 1000, 2000 cells: transport.c, grid.c)",
+                "remains falls by 2.6-3.6 from 500 to 1000 cells (below 3 for most), as the linear "
+                "interpolation's diffusion (1 - CFL) dx of the torsional grid's last sections (torsional CFL "
+                "0.9985, 0.9988, 0.9979 in the BHA at 500, 1000, 2000 cells: transport.c, grid.c)",
             ),
         ),
     ],
