@@ -145,7 +145,7 @@ def test_what_the_fmu_meets_now(fmu_dir, friction):
 
 def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
     # Both solve the same equations: without friction every error falls by more than 1.7 from 500 to 1000
-    # cells (2.6-4.0 measured), so the FMU tends to the reference. Its errors (2e-6 to 2e-4 of the std) are
+    # cells (2.6-3.7 measured), so the FMU tends to the reference. Its errors (2e-6 to 2e-4 of the std) are
     # near the standard reference's own (up to 5e-5): against the one of 1.25 and 0.625 m.
     reference = fine_reference(False)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, False), reference) for cells in (500, 1000))
