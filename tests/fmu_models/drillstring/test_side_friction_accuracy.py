@@ -23,6 +23,7 @@ from accuracy_case import (
     SHORT,
     SIGNALS,
     SPEED,
+    STEP,
     TOP_DRIVE,
     TORSIONAL,
     drive,
@@ -161,6 +162,25 @@ def test_the_bit_force_and_torque_are_the_strings_at_the_bit(fmu_dir):
     for row in table.values():
         for value in row.values():
             assert abs(value) <= OFFSET_TARGET
+
+
+def test_the_torsion_on_bottom_is_on_time_without_friction(fmu_dir):
+    # The first window (the top-force sine, the setpoint constant): the lead of each torsional output on the
+    # reference, by least squares on e(t) = lead y'(t). With the rock's weight and torque at the step's end
+    # (backward Euler) it was about dt/3 (0.30 ms at 500 cells); trapezoidal while cutting, 0.8 us measured.
+    slave = open_slave(fmu_dir, torsion_start_values(well(False), speed=SPEED) | {"cells": 500})
+    (dt,) = slave.get("time_step")
+    slave.fmu.freeInstance()
+    rows, truth = fmu_rows(fmu_dir, 500, False), reference(False)
+    first = (rows["t"] >= SHORT.windows[0][0]) & (rows["t"] < SHORT.windows[0][1])
+    leads = {}
+    for name in TORSIONAL:
+        y = truth[name][1:]
+        slope = np.gradient(y, STEP)[first]
+        leads[name] = np.sum((rows[name] - y)[first] * slope) / np.sum(slope**2)
+    report(f"lead on the reference (s), dt = {dt:.3g} s:", leads)
+    for lead in leads.values():
+        assert abs(lead) <= dt / 100
 
 
 FRICTION_TARGET = pytest.mark.xfail(strict=True, reason="issue target: the wall friction's coupling is first order")
