@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from cosim.cli.estimate_output import print_warnings
 from cosim.cli.execution_options import add_overwrite_argument
 from cosim.cli.registry import command
 from cosim.cli.run_commands import add_set_argument, scenario_from_args
@@ -28,11 +29,16 @@ def _export_ssp_args(p: argparse.ArgumentParser) -> None:
 @command(
     "export-ssp",
     "write a scenario as an SSP 1.0 package: the DrillString FMU with the scenario's parameter set, its inputs as "
-    "table-player FMUs, the connections and the default experiment, for any FMI master (libcosim, OMSimulator)",
+    "table-player FMUs, the connections and the default experiment, for any FMI master (libcosim, OMSimulator); "
+    "the players hold each input over the step: the package is exactly drillcosim run of the scenario with "
+    "[simulation] input_derivatives = false (else a warning on stderr)",
     _export_ssp_args,
 )
 def export_ssp(args: argparse.Namespace) -> int:
     from cosim.run.ssp_export import export_ssp as export  # here: the FMU builder is not --help's
+    from cosim.run.ssp_export import held_input_warning
 
-    print(export(scenario_from_args(args), args.output, args.overwrite))
+    scenario = scenario_from_args(args)
+    print(export(scenario, args.output, args.overwrite))
+    print_warnings([warning] if (warning := held_input_warning(scenario)) else [])
     return 0

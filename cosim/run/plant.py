@@ -213,8 +213,11 @@ def plant_blocks(
     """The scenario's sources (:func:`input_sources`), the links that feed them to the FMU, and the FMU
     block ``drillstring`` with the given outputs; all blocks.
 
-    ``input_derivatives`` as in :class:`cosim.engine.fmu_block.FMUBlock` (default: first
-    derivatives of the sources when the FMU can interpolate its inputs; 0: held inputs)."""
+    ``input_derivatives`` as in :class:`cosim.engine.fmu_block.FMUBlock`; default the scenario's
+    ``[simulation] input_derivatives``: true gives the sources' first derivatives when the FMU can interpolate
+    its inputs, false 0 (each input held over the step, as a master without input derivatives gives it)."""
+    if input_derivatives is None and not scenario.input_derivatives:
+        input_derivatives = 0
     pairs = input_sources(scenario)
     blocks: list[Block] = [source for source, _ in pairs]
     links = [(f"{source.name}.value", f"drillstring.{name}") for source, name in pairs]

@@ -12,6 +12,10 @@ the points otherwise (:func:`signal_table`); with ``[estimators.streaming]`` the
 FMU (:func:`cosim.run.observer.observer_fmu`) fed by the plant's top signals (:func:`observer_links`).
 The default experiment is the scenario's start, stop and step.
 
+The package is exactly ``drillcosim run`` of a scenario with ``[simulation] input_derivatives = false`` (the
+plant's inputs held over each step in both); a scenario that interpolates a sloped input is still exported,
+with a one-line warning (:func:`held_input_warning`; docs/decisions.md).
+
 What an SSP cannot carry is refused with one line naming the scenario key (:func:`check_exportable`):
 the sensors' noise (another tool adds its own: docs/ssp.md), the estimators other than the streaming
 reconstruction (they run in our master only), and an input whose value at the start differs from the
@@ -98,6 +102,29 @@ def communication_times(scenario: Scenario) -> np.ndarray:
     return scenario.start_time + np.arange(n + 1) * scenario.step
 
 
+def piecewise_constant(source: Source, times: np.ndarray) -> bool:
+    """The source has no slope at any of ``times`` (s): a held input and an interpolated one are the same there."""
+    return all(source.derivatives(float(t)) == (0.0, 0.0) for t in times)
+
+
+def held_input_warning(scenario: Scenario) -> str | None:
+    """One line when the package is not exactly ``drillcosim run`` of ``scenario``: the scenario gives the plant
+    its inputs' time derivatives (``[simulation] input_derivatives``, default true) and one of its inputs has a
+    slope, which the package's players hold over each communication step (an SSP carries no input derivatives);
+    None when the run holds its inputs too, or they are piecewise constant."""
+    if not scenario.input_derivatives:
+        return None
+    times = communication_times(scenario)
+    sloped = [INPUT_KEYS[name] for source, name in input_sources(scenario) if not piecewise_constant(source, times)]
+    if not sloped:
+        return None
+    return (
+        f"{scenario.source}: the package holds {', '.join(sloped)} over each communication step of "
+        f"{scenario.step:g} s where drillcosim run interpolates it; set [simulation] input_derivatives = false "
+        "for a run the package matches exactly (docs/ssp.md)"
+    )
+
+
 def signal_table(source: Source, scenario: Scenario) -> tuple[np.ndarray, np.ndarray, bool]:
     """(times, s; values; held) of the SignalTable that plays ``source`` over the run: its
     value at every communication point (:func:`communication_times`). Held when the source is piecewise
@@ -105,7 +132,7 @@ def signal_table(source: Source, scenario: Scenario) -> tuple[np.ndarray, np.nda
     the value changes; linear between the points otherwise."""
     times = communication_times(scenario)
     values = source.values(times)
-    held = all(source.derivatives(float(t)) == (0.0, 0.0) for t in times)
+    held = piecewise_constant(source, times)
     if held:
         changes = np.concatenate(([True], values[1:] != values[:-1]))
         times, values = times[changes], values[changes]

@@ -128,6 +128,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "step": number("s", high=1.0, positive=True),
         "start_time": number("s", required=False, default=0.0),
         "start_at_rest": Key("bool", required=False, default=False),
+        "input_derivatives": Key("bool", required=False, default=True),
     },
     "sensors": {
         "snr_top_force": number("", high=1e12, positive=True, required=False),
@@ -314,6 +315,9 @@ class Scenario:
     bha_wall_contact: bool = False
     #: The velocity top's drawworks line: stiffness (N/m, 0: rigid) and the hook block's mass (kg).
     drawworks: tuple[float, float] = (0.0, 0.0)
+    #: The plant gets its inputs' time derivatives over each step (FMI 2 input interpolation) where its FMU takes
+    #: them; False: each input held over the step, as a master without input derivatives gives it.
+    input_derivatives: bool = True
     #: The document as given (before defaults and catalogue look-ups) and the folder its relative paths start from.
     document: dict = field(default_factory=dict)
     base_dir: Path = field(default_factory=Path.cwd)
@@ -633,6 +637,7 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
         step=sim["step"],
         start_time=sim["start_time"],
         start_at_rest=sim["start_at_rest"],
+        input_derivatives=sim["input_derivatives"],
         sensors=_sensors(doc.get("sensors"), sim["step"]),
         estimators=estimator_settings(doc.get("estimators")),
         data=doc,

@@ -45,3 +45,16 @@ def test_a_scenario_with_sensors_is_refused_in_one_line_naming_the_key(tmp_path)
     assert (code, out) == (1, "") and len(err.strip().splitlines()) == 1
     assert "[sensors]" in err
     assert not (tmp_path / "s.ssp").exists()
+
+
+def test_a_scenario_that_interpolates_a_sloped_input_is_exported_with_one_warning_line(tmp_path):
+    data = small_data(0.5, 50)  # a sine top force, interpolated by default
+    data.pop("sensors")
+    scenario = write_scenario(tmp_path / "sine.toml", data)
+    code, out, err = in_process("export-ssp", str(scenario), "-o", str(tmp_path / "s.ssp"))
+    assert (code, out) == (0, f"{tmp_path / 's.ssp'}\n")
+    (warning,) = err.splitlines()
+    assert warning.startswith("drillcosim: warning: ") and "[simulation] input_derivatives = false" in warning
+    held = ("--set", "simulation.input_derivatives=false", "--overwrite")
+    code, _, err = in_process("export-ssp", str(scenario), "-o", str(tmp_path / "s.ssp"), *held)
+    assert (code, err) == (0, "")

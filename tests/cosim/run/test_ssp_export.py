@@ -1,9 +1,10 @@
-"""``export-ssp``: libcosim runs the exported SSP package of a scenario and gets our master's plant outputs.
+"""``export-ssp``: libcosim runs the exported SSP package of a scenario and gets ``drillcosim run``'s results.
 
 The SSP's players give the plant its inputs at the communication points, held over each step (an FMI
-master passes no input derivatives); the reference is therefore our master with held inputs
-(``simulate(..., input_derivatives=0)``), which must agree to round-off. The default run passes the
-sources' slopes to the FMU (FMI 2 input interpolation): its difference is reported, not asserted.
+master passes no input derivatives); ``drillcosim run`` of the same scenario with ``[simulation]
+input_derivatives = false`` holds them too, and its results (``results.parquet``, every digit) must agree
+with the package's run to round-off: the plant outputs and the Observer FMU's estimates. A scenario that
+interpolates its inputs (the default) is exported with a warning naming that key.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ import re
 import zipfile
 
 import numpy as np
+import pyarrow.parquet as pq
 import pytest
 from figures import report
 from repo_paths import ROOT
@@ -19,10 +21,19 @@ from ssp_harness import run_ssp, schema_errors
 
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_TORSION
 from cosim.io.ssp import SSD_NAME
+from cosim.run.files import run_scenario
 from cosim.run.observer import observer_reconstructor
 from cosim.run.plant import input_sources
-from cosim.run.simulation import recorded_outputs, simulate
-from cosim.run.ssp_export import OBSERVER, PLANT, PLANT_FMU, PLANT_PARAMETERS, export_ssp, signal_table
+from cosim.run.simulation import recorded_outputs
+from cosim.run.ssp_export import (
+    OBSERVER,
+    PLANT,
+    PLANT_FMU,
+    PLANT_PARAMETERS,
+    export_ssp,
+    held_input_warning,
+    signal_table,
+)
 from cosim.scenarios.loader import load_scenario, parse_scenario
 from scenario_helpers import small_data
 
@@ -30,23 +41,22 @@ pytest.importorskip("libcosimpy.CosimExecution")
 
 #: Round-off: the largest difference allowed, relative to the output's largest magnitude over the run.
 ROUND_OFF = 1e-12
+#: The scenario key that makes ``drillcosim run`` hold the plant's inputs over each step, as the package does.
+HELD = {"simulation.input_derivatives": False}
 
 
 def noise_free(overrides=None, duration=2.0):
-    """The paper's case drilling sandstone, shortened, without its sensors (the SSP carries no noise)."""
-    data = small_data(duration, 100, overrides)
+    """The paper's case drilling sandstone (a sine top force), shortened, without its sensors (the SSP carries
+    no noise); its inputs held (:data:`HELD`) unless ``overrides`` say otherwise."""
+    data = small_data(duration, 100, {**HELD, **(overrides or {})})
     data.pop("sensors")
     return parse_scenario(data, "noise-free small scenario")
 
 
-def rock_change():
-    """:func:`noise_free` entering granite at 1 s (the rock's eps an input of the plant, a held table)."""
-    return noise_free({"rock.changes": [{"time": 1.0, "name": "granite"}]})
-
-
-def late_start():
-    """:func:`noise_free` starting at t = 1 s (the tables' times are the simulation's)."""
-    return noise_free({"simulation.start_time": 1.0}, duration=1.0)
+def late_start_rock_change():
+    """:func:`noise_free` starting at t = 1 s (the tables' times are the simulation's) and entering granite at
+    1.5 s (the rock's eps an input of the plant, a held table)."""
+    return noise_free({"simulation.start_time": 1.0, "rock.changes": [{"time": 1.5, "name": "granite"}]}, 1.0)
 
 
 def with_observer(torsion=False):
@@ -58,49 +68,76 @@ def with_observer(torsion=False):
 
 
 def stick_slip(duration=2.0):
-    """The embedded stick-slip scenario (torsion, side friction, a stepped top-drive speed), shortened,
-    its speed steps moved into the run."""
+    """The embedded stick-slip scenario (torsion, side friction, a constant top force and a stepped top-drive
+    speed), shortened, its speed steps moved into the run."""
     return load_scenario("stick_slip").with_overrides(
-        {"simulation.duration": duration, "simulation.cells": 100, "top_drive.speed.times": [0.5, 1.5]}
+        {"simulation.duration": duration, "simulation.cells": 100, "top_drive.speed.times": [0.5, 1.5], **HELD}
     )
 
 
-def relative_differences(scenario, package, input_derivatives):
-    """Output -> max |libcosim - master| / max |master| over steps 1 .. n, and the two runs."""
-    outputs = recorded_outputs(scenario)
-    steps = round(scenario.duration / scenario.step)
-    ssp_run = run_ssp(package, {PLANT: list(dict.fromkeys(outputs.values()))}, steps)
-    ours = simulate(scenario, input_derivatives=input_derivatives)
-    differences = {}
-    for name, variable in outputs.items():
-        reference = ours.signals[name][1:]
-        differences[name] = float(np.max(np.abs(ssp_run[PLANT][variable] - reference)) / np.max(np.abs(reference)))
-    return differences, ssp_run, ours
+CASES = {
+    "axial": with_observer,
+    "torsion": lambda: with_observer(torsion=True),
+    "late start, rock change": late_start_rock_change,
+    "stick slip": stick_slip,
+}
 
 
-@pytest.mark.parametrize(
-    "scenario", [noise_free, rock_change, late_start, stick_slip], ids=["axial", "rock change", "late start", "torsion"]
-)
-def test_libcosim_runs_the_package_and_matches_the_master_to_round_off(scenario, tmp_path):
-    chosen = scenario()
-    package = export_ssp(chosen, tmp_path / "scenario.ssp")
-    held, ssp_run, ours = relative_differences(chosen, package, input_derivatives=0)
-    interpolated, _, _ = relative_differences(chosen, package, input_derivatives=None)
-    report(f"{scenario.__name__}: libcosim {ssp_run.seconds:.3f} s, our master {ours.wall_time:.3f} s")
-    report("max relative difference to the master with held inputs:", held)
-    report("to the default run (input derivatives):", interpolated)
-    assert set(held) >= {"top_force", "top_velocity", "bit_force", "bit_velocity"}
-    assert max(held.values()) <= ROUND_OFF, held
+def run_columns(scenario, out_dir) -> dict[str, np.ndarray]:
+    """``drillcosim run`` of ``scenario`` (:func:`cosim.run.files.run_scenario`): its ``results.parquet``'s columns."""
+    run_scenario(scenario, out_dir)
+    table = pq.read_table(out_dir / "results.parquet")
+    return {name: table[name].to_numpy() for name in table.column_names}
 
 
-def term_scales(scenario, signals):
+@pytest.fixture(scope="module", params=list(CASES))
+def case(request, tmp_path_factory):
+    """(scenario, libcosim's run of its package: the plant's outputs and the observer's bit estimates after
+    each step, ``drillcosim run``'s results columns) of one case."""
+    chosen = CASES[request.param]()
+    tmp = tmp_path_factory.mktemp("ssp")
+    package = export_ssp(chosen, tmp / "scenario.ssp")
+    read = {PLANT: list(dict.fromkeys(recorded_outputs(chosen).values()))}
+    if chosen.estimators.streaming:
+        read[OBSERVER] = [*BIT_AXIAL, *(BIT_TORSION if chosen.torsion else ())]
+    ssp_run = run_ssp(package, read, round(chosen.duration / chosen.step))
+    return chosen, ssp_run, run_columns(chosen, tmp / "run")
+
+
+def results_column(name: str, columns: dict[str, np.ndarray]) -> np.ndarray:
+    """The results' column of the plant's true signal ``name``: a top signal's ``*_true`` (the top signals are
+    sampled as a sensor samples them), any other its own."""
+    return columns.get(f"{name}_true", columns[name])
+
+
+def relative_difference(value: np.ndarray, reference: np.ndarray) -> float:
+    """max |value - reference| / max |reference|; the largest |value| where the reference is 0 throughout."""
+    scale = np.max(np.abs(reference))
+    return float(np.max(np.abs(value - reference)) / scale) if scale > 0 else float(np.max(np.abs(value)))
+
+
+def test_libcosim_runs_the_package_and_gives_drillcosim_runs_plant_outputs_to_round_off(case):
+    chosen, ssp_run, columns = case
+    differences = {
+        name: relative_difference(ssp_run[PLANT][variable], results_column(name, columns)[1:])
+        for name, variable in recorded_outputs(chosen).items()
+    }
+    report(f"{chosen.source}: libcosim {ssp_run.seconds:.3f} s; max relative difference to drillcosim run:", differences)
+    assert set(differences) >= {"top_force", "top_velocity", "bit_force", "bit_velocity"}
+    assert max(differences.values()) <= ROUND_OFF, differences
+
+
+def term_scales(scenario, columns):
     """Per bit estimate, the scale of the terms the streaming reconstruction sums (its round-off's scale):
     sum over channels of sum_k |W_ck| times the channel's largest top signal (the FIR matrix ``weights_``:
     channels (v, w~, Omega, tau) by channels x window)."""
     weights = observer_reconstructor(scenario).weights_
     channels = weights.shape[0]
     window = weights.shape[1] // channels
-    tops = [np.max(np.abs(signals[name])) for name in ("top_velocity", "top_force", *TOP_TORSION[::-1])[:channels]]
+    tops = [
+        np.max(np.abs(results_column(name, columns)))
+        for name in ("top_velocity", "top_force", *TOP_TORSION[::-1])[:channels]
+    ]
     outputs = ("bit_velocity", "bit_force", "bit_angular_velocity", "bit_torque")[:channels]
     blocks = np.abs(weights).reshape(channels, channels, window).sum(axis=2)
     return dict(zip(outputs, blocks @ tops))
@@ -112,23 +149,30 @@ def term_scales(scenario, signals):
 ESTIMATE_ROUND_OFF = 1e-11
 
 
-@pytest.mark.parametrize("torsion", [False, True], ids=["axial", "torsion"])
-def test_the_observer_in_the_package_gives_the_streamed_estimates_of_the_run(torsion, tmp_path):
-    chosen = with_observer(torsion)
-    package = export_ssp(chosen, tmp_path / "scenario.ssp")
-    estimates = [*BIT_AXIAL, *(BIT_TORSION if torsion else ())]
+@pytest.mark.parametrize("case", ["axial", "torsion"], indirect=True)  # the cases with [estimators.streaming]
+def test_the_observer_in_the_package_gives_drillcosim_runs_streamed_estimates(case):
+    chosen, ssp_run, columns = case
+    scales = term_scales(chosen, columns)
     steps = round(chosen.duration / chosen.step)
-    ssp_run = run_ssp(package, {OBSERVER: estimates}, steps)[OBSERVER]
-    ours = simulate(chosen, input_derivatives=0)
-    scales = term_scales(chosen, ours.signals)
     differences = {}
-    for name in estimates:
-        streamed = ours.streamed[f"{name}_estimate"][1:]
+    for name, estimate in ssp_run[OBSERVER].items():
+        streamed = columns[f"{name}_estimate"][1:]
         valid = np.isfinite(streamed)  # the observer gives 0 while its window fills, the block NaN
-        assert np.all(ssp_run[name][~valid] == 0.0) and valid.sum() > steps // 4
-        differences[name] = float(np.max(np.abs(ssp_run[name][valid] - streamed[valid])) / scales[name])
-    report(f"observer in libcosim against the streaming block, relative to the terms' scale ({torsion=}):", differences)
+        assert np.all(estimate[~valid] == 0.0) and valid.sum() > steps // 4
+        differences[name] = float(np.max(np.abs(estimate[valid] - streamed[valid])) / scales[name])
+    report(f"observer in libcosim against drillcosim run, relative to the terms' scale ({chosen.torsion=}):", differences)
+    assert len(differences) == (4 if chosen.torsion else 2)
     assert max(differences.values()) <= ESTIMATE_ROUND_OFF, differences
+
+
+def test_an_interpolating_scenario_is_exported_with_a_warning_naming_the_key(tmp_path):
+    interpolating = noise_free({"simulation.input_derivatives": True})
+    warning = held_input_warning(interpolating)
+    assert "[input]" in warning and "[simulation] input_derivatives = false" in warning and "\n" not in warning
+    assert export_ssp(interpolating, tmp_path / "scenario.ssp").exists()
+    assert held_input_warning(noise_free()) is None  # held: the package is the run
+    # piecewise-constant inputs (a constant force, a stepped speed): held and interpolated are the same
+    assert held_input_warning(stick_slip().with_overrides({"simulation.input_derivatives": True})) is None
 
 
 def test_the_package_holds_the_plant_its_players_and_the_scenario_as_parameters(tmp_path):
