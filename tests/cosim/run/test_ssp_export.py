@@ -122,7 +122,7 @@ def test_libcosim_runs_the_package_and_gives_drillcosim_runs_plant_outputs_to_ro
         name: relative_difference(ssp_run[PLANT][variable], results_column(name, columns)[1:])
         for name, variable in recorded_outputs(chosen).items()
     }
-    report(f"{chosen.source}: libcosim {ssp_run.seconds:.3f} s; max relative difference to drillcosim run:", differences)
+    report(f"{chosen.source}: libcosim {ssp_run.seconds:.3f} s; max relative difference to the run:", differences)
     assert set(differences) >= {"top_force", "top_velocity", "bit_force", "bit_velocity"}
     assert max(differences.values()) <= ROUND_OFF, differences
 
@@ -160,7 +160,7 @@ def test_the_observer_in_the_package_gives_drillcosim_runs_streamed_estimates(ca
         valid = np.isfinite(streamed)  # the observer gives 0 while its window fills, the block NaN
         assert np.all(estimate[~valid] == 0.0) and valid.sum() > steps // 4
         differences[name] = float(np.max(np.abs(estimate[valid] - streamed[valid])) / scales[name])
-    report(f"observer in libcosim against drillcosim run, relative to the terms' scale ({chosen.torsion=}):", differences)
+    report(f"observer in libcosim against the run, relative to the terms' scale ({chosen.torsion=}):", differences)
     assert len(differences) == (4 if chosen.torsion else 2)
     assert max(differences.values()) <= ESTIMATE_ROUND_OFF, differences
 
