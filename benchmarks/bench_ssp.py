@@ -3,10 +3,11 @@
 The scenario is the paper's case drilling sandstone without sensor noise, with its streaming
 reconstruction (the Observer FMU in the package), or with --torsion the top drive turning the string.
 ``drillcosim export-ssp`` writes the package; libcosim (``libcosimpy``) loads and runs it; our master
-runs the scenario with held inputs (as an FMI master gives them) and, for the record, with its default
-input derivatives. libcosim is timed reading the outputs after every step from Python (as the comparison
-does) and alone (all steps in one call). Prints the seconds of each and their ratios, and the largest
-differences of the plant outputs (relative to each output's largest magnitude) and of the bit estimates.
+runs the scenario with held inputs (``[simulation] input_derivatives = false``, as an FMI master gives
+them) and, for the record, with its default input derivatives. libcosim is timed reading the outputs
+after every step from Python (as the comparison does) and alone (all steps in one call). Prints the
+seconds of each and their ratios, and the largest differences of the plant outputs (relative to each
+output's largest magnitude) and of the bit estimates.
 
     python benchmarks/bench_ssp.py [--duration 20] [--cells 500] [--torsion]
 """
@@ -69,7 +70,8 @@ def main() -> None:
         runs = [run_ssp(package, read, steps) for _ in range(args.repeat)]
         alone = min((time_ssp(package, steps) for _ in range(args.repeat)), key=sum)
     packaged = min(runs, key=lambda r: r.seconds)
-    held = min((simulate(chosen, input_derivatives=0) for _ in range(args.repeat)), key=lambda r: r.wall_time)
+    holding = chosen.with_overrides({"simulation.input_derivatives": False})  # as the package holds them
+    held = min((simulate(holding) for _ in range(args.repeat)), key=lambda r: r.wall_time)
     interpolated = simulate(chosen)
 
     def plant_difference(run) -> dict[str, float]:
