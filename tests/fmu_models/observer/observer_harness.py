@@ -3,6 +3,7 @@ either FMI version, and the Python StreamingReconstructor's outputs on the same 
 
 from __future__ import annotations
 
+import copy
 import functools
 import zipfile
 from dataclasses import dataclass, field
@@ -22,6 +23,8 @@ BIT = ("bit_force", "bit_velocity", "bit_torque", "bit_angular_velocity")
 
 #: The rock tracker's window in the tests (s): short, so that a short run crosses several windows.
 TRACKER_WINDOW = 1.0
+#: The default scenario's step: the sample interval (s).
+DT = 1e-3
 
 
 @functools.cache
@@ -56,11 +59,44 @@ def top_signals(n: int, dt: float, seed: int = 3) -> np.ndarray:
     return level + swing * tones + 0.05 * swing * rng.standard_normal((n, 4))
 
 
+@functools.cache
+def reconstructor(torsion: bool, cutoff: str | float = "auto"):
+    """The scenario's fitted StreamingReconstructor, built once (read it; :func:`python_estimates` steps a copy)."""
+    return observer_reconstructor(scenario(torsion, cutoff))
+
+
+def window(torsion: bool, cutoff: str | float = "auto") -> int:
+    """The reconstruction's window (samples): 2 delay + 1."""
+    return 2 * reconstructor(torsion, cutoff).delay_ + 1
+
+
 def python_estimates(torsion: bool, cutoff: str | float, inputs: np.ndarray) -> np.ndarray:
     """StreamingReconstructor.update on each row: (bit force, velocity[, torque, angular velocity])."""
-    reconstructor = observer_reconstructor(scenario(torsion, cutoff))
+    fresh = copy.deepcopy(reconstructor(torsion, cutoff))
     columns = 4 if torsion else 2
-    return np.array([reconstructor.update(*row[:columns]) for row in inputs])
+    return np.array([fresh.update(*row[:columns]) for row in inputs])
+
+
+def _read_only(*arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    for array in arrays:
+        array.setflags(write=False)
+    return arrays
+
+
+@functools.cache
+def reference_estimates(torsion: bool, cutoff: str | float, extra: int) -> tuple[np.ndarray, np.ndarray]:
+    """(inputs: :func:`top_signals` of the window plus ``extra`` samples at DT; the Python estimates on them),
+    computed once for both FMI versions' tests (read-only)."""
+    inputs = top_signals(window(torsion, cutoff) + extra, DT)
+    return _read_only(inputs, python_estimates(torsion, cutoff, inputs))
+
+
+@functools.cache
+def reference_intrinsic_energy(extra: int) -> tuple[np.ndarray, np.ndarray]:
+    """(inputs as :func:`reference_estimates` axial with the low-pass; the Python tracker's eps on its estimates),
+    computed once for both FMI versions' tests (read-only)."""
+    inputs, estimates = reference_estimates(False, "auto", extra)
+    return _read_only(inputs, python_intrinsic_energy(estimates))
 
 
 def python_intrinsic_energy(estimates: np.ndarray) -> np.ndarray:

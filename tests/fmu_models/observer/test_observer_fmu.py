@@ -14,32 +14,29 @@ from figures import report
 from fmpy.fmi1 import FMICallException
 from observer_harness import (
     BIT,
+    DT,
     TOP,
     built,
     max_relative_difference,
-    observer_reconstructor,
     open_fmi3,
-    python_estimates,
-    python_intrinsic_energy,
+    reconstructor,
+    reference_estimates,
+    reference_intrinsic_energy,
     run_observer,
-    scenario,
     top_signals,
     unzipped,
+    window,
 )
 
 from fmu_harness import open_slave
 from fmu_models.build import validate_fmu_file
-
-DT = 1e-3  # the default scenario's step: the sample interval
 
 
 @pytest.mark.parametrize("fmi_version", (2, 3))
 @pytest.mark.parametrize("torsion", (False, True), ids=("axial", "torsion"))
 @pytest.mark.parametrize("cutoff", ("auto", 0), ids=("lowpass", "no-lowpass"))
 def test_the_fmu_gives_the_python_estimates_to_round_off(fmi_version, torsion, cutoff, tmp_path):
-    window = observer_reconstructor(scenario(torsion, cutoff)).delay_ * 2 + 1
-    inputs = top_signals(window + 300, DT)
-    expected = python_estimates(torsion, cutoff, inputs)
+    inputs, expected = reference_estimates(torsion, cutoff, 300)
     out = run_observer(built(torsion, cutoff, fmi_version), fmi_version, inputs, DT, tmp_path)
     ready = ~np.isnan(expected[:, 0])
     assert np.array_equal(out["valid"], ready) and ready.sum() == 301
@@ -53,9 +50,8 @@ def test_the_fmu_gives_the_python_estimates_to_round_off(fmi_version, torsion, c
 
 @pytest.mark.parametrize("fmi_version", (2, 3))
 def test_the_rock_tracker_gives_the_python_estimates_to_round_off(fmi_version, tmp_path):
-    window = observer_reconstructor(scenario(False)).delay_ * 2 + 1
-    inputs = top_signals(window + 3500, DT)  # the tracker's window is 1000 samples: three exact recomputations
-    expected = python_intrinsic_energy(python_estimates(False, "auto", inputs))
+    # the tracker's window is 1000 samples: three exact recomputations
+    inputs, expected = reference_intrinsic_energy(3500)
     out = run_observer(built(False, "auto", fmi_version, rock_tracker=True), fmi_version, inputs, DT, tmp_path)
     ready = ~np.isnan(expected)
     assert np.array_equal(out["intrinsic_energy_valid"], ready) and ready.sum() > 2500
@@ -73,20 +69,20 @@ def test_without_the_tracker_its_outputs_are_0_and_not_valid(tmp_path):
 
 
 def test_estimate_time_is_the_sample_time_minus_the_delay(tmp_path):
-    reconstructor = observer_reconstructor(scenario(True))
     out = run_observer(built(True), 2, top_signals(50, DT), DT, tmp_path)
-    np.testing.assert_allclose(out["estimate_time"], np.arange(50) * DT - reconstructor.delay_ * DT, rtol=0, atol=1e-12)
+    delay = reconstructor(True).delay_
+    np.testing.assert_allclose(out["estimate_time"], np.arange(50) * DT - delay * DT, rtol=0, atol=1e-12)
 
 
 def test_calculated_parameters_are_the_reconstructions(tmp_path):
-    reconstructor = observer_reconstructor(scenario(True))
+    reconstruction = reconstructor(True)
     slave = open_slave(unzipped(built(True), tmp_path))
     assert slave.fmu.getInteger([slave.vr["delay_samples"], slave.vr["window_samples"]]) == [
-        reconstructor.delay_,
-        2 * reconstructor.delay_ + 1,
+        reconstruction.delay_,
+        window(True),
     ]
     latency, cutoff = slave.get("latency", "cutoff")
-    assert latency == reconstructor.latency_ and cutoff == reconstructor.cutoff_
+    assert latency == reconstruction.latency_ and cutoff == reconstruction.cutoff_
     slave.fmu.freeInstance()
 
 
@@ -233,8 +229,8 @@ def test_libcosim_loads_and_steps_it_as_fmpy_does(tmp_path):
     from libcosimpy.CosimSlave import CosimLocalSlave
 
     fmu = built(False)
-    window = observer_reconstructor(scenario(False)).delay_ * 2 + 1
-    inputs = top_signals(window + 50, DT)
+    samples = window(False)
+    inputs = top_signals(samples + 50, DT)
     expected = run_observer(fmu, 2, inputs, DT, tmp_path, read_after_step=True)["estimates"]
     slave = open_slave(unzipped(fmu, tmp_path / "vr"), initialize=False)
     vr = slave.vr
@@ -251,7 +247,7 @@ def test_libcosim_loads_and_steps_it_as_fmpy_does(tmp_path):
         override.slave_real_values(index, [vr[n] for n in TOP], list(map(float, row)))
         assert execution.step(1)
         rows.append(observer.last_real_values(index, [vr[n] for n in BIT]))
-    got, want = np.array(rows)[window:], expected[window:]
+    got, want = np.array(rows)[samples:], expected[samples:]
     assert max_relative_difference(got[:, :2], want[:, :2]) < 1e-12
 
 
