@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import zipfile
 
-from cli_harness import drillcosim, in_process
+from cli_harness import in_process
 
 from cosim.io.ssp import SSD_NAME
 from scenario_helpers import small_data, write_scenario
@@ -13,9 +13,9 @@ SHORT = ("--set", "simulation.duration=0.5")
 
 
 def test_export_ssp_writes_a_package_and_prints_its_path(tmp_path):
-    result = drillcosim("export-ssp", "stick_slip", "-o", str(tmp_path / "s.ssp"), *SHORT)
-    assert result.returncode == 0, result.stderr
-    assert result.stdout == f"{tmp_path / 's.ssp'}\n"
+    code, out, err = in_process("export-ssp", "stick_slip", "-o", str(tmp_path / "s.ssp"), *SHORT)
+    assert (code, err) == (0, "")  # stick_slip's inputs are piecewise constant: no warning
+    assert out == f"{tmp_path / 's.ssp'}\n"
     with zipfile.ZipFile(tmp_path / "s.ssp") as package:
         assert SSD_NAME in package.namelist()
 
