@@ -13,8 +13,8 @@ from cosim.cli.run_commands import add_set_argument, scenario_from_args
 def _export_ssp_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "scenario",
-        help="scenario file (TOML), or the name of an embedded one (stick_slip, off_bottom); without [sensors] "
-        "and [estimators], which an SSP package does not carry",
+        help="scenario file (TOML), or the name of an embedded one (stick_slip, off_bottom); without [sensors], "
+        "and of [estimators] only [estimators.streaming] (the Observer FMU): an SSP package carries no other",
     )
     p.add_argument(
         "-o",
@@ -31,7 +31,7 @@ def _export_ssp_args(p: argparse.ArgumentParser) -> None:
     "write a scenario as an SSP 1.0 package: the DrillString FMU with the scenario's parameter set, its inputs as "
     "table-player FMUs, the connections and the default experiment, for any FMI master (libcosim, OMSimulator); "
     "the players hold each input over the step: the package is exactly drillcosim run of the scenario with "
-    "[simulation] input_derivatives = false (else a warning on stderr)",
+    "[simulation] input_derivatives = false (one that interpolates a sloped input gets a warning on stderr)",
     _export_ssp_args,
 )
 def export_ssp(args: argparse.Namespace) -> int:
