@@ -572,6 +572,7 @@ static long long grid_steps(double start, double t, double dt) {
 static SlStatus sl_do_step(Slave *s, const char *function, double t, double h) {
     double target, tolerance, dt = model_step_size(s->model);
     long long steps_target, k;
+    int held;
     char msg[MODEL_TEXT];
     ModelValues v;
     tolerance = 1e-9 * (fmu_fabs(s->s.time) + dt);
@@ -614,11 +615,14 @@ static SlStatus sl_do_step(Slave *s, const char *function, double t, double h) {
         }
     }
     /* Commit every internal step whose end is at or before the target (to round-off), each with
-     * the inputs at its end and their means over it. */
-    while (s->s.steps < steps_target) {
-        v = step_values(s, grid_time(s, s->s.steps), grid_time(s, s->s.steps + 1), s->at, s->at_means);
+     * the inputs at its end and their means over it. Only the first can hold a communication point
+     * where an input was set; held inputs past it have their values for means. */
+    held = !has_input_derivatives(&s->s);
+    for (k = 0; s->s.steps < steps_target; k++, s->s.steps++) {
+        double end = grid_time(s, s->s.steps + 1);
+        v = k > 0 && held ? values_at(s, end, s->at)
+                          : step_values(s, grid_time(s, s->s.steps), end, s->at, s->at_means);
         model_step(s->model, &v);
-        s->s.steps++;
     }
     s->s.time = target;
     invalidate_outputs(s);

@@ -73,8 +73,8 @@ static double motor_torque(const DsGrid *g, double set, double om, double e) {
  * all by the trapezoidal rule, except that the setpoint's integral over the step is exact: its
  * step mean S (ModelValues.means), so the rule takes the setpoint 2 S - set at the step's start and
  * set at its end (second order for a smooth setpoint; exact for one held from a communication point
- * inside the step); Omega(t,0) is the top drive's. The arriving Mt = gamma - kap Omega closes it: tau = Zt ((1 + kap) Omega -
- * gamma). The motor torque is at most motor_limit: when the controller asks for more, the motor
+ * inside the step); Omega(t,0) is the top drive's. The arriving Mt = gamma - kap Omega closes
+ * it: tau = Zt ((1 + kap) Omega - gamma). The motor torque is at most motor_limit: when the controller asks for more, the motor
  * gives the limit and the integral stops (conditional integration: no wind-up). With
  * top_drive_mode = 1 the speed is imposed instead: Omega(t,0) = setpoint. Returns the damping
  * loss of Mt; *e_new the controller's integral. */
