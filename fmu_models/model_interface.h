@@ -21,9 +21,14 @@
 
 #include "model_variables.h"
 
-/* The values of all variables at time `time` (s), indexed as in model_variables.h. */
+/* The values of all variables at time `time` (s), indexed as in model_variables.h. `means` is reals
+ * with each Real input replaced by its mean over the internal step that ends at `time` (the values
+ * model_step and model_output's provisional step take): the exact integral of the input as the
+ * master gave it, held or with derivatives from each communication point, piecewise where it was set
+ * within the step, divided by dt. Elsewhere (and where that is the value) means is reals. */
 typedef struct {
     const double *reals;
+    const double *means;
     const int *integers;
     const int *booleans;
     double time;
@@ -59,7 +64,7 @@ static void model_calculated_parameters(const Model *m, double *reals, int *inte
 
 /* Commit one internal step of model_step_size from t to t + dt, with the inputs of
  * values at the step's new time t + dt (the scheme applies its boundary conditions at
- * the new time: see model.c). */
+ * the new time: see model.c) and their means over the step (values->means). */
 static void model_step(Model *m, const ModelValues *values);
 
 /* The state, the time or the inputs changed: outputs are recomputed when next asked for. */
