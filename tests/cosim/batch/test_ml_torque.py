@@ -17,7 +17,7 @@ from figures import report
 from sklearn.exceptions import ConvergenceWarning
 
 from cosim.batch.executor import Executor
-from cosim.batch.network_training import cache_key, default_ranges, fit_model, grid_for, training_set
+from cosim.batch.network_training import FRICTION, cache_key, default_ranges, fit_model, grid_for, training_set
 from cosim.engine.sensor import Sensor
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_rocks
@@ -87,8 +87,11 @@ def test_models_record_their_features(models) -> None:
 
 @pytest.fixture(scope="module")
 def record(fmu_path):
-    """One torsional run of sandstone (57 MPa), the training's noise."""
-    return simulate(SMALL, progress=False)
+    """One torsional run of sandstone (57 MPa), the training's noise, its bit's w_f inside the training range
+    (the scenario's own w_f is at 97 % of that range, default_ranges: at its edge a 40-run network's w_f may
+    leave the domain, which the domain check refuses; the plumbing wants a record the models must read)."""
+    low, high = default_ranges(SMALL).friction_weight
+    return simulate(SMALL.with_overrides({FRICTION: 0.5 * (low + high)}), progress=False)
 
 
 def test_each_model_reads_its_own_records_and_refuses_the_other(models, record) -> None:
