@@ -21,7 +21,7 @@ from fmpy.fmi2 import (
 )
 from fmpy.logging import addLoggerProxy
 
-from cosim.run.plant import default_fmu
+from cosim.run.plant import default_fmu, well_parameters
 
 _libc = ctypes.CDLL(None)
 _calloc = _libc.calloc
@@ -210,43 +210,6 @@ def torsion_profiles(slave: Slave, well) -> tuple[np.ndarray, np.ndarray, np.nda
     return x, 0.5 * (Pt + Mt), 0.5 * Zt * (Pt - Mt)
 
 
-def well_start_values(well) -> dict:
-    """FMU start values describing a Well (tests only; the scenario layer has its own mapping)."""
-    values: dict = {
-        "n_sections": len(well.sections),
-        "n_survey": len(well.survey.md),
-        "mud_density": well.mud_density,
-        "gravity": well.gravity,
-        "bha_mass": well.bha.mass,
-        "bit_radius": well.bit.radius,
-        "bit_zeta": well.bit.zeta,
-        "bit_friction_weight": well.bit.friction_weight,
-        "bit_mu_gamma": well.bit.mu_gamma,
-        "side_friction_static": well.friction.static,
-        "side_friction_kinetic": well.friction.kinetic,
-        "side_friction_velocity": well.friction.velocity,
-    }
-    if well.bha.inertia is not None:
-        values["bha_inertia"] = well.bha.inertia
-    for i, s in enumerate(well.sections, start=1):
-        values.update(
-            {
-                f"section[{i}].length": s.length,
-                f"section[{i}].youngs_modulus": s.youngs_modulus,
-                f"section[{i}].density": s.density,
-                f"section[{i}].area": s.area,
-                f"section[{i}].damping": s.damping,
-                f"section[{i}].shear_modulus": s.shear_modulus,
-                f"section[{i}].torsional_damping": s.torsional_damping,
-            }
-        )
-        if s.has_torsion:
-            values.update({f"section[{i}].polar_moment": s.polar_moment, f"section[{i}].outer_radius": s.outer_radius})
-    for j, (md, inc) in enumerate(zip(well.survey.md, well.survey.inclination), start=1):
-        values.update({f"survey[{j}].md": md, f"survey[{j}].inclination": inc})
-    return values
-
-
 def three_section_well():
     """A second well unlike the paper's: three sections, a different survey, BHA and bit."""
     from estimators.well import Bha, Bit, Section, Survey, Well
@@ -366,7 +329,7 @@ TORSION_OUTPUTS = (
 def torsion_start_values(well, *, speed: float, inertia: float = 2000.0, kp: float = 1e4, ki: float = 1e4) -> dict:
     """Start values of a Well with torsion on: a top drive (inertia kg m^2, PI gains kp N m s/rad,
     ki N m/rad) and its setpoint speed (rad/s)."""
-    return well_start_values(well) | {
+    return well_parameters(well) | {
         "torsion": True,
         "top_drive_speed": speed,
         "top_drive_inertia": inertia,

@@ -21,7 +21,8 @@ import numpy as np
 # the tests' helpers, and the repository before them: tests/ holds folders named like its packages
 sys.path[:0] = [str(Path(__file__).resolve().parents[2]), str(Path(__file__).resolve().parents[1])]
 
-from fmu_harness import OUTPUTS, open_slave, run, state_profiles, three_section_well, well_start_values  # noqa: E402
+from cosim.run.plant import well_parameters  # noqa: E402
+from fmu_harness import OUTPUTS, open_slave, run, state_profiles, three_section_well  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 GRANITE = 175e6
@@ -36,7 +37,7 @@ def sine_slope(t: float) -> list[float]:
 
 
 def three_section_values() -> dict:
-    return well_start_values(three_section_well()) | {
+    return well_parameters(three_section_well()) | {
         "cells": 800,
         "rock_intrinsic_energy": GRANITE,
         "bit_omega": 6.0,

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 from figures import report
 
-from fmu_harness import TORSION_OUTPUTS, columns, open_slave, torsion_start_values, well_start_values
+from cosim.run.plant import well_parameters
+from fmu_harness import TORSION_OUTPUTS, columns, open_slave, torsion_start_values
 
 # The JSV 2019 model's drill pipe (Aarsnes and van de Wouw, Coupled/parameters.m): 2000 m, no gravity.
 RO, RI = 0.0635, 0.0540
@@ -271,7 +272,7 @@ def test_the_velocity_tops_hook_load_is_the_strings_weight_balance(fmu_dir):
 
     well = paper_well()
     speed = 0.01
-    values = well_start_values(well) | {
+    values = well_parameters(well) | {
         "cells": 300,
         "top_boundary": 1,
         "top_velocity_setpoint": speed,

@@ -11,7 +11,8 @@ import pytest
 from figures import report
 from fmpy import read_model_description, simulate_fmu
 
-from fmu_harness import open_slave, run, state_profiles, three_section_well, well_start_values
+from cosim.run.plant import well_parameters
+from fmu_harness import open_slave, run, state_profiles, three_section_well
 from scenario_helpers import paper_well
 
 TOP_FORCE = -855e3  # paper's case: about 72 m/h in sandstone
@@ -22,7 +23,7 @@ EPS = 57e6
 def test_constant_top_force_keeps_the_analytic_steady_state(fmu_dir, well):
     cells = 500
     top_force = well.steady_top_force(0.02, EPS)
-    values = well_start_values(well) | {
+    values = well_parameters(well) | {
         "top_force": top_force,
         "rock_intrinsic_energy": EPS,
         "bit_omega": well.bit.omega,

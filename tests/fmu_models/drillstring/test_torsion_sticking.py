@@ -13,8 +13,9 @@ import numpy as np
 from figures import report
 from scipy.integrate import solve_ivp
 
+from cosim.run.plant import well_parameters
 from estimators.well import SideFriction
-from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values, well_start_values
+from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
 from scenario_helpers import paper_well
 
 TOP_FORCE, EPS = -855e3, 175e6  # N: at rest the bit carries 86 kN; Pa: granite
@@ -121,7 +122,7 @@ def test_without_torsion_the_wall_holds_the_axial_string_until_the_mobilization_
     mobilized = pick_up_load(well, well.friction.static, rest + well.gravity_load(well.length)[0])
     errors = []
     for cells in (200, 800):
-        values = well_start_values(well) | {
+        values = well_parameters(well) | {
             "cells": cells,
             "top_force": rest,
             "start_at_rest": True,
