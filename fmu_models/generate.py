@@ -250,6 +250,19 @@ def _unit_definitions(model: ModelSpec) -> list[str]:
     return out + ["  </UnitDefinitions>"]
 
 
+def _variable_attributes(model: ModelSpec, v: Variable) -> dict[str, object]:
+    """The attributes every FMI version writes of a variable: name, value reference, description,
+    causality, variability, initial."""
+    return {
+        "name": v.name,
+        "valueReference": value_reference(model.variables, v),
+        "description": v.description,
+        "causality": v.causality,
+        "variability": v.variability,
+        "initial": v.initial,
+    }
+
+
 def _value_attributes(v: Variable, starts: Mapping[str, StartValue]) -> dict[str, object]:
     """unit, displayUnit, min, max, start of a variable, as model-description attributes."""
     attributes: dict[str, object] = {}
@@ -301,12 +314,7 @@ def model_description_fmi3(model: ModelSpec, guid: str, start_values: StartValue
         out.append(
             f"    <{FMI3_TYPES[v.type]}"
             + _attributes(
-                name=v.name,
-                valueReference=value_reference(model.variables, v),
-                description=v.description,
-                causality=v.causality,
-                variability=v.variability,
-                initial=v.initial,
+                **_variable_attributes(model, v),
                 **_value_attributes(v, starts),
             )
             + "/>"
@@ -378,12 +386,7 @@ def model_description(model: ModelSpec, guid: str, start_values: StartValues | N
         out.append(
             "    <ScalarVariable"
             + _attributes(
-                name=v.name,
-                valueReference=value_reference(model.variables, v),
-                description=v.description,
-                causality=v.causality,
-                variability=v.variability,
-                initial=v.initial,
+                **_variable_attributes(model, v),
             )
             + ">"
         )
