@@ -15,9 +15,10 @@ import pytest
 from figures import report
 from test_reconstruction_simulated import DT, DURATION, SANDSTONE, describe, drilling_input, scores
 
+from cosim.run.plant import well_parameters
 from estimators.metrics import add_noise
 from estimators.reconstruction import BitReconstructor, reconstruct_bit
-from fmu_harness import three_section_well, well_start_values
+from fmu_harness import three_section_well
 from scenario_helpers import paper_well
 
 SEEDS = 20
@@ -35,7 +36,7 @@ def fmu_case(request: pytest.FixtureRequest, fmu_path) -> dict:
         stop_time=DURATION,
         output_interval=DT,
         input=signal,
-        start_values=well_start_values(well),
+        start_values=well_parameters(well),
         output=["top_velocity", "top_force_applied", "bit_force", "bit_velocity"],
     )
     return {
