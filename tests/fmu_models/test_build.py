@@ -9,23 +9,27 @@ import shutil
 import pytest
 
 from fmu_models import build
-from fmu_models.drillstring.spec import SPEC
 from fmu_models.observer.spec import SPEC as OBSERVER
+from fmu_models.signal_table import variables as signal_table
+from fmu_models.signal_table.spec import SPEC as SIGNAL_TABLE
 
 
 def test_build_is_cached_and_redone_when_a_source_changes(tmp_path, monkeypatch):
+    # The cache is the layer's, the same for every model: the small table player builds in a fraction of the
+    # plant's compile time.
     monkeypatch.setenv("DRILLCOSIM_CACHE", str(tmp_path / "cache"))
     copy = tmp_path / "model"
-    shutil.copytree(SPEC.directory, copy, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
-    model = dataclasses.replace(SPEC, directory=copy)
+    shutil.copytree(SIGNAL_TABLE.directory, copy, ignore=shutil.ignore_patterns("*.py", "__pycache__"))
+    model = dataclasses.replace(SIGNAL_TABLE, directory=copy)
+    table = {signal_table.TABLE_FILE: b"0,1\n1,2\n"}
 
-    first = build.build_fmu(model=model)
+    first = build.build_fmu(model=model, resources=table)
     stamp = first.stat().st_mtime_ns
-    assert build.build_fmu(model=model) == first
+    assert build.build_fmu(model=model, resources=table) == first
     assert first.stat().st_mtime_ns == stamp  # not rebuilt
 
     (copy / "model.c").write_text((copy / "model.c").read_text() + "\n/* a change */\n")
-    second = build.build_fmu(model=model)
+    second = build.build_fmu(model=model, resources=table)
     assert second != first
     assert second.exists() and first.exists()
 
