@@ -38,6 +38,12 @@ static double body_impulse(const DsGrid *g, const Body *b, double *P, double *M,
     return 0.5 * b->mass * (v * v - f1 * v * f1 * v) + 0.5 * b->inertia * (om * om - f2 * om * f2 * om);
 }
 
+/* Shifts a node's invariants P, M by `change` (its velocity by as much, its force not at all). */
+static void half_impulse_view(double change, double *P, double *M) {
+    *P += change;
+    *M += change;
+}
+
 /* The top node's body: its half cell (with the top drive in rotation); wt its w~. */
 static Body top_body(const DsGrid *g, double wt) {
     Body b;
@@ -126,11 +132,12 @@ static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom
     if (rotary > 0) wall[1] -= b->inertia * dom / g->dt * (1 - g->bha_normal / rotary);
 }
 
-/* The wall impulse of the bodies; returns the energy removed (J), and in wall[0], wall[1] what the
- * bit node's force and torque are off the string's at x = L (half_cell_wall). */
-static double body_friction(const DsGrid *g, DsState *new, int held, double wall[2]) {
+/* The wall impulse of the bodies; returns the energy removed (J). Writes into new->S what the bit
+ * node's force and torque are off the string's at x = L (half_cell_wall) and half the velocity
+ * changes of the end nodes (the outputs' half-impulse view: outputs.c). */
+static double body_friction(const DsGrid *g, DsState *new, int held) {
     const int s = g->n_sections - 1, b = g->n_nodes - 1;
-    double removed = 0, dv, dom;
+    double removed = 0, dv, dom, wall[2];
     Body body;
     int i;
     for (i = 0; i < s; i++) {
@@ -143,8 +150,14 @@ static double body_friction(const DsGrid *g, DsState *new, int held, double wall
     }
     body = top_body(g, shifted_force(g, 0, new, 0));
     removed += apply_body(g, &body, new, 0, 0, 0, &dv, &dom);
+    new->S[S_TOP_HALF_IMPULSE] = 0.5 * dv;
+    new->S[S_TOP_HALF_IMPULSE_T] = 0.5 * dom;
     body = bit_body(g, shifted_force(g, s, new, b), held);
     removed += apply_body(g, &body, new, b, g->t_n_nodes - 1, 0, &dv, &dom);
+    new->S[S_BIT_HALF_IMPULSE] = 0.5 * dv;
+    new->S[S_BIT_HALF_IMPULSE_T] = 0.5 * dom;
     half_cell_wall(g, &body, dv, dom, wall);
+    new->S[S_BIT_WALL_FORCE] = wall[0];
+    new->S[S_BIT_WALL_TORQUE] = wall[1];
     return removed;
 }

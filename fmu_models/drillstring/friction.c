@@ -53,7 +53,9 @@ static inline double inverse_sqrt(double x) {
 static inline void coulomb(double cap, double a1, double a2, double u1, double u2, double *f1, double *f2,
                            double *held1, double *held2) {
     const double b1 = cap * a1, b2 = cap * a2, q1 = u1 * u1, q2 = u2 * u2, inverse = inverse_sqrt(q1 + q2);
-    const double g1 = 1 - b1 * inverse, g2 = 1 - b2 * inverse; /* finite: 1/|u| is at most 1e150 */
+    const double h1 = positive_part(1 - 0.5 * b1 * inverse), h2 = positive_part(1 - 0.5 * b2 * inverse);
+    const double half = inverse_sqrt(q1 * h1 * h1 + q2 * h2 * h2);
+    const double g1 = 1 - b1 * h1 * half, g2 = 1 - b2 * h2 * half; /* finite: 1/|u| is at most 1e150 */
     const double excess = (q1 - b1 * b1) * (a2 * a2) + q2 * (a1 * a1); /* > 0: it slides */
     const double slides = step_up(excess);
     *f1 = slides * positive_part(g1);

@@ -9,7 +9,7 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
     /* An end node's arriving invariant carries its damping over the node's half cell and, through
      * the end condition, into the flux across the end: it counts as a whole cell's (docs/model.md). */
     const double top = 0.25 * g->dx[0], bit = 0.25 * g->dx[s];
-    double loss, loss_t, work, wall[2];
+    double loss, loss_t, work;
     int holds[DS_MAX_SECTIONS];
     int held = 0;
     memcpy(new->S, old->S, S_COUNT * sizeof(double));
@@ -34,13 +34,10 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
         new->D[b] = old->D[b] + bit * g->mass_per_length[s] * loss;
         new->S[S_BIT_ENERGY] = old->S[S_BIT_ENERGY] + work;
     }
-    new->S[S_BIT_WALL_FORCE] = new->S[S_BIT_WALL_TORQUE] = 0;
     if (!g->friction) return;
     interior_friction(g, old, new, holds);
     hold_still(g, old, new, holds);
-    new->S[S_FRICTION_ENERGY] += body_friction(g, new, held, wall);
-    new->S[S_BIT_WALL_FORCE] = wall[0];
-    new->S[S_BIT_WALL_TORQUE] = wall[1];
+    new->S[S_FRICTION_ENERGY] += body_friction(g, new, held);
 }
 
 /* The two end nodes of a step (O(1): what the outputs between internal steps need). */
@@ -64,7 +61,11 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
         Body top = top_body(g, 0.5 * g->impedance[0] * (next->P_top - next->M_top));
         Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), held);
         body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &dv, &dom);
+        half_impulse_view(-0.5 * dv, &next->P_top, &next->M_top);
+        half_impulse_view(-0.5 * dom, &next->Pt_top, &next->Mt_top);
         body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &dv, &dom);
+        half_impulse_view(-0.5 * dv, &next->P_bit, &next->M_bit);
+        half_impulse_view(-0.5 * dom, &next->Pt_bit, &next->Mt_bit);
         half_cell_wall(g, &bit, dv, dom, wall);
         next->wall_force = wall[0];
         next->wall_torque = wall[1];
