@@ -93,20 +93,46 @@ static Body junction_half(const DsGrid *g, int i, int side, double wt) {
     return b;
 }
 
-/* The impulse of a body at axial node j and torsional node k of the trial state (a junction
- * also moves their twins j + 1, k + 1); returns the energy removed, and its velocity changes
- * in *dv, *dom. */
+/* A junction's velocity change `change` (m/s or rad/s) on its two copies e (the end of the section
+ * above, Courant number lam_s, impedance Zs) and f = e + 1 (the start of the one below: lam_t, Zt),
+ * which body_impulse gave copy e alone (P[e], M[e] changed by it). The invariants that arrived, P[e]
+ * from above and M[f] from below, take shares in proportion to the distance each travelled in the
+ * step, mu lam_s and mu lam_t, and those that leave, M[e] and P[f], the rest, so that the velocity
+ * changes by `change` on both copies and the force stays continuous: mu = change (Zs + Zt) /
+ * (Zs lam_s + Zt lam_t), and the force changes by Zs (mu lam_s - change). With equal Courant numbers
+ * (both 1: the axial grid's section that sets dt, the torsional grid nearly) mu = change: all four
+ * by `change`. Otherwise a wall impulse lumped at the node would leave the steady state the arrivals
+ * of the two sides reach off by change (1/lam_s - 1/lam_t) / 2 across the junction (the string would
+ * not turn as a rigid body). Returns the strain energy it removes (J) over the two half cells (dx_s,
+ * dx_t; stiffnesses A E or G J), the force w~ + shift (the gravity load at the node, 0 in torsion). */
+static double junction_shares(double change, double lam_s, double lam_t, double Zs, double Zt, double dx_s,
+                              double dx_t, double stiff_s, double stiff_t, double shift, double *P, double *M,
+                              int e) {
+    const double mu = change * (Zs + Zt) / (Zs * lam_s + Zt * lam_t), w = 0.5 * Zs * (P[e] - M[e]) + shift;
+    const double w_new = w + Zs * (mu * lam_s - change);
+    P[e] += mu * lam_s - change;
+    M[e] += change - mu * lam_s;
+    P[e + 1] += 2 * change - mu * lam_t;
+    M[e + 1] += mu * lam_t;
+    return 0.25 * (dx_s / stiff_s + dx_t / stiff_t) * (w * w - w_new * w_new);
+}
+
+/* The impulse of a body at axial node j and torsional node k of the trial state; a junction (twin:
+ * the junction below section `twin - 1`) also moves their twins j + 1, k + 1 (junction_shares).
+ * Returns the energy removed, and its velocity changes in *dv, *dom. */
 static double apply_body(const DsGrid *g, const Body *b, DsState *new, int j, int k, int twin, double *dv,
                          double *dom) {
     double removed = body_impulse(g, b, &new->P[j], &new->M[j], g->torsion ? &new->Pt[k] : NULL,
                                   g->torsion ? &new->Mt[k] : NULL, dv, dom);
+    const int s = twin - 1, t = twin;
     if (twin) {
-        new->P[j + 1] += *dv;
-        new->M[j + 1] += *dv;
-        if (g->torsion) {
-            new->Pt[k + 1] += *dom;
-            new->Mt[k + 1] += *dom;
-        }
+        removed += junction_shares(*dv, g->cfl[s], g->cfl[t], g->impedance[s], g->impedance[t], g->dx[s], g->dx[t],
+                                   g->axial_stiffness[s], g->axial_stiffness[t], g->gravity_load[j], new->P, new->M,
+                                   j);
+        if (g->torsion)
+            removed += junction_shares(*dom, g->t_cfl[s], g->t_cfl[t], g->t_impedance[s], g->t_impedance[t],
+                                       g->t_dx[s], g->t_dx[t], g->torsional_stiffness[s], g->torsional_stiffness[t], 0,
+                                       new->Pt, new->Mt, k);
     }
     return removed;
 }
@@ -145,17 +171,17 @@ static double body_friction(const DsGrid *g, DsState *new, int held) {
         int side;
         for (side = 0; side < 2; side++) {
             body = junction_half(g, i, side, shifted_force(g, i, new, e));
-            removed += apply_body(g, &body, new, e, g->t_first[i + 1] - 1, 1, &dv, &dom);
+            removed += apply_body(g, &body, new, e, g->t_first[i + 1] - 1, i + 1, &dv, &dom);
         }
     }
     body = top_body(g, shifted_force(g, 0, new, 0));
     removed += apply_body(g, &body, new, 0, 0, 0, &dv, &dom);
-    new->S[S_TOP_HALF_IMPULSE] = 0.5 * dv;
-    new->S[S_TOP_HALF_IMPULSE_T] = 0.5 * dom;
+    new->S[S_TOP_HALF_IMPULSE] = 0.5 * dv / g->cfl[0];
+    new->S[S_TOP_HALF_IMPULSE_T] = g->torsion ? 0.5 * dom / g->t_cfl[0] : 0;
     body = bit_body(g, shifted_force(g, s, new, b), held);
     removed += apply_body(g, &body, new, b, g->t_n_nodes - 1, 0, &dv, &dom);
-    new->S[S_BIT_HALF_IMPULSE] = 0.5 * dv;
-    new->S[S_BIT_HALF_IMPULSE_T] = 0.5 * dom;
+    new->S[S_BIT_HALF_IMPULSE] = 0.5 * dv / g->cfl[s];
+    new->S[S_BIT_HALF_IMPULSE_T] = g->torsion ? 0.5 * dom / g->t_cfl[s] : 0;
     half_cell_wall(g, &body, dv, dom, wall);
     new->S[S_BIT_WALL_FORCE] = wall[0];
     new->S[S_BIT_WALL_TORQUE] = wall[1];

@@ -255,7 +255,7 @@ static void start_half_impulse(const DsGrid *g, const DsState *st, double v, dou
     for (i = 0; i <= s; i++)
         for (j = g->first[i]; j < g->first[i + 1]; j++) {
             const double wt = shifted_force(g, i, st, j);
-            const double change = half_dt * (j == last ? bit_wall_force(g, wt, v, omega) / bit_mass
+            const double change = half_dt / g->cfl[i] * (j == last ? bit_wall_force(g, wt, v, omega) / bit_mass
                                                        : steady_node_force(g, i, j, wt, v, omega) / g->mass_per_length[i]);
             half_impulse_view(change, &st->P[j], &st->M[j]);
             if (j == 0) st->S[S_TOP_HALF_IMPULSE] = change;
@@ -278,7 +278,7 @@ static void start_half_rotary_impulse(const DsGrid *g, const DsState *st, const 
             double moment = steady_node_torque(g, i, k, wt, v, omega) / g->inertia_per_length[i], change;
             if (k == 0) moment = end_wall_torque(g, 0, 0, wt, v, omega) / top_inertia;
             if (k == last) moment = (end_wall_torque(g, s, last, wt, v, omega) + bha) / bit_inertia;
-            change = -half_dt * moment;
+            change = -half_dt / g->t_cfl[i] * moment;
             half_impulse_view(change, &st->Pt[k], &st->Mt[k]);
             if (k == 0) st->S[S_TOP_HALF_IMPULSE_T] = change;
             if (k == last) st->S[S_BIT_HALF_IMPULSE_T] = change;

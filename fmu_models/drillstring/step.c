@@ -61,11 +61,11 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
         Body top = top_body(g, 0.5 * g->impedance[0] * (next->P_top - next->M_top));
         Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), held);
         body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &dv, &dom);
-        half_impulse_view(-0.5 * dv, &next->P_top, &next->M_top);
-        half_impulse_view(-0.5 * dom, &next->Pt_top, &next->Mt_top);
+        half_impulse_view(-0.5 * dv / g->cfl[0], &next->P_top, &next->M_top);
+        half_impulse_view(g->torsion ? -0.5 * dom / g->t_cfl[0] : 0, &next->Pt_top, &next->Mt_top);
         body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &dv, &dom);
-        half_impulse_view(-0.5 * dv, &next->P_bit, &next->M_bit);
-        half_impulse_view(-0.5 * dom, &next->Pt_bit, &next->Mt_bit);
+        half_impulse_view(-0.5 * dv / g->cfl[s], &next->P_bit, &next->M_bit);
+        half_impulse_view(g->torsion ? -0.5 * dom / g->t_cfl[s] : 0, &next->Pt_bit, &next->Mt_bit);
         half_cell_wall(g, &bit, dv, dom, wall);
         next->wall_force = wall[0];
         next->wall_torque = wall[1];
