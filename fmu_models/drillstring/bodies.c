@@ -39,9 +39,31 @@ static double body_impulse(const DsGrid *g, const Body *b, double *P, double *M,
 }
 
 /* Shifts a node's invariants P, M by `change` (its velocity by as much, its force not at all). */
-static void half_impulse_view(double change, double *P, double *M) {
+static void shift_velocity(double change, double *P, double *M) {
     *P += change;
     *M += change;
+}
+
+/* Half a cell's wall change of a node's velocity, change / (2 cfl): `change` the wall impulse's of a
+ * step (m/s or rad/s), cfl the Courant number of the node's section (the invariants travel cfl dx in
+ * a step). A step is the transport, then the wall's impulse at the nodes (a Lie splitting): the state
+ * after it is the Strang splitting's (the impulse in two halves around the transport, second order)
+ * with the step's last half impulse applied, half the friction of the cell the arriving invariants
+ * crossed. */
+static inline double half_cell_change(double change, double cfl) { return 0.5 * change / cfl; }
+
+/* The outputs' view of the end nodes (docs/model.md, "How the FMU solves it"): their velocities less
+ * half a cell's wall change (half_cell_change), from change[] = the wall's changes of the top node's
+ * v and Omega, then of the bit node's, in the step; the forces and torques unchanged. What the state
+ * is at the output time: the steady state the FMU starts in and the one it reaches are the model's
+ * in this view to second order. */
+static void view_ends(const DsGrid *g, const double change[4], DsEnds *ends) {
+    const int s = g->n_sections - 1;
+    shift_velocity(-half_cell_change(change[0], g->cfl[0]), &ends->P_top, &ends->M_top);
+    shift_velocity(-half_cell_change(change[2], g->cfl[s]), &ends->P_bit, &ends->M_bit);
+    if (!g->torsion) return;
+    shift_velocity(-half_cell_change(change[1], g->t_cfl[0]), &ends->Pt_top, &ends->Mt_top);
+    shift_velocity(-half_cell_change(change[3], g->t_cfl[s]), &ends->Pt_bit, &ends->Mt_bit);
 }
 
 /* The top node's body: its half cell (with the top drive in rotation); wt its w~. */
@@ -93,47 +115,62 @@ static Body junction_half(const DsGrid *g, int i, int side, double wt) {
     return b;
 }
 
-/* A junction's velocity change `change` (m/s or rad/s) on its two copies e (the end of the section
- * above, Courant number lam_s, impedance Zs) and f = e + 1 (the start of the one below: lam_t, Zt),
- * which body_impulse gave copy e alone (P[e], M[e] changed by it). The invariants that arrived, P[e]
- * from above and M[f] from below, take shares in proportion to the distance each travelled in the
- * step, mu lam_s and mu lam_t, and those that leave, M[e] and P[f], the rest, so that the velocity
- * changes by `change` on both copies and the force stays continuous: mu = change (Zs + Zt) /
- * (Zs lam_s + Zt lam_t), and the force changes by Zs (mu lam_s - change). With equal Courant numbers
- * (both 1: the axial grid's section that sets dt, the torsional grid nearly) mu = change: all four
- * by `change`. Otherwise a wall impulse lumped at the node would leave the steady state the arrivals
- * of the two sides reach off by change (1/lam_s - 1/lam_t) / 2 across the junction (the string would
- * not turn as a rigid body). Returns the strain energy it removes (J) over the two half cells (dx_s,
- * dx_t; stiffnesses A E or G J), the force w~ + shift (the gravity load at the node, 0 in torsion). */
-static double junction_shares(double change, double lam_s, double lam_t, double Zs, double Zt, double dx_s,
-                              double dx_t, double stiff_s, double stiff_t, double shift, double *P, double *M,
-                              int e) {
-    const double mu = change * (Zs + Zt) / (Zs * lam_s + Zt * lam_t), w = 0.5 * Zs * (P[e] - M[e]) + shift;
-    const double w_new = w + Zs * (mu * lam_s - change);
-    P[e] += mu * lam_s - change;
-    M[e] += change - mu * lam_s;
-    P[e + 1] += 2 * change - mu * lam_t;
-    M[e + 1] += mu * lam_t;
-    return 0.25 * (dx_s / stiff_s + dx_t / stiff_t) * (w * w - w_new * w_new);
+/* One kind of wave's constants per section (axial: the CFL, Z, dx and A E; torsional: the
+ * torsional CFL, Zt, dx_t and G J), for the junctions' shares. */
+typedef struct {
+    const double *cfl, *impedance, *dx, *stiffness;
+} Waves;
+
+static Waves axial_waves(const DsGrid *g) {
+    Waves w = {g->cfl, g->impedance, g->dx, g->axial_stiffness};
+    return w;
 }
 
-/* The impulse of a body at axial node j and torsional node k of the trial state; a junction (twin:
- * the junction below section `twin - 1`) also moves their twins j + 1, k + 1 (junction_shares).
- * Returns the energy removed, and its velocity changes in *dv, *dom. */
-static double apply_body(const DsGrid *g, const Body *b, DsState *new, int j, int k, int twin, double *dv,
+static Waves torsional_waves(const DsGrid *g) {
+    Waves w = {g->t_cfl, g->t_impedance, g->t_dx, g->torsional_stiffness};
+    return w;
+}
+
+/* The share mu of the wall's velocity change `change` (m/s or rad/s) at the junction below section s
+ * per unit of Courant number (junction_shares): change (Zs + Zt) / (Zs lam_s + Zt lam_t), `change`
+ * itself when both sections have the same Courant number. */
+static double junction_share(const Waves *w, int s, double change) {
+    const double Zs = w->impedance[s], Zt = w->impedance[s + 1];
+    return change * (Zs + Zt) / (Zs * w->cfl[s] + Zt * w->cfl[s + 1]);
+}
+
+/* The wall's velocity change `change` of the junction below section s on its two copies e (the end
+ * of section s: Courant number lam_s, impedance Zs) and e + 1 (the start of s + 1: lam_t, Zt), which
+ * body_impulse gave copy e alone. The invariants that arrived, P[e] from above and M[e + 1] from
+ * below, take mu lam_s and mu lam_t (junction_share), in proportion to the distance each travelled
+ * in the step, and those that leave, M[e] and P[e + 1], the rest: the velocity changes by `change` on
+ * both copies and the force, continuous, by Zs (mu lam_s - change). A wall impulse lumped at a node
+ * is half a cell's friction, lam dx, behind the invariants that arrive there (outputs.c, output_view);
+ * with the same change on all four, the steady states the two sides reach would differ by
+ * change (1/lam_s - 1/lam_t) / 2 across the junction (the string would not turn as one body). Returns
+ * the strain energy it removes (J) over the two half cells, the force w~ + shift (the gravity load at
+ * the node, 0 in torsion). */
+static double junction_shares(const Waves *w, int s, double change, double shift, double *P, double *M, int e) {
+    const double mu = junction_share(w, s, change), to_s = mu * w->cfl[s] - change;
+    const double force = 0.5 * w->impedance[s] * (P[e] - M[e]) + shift, after = force + w->impedance[s] * to_s;
+    P[e] += to_s;
+    M[e] -= to_s;
+    P[e + 1] += 2 * change - mu * w->cfl[s + 1];
+    M[e + 1] += mu * w->cfl[s + 1];
+    return 0.25 * (w->dx[s] / w->stiffness[s] + w->dx[s + 1] / w->stiffness[s + 1]) * (force * force - after * after);
+}
+
+/* The impulse of a body at axial node j and torsional node k of the trial state; a junction's
+ * (`below`: the section above it plus 1; 0 for an end) also moves their twins j + 1, k + 1
+ * (junction_shares). Returns the energy removed, and its velocity changes in *dv, *dom. */
+static double apply_body(const DsGrid *g, const Body *b, DsState *new, int j, int k, int below, double *dv,
                          double *dom) {
+    const Waves axial = axial_waves(g), torsional = torsional_waves(g);
     double removed = body_impulse(g, b, &new->P[j], &new->M[j], g->torsion ? &new->Pt[k] : NULL,
                                   g->torsion ? &new->Mt[k] : NULL, dv, dom);
-    const int s = twin - 1, t = twin;
-    if (twin) {
-        removed += junction_shares(*dv, g->cfl[s], g->cfl[t], g->impedance[s], g->impedance[t], g->dx[s], g->dx[t],
-                                   g->axial_stiffness[s], g->axial_stiffness[t], g->gravity_load[j], new->P, new->M,
-                                   j);
-        if (g->torsion)
-            removed += junction_shares(*dom, g->t_cfl[s], g->t_cfl[t], g->t_impedance[s], g->t_impedance[t],
-                                       g->t_dx[s], g->t_dx[t], g->torsional_stiffness[s], g->torsional_stiffness[t], 0,
-                                       new->Pt, new->Mt, k);
-    }
+    if (!below) return removed;
+    removed += junction_shares(&axial, below - 1, *dv, g->gravity_load[j], new->P, new->M, j);
+    if (g->torsion) removed += junction_shares(&torsional, below - 1, *dom, 0, new->Pt, new->Mt, k);
     return removed;
 }
 
@@ -160,7 +197,7 @@ static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom
 
 /* The wall impulse of the bodies; returns the energy removed (J). Writes into new->S what the bit
  * node's force and torque are off the string's at x = L (half_cell_wall) and half the velocity
- * changes of the end nodes (the outputs' half-impulse view: outputs.c). */
+ * changes of the end nodes' velocities (view_ends). */
 static double body_friction(const DsGrid *g, DsState *new, int held) {
     const int s = g->n_sections - 1, b = g->n_nodes - 1;
     double removed = 0, dv, dom, wall[2];
@@ -176,12 +213,12 @@ static double body_friction(const DsGrid *g, DsState *new, int held) {
     }
     body = top_body(g, shifted_force(g, 0, new, 0));
     removed += apply_body(g, &body, new, 0, 0, 0, &dv, &dom);
-    new->S[S_TOP_HALF_IMPULSE] = 0.5 * dv / g->cfl[0];
-    new->S[S_TOP_HALF_IMPULSE_T] = g->torsion ? 0.5 * dom / g->t_cfl[0] : 0;
+    new->S[S_TOP_WALL_CHANGE] = dv;
+    new->S[S_TOP_WALL_CHANGE_T] = dom;
     body = bit_body(g, shifted_force(g, s, new, b), held);
     removed += apply_body(g, &body, new, b, g->t_n_nodes - 1, 0, &dv, &dom);
-    new->S[S_BIT_HALF_IMPULSE] = 0.5 * dv / g->cfl[s];
-    new->S[S_BIT_HALF_IMPULSE_T] = g->torsion ? 0.5 * dom / g->t_cfl[s] : 0;
+    new->S[S_BIT_WALL_CHANGE] = dv;
+    new->S[S_BIT_WALL_CHANGE_T] = dom;
     half_cell_wall(g, &body, dv, dom, wall);
     new->S[S_BIT_WALL_FORCE] = wall[0];
     new->S[S_BIT_WALL_TORQUE] = wall[1];

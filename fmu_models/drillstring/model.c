@@ -76,10 +76,10 @@ enum {
     S_BIT_ENERGY,     /* J: work done by the bit on the rock */
     S_BIT_WALL_FORCE, /* N: the wall force on the bit node's half cell in the last step, resisting */
     S_BIT_WALL_TORQUE, /* N m: the same, the wall torque (torsion) */
-    S_TOP_HALF_IMPULSE,   /* m/s: half the wall's change of the top node's velocity in the last step */
-    S_TOP_HALF_IMPULSE_T, /* rad/s: the same, of its angular velocity (torsion) */
-    S_BIT_HALF_IMPULSE,   /* m/s: half the wall's change of the bit node's velocity in the last step */
-    S_BIT_HALF_IMPULSE_T, /* rad/s: the same, of its angular velocity (torsion) */
+    S_TOP_WALL_CHANGE,   /* m/s: the wall's change of the top node's velocity in the last step (view_ends) */
+    S_TOP_WALL_CHANGE_T, /* rad/s: the same, of its angular velocity (torsion) */
+    S_BIT_WALL_CHANGE,   /* m/s: the same, of the bit node's velocity */
+    S_BIT_WALL_CHANGE_T, /* rad/s: the same, of its angular velocity (torsion) */
     S_BIT_HELD,       /* the motions the rock held in the last step: 1 axial, 2 rotary (torsion) */
     S_BIT_ANGLE,      /* rad: the bit's forward angle, integral of max(Omega(t,L), 0) (regenerative law) */
     S_HISTORY_LAST,   /* the index k of the last depth sample of the history, at angle k h (regenerative law) */

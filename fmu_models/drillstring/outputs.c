@@ -14,10 +14,7 @@ static void ends_of(const DsGrid *g, const DsState *st, DsEnds *ends) {
     ends->Mt_top = g->torsion ? st->Mt[0] : 0;
     ends->Pt_bit = g->torsion ? st->Pt[bt] : 0;
     ends->Mt_bit = g->torsion ? st->Mt[bt] : 0;
-    half_impulse_view(-st->S[S_TOP_HALF_IMPULSE], &ends->P_top, &ends->M_top);
-    half_impulse_view(-st->S[S_TOP_HALF_IMPULSE_T], &ends->Pt_top, &ends->Mt_top);
-    half_impulse_view(-st->S[S_BIT_HALF_IMPULSE], &ends->P_bit, &ends->M_bit);
-    half_impulse_view(-st->S[S_BIT_HALF_IMPULSE_T], &ends->Pt_bit, &ends->Mt_bit);
+    if (g->friction) view_ends(g, &st->S[S_TOP_WALL_CHANGE], ends);
     ends->wall_force = st->S[S_BIT_WALL_FORCE];
     ends->wall_torque = st->S[S_BIT_WALL_TORQUE];
     ends->weight_on_bit = st->S[S_WEIGHT_ON_BIT];

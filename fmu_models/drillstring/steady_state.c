@@ -242,46 +242,55 @@ static void initial_history(const DsGrid *g, double v, double omega, double *S, 
     S[S_BIT_ANGLE] = S[S_HISTORY_LAST] = 0;
 }
 
-/* The start as the scheme's state (axial part): a step is the transport, then the wall's impulse (a Lie
- * splitting), so the state after it is the Strang splitting's (second order) with the step's last half
- * impulse applied; what the outputs read takes that half off again (outputs.c). The model's steady
- * sliding at (v, omega) in st's P, M thus gets half a step's wall impulse at every axial node, dt/2
- * times its wall force over its mass (a body's: the bit's with the BHA and its contact), and the end
- * nodes' half impulses go into st->S: the outputs read the model's steady state. */
-static void start_half_impulse(const DsGrid *g, const DsState *st, double v, double omega) {
+/* The start's shift of the velocity at node j of section i, on the grid whose sections start at
+ * first[] (waves: its constants), when a step's wall impulse changes it by `change` (m/s or rad/s):
+ * half a cell's (half_cell_change; at a junction half the arriving invariants' share, junction_share).
+ * The steady state plus these shifts is the grid's own steady state, to second order, which the
+ * outputs' view (view_ends) reads as the steady state itself. */
+static double start_shift(const Waves *waves, const int *first, int n_sections, int i, int j, double change) {
+    if (j == first[i + 1] - 1 && i + 1 < n_sections) return 0.5 * junction_share(waves, i, change);
+    if (j == first[i] && i > 0) return 0.5 * junction_share(waves, i - 1, change);
+    return half_cell_change(change, waves->cfl[i]);
+}
+
+/* The start in the steady sliding at (v, omega) of st's P, M (view_ends): each axial node's velocity
+ * shifted by start_shift of its wall impulse in a step, dt times its wall force over its mass (a
+ * body's: at the bit with the BHA and its contact); the end nodes' impulses into st->S. */
+static void start_axial_shifts(const DsGrid *g, const DsState *st, double v, double omega) {
     const int s = g->n_sections - 1, last = g->n_nodes - 1;
-    const double half_dt = 0.5 * g->dt, bit_mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
+    const double bit_mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
+    const Waves waves = axial_waves(g);
     int i, j;
     for (i = 0; i <= s; i++)
         for (j = g->first[i]; j < g->first[i + 1]; j++) {
             const double wt = shifted_force(g, i, st, j);
-            const double change = half_dt / g->cfl[i] * (j == last ? bit_wall_force(g, wt, v, omega) / bit_mass
-                                                       : steady_node_force(g, i, j, wt, v, omega) / g->mass_per_length[i]);
-            half_impulse_view(change, &st->P[j], &st->M[j]);
-            if (j == 0) st->S[S_TOP_HALF_IMPULSE] = change;
-            if (j == last) st->S[S_BIT_HALF_IMPULSE] = change;
+            const double change = g->dt * (j == last ? bit_wall_force(g, wt, v, omega) / bit_mass
+                                                     : steady_node_force(g, i, j, wt, v, omega) / g->mass_per_length[i]);
+            shift_velocity(start_shift(&waves, g->first, g->n_sections, i, j, change), &st->P[j], &st->M[j]);
+            if (j == 0) st->S[S_TOP_WALL_CHANGE] = change;
+            if (j == last) st->S[S_BIT_WALL_CHANGE] = change;
         }
 }
 
-/* The same for the rotation (start_half_impulse), at the torsional nodes of st's Pt, Mt, from the
- * axial nodes' w~ wt: the top node's inertia with the top drive's, the bit's with the BHA's. */
-static void start_half_rotary_impulse(const DsGrid *g, const DsState *st, const double *wt, double v, double omega) {
+/* The same for the rotation at the torsional nodes of st's Pt, Mt (the top node's inertia with the top
+ * drive's, the bit's with the BHA's), wt the axial nodes' w~. */
+static void start_rotary_shifts(const DsGrid *g, const DsState *st, const double *wt, double v, double omega) {
     const int s = g->n_sections - 1, last = g->t_n_nodes - 1;
-    const double half_dt = 0.5 * g->dt;
     const double top_inertia = g->top_drive_inertia + g->inertia_per_length[0] * 0.5 * g->t_dx[0];
     const double bit_inertia = g->bha_inertia + g->inertia_per_length[s] * 0.5 * g->t_dx[s];
-    double bha;
+    const Waves waves = torsional_waves(g);
+    double bha, moment, change;
     int i, k;
     bha_wall_force(g, v, omega, &bha);
     for (i = 0; i <= s; i++)
         for (k = g->t_first[i]; k < g->t_first[i + 1]; k++) {
-            double moment = steady_node_torque(g, i, k, wt, v, omega) / g->inertia_per_length[i], change;
             if (k == 0) moment = end_wall_torque(g, 0, 0, wt, v, omega) / top_inertia;
-            if (k == last) moment = (end_wall_torque(g, s, last, wt, v, omega) + bha) / bit_inertia;
-            change = -half_dt / g->t_cfl[i] * moment;
-            half_impulse_view(change, &st->Pt[k], &st->Mt[k]);
-            if (k == 0) st->S[S_TOP_HALF_IMPULSE_T] = change;
-            if (k == last) st->S[S_BIT_HALF_IMPULSE_T] = change;
+            else if (k == last) moment = (end_wall_torque(g, s, last, wt, v, omega) + bha) / bit_inertia;
+            else moment = steady_node_torque(g, i, k, wt, v, omega) / g->inertia_per_length[i];
+            change = -g->dt * moment;
+            shift_velocity(start_shift(&waves, g->t_first, g->n_sections, i, k, change), &st->Pt[k], &st->Mt[k]);
+            if (k == 0) st->S[S_TOP_WALL_CHANGE_T] = change;
+            if (k == last) st->S[S_BIT_WALL_CHANGE_T] = change;
         }
 }
 
@@ -349,7 +358,7 @@ static int initial_state_general(const DsGrid *g, const DsInputs *inputs, int at
                 st->Pt[j] = omega + t / Z;
                 st->Mt[j] = omega - t / Z;
             }
-        if (g->friction) start_half_rotary_impulse(g, st, wt, v, omega);
+        if (g->friction) start_rotary_shifts(g, st, wt, v, omega);
     }
     for (i = 0; i <= s; i++)
         for (j = g->first[i]; j < g->first[i + 1]; j++) {
@@ -357,7 +366,7 @@ static int initial_state_general(const DsGrid *g, const DsInputs *inputs, int at
             st->P[j] = v + w / Z;
             st->M[j] = v - w / Z;
         }
-    if (g->friction) start_half_impulse(g, st, v, omega);
+    if (g->friction) start_axial_shifts(g, st, v, omega);
     st->S[S_ON_BOTTOM] = !off;
     st->S[S_WEIGHT_ON_BIT] = weight;
     st->S[S_TORQUE_ON_BIT] = tob;

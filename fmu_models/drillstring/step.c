@@ -43,7 +43,7 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
 /* The two end nodes of a step (O(1): what the outputs between internal steps need). */
 static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, DsEnds *next) {
     const int s = g->n_sections - 1;
-    double S_new[S_COUNT], work, dv, dom, wall[2];
+    double S_new[S_COUNT], work, change[4], wall[2];
     int held = 0;
     memcpy(S_new, old->S, sizeof S_new);
     step_top(g, in, old->P, old->M, old->S, S_new, &next->P_top, &next->M_top);
@@ -60,13 +60,10 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
     if (g->friction) {
         Body top = top_body(g, 0.5 * g->impedance[0] * (next->P_top - next->M_top));
         Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), held);
-        body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &dv, &dom);
-        half_impulse_view(-0.5 * dv / g->cfl[0], &next->P_top, &next->M_top);
-        half_impulse_view(g->torsion ? -0.5 * dom / g->t_cfl[0] : 0, &next->Pt_top, &next->Mt_top);
-        body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &dv, &dom);
-        half_impulse_view(-0.5 * dv / g->cfl[s], &next->P_bit, &next->M_bit);
-        half_impulse_view(g->torsion ? -0.5 * dom / g->t_cfl[s] : 0, &next->Pt_bit, &next->Mt_bit);
-        half_cell_wall(g, &bit, dv, dom, wall);
+        body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &change[0], &change[1]);
+        body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &change[2], &change[3]);
+        half_cell_wall(g, &bit, change[2], change[3], wall);
+        view_ends(g, change, next);
         next->wall_force = wall[0];
         next->wall_torque = wall[1];
     }
