@@ -52,18 +52,25 @@ static void shift_velocity(double change, double *P, double *M) {
  * crossed. */
 static inline double half_cell_change(double change, double cfl) { return 0.5 * change / cfl; }
 
+/* The outputs' view of one end node's motion (view_ends): its invariants P, M after the wall's impulse
+ * less half a cell's wall change, unless the wall stopped it (at rest after the impulse: it reads at
+ * rest). */
+static void view_motion(double change, double cfl, double *P, double *M) {
+    if (*P + *M != 0) shift_velocity(-half_cell_change(change, cfl), P, M);
+}
+
 /* The outputs' view of the end nodes (docs/model.md, "How the FMU solves it"): their velocities less
  * half a cell's wall change (half_cell_change), from change[] = the wall's changes of the top node's
- * v and Omega, then of the bit node's, in the step; the forces and torques unchanged. What the state
- * is at the output time: the steady state the FMU starts in and the one it reaches are the model's
- * in this view to second order. */
+ * v and Omega, then of the bit node's, in the step (view_motion); the forces and torques unchanged. What
+ * the state is at the output time: the steady state the FMU starts in and the one it reaches are the
+ * model's in this view to second order. */
 static void view_ends(const DsGrid *g, const double change[4], DsEnds *ends) {
     const int s = g->n_sections - 1;
-    shift_velocity(-half_cell_change(change[0], g->cfl[0]), &ends->P_top, &ends->M_top);
-    shift_velocity(-half_cell_change(change[2], g->cfl[s]), &ends->P_bit, &ends->M_bit);
+    view_motion(change[0], g->cfl[0], &ends->P_top, &ends->M_top);
+    view_motion(change[2], g->cfl[s], &ends->P_bit, &ends->M_bit);
     if (!g->torsion) return;
-    shift_velocity(-half_cell_change(change[1], g->t_cfl[0]), &ends->Pt_top, &ends->Mt_top);
-    shift_velocity(-half_cell_change(change[3], g->t_cfl[s]), &ends->Pt_bit, &ends->Mt_bit);
+    view_motion(change[1], g->t_cfl[0], &ends->Pt_top, &ends->Mt_top);
+    view_motion(change[3], g->t_cfl[s], &ends->Pt_bit, &ends->Mt_bit);
 }
 
 /* The top node's body: its half cell (with the top drive in rotation); wt its w~. */

@@ -45,17 +45,22 @@ static inline double inverse_sqrt(double x) {
  * unit of wall force: dt over mass, r_o^2 dt over inertia) and the static disk's radius
  * cap = mu F_N. The contact sticks (both factors 0) when the force that stops it,
  * (-u1/a1, -u2/a2), lies in the disk, exactly as the backward Euler inclusion; otherwise the
- * wall force cap, opposite the trial velocity, slows it: u_i (1 - cap a_i/|u|). The trial
- * velocity's direction is the new one's to first order in dt (they agree when a1 = a2); a
- * component that this would reverse stops instead (near the stop of an anisotropic
- * contact), which keeps the force in the disk and the work negative. Branch free, so that
- * the loops that call it vectorize. Writes the factors of u1 and u2. */
+ * wall force cap slows it opposite its velocity at the step's middle, the explicit midpoint rule
+ * of du/dt = -cap A u/|u| (A = diag(a1, a2)/dt; second order): u_h,i = u_i h_i with
+ * h_i = 1 - cap a_i/(2|u|), and u_i (1 - cap a_i h_i/|u_h|). With a1 = a2 the direction does not
+ * turn and this is the trial direction's step; with a1 != a2 (a2/a1 = r_o^2 A/J: 1.16 for the
+ * paper's pipe, 1.85 for its collars) the trial direction would be off by O(dt) each step: first
+ * order. A component that this would reverse (or that the half step stops) stops instead (near
+ * the stop of an anisotropic contact), which keeps the force in the disk and the work negative.
+ * Branch free, so that the loops that call it vectorize. Writes the factors of u1 and u2. */
 static inline void coulomb(double cap, double a1, double a2, double u1, double u2, double *f1, double *f2,
                            double *held1, double *held2) {
     const double b1 = cap * a1, b2 = cap * a2, q1 = u1 * u1, q2 = u2 * u2, inverse = inverse_sqrt(q1 + q2);
-    const double h1 = positive_part(1 - 0.5 * b1 * inverse), h2 = positive_part(1 - 0.5 * b2 * inverse);
-    const double half = inverse_sqrt(q1 * h1 * h1 + q2 * h2 * h2);
-    const double g1 = 1 - b1 * h1 * half, g2 = 1 - b2 * h2 * half; /* finite: 1/|u| is at most 1e150 */
+    const double r1 = 1 - 0.5 * b1 * inverse, r2 = 1 - 0.5 * b2 * inverse; /* finite: 1/|u| <= 1e150 */
+    const double h1 = positive_part(r1), h2 = positive_part(r2);
+    const double midpoint = inverse_sqrt(q1 * h1 * h1 + q2 * h2 * h2); /* 1/|u_h|, at most 1e150 */
+    /* a component the half step stops, the whole step stops (-1: reversed) */
+    const double g1 = r1 > 0 ? 1 - b1 * h1 * midpoint : -1, g2 = r2 > 0 ? 1 - b2 * h2 * midpoint : -1;
     const double excess = (q1 - b1 * b1) * (a2 * a2) + q2 * (a1 * a1); /* > 0: it slides */
     const double slides = step_up(excess);
     *f1 = slides * positive_part(g1);
