@@ -19,6 +19,9 @@ static inline double step_up(double x) { return x >= 0 ? 1.0 : 0.0; }
  * expression, which the compiler does not if-convert in the contact loops. */
 static inline double magnitude(double x) { return x * (2 * step_up(x) - 1); }
 
+/* max(x, y) (y for NaN): a vector select in the contact loops. */
+static inline double larger(double x, double y) { return x > y ? x : y; }
+
 /* max(x, 0) (0 for x <= 0 and NaN): one vector maximum in the contact loops. */
 static inline double positive_part(double x) { return x > 0 ? x : 0; }
 
@@ -41,26 +44,28 @@ static inline double inverse_sqrt(double x) {
 }
 
 /* The implicit Coulomb step of a wall contact (eqs. 44-45): its velocity u = (u1, u2) =
- * (v, r_o Omega) after the step's other terms, mobilities a1, a2 (the change of u1, u2 per
+ * (v, r_o Omega) after the step's other terms, mobilities a1, a2 > 0 (the change of u1, u2 per
  * unit of wall force: dt over mass, r_o^2 dt over inertia) and the static disk's radius
  * cap = mu F_N. The contact sticks (both factors 0) when the force that stops it,
- * (-u1/a1, -u2/a2), lies in the disk, exactly as the backward Euler inclusion; otherwise the
- * wall force cap slows it opposite its velocity at the step's middle, the explicit midpoint rule
- * of du/dt = -cap A u/|u| (A = diag(a1, a2)/dt; second order): u_h,i = u_i h_i with
- * h_i = 1 - cap a_i/(2|u|), and u_i (1 - cap a_i h_i/|u_h|). With a1 = a2 the direction does not
- * turn and this is the trial direction's step; with a1 != a2 (a2/a1 = r_o^2 A/J: 1.16 for the
- * paper's pipe, 1.85 for its collars) the trial direction would be off by O(dt) each step: first
- * order. A component that this would reverse (or that the half step stops) stops instead (near
- * the stop of an anisotropic contact), which keeps the force in the disk and the work negative.
- * Branch free, so that the loops that call it vectorize. Writes the factors of u1 and u2. */
+ * (-u1/a1, -u2/a2), lies in the disk, exactly as the backward Euler inclusion; otherwise it
+ * slides under the wall force cap opposite its velocity, du/dt = -cap A u/|u| over the step
+ * (A = diag(a1, a2)/dt), by the second-order Taylor step of that flow: with t_i = cap a_i/|u| and
+ * c_i = u_i^2/|u|^2, the factors of u1 and u2 are 1 - t1 (1 + (a2 - a1)/(2 a1) t1 c2) and
+ * 1 - t2 (1 - (a2 - a1)/(2 a2) t2 c1). With a1 = a2 the direction does not turn and this is the
+ * trial direction's step, exact; with a1 != a2 (a2/a1 = r_o^2 A/J: 1.16 for the paper's pipe, 1.85
+ * for its collars) the direction turns within the step, and the trial direction's step (1 - t_i)
+ * was first order. It is the explicit midpoint rule's to O(dt^2) without its second square root; the
+ * force's magnitude is cap to O((t2 - t1)^2). The bracket is at least 1/2, so that a component that
+ * half the step would stop (t_i >= 2) stops, and one that the step would reverse stops instead (near
+ * the stop of an anisotropic contact): no component's speed grows and the work is negative. Branch
+ * free, so that the loops that call it vectorize. Writes the factors of u1 and u2. */
 static inline void coulomb(double cap, double a1, double a2, double u1, double u2, double *f1, double *f2,
                            double *held1, double *held2) {
     const double b1 = cap * a1, b2 = cap * a2, q1 = u1 * u1, q2 = u2 * u2, inverse = inverse_sqrt(q1 + q2);
-    const double r1 = 1 - 0.5 * b1 * inverse, r2 = 1 - 0.5 * b2 * inverse; /* finite: 1/|u| <= 1e150 */
-    const double h1 = positive_part(r1), h2 = positive_part(r2);
-    const double midpoint = inverse_sqrt(q1 * h1 * h1 + q2 * h2 * h2); /* 1/|u_h|, at most 1e150 */
-    /* a component the half step stops, the whole step stops (-1: reversed) */
-    const double g1 = r1 > 0 ? 1 - b1 * h1 * midpoint : -1, g2 = r2 > 0 ? 1 - b2 * h2 * midpoint : -1;
+    const double t1 = b1 * inverse, t2 = b2 * inverse, square = inverse * inverse; /* 1/|u|^2, at most 1e300 */
+    const double turn1 = larger(1 + 0.5 * (a2 - a1) / a1 * t1 * (q2 * square), 0.5);
+    const double turn2 = larger(1 - 0.5 * (a2 - a1) / a2 * t2 * (q1 * square), 0.5);
+    const double g1 = 1 - t1 * turn1, g2 = 1 - t2 * turn2;
     const double excess = (q1 - b1 * b1) * (a2 * a2) + q2 * (a1 * a1); /* > 0: it slides */
     const double slides = step_up(excess);
     *f1 = slides * positive_part(g1);

@@ -7,8 +7,8 @@ The reference here is the Richardson extrapolation (4 f(h/2) - f(h)) / 3 of the 
 (the solver converges at second order: checked below), within 5e-5 of each signal's std of the same
 extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables).
 
-Without friction the FMU meets the issue's 2e-3 target at 500 cells; the targets it does not meet yet are the
-strict xfail tests at the end, to flip when it does (the reasons say what each waits for).
+With and without friction the FMU meets the issue's 2e-3 target at 500 cells; the targets it does not meet yet
+are the strict xfail tests at the end, to flip when it does (the reasons say what each waits for).
 """
 
 from __future__ import annotations
@@ -133,15 +133,67 @@ def test_the_reference_converges_at_second_order(friction):
 
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_what_the_fmu_meets_now(fmu_dir, friction):
-    # The FMU at 500 cells: every output within 4 % of its std with the wall's friction (2.7 % measured, the
-    # bit angular velocity's steady offset in the first window), 4e-4 without (1.9e-4 measured, bit_torque
-    # after the force step).
+    # The FMU at 500 cells: every output within 4e-4 of its std, with the wall's friction (2.2e-4 measured) and
+    # without (1.9e-4), bit_torque after the force step both. With friction it was 2.7e-2 (the bit angular
+    # velocity's steady offset in the first window) before the wall's coupling was second order.
     table = fmu_errors(fmu_dir, 500, friction)
     report(f"FMU at 500 cells, rms error / std ({'friction' if friction else 'no friction'}):", table)
-    bound = 4e-2 if friction else 4e-4
     for row in table.values():
         for name in SIGNALS:
-            assert row[name] <= bound
+            assert row[name] <= 4e-4
+
+
+def test_the_axial_motion_converges_at_second_order_with_friction(fmu_dir):
+    # The wall's Coulomb step slows a contact opposite its velocity at the step's middle (coulomb in
+    # friction.c): the rotation is more mobile than the axial motion (r_o^2 A / J = 1.16 in the pipe, 1.85 in
+    # the collars), so the direction turns within a step, and the trial velocity's direction was first order
+    # in the axial motion (1.9 per doubling). The bit velocity's error falls by 3.8-5.0 from 500 to 1000 cells.
+    coarse, fine = fmu_errors(fmu_dir, 500, True), fmu_errors(fmu_dir, 1000, True)
+    for window, row in coarse.items():
+        assert fine[window]["bit_velocity"] <= row["bit_velocity"] / 3
+
+
+def test_in_steady_sliding_the_bit_turns_with_the_top(fmu_dir):
+    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (2.5e-8
+    # measured), as the model's rigid rotation. A wall impulse lumped at a node is half a cell's friction behind
+    # the invariants that arrive there; with the same change on the four invariants of a junction whose two
+    # sections have different Courant numbers the two sides' steady speeds differed by
+    # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), and with the state
+    # read after the whole impulse by 5e-5.
+    values = torsion_start_values(well(), speed=SPEED) | {
+        "cells": 500,
+        "top_force": MEAN_FORCE,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    slave = open_slave(fmu_dir, values)
+    constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
+    rows = drive(slave, constant, 10.0, 1e-2, TORSIONAL)
+    slave.fmu.freeInstance()
+    top, bit = rows["top_angular_velocity"][-1], rows["bit_angular_velocity"][-1]
+    report(f"after 10 s: bit - top = {bit - top:.3e} rad/s")
+    assert abs(bit - top) <= 1e-7 * SPEED
+
+
+def test_the_fmu_starts_in_its_grids_steady_state_with_friction(fmu_dir):
+    # The start is the model's steady state with each node's velocity less half a cell's wall impulse (the
+    # state after a step's impulse, steady_state.c), which the outputs take off again (view_ends in bodies.c):
+    # the grid's own steady state to second order. What the bit's outputs move in the first 10 ms at the start
+    # inputs falls by more than 3 from 500 to 1000 cells (6 and 11 measured).
+    moves = {}
+    for cells in (500, 1000):
+        values = torsion_start_values(well(), speed=SPEED) | {
+            "cells": cells,
+            "top_force": MEAN_FORCE,
+            "rock_intrinsic_energy": ROCK.intrinsic_energy,
+        }
+        slave = open_slave(fmu_dir, values)
+        start = np.array(slave.get("bit_angular_velocity", "bit_torque"))
+        constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
+        rows = drive(slave, constant, 1e-2, 1e-3, ("bit_angular_velocity", "bit_torque"))
+        slave.fmu.freeInstance()
+        moves[cells] = np.abs(np.array([rows["bit_angular_velocity"][-1], rows["bit_torque"][-1]]) - start)
+    report(f"bit angular velocity and torque moved in 10 ms: {moves}")
+    assert np.all(moves[1000] <= moves[500] / 3)
 
 
 def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
@@ -183,12 +235,7 @@ def test_the_torsion_on_bottom_is_on_time_without_friction(fmu_dir):
         assert abs(lead) <= dt / 100
 
 
-FRICTION_TARGET = pytest.mark.xfail(strict=True, reason="issue target: the wall friction's coupling is first order")
-
-
-@pytest.mark.parametrize(
-    "friction", [pytest.param(True, id="friction", marks=FRICTION_TARGET), pytest.param(False, id="no-friction")]
-)
+@pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction):
     for row in fmu_errors(fmu_dir, 500, friction).values():
         for name in TORSIONAL:
@@ -198,7 +245,18 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
 @pytest.mark.parametrize(
     "friction",
     [
-        pytest.param(True, id="friction", marks=FRICTION_TARGET),
+        pytest.param(
+            True,
+            id="friction",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="issue target: with friction the torsional errors fall by 2.0-4.4 from 500 to 1000 cells; "
+                "bit_torque after the steps by 2.0-2.2 as without friction (the torsional grid's BHA section's "
+                "linear interpolation, below), the top torque by 2.1-2.6: the grid's steady top torque, off the "
+                "start by -7.7e-3, -2.9e-3, -2.0e-3, -1.2e-4 N m at 500-4000 cells, follows the same section's "
+                "1 - CFL",
+            ),
+        ),
         pytest.param(
             False,
             id="no-friction",
@@ -219,7 +277,6 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
             assert fine[window][name] <= row[name] / 3  # 4: second order
 
 
-@pytest.mark.xfail(strict=True, reason="issue target: the offsets follow the first-order grid steady state")
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
     coarse, fine = offsets(fmu_dir, 500), offsets(fmu_dir, 1000)
     for window, row in coarse.items():
