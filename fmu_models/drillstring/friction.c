@@ -15,12 +15,19 @@
  * test of the bits, stops the vectorization of the contact loops; no argument here is -0). */
 static inline double step_up(double x) { return x >= 0 ? 1.0 : 0.0; }
 
-/* |x| (-0 for -0), as a product with the sign that step_up selects: fmu_fabs is a conditional
- * expression, which the compiler does not if-convert in the contact loops. */
-static inline double magnitude(double x) { return x * (2 * step_up(x) - 1); }
+/* |x|, the sign bit cleared: one vector AND in the contact loops (fmu_fabs is a conditional
+ * expression, which the compiler does not if-convert there). */
+static inline double magnitude(double x) {
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof bits);
+    bits &= 0x7FFFFFFFFFFFFFFFULL;
+    memcpy(&x, &bits, sizeof x);
+    return x;
+}
 
-/* max(x, y) (y for NaN): a vector select in the contact loops. */
+/* max(x, y) and min(x, y) (y for NaN; of the Coulomb step's constants). */
 static inline double larger(double x, double y) { return x > y ? x : y; }
+static inline double smaller(double x, double y) { return x < y ? x : y; }
 
 /* max(x, 0) (0 for x <= 0 and NaN): one vector maximum in the contact loops. */
 static inline double positive_part(double x) { return x > 0 ? x : 0; }
@@ -50,22 +57,25 @@ static inline double inverse_sqrt(double x) {
  * (-u1/a1, -u2/a2), lies in the disk, exactly as the backward Euler inclusion; otherwise it
  * slides under the wall force cap opposite its velocity, du/dt = -cap A u/|u| over the step
  * (A = diag(a1, a2)/dt), by the second-order Taylor step of that flow: with t_i = cap a_i/|u| and
- * c_i = u_i^2/|u|^2, the factors of u1 and u2 are 1 - t1 (1 + (a2 - a1)/(2 a1) t1 c2) and
- * 1 - t2 (1 - (a2 - a1)/(2 a2) t2 c1). With a1 = a2 the direction does not turn and this is the
- * trial direction's step, exact; with a1 != a2 (a2/a1 = r_o^2 A/J: 1.16 for the paper's pipe, 1.85
- * for its collars) the direction turns within the step, and the trial direction's step (1 - t_i)
- * was first order. It is the explicit midpoint rule's to O(dt^2) without its second square root; the
- * force's magnitude is cap to O((t2 - t1)^2). The bracket is at least 1/2, so that a component that
- * half the step would stop (t_i >= 2) stops, and one that the step would reverse stops instead (near
- * the stop of an anisotropic contact): no component's speed grows and the work is negative. Branch
- * free, so that the loops that call it vectorize. Writes the factors of u1 and u2. */
+ * c_i = u_i^2/|u|^2, the factors of u1 and u2 are 1 - t1 (1 + k1 t1 c2) and 1 - t2 (1 - k2 t2 c1),
+ * k1 = (a2 - a1)/(2 a1), k2 = (a2 - a1)/(2 a2). With a1 = a2 the direction does not turn and this
+ * is the trial direction's step, exact; with a1 != a2 (a2/a1 = r_o^2 A/J: 1.16 for the paper's pipe,
+ * 1.85 for its collars, between 1 and 2 for any tube) the direction turns within the step, and the
+ * trial direction's step (1 - t_i) was first order. It is the explicit midpoint rule's to O(dt^2)
+ * without its second square root; the force's magnitude is cap to O((t2 - t1)^2). A sliding contact
+ * has t1 < max(1, a1/a2) and t2 < max(1, a2/a1), so the brackets stay above 1/2 with k1 at least
+ * -min(1, a2/a1)/2 and k2 at most min(1, a1/a2)/2 (bounds that hold k1, k2 as they are for a2/a1
+ * between 1/2 and 2): a component that half the step would stop (t_i >= 2) stops, one that the step
+ * would reverse stops instead (near the stop of an anisotropic contact), no component's speed grows
+ * and the work is negative. Branch free, so that the loops that call it vectorize (k1, k2 are the
+ * loops' constants). Writes the factors of u1 and u2. */
 static inline void coulomb(double cap, double a1, double a2, double u1, double u2, double *f1, double *f2,
                            double *held1, double *held2) {
+    const double k1 = larger(0.5 * (a2 - a1) / a1, -0.5 * smaller(1, a2 / a1));
+    const double k2 = smaller(0.5 * (a2 - a1) / a2, 0.5 * smaller(1, a1 / a2));
     const double b1 = cap * a1, b2 = cap * a2, q1 = u1 * u1, q2 = u2 * u2, inverse = inverse_sqrt(q1 + q2);
     const double t1 = b1 * inverse, t2 = b2 * inverse, square = inverse * inverse; /* 1/|u|^2, at most 1e300 */
-    const double turn1 = larger(1 + 0.5 * (a2 - a1) / a1 * t1 * (q2 * square), 0.5);
-    const double turn2 = larger(1 - 0.5 * (a2 - a1) / a2 * t2 * (q1 * square), 0.5);
-    const double g1 = 1 - t1 * turn1, g2 = 1 - t2 * turn2;
+    const double g1 = 1 - t1 * (1 + k1 * t1 * (q2 * square)), g2 = 1 - t2 * (1 - k2 * t2 * (q1 * square));
     const double excess = (q1 - b1 * b1) * (a2 * a2) + q2 * (a1 * a1); /* > 0: it slides */
     const double slides = step_up(excess);
     *f1 = slides * positive_part(g1);
