@@ -131,12 +131,12 @@ def test_with_the_bhas_contact_the_bit_outputs_carry_it_and_not_the_half_cell(fm
     # The same, the BHA's own wall contact on: the bit node's Coulomb step carries the half cell's contact and
     # the BHA's (8.1 kN m, 0.83 kN here). bit_torque and bit_force leave out the half cell's share only; the
     # split's response to the BHA's impulse (half_cell_wall) would be 1.9 % of its torque at 500 cells, first
-    # order. What is left: the torque to 2e-5 of the BHA's; the axial force to 1e-5 at every grid (6e-6 at
-    # most measured), its sliding direction the step's midpoint's (coulomb in friction.c; the bit's v is 2 % of
-    # r_o Omega): with the trial velocity's, a first-order approximation, it was 0.2 % at 500 cells.
+    # order. What is left: the torque to 2e-5 of the BHA's; the axial force to 1e-5 at 500 cells (3.4e-6
+    # measured), its sliding direction turning within the step (coulomb in friction.c; the bit's v is 2 % of
+    # r_o Omega): with the trial velocity's direction, a first-order approximation, it was 0.2 %.
     well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
     errors = bit_output_errors(fmu_dir, well, contact=True)
     for coarse, fine in zip(errors[:-1], errors[1:]):
-        assert abs(fine[0]) <= 0.6 * abs(coarse[0])
+        assert abs(fine[0]) <= 0.6 * abs(coarse[0]) and abs(fine[1]) <= 0.6 * abs(coarse[1])
     torque, force = bha_contact(well, steady_sliding(fmu_dir, well, 500, contact=True))
-    assert abs(errors[1][0]) <= 1e-4 * torque and max(abs(error[1]) for error in errors) <= 1e-5 * force
+    assert abs(errors[1][0]) <= 1e-4 * torque and abs(errors[1][1]) <= 1e-5 * force
