@@ -152,18 +152,22 @@ static double junction_share(const Waves *w, int s, double change) {
  * below, take mu lam_s and mu lam_t (junction_share), in proportion to the distance each travelled
  * in the step, and those that leave, M[e] and P[e + 1], the rest: the velocity changes by `change` on
  * both copies and the force, continuous, by Zs (mu lam_s - change). A wall impulse lumped at a node
- * is half a cell's friction, lam dx, behind the invariants that arrive there (outputs.c, output_view);
- * with the same change on all four, the steady states the two sides reach would differ by
- * change (1/lam_s - 1/lam_t) / 2 across the junction (the string would not turn as one body). Returns
- * the strain energy it removes (J) over the two half cells, the force w~ + shift (the gravity load at
- * the node, 0 in torsion). */
+ * is half a cell's friction, lam dx, behind the invariants that arrive there (half_cell_change); with
+ * the same change on all four, the steady states the two sides reach would differ by
+ * change (1/lam_s - 1/lam_t) / 2 across the junction (the string would not turn as one body). A
+ * junction the wall stopped (at rest after body_impulse) takes `change` on all four and stays exactly
+ * at rest. Returns the strain energy it removes (J) over the two half cells, the force w~ + shift (the
+ * gravity load at the node, 0 in torsion). */
 static double junction_shares(const Waves *w, int s, double change, double shift, double *P, double *M, int e) {
-    const double mu = junction_share(w, s, change), to_s = mu * w->cfl[s] - change;
-    const double force = 0.5 * w->impedance[s] * (P[e] - M[e]) + shift, after = force + w->impedance[s] * to_s;
-    P[e] += to_s;
-    M[e] -= to_s;
-    P[e + 1] += 2 * change - mu * w->cfl[s + 1];
-    M[e + 1] += mu * w->cfl[s + 1];
+    const double mu = junction_share(w, s, change);
+    const int moves = P[e] + M[e] != 0;
+    const double arrived_s = moves ? mu * w->cfl[s] : change, arrived_t = moves ? mu * w->cfl[s + 1] : change;
+    const double force = 0.5 * w->impedance[s] * (P[e] - M[e]) + shift;
+    const double after = force + w->impedance[s] * (arrived_s - change);
+    P[e] += arrived_s - change;
+    M[e] -= arrived_s - change;
+    P[e + 1] += 2 * change - arrived_t;
+    M[e + 1] += arrived_t;
     return 0.25 * (w->dx[s] / w->stiffness[s] + w->dx[s + 1] / w->stiffness[s + 1]) * (force * force - after * after);
 }
 
@@ -203,8 +207,8 @@ static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom
 }
 
 /* The wall impulse of the bodies; returns the energy removed (J). Writes into new->S what the bit
- * node's force and torque are off the string's at x = L (half_cell_wall) and half the velocity
- * changes of the end nodes' velocities (view_ends). */
+ * node's force and torque are off the string's at x = L (half_cell_wall) and the wall's changes of the
+ * end nodes' velocities (view_ends). */
 static double body_friction(const DsGrid *g, DsState *new, int held) {
     const int s = g->n_sections - 1, b = g->n_nodes - 1;
     double removed = 0, dv, dom, wall[2];
