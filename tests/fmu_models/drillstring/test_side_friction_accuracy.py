@@ -196,27 +196,19 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
 
 
 @pytest.mark.parametrize(
-    "friction",
-    [
-        pytest.param(True, id="friction", marks=FRICTION_TARGET),
-        pytest.param(
-            False,
-            id="no-friction",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="issue target: without friction the torsion is within 2e-4 of its std at 500 cells; what "
-                "remains falls by 2.6-3.6 from 500 to 1000 cells (below 3 for most), as the linear "
-                "interpolation's diffusion (1 - CFL) dx of the torsional grid's last sections (torsional CFL "
-                "0.9985, 0.9988, 0.9979 in the BHA at 500, 1000, 2000 cells: transport.c, grid.c)",
-            ),
-        ),
-    ],
+    "friction", [pytest.param(True, id="friction", marks=FRICTION_TARGET), pytest.param(False, id="no-friction")]
 )
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
-    coarse, fine = fmu_errors(fmu_dir, 500, friction), fmu_errors(fmu_dir, 1000, friction)
-    for window, row in coarse.items():
-        for name in TORSIONAL:
-            assert fine[window][name] <= row[name] / 3  # 4: second order
+    # Judged against a reference whose own error is well below the FMU's at 1000 cells: without friction
+    # those are 4e-7 to 2e-5 of the std, below the standard reference's (up to 5e-5), so against the one of
+    # 1.25 and 0.625 m (3.5-3.7 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
+    truth = reference(True) if friction else fine_reference(False)
+    coarse, fine = (errors(fmu_rows(fmu_dir, cells, friction), truth) for cells in (500, 1000))
+    ratios = {w: {k: coarse[w][k] / fine[w][k] for k in TORSIONAL} for w in coarse}
+    report(f"FMU error at 500 / at 1000 cells ({'friction' if friction else 'no friction'}):", ratios)
+    for row in ratios.values():
+        for ratio in row.values():
+            assert ratio >= 3  # 4: second order
 
 
 @pytest.mark.xfail(strict=True, reason="issue target: the offsets follow the first-order grid steady state")
