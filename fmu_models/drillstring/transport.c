@@ -13,30 +13,37 @@
  * upstream, linear between node `near` (the arrival node) and node `far`. */
 static inline double foot(double cfl, double near, double far) { return cfl * far + (1 - cfl) * near; }
 
-/* The same foot by the quadratic through three consecutive nodes of the section: the linear foot
- * minus cfl (1 - cfl) / 2 times their second difference `bend` = f[c - 1] - 2 f[c] + f[c + 1]. With the
- * three centred on `far` (the arrival node and its two upstream neighbours) this is Beam-Warming's
- * scheme, with them centred on `near` Lax-Wendroff's: both second order, exact for a linear profile
- * (so steady states stay at round-off) and at cfl = 1, stable for 0 <= cfl <= 1. The linear foot alone
- * diffuses as c dx (1 - cfl) cfl / 2, first order where 1 - cfl does not shrink with dx. */
-static inline double curved_foot(double cfl, double near, double far, double bend) {
-    return foot(cfl, near, far) - 0.5 * cfl * (1 - cfl) * bend;
+/* The foot by the quadratic through three consecutive nodes of the section, the arrival node j, the
+ * node j + s the linear foot reads (s = -1 for the down-going invariant, +1 for the up-going one) and
+ * a third: near f[j] + far f[j + s] + third f[k]. Upwind (Beam-Warming), k = j + 2 s: the three
+ * nodes centred on j + s, which the foot at cfl close to 1 is next to. Centred (Lax-Wendroff),
+ * k = j - s, where j + 2 s is beyond the section's end. Both are second order, exact for a linear
+ * profile (steady states stay at round-off) and at cfl = 1 (weights 0, 1, 0), stable for
+ * 0 <= cfl <= 1; the linear foot diffuses as c dx cfl (1 - cfl) / 2, first order where 1 - cfl does
+ * not shrink with dx. */
+typedef struct {
+    double near, far, third;
+} FootWeights;
+
+static FootWeights upwind_weights(double cfl) {
+    FootWeights w = {0.5 * (1 - cfl) * (2 - cfl), cfl * (2 - cfl), -0.5 * cfl * (1 - cfl)};
+    return w;
 }
 
-/* f at the foot a fraction cfl of a cell from node j toward node j + s (s = -1: the foot of the
- * down-going invariant, +1: of the up-going one), by curved_foot through j, j + s, j + 2 s where
- * `upwind` (Beam-Warming), else through j - s, j, j + s (Lax-Wendroff, where j + 2 s is beyond the
- * section's end). */
-static inline double foot_at(double cfl, const double *f, int j, int s, int upwind) {
-    const int c = upwind ? j + s : j;
-    return curved_foot(cfl, f[j], f[j + s], f[c - 1] - 2 * f[c] + f[c + 1]);
+static FootWeights centred_weights(double cfl) {
+    FootWeights w = {(1 - cfl) * (1 + cfl), 0.5 * cfl * (1 + cfl), -0.5 * cfl * (1 - cfl)};
+    return w;
 }
 
-/* f at the foot from the end node j of a section of `cells` cells toward its inside (s = +1 at
- * the section's first node, -1 at its last): Beam-Warming's quadratic, linear in a one-cell section
- * (where the two nodes are all it has). */
+/* f at the foot from node j toward j + s with the weights w, k the third node. */
+static inline double quadratic_foot(FootWeights w, const double *f, int j, int s, int k) {
+    return w.near * f[j] + w.far * f[j + s] + w.third * f[k];
+}
+
+/* f at the foot from the end node j of a section of `cells` cells toward its inside (s = +1 at the
+ * section's first node, -1 at its last): upwind, linear in a one-cell section (two nodes). */
 static inline double end_foot(double cfl, const double *f, int j, int s, int cells) {
-    return cells >= 2 ? foot_at(cfl, f, j, s, 1) : foot(cfl, f[j], f[j + s]);
+    return cells >= 2 ? quadratic_foot(upwind_weights(cfl), f, j, s, j + 2 * s) : foot(cfl, f[j], f[j + s]);
 }
 
 /* The cells of section i of a grid whose sections' first nodes are first[] (the axial grid's first
@@ -62,25 +69,26 @@ static inline void interior_node(double kap, double inv, double energy, double P
     *Dn = D + energy * (sa * (Pa + p) + sb * (Mb + m));
 }
 
-/* Interior node j at cfl < 1, its feet by foot_at: the down-going invariant's from between j - 1 and j
- * (Beam-Warming where `down` is upwind, i.e. j - 2 is in the section), the up-going's from between j and
- * j + 1 (Beam-Warming where `up`); P and M both interpolated at each foot. */
-static inline void interior_foot_node(double lam, double kap, double inv, double energy, int j, int down, int up,
-                                      const double *restrict P, const double *restrict M, const double *restrict D,
-                                      double *restrict Pn, double *restrict Mn, double *restrict Dn) {
-    double Pa = foot_at(lam, P, j, -1, down), va = 0.5 * (Pa + foot_at(lam, M, j, -1, down));
-    double Mb = foot_at(lam, M, j, 1, up), vb = 0.5 * (foot_at(lam, P, j, 1, up) + Mb);
+/* Interior node j at cfl < 1: P and M at the down-going invariant's foot (between j - 1 and j) by the
+ * weights `down` with the third node kd, at the up-going one's (between j and j + 1) by `up` with ku. */
+static inline void interior_foot_node(FootWeights down, int kd, FootWeights up, int ku, double kap, double inv,
+                                      double energy, int j, const double *restrict P, const double *restrict M,
+                                      const double *restrict D, double *restrict Pn, double *restrict Mn,
+                                      double *restrict Dn) {
+    double Pa = quadratic_foot(down, P, j, -1, kd), va = 0.5 * (Pa + quadratic_foot(down, M, j, -1, kd));
+    double Mb = quadratic_foot(up, M, j, 1, ku), vb = 0.5 * (quadratic_foot(up, P, j, 1, ku) + Mb);
     interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
 }
 
 /* One section's interior nodes a+1 .. e-1 (nodes a and e are closed by their end conditions), with
  * `energy` = kap m dx / 4 (interior_node). At cfl = 1 the feet are the neighbouring nodes (exact
- * transport); below, the quadratic feet of foot_at, Beam-Warming's upwind stencil at every node but
- * the two next to the section's ends, where it would leave the section: there Lax-Wendroff's. */
+ * transport); below, the quadratic feet, upwind but where the upwind stencil would leave the section
+ * (the down-going foot of node a + 1, the up-going one of e - 1): there centred. */
 WIDE_VECTORS static void step_interior(double lam, double kap, double energy, int a, int e, const double *restrict P,
                                        const double *restrict M, const double *restrict D, double *restrict Pn,
                                        double *restrict Mn, double *restrict Dn) {
     const double inv = 1 / (2 * (1 + kap));
+    const FootWeights up = upwind_weights(lam), centred = centred_weights(lam);
     int j;
     if (lam == 1) {
         for (j = a + 1; j < e; j++)
@@ -89,9 +97,13 @@ WIDE_VECTORS static void step_interior(double lam, double kap, double energy, in
         return;
     }
     if (e - a < 2) return;
-    interior_foot_node(lam, kap, inv, energy, a + 1, 0, a + 3 <= e, P, M, D, Pn, Mn, Dn);
-    for (j = a + 2; j < e - 1; j++) interior_foot_node(lam, kap, inv, energy, j, 1, 1, P, M, D, Pn, Mn, Dn);
-    if (e - 1 > a + 1) interior_foot_node(lam, kap, inv, energy, e - 1, e - 3 >= a, 0, P, M, D, Pn, Mn, Dn);
+    j = a + 1; /* its down-going foot centred; its up-going one upwind if j + 2 <= e */
+    interior_foot_node(centred, j + 1, j + 2 <= e ? up : centred, j + 2 <= e ? j + 2 : j - 1, kap, inv, energy, j, P,
+                       M, D, Pn, Mn, Dn);
+    for (j = a + 2; j < e - 1; j++)
+        interior_foot_node(up, j - 2, up, j + 2, kap, inv, energy, j, P, M, D, Pn, Mn, Dn);
+    if (e - 1 > a + 1) /* e - 1: its up-going foot centred, its down-going one upwind (e - 3 >= a) */
+        interior_foot_node(up, e - 3, centred, e - 2, kap, inv, energy, e - 1, P, M, D, Pn, Mn, Dn);
 }
 
 /* The node at a junction of sections s (above, cells_s cells) and t (below, cells_t): v and w~
