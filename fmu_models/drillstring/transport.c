@@ -96,14 +96,15 @@ WIDE_VECTORS static void step_interior(double lam, double kap, double energy, in
                           0.5 * (P[j + 1] + M[j + 1]), D[j], &Pn[j], &Mn[j], &Dn[j]);
         return;
     }
-    if (e - a < 2) return;
-    j = a + 1; /* its down-going foot centred; its up-going one upwind if j + 2 <= e */
-    interior_foot_node(centred, j + 1, j + 2 <= e ? up : centred, j + 2 <= e ? j + 2 : j - 1, kap, inv, energy, j, P,
-                       M, D, Pn, Mn, Dn);
+    if (e - a < 3) { /* one interior node at most: its feet centred */
+        if (e - a == 2) interior_foot_node(centred, a + 2, centred, a, kap, inv, energy, a + 1, P, M, D, Pn, Mn, Dn);
+        return;
+    }
     for (j = a + 2; j < e - 1; j++)
         interior_foot_node(up, j - 2, up, j + 2, kap, inv, energy, j, P, M, D, Pn, Mn, Dn);
-    if (e - 1 > a + 1) /* e - 1: its up-going foot centred, its down-going one upwind (e - 3 >= a) */
-        interior_foot_node(up, e - 3, centred, e - 2, kap, inv, energy, e - 1, P, M, D, Pn, Mn, Dn);
+    /* next to the ends the upwind stencil would leave the section: the feet toward the end centred */
+    interior_foot_node(centred, a + 2, up, a + 3, kap, inv, energy, a + 1, P, M, D, Pn, Mn, Dn);
+    interior_foot_node(up, e - 3, centred, e - 2, kap, inv, energy, e - 1, P, M, D, Pn, Mn, Dn);
 }
 
 /* The node at a junction of sections s (above, cells_s cells) and t (below, cells_t): v and w~
