@@ -13,42 +13,28 @@
  * upstream, linear between node `near` (the arrival node) and node `far`. */
 static inline double foot(double cfl, double near, double far) { return cfl * far + (1 - cfl) * near; }
 
-/* The foot by the quadratic through three consecutive nodes of the section, the arrival node j, the
- * node j + s the linear foot reads (s = -1 for the down-going invariant, +1 for the up-going one) and
- * a third: near f[j] + far f[j + s] + third f[k]. Upwind (Beam-Warming), k = j + 2 s: the three
- * nodes centred on j + s, which the foot at cfl close to 1 is next to. Centred (Lax-Wendroff),
- * k = j - s, where j + 2 s is beyond the section's end. Both are second order, exact for a linear
- * profile (steady states stay at round-off) and at cfl = 1 (weights 0, 1, 0), stable for
- * 0 <= cfl <= 1; the linear foot diffuses as c dx cfl (1 - cfl) / 2, first order where 1 - cfl does
- * not shrink with dx. */
+/* The foot of an interior node j by the quadratic through j and its two neighbours (Lax-Wendroff's
+ * scheme along each characteristic): the linear foot minus cfl (1 - cfl) / 2 times the second
+ * difference f[j - 1] - 2 f[j] + f[j + 1], i.e. the weights below on f[j], on the upstream neighbour
+ * (the linear foot's other node) and on the downstream one. Second order, exact for a linear profile
+ * (steady states stay at round-off) and at cfl = 1 (weights 0, 1, 0), stable for 0 <= cfl <= 1. It
+ * reads the nodes the linear feet read, j - 1 to j + 1, so a front still moves at most a cell a step,
+ * never ahead of the wave (an upwind quadratic through j, j - 1, j - 2, Beam-Warming's, would let a
+ * precursor run ahead of it). The linear foot alone diffuses as c dx cfl (1 - cfl) / 2: first order
+ * where 1 - cfl does not shrink with dx. */
 typedef struct {
-    double near, far, third;
+    double node, upstream, downstream;
 } FootWeights;
 
-static FootWeights upwind_weights(double cfl) {
-    FootWeights w = {0.5 * (1 - cfl) * (2 - cfl), cfl * (2 - cfl), -0.5 * cfl * (1 - cfl)};
+static FootWeights foot_weights(double cfl) {
+    const double second = 0.5 * cfl * (1 - cfl); /* the weight of the second difference */
+    FootWeights w = {1 - cfl + 2 * second, cfl - second, -second};
     return w;
 }
 
-static FootWeights centred_weights(double cfl) {
-    FootWeights w = {(1 - cfl) * (1 + cfl), 0.5 * cfl * (1 + cfl), -0.5 * cfl * (1 - cfl)};
-    return w;
+static inline double quadratic_foot(FootWeights w, double node, double upstream, double downstream) {
+    return w.node * node + w.upstream * upstream + w.downstream * downstream;
 }
-
-/* f at the foot from node j toward j + s with the weights w, k the third node. */
-static inline double quadratic_foot(FootWeights w, const double *f, int j, int s, int k) {
-    return w.near * f[j] + w.far * f[j + s] + w.third * f[k];
-}
-
-/* f at the foot from the end node j of a section of `cells` cells toward its inside (s = +1 at the
- * section's first node, -1 at its last): upwind, linear in a one-cell section (two nodes). */
-static inline double end_foot(double cfl, const double *f, int j, int s, int cells) {
-    return cells >= 2 ? quadratic_foot(upwind_weights(cfl), f, j, s, j + 2 * s) : foot(cfl, f[j], f[j + s]);
-}
-
-/* The cells of section i of a grid whose sections' first nodes are first[] (the axial grid's first
- * or the torsional grid's t_first). */
-static inline int section_cells(const int *first, int i) { return first[i + 1] - first[i] - 1; }
 
 /* What the trapezoidal damping takes from an invariant, before -> after, in units of the
  * node's energy per (P^2 + M^2): the string's energy per length is (m/4) (P^2 + M^2), m = A rho
@@ -69,26 +55,15 @@ static inline void interior_node(double kap, double inv, double energy, double P
     *Dn = D + energy * (sa * (Pa + p) + sb * (Mb + m));
 }
 
-/* Interior node j at cfl < 1: P and M at the down-going invariant's foot (between j - 1 and j) by the
- * weights `down` with the third node kd, at the up-going one's (between j and j + 1) by `up` with ku. */
-static inline void interior_foot_node(FootWeights down, int kd, FootWeights up, int ku, double kap, double inv,
-                                      double energy, int j, const double *restrict P, const double *restrict M,
-                                      const double *restrict D, double *restrict Pn, double *restrict Mn,
-                                      double *restrict Dn) {
-    double Pa = quadratic_foot(down, P, j, -1, kd), va = 0.5 * (Pa + quadratic_foot(down, M, j, -1, kd));
-    double Mb = quadratic_foot(up, M, j, 1, ku), vb = 0.5 * (quadratic_foot(up, P, j, 1, ku) + Mb);
-    interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
-}
-
 /* One section's interior nodes a+1 .. e-1 (nodes a and e are closed by their end conditions), with
  * `energy` = kap m dx / 4 (interior_node). At cfl = 1 the feet are the neighbouring nodes (exact
- * transport); below, the quadratic feet, upwind but where the upwind stencil would leave the section
- * (the down-going foot of node a + 1, the up-going one of e - 1): there centred. */
+ * transport); below, P and M at each foot by quadratic_foot: the down-going invariant's foot between
+ * j - 1 and j, the up-going one's between j and j + 1. */
 WIDE_VECTORS static void step_interior(double lam, double kap, double energy, int a, int e, const double *restrict P,
                                        const double *restrict M, const double *restrict D, double *restrict Pn,
                                        double *restrict Mn, double *restrict Dn) {
     const double inv = 1 / (2 * (1 + kap));
-    const FootWeights up = upwind_weights(lam), centred = centred_weights(lam);
+    const FootWeights w = foot_weights(lam);
     int j;
     if (lam == 1) {
         for (j = a + 1; j < e; j++)
@@ -96,29 +71,26 @@ WIDE_VECTORS static void step_interior(double lam, double kap, double energy, in
                           0.5 * (P[j + 1] + M[j + 1]), D[j], &Pn[j], &Mn[j], &Dn[j]);
         return;
     }
-    if (e - a < 3) { /* one interior node at most: its feet centred */
-        if (e - a == 2) interior_foot_node(centred, a + 2, centred, a, kap, inv, energy, a + 1, P, M, D, Pn, Mn, Dn);
-        return;
+    for (j = a + 1; j < e; j++) {
+        double Pa = quadratic_foot(w, P[j], P[j - 1], P[j + 1]);
+        double va = 0.5 * (Pa + quadratic_foot(w, M[j], M[j - 1], M[j + 1]));
+        double Mb = quadratic_foot(w, M[j], M[j + 1], M[j - 1]);
+        double vb = 0.5 * (quadratic_foot(w, P[j], P[j + 1], P[j - 1]) + Mb);
+        interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
     }
-    for (j = a + 2; j < e - 1; j++)
-        interior_foot_node(up, j - 2, up, j + 2, kap, inv, energy, j, P, M, D, Pn, Mn, Dn);
-    /* next to the ends the upwind stencil would leave the section: the feet toward the end centred */
-    interior_foot_node(centred, a + 2, up, a + 3, kap, inv, energy, a + 1, P, M, D, Pn, Mn, Dn);
-    interior_foot_node(up, e - 3, centred, e - 2, kap, inv, energy, e - 1, P, M, D, Pn, Mn, Dn);
 }
 
-/* The node at a junction of sections s (above, cells_s cells) and t (below, cells_t): v and w~
- * continuous (5), as Omega and tau are; the feet by end_foot inside each section. Writes the two
- * copies e (last of s) and f = e + 1 (first of t); returns the damping losses of the incoming
- * invariants (P into e, M into f). */
-static void step_junction(double lam_s, double lam_t, double bs, double bt, double Zs, double Zt, int cells_s,
-                          int cells_t, int e, const double *P, const double *M, double *Pn, double *Mn,
-                          double *loss_s, double *loss_t) {
+/* The node at a junction of sections s (above) and t (below): v and w~ continuous (5), as
+ * Omega and tau are. Writes the two copies e (last of s) and f = e + 1 (first of t); returns
+ * the damping losses of the incoming invariants (P into e, M into f). */
+static void step_junction(double lam_s, double lam_t, double bs, double bt, double Zs, double Zt, int e,
+                          const double *P, const double *M, double *Pn, double *Mn, double *loss_s,
+                          double *loss_t) {
     const int f = e + 1;
-    double Pa = end_foot(lam_s, P, e, -1, cells_s);
-    double va = 0.5 * (Pa + end_foot(lam_s, M, e, -1, cells_s));
-    double Mb = end_foot(lam_t, M, f, 1, cells_t);
-    double vb = 0.5 * (end_foot(lam_t, P, f, 1, cells_t) + Mb);
+    double Pa = foot(lam_s, P[e], P[e - 1]);
+    double va = 0.5 * (Pa + foot(lam_s, M[e], M[e - 1]));
+    double Mb = foot(lam_t, M[f], M[f + 1]);
+    double vb = 0.5 * (foot(lam_t, P[f], P[f + 1]) + Mb);
     double alpha = Pa - bs * va, gamma = Mb - bt * vb; /* P_s = alpha - bs v, M_t = gamma - bt v */
     double v = (gamma + alpha * Zs / Zt) / ((1 + bt) + (1 + bs) * Zs / Zt);
     double w = Zs * (alpha - (1 + bs) * v);
@@ -158,9 +130,8 @@ static void step_junctions(const DsGrid *g, Mesh mesh, const double *cfl, const 
     for (i = 0; i + 1 < g->n_sections; i++) {
         const int e = mesh.first[i + 1] - 1;
         double loss_s, loss_t;
-        step_junction(cfl[i], cfl[i + 1], kappa[i], kappa[i + 1], impedance[i], impedance[i + 1],
-                      section_cells(mesh.first, i), section_cells(mesh.first, i + 1), e, P, M, Pn, Mn, &loss_s,
-                      &loss_t);
+        step_junction(cfl[i], cfl[i + 1], kappa[i], kappa[i + 1], impedance[i], impedance[i + 1], e, P, M, Pn, Mn,
+                      &loss_s, &loss_t);
         Dn[e] = D[e] + 0.25 * mass[i] * mesh.dx[i] * loss_s;
         Dn[e + 1] = D[e + 1] + 0.25 * mass[i + 1] * mesh.dx[i + 1] * loss_t;
     }

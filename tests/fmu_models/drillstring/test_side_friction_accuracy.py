@@ -133,12 +133,12 @@ def test_the_reference_converges_at_second_order(friction):
 
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_what_the_fmu_meets_now(fmu_dir, friction):
-    # The FMU at 500 cells: every output within 4 % of its std with the wall's friction (2.7 % measured, the
-    # bit angular velocity's steady offset in the first window), 4e-4 without (1.9e-4 measured, bit_torque
-    # after the force step).
+    # The FMU at 500 cells: every output within 4 % of its std with the wall's friction (2.4 % measured, the
+    # bit angular velocity's steady offset in the first window), 2e-4 without (9.3e-5 measured, bit_torque
+    # after the force step; 1.9e-4 with linear feet of the characteristics).
     table = fmu_errors(fmu_dir, 500, friction)
     report(f"FMU at 500 cells, rms error / std ({'friction' if friction else 'no friction'}):", table)
-    bound = 4e-2 if friction else 4e-4
+    bound = 4e-2 if friction else 2e-4
     for row in table.values():
         for name in SIGNALS:
             assert row[name] <= bound
@@ -146,7 +146,7 @@ def test_what_the_fmu_meets_now(fmu_dir, friction):
 
 def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
     # Both solve the same equations: without friction every error falls by more than 1.7 from 500 to 1000
-    # cells (2.6-3.7 measured), so the FMU tends to the reference. Its errors (2e-6 to 2e-4 of the std) are
+    # cells (2.8-3.7 measured), so the FMU tends to the reference. Its errors (2e-6 to 8e-5 of the std) are
     # near the standard reference's own (up to 5e-5): against the one of 1.25 and 0.625 m.
     reference = fine_reference(False)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, False), reference) for cells in (500, 1000))
@@ -201,7 +201,7 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
     # Judged against a reference whose own error is well below the FMU's at 1000 cells: without friction
     # those are 4e-7 to 2e-5 of the std, below the standard reference's (up to 5e-5), so against the one of
-    # 1.25 and 0.625 m (3.5-3.7 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
+    # 1.25 and 0.625 m (3.67-3.71 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
     truth = reference(True) if friction else fine_reference(False)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, friction), truth) for cells in (500, 1000))
     ratios = {w: {k: coarse[w][k] / fine[w][k] for k in TORSIONAL} for w in coarse}

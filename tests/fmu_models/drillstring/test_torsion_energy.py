@@ -107,10 +107,11 @@ def test_energy_balances_to_round_off_on_an_exact_characteristic_grid(fmu_dir):
 
 def test_energy_is_never_created_on_the_papers_grid_and_its_loss_falls_with_the_cells(fmu_dir):
     # The sections' travel times are not commensurate there: the axial waves of one section and the
-    # torsional waves (CFL within one cell of 1) have their feet interpolated linearly, which dissipates
-    # (the upwind scheme's diffusion c dx (1 - CFL) / 2): 0.3 % of the string's work at 500 cells, 0.16 %
-    # at 2000 (8 % and 4 % with the torsion at CFL 0.62 on the axial grid); across the jumps of the
-    # landings and the sticking its error falls as dx^(1/2) only, so by 2 from 500 to 2000 cells.
+    # torsional waves (CFL within one cell of 1) have their feet interpolated by the quadratic through three
+    # nodes (transport.c), whose dissipation is of fourth order in the wave number (Lax-Wendroff's:
+    # |g|^2 = 1 - 4 CFL^2 (1 - CFL^2) sin^4(k dx / 2) <= 1, never a gain): 0.16 % of the string's work at 500
+    # cells, 0.035 % at 2000, 4.6 times less (with linear feet, the upwind scheme's diffusion c dx (1 - CFL) /
+    # 2: 0.28 % and 0.12 %, 2.3 times less; 8 % and 4 % with the torsion at CFL 0.62 on the axial grid).
     well = violent_well(exact_grid=False)
     numerical = []
     for cells in (500, 2000):
@@ -118,4 +119,4 @@ def test_energy_is_never_created_on_the_papers_grid_and_its_loss_falls_with_the_
         printed(f"paper's grid, {cells} cells", e)
         numerical.append(1 - (e["string change"] + e["damping"] + e["friction"]) / e["string work"])
     report(f"numerical dissipation {numerical[0]:.3g} and {numerical[1]:.3g} of the string's work")
-    assert 0 <= numerical[1] <= numerical[0] / 1.5
+    assert 0 <= numerical[1] <= numerical[0] / 3

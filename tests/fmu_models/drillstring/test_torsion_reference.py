@@ -57,11 +57,13 @@ def test_the_reference_solver_is_converged_at_one_metre():
 
 
 def test_the_torsional_outputs_converge_to_the_reference_at_second_order(fmu_dir):
+    # Against the solver at 0.5 m: the FMU's errors at 500 cells (5e-7 to 3e-6 of the std) are near the
+    # solver's own at 1 m (its difference to 0.5 m, up to 3e-6: the test above).
     table = {}
     for cells in (250, 500):
         dt, rows = fmu_run(fmu_dir, cells)
         table[cells] = errors(
-            rows, torsion_off_bottom(paper_well(), speed=setpoint, h=1.0, step=dt, samples=len(rows["t"]), **TOP_DRIVE)
+            rows, torsion_off_bottom(paper_well(), speed=setpoint, h=0.5, step=dt, samples=len(rows["t"]), **TOP_DRIVE)
         )
     report("rms error / std against the reference:", table)
     for name in SIGNALS:

@@ -34,24 +34,13 @@ def step_response(fmu_dir, n_before: int, n_after: int, **values) -> tuple[np.nd
 def test_step_reaches_the_bit_after_the_travel_time(fmu_dir):
     well = paper_well()
     rows, t_step = step_response(fmu_dir, 100, 700)
-    slave = open_slave(fmu_dir, {})
-    cfl = slave.get("section[1].cfl", "section[2].cfl")
-    slave.fmu.freeInstance()
     dt = rows[1, 0] - rows[0, 0]
     t, bit_velocity = rows[:, 0], rows[:, 4]
     change = np.abs(bit_velocity - bit_velocity[0])
     arrived = t[np.argmax(change > 1e-9 * change.max())]
     expected = t_step + well.travel_time
-    # Where CFL < 1 the quadratic foot reads the node two cells upstream at the weight -CFL (1 - CFL) / 2
-    # (transport.c, Beam-Warming): the only motion a step ahead of the front is that precursor.
-    precursor = max(c * (1 - c) / 2 for c in cfl)
-    early = change[t < expected - dt].max() / change.max()
-    report(
-        f"step at {t_step:.6f} s; first bit motion at {arrived:.6f} s; expected {expected:.6f} s; dt = {dt:.3g} s; "
-        f"before expected - dt {early:.2g} of the change (precursor bound {precursor:.2g})"
-    )
-    assert arrived <= expected + dt
-    assert early <= precursor
+    report(f"step at {t_step:.6f} s; first bit motion at {arrived:.6f} s; expected {expected:.6f} s; dt = {dt:.3g} s")
+    assert abs(arrived - expected) <= dt
 
 
 def test_first_junction_reflection_has_the_impedance_amplitude(fmu_dir):
