@@ -7,8 +7,8 @@
  * section, the largest CFL <= 1 in the others, and about the requested number of cells
  * (within 5 %), chosen to minimise the interpolation error. Where CFL = 1 the transport
  * is exact (the foot of every characteristic is a node); where CFL < 1 the foot value is
- * interpolated by a quadratic through three nodes of the section (transport.c), second order,
- * its error proportional to 1 - CFL in that section only.
+ * interpolated by the quadratic through the node and its two neighbours (transport.c), second
+ * order, its error proportional to 1 - CFL in that section only.
  * The cells and CFL of each section are reported as the calculated parameters
  * section[i].cells and section[i].cfl. The grid also holds the buoyed weight W_g at each
  * node (eq. 4 integrated along the survey), the bit's constants (eq. 8), the torsion's
