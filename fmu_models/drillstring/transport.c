@@ -32,6 +32,12 @@ static FootWeights foot_weights(double cfl) {
     return w;
 }
 
+/* The linear foot's weights in the same form (none on the downstream neighbour). */
+static FootWeights linear_weights(double cfl) {
+    FootWeights w = {1 - cfl, cfl, 0};
+    return w;
+}
+
 static inline double quadratic_foot(FootWeights w, double node, double upstream, double downstream) {
     return w.node * node + w.upstream * upstream + w.downstream * downstream;
 }
@@ -55,15 +61,29 @@ static inline void interior_node(double kap, double inv, double energy, double P
     *Dn = D + energy * (sa * (Pa + p) + sb * (Mb + m));
 }
 
+/* Interior node j at cfl < 1: P and M at the down-going invariant's foot (between j - 1 and j) by the
+ * weights `down`, at the up-going one's (between j and j + 1) by `up` (foot_weights or linear_weights). */
+static inline void interior_foot_node(FootWeights down, FootWeights up, double kap, double inv, double energy, int j,
+                                      const double *restrict P, const double *restrict M, const double *restrict D,
+                                      double *restrict Pn, double *restrict Mn, double *restrict Dn) {
+    double Pa = quadratic_foot(down, P[j], P[j - 1], P[j + 1]);
+    double va = 0.5 * (Pa + quadratic_foot(down, M[j], M[j - 1], M[j + 1]));
+    double Mb = quadratic_foot(up, M[j], M[j + 1], M[j - 1]);
+    double vb = 0.5 * (quadratic_foot(up, P[j], P[j + 1], P[j - 1]) + Mb);
+    interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
+}
+
 /* One section's interior nodes a+1 .. e-1 (nodes a and e are closed by their end conditions), with
  * `energy` = kap m dx / 4 (interior_node). At cfl = 1 the feet are the neighbouring nodes (exact
- * transport); below, P and M at each foot by quadratic_foot: the down-going invariant's foot between
- * j - 1 and j, the up-going one's between j and j + 1. */
+ * transport); below, the quadratic feet of foot_weights, but where a quadratic would read an end node
+ * downstream of its foot (the down-going foot of e - 1 reads e, the up-going one of a + 1 reads a): there
+ * the foot is linear, as at the ends, so that the jump the end's own condition and wall impulse make
+ * between an end node and its neighbour does not enter the section's interior against the waves. */
 WIDE_VECTORS static void step_interior(double lam, double kap, double energy, int a, int e, const double *restrict P,
                                        const double *restrict M, const double *restrict D, double *restrict Pn,
                                        double *restrict Mn, double *restrict Dn) {
     const double inv = 1 / (2 * (1 + kap));
-    const FootWeights w = foot_weights(lam);
+    const FootWeights w = foot_weights(lam), linear = linear_weights(lam);
     int j;
     if (lam == 1) {
         for (j = a + 1; j < e; j++)
@@ -71,13 +91,13 @@ WIDE_VECTORS static void step_interior(double lam, double kap, double energy, in
                           0.5 * (P[j + 1] + M[j + 1]), D[j], &Pn[j], &Mn[j], &Dn[j]);
         return;
     }
-    for (j = a + 1; j < e; j++) {
-        double Pa = quadratic_foot(w, P[j], P[j - 1], P[j + 1]);
-        double va = 0.5 * (Pa + quadratic_foot(w, M[j], M[j - 1], M[j + 1]));
-        double Mb = quadratic_foot(w, M[j], M[j + 1], M[j - 1]);
-        double vb = 0.5 * (quadratic_foot(w, P[j], P[j + 1], P[j - 1]) + Mb);
-        interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
+    if (e - a < 3) { /* one interior node at most: both its feet read an end node downstream */
+        if (e - a == 2) interior_foot_node(linear, linear, kap, inv, energy, a + 1, P, M, D, Pn, Mn, Dn);
+        return;
     }
+    for (j = a + 2; j < e - 1; j++) interior_foot_node(w, w, kap, inv, energy, j, P, M, D, Pn, Mn, Dn);
+    interior_foot_node(w, linear, kap, inv, energy, a + 1, P, M, D, Pn, Mn, Dn);
+    interior_foot_node(linear, w, kap, inv, energy, e - 1, P, M, D, Pn, Mn, Dn);
 }
 
 /* The node at a junction of sections s (above) and t (below): v and w~ continuous (5), as
