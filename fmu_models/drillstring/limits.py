@@ -151,7 +151,7 @@ _GRID = (
     "transport) and the largest CFL <= 1 the section lengths and wave speeds allow in the others "
     "(section[i].cfl, section[i].cells). Where CFL < 1 the foot of a characteristic is interpolated by "
     "the quadratic through its node and the node's two neighbours (Lax-Wendroff, second order; linearly "
-    "at the top, the junctions and the bit); a "
+    "at and next to the top, the junctions and the bit); a "
     f"warning is logged below CFL {CFL_WARNING:g}. Damping and the bit balance are integrated by the trapezoidal rule "
     "(second order in dt); steady states are kept to round-off.",
     "doStep computes every internal step up to the communication point (its cost grows with cells times "

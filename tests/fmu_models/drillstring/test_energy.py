@@ -49,7 +49,7 @@ def test_energy_balance_on_an_exact_characteristic_grid(fmu_dir):
 
 
 def test_energy_balance_on_the_paper_grid(fmu_dir):
-    # The collars run at CFL < 1 there: interpolation dissipates a little energy, never creates it (7e-8 of
+    # The collars run at CFL < 1 there: interpolation dissipates a little energy, never creates it (1.2e-7 of
     # the work with the quadratic feet of transport.c, 2.7e-6 with linear ones).
     change, work = energy_balance(fmu_dir, {})
     report(

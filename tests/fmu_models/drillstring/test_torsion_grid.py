@@ -119,8 +119,8 @@ def test_the_bit_outputs_are_the_strings_at_the_bit(fmu_dir):
     # it, half_cell_wall in bodies.c). Were it in them, they would be off by half a cell's wall torque and
     # force (first order: 450, 235, 125 N m and 25, 13, 7 N here); without the split's response, by 10.7,
     # 2.8, 0.78 N m and 2.9, 0.76, 0.21 N (second order). What is left falls at first order from 500 cells on
-    # (-0.052, -0.023, -0.0075 N m and 4.5e-3, 2.3e-3, 1.1e-3 N at 500, 1000, 2000); at 250 cells (-0.19 N m,
-    # 5.9e-3 N) it is not yet asymptotic (with linear feet of the characteristics -0.17 N m, 8.3e-3 N).
+    # (-0.051, -0.023, -0.0074 N m and 4.6e-3, 2.3e-3, 1.1e-3 N at 500, 1000, 2000); at 250 cells (-0.18 N m,
+    # 6.8e-3 N) it is not yet asymptotic (with linear feet of the characteristics -0.17 N m, 8.3e-3 N).
     well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
     errors = bit_output_errors(fmu_dir, well, contact=False, grids=(500, 1000, 2000))
     for coarse, fine in zip(errors[:-1], errors[1:]):
