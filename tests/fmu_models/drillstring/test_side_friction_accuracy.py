@@ -201,7 +201,7 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
     # Judged against a reference whose own error is well below the FMU's at 1000 cells: without friction
     # those are 4e-7 to 2e-5 of the std, below the standard reference's (up to 5e-5), so against the one of
-    # 1.25 and 0.625 m (3.67-3.71 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
+    # 1.25 and 0.625 m (3.67-3.72 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
     truth = reference(True) if friction else fine_reference(False)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, friction), truth) for cells in (500, 1000))
     ratios = {w: {k: coarse[w][k] / fine[w][k] for k in TORSIONAL} for w in coarse}
