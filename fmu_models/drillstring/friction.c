@@ -205,10 +205,12 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
 /* The wall impulse on the rotation of the interior torsional nodes of section i: the coupled
  * law of 7.2 as in axial_contacts, with v and w~ (the normal force) interpolated linearly from
  * the axial grid's trial state into g->velocity_at and g->force_at (interpolate_between_grids).
- * The kinetic energy removed goes into Ftn, `held` marks the rotations the wall holds still (2);
- * returns a number that is 0 only if it holds none. */
+ * The kinetic energy removed goes into Ftn, the change of the angular velocity into Wtn (the next
+ * step's kinks, transport.c), `held` marks the rotations the wall holds still (2); returns a number that
+ * is 0 only if it holds none. */
 static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, double *restrict Pt,
-                                  double *restrict Mt, double *restrict Ftn, double *restrict held) {
+                                  double *restrict Mt, double *restrict Ftn, double *restrict Wtn,
+                                  double *restrict held) {
     const double *restrict base = g->t_contact_base, *restrict curvature = g->t_curvature;
     const double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
     const Mobility k = mobility(g, i, 1);
@@ -220,6 +222,7 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
         Pt[j] += r.change;
         Mt[j] += r.change;
         Ftn[j] = Ft[j] + r.removed;
+        Wtn[j] = r.change;
         held[j] = 2 * r.held;
         holds |= (int)r.held;
     }
@@ -253,6 +256,7 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         new->Pt[j] += r.change;
         new->Mt[j] += r.change;
         new->Ft[j] = old->Ft[j] + r.removed;
+        new->Wt[j] += r.change; /* rotary_contacts' there: none (no normal force of its own) */
         g->t_held[j] = 2 * r.held;
         holds[i] += g->t_held[j] != 0;
     }
@@ -416,7 +420,7 @@ WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, 
     if (g->torsion) interpolate_between_grids(g, new);
     for (i = 0; i < g->n_sections; i++) {
         if (g->torsion) {
-            holds[i] = rotary_contacts(g, i, old->Ft, new->Pt, new->Mt, new->Ft, g->t_held);
+            holds[i] = rotary_contacts(g, i, old->Ft, new->Pt, new->Mt, new->Ft, new->Wt, g->t_held);
             holds[i] += axial_contacts(g, i, 1, old->F, new->P, new->M, new->F, g->held);
         } else {
             holds[i] = axial_contacts(g, i, 0, old->F, new->P, new->M, new->F, g->held);

@@ -101,13 +101,14 @@ enum { DISSIPATED_DAMPING, DISSIPATED_FRICTION, DISSIPATED_BIT, DISSIPATED_COUNT
 /* What the bit did in a step (torsion): which of its motions the rock constrained. */
 typedef enum { BIT_OFF_BOTTOM, BIT_CUTTING, BIT_ROTATING, BIT_STUCK } BitMode;
 
-/* The state: pointers into the model's arrays (Dt, Pt, Mt NULL without torsion, F without
- * friction). D, Dt and F hold the energy the axial and the torsional damping and the side
+/* The state: pointers into the model's arrays (Dt, Pt, Mt, Wt NULL without torsion, F without
+ * friction). Wt holds the wall's change of the angular velocity at each torsional node in the last step
+ * (rad/s; transport.c's kinks). D, Dt and F hold the energy the axial and the torsional damping and the side
  * friction have dissipated at each node (J), so that the hot loops add to them element by
  * element (a running sum would stop their vectorization); the side friction of the end and
  * junction bodies is in S. */
 typedef struct {
-    double *S, *H, *D, *Dt, *F, *Ft, *Pt, *Mt, *P, *M;
+    double *S, *H, *D, *Dt, *F, *Ft, *Wt, *Pt, *Mt, *P, *M;
 } DsState;
 
 /* The two end nodes of a step, with the bit law's result. */
@@ -238,6 +239,7 @@ static DsState state_of(double *const arrays[MODEL_STATE_ARRAYS]) {
     s.Dt = arrays[MODEL_STATE_TORSIONAL_DAMPING];
     s.F = arrays[MODEL_STATE_FRICTION];
     s.Ft = arrays[MODEL_STATE_TORSIONAL_FRICTION];
+    s.Wt = arrays[MODEL_STATE_TORSIONAL_WALL_CHANGE];
     s.Pt = arrays[MODEL_STATE_PT];
     s.Mt = arrays[MODEL_STATE_MT];
     s.P = arrays[MODEL_STATE_P];
@@ -297,6 +299,7 @@ static void state_lengths(const DsGrid *g, size_t lengths[MODEL_STATE_ARRAYS]) {
     lengths[MODEL_STATE_TORSIONAL_DAMPING] = nt;
     lengths[MODEL_STATE_FRICTION] = g->friction ? n : 0;
     lengths[MODEL_STATE_TORSIONAL_FRICTION] = g->friction ? nt : 0;
+    lengths[MODEL_STATE_TORSIONAL_WALL_CHANGE] = nt;
     lengths[MODEL_STATE_PT] = lengths[MODEL_STATE_MT] = nt;
     lengths[MODEL_STATE_P] = lengths[MODEL_STATE_M] = n;
 }

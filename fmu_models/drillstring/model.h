@@ -26,7 +26,9 @@
  * angle (empty with the linear law); the energy dissipated (J) at each axial node by the axial
  * damping, at each torsional node by the torsional damping (empty without torsion), at each
  * axial node by the side friction of the axial motion and at each torsional node by that of the
- * rotation (empty without side friction, and the latter without torsion); the torsional
+ * rotation (empty without side friction, and the latter without torsion); the wall's change of
+ * the angular velocity (rad/s) at each torsional node in the last step (zeros without side
+ * friction, empty without torsion: the quadratic feet of the torsional transport read it); the torsional
  * invariants Pt and Mt at the torsional nodes (empty without torsion); last the axial
  * invariants P and M at the axial nodes. MODEL_STATE_ARRAYS is their number. */
 enum {
@@ -36,6 +38,7 @@ enum {
     MODEL_STATE_TORSIONAL_DAMPING,
     MODEL_STATE_FRICTION,
     MODEL_STATE_TORSIONAL_FRICTION,
+    MODEL_STATE_TORSIONAL_WALL_CHANGE,
     MODEL_STATE_PT,
     MODEL_STATE_MT,
     MODEL_STATE_P,

@@ -273,7 +273,8 @@ static void start_axial_shifts(const DsGrid *g, const DsState *st, double v, dou
 }
 
 /* The same for the rotation at the torsional nodes of st's Pt, Mt (the top node's inertia with the top
- * drive's, the bit's with the BHA's), wt the axial nodes' w~. */
+ * drive's, the bit's with the BHA's), wt the axial nodes' w~; the interior nodes' changes into st->Wt (the
+ * first step's kinks, transport.c). */
 static void start_rotary_shifts(const DsGrid *g, const DsState *st, const double *wt, double v, double omega) {
     const int s = g->n_sections - 1, last = g->t_n_nodes - 1;
     const double top_inertia = g->top_drive_inertia + g->inertia_per_length[0] * 0.5 * g->t_dx[0];
@@ -289,6 +290,7 @@ static void start_rotary_shifts(const DsGrid *g, const DsState *st, const double
             else moment = steady_node_torque(g, i, k, wt, v, omega) / g->inertia_per_length[i];
             change = -g->dt * moment;
             shift_velocity(start_shift(&waves, g->t_first, g->n_sections, i, k, change), &st->Pt[k], &st->Mt[k]);
+            if (k > g->t_first[i] && k < g->t_first[i + 1] - 1) st->Wt[k] = change; /* rotary_contacts' nodes */
             if (k == 0) st->S[S_TOP_WALL_CHANGE_T] = change;
             if (k == last) st->S[S_BIT_WALL_CHANGE_T] = change;
         }
@@ -344,6 +346,7 @@ static int initial_state_general(const DsGrid *g, const DsInputs *inputs, int at
     if (st->F) memset(st->F, 0, (size_t)g->n_nodes * sizeof(double));
     if (st->Dt) memset(st->Dt, 0, (size_t)g->t_n_nodes * sizeof(double));
     if (st->Ft) memset(st->Ft, 0, (size_t)g->t_n_nodes * sizeof(double));
+    if (st->Wt) memset(st->Wt, 0, (size_t)g->t_n_nodes * sizeof(double));
     st->S[S_BIT_WALL_FORCE] = wall;
     if (g->torsion) { /* the torque first: it needs the axial force for the wall's normal force */
         top = omega > 0 ? march_torque(g, wt, v, omega, tob, tau) : 0;

@@ -14,13 +14,11 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
     int held = 0;
     memcpy(new->S, old->S, S_COUNT * sizeof(double));
     if (old->H) memcpy(new->H, old->H, HISTORY_RING * sizeof(double));
-    step_waves(g, axial_mesh(g), g->cfl, g->kappa, g->impedance, g->mass_per_length, old->P, old->M, old->D, new->P,
-               new->M, new->D);
+    step_axial_waves(g, old, new);
     loss = step_top(g, in, old->P, old->M, old->S, new->S, &new->P[0], &new->M[0]);
     new->D[0] = old->D[0] + top * g->mass_per_length[0] * loss;
     if (g->torsion) {
-        step_waves(g, torsional_mesh(g), g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt,
-                   old->Mt, old->Dt, new->Pt, new->Mt, new->Dt);
+        step_torsional_waves(g, old, new);
         loss = step_top_drive(g, in, old->Pt, old->Mt, old->S[S_PI_INTEGRAL], &new->Pt[0], &new->Mt[0],
                               &new->S[S_PI_INTEGRAL]);
         new->Dt[0] = old->Dt[0] + 0.25 * g->t_dx[0] * g->inertia_per_length[0] * loss;

@@ -17,11 +17,10 @@ static inline double foot(double cfl, double near, double far) { return cfl * fa
  * scheme along each characteristic): the linear foot minus cfl (1 - cfl) / 2 times the second
  * difference f[j - 1] - 2 f[j] + f[j + 1], i.e. the weights below on f[j], on the upstream neighbour
  * (the linear foot's other node) and on the downstream one. Second order, exact for a linear profile
- * (steady states stay at round-off) and at cfl = 1 (weights 0, 1, 0), stable for 0 <= cfl <= 1. It
- * reads the nodes the linear feet read, j - 1 to j + 1, so a front still moves at most a cell a step,
- * never ahead of the wave (an upwind quadratic through j, j - 1, j - 2, Beam-Warming's, would let a
- * precursor run ahead of it). The linear foot alone diffuses as c dx cfl (1 - cfl) / 2: first order
- * where 1 - cfl does not shrink with dx. */
+ * and at cfl = 1 (weights 0, 1, 0), stable for 0 <= cfl <= 1. It reads the nodes the linear feet read,
+ * j - 1 to j + 1, so a front still moves at most a cell a step, never ahead of the wave (an upwind
+ * quadratic through j, j - 1, j - 2, Beam-Warming's, would let a precursor run ahead of it). The linear
+ * foot alone diffuses as c dx cfl (1 - cfl) / 2: first order where 1 - cfl does not shrink with dx. */
 typedef struct {
     double node, upstream, downstream;
 } FootWeights;
@@ -38,8 +37,24 @@ static FootWeights linear_weights(double cfl) {
     return w;
 }
 
-static inline double quadratic_foot(FootWeights w, double node, double upstream, double downstream) {
-    return w.node * node + w.upstream * upstream + w.downstream * downstream;
+/* The foot by the weights w, its second difference less `kink`: the part of it that the wall's impulses
+ * lumped at the nodes make (kinks). */
+static inline double quadratic_foot(FootWeights w, double node, double upstream, double downstream, double kink) {
+    return w.node * node + w.upstream * upstream + w.downstream * (downstream - kink);
+}
+
+/* What the wall's impulses lumped at the nodes make of the second differences of P and M at node j
+ * (into *kink_P, *kink_M), from `wall`, their velocity changes in the last step, and 1 / cfl. An impulse
+ * dv_j at node j after the transport makes P jump by dv_j / cfl from j - 1 to j, and M by as much from
+ * j + 1 to j, in the steady state (the linear feet's: a lumped impulse is half a cell behind the invariants
+ * that arrive at its node, bodies.c's half_cell_change): kinks of P and M, the second differences
+ * (dv_{j+1} - dv_j) / cfl and (dv_{j-1} - dv_j) / cfl, which the quadratic feet would otherwise
+ * interpolate as the profile's curvature. Without them the steady state of the linear feet is the
+ * quadratic feet's too: its shifts dv / (2 cfl) at every node, which the outputs' view, the start and the
+ * junctions' shares take into account, hold at the nodes of either feet. */
+static inline void kinks(const double *restrict wall, double inv_cfl, int j, double *kink_P, double *kink_M) {
+    *kink_P = (wall[j + 1] - wall[j]) * inv_cfl;
+    *kink_M = (wall[j - 1] - wall[j]) * inv_cfl;
 }
 
 /* What the trapezoidal damping takes from an invariant, before -> after, in units of the
@@ -61,43 +76,70 @@ static inline void interior_node(double kap, double inv, double energy, double P
     *Dn = D + energy * (sa * (Pa + p) + sb * (Mb + m));
 }
 
-/* Interior node j at cfl < 1: P and M at the down-going invariant's foot (between j - 1 and j) by the
- * weights `down`, at the up-going one's (between j and j + 1) by `up` (foot_weights or linear_weights). */
-static inline void interior_foot_node(FootWeights down, FootWeights up, double kap, double inv, double energy, int j,
-                                      const double *restrict P, const double *restrict M, const double *restrict D,
-                                      double *restrict Pn, double *restrict Mn, double *restrict Dn) {
-    double Pa = quadratic_foot(down, P[j], P[j - 1], P[j + 1]);
-    double va = 0.5 * (Pa + quadratic_foot(down, M[j], M[j - 1], M[j + 1]));
-    double Mb = quadratic_foot(up, M[j], M[j + 1], M[j - 1]);
-    double vb = 0.5 * (quadratic_foot(up, P[j], P[j + 1], P[j - 1]) + Mb);
-    interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
-}
-
-/* One section's interior nodes a+1 .. e-1 (nodes a and e are closed by their end conditions), with
- * `energy` = kap m dx / 4 (interior_node). At cfl = 1 the feet are the neighbouring nodes (exact
- * transport); below, the quadratic feet of foot_weights, but where a quadratic would read an end node
- * downstream of its foot (the down-going foot of e - 1 reads e, the up-going one of a + 1 reads a): there
- * the foot is linear, as at the ends, so that the jump the end's own condition and wall impulse make
- * between an end node and its neighbour does not enter the section's interior against the waves. */
-WIDE_VECTORS static void step_interior(double lam, double kap, double energy, int a, int e, const double *restrict P,
-                                       const double *restrict M, const double *restrict D, double *restrict Pn,
-                                       double *restrict Mn, double *restrict Dn) {
+/* One section's interior nodes a+1 .. e-1 on the axial grid (nodes a and e are closed by their end
+ * conditions), with `energy` = kap m dx / 4 (interior_node): the feet linear (foot), exact at cfl = 1,
+ * first-order upwind below (the paper's scheme; docs/decisions.md, "Linear feet on the axial grid"). */
+WIDE_VECTORS static void step_interior_linear(double lam, double kap, double energy, int a, int e,
+                                              const double *restrict P, const double *restrict M,
+                                              const double *restrict D, double *restrict Pn, double *restrict Mn,
+                                              double *restrict Dn) {
     const double inv = 1 / (2 * (1 + kap));
-    const FootWeights w = foot_weights(lam), linear = linear_weights(lam);
     int j;
-    if (lam == 1) {
+    if (lam == 1) { /* exact transport: the feet are the neighbouring nodes */
         for (j = a + 1; j < e; j++)
             interior_node(kap, inv, energy, P[j - 1], 0.5 * (P[j - 1] + M[j - 1]), M[j + 1],
                           0.5 * (P[j + 1] + M[j + 1]), D[j], &Pn[j], &Mn[j], &Dn[j]);
         return;
     }
-    if (e - a < 3) { /* one interior node at most: both its feet read an end node downstream */
-        if (e - a == 2) interior_foot_node(linear, linear, kap, inv, energy, a + 1, P, M, D, Pn, Mn, Dn);
+    for (j = a + 1; j < e; j++) {
+        /* Down-going P from the foot between j-1 and j; up-going M from between j and j+1. */
+        double Pa = foot(lam, P[j], P[j - 1]), va = 0.5 * (Pa + foot(lam, M[j], M[j - 1]));
+        double Mb = foot(lam, M[j], M[j + 1]), vb = 0.5 * (foot(lam, P[j], P[j + 1]) + Mb);
+        interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
+    }
+}
+
+/* Interior node j at cfl < 1: P and M at the down-going invariant's foot (between j - 1 and j) by the
+ * weights `down`, at the up-going one's (between j and j + 1) by `up` (foot_weights or linear_weights),
+ * each quadratic less the kinks of the wall's impulses (kinks: `wall` their velocity changes). */
+static inline void interior_foot_node(FootWeights down, FootWeights up, double inv_lam, double kap, double inv,
+                                      double energy, int j, const double *restrict wall, const double *restrict P,
+                                      const double *restrict M, const double *restrict D, double *restrict Pn,
+                                      double *restrict Mn, double *restrict Dn) {
+    double kP, kM;
+    kinks(wall, inv_lam, j, &kP, &kM);
+    double Pa = quadratic_foot(down, P[j], P[j - 1], P[j + 1], kP);
+    double va = 0.5 * (Pa + quadratic_foot(down, M[j], M[j - 1], M[j + 1], kM));
+    double Mb = quadratic_foot(up, M[j], M[j + 1], M[j - 1], kM);
+    double vb = 0.5 * (quadratic_foot(up, P[j], P[j + 1], P[j - 1], kP) + Mb);
+    interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
+}
+
+/* One section's interior nodes a+1 .. e-1 on the torsional grid, with `energy` = kap m dx / 4
+ * (interior_node) and `wall` the wall's velocity changes at the nodes in the last step (kinks; zeros
+ * without friction). At cfl = 1 the feet are the neighbouring nodes (exact transport); below, the
+ * quadratic feet of foot_weights, but where a quadratic would read an end node downstream of its foot (the
+ * down-going foot of e - 1 reads e, the up-going one of a + 1 reads a): there the foot is linear, as at
+ * the ends, so that the jump the end's own condition and wall impulse make between an end node and its
+ * neighbour does not enter the section's interior against the waves. */
+WIDE_VECTORS static void step_interior_quadratic(double lam, double kap, double energy, int a, int e,
+                                                 const double *restrict wall, const double *restrict P,
+                                                 const double *restrict M, const double *restrict D,
+                                                 double *restrict Pn, double *restrict Mn, double *restrict Dn) {
+    const double inv = 1 / (2 * (1 + kap)), inv_lam = 1 / lam;
+    const FootWeights w = foot_weights(lam), linear = linear_weights(lam);
+    int j;
+    if (lam == 1) {
+        step_interior_linear(lam, kap, energy, a, e, P, M, D, Pn, Mn, Dn);
         return;
     }
-    for (j = a + 2; j < e - 1; j++) interior_foot_node(w, w, kap, inv, energy, j, P, M, D, Pn, Mn, Dn);
-    interior_foot_node(w, linear, kap, inv, energy, a + 1, P, M, D, Pn, Mn, Dn);
-    interior_foot_node(linear, w, kap, inv, energy, e - 1, P, M, D, Pn, Mn, Dn);
+    if (e - a < 3) { /* one interior node at most: both its feet read an end node downstream */
+        if (e - a == 2) step_interior_linear(lam, kap, energy, a, e, P, M, D, Pn, Mn, Dn);
+        return;
+    }
+    for (j = a + 2; j < e - 1; j++) interior_foot_node(w, w, inv_lam, kap, inv, energy, j, wall, P, M, D, Pn, Mn, Dn);
+    interior_foot_node(w, linear, inv_lam, kap, inv, energy, a + 1, wall, P, M, D, Pn, Mn, Dn);
+    interior_foot_node(linear, w, inv_lam, kap, inv, energy, e - 1, wall, P, M, D, Pn, Mn, Dn);
 }
 
 /* The node at a junction of sections s (above) and t (below): v and w~ continuous (5), as
@@ -157,14 +199,28 @@ static void step_junctions(const DsGrid *g, Mesh mesh, const double *cfl, const 
     }
 }
 
-/* The interior nodes and junctions of one kind of wave (axial: P, M with c, Z, k and A rho;
- * torsional: Pt, Mt with c_t, Zt, k_t and rho J), with the damping's energy per node. */
-static void step_waves(const DsGrid *g, Mesh mesh, const double *cfl, const double *kappa, const double *impedance,
-                       const double *mass, const double *P, const double *M, const double *D, double *Pn, double *Mn,
-                       double *Dn) {
+/* The interior nodes and junctions of the axial waves (P, M with c, Z, k and A rho), with the damping's
+ * energy per node: linear feet. */
+static void step_axial_waves(const DsGrid *g, const DsState *old, DsState *new) {
+    const Mesh mesh = axial_mesh(g);
     int i;
     for (i = 0; i < g->n_sections; i++)
-        step_interior(cfl[i], kappa[i], 0.25 * mass[i] * mesh.dx[i] * kappa[i], mesh.first[i], mesh.first[i + 1] - 1,
-                      P, M, D, Pn, Mn, Dn);
-    step_junctions(g, mesh, cfl, kappa, impedance, mass, P, M, D, Pn, Mn, Dn);
+        step_interior_linear(g->cfl[i], g->kappa[i], 0.25 * g->mass_per_length[i] * mesh.dx[i] * g->kappa[i],
+                             mesh.first[i], mesh.first[i + 1] - 1, old->P, old->M, old->D, new->P, new->M, new->D);
+    step_junctions(g, mesh, g->cfl, g->kappa, g->impedance, g->mass_per_length, old->P, old->M, old->D, new->P,
+                   new->M, new->D);
+}
+
+/* The same of the torsional waves (Pt, Mt with c_t, Zt, k_t and rho J): quadratic feet, less the kinks of
+ * the last step's wall impulses (old->Wt). */
+static void step_torsional_waves(const DsGrid *g, const DsState *old, DsState *new) {
+    const Mesh mesh = torsional_mesh(g);
+    int i;
+    for (i = 0; i < g->n_sections; i++)
+        step_interior_quadratic(g->t_cfl[i], g->t_kappa[i],
+                                0.25 * g->inertia_per_length[i] * mesh.dx[i] * g->t_kappa[i], mesh.first[i],
+                                mesh.first[i + 1] - 1, old->Wt, old->Pt, old->Mt, old->Dt, new->Pt, new->Mt,
+                                new->Dt);
+    step_junctions(g, mesh, g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt, old->Mt, old->Dt,
+                   new->Pt, new->Mt, new->Dt);
 }

@@ -3,10 +3,9 @@
     .venv/bin/python tests/data/make_axial_reference.py
 
 Writes ``axial_reference.npz`` beside this file: the outputs (and the final v, w profiles)
-of the axial FMU in the runs of :data:`CASES`. The stored file was recorded from the axial
-model with the quadratic feet of the characteristics (transport.c), with the FMU's portable math
-(fmu_math.h); the three-section case, at CFL = 1 in every section, is still bit for bit the one
-of main at commit d1871e4, the axial model before the torsion model existed. The test
+of the axial FMU in the runs of :data:`CASES`. The stored file was recorded from the build
+of main at commit d1871e4, the axial model before the torsion model existed, with the FMU's
+portable math (fmu_math.h; the start values it lacks, of the torsion, left out); the test
 (tests/fmu_models/drillstring/test_torsion_axial_unchanged.py) requires the current FMU, with torsion off and no
 friction, to reproduce it bit for bit. Re-run it only to re-record on purpose.
 """

@@ -1,7 +1,6 @@
-"""With ``torsion = false`` and no side friction the FMU is the axial model, bit for bit: its outputs
-and final profiles equal those recorded (tests/data/axial_reference.npz, made by
-tests/data/make_axial_reference.py: the axial model with the quadratic feet of the characteristics; the
-three-section case, at CFL = 1 everywhere, as recorded from main before the torsion model existed)."""
+"""With ``torsion = false`` and no side friction the FMU is the axial model of main, bit for bit:
+its outputs and final profiles equal those recorded from the build of main before the torsion
+model existed (tests/data/axial_reference.npz, made by tests/data/make_axial_reference.py)."""
 
 from __future__ import annotations
 
