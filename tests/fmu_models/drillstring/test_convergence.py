@@ -9,9 +9,8 @@ w0(t) = mean + A (1 - cos(2 pi f t)) / 2, so that no kink limits the order.
   in dt. Collars shortened to a seventh of the pipe's travel time make CFL = 1 in both
   sections for cells = 8 m, and the grids nest, so they are compared at common times.
 - On the paper's grid the collars run at CFL just below 1, where the foot of the
-  characteristic is interpolated (by a quadratic, second order; a linear foot would add a
-  first-order diffusion, proportional to 1 - CFL = 9e-5 there): the differences to a finer
-  grid must fall at least at first order.
+  characteristic is interpolated (first-order upwind): the differences to a finer grid
+  must fall at least at first order.
 """
 
 from __future__ import annotations

@@ -95,12 +95,12 @@ def bha_contact(well, r: dict[str, float]) -> tuple[float, float]:
     return force * r["radius"] * rim, force * r["bit_velocity"]
 
 
-def bit_output_errors(fmu_dir, well, contact: bool, grids=(250, 500, 1000)) -> list[tuple[float, float]]:
-    """At each of `grids` (cells) in steady sliding (steady_sliding): bit_torque less the torque on bit and
+def bit_output_errors(fmu_dir, well, contact: bool) -> list[tuple[float, float]]:
+    """At 250, 500, 1000 cells in steady sliding (steady_sliding): bit_torque less the torque on bit and
     bit_force less the weight on bit plus the BHA's buoyed weight (the BHA's balances at x = L), less the
     BHA's own wall torque and force when it touches (bha_contact), N m and N: 0 for the continuum."""
     errors = []
-    for cells in grids:
+    for cells in (250, 500, 1000):
         r = steady_sliding(fmu_dir, well, cells, contact)
         torque, force = bha_contact(well, r) if contact else (0.0, 0.0)
         errors.append(
@@ -109,7 +109,7 @@ def bit_output_errors(fmu_dir, well, contact: bool, grids=(250, 500, 1000)) -> l
                 r["bit_force"] - r["weight_on_bit"] + well.bha_weight() - force,
             )
         )
-    report(f"bit outputs' errors (N m, N) at {grids} cells, BHA contact {contact}: {errors}")
+    report(f"bit outputs' errors (N m, N) at 250, 500, 1000 cells, BHA contact {contact}: {errors}")
     return errors
 
 
@@ -118,15 +118,13 @@ def test_the_bit_outputs_are_the_strings_at_the_bit(fmu_dir):
     # the end of the trapezoidal rule; bit_torque and bit_force leave it out (and the split's response to
     # it, half_cell_wall in bodies.c). Were it in them, they would be off by half a cell's wall torque and
     # force (first order: 450, 235, 125 N m and 25, 13, 7 N here); without the split's response, by 10.7,
-    # 2.8, 0.78 N m and 2.9, 0.76, 0.21 N (second order). What is left falls at first order from 500 cells on
-    # (-0.051, -0.023, -0.0074 N m and 4.6e-3, 2.3e-3, 1.1e-3 N at 500, 1000, 2000); at 250 cells (-0.18 N m,
-    # 6.8e-3 N) it is not yet asymptotic (with linear feet of the characteristics -0.17 N m, 8.3e-3 N).
+    # 2.8, 0.78 N m and 2.9, 0.76, 0.21 N (second order).
     well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
-    errors = bit_output_errors(fmu_dir, well, contact=False, grids=(500, 1000, 2000))
+    errors = bit_output_errors(fmu_dir, well, contact=False)
     for coarse, fine in zip(errors[:-1], errors[1:]):
         assert abs(fine[0]) <= 0.6 * abs(coarse[0]) and abs(fine[1]) <= 0.6 * abs(coarse[1])
     r = steady_sliding(fmu_dir, well, 500)
-    assert abs(errors[0][0]) <= 1e-4 * r["torque_on_bit"] and abs(errors[0][1]) <= 1e-4 * r["weight_on_bit"]
+    assert abs(errors[1][0]) <= 1e-4 * r["torque_on_bit"] and abs(errors[1][1]) <= 1e-4 * r["weight_on_bit"]
 
 
 def test_with_the_bhas_contact_the_bit_outputs_carry_it_and_not_the_half_cell(fmu_dir):
