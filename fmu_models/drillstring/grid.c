@@ -5,10 +5,10 @@
  * so the Courant number CFL_i = c_i dt / dx_i = dt n_i / tau_i. Section lengths and wave
  * speeds rarely allow CFL = 1 everywhere: the grid (choose_grid) has CFL = 1 in one
  * section, the largest CFL <= 1 in the others, and about the requested number of cells
- * (within 5 %), chosen to minimise the interpolation error. Where CFL = 1 the transport
+ * (within 5 %), chosen to minimise the interpolation diffusion. Where CFL = 1 the transport
  * is exact (the foot of every characteristic is a node); where CFL < 1 the foot value is
- * interpolated by the quadratic through the node and its two neighbours (transport.c), second
- * order, its error proportional to 1 - CFL in that section only.
+ * interpolated linearly between the two nodes around it, which adds numerical diffusion of
+ * order c dx (1 - CFL) / 2 in that section only (first-order upwind, the paper's scheme).
  * The cells and CFL of each section are reported as the calculated parameters
  * section[i].cells and section[i].cfl. The grid also holds the buoyed weight W_g at each
  * node (eq. 4 integrated along the survey), the bit's constants (eq. 8), the torsion's
@@ -17,7 +17,7 @@
 /* Choose cells per section and dt (see the file comment): among grids with about `cells`
  * cells in all (within 5 %) on which some section b runs at CFL = 1 (dt = tau_b / n_b)
  * and every other at the largest CFL <= 1 (n_i = fmu_floor(tau_i / dt)), take the one with
- * the least interpolation error, scored by sum (1 - CFL_i) tau_i. */
+ * the least interpolation diffusion, scored by sum (1 - CFL_i) tau_i. */
 static int choose_grid(const double *tau, int n, int cells, int *ncells, double *dt_out) {
     double total = 0, best = HUGE_VAL;
     int b, i, found = 0, slack = cells / 20 + 1;
@@ -78,8 +78,8 @@ static void bit_build(DsGrid *g, const double *r, const int *k) {
 /* Torsion constants of section i, the torsional grid and the torsional travel time. The
  * torsional waves have their own characteristic grid with the axial time step dt: section i
  * gets n_t = floor(tau_t / dt) cells (tau_t = L_i / c_t its torsional travel time), the most at
- * which CFL_t = c_t dt / dx_t <= 1, so that 1 - CFL_t < 1 / n_t and the quadratic feet err little
- * (exactly nothing where tau_t is a multiple of dt). */
+ * which CFL_t = c_t dt / dx_t <= 1, so that 1 - CFL_t < 1 / n_t and the quadratic feet of the
+ * torsional transport (transport.c) err little (exactly nothing where tau_t is a multiple of dt). */
 static int torsion_build(DsGrid *g, const double *r, char *msg, size_t size) {
     int i;
     g->t_first[0] = 0;

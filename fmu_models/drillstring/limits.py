@@ -149,9 +149,10 @@ _GRID = (
     "The state lives on a characteristic grid: one internal time step dt (the calculated parameter "
     "time_step) for all sections, with Courant number CFL = c dt / dx = 1 in one section (exact "
     "transport) and the largest CFL <= 1 the section lengths and wave speeds allow in the others "
-    "(section[i].cfl, section[i].cells). Where CFL < 1 the foot of a characteristic is interpolated by "
-    "the quadratic through its node and the node's two neighbours (Lax-Wendroff, second order; linearly "
-    "at and next to the top, the junctions and the bit); a "
+    "(section[i].cfl, section[i].cells). Where CFL < 1 the foot of a characteristic is interpolated linearly "
+    "between the two nodes around it (first-order upwind, adding a numerical diffusion c dx (1 - CFL) / 2 in "
+    "that section); on the torsional grid by the quadratic through its node and the node's two neighbours "
+    "(Lax-Wendroff, second order; linearly at and next to the top, the junctions and the bit); a "
     f"warning is logged below CFL {CFL_WARNING:g}. Damping and the bit balance are integrated by the trapezoidal rule "
     "(second order in dt); steady states are kept to round-off.",
     "doStep computes every internal step up to the communication point (its cost grows with cells times "

@@ -133,9 +133,10 @@ def test_the_reference_converges_at_second_order(friction):
 
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_what_the_fmu_meets_now(fmu_dir, friction):
-    # The FMU at 500 cells: every output within 4e-4 of its std, with the wall's friction (2.2e-4 measured) and
-    # without (1.9e-4), bit_torque after the force step both. With friction it was 2.7e-2 (the bit angular
-    # velocity's steady offset in the first window) before the wall's coupling was second order.
+    # The FMU at 500 cells: every output within 4e-4 of its std, with the wall's friction and without (bit_torque
+    # after the force step both). With friction it was 2.7e-2 (the bit angular velocity's steady offset in the
+    # first window) before the wall's coupling was second order, and 1.4e-3 with quadratic torsional feet that
+    # read the wall's kinks as curvature (transport.c).
     table = fmu_errors(fmu_dir, 500, friction)
     report(f"FMU at 500 cells, rms error / std ({'friction' if friction else 'no friction'}):", table)
     for row in table.values():
@@ -154,8 +155,9 @@ def test_the_axial_motion_converges_at_second_order_with_friction(fmu_dir):
 
 
 def test_in_steady_sliding_the_bit_turns_with_the_top(fmu_dir):
-    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (2.5e-8
-    # measured), as the model's rigid rotation. A wall impulse lumped at a node is half a cell's friction behind
+    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (3.2e-8
+    # measured), as the model's rigid rotation. With the quadratic torsional feet reading the kinks the wall's
+    # lumped impulses make as curvature it was 5.5e-6 (kinks in transport.c). A wall impulse lumped at a node is half a cell's friction behind
     # the invariants that arrive there; with the same change on the four invariants of a junction whose two
     # sections have different Courant numbers the two sides' steady speeds differed by
     # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), and with the state
@@ -250,11 +252,10 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
             id="friction",
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="issue target: with friction the torsional errors fall by 2.0-4.5 from 500 to 1000 cells; "
-                "bit_torque after the steps by 2.0-2.2 as without friction (the torsional grid's BHA section's "
-                "linear interpolation, below), the top torque by 2.0-2.6: the grid's steady top torque, off the "
-                "start by -7.7e-3, -2.9e-3, -2.0e-3, -1.2e-4 N m at 500-4000 cells, follows the same section's "
-                "1 - CFL",
+                reason="issue target: with friction the torsional errors fall by 1.4-5.6 from 500 to 1000 cells "
+                "(against the extrapolation of 5 and 2.5 m): the top torque by 1.4-2.2, the bit torque by 4.1 in "
+                "the first window and 1.5-1.8 after the steps, the angular velocities by 3.1-5.6 (without friction "
+                "3.66-3.72 in every output)",
             ),
         ),
         pytest.param(False, id="no-friction"),
@@ -275,10 +276,9 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="issue target: the offsets fall by 3.0-5.1 from 500 to 1000 cells, bit_force's after the speed step by "
-    "2.999 (-5.67e-6 to -1.89e-6 of its std), and by 2.1-2.3 from 1000 to 2000 cells (against the extrapolation "
-    "of 1.25 and 0.625 m): the grid's steady bit_force, off the start by -2.6e-2, -8.0e-3, -2.9e-3, -5.3e-4 N at "
-    "500-4000 cells, is not yet second order",
+    reason="issue target: the offsets fall by 3.0-4.2 from 500 to 1000 cells, bit_force's after the steps by "
+    "2.995 (-5.90e-6 to -1.97e-6 and -4.93e-6 to -1.65e-6 of its std), and by 2.0-2.5 from 1000 to 2000 cells: "
+    "not yet second order",
 )
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
     coarse, fine = offsets(fmu_dir, 500), offsets(fmu_dir, 1000)

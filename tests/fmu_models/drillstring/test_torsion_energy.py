@@ -106,12 +106,12 @@ def test_energy_balances_to_round_off_on_an_exact_characteristic_grid(fmu_dir):
 
 
 def test_energy_is_never_created_on_the_papers_grid_and_its_loss_falls_with_the_cells(fmu_dir):
-    # The sections' travel times are not commensurate there: the axial waves of one section and the
-    # torsional waves (CFL within one cell of 1) have their feet interpolated by the quadratic through three
-    # nodes (transport.c), whose dissipation is of fourth order in the wave number (Lax-Wendroff's:
-    # |g|^2 = 1 - 4 CFL^2 (1 - CFL^2) sin^4(k dx / 2) <= 1, never a gain): 0.17 % of the string's work at 500
-    # cells, 0.035 % at 2000, 4.8 times less (with linear feet, the upwind scheme's diffusion c dx (1 - CFL) /
-    # 2: 0.28 % and 0.12 %, 2.3 times less; 8 % and 4 % with the torsion at CFL 0.62 on the axial grid).
+    # The sections' travel times are not commensurate there: the axial waves of one section have their feet
+    # interpolated linearly (the upwind scheme's diffusion c dx (1 - CFL) / 2) and the torsional waves (CFL
+    # within one cell of 1) by the quadratic through three nodes (transport.c), whose dissipation is of fourth
+    # order in the wave number (Lax-Wendroff's: |g|^2 = 1 - 4 CFL^2 (1 - CFL^2) sin^4(k dx / 2) <= 1, never a
+    # gain): 0.15 % of the string's work at 500 cells, 0.035 % at 2000, 4.3 times less (with linear torsional
+    # feet 0.28 % and 0.12 %, 2.3 times less; 8 % and 4 % with the torsion at CFL 0.62 on the axial grid).
     well = violent_well(exact_grid=False)
     numerical = []
     for cells in (500, 2000):
