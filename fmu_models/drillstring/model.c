@@ -18,8 +18,8 @@
  * Torsion (paper section 7.2, `torsion`). The invariants Pt = Omega + tau/Zt and
  * Mt = Omega - tau/Zt (Zt = J fmu_sqrt(G rho)) live on their own characteristic grid with
  * the common time step: in each section floor(tau_t/dt) cells of dx_t ~ c_t dt, so that
- * the torsional CFL c_t dt/dx_t is 1 less than one cell's worth (its interpolation diffusion
- * second order). The two grids share the ends and junctions; the side friction couples them
+ * the torsional CFL c_t dt/dx_t is 1 less than one cell's worth, the feet interpolated by
+ * quadratics (second order; transport.c). The two grids share the ends and junctions; the side friction couples them
  * by linear interpolation (friction.c). The top is a rotary
  * inertia driven by a PI speed controller, the bottom the BHA's inertia with the torque
  * on bit; both are closed, as the axial ends, by the trapezoidal rule in the node's

@@ -156,12 +156,12 @@ def test_the_axial_motion_converges_at_second_order_with_friction(fmu_dir):
 
 def test_in_steady_sliding_the_bit_turns_with_the_top(fmu_dir):
     # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (3.2e-8
-    # measured), as the model's rigid rotation. With the quadratic torsional feet reading the kinks the wall's
-    # lumped impulses make as curvature it was 5.5e-6 (kinks in transport.c). A wall impulse lumped at a node is half a cell's friction behind
+    # measured), as the model's rigid rotation. A wall impulse lumped at a node is half a cell's friction behind
     # the invariants that arrive there; with the same change on the four invariants of a junction whose two
     # sections have different Courant numbers the two sides' steady speeds differed by
-    # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), and with the state
-    # read after the whole impulse by 5e-5.
+    # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), with the state read
+    # after the whole impulse by 5e-5, and with the quadratic torsional feet reading the kinks the lumped
+    # impulses leave in the profile as curvature by 5.5e-7 (kinks in transport.c).
     values = torsion_start_values(well(), speed=SPEED) | {
         "cells": 500,
         "top_force": MEAN_FORCE,
