@@ -205,8 +205,8 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
 /* The wall impulse on the rotation of the interior torsional nodes of section i: the coupled
  * law of 7.2 as in axial_contacts, with v and w~ (the normal force) interpolated linearly from
  * the axial grid's trial state into g->velocity_at and g->force_at (interpolate_between_grids).
- * The kinetic energy removed goes into Ftn, the change of the angular velocity into Wtn (the next
- * step's kinks, transport.c), `held` marks the rotations the wall holds still (2); returns a number that
+ * The kinetic energy removed goes into Ftn, the change of the angular velocity of a sliding node into
+ * Wtn (the next step's kinks, transport.c; 0 where the wall holds the rotation), `held` marks the rotations the wall holds still (2); returns a number that
  * is 0 only if it holds none. */
 static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, double *restrict Pt,
                                   double *restrict Mt, double *restrict Ftn, double *restrict Wtn,
@@ -222,7 +222,7 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
         Pt[j] += r.change;
         Mt[j] += r.change;
         Ftn[j] = Ft[j] + r.removed;
-        Wtn[j] = r.change;
+        Wtn[j] = r.change * (1 - r.held); /* a held rotation is at rest, no half cell off it: no kink */
         held[j] = 2 * r.held;
         holds |= (int)r.held;
     }
@@ -256,7 +256,7 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         new->Pt[j] += r.change;
         new->Mt[j] += r.change;
         new->Ft[j] = old->Ft[j] + r.removed;
-        new->Wt[j] += r.change; /* rotary_contacts' there: none (no normal force of its own) */
+        new->Wt[j] += r.change * (1 - r.held); /* rotary_contacts' there: none (no normal force of its own) */
         g->t_held[j] = 2 * r.held;
         holds[i] += g->t_held[j] != 0;
     }
