@@ -44,7 +44,9 @@ static inline double quadratic_foot(FootWeights w, double node, double upstream,
 }
 
 /* What the wall's impulses lumped at the nodes make of the second differences of P and M at node j
- * (into *kink_P, *kink_M), from `wall`, their velocity changes in the last step, and 1 / cfl. An impulse
+ * (into *kink_P, *kink_M), from `wall`, their velocity changes in the last step (none where the wall held
+ * the node: rotary_contacts), and 1 / cfl (docs/decisions.md, "The quadratic feet read the profile less
+ * the wall's kinks"). An impulse
  * dv_j at node j after the transport makes P jump by dv_j / cfl from j - 1 to j, and M by as much from
  * j + 1 to j, in the steady state (the linear feet's: a lumped impulse is half a cell behind the invariants
  * that arrive at its node, bodies.c's half_cell_change): kinks of P and M, the second differences
