@@ -78,8 +78,8 @@ static void bit_build(DsGrid *g, const double *r, const int *k) {
 /* Torsion constants of section i, the torsional grid and the torsional travel time. The
  * torsional waves have their own characteristic grid with the axial time step dt: section i
  * gets n_t = floor(tau_t / dt) cells (tau_t = L_i / c_t its torsional travel time), the most at
- * which CFL_t = c_t dt / dx_t <= 1, so that 1 - CFL_t < 1 / n_t and the interpolation of the
- * feet diffuses at second order in dx_t (exactly none where tau_t is a multiple of dt). */
+ * which CFL_t = c_t dt / dx_t <= 1, so that 1 - CFL_t < 1 / n_t and the quadratic feet of the
+ * torsional transport (transport.c) err little (exactly nothing where tau_t is a multiple of dt). */
 static int torsion_build(DsGrid *g, const double *r, char *msg, size_t size) {
     int i;
     g->t_first[0] = 0;

@@ -133,9 +133,10 @@ def test_the_reference_converges_at_second_order(friction):
 
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_what_the_fmu_meets_now(fmu_dir, friction):
-    # The FMU at 500 cells: every output within 4e-4 of its std, with the wall's friction (2.2e-4 measured) and
-    # without (1.9e-4), bit_torque after the force step both. With friction it was 2.7e-2 (the bit angular
-    # velocity's steady offset in the first window) before the wall's coupling was second order.
+    # The FMU at 500 cells: every output within 4e-4 of its std, with the wall's friction and without (bit_torque
+    # after the force step both). With friction it was 2.7e-2 (the bit angular velocity's steady offset in the
+    # first window) before the wall's coupling was second order, and 1.4e-3 with quadratic torsional feet that
+    # read the wall's kinks as curvature (transport.c).
     table = fmu_errors(fmu_dir, 500, friction)
     report(f"FMU at 500 cells, rms error / std ({'friction' if friction else 'no friction'}):", table)
     for row in table.values():
@@ -154,12 +155,13 @@ def test_the_axial_motion_converges_at_second_order_with_friction(fmu_dir):
 
 
 def test_in_steady_sliding_the_bit_turns_with_the_top(fmu_dir):
-    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (2.5e-8
+    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (3.2e-8
     # measured), as the model's rigid rotation. A wall impulse lumped at a node is half a cell's friction behind
     # the invariants that arrive there; with the same change on the four invariants of a junction whose two
     # sections have different Courant numbers the two sides' steady speeds differed by
-    # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), and with the state
-    # read after the whole impulse by 5e-5.
+    # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), with the state read
+    # after the whole impulse by 5e-5, and with the quadratic torsional feet reading the kinks the lumped
+    # impulses leave in the profile as curvature by 5.5e-7 (kinks in transport.c).
     values = torsion_start_values(well(), speed=SPEED) | {
         "cells": 500,
         "top_force": MEAN_FORCE,
@@ -198,7 +200,7 @@ def test_the_fmu_starts_in_its_grids_steady_state_with_friction(fmu_dir):
 
 def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
     # Both solve the same equations: without friction every error falls by more than 1.7 from 500 to 1000
-    # cells (2.6-3.7 measured), so the FMU tends to the reference. Its errors (2e-6 to 2e-4 of the std) are
+    # cells (2.8-3.7 measured), so the FMU tends to the reference. Its errors (2e-6 to 8e-5 of the std) are
     # near the standard reference's own (up to 5e-5): against the one of 1.25 and 0.625 m.
     reference = fine_reference(False)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, False), reference) for cells in (500, 1000))
@@ -250,39 +252,33 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
             id="friction",
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="issue target: with friction the torsional errors fall by 2.0-4.5 from 500 to 1000 cells; "
-                "bit_torque after the steps by 2.0-2.2 as without friction (the torsional grid's BHA section's "
-                "linear interpolation, below), the top torque by 2.0-2.6: the grid's steady top torque, off the "
-                "start by -7.7e-3, -2.9e-3, -2.0e-3, -1.2e-4 N m at 500-4000 cells, follows the same section's "
-                "1 - CFL",
+                reason="issue target: with friction the torsional errors fall by 1.4-5.6 from 500 to 1000 cells "
+                "(against the extrapolation of 5 and 2.5 m): the top torque by 1.4-2.2, the bit torque by 4.1 in "
+                "the first window and 1.5-1.8 after the steps, the angular velocities by 3.1-5.6 (without friction "
+                "3.66-3.72 in every output)",
             ),
         ),
-        pytest.param(
-            False,
-            id="no-friction",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="issue target: without friction the torsion is within 2e-4 of its std at 500 cells; what "
-                "remains falls by 2.6-3.6 from 500 to 1000 cells (below 3 for most), as the linear "
-                "interpolation's diffusion (1 - CFL) dx of the torsional grid's last sections (torsional CFL "
-                "0.9985, 0.9988, 0.9979 in the BHA at 500, 1000, 2000 cells: transport.c, grid.c)",
-            ),
-        ),
+        pytest.param(False, id="no-friction"),
     ],
 )
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
-    coarse, fine = fmu_errors(fmu_dir, 500, friction), fmu_errors(fmu_dir, 1000, friction)
-    for window, row in coarse.items():
-        for name in TORSIONAL:
-            assert fine[window][name] <= row[name] / 3  # 4: second order
+    # Judged against a reference whose own error is well below the FMU's at 1000 cells: without friction
+    # those are 4e-7 to 2e-5 of the std, below the standard reference's (up to 5e-5), so against the one of
+    # 1.25 and 0.625 m (3.67-3.72 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
+    truth = reference(True) if friction else fine_reference(False)
+    coarse, fine = (errors(fmu_rows(fmu_dir, cells, friction), truth) for cells in (500, 1000))
+    ratios = {w: {k: coarse[w][k] / fine[w][k] for k in TORSIONAL} for w in coarse}
+    report(f"FMU error at 500 / at 1000 cells ({'friction' if friction else 'no friction'}):", ratios)
+    for row in ratios.values():
+        for ratio in row.values():
+            assert ratio >= 3  # 4: second order
 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="issue target: the offsets fall by 3.0-5.1 from 500 to 1000 cells, bit_force's after the speed step by "
-    "2.999 (-5.67e-6 to -1.89e-6 of its std), and by 2.1-2.3 from 1000 to 2000 cells (against the extrapolation "
-    "of 1.25 and 0.625 m): the grid's steady bit_force, off the start by -2.6e-2, -8.0e-3, -2.9e-3, -5.3e-4 N at "
-    "500-4000 cells, is not yet second order",
+    reason="issue target: the offsets fall by 3.0-4.2 from 500 to 1000 cells, bit_force's after the steps by "
+    "2.995 (-5.90e-6 to -1.97e-6 and -4.93e-6 to -1.65e-6 of its std), and by 2.0-2.5 from 1000 to 2000 cells: "
+    "not yet second order",
 )
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
     coarse, fine = offsets(fmu_dir, 500), offsets(fmu_dir, 1000)
