@@ -69,9 +69,10 @@ def fmu_errors(fmu_dir, cells: int, friction: bool, statistic=None) -> dict[tupl
     return errors(fmu_rows(fmu_dir, cells, friction), reference(friction), statistic=statistic)
 
 
-def offsets(fmu_dir, cells: int) -> dict[tuple, dict[str, float]]:
-    """mean(FMU - reference) / std(reference) of bit_force and bit_torque per window, with friction."""
-    table = fmu_errors(fmu_dir, cells, True, statistic=np.mean)
+def offsets(fmu_dir, cells: int, truth: dict[str, np.ndarray] | None = None) -> dict[tuple, dict[str, float]]:
+    """mean(FMU - truth) / std(truth) of bit_force and bit_torque per window, with friction (truth: the
+    standard reference by default)."""
+    table = errors(fmu_rows(fmu_dir, cells, True), reference(True) if truth is None else truth, statistic=np.mean)
     return {window: {k: row[k] for k in ("bit_force", "bit_torque")} for window, row in table.items()}
 
 
@@ -250,22 +251,24 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
         pytest.param(
             True,
             id="friction",
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="issue target: with friction the torsional errors fall by 1.4-5.6 from 500 to 1000 cells "
-                "(against the extrapolation of 5 and 2.5 m): the top torque by 1.4-2.2, the bit torque by 4.1 in "
-                "the first window and 1.5-1.8 after the steps, the angular velocities by 3.1-5.6 (without friction "
-                "3.66-3.72 in every output)",
-            ),
+            marks=[
+                pytest.mark.slow,  # the fine reference with friction: some minutes
+                pytest.mark.xfail(
+                    strict=True,
+                    reason="issue target: with friction the top torque's error falls by 1.95, 2.45, 2.7 from 500 "
+                    "to 1000 cells (3.9e-5 to 2.0e-5 of its std in the first window, 1.8e-5 at 2000: its start "
+                    "transient); the other torsional outputs by 3.2-5.5",
+                ),
+            ],
         ),
         pytest.param(False, id="no-friction"),
     ],
 )
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
-    # Judged against a reference whose own error is well below the FMU's at 1000 cells: without friction
-    # those are 4e-7 to 2e-5 of the std, below the standard reference's (up to 5e-5), so against the one of
-    # 1.25 and 0.625 m (3.67-3.72 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
-    truth = reference(True) if friction else fine_reference(False)
+    # Judged against a reference whose own error is well below the FMU's at 1000 cells: those are 4e-7 to
+    # 2e-5 of the std, below the standard reference's (up to 5e-5), so against the one of 1.25 and 0.625 m
+    # (without friction 3.67-3.72 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
+    truth = fine_reference(friction)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, friction), truth) for cells in (500, 1000))
     ratios = {w: {k: coarse[w][k] / fine[w][k] for k in TORSIONAL} for w in coarse}
     report(f"FMU error at 500 / at 1000 cells ({'friction' if friction else 'no friction'}):", ratios)
@@ -280,8 +283,11 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
     "2.995 (-5.90e-6 to -1.97e-6 and -4.93e-6 to -1.65e-6 of its std), and by 2.0-2.5 from 1000 to 2000 cells: "
     "not yet second order",
 )
+@pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (some minutes)
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
-    coarse, fine = offsets(fmu_dir, 500), offsets(fmu_dir, 1000)
+    truth = fine_reference(True)
+    coarse, fine = offsets(fmu_dir, 500, truth), offsets(fmu_dir, 1000, truth)
+    report("offsets at 500 and 1000 cells against the fine reference:", coarse, fine)
     for window, row in coarse.items():
         for name, value in row.items():
             assert abs(fine[window][name]) <= abs(value) / 3
