@@ -252,12 +252,12 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
             True,
             id="friction",
             marks=[
-                pytest.mark.slow,  # the fine reference with friction: some minutes
+                pytest.mark.slow,  # the fine reference with friction: half a minute more
                 pytest.mark.xfail(
                     strict=True,
-                    reason="issue target: with friction the top torque's error falls by 1.95, 2.45, 2.7 from 500 "
+                    reason="issue target: with friction the top torque's error falls by 1.99, 2.44, 2.76 from 500 "
                     "to 1000 cells (3.9e-5 to 2.0e-5 of its std in the first window, 1.8e-5 at 2000: its start "
-                    "transient); the other torsional outputs by 3.2-5.5",
+                    "transient); the other torsional outputs by 3.26-5.56",
                 ),
             ],
         ),
@@ -283,7 +283,7 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
     "2.995 (-5.90e-6 to -1.97e-6 and -4.93e-6 to -1.65e-6 of its std), and by 2.0-2.5 from 1000 to 2000 cells: "
     "not yet second order",
 )
-@pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (some minutes)
+@pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (with the test above)
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
     truth = fine_reference(True)
     coarse, fine = offsets(fmu_dir, 500, truth), offsets(fmu_dir, 1000, truth)
