@@ -7,10 +7,10 @@ setpoint at 10 rad/s; every point of the string slides
 (the drill pipe's rim at about 0.6 m/s). The reconstruction: the characteristics with the kinetic friction
 (:class:`estimators.reconstruction.BitReconstructor`), the valid mask, no smoother (noise-free).
 
-The truth. The FMU's lumped bit node carries half a cell of the wall's friction, so its bit outputs are off
-the continuum's by O(dx) (first order in the cells); Q and Q_ac are therefore given twice: the
+The truth. The FMU's outputs with the wall's friction converge at second order in the cells (docs/model.md,
+section 7; within 1e-4 of their std at 500 cells where every point slides); Q and Q_ac are given twice: the
 reconstruction of the FMU's record at ``cells`` against its bit outputs, and the reconstruction of the
-Richardson record 2 y(2 cells) - y(cells) (every signal, top and bit, of a second run at twice the cells
+Richardson record (4 y(2 cells) - y(cells)) / 3 (every signal, top and bit, of a second run at twice the cells
 extrapolated with the first) against its bit signals: the grid-converged comparison, which the figures show.
 """
 
@@ -86,7 +86,7 @@ def run_coulomb(
     well = coulomb_scenario(duration, cells).well
     t = coarse["t"]
     reconstructor = BitReconstructor(well, method="characteristics", smoother=None, torsion=True).fit(t)
-    richardson = {name: 2.0 * fine[name] - coarse[name] for name in (*MEASURED, *RECONSTRUCTED)}
+    richardson = {name: (4.0 * fine[name] - coarse[name]) / 3.0 for name in (*MEASURED, *RECONSTRUCTED)}
 
     def reconstruct(record: dict[str, np.ndarray]) -> BitEstimate:
         return reconstructor.reconstruct(t, *(record[name] for name in MEASURED))

@@ -1,9 +1,8 @@
 """``drillcosim study coulomb`` (paper Figures 13-14): the reduced run in the normal suite, the full one slow.
 
-Reduced: 6 s, the FMU at 500 cells and the Richardson reference with 1000. The bit force and velocity (the
-figures' signals) reach Q_ac >= 25 dB on the valid samples against the reference; the bit torque's is not
-asserted there (its Richardson residual at 500/1000 cells, about 25 N m against a 140 N m swing, is the
-FMU's, test_reconstruction_torsion). Full: 30 s at 1000/2000 cells, all four signals >= 25 dB.
+Reduced: 6 s, the FMU at 500 cells and the Richardson reference with 1000; full: 30 s at 1000/2000 cells.
+All four bit signals reach Q_ac >= 25 dB on the valid samples against the reference (the paper's figures are
+the bit force and velocity; the bit torque met it only once the FMU's wall friction was second order).
 """
 
 from __future__ import annotations
@@ -35,7 +34,7 @@ def check(output, duration: float, cells: int, signals) -> None:
 
 
 def test_coulomb_study_reduced(tmp_path) -> None:
-    check(tmp_path, 6.0, 500, RECONSTRUCTED[:2])
+    check(tmp_path, 6.0, 500, RECONSTRUCTED)
     code, _, err = in_process("study", "coulomb", "-o", str(tmp_path), "--duration", "6", "--cells", "500")
     assert code != 0 and "--overwrite" in err
 
