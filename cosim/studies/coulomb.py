@@ -44,6 +44,15 @@ FILES = (
 )
 
 
+def richardson_record(
+    coarse: dict[str, np.ndarray], fine: dict[str, np.ndarray], names: tuple[str, ...]
+) -> dict[str, np.ndarray]:
+    """The second-order Richardson extrapolation (4 y(2n) - y(n)) / 3 of the signals ``names`` of two FMU
+    records on the same times, at n cells (``coarse``) and 2n (``fine``): the grid-converged record to
+    O(dx^3) of an FMU whose outputs converge at second order."""
+    return {name: (4.0 * fine[name] - coarse[name]) / 3.0 for name in names}
+
+
 def coulomb_scenario(duration: float = DURATION, cells: int = CELLS) -> Scenario:
     """The study's run (module docstring), at 1 ms."""
     return load_scenario("stick_slip").with_overrides(
@@ -86,7 +95,7 @@ def run_coulomb(
     well = coulomb_scenario(duration, cells).well
     t = coarse["t"]
     reconstructor = BitReconstructor(well, method="characteristics", smoother=None, torsion=True).fit(t)
-    richardson = {name: (4.0 * fine[name] - coarse[name]) / 3.0 for name in (*MEASURED, *RECONSTRUCTED)}
+    richardson = richardson_record(coarse, fine, (*MEASURED, *RECONSTRUCTED))
 
     def reconstruct(record: dict[str, np.ndarray]) -> BitEstimate:
         return reconstructor.reconstruct(t, *(record[name] for name in MEASURED))

@@ -1,10 +1,9 @@
 """Torsional reconstruction and reconstruction with side friction (paper section 7) against the FMU.
 
-Truth: the FMU's bit outputs. With friction the FMU's lumped bit node carries half a cell of the string's
-wall friction, so its bit torque is off the continuum's by O(dx) (about 230 N m at 500 cells, halving with
-the cells, measured here): the reference is then the Richardson record 2 y(2n) - y(n) of two grids (top
-and bit signals), the independent check the reconstruction cannot fake. The drive: the paper's top force
-(mean and a 4 kN sinusoid at 1 Hz) and the top drive's setpoint at 10 rad/s.
+Truth: the FMU's bit outputs. With friction the reference is the second-order Richardson record
+(4 y(2n) - y(n)) / 3 of two grids (top and bit signals: cosim.studies.coulomb.richardson_record), the
+grid-converged check the reconstruction cannot fake; the FMU's own bit torque is checked beside it. The
+drive: the paper's top force (mean and a 4 kN sinusoid at 1 Hz) and the top drive's setpoint at 10 rad/s.
 """
 
 from __future__ import annotations
@@ -17,6 +16,7 @@ import pytest
 from figures import report
 from repo_paths import ROOT
 
+from cosim.studies.coulomb import richardson_record
 from estimators.reconstruction import BitReconstructor, reconstruct_bit
 from estimators.reconstruction.quality import reconstruction_quality
 from estimators.well import SideFriction
@@ -161,7 +161,7 @@ def friction_case(fmu_path, duration: float, cells: int = 1000) -> None:
     1000 cells, -64 at 2000)."""
     well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
     coarse, fine = (simulate(fmu_path, well, c, duration) for c in (cells, 2 * cells))
-    reference = {name: 2 * fine[name] - coarse[name] for name in (*OUTPUTS, "top_force")} | {"t": fine["t"]}
+    reference = richardson_record(coarse, fine, (*OUTPUTS, "top_force")) | {"t": fine["t"]}
     result = estimate(well, reference)
     q = scores(result, reference)
     report(
