@@ -9,7 +9,12 @@ torsion and the paper's side friction at 500 cells (one doStep, best of --repeat
 as machine_limits.c measures: the machine is shared) and prints the nodes
 of its two grids, its internal steps per second and its node updates per second and per clock cycle:
 with the work per node update that docs/model.md counts ("How the FMU solves it"), how close the
-loops run to the bandwidth and to the arithmetic rate.
+loops run to the bandwidth and to the arithmetic rate. Last, the same case at --cells-fit grid sizes
+(the simulated time scaled so that each size does about as many node updates), and the least-squares
+line through their CPU time per internal step against the nodes: the clock cycles of a step that do not
+grow with the grid (the ends, the bodies, the loops' set-up) and those of each node update. A grid whose
+arrays fit in L1 (100 cells) costing as much per node as one that streams them from L2 (2000 cells)
+says the loops are not held up by the bandwidth.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 from bench_fmu import TORSION, new_slave, one_step
 from fmpy import extract
 
@@ -46,9 +52,9 @@ def machine_limits() -> dict[str, tuple[float, str]]:
     return figures
 
 
-def grid_nodes(unzipped: str) -> tuple[int, int, float]:
-    """Axial nodes, torsional nodes and the internal time step (s) of the torsion case."""
-    slave, vr = new_slave(unzipped, TORSION)
+def grid_nodes(unzipped: str, values: dict = TORSION) -> tuple[int, int, float]:
+    """Axial nodes, torsional nodes and the internal time step (s) of the torsion case (or of `values`)."""
+    slave, vr = new_slave(unzipped, values)
     sections = slave.getInteger([vr["n_sections"]])[0]
     axial = slave.getInteger([vr[f"section[{i + 1}].cells"] for i in range(sections)])
     torsional = slave.getInteger([vr[f"section[{i + 1}].torsional_cells"] for i in range(sections)])
@@ -62,6 +68,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds (default 20)")
     parser.add_argument("--repeat", type=int, default=5, help="FMU runs, best taken (default 5)")
+    parser.add_argument(
+        "--cells-fit",
+        type=int,
+        nargs="+",
+        default=[100, 500, 2000],
+        metavar="CELLS",
+        help="grid sizes of the per-step and per-node fit (default 100 500 2000)",
+    )
     args = parser.parse_args()
     limits = machine_limits()
     print("machine (best of 5 each):")
@@ -76,6 +90,27 @@ def main() -> None:
     print(f"FMU with torsion and side friction, 500 cells: {axial} axial + {torsional} torsional nodes, dt {dt:.6g} s")
     print(f"  real-time factor {args.duration / best:.0f} (CPU time), {steps / 1e6:.3f} M internal steps/s")
     print(f"  {updates / 1e9:.3f} G node updates/s, {clock / updates:.2f} clock cycles per node update")
+    fixed, per_node = step_cost_fit(unzipped, args.cells_fit, args.duration, args.repeat, clock)
+    print(
+        f"  fit over {', '.join(map(str, args.cells_fit))} cells: {fixed:.0f} clock cycles a step "
+        f"+ {per_node:.2f} per node update"
+    )
+
+
+def step_cost_fit(unzipped: str, sizes: list[int], duration: float, repeat: int, clock: float) -> tuple[float, float]:
+    """The least-squares line of the clock cycles of one internal step against the nodes of both grids,
+    over the torsion case at `sizes` cells (each simulating duration * 500 / cells s, best of `repeat`):
+    (cycles a step, cycles per node update)."""
+    nodes, cycles = [], []
+    for cells in sizes:
+        values = TORSION | {"cells": cells}
+        axial, torsional, dt = grid_nodes(unzipped, values)
+        simulated = duration * 500 / cells
+        best = min(one_step(unzipped, simulated, values, clock=time.thread_time) for _ in range(repeat))
+        nodes.append(axial + torsional)
+        cycles.append(best * clock / (simulated / dt))
+    per_node, fixed = np.polyfit(nodes, cycles, 1)
+    return fixed, per_node
 
 
 if __name__ == "__main__":
