@@ -202,12 +202,14 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
     return holds;
 }
 
-/* The wall impulse on the rotation of the interior torsional nodes of section i: the coupled
- * law of 7.2 as in axial_contacts, with v and w~ (the normal force) interpolated linearly from
- * the axial grid's trial state into g->velocity_at and g->force_at (interpolate_between_grids).
- * The kinetic energy removed goes into Ftn, the change of the angular velocity of a sliding node into
- * Wtn (the next step's kinks, transport.c; 0 where the wall holds the rotation), `held` marks the rotations the wall holds still (2); returns a number that
- * is 0 only if it holds none. */
+/* The wall impulse on the rotation of the interior torsional nodes of section i that can touch the
+ * wall: the coupled law of 7.2 as in axial_contacts, with v and w~ (the normal force) interpolated
+ * linearly from the axial grid's trial state into g->velocity_at and g->force_at
+ * (interpolate_between_grids). The kinetic energy removed goes into Ftn, the change of the angular
+ * velocity of a sliding node into Wtn (the next step's kinks, transport.c; 0 where the wall holds the
+ * rotation), `held` marks the rotations the wall holds still (2); returns a number that is 0 only if it
+ * holds none. The nodes that cannot touch the wall are left alone: their impulse is 0, and their Ftn,
+ * Wtn and marks, never written, stay 0 in both buffers of the state. */
 static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, double *restrict Pt,
                                   double *restrict Mt, double *restrict Ftn, double *restrict Wtn,
                                   double *restrict held) {
@@ -216,7 +218,7 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
     const Mobility k = mobility(g, i, 1);
     int holds = 0;
     int j;
-    for (j = g->t_first[i] + 1; j < g->t_first[i + 1] - 1; j++) {
+    for (j = g->t_contact_first[i]; j < g->t_contact_end[i]; j++) {
         const double normal = magnitude(base[j] + force[j] * curvature[j]);
         const Impulse r = rotary_impulse(k, normal, velocity[j], 0.5 * (Pt[j] + Mt[j]));
         Pt[j] += r.change;
@@ -305,12 +307,20 @@ typedef long long LaneIndex __attribute__((vector_size(WINDOW_LANES * sizeof(lon
 #define LOAD_LANES(lanes, f, at) memcpy(&(lanes), (f) + (at), sizeof(lanes))
 #define STORE_LANES(f, at, lanes) memcpy((f) + (at), &(lanes), sizeof(lanes))
 
-/* axial_at_nodes by windows over the blocks of section i (see DsGrid); returns the first node it left
- * for axial_at_nodes. */
-WINDOW_CODE static int axial_at_windows(const DsGrid *g, int i, const double *restrict P, const double *restrict M) {
+/* The first node of the first block of a section (its first node `first`) that holds a node of
+ * k0 <= k < k1; k1 if none. */
+static int first_window(int first, int k0, int k1) {
+    return k0 < k1 ? first + (k0 - first) / WINDOW_LANES * WINDOW_LANES : k1;
+}
+
+/* axial_at_nodes at k0 <= k < k1 by windows over the blocks of section i that hold them (see DsGrid);
+ * returns the first node it left for axial_at_nodes. */
+WINDOW_CODE static int axial_at_windows(const DsGrid *g, int i, int k0, int k1, const double *restrict P,
+                                        const double *restrict M) {
     const double half_z = 0.5 * g->impedance[i];
     int k;
-    for (k = g->t_first[i]; k + WINDOW_LANES <= g->t_first[i + 1]; k += WINDOW_LANES) {
+    for (k = first_window(g->t_first[i], k0, k1); k < k1 && k + WINDOW_LANES <= g->t_first[i + 1];
+         k += WINDOW_LANES) {
         const int at = g->from_axial_window[k];
         Lanes P0, P1, M0, M1, w, Pk, Mk, velocity, force;
         LaneIndex left;
@@ -327,13 +337,15 @@ WINDOW_CODE static int axial_at_windows(const DsGrid *g, int i, const double *re
         STORE_LANES(g->velocity_at, k, velocity);
         STORE_LANES(g->force_at, k, force);
     }
-    return k;
+    return k < k1 ? k : k1;
 }
 
-/* omega_at_nodes by windows over the blocks of section i (see DsGrid); returns the first node it left. */
-WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, const double *restrict Pt, const double *restrict Mt) {
+/* omega_at_nodes at j0 <= j < j1 by windows over the blocks of section i that hold them (see DsGrid);
+ * returns the first node it left. */
+WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, int j0, int j1, const double *restrict Pt,
+                                        const double *restrict Mt) {
     int j;
-    for (j = g->first[i]; j + WINDOW_LANES <= g->first[i + 1]; j += WINDOW_LANES) {
+    for (j = first_window(g->first[i], j0, j1); j < j1 && j + WINDOW_LANES <= g->first[i + 1]; j += WINDOW_LANES) {
         const int at = g->from_torsional_window[j];
         Lanes P0, P1, M0, M1, S0, S1, w, omega;
         LaneIndex left;
@@ -348,25 +360,26 @@ WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, const double *re
         omega = 0.5 * LINEAR(w, __builtin_shuffle(S0, S1, left), __builtin_shuffle(S0, S1, left + 1));
         STORE_LANES(g->omega_at, j, omega);
     }
-    return j;
+    return j < j1 ? j : j1;
 }
 #endif
 
-/* v and w~ of the axial trial state at every torsional node, Omega of the torsional trial state at
- * every axial node (the sliding velocities and normal forces of the contacts): by windows where
- * g->windowed, node by node elsewhere. */
+/* v and w~ of the axial trial state at the torsional nodes that can touch the wall, Omega of the
+ * torsional trial state at the axial nodes that can (the sliding velocities and normal forces of their
+ * contacts): by windows where g->windowed, node by node elsewhere. */
 static void interpolate_between_grids(const DsGrid *g, const DsState *trial) {
     int i;
     for (i = 0; i < g->n_sections; i++) {
-        int k = g->t_first[i], j = g->first[i];
+        const int k1 = g->t_contact_end[i], j1 = g->contact_end[i];
+        int k = g->t_contact_first[i], j = g->contact_first[i];
 #if WINDOWS
         if (g->windowed) {
-            k = axial_at_windows(g, i, trial->P, trial->M);
-            j = omega_at_windows(g, i, trial->Pt, trial->Mt);
+            k = axial_at_windows(g, i, k, k1, trial->P, trial->M);
+            j = omega_at_windows(g, i, j, j1, trial->Pt, trial->Mt);
         }
 #endif
-        axial_at_nodes(g, i, k, g->t_first[i + 1], trial->P, trial->M);
-        omega_at_nodes(g, j, g->first[i + 1], trial->Pt, trial->Mt);
+        axial_at_nodes(g, i, k, k1, trial->P, trial->M);
+        omega_at_nodes(g, j, j1, trial->Pt, trial->Mt);
     }
 }
 

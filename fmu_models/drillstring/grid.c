@@ -227,6 +227,16 @@ static int cpu_has_windows(void) {
 #endif
 }
 
+/* The range first <= j < end of a section's interior nodes that can touch the wall (empty while
+ * first = end), widened to node j if it touches (node_contact) and is interior (a < j < e, a and e
+ * the section's end nodes: their contacts are the bodies'). The contact loops and the interpolations
+ * they read run over this range only: a node outside it has no normal force, so its impulse is 0. */
+static void widen_contact_range(int j, int a, int e, int touches, int *first, int *end) {
+    if (!touches || j <= a || j >= e) return;
+    if (*end == *first) *first = j;
+    *end = j + 1;
+}
+
 /* A value of the axial nodes' f at torsional node k (linear inside the section). */
 static inline double at_torsional(const DsGrid *g, const double *f, int k) {
     const int j = g->from_axial[k];
@@ -272,10 +282,13 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
         double length = REAL(r, SECTION_LENGTH, i);
         double q = REAL(r, SECTION_AREA, i) * (REAL(r, SECTION_DENSITY, i) - r[DS_R_MUD_DENSITY]) * r[DS_R_GRAVITY];
         const int cells = g->t_first[i + 1] - g->t_first[i] - 1;
+        g->t_contact_first[i] = g->t_contact_end[i] = g->t_first[i] + 1;
         for (k = g->t_first[i]; k < g->t_first[i + 1]; k++) {
             double x = mesh_depth(k - g->t_first[i], cells, g->t_dx[i], x0, length);
-            node_contact(g, sv, i, q, x0, x, k - g->t_first[i], cells, g->t_dx[i], k, g->t_contact_base, g->t_curvature,
-                         &g->t_cut);
+            int touches = node_contact(g, sv, i, q, x0, x, k - g->t_first[i], cells, g->t_dx[i], k, g->t_contact_base,
+                                       g->t_curvature, &g->t_cut);
+            widen_contact_range(k, g->t_first[i], g->t_first[i + 1] - 1, touches, &g->t_contact_first[i],
+                                &g->t_contact_end[i]);
         }
         x0 += length;
     }
@@ -306,10 +319,8 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
             double x = mesh_depth(j - g->first[i], cells, g->dx[i], x0, length);
             int touches = node_contact(g, sv, i, q, x0, x, j - g->first[i], cells, g->dx[i], j, g->contact_base,
                                        g->curvature, &g->cut);
-            if (touches && j > g->first[i] && j < g->first[i + 1] - 1) {
-                if (g->contact_end[i] == g->contact_first[i]) g->contact_first[i] = j;
-                g->contact_end[i] = j + 1;
-            }
+            widen_contact_range(j, g->first[i], g->first[i + 1] - 1, touches, &g->contact_first[i],
+                                &g->contact_end[i]);
         }
         x0 += length;
     }

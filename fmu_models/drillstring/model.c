@@ -180,6 +180,8 @@ typedef struct {
     int contact_end[DS_MAX_SECTIONS];     /* contact_first <= j < contact_end (empty if equal) */
     double *held;                         /* scratch of a step: the motions the wall holds at each node */
     double *t_contact_base, *t_curvature; /* the same at the torsional nodes */
+    int t_contact_first[DS_MAX_SECTIONS]; /* the interior torsional nodes that can touch the wall: */
+    int t_contact_end[DS_MAX_SECTIONS];   /* t_contact_first <= k < t_contact_end (empty if equal) */
     CutCells t_cut;                       /* the same on the torsional grid */
     double *t_held;                       /* scratch of a step: the rotations the wall holds (torsional nodes) */
     double *omega_at;                     /* scratch of a step: Omega interpolated at the axial nodes, rad/s */
