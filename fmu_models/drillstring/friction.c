@@ -29,6 +29,10 @@ static inline double magnitude(double x) {
 static inline double larger(double x, double y) { return x > y ? x : y; }
 static inline double smaller(double x, double y) { return x < y ? x : y; }
 
+/* The turn coefficients k1 and k2 of the Coulomb step (coulomb_turning) of mobilities a1, a2. */
+static double turn_axial(double a1, double a2) { return larger(0.5 * (a2 - a1) / a1, -0.5 * smaller(1, a2 / a1)); }
+static double turn_rotary(double a1, double a2) { return smaller(0.5 * (a2 - a1) / a2, 0.5 * smaller(1, a1 / a2)); }
+
 /* max(x, 0) (0 for x <= 0 and NaN): one vector maximum in the contact loops. */
 static inline double positive_part(double x) { return x > 0 ? x : 0; }
 
@@ -68,11 +72,10 @@ static inline double inverse_sqrt(double x) {
  * between 1/2 and 2): a component that half the step would stop (t_i >= 2) stops, one that the step
  * would reverse stops instead (near the stop of an anisotropic contact), no component's speed grows
  * and the work is negative. Branch free, so that the loops that call it vectorize (k1, k2 are the
- * loops' constants). Writes the factors of u1 and u2. */
-static inline void coulomb(double cap, double a1, double a2, double u1, double u2, double *f1, double *f2,
-                           double *held1, double *held2) {
-    const double k1 = larger(0.5 * (a2 - a1) / a1, -0.5 * smaller(1, a2 / a1));
-    const double k2 = smaller(0.5 * (a2 - a1) / a2, 0.5 * smaller(1, a1 / a2));
+ * loops' constants: turn_axial and turn_rotary of a1, a2, computed with the section's other constants
+ * when the grid is built, Mobility). Writes the factors of u1 and u2. */
+static inline void coulomb_turning(double cap, double a1, double a2, double k1, double k2, double u1, double u2,
+                                   double *f1, double *f2, double *held1, double *held2) {
     const double b1 = cap * a1, b2 = cap * a2, q1 = u1 * u1, q2 = u2 * u2, inverse = inverse_sqrt(q1 + q2);
     const double t1 = b1 * inverse, t2 = b2 * inverse, square = inverse * inverse; /* 1/|u|^2, at most 1e300 */
     const double g1 = 1 - t1 * (1 + k1 * t1 * (q2 * square)), g2 = 1 - t2 * (1 - k2 * t2 * (q1 * square));
@@ -82,6 +85,12 @@ static inline void coulomb(double cap, double a1, double a2, double u1, double u
     *f2 = slides * positive_part(g2);
     *held1 = 1 - slides * step_up(g1);
     *held2 = 1 - slides * step_up(g2);
+}
+
+/* The same of one contact whose turn coefficients are not the grid's (the bodies', bodies.c). */
+static inline void coulomb(double cap, double a1, double a2, double u1, double u2, double *f1, double *f2,
+                           double *held1, double *held2) {
+    coulomb_turning(cap, a1, a2, turn_axial(a1, a2), turn_rotary(a1, a2), u1, u2, f1, f2, held1, held2);
 }
 
 /* The friction coefficient of a contact sliding at (v, r_o Omega): static at and below v_c
@@ -117,20 +126,15 @@ static inline double t_contact_force(const DsGrid *g, int k, double wt) {
     return fmu_fabs(g->t_contact_base[k] + wt * g->t_curvature[k]) + cut_normal(&g->t_cut, k, wt);
 }
 
-/* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =
- * dt/(A rho) and a2 = r_o^2 dt/(rho J) (a1 without torsion), the contact radius r_o (0 without
- * torsion), Z/2 and the axial and rotary half masses A rho dx/2 and rho J dx_t/2 of its cells; and
- * the grid's friction law (mu_s, mu_k, v_c^2), so that the contact loops read no constant from memory
- * (which their stores might alias: the loops would not vectorize). */
-typedef struct {
-    double a1, a2, r, half_z, half_m, half_i, mu_static, mu_kinetic, static_speed2;
-} Mobility;
-
-static inline Mobility mobility(const DsGrid *g, int i, const int torsion) {
+/* Section i's Mobility (model.c), once when the grid is built (mobilities_build). */
+static Mobility section_mobility(const DsGrid *g, int i) {
+    const int torsion = g->torsion;
     Mobility k;
     k.a1 = g->dt / g->mass_per_length[i];
     k.r = torsion ? g->radius[i] : 0;
     k.a2 = torsion ? k.r * k.r * g->dt / g->inertia_per_length[i] : k.a1;
+    k.k1 = turn_axial(k.a1, k.a2);
+    k.k2 = turn_rotary(k.a1, k.a2);
     k.half_z = 0.5 * g->impedance[i];
     k.half_m = 0.5 * g->mass_per_length[i] * g->dx[i];
     k.half_i = torsion ? 0.5 * g->inertia_per_length[i] * g->t_dx[i] : 0;
@@ -138,6 +142,11 @@ static inline Mobility mobility(const DsGrid *g, int i, const int torsion) {
     k.mu_kinetic = g->mu_kinetic;
     k.static_speed2 = g->static_speed2;
     return k;
+}
+
+static void mobilities_build(DsGrid *g) {
+    int i;
+    for (i = 0; i < g->n_sections; i++) g->mobility[i] = section_mobility(g, i);
 }
 
 /* The wall impulse on one node's motion: the change of its velocity (m/s or rad/s; its invariants
@@ -152,8 +161,8 @@ typedef struct {
 static inline Impulse axial_impulse(Mobility k, double normal, double v, double rim) {
     double f1, f2, h1, h2, v_new;
     Impulse r;
-    coulomb(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, rim) * normal, k.a1, k.a2, v, rim, &f1,
-            &f2, &h1, &h2);
+    coulomb_turning(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, rim) * normal, k.a1, k.a2, k.k1,
+                    k.k2, v, rim, &f1, &f2, &h1, &h2);
     v_new = f1 * v;
     r.change = v_new - v;
     r.removed = k.half_m * (v * v - v_new * v_new);
@@ -166,8 +175,8 @@ static inline Impulse axial_impulse(Mobility k, double normal, double v, double 
 static inline Impulse rotary_impulse(Mobility k, double normal, double v, double om) {
     double f1, f2, h1, h2, om_new;
     Impulse r;
-    coulomb(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, k.r * om) * normal, k.a1, k.a2, v,
-            k.r * om, &f1, &f2, &h1, &h2);
+    coulomb_turning(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, k.r * om) * normal, k.a1, k.a2,
+                    k.k1, k.k2, v, k.r * om, &f1, &f2, &h1, &h2);
     om_new = f2 * om;
     r.change = om_new - om;
     r.removed = k.half_i * (om * om - om_new * om_new);
@@ -187,7 +196,7 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
                                  double *restrict P, double *restrict M, double *restrict Fn, double *restrict held) {
     const double *restrict base = g->contact_base, *restrict curvature = g->curvature;
     const double *restrict omega = g->omega_at;
-    const Mobility k = mobility(g, i, torsion);
+    const Mobility k = g->mobility[i];
     int holds = 0; /* an OR of the marks: a sum of doubles would be added in order, one lane at a time */
     int j;
     for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
@@ -215,7 +224,7 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
                                   double *restrict held) {
     const double *restrict base = g->t_contact_base, *restrict curvature = g->t_curvature;
     const double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
-    const Mobility k = mobility(g, i, 1);
+    const Mobility k = g->mobility[i];
     int holds = 0;
     int j;
     for (j = g->t_contact_first[i]; j < g->t_contact_end[i]; j++) {
@@ -238,7 +247,7 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
     int s;
     for (s = 0; s < g->cut.count; s++) {
         const int j = g->cut.node[s], i = g->cut.section[s];
-        const Mobility k = mobility(g, i, g->torsion);
+        const Mobility k = g->mobility[i];
         double normal = cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]));
         if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
         const Impulse r =
@@ -251,7 +260,7 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
     }
     for (s = 0; g->torsion && s < g->t_cut.count; s++) {
         const int j = g->t_cut.node[s], i = g->t_cut.section[s];
-        const Mobility k = mobility(g, i, 1);
+        const Mobility k = g->mobility[i];
         if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
         const Impulse r = rotary_impulse(k, cut_normal(&g->t_cut, j, g->force_at[j]), g->velocity_at[j],
                                          0.5 * (new->Pt[j] + new->Mt[j]));

@@ -295,6 +295,8 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
     return 0;
 }
 
+static void mobilities_build(DsGrid *g); /* friction.c: the sections' constants of the wall impulse */
+
 /* The soft-string contact of each node (Johancsik et al. 1984): F_N = |q_b sin(theta) + w theta'|
  * with w (compression positive) = -T, from the buoyed weight per length q_b and the survey, the mean
  * over the node's cell (cell_pieces); with w = w~ + W_g, F_N = |contact_base + w~ theta'| on each
@@ -328,6 +330,7 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
     g->mu_static = r[DS_R_SIDE_FRICTION_STATIC];
     g->mu_kinetic = r[DS_R_SIDE_FRICTION_KINETIC];
     g->static_speed2 = r[DS_R_SIDE_FRICTION_VELOCITY] * r[DS_R_SIDE_FRICTION_VELOCITY];
+    mobilities_build(g);
     return 0;
 }
 

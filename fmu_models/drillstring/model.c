@@ -133,6 +133,16 @@ typedef struct {
     int *of_node;                               /* 1 + s at each cut node, 0 at the others */
 } CutCells;
 
+/* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =
+ * dt/(A rho) and a2 = r_o^2 dt/(rho J) (a1 without torsion), the Coulomb step's turn coefficients k1, k2
+ * (friction.c, coulomb_turning), the contact radius r_o (0 without torsion), Z/2 and the axial and rotary
+ * half masses A rho dx/2 and rho J dx_t/2 of its cells; and the grid's friction law (mu_s, mu_k, v_c^2).
+ * The contact loops copy their section's into a local first, so that they read no constant from memory
+ * (which their stores might alias: the loops would not vectorize). */
+typedef struct {
+    double a1, a2, k1, k2, r, half_z, half_m, half_i, mu_static, mu_kinetic, static_speed2;
+} Mobility;
+
 /* Grid and constants: a function of the parameters only. */
 typedef struct {
     int n_sections;
@@ -173,6 +183,7 @@ typedef struct {
     /* Side friction (friction = 1 when mu_s > 0). */
     int friction;
     double mu_static, mu_kinetic, static_speed2; /* -, -, v_c^2 (m/s)^2 */
+    Mobility mobility[DS_MAX_SECTIONS];   /* each section's constants of the wall impulse */
     double *contact_base;                 /* q_b fmu_sin(theta) + W_g theta' at each node: F_N at w~ = 0, N/m */
     double *curvature;                    /* theta' = d theta / dx at each node, 1/m (both 0 at a cut node) */
     CutCells cut;                         /* the nodes whose cells the survey points cut */
