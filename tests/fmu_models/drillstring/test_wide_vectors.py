@@ -3,7 +3,9 @@
 torsional grid by windows of consecutive nodes and permutations; a build of the same sources with
 DS_BASELINE_ONLY runs the baseline loops node by node. With torsion and side friction, sliding and
 sticking, both give the same outputs to the last bit after a run long enough for any difference of
-round-off to grow."""
+round-off to grow. The contacts and the interpolations between the grids run over each section's nodes
+that can touch the wall only: an S-shaped well (vertical, built up, dropped back to vertical above the
+collars) puts both ends of that range inside the drill pipe's blocks of nodes and leaves the collars none."""
 
 from __future__ import annotations
 
@@ -34,9 +36,12 @@ OUTPUTS = (
 )
 STEPS, STEP = 6000, 1e-3  # 6 s: the sliding case settles, the case from rest sticks and slips
 #: The stick-slip scenario on 200 cells: turning at 5 rad/s (every node sliding), and from rest at 4 rad/s.
+#: The S-shaped well: vertical to 600 m, 30 degrees from 900 to 1100 m, vertical again from 1400 m.
+S_WELL = {"survey.md": [0.0, 600.0, 900.0, 1100.0, 1400.0, 2000.0], "survey.inclination_deg": [0, 0, 30, 30, 0, 0]}
 CASES = {
     "sliding": {"top_drive.speed": 5.0},
     "from rest": {"top_drive.speed": 4.0, "simulation.start_at_rest": True},
+    "S-shaped well, from rest": {"top_drive.speed": 4.0, "simulation.start_at_rest": True, **S_WELL},
 }
 
 
