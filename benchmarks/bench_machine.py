@@ -1,6 +1,6 @@
 """The FMU's hot loops against the machine's limits, in one run.
 
-    python benchmarks/bench_machine.py [--duration 20] [--repeat 5]
+    python benchmarks/bench_machine.py [--duration 20] [--repeat 5] [--cells-fit 100 500 2000] [--against REVISION]
 
 Compiles and runs benchmarks/machine_limits.c (the C compiler of the FMU's build, its -O3 and ISO C
 mode): the bandwidth of a triad over arrays from L1-sized to DRAM-sized, the rate of unfused
@@ -14,7 +14,8 @@ loops run to the bandwidth and to the arithmetic rate. Last, the same case at --
 line through their CPU time per internal step against the nodes: the clock cycles of a step that do not
 grow with the grid (the ends, the bodies, the loops' set-up) and those of each node update. A grid whose
 arrays fit in L1 (100 cells) costing as much per node as one that streams them from L2 (2000 cells)
-says the loops are not held up by the bandwidth.
+says the loops are not held up by the bandwidth. With --against (a git revision, e.g. main) the FMU of that
+revision's fmu_models/ (bench_fmu.py's revision_fmu) is measured the same way after this tree's.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from bench_fmu import TORSION, new_slave, one_step
+from bench_fmu import TORSION, new_slave, one_step, revision_fmu
 from fmpy import extract
 
 from cosim.run.plant import default_fmu
@@ -68,6 +69,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds (default 20)")
     parser.add_argument("--repeat", type=int, default=5, help="FMU runs, best taken (default 5)")
+    parser.add_argument("--against", metavar="REVISION", help="also measure the FMU of this git revision (e.g. main)")
     parser.add_argument(
         "--cells-fit",
         type=int,
@@ -81,13 +83,23 @@ def main() -> None:
     print("machine (best of 5 each):")
     for name, (value, unit) in limits.items():
         print(f"  {name:14s} {value:10.1f} {unit}")
-    unzipped = extract(str(default_fmu()))
+    clock = limits["clock"][0] * 1e9
+    print_fmu_figures("FMU", extract(str(default_fmu())), args, clock)
+    if args.against:
+        with tempfile.TemporaryDirectory(prefix="bench-machine-") as workspace:
+            print_fmu_figures(f"{args.against}'s FMU", revision_fmu(args.against, Path(workspace)), args, clock)
+
+
+def print_fmu_figures(label: str, unzipped: str, args: argparse.Namespace, clock: float) -> None:
+    """The figures of the FMU unzipped in `unzipped`: its real-time factor, node updates per second and clock
+    cycles per node update at 500 cells, and the fit over --cells-fit (step_cost_fit)."""
     axial, torsional, dt = grid_nodes(unzipped)
     best = min(one_step(unzipped, args.duration, TORSION, clock=time.thread_time) for _ in range(args.repeat))
     steps = args.duration / dt / best
     updates = steps * (axial + torsional)
-    clock = limits["clock"][0] * 1e9
-    print(f"FMU with torsion and side friction, 500 cells: {axial} axial + {torsional} torsional nodes, dt {dt:.6g} s")
+    print(
+        f"{label} with torsion and side friction, 500 cells: {axial} axial + {torsional} torsional nodes, dt {dt:.6g} s"
+    )
     print(f"  real-time factor {args.duration / best:.0f} (CPU time), {steps / 1e6:.3f} M internal steps/s")
     print(f"  {updates / 1e9:.3f} G node updates/s, {clock / updates:.2f} clock cycles per node update")
     fixed, per_node = step_cost_fit(unzipped, args.cells_fit, args.duration, args.repeat, clock)

@@ -34,7 +34,18 @@ def test_bench_machine_prints_the_limits_and_the_fmu_per_node_update():
     done = bench("bench_machine.py", "--duration", "0.05", "--repeat", "1")
     assert done.returncode == 0, done.stderr
     assert "triad_24 " in done.stdout and "mul_add " in done.stdout, done.stdout
-    assert "clock cycles per node update" in done.stdout.splitlines()[-1]
+    assert "clock cycles per node update" in done.stdout.splitlines()[-2]
+
+
+def test_bench_machine_fits_the_step_and_node_costs_and_measures_a_revision_beside():
+    done = bench(
+        "bench_machine.py", "--duration", "0.05", "--repeat", "1", "--cells-fit", "50", "100", "--against", "HEAD"
+    )
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert sum("clock cycles per node update" in line for line in lines) == 2, done.stdout
+    assert sum(line.startswith("  fit over 50, 100 cells:") for line in lines) == 2, done.stdout
+    assert any(line.startswith("HEAD's FMU with torsion") for line in lines), done.stdout
 
 
 def test_bench_master_runs():
