@@ -48,6 +48,13 @@ def test_bench_machine_fits_the_step_and_node_costs_and_measures_a_revision_besi
     assert any(line.startswith("HEAD's FMU with torsion") for line in lines), done.stdout
 
 
+def test_compare_fmu_prints_each_case_against_a_revision():
+    done = bench("compare_fmu.py", "--against", "HEAD", "--duration", "0.05")
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert len(lines) == 3 and all("bit for bit: " in line and "state at the end: " in line for line in lines), lines
+
+
 def test_bench_master_runs():
     done = bench("bench_master.py", "--duration", "0.05", "--cells", "50", "--repeat", "1")
     assert done.returncode == 0, done.stderr
