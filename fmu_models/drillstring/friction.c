@@ -218,7 +218,8 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
  * velocity of a sliding node into Wtn (the next step's kinks, transport.c; 0 where the wall holds the
  * rotation), `held` marks the rotations the wall holds still (2); returns a number that is 0 only if it
  * holds none. The nodes that cannot touch the wall are left alone: their impulse is 0, and their Ftn,
- * Wtn and marks, never written, stay 0 in both buffers of the state. */
+ * Wtn and marks, never written, stay 0 in both buffers of the state (Wtn the start's zero, of either
+ * sign), so that the torsional feet need not read their kinks (transport.c). */
 static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, double *restrict Pt,
                                   double *restrict Mt, double *restrict Ftn, double *restrict Wtn,
                                   double *restrict held) {
@@ -419,8 +420,8 @@ WIDE_VECTORS static void hold_force(int first, int end, const double *restrict h
 }
 
 /* The held motions of the interior nodes (marked by axial_contacts on the axial grid and by
- * rotary_contacts on the torsional grid) keep their forces and torques; holds[i] is 0 where
- * section i holds none. */
+ * rotary_contacts on the torsional grid, at the nodes that can touch the wall only) keep their forces and
+ * torques; holds[i] is 0 where section i holds none. */
 static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const int holds[DS_MAX_SECTIONS]) {
     int i;
     for (i = 0; i < g->n_sections; i++) {
@@ -428,7 +429,7 @@ static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const 
         hold_force(g->contact_first[i], g->contact_end[i], g->held, old->P, old->M, g->cfl[i], g->kappa[i],
                    g->impedance[i], g->axial_stiffness[i], g->dx[i], new->P, new->M, new->F);
         if (g->torsion)
-            hold_force(g->t_first[i] + 1, g->t_first[i + 1] - 1, g->t_held, old->Pt, old->Mt, g->t_cfl[i],
+            hold_force(g->t_contact_first[i], g->t_contact_end[i], g->t_held, old->Pt, old->Mt, g->t_cfl[i],
                        g->t_kappa[i], g->t_impedance[i], g->torsional_stiffness[i], g->t_dx[i], new->Pt, new->Mt,
                        new->Ft);
     }

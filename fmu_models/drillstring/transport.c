@@ -103,13 +103,15 @@ WIDE_VECTORS static void step_interior_linear(double lam, double kap, double ene
 
 /* Interior node j at cfl < 1: P and M at the down-going invariant's foot (between j - 1 and j) by the
  * weights `down`, at the up-going one's (between j and j + 1) by `up` (foot_weights or linear_weights),
- * each quadratic less the kinks of the wall's impulses (kinks: `wall` their velocity changes). */
+ * each quadratic less the kinks of the wall's impulses (kinks: `wall` their velocity changes), if `kinked`
+ * (a constant where it is inlined): where the wall changed none of j - 1 .. j + 1 the kinks are 0, and the
+ * feet without them the same to the last bit (x - 0 is x). */
 static inline void interior_foot_node(FootWeights down, FootWeights up, double inv_lam, double kap, double inv,
-                                      double energy, int j, const double *restrict wall, const double *restrict P,
-                                      const double *restrict M, const double *restrict D, double *restrict Pn,
-                                      double *restrict Mn, double *restrict Dn) {
-    double kP, kM;
-    kinks(wall, inv_lam, j, &kP, &kM);
+                                      double energy, int j, const int kinked, const double *restrict wall,
+                                      const double *restrict P, const double *restrict M, const double *restrict D,
+                                      double *restrict Pn, double *restrict Mn, double *restrict Dn) {
+    double kP = 0, kM = 0;
+    if (kinked) kinks(wall, inv_lam, j, &kP, &kM);
     double Pa = quadratic_foot(down, P[j], P[j - 1], P[j + 1], kP);
     double va = 0.5 * (Pa + quadratic_foot(down, M[j], M[j - 1], M[j + 1], kM));
     double Mb = quadratic_foot(up, M[j], M[j + 1], M[j - 1], kM);
@@ -117,20 +119,36 @@ static inline void interior_foot_node(FootWeights down, FootWeights up, double i
     interior_node(kap, inv, energy, Pa, va, Mb, vb, D[j], &Pn[j], &Mn[j], &Dn[j]);
 }
 
+/* The nodes j0 <= j < j1 of a section by the quadratic feet on both sides (interior_foot_node), kinked or
+ * not (a constant where it is inlined: one vector loop each). */
+static inline void quadratic_nodes(FootWeights w, double inv_lam, double kap, double inv, double energy, int j0,
+                                   int j1, const int kinked, const double *restrict wall, const double *restrict P,
+                                   const double *restrict M, const double *restrict D, double *restrict Pn,
+                                   double *restrict Mn, double *restrict Dn) {
+    int j;
+    for (j = j0; j < j1; j++) interior_foot_node(w, w, inv_lam, kap, inv, energy, j, kinked, wall, P, M, D, Pn, Mn, Dn);
+}
+
+/* c clamped to [lo, hi]. */
+static inline int clamped(int c, int lo, int hi) { return c < lo ? lo : c > hi ? hi : c; }
+
 /* One section's interior nodes a+1 .. e-1 on the torsional grid, with `energy` = kap m dx / 4
  * (interior_node) and `wall` the wall's velocity changes at the nodes in the last step (kinks; zeros
- * without friction). At cfl = 1 the feet are the neighbouring nodes (exact transport); below, the
+ * without friction), which are 0 but at the section's nodes that can touch the wall, touch_first <= j <
+ * touch_end (friction.c; an empty range without friction): the feet read the kinks at those nodes and their
+ * neighbours only. At cfl = 1 the feet are the neighbouring nodes (exact transport); below, the
  * quadratic feet of foot_weights, but where a quadratic would read an end node downstream of its foot (the
  * down-going foot of e - 1 reads e, the up-going one of a + 1 reads a): there the foot is linear, as at
  * the ends, so that the jump the end's own condition and wall impulse make between an end node and its
  * neighbour does not enter the section's interior against the waves. */
 WIDE_VECTORS static void step_interior_quadratic(double lam, double kap, double energy, int a, int e,
-                                                 const double *restrict wall, const double *restrict P,
+                                                 int touch_first, int touch_end, const double *restrict wall,
+                                                 const double *restrict P,
                                                  const double *restrict M, const double *restrict D,
                                                  double *restrict Pn, double *restrict Mn, double *restrict Dn) {
     const double inv = 1 / (2 * (1 + kap)), inv_lam = 1 / lam;
     const FootWeights w = foot_weights(lam), linear = linear_weights(lam);
-    int j;
+    const int kinked_first = clamped(touch_first - 1, a + 2, e - 1), kinked_end = clamped(touch_end + 1, kinked_first, e - 1);
     if (lam == 1) {
         step_interior_linear(lam, kap, energy, a, e, P, M, D, Pn, Mn, Dn);
         return;
@@ -139,9 +157,11 @@ WIDE_VECTORS static void step_interior_quadratic(double lam, double kap, double 
         if (e - a == 2) step_interior_linear(lam, kap, energy, a, e, P, M, D, Pn, Mn, Dn);
         return;
     }
-    for (j = a + 2; j < e - 1; j++) interior_foot_node(w, w, inv_lam, kap, inv, energy, j, wall, P, M, D, Pn, Mn, Dn);
-    interior_foot_node(w, linear, inv_lam, kap, inv, energy, a + 1, wall, P, M, D, Pn, Mn, Dn);
-    interior_foot_node(linear, w, inv_lam, kap, inv, energy, e - 1, wall, P, M, D, Pn, Mn, Dn);
+    quadratic_nodes(w, inv_lam, kap, inv, energy, a + 2, kinked_first, 0, wall, P, M, D, Pn, Mn, Dn);
+    quadratic_nodes(w, inv_lam, kap, inv, energy, kinked_first, kinked_end, 1, wall, P, M, D, Pn, Mn, Dn);
+    quadratic_nodes(w, inv_lam, kap, inv, energy, kinked_end, e - 1, 0, wall, P, M, D, Pn, Mn, Dn);
+    interior_foot_node(w, linear, inv_lam, kap, inv, energy, a + 1, 1, wall, P, M, D, Pn, Mn, Dn);
+    interior_foot_node(linear, w, inv_lam, kap, inv, energy, e - 1, 1, wall, P, M, D, Pn, Mn, Dn);
 }
 
 /* The node at a junction of sections s (above) and t (below): v and w~ continuous (5), as
@@ -221,7 +241,7 @@ static void step_torsional_waves(const DsGrid *g, const DsState *old, DsState *n
     for (i = 0; i < g->n_sections; i++)
         step_interior_quadratic(g->t_cfl[i], g->t_kappa[i],
                                 0.25 * g->inertia_per_length[i] * mesh.dx[i] * g->t_kappa[i], mesh.first[i],
-                                mesh.first[i + 1] - 1, old->Wt, old->Pt, old->Mt, old->Dt, new->Pt, new->Mt,
+                                mesh.first[i + 1] - 1, g->t_contact_first[i], g->t_contact_end[i], old->Wt, old->Pt, old->Mt, old->Dt, new->Pt, new->Mt,
                                 new->Dt);
     step_junctions(g, mesh, g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt, old->Mt, old->Dt,
                    new->Pt, new->Mt, new->Dt);
