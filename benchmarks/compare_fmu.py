@@ -3,7 +3,8 @@
     python benchmarks/compare_fmu.py --against REVISION [--duration 20] [--step 0.01]
 
 For bench_fmu.py's cases (torsion and the paper's side friction turning at 5 rad/s, the stick_slip
-scenario's well sticking and slipping at 4 rad/s from rest, and the axial model alone), runs both FMUs
+scenario's well sticking and slipping at 4 rad/s from rest, the first without side friction, and the axial
+model alone), runs both FMUs
 (the revision's built as bench_fmu.py --against builds it) through fmpy in communication steps of --step s
 and prints, per case: whether every Real output at every step is the same to the last bit, the largest
 difference (absolute, and relative to the output's largest magnitude, with its name), and how the model's
@@ -24,7 +25,12 @@ from fmpy import extract, read_model_description
 
 from cosim.run.plant import default_fmu
 
-CASES = {"torsion and side friction": TORSION, "stick-slip from rest": STICK_SLIP, "axial": {}}
+CASES = {
+    "torsion and side friction": TORSION,
+    "stick-slip from rest": STICK_SLIP,
+    "torsion without side friction": TORSION | {"side_friction_static": 0.0, "side_friction_kinetic": 0.0},
+    "axial": {},
+}
 #: Bytes of a serialized state before its fields (magic, version, fingerprint) and after them (checksum).
 STATE_HEADER, STATE_CHECKSUM = 24, 8
 

@@ -52,7 +52,7 @@ def test_compare_fmu_prints_each_case_against_a_revision():
     done = bench("compare_fmu.py", "--against", "HEAD", "--duration", "0.05")
     assert done.returncode == 0, done.stderr
     lines = done.stdout.splitlines()
-    assert len(lines) == 3 and all("bit for bit: " in line and "state at the end: " in line for line in lines), lines
+    assert len(lines) == 4 and all("bit for bit: " in line and "state at the end: " in line for line in lines), lines
 
 
 def test_bench_master_runs():
