@@ -20,6 +20,7 @@ import pytest
 from accuracy_case import (
     MEAN_FORCE,
     ROCK,
+    SETTLE,
     SHORT,
     SIGNALS,
     SPEED,
@@ -199,6 +200,34 @@ def test_the_fmu_starts_in_its_grids_steady_state_with_friction(fmu_dir):
     assert np.all(moves[1000] <= moves[500] / 3)
 
 
+def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
+    # SETTLE at the start inputs: the state the FMU's steps keep, against the model's steady state (the
+    # reference's of 1.25 and 0.625 m extrapolated, within 1e-4 N m). The top torque carries the whole string's
+    # damping: with the damping of the nodes' velocities after the wall's impulse (damping_shift in
+    # transport.c) it was off by rho J k_t dv (1 - cfl) / (2 cfl) per length, first order in dx where the
+    # torsional Courant number stays off 1 (the collars' 0.9985 at 500 cells, 0.9988 at 1000): -3.9e-3 and
+    # -1.9e-3 N m at 500 and 1000 cells; now 1.5e-3 and 3.1e-4 N m.
+    values = torsion_start_values(well(), speed=SPEED) | {
+        "top_force": MEAN_FORCE,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    steady = {h: Solver(Grid(well(), h), TOP_DRIVE, ROCK) for h in (1.25, 0.625)}
+    torque = {
+        h: solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]["top_torque"]
+        for h, solver in steady.items()
+    }
+    truth = (4 * torque[0.625] - torque[1.25]) / 3
+    constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
+    offsets = {}
+    for cells in (500, 1000):
+        slave = open_slave(fmu_dir, values | {"cells": cells})
+        rows = drive(slave, constant, SETTLE, 1e-2, ("top_torque",))
+        slave.fmu.freeInstance()
+        offsets[cells] = float(rows["top_torque"][-1] - truth)
+    report(f"settled top torque - the model's steady state (N m): {offsets}")
+    assert abs(offsets[1000]) <= abs(offsets[500]) / 3  # 4: second order
+
+
 def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
     # Both solve the same equations: without friction every error falls by more than 1.7 from 500 to 1000
     # cells (2.8-3.7 measured), so the FMU tends to the reference. Its errors (2e-6 to 8e-5 of the std) are
@@ -248,26 +277,18 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
 @pytest.mark.parametrize(
     "friction",
     [
-        pytest.param(
-            True,
-            id="friction",
-            marks=[
-                pytest.mark.slow,  # the fine reference with friction: half a minute more
-                pytest.mark.xfail(
-                    strict=True,
-                    reason="issue target: with friction the top torque's error falls by 1.99, 2.44, 2.76 from 500 "
-                    "to 1000 cells (3.9e-5 to 2.0e-5 of its std in the first window, 1.8e-5 at 2000: its start "
-                    "transient); the other torsional outputs by 3.26-5.56",
-                ),
-            ],
-        ),
+        pytest.param(True, id="friction", marks=pytest.mark.slow),  # the fine reference with friction: half a minute
         pytest.param(False, id="no-friction"),
     ],
 )
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
-    # Judged against a reference whose own error is well below the FMU's at 1000 cells: those are 4e-7 to
-    # 2e-5 of the std, below the standard reference's (up to 5e-5), so against the one of 1.25 and 0.625 m
-    # (without friction 3.67-3.72 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
+    # Judged against a reference whose own error is well below the FMU's at 1000 cells: those are 7e-7 to
+    # 2.3e-5 of the std, below the standard reference's (up to 5e-5), so against the one of 1.25 and 0.625 m,
+    # itself within 1e-6 of the std of the one of 0.625 and 0.3125 m (without friction
+    # 3.67-3.72 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones). With friction
+    # 3.29-5.58; the top torque's fell by 1.99-2.76 (3.9e-5, 2.0e-5 and 1.8e-5 of its std at 500, 1000 and
+    # 2000 cells in the first window) while the damping took the nodes' velocities after the wall's
+    # impulse, off the model's by half a cell's wall change less the step's (damping_shift in transport.c).
     truth = fine_reference(friction)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, friction), truth) for cells in (500, 1000))
     ratios = {w: {k: coarse[w][k] / fine[w][k] for k in TORSIONAL} for w in coarse}
