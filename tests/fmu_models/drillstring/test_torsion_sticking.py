@@ -113,6 +113,31 @@ def test_a_string_held_by_the_wall_keeps_its_load_and_lifts_off_at_the_pick_up_l
         assert abs(fine) <= abs(coarse) / 3 and abs(fine) <= 1e-2
 
 
+def nudge(t: float) -> float:
+    """The top drive's setpoint, rad/s: up to 2 rad/s and back to rest by 2 sin^2(pi t / 1 s) over the first
+    second, then at rest."""
+    return 2.0 * math.sin(math.pi * min(t, 1.0)) ** 2
+
+
+def test_a_twist_the_wall_holds_stays_put(fmu_dir):
+    # The top drive nudges the string at rest and stops: the wall's static friction holds the twist it
+    # leaves along the string, and the top drive's PI comes to rest against it. The wall's change of a held
+    # rotation is no kink of the profile (rotary_contacts in friction.c): with the kinks of the held nodes
+    # recorded the quadratic feet of their sliding neighbours read the held jumps as curvature, and the held
+    # load crept through the stuck zone: the top torque rose by 1.06 N m (1.4e-3 of it) from 90 to 120 s, the
+    # top turning at -3.5e-6 rad/s. Without them it moves by 1.2e-3 N m (1.6e-6 of it), the PI's last decay.
+    well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
+    slave = open_slave(fmu_dir, at_rest(well, 200))
+    rows = columns(run(slave, lambda t: TOP_FORCE, 120.0, 1e-2, outputs=TORSION_OUTPUTS, speed=nudge))
+    slave.fmu.freeInstance()
+    torque = rows["top_torque"]
+    late = rows["t"] > 90.0 - 1e-9
+    drift = np.max(np.abs(torque[late] - torque[late][0]))
+    report(f"held twist: top torque {torque[-1]:.6g} N m, moved {drift:.2e} N m from 90 to 120 s")
+    assert np.all(rows["bit_angular_velocity"] == 0.0)  # the rock holds the bit throughout
+    assert drift <= 1e-5 * abs(torque[-1])
+
+
 def test_without_torsion_the_wall_holds_the_axial_string_until_the_mobilization_load(fmu_dir):
     """The axial model with side friction (the paper's 7.1, u = v): the string at rest with the bit in
     balance (w(L) + W_bha = w_f) keeps its bit still, exactly, until the pull has mobilized the string
