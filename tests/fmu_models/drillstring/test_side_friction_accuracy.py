@@ -5,10 +5,13 @@ wall's friction; rms(FMU - reference) / std(reference) per output and window.
 
 The reference here is the Richardson extrapolation (4 f(h/2) - f(h)) / 3 of the solver at h = 5 and 2.5 m
 (the solver converges at second order: checked below), within 5e-5 of each signal's std of the same
-extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables).
+extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables), the
+fine reference the convergence tests take: that one is within 1e-6 of each std of the extrapolation at 0.625
+and 0.3125 m (4.5e-10 for the top torque in the first window), its offsets within 1e-8.
 
-With and without friction the FMU meets the issue's 2e-3 target at 500 cells; the targets it does not meet yet
-are the strict xfail tests at the end, to flip when it does (the reasons say what each waits for).
+With and without friction the FMU meets the issue's 2e-3 target at 500 cells, and its torsional outputs
+converge at second order (3.29-5.58 from 500 to 1000 cells with friction); the target it does not meet yet is
+the strict xfail test at the end, to flip when it does (the reason says what it waits for).
 """
 
 from __future__ import annotations
@@ -300,9 +303,11 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="issue target: the offsets fall by 3.0-4.2 from 500 to 1000 cells, bit_force's after the steps by "
-    "2.995 (-5.90e-6 to -1.97e-6 and -4.93e-6 to -1.65e-6 of its std), and by 2.0-2.5 from 1000 to 2000 cells: "
-    "not yet second order",
+    reason="issue target: bit_force's offset falls by 3.26, 2.99, 2.99 from 500 to 1000 cells (-8.8e-6 to -2.7e-6, "
+    "-5.9e-6 to -2.0e-6, -4.9e-6 to -1.6e-6 of its std), 2.1-2.3 from 1000 to 2000 and 6.6-6.9 from 2000 to 4000 "
+    "(bit_torque's 4.0-4.1, 2.3-2.4, 15-18): the settled state's offset (at the start inputs -7.1e-6, -2.4e-6, "
+    "-1.1e-6, -1.7e-7 of its std at 500-4000 cells), which follows the grids' torsional Courant numbers; not "
+    "the reference's (its own offsets within 1e-8) nor the settle's (40, 80 or 120 s: the same to 1e-9)",
 )
 @pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (with the test above)
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
