@@ -283,17 +283,19 @@ WIDE_VECTORS static void axial_at_nodes(const DsGrid *g, int i, int k0, int k1, 
     }
 }
 
-/* Omega of the torsional trial state Pt, Mt interpolated linearly at the axial nodes j0 <= j < j1, node
- * by node, into g->omega_at. */
-WIDE_VECTORS static void omega_at_nodes(const DsGrid *g, int j0, int j1, const double *restrict Pt,
-                                        const double *restrict Mt) {
+/* Omega of the torsional trial state Pt, Mt interpolated linearly at the axial nodes j0 <= j < j1 of
+ * section i, node by node, into g->omega_at: the model's, less the courant_excess (transport.c) of the last
+ * step's wall changes Wt at the section's torsional Courant number. */
+WIDE_VECTORS static void omega_at_nodes(const DsGrid *g, int i, int j0, int j1, const double *restrict Pt,
+                                        const double *restrict Mt, const double *restrict Wt) {
     const int *restrict from = g->from_torsional;
     const double *restrict weight = g->from_torsional_weight;
+    const double excess = courant_excess(1, 1 / g->t_cfl[i]);
     double *restrict omega = g->omega_at;
     int j;
     for (j = j0; j < j1; j++) {
         const int k = from[j];
-        omega[j] = 0.5 * LINEAR(weight[j], Pt[k] + Mt[k], Pt[k + 1] + Mt[k + 1]);
+        omega[j] = 0.5 * LINEAR(weight[j], Pt[k] + Mt[k] - excess * Wt[k], Pt[k + 1] + Mt[k + 1] - excess * Wt[k + 1]);
     }
 }
 
@@ -331,20 +333,24 @@ WINDOW_CODE static int axial_at_windows(const DsGrid *g, int i, const double *re
 }
 
 /* omega_at_nodes by windows over the blocks of section i (see DsGrid); returns the first node it left. */
-WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, const double *restrict Pt, const double *restrict Mt) {
+WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, const double *restrict Pt, const double *restrict Mt,
+                                        const double *restrict Wt) {
+    const double excess = courant_excess(1, 1 / g->t_cfl[i]);
     int j;
     for (j = g->first[i]; j + WINDOW_LANES <= g->first[i + 1]; j += WINDOW_LANES) {
         const int at = g->from_torsional_window[j];
-        Lanes P0, P1, M0, M1, S0, S1, w, omega;
+        Lanes P0, P1, M0, M1, W0, W1, S0, S1, w, omega;
         LaneIndex left;
         LOAD_LANES(P0, Pt, at);
         LOAD_LANES(P1, Pt, at + WINDOW_LANES);
         LOAD_LANES(M0, Mt, at);
         LOAD_LANES(M1, Mt, at + WINDOW_LANES);
+        LOAD_LANES(W0, Wt, at);
+        LOAD_LANES(W1, Wt, at + WINDOW_LANES);
         LOAD_LANES(left, g->from_torsional_lane, j);
         LOAD_LANES(w, g->from_torsional_weight, j);
-        S0 = P0 + M0;
-        S1 = P1 + M1;
+        S0 = P0 + M0 - excess * W0;
+        S1 = P1 + M1 - excess * W1;
         omega = 0.5 * LINEAR(w, __builtin_shuffle(S0, S1, left), __builtin_shuffle(S0, S1, left + 1));
         STORE_LANES(g->omega_at, j, omega);
     }
@@ -353,20 +359,20 @@ WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, const double *re
 #endif
 
 /* v and w~ of the axial trial state at every torsional node, Omega of the torsional trial state at
- * every axial node (the sliding velocities and normal forces of the contacts): by windows where
- * g->windowed, node by node elsewhere. */
-static void interpolate_between_grids(const DsGrid *g, const DsState *trial) {
+ * every axial node (the sliding velocities and normal forces of the contacts; Wt the torsional nodes'
+ * wall changes in the last step, omega_at_nodes): by windows where g->windowed, node by node elsewhere. */
+static void interpolate_between_grids(const DsGrid *g, const DsState *trial, const double *Wt) {
     int i;
     for (i = 0; i < g->n_sections; i++) {
         int k = g->t_first[i], j = g->first[i];
 #if WINDOWS
         if (g->windowed) {
             k = axial_at_windows(g, i, trial->P, trial->M);
-            j = omega_at_windows(g, i, trial->Pt, trial->Mt);
+            j = omega_at_windows(g, i, trial->Pt, trial->Mt, Wt);
         }
 #endif
         axial_at_nodes(g, i, k, g->t_first[i + 1], trial->P, trial->M);
-        omega_at_nodes(g, j, g->first[i + 1], trial->Pt, trial->Mt);
+        omega_at_nodes(g, i, j, g->first[i + 1], trial->Pt, trial->Mt, Wt);
     }
 }
 
@@ -417,7 +423,7 @@ static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const 
 WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, DsState *new,
                                            int holds[DS_MAX_SECTIONS]) {
     int i;
-    if (g->torsion) interpolate_between_grids(g, new);
+    if (g->torsion) interpolate_between_grids(g, new, old->Wt);
     for (i = 0; i < g->n_sections; i++) {
         if (g->torsion) {
             holds[i] = rotary_contacts(g, i, old->Ft, new->Pt, new->Mt, new->Ft, new->Wt, g->t_held);

@@ -101,16 +101,18 @@ WIDE_VECTORS static void step_interior_linear(double lam, double kap, double ene
     }
 }
 
-/* What the trapezoidal damping of interior_node must take off the velocities va, vb at the feet to damp the
- * model's velocity, rad/s, from `change` the node's wall change of the angular velocity in the last step
- * (the kinks' `wall`: 0 where the wall held the node) and 1 / cfl. After the wall's impulse a node turns at
- * the model's velocity plus half a cell's wall change, change / (2 cfl) (bodies.c's half_cell_change), its
- * trial velocity at the model's less change (1 - 1 / (2 cfl)): the trapezoid (va + v) / 2 of the two is
- * off by change (1 - cfl) / (2 cfl), a damping torque rho J k_t change (1 - cfl) / (2 cfl) per length, first
- * order in dx where cfl does not tend to 1 (docs/decisions.md, "The damping of the model's velocity").
- * Taking change (1 - cfl) / cfl off both va and vb moves interior_node's kap (va + v) and kap (vb + v) by
- * twice the trapezoid's error, as they should; none at cfl = 1. */
-static inline double damping_shift(double change, double inv_cfl) { return change * (inv_cfl - 1); }
+/* Twice what a torsional node's velocities in a step are off the model's where cfl < 1 beyond what they are
+ * at cfl = 1, rad/s, from `change` the node's wall change of the angular velocity in the last step (the
+ * kinks' `wall`: 0 where the wall held the node) and 1 / cfl. After the wall's impulse a node turns at the
+ * model's velocity plus half a cell's wall change, change / (2 cfl) (bodies.c's half_cell_change), its trial
+ * velocity at the model's less change (1 - 1 / (2 cfl)): the trial velocity and the trapezoid (va + v) / 2 of
+ * the feet's and the trial one are off by change (1 - cfl) / (2 cfl) more than at cfl = 1, where the
+ * splitting is second order (docs/decisions.md, "The model's velocity where the Courant number is off 1").
+ * Left in, the damping torque rho J k_t change (1 - cfl) / (2 cfl) per length and the axial friction's
+ * sliding direction (friction.c's omega_at_nodes) are first order in dx where cfl does not tend to 1. Taken
+ * off both va and vb it moves interior_node's kap (va + v) and kap (vb + v) by twice the trapezoid's error,
+ * as they should, and off P + M the trial velocity by as much. */
+static inline double courant_excess(double change, double inv_cfl) { return change * (inv_cfl - 1); }
 
 /* Interior node j at cfl < 1: P and M at the down-going invariant's foot (between j - 1 and j) by the
  * weights `down`, at the up-going one's (between j and j + 1) by `up` (foot_weights or linear_weights),
@@ -121,12 +123,12 @@ static inline void interior_foot_node(FootWeights down, FootWeights up, double i
                                       double *restrict Mn, double *restrict Dn) {
     double kP, kM;
     kinks(wall, inv_lam, j, &kP, &kM);
-    const double shift = damping_shift(wall[j], inv_lam);
+    const double excess = courant_excess(wall[j], inv_lam);
     double Pa = quadratic_foot(down, P[j], P[j - 1], P[j + 1], kP);
     double va = 0.5 * (Pa + quadratic_foot(down, M[j], M[j - 1], M[j + 1], kM));
     double Mb = quadratic_foot(up, M[j], M[j + 1], M[j - 1], kM);
     double vb = 0.5 * (quadratic_foot(up, P[j], P[j + 1], P[j - 1], kP) + Mb);
-    interior_node(kap, inv, energy, Pa, va - shift, Mb, vb - shift, D[j], &Pn[j], &Mn[j], &Dn[j]);
+    interior_node(kap, inv, energy, Pa, va - excess, Mb, vb - excess, D[j], &Pn[j], &Mn[j], &Dn[j]);
 }
 
 /* One section's interior nodes a+1 .. e-1 on the torsional grid, with `energy` = kap m dx / 4

@@ -10,8 +10,7 @@ fine reference the convergence tests take: that one is within 1e-6 of each std o
 and 0.3125 m (4.5e-10 for the top torque in the first window), its offsets within 1e-8.
 
 With and without friction the FMU meets the issue's 2e-3 target at 500 cells, and its torsional outputs
-converge at second order (3.29-5.58 from 500 to 1000 cells with friction); the target it does not meet yet is
-the strict xfail test at the end, to flip when it does (the reason says what it waits for).
+converge at second order, and so do the offsets of bit_force and bit_torque (the slow tests at the end).
 """
 
 from __future__ import annotations
@@ -205,30 +204,33 @@ def test_the_fmu_starts_in_its_grids_steady_state_with_friction(fmu_dir):
 
 def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
     # SETTLE at the start inputs: the state the FMU's steps keep, against the model's steady state (the
-    # reference's of 1.25 and 0.625 m extrapolated, within 1e-4 N m). The top torque carries the whole string's
-    # damping: with the damping of the nodes' velocities after the wall's impulse (damping_shift in
-    # transport.c) it was off by rho J k_t dv (1 - cfl) / (2 cfl) per length, first order in dx where the
-    # torsional Courant number stays off 1 (the collars' 0.9985 at 500 cells, 0.9988 at 1000): -3.9e-3 and
-    # -1.9e-3 N m at 500 and 1000 cells; now 1.5e-3 and 3.1e-4 N m.
+    # reference's of 1.25 and 0.625 m extrapolated, within 1e-4 N m and 2e-5 N). The Lie splitting's velocities
+    # are off the model's by half a cell's wall change less the step's where the torsional Courant number is off
+    # 1 (courant_excess in transport.c; the collars' 0.9985, 0.9988, 0.9979 at 500, 1000, 2000 cells): damped
+    # as they were, the top torque, which carries the whole string's damping, was -3.9e-3 and -1.9e-3 N m off
+    # at 500 and 1000 cells (now 2.1e-3 and 5.2e-4); with the axial friction's sliding direction taking that
+    # rotation, bit_force was -4.8e-3 and -2.2e-3 N off at 1000 and 2000 cells (now -1.8e-3 and -5.1e-4), the
+    # pair whose Courant numbers differ most.
+    names = ("top_torque", "bit_force")
     values = torsion_start_values(well(), speed=SPEED) | {
         "top_force": MEAN_FORCE,
         "rock_intrinsic_energy": ROCK.intrinsic_energy,
     }
     steady = {h: Solver(Grid(well(), h), TOP_DRIVE, ROCK) for h in (1.25, 0.625)}
-    torque = {
-        h: solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]["top_torque"]
-        for h, solver in steady.items()
+    ends = {
+        h: solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1] for h, solver in steady.items()
     }
-    truth = (4 * torque[0.625] - torque[1.25]) / 3
+    truth = {k: (4 * ends[0.625][k] - ends[1.25][k]) / 3 for k in names}
     constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
     offsets = {}
-    for cells in (500, 1000):
+    for cells in (500, 1000, 2000):
         slave = open_slave(fmu_dir, values | {"cells": cells})
-        rows = drive(slave, constant, SETTLE, 1e-2, ("top_torque",))
+        rows = drive(slave, constant, SETTLE, 1e-2, names)
         slave.fmu.freeInstance()
-        offsets[cells] = float(rows["top_torque"][-1] - truth)
-    report(f"settled top torque - the model's steady state (N m): {offsets}")
-    assert abs(offsets[1000]) <= abs(offsets[500]) / 3  # 4: second order
+        offsets[cells] = {k: float(rows[k][-1] - truth[k]) for k in names}
+    report("settled - the model's steady state (N m, N):", offsets)
+    assert abs(offsets[1000]["top_torque"]) <= abs(offsets[500]["top_torque"]) / 3  # 4: second order
+    assert abs(offsets[2000]["bit_force"]) <= abs(offsets[1000]["bit_force"]) / 3
 
 
 def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
@@ -285,13 +287,13 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
     ],
 )
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
-    # Judged against a reference whose own error is well below the FMU's at 1000 cells: those are 7e-7 to
+    # Judged against a reference whose own error is well below the FMU's at 1000 cells: those are 6.8e-7 to
     # 2.3e-5 of the std, below the standard reference's (up to 5e-5), so against the one of 1.25 and 0.625 m,
-    # itself within 1e-6 of the std of the one of 0.625 and 0.3125 m (without friction
-    # 3.67-3.72 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones). With friction
-    # 3.29-5.58; the top torque's fell by 1.99-2.76 (3.9e-5, 2.0e-5 and 1.8e-5 of its std at 500, 1000 and
-    # 2000 cells in the first window) while the damping took the nodes' velocities after the wall's
-    # impulse, off the model's by half a cell's wall change less the step's (damping_shift in transport.c).
+    # itself within 1e-6 of the std of the one of 0.625 and 0.3125 m (without friction 3.67-3.72 measured with
+    # the quadratic feet of transport.c; 2.6-3.6 with linear ones). With friction 3.30-5.91; the top torque's
+    # fell by 1.99-2.76 (3.9e-5, 2.0e-5 and 1.8e-5 of its std at 500, 1000 and 2000 cells in the first window)
+    # while the damping took the Lie splitting's velocities, off the model's by half a cell's wall change less
+    # the step's where the torsional Courant number is off 1 (courant_excess in transport.c).
     truth = fine_reference(friction)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, friction), truth) for cells in (500, 1000))
     ratios = {w: {k: coarse[w][k] / fine[w][k] for k in TORSIONAL} for w in coarse}
@@ -301,16 +303,15 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
             assert ratio >= 3  # 4: second order
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue target: bit_force's offset falls by 3.26, 2.99, 2.99 from 500 to 1000 cells (-8.8e-6 to -2.7e-6, "
-    "-5.9e-6 to -2.0e-6, -4.9e-6 to -1.6e-6 of its std), 2.1-2.3 from 1000 to 2000 and 6.6-6.9 from 2000 to 4000 "
-    "(bit_torque's 4.0-4.1, 2.3-2.4, 15-18): the settled state's offset (at the start inputs -7.1e-6, -2.4e-6, "
-    "-1.1e-6, -1.7e-7 of its std at 500-4000 cells), which follows the grids' torsional Courant numbers; not "
-    "the reference's (its own offsets within 1e-8) nor the settle's (40, 80 or 120 s: the same to 1e-9)",
-)
 @pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (with the test above)
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
+    # bit_force's offset falls by 3.43-4.01 from 500 to 1000 cells, bit_torque's by 4.33-4.40 (3.26-3.41 and
+    # 2.5-2.6 from 1000 to 2000). It fell by 2.99 after the steps while the axial friction's sliding direction
+    # took the rotation of the torsional trial state, off the model's by half a cell's wall change less the
+    # step's where the torsional Courant number is off 1 (courant_excess in transport.c, omega_at_nodes in
+    # friction.c): the offsets of the state the FMU settles in, which followed the grids' Courant numbers
+    # (2.1-2.3 from 1000 to 2000 cells, 6.6-6.9 from 2000 to 4000). The fine reference's own offsets are
+    # within 1e-8 of the std, and a longer settle (80 or 120 s) moved them by less than 1e-9.
     truth = fine_reference(True)
     coarse, fine = offsets(fmu_dir, 500, truth), offsets(fmu_dir, 1000, truth)
     report("offsets at 500 and 1000 cells against the fine reference:", coarse, fine)
