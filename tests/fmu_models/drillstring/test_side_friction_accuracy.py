@@ -152,17 +152,17 @@ def test_the_axial_motion_converges_at_second_order_with_friction(fmu_dir):
     # The wall's Coulomb step slows a contact opposite its velocity at the step's middle (coulomb in
     # friction.c): the rotation is more mobile than the axial motion (r_o^2 A / J = 1.16 in the pipe, 1.85 in
     # the collars), so the direction turns within a step, and the trial velocity's direction was first order
-    # in the axial motion (1.9 per doubling). The bit velocity's error falls by 3.8-5.0 from 500 to 1000 cells.
+    # in the axial motion (1.9 per doubling). The bit velocity's error falls by 4.5-5.2 from 500 to 1000 cells.
     coarse, fine = fmu_errors(fmu_dir, 500, True), fmu_errors(fmu_dir, 1000, True)
     for window, row in coarse.items():
         assert fine[window]["bit_velocity"] <= row["bit_velocity"] / 3
 
 
 def test_in_steady_sliding_the_bit_turns_with_the_top(fmu_dir):
-    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (3.2e-8
-    # measured), as the model's rigid rotation. A wall impulse lumped at a node is half a cell's friction behind
-    # the invariants that arrive there; with the same change on the four invariants of a junction whose two
-    # sections have different Courant numbers the two sides' steady speeds differed by
+    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (4.1e-7 rad/s
+    # measured, 2.9e-7 after 60 s), as the model's rigid rotation. A wall impulse lumped at a node is half a
+    # cell's friction behind the invariants that arrive there; with the same change on the four invariants of
+    # a junction whose two sections have different Courant numbers the two sides' steady speeds differed by
     # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), with the state read
     # after the whole impulse by 5e-5, and with the quadratic torsional feet reading the kinks the lumped
     # impulses leave in the profile as curvature by 5.5e-7 (kinks in transport.c).
@@ -184,7 +184,7 @@ def test_the_fmu_starts_in_its_grids_steady_state_with_friction(fmu_dir):
     # The start is the model's steady state with each node's velocity less half a cell's wall impulse (the
     # state after a step's impulse, steady_state.c), which the outputs take off again (view_ends in bodies.c):
     # the grid's own steady state to second order. What the bit's outputs move in the first 10 ms at the start
-    # inputs falls by more than 3 from 500 to 1000 cells (6 and 11 measured).
+    # inputs falls by more than 3 from 500 to 1000 cells (6.0 and 9.9 measured).
     moves = {}
     for cells in (500, 1000):
         values = torsion_start_values(well(), speed=SPEED) | {
