@@ -12,8 +12,10 @@ timeline: the steps at 40 and 60 s, windows 20-40, 40-60, 60-80 s. Without frict
 At every 1 ms communication point each input is set with its first two derivatives, so the FMU and the
 reference take the same piecewise quadratic inputs: held inputs (or a sine started with a kink) would make
 the solution's derivatives jump, which no second-order scheme converges on. The FMU first runs SETTLE s
-at the start inputs: its marched steady start is not quite its grid's steady state, and the issue's
-windows begin 20 s into a run; the reference starts in its own grid's steady state.
+at the start inputs: its marched steady start is not quite its grid's steady state (without the settle the
+torsional outputs are up to 4.0e-4 of their std off at 500 cells, with it 8.3e-5; 80 or 120 s change the
+errors by 1.2e-6 of the std at most), and the issue's windows begin 20 s into a run; the reference starts in
+its own grid's steady state.
 """
 
 from __future__ import annotations
