@@ -5,10 +5,12 @@ wall's friction; rms(FMU - reference) / std(reference) per output and window.
 
 The reference here is the Richardson extrapolation (4 f(h/2) - f(h)) / 3 of the solver at h = 5 and 2.5 m
 (the solver converges at second order: checked below), within 5e-5 of each signal's std of the same
-extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables).
+extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables), the
+fine reference the convergence tests take: that one is within 1e-6 of each std of the extrapolation at 0.625
+and 0.3125 m (4.5e-10 for the top torque in the first window), its offsets within 1e-8.
 
-With and without friction the FMU meets the issue's 2e-3 target at 500 cells; the targets it does not meet yet
-are the strict xfail tests at the end, to flip when it does (the reasons say what each waits for).
+With and without friction the FMU meets the issue's 2e-3 target at 500 cells, and its torsional outputs
+converge at second order, and so do the offsets of bit_force and bit_torque (the slow tests at the end).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import pytest
 from accuracy_case import (
     MEAN_FORCE,
     ROCK,
+    SETTLE,
     SHORT,
     SIGNALS,
     SPEED,
@@ -149,17 +152,17 @@ def test_the_axial_motion_converges_at_second_order_with_friction(fmu_dir):
     # The wall's Coulomb step slows a contact opposite its velocity at the step's middle (coulomb in
     # friction.c): the rotation is more mobile than the axial motion (r_o^2 A / J = 1.16 in the pipe, 1.85 in
     # the collars), so the direction turns within a step, and the trial velocity's direction was first order
-    # in the axial motion (1.9 per doubling). The bit velocity's error falls by 3.8-5.0 from 500 to 1000 cells.
+    # in the axial motion (1.9 per doubling). The bit velocity's error falls by 4.5-5.2 from 500 to 1000 cells.
     coarse, fine = fmu_errors(fmu_dir, 500, True), fmu_errors(fmu_dir, 1000, True)
     for window, row in coarse.items():
         assert fine[window]["bit_velocity"] <= row["bit_velocity"] / 3
 
 
 def test_in_steady_sliding_the_bit_turns_with_the_top(fmu_dir):
-    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (3.2e-8
-    # measured), as the model's rigid rotation. A wall impulse lumped at a node is half a cell's friction behind
-    # the invariants that arrive there; with the same change on the four invariants of a junction whose two
-    # sections have different Courant numbers the two sides' steady speeds differed by
+    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (4.1e-7 rad/s
+    # measured, 2.9e-7 after 60 s), as the model's rigid rotation. A wall impulse lumped at a node is half a
+    # cell's friction behind the invariants that arrive there; with the same change on the four invariants of
+    # a junction whose two sections have different Courant numbers the two sides' steady speeds differed by
     # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), with the state read
     # after the whole impulse by 5e-5, and with the quadratic torsional feet reading the kinks the lumped
     # impulses leave in the profile as curvature by 5.5e-7 (kinks in transport.c).
@@ -181,7 +184,7 @@ def test_the_fmu_starts_in_its_grids_steady_state_with_friction(fmu_dir):
     # The start is the model's steady state with each node's velocity less half a cell's wall impulse (the
     # state after a step's impulse, steady_state.c), which the outputs take off again (view_ends in bodies.c):
     # the grid's own steady state to second order. What the bit's outputs move in the first 10 ms at the start
-    # inputs falls by more than 3 from 500 to 1000 cells (6 and 11 measured).
+    # inputs falls by more than 3 from 500 to 1000 cells (6.0 and 9.9 measured).
     moves = {}
     for cells in (500, 1000):
         values = torsion_start_values(well(), speed=SPEED) | {
@@ -197,6 +200,37 @@ def test_the_fmu_starts_in_its_grids_steady_state_with_friction(fmu_dir):
         moves[cells] = np.abs(np.array([rows["bit_angular_velocity"][-1], rows["bit_torque"][-1]]) - start)
     report(f"bit angular velocity and torque moved in 10 ms: {moves}")
     assert np.all(moves[1000] <= moves[500] / 3)
+
+
+def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
+    # SETTLE at the start inputs: the state the FMU's steps keep, against the model's steady state (the
+    # reference's of 1.25 and 0.625 m extrapolated, within 1e-4 N m and 2e-5 N). The Lie splitting's velocities
+    # are off the model's by half a cell's wall change less the step's where the torsional Courant number is off
+    # 1 (courant_excess in transport.c; the collars' 0.9985, 0.9988, 0.9979 at 500, 1000, 2000 cells): damped
+    # as they were, the top torque, which carries the whole string's damping, was -3.9e-3 and -1.9e-3 N m off
+    # at 500 and 1000 cells (now 2.1e-3 and 5.2e-4); with the axial friction's sliding direction taking that
+    # rotation, bit_force was -4.8e-3 and -2.2e-3 N off at 1000 and 2000 cells (now -1.8e-3 and -5.1e-4), the
+    # pair whose Courant numbers differ most.
+    names = ("top_torque", "bit_force")
+    values = torsion_start_values(well(), speed=SPEED) | {
+        "top_force": MEAN_FORCE,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    steady = {h: Solver(Grid(well(), h), TOP_DRIVE, ROCK) for h in (1.25, 0.625)}
+    ends = {
+        h: solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1] for h, solver in steady.items()
+    }
+    truth = {k: (4 * ends[0.625][k] - ends[1.25][k]) / 3 for k in names}
+    constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
+    offsets = {}
+    for cells in (500, 1000, 2000):
+        slave = open_slave(fmu_dir, values | {"cells": cells})
+        rows = drive(slave, constant, SETTLE, 1e-2, names)
+        slave.fmu.freeInstance()
+        offsets[cells] = {k: float(rows[k][-1] - truth[k]) for k in names}
+    report("settled - the model's steady state (N m, N):", offsets)
+    assert abs(offsets[1000]["top_torque"]) <= abs(offsets[500]["top_torque"]) / 3  # 4: second order
+    assert abs(offsets[2000]["bit_force"]) <= abs(offsets[1000]["bit_force"]) / 3
 
 
 def test_the_fmu_converges_to_the_reference_without_friction(fmu_dir):
@@ -248,26 +282,18 @@ def test_every_torsional_output_within_the_target_at_500_cells(fmu_dir, friction
 @pytest.mark.parametrize(
     "friction",
     [
-        pytest.param(
-            True,
-            id="friction",
-            marks=[
-                pytest.mark.slow,  # the fine reference with friction: half a minute more
-                pytest.mark.xfail(
-                    strict=True,
-                    reason="issue target: with friction the top torque's error falls by 1.99, 2.44, 2.76 from 500 "
-                    "to 1000 cells (3.9e-5 to 2.0e-5 of its std in the first window, 1.8e-5 at 2000: its start "
-                    "transient); the other torsional outputs by 3.26-5.56",
-                ),
-            ],
-        ),
+        pytest.param(True, id="friction", marks=pytest.mark.slow),  # the fine reference with friction: half a minute
         pytest.param(False, id="no-friction"),
     ],
 )
 def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
-    # Judged against a reference whose own error is well below the FMU's at 1000 cells: those are 4e-7 to
-    # 2e-5 of the std, below the standard reference's (up to 5e-5), so against the one of 1.25 and 0.625 m
-    # (without friction 3.67-3.72 measured with the quadratic feet of transport.c; 2.6-3.6 with linear ones).
+    # Judged against a reference whose own error is well below the FMU's at 1000 cells: those are 6.8e-7 to
+    # 2.3e-5 of the std, below the standard reference's (up to 5e-5), so against the one of 1.25 and 0.625 m,
+    # itself within 1e-6 of the std of the one of 0.625 and 0.3125 m (without friction 3.67-3.72 measured with
+    # the quadratic feet of transport.c; 2.6-3.6 with linear ones). With friction 3.30-5.91; the top torque's
+    # fell by 1.99-2.76 (3.9e-5, 2.0e-5 and 1.8e-5 of its std at 500, 1000 and 2000 cells in the first window)
+    # while the damping took the Lie splitting's velocities, off the model's by half a cell's wall change less
+    # the step's where the torsional Courant number is off 1 (courant_excess in transport.c).
     truth = fine_reference(friction)
     coarse, fine = (errors(fmu_rows(fmu_dir, cells, friction), truth) for cells in (500, 1000))
     ratios = {w: {k: coarse[w][k] / fine[w][k] for k in TORSIONAL} for w in coarse}
@@ -277,14 +303,15 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
             assert ratio >= 3  # 4: second order
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue target: the offsets fall by 3.0-4.2 from 500 to 1000 cells, bit_force's after the steps by "
-    "2.995 (-5.90e-6 to -1.97e-6 and -4.93e-6 to -1.65e-6 of its std), and by 2.0-2.5 from 1000 to 2000 cells: "
-    "not yet second order",
-)
 @pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (with the test above)
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
+    # bit_force's offset falls by 3.43-4.01 from 500 to 1000 cells, bit_torque's by 4.33-4.40 (3.26-3.41 and
+    # 2.5-2.6 from 1000 to 2000). It fell by 2.99 after the steps while the axial friction's sliding direction
+    # took the rotation of the torsional trial state, off the model's by half a cell's wall change less the
+    # step's where the torsional Courant number is off 1 (courant_excess in transport.c, omega_at_nodes in
+    # friction.c): the offsets of the state the FMU settles in, which followed the grids' Courant numbers
+    # (2.1-2.3 from 1000 to 2000 cells, 6.6-6.9 from 2000 to 4000). The fine reference's own offsets are
+    # within 1e-8 of the std, and a longer settle (80 or 120 s) moved them by less than 1e-9.
     truth = fine_reference(True)
     coarse, fine = offsets(fmu_dir, 500, truth), offsets(fmu_dir, 1000, truth)
     report("offsets at 500 and 1000 cells against the fine reference:", coarse, fine)
