@@ -376,29 +376,48 @@ static void interpolate_between_grids(const DsGrid *g, const DsState *trial, con
     }
 }
 
+/* The constants of one section's held nodes of one kind of wave: its cfl, kap, Z, stiffness (A E or G J),
+ * cell dx and the damping's energy factor kap m dx / 4 (interior_node's `energy`). */
+typedef struct {
+    double lam, kap, Z, stiffness, dx, energy;
+} HoldConstants;
+
+/* What the trapezoidal damping takes from a node's two characteristics in a step when the node is at rest:
+ * interior_node's energy with v = 0, from the feet's invariants Pa, Mb and velocities va, vb (J). */
+static inline double damping_at_rest(HoldConstants c, double Pa, double va, double Mb, double vb) {
+    return c.energy * (va * (2 * Pa - c.kap * va) + vb * (2 * Mb - c.kap * vb));
+}
+
 /* A motion the wall holds still keeps its force: w_t = -A E v_x with v = 0 at the node,
  * w_new = w_old + Z (1 - kap) (v_a - v_b) / 2 from the velocities at the feet of its
  * characteristics (the same for tau). The transport alone averages the forces of the
  * neighbours instead, a diffusion that would let a held load creep through a stuck zone.
  * For the nodes first <= j < end of one kind of wave, those marked held (held[j] != 0): their
- * invariants P, M (old Po, Mo) set to the kept force, the strain energy this removes added to F (their
- * section's cfl, kap, Z and stiffness A E or G J, per length of the cell dx). Every node is computed
- * and the held ones selected, so that the loop vectorizes. */
+ * invariants P, M (old Po, Mo) set to the kept force, the strain energy this removes added to F.
+ * The damping of a held node is the one of its velocity, 0 (damping_at_rest), not of the trial velocity
+ * the transport gave it (which the wall's impulse then took back): D keeps the old D plus that, and the
+ * rest of what the transport booked in D goes to F with the hold's own booking (so D + F, and the
+ * energy balance, are the same; a string at rest dissipates nothing by its damping). Every node is
+ * computed and the held ones selected, so that the loop vectorizes. */
 WIDE_VECTORS static void hold_force(int first, int end, const double *restrict held, const double *restrict Po,
-                                    const double *restrict Mo, double lam, double kap, double Z, double stiffness,
-                                    double dx, double *restrict P, double *restrict M, double *restrict F) {
+                                    const double *restrict Mo, const double *restrict Do, HoldConstants c,
+                                    double *restrict P, double *restrict M, double *restrict D,
+                                    double *restrict F) {
     int j;
     NO_ALIASING
     for (j = first; j < end; j++) {
-        const double va = 0.5 * (foot(lam, Po[j], Po[j - 1]) + foot(lam, Mo[j], Mo[j - 1]));
-        const double vb = 0.5 * (foot(lam, Po[j], Po[j + 1]) + foot(lam, Mo[j], Mo[j + 1]));
-        const double p = P[j], m = M[j], f = F[j]; /* loaded whatever the select: no branch */
-        const double w = 0.5 * Z * (p - m), kept = 0.5 * Z * (Po[j] - Mo[j]) + 0.5 * Z * (1 - kap) * (va - vb);
-        const double removed = 0.5 * dx / stiffness * (w * w - kept * kept);
+        const double Pa = foot(c.lam, Po[j], Po[j - 1]), Mb = foot(c.lam, Mo[j], Mo[j + 1]);
+        const double va = 0.5 * (Pa + foot(c.lam, Mo[j], Mo[j - 1]));
+        const double vb = 0.5 * (foot(c.lam, Po[j], Po[j + 1]) + Mb);
+        const double p = P[j], m = M[j], d = D[j], f = F[j]; /* loaded whatever the select: no branch */
+        const double w = 0.5 * c.Z * (p - m), kept = 0.5 * c.Z * (Po[j] - Mo[j]) + 0.5 * c.Z * (1 - c.kap) * (va - vb);
+        const double removed = 0.5 * c.dx / c.stiffness * (w * w - kept * kept);
+        const double at_rest = Do[j] + damping_at_rest(c, Pa, va, Mb, vb);
         const int holds = held[j] != 0;
-        P[j] = holds ? kept / Z : p;
-        M[j] = holds ? -kept / Z : m;
-        F[j] = holds ? f + removed : f;
+        P[j] = holds ? kept / c.Z : p;
+        M[j] = holds ? -kept / c.Z : m;
+        D[j] = holds ? at_rest : d;
+        F[j] = holds ? f + removed + (d - at_rest) : f;
     }
 }
 
@@ -409,12 +428,24 @@ static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const 
     int i;
     for (i = 0; i < g->n_sections; i++) {
         if (!holds[i]) continue;
-        hold_force(g->contact_first[i], g->contact_end[i], g->held, old->P, old->M, g->cfl[i], g->kappa[i],
-                   g->impedance[i], g->axial_stiffness[i], g->dx[i], new->P, new->M, new->F);
-        if (g->torsion)
-            hold_force(g->t_first[i] + 1, g->t_first[i + 1] - 1, g->t_held, old->Pt, old->Mt, g->t_cfl[i],
-                       g->t_kappa[i], g->t_impedance[i], g->torsional_stiffness[i], g->t_dx[i], new->Pt, new->Mt,
-                       new->Ft);
+        const HoldConstants axial = {g->cfl[i],
+                                     g->kappa[i],
+                                     g->impedance[i],
+                                     g->axial_stiffness[i],
+                                     g->dx[i],
+                                     axial_damping_energy(g, i)};
+        hold_force(g->contact_first[i], g->contact_end[i], g->held, old->P, old->M, old->D, axial, new->P, new->M,
+                   new->D, new->F);
+        if (g->torsion) {
+            const HoldConstants rotary = {g->t_cfl[i],
+                                          g->t_kappa[i],
+                                          g->t_impedance[i],
+                                          g->torsional_stiffness[i],
+                                          g->t_dx[i],
+                                          torsional_damping_energy(g, i)};
+            hold_force(g->t_first[i] + 1, g->t_first[i + 1] - 1, g->t_held, old->Pt, old->Mt, old->Dt, rotary,
+                       new->Pt, new->Mt, new->Dt, new->Ft);
+        }
     }
 }
 

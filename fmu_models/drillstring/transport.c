@@ -215,14 +215,24 @@ static void step_junctions(const DsGrid *g, Mesh mesh, const double *cfl, const 
     }
 }
 
+/* The damping's energy factor kap m dx / 4 of section i's nodes (interior_node's `energy`), J per
+ * (P^2 + M^2) change: axial (m = A rho) and torsional (m = rho J). */
+static double axial_damping_energy(const DsGrid *g, int i) {
+    return 0.25 * g->mass_per_length[i] * g->dx[i] * g->kappa[i];
+}
+
+static double torsional_damping_energy(const DsGrid *g, int i) {
+    return 0.25 * g->inertia_per_length[i] * g->t_dx[i] * g->t_kappa[i];
+}
+
 /* The interior nodes and junctions of the axial waves (P, M with c, Z, k and A rho), with the damping's
  * energy per node: linear feet. */
 static void step_axial_waves(const DsGrid *g, const DsState *old, DsState *new) {
     const Mesh mesh = axial_mesh(g);
     int i;
     for (i = 0; i < g->n_sections; i++)
-        step_interior_linear(g->cfl[i], g->kappa[i], 0.25 * g->mass_per_length[i] * mesh.dx[i] * g->kappa[i],
-                             mesh.first[i], mesh.first[i + 1] - 1, old->P, old->M, old->D, new->P, new->M, new->D);
+        step_interior_linear(g->cfl[i], g->kappa[i], axial_damping_energy(g, i), mesh.first[i], mesh.first[i + 1] - 1,
+                             old->P, old->M, old->D, new->P, new->M, new->D);
     step_junctions(g, mesh, g->cfl, g->kappa, g->impedance, g->mass_per_length, old->P, old->M, old->D, new->P,
                    new->M, new->D);
 }
@@ -233,8 +243,7 @@ static void step_torsional_waves(const DsGrid *g, const DsState *old, DsState *n
     const Mesh mesh = torsional_mesh(g);
     int i;
     for (i = 0; i < g->n_sections; i++)
-        step_interior_quadratic(g->t_cfl[i], g->t_kappa[i],
-                                0.25 * g->inertia_per_length[i] * mesh.dx[i] * g->t_kappa[i], mesh.first[i],
+        step_interior_quadratic(g->t_cfl[i], g->t_kappa[i], torsional_damping_energy(g, i), mesh.first[i],
                                 mesh.first[i + 1] - 1, old->Wt, old->Pt, old->Mt, old->Dt, new->Pt, new->Mt,
                                 new->Dt);
     step_junctions(g, mesh, g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt, old->Mt, old->Dt,

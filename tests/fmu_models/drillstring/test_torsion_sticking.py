@@ -7,6 +7,7 @@ the static drag, integrated here along the survey with the tension it raises."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -119,6 +120,18 @@ def nudge(t: float) -> float:
     return 2.0 * math.sin(math.pi * min(t, 1.0)) ** 2
 
 
+@functools.cache
+def held_twist(fmu_dir) -> dict[str, np.ndarray]:
+    """The paper's well with its side friction, at rest at 200 cells, nudged by the top drive (nudge) and
+    left to the wall for 120 s: the torsional outputs and the damping's dissipated energy every 10 ms."""
+    well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
+    outputs = (*TORSION_OUTPUTS, "damping_dissipation")
+    slave = open_slave(fmu_dir, at_rest(well, 200))
+    rows = columns(run(slave, lambda t: TOP_FORCE, 120.0, 1e-2, outputs=outputs, speed=nudge), outputs=outputs)
+    slave.fmu.freeInstance()
+    return rows
+
+
 def test_a_twist_the_wall_holds_stays_put(fmu_dir):
     # The top drive nudges the string at rest and stops: the wall's static friction holds the twist it
     # leaves along the string, and the top drive's PI comes to rest against it. The wall's change of a held
@@ -126,16 +139,27 @@ def test_a_twist_the_wall_holds_stays_put(fmu_dir):
     # recorded the quadratic feet of their sliding neighbours read the held jumps as curvature, and the held
     # load crept through the stuck zone: the top torque rose by 1.06 N m (1.4e-3 of it) from 90 to 120 s, the
     # top turning at -3.5e-6 rad/s. Without them it moves by 1.2e-3 N m (1.6e-6 of it), the PI's last decay.
-    well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
-    slave = open_slave(fmu_dir, at_rest(well, 200))
-    rows = columns(run(slave, lambda t: TOP_FORCE, 120.0, 1e-2, outputs=TORSION_OUTPUTS, speed=nudge))
-    slave.fmu.freeInstance()
+    rows = held_twist(fmu_dir)
     torque = rows["top_torque"]
     late = rows["t"] > 90.0 - 1e-9
     drift = np.max(np.abs(torque[late] - torque[late][0]))
     report(f"held twist: top torque {torque[-1]:.6g} N m, moved {drift:.2e} N m from 90 to 120 s")
     assert np.all(rows["bit_angular_velocity"] == 0.0)  # the rock holds the bit throughout
     assert drift <= 1e-5 * abs(torque[-1])
+
+
+def test_a_string_the_wall_holds_dissipates_nothing_by_its_damping(fmu_dir):
+    # Held still, the string's velocities are 0 and so is its viscous damping's power k v^2. The transport
+    # gives a held node a trial velocity (the neighbours' forces differ along a held twist) that the wall's
+    # impulse takes back; its damping was booked as dissipated, 0.107 W from 90 to 120 s (3.2 J), while the
+    # friction's output fell by as much. A held node's damping is now the one at rest (hold_force in
+    # friction.c): 1.7e-10 J in those 30 s, the string's last motion (its kinetic energy 1e-10 J at 90 s).
+    rows = held_twist(fmu_dir)
+    late = rows["t"] > 90.0 - 1e-9
+    damping = rows["damping_dissipation"][late]
+    report(f"held twist: the damping dissipated {damping[-1] - damping[0]:.2e} J from 90 to 120 s")
+    assert np.all(rows["top_angular_velocity"][late] ** 2 <= 1e-12)  # at rest: |Omega| <= 1e-6 rad/s
+    assert damping[-1] - damping[0] <= 1e-6
 
 
 def test_without_torsion_the_wall_holds_the_axial_string_until_the_mobilization_load(fmu_dir):
