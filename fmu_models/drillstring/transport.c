@@ -165,7 +165,8 @@ WIDE_VECTORS static void step_interior_quadratic(double lam, double kap, double 
                                                  double *restrict Pn, double *restrict Mn, double *restrict Dn) {
     const double inv = 1 / (2 * (1 + kap)), inv_lam = 1 / lam;
     const FootWeights w = foot_weights(lam), linear = linear_weights(lam);
-    const int kinked_first = clamped(touch_first - 1, a + 2, e - 1), kinked_end = clamped(touch_end + 1, kinked_first, e - 1);
+    const int kinked_first = clamped(touch_first - 1, a + 2, e - 1);
+    const int kinked_end = clamped(touch_end + 1, kinked_first, e - 1);
     if (lam == 1) {
         step_interior_linear(lam, kap, energy, a, e, P, M, D, Pn, Mn, Dn);
         return;
@@ -238,14 +239,24 @@ static void step_junctions(const DsGrid *g, Mesh mesh, const double *cfl, const 
     }
 }
 
+/* The damping's energy factor kap m dx / 4 of section i's nodes (interior_node's `energy`), J per
+ * (P^2 + M^2) change: axial (m = A rho) and torsional (m = rho J). */
+static double axial_damping_energy(const DsGrid *g, int i) {
+    return 0.25 * g->mass_per_length[i] * g->dx[i] * g->kappa[i];
+}
+
+static double torsional_damping_energy(const DsGrid *g, int i) {
+    return 0.25 * g->inertia_per_length[i] * g->t_dx[i] * g->t_kappa[i];
+}
+
 /* The interior nodes and junctions of the axial waves (P, M with c, Z, k and A rho), with the damping's
  * energy per node: linear feet. */
 static void step_axial_waves(const DsGrid *g, const DsState *old, DsState *new) {
     const Mesh mesh = axial_mesh(g);
     int i;
     for (i = 0; i < g->n_sections; i++)
-        step_interior_linear(g->cfl[i], g->kappa[i], 0.25 * g->mass_per_length[i] * mesh.dx[i] * g->kappa[i],
-                             mesh.first[i], mesh.first[i + 1] - 1, old->P, old->M, old->D, new->P, new->M, new->D);
+        step_interior_linear(g->cfl[i], g->kappa[i], axial_damping_energy(g, i), mesh.first[i], mesh.first[i + 1] - 1,
+                             old->P, old->M, old->D, new->P, new->M, new->D);
     step_junctions(g, mesh, g->cfl, g->kappa, g->impedance, g->mass_per_length, old->P, old->M, old->D, new->P,
                    new->M, new->D);
 }
@@ -256,9 +267,9 @@ static void step_torsional_waves(const DsGrid *g, const DsState *old, DsState *n
     const Mesh mesh = torsional_mesh(g);
     int i;
     for (i = 0; i < g->n_sections; i++)
-        step_interior_quadratic(g->t_cfl[i], g->t_kappa[i],
-                                0.25 * g->inertia_per_length[i] * mesh.dx[i] * g->t_kappa[i], mesh.first[i],
-                                mesh.first[i + 1] - 1, g->t_contact_first[i], g->t_contact_end[i], old->Wt, old->Pt, old->Mt, old->Dt, new->Pt, new->Mt,
+        step_interior_quadratic(g->t_cfl[i], g->t_kappa[i], torsional_damping_energy(g, i), mesh.first[i],
+                                mesh.first[i + 1] - 1, g->t_contact_first[i], g->t_contact_end[i], old->Wt, old->Pt,
+                                old->Mt, old->Dt, new->Pt, new->Mt,
                                 new->Dt);
     step_junctions(g, mesh, g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt, old->Mt, old->Dt,
                    new->Pt, new->Mt, new->Dt);
