@@ -133,6 +133,16 @@ typedef struct {
     int *of_node;                               /* 1 + s at each cut node, 0 at the others */
 } CutCells;
 
+/* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =
+ * dt/(A rho) and a2 = r_o^2 dt/(rho J) (a1 without torsion), the Coulomb step's turn coefficients k1, k2
+ * (friction.c, coulomb_turning), the contact radius r_o (0 without torsion), Z/2 and the axial and rotary
+ * half masses A rho dx/2 and rho J dx_t/2 of its cells; and the grid's friction law (mu_s, mu_k, v_c^2).
+ * The contact loops copy their section's into a local first, so that they read no constant from memory
+ * (which their stores might alias: the loops would not vectorize). */
+typedef struct {
+    double a1, a2, k1, k2, r, half_z, half_m, half_i, mu_static, mu_kinetic, static_speed2;
+} Mobility;
+
 /* Grid and constants: a function of the parameters only. */
 typedef struct {
     int n_sections;
@@ -173,6 +183,7 @@ typedef struct {
     /* Side friction (friction = 1 when mu_s > 0). */
     int friction;
     double mu_static, mu_kinetic, static_speed2; /* -, -, v_c^2 (m/s)^2 */
+    Mobility mobility[DS_MAX_SECTIONS];   /* each section's constants of the wall impulse */
     double *contact_base;                 /* q_b fmu_sin(theta) + W_g theta' at each node: F_N at w~ = 0, N/m */
     double *curvature;                    /* theta' = d theta / dx at each node, 1/m (both 0 at a cut node) */
     CutCells cut;                         /* the nodes whose cells the survey points cut */
@@ -180,6 +191,8 @@ typedef struct {
     int contact_end[DS_MAX_SECTIONS];     /* contact_first <= j < contact_end (empty if equal) */
     double *held;                         /* scratch of a step: the motions the wall holds at each node */
     double *t_contact_base, *t_curvature; /* the same at the torsional nodes */
+    int t_contact_first[DS_MAX_SECTIONS]; /* the interior torsional nodes that can touch the wall: */
+    int t_contact_end[DS_MAX_SECTIONS];   /* t_contact_first <= k < t_contact_end (empty if equal) */
     CutCells t_cut;                       /* the same on the torsional grid */
     double *t_held;                       /* scratch of a step: the rotations the wall holds (torsional nodes) */
     double *omega_at;                     /* scratch of a step: Omega interpolated at the axial nodes, rad/s */
