@@ -451,21 +451,13 @@ static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const 
     int i;
     for (i = 0; i < g->n_sections; i++) {
         if (!holds[i]) continue;
-        const HoldConstants axial = {g->cfl[i],
-                                     g->kappa[i],
-                                     g->impedance[i],
-                                     g->axial_stiffness[i],
-                                     g->dx[i],
+        const HoldConstants axial = {g->cfl[i], g->kappa[i], g->impedance[i], g->axial_stiffness[i], g->dx[i],
                                      axial_damping_energy(g, i)};
         hold_force(g->contact_first[i], g->contact_end[i], g->held, old->P, old->M, old->D, axial, new->P, new->M,
                    new->D, new->F);
         if (g->torsion) {
-            const HoldConstants rotary = {g->t_cfl[i],
-                                          g->t_kappa[i],
-                                          g->t_impedance[i],
-                                          g->torsional_stiffness[i],
-                                          g->t_dx[i],
-                                          torsional_damping_energy(g, i)};
+            const HoldConstants rotary = {g->t_cfl[i], g->t_kappa[i], g->t_impedance[i],
+                                          g->torsional_stiffness[i], g->t_dx[i], torsional_damping_energy(g, i)};
             hold_force(g->t_contact_first[i], g->t_contact_end[i], g->t_held, old->Pt, old->Mt, old->Dt, rotary,
                        new->Pt, new->Mt, new->Dt, new->Ft);
         }
