@@ -295,6 +295,10 @@ WIDE_VECTORS static void axial_at_nodes(const DsGrid *g, int i, int k0, int k1, 
     }
 }
 
+/* The factor of a torsional node's last wall change that its P + M is off the model's 2 Omega beyond
+ * CFL = 1 in section i (courant_excess, transport.c, of a unit change), which the interpolations take off. */
+static double wall_change_excess(const DsGrid *g, int i) { return courant_excess(1, 1 / g->t_cfl[i]); }
+
 /* Omega of the torsional trial state Pt, Mt interpolated linearly at the axial nodes j0 <= j < j1 of
  * section i, node by node, into g->omega_at: the model's, less the courant_excess (transport.c) of the last
  * step's wall changes Wt at the section's torsional Courant number. */
@@ -302,7 +306,7 @@ WIDE_VECTORS static void omega_at_nodes(const DsGrid *g, int i, int j0, int j1, 
                                         const double *restrict Mt, const double *restrict Wt) {
     const int *restrict from = g->from_torsional;
     const double *restrict weight = g->from_torsional_weight;
-    const double excess = courant_excess(1, 1 / g->t_cfl[i]);
+    const double excess = wall_change_excess(g, i);
     double *restrict omega = g->omega_at;
     int j;
     for (j = j0; j < j1; j++) {
@@ -356,7 +360,7 @@ WINDOW_CODE static int axial_at_windows(const DsGrid *g, int i, int k0, int k1, 
  * returns the first node it left. */
 WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, int j0, int j1, const double *restrict Pt,
                                         const double *restrict Mt, const double *restrict Wt) {
-    const double excess = courant_excess(1, 1 / g->t_cfl[i]);
+    const double excess = wall_change_excess(g, i);
     int j;
     for (j = first_window(g->first[i], j0, j1); j < j1 && j + WINDOW_LANES <= g->first[i + 1]; j += WINDOW_LANES) {
         const int at = g->from_torsional_window[j];
@@ -406,9 +410,9 @@ typedef struct {
 } HoldConstants;
 
 /* What the trapezoidal damping takes from a node's two characteristics in a step when the node is at rest:
- * interior_node's energy with v = 0, from the feet's invariants Pa, Mb and velocities va, vb (J). */
+ * trapezoid_damping (transport.c) with v = 0, from the feet's invariants Pa, Mb and velocities va, vb (J). */
 static inline double damping_at_rest(HoldConstants c, double Pa, double va, double Mb, double vb) {
-    return c.energy * (va * (2 * Pa - c.kap * va) + vb * (2 * Mb - c.kap * vb));
+    return trapezoid_damping(c.energy, va, Pa, Pa - c.kap * va, vb, Mb, Mb - c.kap * vb);
 }
 
 /* A motion the wall holds still keeps its force: w_t = -A E v_x with v = 0 at the node,

@@ -69,13 +69,20 @@ static inline double damping_loss(double before, double after) { return (before 
  * P_new = Pa - kap (va + v), M_new = Mb - kap (vb + v), with v = (P_new + M_new) / 2, gives
  * v = (Pa + Mb - kap (va + vb)) / (2 (1 + kap)) (inv = 1 / (2 (1 + kap))); Dn = D + the energy the
  * damping took, kap (va + v)(Pa + P_new) + the same for M, times `energy` = kap m dx / 4. */
+/* The energy the trapezoidal damping takes from a node's two characteristics: Pa -> p = Pa - kap sa along
+ * the down-going one, Mb -> m = Mb - kap sb along the up-going one (sa, sb the sums of the velocities at
+ * the foot and at the node), times `energy` = kap m dx / 4: energy (sa (Pa + p) + sb (Mb + m)), J. */
+static inline double trapezoid_damping(double energy, double sa, double Pa, double p, double sb, double Mb, double m) {
+    return energy * (sa * (Pa + p) + sb * (Mb + m));
+}
+
 static inline void interior_node(double kap, double inv, double energy, double Pa, double va, double Mb, double vb,
                                  double D, double *Pn, double *Mn, double *Dn) {
     double v = (Pa + Mb - kap * (va + vb)) * inv;
     double sa = va + v, sb = vb + v, p = Pa - kap * sa, m = Mb - kap * sb;
     *Pn = p;
     *Mn = m;
-    *Dn = D + energy * (sa * (Pa + p) + sb * (Mb + m));
+    *Dn = D + trapezoid_damping(energy, sa, Pa, p, sb, Mb, m);
 }
 
 /* One section's interior nodes a+1 .. e-1 on the axial grid (nodes a and e are closed by their end
@@ -160,9 +167,9 @@ static inline int clamped(int c, int lo, int hi) { return c < lo ? lo : c > hi ?
  * neighbour does not enter the section's interior against the waves. */
 WIDE_VECTORS static void step_interior_quadratic(double lam, double kap, double energy, int a, int e,
                                                  int touch_first, int touch_end, const double *restrict wall,
-                                                 const double *restrict P,
-                                                 const double *restrict M, const double *restrict D,
-                                                 double *restrict Pn, double *restrict Mn, double *restrict Dn) {
+                                                 const double *restrict P, const double *restrict M,
+                                                 const double *restrict D, double *restrict Pn,
+                                                 double *restrict Mn, double *restrict Dn) {
     const double inv = 1 / (2 * (1 + kap)), inv_lam = 1 / lam;
     const FootWeights w = foot_weights(lam), linear = linear_weights(lam);
     const int kinked_first = clamped(touch_first - 1, a + 2, e - 1);
@@ -269,8 +276,7 @@ static void step_torsional_waves(const DsGrid *g, const DsState *old, DsState *n
     for (i = 0; i < g->n_sections; i++)
         step_interior_quadratic(g->t_cfl[i], g->t_kappa[i], torsional_damping_energy(g, i), mesh.first[i],
                                 mesh.first[i + 1] - 1, g->t_contact_first[i], g->t_contact_end[i], old->Wt, old->Pt,
-                                old->Mt, old->Dt, new->Pt, new->Mt,
-                                new->Dt);
+                                old->Mt, old->Dt, new->Pt, new->Mt, new->Dt);
     step_junctions(g, mesh, g->t_cfl, g->t_kappa, g->t_impedance, g->inertia_per_length, old->Pt, old->Mt, old->Dt,
                    new->Pt, new->Mt, new->Dt);
 }
