@@ -37,7 +37,11 @@ estimate at the bit at time t depends on the state at depth x over |s - t| <= (t
 from x to the bit) (plus the stencils), so it is valid only if every point of that cone slides faster
 than v_c (1 + ``margin``). A point of the static band there would be marched with a wrong (kinetic)
 force; the first such point in any cone is itself reconstructed right (the cone above it slides), so
-checking the reconstructed speeds over the cones finds every one.
+checking the reconstructed speeds over the cones finds every one, as far as the record resolves it. A
+front shorter than the distance a wave travels in one sample (a stuck stretch's release sends such
+fronts) is smoothed over that distance, and behind it the string can slide slower than any sample
+shows; so a point counts by the least speed it can have between samples, its reconstructed speed less
+its largest change within one record sample either side (docs/decisions.md, "The validity mask").
 """
 
 from __future__ import annotations
@@ -46,7 +50,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.ndimage import maximum_filter1d
+from scipy.ndimage import maximum_filter1d, minimum_filter1d
 
 from estimators.reconstruction.filtering import wave_transfer_matrix
 from estimators.reconstruction.fir import reach, shifted, split_lag
@@ -333,14 +337,14 @@ def _march_coupled(
         if node == 0 or st.start in depths:
             kept[st.start] = (*state, speed)
         for k, d in enumerate(lengths):
-            _mark(speed, threshold, int(below[node]), invalid, slowest, well.friction.velocity)
+            _mark(speed, threshold, int(below[node]), factor, invalid, slowest, well.friction.velocity)
             x = st.end if k == len(lengths) - 1 else x + d
             new_base = contact.base(x)
             state = _step(contact, axial[st.index], slow[st.index], d, fine, state, base, new_base)
             base = new_base
             speed = contact.speed(state.v, state.omega)
             node += 1
-    _mark(speed, threshold, 0, invalid, slowest, well.friction.velocity)
+    _mark(speed, threshold, 0, factor, invalid, slowest, well.friction.velocity)
     kept[well.length] = (*state, speed)
     decimate = slice(0, None, factor)
     profiles = _profiles(well, kept, depths, decimate) if depths else None
@@ -372,12 +376,29 @@ class _State:
         return iter((self.v, self.w, self.omega, self.tau))
 
 
+def _unresolved_lower_bound(speed: np.ndarray, reach: int) -> np.ndarray:
+    """The least speed (m/s) a point may have at each sample: its speed less the largest change of it within
+    ``reach`` samples (one record sample) either side, min(low, 2 speed - high) with low and high the least
+    and largest speed there; NaN where the speed is NaN."""
+    finite = np.isfinite(speed)
+    low = minimum_filter1d(np.where(finite, speed, np.inf), 2 * reach + 1)
+    high = maximum_filter1d(np.where(finite, speed, -np.inf), 2 * reach + 1)
+    return np.minimum(low, 2.0 * speed - high)
+
+
 def _mark(
-    speed: np.ndarray, threshold: float, cone: int, invalid: np.ndarray, slowest: np.ndarray, velocity: float
+    speed: np.ndarray,
+    threshold: float,
+    cone: int,
+    reach: int,
+    invalid: np.ndarray,
+    slowest: np.ndarray,
+    velocity: float,
 ) -> None:
-    """Mark invalid the bit's samples whose cone (``cone`` samples either side) holds a point at or below the
-    threshold speed; keep the least |u| / v_c."""
-    invalid |= maximum_filter1d(speed <= threshold, 2 * cone + 1)
+    """Mark invalid the bit's samples whose cone (``cone`` samples either side) holds a point that may be at or
+    below the threshold speed: its speed's lower bound over one record sample (``reach`` samples) either side
+    (:func:`_unresolved_lower_bound`); keep the least |u| / v_c."""
+    invalid |= maximum_filter1d(_unresolved_lower_bound(speed, reach) <= threshold, 2 * cone + 1)
     np.fmin(slowest, speed / velocity, out=slowest)
 
 

@@ -27,7 +27,8 @@ Torsion (section 7.2, ``torsion=True``): the bit torque tau(t, L) (N m) and angu
 Side friction (section 7.1): when the well has any, ``"characteristics"`` adds the wall's kinetic force to
 the marching's source, axial and torsional coupled through the sliding direction
 (:mod:`estimators.reconstruction.characteristics`), and the estimate carries a ``valid`` mask: True where
-every point of the string that the estimate depends on slides faster than v_c (1 + ``margin``). The
+every point of the string that the estimate depends on slides faster than v_c (1 + ``margin``), even
+between the record's samples (:mod:`estimators.reconstruction.characteristics`, "Validity"). The
 backstepping kernels are linear and cannot carry it: a well with friction needs ``"characteristics"``
 (or ``friction=False``, the friction ignored).
 

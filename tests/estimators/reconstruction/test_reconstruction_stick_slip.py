@@ -1,5 +1,8 @@
 """The validity mask of the reconstruction with side friction (paper section 7.1) against the simulator's own
 sliding speeds: in stick-slip no sample is valid while any point of the FMU's string is at or below v_c.
+The release of stuck stretches sends fronts along the string shorter than a 100 Hz sample's wave travel
+(31 m), behind which the string slides below v_c at times (73-78 s of the stick-slip scenario); the mask
+judges each point by the least speed it can have between samples (docs/decisions.md, "The validity mask").
 
 Each communication step the FMU's state is serialized and decoded (fmu_harness) into v(x) and Omega(x) at
 every node, so |u| = sqrt(v^2 + (r_o Omega)^2) is the simulator's, node by node (a junction node at either
@@ -7,6 +10,8 @@ section's radius, the smaller taken: the stricter check).
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 import pytest
@@ -17,13 +22,13 @@ from cosim.scenarios.loader import load_scenario
 from estimators.reconstruction import reconstruct_bit
 from fmu_harness import grid_nodes, open_slave, torsion_start_values
 
-STEP = 1e-2
+STEP = 1e-2  # s: the record's sample interval unless a test says otherwise
 OUTPUTS = ("top_velocity", "top_force_applied", "top_torque", "top_angular_velocity", "bit_angular_velocity")
 
 
-def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np.ndarray]:
+def run_with_speeds(fmu_dir, cells: int, duration: float, speed, step: float = STEP) -> dict[str, np.ndarray]:
     """The stick-slip scenario's well at ``cells``, the top drive's setpoint ``speed(t)``: the top signals and
-    the least sliding speed over the string's nodes at every step (m/s)."""
+    the least sliding speed over the string's nodes (m/s), every ``step`` s."""
     scenario = load_scenario("stick_slip")
     well = scenario.well
     values = torsion_start_values(well, speed=speed(0.0)) | {
@@ -36,7 +41,7 @@ def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np
     xt, _ = grid_nodes(slave, well, "torsional_cells")
     radius = np.array([s.outer_radius for s in well.sections])[owner]
     z = np.array([s.impedance for s in well.sections])[owner]
-    n = round(duration / STEP)
+    n = round(duration / step)
     rows, slowest = np.empty((n + 1, len(OUTPUTS))), np.empty(n + 1)
 
     def sample(i: int) -> None:
@@ -56,16 +61,16 @@ def run_with_speeds(fmu_dir, cells: int, duration: float, speed) -> dict[str, np
     assert z.size == x.size
     sample(0)
     for i in range(n):
-        slave.fmu.setReal([slave.vr["top_drive_speed"]], [float(speed(i * STEP))])
-        slave.fmu.doStep(i * STEP, STEP)
+        slave.fmu.setReal([slave.vr["top_drive_speed"]], [float(speed(i * step))])
+        slave.fmu.doStep(i * step, step)
         sample(i + 1)
     slave.fmu.freeInstance()
-    return {"t": np.arange(n + 1) * STEP, "slowest": slowest, **{k: rows[:, j] for j, k in enumerate(OUTPUTS)}}
+    return {"t": np.arange(n + 1) * step, "slowest": slowest, **{k: rows[:, j] for j, k in enumerate(OUTPUTS)}}
 
 
-def check_mask(fmu_dir, cells: int, duration: float, speed, sliding_phases) -> None:
+def check_mask(fmu_dir, cells: int, duration: float, speed, sliding_phases, step: float = STEP) -> None:
     well = load_scenario("stick_slip").well
-    record = run_with_speeds(fmu_dir, cells, duration, speed)
+    record = run_with_speeds(fmu_dir, cells, duration, speed, step)
     estimate = reconstruct_bit(
         well,
         record["t"],
@@ -81,9 +86,9 @@ def check_mask(fmu_dir, cells: int, duration: float, speed, sliding_phases) -> N
     stuck = slowest <= well.friction.velocity
     valid = estimate.valid_mask
     report(
-        f"\n{cells} cells, {duration:g} s: some point at or below v_c on {stuck.mean():.1%} of the window, valid "
-        f"{valid.mean():.1%}, valid while stuck {np.sum(valid & stuck)} samples; least |u| on valid samples "
-        f"{slowest[valid].min() / well.friction.velocity:.2f} v_c"
+        f"\n{cells} cells, {duration:g} s sampled every {step:g} s: some point at or below v_c on {stuck.mean():.1%} "
+        f"of the window, valid {valid.mean():.1%}, valid while stuck {np.sum(valid & stuck)} samples; least |u| on "
+        f"valid samples {slowest[valid].min() / well.friction.velocity:.2f} v_c"
     )
     assert stuck.any() and not np.any(valid & stuck)
     for start, end in sliding_phases:  # the mask is not empty where the string slides throughout
@@ -92,14 +97,28 @@ def check_mask(fmu_dir, cells: int, duration: float, speed, sliding_phases) -> N
         assert valid[phase].mean() > 0.9
 
 
+@functools.cache
+def scenario_speed_source():
+    return load_scenario("stick_slip").top_drive_speed_source()
+
+
+def scenario_speed(t: float) -> float:
+    """The stick-slip scenario's top-drive setpoint at t (rad/s)."""
+    return float(scenario_speed_source().values(np.array([t]))[0])
+
+
 def test_the_mask_excludes_every_stick_interval_reduced(fmu_dir) -> None:
-    check_mask(fmu_dir, 250, 25.0, lambda t: 10.0 if t < 10.0 else 4.0, [(1.0, 9.0)])
+    """The scenario to 80 s at 250 cells: through the fronts after the speed-up at 70 s, which the mask by the
+    plain reconstructed speed let through (2 samples valid with a node at 0.85 v_c)."""
+    check_mask(fmu_dir, 250, 80.0, scenario_speed, [(1.0, 9.0)])
 
 
 @pytest.mark.slow
-def test_the_mask_excludes_every_stick_interval_in_the_stick_slip_scenario(fmu_dir) -> None:
-    source = load_scenario("stick_slip").top_drive_speed_source()
-    check_mask(fmu_dir, 500, 110.0, lambda t: float(source.values(np.array([t]))[0]), [(1.0, 9.0), (90.0, 109.0)])
+@pytest.mark.parametrize("step", [1e-2, 1e-3])
+def test_the_mask_excludes_every_stick_interval_in_the_stick_slip_scenario(fmu_dir, step) -> None:
+    """The whole scenario at 500 cells, sampled at 100 Hz and at 1 kHz (by the plain reconstructed speed: 29
+    samples valid with a node at 0.43 v_c at 100 Hz, none at 1 kHz)."""
+    check_mask(fmu_dir, 500, 110.0, scenario_speed, [(1.0, 9.0), (90.0, 109.0)], step)
 
 
 def test_the_main_jobs_summary_gives_the_stick_slip_severity_and_the_record_reconstructions(tmp_path) -> None:
