@@ -120,15 +120,20 @@ def drive(slave, inputs: dict, duration: float, step: float, outputs, settle: fl
     return rows
 
 
-def fmu_run(fmu_dir, cells: int, friction: bool = True, case: Case = SHORT) -> dict[str, np.ndarray]:
-    """The FMU's outputs at the communication points t = STEP .. duration of the case, after SETTLE of the
-    case's start inputs, the inputs given with their derivatives (:func:`drive`)."""
-    values = torsion_start_values(well(friction), speed=SPEED) | {
+def start_values(cells: int, friction: bool = True) -> dict:
+    """The FMU's start values of the case on ``cells`` cells: the well, the top drive at SPEED, the start's top
+    force and the rock."""
+    return torsion_start_values(well(friction), speed=SPEED) | {
         "cells": cells,
         "top_force": MEAN_FORCE,
         "rock_intrinsic_energy": ROCK.intrinsic_energy,
     }
-    slave = open_slave(fmu_dir, values)
+
+
+def fmu_run(fmu_dir, cells: int, friction: bool = True, case: Case = SHORT) -> dict[str, np.ndarray]:
+    """The FMU's outputs at the communication points t = STEP .. duration of the case, after SETTLE of the
+    case's start inputs, the inputs given with their derivatives (:func:`drive`)."""
+    slave = open_slave(fmu_dir, start_values(cells, friction))
     inputs = {"top_force": case.top_force, "top_drive_speed": case.speed}
     rows = drive(slave, inputs, case.duration, STEP, SIGNALS, settle=SETTLE)
     slave.fmu.freeInstance()

@@ -194,14 +194,17 @@ static inline double shifted_force(const DsGrid *g, int i, const DsState *st, in
  * N and N m, into wall[0], wall[1] (subtracted from the node's; b the bit body, dv, dom its velocity
  * changes): the wall force and torque of its half cell, the bit body's impulse less the BHA's own
  * contact's share, in proportion to the normal forces (Coulomb's force is linear in them); and, as the
- * impulse follows the bit's balance (a split), half the impedance's response to it, Z (1 + kap) dv / 2
- * and Zt (1 + kt) dom / 2: the node's force is that of the incoming characteristic at its trial
- * velocity, the string's at the step's mean of the trial and the corrected one. */
+ * impulse follows the bit's balance (a split), the impedance's response to half a cell's wall change
+ * (half_cell_change), Z (1 + kap) dv / (2 cfl) and Zt (1 + kt) dom / (2 cfl_t): the node's force is that
+ * of the incoming characteristic at its trial velocity, the string's at x = L that at the outputs' view of
+ * the velocity (view_ends). In steady sliding the BHA's balance leaves the node's torque at T_b - I_b dom / dt,
+ * and this makes the output T_b (plus the BHA's own contact): with dom / 2, at the velocities' mean, it was
+ * (1 - cfl_t) (rho J dx_t / 2) dom / dt low, a term that follows the collars' torsional Courant number. */
 static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom, double wall[2]) {
     const int s = g->n_sections - 1;
     const double axial = b->normal, rotary = b->rotary_share * b->normal;
-    wall[0] = 0.5 * g->impedance[s] * (1 + g->kappa[s]) * dv;
-    wall[1] = g->torsion ? 0.5 * g->t_impedance[s] * (1 + g->t_kappa[s]) * dom : 0;
+    wall[0] = g->impedance[s] * (1 + g->kappa[s]) * half_cell_change(dv, g->cfl[s]);
+    wall[1] = g->torsion ? g->t_impedance[s] * (1 + g->t_kappa[s]) * half_cell_change(dom, g->t_cfl[s]) : 0;
     if (axial > 0) wall[0] -= b->mass * dv / g->dt * (1 - g->bha_normal / axial);
     if (rotary > 0) wall[1] -= b->inertia * dom / g->dt * (1 - g->bha_normal / rotary);
 }
