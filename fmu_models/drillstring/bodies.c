@@ -192,21 +192,24 @@ static inline double shifted_force(const DsGrid *g, int i, const DsState *st, in
 
 /* What the bit node's force and torque are off the string's at x = L after the wall's impulse of a step,
  * N and N m, into wall[0], wall[1] (subtracted from the node's; b the bit body, dv, dom its velocity
- * changes): the wall force and torque of its half cell, the bit body's impulse less the BHA's own
- * contact's share, in proportion to the normal forces (Coulomb's force is linear in them); and, as the
- * impulse follows the bit's balance (a split), the impedance's response to half a cell's wall change
- * (half_cell_change), Z (1 + kap) dv / (2 cfl) and Zt (1 + kt) dom / (2 cfl_t): the node's force is that
- * of the incoming characteristic at its trial velocity, the string's at x = L that at the outputs' view of
- * the velocity (view_ends). In steady sliding the BHA's balance leaves the node's torque at T_b - I_b dom / dt,
- * and this makes the output T_b (plus the BHA's own contact): with dom / 2, at the velocities' mean, it was
- * (1 - cfl_t) (rho J dx_t / 2) dom / dt low, a term that follows the collars' torsional Courant number. */
+ * changes): the wall force and torque on its half cell [L - dx/2, L] (the bit body's impulse less the BHA's
+ * own contact's share, in proportion to the normal forces: Coulomb's force is linear in them) less what of
+ * it the half cell's own mass and inertia take, A rho (dx/2) dv/dt and rho J (dx_t/2) dom/dt; the rest the
+ * string passes on to the BHA at x = L. In steady sliding the BHA's balance leaves the node's torque at
+ * T_b - I_b dom/dt, and the output is T_b (with the BHA's own contact, T_b plus its wall torque). With the
+ * impedance's response to half the change, Zt (1 + kt) dom / 2, in place of the half cell's inertia
+ * (rho J dx_t / 2 = Zt dt / (2 cfl_t)), the output was (1 - cfl_t) (rho J dx_t/2) |dom|/dt low, a term that
+ * followed the collars' torsional Courant number (docs/decisions.md, "The string's force and torque at the
+ * bit"). */
 static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom, double wall[2]) {
     const int s = g->n_sections - 1;
     const double axial = b->normal, rotary = b->rotary_share * b->normal;
-    wall[0] = g->impedance[s] * (1 + g->kappa[s]) * half_cell_change(dv, g->cfl[s]);
-    wall[1] = g->torsion ? g->t_impedance[s] * (1 + g->t_kappa[s]) * half_cell_change(dom, g->t_cfl[s]) : 0;
-    if (axial > 0) wall[0] -= b->mass * dv / g->dt * (1 - g->bha_normal / axial);
-    if (rotary > 0) wall[1] -= b->inertia * dom / g->dt * (1 - g->bha_normal / rotary);
+    const double half_mass = 0.5 * g->mass_per_length[s] * g->dx[s];
+    const double half_inertia = g->torsion ? 0.5 * g->inertia_per_length[s] * g->t_dx[s] : 0;
+    const double axial_share = axial > 0 ? 1 - g->bha_normal / axial : 0;
+    const double rotary_share = rotary > 0 ? 1 - g->bha_normal / rotary : 0;
+    wall[0] = (half_mass - b->mass * axial_share) * dv / g->dt;
+    wall[1] = (half_inertia - b->inertia * rotary_share) * dom / g->dt;
 }
 
 /* The wall impulse of the bodies; returns the energy removed (J). Writes into new->S what the bit

@@ -234,29 +234,28 @@ def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
     assert abs(offsets[2000]["bit_force"]) <= abs(offsets[1000]["bit_force"]) / 3
 
 
-def settled_bit_outputs(fmu_dir, cells: int) -> dict[str, float]:
-    """bit_torque - torque_on_bit (N m) and bit_force - weight_on_bit (N) after SETTLE at the start inputs, their
-    means over the next second at every internal step (a small oscillation of the BHA on the collars, 2.7e-4
-    N m at 500 cells, falls off with cells): in steady sliding the BHA's balances make them 0 and -W_bha."""
+def settled_bit_torque_error(fmu_dir, cells: int) -> float:
+    """bit_torque - torque_on_bit (N m) after SETTLE at the start inputs, its mean over the next second at every
+    internal step (a small oscillation of the BHA on the collars, 2.7e-4 N m at 500 cells, falls off with
+    cells): in steady sliding the BHA's balance makes it 0."""
     slave = open_slave(fmu_dir, start_values(cells))
     (dt,) = slave.get("time_step")
     constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
-    names = ("bit_torque", "torque_on_bit", "bit_force", "weight_on_bit")
+    names = ("bit_torque", "torque_on_bit")
     rows = drive(slave, constant, round(1.0 / dt) * dt, dt, names, settle=round(SETTLE / dt) * dt)
     slave.fmu.freeInstance()
-    return {
-        "torque": float(np.mean(rows["bit_torque"] - rows["torque_on_bit"])),
-        "force": float(np.mean(rows["bit_force"] - rows["weight_on_bit"])),
-    }
+    return float(np.mean(rows["bit_torque"] - rows["torque_on_bit"]))
 
 
 def test_in_steady_sliding_the_bit_torque_is_the_torque_on_bit_at_second_order(fmu_dir):
-    # The bit node's torque is the string's at x = L less the impedance's response to half a cell's wall change,
-    # Zt dom / (2 cfl_t) (half_cell_wall in bodies.c). With Zt dom / 2 the settled bit_torque was low by
-    # (1 - cfl_t) (rho J dx_t / 2) dom / dt, following the collars' torsional Courant number (1 - cfl_t =
-    # 1.2e-3 at 1000 cells, 2.1e-3 at 2000): -8.5e-4 and -3.4e-4 N m (2.5 from 1000 to 2000 cells, the ratio
-    # bit_torque's offset fell by in the accuracy case), now 4.8e-5 and 5.0e-6 (9.7).
-    errors = {cells: settled_bit_outputs(fmu_dir, cells)["torque"] for cells in (1000, 2000)}
+    # bit_torque is the bit node's torque less the wall torque on its half cell that its own inertia does not take,
+    # rho J (dx_t/2) dom/dt (half_cell_wall in bodies.c). With the impedance's response to half the change,
+    # Zt (1 + kt) dom / 2, in its place the settled bit_torque was low by (1 - cfl_t) (rho J dx_t/2) |dom|/dt,
+    # following the collars' torsional Courant number (1 - cfl_t = 1.2e-3 at 1000 cells, 2.1e-3 at 2000):
+    # -8.5e-4 and -3.4e-4 N m (2.5 from 1000 to 2000 cells, the ratio bit_torque's offset fell by in the
+    # accuracy case); with Zt (1 + kt) dom / (2 cfl_t) +4.8e-5 and +5.0e-6 (kt (rho J dx_t/2) |dom|/dt, third
+    # order); now 2.0e-6 and 2.8e-7.
+    errors = {cells: settled_bit_torque_error(fmu_dir, cells) for cells in (1000, 2000)}
     report(f"settled bit_torque - torque_on_bit at 1000 and 2000 cells (N m): {errors}")
     assert abs(errors[2000]) <= abs(errors[1000]) / 3  # 4.6 for second order: 2088 cells against 971
 
