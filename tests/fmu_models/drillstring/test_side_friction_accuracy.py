@@ -10,12 +10,16 @@ fine reference the convergence tests take: that one is within 1e-6 of each std o
 and 0.3125 m (4.5e-10 for the top torque in the first window), its offsets within 1e-8.
 
 With and without friction the FMU meets the issue's 2e-3 target at 500 cells, and its torsional outputs
-converge at second order, and so do the offsets of bit_force and bit_torque (the slow tests at the end).
+converge at second order, and so do the offsets of bit_force and bit_torque from 500 to 1000 cells (from 1000
+to 2000 by 3.0-3.5: the depth of cut of the state the FMU settles in, where the survey points fall inside
+cells; the slow tests at the end).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+import math
 
 import numpy as np
 import pytest
@@ -41,6 +45,7 @@ from accuracy_case import (
 from figures import report
 from reference_solver import Grid, Input, OutOfRegime, Solver, torsion_off_bottom
 
+from estimators.well import Survey
 from fmu_harness import open_slave, torsion_start_values
 from scenario_helpers import paper_well
 
@@ -234,17 +239,17 @@ def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
     assert abs(offsets[2000]["bit_force"]) <= abs(offsets[1000]["bit_force"]) / 3
 
 
-def settled_bit_torque_error(fmu_dir, cells: int) -> float:
-    """bit_torque - torque_on_bit (N m) after SETTLE at the start inputs, its mean over the next second at every
-    internal step (a small oscillation of the BHA on the collars, 2.7e-4 N m at 500 cells, falls off with
-    cells): in steady sliding the BHA's balance makes it 0."""
-    slave = open_slave(fmu_dir, start_values(cells))
+def settled_means(fmu_dir, values: dict, names: tuple[str, ...]) -> dict[str, float]:
+    """The outputs ``names`` after SETTLE at the start inputs of ``values`` (held), their means over the next
+    second at every internal step (a small oscillation of the BHA on the collars, 2.7e-4 N m of bit_torque at
+    500 cells, falls off with cells)."""
+    slave = open_slave(fmu_dir, values)
     (dt,) = slave.get("time_step")
-    constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
-    names = ("bit_torque", "torque_on_bit")
+    force, speed = values["top_force"], values["top_drive_speed"]
+    constant = {"top_force": lambda t: (force, 0.0, 0.0), "top_drive_speed": lambda t: (speed, 0.0, 0.0)}
     rows = drive(slave, constant, round(1.0 / dt) * dt, dt, names, settle=round(SETTLE / dt) * dt)
     slave.fmu.freeInstance()
-    return float(np.mean(rows["bit_torque"] - rows["torque_on_bit"]))
+    return {name: float(np.mean(rows[name])) for name in names}
 
 
 def test_in_steady_sliding_the_bit_torque_is_the_torque_on_bit_at_second_order(fmu_dir):
@@ -255,7 +260,10 @@ def test_in_steady_sliding_the_bit_torque_is_the_torque_on_bit_at_second_order(f
     # -8.5e-4 and -3.4e-4 N m (2.5 from 1000 to 2000 cells, the ratio bit_torque's offset fell by in the
     # accuracy case); with Zt (1 + kt) dom / (2 cfl_t) +4.8e-5 and +5.0e-6 (kt (rho J dx_t/2) |dom|/dt, third
     # order); now 2.0e-6 and 2.8e-7.
-    errors = {cells: settled_bit_torque_error(fmu_dir, cells) for cells in (1000, 2000)}
+    errors = {}
+    for cells in (1000, 2000):
+        means = settled_means(fmu_dir, start_values(cells), ("bit_torque", "torque_on_bit"))
+        errors[cells] = means["bit_torque"] - means["torque_on_bit"]  # 0 in steady sliding (the BHA's balance)
     report(f"settled bit_torque - torque_on_bit at 1000 and 2000 cells (N m): {errors}")
     assert abs(errors[2000]) <= abs(errors[1000]) / 3  # 4.6 for second order: 2088 cells against 971
 
@@ -332,19 +340,62 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
 
 @pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (with the test above)
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
-    # bit_force's offset falls by 3.43-4.01 from 500 to 1000 cells, bit_torque's by 4.33-4.40 (3.26-3.41 and
-    # 2.5-2.6 from 1000 to 2000). It fell by 2.99 after the steps while the axial friction's sliding direction
-    # took the rotation of the torsional trial state, off the model's by half a cell's wall change less the
-    # step's where the torsional Courant number is off 1 (courant_excess in transport.c, omega_at_nodes in
-    # friction.c): the offsets of the state the FMU settles in, which followed the grids' Courant numbers
-    # (2.1-2.3 from 1000 to 2000 cells, 6.6-6.9 from 2000 to 4000). The fine reference's own offsets are
-    # within 1e-8 of the std, and a longer settle (80 or 120 s) moved them by less than 1e-9.
+    # bit_force's offset falls by 3.44-4.01 from 500 to 1000 cells, bit_torque's by 3.14-3.96 (3.26-3.41 and
+    # 3.01-3.47 from 1000 to 2000, 2.71-2.95 and 2.49-3.12 from 2000 to 4000). They are the offsets of the state
+    # the FMU settles in at the start inputs: of the weight and torque on bit, whose depth of cut converges at
+    # second order only where no survey point falls inside a cell (the test below; here 1000 and 1600 m fall
+    # between the nodes, at other places in their cells on each grid). bit_torque's fell by only 2.5-2.6 from
+    # 1000 to 2000 cells while the outputs took the impedance's response to half the wall change at the bit
+    # for the half cell's inertia (half_cell_wall in bodies.c): a term that followed the collars' torsional
+    # Courant number (the test above). The fine reference's own offsets are within 1e-8 of the std (its
+    # extrapolation against that of 0.625 and 0.3125 m), and a longer settle (80 or 120 s) moved them by less
+    # than 1e-9.
     truth = fine_reference(True)
     coarse, fine = offsets(fmu_dir, 500, truth), offsets(fmu_dir, 1000, truth)
     report("offsets at 500 and 1000 cells against the fine reference:", coarse, fine)
     for window, row in coarse.items():
         for name, value in row.items():
             assert abs(fine[window][name]) <= abs(value) / 3
+
+
+def straight_well():
+    """The accuracy case's well (the paper's, with its friction) on a straight survey, 15 degrees from the top:
+    no survey point inside the string."""
+    return dataclasses.replace(well(), survey=Survey((0.0, 2000.0), (math.radians(15.0),) * 2))
+
+
+@pytest.mark.slow  # the FMU settled on three grids and the model's steady state on two: half a minute
+def test_without_survey_points_inside_the_settled_weight_on_bit_converges_at_second_order(fmu_dir):
+    # On the paper's well the weight on bit the FMU settles in (the offsets of the test above) is -5.8e-3,
+    # -1.8e-3, -5.2e-4, -2.0e-4 N off the model's steady state at 500, 1000, 2000 and 4000 cells (3.2, 3.5, 2.6
+    # per doubling against 3.7, 4.6, 3.6 for second order on these grids of 507, 971, 2088 and 3944 cells):
+    # the survey points at 1000 and 1600 m fall inside cells. On a straight well it falls at second order (3.76,
+    # 4.64, 3.59 measured). The top force is the case's less the difference of the strings' buoyed axial weights,
+    # so that the bit drills under a similar weight.
+    straight = straight_well()
+    top_force = MEAN_FORCE - (axial_weight(straight) - axial_weight(well()))
+    steady = {}
+    for h in (0.625, 0.3125):
+        solver = Solver(Grid(straight, h), TOP_DRIVE, ROCK)
+        steady[h] = solver.rates(solver.steady_state(top_force, SPEED), top_force, SPEED)[1]["weight_on_bit"]
+    truth = (4 * steady[0.3125] - steady[0.625]) / 3
+    values = torsion_start_values(straight, speed=SPEED) | {
+        "top_force": top_force,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    errors = [
+        float(settled_means(fmu_dir, values | {"cells": n}, ("weight_on_bit",))["weight_on_bit"] - truth)
+        for n in (500, 1000, 2000)
+    ]
+    report(f"straight well: settled weight on bit - the model's at 500, 1000, 2000 cells (N): {errors}")
+    for coarse, fine in zip(errors[:-1], errors[1:]):
+        assert abs(fine) <= abs(coarse) / 3  # 4: second order
+
+
+def axial_weight(a_well) -> float:
+    """The buoyed weight of a well's string and BHA along its axis, N (the reference's grid of 10 m)."""
+    grid = Grid(a_well, 10.0)
+    return float(grid.weight.sum() + grid.bha_weight)
 
 
 @pytest.mark.slow
