@@ -130,12 +130,12 @@ def start_values(cells: int, friction: bool = True) -> dict:
     }
 
 
-def fmu_run(fmu_dir, cells: int, friction: bool = True, case: Case = SHORT, outputs=SIGNALS) -> dict[str, np.ndarray]:
-    """The FMU's ``outputs`` at the communication points t = STEP .. duration of the case, after SETTLE of the
+def fmu_run(fmu_dir, cells: int, friction: bool = True, case: Case = SHORT) -> dict[str, np.ndarray]:
+    """The FMU's outputs at the communication points t = STEP .. duration of the case, after SETTLE of the
     case's start inputs, the inputs given with their derivatives (:func:`drive`)."""
     slave = open_slave(fmu_dir, start_values(cells, friction))
     inputs = {"top_force": case.top_force, "top_drive_speed": case.speed}
-    rows = drive(slave, inputs, case.duration, STEP, outputs, settle=SETTLE)
+    rows = drive(slave, inputs, case.duration, STEP, SIGNALS, settle=SETTLE)
     slave.fmu.freeInstance()
     return rows
 

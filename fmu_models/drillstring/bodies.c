@@ -199,8 +199,7 @@ static inline double shifted_force(const DsGrid *g, int i, const DsState *st, in
  * T_b - I_b dom/dt, and the output is T_b (with the BHA's own contact, T_b plus its wall torque). With the
  * impedance's response to half the change, Zt (1 + kt) dom / 2, in place of the half cell's inertia
  * (rho J dx_t / 2 = Zt dt / (2 cfl_t)), the output was (1 - cfl_t) (rho J dx_t/2) |dom|/dt low, a term that
- * followed the collars' torsional Courant number (docs/decisions.md, "The string's force and torque at the
- * bit"). */
+ * followed the collars' torsional Courant number (docs/decisions.md, "The bit's outputs at x = L"). */
 static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom, double wall[2]) {
     const int s = g->n_sections - 1;
     const double axial = b->normal, rotary = b->rotary_share * b->normal;

@@ -101,13 +101,9 @@ def test_the_fmu_starts_in_the_models_steady_state(fmu_dir):
     names = ("bit_velocity", "bit_force", "top_torque", "bit_torque")
     solver = Solver(Grid(well(), 1.25), TOP_DRIVE, ROCK)
     truth = solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]
-    values = torsion_start_values(well(), speed=SPEED) | {
-        "top_force": MEAN_FORCE,
-        "rock_intrinsic_energy": ROCK.intrinsic_energy,
-    }
     table = {}
     for cells in (500, 8000):
-        slave = open_slave(fmu_dir, values | {"cells": cells})
+        slave = open_slave(fmu_dir, start_values(cells))
         table[cells] = {k: abs(v / truth[k] - 1) for k, v in zip(names, slave.get(*names))}
         slave.fmu.freeInstance()
     report("FMU start / reference steady state - 1:", table)
@@ -172,12 +168,7 @@ def test_in_steady_sliding_the_bit_turns_with_the_top(fmu_dir):
     # change (1/lam_s - 1/lam_t) / 2 (1.2e-6 of the speed; junction_shares in bodies.c), with the state read
     # after the whole impulse by 5e-5, and with the quadratic torsional feet reading the kinks the lumped
     # impulses leave in the profile as curvature by 5.5e-7 (kinks in transport.c).
-    values = torsion_start_values(well(), speed=SPEED) | {
-        "cells": 500,
-        "top_force": MEAN_FORCE,
-        "rock_intrinsic_energy": ROCK.intrinsic_energy,
-    }
-    slave = open_slave(fmu_dir, values)
+    slave = open_slave(fmu_dir, start_values(500))
     constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
     rows = drive(slave, constant, 10.0, 1e-2, TORSIONAL)
     slave.fmu.freeInstance()
@@ -193,12 +184,7 @@ def test_the_fmu_starts_in_its_grids_steady_state_with_friction(fmu_dir):
     # inputs falls by more than 3 from 500 to 1000 cells (6.0 and 9.9 measured).
     moves = {}
     for cells in (500, 1000):
-        values = torsion_start_values(well(), speed=SPEED) | {
-            "cells": cells,
-            "top_force": MEAN_FORCE,
-            "rock_intrinsic_energy": ROCK.intrinsic_energy,
-        }
-        slave = open_slave(fmu_dir, values)
+        slave = open_slave(fmu_dir, start_values(cells))
         start = np.array(slave.get("bit_angular_velocity", "bit_torque"))
         constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
         rows = drive(slave, constant, 1e-2, 1e-3, ("bit_angular_velocity", "bit_torque"))
@@ -218,10 +204,6 @@ def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
     # rotation, bit_force was -4.8e-3 and -2.2e-3 N off at 1000 and 2000 cells (now -1.8e-3 and -5.1e-4), the
     # pair whose Courant numbers differ most.
     names = ("top_torque", "bit_force")
-    values = torsion_start_values(well(), speed=SPEED) | {
-        "top_force": MEAN_FORCE,
-        "rock_intrinsic_energy": ROCK.intrinsic_energy,
-    }
     steady = {h: Solver(Grid(well(), h), TOP_DRIVE, ROCK) for h in (1.25, 0.625)}
     ends = {
         h: solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1] for h, solver in steady.items()
@@ -230,7 +212,7 @@ def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
     constant = {"top_force": lambda t: (MEAN_FORCE, 0.0, 0.0), "top_drive_speed": lambda t: (SPEED, 0.0, 0.0)}
     offsets = {}
     for cells in (500, 1000, 2000):
-        slave = open_slave(fmu_dir, values | {"cells": cells})
+        slave = open_slave(fmu_dir, start_values(cells))
         rows = drive(slave, constant, SETTLE, 1e-2, names)
         slave.fmu.freeInstance()
         offsets[cells] = {k: float(rows[k][-1] - truth[k]) for k in names}
