@@ -59,9 +59,18 @@ static void view_motion(double change, double cfl, double *P, double *M) {
     if (*P + *M != 0) shift_velocity(-half_cell_change(change, cfl), P, M);
 }
 
+/* What the top node's torque is off the string's at x = 0 after the wall's impulse of a step, N m (added to
+ * the node's; dom the top body's change of Omega in the step): the wall torque on the half cell [0, dx_t/2]
+ * (the top body's impulse, I dom/dt with I = I_td + rho J dx_t/2) less what the half cell's own inertia
+ * takes, rho J (dx_t/2) dom/dt; the rest, I_td dom/dt, the string at x = 0 takes from the top drive. In
+ * steady sliding the top drive's balance leaves the node's torque at T_m + I_td dom/dt, and the output is
+ * the motor's torque T_m (docs/decisions.md, "The top's outputs at x = 0"). */
+static double top_half_cell_torque(const DsGrid *g, double dom) { return -g->top_drive_inertia * dom / g->dt; }
+
 /* The outputs' view of the end nodes (docs/model.md, "How the FMU solves it"): their velocities less
  * half a cell's wall change (half_cell_change), from change[] = the wall's changes of the top node's
- * v and Omega, then of the bit node's, in the step (view_motion); the forces and torques unchanged. What
+ * v and Omega, then of the bit node's, in the step (view_motion); the top's wall torque at x = 0
+ * (top_half_cell_torque), the other forces and torques unchanged. What
  * the state is at the output time: the steady state the FMU starts in and the one it reaches are the
  * model's in this view to second order. */
 static void view_ends(const DsGrid *g, const double change[4], DsEnds *ends) {
@@ -69,6 +78,7 @@ static void view_ends(const DsGrid *g, const double change[4], DsEnds *ends) {
     view_motion(change[0], g->cfl[0], &ends->P_top, &ends->M_top);
     view_motion(change[2], g->cfl[s], &ends->P_bit, &ends->M_bit);
     if (!g->torsion) return;
+    ends->top_wall_torque = top_half_cell_torque(g, change[1]);
     view_motion(change[1], g->t_cfl[0], &ends->Pt_top, &ends->Mt_top);
     view_motion(change[3], g->t_cfl[s], &ends->Pt_bit, &ends->Mt_bit);
 }

@@ -117,6 +117,7 @@ typedef struct {
     double Pt_top, Mt_top, Pt_bit, Mt_bit; /* torsional invariants */
     double weight_on_bit, torque_on_bit, depth_of_cut, on_bottom;
     double wall_force, wall_torque;        /* the bit node's half cell's wall force and torque, N, N m */
+    double top_wall_torque;                /* the top node's half cell's wall torque the top drive takes, N m */
 } DsEnds;
 
 /* The nodes of one grid whose cells the survey points cut (a survey point lies inside the cell of at

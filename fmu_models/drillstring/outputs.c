@@ -14,6 +14,7 @@ static void ends_of(const DsGrid *g, const DsState *st, DsEnds *ends) {
     ends->Mt_top = g->torsion ? st->Mt[0] : 0;
     ends->Pt_bit = g->torsion ? st->Pt[bt] : 0;
     ends->Mt_bit = g->torsion ? st->Mt[bt] : 0;
+    ends->top_wall_torque = 0;
     if (g->friction) view_ends(g, &st->S[S_TOP_WALL_CHANGE], ends);
     ends->wall_force = st->S[S_BIT_WALL_FORCE];
     ends->wall_torque = st->S[S_BIT_WALL_TORQUE];
@@ -25,7 +26,8 @@ static void ends_of(const DsGrid *g, const DsState *st, DsEnds *ends) {
 
 /* The outputs of the two ends. bit_force and bit_torque are the string's at x = L: the bit node's
  * force and torque less the wall force and torque of its half cell, which the node carries as
- * the end of the trapezoidal rule (the BHA's balance holds at x = L). */
+ * the end of the trapezoidal rule (the BHA's balance holds at x = L); top_torque is the string's at
+ * x = 0, the top node's torque plus its half cell's wall torque (top_half_cell_torque). */
 static void outputs_at(const DsGrid *g, const DsInputs *in, const DsEnds *ends, DsOutputs *out) {
     const int b = g->n_nodes - 1, last = g->n_sections - 1;
     out->top_velocity = 0.5 * (ends->P_top + ends->M_top);
@@ -45,7 +47,7 @@ static void outputs_at(const DsGrid *g, const DsInputs *in, const DsEnds *ends, 
     out->depth_of_cut = ends->depth_of_cut;
     out->weight_on_bit = ends->weight_on_bit;
     out->torque_on_bit = ends->torque_on_bit;
-    out->top_torque = 0.5 * g->t_impedance[0] * (ends->Pt_top - ends->Mt_top);
+    out->top_torque = 0.5 * g->t_impedance[0] * (ends->Pt_top - ends->Mt_top) + ends->top_wall_torque;
     out->top_angular_velocity = 0.5 * (ends->Pt_top + ends->Mt_top);
     out->bit_torque = 0.5 * g->t_impedance[last] * (ends->Pt_bit - ends->Mt_bit) - ends->wall_torque;
     out->bit_angular_velocity = 0.5 * (ends->Pt_bit + ends->Mt_bit);
@@ -123,6 +125,7 @@ static void update_outputs(Model *m, double theta, const ModelValues *next, cons
         ends.depth_of_cut += theta * (after.depth_of_cut - ends.depth_of_cut);
         ends.wall_force += theta * (after.wall_force - ends.wall_force);
         ends.wall_torque += theta * (after.wall_torque - ends.wall_torque);
+        ends.top_wall_torque += theta * (after.top_wall_torque - ends.top_wall_torque);
     }
     outputs_at(&m->grid, &in, &ends, &m->outputs);
     m->outputs_valid = 1;

@@ -46,6 +46,7 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
     memcpy(S_new, old->S, sizeof S_new);
     step_top(g, in, old->P, old->M, old->S, S_new, &next->P_top, &next->M_top);
     next->Pt_top = next->Mt_top = next->Pt_bit = next->Mt_bit = next->wall_force = next->wall_torque = 0;
+    next->top_wall_torque = 0;
     if (g->torsion) {
         double loss, loss_t, e;
         step_top_drive(g, in, old->Pt, old->Mt, old->S[S_PI_INTEGRAL], &next->Pt_top, &next->Mt_top, &e);

@@ -352,19 +352,9 @@ def test_without_survey_points_inside_the_settled_weight_on_bit_converges_at_sec
     # -1.8e-3, -5.2e-4, -2.0e-4 N off the model's steady state at 500, 1000, 2000 and 4000 cells (3.2, 3.5, 2.6
     # per doubling against 3.7, 4.6, 3.6 for second order on these grids of 507, 971, 2088 and 3944 cells):
     # the survey points at 1000 and 1600 m fall inside cells. On a straight well it falls at second order (3.76,
-    # 4.64, 3.59 measured). The top force is the case's less the difference of the strings' buoyed axial weights,
-    # so that the bit drills under a similar weight.
-    straight = straight_well()
-    top_force = MEAN_FORCE - (axial_weight(straight) - axial_weight(well()))
-    steady = {}
-    for h in (0.625, 0.3125):
-        solver = Solver(Grid(straight, h), TOP_DRIVE, ROCK)
-        steady[h] = solver.rates(solver.steady_state(top_force, SPEED), top_force, SPEED)[1]["weight_on_bit"]
-    truth = (4 * steady[0.3125] - steady[0.625]) / 3
-    values = torsion_start_values(straight, speed=SPEED) | {
-        "top_force": top_force,
-        "rock_intrinsic_energy": ROCK.intrinsic_energy,
-    }
+    # 4.64, 3.59 measured).
+    truth = straight_well_steady("weight_on_bit")
+    values, _ = straight_well_case()
     errors = [
         float(settled_means(fmu_dir, values | {"cells": n}, ("weight_on_bit",))["weight_on_bit"] - truth)
         for n in (500, 1000, 2000)
@@ -372,6 +362,44 @@ def test_without_survey_points_inside_the_settled_weight_on_bit_converges_at_sec
     report(f"straight well: settled weight on bit - the model's at 500, 1000, 2000 cells (N): {errors}")
     for coarse, fine in zip(errors[:-1], errors[1:]):
         assert abs(fine) <= abs(coarse) / 3  # 4: second order
+
+
+def straight_well_case() -> tuple[dict, float]:
+    """The FMU's start values on straight_well() without cells, and its top force (N): the case's less the
+    difference of the strings' buoyed axial weights, so that the bit drills under a similar weight."""
+    straight = straight_well()
+    top_force = MEAN_FORCE - (axial_weight(straight) - axial_weight(well()))
+    values = torsion_start_values(straight, speed=SPEED) | {
+        "top_force": top_force,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    return values, top_force
+
+
+def straight_well_steady(name: str) -> float:
+    """The model's steady state's output ``name`` on straight_well() (the reference's of 0.625 and 0.3125 m
+    extrapolated)."""
+    straight = straight_well()
+    _, top_force = straight_well_case()
+    steady = {}
+    for h in (0.625, 0.3125):
+        solver = Solver(Grid(straight, h), TOP_DRIVE, ROCK)
+        steady[h] = solver.rates(solver.steady_state(top_force, SPEED), top_force, SPEED)[1][name]
+    return (4 * steady[0.3125] - steady[0.625]) / 3
+
+
+def test_on_a_well_inclined_from_the_top_the_settled_top_torque_converges_at_second_order(fmu_dir):
+    # The top node touches the wall from x = 0 on: top_torque is the string's at x = 0, the top node's torque
+    # plus the wall torque of its half cell that the top drive takes (top_half_cell_torque in bodies.c). Without
+    # that term the settled top_torque was -2.6, -1.30, -0.68 N m off the model's at 250, 500, 1000 cells (first
+    # order); now -1.5e-3, -3.3e-4, -8.8e-5 (4.5 and 3.7 per doubling; 4 for second order).
+    truth = straight_well_steady("top_torque")
+    values, _ = straight_well_case()
+    errors = {
+        n: settled_means(fmu_dir, values | {"cells": n}, ("top_torque",))["top_torque"] - truth for n in (250, 500)
+    }
+    report(f"straight well: settled top_torque - the model's at 250, 500 cells (N m): {errors}")
+    assert abs(errors[500]) <= abs(errors[250]) / 3  # 4: second order
 
 
 def axial_weight(a_well) -> float:
