@@ -241,9 +241,29 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
     return holds;
 }
 
-/* The wall impulse of the interior nodes whose cells the survey points cut, which axial_contacts and
- * rotary_contacts left alone: the same law with the normal force over the pieces of the cell
- * (cut_normal). Adds to holds[i] where it holds a node of section i. */
+/* Omega of the sliding direction of the axial node j of cut_contacts (rad/s), sliding at v (m/s) with normal
+ * force `normal` (N/m): the model's Omega less half the node's own wall change of Omega in the step. omega_at
+ * is the model's less half the torsional nodes' wall changes Wt of the last step, interpolated
+ * (omega_at_nodes); the Coulomb step turns the direction from there by the node's own half change, to the
+ * model's at the step's middle, only where the two agree. Where a survey point cuts the cells, the axial and
+ * the torsional nodes' cells hold the curvature jump in different proportions and their normal forces, so
+ * their changes, differ by O(1): the node's own change is taken from its Coulomb step at omega_at (once: the
+ * change depends on Omega only through the direction, a relative O(dt) term) and the torsional nodes' is
+ * put back. Without this the settled weight on bit converged at about order 1.6, as the survey points fell
+ * at other places in their cells (docs/decisions.md, "The sliding direction where the grids' cells differ"). */
+static double own_omega(const DsGrid *g, const Mobility *k, int j, double normal, double v, const double *Wt) {
+    const int t = g->from_torsional[j];
+    const double w = g->from_torsional_weight[j], om = g->omega_at[j];
+    double f1, f2, h1, h2;
+    coulomb_turning(sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, k->r * om) * normal, k->a1,
+                    k->a2, k->k1, k->k2, v, k->r * om, &f1, &f2, &h1, &h2);
+    return om + 0.5 * ((1 - w) * Wt[t] + w * Wt[t + 1]) - 0.5 * (f2 - 1) * om;
+}
+
+/* The wall impulse of the interior nodes whose cells the survey points cut, and of the axial nodes beside
+ * a cut torsional cell, which axial_contacts and rotary_contacts left alone: the same law with the normal
+ * force over the pieces of the cell (cut_normal), and on the axial nodes the Omega of their own wall change
+ * (own_omega). Adds to holds[i] where it holds a node of section i. */
 static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int holds[DS_MAX_SECTIONS]) {
     int s;
     for (s = 0; s < g->cut.count; s++) {
@@ -251,8 +271,8 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         const Mobility k = g->mobility[i];
         double normal = cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]));
         if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
-        const Impulse r =
-            axial_impulse(k, normal, 0.5 * (new->P[j] + new->M[j]), g->torsion ? k.r * g->omega_at[j] : 0);
+        const double v = 0.5 * (new->P[j] + new->M[j]);
+        const Impulse r = axial_impulse(k, normal, v, g->torsion ? k.r * own_omega(g, &k, j, normal, v, old->Wt) : 0);
         new->P[j] += r.change;
         new->M[j] += r.change;
         new->F[j] = old->F[j] + r.removed;

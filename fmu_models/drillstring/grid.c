@@ -295,6 +295,35 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
     return 0;
 }
 
+/* Moves the axial node j's one-piece contact into cut (cut_contacts takes its impulse; see mixed_contacts). */
+static void move_to_cut(DsGrid *g, int i, int j) {
+    CutCells *cut = &g->cut;
+    const int at = cut->first[cut->count];
+    cut->node[cut->count] = j;
+    cut->section[cut->count] = i;
+    cut->of_node[j] = ++cut->count;
+    cut->weight[at] = 1;
+    cut->base[at] = g->contact_base[j];
+    cut->curvature[at] = g->curvature[j];
+    cut->first[cut->count] = at + 1;
+    g->contact_base[j] = g->curvature[j] = 0;
+}
+
+/* The interior axial nodes that can touch the wall and read Omega from a torsional node whose cell a survey
+ * point cuts (from_torsional): their contacts too go to cut_contacts (friction.c), whose sliding direction
+ * takes the node's own wall change of Omega, not the torsional nodes' (own_omega: the two grids' cells hold
+ * the curvature jump in different proportions). A node whose own cell is cut is there already. */
+static void mixed_contacts(DsGrid *g) {
+    int i, j;
+    for (i = 0; i < g->n_sections; i++)
+        for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
+            const int k = g->from_torsional[j];
+            if (!g->cut.of_node[j] && (g->t_cut.of_node[k] || g->t_cut.of_node[k + 1]) &&
+                (g->contact_base[j] != 0 || g->curvature[j] != 0))
+                move_to_cut(g, i, j);
+        }
+}
+
 static void mobilities_build(DsGrid *g); /* friction.c: the sections' constants of the wall impulse */
 
 /* The soft-string contact of each node (Johancsik et al. 1984): F_N = |q_b sin(theta) + w theta'|
@@ -327,6 +356,7 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
         x0 += length;
     }
     if (g->torsion && torsional_contact_build(g, r, sv, msg, size)) return 1;
+    if (g->torsion) mixed_contacts(g);
     g->mu_static = r[DS_R_SIDE_FRICTION_STATIC];
     g->mu_kinetic = r[DS_R_SIDE_FRICTION_KINETIC];
     g->static_speed2 = r[DS_R_SIDE_FRICTION_VELOCITY] * r[DS_R_SIDE_FRICTION_VELOCITY];

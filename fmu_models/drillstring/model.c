@@ -124,14 +124,15 @@ typedef struct {
  * most one node of a grid): the wall's normal force per length of such a node is the mean over the
  * pieces of its cell, each with its own inclination, curvature and sign inside |.| (grid.c,
  * cell_pieces); an uncut cell is one piece, in the grid's contact_base and curvature arrays. */
+#define DS_CUT_NODES (3 * DS_MAX_SURVEY_POINTS) /* a cut cell's node and, on the axial grid, two beside it */
 typedef struct {
     int count;
-    int node[DS_MAX_SURVEY_POINTS], section[DS_MAX_SURVEY_POINTS];
-    int first[DS_MAX_SURVEY_POINTS + 1];        /* the pieces of cut node s: first[s] .. first[s + 1] - 1 */
-    double weight[2 * DS_MAX_SURVEY_POINTS];    /* a piece's length over its cell's */
-    double base[2 * DS_MAX_SURVEY_POINTS];      /* q_b sin(theta) + W_g theta' at its midpoint, N/m */
-    double curvature[2 * DS_MAX_SURVEY_POINTS]; /* theta' on it, 1/m */
-    int *of_node;                               /* 1 + s at each cut node, 0 at the others */
+    int node[DS_CUT_NODES], section[DS_CUT_NODES];
+    int first[DS_CUT_NODES + 1];                            /* the pieces of node s: first[s] .. first[s + 1] - 1 */
+    double weight[DS_CUT_NODES + DS_MAX_SURVEY_POINTS];    /* a piece's length over its cell's */
+    double base[DS_CUT_NODES + DS_MAX_SURVEY_POINTS];      /* q_b sin(theta) + W_g theta' at its midpoint, N/m */
+    double curvature[DS_CUT_NODES + DS_MAX_SURVEY_POINTS]; /* theta' on it, 1/m */
+    int *of_node;                                           /* 1 + s at each of these nodes, 0 at the others */
 } CutCells;
 
 /* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =

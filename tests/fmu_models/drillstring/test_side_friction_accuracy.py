@@ -402,6 +402,32 @@ def test_on_a_well_inclined_from_the_top_the_settled_top_torque_converges_at_sec
     assert abs(errors[500]) <= abs(errors[250]) / 3  # 4: second order
 
 
+@pytest.mark.slow  # the FMU settled on 971, 2088 and 3944 cells and the model's steady state on two grids: 40 s
+def test_with_survey_points_inside_cells_the_settled_weight_and_torque_on_bit_converge_at_second_order(fmu_dir):
+    # The paper's well: 1000 and 1600 m fall inside cells, at other places in them on each grid. An axial node
+    # beside the curvature jump took the Omega of its sliding direction from the torsional nodes around it,
+    # the model's less half their wall changes, whose cells hold the jump in other proportions than its own:
+    # its direction at the step's middle was off the model's by a part of its wall change that followed the
+    # jump's place in the cells. The settled weight on bit was -1.78e-3, -5.16e-4, -1.98e-4 N off the model's
+    # at 1000, 2000, 4000 cells (3.46, 2.61 per doubling), bit_torque -1.47e-4, -4.27e-5, -1.64e-5 N m (3.43,
+    # 2.60); with the node's own change (own_omega in friction.c) -1.63e-3, -3.50e-4, -9.62e-5 N and -1.34e-4,
+    # -2.89e-5, -7.96e-6 N m (4.67, 3.64 and 4.64, 3.63 against 4.6, 3.6 for second order on these grids).
+    names = ("weight_on_bit", "bit_torque")
+    steady = {}
+    for h in (0.625, 0.3125):
+        solver = Solver(Grid(well(), h), TOP_DRIVE, ROCK)
+        steady[h] = solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]
+    truth = {k: (4 * steady[0.3125][k] - steady[0.625][k]) / 3 for k in names}
+    errors = {}
+    for n in (1000, 2000, 4000):
+        means = settled_means(fmu_dir, start_values(n), names)
+        errors[n] = {k: means[k] - truth[k] for k in names}
+    report("paper's well: settled - the model's steady state at 1000, 2000, 4000 cells (N, N m):", errors)
+    for coarse, fine in ((1000, 2000), (2000, 4000)):
+        for name in names:
+            assert abs(errors[fine][name]) <= abs(errors[coarse][name]) / 3  # 4.6 and 3.6: second order
+
+
 def axial_weight(a_well) -> float:
     """The buoyed weight of a well's string and BHA along its axis, N (the reference's grid of 10 m)."""
     grid = Grid(a_well, 10.0)
