@@ -123,7 +123,9 @@ typedef struct {
 /* The nodes of one grid whose cells the survey points cut (a survey point lies inside the cell of at
  * most one node of a grid): the wall's normal force per length of such a node is the mean over the
  * pieces of its cell, each with its own inclination, curvature and sign inside |.| (grid.c,
- * cell_pieces); an uncut cell is one piece, in the grid's contact_base and curvature arrays. */
+ * cell_pieces); an uncut cell is one piece, in the grid's contact_base and curvature arrays. On the axial
+ * grid also the nodes that read Omega from a cut torsional cell, each as one piece (grid.c, mixed_contacts):
+ * cut_contacts (friction.c) takes the impulses of all these. */
 #define DS_CUT_NODES (3 * DS_MAX_SURVEY_POINTS) /* a cut cell's node and, on the axial grid, two beside it */
 typedef struct {
     int count;

@@ -10,9 +10,9 @@ fine reference the convergence tests take: that one is within 1e-6 of each std o
 and 0.3125 m (4.5e-10 for the top torque in the first window), its offsets within 1e-8.
 
 With and without friction the FMU meets the issue's 2e-3 target at 500 cells, and its torsional outputs
-converge at second order, and so do the offsets of bit_force and bit_torque from 500 to 1000 cells (from 1000
-to 2000 by 3.0-3.5: the depth of cut of the state the FMU settles in, where the survey points fall inside
-cells; the slow tests at the end).
+converge at second order, and so do the offsets of bit_force and bit_torque from 500 to 1000 cells, and the
+weight and torque on bit of the state the FMU settles in, with the survey points inside cells and without
+(the slow tests at the end).
 """
 
 from __future__ import annotations
@@ -322,16 +322,16 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
 
 @pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (with the test above)
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
-    # bit_force's offset falls by 3.44-4.01 from 500 to 1000 cells, bit_torque's by 3.14-3.96 (3.26-3.41 and
-    # 3.01-3.47 from 1000 to 2000, 2.71-2.95 and 2.49-3.12 from 2000 to 4000). They are the offsets of the state
-    # the FMU settles in at the start inputs: of the weight and torque on bit, whose depth of cut converges at
-    # second order only where no survey point falls inside a cell (the test below; here 1000 and 1600 m fall
-    # between the nodes, at other places in their cells on each grid). bit_torque's fell by only 2.5-2.6 from
-    # 1000 to 2000 cells while the outputs took the impedance's response to half the wall change at the bit
-    # for the half cell's inertia (half_cell_wall in bodies.c): a term that followed the collars' torsional
-    # Courant number (the test above). The fine reference's own offsets are within 1e-8 of the std (its
-    # extrapolation against that of 0.625 and 0.3125 m), and a longer settle (80 or 120 s) moved them by less
-    # than 1e-9.
+    # bit_force's offset falls by 4.08-4.73 from 500 to 1000 cells, bit_torque's by 3.85-4.61. They are the
+    # offsets of the state the FMU settles in at the start inputs: of the weight and torque on bit (the tests
+    # below). They fell by 3.44-4.01 and 3.14-3.96 (3.26-3.41 and 3.01-3.47 from 1000 to 2000, 2.71-2.95 and
+    # 2.49-3.12 from 2000 to 4000) while an axial node beside a survey point inside a cell took the torsional
+    # nodes' wall change for its own in its sliding direction (own_omega in friction.c). Before that, bit_torque's
+    # fell by only 2.5-2.6 from 1000 to 2000 cells while the outputs took the impedance's response to half the
+    # wall change at the bit for the half cell's inertia (half_cell_wall in bodies.c): a term that followed the
+    # collars' torsional Courant number (the test above). The fine reference's own offsets are within 1e-8 of
+    # the std (its extrapolation against that of 0.625 and 0.3125 m), and a longer settle (80 or 120 s) moved
+    # them by less than 1e-9.
     truth = fine_reference(True)
     coarse, fine = offsets(fmu_dir, 500, truth), offsets(fmu_dir, 1000, truth)
     report("offsets at 500 and 1000 cells against the fine reference:", coarse, fine)
@@ -348,11 +348,9 @@ def straight_well():
 
 @pytest.mark.slow  # the FMU settled on three grids and the model's steady state on two: half a minute
 def test_without_survey_points_inside_the_settled_weight_on_bit_converges_at_second_order(fmu_dir):
-    # On the paper's well the weight on bit the FMU settles in (the offsets of the test above) is -5.8e-3,
-    # -1.8e-3, -5.2e-4, -2.0e-4 N off the model's steady state at 500, 1000, 2000 and 4000 cells (3.2, 3.5, 2.6
-    # per doubling against 3.7, 4.6, 3.6 for second order on these grids of 507, 971, 2088 and 3944 cells):
-    # the survey points at 1000 and 1600 m fall inside cells. On a straight well it falls at second order (3.76,
-    # 4.64, 3.59 measured).
+    # A straight well has no survey point inside the string: the weight on bit the FMU settles in falls at
+    # second order (3.76, 4.64, 3.59 measured from 500 to 4000 cells against 3.7, 4.6, 3.6 on these grids of
+    # 507, 971, 2088 and 3944 cells; the paper's well: the test above).
     truth = straight_well_steady("weight_on_bit")
     values, _ = straight_well_case()
     errors = [
@@ -400,6 +398,42 @@ def test_on_a_well_inclined_from_the_top_the_settled_top_torque_converges_at_sec
     }
     report(f"straight well: settled top_torque - the model's at 250, 500 cells (N m): {errors}")
     assert abs(errors[500]) <= abs(errors[250]) / 3  # 4: second order
+
+
+def courant_one_well():
+    """The paper's well with every Courant number 1 on 8 n cells (the collars' E for the pipe's wave speed, G =
+    E / 4: torsional cells half the axial ones) and its survey points 0.625 m deeper: inside the cells, at other
+    places in them on each grid (and nodes on them for the reference's grids)."""
+    base = well()
+    pipe, collars = base.sections
+    stiffer = dataclasses.replace(collars, youngs_modulus=pipe.youngs_modulus * collars.density / pipe.density)
+    sections = tuple(dataclasses.replace(s, shear_modulus=s.youngs_modulus / 4) for s in (pipe, stiffer))
+    md = tuple(x + 0.625 if 0 < x < base.survey.md[-1] else x for x in base.survey.md)
+    return dataclasses.replace(base, sections=sections, survey=Survey(md, base.survey.inclination))
+
+
+def test_on_grids_at_courant_1_the_settled_weight_on_bit_converges_at_second_order(fmu_dir):
+    # The transport is exact there: what is left is the wall's impulse. An axial node beside a survey point
+    # inside a cell took the torsional nodes' wall change for its own in its sliding direction; the two grids'
+    # cells hold the curvature jump in different proportions. The settled weight on bit was 2.36e-3, 1.25e-3 N
+    # off the model's at 1000, 2000 cells (1.9); with the node's own change (own_omega in friction.c) 2.04e-3,
+    # 5.25e-4 N (3.88), as with the survey points on the nodes (2.02e-3, 5.21e-4).
+    a_well = courant_one_well()
+    steady = {}
+    for h in (0.625, 0.3125):
+        solver = Solver(Grid(a_well, h), TOP_DRIVE, ROCK)
+        steady[h] = solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]["weight_on_bit"]
+    truth = (4 * steady[0.3125] - steady[0.625]) / 3
+    values = torsion_start_values(a_well, speed=SPEED) | {
+        "top_force": MEAN_FORCE,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    errors = {
+        n: settled_means(fmu_dir, values | {"cells": n}, ("weight_on_bit",))["weight_on_bit"] - truth
+        for n in (1000, 2000)
+    }
+    report(f"every Courant number 1: settled weight on bit - the model's at 1000, 2000 cells (N): {errors}")
+    assert abs(errors[2000]) <= abs(errors[1000]) / 3  # 4: second order
 
 
 @pytest.mark.slow  # the FMU settled on 971, 2088 and 3944 cells and the model's steady state on two grids: 40 s
