@@ -415,9 +415,10 @@ def courant_one_well():
 def test_on_grids_at_courant_1_the_settled_weight_on_bit_converges_at_second_order(fmu_dir):
     # The transport is exact there: what is left is the wall's impulse. An axial node beside a survey point
     # inside a cell took the torsional nodes' wall change for its own in its sliding direction; the two grids'
-    # cells hold the curvature jump in different proportions. The settled weight on bit was 2.36e-3, 1.25e-3 N
-    # off the model's at 1000, 2000 cells (1.9); with the node's own change (own_omega in friction.c) 2.04e-3,
-    # 5.25e-4 N (3.88), as with the survey points on the nodes (2.02e-3, 5.21e-4).
+    # cells hold the curvature jump in different proportions. The settled weight on bit was 5.44e-3, 2.36e-3,
+    # 1.25e-3 N off the model's at 504, 1000, 2000 cells (2.30, 1.89); with the node's own change (own_omega in
+    # friction.c) 7.57e-3, 2.04e-3, 5.25e-4 N (3.72, 3.88; 3.94 and 4 for second order), as with the survey
+    # points on the nodes (2.02e-3, 5.21e-4 at 1000, 2000).
     a_well = courant_one_well()
     steady = {}
     for h in (0.625, 0.3125):
@@ -430,10 +431,10 @@ def test_on_grids_at_courant_1_the_settled_weight_on_bit_converges_at_second_ord
     }
     errors = {
         n: settled_means(fmu_dir, values | {"cells": n}, ("weight_on_bit",))["weight_on_bit"] - truth
-        for n in (1000, 2000)
+        for n in (504, 1000)
     }
-    report(f"every Courant number 1: settled weight on bit - the model's at 1000, 2000 cells (N): {errors}")
-    assert abs(errors[2000]) <= abs(errors[1000]) / 3  # 4: second order
+    report(f"every Courant number 1: settled weight on bit - the model's at 504, 1000 cells (N): {errors}")
+    assert abs(errors[1000]) <= abs(errors[504]) / 3  # 3.94: second order
 
 
 @pytest.mark.slow  # the FMU settled on 971, 2088 and 3944 cells and the model's steady state on two grids: 40 s
