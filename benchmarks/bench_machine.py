@@ -15,7 +15,9 @@ line through their CPU time per internal step against the nodes: the clock cycle
 grow with the grid (the ends, the bodies, the loops' set-up) and those of each node update. A grid whose
 arrays fit in L1 (100 cells) costing as much per node as one that streams them from L2 (2000 cells)
 says the loops are not held up by the bandwidth. With --against (a git revision, e.g. main) the FMU of that
-revision's fmu_models/ (bench_fmu.py's revision_fmu) is measured the same way after this tree's.
+revision's fmu_models/ (bench_fmu.py's revision_fmu) is measured the same way, each run of one beside a run
+of the other (the load of a shared machine changes within seconds), and the ratio of their real-time
+factors printed last.
 """
 
 from __future__ import annotations
@@ -84,45 +86,68 @@ def main() -> None:
     for name, (value, unit) in limits.items():
         print(f"  {name:14s} {value:10.1f} {unit}")
     clock = limits["clock"][0] * 1e9
-    print_fmu_figures("FMU", extract(str(default_fmu())), args, clock)
+    fmus = {"FMU": extract(str(default_fmu()))}
+    with tempfile.TemporaryDirectory(prefix="bench-machine-") as workspace:
+        if args.against:
+            fmus[f"{args.against}'s FMU"] = revision_fmu(args.against, Path(workspace))
+        factors = print_fmu_figures(fmus, args, clock)
     if args.against:
-        with tempfile.TemporaryDirectory(prefix="bench-machine-") as workspace:
-            print_fmu_figures(f"{args.against}'s FMU", revision_fmu(args.against, Path(workspace)), args, clock)
+        print(f"ratio of the real-time factors (this tree / {args.against}): {factors[0] / factors[1]:.3f}")
 
 
-def print_fmu_figures(label: str, unzipped: str, args: argparse.Namespace, clock: float) -> None:
-    """The figures of the FMU unzipped in `unzipped`: its real-time factor, node updates per second and clock
-    cycles per node update at 500 cells, and the fit over --cells-fit (step_cost_fit)."""
-    axial, torsional, dt = grid_nodes(unzipped)
-    best = min(one_step(unzipped, args.duration, TORSION, clock=time.thread_time) for _ in range(args.repeat))
-    steps = args.duration / dt / best
-    updates = steps * (axial + torsional)
-    print(
-        f"{label} with torsion and side friction, 500 cells: {axial} axial + {torsional} torsional nodes, dt {dt:.6g} s"
-    )
-    print(f"  real-time factor {args.duration / best:.0f} (CPU time), {steps / 1e6:.3f} M internal steps/s")
-    print(f"  {updates / 1e9:.3f} G node updates/s, {clock / updates:.2f} clock cycles per node update")
-    fixed, per_node = step_cost_fit(unzipped, args.cells_fit, args.duration, args.repeat, clock)
-    print(
-        f"  fit over {', '.join(map(str, args.cells_fit))} cells: {fixed:.0f} clock cycles a step "
-        f"+ {per_node:.2f} per node update"
-    )
+def best_times(unzipped: list[str], duration: float, values: dict, repeat: int) -> list[float]:
+    """The least CPU time of one doStep of `duration` s of the case `values` over `repeat` runs of each FMU in
+    `unzipped`, the FMUs' runs taken in turn."""
+    best = [float("inf")] * len(unzipped)
+    for _ in range(repeat):
+        for n, directory in enumerate(unzipped):
+            best[n] = min(best[n], one_step(directory, duration, values, clock=time.thread_time))
+    return best
 
 
-def step_cost_fit(unzipped: str, sizes: list[int], duration: float, repeat: int, clock: float) -> tuple[float, float]:
-    """The least-squares line of the clock cycles of one internal step against the nodes of both grids,
-    over the torsion case at `sizes` cells (each simulating duration * 500 / cells s, best of `repeat`):
-    (cycles a step, cycles per node update)."""
+def print_fmu_figures(fmus: dict[str, str], args: argparse.Namespace, clock: float) -> list[float]:
+    """The figures of each FMU (label -> unzipped directory), measured in turn: its real-time factor, node
+    updates per second and clock cycles per node update at 500 cells, and the fit over --cells-fit
+    (step_cost_fits). Returns their real-time factors at 500 cells."""
+    directories = list(fmus.values())
+    best = best_times(directories, args.duration, TORSION, args.repeat)
+    fits = step_cost_fits(directories, args.cells_fit, args.duration, args.repeat, clock)
+    for label, unzipped, seconds, (fixed, per_node) in zip(fmus, directories, best, fits):
+        axial, torsional, dt = grid_nodes(unzipped)
+        steps = args.duration / dt / seconds
+        updates = steps * (axial + torsional)
+        print(
+            f"{label} with torsion and side friction, 500 cells: {axial} axial + {torsional} torsional nodes, "
+            f"dt {dt:.6g} s"
+        )
+        print(f"  real-time factor {args.duration / seconds:.0f} (CPU time), {steps / 1e6:.3f} M internal steps/s")
+        print(f"  {updates / 1e9:.3f} G node updates/s, {clock / updates:.2f} clock cycles per node update")
+        print(
+            f"  fit over {', '.join(map(str, args.cells_fit))} cells: {fixed:.0f} clock cycles a step "
+            f"+ {per_node:.2f} per node update"
+        )
+    return [args.duration / seconds for seconds in best]
+
+
+def step_cost_fits(
+    unzipped: list[str], sizes: list[int], duration: float, repeat: int, clock: float
+) -> list[tuple[float, float]]:
+    """For each FMU in `unzipped`, the least-squares line of the clock cycles of one internal step against the
+    nodes of both grids, over the torsion case at `sizes` cells (each simulating duration * 500 / cells s, best
+    of `repeat`, the FMUs' runs in turn): (cycles a step, cycles per node update)."""
     nodes, cycles = [], []
     for cells in sizes:
         values = TORSION | {"cells": cells}
-        axial, torsional, dt = grid_nodes(unzipped, values)
+        grids = [grid_nodes(directory, values) for directory in unzipped]
         simulated = duration * 500 / cells
-        best = min(one_step(unzipped, simulated, values, clock=time.thread_time) for _ in range(repeat))
-        nodes.append(axial + torsional)
-        cycles.append(best * clock / (simulated / dt))
-    per_node, fixed = np.polyfit(nodes, cycles, 1)
-    return fixed, per_node
+        times = best_times(unzipped, simulated, values, repeat)
+        nodes.append([axial + torsional for axial, torsional, _ in grids])
+        cycles.append([seconds * clock / (simulated / dt) for seconds, (_, _, dt) in zip(times, grids)])
+    fits = []
+    for n in range(len(unzipped)):
+        per_node, fixed = np.polyfit([row[n] for row in nodes], [row[n] for row in cycles], 1)
+        fits.append((fixed, per_node))
+    return fits
 
 
 if __name__ == "__main__":
