@@ -14,34 +14,45 @@ typedef struct {
     int axial_free, torsion_free;
 } Body;
 
+/* Shifts a node's invariants P, M by `change` (its velocity by as much, its force not at all). */
+static void shift_velocity(double change, double *P, double *M) {
+    *P += change;
+    *M += change;
+}
+
 /* The wall impulse of a body on its node's trial invariants P, M (Pt, Mt with torsion), which
- * it changes (*dv, *dom: the velocity changes); returns the kinetic energy it removed (J). */
+ * it changes (*dv, *dom: the velocity changes); returns the energy it removed (J). A body whose axial
+ * motion is held (the bit the rock holds, at rest; the top node under the rigid velocity top, at the
+ * imposed speed) keeps its v: its axial mass is infinite, a1 = 0. Its rotation then takes the step of
+ * a1 = a2 (the two agree on it: both slide under 1 - t2, k2 = turn_rotary of either being 0, and stop
+ * where t2 >= 1; they differ on the axial factor only), and the wall's axial force on it, resisting,
+ * cap v/|u| while it slides, is what holds v: *held_force (N, 0 for a free body), whose work the
+ * energy removed includes (the top's work: the hook force at the imposed v). */
 static double body_impulse(const DsGrid *g, const Body *b, double *P, double *M, double *Pt, double *Mt, double *dv,
-                           double *dom) {
+                           double *dom, double *held_force) {
     double v = 0.5 * (*P + *M), om = g->torsion ? 0.5 * (*Pt + *Mt) : 0;
     double cap = coefficient(g, v, b->radius * om) * b->normal;
-    double a1 = g->dt / b->mass, f1, f2, h1, h2;
+    double a1 = g->dt / b->mass, f1, f2, h1, h2, axial_removed;
     double a2 = g->torsion ? b->rotary_share * b->radius * b->radius * g->dt / b->inertia : a1; /* see Body */
-    *dv = *dom = 0;
+    *dv = *dom = *held_force = 0;
     if (!(cap > 0) || !(b->axial_free || b->torsion_free)) return 0;
-    if (!b->axial_free) a1 = a2; /* v = 0 stays 0: the law of r_o Omega alone */
+    if (!b->axial_free) a1 = a2;
     if (!b->torsion_free) a2 = a1;
     coulomb(cap, a1, a2, v, b->radius * om, &f1, &f2, &h1, &h2);
-    *dv = (f1 - 1) * v;
-    *P += *dv;
-    *M += *dv;
+    if (b->axial_free) {
+        *dv = (f1 - 1) * v;
+        shift_velocity(*dv, P, M);
+        axial_removed = 0.5 * b->mass * (v * v - f1 * v * f1 * v);
+    } else {
+        *held_force = (1 - f1) * v / a1;
+        axial_removed = *held_force * v * g->dt;
+    }
     if (g->torsion) {
         *dom = (f2 - 1) * om;
         *Pt += *dom;
         *Mt += *dom;
     }
-    return 0.5 * b->mass * (v * v - f1 * v * f1 * v) + 0.5 * b->inertia * (om * om - f2 * om * f2 * om);
-}
-
-/* Shifts a node's invariants P, M by `change` (its velocity by as much, its force not at all). */
-static void shift_velocity(double change, double *P, double *M) {
-    *P += change;
-    *M += change;
+    return axial_removed + 0.5 * b->inertia * (om * om - f2 * om * f2 * om);
 }
 
 /* Half a cell's wall change of a node's velocity, change / (2 cfl): `change` the wall impulse's of a
@@ -70,11 +81,13 @@ static double top_half_cell_torque(const DsGrid *g, double dom) { return -g->top
 /* The outputs' view of the end nodes (docs/model.md, "How the FMU solves it"): their velocities less
  * half a cell's wall change (half_cell_change), from change[] = the wall's changes of the top node's
  * v and Omega, then of the bit node's, in the step (view_motion); the top's wall torque at x = 0
- * (top_half_cell_torque), the other forces and torques unchanged. What
+ * (top_half_cell_torque) and the wall force the rigid velocity top takes, top_force (N, body_impulse's
+ * held force: the string's force at x = 0 is the node's plus it), the other forces and torques unchanged. What
  * the state is at the output time: the steady state the FMU starts in and the one it reaches are the
  * model's in this view to second order. */
-static void view_ends(const DsGrid *g, const double change[4], DsEnds *ends) {
+static void view_ends(const DsGrid *g, const double change[4], double top_force, DsEnds *ends) {
     const int s = g->n_sections - 1;
+    ends->top_wall_force = top_force;
     view_motion(change[0], g->cfl[0], &ends->P_top, &ends->M_top);
     view_motion(change[2], g->cfl[s], &ends->P_bit, &ends->M_bit);
     if (!g->torsion) return;
@@ -83,7 +96,8 @@ static void view_ends(const DsGrid *g, const double change[4], DsEnds *ends) {
     view_motion(change[3], g->t_cfl[s], &ends->Pt_bit, &ends->Mt_bit);
 }
 
-/* The top node's body: its half cell (with the top drive in rotation); wt its w~. */
+/* The top node's body: its half cell (with the top drive in rotation); wt its w~. The rigid velocity
+ * top (no drawworks compliance) holds its axial motion at the imposed speed (body_impulse). */
 static Body top_body(const DsGrid *g, double wt) {
     Body b;
     b.normal = contact_force(g, 0, wt) * 0.5 * g->dx[0];
@@ -91,7 +105,7 @@ static Body top_body(const DsGrid *g, double wt) {
     b.inertia = g->torsion ? g->top_drive_inertia + g->inertia_per_length[0] * 0.5 * g->t_dx[0] : 0;
     b.radius = g->torsion ? g->radius[0] : 0;
     b.rotary_share = g->torsion ? g->t_dx[0] / g->dx[0] : 1;
-    b.axial_free = 1;
+    b.axial_free = !rigid_velocity_top(g);
     b.torsion_free = g->torsion;
     return b;
 }
@@ -183,12 +197,13 @@ static double junction_shares(const Waves *w, int s, double change, double shift
 
 /* The impulse of a body at axial node j and torsional node k of the trial state; a junction's
  * (`below`: the section above it plus 1; 0 for an end) also moves their twins j + 1, k + 1
- * (junction_shares). Returns the energy removed, and its velocity changes in *dv, *dom. */
+ * (junction_shares). Returns the energy removed, its velocity changes in *dv, *dom and its held axial
+ * force in *held_force (body_impulse). */
 static double apply_body(const DsGrid *g, const Body *b, DsState *new, int j, int k, int below, double *dv,
-                         double *dom) {
+                         double *dom, double *held_force) {
     const Waves axial = axial_waves(g), torsional = torsional_waves(g);
     double removed = body_impulse(g, b, &new->P[j], &new->M[j], g->torsion ? &new->Pt[k] : NULL,
-                                  g->torsion ? &new->Mt[k] : NULL, dv, dom);
+                                  g->torsion ? &new->Mt[k] : NULL, dv, dom, held_force);
     if (!below) return removed;
     removed += junction_shares(&axial, below - 1, *dv, g->gravity_load[j], new->P, new->M, j);
     if (g->torsion) removed += junction_shares(&torsional, below - 1, *dom, 0, new->Pt, new->Mt, k);
@@ -222,11 +237,11 @@ static void half_cell_wall(const DsGrid *g, const Body *b, double dv, double dom
 }
 
 /* The wall impulse of the bodies; returns the energy removed (J). Writes into new->S what the bit
- * node's force and torque are off the string's at x = L (half_cell_wall) and the wall's changes of the
- * end nodes' velocities (view_ends). */
+ * node's force and torque are off the string's at x = L (half_cell_wall), the wall's changes of the
+ * end nodes' velocities and the top's held wall force (view_ends). */
 static double body_friction(const DsGrid *g, DsState *new, int held) {
     const int s = g->n_sections - 1, b = g->n_nodes - 1;
-    double removed = 0, dv, dom, wall[2];
+    double removed = 0, dv, dom, held_force, wall[2];
     Body body;
     int i;
     for (i = 0; i < s; i++) {
@@ -234,15 +249,16 @@ static double body_friction(const DsGrid *g, DsState *new, int held) {
         int side;
         for (side = 0; side < 2; side++) {
             body = junction_half(g, i, side, shifted_force(g, i, new, e));
-            removed += apply_body(g, &body, new, e, g->t_first[i + 1] - 1, i + 1, &dv, &dom);
+            removed += apply_body(g, &body, new, e, g->t_first[i + 1] - 1, i + 1, &dv, &dom, &held_force);
         }
     }
     body = top_body(g, shifted_force(g, 0, new, 0));
-    removed += apply_body(g, &body, new, 0, 0, 0, &dv, &dom);
+    removed += apply_body(g, &body, new, 0, 0, 0, &dv, &dom, &held_force);
+    new->S[S_TOP_WALL_FORCE] = held_force;
     new->S[S_TOP_WALL_CHANGE] = dv;
     new->S[S_TOP_WALL_CHANGE_T] = dom;
     body = bit_body(g, shifted_force(g, s, new, b), held);
-    removed += apply_body(g, &body, new, b, g->t_n_nodes - 1, 0, &dv, &dom);
+    removed += apply_body(g, &body, new, b, g->t_n_nodes - 1, 0, &dv, &dom, &held_force);
     new->S[S_BIT_WALL_CHANGE] = dv;
     new->S[S_BIT_WALL_CHANGE_T] = dom;
     half_cell_wall(g, &body, dv, dom, wall);

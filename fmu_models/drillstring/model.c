@@ -85,6 +85,8 @@ enum {
     S_HISTORY_LAST,   /* the index k of the last depth sample of the history, at angle k h (regenerative law) */
     S_DRAWWORKS_STRETCH, /* m: the drawworks line's stretch beyond the start's, integral of (V - v(t,0)) */
     S_DRAWWORKS_FORCE,   /* N: the hook force of the start, which the unstretched line carries */
+    S_TOP_WALL_FORCE,    /* N: the wall's axial force on the top node's half cell in the last step that the rigid
+                          * velocity top takes, resisting (view_ends; 0 with the other tops) */
     S_COUNT
 };
 
@@ -118,6 +120,7 @@ typedef struct {
     double weight_on_bit, torque_on_bit, depth_of_cut, on_bottom;
     double wall_force, wall_torque;        /* the bit node's half cell's wall force and torque, N, N m */
     double top_wall_torque;                /* the top node's half cell's wall torque the top drive takes, N m */
+    double top_wall_force;                 /* its wall force the rigid velocity top takes (hook_force), N */
 } DsEnds;
 
 /* The nodes of one grid whose cells the survey points cut (a survey point lies inside the cell of at

@@ -14,8 +14,8 @@ static void ends_of(const DsGrid *g, const DsState *st, DsEnds *ends) {
     ends->Mt_top = g->torsion ? st->Mt[0] : 0;
     ends->Pt_bit = g->torsion ? st->Pt[bt] : 0;
     ends->Mt_bit = g->torsion ? st->Mt[bt] : 0;
-    ends->top_wall_torque = 0;
-    if (g->friction) view_ends(g, &st->S[S_TOP_WALL_CHANGE], ends);
+    ends->top_wall_torque = ends->top_wall_force = 0;
+    if (g->friction) view_ends(g, &st->S[S_TOP_WALL_CHANGE], st->S[S_TOP_WALL_FORCE], ends);
     ends->wall_force = st->S[S_BIT_WALL_FORCE];
     ends->wall_torque = st->S[S_BIT_WALL_TORQUE];
     ends->weight_on_bit = st->S[S_WEIGHT_ON_BIT];
@@ -27,11 +27,13 @@ static void ends_of(const DsGrid *g, const DsState *st, DsEnds *ends) {
 /* The outputs of the two ends. bit_force and bit_torque are the string's at x = L: the bit node's
  * force and torque less the wall force and torque of its half cell, which the node carries as
  * the end of the trapezoidal rule (the BHA's balance holds at x = L); top_torque is the string's at
- * x = 0, the top node's torque plus its half cell's wall torque (top_half_cell_torque). */
+ * x = 0, the top node's torque plus its half cell's wall torque (top_half_cell_torque), and with the
+ * rigid velocity top hook_force is the string's at x = 0 too, the node's force plus its half cell's wall force
+ * (body_impulse). */
 static void outputs_at(const DsGrid *g, const DsInputs *in, const DsEnds *ends, DsOutputs *out) {
     const int b = g->n_nodes - 1, last = g->n_sections - 1;
     out->top_velocity = 0.5 * (ends->P_top + ends->M_top);
-    out->hook_force = 0.5 * g->impedance[0] * (ends->P_top - ends->M_top);
+    out->hook_force = 0.5 * g->impedance[0] * (ends->P_top - ends->M_top) + ends->top_wall_force;
     out->top_force_applied = g->velocity_top ? out->hook_force : in->top_force;
     out->bit_velocity = 0.5 * (ends->P_bit + ends->M_bit);
     out->bit_force = 0.5 * g->impedance[last] * (ends->P_bit - ends->M_bit) + g->gravity_load[b] - ends->wall_force;
@@ -126,6 +128,7 @@ static void update_outputs(Model *m, double theta, const ModelValues *next, cons
         ends.wall_force += theta * (after.wall_force - ends.wall_force);
         ends.wall_torque += theta * (after.wall_torque - ends.wall_torque);
         ends.top_wall_torque += theta * (after.top_wall_torque - ends.top_wall_torque);
+        ends.top_wall_force += theta * (after.top_wall_force - ends.top_wall_force);
     }
     outputs_at(&m->grid, &in, &ends, &m->outputs);
     m->outputs_valid = 1;

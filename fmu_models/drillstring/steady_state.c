@@ -253,9 +253,20 @@ static double start_shift(const Waves *waves, const int *first, int n_sections, 
     return half_cell_change(change, waves->cfl[i]);
 }
 
+/* The rigid velocity top's start in steady sliding: the top node keeps the imposed speed, and the wall
+ * force on its half cell, resisting, -change (rho A dx/2)/dt from its step's wall change `change` (m/s),
+ * is the hook's (body_impulse): off the node's force, into st->S (view_ends adds it back). */
+static void start_top_held(const DsGrid *g, const DsState *st, double change) {
+    const double force = -change * g->mass_per_length[0] * 0.5 * g->dx[0] / g->dt;
+    st->S[S_TOP_WALL_FORCE] = force;
+    st->P[0] -= force / g->impedance[0];
+    st->M[0] += force / g->impedance[0];
+}
+
 /* The start in the steady sliding at (v, omega) of st's P, M (view_ends): each axial node's velocity
  * shifted by start_shift of its wall impulse in a step, dt times its wall force over its mass (a
- * body's: at the bit with the BHA and its contact); the end nodes' impulses into st->S. */
+ * body's: at the bit with the BHA and its contact; the rigid velocity top's node held, start_top_held); the end
+ * nodes' impulses into st->S. */
 static void start_axial_shifts(const DsGrid *g, const DsState *st, double v, double omega) {
     const int s = g->n_sections - 1, last = g->n_nodes - 1;
     const double bit_mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
@@ -266,6 +277,10 @@ static void start_axial_shifts(const DsGrid *g, const DsState *st, double v, dou
             const double wt = shifted_force(g, i, st, j);
             const double change = g->dt * (j == last ? bit_wall_force(g, wt, v, omega) / bit_mass
                                                      : steady_node_force(g, i, j, wt, v, omega) / g->mass_per_length[i]);
+            if (j == 0 && rigid_velocity_top(g)) {
+                start_top_held(g, st, change);
+                continue;
+            }
             shift_velocity(start_shift(&waves, g->first, g->n_sections, i, j, change), &st->P[j], &st->M[j]);
             if (j == 0) st->S[S_TOP_WALL_CHANGE] = change;
             if (j == last) st->S[S_BIT_WALL_CHANGE] = change;

@@ -41,12 +41,12 @@ static void step(const DsGrid *g, const DsInputs *in, const DsState *old, DsStat
 /* The two end nodes of a step (O(1): what the outputs between internal steps need). */
 static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, DsEnds *next) {
     const int s = g->n_sections - 1;
-    double S_new[S_COUNT], work, change[4], wall[2];
+    double S_new[S_COUNT], work, change[4], wall[2], top_force, bit_force;
     int held = 0;
     memcpy(S_new, old->S, sizeof S_new);
     step_top(g, in, old->P, old->M, old->S, S_new, &next->P_top, &next->M_top);
     next->Pt_top = next->Mt_top = next->Pt_bit = next->Mt_bit = next->wall_force = next->wall_torque = 0;
-    next->top_wall_torque = 0;
+    next->top_wall_torque = next->top_wall_force = 0;
     if (g->torsion) {
         double loss, loss_t, e;
         step_top_drive(g, in, old->Pt, old->Mt, old->S[S_PI_INTEGRAL], &next->Pt_top, &next->Mt_top, &e);
@@ -59,10 +59,12 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
     if (g->friction) {
         Body top = top_body(g, 0.5 * g->impedance[0] * (next->P_top - next->M_top));
         Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), held);
-        body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &change[0], &change[1]);
-        body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &change[2], &change[3]);
+        body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &change[0], &change[1],
+                     &top_force);
+        body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &change[2], &change[3],
+                     &bit_force);
         half_cell_wall(g, &bit, change[2], change[3], wall);
-        view_ends(g, change, next);
+        view_ends(g, change, top_force, next);
         next->wall_force = wall[0];
         next->wall_torque = wall[1];
     }

@@ -2,6 +2,10 @@
  * (eq. 6; docs/model.md, "The top") and, with torsion, the top drive, a rotary inertia
  * turned by a PI speed controller (paper section 7.2; docs/model.md, "Torsion"). */
 
+/* 1 for the rigid velocity top (top_boundary = 1 without a drawworks compliance): v(t,0) is the
+ * setpoint whatever the forces, the top node's axial mass infinite (its wall force goes to the hook). */
+static int rigid_velocity_top(const DsGrid *g) { return g->velocity_top && !(g->drawworks_stiffness > 0); }
+
 /* The velocity top through the drawworks: the hook block (drawworks_mass m_d, with the string top)
  * hangs from a line of stiffness k_d (drawworks_stiffness) whose far end moves at the setpoint V.
  * With e the line's stretch beyond the start's (de/dt = V - v) and F0 the start's hook force, the
@@ -31,7 +35,7 @@ static double step_top(const DsGrid *g, const DsInputs *in, const double *P, con
     double Mb = foot(lam, M[0], M[1]);
     double vb = 0.5 * (foot(lam, P[0], P[1]) + Mb);
     if (g->velocity_top) {
-        double v = g->drawworks_stiffness > 0 ? drawworks_step(g, in, P, M, S, S_new, Mb - kap * vb) : in->top_velocity;
+        double v = rigid_velocity_top(g) ? in->top_velocity : drawworks_step(g, in, P, M, S, S_new, Mb - kap * vb);
         *Mn0 = Mb - kap * (vb + v);
         *Pn0 = 2 * v - *Mn0;
     } else {

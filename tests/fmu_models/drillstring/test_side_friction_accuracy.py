@@ -222,13 +222,15 @@ def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
 
 
 def settled_means(fmu_dir, values: dict, names: tuple[str, ...]) -> dict[str, float]:
-    """The outputs ``names`` after SETTLE at the start inputs of ``values`` (held), their means over the next
+    """The outputs ``names`` after SETTLE at the start inputs of ``values`` (held: top_force, or
+    top_velocity_setpoint with the velocity top), their means over the next
     second at every internal step (a small oscillation of the BHA on the collars, 2.7e-4 N m of bit_torque at
     500 cells, falls off with cells)."""
     slave = open_slave(fmu_dir, values)
     (dt,) = slave.get("time_step")
-    force, speed = values["top_force"], values["top_drive_speed"]
-    constant = {"top_force": lambda t: (force, 0.0, 0.0), "top_drive_speed": lambda t: (speed, 0.0, 0.0)}
+    top = "top_velocity_setpoint" if values.get("top_boundary") == 1 else "top_force"
+    held, speed = values[top], values["top_drive_speed"]
+    constant = {top: lambda t: (held, 0.0, 0.0), "top_drive_speed": lambda t: (speed, 0.0, 0.0)}
     rows = drive(slave, constant, round(1.0 / dt) * dt, dt, names, settle=round(SETTLE / dt) * dt)
     slave.fmu.freeInstance()
     return {name: float(np.mean(rows[name])) for name in names}
@@ -374,16 +376,22 @@ def straight_well_case() -> tuple[dict, float]:
     return values, top_force
 
 
-def straight_well_steady(name: str) -> float:
-    """The model's steady state's output ``name`` on straight_well() (the reference's of 0.625 and 0.3125 m
+@functools.cache
+def straight_well_ends() -> dict[str, float]:
+    """The model's steady state's end values on straight_well() (the reference's of 0.625 and 0.3125 m
     extrapolated)."""
     straight = straight_well()
     _, top_force = straight_well_case()
     steady = {}
     for h in (0.625, 0.3125):
         solver = Solver(Grid(straight, h), TOP_DRIVE, ROCK)
-        steady[h] = solver.rates(solver.steady_state(top_force, SPEED), top_force, SPEED)[1][name]
-    return (4 * steady[0.3125] - steady[0.625]) / 3
+        steady[h] = solver.rates(solver.steady_state(top_force, SPEED), top_force, SPEED)[1]
+    return {name: (4 * steady[0.3125][name] - steady[0.625][name]) / 3 for name in steady[0.625]}
+
+
+def straight_well_steady(name: str) -> float:
+    """The model's steady state's output ``name`` on straight_well() (straight_well_ends)."""
+    return straight_well_ends()[name]
 
 
 def test_on_a_well_inclined_from_the_top_the_settled_top_torque_converges_at_second_order(fmu_dir):
@@ -398,6 +406,33 @@ def test_on_a_well_inclined_from_the_top_the_settled_top_torque_converges_at_sec
     }
     report(f"straight well: settled top_torque - the model's at 250, 500 cells (N m): {errors}")
     assert abs(errors[500]) <= abs(errors[250]) / 3  # 4: second order
+
+
+def test_under_the_rigid_velocity_top_on_a_well_inclined_from_the_top_the_settled_ends_converge_at_second_order(
+    fmu_dir,
+):
+    # The velocity top (top_boundary = 1, no drawworks compliance) imposes v(t,0): the top node's axial mass is
+    # infinite, its half cell's wall force goes to the hook (body_impulse's held force in bodies.c) and its
+    # rotation slides in the direction of the imposed v and its Omega. At the model's steady speed the hook
+    # carries the model's top force. When the wall's impulse moved the top node off the imposed speed (the top
+    # body its half cell alone) the settled hook_force, weight on bit and top_torque were -10.6, -5.4 N,
+    # -7.6, -3.8 N and -0.63, -0.32 N m off the model's at 250, 500 cells (first order); now -3.7e-2, -9.0e-3 N,
+    # -3.5e-2, -8.6e-3 N and -3.5e-3, -8.2e-4 N m (4.1, 4.0, 4.2 per doubling; 3.7-3.8 from 500 to 1000 cells).
+    truth = straight_well_ends()
+    values, top_force = straight_well_case()
+    speed = truth["top_velocity"]
+    names = ("hook_force", "weight_on_bit", "top_torque", "top_velocity")
+    model = {"hook_force": top_force, "weight_on_bit": truth["weight_on_bit"], "top_torque": truth["top_torque"]}
+    errors = {}
+    for n in (250, 500):
+        means = settled_means(fmu_dir, values | {"cells": n, "top_boundary": 1, "top_velocity_setpoint": speed}, names)
+        assert means["top_velocity"] == pytest.approx(
+            speed, rel=1e-12
+        )  # the imposed one (was 7.3e-4, 3.7e-4 off, relative)
+        errors[n] = {name: means[name] - value for name, value in model.items()}
+    report(f"straight well, rigid velocity top: settled ends - the model's at 250, 500 cells (N, N m): {errors}")
+    for name in model:
+        assert abs(errors[500][name]) <= abs(errors[250][name]) / 3  # 4: second order
 
 
 def courant_one_well():
