@@ -157,6 +157,16 @@ typedef struct {
     double change, removed, held;
 } Impulse;
 
+/* The factor of a torsional node's last wall change that its P + M is off the model's 2 Omega beyond
+ * CFL = 1 in section i (courant_excess, transport.c, of a unit change), which the interpolations and the
+ * torsional nodes' own Coulomb steps take off. */
+static double wall_change_excess(const DsGrid *g, int i) { return courant_excess(1, 1 / g->t_cfl[i]); }
+
+/* Omega of a torsional node (rad/s) from its trial invariants P, M and its last wall change W, `excess` its
+ * section's wall_change_excess: the model's to second order ("The model's velocity where the Courant number is
+ * off 1" in docs/decisions.md), the rotation of its Coulomb step's direction and of the axial nodes' (omega_at). */
+static inline double model_omega(double P, double M, double W, double excess) { return 0.5 * (P + M - excess * W); }
+
 /* The impulse on the axial motion of one node with normal force `normal` (N/m) sliding at (v, rim). */
 static inline Impulse axial_impulse(Mobility k, double normal, double v, double rim) {
     double f1, f2, h1, h2, v_new;
@@ -170,14 +180,15 @@ static inline Impulse axial_impulse(Mobility k, double normal, double v, double 
     return r;
 }
 
-/* The impulse on the rotation of one torsional node with normal force `normal` (N/m) sliding at
- * (v, r_o om). */
-static inline Impulse rotary_impulse(Mobility k, double normal, double v, double om) {
+/* The impulse on the rotation om (rad/s) of one torsional node with normal force `normal` (N/m) sliding at
+ * (v, r_o turning): turning is om less the courant_excess of the node's last wall change (model_omega), the
+ * model's to second order, from which the Coulomb step's factor takes the change; a held rotation is at rest. */
+static inline Impulse rotary_impulse(Mobility k, double normal, double v, double om, double turning) {
     double f1, f2, h1, h2, om_new;
     Impulse r;
-    coulomb_turning(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, k.r * om) * normal, k.a1, k.a2,
-                    k.k1, k.k2, v, k.r * om, &f1, &f2, &h1, &h2);
-    om_new = f2 * om;
+    coulomb_turning(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, k.r * turning) * normal, k.a1,
+                    k.a2, k.k1, k.k2, v, k.r * turning, &f1, &f2, &h1, &h2);
+    om_new = f2 * turning + (1 - h2) * (om - turning); /* f2 om where turning = om, to the last bit */
     r.change = om_new - om;
     r.removed = k.half_i * (om * om - om_new * om_new);
     r.held = h2;
@@ -220,17 +231,19 @@ static inline int axial_contacts(const DsGrid *g, int i, const int torsion, cons
  * holds none. The nodes that cannot touch the wall are left alone: their impulse is 0, and their Ftn,
  * Wtn and marks, never written, stay 0 in both buffers of the state (Wtn the start's zero, of either
  * sign), so that the torsional feet need not read their kinks (transport.c). */
-static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, double *restrict Pt,
-                                  double *restrict Mt, double *restrict Ftn, double *restrict Wtn,
-                                  double *restrict held) {
+static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict Ft, const double *restrict Wt,
+                                  double *restrict Pt, double *restrict Mt, double *restrict Ftn,
+                                  double *restrict Wtn, double *restrict held) {
     const double *restrict base = g->t_contact_base, *restrict curvature = g->t_curvature;
     const double *restrict velocity = g->velocity_at, *restrict force = g->force_at;
     const Mobility k = g->mobility[i];
+    const double excess = wall_change_excess(g, i);
     int holds = 0;
     int j;
     for (j = g->t_contact_first[i]; j < g->t_contact_end[i]; j++) {
         const double normal = magnitude(base[j] + force[j] * curvature[j]);
-        const Impulse r = rotary_impulse(k, normal, velocity[j], 0.5 * (Pt[j] + Mt[j]));
+        const Impulse r = rotary_impulse(k, normal, velocity[j], 0.5 * (Pt[j] + Mt[j]),
+                                         model_omega(Pt[j], Mt[j], Wt[j], excess));
         Pt[j] += r.change;
         Mt[j] += r.change;
         Ftn[j] = Ft[j] + r.removed;
@@ -260,10 +273,33 @@ static double own_omega(const DsGrid *g, const Mobility *k, int j, double normal
     return om + 0.5 * ((1 - w) * Wt[t] + w * Wt[t + 1]) - 0.5 * (f2 - 1) * om;
 }
 
-/* The wall impulse of the interior nodes whose cells the survey points cut, and of the axial nodes beside
- * a cut torsional cell, which axial_contacts and rotary_contacts left alone: the same law with the normal
- * force over the pieces of the cell (cut_normal), and on the axial nodes the Omega of their own wall change
- * (own_omega). Adds to holds[i] where it holds a node of section i. */
+/* v of the sliding direction of the torsional node t of section i in cut_contacts (m/s), turning at om (rad/s)
+ * with normal force `normal` (N/m): the model's v less half the node's own wall change of v in the step, as
+ * own_omega's Omega. velocity_at is the axial trial state interpolated, the model's less half the axial nodes'
+ * wall changes; where a survey point cuts the cells, the axial nodes' changes differ from the torsional node's
+ * own by O(1) (their cells hold the curvature jump in other proportions). The axial nodes' changes are those of
+ * this step (P, M after their impulses less the trial state: cut_contacts takes the axial impulses first; in
+ * the settled state the last step's), put back; the node's own is taken from its Coulomb step at velocity_at
+ * (once, as own_omega) and taken off. A node beside an axial end node keeps velocity_at: an end's impulse is
+ * the bodies' (bodies.c), after this one. Without this, where the string slides axially about as fast as its
+ * rim turns, the settled top_torque fell by 2.5-6.1 per doubling as the survey points fell at other places in
+ * their cells (docs/decisions.md, "The sliding direction where the grids' cells differ"). */
+static double own_velocity(const DsGrid *g, const Mobility *k, int i, int t, double normal, double om,
+                           const DsState *new) {
+    const int j = g->from_axial[t];
+    const double v = g->velocity_at[t], axial = 0.5 * (at_torsional(g, new->P, t) + at_torsional(g, new->M, t)) - v;
+    double f1, f2, h1, h2;
+    if (j == g->first[i] || j + 1 == g->first[i + 1] - 1) return v;
+    coulomb_turning(sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, k->r * om) * normal, k->a1,
+                    k->a2, k->k1, k->k2, v, k->r * om, &f1, &f2, &h1, &h2);
+    return v + 0.5 * axial - 0.5 * (f1 - 1) * v;
+}
+
+/* The wall impulse of the interior nodes whose cells the survey points cut, and of the nodes beside a cut
+ * cell of the other grid, which axial_contacts and rotary_contacts left alone: the same law with the normal
+ * force over the pieces of the cell (cut_normal), and the direction of the node's own wall change (own_omega
+ * on the axial nodes, own_velocity on the torsional ones, after the axial impulses). Adds to holds[i] where
+ * it holds a node of section i. */
 static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int holds[DS_MAX_SECTIONS]) {
     int s;
     for (s = 0; s < g->cut.count; s++) {
@@ -283,8 +319,10 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         const int j = g->t_cut.node[s], i = g->t_cut.section[s];
         const Mobility k = g->mobility[i];
         if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
-        const Impulse r = rotary_impulse(k, cut_normal(&g->t_cut, j, g->force_at[j]), g->velocity_at[j],
-                                         0.5 * (new->Pt[j] + new->Mt[j]));
+        const double normal = cut_normal(&g->t_cut, j, g->force_at[j]);
+        const double turning = model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
+        const Impulse r = rotary_impulse(k, normal, own_velocity(g, &k, i, j, normal, turning, new),
+                                         0.5 * (new->Pt[j] + new->Mt[j]), turning);
         new->Pt[j] += r.change;
         new->Mt[j] += r.change;
         new->Ft[j] = old->Ft[j] + r.removed;
@@ -315,10 +353,6 @@ WIDE_VECTORS static void axial_at_nodes(const DsGrid *g, int i, int k0, int k1, 
     }
 }
 
-/* The factor of a torsional node's last wall change that its P + M is off the model's 2 Omega beyond
- * CFL = 1 in section i (courant_excess, transport.c, of a unit change), which the interpolations take off. */
-static double wall_change_excess(const DsGrid *g, int i) { return courant_excess(1, 1 / g->t_cfl[i]); }
-
 /* Omega of the torsional trial state Pt, Mt interpolated linearly at the axial nodes j0 <= j < j1 of
  * section i, node by node, into g->omega_at: the model's, less the courant_excess (transport.c) of the last
  * step's wall changes Wt at the section's torsional Courant number. */
@@ -331,7 +365,8 @@ WIDE_VECTORS static void omega_at_nodes(const DsGrid *g, int i, int j0, int j1, 
     int j;
     for (j = j0; j < j1; j++) {
         const int k = from[j];
-        omega[j] = 0.5 * LINEAR(weight[j], Pt[k] + Mt[k] - excess * Wt[k], Pt[k + 1] + Mt[k + 1] - excess * Wt[k + 1]);
+        omega[j] = LINEAR(weight[j], model_omega(Pt[k], Mt[k], Wt[k], excess),
+                          model_omega(Pt[k + 1], Mt[k + 1], Wt[k + 1], excess));
     }
 }
 
@@ -496,7 +531,7 @@ WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, 
     if (g->torsion) interpolate_between_grids(g, new, old->Wt);
     for (i = 0; i < g->n_sections; i++) {
         if (g->torsion) {
-            holds[i] = rotary_contacts(g, i, old->Ft, new->Pt, new->Mt, new->Ft, new->Wt, g->t_held);
+            holds[i] = rotary_contacts(g, i, old->Ft, old->Wt, new->Pt, new->Mt, new->Ft, new->Wt, g->t_held);
             holds[i] += axial_contacts(g, i, 1, old->F, new->P, new->M, new->F, g->held);
         } else {
             holds[i] = axial_contacts(g, i, 0, old->F, new->P, new->M, new->F, g->held);

@@ -237,6 +237,30 @@ static void widen_contact_range(int j, int a, int e, int touches, int *first, in
     *end = j + 1;
 }
 
+/* The arrays of cut for a grid of `nodes` nodes (CutCells); 1 if out of memory. */
+static int cut_cells_alloc(CutCells *cut, size_t nodes) {
+    const size_t pieces = nodes + DS_MAX_SURVEY_POINTS;
+    cut->node = (int *)calloc(nodes, sizeof(int));
+    cut->section = (int *)calloc(nodes, sizeof(int));
+    cut->first = (int *)calloc(nodes + 1, sizeof(int));
+    cut->weight = (double *)calloc(pieces, sizeof(double));
+    cut->base = (double *)calloc(pieces, sizeof(double));
+    cut->curvature = (double *)calloc(pieces, sizeof(double));
+    cut->of_node = (int *)calloc(nodes, sizeof(int));
+    return !cut->node || !cut->section || !cut->first || !cut->weight || !cut->base || !cut->curvature ||
+           !cut->of_node;
+}
+
+static void cut_cells_free(CutCells *cut) {
+    free(cut->node);
+    free(cut->section);
+    free(cut->first);
+    free(cut->weight);
+    free(cut->base);
+    free(cut->curvature);
+    free(cut->of_node);
+}
+
 /* A value of the axial nodes' f at torsional node k (linear inside the section). */
 static inline double at_torsional(const DsGrid *g, const double *f, int k) {
     const int j = g->from_axial[k];
@@ -264,8 +288,7 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
     g->from_torsional_window = (int *)calloc(n, sizeof(int));
     g->from_axial_lane = (long long *)calloc(nt, sizeof(long long));
     g->from_torsional_lane = (long long *)calloc(n, sizeof(long long));
-    g->t_cut.of_node = (int *)calloc(nt, sizeof(int));
-    if (!g->t_cut.of_node || !g->t_contact_base || !g->t_curvature || !g->t_held || !g->omega_at ||
+    if (cut_cells_alloc(&g->t_cut, nt) || !g->t_contact_base || !g->t_curvature || !g->t_held || !g->omega_at ||
         !g->velocity_at || !g->force_at || !g->from_axial || !g->from_axial_weight || !g->from_torsional ||
         !g->from_torsional_weight || !g->from_axial_window || !g->from_torsional_window || !g->from_axial_lane ||
         !g->from_torsional_lane) {
@@ -295,33 +318,39 @@ static int torsional_contact_build(DsGrid *g, const double *r, const Survey *sv,
     return 0;
 }
 
-/* Moves the axial node j's one-piece contact into cut (cut_contacts takes its impulse; see mixed_contacts). */
-static void move_to_cut(DsGrid *g, int i, int j) {
-    CutCells *cut = &g->cut;
+/* Moves node j's one-piece contact (base[j], curvature[j]) of section i into cut (cut_contacts takes its impulse;
+ * see mixed_contacts). */
+static void move_to_cut(CutCells *cut, int i, int j, double *base, double *curvature) {
     const int at = cut->first[cut->count];
     cut->node[cut->count] = j;
     cut->section[cut->count] = i;
     cut->of_node[j] = ++cut->count;
     cut->weight[at] = 1;
-    cut->base[at] = g->contact_base[j];
-    cut->curvature[at] = g->curvature[j];
+    cut->base[at] = base[j];
+    cut->curvature[at] = curvature[j];
     cut->first[cut->count] = at + 1;
-    g->contact_base[j] = g->curvature[j] = 0;
+    base[j] = curvature[j] = 0;
 }
 
-/* The interior axial nodes that can touch the wall and read Omega from a torsional node whose cell a survey
- * point cuts (from_torsional): their contacts too go to cut_contacts (friction.c), whose sliding direction
- * takes the node's own wall change of Omega, not the torsional nodes' (own_omega: the two grids' cells hold
- * the curvature jump in different proportions). A node whose own cell is cut is there already. */
-static void mixed_contacts(DsGrid *g) {
+/* 1 if a survey point cuts node j's cell (its contact is in cut in more than one piece, node_contact). */
+static int cell_is_cut(const CutCells *cut, int j) {
+    const int s = cut->of_node[j] - 1;
+    return s >= 0 && cut->first[s + 1] - cut->first[s] > 1;
+}
+
+/* The interior nodes of one grid (first .. end of each section, contacts base and curvature, cut) that can touch
+ * the wall and interpolate from a node of the other grid (index[j] and index[j] + 1) whose cell a survey point
+ * cuts (other): their contacts too go to cut_contacts (friction.c), whose sliding direction takes the node's own
+ * wall change, not the other grid's nodes' (own_omega, own_velocity: the two grids' cells hold the curvature
+ * jump in different proportions). A node whose own cell is cut is there already. */
+static void mixed_contacts(const int *first, const int *end, int n_sections, const int *index, const CutCells *other,
+                           double *base, double *curvature, CutCells *cut) {
     int i, j;
-    for (i = 0; i < g->n_sections; i++)
-        for (j = g->contact_first[i]; j < g->contact_end[i]; j++) {
-            const int k = g->from_torsional[j];
-            if (!g->cut.of_node[j] && (g->t_cut.of_node[k] || g->t_cut.of_node[k + 1]) &&
-                (g->contact_base[j] != 0 || g->curvature[j] != 0))
-                move_to_cut(g, i, j);
-        }
+    for (i = 0; i < n_sections; i++)
+        for (j = first[i]; j < end[i]; j++)
+            if (!cut->of_node[j] && (cell_is_cut(other, index[j]) || cell_is_cut(other, index[j] + 1)) &&
+                (base[j] != 0 || curvature[j] != 0))
+                move_to_cut(cut, i, j, base, curvature);
 }
 
 static void mobilities_build(DsGrid *g); /* friction.c: the sections' constants of the wall impulse */
@@ -336,8 +365,7 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
     g->contact_base = (double *)calloc((size_t)g->n_nodes, sizeof(double));
     g->curvature = (double *)calloc((size_t)g->n_nodes, sizeof(double));
     g->held = (double *)calloc((size_t)g->n_nodes, sizeof(double));
-    g->cut.of_node = (int *)calloc((size_t)g->n_nodes, sizeof(int));
-    if (!g->contact_base || !g->curvature || !g->held || !g->cut.of_node) {
+    if (cut_cells_alloc(&g->cut, (size_t)g->n_nodes) || !g->contact_base || !g->curvature || !g->held) {
         snprintf(msg, size, "out of memory for %d grid nodes", g->n_nodes);
         return 1;
     }
@@ -356,7 +384,12 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
         x0 += length;
     }
     if (g->torsion && torsional_contact_build(g, r, sv, msg, size)) return 1;
-    if (g->torsion) mixed_contacts(g);
+    if (g->torsion) {
+        mixed_contacts(g->contact_first, g->contact_end, g->n_sections, g->from_torsional, &g->t_cut, g->contact_base,
+                       g->curvature, &g->cut);
+        mixed_contacts(g->t_contact_first, g->t_contact_end, g->n_sections, g->from_axial, &g->cut,
+                       g->t_contact_base, g->t_curvature, &g->t_cut);
+    }
     g->mu_static = r[DS_R_SIDE_FRICTION_STATIC];
     g->mu_kinetic = r[DS_R_SIDE_FRICTION_KINETIC];
     g->static_speed2 = r[DS_R_SIDE_FRICTION_VELOCITY] * r[DS_R_SIDE_FRICTION_VELOCITY];
@@ -481,8 +514,8 @@ static void grid_free(DsGrid *g) {
     free(g->contact_base);
     free(g->curvature);
     free(g->held);
-    free(g->cut.of_node);
-    free(g->t_cut.of_node);
+    cut_cells_free(&g->cut);
+    cut_cells_free(&g->t_cut);
     free(g->t_contact_base);
     free(g->t_curvature);
     free(g->t_held);

@@ -126,18 +126,19 @@ typedef struct {
 /* The nodes of one grid whose cells the survey points cut (a survey point lies inside the cell of at
  * most one node of a grid): the wall's normal force per length of such a node is the mean over the
  * pieces of its cell, each with its own inclination, curvature and sign inside |.| (grid.c,
- * cell_pieces); an uncut cell is one piece, in the grid's contact_base and curvature arrays. On the axial
- * grid also the nodes that read Omega from a cut torsional cell, each as one piece (grid.c, mixed_contacts):
- * cut_contacts (friction.c) takes the impulses of all these. */
-#define DS_CUT_NODES (3 * DS_MAX_SURVEY_POINTS) /* a cut cell's node and, on the axial grid, two beside it */
+ * cell_pieces); an uncut cell is one piece, in the grid's contact_base and curvature arrays. Also the
+ * nodes that interpolate from a cut cell of the other grid, each as one piece (grid.c, mixed_contacts):
+ * cut_contacts (friction.c) takes the impulses of all these. Sized for every node of the grid once (their
+ * number beside a cut cell follows the ratio of the grids' spacings), the pieces for as many plus one per
+ * survey point (grid.c, cut_cells_alloc). */
 typedef struct {
     int count;
-    int node[DS_CUT_NODES], section[DS_CUT_NODES];
-    int first[DS_CUT_NODES + 1];                            /* the pieces of node s: first[s] .. first[s + 1] - 1 */
-    double weight[DS_CUT_NODES + DS_MAX_SURVEY_POINTS];    /* a piece's length over its cell's */
-    double base[DS_CUT_NODES + DS_MAX_SURVEY_POINTS];      /* q_b sin(theta) + W_g theta' at its midpoint, N/m */
-    double curvature[DS_CUT_NODES + DS_MAX_SURVEY_POINTS]; /* theta' on it, 1/m */
-    int *of_node;                                           /* 1 + s at each of these nodes, 0 at the others */
+    int *node, *section;
+    int *first;        /* the pieces of node s: first[s] .. first[s + 1] - 1 */
+    double *weight;    /* a piece's length over its cell's */
+    double *base;      /* q_b sin(theta) + W_g theta' at its midpoint, N/m */
+    double *curvature; /* theta' on it, 1/m */
+    int *of_node;      /* 1 + s at each of these nodes, 0 at the others */
 } CutCells;
 
 /* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =

@@ -43,10 +43,11 @@ from accuracy_case import (
     without_start,
 )
 from figures import report
-from reference_solver import Grid, Input, OutOfRegime, Solver, torsion_off_bottom
+from reference_solver import Grid, Input, OutOfRegime, Rock, Solver, torsion_off_bottom
 
 from estimators.well import Survey
 from fmu_harness import open_slave, torsion_start_values
+from fmu_models.drillstring.variables import MAX_SURVEY_POINTS
 from scenario_helpers import paper_well
 
 COARSE = 5.0  # m: the reference's grids, COARSE and COARSE / 2, extrapolated
@@ -376,17 +377,20 @@ def straight_well_case() -> tuple[dict, float]:
     return values, top_force
 
 
-@functools.cache
-def straight_well_ends() -> dict[str, float]:
-    """The model's steady state's end values on straight_well() (the reference's of 0.625 and 0.3125 m
-    extrapolated)."""
-    straight = straight_well()
-    _, top_force = straight_well_case()
+def model_ends(a_well, top_force: float, speed: float = SPEED, rock: Rock = ROCK) -> dict[str, float]:
+    """The model's steady state's end values on a_well under the top force (N) and the top drive's speed
+    (rad/s) on the rock: the reference's of 0.625 and 0.3125 m extrapolated (within 1e-7 of the values)."""
     steady = {}
     for h in (0.625, 0.3125):
-        solver = Solver(Grid(straight, h), TOP_DRIVE, ROCK)
-        steady[h] = solver.rates(solver.steady_state(top_force, SPEED), top_force, SPEED)[1]
+        solver = Solver(Grid(a_well, h), TOP_DRIVE, rock)
+        steady[h] = solver.rates(solver.steady_state(top_force, speed), top_force, speed)[1]
     return {name: (4 * steady[0.3125][name] - steady[0.625][name]) / 3 for name in steady[0.625]}
+
+
+@functools.cache
+def straight_well_ends() -> dict[str, float]:
+    """The model's steady state's end values on straight_well() (model_ends)."""
+    return model_ends(straight_well(), straight_well_case()[1])
 
 
 def straight_well_steady(name: str) -> float:
@@ -455,11 +459,7 @@ def test_on_grids_at_courant_1_the_settled_weight_on_bit_converges_at_second_ord
     # friction.c) 7.57e-3, 2.04e-3, 5.25e-4 N (3.72, 3.88; 3.94 and 4 for second order), as with the survey
     # points on the nodes (2.02e-3, 5.21e-4 at 1000, 2000).
     a_well = courant_one_well()
-    steady = {}
-    for h in (0.625, 0.3125):
-        solver = Solver(Grid(a_well, h), TOP_DRIVE, ROCK)
-        steady[h] = solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]["weight_on_bit"]
-    truth = (4 * steady[0.3125] - steady[0.625]) / 3
+    truth = model_ends(a_well, MEAN_FORCE)["weight_on_bit"]
     values = torsion_start_values(a_well, speed=SPEED) | {
         "top_force": MEAN_FORCE,
         "rock_intrinsic_energy": ROCK.intrinsic_energy,
@@ -483,11 +483,7 @@ def test_with_survey_points_inside_cells_the_settled_weight_and_torque_on_bit_co
     # 2.60); with the node's own change (own_omega in friction.c) -1.63e-3, -3.50e-4, -9.62e-5 N and -1.34e-4,
     # -2.89e-5, -7.96e-6 N m (4.67, 3.64 and 4.64, 3.63 against 4.6, 3.6 for second order on these grids).
     names = ("weight_on_bit", "bit_torque")
-    steady = {}
-    for h in (0.625, 0.3125):
-        solver = Solver(Grid(well(), h), TOP_DRIVE, ROCK)
-        steady[h] = solver.rates(solver.steady_state(MEAN_FORCE, SPEED), MEAN_FORCE, SPEED)[1]
-    truth = {k: (4 * steady[0.3125][k] - steady[0.625][k]) / 3 for k in names}
+    truth = model_ends(well(), MEAN_FORCE)
     errors = {}
     for n in (1000, 2000, 4000):
         means = settled_means(fmu_dir, start_values(n), names)
@@ -496,6 +492,112 @@ def test_with_survey_points_inside_cells_the_settled_weight_and_torque_on_bit_co
     for coarse, fine in ((1000, 2000), (2000, 4000)):
         for name in names:
             assert abs(errors[fine][name]) <= abs(errors[coarse][name]) / 3  # 4.6 and 3.6: second order
+
+
+FAST_ROCK = Rock(5e6)  # Pa: a soft rock
+FAST_FORCE, FAST_SPEED = -600e3, 5.0  # N, rad/s: the string slides down at 0.53 m/s, the pipe's rim at 0.32 m/s
+FAST_ENDS = ("weight_on_bit", "bit_torque", "top_torque")
+
+
+def fast_sliding_well(shift: float = 0.0):
+    """The paper's well with its survey points at 1000 and 1600 m moved `shift` m deeper (a multiple of 0.625 m:
+    the reference's grids keep nodes on them), so that they fall at other places in the FMU's cells."""
+    base = well()
+    md = tuple(x + shift if 0 < x < base.survey.md[-1] else x for x in base.survey.md)
+    return dataclasses.replace(base, survey=Survey(md, base.survey.inclination))
+
+
+@functools.cache
+def fast_sliding_ends(shift: float) -> dict[str, float]:
+    """The model's steady state on fast_sliding_well(shift) under FAST_FORCE at FAST_SPEED on FAST_ROCK."""
+    return model_ends(fast_sliding_well(shift), FAST_FORCE, FAST_SPEED, FAST_ROCK)
+
+
+def fast_sliding_errors(fmu_dir, cells: int, shift: float = 0.0, velocity_top: bool = False) -> dict[str, float]:
+    """The settled ends (settled_means) less the model's on the fast sliding case: FAST_ENDS, and with the rigid
+    velocity top at the model's speed hook_force less FAST_FORCE (N, N m)."""
+    truth = fast_sliding_ends(shift)
+    values = torsion_start_values(fast_sliding_well(shift), speed=FAST_SPEED) | {
+        "cells": cells,
+        "top_force": FAST_FORCE,
+        "rock_intrinsic_energy": FAST_ROCK.intrinsic_energy,
+    }
+    model = {name: truth[name] for name in FAST_ENDS}
+    if velocity_top:
+        values |= {"top_boundary": 1, "top_velocity_setpoint": truth["top_velocity"]}
+        model["hook_force"] = FAST_FORCE
+    means = settled_means(fmu_dir, values, tuple(model))
+    return {name: means[name] - value for name, value in model.items()}
+
+
+def test_where_the_string_slides_axially_fast_the_settled_top_torque_converges_at_second_order(fmu_dir):
+    # The string slides down at 0.53 m/s while its pipe's rim turns at 0.32 m/s: a torsional node's wall torque
+    # depends on its rotation through the direction, by (v / |u|)^2 = 0.74. Its Coulomb step turned from its trial
+    # rotation, off the model's by its last wall change's courant_excess where the torsional Courant number is off
+    # 1 (transport.c; the axial nodes' reading took that off, its own step did not), and the torsional nodes beside
+    # a survey point took the axial nodes' wall change of v for their own. With the survey points 0.625 m deeper
+    # than the paper's, the settled top_torque was -5.64e-3, -5.67e-3, -6.59e-3, -7.32e-5 N m off the model's at
+    # 500, 1000, 2000, 4000 cells (1.00, 0.86, 90.0 per doubling: it followed the collars' 1 - CFL_t, 1.5e-3,
+    # 1.2e-3, 2.1e-3, 1.6e-4); with the rotation less the excess (model_omega in friction.c) 2.10e-2, 5.10e-3,
+    # 1.83e-3, 3.07e-4 (4.12, 2.79, 5.95: with the points at other places 2.50-6.11); with the node's own change
+    # of v too (own_velocity) 1.28e-2, 3.75e-3, 8.61e-4, 2.18e-4 (3.41, 4.36, 3.95; 4.6 and 3.6 for second order
+    # from 971 to 2088 and 3944 cells). The weight and torque on bit were second order already (3.6-5.0).
+    errors = {n: fast_sliding_errors(fmu_dir, n, shift=0.625) for n in (1000, 2000)}
+    report("fast axial sliding: settled - the model's at 1000, 2000 cells (N, N m):", errors)
+    for name in FAST_ENDS:
+        assert abs(errors[2000][name]) <= abs(errors[1000][name]) / 3  # 4.6: second order
+
+
+@pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in four cases, the model on two grids in three: 90 s
+def test_where_the_string_slides_axially_fast_the_settled_ends_converge_at_second_order_wherever_the_survey_points_fall(
+    fmu_dir,
+):
+    # The test above on 971, 2088, 3944 cells with the paper's survey points, 0.625 and 1.25 m deeper, and with
+    # the rigid velocity top. Measured (N m): top_torque 3.40e-3, 8.87e-4, 2.13e-4 and 3.99e-3, 8.41e-4, 2.40e-4
+    # with the paper's points and 1.25 m deeper (3.83, 4.16 and 4.75, 3.51; 4.6 and 3.6 for second order), where
+    # it was -4.97e-3, -6.81e-3, -1.18e-4 and -3.89e-3, -7.05e-3, 2.91e-6 (0.73, 57.6 and 0.55, 2427); under the
+    # velocity top top_torque 7.98e-3, 1.73e-3, 4.62e-4 and hook_force -6.06e-2, -1.12e-2, -3.28e-3 N (4.60,
+    # 3.76 and 5.42, 3.41), top_torque -3.92e-4, -5.98e-3, 1.30e-4 before (0.07, 46.0).
+    cases = [{"shift": shift} for shift in (0.0, 0.625, 1.25)] + [{"velocity_top": True}]
+    for case in cases:
+        errors = {n: fast_sliding_errors(fmu_dir, n, **case) for n in (1000, 2000, 4000)}
+        report(f"fast axial sliding {case}: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
+        for coarse, fine in ((1000, 2000), (2000, 4000)):
+            for name in errors[coarse]:
+                assert abs(errors[fine][name]) <= abs(errors[coarse][name]) / 3  # 4.6 and 3.6: second order
+
+
+def many_kinks_well():
+    """The paper's well with the most survey points (MAX_SURVEY_POINTS): 62 between 1000 and 1572 m every 9.375 m
+    (nodes of the reference's grids, inside cells of the FMU's), the inclination building to 60 degrees as
+    ((x - 1000) / 600)^2, and G = E / 16 (torsional cells about a quarter of the axial ones)."""
+    base = well()
+    md = (0.0, *(1000.0 + 9.375 * k for k in range(MAX_SURVEY_POINTS - 2)), 2000.0)
+    inclination = tuple(math.radians(60.0) * min(max((x - 1000.0) / 600.0, 0.0), 1.0) ** 2 for x in md)
+    sections = tuple(dataclasses.replace(s, shear_modulus=s.youngs_modulus / 16) for s in base.sections)
+    return dataclasses.replace(base, survey=Survey(md, inclination), sections=sections)
+
+
+def test_with_the_most_survey_points_inside_cells_the_settled_ends_converge_at_second_order(fmu_dir):
+    # Every survey point cuts a cell of each grid, and some eight torsional nodes read v from each cut axial cell
+    # (own_velocity in friction.c): about 500 nodes in the torsional grid's list, which a bound per survey point
+    # would not hold (grid.c sizes the lists by the grid's nodes). Measured: the settled weight on bit 4.43e-1,
+    # 1.21e-1, 3.39e-2 N off the model's at 250, 500, 1000 cells, bit_torque 3.70e-2, 1.01e-2, 2.84e-3 N m,
+    # top_torque 5.89e-2, 1.64e-2, 4.53e-3 N m (3.56-3.67 per doubling).
+    a_well = many_kinks_well()
+    truth = model_ends(a_well, MEAN_FORCE)
+    values = torsion_start_values(a_well, speed=SPEED) | {
+        "top_force": MEAN_FORCE,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    names = ("weight_on_bit", "bit_torque", "top_torque")
+    errors = {}
+    for n in (250, 500):
+        means = settled_means(fmu_dir, values | {"cells": n}, names)
+        errors[n] = {name: means[name] - truth[name] for name in names}
+    report(f"{MAX_SURVEY_POINTS} survey points: settled - the model's at 250, 500 cells (N, N m):", errors)
+    for name in names:
+        assert abs(errors[500][name]) <= abs(errors[250][name]) / 3  # 4: second order
 
 
 def axial_weight(a_well) -> float:
