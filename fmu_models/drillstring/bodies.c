@@ -1,5 +1,6 @@
 /* Side friction of the lumped bodies (part of model.c's translation unit; paper section 7.1,
- * eqs. 44-45; docs/model.md, "Side friction"): the top node with the top drive, each junction (its
+ * eqs. 44-45; docs/model.md, "Side friction"): the top node with the top drive (and the hook block on
+ * the drawworks line), each junction (its
  * two half cells one after the other, each at its own section's radius) and the bit node with the
  * BHA take the same implicit Coulomb step as the interior nodes (friction.c), with their own mass
  * and inertia; the rock holds what the bit law holds. */
@@ -78,16 +79,27 @@ static void view_motion(double change, double cfl, double *P, double *M) {
  * the motor's torque T_m (docs/decisions.md, "The top's outputs at x = 0"). */
 static double top_half_cell_torque(const DsGrid *g, double dom) { return -g->top_drive_inertia * dom / g->dt; }
 
+/* What the top node's force is off the string's at x = 0 after the wall's impulse of a step, N (added to the
+ * node's; dv the top body's change of v in the step, held its held force, body_impulse): the wall force on the
+ * half cell [0, dx/2] less what the half cell's own mass takes, the share the string at x = 0 passes on to the
+ * hook. With the hook block m_d on the drawworks line (hook_block_mass) the body is the block and the half
+ * cell, and that share is the block's, -m_d dv/dt (as the top drive's in rotation, top_half_cell_torque): in
+ * steady sliding the block's balance m_d dv/dt = F0 + k_d e - w~(0) (drawworks_step) leaves the node's force
+ * at the line's force + m_d dv/dt, and the output is the line's force. The rigid velocity top's block is
+ * infinite: the whole wall force, `held`. None with the force top. */
+static double hook_wall_force(const DsGrid *g, double dv, double held) {
+    return held - hook_block_mass(g) * dv / g->dt;
+}
+
 /* The outputs' view of the end nodes (docs/model.md, "How the FMU solves it"): their velocities less
  * half a cell's wall change (half_cell_change), from change[] = the wall's changes of the top node's
- * v and Omega, then of the bit node's, in the step (view_motion); the top's wall torque at x = 0
- * (top_half_cell_torque) and the wall force the rigid velocity top takes, top_force (N, body_impulse's
- * held force: the string's force at x = 0 is the node's plus it), the other forces and torques unchanged. What
- * the state is at the output time: the steady state the FMU starts in and the one it reaches are the
- * model's in this view to second order. */
-static void view_ends(const DsGrid *g, const double change[4], double top_force, DsEnds *ends) {
+ * v and Omega, then of the bit node's, in the step (view_motion); the top's wall torque and force at x = 0
+ * (top_half_cell_torque, hook_wall_force of the top's held force top_held, N, body_impulse's), the other
+ * forces and torques unchanged. What the state is at the output time: the steady state the FMU starts in
+ * and the one it reaches are the model's in this view to second order. */
+static void view_ends(const DsGrid *g, const double change[4], double top_held, DsEnds *ends) {
     const int s = g->n_sections - 1;
-    ends->top_wall_force = top_force;
+    ends->top_wall_force = hook_wall_force(g, change[0], top_held);
     view_motion(change[0], g->cfl[0], &ends->P_top, &ends->M_top);
     view_motion(change[2], g->cfl[s], &ends->P_bit, &ends->M_bit);
     if (!g->torsion) return;
@@ -96,12 +108,13 @@ static void view_ends(const DsGrid *g, const double change[4], double top_force,
     view_motion(change[3], g->t_cfl[s], &ends->Pt_bit, &ends->Mt_bit);
 }
 
-/* The top node's body: its half cell (with the top drive in rotation); wt its w~. The rigid velocity
- * top (no drawworks compliance) holds its axial motion at the imposed speed (body_impulse). */
+/* The top node's body: its half cell (with the top drive in rotation, and the hook block on the
+ * drawworks line in the axial motion: hook_block_mass); wt its w~. The rigid velocity top (no drawworks
+ * compliance) holds its axial motion at the imposed speed (body_impulse). */
 static Body top_body(const DsGrid *g, double wt) {
     Body b;
     b.normal = contact_force(g, 0, wt) * 0.5 * g->dx[0];
-    b.mass = g->mass_per_length[0] * 0.5 * g->dx[0];
+    b.mass = g->mass_per_length[0] * 0.5 * g->dx[0] + hook_block_mass(g);
     b.inertia = g->torsion ? g->top_drive_inertia + g->inertia_per_length[0] * 0.5 * g->t_dx[0] : 0;
     b.radius = g->torsion ? g->radius[0] : 0;
     b.rotary_share = g->torsion ? g->t_dx[0] / g->dx[0] : 1;

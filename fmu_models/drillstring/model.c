@@ -120,7 +120,7 @@ typedef struct {
     double weight_on_bit, torque_on_bit, depth_of_cut, on_bottom;
     double wall_force, wall_torque;        /* the bit node's half cell's wall force and torque, N, N m */
     double top_wall_torque;                /* the top node's half cell's wall torque the top drive takes, N m */
-    double top_wall_force;                 /* its wall force the rigid velocity top takes (hook_force), N */
+    double top_wall_force;                 /* its half cell's wall force the hook takes (hook_wall_force), N */
 } DsEnds;
 
 /* The nodes of one grid whose cells the survey points cut (a survey point lies inside the cell of at
@@ -387,7 +387,10 @@ void model_initialize(Model *m, const ModelValues *v, ModelLogger log, void *env
         log(environment, MODEL_WARNING,
             "no steady state on bottom: the top force pulls the bit off bottom; it starts off bottom, at rest");
     }
-    st.S[S_DRAWWORKS_FORCE] = 0.5 * g->impedance[0] * (st.P[0] - st.M[0]); /* the line carries the start's force */
+    /* the drawworks line carries the start's hook_force: the node's force and the block's share of its half
+     * cell's wall force (hook_wall_force; the line's top holds nothing) */
+    st.S[S_DRAWWORKS_FORCE] =
+        0.5 * g->impedance[0] * (st.P[0] - st.M[0]) + hook_wall_force(g, st.S[S_TOP_WALL_CHANGE], 0);
     for (i = 0; i < g->n_sections; i++) {
         if (g->cfl[i] < DS_CFL_WARNING) {
             snprintf(text, sizeof text,

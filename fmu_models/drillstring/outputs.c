@@ -28,8 +28,8 @@ static void ends_of(const DsGrid *g, const DsState *st, DsEnds *ends) {
  * force and torque less the wall force and torque of its half cell, which the node carries as
  * the end of the trapezoidal rule (the BHA's balance holds at x = L); top_torque is the string's at
  * x = 0, the top node's torque plus its half cell's wall torque (top_half_cell_torque), and with the
- * rigid velocity top hook_force is the string's at x = 0 too, the node's force plus its half cell's wall force
- * (body_impulse). */
+ * velocity top hook_force is the string's at x = 0 too, the node's force plus the share of its half cell's
+ * wall force the hook takes (hook_wall_force: the whole with the rigid top, the block's on the drawworks line). */
 static void outputs_at(const DsGrid *g, const DsInputs *in, const DsEnds *ends, DsOutputs *out) {
     const int b = g->n_nodes - 1, last = g->n_sections - 1;
     out->top_velocity = 0.5 * (ends->P_top + ends->M_top);

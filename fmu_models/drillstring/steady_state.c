@@ -253,20 +253,38 @@ static double start_shift(const Waves *waves, const int *first, int n_sections, 
     return half_cell_change(change, waves->cfl[i]);
 }
 
-/* The rigid velocity top's start in steady sliding: the top node keeps the imposed speed, and the wall
- * force on its half cell, resisting, -change (rho A dx/2)/dt from its step's wall change `change` (m/s),
- * is the hook's (body_impulse): off the node's force, into st->S (view_ends adds it back). */
-static void start_top_held(const DsGrid *g, const DsState *st, double change) {
-    const double force = -change * g->mass_per_length[0] * 0.5 * g->dx[0] / g->dt;
-    st->S[S_TOP_WALL_FORCE] = force;
+/* The top node's force at the start less `force` (N), the share of its half cell's wall force that the
+ * string at x = 0 passes on to the hook (view_ends adds it back: hook_wall_force). */
+static void start_hook_share(const DsGrid *g, const DsState *st, double force) {
     st->P[0] -= force / g->impedance[0];
     st->M[0] += force / g->impedance[0];
 }
 
+/* The top node's start in steady sliding, `change` (m/s) the wall's change of its half cell's velocity in a
+ * step were it alone. The rigid velocity top keeps the imposed speed, and the wall force on the half cell,
+ * resisting, -change (rho A dx/2)/dt, is the hook's (body_impulse's held force, into st->S). On the drawworks
+ * line the hook block (m_d) moves with the half cell: their body's change is change m_h / (m_h + m_d)
+ * (m_h = rho A dx/2), half of a cell's of it in the node's velocity (start_shift) and the block's share of
+ * the wall force, -m_d change / dt, in the hook's (hook_wall_force); the force top's node has no share. */
+static void start_top_node(const DsGrid *g, const DsState *st, double change) {
+    const double half_mass = g->mass_per_length[0] * 0.5 * g->dx[0];
+    if (rigid_velocity_top(g)) {
+        st->S[S_TOP_WALL_FORCE] = -change * g->mass_per_length[0] * 0.5 * g->dx[0] / g->dt;
+        start_hook_share(g, st, st->S[S_TOP_WALL_FORCE]);
+        return;
+    }
+    if (hook_block_mass(g) > 0) {
+        change *= half_mass / (half_mass + hook_block_mass(g));
+        start_hook_share(g, st, hook_wall_force(g, change, 0));
+    }
+    shift_velocity(half_cell_change(change, g->cfl[0]), &st->P[0], &st->M[0]);
+    st->S[S_TOP_WALL_CHANGE] = change;
+}
+
 /* The start in the steady sliding at (v, omega) of st's P, M (view_ends): each axial node's velocity
  * shifted by start_shift of its wall impulse in a step, dt times its wall force over its mass (a
- * body's: at the bit with the BHA and its contact; the rigid velocity top's node held, start_top_held); the end
- * nodes' impulses into st->S. */
+ * body's: at the bit with the BHA and its contact, at the top start_top_node); the end nodes' impulses
+ * into st->S. */
 static void start_axial_shifts(const DsGrid *g, const DsState *st, double v, double omega) {
     const int s = g->n_sections - 1, last = g->n_nodes - 1;
     const double bit_mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
@@ -277,12 +295,11 @@ static void start_axial_shifts(const DsGrid *g, const DsState *st, double v, dou
             const double wt = shifted_force(g, i, st, j);
             const double change = g->dt * (j == last ? bit_wall_force(g, wt, v, omega) / bit_mass
                                                      : steady_node_force(g, i, j, wt, v, omega) / g->mass_per_length[i]);
-            if (j == 0 && rigid_velocity_top(g)) {
-                start_top_held(g, st, change);
+            if (j == 0) {
+                start_top_node(g, st, change);
                 continue;
             }
             shift_velocity(start_shift(&waves, g->first, g->n_sections, i, j, change), &st->P[j], &st->M[j]);
-            if (j == 0) st->S[S_TOP_WALL_CHANGE] = change;
             if (j == last) st->S[S_BIT_WALL_CHANGE] = change;
         }
 }

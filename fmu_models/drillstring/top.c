@@ -6,13 +6,21 @@
  * setpoint whatever the forces, the top node's axial mass infinite (its wall force goes to the hook). */
 static int rigid_velocity_top(const DsGrid *g) { return g->velocity_top && !(g->drawworks_stiffness > 0); }
 
+/* The mass (kg) that moves with the top node outside the string: the hook block's, drawworks_mass m_d, on the
+ * drawworks line; none with the force top (and the rigid velocity top's is infinite: rigid_velocity_top). It
+ * and the top node's half cell are one body in the wall's Coulomb step (top_body). */
+static double hook_block_mass(const DsGrid *g) {
+    return g->velocity_top && g->drawworks_stiffness > 0 ? g->drawworks_mass : 0;
+}
+
 /* The velocity top through the drawworks: the hook block (drawworks_mass m_d, with the string top)
  * hangs from a line of stiffness k_d (drawworks_stiffness) whose far end moves at the setpoint V.
  * With e the line's stretch beyond the start's (de/dt = V - v) and F0 the start's hook force, the
  * block's balance is m_d dv/dt = F0 + k_d e - w~(0) (w~(0) the string's compression), the string
  * closing it as at the top drive: w~(0) = Z ((1 + kap) v - gamma), M(0) = gamma - kap v. Both by
  * the trapezoidal rule, V's integral over the step exact (its step mean); returns the block's new
- * speed v and writes e. */
+ * speed v and writes e. The wall's impulse then moves the block with the top node's half cell, one body
+ * (top_body), as the top drive's inertia in rotation; F0 is the start's hook_force (hook_wall_force). */
 static double drawworks_step(const DsGrid *g, const DsInputs *in, const double *P, const double *M, const double *S,
                              double *S_new, double gamma) {
     const double Z = g->impedance[0], kap = g->kappa[0], dt = g->dt, k = g->drawworks_stiffness;
