@@ -53,6 +53,9 @@ from scenario_helpers import paper_well
 COARSE = 5.0  # m: the reference's grids, COARSE and COARSE / 2, extrapolated
 TARGET = 2e-3  # the issue's: every torsional output within 2e-3 of its std at 500 cells
 OFFSET_TARGET = 1e-2  # the issue's: bit_force and bit_torque offsets below 1 % of their std at 500 cells
+FAST_ROCK = Rock(5e6)  # Pa: a soft rock
+FAST_FORCE, FAST_SPEED = -600e3, 5.0  # N, rad/s: the string slides down at 0.53 m/s, the pipe's rim at 0.32 m/s
+FAST_ENDS = ("weight_on_bit", "bit_torque", "top_torque")
 
 
 @functools.cache
@@ -162,7 +165,7 @@ def test_the_axial_motion_converges_at_second_order_with_friction(fmu_dir):
 
 
 def test_in_steady_sliding_the_bit_turns_with_the_top(fmu_dir):
-    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (4.1e-7 rad/s
+    # Ten seconds at the start inputs, 500 cells: the bit turns at the top's speed to 1e-7 of it (4.0e-7 rad/s
     # measured, 2.9e-7 after 60 s), as the model's rigid rotation. A wall impulse lumped at a node is half a
     # cell's friction behind the invariants that arrive there; with the same change on the four invariants of
     # a junction whose two sections have different Courant numbers the two sides' steady speeds differed by
@@ -202,7 +205,7 @@ def test_the_fmu_settles_in_the_models_steady_state_at_second_order(fmu_dir):
     # 1 (courant_excess in transport.c; the collars' 0.9985, 0.9988, 0.9979 at 500, 1000, 2000 cells): damped
     # as they were, the top torque, which carries the whole string's damping, was -3.9e-3 and -1.9e-3 N m off
     # at 500 and 1000 cells (now 2.1e-3 and 5.2e-4); with the axial friction's sliding direction taking that
-    # rotation, bit_force was -4.8e-3 and -2.2e-3 N off at 1000 and 2000 cells (now -1.8e-3 and -5.1e-4), the
+    # rotation, bit_force was -4.8e-3 and -2.2e-3 N off at 1000 and 2000 cells (now -1.6e-3 and -3.5e-4), the
     # pair whose Courant numbers differ most.
     names = ("top_torque", "bit_force")
     steady = {h: Solver(Grid(well(), h), TOP_DRIVE, ROCK) for h in (1.25, 0.625)}
@@ -244,7 +247,7 @@ def test_in_steady_sliding_the_bit_torque_is_the_torque_on_bit_at_second_order(f
     # following the collars' torsional Courant number (1 - cfl_t = 1.2e-3 at 1000 cells, 2.1e-3 at 2000):
     # -8.5e-4 and -3.4e-4 N m (2.5 from 1000 to 2000 cells, the ratio bit_torque's offset fell by in the
     # accuracy case); with Zt (1 + kt) dom / (2 cfl_t) +4.8e-5 and +5.0e-6 (kt (rho J dx_t/2) |dom|/dt, third
-    # order); now 2.0e-6 and 2.8e-7.
+    # order); now 2.0e-6 and 2.7e-7.
     errors = {}
     for cells in (1000, 2000):
         means = settled_means(fmu_dir, start_values(cells), ("bit_torque", "torque_on_bit"))
@@ -310,7 +313,7 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
     # Judged against a reference whose own error is well below the FMU's at 1000 cells: those are 6.8e-7 to
     # 2.3e-5 of the std, below the standard reference's (up to 5e-5), so against the one of 1.25 and 0.625 m,
     # itself within 1e-6 of the std of the one of 0.625 and 0.3125 m (without friction 3.67-3.72 measured with
-    # the quadratic feet of transport.c; 2.6-3.6 with linear ones). With friction 3.30-5.91; the top torque's
+    # the quadratic feet of transport.c; 2.6-3.6 with linear ones). With friction 3.45-6.12; the top torque's
     # fell by 1.99-2.76 (3.9e-5, 2.0e-5 and 1.8e-5 of its std at 500, 1000 and 2000 cells in the first window)
     # while the damping took the Lie splitting's velocities, off the model's by half a cell's wall change less
     # the step's where the torsional Courant number is off 1 (courant_excess in transport.c).
@@ -325,7 +328,7 @@ def test_the_torsional_outputs_converge_at_second_order(fmu_dir, friction):
 
 @pytest.mark.slow  # offsets of some 1e-6 of the std: against the fine reference (with the test above)
 def test_the_bit_force_and_torque_offsets_converge_at_second_order(fmu_dir):
-    # bit_force's offset falls by 4.08-4.73 from 500 to 1000 cells, bit_torque's by 3.85-4.61. They are the
+    # bit_force's offset falls by 4.01-4.71 from 500 to 1000 cells, bit_torque's by 3.65-4.52. They are the
     # offsets of the state the FMU settles in at the start inputs: of the weight and torque on bit (the tests
     # below). They fell by 3.44-4.01 and 3.14-3.96 (3.26-3.41 and 3.01-3.47 from 1000 to 2000, 2.71-2.95 and
     # 2.49-3.12 from 2000 to 4000) while an axial node beside a survey point inside a cell took the torsional
@@ -402,7 +405,7 @@ def test_on_a_well_inclined_from_the_top_the_settled_top_torque_converges_at_sec
     # The top node touches the wall from x = 0 on: top_torque is the string's at x = 0, the top node's torque
     # plus the wall torque of its half cell that the top drive takes (top_half_cell_torque in bodies.c). Without
     # that term the settled top_torque was -2.6, -1.30, -0.68 N m off the model's at 250, 500, 1000 cells (first
-    # order); now -1.5e-3, -3.3e-4, -8.8e-5 (4.5 and 3.7 per doubling; 4 for second order).
+    # order); now -1.4e-3, -3.2e-4, -8.6e-5 (4.4 and 3.7 per doubling; 4 for second order).
     truth = straight_well_steady("top_torque")
     values, _ = straight_well_case()
     errors = {
@@ -437,6 +440,35 @@ def test_under_the_rigid_velocity_top_on_a_well_inclined_from_the_top_the_settle
     report(f"straight well, rigid velocity top: settled ends - the model's at 250, 500 cells (N, N m): {errors}")
     for name in model:
         assert abs(errors[500][name]) <= abs(errors[250][name]) / 3  # 4: second order
+
+
+def test_the_rigid_velocity_tops_rotation_is_the_limit_of_a_heavy_hook_block_on_a_stiff_line(fmu_dir):
+    # The rigid velocity top's top body has an infinite axial mass: its rotation takes the Coulomb step of equal
+    # mobilities (body_impulse in bodies.c), which should be the finite-mass step's limit as the axial mobility
+    # a1 = dt / (m_d + A rho dx/2) goes to 0. The drawworks line's top body is the hook block m_d with the half
+    # cell: on a line of 1e9 N/m, at 0.5 m/s and 5 rad/s (the direction's (v / |u|)^2 = 0.71; a top drive of
+    # 10 kg m^2, so that a1 / a2 = 0.40, 4.1e-2, 4.1e-3 at m_d = 1e4, 1e5, 1e6 kg) the settled top_torque is
+    # -2.35e-5, -2.37e-6, -2.37e-7 N m off the rigid top's at 250 cells: linear in a1, to the limit. hook_force
+    # is not: 4.5e-4, 3.4e-4, 3.3e-4 N off, the rigid top's held force being the sliding force at the trial
+    # direction, cap v/|u|, and the limit's that of the step's middle, cap v/|u| (1 + t2 c2 / 2).
+    values, _ = straight_well_case()
+    rigid = values | {
+        "cells": 250,
+        "top_boundary": 1,
+        "top_velocity_setpoint": 0.5,
+        "top_drive_speed": 5.0,
+        "top_drive_inertia": 10.0,
+        "rock_intrinsic_energy": FAST_ROCK.intrinsic_energy,
+    }
+    names = ("top_torque",)
+    held = settled_means(fmu_dir, rigid, names)["top_torque"]
+    off = [
+        settled_means(fmu_dir, rigid | {"drawworks_stiffness": 1e9, "drawworks_mass": m}, names)["top_torque"] - held
+        for m in (1e4, 1e5, 1e6)
+    ]
+    report(f"heavy hook block on a stiff line: settled top_torque - the rigid top's at 1e4, 1e5, 1e6 kg (N m): {off}")
+    for heavy, heavier in zip(off[:-1], off[1:]):
+        assert abs(heavier) <= abs(heavy) / 5  # 10: linear in a1
 
 
 def courant_one_well():
@@ -492,11 +524,6 @@ def test_with_survey_points_inside_cells_the_settled_weight_and_torque_on_bit_co
     for coarse, fine in ((1000, 2000), (2000, 4000)):
         for name in names:
             assert abs(errors[fine][name]) <= abs(errors[coarse][name]) / 3  # 4.6 and 3.6: second order
-
-
-FAST_ROCK = Rock(5e6)  # Pa: a soft rock
-FAST_FORCE, FAST_SPEED = -600e3, 5.0  # N, rad/s: the string slides down at 0.53 m/s, the pipe's rim at 0.32 m/s
-FAST_ENDS = ("weight_on_bit", "bit_torque", "top_torque")
 
 
 def fast_sliding_well(shift: float = 0.0):
