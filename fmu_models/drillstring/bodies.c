@@ -108,6 +108,19 @@ static void view_ends(const DsGrid *g, const double change[4], double top_held, 
     view_motion(change[3], g->t_cfl[s], &ends->Pt_bit, &ends->Mt_bit);
 }
 
+/* The ratio of the wall's normal force over a body's torsional half cells to `normal`, that over its axial ones
+ * (N; Body's rotary_share): F_N of torsional node k of section s over its half cell t_dx/2 (t_contact_force, its
+ * cell's pieces between the survey points inside it, at the body's w~ = wt: the two grids share the end and
+ * junction nodes) plus `extra` (N, the BHA's own contact), 1 without torsion or normal force. Where a survey point
+ * cuts the half cells, the two grids' hold the curvature jump in other proportions and their normal forces differ
+ * by O(1): t_dx/dx, which took the axial half cell's F_N for the torsional one's, left the body's wall torque O(dx)
+ * off, a first-order term in the settled torques (docs/decisions.md, "The sliding direction where the grids'
+ * cells differ"). The steady state (steady_state.c, end_wall_torque and steady_node_torque) takes the same. */
+static double rotary_share(const DsGrid *g, int k, int s, double wt, double extra, double normal) {
+    if (!g->torsion || !(normal > 0)) return 1;
+    return (t_contact_force(g, k, wt) * 0.5 * g->t_dx[s] + extra) / normal;
+}
+
 /* The top node's body: its half cell (with the top drive in rotation, and the hook block on the
  * drawworks line in the axial motion: hook_block_mass); wt its w~. The rigid velocity top (no drawworks
  * compliance) holds its axial motion at the imposed speed (body_impulse). */
@@ -117,7 +130,7 @@ static Body top_body(const DsGrid *g, double wt) {
     b.mass = g->mass_per_length[0] * 0.5 * g->dx[0] + hook_block_mass(g);
     b.inertia = g->torsion ? g->top_drive_inertia + g->inertia_per_length[0] * 0.5 * g->t_dx[0] : 0;
     b.radius = g->torsion ? g->radius[0] : 0;
-    b.rotary_share = g->torsion ? g->t_dx[0] / g->dx[0] : 1;
+    b.rotary_share = rotary_share(g, 0, 0, wt, 0, b.normal);
     b.axial_free = !rigid_velocity_top(g);
     b.torsion_free = g->torsion;
     return b;
@@ -135,7 +148,7 @@ static Body bit_body(const DsGrid *g, double wt, int held) {
     b.mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
     b.inertia = g->torsion ? g->bha_inertia + g->inertia_per_length[s] * 0.5 * g->t_dx[s] : 0;
     b.radius = g->torsion ? g->radius[s] : 0;
-    b.rotary_share = g->torsion && b.normal > 0 ? (fn * 0.5 * g->t_dx[s] + g->bha_normal) / b.normal : 1;
+    b.rotary_share = rotary_share(g, g->t_n_nodes - 1, s, wt, g->bha_normal, b.normal);
     b.axial_free = !g->torsion || !(held & 1);
     b.torsion_free = g->torsion && !(held & 2);
     return b;
@@ -150,7 +163,7 @@ static Body junction_half(const DsGrid *g, int i, int side, double wt) {
     const double hs_t = g->torsion ? 0.5 * g->t_dx[i] : hs, ht_t = g->torsion ? 0.5 * g->t_dx[i + 1] : ht;
     Body b;
     b.normal = contact_force(g, e + side, wt) * 0.5 * g->dx[s];
-    b.rotary_share = g->torsion ? g->t_dx[s] / g->dx[s] : 1;
+    b.rotary_share = rotary_share(g, g->t_first[i + 1] - 1 + side, s, wt, 0, b.normal);
     b.mass = g->mass_per_length[i] * hs + g->mass_per_length[i + 1] * ht;
     b.inertia = g->torsion ? g->inertia_per_length[i] * hs_t + g->inertia_per_length[i + 1] * ht_t : 0;
     b.radius = g->torsion ? g->radius[s] : 0;

@@ -594,6 +594,49 @@ def test_where_the_string_slides_axially_fast_the_settled_ends_converge_at_secon
                 assert abs(errors[fine][name]) <= abs(errors[coarse][name]) / 3  # 4.6 and 3.6: second order
 
 
+JUNCTION = 1750.0  # m: the paper's drill pipe over its collars
+
+
+def kink_near_an_end_well(depth: float):
+    """The paper's well with its build from 1000 m ending at `depth` (m; a multiple of 0.625 m, the reference's
+    grids keep nodes on it) instead of 1600 m: its curvature jump near the junction (JUNCTION) or the bit."""
+    base = well()
+    md = tuple(depth if x == 1600.0 else x for x in base.survey.md)
+    return dataclasses.replace(base, survey=Survey(md, base.survey.inclination))
+
+
+def kink_errors(fmu_dir, depth: float, cells: tuple[int, ...]) -> dict[int, dict[str, float]]:
+    """The settled weight on bit, bit_torque and top_torque (settled_means) less the model's on
+    kink_near_an_end_well(depth) at the accuracy case's start inputs, per number of cells (N, N m)."""
+    a_well = kink_near_an_end_well(depth)
+    names = ("weight_on_bit", "bit_torque", "top_torque")
+    truth = model_ends(a_well, MEAN_FORCE)
+    values = torsion_start_values(a_well, speed=SPEED) | {
+        "top_force": MEAN_FORCE,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+    }
+    errors = {}
+    for n in cells:
+        means = settled_means(fmu_dir, values | {"cells": n}, names)
+        errors[n] = {name: means[name] - truth[name] for name in names}
+    return errors
+
+
+def test_with_a_survey_point_in_the_junctions_cells_the_settled_ends_converge_at_second_order(fmu_dir):
+    # The build ends 0.625 m above the junction: inside the junction's half cells of both grids at 971 cells
+    # (0.625 m of the axial 1.02 m and of the torsional 0.63 m), in the cells of the nodes beside it at 2088. A
+    # junction's (and an end's) body took the normal force over its torsional half cells as t_dx/dx times that
+    # over its axial ones; the two hold the curvature jump in other proportions: its wall torque was O(dx) off.
+    # The settled ends were -2.03e-3 N, -8.13e-4 N m, +1.14 N m off the model's at 971 cells and -6.91e-4,
+    # -5.71e-5, +5.13e-5 at 2088 (2.93, 14.2, 22276 per doubling); with the torsional half cells' own normal force
+    # (rotary_share in bodies.c) -2.86e-3, -2.35e-4, +2.38e-4 at 971 (4.13, 4.11, 4.64; 4.6 for second order). A
+    # ratio far above 4.6 is a term the coarse grid carries and the fine one does not: bounded on both sides.
+    errors = kink_errors(fmu_dir, JUNCTION - 0.625, (1000, 2000))
+    report("build ending 0.625 m above the junction: settled - the model's at 1000, 2000 cells (N, N m):", errors)
+    for name, coarse in errors[1000].items():
+        assert 3 <= abs(coarse / errors[2000][name]) <= 6.5  # 4.6: second order
+
+
 def many_kinks_well():
     """The paper's well with the most survey points (MAX_SURVEY_POINTS): 62 between 1000 and 1572 m every 9.375 m
     (nodes of the reference's grids, inside cells of the FMU's), the inclination building to 60 degrees as
