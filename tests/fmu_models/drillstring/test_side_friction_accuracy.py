@@ -535,26 +535,35 @@ def fast_sliding_well(shift: float = 0.0):
 
 
 @functools.cache
-def fast_sliding_ends(shift: float) -> dict[str, float]:
-    """The model's steady state on fast_sliding_well(shift) under FAST_FORCE at FAST_SPEED on FAST_ROCK."""
-    return model_ends(fast_sliding_well(shift), FAST_FORCE, FAST_SPEED, FAST_ROCK)
+def steady_ends(a_well, force: float, speed: float, rock: Rock) -> dict[str, float]:
+    """model_ends, once per well and inputs."""
+    return model_ends(a_well, force, speed, rock)
 
 
-def fast_sliding_errors(fmu_dir, cells: int, shift: float = 0.0, velocity_top: bool = False) -> dict[str, float]:
-    """The settled ends (settled_means) less the model's on the fast sliding case: FAST_ENDS, and with the rigid
-    velocity top at the model's speed hook_force less FAST_FORCE (N, N m)."""
-    truth = fast_sliding_ends(shift)
-    values = torsion_start_values(fast_sliding_well(shift), speed=FAST_SPEED) | {
+def settled_errors(
+    fmu_dir, a_well, cells: int, force: float, speed: float, rock: Rock, velocity_top: bool = False
+) -> dict[str, float]:
+    """The settled ends (settled_means) on a_well under the top force (N) at the top drive's speed (rad/s) on the
+    rock less the model's steady state's (model_ends): FAST_ENDS, and with the rigid velocity top at the model's
+    speed hook_force less the force (N, N m)."""
+    truth = steady_ends(a_well, force, speed, rock)
+    values = torsion_start_values(a_well, speed=speed) | {
         "cells": cells,
-        "top_force": FAST_FORCE,
-        "rock_intrinsic_energy": FAST_ROCK.intrinsic_energy,
+        "top_force": force,
+        "rock_intrinsic_energy": rock.intrinsic_energy,
     }
     model = {name: truth[name] for name in FAST_ENDS}
     if velocity_top:
         values |= {"top_boundary": 1, "top_velocity_setpoint": truth["top_velocity"]}
-        model["hook_force"] = FAST_FORCE
+        model["hook_force"] = force
     means = settled_means(fmu_dir, values, tuple(model))
     return {name: means[name] - value for name, value in model.items()}
+
+
+def fast_sliding_errors(fmu_dir, cells: int, shift: float = 0.0, velocity_top: bool = False) -> dict[str, float]:
+    """settled_errors on the fast sliding case: fast_sliding_well(shift) under FAST_FORCE at FAST_SPEED on
+    FAST_ROCK."""
+    return settled_errors(fmu_dir, fast_sliding_well(shift), cells, FAST_FORCE, FAST_SPEED, FAST_ROCK, velocity_top)
 
 
 def test_where_the_string_slides_axially_fast_the_settled_top_torque_converges_at_second_order(fmu_dir):
@@ -605,21 +614,20 @@ def kink_near_an_end_well(depth: float):
     return dataclasses.replace(base, survey=Survey(md, base.survey.inclination))
 
 
+def kink_added_well(depth: float):
+    """The paper's well with a survey point added at `depth` (m, in the collars; a multiple of 0.625 m), from which
+    the hole builds to 65 degrees at 2000 m: a curvature jump there on the paper's case (the fast sliding case's
+    string slides at 0.53 m/s on it; on kink_near_an_end_well's the FMU's bit stops at its first step)."""
+    base = well()
+    md = (*base.survey.md[:-1], depth, base.survey.md[-1])
+    inclination = (*base.survey.inclination[:-1], base.survey.inclination[-1], math.radians(65.0))
+    return dataclasses.replace(base, survey=Survey(md, inclination))
+
+
 def kink_errors(fmu_dir, depth: float, cells: tuple[int, ...]) -> dict[int, dict[str, float]]:
-    """The settled weight on bit, bit_torque and top_torque (settled_means) less the model's on
-    kink_near_an_end_well(depth) at the accuracy case's start inputs, per number of cells (N, N m)."""
+    """settled_errors on kink_near_an_end_well(depth) at the accuracy case's start inputs, per number of cells."""
     a_well = kink_near_an_end_well(depth)
-    names = ("weight_on_bit", "bit_torque", "top_torque")
-    truth = model_ends(a_well, MEAN_FORCE)
-    values = torsion_start_values(a_well, speed=SPEED) | {
-        "top_force": MEAN_FORCE,
-        "rock_intrinsic_energy": ROCK.intrinsic_energy,
-    }
-    errors = {}
-    for n in cells:
-        means = settled_means(fmu_dir, values | {"cells": n}, names)
-        errors[n] = {name: means[name] - truth[name] for name in names}
-    return errors
+    return {n: settled_errors(fmu_dir, a_well, n, MEAN_FORCE, SPEED, ROCK) for n in cells}
 
 
 def test_with_a_survey_point_in_the_junctions_cells_the_settled_ends_converge_at_second_order(fmu_dir):
@@ -635,6 +643,37 @@ def test_with_a_survey_point_in_the_junctions_cells_the_settled_ends_converge_at
     report("build ending 0.625 m above the junction: settled - the model's at 1000, 2000 cells (N, N m):", errors)
     for name, coarse in errors[1000].items():
         assert 3 <= abs(coarse / errors[2000][name]) <= 6.5  # 4.6: second order
+
+
+@pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in three cases, the model on two grids in two: 60 s
+def test_with_a_survey_point_in_the_junctions_cells_the_settled_ends_converge_at_second_order_sliding_fast(fmu_dir):
+    # The test above from 971 to 3944 cells with the build ending 0.625 m below the junction (inside its half
+    # cells at 971 cells, within two cells of them at 2088 and 3944), and where the string slides axially fast (the fast
+    # sliding case) with a build from 0.625 m above the junction to 65 degrees at the bit, with the force top and
+    # the rigid velocity top. The settled top_torque was +5.87 N m off the model's at 971 cells in the first
+    # (990 per doubling), +0.301 and +0.303 N m in the others (119, 106); now (N m) 5.79e-4, 6.99e-5, 1.86e-5
+    # (8.29, 3.75), 1.05e-2, 2.36e-3, 6.26e-4 (4.47, 3.76) and 1.27e-2, 2.68e-3, 7.24e-4 (4.75, 3.70); the weight
+    # and torque on bit 3.59-4.70, hook_force 6.78 and 3.32 (4.6 and 3.6 for second order). The survey point
+    # leaves the junction's cells as the grid refines: a ratio above 10 is the coarse grid's first-order term.
+    cases = {
+        "build ending 0.625 m below the junction": (kink_near_an_end_well(JUNCTION + 0.625), MEAN_FORCE, SPEED, ROCK),
+        "fast sliding, a kink 0.625 m above the junction": (
+            kink_added_well(JUNCTION - 0.625),
+            FAST_FORCE,
+            FAST_SPEED,
+            FAST_ROCK,
+        ),
+    }
+    runs = [(label, case, False) for label, case in cases.items()]
+    runs.append(
+        ("the same with the rigid velocity top", cases["fast sliding, a kink 0.625 m above the junction"], True)
+    )
+    for label, (a_well, force, speed, rock), velocity_top in runs:
+        errors = {n: settled_errors(fmu_dir, a_well, n, force, speed, rock, velocity_top) for n in (1000, 2000, 4000)}
+        report(f"{label}: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
+        for coarse, fine in ((1000, 2000), (2000, 4000)):
+            for name, value in errors[coarse].items():
+                assert 3 <= abs(value / errors[fine][name]) <= 10  # 4.6 and 3.6: second order
 
 
 def many_kinks_well():
