@@ -606,27 +606,20 @@ def test_where_the_string_slides_axially_fast_the_settled_ends_converge_at_secon
 JUNCTION = 1750.0  # m: the paper's drill pipe over its collars
 
 
-def kink_near_an_end_well(depth: float):
-    """The paper's well with its build from 1000 m ending at `depth` (m; a multiple of 0.625 m, the reference's
-    grids keep nodes on it) instead of 1600 m: its curvature jump near the junction (JUNCTION) or the bit."""
-    base = well()
-    md = tuple(depth if x == 1600.0 else x for x in base.survey.md)
-    return dataclasses.replace(base, survey=Survey(md, base.survey.inclination))
+def surveyed_well(md: tuple[float, ...], degrees: tuple[float, ...]):
+    """The paper's well on another survey: measured depths (m; multiples of 0.625 m, the reference's grids keep
+    nodes on them) and inclinations (degrees)."""
+    return dataclasses.replace(well(), survey=Survey(md, tuple(math.radians(d) for d in degrees)))
 
 
-def kink_added_well(depth: float):
-    """The paper's well with a survey point added at `depth` (m, in the collars; a multiple of 0.625 m), from which
-    the hole builds to 65 degrees at 2000 m: a curvature jump there on the paper's case (the fast sliding case's
-    string slides at 0.53 m/s on it; on kink_near_an_end_well's the FMU's bit stops at its first step)."""
-    base = well()
-    md = (*base.survey.md[:-1], depth, base.survey.md[-1])
-    inclination = (*base.survey.inclination[:-1], base.survey.inclination[-1], math.radians(65.0))
-    return dataclasses.replace(base, survey=Survey(md, inclination))
+def build_ending_at(depth: float):
+    """The paper's well with its build from 1000 m ending at `depth` (m) instead of 1600 m."""
+    return surveyed_well((0.0, 1000.0, depth, 2000.0), (0.0, 0.0, 60.0, 60.0))
 
 
 def kink_errors(fmu_dir, depth: float, cells: tuple[int, ...]) -> dict[int, dict[str, float]]:
-    """settled_errors on kink_near_an_end_well(depth) at the accuracy case's start inputs, per number of cells."""
-    a_well = kink_near_an_end_well(depth)
+    """settled_errors on build_ending_at(depth) at the accuracy case's start inputs, per number of cells."""
+    a_well = build_ending_at(depth)
     return {n: settled_errors(fmu_dir, a_well, n, MEAN_FORCE, SPEED, ROCK) for n in cells}
 
 
@@ -645,30 +638,33 @@ def test_with_a_survey_point_in_the_junctions_cells_the_settled_ends_converge_at
         assert 3 <= abs(coarse / errors[2000][name]) <= 6.5  # 4.6: second order
 
 
-@pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in three cases, the model on two grids in two: 60 s
-def test_with_a_survey_point_in_the_junctions_cells_the_settled_ends_converge_at_second_order_sliding_fast(fmu_dir):
+@pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in six cases, the model on two grids in four: 150 s
+def test_with_a_survey_point_in_the_junctions_or_the_tops_cells_the_settled_ends_converge_at_second_order(fmu_dir):
     # The test above from 971 to 3944 cells with the build ending 0.625 m below the junction (inside its half
-    # cells at 971 cells, within two cells of them at 2088 and 3944), and where the string slides axially fast (the fast
-    # sliding case) with a build from 0.625 m above the junction to 65 degrees at the bit, with the force top and
-    # the rigid velocity top. The settled top_torque was +5.87 N m off the model's at 971 cells in the first
-    # (990 per doubling), +0.301 and +0.303 N m in the others (119, 106); now (N m) 5.79e-4, 6.99e-5, 1.86e-5
-    # (8.29, 3.75), 1.05e-2, 2.36e-3, 6.26e-4 (4.47, 3.76) and 1.27e-2, 2.68e-3, 7.24e-4 (4.75, 3.70); the weight
-    # and torque on bit 3.59-4.70, hook_force 6.78 and 3.32 (4.6 and 3.6 for second order). The survey point
-    # leaves the junction's cells as the grid refines: a ratio above 10 is the coarse grid's first-order term.
-    cases = {
-        "build ending 0.625 m below the junction": (kink_near_an_end_well(JUNCTION + 0.625), MEAN_FORCE, SPEED, ROCK),
-        "fast sliding, a kink 0.625 m above the junction": (
-            kink_added_well(JUNCTION - 0.625),
-            FAST_FORCE,
-            FAST_SPEED,
-            FAST_ROCK,
-        ),
-    }
-    runs = [(label, case, False) for label, case in cases.items()]
-    runs.append(
-        ("the same with the rigid velocity top", cases["fast sliding, a kink 0.625 m above the junction"], True)
-    )
-    for label, (a_well, force, speed, rock), velocity_top in runs:
+    # cells at 971 cells, within two cells of them at 2088 and 3944), and where the string slides axially fast
+    # (the fast sliding case) with a build from 0.625 m above the junction to 65 degrees at the bit, with the
+    # force top and the rigid velocity top. The settled top_torque was +5.87 N m off the model's at 971 cells in
+    # the first (990 per doubling), +0.301 and +0.303 N m in the others (119, 106); now (N m) 5.79e-4, 6.99e-5,
+    # 1.86e-5 (8.29, 3.75), 1.05e-2, 2.36e-3, 6.26e-4 (4.47, 3.76) and 1.27e-2, 2.68e-3, 7.24e-4 (4.75, 3.70);
+    # the weight and torque on bit 3.59-4.70, hook_force 6.78 and 3.32 (4.6 and 3.6 for second order). The
+    # survey point leaves the junction's cells as the grid refines: a ratio above 10 is the coarse grid's
+    # first-order term.
+    # The top: a kink 0.625 m below it (the hole building to 1 degree at 1000 m, then the paper's build), inside
+    # the top's half cells at 971 cells: top_torque +6.35e-2, +2.62e-2, +3.07e-2 N m off at 971 cells (577, 29.2,
+    # 17.7 per doubling), now 5.09e-4, 1.10e-4, 2.82e-5 (4.63, 3.91), 3.46e-3, 8.97e-4, 2.17e-4 (3.86, 4.14),
+    # 8.00e-3, 1.74e-3, 4.63e-4 (4.61, 3.75) in the normal, fast and velocity top cases.
+    normal, fast = (MEAN_FORCE, SPEED, ROCK), (FAST_FORCE, FAST_SPEED, FAST_ROCK)
+    at_the_junction = surveyed_well((0.0, 1000.0, 1600.0, JUNCTION - 0.625, 2000.0), (0.0, 0.0, 60.0, 60.0, 65.0))
+    at_the_top = surveyed_well((0.0, 0.625, 1000.0, 1600.0, 2000.0), (0.0, 0.0, 1.0, 60.0, 60.0))
+    runs = [
+        ("build ending 0.625 m below the junction", build_ending_at(JUNCTION + 0.625), normal, False),
+        ("fast sliding, a kink 0.625 m above the junction", at_the_junction, fast, False),
+        ("the same with the rigid velocity top", at_the_junction, fast, True),
+        ("a kink 0.625 m below the top", at_the_top, normal, False),
+        ("fast sliding, a kink 0.625 m below the top", at_the_top, fast, False),
+        ("the same with the rigid velocity top", at_the_top, fast, True),
+    ]
+    for label, a_well, (force, speed, rock), velocity_top in runs:
         errors = {n: settled_errors(fmu_dir, a_well, n, force, speed, rock, velocity_top) for n in (1000, 2000, 4000)}
         report(f"{label}: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
         for coarse, fine in ((1000, 2000), (2000, 4000)):
