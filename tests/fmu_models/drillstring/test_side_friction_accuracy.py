@@ -535,26 +535,35 @@ def fast_sliding_well(shift: float = 0.0):
 
 
 @functools.cache
-def fast_sliding_ends(shift: float) -> dict[str, float]:
-    """The model's steady state on fast_sliding_well(shift) under FAST_FORCE at FAST_SPEED on FAST_ROCK."""
-    return model_ends(fast_sliding_well(shift), FAST_FORCE, FAST_SPEED, FAST_ROCK)
+def steady_ends(a_well, force: float, speed: float, rock: Rock) -> dict[str, float]:
+    """model_ends, once per well and inputs."""
+    return model_ends(a_well, force, speed, rock)
 
 
-def fast_sliding_errors(fmu_dir, cells: int, shift: float = 0.0, velocity_top: bool = False) -> dict[str, float]:
-    """The settled ends (settled_means) less the model's on the fast sliding case: FAST_ENDS, and with the rigid
-    velocity top at the model's speed hook_force less FAST_FORCE (N, N m)."""
-    truth = fast_sliding_ends(shift)
-    values = torsion_start_values(fast_sliding_well(shift), speed=FAST_SPEED) | {
+def settled_errors(
+    fmu_dir, a_well, cells: int, force: float, speed: float, rock: Rock, velocity_top: bool = False
+) -> dict[str, float]:
+    """The settled ends (settled_means) on a_well under the top force (N) at the top drive's speed (rad/s) on the
+    rock less the model's steady state's (model_ends): FAST_ENDS, and with the rigid velocity top at the model's
+    speed hook_force less the force (N, N m)."""
+    truth = steady_ends(a_well, force, speed, rock)
+    values = torsion_start_values(a_well, speed=speed) | {
         "cells": cells,
-        "top_force": FAST_FORCE,
-        "rock_intrinsic_energy": FAST_ROCK.intrinsic_energy,
+        "top_force": force,
+        "rock_intrinsic_energy": rock.intrinsic_energy,
     }
     model = {name: truth[name] for name in FAST_ENDS}
     if velocity_top:
         values |= {"top_boundary": 1, "top_velocity_setpoint": truth["top_velocity"]}
-        model["hook_force"] = FAST_FORCE
+        model["hook_force"] = force
     means = settled_means(fmu_dir, values, tuple(model))
     return {name: means[name] - value for name, value in model.items()}
+
+
+def fast_sliding_errors(fmu_dir, cells: int, shift: float = 0.0, velocity_top: bool = False) -> dict[str, float]:
+    """settled_errors on the fast sliding case: fast_sliding_well(shift) under FAST_FORCE at FAST_SPEED on
+    FAST_ROCK."""
+    return settled_errors(fmu_dir, fast_sliding_well(shift), cells, FAST_FORCE, FAST_SPEED, FAST_ROCK, velocity_top)
 
 
 def test_where_the_string_slides_axially_fast_the_settled_top_torque_converges_at_second_order(fmu_dir):
@@ -592,6 +601,75 @@ def test_where_the_string_slides_axially_fast_the_settled_ends_converge_at_secon
         for coarse, fine in ((1000, 2000), (2000, 4000)):
             for name in errors[coarse]:
                 assert abs(errors[fine][name]) <= abs(errors[coarse][name]) / 3  # 4.6 and 3.6: second order
+
+
+JUNCTION = 1750.0  # m: the paper's drill pipe over its collars
+
+
+def surveyed_well(md: tuple[float, ...], degrees: tuple[float, ...]):
+    """The paper's well on another survey: measured depths (m; multiples of 0.625 m, the reference's grids keep
+    nodes on them) and inclinations (degrees)."""
+    return dataclasses.replace(well(), survey=Survey(md, tuple(math.radians(d) for d in degrees)))
+
+
+def build_ending_at(depth: float):
+    """The paper's well with its build from 1000 m ending at `depth` (m) instead of 1600 m."""
+    return surveyed_well((0.0, 1000.0, depth, 2000.0), (0.0, 0.0, 60.0, 60.0))
+
+
+def kink_errors(fmu_dir, depth: float, cells: tuple[int, ...]) -> dict[int, dict[str, float]]:
+    """settled_errors on build_ending_at(depth) at the accuracy case's start inputs, per number of cells."""
+    a_well = build_ending_at(depth)
+    return {n: settled_errors(fmu_dir, a_well, n, MEAN_FORCE, SPEED, ROCK) for n in cells}
+
+
+def test_with_a_survey_point_in_the_junctions_cells_the_settled_ends_converge_at_second_order(fmu_dir):
+    # The build ends 0.625 m above the junction: inside the junction's half cells of both grids at 971 cells
+    # (0.625 m of the axial 1.02 m and of the torsional 0.63 m), in the cells of the nodes beside it at 2088. A
+    # junction's (and an end's) body took the normal force over its torsional half cells as t_dx/dx times that
+    # over its axial ones; the two hold the curvature jump in other proportions: its wall torque was O(dx) off.
+    # The settled ends were -2.03e-3 N, -8.13e-4 N m, +1.14 N m off the model's at 971 cells and -6.91e-4,
+    # -5.71e-5, +5.13e-5 at 2088 (2.93, 14.2, 22276 per doubling); with the torsional half cells' own normal force
+    # (rotary_share in bodies.c) -2.86e-3, -2.35e-4, +2.38e-4 at 971 (4.13, 4.11, 4.64; 4.6 for second order). A
+    # ratio far above 4.6 is a term the coarse grid carries and the fine one does not: bounded on both sides.
+    errors = kink_errors(fmu_dir, JUNCTION - 0.625, (1000, 2000))
+    report("build ending 0.625 m above the junction: settled - the model's at 1000, 2000 cells (N, N m):", errors)
+    for name, coarse in errors[1000].items():
+        assert 3 <= abs(coarse / errors[2000][name]) <= 6.5  # 4.6: second order
+
+
+@pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in six cases, the model on two grids in four: 150 s
+def test_with_a_survey_point_in_the_junctions_or_the_tops_cells_the_settled_ends_converge_at_second_order(fmu_dir):
+    # The test above from 971 to 3944 cells with the build ending 0.625 m below the junction (inside its half
+    # cells at 971 cells, within two cells of them at 2088 and 3944), and where the string slides axially fast
+    # (the fast sliding case) with a build from 0.625 m above the junction to 65 degrees at the bit, with the
+    # force top and the rigid velocity top. The settled top_torque was +5.87 N m off the model's at 971 cells in
+    # the first (990 per doubling), +0.301 and +0.303 N m in the others (119, 106); now (N m) 5.79e-4, 6.99e-5,
+    # 1.86e-5 (8.29, 3.75), 1.05e-2, 2.36e-3, 6.26e-4 (4.47, 3.76) and 1.27e-2, 2.68e-3, 7.24e-4 (4.75, 3.70);
+    # the weight and torque on bit 3.59-4.70, hook_force 6.78 and 3.32 (4.6 and 3.6 for second order). The
+    # survey point leaves the junction's cells as the grid refines: a ratio above 10 is the coarse grid's
+    # first-order term.
+    # The top: a kink 0.625 m below it (the hole building to 1 degree at 1000 m, then the paper's build), inside
+    # the top's half cells at 971 cells: top_torque +6.35e-2, +2.62e-2, +3.07e-2 N m off at 971 cells (577, 29.2,
+    # 17.7 per doubling), now 5.09e-4, 1.10e-4, 2.82e-5 (4.63, 3.91), 3.46e-3, 8.97e-4, 2.17e-4 (3.86, 4.14),
+    # 8.00e-3, 1.74e-3, 4.63e-4 (4.61, 3.75) in the normal, fast and velocity top cases.
+    normal, fast = (MEAN_FORCE, SPEED, ROCK), (FAST_FORCE, FAST_SPEED, FAST_ROCK)
+    at_the_junction = surveyed_well((0.0, 1000.0, 1600.0, JUNCTION - 0.625, 2000.0), (0.0, 0.0, 60.0, 60.0, 65.0))
+    at_the_top = surveyed_well((0.0, 0.625, 1000.0, 1600.0, 2000.0), (0.0, 0.0, 1.0, 60.0, 60.0))
+    runs = [
+        ("build ending 0.625 m below the junction", build_ending_at(JUNCTION + 0.625), normal, False),
+        ("fast sliding, a kink 0.625 m above the junction", at_the_junction, fast, False),
+        ("the same with the rigid velocity top", at_the_junction, fast, True),
+        ("a kink 0.625 m below the top", at_the_top, normal, False),
+        ("fast sliding, a kink 0.625 m below the top", at_the_top, fast, False),
+        ("the same with the rigid velocity top", at_the_top, fast, True),
+    ]
+    for label, a_well, (force, speed, rock), velocity_top in runs:
+        errors = {n: settled_errors(fmu_dir, a_well, n, force, speed, rock, velocity_top) for n in (1000, 2000, 4000)}
+        report(f"{label}: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
+        for coarse, fine in ((1000, 2000), (2000, 4000)):
+            for name, value in errors[coarse].items():
+                assert 3 <= abs(value / errors[fine][name]) <= 10  # 4.6 and 3.6: second order
 
 
 def many_kinks_well():
