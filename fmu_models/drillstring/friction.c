@@ -167,12 +167,19 @@ static double wall_change_excess(const DsGrid *g, int i) { return courant_excess
  * off 1" in docs/decisions.md), the rotation of its Coulomb step's direction and of the axial nodes' (omega_at). */
 static inline double model_omega(double P, double M, double W, double excess) { return 0.5 * (P + M - excess * W); }
 
+/* The Coulomb step (coulomb_turning) of a contact of section constants k with normal force `normal` (N/m) sliding at
+ * (v, rim), its coefficient by the grid's law (sliding_coefficient): the factors and marks of coulomb_turning. */
+static inline void section_coulomb(const Mobility *k, double normal, double v, double rim, double *f1, double *f2,
+                                   double *held1, double *held2) {
+    coulomb_turning(sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, rim) * normal, k->a1, k->a2,
+                    k->k1, k->k2, v, rim, f1, f2, held1, held2);
+}
+
 /* The impulse on the axial motion of one node with normal force `normal` (N/m) sliding at (v, rim). */
 static inline Impulse axial_impulse(Mobility k, double normal, double v, double rim) {
     double f1, f2, h1, h2, v_new;
     Impulse r;
-    coulomb_turning(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, rim) * normal, k.a1, k.a2, k.k1,
-                    k.k2, v, rim, &f1, &f2, &h1, &h2);
+    section_coulomb(&k, normal, v, rim, &f1, &f2, &h1, &h2);
     v_new = f1 * v;
     r.change = v_new - v;
     r.removed = k.half_m * (v * v - v_new * v_new);
@@ -186,8 +193,7 @@ static inline Impulse axial_impulse(Mobility k, double normal, double v, double 
 static inline Impulse rotary_impulse(Mobility k, double normal, double v, double om, double turning) {
     double f1, f2, h1, h2, om_new;
     Impulse r;
-    coulomb_turning(sliding_coefficient(k.mu_static, k.mu_kinetic, k.static_speed2, v, k.r * turning) * normal, k.a1,
-                    k.a2, k.k1, k.k2, v, k.r * turning, &f1, &f2, &h1, &h2);
+    section_coulomb(&k, normal, v, k.r * turning, &f1, &f2, &h1, &h2);
     om_new = f2 * turning + (1 - h2) * (om - turning); /* f2 om where turning = om, to the last bit */
     r.change = om_new - om;
     r.removed = k.half_i * (om * om - om_new * om_new);
@@ -268,8 +274,7 @@ static double own_omega(const DsGrid *g, const Mobility *k, int j, double normal
     const int t = g->from_torsional[j];
     const double w = g->from_torsional_weight[j], om = g->omega_at[j];
     double f1, f2, h1, h2;
-    coulomb_turning(sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, k->r * om) * normal, k->a1,
-                    k->a2, k->k1, k->k2, v, k->r * om, &f1, &f2, &h1, &h2);
+    section_coulomb(k, normal, v, k->r * om, &f1, &f2, &h1, &h2);
     return om + 0.5 * ((1 - w) * Wt[t] + w * Wt[t + 1]) - 0.5 * (f2 - 1) * om;
 }
 
@@ -290,8 +295,7 @@ static double own_velocity(const DsGrid *g, const Mobility *k, int i, int t, dou
     const double v = g->velocity_at[t], axial = 0.5 * (at_torsional(g, new->P, t) + at_torsional(g, new->M, t)) - v;
     double f1, f2, h1, h2;
     if (j == g->first[i] || j + 1 == g->first[i + 1] - 1) return v;
-    coulomb_turning(sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, k->r * om) * normal, k->a1,
-                    k->a2, k->k1, k->k2, v, k->r * om, &f1, &f2, &h1, &h2);
+    section_coulomb(k, normal, v, k->r * om, &f1, &f2, &h1, &h2);
     return v + 0.5 * axial - 0.5 * (f1 - 1) * v;
 }
 

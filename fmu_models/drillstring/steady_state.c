@@ -269,7 +269,7 @@ static void start_hook_share(const DsGrid *g, const DsState *st, double force) {
 static void start_top_node(const DsGrid *g, const DsState *st, double change) {
     const double half_mass = g->mass_per_length[0] * 0.5 * g->dx[0];
     if (rigid_velocity_top(g)) {
-        st->S[S_TOP_WALL_FORCE] = -change * g->mass_per_length[0] * 0.5 * g->dx[0] / g->dt;
+        st->S[S_TOP_WALL_FORCE] = -change * half_mass / g->dt;
         start_hook_share(g, st, st->S[S_TOP_WALL_FORCE]);
         return;
     }
