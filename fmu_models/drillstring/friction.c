@@ -105,15 +105,31 @@ static inline double coefficient(const DsGrid *g, double v, double rim) {
     return sliding_coefficient(g->mu_static, g->mu_kinetic, g->static_speed2, v, rim);
 }
 
-/* F_N (N/m) over the pieces of a cut node's cell (cell_pieces) when the shifted force there is wt; 0 at
- * a node whose cell is one piece. */
-static double cut_normal(const CutCells *cut, int j, double wt) {
+/* F_N (N/m) over the pieces of a cut node's cell (cell_pieces) when the shifted force is wt at the node and
+ * changes by `slope` (N/m, w~') along the cell: each piece's |base + w~ theta'| at its own midpoint's w~,
+ * wt + slope offset. 0 at a node whose cell is one piece. At the node's w~ alone a piece offset from the node
+ * took w~ there O(dx) off: its w~ theta' was off by w~' offset theta' over its length, nothing where the
+ * curvature is smooth (the pieces' offsets cancel to O(dx^2)), but a short strong kink, its change of theta
+ * over a piece shorter than the cell, put O(dx) into the cell's normal force, with the kink's place in the
+ * cell (docs/decisions.md, "A short strong kink inside a cell"). */
+static double sloped_cut_normal(const CutCells *cut, int j, double wt, double slope) {
     const int s = cut->of_node[j] - 1;
     double sum = 0;
     int p;
     for (p = s < 0 ? 0 : cut->first[s]; s >= 0 && p < cut->first[s + 1]; p++)
-        sum += cut->weight[p] * fmu_fabs(cut->base[p] + wt * cut->curvature[p]);
+        sum += cut->weight[p] * fmu_fabs(cut->base[p] + (wt + slope * cut->offset[p]) * cut->curvature[p]);
     return sum;
+}
+
+/* The same at w~ = wt over the whole cell (the bodies' and the steady start's). */
+static double cut_normal(const CutCells *cut, int j, double wt) { return sloped_cut_normal(cut, j, wt, 0); }
+
+/* w~' (N/m) around cut node s of `cut` in section i from the axial state P, M: the difference of w~ over its
+ * slope pair (grid.c, slope_pair), 0 without one. */
+static double force_slope(const DsGrid *g, const CutCells *cut, int s, int i, const double *P, const double *M) {
+    const int a = cut->slope_from[s];
+    if (a < 0) return 0;
+    return 0.5 * g->impedance[i] * ((P[a + 1] - M[a + 1]) - (P[a] - M[a])) / g->dx[i];
 }
 
 /* F_N at axial node j (N/m), the mean over its cell, when the shifted force there is wt. */
@@ -309,8 +325,9 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
     for (s = 0; s < g->cut.count; s++) {
         const int j = g->cut.node[s], i = g->cut.section[s];
         const Mobility k = g->mobility[i];
-        double normal = cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]));
         if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
+        const double normal = sloped_cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]),
+                                                force_slope(g, &g->cut, s, i, new->P, new->M));
         const double v = 0.5 * (new->P[j] + new->M[j]);
         const Impulse r = axial_impulse(k, normal, v, g->torsion ? k.r * own_omega(g, &k, j, normal, v, old->Wt) : 0);
         new->P[j] += r.change;
@@ -323,7 +340,8 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         const int j = g->t_cut.node[s], i = g->t_cut.section[s];
         const Mobility k = g->mobility[i];
         if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
-        const double normal = cut_normal(&g->t_cut, j, g->force_at[j]);
+        const double normal =
+            sloped_cut_normal(&g->t_cut, j, g->force_at[j], force_slope(g, &g->t_cut, s, i, new->P, new->M));
         const double turning = model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
         const Impulse r = rotary_impulse(k, normal, own_velocity(g, &k, i, j, normal, turning, new),
                                          0.5 * (new->Pt[j] + new->Mt[j]), turning);
