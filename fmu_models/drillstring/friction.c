@@ -105,31 +105,48 @@ static inline double coefficient(const DsGrid *g, double v, double rim) {
     return sliding_coefficient(g->mu_static, g->mu_kinetic, g->static_speed2, v, rim);
 }
 
-/* F_N (N/m) over the pieces of a cut node's cell (cell_pieces) when the shifted force is wt at the node and
- * changes by `slope` (N/m, w~') along the cell: each piece's |base + w~ theta'| at its own midpoint's w~,
- * wt + slope offset. 0 at a node whose cell is one piece. At the node's w~ alone a piece offset from the node
- * took w~ there O(dx) off: its w~ theta' was off by w~' offset theta' over its length, nothing where the
- * curvature is smooth (the pieces' offsets cancel to O(dx^2)), but a short strong kink, its change of theta
- * over a piece shorter than the cell, put O(dx) into the cell's normal force, with the kink's place in the
- * cell (docs/decisions.md, "A short strong kink inside a cell"). */
-static double sloped_cut_normal(const CutCells *cut, int j, double wt, double slope) {
+/* F_N (N/m) over the pieces of a cut node's cell (cell_pieces) when the shifted force there is wt; 0 at
+ * a node whose cell is one piece. */
+static double cut_normal(const CutCells *cut, int j, double wt) {
     const int s = cut->of_node[j] - 1;
     double sum = 0;
     int p;
     for (p = s < 0 ? 0 : cut->first[s]; s >= 0 && p < cut->first[s + 1]; p++)
-        sum += cut->weight[p] * fmu_fabs(cut->base[p] + (wt + slope * cut->offset[p]) * cut->curvature[p]);
+        sum += cut->weight[p] * fmu_fabs(cut->base[p] + wt * cut->curvature[p]);
     return sum;
 }
 
-/* The same at w~ = wt over the whole cell (the bodies' and the steady start's). */
-static double cut_normal(const CutCells *cut, int j, double wt) { return sloped_cut_normal(cut, j, wt, 0); }
+/* F_N (N/m) over the pieces of cut node j's cell (`cell` long, m) as cut_normal, each piece's at its own w~:
+ * wt (the node's) plus the change of w~ from the cell's middle to the piece's, by w~' = -(damping + mu F_N
+ * v/|u|) (the axial balance of the sliding string, the inertia left out): `damping` the damping's part (N/m
+ * per m) and `per_normal` mu v/|u| of the node's sliding velocity, with each piece's F_N at wt. The node's w~
+ * is the cell's mean of its ends' (the wall's impulse lumped at the node: the force jumps there by the cell's
+ * friction). At wt alone a piece off the cell's middle took w~ there O(dx) off: nothing where the curvature is
+ * smooth (the pieces' offsets cancel), but a short strong kink, its change of theta over a piece shorter than
+ * the cell, put an O(dx) error into the cell's normal force, with the kink's place in the cell
+ * (docs/decisions.md, "A short strong kink inside a cell"). */
+static double profiled_cut_normal(const CutCells *cut, int j, double wt, double cell, double damping,
+                                  double per_normal) {
+    const int s = cut->of_node[j] - 1, first = cut->first[s], end = cut->first[s + 1];
+    double total = 0, below = 0, sum = 0;
+    int p;
+    for (p = first; p < end; p++) /* the change of w~ over the cell */
+        total -= (damping + per_normal * fmu_fabs(cut->base[p] + wt * cut->curvature[p])) * cut->weight[p] * cell;
+    for (p = first; p < end; p++) {
+        const double change = -(damping + per_normal * fmu_fabs(cut->base[p] + wt * cut->curvature[p])) *
+                              cut->weight[p] * cell;
+        const double at = wt + below + 0.5 * change - 0.5 * total;
+        sum += cut->weight[p] * fmu_fabs(cut->base[p] + at * cut->curvature[p]);
+        below += change;
+    }
+    return sum;
+}
 
-/* w~' (N/m) around cut node s of `cut` in section i from the axial state P, M: the difference of w~ over its
- * slope pair (grid.c, slope_pair), 0 without one. */
-static double force_slope(const DsGrid *g, const CutCells *cut, int s, int i, const double *P, const double *M) {
-    const int a = cut->slope_from[s];
-    if (a < 0) return 0;
-    return 0.5 * g->impedance[i] * ((P[a + 1] - M[a + 1]) - (P[a] - M[a])) / g->dx[i];
+/* mu v/|u| of a contact of section constants k sliding at (v, rim): what a unit of F_N (N/m) gives of w~' (N/m
+ * per m), less the damping's (profiled_cut_normal); 0 at rest. */
+static double friction_per_normal(const Mobility *k, double v, double rim) {
+    const double speed = fmu_sqrt(v * v + rim * rim);
+    return speed > 0 ? sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, rim) * v / speed : 0;
 }
 
 /* F_N at axial node j (N/m), the mean over its cell, when the shifted force there is wt. */
@@ -315,6 +332,12 @@ static double own_velocity(const DsGrid *g, const Mobility *k, int i, int t, dou
     return v + 0.5 * axial - 0.5 * (f1 - 1) * v;
 }
 
+/* The axial damping's force per length on the string of section i moving at v (m/s), k A rho v (N/m; kappa =
+ * k dt / 2). */
+static double axial_damping_load(const DsGrid *g, int i, double v) {
+    return 2 * g->kappa[i] / g->dt * g->mass_per_length[i] * v;
+}
+
 /* The wall impulse of the interior nodes whose cells the survey points cut, and of the nodes beside a cut
  * cell of the other grid, which axial_contacts and rotary_contacts left alone: the same law with the normal
  * force over the pieces of the cell (cut_normal), and the direction of the node's own wall change (own_omega
@@ -326,9 +349,10 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         const int j = g->cut.node[s], i = g->cut.section[s];
         const Mobility k = g->mobility[i];
         if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
-        const double normal = sloped_cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]),
-                                                force_slope(g, &g->cut, s, i, new->P, new->M));
         const double v = 0.5 * (new->P[j] + new->M[j]);
+        const double normal = profiled_cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]), g->dx[i],
+                                                  axial_damping_load(g, i, v),
+                                                  friction_per_normal(&k, v, g->torsion ? k.r * g->omega_at[j] : 0));
         const Impulse r = axial_impulse(k, normal, v, g->torsion ? k.r * own_omega(g, &k, j, normal, v, old->Wt) : 0);
         new->P[j] += r.change;
         new->M[j] += r.change;
@@ -340,9 +364,10 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         const int j = g->t_cut.node[s], i = g->t_cut.section[s];
         const Mobility k = g->mobility[i];
         if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
-        const double normal =
-            sloped_cut_normal(&g->t_cut, j, g->force_at[j], force_slope(g, &g->t_cut, s, i, new->P, new->M));
         const double turning = model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
+        const double normal =
+            profiled_cut_normal(&g->t_cut, j, g->force_at[j], g->t_dx[i], axial_damping_load(g, i, g->velocity_at[j]),
+                                friction_per_normal(&k, g->velocity_at[j], k.r * turning));
         const Impulse r = rotary_impulse(k, normal, own_velocity(g, &k, i, j, normal, turning, new),
                                          0.5 * (new->Pt[j] + new->Mt[j]), turning);
         new->Pt[j] += r.change;

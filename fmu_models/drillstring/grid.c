@@ -131,14 +131,13 @@ static double gravity_at_depth(const DsGrid *g, int i, double x0, double x) {
 
 /* The pieces of the cell [lo, hi] of a node of section i (x0 the section's top, q its buoyed weight
  * per length) between the survey points inside it, into weight (a piece's length over the cell's),
- * base, curvature and middle (its midpoint's depth, m): on a piece theta is linear, so theta' is its
- * slope there, and F_N = |base + w~ theta'| with base = q sin(theta) + W_g theta' at the piece's
- * midpoint and w~ there (friction.c, sloped_cut_normal). The mean of the pieces' F_N, each inside its
- * own |.|, integrates the wall force over the cell to second order in dx where the curvature jumps, and
- * where the contact force changes sign, at a survey point. Returns the number of pieces (1 when no
- * survey point is inside the cell). */
+ * base and curvature: on a piece theta is linear, so theta' is its slope there, and F_N = |base +
+ * w~ theta'| with base = q sin(theta) + W_g theta' at the piece's midpoint. The mean of the pieces'
+ * F_N, each inside its own |.|, integrates the wall force over the cell to second order in dx where
+ * the curvature jumps, and where the contact force changes sign, at a survey point. Returns the
+ * number of pieces (1 when no survey point is inside the cell). */
 static int cell_pieces(const DsGrid *g, const Survey *sv, int i, double q, double x0, double lo, double hi,
-                       double *weight, double *base, double *curvature, double *middle) {
+                       double *weight, double *base, double *curvature) {
     const double margin = 1e-9 * (hi - lo);
     double from = lo;
     int n = 0, p;
@@ -148,7 +147,6 @@ static int cell_pieces(const DsGrid *g, const Survey *sv, int i, double q, doubl
         curvature[n] = (survey_inclination(sv, to) - survey_inclination(sv, from)) / (to - from);
         base[n] = q * fmu_sin(survey_inclination(sv, 0.5 * (from + to))) +
                   gravity_at_depth(g, i, x0, 0.5 * (from + to)) * curvature[n];
-        middle[n] = 0.5 * (from + to);
         weight[n++] = (to - from) / (hi - lo);
         from = to;
     }
@@ -162,9 +160,8 @@ static int cell_pieces(const DsGrid *g, const Survey *sv, int i, double q, doubl
 static int node_contact(const DsGrid *g, const Survey *sv, int i, double q, double x0, double x, int k, int cells,
                         double dx, int j, double *base, double *curvature, CutCells *cut) {
     double weight[DS_MAX_SURVEY_POINTS + 1], b[DS_MAX_SURVEY_POINTS + 1], c[DS_MAX_SURVEY_POINTS + 1];
-    double middle[DS_MAX_SURVEY_POINTS + 1];
     const int n = cell_pieces(g, sv, i, q, x0, x - (k == 0 ? 0 : 0.5 * dx), x + (k == cells ? 0 : 0.5 * dx), weight,
-                              b, c, middle);
+                              b, c);
     int p;
     if (n == 1) {
         base[j] = b[0];
@@ -180,7 +177,6 @@ static int node_contact(const DsGrid *g, const Survey *sv, int i, double q, doub
         cut->weight[at] = weight[p];
         cut->base[at] = b[p];
         cut->curvature[at] = c[p];
-        cut->offset[at] = middle[p] - x;
     }
     cut->first[cut->count] = cut->first[cut->count - 1] + n;
     return 1;
@@ -250,11 +246,9 @@ static int cut_cells_alloc(CutCells *cut, size_t nodes) {
     cut->weight = (double *)calloc(pieces, sizeof(double));
     cut->base = (double *)calloc(pieces, sizeof(double));
     cut->curvature = (double *)calloc(pieces, sizeof(double));
-    cut->offset = (double *)calloc(pieces, sizeof(double));
-    cut->slope_from = (int *)calloc(nodes, sizeof(int));
     cut->of_node = (int *)calloc(nodes, sizeof(int));
     return !cut->node || !cut->section || !cut->first || !cut->weight || !cut->base || !cut->curvature ||
-           !cut->offset || !cut->slope_from || !cut->of_node;
+           !cut->of_node;
 }
 
 static void cut_cells_free(CutCells *cut) {
@@ -264,8 +258,6 @@ static void cut_cells_free(CutCells *cut) {
     free(cut->weight);
     free(cut->base);
     free(cut->curvature);
-    free(cut->offset);
-    free(cut->slope_from);
     free(cut->of_node);
 }
 
@@ -336,7 +328,6 @@ static void move_to_cut(CutCells *cut, int i, int j, double *base, double *curva
     cut->weight[at] = 1;
     cut->base[at] = base[j];
     cut->curvature[at] = curvature[j];
-    cut->offset[at] = 0; /* the node's own cell, whose midpoint it is */
     cut->first[cut->count] = at + 1;
     base[j] = curvature[j] = 0;
 }
@@ -360,32 +351,6 @@ static void mixed_contacts(const int *first, const int *end, int n_sections, con
             if (!cut->of_node[j] && (cell_is_cut(other, index[j]) || cell_is_cut(other, index[j] + 1)) &&
                 (base[j] != 0 || curvature[j] != 0))
                 move_to_cut(cut, i, j, base, curvature);
-}
-
-/* The axial node a nearest `near` (an axial node of section i) such that a and a + 1 are interior nodes of the
- * section whose cells no survey point cuts: their w~ differ by the wall's and the damping's force over the length
- * between them, and (w~[a + 1] - w~[a]) / dx is w~' around `near` to O(dx) (friction.c, force_slope); -1 if the
- * section has no such pair. A node whose cell a survey point cuts carries its pieces' force lumped, which a short
- * strong kink makes O(1) larger than its neighbours': no difference across it is the slope of the force. */
-static int slope_pair(const DsGrid *g, int i, int near) {
-    const int a0 = g->first[i] + 1, a1 = g->first[i + 1] - 3; /* a0 <= a <= a1: a and a + 1 interior */
-    int d;
-    for (d = 0; near - d - 1 >= a0 || near + d <= a1; d++) {
-        const int below = near + d, above = near - d - 1;
-        if (below >= a0 && below <= a1 && !cell_is_cut(&g->cut, below) && !cell_is_cut(&g->cut, below + 1))
-            return below;
-        if (above >= a0 && above <= a1 && !cell_is_cut(&g->cut, above) && !cell_is_cut(&g->cut, above + 1))
-            return above;
-    }
-    return -1;
-}
-
-/* The slope pairs (slope_pair) of the nodes in cut, from the axial node at or above each (index: the axial
- * nodes' index of the torsional ones, NULL on the axial grid). */
-static void slope_pairs_build(const DsGrid *g, CutCells *cut, const int *index) {
-    int s;
-    for (s = 0; s < cut->count; s++)
-        cut->slope_from[s] = slope_pair(g, cut->section[s], index ? index[cut->node[s]] : cut->node[s]);
 }
 
 static void mobilities_build(DsGrid *g); /* friction.c: the sections' constants of the wall impulse */
@@ -424,9 +389,7 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
                        g->curvature, &g->cut);
         mixed_contacts(g->t_contact_first, g->t_contact_end, g->n_sections, g->from_axial, &g->cut,
                        g->t_contact_base, g->t_curvature, &g->t_cut);
-        slope_pairs_build(g, &g->t_cut, g->from_axial);
     }
-    slope_pairs_build(g, &g->cut, NULL);
     g->mu_static = r[DS_R_SIDE_FRICTION_STATIC];
     g->mu_kinetic = r[DS_R_SIDE_FRICTION_KINETIC];
     g->static_speed2 = r[DS_R_SIDE_FRICTION_VELOCITY] * r[DS_R_SIDE_FRICTION_VELOCITY];

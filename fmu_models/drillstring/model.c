@@ -138,9 +138,6 @@ typedef struct {
     double *weight;    /* a piece's length over its cell's */
     double *base;      /* q_b sin(theta) + W_g theta' at its midpoint, N/m */
     double *curvature; /* theta' on it, 1/m */
-    double *offset;    /* its midpoint's depth less its node's, m (0 for a node of mixed_contacts) */
-    int *slope_from;   /* of node s: the axial node a whose w~ and that of a + 1 give w~' there (grid.c,
-                          slope_pairs_build), -1 if none */
     int *of_node;      /* 1 + s at each of these nodes, 0 at the others */
 } CutCells;
 
