@@ -116,6 +116,12 @@ static double cut_normal(const CutCells *cut, int j, double wt) {
     return sum;
 }
 
+/* The change of w~ (N) over piece p of a cut cell `cell` long (m), by w~' = -(damping + per_normal F_N) with
+ * the piece's F_N at w~ = wt (profiled_cut_normal). */
+static double piece_change(const CutCells *cut, int p, double wt, double cell, double damping, double per_normal) {
+    return -(damping + per_normal * fmu_fabs(cut->base[p] + wt * cut->curvature[p])) * cut->weight[p] * cell;
+}
+
 /* F_N (N/m) over the pieces of cut node j's cell (`cell` long, m) as cut_normal, each piece's at its own w~:
  * wt (the node's) plus the change of w~ from the cell's middle to the piece's, by w~' = -(damping + mu F_N
  * v/|u|) (the axial balance of the sliding string, the inertia left out): `damping` the damping's part (N/m
@@ -130,12 +136,10 @@ static double profiled_cut_normal(const CutCells *cut, int j, double wt, double 
     const int s = cut->of_node[j] - 1, first = cut->first[s], end = cut->first[s + 1];
     double total = 0, below = 0, sum = 0;
     int p;
-    for (p = first; p < end; p++) /* the change of w~ over the cell */
-        total -= (damping + per_normal * fmu_fabs(cut->base[p] + wt * cut->curvature[p])) * cut->weight[p] * cell;
+    for (p = first; p < end; p++) total += piece_change(cut, p, wt, cell, damping, per_normal);
     for (p = first; p < end; p++) {
-        const double change = -(damping + per_normal * fmu_fabs(cut->base[p] + wt * cut->curvature[p])) *
-                              cut->weight[p] * cell;
-        const double at = wt + below + 0.5 * change - 0.5 * total;
+        const double change = piece_change(cut, p, wt, cell, damping, per_normal);
+        const double at = wt + (below + 0.5 * change - 0.5 * total); /* wt itself in a cell of one piece */
         sum += cut->weight[p] * fmu_fabs(cut->base[p] + at * cut->curvature[p]);
         below += change;
     }
