@@ -380,14 +380,17 @@ def straight_well_case() -> tuple[dict, float]:
     return values, top_force
 
 
-def model_ends(a_well, top_force: float, speed: float = SPEED, rock: Rock = ROCK) -> dict[str, float]:
+def model_ends(
+    a_well, top_force: float, speed: float = SPEED, rock: Rock = ROCK, coarse: float = 0.625
+) -> dict[str, float]:
     """The model's steady state's end values on a_well under the top force (N) and the top drive's speed
-    (rad/s) on the rock: the reference's of 0.625 and 0.3125 m extrapolated (within 1e-7 of the values)."""
+    (rad/s) on the rock: the reference's of coarse and coarse / 2 m extrapolated (a multiple of both on every
+    survey point; within 1e-7 of the values at 0.625 m)."""
     steady = {}
-    for h in (0.625, 0.3125):
+    for h in (coarse, coarse / 2):
         solver = Solver(Grid(a_well, h), TOP_DRIVE, rock)
         steady[h] = solver.rates(solver.steady_state(top_force, speed), top_force, speed)[1]
-    return {name: (4 * steady[0.3125][name] - steady[0.625][name]) / 3 for name in steady[0.625]}
+    return {name: (4 * steady[coarse / 2][name] - steady[coarse][name]) / 3 for name in steady[coarse]}
 
 
 @functools.cache
@@ -535,18 +538,25 @@ def fast_sliding_well(shift: float = 0.0):
 
 
 @functools.cache
-def steady_ends(a_well, force: float, speed: float, rock: Rock) -> dict[str, float]:
+def steady_ends(a_well, force: float, speed: float, rock: Rock, coarse: float = 0.625) -> dict[str, float]:
     """model_ends, once per well and inputs."""
-    return model_ends(a_well, force, speed, rock)
+    return model_ends(a_well, force, speed, rock, coarse)
 
 
 def settled_errors(
-    fmu_dir, a_well, cells: int, force: float, speed: float, rock: Rock, velocity_top: bool = False
+    fmu_dir,
+    a_well,
+    cells: int,
+    force: float,
+    speed: float,
+    rock: Rock,
+    velocity_top: bool = False,
+    coarse: float = 0.625,
 ) -> dict[str, float]:
     """The settled ends (settled_means) on a_well under the top force (N) at the top drive's speed (rad/s) on the
-    rock less the model's steady state's (model_ends): FAST_ENDS, and with the rigid velocity top at the model's
-    speed hook_force less the force (N, N m)."""
-    truth = steady_ends(a_well, force, speed, rock)
+    rock less the model's steady state's (model_ends on the reference's grids of coarse and coarse / 2 m):
+    FAST_ENDS, and with the rigid velocity top at the model's speed hook_force less the force (N, N m)."""
+    truth = steady_ends(a_well, force, speed, rock, coarse)
     values = torsion_start_values(a_well, speed=speed) | {
         "cells": cells,
         "top_force": force,
@@ -670,6 +680,120 @@ def test_with_a_survey_point_in_the_junctions_or_the_tops_cells_the_settled_ends
         for coarse, fine in ((1000, 2000), (2000, 4000)):
             for name, value in errors[coarse].items():
                 assert 3 <= abs(value / errors[fine][name]) <= 10  # 4.6 and 3.6: second order
+
+
+def short_kink_well(top: float):
+    """The paper's well with a short strong kink 0.625 m long from `top` (m; a multiple of 0.625 m): 0.1 degrees
+    more at its end than at its start (a curvature of 2.8e-3 rad/m, the paper's build 1.7e-3), straight again below
+    it (or ending at the bit)."""
+    end = top + 0.625
+    md, degrees = (0.0, 1000.0, 1600.0, top, end), (0.0, 0.0, 60.0, 60.0, 60.1)
+    return surveyed_well(md + (2000.0,), degrees + (60.1,)) if end < 2000.0 else surveyed_well(md, degrees)
+
+
+def short_kink_errors(fmu_dir, top: float, cells: tuple[int, ...]) -> dict[int, dict[str, float]]:
+    """settled_errors on short_kink_well(top) in the fast sliding case, per number of cells."""
+    a_well = short_kink_well(top)
+    return {n: settled_errors(fmu_dir, a_well, n, FAST_FORCE, FAST_SPEED, FAST_ROCK) for n in cells}
+
+
+COLLARS_KINK = 1899.375  # m: a short strong kink in the middle of the collars
+
+
+def test_with_a_short_strong_kink_inside_cells_the_settled_ends_converge_at_second_order(fmu_dir):
+    # Where the string slides fast (the fast sliding case), a kink from 1899.375 to 1900 m: inside a cell of each
+    # grid at 971 cells (the collars' cells 2.21 m and 1.37 m), cutting cells at 2088. A cut cell's pieces took the
+    # node's w~ for their own: a piece off the cell's middle by O(dx) had its w~ theta' off by w~' dx theta', which
+    # the pieces' offsets cancel where the curvature is smooth, but not a kink shorter than the cell: O(dx) in the
+    # cell's normal force, with the kink's place in the cells. The settled weight on bit was +6.33e-3, -5.03e-3,
+    # -2.19e-3 N off the model's at 971, 2088, 3944 cells (-1.26, 2.30 per doubling), top_torque -5.32e-3,
+    # +1.03e-3, +3.81e-4 N m; with each piece's w~ at its own place (profiled_cut_normal in friction.c) -2.11e-2,
+    # -4.54e-3, -1.26e-3 N (4.65, 3.59; 4.6 and 3.6 for second order on these grids) and 2.85e-3, 6.95e-4,
+    # 2.05e-4 N m (4.10, 3.39).
+    errors = short_kink_errors(fmu_dir, COLLARS_KINK, (1000, 2000))
+    report("a short strong kink in the collars: settled - the model's at 1000, 2000 cells (N, N m):", errors)
+    for name, coarse in errors[1000].items():
+        assert 3 <= coarse / errors[2000][name] <= 6.5  # 4.6: second order, of one sign
+
+
+@pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in two cases, the model on two grids in two: 60 s
+def test_with_a_short_strong_kink_inside_cells_or_above_the_bit_the_settled_ends_converge_at_second_order(fmu_dir):
+    # The test above from 971 to 3944 cells, and with the kink from 0.625 m above the bit to the bit: inside the
+    # bit's half cells at 971 cells, in the last cells above them at 2088 and 3944. The weight on bit was -4.35e-2,
+    # -1.37e-2, -4.95e-3 N off the model's there (3.18, 2.76 per doubling); now -4.33e-2, -1.03e-2, -2.87e-3 N
+    # (4.21, 3.59), and so bit_torque. There top_torque falls by 3.21 and 2.75 (2.97e-2, 9.25e-3, 3.36e-3 N m; it
+    # was 2.35 and 2.79): left out (docs/decisions.md, "A short strong kink inside a cell").
+    cases = {COLLARS_KINK: FAST_ENDS, 1999.375: ("weight_on_bit", "bit_torque")}
+    for top, names in cases.items():
+        errors = short_kink_errors(fmu_dir, top, (1000, 2000, 4000))
+        report(f"a short strong kink from {top} m: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
+        for coarse, fine in ((1000, 2000), (2000, 4000)):
+            for name in names:
+                assert 3 <= errors[coarse][name] / errors[fine][name] <= 6.5  # 4.6 and 3.6: second order
+
+
+# A survey point inside the cell of the torsional node next to an end's axial node at each number of cells
+# requested (971, 2088, 3944 cells: the torsional cells 1.27, 0.59, 0.31 m in the pipe, 1.37, 0.64, 0.34 m in the
+# collars, the axial ones 1.6 times as long), so that the torsional node reads v from the end's axial node: its
+# sliding direction takes the interpolated v, the end's impulse being the body's, after its own (own_velocity in
+# friction.c). Multiples of 0.15625 m: the reference's grids of 0.15625 and 0.078125 m keep nodes on them.
+BESIDE_AN_END = {
+    "the bit": {1000: 1998.59375, 2000: 1999.375, 4000: 1999.6875},
+    "the top": {1000: 1.25, 2000: 0.625, 4000: 0.3125},
+    "the junction, above": {1000: 1748.75, 2000: 1749.375, 4000: 1749.6875},
+    "the junction, below": {1000: 1751.25, 2000: 1750.625, 4000: 1750.3125},
+}
+
+
+def beside_an_end_well(end: str, point: float):
+    """The paper's well with a survey point at `point` (m) beside `end` (BESIDE_AN_END): the hole curving on at
+    0.1 degrees per metre from there to the bit, building to 1 degree from there to 1000 m (the top), building on
+    from 60 degrees there to 65 at the bit (the junction)."""
+    if end == "the bit":
+        return surveyed_well((0.0, 1000.0, 1600.0, point, 2000.0), (0.0, 0.0, 60.0, 60.0, 60.0 + 0.1 * (2000 - point)))
+    if end == "the top":
+        return surveyed_well((0.0, point, 1000.0, 1600.0, 2000.0), (0.0, 0.0, 1.0, 60.0, 60.0))
+    return surveyed_well((0.0, 1000.0, 1600.0, point, 2000.0), (0.0, 0.0, 60.0, 60.0, 65.0))
+
+
+def beside_an_end_errors(fmu_dir, end: str, cells: tuple[int, ...]) -> dict[int, dict[str, float]]:
+    """settled_errors in the fast sliding case on beside_an_end_well(end, point) with each number of cells' point."""
+    return {
+        n: settled_errors(
+            fmu_dir,
+            beside_an_end_well(end, BESIDE_AN_END[end][n]),
+            n,
+            FAST_FORCE,
+            FAST_SPEED,
+            FAST_ROCK,
+            coarse=0.15625,
+        )
+        for n in cells
+    }
+
+
+def test_beside_the_bits_axial_node_the_torsional_nodes_interpolated_velocity_keeps_second_order(fmu_dir):
+    # The survey point in the cell of the torsional node next to the bit's axial node at 971 and 2088 cells (the
+    # slow test below: the top and the junction too, and 3944 cells). Measured: the settled weight on bit -3.75e-2,
+    # -8.19e-3 N off the model's, top_torque 2.84e-2, 6.11e-3 N m (4.58, 4.65; 4.6 for second order).
+    errors = beside_an_end_errors(fmu_dir, "the bit", (1000, 2000))
+    report("a survey point beside the bit: settled - the model's at 1000, 2000 cells (N, N m):", errors)
+    for name, coarse in errors[1000].items():
+        assert 3 <= coarse / errors[2000][name] <= 6.5  # 4.6: second order
+
+
+@pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in four cases, the model on two fine grids: 150 s
+def test_beside_an_ends_axial_node_the_torsional_nodes_interpolated_velocity_keeps_second_order(fmu_dir):
+    # The test above at the bit, the top and the junction (on either side) from 971 to 3944 cells. Measured: the
+    # weight and torque on bit and top_torque fall by 4.45-4.65 and 3.59-3.98 per doubling (4.6 and 3.6 for second
+    # order); before the cut cells' pieces took their own w~ (profiled_cut_normal in friction.c) by 4.30-4.63 and
+    # 3.65-4.14: the interpolated v costs no order there.
+    for end in BESIDE_AN_END:
+        errors = beside_an_end_errors(fmu_dir, end, (1000, 2000, 4000))
+        report(f"a survey point beside {end}: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
+        for coarse, fine in ((1000, 2000), (2000, 4000)):
+            for name, value in errors[coarse].items():
+                assert 3 <= value / errors[fine][name] <= 6.5  # 4.6 and 3.6: second order
 
 
 def many_kinks_well():
