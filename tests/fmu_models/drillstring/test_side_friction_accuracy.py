@@ -603,7 +603,10 @@ def test_where_the_string_slides_axially_fast_the_settled_ends_converge_at_secon
     # with the paper's points and 1.25 m deeper (3.83, 4.16 and 4.75, 3.51; 4.6 and 3.6 for second order), where
     # it was -4.97e-3, -6.81e-3, -1.18e-4 and -3.89e-3, -7.05e-3, 2.91e-6 (0.73, 57.6 and 0.55, 2427); under the
     # velocity top top_torque 7.98e-3, 1.73e-3, 4.62e-4 and hook_force -6.06e-2, -1.12e-2, -3.28e-3 N (4.60,
-    # 3.76 and 5.42, 3.41), top_torque -3.92e-4, -5.98e-3, 1.30e-4 before (0.07, 46.0).
+    # 3.76 and 5.42, 3.41), top_torque -3.92e-4, -5.98e-3, 1.30e-4 before (0.07, 46.0). With each piece of a cut
+    # cell at its own w~ (profiled_cut_normal in friction.c): top_torque 3.32e-3, 7.48e-4, 1.87e-4 and 3.46e-3,
+    # 7.08e-4, 2.12e-4 (4.44, 4.00 and 4.88, 3.34), the weight on bit -2.12e-2, -4.59e-3, -1.26e-3 N in all three
+    # places (4.63, 3.63), under the velocity top hook_force -6.15e-2, -1.28e-2, -3.63e-3 N (4.80, 3.53).
     cases = [{"shift": shift} for shift in (0.0, 0.625, 1.25)] + [{"velocity_top": True}]
     for case in cases:
         errors = {n: fast_sliding_errors(fmu_dir, n, **case) for n in (1000, 2000, 4000)}
