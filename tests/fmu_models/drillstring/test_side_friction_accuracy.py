@@ -739,9 +739,9 @@ def test_with_a_short_strong_kink_inside_cells_or_above_the_bit_the_settled_ends
 # requested (971, 2088, 3944 cells: the torsional cells 1.27, 0.59, 0.31 m in the pipe, 1.37, 0.64, 0.34 m in the
 # collars, the axial ones 1.6 times as long), so that the torsional node reads v from the end's axial node: its
 # sliding direction takes the interpolated v, the end's impulse being the body's, after its own (own_velocity in
-# friction.c). Multiples of 0.15625 m: the reference's grids of 0.15625 and 0.078125 m keep nodes on them.
+# friction.c). Multiples of 0.3125 m: the reference's grids of 0.3125 and 0.15625 m keep nodes on them.
 BESIDE_AN_END = {
-    "the bit": {1000: 1998.59375, 2000: 1999.375, 4000: 1999.6875},
+    "the bit": {1000: 1998.75, 2000: 1999.375, 4000: 1999.6875},
     "the top": {1000: 1.25, 2000: 0.625, 4000: 0.3125},
     "the junction, above": {1000: 1748.75, 2000: 1749.375, 4000: 1749.6875},
     "the junction, below": {1000: 1751.25, 2000: 1750.625, 4000: 1750.3125},
@@ -769,7 +769,7 @@ def beside_an_end_errors(fmu_dir, end: str, cells: tuple[int, ...]) -> dict[int,
             FAST_FORCE,
             FAST_SPEED,
             FAST_ROCK,
-            coarse=0.15625,
+            coarse=0.3125,
         )
         for n in cells
     }
@@ -778,7 +778,7 @@ def beside_an_end_errors(fmu_dir, end: str, cells: tuple[int, ...]) -> dict[int,
 def test_beside_the_bits_axial_node_the_torsional_nodes_interpolated_velocity_keeps_second_order(fmu_dir):
     # The survey point in the cell of the torsional node next to the bit's axial node at 971 and 2088 cells (the
     # slow test below: the top and the junction too, and 3944 cells). Measured: the settled weight on bit -3.75e-2,
-    # -8.19e-3 N off the model's, top_torque 2.84e-2, 6.11e-3 N m (4.58, 4.65; 4.6 for second order).
+    # -8.19e-3 N off the model's, top_torque 2.67e-2, 6.11e-3 N m (4.58, 4.37; 4.6 for second order).
     errors = beside_an_end_errors(fmu_dir, "the bit", (1000, 2000))
     report("a survey point beside the bit: settled - the model's at 1000, 2000 cells (N, N m):", errors)
     for name, coarse in errors[1000].items():
@@ -788,9 +788,9 @@ def test_beside_the_bits_axial_node_the_torsional_nodes_interpolated_velocity_ke
 @pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in four cases, the model on two fine grids: 150 s
 def test_beside_an_ends_axial_node_the_torsional_nodes_interpolated_velocity_keeps_second_order(fmu_dir):
     # The test above at the bit, the top and the junction (on either side) from 971 to 3944 cells. Measured: the
-    # weight and torque on bit and top_torque fall by 4.45-4.65 and 3.59-3.98 per doubling (4.6 and 3.6 for second
+    # weight and torque on bit and top_torque fall by 4.37-4.63 and 3.59-3.98 per doubling (4.6 and 3.6 for second
     # order); before the cut cells' pieces took their own w~ (profiled_cut_normal in friction.c) by 4.30-4.63 and
-    # 3.65-4.14: the interpolated v costs no order there.
+    # 3.65-4.14 (the bit's point then 1998.59375 m at 971 cells): the interpolated v costs no order there.
     for end in BESIDE_AN_END:
         errors = beside_an_end_errors(fmu_dir, end, (1000, 2000, 4000))
         report(f"a survey point beside {end}: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
