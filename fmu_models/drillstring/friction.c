@@ -117,40 +117,49 @@ static double cut_normal(const CutCells *cut, int j, double wt) {
 }
 
 /* The change of w~ (N) over piece p of a cut cell `cell` long (m), by w~' = -(damping + per_normal F_N) with
- * the piece's F_N at w~ = wt (profiled_cut_normal). */
+ * the piece's F_N at w~ = wt (own_place_normal). */
 static double piece_change(const CutCells *cut, int p, double wt, double cell, double damping, double per_normal) {
     return -(damping + per_normal * fmu_fabs(cut->base[p] + wt * cut->curvature[p])) * cut->weight[p] * cell;
 }
 
-/* F_N (N/m) over the pieces of cut node j's cell (`cell` long, m) as cut_normal, each piece's at its own w~:
- * wt (the node's) plus the change of w~ from the cell's middle to the piece's, by w~' = -(damping + mu F_N
- * v/|u|) (the axial balance of the sliding string, the inertia left out): `damping` the damping's part (N/m
- * per m) and `per_normal` mu v/|u| of the node's sliding velocity, with each piece's F_N at wt. The node's w~
- * is the cell's mean of its ends' (the wall's impulse lumped at the node: the force jumps there by the cell's
- * friction). At wt alone a piece off the cell's middle took w~ there O(dx) off: nothing where the curvature is
- * smooth (the pieces' offsets cancel), but a short strong kink, its change of theta over a piece shorter than
- * the cell, put an O(dx) error into the cell's normal force, with the kink's place in the cell
- * (docs/decisions.md, "A short strong kink inside a cell"). */
-static double profiled_cut_normal(const CutCells *cut, int j, double wt, double cell, double damping,
-                                  double per_normal) {
+/* mu v/|u| of a contact of section constants k sliding at (v, rim): what a unit of F_N (N/m) gives of w~' (N/m
+ * per m), less the damping's (own_place_normal); 0 at rest. */
+static double friction_per_normal(const Mobility *k, double v, double rim) {
+    const double speed = fmu_sqrt(v * v + rim * rim);
+    return speed > 0 ? sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, rim) * v / speed : 0;
+}
+
+/* The axial damping's force per length on the string of section i moving at v (m/s), k A rho v (N/m; kappa =
+ * k dt / 2). */
+static double axial_damping_load(const DsGrid *g, int i, double v) {
+    return 2 * g->kappa[i] / g->dt * g->mass_per_length[i] * v;
+}
+
+/* F_N (N/m) over the pieces of cut node j's cell (`cell` long, m; section i) as cut_normal, each piece's at its
+ * own w~: wt (the node's) plus the change of w~ from the cell's middle to the piece's, by w~' = -(k A rho v + mu
+ * F_N v/|u|) (the axial balance of the sliding string, the inertia left out) at the node's sliding velocity (v,
+ * rim), with each piece's F_N at wt (piece_change). The node's w~ is the cell's mean of its ends' (the wall's
+ * impulse lumped at the node: the force jumps there by the cell's friction). At wt alone a piece off the cell's
+ * middle took w~ there O(dx) off: nothing where the curvature is smooth (the pieces' offsets cancel), but a short
+ * strong kink, its change of theta over a piece shorter than the cell, put an O(dx) error into the cell's normal
+ * force, with the kink's place in the cell (docs/decisions.md, "A short strong kink inside a cell"). A cell of one
+ * piece (a node of mixed_contacts) is cut_normal's. */
+static double own_place_normal(const DsGrid *g, const CutCells *cut, int j, int i, double wt, double cell, double v,
+                               double rim) {
     const int s = cut->of_node[j] - 1, first = cut->first[s], end = cut->first[s + 1];
-    double total = 0, below = 0, sum = 0;
+    double damping, per_normal, total = 0, below = 0, sum = 0;
     int p;
+    if (end - first == 1) return cut_normal(cut, j, wt);
+    damping = axial_damping_load(g, i, v);
+    per_normal = friction_per_normal(&g->mobility[i], v, rim);
     for (p = first; p < end; p++) total += piece_change(cut, p, wt, cell, damping, per_normal);
     for (p = first; p < end; p++) {
         const double change = piece_change(cut, p, wt, cell, damping, per_normal);
-        const double at = wt + (below + 0.5 * change - 0.5 * total); /* wt itself in a cell of one piece */
+        const double at = wt + (below + 0.5 * change - 0.5 * total);
         sum += cut->weight[p] * fmu_fabs(cut->base[p] + at * cut->curvature[p]);
         below += change;
     }
     return sum;
-}
-
-/* mu v/|u| of a contact of section constants k sliding at (v, rim): what a unit of F_N (N/m) gives of w~' (N/m
- * per m), less the damping's (profiled_cut_normal); 0 at rest. */
-static double friction_per_normal(const Mobility *k, double v, double rim) {
-    const double speed = fmu_sqrt(v * v + rim * rim);
-    return speed > 0 ? sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, rim) * v / speed : 0;
 }
 
 /* F_N at axial node j (N/m), the mean over its cell, when the shifted force there is wt. */
@@ -336,12 +345,6 @@ static double own_velocity(const DsGrid *g, const Mobility *k, int i, int t, dou
     return v + 0.5 * axial - 0.5 * (f1 - 1) * v;
 }
 
-/* The axial damping's force per length on the string of section i moving at v (m/s), k A rho v (N/m; kappa =
- * k dt / 2). */
-static double axial_damping_load(const DsGrid *g, int i, double v) {
-    return 2 * g->kappa[i] / g->dt * g->mass_per_length[i] * v;
-}
-
 /* The wall impulse of the interior nodes whose cells the survey points cut, and of the nodes beside a cut
  * cell of the other grid, which axial_contacts and rotary_contacts left alone: the same law with the normal
  * force over the pieces of the cell (cut_normal), and the direction of the node's own wall change (own_omega
@@ -354,9 +357,8 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         const Mobility k = g->mobility[i];
         if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
         const double v = 0.5 * (new->P[j] + new->M[j]);
-        const double normal = profiled_cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]), g->dx[i],
-                                                  axial_damping_load(g, i, v),
-                                                  friction_per_normal(&k, v, g->torsion ? k.r * g->omega_at[j] : 0));
+        const double normal = own_place_normal(g, &g->cut, j, i, k.half_z * (new->P[j] - new->M[j]), g->dx[i], v,
+                                               g->torsion ? k.r * g->omega_at[j] : 0);
         const Impulse r = axial_impulse(k, normal, v, g->torsion ? k.r * own_omega(g, &k, j, normal, v, old->Wt) : 0);
         new->P[j] += r.change;
         new->M[j] += r.change;
@@ -370,8 +372,7 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
         if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
         const double turning = model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
         const double normal =
-            profiled_cut_normal(&g->t_cut, j, g->force_at[j], g->t_dx[i], axial_damping_load(g, i, g->velocity_at[j]),
-                                friction_per_normal(&k, g->velocity_at[j], k.r * turning));
+            own_place_normal(g, &g->t_cut, j, i, g->force_at[j], g->t_dx[i], g->velocity_at[j], k.r * turning);
         const Impulse r = rotary_impulse(k, normal, own_velocity(g, &k, i, j, normal, turning, new),
                                          0.5 * (new->Pt[j] + new->Mt[j]), turning);
         new->Pt[j] += r.change;

@@ -604,7 +604,7 @@ def test_where_the_string_slides_axially_fast_the_settled_ends_converge_at_secon
     # it was -4.97e-3, -6.81e-3, -1.18e-4 and -3.89e-3, -7.05e-3, 2.91e-6 (0.73, 57.6 and 0.55, 2427); under the
     # velocity top top_torque 7.98e-3, 1.73e-3, 4.62e-4 and hook_force -6.06e-2, -1.12e-2, -3.28e-3 N (4.60,
     # 3.76 and 5.42, 3.41), top_torque -3.92e-4, -5.98e-3, 1.30e-4 before (0.07, 46.0). With each piece of a cut
-    # cell at its own w~ (profiled_cut_normal in friction.c): top_torque 3.32e-3, 7.48e-4, 1.87e-4 and 3.46e-3,
+    # cell at its own w~ (own_place_normal in friction.c): top_torque 3.32e-3, 7.48e-4, 1.87e-4 and 3.46e-3,
     # 7.08e-4, 2.12e-4 (4.44, 4.00 and 4.88, 3.34), the weight on bit -2.12e-2, -4.59e-3, -1.26e-3 N in all three
     # places (4.63, 3.63), under the velocity top hook_force -6.15e-2, -1.28e-2, -3.63e-3 N (4.80, 3.53).
     cases = [{"shift": shift} for shift in (0.0, 0.625, 1.25)] + [{"velocity_top": True}]
@@ -710,7 +710,7 @@ def test_with_a_short_strong_kink_inside_cells_the_settled_ends_converge_at_seco
     # the pieces' offsets cancel where the curvature is smooth, but not a kink shorter than the cell: O(dx) in the
     # cell's normal force, with the kink's place in the cells. The settled weight on bit was +6.33e-3, -5.03e-3,
     # -2.19e-3 N off the model's at 971, 2088, 3944 cells (-1.26, 2.30 per doubling), top_torque -5.32e-3,
-    # +1.03e-3, +3.81e-4 N m; with each piece's w~ at its own place (profiled_cut_normal in friction.c) -2.11e-2,
+    # +1.03e-3, +3.81e-4 N m; with each piece's w~ at its own place (own_place_normal in friction.c) -2.11e-2,
     # -4.54e-3, -1.26e-3 N (4.65, 3.59; 4.6 and 3.6 for second order on these grids) and 2.85e-3, 6.95e-4,
     # 2.05e-4 N m (4.10, 3.39).
     errors = short_kink_errors(fmu_dir, COLLARS_KINK, (1000, 2000))
@@ -789,7 +789,7 @@ def test_beside_the_bits_axial_node_the_torsional_nodes_interpolated_velocity_ke
 def test_beside_an_ends_axial_node_the_torsional_nodes_interpolated_velocity_keeps_second_order(fmu_dir):
     # The test above at the bit, the top and the junction (on either side) from 971 to 3944 cells. Measured: the
     # weight and torque on bit and top_torque fall by 4.37-4.63 and 3.59-3.98 per doubling (4.6 and 3.6 for second
-    # order); before the cut cells' pieces took their own w~ (profiled_cut_normal in friction.c) by 4.30-4.63 and
+    # order); before the cut cells' pieces took their own w~ (own_place_normal in friction.c) by 4.30-4.63 and
     # 3.65-4.14 (the bit's point then 1998.59375 m at 971 cells): the interpolated v costs no order there.
     for end in BESIDE_AN_END:
         errors = beside_an_end_errors(fmu_dir, end, (1000, 2000, 4000))
