@@ -66,16 +66,22 @@ static void rotary_contact(BitResult *r, double forward, double backward, double
  * Cutting (Detournay and Defourny 1992, the paper's (8) for W): W = w_f + a zeta eps d,
  * T = mu gamma a w_f / 2 + a^2 eps d / 2, with v = d Omega; eliminating v and Omega leaves
  * the quadratic Bw Kt d^2 - (Omega0 + Bv Kw) d + v0 = 0 (v0, Omega0 the velocities under the
- * friction parts alone), whose smaller root is the cut that continues the motion. It has
- * one with v > 0 and Omega > 0 exactly when the weight that holds the bit still, W_h =
- * Av/Bv, exceeds w_f and the torque that holds it still, T_h = Aw/Bw, exceeds the static
- * limit T_s(W_h) = mu gamma a w_f / 2 + (a / (2 zeta)) (W_h - w_f): the torque the bit
- * transmits while cutting under W_h, whatever its speed. Otherwise the bit cannot cut: the
- * rock holds it axially (v = 0, W = W_h); it turns forward with the contact torque
- * mu gamma a min(W_h, w_f)/2 if T_h exceeds T_s (possible only for W_h <= w_f), backward
- * with mu gamma a W_h / 2 if -T_h exceeds that, and sticks (Omega = 0, T = T_h) in between.
- * W_h < 0 lifts the bit off (W = T = 0). */
-static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, double Aw, double Bw) {
+ * friction parts alone), whose smaller root is the cut that continues the motion. As d grows
+ * from 0, v = v0 - Bv Kw d and Omega = Omega0 - Bw Kt d fall along a line. If v reaches 0
+ * first, the line crosses v = d Omega once: there is exactly one cut with v > 0 and Omega > 0
+ * when the weight that holds the bit still, W_h = Av/Bv, exceeds w_f and the torque that holds
+ * it still, T_h = Aw/Bw, exceeds the static limit T_s(W_h) = mu gamma a w_f / 2 + (a / (2 zeta))
+ * (W_h - w_f): the torque the bit transmits while cutting under W_h, whatever its speed. Then the
+ * bit cannot stick (T_h is beyond the static limit) and cuts. If Omega reaches 0 first (T_h <=
+ * T_s(W_h): for the cut's own state, a cut deeper than (Bv / Bw) (2 zeta / a), which a soft rock under a large
+ * weight reaches), the quadratic has either no root with Omega > 0 or two; then the rock could
+ * also hold the bit, and the law keeps the bit's mode: a bit that cut in the last step
+ * (`was_cutting`) goes on with the smaller root, the continuation of its cut, and one that did
+ * not stays held. Otherwise the bit cannot cut: the rock holds it axially (v = 0, W = W_h); it
+ * turns forward with the contact torque mu gamma a min(W_h, w_f)/2 if T_h exceeds T_s (possible
+ * only for W_h <= w_f), backward with mu gamma a W_h / 2 if -T_h exceeds that, and sticks
+ * (Omega = 0, T = T_h) in between. W_h < 0 lifts the bit off (W = T = 0). */
+static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, double Aw, double Bw, int was_cutting) {
     const double wf = g->friction_weight, tf = g->friction_torque;
     const double hold_w = Av / Bv, hold_t = Aw / Bw;
     BitResult r = {0, 0, 0, 0, 0, BIT_STUCK, 3};
@@ -87,13 +93,16 @@ static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, doub
         r.held = 0;
         return r;
     }
-    if (hold_w > wf && hold_t - tf > g->cutting_torque_per_weight * (hold_w - wf)) {
+    if (hold_w > wf) {
         const double kw = g->cutting_factor * eps, kt = g->torque_factor * eps;
         const double v0 = Av - Bv * wf, om0 = Aw - Bw * tf;
         const double alpha = Bw * kt, beta = om0 + Bv * kw, disc = beta * beta - 4 * alpha * v0;
+        const int beyond_static = hold_t - tf > g->cutting_torque_per_weight * (hold_w - wf);
+        /* beyond the static limit the root exists (disc >= 0 but for round-off); short of it only with disc >= 0 */
+        const int root = beyond_static || (was_cutting && disc >= 0);
         double d = 2 * v0 / (beta + fmu_sqrt(disc > 0 ? disc : 0));
         double om = om0 - alpha * d;
-        if (om > 0 && d * om > 0) {
+        if (root && om > 0 && d * om > 0) {
             r.cut = d;
             r.omega = om;
             r.v = d * om;
@@ -224,16 +233,17 @@ static BitResult regenerative_step(const DsGrid *g, const DsInputs *in, const Ds
 static BitResult cutting_step(const DsGrid *g, const double *S, double eps, double Av, double Bv, double Aw,
                               double Bw, double *mean_weight, double *mean_torque) {
     const double w_old = S[S_WEIGHT_ON_BIT], t_old = S[S_TORQUE_ON_BIT];
+    const int was_cutting = S[S_BIT_MODE] == BIT_CUTTING;
     BitResult r;
-    if (S[S_BIT_MODE] == BIT_CUTTING) {
-        r = bit_law(g, eps, Av - 0.5 * Bv * w_old, 0.5 * Bv, Aw - 0.5 * Bw * t_old, 0.5 * Bw);
+    if (was_cutting) {
+        r = bit_law(g, eps, Av - 0.5 * Bv * w_old, 0.5 * Bv, Aw - 0.5 * Bw * t_old, 0.5 * Bw, 1);
         if (r.mode == BIT_CUTTING) {
             *mean_weight = 0.5 * (w_old + r.weight);
             *mean_torque = 0.5 * (t_old + r.torque);
             return r;
         }
     }
-    r = bit_law(g, eps, Av, Bv, Aw, Bw);
+    r = bit_law(g, eps, Av, Bv, Aw, Bw, was_cutting);
     *mean_weight = r.weight;
     *mean_torque = r.torque;
     return r;

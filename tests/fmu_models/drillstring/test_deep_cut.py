@@ -1,0 +1,128 @@
+"""The bit cutting deeper than its static limit (docs/decisions.md, "A deep cut goes on cutting"): where the depth
+of cut d = v / Omega exceeds (Bv / Bw)(2 zeta / a), about (I_b / M_b)(2 zeta / a) (the BHA's rotary over its axial
+inertia; 5.9e-3 m/rad, 2.5 cm a turn, with the FMU's default BHA inertia of 10 kg m^2 and the paper's BHA mass at
+500 cells; 0.11 m/rad with the paper's 282.4 kg m^2), the holding torque of a step lies below the static limit and
+the rock could hold the bit as well as let it cut. The bit that cut in the last step goes on cutting: its steady
+drilling holds to round-off, and its transient converges to the independent solver's (tests/reference_solver.py,
+whose bit only cuts) at second order. Both failed before: the bit stopped in the first step."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from accuracy_case import drive, extrapolated, smooth_step
+from figures import report
+from reference_solver import Grid, Input, Rock, Solver, TopDrive, simulate
+
+from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
+from scenario_helpers import paper_well
+
+SPEED = 5.0  # rad/s
+
+
+@pytest.mark.parametrize(
+    ("bha_inertia", "eps", "top_force"),
+    [(10.0, 60e6, -840e3), (10.0, 60e6, -800e3), (None, 5e6, -800e3)],
+    ids=["default BHA, 60 MPa, 99 kN on bit", "default BHA, 60 MPa, 137 kN", "paper's BHA, 5 MPa, 112 kN"],
+)
+def test_a_bit_cutting_deeper_than_its_static_limit_drills_on_steadily(fmu_dir, bha_inertia, eps, top_force):
+    # In a step the bit's two balances v = Av - Bv W, Omega = Aw - Bw T close on a root of a quadratic in d; as d
+    # grows along the balances Omega reaches 0 before v where d exceeds the limit above. There the quadratic has two
+    # roots with Omega > 0, the smaller one the cut's continuation. The law cut only beyond the static limit: from
+    # the steady start the bit jumped to a hold after one step. After 10 ms the weight on bit was 87.9 kN (v 0.0234
+    # m/s of 0.0387), 1.18 MN and 1.67 MN (the bit stopped). A bit that cut in the last step now goes on with the
+    # smaller root (bit_law in bit.c). Without side friction the steady state is exact: it holds to round-off
+    # (measured: 3e-13 to 1e-12 relative over 1 s).
+    values = torsion_start_values(paper_well(), speed=SPEED) | {
+        "cells": 500,
+        "top_force": top_force,
+        "rock_intrinsic_energy": eps,
+    }
+    if bha_inertia is not None:
+        values["bha_inertia"] = bha_inertia
+    names = ("weight_on_bit", "torque_on_bit", "bit_velocity", "bit_angular_velocity")
+    slave = open_slave(fmu_dir, values)
+    start = dict(zip(names, slave.get(*names)))
+    rows = columns(run(slave, lambda t: top_force, 1.0, 1e-2, outputs=TORSION_OUTPUTS))
+    slave.fmu.freeInstance()
+    misfit = {name: float(np.max(np.abs(rows[name] / start[name] - 1))) for name in names}
+    report(f"deep cut, {start['bit_velocity'] / start['bit_angular_velocity']:.3g} m/rad: relative drift {misfit}")
+    assert start["bit_velocity"] > 0.01
+    for name in names:
+        np.testing.assert_allclose(rows[name], start[name], rtol=1e-10)
+
+
+LIGHT_BHA = 10.0  # kg m^2: the FMU's default BHA inertia
+ROCK = Rock(60e6)  # Pa
+MEAN_FORCE, AMPLITUDE = -820e3, 20e3  # N: 118 kN on bit, a cut of 0.013 m/rad at the start; a 1 Hz sine
+DURATION, STEP = 3.0, 1e-3  # s
+SIGNALS = ("weight_on_bit", "bit_velocity", "bit_angular_velocity", "bit_torque", "top_torque")
+
+
+def light_bha_well():
+    """The paper's well (no side friction) with the light BHA."""
+    well = paper_well()
+    return dataclasses.replace(well, bha=dataclasses.replace(well.bha, inertia=LIGHT_BHA))
+
+
+def top_force(t: float) -> tuple[float, float, float]:
+    """MEAN_FORCE and a 1 Hz sine of AMPLITUDE faded in over 0.5 s (N), with its first two derivatives."""
+    w = 2 * math.pi
+    fade = smooth_step(t, 0.0, 0.5)
+    sine = (math.sin(w * t), w * math.cos(w * t), -w * w * math.sin(w * t))
+    faded = (sine[0] * fade[0], sine[1] * fade[0] + sine[0] * fade[1])
+    faded += (sine[2] * fade[0] + 2 * sine[1] * fade[1] + sine[0] * fade[2],)
+    return (MEAN_FORCE + AMPLITUDE * faded[0], AMPLITUDE * faded[1], AMPLITUDE * faded[2])
+
+
+def constant_speed(t: float) -> tuple[float, float, float]:
+    return (SPEED, 0.0, 0.0)
+
+
+def reference_outputs() -> dict[str, np.ndarray]:
+    """The solver at h = 5 and 2.5 m extrapolated (its outputs at t = 0 .. DURATION every STEP)."""
+    runs = []
+    for h in (5.0, 2.5):
+        solver = Solver(Grid(light_bha_well(), h), TopDrive(), ROCK)
+        start = solver.steady_state(MEAN_FORCE, SPEED)
+        runs.append(
+            simulate(
+                solver,
+                start,
+                top_force=Input(top_force),
+                speed=Input(constant_speed),
+                step=STEP,
+                samples=round(DURATION / STEP),
+            )
+        )
+    return extrapolated(*runs)
+
+
+def test_a_deep_cut_under_a_varying_pull_converges_to_the_reference_at_second_order(fmu_dir):
+    # A 20 kN sine at the top swings the weight on bit over 82-155 kN and the cut over 2.9e-3 to 2.3e-2 m/rad, in
+    # and out of the deep regime (its limit 5.9e-3) every second. Measured: 9.9e-6 to 1.1e-5 of the std at 250
+    # cells, 2.1e-6 to 2.2e-6 at 500 (4.6-4.9 per doubling); the reference within 1.5e-7 of the std of its own
+    # extrapolation at 2.5 and 1.25 m. Before, the bit stopped in the first step (FAILED at every output).
+    reference = reference_outputs()
+    table = {}
+    for cells in (250, 500):
+        values = torsion_start_values(light_bha_well(), speed=SPEED) | {
+            "cells": cells,
+            "top_force": MEAN_FORCE,
+            "rock_intrinsic_energy": ROCK.intrinsic_energy,
+        }
+        slave = open_slave(fmu_dir, values)
+        rows = drive(slave, {"top_force": top_force, "top_drive_speed": constant_speed}, DURATION, STEP, SIGNALS)
+        slave.fmu.freeInstance()
+        inside = rows["t"] > 1.0
+        table[cells] = {
+            k: float(np.sqrt(np.mean((rows[k] - reference[k][1:])[inside] ** 2)) / np.std(reference[k][1:][inside]))
+            for k in SIGNALS
+        }
+    report("deep cut under a 1 Hz pull: rms(FMU - reference) / std at 250, 500 cells:", table)
+    for name in SIGNALS:
+        assert table[500][name] <= 2e-3
+        assert table[500][name] <= table[250][name] / 3  # 4: second order
