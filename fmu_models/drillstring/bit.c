@@ -75,13 +75,14 @@ static void rotary_contact(BitResult *r, double forward, double backward, double
  * bit cannot stick (T_h is beyond the static limit) and cuts. If Omega reaches 0 first (T_h <=
  * T_s(W_h): for the cut's own state, a cut deeper than (Bv / Bw) (2 zeta / a), which a soft rock under a large
  * weight reaches), the quadratic has either no root with Omega > 0 or two; then the rock could
- * also hold the bit, and the law keeps the bit's mode: a bit that cut in the last step
- * (`was_cutting`) goes on with the smaller root, the continuation of its cut, and one that did
- * not stays held. Otherwise the bit cannot cut: the rock holds it axially (v = 0, W = W_h); it
+ * also hold the bit. A bit that moved down and forward in the last step (`moving`: it cut, or it
+ * lands from free flight) goes on with the smaller root, the continuation of its motion (the law's
+ * forces are finite at any v, Omega > 0: no impact stops it), and one that did not (held, at rest,
+ * on its wear flats) stays held until T_h reaches T_s. Otherwise the bit cannot cut: the rock holds it axially (v = 0, W = W_h); it
  * turns forward with the contact torque mu gamma a min(W_h, w_f)/2 if T_h exceeds T_s (possible
  * only for W_h <= w_f), backward with mu gamma a W_h / 2 if -T_h exceeds that, and sticks
  * (Omega = 0, T = T_h) in between. W_h < 0 lifts the bit off (W = T = 0). */
-static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, double Aw, double Bw, int was_cutting) {
+static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, double Aw, double Bw, int moving) {
     const double wf = g->friction_weight, tf = g->friction_torque;
     const double hold_w = Av / Bv, hold_t = Aw / Bw;
     BitResult r = {0, 0, 0, 0, 0, BIT_STUCK, 3};
@@ -99,7 +100,7 @@ static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, doub
         const double alpha = Bw * kt, beta = om0 + Bv * kw, disc = beta * beta - 4 * alpha * v0;
         const int beyond_static = hold_t - tf > g->cutting_torque_per_weight * (hold_w - wf);
         /* beyond the static limit the root exists (disc >= 0 but for round-off); short of it only with disc >= 0 */
-        const int root = beyond_static || (was_cutting && disc >= 0);
+        const int root = beyond_static || (moving && disc >= 0);
         double d = 2 * v0 / (beta + fmu_sqrt(disc > 0 ? disc : 0));
         double om = om0 - alpha * d;
         if (root && om > 0 && d * om > 0) {
@@ -228,14 +229,14 @@ static BitResult regenerative_step(const DsGrid *g, const DsInputs *in, const Ds
  * trial relations with Av - Bv W_old / 2, Bv / 2 (and the same for the rotation). Kept when the bit
  * still cuts (the smooth regime, second order in dt); otherwise the rock's forces are implicit at the
  * step's end (backward Euler), which keeps stick, lift-off and backward turning set-valued and free of
- * the trapezoid's oscillation of a constraint force. *mean_weight, *mean_torque: the rock's forces
- * the step applies (their trapezoidal mean, or the end value), which its work takes. */
+ * the trapezoid's oscillation of a constraint force. `moving`: the bit moved down and forward in the
+ * last step (bit_law). *mean_weight, *mean_torque: the rock's forces the step applies (their trapezoidal
+ * mean, or the end value), which its work takes. */
 static BitResult cutting_step(const DsGrid *g, const double *S, double eps, double Av, double Bv, double Aw,
-                              double Bw, double *mean_weight, double *mean_torque) {
+                              double Bw, int moving, double *mean_weight, double *mean_torque) {
     const double w_old = S[S_WEIGHT_ON_BIT], t_old = S[S_TORQUE_ON_BIT];
-    const int was_cutting = S[S_BIT_MODE] == BIT_CUTTING;
     BitResult r;
-    if (was_cutting) {
+    if (S[S_BIT_MODE] == BIT_CUTTING) {
         r = bit_law(g, eps, Av - 0.5 * Bv * w_old, 0.5 * Bv, Aw - 0.5 * Bw * t_old, 0.5 * Bw, 1);
         if (r.mode == BIT_CUTTING) {
             *mean_weight = 0.5 * (w_old + r.weight);
@@ -243,7 +244,7 @@ static BitResult cutting_step(const DsGrid *g, const double *S, double eps, doub
             return r;
         }
     }
-    r = bit_law(g, eps, Av, Bv, Aw, Bw, was_cutting);
+    r = bit_law(g, eps, Av, Bv, Aw, Bw, moving);
     *mean_weight = r.weight;
     *mean_torque = r.torque;
     return r;
@@ -279,7 +280,9 @@ static void step_bit_torsion(const DsGrid *g, const DsInputs *in, const DsState 
         mean_weight = r.weight;
         mean_torque = r.torque;
     } else {
-        if (on) r = cutting_step(g, S, in->intrinsic_energy, Av, 1 / Dv, Aw, 1 / Dw, &mean_weight, &mean_torque);
+        if (on)
+            r = cutting_step(g, S, in->intrinsic_energy, Av, 1 / Dv, Aw, 1 / Dw, v_old > 0 && om_old > 0, &mean_weight,
+                             &mean_torque);
         if (r.mode == BIT_OFF_BOTTOM) {
             depth += r.v * dt;
         } else {

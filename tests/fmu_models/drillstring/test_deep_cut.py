@@ -126,3 +126,33 @@ def test_a_deep_cut_under_a_varying_pull_converges_to_the_reference_at_second_or
     for name in SIGNALS:
         assert table[500][name] <= 2e-3
         assert table[500][name] <= table[250][name] / 3  # 4: second order
+
+
+def test_a_bit_landing_with_a_deep_cut_cuts_by_the_law(fmu_dir):
+    # A 300 kN, 2 Hz pull on the string of the steady test's 137 kN case lifts the bit off at 0.58 s; it lands at
+    # 2.0 s at 1.39 m/s and 9.1 rad/s, a cut of 0.153 m/rad, and the law's torque then stops its rotation within
+    # some 2.5 ms. The rock held a landing bit whose cut was beyond the limit, whatever its speed: one step's
+    # impulse of M_b v / dt, a weight on bit of 29, 55 and 104 MN at 250, 500 and 1000 cells. A landing bit moves
+    # down and forward, so it takes the law's continuation like a cutting one: at 1000 cells, where the stop takes
+    # six steps, it cuts on landing (0.76 MN, then 1.67 MN) before the rock holds it (at 250 and 500 cells, the stop
+    # shorter than a step, the impulse stays: the hold is the step's answer there).
+    values = torsion_start_values(paper_well(), speed=SPEED) | {
+        "cells": 1000,
+        "top_force": -800e3,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+        "bha_inertia": LIGHT_BHA,
+    }
+    slave = open_slave(fmu_dir, values)
+    (dt,) = slave.get("time_step")
+    outputs = (*TORSION_OUTPUTS, "depth_of_cut")
+    rows = columns(run(slave, lambda t: -800e3 + 300e3 * math.sin(4 * math.pi * t), 2.1, dt, outputs=outputs), outputs)
+    slave.fmu.freeInstance()
+    on = rows["bit_on_bottom"]
+    landing = int(np.flatnonzero((on[1:] > 0) & (on[:-1] == 0))[0]) + 1
+    bit = paper_well().bit
+    cut, weight = rows["depth_of_cut"][landing], rows["weight_on_bit"][landing]
+    report(f"landing at {rows['t'][landing]:.4f} s: cut {cut:.4g} m/rad, weight on bit {weight:.4g} N")
+    assert on[:landing].min() == 0 and rows["bit_velocity"][landing - 1] > 1.0  # off bottom first, landing fast
+    assert cut > 0.1  # deep: beyond the limit of 5.9e-3 m/rad at 500 cells (less at 1000)
+    law = bit.friction_weight + bit.radius * bit.zeta * ROCK.intrinsic_energy * cut
+    assert weight == pytest.approx(law, rel=1e-9)
