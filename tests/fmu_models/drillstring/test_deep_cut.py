@@ -156,3 +156,48 @@ def test_a_bit_landing_with_a_deep_cut_cuts_by_the_law(fmu_dir):
     assert cut > 0.1  # deep: beyond the limit of 5.9e-3 m/rad at 500 cells (less at 1000)
     law = bit.friction_weight + bit.radius * bit.zeta * ROCK.intrinsic_energy * cut
     assert weight == pytest.approx(law, rel=1e-9)
+
+
+def weakening_share(well, eps: float, v: float, omega: float) -> float:
+    """How fast the torque on bit falls with the bit's speed at a fixed axial speed, kt d / Omega (N m s; kt = a^2
+    eps / 2, d = v / Omega), over the collars' torsional impedance Zt = J sqrt(G rho): the cutting law is a negative
+    damping at the bit against the string's. Near a share of 1 the model's steady state grows from round-off within
+    a second: measured over 0.5 s, 1.9e-9 relative at a share of 1.01, 3.4e-11 at 1.08, 2e-13 at 0.95."""
+    collars, bit = well.sections[-1], well.bit
+    zt = collars.polar_moment * math.sqrt(collars.shear_modulus * collars.density)
+    return 0.5 * bit.radius**2 * eps * v / omega**2 / zt
+
+
+def test_steady_drilling_holds_to_round_off_over_random_bhas_rocks_and_speeds(fmu_dir):
+    # Without side friction the steady start is exact, so wherever the model's steady state is stable the FMU must
+    # hold it to round-off, whatever the BHA, the rock, the speed and the grid. 60 draws (seeded) of the BHA's mass
+    # (1-50 t) and inertia (1-1000 kg m^2), the rock (3-300 MPa), the speed (0.5-20 rad/s), the top force and the
+    # cells; draws whose bit lifts off at the start, or whose share of weakening (weakening_share) exceeds 1/2, are
+    # left out. In 320 draws of a trial sweep two left the steady state fast, at shares of 1.5 and 2.3; the
+    # reference solver, given the first, diverges too (the bit stops drilling within 0.5 s). On the law that cut
+    # only beyond the static limit the largest drift here was 58 (the deep draws stopped).
+    rng = np.random.default_rng(2026)
+    base = paper_well()
+    names = ("weight_on_bit", "torque_on_bit", "bit_velocity", "bit_angular_velocity", "top_torque")
+    drifts, deep = [], 0
+    for _ in range(60):
+        bha = dataclasses.replace(base.bha, mass=10 ** rng.uniform(3, 4.7), inertia=10 ** rng.uniform(0, 3))
+        well = dataclasses.replace(base, bha=bha)
+        eps, speed, force = 10 ** rng.uniform(6.5, 8.5), rng.uniform(0.5, 20), rng.uniform(-0.95e6, -0.5e6)
+        values = torsion_start_values(well, speed=speed, inertia=10 ** rng.uniform(1, 4)) | {
+            "cells": int(rng.choice([100, 250, 500])),
+            "top_force": force,
+            "rock_intrinsic_energy": eps,
+        }
+        slave = open_slave(fmu_dir, values)
+        start = dict(zip(names, slave.get(*names)))
+        if not (start["bit_velocity"] > 0 and weakening_share(well, eps, start["bit_velocity"], speed) < 0.5):
+            slave.fmu.freeInstance()
+            continue
+        rows = columns(run(slave, lambda t, held=force: held, 0.5, 1e-2, outputs=TORSION_OUTPUTS))
+        slave.fmu.freeInstance()
+        drifts.append(max(float(np.max(np.abs(rows[n] / start[n] - 1))) for n in names))
+        deep += start["bit_velocity"] / speed > (bha.inertia / bha.mass) * 2 * well.bit.zeta / well.bit.radius
+    report(f"steady drilling, {len(drifts)} draws ({deep} deep): largest relative drift over 0.5 s {max(drifts):.2e}")
+    assert len(drifts) >= 30 and deep >= 5
+    assert max(drifts) <= 1e-10  # measured 8.8e-13
