@@ -2,9 +2,10 @@
 of cut d = v / Omega exceeds (Bv / Bw)(2 zeta / a), about (I_b / M_b)(2 zeta / a) (the BHA's rotary over its axial
 inertia; 5.9e-3 m/rad, 2.5 cm a turn, for the paper's 30 t BHA with the FMU's default inertia of 10 kg m^2 at 500
 cells; 0.11 m/rad with the paper's 282.4 kg m^2), the holding torque of a step lies below the static limit and
-the rock could hold the bit as well as let it cut. The bit that cut in the last step goes on cutting: its steady
-drilling holds to round-off, and its transient converges to the independent solver's (tests/reference_solver.py,
-whose bit only cuts) at second order. Both failed before: the bit stopped in the first step."""
+the rock could hold the bit as well as let it cut. The bit that moved down and forward in the last step goes on
+cutting: its steady drilling holds to round-off (here and over random BHAs, rocks, speeds and grids), its transient
+converges to the independent solver's (tests/reference_solver.py, whose bit only cuts) at second order, and a bit
+landing with a deep cut cuts by the law. All failed before: the bit stopped in the first step."""
 
 from __future__ import annotations
 
