@@ -169,19 +169,40 @@ def weakening_share(well, eps: float, v: float, omega: float) -> float:
     return 0.5 * bit.radius**2 * eps * v / omega**2 / zt
 
 
-def test_steady_drilling_holds_to_round_off_over_random_bhas_rocks_and_speeds(fmu_dir):
+def with_top(values: dict, rng: np.random.Generator, kind: str) -> dict:
+    """The start values with the top and bit law of `kind`: the force top (as given), the rigid velocity top at a
+    hook speed of 1 mm/s to 0.3 m/s, the same on a drawworks line (1e5-1e8 N/m, a block of 0.1-30 t), or the
+    regenerative law (3-8 blades) under the velocity top."""
+    if kind == "force top":
+        return values
+    values = values | {"top_boundary": 1, "top_velocity_setpoint": 10 ** rng.uniform(-3, -0.5)}
+    if kind == "drawworks line":
+        values |= {"drawworks_stiffness": 10 ** rng.uniform(5, 8), "drawworks_mass": 10 ** rng.uniform(2, 4.5)}
+    if kind == "regenerative":
+        values |= {"bit_law": 1, "bit_blades": int(rng.integers(3, 9))}
+    return values
+
+
+@pytest.mark.parametrize(
+    ("kind", "draws", "least", "least_deep"),  # the regenerative law had no limit: its draws need none beyond it
+    [("force top", 60, 30, 5), ("velocity top", 30, 20, 2), ("drawworks line", 30, 20, 2), ("regenerative", 30, 20, 0)],
+)
+def test_steady_drilling_holds_to_round_off_over_random_bhas_rocks_and_speeds(fmu_dir, kind, draws, least, least_deep):
     # Without side friction the steady start is exact, so wherever the model's steady state is stable the FMU must
-    # hold it to round-off, whatever the BHA, the rock, the speed and the grid. 60 draws (seeded) of the BHA's mass
-    # (1-50 t) and inertia (1-1000 kg m^2), the rock (3-300 MPa), the speed (0.5-20 rad/s), the top force and the
-    # cells; draws whose bit lifts off at the start, or whose share of weakening (weakening_share) exceeds 1/2, are
-    # left out. In 320 draws of a trial sweep two left the steady state fast, at shares of 1.5 and 2.3; the
-    # reference solver, given the first, diverges too (the bit stops drilling within 0.5 s). On the law that cut
-    # only beyond the static limit the largest drift here was 58 (the deep draws stopped).
+    # hold it to round-off, whatever the BHA, the rock, the speed, the grid and the top (with_top). Draws (seeded)
+    # of the BHA's mass (1-50 t) and inertia (1-1000 kg m^2), the rock (3-300 MPa), the speed (0.5-20 rad/s), the
+    # top force, the cells and the top's parameters; draws whose bit lifts off at the start, or whose share of
+    # weakening (weakening_share) exceeds 1/2, are left out. In 320 draws of a trial sweep two left the steady state
+    # fast, at shares of 1.5 and 2.3; the reference solver, given the first, diverges too (the bit stops drilling
+    # within 0.5 s). On the law that cut only beyond the static limit the largest drift of the force top's draws
+    # was 58 (the deep draws stopped).
     rng = np.random.default_rng(2026)
     base = paper_well()
     names = ("weight_on_bit", "torque_on_bit", "bit_velocity", "bit_angular_velocity", "top_torque")
+    if kind != "force top":
+        names += ("hook_force",)
     drifts, deep = [], 0
-    for _ in range(60):
+    for _ in range(draws):
         bha = dataclasses.replace(base.bha, mass=10 ** rng.uniform(3, 4.7), inertia=10 ** rng.uniform(0, 3))
         well = dataclasses.replace(base, bha=bha)
         eps, speed, force = 10 ** rng.uniform(6.5, 8.5), rng.uniform(0.5, 20), rng.uniform(-0.95e6, -0.5e6)
@@ -190,15 +211,17 @@ def test_steady_drilling_holds_to_round_off_over_random_bhas_rocks_and_speeds(fm
             "top_force": force,
             "rock_intrinsic_energy": eps,
         }
+        values = with_top(values, rng, kind)
         slave = open_slave(fmu_dir, values)
         start = dict(zip(names, slave.get(*names)))
         if not (start["bit_velocity"] > 0 and weakening_share(well, eps, start["bit_velocity"], speed) < 0.5):
             slave.fmu.freeInstance()
             continue
-        rows = columns(run(slave, lambda t, held=force: held, 0.5, 1e-2, outputs=TORSION_OUTPUTS))
+        outputs = (*TORSION_OUTPUTS, "hook_force")  # the velocity top's: top_force is not its input
+        rows = columns(run(slave, lambda t, held=force: held, 0.5, 1e-2, outputs=outputs), outputs)
         slave.fmu.freeInstance()
         drifts.append(max(float(np.max(np.abs(rows[n] / start[n] - 1))) for n in names))
         deep += start["bit_velocity"] / speed > (bha.inertia / bha.mass) * 2 * well.bit.zeta / well.bit.radius
-    report(f"steady drilling, {len(drifts)} draws ({deep} deep): largest relative drift over 0.5 s {max(drifts):.2e}")
-    assert len(drifts) >= 30 and deep >= 5
-    assert max(drifts) <= 1e-10  # measured 8.8e-13
+    report(f"steady drilling, {kind}, {len(drifts)} draws ({deep} deep): largest drift over 0.5 s {max(drifts):.2e}")
+    assert len(drifts) >= least and deep >= least_deep
+    assert max(drifts) <= 1e-10  # measured 8.8e-13 (force top) to 1.9e-11 (drawworks line)
