@@ -260,79 +260,213 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
     return holds;
 }
 
-/* Omega of the sliding direction of the axial node j of cut_contacts (rad/s), sliding at v (m/s) with normal
- * force `normal` (N/m): the model's Omega less half the node's own wall change of Omega in the step. omega_at
- * is the model's less half the torsional nodes' wall changes Wt of the last step, interpolated
- * (omega_at_nodes); the Coulomb step turns the direction from there by the node's own half change, to the
- * model's at the step's middle, only where the two agree. Where a survey point cuts the cells, the axial and
- * the torsional nodes' cells hold the curvature jump in different proportions and their normal forces, so
- * their changes, differ by O(1): the node's own change is taken from its Coulomb step at omega_at (once: the
- * change depends on Omega only through the direction, a relative O(dt) term) and the torsional nodes' is
- * put back. Without this the settled weight on bit converged at about order 1.6, as the survey points fell
- * at other places in their cells (docs/decisions.md, "The sliding direction where the grids' cells differ"). */
-static double own_omega(const DsGrid *g, const Mobility *k, int j, double normal, double v, const double *Wt) {
-    const int t = g->from_torsional[j];
-    const double w = g->from_torsional_weight[j], om = g->omega_at[j];
-    double f1, f2, h1, h2;
-    section_coulomb(k, normal, v, k->r * om, &f1, &f2, &h1, &h2);
-    return om + 0.5 * ((1 - w) * Wt[t] + w * Wt[t + 1]) - 0.5 * (f2 - 1) * om;
+/* cut_contacts' fields of a lane (CutCells' lane block: CUT_FIELDS arrays of `lanes` doubles, one lane per interior
+ * entry, the pad lanes past them zeros). Constants of the grid (cut_lanes_build): the entry's section's mobilities
+ * a1, a2, turn coefficients k1, k2, contact radius r_o and half mass (axial: A rho dx/2, torsional: rho J dx_t/2;
+ * Mobility), on the torsional grid its wall_change_excess and 1 where own_velocity keeps velocity_at (a node beside
+ * an axial end node). Of a step (gathered by cut_contacts): the normal force F_N (N/m), the velocity v (m/s), the
+ * axial nodes' Omega of omega_at and half the torsional nodes' wall changes there (rad/s, own_omega), or the
+ * torsional nodes' trial invariants Pt, Mt, last wall change Wt (rad/s) and the axial nodes' wall change of v there
+ * (m/s, own_velocity); their impulse (Impulse: change, removed, held). */
+enum {
+    CUT_A1,
+    CUT_A2,
+    CUT_K1,
+    CUT_K2,
+    CUT_RADIUS,
+    CUT_HALF_MASS,
+    CUT_EXCESS,
+    CUT_KEEPS_VELOCITY,
+    CUT_NORMAL,
+    CUT_VELOCITY,
+    CUT_OMEGA,
+    CUT_OTHER_CHANGE,
+    CUT_PT,
+    CUT_MT,
+    CUT_WT,
+    CUT_CHANGE,
+    CUT_REMOVED,
+    CUT_HELD,
+    CUT_FIELDS
+};
+
+/* The lanes of cut_contacts' vector loops: blocks of this many (the widest vector's doubles, AVX-512). */
+#define CUT_LANES 8
+
+/* The Mobility of lane e of a cut list's lane block L (`lanes` lanes a field), with the grid's friction law. */
+static inline Mobility lane_mobility(const DsGrid *g, const double *L, int lanes, int e) {
+    Mobility k;
+    k.a1 = L[CUT_A1 * lanes + e];
+    k.a2 = L[CUT_A2 * lanes + e];
+    k.k1 = L[CUT_K1 * lanes + e];
+    k.k2 = L[CUT_K2 * lanes + e];
+    k.r = L[CUT_RADIUS * lanes + e];
+    k.half_m = k.half_i = L[CUT_HALF_MASS * lanes + e];
+    k.half_z = 0;
+    k.mu_static = g->mu_static;
+    k.mu_kinetic = g->mu_kinetic;
+    k.static_speed2 = g->static_speed2;
+    return k;
 }
 
-/* v of the sliding direction of the torsional node t of section i in cut_contacts (m/s), turning at om (rad/s)
- * with normal force `normal` (N/m): the model's v less half the node's own wall change of v in the step, as
- * own_omega's Omega. velocity_at is the axial trial state interpolated, the model's less half the axial nodes'
- * wall changes; where a survey point cuts the cells, the axial nodes' changes differ from the torsional node's
- * own by O(1) (their cells hold the curvature jump in other proportions). The axial nodes' changes are those of
- * this step (P, M after their impulses less the trial state: cut_contacts takes the axial impulses first; in
- * the settled state the last step's), put back; the node's own is taken from its Coulomb step at velocity_at
- * (once, as own_omega) and taken off. A node beside an axial end node keeps velocity_at: an end's impulse is
- * the bodies' (bodies.c), after this one. Without this, where the string slides axially about as fast as its
- * rim turns, the settled top_torque fell by 2.5-6.1 per doubling as the survey points fell at other places in
- * their cells (docs/decisions.md, "The sliding direction where the grids' cells differ"). */
-static double own_velocity(const DsGrid *g, const Mobility *k, int i, int t, double normal, double om,
-                           const DsState *new) {
-    const int j = g->from_axial[t];
-    const double v = g->velocity_at[t], axial = 0.5 * (at_torsional(g, new->P, t) + at_torsional(g, new->M, t)) - v;
+/* The lane blocks of a grid's cut list (CutCells) for cut_contacts: its interior entries (an end's contact is a
+ * body's, bodies.c; `first` the grid's first node of each section) and their constants, the entry's section's
+ * Mobility (and on the torsional grid, `torsional`, its wall_change_excess and whether own_velocity keeps
+ * velocity_at). 1 if out of memory. */
+static int cut_lanes_build(const DsGrid *g, const int *first, int torsional, CutCells *cut) {
+    int s, e;
+    cut->interior = 0;
+    cut->interior_entry = (int *)calloc((size_t)cut->count + 1, sizeof(int));
+    if (!cut->interior_entry) return 1;
+    for (s = 0; s < cut->count; s++) {
+        const int j = cut->node[s], i = cut->section[s];
+        if (j != first[i] && j != first[i + 1] - 1) cut->interior_entry[cut->interior++] = s;
+    }
+    cut->lanes = (cut->interior + CUT_LANES - 1) / CUT_LANES * CUT_LANES;
+    cut->lane = (double *)calloc((size_t)(CUT_FIELDS * cut->lanes) + 1, sizeof(double));
+    if (!cut->lane) return 1;
+    for (e = 0; e < cut->interior; e++) {
+        const int s_e = cut->interior_entry[e], i = cut->section[s_e], t = cut->node[s_e];
+        const Mobility *k = &g->mobility[i];
+        double *L = cut->lane;
+        L[CUT_A1 * cut->lanes + e] = k->a1;
+        L[CUT_A2 * cut->lanes + e] = k->a2;
+        L[CUT_K1 * cut->lanes + e] = k->k1;
+        L[CUT_K2 * cut->lanes + e] = k->k2;
+        L[CUT_RADIUS * cut->lanes + e] = k->r;
+        L[CUT_HALF_MASS * cut->lanes + e] = torsional ? k->half_i : k->half_m;
+        if (!torsional) continue;
+        L[CUT_EXCESS * cut->lanes + e] = wall_change_excess(g, i);
+        L[CUT_KEEPS_VELOCITY * cut->lanes + e] =
+            g->from_axial[t] == g->first[i] || g->from_axial[t] + 1 == g->first[i + 1] - 1;
+    }
+    return 0;
+}
+
+/* Omega of the sliding direction of an axial node of cut_contacts (rad/s), sliding at v (m/s) with normal force
+ * `normal` (N/m), k its section's constants: the model's Omega less half the node's own wall change of Omega in
+ * the step. om is omega_at, the model's less half the torsional nodes' wall changes Wt of the last step,
+ * interpolated (omega_at_nodes), and `back` half those changes interpolated at the node; the Coulomb step turns
+ * the direction from there by the node's own half change, to the model's at the step's middle, only where the
+ * two agree. Where a survey point cuts the cells, the axial and the torsional nodes' cells hold the curvature jump
+ * in different proportions and their normal forces, so their changes, differ by O(1): the node's own change is
+ * taken from its Coulomb step at omega_at (once: the change depends on Omega only through the direction, a
+ * relative O(dt) term) and the torsional nodes' is put back. Without this the settled weight on bit converged at
+ * about order 1.6, as the survey points fell at other places in their cells (docs/decisions.md, "The sliding
+ * direction where the grids' cells differ"). */
+static inline double own_omega(const Mobility *k, double normal, double v, double om, double back) {
     double f1, f2, h1, h2;
-    if (j == g->first[i] || j + 1 == g->first[i + 1] - 1) return v;
     section_coulomb(k, normal, v, k->r * om, &f1, &f2, &h1, &h2);
-    return v + 0.5 * axial - 0.5 * (f1 - 1) * v;
+    return om + back - 0.5 * (f2 - 1) * om;
+}
+
+/* v of the sliding direction of a torsional node of cut_contacts (m/s), turning at om (rad/s) with normal force
+ * `normal` (N/m), k its section's constants: the model's v less half the node's own wall change of v in the
+ * step, as own_omega's Omega. v is velocity_at, the axial trial state interpolated, the model's less half the
+ * axial nodes' wall changes; where a survey point cuts the cells, the axial nodes' changes differ from the
+ * torsional node's own by O(1) (their cells hold the curvature jump in other proportions). `axial` is the axial
+ * nodes' changes of this step interpolated (P, M after their impulses less the trial state: cut_contacts takes
+ * the axial impulses first; in the settled state the last step's), put back; the node's own is taken from its
+ * Coulomb step at velocity_at (once, as own_omega) and taken off. A node beside an axial end node (`keeps`)
+ * keeps velocity_at: an end's impulse is the bodies' (bodies.c), after this one. Without this, where the string
+ * slides axially about as fast as its rim turns, the settled top_torque fell by 2.5-6.1 per doubling as the
+ * survey points fell at other places in their cells (docs/decisions.md, "The sliding direction where the grids'
+ * cells differ"). */
+static inline double own_velocity(const Mobility *k, double normal, double v, double om, double axial, double keeps) {
+    double f1, f2, h1, h2;
+    section_coulomb(k, normal, v, k->r * om, &f1, &f2, &h1, &h2);
+    return keeps != 0 ? v : v + 0.5 * axial - 0.5 * (f1 - 1) * v;
+}
+
+/* The impulses of the lanes of an axial cut list's block L (`lanes` a field; cut_contacts), one lane a node
+ * (independent: one vector loop): axial_impulse in the direction of own_omega with torsion (computed without it
+ * too, from zeros, and not taken: a select the loop vectorizes), u = v without. */
+WIDE_VECTORS static void axial_cut_lanes(const DsGrid *g, double *restrict L, int lanes) {
+    const int torsion = g->torsion;
+    int e;
+    NO_ALIASING
+    for (e = 0; e < lanes; e++) {
+        const Mobility k = lane_mobility(g, L, lanes, e);
+        const double normal = L[CUT_NORMAL * lanes + e], v = L[CUT_VELOCITY * lanes + e];
+        const double own = own_omega(&k, normal, v, L[CUT_OMEGA * lanes + e], L[CUT_OTHER_CHANGE * lanes + e]);
+        const Impulse r = axial_impulse(k, normal, v, torsion ? k.r * own : 0);
+        L[CUT_CHANGE * lanes + e] = r.change;
+        L[CUT_REMOVED * lanes + e] = r.removed;
+        L[CUT_HELD * lanes + e] = r.held;
+    }
+}
+
+/* The impulses of the lanes of a torsional cut list's block L (`lanes` a field; cut_contacts), one lane a node
+ * (independent: one vector loop): rotary_impulse turning from the model's rotation (model_omega) in the direction
+ * of own_velocity. */
+WIDE_VECTORS static void rotary_cut_lanes(const DsGrid *g, double *restrict L, int lanes) {
+    int e;
+    NO_ALIASING
+    for (e = 0; e < lanes; e++) {
+        const Mobility k = lane_mobility(g, L, lanes, e);
+        const double normal = L[CUT_NORMAL * lanes + e], P = L[CUT_PT * lanes + e], M = L[CUT_MT * lanes + e];
+        const double turning = model_omega(P, M, L[CUT_WT * lanes + e], L[CUT_EXCESS * lanes + e]);
+        const double v = own_velocity(&k, normal, L[CUT_VELOCITY * lanes + e], turning,
+                                      L[CUT_OTHER_CHANGE * lanes + e], L[CUT_KEEPS_VELOCITY * lanes + e]);
+        const Impulse r = rotary_impulse(k, normal, v, 0.5 * (P + M), turning);
+        L[CUT_CHANGE * lanes + e] = r.change;
+        L[CUT_REMOVED * lanes + e] = r.removed;
+        L[CUT_HELD * lanes + e] = r.held;
+    }
 }
 
 /* The wall impulse of the interior nodes whose cells the survey points cut, and of the nodes beside a cut
  * cell of the other grid, which axial_contacts and rotary_contacts left alone: the same law with the normal
  * force over the pieces of the cell (cut_normal), and the direction of the node's own wall change (own_omega
- * on the axial nodes, own_velocity on the torsional ones, after the axial impulses). Adds to holds[i] where
- * it holds a node of section i. */
+ * on the axial nodes, own_velocity on the torsional ones, after the axial impulses). Each grid's nodes are
+ * gathered into the lanes of its cut list (cut_lanes_build), their impulses taken lane by lane in vectors
+ * (axial_cut_lanes, rotary_cut_lanes: each node's the same operations as alone) and written back. Adds to holds[i] where it holds a
+ * node of section i. */
 static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int holds[DS_MAX_SECTIONS]) {
-    int s;
-    for (s = 0; s < g->cut.count; s++) {
-        const int j = g->cut.node[s], i = g->cut.section[s];
-        const Mobility k = g->mobility[i];
-        double normal = cut_normal(&g->cut, j, k.half_z * (new->P[j] - new->M[j]));
-        if (j == g->first[i] || j == g->first[i + 1] - 1) continue; /* an end: a body's (bodies.c) */
-        const double v = 0.5 * (new->P[j] + new->M[j]);
-        const Impulse r = axial_impulse(k, normal, v, g->torsion ? k.r * own_omega(g, &k, j, normal, v, old->Wt) : 0);
-        new->P[j] += r.change;
-        new->M[j] += r.change;
-        new->F[j] = old->F[j] + r.removed;
-        g->held[j] = r.held;
-        holds[i] += g->held[j] != 0;
+    const CutCells *cut = &g->cut, *t_cut = &g->t_cut;
+    const int n = cut->lanes, nt = t_cut->lanes;
+    double *L = cut->lane, *T = t_cut->lane;
+    int e;
+    for (e = 0; e < cut->interior; e++) {
+        const int s = cut->interior_entry[e], j = cut->node[s], i = cut->section[s];
+        L[CUT_NORMAL * n + e] = cut_normal(cut, j, g->mobility[i].half_z * (new->P[j] - new->M[j]));
+        L[CUT_VELOCITY * n + e] = 0.5 * (new->P[j] + new->M[j]);
+        if (!g->torsion) continue;
+        const int t = g->from_torsional[j];
+        const double w = g->from_torsional_weight[j];
+        L[CUT_OMEGA * n + e] = g->omega_at[j];
+        L[CUT_OTHER_CHANGE * n + e] = 0.5 * ((1 - w) * old->Wt[t] + w * old->Wt[t + 1]);
     }
-    for (s = 0; g->torsion && s < g->t_cut.count; s++) {
-        const int j = g->t_cut.node[s], i = g->t_cut.section[s];
-        const Mobility k = g->mobility[i];
-        if (j == g->t_first[i] || j == g->t_first[i + 1] - 1) continue;
-        const double normal = cut_normal(&g->t_cut, j, g->force_at[j]);
-        const double turning = model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
-        const Impulse r = rotary_impulse(k, normal, own_velocity(g, &k, i, j, normal, turning, new),
-                                         0.5 * (new->Pt[j] + new->Mt[j]), turning);
-        new->Pt[j] += r.change;
-        new->Mt[j] += r.change;
-        new->Ft[j] = old->Ft[j] + r.removed;
-        new->Wt[j] += r.change * (1 - r.held); /* rotary_contacts' there: none (no normal force of its own) */
-        g->t_held[j] = 2 * r.held;
-        holds[i] += g->t_held[j] != 0;
+    if (cut->interior) axial_cut_lanes(g, L, n);
+    for (e = 0; e < cut->interior; e++) {
+        const int s = cut->interior_entry[e], j = cut->node[s];
+        new->P[j] += L[CUT_CHANGE * n + e];
+        new->M[j] += L[CUT_CHANGE * n + e];
+        new->F[j] = old->F[j] + L[CUT_REMOVED * n + e];
+        g->held[j] = L[CUT_HELD * n + e];
+        holds[cut->section[s]] += g->held[j] != 0;
+    }
+    if (!g->torsion || !t_cut->interior) return;
+    for (e = 0; e < t_cut->interior; e++) {
+        const int s = t_cut->interior_entry[e], j = t_cut->node[s];
+        const double v = g->velocity_at[j];
+        T[CUT_NORMAL * nt + e] = cut_normal(t_cut, j, g->force_at[j]);
+        T[CUT_VELOCITY * nt + e] = v;
+        T[CUT_OTHER_CHANGE * nt + e] = 0.5 * (at_torsional(g, new->P, j) + at_torsional(g, new->M, j)) - v;
+        T[CUT_PT * nt + e] = new->Pt[j];
+        T[CUT_MT * nt + e] = new->Mt[j];
+        T[CUT_WT * nt + e] = old->Wt[j];
+    }
+    rotary_cut_lanes(g, T, nt);
+    for (e = 0; e < t_cut->interior; e++) {
+        const int s = t_cut->interior_entry[e], j = t_cut->node[s];
+        const double change = T[CUT_CHANGE * nt + e], held = T[CUT_HELD * nt + e];
+        new->Pt[j] += change;
+        new->Mt[j] += change;
+        new->Ft[j] = old->Ft[j] + T[CUT_REMOVED * nt + e];
+        new->Wt[j] += change * (1 - held); /* rotary_contacts' there: none (no normal force of its own) */
+        g->t_held[j] = 2 * held;
+        holds[t_cut->section[s]] += g->t_held[j] != 0;
     }
 }
 

@@ -252,6 +252,8 @@ static int cut_cells_alloc(CutCells *cut, size_t nodes) {
 }
 
 static void cut_cells_free(CutCells *cut) {
+    free(cut->interior_entry);
+    free(cut->lane);
     free(cut->node);
     free(cut->section);
     free(cut->first);
@@ -354,6 +356,7 @@ static void mixed_contacts(const int *first, const int *end, int n_sections, con
 }
 
 static void mobilities_build(DsGrid *g); /* friction.c: the sections' constants of the wall impulse */
+static int cut_lanes_build(const DsGrid *g, const int *first, int torsional, CutCells *cut); /* friction.c */
 
 /* The soft-string contact of each node (Johancsik et al. 1984): F_N = |q_b sin(theta) + w theta'|
  * with w (compression positive) = -T, from the buoyed weight per length q_b and the survey, the mean
@@ -394,6 +397,10 @@ static int contact_build(DsGrid *g, const double *r, const Survey *sv, char *msg
     g->mu_kinetic = r[DS_R_SIDE_FRICTION_KINETIC];
     g->static_speed2 = r[DS_R_SIDE_FRICTION_VELOCITY] * r[DS_R_SIDE_FRICTION_VELOCITY];
     mobilities_build(g);
+    if (cut_lanes_build(g, g->first, 0, &g->cut) || (g->torsion && cut_lanes_build(g, g->t_first, 1, &g->t_cut))) {
+        snprintf(msg, size, "out of memory for the %d and %d cut cells' contacts", g->cut.count, g->t_cut.count);
+        return 1;
+    }
     return 0;
 }
 

@@ -139,6 +139,12 @@ typedef struct {
     double *base;      /* q_b sin(theta) + W_g theta' at its midpoint, N/m */
     double *curvature; /* theta' on it, 1/m */
     int *of_node;      /* 1 + s at each of these nodes, 0 at the others */
+    /* cut_contacts' lanes (friction.c, cut_lanes_build): the `interior` entries whose node is not a section's end
+     * (an end's contact is a body's), entry interior_entry[e] in lane e of the lane block `lane`, its fields
+     * (friction.c's CUT_ fields) each `lanes` doubles (interior rounded up to whole vectors) one after the other. */
+    int interior, lanes;
+    int *interior_entry;
+    double *lane;
 } CutCells;
 
 /* A section's constants of the wall impulse of a node (per unit length): the mobilities a1 =

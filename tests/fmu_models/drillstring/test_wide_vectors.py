@@ -5,7 +5,9 @@ DS_BASELINE_ONLY runs the baseline loops node by node. With torsion and side fri
 sticking, both give the same outputs to the last bit after a run long enough for any difference of
 round-off to grow. The contacts and the interpolations between the grids run over each section's nodes
 that can touch the wall only: an S-shaped well (vertical, built up, dropped back to vertical above the
-collars) puts both ends of that range inside the drill pipe's blocks of nodes and leaves the collars none."""
+collars) puts both ends of that range inside the drill pipe's blocks of nodes and leaves the collars none.
+The contacts of the cells the survey points cut run in vectors of their lanes too: a well surveyed at many
+points fills more than one vector of them on each grid."""
 
 from __future__ import annotations
 
@@ -38,10 +40,18 @@ STEPS, STEP = 6000, 1e-3  # 6 s: the sliding case settles, the case from rest st
 #: The stick-slip scenario on 200 cells: turning at 5 rad/s (every node sliding), and from rest at 4 rad/s.
 #: The S-shaped well: vertical to 600 m, 30 degrees from 900 to 1100 m, vertical again from 1400 m.
 S_WELL = {"survey.md": [0.0, 600.0, 900.0, 1100.0, 1400.0, 2000.0], "survey.inclination_deg": [0, 0, 30, 30, 0, 0]}
+#: A well surveyed every 200 m and on both sides of the junction (1750 m), inside its two half cells: more cut cells'
+#: contacts than one vector's lanes on either grid (10 axial and 23 torsional interior nodes in the cut cells' lists
+#: at 200 cells), the junction's in its body's, and torsional nodes beside it that keep velocity_at (friction.c).
+SURVEYED_WELL = {
+    "survey.md": [0.0, 300.0, 500.0, 700.0, 900.0, 1100.0, 1300.0, 1500.0, 1747.0, 1754.0, 2000.0],
+    "survey.inclination_deg": [0, 5, 10, 20, 30, 30, 40, 45, 50, 55, 60],
+}
 CASES = {
     "sliding": {"top_drive.speed": 5.0},
     "from rest": {"top_drive.speed": 4.0, "simulation.start_at_rest": True},
     "S-shaped well, from rest": {"top_drive.speed": 4.0, "simulation.start_at_rest": True, **S_WELL},
+    "surveyed every 200 m and at the junction": {"top_drive.speed": 4.0, **SURVEYED_WELL},
 }
 
 
