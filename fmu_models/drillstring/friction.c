@@ -420,8 +420,8 @@ WIDE_VECTORS static void rotary_cut_lanes(const DsGrid *g, double *restrict L, i
  * force over the pieces of the cell (cut_normal), and the direction of the node's own wall change (own_omega
  * on the axial nodes, own_velocity on the torsional ones, after the axial impulses). Each grid's nodes are
  * gathered into the lanes of its cut list (cut_lanes_build), their impulses taken lane by lane in vectors
- * (axial_cut_lanes, rotary_cut_lanes: each node's the same operations as alone) and written back. Adds to holds[i] where it holds a
- * node of section i. */
+ * (axial_cut_lanes, rotary_cut_lanes: each node's the same operations as alone) and written back. Adds to
+ * holds[i] where it holds a node of section i. */
 static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int holds[DS_MAX_SECTIONS]) {
     const CutCells *cut = &g->cut, *t_cut = &g->t_cut;
     const int n = cut->lanes, nt = t_cut->lanes;
