@@ -326,7 +326,7 @@ static int cut_lanes_build(const DsGrid *g, const int *first, int torsional, Cut
     cut->lane = (double *)calloc((size_t)(CUT_FIELDS * cut->lanes) + 1, sizeof(double));
     if (!cut->lane) return 1;
     for (e = 0; e < cut->interior; e++) {
-        const int s_e = cut->interior_entry[e], i = cut->section[s_e], t = cut->node[s_e];
+        const int s_e = cut->interior_entry[e], i = cut->section[s_e], node = cut->node[s_e];
         const Mobility *k = &g->mobility[i];
         double *L = cut->lane;
         L[CUT_A1 * cut->lanes + e] = k->a1;
@@ -338,7 +338,7 @@ static int cut_lanes_build(const DsGrid *g, const int *first, int torsional, Cut
         if (!torsional) continue;
         L[CUT_EXCESS * cut->lanes + e] = wall_change_excess(g, i);
         L[CUT_KEEPS_VELOCITY * cut->lanes + e] =
-            g->from_axial[t] == g->first[i] || g->from_axial[t] + 1 == g->first[i + 1] - 1;
+            g->from_axial[node] == g->first[i] || g->from_axial[node] + 1 == g->first[i + 1] - 1;
     }
     return 0;
 }
