@@ -1,7 +1,7 @@
 """The bit cutting deeper than its static limit (docs/decisions.md, "A deep cut goes on cutting"): where the depth
 of cut d = v / Omega exceeds (Bv / Bw)(2 zeta / a), about (I_b / M_b)(2 zeta / a) (the BHA's rotary over its axial
-inertia; 5.9e-3 m/rad, 2.5 cm a turn, for the paper's 30 t BHA with the FMU's default inertia of 10 kg m^2 at 500
-cells; 0.11 m/rad with the paper's 282.4 kg m^2), the holding torque of a step lies below the static limit and
+inertia; 5.9e-3 m/rad, 2.5 cm a turn, for the paper's 30 t BHA with an inertia of 10 kg m^2 at 500 cells; 0.11
+m/rad with the paper's 282.4 kg m^2, the FMU's default), the holding torque of a step lies below the static limit and
 the rock could hold the bit as well as let it cut. The bit that moved down and forward in the last step goes on
 cutting: its steady drilling holds to round-off (here and over random BHAs, rocks, speeds and grids), its transient
 converges to the independent solver's (tests/reference_solver.py, whose bit only cuts) at second order, and a bit
@@ -27,7 +27,7 @@ SPEED = 5.0  # rad/s
 @pytest.mark.parametrize(
     ("bha_inertia", "eps", "top_force"),
     [(10.0, 60e6, -840e3), (10.0, 60e6, -800e3), (None, 5e6, -800e3)],
-    ids=["default BHA, 60 MPa, 99 kN on bit", "default BHA, 60 MPa, 137 kN", "paper's BHA, 5 MPa, 112 kN"],
+    ids=["light BHA, 60 MPa, 99 kN on bit", "light BHA, 60 MPa, 137 kN", "paper's BHA, 5 MPa, 112 kN"],
 )
 def test_a_bit_cutting_deeper_than_its_static_limit_drills_on_steadily(fmu_dir, bha_inertia, eps, top_force):
     # In a step the bit's two balances v = Av - Bv W, Omega = Aw - Bw T close on a root of a quadratic in d; as d
@@ -56,7 +56,7 @@ def test_a_bit_cutting_deeper_than_its_static_limit_drills_on_steadily(fmu_dir, 
         np.testing.assert_allclose(rows[name], start[name], rtol=1e-10)
 
 
-LIGHT_BHA = 10.0  # kg m^2: the FMU's default BHA inertia
+LIGHT_BHA = 10.0  # kg m^2: a light BHA inertia for the paper's 30 t (its 282.4 kg m^2 is the FMU's default)
 ROCK = Rock(60e6)  # Pa
 MEAN_FORCE, AMPLITUDE = -820e3, 20e3  # N: 118 kN on bit, a cut of 0.013 m/rad at the start; a 1 Hz sine
 DURATION, STEP = 3.0, 1e-3  # s
