@@ -1,0 +1,227 @@
+"""The bit cutting deeper than its static limit (docs/decisions.md, "A deep cut goes on cutting"): where the depth
+of cut d = v / Omega exceeds (Bv / Bw)(2 zeta / a), about (I_b / M_b)(2 zeta / a) (the BHA's rotary over its axial
+inertia; 5.9e-3 m/rad, 2.5 cm a turn, for the paper's 30 t BHA with an inertia of 10 kg m^2 at 500 cells; 0.11
+m/rad with the paper's 282.4 kg m^2, the FMU's default), the holding torque of a step lies below the static limit and
+the rock could hold the bit as well as let it cut. The bit that moved down and forward in the last step goes on
+cutting: its steady drilling holds to round-off (here and over random BHAs, rocks, speeds and grids), its transient
+converges to the independent solver's (tests/reference_solver.py, whose bit only cuts) at second order, and a bit
+landing with a deep cut cuts by the law. All failed before: the bit stopped in the first step."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from accuracy_case import drive, extrapolated, smooth_step
+from figures import report
+from reference_solver import Grid, Input, Rock, Solver, TopDrive, simulate
+
+from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
+from scenario_helpers import paper_well
+
+SPEED = 5.0  # rad/s
+
+
+@pytest.mark.parametrize(
+    ("bha_inertia", "eps", "top_force"),
+    [(10.0, 60e6, -840e3), (10.0, 60e6, -800e3), (None, 5e6, -800e3)],
+    ids=["light BHA, 60 MPa, 99 kN on bit", "light BHA, 60 MPa, 137 kN", "paper's BHA, 5 MPa, 112 kN"],
+)
+def test_a_bit_cutting_deeper_than_its_static_limit_drills_on_steadily(fmu_dir, bha_inertia, eps, top_force):
+    # In a step the bit's two balances v = Av - Bv W, Omega = Aw - Bw T close on a root of a quadratic in d; as d
+    # grows along the balances Omega reaches 0 before v where d exceeds the limit above. There the quadratic has two
+    # roots with Omega > 0, the smaller one the cut's continuation. The law cut only beyond the static limit: from
+    # the steady start the bit jumped to a hold after one step. After 10 ms the weight on bit was 87.9 kN (v 0.0234
+    # m/s of 0.0387), 1.18 MN and 1.67 MN (the bit stopped). A bit that cut in the last step now goes on with the
+    # smaller root (bit_law in bit.c). Without side friction the steady state is exact: it holds to round-off
+    # (measured: 3e-13 to 1e-12 relative over 1 s).
+    values = torsion_start_values(paper_well(), speed=SPEED) | {
+        "cells": 500,
+        "top_force": top_force,
+        "rock_intrinsic_energy": eps,
+    }
+    if bha_inertia is not None:
+        values["bha_inertia"] = bha_inertia
+    names = ("weight_on_bit", "torque_on_bit", "bit_velocity", "bit_angular_velocity")
+    slave = open_slave(fmu_dir, values)
+    start = dict(zip(names, slave.get(*names)))
+    rows = columns(run(slave, lambda t: top_force, 1.0, 1e-2, outputs=TORSION_OUTPUTS))
+    slave.fmu.freeInstance()
+    misfit = {name: float(np.max(np.abs(rows[name] / start[name] - 1))) for name in names}
+    report(f"deep cut, {start['bit_velocity'] / start['bit_angular_velocity']:.3g} m/rad: relative drift {misfit}")
+    assert start["bit_velocity"] > 0.01
+    for name in names:
+        np.testing.assert_allclose(rows[name], start[name], rtol=1e-10)
+
+
+LIGHT_BHA = 10.0  # kg m^2: a light BHA inertia for the paper's 30 t (its 282.4 kg m^2 is the FMU's default)
+ROCK = Rock(60e6)  # Pa
+MEAN_FORCE, AMPLITUDE = -820e3, 20e3  # N: 118 kN on bit, a cut of 0.013 m/rad at the start; a 1 Hz sine
+DURATION, STEP = 3.0, 1e-3  # s
+SIGNALS = ("weight_on_bit", "bit_velocity", "bit_angular_velocity", "bit_torque", "top_torque")
+
+
+def light_bha_well():
+    """The paper's well (no side friction) with the light BHA."""
+    well = paper_well()
+    return dataclasses.replace(well, bha=dataclasses.replace(well.bha, inertia=LIGHT_BHA))
+
+
+def top_force(t: float) -> tuple[float, float, float]:
+    """MEAN_FORCE and a 1 Hz sine of AMPLITUDE faded in over 0.5 s (N), with its first two derivatives."""
+    w = 2 * math.pi
+    fade = smooth_step(t, 0.0, 0.5)
+    sine = (math.sin(w * t), w * math.cos(w * t), -w * w * math.sin(w * t))
+    faded = (sine[0] * fade[0], sine[1] * fade[0] + sine[0] * fade[1])
+    faded += (sine[2] * fade[0] + 2 * sine[1] * fade[1] + sine[0] * fade[2],)
+    return (MEAN_FORCE + AMPLITUDE * faded[0], AMPLITUDE * faded[1], AMPLITUDE * faded[2])
+
+
+def constant_speed(t: float) -> tuple[float, float, float]:
+    return (SPEED, 0.0, 0.0)
+
+
+def reference_outputs() -> dict[str, np.ndarray]:
+    """The solver at h = 5 and 2.5 m extrapolated (its outputs at t = 0 .. DURATION every STEP)."""
+    runs = []
+    for h in (5.0, 2.5):
+        solver = Solver(Grid(light_bha_well(), h), TopDrive(), ROCK)
+        start = solver.steady_state(MEAN_FORCE, SPEED)
+        runs.append(
+            simulate(
+                solver,
+                start,
+                top_force=Input(top_force),
+                speed=Input(constant_speed),
+                step=STEP,
+                samples=round(DURATION / STEP),
+            )
+        )
+    return extrapolated(*runs)
+
+
+def test_a_deep_cut_under_a_varying_pull_converges_to_the_reference_at_second_order(fmu_dir):
+    # A 20 kN sine at the top swings the weight on bit over 82-155 kN and the cut over 2.9e-3 to 2.3e-2 m/rad, in
+    # and out of the deep regime (its limit 5.9e-3) every second. Measured: 9.9e-6 to 1.1e-5 of the std at 250
+    # cells, 2.1e-6 to 2.2e-6 at 500 (4.6-4.9 per doubling); the reference within 1.5e-7 of the std of its own
+    # extrapolation at 2.5 and 1.25 m. Before, the bit stopped in the first step (FAILED at every output).
+    reference = reference_outputs()
+    table = {}
+    for cells in (250, 500):
+        values = torsion_start_values(light_bha_well(), speed=SPEED) | {
+            "cells": cells,
+            "top_force": MEAN_FORCE,
+            "rock_intrinsic_energy": ROCK.intrinsic_energy,
+        }
+        slave = open_slave(fmu_dir, values)
+        rows = drive(slave, {"top_force": top_force, "top_drive_speed": constant_speed}, DURATION, STEP, SIGNALS)
+        slave.fmu.freeInstance()
+        inside = rows["t"] > 1.0
+        table[cells] = {
+            k: float(np.sqrt(np.mean((rows[k] - reference[k][1:])[inside] ** 2)) / np.std(reference[k][1:][inside]))
+            for k in SIGNALS
+        }
+    report("deep cut under a 1 Hz pull: rms(FMU - reference) / std at 250, 500 cells:", table)
+    for name in SIGNALS:
+        assert table[500][name] <= 2e-3
+        assert table[500][name] <= table[250][name] / 3  # 4: second order
+
+
+def test_a_bit_landing_with_a_deep_cut_cuts_by_the_law(fmu_dir):
+    # A 300 kN, 2 Hz pull on the string of the steady test's 137 kN case lifts the bit off at 0.58 s; it lands at
+    # 2.0 s at 1.39 m/s and 9.1 rad/s, a cut of 0.153 m/rad, and the law's torque then stops its rotation within
+    # some 2.5 ms. The rock held a landing bit whose cut was beyond the limit, whatever its speed: one step's
+    # impulse of M_b v / dt, a weight on bit of 29, 55 and 104 MN at 250, 500 and 1000 cells. A landing bit moves
+    # down and forward, so it takes the law's continuation like a cutting one: at 1000 cells, where the stop takes
+    # six steps, it cuts on landing (0.76 MN, then 1.67 MN) before the rock holds it (at 250 and 500 cells, the stop
+    # shorter than a step, the impulse stays: the hold is the step's answer there).
+    values = torsion_start_values(paper_well(), speed=SPEED) | {
+        "cells": 1000,
+        "top_force": -800e3,
+        "rock_intrinsic_energy": ROCK.intrinsic_energy,
+        "bha_inertia": LIGHT_BHA,
+    }
+    slave = open_slave(fmu_dir, values)
+    (dt,) = slave.get("time_step")
+    outputs = (*TORSION_OUTPUTS, "depth_of_cut")
+    rows = columns(run(slave, lambda t: -800e3 + 300e3 * math.sin(4 * math.pi * t), 2.1, dt, outputs=outputs), outputs)
+    slave.fmu.freeInstance()
+    on = rows["bit_on_bottom"]
+    landing = int(np.flatnonzero((on[1:] > 0) & (on[:-1] == 0))[0]) + 1
+    bit = paper_well().bit
+    cut, weight = rows["depth_of_cut"][landing], rows["weight_on_bit"][landing]
+    report(f"landing at {rows['t'][landing]:.4f} s: cut {cut:.4g} m/rad, weight on bit {weight:.4g} N")
+    assert on[:landing].min() == 0 and rows["bit_velocity"][landing - 1] > 1.0  # off bottom first, landing fast
+    assert cut > 0.1  # deep: beyond the limit of 5.9e-3 m/rad at 500 cells (less at 1000)
+    law = bit.friction_weight + bit.radius * bit.zeta * ROCK.intrinsic_energy * cut
+    assert weight == pytest.approx(law, rel=1e-9)
+
+
+def weakening_share(well, eps: float, v: float, omega: float) -> float:
+    """How fast the torque on bit falls with the bit's speed at a fixed axial speed, kt d / Omega (N m s; kt = a^2
+    eps / 2, d = v / Omega), over the collars' torsional impedance Zt = J sqrt(G rho): the cutting law is a negative
+    damping at the bit against the string's. Near a share of 1 the model's steady state grows from round-off within
+    a second: measured over 0.5 s, 1.9e-9 relative at a share of 1.01, 3.4e-11 at 1.08, 2e-13 at 0.95."""
+    collars, bit = well.sections[-1], well.bit
+    zt = collars.polar_moment * math.sqrt(collars.shear_modulus * collars.density)
+    return 0.5 * bit.radius**2 * eps * v / omega**2 / zt
+
+
+def with_top(values: dict, rng: np.random.Generator, kind: str) -> dict:
+    """The start values with the top and bit law of `kind`: the force top (as given), the rigid velocity top at a
+    hook speed of 1 mm/s to 0.3 m/s, the same on a drawworks line (1e5-1e8 N/m, a block of 0.1-30 t), or the
+    regenerative law (3-8 blades) under the velocity top."""
+    if kind == "force top":
+        return values
+    values = values | {"top_boundary": 1, "top_velocity_setpoint": 10 ** rng.uniform(-3, -0.5)}
+    if kind == "drawworks line":
+        values |= {"drawworks_stiffness": 10 ** rng.uniform(5, 8), "drawworks_mass": 10 ** rng.uniform(2, 4.5)}
+    if kind == "regenerative":
+        values |= {"bit_law": 1, "bit_blades": int(rng.integers(3, 9))}
+    return values
+
+
+@pytest.mark.parametrize(
+    ("kind", "draws", "least", "least_deep"),  # the regenerative law had no limit: its draws need none beyond it
+    [("force top", 60, 30, 5), ("velocity top", 30, 20, 2), ("drawworks line", 30, 20, 2), ("regenerative", 30, 20, 0)],
+)
+def test_steady_drilling_holds_to_round_off_over_random_bhas_rocks_and_speeds(fmu_dir, kind, draws, least, least_deep):
+    # Without side friction the steady start is exact, so wherever the model's steady state is stable the FMU must
+    # hold it to round-off, whatever the BHA, the rock, the speed, the grid and the top (with_top). Draws (seeded)
+    # of the BHA's mass (1-50 t) and inertia (1-1000 kg m^2), the rock (3-300 MPa), the speed (0.5-20 rad/s), the
+    # top force, the cells and the top's parameters; draws whose bit lifts off at the start, or whose share of
+    # weakening (weakening_share) exceeds 1/2, are left out. In 320 draws of a trial sweep two left the steady state
+    # fast, at shares of 1.5 and 2.3; the reference solver, given the first, diverges too (the bit stops drilling
+    # within 0.5 s). On the law that cut only beyond the static limit the largest drift of the force top's draws
+    # was 58 (the deep draws stopped).
+    rng = np.random.default_rng(2026)
+    base = paper_well()
+    names = ("weight_on_bit", "torque_on_bit", "bit_velocity", "bit_angular_velocity", "top_torque")
+    if kind != "force top":
+        names += ("hook_force",)
+    drifts, deep = [], 0
+    for _ in range(draws):
+        bha = dataclasses.replace(base.bha, mass=10 ** rng.uniform(3, 4.7), inertia=10 ** rng.uniform(0, 3))
+        well = dataclasses.replace(base, bha=bha)
+        eps, speed, force = 10 ** rng.uniform(6.5, 8.5), rng.uniform(0.5, 20), rng.uniform(-0.95e6, -0.5e6)
+        values = torsion_start_values(well, speed=speed, inertia=10 ** rng.uniform(1, 4)) | {
+            "cells": int(rng.choice([100, 250, 500])),
+            "top_force": force,
+            "rock_intrinsic_energy": eps,
+        }
+        values = with_top(values, rng, kind)
+        slave = open_slave(fmu_dir, values)
+        start = dict(zip(names, slave.get(*names)))
+        if not (start["bit_velocity"] > 0 and weakening_share(well, eps, start["bit_velocity"], speed) < 0.5):
+            slave.fmu.freeInstance()
+            continue
+        outputs = (*TORSION_OUTPUTS, "hook_force")  # the velocity top's: top_force is not its input
+        rows = columns(run(slave, lambda t, held=force: held, 0.5, 1e-2, outputs=outputs), outputs)
+        slave.fmu.freeInstance()
+        drifts.append(max(float(np.max(np.abs(rows[n] / start[n] - 1))) for n in names))
+        deep += start["bit_velocity"] / speed > (bha.inertia / bha.mass) * 2 * well.bit.zeta / well.bit.radius
+    report(f"steady drilling, {kind}, {len(drifts)} draws ({deep} deep): largest drift over 0.5 s {max(drifts):.2e}")
+    assert len(drifts) >= least and deep >= least_deep
+    assert max(drifts) <= 1e-10  # measured 8.8e-13 (force top) to 1.9e-11 (drawworks line)
