@@ -142,16 +142,14 @@ static double axial_damping_load(const DsGrid *g, int i, double v) {
  * impulse lumped at the node: the force jumps there by the cell's friction). At wt alone a piece off the cell's
  * middle took w~ there O(dx) off: nothing where the curvature is smooth (the pieces' offsets cancel), but a short
  * strong kink, its change of theta over a piece shorter than the cell, put an O(dx) error into the cell's normal
- * force, with the kink's place in the cell (docs/decisions.md, "A short strong kink inside a cell"). A cell of one
- * piece (a node of mixed_contacts) is cut_normal's. */
+ * force, with the kink's place in the cell (docs/decisions.md, "A short strong kink inside a cell"). For a cell
+ * that survey points cut (cell_is_cut); one of one piece (a node of mixed_contacts) is cut_normal's. */
 static double own_place_normal(const DsGrid *g, const CutCells *cut, int j, int i, double wt, double cell, double v,
                                double rim) {
     const int s = cut->of_node[j] - 1, first = cut->first[s], end = cut->first[s + 1];
-    double damping, per_normal, total = 0, below = 0, sum = 0;
+    const double damping = axial_damping_load(g, i, v), per_normal = friction_per_normal(&g->mobility[i], v, rim);
+    double total = 0, below = 0, sum = 0;
     int p;
-    if (end - first == 1) return cut_normal(cut, j, wt);
-    damping = axial_damping_load(g, i, v);
-    per_normal = friction_per_normal(&g->mobility[i], v, rim);
     for (p = first; p < end; p++) total += piece_change(cut, p, wt, cell, damping, per_normal);
     for (p = first; p < end; p++) {
         const double change = piece_change(cut, p, wt, cell, damping, per_normal);
@@ -461,6 +459,12 @@ WIDE_VECTORS static void rotary_cut_lanes(const DsGrid *g, double *restrict L, i
     }
 }
 
+/* Omega of torsional node j of section i that its Coulomb step turns from (model_omega; rad/s), of the trial state
+ * new and the last step's wall change. */
+static inline double cut_turning(const DsGrid *g, const DsState *old, const DsState *new, int i, int j) {
+    return model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
+}
+
 /* The wall impulse of the interior nodes whose cells the survey points cut, and of the nodes beside a cut
  * cell of the other grid, which axial_contacts and rotary_contacts left alone: the same law with the normal
  * force over the pieces of the cell (own_place_normal), and the direction of the node's own wall change
@@ -475,9 +479,10 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
     int e;
     for (e = 0; e < cut->interior; e++) {
         const int s = cut->interior_entry[e], j = cut->node[s], i = cut->section[s];
-        const double v = 0.5 * (new->P[j] + new->M[j]), rim = g->torsion ? g->radius[i] * g->omega_at[j] : 0;
-        L[CUT_NORMAL * n + e] =
-            own_place_normal(g, cut, j, i, g->mobility[i].half_z * (new->P[j] - new->M[j]), g->dx[i], v, rim);
+        const double v = 0.5 * (new->P[j] + new->M[j]), wt = g->mobility[i].half_z * (new->P[j] - new->M[j]);
+        L[CUT_NORMAL * n + e] = cell_is_cut(cut, j) ? own_place_normal(g, cut, j, i, wt, g->dx[i], v,
+                                                                       g->torsion ? g->radius[i] * g->omega_at[j] : 0)
+                                                    : cut_normal(cut, j, wt);
         L[CUT_VELOCITY * n + e] = v;
         if (!g->torsion) continue;
         const int t = g->from_torsional[j];
@@ -498,9 +503,11 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
     for (e = 0; e < t_cut->interior; e++) {
         const int s = t_cut->interior_entry[e], j = t_cut->node[s], i = t_cut->section[s];
         const double v = g->velocity_at[j];
-        const double turning = model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
+        const double wt = g->force_at[j];
         T[CUT_NORMAL * nt + e] =
-            own_place_normal(g, t_cut, j, i, g->force_at[j], g->t_dx[i], v, g->radius[i] * turning);
+            cell_is_cut(t_cut, j)
+                ? own_place_normal(g, t_cut, j, i, wt, g->t_dx[i], v, g->radius[i] * cut_turning(g, old, new, i, j))
+                : cut_normal(t_cut, j, wt);
         T[CUT_VELOCITY * nt + e] = v;
         T[CUT_OTHER_CHANGE * nt + e] = 0.5 * (at_torsional(g, new->P, j) + at_torsional(g, new->M, j)) - v;
         T[CUT_PT * nt + e] = new->Pt[j];
