@@ -116,6 +116,50 @@ static double cut_normal(const CutCells *cut, int j, double wt) {
     return sum;
 }
 
+/* The change of w~ (N) over piece p of a cut cell `cell` long (m), by w~' = -(damping + per_normal F_N) with
+ * the piece's F_N at w~ = wt (own_place_normal). */
+static double piece_change(const CutCells *cut, int p, double wt, double cell, double damping, double per_normal) {
+    return -(damping + per_normal * fmu_fabs(cut->base[p] + wt * cut->curvature[p])) * cut->weight[p] * cell;
+}
+
+/* mu v/|u| of a contact of section constants k sliding at (v, rim): what a unit of F_N (N/m) gives of w~' (N/m
+ * per m), less the damping's (own_place_normal); 0 at rest. */
+static double friction_per_normal(const Mobility *k, double v, double rim) {
+    const double speed = fmu_sqrt(v * v + rim * rim);
+    return speed > 0 ? sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, rim) * v / speed : 0;
+}
+
+/* The axial damping's force per length on the string of section i moving at v (m/s), k A rho v (N/m; kappa =
+ * k dt / 2). */
+static double axial_damping_load(const DsGrid *g, int i, double v) {
+    return 2 * g->kappa[i] / g->dt * g->mass_per_length[i] * v;
+}
+
+/* F_N (N/m) over the pieces of cut node j's cell (`cell` long, m; section i) as cut_normal, each piece's at its
+ * own w~: wt (the node's) plus the change of w~ from the cell's middle to the piece's, by w~' = -(k A rho v + mu
+ * F_N v/|u|) (the axial balance of the sliding string, the inertia left out) at the node's sliding velocity (v,
+ * rim), with each piece's F_N at wt (piece_change). The node's w~ is the cell's mean of its ends' (the wall's
+ * impulse lumped at the node: the force jumps there by the cell's friction). At wt alone a piece off the cell's
+ * middle took w~ there O(dx) off: nothing where the curvature is smooth (the pieces' offsets cancel), but a short
+ * strong kink, its change of theta over a piece shorter than the cell, put an O(dx) error into the cell's normal
+ * force, with the kink's place in the cell (docs/decisions.md, "A short strong kink inside a cell"). For a cell
+ * that survey points cut (cell_is_cut); one of one piece (a node of mixed_contacts) is cut_normal's. */
+static double own_place_normal(const DsGrid *g, const CutCells *cut, int j, int i, double wt, double cell, double v,
+                               double rim) {
+    const int s = cut->of_node[j] - 1, first = cut->first[s], end = cut->first[s + 1];
+    const double damping = axial_damping_load(g, i, v), per_normal = friction_per_normal(&g->mobility[i], v, rim);
+    double total = 0, below = 0, sum = 0;
+    int p;
+    for (p = first; p < end; p++) total += piece_change(cut, p, wt, cell, damping, per_normal);
+    for (p = first; p < end; p++) {
+        const double change = piece_change(cut, p, wt, cell, damping, per_normal);
+        const double at = wt + (below + 0.5 * change - 0.5 * total);
+        sum += cut->weight[p] * fmu_fabs(cut->base[p] + at * cut->curvature[p]);
+        below += change;
+    }
+    return sum;
+}
+
 /* F_N at axial node j (N/m), the mean over its cell, when the shifted force there is wt. */
 static inline double contact_force(const DsGrid *g, int j, double wt) {
     return fmu_fabs(g->contact_base[j] + wt * g->curvature[j]) + cut_normal(&g->cut, j, wt);
@@ -415,10 +459,16 @@ WIDE_VECTORS static void rotary_cut_lanes(const DsGrid *g, double *restrict L, i
     }
 }
 
+/* Omega of torsional node j of section i that its Coulomb step turns from (model_omega; rad/s), of the trial state
+ * new and the last step's wall change. */
+static inline double cut_turning(const DsGrid *g, const DsState *old, const DsState *new, int i, int j) {
+    return model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
+}
+
 /* The wall impulse of the interior nodes whose cells the survey points cut, and of the nodes beside a cut
  * cell of the other grid, which axial_contacts and rotary_contacts left alone: the same law with the normal
- * force over the pieces of the cell (cut_normal), and the direction of the node's own wall change (own_omega
- * on the axial nodes, own_velocity on the torsional ones, after the axial impulses). Each grid's nodes are
+ * force over the pieces of the cell (own_place_normal), and the direction of the node's own wall change
+ * (own_omega on the axial nodes, own_velocity on the torsional ones, after the axial impulses). Each grid's nodes are
  * gathered into the lanes of its cut list (cut_lanes_build), their impulses taken lane by lane in vectors
  * (axial_cut_lanes, rotary_cut_lanes: each node's the same operations as alone) and written back. Adds to
  * holds[i] where it holds a node of section i. */
@@ -429,8 +479,11 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
     int e;
     for (e = 0; e < cut->interior; e++) {
         const int s = cut->interior_entry[e], j = cut->node[s], i = cut->section[s];
-        L[CUT_NORMAL * n + e] = cut_normal(cut, j, g->mobility[i].half_z * (new->P[j] - new->M[j]));
-        L[CUT_VELOCITY * n + e] = 0.5 * (new->P[j] + new->M[j]);
+        const double v = 0.5 * (new->P[j] + new->M[j]), wt = g->mobility[i].half_z * (new->P[j] - new->M[j]);
+        L[CUT_NORMAL * n + e] = cell_is_cut(cut, j) ? own_place_normal(g, cut, j, i, wt, g->dx[i], v,
+                                                                       g->torsion ? g->radius[i] * g->omega_at[j] : 0)
+                                                    : cut_normal(cut, j, wt);
+        L[CUT_VELOCITY * n + e] = v;
         if (!g->torsion) continue;
         const int t = g->from_torsional[j];
         const double w = g->from_torsional_weight[j];
@@ -448,9 +501,13 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
     }
     if (!g->torsion || !t_cut->interior) return;
     for (e = 0; e < t_cut->interior; e++) {
-        const int s = t_cut->interior_entry[e], j = t_cut->node[s];
+        const int s = t_cut->interior_entry[e], j = t_cut->node[s], i = t_cut->section[s];
         const double v = g->velocity_at[j];
-        T[CUT_NORMAL * nt + e] = cut_normal(t_cut, j, g->force_at[j]);
+        const double wt = g->force_at[j];
+        T[CUT_NORMAL * nt + e] =
+            cell_is_cut(t_cut, j)
+                ? own_place_normal(g, t_cut, j, i, wt, g->t_dx[i], v, g->radius[i] * cut_turning(g, old, new, i, j))
+                : cut_normal(t_cut, j, wt);
         T[CUT_VELOCITY * nt + e] = v;
         T[CUT_OTHER_CHANGE * nt + e] = 0.5 * (at_torsional(g, new->P, j) + at_torsional(g, new->M, j)) - v;
         T[CUT_PT * nt + e] = new->Pt[j];
