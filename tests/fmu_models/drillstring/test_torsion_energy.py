@@ -20,11 +20,11 @@ MEAN, AMPLITUDE, FREQUENCY = 85e3, 90e3, 0.5  # N, N, Hz: the top force lifts th
 SPEED = 2.0  # rad/s: slow enough for the bit to stick
 
 
-def violent_run(fmu_dir, well, cells: int, duration: float = 20.0) -> dict[str, np.ndarray]:
-    """One output per internal step, the initial one included."""
+def violent_run(fmu_dir, well, cells: int, duration: float = 20.0, eps: float = 57e6) -> dict[str, np.ndarray]:
+    """One output per internal step, the initial one included (eps: the rock's, Pa)."""
     slave = open_slave(
         fmu_dir,
-        torsion_start_values(well, speed=SPEED) | {"cells": cells, "top_force": MEAN, "rock_intrinsic_energy": 57e6},
+        torsion_start_values(well, speed=SPEED) | {"cells": cells, "top_force": MEAN, "rock_intrinsic_energy": eps},
     )
     (dt,) = slave.get("time_step")
     first = [0.0, *slave.get(*TORSION_OUTPUTS)]
@@ -94,9 +94,20 @@ def violent_well(exact_grid: bool):
     )
 
 
-def test_energy_balances_to_round_off_on_an_exact_characteristic_grid(fmu_dir):
+@pytest.mark.parametrize(
+    ("bha_inertia", "eps"),
+    [(None, 57e6), (10.0, 5e6)],
+    ids=["the paper's BHA", "a light BHA cutting deep in a soft rock"],
+)
+def test_energy_balances_to_round_off_on_an_exact_characteristic_grid(fmu_dir, bha_inertia, eps):
+    # The light BHA (10 kg m^2 for 30 t, a soft rock of 5 MPa) cuts beyond the limit (Bv / Bw)(2 zeta / a) and lands
+    # with deep cuts (measured: 8587 of its 8818 cutting steps deeper than (I_b / M_b)(2 zeta / a), up to 0.67
+    # m/rad): the bit law's continuation of a cut (docs/decisions.md, "A deep cut goes on cutting") books its work
+    # like any cut (measured: 8.9e-16 and 3.3e-15 of the works).
     well = violent_well(exact_grid=True)
-    e = balances(violent_run(fmu_dir, well, 8 * 64), well)
+    if bha_inertia is not None:
+        well = dataclasses.replace(well, bha=dataclasses.replace(well.bha, inertia=bha_inertia))
+    e = balances(violent_run(fmu_dir, well, 8 * 64, eps=eps), well)
     printed("CFL = 1 everywhere", e)
     assert e["stuck"] > 0.01 and e["off"] > 0.1 and e["friction"] > 0.2 * e["top work"]  # the violent case
     string = e["string change"] + e["damping"] + e["friction"]
