@@ -3,7 +3,8 @@ of cut d = v / Omega exceeds (Bv / Bw)(2 zeta / a), about (I_b / M_b)(2 zeta / a
 inertia; 5.9e-3 m/rad, 2.5 cm a turn, for the paper's 30 t BHA with an inertia of 10 kg m^2 at 500 cells; 0.11
 m/rad with the paper's 282.4 kg m^2, the FMU's default), the holding torque of a step lies below the static limit and
 the rock could hold the bit as well as let it cut. The bit that moved down and forward in the last step goes on
-cutting: its steady drilling holds to round-off (here and over random BHAs, rocks, speeds and grids), its transient
+cutting: its steady drilling holds to round-off (here and over random BHAs, rocks, speeds and grids in
+test_random_drilling.py), its transient
 converges to the independent solver's (tests/reference_solver.py, whose bit only cuts) at second order, and a bit
 landing with a deep cut cuts by the law. All failed before: the bit stopped in the first step."""
 
@@ -157,71 +158,3 @@ def test_a_bit_landing_with_a_deep_cut_cuts_by_the_law(fmu_dir):
     assert cut > 0.1  # deep: beyond the limit of 5.9e-3 m/rad at 500 cells (less at 1000)
     law = bit.friction_weight + bit.radius * bit.zeta * ROCK.intrinsic_energy * cut
     assert weight == pytest.approx(law, rel=1e-9)
-
-
-def weakening_share(well, eps: float, v: float, omega: float) -> float:
-    """How fast the torque on bit falls with the bit's speed at a fixed axial speed, kt d / Omega (N m s; kt = a^2
-    eps / 2, d = v / Omega), over the collars' torsional impedance Zt = J sqrt(G rho): the cutting law is a negative
-    damping at the bit against the string's. Near a share of 1 the model's steady state grows from round-off within
-    a second: measured over 0.5 s, 1.9e-9 relative at a share of 1.01, 3.4e-11 at 1.08, 2e-13 at 0.95."""
-    collars, bit = well.sections[-1], well.bit
-    zt = collars.polar_moment * math.sqrt(collars.shear_modulus * collars.density)
-    return 0.5 * bit.radius**2 * eps * v / omega**2 / zt
-
-
-def with_top(values: dict, rng: np.random.Generator, kind: str) -> dict:
-    """The start values with the top and bit law of `kind`: the force top (as given), the rigid velocity top at a
-    hook speed of 1 mm/s to 0.3 m/s, the same on a drawworks line (1e5-1e8 N/m, a block of 0.1-30 t), or the
-    regenerative law (3-8 blades) under the velocity top."""
-    if kind == "force top":
-        return values
-    values = values | {"top_boundary": 1, "top_velocity_setpoint": 10 ** rng.uniform(-3, -0.5)}
-    if kind == "drawworks line":
-        values |= {"drawworks_stiffness": 10 ** rng.uniform(5, 8), "drawworks_mass": 10 ** rng.uniform(2, 4.5)}
-    if kind == "regenerative":
-        values |= {"bit_law": 1, "bit_blades": int(rng.integers(3, 9))}
-    return values
-
-
-@pytest.mark.parametrize(
-    ("kind", "draws", "least", "least_deep"),  # the regenerative law had no limit: its draws need none beyond it
-    [("force top", 60, 30, 5), ("velocity top", 30, 20, 2), ("drawworks line", 30, 20, 2), ("regenerative", 30, 20, 0)],
-)
-def test_steady_drilling_holds_to_round_off_over_random_bhas_rocks_and_speeds(fmu_dir, kind, draws, least, least_deep):
-    # Without side friction the steady start is exact, so wherever the model's steady state is stable the FMU must
-    # hold it to round-off, whatever the BHA, the rock, the speed, the grid and the top (with_top). Draws (seeded)
-    # of the BHA's mass (1-50 t) and inertia (1-1000 kg m^2), the rock (3-300 MPa), the speed (0.5-20 rad/s), the
-    # top force, the cells and the top's parameters; draws whose bit lifts off at the start, or whose share of
-    # weakening (weakening_share) exceeds 1/2, are left out. In 320 draws of a trial sweep two left the steady state
-    # fast, at shares of 1.5 and 2.3; the reference solver, given the first, diverges too (the bit stops drilling
-    # within 0.5 s). On the law that cut only beyond the static limit the largest drift of the force top's draws
-    # was 58 (the deep draws stopped).
-    rng = np.random.default_rng(2026)
-    base = paper_well()
-    names = ("weight_on_bit", "torque_on_bit", "bit_velocity", "bit_angular_velocity", "top_torque")
-    if kind != "force top":
-        names += ("hook_force",)
-    drifts, deep = [], 0
-    for _ in range(draws):
-        bha = dataclasses.replace(base.bha, mass=10 ** rng.uniform(3, 4.7), inertia=10 ** rng.uniform(0, 3))
-        well = dataclasses.replace(base, bha=bha)
-        eps, speed, force = 10 ** rng.uniform(6.5, 8.5), rng.uniform(0.5, 20), rng.uniform(-0.95e6, -0.5e6)
-        values = torsion_start_values(well, speed=speed, inertia=10 ** rng.uniform(1, 4)) | {
-            "cells": int(rng.choice([100, 250, 500])),
-            "top_force": force,
-            "rock_intrinsic_energy": eps,
-        }
-        values = with_top(values, rng, kind)
-        slave = open_slave(fmu_dir, values)
-        start = dict(zip(names, slave.get(*names)))
-        if not (start["bit_velocity"] > 0 and weakening_share(well, eps, start["bit_velocity"], speed) < 0.5):
-            slave.fmu.freeInstance()
-            continue
-        outputs = (*TORSION_OUTPUTS, "hook_force")  # the velocity top's: top_force is not its input
-        rows = columns(run(slave, lambda t, held=force: held, 0.5, 1e-2, outputs=outputs), outputs)
-        slave.fmu.freeInstance()
-        drifts.append(max(float(np.max(np.abs(rows[n] / start[n] - 1))) for n in names))
-        deep += start["bit_velocity"] / speed > (bha.inertia / bha.mass) * 2 * well.bit.zeta / well.bit.radius
-    report(f"steady drilling, {kind}, {len(drifts)} draws ({deep} deep): largest drift over 0.5 s {max(drifts):.2e}")
-    assert len(drifts) >= least and deep >= least_deep
-    assert max(drifts) <= 1e-10  # measured 8.8e-13 (force top) to 1.9e-11 (drawworks line)
