@@ -4,9 +4,9 @@ inertia; 5.9e-3 m/rad, 2.5 cm a turn, for the paper's 30 t BHA with an inertia o
 m/rad with the paper's 282.4 kg m^2, the FMU's default), the holding torque of a step lies below the static limit and
 the rock could hold the bit as well as let it cut. The bit that moved down and forward in the last step goes on
 cutting: its steady drilling holds to round-off (here and over random BHAs, rocks, speeds and grids in
-test_random_drilling.py), its transient
-converges to the independent solver's (tests/reference_solver.py, whose bit only cuts) at second order, and a bit
-landing with a deep cut cuts by the law. All failed before: the bit stopped in the first step."""
+test_random_drilling.py), its transient converges to the independent solver's (tests/reference_solver.py, whose
+bit only cuts) at second order, and a bit landing with a deep cut cuts by the law. All failed before: the bit
+stopped in the first step."""
 
 from __future__ import annotations
 
