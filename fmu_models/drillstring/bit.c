@@ -73,15 +73,16 @@ static void rotary_contact(BitResult *r, double forward, double backward, double
  * it still, T_h = Aw/Bw, exceeds the static limit T_s(W_h) = mu gamma a w_f / 2 + (a / (2 zeta))
  * (W_h - w_f): the torque the bit transmits while cutting under W_h, whatever its speed. Then the
  * bit cannot stick (T_h is beyond the static limit) and cuts. If Omega reaches 0 first (T_h <=
- * T_s(W_h): for the cut's own state, a cut deeper than (Bv / Bw) (2 zeta / a), which a soft rock under a large
- * weight reaches), the quadratic has either no root with Omega > 0 or two; then the rock could
- * also hold the bit. A bit that moved down and forward in the last step (`moving`: it cut, or it
- * lands from free flight) goes on with the smaller root, the continuation of its motion (the law's
- * forces are finite at any v, Omega > 0: no impact stops it), and one that did not (held, at rest,
- * on its wear flats) stays held until T_h reaches T_s. Otherwise the bit cannot cut: the rock holds it axially (v = 0, W = W_h); it
- * turns forward with the contact torque mu gamma a min(W_h, w_f)/2 if T_h exceeds T_s (possible
- * only for W_h <= w_f), backward with mu gamma a W_h / 2 if -T_h exceeds that, and sticks
- * (Omega = 0, T = T_h) in between. W_h < 0 lifts the bit off (W = T = 0). */
+ * T_s(W_h): for the cut's own state, a cut deeper than (Bv / Bw) (2 zeta / a), which a soft rock
+ * under a large weight reaches), the quadratic has either no root with Omega > 0 or two; then
+ * the rock could also hold the bit. A bit that moved down and forward in the last step
+ * (`moving`: it cut, or it lands from free flight) goes on with the smaller root, the
+ * continuation of its motion (the law's forces are finite at any v, Omega > 0: no impact stops
+ * it), and one that did not (held, at rest, on its wear flats) stays held until T_h reaches T_s.
+ * Otherwise the bit cannot cut: the rock holds it axially (v = 0, W = W_h); it turns forward
+ * with the contact torque mu gamma a min(W_h, w_f)/2 if T_h exceeds T_s (possible only for
+ * W_h <= w_f), backward with mu gamma a W_h / 2 if -T_h exceeds that, and sticks (Omega = 0,
+ * T = T_h) in between. W_h < 0 lifts the bit off (W = T = 0). */
 static BitResult bit_law(const DsGrid *g, double eps, double Av, double Bv, double Aw, double Bw, int moving) {
     const double wf = g->friction_weight, tf = g->friction_torque;
     const double hold_w = Av / Bv, hold_t = Aw / Bw;
@@ -237,7 +238,7 @@ static BitResult cutting_step(const DsGrid *g, const double *S, double eps, doub
     const double w_old = S[S_WEIGHT_ON_BIT], t_old = S[S_TORQUE_ON_BIT];
     BitResult r;
     if (S[S_BIT_MODE] == BIT_CUTTING) {
-        r = bit_law(g, eps, Av - 0.5 * Bv * w_old, 0.5 * Bv, Aw - 0.5 * Bw * t_old, 0.5 * Bw, 1);
+        r = bit_law(g, eps, Av - 0.5 * Bv * w_old, 0.5 * Bv, Aw - 0.5 * Bw * t_old, 0.5 * Bw, moving);
         if (r.mode == BIT_CUTTING) {
             *mean_weight = 0.5 * (w_old + r.weight);
             *mean_torque = 0.5 * (t_old + r.torque);

@@ -310,8 +310,8 @@ static inline int rotary_contacts(const DsGrid *g, int i, const double *restrict
  * Mobility), on the torsional grid its wall_change_excess and 1 where own_velocity keeps velocity_at (a node beside
  * an axial end node). Of a step (gathered by cut_contacts): the normal force F_N (N/m), the velocity v (m/s), the
  * axial nodes' Omega of omega_at and half the torsional nodes' wall changes there (rad/s, own_omega), or the
- * torsional nodes' trial invariants Pt, Mt, last wall change Wt (rad/s) and the axial nodes' wall change of v there
- * (m/s, own_velocity); their impulse (Impulse: change, removed, held). */
+ * torsional nodes' trial invariants Pt, Mt, the rotation their Coulomb step turns from (model_omega, rad/s) and
+ * the axial nodes' wall change of v there (m/s, own_velocity); their impulse (Impulse: change, removed, held). */
 enum {
     CUT_A1,
     CUT_A2,
@@ -327,7 +327,7 @@ enum {
     CUT_OTHER_CHANGE,
     CUT_PT,
     CUT_MT,
-    CUT_WT,
+    CUT_TURNING,
     CUT_CHANGE,
     CUT_REMOVED,
     CUT_HELD,
@@ -449,7 +449,7 @@ WIDE_VECTORS static void rotary_cut_lanes(const DsGrid *g, double *restrict L, i
     for (e = 0; e < lanes; e++) {
         const Mobility k = lane_mobility(g, L, lanes, e);
         const double normal = L[CUT_NORMAL * lanes + e], P = L[CUT_PT * lanes + e], M = L[CUT_MT * lanes + e];
-        const double turning = model_omega(P, M, L[CUT_WT * lanes + e], L[CUT_EXCESS * lanes + e]);
+        const double turning = L[CUT_TURNING * lanes + e];
         const double v = own_velocity(&k, normal, L[CUT_VELOCITY * lanes + e], turning,
                                       L[CUT_OTHER_CHANGE * lanes + e], L[CUT_KEEPS_VELOCITY * lanes + e]);
         const Impulse r = rotary_impulse(k, normal, v, 0.5 * (P + M), turning);
@@ -457,12 +457,6 @@ WIDE_VECTORS static void rotary_cut_lanes(const DsGrid *g, double *restrict L, i
         L[CUT_REMOVED * lanes + e] = r.removed;
         L[CUT_HELD * lanes + e] = r.held;
     }
-}
-
-/* Omega of torsional node j of section i that its Coulomb step turns from (model_omega; rad/s), of the trial state
- * new and the last step's wall change. */
-static inline double cut_turning(const DsGrid *g, const DsState *old, const DsState *new, int i, int j) {
-    return model_omega(new->Pt[j], new->Mt[j], old->Wt[j], wall_change_excess(g, i));
 }
 
 /* The wall impulse of the interior nodes whose cells the survey points cut, and of the nodes beside a cut
@@ -502,17 +496,16 @@ static void cut_contacts(const DsGrid *g, const DsState *old, DsState *new, int 
     if (!g->torsion || !t_cut->interior) return;
     for (e = 0; e < t_cut->interior; e++) {
         const int s = t_cut->interior_entry[e], j = t_cut->node[s], i = t_cut->section[s];
-        const double v = g->velocity_at[j];
-        const double wt = g->force_at[j];
-        T[CUT_NORMAL * nt + e] =
-            cell_is_cut(t_cut, j)
-                ? own_place_normal(g, t_cut, j, i, wt, g->t_dx[i], v, g->radius[i] * cut_turning(g, old, new, i, j))
-                : cut_normal(t_cut, j, wt);
+        const double v = g->velocity_at[j], wt = g->force_at[j];
+        const double turning = model_omega(new->Pt[j], new->Mt[j], old->Wt[j], T[CUT_EXCESS * nt + e]);
+        T[CUT_NORMAL * nt + e] = cell_is_cut(t_cut, j)
+                                     ? own_place_normal(g, t_cut, j, i, wt, g->t_dx[i], v, g->radius[i] * turning)
+                                     : cut_normal(t_cut, j, wt);
         T[CUT_VELOCITY * nt + e] = v;
         T[CUT_OTHER_CHANGE * nt + e] = 0.5 * (at_torsional(g, new->P, j) + at_torsional(g, new->M, j)) - v;
         T[CUT_PT * nt + e] = new->Pt[j];
         T[CUT_MT * nt + e] = new->Mt[j];
-        T[CUT_WT * nt + e] = old->Wt[j];
+        T[CUT_TURNING * nt + e] = turning;
     }
     rotary_cut_lanes(g, T, nt);
     for (e = 0; e < t_cut->interior; e++) {
