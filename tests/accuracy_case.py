@@ -172,3 +172,58 @@ def errors(rows, reference, case: Case = SHORT, statistic=None) -> dict[tuple, d
 def without_start(rows: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """A reference's outputs from t = STEP on, as an FMU run's (to compare two references with errors)."""
     return {k: v[1:] for k, v in rows.items()}
+
+
+def sine_pull(force: float, amplitude: float, frequency: float):
+    """t -> the top force (N) and its first two time derivatives: `force` and a sine of `amplitude` (N) at
+    `frequency` (Hz) faded in over SINE_RAMP."""
+
+    def top_force(t: float) -> tuple[float, float, float]:
+        w, fade = 2 * math.pi * frequency, smooth_step(t, 0.0, SINE_RAMP)
+        sine = (math.sin(w * t), w * math.cos(w * t), -w * w * math.sin(w * t))
+        return (
+            force + amplitude * sine[0] * fade[0],
+            amplitude * (sine[1] * fade[0] + sine[0] * fade[1]),
+            amplitude * (sine[2] * fade[0] + 2 * sine[1] * fade[1] + sine[0] * fade[2]),
+        )
+
+    return top_force
+
+
+def transient_errors(
+    fmu_dir, a_well, top_drive: TopDrive, rock: Rock, force: float, speed: float, top_force, outputs, cells=(250, 500)
+) -> dict[int, dict[str, float]]:
+    """rms(FMU - reference) / std(reference) of each output over t > 1 s of 3 s from the steady state at the top
+    force `force` (N) and the top drive's speed (rad/s), under the input top_force (sine_pull) at that speed, per
+    number of the FMU's cells; the reference the solver at 5 and 2.5 m extrapolated. Raises OutOfRegime where the
+    solver's smooth regime does not hold."""
+    duration, samples = 3.0, round(3.0 / STEP)
+
+    def setpoint(t: float) -> tuple[float, float, float]:
+        return (speed, 0.0, 0.0)
+
+    runs = []
+    for h in (5.0, 2.5):
+        solver = Solver(Grid(a_well, h), top_drive, rock)
+        start = solver.steady_state(force, speed)
+        runs.append(
+            simulate(solver, start, top_force=Input(top_force), speed=Input(setpoint), step=STEP, samples=samples)
+        )
+    reference = extrapolated(*runs)
+    table = {}
+    for n in cells:
+        values = torsion_start_values(a_well, speed=speed, kp=top_drive.kp, ki=top_drive.ki) | {
+            "cells": n,
+            "top_force": force,
+            "rock_intrinsic_energy": rock.intrinsic_energy,
+            "top_drive_inertia": top_drive.inertia,
+        }
+        slave = open_slave(fmu_dir, values)
+        rows = drive(slave, {"top_force": top_force, "top_drive_speed": setpoint}, duration, STEP, outputs)
+        slave.fmu.freeInstance()
+        inside = rows["t"] > 1.0
+        table[n] = {
+            k: float(np.sqrt(np.mean((rows[k] - reference[k][1:])[inside] ** 2)) / np.std(reference[k][1:][inside]))
+            for k in outputs
+        }
+    return table

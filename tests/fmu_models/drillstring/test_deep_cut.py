@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 import pytest
-from accuracy_case import drive, extrapolated, smooth_step
+from accuracy_case import sine_pull, transient_errors
 from figures import report
-from reference_solver import Grid, Input, Rock, Solver, TopDrive, simulate
+from reference_solver import Rock, TopDrive
 
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
 from scenario_helpers import paper_well
@@ -60,7 +60,6 @@ def test_a_bit_cutting_deeper_than_its_static_limit_drills_on_steadily(fmu_dir, 
 LIGHT_BHA = 10.0  # kg m^2: a light BHA inertia for the paper's 30 t (its 282.4 kg m^2 is the FMU's default)
 ROCK = Rock(60e6)  # Pa
 MEAN_FORCE, AMPLITUDE = -820e3, 20e3  # N: 118 kN on bit, a cut of 0.013 m/rad at the start; a 1 Hz sine
-DURATION, STEP = 3.0, 1e-3  # s
 SIGNALS = ("weight_on_bit", "bit_velocity", "bit_angular_velocity", "bit_torque", "top_torque")
 
 
@@ -70,60 +69,14 @@ def light_bha_well():
     return dataclasses.replace(well, bha=dataclasses.replace(well.bha, inertia=LIGHT_BHA))
 
 
-def top_force(t: float) -> tuple[float, float, float]:
-    """MEAN_FORCE and a 1 Hz sine of AMPLITUDE faded in over 0.5 s (N), with its first two derivatives."""
-    w = 2 * math.pi
-    fade = smooth_step(t, 0.0, 0.5)
-    sine = (math.sin(w * t), w * math.cos(w * t), -w * w * math.sin(w * t))
-    faded = (sine[0] * fade[0], sine[1] * fade[0] + sine[0] * fade[1])
-    faded += (sine[2] * fade[0] + 2 * sine[1] * fade[1] + sine[0] * fade[2],)
-    return (MEAN_FORCE + AMPLITUDE * faded[0], AMPLITUDE * faded[1], AMPLITUDE * faded[2])
-
-
-def constant_speed(t: float) -> tuple[float, float, float]:
-    return (SPEED, 0.0, 0.0)
-
-
-def reference_outputs() -> dict[str, np.ndarray]:
-    """The solver at h = 5 and 2.5 m extrapolated (its outputs at t = 0 .. DURATION every STEP)."""
-    runs = []
-    for h in (5.0, 2.5):
-        solver = Solver(Grid(light_bha_well(), h), TopDrive(), ROCK)
-        start = solver.steady_state(MEAN_FORCE, SPEED)
-        runs.append(
-            simulate(
-                solver,
-                start,
-                top_force=Input(top_force),
-                speed=Input(constant_speed),
-                step=STEP,
-                samples=round(DURATION / STEP),
-            )
-        )
-    return extrapolated(*runs)
-
-
 def test_a_deep_cut_under_a_varying_pull_converges_to_the_reference_at_second_order(fmu_dir):
     # A 20 kN sine at the top swings the weight on bit over 82-155 kN and the cut over 2.9e-3 to 2.3e-2 m/rad, in
     # and out of the deep regime (its limit 5.9e-3) every second. Measured: 9.9e-6 to 1.1e-5 of the std at 250
     # cells, 2.1e-6 to 2.2e-6 at 500 (4.6-4.9 per doubling); the reference within 1.5e-7 of the std of its own
     # extrapolation at 2.5 and 1.25 m. Before, the bit stopped in the first step (FAILED at every output).
-    reference = reference_outputs()
-    table = {}
-    for cells in (250, 500):
-        values = torsion_start_values(light_bha_well(), speed=SPEED) | {
-            "cells": cells,
-            "top_force": MEAN_FORCE,
-            "rock_intrinsic_energy": ROCK.intrinsic_energy,
-        }
-        slave = open_slave(fmu_dir, values)
-        rows = drive(slave, {"top_force": top_force, "top_drive_speed": constant_speed}, DURATION, STEP, SIGNALS)
-        slave.fmu.freeInstance()
-        inside = rows["t"] > 1.0
-        table[cells] = {
-            k: float(np.sqrt(np.mean((rows[k] - reference[k][1:])[inside] ** 2)) / np.std(reference[k][1:][inside]))
-            for k in SIGNALS
-        }
+    table = transient_errors(
+        fmu_dir, light_bha_well(), TopDrive(), ROCK, MEAN_FORCE, SPEED, sine_pull(MEAN_FORCE, AMPLITUDE, 1.0), SIGNALS
+    )
     report("deep cut under a 1 Hz pull: rms(FMU - reference) / std at 250, 500 cells:", table)
     for name in SIGNALS:
         assert table[500][name] <= 2e-3

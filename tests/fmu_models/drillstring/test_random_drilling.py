@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 import pytest
-from accuracy_case import drive, extrapolated, smooth_step
+from accuracy_case import sine_pull, transient_errors
 from figures import report
-from reference_solver import Grid, Input, OutOfRegime, Rock, Solver, TopDrive, simulate
+from reference_solver import OutOfRegime, Rock, TopDrive
 
 from fmu_harness import TORSION_OUTPUTS, columns, open_slave, run, torsion_start_values
 from scenario_helpers import paper_well
@@ -90,22 +90,6 @@ def test_steady_drilling_holds_to_round_off_over_random_bhas_rocks_and_speeds(fm
 TRANSIENT = ("weight_on_bit", "bit_velocity", "bit_angular_velocity", "bit_torque", "top_torque", "top_velocity")
 
 
-def sine_pull(force: float, amplitude: float, frequency: float):
-    """t -> the top force (N) and its first two derivatives: `force` and a sine of `amplitude` (N) at `frequency`
-    (Hz) faded in over 0.5 s."""
-
-    def top_force(t: float) -> tuple[float, float, float]:
-        w, fade = 2 * math.pi * frequency, smooth_step(t, 0.0, 0.5)
-        sine = (math.sin(w * t), w * math.cos(w * t), -w * w * math.sin(w * t))
-        return (
-            force + amplitude * sine[0] * fade[0],
-            amplitude * (sine[1] * fade[0] + sine[0] * fade[1]),
-            amplitude * (sine[2] * fade[0] + 2 * sine[1] * fade[1] + sine[0] * fade[2]),
-        )
-
-    return top_force
-
-
 @pytest.mark.slow  # 40 draws, the solver on two grids and the FMU on two for each in the regime: about 100 s
 def test_transients_over_random_bhas_rocks_and_drives_converge_to_the_reference_at_second_order(fmu_dir):
     # Draws of the BHA (3-50 t, 3-1000 kg m^2), the rock (3-300 MPa), the speed (2-15 rad/s), the top drive's gains
@@ -122,37 +106,11 @@ def test_transients_over_random_bhas_rocks_and_drives_converge_to_the_reference_
         well = dataclasses.replace(base, bha=bha)
         eps, speed, force = 10 ** rng.uniform(6.5, 8.5), rng.uniform(2, 15), rng.uniform(-0.9e6, -0.6e6)
         top_force = sine_pull(force, rng.uniform(2e3, 30e3), rng.uniform(0.3, 3))
-        kp, ki = 10 ** rng.uniform(3, 5), 10 ** rng.uniform(3, 5)
-
-        def constant(t: float, held: float = speed) -> tuple[float, float, float]:
-            return (held, 0.0, 0.0)
-
+        top_drive = TopDrive(2000.0, 10 ** rng.uniform(3, 5), 10 ** rng.uniform(3, 5))
         try:
-            runs = []
-            for h in (5.0, 2.5):
-                solver = Solver(Grid(well, h), TopDrive(2000.0, kp, ki), Rock(eps))
-                start = solver.steady_state(force, speed)
-                runs.append(
-                    simulate(solver, start, top_force=Input(top_force), speed=Input(constant), step=1e-3, samples=3000)
-                )
+            errors = transient_errors(fmu_dir, well, top_drive, Rock(eps), force, speed, top_force, TRANSIENT)
         except OutOfRegime:
             continue
-        reference = extrapolated(*runs)
-        errors = {}
-        for cells in (250, 500):
-            values = torsion_start_values(well, speed=speed, kp=kp, ki=ki) | {
-                "cells": cells,
-                "top_force": force,
-                "rock_intrinsic_energy": eps,
-            }
-            slave = open_slave(fmu_dir, values)
-            rows = drive(slave, {"top_force": top_force, "top_drive_speed": constant}, 3.0, 1e-3, TRANSIENT)
-            slave.fmu.freeInstance()
-            inside = rows["t"] > 1.0
-            errors[cells] = {
-                k: float(np.sqrt(np.mean((rows[k] - reference[k][1:])[inside] ** 2)) / np.std(reference[k][1:][inside]))
-                for k in TRANSIENT
-            }
         worst = max(worst, *errors[500].values())
         ratios.append(min(errors[250][k] / errors[500][k] for k in TRANSIENT))
     report(f"random transients: {len(ratios)} in the regime, worst {worst:.2e} at 500 cells, ratios {min(ratios):.2f}+")
