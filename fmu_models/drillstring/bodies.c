@@ -136,11 +136,23 @@ static Body top_body(const DsGrid *g, double wt) {
     return b;
 }
 
+/* w~ of the string at the middle of the bit's torsional half cell [L - dx_t/2, L] (N), from the bit node's w~ wt
+ * and the wall force `wall` (N) on its axial half cell [L - dx/2, L] (string_force_at_bit): w~ runs linearly from
+ * the string's at L to the node's at L - dx/2. */
+static double bit_rotary_force(const DsGrid *g, double wt, double wall) {
+    const int s = g->n_sections - 1;
+    return string_force_at_bit(wt, wall) + 0.5 * g->t_dx[s] / g->dx[s] * wall;
+}
+
 /* The bit node's body: its half cell with the BHA, whose own wall contact (bha_wall_contact)
  * adds the soft-string normal force of its buoyed weight at the bit's inclination (bha_normal),
  * at the last section's outer radius; the rock holds the motions of `held` (1 axial, 2 rotary;
- * without torsion none). */
-static Body bit_body(const DsGrid *g, double wt, int held) {
+ * without torsion none). wt is the node's w~, `wall` the wall force on its half cell of the last step (N,
+ * S_BIT_WALL_FORCE): the axial normal force is at the node's w~, the rotary one over the torsional half cell at
+ * that half cell's own (bit_rotary_force). At the node's w~, the string's at L - dx/2, a short strong kink inside
+ * the half cell had its normal force O(dx) off, a first-order term of the settled top_torque (docs/decisions.md,
+ * "A short strong kink inside a cell"). */
+static Body bit_body(const DsGrid *g, double wt, double wall, int held) {
     const int s = g->n_sections - 1;
     const double fn = contact_force(g, g->n_nodes - 1, wt); /* F_N at the bit node, N/m */
     Body b;
@@ -148,7 +160,7 @@ static Body bit_body(const DsGrid *g, double wt, int held) {
     b.mass = g->bha_mass + g->mass_per_length[s] * 0.5 * g->dx[s];
     b.inertia = g->torsion ? g->bha_inertia + g->inertia_per_length[s] * 0.5 * g->t_dx[s] : 0;
     b.radius = g->torsion ? g->radius[s] : 0;
-    b.rotary_share = rotary_share(g, g->t_n_nodes - 1, s, wt, g->bha_normal, b.normal);
+    b.rotary_share = rotary_share(g, g->t_n_nodes - 1, s, bit_rotary_force(g, wt, wall), g->bha_normal, b.normal);
     b.axial_free = !g->torsion || !(held & 1);
     b.torsion_free = g->torsion && !(held & 2);
     return b;
@@ -283,7 +295,7 @@ static double body_friction(const DsGrid *g, DsState *new, int held) {
     new->S[S_TOP_WALL_FORCE] = held_force;
     new->S[S_TOP_WALL_CHANGE] = dv;
     new->S[S_TOP_WALL_CHANGE_T] = dom;
-    body = bit_body(g, shifted_force(g, s, new, b), held);
+    body = bit_body(g, shifted_force(g, s, new, b), new->S[S_BIT_WALL_FORCE], held); /* the last step's, still */
     removed += apply_body(g, &body, new, b, g->t_n_nodes - 1, 0, &dv, &dom, &held_force);
     new->S[S_BIT_WALL_CHANGE] = dv;
     new->S[S_BIT_WALL_CHANGE_T] = dom;

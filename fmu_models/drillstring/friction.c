@@ -626,11 +626,32 @@ WINDOW_CODE static int omega_at_windows(const DsGrid *g, int i, int j0, int j1, 
 }
 #endif
 
+/* w~ of the string at x = L (N) from the bit node's w~ `wt` and the wall force on its half cell `wall` (N;
+ * S_BIT_WALL_FORCE, bit_force's): the bit node lumps its axial half cell's wall force, so its w~ is the string's
+ * above that half cell, at L - dx/2, and the string's at L that less the half cell's (docs/decisions.md, "The bit's
+ * outputs at x = L"). */
+static inline double string_force_at_bit(double wt, double wall) { return wt - wall; }
+
+/* force_at at the torsional nodes that read w~ from the bit's axial cell (between the last section's last two
+ * axial nodes), the interpolation's end at the bit moved from the bit node's w~ to the string's at x = L
+ * (string_force_at_bit, `wall` the last step's wall force on the half cell): w~ is linear along the cell between
+ * the string's at the two nodes, and the bit node's is half a cell's wall force off it. That left the normal force
+ * of a short strong kink there O(dx) off, a first-order term of the settled top_torque (docs/decisions.md, "A
+ * short strong kink inside a cell"); the steady start interpolates the marched w~, the string's at L there. */
+static void force_at_bits_cell(const DsGrid *g, double wall) {
+    const int s = g->n_sections - 1, cell = g->n_nodes - 2;
+    const double end_change = string_force_at_bit(0, wall); /* the string's at L less the bit node's */
+    int k;
+    for (k = g->t_contact_end[s] - 1; k >= g->t_contact_first[s] && g->from_axial[k] == cell; k--)
+        g->force_at[k] += g->from_axial_weight[k] * end_change;
+}
+
 /* v and w~ of the axial trial state at the torsional nodes that can touch the wall, Omega of the
  * torsional trial state at the axial nodes that can (the sliding velocities and normal forces of their
- * contacts; Wt the torsional nodes' wall changes in the last step, omega_at_nodes): by windows where
- * g->windowed, node by node elsewhere. */
-static void interpolate_between_grids(const DsGrid *g, const DsState *trial, const double *Wt) {
+ * contacts; Wt the torsional nodes' wall changes in the last step, omega_at_nodes; force_at_bits_cell with
+ * the bit's half cell's wall force of the last step `wall`, N): by windows where g->windowed, node by node
+ * elsewhere. */
+static void interpolate_between_grids(const DsGrid *g, const DsState *trial, const double *Wt, double wall) {
     int i;
     for (i = 0; i < g->n_sections; i++) {
         const int k1 = g->t_contact_end[i], j1 = g->contact_end[i];
@@ -644,6 +665,7 @@ static void interpolate_between_grids(const DsGrid *g, const DsState *trial, con
         axial_at_nodes(g, i, k, k1, trial->P, trial->M);
         omega_at_nodes(g, i, j, j1, trial->Pt, trial->Mt, Wt);
     }
+    force_at_bits_cell(g, wall);
 }
 
 /* The constants of one section's held nodes of one kind of wave: its cfl, kap, Z, stiffness (A E or G J),
@@ -716,7 +738,7 @@ static void hold_still(const DsGrid *g, const DsState *old, DsState *new, const 
 WIDE_VECTORS static void interior_friction(const DsGrid *g, const DsState *old, DsState *new,
                                            int holds[DS_MAX_SECTIONS]) {
     int i;
-    if (g->torsion) interpolate_between_grids(g, new, old->Wt);
+    if (g->torsion) interpolate_between_grids(g, new, old->Wt, old->S[S_BIT_WALL_FORCE]);
     for (i = 0; i < g->n_sections; i++) {
         if (g->torsion) {
             holds[i] = rotary_contacts(g, i, old->Ft, old->Wt, new->Pt, new->Mt, new->Ft, new->Wt, g->t_held);

@@ -58,7 +58,7 @@ static void step_ends(const DsGrid *g, const DsInputs *in, const DsState *old, D
     }
     if (g->friction) {
         Body top = top_body(g, 0.5 * g->impedance[0] * (next->P_top - next->M_top));
-        Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), held);
+        Body bit = bit_body(g, 0.5 * g->impedance[s] * (next->P_bit - next->M_bit), old->S[S_BIT_WALL_FORCE], held);
         body_impulse(g, &top, &next->P_top, &next->M_top, &next->Pt_top, &next->Mt_top, &change[0], &change[1],
                      &top_force);
         body_impulse(g, &bit, &next->P_bit, &next->M_bit, &next->Pt_bit, &next->Mt_bit, &change[2], &change[3],
