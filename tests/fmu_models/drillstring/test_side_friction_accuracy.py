@@ -719,19 +719,35 @@ def test_with_a_short_strong_kink_inside_cells_the_settled_ends_converge_at_seco
         assert 3 <= coarse / errors[2000][name] <= 6.5  # 4.6: second order, of one sign
 
 
+AT_THE_BIT = 1999.375  # m: a short strong kink from 0.625 m above the bit to the bit
+
+
+def test_with_a_short_strong_kink_at_the_bit_the_settled_top_torque_converges_at_second_order(fmu_dir):
+    # The kink from 0.625 m above the bit to the bit, inside the bit's half cells at 507 and 971 cells. The bit
+    # body's rotary normal force took w~ at the bit node, the string's above its axial half cell (L - dx/2): the
+    # kink's w~ theta' was O(dx) off, and the settled top_torque 7.38e-2, 2.97e-2 N m off the model's (2.49 per
+    # doubling); at the torsional half cell's own w~ (bit_rotary_force in bodies.c) 3.54e-2, 9.47e-3 N m (3.74;
+    # 3.7 for second order on these grids; the weight on bit 3.07 either way). The slow test below: 971 to 3944.
+    errors = short_kink_errors(fmu_dir, AT_THE_BIT, (500, 1000))
+    report("a short strong kink at the bit: settled - the model's at 500, 1000 cells (N, N m):", errors)
+    assert 3 <= errors[500]["top_torque"] / errors[1000]["top_torque"] <= 6.5  # 3.7: second order, of one sign
+
+
 @pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in two cases, the model on two grids in two: 60 s
 def test_with_a_short_strong_kink_inside_cells_or_above_the_bit_the_settled_ends_converge_at_second_order(fmu_dir):
     # The test above from 971 to 3944 cells, and with the kink from 0.625 m above the bit to the bit: inside the
     # bit's half cells at 971 cells, in the last cells above them at 2088 and 3944. The weight on bit was -4.35e-2,
-    # -1.37e-2, -4.95e-3 N off the model's there (3.18, 2.76 per doubling); now -4.33e-2, -1.03e-2, -2.87e-3 N
-    # (4.21, 3.59), and so bit_torque. There top_torque falls by 3.21 and 2.75 (2.97e-2, 9.25e-3, 3.36e-3 N m; it
-    # was 2.35 and 2.79): left out (docs/decisions.md, "A short strong kink inside a cell").
-    cases = {COLLARS_KINK: FAST_ENDS, 1999.375: ("weight_on_bit", "bit_torque")}
-    for top, names in cases.items():
+    # -1.37e-2, -4.95e-3 N off the model's there (3.18, 2.76 per doubling); now -4.32e-2, -1.03e-2, -2.87e-3 N
+    # (4.20, 3.58), and so bit_torque. top_torque fell by 3.21 and 2.75 (2.97e-2, 9.25e-3, 3.36e-3 N m): the
+    # torsional nodes in the bit's axial cell interpolated w~ to the bit node's, half a cell's wall force off the
+    # string's at x = L (force_at_bits_cell in friction.c; with that alone 2.97e-2, 6.72e-3, 1.87e-3 N m, 4.42,
+    # 3.59), and the bit body's rotary normal force took the node's w~ (the test above); now 9.47e-3, 1.91e-3,
+    # 5.22e-4 N m (4.96, 3.66; docs/decisions.md, "A short strong kink inside a cell").
+    for top in (COLLARS_KINK, AT_THE_BIT):
         errors = short_kink_errors(fmu_dir, top, (1000, 2000, 4000))
         report(f"a short strong kink from {top} m: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
         for coarse, fine in ((1000, 2000), (2000, 4000)):
-            for name in names:
+            for name in FAST_ENDS:
                 assert 3 <= errors[coarse][name] / errors[fine][name] <= 6.5  # 4.6 and 3.6: second order
 
 
@@ -778,7 +794,9 @@ def beside_an_end_errors(fmu_dir, end: str, cells: tuple[int, ...]) -> dict[int,
 def test_beside_the_bits_axial_node_the_torsional_nodes_interpolated_velocity_keeps_second_order(fmu_dir):
     # The survey point in the cell of the torsional node next to the bit's axial node at 971 and 2088 cells (the
     # slow test below: the top and the junction too, and 3944 cells). Measured: the settled weight on bit -3.75e-2,
-    # -8.19e-3 N off the model's, top_torque 2.67e-2, 6.11e-3 N m (4.58, 4.37; 4.6 for second order).
+    # -8.20e-3 N off the model's, top_torque 6.55e-3, 1.49e-3 N m (4.58, 4.40; 4.6 for second order; 2.67e-2,
+    # 6.11e-3 before the bit's w~ was taken at its own place: force_at_bits_cell in friction.c, bit_rotary_force in
+    # bodies.c).
     errors = beside_an_end_errors(fmu_dir, "the bit", (1000, 2000))
     report("a survey point beside the bit: settled - the model's at 1000, 2000 cells (N, N m):", errors)
     for name, coarse in errors[1000].items():
@@ -788,8 +806,9 @@ def test_beside_the_bits_axial_node_the_torsional_nodes_interpolated_velocity_ke
 @pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in four cases, the model on two fine grids: 150 s
 def test_beside_an_ends_axial_node_the_torsional_nodes_interpolated_velocity_keeps_second_order(fmu_dir):
     # The test above at the bit, the top and the junction (on either side) from 971 to 3944 cells. Measured: the
-    # weight and torque on bit and top_torque fall by 4.37-4.63 and 3.59-3.98 per doubling (4.6 and 3.6 for second
-    # order); before the cut cells' pieces took their own w~ (own_place_normal in friction.c) by 4.30-4.63 and
+    # weight and torque on bit and top_torque fall by 4.36-4.63 and 3.59-4.12 per doubling (4.6 and 3.6 for second
+    # order; 4.37-4.63 and 3.59-3.98 before the bit's w~ was taken at its own place, force_at_bits_cell in
+    # friction.c); before the cut cells' pieces took their own w~ (own_place_normal in friction.c) by 4.30-4.63 and
     # 3.65-4.14 (the bit's point then 1998.59375 m at 971 cells): the interpolated v costs no order there.
     for end in BESIDE_AN_END:
         errors = beside_an_end_errors(fmu_dir, end, (1000, 2000, 4000))
