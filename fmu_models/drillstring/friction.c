@@ -637,7 +637,7 @@ static inline double string_force_at_bit(double wt, double wall) { return wt - w
  * (string_force_at_bit, `wall` the last step's wall force on the half cell): w~ is linear along the cell between
  * the string's at the two nodes, and the bit node's is half a cell's wall force off it. That left the normal force
  * of a short strong kink there O(dx) off, a first-order term of the settled top_torque (docs/decisions.md, "A
- * short strong kink inside a cell"); the steady start interpolates the marched w~, the string's at L there. */
+ * short strong kink inside a cell"). */
 static void force_at_bits_cell(const DsGrid *g, double wall) {
     const int s = g->n_sections - 1, cell = g->n_nodes - 2;
     const double end_change = string_force_at_bit(0, wall); /* the string's at L less the bit node's */
