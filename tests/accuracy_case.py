@@ -101,22 +101,33 @@ def smooth_step(t: float, start: float, duration: float) -> tuple[float, float, 
 
 
 def drive(slave, inputs: dict, duration: float, step: float, outputs, settle: float = 0.0) -> dict[str, np.ndarray]:
-    """Step the slave ``settle`` + ``duration`` (s) in communication steps ``step``, each input (name ->
-    t -> (value, first, second derivative)) set at every point with its first two derivatives
-    (fmi2SetRealInputDerivatives), t counted from the end of ``settle``; the outputs at t = step ..
-    duration."""
+    """Step the slave ``settle`` + ``duration`` (s): the settle in one doStep at the inputs' values at t = 0
+    (each input name -> t -> (value, first, second derivative), constant before t = 0: checked), then
+    communication steps ``step``, each input set at every point with its first two derivatives
+    (fmi2SetRealInputDerivatives), t counted from the end of ``settle``; the outputs at t = step .. duration.
+    The FMU's internal steps do not depend on the communication points, so the settle in one call is the
+    settle in steps, to the bit."""
     first, n = round(settle / step), round(duration / step)
     rows = {"t": step * np.arange(1, n + 1)} | {name: np.empty(n) for name in outputs}
     references = [slave.vr[name] for name in outputs]
-    for k in range(-first, n):
+
+    def set_inputs(t: float) -> None:
         for name, signal in inputs.items():
-            value, *derivatives = signal(k * step)
+            value, *derivatives = signal(t)
             slave.fmu.setReal([slave.vr[name]], [value])
             slave.fmu.setRealInputDerivatives([slave.vr[name]] * len(derivatives), [1, 2], derivatives)
+
+    if first:
+        moving = [name for name, signal in inputs.items() if signal(-first * step) != signal(0.0)]
+        if moving:
+            raise ValueError(f"drive settles at constant inputs: {moving} change from t = {-first * step} s to 0")
+        set_inputs(0.0)
+        slave.fmu.doStep(0.0, first * step)
+    for k in range(n):
+        set_inputs(k * step)
         slave.fmu.doStep((k + first) * step, step)
-        if k >= 0:
-            for name, value in zip(outputs, slave.fmu.getReal(references)):
-                rows[name][k] = value
+        for name, value in zip(outputs, slave.fmu.getReal(references)):
+            rows[name][k] = value
     return rows
 
 
