@@ -173,7 +173,7 @@ def test_object_file_defines_no_global_but_the_fmi_functions(tmp_path, fmi_versi
     sources = unpacked(tmp_path, fmi_version) / "sources"
     cc(
         *STRICT,
-        "-O2",
+        "-O0",  # the symbols do not depend on the optimisation (the -O2 build is the test above's)
         "-c",
         f"-I{fmi_headers_dir()}",
         f"-I{sources}",
@@ -187,14 +187,15 @@ def test_object_file_defines_no_global_but_the_fmi_functions(tmp_path, fmi_versi
 
 def test_two_source_fmus_link_into_one_library(tmp_path):
     """Static linking of source FMUs: two copies with their own FMI3_FUNCTION_PREFIX (fmpy's
-    FMI 2 header ignores FMI2_FUNCTION_PREFIX) link into one library without a clash."""
+    FMI 2 header ignores FMI2_FUNCTION_PREFIX) link into one library without a clash (at -O0: the symbols
+    are those of any optimisation)."""
     sources = unpacked(tmp_path, 3) / "sources"
     objects = []
     for prefix in ("A_", "B_"):
         objects.append(tmp_path / f"{prefix}fmu.o")
         cc(
             *STRICT,
-            "-O2",
+            "-O0",
             "-c",
             f"-DFMI3_FUNCTION_PREFIX={prefix}",
             f"-I{fmi_headers_dir()}",
