@@ -720,29 +720,41 @@ def test_with_a_short_strong_kink_inside_cells_the_settled_ends_converge_at_seco
 
 
 AT_THE_BIT = 1999.375  # m: a short strong kink from 0.625 m above the bit to the bit
+IN_THE_BITS_CELL = 1998.125  # m: one from 1.875 to 1.25 m above the bit, in the bit's axial cell at 971 cells
 
 
-def test_with_a_short_strong_kink_at_the_bit_the_settled_top_torque_converges_at_second_order(fmu_dir):
-    # The kink from 0.625 m above the bit to the bit, inside the bit's half cells at 507 and 971 cells. The bit
-    # body's rotary normal force took w~ at the bit node, the string's above its axial half cell (L - dx/2): the
-    # kink's w~ theta' was O(dx) off, and the settled top_torque 7.38e-2, 2.97e-2 N m off the model's (2.49 per
-    # doubling); at the torsional half cell's own w~ (bit_rotary_force in bodies.c) 3.54e-2, 9.47e-3 N m (3.74;
-    # 3.7 for second order on these grids; the weight on bit 3.07 either way). The slow test below: 971 to 3944.
-    errors = short_kink_errors(fmu_dir, AT_THE_BIT, (500, 1000))
-    report("a short strong kink at the bit: settled - the model's at 500, 1000 cells (N, N m):", errors)
-    assert 3 <= errors[500]["top_torque"] / errors[1000]["top_torque"] <= 6.5  # 3.7: second order, of one sign
+@pytest.mark.parametrize(
+    ("top", "cells"),
+    [(AT_THE_BIT, (500, 1000)), (IN_THE_BITS_CELL, (1000, 2000))],
+    ids=["in the bit's half cells", "in the bit's axial cell"],
+)
+def test_with_a_short_strong_kink_by_the_bit_the_settled_top_torque_converges_at_second_order(fmu_dir, top, cells):
+    # The bit node's w~ is the string's above its axial half cell (L - dx/2). The bit body's rotary normal force
+    # took it over its torsional half cell, and the torsional nodes in the bit's axial cell interpolated w~ to it:
+    # O(dx) off the string's, which a short strong kink turns into an O(dx) torque. The kink at the bit, inside the
+    # bit's half cells at 507 and 971 cells: the settled top_torque was 7.38e-2, 2.97e-2 N m off the model's (2.49
+    # per doubling); over the torsional half cell at its own middle's w~ (bit_rotary_force in bodies.c) 3.54e-2,
+    # 9.47e-3 N m (3.74; 3.7 for second order on these grids). The kink 1.25 m above the bit, in the bit's axial
+    # cell at 971 cells and above it at 2088: 1.43e-2, 7.20e-4 N m (19.9: the coarse grid's first-order term);
+    # interpolated to the string's w~ at x = L (force_at_bits_cell in friction.c) 3.06e-3, 7.20e-4 (4.25; 4.6).
+    errors = short_kink_errors(fmu_dir, top, cells)
+    report(f"a short strong kink from {top} m: settled - the model's at {cells} cells (N, N m):", errors)
+    coarse, fine = cells
+    assert 3 <= errors[coarse]["top_torque"] / errors[fine]["top_torque"] <= 6.5  # second order, of one sign
 
 
 @pytest.mark.slow  # the FMU settled on 971, 2088, 3944 cells in two cases, the model on two grids in two: 60 s
 def test_with_a_short_strong_kink_inside_cells_or_above_the_bit_the_settled_ends_converge_at_second_order(fmu_dir):
-    # The test above from 971 to 3944 cells, and with the kink from 0.625 m above the bit to the bit: inside the
+    # The collars' kink (the test before the one above) from 971 to 3944 cells, and with the kink from 0.625 m above
+    # the bit to the bit: inside the
     # bit's half cells at 971 cells, in the last cells above them at 2088 and 3944. The weight on bit was -4.35e-2,
     # -1.37e-2, -4.95e-3 N off the model's there (3.18, 2.76 per doubling); now -4.32e-2, -1.03e-2, -2.87e-3 N
     # (4.20, 3.58), and so bit_torque. top_torque fell by 3.21 and 2.75 (2.97e-2, 9.25e-3, 3.36e-3 N m): the
     # torsional nodes in the bit's axial cell interpolated w~ to the bit node's, half a cell's wall force off the
     # string's at x = L (force_at_bits_cell in friction.c; with that alone 2.97e-2, 6.72e-3, 1.87e-3 N m, 4.42,
-    # 3.59), and the bit body's rotary normal force took the node's w~ (the test above); now 9.47e-3, 1.91e-3,
-    # 5.22e-4 N m (4.96, 3.66; docs/decisions.md, "A short strong kink inside a cell").
+    # 3.59), and the bit body's rotary normal force took the node's w~ (the test above; with that alone 9.47e-3,
+    # 4.43e-3, 2.01e-3 N m, 2.14, 2.21); now 9.47e-3, 1.91e-3, 5.22e-4 N m (4.96, 3.66; docs/decisions.md, "A
+    # short strong kink inside a cell").
     for top in (COLLARS_KINK, AT_THE_BIT):
         errors = short_kink_errors(fmu_dir, top, (1000, 2000, 4000))
         report(f"a short strong kink from {top} m: settled - the model's at 1000, 2000, 4000 cells (N, N m):", errors)
