@@ -643,7 +643,7 @@ def test_with_a_survey_point_in_the_junctions_cells_the_settled_ends_converge_at
     # over its axial ones; the two hold the curvature jump in other proportions: its wall torque was O(dx) off.
     # The settled ends were -2.03e-3 N, -8.13e-4 N m, +1.14 N m off the model's at 971 cells and -6.91e-4,
     # -5.71e-5, +5.13e-5 at 2088 (2.93, 14.2, 22276 per doubling); with the torsional half cells' own normal force
-    # (rotary_share in bodies.c) -2.86e-3, -2.35e-4, +2.38e-4 at 971 (4.13, 4.11, 4.64; 4.6 for second order). A
+    # (rotary_share in bodies.c) -2.86e-3, -2.35e-4, +2.39e-4 at 971 (4.15, 4.12, 4.96; 4.6 for second order). A
     # ratio far above 4.6 is a term the coarse grid carries and the fine one does not: bounded on both sides.
     errors = kink_errors(fmu_dir, JUNCTION - 0.625, (1000, 2000))
     report("build ending 0.625 m above the junction: settled - the model's at 1000, 2000 cells (N, N m):", errors)
@@ -657,15 +657,15 @@ def test_with_a_survey_point_in_the_junctions_or_the_tops_cells_the_settled_ends
     # cells at 971 cells, within two cells of them at 2088 and 3944), and where the string slides axially fast
     # (the fast sliding case) with a build from 0.625 m above the junction to 65 degrees at the bit, with the
     # force top and the rigid velocity top. The settled top_torque was +5.87 N m off the model's at 971 cells in
-    # the first (990 per doubling), +0.301 and +0.303 N m in the others (119, 106); now (N m) 5.79e-4, 6.99e-5,
-    # 1.86e-5 (8.29, 3.75), 1.05e-2, 2.36e-3, 6.26e-4 (4.47, 3.76) and 1.27e-2, 2.68e-3, 7.24e-4 (4.75, 3.70);
-    # the weight and torque on bit 3.59-4.70, hook_force 6.78 and 3.32 (4.6 and 3.6 for second order). The
+    # the first (990 per doubling), +0.301 and +0.303 N m in the others (119, 106); now (N m) 5.80e-4, 1.39e-4,
+    # 3.61e-5 (4.17, 3.85), 5.04e-3, 1.06e-3, 2.70e-4 (4.78, 3.91) and 7.28e-3, 1.47e-3, 3.88e-4 (4.95, 3.79);
+    # the weight and torque on bit 3.59-4.70, hook_force 5.39 and 3.50 (4.6 and 3.6 for second order). The
     # survey point leaves the junction's cells as the grid refines: a ratio above 10 is the coarse grid's
     # first-order term.
     # The top: a kink 0.625 m below it (the hole building to 1 degree at 1000 m, then the paper's build), inside
     # the top's half cells at 971 cells: top_torque +6.35e-2, +2.62e-2, +3.07e-2 N m off at 971 cells (577, 29.2,
-    # 17.7 per doubling), now 5.09e-4, 1.10e-4, 2.82e-5 (4.63, 3.91), 3.46e-3, 8.97e-4, 2.17e-4 (3.86, 4.14),
-    # 8.00e-3, 1.74e-3, 4.63e-4 (4.61, 3.75) in the normal, fast and velocity top cases.
+    # 17.7 per doubling), now 5.07e-4, 1.08e-4, 2.79e-5 (4.70, 3.86), 3.37e-3, 7.58e-4, 1.90e-4 (4.45, 3.98),
+    # 7.99e-3, 1.72e-3, 4.63e-4 (4.64, 3.71) in the normal, fast and velocity top cases.
     normal, fast = (MEAN_FORCE, SPEED, ROCK), (FAST_FORCE, FAST_SPEED, FAST_ROCK)
     at_the_junction = surveyed_well((0.0, 1000.0, 1600.0, JUNCTION - 0.625, 2000.0), (0.0, 0.0, 60.0, 60.0, 65.0))
     at_the_top = surveyed_well((0.0, 0.625, 1000.0, 1600.0, 2000.0), (0.0, 0.0, 1.0, 60.0, 60.0))
