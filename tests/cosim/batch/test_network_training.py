@@ -1,8 +1,10 @@
 """Algorithm 3 on simulator data: the training sweep, held-out accuracy, the cache, the well check, bad input.
 
 Short runs to stay fast: 20 s records at 200 cells (the default scenario's well,
-input and SNR 5 sensors), 150 training runs and 50 held-out runs (another plan
+input and SNR 5 sensors), 120 training runs and 30 held-out runs (another plan
 seed, so other parameters and other sensor seeds), the "quick" grid, 3 folds.
+Measured on this plan: held-out R^2 0.997 (eps) and 0.94 (w_f), the online block's
+granite 179 MPa (150 and 50 runs: 0.997, 0.96, 181 MPa).
 """
 
 from __future__ import annotations
@@ -31,6 +33,8 @@ from estimators.spectral_ml import FEATURE_NAMES, RESPONSE_FEATURES, SpectralMod
 from scenario_helpers import small_scenario
 
 SCENARIO = small_scenario(duration=20.0, cells=200)
+#: Runs of the training sweep and of the held-out one (module docstring).
+TRAINING_RUNS, HELD_OUT_RUNS = 120, 30
 
 
 @pytest.fixture(autouse=True)
@@ -43,8 +47,8 @@ def _quiet_lbfgs():
 @pytest.fixture(scope="module")
 def sets(tmp_path_factory, fmu_path):
     tmp = tmp_path_factory.mktemp("ml")
-    train = training_set(SCENARIO, 150, tmp / "train", seed=0, executor=Executor(2))
-    held_out = training_set(SCENARIO, 50, tmp / "held-out", seed=1, executor=Executor(2))
+    train = training_set(SCENARIO, TRAINING_RUNS, tmp / "train", seed=0, executor=Executor(2))
+    held_out = training_set(SCENARIO, HELD_OUT_RUNS, tmp / "held-out", seed=1, executor=Executor(2))
     return train, held_out
 
 
@@ -57,7 +61,7 @@ def model(sets) -> SpectralModel:
 
 def test_training_sweep_keeps_the_bit_drilling(sets):
     train, _ = sets
-    assert (train.runs, train.failed, train.lifting_off) == (150, 0, 0)
+    assert (train.runs, train.failed, train.lifting_off) == (TRAINING_RUNS, 0, 0)
     eps, wf = train.targets.T
     low, high = default_ranges(SCENARIO).intrinsic_energy
     assert low <= eps.min() < 6e6 and 200e6 < eps.max() <= high  # log-uniform: sand to granite covered
@@ -136,22 +140,30 @@ def test_bad_measurements(model):
         model.predict_measurements(t, force[:-1], velocity)
 
 
+def sandstone_record(model: SpectralModel, duration: float, step: float) -> tuple[np.ndarray, tuple[float, float]]:
+    """Noise-free sandstone simulated for ``duration`` (s) at the communication ``step`` (s): its spectral
+    features and ``model``'s estimate (eps Pa, w_f N)."""
+    scenario = SCENARIO.with_overrides(
+        {"rock.intrinsic_energy": 57e6, "simulation.duration": duration, "simulation.step": step}
+    )
+    result = simulate(scenario, progress=False)
+    t, force, velocity = result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
+    return spectral_features(force, velocity, step), model.predict_measurements(t, force, velocity)
+
+
+@pytest.fixture(scope="module")
+def training_kind_record(model) -> tuple[np.ndarray, tuple[float, float]]:
+    """:func:`sandstone_record` of the training records' kind (20 s at 1 ms), the reference of every other."""
+    return sandstone_record(model, 20.0, 1e-3)
+
+
 @pytest.mark.parametrize("duration, step", [(30.0, 1.0 / 976.0), (40.0, 2e-3), (25.0, 1.0 / 1234.0)])
-def test_records_of_other_lengths_and_rates(model, duration, step):
+def test_records_of_other_lengths_and_rates(model, training_kind_record, duration, step):
     """Noise-free sandstone simulated through the FMU at another communication step and for longer: the
     features of the training records' kind (20 s at 1 ms) to 1e-3 (measured 1e-4: the start-up transient's
     leakage through the window's sidelobes and the FMU's time step; SNR 5 moves them by 6e-3), and the
     same estimate."""
-
-    def run(duration: float, step: float) -> tuple[np.ndarray, tuple[float, float]]:
-        scenario = SCENARIO.with_overrides(
-            {"rock.intrinsic_energy": 57e6, "simulation.duration": duration, "simulation.step": step}
-        )
-        result = simulate(scenario, progress=False)
-        t, force, velocity = result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
-        return spectral_features(force, velocity, step), model.predict_measurements(t, force, velocity)
-
-    (features, estimate), (reference, expected) = run(duration, step), run(20.0, 1e-3)
+    (features, estimate), (reference, expected) = sandstone_record(model, duration, step), training_kind_record
     for name, value, ref in zip(FEATURE_NAMES, features, reference, strict=True):
         assert value == pytest.approx(ref, rel=1e-3), name
     assert estimate == pytest.approx(expected, rel=0.01)
