@@ -73,9 +73,9 @@ CONTEXT = {
 OUTPUT_NAMES = {"DIR": "out", "FILE": "out.csv", "MODEL": "model.joblib"}
 OUTPUTS = ("-o", "--output", "--swd-out")
 #: Value placeholders -> a value (T0 T1: a window of steady off-bottom rotation of the off-bottom record; RUNS:
-#: enough short runs for a network train-ml writes, CV R^2 >= 0.5).
+#: enough short runs for a network train-ml writes, CV R^2 >= 0.5: measured 0.98 for eps, 0.80 for w_f).
 VALUES = {
-    "RUNS": "40",
+    "RUNS": "20",
     "N": "2",
     "T0": "20",
     "T1": "29",
