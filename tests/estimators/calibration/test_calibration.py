@@ -11,6 +11,7 @@ the fit's posterior standard deviations (noise).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -50,6 +51,20 @@ def prbs_record():
     result = simulate(calibration_scenario(rock_scenario(paper_case(), SANDSTONE)), progress=False)
     assert result.signals["bit_velocity"].min() > 0.0  # the bit drills throughout: the model is linear
     return result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
+
+
+@pytest.fixture(scope="module")
+def noise_free_fit(prbs_record):
+    """(seed, period) -> the calibration on the noise-free record from the well off by up to 10 % (drawn by seed),
+    the period found (None) or given (s): each made once (the recovery from a wrong well and the reference of the
+    resampled records share the fit from seed 3 with the period found)."""
+
+    @functools.cache
+    def fit(seed: int, period: float | None) -> WellCalibrator:
+        assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(seed))
+        return WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3), period=period).fit(*prbs_record)
+
+    return fit
 
 
 def noisy(record, snr, seed):
@@ -171,13 +186,12 @@ def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
 
 
 @pytest.mark.parametrize("seed", [3, 11])
-def test_wrong_well_recovered_noise_free(prbs_record, seed):
+def test_wrong_well_recovered_noise_free(prbs_record, noise_free_fit, seed):
     """From every parameter off by up to 10 %, noise-free: each fitted one within the model-error bound of the
     truth. The check can fail: at least five parameters start further off than their bound, and the bound of
     what Algorithm 2 needs most (the top section's travel time and impedance) is below 2 % (the impedance's is
     about FMU_ERROR itself: a relative error of |Y| is one of the impedances' common scale)."""
-    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(seed))
-    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*prbs_record)
+    c = noise_free_fit(seed, None)
     bound = model_error_bound(c, prbs_record)
     informative = 0
     for value, true, limit in zip(c.values_, _truth(), bound, strict=True):
@@ -197,16 +211,17 @@ def resampled(record, rate):
 
 @pytest.mark.parametrize("rate", [1e3 / 1.024, 1e3 / 1.3], ids=["1.024 ms", "1.3 ms"])
 @pytest.mark.parametrize("period", [None, 10.22], ids=["period found", "period given"])
-def test_the_same_drive_calibrates_alike_at_a_rate_that_does_not_divide_its_period(prbs_record, rate, period):
+def test_the_same_drive_calibrates_alike_at_a_rate_that_does_not_divide_its_period(
+    prbs_record, noise_free_fit, rate, period
+):
     """A rig's clock is not synchronised with its drive: the 10.22 s PRBS is 9980.47 samples of 1.024 ms and
     7861.54 of 1.3 ms. The noise-free record sampled at those rates calibrates, from the same wrong well, to the
     values of the 1 ms record within 3 of their combined posterior standard deviations (which, noise-free, measure
     how far each record repeats itself: a few 1e-7 of the travel times), the period to 1e-6."""
-    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
-    reference, fit = (
-        WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3), period=period).fit(*record)
-        for record in (prbs_record, resampled(prbs_record, rate))
-    )
+    from sklearn.base import clone
+
+    reference = noise_free_fit(3, period)
+    fit = clone(reference).fit(*resampled(prbs_record, rate))  # the same wrong well, uncertainty and period
     assert fit.period_ == pytest.approx(10.22, rel=1e-6)
     for ours, theirs in zip(fit.values_, reference.values_, strict=True):
         assert ours.fitted == theirs.fitted, ours.name
