@@ -53,10 +53,12 @@ def test_run_without_arguments_writes_every_promised_file(tmp_path):
     assert reconstructed.returncode == 0 and "bit_force: Q =" in reconstructed.stdout, reconstructed.stderr
     estimated = drillcosim("estimate", "direct", "default", str(out / "results.csv"), "--json")
     assert estimated.returncode == 0, estimated.stderr
-    again = drillcosim("run", "-o", str(out), "--set", "simulation.duration=1.0")
+    # the same command again, in this process (its start in a subprocess is the first run's)
+    again = in_process("run", "-o", str(out), "--set", "simulation.duration=1.0")
     assert again.returncode == 1 and "holds earlier results" in again.stderr
     assert pq.read_table(out / "results.parquet").num_rows == 60001  # nothing overwritten
-    assert drillcosim("run", "-o", str(out), "--overwrite", "--set", "simulation.duration=1.0").returncode == 0
+    assert in_process("run", "-o", str(out), "--overwrite", "--set", "simulation.duration=1.0").returncode == 0
+    assert pq.read_table(out / "results.parquet").num_rows == 1001  # replaced
 
 
 def test_simulate_writes_the_measurement_file(tmp_path):
