@@ -10,7 +10,7 @@ alternatives), ``a|b`` alternative words, ``...`` "more arguments", UPPERCASE pl
 * a complete command (its required arguments all there) parses with every optional part, and runs without
   them (exit 0) in a fresh directory, its placeholders and example files filled from the tables below,
   shortened with ``--set simulation.duration=...`` where it takes ``--set`` and run in this process where
-  it takes ``--workers``;
+  it takes ``--workers`` (a command line several documents show runs once);
 * an inline span that names a command only (``drillcosim reconstruct``), or shows some of its options
   without its required arguments (``drillcosim estimate direct --bit-signals recorded``), is checked as a
   synopsis; in a code block every command must be complete.
@@ -443,10 +443,15 @@ def test_documented_command(command, files, tmp_path, monkeypatch):
         run_documented(fill(words, path, files, command.where), command.where, monkeypatch)
 
 
+#: The command lines run so far in this process (as run: filled, shortened) -> where the documents first show it.
+#: Several documents show the same command (``drillcosim run -o out``): it runs once, its checks hold for all.
+RAN: dict[tuple[str, ...], str] = {}
+
+
 def run_documented(argv: list[str], where: str, monkeypatch) -> None:
-    """Run ``argv`` (shortened where it takes --set, in this process where it takes --workers): exit 0; and a
-    command with ``--smoother`` not given
-    reconstructs with the default its help states."""
+    """Run ``argv`` (shortened where it takes --set, in this process where it takes --workers) unless the same
+    command line ran for another document's command (:data:`RAN`): exit 0; and a command with ``--smoother``
+    not given reconstructs with the default its help states."""
     from estimators.reconstruction import BitReconstructor
 
     p = command_parser(argv)[0]
@@ -455,6 +460,8 @@ def run_documented(argv: list[str], where: str, monkeypatch) -> None:
         argv = [*argv, *SHORTEN]
     if "--workers" in options and not {"--workers", "--scheduler"} & set(argv):
         argv = [*argv, *IN_PROCESS]
+    if tuple(argv) in RAN:
+        return  # ran for RAN[argv], in a directory of its own as this one: the same outcome
     smoothers: list[str] = []
     fit = BitReconstructor.fit
 
@@ -470,6 +477,7 @@ def run_documented(argv: list[str], where: str, monkeypatch) -> None:
         assert set(smoothers) <= {stated}, (
             f"{where}: drillcosim {' '.join(argv)}: -h says --smoother defaults to {stated}; it used {smoothers}"
         )
+    RAN[tuple(argv)] = where
 
 
 @pytest.mark.parametrize("path", every_subcommand(), ids=" ".join)
