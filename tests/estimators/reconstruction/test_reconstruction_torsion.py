@@ -61,6 +61,10 @@ def simulate(fmu_path, well, cells: int, duration: float, speed: float = 10.0) -
     return record | {"t": result["time"], "top_force": record["top_force_applied"]}
 
 
+#: The four top signals a torsional reconstruction takes, in its order.
+TOP_SIGNALS = ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
+
+
 def estimate(well, record: dict, method: str = "characteristics"):
     return reconstruct_bit(
         well,
@@ -228,15 +232,20 @@ def test_the_wiener_smoother_carries_the_torsional_noise_too(frictionless: dict)
     the torsional noise study is issue 11's item 6)."""
     from estimators.metrics import add_noise
 
-    well, names = paper_well(), ("top_force", "top_velocity", "top_torque", "top_angular_velocity")
-    clean = [estimate_with(well, frictionless, smoother) for smoother in ("wiener", None)]
+    well = paper_well()
+    # fitted once per smoother: a fit holds what does not depend on the measurements, for any record of its step
+    reconstructors = {
+        smoother: BitReconstructor(well, smoother=smoother, torsion=True).fit(frictionless["t"])
+        for smoother in ("wiener", None)
+    }
+    clean = [estimate_with(reconstructors[smoother], frictionless) for smoother in ("wiener", None)]
     for name in ("bit_torque", "bit_angular_velocity"):
         np.testing.assert_array_equal(getattr(clean[0], name), getattr(clean[1], name))
     figures = {smoother: [] for smoother in ("wiener", None)}
     for seed in range(3):
-        noisy = frictionless | {n: add_noise(frictionless[n], 5.0, (seed, k)) for k, n in enumerate(names)}
+        noisy = frictionless | {n: add_noise(frictionless[n], 5.0, (seed, k)) for k, n in enumerate(TOP_SIGNALS)}
         for smoother in figures:
-            q = scores(estimate_with(well, noisy, smoother), frictionless)
+            q = scores(estimate_with(reconstructors[smoother], noisy), frictionless)
             figures[smoother].append([q["q_ac_torque"], q["q_ac_angular_velocity"]])
     wiener, plain = (np.mean(figures[s], axis=0) for s in ("wiener", None))
     report(
@@ -246,13 +255,6 @@ def test_the_wiener_smoother_carries_the_torsional_noise_too(frictionless: dict)
     assert np.all(np.array(figures["wiener"]) > np.array(figures[None]))
 
 
-def estimate_with(well, record: dict, smoother):
-    return reconstruct_bit(
-        well,
-        record["t"],
-        record["top_force"],
-        record["top_velocity"],
-        smoother=smoother,
-        top_torque=record["top_torque"],
-        top_angular_velocity=record["top_angular_velocity"],
-    )
+def estimate_with(reconstructor: BitReconstructor, record: dict):
+    """The four bit signals ``reconstructor`` (fitted, with torsion) estimates from the record's four top ones."""
+    return reconstructor.reconstruct(record["t"], *(record[n] for n in TOP_SIGNALS))
