@@ -17,7 +17,7 @@ import estimators.reconstruction.filtering as filtering
 from cosim.engine.sensor import Sensor
 from cosim.scenarios.loader import load_scenario
 from estimators.metrics import quality_ac
-from estimators.reconstruction import reconstruct_bit
+from estimators.reconstruction import BitReconstructor
 from estimators.reconstruction.filtering import noise_to_smooth, resolution_floor, white_noise_variance
 
 DT = 1e-3
@@ -40,10 +40,18 @@ def record():
     )
 
 
-def qualities(record, force, velocity, smoother):
-    """Q_ac (dB) of the reconstructed bit force and bit velocity."""
-    well, t, _, _, bit_force, bit_velocity = record
-    e = reconstruct_bit(well, t, force, velocity, smoother=smoother)
+@pytest.fixture(scope="module")
+def reconstructors(record) -> dict[str | None, BitReconstructor]:
+    """smoother (None, "wiener") -> the default reconstruction with it, fitted once to the record's step (a fit
+    holds what does not depend on the measurements; the floor is read when a record is reconstructed)."""
+    well, t = record[:2]
+    return {smoother: BitReconstructor(well, smoother=smoother).fit(t) for smoother in (None, "wiener")}
+
+
+def qualities(record, reconstructors, force, velocity, smoother):
+    """Q_ac (dB) of the bit force and bit velocity reconstructed with ``smoother``."""
+    _, t, _, _, bit_force, bit_velocity = record
+    e = reconstructors[smoother].reconstruct(t, force, velocity)
     return np.array(
         [
             quality_ac(np.interp(e.t, t, bit_force), e.bit_force),
@@ -81,16 +89,16 @@ def test_the_resolution_of_a_record_is_not_noise_to_smooth():
 
 
 @pytest.mark.parametrize("held", ["top_velocity", "top_force"])
-def test_one_round_off_step_changes_nothing(record, held):
+def test_one_round_off_step_changes_nothing(record, reconstructors, held):
     """One top signal held at its mean with one sample one round-off step off (2e-18 m/s, 1e-10 N), the other as
     recorded: the smoother's reconstruction is the unsmoothed one (before the floor the constant's periodogram read
     as white noise and the smoother cut everything above half Nyquist: the bit force 55 dB off the unsmoothed one,
     3.3 kN at the start)."""
-    well, t, force, velocity = record[:4]
+    _, t, force, velocity = record[:4]
     signals = {"top_force": force, "top_velocity": velocity}
     signals[held] = one_ulp_off(np.full(t.size, float(np.mean(signals[held]))))
     plain, smoothed = (
-        reconstruct_bit(well, t, signals["top_force"], signals["top_velocity"], smoother=s) for s in (None, "wiener")
+        reconstructors[s].reconstruct(t, signals["top_force"], signals["top_velocity"]) for s in (None, "wiener")
     )
     np.testing.assert_allclose(smoothed.bit_force, plain.bit_force, rtol=0.0, atol=1e-9 * np.ptp(plain.bit_force))
     np.testing.assert_allclose(
@@ -99,25 +107,25 @@ def test_one_round_off_step_changes_nothing(record, held):
 
 
 @pytest.mark.parametrize(("bits", "headroom"), [(16, 1.0), (16, 16.0), (12, 1.0)])
-def test_quantised_clean_records_lose_at_most_3_db(record, bits, headroom):
+def test_quantised_clean_records_lose_at_most_3_db(record, reconstructors, bits, headroom):
     """Both top signals quantised as a sensor of ``bits`` bits spanning ``headroom`` times the record's swing: the
     default smoother loses at most 3 dB of Q_ac against none on the bit force and velocity (before the floor: 23
     and 27 dB at 16 bits over the swing)."""
     force, velocity = (quantised(x, bits, headroom) for x in record[2:4])
-    plain, smoothed = (qualities(record, force, velocity, s) for s in (None, "wiener"))
+    plain, smoothed = (qualities(record, reconstructors, force, velocity, s) for s in (None, "wiener"))
     assert np.all(smoothed >= plain - 3.0), (plain, smoothed)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_at_snr_5_the_smoother_keeps_its_gain(record, seed, monkeypatch):
+def test_at_snr_5_the_smoother_keeps_its_gain(record, reconstructors, seed, monkeypatch):
     """White noise at SNR 5 on both top signals: the reconstruction with the floor is the one without it (the same
     numbers as before), and gains over none (measured: 32 dB on the bit force, 22 dB on the bit velocity)."""
     t = record[1]
     force, velocity = (
         Sensor(snr=5.0, rate=1.0 / DT, seed=(seed, k)).measure(t, x)[1] for k, x in enumerate(record[2:4])
     )
-    with_floor, plain = qualities(record, force, velocity, "wiener"), qualities(record, force, velocity, None)
+    with_floor, plain = (qualities(record, reconstructors, force, velocity, s) for s in ("wiener", None))
     monkeypatch.setattr(filtering, "NOISE_FLOOR_SNR", math.inf)
     monkeypatch.setattr(filtering, "VALUE_ROUND_OFF", 0.0)
-    np.testing.assert_array_equal(qualities(record, force, velocity, "wiener"), with_floor)
+    np.testing.assert_array_equal(qualities(record, reconstructors, force, velocity, "wiener"), with_floor)
     assert np.all(with_floor > plain + 15.0), (plain, with_floor)
