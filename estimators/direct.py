@@ -49,11 +49,12 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
-from scipy.signal import butter, sosfilt, sosfiltfilt, sosfreqz
+from scipy.signal import butter, sosfiltfilt, sosfreqz
 from scipy.stats import chi2
 from sklearn.base import BaseEstimator
 
 from estimators.checks import check_step, positive, record_step, require, samples
+from estimators.reconstruction.filtering import sos_step
 from estimators.reconstruction.noise import LinearNoise
 from estimators.well import Well
 
@@ -406,8 +407,7 @@ class OnlineDirectEstimator(BaseEstimator):
         if self._zi is None:  # start the band-pass at rest on the first sample
             self._zi = np.zeros((self.sos_.shape[0], 2, 2))
             self._origin = sample
-        filtered, self._zi = sosfilt(self.sos_, (sample - self._origin)[:, None], axis=-1, zi=self._zi)
-        self._recent = [*self._recent[-2:], filtered[:, 0]]
+        self._recent = [*self._recent[-2:], sos_step(self.sos_, self._zi, sample - self._origin)]
         if len(self._recent) == 3:
             (_, v0), (force, velocity), (_, v2) = self._recent
             psi = self.well.bha.mass * (v2 - v0) / (2.0 * self.dt) - force

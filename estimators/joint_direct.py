@@ -40,11 +40,12 @@ from collections.abc import Callable
 
 import casadi as ca
 import numpy as np
-from scipy.signal import butter, sosfilt, sosfilt_zi, sosfiltfilt, sosfreqz
+from scipy.signal import butter, sosfilt_zi, sosfiltfilt, sosfreqz
 from sklearn.base import BaseEstimator
 
 from estimators.checks import check_step, positive, record_step, require, samples
 from estimators.direct import MIN_SAMPLES, valid_runs
+from estimators.reconstruction.filtering import sos_step
 from estimators.reconstruction.noise import LinearNoise, TopNoise, stack_noises
 from estimators.well import Well
 
@@ -430,8 +431,7 @@ class OnlineJointDirectEstimator(BaseEstimator):
         signals = np.concatenate(([sample[1] / sample[3]], sample))  # d, w, v, tau, Omega
         if self._zi is None:
             self._zi = sosfilt_zi(self._sos)[:, None, :] * signals[None, :, None]
-        filtered, self._zi = sosfilt(self._sos, signals[:, None], axis=-1, zi=self._zi)
-        self._recent = [*self._recent[-2:], filtered[:, 0]]
+        self._recent = [*self._recent[-2:], sos_step(self._sos, self._zi, signals)]
         self._since += 1
         if len(self._recent) == 3 and self._since > self._settle:
             previous, (d, w, _, tau, _), following = self._recent

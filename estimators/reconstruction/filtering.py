@@ -97,6 +97,24 @@ def lowpass(signal: np.ndarray, dt: float, cutoff: float, causal: bool = False) 
     return sosfiltfilt(sos, signal)
 
 
+def sos_step(sos: np.ndarray, zi: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """One sample of ``scipy.signal.sosfilt(sos, x[:, None], axis=-1, zi=zi)``, for a stream fed sample by sample
+    (sosfilt's call costs several times the arithmetic): per channel, the cascade of second-order sections (rows
+    b0 b1 b2 1 a1 a2) in the transposed direct form II that sosfilt computes, in its order, so bit for bit its
+    output: y = b0 x + z0, z0 <- b1 x - a1 y + z1, z1 <- b2 x - a2 y, then y into the next section.
+    x: one value per channel; zi: the state (sections, channels, 2), updated in place. Returns y per channel."""
+    rows, state, out = sos.tolist(), zi.tolist(), []
+    for channel, value in enumerate(x.tolist()):
+        for section, (b0, b1, b2, _, a1, a2) in enumerate(rows):
+            z0, z1 = state[section][channel]
+            y = b0 * value + z0
+            state[section][channel] = [b1 * value - a1 * y + z1, b2 * value - a2 * y]
+            value = y
+        out.append(value)
+    zi[...] = state
+    return np.array(out)
+
+
 def filter_delay(cutoff: float) -> float:
     """Low-frequency group delay of the causal 2nd-order Butterworth, s: sqrt(2) / (2 pi f_c)."""
     return math.sqrt(2.0) / (2.0 * math.pi * cutoff)

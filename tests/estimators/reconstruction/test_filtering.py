@@ -1,4 +1,4 @@
-"""Noise filtering for the reconstruction: Butterworth low-pass, spectral Wiener, latency."""
+"""Noise filtering for the reconstruction: Butterworth low-pass, spectral Wiener, latency; a stream's sample step."""
 
 from __future__ import annotations
 
@@ -13,6 +13,7 @@ from estimators.reconstruction.filtering import (
     filter_delay,
     latency,
     lowpass,
+    sos_step,
     spectral_wiener,
     string_transfer_matrix,
     white_noise_variance,
@@ -102,3 +103,25 @@ def test_white_noise_is_never_taken_for_a_clean_record(samples: int) -> None:
     levels = [white_noise_variance(np.sin(2 * math.pi * t) + rng.normal(0.0, 0.1, samples)) for _ in range(400)]
     assert min(levels) > 0.0
     assert np.mean(levels) == pytest.approx(0.01, rel=0.02)
+
+
+@pytest.mark.parametrize(
+    ("band", "channels"), [((0.3, 3.0), 2), ((0.8, 1.25), 5)], ids=["the direct fit's", "the joint fit's"]
+)
+def test_a_stream_filtered_sample_by_sample_is_sosfilt_bit_for_bit(band, channels) -> None:
+    """The online fits' band-pass (a high-pass and a low-pass section, Hz) fed one sample at a time by sos_step:
+    each output and the final state are those of sosfilt on the whole record, to the last bit, from rest and from
+    a state of its own."""
+    from scipy.signal import butter, sosfilt
+
+    sos = np.vstack(
+        [butter(2, band[0], "highpass", fs=1.0 / DT, output="sos"), butter(2, band[1], fs=1.0 / DT, output="sos")]
+    )
+    rng = np.random.default_rng(7)
+    record = 1e5 * rng.standard_normal((channels, 5000)) + rng.uniform(-1e6, 1e6, (channels, 1))
+    for start in (np.zeros((2, channels, 2)), rng.standard_normal((2, channels, 2))):
+        expected, final = sosfilt(sos, record, axis=-1, zi=start)
+        state = start.copy()
+        streamed = np.column_stack([sos_step(sos, state, record[:, n]) for n in range(record.shape[1])])
+        np.testing.assert_array_equal(streamed, expected)
+        np.testing.assert_array_equal(state, final)
