@@ -52,31 +52,19 @@ def simulated(rock: str, duration: float, cells: int, friction: dict):
     return sc.well, simulate(sc, progress=False).signals
 
 
-def linear_characteristics(well, t: np.ndarray) -> BitReconstructor:
-    """The reconstruction of both fits: the linear characteristics with torsion (no Wiener smoother), fitted to the
-    times t (s)."""
-    return BitReconstructor(well, **linear_options({"method": "characteristics", "torsion": True})).fit(t)
-
-
-def fits(well, signals, seeds, reconstructor: BitReconstructor | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """eps (Pa) of the joint and the axial-only fit on the same reconstructions (by ``reconstructor``, default
-    :func:`linear_characteristics`), white noise at SNR 5 (42) on each top signal (sigma^2 = its variance / 5), one
-    draw per seed."""
+def fits(well, signals, seeds) -> tuple[np.ndarray, np.ndarray]:
+    """eps (Pa) of the joint and the axial-only fit on the same reconstructions, white noise at SNR 5 (42) on each
+    top signal (sigma^2 = its variance / 5), one draw per seed (None: noise-free)."""
     t = signals["t"]
-    reconstructor = linear_characteristics(well, t) if reconstructor is None else reconstructor
+    reconstructor = BitReconstructor(well, **linear_options({"method": "characteristics", "torsion": True})).fit(t)
     sigma = {name: float(np.std(signals[name])) / np.sqrt(SNR) for name in TOP}
-    bits = []
+    joint, axial = [], []
     for seed in seeds:
         rng = np.random.default_rng(seed)
-        top = [signals[name] + rng.normal(0.0, sigma[name], t.size) for name in TOP]
-        bits.append(reconstructor.reconstruct(t, *top))
-    return both_fits(well, bits)
-
-
-def both_fits(well, bits) -> tuple[np.ndarray, np.ndarray]:
-    """eps (Pa) of the joint and the axial-only fit on each bit estimate of ``bits``."""
-    joint = [estimate_reconstructed_joint(well, bit).intrinsic_energy for bit in bits]
-    axial = [estimate_direct(well, bit).intrinsic_energy for bit in bits]
+        top = [signals[name] + (0.0 if seed is None else rng.normal(0.0, sigma[name], t.size)) for name in TOP]
+        bit = reconstructor.reconstruct(t, *top)
+        joint.append(estimate_reconstructed_joint(well, bit).intrinsic_energy)
+        axial.append(estimate_direct(well, bit).intrinsic_energy)
     return np.array(joint), np.array(axial)
 
 
@@ -100,33 +88,19 @@ def short_runs():
     }
 
 
-@pytest.fixture(scope="module")
-def noise_free(short_runs):
-    """case -> (:func:`linear_characteristics` of its run, its noise-free reconstruction), each made once: the
-    noise-free fits and the Monte Carlo of the noise model share them."""
-
-    @functools.cache
-    def of(case: str):
-        well, signals = short_runs[case]
-        reconstructor = linear_characteristics(well, signals["t"])
-        return reconstructor, reconstructor.reconstruct(signals["t"], *(signals[name] for name in TOP))
-
-    return of
-
-
 @pytest.mark.parametrize("case", ["free", "friction"])
-def test_noise_free_reconstructed(short_runs, noise_free, case) -> None:
+def test_noise_free_reconstructed(short_runs, case) -> None:
     """Noise-free, the whole chain (reconstruction, joint fit) is within the target a fortiori."""
-    well, _ = short_runs[case]
-    joint, axial = both_fits(well, [noise_free(case)[1]])
+    well, signals = short_runs[case]
+    joint, axial = fits(well, signals, [None])
     report(summary("sandstone", joint, axial))
     assert abs(joint[0] / paper_rocks()["sandstone"].intrinsic_energy - 1) < TARGET
 
 
-def test_snr_5_reduced(short_runs, noise_free) -> None:
+def test_snr_5_reduced(short_runs) -> None:
     """Reduced (sandstone, 10 s, 250 cells, 4 seeds, no side friction): the joint mean within the target."""
     well, signals = short_runs["free"]
-    joint, axial = fits(well, signals, range(4), noise_free("free")[0])
+    joint, axial = fits(well, signals, range(4))
     report(summary("sandstone", joint, axial))
     assert abs(joint.mean() / paper_rocks()["sandstone"].intrinsic_energy - 1) < TARGET
 
@@ -145,7 +119,7 @@ def test_snr_5_study_without_side_friction(rock) -> None:
     assert joint.std() < axial.std()
 
 
-def test_the_noise_model_with_friction_matches_monte_carlo(short_runs, noise_free) -> None:
+def test_the_noise_model_with_friction_matches_monte_carlo(short_runs) -> None:
     """The marching with the wall's friction linearized about steady sliding (its four-channel noise model)
     against the noise it actually puts into the bit signals: the covariance, after the fits' 10 Hz low-pass, of
     the difference of noisy and noise-free reconstructions (4 draws). The frictionless string's model misses the
@@ -156,7 +130,8 @@ def test_the_noise_model_with_friction_matches_monte_carlo(short_runs, noise_fre
 
     well, signals = short_runs["friction"]
     t = signals["t"]
-    reconstructor, clean = noise_free("friction")
+    reconstructor = BitReconstructor(well, method="characteristics", smoother=None, torsion=True).fit(t)
+    clean = reconstructor.reconstruct(t, *(signals[name] for name in TOP))
     sigma = {name: float(np.std(signals[name])) / np.sqrt(SNR) for name in TOP}
     sos = butter(2, 10.0, fs=1.0 / DT, output="sos")
     rng = np.random.default_rng(1)
