@@ -27,6 +27,7 @@ drilling direction, torque tau positive when the string above drives the string 
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 
@@ -212,22 +213,22 @@ class Survey:
         (sin(theta(s1)) - sin(theta(s0))) / b, and (s1 - s0) cos(t0) where b = 0.
         """
         x = np.asarray(x, dtype=float)
-        knots = np.array(self.md)
-        theta = np.array(self.inclination)
+        knots = [float(m) for m in self.md]
+        theta = [float(t) for t in self.inclination]
         # Cumulative integral at each knot, starting from 0 with theta = theta[0] before md[0].
-        cum = np.empty(len(knots))
-        cum[0] = knots[0] * math.cos(theta[0])
+        cum = [knots[0] * math.cos(theta[0])]
         for i in range(1, len(knots)):
-            cum[i] = cum[i - 1] + _segment_cos_integral(knots[i - 1], knots[i], theta[i - 1], theta[i], knots[i])
+            cum.append(cum[-1] + _segment_cos_integral(knots[i - 1], knots[i], theta[i - 1], theta[i], knots[i]))
         result = np.empty_like(x)
-        flat_x, flat_r = x.reshape(-1), result.reshape(-1)
-        for n, xn in enumerate(flat_x):
+        flat_r = result.reshape(-1)
+        # Python floats, a point at a time: the same operations as on numpy scalars, without their per-call cost.
+        for n, xn in enumerate(x.reshape(-1).tolist()):
             if xn <= knots[0]:
                 flat_r[n] = xn * math.cos(theta[0])
             elif xn >= knots[-1]:
                 flat_r[n] = cum[-1] + (xn - knots[-1]) * math.cos(theta[-1])
             else:
-                i = int(np.searchsorted(knots, xn, side="right"))  # knots[i-1] <= xn < knots[i]
+                i = bisect.bisect_right(knots, xn)  # knots[i-1] <= xn < knots[i]
                 flat_r[n] = cum[i - 1] + _segment_cos_integral(knots[i - 1], knots[i], theta[i - 1], theta[i], xn)
         return result
 

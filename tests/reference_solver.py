@@ -292,21 +292,25 @@ class Solver:
         g = self.grid
         if self.kinetic == 0.0:
             return w0 + np.cumsum(g.weight[:-1] - g.damping[:-1] * v_s)
-        share = self.kinetic * v_s / np.hypot(v_s, g.radius * speed)  # per cell: mu_k v / |u|
-        below, above = g.below, g.above
+        # Per cell: mu_k v / |u|. The march is sequential: Python floats (lists), not numpy scalars, in its loop
+        # (the same IEEE operations, several times faster).
+        share = (self.kinetic * v_s / np.hypot(v_s, g.radius * speed)).tolist()
+        below_weight, below_curvature = g.below["weight"].tolist(), g.below["curvature"].tolist()
+        above_weight, above_curvature = g.above["weight"].tolist(), g.above["curvature"].tolist()
+        weight, damping = g.weight.tolist(), (g.damping * v_s).tolist()
 
         def wall(i: int, upper: float, lower: float) -> float:
             w_below = 0.5 * (upper + lower) if i == 0 else 0.25 * upper + 0.75 * lower
-            force = share[i] * abs(below["weight"][i] + w_below * below["curvature"][i])
+            force = share[i] * abs(below_weight[i] + w_below * below_curvature[i])
             if i > 0:
                 w_above = 0.75 * upper + 0.25 * lower
-                force += share[i - 1] * abs(above["weight"][i - 1] + w_above * above["curvature"][i - 1])
+                force += share[i - 1] * abs(above_weight[i - 1] + w_above * above_curvature[i - 1])
             return force
 
         w = np.empty(g.n)
         upper = w0  # w_{i-1/2}: the top force at node 0
         for i in range(g.n):
-            base = upper + g.weight[i] - g.damping[i] * v_s
+            base = upper + weight[i] - damping[i]
             lower = base
             for _ in range(50):
                 new = base - wall(i, upper, lower)
