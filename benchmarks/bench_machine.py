@@ -38,7 +38,7 @@ from fmu_models.build import CFLAGS
 
 SOURCE = Path(__file__).resolve().parent / "machine_limits.c"
 #: The build's flags that make a program rather than the FMU's shared library.
-PROGRAM_FLAGS = [flag for flag in CFLAGS if flag not in ("-fPIC", "-shared")]
+PROGRAM_FLAGS = [flag for flag in CFLAGS if flag != "-fPIC"]
 
 
 def machine_limits() -> dict[str, tuple[float, str]]:

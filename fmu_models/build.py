@@ -1,5 +1,5 @@
 """Build an FMU of a model (the DrillString plant by default): generate, compile against fmpy's
-FMI headers, zip, cache.
+FMI headers, link, zip, cache.
 
 A model is a :class:`fmu_models.spec.ModelSpec` (``fmu_models/<model>/spec.py``: the plant
 :data:`fmu_models.drillstring.spec.SPEC`, the observer :data:`fmu_models.observer.spec.SPEC`);
@@ -21,10 +21,24 @@ unless the caller gives the case the FMU should run with no settings
 (``start_values``, name -> value): the project's default FMU is built by
 :func:`cosim.run.plant.default_fmu` with the paper's case of the default scenario.
 
-Builds are cached under ``$DRILLCOSIM_CACHE`` (default ``~/.cache/drillcosim``), keyed
-by a hash of every file of the FMU but its binary (sources, model description, documentation,
-resources) and the compiler command,
-and written atomically, so concurrent sweep workers can call :func:`build_fmu` safely.
+The generated ``model_variables.h`` is the same for every build of the model's sources; what differs
+between builds (the GUID, the state fingerprint and the start values, the *variant data*) is in the
+generated ``model_variant_data.h``, which ``sources/`` compiles as static data of the one unit. The
+binary is built in two parts: the unit without the variant data (:func:`unit_files`) compiled once
+with ``-DFMU_VARIANT_DATA_EXTERN`` (it then declares them, hidden) into a cached object
+(:func:`unit_object`), and ``model_variant_data.h`` compiled alone, the two linked into the shared
+library in one call of the compiler. Another set of start values or resources (an Observer for
+another well, a plant for another scenario) so compiles a few lines, not the model: 0.1-0.2 s
+instead of 1-5 s (docs/decisions.md, "The variant data apart from the compiled unit"). The binary
+computes what a one-unit build of ``sources/`` with the same compiler and flags computes, to the
+last bit (tested), and exports the fmi functions only.
+
+Builds are cached under ``$DRILLCOSIM_CACHE`` (default ``~/.cache/drillcosim``, :func:`cache_root`):
+the FMU in ``fmu/``, keyed by a hash of every file of the FMU but its binary (sources, model
+description, documentation, resources) and the compiler command; the unit's object in ``obj/``,
+keyed by a hash of the unit's files, the compiler, the flags and the FMI headers' path (so the
+sanitizer build, DRILLCOSIM_SANITIZE=1, has objects of its own). Both are written atomically, so
+concurrent sweep workers and test workers can call :func:`build_fmu` safely.
 """
 
 from __future__ import annotations
@@ -45,8 +59,10 @@ import fmpy
 from fmu_models.documentation import index_html
 from fmu_models.drillstring.spec import SPEC as DRILLSTRING
 from fmu_models.generate import (
+    HEADER_NAME,
     LAYER_FILES,
     SOURCE_FILES,
+    VARIANT_HEADER_NAME,
     StartValues,
     build_description_fmi3,
     c_header,
@@ -55,6 +71,7 @@ from fmu_models.generate import (
     model_description_fmi3,
     model_guid,
     state_fingerprint,
+    variant_data_header,
 )
 from fmu_models.metadata import LICENSE_PATH, fmu_metadata
 from fmu_models.spec import ModelSpec
@@ -62,14 +79,15 @@ from fmu_models.spec import ModelSpec
 PACKAGE_DIR = Path(__file__).resolve().parent
 #: The FMI layer's files, the same for every model.
 LAYER_PATHS = {name: PACKAGE_DIR / name for name in (*LAYER_FILES, *SOURCE_FILES[2], *SOURCE_FILES[3])}
-HEADER_NAME = "model_variables.h"
 #: Resource files by their name in ``resources/`` (the FMU's ``resources/<name>``).
 Resources = Mapping[str, bytes]
 FMI_VERSIONS = (2, 3)
 #: -fno-trapping-math: the model reads no floating-point exception flag, and without it the compiler may not
 #: compute both arms of a select where one could raise one, so the AVX2 and baseline copies of the contact
 #: loops stay scalar (with it the same values, twice the speed on a CPU without AVX-512: docs/decisions.md).
-CFLAGS = ["-std=c99", "-pedantic", "-O3", "-fno-trapping-math", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror"]
+CFLAGS = ["-std=c99", "-pedantic", "-O3", "-fno-trapping-math", "-fPIC", "-Wall", "-Wextra", "-Werror"]
+#: The binary build's switch: the unit declares the variant data (model_variables.h), which a unit of their own defines.
+VARIANT_DATA_EXTERN = "-DFMU_VARIANT_DATA_EXTERN"
 #: With DRILLCOSIM_SANITIZE=1: a separate build of the same sources under AddressSanitizer and
 #: UndefinedBehaviorSanitizer (with float-to-integer overflow, which -fsanitize=undefined leaves
 #: out), stopping at the first report. Its cache key differs by these flags. A Python host must
@@ -135,14 +153,21 @@ def _hashed(sources: Mapping[str, bytes], resources: Resources) -> dict[str, byt
 def generated_sources(
     model: ModelSpec = DRILLSTRING, start_values: StartValues | None = None, resources: Resources | None = None
 ) -> dict[str, bytes]:
-    """Every C file and header of both FMI versions, and the generated variable header (whose GUID
-    and state fingerprint follow the resources too)."""
+    """Every C file and header of both FMI versions, the generated variable header and the generated
+    variant data (whose GUID and state fingerprint follow the resources too)."""
     sources = {name: path.read_bytes() for name, path in source_paths(model).items()}
     hashed = _hashed(sources, resources or {})
-    sources[HEADER_NAME] = c_header(
+    sources[HEADER_NAME] = c_header(model).encode()
+    sources[VARIANT_HEADER_NAME] = variant_data_header(
         model, model_guid(model, hashed, start_values), state_fingerprint(model, hashed), start_values
     ).encode()
     return sources
+
+
+def unit_files(fmi_version: int, model: ModelSpec = DRILLSTRING) -> tuple[str, ...]:
+    """The files of the FMU's one translation unit without the variant data, by their name in ``sources/``:
+    the same for every set of start values and resources, so the binary build compiles them once."""
+    return (*SOURCE_FILES[fmi_version], *included_files(model), HEADER_NAME)
 
 
 def fmu_files(
@@ -154,9 +179,9 @@ def fmu_files(
     """Every file of the FMU but its binary, by its path in the archive."""
     resources = _checked_resources(model, resources)
     every = generated_sources(model, start_values, resources)
-    guid = model_guid(model, _hashed({k: v for k, v in every.items() if k != HEADER_NAME}, resources), start_values)
-    names = (*SOURCE_FILES[fmi_version], *included_files(model), HEADER_NAME)
-    files = {f"sources/{name}": every[name] for name in names}
+    written = {k: v for k, v in every.items() if k not in (HEADER_NAME, VARIANT_HEADER_NAME)}
+    guid = model_guid(model, _hashed(written, resources), start_values)
+    files = {f"sources/{name}": every[name] for name in (*unit_files(fmi_version, model), VARIANT_HEADER_NAME)}
     if fmi_version == 3:
         files["sources/buildDescription.xml"] = build_description_fmi3(model).encode()
         files["modelDescription.xml"] = model_description_fmi3(model, guid, start_values).encode()
@@ -209,7 +234,7 @@ def build_fmu(
     key.update(" ".join([_compiler(), *flags, str(fmi_headers_dir())]).encode())
     cached = cache_root() / "fmu" / key.hexdigest()[:16] / fmu_name(fmi_version, model)
     if not cached.exists():
-        _build_into(cached, files, flags, fmi_version, model.identifier)
+        _build_into(cached, files, flags, fmi_version, model)
     if output is None:
         return cached
     target = Path(output)
@@ -220,7 +245,56 @@ def build_fmu(
     return target
 
 
-def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_version: int, identifier: str) -> None:
+def _run_compiler(command: list[str], what: str) -> None:
+    result = subprocess.run(command, capture_output=True, text=True)
+    if result.returncode != 0:
+        raise BuildError(f"{what} failed ({' '.join(command)}):\n{result.stdout}{result.stderr}")
+
+
+def unit_object(sources: Path, fmi_version: int, model: ModelSpec, flags: list[str]) -> Path:
+    """The object of the FMU's translation unit without its variant data (:func:`unit_files`, in the
+    directory ``sources``), compiled with ``FMU_VARIANT_DATA_EXTERN`` unless the cache has it.
+
+    Cached under ``<cache root>/obj``, keyed by a hash of those files (names and contents), the compiler,
+    the flags and the FMI headers' path, so every variant of the same sources (other start values, other
+    resources) links the same object. Compiled into a file of its own beside the target and renamed onto
+    it: a concurrent builder sees either no object or a whole one.
+    """
+    names = unit_files(fmi_version, model)
+    key = hashlib.sha256()
+    for name in sorted(names):
+        key.update(name.encode() + b"\0" + (sources / name).read_bytes())
+    key.update(" ".join([_compiler(), *flags, VARIANT_DATA_EXTERN, str(fmi_headers_dir())]).encode())
+    target = cache_root() / "obj" / key.hexdigest()[:16] / f"{Path(SOURCE_FILES[fmi_version][0]).stem}.o"
+    if target.exists():
+        return target
+    target.parent.mkdir(parents=True, exist_ok=True)
+    descriptor, partial = tempfile.mkstemp(prefix=f"{target.name}.", suffix=".partial", dir=target.parent)
+    os.close(descriptor)
+    try:
+        _run_compiler(
+            [
+                _compiler(),
+                *flags,
+                VARIANT_DATA_EXTERN,
+                f"-I{fmi_headers_dir()}",
+                f"-I{sources}",
+                "-c",
+                *[str(sources / name) for name in SOURCE_FILES[fmi_version]],
+                "-o",
+                partial,
+            ],
+            "compiling the FMU",
+        )
+        os.replace(partial, target)
+    finally:
+        Path(partial).unlink(missing_ok=True)
+    return target
+
+
+def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_version: int, model: ModelSpec) -> None:
+    """Compile the FMU's binary (the cached :func:`unit_object` linked with its variant data compiled alone),
+    zip it with ``files`` and write the FMU at ``target`` atomically."""
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="drillcosim-build-") as tmp:
         work = Path(tmp)
@@ -228,23 +302,27 @@ def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_ver
             (work / name).parent.mkdir(parents=True, exist_ok=True)
             (work / name).write_bytes(data)
         src = work / "sources"
-        binary = work / f"{identifier}.so"
-        command = [
-            _compiler(),
-            *flags,
-            f"-I{fmi_headers_dir()}",
-            f"-I{src}",
-            *[str(src / name) for name in SOURCE_FILES[fmi_version]],
-            "-o",
-            str(binary),
-        ]
-        result = subprocess.run(command, capture_output=True, text=True)
-        if result.returncode != 0:
-            raise BuildError(f"compiling the FMU failed ({' '.join(command)}):\n{result.stdout}{result.stderr}")
+        binary = work / f"{model.identifier}.so"
+        _run_compiler(
+            [
+                _compiler(),
+                *flags,
+                VARIANT_DATA_EXTERN,
+                f"-I{src}",
+                "-shared",
+                str(unit_object(src, fmi_version, model, flags)),
+                "-x",
+                "c",
+                str(src / VARIANT_HEADER_NAME),
+                "-o",
+                str(binary),
+            ],
+            "linking the FMU",
+        )
         staged = work / target.name
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as fmu:
             fmu.writestr("modelDescription.xml", files["modelDescription.xml"])
-            fmu.write(binary, f"binaries/{platform_dir(fmi_version)}/{identifier}.so")
+            fmu.write(binary, f"binaries/{platform_dir(fmi_version)}/{model.identifier}.so")
             for name, data in sorted(files.items()):
                 if name != "modelDescription.xml":
                     fmu.writestr(name, data)

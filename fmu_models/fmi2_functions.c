@@ -4,7 +4,10 @@
  * this directory on the include path; C99, no library beyond the C library). It includes
  * the model and the slave, whose functions are all static, so the binary exports the
  * fmi2 functions only, and FMUs linked into one program (with FMI2_FUNCTION_PREFIX)
- * cannot clash. */
+ * cannot clash. The variant data (GUID, state fingerprint, start values) come in through
+ * model_variables.h as static data; the project's own build compiles them apart, hidden
+ * (FMU_VARIANT_DATA_EXTERN, see model_variables.h), so that this unit's object serves
+ * every set of start values and resources. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -124,7 +127,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     }
     if (!fmuGUID || strcmp(fmuGUID, FMU_GUID) != 0) {
         functions->logger(functions->componentEnvironment, instanceName, fmi2Error, "logStatusError",
-                          "fmi2Instantiate: GUID does not match this binary (expected " FMU_GUID ")");
+                          "fmi2Instantiate: GUID does not match this binary (expected %s)", FMU_GUID);
         return NULL;
     }
     have_resources = path_of_file_uri(fmuResourceLocation, resources, sizeof resources) == 0;

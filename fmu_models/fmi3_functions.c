@@ -95,9 +95,10 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String ins
         return NULL;
     }
     if (!instantiationToken || strcmp(instantiationToken, FMU_GUID) != 0) {
-        logMessage(instanceEnvironment, fmi3Error, "logStatusError",
-                   "fmi3InstantiateCoSimulation: instantiationToken does not match this binary (expected " FMU_GUID
-                   ")");
+        char message[96 + FMU_GUID_SIZE]; /* logMessage takes a message, not a format */
+        snprintf(message, sizeof message,
+                 "fmi3InstantiateCoSimulation: instantiationToken does not match this binary (expected %s)", FMU_GUID);
+        logMessage(instanceEnvironment, fmi3Error, "logStatusError", message);
         return NULL;
     }
     if (eventModeUsed || nRequiredIntermediateVariables > 0) {

@@ -1,10 +1,11 @@
-"""Generate the C variable header and ``modelDescription.xml`` of a model from its variable table.
+"""Generate the C variable headers and ``modelDescription.xml`` of a model from its variable table.
 
 Both follow from the model's table (``model.variables`` of a :class:`fmu_models.spec.ModelSpec`,
 e.g. :data:`fmu_models.drillstring.spec.SPEC`); nothing about the variables is written by hand
 anywhere else. The start values of parameters and inputs are the table's placeholders unless the
-caller gives its own (``start_values``: name -> value), which then go into both the header and the
-model description.
+caller gives its own (``start_values``: name -> value), which then go into both the variant data
+header (``model_variant_data.h``, beside the GUID and the state fingerprint) and the model description;
+the variable header (``model_variables.h``) is the same for every build of the model's sources.
 """
 
 from __future__ import annotations
@@ -30,6 +31,10 @@ from fmu_models.variable_table import (
 #: The C file each FMI version compiles: one translation unit, which includes the model
 #: and the slave (INCLUDED_FILES) so that every internal function is static.
 SOURCE_FILES = {2: ("fmi2_functions.c",), 3: ("fmi3_functions.c",)}
+#: The generated headers: the variable table every build of the sources shares, and the variant data
+#: of one build (GUID, state fingerprint, start values), which the first includes or declares.
+HEADER_NAME = "model_variables.h"
+VARIANT_HEADER_NAME = "model_variant_data.h"
 #: The FMI layer's files (``fmu_models/``) that the compiled file includes: the interface a model
 #: implements, the slave's state machine, its FMU states and their serialization, the portable math.
 LAYER_FILES = ("model_interface.h", "slave.c", "slave.h", "slave_state.c", "fmu_math.h")
@@ -50,6 +55,18 @@ _CAUSALITY_C = {
     "output": "FMU_OUTPUT",
 }
 _TYPE_PREFIX = {"Real": "R", "Integer": "I", "Boolean": "B"}
+#: The C type of each type's start values.
+_START_TYPES = {"Real": "double", "Integer": "int", "Boolean": "int"}
+#: The characters of a GUID as model_guid writes it (braces, 32 hex digits, 4 hyphens) and its NUL.
+GUID_SIZE = 39
+#: The hex digits of a state fingerprint (state_fingerprint).
+FINGERPRINT_DIGITS = 16
+#: The variant data as model_variables.h declares them (without the storage class).
+_VARIANT_DECLARATIONS = (
+    "char FMU_GUID[FMU_GUID_SIZE]",
+    "char FMU_STATE_FINGERPRINT[FMU_STATE_FINGERPRINT_SIZE]",
+    *[f"{c_type} FMU_{kind.upper()}_START[FMU_N_{kind.upper()}]" for kind, c_type in _START_TYPES.items()],
+)
 
 StartValue = float | int | bool
 StartValues = Mapping[str, StartValue]
@@ -111,7 +128,7 @@ def state_fingerprint(model: ModelSpec, sources: dict[str, bytes]) -> str:
     for name in sorted(sources):
         digest.update(name.encode())
         digest.update(sources[name])
-    return digest.hexdigest()[:16]
+    return digest.hexdigest()[:FINGERPRINT_DIGITS]
 
 
 def _c_string(text: str) -> str:
@@ -129,17 +146,23 @@ def _c_start(v: Variable, starts: Mapping[str, StartValue]) -> str:
     return str(int(start))
 
 
-def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartValues | None = None) -> str:
-    """The text of ``model_variables.h``.
+def c_header(model: ModelSpec) -> str:
+    """The text of ``model_variables.h``: what every build of the model's sources has in common.
 
     Two parts: the table every FMU of this layout has (``FMU_*``: identity, the limits of
-    the FMI layer, whether the model reads resources, counts, name, causality and start of each
-    variable, the Real inputs), which is all the FMI layer (slave.c, slave_state.c,
-    fmi2/fmi3_functions.c) reads; and the model's own names (``<prefix>_*``: the index of each
-    variable and the model's constants), which only the model uses. Every limit is a variable
-    table's (:mod:`fmu_models.variable_table`, ``model.c_constants``).
+    the FMI layer, whether the model reads resources, counts, name and causality of each
+    variable, the Real inputs, and the declarations of the variant data), which is all the FMI
+    layer (slave.c, slave_state.c, fmi2/fmi3_functions.c) reads; and the model's own names
+    (``<prefix>_*``: the index of each variable and the model's constants), which only the model
+    uses. Every limit is a variable table's (:mod:`fmu_models.variable_table`, ``model.c_constants``).
+
+    The variant data (the GUID, the state fingerprint, the start values: :func:`variant_data_header`)
+    are defined in ``model_variant_data.h``. Compiled as one translation unit (the FMU's
+    ``sources/``), this header includes it, as static data. With ``FMU_VARIANT_DATA_EXTERN`` (the
+    project's binary build, :mod:`fmu_models.build`) it only declares them, hidden (not exported
+    from the shared library), so that the unit's object serves every variant and the variant data
+    are a unit of their own.
     """
-    starts = resolve_start_values(model, start_values)
     real_inputs = [i for i, v in enumerate(_of_type(model, "Real")) if v.causality == "input"]
     package = model.directory.name
     lines = [
@@ -149,8 +172,8 @@ def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartV
         "",
         "/* ---- The variable table, as the FMI layer sees it. */",
         f"#define FMU_MODEL_IDENTIFIER {_c_string(model.identifier)}",
-        f"#define FMU_GUID {_c_string(guid)}",
-        f"#define FMU_STATE_FINGERPRINT {_c_string(fingerprint)}  /* serialized states: the table and sources */",
+        f"#define FMU_GUID_SIZE {GUID_SIZE}  /* the GUID's characters and the NUL */",
+        f"#define FMU_STATE_FINGERPRINT_SIZE {FINGERPRINT_DIGITS + 1}  /* the fingerprint's digits and the NUL */",
         f"#define FMU_VR_TIME {TIME_VALUE_REFERENCE}  /* FMI 3.0: the independent variable */",
         f"#define FMU_MAX_INPUT_ORDER {MAX_INPUT_ORDER}  /* FMI 2 input derivatives: orders 1 to this */",
         f"#define FMU_MAX_STEPS {float(MAX_INTERNAL_STEPS)!r}  /* internal steps from the start time, at most */",
@@ -161,7 +184,7 @@ def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartV
         + str(sum(v.type == "Boolean" and v.causality == "output" for v in model.variables)),
         "",
         "typedef enum { FMU_PARAMETER, FMU_CALCULATED_PARAMETER, FMU_INPUT, FMU_OUTPUT } FmuCausality;",
-        "typedef struct { const char *name; FmuCausality causality; double start; } FmuVariableInfo;",
+        "typedef struct { const char *name; FmuCausality causality; } FmuVariableInfo;",
         "",
     ]
     for kind in ("Real", "Integer", "Boolean"):
@@ -170,7 +193,7 @@ def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartV
         lines.append(f"#define FMU_{kind.upper()}_BASE {TYPE_BASE[kind]}")
         lines.append(f"static const FmuVariableInfo FMU_{kind.upper()}_INFO[FMU_N_{kind.upper()}] = {{")
         for v in variables:
-            lines.append(f"    {{{_c_string(v.name)}, {_CAUSALITY_C[v.causality]}, {_c_start(v, starts)}}},")
+            lines.append(f"    {{{_c_string(v.name)}, {_CAUSALITY_C[v.causality]}}},")
         lines.append("};")
         lines.append("")
     lines += [
@@ -179,6 +202,19 @@ def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartV
         "static const int FMU_REAL_INPUTS[FMU_N_REAL_INPUTS > 0 ? FMU_N_REAL_INPUTS : 1] = {"
         + (", ".join(map(str, real_inputs)) or "-1")
         + "};",
+        "",
+        f"/* The variant data, what differs between builds of these sources ({VARIANT_HEADER_NAME}):",
+        " * FMU_GUID, FMU_STATE_FINGERPRINT (serialized states: the table, the sources and the resources)",
+        " * and the start value of each variable by type (0 for those without one). One translation",
+        " * unit includes them here as static data; with FMU_VARIANT_DATA_EXTERN they are declared",
+        f" * only, hidden, and defined by {VARIANT_HEADER_NAME} compiled as a unit of its own. */",
+        "#ifdef FMU_VARIANT_DATA_EXTERN",
+        '#define FMU_VARIANT_DATA __attribute__((visibility("hidden"))) const',
+        *[f"extern FMU_VARIANT_DATA {declaration};" for declaration in _VARIANT_DECLARATIONS],
+        "#else",
+        "#define FMU_VARIANT_DATA static const",
+        f'#include "{VARIANT_HEADER_NAME}"',
+        "#endif",
         "",
         "/* ---- The model's names: its constants, the index of each variable among those of its type. */",
     ]
@@ -193,6 +229,35 @@ def c_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartV
                 seen.add(v.c_name)
                 lines.append(f"#define {model.c_prefix}_{prefix}_{v.c_name} {index}  /* {v.name} */")
     lines += ["", "#endif"]
+    return "\n".join(lines) + "\n"
+
+
+def variant_data_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartValues | None = None) -> str:
+    """The text of ``model_variant_data.h``: the definitions of the variant data that
+    ``model_variables.h`` (:func:`c_header`) declares, the GUID, the state fingerprint and the
+    start values, of type ``FMU_VARIANT_DATA`` (static in one translation unit, hidden and
+    external with ``FMU_VARIANT_DATA_EXTERN``)."""
+    starts = resolve_start_values(model, start_values)
+    values = [
+        _c_string(guid),
+        _c_string(fingerprint),
+        *[
+            "{\n" + "".join(f"    {_c_start(v, starts)},  /* {v.name} */\n" for v in _of_type(model, kind)) + "}"
+            for kind in _START_TYPES
+        ],
+    ]
+    lines = [
+        f"/* Generated by fmu_models.generate from fmu_models/{model.directory.name}/variables.py: the variant data",
+        " * of this build (GUID, state fingerprint, start values). Do not edit. Included by model_variables.h,",
+        " * or compiled as a unit of its own with FMU_VARIANT_DATA_EXTERN (its declarations there). */",
+        "#ifndef MODEL_VARIANT_DATA_H",
+        "#define MODEL_VARIANT_DATA_H",
+        f'#include "{HEADER_NAME}"',
+        "",
+        *[f"FMU_VARIANT_DATA {d} = {value};" for d, value in zip(_VARIANT_DECLARATIONS, values, strict=True)],
+        "",
+        "#endif",
+    ]
     return "\n".join(lines) + "\n"
 
 

@@ -234,9 +234,9 @@ static int boolean_output_value(Slave *s, int index) {
 
 static void set_start_values(Snapshot *s) {
     int i;
-    for (i = 0; i < FMU_N_REAL; i++) s->reals[i] = FMU_REAL_INFO[i].start;
-    for (i = 0; i < FMU_N_INTEGER; i++) s->integers[i] = (int)FMU_INTEGER_INFO[i].start;
-    for (i = 0; i < FMU_N_BOOLEAN; i++) s->booleans[i] = (int)FMU_BOOLEAN_INFO[i].start;
+    for (i = 0; i < FMU_N_REAL; i++) s->reals[i] = FMU_REAL_START[i];
+    for (i = 0; i < FMU_N_INTEGER; i++) s->integers[i] = FMU_INTEGER_START[i];
+    for (i = 0; i < FMU_N_BOOLEAN; i++) s->booleans[i] = FMU_BOOLEAN_START[i];
     memset(s->inputs, 0, sizeof s->inputs);
     s->start_time = s->time = s->stop_time = 0;
     s->stop_time_defined = 0;

@@ -2,7 +2,8 @@
  * (fmi2_functions.c, fmi3_functions.c): the state machine, argument checks, logging,
  * variable access, input polynomials, internal sub-stepping and FMU states. It knows
  * no model variable: it keeps the value of every variable in the arrays of the
- * generated variable table (model_variables.h: names, causalities, start values) and
+ * generated variable table (model_variables.h: names, causalities; the start values are
+ * variant data, model_variant_data.h) and
  * calls the model through the interface of model.h.
  *
  * Time. The internal grid time is start + m dt (m integer, dt = model_step_size); the
@@ -62,7 +63,9 @@
  * Linkage. Every function is static: the FMU is one translation unit (fmi2_functions.c
  * or fmi3_functions.c includes model.c, slave.c and slave_state.c). The FMI 2 file defines
  * SL_WITH_INPUT_DERIVATIVES before including slave.c when the model takes them
- * (FMU_INPUT_DERIVATIVES); FMI 3 has no input derivatives.
+ * (FMU_INPUT_DERIVATIVES); FMI 3 has no input derivatives. The variant data (GUID, state
+ * fingerprint, start values) are static data of the same unit, except in the project's own
+ * binary build (FMU_VARIANT_DATA_EXTERN), where they are hidden data of a unit of their own.
  *
  * Sampled models. A model with FMU_STEPS_ON_GRID takes communication steps that end on its
  * grid start + k dt only (to round-off; others are refused), so its outputs are always those

@@ -103,7 +103,7 @@ static SlStatus sl_state_set(Slave *s, const char *function, const SlaveState *c
 
 #define STATE_MAGIC 0x53534446u /* "FDSS" */
 #define STATE_VERSION 4u
-#define FINGERPRINT_BYTES (sizeof FMU_STATE_FINGERPRINT - 1)
+#define FINGERPRINT_BYTES (FMU_STATE_FINGERPRINT_SIZE - 1)
 
 /* Writes fields to `out`, reads them from `in`, or (both NULL) only counts their bytes. */
 typedef struct {
@@ -129,7 +129,7 @@ static void field(Codec *c, void *value, size_t n) {
 
 typedef struct {
     unsigned int magic, version;
-    char fingerprint[sizeof FMU_STATE_FINGERPRINT];
+    char fingerprint[FMU_STATE_FINGERPRINT_SIZE];
     unsigned long long size;
 } StateHeader;
 
@@ -388,7 +388,7 @@ static SlStatus sl_state_deserialize(Slave *s, const char *function, const unsig
         for (k = 0; k < (int)FINGERPRINT_BYTES; k++) /* shown as text: hex digits, '?' for anything else */
             if (!strchr("0123456789abcdef", h.fingerprint[k]) || !h.fingerprint[k]) h.fingerprint[k] = '?';
         LOG_ERROR(s, "%s: the state is of another " FMU_MODEL_IDENTIFIER " build (format %u, model %s; this FMU: "
-                  "format %u, model " FMU_STATE_FINGERPRINT ")", function, h.version, h.fingerprint, STATE_VERSION);
+                  "format %u, model %s)", function, h.version, h.fingerprint, STATE_VERSION, FMU_STATE_FINGERPRINT);
         return SL_ERROR;
     }
     c.size = size - sizeof checksum;

@@ -1,17 +1,22 @@
-"""The builder caches the .fmu by the hash of its inputs and rebuilds when a source changes; a model's resources
-are required, plain file names, shipped in resources/ and part of the GUID."""
+"""The builder caches the .fmu by the hash of its inputs and rebuilds when a source changes; a variant of the same
+sources (other start values and resources) compiles its variant data only and links the cached object of the rest;
+a model's resources are required, plain file names, shipped in resources/ and part of the GUID."""
 
 from __future__ import annotations
 
 import dataclasses
+import os
 import shutil
 
 import pytest
+from fmpy import extract
 
+from fmu_harness import open_slave
 from fmu_models import build
 from fmu_models.observer.spec import SPEC as OBSERVER
 from fmu_models.signal_table import variables as signal_table
 from fmu_models.signal_table.spec import SPEC as SIGNAL_TABLE
+from fmu_models.signal_table.table import build_signal_table
 
 
 def test_build_is_cached_and_redone_when_a_source_changes(tmp_path, monkeypatch):
@@ -32,6 +37,51 @@ def test_build_is_cached_and_redone_when_a_source_changes(tmp_path, monkeypatch)
     second = build.build_fmu(model=model, resources=table)
     assert second != first
     assert second.exists() and first.exists()
+
+
+def test_a_variant_compiles_its_variant_data_only_and_links_the_cached_object(tmp_path, monkeypatch):
+    """Every call of the compiler logged by a wrapper (CC, the same for both builds as the cache keys want): the
+    first variant compiles the FMU's unit into the object cache and links it with its variant data; the second
+    (other start values, another table) compiles none of the unit's files and links the same object, and plays
+    its own table with its own start value (held), so the variant data linked are its own."""
+    log = tmp_path / "cc.log"
+    wrapper = tmp_path / "cc"
+    wrapper.write_text(f'#!/bin/sh\necho "$@" >> "{log}"\nexec {os.environ.get("CC", "cc")} "$@"\n')
+    wrapper.chmod(0o755)
+    monkeypatch.setenv("CC", str(wrapper))
+    monkeypatch.setenv("DRILLCOSIM_CACHE", str(tmp_path / "cache"))
+
+    def calls(build_one):
+        log.unlink(missing_ok=True)
+        fmu = build_one()
+        return fmu, [line.split() for line in log.read_text().splitlines()]
+
+    def given(call, suffix):
+        return [arg for arg in call if arg.endswith(suffix)]
+
+    first, first_calls = calls(lambda: build_signal_table([0.0, 1.0], [0.0, 1.0], held=False))
+    second, second_calls = calls(lambda: build_signal_table([0.0, 2.0], [1.0, 3.0], held=True))
+    assert second != first
+    compile_unit, link_first = first_calls
+    assert "-c" in compile_unit and given(compile_unit, "/sources/fmi2_functions.c")
+    (link_second,) = second_calls
+    assert given(link_second, "/sources/fmi2_functions.c") == [] and "-c" not in link_second
+    for link in (link_first, link_second):
+        assert given(link, "/sources/model_variant_data.h")
+    (cached,) = (tmp_path / "cache" / "obj").glob("*/*")
+    assert given(link_first, ".o") == given(link_second, ".o") == [str(cached)]
+    assert value_after(first, 0.5) == 0.5  # linear between its rows
+    assert value_after(second, 1.0) == 1.0  # held at its first row's value
+
+
+def value_after(fmu, time):
+    """The FMU's value after one step from 0 to ``time``."""
+    slave = open_slave(extract(str(fmu)), start_time=0.0)
+    slave.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=time)
+    value = slave.get("value")[0]
+    slave.fmu.terminate()
+    slave.fmu.freeInstance()
+    return value
 
 
 def test_build_copies_to_the_output_path(tmp_path):

@@ -71,7 +71,7 @@ def test_fmi3_fmu_holds_binary_sources_and_build_description():
         names = set(fmu.namelist())
         build_description = fmu.read("sources/buildDescription.xml").decode()
     assert "binaries/x86_64-linux/DrillString.so" in names
-    for source in (*included_files(SPEC), "fmi3_functions.c", "model_variables.h"):
+    for source in (*included_files(SPEC), "fmi3_functions.c", "model_variables.h", "model_variant_data.h"):
         assert f"sources/{source}" in names
     # One translation unit (it includes the others), and no library to link: not even libm.
     assert re.findall(r'<SourceFile name="([^"]+)"/>', build_description) == ["fmi3_functions.c"]

@@ -10,7 +10,7 @@ import re
 import pytest
 
 from fmu_models import build, variable_table
-from fmu_models.build import HEADER_NAME, PACKAGE_DIR
+from fmu_models.build import HEADER_NAME, PACKAGE_DIR, VARIANT_HEADER_NAME
 from fmu_models.drillstring import variables
 from fmu_models.drillstring.spec import SPEC
 from fmu_models.generate import LAYER_FILES, SOURCE_FILES, c_header, included_files
@@ -19,6 +19,8 @@ from fmu_models.observer.spec import SPEC as OBSERVER
 ROOT = PACKAGE_DIR.parent
 MODEL_FILES = SPEC.model_files
 INCLUDED_FILES = included_files(SPEC)
+#: The generated headers: the variable table includes the variant data (the sources include the table only).
+GENERATED = {HEADER_NAME, VARIANT_HEADER_NAME}
 MODEL_DIR = PACKAGE_DIR / "drillstring"
 #: The limits of the variable table, by the name of their C macro in the generated header.
 LIMITS = {
@@ -51,7 +53,7 @@ def included_closure(fmi_version: int) -> set[str]:
     seen, todo = set(), list(SOURCE_FILES[fmi_version])
     while todo:
         name = todo.pop()
-        for included in [] if name == HEADER_NAME else local_includes(name):
+        for included in [] if name in GENERATED else local_includes(name):
             if included not in seen:
                 seen.add(included)
                 todo.append(included)
@@ -62,7 +64,7 @@ def included_closure(fmi_version: int) -> set[str]:
 def test_the_fmu_ships_exactly_the_files_its_one_compiled_file_includes(fmi_version):
     shipped = {name.removeprefix("sources/") for name in build.fmu_files(fmi_version) if name.startswith("sources/")}
     assert included_closure(fmi_version) == set(INCLUDED_FILES) | {HEADER_NAME}
-    assert shipped == set(SOURCE_FILES[fmi_version]) | set(INCLUDED_FILES) | {HEADER_NAME} | (
+    assert shipped == set(SOURCE_FILES[fmi_version]) | set(INCLUDED_FILES) | GENERATED | (
         {"buildDescription.xml"} if fmi_version == 3 else set()
     )
 
@@ -109,7 +111,7 @@ def test_the_fmu_states_are_apart_from_the_state_machine():
 
 
 def test_the_limits_are_defined_in_the_variable_table_only():
-    header = c_header(SPEC, "{guid}", "fingerprint")
+    header = c_header(SPEC)
     for macro, value in LIMITS.items():
         assert re.search(rf"^#define {macro} ([0-9.e+]+)\b", header, re.MULTILINE).group(1) in (
             str(value),

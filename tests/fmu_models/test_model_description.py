@@ -20,7 +20,7 @@ from lxml import etree
 from repo_paths import ROOT
 
 from cosim.run.plant import default_fmu, default_start_values
-from fmu_models.build import HEADER_NAME, fmi_headers_dir, validate_fmu_file
+from fmu_models.build import VARIANT_HEADER_NAME, fmi_headers_dir, validate_fmu_file
 from fmu_models.generate import SOURCE_FILES
 
 
@@ -192,8 +192,8 @@ def test_fmu_holds_binary_and_compilable_sources(fmu_path, tmp_path):
     ]
     subprocess.run(command, check=True)
     with zipfile.ZipFile(fmu_path) as fmu:
-        header = fmu.read(f"sources/{HEADER_NAME}").decode()
-    assert f'#define FMU_GUID "{md.guid}"' in header
+        variant_data = fmu.read(f"sources/{VARIANT_HEADER_NAME}").decode()
+    assert f'FMU_GUID[FMU_GUID_SIZE] = "{md.guid}";' in variant_data
     outputs = ["top_velocity", "bit_force", "bit_velocity", "weight_on_bit"]
     shipped = simulate_fmu(str(fmu_path), stop_time=1.0, output_interval=1e-3, output=outputs)
     own = simulate_fmu(str(rebuilt), stop_time=1.0, output_interval=1e-3, output=outputs)

@@ -1,12 +1,15 @@
 """The FMU's sources/ as a tool vendor meets them: they compile as strict C99 with only
 the FMI headers (no feature macros, no libm), the way fmpy compiles source FMUs, and the
 result loads and runs in a host that links nothing but the C library; a plain build
-exports the fmi functions only, and two source FMUs link into one program. The math
-functions that replace libm's agree with it to the ulp."""
+exports the fmi functions only, and two source FMUs link into one program. The project's own
+binary (the unit's cached object linked with the variant data compiled apart) runs as sources/
+compiled as one unit with the same compiler and flags, to the last bit. The math functions that
+replace libm's agree with it to the ulp."""
 
 from __future__ import annotations
 
 import math
+import os
 import shutil
 import subprocess
 import sys
@@ -18,8 +21,9 @@ import pytest
 from fmpy import read_model_description
 from repo_paths import TESTS
 
-from cosim.run.plant import default_fmu
-from fmu_models.build import PACKAGE_DIR, fmi_headers_dir
+from cosim.run.plant import default_fmu, scenario_start_values
+from cosim.scenarios.loader import load_scenario
+from fmu_models.build import PACKAGE_DIR, build_fmu, compile_flags, fmi_headers_dir
 from fmu_models.generate import SOURCE_FILES
 
 HOST = TESTS / "fmu_host.c"
@@ -48,6 +52,20 @@ C_LIBRARY = {
 }
 OUTPUTS = ("top_velocity", "bit_force", "bit_velocity", "string_strain_energy")
 STEPS, STEP = 500, 1e-3  # 0.5 s of the default FMU's case
+#: The stick-slip scenario on 200 cells from rest at 4 rad/s: with torsion and side friction, the bit sticks and
+#: slips within 6 s, long enough for any difference of round-off to grow (tests/fmu_models/drillstring/
+#: test_wide_vectors.py runs the same case).
+TORSION_FRICTION = {"simulation.cells": 200, "top_drive.speed": 4.0, "simulation.start_at_rest": True}
+TORSION_FRICTION_STEPS = 6000
+TORSION_FRICTION_OUTPUTS = (
+    "top_velocity",
+    "bit_force",
+    "top_torque",
+    "bit_torque",
+    "bit_angular_velocity",
+    "string_kinetic_energy",
+    "side_friction_dissipation",
+)
 
 
 def cc(*args: str, cwd: Path | None = None) -> None:
@@ -112,11 +130,19 @@ def host(tmp_path_factory) -> Path:
     return binary
 
 
-def run_host(host: Path, library: Path, prefix: str = "-") -> np.ndarray:
-    md = read_model_description(str(default_fmu()))
+def run_host(
+    host: Path,
+    library: Path,
+    prefix: str = "-",
+    fmu: Path | None = None,
+    outputs: tuple[str, ...] = OUTPUTS,
+    steps: int = STEPS,
+) -> np.ndarray:
+    """The ``outputs`` of ``library`` (the binary of ``fmu``, the default FMU if None) after ``steps`` steps."""
+    md = read_model_description(str(fmu or default_fmu()))
     vrs = {v.name: v.valueReference for v in md.modelVariables}
     result = subprocess.run(
-        [str(host), str(library), md.guid, prefix, str(STEPS), repr(STEP), *[str(vrs[name]) for name in OUTPUTS]],
+        [str(host), str(library), md.guid, prefix, str(steps), repr(STEP), *[str(vrs[name]) for name in outputs]],
         capture_output=True,
         text=True,
     )
@@ -147,6 +173,35 @@ def test_plain_build_loads_and_runs_in_a_host_without_libm(tmp_path, host, shipp
     library = strict_build(unpacked(tmp_path, 2), 2, tmp_path / "DrillString.so")
     np.testing.assert_allclose(run_host(host, library), shipped, rtol=1e-12)
     assert np.all(np.isfinite(shipped))
+
+
+def test_the_linked_binary_runs_as_a_one_unit_build_of_its_sources_to_the_last_bit(tmp_path, host):
+    """The build compiles the unit once with the variant data extern and links the variant data compiled apart;
+    the FMU's own sources/ compiled as one unit (the variant data static, as before the split) by the build's
+    compiler (CC or cc) with its flags give the same outputs to the last bit: moving the data out of the unit
+    changes nothing the model computes."""
+    fmu = build_fmu(start_values=scenario_start_values(load_scenario("stick_slip").with_overrides(TORSION_FRICTION)))
+    with zipfile.ZipFile(fmu) as archive:
+        archive.extractall(tmp_path / "fmu")
+    sources, one_unit = tmp_path / "fmu" / "sources", tmp_path / "one_unit.so"
+    command = [
+        os.environ.get("CC", "cc"),
+        *compile_flags(),
+        "-shared",
+        f"-I{fmi_headers_dir()}",
+        f"-I{sources}",
+        *[str(sources / name) for name in SOURCE_FILES[2]],
+        "-o",
+        str(one_unit),
+    ]
+    subprocess.run(command, check=True)
+
+    def outputs(library: Path) -> np.ndarray:
+        return run_host(host, library, fmu=fmu, outputs=TORSION_FRICTION_OUTPUTS, steps=TORSION_FRICTION_STEPS)
+
+    linked = outputs(tmp_path / "fmu" / "binaries" / "linux64" / "DrillString.so")
+    assert np.all(np.isfinite(linked)) and linked[TORSION_FRICTION_OUTPUTS.index("side_friction_dissipation")] > 0
+    np.testing.assert_array_equal(linked, outputs(one_unit))
 
 
 @pytest.mark.skipif(shutil.which("cmake") is None, reason="fmpy's compile needs cmake (.ci/run installs it)")

@@ -89,6 +89,7 @@ def test_vector_paths_give_the_baseline_outputs_bit_for_bit(tmp_path, host, case
     baseline = tmp_path / "baseline.so"
     cc(
         *CFLAGS,
+        "-shared",
         "-DDS_BASELINE_ONLY",
         f"-I{fmi_headers_dir()}",
         f"-I{sources}",
