@@ -28,8 +28,8 @@ binary is built in two parts: the unit without the variant data (:func:`unit_fil
 with ``-DFMU_VARIANT_DATA_EXTERN`` (it then declares them, hidden) into a cached object
 (:func:`unit_object`), and ``model_variant_data.h`` compiled alone, the two linked into the shared
 library in one call of the compiler. Another set of start values or resources (an Observer for
-another well, a plant for another scenario) so compiles a few lines, not the model: 0.1-0.2 s
-instead of 1-5 s (docs/decisions.md, "The variant data apart from the compiled unit"). The binary
+another well, a plant for another scenario) so compiles a few lines, not the model: 0.04-0.12 s
+instead of 0.5-6 s (docs/decisions.md, "The variant data apart from the compiled unit"). The binary
 computes what a one-unit build of ``sources/`` with the same compiler and flags computes, to the
 last bit (tested), and exports the fmi functions only.
 
@@ -50,6 +50,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import uuid
 import zipfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -269,8 +270,8 @@ def unit_object(sources: Path, fmi_version: int, model: ModelSpec, flags: list[s
     if target.exists():
         return target
     target.parent.mkdir(parents=True, exist_ok=True)
-    descriptor, partial = tempfile.mkstemp(prefix=f"{target.name}.", suffix=".partial", dir=target.parent)
-    os.close(descriptor)
+    # A name no other builder uses (process and a random part), which the compiler creates with the usual mode.
+    partial = str(target.with_name(f"{target.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial"))
     try:
         _run_compiler(
             [
