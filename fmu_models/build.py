@@ -38,11 +38,13 @@ the FMU in ``fmu/``, keyed by a hash of every file of the FMU but its binary (so
 description, documentation, resources) and the compiler command; the unit's object in ``obj/``,
 keyed by a hash of the unit's files, the compiler, the flags and the FMI headers' path (so the
 sanitizer build, DRILLCOSIM_SANITIZE=1, has objects of its own). Both are written atomically, so
-concurrent sweep workers and test workers can call :func:`build_fmu` safely.
+concurrent sweep workers and test workers can call :func:`build_fmu` safely; an object is compiled
+by one of them, the others wait for it.
 """
 
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import os
 import platform
@@ -258,8 +260,9 @@ def unit_object(sources: Path, fmi_version: int, model: ModelSpec, flags: list[s
 
     Cached under ``<cache root>/obj``, keyed by a hash of those files (names and contents), the compiler,
     the flags and the FMI headers' path, so every variant of the same sources (other start values, other
-    resources) links the same object. Compiled into a file of its own beside the target and renamed onto
-    it: a concurrent builder sees either no object or a whole one.
+    resources) links the same object. One builder compiles it, under a lock beside it (a concurrent builder of
+    the same object waits, then links it), into a file of its own renamed onto the object: a builder that
+    finds it without the lock sees either no object or a whole one.
     """
     names = unit_files(fmi_version, model)
     key = hashlib.sha256()
@@ -270,26 +273,30 @@ def unit_object(sources: Path, fmi_version: int, model: ModelSpec, flags: list[s
     if target.exists():
         return target
     target.parent.mkdir(parents=True, exist_ok=True)
-    # A name no other builder uses (process and a random part), which the compiler creates with the usual mode.
-    partial = str(target.with_name(f"{target.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial"))
-    try:
-        _run_compiler(
-            [
-                _compiler(),
-                *flags,
-                VARIANT_DATA_EXTERN,
-                f"-I{fmi_headers_dir()}",
-                f"-I{sources}",
-                "-c",
-                *[str(sources / name) for name in SOURCE_FILES[fmi_version]],
-                "-o",
-                partial,
-            ],
-            "compiling the FMU",
-        )
-        os.replace(partial, target)
-    finally:
-        Path(partial).unlink(missing_ok=True)
+    with target.with_name(f"{target.name}.lock").open("w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if target.exists():  # a concurrent builder compiled it meanwhile
+            return target
+        # A name no other builder uses (process and a random part), which the compiler creates with the usual mode.
+        partial = target.with_name(f"{target.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.partial")
+        try:
+            _run_compiler(
+                [
+                    _compiler(),
+                    *flags,
+                    VARIANT_DATA_EXTERN,
+                    f"-I{fmi_headers_dir()}",
+                    f"-I{sources}",
+                    "-c",
+                    *[str(sources / name) for name in SOURCE_FILES[fmi_version]],
+                    "-o",
+                    str(partial),
+                ],
+                "compiling the FMU",
+            )
+            os.replace(partial, target)
+        finally:
+            partial.unlink(missing_ok=True)
     return target
 
 

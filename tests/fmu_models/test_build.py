@@ -7,6 +7,9 @@ from __future__ import annotations
 import dataclasses
 import os
 import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 from fmpy import extract
@@ -39,25 +42,43 @@ def test_build_is_cached_and_redone_when_a_source_changes(tmp_path, monkeypatch)
     assert second.exists() and first.exists()
 
 
-def test_a_variant_compiles_its_variant_data_only_and_links_the_cached_object(tmp_path, monkeypatch):
-    """Every call of the compiler logged by a wrapper (CC, the same for both builds as the cache keys want): the
-    first variant compiles the FMU's unit into the object cache and links it with its variant data; the second
-    (other start values, another table) compiles none of the unit's files and links the same object, and plays
-    its own table with its own start value (held), so the variant data linked are its own."""
+@pytest.fixture
+def compiler_log(tmp_path, monkeypatch) -> Path:
+    """The file where a wrapper of the compiler (CC, the same for every build of the test, as the cache keys want)
+    logs the arguments of each call, one line a call; a call that compiles (-c) waits $CC_UNIT_DELAY s first.
+    The cache is the test's own, cold."""
     log = tmp_path / "cc.log"
     wrapper = tmp_path / "cc"
-    wrapper.write_text(f'#!/bin/sh\necho "$@" >> "{log}"\nexec {os.environ.get("CC", "cc")} "$@"\n')
+    wrapper.write_text(
+        f'#!/bin/sh\necho "$@" >> "{log}"\ncase " $* " in *" -c "*) sleep "${{CC_UNIT_DELAY:-0}}";; esac\n'
+        f'exec {os.environ.get("CC", "cc")} "$@"\n'
+    )
     wrapper.chmod(0o755)
     monkeypatch.setenv("CC", str(wrapper))
     monkeypatch.setenv("DRILLCOSIM_CACHE", str(tmp_path / "cache"))
+    return log
+
+
+def logged_calls(log: Path) -> list[list[str]]:
+    """The compiler's calls logged since the log was last removed, each as its arguments."""
+    calls = [line.split() for line in log.read_text().splitlines()]
+    log.unlink()
+    return calls
+
+
+def given(call: list[str], suffix: str) -> list[str]:
+    """The arguments of a call that end with ``suffix``."""
+    return [arg for arg in call if arg.endswith(suffix)]
+
+
+def test_a_variant_compiles_its_variant_data_only_and_links_the_cached_object(tmp_path, compiler_log):
+    """The first variant compiles the FMU's unit into the object cache and links it with its variant data; the
+    second (other start values, another table) compiles none of the unit's files and links the same object, and
+    plays its own table with its own start value (held), so the variant data linked are its own."""
 
     def calls(build_one):
-        log.unlink(missing_ok=True)
         fmu = build_one()
-        return fmu, [line.split() for line in log.read_text().splitlines()]
-
-    def given(call, suffix):
-        return [arg for arg in call if arg.endswith(suffix)]
+        return fmu, logged_calls(compiler_log)
 
     first, first_calls = calls(lambda: build_signal_table([0.0, 1.0], [0.0, 1.0], held=False))
     second, second_calls = calls(lambda: build_signal_table([0.0, 2.0], [1.0, 3.0], held=True))
@@ -68,10 +89,28 @@ def test_a_variant_compiles_its_variant_data_only_and_links_the_cached_object(tm
     assert given(link_second, "/sources/fmi2_functions.c") == [] and "-c" not in link_second
     for link in (link_first, link_second):
         assert given(link, "/sources/model_variant_data.h")
-    (cached,) = (tmp_path / "cache" / "obj").glob("*/*")
+    (cached,) = (tmp_path / "cache" / "obj").glob("*/*.o")
     assert given(link_first, ".o") == given(link_second, ".o") == [str(cached)]
     assert value_after(first, 0.5) == 0.5  # linear between its rows
     assert value_after(second, 1.0) == 1.0  # held at its first row's value
+
+
+def test_concurrent_builders_of_two_variants_compile_the_unit_once(compiler_log, monkeypatch):
+    """Two processes build two variants of the same sources at once on a cold cache, the unit's compile slowed by
+    2 s so that both ask for the object while it is being compiled: one compiles it, the other waits for it (the
+    lock beside the object) and links it; each gets its own FMU."""
+    monkeypatch.setenv("CC_UNIT_DELAY", "2")
+    code = (
+        "import sys; from fmu_models.signal_table.table import build_signal_table; "
+        "print(build_signal_table([0.0, 1.0], [0.0, float(sys.argv[1])]))"
+    )
+    builders = [
+        subprocess.Popen([sys.executable, "-c", code, value], stdout=subprocess.PIPE, text=True) for value in "12"
+    ]
+    fmus = {builder.communicate(timeout=120)[0].strip() for builder in builders}
+    assert [builder.returncode for builder in builders] == [0, 0] and len(fmus) == 2
+    calls = logged_calls(compiler_log)
+    assert len(calls) == 3 and sum("-c" in call for call in calls) == 1, calls
 
 
 def value_after(fmu, time):
