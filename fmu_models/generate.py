@@ -235,8 +235,8 @@ def c_header(model: ModelSpec) -> str:
 def variant_data_header(model: ModelSpec, guid: str, fingerprint: str, start_values: StartValues | None = None) -> str:
     """The text of ``model_variant_data.h``: the definitions of the variant data that
     ``model_variables.h`` (:func:`c_header`) declares, the GUID, the state fingerprint and the
-    start values, of type ``FMU_VARIANT_DATA`` (static in one translation unit, hidden and
-    external with ``FMU_VARIANT_DATA_EXTERN``)."""
+    start values, each declared ``FMU_VARIANT_DATA`` (static const in one translation unit,
+    hidden, external and const with ``FMU_VARIANT_DATA_EXTERN``)."""
     starts = resolve_start_values(model, start_values)
     values = [
         _c_string(guid),
