@@ -21,11 +21,13 @@ its own grid's steady state.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
-from reference_solver import Grid, Input, Rock, Solver, TopDrive, simulate
+from reference_solver import OUTPUTS, Grid, Input, Rock, Solver, TopDrive, simulate
 
 from estimators.well import SideFriction
 from fmu_harness import open_slave, torsion_start_values
@@ -158,6 +160,38 @@ def reference_run(h: float, friction: bool = True, case: Case = SHORT) -> dict[s
     start = solver.steady_state(MEAN_FORCE, SPEED)
     samples = round(case.duration / STEP)
     return simulate(solver, start, top_force=Input(case.top_force), speed=Input(case.speed), step=STEP, samples=samples)
+
+
+#: The (h in m, friction) of the reference runs stored in tests/data/accuracy_reference.npz (made by
+#: tests/data/make_accuracy_reference.py): the standard reference's grids (5 and 2.5 m), the coarser one its
+#: convergence test takes (10 m), and without friction the fine reference's (1.25 and 0.625 m).
+STORED = (
+    (10.0, True),
+    (5.0, True),
+    (2.5, True),
+    (10.0, False),
+    (5.0, False),
+    (2.5, False),
+    (1.25, False),
+    (0.625, False),
+)
+REFERENCE_FILE = Path(__file__).resolve().parent / "data" / "accuracy_reference.npz"
+
+
+def reference_key(h: float, friction: bool, name: str) -> str:
+    """The name of output ``name`` of ``reference_run(h, friction)`` in the stored file."""
+    return f"{'friction' if friction else 'no_friction'}_{h:g}m_{name}"
+
+
+@functools.cache
+def accuracy_reference(h: float, friction: bool = True) -> dict[str, np.ndarray]:
+    """``reference_run(h, friction)`` of the SHORT case: the stored outputs where (h, friction) is in STORED
+    (the same to 1e-9 of each std: tests/fmu_models/drillstring/test_accuracy_reference.py), else solved."""
+    if (h, friction) not in STORED:
+        return reference_run(h, friction)
+    with np.load(REFERENCE_FILE) as stored:
+        rows = {name: stored[reference_key(h, friction, name)] for name in OUTPUTS}
+    return rows | {"t": STEP * np.arange(len(rows[OUTPUTS[0]]))}
 
 
 def extrapolated(coarse: dict[str, np.ndarray], fine: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

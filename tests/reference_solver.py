@@ -169,29 +169,46 @@ class Solver:
         self.mass = grid.mass  # kg, the BHA's in the bit node's
         self.inertia = grid.inertia.copy()  # kg m^2, the BHA's in the bit node's, the top drive's in the top's
         self.inertia[0] += top_drive.inertia
+        # Every half cell's constants in one array, the nodes' lower halves (grid.below) then their upper ones
+        # (grid.above), so that the wall's terms take one numpy operation each (the same per element).
+        self.halves = {key: np.concatenate((grid.below[key], grid.above[key])) for key in ("weight", "curvature")} | {
+            "radius": np.concatenate((grid.radius, grid.radius)),
+            "x": np.concatenate((grid.x[:-1], grid.x[1:])),
+        }
 
     # --- the wall, the bit, the top drive -------------------------------------------------------------
     def wall(self, v: np.ndarray, w: np.ndarray, omega: np.ndarray, w0: float) -> tuple[np.ndarray, np.ndarray]:
         """The wall's axial force (N) and torque (N m) on each node's cell: sum over its half cells of
         mu_k F_N (h/2) (v, r_o^2 Omega) / |u|, with |u| of the half cell's radius (7.1, kinetic)."""
-        nodes = self.grid.n + 1
+        n = self.grid.n
         if self.kinetic == 0.0:
-            return np.zeros(nodes), np.zeros(nodes)
-        below_w = np.concatenate(([0.5 * (w0 + w[0])], 0.25 * w[:-1] + 0.75 * w[1:]))
-        above_w = np.concatenate((0.75 * w[:-1] + 0.25 * w[1:], [1.25 * w[-1] - 0.25 * w[-2]]))
-        force, torque = np.zeros(nodes), np.zeros(nodes)
-        r = self.grid.radius  # per cell, so per half cell on either side
-        for half, w_q, at in ((self.grid.below, below_w, slice(0, -1)), (self.grid.above, above_w, slice(1, None))):
-            sliding = np.hypot(v[at], r * omega[at])  # |u|, m/s
+            return np.zeros(n + 1), np.zeros(n + 1)
+        halves = self.halves
+        # w at the half cells' midpoints: below node i (between w0 or w_{i-1/2} and w_{i+1/2}), then above
+        # node i + 1 (the bit's extrapolated)
+        w_q = np.concatenate(
+            (
+                [0.5 * (w0 + w[0])],
+                0.25 * w[:-1] + 0.75 * w[1:],
+                0.75 * w[:-1] + 0.25 * w[1:],
+                [1.25 * w[-1] - 0.25 * w[-2]],
+            )
+        )
+        v_q, omega_q, r = np.concatenate((v[:-1], v[1:])), np.concatenate((omega[:-1], omega[1:])), halves["radius"]
+        sliding = np.hypot(v_q, r * omega_q)  # |u|, m/s
+        if sliding.min() <= self.sliding_speed:
             slowest = int(np.argmin(sliding))
-            if sliding[slowest] <= self.sliding_speed:
-                raise OutOfRegime(
-                    f"the string slides at {sliding[slowest]:.4g} m/s <= v_c = {self.sliding_speed} m/s near "
-                    f"x = {self.grid.x[at][slowest]:.1f} m: outside the kinetic law this solver models"
-                )
-            g = self.kinetic * np.abs(half["weight"] + w_q * half["curvature"]) / sliding
-            force[at] += g * v[at]
-            torque[at] += g * r * r * omega[at]
+            raise OutOfRegime(
+                f"the string slides at {sliding[slowest]:.4g} m/s <= v_c = {self.sliding_speed} m/s near "
+                f"x = {halves['x'][slowest]:.1f} m: outside the kinetic law this solver models"
+            )
+        g = self.kinetic * np.abs(halves["weight"] + w_q * halves["curvature"]) / sliding
+        along, around = g * v_q, g * r * r * omega_q
+        force, torque = np.zeros(n + 1), np.zeros(n + 1)
+        force[:-1] += along[:n]
+        force[1:] += along[n:]
+        torque[:-1] += around[:n]
+        torque[1:] += around[n:]
         return force, torque
 
     def bit(self, v_b: float, omega_b: float) -> tuple[float, float]:
@@ -219,20 +236,23 @@ class Solver:
         return self.top_drive.kp * (setpoint - omega_top) + self.top_drive.ki * e
 
     # --- the right-hand side ------------------------------------------------------------------------
-    def rates(self, y: np.ndarray, w0: float, setpoint: float) -> tuple[np.ndarray, dict[str, float]]:
-        """dy/dt and the end values the outputs need."""
+    def _balance(self, y: np.ndarray, w0: float, setpoint: float) -> tuple[np.ndarray, float, float, float]:
+        """dy/dt, the motor's torque (N m), the weight (N) and the torque (N m) on bit."""
         g = self.grid
         sv, sw, so, st = self.slices
         v, w, omega, tau, e = y[sv], y[sw], y[so], y[st], y[-1]
-        wall_force, wall_torque = self.wall(v, w, omega, w0)
+        force = g.weight - g.damping * v
+        torque = -g.torsional_damping * omega
+        if self.kinetic != 0.0:  # x - 0 is x: without friction the wall's zeros change nothing
+            wall_force, wall_torque = self.wall(v, w, omega, w0)
+            force -= wall_force
+            torque -= wall_torque
         weight_on_bit, torque_on_bit = self.bit(v[-1], omega[-1])
         motor = self.motor(omega[0], e, setpoint)
-        force = g.weight - g.damping * v - wall_force
         force[0] += w0
         force[:-1] -= w
         force[1:] += w
         force[-1] += g.bha_weight - weight_on_bit
-        torque = -g.torsional_damping * omega - wall_torque
         torque[0] += motor
         torque[:-1] -= tau
         torque[1:] += tau
@@ -243,14 +263,24 @@ class Solver:
         dy[so] = torque / self.inertia
         dy[st] = g.torsional_stiffness * (omega[:-1] - omega[1:])
         dy[-1] = setpoint - omega[0]
-        bha = g.well.bha
+        return dy, motor, weight_on_bit, torque_on_bit
+
+    def derivative(self, y: np.ndarray, w0: float, setpoint: float) -> np.ndarray:
+        """dy/dt under the top force w0 (N) and the setpoint (rad/s)."""
+        return self._balance(y, w0, setpoint)[0]
+
+    def rates(self, y: np.ndarray, w0: float, setpoint: float) -> tuple[np.ndarray, dict[str, float]]:
+        """dy/dt and the end values the outputs need."""
+        dy, motor, weight_on_bit, torque_on_bit = self._balance(y, w0, setpoint)
+        sv, _, so, _ = self.slices
+        bha = self.grid.well.bha
         ends = {
-            "top_velocity": v[0],
-            "top_angular_velocity": omega[0],
+            "top_velocity": y[sv][0],
+            "top_angular_velocity": y[so][0],
             "top_torque": motor - self.top_drive.inertia * dy[so][0],
-            "bit_velocity": v[-1],
-            "bit_angular_velocity": omega[-1],
-            "bit_force": bha.mass * dy[sv][-1] + weight_on_bit - g.bha_weight,
+            "bit_velocity": y[sv][-1],
+            "bit_angular_velocity": y[so][-1],
+            "bit_force": bha.mass * dy[sv][-1] + weight_on_bit - self.grid.bha_weight,
             "bit_torque": (bha.inertia or 0.0) * dy[so][-1] + torque_on_bit,
             "weight_on_bit": weight_on_bit,
         }
@@ -367,10 +397,10 @@ def simulate(
         for j in range(substeps):
             t = anchor + j * dt
             inputs = [(force(t + f * dt), setpoint(t + f * dt)) for f in (0.0, 0.5, 1.0)]
-            a = solver.rates(y, *inputs[0])[0]
-            b = solver.rates(y + 0.5 * dt * a, *inputs[1])[0]
-            c = solver.rates(y + 0.5 * dt * b, *inputs[1])[0]
-            d = solver.rates(y + dt * c, *inputs[2])[0]
+            a = solver.derivative(y, *inputs[0])
+            b = solver.derivative(y + 0.5 * dt * a, *inputs[1])
+            c = solver.derivative(y + 0.5 * dt * b, *inputs[1])
+            d = solver.derivative(y + dt * c, *inputs[2])
             y = y + dt / 6 * (a + 2 * b + 2 * c + d)
         record(k, y, force(k * step), setpoint(k * step))
     return out

@@ -155,7 +155,13 @@ def test_batch_algorithm_2_at_snr_5(records, name):
 def test_online_algorithm_2_at_snr_5_in_granite(records):
     """Streamed at SNR 5 (causal low-pass 1/T), window 10 s, band 0.8-1.25 Hz, 6 seeds: plain least squares is
     biased low by the noise in the streamed bit velocity; with the streaming reconstruction's noise model for
-    the sensors' levels the last estimate is within 3 % plus 2 standard errors."""
+    the sensors' levels the last estimate is within 3 % plus 2 standard errors.
+
+    The bias is judged seed by seed: the compensation moves each seed's estimate up by the noise's share of
+    the regressor, the same few per cent on every seed, while the estimates themselves scatter by 5 %. Over 24
+    seeds (measured) plain least squares gave 166.5 +- 8.3 MPa, the compensated fit 174.9 +- 9.4 MPa (175
+    simulated), their difference 8.4 +- 1.2 MPa (4.8 % of eps; 3.7 % at the least). Plain's own mean over 6
+    seeds is no test of a 3 % bias: its standard error is 2 %."""
     scenario, result = records["granite"]
     eps = paper_rocks()["granite"].intrinsic_energy
     reconstructor = StreamingReconstructor(scenario.well, DT, cutoff="auto").reset()
@@ -175,5 +181,7 @@ def test_online_algorithm_2_at_snr_5_in_granite(records):
         f"\ngranite online: plain {plain.mean() / 1e6:.1f}, compensated {compensated.mean() / 1e6:.1f} "
         f"+- {compensated.std(ddof=1) / 1e6:.1f} MPa"
     )
-    assert plain.mean() < 0.97 * eps
+    shift = compensated - plain
+    report(f"granite online: compensated - plain {shift.mean() / 1e6:.1f} +- {shift.std(ddof=1) / 1e6:.1f} MPa")
+    assert shift.mean() - 2.0 * shift.std(ddof=1) / np.sqrt(shift.size) > 0.03 * eps  # plain biased low by > 3 %
     assert abs(compensated.mean() - eps) < 0.03 * eps + 2.0 * compensated.std(ddof=1) / np.sqrt(compensated.size)

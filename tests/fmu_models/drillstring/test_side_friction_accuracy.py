@@ -7,7 +7,9 @@ The reference here is the Richardson extrapolation (4 f(h/2) - f(h)) / 3 of the 
 (the solver converges at second order: checked below), within 5e-5 of each signal's std of the same
 extrapolation at 1.25 and 0.625 m (benchmarks/bench_fmu_accuracy.py prints that and the full tables), the
 fine reference the convergence tests take: that one is within 1e-6 of each std of the extrapolation at 0.625
-and 0.3125 m (4.5e-10 for the top torque in the first window), its offsets within 1e-8.
+and 0.3125 m (4.5e-10 for the top torque in the first window), its offsets within 1e-8. The solver's runs on
+the grids of accuracy_case.STORED are read from tests/data/accuracy_reference.npz (accuracy_reference), which
+tests/fmu_models/drillstring/test_accuracy_reference.py holds to the solver's own runs; the others are solved.
 
 With and without friction the FMU meets the issue's 2e-3 target at 500 cells, and its torsional outputs
 converge at second order, and so do the offsets of bit_force and bit_torque from 500 to 1000 cells, and the
@@ -33,11 +35,11 @@ from accuracy_case import (
     STEP,
     TOP_DRIVE,
     TORSIONAL,
+    accuracy_reference,
     drive,
     errors,
     extrapolated,
     fmu_run,
-    reference_run,
     start_values,
     well,
     without_start,
@@ -58,19 +60,14 @@ FAST_FORCE, FAST_SPEED = -600e3, 5.0  # N, rad/s: the string slides down at 0.53
 FAST_ENDS = ("weight_on_bit", "bit_torque", "top_torque")
 
 
-@functools.cache
-def solution(h: float, friction: bool) -> dict[str, np.ndarray]:
-    return reference_run(h, friction)
-
-
 def reference(friction: bool) -> dict[str, np.ndarray]:
     """The extrapolation of the solver at COARSE and COARSE / 2."""
-    return extrapolated(solution(COARSE, friction), solution(COARSE / 2, friction))
+    return extrapolated(accuracy_reference(COARSE, friction), accuracy_reference(COARSE / 2, friction))
 
 
 def fine_reference(friction: bool) -> dict[str, np.ndarray]:
     """The extrapolation of the solver at COARSE / 4 and COARSE / 8 (where the FMU's error nears the other's)."""
-    return extrapolated(solution(COARSE / 4, friction), solution(COARSE / 8, friction))
+    return extrapolated(accuracy_reference(COARSE / 4, friction), accuracy_reference(COARSE / 8, friction))
 
 
 @functools.cache
@@ -128,7 +125,7 @@ def test_the_reference_refuses_what_it_does_not_model():
 
 @pytest.mark.parametrize("friction", [True, False], ids=["friction", "no-friction"])
 def test_the_reference_converges_at_second_order(friction):
-    steps = {h: solution(h, friction) for h in (2 * COARSE, COARSE, COARSE / 2)}
+    steps = {h: accuracy_reference(h, friction) for h in (2 * COARSE, COARSE, COARSE / 2)}
     coarse = errors(without_start(steps[2 * COARSE]), steps[COARSE])
     fine = errors(without_start(steps[COARSE]), steps[COARSE / 2])
     ratios = {w: {k: coarse[w][k] / fine[w][k] for k in SIGNALS} for w in SHORT.windows}
@@ -874,7 +871,7 @@ def axial_weight(a_well) -> float:
 def test_the_full_size_reference_converges_at_second_order(friction):
     # benchmarks/bench_fmu_accuracy.py's reference: the extrapolation of 1.25 and 0.625 m, and the one of
     # 2.5 and 1.25 m within 1e-5 of it (its own error is smaller still).
-    steps = {h: solution(h, friction) for h in (2.5, 1.25, 0.625)}
+    steps = {h: accuracy_reference(h, friction) for h in (2.5, 1.25, 0.625)}
     coarse = errors(without_start(steps[2.5]), steps[1.25])
     fine = errors(without_start(steps[1.25]), steps[0.625])
     ratios = {w: {k: coarse[w][k] / fine[w][k] for k in SIGNALS} for w in SHORT.windows}
