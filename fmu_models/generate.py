@@ -25,7 +25,7 @@ from fmu_models.variable_table import (
     TIME_VALUE_REFERENCE,
     TYPE_BASE,
     Variable,
-    value_reference,
+    value_references,
 )
 
 #: The C file each FMI version compiles: one translation unit, which includes the model
@@ -315,12 +315,12 @@ def _unit_definitions(model: ModelSpec) -> list[str]:
     return out + ["  </UnitDefinitions>"]
 
 
-def _variable_attributes(model: ModelSpec, v: Variable) -> dict[str, object]:
-    """The attributes every FMI version writes of a variable: name, value reference, description,
-    causality, variability, initial."""
+def _variable_attributes(v: Variable, references: Mapping[str, int]) -> dict[str, object]:
+    """The attributes every FMI version writes of a variable: name, value reference (from ``references``, the
+    table's :func:`~fmu_models.variable_table.value_references`), description, causality, variability, initial."""
     return {
         "name": v.name,
-        "valueReference": value_reference(model.variables, v),
+        "valueReference": references[v.name],
         "description": v.description,
         "causality": v.causality,
         "variability": v.variability,
@@ -345,6 +345,7 @@ def _value_attributes(v: Variable, starts: Mapping[str, StartValue]) -> dict[str
 def model_description_fmi3(model: ModelSpec, guid: str, start_values: StartValues | None = None) -> str:
     """The text of ``modelDescription.xml`` for FMI 3.0 Co-Simulation (same variables, same references)."""
     starts = resolve_start_values(model, start_values)
+    references = value_references(model.variables)
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         "<fmiModelDescription"
@@ -379,19 +380,15 @@ def model_description_fmi3(model: ModelSpec, guid: str, start_values: StartValue
         out.append(
             f"    <{FMI3_TYPES[v.type]}"
             + _attributes(
-                **_variable_attributes(model, v),
+                **_variable_attributes(v, references),
                 **_value_attributes(v, starts),
             )
             + "/>"
         )
     out += ["  </ModelVariables>", "  <ModelStructure>"]
+    out += [f'    <Output valueReference="{references[v.name]}"/>' for v in model.variables if v.causality == "output"]
     out += [
-        f'    <Output valueReference="{value_reference(model.variables, v)}"/>'
-        for v in model.variables
-        if v.causality == "output"
-    ]
-    out += [
-        f'    <InitialUnknown valueReference="{value_reference(model.variables, v)}"/>'
+        f'    <InitialUnknown valueReference="{references[v.name]}"/>'
         for v in model.variables
         if v.causality in ("output", "calculatedParameter")
     ]
@@ -414,6 +411,7 @@ def build_description_fmi3(model: ModelSpec) -> str:
 def model_description(model: ModelSpec, guid: str, start_values: StartValues | None = None) -> str:
     """The text of ``modelDescription.xml`` (FMI 2.0 Co-Simulation)."""
     starts = resolve_start_values(model, start_values)
+    references = value_references(model.variables)
     out = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         "<fmiModelDescription"
@@ -451,7 +449,7 @@ def model_description(model: ModelSpec, guid: str, start_values: StartValues | N
         out.append(
             "    <ScalarVariable"
             + _attributes(
-                **_variable_attributes(model, v),
+                **_variable_attributes(v, references),
             )
             + ">"
         )
@@ -501,6 +499,9 @@ def table_rows(model: ModelSpec, start_values: StartValues | None = None) -> lis
     """
     starts = resolve_start_values(model, start_values)
     given = dict(start_values or {})
+    by_c_name: dict[str, list[Variable]] = {}
+    for v in model.variables:
+        by_c_name.setdefault(v.c_name, []).append(v)
     rows: list[TableRow] = []
     shown: set[str] = set()
     for v in model.variables:
@@ -508,7 +509,7 @@ def table_rows(model: ModelSpec, start_values: StartValues | None = None) -> lis
         if "[" in name:
             stem, rest = name.split("[", 1)
             field = rest.split("]", 1)[1]
-            elements = [u for u in model.variables if u.c_name == v.c_name]
+            elements = by_c_name[v.c_name]
             name = f"{stem}[1..{len(elements)}]{field}"
             if name in shown:
                 continue

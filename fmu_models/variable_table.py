@@ -50,8 +50,12 @@ class Variable:
     array_description: str | None = None
 
 
-def value_reference(variables: Sequence[Variable], variable: Variable) -> int:
-    """Value reference of ``variable`` in the table ``variables``: its position among the variables
-    of the same type, plus the type's base."""
-    same_type = [v for v in variables if v.type == variable.type]
-    return TYPE_BASE[variable.type] + same_type.index(variable)
+def value_references(variables: Sequence[Variable]) -> dict[str, int]:
+    """The value reference of every variable of the table ``variables``, by name: its position among the
+    variables of the same type, plus the type's base (one pass over the table)."""
+    counts = dict.fromkeys(TYPE_BASE, 0)
+    references = {}
+    for v in variables:
+        references[v.name] = TYPE_BASE[v.type] + counts[v.type]
+        counts[v.type] += 1
+    return references

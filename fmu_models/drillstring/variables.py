@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 
 from fmu_models.variable_table import Variable
-from fmu_models.variable_table import value_reference as table_value_reference
 
 MODEL_IDENTIFIER = "DrillString"
 #: The sizes of the tables (section[1..MAX_SECTIONS], survey[1..MAX_SURVEY_POINTS]) and the most
@@ -857,11 +856,6 @@ VARIABLES: tuple[Variable, ...] = tuple(
         *_BIT_LAW_AND_TOPS,
     ]
 )
-
-
-def value_reference(variable: Variable) -> int:
-    """Value reference: position among the variables of the same type, plus the type's base."""
-    return table_value_reference(VARIABLES, variable)
 
 
 def by_name() -> dict[str, Variable]:
