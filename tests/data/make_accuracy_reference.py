@@ -6,7 +6,7 @@ solving them again.
 Writes ``accuracy_reference.npz`` beside this file: the outputs of ``reference_run(h, friction)``
 (tests/accuracy_case.py: tests/reference_solver.py on the SHORT case, from its grid's steady state) on the
 grids of :data:`STORED`, the ones the normal suite's comparisons and the reference's own convergence test
-take (about 35 s of the solver on this machine). ``accuracy_reference`` in tests/accuracy_case.py reads them.
+take (about 27 s of the solver on one core). ``accuracy_reference`` in tests/accuracy_case.py reads them.
 The test that guards them (tests/fmu_models/drillstring/test_accuracy_reference.py) solves the coarsest grid
 of each again in the normal suite, every grid in the slow one, and requires each output within 1e-9 of its
 standard deviation of the stored one: a change of the case or of the solver fails it until this is re-run.
