@@ -29,6 +29,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -51,8 +52,10 @@ from cosim.run.plant import default_fmu, plant_blocks
 from cosim.run.summary import Figures
 from cosim.scenarios.estimators import RecordReconstruction
 from cosim.scenarios.loader import TOP_SIGNALS, TORSION_SENSED, Scenario, parse_scenario
-from estimators.reconstruction.noise import TopNoise
-from estimators.reconstruction.streaming import StreamingReconstructor
+
+if TYPE_CHECKING:  # scipy.signal and scikit-learn only where a run estimates (_estimators)
+    from estimators.reconstruction.noise import TopNoise
+    from estimators.reconstruction.streaming import StreamingReconstructor
 
 #: Recorded signal -> FMU output (:mod:`cosim.io.signals`): always; with torsion (section 7.2: the top signals
 #: of the rotation, measured at the top like the axial ones, noise-free, the bit's, and the bit law's); with
@@ -303,6 +306,7 @@ def _check_warm_up(scenario: Scenario, streaming: StreamingReconstructor) -> Non
 def _sensor_noise(scenario: Scenario, a_rms: dict[str, float]) -> TopNoise:
     """The white noise the scenario's sensors add to the top signals: sigma = a_rms / sqrt(SNR) and the
     quantization's step^2 / 12, per signal (0 for a noise-free one)."""
+    from estimators.reconstruction.noise import TopNoise
 
     def sigma(name: str) -> tuple[float, float]:
         sensor = scenario.sensors.get(name)

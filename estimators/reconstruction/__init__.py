@@ -3,8 +3,8 @@ angular velocity from the top torque and angular velocity (section 7.2).
 
 One package, one module per concern:
 
-* :mod:`~estimators.reconstruction.reconstructor`: :class:`BitReconstructor` (batch, on a record) and
-  :class:`BitEstimate`, the valid-window convention;
+* :mod:`~estimators.reconstruction.reconstructor`: :class:`BitReconstructor` (batch, on a record);
+* :mod:`~estimators.reconstruction.estimate`: :class:`BitEstimate`, what both return on the valid window;
 * :mod:`~estimators.reconstruction.streaming`: :class:`StreamingReconstructor` (one sample at a time);
 * :mod:`~estimators.reconstruction.kernels`: the backstepping kernels of one section (eqs. 20-25);
 * :mod:`~estimators.reconstruction.backstepping`: the kernels folded into one FIR matrix per well (26)-(28);
@@ -20,7 +20,7 @@ from estimators.lazy import lazy_exports
 
 _EXPORTS = {
     "reconstruction_quality": "estimators.reconstruction.quality",
-    "BitEstimate": "estimators.reconstruction.reconstructor",
+    "BitEstimate": "estimators.reconstruction.estimate",
     "BitReconstructor": "estimators.reconstruction.reconstructor",
     "reconstruct_bit": "estimators.reconstruction.reconstructor",
     "record_step": "estimators.checks",

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from estimators.metrics import quality, quality_ac
-from estimators.reconstruction.reconstructor import BitEstimate
+from estimators.reconstruction.estimate import BitEstimate
 
 #: The figures of :func:`reconstruction_quality`, in order, all in dB.
 QUALITY_FIGURES = ("q_force", "q_ac_force", "q_velocity", "q_ac_velocity")

@@ -54,7 +54,6 @@ Noise, two options (:mod:`estimators.reconstruction.filtering`):
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 from sklearn.base import BaseEstimator
@@ -71,6 +70,7 @@ from estimators.reconstruction.characteristics import (
     sliding_steps,
     sliding_transfer_matrix,
 )
+from estimators.reconstruction.estimate import BitEstimate
 from estimators.reconstruction.filtering import (
     butterworth_response,
     default_cutoff,
@@ -85,37 +85,6 @@ from estimators.reconstruction.noise import LinearNoise, StackedTopNoise, TopNoi
 from estimators.reconstruction.options import DEFAULT_SMOOTHER, METHODS, SMOOTHERS
 from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Well
-
-
-@dataclass(frozen=True)
-class BitEstimate:
-    """Reconstructed bit states on the valid window: t (s), bit_force w(t, L) (N), bit_velocity v(t, L) (m/s),
-    and, from a linear reconstruction (no Wiener smoother), the noise they carry
-    (:class:`estimators.reconstruction.noise.LinearNoise`, channels (v, w); None otherwise); with torsion
-    bit_torque tau(t, L) (N m) and bit_angular_velocity Omega(t, L) (rad/s), None otherwise; ``valid``: per
-    sample, whether the whole string slid faster than v_c (1 + margin) over the estimate's cone (None: no side
-    friction, every sample valid); ``joint_noise``: with torsion, the noise of the four estimates (channels
-    (v, w, Omega, tau)) from the four top signals, coupled by the wall's friction
-    (:meth:`BitReconstructor.joint_noise`), from a linear reconstruction."""
-
-    t: np.ndarray
-    bit_force: np.ndarray
-    bit_velocity: np.ndarray
-    noise: LinearNoise | None = None
-    bit_torque: np.ndarray | None = None
-    bit_angular_velocity: np.ndarray | None = None
-    valid: np.ndarray | None = None
-    joint_noise: LinearNoise | None = None
-
-    @property
-    def valid_mask(self) -> np.ndarray:
-        """``valid``, or all True without side friction."""
-        return np.ones(self.t.size, bool) if self.valid is None else self.valid
-
-    @property
-    def valid_fraction(self) -> float:
-        """The share of the estimate's samples that are valid (0 to 1)."""
-        return float(np.mean(self.valid_mask))
 
 
 def trim_samples(well: Well, dt: float, torsion: bool = False) -> int:

@@ -75,6 +75,23 @@ def test_serial_grid_rows(serial):
     assert serial[0]["rate_of_penetration"] > serial[2]["rate_of_penetration"] > serial[4]["rate_of_penetration"]
 
 
+def test_a_run_without_estimators_imports_no_estimation_library(fmu_path):
+    """A sweep worker's run of a scenario without ``[estimators]`` (a fresh process, as a pool's or Dask's
+    worker) imports neither scipy nor scikit-learn: a second or two of every worker's start, which the
+    estimators alone need."""
+    code = (
+        "import json, sys\n"
+        "from cosim.batch.sweep import RunTask, canonical_json, run_task\n"
+        "from scenario_helpers import small_data\n"
+        f"row = run_task(RunTask(0, canonical_json(small_data(0.5, 50)), 'small', {{}}, {str(fmu_path)!r}))\n"
+        "print(json.dumps([row['status'], row['error'], sorted(m for m in ('scipy', 'sklearn', 'casadi')"
+        " if m in sys.modules)]))\n"
+    )
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "tests")])}
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    assert result.stdout.strip() == '["ok", "", []]', result.stdout + result.stderr
+
+
 def test_two_workers_give_the_serial_rows(tmp_path, fmu_path, serial):
     sweep = load_sweep(write_sweep(tmp_path, GRID))
     assert rows(run_sweep(sweep, tmp_path / "out", Executor(2), fmu=fmu_path)) == serial
