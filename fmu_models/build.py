@@ -300,6 +300,28 @@ def unit_object(sources: Path, fmi_version: int, model: ModelSpec, flags: list[s
     return target
 
 
+def link_variant(sources: Path, fmi_version: int, model: ModelSpec, flags: list[str], binary: Path) -> Path:
+    """The FMU's shared library at ``binary``: the cached :func:`unit_object` of ``sources`` (compiled with
+    ``flags`` if the cache lacks it) linked with the variant data of ``sources``, compiled alone."""
+    _run_compiler(
+        [
+            _compiler(),
+            *flags,
+            VARIANT_DATA_EXTERN,
+            f"-I{sources}",
+            "-shared",
+            str(unit_object(sources, fmi_version, model, flags)),
+            "-x",
+            "c",
+            str(sources / VARIANT_HEADER_NAME),
+            "-o",
+            str(binary),
+        ],
+        "linking the FMU",
+    )
+    return binary
+
+
 def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_version: int, model: ModelSpec) -> None:
     """Compile the FMU's binary (the cached :func:`unit_object` linked with its variant data compiled alone),
     zip it with ``files`` and write the FMU at ``target`` atomically."""
@@ -309,24 +331,7 @@ def _build_into(target: Path, files: dict[str, bytes], flags: list[str], fmi_ver
         for name, data in files.items():
             (work / name).parent.mkdir(parents=True, exist_ok=True)
             (work / name).write_bytes(data)
-        src = work / "sources"
-        binary = work / f"{model.identifier}.so"
-        _run_compiler(
-            [
-                _compiler(),
-                *flags,
-                VARIANT_DATA_EXTERN,
-                f"-I{src}",
-                "-shared",
-                str(unit_object(src, fmi_version, model, flags)),
-                "-x",
-                "c",
-                str(src / VARIANT_HEADER_NAME),
-                "-o",
-                str(binary),
-            ],
-            "linking the FMU",
-        )
+        binary = link_variant(work / "sources", fmi_version, model, flags, work / f"{model.identifier}.so")
         staged = work / target.name
         with zipfile.ZipFile(staged, "w", zipfile.ZIP_DEFLATED) as fmu:
             fmu.writestr("modelDescription.xml", files["modelDescription.xml"])

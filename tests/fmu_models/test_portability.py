@@ -159,19 +159,33 @@ def shipped(host, tmp_path_factory) -> np.ndarray:
     return run_host(host, path)
 
 
+@pytest.fixture(scope="module")
+def strict_library(tmp_path_factory):
+    """strict_build of a model's FMU of an FMI version, compiled once in this module: (fmi_version, model) -> path."""
+    built: dict[tuple[int, str], Path] = {}
+
+    def library(fmi_version: int, model: str = "DrillString") -> Path:
+        if (fmi_version, model) not in built:
+            tmp = tmp_path_factory.mktemp(f"strict-{model}-{fmi_version}")
+            unzipped = unpacked(tmp, fmi_version, model)
+            built[fmi_version, model] = strict_build(unzipped, fmi_version, tmp / f"{model}.so")
+        return built[fmi_version, model]
+
+    return library
+
+
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize("fmi_version", [2, 3])
-def test_sources_compile_as_strict_c99_and_call_only_the_c_library(tmp_path, fmi_version, model):
-    library = strict_build(unpacked(tmp_path, fmi_version, model), fmi_version, tmp_path / f"{model}.so")
+def test_sources_compile_as_strict_c99_and_call_only_the_c_library(strict_library, fmi_version, model):
+    library = strict_library(fmi_version, model)
     exported = symbols(library, "--defined-only")
     assert exported and all(name.startswith(f"fmi{fmi_version}") for name in exported), sorted(exported)
     called = {name.removeprefix("__").removesuffix("_chk") for name in symbols(library, "--undefined-only")}
     assert called <= C_LIBRARY, f"outside the C library (libm, POSIX): {sorted(called - C_LIBRARY)}"
 
 
-def test_plain_build_loads_and_runs_in_a_host_without_libm(tmp_path, host, shipped):
-    library = strict_build(unpacked(tmp_path, 2), 2, tmp_path / "DrillString.so")
-    np.testing.assert_allclose(run_host(host, library), shipped, rtol=1e-12)
+def test_plain_build_loads_and_runs_in_a_host_without_libm(strict_library, host, shipped):
+    np.testing.assert_allclose(run_host(host, strict_library(2)), shipped, rtol=1e-12)
     assert np.all(np.isfinite(shipped))
 
 

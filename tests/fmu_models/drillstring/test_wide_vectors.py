@@ -1,7 +1,8 @@
 """The FMU's vector paths change no bit. Its binary runs the hot loops compiled for AVX-512 or AVX2
 (function multi-versioning) and, on a CPU with AVX-512, the interpolations between the axial and the
 torsional grid by windows of consecutive nodes and permutations; a build of the same sources with
-DS_BASELINE_ONLY runs the baseline loops node by node. With torsion and side friction, sliding and
+DS_BASELINE_ONLY (its unit compiled once and linked with each case's variant data, as the shipped build's)
+runs the baseline loops node by node. With torsion and side friction, sliding and
 sticking, both give the same outputs to the last bit after a run long enough for any difference of
 round-off to grow. The contacts and the interpolations between the grids run over each section's nodes
 that can touch the wall only: an S-shaped well (vertical, built up, dropped back to vertical above the
@@ -22,8 +23,8 @@ from repo_paths import TESTS
 
 from cosim.run.plant import scenario_start_values
 from cosim.scenarios.loader import load_scenario
-from fmu_models.build import CFLAGS, build_fmu, fmi_headers_dir
-from fmu_models.generate import SOURCE_FILES
+from fmu_models.build import CFLAGS, build_fmu, fmi_headers_dir, link_variant
+from fmu_models.drillstring.spec import SPEC as DRILLSTRING
 
 OUTPUTS = (
     "top_velocity",
@@ -47,6 +48,8 @@ SURVEYED_WELL = {
     "survey.md": [0.0, 300.0, 500.0, 700.0, 900.0, 1100.0, 1300.0, 1500.0, 1747.0, 1754.0, 2000.0],
     "survey.inclination_deg": [0, 5, 10, 20, 30, 30, 40, 45, 50, 55, 60],
 }
+#: The build of the baseline loops alone.
+BASELINE_FLAGS = [*CFLAGS, "-DDS_BASELINE_ONLY"]
 CASES = {
     "sliding": {"top_drive.speed": 5.0},
     "from rest": {"top_drive.speed": 4.0, "simulation.start_at_rest": True},
@@ -85,18 +88,8 @@ def test_vector_paths_give_the_baseline_outputs_bit_for_bit(tmp_path, host, case
     fmu = build_fmu(start_values=scenario_start_values(load_scenario("stick_slip").with_overrides(overrides)))
     with zipfile.ZipFile(fmu) as archive:
         archive.extractall(tmp_path / "fmu")
-    sources = tmp_path / "fmu" / "sources"
-    baseline = tmp_path / "baseline.so"
-    cc(
-        *CFLAGS,
-        "-shared",
-        "-DDS_BASELINE_ONLY",
-        f"-I{fmi_headers_dir()}",
-        f"-I{sources}",
-        *[str(sources / name) for name in SOURCE_FILES[2]],
-        "-o",
-        str(baseline),
-    )
+    # the baseline's unit compiled once for every case (the cases differ in their variant data only)
+    baseline = link_variant(tmp_path / "fmu" / "sources", 2, DRILLSTRING, BASELINE_FLAGS, tmp_path / "baseline.so")
     shipped = outputs_after_run(host, fmu, tmp_path / "fmu" / "binaries" / "linux64" / "DrillString.so")
     assert np.all(np.isfinite(shipped)) and shipped[OUTPUTS.index("side_friction_dissipation")] > 0
     np.testing.assert_array_equal(shipped, outputs_after_run(host, fmu, baseline))
