@@ -18,8 +18,6 @@ from pathlib import Path
 
 from cosim.io.output_dir import output_file
 from cosim.io.tables import write_csv
-from cosim.run.geophones import recorded_rock, swd_window
-from cosim.run.report import check_run_directory, describe_run, write_run, write_scenario_record
 from cosim.run.simulation import SimulationResult, simulate
 from cosim.scenarios.loader import Scenario, load_scenario
 
@@ -63,6 +61,8 @@ def run_scenario(
     """Run ``scenario`` and write its results, the scenario as run, its summary and plots into ``out_dir``
     (:func:`cosim.run.report.write_run`); an earlier run's files there only with ``overwrite``, checked before
     the run."""
+    from cosim.run.report import check_run_directory, describe_run, write_run  # matplotlib: for the plots only
+
     scenario, _ = _scenario(scenario, ())
     check_run_directory(out_dir, overwrite)
     result = simulate(scenario, progress=progress, max_memory=max_memory)
@@ -86,7 +86,10 @@ def simulate_file(
     checked before the run."""
     scenario, inputs = _scenario(scenario, inputs)
     out = output_file(output, overwrite, inputs=inputs)
-    if swd_out is not None:
+    if swd_out is not None:  # the geophones (CasADi, scipy) and the record's writer only for an SWD record
+        from cosim.run.geophones import recorded_rock, swd_window
+        from cosim.run.report import write_scenario_record
+
         swd_out = output_file(swd_out, overwrite, inputs=(*inputs, output))
         if swd_out.resolve() == out.resolve():
             raise ValueError(f"--swd-out {swd_out}: the same file as -o; give it its own")
@@ -95,5 +98,7 @@ def simulate_file(
             raise ValueError(f"--swd-snr = {swd_snr}: allowed > 0 (or leave it out: noise-free)")
     result = simulate(scenario, progress=progress, max_memory=max_memory)
     write_csv(out, result.measurements())
-    record = None if swd_out is None else write_scenario_record(result, swd_out, swd_snr)
+    record = None
+    if swd_out is not None:
+        record = write_scenario_record(result, swd_out, swd_snr)
     return SimulatedFiles(result, out, record, result.lift_off_warning())

@@ -144,6 +144,24 @@ def test_help_imports_no_numerical_library(words):
     assert result.stdout.strip() == "[]", result.stdout
 
 
+def test_simulate_without_estimators_imports_no_estimation_nor_plotting_library(tmp_path):
+    """``drillcosim simulate`` of a scenario without ``[estimators]`` and without an SWD record (a fresh process)
+    imports neither scipy, scikit-learn, CasADi nor matplotlib: they took 2 of its 2.5 s."""
+    import subprocess
+    import sys
+
+    scenario = write_scenario(tmp_path / "s.toml", small_data(0.5, 50))
+    code = (
+        "import sys\n"
+        "from cosim.cli import main\n"
+        f"code = main(['simulate', {str(scenario)!r}, '-o', {str(tmp_path / 'm.csv')!r}])\n"
+        "print(code, sorted(m for m in ('scipy', 'sklearn', 'casadi', 'matplotlib') if m in sys.modules))\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert result.stdout.strip().splitlines()[-1] == "0 []", result.stdout + result.stderr
+    assert (tmp_path / "m.csv").stat().st_size > 0
+
+
 @pytest.mark.parametrize("command", ["run", "simulate", "sweep", "reconstruct", "estimate", "train-ml", "study", "fmu"])
 def test_every_command_starts_as_a_console_command(command):
     """Each command's front door in a subprocess (the commands that take long run end to end above; the rest of
