@@ -83,3 +83,15 @@ def test_bench_held_inputs_prints_a_line_per_signal():
     assert "held minus interpolated" in header
     assert [line.split(":")[0] for line in figures] == ["bit_force", "bit_velocity", "top_force", "top_velocity"]
     assert all("rms / std" in line for line in figures), done.stdout
+
+
+def test_bench_cli_prints_each_start_up():
+    done = bench("bench_cli.py", "--repeat", "1")
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert [line.split("  ")[0] for line in lines[-3:]] == [
+        "import cosim.run.simulation",
+        "drillcosim simulate (no estimators)",
+        "import scipy.signal, sklearn.base",
+    ], done.stdout
+    assert len(lines) == 13 and all(" s" in line for line in lines), done.stdout
