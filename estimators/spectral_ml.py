@@ -80,7 +80,7 @@ from sklearn.pipeline import Pipeline
 from sklearn.preprocessing import FunctionTransformer, StandardScaler
 
 from estimators.checks import finite_array, positive, record_step, require, samples
-from estimators.threads import one_blas_thread
+from estimators.threads import dot, one_blas_thread
 from estimators.well import Well
 
 #: Candidate features of the network: the top admittance at the drive (gain, phase), the top velocity's gain
@@ -165,7 +165,7 @@ def amplitude_at(signal: np.ndarray, dt: float, frequency: float) -> complex:
     signal = samples(signal, "signal", MIN_SAMPLES)
     window = _window(signal.size)
     phases = np.exp(-2j * np.pi * frequency * positive(dt, "dt") * np.arange(signal.size))
-    return complex(2.0 * np.dot((signal - np.mean(signal)) * window, phases) / np.sum(window))
+    return complex(2.0 * dot((signal - np.mean(signal)) * window, phases) / np.sum(window))
 
 
 def spectral_features(
@@ -197,12 +197,12 @@ def spectral_features(
         abs(velocity),
         abs(admittance),
         np.angle(admittance),
-        np.dot(window, top_velocity) / np.sum(window),
+        dot(window, top_velocity) / np.sum(window),
     ]
     if top_torque is not None:
         top_torque = samples(top_torque, "top_torque", MIN_SAMPLES)
         torque = amplitude_at(top_torque, dt, drive_frequency) / force
-        features += [abs(torque), np.angle(torque), np.dot(window, top_torque) / np.sum(window)]
+        features += [abs(torque), np.angle(torque), dot(window, top_torque) / np.sum(window)]
     return np.array(features)
 
 

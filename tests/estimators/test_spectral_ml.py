@@ -76,6 +76,23 @@ def test_spectral_features_of_a_known_response() -> None:
     assert features["mean_velocity"] == pytest.approx(0.02, rel=1e-4)
 
 
+def test_features_are_the_same_bits_whatever_blas_threads_it_may_use() -> None:
+    """OpenBLAS splits a long dot product between its threads, and the split changes its rounding: the features
+    (dot products of 20001 terms here) take one thread, so a record gives the same features on every machine."""
+    from threadpoolctl import ThreadpoolController
+
+    controller = ThreadpoolController()
+    if max((info["num_threads"] for info in controller.info() if info["user_api"] == "blas"), default=1) < 2:
+        pytest.skip("one BLAS thread here: nothing to compare")
+    force, velocity, dt = drive_record(20.0, 1000.0)
+    torque = 1e4 + 0.3 * force
+    with controller.limit(limits=1, user_api="blas"):
+        one = spectral_features(force, velocity, dt, torque)
+    with controller.limit(limits=2, user_api="blas"):
+        two = spectral_features(force, velocity, dt, torque)
+    np.testing.assert_array_equal(one, two)
+
+
 @pytest.mark.parametrize("drive", [1.0, 1.013])
 @pytest.mark.parametrize("duration, rate", [(30.0, 976.0), (60.0, 500.0), (25.0, 1234.0), (20.5, 1000.0)])
 def test_features_do_not_depend_on_the_record(duration: float, rate: float, drive: float) -> None:
