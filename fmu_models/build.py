@@ -27,7 +27,8 @@ generated ``model_variant_data.h``, which ``sources/`` compiles as static data o
 binary is built in two parts: the unit without the variant data (:func:`unit_files`) compiled once
 with ``-DFMU_VARIANT_DATA_EXTERN`` (it then declares them, hidden) into a cached object
 (:func:`unit_object`), and ``model_variant_data.h`` compiled alone, the two linked into the shared
-library in one call of the compiler. Another set of start values or resources (an Observer for
+library in one call of the compiler (:func:`link_variant`, which a build with other flags, the tests'
+baseline loops, calls too). Another set of start values or resources (an Observer for
 another well, a plant for another scenario) so compiles a few lines, not the model: 0.04-0.12 s
 instead of 0.5-6 s (docs/decisions.md, "The variant data apart from the compiled unit"). The binary
 computes what a one-unit build of ``sources/`` with the same compiler and flags computes, to the
