@@ -45,6 +45,7 @@ R^2 without a noise model). About 1 on one rock, much less across a formation ch
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import casadi as ca
@@ -54,7 +55,7 @@ from scipy.stats import chi2
 from sklearn.base import BaseEstimator
 
 from estimators.checks import check_step, positive, record_step, require, samples
-from estimators.reconstruction.filtering import sos_step
+from estimators.reconstruction.filtering import SosStream
 from estimators.reconstruction.noise import LinearNoise
 from estimators.well import Well
 
@@ -387,12 +388,12 @@ class OnlineDirectEstimator(BaseEstimator):
             [butter(2, low, "highpass", fs=1.0 / dt, output="sos"), butter(2, high, fs=1.0 / dt, output="sos")]
         )
         self.regressor_noise_ = np.zeros(2) if self.noise is None else self._regressor_noise(self.noise, low)
-        self._zi: np.ndarray | None = None
-        self._origin = np.zeros(2)
-        self._recent: list[np.ndarray] = []  # the last three filtered (force, velocity)
+        self._stream: SosStream | None = None
+        self._origin = [0.0, 0.0]
+        self._recent: list[list[float]] = []  # the last three filtered (force, velocity)
         self.window_samples_ = size
         self._products = np.zeros((size, 2))  # (x psi, x^2) of the samples in the window, a ring
-        self._sums = np.zeros(2)
+        self._sums = [0.0, 0.0]
         self._count = 0
         self.samples_ = 0
         self.intrinsic_energy_ = float("nan")
@@ -402,31 +403,37 @@ class OnlineDirectEstimator(BaseEstimator):
         """Take the next sample of w(t, L) (N) and v_b (m/s); return eps (Pa) on the window so far."""
         if not hasattr(self, "sos_"):
             self.reset()
-        sample = np.array([bit_force, bit_velocity], dtype=float)
-        require(bool(np.isfinite(sample).all()), "bit_force, bit_velocity", "finite values", tuple(sample))
-        if self._zi is None:  # start the band-pass at rest on the first sample
-            self._zi = np.zeros((self.sos_.shape[0], 2, 2))
-            self._origin = sample
-        self._recent = [*self._recent[-2:], sos_step(self.sos_, self._zi, sample - self._origin)]
+        force, velocity = float(bit_force), float(bit_velocity)  # the per-sample arithmetic on Python floats
+        finite = math.isfinite(force) and math.isfinite(velocity)
+        require(finite, "bit_force, bit_velocity", "finite values", (force, velocity))
+        if self._stream is None:  # start the band-pass at rest on the first sample
+            self._stream = SosStream(self.sos_, np.zeros((self.sos_.shape[0], 2, 2)))
+            self._origin = [force, velocity]
+        filtered = self._stream.step([force - self._origin[0], velocity - self._origin[1]])
+        self._recent = [*self._recent[-2:], filtered]
         if len(self._recent) == 3:
             (_, v0), (force, velocity), (_, v2) = self._recent
             psi = self.well.bha.mass * (v2 - v0) / (2.0 * self.dt) - force
             x = -self.well.bit.radius * self.well.bit.zeta * velocity / self.well.bit.omega
-            self._add(np.array([x * psi, x * x]))
+            self._add(x * psi, x * x)
         return self.intrinsic_energy_
 
-    def _add(self, products: np.ndarray) -> None:
+    def _add(self, product: float, square: float) -> None:
+        """The window's sums with the sample's x psi (``product``) and x^2 (``square``) in, the oldest out."""
         size = self._products.shape[0]
         slot = self._count % size
-        self._sums += products - self._products[slot]
-        self._products[slot] = products
+        old_product, old_square = self._products[slot].tolist()
+        self._sums = [self._sums[0] + (product - old_product), self._sums[1] + (square - old_square)]
+        self._products[slot] = (product, square)
         self._count += 1
         if self._count % size == 0:  # exact sums once per window: no drift from the running updates
-            self._sums = self._products.sum(axis=0)
+            self._sums = self._products.sum(axis=0).tolist()
         self.samples_ = min(self._count, size)
-        numerator, denominator = self._sums - self.samples_ * self.regressor_noise_
+        noise_product, noise_square = self.regressor_noise_.tolist()
+        numerator = self._sums[0] - self.samples_ * noise_product
+        denominator = self._sums[1] - self.samples_ * noise_square
         ready = 2 * self.samples_ >= size and denominator > 0.5 * self._sums[1]
-        self.intrinsic_energy_ = float(numerator / denominator) if ready else float("nan")
+        self.intrinsic_energy_ = numerator / denominator if ready else float("nan")
 
     def _regressor_noise(self, noise: LinearNoise, low: float) -> np.ndarray:
         """Per-sample (R_x_psi, R_xx) of the noise in (x, psi) of step 3, from the estimates' ``noise``."""

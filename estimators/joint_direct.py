@@ -45,7 +45,7 @@ from sklearn.base import BaseEstimator
 
 from estimators.checks import check_step, positive, record_step, require, samples
 from estimators.direct import MIN_SAMPLES, valid_runs
-from estimators.reconstruction.filtering import sos_step
+from estimators.reconstruction.filtering import SosStream
 from estimators.reconstruction.noise import LinearNoise, TopNoise, stack_noises
 from estimators.well import Well
 
@@ -413,8 +413,8 @@ class OnlineJointDirectEstimator(BaseEstimator):
         return self
 
     def _restart(self) -> None:
-        self._zi: np.ndarray | None = None
-        self._recent: list[np.ndarray] = []
+        self._stream: SosStream | None = None
+        self._recent: list[list[float]] = []
         self._since = 0
 
     def update(
@@ -429,9 +429,9 @@ class OnlineJointDirectEstimator(BaseEstimator):
             self._restart()
             return self.intrinsic_energy_, self.friction_weight_
         signals = np.concatenate(([sample[1] / sample[3]], sample))  # d, w, v, tau, Omega
-        if self._zi is None:
-            self._zi = sosfilt_zi(self._sos)[:, None, :] * signals[None, :, None]
-        self._recent = [*self._recent[-2:], sos_step(self._sos, self._zi, signals)]
+        if self._stream is None:
+            self._stream = SosStream(self._sos, sosfilt_zi(self._sos)[:, None, :] * signals[None, :, None])
+        self._recent = [*self._recent[-2:], self._stream.step(signals.tolist())]
         self._since += 1
         if len(self._recent) == 3 and self._since > self._settle:
             previous, (d, w, _, tau, _), following = self._recent

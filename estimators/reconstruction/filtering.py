@@ -97,22 +97,34 @@ def lowpass(signal: np.ndarray, dt: float, cutoff: float, causal: bool = False) 
     return sosfiltfilt(sos, signal)
 
 
-def sos_step(sos: np.ndarray, zi: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """One sample of ``scipy.signal.sosfilt(sos, x[:, None], axis=-1, zi=zi)``, for a stream fed sample by sample
-    (sosfilt's call costs several times the arithmetic): per channel, the cascade of second-order sections (rows
-    b0 b1 b2 1 a1 a2) in the transposed direct form II that sosfilt computes, in its order, so bit for bit its
-    output: y = b0 x + z0, z0 <- b1 x - a1 y + z1, z1 <- b2 x - a2 y, then y into the next section.
-    x: one value per channel; zi: the state (sections, channels, 2), updated in place. Returns y per channel."""
-    rows, state, out = sos.tolist(), zi.tolist(), []
-    for channel, value in enumerate(x.tolist()):
-        for section, (b0, b1, b2, _, a1, a2) in enumerate(rows):
-            z0, z1 = state[section][channel]
-            y = b0 * value + z0
-            state[section][channel] = [b1 * value - a1 * y + z1, b2 * value - a2 * y]
-            value = y
-        out.append(value)
-    zi[...] = state
-    return np.array(out)
+class SosStream:
+    """``scipy.signal.sosfilt(sos, x, zi=zi)`` fed one sample per channel at a time, for a stream (sosfilt's call
+    costs several times the arithmetic): per channel, the cascade of second-order sections (rows b0 b1 b2 1 a1 a2)
+    in the transposed direct form II that sosfilt computes, in its order, so bit for bit its output: y = b0 x + z0,
+    z0 <- b1 x - a1 y + z1, z1 <- b2 x - a2 y, then y into the next section. ``zi``: the start state (sections,
+    channels, 2), as sosfilt's. The coefficients and the state are Python floats, read and written in place."""
+
+    def __init__(self, sos: np.ndarray, zi: np.ndarray) -> None:
+        self._rows = [tuple(row) for row in np.asarray(sos, dtype=float).tolist()]
+        self._state = np.asarray(zi, dtype=float).tolist()
+
+    @property
+    def state(self) -> np.ndarray:
+        """The state now (sections, channels, 2), as sosfilt's final ``zf``."""
+        return np.array(self._state)
+
+    def step(self, x: list[float]) -> list[float]:
+        """The next sample of each channel (a list of floats, in the unit of the signals) in, filtered out."""
+        out = []
+        for channel, value in enumerate(x):
+            for (b0, b1, b2, _, a1, a2), section in zip(self._rows, self._state, strict=True):
+                z = section[channel]
+                y = b0 * value + z[0]
+                z[0] = b1 * value - a1 * y + z[1]
+                z[1] = b2 * value - a2 * y
+                value = y
+            out.append(value)
+        return out
 
 
 def filter_delay(cutoff: float) -> float:

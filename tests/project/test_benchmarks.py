@@ -95,3 +95,10 @@ def test_bench_cli_prints_each_start_up():
         "import scipy.signal, sklearn.base",
     ], done.stdout
     assert len(lines) == 13 and all(" s" in line for line in lines), done.stdout
+
+
+def test_bench_online_prints_each_estimators_cost_a_sample():
+    done = bench("bench_online.py", "--samples", "2000", "--repeat", "1")
+    assert done.returncode == 0, done.stderr
+    figures = done.stdout.splitlines()[1:]
+    assert len(figures) == 3 and all(line.endswith("us a sample") for line in figures), done.stdout

@@ -9,11 +9,11 @@ import pytest
 from scipy.linalg import expm
 
 from estimators.reconstruction.filtering import (
+    SosStream,
     default_cutoff,
     filter_delay,
     latency,
     lowpass,
-    sos_step,
     spectral_wiener,
     string_transfer_matrix,
     white_noise_variance,
@@ -109,7 +109,7 @@ def test_white_noise_is_never_taken_for_a_clean_record(samples: int) -> None:
     ("band", "channels"), [((0.3, 3.0), 2), ((0.8, 1.25), 5)], ids=["the direct fit's", "the joint fit's"]
 )
 def test_a_stream_filtered_sample_by_sample_is_sosfilt_bit_for_bit(band, channels) -> None:
-    """The online fits' band-pass (a high-pass and a low-pass section, Hz) fed one sample at a time by sos_step:
+    """The online fits' band-pass (a high-pass and a low-pass section, Hz) fed one sample at a time by SosStream:
     each output and the final state are those of sosfilt on the whole record, to the last bit, from rest and from
     a state of its own."""
     from scipy.signal import butter, sosfilt
@@ -121,7 +121,7 @@ def test_a_stream_filtered_sample_by_sample_is_sosfilt_bit_for_bit(band, channel
     record = 1e5 * rng.standard_normal((channels, 5000)) + rng.uniform(-1e6, 1e6, (channels, 1))
     for start in (np.zeros((2, channels, 2)), rng.standard_normal((2, channels, 2))):
         expected, final = sosfilt(sos, record, axis=-1, zi=start)
-        state = start.copy()
-        streamed = np.column_stack([sos_step(sos, state, record[:, n]) for n in range(record.shape[1])])
+        stream = SosStream(sos, start)
+        streamed = np.column_stack([stream.step(record[:, n].tolist()) for n in range(record.shape[1])])
         np.testing.assert_array_equal(streamed, expected)
-        np.testing.assert_array_equal(state, final)
+        np.testing.assert_array_equal(stream.state, final)
