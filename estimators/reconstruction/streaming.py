@@ -44,7 +44,7 @@ from sklearn.base import BaseEstimator
 
 from estimators.checks import positive
 from estimators.online import check_reset
-from estimators.reconstruction.filtering import butterworth, butterworth_response, filter_delay
+from estimators.reconstruction.filtering import SosStream, butterworth, butterworth_response, filter_delay
 from estimators.reconstruction.noise import LinearNoise, TopNoise
 from estimators.reconstruction.reconstructor import BitReconstructor
 from estimators.well import Well
@@ -83,7 +83,7 @@ class StreamingReconstructor(BaseEstimator):
             self._built_for = params
         self._buffer = np.zeros((self._channels, 2, self._size))  # channels x two copies: the window is one slice
         self._count = 0
-        self._state: np.ndarray | None = None
+        self._stream: SosStream | None = None
         return self
 
     def _build(self) -> None:
@@ -149,11 +149,13 @@ class StreamingReconstructor(BaseEstimator):
         if self.torsion and (top_torque is None or top_angular_velocity is None):
             raise ValueError("top_torque and top_angular_velocity: allowed a value each (torsion = True)")
         values = [top_velocity, top_force, *([top_angular_velocity, top_torque] if self.torsion else [])]
-        sample = np.array(values, dtype=float)
+        values = [float(value) for value in values]
         if self.sos_ is not None:
-            sample = self._lowpass(sample)
+            if self._stream is None:  # the causal Butterworth, started at rest at the first sample's value
+                self._stream = SosStream(self.sos_, self.zi_[:, None, :] * np.array(values)[None, :, None])
+            values = self._stream.step(values)
         slot = self._count % self._size
-        self._buffer[:, :, slot] = sample[:, None]
+        self._buffer[:, :, slot] = np.array(values)[:, None]
         self._count += 1
         if self._count < self._size:
             return (float("nan"),) * self._channels
@@ -162,15 +164,3 @@ class StreamingReconstructor(BaseEstimator):
         out = self.weights_ @ window.ravel()
         axial = (float(out[1]) + self.gravity_, float(out[0]))
         return axial if not self.torsion else (*axial, float(out[3]), float(out[2]))
-
-    def _lowpass(self, sample: np.ndarray) -> np.ndarray:
-        """One step of the causal Butterworth on (v, w), started at rest at the first sample's value."""
-        if self._state is None:
-            self._state = self.zi_[:, :, None] * sample
-        for section, (b0, b1, b2, _, a1, a2) in enumerate(self.sos_):
-            z = self._state[section]
-            out = b0 * sample + z[0]
-            z[0] = b1 * sample - a1 * out + z[1]
-            z[1] = b2 * sample - a2 * out
-            sample = out
-        return sample
