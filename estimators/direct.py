@@ -403,13 +403,12 @@ class OnlineDirectEstimator(BaseEstimator):
         """Take the next sample of w(t, L) (N) and v_b (m/s); return eps (Pa) on the window so far."""
         if not hasattr(self, "sos_"):
             self.reset()
-        force, velocity = float(bit_force), float(bit_velocity)  # the per-sample arithmetic on Python floats
-        finite = math.isfinite(force) and math.isfinite(velocity)
-        require(finite, "bit_force, bit_velocity", "finite values", (force, velocity))
+        sample = [float(bit_force), float(bit_velocity)]  # the per-sample arithmetic on Python floats
+        require(all(map(math.isfinite, sample)), "bit_force, bit_velocity", "finite values", tuple(sample))
         if self._stream is None:  # start the band-pass at rest on the first sample
             self._stream = SosStream(self.sos_, np.zeros((self.sos_.shape[0], 2, 2)))
-            self._origin = [force, velocity]
-        filtered = self._stream.step([force - self._origin[0], velocity - self._origin[1]])
+            self._origin = sample
+        filtered = self._stream.step([value - origin for value, origin in zip(sample, self._origin, strict=True)])
         self._recent = [*self._recent[-2:], filtered]
         if len(self._recent) == 3:
             (_, v0), (force, velocity), (_, v2) = self._recent

@@ -148,8 +148,8 @@ class StreamingReconstructor(BaseEstimator):
             self.reset()
         if self.torsion and (top_torque is None or top_angular_velocity is None):
             raise ValueError("top_torque and top_angular_velocity: allowed a value each (torsion = True)")
-        values = [top_velocity, top_force, *([top_angular_velocity, top_torque] if self.torsion else [])]
-        values = [float(value) for value in values]
+        signals = (top_velocity, top_force, *((top_angular_velocity, top_torque) if self.torsion else ()))
+        values = [float(value) for value in signals]
         if self.sos_ is not None:
             if self._stream is None:  # the causal Butterworth, started at rest at the first sample's value
                 self._stream = SosStream(self.sos_, self.zi_[:, None, :] * np.array(values)[None, :, None])
