@@ -4,6 +4,7 @@
  * after this file. */
 #include "slave.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -562,10 +563,19 @@ static SlStatus sl_set_input_derivatives(Slave *s, const char *function, const u
 
 /* ---- Stepping. */
 
-/* The internal steps committed by time t on the grid start + m dt (to round-off), or -1
+/* The round-off (s) allowed between two times of a run from `start` now at `time`, internal step dt:
+ * 1e-9 of the time run plus one internal step, and 8 units of round-off of the times themselves (an
+ * importer's start + n h, or its sum of steps, is off by about that). It does not grow with the start
+ * time itself: a run started at 1e6 s, or at a date in seconds, still refuses a communication point a
+ * millisecond off the FMU's time. */
+static double time_tolerance(double start, double time, double dt) {
+    return 1e-9 * (fmu_fabs(time - start) + dt) + 8 * DBL_EPSILON * (fmu_fabs(start) + fmu_fabs(time));
+}
+
+/* The internal steps committed by time t on the grid start + m dt (to round-off, time_tolerance), or -1
  * when that is not a count below FMU_MAX_STEPS: checked before it becomes an integer. */
 static long long grid_steps(double start, double t, double dt) {
-    double steps = fmu_floor((t - start) / dt + 1e-9);
+    double steps = fmu_floor((t - start) / dt + 1e-9 + 8 * DBL_EPSILON * (fmu_fabs(start) + fmu_fabs(t)) / dt);
     return steps >= 0 && steps <= FMU_MAX_STEPS ? (long long)steps : -1;
 }
 
@@ -575,7 +585,7 @@ static SlStatus sl_do_step(Slave *s, const char *function, double t, double h) {
     int held;
     char msg[MODEL_TEXT];
     ModelValues v;
-    tolerance = 1e-9 * (fmu_fabs(s->s.time) + dt);
+    tolerance = time_tolerance(s->s.start_time, s->s.time, dt);
     if (!(h > 0) || !isfinite(h)) {
         LOG_ERROR(s, "%s: communicationStepSize = %g s is out of range (allowed: finite, > 0)", function, h);
         return SL_ERROR;

@@ -303,9 +303,8 @@ static int state_fields_valid(const Snapshot *s, const Model *model, const size_
                  s->time, s->start_time, dt);
         return 0;
     }
-    /* doStep reaches stopTime to within 1e-9 (|time before the step| + dt) */
-    tolerance = 1e-9 * ((fmu_fabs(s->start_time) > fmu_fabs(s->stop_time) ? fmu_fabs(s->start_time)
-                                                                          : fmu_fabs(s->stop_time)) + dt);
+    /* doStep reaches stopTime to within the time_tolerance of the time before its step */
+    tolerance = time_tolerance(s->start_time, s->stop_time, dt);
     if (s->stop_time_defined && !(s->time <= s->stop_time + tolerance)) {
         snprintf(msg, size, "time %.17g s is past stopTime = %.17g s", s->time, s->stop_time);
         return 0;

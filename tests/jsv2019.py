@@ -37,7 +37,7 @@ BIT_RADIUS, BIT_ZETA, ROCK_ENERGY = 0.108, 0.6, 60e6
 CONTACT_STRESS, WEAR_FLAT_LENGTH, BIT_GEOMETRY, BIT_FRICTION, BLADES = 60e6, 11e-3, 1.0, 0.6, 4
 #: Their bit is massless (Mb = 0, and their transport step has no BHA inertia); our FMU needs a BHA mass
 #: (kg) and inertia (kg m2) above 0: these, whose time constants against the pipe's impedances (M/Z =
-#: 0.2 ms, I/Z_t = 0.03 ms) are far below any period of the case.
+#: 0.007 ms, I/Z_t = 0.03 ms) are far below any period of the case.
 BHA_MASS, BHA_INERTIA = 1.0, 0.01
 #: Imposed hook speed V0 (m/s): their 30 m/h.
 HOOK_SPEED = 30 / 3600

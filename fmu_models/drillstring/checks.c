@@ -94,6 +94,20 @@ static int check_law_and_tops(const double *r, const int *k, int torsion, char *
     return 0;
 }
 
+/* The steady start of a force top (unless start_at_rest) balances the top force by the bit law's resistance
+ * a zeta eps / omega and the string's viscous damping (steady_state.c): with rock_intrinsic_energy (its start
+ * value) and every section's damping 0 nothing resists, and no steady velocity exists. */
+static int check_steady_start(const double *r, const int *k, const int *b, int n_sections, char *msg, size_t size) {
+    int i;
+    if (b[DS_B_START_AT_REST] || k[DS_I_TOP_BOUNDARY] == 1 || r[DS_R_ROCK_INTRINSIC_ENERGY] > 0) return 0;
+    for (i = 0; i < n_sections; i++)
+        if (REAL(r, SECTION_DAMPING, i) > 0) return 0;
+    snprintf(msg, size, "rock_intrinsic_energy = 0 Pa and section[i].damping = 0 in every section: the steady start "
+             "has nothing to resist the top force (allowed: rock_intrinsic_energy > 0 or a section's damping > 0; or "
+             "start_at_rest = true, or top_boundary = 1, the velocity top)");
+    return 1;
+}
+
 static int check_parameters(const double *r, const int *k, const int *b, char *msg, size_t size) {
     int n_sections = k[DS_I_N_SECTIONS], n_survey = k[DS_I_N_SURVEY], cells = k[DS_I_CELLS];
     int i;
@@ -149,7 +163,9 @@ static int check_parameters(const double *r, const int *k, const int *b, char *m
             return 1;
         }
     }
-    if (check_friction(r, msg, size) || check_law_and_tops(r, k, b[DS_B_TORSION], msg, size)) return 1;
+    if (check_friction(r, msg, size) || check_law_and_tops(r, k, b[DS_B_TORSION], msg, size) ||
+        check_steady_start(r, k, b, n_sections, msg, size))
+        return 1;
     return b[DS_B_TORSION] && check_torsion(r, n_sections, b[DS_B_START_AT_REST], k[DS_I_TOP_DRIVE_MODE], msg, size);
 }
 

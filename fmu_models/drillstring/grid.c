@@ -5,7 +5,7 @@
  * so the Courant number CFL_i = c_i dt / dx_i = dt n_i / tau_i. Section lengths and wave
  * speeds rarely allow CFL = 1 everywhere: the grid (choose_grid) has CFL = 1 in one
  * section, the largest CFL <= 1 in the others, and about the requested number of cells
- * (within 5 %), chosen to minimise the interpolation diffusion. Where CFL = 1 the transport
+ * (within cells/20 + 1), chosen to minimise the interpolation diffusion. Where CFL = 1 the transport
  * is exact (the foot of every characteristic is a node); where CFL < 1 the foot value is
  * interpolated linearly between the two nodes around it, which adds numerical diffusion of
  * order c dx (1 - CFL) / 2 in that section only (first-order upwind, the paper's scheme).
@@ -15,7 +15,7 @@
  * (section 7.2) and the wall contact of each node (section 7.1). */
 
 /* Choose cells per section and dt (see the file comment): among grids with about `cells`
- * cells in all (within 5 %) on which some section b runs at CFL = 1 (dt = tau_b / n_b)
+ * cells in all (within cells/20 + 1) on which some section b runs at CFL = 1 (dt = tau_b / n_b)
  * and every other at the largest CFL <= 1 (n_i = fmu_floor(tau_i / dt)), take the one with
  * the least interpolation diffusion, scored by sum (1 - CFL_i) tau_i. */
 static int choose_grid(const double *tau, int n, int cells, int *ncells, double *dt_out) {

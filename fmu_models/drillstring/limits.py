@@ -52,8 +52,9 @@ CAPABILITIES: tuple[Capability, ...] = (
             "bit_torque",
             "torque_on_bit",
         ),
-        "Torsion (torsion = true, paper section 7.2): torsional waves on the same grid (section[i].shear_modulus, "
-        "polar_moment, torsional_damping), a rotary top drive turned by a PI speed controller towards "
+        "Torsion (torsion = true, paper section 7.2): torsional waves on a characteristic grid of their own "
+        "with the same time step (section[i].shear_modulus, polar_moment, torsional_damping; "
+        "section[i].torsional_cells), a rotary top drive turned by a PI speed controller towards "
         "top_drive_speed, the BHA's rotary inertia, and the torque on bit of Detournay and Defourny (1992). "
         "With torsion = false the FMU is the paper's axial model, the bit turning at bit_omega.",
         "No torsion: the bit turns at the input bit_omega.",
@@ -133,8 +134,9 @@ _NOT_MODELLED = (
 
 _VALID_RANGES = (
     f"1 to {MAX_SECTIONS} sections, 1 to {MAX_SURVEY_POINTS} survey points with strictly increasing "
-    f"measured depth and inclinations from 0 to pi rad, cells from n_sections to {MAX_CELLS}; lengths, "
-    "Young's moduli, densities, areas, the BHA mass, the bit radius and zeta strictly positive; damping, "
+    f"measured depth and inclinations from 0 to pi rad, cells from n_sections to {MAX_CELLS} (and enough "
+    "that every section has a cell at the common time step: initialization says when they are too few); "
+    "lengths, Young's moduli, densities, areas, the BHA mass, the bit radius and zeta strictly positive; damping, "
     "mud density (below every section's density), gravity and the friction weight at least 0; bit_omega "
     "> 0 and rock_intrinsic_energy >= 0 at every internal step.",
     "Values each in range can still combine beyond the range of a double (a travel time, an impedance, "
@@ -142,7 +144,7 @@ _VALID_RANGES = (
     "finite is an error, never a returned number. A bad value or call returns fmi2Error / fmi3Error with "
     "a logged message naming the variable or the call.",
     "The steady state the FMU starts from (unless start_at_rest) needs something to resist the motion: "
-    "rock_intrinsic_energy > 0 or some damping.",
+    "rock_intrinsic_energy > 0 or some damping; initialization refuses a start with neither.",
 )
 
 _GRID = (

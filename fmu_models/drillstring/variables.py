@@ -62,20 +62,20 @@ UNITS: dict[str, tuple[dict[str, int], tuple[str, float] | None]] = {
 }
 
 _SECTION_FIELDS = (
-    ("length", "LENGTH", "m", "length of the section along the string"),
-    ("youngs_modulus", "YOUNGS_MODULUS", "Pa", "Young's modulus E"),
-    ("density", "DENSITY", "kg/m3", "density of the pipe steel rho"),
-    ("area", "AREA", "m2", "cross-section area A of the steel"),
+    ("length", "LENGTH", "m", "length of the section along the string (> 0)"),
+    ("youngs_modulus", "YOUNGS_MODULUS", "Pa", "Young's modulus E (> 0)"),
+    ("density", "DENSITY", "kg/m3", "density of the pipe steel rho (> 0)"),
+    ("area", "AREA", "m2", "cross-section area A of the steel (> 0)"),
     ("damping", "DAMPING", "1/s", "viscous damping k (term -k v in eq. 4)"),
 )
 #: Placeholders of the torsion fields: G = E/(2 (1 + 0.3)) Pa, J m4 and r_o m of a 5 in pipe of the
 #: placeholder's area, k_t 1/s.
 _PLACEHOLDER_TORSION_SECTION = (2.0e11 / 2.6, 1.21632e-5, 0.0, 0.0635)
 _TORSION_SECTION_FIELDS = (
-    ("shear_modulus", "SHEAR_MODULUS", "Pa", "shear modulus G (torsion; G <= E)"),
-    ("polar_moment", "POLAR_MOMENT", "m4", "polar moment of area J of the steel (torsion)"),
+    ("shear_modulus", "SHEAR_MODULUS", "Pa", "shear modulus G (torsion; 0 < G <= E)"),
+    ("polar_moment", "POLAR_MOMENT", "m4", "polar moment of area J of the steel (torsion; > 0)"),
     ("torsional_damping", "TORSIONAL_DAMPING", "1/s", "viscous torsional damping k_t (term -k_t Omega)"),
-    ("outer_radius", "OUTER_RADIUS", "m", "outer radius r_o: where the string touches the borehole wall"),
+    ("outer_radius", "OUTER_RADIUS", "m", "outer radius r_o (> 0): where the string touches the borehole wall"),
 )
 
 
@@ -198,7 +198,8 @@ _SECTION_7 = (
         "continuous",
         None,
         "Torque on bit T_b = a^2 eps d/2 + bit_mu_gamma a w_f/2 (Detournay and Defourny 1992) while "
-        "drilling; the holding torque while the bit sticks; 0 off bottom",
+        "drilling; the holding torque while the bit sticks; 0 off bottom. Without torsion the law's torque "
+        "at the imposed bit_omega, which acts on nothing",
         "TORQUE_ON_BIT",
         unit="N.m",
     ),
@@ -238,8 +239,9 @@ _SECTION_7 = (
         "output",
         "continuous",
         None,
-        "Work done by the bit on the rock (weight on bit times axial, torque on bit times angular "
-        "velocity) since the start",
+        "Work done by the bit on the rock since the start: weight on bit times axial velocity, and with "
+        "torsion torque on bit times angular velocity (without torsion the bit's rotation at bit_omega is "
+        "imposed and its torque does no work in the model)",
         "BIT_DISSIPATION",
         unit="J",
     ),
@@ -283,7 +285,7 @@ _SECTION_7 = (
         "parameter",
         "fixed",
         1000.0,
-        "Rotary inertia of the top drive (torsion only)",
+        "Rotary inertia of the top drive (torsion only; > 0)",
         "TOP_DRIVE_INERTIA",
         unit="kg.m2",
         minimum=0.0,
@@ -316,7 +318,7 @@ _SECTION_7 = (
         "parameter",
         "fixed",
         10.0,
-        "Rotary inertia I_b of the lumped BHA about the string axis (torsion only)",
+        "Rotary inertia I_b of the lumped BHA about the string axis (torsion only; > 0)",
         "BHA_INERTIA",
         unit="kg.m2",
         minimum=0.0,
@@ -574,7 +576,7 @@ VARIABLES: tuple[Variable, ...] = tuple(
             "input",
             "continuous",
             1.0,
-            "Bit angular velocity omega_bit (depth of cut d = v_b/omega_bit, eq. 8); ignored with torsion, "
+            "Bit angular velocity omega_bit (> 0; depth of cut d = v_b/omega_bit, eq. 8); ignored with torsion, "
             "where the bit turns with the string",
             "BIT_OMEGA",
             unit="rad/s",
@@ -705,13 +707,21 @@ VARIABLES: tuple[Variable, ...] = tuple(
             "parameter",
             "fixed",
             1000.0,
-            "Mass Mb of the lumped bottom-hole assembly",
+            "Mass Mb of the lumped bottom-hole assembly (> 0)",
             "BHA_MASS",
             unit="kg",
             minimum=0.0,
         ),
         Variable(
-            "bit_radius", "Real", "parameter", "fixed", 0.1, "Bit radius a (eq. 8)", "BIT_RADIUS", unit="m", minimum=0.0
+            "bit_radius",
+            "Real",
+            "parameter",
+            "fixed",
+            0.1,
+            "Bit radius a (eq. 8; > 0)",
+            "BIT_RADIUS",
+            unit="m",
+            minimum=0.0,
         ),
         Variable(
             "bit_zeta",
@@ -719,7 +729,7 @@ VARIABLES: tuple[Variable, ...] = tuple(
             "parameter",
             "fixed",
             1.0,
-            "Cutting-face characterization zeta (eq. 8)",
+            "Cutting-face characterization zeta (eq. 8; > 0)",
             "BIT_ZETA",
             unit="1",
             minimum=0.0,
@@ -806,7 +816,8 @@ VARIABLES: tuple[Variable, ...] = tuple(
             "parameter",
             "fixed",
             100,
-            "Number of grid cells along the whole string (the grid has this many within 5 %: see section[i].cells)",
+            "Number of grid cells along the whole string (the grid has this many within cells/20 + 1: see "
+            "section[i].cells)",
             "CELLS",
             minimum=1,
             maximum=MAX_CELLS,

@@ -29,6 +29,11 @@ BAD_PARAMETERS = [
     ({"cells": 10_000_000}, "cells = 10000000 is out of range"),
     ({"bit_omega": 0.0}, "bit_omega = 0 rad/s is out of range"),
     ({"rock_intrinsic_energy": -1.0}, "rock_intrinsic_energy = -1 Pa is out of range"),
+    (
+        {"rock_intrinsic_energy": 0.0, "section[1].damping": 0.0, "section[2].damping": 0.0},
+        "rock_intrinsic_energy = 0 Pa and section[i].damping = 0 in every section: the steady start has nothing to "
+        "resist the top force",
+    ),
     ({"bit_law": 2}, "bit_law = 2 is out of range (allowed: 0 to 1: 0 linear, 1 regenerative)"),
     ({"bit_law": 1}, "bit_law = 1 (regenerative) is out of range without torsion"),
     ({"bit_blades": 0}, "bit_blades = 0 is out of range (allowed: 1 to 64)"),
@@ -89,6 +94,17 @@ def test_zero_bit_speed_during_the_run_fails_the_step(fmu_dir):
     with pytest.raises(FMICallException):
         slave.fmu.doStep(1e-3, 1e-3)
     assert "fmi2DoStep: invalid input: bit_omega = 0 rad/s is out of range" in slave.errors()
+
+
+@pytest.mark.parametrize("way_out", [{"start_at_rest": True}, {"section[2].damping": 1e-3}])
+def test_a_start_without_rock_nor_damping_runs_from_rest_or_with_some_damping(fmu_dir, way_out):
+    """The steady-start check refuses only what has no steady state: from rest, or with one section's damping,
+    the FMU starts and steps (the bit then drills through no rock: the top force accelerates the string)."""
+    values = {"rock_intrinsic_energy": 0.0, "section[1].damping": 0.0, "section[2].damping": 0.0} | way_out
+    slave = open_slave(fmu_dir, start_values=values)
+    slave.fmu.doStep(0.0, 0.1)
+    (velocity,) = slave.fmu.getReal([slave.vr["bit_velocity"]])
+    assert math.isfinite(velocity)
 
 
 def test_fixed_parameter_cannot_change_after_initialization(fmu_dir):
@@ -157,6 +173,21 @@ def test_do_step_at_the_wrong_time(fmu_dir):
         slave.fmu.doStep(0.5, 1e-3)
     assert "currentCommunicationPoint = 0.5 s, but the FMU is at 0 s" in slave.errors()
     slave.fmu.doStep(0.0, 1e-3)  # nothing changed: the right call still works
+
+
+@pytest.mark.parametrize("start", [1e6, 1.7e9])
+def test_do_step_at_the_wrong_time_long_after_time_zero(fmu_dir, start):
+    """The clock's tolerance is the round-off of the run, not 1e-9 of the start time (which let a run started
+    at 1e6 s take a point 0.9 ms off, more than an internal step, and one at a date in seconds 1.7 s off);
+    an importer's running sum of its steps is still its own time."""
+    slave = open_slave(fmu_dir, start_time=start)
+    with pytest.raises(FMICallException):
+        slave.fmu.doStep(start + 0.9e-3, 1e-3)
+    assert f"currentCommunicationPoint = {start + 0.9e-3!r} s" in slave.errors()
+    t = start
+    for _ in range(50):
+        slave.fmu.doStep(t, 1e-3)
+        t += 1e-3
 
 
 @pytest.mark.parametrize("step", [0.0, -1e-3, math.nan])

@@ -82,11 +82,13 @@ def rms_difference(ours: dict, theirs: dict, name: str, stop: float) -> float:
 
 def extrapolated(values: list[float]) -> float:
     """The limit of a sequence at 1000, 2000, 4000 cells by its geometric remainder: f4000 - (f2000 -
-    f4000) r / (1 - r), r = (f2000 - f4000) / (f1000 - f2000) the ratio of its steps (for r >= 1, steps
-    that do not shrink, -inf: no finite limit is implied)."""
+    f4000) r / (1 - r), r = (f2000 - f4000) / (f1000 - f2000) the ratio of its steps: the limit if the
+    steps go on shrinking by r, which steps that shrink faster leave nearer f4000. For r >= 1 (steps that
+    do not shrink, equal steps to round-off included) no limit is implied: +inf, so that a bound on it
+    fails."""
     f1, f2, f4 = values
     r = (f2 - f4) / (f1 - f2)
-    return f4 - (f2 - f4) * r / (1 - r) if r < 1 else -math.inf
+    return f4 - (f2 - f4) * r / (1 - r) if r < 1 - 1e-9 else math.inf
 
 
 def test_their_bit_rotation_converges_towards_ours(records, fmu_with_the_regenerative_law):
@@ -114,35 +116,60 @@ def test_their_bit_rotation_converges_towards_ours(records, fmu_with_the_regener
 
 def lies_beyond_their_finest(ours: float, theirs: list[float]) -> bool:
     """Whether ``ours`` lies where their refinement (values at 1000, 2000, 4000 cells) heads: for a
-    monotone sequence, beyond the 4000-cell value on its side and, if the steps shrink at least as fast
-    as a first-order scheme's in its asymptotic range (ratio r <= 1/2), at most twice the geometric
-    remainder (f4000 - f2000) r/(1 - r) beyond it; for a sequence that is not monotone, within the range
-    of their values. Steps that shrink more slowly (r > 1/2) are not yet asymptotic for their
-    first-order scheme, and three values do not bound the remainder: a first-order scheme of ours on
-    this case (the torsion upwind at CFL 0.62) took steps of 0.0090, 0.0080, 0.0060, 0.0072 1/s in the
-    20 rpm growth rate from 1000 to 16000 cells (-0.047 to -0.017 1/s), heading to our converged
-    -0.008."""
+    monotone sequence whose steps shrink (ratio r = (f4000 - f2000)/(f2000 - f1000) < 1), beyond the
+    4000-cell value on its side and at most twice the geometric remainder (f4000 - f2000) r/(1 - r)
+    beyond it; for steps that do not shrink (r >= 1, not yet asymptotic: three values bound no
+    remainder) beyond the 4000-cell value on its side only; for a sequence that is not monotone, within
+    the range of their values. Steps that shrink more slowly than a first-order scheme's asymptotic 1/2
+    are common here: a first-order scheme of ours on this case (the torsion upwind at CFL 0.62) took
+    steps of 0.0090, 0.0080, 0.0060, 0.0072 1/s in the 20 rpm growth rate from 1000 to 16000 cells
+    (-0.047 to -0.017 1/s), heading to our converged -0.008."""
     f1, f2, f4 = theirs
     if (f2 - f1) * (f4 - f2) <= 0:
         return min(theirs) <= ours <= max(theirs)
     ahead = (ours - f4) / (f4 - f2)
     r = (f4 - f2) / (f2 - f1)
-    return ahead >= 0 and (r > 0.5 or ahead <= 2 * r / (1 - r))
+    return ahead >= 0 and (r >= 1 or ahead <= 2 * r / (1 - r))
+
+
+def test_the_judges_of_convergence_refuse_what_no_refinement_heads_to():
+    """extrapolated and lies_beyond_their_finest on sequences like the stored runs' (the 20 rpm period and
+    growth rate, the 60 rpm growth rate): a period of 0.01 s or a growth rate of +10 1/s beyond steps that
+    shrink is refused, as is a value behind their finest, and a sequence with steps that do not shrink
+    implies no limit; values within twice the geometric remainder are accepted."""
+    period, growth, growing_steps = [0.8351, 0.8312, 0.8276], [-0.0656, -0.0574, -0.0511], [-0.599, -0.478, -0.347]
+    assert lies_beyond_their_finest(0.8184, period) and not lies_beyond_their_finest(0.01, period)
+    assert not lies_beyond_their_finest(0.8300, period)  # behind their finest
+    assert lies_beyond_their_finest(-0.0400, growth) and not lies_beyond_their_finest(10.0, growth)
+    assert lies_beyond_their_finest(-0.093, growing_steps) and not lies_beyond_their_finest(-0.4, growing_steps)
+    assert extrapolated([0.5, 0.3, 0.1]) == math.inf and extrapolated([0.5, 0.3, 0.0]) == math.inf
+    assert extrapolated([0.144, 0.108, 0.083]) == pytest.approx(0.083 - 0.025 * 0.025 / 0.036 / (1 - 0.025 / 0.036))
 
 
 def test_the_first_torsional_oscillation_lies_where_their_refinement_heads(records, fmu_with_the_regenerative_law):
-    """The period and the decay rate of the bit's angular velocity from 2 to 12 s, ours on 4000
-    cells, against their 1000, 2000, 4000 cells (lies_beyond_their_finest)."""
+    """The period and the decay rate of the bit's angular velocity from 2 to 12 s, ours on 4000 cells,
+    against their 1000, 2000, 4000 cells. The period lies where their refinement heads
+    (lies_beyond_their_finest). The growth rate lies between their finest and 0: their first-order upwind
+    scheme's numerical dissipation only adds decay, so each refinement raises it towards the model's, and
+    the oscillation decays (in all of their runs and in ours). Three values give no remainder to bound it
+    by: their steps shrink more slowly than geometric sequences (a first-order scheme of ours, the torsion
+    upwind at CFL 0.62, took steps of 0.0090, 0.0080, 0.0060, 0.0072 1/s in the 20 rpm growth rate from
+    1000 to 16000 cells, -0.047 to -0.017 1/s, heading to our converged -0.008). Measured: at 20 rpm the
+    period 0.8351, 0.8312, 0.8276 s (r 0.92) and ours 0.8184 (2.6 of their last steps beyond, the bound
+    23), the growth rate -0.0656, -0.0574, -0.0511 1/s and ours -0.0100; at 60 rpm the period 0.8137,
+    0.8175, 0.8163 s (not monotone) and ours 0.8143, the growth rate -0.599, -0.478, -0.347 1/s and ours
+    -0.093."""
     for rpm in RPMS:
         ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 4000, 12.0)
-        figures = [
+        *theirs, mine = [
             jsv2019.cycle(run["t"], run["bit_angular_velocity"], 2.0, 12.0)
             for run in [records[(rpm, cells)] for cells in CELLS] + [ours]
         ]
-        for field in ("period", "growth_rate"):
-            *theirs, mine = [getattr(f, field) for f in figures]
-            report(f"{rpm} rpm, {field}: theirs {np.round(theirs, 4)}, ours {mine:.4f}")
-            assert lies_beyond_their_finest(mine, theirs), (rpm, field, theirs, mine)
+        periods, rates = [f.period for f in theirs], [f.growth_rate for f in theirs]
+        report(f"{rpm} rpm, period: theirs {np.round(periods, 4)}, ours {mine.period:.4f}")
+        report(f"{rpm} rpm, growth rate: theirs {np.round(rates, 4)}, ours {mine.growth_rate:.4f}")
+        assert lies_beyond_their_finest(mine.period, periods), (rpm, periods, mine.period)
+        assert rates[0] < rates[1] < rates[2] < mine.growth_rate < 0, (rpm, rates, mine.growth_rate)
 
 
 def test_at_60_rpm_the_bit_bounces_axially_at_their_finest_grid_as_in_ours(records, fmu_with_the_regenerative_law):
