@@ -1,5 +1,6 @@
 """Argument checks shared by the estimators: every error names the field and what is allowed; a record's time
-axis by :func:`record_step`."""
+axis by :func:`record_step`, its sample interval against the well by :func:`sample_interval` (also the
+measurement files' plausibility check, :func:`cosim.io.measurements.check_sample_interval`)."""
 
 from __future__ import annotations
 
@@ -7,15 +8,20 @@ import math
 
 import numpy as np
 
+from estimators.well import Well, _finite_nonnegative
 from estimators.well import _require as require
 
 __all__ = [
     "require",
     "positive",
+    "non_negative",
     "samples",
     "finite_array",
     "record_step",
     "check_step",
+    "sample_interval",
+    "plausible_sample_interval",
+    "MIN_SAMPLE_INTERVAL",
     "TIMESTAMP_JITTER",
     "UNIFORM_TOLERANCE",
 ]
@@ -26,12 +32,21 @@ __all__ = [
 TIMESTAMP_JITTER = 1e-2
 #: Relative tolerance on a record's time step against the step an estimator was made or fitted for.
 UNIFORM_TOLERANCE = 1e-6
+#: The shortest sample interval (s) a record may have: 1 MHz (a finer step is a time axis in another unit).
+MIN_SAMPLE_INTERVAL = 1e-6
 
 
 def positive(value: float, field_name: str) -> float:
     """value as a float, or ValueError unless it is finite and > 0."""
     value = float(value)
     require(math.isfinite(value) and value > 0.0, field_name, "a finite value > 0", value)
+    return value
+
+
+def non_negative(value: float, field_name: str) -> float:
+    """value as a float, or ValueError unless it is finite and >= 0."""
+    value = float(value)
+    _finite_nonnegative(value, field_name)
     return value
 
 
@@ -88,3 +103,24 @@ def check_step(t: np.ndarray, dt: float, whose: str) -> float:
     if abs(step - dt) > UNIFORM_TOLERANCE * dt:
         raise ValueError(f"t has step {step!r} s: allowed {whose} dt = {dt!r} s")
     return step
+
+
+def plausible_sample_interval(dt: float, well: Well) -> bool:
+    """Whether ``dt`` (s) can be the sample interval of a record of ``well``: :data:`MIN_SAMPLE_INTERVAL` <= dt <
+    the well's axial travel time T (s). A step of T or more resolves none of the string's waves: the backstepping
+    delays (26)-(27) shift by tau_i < dt, the FIR is a few taps, and the reconstruction's error is as large as the
+    signal (Q_ac -45 dB for the paper's well at dt = 1 s)."""
+    return bool(MIN_SAMPLE_INTERVAL <= dt < well.travel_time)
+
+
+def sample_interval(dt: float, well: Well, field_name: str = "dt") -> float:
+    """dt (s) as a float, or ValueError naming ``field_name`` unless :func:`plausible_sample_interval`."""
+    dt = float(dt)
+    require(
+        plausible_sample_interval(dt, well),
+        field_name,
+        f"{MIN_SAMPLE_INTERVAL:g} s <= dt < {well.travel_time:.3g} s (the well's axial travel time: a longer "
+        "interval resolves none of the string's waves; times in ms given as s?)",
+        dt,
+    )
+    return dt

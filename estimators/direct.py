@@ -40,7 +40,13 @@ holds down (to near 0 where the noise is most of var psi); ``explained_`` the sh
 signal the law explains, the noise taken out of both: 1 - (mean r^2 - var r~) / (var psi - R_psi_psi), with
 var r~ = R_psi_psi + 2 k eps R_phi_psi + k^2 eps^2 R_phi_phi (k = a zeta) the residual a right law leaves
 (NaN where the noise is over :data:`MAX_NOISE_SHARE` of var psi: the difference is then mostly noise;
-R^2 without a noise model). About 1 on one rock, much less across a formation change.
+R^2 without a noise model). On one rock it is 1 in expectation, but it is an estimate: the noise terms are the
+noise model's expected values, and the noise one record holds differs from them by its sampling spread, so
+``explained_`` scatters about 1 and can exceed it (at SNR 5 on 30 s of sandstone, five seeds give 0.91, 1.18,
+1.09, 0.98, 1.05); it is not clipped, so that the scatter shows and its mean stays unbiased. Across a formation
+change it is much less (0.5 and under). ``standard_error_`` is the Newey-West standard error of the whole fit's
+eps (as the segments' s_k); it understates the error on fitted spans of a few :data:`HAC_LAG` (the Bartlett
+window then covers much of the record), see :data:`estimators.pipelines.MIN_FIT_SPAN`.
 """
 
 from __future__ import annotations
@@ -54,7 +60,7 @@ from scipy.signal import butter, sosfiltfilt, sosfreqz
 from scipy.stats import chi2
 from sklearn.base import BaseEstimator
 
-from estimators.checks import check_step, positive, record_step, require, samples
+from estimators.checks import check_step, non_negative, positive, record_step, require, samples
 from estimators.reconstruction.filtering import SosStream
 from estimators.reconstruction.noise import LinearNoise
 from estimators.well import Well
@@ -212,12 +218,14 @@ class DirectEstimator(BaseEstimator):
     """Algorithm 2 in batch: eps and C from a record of the (reconstructed) bit force and velocity.
 
     Parameters: the well (Mb, a, zeta, omega, W_bha), the Butterworth cutoff (Hz) and
-    order, and edge (s), the length dropped at each end where the filter is not settled.
-    Learned: intrinsic_energy_ (Pa), constant_ C (N), friction_weight_ = W_bha - C (N),
+    order, and edge (s, finite, >= 0), the length dropped at each end where the filter is not settled.
+    Learned: intrinsic_energy_ (Pa), its Newey-West ``standard_error_`` (Pa, module docstring), constant_ C (N),
+    friction_weight_ = W_bha - C (N),
     residual_rms_ (N), the rms misfit of (37), ``noise_compensated_``: whether the fit took
     the estimates' noise out (:func:`fit_bit_balance`; given a noise model to :meth:`fit`); and what the
     record says of the fit's assumptions (module docstring): ``r_squared_``, ``explained_``, ``segments_``
-    (:class:`Segment` each) and ``change_p_value_`` (NaN with fewer than two segments), ``samples_``.
+    (:class:`Segment` each) and ``change_p_value_`` (NaN with fewer than two segments), ``samples_`` and
+    ``span_`` (s, the samples fitted, edges dropped).
     """
 
     def __init__(self, well: Well, cutoff: float = 10.0, order: int = 2, edge: float = 0.5) -> None:
@@ -251,12 +259,13 @@ class DirectEstimator(BaseEstimator):
         )
         mask = np.ones(bit_force.size, bool) if valid is None else np.asarray(valid, dtype=bool)
         require(mask.shape == bit_force.shape, "valid.shape", f"{bit_force.shape}, one flag per sample", mask.shape)
-        drop = round(self.edge / dt)
+        edge = non_negative(self.edge, "edge")
+        drop = round(edge / dt)
         runs = valid_runs(mask, 2 * drop + MIN_SAMPLES)
         require(
             bool(runs),
             "len(bit_force)" if valid is None else "valid",
-            f">= {2 * drop + MIN_SAMPLES} samples ({MIN_SAMPLES} plus edge = {self.edge:g} s at each end)"
+            f">= {2 * drop + MIN_SAMPLES} samples ({MIN_SAMPLES} plus edge = {edge:g} s at each end)"
             + ("" if valid is None else " in one run of valid samples"),
             bit_force.size if valid is None else f"{int(mask.sum())} valid, longest run too short",
         )
@@ -276,7 +285,9 @@ class DirectEstimator(BaseEstimator):
         self.residual_rms_ = float(np.sqrt(np.mean(residual**2)))
         self.r_squared_ = float(1.0 - np.mean(residual**2) / np.var(psi))
         self.explained_ = self._explained(residual, psi, covariance)
+        self.standard_error_ = self._standard_error(phi, residual, dt, covariance)
         self.samples_ = int(phi.size)
+        self.span_ = self.samples_ * dt
         segments = (self._segment(phi[m], psi[m], times[m], dt, covariance) for m in _segment_bounds(times, dt))
         self.segments_ = tuple(segment for segment in segments if segment is not None)
         self.change_p_value_ = self._change_p_value()
@@ -304,14 +315,17 @@ class DirectEstimator(BaseEstimator):
             eps, constant = fit_bit_balance(self.well, phi, psi, covariance)
         except ValueError:
             return None
+        error = self._standard_error(phi, self._residual(phi, psi, eps, constant), dt, covariance)
+        return Segment(float(times[0]), float(times[-1]), eps, error)
+
+    def _standard_error(self, phi, residual, dt, covariance) -> float:
+        """The Newey-West standard error (Pa) of eps fitted to ``phi`` (m/rad) with the misfit ``residual`` (N),
+        Bartlett weights over :data:`HAC_LAG` s (module docstring)."""
         x = self.well.bit.radius * self.well.bit.zeta * phi  # N per Pa
         denominator = float(np.sum((x - x.mean()) ** 2))
         if covariance is not None:
             denominator -= x.size * (self.well.bit.radius * self.well.bit.zeta) ** 2 * covariance[0]
-        error = slope_standard_error(
-            x, self._residual(phi, psi, eps, constant), round(HAC_LAG / dt), max(denominator, 1e-300)
-        )
-        return Segment(float(times[0]), float(times[-1]), eps, error)
+        return slope_standard_error(x, residual, round(HAC_LAG / dt), max(denominator, 1e-300))
 
     def _change_p_value(self) -> float:
         """P-value of X^2 (module docstring) under one rock; NaN with fewer than two segments."""

@@ -22,6 +22,8 @@ best estimate, refused (ValueError) only where no number is meaningful (eps <= 0
 * a formation change inside the window (Algorithm 2's segments disagree, :mod:`estimators.direct`; for the
   joint fit on its axial balance);
 * a fit that explains little (``explained`` under :data:`MIN_EXPLAINED`);
+* an eps the record holds too little of: fitted on under :data:`MIN_FIT_SPAN` s, or with a standard error
+  over :data:`MAX_RELATIVE_ERROR` of it (:func:`precision_warnings`);
 * a mostly invalid record (valid samples under :data:`MIN_VALID_FRACTION`);
 * w_f < 0 (the static description off; eps unaffected, w_f absorbs the static load);
 * Algorithm 1's start clipped into its search range;
@@ -42,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from estimators.checks import record_step
-from estimators.direct import DirectEstimator, Segment
+from estimators.direct import MIN_SEGMENT, DirectEstimator, Segment
 from estimators.friction import FrictionEstimator
 from estimators.joint_direct import BIT_SIGNALS, JointDirectEstimator, white_bit_noise
 from estimators.reconstruction import BitEstimate, BitReconstructor
@@ -63,6 +65,20 @@ MIN_EXPLAINED = 0.5
 #: error alone stay well under it).
 CHANGE_P_VALUE = 1e-3
 CHANGE_RATIO = 1.25
+#: Algorithm 2's eps is warned of when its Newey-West standard error (``DirectEstimator.standard_error_``) exceeds
+#: this share of it: two standard errors then exceed the CHANGE_RATIO - 1 = 25 % by which the formation-change
+#: test tells two rocks apart, so the record cannot tell eps from a rock 25 % off. (SNR 5, 30 s: 3 % in
+#: sandstone, 5-6 % in granite, 8-11 % in sand; 5 s of sand up to 20 %.)
+MAX_RELATIVE_ERROR = (CHANGE_RATIO - 1.0) / 2.0
+#: ... and when the fitted span (s, edges dropped; the valid runs' sum) is under this: the shortest segment the
+#: formation-change test fits alone (:data:`estimators.direct.MIN_SEGMENT`), 4 Bartlett windows of
+#: :data:`estimators.direct.HAC_LAG` s, about 4 periods of the paper's 1 Hz drive and 2.5 of the string's lowest
+#: quarter-wave mode (0.63 Hz). On a shorter span the standard error understates the error (its window covers
+#: much of the record, whose residual the fit makes orthogonal to the regressor; by 12 % in sigma at a quarter of
+#: it, Kiefer and Vogelsang's fixed-b mean 1 - b + b^2/3 for b = 1/4): at SNR 5 in sandstone (57 MPa) a 2 s record
+#: (0.2 s fitted) gives eps from 1 to 195 MPa, or <= 0, over five seeds, a 2.5 s one (0.7 s fitted) 57 to 79.5 MPa at
+#: standard errors of 7 to 11 MPa, a 5 s one (3.2 s fitted) 58 to 65 MPa at 4 to 5 MPa.
+MIN_FIT_SPAN = MIN_SEGMENT
 #: The friction window's bit is taken as on bottom when the weight on bit its marched force implies,
 #: w(L) + W_bha, exceeds this share of W_bha: off bottom it is 0 up to the static description's error
 #: (off_bottom.toml's window), on bottom the weight on bit (stick_slip.toml's).
@@ -224,9 +240,9 @@ def valid_warnings(valid_fraction: float) -> list[str]:
 
 def fit_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
     """The warnings of Algorithm 2's own checks (:mod:`estimators.direct`): a formation change inside the window
-    (:func:`change_warnings`) and a fit that explains little (under :data:`MIN_EXPLAINED`); ``t0``: the time (s)
-    of the fit's first sample."""
-    warnings = change_warnings(fit, t0)
+    (:func:`change_warnings`), a fit that explains little (under :data:`MIN_EXPLAINED`) and an eps the record holds
+    too little of (:func:`precision_warnings`); ``t0``: the time (s) of the fit's first sample."""
+    warnings = change_warnings(fit, t0) + precision_warnings(fit)
     if fit.explained_ < MIN_EXPLAINED:  # NaN (not determined under the noise) warns of nothing
         warnings.append(
             f"the bit law explains {fit.explained_:.0%} of the bit balance's signal (noise taken out; "
@@ -234,6 +250,26 @@ def fit_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:
             "well as described)"
         )
     return warnings
+
+
+def precision_warnings(fit: DirectEstimator) -> list[str]:
+    """The warnings of an eps the record holds too little of: a fitted span under :data:`MIN_FIT_SPAN` s (its
+    standard error understates the error there), else a standard error over :data:`MAX_RELATIVE_ERROR` of eps."""
+    span = fit.span_
+    eps, error = fit.intrinsic_energy_, fit.standard_error_
+    if span < MIN_FIT_SPAN:
+        return [
+            f"eps = {eps / 1e6:.4g} MPa rests on {span:.3g} s of record (edges dropped; warned under "
+            f"{MIN_FIT_SPAN:g} s): too short for its standard error ({error / 1e6:.2g} MPa) to say how far off it "
+            "is (with noise at SNR 5, spans under 1 s give eps off by 30 % and more): fit a longer record"
+        ]
+    if not error > MAX_RELATIVE_ERROR * abs(eps):
+        return []
+    return [
+        f"eps = {eps / 1e6:.4g} +- {error / 1e6:.2g} MPa (Newey-West standard error, {error / abs(eps):.0%} of it; "
+        f"warned over {MAX_RELATIVE_ERROR:.1%}): the record is too short or too noisy to tell eps from a rock "
+        f"{CHANGE_RATIO - 1:.0%} off: fit a longer record"
+    ]
 
 
 def change_warnings(fit: DirectEstimator, t0: float = 0.0) -> list[str]:

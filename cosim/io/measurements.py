@@ -24,6 +24,7 @@ import numpy as np
 
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
 from cosim.io.tables import read_csv_columns
+from estimators.checks import MIN_SAMPLE_INTERVAL, plausible_sample_interval
 
 if TYPE_CHECKING:
     from estimators.well import Well
@@ -34,8 +35,8 @@ PAIRS = (BIT_AXIAL, TOP_TORSION, BIT_TORSION)
 #: The units the time column may declare, in s.
 TIME_UNITS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "µs": 1e-6, "ns": 1e-9, "min": 60.0, "h": 3600.0}
 _TIME_HEADER = re.compile(r"t\s*(?:\[\s*(?P<bracket>[^\]]*?)\s*\]|\(\s*(?P<paren>[^)]*?)\s*\)|_(?P<suffix>\w+))")
-#: The shortest sample interval (s) a record is taken to have when its time column declares no unit: 1 MHz.
-MIN_SAMPLE_INTERVAL = 1e-6
+# MIN_SAMPLE_INTERVAL (s, 1 MHz), the shortest sample interval a record is taken to have when its time column
+# declares no unit, is the estimators' (:func:`estimators.checks.plausible_sample_interval`): one rule for both.
 #: The sample interval (s) a record most likely has: 1 kHz, the usual acquisition and the simulator's default step.
 TYPICAL_SAMPLE_INTERVAL = 1e-3
 
@@ -62,14 +63,15 @@ def time_column(path: Path, header: list[str]) -> tuple[str | None, float | None
 def check_sample_interval(source: str, dt: float, well: Well, declared_in: str | None = "the header") -> None:
     """ValueError unless the sample interval ``dt`` (s) of a record whose time declares no unit can be one of
     ``well``: under its axial travel time (a longer interval resolves none of the string's waves) and at least
-    :data:`MIN_SAMPLE_INTERVAL`. The error names the unit the times likely are in (of those that would make the
-    interval plausible, the one nearest :data:`TYPICAL_SAMPLE_INTERVAL`), and where to declare it (``declared_in``;
-    None: the record has no place for a unit)."""
+    :data:`MIN_SAMPLE_INTERVAL`, the rule the estimators apply (:func:`estimators.checks.plausible_sample_interval`).
+    The error names the unit the times likely are in (of those that would make the interval plausible, the one
+    nearest :data:`TYPICAL_SAMPLE_INTERVAL`), and where to declare it (``declared_in``; None: the record has no
+    place for a unit)."""
     travel = well.travel_time
-    if MIN_SAMPLE_INTERVAL <= dt < travel:
+    if plausible_sample_interval(dt, well):
         return
     likely = sorted(
-        (u for u, scale in TIME_UNITS.items() if u != "µs" and MIN_SAMPLE_INTERVAL <= dt * scale < travel),
+        (u for u, scale in TIME_UNITS.items() if u != "µs" and plausible_sample_interval(dt * scale, well)),
         key=lambda u: abs(math.log(dt * TIME_UNITS[u] / TYPICAL_SAMPLE_INTERVAL)),
     )
     unit = likely[0] if likely else "UNIT"

@@ -30,6 +30,7 @@ from scipy.fft import irfft, next_fast_len, rfft
 from scipy.ndimage import uniform_filter1d
 from scipy.signal import butter, sosfilt, sosfiltfilt, sosfreqz
 
+from estimators.checks import require
 from estimators.reconstruction.waves import WaveSection
 from estimators.well import Well
 
@@ -39,6 +40,9 @@ ORDER = 2
 DEFAULT_MODES = 2
 #: White-noise level taken from the periodogram above this fraction of the Nyquist frequency.
 NOISE_BAND = 0.5
+#: The fewest samples a white-noise level is measured on: the periodogram's upper half (NOISE_BAND) in quarters of
+#: at least 2 bins (n / 16 >= 2).
+MIN_NOISE_SAMPLES = 32
 #: For a floor to count as white noise, the mean powers of the lowest and highest quarters of that band must
 #: agree within this many times their sampling spread (6: a noise record fails once in 5e8).
 NOISE_FLATNESS = 6.0
@@ -171,7 +175,8 @@ def wave_transfer_matrix(sections: Sequence[WaveSection], frequency: np.ndarray)
 
 def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     """Variance of additive white noise in ``signal``, from the flat floor of its periodogram above
-    ``band`` x Nyquist; 0 when the periodogram has no flat floor there (a clean record).
+    ``band`` x Nyquist; 0 when the periodogram has no flat floor there (a clean record). ValueError for fewer
+    than :data:`MIN_NOISE_SAMPLES` samples.
 
     The string's outputs decay fast above a few Hz, so at 1 kHz sampling the upper half of a noisy
     record's (Hann-windowed) periodogram is the noise's, flat: the lowest and the highest quarter of
@@ -184,6 +189,7 @@ def white_noise_variance(signal: np.ndarray, band: float = NOISE_BAND) -> float:
     record's resolution.)
     """
     signal = np.asarray(signal, dtype=float)
+    require(signal.size >= MIN_NOISE_SAMPLES, "len(signal)", f">= {MIN_NOISE_SAMPLES} samples", signal.size)
     window = np.hanning(signal.size)  # without it the leakage of a record's low frequencies (its ends do not
     # meet) puts a floor ~90 dB under the signal that is as flat as noise
     spectrum = np.abs(np.fft.rfft(window * (signal - np.mean(signal)))) ** 2 / np.sum(window**2)

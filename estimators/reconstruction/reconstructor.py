@@ -59,7 +59,7 @@ import numpy as np
 from sklearn.base import BaseEstimator
 from sklearn.utils.validation import check_is_fitted
 
-from estimators.checks import check_step, record_step
+from estimators.checks import check_step, positive, record_step, require, sample_interval
 from estimators.reconstruction.backstepping import wave_filter, well_filter
 from estimators.reconstruction.characteristics import (
     DEFAULT_SLIDING_MARGIN,
@@ -96,6 +96,24 @@ def trim_samples(well: Well, dt: float, torsion: bool = False) -> int:
 def wave_trim(sections: tuple[WaveSection, ...], dt: float) -> int:
     """sum over ``sections`` of floor(tau_i/dt) + 2: the FIR's lead (and delay) of one wave system."""
     return sum(split_lag(s.travel_time / dt)[0] + 2 for s in sections)
+
+
+def check_cutoff(cutoff: object, well: Well) -> float | None:
+    """The low-pass cut-off (Hz) ``cutoff`` stands for: a finite number > 0 (not a bool: True is no frequency),
+    ``"auto"`` (:func:`estimators.reconstruction.filtering.default_cutoff`) or None (no filtering); ValueError
+    naming ``cutoff`` otherwise. Its upper bound, Nyquist, is checked by the filter
+    (:func:`estimators.reconstruction.filtering.butterworth`)."""
+    if cutoff is None:
+        return None
+    if isinstance(cutoff, str) and cutoff == "auto":
+        return default_cutoff(well)
+    require(
+        isinstance(cutoff, (int, float, np.integer, np.floating)) and not isinstance(cutoff, bool),
+        "cutoff",
+        "a frequency in Hz, 'auto' or None",
+        cutoff,
+    )
+    return positive(cutoff, "cutoff")
 
 
 def _check_signal(name: str, unit: str, values: np.ndarray, size: int) -> np.ndarray:
@@ -152,16 +170,11 @@ class BitReconstructor(BaseEstimator):
     def fit(self, t: np.ndarray) -> BitReconstructor:
         """Compute everything that does not depend on the measurements, for records sampled as ``t`` (s, uniform:
         :func:`record_step`; only its step matters, so any record of that step can be reconstructed after)."""
-        dt = record_step(t)
         well = self.well
+        dt = sample_interval(record_step(t), well, "t's step")
         if self.method not in METHODS:
             raise ValueError(f"method = {self.method!r} is out of range: allowed one of {METHODS}")
-        if self.cutoff == "auto":
-            self.cutoff_ = default_cutoff(well)
-        elif self.cutoff is None or isinstance(self.cutoff, (int, float)):
-            self.cutoff_ = None if self.cutoff is None else float(self.cutoff)
-        else:
-            raise ValueError(f"cutoff = {self.cutoff!r} is out of range: allowed a frequency in Hz, 'auto' or None")
+        self.cutoff_ = check_cutoff(self.cutoff, well)
         if self.smoother not in SMOOTHERS or (self.smoother == "wiener" and self.cutoff_ is not None):
             raise ValueError(
                 f"smoother = {self.smoother!r} is out of range: allowed one of {SMOOTHERS} "

@@ -34,20 +34,33 @@ characteristics carry it, :class:`estimators.reconstruction.BitReconstructor`).
 
 Warm-up. The first M - 1 = 2 ``delay_`` outputs after ``reset`` are NaN
 (0.8 s for the paper's case): the FIR has not yet seen the samples it needs.
+
+Samples. Finite ones only: a NaN or inf is refused (ValueError naming the fields) before it enters the state,
+where the recursive low-pass would keep it in every later output. The sample interval ``dt`` must be
+plausible for the well (:func:`estimators.checks.sample_interval`: under the axial travel time), as for
+:class:`estimators.reconstruction.BitReconstructor`.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from scipy.signal import sosfilt_zi
 from sklearn.base import BaseEstimator
 
-from estimators.checks import positive
+from estimators.checks import positive, require, sample_interval
 from estimators.online import check_reset
 from estimators.reconstruction.filtering import SosStream, butterworth, butterworth_response, filter_delay
 from estimators.reconstruction.noise import LinearNoise, TopNoise
 from estimators.reconstruction.reconstructor import BitReconstructor
 from estimators.well import Well
+
+#: The names of :meth:`StreamingReconstructor.update`'s samples, in the order it reads them (axial, with torsion).
+_FIELDS = {
+    False: "top_velocity, top_force",
+    True: "top_velocity, top_force, top_angular_velocity, top_torque",
+}
 
 
 class StreamingReconstructor(BaseEstimator):
@@ -95,7 +108,7 @@ class StreamingReconstructor(BaseEstimator):
                 "reconstruction (a linear FIR, without the wall's friction): allowed 0; reconstruct the "
                 "record with method = 'characteristics'"
             )
-        times = np.arange(2) * positive(self.dt, "dt")  # what the offline fit reads of a record: its step
+        times = np.arange(2) * sample_interval(positive(self.dt, "dt"), well)  # what the offline fit reads: its step
         offline = BitReconstructor(
             well,
             method="backstepping",
@@ -143,13 +156,18 @@ class StreamingReconstructor(BaseEstimator):
         top_angular_velocity: float | None = None,
     ) -> tuple[float, ...]:
         """Take the next top sample; return (bit force, bit velocity) at ``delay_`` samples ago (NaN in warm-up),
-        and with torsion also (bit torque, bit angular velocity)."""
+        and with torsion also (bit torque, bit angular velocity). A sample that is not finite (NaN, inf) is a
+        ValueError naming the fields, and leaves the stream as it was (as
+        :meth:`estimators.direct.OnlineDirectEstimator.update`)."""
         if not hasattr(self, "_buffer"):
             self.reset()
         if self.torsion and (top_torque is None or top_angular_velocity is None):
             raise ValueError("top_torque and top_angular_velocity: allowed a value each (torsion = True)")
         signals = (top_velocity, top_force, *((top_angular_velocity, top_torque) if self.torsion else ()))
         values = [float(value) for value in signals]
+        # refused before it enters the low-pass's state or the FIR's window, where it would stay (for good in the
+        # recursive low-pass)
+        require(all(map(math.isfinite, values)), _FIELDS[bool(self.torsion)], "finite values", tuple(values))
         if self.sos_ is not None:
             if self._stream is None:  # the causal Butterworth, started at rest at the first sample's value
                 self._stream = SosStream(self.sos_, self.zi_[:, None, :] * np.array(values)[None, :, None])

@@ -160,11 +160,41 @@ def test_bad_online_settings(kwargs, fragment) -> None:
         OnlineDirectEstimator(WELL, DT, **kwargs).reset()
 
 
+@pytest.mark.parametrize("edge", [-0.5, -1e-9, math.nan, math.inf])
+def test_an_edge_that_is_no_length_is_refused_naming_it(edge) -> None:
+    """edge < 0 gave an IndexError, NaN "cannot convert float NaN to integer": refused naming the field and range."""
+    with pytest.raises(ValueError, match=rf"edge = {edge!r} is out of range: allowed a finite value >= 0"):
+        DirectEstimator(WELL, edge=edge).fit(TIME, *bit_trajectory(57e6))
+    assert DirectEstimator(WELL, edge=0.0).fit(TIME, *bit_trajectory(57e6)).samples_ == TIME.size
+
+
+def test_the_standard_error_is_the_spread_over_noise() -> None:
+    """``standard_error_`` (Newey-West, the whole fit's) against the spread of eps over 20 noise draws at SNR 5 on
+    20 s: the spread is 1.11 of it (a 19-degree-of-freedom std lies within [0.55, 1.5] of the true one with probability
+    0.998), and 0 without noise."""
+    force, velocity = bit_trajectory(57e6)
+    eps, errors = [], []
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        fit = DirectEstimator(WELL).fit(TIME, with_noise(force, 5.0, rng), with_noise(velocity, 5.0, rng))
+        eps.append(fit.intrinsic_energy_)
+        errors.append(fit.standard_error_)
+    assert 0.55 < np.std(eps, ddof=1) / np.mean(errors) < 1.5
+    clean = DirectEstimator(WELL).fit(TIME, force, velocity)
+    assert clean.standard_error_ < 1e-4 * 57e6 and clean.span_ == pytest.approx(19.0, abs=DT)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("rock", ROCKS, ids=lambda r: r.name)
 def test_snr_5_study(rock) -> None:
     """SNR 5 on w(t, L) and v_b, 20 seeds, batch (5 Hz filter) and the online estimate's final value (paper, Table 3:
-    direct 10.2 / 1.1, 53.5 / 2.19, 186 / 24 MPa, with the noise on the top signals before reconstruction)."""
+    direct 10.2 / 1.1, 53.5 / 2.19, 186 / 24 MPa, with the noise on the top signals before reconstruction).
+
+    The online estimate (no noise model: plain least squares on the 0.3-3 Hz band) measured: mean off by -0.40 %,
+    -0.11 %, -0.07 % of eps (sand, sandstone, granite; the noise's bias toward 0), spread 0.99 %, 0.69 %, 0.71 %.
+    Bounds: mean within 1 % (2.5 times the worst bias, 2.7 standard errors of the 20-seed mean beyond it; a 20 Hz
+    band instead of 3 Hz gives -1.25 % in sand), spread under 1.5 % (a 20-seed std scatters by 16 %: 3 sigma over
+    the worst; a 2 s window gives 2.05 %)."""
     force, velocity = bit_trajectory(rock.intrinsic_energy)
     batch, online = [], []
     for seed in range(20):
@@ -178,3 +208,5 @@ def test_snr_5_study(rock) -> None:
         f"{batch.std(ddof=1):.2f} MPa, online {online.mean():.2f} / {online.std(ddof=1):.2f} MPa"
     )
     assert abs(batch.mean() - rock.intrinsic_energy / 1e6) < 0.02 * rock.intrinsic_energy / 1e6
+    assert abs(online.mean() - rock.intrinsic_energy / 1e6) < 0.01 * rock.intrinsic_energy / 1e6
+    assert online.std(ddof=1) < 0.015 * rock.intrinsic_energy / 1e6

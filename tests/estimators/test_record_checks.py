@@ -95,6 +95,57 @@ def test_one_rock_does_not_warn_at_snr_5(clean, rock):
         assert estimate.explained is None if rock == "sand" else estimate.explained > 0.8
 
 
+def _window(record: dict, start: float, duration: float) -> dict[str, np.ndarray]:
+    """The samples of ``record`` from ``start`` (s) for ``duration`` (s)."""
+    window = slice(round(start / 1e-3), round((start + duration) / 1e-3))
+    return {key: values[window] for key, values in record.items()}
+
+
+def _precision(estimate) -> list[str]:
+    return [w for w in estimate.warnings if "rests on" in w or "Newey-West standard error" in w]
+
+
+def test_a_record_too_short_for_its_standard_error_warns(clean):
+    """SNR 5 in sandstone (57 MPa): 2.5 s of record (0.7 s fitted, the travel time and the filter's edges dropped)
+    gave 79.5 MPa without a warning; under 4 s fitted the standard error understates the error, so it warns. 6 s
+    (4.2 s fitted) does not."""
+    noisy = _noisy(clean["sandstone"], 0)
+    short = _direct(_window(noisy, 15.0, 2.5))
+    assert abs(short.intrinsic_energy / 57e6 - 1) > 0.2  # why it must warn
+    assert any("rests on 0.7 s of record (edges dropped; warned under 4 s)" in w for w in _precision(short)), (
+        short.warnings
+    )
+    enough = _direct(_window(noisy, 15.0, 6.0))
+    assert _precision(enough) == [] and enough.intrinsic_energy == pytest.approx(57e6, rel=0.15)
+
+
+def test_an_eps_with_a_large_standard_error_warns(clean):
+    """SNR 5 in sand (11 MPa), 10 s of the reconstruction (9 s fitted): the Newey-West standard error is 18 % of
+    eps, over the 12.5 % warned; on the whole 30 s record it is 11 % (not warned: the test above)."""
+    well = paper_case().well
+    noisy = _noisy(clean["sand"], 0)
+    bit = (
+        BitReconstructor(well, **linear_options({"kernel_cells": 100}))
+        .fit(noisy["t"])
+        .reconstruct(noisy["t"], noisy["top_force"], noisy["top_velocity"])
+    )
+    part = slice(0, 10_000)
+    fit = DirectEstimator(well).fit(bit.t[part], bit.bit_force[part], bit.bit_velocity[part], bit.noise)
+    assert fit.span_ > 4.0 and fit.standard_error_ > 0.125 * fit.intrinsic_energy_
+    warnings = fit_warnings(fit)
+    assert any("Newey-West standard error" in w and "warned over 12.5%" in w for w in warnings), warnings
+    whole = DirectEstimator(well).fit(bit.t, bit.bit_force, bit.bit_velocity, bit.noise)
+    assert whole.standard_error_ < 0.125 * whole.intrinsic_energy_ and fit_warnings(whole) == []
+
+
+def test_the_explained_share_is_a_noisy_estimate_that_can_exceed_1(clean):
+    """One rock, SNR 5: ``explained`` scatters about 1 (0.91, 1.18, 1.09, 0.98, 1.05 over five seeds) and is not
+    clipped at 1."""
+    explained = np.array([_direct(_noisy(clean["sandstone"], seed)).explained for seed in range(5)])
+    assert explained.max() > 1.1 and explained.min() < 1.0
+    assert np.all((0.8 < explained) & (explained < 1.25)) and abs(explained.mean() - 1.0) < 0.1
+
+
 def test_the_change_test_locates_the_change(clean):
     """Noise-free: the first segment (to about the change at 10 s) gives granite's eps, the last sandstone's."""
     well = paper_case().well

@@ -16,7 +16,9 @@ from estimators.rock_relations import (
 
 def test_ucs_and_intrinsic_energy_in_pascal() -> None:
     assert ucs_from_vp(2000.0) == pytest.approx((0.0642 * 2000.0 - 117.99) * 1e6)
-    assert intrinsic_energy_from_vp(2710.0) == pytest.approx(ucs_from_vp(2710.0))
+    # (31) written out: eps = 0.0642 Vp - 117.99 MPa at Vp = 2710 m/s, 173.982 - 117.99 = 55.992 MPa
+    assert intrinsic_energy_from_vp(2710.0) == pytest.approx(55.992e6, rel=1e-12)
+    assert intrinsic_energy_from_vp(1838.0) == pytest.approx((0.0642 * 1838.0 - 117.99) * 1e6)
 
 
 @pytest.mark.parametrize("rock, expected_mpa", [("sand", 10.41), ("sandstone", 55.992), ("granite", 177.972)])

@@ -329,12 +329,15 @@ def test_posterior_std_is_the_spread_over_noise(prbs_record):
         WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*noisy(prbs_record, 10.0, 100 + k))
         for k in range(20)
     ]
+    checked = []
     for index, value in enumerate(fits[0].values_):
         if not all(c.values_[index].fitted for c in fits):
             continue
         values = np.log([c.values_[index].calibrated for c in fits])
         predicted = np.mean([c.values_[index].std for c in fits])
         assert 0.55 < np.std(values, ddof=1) / predicted < 1.5, value.name
+        checked.append(value.name)
+    assert checked, "no parameter was fitted in all 20 draws: nothing was checked"
 
 
 def test_which_drive_makes_the_calibration_well_posed(tmp_path):

@@ -9,6 +9,7 @@ import pytest
 from scipy.linalg import expm
 
 from estimators.reconstruction.filtering import (
+    MIN_NOISE_SAMPLES,
     SosStream,
     default_cutoff,
     filter_delay,
@@ -83,6 +84,14 @@ def test_white_noise_level_and_wiener_smoother() -> None:
     assert np.std(smoothed - clean) < 0.15 * np.std(noisy - clean)
     assert np.std((smoothed - clean)[1000:-1000]) < 0.08 * np.std(noisy - clean)  # the ends are the weak part
     assert np.mean(smoothed) == pytest.approx(np.mean(noisy), abs=1e-3)  # the static level is kept
+
+
+def test_a_noise_level_needs_the_samples_of_its_band_quarters() -> None:
+    """Under MIN_NOISE_SAMPLES the band's quarters hold under 2 bins (an empty one was a division by zero)."""
+    noise = np.random.default_rng(1).normal(0.0, 0.5, MIN_NOISE_SAMPLES)
+    assert white_noise_variance(noise) >= 0.0
+    with pytest.raises(ValueError, match=f"len\\(signal\\) = 31 is out of range: allowed >= {MIN_NOISE_SAMPLES}"):
+        white_noise_variance(noise[:-1])
 
 
 def test_a_clean_record_shows_no_white_noise_floor() -> None:

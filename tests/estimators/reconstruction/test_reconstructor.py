@@ -202,6 +202,45 @@ def test_timestamps_rounded_when_written_are_a_uniform_record(rate: float) -> No
         record_step(np.delete(written, 15_000))
 
 
+@pytest.mark.parametrize("cutoff", [0, 0.0, -1.0, math.nan, math.inf, True, False])
+def test_a_cutoff_that_is_no_frequency_is_refused_naming_it(cutoff) -> None:
+    """cutoff = 0 divided by zero in the latency (ZeroDivisionError), a bool was taken for 1 Hz (or 0): refused as
+    the field, with what is allowed."""
+    shown = cutoff if isinstance(cutoff, bool) else float(cutoff)
+    with pytest.raises(ValueError, match=rf"cutoff = {shown!r} is out of range: allowed a"):
+        BitReconstructor(paper_well(), cutoff=cutoff, smoother=None).fit(STEP)
+
+
+@pytest.mark.parametrize("dt", [0.4, 0.5, 1.0])
+def test_a_step_not_under_the_travel_time_is_refused(dt: float) -> None:
+    """A step of the travel time (0.3961 s) or more resolves none of the string's waves (Q_ac -45 dB at 1 s, with no
+    error before): refused by the measurement files' rule, estimators.checks.sample_interval."""
+    well = paper_well()
+    assert well.travel_time == pytest.approx(0.39610, abs=1e-5)
+    with pytest.raises(ValueError, match=rf"t's step = {dt!r} is out of range: allowed 1e-06 s <= dt < 0.396 s"):
+        BitReconstructor(well, smoother=None).fit(np.arange(0.0, 30.0, dt))
+    assert BitReconstructor(well, smoother=None).fit(np.arange(0.0, 30.0, 0.2)).dt_ == pytest.approx(0.2)
+
+
+def test_the_estimators_and_the_measurement_files_share_one_sample_interval_rule() -> None:
+    """1 us <= dt < T (0.3961 s): the reader's plausibility check and the estimators' are one function."""
+    from cosim.io.measurements import check_sample_interval
+    from estimators.checks import plausible_sample_interval, sample_interval
+
+    well = paper_well()
+    for dt in (1e-7, 9.99e-7, 1e-6, 1e-3, 0.39, well.travel_time, 0.5, 1.0):
+        allowed = 1e-6 <= dt < well.travel_time
+        assert plausible_sample_interval(dt, well) is allowed
+        if allowed:
+            assert sample_interval(dt, well) == dt
+            check_sample_interval("m.csv: t", dt, well)
+            continue
+        with pytest.raises(ValueError, match=rf"dt = {dt!r} is out of range: allowed 1e-06 s <= dt < 0.396 s"):
+            sample_interval(dt, well)
+        with pytest.raises(ValueError, match=r"m.csv: t: sample interval .* is implausible for the well"):
+            check_sample_interval("m.csv: t", dt, well)
+
+
 def test_bad_parameters_are_rejected() -> None:
     well = paper_well()
     with pytest.raises(ValueError, match=r"method = 'fdtd' is out of range: allowed one of"):

@@ -108,6 +108,10 @@ def test_streamed_torsion_is_the_offline_estimate_delayed_by_the_torsional_lead(
         np.testing.assert_allclose(streamed[row, warm_up:], getattr(offline, name), rtol=0.0, atol=1e-9 * scale)
     with pytest.raises(ValueError, match="top_torque and top_angular_velocity"):
         online.update(0.0, 0.0)
+    with pytest.raises(
+        ValueError, match=r"top_velocity, top_force, top_angular_velocity, top_torque = .* allowed finite values"
+    ):
+        online.update(0.0, 0.0, math.nan, 10.0)
 
 
 def test_streaming_refuses_a_well_with_side_friction() -> None:
@@ -118,3 +122,35 @@ def test_streaming_refuses_a_well_with_side_friction() -> None:
     well = dataclasses.replace(paper_well(), friction=SideFriction(0.45, 0.28, 0.25))
     with pytest.raises(ValueError, match="well.friction.static = 0.45 is out of range"):
         StreamingReconstructor(well, DT, kernel_cells=CELLS).reset()
+
+
+@pytest.mark.parametrize("cutoff", [None, "auto"])
+def test_a_sample_that_is_not_finite_is_refused_and_leaves_the_stream_as_it_was(cutoff) -> None:
+    """A NaN top sample entered the low-pass's state (cutoff "auto"), and every later output was NaN; now it is
+    refused naming the fields, as OnlineDirectEstimator.update does, and the stream goes on as if it had not come:
+    its outputs are those of the record without that sample."""
+    well = paper_well()
+    _, force, velocity = broadband_record(1500)
+    online = StreamingReconstructor(well, DT, kernel_cells=CELLS, cutoff=cutoff).reset()
+    head = stream(online, force[:700], velocity[:700])
+    for bad in (math.nan, math.inf):
+        with pytest.raises(ValueError, match=r"top_velocity, top_force = \(.*\) is out of range: allowed finite"):
+            online.update(bad, velocity[700])
+    with pytest.raises(ValueError, match=r"top_velocity, top_force = \(nan, .*\) is out of range"):
+        online.update(force[700], math.nan)
+    tail = stream(online, force[700:], velocity[700:])
+    expected = stream(online.reset(), force, velocity)
+    np.testing.assert_array_equal(np.hstack([head, tail]), expected)
+    assert not np.isnan(tail[:, -1]).any()
+
+
+def test_a_sample_interval_not_under_the_travel_time_is_refused() -> None:
+    """dt = 1 s (times in ms read as s) was accepted; the rule of the measurement files refuses it, naming dt."""
+    with pytest.raises(ValueError, match=r"dt = 1.0 is out of range: allowed 1e-06 s <= dt < 0.396 s"):
+        StreamingReconstructor(paper_well(), 1.0, kernel_cells=CELLS).reset()
+
+
+@pytest.mark.parametrize("cutoff", [0.0, True])
+def test_a_cutoff_that_is_no_frequency_is_refused(cutoff) -> None:
+    with pytest.raises(ValueError, match=rf"cutoff = {cutoff!r} is out of range"):
+        StreamingReconstructor(paper_well(), DT, kernel_cells=CELLS, cutoff=cutoff).reset()
