@@ -26,7 +26,8 @@ A sweep file (TOML) describes the same object; :func:`load_sweep` builds it::
     # low = 10e6, high = 200e6, scale = "linear" | "log", integer = false   (random, lhs)
 
 Every planned run's scenario is validated when the :class:`Sweep` is made, so a
-misspelled or out-of-range parameter is an error before any run starts. A parameter of the rock
+misspelled or out-of-range parameter is an error before any run starts; so are a key the method does not
+use (:data:`METHOD_KEYS`) and a stored signal the registry does not know (:data:`STORABLE`). A parameter of the rock
 the run starts in (``rock.intrinsic_energy``, ``rock.vp``, ...) is refused when the base has
 ``[[rock.changes]]``: from the first change on every run drills the same rocks, so its figures would
 not be those of the value it is labelled with (docs/decisions.md, "Sweeps over the rock").
@@ -78,6 +79,7 @@ import pyarrow.parquet as pq
 
 from cosim.batch.executor import Executor
 from cosim.io.output_dir import OutputError, output_dir, write_atomically
+from cosim.io.signals import SIGNALS, TOP_AXIAL, TOP_TORSION
 from cosim.run.plant import default_fmu
 from cosim.run.simulation import SimulationResult, simulate
 from cosim.scenarios.loader import DEFAULT, Scenario, load_scenario, parse_scenario
@@ -101,6 +103,25 @@ SWEEP = {
     "derived": Key("string", required=False, default=""),
     "parameters": Key("tables", length=(1, 100), table=PARAMETER),
 }
+#: The keys each method uses, of the sweep and of each of its parameters (besides name), with the values that mean
+#: "not given" (a key given another value that its method does not use is refused).
+METHOD_KEYS = {
+    "grid": ((), ("values",)),
+    "random": (("samples", "seed"), ("low", "high", "scale", "integer")),
+    "lhs": (("samples", "seed"), ("low", "high", "scale", "integer")),
+}
+_NOT_GIVEN = {
+    "samples": None,
+    "seed": 0,
+    "values": None,
+    "low": None,
+    "high": None,
+    "scale": "linear",
+    "integer": False,
+}
+#: The signals a run's row may store (``store``): the registry's (:mod:`cosim.io.signals`; what a run records of
+#: them depends on its scenario, checked in the run) and the true top signals beside the measured ones.
+STORABLE = (*SIGNALS, *(f"{name}_true" for name in (*TOP_AXIAL, *TOP_TORSION)))
 #: Summary figures not copied into a sweep row (the scenario name; wall time is ``elapsed``).
 _SKIPPED = ("scenario", "wall_time")
 #: What a sweep writes in its directory.
@@ -179,6 +200,10 @@ class Sweep:
                 raise SchemaError(f"sweep: parameter {name!r} is given {names.count(name)} times: allowed once")
         if self.method != "grid" and self.samples is None:
             raise SchemaError(f"sweep: missing key 'samples' (integer >= 1, needed by method \"{self.method}\")")
+        _check_unused("sweep:", {"samples": self.samples, "seed": self.seed}, self.method, 0)
+        unknown = [name for name in self.store if name not in STORABLE]
+        if unknown:
+            raise SchemaError(f"sweep: store = {unknown[0]!r}: no such signal: allowed {', '.join(STORABLE)}")
         for p in self.parameters:
             _check_parameter(p, self.method)
         if self.row_function:
@@ -216,11 +241,26 @@ class Sweep:
         return [{p.name: p.scaled(float(x)) for p, x in zip(self.parameters, row, strict=True)} for row in unit]
 
 
+def _check_unused(where: str, given: dict[str, object], method: str, level: int) -> None:
+    """SchemaError naming the first key of ``given`` (of the sweep: ``level`` 0, of a parameter: 1) that has a value
+    other than its "not given" one (:data:`_NOT_GIVEN`) and that ``method`` does not use (:data:`METHOD_KEYS`)."""
+    used = METHOD_KEYS[method][level]
+    for key, value in given.items():
+        if key not in used and value != _NOT_GIVEN[key]:
+            others = " or ".join(f'"{m}"' for m, keys in METHOD_KEYS.items() if key in keys[level])
+            shown = list(value) if isinstance(value, tuple) else value
+            raise SchemaError(
+                f'{where} {key} = {shown!r} is not used by method "{method}": allowed with method {others}; '
+                "leave it out"
+            )
+
+
 def _check_parameter(p: Parameter, method: str) -> None:
     where = f"sweep: parameter {p.name!r}"
+    if method == "grid" and p.values is None:
+        raise SchemaError(f"{where} missing key 'values' (needed by method \"grid\")")
+    _check_unused(where, {k: getattr(p, k) for k in ("values", "low", "high", "scale", "integer")}, method, 1)
     if method == "grid":
-        if p.values is None:
-            raise SchemaError(f"{where} missing key 'values' (needed by method \"grid\")")
         return
     if p.low is None or p.high is None:
         raise SchemaError(f"{where} missing key 'low' or 'high' (needed by method \"{method}\")")

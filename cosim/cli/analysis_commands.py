@@ -7,7 +7,12 @@ import argparse
 from cosim.cli.calibration_options import add_calibration_arguments, calibration_from_args
 from cosim.cli.estimate_output import print_warnings
 from cosim.cli.execution_options import add_overwrite_argument
-from cosim.cli.reconstruction_options import add_reconstruction_arguments, describe, reconstruction_options
+from cosim.cli.reconstruction_options import (
+    MEASUREMENT_COLUMNS,
+    add_reconstruction_arguments,
+    describe,
+    reconstruction_options,
+)
 from cosim.cli.registry import command
 from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW
 
@@ -16,8 +21,7 @@ def _reconstruct_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML) giving the well, or 'default'")
     p.add_argument(
         "measurements",
-        help="measurement file (CSV): t,top_force,top_velocity[,top_torque,"
-        "top_angular_velocity][,bit_force,bit_velocity][,bit_torque,bit_angular_velocity]",
+        help=f"measurement file (CSV): {MEASUREMENT_COLUMNS}",
     )
     p.add_argument(
         "-o",

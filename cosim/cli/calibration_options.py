@@ -40,7 +40,7 @@ def add_calibration_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--calibration-uncertainty",
         type=_fraction,
-        default=0.05,
+        default=None,
         metavar="U",
         help="relative standard deviation of the scenario's L, E, rho, A, k, Mb (default: 0.05)",
     )
@@ -55,24 +55,34 @@ def add_calibration_arguments(p: argparse.ArgumentParser) -> None:
         "--calibration-band",
         type=float,
         nargs=2,
-        default=(0.2, 20.0),
+        default=None,
         metavar=("LOW", "HIGH"),
         help="frequencies fitted, Hz (default: 0.2 20)",
     )
 
 
+#: The options of the calibration: each, unless given, the calibrator's own default (shown in its help).
+OPTIONS = {"uncertainty": "calibration_uncertainty", "period": "calibration_period", "band": "calibration_band"}
+
+
 def calibration_options(args: argparse.Namespace) -> dict[str, object]:
-    """Keyword arguments of :class:`estimators.calibration.WellCalibrator` from the parsed options."""
-    return {
-        "uncertainty": args.calibration_uncertainty,
-        "period": args.calibration_period,
-        "band": tuple(args.calibration_band),
-    }
+    """Keyword arguments of :class:`estimators.calibration.WellCalibrator` from the parsed options: those given
+    (the calibrator's defaults for the others)."""
+    given = {key: getattr(args, name) for key, name in OPTIONS.items() if getattr(args, name) is not None}
+    return {key: tuple(value) if key == "band" else value for key, value in given.items()}
 
 
 def calibration_from_args(args: argparse.Namespace) -> tuple[dict[str, object] | None, str | None]:
     """(the calibrator's keyword arguments, or None without --calibrate; the --calibrate record, or None: the
-    measurement file itself), as :mod:`cosim.run.analysis` takes them."""
+    measurement file itself), as :mod:`cosim.run.analysis` takes them. ValueError for a calibration option given
+    without --calibrate (it would be ignored)."""
     if args.calibrate is None:
+        given = [name for name in OPTIONS.values() if getattr(args, name) is not None]
+        if given:
+            option = "--" + given[0].replace("_", "-")
+            raise ValueError(
+                f"{option} is given without --calibrate: allowed with --calibrate only (it sets the "
+                "well's calibration, which runs only with --calibrate); add --calibrate or leave it out"
+            )
         return None, None
     return calibration_options(args), args.calibrate or None

@@ -22,7 +22,7 @@ import argparse
 
 from cosim.cli.calibration_options import add_calibration_arguments, calibration_from_args
 from cosim.cli.estimate_output import print_estimate
-from cosim.cli.reconstruction_options import add_reconstruction_arguments, reconstruction_options
+from cosim.cli.reconstruction_options import MEASUREMENT_COLUMNS, add_reconstruction_arguments, reconstruction_options
 from cosim.cli.registry import command, group
 
 group(
@@ -35,7 +35,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", help="scenario file (TOML) giving the well the estimator assumes, or 'default'")
     p.add_argument(
         "measurements",
-        help="measurement file (CSV): t,top_force,top_velocity[,bit_force,bit_velocity]; "
+        help=f"measurement file (CSV): {MEASUREMENT_COLUMNS}; "
         "t in s, or in the unit its header declares (t[ms], t (ms), t_ms)",
     )
 

@@ -33,6 +33,12 @@ if TYPE_CHECKING:
 
 
 SMOOTHERS = ("none", "wiener")
+#: The columns of a measurement file (docs/measurements.md), as the commands' help lists them: the top's axial
+#: signals, with torsion the top's rotation, the bit's truth (axial, and with torsion its rotation).
+MEASUREMENT_COLUMNS = (
+    "t,top_force,top_velocity[,top_torque,top_angular_velocity][,bit_force,bit_velocity]"
+    "[,bit_torque,bit_angular_velocity]"
+)
 
 
 def _cutoff(text: str) -> float | str:

@@ -9,6 +9,7 @@ import tomllib
 from typing import TYPE_CHECKING
 
 from cosim.cli.execution_options import add_execution_arguments, add_overwrite_argument, executor_from_args
+from cosim.cli.reconstruction_options import MEASUREMENT_COLUMNS
 from cosim.cli.registry import PROG, command
 
 if TYPE_CHECKING:
@@ -123,7 +124,10 @@ def _simulate_args(p: argparse.ArgumentParser) -> None:
 
 
 @command(
-    "simulate", "write t,top_force,top_velocity,bit_force,bit_velocity (top as measured, bit true)", _simulate_args
+    "simulate",
+    f"write a measurement file {MEASUREMENT_COLUMNS} (the top as measured, the bit true; the bit's axial columns "
+    "always, the torsion columns with [torsion] enabled)",
+    _simulate_args,
 )
 def simulate_command(args: argparse.Namespace) -> int:
     # imported in the handler: ``drillcosim --help`` imports every command module, and this imports numpy, the

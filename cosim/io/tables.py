@@ -60,6 +60,16 @@ def time_digits(t: np.ndarray) -> int:
     return int(np.clip(resolved, VALUE_DIGITS, EXACT_DIGITS))
 
 
+def csv_header(path: str | Path) -> list[str]:
+    """The column names of a CSV file's header line (stripped); ValueError naming the file if it cannot be read."""
+    path = Path(path)
+    try:
+        with path.open(newline="") as f:
+            return [h.strip() for h in next(csv.reader(f), [])]
+    except OSError as e:
+        raise ValueError(f"{path}: cannot read ({e.strerror})") from None
+
+
 def read_csv_column(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarray]:
     """Columns ``t`` and ``column`` of a CSV file with a header (:func:`read_csv_columns`)."""
     table = read_csv_columns(path, ("t", column))

@@ -32,7 +32,7 @@ from cosim.io.tables import read_csv_columns, write_csv
 from cosim.run.summary import Figures, reconstruction_figures, severity_samples
 from cosim.scenarios.loader import load_well
 from estimators.calibration.report import calibrate, report_json
-from estimators.friction import FrictionEstimator
+from estimators.friction import MIN_SAMPLES, FrictionEstimator
 from estimators.metrics import stick_slip_severity
 from estimators.pipelines import (
     RockEstimate,
@@ -48,7 +48,7 @@ from estimators.pipelines import (
     valid_warnings,
 )
 from estimators.reconstruction import BitEstimate, BitReconstructor, reconstruct_bit
-from estimators.reconstruction.filtering import white_noise_variance
+from estimators.reconstruction.filtering import MIN_NOISE_SAMPLES, white_noise_variance
 from estimators.reconstruction.options import DEFAULT_SEVERITY_WINDOW, default_method
 from estimators.swd import SwdRecord
 from estimators.well import Well
@@ -388,7 +388,19 @@ def estimate_friction_file(
     for start, end in windows:
         if not (math.isfinite(start) and math.isfinite(end) and t[0] <= start < end <= t[-1]):
             raise ValueError(f"--window {start:g} {end:g}: allowed {t[0]:g} <= T0 < T1 <= {t[-1]:g} s (the record)")
-        window |= (t >= start) & (t <= end)
+        inside = (t >= start) & (t <= end)
+        if int(inside.sum()) < MIN_SAMPLES:
+            raise ValueError(
+                f"--window {start:g} {end:g} holds {int(inside.sum())} samples: allowed at least {MIN_SAMPLES}, the "
+                f"samples the fit needs (T1 - T0 >= {(MIN_SAMPLES - 1) * float(np.median(np.diff(t))):g} s at the "
+                "record's sample interval)"
+            )
+        window |= inside
+    if int(window.sum()) < MIN_NOISE_SAMPLES:
+        raise ValueError(
+            f"--window holds {int(window.sum())} samples in all: allowed at least {MIN_NOISE_SAMPLES}, what the "
+            "white-noise level of top_angular_velocity is measured on"
+        )
     began = time.perf_counter()
     try:
         fit = FrictionEstimator(well, viscous, offset).fit(

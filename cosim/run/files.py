@@ -93,7 +93,7 @@ def simulate_file(
         swd_out = output_file(swd_out, overwrite, inputs=(*inputs, output))
         if swd_out.resolve() == out.resolve():
             raise ValueError(f"--swd-out {swd_out}: the same file as -o; give it its own")
-        recorded_rock(scenario, swd_window(scenario))  # the geophones need its rock: fail now, not after the run
+        recorded_rock(scenario, swd_window(scenario))  # its window within the run, its rock: fail now, not after
         if swd_snr is not None and not swd_snr > 0.0:
             raise ValueError(f"--swd-snr = {swd_snr}: allowed > 0 (or leave it out: noise-free)")
     result = simulate(scenario, progress=progress, max_memory=max_memory)

@@ -88,7 +88,8 @@ def recorded_rock(scenario: Scenario, window: float) -> tuple[float, float]:
     """(vp, vs) in m/s of the rock the geophones record through: the rock at the bit over the last ``window``
     seconds of the run, the record's span (:func:`window_start`): ``[rock]``, or the last ``[[rock.changes]]``
     before the span. ValueError when a formation change falls inside the span (its gather would hold the
-    arrivals of two rocks, which no one pair of velocities describes) or when that rock has no vp, vs."""
+    arrivals of two rocks, which no one pair of velocities describes), when that rock has no vp, vs, or when the
+    window is longer than the run (the record would be shorter than the window it is labelled with)."""
     end = scenario.start_time + scenario.duration
     start = end - window
     inside = [c for c in scenario.rock_changes if start < c.time < end]
@@ -110,6 +111,12 @@ def recorded_rock(scenario: Scenario, window: float) -> tuple[float, float]:
         raise ValueError(
             f"{scenario.source}: {where} has no {' and '.join(missing)}: the geophones need the P and S "
             "velocities (m/s) of the rock they record through, or a catalogue name"
+        )
+    if window > scenario.duration:
+        default = " (its default)" if scenario.estimators.swd is None else ""
+        raise ValueError(
+            f"{scenario.source}: [estimators.swd] window = {window:g} s{default} is out of range: allowed at most "
+            f"the run's {scenario.duration:g} s ([simulation] duration)"
         )
     return float(velocities["vp"]), float(velocities["vs"])
 

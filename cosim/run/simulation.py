@@ -267,11 +267,6 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     if settings.swd:
         seed = scenario.data.get("sensors", {}).get("seed", 0)
         array = GeophoneArray(snr=settings.swd.snr, seed=np.random.default_rng((seed, 2)))
-        if settings.swd.window > scenario.duration:
-            raise ValueError(
-                f"{scenario.source}: [estimators.swd] window = {settings.swd.window:g} s is out of range: "
-                f"allowed at most the run's {scenario.duration:g} s"
-            )
         rock = recorded_rock(scenario, settings.swd.window)
         record.append(
             record_estimators.swd_estimate(
@@ -353,7 +348,7 @@ def simulate(
     ``max_memory`` (bytes; None: half the machine's memory; ``math.inf``: no limit) is refused before it starts."""
     image = fmu if isinstance(fmu, FmuImage) else fmu_image(fmu or default_fmu())
     began = time.perf_counter()
-    noisy_estimators = scenario.estimators.any and scenario.sensors
+    noisy_estimators = scenario.estimators.any and any(s.snr is not None for s in scenario.sensors.values())
     a_rms = _pilot_a_rms(scenario, image, input_derivatives, max_memory) if noisy_estimators else None
     master, recorder, record_blocks = build_master(scenario, image, a_rms, input_derivatives)
     check_memory(master, scenario, max_memory)

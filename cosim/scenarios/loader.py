@@ -3,9 +3,9 @@
 Sections: ``[string]`` with ``[[string.sections]]``, ``[survey]``, ``[bha]``,
 ``[bit]``, ``[rock]`` (optional ``[[rock.changes]]``: the rock's intrinsic energy
 from a given time on), ``[input]`` (the top force; kinds constant, sine, sines,
-chirp, prbs, steps, csv), ``[simulation]``, optional ``[sensors]`` (no section, or no
-snr for a signal: noise-free); the paper's section 7, optional: ``[torsion]``,
-``[top_drive]`` (its speed a number or a signal of the same kinds, in rad/s) and
+chirp, prbs, steps, csv), ``[simulation]``, optional ``[sensors]`` (a signal has a sensor when any of
+its keys is given: its snr, offset or resolution; without its snr it adds no noise); the paper's
+section 7, optional: ``[torsion]``, ``[top_drive]`` (its speed a number or a signal of the same kinds, in rad/s) and
 ``[friction]``; optional ``[top]``: the hook speed imposed instead of the top force (a number or a
 signal, m/s). ``[bit]`` chooses the bit law (linear or regenerative). SI units; force positive in
 compression.
@@ -36,8 +36,9 @@ import numpy as np
 
 from cosim.engine import sources
 from cosim.engine.sensor import Sensor
+from cosim.io.measurements import check_sample_interval, time_column
 from cosim.io.signals import TOP_AXIAL, TOP_TORSION, units
-from cosim.io.tables import read_csv_column
+from cosim.io.tables import csv_header, read_csv_columns
 from cosim.scenarios.estimators import EstimatorSettings, estimator_settings, validate_estimators
 from cosim.scenarios.schema import Key, SchemaError, number, validate
 from cosim.scenarios.toml_writer import dumps
@@ -610,7 +611,7 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
         except ValueError as e:
             raise SchemaError(where + str(e)) from None
     sim, rock, inp = doc["simulation"], doc["rock"], doc["input"]
-    top_drive, speed_playback = _top_drive(doc, where, sim["start_at_rest"]) if torsion else (None, None)
+    top_drive, speed_playback = _top_drive(doc, where, sim["start_at_rest"], well) if torsion else (None, None)
     n = round(sim["duration"] / sim["step"])
     if n < 1 or not math.isclose(n * sim["step"], sim["duration"], rel_tol=1e-9):
         raise SchemaError(
@@ -618,16 +619,23 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
             f"allowed a whole number of steps of {sim['step']!r} s"
         )
     changes = tuple(RockChange(**c) for c in rock.get("changes", []))
+    if changes and changes[0].time <= sim["start_time"]:
+        raise SchemaError(
+            f"{where}[[rock.changes]] #1: time = {changes[0].time!r} is out of range: allowed > {sim['start_time']!r} "
+            "s, the run's start ([simulation] start_time): the run starts in the steady state of [rock], so a "
+            "change at or before the start would drill the new rock from the old one's state; set the rock the "
+            "run starts in as [rock] (its name or intrinsic_energy) instead"
+        )
     for a, b in pairwise(changes):
         if b.time <= a.time:
             raise SchemaError(
                 f"{where}[[rock.changes]] time = {b.time!r} is out of range: "
                 f"allowed > {a.time!r} s (times strictly increasing)"
             )
-    playback = _signal_data(inp, f"{where}[input]")
+    playback = _signal_data(inp, f"{where}[input]", well)
     _check_torsion_sensors(doc.get("sensors"), torsion, bool(doc.get("estimators")), where)
     bit_law = _bit_law(doc["bit"], torsion, where)
-    velocity_top, velocity_playback = _velocity_top(doc.get("top", {}), where)
+    velocity_top, velocity_playback = _velocity_top(doc.get("top", {}), where, well)
     return Scenario(
         well=well,
         intrinsic_energy=rock["intrinsic_energy"],
@@ -667,7 +675,7 @@ def _bit_law(bit: dict, torsion: bool, where: str) -> BitLaw:
     return BitLaw(values["law"] == "regenerative", *(values[k] for k in BIT_LAW_KEYS[1:]))
 
 
-def _velocity_top(top: dict, where: str) -> tuple[bool, tuple[np.ndarray, np.ndarray] | None]:
+def _velocity_top(top: dict, where: str, well: Well) -> tuple[bool, tuple[np.ndarray, np.ndarray] | None]:
     """Whether [top] imposes the hook speed, and the record its velocity plays back (or None)."""
     if top.get("boundary", "force") == "force":
         return False, None
@@ -676,10 +684,12 @@ def _velocity_top(top: dict, where: str) -> tuple[bool, tuple[np.ndarray, np.nda
             f"{where}[top] missing key 'velocity' (a number in m/s, positive downward, or a signal "
             "table with a 'kind'): the velocity top needs the hook speed"
         )
-    return True, _signal_data(top["velocity"], f"{where}[top] velocity")
+    return True, _signal_data(top["velocity"], f"{where}[top] velocity", well)
 
 
-def _top_drive(doc: dict, where: str, at_rest: bool) -> tuple[TopDrive, tuple[np.ndarray, np.ndarray] | None]:
+def _top_drive(
+    doc: dict, where: str, at_rest: bool, well: Well
+) -> tuple[TopDrive, tuple[np.ndarray, np.ndarray] | None]:
     """The top drive of a scenario with torsion, and the record its speed plays back (or None)."""
     if "top_drive" not in doc:
         raise SchemaError(f"{where}[top_drive] is missing: the torsion needs the top drive's speed")
@@ -690,7 +700,7 @@ def _top_drive(doc: dict, where: str, at_rest: bool) -> tuple[TopDrive, tuple[np
             "state (the integral action holds it), or [simulation] start_at_rest = true"
         )
     speed = table["speed"]
-    playback = _signal_data(speed, f"{where}[top_drive] speed")
+    playback = _signal_data(speed, f"{where}[top_drive] speed", well)
     lowest = {
         "sine": lambda: speed["mean"] - speed["amplitude"],
         "chirp": lambda: speed["mean"] - speed["amplitude"],
@@ -713,11 +723,11 @@ def _top_drive(doc: dict, where: str, at_rest: bool) -> tuple[TopDrive, tuple[np
     ), playback
 
 
-def _signal_data(signal: dict, where: str) -> tuple[np.ndarray, np.ndarray] | None:
+def _signal_data(signal: dict, where: str, well: Well) -> tuple[np.ndarray, np.ndarray] | None:
     """The record a CSV signal plays back (None for the other kinds, whose list lengths are checked)."""
     if signal["kind"] == "csv":
         try:
-            return read_csv_column(signal["path"], signal["column"])
+            return _read_record(Path(signal["path"]), signal["column"], well)
         except ValueError as e:
             raise SchemaError(f"{where} path: {e}") from None
     pairs = {"sines": ("amplitudes", "frequencies", "phases"), "steps": ("times", "values")}.get(signal["kind"], ())
@@ -733,8 +743,40 @@ def _signal_data(signal: dict, where: str) -> tuple[np.ndarray, np.ndarray] | No
     return None
 
 
+#: The keys of one signal's sensor in [sensors]: ``<kind>_<signal>`` for each kind.
+SENSOR_KINDS = ("snr", "offset", "quantization")
+
+
+def _given_sensor_keys(table: dict | None, name: str) -> list[str]:
+    """The keys of a validated [sensors] that give the signal ``name`` a sensor: its SNR, a non-zero offset or
+    resolution (0, their default, is no sensor)."""
+    keys = [f"{kind}_{name}" for kind in SENSOR_KINDS]
+    return [key for key in keys if key in (table or {}) and (key.startswith("snr") or table[key] != 0.0)]
+
+
+def _read_record(path: Path, column: str, well: Well) -> tuple[np.ndarray, np.ndarray]:
+    """The times (s) and ``column`` of an input record, read as a measurement file's are
+    (:mod:`cosim.io.measurements`): its time column ``t``, or ``t[UNIT]`` converted to s; an undeclared one's
+    sample interval checked against ``well`` (:func:`~cosim.io.measurements.check_sample_interval`)."""
+    header = csv_header(path)
+    time, scale = time_column(path, header)
+    if time is None:
+        raise ValueError(
+            f"{path}: header {','.join(header) or '(empty)'} lacks the time column: allowed t (s) or t[UNIT], "
+            "t (UNIT), t_UNIT (docs/measurements.md)"
+        )
+    table = read_csv_columns(path, (time, column), time=time)
+    t = table[time]
+    if scale is not None:
+        t = t * scale
+    else:
+        check_sample_interval(f"{path}: t", float(np.median(np.diff(t))), well)
+    return t, table[column]
+
+
 def _sensors(table: dict | None, step: float) -> dict[str, Sensor]:
-    """Sensors of the top signals, sampling at the communication step, seeds [seed, index of the signal]."""
+    """Sensors of the top signals, sampling at the communication step, seeds [seed, index of the signal]: one for
+    each signal with any of its keys given (:func:`_given_sensor_keys`; without its SNR, no noise)."""
     if table is None:
         return {}
     seeds = {
@@ -743,22 +785,21 @@ def _sensors(table: dict | None, step: float) -> dict[str, Sensor]:
     }
     return {
         name: Sensor(
-            snr=table[f"snr_{name}"],
+            snr=table.get(f"snr_{name}"),
             rate=1.0 / step,
             seed=(table["seed"], k),
             offset=table[f"offset_{name}"],
             quantization=table[f"quantization_{name}"],
         )
         for name, k in seeds.items()
-        if f"snr_{name}" in table
+        if _given_sensor_keys(table, name)
     }
 
 
 def _check_torsion_sensors(table: dict | None, torsion: bool, estimators: bool, where: str) -> None:
     """The top's rotation has sensors only with the torsion on, and only in a run without [estimators] (whose
     blocks take the rotation as the FMU gives it)."""
-    keys = [f"{kind}_{name}" for name in TORSION_SENSED for kind in ("snr", "offset", "quantization")]
-    given = [key for key in keys if key in (table or {}) and (key.startswith("snr") or table[key] != 0.0)]
+    given = [key for name in TORSION_SENSED for key in _given_sensor_keys(table, name)]
     if given and not torsion:
         raise SchemaError(
             f"{where}[sensors] {given[0]} is out of range with the torsion off: allowed with [torsion] enabled = true"

@@ -88,8 +88,9 @@ VALUES = {
     "HIGH": "20",
     "U": "0.1",
 }
-#: Every simulation here: s, cells. A command that takes --set is shortened to it (the fixture's records too).
-DURATION, CELLS = 4.0, 100
+#: Every simulation here: s (the geophones' default 10 s window, which `simulate --swd-out` records), cells. A
+#: command that takes --set is shortened to it (the fixture's records too).
+DURATION, CELLS = 10.0, 100
 SHORTEN = ("--set", f"simulation.duration={DURATION}", "--set", f"simulation.cells={CELLS}")
 #: What a command that takes --workers runs with when the document gives no executor: this process (a pool's
 #: start costs seconds a command).
@@ -98,7 +99,7 @@ IN_PROCESS = ("--workers", "1")
 
 class Files:
     """The files the placeholders stand for, each made on first use, from the ones before it: the scenario
-    (the paper's well in sandstone, 4 s, 100 cells, SNR 5 sensors, no estimators); its measurement file and
+    (the paper's well in sandstone, 10 s, 100 cells, SNR 5 sensors, no estimators); its measurement file and
     SWD record (``simulate``); the calibration record of its well (the PRBS drive, ``simulate``); the tests'
     shared network (conftest.small_ml_model), its scenario and a record of it (``estimate ml``); a sweep;
     the off-bottom record (``simulate off_bottom``, 30 s); the FMI 2.0 and 3.0 FMUs (``fmu build``)."""

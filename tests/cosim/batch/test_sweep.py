@@ -270,6 +270,34 @@ def test_random_and_lhs_plans_are_seeded_and_in_range(tmp_path):
             "parameter 'bit.zeta' is given 2 times",
         ),
         ('method = "grid"\nworkers = 3\n[[parameters]]\nname = "bit.zeta"\nvalues = [1.0]\n', "unknown key 'workers'"),
+        (
+            'method = "grid"\nsamples = 50\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\n',
+            'sweep: samples = 50 is not used by method "grid": allowed with method "random" or "lhs"',
+        ),
+        (
+            'method = "grid"\nseed = 3\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\n',
+            'sweep: seed = 3 is not used by method "grid"',
+        ),
+        (
+            'method = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\nlow = 5.0\nhigh = 1.0\n',
+            "parameter 'bit.zeta' low = 5.0 is not used by method \"grid\"",
+        ),
+        (
+            'method = "grid"\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\ninteger = true\n',
+            "parameter 'bit.zeta' integer = True is not used by method \"grid\"",
+        ),
+        (
+            'method = "lhs"\nsamples = 5\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\nlow = 0.1\nhigh = 1.0\n',
+            'parameter \'bit.zeta\' values = \\[0.6\\] is not used by method "lhs": allowed with method "grid"',
+        ),
+        (
+            'method = "random"\nsamples = 5\n[[parameters]]\nname = "bit.zeta"\nlow = 5.0\nhigh = 1.0\n',
+            "low = 5.0, high = 1.0: allowed low < high",
+        ),
+        (
+            'method = "grid"\nstore = ["top_forse"]\n[[parameters]]\nname = "bit.zeta"\nvalues = [0.6]\n',
+            "store = 'top_forse': no such signal: allowed t, top_force, ",
+        ),
     ],
 )
 def test_bad_sweep_files(tmp_path, body, message):

@@ -21,9 +21,9 @@ def _fails(result, fragment: str) -> None:
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
-    """A 6 s noise-free run of the paper's case in sandstone (100 cells), its measurements and SWD record."""
+    """A 10 s noise-free run of the paper's case in sandstone (100 cells), its measurements and SWD record."""
     out = tmp_path_factory.mktemp("bad-input")
-    data = small_data(duration=6.0, cells=100)
+    data = small_data(duration=10.0, cells=100)  # the SWD record's default window: 10 s
     del data["sensors"]
     scenario = write_scenario(out / "scenario.toml", data)
     result = drillcosim("simulate", str(scenario), "-o", str(out / "m.csv"), "--swd-out", str(out / "swd.npz"))
@@ -162,3 +162,24 @@ def test_bit_lift_off_is_reported(tmp_path):
     assert "warning: the bit pulls on the rock from t =" in result.stderr
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     assert summary["bit_lift_off"]["value"] is True and summary["bit_lift_off_time"]["value"] > 0.0
+
+
+@pytest.mark.parametrize(
+    ("command", "option"),
+    [
+        (("reconstruct", "-o", "b.csv"), ("--calibration-band", "0.5", "10")),
+        (("reconstruct", "-o", "b.csv"), ("--calibration-period", "2")),
+        (("estimate direct",), ("--calibration-uncertainty", "0.1")),
+    ],
+)
+def test_a_calibration_option_without_calibrate_is_refused(files, tmp_path, command, option):
+    scenario, measurements, _, _ = files
+    action, *rest = command
+    args = [
+        *action.split(),
+        str(scenario),
+        str(measurements),
+        *(str(tmp_path / r) if r.endswith(".csv") else r for r in rest),
+    ]
+    _fails(drillcosim(*args, *option, *CELLS), f"{option[0]} is given without --calibrate: allowed with --calibrate")
+    assert not (tmp_path / "b.csv").exists()

@@ -169,3 +169,13 @@ def test_every_command_starts_as_a_console_command(command):
     result = drillcosim(command, "--help")
     assert result.returncode == 0, result.stderr
     assert result.stdout.startswith(f"usage: drillcosim {command}")
+
+
+@pytest.mark.parametrize("command", [("simulate",), ("reconstruct",), ("estimate", "direct"), ("estimate", "swd")])
+def test_the_help_of_what_reads_or_writes_a_measurement_file_lists_its_torsion_columns(command):
+    from cosim.cli.reconstruction_options import MEASUREMENT_COLUMNS
+
+    result = in_process(*command, "-h")
+    text = "".join(result.stdout.split())  # argparse wraps the column list anywhere
+    assert result.returncode == 0 and MEASUREMENT_COLUMNS in text
+    assert "top_torque,top_angular_velocity" in MEASUREMENT_COLUMNS and "bit_torque,bit_angular_velocity" in text

@@ -20,9 +20,9 @@ CELLS = ("--kernel-cells", "100")
 
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
-    """A 6 s noise-free run of the default case (100 cells) with its SWD record at SNR 5."""
+    """A 10 s noise-free run of the default case (100 cells) with its SWD record at SNR 5."""
     out = tmp_path_factory.mktemp("estimate")
-    data = small_data(duration=6.0, cells=100)
+    data = small_data(duration=10.0, cells=100)  # the SWD record's default window: 10 s
     del data["sensors"]
     scenario = write_scenario(out / "scenario.toml", data)
     result = drillcosim(

@@ -184,3 +184,34 @@ def test_estimate_friction_bad_input(off_bottom_file, torsion_files, tmp_path):
         "2",
         match="needs the columns top_torque,top_angular_velocity",
     )
+
+
+def test_estimate_friction_refuses_a_window_too_short_for_the_fit(off_bottom_file):
+    _fails(
+        "estimate",
+        "friction",
+        "off_bottom",
+        str(off_bottom_file),
+        "--window",
+        "20",
+        "35",
+        "--window",
+        "45",
+        "45.0005",
+        match="--window 45 45.0005 holds 1 samples: allowed at least 10, the samples the fit needs",
+    )
+
+
+def test_estimate_friction_refuses_windows_too_short_for_the_noise_level(off_bottom_file):
+    """Windows of 11 samples hold what the fit needs but not the 32 the white-noise level of the angular velocity
+    is measured on: refused naming the windows (it was a division by zero)."""
+    _fails(
+        "estimate",
+        "friction",
+        "off_bottom",
+        str(off_bottom_file),
+        "--window",
+        "20",
+        "20.1",
+        match="--window holds 11 samples in all: allowed at least 32",
+    )

@@ -108,7 +108,10 @@ def test_swd_starts_from_the_networks_estimate(files, tmp_path, capsys):
     from estimators.swd import SwdEstimator
 
     measurements, record = tmp_path / "m.csv", tmp_path / "swd.npz"
-    assert main(["simulate", str(files["scenario"]), "-o", str(measurements), "--swd-out", str(record)]) == 0
+    swd_window = ("--set", "simulation.duration=10")  # the scenario's 8 s, lengthened to the record's 10 s window
+    assert (
+        main(["simulate", str(files["scenario"]), "-o", str(measurements), "--swd-out", str(record), *swd_window]) == 0
+    )
     capsys.readouterr()
     assert (
         main(

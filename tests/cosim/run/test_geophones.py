@@ -189,3 +189,16 @@ def test_estimate_swd_takes_the_bit_force_of_the_records_span(tmp_path, capsys):
     code, estimate, err = _swd(tmp_path, capsys, "default", measured, str(tmp_path / "bare.npz"))
     assert code == 0 and len(estimate["warnings"]) == 1
     assert "states no span and the measurements change rock" in estimate["warnings"][0]
+
+
+def test_simulate_refuses_an_swd_window_longer_than_the_run_before_it(tmp_path):
+    from cosim.run.files import simulate_file
+
+    short = load_scenario().with_overrides({**SHORT, "simulation.duration": 6.0, "rock.changes": []})
+    with pytest.raises(
+        ValueError,
+        match=r"\[estimators.swd\] window = 10 s \(its default\) is out of range: allowed "
+        r"at most the run's 6 s",
+    ):
+        simulate_file(short, tmp_path / "m.csv", swd_out=tmp_path / "swd.npz")
+    assert not (tmp_path / "m.csv").exists() and not (tmp_path / "swd.npz").exists()

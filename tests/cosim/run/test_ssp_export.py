@@ -219,11 +219,12 @@ def test_a_stepped_source_is_held_at_its_changes_and_a_smooth_one_linear_at_ever
     "make, key",
     [
         (lambda: parse_scenario(small_data(2.0, 100), "s"), "[sensors]"),
+        (lambda: parse_scenario(small_data(2.0, 100, {"sensors": {"offset_top_force": 5e4}}), "s"), "[sensors]"),
         (lambda: load_scenario().with_overrides({"simulation.duration": 2.0}), "[sensors]"),
         (lambda: parse_scenario({k: v for k, v in load_scenario().data.items() if k != "sensors"}, "s"), "tracker]"),
         (lambda: noise_free({"input.phase": 0.5}), "[input]"),
     ],
-    ids=["sensors", "default scenario", "estimators", "input not at its level"],
+    ids=["sensors", "an offset without an snr", "default scenario", "estimators", "input not at its level"],
 )
 def test_what_the_package_cannot_carry_is_refused_in_one_line_naming_the_key(make, key, tmp_path):
     with pytest.raises(ValueError) as refused:

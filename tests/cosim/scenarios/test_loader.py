@@ -159,12 +159,28 @@ def test_input_kind_keys_are_checked(tmp_path):
 
 
 def test_csv_input_plays_the_file_back(tmp_path):
-    (tmp_path / "in.csv").write_text("t,top_force\n0,-855000\n1,-850000\n")
+    (tmp_path / "in.csv").write_text("t,top_force\n0,-855000\n0.1,-850000\n")
     data = small_data()
     data["input"] = {"kind": "csv", "path": "in.csv"}
     s = load_scenario(write_scenario(tmp_path / "s.toml", data))
-    assert s.top_force_source().value(0.5) == -852500.0
+    assert s.top_force_source().value(0.05) == -852500.0
     assert s.top_force_source().steady_level == -852500.0
+
+
+@pytest.mark.parametrize("header", ["t[ms]", "t (ms)", "t_ms"])
+def test_csv_input_takes_the_time_unit_its_header_declares(tmp_path, header):
+    (tmp_path / "in.csv").write_text(f"{header},top_force\n0,-855000\n1,-850000\n2,-845000\n")
+    data = small_data()
+    data["input"] = {"kind": "csv", "path": "in.csv"}
+    source = load_scenario(write_scenario(tmp_path / "s.toml", data)).top_force_source()
+    assert source.value(0.0005) == -852500.0 and source.value(0.002) == -845000.0
+
+
+def test_csv_input_in_ms_without_its_unit_is_refused_naming_it(tmp_path):
+    (tmp_path / "in.csv").write_text("t,top_force\n0,-855000\n1,-850000\n2,-845000\n")
+    data = small_data()
+    data["input"] = {"kind": "csv", "path": "in.csv"}
+    check_error(tmp_path, data, "[input] path", "in.csv: t: sample interval 1 s is implausible", "in ms?", "t[ms]")
 
 
 def test_not_toml(tmp_path):
@@ -215,3 +231,27 @@ def test_overrides_set_values_and_create_tables():
         s.with_overrides({"string.sections.0.damping": 0.1})
     with pytest.raises(SchemaError, match=r"\[sensors\] unknown key 'snr'"):
         s.with_overrides({"sensors.snr": 2.0})
+
+
+def test_an_offset_or_a_resolution_without_an_snr_makes_a_noise_free_sensor(fmu_path):
+    sensors = {"offset_top_force": 5e4, "quantization_top_velocity": 1e-3}
+    s = parse_scenario(small_data(0.1, overrides={"sensors": sensors}))
+    force, velocity = s.sensors["top_force"], s.sensors["top_velocity"]
+    assert (force.snr, force.offset, force.quantization) == (None, 5e4, 0.0)
+    assert (velocity.snr, velocity.offset, velocity.quantization) == (None, 0.0, 1e-3)
+    r = simulate(s, fmu_path)
+    np.testing.assert_allclose(r.measured["top_force"], r.sampled["top_force"] + 5e4, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(r.measured["top_velocity"], np.round(r.sampled["top_velocity"] / 1e-3) * 1e-3, atol=0)
+    # 0, the default, is no sensor: the scenario written back (defaults filled in) reloads to the same
+    assert parse_scenario(small_data(overrides={"sensors": {"offset_top_force": 0.0}})).sensors == {}
+    assert parse_scenario(s.data).sensors == s.sensors
+
+
+@pytest.mark.parametrize(("start", "time"), [(0.0, -5.0), (0.0, 0.0), (3.0, 2.5)])
+def test_a_rock_change_at_or_before_the_start_is_refused(tmp_path, start, time):
+    data = small_data(overrides={"simulation.start_time": start, "rock.changes": [{"time": time, "name": "granite"}]})
+    check_error(
+        tmp_path, data, f"[[rock.changes]] #1: time = {time!r} is out of range: allowed > {start!r} s", "as [rock]"
+    )
+    data["rock"]["changes"][0]["time"] = start + 0.5  # just after the start: drilled from the start's state
+    assert parse_scenario(data).rock_changes[0].time == start + 0.5

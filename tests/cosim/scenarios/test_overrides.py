@@ -176,7 +176,7 @@ def outcome(make) -> tuple[str, object]:
 def folder(tmp_path, monkeypatch):
     """A working folder with the CSV record the csv kinds play back (an embedded scenario's paths start here)."""
     monkeypatch.chdir(tmp_path)
-    lines = ["t,top_force,top_drive_speed"] + [f"{0.5 * i},{-855e3 + 10.0 * i},{5.0 + 0.01 * i}" for i in range(200)]
+    lines = ["t,top_force,top_drive_speed"] + [f"{0.1 * i},{-855e3 + 10.0 * i},{5.0 + 0.01 * i}" for i in range(200)]
     for name in NAMES["path"]:
         (tmp_path / name).write_text("\n".join(lines) + "\n")
     return tmp_path
