@@ -83,6 +83,7 @@ from estimators.reconstruction.filtering import (
 from estimators.reconstruction.fir import split_lag
 from estimators.reconstruction.noise import LinearNoise, StackedTopNoise, TopNoise, stack_noises
 from estimators.reconstruction.options import DEFAULT_SMOOTHER, METHODS, SMOOTHERS
+from estimators.reconstruction.quantisation import dequantised
 from estimators.reconstruction.waves import WaveSection, axial_sections, torsional_sections
 from estimators.well import Well
 
@@ -133,7 +134,9 @@ class BitReconstructor(BaseEstimator):
     Parameters: ``well``, the string reconstructed; ``method`` in :data:`METHODS`; ``kernel_cells``, the
     backstepping kernel grid over the whole string (intervals, split among sections pro rata to length;
     the paper uses 500); ``cutoff``, the low-pass cut-off (Hz), ``"auto"`` or None
-    (no filtering); ``smoother``, None, ``"wiener"`` (then ``cutoff`` must be None) or ``"auto"``
+    (no filtering); ``smoother``, None, ``"wiener"`` (then ``cutoff`` must be None; a top signal quantised by its
+    sensor coarser than its resolution floor is first dequantised,
+    :func:`estimators.reconstruction.quantisation.dequantised`) or ``"auto"``
     (the default, as on the command line: ``"wiener"`` without a cut-off, None with one); ``torsion``: also
     the bit torque and angular velocity (the well needs its torsion fields); ``friction``: use the well's
     side friction (characteristics only; False ignores it); ``margin``: the validity mask's, |u| > v_c
@@ -244,6 +247,9 @@ class BitReconstructor(BaseEstimator):
             if self.smoother_ or twist is None
             else self.joint_noise(TopNoise.measured(force, velocity), TopNoise.measured(twist[1], twist[0]), steady)
         )
+        if self.smoother_ == "wiener":  # a sensor's coarse steps are no white noise: taken out before (quantisation)
+            force, velocity = dequantised(force, dt), dequantised(velocity, dt)
+            twist = None if twist is None else [dequantised(x, dt) for x in twist]
         if self.cutoff_ is not None:
             force = lowpass(force, dt, self.cutoff_)
             velocity = lowpass(velocity, dt, self.cutoff_)
