@@ -149,29 +149,25 @@ def test_estimate_friction(off_bottom_file):
     assert json.loads(both.stdout)["kinetic_friction"] == pytest.approx(0.28, rel=0.02)
 
 
-def test_estimate_friction_bad_input(off_bottom_file, torsion_files, tmp_path):
-    _fails(
-        "estimate",
-        "friction",
-        "off_bottom",
-        str(off_bottom_file),
-        "--window",
-        "20",
-        "99",
-        match="--window 20 99: allowed",
-    )
-    _fails(
-        "estimate",
-        "friction",
-        "off_bottom",
-        str(off_bottom_file),
-        "--window",
-        "20",
-        "35",
-        "--viscous",
-        "fit",
-        match="two or more speeds",
-    )
+@pytest.mark.parametrize(
+    ("options", "match"),
+    [
+        (("--window", "20", "99"), "--window 20 99: allowed"),
+        (("--window", "20", "35", "--viscous", "fit"), "two or more speeds"),
+        (
+            ("--window", "20", "35", "--window", "45", "45.0005"),
+            "--window 45 45.0005 holds 1 samples: allowed at least 10, the samples the fit needs",
+        ),
+        # 11 samples hold what the fit needs but not the 32 the angular velocity's white-noise level is measured on
+        # (it was a division by zero)
+        (("--window", "20", "20.1"), "--window holds 11 samples in all: allowed at least 32"),
+    ],
+)
+def test_estimate_friction_refuses_bad_windows(off_bottom_file, options, match):
+    _fails("estimate", "friction", "off_bottom", str(off_bottom_file), *options, match=match)
+
+
+def test_estimate_friction_refuses_a_record_without_torsion(torsion_files, tmp_path):
     columns = read_measurements(torsion_files[1])
     write_csv(tmp_path / "axial.csv", {k: columns[k] for k in ("t", "top_force", "top_velocity")})
     _fails(
@@ -183,35 +179,4 @@ def test_estimate_friction_bad_input(off_bottom_file, torsion_files, tmp_path):
         "1",
         "2",
         match="needs the columns top_torque,top_angular_velocity",
-    )
-
-
-def test_estimate_friction_refuses_a_window_too_short_for_the_fit(off_bottom_file):
-    _fails(
-        "estimate",
-        "friction",
-        "off_bottom",
-        str(off_bottom_file),
-        "--window",
-        "20",
-        "35",
-        "--window",
-        "45",
-        "45.0005",
-        match="--window 45 45.0005 holds 1 samples: allowed at least 10, the samples the fit needs",
-    )
-
-
-def test_estimate_friction_refuses_windows_too_short_for_the_noise_level(off_bottom_file):
-    """Windows of 11 samples hold what the fit needs but not the 32 the white-noise level of the angular velocity
-    is measured on: refused naming the windows (it was a division by zero)."""
-    _fails(
-        "estimate",
-        "friction",
-        "off_bottom",
-        str(off_bottom_file),
-        "--window",
-        "20",
-        "20.1",
-        match="--window holds 11 samples in all: allowed at least 32",
     )
