@@ -40,6 +40,8 @@ ORDER = 2
 DEFAULT_MODES = 2
 #: White-noise level taken from the periodogram above this fraction of the Nyquist frequency.
 NOISE_BAND = 0.5
+#: The low-pass must pass a constant with gain 1 to this (a hook load of 855 kN to 0.9 N).
+STATIC_GAIN = 1e-6
 #: The fewest samples a white-noise level is measured on: the periodogram's upper half (NOISE_BAND) in quarters of
 #: at least 2 bins (n / 16 >= 2).
 MIN_NOISE_SAMPLES = 32
@@ -72,11 +74,23 @@ def default_cutoff(well: Well, modes: int = DEFAULT_MODES) -> float:
 
 
 def butterworth(cutoff: float, dt: float) -> np.ndarray:
-    """Second-order sections of the :data:`ORDER` Butterworth low-pass, cut-off in Hz, sample interval dt (s)."""
+    """Second-order sections of the :data:`ORDER` Butterworth low-pass, cut-off in Hz, sample interval dt (s);
+    ValueError unless 0 < cutoff < Nyquist and the sections pass a constant with gain 1 to :data:`STATIC_GAIN`
+    (their coefficients b ~ (pi cutoff dt)^2 lose it to round-off below cutoff dt ~ 1e-5: 1e-3 Hz at 1 kHz
+    passed a constant with gain 1 + 1.1e-6, 1e-6 Hz with an infinite one)."""
     nyquist = 0.5 / dt
     if not (math.isfinite(cutoff) and 0.0 < cutoff < nyquist):
         raise ValueError(f"cutoff = {cutoff!r} Hz is out of range: allowed 0 < cutoff < {nyquist:g} Hz (Nyquist)")
-    return butter(ORDER, cutoff, btype="low", fs=1.0 / dt, output="sos")
+    sos = butter(ORDER, cutoff, btype="low", fs=1.0 / dt, output="sos")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gain = float(np.prod(np.sum(sos[:, :3], axis=1) / np.sum(sos[:, 3:], axis=1)))
+    if not abs(gain - 1.0) <= STATIC_GAIN:
+        raise ValueError(
+            f"cutoff = {cutoff!r} Hz is out of range for the sample interval {dt:g} s: its low-pass passes a constant "
+            f"with gain {gain!r}; allowed a cut-off whose gain at 0 Hz is 1 to {STATIC_GAIN:g} (about cutoff dt >= "
+            "1e-5)"
+        )
+    return sos
 
 
 def butterworth_response(cutoff: float, dt: float, zero_phase: bool) -> Callable[[np.ndarray], np.ndarray]:

@@ -134,6 +134,40 @@ static int tracker_decode(TrackerTable *k, const unsigned char *b, const char *p
     return 0;
 }
 
+/* The low-pass and the latency of a decoded table: sections exactly when a cut-off is given; each section
+ * normalized (a0 = 1, as sos_step takes it); the sections passing a constant with gain 1 to 1e-6 (the Python
+ * builder's check, estimators.reconstruction.filtering.butterworth); the latency at least the FIR's advance,
+ * delay dt, and equal to it without a low-pass (to 1e-9 of it). 0 if so, else 1 with msg. */
+static int filter_check(const ObserverTable *t, const char *path, char *msg, size_t size) {
+    double gain = 1, advance = t->delay * t->dt;
+    int k;
+    if ((t->sections > 0) != (t->cutoff > 0)) {
+        snprintf(msg, size, "resource %.600s: %d low-pass sections with cutoff = %g Hz (allowed: sections exactly "
+                 "when cutoff > 0)", path, t->sections, t->cutoff);
+        return 1;
+    }
+    for (k = 0; k < t->sections; k++) {
+        const double *c = t->sos + 6 * k;
+        if (c[3] != 1) {
+            snprintf(msg, size, "resource %.600s: low-pass section %d has a0 = %.17g (allowed: 1, normalized)", path,
+                     k + 1, c[3]);
+            return 1;
+        }
+        gain *= (c[0] + c[1] + c[2]) / (c[3] + c[4] + c[5]);
+    }
+    if (!(gain - 1 <= 1e-6 && 1 - gain <= 1e-6)) {
+        snprintf(msg, size, "resource %.600s: the low-pass passes a constant with gain %.17g (allowed: 1 to 1e-6; "
+                 "cutoff = %g Hz is too low for sample_interval = %g s)", path, gain, t->cutoff, t->dt);
+        return 1;
+    }
+    if (!(t->latency >= advance * (1 - 1e-9)) || (t->sections == 0 && !(t->latency <= advance * (1 + 1e-9)))) {
+        snprintf(msg, size, "resource %.600s: latency = %.17g s (allowed: delay sample_interval = %.17g s, plus the "
+                 "low-pass's group delay when it has one)", path, t->latency, advance);
+        return 1;
+    }
+    return 0;
+}
+
 /* Decode the checked bytes of the resource. 0 on success, else 1 with msg (naming the field). */
 static int table_decode(ObserverTable *t, const unsigned char *b, size_t n, const char *path, char *msg,
                         size_t size) {
@@ -190,6 +224,10 @@ static int table_decode(ObserverTable *t, const unsigned char *b, size_t n, cons
     if (!all_finite(t->sos, 6 * sections) || !all_finite(t->zi, 2 * sections) || !all_finite(t->weights, weights)) {
         table_free(t);
         snprintf(msg, size, "resource %.600s: a filter coefficient or a weight is not finite", path);
+        return 1;
+    }
+    if (filter_check(t, path, msg, size)) {
+        table_free(t);
         return 1;
     }
     if (tracker_decode(&t->tracker, b + rock, path, msg, size)) {

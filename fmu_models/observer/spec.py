@@ -36,7 +36,7 @@ def limits() -> tuple[tuple[str, tuple[str, ...]], ...]:
                 "The reconstruction is linear: it has no side friction along the string (a well with friction "
                 "needs the batch marching of the characteristics over the whole record and is refused when the "
                 "observer is built). The rock tracker estimates eps only (not w_f: its band-pass removes it), by "
-                "plain least squares unless the build gave the sensors' noise.",
+                "plain least squares (a build has no noise model: the noise terms are 0).",
                 "The well is that of the build (resources/observer.bin): sample_interval, torsion and rock_tracker "
                 "are fixed by it, and other values are refused.",
             ),

@@ -15,7 +15,6 @@
 #include <string.h>
 
 #define ST_TICK 1.0            /* s: the internal step (the output does not depend on it) */
-#define ST_TIME_TOLERANCE 1e-9 /* s: a row is reached this long before its time */
 #define ST_TABLE_FILE "table.csv" /* in resources/: fmu_models.signal_table.variables.TABLE_FILE */
 #define ST_HEADER "t,value"
 #define ST_LINE 512 /* longest line of the table, characters */
@@ -66,32 +65,61 @@ static int append_row(Model *m, int *capacity, double t, double v) {
     return 0;
 }
 
+/* Whether line is only white space (a blank line, skipped). */
+static int blank(const char *line) {
+    for (; *line; line++)
+        if (*line != ' ' && *line != '\t' && *line != '\r' && *line != '\n') return 0;
+    return 1;
+}
+
+/* Read one line of file into line (at most ST_LINE - 1 characters and its newline): 1 if read whole, 0 at the
+ * end of the file, -1 for a line longer than that (the buffer filled before its newline). */
+static int read_line(FILE *file, char *line) {
+    size_t n;
+    int next;
+    if (!fgets(line, ST_LINE, file)) return 0;
+    n = strlen(line);
+    if (n < ST_LINE - 1 || line[n - 1] == '\n') return 1;
+    next = fgetc(file); /* the buffer is full: the line ends here only if its newline (or the file) follows */
+    if (next == '\n' || next == EOF) return 1;
+    return -1;
+}
+
 /* Read the table file at path into m: 0, or 1 with a message naming the file, the line and what
  * is allowed. */
 static int read_table(Model *m, const char *path, char *msg, size_t size) {
     char line[ST_LINE];
-    int number = 1, capacity = 0;
+    int number = 1, capacity = 0, got;
     FILE *file = fopen(path, "r");
     if (!file) {
         snprintf(msg, size, "resources/" ST_TABLE_FILE ": cannot open %.900s", path);
         return 1;
     }
-    if (!fgets(line, sizeof line, file) || strncmp(line, ST_HEADER, strlen(ST_HEADER)) != 0) {
-        snprintf(msg, size, "resources/" ST_TABLE_FILE " line 1: expected the header '" ST_HEADER "'");
+    got = read_line(file, line);
+    line[strcspn(line, "\r\n")] = 0;
+    if (got != 1 || strcmp(line, ST_HEADER) != 0) {
+        snprintf(msg, size, "resources/" ST_TABLE_FILE " line 1: expected the header '" ST_HEADER "' alone");
         fclose(file);
         return 1;
     }
-    while (fgets(line, sizeof line, file)) {
+    while ((got = read_line(file, line)) != 0) {
         double t, v;
         number++;
+        if (got < 0) {
+            snprintf(msg, size, "resources/" ST_TABLE_FILE " line %d: longer than %d characters (allowed: at "
+                     "most %d)", number, ST_LINE - 1, ST_LINE - 1);
+            break;
+        }
+        if (blank(line)) continue;
         if (parse_row(line, &t, &v)) {
             snprintf(msg, size, "resources/" ST_TABLE_FILE " line %d: expected two finite numbers 't,value'",
                      number);
             break;
         }
-        if (m->rows > 0 && !(t > m->time[m->rows - 1])) {
-            snprintf(msg, size, "resources/" ST_TABLE_FILE " line %d: t = %.17g s (allowed: > %.17g s, the "
-                     "previous row's: times strictly increasing)", number, t, m->time[m->rows - 1]);
+        if (m->rows > 0 && !(t - m->time[m->rows - 1] > ST_ROW_SPACING)) {
+            snprintf(msg, size, "resources/" ST_TABLE_FILE " line %d: t = %.17g s (allowed: more than %g s after "
+                     "%.17g s, the previous row's: times strictly increasing)", number, t, ST_ROW_SPACING,
+                     m->time[m->rows - 1]);
             break;
         }
         if (m->rows == ST_MAX_ROWS) {

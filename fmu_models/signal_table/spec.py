@@ -26,9 +26,9 @@ def limits() -> list[tuple[str, list[str]]]:
         (
             "Table",
             [
-                f"1 to {variables.MAX_ROWS} rows, times strictly increasing, in s of the simulation's "
-                "time; lines of at most 511 "
-                "characters. The table is read when the FMU is initialized: a file edited in resources/ "
+                f"1 to {variables.MAX_ROWS} rows, times strictly increasing by more than "
+                f"{variables.ROW_SPACING:g} s, in s of the simulation's time; lines of at most 511 characters "
+                "(blank lines are skipped). The table is read when the FMU is initialized: a file edited in resources/ "
                 "before then is the table played.",
                 "The output has no unit of its own: it is the table's.",
             ],
@@ -47,7 +47,11 @@ SPEC = ModelSpec(
         "between rows or held; the source of an input signal in an SSP package of a drillcosim scenario."
     ),
     c_prefix="ST",
-    c_constants=(("MAX_ROWS", variables.MAX_ROWS, "the most rows of a table"),),
+    c_constants=(
+        ("MAX_ROWS", variables.MAX_ROWS, "the most rows of a table"),
+        ("TIME_TOLERANCE", variables.TIME_TOLERANCE, "s: a row is reached this long before its time"),
+        ("ROW_SPACING", variables.ROW_SPACING, "s: the least spacing of two rows' times"),
+    ),
     default_experiment=(0.0, 1.0, 0.001),
     variables_note="The output has the unit of the table; time in s, the simulation's.",
     capabilities=capabilities,

@@ -1,8 +1,9 @@
 """The SignalTable FMU's table: its resource file ``resources/table.csv`` and the FMU built with it.
 
 The file is text: the header ``t,value``, then one row per line, ``t``, the simulation's time in
-s (strictly increasing), and the value, each written as Python's ``repr`` of the float (the
-shortest text that reads back as the same double), so the C code's ``strtod`` reads the exact values.
+s (strictly increasing, rows more than ``ROW_SPACING`` apart), and the value, each written as Python's
+``repr`` of the float (the shortest text that reads back as the same double), so the C code's ``strtod``
+reads the exact values.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 
 from fmu_models.build import build_fmu
 from fmu_models.signal_table.spec import SPEC
-from fmu_models.signal_table.variables import MAX_ROWS, TABLE_FILE
+from fmu_models.signal_table.variables import MAX_ROWS, ROW_SPACING, TABLE_FILE
 
 __all__ = ["TABLE_FILE", "build_signal_table", "table_text"]
 
@@ -22,8 +23,8 @@ HEADER = "t,value"
 
 
 def table_text(times: Sequence[float], values: Sequence[float]) -> bytes:
-    """The text of ``resources/table.csv`` for the rows (``times`` in s, strictly increasing;
-    ``values``, finite); ValueError naming the first bad row otherwise."""
+    """The text of ``resources/table.csv`` for the rows (``times`` in s, each more than :data:`ROW_SPACING`
+    after the one before; ``values``, finite); ValueError naming the first bad row otherwise."""
     if not 1 <= len(times) <= MAX_ROWS or len(times) != len(values):
         raise ValueError(
             f"signal table: {len(times)} times and {len(values)} values (allowed: as many of each, 1 to {MAX_ROWS})"
@@ -32,10 +33,10 @@ def table_text(times: Sequence[float], values: Sequence[float]) -> bytes:
     previous = -math.inf
     for row, (t, v) in enumerate(zip(times, values), start=1):
         t, v = float(t), float(v)
-        if not (math.isfinite(t) and math.isfinite(v) and t > previous):
+        if not (math.isfinite(t) and math.isfinite(v) and t - previous > ROW_SPACING):
             raise ValueError(
-                f"signal table row {row}: t = {t!r} s, value = {v!r} (allowed: finite numbers, t > the previous "
-                f"row's {previous!r} s)"
+                f"signal table row {row}: t = {t!r} s, value = {v!r} (allowed: finite numbers, t more than "
+                f"{ROW_SPACING:g} s after the previous row's {previous!r} s)"
             )
         lines.append(f"{t!r},{v!r}")
         previous = t

@@ -13,6 +13,12 @@ from fmu_models.variable_table import Variable
 MODEL_IDENTIFIER = "SignalTable"
 #: The most rows a table may have (the generated header's ST_MAX_ROWS): 10^8 rows are 1.6 GB of doubles.
 MAX_ROWS = 100_000_000
+#: A row counts as reached this long (s) before its time (the generated header's ST_TIME_TOLERANCE), so that a
+#: communication point that is a row's time to round-off gets that row's value; rows must lie more than twice
+#: this apart (:data:`ROW_SPACING`), or a point at one row's time would already reach the next.
+TIME_TOLERANCE = 1e-9
+#: The least spacing (s) of two rows' times: 2 :data:`TIME_TOLERANCE` (the generated header's ST_ROW_SPACING).
+ROW_SPACING = 2 * TIME_TOLERANCE
 #: The table's name in the FMU's ``resources/`` (model.c's ST_TABLE_FILE), written by :mod:`.table`.
 TABLE_FILE = "table.csv"
 #: The units of the variables (as :data:`fmu_models.drillstring.variables.UNITS`): the table's times.

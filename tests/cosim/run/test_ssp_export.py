@@ -143,9 +143,11 @@ def term_scales(scenario, columns):
     return dict(zip(outputs, blocks @ tops))
 
 
-#: The observer's estimates against the streaming block's, relative to the terms the reconstruction sums: the
-#: causal low-pass (poles near 1) and the FIR's dot product over 2 delay + 1 samples of each channel round off
-#: at that scale (measured up to 1.5e-12, on the torsional estimates), not at the estimates' own.
+#: The observer's estimates against the streaming block's, relative to the terms the reconstruction sums: axially
+#: the round-off of the causal low-pass (poles near 1) and of the FIR's dot product over 2 delay + 1 samples of
+#: each channel, at that scale (1.4e-15); the torsional estimates also differ by the sample libcosim holds while it
+#: reads the observer, which the torsional FIR weighs as the newest (docs/ssp.md; measured 1.5e-12 on this
+#: noise-free case, 4e-14 against a reference fed the held sample).
 ESTIMATE_ROUND_OFF = 1e-11
 
 

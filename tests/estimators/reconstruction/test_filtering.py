@@ -11,6 +11,7 @@ from scipy.linalg import expm
 from estimators.reconstruction.filtering import (
     MIN_NOISE_SAMPLES,
     SosStream,
+    butterworth,
     default_cutoff,
     filter_delay,
     latency,
@@ -84,6 +85,17 @@ def test_white_noise_level_and_wiener_smoother() -> None:
     assert np.std(smoothed - clean) < 0.15 * np.std(noisy - clean)
     assert np.std((smoothed - clean)[1000:-1000]) < 0.08 * np.std(noisy - clean)  # the ends are the weak part
     assert np.mean(smoothed) == pytest.approx(np.mean(noisy), abs=1e-3)  # the static level is kept
+
+
+@pytest.mark.parametrize("cutoff", [1e-3, 1e-6])
+def test_a_cutoff_too_low_for_the_sample_interval_is_refused(cutoff: float) -> None:
+    """At 1 kHz a 1e-3 Hz low-pass passed a constant with gain 1 + 1.1e-6 and a 1e-6 Hz one with an infinite
+    gain (its coefficients lost to round-off; the observer's bit velocity came out -0.0036 m/s for 0.01): refused
+    naming the cut-off; 0.01 Hz passes a constant to 1.2e-8."""
+    with pytest.raises(ValueError, match=f"cutoff = {cutoff!r} Hz is out of range for the sample interval 0.001 s"):
+        butterworth(cutoff, DT)
+    sos = butterworth(1e-2, DT)
+    assert np.prod(sos[:, :3].sum(axis=1) / sos[:, 3:].sum(axis=1)) == pytest.approx(1.0, abs=1e-7)
 
 
 def test_a_noise_level_needs_the_samples_of_its_band_quarters() -> None:

@@ -6,7 +6,9 @@ and runs in libcosim."""
 from __future__ import annotations
 
 import ctypes
+import struct
 import zipfile
+import zlib
 
 import numpy as np
 import pytest
@@ -135,10 +137,34 @@ def _corrupt(path):
     path.write_bytes(bytes(data))
 
 
+def _rewritten(offset: int, value: float):
+    """A damage that writes the double ``value`` at byte ``offset`` and the file's checksum anew: a resource
+    whose CRC holds but whose field is out of range (docs/observer.md, "The resource file")."""
+
+    def damage(path):
+        data = bytearray(path.read_bytes())
+        data[offset : offset + 8] = struct.pack("<d", value)
+        data[-4:] = struct.pack("<I", zlib.crc32(bytes(data[:-4])))
+        path.write_bytes(bytes(data))
+
+    return damage
+
+
+#: The byte offsets of the latency (the header's fourth double) and of the first low-pass section's a0 (its b0
+#: three doubles before).
+LATENCY, FIRST_A0 = 48, 56 + 3 * 8
+
+
 @pytest.mark.parametrize(
     "damage, message",
-    [(_corrupt, "checksum mismatch"), (lambda path: path.unlink(), "cannot be opened")],
-    ids=("corrupted", "missing"),
+    [
+        (_corrupt, "checksum mismatch"),
+        (lambda path: path.unlink(), "cannot be opened"),
+        (_rewritten(FIRST_A0, 2.0), "low-pass section 1 has a0 = 2 (allowed: 1, normalized)"),
+        (_rewritten(LATENCY, 0.0), "latency = 0 s (allowed: delay sample_interval"),
+        (_rewritten(FIRST_A0 - 3 * 8, 1.0), "the low-pass passes a constant with gain"),
+    ],
+    ids=("corrupted", "missing", "a0", "latency", "static gain"),
 )
 @pytest.mark.parametrize("fmi_version", (2, 3))
 def test_a_damaged_resource_is_an_error_at_initialization(damage, message, fmi_version, tmp_path):

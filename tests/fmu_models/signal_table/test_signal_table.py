@@ -70,22 +70,37 @@ def _refused(table: bytes) -> str:
 @pytest.mark.parametrize(
     "table, message",
     [
-        (b"t,value\n0,1\n2,3\n1,4\n", "resources/table.csv line 4: t = 1 s (allowed: > 2 s"),
+        (b"t,value\n0,1\n2,3\n1,4\n", "resources/table.csv line 4: t = 1 s (allowed: more than 2e-09 s after 2 s"),
+        # rows 1e-10 s apart: the value at the first row's time was the second's (a row is reached 1e-9 s early)
+        (b"t,value\n0,5\n0.5,5\n0.5000000001,100\n", "line 4: t = 0.50000000010000001 s (allowed: more than 2e-09"),
         (b"t,value\n0,1\n1,nan\n", "resources/table.csv line 3: expected two finite numbers"),
         (b"t,value\n0,1\n1\n", "resources/table.csv line 3: expected two finite numbers"),
         (b"time,value\n0,1\n", "resources/table.csv line 1: expected the header 't,value'"),
+        (b"t,values_wrong\n0,1\n", "resources/table.csv line 1: expected the header 't,value' alone"),
+        (b"t,value\n0," + b"1" * 600 + b"\n", "resources/table.csv line 2: longer than 511 characters"),
         (b"t,value\n", "resources/table.csv: no rows"),
     ],
-    ids=["decreasing", "nan", "one number", "header", "empty"],
+    ids=["decreasing", "too close", "nan", "one number", "header", "header prefix", "long line", "empty"],
 )
 def test_a_bad_table_is_an_error_naming_its_line(table, message):
     assert message in _refused(table)
+
+
+def test_blank_lines_and_a_line_of_511_characters_are_read():
+    """An editor's trailing blank line is skipped (it was refused as 'expected two finite numbers'), and a row of
+    exactly the 511 characters allowed is read whole."""
+    row = b"1," + b"0" * 507 + b"2"  # 511 characters: the value 2
+    fmu = build_fmu(model=SPEC, resources={TABLE_FILE: b"t,value\n0,1\n\n" + row + b"\n\n"})
+    slave = open_slave(extract(str(fmu)))
+    slave.fmu.doStep(0.0, 1.0)
+    assert slave.fmu.getReal([slave.vr["value"]]) == [2.0]
 
 
 @pytest.mark.parametrize(
     "times, values, message",
     [
         ([0.0, 1.0, 1.0], [1.0, 2.0, 3.0], "signal table row 3: t = 1.0 s"),
+        ([0.0, 0.5, 0.5000000001], [5.0, 5.0, 100.0], "signal table row 3: t = 0.5000000001 s"),
         ([0.0, float("inf")], [1.0, 2.0], "signal table row 2"),
         ([0.0, 1.0], [1.0], "2 times and 1 values"),
     ],
