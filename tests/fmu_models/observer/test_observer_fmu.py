@@ -47,7 +47,8 @@ def test_the_fmu_gives_the_python_estimates_to_round_off(fmi_version, torsion, c
     report(f"observer FMI {fmi_version}, torsion {torsion}, cutoff {cutoff}: max relative difference", difference)
     assert difference < 1e-12
     assert np.all(out["estimates"][~ready] == 0.0)
-    assert np.all(out["estimates"][:, columns:] == 0.0)  # no torsion: its outputs are 0
+    if not torsion:  # the torsional outputs of an axial build are 0
+        assert out["estimates"].shape[1] > columns and np.all(out["estimates"][:, columns:] == 0.0)
 
 
 @pytest.mark.parametrize("fmi_version", (2, 3))
