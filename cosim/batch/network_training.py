@@ -550,8 +550,9 @@ def save_training(training: Training, force: bool = False) -> list[str]:
     if model.cv_score_ < MIN_CV_R2 and not force:
         raise ValueError(
             f"{out}: not written: CV R^2 = {model.cv_score_:.4g} is below {MIN_CV_R2:g} (the network "
-            "explains little of eps and w_f across its training runs): train on more runs (-n, the "
-            "runs so far are reused) or another --grid, or write it anyway with --force"
+            "explains little of eps and w_f across its training runs): train on more runs (another -n is "
+            "another plan, none of these runs reused: --overwrite, or another -o) or another --grid, or "
+            "write it anyway with --force"
         )
     warnings = [
         f"{out}: the CV R^2 of {target} is {score:.4g}, below {MIN_CV_R2:g}: its estimates are unreliable"

@@ -149,7 +149,13 @@ def noise_sensitivity(args: argparse.Namespace) -> int:
 
 def _table_args(p: argparse.ArgumentParser, output: str, runs: int, snr: float, snr_note: str, ml_runs: int) -> None:
     p.add_argument("--runs", type=int, default=runs, help=f"noisy runs per group (default: {runs}, the paper's)")
-    p.add_argument("--snr", type=float, default=snr, help=f"SNR (42) of every signal (default: {snr:g}{snr_note})")
+    p.add_argument(
+        "--snr",
+        type=float,
+        default=snr,
+        help=f"SNR (42) of every signal, finite and > 0; the network is trained on records at this SNR too "
+        f"(default: {snr:g}{snr_note})",
+    )
     p.add_argument(
         "--ml-runs",
         type=int,

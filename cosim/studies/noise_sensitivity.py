@@ -3,8 +3,8 @@
 Case: the paper's (the embedded default scenario) drilling unconsolidated sand
 (eps = 11 MPa, :func:`cosim.scenarios.loader.paper_rocks`), as the paper's figures do; or
 any scenario file (its rock as given). With the default input (-855 kN + 4 kN at
-1 Hz) the bit keeps drilling in sand: bit velocity 0.0656 m/s at least, 0.0831 m/s
-on average (20 s, 500 cells); the study prints the minimum of every run it makes.
+1 Hz) the bit keeps drilling in sand: bit velocity 0.0656 m/s at least, 0.0830 m/s
+on average (60 s, 500 cells); the study prints the minimum of every run it makes.
 
 The noise-free simulation runs once (the scenario's sensors are dropped). Each
 realization then measures the two top signals with the scenario's sensor model,

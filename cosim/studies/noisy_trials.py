@@ -11,7 +11,8 @@ noise (and, for mismatch, under the wrong model), not the simulator.
 One run (:func:`run_trial`): reconstruct the bit states with the well the estimators
 assume (the true one, or a perturbed one), then Algorithm 2 (batch, (40)) and
 Algorithm 1 (started from the cross-correlations) on the same reconstruction, and
-Algorithm 3 on the noisy top signals when a network is given (:func:`train_network`).
+Algorithm 3 on the noisy top signals when a network is given (:func:`train_network`, trained on records at the
+study's SNR: :func:`study_base`).
 A run whose estimator fails is kept with NaN and its message (counted in the tables).
 
 Truth: the simulated eps for Algorithm 2; for Algorithm 1 both the simulated eps and
@@ -33,7 +34,7 @@ from cosim.batch.worker_caches import fitted_reconstructor, frozen_options
 from cosim.engine.sensor import Sensor
 from cosim.io.models import network
 from cosim.run.geophones import GeophoneArray
-from cosim.scenarios.loader import Scenario
+from cosim.scenarios.loader import Scenario, paper_case
 from estimators.pipelines import estimate_direct, estimate_swd, linear_options, reconstruct
 from estimators.rock_relations import intrinsic_energy_from_vp
 from estimators.swd import BitPosition, SwdRecord
@@ -219,6 +220,12 @@ def run_trials(trials: Iterable[Trial], executor: Executor | None = None, progre
     return list((executor or Executor()).map(run_trial, trials, ordered=True, progress=progress, unit="run"))
 
 
+def study_base(snr: float) -> Scenario:
+    """The paper's case with sensors at ``snr`` on both top signals: what the rock studies' networks are trained
+    on, at the SNR of the records they then read (``snr`` is part of the sweep, so of the network's cache key)."""
+    return paper_case().with_overrides({"sensors.snr_top_force": snr, "sensors.snr_top_velocity": snr})
+
+
 def train_network(
     base: Scenario,
     runs: int,
@@ -230,7 +237,8 @@ def train_network(
 ) -> str | None:
     """Algorithm 3's network for the base scenario's well (:func:`cosim.batch.network_training.train_for_well`:
     ``runs`` simulations varying eps and w_f, and with ``well_uncertainty`` the well, at the base scenario's
-    sensors; cached on disk), saved as ``out/name``; None when runs is 0 (the column is then "not available")."""
+    sensors; cached on disk), saved as ``out/name``; its absolute path (workers, e.g. a Dask cluster's, may run in
+    another directory), or None when runs is 0 (the column is then "not available")."""
     if runs == 0:
         return None
     import warnings
@@ -242,18 +250,20 @@ def train_network(
     with warnings.catch_warnings():  # L-BFGS's iteration budget; the model's CV scores judge the fit
         warnings.simplefilter("ignore", ConvergenceWarning)
         model = train_for_well(base, runs, seed=seed, executor=executor, well_uncertainty=well_uncertainty)
-    model.save(out / name)
-    return str(out / name)
+    path = (out / name).resolve()
+    model.save(path)
+    return str(path)
 
 
 def check_sizes(runs: int, snr: float, ml_runs: int = 0) -> None:
-    """ValueError naming the first of the rock studies' sizes out of range."""
+    """ValueError naming the first of the rock studies' sizes out of range (``snr``: finite, > 0; checked before
+    any work, so that ``--snr inf`` is not found out after the network is trained)."""
     if runs < 1:
         raise ValueError(f"runs = {runs}: allowed >= 1")
     if ml_runs < 0:
         raise ValueError(f"ml_runs = {ml_runs}: allowed >= 0")
-    if not snr > 0.0:
-        raise ValueError(f"snr = {snr}: allowed > 0")
+    if not (math.isfinite(snr) and snr > 0.0):
+        raise ValueError(f"snr = {snr!r} (--snr): allowed a finite value > 0")
 
 
 def summary(rows: list[dict], column: str) -> tuple[float, float, int]:

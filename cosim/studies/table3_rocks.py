@@ -1,7 +1,7 @@
 """Table 3 of the paper (section 6.2), three rocks x three algorithms: :func:`run_table3` (``study rock-table``).
 
-Case: the default scenario (the paper's well, -855 kN + 4 kN at 1 Hz, 20 s, 500
-cells) drilling each rock of :func:`cosim.scenarios.loader.paper_rocks`, simulated once
+Case: the default scenario (the paper's well, -855 kN + 4 kN at 1 Hz, 60 s at 1 kHz,
+500 cells) drilling each rock of :func:`cosim.scenarios.loader.paper_rocks`, simulated once
 noise-free; then ``runs`` noisy runs per rock at ``snr`` (default 5, the paper's)
 on all signals: top force, top velocity, SWD traces (:mod:`cosim.studies.noisy_trials`).
 Reconstruction: ``options`` (the command line's default is the Wiener smoother: docs/decisions.md,
@@ -11,7 +11,8 @@ Files in the output directory (:data:`FILES`, checked before the first run; earl
 ones are replaced only with ``overwrite``): ``runs.csv`` (every run), ``table3.csv`` and
 ``table3.md`` (ours beside the paper's, errors, std ratios, wall time per estimate),
 ``table3.png``, ``network.joblib`` (the network, trained on ``ml_runs`` simulations of
-the default scenario varying eps and w_f, at its SNR 5 sensors: :mod:`cosim.batch.network_training`).
+the default scenario varying eps and w_f, its top sensors at ``snr``, the SNR of the records it reads:
+:func:`cosim.studies.noisy_trials.study_base`, :mod:`cosim.batch.network_training`).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import frozen_options
 from cosim.io.output_dir import output_dir
 from cosim.scenarios.loader import paper_case, paper_rocks
-from cosim.studies.noisy_trials import Trial, check_sizes, clean_run, run_trials, train_network
+from cosim.studies.noisy_trials import Trial, check_sizes, clean_run, run_trials, study_base, train_network
 from cosim.studies.paper_tables import (
     algorithm_cells,
     markdown,
@@ -102,12 +103,12 @@ def run_table3(
     progress: bool = False,
 ) -> PaperTable:
     """Table 3 into ``out_dir``: ``runs`` noisy runs per rock at ``snr``, the network trained on ``ml_runs``
-    simulations (0: no network column), ``options`` the reconstruction's keywords."""
+    simulations at ``snr`` too (0: no network column), ``options`` the reconstruction's keywords."""
     check_sizes(runs, snr, ml_runs)
     out = output_dir(out_dir, FILES, overwrite)
     executor = executor or Executor()
     with executor:
-        network = train_network(paper_case(), ml_runs, seed, executor, out)
+        network = train_network(study_base(snr), ml_runs, seed, executor, out)
         rows, table = rock_table(runs, snr, options, executor, seed, network, progress)
     write_runs_csv(out / "runs.csv", rows)
     write_table_csv(out / "table3.csv", table)

@@ -186,14 +186,22 @@ def test_network_learns_a_known_mapping(model: SpectralModel) -> None:
 
 
 def test_records_whether_the_network_converged(model: SpectralModel) -> None:
-    """The refitted network's L-BFGS iterations; a budget of 3 is spent before any tolerance is met."""
-    assert 1 <= model.iterations_ <= model.max_iter and model.converged_ == (model.iterations_ < model.max_iter)
+    """The refitted network's L-BFGS iterations, and converged_ as L-BFGS itself judges it (scikit-learn warns
+    when the budget runs out): on a learnable set the default budget of 2000 is enough (345 iterations measured
+    with the grid's first point), none of the fits warns; a budget of 3 is spent before any tolerance is met."""
     X, y = synthetic_dataset(40, seed=7)
     grid = {key: [values[0]] for key, values in model.search_.param_grid.items()}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        starved = SpectralModel(WELL, 20.0, param_grid=grid, cv=2, max_iter=3).fit(X, y)
-    assert starved.iterations_ == 3 and not starved.converged_
+
+    def fit(max_iter: int) -> tuple[SpectralModel, bool]:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", ConvergenceWarning)
+            fitted = SpectralModel(WELL, 20.0, param_grid=grid, cv=2, max_iter=max_iter).fit(X, y)
+        return fitted, any(issubclass(w.category, ConvergenceWarning) for w in caught)
+
+    enough, warned = fit(2000)
+    assert enough.converged_ and 1 <= enough.iterations_ < enough.max_iter and not warned
+    starved, warned = fit(3)
+    assert starved.iterations_ == 3 and not starved.converged_ and warned
 
 
 def test_cross_validation_prefers_features_that_carry_w_f(model: SpectralModel) -> None:

@@ -15,9 +15,10 @@ the true bit and rock.
 The network (Algorithm 3) is "trained with the wrong model" in the paper: one training
 sweep per perturbed well. We swap the roles, which gives the same mismatch between the
 model and the truth at the cost of one simulation per run: the network is trained once
-on the nominal well (:func:`cosim.studies.noisy_trials.train_network`, shared with
-``rock-table``) and estimates eps from a simulation of the run's perturbed well taken
-as the truth (:func:`ml_mismatch_estimates`, one executor task per run; the perturbation
+on the nominal well at the study's SNR (:func:`cosim.studies.noisy_trials.train_network` on
+:func:`~cosim.studies.noisy_trials.study_base`, shared with ``rock-table`` at the same ``--snr``)
+and estimates eps from a simulation of the run's perturbed well taken as the truth
+(:func:`ml_mismatch_estimates`, one executor task per run; the perturbation
 factors of run k are the ones the other two algorithms assume in run k). ``ml_runs = 0``
 leaves the column out.
 
@@ -46,7 +47,7 @@ from cosim.io.models import network
 from cosim.io.signals import TOP_AXIAL
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
 from cosim.studies.mismatch.wells import PAPER_TABLE4, perturbation
-from cosim.studies.noisy_trials import Trial, clean_run, run_trials, train_network
+from cosim.studies.noisy_trials import Trial, clean_run, run_trials, study_base, train_network
 from cosim.studies.paper_tables import (
     algorithm_cells,
     markdown,
@@ -191,7 +192,7 @@ def paper_protocol(
     progress: bool,
 ) -> PaperTable:
     """The paper's protocol into ``out`` (checked by the caller): its rows, table, text and files."""
-    network_file = train_network(paper_case(), ml_runs, seed, executor, out)
+    network_file = train_network(study_base(snr), ml_runs, seed, executor, out)
     rows, table = mismatch_table(runs, snr, options, executor, seed, ml_model=network_file, progress=progress)
     write_runs_csv(out / "runs.csv", rows)
     write_table_csv(out / "table4.csv", table)

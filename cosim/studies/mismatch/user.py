@@ -40,7 +40,15 @@ from cosim.batch.executor import Executor
 from cosim.batch.worker_caches import frozen_options
 from cosim.scenarios.loader import Scenario, paper_case, paper_rocks
 from cosim.studies.mismatch.wells import PAPER_TABLE4, perturbation
-from cosim.studies.noisy_trials import CalibrationTask, Trial, clean_run, rock_scenario, run_trials, train_network
+from cosim.studies.noisy_trials import (
+    CalibrationTask,
+    Trial,
+    clean_run,
+    rock_scenario,
+    run_trials,
+    study_base,
+    train_network,
+)
 from cosim.studies.paper_tables import algorithm_cells, markdown, plot_groups, write_runs_csv, write_table_csv
 from estimators.well import Rock, Well
 
@@ -202,11 +210,6 @@ def user_text(table: list[dict], runs: int, snr: float, reconstruction: str) -> 
         cells = [f"{row[f'assumed_{n}_rms_pct']:.2f} -> {row[f'cal_{n}_rms_pct']:.3f}" for n in names]
         lines.append(f"| {row['disturbance']} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
-
-
-def study_base(snr: float) -> Scenario:
-    """The paper's case with sensors at ``snr`` on both top signals (the networks are trained at the study's SNR)."""
-    return paper_case().with_overrides({"sensors.snr_top_force": snr, "sensors.snr_top_velocity": snr})
 
 
 def user_protocol(

@@ -21,12 +21,15 @@ from sklearn.metrics import r2_score
 from cosim.batch.executor import Executor
 from cosim.batch.network_training import (
     GRIDS,
+    Training,
     TrainingRanges,
     check_ranges,
     default_ranges,
     fit_model,
+    save_training,
     train_for_well,
     training_set,
+    training_sweep,
 )
 from cosim.run.simulation import simulate
 from estimators.spectral_ml import FEATURE_NAMES, RESPONSE_FEATURES, SpectralModel, spectral_features
@@ -174,6 +177,18 @@ def test_ranges_where_the_bit_lifts_off_are_refused():
         check_ranges(SCENARIO, TrainingRanges((5e6, 250e6), (35e3, 90e3)))
     with pytest.raises(ValueError, match=r"allowed 0 < low < high"):
         check_ranges(SCENARIO, TrainingRanges((50e6, 5e6), (35e3, 70e3)))
+
+
+def test_a_poor_network_is_refused_and_another_n_is_another_plan(tmp_path):
+    """The refusal says what is true: the plan of a larger -n shares no run with the plan of a smaller one
+    (Latin hypercube), so training again on more runs needs --overwrite or another -o."""
+    small, large = (training_sweep(SCENARIO, n, seed=0).plan() for n in (4, 6))
+    assert not [run for run in large if run in small]
+    poor = dataclasses.make_dataclass("Poor", ["cv_score_", "cv_target_scores_"])(0.1, {})
+    out = tmp_path / "model.joblib"
+    with pytest.raises(ValueError, match=r"another -n is another plan.*--overwrite, or another -o") as refused:
+        save_training(Training(poor, out, 0.0))
+    assert "reused)" not in str(refused.value) and not out.exists()
 
 
 def test_train_for_well_is_cached(tmp_path):

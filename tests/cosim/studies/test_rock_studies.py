@@ -75,13 +75,31 @@ def test_bad_sizes_are_one_line_errors(capsys):
     assert "runs = 0: allowed >= 1" in capsys.readouterr().err
 
 
+#: Table 3's means at full size (docs/studies.md, "Table 3"), each against its own target. SWD's against (31) of the
+#: true Vp, relative (measured -0.28, +0.07, +0.14 %; bias, not noise: its standard error is 0.01 %).
+SWD_VS_EQ31 = 0.005
+#: ... the direct fit's against the simulated eps in standard errors std / sqrt(N) (measured 0.6, 1.2, 2.0: unbiased
+#: within its noise).
+DIRECT_STANDARD_ERRORS = 3.0
+#: ... the network's against the simulated eps, relative (its records' benchmark within 1.9 %, the worst of five
+#: networks 2.6 %; the paper's 5 to 12 % off).
+NETWORK_VS_TRUTH = 0.05
+
+
 @pytest.mark.slow
 def test_rock_table_full_size(tmp_path):
-    """Table 3 at the paper's size; prints it. Asserts the targets this build meets (README, docs/studies.md)."""
+    """Table 3 at the paper's size; prints it. Asserts the targets this build meets (README, docs/studies.md): every
+    std at most the paper's, every mean within :data:`SWD_VS_EQ31`, :data:`DIRECT_STANDARD_ERRORS` and
+    :data:`NETWORK_VS_TRUTH` of its target."""
     assert main(["study", "rock-table", "-o", str(tmp_path)]) == 0
     for row in _table(tmp_path / "table3.csv"):
+        truth, runs = float(row["true_mpa"]), int(row["runs"])
         assert float(row["swd_std"]) <= float(row["swd_paper_std"])
         assert float(row["direct_std"]) <= float(row["direct_paper_std"])
+        assert float(row["swd_mean"]) == pytest.approx(float(row["eq31_true_vp_mpa"]), rel=SWD_VS_EQ31), row["rock"]
+        standard_error = float(row["direct_std"]) / math.sqrt(runs)
+        assert abs(float(row["direct_mean"]) - truth) <= DIRECT_STANDARD_ERRORS * standard_error, row["rock"]
+        assert float(row["ml_mean"]) == pytest.approx(truth, rel=NETWORK_VS_TRUTH), row["rock"]
 
 
 @pytest.mark.slow
@@ -148,6 +166,16 @@ def test_earlier_results_are_refused_before_any_work(tmp_path, capsys, no_study_
         "them, or another directory\n"
     )
     assert (tmp_path / earlier).read_text() == "earlier results"
+
+
+@pytest.mark.parametrize("study", ["rock-table", "mismatch"])
+@pytest.mark.parametrize("snr", ["inf", "nan", "0"])
+def test_a_bad_snr_is_refused_before_any_work(tmp_path, capsys, no_study_work, study, snr):
+    """Not found out after the network is trained: the check is before the output directory is even made."""
+    out = tmp_path / "study"
+    assert main(["study", study, "-o", str(out), "--runs", "1", "--snr", snr, "--workers", "1"]) == 1
+    assert capsys.readouterr().err == (f"drillcosim: error: snr = {float(snr)!r} (--snr): allowed a finite value > 0\n")
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("study", ["noise-sensitivity", "rock-table", "mismatch"])
