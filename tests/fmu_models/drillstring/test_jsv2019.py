@@ -91,18 +91,30 @@ def extrapolated(values: list[float]) -> float:
     return f4 - (f2 - f4) * r / (1 - r) if r < 1 - 1e-9 else math.inf
 
 
+#: Their finest run (4000 cells) differs from ours by at most this share of the std over the first 6 s (measured
+#: 0.083 at 20 rpm and 0.097 at 60 rpm; the converged model is 8 to 10 % from it, docstring below): an FMU 40 % of the
+#: std away, whose differences could still fall with their refinement, fails.
+FINEST_DIFFERENCE = 0.12
+#: The largest ratio of successive steps (2000 -> 4000 over 1000 -> 2000 cells) at which the three differences are
+#: taken as asymptotic enough to extrapolate (first order's asymptotic ratio is 1/2; 20 rpm gives 0.74, 60 rpm 0.9).
+ASYMPTOTIC_RATIO = 0.8
+
+
 def test_their_bit_rotation_converges_towards_ours(records, fmu_with_the_regenerative_law):
     """The bit's angular velocity over the first 6 s (the kick's torsional oscillation), ours on 8000
-    cells: their run differs from it less at each refinement, and the differences extrapolated to
-    infinitely many of their cells (extrapolated) are under 3 % of its std.
+    cells: their run differs from it less at each refinement, their finest within FINEST_DIFFERENCE of its std,
+    and, where their steps are asymptotic (ASYMPTOTIC_RATIO), the differences extrapolated to infinitely many of
+    their cells (extrapolated) are under 3 % of it.
 
     Ours is grid-converged here (at 2000, 8000 and 16000 cells the differences to their runs agree to
     3 digits: 0.143, 0.108, 0.082 at 20 rpm, 0.154, 0.124, 0.097 at 60 rpm at their 1000, 2000, 4000
-    cells); extrapolated, 0.013 and -0.14. When our torsion was first-order upwind on the axial grid
-    (CFL 0.62) our 8000-cell run shared their scheme's diffusion and was 0.111, 0.070, 0.042 from
-    theirs (a 6 % bound at their 4000 cells held); refined to 16000 cells that scheme moved away from
+    cells); extrapolated, 0.013 and -0.14 (an RMS cannot be negative: at 60 rpm the steps shrink by 0.9, not
+    yet asymptotic, and only the fall and the finest difference are held). When our torsion was first-order
+    upwind on the axial grid (CFL 0.62) our 8000-cell run shared their scheme's diffusion and was 0.111, 0.070,
+    0.042 from theirs (a 6 % bound at their 4000 cells held); refined to 16000 cells that scheme moved away from
     their runs (0.121, 0.082, 0.054 at 20 rpm) towards the converged one, which is 8 to 10 % of the std
-    from their finest run: a bound on that difference alone would measure their error, not ours."""
+    from their finest run: a tight bound on that difference alone would measure their error, not ours, and
+    FINEST_DIFFERENCE only refuses an FMU far from them."""
     for rpm in RPMS:
         ours = jsv2019.simulate(fmu_with_the_regenerative_law, rpm, 8000, 6.0)
         differences = [rms_difference(ours, records[(rpm, cells)], "bit_angular_velocity", 6.0) for cells in CELLS]
@@ -111,7 +123,10 @@ def test_their_bit_rotation_converges_towards_ours(records, fmu_with_the_regener
             f"extrapolated {extrapolated(differences):.3f}"
         )
         assert differences[0] > differences[1] > differences[2], differences
-        assert extrapolated(differences) < 0.03, differences
+        assert differences[2] < FINEST_DIFFERENCE, differences
+        r = (differences[1] - differences[2]) / (differences[0] - differences[1])
+        if r <= ASYMPTOTIC_RATIO:  # an extrapolation of steps that shrink slowly means nothing (60 rpm: -0.14)
+            assert abs(extrapolated(differences)) < 0.03, differences
 
 
 def lies_beyond_their_finest(ours: float, theirs: list[float]) -> bool:

@@ -39,11 +39,12 @@ def test_constant_top_force_keeps_the_analytic_steady_state(fmu_dir, well):
         f"top force {top_force:.6g} N, v_s = {vs:.6g} m/s; max |v - v_s|/v_s = {np.max(np.abs(v - vs)) / vs:.3g}; "
         f"max |w - w_s|/max|w_s| = {np.max(np.abs(w - w_exact)) / np.max(np.abs(w_exact)):.3g}"
     )
-    assert np.max(np.abs(v - vs)) <= 1e-6 * abs(vs)
-    assert np.max(np.abs(w - w_exact)) <= 1e-6 * np.max(np.abs(w_exact))
+    # kept to round-off (measured after 2 s: 1.6e-12 and 8.7e-13 of v_s, 1.9e-14 and 9.8e-15 of the force)
+    assert np.max(np.abs(v - vs)) <= 1e-10 * abs(vs)
+    assert np.max(np.abs(w - w_exact)) <= 1e-12 * np.max(np.abs(w_exact))
     top_velocity, bit_force = slave.get("top_velocity", "bit_force")
-    assert top_velocity == pytest.approx(vs, rel=1e-6)
-    assert bit_force == pytest.approx(w_exact[-1], rel=1e-6)
+    assert top_velocity == pytest.approx(vs, rel=1e-10)
+    assert bit_force == pytest.approx(w_exact[-1], rel=1e-10)
 
 
 def test_start_at_rest_starts_with_zero_velocity_and_static_force(fmu_dir):

@@ -121,8 +121,9 @@ def test_energy_is_never_created_on_the_papers_grid_and_its_loss_falls_with_the_
     # interpolated linearly (the upwind scheme's diffusion c dx (1 - CFL) / 2) and the torsional waves (CFL
     # within one cell of 1) by the quadratic through three nodes (transport.c), whose dissipation is of fourth
     # order in the wave number (Lax-Wendroff's: |g|^2 = 1 - 4 CFL^2 (1 - CFL^2) sin^4(k dx / 2) <= 1, never a
-    # gain): 0.15 % of the string's work at 500 cells, 0.035 % at 2000, 4.3 times less (with linear torsional
-    # feet 0.28 % and 0.12 %, 2.3 times less; 8 % and 4 % with the torsion at CFL 0.62 on the axial grid).
+    # gain): 0.026 % of the string's work at 500 cells, 0.0014 % at 2000, 19 times less (0.15 % and 0.035 % were
+    # quoted for an earlier state of the scheme; with linear torsional feet 0.28 % and 0.12 %, 2.3 times less; 8 %
+    # and 4 % with the torsion at CFL 0.62 on the axial grid).
     well = violent_well(exact_grid=False)
     numerical = []
     for cells in (500, 2000):
@@ -130,4 +131,4 @@ def test_energy_is_never_created_on_the_papers_grid_and_its_loss_falls_with_the_
         printed(f"paper's grid, {cells} cells", e)
         numerical.append(1 - (e["string change"] + e["damping"] + e["friction"]) / e["string work"])
     report(f"numerical dissipation {numerical[0]:.3g} and {numerical[1]:.3g} of the string's work")
-    assert 0 <= numerical[1] <= numerical[0] / 3
+    assert 0 <= numerical[1] <= numerical[0] / 10

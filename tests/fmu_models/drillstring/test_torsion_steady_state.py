@@ -164,16 +164,18 @@ def friction_misfits(fmu_dir, well, cells: int) -> tuple[float, ...]:
 def test_steady_sliding_follows_the_integral_of_the_friction_along_the_survey(fmu_dir):
     well = dataclasses.replace(paper_well(), friction=PAPER_FRICTION)
     coarse, fine = friction_misfits(fmu_dir, well, 250), friction_misfits(fmu_dir, well, 1000)
-    # The wall's impulse is split from the transport (first order in dt, so in dx): the axial misfit falls at
-    # least 3 times from 250 to 1000 cells (4 times at first order).
-    assert abs(fine[0]) <= abs(coarse[0]) / 3
+    # The wall's impulse is split from the transport (first order in dt, so in dx), but the integral of the axial
+    # wall force converges at second order in the steady state: -1.21e-5 at 250 cells, -8.27e-7 at 1000, 14.6 times
+    # less (16 at second order, 4 at first).
+    assert abs(fine[0]) <= abs(coarse[0]) / 10
     # The torque's: each node's wall contact is the mean over its cell, cut at the survey points (each piece
     # with its own curvature and sign inside |.|), and each half cell of the junction touches at its own
     # section's radius: second order, below 1e-5 of the torque (it was 2.4e-4 at 250 cells with the curvature
     # averaged inside |.| and the junction at the collars' radius over the pipe's half cell).
     assert abs(coarse[1]) <= 1e-5 and abs(fine[1]) <= abs(coarse[1]) / 10
     assert abs(fine[0]) <= 5e-3
-    # Along the string, w(x) and tau(x) follow the integrals as closely, and converge as well.
+    # Along the string, w(x) and tau(x) follow the integrals at first order (6.4e-3 and 7.5e-3 at 250 cells, 1.8e-3
+    # and 2.0e-3 at 1000: 3.6 times less).
     assert fine[3] <= coarse[3] / 3 and fine[4] <= coarse[4] / 3 and max(fine[3:]) <= 5e-3
 
 
