@@ -229,7 +229,9 @@ _SECTION_7 = (
         "output",
         "continuous",
         None,
-        "Energy dissipated by the Coulomb side friction against the borehole wall since the start",
+        "Energy dissipated by the Coulomb side friction against the borehole wall since the start, with the "
+        "strain energy the kept force of a motion the wall holds still changes (of either sign: while motions "
+        "are held it can fall in a step; docs: Side friction)",
         "SIDE_FRICTION_DISSIPATION",
         unit="J",
     ),

@@ -20,11 +20,13 @@ MEAN, AMPLITUDE, FREQUENCY = 85e3, 90e3, 0.5  # N, N, Hz: the top force lifts th
 SPEED = 2.0  # rad/s: slow enough for the bit to stick
 
 
-def violent_run(fmu_dir, well, cells: int, duration: float = 20.0, eps: float = 57e6) -> dict[str, np.ndarray]:
-    """One output per internal step, the initial one included (eps: the rock's, Pa)."""
+def violent_run(
+    fmu_dir, well, cells: int, duration: float = 20.0, eps: float = 57e6, speed: float = SPEED
+) -> dict[str, np.ndarray]:
+    """One output per internal step, the initial one included (eps: the rock's, Pa; speed: the top drive's, rad/s)."""
     slave = open_slave(
         fmu_dir,
-        torsion_start_values(well, speed=SPEED) | {"cells": cells, "top_force": MEAN, "rock_intrinsic_energy": eps},
+        torsion_start_values(well, speed=speed) | {"cells": cells, "top_force": MEAN, "rock_intrinsic_energy": eps},
     )
     (dt,) = slave.get("time_step")
     first = [0.0, *slave.get(*TORSION_OUTPUTS)]
@@ -114,6 +116,24 @@ def test_energy_balances_to_round_off_on_an_exact_characteristic_grid(fmu_dir, b
     assert string == pytest.approx(e["string work"], rel=1e-10)
     full = string + e["bha change"] + e["bit"] + e["coupling"]
     assert full == pytest.approx(e["top work"], rel=1e-10)
+
+
+@pytest.mark.parametrize(("speed", "falls"), [(SPEED, True), (20.0, False)], ids=["sticking", "sliding"])
+def test_the_friction_dissipation_falls_only_while_motions_are_held(fmu_dir, speed, falls):
+    """On the exact grid, side_friction_dissipation is the wall's work plus the strain energy the kept force of a
+    held motion changes (docs/model.md, "Side friction"), which has either sign: at 2 rad/s, the bit sticking, it
+    falls in some steps (78 of 25 600, 22 J in all against 191 kJ); at 20 rad/s nothing sticks, and it never falls
+    (the implicit Coulomb step only takes kinetic energy)."""
+    r = violent_run(fmu_dir, violent_well(exact_grid=True), 8 * 64, speed=speed)
+    steps = np.diff(r["side_friction_dissipation"])
+    report(
+        f"{speed:g} rad/s: falls in {int(np.sum(steps < 0))} of {steps.size} steps, by {-steps[steps < 0].sum():.3g} J"
+    )
+    assert (np.min(r["bit_angular_velocity"]) <= 0.0) == falls  # the bit sticks (or turns back) at the slow speed
+    if falls:
+        assert 0.0 < -steps[steps < 0].sum() < 1e-3 * r["side_friction_dissipation"][-1]
+    else:
+        assert np.all(steps >= 0.0)
 
 
 def test_energy_is_never_created_on_the_papers_grid_and_its_loss_falls_with_the_cells(fmu_dir):
