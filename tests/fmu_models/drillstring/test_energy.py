@@ -49,11 +49,12 @@ def test_energy_balance_on_an_exact_characteristic_grid(fmu_dir):
 
 
 def test_energy_balance_on_the_paper_grid(fmu_dir):
-    # The collars run at CFL < 1 there: interpolation dissipates a little energy, never creates it.
+    # The collars run at CFL < 1 there: interpolation dissipates a little energy (measured 2.7e-6 of the work: an
+    # unbooked damping of 1e-4 1/s would be 4.6e-3), never creates it.
     change, work = energy_balance(fmu_dir, {})
     report(
         f"paper's grid: energy change {change:.6g} J, boundary work {work:.6g} J, "
         f"numerical dissipation {(work - change) / abs(work):.3g} of the work"
     )
-    assert change == pytest.approx(work, rel=1e-3)
+    assert change == pytest.approx(work, rel=1e-5)
     assert change <= work
