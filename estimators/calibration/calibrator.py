@@ -21,7 +21,8 @@ information of the data plus the prior's) against its prior: a parameter whose u
 the data do not at least halve (:data:`IDENTIFIED`) is *not identified*; it is then held at
 the user's value and the others refitted, and it is reported (``not_identified_``), with the
 combinations of parameters the data cannot tell apart (``weak_combinations_``). K, which has
-no prior, is identified when its relative standard deviation is below :data:`IDENTIFIED`.
+no prior, is identified when its relative standard deviation is below :data:`IDENTIFIED`; if not, it is
+held at its start (the scan's best point, not a value of the user's) and listed as well.
 
 The calibrated well (``well_``): with the prior's independent errors on log L, log E, log rho,
 log A (equal variance), the data fix log tau = log L - (log E - log rho) / 2 and
@@ -34,6 +35,13 @@ say. The survey is described to the new bit depth (:meth:`estimators.well.Survey
 
 A fit whose data cost per line exceeds :data:`MISFIT` times the noise's is refused (a record the
 model cannot have made: the bit lifting off, a drive not periodic in the record, a sensor's sign).
+Below that, on a record with white noise on both top signals, a cost per line above
+1 + :data:`MISFIT_SIGMAS` sqrt(2 / lines) is a warning (``warnings_``): a model that fits to the
+noise has a cost per line of 1 +- 1 / sqrt(lines) (each |e_k|^2 of unit mean and variance), so
+this is about 7 of its standard deviations; a slightly wrong drive period (0.2 %: cost 6 per
+line) or a model the well does not follow lies there, and the standard deviations then understate
+the errors. Clean records (the noise level the periods' differences or the round-off, not white
+noise) are not judged so: they sit at a few per line from the model's own errors.
 
 Start-up transient: the drive's first seconds excite the string's free modes, which decay as
 exp(-alpha t) (alpha the smallest decay rate of the string's resonances in the band,
@@ -53,6 +61,7 @@ from estimators.calibration.admittance import UNITS, parameter_names, well_param
 from estimators.calibration.fit import cramer_rao_bound, data_cost, fisher_information, fit, slowest_decay
 from estimators.calibration.spectra import AdmittanceData, detect_period, periodic_spectra, record_noise
 from estimators.checks import record_step, require
+from estimators.reconstruction.filtering import white_noise_variance
 from estimators.well import Well
 
 #: A parameter is identified when the data cut its prior standard deviation at least by half.
@@ -61,6 +70,9 @@ IDENTIFIED = 0.5
 TRANSIENT_DECAY = 1e3
 #: A fit whose data cost per line exceeds this (the noise's is 1) is refused: the model does not fit the record.
 MISFIT = 10.0
+#: On a record with white noise, a cost per line above 1 + this times sqrt(2 / lines) is warned of (the model
+#: does not fit the record to its noise).
+MISFIT_SIGMAS = 5.0
 #: The start of K: a scan over this range (N s/m), log-spaced, at the user's string.
 CUTTING_COEFFICIENT_SCAN = (1e3, 1e9, 61)
 #: What the top signals cannot see at all (reported with every calibration).
@@ -109,7 +121,8 @@ class WellCalibrator(BaseEstimator):
     ``not_identified_`` (names), ``weak_combinations_`` (texts), ``cutting_coefficient_`` (K, N s/m),
     ``intrinsic_energy_`` (K omega / (a zeta) with the user's bit, Pa), ``period_``, ``settle_`` (s),
     ``periods_`` (averaged), ``lines_`` (frequencies fitted), ``decay_rate_`` (alpha, 1/s),
-    ``cost_ratio_`` (the data cost per line: about 1 when the model and the noise levels fit the record).
+    ``cost_ratio_`` (the data cost per line: about 1 when the model and the noise levels fit the record),
+    ``warnings_`` (texts: what the report must say of a calibration that was not refused; module docstring).
 
     Uncertainties (``values_``): ``crb_std``, the Cramer-Rao bound of the data alone with every parameter
     free (inf where the data cannot fix it), and ``std``, the posterior's (data and prior, every parameter
@@ -165,6 +178,7 @@ class WellCalibrator(BaseEstimator):
                 f"times the noise's (allowed <= {MISFIT:g}): the bit lifting off, a drive not periodic "
                 "in the record, or a well far outside its description?"
             )
+        self.warnings_ = _misfit_warnings(self.cost_ratio_, data.frequency.size, force, velocity)
         names = parameter_names(len(well.sections))
         self.values_ = [
             CalibratedValue(n, UNITS[n.split("[")[0]], a, f, p if np.isfinite(p) else math.nan, c, s, bool(i), bool(fr))
@@ -172,7 +186,7 @@ class WellCalibrator(BaseEstimator):
                 names, assumed, fitted, prior, crb, posterior, identified, free, strict=True
             )
         ]
-        self.not_identified_ = [v.name for v in self.values_ if not v.fitted and v.prior_std > 0.0]
+        self.not_identified_ = not_identified(self.values_)
         self.weak_combinations_ = _weak_combinations(fitted, data, prior, names)
         self.cutting_coefficient_ = float(fitted[-1])
         self.intrinsic_energy_ = self.cutting_coefficient_ * well.bit.omega / (well.bit.radius * well.bit.zeta)
@@ -258,6 +272,26 @@ class WellCalibrator(BaseEstimator):
             if edge >= top:
                 return start
             edge = min(2.0 * edge, top)
+
+
+def not_identified(values: list[CalibratedValue]) -> list[str]:
+    """The names of the parameters not fitted but for those held as given without a prior (a damping given as 0):
+    also K, which has no prior (``prior_std`` NaN) and is then held at the scan's best point."""
+    return [v.name for v in values if not v.fitted and not v.prior_std == 0.0]
+
+
+def _misfit_warnings(cost_ratio: float, lines: int, force: np.ndarray, velocity: np.ndarray) -> list[str]:
+    """The warning of a data cost per line (``cost_ratio``) above 1 + :data:`MISFIT_SIGMAS` sqrt(2 / ``lines``) on a
+    record whose top force (N) and top velocity (m/s) both carry white noise
+    (:func:`~estimators.reconstruction.filtering.white_noise_variance` not zero); none otherwise."""
+    if min(white_noise_variance(force), white_noise_variance(velocity)) == 0.0:
+        return []
+    if cost_ratio <= 1.0 + MISFIT_SIGMAS * math.sqrt(2.0 / lines):
+        return []
+    return [
+        f"the model does not fit the record to its noise (cost per line {cost_ratio:.3g} over {lines} lines): "
+        "a wrong drive period, or a model the well does not follow; the standard deviations understate the errors"
+    ]
 
 
 def _scan_cutting_coefficient(parameters: np.ndarray, data: AdmittanceData) -> float:

@@ -31,7 +31,8 @@ from estimators.calibration.spectra import AdmittanceData
 
 _IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-10, "ipopt.max_iter": 500}
 #: A free parameter moves at most by this factor from its start in one fit (a bound that keeps Ipopt in the
-#: physical range; a fit that ends on it is reported by the caller).
+#: physical range). A fit that ends on it is not flagged: only its data cost (the misfit refusal and warning of
+#: :mod:`~estimators.calibration.calibrator`) can show it.
 MAX_FACTOR = 3.0
 
 

@@ -36,7 +36,8 @@ def _percent(value: float) -> str:
 
 def report_lines(calibrator: WellCalibrator, assumed: Well) -> list[str]:
     """The calibration as text: what was used, each parameter assumed -> calibrated with its uncertainty, the
-    physical values of each section, what the top signals cannot see or tell apart."""
+    physical values of each section, the calibrator's warnings (``warnings_``), what the top signals cannot see
+    or tell apart."""
     c = calibrator
     lines = [
         f"calibration: {c.periods_} periods of {c.period_:g} s after {c.settle_:.1f} s (the start-up "
@@ -48,13 +49,19 @@ def report_lines(calibrator: WellCalibrator, assumed: Well) -> list[str]:
         if not v.fitted and v.prior_std == 0.0:
             lines.append(f"  {v.name:20s} {v.assumed:.6g} {v.unit}: held, as given")
             continue
+        start = "scan" if v.name == "cutting_coefficient" else "given"
+        if not v.fitted and start == "scan":  # no prior: held at the scan's best point, not at a given value
+            lines.append(
+                f"  {v.name:20s} {v.assumed:.6g} {v.unit}: not identified, kept at the scan's best point "
+                f"(no prior; posterior +- {_percent(v.std)})"
+            )
+            continue
         if not v.fitted:
             lines.append(
                 f"  {v.name:20s} {v.assumed:.6g} {v.unit}: not identified, kept as given (prior "
                 f"+- {_percent(v.prior_std)}, posterior +- {_percent(v.std)})"
             )
             continue
-        start = "scan" if v.name == "cutting_coefficient" else "given"
         lines.append(
             f"  {v.name:20s} {v.assumed:.6g} -> {v.calibrated:.6g} {v.unit} ({100 * v.change:+.3f} % from the "
             f"{start} value; +- {_percent(v.std)}, the data alone +- {_percent(v.crb_std)})"
@@ -69,6 +76,7 @@ def report_lines(calibrator: WellCalibrator, assumed: Well) -> list[str]:
         f"  bit depth {assumed.length:.6g} -> {c.well_.length:.6g} m, total travel time "
         f"{assumed.travel_time:.6g} -> {c.well_.travel_time:.6g} s"
     )
+    lines += [f"  warning: {text}" for text in c.warnings_]
     lines += [f"  not seen by the top signals: {text}" for text in NOT_SEEN]
     lines += [f"  cannot be told apart: {text}" for text in c.weak_combinations_]
     return lines
@@ -76,7 +84,7 @@ def report_lines(calibrator: WellCalibrator, assumed: Well) -> list[str]:
 
 def report_json(calibrator: WellCalibrator) -> dict:
     """The calibration as a JSON object: per parameter assumed, calibrated, relative std, identified; the
-    calibration's eps (MPa) and its figures."""
+    calibration's eps (MPa), its figures and warnings."""
     c = calibrator
     values = {
         v.name: {
@@ -100,4 +108,5 @@ def report_json(calibrator: WellCalibrator) -> dict:
         "cost_ratio": c.cost_ratio_,
         "not_identified": list(c.not_identified_),
         "weak_combinations": list(c.weak_combinations_),
+        "warnings": list(c.warnings_),
     }

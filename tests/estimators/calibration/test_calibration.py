@@ -22,9 +22,11 @@ from cosim.scenarios.loader import paper_case, paper_rocks
 from cosim.studies.mismatch.user import calibration_scenario
 from cosim.studies.mismatch.wells import perturbed_well
 from cosim.studies.noisy_trials import rock_scenario
-from estimators.calibration import WellCalibrator, calibrated_well
+from estimators.calibration import CalibratedValue, WellCalibrator, calibrated_well
 from estimators.calibration.admittance import admittance, well_parameters
+from estimators.calibration.calibrator import MISFIT, not_identified
 from estimators.calibration.fit import fisher_information, slowest_decay
+from estimators.calibration.report import report_json, report_lines
 from estimators.calibration.spectra import detect_period, periodic_spectra, record_noise
 from estimators.reconstruction.filtering import string_transfer_matrix
 from fmu_harness import three_section_well
@@ -65,6 +67,17 @@ def noise_free_fit(prbs_record):
         return WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3), period=period).fit(*prbs_record)
 
     return fit
+
+
+@pytest.fixture(scope="module")
+def sine_record():
+    """t, top force, top velocity (noise-free) of the paper's well drilling sandstone under Table 3's 1 Hz sine
+    (80 s), one FMU run."""
+    from cosim.run.simulation import simulate
+
+    base = rock_scenario(paper_case(), SANDSTONE).with_overrides({"simulation.duration": 80.0})
+    result = simulate(base, progress=False)
+    return result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
 
 
 def noisy(record, snr, seed):
@@ -247,27 +260,72 @@ def test_wrong_well_recovered_at_snr_10(prbs_record, seed):
     assert by_name["impedance[1]"].std < 0.03
     # 202 lines: the cost per line of a model that fits is 1 +- a few 1/sqrt(202)
     assert abs(c.cost_ratio_ - 1.0) < 0.4
+    assert c.warnings_ == []  # the right period: no misfit warning
+    assert not any("warning" in line for line in report_lines(c, assumed))
 
 
-def test_what_a_sine_cannot_tell_is_reported_and_not_fitted():
+def test_a_wrong_period_is_warned_of(prbs_record):
+    """The period given 0.2 % short (10.2 s for the PRBS's 10.22 s) at SNR 10: a cost per line of about 6, below the
+    refusal's 10 but far above 1 + 5 sqrt(2 / lines); the calibration is returned, with a warning in its report
+    that its standard deviations understate the errors."""
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
+    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3), period=10.2).fit(*noisy(prbs_record, 10.0, 1))
+    assert 1.0 + 5.0 * math.sqrt(2.0 / c.lines_.size) < c.cost_ratio_ < MISFIT
+    message = f"the model does not fit the record to its noise (cost per line {c.cost_ratio_:.3g} over {c.lines_.size}"
+    assert len(c.warnings_) == 1 and c.warnings_[0].startswith(message)
+    assert "the standard deviations understate the errors" in c.warnings_[0]
+    assert f"  warning: {c.warnings_[0]}" in report_lines(c, assumed)
+    assert report_json(c)["warnings"] == c.warnings_
+
+
+def test_a_clean_record_is_not_warned_of_its_model_errors(noise_free_fit):
+    """Noise-free: the cost per line is the model's own error over the round-off level (a few), not chi-square."""
+    assert noise_free_fit(3, None).warnings_ == []
+
+
+def test_what_a_sine_cannot_tell_is_reported_and_not_fitted(sine_record):
     """Table 3's 1 Hz drive: one complex line for eight parameters. The data alone fix none (every Cramer-Rao
     bound infinite); those whose prior the data do not halve are held exactly at the given values and named,
-    with the combinations the data cannot tell apart."""
-    from cosim.run.simulation import simulate
-
-    base = rock_scenario(paper_case(), SANDSTONE).with_overrides({"simulation.duration": 80.0})
-    result = simulate(base, progress=False)
+    with the combinations the data cannot tell apart; those fitted are within 3 of their stds of the truth."""
     assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
-    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(
-        result.signals["t"], result.sampled["top_force"], result.sampled["top_velocity"]
-    )
+    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*sine_record)
     assert c.lines_.tolist() == [pytest.approx(1.0, rel=1e-6)]
     assert all(math.isinf(v.crb_std) for v in c.values_)
     held = [v for v in c.values_ if not v.fitted]
     assert len(c.not_identified_) >= 5 and [v.name for v in held] == c.not_identified_
     assert all(v.calibrated == v.assumed for v in held)
     assert len(c.weak_combinations_) >= 5
-    assert all(v.std > 0.5 * v.prior_std for v in held)
+    fitted = [(v, true) for v, true in zip(c.values_, _truth(), strict=True) if v.fitted]
+    assert fitted  # the travel time of the top section and K: within 3 of their posterior stds of the truth
+    assert all(abs(math.log(v.calibrated / true)) <= 3.0 * v.std for v, true in fitted), fitted
+
+
+def test_an_unidentified_cutting_coefficient_is_listed_and_not_said_to_be_given(sine_record, monkeypatch):
+    """The sine with a 15 % prior (the audit's case; its cost, from a round-off noise level, is over the refusal's,
+    lifted here): K, which has no prior (NaN), is not identified and held at the scan's best point; it is listed
+    with the others held, and the report says where its value comes from, not "kept as given"."""
+    import estimators.calibration.calibrator as calibrator
+
+    monkeypatch.setattr(calibrator, "MISFIT", math.inf)
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
+    c = WellCalibrator(assumed, uncertainty=0.15).fit(*sine_record)
+    k = c.values_[-1]
+    assert k.name == "cutting_coefficient" and not k.fitted and math.isnan(k.prior_std)
+    assert "cutting_coefficient" in c.not_identified_ and report_json(c)["not_identified"] == c.not_identified_
+    assert c.not_identified_ == [v.name for v in c.values_ if not v.fitted]
+    (line,) = [line for line in report_lines(c, assumed) if line.strip().startswith("cutting_coefficient")]
+    assert "kept at the scan's best point" in line and "given" not in line
+
+
+def test_not_identified_lists_every_parameter_not_fitted_but_those_held_without_a_prior():
+    """A prior std of 0 (a damping given as 0) is held as given, not "not identified"; NaN (K) and > 0 are listed."""
+
+    def value(name, prior_std, fitted):
+        return CalibratedValue(name, "-", 1.0, 1.0, prior_std, math.inf, 1.0, False, fitted)
+
+    values = [value("damping[1]", 0.0, False), value("bha_mass", 0.05, False), value("travel_time[1]", 0.07, True)]
+    values.append(value("cutting_coefficient", math.nan, False))
+    assert not_identified(values) == ["bha_mass", "cutting_coefficient"]
 
 
 def test_calibrated_well_has_the_fitted_values_and_moves_the_physical_ones_by_the_prior():
