@@ -81,8 +81,9 @@ SWD_VS_EQ31 = 0.005
 #: ... the direct fit's against the simulated eps in standard errors std / sqrt(N) (measured 0.6, 1.2, 2.0: unbiased
 #: within its noise).
 DIRECT_STANDARD_ERRORS = 3.0
-#: ... the network's against the simulated eps, relative (its records' benchmark within 1.9 %, the worst of five
-#: networks 2.6 %; the paper's 5 to 12 % off).
+#: ... the network's against the simulated eps, relative (measured +0.16, +0.94, +1.51 % with the study's own network
+#: of 60 s records; the 20 s records' benchmark within 1.9 %, the worst of five networks 2.6 %; the paper's 5 to 12 %
+#: off).
 NETWORK_VS_TRUTH = 0.05
 
 
