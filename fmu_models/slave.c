@@ -563,19 +563,24 @@ static SlStatus sl_set_input_derivatives(Slave *s, const char *function, const u
 
 /* ---- Stepping. */
 
+/* 8 units of round-off of the times start and time (s): what an importer's start + n h, or its running sum of
+ * steps, is off by. */
+static double times_round_off(double start, double time) {
+    return 8 * DBL_EPSILON * (fmu_fabs(start) + fmu_fabs(time));
+}
+
 /* The round-off (s) allowed between two times of a run from `start` now at `time`, internal step dt:
- * 1e-9 of the time run plus one internal step, and 8 units of round-off of the times themselves (an
- * importer's start + n h, or its sum of steps, is off by about that). It does not grow with the start
+ * 1e-9 of the time run plus one internal step, and times_round_off. It does not grow with the start
  * time itself: a run started at 1e6 s, or at a date in seconds, still refuses a communication point a
  * millisecond off the FMU's time. */
 static double time_tolerance(double start, double time, double dt) {
-    return 1e-9 * (fmu_fabs(time - start) + dt) + 8 * DBL_EPSILON * (fmu_fabs(start) + fmu_fabs(time));
+    return 1e-9 * (fmu_fabs(time - start) + dt) + times_round_off(start, time);
 }
 
-/* The internal steps committed by time t on the grid start + m dt (to round-off, time_tolerance), or -1
- * when that is not a count below FMU_MAX_STEPS: checked before it becomes an integer. */
+/* The internal steps committed by time t on the grid start + m dt (to round-off: 1e-9 of a step and
+ * times_round_off), or -1 when that is not a count below FMU_MAX_STEPS: checked before it becomes an integer. */
 static long long grid_steps(double start, double t, double dt) {
-    double steps = fmu_floor((t - start) / dt + 1e-9 + 8 * DBL_EPSILON * (fmu_fabs(start) + fmu_fabs(t)) / dt);
+    double steps = fmu_floor((t - start) / dt + 1e-9 + times_round_off(start, t) / dt);
     return steps >= 0 && steps <= FMU_MAX_STEPS ? (long long)steps : -1;
 }
 

@@ -14,7 +14,6 @@ uniformly sampled (checked by the reconstruction). Errors name the file, the lin
 
 from __future__ import annotations
 
-import csv
 import math
 import re
 from pathlib import Path
@@ -23,7 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
-from cosim.io.tables import read_csv_columns
+from cosim.io.tables import csv_header, read_csv_columns
 from estimators.checks import MIN_SAMPLE_INTERVAL, plausible_sample_interval
 
 if TYPE_CHECKING:
@@ -89,11 +88,7 @@ def read_measurements(path: str | Path, well: Well | None = None) -> dict[str, n
     ``top_velocity`` (m/s) and, if present, the truth and the torsion pairs; given ``well``, an undeclared
     ``t`` is checked (:func:`check_sample_interval`)."""
     path = Path(path)
-    try:
-        with path.open(newline="") as f:
-            header = [h.strip() for h in next(csv.reader(f), [])]
-    except OSError as e:
-        raise ValueError(f"{path}: cannot read ({e.strerror})") from None
+    header = csv_header(path)
     time, scale = time_column(path, header)
     header = ["t" if name == time else name for name in header]
     optional = "".join("[," + ",".join(pair) + "]" for pair in PAIRS)

@@ -152,7 +152,8 @@ class WellCalibrator(BaseEstimator):
         period = detect_period(force, dt) if self.period is None else float(self.period)
         assumed = well_parameters(well, 1.0)
         prior = self._prior(well)
-        noise = record_noise(force, velocity, dt, period)
+        white = (white_noise_variance(force), white_noise_variance(velocity))
+        noise = record_noise(force, velocity, dt, period, white)
         last = periodic_spectra(t, force, velocity, period, (t.size - round(period / dt)) * dt, band, noise)
         assumed[-1] = _scan_cutting_coefficient(assumed, last.band(self._first_band(well, *band)))
         self.decay_rate_ = slowest_decay(assumed, band)
@@ -178,7 +179,7 @@ class WellCalibrator(BaseEstimator):
                 f"times the noise's (allowed <= {MISFIT:g}): the bit lifting off, a drive not periodic "
                 "in the record, or a well far outside its description?"
             )
-        self.warnings_ = _misfit_warnings(self.cost_ratio_, data.frequency.size, force, velocity)
+        self.warnings_ = _misfit_warnings(self.cost_ratio_, data.frequency.size, white)
         names = parameter_names(len(well.sections))
         self.values_ = [
             CalibratedValue(n, UNITS[n.split("[")[0]], a, f, p if np.isfinite(p) else math.nan, c, s, bool(i), bool(fr))
@@ -280,11 +281,11 @@ def not_identified(values: list[CalibratedValue]) -> list[str]:
     return [v.name for v in values if not v.fitted and not v.prior_std == 0.0]
 
 
-def _misfit_warnings(cost_ratio: float, lines: int, force: np.ndarray, velocity: np.ndarray) -> list[str]:
+def _misfit_warnings(cost_ratio: float, lines: int, white: tuple[float, float]) -> list[str]:
     """The warning of a data cost per line (``cost_ratio``) above 1 + :data:`MISFIT_SIGMAS` sqrt(2 / ``lines``) on a
-    record whose top force (N) and top velocity (m/s) both carry white noise
-    (:func:`~estimators.reconstruction.filtering.white_noise_variance` not zero); none otherwise."""
-    if min(white_noise_variance(force), white_noise_variance(velocity)) == 0.0:
+    record whose top force and top velocity both carry white noise (their levels ``white``,
+    :func:`~estimators.reconstruction.filtering.white_noise_variance`, not zero); none otherwise."""
+    if min(white) == 0.0:
         return []
     if cost_ratio <= 1.0 + MISFIT_SIGMAS * math.sqrt(2.0 / lines):
         return []

@@ -188,14 +188,22 @@ def excited_lines(
     return in_band & (power > LINE_SNR * force_noise) & (power > LINE_FLOOR * strongest)
 
 
-def record_noise(top_force: np.ndarray, top_velocity: np.ndarray, dt: float, period: float) -> tuple[float, float]:
+def record_noise(
+    top_force: np.ndarray,
+    top_velocity: np.ndarray,
+    dt: float,
+    period: float,
+    white: tuple[float, float] | None = None,
+) -> tuple[float, float]:
     """Per-sample noise variances of the top force (N^2) and velocity ((m/s)^2), dt the sample interval and
-    ``period`` the drive's (s): see the module docstring. ValueError for a clean record with fewer than two whole
-    periods in its second half."""
+    ``period`` the drive's (s): see the module docstring; ``white``: the two signals' white-noise levels if the
+    caller has them (:func:`estimators.reconstruction.filtering.white_noise_variance`). ValueError for a clean
+    record with fewer than two whole periods in its second half."""
+    if white is None:
+        white = (white_noise_variance(top_force), white_noise_variance(top_velocity))
     levels = []
-    for name, signal in (("top_force", top_force), ("top_velocity", top_velocity)):
+    for name, signal, level in (("top_force", top_force, white[0]), ("top_velocity", top_velocity, white[1])):
         signal = np.asarray(signal, dtype=float)
-        level = white_noise_variance(signal)
         if level == 0.0:
             level = _repetition_variance(name, signal, dt, period)
         levels.append(max(level, (ROUND_OFF * float(np.std(signal))) ** 2))

@@ -5,8 +5,9 @@ converter's least significant bit). The error it leaves, within +-q/2 of the val
 signal moves by less than a step between samples (a 4 kN swing at 1 Hz sampled at 1 kHz moves 25 N a sample) it is
 a slow sawtooth, not white noise. The spectral Wiener smoother's flatness test rightly does not take it for white
 noise, and the reconstruction then carries it to the bit as it would white noise of the same variance q^2/12 left
-unsmoothed: on the default scenario's record a hook load in steps of 500 N (an error of 144 N rms, a twentieth of
-the force's swing) gave the bit force at Q_ac 9.5 dB, white noise of 144 N smoothed 28 dB.
+unsmoothed: on the default scenario's first 20 s a hook load in steps of 500 N (an error of 138 N rms, a sixteenth
+of the force's swing) gave the bit force at Q_ac 12.0 dB; on a 30 s record of the paper's well at 100 cells, 9.5 dB,
+where white noise of the same 144 N, smoothed, gave 28 dB.
 
 Dequantisation (:func:`dequantised`) is the consistent reconstruction of a quantised record: of the signals that the
 sensor would have written as the record (each sample within +-q/2 of its recorded value) it seeks one the smoother
