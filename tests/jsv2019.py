@@ -98,6 +98,40 @@ def start_values(rpm: float, cells: int) -> dict:
     }
 
 
+def recorded_top_speeds(rpm: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The top speeds their run imposed at the record's sample times ``t`` (s): the hook speed V0 (m/s) and the
+    top-drive speed (rad/s) of the communication step that ends at each sample (kicked_speed)."""
+    return np.full(t.size, HOOK_SPEED), np.array([kicked_speed(rpm, time - STEP) for time in t])
+
+
+def reconstruction_well(rpm: float):
+    """Their case as the estimators' Well (estimators.well): one pipe section, no gravity, no mud, their damping,
+    our BHA's stand-ins (BHA_MASS, BHA_INERTIA), their bit (the wear-flat weight W_f = a l sigma, mu gamma of
+    Detournay's form, our bit_geometry) turning at omega0."""
+    from estimators.well import Bha, Bit, Section, Survey, Well
+
+    pipe = Section(
+        "pipe",
+        LENGTH,
+        YOUNGS_MODULUS,
+        DENSITY,
+        AREA,
+        DAMPING,
+        shear_modulus=SHEAR_MODULUS,
+        polar_moment=POLAR_MOMENT,
+        torsional_damping=DAMPING,
+        outer_radius=OUTER_RADIUS,
+    )
+    bit = Bit(
+        BIT_RADIUS,
+        BIT_ZETA,
+        BIT_RADIUS * WEAR_FLAT_LENGTH * CONTACT_STRESS,
+        top_drive_speed(rpm),
+        mu_gamma=BIT_FRICTION * 2 * BIT_GEOMETRY,
+    )
+    return Well((pipe,), Survey((0.0,), (0.0,)), Bha(BHA_MASS, BHA_INERTIA), bit, mud_density=0.0, gravity=0.0)
+
+
 #: The variables our comparison needs beyond today's FMU (the bitlaw work's agreed names).
 NEW_VARIABLES = (
     "bit_law",

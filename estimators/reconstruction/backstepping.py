@@ -7,10 +7,15 @@ Each section maps (v, w~) at its top to (v, w~) at its bottom, w~ = w - W_g(x):
                        + int_{-tau}^{tau} f(s) [u0; z0](t - s) ds   (48), (50),
     v = (e^(-k tau/2) u + e^(k tau/2) z) / 2,  w~ = Z (e^(-k tau/2) u - e^(k tau/2) z) / 2.
 
-The integrals are the trapezoid rule on the measurement grid (step dt) with the
-kernels f (:func:`estimators.reconstruction.kernels.delay_kernels`) interpolated linearly from the
-kernel grid; the last, partial interval up to tau and the point values at +-tau
-are cubic Lagrange fractional delays. The sections' filters are chained (junction
+The integrals are the trapezoid rule on the measurement grid (step dt) with Gregory's end corrections
+(:data:`GREGORY_WEIGHTS`, fourth order in dt) and the kernels f
+(:func:`estimators.reconstruction.kernels.delay_kernels`) interpolated linearly from the kernel grid; the last,
+partial interval up to tau is a trapezoid whose value at tau, like the point values at +-tau, is a cubic Lagrange
+fractional delay. The plain trapezoid's O(dt^2) error left the static response off: on the JSV 2019 model's
+strongly damped pipe (k = 2 1/s, 2000 m) sampled every 6 ms, a constant hook speed came to the bit 2.7e-4 too
+fast (7e-5 at 3 ms, 1e-5 at 1 ms; the paper's well 3.6e-7 at 6 ms); with the corrections 1e-6 to 3e-6 from 6 to
+0.25 ms, what the kernel grid of 500 cells leaves (docs/decisions.md, "Gregory's end corrections in the
+backstepping's integrals"). The sections' filters are chained (junction
 continuity (5): v and w~ are continuous), so the whole well is one 2x2 FIR matrix
 of support about [-travel_time, +travel_time]: the paper's expressions (26)-(27)
 iterated over the sections (section 4.3), computed once per well and dt.
@@ -38,15 +43,35 @@ def section_cells(sections: tuple[WaveSection, ...], cells: int) -> list[int]:
     return [max(2, round(cells * s.length / length)) for s in sections]
 
 
+#: Gregory's end weights (times dt) of the composite trapezoid, the first three nodes from either end of a grid:
+#: the corrections -(dt/12)(nabla - Delta) - (dt/24)(nabla^2 + Delta^2) of the end differences, exact for cubics
+#: (error O(dt^4) for a smooth integrand). A grid of fewer than 2 x 3 intervals keeps the plain trapezoid.
+GREGORY_WEIGHTS = np.array([3.0 / 8.0, 7.0 / 6.0, 23.0 / 24.0])
+
+
+def quadrature_weights(intervals: int, dt: float) -> np.ndarray:
+    """The weights of the samples 0 .. ``intervals`` (s, times the integrand) of an integral over ``intervals`` steps
+    of ``dt``: the trapezoid's with Gregory's end corrections (:data:`GREGORY_WEIGHTS`) where the grid holds both
+    ends' nodes apart, else the plain trapezoid's (no weight for no interval)."""
+    weights = np.full(intervals + 1, dt)
+    ends = GREGORY_WEIGHTS.size
+    if intervals + 1 >= 2 * ends:
+        weights[:ends] = GREGORY_WEIGHTS * dt
+        weights[-ends:] = GREGORY_WEIGHTS[::-1] * dt
+    else:
+        weights[[0, -1]] = 0.5 * dt
+    if intervals == 0:
+        weights[0] = 0.0
+    return weights
+
+
 def _side_taps(kernel: np.ndarray, tau: float, dt: float, sign: int, taps: np.ndarray, lead: int) -> None:
-    """Add int_0^tau kernel(s) y(t - sign s) ds (trapezoid on the dt grid) to ``taps``, in place."""
+    """Add int_0^tau kernel(s) y(t - sign s) ds (:func:`quadrature_weights` on the dt grid, the partial last
+    interval a trapezoid) to ``taps``, in place."""
     whole, _ = split_lag(tau / dt)
     lags = np.arange(whole + 1)
     values = np.interp(lags * dt, np.linspace(0.0, tau, kernel.size), kernel)
-    weights = np.full(whole + 1, dt)
-    weights[[0, -1]] = 0.5 * dt
-    if whole == 0:
-        weights[0] = 0.0
+    weights = quadrature_weights(whole, dt)
     remainder = tau - whole * dt
     weights[-1] += 0.5 * remainder
     taps[lead + sign * lags] += weights * values

@@ -23,7 +23,16 @@ moving through the cells leaves: 0.89-0.96 of it on the default scenario's hook 
 N to 2 kN and 1 mm/s). A record that holds its levels between jumps (the calibration's PRBS drive of the hook
 load, constant between its switches) keeps an error constant between them, which the reconstruction carries as a
 slow offset; there the smoother's prior is wrong at the jumps, the result leaves the record by 1.4-1.9 times q^2/12,
-and the record is kept as it is (dequantised it lost 9 dB of Q_ac on the bit force in steps of 500 N).
+and the record is kept as it is (dequantised it lost 9 dB of Q_ac on the bit force in steps of 500 N). A record that
+holds set levels and changes them rarely (a top-drive speed stepped from one setpoint to another, an imposed hook
+speed) lies on a lattice too, trivially: its steps are multiples of the smallest. It is no sensor's rounding but the
+signal itself, exact; the smoother rounds its jumps off, within +-q/2 of the record near each jump only, and leaves
+it by 0.02-0.08 of q^2/12 (the JSV 2019 runs' top-drive speed, 10 % faster for its first 0.3 s; a staircase of
+setpoints), where a quantised record moving through its cells is left by 0.60-0.96 of it (the default scenario's
+hook load in steps of 100 N to 8 kN, two to hundreds of levels, and its hook speed in steps of 1 and 3 mm/s). So
+the result is also kept only if it leaves the record by at least :data:`MIN_ERROR_SHARE` of q^2/12: dequantised, the
+JSV 2019 top-drive speed put the reconstructed bit torque 0.33 of its standard deviation off their record, against
+0.06 as recorded.
 """
 
 from __future__ import annotations
@@ -43,6 +52,10 @@ LATTICE_TOLERANCE = 1e-6
 #: Dequantised only if the record's white-noise level is at most this many times the step's q^2/12: above it the
 #: noise is the larger error (a white floor from the quantisation error itself, of a noisy signal, is q^2/12).
 NOISE_TO_STEP = 2.0
+#: Kept only if the dequantised record leaves the recorded one by at least this share of q^2/12 (the variance of an
+#: error uniform over a cell): below it the record holds set levels between rare jumps (module docstring; measured
+#: 0.02-0.08 on setpoints, 0.60-0.96 on quantised records).
+MIN_ERROR_SHARE = 0.25
 
 
 def quantisation_step(signal: np.ndarray) -> float:
@@ -67,8 +80,9 @@ def dequantised(signal: np.ndarray, dt: float, iterations: int = DEQUANTISE_ITER
     """``signal`` (sampled every ``dt`` s) dequantised by alternating projections (module docstring), if it is
     quantised (:func:`quantisation_step`), holds no white noise above :data:`NOISE_TO_STEP` times the step's
     q^2/12, and the result takes the record's error for a quantisation error: it leaves the record by no more than
-    an error uniform over a cell would (variance q^2/12); else ``signal`` itself. The result lies within q/2 of
-    the record at every sample."""
+    an error uniform over a cell would (variance q^2/12) and by at least :data:`MIN_ERROR_SHARE` of that (less: a
+    record of set levels, exact between its jumps); else ``signal`` itself. The result lies within q/2 of the record
+    at every sample."""
     signal = np.asarray(signal, dtype=float)
     q = quantisation_step(signal)
     if q == 0.0:
@@ -84,4 +98,4 @@ def dequantised(signal: np.ndarray, dt: float, iterations: int = DEQUANTISE_ITER
     estimate = signal
     for _ in range(iterations):
         estimate = np.clip(spectral_wiener(estimate, noise_power, dt), low, high)
-    return estimate if np.var(signal - estimate) <= level else signal
+    return estimate if MIN_ERROR_SHARE * level <= np.var(signal - estimate) <= level else signal

@@ -136,3 +136,17 @@ def test_a_noisy_quantised_record_is_left_to_the_smoother(default_record, monkey
     np.testing.assert_array_equal(
         qualities(default_record, noisy, velocity), qualities(default_record, noisy, velocity, monkeypatch)
     )
+
+
+@pytest.mark.parametrize(
+    "rpm",
+    [[60.0, 80.0, 100.0, 80.0, 120.0], [20.0, 22.0]],
+    ids=["a staircase of setpoints", "a kick of 10 % and back"],
+)
+def test_set_levels_are_not_dequantised(rpm):
+    """A top-drive speed held at setpoints (rpm, 4 s each) lies on a lattice, trivially, but is exact: the
+    dequantisation would round its steps off and leave it by 0.02-0.08 of q^2/12 (an error uniform over a cell:
+    0.60-0.96 on the quantised hook loads above), so the record is kept as it is."""
+    speed = np.repeat(np.array(rpm) * 2 * np.pi / 60, 4000)
+    assert quantisation_step(speed) > 0.0
+    assert dequantised(speed, DT) is speed

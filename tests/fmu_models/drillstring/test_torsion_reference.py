@@ -16,6 +16,10 @@ from scenario_helpers import paper_well
 TOP_DRIVE = {"inertia": 2000.0, "kp": 1e4, "ki": 1e4}
 PULL = -1.2e6  # N
 DURATION = 1.5  # s: past the torsional travel time (0.64 s) twice
+#: rms error / std that the FMU's torsional outputs keep at 500 cells: 2.6 times the largest measured (3.8e-6,
+#: the bit torque), near the solver's own accuracy (its 1 m and 0.5 m runs differ by up to 3.2e-6). The old
+#: first-order transport (0.5 % to 1.7 % of the std at 500 cells without side friction) would fail it by 500 times.
+REGRESSION = 1e-5
 SIGNALS = ("top_torque", "top_angular_velocity", "bit_angular_velocity", "bit_torque")
 
 
@@ -57,8 +61,9 @@ def test_the_reference_solver_is_converged_at_one_metre():
 
 
 def test_the_torsional_outputs_converge_to_the_reference_at_second_order(fmu_dir):
-    # Against the solver at 0.5 m: the FMU's errors at 500 cells (5e-7 to 3e-6 of the std) are near the
-    # solver's own at 1 m (its difference to 0.5 m, up to 3e-6: the test above).
+    # Against the solver at 0.5 m: the FMU's errors at 500 cells (measured 5.2e-7 to 3.0e-6 of the std; at 250
+    # cells 1.7e-6 to 2.6e-5) are near the solver's own at 1 m (its difference to 0.5 m, up to 3.2e-6: the test
+    # above). The target, 2e-3, is 700 times what is measured: REGRESSION holds the measured figures.
     table = {}
     for cells in (250, 500):
         dt, rows = fmu_run(fmu_dir, cells)
@@ -67,15 +72,16 @@ def test_the_torsional_outputs_converge_to_the_reference_at_second_order(fmu_dir
         )
     report("rms error / std against the reference:", table)
     for name in SIGNALS:
-        assert table[500][name] <= 2e-3  # the target at the default 500 cells
+        assert table[500][name] <= REGRESSION  # the target (2e-3) at the default 500 cells, and below
         assert table[500][name] <= table[250][name] / 3  # second order (4 times) or better
 
 
 def test_the_torsional_outputs_stay_on_the_reference_after_the_spin_up(fmu_dir):
-    # The last 0.5 s, the waves reflected at the bit and the top: every output within 1e-4 of its std.
+    # The last 0.5 s, the waves reflected at the bit and the top: every output within REGRESSION of its std
+    # (measured 2.3e-7 to 3.8e-6, the solver at 1 m).
     dt, rows = fmu_run(fmu_dir, 500)
     reference = torsion_off_bottom(paper_well(), speed=setpoint, h=1.0, step=dt, samples=len(rows["t"]), **TOP_DRIVE)
     late = rows["t"] > DURATION - 0.5
     for name in SIGNALS:
         truth = reference[name][1:][late]
-        assert np.sqrt(np.mean((rows[name][late] - truth) ** 2)) <= 1e-4 * np.std(reference[name][1:])
+        assert np.sqrt(np.mean((rows[name][late] - truth) ** 2)) <= REGRESSION * np.std(reference[name][1:])
