@@ -16,7 +16,8 @@ import importlib.metadata
 import os
 import signal
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Callable, Sequence
 from typing import NoReturn
 
 from cosim.cli.registry import COMMANDS, PROG
@@ -98,7 +99,27 @@ def main(argv: Sequence[str] | None = None) -> int:
                 signal.signal(s, handler)
 
 
+def _show_warning(shown: set[str]) -> Callable[..., None]:
+    """A ``warnings.showwarning`` that prints each distinct warning once, as one line on stderr (the library's
+    warnings, e.g. a formation change after the run's end, reach the user as its errors do)."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        text = " ".join(str(message).split())
+        if text not in shown:
+            shown.add(text)
+            print(f"{PROG}: warning: {text}", file=sys.stderr)
+
+    return show
+
+
 def _run(args: argparse.Namespace) -> int:
+    with warnings.catch_warnings():
+        if not args.traceback:
+            warnings.showwarning = _show_warning(set())
+        return _handled(args)
+
+
+def _handled(args: argparse.Namespace) -> int:
     try:
         return args.handler(args)
     except KeyboardInterrupt:

@@ -15,12 +15,10 @@ import bisect
 import math
 from collections.abc import Sequence
 from itertools import pairwise
-from pathlib import Path
 
 import numpy as np
 
 from cosim.engine.block import Block, Port
-from cosim.io.tables import read_csv_column
 
 TWO_PI = 2.0 * math.pi
 
@@ -281,7 +279,9 @@ class Steps(Source):
 
 
 class Playback(Source):
-    """Linear interpolation of a table (t strictly increasing, s); the end values are held outside it."""
+    """Linear interpolation of a table (t strictly increasing, s); the end values are held outside it. A
+    scenario's CSV record is read as a measurement file is, its time unit and sample interval checked
+    (:func:`cosim.io.measurements.read_record`), and played back by this source."""
 
     def __init__(
         self, name: str, t: Sequence[float], values: Sequence[float], unit: str = "", output: str = "value"
@@ -293,11 +293,6 @@ class Playback(Source):
             raise ValueError(f"source '{name}': playback needs >= 2 samples and as many times as values")
         if any(b <= a for a, b in pairwise(self._t)):
             raise ValueError(f"source '{name}': playback times must be strictly increasing")
-
-    @classmethod
-    def from_csv(cls, name: str, path: str | Path, column: str, unit: str = "", output: str = "value") -> Playback:
-        t, values = read_csv_column(path, column)
-        return cls(name, t, values, unit, output)
 
     @property
     def steady_level(self) -> float:

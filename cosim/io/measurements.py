@@ -16,12 +16,14 @@ from __future__ import annotations
 
 import math
 import re
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_AXIAL, TOP_TORSION
+from cosim.io.signals import unit as signal_unit
 from cosim.io.tables import csv_header, read_csv_columns
 from estimators.checks import MIN_SAMPLE_INTERVAL, plausible_sample_interval
 
@@ -38,6 +40,73 @@ _TIME_HEADER = re.compile(r"t\s*(?:\[\s*(?P<bracket>[^\]]*?)\s*\]|\(\s*(?P<paren
 # declares no unit, is the estimators' (:func:`estimators.checks.plausible_sample_interval`): one rule for both.
 #: The sample interval (s) a record most likely has: 1 kHz, the usual acquisition and the simulator's default step.
 TYPICAL_SAMPLE_INTERVAL = 1e-3
+
+
+#: A held stretch of a measured top signal (a sensor stuck or at the end of its range, or a gap a logger filled with
+#: the last value): one value repeated from after the record's first sample over at least HOLD_MIN_SAMPLES samples
+#: standing for at least HOLD_MIN_TRAVEL of the well's axial travel time (samples x sample interval; 50 ms for the
+#: paper's well, 0.396 s). In a 30 s SNR 5 record of sandstone at 1 kHz a hold of the top velocity (top force) moved
+#: Algorithm 2's eps by 0.9 % (0.0 %) at 50 ms, 3.2 % (0.5 %) at 0.1 s and 57 % (16 %) at 0.4 s, the last hold of the
+#: top force with no warning at all. (A run of the first sample on is not one: a gap filled with the last value
+#: cannot begin a record, and a noise-free run begins with its steady state, exact until the first change reaches
+#: the top: the stick-slip scenario's top drive at 10 rad/s for 0.33 s.)
+HOLD_MIN_SAMPLES = 10
+HOLD_MIN_TRAVEL = 0.125
+#: A pair of top signals (the top force and velocity; the top torque and angular velocity) is judged only where both
+#: are live: each changes between at least LIVE_FRACTION of its consecutive samples outside its held stretches,
+#: counted on at least LIVE_MIN_PAIRS of them. Noisy records are (the simulator's at SNR 5, quantised to 1 % of the
+#: swing or not: 0.94-0.99, the longest run of one value in them 4 samples). A noise-free run imposes one signal of a
+#: pair, whose constant, steps or PRBS levels repeat by design (0.0-0.26), and in steady drilling the other can
+#: stand within a resolution step for seconds (a noise-free hook speed quantised to 16 bits of its swing); a column
+#: quantised coarser than its change per sample repeats values anyway (0.02-0.2 at a 16th of the swing).
+LIVE_FRACTION = 0.9
+LIVE_MIN_PAIRS = 100
+
+
+def held_stretches(values: np.ndarray, dt: float, min_span: float) -> list[tuple[int, int]]:
+    """(first index, samples) of each run of one repeated value of ``values`` sampled every ``dt`` s, after its
+    first sample, with at least :data:`HOLD_MIN_SAMPLES` samples standing for at least ``min_span`` s (samples x
+    dt)."""
+    changed = np.flatnonzero(np.diff(values) != 0.0)
+    starts = changed + 1
+    lengths = np.diff(np.concatenate((starts, [values.size])))
+    return [
+        (int(i), int(n)) for i, n in zip(starts, lengths, strict=True) if n >= HOLD_MIN_SAMPLES and n * dt >= min_span
+    ]
+
+
+def hold_warnings(record: dict[str, np.ndarray], well: Well) -> list[str]:
+    """One line for each measured top signal of ``record`` (s, SI) that holds one value over a stretch
+    (:func:`held_stretches`, at least :data:`HOLD_MIN_TRAVEL` of ``well``'s travel time) where both signals of its
+    pair are live elsewhere (:data:`LIVE_FRACTION`): the column, the value, the longest stretch's start and length,
+    and how many more."""
+    t = record["t"]
+    dt, min_span = float(np.median(np.diff(t))), HOLD_MIN_TRAVEL * well.travel_time
+    found = {}
+    for name in (*TOP_AXIAL, *TOP_TORSION):
+        if name in record:
+            values = record[name]
+            held = held_stretches(values, dt, min_span)
+            outside = values.size - 1 - sum(n - 1 for _, n in held)
+            live = np.count_nonzero(np.diff(values)) / outside if outside >= LIVE_MIN_PAIRS else 0.0
+            found[name] = (held, live)
+    lines = []
+    for pair in (TOP_AXIAL, TOP_TORSION):
+        if not all(name in found and found[name][1] >= LIVE_FRACTION for name in pair):
+            continue
+        for name in pair:
+            held, live = found[name]
+            if not held:
+                continue
+            first, n = max(held, key=lambda run: run[1])
+            others = "" if len(held) == 1 else f" (and {len(held) - 1} more stretches of >= {min_span:.3g} s)"
+            lines.append(
+                f"{name} holds {record[name][first]:.6g} {signal_unit(name)} for {n * dt:.3g} s ({n} samples) from "
+                f"t = {t[first]:.6g} s{others}, where it changes at {live:.0%} of its other samples: a sensor stuck "
+                "or at the end of its range, or a gap filled with its last value? The estimators take it as "
+                "measured: cut the record around it"
+            )
+    return lines
 
 
 def time_column(path: Path, header: list[str]) -> tuple[str | None, float | None]:
@@ -83,13 +152,35 @@ def check_sample_interval(source: str, dt: float, well: Well, declared_in: str |
     )
 
 
+def read_record(path: str | Path, columns: Sequence[str], well: Well | None = None) -> dict[str, np.ndarray]:
+    """The time ``t`` (s, converted from the unit the header declares) and the named ``columns`` of a CSV record
+    with a time column (:func:`time_column`); given ``well``, an undeclared ``t`` is checked
+    (:func:`check_sample_interval`). The one reader of timed records: measurement files (:func:`read_measurements`)
+    and a scenario's CSV signals."""
+    path = Path(path)
+    header = csv_header(path)
+    time, scale = time_column(path, header)
+    if time is None:
+        raise ValueError(
+            f"{path}: header {','.join(header) or '(empty)'} lacks the time column: allowed t (s) or t[UNIT], "
+            "t (UNIT), t_UNIT (docs/measurements.md)"
+        )
+    table = read_csv_columns(path, [time, *columns], time=time)
+    t = table.pop(time)
+    if scale is not None:
+        t = t * scale
+    elif well is not None:
+        check_sample_interval(f"{path}: t", float(np.median(np.diff(t))), well)
+    return {"t": t, **table}
+
+
 def read_measurements(path: str | Path, well: Well | None = None) -> dict[str, np.ndarray]:
     """Columns by name: ``t`` (s, converted from the unit the header declares), ``top_force`` (N),
     ``top_velocity`` (m/s) and, if present, the truth and the torsion pairs; given ``well``, an undeclared
     ``t`` is checked (:func:`check_sample_interval`)."""
     path = Path(path)
     header = csv_header(path)
-    time, scale = time_column(path, header)
+    time, _ = time_column(path, header)
     header = ["t" if name == time else name for name in header]
     optional = "".join("[," + ",".join(pair) + "]" for pair in PAIRS)
     allowed = f"allowed {','.join(REQUIRED)}{optional} (t or t[UNIT]) and any other columns"
@@ -105,11 +196,4 @@ def read_measurements(path: str | Path, well: Well | None = None) -> dict[str, n
             else f"only one of {', '.join(half)}"
         )
         raise ValueError(f"{path}: header {','.join(header) or '(empty)'} ({problem}): {allowed}")
-    names = [name for name in REQUIRED + sum(PAIRS, ()) if name in header]
-    table = read_csv_columns(path, [time if name == "t" else name for name in names], time=time)
-    table = {"t" if name == time else name: values for name, values in table.items()}
-    if scale is not None:
-        table["t"] = table["t"] * scale
-    elif well is not None:
-        check_sample_interval(f"{path}: t", float(np.median(np.diff(table["t"]))), well)
-    return table
+    return read_record(path, [name for name in REQUIRED[1:] + sum(PAIRS, ()) if name in header], well)

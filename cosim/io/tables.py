@@ -70,12 +70,6 @@ def csv_header(path: str | Path) -> list[str]:
         raise ValueError(f"{path}: cannot read ({e.strerror})") from None
 
 
-def read_csv_column(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarray]:
-    """Columns ``t`` and ``column`` of a CSV file with a header (:func:`read_csv_columns`)."""
-    table = read_csv_columns(path, ("t", column))
-    return table["t"], table[column]
-
-
 def read_csv_columns(path: str | Path, columns: Sequence[str], time: str = "t") -> dict[str, np.ndarray]:
     """The named columns of a CSV file with a header line, as float arrays; the file is read once.
 

@@ -19,12 +19,12 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
-from cosim.io.measurements import check_sample_interval, read_measurements
+from cosim.io.measurements import check_sample_interval, hold_warnings, read_measurements
 from cosim.io.models import load_model
 from cosim.io.output_dir import output_file
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_TORSION
@@ -115,24 +115,41 @@ class FileEstimate:
         return out if self.calibrator is None else {**out, "calibration": report_json(self.calibrator)}
 
 
+def _measured(path: str | Path, well: Well) -> tuple[Record, tuple[str, ...]]:
+    """The measurement file's columns (:func:`cosim.io.measurements.read_measurements`, checked against ``well``)
+    and the warnings of its held stretches (:func:`cosim.io.measurements.hold_warnings`)."""
+    record = read_measurements(path, well)
+    return record, tuple(hold_warnings(record, well))
+
+
+def _held_note(held: tuple[str, ...]) -> str:
+    """What a refusal adds of the record's held stretches (its likely cause): "" without any."""
+    return f" (the record: {'; '.join(held)})" if held else ""
+
+
 def calibrated_well(
     well: Well,
     record: Record,
     calibration: Mapping[str, object] | None,
     calibration_record: str | Path | None,
     measurements: str | Path,
-) -> tuple[Well, object | None]:
-    """(the well to use, the fitted calibrator or None): ``well`` calibrated on ``calibration_record`` (None: on
-    ``record``, the columns of the file ``measurements``) with the calibrator's keyword arguments
-    ``calibration``; without them the well as it is."""
+) -> tuple[Well, object | None, tuple[str, ...]]:
+    """(the well to use, the fitted calibrator or None, the warnings of the calibration record's held stretches):
+    ``well`` calibrated on ``calibration_record`` (None: on ``record``, the columns of the file ``measurements``)
+    with the calibrator's keyword arguments ``calibration``; without them the well as it is."""
     if calibration is None:
-        return well, None
-    fitted = read_measurements(calibration_record, well) if calibration_record else record
+        return well, None, ()
+    held: tuple[str, ...] = ()
+    if calibration_record:
+        fitted, held = _measured(calibration_record, well)
+        held = tuple(f"--calibrate {calibration_record}: {line}" for line in held)
+    else:
+        fitted = record
     try:
         calibrator = calibrate(well, fitted["t"], fitted["top_force"], fitted["top_velocity"], dict(calibration))
     except ValueError as e:
         raise ValueError(f"--calibrate {calibration_record or measurements}: {e}") from None
-    return calibrator.well_, calibrator
+    return calibrator.well_, calibrator, held
 
 
 def with_method(options: Mapping[str, object] | None, well: Well) -> dict[str, object]:
@@ -164,15 +181,15 @@ def reconstruct_file(
     windows of ``severity_window`` s."""
     out = output_file(output, overwrite, inputs=(measurements, scenario))
     well = load_well(scenario)
-    record = read_measurements(measurements, well)
+    record, held = _measured(measurements, well)
     options = with_method(options, well)
-    well, calibrator = calibrated_well(well, record, calibration, calibration_record, measurements)
+    well, calibrator, calibration_held = calibrated_well(well, record, calibration, calibration_record, measurements)
     torsion = _has(record, TOP_TORSION)
     twist = {name: record[name] for name in TOP_TORSION} if torsion else {}
     try:
         estimate = reconstruct_bit(well, record["t"], record["top_force"], record["top_velocity"], **options, **twist)
     except ValueError as e:
-        raise ValueError(f"{measurements}: {e}") from None
+        raise ValueError(f"{measurements}: {e}{_held_note(held)}") from None
     samples = severity_samples(float(estimate.t[1] - estimate.t[0]), severity_window)
     truth = (
         [record[n] for n in BIT_AXIAL + (BIT_TORSION if _has(record, BIT_TORSION) else ())]
@@ -194,7 +211,7 @@ def reconstruct_file(
         calibrator,
         figures,
         severity_window,
-        tuple(valid_warnings(estimate.valid_fraction)),
+        (*held, *calibration_held, *valid_warnings(estimate.valid_fraction)),
     )
 
 
@@ -219,11 +236,12 @@ def reconstructed(
     calibration_record: str | Path | None = None,
     torsion: bool | None = False,
 ):
-    """(well, bit estimate, reconstruction wall time (s), measurement record, calibrator or None) of a file;
+    """(well, bit estimate, reconstruction wall time (s), measurement record, calibrator or None, the warnings of
+    the held stretches of the file and the calibration record) of a file;
     ``torsion``: also the bit torque and angular velocity from the file's top_torque,top_angular_velocity (None:
     when the file has them and the well its torsion fields)."""
     given = load_well(scenario)
-    record = read_measurements(measurements, given)
+    record, held = _measured(measurements, given)
     has_top = _has(record, TOP_TORSION)
     if torsion is None:
         torsion = has_top and given.has_torsion
@@ -232,14 +250,19 @@ def reconstructed(
             f"{measurements}: the torque balance needs the columns {','.join(TOP_TORSION)} (the "
             "top's rotation, reconstructed to the bit)"
         )
-    well, calibrator = calibrated_well(given, record, calibration, calibration_record, measurements)
+    well, calibrator, calibration_held = calibrated_well(given, record, calibration, calibration_record, measurements)
     twist = (record["top_torque"], record["top_angular_velocity"]) if torsion else ()
     try:
         reconstructor = BitReconstructor(well, **with_method(options, given), torsion=torsion).fit(record["t"])
         bit, elapsed = reconstruct(reconstructor, record["t"], record["top_force"], record["top_velocity"], *twist)
     except ValueError as e:
-        raise ValueError(f"{measurements}: {e}") from None
-    return well, bit, elapsed, record, calibrator
+        raise ValueError(f"{measurements}: {e}{_held_note(held)}") from None
+    return well, bit, elapsed, record, calibrator, (*held, *calibration_held)
+
+
+def _with_warnings(estimate: RockEstimate, warnings: tuple[str, ...]) -> RockEstimate:
+    """``estimate`` with ``warnings`` (the record's) before its own."""
+    return replace(estimate, warnings=(*warnings, *estimate.warnings)) if warnings else estimate
 
 
 def estimate_direct_file(
@@ -265,7 +288,7 @@ def estimate_direct_file(
         )
     # the rotation is reconstructed for the axial fit too when at hand: the wall's friction acts along the
     # sliding direction, and the bit law's omega is the bit's own speed
-    well, bit, elapsed, _, calibrator = reconstructed(
+    well, bit, elapsed, _, calibrator, held = reconstructed(
         scenario,
         measurements,
         linear_options(dict(options)),
@@ -277,14 +300,14 @@ def estimate_direct_file(
         joint = bit.bit_torque is not None and balances != "axial"
         result = estimate_reconstructed_joint(well, bit, elapsed) if joint else estimate_direct(well, bit, elapsed)
     except ValueError as e:
-        raise ValueError(f"{measurements}: {e}") from None
-    return FileEstimate(result, calibrator)
+        raise ValueError(f"{measurements}: {e}{_held_note(held)}") from None
+    return FileEstimate(_with_warnings(result, held), calibrator)
 
 
 def _recorded_direct(scenario: str | Path, measurements: str | Path, balances: str) -> RockEstimate:
     """Algorithm 2 on the measurement file's own bit columns, and its 'valid' column (0/1) if it has one."""
     well = load_well(scenario)
-    record = read_measurements(measurements, well)
+    record, held = _measured(measurements, well)
     missing = [name for name in BIT_AXIAL + (BIT_TORSION if balances == "joint" else ()) if name not in record]
     if missing:
         raise ValueError(f"{measurements}: --bit-signals recorded needs the columns {','.join(missing)}")
@@ -294,14 +317,15 @@ def _recorded_direct(scenario: str | Path, measurements: str | Path, balances: s
     if valid is not None and not np.isin(valid, (0.0, 1.0)).all():
         raise ValueError(f"{measurements}: column valid: allowed 0 or 1")
     try:
-        return estimate_recorded_direct(
+        estimate = estimate_recorded_direct(
             well,
             record,
             None if valid is None else valid.astype(bool),
             joint=_has(record, BIT_TORSION) and balances != "axial",
         )
     except ValueError as e:
-        raise ValueError(f"{measurements}: {e}") from None
+        raise ValueError(f"{measurements}: {e}{_held_note(held)}") from None
+    return _with_warnings(estimate, held)
 
 
 def estimate_swd_file(
@@ -326,7 +350,7 @@ def estimate_swd_file(
         check_record_well(record, assumed)
     except ValueError as e:
         raise ValueError(f"{swd_record} with {scenario}: {e}") from None
-    well, bit, elapsed, measured, calibrator = reconstructed(
+    well, bit, elapsed, record_columns, calibrator, held = reconstructed(
         scenario, measurements, options, calibration, calibration_record
     )
     network = None
@@ -336,14 +360,17 @@ def estimate_swd_file(
         def network() -> float:
             model.check_well(well)
             return model.predict_measurements(
-                measured["t"], measured["top_force"], measured["top_velocity"], top_torque=measured.get("top_torque")
+                record_columns["t"],
+                record_columns["top_force"],
+                record_columns["top_velocity"],
+                top_torque=record_columns.get("top_torque"),
             )[0]
 
     try:
         result = estimate_swd(well, bit, record, vp_init_from, network, reconstruction_time=elapsed)
     except ValueError as e:
-        raise ValueError(f"{measurements} with {swd_record}: {e}") from None
-    return FileEstimate(result, calibrator)
+        raise ValueError(f"{measurements} with {swd_record}: {e}{_held_note(held)}") from None
+    return FileEstimate(_with_warnings(result, held), calibrator)
 
 
 def estimate_ml_file(model: str | Path, measurements: str | Path, scenario: str | Path | None = None) -> FileEstimate:
@@ -351,7 +378,7 @@ def estimate_ml_file(model: str | Path, measurements: str | Path, scenario: str 
     the well the file comes from (None: the model's own; the model refuses another)."""
     network = load_model(model)
     well = load_well(scenario) if scenario else network.well
-    record = read_measurements(measurements, well)
+    record, held = _measured(measurements, well)
     began = time.perf_counter()
     try:
         network.check_well(well)
@@ -361,8 +388,8 @@ def estimate_ml_file(model: str | Path, measurements: str | Path, scenario: str 
         elapsed = time.perf_counter() - began
         changes = record_change_warnings(well, record["t"], record["top_force"], record["top_velocity"])
     except ValueError as e:
-        raise ValueError(f"{measurements}: {e}") from None
-    warnings = tuple(
+        raise ValueError(f"{measurements}: {e}{_held_note(held)}") from None
+    warnings = held + tuple(
         f"the network's features are the whole record's, one rock assumed; Algorithm 2's segments say {w}"
         for w in changes
     )
@@ -380,7 +407,7 @@ def estimate_friction_file(
     with the bit off bottom; ``viscous`` ``"model"`` (the well's torsional damping) or ``"fit"``; ``offset``: a
     known torque sensor offset (N m)."""
     well = load_well(scenario)
-    record = read_measurements(measurements, well)
+    record, held = _measured(measurements, well)
     if not _has(record, TOP_TORSION):
         raise ValueError(f"{measurements}: estimate friction needs the columns {','.join(TOP_TORSION)}")
     t = record["t"]
@@ -413,7 +440,7 @@ def estimate_friction_file(
             angular_velocity_noise=white_noise_variance(record["top_angular_velocity"][window]),
         )
     except ValueError as e:
-        raise ValueError(f"{measurements}: {e}") from None
+        raise ValueError(f"{measurements}: {e}{_held_note(held)}") from None
     return FileEstimate(
         FrictionEstimate(
             fit.kinetic_friction_,
@@ -423,7 +450,7 @@ def estimate_friction_file(
             fit.bit_force_,
             fit.residual_rms_,
             time.perf_counter() - began,
-            tuple(friction_warnings(fit, well)),
+            (*held, *friction_warnings(fit, well)),
         )
     )
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import copy
 import math
 import tomllib
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -36,9 +37,8 @@ import numpy as np
 
 from cosim.engine import sources
 from cosim.engine.sensor import Sensor
-from cosim.io.measurements import check_sample_interval, time_column
+from cosim.io.measurements import read_record
 from cosim.io.signals import TOP_AXIAL, TOP_TORSION, units
-from cosim.io.tables import csv_header, read_csv_columns
 from cosim.scenarios.estimators import EstimatorSettings, estimator_settings, validate_estimators
 from cosim.scenarios.schema import Key, SchemaError, number, validate
 from cosim.scenarios.toml_writer import dumps
@@ -632,6 +632,7 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
                 f"{where}[[rock.changes]] time = {b.time!r} is out of range: "
                 f"allowed > {a.time!r} s (times strictly increasing)"
             )
+    _check_changes_in_run(changes, sim, where)
     playback = _signal_data(inp, f"{where}[input]", well)
     _check_torsion_sensors(doc.get("sensors"), torsion, bool(doc.get("estimators")), where)
     bit_law = _bit_law(doc["bit"], torsion, where)
@@ -662,6 +663,29 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
         document=document,
         base_dir=base_dir,
     )
+
+
+class UnreachedRockChangeWarning(UserWarning):
+    """A formation change scheduled after the run's end: the run ends before the bit reaches it."""
+
+
+def _check_changes_in_run(changes: tuple[RockChange, ...], sim: dict, where: str) -> None:
+    """Warn (:class:`UnreachedRockChangeWarning`) of the formation changes after the run's end (start_time +
+    duration; a change at the end, to the round-off of a whole number of steps, is reached): a run shortened
+    before a change (the default scenario's first 10 s) is a legitimate run of the scenario's first part, but the
+    user is told which changes it does not drill."""
+    end = sim["start_time"] + sim["duration"]
+    late = [(k, c) for k, c in enumerate(changes, start=1) if c.time > end + 1e-9 * sim["step"]]
+    if late:
+        k, change = late[0]
+        more = f" (and {len(late) - 1} later)" if len(late) > 1 else ""
+        warnings.warn(
+            f"{where}[[rock.changes]] #{k}: time = {change.time!r} s{more} is after the run's end, {end!r} s "
+            f"([simulation] start_time {sim['start_time']!r} s + duration {sim['duration']!r} s): the run does not "
+            "drill it (lengthen the run to drill it; rock.changes = [] leaves the changes out)",
+            UnreachedRockChangeWarning,
+            stacklevel=2,
+        )
 
 
 def _bit_law(bit: dict, torsion: bool, where: str) -> BitLaw:
@@ -756,22 +780,10 @@ def _given_sensor_keys(table: dict | None, name: str) -> list[str]:
 
 def _read_record(path: Path, column: str, well: Well) -> tuple[np.ndarray, np.ndarray]:
     """The times (s) and ``column`` of an input record, read as a measurement file's are
-    (:mod:`cosim.io.measurements`): its time column ``t``, or ``t[UNIT]`` converted to s; an undeclared one's
-    sample interval checked against ``well`` (:func:`~cosim.io.measurements.check_sample_interval`)."""
-    header = csv_header(path)
-    time, scale = time_column(path, header)
-    if time is None:
-        raise ValueError(
-            f"{path}: header {','.join(header) or '(empty)'} lacks the time column: allowed t (s) or t[UNIT], "
-            "t (UNIT), t_UNIT (docs/measurements.md)"
-        )
-    table = read_csv_columns(path, (time, column), time=time)
-    t = table[time]
-    if scale is not None:
-        t = t * scale
-    else:
-        check_sample_interval(f"{path}: t", float(np.median(np.diff(t))), well)
-    return t, table[column]
+    (:func:`cosim.io.measurements.read_record`: its time column ``t``, or ``t[UNIT]`` converted to s; an
+    undeclared one's sample interval checked against ``well``)."""
+    record = read_record(path, (column,), well)
+    return record["t"], record[column]
 
 
 def _sensors(table: dict | None, step: float) -> dict[str, Sensor]:

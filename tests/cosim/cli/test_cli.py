@@ -61,6 +61,20 @@ def test_run_without_arguments_writes_every_promised_file(tmp_path):
     assert pq.read_table(out / "results.parquet").num_rows == 1001  # replaced
 
 
+def test_a_warning_reaches_the_user_once_as_one_line(tmp_path):
+    """The default scenario shortened before its formation change (at 20 s): the run goes on, and the loader's
+    warning (it is loaded more than once) is printed once, on one line, without a source location."""
+    shortened = ("--set", "simulation.duration=0.2", "--set", "simulation.cells=50", "--set", "estimators={}")
+    result = in_process("run", "-o", str(tmp_path / "out"), *shortened)
+    assert result.returncode == 0, result.stderr
+    warned = [line for line in result.stderr.splitlines() if "warning" in line]
+    assert warned == [
+        "drillcosim: warning: default scenario: [[rock.changes]] #1: time = 20.0 s is after the run's end, 0.2 s "
+        "([simulation] start_time 0.0 s + duration 0.2 s): the run does not drill it (lengthen the run to drill it; "
+        "rock.changes = [] leaves the changes out)"
+    ]
+
+
 def test_simulate_writes_the_measurement_file(tmp_path):
     scenario = write_scenario(tmp_path / "s.toml", small_data(duration=2.0, cells=100))
     result = drillcosim("simulate", str(scenario), "-o", str(tmp_path / "m.csv"), "--set", "simulation.duration=1.0")

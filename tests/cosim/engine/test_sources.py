@@ -1,4 +1,4 @@
-"""Sources: values over time, steady levels, CSV playback."""
+"""Sources: values over time, steady levels, playback of a table."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import math
 import pytest
 
 from cosim.engine.sources import Chirp, Constant, Playback, Prbs, Sine, Steps, SumOfSines
-from cosim.io.tables import read_csv_column
 
 
 def test_constant_and_sine():
@@ -63,28 +62,14 @@ def test_prbs_is_a_periodic_maximum_length_sequence_with_smooth_ramps():
         Prbs("p", 0.0, 1.0, clock=0.02, register=5, ramp=0.03)
 
 
-def test_csv_playback_interpolates_linearly(tmp_path):
-    path = tmp_path / "in.csv"
-    path.write_text("t,top_force,other\n0,0,9\n1,10,9\n3,30,9\n")
-    p = Playback.from_csv("p", path, "top_force", "N")
+def test_playback_interpolates_linearly_and_holds_its_end_values():
+    """A scenario's CSV record reaches Playback through the measurement reader (tests/cosim/scenarios/test_loader.py:
+    its time unit, columns and rows checked there); the source plays the table it is given."""
+    p = Playback("p", [0.0, 1.0, 3.0], [0.0, 10.0, 30.0], "N")
     assert [p.value(t) for t in (-1.0, 0.5, 2.0, 3.0, 4.0)] == [0.0, 5.0, 20.0, 30.0, 30.0]
-    assert p.outputs[0].unit == "N"
-
-
-@pytest.mark.parametrize(
-    ("text", "message"),
-    [
-        ("time,top_force\n0,1\n1,2\n", "lacks column 't'"),
-        ("t,top_force\n0,1\n0,2\n", r"in.csv:3: t = 0.0 s is not after"),
-        ("t,top_force\n0,1\n1,abc\n", r"in.csv:3: expected numbers"),
-        ("t,top_force\n0,1\n", "at least 2 data rows"),
-    ],
-)
-def test_bad_csv_is_reported_with_file_and_line(tmp_path, text, message):
-    path = tmp_path / "in.csv"
-    path.write_text(text)
-    with pytest.raises(ValueError, match=message):
-        read_csv_column(path, "top_force")
+    assert p.outputs[0].unit == "N" and p.steady_level == pytest.approx(40.0 / 3.0)
+    with pytest.raises(ValueError, match="strictly increasing"):
+        Playback("p", [0.0, 0.0], [1.0, 2.0])
 
 
 DERIVATIVE_SOURCES = {

@@ -91,3 +91,44 @@ def test_estimate_file_friction_needs_the_top_rotation(measured):
     scenario, measurements = measured
     with pytest.raises(ValueError, match="m.csv: estimate friction needs the columns top_torque,top_angular_velocity"):
         estimate_file("friction", scenario, measurements, [(0.5, 1.5)])
+
+
+def stuck_file(measurements, path, samples: int) -> tuple[object, str]:
+    """The measurement file with the hook speed stuck at its value at 0.5 s for ``samples`` samples; the start of
+    the warning naming it (cosim.io.measurements.hold_warnings)."""
+    record = read_measurements(measurements)
+    first = int(np.searchsorted(record["t"], 0.5))
+    record["top_velocity"][first : first + samples] = record["top_velocity"][first]
+    write_csv(path, record)
+    value, span = record["top_velocity"][first], samples * 1e-3
+    return path, f"top_velocity holds {value:.6g} m/s for {span:g} s ({samples} samples) from t = 0.5 s"
+
+
+def test_a_held_top_signal_is_warned_by_the_commands_that_read_the_file(measured, tmp_path):
+    """The hook speed stuck for 0.1 s: reconstruct and estimate direct (on the reconstruction or on the file's bit
+    columns) warn of it, naming the column, its start and length, and the command prints the warning on stderr; the
+    file as measured has no such warning."""
+    scenario, measurements = measured
+    stuck, warning = stuck_file(measurements, tmp_path / "stuck.csv", 100)
+    results = {
+        "reconstruct": reconstruct_file(scenario, stuck, tmp_path / "bit.csv", OPTIONS),
+        "direct": estimate_file("direct", scenario, stuck, OPTIONS).estimate,
+        "recorded": estimate_file("direct", scenario, stuck, OPTIONS, bit_signals="recorded").estimate,
+    }
+    for kind, result in results.items():
+        assert [w for w in result.warnings if "holds" in w] == [w for w in result.warnings if w.startswith(warning)]
+        assert any(w.startswith(warning) for w in result.warnings), kind
+    code, _, stderr = in_process("estimate", "direct", str(scenario), str(stuck), "--kernel-cells", "100")
+    assert code == 0 and f"drillcosim: warning: {warning}" in stderr
+    clean = estimate_file("direct", scenario, measurements, OPTIONS).estimate
+    assert not [w for w in clean.warnings if "holds" in w]
+
+
+def test_a_refusal_names_the_held_stretch_it_likely_comes_from(measured, tmp_path):
+    """Held for 0.3 s of the 2 s record, the hook speed makes Algorithm 2's eps negative: the refusal says so, and
+    names the hold."""
+    scenario, measurements = measured
+    stuck, warning = stuck_file(measurements, tmp_path / "stuck.csv", 300)
+    with pytest.raises(ValueError, match="physically impossible") as refused:
+        estimate_file("direct", scenario, stuck, OPTIONS)
+    assert f"(the record: {warning}" in str(refused.value) and "\n" not in str(refused.value)

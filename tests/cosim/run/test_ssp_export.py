@@ -10,6 +10,7 @@ interpolates its inputs (the default) is exported with a warning naming that key
 from __future__ import annotations
 
 import re
+import xml.etree.ElementTree as ElementTree
 import zipfile
 
 import numpy as np
@@ -20,7 +21,7 @@ from repo_paths import ROOT
 from ssp_harness import run_ssp, schema_errors
 
 from cosim.io.signals import BIT_AXIAL, BIT_TORSION, TOP_TORSION
-from cosim.io.ssp import SSD_NAME
+from cosim.io.ssp import SSD_NAME, SSD_NAMESPACE
 from cosim.run.files import run_scenario
 from cosim.run.observer import observer_reconstructor
 from cosim.run.plant import input_sources
@@ -30,6 +31,7 @@ from cosim.run.ssp_export import (
     PLANT,
     PLANT_FMU,
     PLANT_PARAMETERS,
+    communication_times,
     export_ssp,
     held_input_warning,
     signal_table,
@@ -243,3 +245,67 @@ def test_the_libcosim_example_of_the_docs_runs(tmp_path, monkeypatch, capsys):
     export_ssp(load_scenario("stick_slip"), "stick_slip.ssp")
     exec(compile(example, "docs/ssp.md", "exec"), {})
     assert capsys.readouterr().out.startswith("bit angular velocity after 1000 steps: ")
+
+
+def default_experiment(package) -> tuple[float, float]:
+    """(startTime, stopTime) of the package's ssd:DefaultExperiment, s."""
+    with zipfile.ZipFile(package) as archive:
+        root = ElementTree.fromstring(archive.read(SSD_NAME))
+    (experiment,) = root.findall(f"{{{SSD_NAMESPACE}}}DefaultExperiment")
+    return float(experiment.get("startTime")), float(experiment.get("stopTime"))
+
+
+def held_late_start(start: float, duration: float, step: float):
+    """:func:`noise_free` with a constant top force (at its level whenever the run starts), starting at ``start``."""
+    timing = {"simulation.start_time": start, "simulation.duration": duration, "simulation.step": step}
+    return noise_free({**timing, "input": {"kind": "constant", "value": -855e3}}, duration)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        noise_free,
+        late_start_rock_change,
+        lambda: held_late_start(0.7, 0.1, 1e-3),
+        lambda: held_late_start(2.9, 0.5, 1e-3),
+        lambda: held_late_start(1.1, 0.3, 0.1),
+    ],
+    ids=["start 0", "start 1 s", "start 0.7 s", "start 2.9 s", "start 1.1 s, step 0.1 s"],
+)
+def test_the_default_experiment_is_the_scenarios_start_and_end(make, tmp_path):
+    """startTime the scenario's start_time, stopTime its end (start_time + duration): the run's last communication
+    point to round-off, a whole number of the package's steps after its start."""
+    chosen = make()
+    start, stop = default_experiment(export_ssp(chosen, tmp_path / "scenario.ssp"))
+    assert start == chosen.start_time and stop == chosen.start_time + chosen.duration
+    assert stop == pytest.approx(communication_times(chosen)[-1], rel=0.0, abs=1e-9 * chosen.step)
+    assert round((stop - start) / chosen.step) == round(chosen.duration / chosen.step)
+
+
+@pytest.mark.parametrize("case", ["late start, rock change"], indirect=True)
+def test_libcosim_runs_a_late_start_package_from_its_start_time_to_its_stop_time(case, tmp_path):
+    """libcosim starts the package at its startTime (1 s), and run until its stopTime (2 s, not the duration's
+    1 s) it ends there, with the plant's outputs of drillcosim run's last sample."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimObserver import CosimObserver
+
+    chosen, _, columns = case
+    package = export_ssp(chosen, tmp_path / "scenario.ssp")
+    start, stop = default_experiment(package)
+    assert (start, stop) == (1.0, 2.0) == (chosen.start_time, chosen.start_time + chosen.duration)
+    execution = CosimExecution.from_ssp_file(str(package))
+    observer = CosimObserver.create_last_value()
+    execution.add_observer(observer)
+    assert execution.status().current_time == round(start * 1e9)
+    assert execution.simulate_until(round(stop * 1e9))
+    assert execution.status().current_time == round(stop * 1e9)
+    plant = execution.slave_index_from_instance_name(PLANT)
+    references = {v.name.decode(): v.reference for v in execution.slave_variables(plant)}
+    outputs = recorded_outputs(chosen)
+    last = observer.last_real_values(plant, [references[variable] for variable in outputs.values()])
+    assert columns["t"][-1] == pytest.approx(stop, rel=0.0, abs=1e-9 * chosen.step)
+    differences = {
+        name: relative_difference(np.array([value]), results_column(name, columns)[-1:])
+        for name, value in zip(outputs, last, strict=True)
+    }
+    assert max(differences.values()) <= ROUND_OFF, differences

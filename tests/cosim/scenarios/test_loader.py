@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import tomllib
+import warnings
 
 import numpy as np
 import pytest
 
 from cosim.run.simulation import simulate
-from cosim.scenarios.loader import load_scenario, paper_case, paper_rocks, parse_scenario, scenario_toml
+from cosim.scenarios.loader import (
+    UnreachedRockChangeWarning,
+    load_scenario,
+    paper_case,
+    paper_rocks,
+    parse_scenario,
+    scenario_toml,
+)
 from cosim.scenarios.schema import SchemaError
 from scenario_helpers import paper_well, small_data, write_scenario
 
@@ -137,6 +145,10 @@ def test_bad_survey(tmp_path, md, inclination, fragment):
         ("t,top_force\n0,1\n0.5,x\n", "in.csv:3: expected numbers"),
         ("t,hook_load\n0,1\n1,2\n", "lacks column 'top_force'"),
         ("t,top_force\n0,1\n1,2\n0.5,3\n", "time must be strictly increasing"),
+        ("t,top_force\n0,1\n0,2\n", "in.csv:3: t = 0.0 s is not after 0.0 s"),
+        ("t,top_force\n0,1\n", "at least 2 data rows"),
+        ("t,top_force\n0,1\n1\n", "in.csv:3: 1 fields, the header has 2"),
+        ("time,top_force\n0,1\n1,2\n", "lacks the time column: allowed t (s) or t[UNIT]"),
     ],
 )
 def test_bad_csv(tmp_path, text, fragment):
@@ -255,3 +267,40 @@ def test_a_rock_change_at_or_before_the_start_is_refused(tmp_path, start, time):
     )
     data["rock"]["changes"][0]["time"] = start + 0.5  # just after the start: drilled from the start's state
     assert parse_scenario(data).rock_changes[0].time == start + 0.5
+
+
+@pytest.mark.parametrize(
+    ("start", "duration", "times", "late"),
+    [(0.0, 2.0, [2.5], 1), (3.0, 2.0, [4.0, 5.001], 2), (0.0, 2.0, [1.0, 30.0, 40.0], 2)],
+)
+def test_a_rock_change_after_the_runs_end_is_warned_of_naming_it_and_the_end(start, duration, times, late):
+    changes = [{"time": t, "name": "granite" if k % 2 == 0 else "sand"} for k, t in enumerate(times)]
+    overrides = {"simulation.start_time": start, "simulation.duration": duration, "rock.changes": changes}
+    with pytest.warns(UnreachedRockChangeWarning) as caught:
+        scenario = parse_scenario(small_data(overrides=overrides))
+    (message,) = [str(w.message) for w in caught]
+    assert f"[[rock.changes]] #{late}: time = {times[late - 1]!r} s" in message
+    assert f"after the run's end, {start + duration!r} s" in message
+    assert f"start_time {start!r} s + duration {duration!r} s" in message
+    assert ("1 later" in message) == (len(times) - late == 1)
+    assert [c.time for c in scenario.rock_changes] == times  # the scenario as written
+
+
+@pytest.mark.parametrize(("start", "duration"), [(0.0, 2.0), (3.0, 2.0), (0.7, 0.1)])
+def test_a_rock_change_at_the_runs_end_is_reached(start, duration):
+    """The end as written (0.7 + 0.1 s is 0.7999999999999999 in floating point: a change at 0.8 is at the end)."""
+    end = float(f"{start + duration:.12g}")
+    overrides = {"simulation.start_time": start, "simulation.duration": duration}
+    data = small_data(overrides={**overrides, "rock.changes": [{"time": end, "name": "granite"}]})
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnreachedRockChangeWarning)
+        assert parse_scenario(data).rock_changes[0].time == end
+
+
+def test_the_default_scenario_shortened_before_its_change_warns_that_it_is_not_drilled():
+    with pytest.warns(UnreachedRockChangeWarning, match=r"#1: time = 20.0 s is after the run's end, 10.0 s"):
+        assert load_scenario().with_overrides({"simulation.duration": 10.0}).rock_changes[0].time == 20.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UnreachedRockChangeWarning)
+        assert load_scenario().with_overrides({"simulation.duration": 10.0, "rock.changes": []}).rock_changes == ()
+        assert load_scenario().with_overrides({"simulation.duration": 20.0}).rock_changes[0].time == 20.0
