@@ -5,13 +5,16 @@ top signals under a periodic drive (:class:`estimators.calibration.WellCalibrato
 measurement file, or without it the measurements themselves. ``--calibration-uncertainty U``:
 the relative standard deviation of each of the scenario's L, E, rho, A, k and Mb (default 0.05);
 ``--calibration-period S``: the drive's period (default: found from the top force);
-``--calibration-band LOW HIGH``: the frequencies fitted (Hz, default 0.2 20). The report (the
-calibrated values against the assumed ones) goes to stdout, into ``calibration`` with ``--json``.
+``--calibration-band LOW HIGH``: the frequencies fitted (Hz, default 0.2 20; 0 < LOW < HIGH and LOW at
+most min(HIGH, 2 Hz) / 4, checked before any file is read: the calibration's first fits, from the
+scenario's well, need two octaves of lines below 2 Hz, :mod:`estimators.calibration.calibrator`).
+The report (the calibrated values against the assumed ones) goes to stdout, into ``calibration`` with ``--json``.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 
 
 def _fraction(text: str) -> float:
@@ -57,7 +60,7 @@ def add_calibration_arguments(p: argparse.ArgumentParser) -> None:
         nargs=2,
         default=None,
         metavar=("LOW", "HIGH"),
-        help="frequencies fitted, Hz (default: 0.2 20)",
+        help="frequencies fitted, Hz (default: 0.2 20; LOW at most min(HIGH, 2) / 4)",
     )
 
 
@@ -67,9 +70,28 @@ OPTIONS = {"uncertainty": "calibration_uncertainty", "period": "calibration_peri
 
 def calibration_options(args: argparse.Namespace) -> dict[str, object]:
     """Keyword arguments of :class:`estimators.calibration.WellCalibrator` from the parsed options: those given
-    (the calibrator's defaults for the others)."""
+    (the calibrator's defaults for the others). ValueError for a ``--calibration-band`` the calibrator would refuse
+    whatever the well (:func:`checked_band`)."""
     given = {key: getattr(args, name) for key, name in OPTIONS.items() if getattr(args, name) is not None}
-    return {key: tuple(value) if key == "band" else value for key, value in given.items()}
+    if "band" in given:
+        given["band"] = checked_band(*given["band"])
+    return given
+
+
+def checked_band(low: float, high: float) -> tuple[float, float]:
+    """(LOW, HIGH) of ``--calibration-band`` (Hz), or ValueError naming the allowed range: 0 < LOW < HIGH, both
+    finite, and LOW at most :func:`estimators.calibration.calibrator.highest_low` (HIGH)."""
+    from estimators.calibration.calibrator import FIRST_BAND, FIRST_BAND_OCTAVES, highest_low
+
+    finite = math.isfinite(low) and math.isfinite(high)
+    if not (finite and 0.0 < low < high and low <= highest_low(high)):
+        limit = f"; here at most {highest_low(high):g} Hz" if finite and high > 0.0 else ""
+        raise ValueError(
+            f"--calibration-band {low:g} {high:g}: allowed 0 < LOW < HIGH (Hz) with LOW at most min(HIGH, "
+            f"{FIRST_BAND:g} Hz) / {2**FIRST_BAND_OCTAVES}{limit} (the first fits, from the scenario's well, need "
+            f"{FIRST_BAND_OCTAVES} octaves of lines below {FIRST_BAND:g} Hz)"
+        )
+    return low, high
 
 
 def calibration_from_args(args: argparse.Namespace) -> tuple[dict[str, object] | None, str | None]:

@@ -16,6 +16,12 @@ to a start, those marked free; the others held. The Fisher information of the da
 Gauss-Newton Hessian of sum |e|^2); its inverse is the Cramer-Rao bound of the relative errors,
 and with the prior's information diag(1 / sigma_j^2) added, the posterior's (checked against the
 spread over noise draws in tests/estimators/calibration/test_calibration.py).
+
+Each fit reports what Ipopt says of it (:class:`FitResult`): its return status and whether it converged
+(CasADi's ``solver.stats()["success"]``: ``Solve_Succeeded`` or ``Solved_To_Acceptable_Level``), and which
+parameters ended on the bound :data:`MAX_FACTOR` (a constrained point: the cost still falls beyond it, so the value
+is the bound's and no standard deviation describes it). What the calibration does with them:
+:mod:`~estimators.calibration.calibrator`.
 """
 
 from __future__ import annotations
@@ -31,18 +37,27 @@ from estimators.calibration.spectra import AdmittanceData
 
 _IPOPT_OPTIONS = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes", "ipopt.tol": 1e-10, "ipopt.max_iter": 500}
 #: A free parameter moves at most by this factor from its start in one fit (a bound that keeps Ipopt in the
-#: physical range). A fit that ends on it is not flagged: only its data cost (the misfit refusal and warning of
-#: :mod:`~estimators.calibration.calibrator`) can show it.
+#: physical range). A fit that ends on it says so (``FitResult.at_bound``).
 MAX_FACTOR = 3.0
+#: A fitted parameter is on its bound when its log is within this of log(MAX_FACTOR) from its start's (0.1 % of
+#: the factor): Ipopt, an interior-point method, stops a few 1e-5 inside an active bound or up to its
+#: ``bound_relax_factor`` (1e-8) beyond it, and an interior optimum that close to the bound is one in effect.
+ON_BOUND = 1e-3
 
 
 @dataclass(frozen=True)
 class FitResult:
-    """The fitted parameters (model units), the data part of the cost at them, Ipopt's status."""
+    """One fit: the fitted parameters (model units), the data part of the cost at them (dimensionless, sum of
+    |e_k|^2), Ipopt's return status (``Solve_Succeeded``, ``Maximum_Iterations_Exceeded``...), whether it
+    converged (CasADi's ``success``), its iterations, and per parameter whether it ended on its bound (a factor
+    :data:`MAX_FACTOR` from its start; False for a held one)."""
 
     parameters: np.ndarray
     data_cost: float
     status: str
+    success: bool
+    iterations: int
+    at_bound: np.ndarray
 
 
 def _residuals(p: ca.MX, data: AdmittanceData) -> ca.MX:
@@ -61,10 +76,11 @@ def _residuals(p: ca.MX, data: AdmittanceData) -> ca.MX:
 def fit(
     data: AdmittanceData, start: np.ndarray, assumed: np.ndarray, prior_std: np.ndarray, free: np.ndarray
 ) -> FitResult:
-    """The MAP parameters from ``start``: the free ones fitted, the others held at their start.
+    """The MAP parameters from ``start`` (model units: s, N s/m, 1/s, kg): the free ones fitted, each within a
+    factor :data:`MAX_FACTOR` of its start, the others held at their start.
 
     assumed: the prior's centre (model units); prior_std: the prior's standard deviation of log p_j (0 or inf:
-    none; only free parameters use it); free: a mask."""
+    none; only free parameters use it); free: a mask. Ipopt's verdict is in the result: this does not judge it."""
     index = np.flatnonzero(free)
     x = ca.MX.sym("x", index.size)
     entries = [ca.MX(float(v)) for v in start]
@@ -81,10 +97,16 @@ def fit(
     solver = ca.nlpsol("calibration", "ipopt", {"x": x, "f": scale * (data_part + prior_part)}, _IPOPT_OPTIONS)
     bound = math.log(MAX_FACTOR)
     solution = solver(x0=np.zeros(index.size), lbx=-bound, ubx=bound)
+    stats = solver.stats()
+    logs = np.asarray(solution["x"]).ravel()
     fitted = np.array(start, dtype=float)
-    fitted[index] = start[index] * np.exp(np.asarray(solution["x"]).ravel())
+    fitted[index] = start[index] * np.exp(logs)
+    at_bound = np.zeros(start.size, dtype=bool)
+    at_bound[index] = np.abs(logs) >= bound - ON_BOUND
     data_cost = float(ca.Function("c", [x], [data_part])(solution["x"]))
-    return FitResult(fitted, data_cost, solver.stats()["return_status"])
+    return FitResult(
+        fitted, data_cost, str(stats["return_status"]), bool(stats["success"]), int(stats["iter_count"]), at_bound
+    )
 
 
 def fisher_information(parameters: np.ndarray, data: AdmittanceData) -> np.ndarray:

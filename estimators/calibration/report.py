@@ -62,6 +62,12 @@ def report_lines(calibrator: WellCalibrator, assumed: Well) -> list[str]:
                 f"+- {_percent(v.prior_std)}, posterior +- {_percent(v.std)})"
             )
             continue
+        if v.at_bound:  # a constrained value: no standard deviation describes it
+            lines.append(
+                f"  {v.name:20s} {v.assumed:.6g} -> {v.calibrated:.6g} {v.unit} ({100 * v.change:+.3f} % from the "
+                f"{start} value; on the fit's bound: no standard deviation)"
+            )
+            continue
         lines.append(
             f"  {v.name:20s} {v.assumed:.6g} -> {v.calibrated:.6g} {v.unit} ({100 * v.change:+.3f} % from the "
             f"{start} value; +- {_percent(v.std)}, the data alone +- {_percent(v.crb_std)})"
@@ -83,8 +89,9 @@ def report_lines(calibrator: WellCalibrator, assumed: Well) -> list[str]:
 
 
 def report_json(calibrator: WellCalibrator) -> dict:
-    """The calibration as a JSON object: per parameter assumed, calibrated, relative std, identified; the
-    calibration's eps (MPa), its figures and warnings."""
+    """The calibration as a JSON object: per parameter assumed, calibrated, relative std (null: infinite, or none
+    for a value on the fit's bound), identified, fitted, on the bound; the calibration's eps (MPa), its figures,
+    Ipopt's status and whether the fits converged, and its warnings."""
     c = calibrator
     values = {
         v.name: {
@@ -95,6 +102,7 @@ def report_json(calibrator: WellCalibrator) -> dict:
             "crb_std": v.crb_std if math.isfinite(v.crb_std) else None,
             "identified": v.identified,
             "fitted": v.fitted,
+            "at_bound": v.at_bound,
         }
         for v in c.values_
     }
@@ -106,6 +114,8 @@ def report_json(calibrator: WellCalibrator) -> dict:
         "settle_s": c.settle_,
         "lines": int(c.lines_.size),
         "cost_ratio": c.cost_ratio_,
+        "converged": c.converged_,
+        "status": c.status_,
         "not_identified": list(c.not_identified_),
         "weak_combinations": list(c.weak_combinations_),
         "warnings": list(c.warnings_),

@@ -183,3 +183,33 @@ def test_a_calibration_option_without_calibrate_is_refused(files, tmp_path, comm
     ]
     _fails(drillcosim(*args, *option, *CELLS), f"{option[0]} is given without --calibrate: allowed with --calibrate")
     assert not (tmp_path / "b.csv").exists()
+
+
+@pytest.mark.parametrize(
+    ("band", "fragment"),
+    [
+        (
+            ("1", "20"),
+            "--calibration-band 1 20: allowed 0 < LOW < HIGH (Hz) with LOW at most min(HIGH, 2 Hz) / 4; "
+            "here at most 0.5 Hz (the first fits, from the scenario's well, need 2 octaves of lines below 2 Hz)",
+        ),
+        (
+            ("0.3", "1"),
+            "--calibration-band 0.3 1: allowed 0 < LOW < HIGH (Hz) with LOW at most min(HIGH, 2 Hz) / 4; "
+            "here at most 0.25 Hz",
+        ),
+        (("5", "1"), "--calibration-band 5 1: allowed 0 < LOW < HIGH (Hz)"),
+        (("0", "20"), "--calibration-band 0 20: allowed 0 < LOW < HIGH (Hz)"),
+        (("nan", "20"), "--calibration-band nan 20: allowed 0 < LOW < HIGH (Hz)"),
+    ],
+)
+def test_a_calibration_band_the_calibration_cannot_start_in_is_refused_first(files, tmp_path, band, fragment):
+    """Before any file is read (the measurements here do not exist): a band whose low end leaves the first fits less
+    than two octaves of lines below 2 Hz (or HIGH), and a band that is no band. Such a band used to reach the
+    calibrator after the files were read, whose first band then ended a decade above LOW (10 Hz for LOW = 1 Hz), too
+    high for the first fits from the given well, or was refused there."""
+    scenario, _, _, _ = files
+    missing = tmp_path / "missing.csv"
+    args = ("reconstruct", str(scenario), str(missing), "-o", str(tmp_path / "b.csv"), "--calibrate")
+    _fails(drillcosim(*args, "--calibration-band", *band, *CELLS), fragment)
+    assert not (tmp_path / "b.csv").exists()

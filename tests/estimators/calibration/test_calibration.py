@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -25,7 +26,7 @@ from cosim.studies.noisy_trials import rock_scenario
 from estimators.calibration import CalibratedValue, WellCalibrator, calibrated_well
 from estimators.calibration.admittance import admittance, well_parameters
 from estimators.calibration.calibrator import MISFIT, not_identified
-from estimators.calibration.fit import fisher_information, slowest_decay
+from estimators.calibration.fit import MAX_FACTOR, fisher_information, fit, slowest_decay
 from estimators.calibration.report import report_json, report_lines
 from estimators.calibration.spectra import detect_period, periodic_spectra, record_noise
 from estimators.reconstruction.filtering import string_transfer_matrix
@@ -168,11 +169,11 @@ def test_the_lines_of_a_period_that_is_no_whole_number_of_samples(dt):
     assert np.all(np.abs(data.velocity / data.force / (1e-6 * y) - 1.0) <= bound)
 
 
-def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
-    """Per parameter, the largest error (relative) a model error of FMU_ERROR of |V| on every line can cause in
-    the fit: linearised, the least-squares error is (J^T J)^-1 J^T e, so |d theta_j| <= sqrt((J^T J)^-1_jj) ||e||
-    (Cauchy-Schwarz) with J^T J = F / 2 (F the data's Fisher information) and
-    ||e||^2 = FMU_ERROR^2 sum |V_k|^2 / s_k^2, s_k^2 the lines' noise variance."""
+def model_error_bound(calibrator: WellCalibrator, record, band: tuple[float, float] = BAND) -> np.ndarray:
+    """Per parameter, the largest error (relative) a model error of FMU_ERROR of |V| on every line of ``band`` (Hz)
+    can cause in the fit: linearised, the least-squares error is (J^T J)^-1 J^T e, so
+    |d theta_j| <= sqrt((J^T J)^-1_jj) ||e|| (Cauchy-Schwarz) with J^T J = F / 2 (F the data's Fisher information)
+    and ||e||^2 = FMU_ERROR^2 sum |V_k|^2 / s_k^2, s_k^2 the lines' noise variance."""
     t, force, velocity = record
     dt = float(t[1] - t[0])
     data = periodic_spectra(
@@ -181,7 +182,7 @@ def model_error_bound(calibrator: WellCalibrator, record) -> np.ndarray:
         velocity,
         calibrator.period_,
         calibrator.settle_,
-        BAND,
+        band,
         record_noise(force, velocity, dt, calibrator.period_),
     )
     fitted = np.array([v.calibrated for v in calibrator.values_])
@@ -264,6 +265,24 @@ def test_wrong_well_recovered_at_snr_10(prbs_record, seed):
     assert not any("warning" in line for line in report_lines(c, assumed))
 
 
+@pytest.mark.parametrize("seed", [3, 11])
+def test_a_band_from_half_a_hertz_calibrates(prbs_record, seed):
+    """--calibration-band 0.5 20, the wrong wells and records of the SNR 10 test: its first band ended a decade above
+    0.5 Hz, at 5 Hz, where from these wells the scan put K 20 to 40 times off and the fit was refused with a data
+    cost of 23 and 31 per line; it now ends where the default band's does (2 Hz), and every fitted parameter is
+    within 4 posterior standard deviations plus the model-error bound of the truth, the cost per line near 1."""
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(seed))
+    record = noisy(prbs_record, 10.0, seed)
+    band = (0.5, 20.0)
+    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3), band=band).fit(*record)
+    assert c.lines_[0] >= band[0] and c.converged_ and c.warnings_ == []
+    bound = model_error_bound(c, record, band)
+    for value, true, limit in zip(c.values_, _truth(), bound, strict=True):
+        if value.fitted:
+            assert abs(math.log(value.calibrated / true)) <= 4.0 * value.std + limit, value.name
+    assert abs(c.cost_ratio_ - 1.0) < 0.4
+
+
 def test_a_wrong_period_is_warned_of(prbs_record):
     """The period given 0.2 % short (10.2 s for the PRBS's 10.22 s) at SNR 10: a cost per line of about 6, below the
     refusal's 10 but far above 1 + 5 sqrt(2 / lines); the calibration is returned, with a warning in its report
@@ -280,7 +299,87 @@ def test_a_wrong_period_is_warned_of(prbs_record):
 
 def test_a_clean_record_is_not_warned_of_its_model_errors(noise_free_fit):
     """Noise-free: the cost per line is the model's own error over the round-off level (a few), not chi-square."""
-    assert noise_free_fit(3, None).warnings_ == []
+    c = noise_free_fit(3, None)
+    assert c.warnings_ == []
+    assert c.converged_ and c.status_ in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    assert not any(v.at_bound for v in c.values_)
+
+
+def _admittance_data(record, snr: float = 10.0, seed: int = 1):
+    """The lines up to 20 Hz of a noisy copy of ``record``, after the true well's start-up transient."""
+    t, force, velocity = noisy(record, snr, seed)
+    period = detect_period(force, 1e-3)
+    settle = math.log(1e3) / slowest_decay(_truth(), BAND)
+    return periodic_spectra(t, force, velocity, period, settle, BAND, record_noise(force, velocity, 1e-3, period))
+
+
+def test_a_fit_says_when_it_ends_on_its_bound(prbs_record):
+    """The BHA mass alone fitted (no prior: the data, which fix it to 2 %), started ten times too heavy: a fit moves
+    it a factor MAX_FACTOR at most, so it ends on that bound, a third of its start, and says so, having converged
+    there (the bound is a constraint Ipopt meets). Started at the truth, it ends inside."""
+    from estimators.calibration.fit import ON_BOUND
+
+    data, truth = _admittance_data(prbs_record), _truth()
+    mass = truth.size - 2
+    free = np.arange(truth.size) == mass
+    no_prior = np.zeros(truth.size)
+    heavy = truth.copy()
+    heavy[mass] *= 10.0
+    result = fit(data, heavy, heavy, no_prior, free)
+    assert result.success
+    assert result.at_bound.tolist() == free.tolist()
+    assert math.log(heavy[mass] / result.parameters[mass]) == pytest.approx(math.log(MAX_FACTOR), abs=ON_BOUND)
+    inside = fit(data, truth, truth, no_prior, free)
+    assert inside.success and not inside.at_bound.any()
+    assert abs(math.log(inside.parameters[mass] / truth[mass])) < 0.1
+
+
+def test_a_fit_stopped_by_the_iteration_limit_says_it_did_not_converge(prbs_record, monkeypatch):
+    """Ipopt stopped after 3 iterations (the limit lowered) from a well 10 % off: the result says so (CasADi's
+    success false, the status, the iterations) instead of passing for a converged fit."""
+    import estimators.calibration.fit as fit_module
+
+    monkeypatch.setitem(fit_module._IPOPT_OPTIONS, "ipopt.max_iter", 3)
+    data = _admittance_data(prbs_record)
+    start = well_parameters(perturbed_well(paper_case().well, 0.1, np.random.default_rng(3)), _truth()[-1])
+    prior = np.full(start.size, 0.1)
+    result = fit(data, start, start, prior, np.ones(start.size, dtype=bool))
+    assert not result.success
+    assert (result.status, result.iterations) == ("Maximum_Iterations_Exceeded", 3)
+
+
+def test_a_parameter_left_on_its_bound_is_reported_without_a_standard_deviation(prbs_record):
+    """The BHA mass given five times too heavy, a 100 % prior, the band to 5 Hz (SNR 10): the refit leaves a
+    parameter on its bound (its value is the bound's, not the best fit's). It is marked, its standard deviations are
+    NaN (none describes a constrained value), and the warning, the report and the JSON say so."""
+    well = paper_case().well
+    heavy = dataclasses.replace(well, bha=dataclasses.replace(well.bha, mass=5.0 * well.bha.mass))
+    c = WellCalibrator(heavy, uncertainty=1.0, band=(0.2, 5.0)).fit(*noisy(prbs_record, 10.0, 1))
+    on_bound = [v for v in c.values_ if v.at_bound]
+    assert on_bound and all(v.fitted for v in on_bound)
+    lines, json_values = report_lines(c, heavy), report_json(c)["parameters"]
+    for v in on_bound:
+        assert math.isnan(v.std) and math.isnan(v.crb_std)
+        (warning,) = [w for w in c.warnings_ if w.startswith(f"{v.name} = ")]
+        assert "ended on the fit's bound" in warning and "has no standard deviation" in warning
+        assert f"  warning: {warning}" in lines
+        (line,) = [line for line in lines if line.strip().startswith(v.name)]
+        assert "on the fit's bound: no standard deviation" in line and "+-" not in line
+        assert json_values[v.name]["at_bound"] is True and json_values[v.name]["std"] is None
+    assert not any(json_values[v.name]["at_bound"] for v in c.values_ if not v.at_bound)
+
+
+def test_a_fit_that_did_not_converge_is_warned_of(sine_record):
+    """Table 3's sine, noise-free: one line for eight parameters, a flat posterior along six directions on which
+    Ipopt reaches its iteration limit. The calibration is returned (the refit of the two identified parameters
+    converges), but it says that the fit its identification and standard deviations rest on did not converge."""
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
+    c = WellCalibrator(assumed, uncertainty=0.1 / math.sqrt(3)).fit(*sine_record)
+    assert not c.converged_
+    (warning,) = [w for w in c.warnings_ if "did not converge" in w]
+    assert warning.startswith("the fit with every parameter free did not converge (Ipopt: Maximum_Iterations_Exceeded")
+    assert f"  warning: {warning}" in report_lines(c, assumed)
+    assert report_json(c)["converged"] is False
 
 
 def test_what_a_sine_cannot_tell_is_reported_and_not_fitted(sine_record):
@@ -301,9 +400,9 @@ def test_what_a_sine_cannot_tell_is_reported_and_not_fitted(sine_record):
 
 
 def test_an_unidentified_cutting_coefficient_is_listed_and_not_said_to_be_given(sine_record, monkeypatch):
-    """The sine with a 15 % prior (the audit's case; its cost, from a round-off noise level, is over the refusal's,
-    lifted here): K, which has no prior (NaN), is not identified and held at the scan's best point; it is listed
-    with the others held, and the report says where its value comes from, not "kept as given"."""
+    """The sine with a 15 % prior (the audit's case; refused, the held values spoiling the refit: the test below;
+    the refusal lifted here): K, which has no prior (NaN), is not identified and held at the scan's best point; it
+    is listed with the others held, and the report says where its value comes from, not "kept as given"."""
     import estimators.calibration.calibrator as calibrator
 
     monkeypatch.setattr(calibrator, "MISFIT", math.inf)
@@ -315,6 +414,46 @@ def test_an_unidentified_cutting_coefficient_is_listed_and_not_said_to_be_given(
     assert c.not_identified_ == [v.name for v in c.values_ if not v.fitted]
     (line,) = [line for line in report_lines(c, assumed) if line.strip().startswith("cutting_coefficient")]
     assert "kept at the scan's best point" in line and "given" not in line
+
+
+def test_a_refit_the_held_values_spoil_is_refused_saying_so(sine_record, monkeypatch):
+    """The sine with a 15 % prior: with every parameter free the model fits the one line far below the refusal's
+    cost, but seven parameters (K among them) are not identified and held, at the given values and K at the scan's
+    best point, and the one left free cannot fit the line. Refused, as the calibrated well would not reproduce the
+    record, but naming what is held and both costs (it said the model did not fit the record: "the bit lifting off,
+    a drive not periodic..."); the names are those the calibration lists when the refusal is lifted."""
+    import estimators.calibration.calibrator as calibrator
+
+    assumed = perturbed_well(paper_case().well, 0.1, np.random.default_rng(3))
+    with pytest.raises(ValueError) as error:
+        WellCalibrator(assumed, uncertainty=0.15).fit(*sine_record)
+    text = str(error.value)
+    found = re.match(
+        r"with (.+) held at the given values, cutting_coefficient at the scan's best point \(the data do not identify "
+        r"them\), the string's model does not fit the record: its data cost is (\S+) times the noise's \(allowed <= "
+        r"10\), against (\S+) with every parameter free: the record is not at fault",
+        text,
+    )
+    assert found, text
+    assert float(found.group(2)) > MISFIT >= float(found.group(3))
+    assert text.endswith('allowed a record whose drive identifies them, e.g. [input] kind = "prbs"')
+    monkeypatch.setattr(calibrator, "MISFIT", math.inf)
+    assert found.group(1).split(", ") == WellCalibrator(assumed, uncertainty=0.15).fit(*sine_record).not_identified_
+
+
+def test_a_misfit_the_held_values_cause_is_warned_of_as_theirs():
+    """On a record with white noise (202 lines: the warning's threshold 1.5 per line), a cost per line of 3 after the
+    refit with damping[2] held, 1.1 with every parameter free: the warning names the held values, not the drive's
+    period or the model; with 3 also free, it is the model's misfit; below the threshold, none."""
+    from estimators.calibration.calibrator import _misfit_warnings
+
+    (held,) = _misfit_warnings(3.0, 202, (1.0, 1.0), 1.1, ["damping[2]"])
+    assert held.startswith("holding damping[2] at the given values (the data do not identify them) raises the cost")
+    assert "from 1.1 to 3 over 202 lines" in held and "the standard deviations understate the errors" in held
+    (model,) = _misfit_warnings(3.0, 202, (1.0, 1.0), 3.0, ["damping[2]"])
+    assert model.startswith("the model does not fit the record to its noise (cost per line 3 over 202 lines)")
+    assert _misfit_warnings(1.2, 202, (1.0, 1.0), 1.1, ["damping[2]"]) == []
+    assert _misfit_warnings(3.0, 202, (0.0, 1.0), 1.1, ["damping[2]"]) == []  # a clean top force: not judged
 
 
 def test_not_identified_lists_every_parameter_not_fitted_but_those_held_without_a_prior():
@@ -347,6 +486,8 @@ def test_calibrated_well_has_the_fitted_values_and_moves_the_physical_ones_by_th
         ({"uncertainty": 0.0}, "uncertainty"),
         ({"band": (5.0, 1.0)}, "band"),
         ({"band": (0.2, 300.0)}, "half the Nyquist"),
+        ({"band": (0.6, 20.0)}, r"allowed a low end at most 0.5 Hz for an upper end of 20 Hz \(2 octaves below"),
+        ({"band": (0.3, 1.0)}, r"allowed a low end at most 0.25 Hz for an upper end of 1 Hz"),
         ({"period": 1.5e-3}, r"period = 0.0015 is out of range: allowed at least 2 samples"),
         ({"period": -10.22}, "period"),
         ({"settle": -1.0}, "settle"),
