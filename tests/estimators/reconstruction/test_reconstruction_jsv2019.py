@@ -44,24 +44,28 @@ LIMIT_SHARE = 0.05
 STATIC_ERROR = 5e-6
 
 
+def reconstructed(run: dict[str, np.ndarray], rpm: int, **options):
+    """The bit estimates of one stored run at ``rpm`` from its top force and torque and the speeds it imposed."""
+    velocity, angular_velocity = jsv2019.recorded_top_speeds(rpm, run["t"])
+    return reconstruct_bit(
+        jsv2019.reconstruction_well(rpm),
+        run["t"],
+        run["top_force"],
+        velocity,
+        top_torque=run["top_torque"],
+        top_angular_velocity=angular_velocity,
+        **options,
+    )
+
+
 @pytest.fixture(scope="module")
 def estimates():
     """(rpm, cells, method) -> (their record on the estimate's window, the estimate) of every stored run, by the
     default reconstruction (backstepping, the Wiener smoother) and by the characteristics."""
     out = {}
     for (rpm, cells), run in jsv2019.load_records().items():
-        velocity, angular_velocity = jsv2019.recorded_top_speeds(rpm, run["t"])
-        well = jsv2019.reconstruction_well(rpm)
         for method in ("backstepping", "characteristics"):
-            e = reconstruct_bit(
-                well,
-                run["t"],
-                run["top_force"],
-                velocity,
-                method=method,
-                top_torque=run["top_torque"],
-                top_angular_velocity=angular_velocity,
-            )
+            e = reconstructed(run, rpm, method=method)
             late = e.t > SETTLED
             at = np.searchsorted(run["t"], e.t[late] - 1e-9)
             truth = {name: run[name][at] for name in SIGNALS}
@@ -142,17 +146,7 @@ def test_the_smoother_and_the_dequantisation_leave_their_clean_record_alone(esti
     default reconstruction (the Wiener smoother, the dequantisation) gives the unsmoothed estimates to the last
     bit. Before the dequantisation told set levels from a quantised record, it rounded the kick off and put the
     bit torque 0.33 of its std off their record at 20 rpm and 4000 cells, against 0.06."""
-    run = jsv2019.load_records()[20, 4000]
-    velocity, angular_velocity = jsv2019.recorded_top_speeds(20, run["t"])
-    bare = reconstruct_bit(
-        jsv2019.reconstruction_well(20),
-        run["t"],
-        run["top_force"],
-        velocity,
-        smoother=None,
-        top_torque=run["top_torque"],
-        top_angular_velocity=angular_velocity,
-    )
+    bare = reconstructed(jsv2019.load_records()[20, 4000], 20, smoother=None)
     truth, default = estimates[20, 4000, "backstepping"]
     late = bare.t > SETTLED
     for name in SIGNALS:
