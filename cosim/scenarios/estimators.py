@@ -190,9 +190,25 @@ def validate_estimators(table: object, where: str, base_dir: Path) -> dict:
         low, high = doc.get(name, {}).get("band", default)
         if not low < high:
             raise SchemaError(f"{where[:-1]}.{name}] band = {[low, high]}: allowed [low, high] with low < high (Hz)")
+    if "band" in doc.get("calibration", {}):
+        _check_calibration_band(*doc["calibration"]["band"], where)
     if "network" in doc:
         doc["network"]["model"] = str((base_dir / doc["network"]["model"]).resolve())
     return doc
+
+
+def _check_calibration_band(low: float, high: float, where: str) -> None:
+    """Refuse, when the file is read rather than after its run, a calibration ``band`` whose low end the calibrator
+    would refuse whatever the well (:func:`estimators.calibration.calibrator.highest_low`; imported only for a
+    scenario that calibrates, which imports the calibrator anyway)."""
+    from estimators.calibration.calibrator import FIRST_BAND, FIRST_BAND_OCTAVES, highest_low
+
+    if low > highest_low(high):
+        raise SchemaError(
+            f"{where[:-1]}.calibration] band = {[low, high]}: allowed a low end at most {highest_low(high):g} Hz "
+            f"for an upper end of {high:g} Hz ({FIRST_BAND_OCTAVES} octaves below min(upper end, {FIRST_BAND:g} Hz): "
+            "the calibration's first fits need that many octaves of lines)"
+        )
 
 
 def _validate_one(table: object, name: str, where: str) -> dict:

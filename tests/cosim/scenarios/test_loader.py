@@ -304,3 +304,12 @@ def test_the_default_scenario_shortened_before_its_change_warns_that_it_is_not_d
         warnings.simplefilter("error", UnreachedRockChangeWarning)
         assert load_scenario().with_overrides({"simulation.duration": 10.0, "rock.changes": []}).rock_changes == ()
         assert load_scenario().with_overrides({"simulation.duration": 20.0}).rock_changes[0].time == 20.0
+
+
+@pytest.mark.parametrize(("band", "highest"), [([0.6, 20.0], 0.5), ([0.3, 1.0], 0.25)])
+def test_a_calibration_band_the_calibrator_would_refuse_is_refused_when_the_file_is_read(tmp_path, band, highest):
+    """Before, such a band was refused only when the calibration ran, after the scenario's simulation."""
+    data = small_data(overrides={"estimators": {"calibration": {"band": band}}})
+    check_error(tmp_path, data, f"[estimators.calibration] band = {band}: allowed a low end at most {highest:g} Hz")
+    data["estimators"]["calibration"]["band"] = [highest, band[1]]
+    assert parse_scenario(data).estimators.calibration.band == (highest, band[1])

@@ -139,7 +139,8 @@ def candidates(path: str, key: Key, current: object) -> list[object]:
         start = current if isinstance(current, int) else int(key.low or 0)
         return [start + 1, start + 2]
     if key.kind == "numbers":
-        return [[1.01 * v for v in current]] if isinstance(current, list) else [[1.0, 2.0]]
+        # [0.25, 2.0]: a frequency band the calibration takes (its low end at most a quarter of min(high, 2 Hz))
+        return [[1.01 * v for v in current]] if isinstance(current, list) else [[1.0, 2.0], [0.25, 2.0]]
     if key.kind == "tables":
         return [copy.deepcopy(current), []] + ([[{"time": 10.0, "name": "sand"}]] if last == "changes" else [])
     if key.kind == "cutoff":
