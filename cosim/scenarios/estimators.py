@@ -201,14 +201,10 @@ def _check_calibration_band(low: float, high: float, where: str) -> None:
     """Refuse, when the file is read rather than after its run, a calibration ``band`` whose low end the calibrator
     would refuse whatever the well (:func:`estimators.calibration.calibrator.highest_low`; imported only for a
     scenario that calibrates, which imports the calibrator anyway)."""
-    from estimators.calibration.calibrator import FIRST_BAND, FIRST_BAND_OCTAVES, highest_low
+    from estimators.calibration.calibrator import band_allowed, highest_low
 
     if low > highest_low(high):
-        raise SchemaError(
-            f"{where[:-1]}.calibration] band = {[low, high]}: allowed a low end at most {highest_low(high):g} Hz "
-            f"for an upper end of {high:g} Hz ({FIRST_BAND_OCTAVES} octaves below min(upper end, {FIRST_BAND:g} Hz): "
-            "the calibration's first fits need that many octaves of lines)"
-        )
+        raise SchemaError(f"{where[:-1]}.calibration] band = {[low, high]}: allowed {band_allowed(high)}")
 
 
 def _validate_one(table: object, name: str, where: str) -> dict:

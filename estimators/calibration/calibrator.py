@@ -282,7 +282,7 @@ class WellCalibrator(BaseEstimator):
         )
         low, high = (float(x) for x in self.band)
         require(0.0 < low < high, "band", "[low, high] Hz with 0 < low < high", list(self.band))
-        require(low <= highest_low(high), "band", _band_allowed(high), list(self.band))
+        require(low <= highest_low(high), "band", band_allowed(high), list(self.band))
         require(
             self.period is None
             or (isinstance(self.period, int | float) and math.isfinite(self.period) and self.period > 0.0),
@@ -359,8 +359,8 @@ def highest_low(high: float) -> float:
     return min(high, FIRST_BAND) / 2.0**FIRST_BAND_OCTAVES
 
 
-def _band_allowed(high: float) -> str:
-    """What ``band`` allows, for an upper end of ``high`` Hz."""
+def band_allowed(high: float) -> str:
+    """What ``band`` allows, for an upper end of ``high`` Hz (the calibrator's refusal and a scenario's)."""
     return (
         f"a low end at most {highest_low(high):g} Hz for an upper end of {high:g} Hz ({FIRST_BAND_OCTAVES} octaves "
         f"below min(upper end, {FIRST_BAND:g} Hz): the first fits, from the given well, need that many octaves of "
