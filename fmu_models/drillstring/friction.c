@@ -123,10 +123,12 @@ static double piece_change(const CutCells *cut, int p, double wt, double cell, d
 }
 
 /* mu v/|u| of a contact of section constants k sliding at (v, rim): what a unit of F_N (N/m) gives of w~' (N/m
- * per m), less the damping's (own_place_normal); 0 at rest. */
+ * per m), less the damping's (own_place_normal); 0 at rest (v = 0 there, and inverse_sqrt finite). 1/|u| to
+ * 3.2e-11 relative, as the Coulomb step's (a correctly rounded square root and a division took some 330 cycles
+ * of a step in the paper's well: docs/model.md, "How the FMU solves it"). */
 static double friction_per_normal(const Mobility *k, double v, double rim) {
-    const double speed = fmu_sqrt(v * v + rim * rim);
-    return speed > 0 ? sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, rim) * v / speed : 0;
+    return sliding_coefficient(k->mu_static, k->mu_kinetic, k->static_speed2, v, rim) * v *
+           inverse_sqrt(v * v + rim * rim);
 }
 
 /* The axial damping's force per length on the string of section i moving at v (m/s), k A rho v (N/m; kappa =
