@@ -53,12 +53,16 @@ TYPICAL_SAMPLE_INTERVAL = 1e-3
 HOLD_MIN_SAMPLES = 10
 HOLD_MIN_TRAVEL = 0.125
 #: A pair of top signals (the top force and velocity; the top torque and angular velocity) is judged only where both
-#: are live: each changes between at least LIVE_FRACTION of its consecutive samples outside its held stretches,
-#: counted on at least LIVE_MIN_PAIRS of them. Noisy records are (the simulator's at SNR 5, quantised to 1 % of the
-#: swing or not: 0.94-0.99, the longest run of one value in them 4 samples). A noise-free run imposes one signal of a
-#: pair, whose constant, steps or PRBS levels repeat by design (0.0-0.26), and in steady drilling the other can
-#: stand within a resolution step for seconds (a noise-free hook speed quantised to 16 bits of its swing); a column
-#: quantised coarser than its change per sample repeats values anyway (0.02-0.2 at a 16th of the swing).
+#: are live: each carries white noise above its resolution (:func:`estimators.reconstruction.filtering.noise_to_smooth`,
+#: the smoother's test) and changes between at least LIVE_FRACTION of its consecutive samples outside its held
+#: stretches, counted on at least LIVE_MIN_PAIRS of them. Noisy records are (the simulator's at SNR 5, quantised to
+#: 1 % of the swing or not: 0.94-0.99, the longest run of one value in them 4 samples). A noise-free run imposes one
+#: signal of a pair, whose constant, steps or PRBS levels repeat by design (0.0-0.26), and in steady drilling the
+#: other can stand within a resolution step for seconds (a noise-free hook speed quantised to 16 bits of its swing); a
+#: column quantised coarser than its change per sample repeats values anyway (0.02-0.2 at a 16th of the swing). A
+#: noise-free signal in its steady state changes by round-off only, and repeats one value by chance: the simulator's
+#: noise-free top torque and top-drive speed with torsion held theirs over 59 samples from 0.507 s of the default
+#: scenario, while changing at 99 % of their other samples (which the change count alone took for a live sensor).
 LIVE_FRACTION = 0.9
 LIVE_MIN_PAIRS = 100
 
@@ -78,8 +82,11 @@ def held_stretches(values: np.ndarray, dt: float, min_span: float) -> list[tuple
 def hold_warnings(record: dict[str, np.ndarray], well: Well) -> list[str]:
     """One line for each measured top signal of ``record`` (s, SI) that holds one value over a stretch
     (:func:`held_stretches`, at least :data:`HOLD_MIN_TRAVEL` of ``well``'s travel time) where both signals of its
-    pair are live elsewhere (:data:`LIVE_FRACTION`): the column, the value, the longest stretch's start and length,
-    and how many more."""
+    pair are live, noisy and changing elsewhere (:data:`LIVE_FRACTION`): the column, the value, the longest
+    stretch's start and length, and how many more."""
+    # imported here: reading a record for a run (a scenario's CSV input) needs no SciPy
+    from estimators.reconstruction.filtering import MIN_NOISE_SAMPLES, noise_to_smooth
+
     t = record["t"]
     dt, min_span = float(np.median(np.diff(t))), HOLD_MIN_TRAVEL * well.travel_time
     found = {}
@@ -88,7 +95,8 @@ def hold_warnings(record: dict[str, np.ndarray], well: Well) -> list[str]:
             values = record[name]
             held = held_stretches(values, dt, min_span)
             outside = values.size - 1 - sum(n - 1 for _, n in held)
-            live = np.count_nonzero(np.diff(values)) / outside if outside >= LIVE_MIN_PAIRS else 0.0
+            noisy = values.size >= MIN_NOISE_SAMPLES and noise_to_smooth(values) > 0.0
+            live = np.count_nonzero(np.diff(values)) / outside if noisy and outside >= LIVE_MIN_PAIRS else 0.0
             found[name] = (held, live)
     lines = []
     for pair in (TOP_AXIAL, TOP_TORSION):

@@ -86,10 +86,21 @@ def test_a_gap_filled_in_every_column_is_warned_for_each_and_the_longest_stretch
     )
 
 
+def round_off_steady(t: np.ndarray, value: float, swing: float) -> np.ndarray:
+    """A noise-free signal as a simulator writes it: ``value`` in a steady state to 3 s, off by a few ulp at each
+    sample (round-off) and, by chance, one value over 60 samples from 0.5 s; then moving (a 1 Hz sine of
+    ``swing``)."""
+    rng = np.random.default_rng(1)
+    signal = value + np.spacing(value) * rng.integers(-2, 3, t.size)
+    signal[500:560] = signal[500]
+    return np.where(t < 3.0, signal, value + swing * np.sin(2.0 * math.pi * (t - 3.0)))
+
+
 def test_signals_that_repeat_values_by_design_are_not_judged():
     """A noise-free run's imposed constant or stepped top force (the other signal then stands within its 16-bit
     step in steady drilling), a PRBS's levels, a column quantised coarser than its change per sample; a record that
-    begins with its steady state (no earlier value to hold)."""
+    begins with its steady state (no earlier value to hold); a noise-free pair whose steady state changes by
+    round-off only, one value repeated by chance (no white noise above its resolution: no sensor to stick)."""
     well, record = paper_well(), noisy_record()
     t = record["t"]
     steady = 0.02 + 1e-4 * np.where(t < 3.0, 0.0, np.sin(2.0 * math.pi * t))  # steady, then moving
@@ -104,6 +115,11 @@ def test_signals_that_repeat_values_by_design_are_not_judged():
         "prbs": {"t": t, "top_force": -855e3 + 2.5e3 * np.sign(np.sin(7.3 * t) + 0.2), "top_velocity": steady},
         "coarse": {"t": t, "top_force": np.round(record["top_force"] / 2e4) * 2e4, "top_velocity": steady},
         "steady start": held(record, ("top_velocity",), 0.0, 330),
+        "noise-free, round-off": {
+            "t": t,
+            "top_torque": round_off_steady(t, 5019.8855352006658, 200.0),
+            "top_angular_velocity": round_off_steady(t, 5.0, 0.3),
+        },
     }
     for case, columns in cases.items():
         assert hold_warnings(columns, well) == [], case
