@@ -247,6 +247,7 @@ class DirectEstimator(BaseEstimator):
         (:attr:`estimators.reconstruction.BitEstimate.noise`), to take out of the fit, or None (plain least
         squares, biased toward zero by the noise in the regressor); ``valid``: the samples the fit may use (one
         flag each; default all), each run of them filtered alone."""
+        self.well.bit.require_linear_law("direct")
         dt = record_step(t)
         bit_force = samples(bit_force, "bit_force", MIN_SAMPLES)
         require(bit_force.size == np.size(t), "len(bit_force)", f"{np.size(t)}, one per time", bit_force.size)
@@ -391,6 +392,7 @@ class OnlineDirectEstimator(BaseEstimator):
 
     def reset(self) -> OnlineDirectEstimator:
         """Start a new stream: empty window, filters to be started at the next sample."""
+        self.well.bit.require_linear_law("tracker")
         dt = positive(self.dt, "dt")
         window = positive(self.window, "window")
         low, high = (float(b) for b in self.band)

@@ -291,6 +291,7 @@ class JointDirectEstimator(BaseEstimator):
         fit's residuals and not compensated."""
         well = self.well
         well.check_torsion()
+        well.bit.require_linear_law("joint")
         dt = record_step(t)
         _noise_dt(axial_noise, dt, "axial_noise")
         _noise_dt(torsional_noise, dt, "torsional_noise")
@@ -389,6 +390,7 @@ class OnlineJointDirectEstimator(BaseEstimator):
         """Start a new stream: empty window, filters started at the next valid sample."""
         well = self.well
         well.check_torsion()
+        well.bit.require_linear_law("joint")
         dt = positive(self.dt, "dt")
         size = round(positive(self.window, "window") / dt)
         require(size >= MIN_SAMPLES, "window", f">= {MIN_SAMPLES * dt:g} s ({MIN_SAMPLES} samples)", self.window)

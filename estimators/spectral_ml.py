@@ -225,7 +225,8 @@ class FeatureSelector(TransformerMixin, BaseEstimator):
 
 
 def well_fingerprint(well: Well) -> str:
-    """SHA-256 of the well's description (its repr: every field, exact floats) but w_f, a target."""
+    """SHA-256 of the well's description (its repr: every field, exact floats, but the bit's law, which
+    :meth:`SpectralModel.check_well` requires linear) but w_f, a target."""
     anonymous = dataclasses.replace(well, bit=dataclasses.replace(well.bit, friction_weight=0.0))
     return hashlib.sha256(repr(anonymous).encode()).hexdigest()
 
@@ -409,6 +410,7 @@ class SpectralModel(BaseEstimator):
         """ValueError unless the model is fitted (by this version) and for ``well``: whether records of ``well``
         may be given to :meth:`predict`."""
         self.check_fitted()
+        well.bit.require_linear_law("network")
         fingerprint = well_fingerprint(well)
         if fingerprint != self.well_fingerprint_:
             raise ValueError(

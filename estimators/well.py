@@ -39,6 +39,20 @@ from fmu_models.drillstring.variables import MAX_SECTIONS, MAX_SURVEY_POINTS
 #: Standard gravity, m/s^2 (the project's default constant).
 STANDARD_GRAVITY = 9.81
 
+#: The bit laws (:class:`Bit`): the paper's linear law (8) and the regenerative one, in the order of the simulator's
+#: ``bit_law`` values (0, 1).
+BIT_LAWS = ("linear", "regenerative")
+
+#: The estimators that fit the linear law (8), by key, as :meth:`Bit.require_linear_law` names them in a refusal.
+LINEAR_LAW_FITS = {
+    "direct": "Algorithm 2 (the bit balance (37)-(40))",
+    "tracker": "Algorithm 2 online (the rock tracker)",
+    "joint": "Algorithm 2 on both bit balances",
+    "calibration": "the well's calibration (the bit's admittance K = a zeta eps / omega)",
+    "network": "the spectral network (Algorithm 3, trained on the linear law)",
+    "training": "Algorithm 3's training (it varies the linear law's eps and w_f)",
+}
+
 #: Poisson's ratio of drill-string steel: the default shear modulus is G = E / (2 (1 + nu)).
 STEEL_POISSON_RATIO = 0.3
 
@@ -267,6 +281,11 @@ class Bit:
     radius a (m), zeta (-), friction_weight w_f (N), omega (rad/s, the bit's
     angular velocity, constant in the axial model); mu_gamma (-): the friction number of
     the torque on bit T_b = a^2 eps d / 2 + mu_gamma a w_f / 2 (Detournay and Defourny 1992).
+    ``law``: how the bit cuts, one of :data:`BIT_LAWS` (docs/model.md): ``"linear"``, the paper's law (8), its
+    depth of cut d = v_b / omega; or ``"regenerative"`` (Richard, Germay and Detournay 2007, as Aarsnes and van
+    de Wouw 2019 use it: the simulator's ``bit_law = 1``), each of the ``blades`` N blades cutting the depth the
+    blade before it left, d = N d_n from the bit's own trajectory, with its own wear-flat constants (the
+    scenario's [bit] contact_stress, wear_flat_length, friction_coefficient, geometry).
     """
 
     radius: float
@@ -274,6 +293,10 @@ class Bit:
     friction_weight: float
     omega: float
     mu_gamma: float = DEFAULT_MU_GAMMA
+    # not in the repr, which fingerprints a trained network's well (estimators.spectral_ml.well_fingerprint) as it
+    # did before the law was the Bit's; the network refuses any law but the linear one itself
+    law: str = field(default="linear", repr=False)
+    blades: int = field(default=4, repr=False)
 
     def __post_init__(self) -> None:
         _finite_positive(self.radius, "bit.radius")
@@ -281,6 +304,30 @@ class Bit:
         _finite_nonnegative(self.friction_weight, "bit.friction_weight")
         _finite_positive(self.omega, "bit.omega")
         _finite_nonnegative(self.mu_gamma, "bit.mu_gamma")
+        _require(self.law in BIT_LAWS, "bit.law", " or ".join(repr(law) for law in BIT_LAWS), self.law)
+        _require(
+            isinstance(self.blades, int) and not isinstance(self.blades, bool) and self.blades >= 1,
+            "bit.blades",
+            "an integer >= 1",
+            self.blades,
+        )
+
+    def require_linear_law(self, fit: str) -> None:
+        """ValueError unless the bit cuts by the paper's linear law (8), which the estimator ``fit`` (a key of
+        :data:`LINEAR_LAW_FITS`) assumes.
+
+        Measured on the default scenario with torsion and the regenerative law (docs/decisions.md, "The rock
+        estimators take the linear bit law only"): the streamed tracker ended at +81 % of the rock's eps with
+        no warning, and the batch fit at -54 MPa: the law's v_b / omega is not the depth the blades
+        cut, which their delayed trajectory sets."""
+        _require(
+            self.law == "linear",
+            "bit.law",
+            f"'linear' for {LINEAR_LAW_FITS[fit]}, which fits the paper's linear bit law (8), w_b = w_f + a zeta "
+            "eps v_b / omega; a regenerative bit cuts the depth its blades' own trajectory leaves, and the eps of "
+            "that fit would not be the rock's",
+            self.law,
+        )
 
     def cutting_coefficient(self, intrinsic_energy: float) -> float:
         """K/omega = a zeta eps / omega, N s/m: weight on bit per unit bit velocity."""

@@ -290,6 +290,7 @@ def training_sweep(
     run sets them), so scenarios that differ only there share a training set."""
     if n_runs < 1:
         raise ValueError(f"n_runs = {n_runs}: allowed >= 1")
+    scenario.well.bit.require_linear_law("training")
     if not 0.0 <= well_uncertainty < 1.0:
         raise ValueError(f"well_uncertainty = {well_uncertainty!r}: allowed 0 <= d < 1 (a relative half-width)")
     ranges = ranges or default_ranges(scenario)

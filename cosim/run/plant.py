@@ -17,7 +17,7 @@ from cosim.engine.block import Block
 from cosim.engine.fmu_block import FMUBlock, FmuImage
 from cosim.engine.sources import Source
 from cosim.scenarios.loader import BitLaw, Scenario, TopDrive, load_scenario
-from estimators.well import Well
+from estimators.well import BIT_LAWS, Bit, Well
 
 StartValue = float | int | bool
 
@@ -108,11 +108,12 @@ def fmu_start_values(
     return values
 
 
-def bit_law_values(law: BitLaw) -> dict[str, StartValue]:
-    """The FMU's bit-law parameters (``bit_law`` 0 linear, 1 regenerative, and the regenerative law's constants)."""
+def bit_law_values(bit: Bit, law: BitLaw) -> dict[str, StartValue]:
+    """The FMU's bit-law parameters: ``bit_law`` 0 linear, 1 regenerative and its blades (the well's ``bit``), the
+    regenerative law's wear-flat constants (``law``)."""
     return {
-        "bit_law": int(law.regenerative),
-        "bit_blades": law.blades,
+        "bit_law": BIT_LAWS.index(bit.law),
+        "bit_blades": bit.blades,
         "bit_contact_stress": law.contact_stress,
         "bit_wear_flat_length": law.wear_flat_length,
         "bit_friction_coefficient": law.friction_coefficient,
@@ -146,7 +147,7 @@ def scenario_start_values(scenario: Scenario) -> dict[str, StartValue]:
             top_drive=scenario.top_drive,
             top_drive_speed=scenario.top_drive_speed_source().steady_level if scenario.torsion else None,
         ),
-        **bit_law_values(scenario.bit_law),
+        **bit_law_values(scenario.well.bit, scenario.bit_law),
         **top_values(scenario),
     }
 

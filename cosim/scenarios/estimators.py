@@ -54,6 +54,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from cosim.scenarios.schema import Key, SchemaError, number, validate
+from estimators.well import Bit
 
 #: What runs the streaming reconstruction: the Python block, or the observer FMU.
 COMPONENTS = ("python", "fmu")
@@ -195,6 +196,25 @@ def validate_estimators(table: object, where: str, base_dir: Path) -> dict:
     if "network" in doc:
         doc["network"]["model"] = str((base_dir / doc["network"]["model"]).resolve())
     return doc
+
+
+#: The tables of ``[estimators]`` that fit the paper's linear bit law (8) (keys of
+#: :data:`estimators.well.LINEAR_LAW_FITS`).
+LINEAR_LAW = ("tracker", "network", "calibration")
+
+
+def check_bit_law(doc: Mapping, bit: Bit, where: str) -> None:
+    """Refuse, when the file is read rather than after its run, an estimator of the validated ``[estimators]``
+    document ``doc`` that fits the paper's linear bit law (:data:`LINEAR_LAW`) where ``bit`` cuts by another
+    (:meth:`estimators.well.Bit.require_linear_law`): the reconstruction and SWD take either law."""
+    for name in LINEAR_LAW:
+        if name in doc:
+            try:
+                bit.require_linear_law(name)
+            except ValueError as e:
+                raise SchemaError(
+                    f"{where[:-1]}.{name}]: {e}; leave [estimators.{name}] out, or [bit] law = 'linear'"
+                ) from None
 
 
 def _check_calibration_band(low: float, high: float, where: str) -> None:

@@ -39,10 +39,21 @@ from cosim.engine import sources
 from cosim.engine.sensor import Sensor
 from cosim.io.measurements import read_record
 from cosim.io.signals import TOP_AXIAL, TOP_TORSION, units
-from cosim.scenarios.estimators import EstimatorSettings, estimator_settings, validate_estimators
+from cosim.scenarios.estimators import EstimatorSettings, check_bit_law, estimator_settings, validate_estimators
 from cosim.scenarios.schema import Key, SchemaError, number, validate
 from cosim.scenarios.toml_writer import dumps
-from estimators.well import MAX_SECTIONS, MAX_SURVEY_POINTS, Bha, Bit, Rock, Section, SideFriction, Survey, Well
+from estimators.well import (
+    BIT_LAWS,
+    MAX_SECTIONS,
+    MAX_SURVEY_POINTS,
+    Bha,
+    Bit,
+    Rock,
+    Section,
+    SideFriction,
+    Survey,
+    Well,
+)
 
 #: Name of the embedded default scenario.
 DEFAULT = "default"
@@ -106,8 +117,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "friction_weight": number("N", 0.0, 1e9),
         "omega": number("rad/s", high=1e3, positive=True),
         "mu_gamma": number("", 0.0, 100.0, required=False),
-        # The regenerative law (docs/model.md, "The regenerative bit law"); defaults: BIT_LAW_DEFAULTS.
-        "law": Key("string", required=False, choices=("linear", "regenerative")),
+        # The regenerative law (docs/model.md, "The regenerative bit law"): the law and blades are the well's Bit's
+        # (its defaults), the wear flats' constants the simulator's (BIT_LAW_DEFAULTS).
+        "law": Key("string", required=False, choices=BIT_LAWS),
         "blades": Key("integer", low=1, high=64, required=False),
         "contact_stress": number("Pa", 0.0, 1e10, required=False),
         "wear_flat_length": number("m", 0.0, 1.0, required=False),
@@ -225,17 +237,15 @@ SPEED_KINDS = _signal_kinds(number("rad/s", 0.0, 1e3), "rad/s", 1e3, "top_drive_
 #: The hook speed's kinds ([top] velocity, m/s, positive downward).
 VELOCITY_KINDS = _signal_kinds(number("m/s", -100.0, 100.0), "m/s", 100.0, "top_velocity")
 
-#: The bit law's values when [bit] does not give them: the linear law; the regenerative law's
-#: constants those of Aarsnes and van de Wouw's case (their Coupled/parameters.m).
+#: The regenerative law's wear-flat constants when [bit] does not give them: those of Aarsnes and van de Wouw's
+#: case (their Coupled/parameters.m). The law itself and its blades are the well's Bit's (law, blades).
 BIT_LAW_DEFAULTS = {
-    "law": "linear",
-    "blades": 4,
     "contact_stress": 60e6,
     "wear_flat_length": 11e-3,
     "friction_coefficient": 0.6,
     "geometry": 1.0,
 }
-#: The keys of [bit] that are the bit law's choice and constants, not the well's Bit.
+#: The keys of [bit] that are the regenerative law's constants, for the simulator only, not the well's Bit.
 BIT_LAW_KEYS = tuple(BIT_LAW_DEFAULTS)
 
 #: The measured top signals and their units (:mod:`cosim.io.signals`).
@@ -262,12 +272,10 @@ class TopDrive:
 
 @dataclass(frozen=True)
 class BitLaw:
-    """The bit-rock law (docs/model.md): ``regenerative`` (Aarsnes and van de Wouw 2019) or the linear one;
-    the regenerative law's blades N, wear-flat contact stress sigma (Pa) and length l (m), friction
-    coefficient mu and geometry number gamma."""
+    """The regenerative law's wear flats (docs/model.md; the law and its blades are the well's
+    :class:`estimators.well.Bit`'s): contact stress sigma (Pa) and length l (m), friction coefficient mu and
+    geometry number gamma."""
 
-    regenerative: bool = False
-    blades: int = BIT_LAW_DEFAULTS["blades"]
     contact_stress: float = BIT_LAW_DEFAULTS["contact_stress"]
     wear_flat_length: float = BIT_LAW_DEFAULTS["wear_flat_length"]
     friction_coefficient: float = BIT_LAW_DEFAULTS["friction_coefficient"]
@@ -636,6 +644,7 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
     playback = _signal_data(inp, f"{where}[input]", well)
     _check_torsion_sensors(doc.get("sensors"), torsion, bool(doc.get("estimators")), where)
     bit_law = _bit_law(doc["bit"], torsion, where)
+    check_bit_law(doc.get("estimators", {}), well.bit, f"{where}[estimators]")
     velocity_top, velocity_playback = _velocity_top(doc.get("top", {}), where, well)
     return Scenario(
         well=well,
@@ -689,14 +698,14 @@ def _check_changes_in_run(changes: tuple[RockChange, ...], sim: dict, where: str
 
 
 def _bit_law(bit: dict, torsion: bool, where: str) -> BitLaw:
-    """The bit law of a validated [bit] (BIT_LAW_DEFAULTS where it gives none); the regenerative one needs torsion."""
-    values = {**BIT_LAW_DEFAULTS, **{k: bit[k] for k in BIT_LAW_KEYS if k in bit}}
-    if values["law"] == "regenerative" and not torsion:
+    """The regenerative law's constants of a validated [bit] (BIT_LAW_DEFAULTS where it gives none); the
+    regenerative law needs torsion."""
+    if bit.get("law") == "regenerative" and not torsion:
         raise SchemaError(
             f"{where}[bit] law = 'regenerative' is out of range with the torsion off: allowed with "
             "[torsion] enabled = true (the law needs the bit's own rotation), or law = 'linear'"
         )
-    return BitLaw(values["law"] == "regenerative", *(values[k] for k in BIT_LAW_KEYS[1:]))
+    return BitLaw(**{**BIT_LAW_DEFAULTS, **{k: bit[k] for k in BIT_LAW_KEYS if k in bit}})
 
 
 def _velocity_top(top: dict, where: str, well: Well) -> tuple[bool, tuple[np.ndarray, np.ndarray] | None]:

@@ -195,6 +195,7 @@ class WellCalibrator(BaseEstimator):
         """Calibrate ``well`` on the record: top force (N) and top velocity (m/s) at the times t (s, uniform:
         :func:`estimators.checks.record_step`)."""
         well = self.well
+        well.bit.require_linear_law("calibration")
         t, force, velocity, band = self._checked(t, top_force, top_velocity)
         dt = record_step(t)
         period = detect_period(force, dt) if self.period is None else float(self.period)

@@ -22,9 +22,18 @@ def files(tmp_path_factory, small_ml_model):
     tmp = tmp_path_factory.mktemp("ml-cli")
     scenario, model = small_ml_model["scenario"], small_ml_model["model"]
     other = write_scenario(tmp / "other.toml", small_data(8.0, 200, {"string.mud_density": 1300.0}))
+    regenerative = write_scenario(
+        tmp / "regenerative.toml", small_data(8.0, 200, {"torsion": {"enabled": True}, "bit.law": "regenerative"})
+    )
     measurements = tmp / "sandstone.csv"
     assert main(["simulate", str(scenario), "-o", str(measurements), "--set", "sensors.seed=99"]) == 0
-    return {"scenario": scenario, "other": other, "model": model, "measurements": measurements}
+    return {
+        "scenario": scenario,
+        "other": other,
+        "regenerative": regenerative,
+        "model": model,
+        "measurements": measurements,
+    }
 
 
 def test_train_ml_writes_the_model_and_its_training_sweep(files, capsys):
@@ -68,6 +77,20 @@ def test_estimate_ml_checks_the_well(files, capsys):
         == 1
     )
     assert "not the well this model was trained for" in capsys.readouterr().err
+
+
+def test_the_network_refuses_a_bit_of_another_law_and_is_not_trained_for_one(files, tmp_path, capsys):
+    """The same well but for its bit law (which the network's well fingerprint leaves out): refused by name, as is
+    training on it (the sweep varies the linear law's w_f, which a regenerative bit does not have)."""
+    model, regenerative = str(files["model"]), str(files["regenerative"])
+    assert main(["estimate", "ml", model, str(files["measurements"]), "--scenario", regenerative]) == 1
+    assert "bit.law = 'regenerative' is out of range: allowed 'linear' for the spectral network" in (
+        capsys.readouterr().err
+    )
+    assert main(["train-ml", regenerative, "-o", str(tmp_path / "m.joblib"), *SMALL_TRAINING]) == 1
+    assert "bit.law = 'regenerative' is out of range: allowed 'linear' for Algorithm 3's training" in (
+        capsys.readouterr().err
+    )
 
 
 def test_estimate_ml_bad_files(files, capsys):

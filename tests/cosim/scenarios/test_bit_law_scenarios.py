@@ -95,6 +95,19 @@ def test_a_hook_speed_given_as_a_signal_is_fed_to_the_fmu():
 
 
 @pytest.mark.parametrize(
+    "estimators", [{"streaming": {}, "tracker": {}}, {"network": {"model": "m.joblib"}}, {"calibration": {}}]
+)
+def test_an_estimator_of_the_linear_law_is_refused_when_the_bit_is_regenerative(estimators):
+    """The tracker, the network and the calibration fit the paper's linear bit law: refused when the file is read,
+    naming the estimator's table and the law; the reconstructions (streamed and of the record) take either law."""
+    name = next(k for k in estimators if k != "streaming")
+    with pytest.raises(SchemaError, match=rf"\[estimators\.{name}\]: bit.law = 'regenerative' is out of range"):
+        parse_scenario(regenerative_data(estimators=estimators))
+    parse_scenario(regenerative_data(estimators={"streaming": {}, "record": {}}))
+    parse_scenario(small_data(overrides={"estimators": estimators}))  # the linear law: allowed
+
+
+@pytest.mark.parametrize(
     "overrides, message",
     [
         ({"torsion": {"enabled": False}}, r"\[bit\] law = 'regenerative' is out of range with the torsion off"),
