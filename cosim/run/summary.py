@@ -258,7 +258,6 @@ def run_figures(result) -> Figures:
     """The summary of a run (a :class:`~cosim.run.simulation.SimulationResult`): name -> (value, unit)."""
     s, sc = result.signals, result.scenario
     v_bit = s["bit_velocity"]
-    level = sc.top_force_source().steady_level
     samples = severity_samples(sc.step)
     figures: Figures = {
         "scenario": (sc.source, ""),
@@ -267,7 +266,9 @@ def run_figures(result) -> Figures:
         "cells": (sc.cells, ""),
         "wall_time": (result.wall_time, "s"),
         "travel_time": (sc.well.travel_time, "s"),
-        "steady_velocity": (sc.well.steady_velocity(level, sc.intrinsic_energy), "m/s"),
+        # the model's own: the run starts in its steady state at the inputs' start values (whatever the bit law, the
+        # top and the torsion: the paper's axial formula, Well.steady_velocity, is the linear law's at bit.omega)
+        "steady_velocity": (None if sc.start_at_rest else float(v_bit[0]), "m/s"),
         "rate_of_penetration": (float(np.mean(v_bit)), "m/s"),
         "bit_velocity_min": (float(np.min(v_bit)), "m/s"),
         "bit_velocity_max": (float(np.max(v_bit)), "m/s"),

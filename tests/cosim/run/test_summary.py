@@ -5,16 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cosim.run.simulation import simulate
 from cosim.run.summary import (
     formation_changes,
     largest,
     lift_off_index,
     lift_off_warning,
     reconstruction_figures,
+    run_figures,
     severity_samples,
 )
+from cosim.scenarios.loader import parse_scenario
 from estimators.metrics import quality, quality_ac, stick_slip_severity
 from estimators.reconstruction import BitEstimate
+from scenario_helpers import small_data
 
 T = np.linspace(0.0, 1.0, 101)
 
@@ -64,3 +68,36 @@ def test_reconstruction_figures_score_each_estimated_signal_on_the_valid_samples
 def test_largest_and_the_severity_window():
     assert largest(np.array([np.nan, 2.0, 1.0])) == 2.0 and largest(np.full(3, np.nan)) is None
     assert severity_samples(1e-3, 2.0) == 2000 and severity_samples(1.0, 0.1) == 1
+
+
+CONSTANT = {"input": {"kind": "constant", "value": -855e3}}
+TWISTING = {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0}}
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        {},
+        {"top": {"boundary": "velocity", "velocity": 0.02}},
+        TWISTING,
+        {**TWISTING, "bit.law": "regenerative"},
+        {"simulation.start_at_rest": True},
+    ],
+    ids=["axial", "velocity top", "torsion at 10 rad/s", "regenerative", "at rest"],
+)
+def test_the_steady_velocity_is_the_runs_own_steady_state(overrides):
+    """A run under constant inputs stays in the steady state it starts in: steady_velocity is its bit velocity
+    throughout, for the axial model as the paper's formula gives it (an independent second method), at the hook
+    speed of a velocity top, at the top drive's speed with torsion (the formula's bit.omega is 5 rad/s) and by the
+    regenerative law; none for a run that starts at rest."""
+    result = simulate(parse_scenario(small_data(1.0, 100, {**CONSTANT, **overrides})))
+    steady = run_figures(result)["steady_velocity"][0]
+    if overrides.get("simulation.start_at_rest"):
+        assert steady is None
+        return
+    np.testing.assert_allclose(result.signals["bit_velocity"], steady, rtol=1e-6)
+    if not overrides:
+        well = result.scenario.well
+        assert steady == pytest.approx(well.steady_velocity(-855e3, result.scenario.intrinsic_energy), rel=1e-9)
+    if "top" in overrides:
+        assert steady == pytest.approx(0.02, rel=1e-9)
