@@ -205,7 +205,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     from cosim.run.blocks.reconstruction import ReconstructionBlock
     from cosim.run.blocks.rock_tracking import IntrinsicEnergyTracker
     from cosim.run.geophones import GeophoneArray, recorded_rock
-    from cosim.run.observer import observer_fmu, observer_reconstructor
+    from cosim.run.observer import observer_fmu, observer_reconstructor, tracker_well
 
     settings, well, step = scenario.estimators, scenario.well, scenario.step
     blocks: list[Block] = []
@@ -232,7 +232,9 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     if settings.tracker:
         noise = reconstructor.noise(_sensor_noise(scenario, a_rms))
         blocks.append(
-            IntrinsicEnergyTracker("tracker", well, step, settings.tracker.window, settings.tracker.band, noise)
+            IntrinsicEnergyTracker(
+                "tracker", tracker_well(scenario), step, settings.tracker.window, settings.tracker.band, noise
+            )
         )
         links += [
             (f"reconstruction.{name}", f"tracker.{name}") for name in ("bit_force_estimate", "bit_velocity_estimate")

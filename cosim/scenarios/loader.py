@@ -645,6 +645,7 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
     _check_torsion_sensors(doc.get("sensors"), torsion, bool(doc.get("estimators")), where)
     bit_law = _bit_law(doc["bit"], torsion, where)
     check_bit_law(doc.get("estimators", {}), well.bit, f"{where}[estimators]")
+    _check_tracker_speed(doc, torsion, where)
     velocity_top, velocity_playback = _velocity_top(doc.get("top", {}), where, well)
     return Scenario(
         well=well,
@@ -694,6 +695,18 @@ def _check_changes_in_run(changes: tuple[RockChange, ...], sim: dict, where: str
             "drill it (lengthen the run to drill it; rock.changes = [] leaves the changes out)",
             UnreachedRockChangeWarning,
             stacklevel=2,
+        )
+
+
+def _check_tracker_speed(doc: Mapping[str, dict], torsion: bool, where: str) -> None:
+    """With torsion the online rock tracker takes the bit's speed as the top drive's constant setpoint
+    (:func:`cosim.run.observer.tracker_well`): a varying one is refused when the file is read."""
+    kind = doc.get("top_drive", {}).get("speed", {}).get("kind")
+    if torsion and "tracker" in doc.get("estimators", {}) and kind != "constant":
+        raise SchemaError(
+            f"{where}[estimators.tracker] with torsion and a [top_drive] speed of kind '{kind}': allowed a constant "
+            "speed (the tracker's bit law (8) takes the bit's speed as constant: with torsion the bit turns with "
+            "the string, on average at the top drive's speed)"
         )
 
 

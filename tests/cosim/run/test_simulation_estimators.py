@@ -88,6 +88,24 @@ def test_tracker_follows_a_formation_change_noise_free(fmu_path):
     assert figures["intrinsic_energy_true"][0] == 175e6
 
 
+def test_with_torsion_the_tracker_takes_the_bits_speed_as_the_top_drives(fmu_path):
+    """The bit turns with the string at the top drive's 10 rad/s, not at the axial model's bit.omega = 5 rad/s
+    (which the tracker took: -52 % in the default scenario): noise-free, within 2 % of sandstone's eps once the
+    window is full. A varying setpoint is refused when the file is read."""
+    estimators = {"streaming": {"cutoff": 0, "kernel_cells": CELLS}, "tracker": {"window": 4.0}}
+    twisting = {"torsion": {"enabled": True}, "top_drive": {"speed": 10.0}, "estimators": estimators}
+    data = small_data(duration=12.0, cells=500, overrides=twisting)
+    del data["sensors"]
+    result = simulate(parse_scenario(data, "torsion"), fmu_path)
+    assert result.scenario.well.bit.omega == 5.0
+    t, eps = result.signals["t"], result.streamed["intrinsic_energy_estimate"]
+    settled = t > result.latency + 4.0 + 3.0
+    assert np.all(np.abs(eps[settled] / 57e6 - 1.0) < 0.02), (eps[settled].min(), eps[settled].max())
+    steps = {"kind": "steps", "initial": 10.0, "times": [5.0], "values": [8.0]}
+    with pytest.raises(SchemaError, match=r"\[estimators.tracker\] with torsion and a \[top_drive\] speed of kind"):
+        parse_scenario(small_data(overrides={**twisting, "top_drive": {"speed": steps}}))
+
+
 def test_tracker_block_equals_the_estimator_on_the_streamed_record(fmu_path):
     result = simulate(
         scenario(duration=6.0, streaming={"cutoff": 0, "kernel_cells": CELLS}, tracker={"window": 2.0}), fmu_path
