@@ -36,6 +36,7 @@ from estimators.friction import MIN_SAMPLES, FrictionEstimator
 from estimators.metrics import stick_slip_severity
 from estimators.pipelines import (
     RockEstimate,
+    at_bit_speed,
     check_record_well,
     estimate_direct,
     estimate_reconstructed_joint,
@@ -136,7 +137,10 @@ def calibrated_well(
 ) -> tuple[Well, object | None, tuple[str, ...]]:
     """(the well to use, the fitted calibrator or None, the warnings of the calibration record's held stretches):
     ``well`` calibrated on ``calibration_record`` (None: on ``record``, the columns of the file ``measurements``)
-    with the calibrator's keyword arguments ``calibration``; without them the well as it is."""
+    with the calibrator's keyword arguments ``calibration``; without them the well as it is. A record with the top's
+    rotation sets the bit law's omega (8), whose K = a zeta eps / omega the calibration fits, to its mean (the bit
+    turns with the string, on average at the top's speed: :func:`estimators.pipelines.at_bit_speed`), not the axial
+    model's ``bit.omega``."""
     if calibration is None:
         return well, None, ()
     held: tuple[str, ...] = ()
@@ -145,6 +149,8 @@ def calibrated_well(
         held = tuple(f"--calibrate {calibration_record}: {line}" for line in held)
     else:
         fitted = record
+    if "top_angular_velocity" in fitted:
+        well = at_bit_speed(well, fitted["top_angular_velocity"])
     try:
         calibrator = calibrate(well, fitted["t"], fitted["top_force"], fitted["top_velocity"], dict(calibration))
     except ValueError as e:

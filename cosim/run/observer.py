@@ -14,14 +14,10 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-import numpy as np
-
 from cosim.scenarios.estimators import Streaming, Tracker, estimator_settings, validate_estimators
 from cosim.scenarios.loader import Scenario
 from estimators.direct import OnlineDirectEstimator
-from estimators.pipelines import at_bit_speed
 from estimators.reconstruction.streaming import StreamingReconstructor
-from estimators.well import Well
 
 
 def observer_reconstructor(scenario: Scenario) -> StreamingReconstructor:
@@ -41,29 +37,12 @@ def default_streaming() -> Streaming:
 
 def observer_tracker(scenario: Scenario) -> OnlineDirectEstimator:
     """The scenario's online rock tracker as the Observer FMU runs it, reset: ``[estimators.tracker]``'s window
-    and band (their defaults without the table), plain least squares (no noise model), for the
-    :func:`tracker_well`."""
+    and band (their defaults without the table), plain least squares (no noise model), for the well at the bit's
+    speed (:meth:`cosim.scenarios.loader.Scenario.well_at_bit_speed`)."""
     settings = scenario.estimators.tracker or _default_tracker()
-    return OnlineDirectEstimator(tracker_well(scenario), scenario.step, settings.window, settings.band).reset()
-
-
-def tracker_well(scenario: Scenario) -> Well:
-    """The well the online rock tracker fits: the scenario's, the law's omega (8) the bit's speed. In the axial
-    model that is ``bit.omega``; with torsion the bit turns with the string, on average at the top drive's
-    speed, which the tracker takes as its constant omega (as the batch fit takes the mean of the reconstructed
-    one, :func:`estimators.pipelines.at_bit_speed`): so the setpoint must be constant (a varying one is refused
-    when a scenario with a tracker is read). With ``bit.omega`` 5 rad/s and the top drive at 10, the tracker
-    ended at -52 % of the rock's eps."""
-    if not scenario.torsion:
-        return scenario.well
-    speed = scenario.data["top_drive"]["speed"]
-    if speed["kind"] != "constant":
-        raise ValueError(
-            f"{scenario.source}: [top_drive] speed of kind '{speed['kind']}' is out of range for the online rock "
-            f"tracker: allowed a constant speed (the tracker's bit law takes the bit's speed as constant, the top "
-            "drive's)"
-        )
-    return at_bit_speed(scenario.well, np.array([speed["value"]]))
+    return OnlineDirectEstimator(
+        scenario.well_at_bit_speed("tracker"), scenario.step, settings.window, settings.band
+    ).reset()
 
 
 def _default_tracker() -> Tracker:

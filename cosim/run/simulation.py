@@ -205,7 +205,7 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
     from cosim.run.blocks.reconstruction import ReconstructionBlock
     from cosim.run.blocks.rock_tracking import IntrinsicEnergyTracker
     from cosim.run.geophones import GeophoneArray, recorded_rock
-    from cosim.run.observer import observer_fmu, observer_reconstructor, tracker_well
+    from cosim.run.observer import observer_fmu, observer_reconstructor
 
     settings, well, step = scenario.estimators, scenario.well, scenario.step
     blocks: list[Block] = []
@@ -233,7 +233,12 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         noise = reconstructor.noise(_sensor_noise(scenario, a_rms))
         blocks.append(
             IntrinsicEnergyTracker(
-                "tracker", tracker_well(scenario), step, settings.tracker.window, settings.tracker.band, noise
+                "tracker",
+                scenario.well_at_bit_speed("tracker"),
+                step,
+                settings.tracker.window,
+                settings.tracker.band,
+                noise,
             )
         )
         links += [
@@ -252,7 +257,10 @@ def _estimators(scenario: Scenario, a_rms: dict[str, float]):
         source = scenario.top_force_source()
         record.append(
             record_estimators.calibration_estimate(
-                RECORD_BLOCKS["calibration"], well, settings.calibration.options(), getattr(source, "period", None)
+                RECORD_BLOCKS["calibration"],
+                scenario.well_at_bit_speed("calibration"),
+                settings.calibration.options(),
+                getattr(source, "period", None),
             )
         )
     if settings.record:

@@ -27,7 +27,7 @@ import math
 import tomllib
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from importlib import resources
 from itertools import pairwise
@@ -44,6 +44,7 @@ from cosim.scenarios.schema import Key, SchemaError, number, validate
 from cosim.scenarios.toml_writer import dumps
 from estimators.well import (
     BIT_LAWS,
+    LINEAR_LAW_FITS,
     MAX_SECTIONS,
     MAX_SURVEY_POINTS,
     Bha,
@@ -340,6 +341,24 @@ class Scenario:
         if not self.torsion:
             raise ValueError(f"{self.source}: the torsion is off ([torsion] enabled = false): no top-drive speed")
         return _signal_source(name, self.data["top_drive"]["speed"], "rad/s", self._speed_playback)
+
+    def well_at_bit_speed(self, fit: str) -> Well:
+        """The well for ``fit`` (a key of :data:`estimators.well.LINEAR_LAW_FITS`: the tracker, the calibration),
+        which takes the bit's angular velocity in the law (8) as a constant omega: ``bit.omega`` in the axial
+        model; with torsion the bit turns with the string, on average at the top drive's speed, so the setpoint,
+        which must be constant (:func:`_check_bit_speed` refuses a varying one when the file is read). As the
+        batch fit takes the mean of the reconstructed one (:func:`estimators.pipelines.at_bit_speed`). With
+        ``bit.omega`` 5 rad/s and the top drive at 10, the tracker ended at -52 % of the rock's eps."""
+        if not self.torsion:
+            return self.well
+        speed = self.data["top_drive"]["speed"]
+        if speed["kind"] != "constant":
+            raise ValueError(
+                f"{self.source}: [top_drive] speed of kind '{speed['kind']}' is out of range for "
+                f"{LINEAR_LAW_FITS[fit]}: allowed a constant speed (its bit law (8) takes the bit's speed as "
+                "constant: with torsion the top drive's)"
+            )
+        return replace(self.well, bit=replace(self.well.bit, omega=speed["value"]))
 
     def top_velocity_source(self, name: str = "top_velocity") -> sources.Source:
         """A fresh source block for the imposed hook speed (m/s), output ``value`` (the velocity top only)."""
@@ -645,7 +664,7 @@ def _build(doc: dict[str, dict], source: str, document: dict, base_dir: Path) ->
     _check_torsion_sensors(doc.get("sensors"), torsion, bool(doc.get("estimators")), where)
     bit_law = _bit_law(doc["bit"], torsion, where)
     check_bit_law(doc.get("estimators", {}), well.bit, f"{where}[estimators]")
-    _check_tracker_speed(doc, torsion, where)
+    _check_bit_speed(doc, torsion, where)
     velocity_top, velocity_playback = _velocity_top(doc.get("top", {}), where, well)
     return Scenario(
         well=well,
@@ -698,16 +717,17 @@ def _check_changes_in_run(changes: tuple[RockChange, ...], sim: dict, where: str
         )
 
 
-def _check_tracker_speed(doc: Mapping[str, dict], torsion: bool, where: str) -> None:
-    """With torsion the online rock tracker takes the bit's speed as the top drive's constant setpoint
-    (:func:`cosim.run.observer.tracker_well`): a varying one is refused when the file is read."""
+def _check_bit_speed(doc: Mapping[str, dict], torsion: bool, where: str) -> None:
+    """With torsion the tracker and the calibration take the bit's speed as the top drive's constant setpoint
+    (:meth:`Scenario.well_at_bit_speed`): a varying one is refused when the file is read."""
     kind = doc.get("top_drive", {}).get("speed", {}).get("kind")
-    if torsion and "tracker" in doc.get("estimators", {}) and kind != "constant":
-        raise SchemaError(
-            f"{where}[estimators.tracker] with torsion and a [top_drive] speed of kind '{kind}': allowed a constant "
-            "speed (the tracker's bit law (8) takes the bit's speed as constant: with torsion the bit turns with "
-            "the string, on average at the top drive's speed)"
-        )
+    for name in ("tracker", "calibration"):
+        if torsion and name in doc.get("estimators", {}) and kind != "constant":
+            raise SchemaError(
+                f"{where}[estimators.{name}] with torsion and a [top_drive] speed of kind '{kind}': allowed a "
+                "constant speed (its bit law (8) takes the bit's speed as constant: with torsion the bit turns "
+                "with the string, on average at the top drive's speed)"
+            )
 
 
 def _bit_law(bit: dict, torsion: bool, where: str) -> BitLaw:

@@ -238,7 +238,8 @@ class WellCalibrator(BaseEstimator):
             raise ValueError(
                 f"the string's model does not fit the record: its data cost is {free_cost:.3g} "
                 f"times the noise's (allowed <= {MISFIT:g}){unconverged}: the bit lifting off, a drive not "
-                "periodic in the record, or a well far outside its description?"
+                "periodic in the record, a bit whose rotation moves its depth of cut (torsion at a low speed: the "
+                "model's bit is the axial one), or a well far outside its description?"
             )
         if not self.cost_ratio_ <= MISFIT:
             raise ValueError(_held_misfit(held, self.cost_ratio_, free_cost, data.frequency.size))

@@ -92,6 +92,25 @@ def test_a_record_too_short_or_not_periodic_is_a_one_line_error(files, tmp_path)
     assert "start-up transient" in result.stderr
 
 
+def test_with_torsion_the_calibrations_eps_is_at_the_bits_own_speed(tmp_path, fmu_path):
+    """The calibration fits K = a zeta eps / omega; with torsion the bit turns with the string (here at the top
+    drive's 20 rad/s, the axial model's bit.omega being 5), so its eps is K times that speed: within 2 % of
+    sandstone's (measured -1.4 %), where bit.omega gave a quarter of it. The same in the main job, from the top
+    drive's setpoint. (At 5 and 10 rad/s the bit's rotation couples into the axial motion enough that the axial
+    calibration's model does not fit a noise-free record: refused, data cost 95.7 and 10.7 times the noise's.)"""
+    truth = small_data(duration=20.0, cells=500, overrides={"torsion": {"enabled": True}, "top_drive": {"speed": 20.0}})
+    del truth["sensors"]
+    prbs = calibration_scenario(parse_scenario(truth))
+    scenario = write_scenario(tmp_path / "prbs.toml", prbs.data)
+    assert drillcosim("simulate", str(scenario), "-o", str(tmp_path / "prbs.csv")).returncode == 0
+    result = drillcosim("estimate", "direct", str(scenario), str(tmp_path / "prbs.csv"), "--json", "--calibrate")
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout)["calibration"]["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.02)
+    job = parse_scenario({**prbs.data, "estimators": {"calibration": {}}}, "calibrated job")
+    calibrator = simulate(job, fmu_path).record["calibration"]
+    assert calibrator.intrinsic_energy_ == pytest.approx(57e6, rel=0.02)
+
+
 def test_the_main_job_calibrates_before_its_record_estimators(fmu_path):
     data = calibration_scenario(parse_scenario(small_data(cells=500))).data
     data = {
