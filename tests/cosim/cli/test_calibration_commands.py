@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from cli_harness import in_process as drillcosim
 
+from cosim.run.analysis import calibrated_well
 from cosim.run.simulation import simulate
 from cosim.scenarios.loader import paper_case, paper_rocks, parse_scenario
 from cosim.scenarios.schema import SchemaError
@@ -92,22 +93,21 @@ def test_a_record_too_short_or_not_periodic_is_a_one_line_error(files, tmp_path)
     assert "start-up transient" in result.stderr
 
 
-def test_with_torsion_the_calibrations_eps_is_at_the_bits_own_speed(tmp_path, fmu_path):
+def test_with_torsion_the_calibrations_eps_is_at_the_bits_own_speed(fmu_path):
     """The calibration fits K = a zeta eps / omega; with torsion the bit turns with the string (here at the top
     drive's 20 rad/s, the axial model's bit.omega being 5), so its eps is K times that speed: within 2 % of
     sandstone's (measured -1.4 %), where bit.omega gave a quarter of it. The same in the main job, from the top
-    drive's setpoint. (At 5 and 10 rad/s the bit's rotation couples into the axial motion enough that the axial
-    calibration's model does not fit a noise-free record: refused, data cost 95.7 and 10.7 times the noise's.)"""
+    drive's setpoint; on its record (``--calibrate``), from the top's measured rotation. (At 5 and 10 rad/s the
+    bit's rotation couples into the axial motion enough that the axial calibration's model does not fit a
+    noise-free record: refused, data cost 95.7 and 10.7 times the noise's.)"""
     truth = small_data(duration=20.0, cells=500, overrides={"torsion": {"enabled": True}, "top_drive": {"speed": 20.0}})
     del truth["sensors"]
-    prbs = calibration_scenario(parse_scenario(truth))
-    scenario = write_scenario(tmp_path / "prbs.toml", prbs.data)
-    assert drillcosim("simulate", str(scenario), "-o", str(tmp_path / "prbs.csv")).returncode == 0
-    result = drillcosim("estimate", "direct", str(scenario), str(tmp_path / "prbs.csv"), "--json", "--calibrate")
-    assert result.returncode == 0, result.stderr
-    assert json.loads(result.stdout)["calibration"]["intrinsic_energy_mpa"] == pytest.approx(57.0, rel=0.02)
-    job = parse_scenario({**prbs.data, "estimators": {"calibration": {}}}, "calibrated job")
-    calibrator = simulate(job, fmu_path).record["calibration"]
+    job = parse_scenario({**calibration_scenario(parse_scenario(truth)).data, "estimators": {"calibration": {}}})
+    result = simulate(job, fmu_path)
+    assert result.record["calibration"].intrinsic_energy_ == pytest.approx(57e6, rel=0.02)
+    record = result.measurements()
+    assert "top_angular_velocity" in record
+    _, calibrator, _ = calibrated_well(job.well, record, {}, None, "the run's record")
     assert calibrator.intrinsic_energy_ == pytest.approx(57e6, rel=0.02)
 
 
