@@ -84,20 +84,13 @@ def hold_warnings(record: dict[str, np.ndarray], well: Well) -> list[str]:
     (:func:`held_stretches`, at least :data:`HOLD_MIN_TRAVEL` of ``well``'s travel time) where both signals of its
     pair are live, noisy and changing elsewhere (:data:`LIVE_FRACTION`): the column, the value, the longest
     stretch's start and length, and how many more."""
-    # imported here: reading a record for a run (a scenario's CSV input) needs no SciPy
-    from estimators.reconstruction.filtering import MIN_NOISE_SAMPLES, noise_to_smooth
-
     t = record["t"]
     dt, min_span = float(np.median(np.diff(t))), HOLD_MIN_TRAVEL * well.travel_time
-    found = {}
-    for name in (*TOP_AXIAL, *TOP_TORSION):
-        if name in record:
-            values = record[name]
-            held = held_stretches(values, dt, min_span)
-            outside = values.size - 1 - sum(n - 1 for _, n in held)
-            noisy = values.size >= MIN_NOISE_SAMPLES and noise_to_smooth(values) > 0.0
-            live = np.count_nonzero(np.diff(values)) / outside if noisy and outside >= LIVE_MIN_PAIRS else 0.0
-            found[name] = (held, live)
+    stretches = {
+        name: held_stretches(record[name], dt, min_span) for name in (*TOP_AXIAL, *TOP_TORSION) if name in record
+    }
+    # judged only for a pair with a held stretch: a record without one (the common case) costs no noise test
+    found = {name: (stretches[name], live_fraction(record[name], stretches[name])) for name in _held_pairs(stretches)}
     lines = []
     for pair in (TOP_AXIAL, TOP_TORSION):
         if not all(name in found and found[name][1] >= LIVE_FRACTION for name in pair):
@@ -115,6 +108,24 @@ def hold_warnings(record: dict[str, np.ndarray], well: Well) -> list[str]:
                 "measured: cut the record around it"
             )
     return lines
+
+
+def _held_pairs(held: dict[str, list[tuple[int, int]]]) -> list[str]:
+    """The columns of the pairs of top signals (both present) of which a column holds a stretch."""
+    pairs = (pair for pair in (TOP_AXIAL, TOP_TORSION) if all(name in held for name in pair))
+    return [name for pair in pairs if any(held[name] for name in pair) for name in pair]
+
+
+def live_fraction(values: np.ndarray, held: list[tuple[int, int]]) -> float:
+    """The share of a column's consecutive samples outside its ``held`` stretches that differ, where the column
+    carries white noise above its resolution (:func:`estimators.reconstruction.filtering.noise_to_smooth`), else 0
+    (:data:`LIVE_FRACTION`)."""
+    # imported here: reading a record for a run (a scenario's CSV input) needs no SciPy
+    from estimators.reconstruction.filtering import MIN_NOISE_SAMPLES, noise_to_smooth
+
+    outside = values.size - 1 - sum(n - 1 for _, n in held)
+    noisy = values.size >= MIN_NOISE_SAMPLES and noise_to_smooth(values) > 0.0
+    return np.count_nonzero(np.diff(values)) / outside if noisy and outside >= LIVE_MIN_PAIRS else 0.0
 
 
 def time_column(path: Path, header: list[str]) -> tuple[str | None, float | None]:
