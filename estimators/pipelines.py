@@ -158,9 +158,8 @@ def linear_options(options: Mapping[str, object] | None) -> dict[str, object]:
 
 def at_bit_speed(well: Well, bit_angular_velocity: np.ndarray) -> Well:
     """``well`` with the bit law's omega (8) the mean of the bit's angular velocity (rad/s): with torsion the bit
-    turns with the string, not at the scenario's ``bit.omega``."""
-    omega = float(np.mean(bit_angular_velocity))
-    return dataclasses.replace(well, bit=dataclasses.replace(well.bit, omega=omega))
+    turns with the string, not at the scenario's ``bit.omega`` (:meth:`estimators.well.Well.at_bit_speed`)."""
+    return well.at_bit_speed(float(np.mean(bit_angular_velocity)))
 
 
 def estimate_direct(well: Well, bit: BitEstimate, reconstruction_time: float = 0.0) -> RockEstimate:

@@ -28,6 +28,7 @@ drilling direction, torque tau positive when the string above drives the string 
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -419,6 +420,11 @@ class Well:
     def has_torsion(self) -> bool:
         """Whether every section has its torsion fields and the BHA its inertia."""
         return all(s.has_torsion for s in self.sections) and self.bha.inertia is not None
+
+    def at_bit_speed(self, omega: float) -> Well:
+        """This well with the bit law's omega (8) ``omega`` (rad/s): with torsion the bit turns with the string, not
+        at ``bit.omega``, the axial model's bit speed."""
+        return dataclasses.replace(self, bit=dataclasses.replace(self.bit, omega=float(omega)))
 
     def check_torsion(self) -> None:
         """ValueError naming the first missing torsion field, if any."""

@@ -86,34 +86,28 @@ def hold_warnings(record: dict[str, np.ndarray], well: Well) -> list[str]:
     stretch's start and length, and how many more."""
     t = record["t"]
     dt, min_span = float(np.median(np.diff(t))), HOLD_MIN_TRAVEL * well.travel_time
-    stretches = {
-        name: held_stretches(record[name], dt, min_span) for name in (*TOP_AXIAL, *TOP_TORSION) if name in record
-    }
-    # judged only for a pair with a held stretch: a record without one (the common case) costs no noise test
-    found = {name: (stretches[name], live_fraction(record[name], stretches[name])) for name in _held_pairs(stretches)}
     lines = []
     for pair in (TOP_AXIAL, TOP_TORSION):
-        if not all(name in found and found[name][1] >= LIVE_FRACTION for name in pair):
+        if not all(name in record for name in pair):
             continue
-        for name in pair:
-            held, live = found[name]
+        stretches = {name: held_stretches(record[name], dt, min_span) for name in pair}
+        if not any(stretches.values()):  # the common case: no noise test
+            continue
+        live = {name: live_fraction(record[name], stretches[name]) for name in pair}
+        if min(live.values()) < LIVE_FRACTION:
+            continue
+        for name, held in stretches.items():
             if not held:
                 continue
             first, n = max(held, key=lambda run: run[1])
             others = "" if len(held) == 1 else f" (and {len(held) - 1} more stretches of >= {min_span:.3g} s)"
             lines.append(
                 f"{name} holds {record[name][first]:.6g} {signal_unit(name)} for {n * dt:.3g} s ({n} samples) from "
-                f"t = {t[first]:.6g} s{others}, where it changes at {live:.0%} of its other samples: a sensor stuck "
-                "or at the end of its range, or a gap filled with its last value? The estimators take it as "
+                f"t = {t[first]:.6g} s{others}, where it changes at {live[name]:.0%} of its other samples: a sensor "
+                "stuck or at the end of its range, or a gap filled with its last value? The estimators take it as "
                 "measured: cut the record around it"
             )
     return lines
-
-
-def _held_pairs(held: dict[str, list[tuple[int, int]]]) -> list[str]:
-    """The columns of the pairs of top signals (both present) of which a column holds a stretch."""
-    pairs = (pair for pair in (TOP_AXIAL, TOP_TORSION) if all(name in held for name in pair))
-    return [name for pair in pairs if any(held[name] for name in pair) for name in pair]
 
 
 def live_fraction(values: np.ndarray, held: list[tuple[int, int]]) -> float:

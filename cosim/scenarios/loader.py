@@ -27,7 +27,7 @@ import math
 import tomllib
 import warnings
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
 from itertools import pairwise
@@ -355,10 +355,9 @@ class Scenario:
         if speed["kind"] != "constant":
             raise ValueError(
                 f"{self.source}: [top_drive] speed of kind '{speed['kind']}' is out of range for "
-                f"{LINEAR_LAW_FITS[fit]}: allowed a constant speed (its bit law (8) takes the bit's speed as "
-                "constant: with torsion the top drive's)"
+                f"{LINEAR_LAW_FITS[fit]}: allowed a constant speed ({BIT_SPEED_RULE})"
             )
-        return replace(self.well, bit=replace(self.well.bit, omega=speed["value"]))
+        return self.well.at_bit_speed(speed["value"])
 
     def top_velocity_source(self, name: str = "top_velocity") -> sources.Source:
         """A fresh source block for the imposed hook speed (m/s), output ``value`` (the velocity top only)."""
@@ -717,6 +716,13 @@ def _check_changes_in_run(changes: tuple[RockChange, ...], sim: dict, where: str
         )
 
 
+#: Why the tracker and the calibration need a constant top-drive speed with torsion (their refusals' one text).
+BIT_SPEED_RULE = (
+    "its bit law (8) takes the bit's speed as constant: with torsion the bit turns with the string, on average at "
+    "the top drive's speed"
+)
+
+
 def _check_bit_speed(doc: Mapping[str, dict], torsion: bool, where: str) -> None:
     """With torsion the tracker and the calibration take the bit's speed as the top drive's constant setpoint
     (:meth:`Scenario.well_at_bit_speed`): a varying one is refused when the file is read."""
@@ -725,8 +731,7 @@ def _check_bit_speed(doc: Mapping[str, dict], torsion: bool, where: str) -> None
         if torsion and name in doc.get("estimators", {}) and kind != "constant":
             raise SchemaError(
                 f"{where}[estimators.{name}] with torsion and a [top_drive] speed of kind '{kind}': allowed a "
-                "constant speed (its bit law (8) takes the bit's speed as constant: with torsion the bit turns "
-                "with the string, on average at the top drive's speed)"
+                f"constant speed ({BIT_SPEED_RULE})"
             )
 
 
